@@ -1,0 +1,26 @@
+<assembly xmlns="http://maven.apache.org/ASSEMBLY/2.1.0"
+          xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
+          xsi:schemaLocation="http://maven.apache.org/ASSEMBLY/2.1.0 https://maven.apache.org/xsd/assembly-2.1.0.xsd">
+  <!-- Hadoop's classic job-jar layout: classes at the top, dependencies in lib/ (RunJar and the
+       MapReduce task class path both add job.jar/lib/*). Hadoop itself (and Jackson, which Hadoop
+       ships) come from the cluster. -->
+  <id>job</id>
+  <formats><format>jar</format></formats>
+  <includeBaseDirectory>false</includeBaseDirectory>
+  <fileSets>
+    <fileSet>
+      <directory>${project.build.outputDirectory}</directory>
+      <outputDirectory>/</outputDirectory>
+    </fileSet>
+  </fileSets>
+  <dependencySets>
+    <dependencySet>
+      <outputDirectory>lib</outputDirectory>
+      <useProjectArtifact>false</useProjectArtifact>
+      <includes>
+        <include>org.jocl:jocl</include>
+        <include>info.picocli:picocli</include>
+      </includes>
+    </dependencySet>
+  </dependencySets>
+</assembly>

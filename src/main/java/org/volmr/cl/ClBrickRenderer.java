@@ -1,0 +1,224 @@
+package org.volmr.cl;
+
+import static org.jocl.CL.CL_MEM_READ_ONLY;
+import static org.jocl.CL.CL_MEM_WRITE_ONLY;
+import static org.jocl.CL.CL_TRUE;
+
+import java.util.ArrayList;
+import java.util.List;
+import org.jocl.CL;
+import org.jocl.Pointer;
+import org.jocl.Sizeof;
+import org.jocl.cl_command_queue;
+import org.jocl.cl_kernel;
+import org.jocl.cl_mem;
+import org.volmr.render.BrickRays;
+import org.volmr.scene.Interpolation;
+import org.volmr.scene.Projection;
+
+/**
+ * Runs the segmented ray-casting kernel ({@code raycast.cl}) over bricks. The kernel is built
+ * with only the scene's features as {@code -D} options. Owns its queue, kernel and buffers and
+ * releases them in {@link #close()}, including when the constructor fails part-way.
+ */
+public final class ClBrickRenderer implements AutoCloseable {
+  private static final int LOCAL_SIZE = 64;
+
+  private final ClContext cl;
+  private final Projection projection;
+  private final boolean fp64;
+  private final String options;
+  private cl_command_queue queue;
+  private cl_kernel kernel;
+  private cl_mem tfValue;
+  private cl_mem tfColor;
+  private int tfCount;
+  private final float opacityRatio;
+  private final float ertThreshold;
+
+  private cl_mem vox;
+  private long voxCapacity;
+  private final int[] voxDims = new int[3];
+  private cl_mem posBuf;
+  private cl_mem countBuf;
+  private cl_mem outBuf;
+  private cl_mem takenBuf;
+  private long rayCapacity;
+  private float[] posF = new float[0];
+
+  /**
+   * @param tf resolved transfer-function points (v, r, g, b, a) for DVR; ignored for MIP
+   * @param opacityRatio step / unit distance (DVR)
+   * @param useFp64 compute sample positions in double if the device supports it
+   */
+  public ClBrickRenderer(ClContext cl, Projection projection, Interpolation interpolation, double[][] tf,
+      double opacityRatio, double ertThreshold, boolean useFp64) {
+    this.cl = cl;
+    this.projection = projection;
+    this.fp64 = useFp64 && cl.supportsFp64();
+    this.opacityRatio = (float) opacityRatio;
+    this.ertThreshold = (float) ertThreshold;
+    StringBuilder opt = new StringBuilder("-cl-std=CL1.2");
+    opt.append(" -D ").append(projection.define());
+    opt.append(" -D ").append(interpolation.define());
+    if (fp64) {
+      opt.append(" -D VOLMR_FP64");
+    }
+    this.options = opt.toString();
+    boolean ok = false;
+    try {
+      queue = cl.newQueue();
+      kernel = CL.clCreateKernel(cl.program("raycast.cl", options), "raycast", null);
+      if (projection == Projection.DVR) {
+        tfCount = tf.length;
+        float[] v = new float[tfCount];
+        float[] c = new float[4 * tfCount];
+        for (int i = 0; i < tfCount; i++) {
+          v[i] = (float) tf[i][0];
+          for (int k = 0; k < 4; k++) {
+            c[4 * i + k] = (float) tf[i][k + 1];
+          }
+        }
+        tfValue = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY | CL.CL_MEM_COPY_HOST_PTR, 4L * tfCount, Pointer.to(v), null);
+        tfColor = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY | CL.CL_MEM_COPY_HOST_PTR, 16L * tfCount, Pointer.to(c), null);
+      }
+      ok = true;
+    } finally {
+      if (!ok) {
+        close();
+      }
+    }
+  }
+
+  /** The build options the kernel was compiled with. */
+  public String options() {
+    return options;
+  }
+
+  public boolean usesFp64() {
+    return fp64;
+  }
+
+  /** Uploads a brick's stored voxels (x fastest). */
+  public void loadBrick(float[] voxels, int[] dims) {
+    long n = (long) dims[0] * dims[1] * dims[2];
+    if (voxels.length < n) {
+      throw new IllegalArgumentException("brick needs " + n + " voxels, got " + voxels.length);
+    }
+    long bytes = Math.max(4, n * 4);
+    if (vox == null || voxCapacity < bytes) {
+      release(vox);
+      vox = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY, bytes, null, null);
+      voxCapacity = bytes;
+    }
+    CL.clEnqueueWriteBuffer(queue, vox, CL_TRUE, 0, n * 4, Pointer.to(voxels), 0, null, null);
+    System.arraycopy(dims, 0, voxDims, 0, 3);
+  }
+
+  /**
+   * Casts the rays through the loaded brick.
+   *
+   * @param out per ray: 1 float (MIP maximum, -Infinity without samples) or 4 (premultiplied RGBA)
+   * @param taken per ray: samples actually taken (fewer than counted after early termination)
+   */
+  public void render(BrickRays rays, float[] out, int[] taken) {
+    if (vox == null) {
+      throw new IllegalStateException("no brick loaded");
+    }
+    int n = rays.rays();
+    if (n == 0) {
+      return;
+    }
+    int ch = projection.channels();
+    long realBytes = fp64 ? Sizeof.cl_double : Sizeof.cl_float;
+    ensureRayBuffers(n, realBytes, ch);
+    if (fp64) {
+      CL.clEnqueueWriteBuffer(queue, posBuf, CL_TRUE, 0, 3L * n * realBytes, Pointer.to(rays.positions()), 0, null, null);
+    } else {
+      if (posF.length < 3 * n) {
+        posF = new float[3 * n];
+      }
+      double[] p = rays.positions();
+      for (int i = 0; i < 3 * n; i++) {
+        posF[i] = (float) p[i];
+      }
+      CL.clEnqueueWriteBuffer(queue, posBuf, CL_TRUE, 0, 3L * n * realBytes, Pointer.to(posF), 0, null, null);
+    }
+    CL.clEnqueueWriteBuffer(queue, countBuf, CL_TRUE, 0, 4L * n, Pointer.to(rays.counts()), 0, null, null);
+    double[] st = rays.step();
+    int a = 0;
+    CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(vox));
+    CL.clSetKernelArg(kernel, a++, Sizeof.cl_int, Pointer.to(new int[] {voxDims[0]}));
+    CL.clSetKernelArg(kernel, a++, Sizeof.cl_int, Pointer.to(new int[] {voxDims[1]}));
+    CL.clSetKernelArg(kernel, a++, Sizeof.cl_int, Pointer.to(new int[] {voxDims[2]}));
+    CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(posBuf));
+    CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(countBuf));
+    for (int k = 0; k < 3; k++) {
+      if (fp64) {
+        CL.clSetKernelArg(kernel, a++, Sizeof.cl_double, Pointer.to(new double[] {st[k]}));
+      } else {
+        CL.clSetKernelArg(kernel, a++, Sizeof.cl_float, Pointer.to(new float[] {(float) st[k]}));
+      }
+    }
+    CL.clSetKernelArg(kernel, a++, Sizeof.cl_int, Pointer.to(new int[] {n}));
+    if (projection == Projection.DVR) {
+      CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(tfValue));
+      CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(tfColor));
+      CL.clSetKernelArg(kernel, a++, Sizeof.cl_int, Pointer.to(new int[] {tfCount}));
+      CL.clSetKernelArg(kernel, a++, Sizeof.cl_float, Pointer.to(new float[] {opacityRatio}));
+      CL.clSetKernelArg(kernel, a++, Sizeof.cl_float, Pointer.to(new float[] {ertThreshold}));
+    }
+    CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(outBuf));
+    CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(takenBuf));
+    long global = ((n + LOCAL_SIZE - 1) / LOCAL_SIZE) * (long) LOCAL_SIZE;
+    CL.clEnqueueNDRangeKernel(queue, kernel, 1, null, new long[] {global}, new long[] {LOCAL_SIZE}, 0, null, null);
+    CL.clEnqueueReadBuffer(queue, outBuf, CL_TRUE, 0, 4L * n * ch, Pointer.to(out), 0, null, null);
+    CL.clEnqueueReadBuffer(queue, takenBuf, CL_TRUE, 0, 4L * n, Pointer.to(taken), 0, null, null);
+  }
+
+  private void ensureRayBuffers(int n, long realBytes, int ch) {
+    if (rayCapacity >= n) {
+      return;
+    }
+    release(posBuf);
+    release(countBuf);
+    release(outBuf);
+    release(takenBuf);
+    posBuf = countBuf = outBuf = takenBuf = null;
+    posBuf = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY, 3L * n * realBytes, null, null);
+    countBuf = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY, 4L * n, null, null);
+    outBuf = CL.clCreateBuffer(cl.context(), CL_MEM_WRITE_ONLY, 4L * n * ch, null, null);
+    takenBuf = CL.clCreateBuffer(cl.context(), CL_MEM_WRITE_ONLY, 4L * n, null, null);
+    rayCapacity = n;
+  }
+
+  private static void release(cl_mem m) {
+    if (m != null) {
+      CL.clReleaseMemObject(m);
+    }
+  }
+
+  @Override
+  public void close() {
+    List<RuntimeException> errors = new ArrayList<>();
+    for (cl_mem m : new cl_mem[] {vox, posBuf, countBuf, outBuf, takenBuf, tfValue, tfColor}) {
+      try {
+        release(m);
+      } catch (RuntimeException e) {
+        errors.add(e);
+      }
+    }
+    vox = posBuf = countBuf = outBuf = takenBuf = tfValue = tfColor = null;
+    if (kernel != null) {
+      CL.clReleaseKernel(kernel);
+      kernel = null;
+    }
+    if (queue != null) {
+      CL.clReleaseCommandQueue(queue);
+      queue = null;
+    }
+    if (!errors.isEmpty()) {
+      throw errors.get(0);
+    }
+  }
+}

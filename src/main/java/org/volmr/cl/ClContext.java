@@ -1,0 +1,320 @@
+package org.volmr.cl;
+
+import static org.jocl.CL.CL_CONTEXT_PLATFORM;
+import static org.jocl.CL.CL_DEVICE_EXTENSIONS;
+import static org.jocl.CL.CL_DEVICE_NAME;
+import static org.jocl.CL.CL_DEVICE_TYPE_ACCELERATOR;
+import static org.jocl.CL.CL_DEVICE_TYPE_ALL;
+import static org.jocl.CL.CL_DEVICE_TYPE_CPU;
+import static org.jocl.CL.CL_DEVICE_TYPE_GPU;
+import static org.jocl.CL.CL_PLATFORM_NAME;
+import static org.jocl.CL.CL_PROGRAM_BUILD_LOG;
+
+import java.io.IOException;
+import java.io.InputStream;
+import java.nio.charset.StandardCharsets;
+import java.util.ArrayList;
+import java.util.HashMap;
+import java.util.List;
+import java.util.Locale;
+import java.util.Map;
+import org.jocl.CL;
+import org.jocl.CLException;
+import org.jocl.Pointer;
+import org.jocl.cl_command_queue;
+import org.jocl.cl_context;
+import org.jocl.cl_context_properties;
+import org.jocl.cl_device_id;
+import org.jocl.cl_platform_id;
+import org.jocl.cl_program;
+
+/**
+ * One OpenCL device, its context and the programs built on it, cached per (kernel source, build
+ * options). Owns everything it creates and releases it in {@link #close()}. Kernels are loaded
+ * from the classpath ({@code org/volmr/kernels/*.cl}); a missing kernel or a failed build throws
+ * {@link ClException} with the compiler log. {@link #shared} keeps one context per JVM, so the
+ * local runner's tasks build each program once.
+ */
+public final class ClContext implements AutoCloseable {
+  static {
+    CL.setExceptionsEnabled(true);
+  }
+
+  private static final Map<String, ClContext> SHARED = new HashMap<>();
+
+  private final cl_platform_id platform;
+  private final cl_device_id device;
+  private final cl_context context;
+  private final String platformName;
+  private final String deviceName;
+  private final boolean fp64;
+  private final Map<String, cl_program> programs = new HashMap<>();
+  private boolean closed;
+
+  private ClContext(cl_platform_id platform, cl_device_id device) {
+    this.platform = platform;
+    this.device = device;
+    this.platformName = platformString(platform, CL_PLATFORM_NAME);
+    this.deviceName = deviceString(device, CL_DEVICE_NAME);
+    this.fp64 = deviceString(device, CL_DEVICE_EXTENSIONS).contains("cl_khr_fp64");
+    cl_context_properties props = new cl_context_properties();
+    props.addProperty(CL_CONTEXT_PLATFORM, platform);
+    this.context = CL.clCreateContext(props, 1, new cl_device_id[] {device}, null, null, null);
+  }
+
+  /**
+   * Opens a device.
+   *
+   * @param platformMatch case-insensitive substring of the platform name; empty matches any
+   * @param deviceType {@code auto} (first GPU, else first device), {@code gpu}, {@code cpu},
+   *     {@code accelerator} or {@code all}
+   * @throws ClException when no OpenCL platform or no matching device exists
+   */
+  public static ClContext open(String platformMatch, String deviceType) {
+    long type = deviceTypeOf(deviceType);
+    List<cl_platform_id> platforms = platforms();
+    String match = platformMatch == null ? "" : platformMatch.toLowerCase(Locale.ROOT);
+    cl_platform_id firstPlatform = null;
+    cl_device_id firstDevice = null;
+    List<String> seen = new ArrayList<>();
+    for (cl_platform_id p : platforms) {
+      String name = platformString(p, CL_PLATFORM_NAME);
+      seen.add(name);
+      if (!name.toLowerCase(Locale.ROOT).contains(match)) {
+        continue;
+      }
+      if ("auto".equals(deviceType)) {
+        cl_device_id[] gpus = devices(p, CL_DEVICE_TYPE_GPU);
+        if (gpus.length > 0) {
+          return new ClContext(p, gpus[0]);
+        }
+      }
+      cl_device_id[] ds = devices(p, type);
+      if (ds.length > 0 && firstDevice == null) {
+        firstPlatform = p;
+        firstDevice = ds[0];
+        if (!"auto".equals(deviceType)) {
+          break;
+        }
+      }
+    }
+    if (firstDevice == null) {
+      throw new ClException("no OpenCL device of type '" + deviceType + "' on a platform matching '" + platformMatch
+          + "' (platforms found: " + seen + ")");
+    }
+    return new ClContext(firstPlatform, firstDevice);
+  }
+
+  /** The JVM-wide context for these settings, opened on first use and released at JVM exit. */
+  public static synchronized ClContext shared(String platformMatch, String deviceType) {
+    String key = platformMatch + "\u0000" + deviceType;
+    ClContext c = SHARED.get(key);
+    if (c == null || c.closed) {
+      c = open(platformMatch, deviceType);
+      SHARED.put(key, c);
+      if (SHARED.size() == 1) {
+        Runtime.getRuntime().addShutdownHook(new Thread(ClContext::closeShared, "volmr-opencl-release"));
+      }
+    }
+    return c;
+  }
+
+  private static synchronized void closeShared() {
+    for (ClContext c : SHARED.values()) {
+      c.close();
+    }
+    SHARED.clear();
+  }
+
+  /** Whether an OpenCL platform with at least one device can be opened; {@code why} gets the reason if not. */
+  public static boolean available(StringBuilder why) {
+    try {
+      for (cl_platform_id p : platforms()) {
+        if (devices(p, CL_DEVICE_TYPE_ALL).length > 0) {
+          return true;
+        }
+      }
+      if (why != null) {
+        why.append("OpenCL platforms exist but have no devices");
+      }
+      return false;
+    } catch (ClException | UnsatisfiedLinkError e) {
+      if (why != null) {
+        why.append(e.getMessage());
+      }
+      return false;
+    }
+  }
+
+  private static List<cl_platform_id> platforms() {
+    int[] n = new int[1];
+    try {
+      CL.clGetPlatformIDs(0, null, n);
+    } catch (CLException | UnsatisfiedLinkError e) {
+      throw new ClException("no OpenCL platform found (" + e.getMessage()
+          + "): install an OpenCL driver, e.g. 'apt-get install pocl-opencl-icd' for the CPU", e);
+    }
+    if (n[0] == 0) {
+      throw new ClException("no OpenCL platform found: install an OpenCL driver, e.g. 'apt-get install pocl-opencl-icd'");
+    }
+    cl_platform_id[] ps = new cl_platform_id[n[0]];
+    CL.clGetPlatformIDs(n[0], ps, null);
+    return List.of(ps);
+  }
+
+  private static cl_device_id[] devices(cl_platform_id p, long type) {
+    int[] n = new int[1];
+    try {
+      CL.clGetDeviceIDs(p, type, 0, null, n);
+    } catch (CLException e) {
+      return new cl_device_id[0]; // CL_DEVICE_NOT_FOUND
+    }
+    cl_device_id[] ds = new cl_device_id[n[0]];
+    if (n[0] > 0) {
+      CL.clGetDeviceIDs(p, type, n[0], ds, null);
+    }
+    return ds;
+  }
+
+  private static long deviceTypeOf(String t) {
+    switch (t == null ? "auto" : t.toLowerCase(Locale.ROOT)) {
+      case "auto":
+      case "all":
+        return CL_DEVICE_TYPE_ALL;
+      case "gpu":
+        return CL_DEVICE_TYPE_GPU;
+      case "cpu":
+        return CL_DEVICE_TYPE_CPU;
+      case "accelerator":
+        return CL_DEVICE_TYPE_ACCELERATOR;
+      default:
+        throw new IllegalArgumentException("unknown OpenCL device type '" + t + "': expected auto, gpu, cpu, accelerator or all");
+    }
+  }
+
+  private static String platformString(cl_platform_id p, int param) {
+    long[] size = new long[1];
+    CL.clGetPlatformInfo(p, param, 0, null, size);
+    byte[] b = new byte[(int) size[0]];
+    CL.clGetPlatformInfo(p, param, b.length, Pointer.to(b), null);
+    return cString(b);
+  }
+
+  private static String deviceString(cl_device_id d, int param) {
+    long[] size = new long[1];
+    CL.clGetDeviceInfo(d, param, 0, null, size);
+    byte[] b = new byte[(int) size[0]];
+    CL.clGetDeviceInfo(d, param, b.length, Pointer.to(b), null);
+    return cString(b);
+  }
+
+  private static String cString(byte[] b) {
+    int n = b.length;
+    while (n > 0 && b[n - 1] == 0) {
+      n--;
+    }
+    return new String(b, 0, n, StandardCharsets.UTF_8).trim();
+  }
+
+  public cl_context context() {
+    return context;
+  }
+
+  public cl_device_id device() {
+    return device;
+  }
+
+  public String deviceName() {
+    return deviceName;
+  }
+
+  public String platformName() {
+    return platformName;
+  }
+
+  /** Whether the device supports double precision ({@code cl_khr_fp64}). */
+  public boolean supportsFp64() {
+    return fp64;
+  }
+
+  /** A new command queue; the caller releases it. */
+  @SuppressWarnings("deprecation")
+  public cl_command_queue newQueue() {
+    checkOpen();
+    return CL.clCreateCommandQueue(context, device, 0, null);
+  }
+
+  /**
+   * The program built from classpath kernel {@code name} (e.g. {@code raycast.cl}) with
+   * {@code options}, built once per option set and owned by this context.
+   */
+  public synchronized cl_program program(String name, String options) {
+    checkOpen();
+    String key = name + "\u0000" + options;
+    cl_program p = programs.get(key);
+    if (p != null) {
+      return p;
+    }
+    String src = loadKernel(name);
+    p = CL.clCreateProgramWithSource(context, 1, new String[] {src}, null, null);
+    try {
+      CL.clBuildProgram(p, 1, new cl_device_id[] {device}, options, null, null);
+    } catch (CLException e) {
+      String log = buildLog(p);
+      CL.clReleaseProgram(p);
+      throw new ClException("building kernel " + name + " with '" + options + "' failed on " + deviceName + ": "
+          + e.getMessage() + "\n" + log, e);
+    }
+    programs.put(key, p);
+    return p;
+  }
+
+  private String buildLog(cl_program p) {
+    try {
+      long[] size = new long[1];
+      CL.clGetProgramBuildInfo(p, device, CL_PROGRAM_BUILD_LOG, 0, null, size);
+      byte[] b = new byte[(int) size[0]];
+      CL.clGetProgramBuildInfo(p, device, CL_PROGRAM_BUILD_LOG, b.length, Pointer.to(b), null);
+      return cString(b);
+    } catch (CLException e) {
+      return "(no build log: " + e.getMessage() + ")";
+    }
+  }
+
+  /** Reads kernel source {@code org/volmr/kernels/NAME} from the classpath. */
+  public static String loadKernel(String name) {
+    String path = "org/volmr/kernels/" + name;
+    try (InputStream in = ClContext.class.getClassLoader().getResourceAsStream(path)) {
+      if (in == null) {
+        throw new ClException("kernel " + path + " not found on the classpath (is the jar complete?)");
+      }
+      return new String(in.readAllBytes(), StandardCharsets.UTF_8);
+    } catch (IOException e) {
+      throw new ClException("kernel " + path + " could not be read: " + e.getMessage(), e);
+    }
+  }
+
+  private void checkOpen() {
+    if (closed) {
+      throw new IllegalStateException("OpenCL context for " + deviceName + " is closed");
+    }
+  }
+
+  @Override
+  public synchronized void close() {
+    if (closed) {
+      return;
+    }
+    closed = true;
+    for (cl_program p : programs.values()) {
+      CL.clReleaseProgram(p);
+    }
+    programs.clear();
+    CL.clReleaseContext(context);
+  }
+
+  @Override
+  public String toString() {
+    return deviceName + " (" + platformName + ")";
+  }
+}

@@ -1,0 +1,131 @@
+package org.volmr.render;
+
+import org.volmr.scene.Camera;
+import org.volmr.volume.BrickInfo;
+
+/**
+ * The rays of one frame that sample one brick, prepared on the host in double precision: the
+ * brick's screen footprint (a pixel rectangle), and per pixel the brick-local voxel coordinates of
+ * its first lattice sample inside the brick and how many lattice samples the brick owns. Global
+ * positions never reach the kernel, so a brick far from the origin samples as exactly as one at it.
+ * Arrays are reused between calls.
+ */
+public final class BrickRays {
+  private int x0;
+  private int y0;
+  private int width;
+  private int height;
+  private double[] pos = new double[0];
+  private int[] count = new int[0];
+  private final double[] step = new double[3];
+  private long samples;
+
+  /** Prepares the rays of {@code g}'s frame through brick {@code b}; returns this. */
+  public BrickRays compute(FrameGeometry g, BrickInfo b) {
+    Camera cam = g.camera();
+    double[] sp = g.spacing();
+    double[] lo = FrameGeometry.ownedLo(b, sp);
+    double[] hi = FrameGeometry.ownedHi(b, sp);
+    // footprint: bounding rectangle of the projected corners, one pixel of margin, clipped
+    double minC = Double.POSITIVE_INFINITY;
+    double maxC = Double.NEGATIVE_INFINITY;
+    double minR = Double.POSITIVE_INFINITY;
+    double maxR = Double.NEGATIVE_INFINITY;
+    double[] p = new double[3];
+    double[] pr = new double[2];
+    for (int c = 0; c < 8; c++) {
+      p[0] = (c & 1) == 0 ? lo[0] : hi[0];
+      p[1] = (c & 2) == 0 ? lo[1] : hi[1];
+      p[2] = (c & 4) == 0 ? lo[2] : hi[2];
+      cam.project(p, pr);
+      minC = Math.min(minC, pr[0]);
+      maxC = Math.max(maxC, pr[0]);
+      minR = Math.min(minR, pr[1]);
+      maxR = Math.max(maxR, pr[1]);
+    }
+    int c0 = (int) Math.max(0, Math.floor(minC) - 1);
+    int c1 = (int) Math.min(cam.pixelsX() - 1, Math.ceil(maxC) + 1);
+    int r0 = (int) Math.max(0, Math.floor(minR) - 1);
+    int r1 = (int) Math.min(cam.pixelsY() - 1, Math.ceil(maxR) + 1);
+    x0 = c0;
+    y0 = r0;
+    width = Math.max(0, c1 - c0 + 1);
+    height = Math.max(0, r1 - r0 + 1);
+    int n = width * height;
+    if (count.length < n) {
+      count = new int[n];
+      pos = new double[3 * n];
+    }
+    double[] d = cam.dir();
+    double dt = g.dt();
+    for (int a = 0; a < 3; a++) {
+      step[a] = dt * d[a] / sp[a];
+    }
+    double[] o = new double[3];
+    long[] range = new long[2];
+    samples = 0;
+    for (int row = 0; row < height; row++) {
+      for (int col = 0; col < width; col++) {
+        int i = row * width + col;
+        cam.rayOrigin(x0 + col, y0 + row, o);
+        if (!g.range(o, lo, hi, range)) {
+          count[i] = 0;
+          pos[3 * i] = pos[3 * i + 1] = pos[3 * i + 2] = 0;
+          continue;
+        }
+        long k = range[1] - range[0];
+        if (k > Integer.MAX_VALUE) {
+          throw new IllegalArgumentException("brick " + b.index + ": " + k + " samples along one ray");
+        }
+        count[i] = (int) k;
+        samples += k;
+        double t = g.t(range[0]);
+        for (int a = 0; a < 3; a++) {
+          pos[3 * i + a] = (o[a] + t * d[a]) / sp[a] - b.storedOrigin[a];
+        }
+      }
+    }
+    return this;
+  }
+
+  public int x0() {
+    return x0;
+  }
+
+  public int y0() {
+    return y0;
+  }
+
+  public int width() {
+    return width;
+  }
+
+  public int height() {
+    return height;
+  }
+
+  /** Rays in the footprint ({@code width * height}). */
+  public int rays() {
+    return width * height;
+  }
+
+  /** Brick-local start coordinates, 3 per ray. */
+  public double[] positions() {
+    return pos;
+  }
+
+  /** Lattice samples per ray inside the brick. */
+  public int[] counts() {
+    return count;
+  }
+
+  /** Brick-local step between samples (voxel units per axis). */
+  public double[] step() {
+    return step.clone();
+  }
+
+  /** Lattice samples over all rays. */
+  public long samples() {
+    return samples;
+  }
+}

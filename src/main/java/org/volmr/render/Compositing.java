@@ -1,0 +1,84 @@
+package org.volmr.render;
+
+import org.volmr.scene.Projection;
+import org.volmr.scene.Scene;
+import org.volmr.volume.VolumeMeta;
+
+/**
+ * How fragments of one pixel combine, and how a raw composited image becomes the final one.
+ * Raw pixels: MIP holds the maximum ({@code -Infinity} where no sample was taken); DVR holds
+ * premultiplied RGBA, front to back.
+ */
+public final class Compositing {
+  private Compositing() {}
+
+  /** Value of a channel for a pixel no sample reached. */
+  public static float empty(Projection p) {
+    return p == Projection.MIP ? Float.NEGATIVE_INFINITY : 0f;
+  }
+
+  /** Fills {@code n} pixels with the empty value. */
+  public static void clear(Projection p, float[] acc, int n) {
+    java.util.Arrays.fill(acc, 0, n * p.channels(), empty(p));
+  }
+
+  /** Whether pixel {@code i} of a raw buffer carries anything. */
+  public static boolean isEmpty(Projection p, float[] raw, int i) {
+    if (p == Projection.MIP) {
+      return raw[i] == Float.NEGATIVE_INFINITY;
+    }
+    int o = 4 * i;
+    return raw[o] == 0 && raw[o + 1] == 0 && raw[o + 2] == 0 && raw[o + 3] == 0;
+  }
+
+  /**
+   * Composites pixel {@code fi} of {@code frag} behind pixel {@code ai} of {@code acc}
+   * (the fragment lies further from the eye than everything already in acc for DVR).
+   */
+  public static void under(Projection p, float[] acc, int ai, float[] frag, int fi) {
+    if (p == Projection.MIP) {
+      if (frag[fi] > acc[ai]) {
+        acc[ai] = frag[fi];
+      }
+      return;
+    }
+    int a = 4 * ai;
+    int f = 4 * fi;
+    float t = 1f - acc[a + 3];
+    acc[a] += t * frag[f];
+    acc[a + 1] += t * frag[f + 1];
+    acc[a + 2] += t * frag[f + 2];
+    acc[a + 3] += t * frag[f + 3];
+  }
+
+  /**
+   * Final image from a raw one: MIP gives one channel in value units (the volume's minimum where no
+   * ray hit); DVR gives RGB composited over the scene background. Never NaN or Inf.
+   */
+  public static float[] finish(Projection p, float[] raw, int pixels, Scene scene, VolumeMeta meta) {
+    if (p == Projection.MIP) {
+      float bg = (float) meta.valueRange[0];
+      float[] out = new float[pixels];
+      for (int i = 0; i < pixels; i++) {
+        float v = raw[i];
+        out[i] = Float.isFinite(v) ? v : bg;
+      }
+      return out;
+    }
+    float[] out = new float[pixels * 3];
+    double[] bg = scene.background;
+    for (int i = 0; i < pixels; i++) {
+      float t = 1f - raw[4 * i + 3];
+      for (int c = 0; c < 3; c++) {
+        float v = raw[4 * i + c] + t * (float) bg[c];
+        out[3 * i + c] = Float.isFinite(v) ? v : 0f;
+      }
+    }
+    return out;
+  }
+
+  /** Channels of the final image. */
+  public static int finishedChannels(Projection p) {
+    return p == Projection.MIP ? 1 : 3;
+  }
+}

@@ -1,0 +1,147 @@
+package org.volmr.render;
+
+import org.volmr.scene.Camera;
+import org.volmr.scene.Interpolation;
+import org.volmr.scene.Projection;
+import org.volmr.scene.Scene;
+import org.volmr.scene.TransferFunction;
+import org.volmr.volume.Volume;
+import org.volmr.volume.VolumeMeta;
+
+/**
+ * The ground truth: plain Java, double precision, the whole volume at once, on the same lattice
+ * ({@link FrameGeometry}) and with the same conventions as the OpenCL kernels. No Hadoop.
+ */
+public final class ReferenceRenderer {
+  private final Volume volume;
+  private final VolumeMeta meta;
+  private final Scene scene;
+
+  public ReferenceRenderer(Volume volume, VolumeMeta meta, Scene scene) {
+    this.volume = volume;
+    this.meta = meta;
+    this.scene = scene.validate();
+  }
+
+  /** Raw image of one frame (see {@link Compositing}): W*H*channels, row-major, row 0 at the top. */
+  public float[] renderRaw(int frame) {
+    FrameGeometry g = new FrameGeometry(scene, frame, meta);
+    Camera cam = g.camera();
+    Projection proj = scene.projectionMode();
+    Interpolation interp = scene.interpolationMode();
+    int w = cam.pixelsX();
+    int h = cam.pixelsY();
+    int ch = proj.channels();
+    float[] out = new float[w * h * ch];
+    double[] lo = Scene.boxLo(meta);
+    double[] hi = Scene.boxHi(meta);
+    double[] sp = meta.spacing;
+    double[] d = cam.dir();
+    double[] o = new double[3];
+    long[] range = new long[2];
+    double[][] tf = proj == Projection.DVR
+        ? scene.transferFunctionOrDefault().resolve(meta.valueRange[0], meta.valueRange[1]) : null;
+    double ratio = proj == Projection.DVR ? scene.step / scene.transferFunctionOrDefault().unitDistance : 0;
+    double[] rgba = new double[4];
+    for (int row = 0; row < h; row++) {
+      for (int col = 0; col < w; col++) {
+        int pix = row * w + col;
+        cam.rayOrigin(col, row, o);
+        boolean hit = g.range(o, lo, hi, range);
+        if (proj == Projection.MIP) {
+          double m = Double.NEGATIVE_INFINITY;
+          if (hit) {
+            for (long k = range[0]; k < range[1]; k++) {
+              double t = g.t(k);
+              m = Math.max(m, sample(interp, (o[0] + t * d[0]) / sp[0], (o[1] + t * d[1]) / sp[1], (o[2] + t * d[2]) / sp[2]));
+            }
+          }
+          out[pix] = (float) m;
+        } else {
+          double cr = 0;
+          double cg = 0;
+          double cb = 0;
+          double ca = 0;
+          if (hit) {
+            for (long k = range[0]; k < range[1]; k++) {
+              double t = g.t(k);
+              double v = sample(interp, (o[0] + t * d[0]) / sp[0], (o[1] + t * d[1]) / sp[1], (o[2] + t * d[2]) / sp[2]);
+              TransferFunction.evaluate(tf, v, rgba);
+              double a = correctOpacity(rgba[3], ratio);
+              double tr = 1 - ca;
+              cr += tr * rgba[0] * a;
+              cg += tr * rgba[1] * a;
+              cb += tr * rgba[2] * a;
+              ca += tr * a;
+              if (ca >= scene.ertThreshold) {
+                break;
+              }
+            }
+          }
+          out[4 * pix] = (float) cr;
+          out[4 * pix + 1] = (float) cg;
+          out[4 * pix + 2] = (float) cb;
+          out[4 * pix + 3] = (float) ca;
+        }
+      }
+    }
+    return out;
+  }
+
+  /** Final image of one frame (see {@link Compositing#finish}). */
+  public float[] render(int frame) {
+    int[] size = scene.imageSize(meta);
+    return Compositing.finish(scene.projectionMode(), renderRaw(frame), size[0] * size[1], scene, meta);
+  }
+
+  /** Opacity of a sample {@code ratio} unit distances thick: {@code 1 - (1 - a)^ratio}, stably. */
+  public static double correctOpacity(double a, double ratio) {
+    if (a <= 0) {
+      return 0;
+    }
+    if (a >= 1) {
+      return 1;
+    }
+    return -Math.expm1(ratio * Math.log1p(-a));
+  }
+
+  /** The volume's value at voxel coordinates (x, y, z), voxel centres at integers. */
+  public double sample(Interpolation interp, double x, double y, double z) {
+    int nx = volume.dim(0);
+    int ny = volume.dim(1);
+    int nz = volume.dim(2);
+    if (interp == Interpolation.NEAREST) {
+      return volume.get(nearest(x, nx), nearest(y, ny), nearest(z, nz));
+    }
+    double cx = clamp(x, nx);
+    double cy = clamp(y, ny);
+    double cz = clamp(z, nz);
+    int x0 = (int) Math.floor(cx);
+    int y0 = (int) Math.floor(cy);
+    int z0 = (int) Math.floor(cz);
+    int x1 = Math.min(x0 + 1, nx - 1);
+    int y1 = Math.min(y0 + 1, ny - 1);
+    int z1 = Math.min(z0 + 1, nz - 1);
+    double fx = cx - x0;
+    double fy = cy - y0;
+    double fz = cz - z0;
+    double c00 = lerp(volume.get(x0, y0, z0), volume.get(x1, y0, z0), fx);
+    double c10 = lerp(volume.get(x0, y1, z0), volume.get(x1, y1, z0), fx);
+    double c01 = lerp(volume.get(x0, y0, z1), volume.get(x1, y0, z1), fx);
+    double c11 = lerp(volume.get(x0, y1, z1), volume.get(x1, y1, z1), fx);
+    return lerp(lerp(c00, c10, fy), lerp(c01, c11, fy), fz);
+  }
+
+  private static int nearest(double q, int n) {
+    long i = (long) Math.floor(q + 0.5);
+    return (int) Math.max(0, Math.min(n - 1, i));
+  }
+
+  private static double clamp(double q, int n) {
+    return Math.max(0, Math.min(n - 1, q));
+  }
+
+  private static double lerp(double a, double b, double t) {
+    return a + (b - a) * t;
+  }
+}

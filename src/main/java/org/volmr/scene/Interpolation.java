@@ -1,0 +1,42 @@
+package org.volmr.scene;
+
+import java.util.Locale;
+
+/** How a sample position is turned into a value. */
+public enum Interpolation {
+  /** The voxel whose centre is nearest: {@code floor(p + 0.5)} per axis, clamped to the volume. */
+  NEAREST("nearest", "VOLMR_NEAREST"),
+  /** Trilinear over the 8 surrounding voxel centres, clamp-to-edge at the volume's faces. */
+  TRILINEAR("trilinear", "VOLMR_TRILINEAR");
+
+  private final String id;
+  private final String define;
+
+  Interpolation(String id, String define) {
+    this.id = id;
+    this.define = define;
+  }
+
+  public String id() {
+    return id;
+  }
+
+  public String define() {
+    return define;
+  }
+
+  public static Interpolation parse(String s) {
+    String n = s == null ? "" : s.trim().toLowerCase(Locale.ROOT);
+    for (Interpolation p : values()) {
+      if (p.id.equals(n)) {
+        return p;
+      }
+    }
+    throw new IllegalArgumentException("unknown interpolation '" + s + "': expected nearest or trilinear");
+  }
+
+  @Override
+  public String toString() {
+    return id;
+  }
+}

@@ -1,0 +1,60 @@
+package org.volmr.scene;
+
+import java.util.Locale;
+
+/**
+ * How samples along a ray combine into a pixel. Each projection says how many channels its
+ * fragments carry and whether fragments must arrive in depth order.
+ */
+public enum Projection {
+  /** Maximum intensity projection: one float in the volume's value units; order-free. */
+  MIP("mip", 1, false, "VOLMR_MIP"),
+  /** Front-to-back compositing with a 1D transfer function: premultiplied RGBA; needs depth order. */
+  DVR("dvr", 4, true, "VOLMR_DVR");
+
+  private final String id;
+  private final int channels;
+  private final boolean ordered;
+  private final String define;
+
+  Projection(String id, int channels, boolean ordered, String define) {
+    this.id = id;
+    this.channels = channels;
+    this.ordered = ordered;
+    this.define = define;
+  }
+
+  public String id() {
+    return id;
+  }
+
+  /** Floats per pixel in a fragment. */
+  public int channels() {
+    return channels;
+  }
+
+  /** Whether fragments of a pixel must be combined front to back. */
+  public boolean ordered() {
+    return ordered;
+  }
+
+  /** The kernel's {@code -D} flag for this blend mode. */
+  public String define() {
+    return define;
+  }
+
+  public static Projection parse(String s) {
+    String n = s == null ? "" : s.trim().toLowerCase(Locale.ROOT);
+    for (Projection p : values()) {
+      if (p.id.equals(n)) {
+        return p;
+      }
+    }
+    throw new IllegalArgumentException("unknown projection '" + s + "': expected mip or dvr");
+  }
+
+  @Override
+  public String toString() {
+    return id;
+  }
+}

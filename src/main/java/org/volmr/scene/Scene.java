@@ -1,0 +1,144 @@
+package org.volmr.scene;
+
+import com.fasterxml.jackson.annotation.JsonIgnore;
+import com.fasterxml.jackson.annotation.JsonIgnoreProperties;
+import com.fasterxml.jackson.annotation.JsonInclude;
+import com.fasterxml.jackson.databind.ObjectMapper;
+import java.io.IOException;
+import org.volmr.volume.VolumeMeta;
+
+/**
+ * What one render needs, and nothing more: projection, sampling, cameras per frame and (for DVR
+ * only) the transfer function. Serialised as JSON into the job configuration; the CLI flags fill
+ * it. Step sizes are in voxels of the smallest spacing.
+ */
+@JsonIgnoreProperties(ignoreUnknown = true)
+@JsonInclude(JsonInclude.Include.NON_NULL)
+public final class Scene {
+  private static final ObjectMapper JSON = new ObjectMapper();
+
+  public String projection = "mip";
+  public String interpolation = "trilinear";
+  /** Sample spacing along each ray in voxels (of the smallest spacing). */
+  public double step = 0.5;
+  /** Image size; 0 means the default for the view (see {@link Camera#defaultSize}). */
+  public int width;
+  public int height;
+  public String view = "+z";
+  public int frames = 1;
+  /** Total azimuth turned over all frames, degrees: frame i looks from view turned by i * orbit / frames. */
+  public double orbit;
+  public double zoom = 1.0;
+  /** DVR: a ray segment stops once its accumulated opacity reaches this (1 disables early termination). */
+  public double ertThreshold = 0.999;
+  /** DVR: null means {@link TransferFunction#defaultRamp()}. */
+  public TransferFunction transferFunction;
+  /** DVR: background colour the image is composited over. */
+  public double[] background = {0, 0, 0};
+
+  @JsonIgnore
+  public Projection projectionMode() {
+    return Projection.parse(projection);
+  }
+
+  @JsonIgnore
+  public Interpolation interpolationMode() {
+    return Interpolation.parse(interpolation);
+  }
+
+  /** Checks every field; messages name the field. */
+  public Scene validate() {
+    Projection p = projectionMode();
+    interpolationMode();
+    ViewSpec.parse(view);
+    if (!(step > 0) || !Double.isFinite(step)) {
+      throw new IllegalArgumentException("step must be a positive number of voxels, got " + step);
+    }
+    if (width < 0 || height < 0 || (width == 0) != (height == 0)) {
+      throw new IllegalArgumentException("size must be WxH with both at least 1, got " + width + "x" + height);
+    }
+    if ((long) width * height > 1L << 28) {
+      throw new IllegalArgumentException("size " + width + "x" + height + " is more than 2^28 pixels");
+    }
+    if (frames < 1) {
+      throw new IllegalArgumentException("frames must be at least 1, got " + frames);
+    }
+    if (!Double.isFinite(orbit)) {
+      throw new IllegalArgumentException("orbit must be finite, got " + orbit);
+    }
+    if (!(zoom > 0) || !Double.isFinite(zoom)) {
+      throw new IllegalArgumentException("zoom must be positive, got " + zoom);
+    }
+    if (!(ertThreshold > 0 && ertThreshold <= 1)) {
+      throw new IllegalArgumentException("ertThreshold must lie in (0, 1], got " + ertThreshold);
+    }
+    if (background == null || background.length != 3) {
+      throw new IllegalArgumentException("background must be [r, g, b]");
+    }
+    if (p == Projection.DVR && transferFunction != null) {
+      transferFunction.validate("transferFunction");
+    }
+    return this;
+  }
+
+  /** The view of frame {@code i}. */
+  public ViewSpec view(int frame) {
+    ViewSpec v = ViewSpec.parse(view);
+    return frames == 1 ? v : v.turned(orbit * frame / frames);
+  }
+
+  /** The resolved camera of frame {@code i} for a volume. */
+  public Camera camera(int frame, VolumeMeta meta) {
+    ViewSpec v = view(frame);
+    int[] size = imageSize(meta);
+    return Camera.frame(v, boxLo(meta), boxHi(meta), size[0], size[1], zoom);
+  }
+
+  /** Image width and height for a volume (the same for all frames). */
+  public int[] imageSize(VolumeMeta meta) {
+    if (width > 0) {
+      return new int[] {width, height};
+    }
+    return Camera.defaultSize(ViewSpec.parse(view), meta.dims);
+  }
+
+  /** DVR transfer function (the default ramp when none was given). */
+  public TransferFunction transferFunctionOrDefault() {
+    return transferFunction != null ? transferFunction : TransferFunction.defaultRamp();
+  }
+
+  /** Sample spacing in world units. */
+  public double worldStep(VolumeMeta meta) {
+    return step * meta.minSpacing();
+  }
+
+  /** World coordinates of the volume's low corner: {@code -0.5 * spacing}. */
+  public static double[] boxLo(VolumeMeta meta) {
+    double[] lo = new double[3];
+    for (int a = 0; a < 3; a++) {
+      lo[a] = -0.5 * meta.spacing[a];
+    }
+    return lo;
+  }
+
+  /** World coordinates of the volume's high corner: {@code (dim - 0.5) * spacing}. */
+  public static double[] boxHi(VolumeMeta meta) {
+    double[] hi = new double[3];
+    for (int a = 0; a < 3; a++) {
+      hi[a] = (meta.dims[a] - 0.5) * meta.spacing[a];
+    }
+    return hi;
+  }
+
+  public String toJson() {
+    try {
+      return JSON.writeValueAsString(this);
+    } catch (IOException e) {
+      throw new IllegalStateException("scene cannot be serialised", e);
+    }
+  }
+
+  public static Scene fromJson(String json) throws IOException {
+    return JSON.readValue(json, Scene.class).validate();
+  }
+}

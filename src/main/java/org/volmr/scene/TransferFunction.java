@@ -1,0 +1,155 @@
+package org.volmr.scene;
+
+import com.fasterxml.jackson.annotation.JsonIgnore;
+import com.fasterxml.jackson.annotation.JsonIgnoreProperties;
+import com.fasterxml.jackson.annotation.JsonProperty;
+import com.fasterxml.jackson.databind.ObjectMapper;
+import java.io.IOException;
+import java.io.InputStream;
+import java.util.ArrayList;
+import java.util.List;
+
+/**
+ * A 1D transfer function: control points (value, r, g, b, opacity), piecewise linear between
+ * them, constant beyond the first and last. Colours and opacities lie in [0, 1]. The opacity of a
+ * point is the opacity of a slab {@code unitDistance} voxels thick (of the smallest spacing);
+ * samples {@code step} voxels apart get {@code 1 - (1 - a)^(step / unitDistance)}, computed as
+ * {@code -expm1(r * log1p(-a))}. With {@code space = "normalized"} values are fractions of the
+ * volume's value range.
+ *
+ * <p>File format (JSON): {@code {"space": "value"|"normalized", "unitDistance": 1.0,
+ * "points": [{"value": v, "color": [r, g, b], "opacity": a}, ...]}}.
+ */
+@JsonIgnoreProperties(ignoreUnknown = true)
+public final class TransferFunction {
+  private static final ObjectMapper JSON = new ObjectMapper();
+
+  /** One control point. */
+  @JsonIgnoreProperties(ignoreUnknown = true)
+  public static final class Point {
+    public double value;
+    public double[] color;
+    public double opacity;
+
+    public Point() {}
+
+    public Point(double value, double r, double g, double b, double opacity) {
+      this.value = value;
+      this.color = new double[] {r, g, b};
+      this.opacity = opacity;
+    }
+  }
+
+  @JsonProperty
+  public String space = "value";
+  @JsonProperty
+  public double unitDistance = 1.0;
+  @JsonProperty
+  public List<Point> points = new ArrayList<>();
+
+  /**
+   * The default used without {@code --tf}: over the value range [lo, hi], transparent below 20%,
+   * blue at 20%, orange with opacity 0.05 at 60%, white with opacity 0.3 at the maximum.
+   */
+  public static TransferFunction defaultRamp() {
+    TransferFunction tf = new TransferFunction();
+    tf.space = "normalized";
+    tf.points.add(new Point(0.0, 0, 0, 0, 0));
+    tf.points.add(new Point(0.2, 0.23, 0.30, 0.75, 0));
+    tf.points.add(new Point(0.6, 0.90, 0.55, 0.25, 0.05));
+    tf.points.add(new Point(1.0, 1, 1, 1, 0.3));
+    return tf;
+  }
+
+  /** Reads and validates a transfer-function file. */
+  public static TransferFunction read(InputStream in, String name) throws IOException {
+    TransferFunction tf;
+    try {
+      tf = JSON.readValue(in, TransferFunction.class);
+    } catch (com.fasterxml.jackson.core.JacksonException e) {
+      throw new IOException(name + ": not a transfer function: " + e.getOriginalMessage(), e);
+    }
+    tf.validate(name);
+    return tf;
+  }
+
+  /** Checks every field; the message names {@code source} and the bad field. */
+  public void validate(String source) {
+    if (!"value".equals(space) && !"normalized".equals(space)) {
+      throw new IllegalArgumentException(source + ": space is '" + space + "', expected value or normalized");
+    }
+    if (!(unitDistance > 0) || !Double.isFinite(unitDistance)) {
+      throw new IllegalArgumentException(source + ": unitDistance must be positive, got " + unitDistance);
+    }
+    if (points == null || points.isEmpty()) {
+      throw new IllegalArgumentException(source + ": points must hold at least one control point");
+    }
+    for (int i = 0; i < points.size(); i++) {
+      Point p = points.get(i);
+      String at = source + ": points[" + i + "]";
+      if (!Double.isFinite(p.value)) {
+        throw new IllegalArgumentException(at + ".value must be finite");
+      }
+      if (i > 0 && p.value < points.get(i - 1).value) {
+        throw new IllegalArgumentException(at + ".value " + p.value + " is below the previous point's " + points.get(i - 1).value);
+      }
+      if (p.color == null || p.color.length != 3) {
+        throw new IllegalArgumentException(at + ".color must be [r, g, b]");
+      }
+      for (double c : p.color) {
+        if (!(c >= 0 && c <= 1)) {
+          throw new IllegalArgumentException(at + ".color components must lie in [0, 1], got " + c);
+        }
+      }
+      if (!(p.opacity >= 0 && p.opacity <= 1)) {
+        throw new IllegalArgumentException(at + ".opacity must lie in [0, 1], got " + p.opacity);
+      }
+    }
+  }
+
+  /** Control points in value units for a volume whose values span [lo, hi]: rows of (v, r, g, b, a). */
+  @JsonIgnore
+  public double[][] resolve(double lo, double hi) {
+    double[][] out = new double[points.size()][];
+    boolean norm = "normalized".equals(space);
+    for (int i = 0; i < out.length; i++) {
+      Point p = points.get(i);
+      double v = norm ? lo + p.value * (hi - lo) : p.value;
+      out[i] = new double[] {v, p.color[0], p.color[1], p.color[2], p.opacity};
+    }
+    return out;
+  }
+
+  /**
+   * Evaluates resolved control points at {@code v} into {@code rgba}, exactly as the kernel does:
+   * below the first and above the last point constant, linear in between.
+   */
+  public static void evaluate(double[][] pts, double v, double[] rgba) {
+    int n = pts.length;
+    if (v <= pts[0][0]) {
+      copy(pts[0], rgba);
+      return;
+    }
+    if (v >= pts[n - 1][0]) {
+      copy(pts[n - 1], rgba);
+      return;
+    }
+    int j = 0;
+    while (j + 1 < n && pts[j + 1][0] <= v) {
+      j++;
+    }
+    double[] a = pts[j];
+    double[] b = pts[j + 1];
+    double span = b[0] - a[0];
+    double t = span > 0 ? (v - a[0]) / span : 1;
+    for (int c = 0; c < 4; c++) {
+      rgba[c] = a[c + 1] + (b[c + 1] - a[c + 1]) * t;
+    }
+  }
+
+  private static void copy(double[] p, double[] rgba) {
+    for (int c = 0; c < 4; c++) {
+      rgba[c] = p[c + 1];
+    }
+  }
+}

@@ -1,0 +1,179 @@
+package org.volmr.volume;
+
+import java.io.IOException;
+import java.util.Arrays;
+import org.apache.hadoop.conf.Configuration;
+import org.apache.hadoop.fs.FileSystem;
+import org.apache.hadoop.fs.Path;
+import org.apache.hadoop.io.IntWritable;
+import org.apache.hadoop.io.SequenceFile;
+import org.volmr.mapreduce.SubVolumeValue;
+
+/**
+ * Cuts a {@link VolumeSource} into bricks with ghost voxels and writes a bricked volume to a
+ * directory on any Hadoop FileSystem: {@code bricks.seq} (SequenceFile of brick index to
+ * {@link SubVolumeValue}) and, last, {@code volume.json}. The source is read once, slice by slice;
+ * only one layer of bricks (brick size plus twice the ghost width in z) is held in memory. On any
+ * failure the output directory is removed, so a directory holding {@code volume.json} is complete.
+ */
+public final class BrickImporter {
+  private final Configuration conf;
+
+  public BrickImporter(Configuration conf) {
+    this.conf = conf;
+  }
+
+  /**
+   * Imports {@code src} into {@code outDir}, which must not exist.
+   *
+   * @throws IllegalArgumentException for a bad brick size, ghost width or an existing output
+   * @throws IOException for bad voxel data (non-finite floats, truncated source) or I/O failure
+   */
+  public VolumeMeta importVolume(VolumeSource src, int[] brickSize, int ghost, Path outDir) throws IOException {
+    int[] dims = src.dims();
+    BrickGrid grid = new BrickGrid(dims, brickSize, ghost);
+    FileSystem fs = outDir.getFileSystem(conf);
+    if (fs.exists(outDir)) {
+      throw new IllegalArgumentException("output directory " + outDir + " already exists: choose a new one or remove it");
+    }
+    if (!fs.mkdirs(outDir)) {
+      throw new IOException("could not create output directory " + outDir);
+    }
+    boolean done = false;
+    try {
+      VolumeMeta meta = writeBricks(src, grid, fs, outDir);
+      meta.write(conf, outDir);
+      done = true;
+      return meta;
+    } finally {
+      if (!done) {
+        fs.delete(outDir, true);
+      }
+    }
+  }
+
+  private VolumeMeta writeBricks(VolumeSource src, BrickGrid grid, FileSystem fs, Path outDir) throws IOException {
+    int[] dims = grid.dims();
+    DType dtype = src.dtype();
+    int bpv = dtype.bytes();
+    long sliceBytesL = (long) dims[0] * dims[1] * bpv;
+    if (sliceBytesL > Integer.MAX_VALUE) {
+      throw new IllegalArgumentException(src.name() + ": one z-slice is " + sliceBytesL + " bytes, more than 2 GiB");
+    }
+    int sliceBytes = (int) sliceBytesL;
+    int[] counts = grid.counts();
+    int[] bs = grid.brickSize();
+    int ghost = grid.ghost();
+
+    VolumeMeta meta = new VolumeMeta();
+    meta.source = src.name();
+    meta.dims = dims;
+    meta.spacing = src.spacing().clone();
+    meta.dtype = dtype.id();
+    meta.brickSize = bs;
+    meta.ghost = ghost;
+    BrickInfo[] infos = new BrickInfo[grid.brickCount()];
+    double vmin = Double.POSITIVE_INFINITY;
+    double vmax = Double.NEGATIVE_INFINITY;
+
+    // Rolling window of z-slices [winLo, winLo + window.length) read so far.
+    int windowDepth = Math.min(dims[2], bs[2] + 2 * ghost);
+    byte[][] window = new byte[windowDepth][];
+    int nextZ = 0; // next slice to read from the source
+
+    Path bricksPath = new Path(outDir, VolumeMeta.BRICKS_FILE);
+    IntWritable key = new IntWritable();
+    SubVolumeValue value = new SubVolumeValue();
+    try (SequenceFile.Writer writer = SequenceFile.createWriter(conf,
+        SequenceFile.Writer.file(bricksPath),
+        SequenceFile.Writer.keyClass(IntWritable.class),
+        SequenceFile.Writer.valueClass(SubVolumeValue.class),
+        SequenceFile.Writer.compression(SequenceFile.CompressionType.NONE))) {
+      for (int k = 0; k < counts[2]; k++) {
+        int first = grid.index(0, 0, k);
+        int zLo = grid.storedOrigin(first)[2];
+        int zHi = zLo + grid.storedSize(first)[2];
+        while (nextZ < zHi) {
+          byte[] slice = window[nextZ % windowDepth];
+          if (slice == null) {
+            slice = new byte[sliceBytes];
+            window[nextZ % windowDepth] = slice;
+          }
+          src.readSlices(1, slice, 0);
+          checkFinite(src, dtype, slice, dims, nextZ);
+          nextZ++;
+        }
+        for (int j = 0; j < counts[1]; j++) {
+          for (int i = 0; i < counts[0]; i++) {
+            int b = grid.index(i, j, k);
+            int[] so = grid.storedOrigin(b);
+            int[] ss = grid.storedSize(b);
+            byte[] data = new byte[ss[0] * ss[1] * ss[2] * bpv];
+            int rowBytes = ss[0] * bpv;
+            double bmin = Double.POSITIVE_INFINITY;
+            double bmax = Double.NEGATIVE_INFINITY;
+            for (int z = 0; z < ss[2]; z++) {
+              byte[] slice = window[(so[2] + z) % windowDepth];
+              for (int y = 0; y < ss[1]; y++) {
+                int srcOff = (((so[1] + y) * dims[0]) + so[0]) * bpv;
+                int dstOff = ((z * ss[1]) + y) * rowBytes;
+                System.arraycopy(slice, srcOff, data, dstOff, rowBytes);
+              }
+            }
+            int n = ss[0] * ss[1] * ss[2];
+            for (int v = 0; v < n; v++) {
+              double x = dtype.get(data, v);
+              if (x < bmin) {
+                bmin = x;
+              }
+              if (x > bmax) {
+                bmax = x;
+              }
+            }
+            value.set(b, dtype, ss, data, data.length);
+            key.set(b);
+            BrickInfo info = new BrickInfo();
+            info.index = b;
+            info.grid = new int[] {i, j, k};
+            info.origin = grid.origin(b);
+            info.size = grid.size(b);
+            info.storedOrigin = so;
+            info.storedSize = ss;
+            info.min = bmin;
+            info.max = bmax;
+            info.crc32c = value.crc32c();
+            info.offset = writer.getLength();
+            writer.append(key, value);
+            infos[b] = info;
+            vmin = Math.min(vmin, bmin);
+            vmax = Math.max(vmax, bmax);
+          }
+        }
+      }
+      writer.hsync();
+      long end = writer.getLength();
+      for (int b = 0; b < infos.length; b++) {
+        long next = b + 1 < infos.length ? infos[b + 1].offset : end;
+        infos[b].length = next - infos[b].offset;
+      }
+    }
+    meta.valueRange = new double[] {vmin, vmax};
+    meta.bricks = Arrays.asList(infos);
+    return meta;
+  }
+
+  /** VolMR's policy for non-finite floats: rejected at import, naming the first bad voxel. */
+  private static void checkFinite(VolumeSource src, DType dtype, byte[] slice, int[] dims, int z) throws IOException {
+    if (!dtype.isFloat()) {
+      return;
+    }
+    int n = dims[0] * dims[1];
+    for (int v = 0; v < n; v++) {
+      double x = dtype.get(slice, v);
+      if (!Double.isFinite(x)) {
+        throw new VolumeFormatException(src.name(), "voxel (" + (v % dims[0]) + "," + (v / dims[0]) + "," + z + ") is "
+            + x + ": VolMR rejects NaN and Inf at import (replace them, e.g. with the volume's minimum)");
+      }
+    }
+  }
+}

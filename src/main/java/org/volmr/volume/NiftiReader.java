@@ -1,0 +1,200 @@
+package org.volmr.volume;
+
+import java.io.EOFException;
+import java.io.IOException;
+import java.io.InputStream;
+import java.nio.ByteBuffer;
+import java.nio.ByteOrder;
+import java.nio.charset.StandardCharsets;
+import java.nio.file.Path;
+import java.util.zip.GZIPInputStream;
+import java.util.zip.ZipException;
+
+/**
+ * Reads single-file NIfTI-1 volumes ({@code .nii}, and gzip-compressed {@code .nii.gz}: gzip is
+ * recognised by its magic bytes {@code 1f 8b}, whatever the name).
+ *
+ * <p>The byte order comes from {@code sizeof_hdr} (348 read little- or big-endian); the magic
+ * must be {@code n+1}. {@code dim[0]} must be 3, or 4 or 5 with the extra dims 1; dims are
+ * {@code dim[1..3]}, spacing {@code |pixdim[1..3]|} (1 where 0 or not finite). Datatypes: 2
+ * uint8, 4 int16, 8 int32, 16 float32, 64 float64, 256 int8, 512 uint16, 768 uint32. Voxels
+ * start at {@code vox_offset}. Where {@code scl_slope} is non-zero, finite and the pair is not
+ * the identity (slope 1, intercept 0), voxels are delivered as FLOAT32
+ * {@code stored * scl_slope + scl_inter}; otherwise in the stored type. Orientation (qform,
+ * sform) is not applied: voxels come in stored order.
+ */
+public final class NiftiReader {
+  /** Bytes of the NIfTI-1 header. */
+  static final int HEADER_BYTES = 348;
+
+  private NiftiReader() {}
+
+  /**
+   * Opens a NIfTI-1 file.
+   *
+   * @return a source delivering the voxels little-endian, FLOAT32 where the header scales them
+   * @throws VolumeFormatException naming the file and the fault: missing file, not NIfTI-1, a
+   *     two-file ({@code ni1}) header, unsupported dimension or datatype, truncated data
+   */
+  public static VolumeSource open(Path file) throws IOException {
+    String name = file.toString();
+    long fileSize = RawReader.fileSize(file);
+    InputStream in = RawReader.openFile(file);
+    try {
+      in.mark(2);
+      boolean gzip = in.read() == 0x1f && in.read() == 0x8b;
+      in.reset();
+      if (gzip) {
+        try {
+          in = new GZIPInputStream(in, RawReader.BUFFER_BYTES);
+        } catch (EOFException | ZipException e) {
+          throw new VolumeFormatException(name, "bad gzip data: " + e.getMessage(), e);
+        }
+      }
+      return open(name, in, gzip ? -1 : fileSize);
+    } catch (IOException | RuntimeException | Error e) {
+      RawReader.closeSuppressing(in, e);
+      throw e;
+    }
+  }
+
+  /**
+   * Reads the header from {@code in} and returns a source positioned at the first voxel.
+   *
+   * @param fileSize bytes of the uncompressed file, or -1 when compressed (checked while reading)
+   */
+  private static VolumeSource open(String name, InputStream in, long fileSize) throws IOException {
+    byte[] h = new byte[HEADER_BYTES];
+    int got = readAtMost(name, in, h);
+    if (got < 4) {
+      throw new VolumeFormatException(name, "not a NIfTI-1 file: " + got + " bytes, expected a "
+          + HEADER_BYTES + "-byte header");
+    }
+    ByteBuffer b = ByteBuffer.wrap(h).order(ByteOrder.LITTLE_ENDIAN);
+    int sizeofHdr = b.getInt(0);
+    if (sizeofHdr != HEADER_BYTES) {
+      b.order(ByteOrder.BIG_ENDIAN);
+      if (b.getInt(0) != HEADER_BYTES) {
+        if (sizeofHdr == 540 || b.getInt(0) == 540) {
+          throw new VolumeFormatException(name, "NIfTI-2 (sizeof_hdr 540) is not supported: expected NIfTI-1");
+        }
+        throw new VolumeFormatException(name, "not a NIfTI-1 file: sizeof_hdr is " + sizeofHdr
+            + ", expected " + HEADER_BYTES);
+      }
+    }
+    if (got < HEADER_BYTES) {
+      throw new VolumeFormatException(name, "truncated: header is " + got + " bytes, expected " + HEADER_BYTES);
+    }
+    String magic = new String(h, 344, 4, StandardCharsets.ISO_8859_1);
+    if (magic.equals("ni1\0")) {
+      throw new VolumeFormatException(name, "magic is 'ni1': a two-file NIfTI-1 header (.hdr/.img);"
+          + " expected a single-file 'n+1' .nii");
+    }
+    if (!magic.equals("n+1\0")) {
+      throw new VolumeFormatException(name, "not a single-file NIfTI-1: magic is '"
+          + magic.replaceAll("[^\\x20-\\x7e]", "?") + "', expected 'n+1'");
+    }
+    short[] dim = new short[8];
+    for (int i = 0; i < 8; i++) {
+      dim[i] = b.getShort(40 + 2 * i);
+    }
+    int rank = dim[0];
+    boolean scalar3d = rank == 3 || ((rank == 4 || rank == 5) && dim[4] == 1 && (rank == 4 || dim[5] == 1));
+    if (!scalar3d) {
+      StringBuilder dims = new StringBuilder();
+      for (int i = 1; i <= Math.min(Math.max(rank, 0), 7); i++) {
+        dims.append(i > 1 ? "," : "").append(dim[i]);
+      }
+      throw new VolumeFormatException(name, "dim[0] is " + rank + " (dims " + dims
+          + "): only 3-D scalar volumes are supported (dim[0] 3, or 4/5 with the extra dims 1)");
+    }
+    int[] dims = {dim[1], dim[2], dim[3]};
+    if (dims[0] < 1 || dims[1] < 1 || dims[2] < 1) {
+      throw new VolumeFormatException(name, "dims " + dims[0] + "," + dims[1] + "," + dims[2]
+          + ": expected each at least 1");
+    }
+    short datatype = b.getShort(70);
+    DType stored = dtype(name, datatype);
+    double[] spacing = new double[3];
+    for (int i = 0; i < 3; i++) {
+      double p = Math.abs(b.getFloat(76 + 4 * (i + 1)));
+      spacing[i] = p > 0 && !Double.isInfinite(p) ? p : 1;
+    }
+    float voxOffset = b.getFloat(108);
+    if (!(voxOffset >= HEADER_BYTES) || voxOffset != Math.rint(voxOffset) || voxOffset > 1e15f) {
+      throw new VolumeFormatException(name, "vox_offset is " + voxOffset
+          + ": expected a whole number of bytes, at least " + HEADER_BYTES);
+    }
+    long offset = (long) voxOffset;
+    double slope = b.getFloat(112);
+    double inter = b.getFloat(116);
+    if (!Double.isFinite(inter)) {
+      inter = 0;
+    }
+    boolean scaled = slope != 0 && Double.isFinite(slope) && (slope != 1 || inter != 0);
+    long expected = (long) dims[0] * dims[1] * dims[2] * stored.bytes();
+    if (fileSize >= 0 && fileSize - offset < expected) {
+      throw new VolumeFormatException(name, "truncated: expected " + expected + " bytes of voxel data from byte "
+          + offset + ", found " + Math.max(0, fileSize - offset));
+    }
+    long skip = offset - HEADER_BYTES;
+    long skipped;
+    try {
+      skipped = RawReader.skipFully(in, skip);
+    } catch (EOFException e) {
+      skipped = -1;
+    }
+    if (skipped != skip) {
+      throw new VolumeFormatException(name, "truncated: data ends before vox_offset " + offset
+          + "; expected " + expected + " bytes of voxel data, found 0");
+    }
+    return new RawReader.StreamSource(name, in, dims, spacing, stored, b.order() == ByteOrder.BIG_ENDIAN,
+        scaled, slope, inter);
+  }
+
+  /** Maps a NIfTI-1 datatype code to a DType. */
+  static DType dtype(String name, int code) throws VolumeFormatException {
+    switch (code) {
+      case 2:
+        return DType.UINT8;
+      case 4:
+        return DType.INT16;
+      case 8:
+        return DType.INT32;
+      case 16:
+        return DType.FLOAT32;
+      case 64:
+        return DType.FLOAT64;
+      case 256:
+        return DType.INT8;
+      case 512:
+        return DType.UINT16;
+      case 768:
+        return DType.UINT32;
+      default:
+        throw new VolumeFormatException(name, "unsupported NIfTI datatype " + code
+            + ": expected a scalar type (2 uint8, 4 int16, 8 int32, 16 float32, 64 float64, 256 int8,"
+            + " 512 uint16, 768 uint32)");
+    }
+  }
+
+  /** Reads up to {@code dst.length} bytes; fewer only where the stream ends. */
+  private static int readAtMost(String name, InputStream in, byte[] dst) throws IOException {
+    int done = 0;
+    try {
+      while (done < dst.length) {
+        int k = in.read(dst, done, dst.length - done);
+        if (k < 0) {
+          break;
+        }
+        done += k;
+      }
+    } catch (EOFException e) {
+      // a gzip stream cut inside its compressed data: what was decoded so far counts
+      return done;
+    } catch (ZipException e) {
+      throw new VolumeFormatException(name, "corrupt gzip data in the header: " + e.getMessage(), e);
+    }
+    return done;
+  }
+}

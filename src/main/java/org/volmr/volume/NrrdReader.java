@@ -1,0 +1,439 @@
+package org.volmr.volume;
+
+import java.io.ByteArrayOutputStream;
+import java.io.EOFException;
+import java.io.IOException;
+import java.io.InputStream;
+import java.nio.charset.StandardCharsets;
+import java.nio.file.Path;
+import java.util.HashMap;
+import java.util.Locale;
+import java.util.Map;
+import java.util.regex.Matcher;
+import java.util.regex.Pattern;
+import java.util.zip.GZIPInputStream;
+import java.util.zip.ZipException;
+
+/**
+ * Reads 3-D scalar NRRD volumes (NRRD0001 to NRRD0005): {@code .nrrd} with attached data and
+ * {@code .nhdr} with a detached {@code data file} (resolved against the header's folder).
+ *
+ * <p>Understood fields: {@code type} (the usual C, stdint and short spellings of 8-, 16- and
+ * 32-bit integers, {@code float}, {@code double}), {@code dimension} (must be 3), {@code sizes},
+ * {@code encoding} ({@code raw} or {@code gzip}/{@code gz}), {@code endian} ({@code little} or
+ * {@code big}; big-endian data is delivered little-endian), {@code spacings} or
+ * {@code space directions} (spacing is the length of each axis vector; 1 where absent),
+ * {@code byte skip} ({@code -1} allowed for raw: data at the end of the file; for gzip it is
+ * applied to the decompressed data), {@code line skip} (applied to the data file as stored) and
+ * {@code data file}. Comments ({@code #}), key/value pairs ({@code :=}) and other fields are
+ * ignored. The voxel data is streamed: nothing beyond the header is read at open.
+ */
+public final class NrrdReader {
+  private static final int MAX_LINE_BYTES = 1 << 20;
+  private static final int MAX_HEADER_BYTES = 16 << 20;
+  private static final Pattern VECTOR = Pattern.compile("none|\\(([^)]*)\\)");
+
+  private NrrdReader() {}
+
+  /**
+   * Opens a NRRD file ({@code .nrrd} or {@code .nhdr}).
+   *
+   * @return a source delivering the voxels little-endian in the stored type
+   * @throws VolumeFormatException naming the file and the fault: missing file, bad magic,
+   *     unknown type, unsupported dimension or encoding, missing fields, truncated data
+   */
+  public static VolumeSource open(Path file) throws IOException {
+    String name = file.toString();
+    InputStream in = RawReader.openFile(file);
+    try {
+      return open(file, name, in);
+    } catch (IOException | RuntimeException | Error e) {
+      RawReader.closeSuppressing(in, e);
+      throw e;
+    }
+  }
+
+  /** Parses the header from {@code in}; on success the returned source owns the data stream. */
+  private static VolumeSource open(Path file, String name, InputStream in) throws IOException {
+    long[] pos = {0};
+    String magic = readLine(in, pos, name, 64);
+    if (magic == null || !magic.startsWith("NRRD")) {
+      throw new VolumeFormatException(name, "not a NRRD file: first line is '"
+          + preview(magic) + "', expected NRRD0001 to NRRD0005");
+    }
+    if (!magic.matches("NRRD000[1-5]")) {
+      throw new VolumeFormatException(name, "unsupported NRRD version '" + preview(magic)
+          + "': expected NRRD0001 to NRRD0005");
+    }
+    Map<String, String> fields = new HashMap<>();
+    while (true) {
+      String line = readLine(in, pos, name, MAX_LINE_BYTES);
+      if (line == null || line.isEmpty()) {
+        break;
+      }
+      if (pos[0] > MAX_HEADER_BYTES) {
+        throw new VolumeFormatException(name, "header is longer than " + MAX_HEADER_BYTES
+            + " bytes without the blank line that ends it");
+      }
+      if (line.startsWith("#")) {
+        continue;
+      }
+      int colon = line.indexOf(':');
+      if (colon < 0) {
+        throw new VolumeFormatException(name, "malformed header line '" + preview(line)
+            + "': expected 'field: value', 'key:=value' or a '#' comment");
+      }
+      if (colon + 1 < line.length() && line.charAt(colon + 1) == '=') {
+        continue; // key/value pair
+      }
+      String field = line.substring(0, colon).replaceAll("\\s+", "").toLowerCase(Locale.ROOT);
+      fields.put(field, line.substring(colon + 1).trim());
+    }
+
+    DType dtype = parseType(name, require(name, fields, "type"));
+    int dimension = parseInt(name, "dimension", require(name, fields, "dimension"));
+    if (dimension != 3) {
+      throw new VolumeFormatException(name, "dimension is " + dimension
+          + ": only 3-dimensional scalar volumes are supported");
+    }
+    int[] dims = parseSizes(name, require(name, fields, "sizes"));
+    double[] spacing = parseSpacing(name, fields);
+    String encoding = fields.getOrDefault("encoding", "");
+    boolean gzip;
+    switch (encoding.toLowerCase(Locale.ROOT)) {
+      case "raw":
+        gzip = false;
+        break;
+      case "gzip":
+      case "gz":
+        gzip = true;
+        break;
+      default:
+        if (!fields.containsKey("encoding")) {
+          throw new VolumeFormatException(name, "missing 'encoding' field: expected raw or gzip");
+        }
+        throw new VolumeFormatException(name, "unsupported encoding '" + encoding + "': expected raw or gzip");
+    }
+    boolean bigEndian = false;
+    String endian = fields.get("endian");
+    if (endian != null) {
+      switch (endian.toLowerCase(Locale.ROOT)) {
+        case "little":
+          break;
+        case "big":
+          bigEndian = true;
+          break;
+        default:
+          throw new VolumeFormatException(name, "unknown endian '" + endian + "': expected little or big");
+      }
+    } else if (dtype.bytes() > 1) {
+      throw new VolumeFormatException(name, "missing 'endian' field, needed for " + dtype.bytes()
+          + "-byte type " + dtype);
+    }
+    long lineSkip = fields.containsKey("lineskip") ? parseLong(name, "line skip", fields.get("lineskip")) : 0;
+    if (lineSkip < 0) {
+      throw new VolumeFormatException(name, "line skip is " + lineSkip + ": expected a count of at least 0");
+    }
+    long byteSkip = fields.containsKey("byteskip") ? parseLong(name, "byte skip", fields.get("byteskip")) : 0;
+    if (byteSkip < -1 || (byteSkip == -1 && gzip)) {
+      throw new VolumeFormatException(name, "byte skip is " + byteSkip
+          + (gzip ? ": expected at least 0 with gzip encoding" : ": expected -1 or at least 0"));
+    }
+    long expected = (long) dims[0] * dims[1] * dims[2] * dtype.bytes();
+
+    // Locate the data: attached after the blank line, or in a detached file.
+    InputStream data = in;
+    String dataName = name;
+    long dataPos = pos[0];
+    long dataSize;
+    String dataFile = fields.get("datafile");
+    if (dataFile != null) {
+      Path dataPath = dataFile(file, name, dataFile);
+      dataName = dataPath.toString();
+      dataSize = RawReader.fileSize(dataPath);
+      in.close();
+      data = RawReader.openFile(dataPath);
+      dataPos = 0;
+    } else {
+      dataSize = RawReader.fileSize(file);
+    }
+    try {
+      for (long i = 0; i < lineSkip; i++) {
+        long n = skipLine(data);
+        if (n < 0) {
+          throw new VolumeFormatException(dataName, "truncated: line skip " + lineSkip
+              + " passes the end of the file after " + i + " lines; expected " + expected
+              + " bytes of voxel data, found 0");
+        }
+        dataPos += n;
+      }
+      if (gzip) {
+        InputStream z;
+        try {
+          z = new GZIPInputStream(data, RawReader.BUFFER_BYTES);
+        } catch (EOFException e) {
+          throw new VolumeFormatException(name, "truncated: expected " + expected
+              + " bytes of voxel data, found 0 (no gzip data in " + dataName + ")", e);
+        } catch (ZipException e) {
+          throw new VolumeFormatException(name, "encoding is gzip but " + dataName
+              + " holds no gzip data at byte " + dataPos + ": " + e.getMessage(), e);
+        }
+        data = z;
+        long skipped;
+        try {
+          skipped = RawReader.skipFully(data, byteSkip);
+        } catch (EOFException e) {
+          skipped = -1;
+        }
+        if (skipped != byteSkip) {
+          throw new VolumeFormatException(name, "truncated: gzip data of " + dataName
+              + " ends inside the byte skip of " + byteSkip + "; expected " + expected
+              + " bytes of voxel data, found 0");
+        }
+      } else {
+        long skip = byteSkip == -1 ? dataSize - expected - dataPos : byteSkip;
+        long found = Math.max(0, dataSize - dataPos - Math.max(0, skip));
+        if (skip < 0 || found < expected) {
+          throw new VolumeFormatException(dataName, "truncated: expected " + expected
+              + " bytes of voxel data, found " + found
+              + (dataName.equals(name) ? "" : " (data file of " + name + ")"));
+        }
+        if (RawReader.skipFully(data, skip) != skip) {
+          throw new VolumeFormatException(dataName, "truncated: ended inside the byte skip of " + skip);
+        }
+      }
+      return new RawReader.StreamSource(name, data, dims, spacing, dtype, bigEndian, false, 1, 0);
+    } catch (IOException | RuntimeException | Error e) {
+      if (data != in) {
+        RawReader.closeSuppressing(data, e);
+      }
+      throw e;
+    }
+  }
+
+  private static Path dataFile(Path header, String name, String value) throws VolumeFormatException {
+    String[] tokens = value.trim().split("\\s+");
+    if (value.trim().isEmpty()) {
+      throw new VolumeFormatException(name, "'data file' field is empty");
+    }
+    if (tokens[0].equals("LIST") || (tokens.length >= 4 && tokens[0].contains("%"))) {
+      throw new VolumeFormatException(name, "data file '" + preview(value)
+          + "': volumes split over several data files are not supported; expected one file name");
+    }
+    Path folder = header.toAbsolutePath().getParent();
+    Path p = Path.of(value.trim());
+    return p.isAbsolute() || folder == null ? p : folder.resolve(p);
+  }
+
+  /** Maps a NRRD type name (any of its spellings) to a DType. */
+  static DType parseType(String name, String type) throws VolumeFormatException {
+    String t = type.trim().toLowerCase(Locale.ROOT).replaceAll("\\s+", " ");
+    switch (t) {
+      case "signed char":
+      case "int8":
+      case "int8_t":
+        return DType.INT8;
+      case "uchar":
+      case "unsigned char":
+      case "uint8":
+      case "uint8_t":
+        return DType.UINT8;
+      case "short":
+      case "short int":
+      case "signed short":
+      case "signed short int":
+      case "int16":
+      case "int16_t":
+        return DType.INT16;
+      case "ushort":
+      case "unsigned short":
+      case "unsigned short int":
+      case "uint16":
+      case "uint16_t":
+        return DType.UINT16;
+      case "int":
+      case "signed int":
+      case "int32":
+      case "int32_t":
+        return DType.INT32;
+      case "uint":
+      case "unsigned int":
+      case "uint32":
+      case "uint32_t":
+        return DType.UINT32;
+      case "float":
+        return DType.FLOAT32;
+      case "double":
+        return DType.FLOAT64;
+      case "longlong":
+      case "long long":
+      case "long long int":
+      case "signed long long":
+      case "signed long long int":
+      case "int64":
+      case "int64_t":
+      case "ulonglong":
+      case "unsigned long long":
+      case "unsigned long long int":
+      case "uint64":
+      case "uint64_t":
+        throw new VolumeFormatException(name, "NRRD type '" + type
+            + "' is not supported: 64-bit integers have no voxel type here; convert to float or double");
+      default:
+        throw new VolumeFormatException(name, "unknown NRRD type '" + type
+            + "': expected an 8-, 16- or 32-bit integer type, float or double");
+    }
+  }
+
+  private static int[] parseSizes(String name, String value) throws VolumeFormatException {
+    String[] tokens = value.trim().split("\\s+");
+    if (tokens.length != 3) {
+      throw new VolumeFormatException(name, "sizes '" + value + "': expected 3 sizes for dimension 3");
+    }
+    int[] dims = new int[3];
+    for (int i = 0; i < 3; i++) {
+      long v = parseLong(name, "sizes", tokens[i]);
+      if (v < 1 || v > Integer.MAX_VALUE) {
+        throw new VolumeFormatException(name, "sizes '" + value + "': each size must be between 1 and "
+            + Integer.MAX_VALUE);
+      }
+      dims[i] = (int) v;
+    }
+    return dims;
+  }
+
+  private static double[] parseSpacing(String name, Map<String, String> fields) throws VolumeFormatException {
+    double[] s = {1, 1, 1};
+    String dirs = fields.get("spacedirections");
+    if (dirs != null) {
+      Matcher m = VECTOR.matcher(dirs);
+      int axis = 0;
+      int end = 0;
+      while (m.find()) {
+        if (!dirs.substring(end, m.start()).isBlank() || axis >= 3) {
+          throw new VolumeFormatException(name, "space directions '" + dirs
+              + "': expected 3 vectors like (1,0,0) or 'none'");
+        }
+        end = m.end();
+        if (m.group(1) != null) {
+          double sum = 0;
+          String[] comps = m.group(1).split(",");
+          for (String c : comps) {
+            double v = parseDouble(name, "space directions", c.trim());
+            sum += v * v;
+          }
+          s[axis] = Math.sqrt(sum);
+        }
+        axis++;
+      }
+      if (axis != 3 || !dirs.substring(end).isBlank()) {
+        throw new VolumeFormatException(name, "space directions '" + dirs
+            + "': expected 3 vectors like (1,0,0) or 'none'");
+      }
+    } else if (fields.containsKey("spacings")) {
+      String value = fields.get("spacings");
+      String[] tokens = value.trim().split("\\s+");
+      if (tokens.length != 3) {
+        throw new VolumeFormatException(name, "spacings '" + value + "': expected 3 values for dimension 3");
+      }
+      for (int i = 0; i < 3; i++) {
+        s[i] = tokens[i].equalsIgnoreCase("nan") ? 1 : Math.abs(parseDouble(name, "spacings", tokens[i]));
+      }
+    }
+    for (int i = 0; i < 3; i++) {
+      if (!(s[i] > 0) || Double.isInfinite(s[i])) {
+        s[i] = 1;
+      }
+    }
+    return s;
+  }
+
+  private static String require(String name, Map<String, String> fields, String field)
+      throws VolumeFormatException {
+    String v = fields.get(field);
+    if (v == null) {
+      throw new VolumeFormatException(name, "missing '" + field + "' field in the NRRD header");
+    }
+    return v;
+  }
+
+  private static int parseInt(String name, String field, String value) throws VolumeFormatException {
+    long v = parseLong(name, field, value);
+    if (v < Integer.MIN_VALUE || v > Integer.MAX_VALUE) {
+      throw new VolumeFormatException(name, field + " '" + value + "': out of range");
+    }
+    return (int) v;
+  }
+
+  private static long parseLong(String name, String field, String value) throws VolumeFormatException {
+    try {
+      return Long.parseLong(value.trim());
+    } catch (NumberFormatException e) {
+      throw new VolumeFormatException(name, field + " '" + value + "': expected an integer");
+    }
+  }
+
+  private static double parseDouble(String name, String field, String value) throws VolumeFormatException {
+    try {
+      return Double.parseDouble(value);
+    } catch (NumberFormatException e) {
+      throw new VolumeFormatException(name, field + " '" + value + "': expected a number");
+    }
+  }
+
+  /**
+   * Reads one line ending in LF (a preceding CR is dropped), advancing {@code pos[0]} by the
+   * bytes consumed.
+   *
+   * @return the line, or {@code null} at the end of the stream before any byte
+   */
+  private static String readLine(InputStream in, long[] pos, String name, int maxBytes) throws IOException {
+    ByteArrayOutputStream line = new ByteArrayOutputStream(80);
+    int b = in.read();
+    if (b < 0) {
+      return null;
+    }
+    while (b >= 0) {
+      pos[0]++;
+      if (b == '\n') {
+        break;
+      }
+      if (line.size() >= maxBytes) {
+        if (maxBytes < 1024) {
+          // the first line: binary data or a different format
+          return line.toString(StandardCharsets.ISO_8859_1);
+        }
+        throw new VolumeFormatException(name, "header line longer than " + maxBytes + " bytes");
+      }
+      line.write(b);
+      b = in.read();
+    }
+    String s = line.toString(StandardCharsets.UTF_8);
+    return s.endsWith("\r") ? s.substring(0, s.length() - 1) : s;
+  }
+
+  /** Skips one line of a data file: the bytes consumed including the LF, or -1 at its end. */
+  private static long skipLine(InputStream in) throws IOException {
+    long n = 0;
+    int b;
+    while ((b = in.read()) >= 0) {
+      n++;
+      if (b == '\n') {
+        return n;
+      }
+    }
+    return n == 0 ? -1 : n;
+  }
+
+  private static String preview(String s) {
+    if (s == null) {
+      return "";
+    }
+    String p = s.length() > 40 ? s.substring(0, 40) + "..." : s;
+    StringBuilder b = new StringBuilder();
+    for (char c : p.toCharArray()) {
+      b.append(c >= 0x20 && c < 0x7f ? c : '?');
+    }
+    return b.toString();
+  }
+}

@@ -1,0 +1,131 @@
+package org.volmr.volume;
+
+import com.fasterxml.jackson.annotation.JsonIgnore;
+import com.fasterxml.jackson.annotation.JsonIgnoreProperties;
+import com.fasterxml.jackson.databind.ObjectMapper;
+import com.fasterxml.jackson.databind.SerializationFeature;
+import java.io.IOException;
+import java.io.InputStream;
+import java.io.OutputStream;
+import java.util.ArrayList;
+import java.util.List;
+import org.apache.hadoop.conf.Configuration;
+import org.apache.hadoop.fs.FSDataInputStream;
+import org.apache.hadoop.fs.FSDataOutputStream;
+import org.apache.hadoop.fs.FileSystem;
+import org.apache.hadoop.fs.Path;
+
+/**
+ * The contents of a bricked volume's {@code volume.json}: geometry, value range and one
+ * {@link BrickInfo} per brick. World coordinates put voxel (i, j, k) at
+ * {@code (i*sx, j*sy, k*sz)}; the volume covers {@code [-0.5, dim-0.5) * spacing} per axis.
+ */
+@JsonIgnoreProperties(ignoreUnknown = true)
+public final class VolumeMeta {
+  public static final String FORMAT = "volmr-bricked-1";
+  public static final String META_FILE = "volume.json";
+  public static final String BRICKS_FILE = "bricks.seq";
+
+  private static final ObjectMapper JSON = new ObjectMapper().enable(SerializationFeature.INDENT_OUTPUT);
+
+  public String format = FORMAT;
+  /** Where the volume was imported from. */
+  public String source;
+  public int[] dims;
+  public double[] spacing;
+  public String dtype;
+  /** Smallest and largest voxel value. */
+  public double[] valueRange;
+  public int[] brickSize;
+  public int ghost;
+  public String bricksFile = BRICKS_FILE;
+  public List<BrickInfo> bricks = new ArrayList<>();
+
+  @JsonIgnore
+  public DType dataType() {
+    return DType.parse(dtype);
+  }
+
+  @JsonIgnore
+  public BrickGrid grid() {
+    return new BrickGrid(dims, brickSize, ghost);
+  }
+
+  @JsonIgnore
+  public double minSpacing() {
+    return Math.min(spacing[0], Math.min(spacing[1], spacing[2]));
+  }
+
+  /** Reads {@code dir/volume.json}, checking that it describes a complete, consistent volume. */
+  public static VolumeMeta read(Configuration conf, Path dir) throws IOException {
+    Path file = new Path(dir, META_FILE);
+    FileSystem fs = file.getFileSystem(conf);
+    if (!fs.exists(dir)) {
+      throw new VolumeFormatException(dir.toString(), "volume directory not found");
+    }
+    if (!fs.exists(file)) {
+      throw new VolumeFormatException(file.toString(),
+          "not found: the directory is not a bricked volume (run 'volmr import' first) or its import did not finish");
+    }
+    VolumeMeta m;
+    try (FSDataInputStream in = fs.open(file)) {
+      m = JSON.readValue((InputStream) in, VolumeMeta.class);
+    } catch (com.fasterxml.jackson.core.JacksonException e) {
+      throw new VolumeFormatException(file.toString(), "malformed JSON: " + e.getOriginalMessage(), e);
+    }
+    m.validate(file.toString());
+    return m;
+  }
+
+  /** Writes {@code dir/volume.json} atomically (temporary file, then rename). */
+  public void write(Configuration conf, Path dir) throws IOException {
+    Path file = new Path(dir, META_FILE);
+    Path tmp = new Path(dir, "_" + META_FILE + ".tmp");
+    FileSystem fs = file.getFileSystem(conf);
+    try (FSDataOutputStream out = fs.create(tmp, true)) {
+      JSON.writeValue((OutputStream) out, this);
+    }
+    if (!fs.rename(tmp, file)) {
+      fs.delete(tmp, false);
+      throw new IOException("could not rename " + tmp + " to " + file);
+    }
+  }
+
+  public String toJson() throws IOException {
+    return JSON.writeValueAsString(this);
+  }
+
+  public static VolumeMeta fromJson(String json) throws IOException {
+    return JSON.readValue(json, VolumeMeta.class);
+  }
+
+  private void validate(String file) throws VolumeFormatException {
+    if (!FORMAT.equals(format)) {
+      throw new VolumeFormatException(file, "format is '" + format + "', expected '" + FORMAT + "'");
+    }
+    if (dims == null || dims.length != 3 || spacing == null || spacing.length != 3 || brickSize == null
+        || brickSize.length != 3 || valueRange == null || valueRange.length != 2) {
+      throw new VolumeFormatException(file, "dims, spacing, brickSize and valueRange must be present with 3, 3, 3 and 2 values");
+    }
+    try {
+      DType.parse(dtype);
+    } catch (IllegalArgumentException e) {
+      throw new VolumeFormatException(file, e.getMessage());
+    }
+    int expected;
+    try {
+      expected = grid().brickCount();
+    } catch (IllegalArgumentException e) {
+      throw new VolumeFormatException(file, e.getMessage());
+    }
+    if (bricks == null || bricks.size() != expected) {
+      throw new VolumeFormatException(file, "expected " + expected + " bricks for dims and brick size, found "
+          + (bricks == null ? 0 : bricks.size()));
+    }
+    for (int i = 0; i < bricks.size(); i++) {
+      if (bricks.get(i).index != i) {
+        throw new VolumeFormatException(file, "brick entry " + i + " has index " + bricks.get(i).index);
+      }
+    }
+  }
+}

@@ -1,0 +1,43 @@
+package org.volmr.volume;
+
+import java.io.IOException;
+import java.nio.file.Path;
+import java.util.Locale;
+
+/** Opens a source volume of any understood format, chosen by the file name. */
+public final class VolumeSources {
+  private VolumeSources() {}
+
+  /**
+   * Opens {@code file}: {@code .nrrd} and {@code .nhdr} as NRRD, {@code .nii} and {@code .nii.gz}
+   * as NIfTI-1 (case-insensitive); any other name as a headerless little-endian raw volume, which
+   * needs {@code rawDims} and {@code rawDtype}. The raw parameters are ignored for NRRD and NIfTI,
+   * whose headers say the same.
+   *
+   * @param rawDims voxel counts x, y, z of a raw volume, or {@code null}
+   * @param rawDtype voxel type of a raw volume, or {@code null}
+   * @param rawSpacing spacing x, y, z of a raw volume, or {@code null} for 1, 1, 1
+   * @throws IllegalArgumentException naming the file when it is not NRRD or NIfTI and the raw
+   *     dims or dtype are missing
+   * @throws IOException (mostly {@link VolumeFormatException}) when the file cannot be read as
+   *     its format
+   */
+  public static VolumeSource open(Path file, int[] rawDims, DType rawDtype, double[] rawSpacing)
+      throws IOException {
+    Path fileName = file.getFileName();
+    String n = fileName == null ? "" : fileName.toString().toLowerCase(Locale.ROOT);
+    if (n.endsWith(".nrrd") || n.endsWith(".nhdr")) {
+      return NrrdReader.open(file);
+    }
+    if (n.endsWith(".nii") || n.endsWith(".nii.gz")) {
+      return NiftiReader.open(file);
+    }
+    if (rawDims == null || rawDtype == null) {
+      throw new IllegalArgumentException(file + ": not a recognised volume format (.nrrd, .nhdr, .nii, .nii.gz);"
+          + " reading it as headerless raw needs --dims X,Y,Z and --dtype"
+          + (rawDims == null && rawDtype == null ? "" : rawDims == null ? " (--dims is missing)"
+              : " (--dtype is missing)"));
+    }
+    return RawReader.open(file, rawDims, rawDtype, rawSpacing, false);
+  }
+}

@@ -1,0 +1,118 @@
+/*
+ * VolMR segmented ray casting over one brick.
+ *
+ * One work-item per pixel of the brick's screen footprint. The host gives each ray the
+ * brick-local voxel coordinates of its first lattice sample inside the brick (posBrick) and the
+ * number of lattice samples the brick owns (count); samples are stepBrick apart. Brick-local
+ * coordinates put the brick's first stored voxel (ghosts included) at 0.
+ *
+ * Build options (-D), chosen per scene:
+ *   VOLMR_MIP | VOLMR_DVR            blend mode
+ *   VOLMR_NEAREST | VOLMR_TRILINEAR  sampler
+ *   VOLMR_FP64                       positions in double (exact lattice; needs cl_khr_fp64)
+ */
+#ifdef VOLMR_FP64
+#pragma OPENCL EXTENSION cl_khr_fp64 : enable
+typedef double real_t;
+#else
+typedef float real_t;
+#endif
+
+#if !defined(VOLMR_MIP) && !defined(VOLMR_DVR)
+#error "define VOLMR_MIP or VOLMR_DVR"
+#endif
+#if !defined(VOLMR_NEAREST) && !defined(VOLMR_TRILINEAR)
+#error "define VOLMR_NEAREST or VOLMR_TRILINEAR"
+#endif
+
+#define VOXEL(vox, x, y, z) (vox)[(size_t)(x) + (size_t)nx * ((size_t)(y) + (size_t)ny * (size_t)(z))]
+
+static float sampleBrick(__global const float* vox, const int nx, const int ny, const int nz,
+                         real_t px, real_t py, real_t pz)
+{
+#ifdef VOLMR_NEAREST
+    int ix = clamp((int)floor(px + (real_t)0.5), 0, nx - 1);
+    int iy = clamp((int)floor(py + (real_t)0.5), 0, ny - 1);
+    int iz = clamp((int)floor(pz + (real_t)0.5), 0, nz - 1);
+    return VOXEL(vox, ix, iy, iz);
+#else
+    real_t cx = clamp(px, (real_t)0, (real_t)(nx - 1));
+    real_t cy = clamp(py, (real_t)0, (real_t)(ny - 1));
+    real_t cz = clamp(pz, (real_t)0, (real_t)(nz - 1));
+    int x0 = (int)floor(cx);
+    int y0 = (int)floor(cy);
+    int z0 = (int)floor(cz);
+    int x1 = min(x0 + 1, nx - 1);
+    int y1 = min(y0 + 1, ny - 1);
+    int z1 = min(z0 + 1, nz - 1);
+    float fx = (float)(cx - (real_t)x0);
+    float fy = (float)(cy - (real_t)y0);
+    float fz = (float)(cz - (real_t)z0);
+    float c00 = mix(VOXEL(vox, x0, y0, z0), VOXEL(vox, x1, y0, z0), fx);
+    float c10 = mix(VOXEL(vox, x0, y1, z0), VOXEL(vox, x1, y1, z0), fx);
+    float c01 = mix(VOXEL(vox, x0, y0, z1), VOXEL(vox, x1, y0, z1), fx);
+    float c11 = mix(VOXEL(vox, x0, y1, z1), VOXEL(vox, x1, y1, z1), fx);
+    return mix(mix(c00, c10, fy), mix(c01, c11, fy), fz);
+#endif
+}
+
+#ifdef VOLMR_DVR
+/* Piecewise-linear transfer function over tfCount control points; constant outside. */
+static float4 transfer(__global const float* tfValue, __global const float4* tfColor, const int tfCount, float v)
+{
+    if (v <= tfValue[0]) return tfColor[0];
+    if (v >= tfValue[tfCount - 1]) return tfColor[tfCount - 1];
+    int j = 0;
+    while (j + 1 < tfCount && tfValue[j + 1] <= v) j++;
+    float span = tfValue[j + 1] - tfValue[j];
+    float t = span > 0.0f ? (v - tfValue[j]) / span : 1.0f;
+    return tfColor[j] + (tfColor[j + 1] - tfColor[j]) * t;
+}
+#endif
+
+__kernel void raycast(__global const float* vox, const int nx, const int ny, const int nz,
+                      __global const real_t* posBrick, __global const int* count,
+                      const real_t stepX, const real_t stepY, const real_t stepZ,
+                      const int rays,
+#ifdef VOLMR_DVR
+                      __global const float* tfValue, __global const float4* tfColor, const int tfCount,
+                      const float opacityRatio, const float ertThreshold,
+                      __global float4* outRgba,
+#else
+                      __global float* outValue,
+#endif
+                      __global int* taken)
+{
+    const int i = get_global_id(0);
+    if (i >= rays) return;
+    const int n = count[i];
+    const real_t x0 = posBrick[3 * i];
+    const real_t y0 = posBrick[3 * i + 1];
+    const real_t z0 = posBrick[3 * i + 2];
+    int s = 0;
+#ifdef VOLMR_MIP
+    float m = -INFINITY;
+    for (; s < n; s++) {
+        real_t rs = (real_t)s;
+        float v = sampleBrick(vox, nx, ny, nz, x0 + rs * stepX, y0 + rs * stepY, z0 + rs * stepZ);
+        m = fmax(m, v);
+    }
+    outValue[i] = m;
+#else
+    float4 acc = (float4)(0.0f);
+    for (; s < n; s++) {
+        real_t rs = (real_t)s;
+        float v = sampleBrick(vox, nx, ny, nz, x0 + rs * stepX, y0 + rs * stepY, z0 + rs * stepZ);
+        float4 c = transfer(tfValue, tfColor, tfCount, v);
+        float a = clamp(c.w, 0.0f, 1.0f);
+        /* opacity for this step: 1 - (1 - a)^ratio, without cancellation */
+        a = a >= 1.0f ? 1.0f : -expm1(opacityRatio * log1p(-a));
+        float t = 1.0f - acc.w;
+        acc.xyz += t * a * c.xyz;
+        acc.w += t * a;
+        if (acc.w >= ertThreshold) { s++; break; }
+    }
+    outRgba[i] = acc;
+#endif
+    taken[i] = s;
+}

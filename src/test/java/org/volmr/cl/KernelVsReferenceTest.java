@@ -1,0 +1,137 @@
+package org.volmr.cl;
+
+import static org.junit.jupiter.api.Assertions.assertEquals;
+import static org.junit.jupiter.api.Assertions.assertTrue;
+
+import java.nio.file.Path;
+import java.util.SplittableRandom;
+import org.apache.hadoop.conf.Configuration;
+import org.junit.jupiter.api.BeforeAll;
+import org.junit.jupiter.api.Test;
+import org.junit.jupiter.api.io.TempDir;
+import org.volmr.render.ReferenceRenderer;
+import org.volmr.scene.Scene;
+import org.volmr.scene.TransferFunction;
+import org.volmr.testutil.ArraySource;
+import org.volmr.testutil.ClAssume;
+import org.volmr.testutil.Images;
+import org.volmr.testutil.InProcessRender;
+import org.volmr.volume.BrickImporter;
+import org.volmr.volume.Volume;
+import org.volmr.volume.VolumeMeta;
+
+/**
+ * The OpenCL kernels against the double-precision reference on random volumes, random cameras,
+ * random brickings and random transfer functions. Bounds: nearest MIP exact; trilinear MIP within
+ * 1e-5 of the value range; DVR within 1e-5 (colour units) with early termination off and within
+ * 1 - threshold + 1e-5 with it on.
+ */
+class KernelVsReferenceTest {
+  static final double MIP_BOUND = 1e-5;
+  static final double DVR_BOUND = 1e-5;
+  static final int CASES = 6;
+
+  @TempDir
+  static Path tmp;
+
+  @BeforeAll
+  static void needOpenCl() {
+    ClAssume.openClAvailable();
+  }
+
+  private static final class Case {
+    org.apache.hadoop.fs.Path dir;
+    Volume volume;
+    VolumeMeta meta;
+    Scene scene;
+    int tile;
+  }
+
+  private static Case randomCase(long seed, String projection, String interpolation) throws Exception {
+    SplittableRandom r = new SplittableRandom(seed);
+    int[] dims = {20 + r.nextInt(24), 20 + r.nextInt(24), 20 + r.nextInt(24)};
+    double[] sp = {0.6 + r.nextDouble(), 0.6 + r.nextDouble(), 0.6 + r.nextDouble()};
+    Configuration conf = new Configuration();
+    Case c = new Case();
+    c.dir = new org.apache.hadoop.fs.Path(tmp.resolve("v" + seed + projection + interpolation).toUri());
+    int brick = 5 + r.nextInt(20);
+    new BrickImporter(conf).importVolume(ArraySource.randomFloat(dims, sp, seed, -50, 150), new int[] {brick, brick, brick}, 1, c.dir);
+    c.meta = VolumeMeta.read(conf, c.dir);
+    c.volume = Volume.readBricked(conf, c.dir);
+    Scene s = new Scene();
+    s.projection = projection;
+    s.interpolation = interpolation;
+    s.view = (r.nextDouble() * 360) + "," + (r.nextDouble() * 170 - 85);
+    s.width = 24 + r.nextInt(30);
+    s.height = 24 + r.nextInt(30);
+    s.step = 0.3 + r.nextDouble();
+    s.ertThreshold = 1.0;
+    if ("dvr".equals(projection)) {
+      TransferFunction tf = new TransferFunction();
+      tf.space = "normalized";
+      int n = 2 + r.nextInt(5);
+      double v = 0;
+      for (int i = 0; i < n; i++) {
+        tf.points.add(new TransferFunction.Point(v, r.nextDouble(), r.nextDouble(), r.nextDouble(), 0.3 * r.nextDouble()));
+        v += r.nextDouble() / n;
+      }
+      tf.unitDistance = 0.5 + r.nextDouble();
+      s.transferFunction = tf;
+    }
+    c.scene = s;
+    c.tile = 8 + r.nextInt(40);
+    return c;
+  }
+
+  @Test
+  void nearestMipIsExact() throws Exception {
+    for (int i = 0; i < CASES; i++) {
+      Case c = randomCase(100 + i, "mip", "nearest");
+      float[] ref = new ReferenceRenderer(c.volume, c.meta, c.scene).render(0);
+      float[] cl = InProcessRender.render(new Configuration(), c.dir, c.scene, 0, c.tile);
+      assertTrue(Images.spread(ref) > 10, "reference image has structure");
+      assertEquals(0, Images.countDiff(ref, cl), "case " + i + " view " + c.scene.view + ": nearest MIP differs");
+    }
+  }
+
+  @Test
+  void trilinearMipWithinBound() throws Exception {
+    for (int i = 0; i < CASES; i++) {
+      Case c = randomCase(200 + i, "mip", "trilinear");
+      float[] ref = new ReferenceRenderer(c.volume, c.meta, c.scene).render(0);
+      float[] cl = InProcessRender.render(new Configuration(), c.dir, c.scene, 0, c.tile);
+      double range = c.meta.valueRange[1] - c.meta.valueRange[0];
+      double err = Images.maxAbsDiff(ref, cl);
+      assertTrue(Images.spread(ref) > 10, "reference image has structure");
+      assertTrue(err <= MIP_BOUND * range, "case " + i + ": trilinear MIP error " + err + " > " + MIP_BOUND * range);
+    }
+  }
+
+  @Test
+  void dvrWithinBound() throws Exception {
+    for (int i = 0; i < CASES; i++) {
+      Case c = randomCase(300 + i, "dvr", i % 2 == 0 ? "trilinear" : "nearest");
+      float[] ref = new ReferenceRenderer(c.volume, c.meta, c.scene).render(0);
+      float[] cl = InProcessRender.render(new Configuration(), c.dir, c.scene, 0, c.tile);
+      double err = Images.maxAbsDiff(ref, cl);
+      assertTrue(Images.spread(ref) > 0.05, "reference image has structure");
+      assertTrue(err <= DVR_BOUND, "case " + i + ": DVR error " + err + " > " + DVR_BOUND);
+    }
+  }
+
+  @Test
+  void dvrWithEarlyTerminationWithinItsBound() throws Exception {
+    for (int i = 0; i < 3; i++) {
+      Case c = randomCase(400 + i, "dvr", "trilinear");
+      c.scene.ertThreshold = 0.95;
+      for (TransferFunction.Point p : c.scene.transferFunction.points) {
+        p.opacity = Math.min(1, p.opacity * 3);
+      }
+      float[] ref = new ReferenceRenderer(c.volume, c.meta, c.scene).render(0);
+      float[] cl = InProcessRender.render(new Configuration(), c.dir, c.scene, 0, c.tile);
+      double err = Images.maxAbsDiff(ref, cl);
+      double bound = (1 - c.scene.ertThreshold) + DVR_BOUND;
+      assertTrue(err <= bound, "case " + i + ": DVR with ERT error " + err + " > " + bound);
+    }
+  }
+}
