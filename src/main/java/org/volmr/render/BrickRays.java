@@ -26,31 +26,11 @@ public final class BrickRays {
     double[] sp = g.spacing();
     double[] lo = FrameGeometry.ownedLo(b, sp);
     double[] hi = FrameGeometry.ownedHi(b, sp);
-    // footprint: bounding rectangle of the projected corners, one pixel of margin, clipped
-    double minC = Double.POSITIVE_INFINITY;
-    double maxC = Double.NEGATIVE_INFINITY;
-    double minR = Double.POSITIVE_INFINITY;
-    double maxR = Double.NEGATIVE_INFINITY;
-    double[] p = new double[3];
-    double[] pr = new double[2];
-    for (int c = 0; c < 8; c++) {
-      p[0] = (c & 1) == 0 ? lo[0] : hi[0];
-      p[1] = (c & 2) == 0 ? lo[1] : hi[1];
-      p[2] = (c & 4) == 0 ? lo[2] : hi[2];
-      cam.project(p, pr);
-      minC = Math.min(minC, pr[0]);
-      maxC = Math.max(maxC, pr[0]);
-      minR = Math.min(minR, pr[1]);
-      maxR = Math.max(maxR, pr[1]);
-    }
-    int c0 = (int) Math.max(0, Math.floor(minC) - 1);
-    int c1 = (int) Math.min(cam.pixelsX() - 1, Math.ceil(maxC) + 1);
-    int r0 = (int) Math.max(0, Math.floor(minR) - 1);
-    int r1 = (int) Math.min(cam.pixelsY() - 1, Math.ceil(maxR) + 1);
-    x0 = c0;
-    y0 = r0;
-    width = Math.max(0, c1 - c0 + 1);
-    height = Math.max(0, r1 - r0 + 1);
+    int[] fp = footprint(cam, lo, hi);
+    x0 = fp[0];
+    y0 = fp[1];
+    width = fp[2];
+    height = fp[3];
     int n = width * height;
     if (count.length < n) {
       count = new int[n];
@@ -86,6 +66,34 @@ public final class BrickRays {
       }
     }
     return this;
+  }
+
+  /**
+   * Screen footprint (x0, y0, w, h) of world box [lo, hi): the bounding rectangle of its projected
+   * corners with one pixel of margin, clipped to the image; w or h is 0 when off-screen.
+   */
+  public static int[] footprint(Camera cam, double[] lo, double[] hi) {
+    double minC = Double.POSITIVE_INFINITY;
+    double maxC = Double.NEGATIVE_INFINITY;
+    double minR = Double.POSITIVE_INFINITY;
+    double maxR = Double.NEGATIVE_INFINITY;
+    double[] p = new double[3];
+    double[] pr = new double[2];
+    for (int c = 0; c < 8; c++) {
+      p[0] = (c & 1) == 0 ? lo[0] : hi[0];
+      p[1] = (c & 2) == 0 ? lo[1] : hi[1];
+      p[2] = (c & 4) == 0 ? lo[2] : hi[2];
+      cam.project(p, pr);
+      minC = Math.min(minC, pr[0]);
+      maxC = Math.max(maxC, pr[0]);
+      minR = Math.min(minR, pr[1]);
+      maxR = Math.max(maxR, pr[1]);
+    }
+    int c0 = (int) Math.max(0, Math.floor(minC) - 1);
+    int c1 = (int) Math.min(cam.pixelsX() - 1, Math.ceil(maxC) + 1);
+    int r0 = (int) Math.max(0, Math.floor(minR) - 1);
+    int r1 = (int) Math.min(cam.pixelsY() - 1, Math.ceil(maxR) + 1);
+    return new int[] {c0, r0, Math.max(0, c1 - c0 + 1), Math.max(0, r1 - r0 + 1)};
   }
 
   public int x0() {

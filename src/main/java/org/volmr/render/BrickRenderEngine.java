@@ -82,10 +82,14 @@ public final class BrickRenderEngine implements AutoCloseable {
 
   /** Renders the loaded brick (which must be {@code b}) for {@code frame}, handing fragments to {@code sink}. */
   public void render(int frame, BrickInfo b, FragmentSink sink) throws IOException, InterruptedException {
+    render(geometry(frame), frame, b, sink);
+  }
+
+  /** As {@link #render(int, BrickInfo, FragmentSink)} with the frame's lattice given (from a SubVolumeKey). */
+  public void render(FrameGeometry g, int frame, BrickInfo b, FragmentSink sink) throws IOException, InterruptedException {
     if (b.index != loadedBrick) {
       throw new IllegalStateException("brick " + b.index + " is not loaded (loaded: " + loadedBrick + ")");
     }
-    FrameGeometry g = geometry(frame);
     rays.compute(g, b);
     latticeSamples += rays.samples();
     if (rays.samples() == 0) {

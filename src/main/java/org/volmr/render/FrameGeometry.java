@@ -23,9 +23,14 @@ public final class FrameGeometry {
   private final double t0;
 
   public FrameGeometry(Scene scene, int frame, VolumeMeta meta) {
-    this.camera = scene.camera(frame, meta);
+    this(scene.camera(frame, meta), meta, scene.worldStep(meta));
+  }
+
+  /** The lattice of {@code camera} over a volume with world step {@code dt}. */
+  public FrameGeometry(Camera camera, VolumeMeta meta, double dt) {
+    this.camera = camera;
     this.spacing = meta.spacing.clone();
-    this.dt = scene.worldStep(meta);
+    this.dt = dt;
     double[] lo = Scene.boxLo(meta);
     double[] hi = Scene.boxHi(meta);
     double min = Double.POSITIVE_INFINITY;
@@ -37,6 +42,14 @@ public final class FrameGeometry {
       min = Math.min(min, camera.depth(p));
     }
     this.t0 = min + 0.5 * dt;
+  }
+
+  /** A lattice given in full (as carried by a SubVolumeKey). */
+  public FrameGeometry(Camera camera, double[] spacing, double dt, double t0) {
+    this.camera = camera;
+    this.spacing = spacing.clone();
+    this.dt = dt;
+    this.t0 = t0;
   }
 
   public Camera camera() {

@@ -18,7 +18,7 @@ public final class VolumeGenerator {
   /** Marschner-Lobb frequency f_M. */
   public static final double ML_FREQUENCY = 6;
   /** Marschner-Lobb alpha. */
-  public static final double ML_ALPHA = 0.5;
+  public static final double ML_ALPHA = 0.25;
   /** Sphere radius in normalised coordinates: values fall linearly from 1 at the centre to 0 here. */
   public static final double SPHERE_RADIUS = 0.8;
 

@@ -1,0 +1,79 @@
+package org.volmr.cli;
+
+import java.util.concurrent.Callable;
+import org.apache.hadoop.conf.Configuration;
+import org.apache.hadoop.fs.Path;
+import org.volmr.volume.BrickImporter;
+import org.volmr.volume.DType;
+import org.volmr.volume.RawReader;
+import org.volmr.volume.VolumeMeta;
+import org.volmr.volume.VolumeSource;
+import org.volmr.volume.VolumeSources;
+import picocli.CommandLine.Command;
+import picocli.CommandLine.Option;
+import picocli.CommandLine.Parameters;
+
+/** {@code volmr import}: bricks a NRRD, NIfTI or raw file onto any Hadoop FileSystem. */
+@Command(name = "import", mixinStandardHelpOptions = true,
+    description = "Cut a NRRD (.nrrd/.nhdr), NIfTI-1 (.nii/.nii.gz) or headerless raw volume into bricks with ghost "
+        + "voxels: writes DIR/bricks.seq and DIR/volume.json on any Hadoop FileSystem (file:, hdfs:).")
+final class ImportCommand implements Callable<Integer>, VolmrTool.NeedsConf {
+  @Parameters(index = "0", paramLabel = "FILE", description = "source volume (local file)")
+  java.nio.file.Path file;
+
+  @Option(names = "--brick", required = true, description = "brick edge in voxels (need not divide the dims)")
+  int brick;
+
+  @Option(names = "--ghost", defaultValue = "1", description = "ghost voxels per side (default: ${DEFAULT-VALUE}; 2 where gradients are used)")
+  int ghost;
+
+  @Option(names = "--out", required = true, description = "output directory (must not exist)")
+  String out;
+
+  @Option(names = "--dims", description = "raw only: X,Y,Z")
+  String dims;
+
+  @Option(names = "--dtype", description = "raw only: uint8, int8, uint16, int16, uint32, int32, float32, float64")
+  String dtype;
+
+  @Option(names = "--spacing", description = "raw only: X,Y,Z voxel spacing (default 1,1,1)")
+  String spacing;
+
+  @Option(names = "--big-endian", description = "raw only: multi-byte voxels are big-endian")
+  boolean bigEndian;
+
+  private Configuration conf;
+
+  @Override
+  public void setConf(Configuration conf) {
+    this.conf = conf;
+  }
+
+  @Override
+  public Integer call() throws Exception {
+    if (brick < 1) {
+      throw new IllegalArgumentException("--brick must be >= 1, got " + brick);
+    }
+    if (ghost < 0 || ghost > 8) {
+      throw new IllegalArgumentException("--ghost must lie in 0..8, got " + ghost);
+    }
+    String name = file.getFileName().toString().toLowerCase(java.util.Locale.ROOT);
+    boolean known = name.endsWith(".nrrd") || name.endsWith(".nhdr") || name.endsWith(".nii") || name.endsWith(".nii.gz");
+    VolumeSource src;
+    if (!known && dims != null && dtype != null) {
+      double[] sp = spacing == null ? new double[] {1, 1, 1} : Args.spacing(spacing, "--spacing");
+      src = RawReader.open(file, Args.dims(dims, "--dims"), DType.parse(dtype), sp, bigEndian);
+    } else {
+      src = VolumeSources.open(file, dims == null ? null : Args.dims(dims, "--dims"), dtype == null ? null : DType.parse(dtype),
+          spacing == null ? null : Args.spacing(spacing, "--spacing"));
+    }
+    VolumeMeta meta;
+    try (VolumeSource s = src) {
+      meta = new BrickImporter(conf).importVolume(s, new int[] {brick, brick, brick}, ghost, new Path(out));
+    }
+    System.out.println("imported " + file + " -> " + out + ": " + meta.dims[0] + "x" + meta.dims[1] + "x" + meta.dims[2] + " "
+        + meta.dtype + ", " + meta.bricks.size() + " bricks of " + brick + " (ghost " + ghost + "), values "
+        + meta.valueRange[0] + ".." + meta.valueRange[1]);
+    return 0;
+  }
+}

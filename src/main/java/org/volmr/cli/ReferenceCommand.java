@@ -1,0 +1,70 @@
+package org.volmr.cli;
+
+import java.util.concurrent.Callable;
+import org.apache.hadoop.conf.Configuration;
+import org.apache.hadoop.fs.FileSystem;
+import org.apache.hadoop.fs.Path;
+import org.volmr.image.FrameWriter;
+import org.volmr.render.ReferenceRenderer;
+import org.volmr.scene.Scene;
+import org.volmr.volume.Volume;
+import org.volmr.volume.VolumeMeta;
+import picocli.CommandLine.Command;
+import picocli.CommandLine.Mixin;
+import picocli.CommandLine.Option;
+import picocli.CommandLine.Parameters;
+
+/** {@code volmr reference}: the double-precision Java renderer, no Hadoop job, same outputs. */
+@Command(name = "reference", mixinStandardHelpOptions = true,
+    description = "Render with the plain-Java double-precision reference renderer (whole volume in memory, no "
+        + "MapReduce, no OpenCL) to the same outputs as 'render'.")
+final class ReferenceCommand implements Callable<Integer>, VolmrTool.NeedsConf {
+  @Parameters(index = "0", paramLabel = "DIR", description = "bricked volume directory (from 'volmr import')")
+  String dir;
+
+  @Mixin
+  SceneOptions sceneOptions;
+
+  @Option(names = "--out", required = true, description = "output directory (must not exist)")
+  String out;
+
+  private Configuration conf;
+
+  @Override
+  public void setConf(Configuration conf) {
+    this.conf = conf;
+  }
+
+  @Override
+  public Integer call() throws Exception {
+    Scene scene = sceneOptions.scene(conf);
+    Path volumeDir = new Path(dir);
+    VolumeMeta meta = VolumeMeta.read(conf, volumeDir);
+    Path outDir = new Path(out);
+    FileSystem fs = outDir.getFileSystem(conf);
+    if (fs.exists(outDir)) {
+      throw new IllegalArgumentException("output directory " + outDir + " already exists: choose a new one or remove it");
+    }
+    Volume volume = Volume.readBricked(conf, volumeDir);
+    long t = System.nanoTime();
+    boolean done = false;
+    try {
+      fs.mkdirs(outDir);
+      ReferenceRenderer r = new ReferenceRenderer(volume, meta, scene);
+      FrameWriter w = new FrameWriter(conf, outDir, scene, meta);
+      int[] size = scene.imageSize(meta);
+      for (int f = 0; f < scene.frames; f++) {
+        w.write(f, r.render(f), size[0], size[1]);
+      }
+      w.markSuccess();
+      done = true;
+    } finally {
+      if (!done) {
+        fs.delete(outDir, true);
+      }
+    }
+    System.out.printf(java.util.Locale.ROOT, "reference-rendered %d frame(s) of %s to %s in %.2f s%n", scene.frames,
+        scene.projection, out, (System.nanoTime() - t) / 1e9);
+    return 0;
+  }
+}

@@ -1,0 +1,61 @@
+package org.volmr.mapreduce;
+
+import java.io.IOException;
+import org.apache.hadoop.conf.Configuration;
+import org.apache.hadoop.mapreduce.Reducer;
+import org.volmr.render.TileCompositor;
+import org.volmr.render.TileGrid;
+import org.volmr.scene.Projection;
+import org.volmr.scene.Scene;
+
+/**
+ * Composites all fragments of one (frame, tile), which arrive front to back (sorted by depth
+ * rank), into the finished tile: over for DVR, max for MIP. For MIP the same class runs as the
+ * combiner (max is associative and order-free), so its output is again a fragment of the tile.
+ */
+public final class CompositeReducer extends Reducer<SubImageKey, SubImageValue, SubImageKey, SubImageValue> {
+  private TileCompositor compositor;
+  private TileGrid grid;
+  private final SubImageKey outKey = new SubImageKey();
+  private final SubImageValue out = new SubImageValue();
+
+  @Override
+  protected void setup(Context context) {
+    Configuration conf = context.getConfiguration();
+    Scene scene = RenderJob.getScene(conf);
+    Projection p = scene.projectionMode();
+    int[] size = RenderJob.getImageSize(conf);
+    compositor = new TileCompositor(p);
+    grid = new TileGrid(size[0], size[1], VolmrConfig.tileSize(conf));
+  }
+
+  @Override
+  public void run(Context context) throws IOException, InterruptedException {
+    try {
+      super.run(context);
+    } catch (IOException | RuntimeException e) {
+      TaskErrors.record(context, e);
+      throw e;
+    }
+  }
+
+  @Override
+  protected void reduce(SubImageKey key, Iterable<SubImageValue> values, Context context) throws IOException, InterruptedException {
+    int frame = key.frame();
+    int tile = key.tile();
+    if (tile < 0 || tile >= grid.tileCount()) {
+      throw new IOException("fragment for tile " + tile + " of frame " + frame + ": the image has " + grid.tileCount() + " tiles");
+    }
+    int[] r = grid.rect(tile);
+    compositor.begin(r[0], r[1], r[2], r[3]);
+    for (SubImageValue v : values) {
+      compositor.add(v);
+    }
+    compositor.finish(out);
+    outKey.set(frame, tile, 0);
+    context.write(outKey, out);
+    if (context.getTaskAttemptID().getTaskType() == org.apache.hadoop.mapreduce.TaskType.REDUCE) {
+      context.getCounter(RenderCounters.TILES_COMPOSITED).increment(1);
+    }
+  }
+}

@@ -1,0 +1,21 @@
+package org.volmr.mapreduce;
+
+/** What a render job did, as Hadoop counters. */
+public enum RenderCounters {
+  /** Brick records read from the bricks file (once per brick per job, whatever the frame count). */
+  BRICKS_READ,
+  /** (brick, frame) records handed to mappers. */
+  BRICK_FRAMES,
+  /** Bricks uploaded to the OpenCL device. */
+  BRICKS_UPLOADED,
+  /** Lattice samples inside the bricks rendered. */
+  SAMPLES_LATTICE,
+  /** Samples actually taken (early ray termination skips the rest). */
+  SAMPLES_TAKEN,
+  /** Fragments emitted by mappers. */
+  FRAGMENTS,
+  /** Serialised bytes of those fragments (before any combiner). */
+  FRAGMENT_BYTES,
+  /** Finished tiles written by reducers. */
+  TILES_COMPOSITED
+}

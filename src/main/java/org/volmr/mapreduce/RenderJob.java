@@ -1,0 +1,240 @@
+package org.volmr.mapreduce;
+
+import java.io.IOException;
+import java.util.ArrayList;
+import java.util.List;
+import org.apache.hadoop.conf.Configuration;
+import org.apache.hadoop.fs.FileStatus;
+import org.apache.hadoop.fs.FileSystem;
+import org.apache.hadoop.fs.Path;
+import org.apache.hadoop.io.SequenceFile;
+import org.apache.hadoop.mapreduce.Job;
+import org.apache.hadoop.mapreduce.TaskCompletionEvent;
+import org.apache.hadoop.mapreduce.lib.output.FileOutputFormat;
+import org.apache.hadoop.mapreduce.lib.output.SequenceFileOutputFormat;
+import org.volmr.image.FrameWriter;
+import org.volmr.render.Compositing;
+import org.volmr.render.TileGrid;
+import org.volmr.scene.Projection;
+import org.volmr.scene.Scene;
+import org.volmr.volume.VolumeMeta;
+
+/**
+ * The render job: configures it consistently in one call ({@link #configure}), runs it, then
+ * assembles the reducers' tiles into {@code frame-NNNNN.png/.pfm} and writes {@code _SUCCESS}
+ * only when every frame is complete. The reducers write tiles under {@code OUTDIR/_tiles}; on any
+ * failure the whole output directory is removed, so nothing half-written is left.
+ */
+public final class RenderJob {
+  /** Folder under the output directory where reducers write finished tiles. */
+  public static final String TILES_DIR = "_tiles";
+  private static final String IMAGE_WIDTH = "volmr.internal.image.width";
+  private static final String IMAGE_HEIGHT = "volmr.internal.image.height";
+
+  private RenderJob() {}
+
+  /** Thrown when the job fails; the message is the task's own error when it can be found. */
+  public static final class RenderFailedException extends IOException {
+    private static final long serialVersionUID = 1L;
+
+    public RenderFailedException(String message) {
+      super(message);
+    }
+  }
+
+  public static Scene getScene(Configuration conf) {
+    String json = VolmrConfig.SCENE.get(conf);
+    if (json.isEmpty()) {
+      throw new IllegalArgumentException(VolmrConfig.SCENE.key() + " is not set: no scene to render");
+    }
+    try {
+      return Scene.fromJson(json);
+    } catch (IOException e) {
+      throw new IllegalArgumentException(VolmrConfig.SCENE.key() + " is not a valid scene: " + e.getMessage(), e);
+    }
+  }
+
+  public static int[] getImageSize(Configuration conf) {
+    return new int[] {conf.getInt(IMAGE_WIDTH, 0), conf.getInt(IMAGE_HEIGHT, 0)};
+  }
+
+  /**
+   * Makes {@code job} a render of {@code scene} over the volume in {@code volumeDir}: input format,
+   * mapper, combiner (order-free projections only), partitioner, sort and grouping comparators,
+   * reducer and output, all at once.
+   */
+  public static void configure(Job job, Path volumeDir, VolumeMeta meta, Scene scene, Path outDir, int reducers) {
+    scene.validate();
+    if (reducers < 1) {
+      throw new IllegalArgumentException("reducers must be at least 1, got " + reducers);
+    }
+    Configuration conf = job.getConfiguration();
+    VolumeInputFormat.setVolumeDir(conf, volumeDir);
+    conf.set(VolmrConfig.SCENE.key(), scene.toJson());
+    int[] size = scene.imageSize(meta);
+    conf.setInt(IMAGE_WIDTH, size[0]);
+    conf.setInt(IMAGE_HEIGHT, size[1]);
+    VolmrConfig.tileSize(conf);
+    // the output directory gets frames and our own _SUCCESS; tiles are intermediate
+    conf.setBoolean("mapreduce.fileoutputcommitter.marksuccessfuljobs", false);
+    // Hadoop polls a finished job only every 5 s by default; keep a user's own setting
+    String poll = "mapreduce.client.completion.pollinterval";
+    String[] from = conf.getPropertySources(poll);
+    if (from == null || (from.length == 1 && from[0].endsWith("-default.xml"))) {
+      conf.setInt(poll, 50);
+    }
+    job.setJarByClass(RenderJob.class);
+    job.setJobName("volmr render " + scene.projection + " " + volumeDir.getName());
+    job.setInputFormatClass(VolumeInputFormat.class);
+    job.setMapperClass(RenderMapper.class);
+    job.setMapOutputKeyClass(SubImageKey.class);
+    job.setMapOutputValueClass(SubImageValue.class);
+    job.setPartitionerClass(TilePartitioner.class);
+    job.setSortComparatorClass(SubImageKey.Comparator.class);
+    job.setGroupingComparatorClass(SubImageKey.GroupComparator.class);
+    Projection p = scene.projectionMode();
+    if (!p.ordered()) {
+      job.setCombinerClass(CompositeReducer.class);
+    }
+    job.setReducerClass(CompositeReducer.class);
+    job.setNumReduceTasks(reducers);
+    job.setOutputKeyClass(SubImageKey.class);
+    job.setOutputValueClass(SubImageValue.class);
+    job.setOutputFormatClass(SequenceFileOutputFormat.class);
+    FileOutputFormat.setOutputPath(job, new Path(outDir, TILES_DIR));
+  }
+
+  /**
+   * Renders and writes the frames.
+   *
+   * @return the finished job (for its counters)
+   * @throws IllegalArgumentException for a bad scene or an existing output directory
+   * @throws IOException for bad data or a failed job; the output directory is then removed
+   */
+  public static Job run(Configuration conf, Path volumeDir, Scene scene, Path outDir, int reducers)
+      throws IOException, InterruptedException {
+    scene.validate();
+    VolumeMeta meta = VolumeMeta.read(conf, volumeDir);
+    FileSystem fs = outDir.getFileSystem(conf);
+    if (fs.exists(outDir)) {
+      throw new IllegalArgumentException("output directory " + outDir + " already exists: choose a new one or remove it");
+    }
+    Job job = Job.getInstance(new Configuration(conf));
+    configure(job, volumeDir, meta, scene, outDir, reducers);
+    boolean done = false;
+    try {
+      boolean ok;
+      try {
+        ok = job.waitForCompletion(false);
+      } catch (ClassNotFoundException e) {
+        throw new IOException("job classes missing: " + e.getMessage(), e);
+      }
+      if (!ok) {
+        throw new RenderFailedException(failureMessage(job));
+      }
+      assemble(job.getConfiguration(), meta, scene, outDir);
+      done = true;
+      return job;
+    } finally {
+      if (!done) {
+        fs.delete(outDir, true);
+      }
+    }
+  }
+
+  /** The task error that failed the job, first line of each distinct one; the job's own info otherwise. */
+  static String failureMessage(Job job) throws IOException, InterruptedException {
+    List<String> found = new ArrayList<>(TaskErrors.read(job.getConfiguration(), FileOutputFormat.getOutputPath(job)));
+    if (!found.isEmpty()) {
+      return String.join("; ", found);
+    }
+    TaskCompletionEvent[] events = job.getTaskCompletionEvents(0, 1000);
+    for (TaskCompletionEvent e : events) {
+      if (e.getStatus() == TaskCompletionEvent.Status.FAILED || e.getStatus() == TaskCompletionEvent.Status.TIPFAILED) {
+        for (String d : job.getTaskDiagnostics(e.getTaskAttemptId())) {
+          String line = rootLine(d);
+          if (!line.isEmpty() && !found.contains(line)) {
+            found.add(line);
+          }
+        }
+      }
+    }
+    if (found.isEmpty()) {
+      String info = job.getStatus().getFailureInfo();
+      found.add("render job " + job.getJobID() + " failed" + (info == null || info.isEmpty() ? "" : ": " + rootLine(info)));
+    }
+    return String.join("; ", found);
+  }
+
+  /** First line of a stack trace, without the exception class name prefix. */
+  static String rootLine(String trace) {
+    String line = trace.strip().lines().findFirst().orElse("");
+    line = line.replaceFirst("^Error: ", "");
+    int colon = line.indexOf(": ");
+    if (colon > 0 && line.substring(0, colon).matches("[\\w.$]+(Exception|Error)")) {
+      line = line.substring(colon + 2);
+    }
+    return line;
+  }
+
+  /** Reads every reducer's tiles, frame by frame, and writes the finished frames, then _SUCCESS. */
+  static void assemble(Configuration conf, VolumeMeta meta, Scene scene, Path outDir) throws IOException {
+    Path tilesDir = new Path(outDir, TILES_DIR);
+    FileSystem fs = tilesDir.getFileSystem(conf);
+    FileStatus[] parts = fs.listStatus(tilesDir, p -> p.getName().startsWith("part-"));
+    Projection p = scene.projectionMode();
+    int[] size = scene.imageSize(meta);
+    int w = size[0];
+    int h = size[1];
+    int ch = p.channels();
+    TileGrid grid = new TileGrid(w, h, VolmrConfig.tileSize(conf));
+    List<SequenceFile.Reader> readers = new ArrayList<>();
+    List<SubImageKey> keys = new ArrayList<>();
+    List<SubImageValue> values = new ArrayList<>();
+    List<Boolean> more = new ArrayList<>();
+    FrameWriter writer = new FrameWriter(conf, outDir, scene, meta);
+    try {
+      for (FileStatus st : parts) {
+        SequenceFile.Reader r = new SequenceFile.Reader(conf, SequenceFile.Reader.file(st.getPath()));
+        readers.add(r);
+        SubImageKey k = new SubImageKey();
+        SubImageValue v = new SubImageValue();
+        keys.add(k);
+        values.add(v);
+        more.add(r.next(k, v));
+      }
+      float[] raw = new float[w * h * ch];
+      for (int frame = 0; frame < scene.frames; frame++) {
+        Compositing.clear(p, raw, w * h);
+        for (int i = 0; i < readers.size(); i++) {
+          SubImageKey k = keys.get(i);
+          SubImageValue v = values.get(i);
+          while (more.get(i) && k.frame() == frame) {
+            int[] r = grid.rect(k.tile());
+            if (v.x0() != r[0] || v.y0() != r[1] || v.width() != r[2] || v.height() != r[3] || v.channels() != ch) {
+              throw new IOException(readers.get(i) + ": tile " + k.tile() + " of frame " + frame + " has shape " + v
+                  + ", expected " + r[2] + "x" + r[3] + "x" + ch + " at (" + r[0] + "," + r[1] + ")");
+            }
+            for (int y = 0; y < r[3]; y++) {
+              System.arraycopy(v.data(), y * r[2] * ch, raw, ((r[1] + y) * w + r[0]) * ch, r[2] * ch);
+            }
+            more.set(i, readers.get(i).next(k, v));
+          }
+        }
+        writer.write(frame, Compositing.finish(p, raw, w * h, scene, meta), w, h);
+      }
+      for (int i = 0; i < readers.size(); i++) {
+        if (more.get(i)) {
+          throw new IOException(parts[i].getPath() + ": holds a tile for frame " + keys.get(i).frame() + " after the last frame "
+              + (scene.frames - 1) + " or out of order");
+        }
+      }
+    } finally {
+      for (SequenceFile.Reader r : readers) {
+        r.close();
+      }
+    }
+    fs.delete(tilesDir, true);
+    writer.markSuccess();
+  }
+}

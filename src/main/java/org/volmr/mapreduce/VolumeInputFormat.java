@@ -1,0 +1,113 @@
+package org.volmr.mapreduce;
+
+import java.io.IOException;
+import java.util.ArrayList;
+import java.util.Arrays;
+import java.util.List;
+import org.apache.hadoop.conf.Configuration;
+import org.apache.hadoop.fs.BlockLocation;
+import org.apache.hadoop.fs.FileStatus;
+import org.apache.hadoop.fs.FileSystem;
+import org.apache.hadoop.fs.Path;
+import org.apache.hadoop.mapreduce.InputSplit;
+import org.apache.hadoop.mapreduce.JobContext;
+import org.apache.hadoop.mapreduce.RecordReader;
+import org.apache.hadoop.mapreduce.TaskAttemptContext;
+import org.apache.hadoop.mapreduce.lib.input.SequenceFileInputFormat;
+import org.volmr.volume.BrickInfo;
+import org.volmr.volume.VolumeFormatException;
+import org.volmr.volume.VolumeMeta;
+
+/**
+ * Splits a bricked volume (its {@code bricks.seq} SequenceFile, as in Guan's design) into
+ * {@link BrickSplit}s of whole bricks, using the record offsets in {@code volume.json}, with the
+ * hosts of the block holding most of each split's bytes. Records are (brick, frame) pairs from
+ * {@link VolumeRecordReader}. No state is kept between calls.
+ */
+public final class VolumeInputFormat extends SequenceFileInputFormat<SubVolumeKey, SubVolumeValue> {
+
+  /** Sets the volume directory the job reads. */
+  public static void setVolumeDir(Configuration conf, Path dir) {
+    conf.set(VolmrConfig.VOLUME_DIR.key(), dir.toString());
+  }
+
+  public static Path getVolumeDir(Configuration conf) {
+    String d = VolmrConfig.VOLUME_DIR.get(conf);
+    if (d.isEmpty()) {
+      throw new IllegalArgumentException(VolmrConfig.VOLUME_DIR.key() + " is not set: no volume to render");
+    }
+    return new Path(d);
+  }
+
+  @Override
+  public List<InputSplit> getSplits(JobContext job) throws IOException {
+    Configuration conf = job.getConfiguration();
+    Path dir = getVolumeDir(conf);
+    VolumeMeta meta = VolumeMeta.read(conf, dir);
+    return splits(conf, dir, meta, VolmrConfig.BRICKS_PER_SPLIT.getInt(conf));
+  }
+
+  /** The splits for a volume: {@code perSplit} bricks each, or grouped by file block when 0. */
+  static List<InputSplit> splits(Configuration conf, Path dir, VolumeMeta meta, int perSplit) throws IOException {
+    if (perSplit < 0) {
+      throw new IllegalArgumentException(VolmrConfig.BRICKS_PER_SPLIT.key() + " must be >= 0, got " + perSplit);
+    }
+    Path file = new Path(dir, meta.bricksFile);
+    FileSystem fs = file.getFileSystem(conf);
+    FileStatus st;
+    try {
+      st = fs.getFileStatus(file);
+    } catch (java.io.FileNotFoundException e) {
+      throw new VolumeFormatException(file.toString(), "bricks file not found (volume.json lists " + meta.bricks.size() + " bricks)");
+    }
+    BrickInfo last = meta.bricks.get(meta.bricks.size() - 1);
+    if (last.offset + last.length != st.getLen()) {
+      throw new VolumeFormatException(file.toString(), "is " + st.getLen() + " bytes, volume.json expects "
+          + (last.offset + last.length) + " (truncated or replaced)");
+    }
+    BlockLocation[] blocks = fs.getFileBlockLocations(st, 0, st.getLen());
+    long blockSize = Math.max(1, st.getBlockSize());
+    List<InputSplit> out = new ArrayList<>();
+    List<Integer> group = new ArrayList<>();
+    long groupBlock = -1;
+    for (BrickInfo b : meta.bricks) {
+      long blk = b.offset / blockSize;
+      boolean full = perSplit > 0 ? group.size() == perSplit : (!group.isEmpty() && blk != groupBlock);
+      if (full) {
+        out.add(split(file, meta, group, blocks));
+        group.clear();
+      }
+      if (group.isEmpty()) {
+        groupBlock = blk;
+      }
+      group.add(b.index);
+    }
+    if (!group.isEmpty()) {
+      out.add(split(file, meta, group, blocks));
+    }
+    return out;
+  }
+
+  private static BrickSplit split(Path file, VolumeMeta meta, List<Integer> group, BlockLocation[] blocks) throws IOException {
+    BrickInfo first = meta.bricks.get(group.get(0));
+    BrickInfo lastB = meta.bricks.get(group.get(group.size() - 1));
+    long start = first.offset;
+    long end = lastB.offset + lastB.length;
+    String[] hosts = new String[0];
+    long best = -1;
+    for (BlockLocation bl : blocks) {
+      long overlap = Math.min(end, bl.getOffset() + bl.getLength()) - Math.max(start, bl.getOffset());
+      if (overlap > best) {
+        best = overlap;
+        hosts = bl.getHosts();
+      }
+    }
+    int[] idx = group.stream().mapToInt(Integer::intValue).toArray();
+    return new BrickSplit(file, start, end - start, Arrays.copyOf(hosts, hosts.length), idx);
+  }
+
+  @Override
+  public RecordReader<SubVolumeKey, SubVolumeValue> createRecordReader(InputSplit split, TaskAttemptContext context) {
+    return new VolumeRecordReader();
+  }
+}
