@@ -88,7 +88,9 @@ public final class BrickImporter {
         SequenceFile.Writer.file(bricksPath),
         SequenceFile.Writer.keyClass(IntWritable.class),
         SequenceFile.Writer.valueClass(SubVolumeValue.class),
-        SequenceFile.Writer.compression(SequenceFile.CompressionType.NONE))) {
+        SequenceFile.Writer.compression(SequenceFile.CompressionType.NONE),
+        // the conf's block size, even when a cached FileSystem instance was made with another one
+        SequenceFile.Writer.blockSize(conf.getLongBytes("dfs.blocksize", fs.getDefaultBlockSize(bricksPath))))) {
       for (int k = 0; k < counts[2]; k++) {
         int first = grid.index(0, 0, k);
         int zLo = grid.storedOrigin(first)[2];

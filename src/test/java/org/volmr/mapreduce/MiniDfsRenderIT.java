@@ -1,0 +1,328 @@
+package org.volmr.mapreduce;
+
+import static org.junit.jupiter.api.Assertions.assertArrayEquals;
+import static org.junit.jupiter.api.Assertions.assertEquals;
+import static org.junit.jupiter.api.Assertions.assertFalse;
+import static org.junit.jupiter.api.Assertions.assertTrue;
+
+import java.io.File;
+import java.io.IOException;
+import java.io.InputStream;
+import java.nio.file.Files;
+import java.util.ArrayList;
+import java.util.Arrays;
+import java.util.List;
+import java.util.TreeSet;
+import org.apache.hadoop.conf.Configuration;
+import org.apache.hadoop.fs.BlockLocation;
+import org.apache.hadoop.fs.FSDataInputStream;
+import org.apache.hadoop.fs.FileStatus;
+import org.apache.hadoop.fs.FileSystem;
+import org.apache.hadoop.fs.FileUtil;
+import org.apache.hadoop.fs.Path;
+import org.apache.hadoop.hdfs.DistributedFileSystem;
+import org.apache.hadoop.hdfs.MiniDFSCluster;
+import org.apache.hadoop.mapreduce.InputSplit;
+import org.apache.hadoop.mapreduce.Job;
+import org.apache.hadoop.util.ToolRunner;
+import org.junit.jupiter.api.AfterAll;
+import org.junit.jupiter.api.BeforeAll;
+import org.junit.jupiter.api.Test;
+import org.volmr.cli.VolmrTool;
+import org.volmr.image.FrameWriter;
+import org.volmr.image.PfmReader;
+import org.volmr.render.ReferenceRenderer;
+import org.volmr.scene.Scene;
+import org.volmr.testutil.ClAssume;
+import org.volmr.testutil.Images;
+import org.volmr.volume.BrickImporter;
+import org.volmr.volume.BrickInfo;
+import org.volmr.volume.DType;
+import org.volmr.volume.Volume;
+import org.volmr.volume.VolumeGenerator;
+import org.volmr.volume.VolumeMeta;
+
+/**
+ * The render job on HDFS: one MiniDFSCluster (one datanode) for the class, a volume imported into
+ * it with a 64 KiB block size (several blocks), rendered by the local job runner with
+ * {@code fs.defaultFS} on HDFS, images read back from HDFS and checked against the reference:
+ * nearest MIP exact, trilinear MIP within 1e-5 of the value range, DVR (no early termination)
+ * within 1e-5. Also the {@code volmr render} entry point on HDFS paths, and input splits that
+ * follow HDFS blocks and carry their hosts.
+ */
+class MiniDfsRenderIT {
+  static final String NAME = "MiniDfsRenderIT";
+  static final double MIP_BOUND = 1e-5;
+  static final double DVR_BOUND = 1e-5;
+  static final long BLOCK_SIZE = 64 * 1024;
+  static final int[] DIMS = {40, 36, 44};
+  static final int[] BRICK = {16, 16, 16};
+
+  static File baseDir;
+  /** The temporary folder made when volmr.test.dir is unset; removed after the class. */
+  static File ownTempDir;
+  static MiniDFSCluster cluster;
+  static FileSystem fs;
+  /** Client configuration: default file system on HDFS, local job runner. */
+  static Configuration conf;
+  static Path volumeDir;
+  static VolumeMeta meta;
+  static Volume volume;
+
+  @BeforeAll
+  static void startClusterAndImport() throws Exception {
+    ClAssume.openClAvailable();
+    String root = System.getProperty("volmr.test.dir");
+    ownTempDir = root == null ? Files.createTempDirectory("volmr-it").toFile() : null;
+    File parent = root != null ? new File(root) : ownTempDir;
+    baseDir = new File(parent, NAME).getAbsoluteFile();
+    FileUtil.fullyDelete(baseDir);
+    assertTrue(baseDir.mkdirs() || baseDir.isDirectory(), "cannot create " + baseDir);
+
+    Configuration dfsConf = new Configuration();
+    dfsConf.set(MiniDFSCluster.HDFS_MINIDFS_BASEDIR, new File(baseDir, "dfs").getPath());
+    // the name node refuses blocks under 1 MiB by default
+    dfsConf.setLong("dfs.namenode.fs-limits.min-block-size", 0);
+    // set for the client file system itself: SequenceFile.Writer takes the block size of the
+    // (cached) FileSystem instance, not of the Configuration handed to the importer
+    dfsConf.setLong("dfs.blocksize", BLOCK_SIZE);
+    cluster = new MiniDFSCluster.Builder(dfsConf, new File(baseDir, "dfs")).clusterId(NAME).numDataNodes(1).format(true).build();
+    cluster.waitActive();
+    fs = cluster.getFileSystem();
+
+    conf = new Configuration(dfsConf);
+    FileSystem.setDefaultUri(conf, fs.getUri());
+    conf.set("mapreduce.framework.name", "local");
+    conf.set("hadoop.tmp.dir", new File(baseDir, "tmp").getPath());
+    conf.set("mapreduce.cluster.local.dir", new File(baseDir, "mapred-local").getPath());
+    // the local runner stages on the local file system, whatever fs.defaultFS says
+    conf.set("mapreduce.jobtracker.staging.root.dir", new File(baseDir, "staging").toURI().toString());
+    conf.setInt("mapreduce.client.completion.pollinterval", 50);
+    conf.setInt(VolmrConfig.TILE_SIZE.key(), 16);
+
+    volumeDir = fs.makeQualified(new Path("/volumes/ml"));
+    new BrickImporter(conf).importVolume(
+        VolumeGenerator.source(VolumeGenerator.Shape.MARSCHNER_LOBB, DIMS, DType.UINT16, 1), BRICK, 1, volumeDir);
+    meta = VolumeMeta.read(conf, volumeDir);
+    volume = Volume.readBricked(conf, volumeDir);
+  }
+
+  @AfterAll
+  static void stopCluster() {
+    if (cluster != null) {
+      cluster.shutdown(true);
+      cluster = null;
+    }
+    if (ownTempDir != null) {
+      FileUtil.fullyDelete(ownTempDir);
+    }
+  }
+
+  @Test
+  void importWritesABrickedVolumeIntoHdfs() throws Exception {
+    assertTrue(fs instanceof DistributedFileSystem, "cluster file system is HDFS");
+    assertEquals("hdfs", volumeDir.toUri().getScheme());
+    Path json = new Path(volumeDir, VolumeMeta.META_FILE);
+    Path bricks = new Path(volumeDir, VolumeMeta.BRICKS_FILE);
+    assertTrue(isFile(json), json + " exists in HDFS");
+    assertTrue(isFile(bricks), bricks + " exists in HDFS");
+    List<String> names = new ArrayList<>();
+    for (FileStatus st : fs.listStatus(volumeDir)) {
+      names.add(st.getPath().getName());
+    }
+    names.sort(null);
+    assertEquals(List.of(VolumeMeta.BRICKS_FILE, VolumeMeta.META_FILE), names, "nothing but the volume is left");
+
+    FileStatus st = fs.getFileStatus(bricks);
+    assertEquals(BLOCK_SIZE, st.getBlockSize(), "bricks file written with the importer's block size");
+    assertTrue(fs.getFileBlockLocations(st, 0, st.getLen()).length >= 3, "bricks file spans several blocks");
+    BrickInfo last = meta.bricks.get(meta.bricks.size() - 1);
+    assertEquals(st.getLen(), last.offset + last.length, "volume.json offsets cover the whole bricks file");
+    assertEquals(27, meta.bricks.size());
+    assertArrayEquals(DIMS, volume.dims());
+    // the generator's values, read back through HDFS
+    for (int[] p : new int[][] {{0, 0, 0}, {39, 35, 43}, {17, 5, 30}, {16, 16, 16}}) {
+      double expected = VolumeGenerator.toStored(VolumeGenerator.value(VolumeGenerator.Shape.MARSCHNER_LOBB, DIMS, 1, p[0], p[1], p[2]), DType.UINT16);
+      assertEquals(expected, volume.get(p[0], p[1], p[2]), 0.0, "voxel " + Arrays.toString(p));
+    }
+  }
+
+  @Test
+  void splitsFollowHdfsBlocksAndCarryTheirHosts() throws Exception {
+    Path bricks = new Path(volumeDir, VolumeMeta.BRICKS_FILE);
+    FileStatus st = fs.getFileStatus(bricks);
+    BlockLocation[] blocks = fs.getFileBlockLocations(st, 0, st.getLen());
+    long blockSize = st.getBlockSize();
+    TreeSet<Long> startBlocks = new TreeSet<>();
+    for (BrickInfo b : meta.bricks) {
+      startBlocks.add(b.offset / blockSize);
+    }
+    assertTrue(startBlocks.size() >= 3, "brick records start in several blocks: " + startBlocks);
+
+    List<InputSplit> splits = splits(0);
+    assertEquals(startBlocks.size(), splits.size(), "one split per block that brick records start in");
+    List<Integer> seen = new ArrayList<>();
+    for (InputSplit is : splits) {
+      BrickSplit s = (BrickSplit) is;
+      int[] idx = s.bricks();
+      assertTrue(idx.length > 0, "split " + s + " holds bricks");
+      BrickInfo first = meta.bricks.get(idx[0]);
+      BrickInfo lastB = meta.bricks.get(idx[idx.length - 1]);
+      long block = first.offset / blockSize;
+      for (int b : idx) {
+        assertEquals(block, meta.bricks.get(b).offset / blockSize, "brick " + b + " of split " + s + " starts in its block");
+        seen.add(b);
+      }
+      assertEquals(fs.makeQualified(bricks), fs.makeQualified(s.getPath()), "split reads the bricks file");
+      assertEquals(first.offset, s.getStart(), "split starts at its first brick's record");
+      assertEquals(lastB.offset + lastB.length - first.offset, s.getLength(), "split ends after its last brick's record");
+      String[] hosts = s.getLocations();
+      assertTrue(hosts.length > 0, "split " + s + " carries block hosts");
+      assertArrayEquals(sorted(mostOverlapping(blocks, s.getStart(), s.getStart() + s.getLength()).getHosts()), sorted(hosts),
+          "split " + s + " carries the hosts of the block holding most of its bytes");
+    }
+    List<Integer> all = new ArrayList<>();
+    for (int i = 0; i < meta.bricks.size(); i++) {
+      all.add(i);
+    }
+    assertEquals(all, seen, "every brick in exactly one split, in file order");
+
+    List<InputSplit> fixed = splits(4);
+    assertEquals((meta.bricks.size() + 3) / 4, fixed.size(), "bricks-per-split=4");
+    for (InputSplit is : fixed) {
+      assertTrue(is.getLocations().length > 0, "split " + is + " carries block hosts");
+    }
+  }
+
+  @Test
+  void nearestMipFromHdfsEqualsReference() throws Exception {
+    Scene s = scene("mip", "nearest", "30,20");
+    float[] ref = new ReferenceRenderer(volume, meta, s).render(0);
+    float[] img = renderOnHdfs("mip-nearest", s, 2);
+    assertTrue(Images.spread(ref) > 1000, "reference image has structure");
+    assertEquals(0, Images.countDiff(ref, img), "nearest MIP from HDFS differs from the reference");
+  }
+
+  @Test
+  void trilinearMipFromHdfsWithinBound() throws Exception {
+    Scene s = scene("mip", "trilinear", "-115,35");
+    float[] ref = new ReferenceRenderer(volume, meta, s).render(0);
+    float[] img = renderOnHdfs("mip-trilinear", s, 3);
+    double range = meta.valueRange[1] - meta.valueRange[0];
+    double err = Images.maxAbsDiff(ref, img);
+    assertTrue(Images.spread(ref) > 1000, "reference image has structure");
+    assertTrue(err <= MIP_BOUND * range, "trilinear MIP error " + err + " > " + MIP_BOUND * range);
+  }
+
+  @Test
+  void dvrFromHdfsWithinBound() throws Exception {
+    Scene s = scene("dvr", "trilinear", "200,-40");
+    s.ertThreshold = 1.0;
+    float[] ref = new ReferenceRenderer(volume, meta, s).render(0);
+    float[] img = renderOnHdfs("dvr", s, 2);
+    double err = Images.maxAbsDiff(ref, img);
+    assertTrue(Images.spread(ref) > 0.05, "reference image has structure");
+    assertTrue(err <= DVR_BOUND, "DVR error " + err + " > " + DVR_BOUND);
+  }
+
+  @Test
+  void cliRendersHdfsVolumeIntoHdfs() throws Exception {
+    Path out = fs.makeQualified(new Path("/renders/cli-mip"));
+    int rc = ToolRunner.run(new Configuration(conf), new VolmrTool(),
+        new String[] {"render", volumeDir.toString(), "--projection", "mip", "--out", out.toString()});
+    assertEquals(0, rc, "volmr render exit code");
+    assertComplete(out);
+    Path png = new Path(out, FrameWriter.stem(0) + ".png");
+    try (FSDataInputStream in = fs.open(png)) {
+      byte[] magic = new byte[8];
+      in.readFully(magic);
+      assertArrayEquals(new byte[] {(byte) 0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'}, magic, png + " is a PNG");
+    }
+    // the CLI defaults: +z view, trilinear, step 0.5
+    Scene s = new Scene();
+    s.projection = "mip";
+    float[] ref = new ReferenceRenderer(volume, meta, s).render(0);
+    PfmReader pfm = readPfm(new Path(out, FrameWriter.stem(0) + ".pfm"));
+    int[] size = s.imageSize(meta);
+    assertEquals(size[0], pfm.width);
+    assertEquals(size[1], pfm.height);
+    assertEquals(1, pfm.channels);
+    double range = meta.valueRange[1] - meta.valueRange[0];
+    double err = Images.maxAbsDiff(ref, pfm.data);
+    assertTrue(err <= MIP_BOUND * range, "CLI MIP error " + err + " > " + MIP_BOUND * range);
+  }
+
+  private static Scene scene(String projection, String interpolation, String view) {
+    Scene s = new Scene();
+    s.projection = projection;
+    s.interpolation = interpolation;
+    s.view = view;
+    s.width = 45;
+    s.height = 38;
+    s.step = 0.7;
+    return s.validate();
+  }
+
+  /** Renders on the local runner from and into HDFS; checks the output directory; returns frame 0 from its PFM. */
+  private static float[] renderOnHdfs(String name, Scene scene, int reducers) throws Exception {
+    Path out = fs.makeQualified(new Path("/renders/" + name));
+    assertEquals("hdfs", out.toUri().getScheme());
+    Job job = RenderJob.run(new Configuration(conf), volumeDir, scene, out, reducers);
+    assertTrue(job.isSuccessful(), "job succeeded");
+    assertEquals(meta.bricks.size(), job.getCounters().findCounter(RenderCounters.BRICKS_READ).getValue(), "bricks read");
+    assertComplete(out);
+    PfmReader pfm = readPfm(new Path(out, FrameWriter.stem(0) + ".pfm"));
+    int[] size = scene.imageSize(meta);
+    assertEquals(size[0], pfm.width);
+    assertEquals(size[1], pfm.height);
+    assertEquals("mip".equals(scene.projection) ? 1 : 3, pfm.channels);
+    return pfm.data;
+  }
+
+  /** _SUCCESS and frame 0 (PNG, PFM) are in HDFS; the reducers' tiles are gone. */
+  private static void assertComplete(Path out) throws IOException {
+    assertTrue(isFile(new Path(out, FrameWriter.SUCCESS)), out + "/_SUCCESS exists");
+    assertFalse(fs.exists(new Path(out, RenderJob.TILES_DIR)), out + "/" + RenderJob.TILES_DIR + " is removed");
+    assertTrue(isFile(new Path(out, FrameWriter.stem(0) + ".png")), "PNG written");
+    assertTrue(isFile(new Path(out, FrameWriter.stem(0) + ".pfm")), "PFM written");
+    for (FileStatus st : fs.listStatus(out)) {
+      assertFalse(st.getPath().getName().endsWith(".tmp"), "temporary file left: " + st.getPath());
+    }
+  }
+
+  private static boolean isFile(Path p) throws IOException {
+    return fs.exists(p) && fs.getFileStatus(p).isFile();
+  }
+
+  private static PfmReader readPfm(Path p) throws IOException {
+    try (InputStream in = fs.open(p)) {
+      return PfmReader.read(in, p.toString());
+    }
+  }
+
+  private static List<InputSplit> splits(int perSplit) throws Exception {
+    Configuration c = new Configuration(conf);
+    VolumeInputFormat.setVolumeDir(c, volumeDir);
+    c.setInt(VolmrConfig.BRICKS_PER_SPLIT.key(), perSplit);
+    return new VolumeInputFormat().getSplits(Job.getInstance(c));
+  }
+
+  private static BlockLocation mostOverlapping(BlockLocation[] blocks, long start, long end) {
+    BlockLocation best = null;
+    long bestOverlap = -1;
+    for (BlockLocation b : blocks) {
+      long overlap = Math.min(end, b.getOffset() + b.getLength()) - Math.max(start, b.getOffset());
+      if (overlap > bestOverlap) {
+        bestOverlap = overlap;
+        best = b;
+      }
+    }
+    return best;
+  }
+
+  private static String[] sorted(String[] a) {
+    String[] c = a.clone();
+    Arrays.sort(c);
+    return c;
+  }
+}

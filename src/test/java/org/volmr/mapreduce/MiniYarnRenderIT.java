@@ -1,0 +1,256 @@
+package org.volmr.mapreduce;
+
+import static org.junit.jupiter.api.Assertions.assertEquals;
+import static org.junit.jupiter.api.Assertions.assertFalse;
+import static org.junit.jupiter.api.Assertions.assertTrue;
+
+import java.io.File;
+import java.io.IOException;
+import java.io.InputStream;
+import java.nio.file.Files;
+import java.util.concurrent.TimeUnit;
+import org.apache.hadoop.conf.Configuration;
+import org.apache.hadoop.fs.FileSystem;
+import org.apache.hadoop.fs.FileUtil;
+import org.apache.hadoop.fs.Path;
+import org.apache.hadoop.mapreduce.Counters;
+import org.apache.hadoop.mapreduce.Job;
+import org.apache.hadoop.mapreduce.v2.MiniMRYarnCluster;
+import org.apache.hadoop.yarn.conf.YarnConfiguration;
+import org.junit.jupiter.api.AfterAll;
+import org.junit.jupiter.api.BeforeAll;
+import org.junit.jupiter.api.Test;
+import org.junit.jupiter.api.Timeout;
+import org.volmr.image.FrameWriter;
+import org.volmr.image.PfmReader;
+import org.volmr.render.ReferenceRenderer;
+import org.volmr.scene.Scene;
+import org.volmr.testutil.ClAssume;
+import org.volmr.testutil.Images;
+import org.volmr.volume.BrickImporter;
+import org.volmr.volume.DType;
+import org.volmr.volume.Volume;
+import org.volmr.volume.VolumeGenerator;
+import org.volmr.volume.VolumeMeta;
+
+/**
+ * The render job as a real YARN application: one MiniMRYarnCluster (one node manager) for the
+ * class, each projection rendered once in YARN containers (application master, several map tasks,
+ * two reducers) and once on the local job runner, over the same volume on the local file system.
+ * The two images must agree exactly (MIP) or within 1e-6 (DVR), both must agree with the
+ * reference, and the job's counters, summed over the containers, must match the volume.
+ */
+@Timeout(value = 240, unit = TimeUnit.SECONDS)
+class MiniYarnRenderIT {
+  static final String NAME = "MiniYarnRenderIT";
+  static final double MIP_BOUND = 1e-5;
+  static final double DVR_BOUND = 1e-5;
+  static final double YARN_VS_LOCAL_DVR = 1e-6;
+  static final int[] DIMS = {36, 32, 40};
+  static final int[] BRICK = {12, 16, 16};
+  /** Bricks per split: several map containers. */
+  static final int BRICKS_PER_SPLIT = 6;
+
+  /** Hadoop's test data folder property (GenericTestUtils). */
+  static final String TEST_DATA = "test.build.data";
+
+  static File baseDir;
+  static String previousTestData;
+  /** The temporary folder made when volmr.test.dir is unset; removed after the class. */
+  static File ownTempDir;
+  static MiniMRYarnCluster cluster;
+  /** The cluster's client configuration (mapreduce.framework.name=yarn). */
+  static Configuration yarnConf;
+  /** Local job runner, local file system. */
+  static Configuration localConf;
+  static Path volumeDir;
+  static VolumeMeta meta;
+  static Volume volume;
+
+  @BeforeAll
+  static void startClusterAndImport() throws Exception {
+    ClAssume.openClAvailable();
+    String root = System.getProperty("volmr.test.dir");
+    ownTempDir = root == null ? Files.createTempDirectory("volmr-it").toFile() : null;
+    File parent = root != null ? new File(root) : ownTempDir;
+    baseDir = new File(parent, NAME).getAbsoluteFile();
+    FileUtil.fullyDelete(baseDir);
+    assertTrue(baseDir.mkdirs() || baseDir.isDirectory(), "cannot create " + baseDir);
+    // MiniYARNCluster puts its work dir under GenericTestUtils.getTestDir(), i.e. test.build.data
+    previousTestData = System.getProperty(TEST_DATA);
+    System.setProperty(TEST_DATA, new File(baseDir, "yarn").getPath());
+
+    Configuration c = new YarnConfiguration();
+    c.set("hadoop.tmp.dir", new File(baseDir, "tmp").getPath());
+    // NOTES-hadoop pitfalls 3 and 4: no wait for kept logs at shutdown, no serialised app masters
+    c.setInt("yarn.nodemanager.log.retain-seconds", 0);
+    c.setFloat("yarn.scheduler.capacity.maximum-am-resource-percent", 0.5f);
+    c.setInt("yarn.app.mapreduce.am.scheduler.heartbeat.interval-ms", 100);
+    c.setInt("mapreduce.client.completion.pollinterval", 50);
+    // small containers: AM, a few mappers and two reducers fit a 2-core machine at once
+    c.setInt("yarn.nodemanager.resource.memory-mb", 4096);
+    c.setInt("yarn.nodemanager.resource.cpu-vcores", 8);
+    c.setInt("yarn.scheduler.minimum-allocation-mb", 128);
+    c.setInt("yarn.scheduler.maximum-allocation-mb", 1024);
+    c.setInt("yarn.app.mapreduce.am.resource.mb", 512);
+    c.set("yarn.app.mapreduce.am.command-opts", "-Xmx384m");
+    c.setInt("mapreduce.map.memory.mb", 512);
+    c.set("mapreduce.map.java.opts", "-Xmx384m");
+    c.setInt("mapreduce.reduce.memory.mb", 512);
+    c.set("mapreduce.reduce.java.opts", "-Xmx384m");
+    c.setInt("mapreduce.task.io.sort.mb", 32);
+    // fail fast instead of retrying a broken task four times
+    c.setInt("mapreduce.map.maxattempts", 1);
+    c.setInt("mapreduce.reduce.maxattempts", 1);
+    c.setInt("mapreduce.am.max-attempts", 1);
+    c.setInt(VolmrConfig.TILE_SIZE.key(), 16);
+    c.setInt(VolmrConfig.BRICKS_PER_SPLIT.key(), BRICKS_PER_SPLIT);
+    cluster = new MiniMRYarnCluster(NAME, 1);
+    cluster.init(c);
+    cluster.start();
+    yarnConf = new Configuration(cluster.getConfig());
+
+    localConf = new Configuration();
+    localConf.set("mapreduce.framework.name", "local");
+    localConf.set("fs.defaultFS", "file:///");
+    localConf.set("hadoop.tmp.dir", new File(baseDir, "local-tmp").getPath());
+    localConf.set("mapreduce.jobtracker.staging.root.dir", new File(baseDir, "local-staging").toURI().toString());
+    localConf.setInt("mapreduce.client.completion.pollinterval", 50);
+    localConf.setInt(VolmrConfig.TILE_SIZE.key(), 16);
+    localConf.setInt(VolmrConfig.BRICKS_PER_SPLIT.key(), BRICKS_PER_SPLIT);
+
+    volumeDir = new Path(new File(baseDir, "volume").toURI());
+    new BrickImporter(localConf).importVolume(
+        VolumeGenerator.source(VolumeGenerator.Shape.MARSCHNER_LOBB, DIMS, DType.UINT16, 1), BRICK, 1, volumeDir);
+    meta = VolumeMeta.read(localConf, volumeDir);
+    volume = Volume.readBricked(localConf, volumeDir);
+  }
+
+  @AfterAll
+  static void stopCluster() {
+    if (cluster != null) {
+      cluster.stop();
+      cluster = null;
+    }
+    if (previousTestData == null) {
+      System.clearProperty(TEST_DATA);
+    } else {
+      System.setProperty(TEST_DATA, previousTestData);
+    }
+    if (ownTempDir != null) {
+      FileUtil.fullyDelete(ownTempDir);
+    }
+  }
+
+  @Test
+  void mipOnYarnEqualsLocalRunnerAndReference() throws Exception {
+    Scene s = new Scene();
+    s.projection = "mip";
+    s.interpolation = "trilinear";
+    s.view = "35,25";
+    s.width = 41;
+    s.height = 37;
+    s.step = 0.6;
+    s.frames = 2;
+    s.orbit = 90;
+    s.validate();
+    Job yarn = RenderJob.run(new Configuration(yarnConf), volumeDir, s, out("mip-yarn"), 2);
+    Job local = RenderJob.run(new Configuration(localConf), volumeDir, s, out("mip-local"), 2);
+    assertRanOnYarn(yarn);
+    assertFalse(isYarnJob(local), "the comparison job ran on the local runner: " + local.getJobID());
+
+    double range = meta.valueRange[1] - meta.valueRange[0];
+    for (int f = 0; f < s.frames; f++) {
+      float[] y = readFrame(out("mip-yarn"), f, s);
+      float[] l = readFrame(out("mip-local"), f, s);
+      float[] ref = new ReferenceRenderer(volume, meta, s).render(f);
+      assertTrue(Images.spread(ref) > 1000, "reference frame " + f + " has structure");
+      assertEquals(0, Images.countDiff(l, y), "frame " + f + ": YARN and local runner MIP differ");
+      double err = Images.maxAbsDiff(ref, y);
+      assertTrue(err <= MIP_BOUND * range, "frame " + f + ": YARN MIP error " + err + " > " + MIP_BOUND * range);
+    }
+
+    Counters cy = yarn.getCounters();
+    Counters cl = local.getCounters();
+    assertEquals(meta.bricks.size(), count(cy, RenderCounters.BRICKS_READ), "each brick read once whatever the frame count");
+    assertEquals((long) meta.bricks.size() * s.frames, count(cy, RenderCounters.BRICK_FRAMES), "(brick, frame) records");
+    assertTrue(count(cy, RenderCounters.FRAGMENTS) > 0, "fragments emitted");
+    assertTrue(count(cy, RenderCounters.SAMPLES_TAKEN) > 0, "samples taken");
+    for (RenderCounters k : new RenderCounters[] {RenderCounters.BRICKS_READ, RenderCounters.FRAGMENTS,
+        RenderCounters.SAMPLES_TAKEN, RenderCounters.SAMPLES_LATTICE, RenderCounters.TILES_COMPOSITED}) {
+      assertEquals(count(cl, k), count(cy, k), k + ": YARN and local runner counted differently");
+    }
+    long maps = cy.findCounter(org.apache.hadoop.mapreduce.JobCounter.TOTAL_LAUNCHED_MAPS).getValue();
+    assertEquals((meta.bricks.size() + BRICKS_PER_SPLIT - 1) / BRICKS_PER_SPLIT, maps, "one map container per split");
+  }
+
+  @Test
+  void dvrOnYarnMatchesLocalRunnerAndReference() throws Exception {
+    Scene s = new Scene();
+    s.projection = "dvr";
+    s.interpolation = "trilinear";
+    s.view = "-120,-30";
+    s.width = 39;
+    s.height = 43;
+    s.step = 0.5;
+    s.ertThreshold = 1.0;
+    s.validate();
+    Job yarn = RenderJob.run(new Configuration(yarnConf), volumeDir, s, out("dvr-yarn"), 2);
+    Job local = RenderJob.run(new Configuration(localConf), volumeDir, s, out("dvr-local"), 2);
+    assertRanOnYarn(yarn);
+
+    float[] y = readFrame(out("dvr-yarn"), 0, s);
+    float[] l = readFrame(out("dvr-local"), 0, s);
+    float[] ref = new ReferenceRenderer(volume, meta, s).render(0);
+    assertTrue(Images.spread(ref) > 0.05, "reference image has structure");
+    double dl = Images.maxAbsDiff(l, y);
+    assertTrue(dl <= YARN_VS_LOCAL_DVR, "YARN and local runner DVR differ by " + dl + " > " + YARN_VS_LOCAL_DVR);
+    double err = Images.maxAbsDiff(ref, y);
+    assertTrue(err <= DVR_BOUND, "YARN DVR error " + err + " > " + DVR_BOUND);
+
+    Counters cy = yarn.getCounters();
+    assertEquals(meta.bricks.size(), count(cy, RenderCounters.BRICKS_READ), "bricks read");
+    assertTrue(count(cy, RenderCounters.FRAGMENTS) > 0, "fragments emitted");
+    assertTrue(count(cy, RenderCounters.SAMPLES_TAKEN) > 0, "samples taken");
+    assertEquals(count(cy, RenderCounters.SAMPLES_LATTICE), count(cy, RenderCounters.SAMPLES_TAKEN),
+        "early ray termination is off: every lattice sample is taken");
+    assertEquals(count(local.getCounters(), RenderCounters.FRAGMENTS), count(cy, RenderCounters.FRAGMENTS),
+        "YARN and local runner emitted different fragment counts");
+  }
+
+  private static Path out(String name) {
+    return new Path(new File(baseDir, "renders/" + name).toURI());
+  }
+
+  private static long count(Counters c, RenderCounters k) {
+    return c.findCounter(k).getValue();
+  }
+
+  private static boolean isYarnJob(Job job) {
+    return !job.getJobID().toString().contains("local");
+  }
+
+  private static void assertRanOnYarn(Job job) throws Exception {
+    assertTrue(job.isSuccessful(), "job " + job.getJobID() + " succeeded");
+    assertEquals("yarn", job.getConfiguration().get("mapreduce.framework.name"));
+    assertTrue(isYarnJob(job), "job ran on YARN, not the local runner: " + job.getJobID());
+  }
+
+  /** Frame {@code f} from the PFM, after checking the output directory is complete. */
+  private static float[] readFrame(Path outDir, int f, Scene s) throws IOException {
+    FileSystem fs = outDir.getFileSystem(localConf);
+    assertTrue(fs.exists(new Path(outDir, FrameWriter.SUCCESS)), outDir + "/_SUCCESS exists");
+    assertFalse(fs.exists(new Path(outDir, RenderJob.TILES_DIR)), outDir + "/" + RenderJob.TILES_DIR + " is removed");
+    assertTrue(fs.exists(new Path(outDir, FrameWriter.stem(f) + ".png")), "PNG of frame " + f + " written");
+    Path p = new Path(outDir, FrameWriter.stem(f) + ".pfm");
+    PfmReader pfm;
+    try (InputStream in = fs.open(p)) {
+      pfm = PfmReader.read(in, p.toString());
+    }
+    int[] size = s.imageSize(meta);
+    assertEquals(size[0], pfm.width, p + " width");
+    assertEquals(size[1], pfm.height, p + " height");
+    assertEquals("mip".equals(s.projection) ? 1 : 3, pfm.channels, p + " channels");
+    return pfm.data;
+  }
+}
