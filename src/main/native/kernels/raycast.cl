@@ -7,7 +7,7 @@
  * coordinates put the brick's first stored voxel (ghosts included) at 0.
  *
  * Build options (-D), chosen per scene:
- *   VOLMR_MIP | VOLMR_DVR            blend mode
+ *   VOLMR_MIP | VOLMR_MINIP | VOLMR_AVERAGE | VOLMR_SUM | VOLMR_DVR   blend mode
  *   VOLMR_NEAREST | VOLMR_TRILINEAR  sampler
  *   VOLMR_FP64                       positions in double (exact lattice; needs cl_khr_fp64)
  */
@@ -18,8 +18,8 @@ typedef double real_t;
 typedef float real_t;
 #endif
 
-#if !defined(VOLMR_MIP) && !defined(VOLMR_DVR)
-#error "define VOLMR_MIP or VOLMR_DVR"
+#if !defined(VOLMR_MIP) && !defined(VOLMR_MINIP) && !defined(VOLMR_AVERAGE) && !defined(VOLMR_SUM) && !defined(VOLMR_DVR)
+#error "define one blend mode: VOLMR_MIP, VOLMR_MINIP, VOLMR_AVERAGE, VOLMR_SUM or VOLMR_DVR"
 #endif
 #if !defined(VOLMR_NEAREST) && !defined(VOLMR_TRILINEAR)
 #error "define VOLMR_NEAREST or VOLMR_TRILINEAR"
@@ -78,6 +78,9 @@ __kernel void raycast(__global const float* vox, const int nx, const int ny, con
                       __global const float* tfValue, __global const float4* tfColor, const int tfCount,
                       const float opacityRatio, const float ertThreshold,
                       __global float4* outRgba,
+#elif defined(VOLMR_SUM)
+                      const float sampleLength,
+                      __global float* outValue,
 #else
                       __global float* outValue,
 #endif
@@ -98,6 +101,30 @@ __kernel void raycast(__global const float* vox, const int nx, const int ny, con
         m = fmax(m, v);
     }
     outValue[i] = m;
+#elif defined(VOLMR_MINIP)
+    float m = INFINITY;
+    for (; s < n; s++) {
+        real_t rs = (real_t)s;
+        m = fmin(m, sampleBrick(vox, nx, ny, nz, x0 + rs * stepX, y0 + rs * stepY, z0 + rs * stepZ));
+    }
+    outValue[i] = m;
+#elif defined(VOLMR_AVERAGE) || defined(VOLMR_SUM)
+    /* compensated (Kahan) summation: float sums of thousands of samples stay near double accuracy */
+    float sum = 0.0f;
+    float carry = 0.0f;
+    for (; s < n; s++) {
+        real_t rs = (real_t)s;
+        float y = sampleBrick(vox, nx, ny, nz, x0 + rs * stepX, y0 + rs * stepY, z0 + rs * stepZ) - carry;
+        float t = sum + y;
+        carry = (t - sum) - y;
+        sum = t;
+    }
+#ifdef VOLMR_SUM
+    outValue[i] = sum * sampleLength;
+#else
+    outValue[2 * i] = sum;
+    outValue[2 * i + 1] = (float)n;
+#endif
 #else
     float4 acc = (float4)(0.0f);
     for (; s < n; s++) {

@@ -35,6 +35,7 @@ public final class ClBrickRenderer implements AutoCloseable {
   private int tfCount;
   private final float opacityRatio;
   private final float ertThreshold;
+  private final float sampleLength;
 
   private cl_mem vox;
   private long voxCapacity;
@@ -47,17 +48,19 @@ public final class ClBrickRenderer implements AutoCloseable {
   private float[] posF = new float[0];
 
   /**
-   * @param tf resolved transfer-function points (v, r, g, b, a) for DVR; ignored for MIP
+   * @param tf resolved transfer-function points (v, r, g, b, a) for DVR; ignored otherwise
    * @param opacityRatio step / unit distance (DVR)
+   * @param sampleLength world length one sample stands for (SUM)
    * @param useFp64 compute sample positions in double if the device supports it
    */
   public ClBrickRenderer(ClContext cl, Projection projection, Interpolation interpolation, double[][] tf,
-      double opacityRatio, double ertThreshold, boolean useFp64) {
+      double opacityRatio, double ertThreshold, double sampleLength, boolean useFp64) {
     this.cl = cl;
     this.projection = projection;
     this.fp64 = useFp64 && cl.supportsFp64();
     this.opacityRatio = (float) opacityRatio;
     this.ertThreshold = (float) ertThreshold;
+    this.sampleLength = (float) sampleLength;
     StringBuilder opt = new StringBuilder("-cl-std=CL1.2");
     opt.append(" -D ").append(projection.define());
     opt.append(" -D ").append(interpolation.define());
@@ -118,7 +121,7 @@ public final class ClBrickRenderer implements AutoCloseable {
   /**
    * Casts the rays through the loaded brick.
    *
-   * @param out per ray: 1 float (MIP maximum, -Infinity without samples) or 4 (premultiplied RGBA)
+   * @param out per ray: the projection's channels (see {@link org.volmr.render.Compositing})
    * @param taken per ray: samples actually taken (fewer than counted after early termination)
    */
   public void render(BrickRays rays, float[] out, int[] taken) {
@@ -167,6 +170,8 @@ public final class ClBrickRenderer implements AutoCloseable {
       CL.clSetKernelArg(kernel, a++, Sizeof.cl_int, Pointer.to(new int[] {tfCount}));
       CL.clSetKernelArg(kernel, a++, Sizeof.cl_float, Pointer.to(new float[] {opacityRatio}));
       CL.clSetKernelArg(kernel, a++, Sizeof.cl_float, Pointer.to(new float[] {ertThreshold}));
+    } else if (projection == Projection.SUM) {
+      CL.clSetKernelArg(kernel, a++, Sizeof.cl_float, Pointer.to(new float[] {sampleLength}));
     }
     CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(outBuf));
     CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(takenBuf));

@@ -10,7 +10,7 @@ import picocli.CommandLine.Option;
 
 /** The scene flags shared by {@code render} and {@code reference}. */
 final class SceneOptions {
-  @Option(names = "--projection", defaultValue = "mip", description = "mip or dvr (default: ${DEFAULT-VALUE})")
+  @Option(names = "--projection", defaultValue = "mip", description = "mip, minip, average, sum or dvr (default: ${DEFAULT-VALUE})")
   String projection;
 
   @Option(names = "--view", defaultValue = "+z",

@@ -40,13 +40,22 @@ public final class FrameWriter {
   }
 
   /**
-   * Writes one finished frame (see {@link Compositing#finish}): MIP as 8-bit grey PNG over the
-   * volume's value range plus greyscale PFM in value units; DVR as 8-bit RGB PNG plus RGB PFM.
+   * Writes one finished frame (see {@link Compositing#finish}): MIP, MinIP and average as 8-bit
+   * grey PNG over the volume's value range, ray sum as 8-bit grey PNG over the frame's own range,
+   * each with a greyscale PFM in its units; DVR as 8-bit RGB PNG plus RGB PFM.
    */
   public void write(int frame, float[] finished, int w, int h) throws IOException {
     String stem = stem(frame);
     try (Stream s = new Stream(new Path(dir, stem + ".png"))) {
-      if (projection == Projection.MIP) {
+      if (projection == Projection.SUM) {
+        float lo = Float.POSITIVE_INFINITY;
+        float hi = Float.NEGATIVE_INFINITY;
+        for (int i = 0; i < w * h; i++) {
+          lo = Math.min(lo, finished[i]);
+          hi = Math.max(hi, finished[i]);
+        }
+        ImageWriters.writeGreyPng(s.out, finished, w, h, lo, hi);
+      } else if (projection != Projection.DVR) {
         ImageWriters.writeGreyPng(s.out, finished, w, h, meta.valueRange[0], meta.valueRange[1]);
       } else {
         ImageWriters.writeRgbPng(s.out, finished, w, h);

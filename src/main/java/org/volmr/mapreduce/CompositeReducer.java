@@ -10,8 +10,9 @@ import org.volmr.scene.Scene;
 
 /**
  * Composites all fragments of one (frame, tile), which arrive front to back (sorted by depth
- * rank), into the finished tile: over for DVR, max for MIP. For MIP the same class runs as the
- * combiner (max is associative and order-free), so its output is again a fragment of the tile.
+ * rank), into the finished tile: over for DVR; max, min or sum for the order-free projections, for
+ * which the same class runs as the combiner (those are associative and order-free), so its output
+ * is again a fragment of the tile.
  */
 public final class CompositeReducer extends Reducer<SubImageKey, SubImageValue, SubImageKey, SubImageValue> {
   private TileCompositor compositor;

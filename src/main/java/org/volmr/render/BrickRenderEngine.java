@@ -16,7 +16,7 @@ import org.volmr.volume.VolumeMeta;
 /**
  * Renders one brick for one frame with OpenCL and cuts the result into fragments on the global
  * tile grid: the work of a map call, free of Hadoop so tests and benchmarks can drive it too.
- * Order-free projections (MIP) give every fragment depth rank 0; DVR gives the brick's
+ * Order-free projections (MIP, MinIP, average, sum) give every fragment depth rank 0; DVR gives the brick's
  * front-to-back rank for the frame.
  */
 public final class BrickRenderEngine implements AutoCloseable {
@@ -57,7 +57,8 @@ public final class BrickRenderEngine implements AutoCloseable {
       tf = t.resolve(meta.valueRange[0], meta.valueRange[1]);
       ratio = scene.step / t.unitDistance;
     }
-    this.renderer = new ClBrickRenderer(cl, projection, scene.interpolationMode(), tf, ratio, scene.ertThreshold, fp64);
+    this.renderer = new ClBrickRenderer(cl, projection, scene.interpolationMode(), tf, ratio, scene.ertThreshold,
+        scene.worldStep(meta), fp64);
   }
 
   /** Kernel build options in use (the scene's features as -D flags). */

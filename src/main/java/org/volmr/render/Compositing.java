@@ -6,15 +6,23 @@ import org.volmr.volume.VolumeMeta;
 
 /**
  * How fragments of one pixel combine, and how a raw composited image becomes the final one.
- * Raw pixels: MIP holds the maximum ({@code -Infinity} where no sample was taken); DVR holds
- * premultiplied RGBA, front to back.
+ * Raw pixels: MIP holds the maximum ({@code -Infinity} where no sample was taken), MinIP the
+ * minimum ({@code +Infinity} where none), AVERAGE the (sum, count) of samples, SUM the integral of
+ * value along the ray (0 where none); DVR holds premultiplied RGBA, front to back.
  */
 public final class Compositing {
   private Compositing() {}
 
   /** Value of a channel for a pixel no sample reached. */
   public static float empty(Projection p) {
-    return p == Projection.MIP ? Float.NEGATIVE_INFINITY : 0f;
+    switch (p) {
+      case MIP:
+        return Float.NEGATIVE_INFINITY;
+      case MINIP:
+        return Float.POSITIVE_INFINITY;
+      default:
+        return 0f;
+    }
   }
 
   /** Fills {@code n} pixels with the empty value. */
@@ -24,11 +32,18 @@ public final class Compositing {
 
   /** Whether pixel {@code i} of a raw buffer carries anything. */
   public static boolean isEmpty(Projection p, float[] raw, int i) {
-    if (p == Projection.MIP) {
-      return raw[i] == Float.NEGATIVE_INFINITY;
+    switch (p) {
+      case MIP:
+      case MINIP:
+      case SUM:
+        return raw[i] == empty(p);
+      case AVERAGE:
+        return raw[2 * i + 1] == 0;
+      default: {
+        int o = 4 * i;
+        return raw[o] == 0 && raw[o + 1] == 0 && raw[o + 2] == 0 && raw[o + 3] == 0;
+      }
     }
-    int o = 4 * i;
-    return raw[o] == 0 && raw[o + 1] == 0 && raw[o + 2] == 0 && raw[o + 3] == 0;
   }
 
   /**
@@ -36,11 +51,26 @@ public final class Compositing {
    * (the fragment lies further from the eye than everything already in acc for DVR).
    */
   public static void under(Projection p, float[] acc, int ai, float[] frag, int fi) {
-    if (p == Projection.MIP) {
-      if (frag[fi] > acc[ai]) {
-        acc[ai] = frag[fi];
-      }
-      return;
+    switch (p) {
+      case MIP:
+        if (frag[fi] > acc[ai]) {
+          acc[ai] = frag[fi];
+        }
+        return;
+      case MINIP:
+        if (frag[fi] < acc[ai]) {
+          acc[ai] = frag[fi];
+        }
+        return;
+      case SUM:
+        acc[ai] += frag[fi];
+        return;
+      case AVERAGE:
+        acc[2 * ai] += frag[2 * fi];
+        acc[2 * ai + 1] += frag[2 * fi + 1];
+        return;
+      default:
+        break;
     }
     int a = 4 * ai;
     int f = 4 * fi;
@@ -52,15 +82,16 @@ public final class Compositing {
   }
 
   /**
-   * Final image from a raw one: MIP gives one channel in value units (the volume's minimum where no
-   * ray hit); DVR gives RGB composited over the scene background. Never NaN or Inf.
+   * Final image from a raw one: MIP, MinIP and AVERAGE give one channel in value units (the
+   * volume's minimum where no ray hit), SUM one channel in value x world length (0 where no ray
+   * hit); DVR gives RGB composited over the scene background. Never NaN or Inf.
    */
   public static float[] finish(Projection p, float[] raw, int pixels, Scene scene, VolumeMeta meta) {
-    if (p == Projection.MIP) {
-      float bg = (float) meta.valueRange[0];
+    if (p != Projection.DVR) {
+      float bg = p == Projection.SUM ? 0f : (float) meta.valueRange[0];
       float[] out = new float[pixels];
       for (int i = 0; i < pixels; i++) {
-        float v = raw[i];
+        float v = p == Projection.AVERAGE ? (raw[2 * i + 1] > 0 ? raw[2 * i] / raw[2 * i + 1] : bg) : raw[i];
         out[i] = Float.isFinite(v) ? v : bg;
       }
       return out;
@@ -79,6 +110,6 @@ public final class Compositing {
 
   /** Channels of the final image. */
   public static int finishedChannels(Projection p) {
-    return p == Projection.MIP ? 1 : 3;
+    return p.finishedChannels();
   }
 }

@@ -48,15 +48,29 @@ public final class ReferenceRenderer {
         int pix = row * w + col;
         cam.rayOrigin(col, row, o);
         boolean hit = g.range(o, lo, hi, range);
-        if (proj == Projection.MIP) {
-          double m = Double.NEGATIVE_INFINITY;
+        if (proj != Projection.DVR) {
+          double m = proj == Projection.MIP ? Double.NEGATIVE_INFINITY : proj == Projection.MINIP ? Double.POSITIVE_INFINITY : 0;
+          long n = 0;
           if (hit) {
             for (long k = range[0]; k < range[1]; k++) {
               double t = g.t(k);
-              m = Math.max(m, sample(interp, (o[0] + t * d[0]) / sp[0], (o[1] + t * d[1]) / sp[1], (o[2] + t * d[2]) / sp[2]));
+              double v = sample(interp, (o[0] + t * d[0]) / sp[0], (o[1] + t * d[1]) / sp[1], (o[2] + t * d[2]) / sp[2]);
+              if (proj == Projection.MIP) {
+                m = Math.max(m, v);
+              } else if (proj == Projection.MINIP) {
+                m = Math.min(m, v);
+              } else {
+                m += v;
+              }
+              n++;
             }
           }
-          out[pix] = (float) m;
+          if (proj == Projection.AVERAGE) {
+            out[2 * pix] = (float) m;
+            out[2 * pix + 1] = n;
+          } else {
+            out[pix] = (float) (proj == Projection.SUM ? m * g.dt() : m);
+          }
         } else {
           double cr = 0;
           double cg = 0;

@@ -9,6 +9,12 @@ import java.util.Locale;
 public enum Projection {
   /** Maximum intensity projection: one float in the volume's value units; order-free. */
   MIP("mip", 1, false, "VOLMR_MIP"),
+  /** Minimum intensity projection: one float in value units; order-free. */
+  MINIP("minip", 1, false, "VOLMR_MINIP"),
+  /** Mean of the samples along the ray: (sum, count) per pixel, so bricks add up; order-free. */
+  AVERAGE("average", 2, false, "VOLMR_AVERAGE"),
+  /** Ray sum (X-ray / DRR): the integral of value along the ray, value x world length; order-free. */
+  SUM("sum", 1, false, "VOLMR_SUM"),
   /** Front-to-back compositing with a 1D transfer function: premultiplied RGBA; needs depth order. */
   DVR("dvr", 4, true, "VOLMR_DVR");
 
@@ -38,6 +44,11 @@ public enum Projection {
     return ordered;
   }
 
+  /** Channels of the finished image: 3 (RGB) for DVR, 1 otherwise. */
+  public int finishedChannels() {
+    return this == DVR ? 3 : 1;
+  }
+
   /** The kernel's {@code -D} flag for this blend mode. */
   public String define() {
     return define;
@@ -50,7 +61,7 @@ public enum Projection {
         return p;
       }
     }
-    throw new IllegalArgumentException("unknown projection '" + s + "': expected mip or dvr");
+    throw new IllegalArgumentException("unknown projection '" + s + "': expected mip, minip, average, sum or dvr");
   }
 
   @Override

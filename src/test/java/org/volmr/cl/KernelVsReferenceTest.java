@@ -108,6 +108,46 @@ class KernelVsReferenceTest {
   }
 
   @Test
+  void nearestMinipIsExact() throws Exception {
+    for (int i = 0; i < CASES; i++) {
+      Case c = randomCase(500 + i, "minip", "nearest");
+      float[] ref = new ReferenceRenderer(c.volume, c.meta, c.scene).render(0);
+      float[] cl = InProcessRender.render(new Configuration(), c.dir, c.scene, 0, c.tile);
+      assertTrue(Images.spread(ref) > 10, "reference image has structure");
+      assertEquals(0, Images.countDiff(ref, cl), "case " + i + " view " + c.scene.view + ": nearest MinIP differs");
+    }
+  }
+
+  @Test
+  void trilinearMinipAverageAndSumWithinBound() throws Exception {
+    for (int i = 0; i < CASES; i++) {
+      for (String p : new String[] {"minip", "average", "sum"}) {
+        Case c = randomCase(600 + i, p, "trilinear");
+        float[] ref = new ReferenceRenderer(c.volume, c.meta, c.scene).render(0);
+        float[] cl = InProcessRender.render(new Configuration(), c.dir, c.scene, 0, c.tile);
+        double range = c.meta.valueRange[1] - c.meta.valueRange[0];
+        // a ray sum is a value times a length: bound relative to the largest |value| times the longest ray
+        double scale = "sum".equals(p) ? maxAbs(c.meta) * diagonal(c.meta) : range;
+        double err = Images.maxAbsDiff(ref, cl);
+        assertTrue(Images.spread(ref) > 1e-3 * scale, p + " reference image has structure");
+        assertTrue(err <= MIP_BOUND * scale, "case " + i + " " + p + ": error " + err + " > " + MIP_BOUND * scale);
+      }
+    }
+  }
+
+  private static double maxAbs(VolumeMeta m) {
+    return Math.max(Math.abs(m.valueRange[0]), Math.abs(m.valueRange[1]));
+  }
+
+  private static double diagonal(VolumeMeta m) {
+    double d = 0;
+    for (int a = 0; a < 3; a++) {
+      d += Math.pow(m.dims[a] * m.spacing[a], 2);
+    }
+    return Math.sqrt(d);
+  }
+
+  @Test
   void dvrWithinBound() throws Exception {
     for (int i = 0; i < CASES; i++) {
       Case c = randomCase(300 + i, "dvr", i % 2 == 0 ? "trilinear" : "nearest");
