@@ -4,72 +4,118 @@ import java.io.IOException;
 import java.io.InputStream;
 import org.apache.hadoop.conf.Configuration;
 import org.apache.hadoop.fs.Path;
+import org.volmr.scene.Projection;
 import org.volmr.scene.Scene;
 import org.volmr.scene.TransferFunction;
 import picocli.CommandLine.Option;
 
-/** The scene flags shared by {@code render} and {@code reference}. */
+/**
+ * The scene flags shared by {@code render} and {@code reference}. Each flag is a shorthand for a
+ * field of the scene file: {@code --scene FILE.json} gives the base, flags given on the command
+ * line override its fields, and fields neither sets keep the defaults of {@link Scene}. A flag that
+ * does not apply to the projection is ignored with a warning.
+ */
 final class SceneOptions {
-  @Option(names = "--projection", defaultValue = "mip", description = "mip, minip, average, sum or dvr (default: ${DEFAULT-VALUE})")
+  @Option(names = "--scene", paramLabel = "FILE.json", description = "scene file (JSON); flags override its fields")
+  String sceneFile;
+
+  @Option(names = "--projection", description = "mip, minip, average, sum or dvr (default: mip)")
   String projection;
 
-  @Option(names = "--view", defaultValue = "+z",
-      description = "+x, -x, +y, -y, +z, -z (look along that axis) or AZ,EL in degrees (default: ${DEFAULT-VALUE})")
+  @Option(names = "--view",
+      description = "+x, -x, +y, -y, +z, -z (look along that axis) or AZ,EL in degrees (default: +z)")
   String view;
 
   @Option(names = "--size", description = "WxH pixels (default: the volume's two other dims for axis views)")
   String size;
 
-  @Option(names = "--step", defaultValue = "0.5", description = "sample spacing in voxels (default: ${DEFAULT-VALUE})")
-  double step;
+  @Option(names = "--step", description = "sample spacing in voxels (default: 0.5)")
+  Double step;
 
-  @Option(names = "--interpolation", defaultValue = "trilinear", description = "nearest or trilinear (default: ${DEFAULT-VALUE})")
+  @Option(names = "--interpolation", description = "nearest or trilinear (default: trilinear)")
   String interpolation;
 
   @Option(names = "--tf", paramLabel = "FILE", description = "DVR transfer function (JSON); default: a ramp over the value range")
   String tf;
 
-  @Option(names = "--frames", defaultValue = "1", description = "frames to render (default: ${DEFAULT-VALUE})")
-  int frames;
+  @Option(names = "--frames", description = "frames to render (default: 1)")
+  Integer frames;
 
-  @Option(names = "--orbit", defaultValue = "0", description = "azimuth degrees turned over all frames (default: ${DEFAULT-VALUE})")
-  double orbit;
+  @Option(names = "--orbit", description = "azimuth degrees turned over all frames (default: 0)")
+  Double orbit;
 
-  @Option(names = "--zoom", defaultValue = "1", description = "3D zoom, > 1 magnifies (default: ${DEFAULT-VALUE})")
-  double zoom;
+  @Option(names = "--zoom", description = "3D zoom, > 1 magnifies (default: 1)")
+  Double zoom;
 
-  @Option(names = "--ert", defaultValue = "0.999",
-      description = "DVR early ray termination threshold on opacity; 1 disables it (default: ${DEFAULT-VALUE})")
-  double ert;
+  @Option(names = "--ert", description = "DVR early ray termination threshold on opacity; 1 disables it (default: 0.999)")
+  Double ert;
 
-  /** The scene these flags describe, checked. */
+  /** The scene the file and flags describe, checked. */
   Scene scene(Configuration conf) throws IOException {
-    Scene s = new Scene();
-    s.projection = projection;
-    s.view = view;
+    Scene s = sceneFile == null ? new Scene() : readScene(conf, sceneFile);
+    if (projection != null) {
+      s.projection = projection;
+    }
+    if (view != null) {
+      s.view = view;
+    }
     if (size != null) {
       int[] wh = Args.size(size);
       s.width = wh[0];
       s.height = wh[1];
     }
-    s.step = step;
-    s.interpolation = interpolation;
-    s.frames = frames;
-    s.orbit = orbit;
-    s.zoom = zoom;
-    s.ertThreshold = ert;
-    if (tf != null) {
-      if (!"dvr".equalsIgnoreCase(projection)) {
-        System.err.println("volmr: warning: --tf is ignored for --projection " + projection);
+    if (step != null) {
+      s.step = step;
+    }
+    if (interpolation != null) {
+      s.interpolation = interpolation;
+    }
+    if (frames != null) {
+      s.frames = frames;
+    }
+    if (orbit != null) {
+      s.orbit = orbit;
+    }
+    if (zoom != null) {
+      s.zoom = zoom;
+    }
+    boolean dvr = Projection.parse(s.projection) == Projection.DVR;
+    if (ert != null) {
+      if (dvr) {
+        s.ertThreshold = ert;
       } else {
-        Path p = new Path(tf);
-        try (InputStream in = p.getFileSystem(conf).open(p)) {
-          s.transferFunction = TransferFunction.read(in, tf);
-        } catch (java.io.FileNotFoundException e) {
-          throw new IOException(tf + ": transfer function file not found", e);
-        }
+        warn("--ert", s.projection);
+      }
+    }
+    if (tf != null) {
+      if (dvr) {
+        s.transferFunction = readTransferFunction(conf, tf);
+      } else {
+        warn("--tf", s.projection);
       }
     }
     return s.validate();
+  }
+
+  private static void warn(String flag, String projection) {
+    System.err.println("volmr: warning: " + flag + " does not apply to --projection " + projection + " and is ignored");
+  }
+
+  private static TransferFunction readTransferFunction(Configuration conf, String file) throws IOException {
+    Path p = new Path(file);
+    try (InputStream in = p.getFileSystem(conf).open(p)) {
+      return TransferFunction.read(in, file);
+    } catch (java.io.FileNotFoundException e) {
+      throw new IOException(file + ": transfer function file not found", e);
+    }
+  }
+
+  private static Scene readScene(Configuration conf, String file) throws IOException {
+    Path p = new Path(file);
+    try (InputStream in = p.getFileSystem(conf).open(p)) {
+      return Scene.read(in, file);
+    } catch (java.io.FileNotFoundException e) {
+      throw new IOException(file + ": scene file not found", e);
+    }
   }
 }

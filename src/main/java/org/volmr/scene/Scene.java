@@ -12,7 +12,6 @@ import org.volmr.volume.VolumeMeta;
  * only) the transfer function. Serialised as JSON into the job configuration; the CLI flags fill
  * it. Step sizes are in voxels of the smallest spacing.
  */
-@JsonIgnoreProperties(ignoreUnknown = true)
 @JsonInclude(JsonInclude.Include.NON_NULL)
 public final class Scene {
   private static final ObjectMapper JSON = new ObjectMapper();
@@ -140,5 +139,38 @@ public final class Scene {
 
   public static Scene fromJson(String json) throws IOException {
     return JSON.readValue(json, Scene.class).validate();
+  }
+
+  /**
+   * Reads a scene file: the fields of this class as JSON (unknown fields rejected, so a typo is
+   * reported rather than ignored); a bad value fails naming the file and the field.
+   */
+  public static Scene read(java.io.InputStream in, String name) throws IOException {
+    Scene s;
+    try {
+      s = JSON.readerFor(Scene.class).with(com.fasterxml.jackson.databind.DeserializationFeature.FAIL_ON_UNKNOWN_PROPERTIES)
+          .readValue(in);
+    } catch (com.fasterxml.jackson.databind.exc.UnrecognizedPropertyException e) {
+      throw new IllegalArgumentException(name + ": unknown scene field '" + e.getPropertyName() + "' (known: "
+          + e.getKnownPropertyIds() + ")", e);
+    } catch (com.fasterxml.jackson.databind.JsonMappingException e) {
+      StringBuilder path = new StringBuilder();
+      for (com.fasterxml.jackson.databind.JsonMappingException.Reference r : e.getPath()) {
+        if (r.getFieldName() != null) {
+          path.append(path.length() == 0 ? "" : ".").append(r.getFieldName());
+        } else if (r.getIndex() >= 0) {
+          path.append('[').append(r.getIndex()).append(']');
+        }
+      }
+      String field = path.length() == 0 ? "" : " in field '" + path + "'";
+      throw new IllegalArgumentException(name + ": bad value" + field + ": " + e.getOriginalMessage(), e);
+    } catch (com.fasterxml.jackson.core.JacksonException e) {
+      throw new IOException(name + ": not a scene file: " + e.getOriginalMessage(), e);
+    }
+    try {
+      return s.validate();
+    } catch (IllegalArgumentException e) {
+      throw new IllegalArgumentException(name + ": " + e.getMessage(), e);
+    }
   }
 }
