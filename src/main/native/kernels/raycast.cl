@@ -10,6 +10,9 @@
  *   VOLMR_MIP | VOLMR_MINIP | VOLMR_AVERAGE | VOLMR_SUM | VOLMR_DVR   blend mode
  *   VOLMR_NEAREST | VOLMR_TRILINEAR  sampler
  *   VOLMR_FP64                       positions in double (exact lattice; needs cl_khr_fp64)
+ *   VOLMR_PER_RAY_STEP               each ray has its own step (perspective): stepRay holds, per ray,
+ *                                    the brick-local step and the ratio of its length to the lattice
+ *                                    step, which scales opacity correction and ray sums
  */
 #ifdef VOLMR_FP64
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
@@ -72,7 +75,11 @@ static float4 transfer(__global const float* tfValue, __global const float4* tfC
 
 __kernel void raycast(__global const float* vox, const int nx, const int ny, const int nz,
                       __global const real_t* posBrick, __global const int* count,
-                      const real_t stepX, const real_t stepY, const real_t stepZ,
+#ifdef VOLMR_PER_RAY_STEP
+                      __global const real_t* stepRay,
+#else
+                      const real_t stepUniformX, const real_t stepUniformY, const real_t stepUniformZ,
+#endif
                       const int rays,
 #ifdef VOLMR_DVR
                       __global const float* tfValue, __global const float4* tfColor, const int tfCount,
@@ -92,6 +99,17 @@ __kernel void raycast(__global const float* vox, const int nx, const int ny, con
     const real_t x0 = posBrick[3 * i];
     const real_t y0 = posBrick[3 * i + 1];
     const real_t z0 = posBrick[3 * i + 2];
+#ifdef VOLMR_PER_RAY_STEP
+    const real_t stepX = stepRay[4 * i];
+    const real_t stepY = stepRay[4 * i + 1];
+    const real_t stepZ = stepRay[4 * i + 2];
+    const float lengthScale = (float)stepRay[4 * i + 3];
+#else
+    const real_t stepX = stepUniformX;
+    const real_t stepY = stepUniformY;
+    const real_t stepZ = stepUniformZ;
+    const float lengthScale = 1.0f;
+#endif
     int s = 0;
 #ifdef VOLMR_MIP
     float m = -INFINITY;
@@ -120,7 +138,7 @@ __kernel void raycast(__global const float* vox, const int nx, const int ny, con
         sum = t;
     }
 #ifdef VOLMR_SUM
-    outValue[i] = sum * sampleLength;
+    outValue[i] = sum * (sampleLength * lengthScale);
 #else
     outValue[2 * i] = sum;
     outValue[2 * i + 1] = (float)n;
@@ -133,7 +151,7 @@ __kernel void raycast(__global const float* vox, const int nx, const int ny, con
         float4 c = transfer(tfValue, tfColor, tfCount, v);
         float a = clamp(c.w, 0.0f, 1.0f);
         /* opacity for this step: 1 - (1 - a)^ratio, without cancellation */
-        a = a >= 1.0f ? 1.0f : -expm1(opacityRatio * log1p(-a));
+        a = a >= 1.0f ? 1.0f : -expm1((opacityRatio * lengthScale) * log1p(-a));
         float t = 1.0f - acc.w;
         acc.xyz += t * a * c.xyz;
         acc.w += t * a;

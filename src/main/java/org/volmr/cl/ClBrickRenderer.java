@@ -36,6 +36,9 @@ public final class ClBrickRenderer implements AutoCloseable {
   private final float opacityRatio;
   private final float ertThreshold;
   private final float sampleLength;
+  private final boolean perRayStep;
+  private cl_mem stepBuf;
+  private float[] stepF = new float[0];
 
   private cl_mem vox;
   private long voxCapacity;
@@ -51,21 +54,26 @@ public final class ClBrickRenderer implements AutoCloseable {
    * @param tf resolved transfer-function points (v, r, g, b, a) for DVR; ignored otherwise
    * @param opacityRatio step / unit distance (DVR)
    * @param sampleLength world length one sample stands for (SUM)
+   * @param perRayStep each ray has its own step (perspective cameras)
    * @param useFp64 compute sample positions in double if the device supports it
    */
   public ClBrickRenderer(ClContext cl, Projection projection, Interpolation interpolation, double[][] tf,
-      double opacityRatio, double ertThreshold, double sampleLength, boolean useFp64) {
+      double opacityRatio, double ertThreshold, double sampleLength, boolean perRayStep, boolean useFp64) {
     this.cl = cl;
     this.projection = projection;
     this.fp64 = useFp64 && cl.supportsFp64();
     this.opacityRatio = (float) opacityRatio;
     this.ertThreshold = (float) ertThreshold;
     this.sampleLength = (float) sampleLength;
+    this.perRayStep = perRayStep;
     StringBuilder opt = new StringBuilder("-cl-std=CL1.2");
     opt.append(" -D ").append(projection.define());
     opt.append(" -D ").append(interpolation.define());
     if (fp64) {
       opt.append(" -D VOLMR_FP64");
+    }
+    if (perRayStep) {
+      opt.append(" -D VOLMR_PER_RAY_STEP");
     }
     this.options = opt.toString();
     boolean ok = false;
@@ -132,23 +140,18 @@ public final class ClBrickRenderer implements AutoCloseable {
     if (n == 0) {
       return;
     }
+    if (rays.perRayStep() != perRayStep) {
+      throw new IllegalArgumentException("rays " + (rays.perRayStep() ? "have" : "lack") + " per-ray steps, the kernel was built "
+          + (perRayStep ? "with" : "without"));
+    }
     int ch = projection.channels();
     long realBytes = fp64 ? Sizeof.cl_double : Sizeof.cl_float;
     ensureRayBuffers(n, realBytes, ch);
-    if (fp64) {
-      CL.clEnqueueWriteBuffer(queue, posBuf, CL_TRUE, 0, 3L * n * realBytes, Pointer.to(rays.positions()), 0, null, null);
-    } else {
-      if (posF.length < 3 * n) {
-        posF = new float[3 * n];
-      }
-      double[] p = rays.positions();
-      for (int i = 0; i < 3 * n; i++) {
-        posF[i] = (float) p[i];
-      }
-      CL.clEnqueueWriteBuffer(queue, posBuf, CL_TRUE, 0, 3L * n * realBytes, Pointer.to(posF), 0, null, null);
+    posF = writeReals(posBuf, rays.positions(), 3 * n, realBytes, posF);
+    if (perRayStep) {
+      stepF = writeReals(stepBuf, rays.steps(), 4 * n, realBytes, stepF);
     }
     CL.clEnqueueWriteBuffer(queue, countBuf, CL_TRUE, 0, 4L * n, Pointer.to(rays.counts()), 0, null, null);
-    double[] st = rays.step();
     int a = 0;
     CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(vox));
     CL.clSetKernelArg(kernel, a++, Sizeof.cl_int, Pointer.to(new int[] {voxDims[0]}));
@@ -156,11 +159,16 @@ public final class ClBrickRenderer implements AutoCloseable {
     CL.clSetKernelArg(kernel, a++, Sizeof.cl_int, Pointer.to(new int[] {voxDims[2]}));
     CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(posBuf));
     CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(countBuf));
-    for (int k = 0; k < 3; k++) {
-      if (fp64) {
-        CL.clSetKernelArg(kernel, a++, Sizeof.cl_double, Pointer.to(new double[] {st[k]}));
-      } else {
-        CL.clSetKernelArg(kernel, a++, Sizeof.cl_float, Pointer.to(new float[] {(float) st[k]}));
+    if (perRayStep) {
+      CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(stepBuf));
+    } else {
+      double[] st = rays.step();
+      for (int k = 0; k < 3; k++) {
+        if (fp64) {
+          CL.clSetKernelArg(kernel, a++, Sizeof.cl_double, Pointer.to(new double[] {st[k]}));
+        } else {
+          CL.clSetKernelArg(kernel, a++, Sizeof.cl_float, Pointer.to(new float[] {(float) st[k]}));
+        }
       }
     }
     CL.clSetKernelArg(kernel, a++, Sizeof.cl_int, Pointer.to(new int[] {n}));
@@ -181,6 +189,20 @@ public final class ClBrickRenderer implements AutoCloseable {
     CL.clEnqueueReadBuffer(queue, takenBuf, CL_TRUE, 0, 4L * n, Pointer.to(taken), 0, null, null);
   }
 
+  /** Writes {@code count} reals as double or float; returns the (maybe grown) float scratch array. */
+  private float[] writeReals(cl_mem buf, double[] values, int count, long realBytes, float[] scratch) {
+    if (fp64) {
+      CL.clEnqueueWriteBuffer(queue, buf, CL_TRUE, 0, count * realBytes, Pointer.to(values), 0, null, null);
+      return scratch;
+    }
+    float[] f = scratch.length < count ? new float[count] : scratch;
+    for (int i = 0; i < count; i++) {
+      f[i] = (float) values[i];
+    }
+    CL.clEnqueueWriteBuffer(queue, buf, CL_TRUE, 0, count * realBytes, Pointer.to(f), 0, null, null);
+    return f;
+  }
+
   private void ensureRayBuffers(int n, long realBytes, int ch) {
     if (rayCapacity >= n) {
       return;
@@ -189,7 +211,11 @@ public final class ClBrickRenderer implements AutoCloseable {
     release(countBuf);
     release(outBuf);
     release(takenBuf);
-    posBuf = countBuf = outBuf = takenBuf = null;
+    release(stepBuf);
+    posBuf = countBuf = outBuf = takenBuf = stepBuf = null;
+    if (perRayStep) {
+      stepBuf = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY, 4L * n * realBytes, null, null);
+    }
     posBuf = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY, 3L * n * realBytes, null, null);
     countBuf = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY, 4L * n, null, null);
     outBuf = CL.clCreateBuffer(cl.context(), CL_MEM_WRITE_ONLY, 4L * n * ch, null, null);
@@ -206,14 +232,14 @@ public final class ClBrickRenderer implements AutoCloseable {
   @Override
   public void close() {
     List<RuntimeException> errors = new ArrayList<>();
-    for (cl_mem m : new cl_mem[] {vox, posBuf, countBuf, outBuf, takenBuf, tfValue, tfColor}) {
+    for (cl_mem m : new cl_mem[] {vox, posBuf, countBuf, outBuf, takenBuf, stepBuf, tfValue, tfColor}) {
       try {
         release(m);
       } catch (RuntimeException e) {
         errors.add(e);
       }
     }
-    vox = posBuf = countBuf = outBuf = takenBuf = tfValue = tfColor = null;
+    vox = posBuf = countBuf = outBuf = takenBuf = stepBuf = tfValue = tfColor = null;
     if (kernel != null) {
       CL.clReleaseKernel(kernel);
       kernel = null;

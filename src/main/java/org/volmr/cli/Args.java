@@ -44,6 +44,26 @@ final class Args {
     return d;
   }
 
+  /** {@code X,Y,Z} finite numbers. */
+  static double[] point(String s, String option) {
+    String[] p = s.split(",");
+    if (p.length != 3) {
+      throw new IllegalArgumentException(option + " must be X,Y,Z, got '" + s + "'");
+    }
+    double[] d = new double[3];
+    for (int i = 0; i < 3; i++) {
+      try {
+        d[i] = Double.parseDouble(p[i].trim());
+      } catch (NumberFormatException e) {
+        throw new IllegalArgumentException(option + " must be X,Y,Z numbers, got '" + s + "'");
+      }
+      if (!Double.isFinite(d[i])) {
+        throw new IllegalArgumentException(option + " components must be finite, got '" + s + "'");
+      }
+    }
+    return d;
+  }
+
   /** {@code WxH} positive integers. */
   static int[] size(String s) {
     String[] p = s.toLowerCase(java.util.Locale.ROOT).split("x");

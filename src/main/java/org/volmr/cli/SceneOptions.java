@@ -47,6 +47,30 @@ final class SceneOptions {
   @Option(names = "--zoom", description = "3D zoom, > 1 magnifies (default: 1)")
   Double zoom;
 
+  @Option(names = "--algorithm", description = "raycast (samples on each ray) or planecut (samples on view-aligned planes) (default: raycast)")
+  String algorithm;
+
+  @Option(names = "--camera", description = "orthographic or perspective (default: orthographic)")
+  String camera;
+
+  @Option(names = "--fov", description = "perspective: vertical field of view in degrees (default: 30)")
+  Double fov;
+
+  @Option(names = "--eye", paramLabel = "X,Y,Z", description = "look-at camera: eye position (world coordinates)")
+  String eye;
+
+  @Option(names = "--center", paramLabel = "X,Y,Z", description = "look-at camera: point looked at (default: the volume's centre)")
+  String center;
+
+  @Option(names = "--up", paramLabel = "X,Y,Z", description = "look-at camera: up vector (default: +z)")
+  String up;
+
+  @Option(names = "--near", description = "near clipping depth from the eye (default: 0)")
+  Double near;
+
+  @Option(names = "--far", description = "far clipping depth from the eye (default: none)")
+  Double far;
+
   @Option(names = "--ert", description = "DVR early ray termination threshold on opacity; 1 disables it (default: 0.999)")
   Double ert;
 
@@ -78,6 +102,34 @@ final class SceneOptions {
     }
     if (zoom != null) {
       s.zoom = zoom;
+    }
+    if (algorithm != null) {
+      s.algorithm = algorithm;
+    }
+    if (camera != null) {
+      s.camera = camera;
+    }
+    if (eye != null) {
+      s.eye = Args.point(eye, "--eye");
+    }
+    if (center != null) {
+      s.center = Args.point(center, "--center");
+    }
+    if (up != null) {
+      s.up = Args.point(up, "--up");
+    }
+    if (near != null) {
+      s.near = near;
+    }
+    if (far != null) {
+      s.far = far;
+    }
+    if (fov != null) {
+      if (org.volmr.scene.Camera.Kind.parse(s.camera) == org.volmr.scene.Camera.Kind.PERSPECTIVE) {
+        s.fov = fov;
+      } else {
+        System.err.println("volmr: warning: --fov applies to --camera perspective only and is ignored");
+      }
     }
     boolean dvr = Projection.parse(s.projection) == Projection.DVR;
     if (ert != null) {

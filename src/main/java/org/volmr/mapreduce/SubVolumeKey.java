@@ -24,8 +24,10 @@ public final class SubVolumeKey implements WritableComparable<SubVolumeKey> {
   private final int[] storedOrigin = new int[3];
   /** x0, y0, w, h in pixels. */
   private final int[] footprint = new int[4];
-  /** dir, right, up, centre (3 each), width, height, distance, t0, dt. */
-  private final double[] transform = new double[17];
+  /** dir, right, up, centre (3 each), width, height, distance, lattice base, dt, near, far. */
+  private final double[] transform = new double[19];
+  private Camera.Kind cameraKind = Camera.Kind.ORTHOGRAPHIC;
+  private boolean planeCutting;
   private int pixelsX;
   private int pixelsY;
   private Interpolation resampling = Interpolation.TRILINEAR;
@@ -51,6 +53,10 @@ public final class SubVolumeKey implements WritableComparable<SubVolumeKey> {
     transform[14] = c.distance();
     transform[15] = g.t0();
     transform[16] = g.dt();
+    transform[17] = g.near();
+    transform[18] = g.far();
+    cameraKind = c.kind();
+    planeCutting = g.planeCutting();
     pixelsX = c.pixelsX();
     pixelsY = c.pixelsY();
     this.resampling = resampling;
@@ -103,13 +109,13 @@ public final class SubVolumeKey implements WritableComparable<SubVolumeKey> {
   /** The frame's camera. */
   public Camera camera() {
     double[] t = transform;
-    return new Camera(new double[] {t[0], t[1], t[2]}, new double[] {t[3], t[4], t[5]}, new double[] {t[6], t[7], t[8]},
-        new double[] {t[9], t[10], t[11]}, t[12], t[13], pixelsX, pixelsY, t[14]);
+    return new Camera(cameraKind, new double[] {t[0], t[1], t[2]}, new double[] {t[3], t[4], t[5]},
+        new double[] {t[6], t[7], t[8]}, new double[] {t[9], t[10], t[11]}, t[12], t[13], pixelsX, pixelsY, t[14]);
   }
 
   /** The frame's sampling lattice over a volume with this voxel spacing. */
   public FrameGeometry geometry(double[] spacing) {
-    return new FrameGeometry(camera(), spacing, transform[16], transform[15]);
+    return new FrameGeometry(camera(), spacing, transform[16], transform[15], planeCutting, transform[17], transform[18]);
   }
 
   @Override
@@ -137,6 +143,8 @@ public final class SubVolumeKey implements WritableComparable<SubVolumeKey> {
     out.writeDouble(zoom);
     out.writeDouble(scale);
     out.writeByte(projection.ordinal());
+    out.writeByte(cameraKind.ordinal());
+    out.writeBoolean(planeCutting);
   }
 
   @Override
@@ -164,6 +172,8 @@ public final class SubVolumeKey implements WritableComparable<SubVolumeKey> {
     zoom = in.readDouble();
     scale = in.readDouble();
     projection = Projection.values()[in.readByte()];
+    cameraKind = Camera.Kind.values()[in.readByte()];
+    planeCutting = in.readBoolean();
   }
 
   @Override
@@ -180,7 +190,7 @@ public final class SubVolumeKey implements WritableComparable<SubVolumeKey> {
     SubVolumeKey k = (SubVolumeKey) o;
     return frame == k.frame && brick == k.brick && java.util.Arrays.equals(transform, k.transform)
         && java.util.Arrays.equals(footprint, k.footprint) && resampling == k.resampling && projection == k.projection
-        && zoom == k.zoom && scale == k.scale && pixelsX == k.pixelsX && pixelsY == k.pixelsY
+        && zoom == k.zoom && scale == k.scale && cameraKind == k.cameraKind && planeCutting == k.planeCutting && pixelsX == k.pixelsX && pixelsY == k.pixelsY
         && java.util.Arrays.equals(brickOrigin, k.brickOrigin) && java.util.Arrays.equals(brickSize, k.brickSize)
         && java.util.Arrays.equals(storedOrigin, k.storedOrigin);
   }

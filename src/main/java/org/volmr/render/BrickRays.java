@@ -16,8 +16,10 @@ public final class BrickRays {
   private int width;
   private int height;
   private double[] pos = new double[0];
+  private double[] steps = new double[0];
   private int[] count = new int[0];
   private final double[] step = new double[3];
+  private boolean perRayStep;
   private long samples;
 
   /** Prepares the rays of {@code g}'s frame through brick {@code b}; returns this. */
@@ -35,12 +37,15 @@ public final class BrickRays {
     if (count.length < n) {
       count = new int[n];
       pos = new double[3 * n];
+      steps = new double[4 * n];
     }
     double[] d = cam.dir();
-    double dt = g.dt();
+    double dt = g.step(d);
     for (int a = 0; a < 3; a++) {
       step[a] = dt * d[a] / sp[a];
     }
+    perRayStep = cam.isPerspective();
+    // (orthographic rays all share one step, even when cutting planes)
     double[] o = new double[3];
     long[] range = new long[2];
     samples = 0;
@@ -48,9 +53,11 @@ public final class BrickRays {
       for (int col = 0; col < width; col++) {
         int i = row * width + col;
         cam.rayOrigin(x0 + col, y0 + row, o);
-        if (!g.range(o, lo, hi, range)) {
+        cam.rayDirection(x0 + col, y0 + row, d);
+        if (!g.range(o, d, lo, hi, range)) {
           count[i] = 0;
           pos[3 * i] = pos[3 * i + 1] = pos[3 * i + 2] = 0;
+          steps[4 * i] = steps[4 * i + 1] = steps[4 * i + 2] = steps[4 * i + 3] = 0;
           continue;
         }
         long k = range[1] - range[0];
@@ -59,10 +66,13 @@ public final class BrickRays {
         }
         count[i] = (int) k;
         samples += k;
-        double t = g.t(range[0]);
+        double t = g.t(d, range[0]);
+        double st = g.step(d);
         for (int a = 0; a < 3; a++) {
           pos[3 * i + a] = (o[a] + t * d[a]) / sp[a] - b.storedOrigin[a];
+          steps[4 * i + a] = st * d[a] / sp[a];
         }
+        steps[4 * i + 3] = st / g.dt();
       }
     }
     return this;
@@ -70,7 +80,8 @@ public final class BrickRays {
 
   /**
    * Screen footprint (x0, y0, w, h) of world box [lo, hi): the bounding rectangle of its projected
-   * corners with one pixel of margin, clipped to the image; w or h is 0 when off-screen.
+   * corners with one pixel of margin, clipped to the image; w or h is 0 when off-screen. A box
+   * reaching behind a perspective eye gets the whole image.
    */
   public static int[] footprint(Camera cam, double[] lo, double[] hi) {
     double minC = Double.POSITIVE_INFINITY;
@@ -83,7 +94,9 @@ public final class BrickRays {
       p[0] = (c & 1) == 0 ? lo[0] : hi[0];
       p[1] = (c & 2) == 0 ? lo[1] : hi[1];
       p[2] = (c & 4) == 0 ? lo[2] : hi[2];
-      cam.project(p, pr);
+      if (!cam.project(p, pr)) {
+        return new int[] {0, 0, cam.pixelsX(), cam.pixelsY()};
+      }
       minC = Math.min(minC, pr[0]);
       maxC = Math.max(maxC, pr[0]);
       minR = Math.min(minR, pr[1]);
@@ -127,9 +140,22 @@ public final class BrickRays {
     return count;
   }
 
-  /** Brick-local step between samples (voxel units per axis). */
+  /** Brick-local step between samples (voxel units per axis), when all rays share it. */
   public double[] step() {
     return step.clone();
+  }
+
+  /** Whether each ray has its own step ({@link #steps()}): perspective cameras. */
+  public boolean perRayStep() {
+    return perRayStep;
+  }
+
+  /**
+   * Per ray: the brick-local step (3 values) and the ratio of its world length to the lattice step
+   * (which scales opacity correction and ray sums); valid when {@link #perRayStep()}.
+   */
+  public double[] steps() {
+    return steps;
   }
 
   /** Lattice samples over all rays. */

@@ -58,7 +58,7 @@ public final class BrickRenderEngine implements AutoCloseable {
       ratio = scene.step / t.unitDistance;
     }
     this.renderer = new ClBrickRenderer(cl, projection, scene.interpolationMode(), tf, ratio, scene.ertThreshold,
-        scene.worldStep(meta), fp64);
+        scene.worldStep(meta), scene.cameraKind() == org.volmr.scene.Camera.Kind.PERSPECTIVE, fp64);
   }
 
   /** Kernel build options in use (the scene's features as -D flags). */
@@ -106,7 +106,7 @@ public final class BrickRenderEngine implements AutoCloseable {
     for (int i = 0; i < n; i++) {
       samplesTaken += taken[i];
     }
-    int rank = projection.ordered() ? ranks.computeIfAbsent(frame, f -> DepthOrder.ranks(meta, g.camera().dir())) [b.index] : 0;
+    int rank = projection.ordered() ? ranks.computeIfAbsent(frame, f -> DepthOrder.ranks(meta, g.camera())) [b.index] : 0;
     TileGrid tiles = new TileGrid(g.camera().pixelsX(), g.camera().pixelsY(), tileSize);
     int fx0 = rays.x0();
     int fy0 = rays.y0();

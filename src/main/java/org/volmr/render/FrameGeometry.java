@@ -7,30 +7,63 @@ import org.volmr.volume.VolumeMeta;
 
 /**
  * The sampling lattice of one frame, shared by the reference renderer and the OpenCL path.
- * Every ray samples at {@code t_k = t0 + k * dt}, with {@code t0} fixed per frame by the whole
- * volume (half a step past the depth of its nearest corner), so all rays sample the same planes
- * perpendicular to the view and every brick takes exactly the samples inside its owned box.
+ *
+ * <p>Ray casting samples every ray at {@code t_k = base + k * dt} (t measured along the ray from
+ * its origin). Plane cutting samples at the planes {@code depth_k = base + k * dt} perpendicular
+ * to the view ({@code depth} measured along the view direction from the eye), i.e. at
+ * {@code t_k = (base + k * dt) / c} with {@code c = dot(rayDir, viewDir)}. {@code base} is fixed per
+ * frame by the whole volume: half a step past the depth of its nearest corner (not before the
+ * eye). For orthographic cameras {@code c = 1}: both samplers take the very same samples, on planes
+ * shared by all rays and bricks. Under perspective, ray casting samples on spheres around the eye
+ * and plane cutting on planes.
  *
  * <p>A box is half-open, {@code [lo, hi)} per axis. Its lattice range along a ray is the
  * intersection of per-axis ranges computed from the face planes alone, so two bricks sharing a
  * face compute the same boundary index from the same double value, and their ranges tile the
- * volume's range exactly: each sample belongs to exactly one brick.
+ * volume's range exactly: each sample belongs to exactly one brick. Samples are also clipped to
+ * depths {@code [near, far)} from the eye (and never behind the eye).
  */
 public final class FrameGeometry {
   private final Camera camera;
   private final double[] spacing;
   private final double dt;
-  private final double t0;
+  private final double base;
+  private final boolean planes;
+  private final double near;
+  private final double far;
 
   public FrameGeometry(Scene scene, int frame, VolumeMeta meta) {
-    this(scene.camera(frame, meta), meta, scene.worldStep(meta));
+    this(scene.camera(frame, meta), meta, scene.worldStep(meta), scene.planeCutting(), scene.near, scene.farDepth());
   }
 
-  /** The lattice of {@code camera} over a volume with world step {@code dt}. */
+  /** Ray-casting lattice of {@code camera} over a volume with world step {@code dt}, unclipped. */
   public FrameGeometry(Camera camera, VolumeMeta meta, double dt) {
+    this(camera, meta, dt, false, 0, Double.POSITIVE_INFINITY);
+  }
+
+  /** The lattice of {@code camera} over a volume, with world step {@code dt}. */
+  public FrameGeometry(Camera camera, VolumeMeta meta, double dt, boolean planeCutting, double near, double far) {
+    this(camera, meta.spacing, dt, baseOf(camera, meta, dt), planeCutting, near, far);
+  }
+
+  /** A lattice given in full (as carried by a SubVolumeKey). */
+  public FrameGeometry(Camera camera, double[] spacing, double dt, double base, boolean planeCutting, double near, double far) {
+    if (!(dt > 0) || !Double.isFinite(dt)) {
+      throw new IllegalArgumentException("step must be positive, got " + dt);
+    }
+    if (!(near >= 0) || !(far > near)) {
+      throw new IllegalArgumentException("clipping needs 0 <= near < far, got near " + near + ", far " + far);
+    }
     this.camera = camera;
-    this.spacing = meta.spacing.clone();
+    this.spacing = spacing.clone();
     this.dt = dt;
+    this.base = base;
+    this.planes = planeCutting;
+    this.near = near;
+    this.far = far;
+  }
+
+  private static double baseOf(Camera camera, VolumeMeta meta, double dt) {
     double[] lo = Scene.boxLo(meta);
     double[] hi = Scene.boxHi(meta);
     double min = Double.POSITIVE_INFINITY;
@@ -41,55 +74,90 @@ public final class FrameGeometry {
       p[2] = (c & 4) == 0 ? lo[2] : hi[2];
       min = Math.min(min, camera.depth(p));
     }
-    this.t0 = min + 0.5 * dt;
-  }
-
-  /** A lattice given in full (as carried by a SubVolumeKey). */
-  public FrameGeometry(Camera camera, double[] spacing, double dt, double t0) {
-    this.camera = camera;
-    this.spacing = spacing.clone();
-    this.dt = dt;
-    this.t0 = t0;
+    return Math.max(0, min) + 0.5 * dt;
   }
 
   public Camera camera() {
     return camera;
   }
 
-  /** Step between samples, world units. */
+  /** Step between samples (ray casting) or planes (plane cutting), world units. */
   public double dt() {
     return dt;
   }
 
-  /** Parameter of lattice index 0. */
+  /** Parameter (or depth) of lattice index 0. */
   public double t0() {
-    return t0;
+    return base;
+  }
+
+  public boolean planeCutting() {
+    return planes;
+  }
+
+  public double near() {
+    return near;
+  }
+
+  public double far() {
+    return far;
   }
 
   public double[] spacing() {
     return spacing.clone();
   }
 
+  /** Cosine between a ray direction and the view direction (1 for orthographic rays). */
+  private double cosine(double[] d) {
+    double[] f = camera.dirRef();
+    return d[0] * f[0] + d[1] * f[1] + d[2] * f[2];
+  }
+
+  /** Ray parameter step between consecutive samples of a ray with direction {@code d}. */
+  public double step(double[] d) {
+    return planes ? dt / cosine(d) : dt;
+  }
+
+  /** Ray parameter of lattice index k on a ray with direction {@code d}. */
+  public double t(double[] d, long k) {
+    double t = base + k * dt;
+    return planes ? t / cosine(d) : t;
+  }
+
+  /** Ray parameter of lattice index k for the camera's own direction (all rays of an orthographic camera). */
+  public double t(long k) {
+    return t(camera.dirRef(), k);
+  }
+
+  /** As {@link #range(double[], double[], double[], double[], long[])} along the camera's direction. */
+  public boolean range(double[] o, double[] lo, double[] hi, long[] out) {
+    return range(o, camera.dirRef(), lo, hi, out);
+  }
+
   /**
-   * Lattice indices {@code [out[0], out[1])} of the samples of ray (o, dir) inside box
-   * {@code [lo, hi)}.
+   * Lattice indices {@code [out[0], out[1])} of the samples of ray (o, d) inside box
+   * {@code [lo, hi)} and the clipping depths.
    *
    * @return whether the range holds at least one sample
    */
-  public boolean range(double[] o, double[] lo, double[] hi, long[] out) {
-    double[] d = camera.dirRef();
-    long k0 = Long.MIN_VALUE;
-    long k1 = Long.MAX_VALUE;
+  public boolean range(double[] o, double[] d, double[] lo, double[] hi, long[] out) {
+    double c = cosine(d);
+    if (!(c > 0)) {
+      return false;
+    }
+    double scale = planes ? c : 1;
+    long k0 = ceilIndex(near / c, scale);
+    long k1 = Double.isInfinite(far) ? Long.MAX_VALUE : ceilIndex(far / c, scale);
     for (int a = 0; a < 3; a++) {
       long a0;
       long a1;
       if (d[a] > 0) {
-        a0 = ceilIndex((lo[a] - o[a]) / d[a]);
-        a1 = ceilIndex((hi[a] - o[a]) / d[a]);
+        a0 = ceilIndex((lo[a] - o[a]) / d[a], scale);
+        a1 = ceilIndex((hi[a] - o[a]) / d[a], scale);
       } else if (d[a] < 0) {
         // position falls with t: x in [lo, hi) <=> t in ((hi - o) / d, (lo - o) / d]
-        a0 = floorIndex((hi[a] - o[a]) / d[a]) + 1;
-        a1 = floorIndex((lo[a] - o[a]) / d[a]) + 1;
+        a0 = floorIndex((hi[a] - o[a]) / d[a], scale) + 1;
+        a1 = floorIndex((lo[a] - o[a]) / d[a], scale) + 1;
       } else {
         if (o[a] >= lo[a] && o[a] < hi[a]) {
           continue;
@@ -104,17 +172,14 @@ public final class FrameGeometry {
     return k1 > k0;
   }
 
-  private long ceilIndex(double t) {
-    return (long) Math.ceil((t - t0) / dt);
+  /** Smallest k with {@code t_k >= t}. */
+  private long ceilIndex(double t, double scale) {
+    return (long) Math.ceil((t * scale - base) / dt);
   }
 
-  private long floorIndex(double t) {
-    return (long) Math.floor((t - t0) / dt);
-  }
-
-  /** Ray parameter of lattice index k. */
-  public double t(long k) {
-    return t0 + k * dt;
+  /** Largest k with {@code t_k <= t}. */
+  private long floorIndex(double t, double scale) {
+    return (long) Math.floor((t * scale - base) / dt);
   }
 
   /** World low corner of a brick's owned box: {@code (origin - 0.5) * spacing}. */

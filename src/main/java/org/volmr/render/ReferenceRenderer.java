@@ -47,13 +47,14 @@ public final class ReferenceRenderer {
       for (int col = 0; col < w; col++) {
         int pix = row * w + col;
         cam.rayOrigin(col, row, o);
-        boolean hit = g.range(o, lo, hi, range);
+        cam.rayDirection(col, row, d);
+        boolean hit = g.range(o, d, lo, hi, range);
         if (proj != Projection.DVR) {
           double m = proj == Projection.MIP ? Double.NEGATIVE_INFINITY : proj == Projection.MINIP ? Double.POSITIVE_INFINITY : 0;
           long n = 0;
           if (hit) {
             for (long k = range[0]; k < range[1]; k++) {
-              double t = g.t(k);
+              double t = g.t(d, k);
               double v = sample(interp, (o[0] + t * d[0]) / sp[0], (o[1] + t * d[1]) / sp[1], (o[2] + t * d[2]) / sp[2]);
               if (proj == Projection.MIP) {
                 m = Math.max(m, v);
@@ -69,7 +70,7 @@ public final class ReferenceRenderer {
             out[2 * pix] = (float) m;
             out[2 * pix + 1] = n;
           } else {
-            out[pix] = (float) (proj == Projection.SUM ? m * g.dt() : m);
+            out[pix] = (float) (proj == Projection.SUM ? m * g.step(d) : m);
           }
         } else {
           double cr = 0;
@@ -78,10 +79,10 @@ public final class ReferenceRenderer {
           double ca = 0;
           if (hit) {
             for (long k = range[0]; k < range[1]; k++) {
-              double t = g.t(k);
+              double t = g.t(d, k);
               double v = sample(interp, (o[0] + t * d[0]) / sp[0], (o[1] + t * d[1]) / sp[1], (o[2] + t * d[2]) / sp[2]);
               TransferFunction.evaluate(tf, v, rgba);
-              double a = correctOpacity(rgba[3], ratio);
+              double a = correctOpacity(rgba[3], ratio * g.step(d) / g.dt());
               double tr = 1 - ca;
               cr += tr * rgba[0] * a;
               cg += tr * rgba[1] * a;

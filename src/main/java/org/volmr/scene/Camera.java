@@ -1,14 +1,37 @@
 package org.volmr.scene;
 
 /**
- * An orthographic camera resolved for one frame, in world coordinates (double precision).
- * The image plane has basis {@code right} (columns grow along it) and {@code up} (rows grow
- * against it; row 0 is the top); rays travel along {@code dir}, a right-handed frame with
- * {@code right = dir x up}. Pixel (col, row) is centred at
+ * A camera resolved for one frame, in world coordinates (double precision). The image plane has
+ * basis {@code right} (columns grow along it) and {@code up} (rows grow against it; row 0 is the
+ * top); the camera looks along {@code dir}, a right-handed frame with {@code right = dir x up}.
+ *
+ * <p>Orthographic: pixel (col, row) is centred at
  * {@code centre + right * ((col + 0.5) * width / W - width / 2) + up * (height / 2 - (row + 0.5) * height / H)};
- * its ray starts on the plane {@code distance} behind the centre.
+ * its ray starts on the plane {@code distance} behind the centre and travels along {@code dir}.
+ *
+ * <p>Perspective: every ray starts at the eye, {@code distance} behind the centre, and travels
+ * along {@code normalize(dir + right * x + up * y)} with
+ * {@code x = ((col + 0.5) * 2 / W - 1) * width}, {@code y = (1 - (row + 0.5) * 2 / H) * height};
+ * here {@code width} and {@code height} are the tangents of the half field of view.
  */
 public final class Camera {
+  /** Orthographic (parallel rays) or perspective (rays from the eye). */
+  public enum Kind {
+    ORTHOGRAPHIC, PERSPECTIVE;
+
+    public static Kind parse(String s) {
+      String n = s == null ? "" : s.trim().toLowerCase(java.util.Locale.ROOT);
+      if (n.equals("orthographic") || n.equals("ortho")) {
+        return ORTHOGRAPHIC;
+      }
+      if (n.equals("perspective")) {
+        return PERSPECTIVE;
+      }
+      throw new IllegalArgumentException("unknown camera '" + s + "': expected orthographic or perspective");
+    }
+  }
+
+  private final Kind kind;
   private final double[] dir;
   private final double[] right;
   private final double[] up;
@@ -19,14 +42,25 @@ public final class Camera {
   private final int pixelsY;
   private final double distance;
 
+  /** An orthographic camera. */
   public Camera(double[] dir, double[] right, double[] up, double[] centre, double width, double height, int pixelsX,
       int pixelsY, double distance) {
+    this(Kind.ORTHOGRAPHIC, dir, right, up, centre, width, height, pixelsX, pixelsY, distance);
+  }
+
+  /**
+   * A camera of either kind; for {@link Kind#PERSPECTIVE} {@code width} and {@code height} are the
+   * tangents of the half field of view and the eye is {@code distance} behind {@code centre}.
+   */
+  public Camera(Kind kind, double[] dir, double[] right, double[] up, double[] centre, double width, double height,
+      int pixelsX, int pixelsY, double distance) {
     if (pixelsX < 1 || pixelsY < 1) {
       throw new IllegalArgumentException("image size must be at least 1x1, got " + pixelsX + "x" + pixelsY);
     }
     if (!(width > 0) || !(height > 0) || !Double.isFinite(width) || !Double.isFinite(height)) {
       throw new IllegalArgumentException("image extent must be positive and finite, got " + width + " x " + height);
     }
+    this.kind = kind;
     this.dir = dir.clone();
     this.right = right.clone();
     this.up = up.clone();
@@ -84,6 +118,62 @@ public final class Camera {
     return new Camera(f, r, u, c, w / zoom, h / zoom, pixelsX, pixelsY, Math.ceil(radius) + 1);
   }
 
+  /**
+   * A camera looking from {@code eye} at {@code target}, {@code up} projected onto the image
+   * plane (it must not be parallel to the view). Orthographic views frame the volume's bounding
+   * sphere around the target with square pixels; perspective views use the vertical field of
+   * view {@code fovDeg}. {@code zoom} > 1 magnifies.
+   */
+  public static Camera lookAt(Kind kind, double[] eye, double[] target, double[] up, double fovDeg, double[] boxLo,
+      double[] boxHi, int pixelsX, int pixelsY, double zoom) {
+    double[] f = {target[0] - eye[0], target[1] - eye[1], target[2] - eye[2]};
+    double dist = Math.sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+    if (!(dist > 0) || !Double.isFinite(dist)) {
+      throw new IllegalArgumentException("eye and center must be distinct finite points");
+    }
+    normalize(f);
+    double[] r = cross(f, up);
+    double rn = Math.sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+    double un = Math.sqrt(up[0] * up[0] + up[1] * up[1] + up[2] * up[2]);
+    if (!(rn > 1e-9 * un)) {
+      throw new IllegalArgumentException("up " + java.util.Arrays.toString(up) + " is parallel to the view direction");
+    }
+    normalize(r);
+    double[] u = cross(r, f);
+    if (kind == Kind.PERSPECTIVE) {
+      double[] tan = perspectiveTangents(fovDeg, pixelsX, pixelsY, zoom);
+      return new Camera(kind, f, r, u, target, tan[0], tan[1], pixelsX, pixelsY, dist);
+    }
+    double pixel = 2 * boundingRadius(boxLo, boxHi) / Math.min(pixelsX, pixelsY) / zoom;
+    return new Camera(kind, f, r, u, target, pixel * pixelsX, pixel * pixelsY, pixelsX, pixelsY, dist);
+  }
+
+  /** A perspective camera for a view direction, placed so the volume's bounding sphere fills the field of view. */
+  public static Camera perspective(ViewSpec view, double fovDeg, double[] boxLo, double[] boxHi, int pixelsX, int pixelsY,
+      double zoom) {
+    Camera o = frame(view, boxLo, boxHi, pixelsX, pixelsY, 1);
+    double[] tan = perspectiveTangents(fovDeg, pixelsX, pixelsY, zoom);
+    double half = Math.atan(Math.min(tan[0], tan[1]) * zoom);
+    double dist = boundingRadius(boxLo, boxHi) / Math.sin(half);
+    return new Camera(Kind.PERSPECTIVE, o.dir, o.right, o.up, o.centre, tan[0], tan[1], pixelsX, pixelsY, dist);
+  }
+
+  private static double[] perspectiveTangents(double fovDeg, int pixelsX, int pixelsY, double zoom) {
+    if (!(fovDeg > 0 && fovDeg < 180)) {
+      throw new IllegalArgumentException("fov must lie in (0, 180) degrees, got " + fovDeg);
+    }
+    double ty = Math.tan(Math.toRadians(fovDeg) / 2) / zoom;
+    return new double[] {ty * pixelsX / pixelsY, ty};
+  }
+
+  private static double boundingRadius(double[] lo, double[] hi) {
+    double d2 = 0;
+    for (int a = 0; a < 3; a++) {
+      d2 += (hi[a] - lo[a]) * (hi[a] - lo[a]);
+    }
+    return 0.5 * Math.sqrt(d2);
+  }
+
   /** Default image size: the box's voxel counts along right and up for axis views, else the largest dim squared. */
   public static int[] defaultSize(ViewSpec view, int[] dims) {
     double[] f = view.direction();
@@ -110,8 +200,22 @@ public final class Camera {
     return axis;
   }
 
+  public Kind kind() {
+    return kind;
+  }
+
+  public boolean isPerspective() {
+    return kind == Kind.PERSPECTIVE;
+  }
+
+  /** The viewing direction (the centre ray's direction). */
   public double[] dir() {
     return dir.clone();
+  }
+
+  /** The eye (perspective) or the centre of the rays' origin plane (orthographic). */
+  public double[] eye() {
+    return new double[] {centre[0] - dir[0] * distance, centre[1] - dir[1] * distance, centre[2] - dir[2] * distance};
   }
 
   /** The direction array itself, for hot loops that must not copy; do not modify. */
@@ -151,8 +255,14 @@ public final class Camera {
     return distance;
   }
 
-  /** The ray origin of pixel (col, row) into {@code out}; the direction is {@link #dir()}. */
+  /** The ray origin of pixel (col, row) into {@code out} (the eye for perspective cameras). */
   public void rayOrigin(int col, int row, double[] out) {
+    if (kind == Kind.PERSPECTIVE) {
+      for (int a = 0; a < 3; a++) {
+        out[a] = centre[a] - dir[a] * distance;
+      }
+      return;
+    }
     double x = (col + 0.5) * (width / pixelsX) - width / 2;
     double y = height / 2 - (row + 0.5) * (height / pixelsY);
     for (int a = 0; a < 3; a++) {
@@ -160,8 +270,48 @@ public final class Camera {
     }
   }
 
-  /** Fractional (col, row) of a world point's projection (pixel centres at integers). */
-  public void project(double[] p, double[] out) {
+  /** The unit ray direction of pixel (col, row) into {@code out} ({@link #dir()} for orthographic cameras). */
+  public void rayDirection(int col, int row, double[] out) {
+    if (kind == Kind.ORTHOGRAPHIC) {
+      System.arraycopy(dir, 0, out, 0, 3);
+      return;
+    }
+    double x = ((col + 0.5) * 2 / pixelsX - 1) * width;
+    double y = (1 - (row + 0.5) * 2 / pixelsY) * height;
+    double n = 0;
+    for (int a = 0; a < 3; a++) {
+      out[a] = dir[a] + right[a] * x + up[a] * y;
+      n += out[a] * out[a];
+    }
+    n = Math.sqrt(n);
+    for (int a = 0; a < 3; a++) {
+      out[a] /= n;
+    }
+  }
+
+  /**
+   * Fractional (col, row) of a world point's projection (pixel centres at integers).
+   *
+   * @return false when the point lies on or behind the eye's plane (perspective), so it has no projection
+   */
+  public boolean project(double[] p, double[] out) {
+    if (kind == Kind.PERSPECTIVE) {
+      double x = 0;
+      double y = 0;
+      double z = 0;
+      for (int a = 0; a < 3; a++) {
+        double v = p[a] - (centre[a] - dir[a] * distance);
+        x += right[a] * v;
+        y += up[a] * v;
+        z += dir[a] * v;
+      }
+      if (!(z > 0)) {
+        return false;
+      }
+      out[0] = ((x / z) / width + 1) * pixelsX / 2 - 0.5;
+      out[1] = (1 - (y / z) / height) * pixelsY / 2 - 0.5;
+      return true;
+    }
     double x = 0;
     double y = 0;
     for (int a = 0; a < 3; a++) {
@@ -170,9 +320,10 @@ public final class Camera {
     }
     out[0] = (x + width / 2) / (width / pixelsX) - 0.5;
     out[1] = (height / 2 - y) / (height / pixelsY) - 0.5;
+    return true;
   }
 
-  /** Distance of a world point along the ray direction from the rays' origin plane. */
+  /** Distance of a world point along the view direction from the eye (or the rays' origin plane). */
   public double depth(double[] p) {
     double d = distance;
     for (int a = 0; a < 3; a++) {

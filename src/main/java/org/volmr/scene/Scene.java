@@ -28,6 +28,22 @@ public final class Scene {
   /** Total azimuth turned over all frames, degrees: frame i looks from view turned by i * orbit / frames. */
   public double orbit;
   public double zoom = 1.0;
+  /** {@code orthographic} or {@code perspective}. */
+  public String camera = "orthographic";
+  /** Perspective: vertical field of view, degrees. */
+  public double fov = 30;
+  /** Look-at camera: the eye (world coordinates); null uses {@link #view}. */
+  public double[] eye;
+  /** Look-at camera: the point looked at; null is the volume's centre. */
+  public double[] center;
+  /** Look-at camera: the up vector; null is +z (or -y when looking along z). */
+  public double[] up;
+  /** Clipping: depths along the view direction from the eye; samples outside [near, far) are skipped. */
+  public double near;
+  /** Far clipping depth; null means none. */
+  public Double far;
+  /** {@code raycast} (samples on each ray's lattice) or {@code planecut} (samples on view-aligned planes). */
+  public String algorithm = "raycast";
   /** DVR: a ray segment stops once its accumulated opacity reaches this (1 disables early termination). */
   public double ertThreshold = 0.999;
   /** DVR: null means {@link TransferFunction#defaultRamp()}. */
@@ -43,6 +59,30 @@ public final class Scene {
   @JsonIgnore
   public Interpolation interpolationMode() {
     return Interpolation.parse(interpolation);
+  }
+
+  @JsonIgnore
+  public Camera.Kind cameraKind() {
+    return Camera.Kind.parse(camera);
+  }
+
+  /** Whether samples lie on view-aligned planes (plane cutting) rather than on each ray's lattice. */
+  @JsonIgnore
+  public boolean planeCutting() {
+    switch (algorithm == null ? "" : algorithm) {
+      case "raycast":
+        return false;
+      case "planecut":
+        return true;
+      default:
+        throw new IllegalArgumentException("unknown algorithm '" + algorithm + "': expected raycast or planecut");
+    }
+  }
+
+  /** Far clipping depth (infinite when unset). */
+  @JsonIgnore
+  public double farDepth() {
+    return far == null ? Double.POSITIVE_INFINITY : far;
   }
 
   /** Checks every field; messages name the field. */
@@ -71,6 +111,23 @@ public final class Scene {
     if (!(ertThreshold > 0 && ertThreshold <= 1)) {
       throw new IllegalArgumentException("ertThreshold must lie in (0, 1], got " + ertThreshold);
     }
+    Camera.Kind kind = cameraKind();
+    planeCutting();
+    if (kind == Camera.Kind.PERSPECTIVE && !(fov > 0 && fov < 180)) {
+      throw new IllegalArgumentException("fov must lie in (0, 180) degrees, got " + fov);
+    }
+    checkPoint("eye", eye);
+    checkPoint("center", center);
+    checkPoint("up", up);
+    if (center != null && eye == null) {
+      throw new IllegalArgumentException("center needs eye: give both for a look-at camera");
+    }
+    if (!(near >= 0) || !Double.isFinite(near)) {
+      throw new IllegalArgumentException("near must be a finite depth >= 0, got " + near);
+    }
+    if (far != null && !(far > near)) {
+      throw new IllegalArgumentException("far must exceed near (" + near + "), got " + far);
+    }
     if (background == null || background.length != 3) {
       throw new IllegalArgumentException("background must be [r, g, b]");
     }
@@ -78,6 +135,15 @@ public final class Scene {
       transferFunction.validate("transferFunction");
     }
     return this;
+  }
+
+  private static void checkPoint(String field, double[] p) {
+    if (p == null) {
+      return;
+    }
+    if (p.length != 3 || !Double.isFinite(p[0]) || !Double.isFinite(p[1]) || !Double.isFinite(p[2])) {
+      throw new IllegalArgumentException(field + " must be three finite numbers X,Y,Z");
+    }
   }
 
   /** The view of frame {@code i}. */
@@ -88,15 +154,44 @@ public final class Scene {
 
   /** The resolved camera of frame {@code i} for a volume. */
   public Camera camera(int frame, VolumeMeta meta) {
-    ViewSpec v = view(frame);
     int[] size = imageSize(meta);
-    return Camera.frame(v, boxLo(meta), boxHi(meta), size[0], size[1], zoom);
+    double[] lo = boxLo(meta);
+    double[] hi = boxHi(meta);
+    Camera.Kind kind = cameraKind();
+    if (eye != null) {
+      double[] c = center != null ? center.clone() : new double[] {0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])};
+      double[] e = eye.clone();
+      if (frames > 1 && orbit != 0) {
+        // orbit: the eye turns about the +z axis through the centre
+        double ang = Math.toRadians(orbit * frame / frames);
+        double dx = e[0] - c[0];
+        double dy = e[1] - c[1];
+        e[0] = c[0] + dx * Math.cos(ang) - dy * Math.sin(ang);
+        e[1] = c[1] + dx * Math.sin(ang) + dy * Math.cos(ang);
+      }
+      double[] u = up;
+      if (u == null) {
+        double[] f = {c[0] - e[0], c[1] - e[1], c[2] - e[2]};
+        double n = Math.sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+        u = Math.abs(f[2]) > (1 - 1e-12) * n ? new double[] {0, -1, 0} : new double[] {0, 0, 1};
+      }
+      return Camera.lookAt(kind, e, c, u, fov, lo, hi, size[0], size[1], zoom);
+    }
+    ViewSpec v = view(frame);
+    if (kind == Camera.Kind.PERSPECTIVE) {
+      return Camera.perspective(v, fov, lo, hi, size[0], size[1], zoom);
+    }
+    return Camera.frame(v, lo, hi, size[0], size[1], zoom);
   }
 
   /** Image width and height for a volume (the same for all frames). */
   public int[] imageSize(VolumeMeta meta) {
     if (width > 0) {
       return new int[] {width, height};
+    }
+    if (eye != null || cameraKind() == Camera.Kind.PERSPECTIVE) {
+      int m = Math.max(meta.dims[0], Math.max(meta.dims[1], meta.dims[2]));
+      return new int[] {m, m};
     }
     return Camera.defaultSize(ViewSpec.parse(view), meta.dims);
   }

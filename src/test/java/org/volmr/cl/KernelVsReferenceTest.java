@@ -147,6 +147,67 @@ class KernelVsReferenceTest {
     return Math.sqrt(d);
   }
 
+  /** A perspective look-at camera, eye outside the volume or (inside = true) within a brick. */
+  private static void perspective(Case c, long seed, boolean inside) {
+    SplittableRandom r = new SplittableRandom(seed);
+    double[] ext = new double[3];
+    double[] ctr = new double[3];
+    for (int a = 0; a < 3; a++) {
+      ext[a] = c.meta.dims[a] * c.meta.spacing[a];
+      ctr[a] = (c.meta.dims[a] - 1) * 0.5 * c.meta.spacing[a];
+    }
+    double[] eye = new double[3];
+    double[] target = new double[3];
+    for (int a = 0; a < 3; a++) {
+      eye[a] = inside ? ctr[a] + (r.nextDouble() - 0.5) * 0.6 * ext[a] : ctr[a] + (r.nextBoolean() ? 1 : -1) * (0.8 + r.nextDouble()) * ext[a];
+      target[a] = ctr[a] + (r.nextDouble() - 0.5) * 0.4 * ext[a];
+    }
+    c.scene.camera = "perspective";
+    c.scene.fov = 25 + 60 * r.nextDouble();
+    c.scene.eye = eye;
+    c.scene.center = target;
+  }
+
+  @Test
+  void perspectiveMatchesReferenceEyeOutsideAndInside() throws Exception {
+    for (int i = 0; i < 4; i++) {
+      for (String alg : new String[] {"raycast", "planecut"}) {
+        boolean inside = i % 2 == 1;
+        long salt = "planecut".equals(alg) ? 50 : 0;
+        Case mip = randomCase(700 + i + salt, "mip", "nearest");
+        perspective(mip, 800 + i, inside);
+        mip.scene.algorithm = alg;
+        float[] ref = new ReferenceRenderer(mip.volume, mip.meta, mip.scene).render(0);
+        float[] cl = InProcessRender.render(new Configuration(), mip.dir, mip.scene, 0, mip.tile);
+        assertTrue(Images.spread(ref) > 10, "reference image has structure");
+        assertEquals(0, Images.countDiff(ref, cl), alg + " case " + i + " inside=" + inside + ": perspective nearest MIP differs");
+
+        Case dvr = randomCase(900 + i + salt, "dvr", "trilinear");
+        perspective(dvr, 1000 + i, inside);
+        dvr.scene.algorithm = alg;
+        float[] refD = new ReferenceRenderer(dvr.volume, dvr.meta, dvr.scene).render(0);
+        float[] clD = InProcessRender.render(new Configuration(), dvr.dir, dvr.scene, 0, dvr.tile);
+        double err = Images.maxAbsDiff(refD, clD);
+        assertTrue(Images.spread(refD) > 0.02, "reference image has structure");
+        assertTrue(err <= DVR_BOUND, alg + " case " + i + " inside=" + inside + ": perspective DVR error " + err);
+      }
+    }
+  }
+
+  @Test
+  void planeCuttingEqualsRayCastingForOrthographicViews() throws Exception {
+    for (int i = 0; i < 3; i++) {
+      for (String p : new String[] {"mip", "dvr", "sum"}) {
+        Case c = randomCase(1100 + i, p, "trilinear");
+        float[] ray = InProcessRender.render(new Configuration(), c.dir, c.scene, 0, c.tile);
+        c.scene.algorithm = "planecut";
+        float[] planes = InProcessRender.render(new Configuration(), c.dir, c.scene, 0, c.tile);
+        assertTrue(Images.spread(ray) > 0, "image has structure");
+        assertEquals(0, Images.countDiff(ray, planes), p + " case " + i + ": plane cutting differs from ray casting");
+      }
+    }
+  }
+
   @Test
   void dvrWithinBound() throws Exception {
     for (int i = 0; i < CASES; i++) {
