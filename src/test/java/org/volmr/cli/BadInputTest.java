@@ -1,0 +1,229 @@
+package org.volmr.cli;
+
+import static org.junit.jupiter.api.Assertions.assertArrayEquals;
+import static org.junit.jupiter.api.Assertions.assertEquals;
+import static org.junit.jupiter.api.Assertions.assertFalse;
+import static org.junit.jupiter.api.Assertions.assertTrue;
+
+import java.io.RandomAccessFile;
+import java.nio.charset.StandardCharsets;
+import java.nio.file.Files;
+import java.nio.file.Path;
+import java.util.List;
+import java.util.Locale;
+import java.util.stream.Collectors;
+import java.util.stream.Stream;
+import org.apache.hadoop.conf.Configuration;
+import org.junit.jupiter.api.BeforeAll;
+import org.junit.jupiter.api.Test;
+import org.junit.jupiter.api.io.TempDir;
+import org.junit.jupiter.params.ParameterizedTest;
+import org.junit.jupiter.params.provider.ValueSource;
+import org.volmr.image.FrameWriter;
+import org.volmr.testutil.ClAssume;
+import org.volmr.testutil.CliRunner;
+import org.volmr.volume.BrickInfo;
+import org.volmr.volume.VolumeMeta;
+
+/**
+ * Invariant 6 at the command line: each bad input exits non-zero (2 for a bad parameter, 1 for bad
+ * data), prints exactly one line on stderr naming the file or option and the fault, and leaves no
+ * output: no {@code _SUCCESS}, and no output directory at all (an existing one is left exactly as
+ * it was). A missing or unreadable input file counts as bad data (an I/O fault, exit 1); a value
+ * the command does not accept (dtype, projection, size, an existing output) as a bad parameter.
+ */
+class BadInputTest {
+  @TempDir
+  static Path tmp;
+
+  static Configuration conf;
+  /** A good bricked volume for the render cases. */
+  static Path volume;
+  /** A good NRRD file. */
+  static Path nrrd;
+
+  @BeforeAll
+  static void goodVolume() throws Exception {
+    conf = CliRunner.localConf(tmp);
+    nrrd = tmp.resolve("good.nrrd");
+    CliRunner.run(conf, "generate", "--shape", "sphere", "--dims", "20,18,16", "--encoding", "raw", "--out", nrrd.toString()).ok();
+    volume = tmp.resolve("good-vol");
+    CliRunner.run(conf, "import", nrrd.toString(), "--brick", "8", "--out", volume.toString()).ok();
+  }
+
+  // ---- import: bad data (exit 1) ----
+
+  @Test
+  void importOfMissingFile() throws Exception {
+    Path missing = tmp.resolve("no-such-volume.nrrd");
+    Path out = tmp.resolve("missing-out");
+    String line = fails(1, out, "import", missing.toString(), "--brick", "8", "--out", out.toString());
+    assertTrue(line.contains(missing.toString()) && line.contains("not found"), line);
+  }
+
+  @Test
+  void importOfTruncatedRawNrrd() throws Exception {
+    Path cut = tmp.resolve("cut-raw.nrrd");
+    CliRunner.run(conf, "generate", "--shape", "noise", "--dims", "20,20,20", "--encoding", "raw", "--out", cut.toString()).ok();
+    truncate(cut, Files.size(cut) - 123);
+    Path out = tmp.resolve("cut-raw-out");
+    String line = fails(1, out, "import", cut.toString(), "--brick", "8", "--out", out.toString());
+    assertTrue(line.contains(cut.toString()) && line.contains("truncated"), line);
+    assertTrue(line.contains("8000") && line.contains("7877"), "expected and found byte counts: " + line);
+  }
+
+  @Test
+  void importOfTruncatedGzipNrrd() throws Exception {
+    Path cut = tmp.resolve("cut-gzip.nrrd");
+    // noise does not compress: the cut lands in the voxel data, past the first bricks' slices
+    CliRunner.run(conf, "generate", "--shape", "noise", "--dims", "20,20,20", "--encoding", "gzip", "--out", cut.toString()).ok();
+    truncate(cut, Files.size(cut) * 3 / 4);
+    Path out = tmp.resolve("cut-gzip-out");
+    String line = fails(1, out, "import", cut.toString(), "--brick", "8", "--out", out.toString());
+    assertTrue(line.contains(cut.toString()) && line.contains("truncated"), line);
+  }
+
+  @Test
+  void importOfNrrdWithUnknownType() throws Exception {
+    Path bad = tmp.resolve("complex.nrrd");
+    byte[] header = ("NRRD0004\ntype: complex\ndimension: 3\nsizes: 4 4 4\nencoding: raw\nendian: little\n\n")
+        .getBytes(StandardCharsets.US_ASCII);
+    byte[] file = new byte[header.length + 4 * 4 * 4 * 8];
+    System.arraycopy(header, 0, file, 0, header.length);
+    Files.write(bad, file);
+    Path out = tmp.resolve("complex-out");
+    String line = fails(1, out, "import", bad.toString(), "--brick", "8", "--out", out.toString());
+    assertTrue(line.contains(bad.toString()) && line.contains("'complex'"), line);
+  }
+
+  @Test
+  void importOfRawWhoseSizeDisagreesWithDimsAndDtype() throws Exception {
+    Path raw = tmp.resolve("short.raw");
+    Files.write(raw, new byte[10 * 10 * 10 * 2 - 1]);
+    Path out = tmp.resolve("short-out");
+    String line = fails(1, out, "import", raw.toString(), "--dims", "10,10,10", "--dtype", "uint16", "--brick", "8",
+        "--out", out.toString());
+    assertTrue(line.contains(raw.toString()) && line.contains("2000") && line.contains("1999"), line);
+  }
+
+  // ---- import: bad parameters (exit 2) ----
+
+  @Test
+  void importOfRawWithUnknownDtype() throws Exception {
+    Path raw = tmp.resolve("any.raw");
+    Files.write(raw, new byte[64]);
+    Path out = tmp.resolve("foo-out");
+    String line = fails(2, out, "import", raw.toString(), "--dims", "4,4,4", "--dtype", "foo", "--brick", "8",
+        "--out", out.toString());
+    assertTrue(line.contains("dtype") && line.contains("'foo'"), line);
+  }
+
+  @Test
+  void importIntoExistingDirectoryLeavesItUntouched() throws Exception {
+    Path out = existingDirectory("import-existing");
+    String line = fails(2, null, "import", nrrd.toString(), "--brick", "8", "--out", out.toString());
+    assertTrue(line.contains(out.toString()) && line.contains("already exists"), line);
+    assertUntouched(out);
+  }
+
+  // ---- render: bad data (exit 1) ----
+
+  @Test
+  void renderOfCorruptBrickNamesFileBrickAndChecksum() throws Exception {
+    // the mapper opens its OpenCL context before it reads the first brick
+    ClAssume.openClAvailable();
+    Path vol = tmp.resolve("corrupt-vol");
+    CliRunner.run(conf, "import", nrrd.toString(), "--brick", "8", "--out", vol.toString()).ok();
+    VolumeMeta meta = VolumeMeta.read(conf, new org.apache.hadoop.fs.Path(vol.toUri()));
+    BrickInfo b = meta.bricks.get(5);
+    // a record is: sync mark (maybe, 20 bytes), lengths and key (12), brick header (21), voxels
+    assertTrue(b.length / 2 > 60, "the middle of brick 5's record lies in its voxels");
+    Path seq = vol.resolve(VolumeMeta.BRICKS_FILE);
+    try (RandomAccessFile f = new RandomAccessFile(seq.toFile(), "rw")) {
+      long at = b.offset + b.length / 2;
+      f.seek(at);
+      int v = f.read();
+      f.seek(at);
+      f.write(v ^ 0x5a);
+    }
+    // without its .crc side file the checksum file system cannot catch the change first
+    Files.delete(vol.resolve("." + VolumeMeta.BRICKS_FILE + ".crc"));
+    Path out = tmp.resolve("corrupt-out");
+    String line = fails(1, out, "render", vol.toString(), "--out", out.toString());
+    assertTrue(line.contains(VolumeMeta.BRICKS_FILE) && line.contains("brick 5 ") && line.contains("CRC32C"), line);
+    // the reference renderer checks the same checksums
+    Path refOut = tmp.resolve("corrupt-ref-out");
+    String refLine = fails(1, refOut, "reference", vol.toString(), "--out", refOut.toString());
+    assertTrue(refLine.contains(VolumeMeta.BRICKS_FILE) && refLine.contains("brick 5 ") && refLine.contains("CRC32C"), refLine);
+  }
+
+  // ---- render: bad parameters (exit 2) ----
+
+  @Test
+  void renderIntoExistingDirectoryLeavesItUntouched() throws Exception {
+    Path out = existingDirectory("render-existing");
+    String line = fails(2, null, "render", volume.toString(), "--out", out.toString());
+    assertTrue(line.contains(out.toString()) && line.contains("already exists"), line);
+    assertUntouched(out);
+  }
+
+  @Test
+  void renderWithUnknownProjection() throws Exception {
+    Path out = tmp.resolve("projection-out");
+    String line = fails(2, out, "render", volume.toString(), "--projection", "xray", "--out", out.toString());
+    assertTrue(line.contains("projection") && line.contains("'xray'"), line);
+  }
+
+  @ParameterizedTest
+  @ValueSource(strings = {"64", "64y64", "0x64", "64x-1", "ax64"})
+  void renderWithBadSize(String size) throws Exception {
+    Path out = tmp.resolve("size-out-" + Math.abs(size.hashCode()));
+    String line = fails(2, out, "render", volume.toString(), "--size", size, "--out", out.toString());
+    assertTrue(line.contains("--size") && line.contains("'" + size + "'"), line);
+  }
+
+  // ---- helpers ----
+
+  /**
+   * Runs {@code volmr args}, expects exit code {@code exit} and exactly one stderr line of the form
+   * {@code volmr COMMAND: error: ...}; when {@code out} is given, expects it not to exist.
+   *
+   * @return the stderr line
+   */
+  private static String fails(int exit, Path out, String... args) throws Exception {
+    CliRunner.Result r = CliRunner.run(conf, args);
+    assertEquals(exit, r.exit, "exit code: " + r.describe());
+    List<String> lines = r.errLines();
+    assertEquals(1, lines.size(), "one line on stderr: " + r.describe());
+    String line = lines.get(0);
+    assertTrue(line.startsWith("volmr " + args[0] + ": error: "), line);
+    assertFalse(line.contains("Exception"), "a message, not an exception name: " + line);
+    if (out != null) {
+      assertFalse(Files.exists(out), out + " must not exist after a failure: " + r.describe());
+    }
+    return line;
+  }
+
+  /** An existing output directory holding one file. */
+  private static Path existingDirectory(String name) throws Exception {
+    Path d = Files.createDirectory(tmp.resolve(name));
+    Files.writeString(d.resolve("keep.txt"), "precious\n", StandardCharsets.UTF_8);
+    return d;
+  }
+
+  private static void assertUntouched(Path d) throws Exception {
+    List<String> names;
+    try (Stream<Path> s = Files.list(d)) {
+      names = s.map(p -> p.getFileName().toString()).sorted().collect(Collectors.toList());
+    }
+    assertEquals(List.of("keep.txt"), names, d + " is left as it was (no " + FrameWriter.SUCCESS + ", nothing added)");
+    assertArrayEquals("precious\n".getBytes(StandardCharsets.UTF_8), Files.readAllBytes(d.resolve("keep.txt")));
+  }
+
+  private static void truncate(Path file, long size) throws Exception {
+    try (RandomAccessFile f = new RandomAccessFile(file.toFile(), "rw")) {
+      f.setLength(size);
+    }
+    assertEquals(size, Files.size(file), String.format(Locale.ROOT, "%s cut to %d bytes", file, size));
+  }
+}

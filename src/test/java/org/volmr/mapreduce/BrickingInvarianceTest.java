@@ -1,0 +1,141 @@
+package org.volmr.mapreduce;
+
+import static org.junit.jupiter.api.Assertions.assertEquals;
+import static org.junit.jupiter.api.Assertions.assertTrue;
+
+import java.nio.file.Path;
+import java.util.Locale;
+import java.util.SplittableRandom;
+import org.apache.hadoop.conf.Configuration;
+import org.apache.hadoop.mapreduce.Job;
+import org.junit.jupiter.api.BeforeAll;
+import org.junit.jupiter.api.io.TempDir;
+import org.junit.jupiter.params.ParameterizedTest;
+import org.junit.jupiter.params.provider.CsvSource;
+import org.volmr.image.FrameWriter;
+import org.volmr.image.PfmReader;
+import org.volmr.scene.Scene;
+import org.volmr.scene.TransferFunction;
+import org.volmr.testutil.ArraySource;
+import org.volmr.testutil.ClAssume;
+import org.volmr.testutil.CliRunner;
+import org.volmr.testutil.Images;
+import org.volmr.volume.BrickImporter;
+import org.volmr.volume.DType;
+import org.volmr.volume.VolumeGenerator;
+import org.volmr.volume.VolumeMeta;
+
+/**
+ * Invariant 1 through the job: the image does not depend on how the volume is bricked, split,
+ * tiled or reduced. One float32 volume (100x90x80, smooth Marschner-Lobb plus noise) imported
+ * with bricks of the whole volume, 64 and 37, rendered at one rotated view with 1 and 3 reducers,
+ * screen tiles of 16 and 64 and 1 or all-in-a-block bricks per split. Six combinations cover every
+ * brick size with both reducer counts, and every brick size and reducer count with both tile sizes
+ * and both split settings; each projection is rendered once per combination (18 local jobs).
+ */
+class BrickingInvarianceTest {
+  static final int[] DIMS = {100, 90, 80};
+  /** Brick sizes; the first is at least the largest dim: one brick holding the whole volume. */
+  static final int[] BRICKS = {128, 64, 37};
+  static final int SIZE = 96;
+  /**
+   * DVR images of different brickings may differ by this much (colour units, 0..1): each brick
+   * composites its ray segment in float and the reducer composites the segments, so moving the
+   * brick faces regroups the same float32 sums; the samples themselves are identical. MIP picks
+   * one sample per pixel and must match exactly.
+   */
+  static final double DVR_BOUND = 1e-5;
+
+  @TempDir
+  static Path tmp;
+
+  static Configuration conf;
+  static org.apache.hadoop.fs.Path[] volumes = new org.apache.hadoop.fs.Path[BRICKS.length];
+  static VolumeMeta[] metas = new VolumeMeta[BRICKS.length];
+  static String view;
+
+  @BeforeAll
+  static void importThreeBrickings() throws Exception {
+    ClAssume.openClAvailable();
+    conf = CliRunner.localConf(tmp);
+    SplittableRandom r = new SplittableRandom(2010);
+    view = String.format(Locale.ROOT, "%.3f,%.3f", 360 * r.nextDouble(), 150 * r.nextDouble() - 75);
+    int n = DIMS[0] * DIMS[1] * DIMS[2];
+    byte[] b = new byte[4 * n];
+    int i = 0;
+    for (int z = 0; z < DIMS[2]; z++) {
+      for (int y = 0; y < DIMS[1]; y++) {
+        for (int x = 0; x < DIMS[0]; x++) {
+          double ml = VolumeGenerator.marschnerLobb(VolumeGenerator.coordinate(x, DIMS[0]),
+              VolumeGenerator.coordinate(y, DIMS[1]), VolumeGenerator.coordinate(z, DIMS[2]));
+          DType.FLOAT32.put(b, i++, 100 * ml + 25 * r.nextDouble());
+        }
+      }
+    }
+    int[] expectedBricks = {1, 2 * 2 * 2, 3 * 3 * 3};
+    for (int k = 0; k < BRICKS.length; k++) {
+      volumes[k] = new org.apache.hadoop.fs.Path(tmp.resolve("vol" + BRICKS[k]).toUri());
+      VolumeMeta m = metas[k] = new BrickImporter(conf).importVolume(new ArraySource(DIMS, new double[] {1, 1, 1}, DType.FLOAT32, b),
+          new int[] {BRICKS[k], BRICKS[k], BRICKS[k]}, 1, volumes[k]);
+      assertEquals(expectedBricks[k], m.bricks.size(), "bricks of " + BRICKS[k]);
+    }
+  }
+
+  @ParameterizedTest(name = "{0} {1}")
+  @CsvSource({"mip, trilinear", "mip, nearest", "dvr, trilinear"})
+  void imageIndependentOfBrickingSplitsTilesAndReducers(String projection, String interpolation) throws Exception {
+    Scene s = new Scene();
+    s.projection = projection;
+    s.interpolation = interpolation;
+    s.view = view;
+    s.width = SIZE;
+    s.height = SIZE;
+    s.step = 0.5;
+    s.ertThreshold = 1.0;
+    if ("dvr".equals(projection)) {
+      // faint enough that every ray crosses the whole volume, so every brick face is composited across
+      TransferFunction tf = new TransferFunction();
+      tf.space = "normalized";
+      tf.points.add(new TransferFunction.Point(0.0, 0, 0, 0, 0));
+      tf.points.add(new TransferFunction.Point(0.4, 0.2, 0.5, 0.9, 0.01));
+      tf.points.add(new TransferFunction.Point(0.8, 0.9, 0.6, 0.2, 0.03));
+      tf.points.add(new TransferFunction.Point(1.0, 1, 1, 1, 0.08));
+      s.transferFunction = tf;
+    }
+    // (brick index, reducers, tile size, bricks per split)
+    int[][] combos = {{0, 1, 64, 0}, {0, 3, 16, 1}, {1, 1, 16, 1}, {1, 3, 64, 0}, {2, 1, 64, 1}, {2, 3, 16, 0}};
+    PfmReader base = null;
+    String baseName = null;
+    for (int[] c : combos) {
+      String name = String.format(Locale.ROOT, "%s-%s-brick%d-r%d-tile%d-bps%d", projection, interpolation, BRICKS[c[0]], c[1],
+          c[2], c[3]);
+      Configuration jc = new Configuration(conf);
+      jc.setInt(VolmrConfig.TILE_SIZE.key(), c[2]);
+      jc.setInt(VolmrConfig.BRICKS_PER_SPLIT.key(), c[3]);
+      Path out = tmp.resolve(name);
+      Job job = RenderJob.run(jc, volumes[c[0]], s, new org.apache.hadoop.fs.Path(out.toUri()), c[1]);
+      // the settings took effect: every brick read once, in one split each or all in one (a 2.9 MB
+      // file lies in one block of the local file system)
+      long bricks = job.getCounters().findCounter(RenderCounters.BRICKS_READ).getValue();
+      assertEquals(metas[c[0]].bricks.size(), bricks, name + ": bricks read");
+      Job probe = Job.getInstance(job.getConfiguration());
+      assertEquals(c[3] == 1 ? bricks : 1, new VolumeInputFormat().getSplits(probe).size(), name + ": input splits");
+      PfmReader img = CliRunner.readPfm(out.resolve(FrameWriter.stem(0) + ".pfm"));
+      assertEquals(SIZE, img.width);
+      assertEquals(SIZE, img.height);
+      if (base == null) {
+        base = img;
+        baseName = name;
+        assertTrue(Images.spread(base.data) > ("dvr".equals(projection) ? 0.1 : 10), name + ": image has structure");
+        continue;
+      }
+      if ("mip".equals(projection)) {
+        int diff = Images.countDiff(base.data, img.data);
+        assertEquals(0, diff, name + " vs " + baseName + " at view " + view + ": " + diff + " pixels differ");
+      } else {
+        double err = Images.maxAbsDiff(base.data, img.data);
+        assertTrue(err <= DVR_BOUND, name + " vs " + baseName + " at view " + view + ": DVR differs by " + err + " > " + DVR_BOUND);
+      }
+    }
+  }
+}
