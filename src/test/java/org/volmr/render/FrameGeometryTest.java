@@ -1,0 +1,309 @@
+package org.volmr.render;
+
+import static org.junit.jupiter.api.Assertions.assertEquals;
+import static org.junit.jupiter.api.Assertions.assertFalse;
+import static org.junit.jupiter.api.Assertions.assertTrue;
+
+import java.util.ArrayList;
+import java.util.Comparator;
+import java.util.List;
+import java.util.SplittableRandom;
+import org.junit.jupiter.api.Test;
+import org.volmr.scene.Camera;
+import org.volmr.scene.Scene;
+import org.volmr.scene.ViewSpec;
+import org.volmr.testutil.TestMetas;
+import org.volmr.volume.BrickInfo;
+import org.volmr.volume.VolumeMeta;
+
+/**
+ * The sampling lattice (DESIGN.md invariant 1 and "Shared faces"): along any ray, the lattice
+ * ranges of the bricks' owned boxes are disjoint and together are exactly the whole volume's
+ * range, including rays parallel to faces, rays through edges and corners, and samples exactly on
+ * faces; all rays of a frame sample the same planes.
+ */
+class FrameGeometryTest {
+  private static final String[] AXIS_VIEWS = {"+x", "-x", "+y", "-y", "+z", "-z"};
+
+  /** Bricks {@code b} wide along {@code axis}, uneven elsewhere. */
+  private static VolumeMeta thinBricks(int axis, int b, double[] spacing) {
+    int[] dims = {7, 8, 6};
+    int[] brick = {3, 5, 4};
+    brick[axis] = b;
+    return TestMetas.of(dims, brick, spacing);
+  }
+
+  private static List<VolumeMeta> grids(SplittableRandom r) {
+    List<VolumeMeta> out = new ArrayList<>();
+    for (int axis = 0; axis < 3; axis++) {
+      for (int b = 1; b <= 3; b++) {
+        out.add(thinBricks(axis, b, new double[] {1, 1, 1}));
+      }
+    }
+    for (int i = 0; i < 12; i++) {
+      int[] dims = {1 + r.nextInt(15), 1 + r.nextInt(15), 1 + r.nextInt(15)};
+      int[] brick = {1 + r.nextInt(6), 1 + r.nextInt(6), 1 + r.nextInt(6)};
+      out.add(TestMetas.of(dims, brick, new double[] {0.3 + 2 * r.nextDouble(), 0.3 + 2 * r.nextDouble(), 0.3 + 2 * r.nextDouble()}));
+    }
+    return out;
+  }
+
+  private static Camera camera(ViewSpec v, VolumeMeta m, int px, int py) {
+    return Camera.frame(v, Scene.boxLo(m), Scene.boxHi(m), px, py, 1);
+  }
+
+  /**
+   * Asserts the bricks' ranges partition the volume's range along ray (o, dir); returns the
+   * non-empty ranges as (k0, k1, brick) in increasing k.
+   */
+  static List<long[]> assertPartition(FrameGeometry g, VolumeMeta m, double[] o, String what) {
+    long[] whole = new long[2];
+    boolean any = g.range(o, Scene.boxLo(m), Scene.boxHi(m), whole);
+    List<long[]> parts = new ArrayList<>();
+    long[] r = new long[2];
+    for (BrickInfo b : m.bricks) {
+      if (g.range(o, FrameGeometry.ownedLo(b, m.spacing), FrameGeometry.ownedHi(b, m.spacing), r)) {
+        assertTrue(r[1] > r[0], what + ": a range reported non-empty holds a sample");
+        parts.add(new long[] {r[0], r[1], b.index});
+      }
+    }
+    parts.sort(Comparator.comparingLong(p -> p[0]));
+    if (!any) {
+      assertTrue(parts.isEmpty(), what + ": bricks take samples the volume does not have");
+      return parts;
+    }
+    long expect = whole[0];
+    for (long[] p : parts) {
+      assertEquals(expect, p[0], what + ": brick " + p[2] + " starts where the previous one ended (gap or overlap)");
+      expect = p[1];
+    }
+    assertEquals(whole[1], expect, what + ": the bricks' samples end where the volume's do");
+    return parts;
+  }
+
+  /** Every sample of each brick's range lies in its box (to {@code tol}); {@code tol = 0} checks half-openness exactly. */
+  private static void assertSamplesInsideTheirBricks(FrameGeometry g, VolumeMeta m, double[] o, List<long[]> parts,
+      double tol, String what) {
+    double[] d = g.camera().dir();
+    for (long[] p : parts) {
+      BrickInfo b = m.bricks.get((int) p[2]);
+      double[] lo = FrameGeometry.ownedLo(b, m.spacing);
+      double[] hi = FrameGeometry.ownedHi(b, m.spacing);
+      for (long k = p[0]; k < p[1]; k++) {
+        double t = g.t(k);
+        for (int a = 0; a < 3; a++) {
+          double x = o[a] + t * d[a];
+          boolean inside = tol == 0 ? x >= lo[a] && x < hi[a] : x >= lo[a] - tol && x <= hi[a] + tol;
+          assertTrue(inside, what + ": sample " + k + " of brick " + b.index + " at " + x + " outside [" + lo[a] + ", "
+              + hi[a] + ") on axis " + a);
+        }
+      }
+    }
+  }
+
+  private static double[] rayThrough(double[] point, double[] dir, double back) {
+    return new double[] {point[0] - back * dir[0], point[1] - back * dir[1], point[2] - back * dir[2]};
+  }
+
+  /** A grid vertex (brick corner) of {@code m}, possibly on the volume's outer faces. */
+  private static double[] randomVertex(VolumeMeta m, SplittableRandom r) {
+    BrickInfo b = m.bricks.get(r.nextInt(m.bricks.size()));
+    double[] v = new double[3];
+    for (int a = 0; a < 3; a++) {
+      int i = r.nextBoolean() ? b.origin[a] : b.origin[a] + b.size[a];
+      v[a] = (i - 0.5) * m.spacing[a];
+    }
+    return v;
+  }
+
+  @Test
+  void bricksSplitEveryRayExactlyForRandomViews() {
+    SplittableRandom r = new SplittableRandom(1);
+    int rays = 0;
+    for (VolumeMeta m : grids(r)) {
+      for (int v = 0; v < 20; v++) {
+        ViewSpec view = ViewSpec.of(r.nextDouble() * 360, r.nextDouble() * 180 - 90);
+        Camera cam = camera(view, m, 9 + r.nextInt(30), 9 + r.nextInt(30));
+        double dt = (0.1 + 1.4 * r.nextDouble()) * m.minSpacing();
+        FrameGeometry g = new FrameGeometry(cam, m, dt);
+        double[] o = new double[3];
+        for (int i = 0; i < 30; i++) {
+          cam.rayOrigin(r.nextInt(cam.pixelsX()), r.nextInt(cam.pixelsY()), o);
+          String what = "view " + view + " dt " + dt + " dims " + java.util.Arrays.toString(m.dims) + " pixel ray";
+          List<long[]> parts = assertPartition(g, m, o, what);
+          assertSamplesInsideTheirBricks(g, m, o, parts, 1e-9, what);
+          rays++;
+        }
+        for (int i = 0; i < 15; i++) {
+          // through a brick corner (edges and corners of up to eight bricks meet there)
+          double[] ov = rayThrough(randomVertex(m, r), cam.dir(), cam.distance() + 3);
+          assertPartition(g, m, ov, "view " + view + " corner ray");
+          rays++;
+        }
+      }
+    }
+    assertTrue(rays > 10_000);
+  }
+
+  @Test
+  void rayParallelToFacesAndLyingOnThem() {
+    SplittableRandom r = new SplittableRandom(2);
+    for (VolumeMeta m : grids(r)) {
+      for (int v = 0; v < 16; v++) {
+        // one direction component exactly 0: el = 0 (dz = 0), or az a multiple of 90 (dx or dy = 0)
+        ViewSpec view;
+        int flat;
+        switch (v % 3) {
+          case 0:
+            view = ViewSpec.of(r.nextDouble() * 360, 0);
+            flat = 2;
+            break;
+          case 1:
+            view = ViewSpec.of(90 * (2 * r.nextInt(2)), r.nextDouble() * 170 - 85); // az 0 or 180: dy = 0
+            flat = 1;
+            break;
+          default:
+            view = ViewSpec.of(90 + 180 * r.nextInt(2), r.nextDouble() * 170 - 85); // az 90 or 270: dx = 0
+            flat = 0;
+            break;
+        }
+        Camera cam = camera(view, m, 16, 16);
+        assertEquals(0.0, cam.dir()[flat], view + " has an exactly zero component");
+        FrameGeometry g = new FrameGeometry(cam, m, (0.2 + r.nextDouble()) * m.minSpacing());
+        for (int i = 0; i < 40; i++) {
+          double[] p = randomVertex(m, r);
+          double[] o = rayThrough(p, cam.dir(), cam.distance() + 2);
+          if (i % 2 == 1) {
+            // along the face plane but through its interior, not an edge
+            int other = (flat + 1) % 3;
+            o[other] += (r.nextDouble() - 0.5) * m.spacing[other] * m.dims[other];
+          }
+          assertEquals(p[flat], o[flat], "the ray lies in a face plane");
+          assertPartition(g, m, o, "view " + view + " ray in a face plane");
+        }
+      }
+    }
+  }
+
+  @Test
+  void axisViewsWithSamplesExactlyOnFaces() {
+    // spacings and steps are powers of two, so every position below is exact
+    double[][] spacings = {{1, 1, 1}, {1, 0.5, 2}, {0.25, 4, 1}};
+    int checked = 0;
+    for (double[] sp : spacings) {
+      for (int axis = 0; axis < 3; axis++) {
+        for (int b = 1; b <= 3; b++) {
+          VolumeMeta m = thinBricks(axis, b, sp);
+          for (String vs : AXIS_VIEWS) {
+            ViewSpec view = ViewSpec.parse(vs);
+            int[] px = Camera.defaultSize(view, m.dims);
+            Camera cam = camera(view, m, px[0], px[1]);
+            double[] d = cam.dir();
+            int along = d[0] != 0 ? 0 : d[1] != 0 ? 1 : 2;
+            double length = m.dims[along] * sp[along];
+            for (double dt : new double[] {0.5, 1}) {
+              // the first lattice sample sits exactly on the near face, so samples hit faces
+              FrameGeometry g0 = new FrameGeometry(cam, m, dt);
+              FrameGeometry g = new FrameGeometry(cam, m.spacing, dt, g0.t0() - 0.5 * dt);
+              List<double[]> origins = new ArrayList<>();
+              double[] o = new double[3];
+              for (int row = 0; row < px[1]; row++) {
+                for (int col = 0; col < px[0]; col++) {
+                  cam.rayOrigin(col, row, o);
+                  origins.add(o.clone());
+                }
+              }
+              // rays exactly on face planes and along edges, the volume's outer faces included
+              int a1 = (along + 1) % 3;
+              int a2 = (along + 2) % 3;
+              for (int i = 0; i <= m.dims[a1]; i++) {
+                for (int j = 0; j <= m.dims[a2]; j++) {
+                  double[] e = o.clone();
+                  e[a1] = (i - 0.5) * sp[a1];
+                  e[a2] = (j - 0.5) * sp[a2];
+                  origins.add(e);
+                  double[] f = e.clone();
+                  f[a2] = j * sp[a2]; // on a face of a1 only
+                  origins.add(f);
+                }
+              }
+              for (double[] ray : origins) {
+                String what = vs + " dt " + dt + " bricks " + b + " along " + axis + " spacing "
+                    + java.util.Arrays.toString(sp) + " ray " + java.util.Arrays.toString(ray);
+                List<long[]> parts = assertPartition(g, m, ray, what);
+                assertSamplesInsideTheirBricks(g, m, ray, parts, 0, what);
+                boolean inside = true;
+                for (int a : new int[] {a1, a2}) {
+                  inside &= ray[a] >= -0.5 * sp[a] && ray[a] < (m.dims[a] - 0.5) * sp[a];
+                }
+                long total = parts.stream().mapToLong(p -> p[1] - p[0]).sum();
+                // samples at near face + k * dt inside the half-open extent: the near face itself
+                // is inside for a rising coordinate (lo) and outside for a falling one (hi)
+                long expected = (long) (d[along] > 0 ? Math.ceil(length / dt) : Math.floor(length / dt));
+                assertEquals(inside ? expected : 0, total,
+                    what + ": a ray inside the volume takes the lattice samples of its half-open length");
+                checked++;
+              }
+            }
+          }
+        }
+      }
+    }
+    assertTrue(checked > 10_000);
+  }
+
+  @Test
+  void allRaysOfAFrameSampleTheSamePlanes() {
+    SplittableRandom r = new SplittableRandom(4);
+    for (int c = 0; c < 40; c++) {
+      int[] dims = {1 + r.nextInt(40), 1 + r.nextInt(40), 1 + r.nextInt(40)};
+      double[] sp = {0.5 + r.nextDouble(), 0.5 + r.nextDouble(), 0.5 + r.nextDouble()};
+      VolumeMeta m = TestMetas.of(dims, new int[] {7, 7, 7}, sp);
+      ViewSpec view = c < 6 ? ViewSpec.parse(AXIS_VIEWS[c]) : ViewSpec.of(r.nextDouble() * 360, r.nextDouble() * 180 - 90);
+      Camera cam = camera(view, m, 5 + r.nextInt(40), 5 + r.nextInt(40));
+      double dt = (0.2 + r.nextDouble()) * m.minSpacing();
+      FrameGeometry g = new FrameGeometry(cam, m, dt);
+
+      // t0 is half a step past the volume's nearest corner, whatever the brick
+      double[] lo = Scene.boxLo(m);
+      double[] hi = Scene.boxHi(m);
+      double near = Double.POSITIVE_INFINITY;
+      for (int k = 0; k < 8; k++) {
+        near = Math.min(near, cam.depth(new double[] {(k & 1) == 0 ? lo[0] : hi[0], (k & 2) == 0 ? lo[1] : hi[1],
+            (k & 4) == 0 ? lo[2] : hi[2]}));
+      }
+      assertEquals(near + 0.5 * dt, g.t0(), 1e-12 * (1 + Math.abs(near)), view.toString());
+
+      double[] o = new double[3];
+      double[] d = cam.dir();
+      for (int i = 0; i < 30; i++) {
+        cam.rayOrigin(r.nextInt(cam.pixelsX()), r.nextInt(cam.pixelsY()), o);
+        assertEquals(0, cam.depth(o), 1e-9, "ray origins lie on one plane perpendicular to the view");
+        long k = r.nextInt(200) - 50;
+        double[] p = {o[0] + g.t(k) * d[0], o[1] + g.t(k) * d[1], o[2] + g.t(k) * d[2]};
+        assertEquals(g.t0() + k * dt, cam.depth(p), 1e-9 * (1 + Math.abs(g.t(k))), "sample " + k + " lies on plane k");
+      }
+    }
+  }
+
+  @Test
+  void emptyAndMissingRays() {
+    VolumeMeta m = thinBricks(0, 2, new double[] {1, 1, 1});
+    Camera cam = camera(ViewSpec.parse("+z"), m, 7, 8);
+    FrameGeometry g = new FrameGeometry(cam, m, 0.5);
+    long[] out = new long[2];
+    // parallel to z, beside the volume
+    assertFalse(g.range(new double[] {-0.6, 3, -20}, Scene.boxLo(m), Scene.boxHi(m), out), "ray beside the box");
+    // on the volume's high x face: outside the half-open box
+    assertFalse(g.range(new double[] {6.5, 3, -20}, Scene.boxLo(m), Scene.boxHi(m), out), "ray on the high face");
+    // on the low x face: inside
+    assertTrue(g.range(new double[] {-0.5, 3, -20}, Scene.boxLo(m), Scene.boxHi(m), out), "ray on the low face");
+    assertEquals(12, out[1] - out[0], "6 voxels deep at step 0.5");
+    // an oblique ray that misses the box entirely
+    Camera ob = camera(ViewSpec.of(30, 40), m, 8, 8);
+    FrameGeometry go = new FrameGeometry(ob, m, 0.5);
+    double[] far = {100, 100, 100};
+    assertTrue(assertPartition(go, m, far, "missing ray").isEmpty());
+    assertFalse(go.range(far, Scene.boxLo(m), Scene.boxHi(m), out));
+  }
+}

@@ -1,0 +1,155 @@
+package org.volmr.scene;
+
+import static org.junit.jupiter.api.Assertions.assertArrayEquals;
+import static org.junit.jupiter.api.Assertions.assertEquals;
+import static org.junit.jupiter.api.Assertions.assertFalse;
+import static org.junit.jupiter.api.Assertions.assertNull;
+import static org.junit.jupiter.api.Assertions.assertSame;
+import static org.junit.jupiter.api.Assertions.assertThrows;
+import static org.junit.jupiter.api.Assertions.assertTrue;
+
+import java.io.IOException;
+import org.junit.jupiter.api.Test;
+import org.volmr.testutil.TestMetas;
+import org.volmr.volume.VolumeMeta;
+
+/** Scene JSON round trip, field validation, and per-frame views and cameras. */
+class SceneTest {
+
+  private static Scene full() {
+    Scene s = new Scene();
+    s.projection = "dvr";
+    s.interpolation = "nearest";
+    s.step = 0.3125;
+    s.width = 123;
+    s.height = 45;
+    s.view = "33.5,-12.25";
+    s.frames = 7;
+    s.orbit = 270;
+    s.zoom = 1.75;
+    s.ertThreshold = 0.95;
+    s.background = new double[] {0.1, 0.2, 0.3};
+    TransferFunction tf = new TransferFunction();
+    tf.space = "normalized";
+    tf.unitDistance = 2.5;
+    tf.points.add(new TransferFunction.Point(0, 0, 0.5, 1, 0));
+    tf.points.add(new TransferFunction.Point(0.4, 1, 0.25, 0, 0.125));
+    tf.points.add(new TransferFunction.Point(1, 1, 1, 1, 0.75));
+    s.transferFunction = tf;
+    return s;
+  }
+
+  @Test
+  void jsonRoundTripKeepsEveryField() throws IOException {
+    Scene s = full();
+    Scene b = Scene.fromJson(s.toJson());
+    assertEquals("dvr", b.projection);
+    assertSame(Projection.DVR, b.projectionMode());
+    assertEquals("nearest", b.interpolation);
+    assertSame(Interpolation.NEAREST, b.interpolationMode());
+    assertEquals(0.3125, b.step);
+    assertEquals(123, b.width);
+    assertEquals(45, b.height);
+    assertEquals("33.5,-12.25", b.view);
+    assertEquals(7, b.frames);
+    assertEquals(270, b.orbit);
+    assertEquals(1.75, b.zoom);
+    assertEquals(0.95, b.ertThreshold);
+    assertArrayEquals(new double[] {0.1, 0.2, 0.3}, b.background);
+    TransferFunction tf = b.transferFunction;
+    assertEquals("normalized", tf.space);
+    assertEquals(2.5, tf.unitDistance);
+    assertEquals(3, tf.points.size());
+    for (int i = 0; i < 3; i++) {
+      TransferFunction.Point p = s.transferFunction.points.get(i);
+      TransferFunction.Point q = tf.points.get(i);
+      assertEquals(p.value, q.value);
+      assertArrayEquals(p.color, q.color);
+      assertEquals(p.opacity, q.opacity);
+    }
+    assertEquals(s.toJson(), b.toJson(), "a second trip changes nothing");
+  }
+
+  @Test
+  void defaultsRoundTripAndFillMissingFields() throws IOException {
+    Scene d = Scene.fromJson(new Scene().toJson());
+    assertEquals("mip", d.projection);
+    assertEquals("trilinear", d.interpolation);
+    assertEquals(0.5, d.step);
+    assertEquals("+z", d.view);
+    assertEquals(1, d.frames);
+    assertNull(d.transferFunction);
+    assertFalse(new Scene().toJson().contains("transferFunction"), "null fields are left out");
+    Scene m = Scene.fromJson("{\"projection\": \"dvr\", \"unknownFutureField\": 3}");
+    assertEquals(0.999, m.ertThreshold);
+    assertEquals(1.0, m.zoom);
+    assertEquals(TransferFunction.defaultRamp().points.size(), m.transferFunctionOrDefault().points.size());
+  }
+
+  private static void assertRefused(String json, String field) {
+    IllegalArgumentException e = assertThrows(IllegalArgumentException.class, () -> Scene.fromJson(json), json);
+    assertTrue(e.getMessage().contains(field), "'" + e.getMessage() + "' names " + field);
+  }
+
+  @Test
+  void invalidFieldsAreNamed() {
+    assertRefused("{\"projection\": \"xray\"}", "projection");
+    assertRefused("{\"interpolation\": \"cubic\"}", "interpolation");
+    assertRefused("{\"view\": \"sideways\"}", "view");
+    assertRefused("{\"step\": 0}", "step");
+    assertRefused("{\"step\": -1}", "step");
+    assertRefused("{\"width\": 10, \"height\": 0}", "size");
+    assertRefused("{\"width\": -1, \"height\": -1}", "size");
+    assertRefused("{\"width\": 100000, \"height\": 100000}", "size");
+    assertRefused("{\"frames\": 0}", "frames");
+    assertRefused("{\"zoom\": 0}", "zoom");
+    assertRefused("{\"zoom\": -2}", "zoom");
+    assertRefused("{\"ertThreshold\": 0}", "ertThreshold");
+    assertRefused("{\"ertThreshold\": 1.5}", "ertThreshold");
+    assertRefused("{\"background\": [1, 2]}", "background");
+    assertRefused("{\"background\": null}", "background");
+    assertRefused("{\"projection\": \"dvr\", \"transferFunction\": {\"points\": ["
+        + "{\"value\": 0, \"color\": [0, 0, 0], \"opacity\": 0},"
+        + "{\"value\": 1, \"color\": [0, 0, 0], \"opacity\": 2}]}}", "transferFunction: points[1].opacity");
+  }
+
+  @Test
+  void malformedJsonIsAnIOException() {
+    assertThrows(IOException.class, () -> Scene.fromJson("{\"frames\": "));
+    IOException e = assertThrows(IOException.class, () -> Scene.fromJson("{\"frames\": \"many\"}"));
+    assertTrue(e.getMessage().contains("frames"), e.getMessage());
+  }
+
+  @Test
+  void framesOrbitTheView() {
+    Scene s = new Scene();
+    s.view = "10,20";
+    s.frames = 4;
+    s.orbit = 360;
+    double[] azimuths = {10, 100, 190, 280};
+    for (int f = 0; f < 4; f++) {
+      assertEquals(azimuths[f], s.view(f).azimuth(), 1e-12, "frame " + f);
+      assertEquals(20, s.view(f).elevation());
+    }
+    s.frames = 1;
+    assertEquals(10, s.view(0).azimuth(), "one frame is the view itself");
+  }
+
+  @Test
+  void camerasAndStepsFollowTheVolume() {
+    VolumeMeta m = TestMetas.of(new int[] {20, 10, 6}, new int[] {8, 8, 8}, new double[] {0.5, 2, 1.5});
+    Scene s = new Scene();
+    s.view = "+x";
+    assertArrayEquals(new int[] {10, 6}, s.imageSize(m), "axis view: the voxel counts along right and up");
+    Camera c = s.camera(0, m);
+    assertEquals(10 * 2, c.width(), 1e-12);
+    assertEquals(6 * 1.5, c.height(), 1e-12);
+    s.width = 64;
+    s.height = 32;
+    assertArrayEquals(new int[] {64, 32}, s.imageSize(m));
+    s.step = 0.25;
+    assertEquals(0.125, s.worldStep(m), "steps are in voxels of the smallest spacing");
+    assertArrayEquals(new double[] {-0.25, -1, -0.75}, Scene.boxLo(m));
+    assertArrayEquals(new double[] {9.75, 19, 8.25}, Scene.boxHi(m));
+  }
+}
