@@ -46,6 +46,11 @@ public final class FrameGeometry {
     this(camera, meta.spacing, dt, baseOf(camera, meta, dt), planeCutting, near, far);
   }
 
+  /** A ray-casting lattice, unclipped, with index 0 at parameter {@code t0}. */
+  public FrameGeometry(Camera camera, double[] spacing, double dt, double t0) {
+    this(camera, spacing, dt, t0, false, 0, Double.POSITIVE_INFINITY);
+  }
+
   /** A lattice given in full (as carried by a SubVolumeKey). */
   public FrameGeometry(Camera camera, double[] spacing, double dt, double base, boolean planeCutting, double near, double far) {
     if (!(dt > 0) || !Double.isFinite(dt)) {
@@ -146,7 +151,8 @@ public final class FrameGeometry {
       return false;
     }
     double scale = planes ? c : 1;
-    long k0 = ceilIndex(near / c, scale);
+    // perspective rays never sample behind the eye; orthographic rays are clipped only when asked
+    long k0 = near > 0 || camera.isPerspective() ? ceilIndex(near / c, scale) : Long.MIN_VALUE;
     long k1 = Double.isInfinite(far) ? Long.MAX_VALUE : ceilIndex(far / c, scale);
     for (int a = 0; a < 3; a++) {
       long a0;

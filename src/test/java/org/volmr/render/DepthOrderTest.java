@@ -89,4 +89,69 @@ class DepthOrderTest {
       assertTrue(assertRaysCrossInRankOrder(m, cam, r, "view " + v) > 10, "view " + v + " crosses bricks");
     }
   }
+
+  /**
+   * Perspective: rays leave the eye in random directions; the bricks each ray samples, in the
+   * order it meets them, must have strictly increasing rank. Eyes lie outside the volume, inside
+   * it, and inside its smaller edge bricks, where ordering by distance to brick centres fails.
+   */
+  @Test
+  void perspectiveRanksFollowEveryRayFromTheEye() {
+    SplittableRandom r = new SplittableRandom(10);
+    int crossings = 0;
+    for (int c = 0; c < 80; c++) {
+      int[] brick = {2 + r.nextInt(6), 2 + r.nextInt(6), 2 + r.nextInt(6)};
+      int[] dims = new int[3];
+      for (int a = 0; a < 3; a++) {
+        dims[a] = brick[a] * (1 + r.nextInt(4)) + 1 + r.nextInt(brick[a] - 1);
+      }
+      double[] sp = {0.2 + 3 * r.nextDouble(), 0.2 + 3 * r.nextDouble(), 0.2 + 3 * r.nextDouble()};
+      VolumeMeta m = TestMetas.of(dims, brick, sp);
+      double[] lo = Scene.boxLo(m);
+      double[] hi = Scene.boxHi(m);
+      double[] eye = new double[3];
+      int where = c % 3; // 0 outside, 1 anywhere inside, 2 inside the last (smaller) brick along each axis
+      for (int a = 0; a < 3; a++) {
+        double ext = hi[a] - lo[a];
+        if (where == 0) {
+          eye[a] = lo[a] + ext * (r.nextBoolean() ? -0.5 - r.nextDouble() : 1.5 + r.nextDouble());
+        } else if (where == 1) {
+          eye[a] = lo[a] + ext * r.nextDouble();
+        } else {
+          double start = (dims[a] - (dims[a] % brick[a] == 0 ? brick[a] : dims[a] % brick[a]) - 0.5) * sp[a];
+          eye[a] = start + (hi[a] - start) * r.nextDouble();
+        }
+      }
+      double[] target = {0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])};
+      if (where != 0) {
+        target = new double[] {eye[0] + r.nextDouble() - 0.5, eye[1] + r.nextDouble() - 0.5, eye[2] + 1};
+      }
+      Camera cam = Camera.lookAt(Camera.Kind.PERSPECTIVE, eye, target, new double[] {0.3, 0.4, 1}, 100, lo, hi, 16, 16, 1);
+      int[] rank = DepthOrder.ranks(m, cam);
+      FrameGeometry g = new FrameGeometry(cam, m, 0.37 * m.minSpacing());
+      double[] o = new double[3];
+      double[] d = new double[3];
+      long[] range = new long[2];
+      for (int px = 0; px < 16 * 16; px += 3) {
+        cam.rayOrigin(px % 16, px / 16, o);
+        cam.rayDirection(px % 16, px / 16, d);
+        java.util.List<long[]> met = new java.util.ArrayList<>();
+        for (BrickInfo b : m.bricks) {
+          if (g.range(o, d, FrameGeometry.ownedLo(b, sp), FrameGeometry.ownedHi(b, sp), range)) {
+            met.add(new long[] {range[0], b.index});
+          }
+        }
+        met.sort(java.util.Comparator.comparingLong(x -> x[0]));
+        for (int i = 1; i < met.size(); i++) {
+          int prev = (int) met.get(i - 1)[1];
+          int next = (int) met.get(i)[1];
+          assertTrue(rank[prev] < rank[next], "eye " + Arrays.toString(eye) + " dims " + Arrays.toString(dims) + " brick "
+              + Arrays.toString(brick) + ": ray meets brick " + prev + " (rank " + rank[prev] + ") before " + next
+              + " (rank " + rank[next] + ")");
+          crossings++;
+        }
+      }
+    }
+    assertTrue(crossings > 2000, "brick-to-brick crossings checked: " + crossings);
+  }
 }

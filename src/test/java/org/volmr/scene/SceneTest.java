@@ -80,7 +80,11 @@ class SceneTest {
     assertEquals(1, d.frames);
     assertNull(d.transferFunction);
     assertFalse(new Scene().toJson().contains("transferFunction"), "null fields are left out");
-    Scene m = Scene.fromJson("{\"projection\": \"dvr\", \"unknownFutureField\": 3}");
+    // a misspelt field is an error naming it, not silently ignored
+    Exception unknown = assertThrows(Exception.class, () -> Scene.read(new java.io.ByteArrayInputStream(
+        "{\"projection\": \"dvr\", \"stepp\": 3}".getBytes(java.nio.charset.StandardCharsets.UTF_8)), "s.json"));
+    assertTrue(unknown.getMessage().contains("s.json") && unknown.getMessage().contains("stepp"), unknown.getMessage());
+    Scene m = Scene.fromJson("{\"projection\": \"dvr\"}");
     assertEquals(0.999, m.ertThreshold);
     assertEquals(1.0, m.zoom);
     assertEquals(TransferFunction.defaultRamp().points.size(), m.transferFunctionOrDefault().points.size());
