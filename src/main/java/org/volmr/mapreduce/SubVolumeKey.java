@@ -28,6 +28,7 @@ public final class SubVolumeKey implements WritableComparable<SubVolumeKey> {
   private final double[] transform = new double[19];
   private Camera.Kind cameraKind = Camera.Kind.ORTHOGRAPHIC;
   private boolean planeCutting;
+  private boolean singlePlane;
   private int pixelsX;
   private int pixelsY;
   private Interpolation resampling = Interpolation.TRILINEAR;
@@ -57,6 +58,7 @@ public final class SubVolumeKey implements WritableComparable<SubVolumeKey> {
     transform[18] = g.far();
     cameraKind = c.kind();
     planeCutting = g.planeCutting();
+    singlePlane = g.singlePlane();
     pixelsX = c.pixelsX();
     pixelsY = c.pixelsY();
     this.resampling = resampling;
@@ -115,7 +117,8 @@ public final class SubVolumeKey implements WritableComparable<SubVolumeKey> {
 
   /** The frame's sampling lattice over a volume with this voxel spacing. */
   public FrameGeometry geometry(double[] spacing) {
-    return new FrameGeometry(camera(), spacing, transform[16], transform[15], planeCutting, transform[17], transform[18]);
+    return new FrameGeometry(camera(), spacing, transform[16], transform[15], planeCutting, transform[17], transform[18],
+        singlePlane);
   }
 
   @Override
@@ -145,6 +148,7 @@ public final class SubVolumeKey implements WritableComparable<SubVolumeKey> {
     out.writeByte(projection.ordinal());
     out.writeByte(cameraKind.ordinal());
     out.writeBoolean(planeCutting);
+    out.writeBoolean(singlePlane);
   }
 
   @Override
@@ -174,6 +178,7 @@ public final class SubVolumeKey implements WritableComparable<SubVolumeKey> {
     projection = Projection.values()[in.readByte()];
     cameraKind = Camera.Kind.values()[in.readByte()];
     planeCutting = in.readBoolean();
+    singlePlane = in.readBoolean();
   }
 
   @Override
@@ -190,7 +195,7 @@ public final class SubVolumeKey implements WritableComparable<SubVolumeKey> {
     SubVolumeKey k = (SubVolumeKey) o;
     return frame == k.frame && brick == k.brick && java.util.Arrays.equals(transform, k.transform)
         && java.util.Arrays.equals(footprint, k.footprint) && resampling == k.resampling && projection == k.projection
-        && zoom == k.zoom && scale == k.scale && cameraKind == k.cameraKind && planeCutting == k.planeCutting && pixelsX == k.pixelsX && pixelsY == k.pixelsY
+        && zoom == k.zoom && scale == k.scale && cameraKind == k.cameraKind && planeCutting == k.planeCutting && singlePlane == k.singlePlane && pixelsX == k.pixelsX && pixelsY == k.pixelsY
         && java.util.Arrays.equals(brickOrigin, k.brickOrigin) && java.util.Arrays.equals(brickSize, k.brickSize)
         && java.util.Arrays.equals(storedOrigin, k.storedOrigin);
   }

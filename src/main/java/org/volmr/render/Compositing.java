@@ -38,6 +38,7 @@ public final class Compositing {
       case SUM:
         return raw[i] == empty(p);
       case AVERAGE:
+      case SLICE:
         return raw[2 * i + 1] == 0;
       default: {
         int o = 4 * i;
@@ -66,6 +67,7 @@ public final class Compositing {
         acc[ai] += frag[fi];
         return;
       case AVERAGE:
+      case SLICE:
         acc[2 * ai] += frag[2 * fi];
         acc[2 * ai + 1] += frag[2 * fi + 1];
         return;
@@ -91,7 +93,7 @@ public final class Compositing {
       float bg = p == Projection.SUM ? 0f : (float) meta.valueRange[0];
       float[] out = new float[pixels];
       for (int i = 0; i < pixels; i++) {
-        float v = p == Projection.AVERAGE ? (raw[2 * i + 1] > 0 ? raw[2 * i] / raw[2 * i + 1] : bg) : raw[i];
+        float v = p.channels() == 2 ? (raw[2 * i + 1] > 0 ? raw[2 * i] / raw[2 * i + 1] : bg) : raw[i];
         out[i] = Float.isFinite(v) ? v : bg;
       }
       return out;

@@ -31,9 +31,17 @@ public final class FrameGeometry {
   private final boolean planes;
   private final double near;
   private final double far;
+  private final boolean single;
 
   public FrameGeometry(Scene scene, int frame, VolumeMeta meta) {
-    this(scene.camera(frame, meta), meta, scene.worldStep(meta), scene.planeCutting(), scene.near, scene.farDepth());
+    this(scene.camera(frame, meta), meta, scene, scene.worldStep(meta));
+  }
+
+  private FrameGeometry(Camera camera, VolumeMeta meta, Scene scene, double dt) {
+    this(camera, meta.spacing, dt, scene.projectionMode() == org.volmr.scene.Projection.SLICE
+        ? camera.distance() + scene.slice : baseOf(camera, meta, dt),
+        scene.planeCutting() || scene.projectionMode() == org.volmr.scene.Projection.SLICE, scene.near, scene.farDepth(),
+        scene.projectionMode() == org.volmr.scene.Projection.SLICE);
   }
 
   /** Ray-casting lattice of {@code camera} over a volume with world step {@code dt}, unclipped. */
@@ -43,16 +51,20 @@ public final class FrameGeometry {
 
   /** The lattice of {@code camera} over a volume, with world step {@code dt}. */
   public FrameGeometry(Camera camera, VolumeMeta meta, double dt, boolean planeCutting, double near, double far) {
-    this(camera, meta.spacing, dt, baseOf(camera, meta, dt), planeCutting, near, far);
+    this(camera, meta.spacing, dt, baseOf(camera, meta, dt), planeCutting, near, far, false);
   }
 
   /** A ray-casting lattice, unclipped, with index 0 at parameter {@code t0}. */
   public FrameGeometry(Camera camera, double[] spacing, double dt, double t0) {
-    this(camera, spacing, dt, t0, false, 0, Double.POSITIVE_INFINITY);
+    this(camera, spacing, dt, t0, false, 0, Double.POSITIVE_INFINITY, false);
   }
 
-  /** A lattice given in full (as carried by a SubVolumeKey). */
-  public FrameGeometry(Camera camera, double[] spacing, double dt, double base, boolean planeCutting, double near, double far) {
+  /**
+   * A lattice given in full (as carried by a SubVolumeKey); {@code single} keeps only index 0 (the
+   * slice plane at depth {@code base}).
+   */
+  public FrameGeometry(Camera camera, double[] spacing, double dt, double base, boolean planeCutting, double near, double far,
+      boolean single) {
     if (!(dt > 0) || !Double.isFinite(dt)) {
       throw new IllegalArgumentException("step must be positive, got " + dt);
     }
@@ -66,6 +78,7 @@ public final class FrameGeometry {
     this.planes = planeCutting;
     this.near = near;
     this.far = far;
+    this.single = single;
   }
 
   private static double baseOf(Camera camera, VolumeMeta meta, double dt) {
@@ -106,6 +119,11 @@ public final class FrameGeometry {
 
   public double far() {
     return far;
+  }
+
+  /** Whether only lattice index 0 (a slice plane) is sampled. */
+  public boolean singlePlane() {
+    return single;
   }
 
   public double[] spacing() {
@@ -154,6 +172,10 @@ public final class FrameGeometry {
     // perspective rays never sample behind the eye; orthographic rays are clipped only when asked
     long k0 = near > 0 || camera.isPerspective() ? ceilIndex(near / c, scale) : Long.MIN_VALUE;
     long k1 = Double.isInfinite(far) ? Long.MAX_VALUE : ceilIndex(far / c, scale);
+    if (single) {
+      k0 = Math.max(k0, 0);
+      k1 = Math.min(k1, 1);
+    }
     for (int a = 0; a < 3; a++) {
       long a0;
       long a1;

@@ -66,7 +66,7 @@ public final class ReferenceRenderer {
               n++;
             }
           }
-          if (proj == Projection.AVERAGE) {
+          if (proj.channels() == 2) {
             out[2 * pix] = (float) m;
             out[2 * pix + 1] = n;
           } else {

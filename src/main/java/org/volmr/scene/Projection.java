@@ -15,6 +15,12 @@ public enum Projection {
   AVERAGE("average", 2, false, "VOLMR_AVERAGE"),
   /** Ray sum (X-ray / DRR): the integral of value along the ray, value x world length; order-free. */
   SUM("sum", 1, false, "VOLMR_SUM"),
+  /**
+   * Slice (multi-planar reformatting): the volume resampled on one plane perpendicular to the view,
+   * through the centre by default; (value, 1) where the plane meets the volume, computed by the
+   * averaging kernel over exactly one sample per ray; order-free.
+   */
+  SLICE("slice", 2, false, "VOLMR_AVERAGE"),
   /** Front-to-back compositing with a 1D transfer function: premultiplied RGBA; needs depth order. */
   DVR("dvr", 4, true, "VOLMR_DVR");
 
@@ -61,7 +67,7 @@ public enum Projection {
         return p;
       }
     }
-    throw new IllegalArgumentException("unknown projection '" + s + "': expected mip, minip, average, sum or dvr");
+    throw new IllegalArgumentException("unknown projection '" + s + "': expected mip, minip, average, sum, slice or dvr");
   }
 
   @Override

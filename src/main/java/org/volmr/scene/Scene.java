@@ -42,6 +42,8 @@ public final class Scene {
   public double near;
   /** Far clipping depth; null means none. */
   public Double far;
+  /** Slice projection: offset of the slice plane from the centre along the view direction, world units. */
+  public double slice;
   /** {@code raycast} (samples on each ray's lattice) or {@code planecut} (samples on view-aligned planes). */
   public String algorithm = "raycast";
   /** DVR: a ray segment stops once its accumulated opacity reaches this (1 disables early termination). */
@@ -121,6 +123,9 @@ public final class Scene {
     checkPoint("up", up);
     if (center != null && eye == null) {
       throw new IllegalArgumentException("center needs eye: give both for a look-at camera");
+    }
+    if (!Double.isFinite(slice)) {
+      throw new IllegalArgumentException("slice must be finite, got " + slice);
     }
     if (!(near >= 0) || !Double.isFinite(near)) {
       throw new IllegalArgumentException("near must be a finite depth >= 0, got " + near);

@@ -135,6 +135,52 @@ class KernelVsReferenceTest {
     }
   }
 
+  @Test
+  void slicesMatchReferenceOrthographicAndPerspective() throws Exception {
+    for (int i = 0; i < 4; i++) {
+      for (String interp : new String[] {"nearest", "trilinear"}) {
+        Case c = randomCase(1200 + i + ("nearest".equals(interp) ? 0 : 50), "slice", interp);
+        c.scene.slice = (i - 1.5) * 2.0;
+        if (i >= 2) {
+          perspective(c, 1300 + i, i == 3);
+        }
+        float[] ref = new ReferenceRenderer(c.volume, c.meta, c.scene).render(0);
+        float[] cl = InProcessRender.render(new Configuration(), c.dir, c.scene, 0, c.tile);
+        assertTrue(Images.spread(ref) > 10, "reference slice has structure");
+        double range = c.meta.valueRange[1] - c.meta.valueRange[0];
+        if ("nearest".equals(interp)) {
+          assertEquals(0, Images.countDiff(ref, cl), "case " + i + ": nearest slice differs");
+        } else {
+          double err = Images.maxAbsDiff(ref, cl);
+          assertTrue(err <= MIP_BOUND * range, "case " + i + ": trilinear slice error " + err);
+        }
+      }
+    }
+  }
+
+  /** A +z slice at native size through the centre of an odd-depth volume is its middle z-plane, voxel for voxel. */
+  @Test
+  void axisSliceIsTheMiddlePlane() throws Exception {
+    int[] dims = {19, 14, 23};
+    Configuration conf = new Configuration();
+    org.apache.hadoop.fs.Path dir = new org.apache.hadoop.fs.Path(tmp.resolve("slice-axis").toUri());
+    new BrickImporter(conf).importVolume(ArraySource.randomFloat(dims, new double[] {1, 1, 1}, 77, 0, 1000), new int[] {6, 6, 6}, 1, dir);
+    Volume v = Volume.readBricked(conf, dir);
+    for (int dz : new int[] {0, 3, -5}) {
+      Scene s = new Scene();
+      s.projection = "slice";
+      s.interpolation = "trilinear";
+      s.view = "+z";
+      s.slice = dz;
+      float[] img = InProcessRender.render(conf, dir, s, 0, 8);
+      for (int y = 0; y < dims[1]; y++) {
+        for (int x = 0; x < dims[0]; x++) {
+          assertEquals(v.get(x, y, 11 + dz), img[y * dims[0] + x], 0f, "slice offset " + dz + " at (" + x + "," + y + ")");
+        }
+      }
+    }
+  }
+
   private static double maxAbs(VolumeMeta m) {
     return Math.max(Math.abs(m.valueRange[0]), Math.abs(m.valueRange[1]));
   }
