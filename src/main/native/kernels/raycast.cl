@@ -7,7 +7,7 @@
  * coordinates put the brick's first stored voxel (ghosts included) at 0.
  *
  * Build options (-D), chosen per scene:
- *   VOLMR_MIP | VOLMR_MINIP | VOLMR_AVERAGE | VOLMR_SUM | VOLMR_DVR   blend mode
+ *   VOLMR_MIP | VOLMR_MINIP | VOLMR_AVERAGE | VOLMR_SUM | VOLMR_DVR | VOLMR_ISO   blend mode
  *   VOLMR_NEAREST | VOLMR_TRILINEAR  sampler
  *   VOLMR_FP64                       positions in double (exact lattice; needs cl_khr_fp64)
  *   VOLMR_PER_RAY_STEP               each ray has its own step (perspective): stepRay holds, per ray,
@@ -21,9 +21,16 @@ typedef double real_t;
 typedef float real_t;
 #endif
 
-#if !defined(VOLMR_MIP) && !defined(VOLMR_MINIP) && !defined(VOLMR_AVERAGE) && !defined(VOLMR_SUM) && !defined(VOLMR_DVR)
-#error "define one blend mode: VOLMR_MIP, VOLMR_MINIP, VOLMR_AVERAGE, VOLMR_SUM or VOLMR_DVR"
+#if !defined(VOLMR_MIP) && !defined(VOLMR_MINIP) && !defined(VOLMR_AVERAGE) && !defined(VOLMR_SUM) && !defined(VOLMR_DVR) \
+    && !defined(VOLMR_ISO)
+#error "define one blend mode: VOLMR_MIP, VOLMR_MINIP, VOLMR_AVERAGE, VOLMR_SUM, VOLMR_DVR or VOLMR_ISO"
 #endif
+
+/* Isosurface light model: a headlight (light along the view ray), two-sided Blinn-Phong. */
+#define ISO_AMBIENT 0.15f
+#define ISO_DIFFUSE 0.65f
+#define ISO_SPECULAR 0.2f
+#define ISO_SHININESS 24.0f
 #if !defined(VOLMR_NEAREST) && !defined(VOLMR_TRILINEAR)
 #error "define VOLMR_NEAREST or VOLMR_TRILINEAR"
 #endif
@@ -88,6 +95,10 @@ __kernel void raycast(__global const float* vox, const int nx, const int ny, con
 #elif defined(VOLMR_SUM)
                       const float sampleLength,
                       __global float* outValue,
+#elif defined(VOLMR_ISO)
+                      const float isoValue, const float spacingX, const float spacingY, const float spacingZ,
+                      __global const int* hasPrevious,
+                      __global float2* outHit,
 #else
                       __global float* outValue,
 #endif
@@ -143,6 +154,38 @@ __kernel void raycast(__global const float* vox, const int nx, const int ny, con
     outValue[2 * i] = sum;
     outValue[2 * i + 1] = (float)n;
 #endif
+#elif defined(VOLMR_ISO)
+    /* First upward crossing of isoValue between consecutive lattice samples; the sample before the
+       brick's first one (in the neighbouring brick, read through the ghost voxels) counts when the
+       ray had one inside the volume. Result: fractional sample index of the hit and its shading. */
+    float2 hit = (float2)(INFINITY, 0.0f);
+    int havePrev = hasPrevious[i];
+    float prev = havePrev ? sampleBrick(vox, nx, ny, nz, x0 - stepX, y0 - stepY, z0 - stepZ) : 0.0f;
+    for (; s < n; s++) {
+        real_t rs = (real_t)s;
+        real_t px = x0 + rs * stepX, py = y0 + rs * stepY, pz = z0 + rs * stepZ;
+        float v = sampleBrick(vox, nx, ny, nz, px, py, pz);
+        if (v >= isoValue && (!havePrev || prev < isoValue)) {
+            float idx = havePrev ? (float)(s - 1) + (isoValue - prev) / (v - prev) : (float)s;
+            /* central differences of the interpolated field, one voxel each way, in world units */
+            float gx = (sampleBrick(vox, nx, ny, nz, px + 1, py, pz) - sampleBrick(vox, nx, ny, nz, px - 1, py, pz)) / (2.0f * spacingX);
+            float gy = (sampleBrick(vox, nx, ny, nz, px, py + 1, pz) - sampleBrick(vox, nx, ny, nz, px, py - 1, pz)) / (2.0f * spacingY);
+            float gz = (sampleBrick(vox, nx, ny, nz, px, py, pz + 1) - sampleBrick(vox, nx, ny, nz, px, py, pz - 1)) / (2.0f * spacingZ);
+            float3 dirW = (float3)((float)stepX * spacingX, (float)stepY * spacingY, (float)stepZ * spacingZ);
+            float g = sqrt(gx * gx + gy * gy + gz * gz);
+            float c = 1.0f;
+            if (g > 0.0f) {
+                c = fabs(gx * dirW.x + gy * dirW.y + gz * dirW.z) / (g * length(dirW));
+                c = fmin(c, 1.0f);
+            }
+            hit = (float2)(idx, ISO_AMBIENT + ISO_DIFFUSE * c + ISO_SPECULAR * pow(c, ISO_SHININESS));
+            s++;
+            break;
+        }
+        prev = v;
+        havePrev = 1;
+    }
+    outHit[i] = hit;
 #else
     float4 acc = (float4)(0.0f);
     for (; s < n; s++) {

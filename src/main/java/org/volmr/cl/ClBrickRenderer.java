@@ -37,6 +37,9 @@ public final class ClBrickRenderer implements AutoCloseable {
   private final float ertThreshold;
   private final float sampleLength;
   private final boolean perRayStep;
+  private final float isoValue;
+  private final float[] spacing;
+  private cl_mem prevBuf;
   private cl_mem stepBuf;
   private float[] stepF = new float[0];
 
@@ -55,10 +58,13 @@ public final class ClBrickRenderer implements AutoCloseable {
    * @param opacityRatio step / unit distance (DVR)
    * @param sampleLength world length one sample stands for (SUM)
    * @param perRayStep each ray has its own step (perspective cameras)
+   * @param isoValue isosurface value (ISO)
+   * @param spacing voxel spacing (ISO gradients)
    * @param useFp64 compute sample positions in double if the device supports it
    */
   public ClBrickRenderer(ClContext cl, Projection projection, Interpolation interpolation, double[][] tf,
-      double opacityRatio, double ertThreshold, double sampleLength, boolean perRayStep, boolean useFp64) {
+      double opacityRatio, double ertThreshold, double sampleLength, boolean perRayStep, double isoValue, double[] spacing,
+      boolean useFp64) {
     this.cl = cl;
     this.projection = projection;
     this.fp64 = useFp64 && cl.supportsFp64();
@@ -66,6 +72,8 @@ public final class ClBrickRenderer implements AutoCloseable {
     this.ertThreshold = (float) ertThreshold;
     this.sampleLength = (float) sampleLength;
     this.perRayStep = perRayStep;
+    this.isoValue = (float) isoValue;
+    this.spacing = new float[] {(float) spacing[0], (float) spacing[1], (float) spacing[2]};
     StringBuilder opt = new StringBuilder("-cl-std=CL1.2");
     opt.append(" -D ").append(projection.define());
     opt.append(" -D ").append(interpolation.define());
@@ -151,6 +159,9 @@ public final class ClBrickRenderer implements AutoCloseable {
     if (perRayStep) {
       stepF = writeReals(stepBuf, rays.steps(), 4 * n, realBytes, stepF);
     }
+    if (projection == Projection.ISO) {
+      CL.clEnqueueWriteBuffer(queue, prevBuf, CL_TRUE, 0, 4L * n, Pointer.to(rays.hasPrevious()), 0, null, null);
+    }
     CL.clEnqueueWriteBuffer(queue, countBuf, CL_TRUE, 0, 4L * n, Pointer.to(rays.counts()), 0, null, null);
     int a = 0;
     CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(vox));
@@ -180,6 +191,12 @@ public final class ClBrickRenderer implements AutoCloseable {
       CL.clSetKernelArg(kernel, a++, Sizeof.cl_float, Pointer.to(new float[] {ertThreshold}));
     } else if (projection == Projection.SUM) {
       CL.clSetKernelArg(kernel, a++, Sizeof.cl_float, Pointer.to(new float[] {sampleLength}));
+    } else if (projection == Projection.ISO) {
+      CL.clSetKernelArg(kernel, a++, Sizeof.cl_float, Pointer.to(new float[] {isoValue}));
+      for (int k = 0; k < 3; k++) {
+        CL.clSetKernelArg(kernel, a++, Sizeof.cl_float, Pointer.to(new float[] {spacing[k]}));
+      }
+      CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(prevBuf));
     }
     CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(outBuf));
     CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(takenBuf));
@@ -212,7 +229,11 @@ public final class ClBrickRenderer implements AutoCloseable {
     release(outBuf);
     release(takenBuf);
     release(stepBuf);
-    posBuf = countBuf = outBuf = takenBuf = stepBuf = null;
+    release(prevBuf);
+    posBuf = countBuf = outBuf = takenBuf = stepBuf = prevBuf = null;
+    if (projection == Projection.ISO) {
+      prevBuf = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY, 4L * n, null, null);
+    }
     if (perRayStep) {
       stepBuf = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY, 4L * n * realBytes, null, null);
     }
@@ -232,14 +253,14 @@ public final class ClBrickRenderer implements AutoCloseable {
   @Override
   public void close() {
     List<RuntimeException> errors = new ArrayList<>();
-    for (cl_mem m : new cl_mem[] {vox, posBuf, countBuf, outBuf, takenBuf, stepBuf, tfValue, tfColor}) {
+    for (cl_mem m : new cl_mem[] {vox, posBuf, countBuf, outBuf, takenBuf, stepBuf, prevBuf, tfValue, tfColor}) {
       try {
         release(m);
       } catch (RuntimeException e) {
         errors.add(e);
       }
     }
-    vox = posBuf = countBuf = outBuf = takenBuf = stepBuf = tfValue = tfColor = null;
+    vox = posBuf = countBuf = outBuf = takenBuf = stepBuf = prevBuf = tfValue = tfColor = null;
     if (kernel != null) {
       CL.clReleaseKernel(kernel);
       kernel = null;

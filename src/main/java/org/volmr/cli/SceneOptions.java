@@ -19,7 +19,7 @@ final class SceneOptions {
   @Option(names = "--scene", paramLabel = "FILE.json", description = "scene file (JSON); flags override its fields")
   String sceneFile;
 
-  @Option(names = "--projection", description = "mip, minip, average, sum, slice or dvr (default: mip)")
+  @Option(names = "--projection", description = "mip, minip, average, sum, slice, iso or dvr (default: mip)")
   String projection;
 
   @Option(names = "--view",
@@ -46,6 +46,9 @@ final class SceneOptions {
 
   @Option(names = "--zoom", description = "3D zoom, > 1 magnifies (default: 1)")
   Double zoom;
+
+  @Option(names = "--iso", paramLabel = "VALUE", description = "iso: isosurface value (default: middle of the value range)")
+  Double iso;
 
   @Option(names = "--slice", description = "slice: plane offset from the centre along the view, world units (default: 0)")
   Double slice;
@@ -132,6 +135,13 @@ final class SceneOptions {
         s.fov = fov;
       } else {
         System.err.println("volmr: warning: --fov applies to --camera perspective only and is ignored");
+      }
+    }
+    if (iso != null) {
+      if (Projection.parse(s.projection) == Projection.ISO) {
+        s.iso = iso;
+      } else {
+        warn("--iso", s.projection);
       }
     }
     if (slice != null) {

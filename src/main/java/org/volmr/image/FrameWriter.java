@@ -45,7 +45,18 @@ public final class FrameWriter {
    * each with a greyscale PFM in its units; DVR as 8-bit RGB PNG plus RGB PFM.
    */
   public void write(int frame, float[] finished, int w, int h) throws IOException {
+    write(frame, finished, null, w, h);
+  }
+
+  /** As {@link #write(int, float[], int, int)}, plus {@code frame-NNNNN-depth.pfm} when {@code depth} is given. */
+  public void write(int frame, float[] finished, float[] depth, int w, int h) throws IOException {
     String stem = stem(frame);
+    if (depth != null) {
+      try (Stream s = new Stream(new Path(dir, stem + "-depth.pfm"))) {
+        ImageWriters.writePfm(s.out, depth, w, h, 1);
+        s.commit();
+      }
+    }
     try (Stream s = new Stream(new Path(dir, stem + ".png"))) {
       if (projection == Projection.SUM) {
         float lo = Float.POSITIVE_INFINITY;
@@ -55,6 +66,8 @@ public final class FrameWriter {
           hi = Math.max(hi, finished[i]);
         }
         ImageWriters.writeGreyPng(s.out, finished, w, h, lo, hi);
+      } else if (projection == Projection.ISO) {
+        ImageWriters.writeGreyPng(s.out, finished, w, h, 0, 1);
       } else if (projection != Projection.DVR) {
         ImageWriters.writeGreyPng(s.out, finished, w, h, meta.valueRange[0], meta.valueRange[1]);
       } else {

@@ -115,6 +115,7 @@ public final class RenderJob {
       throws IOException, InterruptedException {
     scene.validate();
     VolumeMeta meta = VolumeMeta.read(conf, volumeDir);
+    org.volmr.render.BrickRenderEngine.checkGhost(scene, meta);
     FileSystem fs = outDir.getFileSystem(conf);
     if (fs.exists(outDir)) {
       throw new IllegalArgumentException("output directory " + outDir + " already exists: choose a new one or remove it");
@@ -221,7 +222,8 @@ public final class RenderJob {
             more.set(i, readers.get(i).next(k, v));
           }
         }
-        writer.write(frame, Compositing.finish(p, raw, w * h, scene, meta), w, h);
+        writer.write(frame, Compositing.finish(p, raw, w * h, scene, meta),
+            p == Projection.ISO ? Compositing.depth(raw, w * h) : null, w, h);
       }
       for (int i = 0; i < readers.size(); i++) {
         if (more.get(i)) {

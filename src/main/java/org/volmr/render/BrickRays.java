@@ -20,7 +20,22 @@ public final class BrickRays {
   private int[] count = new int[0];
   private final double[] step = new double[3];
   private boolean perRayStep;
+  private int[] hasPrevious = new int[0];
+  private double[] depthStart = new double[0];
+  private double[] depthStep = new double[0];
+  private double[] volumeLo;
+  private double[] volumeHi;
   private long samples;
+
+  /**
+   * Also records, per ray, whether the ray had a lattice sample inside the volume box [lo, hi)
+   * before the brick's first one (isosurfaces look for crossings from that sample).
+   */
+  public BrickRays trackPrevious(double[] lo, double[] hi) {
+    this.volumeLo = lo.clone();
+    this.volumeHi = hi.clone();
+    return this;
+  }
 
   /** Prepares the rays of {@code g}'s frame through brick {@code b}; returns this. */
   public BrickRays compute(FrameGeometry g, BrickInfo b) {
@@ -38,7 +53,12 @@ public final class BrickRays {
       count = new int[n];
       pos = new double[3 * n];
       steps = new double[4 * n];
+      hasPrevious = new int[n];
+      depthStart = new double[n];
+      depthStep = new double[n];
     }
+    double[] f = cam.dir();
+    long[] whole = new long[2];
     double[] d = cam.dir();
     double dt = g.step(d);
     for (int a = 0; a < 3; a++) {
@@ -58,6 +78,8 @@ public final class BrickRays {
           count[i] = 0;
           pos[3 * i] = pos[3 * i + 1] = pos[3 * i + 2] = 0;
           steps[4 * i] = steps[4 * i + 1] = steps[4 * i + 2] = steps[4 * i + 3] = 0;
+          hasPrevious[i] = 0;
+          depthStart[i] = depthStep[i] = 0;
           continue;
         }
         long k = range[1] - range[0];
@@ -73,6 +95,10 @@ public final class BrickRays {
           steps[4 * i + a] = st * d[a] / sp[a];
         }
         steps[4 * i + 3] = st / g.dt();
+        double c = d[0] * f[0] + d[1] * f[1] + d[2] * f[2];
+        depthStart[i] = t * c;
+        depthStep[i] = st * c;
+        hasPrevious[i] = volumeLo != null && g.range(o, d, volumeLo, volumeHi, whole) && whole[0] < range[0] ? 1 : 0;
       }
     }
     return this;
@@ -156,6 +182,19 @@ public final class BrickRays {
    */
   public double[] steps() {
     return steps;
+  }
+
+  /** Per ray: 1 when the ray sampled the volume before this brick (needs {@link #trackPrevious}). */
+  public int[] hasPrevious() {
+    return hasPrevious;
+  }
+
+  /**
+   * Depth along the view direction from the eye of fractional sample index {@code idx} of ray
+   * {@code i} (0 = the brick's first sample).
+   */
+  public double depth(int i, double idx) {
+    return depthStart[i] + idx * depthStep[i];
   }
 
   /** Lattice samples over all rays. */

@@ -47,6 +47,7 @@ public final class BrickRenderEngine implements AutoCloseable {
 
   public BrickRenderEngine(ClContext cl, Scene scene, VolumeMeta meta, int tileSize, boolean fp64) {
     this.scene = scene.validate();
+    checkGhost(scene, meta);
     this.meta = meta;
     this.projection = scene.projectionMode();
     this.tileSize = tileSize;
@@ -58,7 +59,11 @@ public final class BrickRenderEngine implements AutoCloseable {
       ratio = scene.step / t.unitDistance;
     }
     this.renderer = new ClBrickRenderer(cl, projection, scene.interpolationMode(), tf, ratio, scene.ertThreshold,
-        scene.worldStep(meta), scene.cameraKind() == org.volmr.scene.Camera.Kind.PERSPECTIVE, fp64);
+        scene.worldStep(meta), scene.cameraKind() == org.volmr.scene.Camera.Kind.PERSPECTIVE, scene.isoValue(meta),
+        meta.spacing, fp64);
+    if (projection == Projection.ISO) {
+      rays.trackPrevious(Scene.boxLo(meta), Scene.boxHi(meta));
+    }
   }
 
   /** Kernel build options in use (the scene's features as -D flags). */
@@ -103,6 +108,14 @@ public final class BrickRenderEngine implements AutoCloseable {
       taken = new int[n];
     }
     renderer.render(rays, out, taken);
+    if (projection == Projection.ISO) {
+      // fractional sample index -> depth along the view direction from the eye
+      for (int i = 0; i < n; i++) {
+        if (Float.isFinite(out[2 * i])) {
+          out[2 * i] = (float) rays.depth(i, out[2 * i]);
+        }
+      }
+    }
     for (int i = 0; i < n; i++) {
       samplesTaken += taken[i];
     }
@@ -144,6 +157,23 @@ public final class BrickRenderEngine implements AutoCloseable {
           fragmentBytes += fragment.serializedBytes();
           sink.fragment(frame, ty * tiles.tilesX() + tx, rank, fragment);
         }
+      }
+    }
+  }
+
+  /**
+   * Isosurfaces read one sample before each brick and central differences one voxel around each
+   * hit, through the ghost voxels: they need a ghost width of 2 and steps of at most one voxel.
+   */
+  public static void checkGhost(Scene scene, VolumeMeta meta) {
+    if (scene.projectionMode() == Projection.ISO) {
+      if (meta.ghost < 2) {
+        throw new IllegalArgumentException("--projection iso needs bricks with 2 ghost voxels, this volume has "
+            + meta.ghost + ": import it again with --ghost 2");
+      }
+      if (scene.step > 1) {
+        throw new IllegalArgumentException("--projection iso needs --step <= 1 voxel (ghost voxels cover one step), got "
+            + scene.step);
       }
     }
   }

@@ -19,6 +19,7 @@ public final class Compositing {
       case MIP:
         return Float.NEGATIVE_INFINITY;
       case MINIP:
+      case ISO:
         return Float.POSITIVE_INFINITY;
       default:
         return 0f;
@@ -27,7 +28,24 @@ public final class Compositing {
 
   /** Fills {@code n} pixels with the empty value. */
   public static void clear(Projection p, float[] acc, int n) {
+    if (p == Projection.ISO) {
+      for (int i = 0; i < n; i++) {
+        acc[2 * i] = Float.POSITIVE_INFINITY;
+        acc[2 * i + 1] = 0f;
+      }
+      return;
+    }
     java.util.Arrays.fill(acc, 0, n * p.channels(), empty(p));
+  }
+
+  /** Isosurface depth image: depth along the view direction from the eye, 0 where no ray hit. */
+  public static float[] depth(float[] raw, int pixels) {
+    float[] out = new float[pixels];
+    for (int i = 0; i < pixels; i++) {
+      float d = raw[2 * i];
+      out[i] = Float.isFinite(d) ? d : 0f;
+    }
+    return out;
   }
 
   /** Whether pixel {@code i} of a raw buffer carries anything. */
@@ -40,6 +58,8 @@ public final class Compositing {
       case AVERAGE:
       case SLICE:
         return raw[2 * i + 1] == 0;
+      case ISO:
+        return raw[2 * i] == Float.POSITIVE_INFINITY;
       default: {
         int o = 4 * i;
         return raw[o] == 0 && raw[o + 1] == 0 && raw[o + 2] == 0 && raw[o + 3] == 0;
@@ -66,6 +86,12 @@ public final class Compositing {
       case SUM:
         acc[ai] += frag[fi];
         return;
+      case ISO:
+        if (frag[2 * fi] < acc[2 * ai]) {
+          acc[2 * ai] = frag[2 * fi];
+          acc[2 * ai + 1] = frag[2 * fi + 1];
+        }
+        return;
       case AVERAGE:
       case SLICE:
         acc[2 * ai] += frag[2 * fi];
@@ -89,6 +115,13 @@ public final class Compositing {
    * hit); DVR gives RGB composited over the scene background. Never NaN or Inf.
    */
   public static float[] finish(Projection p, float[] raw, int pixels, Scene scene, VolumeMeta meta) {
+    if (p == Projection.ISO) {
+      float[] out = new float[pixels];
+      for (int i = 0; i < pixels; i++) {
+        out[i] = Float.isFinite(raw[2 * i]) ? raw[2 * i + 1] : 0f;
+      }
+      return out;
+    }
     if (p != Projection.DVR) {
       float bg = p == Projection.SUM ? 0f : (float) meta.valueRange[0];
       float[] out = new float[pixels];

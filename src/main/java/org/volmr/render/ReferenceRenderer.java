@@ -16,6 +16,13 @@ public final class ReferenceRenderer {
   private final Volume volume;
   private final VolumeMeta meta;
   private final Scene scene;
+  private float[] isoMargins;
+
+  /** Isosurface light model (as in the kernel): headlight, two-sided Blinn-Phong. */
+  public static final double ISO_AMBIENT = 0.15;
+  public static final double ISO_DIFFUSE = 0.65;
+  public static final double ISO_SPECULAR = 0.2;
+  public static final double ISO_SHININESS = 24;
 
   public ReferenceRenderer(Volume volume, VolumeMeta meta, Scene scene) {
     this.volume = volume;
@@ -43,13 +50,47 @@ public final class ReferenceRenderer {
         ? scene.transferFunctionOrDefault().resolve(meta.valueRange[0], meta.valueRange[1]) : null;
     double ratio = proj == Projection.DVR ? scene.step / scene.transferFunctionOrDefault().unitDistance : 0;
     double[] rgba = new double[4];
+    double iso = scene.isoValue(meta);
+    double[] f = cam.dir();
+    if (proj == Projection.ISO) {
+      isoMargins = new float[w * h];
+    }
     for (int row = 0; row < h; row++) {
       for (int col = 0; col < w; col++) {
         int pix = row * w + col;
         cam.rayOrigin(col, row, o);
         cam.rayDirection(col, row, d);
         boolean hit = g.range(o, d, lo, hi, range);
-        if (proj != Projection.DVR) {
+        if (proj == Projection.ISO) {
+          double depth = Double.POSITIVE_INFINITY;
+          double shade = 0;
+          double margin = Double.POSITIVE_INFINITY;
+          if (hit) {
+            double prev = 0;
+            boolean havePrev = false;
+            double[] q = new double[3];
+            for (long k = range[0]; k < range[1]; k++) {
+              double t = g.t(d, k);
+              for (int a = 0; a < 3; a++) {
+                q[a] = (o[a] + t * d[a]) / sp[a];
+              }
+              double v = sample(interp, q[0], q[1], q[2]);
+              margin = Math.min(margin, Math.abs(v - iso));
+              if (v >= iso && (!havePrev || prev < iso)) {
+                double idx = havePrev ? -1 + (iso - prev) / (v - prev) : 0;
+                double c = d[0] * f[0] + d[1] * f[1] + d[2] * f[2];
+                depth = (t + idx * g.step(d)) * c;
+                shade = isoShade(interp, q, sp, d);
+                break;
+              }
+              prev = v;
+              havePrev = true;
+            }
+          }
+          out[2 * pix] = (float) depth;
+          out[2 * pix + 1] = (float) shade;
+          isoMargins[pix] = (float) margin;
+        } else if (proj != Projection.DVR) {
           double m = proj == Projection.MIP ? Double.NEGATIVE_INFINITY : proj == Projection.MINIP ? Double.POSITIVE_INFINITY : 0;
           long n = 0;
           if (hit) {
@@ -101,6 +142,29 @@ public final class ReferenceRenderer {
       }
     }
     return out;
+  }
+
+  /** Headlight shading from the central-difference gradient (one voxel each way) at voxel coordinates q. */
+  private double isoShade(Interpolation interp, double[] q, double[] sp, double[] d) {
+    double[] gr = new double[3];
+    for (int a = 0; a < 3; a++) {
+      double[] p1 = q.clone();
+      double[] p0 = q.clone();
+      p1[a] += 1;
+      p0[a] -= 1;
+      gr[a] = (sample(interp, p1[0], p1[1], p1[2]) - sample(interp, p0[0], p0[1], p0[2])) / (2 * sp[a]);
+    }
+    double gn = Math.sqrt(gr[0] * gr[0] + gr[1] * gr[1] + gr[2] * gr[2]);
+    double c = gn > 0 ? Math.min(1, Math.abs(gr[0] * d[0] + gr[1] * d[1] + gr[2] * d[2]) / gn) : 1;
+    return ISO_AMBIENT + ISO_DIFFUSE * c + ISO_SPECULAR * Math.pow(c, ISO_SHININESS);
+  }
+
+  /**
+   * After an isosurface render: per pixel, the smallest |sample - iso| met up to the hit. Where it
+   * is within float rounding of 0 the hit is ambiguous (float and double may pick different samples).
+   */
+  public float[] isoMargins() {
+    return isoMargins;
   }
 
   /** Final image of one frame (see {@link Compositing#finish}). */

@@ -21,6 +21,12 @@ public enum Projection {
    * averaging kernel over exactly one sample per ray; order-free.
    */
   SLICE("slice", 2, false, "VOLMR_AVERAGE"),
+  /**
+   * Isosurface: the first crossing of the iso value along the ray, refined linearly between samples,
+   * shaded by the central-difference gradient: (depth, shade) per pixel; the nearest hit wins,
+   * so it is order-free.
+   */
+  ISO("iso", 2, false, "VOLMR_ISO"),
   /** Front-to-back compositing with a 1D transfer function: premultiplied RGBA; needs depth order. */
   DVR("dvr", 4, true, "VOLMR_DVR");
 
@@ -67,7 +73,7 @@ public enum Projection {
         return p;
       }
     }
-    throw new IllegalArgumentException("unknown projection '" + s + "': expected mip, minip, average, sum, slice or dvr");
+    throw new IllegalArgumentException("unknown projection '" + s + "': expected mip, minip, average, sum, slice, iso or dvr");
   }
 
   @Override

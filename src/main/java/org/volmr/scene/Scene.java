@@ -42,6 +42,8 @@ public final class Scene {
   public double near;
   /** Far clipping depth; null means none. */
   public Double far;
+  /** Isosurface value (value units); null is the middle of the volume's value range. */
+  public Double iso;
   /** Slice projection: offset of the slice plane from the centre along the view direction, world units. */
   public double slice;
   /** {@code raycast} (samples on each ray's lattice) or {@code planecut} (samples on view-aligned planes). */
@@ -79,6 +81,11 @@ public final class Scene {
       default:
         throw new IllegalArgumentException("unknown algorithm '" + algorithm + "': expected raycast or planecut");
     }
+  }
+
+  /** The isosurface value for a volume: {@link #iso}, or the middle of its value range. */
+  public double isoValue(VolumeMeta meta) {
+    return iso != null ? iso : 0.5 * (meta.valueRange[0] + meta.valueRange[1]);
   }
 
   /** Far clipping depth (infinite when unset). */
@@ -123,6 +130,9 @@ public final class Scene {
     checkPoint("up", up);
     if (center != null && eye == null) {
       throw new IllegalArgumentException("center needs eye: give both for a look-at camera");
+    }
+    if (iso != null && !Double.isFinite(iso)) {
+      throw new IllegalArgumentException("iso must be finite, got " + iso);
     }
     if (!Double.isFinite(slice)) {
       throw new IllegalArgumentException("slice must be finite, got " + slice);

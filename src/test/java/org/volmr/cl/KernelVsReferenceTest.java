@@ -181,6 +181,69 @@ class KernelVsReferenceTest {
     }
   }
 
+  /**
+   * Isosurfaces against the reference on the Marschner-Lobb signal (many curved crossings), random
+   * views, orthographic and perspective, ray casting and plane cutting. Stated bound: outside
+   * ambiguous rays (a sample within 1e-4 of the value range of the iso value, where float and double
+   * may see different crossings) hit and miss agree, depth is within 1e-4 of a step and shading
+   * within 1e-4.
+   */
+  @Test
+  void isosurfaceMatchesReference() throws Exception {
+    int checked = 0;
+    for (int i = 0; i < 6; i++) {
+      SplittableRandom r = new SplittableRandom(1400 + i);
+      int[] dims = {24 + r.nextInt(16), 24 + r.nextInt(16), 24 + r.nextInt(16)};
+      Configuration conf = new Configuration();
+      org.apache.hadoop.fs.Path dir = new org.apache.hadoop.fs.Path(tmp.resolve("iso" + i).toUri());
+      int brick = 6 + r.nextInt(14);
+      new BrickImporter(conf).importVolume(org.volmr.volume.VolumeGenerator.source(
+          org.volmr.volume.VolumeGenerator.Shape.MARSCHNER_LOBB, dims, org.volmr.volume.DType.FLOAT32, 1),
+          new int[] {brick, brick, brick}, 2, dir);
+      VolumeMeta meta = VolumeMeta.read(conf, dir);
+      Scene s = new Scene();
+      s.projection = "iso";
+      s.iso = 0.3 + 0.4 * r.nextDouble();
+      s.interpolation = i % 3 == 2 ? "nearest" : "trilinear";
+      s.view = (r.nextDouble() * 360) + "," + (r.nextDouble() * 170 - 85);
+      s.width = 40;
+      s.height = 36;
+      s.step = 0.3 + 0.7 * r.nextDouble();
+      s.algorithm = i % 2 == 0 ? "raycast" : "planecut";
+      if (i >= 3) {
+        Case c = new Case();
+        c.meta = meta;
+        c.scene = s;
+        perspective(c, 1500 + i, i == 5);
+      }
+      ReferenceRenderer ref = new ReferenceRenderer(Volume.readBricked(conf, dir), meta, s);
+      float[] rawRef = ref.renderRaw(0);
+      float[] margins = ref.isoMargins();
+      float[] shadeRef = org.volmr.render.Compositing.finish(s.projectionMode(), rawRef, 40 * 36, s, meta);
+      float[] depthRef = org.volmr.render.Compositing.depth(rawRef, 40 * 36);
+      float[] shadeCl = InProcessRender.render(conf, dir, s, 0, 16);
+      float[] depthCl = InProcessRender.depth(conf, dir, s, 0, 16);
+      double range = meta.valueRange[1] - meta.valueRange[0];
+      double dt = s.worldStep(meta);
+      int hits = 0;
+      for (int p = 0; p < shadeRef.length; p++) {
+        if (margins[p] < 1e-4 * range) {
+          continue;
+        }
+        checked++;
+        boolean hitRef = Float.isFinite(rawRef[2 * p]);
+        assertEquals(hitRef, depthCl[p] != 0, "case " + i + " pixel " + p + ": hit/miss differs");
+        if (hitRef) {
+          hits++;
+          assertEquals(depthRef[p], depthCl[p], 1e-4 * dt, "case " + i + " pixel " + p + ": depth");
+          assertEquals(shadeRef[p], shadeCl[p], 1e-4, "case " + i + " pixel " + p + ": shade");
+        }
+      }
+      assertTrue(hits > 50, "case " + i + ": the surface covers the image (" + hits + " hits)");
+    }
+    assertTrue(checked > 6 * 40 * 36 * 0.9, "most pixels are unambiguous: " + checked);
+  }
+
   private static double maxAbs(VolumeMeta m) {
     return Math.max(Math.abs(m.valueRange[0]), Math.abs(m.valueRange[1]));
   }

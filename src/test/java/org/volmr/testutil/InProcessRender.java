@@ -49,6 +49,20 @@ public final class InProcessRender {
   /** Final image of one frame. */
   public static float[] render(Configuration conf, Path dir, Scene scene, int frame, int tileSize) throws IOException {
     VolumeMeta meta = VolumeMeta.read(conf, dir);
+    int[] size = scene.imageSize(meta);
+    return Compositing.finish(scene.projectionMode(), renderRaw(conf, dir, scene, frame, tileSize), size[0] * size[1], scene, meta);
+  }
+
+  /** Isosurface depth image of one frame (0 where no hit). */
+  public static float[] depth(Configuration conf, Path dir, Scene scene, int frame, int tileSize) throws IOException {
+    VolumeMeta meta = VolumeMeta.read(conf, dir);
+    int[] size = scene.imageSize(meta);
+    return Compositing.depth(renderRaw(conf, dir, scene, frame, tileSize), size[0] * size[1]);
+  }
+
+  /** Raw composited image of one frame (see Compositing). */
+  public static float[] renderRaw(Configuration conf, Path dir, Scene scene, int frame, int tileSize) throws IOException {
+    VolumeMeta meta = VolumeMeta.read(conf, dir);
     ClContext cl = ClContext.shared("", "auto");
     List<Frag> frags = new ArrayList<>();
     try (BrickRenderEngine engine = new BrickRenderEngine(cl, scene, meta, tileSize, true);
@@ -86,6 +100,6 @@ public final class InProcessRender {
         System.arraycopy(tileOut.data(), y * r[2] * ch, raw, ((r[1] + y) * size[0] + r[0]) * ch, r[2] * ch);
       }
     }
-    return Compositing.finish(p, raw, size[0] * size[1], scene, meta);
+    return raw;
   }
 }
