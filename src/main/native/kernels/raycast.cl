@@ -8,7 +8,7 @@
  *
  * Build options (-D), chosen per scene:
  *   VOLMR_MIP | VOLMR_MINIP | VOLMR_AVERAGE | VOLMR_SUM | VOLMR_DVR | VOLMR_ISO   blend mode
- *   VOLMR_NEAREST | VOLMR_TRILINEAR  sampler
+ *   VOLMR_NEAREST | VOLMR_TRILINEAR | VOLMR_CUBIC  sampler (cubic: Catmull-Rom, 2 ghost voxels)
  *   VOLMR_FP64                       positions in double (exact lattice; needs cl_khr_fp64)
  *   VOLMR_PER_RAY_STEP               each ray has its own step (perspective): stepRay holds, per ray,
  *                                    the brick-local step and the ratio of its length to the lattice
@@ -31,11 +31,24 @@ typedef float real_t;
 #define ISO_DIFFUSE 0.65f
 #define ISO_SPECULAR 0.2f
 #define ISO_SHININESS 24.0f
-#if !defined(VOLMR_NEAREST) && !defined(VOLMR_TRILINEAR)
-#error "define VOLMR_NEAREST or VOLMR_TRILINEAR"
+#if !defined(VOLMR_NEAREST) && !defined(VOLMR_TRILINEAR) && !defined(VOLMR_CUBIC)
+#error "define VOLMR_NEAREST, VOLMR_TRILINEAR or VOLMR_CUBIC"
 #endif
 
 #define VOXEL(vox, x, y, z) (vox)[(size_t)(x) + (size_t)nx * ((size_t)(y) + (size_t)ny * (size_t)(z))]
+
+#ifdef VOLMR_CUBIC
+/* Catmull-Rom weights of the taps at -1, 0, 1, 2 for fraction t in [0, 1). */
+static void catmullRom(float t, float* w)
+{
+    float t2 = t * t;
+    float t3 = t2 * t;
+    w[0] = 0.5f * (-t3 + 2.0f * t2 - t);
+    w[1] = 0.5f * (3.0f * t3 - 5.0f * t2 + 2.0f);
+    w[2] = 0.5f * (-3.0f * t3 + 4.0f * t2 + t);
+    w[3] = 0.5f * (t3 - t2);
+}
+#endif
 
 static float sampleBrick(__global const float* vox, const int nx, const int ny, const int nz,
                          real_t px, real_t py, real_t pz)
@@ -45,6 +58,32 @@ static float sampleBrick(__global const float* vox, const int nx, const int ny, 
     int iy = clamp((int)floor(py + (real_t)0.5), 0, ny - 1);
     int iz = clamp((int)floor(pz + (real_t)0.5), 0, nz - 1);
     return VOXEL(vox, ix, iy, iz);
+#elif defined(VOLMR_CUBIC)
+    real_t cx = clamp(px, (real_t)0, (real_t)(nx - 1));
+    real_t cy = clamp(py, (real_t)0, (real_t)(ny - 1));
+    real_t cz = clamp(pz, (real_t)0, (real_t)(nz - 1));
+    int x0 = (int)floor(cx);
+    int y0 = (int)floor(cy);
+    int z0 = (int)floor(cz);
+    float wx[4], wy[4], wz[4];
+    catmullRom((float)(cx - (real_t)x0), wx);
+    catmullRom((float)(cy - (real_t)y0), wy);
+    catmullRom((float)(cz - (real_t)z0), wz);
+    float acc = 0.0f;
+    for (int k = 0; k < 4; k++) {
+        int z = clamp(z0 - 1 + k, 0, nz - 1);
+        float plane = 0.0f;
+        for (int j = 0; j < 4; j++) {
+            int y = clamp(y0 - 1 + j, 0, ny - 1);
+            float row = 0.0f;
+            for (int i = 0; i < 4; i++) {
+                row += wx[i] * VOXEL(vox, clamp(x0 - 1 + i, 0, nx - 1), y, z);
+            }
+            plane += wy[j] * row;
+        }
+        acc += wz[k] * plane;
+    }
+    return acc;
 #else
     real_t cx = clamp(px, (real_t)0, (real_t)(nx - 1));
     real_t cy = clamp(py, (real_t)0, (real_t)(ny - 1));

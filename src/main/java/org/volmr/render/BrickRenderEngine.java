@@ -166,6 +166,10 @@ public final class BrickRenderEngine implements AutoCloseable {
    * hit, through the ghost voxels: they need a ghost width of 2 and steps of at most one voxel.
    */
   public static void checkGhost(Scene scene, VolumeMeta meta) {
+    if (scene.interpolationMode() == org.volmr.scene.Interpolation.CUBIC && meta.ghost < 2) {
+      throw new IllegalArgumentException("--interpolation cubic needs bricks with 2 ghost voxels, this volume has "
+          + meta.ghost + ": import it again with --ghost 2");
+    }
     if (scene.projectionMode() == Projection.ISO) {
       if (meta.ghost < 2) {
         throw new IllegalArgumentException("--projection iso needs bricks with 2 ghost voxels, this volume has "

@@ -195,6 +195,9 @@ public final class ReferenceRenderer {
     double cx = clamp(x, nx);
     double cy = clamp(y, ny);
     double cz = clamp(z, nz);
+    if (interp == Interpolation.CUBIC) {
+      return cubic(cx, cy, cz, nx, ny, nz);
+    }
     int x0 = (int) Math.floor(cx);
     int y0 = (int) Math.floor(cy);
     int z0 = (int) Math.floor(cz);
@@ -209,6 +212,37 @@ public final class ReferenceRenderer {
     double c01 = lerp(volume.get(x0, y0, z1), volume.get(x1, y0, z1), fx);
     double c11 = lerp(volume.get(x0, y1, z1), volume.get(x1, y1, z1), fx);
     return lerp(lerp(c00, c10, fy), lerp(c01, c11, fy), fz);
+  }
+
+  private double cubic(double cx, double cy, double cz, int nx, int ny, int nz) {
+    int x0 = (int) Math.floor(cx);
+    int y0 = (int) Math.floor(cy);
+    int z0 = (int) Math.floor(cz);
+    double[] wx = catmullRom(cx - x0);
+    double[] wy = catmullRom(cy - y0);
+    double[] wz = catmullRom(cz - z0);
+    double acc = 0;
+    for (int k = 0; k < 4; k++) {
+      int zz = Math.max(0, Math.min(nz - 1, z0 - 1 + k));
+      double plane = 0;
+      for (int j = 0; j < 4; j++) {
+        int yy = Math.max(0, Math.min(ny - 1, y0 - 1 + j));
+        double row = 0;
+        for (int i = 0; i < 4; i++) {
+          row += wx[i] * volume.get(Math.max(0, Math.min(nx - 1, x0 - 1 + i)), yy, zz);
+        }
+        plane += wy[j] * row;
+      }
+      acc += wz[k] * plane;
+    }
+    return acc;
+  }
+
+  /** Catmull-Rom weights of the taps at -1, 0, 1, 2 for fraction t. */
+  static double[] catmullRom(double t) {
+    double t2 = t * t;
+    double t3 = t2 * t;
+    return new double[] {0.5 * (-t3 + 2 * t2 - t), 0.5 * (3 * t3 - 5 * t2 + 2), 0.5 * (-3 * t3 + 4 * t2 + t), 0.5 * (t3 - t2)};
   }
 
   private static int nearest(double q, int n) {

@@ -7,7 +7,12 @@ public enum Interpolation {
   /** The voxel whose centre is nearest: {@code floor(p + 0.5)} per axis, clamped to the volume. */
   NEAREST("nearest", "VOLMR_NEAREST"),
   /** Trilinear over the 8 surrounding voxel centres, clamp-to-edge at the volume's faces. */
-  TRILINEAR("trilinear", "VOLMR_TRILINEAR");
+  TRILINEAR("trilinear", "VOLMR_TRILINEAR"),
+  /**
+   * Tricubic Catmull-Rom over the 4x4x4 surrounding voxels (interpolating, third-order accurate),
+   * clamp-to-edge; needs 2 ghost voxels.
+   */
+  CUBIC("cubic", "VOLMR_CUBIC");
 
   private final String id;
   private final String define;
@@ -32,7 +37,7 @@ public enum Interpolation {
         return p;
       }
     }
-    throw new IllegalArgumentException("unknown interpolation '" + s + "': expected nearest or trilinear");
+    throw new IllegalArgumentException("unknown interpolation '" + s + "': expected nearest, trilinear or cubic");
   }
 
   @Override

@@ -55,7 +55,9 @@ class KernelVsReferenceTest {
     Case c = new Case();
     c.dir = new org.apache.hadoop.fs.Path(tmp.resolve("v" + seed + projection + interpolation).toUri());
     int brick = 5 + r.nextInt(20);
-    new BrickImporter(conf).importVolume(ArraySource.randomFloat(dims, sp, seed, -50, 150), new int[] {brick, brick, brick}, 1, c.dir);
+    int ghost = "cubic".equals(interpolation) ? 2 : 1;
+    new BrickImporter(conf).importVolume(ArraySource.randomFloat(dims, sp, seed, -50, 150), new int[] {brick, brick, brick}, ghost,
+        c.dir);
     c.meta = VolumeMeta.read(conf, c.dir);
     c.volume = Volume.readBricked(conf, c.dir);
     Scene s = new Scene();
@@ -313,6 +315,25 @@ class KernelVsReferenceTest {
         float[] planes = InProcessRender.render(new Configuration(), c.dir, c.scene, 0, c.tile);
         assertTrue(Images.spread(ray) > 0, "image has structure");
         assertEquals(0, Images.countDiff(ray, planes), p + " case " + i + ": plane cutting differs from ray casting");
+      }
+    }
+  }
+
+  @Test
+  void cubicWithinBound() throws Exception {
+    for (int i = 0; i < 4; i++) {
+      for (String p : new String[] {"mip", "dvr", "sum"}) {
+        Case c = randomCase(1600 + i, p, "cubic");
+        if (i >= 2) {
+          perspective(c, 1700 + i, i == 3);
+        }
+        float[] ref = new ReferenceRenderer(c.volume, c.meta, c.scene).render(0);
+        float[] cl = InProcessRender.render(new Configuration(), c.dir, c.scene, 0, c.tile);
+        double range = c.meta.valueRange[1] - c.meta.valueRange[0];
+        double scale = "dvr".equals(p) ? 1 : "sum".equals(p) ? maxAbs(c.meta) * diagonal(c.meta) : range;
+        double err = Images.maxAbsDiff(ref, cl);
+        assertTrue(Images.spread(ref) > 1e-3 * scale, p + " reference image has structure");
+        assertTrue(err <= 1e-5 * scale, "case " + i + " " + p + ": cubic error " + err + " > " + 1e-5 * scale);
       }
     }
   }
