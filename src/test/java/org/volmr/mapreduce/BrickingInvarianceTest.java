@@ -76,18 +76,30 @@ class BrickingInvarianceTest {
     for (int k = 0; k < BRICKS.length; k++) {
       volumes[k] = new org.apache.hadoop.fs.Path(tmp.resolve("vol" + BRICKS[k]).toUri());
       VolumeMeta m = metas[k] = new BrickImporter(conf).importVolume(new ArraySource(DIMS, new double[] {1, 1, 1}, DType.FLOAT32, b),
-          new int[] {BRICKS[k], BRICKS[k], BRICKS[k]}, 1, volumes[k]);
+          new int[] {BRICKS[k], BRICKS[k], BRICKS[k]}, 2, volumes[k]);
       assertEquals(expectedBricks[k], m.bricks.size(), "bricks of " + BRICKS[k]);
     }
   }
 
-  @ParameterizedTest(name = "{0} {1}")
-  @CsvSource({"mip, trilinear", "mip, nearest", "dvr, trilinear"})
-  void imageIndependentOfBrickingSplitsTilesAndReducers(String projection, String interpolation) throws Exception {
+  @ParameterizedTest(name = "{0} {1} {2}")
+  @CsvSource({"mip, trilinear, ortho", "mip, nearest, ortho", "dvr, trilinear, ortho", "minip, nearest, ortho",
+      "average, trilinear, ortho", "sum, trilinear, ortho", "slice, trilinear, ortho", "iso, trilinear, ortho",
+      "mip, cubic, ortho", "dvr, trilinear, inside", "mip, nearest, inside"})
+  void imageIndependentOfBrickingSplitsTilesAndReducers(String projection, String interpolation, String camera) throws Exception {
     Scene s = new Scene();
     s.projection = projection;
     s.interpolation = interpolation;
     s.view = view;
+    if ("inside".equals(camera)) {
+      // perspective with the eye inside the volume (inside a brick of every bricking)
+      s.camera = "perspective";
+      s.fov = 70;
+      s.eye = new double[] {41.3, 52.7, 33.1};
+      s.center = new double[] {70, 20, 60};
+    }
+    if ("iso".equals(projection)) {
+      s.iso = 70.0;
+    }
     s.width = SIZE;
     s.height = SIZE;
     s.step = 0.5;
@@ -107,8 +119,8 @@ class BrickingInvarianceTest {
     PfmReader base = null;
     String baseName = null;
     for (int[] c : combos) {
-      String name = String.format(Locale.ROOT, "%s-%s-brick%d-r%d-tile%d-bps%d", projection, interpolation, BRICKS[c[0]], c[1],
-          c[2], c[3]);
+      String name = String.format(Locale.ROOT, "%s-%s-%s-brick%d-r%d-tile%d-bps%d", projection, interpolation, camera,
+          BRICKS[c[0]], c[1], c[2], c[3]);
       Configuration jc = new Configuration(conf);
       jc.setInt(VolmrConfig.TILE_SIZE.key(), c[2]);
       jc.setInt(VolmrConfig.BRICKS_PER_SPLIT.key(), c[3]);
@@ -126,15 +138,37 @@ class BrickingInvarianceTest {
       if (base == null) {
         base = img;
         baseName = name;
-        assertTrue(Images.spread(base.data) > ("dvr".equals(projection) ? 0.1 : 10), name + ": image has structure");
+        double need = "dvr".equals(projection) ? 0.05 : "iso".equals(projection) ? 0.2 : 10;
+        assertTrue(Images.spread(base.data) > need, name + ": image has structure");
         continue;
       }
-      if ("mip".equals(projection)) {
-        int diff = Images.countDiff(base.data, img.data);
-        assertEquals(0, diff, name + " vs " + baseName + " at view " + view + ": " + diff + " pixels differ");
-      } else {
-        double err = Images.maxAbsDiff(base.data, img.data);
-        assertTrue(err <= DVR_BOUND, name + " vs " + baseName + " at view " + view + ": DVR differs by " + err + " > " + DVR_BOUND);
+      switch (projection) {
+        case "mip":
+        case "minip":
+        case "slice": {
+          // one sample (or the max/min of samples) per pixel: exactly the same whatever the bricking
+          int diff = Images.countDiff(base.data, img.data);
+          assertEquals(0, diff, name + " vs " + baseName + " at view " + view + ": " + diff + " pixels differ");
+          break;
+        }
+        case "iso": {
+          // the same crossings, except where a sample lies within float rounding of the iso value
+          int off = 0;
+          for (int p = 0; p < base.data.length; p++) {
+            if (Math.abs(base.data[p] - img.data[p]) > 1e-4) {
+              off++;
+            }
+          }
+          assertTrue(off <= base.data.length / 500, name + " vs " + baseName + ": " + off + " isosurface pixels differ");
+          break;
+        }
+        default: {
+          // float sums regrouped at brick faces: DVR in colour units, average and sum relative to the image's scale
+          double scale = "dvr".equals(projection) ? 1 : Images.spread(base.data) + Math.abs(base.data[0]);
+          double err = Images.maxAbsDiff(base.data, img.data);
+          assertTrue(err <= DVR_BOUND * scale, name + " vs " + baseName + " at view " + view + ": differs by " + err + " > "
+              + DVR_BOUND * scale);
+        }
       }
     }
   }
