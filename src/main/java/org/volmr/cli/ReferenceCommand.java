@@ -53,12 +53,8 @@ final class ReferenceCommand implements Callable<Integer>, VolmrTool.NeedsConf {
       ReferenceRenderer r = new ReferenceRenderer(volume, meta, scene);
       FrameWriter w = new FrameWriter(conf, outDir, scene, meta);
       int[] size = scene.imageSize(meta);
-      org.volmr.scene.Projection p = scene.projectionMode();
       for (int f = 0; f < scene.frames; f++) {
-        float[] raw = r.renderRaw(f);
-        int px = size[0] * size[1];
-        w.write(f, org.volmr.render.Compositing.finish(p, raw, px, scene, meta),
-            p == org.volmr.scene.Projection.ISO ? org.volmr.render.Compositing.depth(raw, px) : null, size[0], size[1]);
+        w.write(f, r.renderRaw(f), size[0], size[1]);
       }
       w.markSuccess();
       done = true;

@@ -77,6 +77,15 @@ final class SceneOptions {
   @Option(names = "--far", description = "far clipping depth from the eye (default: none)")
   Double far;
 
+  @Option(names = "--png16", description = "write 16-bit PNGs (default: 8-bit)")
+  Boolean png16;
+
+  @Option(names = "--transparent", description = "PNG with an alpha channel (DVR opacity, or coverage); DVR not over the background")
+  Boolean transparent;
+
+  @Option(names = "--background", paramLabel = "R,G,B", description = "DVR background colour in [0, 1] (default: 0,0,0)")
+  String background;
+
   @Option(names = "--ert", description = "DVR early ray termination threshold on opacity; 1 disables it (default: 0.999)")
   Double ert;
 
@@ -151,7 +160,20 @@ final class SceneOptions {
         warn("--slice", s.projection);
       }
     }
+    if (png16 != null && png16) {
+      s.pngBits = 16;
+    }
+    if (transparent != null) {
+      s.transparent = transparent;
+    }
     boolean dvr = Projection.parse(s.projection) == Projection.DVR;
+    if (background != null) {
+      if (dvr) {
+        s.background = Args.point(background, "--background");
+      } else {
+        warn("--background", s.projection);
+      }
+    }
     if (ert != null) {
       if (dvr) {
         s.ertThreshold = ert;

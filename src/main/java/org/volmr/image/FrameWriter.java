@@ -23,6 +23,7 @@ public final class FrameWriter {
   private final FileSystem fs;
   private final Path dir;
   private final Projection projection;
+  private final Scene scene;
   private final VolumeMeta meta;
 
   public FrameWriter(Configuration conf, Path dir, Scene scene, VolumeMeta meta) throws IOException {
@@ -31,6 +32,7 @@ public final class FrameWriter {
     this.fs = f instanceof org.apache.hadoop.fs.LocalFileSystem ? ((org.apache.hadoop.fs.LocalFileSystem) f).getRaw() : f;
     this.dir = dir;
     this.projection = scene.projectionMode();
+    this.scene = scene;
     this.meta = meta;
   }
 
@@ -40,45 +42,71 @@ public final class FrameWriter {
   }
 
   /**
-   * Writes one finished frame (see {@link Compositing#finish}): MIP, MinIP and average as 8-bit
-   * grey PNG over the volume's value range, ray sum as 8-bit grey PNG over the frame's own range,
-   * each with a greyscale PFM in its units; DVR as 8-bit RGB PNG plus RGB PFM.
+   * Writes one frame from its raw composited pixels (see {@link Compositing}): the PFM holds the
+   * finished image in the projection's units (grey for the scalar projections, RGB over the
+   * background for DVR); the PNG maps MIP, MinIP, average and slice over the volume's value range,
+   * ray sums over the frame's own range, isosurface shading over [0, 1], DVR colour as is. With
+   * {@code transparent} the PNG gets an alpha channel (opacity for DVR, coverage otherwise) and DVR
+   * colour is not composited over the background. Isosurfaces also get {@code frame-NNNNN-depth.pfm}.
    */
-  public void write(int frame, float[] finished, int w, int h) throws IOException {
-    write(frame, finished, null, w, h);
-  }
-
-  /** As {@link #write(int, float[], int, int)}, plus {@code frame-NNNNN-depth.pfm} when {@code depth} is given. */
-  public void write(int frame, float[] finished, float[] depth, int w, int h) throws IOException {
+  public void write(int frame, float[] raw, int w, int h) throws IOException {
     String stem = stem(frame);
-    if (depth != null) {
+    int px = w * h;
+    float[] finished = Compositing.finish(projection, raw, px, scene, meta);
+    if (projection == Projection.ISO) {
       try (Stream s = new Stream(new Path(dir, stem + "-depth.pfm"))) {
-        ImageWriters.writePfm(s.out, depth, w, h, 1);
+        ImageWriters.writePfm(s.out, Compositing.depth(raw, px), w, h, 1);
         s.commit();
       }
     }
+    float[] alpha = scene.transparent ? Compositing.alpha(projection, raw, px) : null;
     try (Stream s = new Stream(new Path(dir, stem + ".png"))) {
-      if (projection == Projection.SUM) {
-        float lo = Float.POSITIVE_INFINITY;
-        float hi = Float.NEGATIVE_INFINITY;
-        for (int i = 0; i < w * h; i++) {
-          lo = Math.min(lo, finished[i]);
-          hi = Math.max(hi, finished[i]);
-        }
-        ImageWriters.writeGreyPng(s.out, finished, w, h, lo, hi);
-      } else if (projection == Projection.ISO) {
-        ImageWriters.writeGreyPng(s.out, finished, w, h, 0, 1);
-      } else if (projection != Projection.DVR) {
-        ImageWriters.writeGreyPng(s.out, finished, w, h, meta.valueRange[0], meta.valueRange[1]);
-      } else {
-        ImageWriters.writeRgbPng(s.out, finished, w, h);
-      }
+      ImageWriters.writePng(s.out, pngValues(raw, finished, alpha, px), projection.finishedChannels(), alpha, w, h, scene.pngBits);
       s.commit();
     }
     try (Stream s = new Stream(new Path(dir, stem + ".pfm"))) {
       ImageWriters.writePfm(s.out, finished, w, h, Compositing.finishedChannels(projection));
       s.commit();
     }
+  }
+
+  /** PNG channel values in [0, 1]. */
+  private float[] pngValues(float[] raw, float[] finished, float[] alpha, int px) {
+    if (projection == Projection.DVR) {
+      if (alpha == null) {
+        return finished;
+      }
+      float[] straight = new float[3 * px];
+      for (int i = 0; i < px; i++) {
+        float a = raw[4 * i + 3];
+        for (int c = 0; c < 3; c++) {
+          straight[3 * i + c] = a > 0 ? raw[4 * i + c] / a : 0f;
+        }
+      }
+      return straight;
+    }
+    double lo;
+    double hi;
+    if (projection == Projection.ISO) {
+      lo = 0;
+      hi = 1;
+    } else if (projection == Projection.SUM) {
+      lo = Double.POSITIVE_INFINITY;
+      hi = Double.NEGATIVE_INFINITY;
+      for (int i = 0; i < px; i++) {
+        lo = Math.min(lo, finished[i]);
+        hi = Math.max(hi, finished[i]);
+      }
+    } else {
+      lo = meta.valueRange[0];
+      hi = meta.valueRange[1];
+    }
+    double scale = hi > lo ? 1 / (hi - lo) : 0;
+    float[] out = new float[px];
+    for (int i = 0; i < px; i++) {
+      out[i] = (float) ((finished[i] - lo) * scale);
+    }
+    return out;
   }
 
   /** Marks the directory complete. */

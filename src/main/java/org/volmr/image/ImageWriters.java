@@ -1,6 +1,10 @@
 package org.volmr.image;
 
+import java.awt.Transparency;
+import java.awt.color.ColorSpace;
 import java.awt.image.BufferedImage;
+import java.awt.image.ComponentColorModel;
+import java.awt.image.DataBuffer;
 import java.awt.image.WritableRaster;
 import java.io.IOException;
 import java.io.OutputStream;
@@ -10,53 +14,56 @@ import java.nio.charset.StandardCharsets;
 import javax.imageio.ImageIO;
 
 /**
- * Image encoders: PNG through {@link ImageIO}, and PFM (portable float map: {@code Pf} greyscale
+ * Image encoders: PNG (8 or 16 bits, grey or RGB, optional alpha) through {@link ImageIO}, and PFM (portable float map: {@code Pf} greyscale
  * or {@code PF} RGB, little-endian, rows stored bottom to top as the format defines). Input
  * pixels are row-major with row 0 at the top.
  */
 public final class ImageWriters {
   private ImageWriters() {}
 
-  /** 8-bit greyscale PNG; values are mapped linearly from [lo, hi] to [0, 255] and clamped. */
-  public static void writeGreyPng(OutputStream out, float[] grey, int w, int h, double lo, double hi) throws IOException {
-    BufferedImage img = new BufferedImage(w, h, BufferedImage.TYPE_BYTE_GRAY);
-    WritableRaster r = img.getRaster();
-    double scale = hi > lo ? 255.0 / (hi - lo) : 0;
-    int[] row = new int[w];
+  /**
+   * PNG of {@code bands} (1 grey or 3 RGB) channels with values in [0, 1] (clamped), 8 or 16 bits
+   * per channel, plus an alpha channel when {@code alpha} is given (straight, not premultiplied).
+   */
+  public static void writePng(OutputStream out, float[] unit, int bands, float[] alpha, int w, int h, int bits) throws IOException {
+    if (bands != 1 && bands != 3) {
+      throw new IllegalArgumentException("PNG of 1 or 3 colour channels, not " + bands);
+    }
+    if (bits != 8 && bits != 16) {
+      throw new IllegalArgumentException("PNG bit depth must be 8 or 16, got " + bits);
+    }
+    boolean hasAlpha = alpha != null;
+    int type = bits == 8 ? DataBuffer.TYPE_BYTE : DataBuffer.TYPE_USHORT;
+    ColorSpace cs = ColorSpace.getInstance(bands == 1 ? ColorSpace.CS_GRAY : ColorSpace.CS_sRGB);
+    ComponentColorModel cm = new ComponentColorModel(cs, hasAlpha, false,
+        hasAlpha ? Transparency.TRANSLUCENT : Transparency.OPAQUE, type);
+    WritableRaster r = cm.createCompatibleWritableRaster(w, h);
+    int nb = bands + (hasAlpha ? 1 : 0);
+    double max = bits == 8 ? 255 : 65535;
+    int[] row = new int[nb * w];
     for (int y = 0; y < h; y++) {
       for (int x = 0; x < w; x++) {
-        row[x] = to8((grey[y * w + x] - lo) * scale);
+        int p = y * w + x;
+        for (int b = 0; b < bands; b++) {
+          row[nb * x + b] = quantize(unit[bands * p + b], max);
+        }
+        if (hasAlpha) {
+          row[nb * x + bands] = quantize(alpha[p], max);
+        }
       }
       r.setPixels(0, y, w, 1, row);
     }
-    write(img, out);
-  }
-
-  /** 8-bit RGB PNG from colours in [0, 1] (clamped). */
-  public static void writeRgbPng(OutputStream out, float[] rgb, int w, int h) throws IOException {
-    BufferedImage img = new BufferedImage(w, h, BufferedImage.TYPE_3BYTE_BGR);
-    WritableRaster r = img.getRaster();
-    int[] row = new int[3 * w];
-    for (int y = 0; y < h; y++) {
-      for (int i = 0; i < 3 * w; i++) {
-        row[i] = to8(rgb[3 * y * w + i] * 255.0);
-      }
-      r.setPixels(0, y, w, 1, row);
-    }
-    write(img, out);
-  }
-
-  private static int to8(double v) {
-    if (!(v > 0)) {
-      return 0;
-    }
-    return v >= 255 ? 255 : (int) Math.round(v);
-  }
-
-  private static void write(BufferedImage img, OutputStream out) throws IOException {
+    BufferedImage img = new BufferedImage(cm, r, false, null);
     if (!ImageIO.write(img, "png", out)) {
       throw new IOException("no PNG writer available in this JVM");
     }
+  }
+
+  private static int quantize(double v, double max) {
+    if (!(v > 0)) {
+      return 0;
+    }
+    return v >= 1 ? (int) max : (int) Math.round(v * max);
   }
 
   /** PFM with 1 (greyscale) or 3 (RGB) channels. */

@@ -222,8 +222,7 @@ public final class RenderJob {
             more.set(i, readers.get(i).next(k, v));
           }
         }
-        writer.write(frame, Compositing.finish(p, raw, w * h, scene, meta),
-            p == Projection.ISO ? Compositing.depth(raw, w * h) : null, w, h);
+        writer.write(frame, raw, w, h);
       }
       for (int i = 0; i < readers.size(); i++) {
         if (more.get(i)) {

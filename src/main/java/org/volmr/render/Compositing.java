@@ -38,6 +38,15 @@ public final class Compositing {
     java.util.Arrays.fill(acc, 0, n * p.channels(), empty(p));
   }
 
+  /** Per pixel coverage for a transparent background: DVR's opacity, else 1 where a ray hit and 0 elsewhere. */
+  public static float[] alpha(Projection p, float[] raw, int pixels) {
+    float[] a = new float[pixels];
+    for (int i = 0; i < pixels; i++) {
+      a[i] = p == Projection.DVR ? raw[4 * i + 3] : isEmpty(p, raw, i) ? 0f : 1f;
+    }
+    return a;
+  }
+
   /** Isosurface depth image: depth along the view direction from the eye, 0 where no ray hit. */
   public static float[] depth(float[] raw, int pixels) {
     float[] out = new float[pixels];

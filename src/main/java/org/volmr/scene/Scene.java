@@ -54,6 +54,10 @@ public final class Scene {
   public TransferFunction transferFunction;
   /** DVR: background colour the image is composited over. */
   public double[] background = {0, 0, 0};
+  /** PNG bits per channel: 8 or 16. */
+  public int pngBits = 8;
+  /** PNG with an alpha channel (DVR opacity, or coverage), DVR colour not composited over the background. */
+  public boolean transparent;
 
   @JsonIgnore
   public Projection projectionMode() {
@@ -145,6 +149,14 @@ public final class Scene {
     }
     if (background == null || background.length != 3) {
       throw new IllegalArgumentException("background must be [r, g, b]");
+    }
+    for (double c : background) {
+      if (!(c >= 0 && c <= 1)) {
+        throw new IllegalArgumentException("background components must lie in [0, 1], got " + c);
+      }
+    }
+    if (pngBits != 8 && pngBits != 16) {
+      throw new IllegalArgumentException("pngBits must be 8 or 16, got " + pngBits);
     }
     if (p == Projection.DVR && transferFunction != null) {
       transferFunction.validate("transferFunction");
