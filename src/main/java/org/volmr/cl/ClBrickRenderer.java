@@ -37,7 +37,7 @@ public final class ClBrickRenderer implements AutoCloseable {
   private final float ertThreshold;
   private final float sampleLength;
   private final boolean perRayStep;
-  private final float isoValue;
+  private float isoValue;
   private final float[] spacing;
   private cl_mem prevBuf;
   private cl_mem stepBuf;
@@ -89,17 +89,7 @@ public final class ClBrickRenderer implements AutoCloseable {
       queue = cl.newQueue();
       kernel = CL.clCreateKernel(cl.program("raycast.cl", options), "raycast", null);
       if (projection == Projection.DVR) {
-        tfCount = tf.length;
-        float[] v = new float[tfCount];
-        float[] c = new float[4 * tfCount];
-        for (int i = 0; i < tfCount; i++) {
-          v[i] = (float) tf[i][0];
-          for (int k = 0; k < 4; k++) {
-            c[4 * i + k] = (float) tf[i][k + 1];
-          }
-        }
-        tfValue = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY | CL.CL_MEM_COPY_HOST_PTR, 4L * tfCount, Pointer.to(v), null);
-        tfColor = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY | CL.CL_MEM_COPY_HOST_PTR, 16L * tfCount, Pointer.to(c), null);
+        setTransferFunction(tf);
       }
       ok = true;
     } finally {
@@ -107,6 +97,32 @@ public final class ClBrickRenderer implements AutoCloseable {
         close();
       }
     }
+  }
+
+  /** Sets the isosurface value for the following renders (sweeps change it per frame). */
+  public void setIsoValue(double iso) {
+    this.isoValue = (float) iso;
+  }
+
+  /** Replaces the transfer function (DVR) for the following renders; points are (v, r, g, b, a). */
+  public void setTransferFunction(double[][] tf) {
+    if (projection != Projection.DVR) {
+      throw new IllegalStateException("a transfer function applies to DVR only");
+    }
+    release(tfValue);
+    release(tfColor);
+    tfValue = tfColor = null;
+    tfCount = tf.length;
+    float[] v = new float[tfCount];
+    float[] c = new float[4 * tfCount];
+    for (int i = 0; i < tfCount; i++) {
+      v[i] = (float) tf[i][0];
+      for (int k = 0; k < 4; k++) {
+        c[4 * i + k] = (float) tf[i][k + 1];
+      }
+    }
+    tfValue = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY | CL.CL_MEM_COPY_HOST_PTR, 4L * tfCount, Pointer.to(v), null);
+    tfColor = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY | CL.CL_MEM_COPY_HOST_PTR, 16L * tfCount, Pointer.to(c), null);
   }
 
   /** The build options the kernel was compiled with. */

@@ -77,6 +77,17 @@ final class SceneOptions {
   @Option(names = "--far", description = "far clipping depth from the eye (default: none)")
   Double far;
 
+  @Option(names = "--keyframes", paramLabel = "FILE.json",
+      description = "flythrough: JSON array of {frame, eye, center, up}; cameras in between are interpolated")
+  String keyframes;
+
+  @Option(names = "--sweep", paramLabel = "PARAM:FROM:TO",
+      description = "sweep iso, slice or window over the frames, e.g. iso:0.2:0.8 or window:0,100:50,150")
+  String sweep;
+
+  @Option(names = "--window", paramLabel = "LO,HI", description = "DVR: value range a normalized transfer function spans")
+  String window;
+
   @Option(names = "--png16", description = "write 16-bit PNGs (default: 8-bit)")
   Boolean png16;
 
@@ -160,6 +171,22 @@ final class SceneOptions {
         warn("--slice", s.projection);
       }
     }
+    if (keyframes != null) {
+      s.keyframes = readKeyframes(conf, keyframes);
+      if (frames == null) {
+        s.frames = s.keyframes.get(s.keyframes.size() - 1).frame + 1;
+      }
+    }
+    if (sweep != null) {
+      s.sweep = parseSweep(sweep);
+    }
+    if (window != null) {
+      String[] w = window.split(",");
+      if (w.length != 2) {
+        throw new IllegalArgumentException("--window must be LO,HI, got '" + window + "'");
+      }
+      s.window = new double[] {Double.parseDouble(w[0].trim()), Double.parseDouble(w[1].trim())};
+    }
     if (png16 != null && png16) {
       s.pngBits = 16;
     }
@@ -201,6 +228,36 @@ final class SceneOptions {
       return TransferFunction.read(in, file);
     } catch (java.io.FileNotFoundException e) {
       throw new IOException(file + ": transfer function file not found", e);
+    }
+  }
+
+  private static Scene.Sweep parseSweep(String text) {
+    String[] p = text.split(":");
+    if (p.length != 3) {
+      throw new IllegalArgumentException("--sweep must be PARAM:FROM:TO, got '" + text + "'");
+    }
+    Scene.Sweep sw = new Scene.Sweep();
+    sw.parameter = p[0].trim();
+    try {
+      sw.from = java.util.Arrays.stream(p[1].split(",")).mapToDouble(v -> Double.parseDouble(v.trim())).toArray();
+      sw.to = java.util.Arrays.stream(p[2].split(",")).mapToDouble(v -> Double.parseDouble(v.trim())).toArray();
+    } catch (NumberFormatException e) {
+      throw new IllegalArgumentException("--sweep values must be numbers, got '" + text + "'");
+    }
+    return sw;
+  }
+
+  private static java.util.List<Scene.Keyframe> readKeyframes(Configuration conf, String file) throws IOException {
+    Path p = new Path(file);
+    try (InputStream in = p.getFileSystem(conf).open(p)) {
+      return java.util.Arrays.asList(new com.fasterxml.jackson.databind.ObjectMapper()
+          .enable(com.fasterxml.jackson.databind.DeserializationFeature.FAIL_ON_UNKNOWN_PROPERTIES)
+          .readValue(in, Scene.Keyframe[].class));
+    } catch (java.io.FileNotFoundException e) {
+      throw new IOException(file + ": keyframe file not found", e);
+    } catch (com.fasterxml.jackson.core.JacksonException e) {
+      throw new IllegalArgumentException(file + ": not a keyframe list ([{\"frame\": 0, \"eye\": [x, y, z]}, ...]): "
+          + e.getOriginalMessage(), e);
     }
   }
 

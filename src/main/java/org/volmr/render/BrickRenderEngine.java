@@ -38,6 +38,7 @@ public final class BrickRenderEngine implements AutoCloseable {
   private float[] out = new float[0];
   private int[] taken = new int[0];
   private int loadedBrick = -1;
+  private int parametersFrame;
 
   private long latticeSamples;
   private long samplesTaken;
@@ -55,11 +56,11 @@ public final class BrickRenderEngine implements AutoCloseable {
     double ratio = 0;
     if (projection == Projection.DVR) {
       TransferFunction t = scene.transferFunctionOrDefault();
-      tf = t.resolve(meta.valueRange[0], meta.valueRange[1]);
+      tf = scene.transferPoints(meta, 0);
       ratio = scene.step / t.unitDistance;
     }
     this.renderer = new ClBrickRenderer(cl, projection, scene.interpolationMode(), tf, ratio, scene.ertThreshold,
-        scene.worldStep(meta), scene.cameraKind() == org.volmr.scene.Camera.Kind.PERSPECTIVE, scene.isoValue(meta),
+        scene.worldStep(meta), scene.cameraKind() == org.volmr.scene.Camera.Kind.PERSPECTIVE, scene.isoValue(meta, 0),
         meta.spacing, fp64);
     if (projection == Projection.ISO) {
       rays.trackPrevious(Scene.boxLo(meta), Scene.boxHi(meta));
@@ -95,6 +96,15 @@ public final class BrickRenderEngine implements AutoCloseable {
   public void render(FrameGeometry g, int frame, BrickInfo b, FragmentSink sink) throws IOException, InterruptedException {
     if (b.index != loadedBrick) {
       throw new IllegalStateException("brick " + b.index + " is not loaded (loaded: " + loadedBrick + ")");
+    }
+    if (frame != parametersFrame && scene.sweep != null) {
+      // per-frame parameters of a sweep (the slice position travels in the frame's lattice)
+      if (projection == Projection.ISO) {
+        renderer.setIsoValue(scene.isoValue(meta, frame));
+      } else if (projection == Projection.DVR) {
+        renderer.setTransferFunction(scene.transferPoints(meta, frame));
+      }
+      parametersFrame = frame;
     }
     rays.compute(g, b);
     latticeSamples += rays.samples();

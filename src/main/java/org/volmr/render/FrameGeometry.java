@@ -34,12 +34,12 @@ public final class FrameGeometry {
   private final boolean single;
 
   public FrameGeometry(Scene scene, int frame, VolumeMeta meta) {
-    this(scene.camera(frame, meta), meta, scene, scene.worldStep(meta));
+    this(scene.camera(frame, meta), meta, scene, frame, scene.worldStep(meta));
   }
 
-  private FrameGeometry(Camera camera, VolumeMeta meta, Scene scene, double dt) {
+  private FrameGeometry(Camera camera, VolumeMeta meta, Scene scene, int frame, double dt) {
     this(camera, meta.spacing, dt, scene.projectionMode() == org.volmr.scene.Projection.SLICE
-        ? camera.distance() + scene.slice : baseOf(camera, meta, dt),
+        ? camera.distance() + scene.sliceOffset(frame) : baseOf(camera, meta, dt),
         scene.planeCutting() || scene.projectionMode() == org.volmr.scene.Projection.SLICE, scene.near, scene.farDepth(),
         scene.projectionMode() == org.volmr.scene.Projection.SLICE);
   }

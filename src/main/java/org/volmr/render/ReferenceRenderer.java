@@ -46,11 +46,10 @@ public final class ReferenceRenderer {
     double[] d = cam.dir();
     double[] o = new double[3];
     long[] range = new long[2];
-    double[][] tf = proj == Projection.DVR
-        ? scene.transferFunctionOrDefault().resolve(meta.valueRange[0], meta.valueRange[1]) : null;
+    double[][] tf = proj == Projection.DVR ? scene.transferPoints(meta, frame) : null;
     double ratio = proj == Projection.DVR ? scene.step / scene.transferFunctionOrDefault().unitDistance : 0;
     double[] rgba = new double[4];
-    double iso = scene.isoValue(meta);
+    double iso = scene.isoValue(meta, frame);
     double[] f = cam.dir();
     if (proj == Projection.ISO) {
       isoMargins = new float[w * h];

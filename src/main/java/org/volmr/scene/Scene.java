@@ -54,6 +54,30 @@ public final class Scene {
   public TransferFunction transferFunction;
   /** DVR: background colour the image is composited over. */
   public double[] background = {0, 0, 0};
+  /** DVR: value range [lo, hi] a normalized transfer function spans; null is the volume's value range. */
+  public double[] window;
+  /** Flythrough: cameras at key frames, interpolated linearly in between (eye, center, up). */
+  public java.util.List<Keyframe> keyframes;
+  /** A sweep of one parameter over the frames, from {@code from} at frame 0 to {@code to} at the last. */
+  public Sweep sweep;
+
+  /** One key camera of a flythrough. */
+  @JsonInclude(JsonInclude.Include.NON_NULL)
+  public static final class Keyframe {
+    public int frame;
+    public double[] eye;
+    public double[] center;
+    public double[] up;
+  }
+
+  /** A parameter swept linearly over the frames: {@code iso}, {@code slice} or {@code window} ([lo, hi]). */
+  @JsonInclude(JsonInclude.Include.NON_NULL)
+  public static final class Sweep {
+    public String parameter;
+    public double[] from;
+    public double[] to;
+  }
+
   /** PNG bits per channel: 8 or 16. */
   public int pngBits = 8;
   /** PNG with an alpha channel (DVR opacity, or coverage), DVR colour not composited over the background. */
@@ -155,6 +179,36 @@ public final class Scene {
         throw new IllegalArgumentException("background components must lie in [0, 1], got " + c);
       }
     }
+    if (window != null && (window.length != 2 || !Double.isFinite(window[0]) || !(window[1] > window[0]))) {
+      throw new IllegalArgumentException("window must be [lo, hi] with lo < hi");
+    }
+    if (keyframes != null) {
+      if (keyframes.isEmpty()) {
+        throw new IllegalArgumentException("keyframes must hold at least one key camera");
+      }
+      for (int i = 0; i < keyframes.size(); i++) {
+        Keyframe k = keyframes.get(i);
+        if (k.eye == null) {
+          throw new IllegalArgumentException("keyframes[" + i + "].eye is missing");
+        }
+        checkPoint("keyframes[" + i + "].eye", k.eye);
+        checkPoint("keyframes[" + i + "].center", k.center);
+        checkPoint("keyframes[" + i + "].up", k.up);
+        if (k.frame < 0 || (i > 0 && k.frame <= keyframes.get(i - 1).frame)) {
+          throw new IllegalArgumentException("keyframes[" + i + "].frame must be >= 0 and above the previous key's");
+        }
+      }
+    }
+    if (sweep != null) {
+      int n = "window".equals(sweep.parameter) ? 2 : 1;
+      if (!"iso".equals(sweep.parameter) && !"slice".equals(sweep.parameter) && !"window".equals(sweep.parameter)) {
+        throw new IllegalArgumentException("sweep.parameter is '" + sweep.parameter + "', expected iso, slice or window");
+      }
+      if (sweep.from == null || sweep.to == null || sweep.from.length != n || sweep.to.length != n) {
+        throw new IllegalArgumentException("sweep.from and sweep.to must hold " + n + " number" + (n == 1 ? "" : "s")
+            + " for " + sweep.parameter);
+      }
+    }
     if (pngBits != 8 && pngBits != 16) {
       throw new IllegalArgumentException("pngBits must be 8 or 16, got " + pngBits);
     }
@@ -185,6 +239,18 @@ public final class Scene {
     double[] lo = boxLo(meta);
     double[] hi = boxHi(meta);
     Camera.Kind kind = cameraKind();
+    double[] eye = this.eye;
+    double[] center = this.center;
+    double[] up = this.up;
+    double orbit = this.orbit;
+    if (keyframes != null) {
+      Keyframe[] k = keyAround(frame);
+      double w = k[1].frame == k[0].frame ? 0 : (frame - k[0].frame) / (double) (k[1].frame - k[0].frame);
+      eye = lerp(k[0].eye, k[1].eye, w);
+      center = k[0].center == null || k[1].center == null ? null : lerp(k[0].center, k[1].center, w);
+      up = k[0].up == null || k[1].up == null ? null : lerp(k[0].up, k[1].up, w);
+      orbit = 0;
+    }
     if (eye != null) {
       double[] c = center != null ? center.clone() : new double[] {0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])};
       double[] e = eye.clone();
@@ -209,6 +275,65 @@ public final class Scene {
       return Camera.perspective(v, fov, lo, hi, size[0], size[1], zoom);
     }
     return Camera.frame(v, lo, hi, size[0], size[1], zoom);
+  }
+
+  /** The key cameras before and after {@code frame} (the same one twice outside the keys). */
+  private Keyframe[] keyAround(int frame) {
+    Keyframe prev = keyframes.get(0);
+    if (frame <= prev.frame) {
+      return new Keyframe[] {prev, prev};
+    }
+    for (Keyframe k : keyframes) {
+      if (k.frame >= frame) {
+        return new Keyframe[] {prev, k};
+      }
+      prev = k;
+    }
+    return new Keyframe[] {prev, prev};
+  }
+
+  private static double[] lerp(double[] a, double[] b, double w) {
+    return new double[] {a[0] + (b[0] - a[0]) * w, a[1] + (b[1] - a[1]) * w, a[2] + (b[2] - a[2]) * w};
+  }
+
+  /** The swept value(s) at {@code frame}, or null when {@code parameter} is not swept. */
+  private double[] swept(String parameter, int frame) {
+    if (sweep == null || !parameter.equals(sweep.parameter)) {
+      return null;
+    }
+    double w = frames > 1 ? frame / (double) (frames - 1) : 0;
+    double[] v = new double[sweep.from.length];
+    for (int i = 0; i < v.length; i++) {
+      v[i] = sweep.from[i] + (sweep.to[i] - sweep.from[i]) * w;
+    }
+    return v;
+  }
+
+  /** Isosurface value of a frame: swept, {@link #iso}, or the middle of the volume's value range. */
+  public double isoValue(VolumeMeta meta, int frame) {
+    double[] s = swept("iso", frame);
+    return s != null ? s[0] : isoValue(meta);
+  }
+
+  /** Slice offset of a frame (swept or {@link #slice}). */
+  public double sliceOffset(int frame) {
+    double[] s = swept("slice", frame);
+    return s != null ? s[0] : slice;
+  }
+
+  /** Value range a normalized transfer function spans in a frame: swept, {@link #window} or the volume's range. */
+  public double[] window(VolumeMeta meta, int frame) {
+    double[] s = swept("window", frame);
+    if (s != null) {
+      return s;
+    }
+    return window != null ? window.clone() : meta.valueRange.clone();
+  }
+
+  /** The frame's transfer function resolved to control points in value units (DVR). */
+  public double[][] transferPoints(VolumeMeta meta, int frame) {
+    double[] w = window(meta, frame);
+    return transferFunctionOrDefault().resolve(w[0], w[1]);
   }
 
   /** Image width and height for a volume (the same for all frames). */
