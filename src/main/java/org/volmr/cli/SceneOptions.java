@@ -88,6 +88,9 @@ final class SceneOptions {
   @Option(names = "--window", paramLabel = "LO,HI", description = "DVR: value range a normalized transfer function spans")
   String window;
 
+  @Option(names = "--scale", paramLabel = "S", description = "2D scale: render at 1/S resolution and scale up (default: 1)")
+  Double scale;
+
   @Option(names = "--png16", description = "write 16-bit PNGs (default: 8-bit)")
   Boolean png16;
 
@@ -186,6 +189,9 @@ final class SceneOptions {
         throw new IllegalArgumentException("--window must be LO,HI, got '" + window + "'");
       }
       s.window = new double[] {Double.parseDouble(w[0].trim()), Double.parseDouble(w[1].trim())};
+    }
+    if (scale != null) {
+      s.scale = scale;
     }
     if (png16 != null && png16) {
       s.pngBits = 16;

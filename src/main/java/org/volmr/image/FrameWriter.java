@@ -48,18 +48,27 @@ public final class FrameWriter {
    * ray sums over the frame's own range, isosurface shading over [0, 1], DVR colour as is. With
    * {@code transparent} the PNG gets an alpha channel (opacity for DVR, coverage otherwise) and DVR
    * colour is not composited over the background. Isosurfaces also get {@code frame-NNNNN-depth.pfm}.
+   * A frame rendered below the output size (2D scale S) is scaled up bilinearly.
    */
-  public void write(int frame, float[] raw, int w, int h) throws IOException {
+  public void write(int frame, float[] raw, int rw, int rh) throws IOException {
     String stem = stem(frame);
+    // the 2D scale: rendered at rw x rh, written at the output size
+    int[] size = scene.outputSize(meta);
+    int w = size[0];
+    int h = size[1];
     int px = w * h;
-    float[] finished = Compositing.finish(projection, raw, px, scene, meta);
+    int fc = Compositing.finishedChannels(projection);
+    float[] finished = Resample.bilinear(Compositing.finish(projection, raw, rw * rh, scene, meta), rw, rh, fc, w, h);
     if (projection == Projection.ISO) {
       try (Stream s = new Stream(new Path(dir, stem + "-depth.pfm"))) {
-        ImageWriters.writePfm(s.out, Compositing.depth(raw, px), w, h, 1);
+        ImageWriters.writePfm(s.out, Resample.bilinear(Compositing.depth(raw, rw * rh), rw, rh, 1, w, h), w, h, 1);
         s.commit();
       }
     }
-    float[] alpha = scene.transparent ? Compositing.alpha(projection, raw, px) : null;
+    float[] alpha = scene.transparent ? Resample.bilinear(Compositing.alpha(projection, raw, rw * rh), rw, rh, 1, w, h) : null;
+    if (projection == Projection.DVR && alpha != null) {
+      raw = Resample.bilinear(raw, rw, rh, 4, w, h);
+    }
     try (Stream s = new Stream(new Path(dir, stem + ".png"))) {
       ImageWriters.writePng(s.out, pngValues(raw, finished, alpha, px), projection.finishedChannels(), alpha, w, h, scene.pngBits);
       s.commit();

@@ -72,7 +72,7 @@ public final class VolumeRecordReader extends RecordReader<SubVolumeKey, SubVolu
     BrickInfo b = meta.bricks.get(bricks[brickPos]);
     FrameGeometry g = frames[frame];
     int[] fp = BrickRays.footprint(g.camera(), FrameGeometry.ownedLo(b, meta.spacing), FrameGeometry.ownedHi(b, meta.spacing));
-    key.set(frame, b.index, b.origin, b.size, b.storedOrigin, fp, g, scene.interpolationMode(), scene.zoom, 1.0,
+    key.set(frame, b.index, b.origin, b.size, b.storedOrigin, fp, g, scene.interpolationMode(), scene.zoom, scene.scale,
         scene.projectionMode());
     emitted++;
     context.getCounter(RenderCounters.BRICK_FRAMES).increment(1);

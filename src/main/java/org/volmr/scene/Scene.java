@@ -28,6 +28,8 @@ public final class Scene {
   /** Total azimuth turned over all frames, degrees: frame i looks from view turned by i * orbit / frames. */
   public double orbit;
   public double zoom = 1.0;
+  /** 2D scale S >= 1: the job renders at 1/S of the output size and the images are scaled up bilinearly. */
+  public double scale = 1.0;
   /** {@code orthographic} or {@code perspective}. */
   public String camera = "orthographic";
   /** Perspective: vertical field of view, degrees. */
@@ -141,6 +143,9 @@ public final class Scene {
     }
     if (!Double.isFinite(orbit)) {
       throw new IllegalArgumentException("orbit must be finite, got " + orbit);
+    }
+    if (!(scale >= 1) || !Double.isFinite(scale)) {
+      throw new IllegalArgumentException("scale must be >= 1, got " + scale);
     }
     if (!(zoom > 0) || !Double.isFinite(zoom)) {
       throw new IllegalArgumentException("zoom must be positive, got " + zoom);
@@ -336,8 +341,17 @@ public final class Scene {
     return transferFunctionOrDefault().resolve(w[0], w[1]);
   }
 
-  /** Image width and height for a volume (the same for all frames). */
+  /** Rendered width and height: the output size divided by the 2D scale (rounded up). */
   public int[] imageSize(VolumeMeta meta) {
+    int[] out = outputSize(meta);
+    if (scale == 1) {
+      return out;
+    }
+    return new int[] {(int) Math.ceil(out[0] / scale), (int) Math.ceil(out[1] / scale)};
+  }
+
+  /** Output image width and height for a volume (the same for all frames). */
+  public int[] outputSize(VolumeMeta meta) {
     if (width > 0) {
       return new int[] {width, height};
     }

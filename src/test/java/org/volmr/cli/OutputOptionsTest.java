@@ -131,4 +131,18 @@ class OutputOptionsTest {
     assertTrue(bad.errLines().get(0).contains("veiw") && bad.errLines().get(0).contains("scene.json"), bad.describe());
     assertTrue(!Files.exists(tmp.resolve("bad")), "no output for a bad scene");
   }
+
+  @Test
+  void scaleRendersAtLowerResolutionAndScalesUp() throws Exception {
+    Path scaled = render("scaled", "--projection", "mip", "--view", "30,20", "--size", "40x36", "--scale", "2");
+    Path small = render("small", "--projection", "mip", "--view", "30,20", "--size", "20x18");
+    PfmReader big = CliRunner.readPfm(scaled.resolve("frame-00000.pfm"));
+    PfmReader low = CliRunner.readPfm(small.resolve("frame-00000.pfm"));
+    assertEquals(40, big.width);
+    assertEquals(36, big.height);
+    float[] up = org.volmr.image.Resample.bilinear(low.data, 20, 18, 1, 40, 36);
+    for (int p = 0; p < up.length; p++) {
+      assertEquals(up[p], big.data[p], 1e-3, "pixel " + p + " is the 20x18 render scaled up");
+    }
+  }
 }

@@ -98,8 +98,17 @@ class SceneTest {
   @Test
   void invalidFieldsAreNamed() {
     assertRefused("{\"projection\": \"xray\"}", "projection");
-    assertRefused("{\"interpolation\": \"cubic\"}", "interpolation");
+    assertRefused("{\"interpolation\": \"quintic\"}", "interpolation");
     assertRefused("{\"view\": \"sideways\"}", "view");
+    assertRefused("{\"camera\": \"fisheye\"}", "camera");
+    assertRefused("{\"algorithm\": \"splat\"}", "algorithm");
+    assertRefused("{\"camera\": \"perspective\", \"fov\": 180}", "fov");
+    assertRefused("{\"center\": [1, 2, 3]}", "eye");
+    assertRefused("{\"near\": 5, \"far\": 2}", "far");
+    assertRefused("{\"scale\": 0.5}", "scale");
+    assertRefused("{\"pngBits\": 12}", "pngBits");
+    assertRefused("{\"sweep\": {\"parameter\": \"fov\", \"from\": [1], \"to\": [2]}}", "sweep.parameter");
+    assertRefused("{\"keyframes\": [{\"frame\": 0}]}", "keyframes[0].eye");
     assertRefused("{\"step\": 0}", "step");
     assertRefused("{\"step\": -1}", "step");
     assertRefused("{\"width\": 10, \"height\": 0}", "size");
