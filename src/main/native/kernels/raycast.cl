@@ -10,6 +10,8 @@
  *   VOLMR_MIP | VOLMR_MINIP | VOLMR_AVERAGE | VOLMR_SUM | VOLMR_DVR | VOLMR_ISO   blend mode
  *   VOLMR_NEAREST | VOLMR_TRILINEAR | VOLMR_CUBIC  sampler (cubic: Catmull-Rom, 2 ghost voxels)
  *   VOLMR_FP64                       positions in double (exact lattice; needs cl_khr_fp64)
+ *   VOLMR_IMAGE                      voxels in a 3D image read with the device's sampler (nearest or
+ *                                    linear filtering in hardware on GPUs) instead of a buffer
  *   VOLMR_PER_RAY_STEP               each ray has its own step (perspective): stepRay holds, per ray,
  *                                    the brick-local step and the ratio of its length to the lattice
  *                                    step, which scales opacity correction and ray sums
@@ -35,6 +37,12 @@ typedef float real_t;
 #error "define VOLMR_NEAREST, VOLMR_TRILINEAR or VOLMR_CUBIC"
 #endif
 
+#ifdef VOLMR_IMAGE
+#define VOX_PARAM __read_only image3d_t vox
+#else
+#define VOX_PARAM __global const float* vox
+#endif
+
 #define VOXEL(vox, x, y, z) (vox)[(size_t)(x) + (size_t)nx * ((size_t)(y) + (size_t)ny * (size_t)(z))]
 
 #ifdef VOLMR_CUBIC
@@ -50,10 +58,18 @@ static void catmullRom(float t, float* w)
 }
 #endif
 
-static float sampleBrick(__global const float* vox, const int nx, const int ny, const int nz,
+static float sampleBrick(VOX_PARAM, const int nx, const int ny, const int nz,
                          real_t px, real_t py, real_t pz)
 {
+#if defined(VOLMR_IMAGE)
+    /* texel centres at i + 0.5; clamp-to-edge equals clamping the position to [0, n - 1] */
 #ifdef VOLMR_NEAREST
+    const sampler_t smp = CLK_NORMALIZED_COORDS_FALSE | CLK_ADDRESS_CLAMP_TO_EDGE | CLK_FILTER_NEAREST;
+#else
+    const sampler_t smp = CLK_NORMALIZED_COORDS_FALSE | CLK_ADDRESS_CLAMP_TO_EDGE | CLK_FILTER_LINEAR;
+#endif
+    return read_imagef(vox, smp, (float4)((float)(px + (real_t)0.5), (float)(py + (real_t)0.5), (float)(pz + (real_t)0.5), 0.0f)).x;
+#elif defined(VOLMR_NEAREST)
     int ix = clamp((int)floor(px + (real_t)0.5), 0, nx - 1);
     int iy = clamp((int)floor(py + (real_t)0.5), 0, ny - 1);
     int iz = clamp((int)floor(pz + (real_t)0.5), 0, nz - 1);
@@ -119,7 +135,7 @@ static float4 transfer(__global const float* tfValue, __global const float4* tfC
 }
 #endif
 
-__kernel void raycast(__global const float* vox, const int nx, const int ny, const int nz,
+__kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
                       __global const real_t* posBrick, __global const int* count,
 #ifdef VOLMR_PER_RAY_STEP
                       __global const real_t* stepRay,

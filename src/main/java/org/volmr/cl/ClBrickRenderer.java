@@ -10,6 +10,8 @@ import org.jocl.CL;
 import org.jocl.Pointer;
 import org.jocl.Sizeof;
 import org.jocl.cl_command_queue;
+import org.jocl.cl_image_desc;
+import org.jocl.cl_image_format;
 import org.jocl.cl_kernel;
 import org.jocl.cl_mem;
 import org.volmr.render.BrickRays;
@@ -54,29 +56,50 @@ public final class ClBrickRenderer implements AutoCloseable {
   private float[] posF = new float[0];
 
   /**
+   * What a kernel is built for: only these features reach its {@code -D} options.
+   *
    * @param tf resolved transfer-function points (v, r, g, b, a) for DVR; ignored otherwise
    * @param opacityRatio step / unit distance (DVR)
+   * @param ertThreshold early ray termination threshold (DVR)
    * @param sampleLength world length one sample stands for (SUM)
    * @param perRayStep each ray has its own step (perspective cameras)
    * @param isoValue isosurface value (ISO)
    * @param spacing voxel spacing (ISO gradients)
-   * @param useFp64 compute sample positions in double if the device supports it
+   * @param fp64 compute sample positions in double if the device supports it
+   * @param image read voxels through a 3D image and the device's sampler instead of a buffer
    */
-  public ClBrickRenderer(ClContext cl, Projection projection, Interpolation interpolation, double[][] tf,
-      double opacityRatio, double ertThreshold, double sampleLength, boolean perRayStep, double isoValue, double[] spacing,
-      boolean useFp64) {
+  public record Options(Projection projection, Interpolation interpolation, double[][] tf, double opacityRatio,
+      double ertThreshold, double sampleLength, boolean perRayStep, double isoValue, double[] spacing, boolean fp64,
+      boolean image) {}
+
+  private final boolean image;
+
+  public ClBrickRenderer(ClContext cl, Options o) {
     this.cl = cl;
-    this.projection = projection;
-    this.fp64 = useFp64 && cl.supportsFp64();
-    this.opacityRatio = (float) opacityRatio;
-    this.ertThreshold = (float) ertThreshold;
-    this.sampleLength = (float) sampleLength;
-    this.perRayStep = perRayStep;
-    this.isoValue = (float) isoValue;
+    this.projection = o.projection();
+    this.fp64 = o.fp64() && cl.supportsFp64();
+    this.opacityRatio = (float) o.opacityRatio();
+    this.ertThreshold = (float) o.ertThreshold();
+    this.sampleLength = (float) o.sampleLength();
+    this.perRayStep = o.perRayStep();
+    this.isoValue = (float) o.isoValue();
+    double[] spacing = o.spacing();
     this.spacing = new float[] {(float) spacing[0], (float) spacing[1], (float) spacing[2]};
+    this.image = o.image();
+    if (image && !cl.supportsImages()) {
+      throw new IllegalArgumentException("--sampler image: OpenCL device " + cl.deviceName() + " has no image support");
+    }
+    if (image && o.interpolation() == Interpolation.CUBIC) {
+      throw new IllegalArgumentException("--sampler image filters nearest or trilinear only, not cubic");
+    }
+    double[][] tf = o.tf();
+    Interpolation interpolation = o.interpolation();
     StringBuilder opt = new StringBuilder("-cl-std=CL1.2");
     opt.append(" -D ").append(projection.define());
     opt.append(" -D ").append(interpolation.define());
+    if (image) {
+      opt.append(" -D VOLMR_IMAGE");
+    }
     if (fp64) {
       opt.append(" -D VOLMR_FP64");
     }
@@ -140,6 +163,10 @@ public final class ClBrickRenderer implements AutoCloseable {
     if (voxels.length < n) {
       throw new IllegalArgumentException("brick needs " + n + " voxels, got " + voxels.length);
     }
+    if (image) {
+      loadImage(voxels, dims);
+      return;
+    }
     long bytes = Math.max(4, n * 4);
     if (vox == null || voxCapacity < bytes) {
       release(vox);
@@ -147,6 +174,32 @@ public final class ClBrickRenderer implements AutoCloseable {
       voxCapacity = bytes;
     }
     CL.clEnqueueWriteBuffer(queue, vox, CL_TRUE, 0, n * 4, Pointer.to(voxels), 0, null, null);
+    System.arraycopy(dims, 0, voxDims, 0, 3);
+  }
+
+  private void loadImage(float[] voxels, int[] dims) {
+    long[] max = cl.image3dMax();
+    for (int a = 0; a < 3; a++) {
+      if (dims[a] > max[a]) {
+        throw new IllegalArgumentException("brick of " + dims[0] + "x" + dims[1] + "x" + dims[2] + " voxels exceeds the device's 3D image "
+            + "limit " + max[0] + "x" + max[1] + "x" + max[2] + ": import with a smaller --brick or use --sampler buffer");
+      }
+    }
+    if (vox == null || voxDims[0] != dims[0] || voxDims[1] != dims[1] || voxDims[2] != dims[2]) {
+      release(vox);
+      vox = null;
+      cl_image_format format = new cl_image_format();
+      format.image_channel_order = CL.CL_R;
+      format.image_channel_data_type = CL.CL_FLOAT;
+      cl_image_desc desc = new cl_image_desc();
+      desc.image_type = CL.CL_MEM_OBJECT_IMAGE3D;
+      desc.image_width = dims[0];
+      desc.image_height = dims[1];
+      desc.image_depth = dims[2];
+      vox = CL.clCreateImage(cl.context(), CL_MEM_READ_ONLY, format, desc, null, null);
+    }
+    CL.clEnqueueWriteImage(queue, vox, CL_TRUE, new long[] {0, 0, 0}, new long[] {dims[0], dims[1], dims[2]}, 0, 0,
+        Pointer.to(voxels), 0, null, null);
     System.arraycopy(dims, 0, voxDims, 0, 3);
   }
 

@@ -21,6 +21,7 @@ import java.util.Map;
 import org.jocl.CL;
 import org.jocl.CLException;
 import org.jocl.Pointer;
+import org.jocl.Sizeof;
 import org.jocl.cl_command_queue;
 import org.jocl.cl_context;
 import org.jocl.cl_context_properties;
@@ -48,6 +49,8 @@ public final class ClContext implements AutoCloseable {
   private final String platformName;
   private final String deviceName;
   private final boolean fp64;
+  private final boolean images;
+  private final long[] image3dMax;
   private final Map<String, cl_program> programs = new HashMap<>();
   private boolean closed;
 
@@ -57,6 +60,18 @@ public final class ClContext implements AutoCloseable {
     this.platformName = platformString(platform, CL_PLATFORM_NAME);
     this.deviceName = deviceString(device, CL_DEVICE_NAME);
     this.fp64 = deviceString(device, CL_DEVICE_EXTENSIONS).contains("cl_khr_fp64");
+    int[] img = new int[1];
+    CL.clGetDeviceInfo(device, CL.CL_DEVICE_IMAGE_SUPPORT, Sizeof.cl_int, Pointer.to(img), null);
+    this.images = img[0] != 0;
+    this.image3dMax = new long[3];
+    if (images) {
+      int[] params = {CL.CL_DEVICE_IMAGE3D_MAX_WIDTH, CL.CL_DEVICE_IMAGE3D_MAX_HEIGHT, CL.CL_DEVICE_IMAGE3D_MAX_DEPTH};
+      for (int a = 0; a < 3; a++) {
+        long[] v = new long[1];
+        CL.clGetDeviceInfo(device, params[a], Sizeof.size_t, Pointer.to(v), null);
+        image3dMax[a] = v[0];
+      }
+    }
     cl_context_properties props = new cl_context_properties();
     props.addProperty(CL_CONTEXT_PLATFORM, platform);
     this.context = CL.clCreateContext(props, 1, new cl_device_id[] {device}, null, null, null);
@@ -235,6 +250,16 @@ public final class ClContext implements AutoCloseable {
   /** Whether the device supports double precision ({@code cl_khr_fp64}). */
   public boolean supportsFp64() {
     return fp64;
+  }
+
+  /** Whether the device supports images (and so hardware sampling). */
+  public boolean supportsImages() {
+    return images;
+  }
+
+  /** Largest 3D image per axis (0 without image support). */
+  public long[] image3dMax() {
+    return image3dMax.clone();
   }
 
   /** A new command queue; the caller releases it. */

@@ -53,6 +53,10 @@ final class SceneOptions {
   @Option(names = "--slice", description = "slice: plane offset from the centre along the view, world units (default: 0)")
   Double slice;
 
+  @Option(names = "--sampler", description = "buffer (filtering in the kernel, exact) or image (OpenCL 3D image and the device's "
+      + "sampler: hardware filtering on GPUs) (default: buffer)")
+  String sampler;
+
   @Option(names = "--algorithm", description = "raycast (samples on each ray) or planecut (samples on view-aligned planes) (default: raycast)")
   String algorithm;
 
@@ -131,6 +135,9 @@ final class SceneOptions {
     }
     if (zoom != null) {
       s.zoom = zoom;
+    }
+    if (sampler != null) {
+      s.sampler = sampler;
     }
     if (algorithm != null) {
       s.algorithm = algorithm;

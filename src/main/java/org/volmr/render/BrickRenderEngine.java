@@ -59,9 +59,9 @@ public final class BrickRenderEngine implements AutoCloseable {
       tf = scene.transferPoints(meta, 0);
       ratio = scene.step / t.unitDistance;
     }
-    this.renderer = new ClBrickRenderer(cl, projection, scene.interpolationMode(), tf, ratio, scene.ertThreshold,
-        scene.worldStep(meta), scene.cameraKind() == org.volmr.scene.Camera.Kind.PERSPECTIVE, scene.isoValue(meta, 0),
-        meta.spacing, fp64);
+    this.renderer = new ClBrickRenderer(cl, new ClBrickRenderer.Options(projection, scene.interpolationMode(), tf, ratio,
+        scene.ertThreshold, scene.worldStep(meta), scene.cameraKind() == org.volmr.scene.Camera.Kind.PERSPECTIVE,
+        scene.isoValue(meta, 0), meta.spacing, fp64, scene.imageSampler()));
     if (projection == Projection.ISO) {
       rays.trackPrevious(Scene.boxLo(meta), Scene.boxHi(meta));
     }

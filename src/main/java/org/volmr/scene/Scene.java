@@ -48,6 +48,8 @@ public final class Scene {
   public Double iso;
   /** Slice projection: offset of the slice plane from the centre along the view direction, world units. */
   public double slice;
+  /** {@code buffer} (filtering in the kernel, exact) or {@code image} (3D image and the device's sampler). */
+  public String sampler = "buffer";
   /** {@code raycast} (samples on each ray's lattice) or {@code planecut} (samples on view-aligned planes). */
   public String algorithm = "raycast";
   /** DVR: a ray segment stops once its accumulated opacity reaches this (1 disables early termination). */
@@ -118,6 +120,22 @@ public final class Scene {
     return iso != null ? iso : 0.5 * (meta.valueRange[0] + meta.valueRange[1]);
   }
 
+  /** Whether voxels are read through OpenCL images and the device's sampler. */
+  @JsonIgnore
+  public boolean imageSampler() {
+    switch (sampler == null ? "" : sampler) {
+      case "buffer":
+        return false;
+      case "image":
+        if (interpolationMode() == Interpolation.CUBIC) {
+          throw new IllegalArgumentException("sampler image filters nearest or trilinear only, not cubic");
+        }
+        return true;
+      default:
+        throw new IllegalArgumentException("unknown sampler '" + sampler + "': expected buffer or image");
+    }
+  }
+
   /** Far clipping depth (infinite when unset). */
   @JsonIgnore
   public double farDepth() {
@@ -155,6 +173,7 @@ public final class Scene {
     }
     Camera.Kind kind = cameraKind();
     planeCutting();
+    imageSampler();
     if (kind == Camera.Kind.PERSPECTIVE && !(fov > 0 && fov < 180)) {
       throw new IllegalArgumentException("fov must lie in (0, 180) degrees, got " + fov);
     }

@@ -338,6 +338,39 @@ class KernelVsReferenceTest {
     }
   }
 
+  /**
+   * Voxels read through an OpenCL 3D image and the device's sampler. Stated bound: trilinear within
+   * 4e-3 of the value range (GPUs interpolate with 8-bit fixed-point weights; PoCL in float comes far
+   * closer); nearest equal except where a sample lies within float rounding of a voxel boundary (the
+   * sampler takes float coordinates), at most 0.5 % of pixels.
+   */
+  @Test
+  void imageSamplerWithinItsBound() throws Exception {
+    ClContext cl = ClContext.shared("", "auto");
+    org.junit.jupiter.api.Assumptions.assumeTrue(cl.supportsImages(), "device " + cl + " has no image support");
+    for (int i = 0; i < 4; i++) {
+      for (String interp : new String[] {"trilinear", "nearest"}) {
+        Case c = randomCase(1800 + i + ("nearest".equals(interp) ? 50 : 0), i % 2 == 0 ? "mip" : "dvr", interp);
+        c.scene.sampler = "image";
+        float[] ref = new ReferenceRenderer(c.volume, c.meta, c.scene).render(0);
+        float[] img = InProcessRender.render(new Configuration(), c.dir, c.scene, 0, c.tile);
+        double scale = "dvr".equals(c.scene.projection) ? 1 : c.meta.valueRange[1] - c.meta.valueRange[0];
+        if ("trilinear".equals(interp)) {
+          double err = Images.maxAbsDiff(ref, img);
+          assertTrue(err <= 4e-3 * scale, "case " + i + ": image sampler error " + err + " > " + 4e-3 * scale);
+        } else {
+          int off = 0;
+          for (int p = 0; p < ref.length; p++) {
+            if (Math.abs(ref[p] - img[p]) > 1e-5 * scale) {
+              off++;
+            }
+          }
+          assertTrue(off <= ref.length / 200, "case " + i + ": " + off + " of " + ref.length + " values differ");
+        }
+      }
+    }
+  }
+
   @Test
   void dvrWithinBound() throws Exception {
     for (int i = 0; i < CASES; i++) {
