@@ -95,6 +95,9 @@ final class SceneOptions {
   @Option(names = "--scale", paramLabel = "S", description = "2D scale: render at 1/S resolution and scale up (default: 1)")
   Double scale;
 
+  @Option(names = "--outputs", paramLabel = "LIST", description = "files per frame: any of png,pfm,depth (default: all that apply)")
+  String outputs;
+
   @Option(names = "--png16", description = "write 16-bit PNGs (default: 8-bit)")
   Boolean png16;
 
@@ -199,6 +202,12 @@ final class SceneOptions {
     }
     if (scale != null) {
       s.scale = scale;
+    }
+    if (outputs != null) {
+      s.outputs = new java.util.ArrayList<>();
+      for (String o : outputs.split(",")) {
+        s.outputs.add(o.trim());
+      }
     }
     if (png16 != null && png16) {
       s.pngBits = 16;

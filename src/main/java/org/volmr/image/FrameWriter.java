@@ -59,23 +59,27 @@ public final class FrameWriter {
     int px = w * h;
     int fc = Compositing.finishedChannels(projection);
     float[] finished = Resample.bilinear(Compositing.finish(projection, raw, rw * rh, scene, meta), rw, rh, fc, w, h);
-    if (projection == Projection.ISO) {
+    if (projection == Projection.ISO && scene.wants("depth")) {
       try (Stream s = new Stream(new Path(dir, stem + "-depth.pfm"))) {
         ImageWriters.writePfm(s.out, Resample.bilinear(Compositing.depth(raw, rw * rh), rw, rh, 1, w, h), w, h, 1);
         s.commit();
       }
     }
-    float[] alpha = scene.transparent ? Resample.bilinear(Compositing.alpha(projection, raw, rw * rh), rw, rh, 1, w, h) : null;
-    if (projection == Projection.DVR && alpha != null) {
-      raw = Resample.bilinear(raw, rw, rh, 4, w, h);
+    if (scene.wants("png")) {
+      float[] alpha = scene.transparent ? Resample.bilinear(Compositing.alpha(projection, raw, rw * rh), rw, rh, 1, w, h) : null;
+      if (projection == Projection.DVR && alpha != null) {
+        raw = Resample.bilinear(raw, rw, rh, 4, w, h);
+      }
+      try (Stream s = new Stream(new Path(dir, stem + ".png"))) {
+        ImageWriters.writePng(s.out, pngValues(raw, finished, alpha, px), projection.finishedChannels(), alpha, w, h, scene.pngBits);
+        s.commit();
+      }
     }
-    try (Stream s = new Stream(new Path(dir, stem + ".png"))) {
-      ImageWriters.writePng(s.out, pngValues(raw, finished, alpha, px), projection.finishedChannels(), alpha, w, h, scene.pngBits);
-      s.commit();
-    }
-    try (Stream s = new Stream(new Path(dir, stem + ".pfm"))) {
-      ImageWriters.writePfm(s.out, finished, w, h, Compositing.finishedChannels(projection));
-      s.commit();
+    if (scene.wants("pfm")) {
+      try (Stream s = new Stream(new Path(dir, stem + ".pfm"))) {
+        ImageWriters.writePfm(s.out, finished, w, h, Compositing.finishedChannels(projection));
+        s.commit();
+      }
     }
   }
 

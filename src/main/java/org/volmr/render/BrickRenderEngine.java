@@ -172,19 +172,21 @@ public final class BrickRenderEngine implements AutoCloseable {
   }
 
   /**
-   * Isosurfaces read one sample before each brick and central differences one voxel around each
-   * hit, through the ghost voxels: they need a ghost width of 2 and steps of at most one voxel.
+   * Ghost voxels a scene needs: 1 for nearest and trilinear, 2 for cubic; isosurfaces read one
+   * sample before each brick and central differences one voxel around each hit, so one more (and
+   * steps of at most one voxel).
    */
   public static void checkGhost(Scene scene, VolumeMeta meta) {
-    if (scene.interpolationMode() == org.volmr.scene.Interpolation.CUBIC && meta.ghost < 2) {
-      throw new IllegalArgumentException("--interpolation cubic needs bricks with 2 ghost voxels, this volume has "
-          + meta.ghost + ": import it again with --ghost 2");
+    boolean cubic = scene.interpolationMode() == org.volmr.scene.Interpolation.CUBIC;
+    boolean iso = scene.projectionMode() == Projection.ISO;
+    // a sample reads 1 voxel beyond its position (2 for cubic); isosurfaces also read one step and one voxel further
+    int need = (cubic ? 2 : 1) + (iso ? 1 : 0);
+    if (meta.ghost < need) {
+      throw new IllegalArgumentException((iso ? "--projection iso" : "") + (iso && cubic ? " with " : "")
+          + (cubic ? "--interpolation cubic" : "") + " needs bricks with " + need + " ghost voxels, this volume has "
+          + meta.ghost + ": import it again with --ghost " + need);
     }
-    if (scene.projectionMode() == Projection.ISO) {
-      if (meta.ghost < 2) {
-        throw new IllegalArgumentException("--projection iso needs bricks with 2 ghost voxels, this volume has "
-            + meta.ghost + ": import it again with --ghost 2");
-      }
+    if (iso) {
       if (scene.step > 1) {
         throw new IllegalArgumentException("--projection iso needs --step <= 1 voxel (ghost voxels cover one step), got "
             + scene.step);

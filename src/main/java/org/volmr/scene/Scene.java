@@ -82,6 +82,14 @@ public final class Scene {
     public double[] to;
   }
 
+  /** Files written per frame, any of {@code png}, {@code pfm}, {@code depth} (isosurfaces only); nothing else is computed. */
+  public java.util.List<String> outputs = new java.util.ArrayList<>(java.util.List.of("png", "pfm", "depth"));
+
+  /** Whether the frame file kind ({@code png}, {@code pfm}, {@code depth}) is wanted. */
+  public boolean wants(String output) {
+    return outputs.contains(output);
+  }
+
   /** PNG bits per channel: 8 or 16. */
   public int pngBits = 8;
   /** PNG with an alpha channel (DVR opacity, or coverage), DVR colour not composited over the background. */
@@ -232,6 +240,17 @@ public final class Scene {
         throw new IllegalArgumentException("sweep.from and sweep.to must hold " + n + " number" + (n == 1 ? "" : "s")
             + " for " + sweep.parameter);
       }
+    }
+    if (outputs == null || outputs.isEmpty()) {
+      throw new IllegalArgumentException("outputs must name at least one of png, pfm, depth");
+    }
+    for (String o : outputs) {
+      if (!"png".equals(o) && !"pfm".equals(o) && !"depth".equals(o)) {
+        throw new IllegalArgumentException("outputs holds '" + o + "': expected png, pfm or depth");
+      }
+    }
+    if (outputs.size() == 1 && "depth".equals(outputs.get(0)) && p != Projection.ISO) {
+      throw new IllegalArgumentException("outputs asks only for depth, which only --projection iso writes");
     }
     if (pngBits != 8 && pngBits != 16) {
       throw new IllegalArgumentException("pngBits must be 8 or 16, got " + pngBits);

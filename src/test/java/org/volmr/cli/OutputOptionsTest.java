@@ -145,4 +145,27 @@ class OutputOptionsTest {
       assertEquals(up[p], big.data[p], 1e-3, "pixel " + p + " is the 20x18 render scaled up");
     }
   }
+
+  @Test
+  void onlyTheRequestedOutputsAreWritten() throws Exception {
+    Path out = render("pfm-only", "--projection", "iso", "--iso", "30000", "--view", "+z", "--outputs", "pfm");
+    try (java.util.stream.Stream<Path> files = Files.list(out)) {
+      assertEquals(java.util.Set.of("frame-00000.pfm", "_SUCCESS"),
+          files.map(f -> f.getFileName().toString()).filter(n -> !n.startsWith(".")).collect(java.util.stream.Collectors.toSet()));
+    }
+    CliRunner.Result bad = CliRunner.run(conf, "render", vol, "--outputs", "png,gif", "--out", tmp.resolve("gif").toString());
+    assertEquals(2, bad.exit);
+    assertTrue(bad.errLines().get(0).contains("gif"), bad.describe());
+  }
+
+  @Test
+  void tooFewGhostVoxelsFailNamingTheGhostWidthNeeded() throws Exception {
+    // this volume has 2 ghost voxels: enough for cubic or for isosurfaces, not for both
+    CliRunner.Result r = CliRunner.run(conf, "render", vol, "--projection", "iso", "--interpolation", "cubic", "--out",
+        tmp.resolve("ghost").toString());
+    assertEquals(2, r.exit, r.describe());
+    assertEquals(1, r.errLines().size(), r.describe());
+    assertTrue(r.errLines().get(0).contains("--ghost 3"), r.describe());
+    assertTrue(!Files.exists(tmp.resolve("ghost")), "no output directory");
+  }
 }

@@ -306,4 +306,73 @@ class FrameGeometryTest {
     assertTrue(assertPartition(go, m, far, "missing ray").isEmpty());
     assertFalse(go.range(far, Scene.boxLo(m), Scene.boxHi(m), out));
   }
+
+  /**
+   * Perspective rays from the eye (outside the volume, inside it) aimed exactly at brick corners,
+   * edge midpoints and face centres, for ray casting and plane cutting: the bricks' ranges tile the
+   * volume's range along every ray, no gap, no overlap.
+   */
+  @Test
+  void perspectiveRaysThroughCornersEdgesAndFacesPartitionExactly() {
+    SplittableRandom r = new SplittableRandom(77);
+    int rays = 0;
+    for (VolumeMeta m : grids(r)) {
+      double[] lo = Scene.boxLo(m);
+      double[] hi = Scene.boxHi(m);
+      for (int e = 0; e < 4; e++) {
+        double[] eye = new double[3];
+        for (int a = 0; a < 3; a++) {
+          double ext = hi[a] - lo[a];
+          eye[a] = e % 2 == 0 ? lo[a] - (0.5 + r.nextDouble()) * ext : lo[a] + r.nextDouble() * ext;
+        }
+        double[] target = {0.5 * (lo[0] + hi[0]) + 0.01, 0.5 * (lo[1] + hi[1]) + 0.02, 0.5 * (lo[2] + hi[2]) + 0.03};
+        Camera cam = Camera.lookAt(Camera.Kind.PERSPECTIVE, eye, target, new double[] {0.1, 0.2, 1}, 60, lo, hi, 8, 8, 1);
+        FrameGeometry g = new FrameGeometry(cam, m, 0.3 * m.minSpacing(), e >= 2, 0, Double.POSITIVE_INFINITY);
+        for (int i = 0; i < 30; i++) {
+          BrickInfo b = m.bricks.get(r.nextInt(m.bricks.size()));
+          double[] bl = FrameGeometry.ownedLo(b, m.spacing);
+          double[] bh = FrameGeometry.ownedHi(b, m.spacing);
+          double[] p = new double[3];
+          int kind = i % 3; // 0 corner, 1 edge midpoint, 2 face centre
+          for (int a = 0; a < 3; a++) {
+            boolean mid = kind == 1 ? a == 0 : kind == 2 && a != 2;
+            p[a] = mid ? 0.5 * (bl[a] + bh[a]) : (r.nextBoolean() ? bl[a] : bh[a]);
+          }
+          double[] d = {p[0] - eye[0], p[1] - eye[1], p[2] - eye[2]};
+          double n = Math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+          for (int a = 0; a < 3; a++) {
+            d[a] /= n;
+          }
+          double cos = d[0] * cam.dir()[0] + d[1] * cam.dir()[1] + d[2] * cam.dir()[2];
+          if (cos <= 0) {
+            continue; // behind the eye: no samples at all
+          }
+          long[] whole = new long[2];
+          boolean any = g.range(eye, d, lo, hi, whole);
+          List<long[]> parts = new ArrayList<>();
+          long[] rg = new long[2];
+          for (BrickInfo q : m.bricks) {
+            if (g.range(eye, d, FrameGeometry.ownedLo(q, m.spacing), FrameGeometry.ownedHi(q, m.spacing), rg)) {
+              parts.add(new long[] {rg[0], rg[1], q.index});
+            }
+          }
+          parts.sort(Comparator.comparingLong(x -> x[0]));
+          String what = "eye " + java.util.Arrays.toString(eye) + " towards " + java.util.Arrays.toString(p) + (e >= 2 ? " planecut" : "");
+          if (!any) {
+            assertTrue(parts.isEmpty(), what + ": bricks take samples the volume does not have");
+            continue;
+          }
+          long expect = whole[0];
+          for (long[] q : parts) {
+            assertEquals(expect, q[0], what + ": brick " + q[2] + " starts where the previous one ended");
+            expect = q[1];
+          }
+          assertEquals(whole[1], expect, what + ": the bricks' samples end where the volume's do");
+          assertTrue(whole[0] >= (long) Math.ceil(-g.t0() / g.dt()), what + ": no sample behind the eye");
+          rays++;
+        }
+      }
+    }
+    assertTrue(rays > 1000, "rays checked: " + rays);
+  }
 }
