@@ -64,6 +64,23 @@ final class Args {
     return d;
   }
 
+  /** {@code LO,HI} finite numbers. */
+  static double[] pair(String s, String option) {
+    String[] p = s.split(",");
+    try {
+      if (p.length == 2) {
+        double lo = Double.parseDouble(p[0].trim());
+        double hi = Double.parseDouble(p[1].trim());
+        if (Double.isFinite(lo) && Double.isFinite(hi)) {
+          return new double[] {lo, hi};
+        }
+      }
+    } catch (NumberFormatException e) {
+      // reported below
+    }
+    throw new IllegalArgumentException(option + " must be LO,HI numbers, got '" + s + "'");
+  }
+
   /** {@code WxH} positive integers. */
   static int[] size(String s) {
     String[] p = s.toLowerCase(java.util.Locale.ROOT).split("x");

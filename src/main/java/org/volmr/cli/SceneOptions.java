@@ -194,11 +194,12 @@ final class SceneOptions {
       s.sweep = parseSweep(sweep);
     }
     if (window != null) {
-      String[] w = window.split(",");
-      if (w.length != 2) {
-        throw new IllegalArgumentException("--window must be LO,HI, got '" + window + "'");
+      if (Projection.parse(s.projection) != Projection.DVR) {
+        warn("--window", s.projection);
+      } else {
+        double[] w = Args.pair(window, "--window");
+        s.window = w;
       }
-      s.window = new double[] {Double.parseDouble(w[0].trim()), Double.parseDouble(w[1].trim())};
     }
     if (scale != null) {
       s.scale = scale;
