@@ -1,61 +1,21 @@
 package org.volmr.cli;
 
-/** Parsing of the small value formats the commands take. */
+/** Parsing of the small value formats the commands take; errors name the option and the text. */
 final class Args {
   private Args() {}
 
-  /** {@code X,Y,Z} positive integers. */
-  static int[] dims(String s, String option) {
+  /** {@code n} comma-separated finite numbers. */
+  private static double[] numbers(String s, String option, int n, String form) {
     String[] p = s.split(",");
-    if (p.length != 3) {
-      throw new IllegalArgumentException(option + " must be X,Y,Z, got '" + s + "'");
+    if (p.length != n) {
+      throw new IllegalArgumentException(option + " must be " + form + ", got '" + s + "'");
     }
-    int[] d = new int[3];
-    for (int i = 0; i < 3; i++) {
-      try {
-        d[i] = Integer.parseInt(p[i].trim());
-      } catch (NumberFormatException e) {
-        throw new IllegalArgumentException(option + " must be X,Y,Z integers, got '" + s + "'");
-      }
-      if (d[i] < 1) {
-        throw new IllegalArgumentException(option + " components must be >= 1, got '" + s + "'");
-      }
-    }
-    return d;
-  }
-
-  /** {@code X,Y,Z} positive finite numbers. */
-  static double[] spacing(String s, String option) {
-    String[] p = s.split(",");
-    if (p.length != 3) {
-      throw new IllegalArgumentException(option + " must be X,Y,Z, got '" + s + "'");
-    }
-    double[] d = new double[3];
-    for (int i = 0; i < 3; i++) {
+    double[] d = new double[n];
+    for (int i = 0; i < n; i++) {
       try {
         d[i] = Double.parseDouble(p[i].trim());
       } catch (NumberFormatException e) {
-        throw new IllegalArgumentException(option + " must be X,Y,Z numbers, got '" + s + "'");
-      }
-      if (!(d[i] > 0) || !Double.isFinite(d[i])) {
-        throw new IllegalArgumentException(option + " components must be positive, got '" + s + "'");
-      }
-    }
-    return d;
-  }
-
-  /** {@code X,Y,Z} finite numbers. */
-  static double[] point(String s, String option) {
-    String[] p = s.split(",");
-    if (p.length != 3) {
-      throw new IllegalArgumentException(option + " must be X,Y,Z, got '" + s + "'");
-    }
-    double[] d = new double[3];
-    for (int i = 0; i < 3; i++) {
-      try {
-        d[i] = Double.parseDouble(p[i].trim());
-      } catch (NumberFormatException e) {
-        throw new IllegalArgumentException(option + " must be X,Y,Z numbers, got '" + s + "'");
+        throw new IllegalArgumentException(option + " must be " + form + " numbers, got '" + s + "'");
       }
       if (!Double.isFinite(d[i])) {
         throw new IllegalArgumentException(option + " components must be finite, got '" + s + "'");
@@ -64,21 +24,38 @@ final class Args {
     return d;
   }
 
+  /** {@code X,Y,Z} positive integers. */
+  static int[] dims(String s, String option) {
+    double[] d = numbers(s, option, 3, "X,Y,Z");
+    int[] out = new int[3];
+    for (int i = 0; i < 3; i++) {
+      if (d[i] != Math.rint(d[i]) || d[i] < 1 || d[i] > Integer.MAX_VALUE) {
+        throw new IllegalArgumentException(option + " components must be integers >= 1, got '" + s + "'");
+      }
+      out[i] = (int) d[i];
+    }
+    return out;
+  }
+
+  /** {@code X,Y,Z} positive finite numbers. */
+  static double[] spacing(String s, String option) {
+    double[] d = numbers(s, option, 3, "X,Y,Z");
+    for (double v : d) {
+      if (!(v > 0)) {
+        throw new IllegalArgumentException(option + " components must be positive, got '" + s + "'");
+      }
+    }
+    return d;
+  }
+
+  /** {@code X,Y,Z} finite numbers. */
+  static double[] point(String s, String option) {
+    return numbers(s, option, 3, "X,Y,Z");
+  }
+
   /** {@code LO,HI} finite numbers. */
   static double[] pair(String s, String option) {
-    String[] p = s.split(",");
-    try {
-      if (p.length == 2) {
-        double lo = Double.parseDouble(p[0].trim());
-        double hi = Double.parseDouble(p[1].trim());
-        if (Double.isFinite(lo) && Double.isFinite(hi)) {
-          return new double[] {lo, hi};
-        }
-      }
-    } catch (NumberFormatException e) {
-      // reported below
-    }
-    throw new IllegalArgumentException(option + " must be LO,HI numbers, got '" + s + "'");
+    return numbers(s, option, 2, "LO,HI");
   }
 
   /** {@code WxH} positive integers. */
