@@ -4,6 +4,8 @@ package org.volmr.mapreduce;
 public enum RenderCounters {
   /** Brick records read from the bricks file (once per brick per job, whatever the frame count). */
   BRICKS_READ,
+  /** (brick, frame) pairs skipped because the brick cannot change that frame (culling). */
+  BRICK_FRAMES_CULLED,
   /** (brick, frame) records handed to mappers. */
   BRICK_FRAMES,
   /** Bricks uploaded to the OpenCL device. */

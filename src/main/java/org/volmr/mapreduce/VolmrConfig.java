@@ -11,6 +11,8 @@ public enum VolmrConfig {
       "Edge of the square screen tiles fragments are cut on (pixels); one reduce group per (frame, tile)."),
   BRICKS_PER_SPLIT("volmr.input.bricks-per-split", "0",
       "Bricks per input split; 0 groups the bricks whose records start in the same file block."),
+  CULL("volmr.input.cull.enabled", "true",
+      "Skip bricks that cannot change a frame: off-screen, fully transparent (DVR), below the iso value, missed by the slice."),
   VERIFY_CHECKSUMS("volmr.input.verify-checksums.enabled", "true",
       "Check each brick's CRC32C against volume.json when it is read; a mismatch fails the job naming the brick."),
   CL_PLATFORM("volmr.cl.platform", "",

@@ -44,11 +44,35 @@ public final class VolumeInputFormat extends SequenceFileInputFormat<SubVolumeKe
     Configuration conf = job.getConfiguration();
     Path dir = getVolumeDir(conf);
     VolumeMeta meta = VolumeMeta.read(conf, dir);
-    return splits(conf, dir, meta, VolmrConfig.BRICKS_PER_SPLIT.getInt(conf));
+    java.util.Set<Integer> needed = null;
+    if (VolmrConfig.CULL.getBoolean(conf) && !VolmrConfig.SCENE.get(conf).isEmpty()) {
+      needed = neededBricks(meta, RenderJob.getScene(conf));
+    }
+    return splits(conf, dir, meta, VolmrConfig.BRICKS_PER_SPLIT.getInt(conf), needed);
+  }
+
+  /** Bricks some frame of the scene needs (see {@link org.volmr.render.BrickCulling}). */
+  static java.util.Set<Integer> neededBricks(VolumeMeta meta, org.volmr.scene.Scene scene) {
+    java.util.Set<Integer> needed = new java.util.HashSet<>();
+    for (int f = 0; f < scene.frames; f++) {
+      org.volmr.render.FrameGeometry g = new org.volmr.render.FrameGeometry(scene, f, meta);
+      for (BrickInfo b : meta.bricks) {
+        if (!needed.contains(b.index) && org.volmr.render.BrickCulling.needed(scene, meta, b, g, f)) {
+          needed.add(b.index);
+        }
+      }
+    }
+    return needed;
   }
 
   /** The splits for a volume: {@code perSplit} bricks each, or grouped by file block when 0. */
   static List<InputSplit> splits(Configuration conf, Path dir, VolumeMeta meta, int perSplit) throws IOException {
+    return splits(conf, dir, meta, perSplit, null);
+  }
+
+  /** As above, keeping only the bricks in {@code needed} (all when null). */
+  static List<InputSplit> splits(Configuration conf, Path dir, VolumeMeta meta, int perSplit, java.util.Set<Integer> needed)
+      throws IOException {
     if (perSplit < 0) {
       throw new IllegalArgumentException(VolmrConfig.BRICKS_PER_SPLIT.key() + " must be >= 0, got " + perSplit);
     }
@@ -71,6 +95,9 @@ public final class VolumeInputFormat extends SequenceFileInputFormat<SubVolumeKe
     List<Integer> group = new ArrayList<>();
     long groupBlock = -1;
     for (BrickInfo b : meta.bricks) {
+      if (needed != null && !needed.contains(b.index)) {
+        continue;
+      }
       long blk = b.offset / blockSize;
       boolean full = perSplit > 0 ? group.size() == perSplit : (!group.isEmpty() && blk != groupBlock);
       if (full) {

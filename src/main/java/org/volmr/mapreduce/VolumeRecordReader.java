@@ -8,6 +8,7 @@ import org.apache.hadoop.io.SequenceFile;
 import org.apache.hadoop.mapreduce.InputSplit;
 import org.apache.hadoop.mapreduce.RecordReader;
 import org.apache.hadoop.mapreduce.TaskAttemptContext;
+import org.volmr.render.BrickCulling;
 import org.volmr.render.BrickRays;
 import org.volmr.render.FrameGeometry;
 import org.volmr.scene.Scene;
@@ -29,6 +30,7 @@ public final class VolumeRecordReader extends RecordReader<SubVolumeKey, SubVolu
   private FrameGeometry[] frames;
   private int[] bricks;
   private boolean verify;
+  private boolean cull;
   private TaskAttemptContext context;
   private final IntWritable fileKey = new IntWritable();
   private final SubVolumeKey key = new SubVolumeKey();
@@ -50,6 +52,7 @@ public final class VolumeRecordReader extends RecordReader<SubVolumeKey, SubVolu
     this.meta = VolumeMeta.read(conf, VolumeInputFormat.getVolumeDir(conf));
     this.scene = RenderJob.getScene(conf);
     this.verify = VolmrConfig.VERIFY_CHECKSUMS.getBoolean(conf);
+    this.cull = VolmrConfig.CULL.getBoolean(conf);
     this.frames = new FrameGeometry[scene.frames];
     for (int f = 0; f < frames.length; f++) {
       frames[f] = new FrameGeometry(scene, f, meta);
@@ -59,17 +62,31 @@ public final class VolumeRecordReader extends RecordReader<SubVolumeKey, SubVolu
 
   @Override
   public boolean nextKeyValue() throws IOException {
-    if (brickPos >= 0 && frame + 1 < frames.length) {
-      frame++;
-    } else {
-      brickPos++;
-      if (brickPos >= bricks.length) {
-        return false;
+    BrickInfo b;
+    while (true) {
+      if (brickPos >= 0 && frame + 1 < frames.length) {
+        frame++;
+      } else {
+        brickPos++;
+        if (brickPos >= bricks.length) {
+          return false;
+        }
+        frame = 0;
+        b = meta.bricks.get(bricks[brickPos]);
+        if (cull && !neededInAnyFrame(b)) {
+          // getSplits already leaves out bricks no frame needs; this covers splits made without a scene
+          context.getCounter(RenderCounters.BRICK_FRAMES_CULLED).increment(frames.length);
+          frame = frames.length - 1;
+          continue;
+        }
+        readBrick(bricks[brickPos]);
       }
-      readBrick(bricks[brickPos]);
-      frame = 0;
+      b = meta.bricks.get(bricks[brickPos]);
+      if (!cull || BrickCulling.needed(scene, meta, b, frames[frame], frame)) {
+        break;
+      }
+      context.getCounter(RenderCounters.BRICK_FRAMES_CULLED).increment(1);
     }
-    BrickInfo b = meta.bricks.get(bricks[brickPos]);
     FrameGeometry g = frames[frame];
     int[] fp = BrickRays.footprint(g.camera(), FrameGeometry.ownedLo(b, meta.spacing), FrameGeometry.ownedHi(b, meta.spacing));
     key.set(frame, b.index, b.origin, b.size, b.storedOrigin, fp, g, scene.interpolationMode(), scene.zoom, scene.scale,
@@ -77,6 +94,15 @@ public final class VolumeRecordReader extends RecordReader<SubVolumeKey, SubVolu
     emitted++;
     context.getCounter(RenderCounters.BRICK_FRAMES).increment(1);
     return true;
+  }
+
+  private boolean neededInAnyFrame(BrickInfo b) {
+    for (int f = 0; f < frames.length; f++) {
+      if (BrickCulling.needed(scene, meta, b, frames[f], f)) {
+        return true;
+      }
+    }
+    return false;
   }
 
   private void readBrick(int index) throws IOException {
@@ -117,7 +143,8 @@ public final class VolumeRecordReader extends RecordReader<SubVolumeKey, SubVolu
   @Override
   public float getProgress() {
     long total = (long) bricks.length * frames.length;
-    return total == 0 ? 1f : Math.min(1f, emitted / (float) total);
+    long done = brickPos < 0 ? 0 : (long) brickPos * frames.length + frame + 1;
+    return total == 0 ? 1f : Math.min(1f, done / (float) total);
   }
 
   @Override

@@ -72,10 +72,11 @@ class BatchFramesTest {
       String suffix) throws Exception {
     Job[] job = new Job[1];
     List<PfmReader> frames = run(sweep, job, suffix);
-    assertEquals(meta.bricks.size(), job[0].getCounters().findCounter(RenderCounters.BRICKS_READ).getValue(),
-        "each brick read once for all frames");
-    assertEquals((long) meta.bricks.size() * sweep.frames,
-        job[0].getCounters().findCounter(RenderCounters.BRICK_FRAMES).getValue());
+    int needed = VolumeInputFormat.neededBricks(meta, sweep).size();
+    assertEquals(needed, job[0].getCounters().findCounter(RenderCounters.BRICKS_READ).getValue(),
+        "each brick some frame needs read once for all frames");
+    assertEquals((long) needed * sweep.frames, job[0].getCounters().findCounter(RenderCounters.BRICK_FRAMES).getValue()
+        + job[0].getCounters().findCounter(RenderCounters.BRICK_FRAMES_CULLED).getValue(), "every (brick, frame) rendered or culled");
     for (int f = 0; f < sweep.frames; f++) {
       Scene one = Scene.fromJson(sweep.toJson());
       one.sweep = null;
@@ -139,7 +140,7 @@ class BatchFramesTest {
     s.keyframes.add(b);
     Job[] job = new Job[1];
     List<PfmReader> frames = run(s, job, "");
-    assertEquals(meta.bricks.size(), job[0].getCounters().findCounter(RenderCounters.BRICKS_READ).getValue());
+    assertEquals(VolumeInputFormat.neededBricks(meta, s).size(), job[0].getCounters().findCounter(RenderCounters.BRICKS_READ).getValue());
     double[][] eyes = {a.eye, {10, 30, 10}, b.eye};
     double[][] centers = {a.center, {17, 15, 11}, b.center};
     for (int f = 0; f < 3; f++) {

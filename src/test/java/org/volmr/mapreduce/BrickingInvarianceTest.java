@@ -129,7 +129,7 @@ class BrickingInvarianceTest {
       // the settings took effect: every brick read once, in one split each or all in one (a 2.9 MB
       // file lies in one block of the local file system)
       long bricks = job.getCounters().findCounter(RenderCounters.BRICKS_READ).getValue();
-      assertEquals(metas[c[0]].bricks.size(), bricks, name + ": bricks read");
+      assertEquals(VolumeInputFormat.neededBricks(metas[c[0]], s).size(), bricks, name + ": bricks read (all the scene needs)");
       Job probe = Job.getInstance(job.getConfiguration());
       assertEquals(c[3] == 1 ? bricks : 1, new VolumeInputFormat().getSplits(probe).size(), name + ": input splits");
       PfmReader img = CliRunner.readPfm(out.resolve(FrameWriter.stem(0) + ".pfm"));
