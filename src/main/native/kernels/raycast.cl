@@ -58,6 +58,16 @@ static void catmullRom(float t, float* w)
 }
 #endif
 
+#if defined(VOLMR_TRILINEAR) && !defined(VOLMR_IMAGE)
+/* Linear interpolation that cannot overflow: mix(a, b, t) = a + (b - a) * t overflows to Inf (and
+   Inf * 0 to NaN) once b - a exceeds FLT_MAX, e.g. for neighbours -3e38 and 3e38. Each product
+   here is at most max(|a|, |b|); the clamp keeps the rounded sum inside [min(a, b), max(a, b)]. */
+static float lerpSafe(float a, float b, float t)
+{
+    return clamp((1.0f - t) * a + t * b, fmin(a, b), fmax(a, b));
+}
+#endif
+
 static float sampleBrick(VOX_PARAM, const int nx, const int ny, const int nz,
                          real_t px, real_t py, real_t pz)
 {
@@ -113,11 +123,11 @@ static float sampleBrick(VOX_PARAM, const int nx, const int ny, const int nz,
     float fx = (float)(cx - (real_t)x0);
     float fy = (float)(cy - (real_t)y0);
     float fz = (float)(cz - (real_t)z0);
-    float c00 = mix(VOXEL(vox, x0, y0, z0), VOXEL(vox, x1, y0, z0), fx);
-    float c10 = mix(VOXEL(vox, x0, y1, z0), VOXEL(vox, x1, y1, z0), fx);
-    float c01 = mix(VOXEL(vox, x0, y0, z1), VOXEL(vox, x1, y0, z1), fx);
-    float c11 = mix(VOXEL(vox, x0, y1, z1), VOXEL(vox, x1, y1, z1), fx);
-    return mix(mix(c00, c10, fy), mix(c01, c11, fy), fz);
+    float c00 = lerpSafe(VOXEL(vox, x0, y0, z0), VOXEL(vox, x1, y0, z0), fx);
+    float c10 = lerpSafe(VOXEL(vox, x0, y1, z0), VOXEL(vox, x1, y1, z0), fx);
+    float c01 = lerpSafe(VOXEL(vox, x0, y0, z1), VOXEL(vox, x1, y0, z1), fx);
+    float c11 = lerpSafe(VOXEL(vox, x0, y1, z1), VOXEL(vox, x1, y1, z1), fx);
+    return lerpSafe(lerpSafe(c00, c10, fy), lerpSafe(c01, c11, fy), fz);
 #endif
 }
 
@@ -200,7 +210,9 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
         real_t rs = (real_t)s;
         float y = sampleBrick(vox, nx, ny, nz, x0 + rs * stepX, y0 + rs * stepY, z0 + rs * stepZ) - carry;
         float t = sum + y;
-        carry = (t - sum) - y;
+        /* once the sum overflows (|values| near FLT_MAX) keep it infinite: (Inf - sum) - y would
+           make the carry, and from then on the sum, NaN */
+        carry = isfinite(t) ? (t - sum) - y : 0.0f;
         sum = t;
     }
 #ifdef VOLMR_SUM
@@ -242,20 +254,49 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
     }
     outHit[i] = hit;
 #else
-    float4 acc = (float4)(0.0f);
+    /* Front to back over the optical depth tau = sum of -ratio * log1p(-a) (compensated sum), not
+       over a float opacity: acc.w += (1 - acc.w) * a stalls once the increment falls below half an
+       ulp of acc.w (at 20000 samples of a = 7e-4 it stopped 4e-5 short of the true opacity), and a
+       product of per-sample transmittances near 1 accumulates their rounding. Transmittance is
+       exp(-tau), each sample's weight T * (1 - (1 - a)^ratio) = T * -expm1(-dtau), colour summed with
+       compensation, opacity -expm1(-tau): accurate from 1e-7 to 1 at any step. */
+    float3 col = (float3)(0.0f);
+    float3 colCarry = (float3)(0.0f);
+    float tau = 0.0f;
+    float tauCarry = 0.0f;
+    float trans = 1.0f;
+    float alpha = 0.0f;
+    const float ratio = opacityRatio * lengthScale;
+    const float transStop = 1.0f - ertThreshold;
     for (; s < n; s++) {
         real_t rs = (real_t)s;
         float v = sampleBrick(vox, nx, ny, nz, x0 + rs * stepX, y0 + rs * stepY, z0 + rs * stepZ);
         float4 c = transfer(tfValue, tfColor, tfCount, v);
         float a = clamp(c.w, 0.0f, 1.0f);
-        /* opacity for this step: 1 - (1 - a)^ratio, without cancellation */
-        a = a >= 1.0f ? 1.0f : -expm1((opacityRatio * lengthScale) * log1p(-a));
-        float t = 1.0f - acc.w;
-        acc.xyz += t * a * c.xyz;
-        acc.w += t * a;
-        if (acc.w >= ertThreshold) { s++; break; }
+        if (a >= 1.0f) {
+            /* opaque: this sample takes all the light that is left */
+            float3 y = trans * c.xyz - colCarry;
+            col += y;
+            alpha = 1.0f;
+            s++;
+            break;
+        }
+        if (a <= 0.0f) continue;
+        float dtau = -ratio * log1p(-a);
+        float w = trans * -expm1(-dtau);
+        float3 y = w * c.xyz - colCarry;
+        float3 t3 = col + y;
+        colCarry = (t3 - col) - y;
+        col = t3;
+        float yt = dtau - tauCarry;
+        float tt = tau + yt;
+        tauCarry = (tt - tau) - yt;
+        tau = tt;
+        trans = exp(-tau);
+        if (trans <= transStop) { s++; break; }
     }
-    outRgba[i] = acc;
+    if (alpha < 1.0f) alpha = -expm1(-tau);
+    outRgba[i] = (float4)(col, alpha);
 #endif
     taken[i] = s;
 }

@@ -47,13 +47,16 @@ public final class CompositeReducer extends Reducer<SubImageKey, SubImageValue, 
     if (tile < 0 || tile >= grid.tileCount()) {
       throw new IOException("fragment for tile " + tile + " of frame " + frame + ": the image has " + grid.tileCount() + " tiles");
     }
+    int rank = key.depthRank();
     int[] r = grid.rect(tile);
     compositor.begin(r[0], r[1], r[2], r[3]);
     for (SubImageValue v : values) {
       compositor.add(v);
     }
     compositor.finish(out);
-    outKey.set(frame, tile, 0);
+    // keep the group's first rank: as the combiner, a group is one full key (average and sum
+    // fragments of different bricks keep their own ranks, so the reducer adds them in rank order)
+    outKey.set(frame, tile, rank);
     context.write(outKey, out);
     if (context.getTaskAttemptID().getTaskType() == org.apache.hadoop.mapreduce.TaskType.REDUCE) {
       context.getCounter(RenderCounters.TILES_COMPOSITED).increment(1);

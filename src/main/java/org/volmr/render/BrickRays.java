@@ -91,7 +91,9 @@ public final class BrickRays {
         double t = g.t(d, range[0]);
         double st = g.step(d);
         for (int a = 0; a < 3; a++) {
-          pos[3 * i + a] = (o[a] + t * d[a]) / sp[a] - b.storedOrigin[a];
+          // relative to the brick first: o - storedOrigin * sp is exact for a brick far from the
+          // origin (the two are close), so the start position keeps the accuracy of small numbers
+          pos[3 * i + a] = ((o[a] - b.storedOrigin[a] * sp[a]) + t * d[a]) / sp[a];
           steps[4 * i + a] = st * d[a] / sp[a];
         }
         steps[4 * i + 3] = st / g.dt();

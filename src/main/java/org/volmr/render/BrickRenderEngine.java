@@ -16,8 +16,10 @@ import org.volmr.volume.VolumeMeta;
 /**
  * Renders one brick for one frame with OpenCL and cuts the result into fragments on the global
  * tile grid: the work of a map call, free of Hadoop so tests and benchmarks can drive it too.
- * Order-free projections (MIP, MinIP, average, sum) give every fragment depth rank 0; DVR gives the brick's
- * front-to-back rank for the frame.
+ * Exactly order-free projections (MIP, MinIP, slice, isosurface) give every fragment depth rank 0; DVR gives
+ * the brick's front-to-back rank for the frame; average and sum give the brick's index, so the reducer
+ * adds a tile's float partial sums in one fixed order whatever the splits, map slots and reducers (float
+ * addition does not associate: with rank 0 the order would be that of Hadoop's merge).
  */
 public final class BrickRenderEngine implements AutoCloseable {
   /** Receives the fragments of one brick. The value object is reused after the call returns. */
@@ -129,7 +131,8 @@ public final class BrickRenderEngine implements AutoCloseable {
     for (int i = 0; i < n; i++) {
       samplesTaken += taken[i];
     }
-    int rank = projection.ordered() ? ranks.computeIfAbsent(frame, f -> DepthOrder.ranks(meta, g.camera())) [b.index] : 0;
+    int rank = projection.ordered() ? ranks.computeIfAbsent(frame, f -> DepthOrder.ranks(meta, g.camera())) [b.index]
+        : projection == Projection.SUM || projection == Projection.AVERAGE ? b.index : 0;
     TileGrid tiles = new TileGrid(g.camera().pixelsX(), g.camera().pixelsY(), tileSize);
     int fx0 = rays.x0();
     int fy0 = rays.y0();

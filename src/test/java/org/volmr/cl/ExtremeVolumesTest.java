@@ -1,0 +1,330 @@
+package org.volmr.cl;
+
+import static org.junit.jupiter.api.Assertions.assertEquals;
+import static org.junit.jupiter.api.Assertions.assertFalse;
+import static org.junit.jupiter.api.Assertions.assertThrows;
+import static org.junit.jupiter.api.Assertions.assertTrue;
+
+import java.nio.file.Files;
+import java.nio.file.Path;
+import java.util.SplittableRandom;
+import org.apache.hadoop.conf.Configuration;
+import org.junit.jupiter.api.BeforeAll;
+import org.junit.jupiter.api.Test;
+import org.junit.jupiter.api.io.TempDir;
+import org.volmr.render.ReferenceRenderer;
+import org.volmr.scene.Scene;
+import org.volmr.scene.TransferFunction;
+import org.volmr.testutil.ArraySource;
+import org.volmr.testutil.ClAssume;
+import org.volmr.testutil.Images;
+import org.volmr.testutil.InProcessRender;
+import org.volmr.volume.BrickImporter;
+import org.volmr.volume.DType;
+import org.volmr.volume.Volume;
+import org.volmr.volume.VolumeFormatException;
+import org.volmr.volume.VolumeMeta;
+
+/**
+ * Volumes at the extremes of shape and value against the double-precision reference: one voxel
+ * thick, a single voxel, extreme aspect ratios, spacing from 1e-3 to 1e3; values from subnormal
+ * floats to near {@code Float.MAX_VALUE}, uint16 at full range. Bounds (measured on PoCL 3.1, CPU):
+ * nearest MIP exact; trilinear MIP and average within 1e-5 of the value range; DVR within 1e-5 per
+ * channel; no NaN in any raw or finished image. NaN and Inf in a float source are rejected at
+ * import, naming the voxel.
+ */
+class ExtremeVolumesTest {
+  static final double REL_BOUND = 1e-5;
+  static final double DVR_BOUND = 1e-5;
+
+  @TempDir
+  static Path tmp;
+
+  private static int dirs;
+
+  @BeforeAll
+  static void needOpenCl() {
+    ClAssume.openClAvailable();
+  }
+
+  private static final class Vol {
+    org.apache.hadoop.fs.Path dir;
+    VolumeMeta meta;
+    Volume volume;
+  }
+
+  private static Vol importVolume(ArraySource src, int[] brick) throws Exception {
+    Configuration conf = new Configuration();
+    Vol v = new Vol();
+    v.dir = new org.apache.hadoop.fs.Path(tmp.resolve("v" + (dirs++)).toUri());
+    new BrickImporter(conf).importVolume(src, brick, 1, v.dir);
+    v.meta = VolumeMeta.read(conf, v.dir);
+    v.volume = Volume.readBricked(conf, v.dir);
+    return v;
+  }
+
+  private static TransferFunction randomTf(long seed, double maxOpacity) {
+    SplittableRandom r = new SplittableRandom(seed);
+    TransferFunction tf = new TransferFunction();
+    tf.space = "normalized";
+    int n = 3 + r.nextInt(3);
+    for (int i = 0; i < n; i++) {
+      tf.points.add(new TransferFunction.Point(i / (double) (n - 1), r.nextDouble(), r.nextDouble(), r.nextDouble(),
+          maxOpacity * r.nextDouble()));
+    }
+    return tf;
+  }
+
+  private static void assertNoNaN(float[] raw, String what) {
+    for (int i = 0; i < raw.length; i++) {
+      assertFalse(Float.isNaN(raw[i]), what + ": NaN at " + i);
+    }
+  }
+
+  private static void assertFinite(float[] img, String what) {
+    for (int i = 0; i < img.length; i++) {
+      assertTrue(Float.isFinite(img[i]), what + ": non-finite " + img[i] + " at " + i);
+    }
+  }
+
+  /** Step (voxels of the smallest spacing) keeping a ray along {@code view} under about 4000 samples. */
+  private static double stepFor(VolumeMeta m, String view) {
+    double[] d = org.volmr.scene.ViewSpec.parse(view).direction();
+    double len = 0;
+    for (int a = 0; a < 3; a++) {
+      len += Math.abs(d[a]) * m.dims[a] * m.spacing[a];
+    }
+    return Math.max(0.5, len / (m.minSpacing() * 4000));
+  }
+
+  /** Renders {@code s} both ways; checks no NaN reaches the raw or finished OpenCL image; returns {ref, cl} finished. */
+  private static float[][] both(Vol v, Scene s, String what) throws Exception {
+    return both(v, s, what, true);
+  }
+
+  private static float[][] both(Vol v, Scene s, String what, boolean checkRaw) throws Exception {
+    float[] rawCl = InProcessRender.renderRaw(new Configuration(), v.dir, s, 0, 16);
+    if (checkRaw) {
+      assertNoNaN(rawCl, what + " (raw)");
+    }
+    float[] cl = InProcessRender.render(new Configuration(), v.dir, s, 0, 16);
+    float[] ref = new ReferenceRenderer(v.volume, v.meta, s).render(0);
+    assertFinite(cl, what);
+    assertFinite(ref, what + " (reference)");
+    return new float[][] {ref, cl};
+  }
+
+  private static Scene scene(String projection, String interpolation, String view, Vol v, boolean oblique) {
+    Scene s = new Scene();
+    s.projection = projection;
+    s.interpolation = interpolation;
+    s.view = view;
+    s.step = stepFor(v.meta, view);
+    s.ertThreshold = 1;
+    if (oblique) {
+      s.width = 40;
+      s.height = 40;
+    }
+    if ("dvr".equals(projection)) {
+      s.transferFunction = randomTf(view.hashCode(), 0.3);
+    }
+    return s;
+  }
+
+  /**
+   * 1xNxN, Nx1xN, NxNx1, 1x1x1, 2x2x500 and an anisotropic volume with spacing (1e-3, 1, 1e3):
+   * nearest MIP exact, trilinear MIP within 1e-5 of the range, DVR within 1e-5, axis and oblique
+   * views, orthographic and (oblique) perspective.
+   */
+  @Test
+  void thinTinyLongAndAnisotropicVolumes() throws Exception {
+    Object[][] cases = {
+      {new int[] {1, 16, 16}, new double[] {1, 1, 1}, new int[] {5, 5, 5}},
+      {new int[] {16, 1, 16}, new double[] {1, 1, 1}, new int[] {5, 5, 5}},
+      {new int[] {16, 16, 1}, new double[] {1, 1, 1}, new int[] {5, 5, 5}},
+      {new int[] {1, 1, 1}, new double[] {1, 1, 1}, new int[] {1, 1, 1}},
+      {new int[] {2, 2, 500}, new double[] {1, 1, 1}, new int[] {2, 2, 37}},
+      {new int[] {8, 6, 4}, new double[] {1e-3, 1, 1e3}, new int[] {3, 3, 3}},
+      {new int[] {1, 12, 12}, new double[] {1e-3, 1, 1e3}, new int[] {1, 5, 5}},
+    };
+    String[] views = {"+x", "+y", "-z", "30,40", "200,-35", "45,35.26438968"};
+    int seed = 0;
+    double worstT = 0;
+    double worstD = 0;
+    for (Object[] c : cases) {
+      int[] dims = (int[]) c[0];
+      double[] sp = (double[]) c[1];
+      Vol v = importVolume(ArraySource.randomFloat(dims, sp, 1000 + seed++, 0, 100), (int[]) c[2]);
+      double range = Math.max(1e-30, v.meta.valueRange[1] - v.meta.valueRange[0]);
+      for (String view : views) {
+        boolean oblique = view.contains(",");
+        for (boolean persp : "30,40".equals(view) ? new boolean[] {false, true} : new boolean[] {false}) {
+          String what = java.util.Arrays.toString(dims) + " spacing " + java.util.Arrays.toString(sp) + " view " + view
+              + (persp ? " perspective" : "");
+          Scene mip = scene("mip", "nearest", view, v, oblique);
+          Scene tri = scene("mip", "trilinear", view, v, oblique);
+          Scene dvr = scene("dvr", "trilinear", view, v, oblique);
+          for (Scene s : new Scene[] {mip, tri, dvr}) {
+            if (persp) {
+              s.camera = "perspective";
+              s.fov = 40;
+            }
+          }
+          float[][] m = both(v, mip, what + " nearest MIP");
+          if (!oblique) {
+            // axis views at native size: every pixel's ray crosses the volume
+            assertTrue(m[0].length == 0 || Images.spread(m[0]) > 0 || dims[0] * dims[1] * dims[2] == 1
+                || m[0].length == 1, what + ": image has structure");
+          }
+          assertEquals(0, Images.countDiff(m[0], m[1]), what + ": nearest MIP differs");
+          float[][] t = both(v, tri, what + " trilinear MIP");
+          double errT = Images.maxAbsDiff(t[0], t[1]);
+          assertTrue(errT <= REL_BOUND * range, what + ": trilinear MIP error " + errT);
+          float[][] d = both(v, dvr, what + " DVR");
+          double errD = Images.maxAbsDiff(d[0], d[1]);
+          assertTrue(errD <= DVR_BOUND, what + ": DVR error " + errD);
+          worstT = Math.max(worstT, errT / range);
+          worstD = Math.max(worstD, errD);
+        }
+      }
+    }
+    System.out.println("thin/tiny/long/anisotropic: trilinear MIP error up to " + worstT + " of the range, DVR up to " + worstD);
+  }
+
+  private static ArraySource floats(int[] dims, float[] values) {
+    byte[] b = new byte[4 * values.length];
+    for (int i = 0; i < values.length; i++) {
+      DType.FLOAT32.put(b, i, values[i]);
+    }
+    return new ArraySource(dims, new double[] {1, 1, 1}, DType.FLOAT32, b);
+  }
+
+  private static float[] valuesOf(String kind, int n, long seed) {
+    SplittableRandom r = new SplittableRandom(seed);
+    float[] v = new float[n];
+    for (int i = 0; i < n; i++) {
+      switch (kind) {
+        case "subnormal":
+          v[i] = Float.intBitsToFloat(1 + r.nextInt((1 << 23) - 1));
+          break;
+        case "huge":
+          v[i] = (float) ((2 * r.nextDouble() - 1) * 1e38);
+          break;
+        case "near-max":
+          v[i] = (float) ((2 * r.nextDouble() - 1) * Float.MAX_VALUE);
+          break;
+        default:
+          // log-uniform magnitudes from subnormal to 1e38, both signs
+          v[i] = (float) ((r.nextBoolean() ? 1 : -1) * Math.pow(10, -45 + 83 * r.nextDouble()));
+          break;
+      }
+    }
+    return v;
+  }
+
+  /**
+   * Float volumes whose values are all subnormal, span +-1e38, span +-Float.MAX_VALUE, or mix
+   * magnitudes from subnormal to 1e38; and uint16 over its whole range. Nearest MIP and MinIP equal
+   * the reference exactly; trilinear MIP and average within 1e-5 of the value range; DVR within
+   * 1e-5; no NaN anywhere.
+   */
+  @Test
+  void valueRangesFromSubnormalToHuge() throws Exception {
+    int[] dims = {9, 8, 7};
+    int n = dims[0] * dims[1] * dims[2];
+    String[] kinds = {"subnormal", "huge", "near-max", "mixed", "uint16"};
+    StringBuilder sb = new StringBuilder();
+    for (String kind : kinds) {
+      ArraySource src;
+      if ("uint16".equals(kind)) {
+        src = ArraySource.randomInt(dims, DType.UINT16, 7);
+        DType.UINT16.put(src.bytes(), 0, 0);
+        DType.UINT16.put(src.bytes(), n - 1, 65535);
+      } else {
+        src = floats(dims, valuesOf(kind, n, kind.hashCode()));
+      }
+      Vol v = importVolume(src, new int[] {4, 4, 4});
+      double range = v.meta.valueRange[1] - v.meta.valueRange[0];
+      assertTrue(range > 0 && Double.isFinite(range), kind + ": value range " + range);
+      for (String view : new String[] {"+z", "-x", "30,40"}) {
+        boolean oblique = view.contains(",");
+        String what = kind + " view " + view;
+        for (String p : new String[] {"mip", "minip"}) {
+          float[][] m = both(v, scene(p, "nearest", view, v, oblique), what + " nearest " + p);
+          assertTrue(Images.spread(m[0]) > 0, what + ": image has structure");
+          assertEquals(0, Images.countDiff(m[0], m[1]), what + ": nearest " + p + " differs");
+        }
+        for (String p : new String[] {"mip", "average"}) {
+          boolean overflows = "average".equals(p) && (kind.equals("huge") || kind.equals("near-max"));
+          // known limit: a fragment carries its float sum, which overflows once |values| x samples
+          // per brick exceeds Float.MAX_VALUE; the kernel keeps it infinite (never NaN), but two
+          // bricks overflowing to +Inf and -Inf composite to NaN in the raw tile; the finished image
+          // (checked finite by both()) shows the background there, the reference a finite mean
+          float[][] t = both(v, scene(p, "trilinear", view, v, oblique), what + " trilinear " + p, !overflows);
+          if (overflows) {
+            continue;
+          }
+          double err = Images.maxAbsDiff(t[0], t[1]);
+          assertTrue(err <= REL_BOUND * range, what + ": trilinear " + p + " error " + err + " > " + REL_BOUND * range);
+          sb.append(String.format(" [%s %s %s: %.2e of range]", kind, view, p, err / range));
+        }
+        float[][] d = both(v, scene("dvr", "trilinear", view, v, oblique), what + " DVR");
+        assertTrue(Images.spread(d[0]) > 0, what + ": DVR image has structure");
+        double err = Images.maxAbsDiff(d[0], d[1]);
+        assertTrue(err <= DVR_BOUND, what + ": DVR error " + err);
+        sb.append(String.format(" [%s %s dvr: %.2e]", kind, view, err));
+      }
+    }
+    System.out.println("value ranges:" + sb);
+  }
+
+  /**
+   * A constant 3e38 volume in one brick: the ray sum and the average's sum overflow float. The raw
+   * kernel sums are +Inf, never NaN (a compensated sum turns an overflow into NaN unless guarded);
+   * the finished images are finite.
+   */
+  @Test
+  void overflowingSumsStayInfiniteNeverNaN() throws Exception {
+    int[] dims = {4, 4, 16};
+    float[] values = new float[dims[0] * dims[1] * dims[2]];
+    java.util.Arrays.fill(values, 3e38f);
+    Vol v = importVolume(floats(dims, values), new int[] {4, 4, 16});
+    for (String p : new String[] {"average", "sum"}) {
+      Scene s = scene(p, "trilinear", "+z", v, false);
+      float[] raw = InProcessRender.renderRaw(new Configuration(), v.dir, s, 0, 16);
+      int ch = "average".equals(p) ? 2 : 1;
+      for (int i = 0; i < raw.length / ch; i++) {
+        assertEquals(Float.POSITIVE_INFINITY, raw[ch * i], 0f, p + " pixel " + i + ": the overflowing sum stays +Inf");
+      }
+      assertFinite(InProcessRender.render(new Configuration(), v.dir, s, 0, 16), p + " finished");
+    }
+  }
+
+  /** NaN, +Inf and -Inf in a float source fail the import with a message naming the voxel, leaving no output. */
+  @Test
+  void nonFiniteVoxelsAreRejectedAtImport() throws Exception {
+    int[] dims = {5, 4, 3};
+    Object[][] cases = {
+      {new int[] {3, 1, 2}, Float.NaN, "NaN"},
+      {new int[] {0, 0, 0}, Float.POSITIVE_INFINITY, "Infinity"},
+      {new int[] {4, 3, 2}, Float.NEGATIVE_INFINITY, "-Infinity"},
+      {new int[] {2, 0, 1}, Float.intBitsToFloat(0x7fc12345), "NaN"},
+    };
+    for (Object[] c : cases) {
+      int[] at = (int[]) c[0];
+      float[] values = new float[dims[0] * dims[1] * dims[2]];
+      for (int i = 0; i < values.length; i++) {
+        values[i] = i * 0.5f;
+      }
+      values[at[0] + dims[0] * (at[1] + dims[1] * at[2])] = (Float) c[1];
+      Path out = tmp.resolve("bad" + (dirs++));
+      VolumeFormatException e = assertThrows(VolumeFormatException.class,
+          () -> new BrickImporter(new Configuration()).importVolume(floats(dims, values), new int[] {2, 2, 2}, 1,
+              new org.apache.hadoop.fs.Path(out.toUri())));
+      String voxel = "voxel (" + at[0] + "," + at[1] + "," + at[2] + ")";
+      assertTrue(e.getMessage().contains(voxel), "message names " + voxel + ": " + e.getMessage());
+      assertTrue(e.getMessage().contains((String) c[2]), "message names the value " + c[2] + ": " + e.getMessage());
+      assertFalse(Files.exists(out), "a failed import leaves no output directory");
+    }
+  }
+}

@@ -1,0 +1,169 @@
+package org.volmr.mapreduce;
+
+import static org.junit.jupiter.api.Assertions.assertArrayEquals;
+import static org.junit.jupiter.api.Assertions.assertEquals;
+import static org.junit.jupiter.api.Assertions.assertTrue;
+
+import java.nio.file.Files;
+import java.nio.file.Path;
+import java.util.Locale;
+import java.util.SplittableRandom;
+import java.util.TreeMap;
+import java.util.stream.Stream;
+import org.apache.hadoop.conf.Configuration;
+import org.apache.hadoop.mapreduce.Job;
+import org.junit.jupiter.api.BeforeAll;
+import org.junit.jupiter.api.io.TempDir;
+import org.junit.jupiter.params.ParameterizedTest;
+import org.junit.jupiter.params.provider.CsvSource;
+import org.volmr.image.FrameWriter;
+import org.volmr.scene.Scene;
+import org.volmr.scene.TransferFunction;
+import org.volmr.testutil.ArraySource;
+import org.volmr.testutil.ClAssume;
+import org.volmr.testutil.CliRunner;
+import org.volmr.testutil.Images;
+import org.volmr.volume.BrickImporter;
+import org.volmr.volume.DType;
+import org.volmr.volume.VolumeGenerator;
+import org.volmr.volume.VolumeMeta;
+
+/**
+ * Determinism: for one bricking, the same job writes the same bytes (every PNG and PFM, the
+ * isosurface depth image included) whatever the number of input splits
+ * ({@code volmr.input.bricks-per-split} 1: one brick per split, 0: all bricks of a file block in
+ * one split), the number of concurrent map slots of the local runner
+ * ({@code mapreduce.local.map.tasks.maximum} 1 or 2, so two map tasks share the JVM's OpenCL
+ * context and program cache) and the number of reducers (1, 2, 3). Three settings cover each value
+ * of each factor: (splits, slots, reducers) = (0, 1, 1), (1, 2, 3), (1, 1, 2); 21 local jobs.
+ *
+ * <p>Why byte equality holds here: every brick renders the same fragments whichever task it runs
+ * in (the lattice and the brick-local positions depend only on the frame and the brick), and every
+ * tile's fragments meet in one reduce group sorted by depth rank. Max, min, nearest hit and the
+ * slice's single sample do not depend on the order at all; DVR fragments carry the brick's depth
+ * rank and average and sum fragments the brick's index, so float compositing and summation run in
+ * one fixed order. (With every average and sum fragment at rank 0, as before this test, the order
+ * was that of Hadoop's merge and of one map's combiner, and one split against one per brick gave
+ * different last bits.)
+ *
+ * <p>Across different brickings (brick size, not split count) only MIP, MinIP and slice are
+ * bit-exact: they pick one sample per pixel, and the samples are the same. DVR, average and sum
+ * regroup the same samples into different per-brick float partial sums and composites, so they
+ * agree only within float rounding (the bounds in the README's accuracy table:
+ * DVR 1e-5, average and sum 1e-5 relative), and the isosurface may differ on float ties; that is
+ * {@code BrickingInvarianceTest}'s business, not this class's.
+ */
+class DeterminismTest {
+  static final int[] DIMS = {56, 48, 40};
+  static final int BRICK = 24;
+  static final int SIZE = 48;
+  /** (bricks per split, map slots, reducers). */
+  static final int[][] SETTINGS = {{0, 1, 1}, {1, 2, 3}, {1, 1, 2}};
+
+  @TempDir
+  static Path tmp;
+
+  static Configuration conf;
+  static org.apache.hadoop.fs.Path volume;
+  static VolumeMeta meta;
+
+  @BeforeAll
+  static void importOnce() throws Exception {
+    ClAssume.openClAvailable();
+    conf = CliRunner.localConf(tmp);
+    SplittableRandom r = new SplittableRandom(314);
+    int n = DIMS[0] * DIMS[1] * DIMS[2];
+    byte[] b = new byte[4 * n];
+    int i = 0;
+    for (int z = 0; z < DIMS[2]; z++) {
+      for (int y = 0; y < DIMS[1]; y++) {
+        for (int x = 0; x < DIMS[0]; x++) {
+          double ml = VolumeGenerator.marschnerLobb(VolumeGenerator.coordinate(x, DIMS[0]), VolumeGenerator.coordinate(y, DIMS[1]),
+              VolumeGenerator.coordinate(z, DIMS[2]));
+          DType.FLOAT32.put(b, i++, 100 * ml + 20 * r.nextDouble());
+        }
+      }
+    }
+    volume = new org.apache.hadoop.fs.Path(tmp.resolve("vol").toUri());
+    // ghost 2: enough for isosurfaces with trilinear sampling
+    meta = new BrickImporter(conf).importVolume(new ArraySource(DIMS, new double[] {1, 1, 1}, DType.FLOAT32, b),
+        new int[] {BRICK, BRICK, BRICK}, 2, volume);
+    assertEquals(3 * 2 * 2, meta.bricks.size(), "bricks");
+  }
+
+  @ParameterizedTest(name = "{0} {1}")
+  @CsvSource({"mip, trilinear", "minip, trilinear", "average, trilinear", "sum, trilinear", "dvr, trilinear", "iso, trilinear",
+      "slice, trilinear"})
+  void sameBytesWhateverSplitsSlotsAndReducers(String projection, String interpolation) throws Exception {
+    Scene s = new Scene();
+    s.projection = projection;
+    s.interpolation = interpolation;
+    s.view = "37.5,23.25";
+    s.width = SIZE;
+    s.height = SIZE;
+    s.step = 0.5;
+    if ("iso".equals(projection)) {
+      s.iso = 65.0;
+    }
+    if ("slice".equals(projection)) {
+      s.slice = 3.5;
+    }
+    if ("dvr".equals(projection)) {
+      TransferFunction tf = new TransferFunction();
+      tf.space = "normalized";
+      tf.points.add(new TransferFunction.Point(0.0, 0, 0, 0, 0));
+      tf.points.add(new TransferFunction.Point(0.5, 0.2, 0.5, 0.9, 0.02));
+      tf.points.add(new TransferFunction.Point(1.0, 1, 0.8, 0.4, 0.2));
+      s.transferFunction = tf;
+    }
+    TreeMap<String, byte[]> base = null;
+    String baseName = null;
+    for (int[] c : SETTINGS) {
+      String name = String.format(Locale.ROOT, "%s-bps%d-slots%d-r%d", projection, c[0], c[1], c[2]);
+      Configuration jc = new Configuration(conf);
+      jc.setInt(VolmrConfig.BRICKS_PER_SPLIT.key(), c[0]);
+      jc.setInt("mapreduce.local.map.tasks.maximum", c[1]);
+      jc.setInt(VolmrConfig.TILE_SIZE.key(), 16);
+      Path out = tmp.resolve(name);
+      Job job = RenderJob.run(jc, volume, s, new org.apache.hadoop.fs.Path(out.toUri()), c[2]);
+      assertTrue(Files.exists(out.resolve(FrameWriter.SUCCESS)), name + ": _SUCCESS");
+      // the settings took effect: one split per brick the scene needs (isosurfaces and slices cull
+      // bricks at getSplits) or one split (the 430 kB file lies in one block); c[2] reducers
+      long bricks = job.getCounters().findCounter(RenderCounters.BRICKS_READ).getValue();
+      Job probe = Job.getInstance(job.getConfiguration());
+      assertEquals(c[0] == 1 ? bricks : 1, new VolumeInputFormat().getSplits(probe).size(), name + ": input splits");
+      assertEquals(c[2], job.getNumReduceTasks(), name + ": reducers");
+      TreeMap<String, byte[]> files = images(out);
+      assertTrue(files.containsKey(FrameWriter.stem(0) + ".png") && files.containsKey(FrameWriter.stem(0) + ".pfm"),
+          name + ": PNG and PFM written, got " + files.keySet());
+      if ("iso".equals(projection)) {
+        assertTrue(files.containsKey(FrameWriter.stem(0) + "-depth.pfm"), name + ": depth image written, got " + files.keySet());
+      }
+      if (base == null) {
+        base = files;
+        baseName = name;
+        float[] img = CliRunner.readPfm(out.resolve(FrameWriter.stem(0) + ".pfm")).data;
+        assertTrue(Images.spread(img) > 1e-3, name + ": the image is not blank");
+        continue;
+      }
+      assertEquals(base.keySet(), files.keySet(), name + " vs " + baseName + ": same files");
+      for (String f : base.keySet()) {
+        assertArrayEquals(base.get(f), files.get(f), name + " vs " + baseName + ": " + f + " differs");
+      }
+    }
+  }
+
+  /** The PNG and PFM files of an output directory, by name. */
+  private static TreeMap<String, byte[]> images(Path dir) throws Exception {
+    TreeMap<String, byte[]> m = new TreeMap<>();
+    try (Stream<Path> files = Files.list(dir)) {
+      for (Path p : (Iterable<Path>) files::iterator) {
+        String n = p.getFileName().toString();
+        if (Files.isRegularFile(p) && (n.endsWith(".png") || n.endsWith(".pfm"))) {
+          m.put(n, Files.readAllBytes(p));
+        }
+      }
+    }
+    return m;
+  }
+}

@@ -1,0 +1,639 @@
+package org.volmr.render;
+
+import static org.junit.jupiter.api.Assertions.assertTrue;
+
+import java.nio.file.Files;
+import java.nio.file.Path;
+import java.nio.file.Paths;
+import java.util.Arrays;
+import org.apache.hadoop.conf.Configuration;
+import org.junit.jupiter.api.Assumptions;
+import org.junit.jupiter.api.BeforeAll;
+import org.junit.jupiter.api.Test;
+import org.junit.jupiter.api.io.TempDir;
+import org.volmr.scene.Camera;
+import org.volmr.scene.Interpolation;
+import org.volmr.scene.Scene;
+import org.volmr.scene.TransferFunction;
+import org.volmr.testutil.ArraySource;
+import org.volmr.testutil.ClAssume;
+import org.volmr.testutil.InProcessRender;
+import org.volmr.volume.BrickImporter;
+import org.volmr.volume.DType;
+import org.volmr.volume.NiftiReader;
+import org.volmr.volume.Volume;
+import org.volmr.volume.VolumeFiles;
+import org.volmr.volume.VolumeGenerator;
+import org.volmr.volume.VolumeMeta;
+import org.volmr.volume.VolumeSource;
+
+/**
+ * Convergence-order verification (Etiene et al., "Verifying volume rendering using discretization
+ * error analysis", TVCG 2014): a quantity with a known limit is rendered at successive refinements
+ * and the observed order {@code p = log(e_i / e_(i+1)) / log(ratio)} of the errors is compared with
+ * the order the discretisation predicts. A renderer that is subtly wrong (lattice off by half a
+ * step, opacity correction with the wrong exponent, swapped interpolation weights) converges at a
+ * lower order or not at all, and fails here even where it would pass a loose image comparison.
+ *
+ * <p>Errors are the mean absolute pixel error over the pixels the quantity is defined on, relative
+ * to the mean absolute limit. Limits are computed in double by the test itself, independently of
+ * {@link FrameGeometry}: exact integrals of the interpolated field (Gauss-Legendre on the pieces
+ * between voxel-centre planes, where trilinear restricted to a line is a cubic and Catmull-Rom a
+ * degree-9 polynomial, so 5 nodes are exact), or the analytic Marschner-Lobb function.
+ *
+ * <p><b>Step refinement, the lattice.</b> A ray samples at {@code t_k = t0 + k dt} with
+ * {@code t0} half a step past the depth of the volume's nearest corner, and keeps the samples
+ * inside the box: {@code k0 = ceil((tIn - t0) / dt)}, {@code k1 = ceil((tOut - t0) / dt)}. The ray
+ * sum {@code dt * sum f(t_k)} is the composite midpoint rule over the cells
+ * {@code [t_k - dt/2, t_k + dt/2]}, which cover {@code [t0 + (k0 - 1/2) dt, t0 + (k1 - 1/2) dt]}:
+ * that interval differs from {@code [tIn, tOut]} by up to {@code dt/2} at each end, and the partial
+ * segments are not weighted. So
+ * <ul>
+ *   <li>against the integral over the lattice's own cells the error is the midpoint rule's:
+ *       order 2 (the interpolant is piecewise smooth, and a kink inside a cell still costs only
+ *       {@code O(dt^2)});</li>
+ *   <li>against the integral over {@code [tIn, tOut]} the end mismatch {@code f(tIn) c dt},
+ *       {@code c} in [-1/2, 1/2] spread over the rays, dominates: order 1 for oblique views;</li>
+ *   <li>for an axis view with a step dividing the depth (1, 1/2, 1/4, 1/8 voxel here) the box faces
+ *       lie on cell boundaries ({@code t0} is half a step past the entry face), so there is no end
+ *       mismatch, and the ray sum is exact up to float rounding for all three interpolations:
+ *       along an axis-parallel ray nearest is piecewise constant with jumps at half-integers (cell
+ *       boundaries), trilinear piecewise linear (the midpoint rule is exact on linear pieces, and
+ *       with kinks at voxel centres the sum over all cells telescopes to the trapezoid sum, as the
+ *       clamped ends are flat), Catmull-Rom piecewise cubic (the midpoint rule's error per cell is
+ *       {@code dt^3 f''(mid) / 24}, summing to {@code dt^2 / 24 (f'(end) - f'(start)) = 0} on the flat
+ *       clamped ends);</li>
+ *   <li>an axis view whose depth is a whole number and a half of steps (48 voxels = n + 1/2 steps,
+ *       n = 48, 96, 192, 384) has a last cell overhanging the exit face by exactly dt/2: error
+ *       {@code -dt/2 f(exit) + O(dt^2)}, order 1, and all of it from that partial step.</li>
+ * </ul>
+ * A lattice offset by half a step (t0 at the corner) makes the sum a left-endpoint rule: order 1
+ * against the lattice cells and O(dt) for the axis view, both of which fail below.
+ *
+ * <p><b>Step refinement, DVR.</b> With opacity correction {@code alpha = 1 - (1 - a)^(dt/u)} the
+ * composited opacity is exactly {@code 1 - exp(-dt sum sigma(t_k))}, {@code sigma = -ln(1 - a)/u}:
+ * the midpoint rule again, so opacity and colour converge at order 2 to the emission-absorption
+ * integral over the lattice's cells. A wrong exponent does not converge at all.
+ *
+ * <p><b>Resolution refinement.</b> The Marschner-Lobb field sampled at N = 16, 32, 64, 128 voxels
+ * per axis (step in voxels fixed, so the world step shrinks with the voxel size h) against the
+ * analytic function, over pixels away from the clamped faces (|coordinate| <= 0.85): nearest
+ * order 1, trilinear order 2, Catmull-Rom order 3 for slices; ray sums and MIP with Catmull-Rom are
+ * asymptotically limited to order 2 by the sampling along the ray (midpoint rule, sampled maxima,
+ * the clamped half voxel at the faces a ray crosses), so for Catmull-Rom the assertion is "at
+ * least" (3 for slices, 2 otherwise). Marschner-Lobb is badly under-sampled at N = 16 (f_M = 6),
+ * so only the asymptotic pair 64 to 128 is asserted; images are 32x32 (slice, oblique) and 40x40
+ * (+x views), sizes incommensurate with the voxel grids so pixels fall at varied fractional positions.
+ *
+ * <p>Tolerances: {@link #ORDER_TOL} = 0.3 on each asserted (resolution, or fitted over the four
+ * steps) order, {@link #PAIR_TOL} = 0.6 on each pairwise step order. The error constants vary with
+ * the fractional positions of samples relative to the voxel grid (different for each N and step),
+ * which moves single-pair orders by up to about 0.5 (oblique, 1.84 / 2.48 / 1.88) and fitted or
+ * asymptotic orders by under 0.2; 0.3 still tells order 1 from 2 from 3.
+ */
+class ConvergenceTest {
+  static final double ORDER_TOL = 0.3;
+  /** Tolerance on each single pairwise order of a step refinement (its fitted order gets {@link #ORDER_TOL}). */
+  static final double PAIR_TOL = 0.6;
+  static final double[] STEPS = {1, 0.5, 0.25, 0.125};
+  static final int[] RES = {16, 32, 64, 128};
+  /** Voxel sizes of {@link #RES} in normalised units. */
+  static final double[] H = {2.0 / 16, 2.0 / 32, 2.0 / 64, 2.0 / 128};
+  static final int STEP_N = 48;
+  static final Path CH2 = Paths.get("/usr/share/mricron/templates/ch2better.nii.gz");
+
+  @TempDir
+  static Path tmp;
+
+  static final Configuration CONF = new Configuration();
+  static org.apache.hadoop.fs.Path stepDir;
+  static VolumeMeta stepMeta;
+  static Volume stepVolume;
+
+  @BeforeAll
+  static void importStepVolume() throws Exception {
+    ClAssume.openClAvailable();
+    stepDir = path("ml48");
+    float[] v = marschnerLobb(STEP_N);
+    stepMeta = importFloats(v, new int[] {STEP_N, STEP_N, STEP_N}, 20, 2, stepDir);
+    stepVolume = new Volume(new int[] {STEP_N, STEP_N, STEP_N}, new double[] {1, 1, 1}, v);
+  }
+
+  // ---------------------------------------------------------------- (a) step refinement
+
+  @Test
+  void raySumAxisViewIsExactWhenTheStepDividesTheDepth() throws Exception {
+    for (String interp : new String[] {"nearest", "trilinear", "cubic"}) {
+      Errors e = stepRefinementSum(stepDir, stepMeta, stepVolume, "+z", interp, 0, STEPS);
+      for (int i = 0; i < STEPS.length; i++) {
+        assertTrue(e.full[i] < 2e-6, interp + ", dt = " + STEPS[i] + ": axis-view ray sum is exact, " + e);
+      }
+    }
+  }
+
+  @Test
+  void raySumAxisViewWithAPartialLastStepConvergesAtOrderOne() throws Exception {
+    // 48 voxels = (n + 1/2) steps: no mismatch at the entry face, the last cell overhangs the exit
+    // face by exactly dt / 2, so the error is -dt/2 f(exit) + O(dt^2): order 1; the view along x
+    // crosses the radial oscillation of Marschner-Lobb, so f(exit) varies over the image
+    double[] steps = {48 / 48.5, 48 / 96.5, 48 / 192.5, 48 / 384.5};
+    Errors e = stepRefinementSum(stepDir, stepMeta, stepVolume, "+x", "trilinear", 0, steps);
+    assertOrders(e.full, steps, 1, "axis-view ray sum, depth (n + 1/2) steps, vs exact integral over the box");
+    assertOrders(e.interior, steps, 2, "axis-view ray sum, depth (n + 1/2) steps, vs exact integral over the lattice's cells");
+    for (int i = 0; i < steps.length; i++) {
+      assertTrue(e.interior[i] < 0.05 * e.full[i], "the partial last step is the whole error: " + e);
+    }
+  }
+
+  @Test
+  void raySumObliqueViewOrderOneOverTheBoxTwoOverTheLatticeCells() throws Exception {
+    Errors e = stepRefinementSum(stepDir, stepMeta, stepVolume, "30,20", "trilinear", 64, STEPS);
+    assertOrders(e.full, STEPS, 1, "oblique ray sum vs exact integral over [tIn, tOut]");
+    assertOrders(e.interior, STEPS, 2, "oblique ray sum vs exact integral over the lattice's cells");
+  }
+
+  @Test
+  void dvrOpacityAndColourConvergeAtOrderTwo() throws Exception {
+    Scene s = scene("dvr", "trilinear", "30,20", 40);
+    TransferFunction tf = new TransferFunction();
+    tf.space = "normalized";
+    tf.points.add(new TransferFunction.Point(0.0, 0.1, 0.2, 0.9, 0.0));
+    tf.points.add(new TransferFunction.Point(0.5, 0.9, 0.6, 0.1, 0.03));
+    tf.points.add(new TransferFunction.Point(1.0, 1.0, 1.0, 1.0, 0.12));
+    tf.unitDistance = 1.0;
+    s.transferFunction = tf;
+    s.ertThreshold = 1.0;
+    double[][] errA = new double[STEPS.length][];
+    double[] opacity = new double[STEPS.length];
+    double[] colour = new double[STEPS.length];
+    double[][] pts = null;
+    for (int i = 0; i < STEPS.length; i++) {
+      s.step = STEPS[i];
+      float[] raw = InProcessRender.renderRaw(CONF, stepDir, s, 0, 16);
+      pts = s.transferPoints(stepMeta, 0);
+      Camera cam = s.camera(0, stepMeta);
+      ReferenceRenderer field = new ReferenceRenderer(stepVolume, stepMeta, s);
+      double dt = s.worldStep(stepMeta);
+      double t0 = minDepth(cam, stepMeta) + 0.5 * dt;
+      double ea = 0, sa = 0, ec = 0, sc = 0;
+      double[] o = new double[3];
+      double[] d = new double[3];
+      for (int row = 0; row < cam.pixelsY(); row++) {
+        for (int col = 0; col < cam.pixelsX(); col++) {
+          cam.rayOrigin(col, row, o);
+          cam.rayDirection(col, row, d);
+          double[] in = boxInterval(o, d, Scene.boxLo(stepMeta), Scene.boxHi(stepMeta));
+          if (in == null) {
+            continue;
+          }
+          long k0 = (long) Math.ceil((in[0] - t0) / dt);
+          long k1 = (long) Math.ceil((in[1] - t0) / dt);
+          double[] lim = emissionAbsorption(field, pts, tf.unitDistance, o, d, t0 + (k0 - 0.5) * dt, t0 + (k1 - 0.5) * dt);
+          int p = row * cam.pixelsX() + col;
+          ea += Math.abs(raw[4 * p + 3] - lim[3]);
+          sa += Math.abs(lim[3]);
+          for (int c = 0; c < 3; c++) {
+            ec += Math.abs(raw[4 * p + c] - lim[c]);
+            sc += Math.abs(lim[c]);
+          }
+        }
+      }
+      opacity[i] = ea / sa;
+      colour[i] = ec / sc;
+    }
+    assertTrue(pts != null);
+    System.out.println("[ConvergenceTest] dvr 30,20 step " + Arrays.toString(STEPS) + ": opacity errors " + Arrays.toString(opacity)
+        + " orders " + Arrays.toString(orders(opacity, STEPS)) + " fitted " + fittedOrder(opacity, STEPS) + "; colour errors "
+        + Arrays.toString(colour) + " orders " + Arrays.toString(orders(colour, STEPS)) + " fitted " + fittedOrder(colour, STEPS));
+    assertOrders(opacity, STEPS, 2, "DVR opacity vs emission-absorption integral over the lattice's cells");
+    assertOrders(colour, STEPS, 2, "DVR colour vs emission-absorption integral over the lattice's cells");
+  }
+
+  // ---------------------------------------------------------------- (b) resolution refinement
+
+  @Test
+  void resolutionRefinementAgainstTheAnalyticField() throws Exception {
+    String[] interps = {"nearest", "trilinear", "cubic"};
+    String[] projs = {"slice", "sum", "mip"};
+    double[][][] err = new double[projs.length][interps.length][RES.length];
+    for (int r = 0; r < RES.length; r++) {
+      int n = RES[r];
+      org.apache.hadoop.fs.Path dir = path("res" + n);
+      float[] v = marschnerLobb(n);
+      VolumeMeta meta = importFloats(v, new int[] {n, n, n}, 64, 2, dir);
+      for (int j = 0; j < projs.length; j++) {
+        for (int i = 0; i < interps.length; i++) {
+          Scene s = scene(projs[j], interps[i], "slice".equals(projs[j]) ? "30,20" : "+x", "slice".equals(projs[j]) ? 32 : 40);
+          float[] img = InProcessRender.render(CONF, dir, s, 0, 16);
+          err[j][i][r] = analyticError(projs[j], s, meta, img, n);
+        }
+      }
+    }
+    StringBuilder report = new StringBuilder();
+    for (int j = 0; j < projs.length; j++) {
+      for (int i = 0; i < interps.length; i++) {
+        report.append(projs[j]).append(' ').append(interps[i]).append(": errors ").append(Arrays.toString(err[j][i]))
+            .append(" orders ").append(Arrays.toString(orders(err[j][i], H))).append('\n');
+      }
+    }
+    System.out.println("[ConvergenceTest] resolution refinement\n" + report);
+    double[][] expected = {{1, 2, 3}, {1, 2, 2}, {1, 2, 2}};
+    for (int j = 0; j < projs.length; j++) {
+      for (int i = 0; i < interps.length; i++) {
+        double[] p = orders(err[j][i], H);
+        String what = projs[j] + " " + interps[i] + " vs analytic Marschner-Lobb\n" + report;
+        double last = p[p.length - 1];
+        // Catmull-Rom: at least its predicted order (observed above it while the interpolation error,
+        // third order, still dominates the sampling along the ray)
+        boolean ok = i == 2 ? last >= expected[j][i] - ORDER_TOL : Math.abs(last - expected[j][i]) <= ORDER_TOL;
+        assertTrue(ok,
+            what + ": order 64->128 " + last + ", expected " + (i == 2 ? "at least " + (expected[j][i] - ORDER_TOL) : expected[j][i] + " +- " + ORDER_TOL));
+      }
+    }
+  }
+
+  // ---------------------------------------------------------------- (c) a real volume
+
+  @Test
+  void realVolumeRaySumStepRefinement() throws Exception {
+    Assumptions.assumeTrue(Files.isReadable(CH2), CH2 + " not installed (Debian package mricron-data)");
+    int c = 96;
+    byte[] all;
+    int[] dims;
+    try (VolumeSource src = NiftiReader.open(CH2)) {
+      dims = src.dims();
+      Assumptions.assumeTrue(src.dtype() == DType.UINT8, "ch2better is uint8");
+      all = VolumeFiles.readAll(src);
+    }
+    int[] off = {(dims[0] - c) / 2, (dims[1] - c) / 2, (dims[2] - c) / 2};
+    float[] crop = new float[c * c * c];
+    for (int z = 0; z < c; z++) {
+      for (int y = 0; y < c; y++) {
+        for (int x = 0; x < c; x++) {
+          long src = (off[0] + x) + (long) dims[0] * ((off[1] + y) + (long) dims[1] * (off[2] + z));
+          crop[x + c * (y + c * z)] = all[(int) src] & 0xff;
+        }
+      }
+    }
+    org.apache.hadoop.fs.Path dir = path("ch2crop");
+    int[] cd = {c, c, c};
+    VolumeMeta meta = importFloats(crop, cd, 48, 1, dir);
+    Volume vol = new Volume(cd, new double[] {1, 1, 1}, crop);
+    assertTrue(meta.valueRange[1] - meta.valueRange[0] > 50, "the crop holds brain, not background");
+    Errors e = stepRefinementSum(dir, meta, vol, "30,20", "trilinear", 64, STEPS);
+    assertOrders(e.full, STEPS, 1, "ch2better crop, oblique ray sum vs exact integral over [tIn, tOut]");
+    assertOrders(e.interior, STEPS, 2, "ch2better crop, oblique ray sum vs exact integral over the lattice's cells");
+  }
+
+  // ---------------------------------------------------------------- helpers
+
+  /** Relative L1 errors per step: against the box interval ({@code full}) and the lattice's cells ({@code interior}). */
+  static final class Errors {
+    final double[] full;
+    final double[] interior;
+
+    Errors(int n) {
+      full = new double[n];
+      interior = new double[n];
+    }
+
+    @Override
+    public String toString() {
+      return "errors over [tIn, tOut] " + Arrays.toString(full) + "; over the lattice cells " + Arrays.toString(interior);
+    }
+  }
+
+  private static Errors stepRefinementSum(org.apache.hadoop.fs.Path dir, VolumeMeta meta, Volume vol, String view, String interp,
+      int size, double[] steps) throws Exception {
+    Errors e = new Errors(steps.length);
+    for (int i = 0; i < steps.length; i++) {
+      Scene s = scene("sum", interp, view, size);
+      s.step = steps[i];
+      float[] img = InProcessRender.render(CONF, dir, s, 0, 16);
+      Camera cam = s.camera(0, meta);
+      ReferenceRenderer field = new ReferenceRenderer(vol, meta, s);
+      Interpolation mode = s.interpolationMode();
+      double dt = s.worldStep(meta);
+      double t0 = minDepth(cam, meta) + 0.5 * dt;
+      double ef = 0, ei = 0, sf = 0, si = 0;
+      double[] o = new double[3];
+      double[] d = new double[3];
+      for (int row = 0; row < cam.pixelsY(); row++) {
+        for (int col = 0; col < cam.pixelsX(); col++) {
+          cam.rayOrigin(col, row, o);
+          cam.rayDirection(col, row, d);
+          double[] in = boxInterval(o, d, Scene.boxLo(meta), Scene.boxHi(meta));
+          if (in == null) {
+            continue;
+          }
+          long k0 = (long) Math.ceil((in[0] - t0) / dt);
+          long k1 = (long) Math.ceil((in[1] - t0) / dt);
+          double v = img[row * cam.pixelsX() + col];
+          double full = exactIntegral(field, mode, o, d, meta.spacing, in[0], in[1]);
+          double cells = k1 > k0 ? exactIntegral(field, mode, o, d, meta.spacing, t0 + (k0 - 0.5) * dt, t0 + (k1 - 0.5) * dt) : 0;
+          ef += Math.abs(v - full);
+          sf += Math.abs(full);
+          ei += Math.abs(v - cells);
+          si += Math.abs(cells);
+        }
+      }
+      e.full[i] = ef / sf;
+      e.interior[i] = ei / si;
+    }
+    System.out.println("[ConvergenceTest] ray sum " + view + " " + interp + " steps " + Arrays.toString(steps) + ": " + e
+        + "; orders over the box " + Arrays.toString(orders(e.full, steps)) + " fitted " + fittedOrder(e.full, steps)
+        + "; over the cells " + Arrays.toString(orders(e.interior, steps)) + " fitted " + fittedOrder(e.interior, steps));
+    return e;
+  }
+
+  /** Observed orders between consecutive refinements by {@code ratio}. */
+  static double[] orders(double[] e, double ratio) {
+    double[] p = new double[e.length - 1];
+    for (int i = 0; i + 1 < e.length; i++) {
+      p[i] = Math.log(e[i] / e[i + 1]) / Math.log(ratio);
+    }
+    return p;
+  }
+
+  /** Observed orders between consecutive refinements from {@code h[i]} to {@code h[i + 1]}. */
+  static double[] orders(double[] e, double[] h) {
+    double[] p = new double[e.length - 1];
+    for (int i = 0; i + 1 < e.length; i++) {
+      p[i] = Math.log(e[i] / e[i + 1]) / Math.log(h[i] / h[i + 1]);
+    }
+    return p;
+  }
+
+  /** Least-squares slope of log(e) against log(h): the order fitted over all refinements. */
+  static double fittedOrder(double[] e, double[] h) {
+    double mx = 0, my = 0;
+    for (int i = 0; i < e.length; i++) {
+      mx += Math.log(h[i]) / e.length;
+      my += Math.log(e[i]) / e.length;
+    }
+    double sxy = 0, sxx = 0;
+    for (int i = 0; i < e.length; i++) {
+      sxy += (Math.log(h[i]) - mx) * (Math.log(e[i]) - my);
+      sxx += (Math.log(h[i]) - mx) * (Math.log(h[i]) - mx);
+    }
+    return sxy / sxx;
+  }
+
+  /**
+   * Asserts the order fitted over all step refinements is within {@link #ORDER_TOL} of
+   * {@code expected} and every pairwise order within {@link #PAIR_TOL}.
+   */
+  private static void assertOrders(double[] e, double[] h, double expected, String what) {
+    double[] p = orders(e, h);
+    double fit = fittedOrder(e, h);
+    String detail = " (steps " + Arrays.toString(h) + ", errors " + Arrays.toString(e) + ", pairwise orders " + Arrays.toString(p)
+        + ", fitted " + fit + ")";
+    assertTrue(Math.abs(fit - expected) <= ORDER_TOL, what + ": fitted order " + fit + ", expected " + expected + " +- " + ORDER_TOL
+        + detail);
+    for (int i = 0; i < p.length; i++) {
+      assertTrue(Math.abs(p[i] - expected) <= PAIR_TOL, what + ": order " + p[i] + " from step " + h[i] + " to " + h[i + 1]
+          + ", expected " + expected + " +- " + PAIR_TOL + detail);
+    }
+  }
+
+  private static Scene scene(String projection, String interpolation, String view, int size) {
+    Scene s = new Scene();
+    s.projection = projection;
+    s.interpolation = interpolation;
+    s.view = view;
+    if (size > 0) {
+      s.width = size;
+      s.height = size;
+    }
+    return s;
+  }
+
+  /** Depth of the volume's nearest box corner (the lattice origin is half a step past it). */
+  private static double minDepth(Camera cam, VolumeMeta meta) {
+    double[] lo = Scene.boxLo(meta);
+    double[] hi = Scene.boxHi(meta);
+    double m = Double.POSITIVE_INFINITY;
+    for (int c = 0; c < 8; c++) {
+      double[] p = {(c & 1) == 0 ? lo[0] : hi[0], (c & 2) == 0 ? lo[1] : hi[1], (c & 4) == 0 ? lo[2] : hi[2]};
+      m = Math.min(m, cam.depth(p));
+    }
+    return Math.max(0, m);
+  }
+
+  /** Ray parameters where the ray enters and leaves the box, or null when it misses (slab method, double). */
+  static double[] boxInterval(double[] o, double[] d, double[] lo, double[] hi) {
+    double a = Double.NEGATIVE_INFINITY;
+    double b = Double.POSITIVE_INFINITY;
+    for (int k = 0; k < 3; k++) {
+      if (d[k] == 0) {
+        if (o[k] < lo[k] || o[k] >= hi[k]) {
+          return null;
+        }
+        continue;
+      }
+      double t1 = (lo[k] - o[k]) / d[k];
+      double t2 = (hi[k] - o[k]) / d[k];
+      a = Math.max(a, Math.min(t1, t2));
+      b = Math.min(b, Math.max(t1, t2));
+    }
+    return b > a ? new double[] {a, b} : null;
+  }
+
+  private static final double[] GAUSS_X = {0, -0.5384693101056831, 0.5384693101056831, -0.9061798459386640, 0.9061798459386640};
+  private static final double[] GAUSS_W = {0.5688888888888889, 0.4786286704993665, 0.4786286704993665, 0.2369268850561891,
+    0.2369268850561891};
+
+  /**
+   * Integral of the interpolated field along o + t d over [a, b], exact up to rounding: the pieces
+   * between the planes where the interpolant's formula changes (integer voxel coordinates for
+   * trilinear and cubic, half-integers for nearest) carry a polynomial of degree at most 9 in t,
+   * which 5-point Gauss-Legendre integrates exactly.
+   */
+  static double exactIntegral(ReferenceRenderer field, Interpolation mode, double[] o, double[] d, double[] sp, double a, double b) {
+    double shift = mode == Interpolation.NEAREST ? 0.5 : 0;
+    double[] cuts = new double[2048];
+    int n = 0;
+    cuts[n++] = a;
+    cuts[n++] = b;
+    for (int k = 0; k < 3; k++) {
+      if (d[k] == 0) {
+        continue;
+      }
+      double qa = (o[k] + a * d[k]) / sp[k];
+      double qb = (o[k] + b * d[k]) / sp[k];
+      double lo = Math.min(qa, qb);
+      double hi = Math.max(qa, qb);
+      for (double j = Math.ceil(lo - shift) + shift; j < hi; j++) {
+        if (n == cuts.length) {
+          cuts = Arrays.copyOf(cuts, 2 * n);
+        }
+        cuts[n++] = (j * sp[k] - o[k]) / d[k];
+      }
+    }
+    Arrays.sort(cuts, 0, n);
+    double sum = 0;
+    for (int i = 0; i + 1 < n; i++) {
+      double l = Math.max(a, cuts[i]);
+      double r = Math.min(b, cuts[i + 1]);
+      if (!(r > l)) {
+        continue;
+      }
+      double mid = 0.5 * (l + r);
+      double half = 0.5 * (r - l);
+      double acc = 0;
+      for (int g = 0; g < GAUSS_X.length; g++) {
+        double t = mid + half * GAUSS_X[g];
+        acc += GAUSS_W[g] * field.sample(mode, (o[0] + t * d[0]) / sp[0], (o[1] + t * d[1]) / sp[1], (o[2] + t * d[2]) / sp[2]);
+      }
+      sum += half * acc;
+    }
+    return sum;
+  }
+
+  /**
+   * Emission-absorption integral of the interpolated field (trilinear, unit spacing) along
+   * o + t d over [a, b]: premultiplied RGB and opacity, by the exact-exponential midpoint rule on
+   * substeps of at most 1/64 voxel (order 2 in the substep, so at the finest render step of 1/8
+   * voxel the limit's own error is below 1/64 of the render's).
+   */
+  private static double[] emissionAbsorption(ReferenceRenderer field, double[][] pts, double unit, double[] o, double[] d, double a,
+      double b) {
+    double[] out = new double[4];
+    if (!(b > a)) {
+      return out;
+    }
+    int m = (int) Math.ceil((b - a) * 64);
+    double h = (b - a) / m;
+    double[] rgba = new double[4];
+    double trans = 1;
+    for (int i = 0; i < m; i++) {
+      double t = a + (i + 0.5) * h;
+      double v = field.sample(Interpolation.TRILINEAR, o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]);
+      TransferFunction.evaluate(pts, v, rgba);
+      double alpha = rgba[3] <= 0 ? 0 : rgba[3] >= 1 ? 1 : -Math.expm1(h / unit * Math.log1p(-rgba[3]));
+      for (int c = 0; c < 3; c++) {
+        out[c] += trans * rgba[c] * alpha;
+      }
+      trans *= 1 - alpha;
+    }
+    out[3] = 1 - trans;
+    return out;
+  }
+
+  /** Relative L1 error of an image against the analytic Marschner-Lobb quantity, over interior pixels. */
+  private static double analyticError(String proj, Scene s, VolumeMeta meta, float[] img, int n) {
+    Camera cam = s.camera(0, meta);
+    double[] o = new double[3];
+    double[] d = new double[3];
+    double err = 0;
+    double ref = 0;
+    int used = 0;
+    for (int row = 0; row < cam.pixelsY(); row++) {
+      for (int col = 0; col < cam.pixelsX(); col++) {
+        cam.rayOrigin(col, row, o);
+        cam.rayDirection(col, row, d);
+        // normalised coordinates: x = (2 p + 1) / n - 1, so a world length L is 2 L / n
+        double[] on = new double[3];
+        double[] dn = new double[3];
+        for (int k = 0; k < 3; k++) {
+          on[k] = (2 * o[k] + 1) / n - 1;
+          dn[k] = 2 * d[k] / n;
+        }
+        double exact;
+        if ("slice".equals(proj)) {
+          double t = cam.distance();
+          double[] p = {on[0] + t * dn[0], on[1] + t * dn[1], on[2] + t * dn[2]};
+          if (Math.abs(p[0]) > 0.85 || Math.abs(p[1]) > 0.85 || Math.abs(p[2]) > 0.85) {
+            continue;
+          }
+          exact = VolumeGenerator.marschnerLobb(p[0], p[1], p[2]);
+        } else {
+          // +x view: rays at fixed (y, z); keep those away from the clamped faces across the ray
+          if (Math.abs(on[1]) > 0.85 || Math.abs(on[2]) > 0.85) {
+            continue;
+          }
+          double[] in = boxInterval(on, dn, new double[] {-1, -1, -1}, new double[] {1, 1, 1});
+          exact = "sum".equals(proj) ? analyticIntegral(on, dn, in[0], in[1]) : analyticMax(on, dn, in[0], in[1]);
+        }
+        err += Math.abs(img[row * cam.pixelsX() + col] - exact);
+        ref += Math.abs(exact);
+        used++;
+      }
+    }
+    assertTrue(used > 100, proj + ": enough interior pixels (" + used + ")");
+    return err / ref;
+  }
+
+  /** Integral of Marschner-Lobb along on + t dn, t in [a, b] (world length): 400 Gauss panels, error far below 1e-10. */
+  private static double analyticIntegral(double[] on, double[] dn, double a, double b) {
+    int panels = 400;
+    double h = (b - a) / panels;
+    double sum = 0;
+    for (int i = 0; i < panels; i++) {
+      double mid = a + (i + 0.5) * h;
+      for (int g = 0; g < GAUSS_X.length; g++) {
+        double t = mid + 0.5 * h * GAUSS_X[g];
+        sum += 0.5 * h * GAUSS_W[g] * VolumeGenerator.marschnerLobb(on[0] + t * dn[0], on[1] + t * dn[1], on[2] + t * dn[2]);
+      }
+    }
+    return sum;
+  }
+
+  /** Maximum of Marschner-Lobb along on + t dn, t in [a, b]: dense sampling, then golden-section refinement. */
+  private static double analyticMax(double[] on, double[] dn, double a, double b) {
+    int m = 4000;
+    double h = (b - a) / m;
+    double best = Double.NEGATIVE_INFINITY;
+    double bestT = a;
+    for (int i = 0; i <= m; i++) {
+      double t = a + i * h;
+      double v = VolumeGenerator.marschnerLobb(on[0] + t * dn[0], on[1] + t * dn[1], on[2] + t * dn[2]);
+      if (v > best) {
+        best = v;
+        bestT = t;
+      }
+    }
+    double lo = Math.max(a, bestT - h);
+    double hi = Math.min(b, bestT + h);
+    double g = (Math.sqrt(5) - 1) / 2;
+    for (int it = 0; it < 60; it++) {
+      double x1 = hi - g * (hi - lo);
+      double x2 = lo + g * (hi - lo);
+      double f1 = VolumeGenerator.marschnerLobb(on[0] + x1 * dn[0], on[1] + x1 * dn[1], on[2] + x1 * dn[2]);
+      double f2 = VolumeGenerator.marschnerLobb(on[0] + x2 * dn[0], on[1] + x2 * dn[1], on[2] + x2 * dn[2]);
+      if (f1 > f2) {
+        hi = x2;
+      } else {
+        lo = x1;
+      }
+      best = Math.max(best, Math.max(f1, f2));
+    }
+    return best;
+  }
+
+  private static float[] marschnerLobb(int n) {
+    float[] v = new float[n * n * n];
+    for (int z = 0; z < n; z++) {
+      for (int y = 0; y < n; y++) {
+        for (int x = 0; x < n; x++) {
+          v[x + n * (y + n * z)] = (float) VolumeGenerator.marschnerLobb(VolumeGenerator.coordinate(x, n), VolumeGenerator.coordinate(y, n),
+              VolumeGenerator.coordinate(z, n));
+        }
+      }
+    }
+    return v;
+  }
+
+  private static VolumeMeta importFloats(float[] v, int[] dims, int brick, int ghost, org.apache.hadoop.fs.Path dir) throws Exception {
+    byte[] b = new byte[4 * v.length];
+    for (int i = 0; i < v.length; i++) {
+      DType.FLOAT32.put(b, i, v[i]);
+    }
+    return new BrickImporter(CONF).importVolume(new ArraySource(dims, new double[] {1, 1, 1}, DType.FLOAT32, b),
+        new int[] {brick, brick, brick}, ghost, dir);
+  }
+
+  private static org.apache.hadoop.fs.Path path(String name) {
+    return new org.apache.hadoop.fs.Path(tmp.resolve(name).toUri());
+  }
+}
