@@ -93,7 +93,8 @@ public final class RenderJob {
     job.setSortComparatorClass(SubImageKey.Comparator.class);
     job.setGroupingComparatorClass(SubImageKey.GroupComparator.class);
     Projection p = scene.projectionMode();
-    if (!p.ordered()) {
+    if (p.exactlyOrderFree()) {
+      // max, min, slice sample, nearest hit: the same bits in any order, merged map-side
       job.setCombinerClass(CompositeReducer.class);
     }
     job.setReducerClass(CompositeReducer.class);

@@ -132,7 +132,7 @@ public final class BrickRenderEngine implements AutoCloseable {
       samplesTaken += taken[i];
     }
     int rank = projection.ordered() ? ranks.computeIfAbsent(frame, f -> DepthOrder.ranks(meta, g.camera())) [b.index]
-        : projection == Projection.SUM || projection == Projection.AVERAGE ? b.index : 0;
+        : projection.exactlyOrderFree() ? 0 : b.index;
     TileGrid tiles = new TileGrid(g.camera().pixelsX(), g.camera().pixelsY(), tileSize);
     int fx0 = rays.x0();
     int fy0 = rays.y0();

@@ -56,6 +56,16 @@ public enum Projection {
     return ordered;
   }
 
+  /**
+   * Whether fragments combine in any order to the same bits (max, min, the one slice sample, the
+   * nearest hit): these carry depth rank 0 and merge in a map-side combiner. Sums (average, ray
+   * sum) are order-free only up to float rounding, so their fragments keep the brick's index as
+   * rank and are added in that order; DVR needs depth order.
+   */
+  public boolean exactlyOrderFree() {
+    return this == MIP || this == MINIP || this == SLICE || this == ISO;
+  }
+
   /** Channels of the finished image: 3 (RGB) for DVR, 1 otherwise. */
   public int finishedChannels() {
     return this == DVR ? 3 : 1;
