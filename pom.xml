@@ -65,6 +65,17 @@
       <artifactId>jackson-databind</artifactId>
     </dependency>
 
+    <!-- tradeoff: the CSV table (version pinned by hadoop-project) and the scatter plot -->
+    <dependency>
+      <groupId>org.apache.commons</groupId>
+      <artifactId>commons-csv</artifactId>
+    </dependency>
+    <dependency>
+      <groupId>org.jfree</groupId>
+      <artifactId>jfreechart</artifactId>
+      <version>1.5.6</version>
+    </dependency>
+
     <!-- logging binding for the standalone jar (Hadoop ships its own on a cluster) -->
     <dependency>
       <groupId>org.slf4j</groupId>

@@ -20,6 +20,9 @@
       <includes>
         <include>org.jocl:jocl</include>
         <include>info.picocli:picocli</include>
+        <!-- volmr tradeoff: the CSV table and the plot -->
+        <include>org.apache.commons:commons-csv</include>
+        <include>org.jfree:jfreechart</include>
       </includes>
     </dependencySet>
   </dependencySets>

@@ -7,6 +7,10 @@ import org.apache.hadoop.mapreduce.Counters;
 import org.apache.hadoop.mapreduce.Job;
 import org.volmr.mapreduce.RenderCounters;
 import org.volmr.mapreduce.RenderJob;
+import org.volmr.mapreduce.VolmrConfig;
+import org.volmr.render.DirectRenderer;
+import org.volmr.tradeoff.ErrorBudget;
+import org.volmr.volume.Volume;
 import org.volmr.scene.Scene;
 import picocli.CommandLine.Command;
 import picocli.CommandLine.Mixin;
@@ -30,6 +34,12 @@ final class RenderCommand implements Callable<Integer>, VolmrTool.NeedsConf {
   @Option(names = "--out", required = true, description = "output directory (must not exist)")
   String out;
 
+  @Option(names = "--error-budget", paramLabel = "E",
+      description = "choose the cheapest step, interpolation, 2D scale (and DVR early termination) whose RMSE against a "
+          + "fine reference, divided by the image's peak (value range; 1 for DVR colour), is at most E on a calibration "
+          + "render of frame 0 at 1/4 of the output size (at least 32x32); exit 2 when none is")
+  Double errorBudget;
+
   private Configuration conf;
 
   @Override
@@ -40,6 +50,9 @@ final class RenderCommand implements Callable<Integer>, VolmrTool.NeedsConf {
   @Override
   public Integer call() throws Exception {
     Scene scene = sceneOptions.scene(conf);
+    if (errorBudget != null) {
+      scene = chooseForBudget(scene);
+    }
     long t = System.nanoTime();
     Job job = RenderJob.run(conf, new Path(dir), scene, new Path(out), reducers);
     double s = (System.nanoTime() - t) / 1e9;
@@ -48,5 +61,29 @@ final class RenderCommand implements Callable<Integer>, VolmrTool.NeedsConf {
         scene.frames, scene.projection, out, s, c.findCounter(RenderCounters.BRICKS_READ).getValue(),
         c.findCounter(RenderCounters.FRAGMENTS).getValue(), c.findCounter(RenderCounters.SAMPLES_TAKEN).getValue());
     return 0;
+  }
+
+  /** The scene with the settings {@code --error-budget} picks (see {@link ErrorBudget}); prints the choice. */
+  private Scene chooseForBudget(Scene scene) throws java.io.IOException {
+    if (!(errorBudget > 0) || !Double.isFinite(errorBudget)) {
+      throw new IllegalArgumentException("--error-budget must be a positive number, got " + errorBudget);
+    }
+    for (String[] f : new String[][] {{"--step", String.valueOf(sceneOptions.step)},
+        {"--interpolation", sceneOptions.interpolation}, {"--scale", String.valueOf(sceneOptions.scale)},
+        {"--ert", String.valueOf(sceneOptions.ert)}}) {
+      if (f[1] != null && !"null".equals(f[1])) {
+        System.err.println("volmr: warning: " + f[0] + " is chosen by --error-budget; the value given is ignored");
+      }
+    }
+    Path outDir = new Path(out);
+    if (outDir.getFileSystem(conf).exists(outDir)) {
+      throw new IllegalArgumentException("output directory " + outDir + " already exists: choose a new one or remove it");
+    }
+    Path volumeDir = new Path(dir);
+    DirectRenderer r = new DirectRenderer(conf, volumeDir);
+    ErrorBudget.Choice c = ErrorBudget.choose(r, Volume.readBricked(conf, volumeDir), scene, errorBudget,
+        VolmrConfig.tileSize(conf));
+    System.out.println(c.describe(errorBudget));
+    return c.scene;
   }
 }

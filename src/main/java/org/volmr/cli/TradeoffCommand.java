@@ -1,0 +1,109 @@
+package org.volmr.cli;
+
+import java.io.OutputStream;
+import java.util.ArrayList;
+import java.util.List;
+import java.util.Locale;
+import java.util.concurrent.Callable;
+import org.apache.hadoop.conf.Configuration;
+import org.apache.hadoop.fs.FileSystem;
+import org.apache.hadoop.fs.Path;
+import org.volmr.mapreduce.VolmrConfig;
+import org.volmr.render.DirectRenderer;
+import org.volmr.scene.Projection;
+import org.volmr.scene.Scene;
+import org.volmr.tradeoff.Tradeoff;
+import org.volmr.volume.Volume;
+import org.volmr.volume.VolumeMeta;
+import picocli.CommandLine.Command;
+import picocli.CommandLine.Mixin;
+import picocli.CommandLine.Option;
+import picocli.CommandLine.Parameters;
+
+/** {@code volmr tradeoff}: time and error of the speed/accuracy knobs around a base scene. */
+@Command(name = "tradeoff", mixinStandardHelpOptions = true,
+    description = "Sweep step, interpolation, early termination, 2D scale, algorithm and sampler around a base scene, "
+        + "render each with the OpenCL path (no Hadoop job), time it and compare it with a fine double-precision "
+        + "reference: writes OUTDIR/tradeoff.csv and OUTDIR/tradeoff.png (RMSE against time, Pareto front marked).")
+final class TradeoffCommand implements Callable<Integer>, VolmrTool.NeedsConf {
+  @Parameters(index = "0", paramLabel = "DIR", description = "bricked volume directory (from 'volmr import')")
+  String dir;
+
+  @Mixin
+  SceneOptions sceneOptions;
+
+  @Option(names = "--repeats", defaultValue = "3", description = "timed renders per setting after one warm-up; the median "
+      + "is reported (default: ${DEFAULT-VALUE})")
+  int repeats;
+
+  @Option(names = "--out", required = true, description = "output directory (must not exist)")
+  String out;
+
+  private Configuration conf;
+
+  @Override
+  public void setConf(Configuration conf) {
+    this.conf = conf;
+  }
+
+  @Override
+  public Integer call() throws Exception {
+    System.setProperty("java.awt.headless", "true");
+    if (repeats < 1) {
+      throw new IllegalArgumentException("--repeats must be at least 1, got " + repeats);
+    }
+    Scene base = sceneOptions.scene(conf);
+    Path volumeDir = new Path(dir);
+    VolumeMeta meta = VolumeMeta.read(conf, volumeDir);
+    org.volmr.render.BrickRenderEngine.checkGhost(base, meta);
+    Path outDir = new Path(out);
+    FileSystem fs = outDir.getFileSystem(conf);
+    if (fs.exists(outDir)) {
+      throw new IllegalArgumentException("output directory " + outDir + " already exists: choose a new one or remove it");
+    }
+    if (base.frames > 1) {
+      System.err.println("volmr: warning: tradeoff measures frame 0 only");
+    }
+    boolean done = false;
+    long t0 = System.nanoTime();
+    try {
+      fs.mkdirs(outDir);
+      DirectRenderer r = new DirectRenderer(conf, volumeDir);
+      int tileSize = VolmrConfig.tileSize(conf);
+      List<Tradeoff.Setting> settings = Tradeoff.settings(base, meta, r.cl().supportsImages());
+      double finest = Double.POSITIVE_INFINITY;
+      for (Tradeoff.Setting s : settings) {
+        finest = Math.min(finest, s.step);
+      }
+      Scene refScene = Tradeoff.referenceScene(base, meta, finest / 4);
+      long tr = System.nanoTime();
+      float[] ref = Tradeoff.reference(Volume.readBricked(conf, volumeDir), meta, refScene, 0);
+      double refS = (System.nanoTime() - tr) / 1e9;
+      double peak = Tradeoff.peak(base, meta, ref);
+      int[] size = base.outputSize(meta);
+      System.out.printf(Locale.ROOT, "reference: %s, step %s, %dx%d, in %.1f s; peak %s; %d settings on %s%n",
+          refScene.interpolation, refScene.step, size[0], size[1], refS, peak, settings.size(), r.cl());
+      List<Tradeoff.Measurement> rows = new ArrayList<>();
+      for (Tradeoff.Setting s : settings) {
+        Tradeoff.Measurement m = Tradeoff.measure(r, base, s, ref, peak, repeats, tileSize);
+        rows.add(m);
+        System.out.printf(Locale.ROOT, "  %-22s %8.4f s  rmse %.4g  ssim %.4f%n", s.name, m.timeS, m.metrics.rmse, m.metrics.ssim);
+      }
+      Tradeoff.markPareto(rows);
+      boolean dvr = base.projectionMode() == Projection.DVR;
+      try (OutputStream os = fs.create(new Path(outDir, "tradeoff.csv"), false)) {
+        Tradeoff.writeCsv(os, rows, dvr);
+      }
+      Tradeoff.writePlot(fs, new Path(outDir, "tradeoff.png"), rows, String.format(Locale.ROOT, "%s, %s, %dx%d",
+          volumeDir.getName(), base.projection, size[0], size[1]));
+      done = true;
+      System.out.printf(Locale.ROOT, "tradeoff of %d settings written to %s in %.1f s%n", rows.size(), out,
+          (System.nanoTime() - t0) / 1e9);
+      return 0;
+    } finally {
+      if (!done) {
+        fs.delete(outDir, true);
+      }
+    }
+  }
+}

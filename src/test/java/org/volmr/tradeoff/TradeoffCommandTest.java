@@ -1,0 +1,170 @@
+package org.volmr.tradeoff;
+
+import static org.junit.jupiter.api.Assertions.assertEquals;
+import static org.junit.jupiter.api.Assertions.assertFalse;
+import static org.junit.jupiter.api.Assertions.assertNotNull;
+import static org.junit.jupiter.api.Assertions.assertTrue;
+
+import java.awt.image.BufferedImage;
+import java.io.InputStream;
+import java.nio.file.Files;
+import java.nio.file.Path;
+import java.util.ArrayList;
+import java.util.HashSet;
+import java.util.List;
+import java.util.Map;
+import java.util.Set;
+import javax.imageio.ImageIO;
+import org.apache.hadoop.conf.Configuration;
+import org.junit.jupiter.api.BeforeAll;
+import org.junit.jupiter.api.Test;
+import org.junit.jupiter.api.io.TempDir;
+import org.volmr.cl.ClContext;
+import org.volmr.testutil.ClAssume;
+import org.volmr.testutil.CliRunner;
+
+/**
+ * {@code volmr tradeoff} through the command line on a small Marschner-Lobb volume: one CSV row
+ * per setting with the documented columns, errors that fall as the step shrinks, a Pareto front,
+ * a plot, and the knobs that depend on the volume (cubic with ghost 2) and the projection (ERT for DVR).
+ */
+class TradeoffCommandTest {
+  @TempDir
+  static Path tmp;
+
+  static Configuration conf;
+  static Path vol1;
+  static Path vol2;
+
+  @BeforeAll
+  static void volumes() throws Exception {
+    ClAssume.openClAvailable();
+    conf = CliRunner.localConf(tmp);
+    Path nrrd = tmp.resolve("ml.nrrd");
+    CliRunner.run(conf, "generate", "--shape", "marschner-lobb", "--dims", "24,24,24", "--dtype", "float32",
+        "--out", nrrd.toString()).ok();
+    vol1 = tmp.resolve("vol1");
+    vol2 = tmp.resolve("vol2");
+    CliRunner.run(conf, "import", nrrd.toString(), "--brick", "12", "--ghost", "1", "--out", vol1.toString()).ok();
+    CliRunner.run(conf, "import", nrrd.toString(), "--brick", "12", "--ghost", "2", "--out", vol2.toString()).ok();
+  }
+
+  static List<Map<String, String>> csv(Path dir) throws Exception {
+    try (InputStream in = Files.newInputStream(dir.resolve("tradeoff.csv"))) {
+      return Tradeoff.readCsv(in);
+    }
+  }
+
+  static Map<String, String> row(List<Map<String, String>> rows, String name) {
+    for (Map<String, String> r : rows) {
+      if (r.get("setting").equals(name)) {
+        return r;
+      }
+    }
+    throw new AssertionError("no row '" + name + "' in " + rows);
+  }
+
+  @Test
+  void mipSweepWritesTableAndPlot() throws Exception {
+    Path out = tmp.resolve("mip");
+    CliRunner.Result res = CliRunner.run(conf, "tradeoff", vol1.toString(), "--view", "30,20", "--size", "40x40",
+        "--repeats", "1", "--out", out.toString()).ok();
+    List<Map<String, String>> rows = csv(out);
+    assertEquals(Tradeoff.COLUMNS, new ArrayList<>(rows.get(0).keySet()));
+    Set<String> expected = new HashSet<>(List.of("base", "step=2", "step=1", "step=0.25", "interpolation=nearest",
+        "scale=2", "algorithm=planecut", "fastest", "fast", "fine-nearest"));
+    if (ClContext.shared("", "auto").supportsImages()) {
+      expected.add("sampler=image");
+    }
+    Set<String> names = new HashSet<>();
+    for (Map<String, String> r : rows) {
+      assertTrue(names.add(r.get("setting")), "one row per setting: " + r.get("setting"));
+    }
+    assertEquals(expected, names, res.out);
+    // ghost 1: no cubic row, and MIP has no ERT
+    for (Map<String, String> r : rows) {
+      assertFalse(r.get("interpolation").equals("cubic"));
+      assertEquals("", r.get("ert"));
+      assertTrue(Double.parseDouble(r.get("time_s")) > 0);
+      assertTrue(Long.parseLong(r.get("samples")) > 0);
+    }
+    Map<String, String> coarse = row(rows, "step=2");
+    Map<String, String> fine = row(rows, "step=0.25");
+    assertEquals("trilinear", coarse.get("interpolation"));
+    assertEquals("trilinear", fine.get("interpolation"));
+    double rc = Tradeoff.number(coarse.get("rmse"));
+    double rf = Tradeoff.number(fine.get("rmse"));
+    assertTrue(rf < rc, "rmse at step 0.25 (" + rf + ") below rmse at step 2 (" + rc + ")");
+    assertTrue(Tradeoff.number(fine.get("ssim")) > Tradeoff.number(coarse.get("ssim")));
+    assertTrue(Tradeoff.number(fine.get("psnr")) > Tradeoff.number(coarse.get("psnr")));
+    assertTrue(Long.parseLong(fine.get("samples")) > 6 * Long.parseLong(coarse.get("samples")),
+        "8x the step count gives about 8x the samples");
+    // orthographic: plane cutting takes the very same samples as ray casting
+    assertEquals(row(rows, "base").get("rmse"), row(rows, "algorithm=planecut").get("rmse"));
+    // scale 2 renders a quarter of the rays
+    assertTrue(Long.parseLong(row(rows, "scale=2").get("samples")) < Long.parseLong(row(rows, "base").get("samples")) / 3);
+    // the Pareto column agrees with its definition
+    int pareto = 0;
+    for (Map<String, String> r : rows) {
+      boolean dominated = false;
+      for (Map<String, String> o : rows) {
+        if (Double.parseDouble(o.get("time_s")) < Double.parseDouble(r.get("time_s"))
+            && Tradeoff.number(o.get("rmse")) < Tradeoff.number(r.get("rmse"))) {
+          dominated = true;
+        }
+      }
+      assertEquals(!dominated, Boolean.parseBoolean(r.get("pareto")), r.toString());
+      pareto += dominated ? 0 : 1;
+    }
+    assertTrue(pareto >= 1);
+    BufferedImage png = ImageIO.read(out.resolve("tradeoff.png").toFile());
+    assertNotNull(png, "tradeoff.png is a PNG");
+    assertTrue(png.getWidth() >= 400 && png.getWidth() <= 4000 && png.getHeight() >= 300 && png.getHeight() <= 4000,
+        png.getWidth() + "x" + png.getHeight());
+    // not a blank canvas: the plot has several colours
+    Set<Integer> colours = new HashSet<>();
+    for (int y = 0; y < png.getHeight(); y += 7) {
+      for (int x = 0; x < png.getWidth(); x += 7) {
+        colours.add(png.getRGB(x, y));
+      }
+    }
+    assertTrue(colours.size() > 3, "colours in the plot: " + colours.size());
+  }
+
+  @Test
+  void dvrWithGhostTwoSweepsCubicAndEarlyTermination() throws Exception {
+    Path out = tmp.resolve("dvr");
+    CliRunner.run(conf, "tradeoff", vol2.toString(), "--projection", "dvr", "--view", "30,20", "--size", "24x24",
+        "--repeats", "1", "--out", out.toString()).ok();
+    List<Map<String, String>> rows = csv(out);
+    assertEquals("cubic", row(rows, "interpolation=cubic").get("interpolation"));
+    assertEquals("cubic", row(rows, "finest").get("interpolation"));
+    for (String e : List.of("1", "0.99", "0.95")) {
+      assertEquals(e, row(rows, "ert=" + e).get("ert"));
+    }
+    // a lower threshold stops rays sooner: fewer samples, and the error it adds is bounded by 1 - T per channel
+    Map<String, String> off = row(rows, "ert=1");
+    Map<String, String> t95 = row(rows, "ert=0.95");
+    assertTrue(Long.parseLong(t95.get("samples")) <= Long.parseLong(off.get("samples")));
+    assertTrue(Tradeoff.number(t95.get("max_abs")) <= Tradeoff.number(off.get("max_abs")) + 0.05 + 1e-5);
+    for (Map<String, String> r : rows) {
+      double ssim = Tradeoff.number(r.get("ssim"));
+      assertTrue(ssim > -1 && ssim <= 1 + 1e-9, r.toString());
+    }
+  }
+
+  @Test
+  void existingOutputIsRefusedAndBadRepeatsLeaveNothing() throws Exception {
+    Path exists = Files.createDirectories(tmp.resolve("exists"));
+    CliRunner.Result r = CliRunner.run(conf, "tradeoff", vol1.toString(), "--out", exists.toString());
+    assertEquals(2, r.exit, r.describe());
+    Path bad = tmp.resolve("bad");
+    r = CliRunner.run(conf, "tradeoff", vol1.toString(), "--repeats", "0", "--out", bad.toString());
+    assertEquals(2, r.exit, r.describe());
+    assertFalse(Files.exists(bad));
+    // a failure after the directory was made (cubic needs ghost 2) removes it
+    r = CliRunner.run(conf, "tradeoff", vol1.toString(), "--interpolation", "cubic", "--out", bad.toString());
+    assertEquals(2, r.exit, r.describe());
+    assertFalse(Files.exists(bad));
+  }
+}
