@@ -287,14 +287,15 @@ public final class Tradeoff {
       for (Measurement m : rows) {
         Setting s = m.setting;
         p.printRecord(s.name, num(s.step), s.interpolation, dvr ? num(s.ert) : "", num(s.scale), s.algorithm, s.sampler,
-            String.format(Locale.ROOT, "%.6f", m.timeS), m.samples, fmt(m.metrics.rmse), fmt(m.metrics.psnr),
+            fmt(m.timeS), m.samples, fmt(m.metrics.rmse), fmt(m.metrics.psnr),
             fmt(m.metrics.maxAbs), fmt(m.metrics.ssim), m.pareto);
       }
     }
   }
 
+  /** Shortest text that reads back as the same double, so the table holds exactly what was compared. */
   private static String fmt(double v) {
-    return Double.isInfinite(v) ? (v > 0 ? "inf" : "-inf") : String.format(Locale.ROOT, "%.6g", v);
+    return Double.isInfinite(v) ? (v > 0 ? "inf" : "-inf") : Double.toString(v);
   }
 
   /** Reads a table written by {@link #writeCsv}: one map of column to text per row, columns checked. */
