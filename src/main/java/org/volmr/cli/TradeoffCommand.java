@@ -26,7 +26,8 @@ import picocli.CommandLine.Parameters;
         + "render each with the OpenCL path (no Hadoop job), time it and compare it with a fine double-precision "
         + "reference: writes OUTDIR/tradeoff.csv and OUTDIR/tradeoff.png (RMSE against time, Pareto front marked).")
 final class TradeoffCommand implements Callable<Integer>, VolmrTool.NeedsConf {
-  @Parameters(index = "0", paramLabel = "DIR", description = "bricked volume directory (from 'volmr import')")
+  @Parameters(index = "0", paramLabel = "SCENE.json|DIR",
+      description = "a scene file naming its volume (field \"volume\"), or a bricked volume directory (from 'volmr import')")
   String dir;
 
   @Mixin
@@ -35,6 +36,10 @@ final class TradeoffCommand implements Callable<Integer>, VolmrTool.NeedsConf {
   @Option(names = "--repeats", defaultValue = "3", description = "timed renders per setting after one warm-up; the median "
       + "is reported (default: ${DEFAULT-VALUE})")
   int repeats;
+
+  @Option(names = "--requantize", description = "also sweep the voxel storage precision: the volume requantised to 16 "
+      + "and 8 bits over its value range (allow this only where such storage is acceptable)")
+  boolean requantize;
 
   @Option(names = "--out", required = true, description = "output directory (must not exist)")
   String out;
@@ -52,7 +57,19 @@ final class TradeoffCommand implements Callable<Integer>, VolmrTool.NeedsConf {
     if (repeats < 1) {
       throw new IllegalArgumentException("--repeats must be at least 1, got " + repeats);
     }
+    if (dir.endsWith(".json")) {
+      if (sceneOptions.sceneFile != null) {
+        throw new IllegalArgumentException("give the scene either as SCENE.json or with --scene, not both");
+      }
+      sceneOptions.sceneFile = dir;
+    }
     Scene base = sceneOptions.scene(conf);
+    if (dir.endsWith(".json")) {
+      if (base.volume == null) {
+        throw new IllegalArgumentException(dir + ": the scene names no volume: add \"volume\": \"DIR\" or pass DIR");
+      }
+      dir = base.volume;
+    }
     Path volumeDir = new Path(dir);
     VolumeMeta meta = VolumeMeta.read(conf, volumeDir);
     org.volmr.render.BrickRenderEngine.checkGhost(base, meta);
@@ -70,7 +87,7 @@ final class TradeoffCommand implements Callable<Integer>, VolmrTool.NeedsConf {
       fs.mkdirs(outDir);
       DirectRenderer r = new DirectRenderer(conf, volumeDir);
       int tileSize = VolmrConfig.tileSize(conf);
-      List<Tradeoff.Setting> settings = Tradeoff.settings(base, meta, r.cl().supportsImages());
+      List<Tradeoff.Setting> settings = Tradeoff.settings(base, meta, r.cl().supportsImages(), requantize);
       double finest = Double.POSITIVE_INFINITY;
       for (Tradeoff.Setting s : settings) {
         finest = Math.min(finest, s.step);

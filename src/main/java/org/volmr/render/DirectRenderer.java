@@ -70,6 +70,43 @@ public final class DirectRenderer {
     this.fp64 = VolmrConfig.CL_FP64_POSITIONS.getBoolean(conf);
   }
 
+  private DirectRenderer(VolumeMeta meta, List<SubVolumeValue> bricks, ClContext cl, boolean fp64) {
+    this.meta = meta;
+    this.bricks = bricks;
+    this.cl = cl;
+    this.fp64 = fp64;
+  }
+
+  private final java.util.Map<org.volmr.volume.DType, DirectRenderer> requantized = new java.util.HashMap<>();
+
+  /**
+   * The same volume as if stored with {@code type}'s integer levels spread linearly over the value
+   * range: each voxel moved to the nearest of {@code 2^bits} levels between the volume's minimum and
+   * maximum, kept in value units (float32 on the device, as every dtype is), so images compare
+   * directly; the renderer is cached per type.
+   */
+  public DirectRenderer requantized(org.volmr.volume.DType type) {
+    return requantized.computeIfAbsent(type, t -> {
+      double lo = meta.valueRange[0];
+      double hi = meta.valueRange[1];
+      double levels = t.max() - t.min();
+      double unit = hi > lo ? (hi - lo) / levels : 0;
+      List<SubVolumeValue> out = new ArrayList<>();
+      for (SubVolumeValue v : bricks) {
+        int n = v.voxelCount();
+        float[] f = new float[n];
+        v.toFloats(f);
+        byte[] b = new byte[4 * n];
+        for (int i = 0; i < n; i++) {
+          double q = unit > 0 ? lo + Math.rint((f[i] - lo) / unit) * unit : f[i];
+          org.volmr.volume.DType.FLOAT32.put(b, i, q);
+        }
+        out.add(new SubVolumeValue(v.brick(), org.volmr.volume.DType.FLOAT32, v.dims(), b));
+      }
+      return new DirectRenderer(meta, out, cl, fp64);
+    });
+  }
+
   public VolumeMeta meta() {
     return meta;
   }

@@ -16,6 +16,8 @@ import org.volmr.volume.VolumeMeta;
 public final class Scene {
   private static final ObjectMapper JSON = new ObjectMapper();
 
+  /** Optional: the bricked volume directory this scene renders (used by {@code tradeoff SCENE.json}). */
+  public String volume;
   public String projection = "mip";
   public String interpolation = "trilinear";
   /** Sample spacing along each ray in voxels (of the smallest spacing). */

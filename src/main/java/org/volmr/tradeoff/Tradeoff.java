@@ -35,7 +35,7 @@ import org.volmr.volume.VolumeMeta;
 public final class Tradeoff {
   /** The CSV columns, in order. */
   public static final List<String> COLUMNS = List.of("setting", "step", "interpolation", "ert", "scale", "algorithm",
-      "sampler", "time_s", "samples", "rmse", "psnr", "max_abs", "ssim", "pareto");
+      "sampler", "precision", "voxel_bytes", "time_s", "samples", "rmse", "psnr", "max_abs", "ssim", "pareto");
   /** Steps swept, voxels. */
   public static final double[] STEPS = {2, 1, 0.5, 0.25};
   /** DVR early-termination thresholds swept. */
@@ -54,8 +54,16 @@ public final class Tradeoff {
     public final double scale;
     public final String algorithm;
     public final String sampler;
+    /** Voxel storage precision: {@code stored} (as imported), or requantised to {@code uint16} or {@code uint8}. */
+    public final String precision;
 
     public Setting(String name, double step, String interpolation, double ert, double scale, String algorithm, String sampler) {
+      this(name, step, interpolation, ert, scale, algorithm, sampler, "stored");
+    }
+
+    public Setting(String name, double step, String interpolation, double ert, double scale, String algorithm, String sampler,
+        String precision) {
+      this.precision = precision;
       this.name = name;
       this.step = step;
       this.interpolation = interpolation;
@@ -70,7 +78,7 @@ public final class Tradeoff {
     }
 
     Setting named(String n) {
-      return new Setting(n, step, interpolation, ert, scale, algorithm, sampler);
+      return new Setting(n, step, interpolation, ert, scale, algorithm, sampler, precision);
     }
 
     /** A copy of {@code base} with this setting's knobs. */
@@ -86,13 +94,13 @@ public final class Tradeoff {
     }
 
     String key() {
-      return step + "/" + interpolation + "/" + ert + "/" + scale + "/" + algorithm + "/" + sampler;
+      return step + "/" + interpolation + "/" + ert + "/" + scale + "/" + algorithm + "/" + sampler + "/" + precision;
     }
 
     /** {@code step=..., interpolation=..., scale=..., [ert=...,] algorithm=..., sampler=...}. */
     public String describe(boolean dvr) {
       return "step=" + num(step) + ", interpolation=" + interpolation + ", scale=" + num(scale) + (dvr ? ", ert=" + num(ert) : "")
-          + ", algorithm=" + algorithm + ", sampler=" + sampler;
+          + ", algorithm=" + algorithm + ", sampler=" + sampler + ("stored".equals(precision) ? "" : ", precision=" + precision);
     }
   }
 
@@ -103,6 +111,9 @@ public final class Tradeoff {
     public final long samples;
     public final ImageMetrics.Result metrics;
     public boolean pareto;
+
+    /** Bytes per stored voxel (what requantising saves in storage, transfer and device memory). */
+    public int voxelBytes;
 
     public Measurement(Setting setting, double timeS, long samples, ImageMetrics.Result metrics) {
       this.setting = setting;
@@ -141,6 +152,32 @@ public final class Tradeoff {
    * cannot take (an isosurface with a step above 1 voxel), are left out.
    */
   public static List<Setting> settings(Scene base, VolumeMeta meta, boolean deviceImages) {
+    return settings(base, meta, deviceImages, false);
+  }
+
+  /**
+   * As above; with {@code requantize} also the base requantised to 16 and 8 bits per voxel (those
+   * narrower than the stored type): what storing the volume with fewer bits would cost in accuracy.
+   */
+  public static List<Setting> settings(Scene base, VolumeMeta meta, boolean deviceImages, boolean requantize) {
+    List<Setting> list = knobSettings(base, meta, deviceImages);
+    if (requantize) {
+      Setting b = list.get(0);
+      for (org.volmr.volume.DType t : new org.volmr.volume.DType[] {org.volmr.volume.DType.UINT16, org.volmr.volume.DType.UINT8}) {
+        if (t.bytes() < meta.dataType().bytes() || (meta.dataType().isFloat() && t.bytes() <= meta.dataType().bytes())) {
+          list.add(new Setting("precision=" + t.id(), b.step, b.interpolation, b.ert, b.scale, b.algorithm, b.sampler, t.id()));
+        }
+      }
+    }
+    return list;
+  }
+
+  /** Bytes per voxel a setting stores. */
+  public static int voxelBytes(Setting s, VolumeMeta meta) {
+    return "stored".equals(s.precision) ? meta.dataType().bytes() : org.volmr.volume.DType.parse(s.precision).bytes();
+  }
+
+  private static List<Setting> knobSettings(Scene base, VolumeMeta meta, boolean deviceImages) {
     boolean dvr = base.projectionMode() == Projection.DVR;
     boolean cubic = cubicAllowed(base, meta);
     Setting b = Setting.of("base", base);
@@ -251,6 +288,9 @@ public final class Tradeoff {
   public static Measurement measure(DirectRenderer r, Scene base, Setting setting, float[] reference, double peak,
       int repeats, int tileSize) throws IOException {
     Scene s = setting.apply(base);
+    if (!"stored".equals(setting.precision)) {
+      r = r.requantized(org.volmr.volume.DType.parse(setting.precision));
+    }
     int[] out = s.outputSize(r.meta());
     DirectRenderer.Frame f = r.renderFrame(s, 0, tileSize);
     float[] img = r.finishAtOutputSize(s, f);
@@ -264,7 +304,9 @@ public final class Tradeoff {
     Arrays.sort(times);
     double median = repeats % 2 == 1 ? times[repeats / 2] : 0.5 * (times[repeats / 2 - 1] + times[repeats / 2]);
     int ch = s.projectionMode().finishedChannels();
-    return new Measurement(setting, median, f.samplesTaken, ImageMetrics.compare(img, reference, out[0], out[1], ch, peak));
+    Measurement m = new Measurement(setting, median, f.samplesTaken, ImageMetrics.compare(img, reference, out[0], out[1], ch, peak));
+    m.voxelBytes = voxelBytes(setting, r.meta());
+    return m;
   }
 
   /** Marks the rows no other row beats on both time and RMSE (strictly faster and strictly more accurate). */
@@ -287,6 +329,7 @@ public final class Tradeoff {
       for (Measurement m : rows) {
         Setting s = m.setting;
         p.printRecord(s.name, num(s.step), s.interpolation, dvr ? num(s.ert) : "", num(s.scale), s.algorithm, s.sampler,
+            s.precision, m.voxelBytes,
             fmt(m.timeS), m.samples, fmt(m.metrics.rmse), fmt(m.metrics.psnr),
             fmt(m.metrics.maxAbs), fmt(m.metrics.ssim), m.pareto);
       }

@@ -64,6 +64,61 @@ class TradeoffCommandTest {
     throw new AssertionError("no row '" + name + "' in " + rows);
   }
 
+  /** A scene file that names its volume stands for DIR; one that names none fails with one line. */
+  @Test
+  void sceneFileNamingItsVolume() throws Exception {
+    Path scene = tmp.resolve("tradeoff-scene.json");
+    Files.writeString(scene, "{\"volume\": \"" + vol1.toString().replace("\\", "/") + "\", \"projection\": \"minip\", "
+        + "\"view\": \"+y\", \"width\": 24, \"height\": 20}");
+    Path out = tmp.resolve("from-scene");
+    CliRunner.run(conf, "tradeoff", scene.toString(), "--repeats", "1", "--out", out.toString()).ok();
+    assertTrue(row(csv(out), "base") != null);
+    Path noVolume = tmp.resolve("no-volume.json");
+    Files.writeString(noVolume, "{\"projection\": \"minip\"}");
+    CliRunner.Result bad = CliRunner.run(conf, "tradeoff", noVolume.toString(), "--out", tmp.resolve("nv").toString());
+    assertEquals(2, bad.exit, bad.describe());
+    assertTrue(bad.errLines().get(0).contains("names no volume"), bad.describe());
+  }
+
+  /** --requantize adds the base at 16 and 8 bits per voxel: less storage, more error, same samples. */
+  @Test
+  void requantizedPrecisionsCostAccuracy() throws Exception {
+    Path out = tmp.resolve("requant");
+    CliRunner.run(conf, "tradeoff", vol1.toString(), "--view", "30,20", "--size", "40x40", "--repeats", "1", "--requantize",
+        "--out", out.toString()).ok();
+    List<Map<String, String>> rows = csv(out);
+    Map<String, String> base = row(rows, "base");
+    Map<String, String> u16 = row(rows, "precision=uint16");
+    Map<String, String> u8 = row(rows, "precision=uint8");
+    assertEquals("stored", base.get("precision"));
+    assertEquals("4", base.get("voxel_bytes"), "float32 as imported");
+    assertEquals("2", u16.get("voxel_bytes"));
+    assertEquals("1", u8.get("voxel_bytes"));
+    assertEquals(base.get("samples"), u8.get("samples"), "the same rays and samples");
+    assertTrue(Tradeoff.number(u8.get("rmse")) > 0 && Tradeoff.number(u16.get("rmse")) > 0);
+    // the requantisation itself: a nearest MIP moves by at most half a level, and does move
+    org.volmr.render.DirectRenderer r = new org.volmr.render.DirectRenderer(conf, new org.apache.hadoop.fs.Path(vol1.toUri()));
+    org.volmr.scene.Scene sc = new org.volmr.scene.Scene();
+    sc.interpolation = "nearest";
+    sc.view = "30,20";
+    sc.width = 40;
+    sc.height = 40;
+    float[] stored = r.renderFrame(sc, 0, 16).raw;
+    double range = r.meta().valueRange[1] - r.meta().valueRange[0];
+    for (org.volmr.volume.DType t : new org.volmr.volume.DType[] {org.volmr.volume.DType.UINT16, org.volmr.volume.DType.UINT8}) {
+      float[] q = r.requantized(t).renderFrame(sc, 0, 16).raw;
+      double half = range / (t.max() - t.min()) / 2;
+      double max = 0;
+      for (int i = 0; i < q.length; i++) {
+        assertEquals(Float.isInfinite(stored[i]), Float.isInfinite(q[i]), "the same pixels miss the volume");
+        if (!Float.isInfinite(stored[i])) {
+          max = Math.max(max, Math.abs(q[i] - stored[i]));
+        }
+      }
+      assertTrue(max > 0 && max <= half * (1 + 1e-5) + 1e-6 * range, t + ": MIP moved by " + max + ", half a level is " + half);
+    }
+  }
+
   @Test
   void mipSweepWritesTableAndPlot() throws Exception {
     Path out = tmp.resolve("mip");
