@@ -158,7 +158,10 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
                       const float opacityRatio, const float ertThreshold,
                       __global float4* outRgba,
 #elif defined(VOLMR_SUM)
-                      const float sampleLength,
+                      const float sampleLength, const float sumScale,
+                      __global float* outValue,
+#elif defined(VOLMR_AVERAGE)
+                      const float sumScale,
                       __global float* outValue,
 #elif defined(VOLMR_ISO)
                       const float isoValue, const float spacingX, const float spacingY, const float spacingZ,
@@ -208,7 +211,8 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
     float carry = 0.0f;
     for (; s < n; s++) {
         real_t rs = (real_t)s;
-        float y = sampleBrick(vox, nx, ny, nz, x0 + rs * stepX, y0 + rs * stepY, z0 + rs * stepZ) - carry;
+        /* sumScale (a power of two, 1 unless values near FLT_MAX could overflow the sum) keeps sums finite */
+        float y = sampleBrick(vox, nx, ny, nz, x0 + rs * stepX, y0 + rs * stepY, z0 + rs * stepZ) * sumScale - carry;
         float t = sum + y;
         /* once the sum overflows (|values| near FLT_MAX) keep it infinite: (Inf - sum) - y would
            make the carry, and from then on the sum, NaN */

@@ -67,10 +67,14 @@ public final class ClBrickRenderer implements AutoCloseable {
    * @param spacing voxel spacing (ISO gradients)
    * @param fp64 compute sample positions in double if the device supports it
    * @param image read voxels through a 3D image and the device's sampler instead of a buffer
+   * @param sumScale power of two each sample is multiplied by before average and sum add it up
+   *     (see {@link org.volmr.render.Compositing#sumScale})
    */
   public record Options(Projection projection, Interpolation interpolation, double[][] tf, double opacityRatio,
       double ertThreshold, double sampleLength, boolean perRayStep, double isoValue, double[] spacing, boolean fp64,
-      boolean image) {}
+      boolean image, double sumScale) {}
+
+  private final float sumScale;
 
   private final boolean image;
 
@@ -81,6 +85,7 @@ public final class ClBrickRenderer implements AutoCloseable {
     this.opacityRatio = (float) o.opacityRatio();
     this.ertThreshold = (float) o.ertThreshold();
     this.sampleLength = (float) o.sampleLength();
+    this.sumScale = (float) o.sumScale();
     this.perRayStep = o.perRayStep();
     this.isoValue = (float) o.isoValue();
     double[] spacing = o.spacing();
@@ -260,6 +265,9 @@ public final class ClBrickRenderer implements AutoCloseable {
       CL.clSetKernelArg(kernel, a++, Sizeof.cl_float, Pointer.to(new float[] {ertThreshold}));
     } else if (projection == Projection.SUM) {
       CL.clSetKernelArg(kernel, a++, Sizeof.cl_float, Pointer.to(new float[] {sampleLength}));
+      CL.clSetKernelArg(kernel, a++, Sizeof.cl_float, Pointer.to(new float[] {sumScale}));
+    } else if (projection == Projection.AVERAGE || projection == Projection.SLICE) {
+      CL.clSetKernelArg(kernel, a++, Sizeof.cl_float, Pointer.to(new float[] {sumScale}));
     } else if (projection == Projection.ISO) {
       CL.clSetKernelArg(kernel, a++, Sizeof.cl_float, Pointer.to(new float[] {isoValue}));
       for (int k = 0; k < 3; k++) {

@@ -63,7 +63,7 @@ public final class BrickRenderEngine implements AutoCloseable {
     }
     this.renderer = new ClBrickRenderer(cl, new ClBrickRenderer.Options(projection, scene.interpolationMode(), tf, ratio,
         scene.ertThreshold, scene.worldStep(meta), scene.cameraKind() == org.volmr.scene.Camera.Kind.PERSPECTIVE,
-        scene.isoValue(meta, 0), meta.spacing, fp64, scene.imageSampler()));
+        scene.isoValue(meta, 0), meta.spacing, fp64, scene.imageSampler(), Compositing.sumScale(scene, meta)));
     if (projection == Projection.ISO) {
       rays.trackPrevious(Scene.boxLo(meta), Scene.boxHi(meta));
     }

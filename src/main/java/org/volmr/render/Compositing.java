@@ -13,6 +13,29 @@ import org.volmr.volume.VolumeMeta;
 public final class Compositing {
   private Compositing() {}
 
+  /**
+   * The power of two average and sum multiply samples by before adding them, so the float sums of
+   * a frame stay finite: 1 unless |value| x (samples or length along the longest ray) could come
+   * within a factor 16 of FLT_MAX (volumes with values near 1e38). Exact: only the exponent changes.
+   */
+  public static double sumScale(Scene scene, VolumeMeta meta) {
+    double maxAbs = Math.max(Math.abs(meta.valueRange[0]), Math.abs(meta.valueRange[1]));
+    double diag = 0;
+    for (int a = 0; a < 3; a++) {
+      diag += Math.pow(meta.dims[a] * meta.spacing[a], 2);
+    }
+    diag = Math.sqrt(diag);
+    double dt = scene.worldStep(meta);
+    // average adds up to diag / dt + 2 samples; sum adds value x length, length at most diag plus the
+    // longest perspective plane-cut step (dt / cos of a 90-degree diagonal half field is below 64 dt)
+    double bound = maxAbs * Math.max(diag / dt + 2, diag + 64 * dt);
+    double limit = Float.MAX_VALUE / 16.0;
+    if (!(bound > limit)) {
+      return 1;
+    }
+    return Math.scalb(1.0, -Math.getExponent(bound / limit) - 1);
+  }
+
   /** Value of a channel for a pixel no sample reached. */
   public static float empty(Projection p) {
     switch (p) {
@@ -133,10 +156,16 @@ public final class Compositing {
     }
     if (p != Projection.DVR) {
       float bg = p == Projection.SUM ? 0f : (float) meta.valueRange[0];
+      double unscale = (p == Projection.SUM || p.channels() == 2) ? 1 / sumScale(scene, meta) : 1;
       float[] out = new float[pixels];
       for (int i = 0; i < pixels; i++) {
-        float v = p.channels() == 2 ? (raw[2 * i + 1] > 0 ? raw[2 * i] / raw[2 * i + 1] : bg) : raw[i];
-        out[i] = Float.isFinite(v) ? v : bg;
+        double v = p.channels() == 2 ? (raw[2 * i + 1] > 0 ? (raw[2 * i] / (double) raw[2 * i + 1]) * unscale : bg)
+            : p == Projection.SUM ? raw[i] * unscale : raw[i];
+        if (p == Projection.SUM && Double.isFinite(v)) {
+          // a ray sum beyond float's range saturates rather than leave the image
+          v = Math.max(-Float.MAX_VALUE, Math.min(Float.MAX_VALUE, v));
+        }
+        out[i] = Double.isFinite(v) ? (float) v : bg;
       }
       return out;
     }

@@ -50,6 +50,8 @@ public final class ReferenceRenderer {
     double ratio = proj == Projection.DVR ? scene.step / scene.transferFunctionOrDefault().unitDistance : 0;
     double[] rgba = new double[4];
     double iso = scene.isoValue(meta, frame);
+    // raw average and sum hold sums scaled as the kernels scale them (see Compositing.sumScale)
+    double sumScale = Compositing.sumScale(scene, meta);
     double[] f = cam.dir();
     if (proj == Projection.ISO) {
       isoMargins = new float[w * h];
@@ -107,10 +109,10 @@ public final class ReferenceRenderer {
             }
           }
           if (proj.channels() == 2) {
-            out[2 * pix] = (float) m;
+            out[2 * pix] = (float) (m * sumScale);
             out[2 * pix + 1] = n;
           } else {
-            out[pix] = (float) (proj == Projection.SUM ? m * g.step(d) : m);
+            out[pix] = (float) (proj == Projection.SUM ? m * g.step(d) * sumScale : m);
           }
         } else {
           double cr = 0;

@@ -255,15 +255,9 @@ class ExtremeVolumesTest {
           assertEquals(0, Images.countDiff(m[0], m[1]), what + ": nearest " + p + " differs");
         }
         for (String p : new String[] {"mip", "average"}) {
-          boolean overflows = "average".equals(p) && (kind.equals("huge") || kind.equals("near-max"));
-          // known limit: a fragment carries its float sum, which overflows once |values| x samples
-          // per brick exceeds Float.MAX_VALUE; the kernel keeps it infinite (never NaN), but two
-          // bricks overflowing to +Inf and -Inf composite to NaN in the raw tile; the finished image
-          // (checked finite by both()) shows the background there, the reference a finite mean
-          float[][] t = both(v, scene(p, "trilinear", view, v, oblique), what + " trilinear " + p, !overflows);
-          if (overflows) {
-            continue;
-          }
+          // average sums samples scaled by a power of two (Compositing.sumScale), so even values
+          // near FLT_MAX average without overflow
+          float[][] t = both(v, scene(p, "trilinear", view, v, oblique), what + " trilinear " + p, true);
           double err = Images.maxAbsDiff(t[0], t[1]);
           assertTrue(err <= REL_BOUND * range, what + ": trilinear " + p + " error " + err + " > " + REL_BOUND * range);
           sb.append(String.format(" [%s %s %s: %.2e of range]", kind, view, p, err / range));
@@ -279,9 +273,10 @@ class ExtremeVolumesTest {
   }
 
   /**
-   * A constant 3e38 volume in one brick: the ray sum and the average's sum overflow float. The raw
-   * kernel sums are +Inf, never NaN (a compensated sum turns an overflow into NaN unless guarded);
-   * the finished images are finite.
+   * A constant 3e38 volume in one brick: unscaled, the ray sum and the average's sum would overflow
+   * float. The sums are scaled by a power of two (Compositing.sumScale), so the raw sums stay
+   * finite; the average comes out as the value itself and the ray sum, 4.8e39 in truth, saturates at
+   * FLT_MAX in the finished image.
    */
   @Test
   void overflowingSumsStayInfiniteNeverNaN() throws Exception {
@@ -294,9 +289,17 @@ class ExtremeVolumesTest {
       float[] raw = InProcessRender.renderRaw(new Configuration(), v.dir, s, 0, 16);
       int ch = "average".equals(p) ? 2 : 1;
       for (int i = 0; i < raw.length / ch; i++) {
-        assertEquals(Float.POSITIVE_INFINITY, raw[ch * i], 0f, p + " pixel " + i + ": the overflowing sum stays +Inf");
+        assertTrue(Float.isFinite(raw[ch * i]) && raw[ch * i] > 0, p + " pixel " + i + ": the scaled sum stays finite: " + raw[ch * i]);
       }
-      assertFinite(InProcessRender.render(new Configuration(), v.dir, s, 0, 16), p + " finished");
+      float[] fin = InProcessRender.render(new Configuration(), v.dir, s, 0, 16);
+      assertFinite(fin, p + " finished");
+      for (float f : fin) {
+        if ("average".equals(p)) {
+          assertEquals(3e38, f, 3e38 * 1e-6, "the average of a constant is the constant");
+        } else {
+          assertEquals(Float.MAX_VALUE, f, 0f, "a ray sum beyond float's range saturates");
+        }
+      }
     }
   }
 

@@ -479,7 +479,7 @@ class NumericalExtremesTest {
             Camera cam = axis ? axisCameraAt(worldCentre(b, sp), persp) : cameraAt(worldCentre(b, sp), persp);
             rays[which] = new BrickRays().compute(new FrameGeometry(cam, sp, dt, 0.5 * dt), b);
             try (ClBrickRenderer k = new ClBrickRenderer(cl, new ClBrickRenderer.Options(Projection.MIP, interp, null, 0, 1, dt,
-                persp, 0, sp, true, false))) {
+                persp, 0, sp, true, false, 1.0))) {
               k.loadBrick(voxels, b.storedSize);
               img[which] = new float[rays[which].rays()];
               k.render(rays[which], img[which], new int[rays[which].rays()]);
