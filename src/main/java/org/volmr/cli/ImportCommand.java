@@ -6,6 +6,7 @@ import org.apache.hadoop.fs.Path;
 import org.volmr.volume.BrickImporter;
 import org.volmr.volume.DType;
 import org.volmr.volume.RawReader;
+import org.volmr.volume.RequantizedSource;
 import org.volmr.volume.VolumeMeta;
 import org.volmr.volume.VolumeSource;
 import org.volmr.volume.VolumeSources;
@@ -42,11 +43,30 @@ final class ImportCommand implements Callable<Integer>, VolmrTool.NeedsConf {
   @Option(names = "--big-endian", description = "raw only: multi-byte voxels are big-endian")
   boolean bigEndian;
 
+  @Option(names = "--requantize", paramLabel = "uint8|uint16",
+      description = "store voxels with fewer bits: levels spread linearly over the value range (or --range); volume.json "
+          + "records the mapping back to values")
+  String requantize;
+
+  @Option(names = "--range", paramLabel = "LO,HI", description = "with --requantize: the value range to spread the levels over "
+      + "(default: the source's own minimum and maximum, found in a first pass)")
+  String range;
+
   private Configuration conf;
 
   @Override
   public void setConf(Configuration conf) {
     this.conf = conf;
+  }
+
+  /** Opens the source (twice when requantising: a first pass finds its range). */
+  private VolumeSource open(boolean known) throws java.io.IOException {
+    if (!known && dims != null && dtype != null) {
+      double[] sp = spacing == null ? new double[] {1, 1, 1} : Args.spacing(spacing, "--spacing");
+      return RawReader.open(file, Args.dims(dims, "--dims"), DType.parse(dtype), sp, bigEndian);
+    }
+    return VolumeSources.open(file, dims == null ? null : Args.dims(dims, "--dims"), dtype == null ? null : DType.parse(dtype),
+        spacing == null ? null : Args.spacing(spacing, "--spacing"));
   }
 
   @Override
@@ -59,17 +79,29 @@ final class ImportCommand implements Callable<Integer>, VolmrTool.NeedsConf {
     }
     String name = file.getFileName().toString().toLowerCase(java.util.Locale.ROOT);
     boolean known = name.endsWith(".nrrd") || name.endsWith(".nhdr") || name.endsWith(".nii") || name.endsWith(".nii.gz");
-    VolumeSource src;
-    if (!known && dims != null && dtype != null) {
-      double[] sp = spacing == null ? new double[] {1, 1, 1} : Args.spacing(spacing, "--spacing");
-      src = RawReader.open(file, Args.dims(dims, "--dims"), DType.parse(dtype), sp, bigEndian);
-    } else {
-      src = VolumeSources.open(file, dims == null ? null : Args.dims(dims, "--dims"), dtype == null ? null : DType.parse(dtype),
-          spacing == null ? null : Args.spacing(spacing, "--spacing"));
+    if (range != null && requantize == null) {
+      throw new IllegalArgumentException("--range applies with --requantize only");
     }
+    int[] bricks = {brick, brick, brick};
     VolumeMeta meta;
-    try (VolumeSource s = src) {
-      meta = new BrickImporter(conf).importVolume(s, new int[] {brick, brick, brick}, ghost, new Path(out));
+    if (requantize != null) {
+      DType target = DType.parse(requantize);
+      double[] lohi;
+      if (range != null) {
+        lohi = Args.pair(range, "--range");
+      } else {
+        try (VolumeSource pass = open(known)) {
+          lohi = RequantizedSource.range(pass);
+        }
+      }
+      try (VolumeSource src = open(known)) {
+        RequantizedSource q = new RequantizedSource(src, target, lohi[0], lohi[1]);
+        meta = new BrickImporter(conf).importVolume(q, bricks, ghost, new Path(out), q.scale(), q.offset());
+      }
+    } else {
+      try (VolumeSource src = open(known)) {
+        meta = new BrickImporter(conf).importVolume(src, bricks, ghost, new Path(out));
+      }
     }
     System.out.println("imported " + file + " -> " + out + ": " + meta.dims[0] + "x" + meta.dims[1] + "x" + meta.dims[2] + " "
         + meta.dtype + ", " + meta.bricks.size() + " bricks of " + brick + " (ghost " + ghost + "), values "

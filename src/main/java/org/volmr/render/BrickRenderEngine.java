@@ -84,6 +84,7 @@ public final class BrickRenderEngine implements AutoCloseable {
       voxels = new float[n];
     }
     value.toFloats(voxels);
+    meta.toValues(voxels, n);
     renderer.loadBrick(voxels, value.dims());
     loadedBrick = value.brick();
     bricksLoaded++;

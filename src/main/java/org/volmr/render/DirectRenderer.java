@@ -96,10 +96,12 @@ public final class DirectRenderer {
         int n = v.voxelCount();
         float[] f = new float[n];
         v.toFloats(f);
+        meta.toValues(f, n);
         byte[] b = new byte[4 * n];
         for (int i = 0; i < n; i++) {
           double q = unit > 0 ? lo + Math.rint((f[i] - lo) / unit) * unit : f[i];
-          org.volmr.volume.DType.FLOAT32.put(b, i, q);
+          // back to the stored units the engine maps to values again
+          org.volmr.volume.DType.FLOAT32.put(b, i, (q - meta.valueOffset) / meta.valueScale);
         }
         out.add(new SubVolumeValue(v.brick(), org.volmr.volume.DType.FLOAT32, v.dims(), b));
       }

@@ -30,6 +30,19 @@ public final class BrickImporter {
    * @throws IOException for bad voxel data (non-finite floats, truncated source) or I/O failure
    */
   public VolumeMeta importVolume(VolumeSource src, int[] brickSize, int ghost, Path outDir) throws IOException {
+    return importVolume(src, brickSize, ghost, outDir, 1, 0);
+  }
+
+  /**
+   * As above for a source whose voxels map to values as {@code offset + scale * stored} (a
+   * {@link RequantizedSource}); the mapping is recorded in volume.json and the value range and
+   * per-brick min/max are given in value units.
+   */
+  public VolumeMeta importVolume(VolumeSource src, int[] brickSize, int ghost, Path outDir, double scale, double offset)
+      throws IOException {
+    if (!(scale > 0) || !Double.isFinite(scale) || !Double.isFinite(offset)) {
+      throw new IllegalArgumentException("value mapping needs a positive finite scale, got " + scale + " and offset " + offset);
+    }
     int[] dims = src.dims();
     BrickGrid grid = new BrickGrid(dims, brickSize, ghost);
     FileSystem fs = outDir.getFileSystem(conf);
@@ -42,6 +55,15 @@ public final class BrickImporter {
     boolean done = false;
     try {
       VolumeMeta meta = writeBricks(src, grid, fs, outDir);
+      if (scale != 1 || offset != 0) {
+        meta.valueScale = scale;
+        meta.valueOffset = offset;
+        meta.valueRange = new double[] {offset + scale * meta.valueRange[0], offset + scale * meta.valueRange[1]};
+        for (BrickInfo b : meta.bricks) {
+          b.min = offset + scale * b.min;
+          b.max = offset + scale * b.max;
+        }
+      }
       meta.write(conf, outDir);
       done = true;
       return meta;

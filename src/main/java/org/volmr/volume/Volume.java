@@ -72,6 +72,7 @@ public final class Volume {
           buf = new float[value.voxelCount()];
         }
         value.toFloats(buf);
+        meta.toValues(buf, value.voxelCount());
         int[] ss = info.storedSize;
         for (int z = 0; z < info.size[2]; z++) {
           for (int y = 0; y < info.size[1]; y++) {

@@ -39,6 +39,29 @@ public final class VolumeMeta {
   public int[] brickSize;
   public int ghost;
   public String bricksFile = BRICKS_FILE;
+  /**
+   * Stored voxels map to values as {@code value = valueOffset + valueScale * stored}: the identity
+   * unless the import requantised the source to fewer bits ({@code import --requantize}).
+   * {@link #valueRange} and the bricks' min/max are in value units.
+   */
+  public double valueScale = 1;
+  public double valueOffset;
+
+  /** Whether stored voxels need {@link #valueScale}/{@link #valueOffset} to become values. */
+  @JsonIgnore
+  public boolean mapped() {
+    return valueScale != 1 || valueOffset != 0;
+  }
+
+  /** Converts stored voxels (already as floats) to value units in place. */
+  public void toValues(float[] v, int n) {
+    if (!mapped()) {
+      return;
+    }
+    for (int i = 0; i < n; i++) {
+      v[i] = (float) (valueOffset + valueScale * v[i]);
+    }
+  }
   public List<BrickInfo> bricks = new ArrayList<>();
 
   @JsonIgnore

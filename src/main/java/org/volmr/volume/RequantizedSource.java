@@ -1,0 +1,113 @@
+package org.volmr.volume;
+
+import java.io.IOException;
+
+/**
+ * A source requantised to an integer dtype: value v becomes {@code round((v - lo) / (hi - lo) * L)}
+ * with L the dtype's largest value (255 for uint8, 65535 for uint16), clamped, so that
+ * {@code v ~ lo + stored * (hi - lo) / L}: the mapping {@link VolumeMeta#valueOffset} = lo,
+ * {@link VolumeMeta#valueScale} = (hi - lo) / L records. Non-finite source values are rejected,
+ * naming the voxel.
+ */
+public final class RequantizedSource implements VolumeSource {
+  private final VolumeSource src;
+  private final DType target;
+  private final double lo;
+  private final double hi;
+  private byte[] slice = new byte[0];
+  private int z;
+
+  public RequantizedSource(VolumeSource src, DType target, double lo, double hi) {
+    if (target != DType.UINT8 && target != DType.UINT16) {
+      throw new IllegalArgumentException("--requantize takes uint8 or uint16, not " + target);
+    }
+    if (!Double.isFinite(lo) || !Double.isFinite(hi) || !(hi >= lo)) {
+      throw new IllegalArgumentException("requantising needs a finite range LO <= HI, got " + lo + ", " + hi);
+    }
+    this.src = src;
+    this.target = target;
+    this.lo = lo;
+    this.hi = hi;
+  }
+
+  /** value = offset + scale * stored. */
+  public double scale() {
+    return hi > lo ? (hi - lo) / target.max() : 1;
+  }
+
+  public double offset() {
+    return lo;
+  }
+
+  /** Smallest and largest value of a source, in one streaming pass. */
+  public static double[] range(VolumeSource s) throws IOException {
+    int[] d = s.dims();
+    int n = d[0] * d[1];
+    byte[] b = new byte[(int) s.sliceBytes()];
+    double min = Double.POSITIVE_INFINITY;
+    double max = Double.NEGATIVE_INFINITY;
+    for (int z = 0; z < d[2]; z++) {
+      s.readSlices(1, b, 0);
+      for (int i = 0; i < n; i++) {
+        double v = s.dtype().get(b, i);
+        if (!Double.isFinite(v)) {
+          throw new VolumeFormatException(s.name(), "voxel (" + (i % d[0]) + "," + (i / d[0]) + "," + z + ") is " + v
+              + ": VolMR rejects NaN and Inf at import (replace them, e.g. with the volume's minimum)");
+        }
+        min = Math.min(min, v);
+        max = Math.max(max, v);
+      }
+    }
+    return new double[] {min, max};
+  }
+
+  @Override
+  public int[] dims() {
+    return src.dims();
+  }
+
+  @Override
+  public double[] spacing() {
+    return src.spacing();
+  }
+
+  @Override
+  public DType dtype() {
+    return target;
+  }
+
+  @Override
+  public String name() {
+    return src.name();
+  }
+
+  @Override
+  public void readSlices(int nz, byte[] dst, int offset) throws IOException {
+    int[] d = src.dims();
+    int n = d[0] * d[1];
+    int sb = (int) src.sliceBytes();
+    if (slice.length < sb) {
+      slice = new byte[sb];
+    }
+    double levels = target.max();
+    double inv = hi > lo ? levels / (hi - lo) : 0;
+    for (int k = 0; k < nz; k++, z++) {
+      src.readSlices(1, slice, 0);
+      int base = (offset / target.bytes()) + k * n;
+      for (int i = 0; i < n; i++) {
+        double v = src.dtype().get(slice, i);
+        if (!Double.isFinite(v)) {
+          throw new VolumeFormatException(src.name(), "voxel (" + (i % d[0]) + "," + (i / d[0]) + "," + z + ") is " + v
+              + ": VolMR rejects NaN and Inf at import (replace them, e.g. with the volume's minimum)");
+        }
+        double q = Math.rint((v - lo) * inv);
+        target.put(dst, base + i, Math.max(0, Math.min(levels, q)));
+      }
+    }
+  }
+
+  @Override
+  public void close() throws IOException {
+    src.close();
+  }
+}
