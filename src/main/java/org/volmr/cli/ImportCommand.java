@@ -1,7 +1,5 @@
 package org.volmr.cli;
 
-import java.util.concurrent.Callable;
-import org.apache.hadoop.conf.Configuration;
 import org.apache.hadoop.fs.Path;
 import org.volmr.volume.BrickImporter;
 import org.volmr.volume.DType;
@@ -18,7 +16,7 @@ import picocli.CommandLine.Parameters;
 @Command(name = "import", mixinStandardHelpOptions = true,
     description = "Cut a NRRD (.nrrd/.nhdr), NIfTI-1 (.nii/.nii.gz) or headerless raw volume into bricks with ghost "
         + "voxels: writes DIR/bricks.seq and DIR/volume.json on any Hadoop FileSystem (file:, hdfs:).")
-final class ImportCommand implements Callable<Integer>, VolmrTool.NeedsConf {
+final class ImportCommand extends HadoopCommand {
   @Parameters(index = "0", paramLabel = "FILE", description = "source volume (local file)")
   java.nio.file.Path file;
 
@@ -52,12 +50,7 @@ final class ImportCommand implements Callable<Integer>, VolmrTool.NeedsConf {
       + "(default: the source's own minimum and maximum, found in a first pass)")
   String range;
 
-  private Configuration conf;
 
-  @Override
-  public void setConf(Configuration conf) {
-    this.conf = conf;
-  }
 
   /** Opens the source (twice when requantising: a first pass finds its range). */
   private VolumeSource open(boolean known) throws java.io.IOException {

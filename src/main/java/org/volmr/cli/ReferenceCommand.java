@@ -1,7 +1,5 @@
 package org.volmr.cli;
 
-import java.util.concurrent.Callable;
-import org.apache.hadoop.conf.Configuration;
 import org.apache.hadoop.fs.FileSystem;
 import org.apache.hadoop.fs.Path;
 import org.volmr.image.FrameWriter;
@@ -18,7 +16,7 @@ import picocli.CommandLine.Parameters;
 @Command(name = "reference", mixinStandardHelpOptions = true,
     description = "Render with the plain-Java double-precision reference renderer (whole volume in memory, no "
         + "MapReduce, no OpenCL) to the same outputs as 'render'.")
-final class ReferenceCommand implements Callable<Integer>, VolmrTool.NeedsConf {
+final class ReferenceCommand extends HadoopCommand {
   @Parameters(index = "0", paramLabel = "DIR", description = "bricked volume directory (from 'volmr import')")
   String dir;
 
@@ -28,12 +26,7 @@ final class ReferenceCommand implements Callable<Integer>, VolmrTool.NeedsConf {
   @Option(names = "--out", required = true, description = "output directory (must not exist)")
   String out;
 
-  private Configuration conf;
 
-  @Override
-  public void setConf(Configuration conf) {
-    this.conf = conf;
-  }
 
   @Override
   public Integer call() throws Exception {
@@ -42,9 +35,7 @@ final class ReferenceCommand implements Callable<Integer>, VolmrTool.NeedsConf {
     VolumeMeta meta = VolumeMeta.read(conf, volumeDir);
     Path outDir = new Path(out);
     FileSystem fs = outDir.getFileSystem(conf);
-    if (fs.exists(outDir)) {
-      throw new IllegalArgumentException("output directory " + outDir + " already exists: choose a new one or remove it");
-    }
+    org.volmr.volume.OutputDirs.requireAbsent(fs, outDir);
     Volume volume = Volume.readBricked(conf, volumeDir);
     long t = System.nanoTime();
     boolean done = false;

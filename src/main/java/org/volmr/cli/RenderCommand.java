@@ -1,7 +1,5 @@
 package org.volmr.cli;
 
-import java.util.concurrent.Callable;
-import org.apache.hadoop.conf.Configuration;
 import org.apache.hadoop.fs.Path;
 import org.apache.hadoop.mapreduce.Counters;
 import org.apache.hadoop.mapreduce.Job;
@@ -21,7 +19,7 @@ import picocli.CommandLine.Parameters;
 @Command(name = "render", mixinStandardHelpOptions = true,
     description = "Render a bricked volume with the MapReduce job (OpenCL kernels in the mappers): writes "
         + "OUTDIR/frame-NNNNN.png and .pfm per frame, and _SUCCESS when all are complete.")
-final class RenderCommand implements Callable<Integer>, VolmrTool.NeedsConf {
+final class RenderCommand extends HadoopCommand {
   @Parameters(index = "0", paramLabel = "DIR", description = "bricked volume directory (from 'volmr import')")
   String dir;
 
@@ -40,12 +38,7 @@ final class RenderCommand implements Callable<Integer>, VolmrTool.NeedsConf {
           + "render of frame 0 at 1/4 of the output size (at least 32x32); exit 2 when none is")
   Double errorBudget;
 
-  private Configuration conf;
 
-  @Override
-  public void setConf(Configuration conf) {
-    this.conf = conf;
-  }
 
   @Override
   public Integer call() throws Exception {
@@ -76,9 +69,7 @@ final class RenderCommand implements Callable<Integer>, VolmrTool.NeedsConf {
       }
     }
     Path outDir = new Path(out);
-    if (outDir.getFileSystem(conf).exists(outDir)) {
-      throw new IllegalArgumentException("output directory " + outDir + " already exists: choose a new one or remove it");
-    }
+    org.volmr.volume.OutputDirs.requireAbsent(outDir.getFileSystem(conf), outDir);
     Path volumeDir = new Path(dir);
     DirectRenderer r = new DirectRenderer(conf, volumeDir);
     ErrorBudget.Choice c = ErrorBudget.choose(r, Volume.readBricked(conf, volumeDir), scene, errorBudget,

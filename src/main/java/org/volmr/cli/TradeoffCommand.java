@@ -4,8 +4,6 @@ import java.io.OutputStream;
 import java.util.ArrayList;
 import java.util.List;
 import java.util.Locale;
-import java.util.concurrent.Callable;
-import org.apache.hadoop.conf.Configuration;
 import org.apache.hadoop.fs.FileSystem;
 import org.apache.hadoop.fs.Path;
 import org.volmr.mapreduce.VolmrConfig;
@@ -25,7 +23,7 @@ import picocli.CommandLine.Parameters;
     description = "Sweep step, interpolation, early termination, 2D scale, algorithm and sampler around a base scene, "
         + "render each with the OpenCL path (no Hadoop job), time it and compare it with a fine double-precision "
         + "reference: writes OUTDIR/tradeoff.csv and OUTDIR/tradeoff.png (RMSE against time, Pareto front marked).")
-final class TradeoffCommand implements Callable<Integer>, VolmrTool.NeedsConf {
+final class TradeoffCommand extends HadoopCommand {
   @Parameters(index = "0", paramLabel = "SCENE.json|DIR",
       description = "a scene file naming its volume (field \"volume\"), or a bricked volume directory (from 'volmr import')")
   String dir;
@@ -44,12 +42,7 @@ final class TradeoffCommand implements Callable<Integer>, VolmrTool.NeedsConf {
   @Option(names = "--out", required = true, description = "output directory (must not exist)")
   String out;
 
-  private Configuration conf;
 
-  @Override
-  public void setConf(Configuration conf) {
-    this.conf = conf;
-  }
 
   @Override
   public Integer call() throws Exception {
@@ -75,9 +68,7 @@ final class TradeoffCommand implements Callable<Integer>, VolmrTool.NeedsConf {
     org.volmr.render.BrickRenderEngine.checkGhost(base, meta);
     Path outDir = new Path(out);
     FileSystem fs = outDir.getFileSystem(conf);
-    if (fs.exists(outDir)) {
-      throw new IllegalArgumentException("output directory " + outDir + " already exists: choose a new one or remove it");
-    }
+    org.volmr.volume.OutputDirs.requireAbsent(fs, outDir);
     if (base.frames > 1) {
       System.err.println("volmr: warning: tradeoff measures frame 0 only");
     }

@@ -118,9 +118,7 @@ public final class RenderJob {
     VolumeMeta meta = VolumeMeta.read(conf, volumeDir);
     org.volmr.render.BrickRenderEngine.checkGhost(scene, meta);
     FileSystem fs = outDir.getFileSystem(conf);
-    if (fs.exists(outDir)) {
-      throw new IllegalArgumentException("output directory " + outDir + " already exists: choose a new one or remove it");
-    }
+    org.volmr.volume.OutputDirs.requireAbsent(fs, outDir);
     Job job = Job.getInstance(new Configuration(conf));
     configure(job, volumeDir, meta, scene, outDir, reducers);
     boolean done = false;

@@ -46,9 +46,7 @@ public final class BrickImporter {
     int[] dims = src.dims();
     BrickGrid grid = new BrickGrid(dims, brickSize, ghost);
     FileSystem fs = outDir.getFileSystem(conf);
-    if (fs.exists(outDir)) {
-      throw new IllegalArgumentException("output directory " + outDir + " already exists: choose a new one or remove it");
-    }
+    OutputDirs.requireAbsent(fs, outDir);
     if (!fs.mkdirs(outDir)) {
       throw new IOException("could not create output directory " + outDir);
     }
