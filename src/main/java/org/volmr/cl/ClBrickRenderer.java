@@ -158,9 +158,6 @@ public final class ClBrickRenderer implements AutoCloseable {
     return options;
   }
 
-  public boolean usesFp64() {
-    return fp64;
-  }
 
   /** Uploads a brick's stored voxels (x fastest). */
   public void loadBrick(float[] voxels, int[] dims) {

@@ -36,7 +36,7 @@ final class ReferenceCommand extends HadoopCommand {
     Path outDir = new Path(out);
     FileSystem fs = outDir.getFileSystem(conf);
     org.volmr.volume.OutputDirs.requireAbsent(fs, outDir);
-    Volume volume = Volume.readBricked(conf, volumeDir);
+    Volume volume = Volume.readBricked(conf, volumeDir, meta);
     long t = System.nanoTime();
     boolean done = false;
     try {

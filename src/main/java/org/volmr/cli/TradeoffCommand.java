@@ -85,7 +85,7 @@ final class TradeoffCommand extends HadoopCommand {
       }
       Scene refScene = Tradeoff.referenceScene(base, meta, finest / 4);
       long tr = System.nanoTime();
-      float[] ref = Tradeoff.reference(Volume.readBricked(conf, volumeDir), meta, refScene, 0);
+      float[] ref = Tradeoff.reference(Volume.readBricked(conf, volumeDir, meta), meta, refScene, 0);
       double refS = (System.nanoTime() - tr) / 1e9;
       double peak = Tradeoff.peak(base, meta, ref);
       int[] size = base.outputSize(meta);

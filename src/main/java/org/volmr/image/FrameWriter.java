@@ -57,8 +57,7 @@ public final class FrameWriter {
     int w = size[0];
     int h = size[1];
     int px = w * h;
-    int fc = Compositing.finishedChannels(projection);
-    float[] finished = Resample.bilinear(Compositing.finish(projection, raw, rw * rh, scene, meta), rw, rh, fc, w, h);
+    float[] finished = Compositing.finishAtOutputSize(scene, meta, raw, rw, rh);
     if (projection == Projection.ISO && scene.wants("depth")) {
       try (Stream s = new Stream(new Path(dir, stem + "-depth.pfm"))) {
         ImageWriters.writePfm(s.out, Resample.bilinear(Compositing.depth(raw, rw * rh), rw, rh, 1, w, h), w, h, 1);
@@ -77,7 +76,7 @@ public final class FrameWriter {
     }
     if (scene.wants("pfm")) {
       try (Stream s = new Stream(new Path(dir, stem + ".pfm"))) {
-        ImageWriters.writePfm(s.out, finished, w, h, Compositing.finishedChannels(projection));
+        ImageWriters.writePfm(s.out, finished, w, h, projection.finishedChannels());
         s.commit();
       }
     }

@@ -215,9 +215,7 @@ public final class RenderJob {
               throw new IOException(readers.get(i) + ": tile " + k.tile() + " of frame " + frame + " has shape " + v
                   + ", expected " + r[2] + "x" + r[3] + "x" + ch + " at (" + r[0] + "," + r[1] + ")");
             }
-            for (int y = 0; y < r[3]; y++) {
-              System.arraycopy(v.data(), y * r[2] * ch, raw, ((r[1] + y) * w + r[0]) * ch, r[2] * ch);
-            }
+            grid.place(v, raw, ch);
             more.set(i, readers.get(i).next(k, v));
           }
         }

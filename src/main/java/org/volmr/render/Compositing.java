@@ -61,6 +61,16 @@ public final class Compositing {
     java.util.Arrays.fill(acc, 0, n * p.channels(), empty(p));
   }
 
+  /**
+   * The finished image at the scene's output size from a raw one rendered at {@code rw x rh}: a
+   * frame rendered below the output size (2D scale S) is scaled up bilinearly.
+   */
+  public static float[] finishAtOutputSize(Scene scene, VolumeMeta meta, float[] raw, int rw, int rh) {
+    Projection p = scene.projectionMode();
+    int[] out = scene.outputSize(meta);
+    return org.volmr.image.Resample.bilinear(finish(p, raw, rw * rh, scene, meta), rw, rh, p.finishedChannels(), out[0], out[1]);
+  }
+
   /** Per pixel coverage for a transparent background: DVR's opacity, else 1 where a ray hit and 0 elsewhere. */
   public static float[] alpha(Projection p, float[] raw, int pixels) {
     float[] a = new float[pixels];
@@ -181,8 +191,4 @@ public final class Compositing {
     return out;
   }
 
-  /** Channels of the final image. */
-  public static int finishedChannels(Projection p) {
-    return p.finishedChannels();
-  }
 }

@@ -9,7 +9,6 @@ import org.apache.hadoop.fs.Path;
 import org.apache.hadoop.io.IntWritable;
 import org.apache.hadoop.io.SequenceFile;
 import org.volmr.cl.ClContext;
-import org.volmr.image.Resample;
 import org.volmr.mapreduce.SubImageValue;
 import org.volmr.mapreduce.SubVolumeValue;
 import org.volmr.mapreduce.VolmrConfig;
@@ -173,9 +172,7 @@ public final class DirectRenderer {
         i++;
       }
       comp.finish(tileOut);
-      for (int y = 0; y < r[3]; y++) {
-        System.arraycopy(tileOut.data(), y * r[2] * ch, raw, ((r[1] + y) * size[0] + r[0]) * ch, r[2] * ch);
-      }
+      grid.place(tileOut, raw, ch);
     }
     return new Frame(raw, size[0], size[1], taken, lattice);
   }
@@ -202,13 +199,6 @@ public final class DirectRenderer {
    * a frame rendered below it (2D scale S) is scaled up bilinearly, as the job's frame writer does.
    */
   public float[] finishAtOutputSize(Scene scene, Frame f) {
-    return finishAtOutputSize(scene, meta, f.raw, f.width, f.height);
-  }
-
-  /** As {@link #finishAtOutputSize(Scene, Frame)} for any raw image rendered at {@code rw x rh}. */
-  public static float[] finishAtOutputSize(Scene scene, VolumeMeta meta, float[] raw, int rw, int rh) {
-    Projection p = scene.projectionMode();
-    int[] out = scene.outputSize(meta);
-    return Resample.bilinear(Compositing.finish(p, raw, rw * rh, scene, meta), rw, rh, p.finishedChannels(), out[0], out[1]);
+    return Compositing.finishAtOutputSize(scene, meta, f.raw, f.width, f.height);
   }
 }

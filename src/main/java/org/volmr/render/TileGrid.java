@@ -47,6 +47,17 @@ public final class TileGrid {
     return height;
   }
 
+  /**
+   * Copies a finished tile (a value covering exactly {@link #rect} of its tile) into a raw image of
+   * this grid's size with {@code channels} interleaved channels.
+   */
+  public void place(org.volmr.mapreduce.SubImageValue tile, float[] raw, int channels) {
+    int rowFloats = tile.width() * channels;
+    for (int y = 0; y < tile.height(); y++) {
+      System.arraycopy(tile.data(), y * rowFloats, raw, ((tile.y0() + y) * width + tile.x0()) * channels, rowFloats);
+    }
+  }
+
   /** Tile rectangle (x0, y0, w, h), clipped to the image. */
   public int[] rect(int index) {
     int tx = index % tilesX;

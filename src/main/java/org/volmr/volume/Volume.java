@@ -48,7 +48,11 @@ public final class Volume {
 
   /** Reads the owned voxels of every brick of a bricked volume, verifying each brick's CRC32C. */
   public static Volume readBricked(Configuration conf, Path dir) throws IOException {
-    VolumeMeta meta = VolumeMeta.read(conf, dir);
+    return readBricked(conf, dir, VolumeMeta.read(conf, dir));
+  }
+
+  /** As {@link #readBricked(Configuration, Path)} with the directory's volume.json already read. */
+  public static Volume readBricked(Configuration conf, Path dir, VolumeMeta meta) throws IOException {
     long n = (long) meta.dims[0] * meta.dims[1] * meta.dims[2];
     if (n > Integer.MAX_VALUE - 8) {
       throw new IllegalArgumentException(dir + ": " + n + " voxels do not fit in one Java array");

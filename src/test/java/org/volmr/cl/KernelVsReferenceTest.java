@@ -87,12 +87,22 @@ class KernelVsReferenceTest {
 
   @Test
   void nearestMipIsExact() throws Exception {
+    assertNearestExact("mip", 100);
+  }
+
+  @Test
+  void nearestMinipIsExact() throws Exception {
+    assertNearestExact("minip", 500);
+  }
+
+  /** Nearest sampling picks the same voxels as the reference: the images are equal bit for bit. */
+  private static void assertNearestExact(String projection, long seed) throws Exception {
     for (int i = 0; i < CASES; i++) {
-      Case c = randomCase(100 + i, "mip", "nearest");
+      Case c = randomCase(seed + i, projection, "nearest");
       float[] ref = new ReferenceRenderer(c.volume, c.meta, c.scene).render(0);
       float[] cl = InProcessRender.render(new Configuration(), c.dir, c.scene, 0, c.tile);
       assertTrue(Images.spread(ref) > 10, "reference image has structure");
-      assertEquals(0, Images.countDiff(ref, cl), "case " + i + " view " + c.scene.view + ": nearest MIP differs");
+      assertEquals(0, Images.countDiff(ref, cl), "case " + i + " view " + c.scene.view + ": nearest " + projection + " differs");
     }
   }
 
@@ -106,17 +116,6 @@ class KernelVsReferenceTest {
       double err = Images.maxAbsDiff(ref, cl);
       assertTrue(Images.spread(ref) > 10, "reference image has structure");
       assertTrue(err <= MIP_BOUND * range, "case " + i + ": trilinear MIP error " + err + " > " + MIP_BOUND * range);
-    }
-  }
-
-  @Test
-  void nearestMinipIsExact() throws Exception {
-    for (int i = 0; i < CASES; i++) {
-      Case c = randomCase(500 + i, "minip", "nearest");
-      float[] ref = new ReferenceRenderer(c.volume, c.meta, c.scene).render(0);
-      float[] cl = InProcessRender.render(new Configuration(), c.dir, c.scene, 0, c.tile);
-      assertTrue(Images.spread(ref) > 10, "reference image has structure");
-      assertEquals(0, Images.countDiff(ref, cl), "case " + i + " view " + c.scene.view + ": nearest MinIP differs");
     }
   }
 
