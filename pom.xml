@@ -88,6 +88,13 @@
       <scope>test</scope>
     </dependency>
     <dependency>
+      <!-- package dependency rules (ArchitectureTest) -->
+      <groupId>com.tngtech.archunit</groupId>
+      <artifactId>archunit</artifactId>
+      <version>1.4.1</version>
+      <scope>test</scope>
+    </dependency>
+    <dependency>
       <groupId>org.apache.hadoop</groupId>
       <artifactId>hadoop-minicluster</artifactId>
       <version>${hadoop.version}</version>

@@ -28,11 +28,11 @@ typedef float real_t;
 #error "define one blend mode: VOLMR_MIP, VOLMR_MINIP, VOLMR_AVERAGE, VOLMR_SUM, VOLMR_DVR or VOLMR_ISO"
 #endif
 
-/* Isosurface light model: a headlight (light along the view ray), two-sided Blinn-Phong. */
-#define ISO_AMBIENT 0.15f
-#define ISO_DIFFUSE 0.65f
-#define ISO_SPECULAR 0.2f
-#define ISO_SHININESS 24.0f
+/* Isosurface light model: a headlight (light along the view ray), two-sided Blinn-Phong. Its constants
+   come from org.volmr.render.LightModel as build options, so the kernel and the reference share them. */
+#if defined(VOLMR_ISO) && (!defined(ISO_AMBIENT) || !defined(ISO_DIFFUSE) || !defined(ISO_SPECULAR) || !defined(ISO_SHININESS))
+#error "VOLMR_ISO needs ISO_AMBIENT, ISO_DIFFUSE, ISO_SPECULAR and ISO_SHININESS (org.volmr.render.LightModel.defines())"
+#endif
 #if !defined(VOLMR_NEAREST) && !defined(VOLMR_TRILINEAR) && !defined(VOLMR_CUBIC)
 #error "define VOLMR_NEAREST, VOLMR_TRILINEAR or VOLMR_CUBIC"
 #endif

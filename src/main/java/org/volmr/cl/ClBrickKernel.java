@@ -14,16 +14,20 @@ import org.jocl.cl_image_desc;
 import org.jocl.cl_image_format;
 import org.jocl.cl_kernel;
 import org.jocl.cl_mem;
+import org.volmr.render.BrickKernel;
 import org.volmr.render.BrickRays;
+import org.volmr.render.KernelSpec;
+import org.volmr.render.LightModel;
 import org.volmr.scene.Interpolation;
 import org.volmr.scene.Projection;
 
 /**
- * Runs the segmented ray-casting kernel ({@code raycast.cl}) over bricks. The kernel is built
- * with only the scene's features as {@code -D} options. Owns its queue, kernel and buffers and
+ * The OpenCL implementation of the render core's {@link BrickKernel}: runs the segmented
+ * ray-casting kernel ({@code raycast.cl}) over bricks. The kernel is built with only the scene's
+ * features as {@code -D} options (the isosurface light model from {@link LightModel}). Owns its queue, kernel and buffers and
  * releases them in {@link #close()}, including when the constructor fails part-way.
  */
-public final class ClBrickRenderer implements AutoCloseable {
+public final class ClBrickKernel implements BrickKernel {
   private static final int LOCAL_SIZE = 64;
 
   private final ClContext cl;
@@ -55,33 +59,19 @@ public final class ClBrickRenderer implements AutoCloseable {
   private long rayCapacity;
   private float[] posF = new float[0];
 
-  /**
-   * What a kernel is built for: only these features reach its {@code -D} options.
-   *
-   * @param tf resolved transfer-function points (v, r, g, b, a) for DVR; ignored otherwise
-   * @param opacityRatio step / unit distance (DVR)
-   * @param ertThreshold early ray termination threshold (DVR)
-   * @param sampleLength world length one sample stands for (SUM)
-   * @param perRayStep each ray has its own step (perspective cameras)
-   * @param isoValue isosurface value (ISO)
-   * @param spacing voxel spacing (ISO gradients)
-   * @param fp64 compute sample positions in double if the device supports it
-   * @param image read voxels through a 3D image and the device's sampler instead of a buffer
-   * @param sumScale power of two each sample is multiplied by before average and sum add it up
-   *     (see {@link org.volmr.render.Compositing#sumScale})
-   */
-  public record Options(Projection projection, Interpolation interpolation, double[][] tf, double opacityRatio,
-      double ertThreshold, double sampleLength, boolean perRayStep, double isoValue, double[] spacing, boolean fp64,
-      boolean image, double sumScale) {}
-
   private final float sumScale;
 
   private final boolean image;
 
-  public ClBrickRenderer(ClContext cl, Options o) {
+  /**
+   * Builds (or takes from the context's cache) the kernel for {@code o} on {@code cl}.
+   *
+   * @param fp64 compute sample positions in double if the device supports it
+   */
+  public ClBrickKernel(ClContext cl, KernelSpec o, boolean fp64) {
     this.cl = cl;
     this.projection = o.projection();
-    this.fp64 = o.fp64() && cl.supportsFp64();
+    this.fp64 = fp64 && cl.supportsFp64();
     this.opacityRatio = (float) o.opacityRatio();
     this.ertThreshold = (float) o.ertThreshold();
     this.sampleLength = (float) o.sampleLength();
@@ -111,6 +101,9 @@ public final class ClBrickRenderer implements AutoCloseable {
     if (perRayStep) {
       opt.append(" -D VOLMR_PER_RAY_STEP");
     }
+    if (projection == Projection.ISO) {
+      opt.append(LightModel.defines());
+    }
     this.options = opt.toString();
     boolean ok = false;
     try {
@@ -127,12 +120,12 @@ public final class ClBrickRenderer implements AutoCloseable {
     }
   }
 
-  /** Sets the isosurface value for the following renders (sweeps change it per frame). */
+  @Override
   public void setIsoValue(double iso) {
     this.isoValue = (float) iso;
   }
 
-  /** Replaces the transfer function (DVR) for the following renders; points are (v, r, g, b, a). */
+  @Override
   public void setTransferFunction(double[][] tf) {
     if (projection != Projection.DVR) {
       throw new IllegalStateException("a transfer function applies to DVR only");
@@ -158,9 +151,14 @@ public final class ClBrickRenderer implements AutoCloseable {
     return options;
   }
 
+  @Override
+  public String describe() {
+    return "OpenCL " + cl + ", kernel " + options;
+  }
 
-  /** Uploads a brick's stored voxels (x fastest). */
-  public void loadBrick(float[] voxels, int[] dims) {
+
+  @Override
+  public void load(float[] voxels, int[] dims) {
     long n = (long) dims[0] * dims[1] * dims[2];
     if (voxels.length < n) {
       throw new IllegalArgumentException("brick needs " + n + " voxels, got " + voxels.length);
@@ -211,6 +209,7 @@ public final class ClBrickRenderer implements AutoCloseable {
    * @param out per ray: the projection's channels (see {@link org.volmr.render.Compositing})
    * @param taken per ray: samples actually taken (fewer than counted after early termination)
    */
+  @Override
   public void render(BrickRays rays, float[] out, int[] taken) {
     if (vox == null) {
       throw new IllegalStateException("no brick loaded");

@@ -1,7 +1,7 @@
 package org.volmr.cli;
 
 import org.apache.hadoop.fs.Path;
-import org.volmr.volume.BrickImporter;
+import org.volmr.store.BrickImporter;
 import org.volmr.volume.DType;
 import org.volmr.volume.RawReader;
 import org.volmr.volume.RequantizedSource;

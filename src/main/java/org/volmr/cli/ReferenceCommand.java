@@ -5,6 +5,8 @@ import org.apache.hadoop.fs.Path;
 import org.volmr.image.FrameWriter;
 import org.volmr.render.ReferenceRenderer;
 import org.volmr.scene.Scene;
+import org.volmr.store.OutputDirs;
+import org.volmr.store.VolumeStore;
 import org.volmr.volume.Volume;
 import org.volmr.volume.VolumeMeta;
 import picocli.CommandLine.Command;
@@ -32,11 +34,11 @@ final class ReferenceCommand extends HadoopCommand {
   public Integer call() throws Exception {
     Scene scene = sceneOptions.scene(conf);
     Path volumeDir = new Path(dir);
-    VolumeMeta meta = VolumeMeta.read(conf, volumeDir);
+    VolumeMeta meta = VolumeStore.readMeta(conf, volumeDir);
     Path outDir = new Path(out);
     FileSystem fs = outDir.getFileSystem(conf);
-    org.volmr.volume.OutputDirs.requireAbsent(fs, outDir);
-    Volume volume = Volume.readBricked(conf, volumeDir, meta);
+    OutputDirs.requireAbsent(fs, outDir);
+    Volume volume = VolumeStore.readVolume(conf, volumeDir, meta);
     long t = System.nanoTime();
     boolean done = false;
     try {

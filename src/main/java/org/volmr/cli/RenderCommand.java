@@ -5,8 +5,10 @@ import org.apache.hadoop.mapreduce.Counters;
 import org.apache.hadoop.mapreduce.Job;
 import org.volmr.mapreduce.RenderCounters;
 import org.volmr.mapreduce.RenderJob;
-import org.volmr.mapreduce.VolmrConfig;
-import org.volmr.render.DirectRenderer;
+import org.volmr.render.RenderKeys;
+import org.volmr.local.LocalRenderer;
+import org.volmr.store.OutputDirs;
+import org.volmr.store.VolumeStore;
 import org.volmr.tradeoff.ErrorBudget;
 import org.volmr.volume.Volume;
 import org.volmr.scene.Scene;
@@ -69,11 +71,11 @@ final class RenderCommand extends HadoopCommand {
       }
     }
     Path outDir = new Path(out);
-    org.volmr.volume.OutputDirs.requireAbsent(outDir.getFileSystem(conf), outDir);
+    OutputDirs.requireAbsent(outDir.getFileSystem(conf), outDir);
     Path volumeDir = new Path(dir);
-    DirectRenderer r = new DirectRenderer(conf, volumeDir);
-    ErrorBudget.Choice c = ErrorBudget.choose(r, Volume.readBricked(conf, volumeDir), scene, errorBudget,
-        VolmrConfig.tileSize(conf));
+    LocalRenderer r = new LocalRenderer(conf, volumeDir);
+    ErrorBudget.Choice c = ErrorBudget.choose(r, VolumeStore.readVolume(conf, volumeDir, r.meta()), scene, errorBudget,
+        RenderKeys.tileSize(conf::get));
     System.out.println(c.describe(errorBudget));
     return c.scene;
   }

@@ -4,8 +4,8 @@ import java.io.IOException;
 import java.io.InputStream;
 import org.apache.hadoop.conf.Configuration;
 import org.apache.hadoop.fs.Path;
-import org.volmr.scene.Projection;
 import org.volmr.scene.Scene;
+import org.volmr.scene.SceneSpec;
 import org.volmr.scene.TransferFunction;
 import picocli.CommandLine.Option;
 
@@ -112,7 +112,7 @@ final class SceneOptions {
 
   /** The scene the file and flags describe, checked. */
   Scene scene(Configuration conf) throws IOException {
-    Scene s = sceneFile == null ? new Scene() : readScene(conf, sceneFile);
+    SceneSpec s = sceneFile == null ? new SceneSpec() : readScene(conf, sceneFile).toSpec();
     if (projection != null) {
       s.projection = projection;
     }
@@ -164,25 +164,13 @@ final class SceneOptions {
       s.far = far;
     }
     if (fov != null) {
-      if (org.volmr.scene.Camera.Kind.parse(s.camera) == org.volmr.scene.Camera.Kind.PERSPECTIVE) {
-        s.fov = fov;
-      } else {
-        System.err.println("volmr: warning: --fov applies to --camera perspective only and is ignored");
-      }
+      s.fov = fov;
     }
     if (iso != null) {
-      if (Projection.parse(s.projection) == Projection.ISO) {
-        s.iso = iso;
-      } else {
-        warn("--iso", s.projection);
-      }
+      s.iso = iso;
     }
     if (slice != null) {
-      if (Projection.parse(s.projection) == Projection.SLICE) {
-        s.slice = slice;
-      } else {
-        warn("--slice", s.projection);
-      }
+      s.slice = slice;
     }
     if (keyframes != null) {
       s.keyframes = readKeyframes(conf, keyframes);
@@ -194,12 +182,7 @@ final class SceneOptions {
       s.sweep = parseSweep(sweep);
     }
     if (window != null) {
-      if (Projection.parse(s.projection) != Projection.DVR) {
-        warn("--window", s.projection);
-      } else {
-        double[] w = Args.pair(window, "--window");
-        s.window = w;
-      }
+      s.window = Args.pair(window, "--window");
     }
     if (scale != null) {
       s.scale = scale;
@@ -216,33 +199,49 @@ final class SceneOptions {
     if (transparent != null) {
       s.transparent = transparent;
     }
-    boolean dvr = Projection.parse(s.projection) == Projection.DVR;
     if (background != null) {
-      if (dvr) {
-        s.background = Args.point(background, "--background");
-      } else {
-        warn("--background", s.projection);
-      }
+      s.background = Args.point(background, "--background");
     }
     if (ert != null) {
-      if (dvr) {
-        s.ertThreshold = ert;
-      } else {
-        warn("--ert", s.projection);
-      }
+      s.ertThreshold = ert;
     }
     if (tf != null) {
-      if (dvr) {
-        s.transferFunction = readTransferFunction(conf, tf);
-      } else {
-        warn("--tf", s.projection);
-      }
+      s.transferFunction = readTransferFunction(conf, tf);
     }
-    return s.validate();
+    Scene built = s.build();
+    warnUnused(built);
+    return built.withoutUnused();
   }
 
-  private static void warn(String flag, String projection) {
-    System.err.println("volmr: warning: " + flag + " does not apply to --projection " + projection + " and is ignored");
+  /** The flag that sets each scene field {@link Scene#unusedFields} can name. */
+  private String flagFor(String field) {
+    switch (field) {
+      case "fov": return fov != null ? "--fov" : null;
+      case "iso": return iso != null ? "--iso" : null;
+      case "slice": return slice != null ? "--slice" : null;
+      case "window": return window != null ? "--window" : null;
+      case "background": return background != null ? "--background" : null;
+      case "ertThreshold": return ert != null ? "--ert" : null;
+      case "transferFunction": return tf != null ? "--tf" : null;
+      default: return null;
+    }
+  }
+
+  /** One warning per field the scene does not use, naming the flag that set it, or else the scene file's field. */
+  private void warnUnused(Scene s) {
+    java.util.List<String> unused = s.unusedFields();
+    for (String field : Scene.CONDITIONAL_FIELDS) {
+      String flag = flagFor(field);
+      if (s.uses(field) || (flag == null && !unused.contains(field))) {
+        continue;
+      }
+      String what = flag != null ? flag : "scene field '" + field + "'";
+      if ("fov".equals(field)) {
+        System.err.println("volmr: warning: " + what + " applies to --camera perspective only and is ignored");
+      } else {
+        System.err.println("volmr: warning: " + what + " does not apply to --projection " + s.projection + " and is ignored");
+      }
+    }
   }
 
   private static TransferFunction readTransferFunction(Configuration conf, String file) throws IOException {
@@ -254,12 +253,12 @@ final class SceneOptions {
     }
   }
 
-  private static Scene.Sweep parseSweep(String text) {
+  private static SceneSpec.Sweep parseSweep(String text) {
     String[] p = text.split(":");
     if (p.length != 3) {
       throw new IllegalArgumentException("--sweep must be PARAM:FROM:TO, got '" + text + "'");
     }
-    Scene.Sweep sw = new Scene.Sweep();
+    SceneSpec.Sweep sw = new SceneSpec.Sweep();
     sw.parameter = p[0].trim();
     try {
       sw.from = java.util.Arrays.stream(p[1].split(",")).mapToDouble(v -> Double.parseDouble(v.trim())).toArray();
@@ -270,12 +269,12 @@ final class SceneOptions {
     return sw;
   }
 
-  private static java.util.List<Scene.Keyframe> readKeyframes(Configuration conf, String file) throws IOException {
+  private static java.util.List<SceneSpec.Keyframe> readKeyframes(Configuration conf, String file) throws IOException {
     Path p = new Path(file);
     try (InputStream in = p.getFileSystem(conf).open(p)) {
       return java.util.Arrays.asList(new com.fasterxml.jackson.databind.ObjectMapper()
           .enable(com.fasterxml.jackson.databind.DeserializationFeature.FAIL_ON_UNKNOWN_PROPERTIES)
-          .readValue(in, Scene.Keyframe[].class));
+          .readValue(in, SceneSpec.Keyframe[].class));
     } catch (java.io.FileNotFoundException e) {
       throw new IOException(file + ": keyframe file not found", e);
     } catch (com.fasterxml.jackson.core.JacksonException e) {

@@ -6,8 +6,10 @@ import java.util.List;
 import java.util.Locale;
 import org.apache.hadoop.fs.FileSystem;
 import org.apache.hadoop.fs.Path;
-import org.volmr.mapreduce.VolmrConfig;
-import org.volmr.render.DirectRenderer;
+import org.volmr.render.RenderKeys;
+import org.volmr.local.LocalRenderer;
+import org.volmr.store.OutputDirs;
+import org.volmr.store.VolumeStore;
 import org.volmr.scene.Projection;
 import org.volmr.scene.Scene;
 import org.volmr.tradeoff.Tradeoff;
@@ -64,11 +66,11 @@ final class TradeoffCommand extends HadoopCommand {
       dir = base.volume;
     }
     Path volumeDir = new Path(dir);
-    VolumeMeta meta = VolumeMeta.read(conf, volumeDir);
-    org.volmr.render.BrickRenderEngine.checkGhost(base, meta);
+    VolumeMeta meta = VolumeStore.readMeta(conf, volumeDir);
+    base.requireServable(meta);
     Path outDir = new Path(out);
     FileSystem fs = outDir.getFileSystem(conf);
-    org.volmr.volume.OutputDirs.requireAbsent(fs, outDir);
+    OutputDirs.requireAbsent(fs, outDir);
     if (base.frames > 1) {
       System.err.println("volmr: warning: tradeoff measures frame 0 only");
     }
@@ -76,8 +78,8 @@ final class TradeoffCommand extends HadoopCommand {
     long t0 = System.nanoTime();
     try {
       fs.mkdirs(outDir);
-      DirectRenderer r = new DirectRenderer(conf, volumeDir);
-      int tileSize = VolmrConfig.tileSize(conf);
+      LocalRenderer r = new LocalRenderer(conf, volumeDir);
+      int tileSize = RenderKeys.tileSize(conf::get);
       List<Tradeoff.Setting> settings = Tradeoff.settings(base, meta, r.cl().supportsImages(), requantize);
       double finest = Double.POSITIVE_INFINITY;
       for (Tradeoff.Setting s : settings) {
@@ -85,7 +87,7 @@ final class TradeoffCommand extends HadoopCommand {
       }
       Scene refScene = Tradeoff.referenceScene(base, meta, finest / 4);
       long tr = System.nanoTime();
-      float[] ref = Tradeoff.reference(Volume.readBricked(conf, volumeDir, meta), meta, refScene, 0);
+      float[] ref = Tradeoff.reference(VolumeStore.readVolume(conf, volumeDir, meta), meta, refScene, 0);
       double refS = (System.nanoTime() - tr) / 1e9;
       double peak = Tradeoff.peak(base, meta, ref);
       int[] size = base.outputSize(meta);

@@ -8,6 +8,7 @@ import org.apache.hadoop.fs.FSDataOutputStream;
 import org.apache.hadoop.fs.FileSystem;
 import org.apache.hadoop.fs.Path;
 import org.volmr.render.Compositing;
+import org.volmr.render.Resample;
 import org.volmr.scene.Projection;
 import org.volmr.scene.Scene;
 import org.volmr.volume.VolumeMeta;

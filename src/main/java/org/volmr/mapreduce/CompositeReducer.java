@@ -3,6 +3,7 @@ package org.volmr.mapreduce;
 import java.io.IOException;
 import org.apache.hadoop.conf.Configuration;
 import org.apache.hadoop.mapreduce.Reducer;
+import org.volmr.render.RenderKeys;
 import org.volmr.render.TileCompositor;
 import org.volmr.render.TileGrid;
 import org.volmr.scene.Projection;
@@ -14,11 +15,11 @@ import org.volmr.scene.Scene;
  * which the same class runs as the combiner (those are associative and order-free), so its output
  * is again a fragment of the tile.
  */
-public final class CompositeReducer extends Reducer<SubImageKey, SubImageValue, SubImageKey, SubImageValue> {
+public final class CompositeReducer extends Reducer<SubImageKey, FragmentWritable, SubImageKey, FragmentWritable> {
   private TileCompositor compositor;
   private TileGrid grid;
   private final SubImageKey outKey = new SubImageKey();
-  private final SubImageValue out = new SubImageValue();
+  private final FragmentWritable out = new FragmentWritable();
 
   @Override
   protected void setup(Context context) {
@@ -27,7 +28,7 @@ public final class CompositeReducer extends Reducer<SubImageKey, SubImageValue, 
     Projection p = scene.projectionMode();
     int[] size = RenderJob.getImageSize(conf);
     compositor = new TileCompositor(p);
-    grid = new TileGrid(size[0], size[1], VolmrConfig.tileSize(conf));
+    grid = new TileGrid(size[0], size[1], RenderKeys.tileSize(conf::get));
   }
 
   @Override
@@ -41,7 +42,7 @@ public final class CompositeReducer extends Reducer<SubImageKey, SubImageValue, 
   }
 
   @Override
-  protected void reduce(SubImageKey key, Iterable<SubImageValue> values, Context context) throws IOException, InterruptedException {
+  protected void reduce(SubImageKey key, Iterable<FragmentWritable> values, Context context) throws IOException, InterruptedException {
     int frame = key.frame();
     int tile = key.tile();
     if (tile < 0 || tile >= grid.tileCount()) {
@@ -50,10 +51,10 @@ public final class CompositeReducer extends Reducer<SubImageKey, SubImageValue, 
     int rank = key.depthRank();
     int[] r = grid.rect(tile);
     compositor.begin(r[0], r[1], r[2], r[3]);
-    for (SubImageValue v : values) {
-      compositor.add(v);
+    for (FragmentWritable v : values) {
+      compositor.add(v.get());
     }
-    compositor.finish(out);
+    compositor.finish(out.get());
     // keep the group's first rank: as the combiner, a group is one full key (average and sum
     // fragments of different bricks keep their own ranks, so the reducer adds them in rank order)
     outKey.set(frame, tile, rank);

@@ -14,9 +14,13 @@ import org.apache.hadoop.mapreduce.lib.output.FileOutputFormat;
 import org.apache.hadoop.mapreduce.lib.output.SequenceFileOutputFormat;
 import org.volmr.image.FrameWriter;
 import org.volmr.render.Compositing;
+import org.volmr.render.Fragment;
+import org.volmr.render.RenderKeys;
 import org.volmr.render.TileGrid;
 import org.volmr.scene.Projection;
 import org.volmr.scene.Scene;
+import org.volmr.store.OutputDirs;
+import org.volmr.store.VolumeStore;
 import org.volmr.volume.VolumeMeta;
 
 /**
@@ -43,14 +47,14 @@ public final class RenderJob {
   }
 
   public static Scene getScene(Configuration conf) {
-    String json = VolmrConfig.SCENE.get(conf);
+    String json = JobKeys.SCENE.get(conf::get);
     if (json.isEmpty()) {
-      throw new IllegalArgumentException(VolmrConfig.SCENE.key() + " is not set: no scene to render");
+      throw new IllegalArgumentException(JobKeys.SCENE.key() + " is not set: no scene to render");
     }
     try {
       return Scene.fromJson(json);
     } catch (IOException e) {
-      throw new IllegalArgumentException(VolmrConfig.SCENE.key() + " is not a valid scene: " + e.getMessage(), e);
+      throw new IllegalArgumentException(JobKeys.SCENE.key() + " is not a valid scene: " + e.getMessage(), e);
     }
   }
 
@@ -64,17 +68,16 @@ public final class RenderJob {
    * reducer and output, all at once.
    */
   public static void configure(Job job, Path volumeDir, VolumeMeta meta, Scene scene, Path outDir, int reducers) {
-    scene.validate();
     if (reducers < 1) {
       throw new IllegalArgumentException("reducers must be at least 1, got " + reducers);
     }
     Configuration conf = job.getConfiguration();
     VolumeInputFormat.setVolumeDir(conf, volumeDir);
-    conf.set(VolmrConfig.SCENE.key(), scene.toJson());
+    conf.set(JobKeys.SCENE.key(), scene.toJson());
     int[] size = scene.imageSize(meta);
     conf.setInt(IMAGE_WIDTH, size[0]);
     conf.setInt(IMAGE_HEIGHT, size[1]);
-    VolmrConfig.tileSize(conf);
+    RenderKeys.tileSize(conf::get);
     // the output directory gets frames and our own _SUCCESS; tiles are intermediate
     conf.setBoolean("mapreduce.fileoutputcommitter.marksuccessfuljobs", false);
     // Hadoop polls a finished job only every 5 s by default; keep a user's own setting
@@ -88,7 +91,7 @@ public final class RenderJob {
     job.setInputFormatClass(VolumeInputFormat.class);
     job.setMapperClass(RenderMapper.class);
     job.setMapOutputKeyClass(SubImageKey.class);
-    job.setMapOutputValueClass(SubImageValue.class);
+    job.setMapOutputValueClass(FragmentWritable.class);
     job.setPartitionerClass(TilePartitioner.class);
     job.setSortComparatorClass(SubImageKey.Comparator.class);
     job.setGroupingComparatorClass(SubImageKey.GroupComparator.class);
@@ -100,7 +103,7 @@ public final class RenderJob {
     job.setReducerClass(CompositeReducer.class);
     job.setNumReduceTasks(reducers);
     job.setOutputKeyClass(SubImageKey.class);
-    job.setOutputValueClass(SubImageValue.class);
+    job.setOutputValueClass(FragmentWritable.class);
     job.setOutputFormatClass(SequenceFileOutputFormat.class);
     FileOutputFormat.setOutputPath(job, new Path(outDir, TILES_DIR));
   }
@@ -114,11 +117,10 @@ public final class RenderJob {
    */
   public static Job run(Configuration conf, Path volumeDir, Scene scene, Path outDir, int reducers)
       throws IOException, InterruptedException {
-    scene.validate();
-    VolumeMeta meta = VolumeMeta.read(conf, volumeDir);
-    org.volmr.render.BrickRenderEngine.checkGhost(scene, meta);
+    VolumeMeta meta = VolumeStore.readMeta(conf, volumeDir);
+    scene.requireServable(meta);
     FileSystem fs = outDir.getFileSystem(conf);
-    org.volmr.volume.OutputDirs.requireAbsent(fs, outDir);
+    OutputDirs.requireAbsent(fs, outDir);
     Job job = Job.getInstance(new Configuration(conf));
     configure(job, volumeDir, meta, scene, outDir, reducers);
     boolean done = false;
@@ -187,10 +189,10 @@ public final class RenderJob {
     int w = size[0];
     int h = size[1];
     int ch = p.channels();
-    TileGrid grid = new TileGrid(w, h, VolmrConfig.tileSize(conf));
+    TileGrid grid = new TileGrid(w, h, RenderKeys.tileSize(conf::get));
     List<SequenceFile.Reader> readers = new ArrayList<>();
     List<SubImageKey> keys = new ArrayList<>();
-    List<SubImageValue> values = new ArrayList<>();
+    List<FragmentWritable> values = new ArrayList<>();
     List<Boolean> more = new ArrayList<>();
     FrameWriter writer = new FrameWriter(conf, outDir, scene, meta);
     try {
@@ -198,7 +200,7 @@ public final class RenderJob {
         SequenceFile.Reader r = new SequenceFile.Reader(conf, SequenceFile.Reader.file(st.getPath()));
         readers.add(r);
         SubImageKey k = new SubImageKey();
-        SubImageValue v = new SubImageValue();
+        FragmentWritable v = new FragmentWritable();
         keys.add(k);
         values.add(v);
         more.add(r.next(k, v));
@@ -208,7 +210,7 @@ public final class RenderJob {
         Compositing.clear(p, raw, w * h);
         for (int i = 0; i < readers.size(); i++) {
           SubImageKey k = keys.get(i);
-          SubImageValue v = values.get(i);
+          Fragment v = values.get(i).get();
           while (more.get(i) && k.frame() == frame) {
             int[] r = grid.rect(k.tile());
             if (v.x0() != r[0] || v.y0() != r[1] || v.width() != r[2] || v.height() != r[3] || v.channels() != ch) {
@@ -216,7 +218,7 @@ public final class RenderJob {
                   + ", expected " + r[2] + "x" + r[3] + "x" + ch + " at (" + r[0] + "," + r[1] + ")");
             }
             grid.place(v, raw, ch);
-            more.set(i, readers.get(i).next(k, v));
+            more.set(i, readers.get(i).next(k, values.get(i)));
           }
         }
         writer.write(frame, raw, w, h);

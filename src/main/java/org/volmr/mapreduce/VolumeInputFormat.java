@@ -7,15 +7,17 @@ import java.util.List;
 import org.apache.hadoop.conf.Configuration;
 import org.apache.hadoop.fs.BlockLocation;
 import org.apache.hadoop.fs.FileStatus;
-import org.apache.hadoop.fs.FileSystem;
 import org.apache.hadoop.fs.Path;
 import org.apache.hadoop.mapreduce.InputSplit;
 import org.apache.hadoop.mapreduce.JobContext;
 import org.apache.hadoop.mapreduce.RecordReader;
 import org.apache.hadoop.mapreduce.TaskAttemptContext;
 import org.apache.hadoop.mapreduce.lib.input.SequenceFileInputFormat;
+import org.volmr.render.RenderKeys;
+import org.volmr.render.RenderPlan;
+import org.volmr.store.VolumeStore;
+import org.volmr.volume.Brick;
 import org.volmr.volume.BrickInfo;
-import org.volmr.volume.VolumeFormatException;
 import org.volmr.volume.VolumeMeta;
 
 /**
@@ -24,17 +26,17 @@ import org.volmr.volume.VolumeMeta;
  * hosts of the block holding most of each split's bytes. Records are (brick, frame) pairs from
  * {@link VolumeRecordReader}. No state is kept between calls.
  */
-public final class VolumeInputFormat extends SequenceFileInputFormat<SubVolumeKey, SubVolumeValue> {
+public final class VolumeInputFormat extends SequenceFileInputFormat<SubVolumeKey, Brick> {
 
   /** Sets the volume directory the job reads. */
   public static void setVolumeDir(Configuration conf, Path dir) {
-    conf.set(VolmrConfig.VOLUME_DIR.key(), dir.toString());
+    conf.set(JobKeys.VOLUME_DIR.key(), dir.toString());
   }
 
   public static Path getVolumeDir(Configuration conf) {
-    String d = VolmrConfig.VOLUME_DIR.get(conf);
+    String d = JobKeys.VOLUME_DIR.get(conf::get);
     if (d.isEmpty()) {
-      throw new IllegalArgumentException(VolmrConfig.VOLUME_DIR.key() + " is not set: no volume to render");
+      throw new IllegalArgumentException(JobKeys.VOLUME_DIR.key() + " is not set: no volume to render");
     }
     return new Path(d);
   }
@@ -43,26 +45,12 @@ public final class VolumeInputFormat extends SequenceFileInputFormat<SubVolumeKe
   public List<InputSplit> getSplits(JobContext job) throws IOException {
     Configuration conf = job.getConfiguration();
     Path dir = getVolumeDir(conf);
-    VolumeMeta meta = VolumeMeta.read(conf, dir);
+    VolumeMeta meta = VolumeStore.readMeta(conf, dir);
     java.util.Set<Integer> needed = null;
-    if (VolmrConfig.CULL.getBoolean(conf) && !VolmrConfig.SCENE.get(conf).isEmpty()) {
-      needed = neededBricks(meta, RenderJob.getScene(conf));
+    if (!JobKeys.SCENE.get(conf::get).isEmpty()) {
+      needed = new RenderPlan(RenderJob.getScene(conf), meta, RenderKeys.CULL.getBoolean(conf::get)).neededBricks();
     }
-    return splits(conf, dir, meta, VolmrConfig.BRICKS_PER_SPLIT.getInt(conf), needed);
-  }
-
-  /** Bricks some frame of the scene needs (see {@link org.volmr.render.BrickCulling}). */
-  static java.util.Set<Integer> neededBricks(VolumeMeta meta, org.volmr.scene.Scene scene) {
-    java.util.Set<Integer> needed = new java.util.HashSet<>();
-    for (int f = 0; f < scene.frames; f++) {
-      org.volmr.render.FrameGeometry g = new org.volmr.render.FrameGeometry(scene, f, meta);
-      for (BrickInfo b : meta.bricks) {
-        if (!needed.contains(b.index) && org.volmr.render.BrickCulling.needed(scene, meta, b, g, f)) {
-          needed.add(b.index);
-        }
-      }
-    }
-    return needed;
+    return splits(conf, dir, meta, JobKeys.BRICKS_PER_SPLIT.getInt(conf::get), needed);
   }
 
   /** The splits for a volume: {@code perSplit} bricks each, or grouped by file block when 0. */
@@ -74,22 +62,11 @@ public final class VolumeInputFormat extends SequenceFileInputFormat<SubVolumeKe
   static List<InputSplit> splits(Configuration conf, Path dir, VolumeMeta meta, int perSplit, java.util.Set<Integer> needed)
       throws IOException {
     if (perSplit < 0) {
-      throw new IllegalArgumentException(VolmrConfig.BRICKS_PER_SPLIT.key() + " must be >= 0, got " + perSplit);
+      throw new IllegalArgumentException(JobKeys.BRICKS_PER_SPLIT.key() + " must be >= 0, got " + perSplit);
     }
+    FileStatus st = VolumeStore.bricksFile(conf, dir, meta);
     Path file = new Path(dir, meta.bricksFile);
-    FileSystem fs = file.getFileSystem(conf);
-    FileStatus st;
-    try {
-      st = fs.getFileStatus(file);
-    } catch (java.io.FileNotFoundException e) {
-      throw new VolumeFormatException(file.toString(), "bricks file not found (volume.json lists " + meta.bricks.size() + " bricks)");
-    }
-    BrickInfo last = meta.bricks.get(meta.bricks.size() - 1);
-    if (last.offset + last.length != st.getLen()) {
-      throw new VolumeFormatException(file.toString(), "is " + st.getLen() + " bytes, volume.json expects "
-          + (last.offset + last.length) + " (truncated or replaced)");
-    }
-    BlockLocation[] blocks = fs.getFileBlockLocations(st, 0, st.getLen());
+    BlockLocation[] blocks = file.getFileSystem(conf).getFileBlockLocations(st, 0, st.getLen());
     long blockSize = Math.max(1, st.getBlockSize());
     List<InputSplit> out = new ArrayList<>();
     List<Integer> group = new ArrayList<>();
@@ -134,7 +111,7 @@ public final class VolumeInputFormat extends SequenceFileInputFormat<SubVolumeKe
   }
 
   @Override
-  public RecordReader<SubVolumeKey, SubVolumeValue> createRecordReader(InputSplit split, TaskAttemptContext context) {
+  public RecordReader<SubVolumeKey, Brick> createRecordReader(InputSplit split, TaskAttemptContext context) {
     return new VolumeRecordReader();
   }
 }

@@ -3,39 +3,37 @@ package org.volmr.render;
 import java.io.IOException;
 import java.util.HashMap;
 import java.util.Map;
-import org.volmr.cl.ClBrickRenderer;
-import org.volmr.cl.ClContext;
-import org.volmr.mapreduce.SubImageValue;
-import org.volmr.mapreduce.SubVolumeValue;
 import org.volmr.scene.Projection;
 import org.volmr.scene.Scene;
 import org.volmr.scene.TransferFunction;
+import org.volmr.volume.Brick;
 import org.volmr.volume.BrickInfo;
 import org.volmr.volume.VolumeMeta;
 
 /**
- * Renders one brick for one frame with OpenCL and cuts the result into fragments on the global
- * tile grid: the work of a map call, free of Hadoop so tests and benchmarks can drive it too.
+ * Renders one brick for one frame through a {@link BrickKernel} and cuts the result into
+ * fragments on the global tile grid: the work of a map call, shared by the job's mapper and the
+ * local renderer. It knows no Hadoop and no OpenCL type.
  * Exactly order-free projections (MIP, MinIP, slice, isosurface) give every fragment depth rank 0; DVR gives
  * the brick's front-to-back rank for the frame; average and sum give the brick's index, so the reducer
  * adds a tile's float partial sums in one fixed order whatever the splits, map slots and reducers (float
  * addition does not associate: with rank 0 the order would be that of Hadoop's merge).
  */
-public final class BrickRenderEngine implements AutoCloseable {
+public final class BrickRenderer implements AutoCloseable {
   /** Receives the fragments of one brick. The value object is reused after the call returns. */
   public interface FragmentSink {
-    void fragment(int frame, int tile, int depthRank, SubImageValue value) throws IOException, InterruptedException;
+    void fragment(int frame, int tile, int depthRank, Fragment fragment) throws IOException, InterruptedException;
   }
 
   private final Scene scene;
   private final VolumeMeta meta;
   private final Projection projection;
   private final int tileSize;
-  private final ClBrickRenderer renderer;
+  private final BrickKernel renderer;
   private final Map<Integer, FrameGeometry> frames = new HashMap<>();
   private final Map<Integer, int[]> ranks = new HashMap<>();
   private final BrickRays rays = new BrickRays();
-  private final SubImageValue fragment = new SubImageValue();
+  private final Fragment fragment = new Fragment();
   private float[] voxels = new float[0];
   private float[] out = new float[0];
   private int[] taken = new int[0];
@@ -45,15 +43,24 @@ public final class BrickRenderEngine implements AutoCloseable {
   private long latticeSamples;
   private long samplesTaken;
   private long fragments;
-  private long fragmentBytes;
   private long bricksLoaded;
 
-  public BrickRenderEngine(ClContext cl, Scene scene, VolumeMeta meta, int tileSize, boolean fp64) {
-    this.scene = scene.validate();
-    checkGhost(scene, meta);
+  /** A renderer of {@code scene} over {@code meta}'s bricks, cutting fragments on tiles of {@code tileSize}. */
+  public BrickRenderer(BrickKernel.Factory kernels, Scene scene, VolumeMeta meta, int tileSize) {
+    this.scene = scene;
+    scene.requireServable(meta);
     this.meta = meta;
     this.projection = scene.projectionMode();
     this.tileSize = tileSize;
+    this.renderer = kernels.create(kernelSpec(scene, meta));
+    if (projection == Projection.ISO) {
+      rays.trackPrevious(Scene.boxLo(meta), Scene.boxHi(meta));
+    }
+  }
+
+  /** What the scene asks of the kernel for frame 0 (sweeps change the iso value or transfer function per frame). */
+  public static KernelSpec kernelSpec(Scene scene, VolumeMeta meta) {
+    Projection projection = scene.projectionMode();
     double[][] tf = null;
     double ratio = 0;
     if (projection == Projection.DVR) {
@@ -61,22 +68,19 @@ public final class BrickRenderEngine implements AutoCloseable {
       tf = scene.transferPoints(meta, 0);
       ratio = scene.step / t.unitDistance;
     }
-    this.renderer = new ClBrickRenderer(cl, new ClBrickRenderer.Options(projection, scene.interpolationMode(), tf, ratio,
-        scene.ertThreshold, scene.worldStep(meta), scene.cameraKind() == org.volmr.scene.Camera.Kind.PERSPECTIVE,
-        scene.isoValue(meta, 0), meta.spacing, fp64, scene.imageSampler(), Compositing.sumScale(scene, meta)));
-    if (projection == Projection.ISO) {
-      rays.trackPrevious(Scene.boxLo(meta), Scene.boxHi(meta));
-    }
+    return new KernelSpec(projection, scene.interpolationMode(), tf, ratio, scene.ertThreshold, scene.worldStep(meta),
+        scene.cameraKind() == org.volmr.scene.Camera.Kind.PERSPECTIVE, scene.isoValue(meta, 0), meta.spacing,
+        scene.imageSampler(), Compositing.sumScale(scene, meta));
   }
 
-  /** Kernel build options in use (the scene's features as -D flags). */
-  public String kernelOptions() {
-    return renderer.options();
+  /** The kernel in use: its device and build options (the scene's features). */
+  public String kernelDescription() {
+    return renderer.describe();
   }
 
   /** Uploads a brick unless it is the one already on the device. */
-  public void loadBrick(SubVolumeValue value) {
-    if (value.brick() == loadedBrick) {
+  public void loadBrick(Brick value) {
+    if (value.index() == loadedBrick) {
       return;
     }
     int n = value.voxelCount();
@@ -85,8 +89,8 @@ public final class BrickRenderEngine implements AutoCloseable {
     }
     value.toFloats(voxels);
     meta.toValues(voxels, n);
-    renderer.loadBrick(voxels, value.dims());
-    loadedBrick = value.brick();
+    renderer.load(voxels, value.dims());
+    loadedBrick = value.index();
     bricksLoaded++;
   }
 
@@ -100,7 +104,7 @@ public final class BrickRenderEngine implements AutoCloseable {
     if (b.index != loadedBrick) {
       throw new IllegalStateException("brick " + b.index + " is not loaded (loaded: " + loadedBrick + ")");
     }
-    if (frame != parametersFrame && scene.sweep != null) {
+    if (frame != parametersFrame && scene.sweepParameter() != null) {
       // per-frame parameters of a sweep (the slice position travels in the frame's lattice)
       if (projection == Projection.ISO) {
         renderer.setIsoValue(scene.isoValue(meta, frame));
@@ -168,32 +172,8 @@ public final class BrickRenderEngine implements AutoCloseable {
         }
         if (any) {
           fragments++;
-          fragmentBytes += fragment.serializedBytes();
           sink.fragment(frame, ty * tiles.tilesX() + tx, rank, fragment);
         }
-      }
-    }
-  }
-
-  /**
-   * Ghost voxels a scene needs: 1 for nearest and trilinear, 2 for cubic; isosurfaces read one
-   * sample before each brick and central differences one voxel around each hit, so one more (and
-   * steps of at most one voxel).
-   */
-  public static void checkGhost(Scene scene, VolumeMeta meta) {
-    boolean cubic = scene.interpolationMode() == org.volmr.scene.Interpolation.CUBIC;
-    boolean iso = scene.projectionMode() == Projection.ISO;
-    // a sample reads 1 voxel beyond its position (2 for cubic); isosurfaces also read one step and one voxel further
-    int need = (cubic ? 2 : 1) + (iso ? 1 : 0);
-    if (meta.ghost < need) {
-      throw new IllegalArgumentException((iso ? "--projection iso" : "") + (iso && cubic ? " with " : "")
-          + (cubic ? "--interpolation cubic" : "") + " needs bricks with " + need + " ghost voxels, this volume has "
-          + meta.ghost + ": import it again with --ghost " + need);
-    }
-    if (iso) {
-      if (scene.step > 1) {
-        throw new IllegalArgumentException("--projection iso needs --step <= 1 voxel (ghost voxels cover one step), got "
-            + scene.step);
       }
     }
   }
@@ -214,10 +194,6 @@ public final class BrickRenderEngine implements AutoCloseable {
 
   public long fragments() {
     return fragments;
-  }
-
-  public long fragmentBytes() {
-    return fragmentBytes;
   }
 
   /** Bricks uploaded to the device. */

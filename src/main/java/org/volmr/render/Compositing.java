@@ -68,7 +68,7 @@ public final class Compositing {
   public static float[] finishAtOutputSize(Scene scene, VolumeMeta meta, float[] raw, int rw, int rh) {
     Projection p = scene.projectionMode();
     int[] out = scene.outputSize(meta);
-    return org.volmr.image.Resample.bilinear(finish(p, raw, rw * rh, scene, meta), rw, rh, p.finishedChannels(), out[0], out[1]);
+    return Resample.bilinear(finish(p, raw, rw * rh, scene, meta), rw, rh, p.finishedChannels(), out[0], out[1]);
   }
 
   /** Per pixel coverage for a transparent background: DVR's opacity, else 1 where a ray hit and 0 elsewhere. */
@@ -180,7 +180,7 @@ public final class Compositing {
       return out;
     }
     float[] out = new float[pixels * 3];
-    double[] bg = scene.background;
+    double[] bg = scene.background();
     for (int i = 0; i < pixels; i++) {
       float t = 1f - raw[4 * i + 3];
       for (int c = 0; c < 3; c++) {

@@ -18,16 +18,10 @@ public final class ReferenceRenderer {
   private final Scene scene;
   private float[] isoMargins;
 
-  /** Isosurface light model (as in the kernel): headlight, two-sided Blinn-Phong. */
-  public static final double ISO_AMBIENT = 0.15;
-  public static final double ISO_DIFFUSE = 0.65;
-  public static final double ISO_SPECULAR = 0.2;
-  public static final double ISO_SHININESS = 24;
-
   public ReferenceRenderer(Volume volume, VolumeMeta meta, Scene scene) {
     this.volume = volume;
     this.meta = meta;
-    this.scene = scene.validate();
+    this.scene = scene;
   }
 
   /** Raw image of one frame (see {@link Compositing}): W*H*channels, row-major, row 0 at the top. */
@@ -157,7 +151,7 @@ public final class ReferenceRenderer {
     }
     double gn = Math.sqrt(gr[0] * gr[0] + gr[1] * gr[1] + gr[2] * gr[2]);
     double c = gn > 0 ? Math.min(1, Math.abs(gr[0] * d[0] + gr[1] * d[1] + gr[2] * d[2]) / gn) : 1;
-    return ISO_AMBIENT + ISO_DIFFUSE * c + ISO_SPECULAR * Math.pow(c, ISO_SHININESS);
+    return LightModel.shade(c);
   }
 
   /**

@@ -1,4 +1,4 @@
-package org.volmr.image;
+package org.volmr.render;
 
 /** Image resampling for the 2D scale S: the job renders at 1/S resolution, the writer scales up. */
 public final class Resample {

@@ -1,6 +1,5 @@
 package org.volmr.render;
 
-import org.volmr.mapreduce.SubImageValue;
 import org.volmr.scene.Projection;
 
 /**
@@ -33,7 +32,7 @@ public final class TileCompositor {
   }
 
   /** Adds the next fragment (behind all earlier ones for DVR). */
-  public void add(SubImageValue f) {
+  public void add(Fragment f) {
     float[] d = f.data();
     int fw = f.width();
     for (int y = 0; y < f.height(); y++) {
@@ -52,7 +51,7 @@ public final class TileCompositor {
   }
 
   /** Writes the tile into {@code out}. */
-  public void finish(SubImageValue out) {
+  public void finish(Fragment out) {
     int ch = projection.channels();
     out.reset(x0, y0, w, h, ch);
     System.arraycopy(acc, 0, out.data(), 0, w * h * ch);

@@ -51,7 +51,7 @@ public final class TileGrid {
    * Copies a finished tile (a value covering exactly {@link #rect} of its tile) into a raw image of
    * this grid's size with {@code channels} interleaved channels.
    */
-  public void place(org.volmr.mapreduce.SubImageValue tile, float[] raw, int channels) {
+  public void place(Fragment tile, float[] raw, int channels) {
     int rowFloats = tile.width() * channels;
     for (int y = 0; y < tile.height(); y++) {
       System.arraycopy(tile.data(), y * rowFloats, raw, ((tile.y0() + y) * width + tile.x0()) * channels, rowFloats);

@@ -1,119 +1,153 @@
 package org.volmr.scene;
 
-import com.fasterxml.jackson.annotation.JsonIgnore;
-import com.fasterxml.jackson.annotation.JsonIgnoreProperties;
-import com.fasterxml.jackson.annotation.JsonInclude;
-import com.fasterxml.jackson.databind.ObjectMapper;
 import java.io.IOException;
 import org.volmr.volume.VolumeMeta;
 
 /**
  * What one render needs, and nothing more: projection, sampling, cameras per frame and (for DVR
- * only) the transfer function. Serialised as JSON into the job configuration; the CLI flags fill
- * it. Step sizes are in voxels of the smallest spacing.
+ * only) the transfer function, as an immutable value made from a checked {@link SceneSpec}
+ * ({@link SceneSpec#build}); {@link #toSpec} gives a copy to derive variants from. Its
+ * requirements ({@link #requiredGhost}, {@link #requireServable}) and the rule for which fields
+ * apply ({@link #uses}, {@link #unusedFields}) are methods of the scene, used alike by flags and
+ * scene files. Serialised as JSON into the job configuration. Step sizes are in voxels of the
+ * smallest spacing. The fields' meanings are documented on {@link SceneSpec}.
  */
-@JsonInclude(JsonInclude.Include.NON_NULL)
 public final class Scene {
-  private static final ObjectMapper JSON = new ObjectMapper();
+  public final String volume;
+  public final String projection;
+  public final String interpolation;
+  public final double step;
+  public final int width;
+  public final int height;
+  public final String view;
+  public final int frames;
+  public final double orbit;
+  public final double zoom;
+  public final double scale;
+  public final String camera;
+  public final double fov;
+  private final double[] eye;
+  private final double[] center;
+  private final double[] up;
+  public final double near;
+  public final Double far;
+  public final Double iso;
+  public final double slice;
+  public final String sampler;
+  public final String algorithm;
+  public final double ertThreshold;
+  private final TransferFunction transferFunction;
+  private final double[] background;
+  private final double[] window;
+  private final java.util.List<SceneSpec.Keyframe> keyframes;
+  private final SceneSpec.Sweep sweep;
+  private final java.util.List<String> outputs;
+  public final int pngBits;
+  public final boolean transparent;
+  /** This scene's own deep copy of its description; the arrays and lists above are its, never handed out. */
+  private final SceneSpec spec;
 
-  /** Optional: the bricked volume directory this scene renders (used by {@code tradeoff SCENE.json}). */
-  public String volume;
-  public String projection = "mip";
-  public String interpolation = "trilinear";
-  /** Sample spacing along each ray in voxels (of the smallest spacing). */
-  public double step = 0.5;
-  /** Image size; 0 means the default for the view (see {@link Camera#defaultSize}). */
-  public int width;
-  public int height;
-  public String view = "+z";
-  public int frames = 1;
-  /** Total azimuth turned over all frames, degrees: frame i looks from view turned by i * orbit / frames. */
-  public double orbit;
-  public double zoom = 1.0;
-  /** 2D scale S >= 1: the job renders at 1/S of the output size and the images are scaled up bilinearly. */
-  public double scale = 1.0;
-  /** {@code orthographic} or {@code perspective}. */
-  public String camera = "orthographic";
-  /** Perspective: vertical field of view, degrees. */
-  public double fov = 30;
-  /** Look-at camera: the eye (world coordinates); null uses {@link #view}. */
-  public double[] eye;
-  /** Look-at camera: the point looked at; null is the volume's centre. */
-  public double[] center;
-  /** Look-at camera: the up vector; null is +z (or -y when looking along z). */
-  public double[] up;
-  /** Clipping: depths along the view direction from the eye; samples outside [near, far) are skipped. */
-  public double near;
-  /** Far clipping depth; null means none. */
-  public Double far;
-  /** Isosurface value (value units); null is the middle of the volume's value range. */
-  public Double iso;
-  /** Slice projection: offset of the slice plane from the centre along the view direction, world units. */
-  public double slice;
-  /** {@code buffer} (filtering in the kernel, exact) or {@code image} (3D image and the device's sampler). */
-  public String sampler = "buffer";
-  /** {@code raycast} (samples on each ray's lattice) or {@code planecut} (samples on view-aligned planes). */
-  public String algorithm = "raycast";
-  /** DVR: a ray segment stops once its accumulated opacity reaches this (1 disables early termination). */
-  public double ertThreshold = 0.999;
-  /** DVR: null means {@link TransferFunction#defaultRamp()}. */
-  public TransferFunction transferFunction;
-  /** DVR: background colour the image is composited over. */
-  public double[] background = {0, 0, 0};
-  /** DVR: value range [lo, hi] a normalized transfer function spans; null is the volume's value range. */
-  public double[] window;
-  /** Flythrough: cameras at key frames, interpolated linearly in between (eye, center, up). */
-  public java.util.List<Keyframe> keyframes;
-  /** A sweep of one parameter over the frames, from {@code from} at frame 0 to {@code to} at the last. */
-  public Sweep sweep;
-
-  /** One key camera of a flythrough. */
-  @JsonInclude(JsonInclude.Include.NON_NULL)
-  public static final class Keyframe {
-    public int frame;
-    public double[] eye;
-    public double[] center;
-    public double[] up;
+  /** Checks every field of {@code s} (messages name the field) and copies it. */
+  Scene(SceneSpec s) {
+    spec = s.copy();
+    SceneSpec c = spec;
+    volume = c.volume;
+    projection = c.projection;
+    interpolation = c.interpolation;
+    step = c.step;
+    width = c.width;
+    height = c.height;
+    view = c.view;
+    frames = c.frames;
+    orbit = c.orbit;
+    zoom = c.zoom;
+    scale = c.scale;
+    camera = c.camera;
+    fov = c.fov;
+    eye = c.eye;
+    center = c.center;
+    up = c.up;
+    near = c.near;
+    far = c.far;
+    iso = c.iso;
+    slice = c.slice;
+    sampler = c.sampler;
+    algorithm = c.algorithm;
+    ertThreshold = c.ertThreshold;
+    transferFunction = c.transferFunction;
+    background = c.background;
+    window = c.window;
+    keyframes = c.keyframes == null ? null : java.util.Collections.unmodifiableList(c.keyframes);
+    sweep = c.sweep;
+    outputs = c.outputs == null ? null : java.util.Collections.unmodifiableList(c.outputs);
+    pngBits = c.pngBits;
+    transparent = c.transparent;
+    validate();
   }
 
-  /** A parameter swept linearly over the frames: {@code iso}, {@code slice} or {@code window} ([lo, hi]). */
-  @JsonInclude(JsonInclude.Include.NON_NULL)
-  public static final class Sweep {
-    public String parameter;
-    public double[] from;
-    public double[] to;
+  /** A mutable copy of this scene's description. */
+  public SceneSpec toSpec() {
+    return spec.copy();
   }
 
-  /** Files written per frame, any of {@code png}, {@code pfm}, {@code depth} (isosurfaces only); nothing else is computed. */
-  public java.util.List<String> outputs = new java.util.ArrayList<>(java.util.List.of("png", "pfm", "depth"));
+  /** Look-at camera: the eye, or null. */
+  public double[] eye() {
+    return eye == null ? null : eye.clone();
+  }
+
+  /** Look-at camera: the point looked at, or null. */
+  public double[] center() {
+    return center == null ? null : center.clone();
+  }
+
+  /** Look-at camera: the up vector, or null. */
+  public double[] up() {
+    return up == null ? null : up.clone();
+  }
+
+  /** DVR background colour. */
+  public double[] background() {
+    return background.clone();
+  }
+
+  /** DVR window [lo, hi] as given, or null. */
+  public double[] window() {
+    return window == null ? null : window.clone();
+  }
+
+  /** The transfer function as given, or null (see {@link #transferFunctionOrDefault}). */
+  public TransferFunction transferFunction() {
+    return transferFunction == null ? null : transferFunction.copy();
+  }
+
+  /** The swept parameter, or null. */
+  public String sweepParameter() {
+    return sweep == null ? null : sweep.parameter;
+  }
+
+  /** Files written per frame. */
+  public java.util.List<String> outputs() {
+    return outputs;
+  }
 
   /** Whether the frame file kind ({@code png}, {@code pfm}, {@code depth}) is wanted. */
   public boolean wants(String output) {
     return outputs.contains(output);
   }
 
-  /** PNG bits per channel: 8 or 16. */
-  public int pngBits = 8;
-  /** PNG with an alpha channel (DVR opacity, or coverage), DVR colour not composited over the background. */
-  public boolean transparent;
-
-  @JsonIgnore
   public Projection projectionMode() {
     return Projection.parse(projection);
   }
 
-  @JsonIgnore
   public Interpolation interpolationMode() {
     return Interpolation.parse(interpolation);
   }
 
-  @JsonIgnore
   public Camera.Kind cameraKind() {
     return Camera.Kind.parse(camera);
   }
 
   /** Whether samples lie on view-aligned planes (plane cutting) rather than on each ray's lattice. */
-  @JsonIgnore
   public boolean planeCutting() {
     switch (algorithm == null ? "" : algorithm) {
       case "raycast":
@@ -131,7 +165,6 @@ public final class Scene {
   }
 
   /** Whether voxels are read through OpenCL images and the device's sampler. */
-  @JsonIgnore
   public boolean imageSampler() {
     switch (sampler == null ? "" : sampler) {
       case "buffer":
@@ -147,13 +180,116 @@ public final class Scene {
   }
 
   /** Far clipping depth (infinite when unset). */
-  @JsonIgnore
   public double farDepth() {
     return far == null ? Double.POSITIVE_INFINITY : far;
   }
 
   /** Checks every field; messages name the field. */
-  public Scene validate() {
+  /**
+   * Ghost voxels this scene needs around each brick: 1 for nearest and trilinear, 2 for cubic;
+   * isosurfaces read one sample before each brick and central differences one voxel around each
+   * hit, so one more.
+   */
+  public int requiredGhost() {
+    boolean cubic = interpolationMode() == Interpolation.CUBIC;
+    return (cubic ? 2 : 1) + (projectionMode() == Projection.ISO ? 1 : 0);
+  }
+
+  /**
+   * Checks that a volume can serve this scene: enough ghost voxels ({@link #requiredGhost}), and
+   * for isosurfaces steps of at most one voxel (the ghosts cover one step).
+   *
+   * @throws IllegalArgumentException naming the option to change
+   */
+  public void requireServable(VolumeMeta meta) {
+    boolean cubic = interpolationMode() == Interpolation.CUBIC;
+    boolean isoSurface = projectionMode() == Projection.ISO;
+    int need = requiredGhost();
+    if (meta.ghost < need) {
+      throw new IllegalArgumentException((isoSurface ? "--projection iso" : "") + (isoSurface && cubic ? " with " : "")
+          + (cubic ? "--interpolation cubic" : "") + " needs bricks with " + need + " ghost voxels, this volume has "
+          + meta.ghost + ": import it again with --ghost " + need);
+    }
+    if (isoSurface && step > 1) {
+      throw new IllegalArgumentException("--projection iso needs --step <= 1 voxel (ghost voxels cover one step), got " + step);
+    }
+  }
+
+  /** The fields only some projections or cameras use (see {@link #uses}), in the order warnings name them. */
+  public static final java.util.List<String> CONDITIONAL_FIELDS = java.util.List.of("fov", "iso", "slice", "window",
+      "background", "ertThreshold", "transferFunction");
+
+  /**
+   * Whether this scene's projection and camera use a field: {@code fov} perspective cameras only;
+   * {@code iso} isosurfaces; {@code slice} slices; {@code window}, {@code background},
+   * {@code ertThreshold} and {@code transferFunction} DVR. Every other field is always used. The one
+   * rule for flags and scene files alike.
+   */
+  public boolean uses(String field) {
+    Projection p = projectionMode();
+    switch (field) {
+      case "fov":
+        return cameraKind() == Camera.Kind.PERSPECTIVE;
+      case "iso":
+        return p == Projection.ISO;
+      case "slice":
+        return p == Projection.SLICE;
+      case "window":
+      case "background":
+      case "ertThreshold":
+      case "transferFunction":
+        return p == Projection.DVR;
+      default:
+        return true;
+    }
+  }
+
+  /** The {@link #CONDITIONAL_FIELDS} set to something other than their default that this scene does not {@link #uses use}. */
+  public java.util.List<String> unusedFields() {
+    SceneSpec d = new SceneSpec();
+    java.util.List<String> out = new java.util.ArrayList<>();
+    for (String f : CONDITIONAL_FIELDS) {
+      boolean set;
+      switch (f) {
+        case "fov": set = fov != d.fov; break;
+        case "iso": set = iso != null; break;
+        case "slice": set = slice != d.slice; break;
+        case "window": set = window != null; break;
+        case "background": set = !java.util.Arrays.equals(background, d.background); break;
+        case "ertThreshold": set = ertThreshold != d.ertThreshold; break;
+        default: set = transferFunction != null; break;
+      }
+      if (set && !uses(f)) {
+        out.add(f);
+      }
+    }
+    return out;
+  }
+
+  /** This scene with its {@link #unusedFields} at their defaults, so what is ignored is not carried along. */
+  public Scene withoutUnused() {
+    java.util.List<String> unused = unusedFields();
+    if (unused.isEmpty()) {
+      return this;
+    }
+    SceneSpec s = toSpec();
+    SceneSpec d = new SceneSpec();
+    for (String f : unused) {
+      switch (f) {
+        case "fov": s.fov = d.fov; break;
+        case "iso": s.iso = null; break;
+        case "slice": s.slice = d.slice; break;
+        case "window": s.window = null; break;
+        case "background": s.background = d.background; break;
+        case "ertThreshold": s.ertThreshold = d.ertThreshold; break;
+        case "transferFunction": s.transferFunction = null; break;
+        default: throw new IllegalStateException(f);
+      }
+    }
+    return s.build();
+  }
+
+  private void validate() {
     Projection p = projectionMode();
     interpolationMode();
     ViewSpec.parse(view);
@@ -221,7 +357,10 @@ public final class Scene {
         throw new IllegalArgumentException("keyframes must hold at least one key camera");
       }
       for (int i = 0; i < keyframes.size(); i++) {
-        Keyframe k = keyframes.get(i);
+        SceneSpec.Keyframe k = keyframes.get(i);
+        if (k == null) {
+          throw new IllegalArgumentException("keyframes[" + i + "] is null, expected {frame, eye, center, up}");
+        }
         if (k.eye == null) {
           throw new IllegalArgumentException("keyframes[" + i + "].eye is missing");
         }
@@ -260,7 +399,6 @@ public final class Scene {
     if (p == Projection.DVR && transferFunction != null) {
       transferFunction.validate("transferFunction");
     }
-    return this;
   }
 
   private static void checkPoint(String field, double[] p) {
@@ -289,7 +427,7 @@ public final class Scene {
     double[] up = this.up;
     double orbit = this.orbit;
     if (keyframes != null) {
-      Keyframe[] k = keyAround(frame);
+      SceneSpec.Keyframe[] k = keyAround(frame);
       double w = k[1].frame == k[0].frame ? 0 : (frame - k[0].frame) / (double) (k[1].frame - k[0].frame);
       eye = lerp(k[0].eye, k[1].eye, w);
       center = k[0].center == null || k[1].center == null ? null : lerp(k[0].center, k[1].center, w);
@@ -323,18 +461,18 @@ public final class Scene {
   }
 
   /** The key cameras before and after {@code frame} (the same one twice outside the keys). */
-  private Keyframe[] keyAround(int frame) {
-    Keyframe prev = keyframes.get(0);
+  private SceneSpec.Keyframe[] keyAround(int frame) {
+    SceneSpec.Keyframe prev = keyframes.get(0);
     if (frame <= prev.frame) {
-      return new Keyframe[] {prev, prev};
+      return new SceneSpec.Keyframe[] {prev, prev};
     }
-    for (Keyframe k : keyframes) {
+    for (SceneSpec.Keyframe k : keyframes) {
       if (k.frame >= frame) {
-        return new Keyframe[] {prev, k};
+        return new SceneSpec.Keyframe[] {prev, k};
       }
       prev = k;
     }
-    return new Keyframe[] {prev, prev};
+    return new SceneSpec.Keyframe[] {prev, prev};
   }
 
   private static double[] lerp(double[] a, double[] b, double w) {
@@ -430,46 +568,24 @@ public final class Scene {
     return hi;
   }
 
+  /** The scene as JSON (its {@link SceneSpec}). */
   public String toJson() {
-    try {
-      return JSON.writeValueAsString(this);
-    } catch (IOException e) {
-      throw new IllegalStateException("scene cannot be serialised", e);
-    }
+    return toSpec().toJson();
   }
 
+  /** A scene from JSON, checked. */
   public static Scene fromJson(String json) throws IOException {
-    return JSON.readValue(json, Scene.class).validate();
+    return SceneSpec.fromJson(json).build();
   }
 
   /**
-   * Reads a scene file: the fields of this class as JSON (unknown fields rejected, so a typo is
-   * reported rather than ignored); a bad value fails naming the file and the field.
+   * Reads and checks a scene file ({@link SceneSpec#read}); a bad value fails naming the file and
+   * the field.
    */
   public static Scene read(java.io.InputStream in, String name) throws IOException {
-    Scene s;
+    SceneSpec s = SceneSpec.read(in, name);
     try {
-      s = JSON.readerFor(Scene.class).with(com.fasterxml.jackson.databind.DeserializationFeature.FAIL_ON_UNKNOWN_PROPERTIES)
-          .readValue(in);
-    } catch (com.fasterxml.jackson.databind.exc.UnrecognizedPropertyException e) {
-      throw new IllegalArgumentException(name + ": unknown scene field '" + e.getPropertyName() + "' (known: "
-          + e.getKnownPropertyIds() + ")", e);
-    } catch (com.fasterxml.jackson.databind.JsonMappingException e) {
-      StringBuilder path = new StringBuilder();
-      for (com.fasterxml.jackson.databind.JsonMappingException.Reference r : e.getPath()) {
-        if (r.getFieldName() != null) {
-          path.append(path.length() == 0 ? "" : ".").append(r.getFieldName());
-        } else if (r.getIndex() >= 0) {
-          path.append('[').append(r.getIndex()).append(']');
-        }
-      }
-      String field = path.length() == 0 ? "" : " in field '" + path + "'";
-      throw new IllegalArgumentException(name + ": bad value" + field + ": " + e.getOriginalMessage(), e);
-    } catch (com.fasterxml.jackson.core.JacksonException e) {
-      throw new IOException(name + ": not a scene file: " + e.getOriginalMessage(), e);
-    }
-    try {
-      return s.validate();
+      return s.build();
     } catch (IllegalArgumentException e) {
       throw new IllegalArgumentException(name + ": " + e.getMessage(), e);
     }

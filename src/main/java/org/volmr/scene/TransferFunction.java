@@ -51,6 +51,29 @@ public final class TransferFunction {
    * The default used without {@code --tf}: over the value range [lo, hi], transparent below 20%,
    * blue at 20%, orange with opacity 0.05 at 60%, white with opacity 0.3 at the maximum.
    */
+  /** A deep copy. */
+  public TransferFunction copy() {
+    TransferFunction t = new TransferFunction();
+    t.space = space;
+    t.unitDistance = unitDistance;
+    if (points == null) {
+      t.points = null;
+      return t;
+    }
+    for (Point p : points) {
+      if (p == null) {
+        t.points.add(null);
+        continue;
+      }
+      Point q = new Point();
+      q.value = p.value;
+      q.color = p.color == null ? null : p.color.clone();
+      q.opacity = p.opacity;
+      t.points.add(q);
+    }
+    return t;
+  }
+
   public static TransferFunction defaultRamp() {
     TransferFunction tf = new TransferFunction();
     tf.space = "normalized";
@@ -87,6 +110,9 @@ public final class TransferFunction {
     for (int i = 0; i < points.size(); i++) {
       Point p = points.get(i);
       String at = source + ": points[" + i + "]";
+      if (p == null) {
+        throw new IllegalArgumentException(at + " is null, expected {value, color, opacity}");
+      }
       if (!Double.isFinite(p.value)) {
         throw new IllegalArgumentException(at + ".value must be finite");
       }

@@ -1,4 +1,4 @@
-package org.volmr.volume;
+package org.volmr.store;
 
 import java.io.IOException;
 import java.util.Arrays;
@@ -7,12 +7,19 @@ import org.apache.hadoop.fs.FileSystem;
 import org.apache.hadoop.fs.Path;
 import org.apache.hadoop.io.IntWritable;
 import org.apache.hadoop.io.SequenceFile;
-import org.volmr.mapreduce.SubVolumeValue;
+import org.volmr.volume.Brick;
+import org.volmr.volume.BrickGrid;
+import org.volmr.volume.BrickInfo;
+import org.volmr.volume.DType;
+import org.volmr.volume.RequantizedSource;
+import org.volmr.volume.VolumeFormatException;
+import org.volmr.volume.VolumeMeta;
+import org.volmr.volume.VolumeSource;
 
 /**
  * Cuts a {@link VolumeSource} into bricks with ghost voxels and writes a bricked volume to a
  * directory on any Hadoop FileSystem: {@code bricks.seq} (SequenceFile of brick index to
- * {@link SubVolumeValue}) and, last, {@code volume.json}. The source is read once, slice by slice;
+ * {@link BrickRecord}) and, last, {@code volume.json}. The source is read once, slice by slice;
  * only one layer of bricks (brick size plus twice the ghost width in z) is held in memory. On any
  * failure the output directory is removed, so a directory holding {@code volume.json} is complete.
  */
@@ -62,7 +69,7 @@ public final class BrickImporter {
           b.max = offset + scale * b.max;
         }
       }
-      meta.write(conf, outDir);
+      VolumeStore.writeMeta(conf, outDir, meta);
       done = true;
       return meta;
     } finally {
@@ -103,11 +110,12 @@ public final class BrickImporter {
 
     Path bricksPath = new Path(outDir, VolumeMeta.BRICKS_FILE);
     IntWritable key = new IntWritable();
-    SubVolumeValue value = new SubVolumeValue();
+    Brick value = new Brick();
+    BrickRecord record = new BrickRecord(value);
     try (SequenceFile.Writer writer = SequenceFile.createWriter(conf,
         SequenceFile.Writer.file(bricksPath),
         SequenceFile.Writer.keyClass(IntWritable.class),
-        SequenceFile.Writer.valueClass(SubVolumeValue.class),
+        SequenceFile.Writer.valueClass(BrickRecord.class),
         SequenceFile.Writer.compression(SequenceFile.CompressionType.NONE),
         // the conf's block size, even when a cached FileSystem instance was made with another one
         SequenceFile.Writer.blockSize(conf.getLongBytes("dfs.blocksize", fs.getDefaultBlockSize(bricksPath))))) {
@@ -165,7 +173,7 @@ public final class BrickImporter {
             info.max = bmax;
             info.crc32c = value.crc32c();
             info.offset = writer.getLength();
-            writer.append(key, value);
+            writer.append(key, record);
             infos[b] = info;
             vmin = Math.min(vmin, bmin);
             vmax = Math.max(vmax, bmax);

@@ -1,4 +1,4 @@
-package org.volmr.volume;
+package org.volmr.store;
 
 import java.io.IOException;
 import org.apache.hadoop.fs.FileSystem;

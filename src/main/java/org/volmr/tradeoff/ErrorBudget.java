@@ -5,10 +5,10 @@ import java.util.ArrayList;
 import java.util.Comparator;
 import java.util.List;
 import java.util.Locale;
-import org.volmr.render.BrickRenderEngine;
-import org.volmr.render.DirectRenderer;
+import org.volmr.local.LocalRenderer;
 import org.volmr.scene.Projection;
 import org.volmr.scene.Scene;
+import org.volmr.scene.SceneSpec;
 import org.volmr.volume.Volume;
 import org.volmr.volume.VolumeMeta;
 
@@ -89,7 +89,7 @@ public final class ErrorBudget {
             Tradeoff.Setting s = new Tradeoff.Setting("candidate", st, in, e, sc, base.algorithm,
                 "cubic".equals(in) ? "buffer" : base.sampler);
             try {
-              BrickRenderEngine.checkGhost(s.apply(base).validate(), meta);
+              s.apply(base).requireServable(meta);
             } catch (IllegalArgumentException ex) {
               continue;
             }
@@ -104,12 +104,12 @@ public final class ErrorBudget {
 
   /** The scene at the calibration size. */
   public static Scene calibrationScene(Scene base, VolumeMeta meta) {
-    Scene c = Tradeoff.copy(base);
+    SceneSpec c = base.toSpec();
     int[] out = base.outputSize(meta);
     int[] cs = calibrationSize(out[0], out[1]);
     c.width = cs[0];
     c.height = cs[1];
-    return c.validate();
+    return c.build();
   }
 
   /**
@@ -117,7 +117,7 @@ public final class ErrorBudget {
    *
    * @throws IllegalArgumentException when no candidate meets the budget, giving the best error achieved
    */
-  public static Choice choose(DirectRenderer r, Volume volume, Scene base, double budget, int tileSize) throws IOException {
+  public static Choice choose(LocalRenderer r, Volume volume, Scene base, double budget, int tileSize) throws IOException {
     if (!(budget > 0) || !Double.isFinite(budget)) {
       throw new IllegalArgumentException("--error-budget must be a positive number, got " + budget);
     }

@@ -20,11 +20,11 @@ import org.apache.commons.csv.CSVPrinter;
 import org.apache.commons.csv.CSVRecord;
 import org.apache.hadoop.fs.FileSystem;
 import org.apache.hadoop.fs.Path;
-import org.volmr.render.BrickRenderEngine;
-import org.volmr.render.DirectRenderer;
+import org.volmr.local.LocalRenderer;
 import org.volmr.render.ReferenceRenderer;
 import org.volmr.scene.Projection;
 import org.volmr.scene.Scene;
+import org.volmr.scene.SceneSpec;
 import org.volmr.volume.Volume;
 import org.volmr.volume.VolumeMeta;
 
@@ -83,14 +83,14 @@ public final class Tradeoff {
 
     /** A copy of {@code base} with this setting's knobs. */
     public Scene apply(Scene base) {
-      Scene s = copy(base);
+      SceneSpec s = base.toSpec();
       s.step = step;
       s.interpolation = interpolation;
       s.ertThreshold = ert;
       s.scale = scale;
       s.algorithm = algorithm;
       s.sampler = sampler;
-      return s;
+      return s.build();
     }
 
     String key() {
@@ -123,16 +123,7 @@ public final class Tradeoff {
     }
   }
 
-  /** A deep copy of a scene. */
-  public static Scene copy(Scene s) {
-    try {
-      return Scene.fromJson(s.toJson());
-    } catch (IOException e) {
-      throw new IllegalStateException("scene cannot be copied", e);
-    }
-  }
-
-  static String num(double v) {
+    static String num(double v) {
     return v == Math.rint(v) && Math.abs(v) < 1e15 ? Long.toString((long) v) : Double.toString(v);
   }
 
@@ -225,8 +216,7 @@ public final class Tradeoff {
       return;
     }
     try {
-      Scene sc = s.apply(base).validate();
-      BrickRenderEngine.checkGhost(sc, meta);
+      s.apply(base).requireServable(meta);
     } catch (IllegalArgumentException e) {
       return;
     }
@@ -239,7 +229,7 @@ public final class Tradeoff {
    * no 2D scale, ray casting.
    */
   public static Scene referenceScene(Scene base, VolumeMeta meta, double fineStep) {
-    Scene r = copy(base);
+    SceneSpec r = base.toSpec();
     int[] out = base.outputSize(meta);
     r.width = out[0];
     r.height = out[1];
@@ -249,7 +239,7 @@ public final class Tradeoff {
     r.scale = 1;
     r.algorithm = "raycast";
     r.sampler = "buffer";
-    return r.validate();
+    return r.build();
   }
 
   /** The reference's finished image of frame {@code frame} (double precision, plain Java). */
@@ -285,14 +275,14 @@ public final class Tradeoff {
    * timed with {@link System#nanoTime} (render, compositing and scaling up to the output size);
    * the time is the median, the error that of the last image against {@code reference}.
    */
-  public static Measurement measure(DirectRenderer r, Scene base, Setting setting, float[] reference, double peak,
+  public static Measurement measure(LocalRenderer r, Scene base, Setting setting, float[] reference, double peak,
       int repeats, int tileSize) throws IOException {
     Scene s = setting.apply(base);
     if (!"stored".equals(setting.precision)) {
       r = r.requantized(org.volmr.volume.DType.parse(setting.precision));
     }
     int[] out = s.outputSize(r.meta());
-    DirectRenderer.Frame f = r.renderFrame(s, 0, tileSize);
+    LocalRenderer.Frame f = r.renderFrame(s, 0, tileSize);
     float[] img = r.finishAtOutputSize(s, f);
     double[] times = new double[repeats];
     for (int i = 0; i < repeats; i++) {

@@ -3,40 +3,27 @@ package org.volmr.volume;
 import java.io.IOException;
 
 /**
- * A source requantised to an integer dtype: value v becomes {@code round((v - lo) / (hi - lo) * L)}
- * with L the dtype's largest value (255 for uint8, 65535 for uint16), clamped, so that
- * {@code v ~ lo + stored * (hi - lo) / L}: the mapping {@link VolumeMeta#valueOffset} = lo,
- * {@link VolumeMeta#valueScale} = (hi - lo) / L records. Non-finite source values are rejected,
- * naming the voxel.
+ * A source requantised to an integer dtype by {@link Requantization}, slice by slice. Non-finite
+ * source values are rejected, naming the voxel.
  */
 public final class RequantizedSource implements VolumeSource {
   private final VolumeSource src;
-  private final DType target;
-  private final double lo;
-  private final double hi;
+  private final Requantization rule;
   private byte[] slice = new byte[0];
   private int z;
 
   public RequantizedSource(VolumeSource src, DType target, double lo, double hi) {
-    if (target != DType.UINT8 && target != DType.UINT16) {
-      throw new IllegalArgumentException("--requantize takes uint8 or uint16, not " + target);
-    }
-    if (!Double.isFinite(lo) || !Double.isFinite(hi) || !(hi >= lo)) {
-      throw new IllegalArgumentException("requantising needs a finite range LO <= HI, got " + lo + ", " + hi);
-    }
+    this.rule = new Requantization(target, lo, hi);
     this.src = src;
-    this.target = target;
-    this.lo = lo;
-    this.hi = hi;
   }
 
   /** value = offset + scale * stored. */
   public double scale() {
-    return hi > lo ? (hi - lo) / target.max() : 1;
+    return rule.scale();
   }
 
   public double offset() {
-    return lo;
+    return rule.offset();
   }
 
   /** Smallest and largest value of a source, in one streaming pass. */
@@ -73,7 +60,7 @@ public final class RequantizedSource implements VolumeSource {
 
   @Override
   public DType dtype() {
-    return target;
+    return rule.target();
   }
 
   @Override
@@ -89,8 +76,7 @@ public final class RequantizedSource implements VolumeSource {
     if (slice.length < sb) {
       slice = new byte[sb];
     }
-    double levels = target.max();
-    double inv = hi > lo ? levels / (hi - lo) : 0;
+    DType target = rule.target();
     for (int k = 0; k < nz; k++, z++) {
       src.readSlices(1, slice, 0);
       int base = (offset / target.bytes()) + k * n;
@@ -100,8 +86,7 @@ public final class RequantizedSource implements VolumeSource {
           throw new VolumeFormatException(src.name(), "voxel (" + (i % d[0]) + "," + (i / d[0]) + "," + z + ") is " + v
               + ": VolMR rejects NaN and Inf at import (replace them, e.g. with the volume's minimum)");
         }
-        double q = Math.rint((v - lo) * inv);
-        target.put(dst, base + i, Math.max(0, Math.min(levels, q)));
+        target.put(dst, base + i, rule.level(v));
       }
     }
   }

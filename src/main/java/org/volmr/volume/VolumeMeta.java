@@ -9,11 +9,6 @@ import java.io.InputStream;
 import java.io.OutputStream;
 import java.util.ArrayList;
 import java.util.List;
-import org.apache.hadoop.conf.Configuration;
-import org.apache.hadoop.fs.FSDataInputStream;
-import org.apache.hadoop.fs.FSDataOutputStream;
-import org.apache.hadoop.fs.FileSystem;
-import org.apache.hadoop.fs.Path;
 
 /**
  * The contents of a bricked volume's {@code volume.json}: geometry, value range and one
@@ -79,38 +74,33 @@ public final class VolumeMeta {
     return Math.min(spacing[0], Math.min(spacing[1], spacing[2]));
   }
 
-  /** Reads {@code dir/volume.json}, checking that it describes a complete, consistent volume. */
-  public static VolumeMeta read(Configuration conf, Path dir) throws IOException {
-    Path file = new Path(dir, META_FILE);
-    FileSystem fs = file.getFileSystem(conf);
-    if (!fs.exists(dir)) {
-      throw new VolumeFormatException(dir.toString(), "volume directory not found");
-    }
-    if (!fs.exists(file)) {
-      throw new VolumeFormatException(file.toString(),
-          "not found: the directory is not a bricked volume (run 'volmr import' first) or its import did not finish");
-    }
+  /**
+   * Parses a volume.json and checks that it describes a complete, consistent volume.
+   *
+   * @param name the file, for messages
+   */
+  public static VolumeMeta read(InputStream in, String name) throws IOException {
     VolumeMeta m;
-    try (FSDataInputStream in = fs.open(file)) {
-      m = JSON.readValue((InputStream) in, VolumeMeta.class);
+    try {
+      m = JSON.readValue(in, VolumeMeta.class);
     } catch (com.fasterxml.jackson.core.JacksonException e) {
-      throw new VolumeFormatException(file.toString(), "malformed JSON: " + e.getOriginalMessage(), e);
+      throw new VolumeFormatException(name, "malformed JSON: " + e.getOriginalMessage(), e);
     }
-    m.validate(file.toString());
+    m.validate(name);
     return m;
   }
 
-  /** Writes {@code dir/volume.json} atomically (temporary file, then rename). */
-  public void write(Configuration conf, Path dir) throws IOException {
-    Path file = new Path(dir, META_FILE);
-    Path tmp = new Path(dir, "_" + META_FILE + ".tmp");
-    FileSystem fs = file.getFileSystem(conf);
-    try (FSDataOutputStream out = fs.create(tmp, true)) {
-      JSON.writeValue((OutputStream) out, this);
-    }
-    if (!fs.rename(tmp, file)) {
-      fs.delete(tmp, false);
-      throw new IOException("could not rename " + tmp + " to " + file);
+  /** Writes this as JSON (indented). */
+  public void write(OutputStream out) throws IOException {
+    JSON.writeValue(out, this);
+  }
+
+  /** A deep copy. */
+  public VolumeMeta copy() {
+    try {
+      return fromJson(toJson());
+    } catch (IOException e) {
+      throw new IllegalStateException("volume metadata does not round-trip through JSON", e);
     }
   }
 
@@ -122,7 +112,7 @@ public final class VolumeMeta {
     return JSON.readValue(json, VolumeMeta.class);
   }
 
-  private void validate(String file) throws VolumeFormatException {
+  void validate(String file) throws VolumeFormatException {
     if (!FORMAT.equals(format)) {
       throw new VolumeFormatException(file, "format is '" + format + "', expected '" + FORMAT + "'");
     }

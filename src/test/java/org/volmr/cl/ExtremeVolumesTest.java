@@ -19,11 +19,13 @@ import org.volmr.testutil.ArraySource;
 import org.volmr.testutil.ClAssume;
 import org.volmr.testutil.Images;
 import org.volmr.testutil.InProcessRender;
-import org.volmr.volume.BrickImporter;
+import org.volmr.store.BrickImporter;
 import org.volmr.volume.DType;
 import org.volmr.volume.Volume;
 import org.volmr.volume.VolumeFormatException;
 import org.volmr.volume.VolumeMeta;
+import org.volmr.store.VolumeStore;
+import org.volmr.scene.SceneSpec;
 
 /**
  * Volumes at the extremes of shape and value against the double-precision reference: one voxel
@@ -58,8 +60,8 @@ class ExtremeVolumesTest {
     Vol v = new Vol();
     v.dir = new org.apache.hadoop.fs.Path(tmp.resolve("v" + (dirs++)).toUri());
     new BrickImporter(conf).importVolume(src, brick, 1, v.dir);
-    v.meta = VolumeMeta.read(conf, v.dir);
-    v.volume = Volume.readBricked(conf, v.dir);
+    v.meta = VolumeStore.readMeta(conf, v.dir);
+    v.volume = VolumeStore.readVolume(conf, v.dir);
     return v;
   }
 
@@ -114,8 +116,8 @@ class ExtremeVolumesTest {
     return new float[][] {ref, cl};
   }
 
-  private static Scene scene(String projection, String interpolation, String view, Vol v, boolean oblique) {
-    Scene s = new Scene();
+  private static SceneSpec scene(String projection, String interpolation, String view, Vol v, boolean oblique) {
+    SceneSpec s = new SceneSpec();
     s.projection = projection;
     s.interpolation = interpolation;
     s.view = view;
@@ -161,26 +163,26 @@ class ExtremeVolumesTest {
         for (boolean persp : "30,40".equals(view) ? new boolean[] {false, true} : new boolean[] {false}) {
           String what = java.util.Arrays.toString(dims) + " spacing " + java.util.Arrays.toString(sp) + " view " + view
               + (persp ? " perspective" : "");
-          Scene mip = scene("mip", "nearest", view, v, oblique);
-          Scene tri = scene("mip", "trilinear", view, v, oblique);
-          Scene dvr = scene("dvr", "trilinear", view, v, oblique);
-          for (Scene s : new Scene[] {mip, tri, dvr}) {
+          SceneSpec mip = scene("mip", "nearest", view, v, oblique);
+          SceneSpec tri = scene("mip", "trilinear", view, v, oblique);
+          SceneSpec dvr = scene("dvr", "trilinear", view, v, oblique);
+          for (SceneSpec s : new SceneSpec[] {mip, tri, dvr}) {
             if (persp) {
               s.camera = "perspective";
               s.fov = 40;
             }
           }
-          float[][] m = both(v, mip, what + " nearest MIP");
+          float[][] m = both(v, mip.build(), what + " nearest MIP");
           if (!oblique) {
             // axis views at native size: every pixel's ray crosses the volume
             assertTrue(m[0].length == 0 || Images.spread(m[0]) > 0 || dims[0] * dims[1] * dims[2] == 1
                 || m[0].length == 1, what + ": image has structure");
           }
           assertEquals(0, Images.countDiff(m[0], m[1]), what + ": nearest MIP differs");
-          float[][] t = both(v, tri, what + " trilinear MIP");
+          float[][] t = both(v, tri.build(), what + " trilinear MIP");
           double errT = Images.maxAbsDiff(t[0], t[1]);
           assertTrue(errT <= REL_BOUND * range, what + ": trilinear MIP error " + errT);
-          float[][] d = both(v, dvr, what + " DVR");
+          float[][] d = both(v, dvr.build(), what + " DVR");
           double errD = Images.maxAbsDiff(d[0], d[1]);
           assertTrue(errD <= DVR_BOUND, what + ": DVR error " + errD);
           worstT = Math.max(worstT, errT / range);
@@ -250,19 +252,19 @@ class ExtremeVolumesTest {
         boolean oblique = view.contains(",");
         String what = kind + " view " + view;
         for (String p : new String[] {"mip", "minip"}) {
-          float[][] m = both(v, scene(p, "nearest", view, v, oblique), what + " nearest " + p);
+          float[][] m = both(v, scene(p, "nearest", view, v, oblique).build(), what + " nearest " + p);
           assertTrue(Images.spread(m[0]) > 0, what + ": image has structure");
           assertEquals(0, Images.countDiff(m[0], m[1]), what + ": nearest " + p + " differs");
         }
         for (String p : new String[] {"mip", "average"}) {
           // average sums samples scaled by a power of two (Compositing.sumScale), so even values
           // near FLT_MAX average without overflow
-          float[][] t = both(v, scene(p, "trilinear", view, v, oblique), what + " trilinear " + p, true);
+          float[][] t = both(v, scene(p, "trilinear", view, v, oblique).build(), what + " trilinear " + p, true);
           double err = Images.maxAbsDiff(t[0], t[1]);
           assertTrue(err <= REL_BOUND * range, what + ": trilinear " + p + " error " + err + " > " + REL_BOUND * range);
           sb.append(String.format(" [%s %s %s: %.2e of range]", kind, view, p, err / range));
         }
-        float[][] d = both(v, scene("dvr", "trilinear", view, v, oblique), what + " DVR");
+        float[][] d = both(v, scene("dvr", "trilinear", view, v, oblique).build(), what + " DVR");
         assertTrue(Images.spread(d[0]) > 0, what + ": DVR image has structure");
         double err = Images.maxAbsDiff(d[0], d[1]);
         assertTrue(err <= DVR_BOUND, what + ": DVR error " + err);
@@ -285,13 +287,13 @@ class ExtremeVolumesTest {
     java.util.Arrays.fill(values, 3e38f);
     Vol v = importVolume(floats(dims, values), new int[] {4, 4, 16});
     for (String p : new String[] {"average", "sum"}) {
-      Scene s = scene(p, "trilinear", "+z", v, false);
-      float[] raw = InProcessRender.renderRaw(new Configuration(), v.dir, s, 0, 16);
+      SceneSpec s = scene(p, "trilinear", "+z", v, false);
+      float[] raw = InProcessRender.renderRaw(new Configuration(), v.dir, s.build(), 0, 16);
       int ch = "average".equals(p) ? 2 : 1;
       for (int i = 0; i < raw.length / ch; i++) {
         assertTrue(Float.isFinite(raw[ch * i]) && raw[ch * i] > 0, p + " pixel " + i + ": the scaled sum stays finite: " + raw[ch * i]);
       }
-      float[] fin = InProcessRender.render(new Configuration(), v.dir, s, 0, 16);
+      float[] fin = InProcessRender.render(new Configuration(), v.dir, s.build(), 0, 16);
       assertFinite(fin, p + " finished");
       for (float f : fin) {
         if ("average".equals(p)) {

@@ -16,9 +16,11 @@ import org.volmr.testutil.ArraySource;
 import org.volmr.testutil.ClAssume;
 import org.volmr.testutil.Images;
 import org.volmr.testutil.InProcessRender;
-import org.volmr.volume.BrickImporter;
+import org.volmr.store.BrickImporter;
 import org.volmr.volume.Volume;
 import org.volmr.volume.VolumeMeta;
+import org.volmr.store.VolumeStore;
+import org.volmr.scene.SceneSpec;
 
 /**
  * The OpenCL kernels against the double-precision reference on random volumes, random cameras,
@@ -43,7 +45,7 @@ class KernelVsReferenceTest {
     org.apache.hadoop.fs.Path dir;
     Volume volume;
     VolumeMeta meta;
-    Scene scene;
+    SceneSpec scene;
     int tile;
   }
 
@@ -58,9 +60,9 @@ class KernelVsReferenceTest {
     int ghost = "cubic".equals(interpolation) ? 2 : 1;
     new BrickImporter(conf).importVolume(ArraySource.randomFloat(dims, sp, seed, -50, 150), new int[] {brick, brick, brick}, ghost,
         c.dir);
-    c.meta = VolumeMeta.read(conf, c.dir);
-    c.volume = Volume.readBricked(conf, c.dir);
-    Scene s = new Scene();
+    c.meta = VolumeStore.readMeta(conf, c.dir);
+    c.volume = VolumeStore.readVolume(conf, c.dir);
+    SceneSpec s = new SceneSpec();
     s.projection = projection;
     s.interpolation = interpolation;
     s.view = (r.nextDouble() * 360) + "," + (r.nextDouble() * 170 - 85);
@@ -99,8 +101,8 @@ class KernelVsReferenceTest {
   private static void assertNearestExact(String projection, long seed) throws Exception {
     for (int i = 0; i < CASES; i++) {
       Case c = randomCase(seed + i, projection, "nearest");
-      float[] ref = new ReferenceRenderer(c.volume, c.meta, c.scene).render(0);
-      float[] cl = InProcessRender.render(new Configuration(), c.dir, c.scene, 0, c.tile);
+      float[] ref = new ReferenceRenderer(c.volume, c.meta, c.scene.build()).render(0);
+      float[] cl = InProcessRender.render(new Configuration(), c.dir, c.scene.build(), 0, c.tile);
       assertTrue(Images.spread(ref) > 10, "reference image has structure");
       assertEquals(0, Images.countDiff(ref, cl), "case " + i + " view " + c.scene.view + ": nearest " + projection + " differs");
     }
@@ -110,8 +112,8 @@ class KernelVsReferenceTest {
   void trilinearMipWithinBound() throws Exception {
     for (int i = 0; i < CASES; i++) {
       Case c = randomCase(200 + i, "mip", "trilinear");
-      float[] ref = new ReferenceRenderer(c.volume, c.meta, c.scene).render(0);
-      float[] cl = InProcessRender.render(new Configuration(), c.dir, c.scene, 0, c.tile);
+      float[] ref = new ReferenceRenderer(c.volume, c.meta, c.scene.build()).render(0);
+      float[] cl = InProcessRender.render(new Configuration(), c.dir, c.scene.build(), 0, c.tile);
       double range = c.meta.valueRange[1] - c.meta.valueRange[0];
       double err = Images.maxAbsDiff(ref, cl);
       assertTrue(Images.spread(ref) > 10, "reference image has structure");
@@ -124,8 +126,8 @@ class KernelVsReferenceTest {
     for (int i = 0; i < CASES; i++) {
       for (String p : new String[] {"minip", "average", "sum"}) {
         Case c = randomCase(600 + i, p, "trilinear");
-        float[] ref = new ReferenceRenderer(c.volume, c.meta, c.scene).render(0);
-        float[] cl = InProcessRender.render(new Configuration(), c.dir, c.scene, 0, c.tile);
+        float[] ref = new ReferenceRenderer(c.volume, c.meta, c.scene.build()).render(0);
+        float[] cl = InProcessRender.render(new Configuration(), c.dir, c.scene.build(), 0, c.tile);
         double range = c.meta.valueRange[1] - c.meta.valueRange[0];
         // a ray sum is a value times a length: bound relative to the largest |value| times the longest ray
         double scale = "sum".equals(p) ? maxAbs(c.meta) * diagonal(c.meta) : range;
@@ -145,8 +147,8 @@ class KernelVsReferenceTest {
         if (i >= 2) {
           perspective(c, 1300 + i, i == 3);
         }
-        float[] ref = new ReferenceRenderer(c.volume, c.meta, c.scene).render(0);
-        float[] cl = InProcessRender.render(new Configuration(), c.dir, c.scene, 0, c.tile);
+        float[] ref = new ReferenceRenderer(c.volume, c.meta, c.scene.build()).render(0);
+        float[] cl = InProcessRender.render(new Configuration(), c.dir, c.scene.build(), 0, c.tile);
         assertTrue(Images.spread(ref) > 10, "reference slice has structure");
         double range = c.meta.valueRange[1] - c.meta.valueRange[0];
         if ("nearest".equals(interp)) {
@@ -166,14 +168,14 @@ class KernelVsReferenceTest {
     Configuration conf = new Configuration();
     org.apache.hadoop.fs.Path dir = new org.apache.hadoop.fs.Path(tmp.resolve("slice-axis").toUri());
     new BrickImporter(conf).importVolume(ArraySource.randomFloat(dims, new double[] {1, 1, 1}, 77, 0, 1000), new int[] {6, 6, 6}, 1, dir);
-    Volume v = Volume.readBricked(conf, dir);
+    Volume v = VolumeStore.readVolume(conf, dir);
     for (int dz : new int[] {0, 3, -5}) {
-      Scene s = new Scene();
+      SceneSpec s = new SceneSpec();
       s.projection = "slice";
       s.interpolation = "trilinear";
       s.view = "+z";
       s.slice = dz;
-      float[] img = InProcessRender.render(conf, dir, s, 0, 8);
+      float[] img = InProcessRender.render(conf, dir, s.build(), 0, 8);
       for (int y = 0; y < dims[1]; y++) {
         for (int x = 0; x < dims[0]; x++) {
           assertEquals(v.get(x, y, 11 + dz), img[y * dims[0] + x], 0f, "slice offset " + dz + " at (" + x + "," + y + ")");
@@ -201,8 +203,8 @@ class KernelVsReferenceTest {
       new BrickImporter(conf).importVolume(org.volmr.volume.VolumeGenerator.source(
           org.volmr.volume.VolumeGenerator.Shape.MARSCHNER_LOBB, dims, org.volmr.volume.DType.FLOAT32, 1),
           new int[] {brick, brick, brick}, 2, dir);
-      VolumeMeta meta = VolumeMeta.read(conf, dir);
-      Scene s = new Scene();
+      VolumeMeta meta = VolumeStore.readMeta(conf, dir);
+      SceneSpec s = new SceneSpec();
       s.projection = "iso";
       s.iso = 0.3 + 0.4 * r.nextDouble();
       s.interpolation = i % 3 == 2 ? "nearest" : "trilinear";
@@ -217,15 +219,15 @@ class KernelVsReferenceTest {
         c.scene = s;
         perspective(c, 1500 + i, i == 5);
       }
-      ReferenceRenderer ref = new ReferenceRenderer(Volume.readBricked(conf, dir), meta, s);
+      ReferenceRenderer ref = new ReferenceRenderer(VolumeStore.readVolume(conf, dir), meta, s.build());
       float[] rawRef = ref.renderRaw(0);
       float[] margins = ref.isoMargins();
-      float[] shadeRef = org.volmr.render.Compositing.finish(s.projectionMode(), rawRef, 40 * 36, s, meta);
+      float[] shadeRef = org.volmr.render.Compositing.finish(s.build().projectionMode(), rawRef, 40 * 36, s.build(), meta);
       float[] depthRef = org.volmr.render.Compositing.depth(rawRef, 40 * 36);
-      float[] shadeCl = InProcessRender.render(conf, dir, s, 0, 16);
-      float[] depthCl = InProcessRender.depth(conf, dir, s, 0, 16);
+      float[] shadeCl = InProcessRender.render(conf, dir, s.build(), 0, 16);
+      float[] depthCl = InProcessRender.depth(conf, dir, s.build(), 0, 16);
       double range = meta.valueRange[1] - meta.valueRange[0];
-      double dt = s.worldStep(meta);
+      double dt = s.build().worldStep(meta);
       int hits = 0;
       for (int p = 0; p < shadeRef.length; p++) {
         if (margins[p] < 1e-4 * range) {
@@ -287,16 +289,16 @@ class KernelVsReferenceTest {
         Case mip = randomCase(700 + i + salt, "mip", "nearest");
         perspective(mip, 800 + i, inside);
         mip.scene.algorithm = alg;
-        float[] ref = new ReferenceRenderer(mip.volume, mip.meta, mip.scene).render(0);
-        float[] cl = InProcessRender.render(new Configuration(), mip.dir, mip.scene, 0, mip.tile);
+        float[] ref = new ReferenceRenderer(mip.volume, mip.meta, mip.scene.build()).render(0);
+        float[] cl = InProcessRender.render(new Configuration(), mip.dir, mip.scene.build(), 0, mip.tile);
         assertTrue(Images.spread(ref) > 10, "reference image has structure");
         assertEquals(0, Images.countDiff(ref, cl), alg + " case " + i + " inside=" + inside + ": perspective nearest MIP differs");
 
         Case dvr = randomCase(900 + i + salt, "dvr", "trilinear");
         perspective(dvr, 1000 + i, inside);
         dvr.scene.algorithm = alg;
-        float[] refD = new ReferenceRenderer(dvr.volume, dvr.meta, dvr.scene).render(0);
-        float[] clD = InProcessRender.render(new Configuration(), dvr.dir, dvr.scene, 0, dvr.tile);
+        float[] refD = new ReferenceRenderer(dvr.volume, dvr.meta, dvr.scene.build()).render(0);
+        float[] clD = InProcessRender.render(new Configuration(), dvr.dir, dvr.scene.build(), 0, dvr.tile);
         double err = Images.maxAbsDiff(refD, clD);
         assertTrue(Images.spread(refD) > 0.02, "reference image has structure");
         assertTrue(err <= DVR_BOUND, alg + " case " + i + " inside=" + inside + ": perspective DVR error " + err);
@@ -309,9 +311,9 @@ class KernelVsReferenceTest {
     for (int i = 0; i < 3; i++) {
       for (String p : new String[] {"mip", "dvr", "sum"}) {
         Case c = randomCase(1100 + i, p, "trilinear");
-        float[] ray = InProcessRender.render(new Configuration(), c.dir, c.scene, 0, c.tile);
+        float[] ray = InProcessRender.render(new Configuration(), c.dir, c.scene.build(), 0, c.tile);
         c.scene.algorithm = "planecut";
-        float[] planes = InProcessRender.render(new Configuration(), c.dir, c.scene, 0, c.tile);
+        float[] planes = InProcessRender.render(new Configuration(), c.dir, c.scene.build(), 0, c.tile);
         assertTrue(Images.spread(ray) > 0, "image has structure");
         assertEquals(0, Images.countDiff(ray, planes), p + " case " + i + ": plane cutting differs from ray casting");
       }
@@ -326,8 +328,8 @@ class KernelVsReferenceTest {
         if (i >= 2) {
           perspective(c, 1700 + i, i == 3);
         }
-        float[] ref = new ReferenceRenderer(c.volume, c.meta, c.scene).render(0);
-        float[] cl = InProcessRender.render(new Configuration(), c.dir, c.scene, 0, c.tile);
+        float[] ref = new ReferenceRenderer(c.volume, c.meta, c.scene.build()).render(0);
+        float[] cl = InProcessRender.render(new Configuration(), c.dir, c.scene.build(), 0, c.tile);
         double range = c.meta.valueRange[1] - c.meta.valueRange[0];
         double scale = "dvr".equals(p) ? 1 : "sum".equals(p) ? maxAbs(c.meta) * diagonal(c.meta) : range;
         double err = Images.maxAbsDiff(ref, cl);
@@ -351,8 +353,8 @@ class KernelVsReferenceTest {
       for (String interp : new String[] {"trilinear", "nearest"}) {
         Case c = randomCase(1800 + i + ("nearest".equals(interp) ? 50 : 0), i % 2 == 0 ? "mip" : "dvr", interp);
         c.scene.sampler = "image";
-        float[] ref = new ReferenceRenderer(c.volume, c.meta, c.scene).render(0);
-        float[] img = InProcessRender.render(new Configuration(), c.dir, c.scene, 0, c.tile);
+        float[] ref = new ReferenceRenderer(c.volume, c.meta, c.scene.build()).render(0);
+        float[] img = InProcessRender.render(new Configuration(), c.dir, c.scene.build(), 0, c.tile);
         double scale = "dvr".equals(c.scene.projection) ? 1 : c.meta.valueRange[1] - c.meta.valueRange[0];
         if ("trilinear".equals(interp)) {
           double err = Images.maxAbsDiff(ref, img);
@@ -374,8 +376,8 @@ class KernelVsReferenceTest {
   void dvrWithinBound() throws Exception {
     for (int i = 0; i < CASES; i++) {
       Case c = randomCase(300 + i, "dvr", i % 2 == 0 ? "trilinear" : "nearest");
-      float[] ref = new ReferenceRenderer(c.volume, c.meta, c.scene).render(0);
-      float[] cl = InProcessRender.render(new Configuration(), c.dir, c.scene, 0, c.tile);
+      float[] ref = new ReferenceRenderer(c.volume, c.meta, c.scene.build()).render(0);
+      float[] cl = InProcessRender.render(new Configuration(), c.dir, c.scene.build(), 0, c.tile);
       double err = Images.maxAbsDiff(ref, cl);
       assertTrue(Images.spread(ref) > 0.05, "reference image has structure");
       assertTrue(err <= DVR_BOUND, "case " + i + ": DVR error " + err + " > " + DVR_BOUND);
@@ -390,8 +392,8 @@ class KernelVsReferenceTest {
       for (TransferFunction.Point p : c.scene.transferFunction.points) {
         p.opacity = Math.min(1, p.opacity * 3);
       }
-      float[] ref = new ReferenceRenderer(c.volume, c.meta, c.scene).render(0);
-      float[] cl = InProcessRender.render(new Configuration(), c.dir, c.scene, 0, c.tile);
+      float[] ref = new ReferenceRenderer(c.volume, c.meta, c.scene.build()).render(0);
+      float[] cl = InProcessRender.render(new Configuration(), c.dir, c.scene.build(), 0, c.tile);
       double err = Images.maxAbsDiff(ref, cl);
       double bound = (1 - c.scene.ertThreshold) + DVR_BOUND;
       assertTrue(err <= bound, "case " + i + ": DVR with ERT error " + err + " > " + bound);

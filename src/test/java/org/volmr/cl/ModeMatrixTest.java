@@ -18,11 +18,13 @@ import org.volmr.testutil.ArraySource;
 import org.volmr.testutil.ClAssume;
 import org.volmr.testutil.Images;
 import org.volmr.testutil.InProcessRender;
-import org.volmr.volume.BrickImporter;
+import org.volmr.store.BrickImporter;
 import org.volmr.volume.DType;
 import org.volmr.volume.Volume;
 import org.volmr.volume.VolumeGenerator;
 import org.volmr.volume.VolumeMeta;
+import org.volmr.store.VolumeStore;
+import org.volmr.scene.SceneSpec;
 
 /**
  * Every projection x sampler x interpolation x camera kind against the reference, each at its
@@ -63,7 +65,7 @@ class ModeMatrixTest {
     bricks2 = new org.apache.hadoop.fs.Path(tmp.resolve("b2").toUri());
     meta = new BrickImporter(conf).importVolume(new ArraySource(DIMS, sp, DType.FLOAT32, b), new int[] {7, 7, 7}, 3, bricks7);
     new BrickImporter(conf).importVolume(new ArraySource(DIMS, sp, DType.FLOAT32, b), new int[] {2, 2, 2}, 3, bricks2);
-    volume = Volume.readBricked(conf, bricks7);
+    volume = VolumeStore.readVolume(conf, bricks7);
   }
 
   static java.util.stream.Stream<Arguments> modes() {
@@ -83,7 +85,7 @@ class ModeMatrixTest {
   @ParameterizedTest(name = "{0} {1} {2} {3}")
   @MethodSource("modes")
   void matchesReferenceAtEveryBricking(String projection, String algorithm, String interpolation, String camera) throws Exception {
-    Scene s = new Scene();
+    SceneSpec s = new SceneSpec();
     s.projection = projection;
     s.algorithm = algorithm;
     s.interpolation = interpolation;
@@ -96,14 +98,14 @@ class ModeMatrixTest {
     s.ertThreshold = 1;
     s.iso = 50.0;
     s.slice = 1.5;
-    ReferenceRenderer ref = new ReferenceRenderer(volume, meta, s);
+    ReferenceRenderer ref = new ReferenceRenderer(volume, meta, s.build());
     float[] raw = ref.renderRaw(0);
-    float[] expect = Compositing.finish(s.projectionMode(), raw, 22 * 20, s, meta);
+    float[] expect = Compositing.finish(s.build().projectionMode(), raw, 22 * 20, s.build(), meta);
     String what = projection + " " + algorithm + " " + interpolation + " " + camera;
     assertTrue(Images.spread(expect) > ("dvr".equals(projection) ? 0.01 : "iso".equals(projection) ? 0.1 : 1), what + ": has structure");
     double range = meta.valueRange[1] - meta.valueRange[0];
     for (org.apache.hadoop.fs.Path dir : new org.apache.hadoop.fs.Path[] {bricks7, bricks2}) {
-      float[] got = InProcessRender.render(conf, dir, s, 0, 8);
+      float[] got = InProcessRender.render(conf, dir, s.build(), 0, 8);
       String at = what + " bricks " + (dir == bricks7 ? 7 : 2);
       switch (projection) {
         case "mip":

@@ -24,6 +24,7 @@ import org.volmr.testutil.ClAssume;
 import org.volmr.testutil.CliRunner;
 import org.volmr.volume.BrickInfo;
 import org.volmr.volume.VolumeMeta;
+import org.volmr.store.VolumeStore;
 
 /**
  * Invariant 6 at the command line: each bad input exits non-zero (2 for a bad parameter, 1 for bad
@@ -134,7 +135,7 @@ class BadInputTest {
     ClAssume.openClAvailable();
     Path vol = tmp.resolve("corrupt-vol");
     CliRunner.run(conf, "import", nrrd.toString(), "--brick", "8", "--out", vol.toString()).ok();
-    VolumeMeta meta = VolumeMeta.read(conf, new org.apache.hadoop.fs.Path(vol.toUri()));
+    VolumeMeta meta = VolumeStore.readMeta(conf, new org.apache.hadoop.fs.Path(vol.toUri()));
     BrickInfo b = meta.bricks.get(5);
     // a record is: sync mark (maybe, 20 bytes), lengths and key (12), brick header (21), voxels
     assertTrue(b.length / 2 > 60, "the middle of brick 5's record lies in its voxels");

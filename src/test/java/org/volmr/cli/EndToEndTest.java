@@ -32,6 +32,8 @@ import org.volmr.testutil.ClAssume;
 import org.volmr.testutil.CliRunner;
 import org.volmr.testutil.Images;
 import org.volmr.volume.VolumeMeta;
+import org.volmr.store.VolumeStore;
+import org.volmr.scene.SceneSpec;
 
 /**
  * The whole command line, in-process through ToolRunner with the local job runner on the local
@@ -77,8 +79,8 @@ class EndToEndTest {
     volB = tmp.resolve("volB");
     CliRunner.run(conf, "import", nrrdA.toString(), "--brick", "12", "--out", volA.toString()).ok();
     CliRunner.run(conf, "import", nrrdB.toString(), "--brick", "10", "--out", volB.toString()).ok();
-    metaA = VolumeMeta.read(conf, hpath(volA));
-    metaB = VolumeMeta.read(conf, hpath(volB));
+    metaA = VolumeStore.readMeta(conf, hpath(volA));
+    metaB = VolumeStore.readMeta(conf, hpath(volB));
     assertTrue(Arrays.equals(DIMS_A, metaA.dims) && "uint16".equals(metaA.dtype), "volume A imported as generated");
     assertTrue(Arrays.equals(DIMS_B, metaB.dims) && "float32".equals(metaB.dtype), "volume B imported as generated");
     assertEquals(18, metaA.bricks.size());
@@ -117,7 +119,7 @@ class EndToEndTest {
 
   @Test
   void multiFrameOrbitReadsEachBrickOnceAndMatchesSingleFrames() throws Exception {
-    Scene s = new Scene();
+    SceneSpec s = new SceneSpec();
     s.projection = "mip";
     s.interpolation = "nearest";
     s.view = "20,30";
@@ -126,7 +128,7 @@ class EndToEndTest {
     s.frames = 3;
     s.orbit = 90;
     Path out = tmp.resolve("orbitJob");
-    Job job = RenderJob.run(conf, hpath(volA), s, hpath(out), 2);
+    Job job = RenderJob.run(conf, hpath(volA), s.build(), hpath(out), 2);
     Counters c = job.getCounters();
     int bricks = metaA.bricks.size();
     assertEquals(bricks, c.findCounter(RenderCounters.BRICKS_READ).getValue(), "each brick read once, not once per frame");

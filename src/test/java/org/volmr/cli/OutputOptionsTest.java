@@ -16,6 +16,7 @@ import org.junit.jupiter.api.io.TempDir;
 import org.volmr.image.PfmReader;
 import org.volmr.testutil.ClAssume;
 import org.volmr.testutil.CliRunner;
+import org.volmr.render.Resample;
 
 /**
  * Output options through the CLI: 16-bit PNG, transparent background, DVR background colour, the
@@ -57,7 +58,7 @@ class OutputOptionsTest {
     assertEquals(16, r.getSampleModel().getSampleSize(0), "16 bits per sample");
     assertEquals(1, r.getNumBands());
     PfmReader pfm = CliRunner.readPfm(out.resolve("frame-00000.pfm"));
-    org.volmr.volume.VolumeMeta meta = org.volmr.volume.VolumeMeta.read(conf, new org.apache.hadoop.fs.Path(vol));
+    org.volmr.volume.VolumeMeta meta = org.volmr.store.VolumeStore.readMeta(conf, new org.apache.hadoop.fs.Path(vol));
     double lo = meta.valueRange[0];
     double hi = meta.valueRange[1];
     // 8-bit values widened to 16 bits would all be multiples of 257
@@ -140,7 +141,7 @@ class OutputOptionsTest {
     PfmReader low = CliRunner.readPfm(small.resolve("frame-00000.pfm"));
     assertEquals(40, big.width);
     assertEquals(36, big.height);
-    float[] up = org.volmr.image.Resample.bilinear(low.data, 20, 18, 1, 40, 36);
+    float[] up = org.volmr.render.Resample.bilinear(low.data, 20, 18, 1, 40, 36);
     for (int p = 0; p < up.length; p++) {
       assertEquals(up[p], big.data[p], 1e-3, "pixel " + p + " is the 20x18 render scaled up");
     }

@@ -15,6 +15,7 @@ import org.volmr.testutil.CliRunner;
 import org.volmr.volume.DType;
 import org.volmr.volume.Volume;
 import org.volmr.volume.VolumeMeta;
+import org.volmr.store.VolumeStore;
 
 /**
  * {@code import --requantize}: voxels stored with fewer bits, volume.json mapping them back to
@@ -45,16 +46,16 @@ class RequantizeImportTest {
 
   @Test
   void voxelsWithinHalfALevelAndAQuarterOfTheBytes() throws Exception {
-    VolumeMeta mf = VolumeMeta.read(conf, full);
-    VolumeMeta mq = VolumeMeta.read(conf, q8);
+    VolumeMeta mf = VolumeStore.readMeta(conf, full);
+    VolumeMeta mq = VolumeStore.readMeta(conf, q8);
     assertEquals("uint8", mq.dtype);
     double unit = (mf.valueRange[1] - mf.valueRange[0]) / 255;
     assertEquals(unit, mq.valueScale, 1e-12 * unit);
     assertEquals(mf.valueRange[0], mq.valueOffset, 0);
     assertEquals(mf.valueRange[0], mq.valueRange[0], 1e-9);
     assertEquals(mf.valueRange[1], mq.valueRange[1], 1e-6);
-    float[] a = Volume.readBricked(conf, full).data();
-    float[] b = Volume.readBricked(conf, q8).data();
+    float[] a = VolumeStore.readVolume(conf, full).data();
+    float[] b = VolumeStore.readVolume(conf, q8).data();
     double max = 0;
     for (int i = 0; i < a.length; i++) {
       max = Math.max(max, Math.abs(a[i] - b[i]));
@@ -86,7 +87,7 @@ class RequantizeImportTest {
     PfmReader f = CliRunner.readPfm(tmp.resolve("mfull/frame-00000.pfm"));
     PfmReader q = CliRunner.readPfm(tmp.resolve("mq8/frame-00000.pfm"));
     PfmReader r = CliRunner.readPfm(tmp.resolve("rq8/frame-00000.pfm"));
-    VolumeMeta mq = VolumeMeta.read(conf, q8);
+    VolumeMeta mq = VolumeStore.readMeta(conf, q8);
     double max = 0;
     for (int i = 0; i < f.data.length; i++) {
       assertEquals(r.data[i], q.data[i], 1e-6 * mq.valueScale, "the job on the requantised volume equals its reference");
@@ -99,7 +100,7 @@ class RequantizeImportTest {
   void rangeClampsAndBadOptionsFail() throws Exception {
     CliRunner.run(conf, "import", nrrd.toString(), "--brick", "10", "--requantize", "uint16", "--range", "0.2,0.8", "--out",
         tmp.resolve("q16").toString()).ok();
-    VolumeMeta m = VolumeMeta.read(conf, new org.apache.hadoop.fs.Path(tmp.resolve("q16").toUri()));
+    VolumeMeta m = VolumeStore.readMeta(conf, new org.apache.hadoop.fs.Path(tmp.resolve("q16").toUri()));
     assertEquals("uint16", m.dtype);
     assertEquals(0.2, m.valueOffset, 0);
     assertEquals(0.6 / 65535, m.valueScale, 1e-15);

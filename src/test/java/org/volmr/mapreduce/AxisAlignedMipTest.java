@@ -18,9 +18,10 @@ import org.volmr.testutil.ArraySource;
 import org.volmr.testutil.ClAssume;
 import org.volmr.testutil.CliRunner;
 import org.volmr.testutil.Images;
-import org.volmr.volume.BrickImporter;
+import org.volmr.store.BrickImporter;
 import org.volmr.volume.DType;
 import org.volmr.volume.VolumeMeta;
+import org.volmr.scene.SceneSpec;
 
 /**
  * Nearest MIP along each of the six axes, through the render job, at the default (native) size
@@ -65,12 +66,12 @@ class AxisAlignedMipTest {
   @ParameterizedTest
   @ValueSource(strings = {"+x", "-x", "+y", "-y", "+z", "-z"})
   void nearestMipIsTheColumnMaximum(String view) throws Exception {
-    Scene s = new Scene();
+    SceneSpec s = new SceneSpec();
     s.projection = "mip";
     s.interpolation = "nearest";
     s.step = 0.5;
     s.view = view;
-    Camera cam = s.camera(0, meta);
+    Camera cam = s.build().camera(0, meta);
     int[] right = axis(cam.right());
     int[] up = axis(cam.up());
     int[] dir = axis(cam.dir());
@@ -97,7 +98,7 @@ class AxisAlignedMipTest {
 
     Path out = tmp.resolve("out" + view.replace('+', 'p').replace('-', 'm'));
     int reducers = view.startsWith("-") ? 2 : 1;
-    RenderJob.run(conf, volumeDir, s, new org.apache.hadoop.fs.Path(out.toUri()), reducers);
+    RenderJob.run(conf, volumeDir, s.build(), new org.apache.hadoop.fs.Path(out.toUri()), reducers);
     PfmReader img = CliRunner.readPfm(out.resolve(FrameWriter.stem(0) + ".pfm"));
     assertEquals(w, img.width, view + ": image width");
     assertEquals(h, img.height, view + ": image height");

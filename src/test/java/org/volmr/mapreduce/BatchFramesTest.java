@@ -17,10 +17,11 @@ import org.volmr.scene.Scene;
 import org.volmr.testutil.ClAssume;
 import org.volmr.testutil.CliRunner;
 import org.volmr.testutil.Images;
-import org.volmr.volume.BrickImporter;
+import org.volmr.store.BrickImporter;
 import org.volmr.volume.DType;
 import org.volmr.volume.VolumeGenerator;
 import org.volmr.volume.VolumeMeta;
+import org.volmr.scene.SceneSpec;
 
 /**
  * Batch frames in one job: sweeps of the isovalue, the slice position and the transfer-function
@@ -58,8 +59,8 @@ class BatchFramesTest {
     return frames;
   }
 
-  private static Scene base(String projection) {
-    Scene s = new Scene();
+  private static SceneSpec base(String projection) {
+    SceneSpec s = new SceneSpec();
     s.projection = projection;
     s.view = "35,25";
     s.width = 40;
@@ -68,21 +69,21 @@ class BatchFramesTest {
     return s;
   }
 
-  private static void sweepMatchesSingleFrames(Scene sweep, java.util.function.BiConsumer<Scene, Double> setSingle, double[] values,
+  private static void sweepMatchesSingleFrames(SceneSpec sweep, java.util.function.BiConsumer<SceneSpec, Double> setSingle, double[] values,
       String suffix) throws Exception {
     Job[] job = new Job[1];
-    List<PfmReader> frames = run(sweep, job, suffix);
-    int needed = VolumeInputFormat.neededBricks(meta, sweep).size();
+    List<PfmReader> frames = run(sweep.build(), job, suffix);
+    int needed = new org.volmr.render.RenderPlan(sweep.build(), meta, true).neededBricks().size();
     assertEquals(needed, job[0].getCounters().findCounter(RenderCounters.BRICKS_READ).getValue(),
         "each brick some frame needs read once for all frames");
     assertEquals((long) needed * sweep.frames, job[0].getCounters().findCounter(RenderCounters.BRICK_FRAMES).getValue()
         + job[0].getCounters().findCounter(RenderCounters.BRICK_FRAMES_CULLED).getValue(), "every (brick, frame) rendered or culled");
     for (int f = 0; f < sweep.frames; f++) {
-      Scene one = Scene.fromJson(sweep.toJson());
+      SceneSpec one = sweep.copy();
       one.sweep = null;
       one.frames = 1;
       setSingle.accept(one, values[f]);
-      PfmReader single = run(one, null, suffix).get(0);
+      PfmReader single = run(one.build(), null, suffix).get(0);
       assertEquals(0, Images.countDiff(single.data, frames.get(f).data), "frame " + f + " equals its one-frame render");
     }
     assertTrue(Images.countDiff(frames.get(0).data, frames.get(frames.size() - 1).data) > 0, "the sweep changes the image");
@@ -90,9 +91,9 @@ class BatchFramesTest {
 
   @Test
   void isoSweep() throws Exception {
-    Scene s = base("iso");
+    SceneSpec s = base("iso");
     s.frames = 3;
-    s.sweep = new Scene.Sweep();
+    s.sweep = new SceneSpec.Sweep();
     s.sweep.parameter = "iso";
     s.sweep.from = new double[] {0.3};
     s.sweep.to = new double[] {0.7};
@@ -101,9 +102,9 @@ class BatchFramesTest {
 
   @Test
   void sliceSweep() throws Exception {
-    Scene s = base("slice");
+    SceneSpec s = base("slice");
     s.frames = 3;
-    s.sweep = new Scene.Sweep();
+    s.sweep = new SceneSpec.Sweep();
     s.sweep.parameter = "slice";
     s.sweep.from = new double[] {-6};
     s.sweep.to = new double[] {6};
@@ -112,9 +113,9 @@ class BatchFramesTest {
 
   @Test
   void transferFunctionWindowSweep() throws Exception {
-    Scene s = base("dvr");
+    SceneSpec s = base("dvr");
     s.frames = 3;
-    s.sweep = new Scene.Sweep();
+    s.sweep = new SceneSpec.Sweep();
     s.sweep.parameter = "window";
     s.sweep.from = new double[] {0.0, 0.6};
     s.sweep.to = new double[] {0.4, 1.0};
@@ -123,33 +124,33 @@ class BatchFramesTest {
 
   @Test
   void keyframedFlythroughInterpolatesCameras() throws Exception {
-    Scene s = base("mip");
+    SceneSpec s = base("mip");
     s.camera = "perspective";
     s.fov = 50;
     s.frames = 3;
     s.keyframes = new ArrayList<>();
-    Scene.Keyframe a = new Scene.Keyframe();
+    SceneSpec.Keyframe a = new SceneSpec.Keyframe();
     a.frame = 0;
     a.eye = new double[] {-40, 10, 30};
     a.center = new double[] {16, 14, 12};
-    Scene.Keyframe b = new Scene.Keyframe();
+    SceneSpec.Keyframe b = new SceneSpec.Keyframe();
     b.frame = 2;
     b.eye = new double[] {60, 50, -10};
     b.center = new double[] {18, 16, 10};
     s.keyframes.add(a);
     s.keyframes.add(b);
     Job[] job = new Job[1];
-    List<PfmReader> frames = run(s, job, "");
-    assertEquals(VolumeInputFormat.neededBricks(meta, s).size(), job[0].getCounters().findCounter(RenderCounters.BRICKS_READ).getValue());
+    List<PfmReader> frames = run(s.build(), job, "");
+    assertEquals(new org.volmr.render.RenderPlan(s.build(), meta, true).neededBricks().size(), job[0].getCounters().findCounter(RenderCounters.BRICKS_READ).getValue());
     double[][] eyes = {a.eye, {10, 30, 10}, b.eye};
     double[][] centers = {a.center, {17, 15, 11}, b.center};
     for (int f = 0; f < 3; f++) {
-      Scene one = base("mip");
+      SceneSpec one = base("mip");
       one.camera = "perspective";
       one.fov = 50;
       one.eye = eyes[f];
       one.center = centers[f];
-      PfmReader single = run(one, null, "").get(0);
+      PfmReader single = run(one.build(), null, "").get(0);
       assertEquals(0, Images.countDiff(single.data, frames.get(f).data), "frame " + f + " equals the interpolated camera");
     }
     assertTrue(Images.countDiff(frames.get(0).data, frames.get(1).data) > 0, "the camera moves");

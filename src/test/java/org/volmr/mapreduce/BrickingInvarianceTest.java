@@ -20,10 +20,13 @@ import org.volmr.testutil.ArraySource;
 import org.volmr.testutil.ClAssume;
 import org.volmr.testutil.CliRunner;
 import org.volmr.testutil.Images;
-import org.volmr.volume.BrickImporter;
+import org.volmr.store.BrickImporter;
 import org.volmr.volume.DType;
 import org.volmr.volume.VolumeGenerator;
 import org.volmr.volume.VolumeMeta;
+import org.volmr.render.RenderKeys;
+import org.volmr.volume.Brick;
+import org.volmr.scene.SceneSpec;
 
 /**
  * Invariant 1 through the job: the image does not depend on how the volume is bricked, split,
@@ -86,7 +89,7 @@ class BrickingInvarianceTest {
       "average, trilinear, ortho", "sum, trilinear, ortho", "slice, trilinear, ortho", "iso, trilinear, ortho",
       "mip, cubic, ortho", "dvr, trilinear, inside", "mip, nearest, inside"})
   void imageIndependentOfBrickingSplitsTilesAndReducers(String projection, String interpolation, String camera) throws Exception {
-    Scene s = new Scene();
+    SceneSpec s = new SceneSpec();
     s.projection = projection;
     s.interpolation = interpolation;
     s.view = view;
@@ -122,14 +125,14 @@ class BrickingInvarianceTest {
       String name = String.format(Locale.ROOT, "%s-%s-%s-brick%d-r%d-tile%d-bps%d", projection, interpolation, camera,
           BRICKS[c[0]], c[1], c[2], c[3]);
       Configuration jc = new Configuration(conf);
-      jc.setInt(VolmrConfig.TILE_SIZE.key(), c[2]);
-      jc.setInt(VolmrConfig.BRICKS_PER_SPLIT.key(), c[3]);
+      jc.setInt(RenderKeys.TILE_SIZE.key(), c[2]);
+      jc.setInt(JobKeys.BRICKS_PER_SPLIT.key(), c[3]);
       Path out = tmp.resolve(name);
-      Job job = RenderJob.run(jc, volumes[c[0]], s, new org.apache.hadoop.fs.Path(out.toUri()), c[1]);
+      Job job = RenderJob.run(jc, volumes[c[0]], s.build(), new org.apache.hadoop.fs.Path(out.toUri()), c[1]);
       // the settings took effect: every brick read once, in one split each or all in one (a 2.9 MB
       // file lies in one block of the local file system)
       long bricks = job.getCounters().findCounter(RenderCounters.BRICKS_READ).getValue();
-      assertEquals(VolumeInputFormat.neededBricks(metas[c[0]], s).size(), bricks, name + ": bricks read (all the scene needs)");
+      assertEquals(new org.volmr.render.RenderPlan(s.build(), metas[c[0]], true).neededBricks().size(), bricks, name + ": bricks read (all the scene needs)");
       Job probe = Job.getInstance(job.getConfiguration());
       assertEquals(c[3] == 1 ? bricks : 1, new VolumeInputFormat().getSplits(probe).size(), name + ": input splits");
       PfmReader img = CliRunner.readPfm(out.resolve(FrameWriter.stem(0) + ".pfm"));

@@ -17,10 +17,12 @@ import org.volmr.scene.TransferFunction;
 import org.volmr.testutil.ClAssume;
 import org.volmr.testutil.CliRunner;
 import org.volmr.testutil.Images;
-import org.volmr.volume.BrickImporter;
+import org.volmr.store.BrickImporter;
 import org.volmr.volume.DType;
 import org.volmr.volume.VolumeGenerator;
 import org.volmr.volume.VolumeMeta;
+import org.volmr.render.RenderKeys;
+import org.volmr.scene.SceneSpec;
 
 /**
  * Invariant 5: bricks that cannot change the image are never read. For scenes where some bricks
@@ -48,7 +50,7 @@ class CullingTest {
 
   private Object[] run(Scene s, boolean cull) throws Exception {
     Configuration c = new Configuration(conf);
-    c.setBoolean(VolmrConfig.CULL.key(), cull);
+    c.setBoolean(RenderKeys.CULL.key(), cull);
     Path out = tmp.resolve("o" + runs++);
     Job job = RenderJob.run(c, vol, s, new org.apache.hadoop.fs.Path(out.toUri()), 2);
     return new Object[] {job.getCounters().findCounter(RenderCounters.BRICKS_READ).getValue(),
@@ -58,7 +60,7 @@ class CullingTest {
   @ParameterizedTest
   @ValueSource(strings = {"dvr", "iso", "iso-cubic", "slice", "zoomed-mip"})
   void culledBricksChangeNothing(String mode) throws Exception {
-    Scene s = new Scene();
+    SceneSpec s = new SceneSpec();
     s.view = "25,35";
     s.width = 48;
     s.height = 40;
@@ -87,8 +89,8 @@ class CullingTest {
         s.projection = "mip";
         s.zoom = 3;
     }
-    Object[] culled = run(s, true);
-    Object[] full = run(s, false);
+    Object[] culled = run(s.build(), true);
+    Object[] full = run(s.build(), false);
     long read = (Long) culled[0];
     assertEquals(meta.bricks.size(), (long) (Long) full[0], mode + ": without culling every brick is read");
     assertTrue(read < meta.bricks.size(), mode + ": culling skips bricks (" + read + " of " + meta.bricks.size() + " read)");

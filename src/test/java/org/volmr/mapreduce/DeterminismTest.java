@@ -23,10 +23,12 @@ import org.volmr.testutil.ArraySource;
 import org.volmr.testutil.ClAssume;
 import org.volmr.testutil.CliRunner;
 import org.volmr.testutil.Images;
-import org.volmr.volume.BrickImporter;
+import org.volmr.store.BrickImporter;
 import org.volmr.volume.DType;
 import org.volmr.volume.VolumeGenerator;
 import org.volmr.volume.VolumeMeta;
+import org.volmr.render.RenderKeys;
+import org.volmr.scene.SceneSpec;
 
 /**
  * Determinism: for one bricking, the same job writes the same bytes (every PNG and PFM, the
@@ -95,7 +97,7 @@ class DeterminismTest {
   @CsvSource({"mip, trilinear", "minip, trilinear", "average, trilinear", "sum, trilinear", "dvr, trilinear", "iso, trilinear",
       "slice, trilinear"})
   void sameBytesWhateverSplitsSlotsAndReducers(String projection, String interpolation) throws Exception {
-    Scene s = new Scene();
+    SceneSpec s = new SceneSpec();
     s.projection = projection;
     s.interpolation = interpolation;
     s.view = "37.5,23.25";
@@ -121,11 +123,11 @@ class DeterminismTest {
     for (int[] c : SETTINGS) {
       String name = String.format(Locale.ROOT, "%s-bps%d-slots%d-r%d", projection, c[0], c[1], c[2]);
       Configuration jc = new Configuration(conf);
-      jc.setInt(VolmrConfig.BRICKS_PER_SPLIT.key(), c[0]);
+      jc.setInt(JobKeys.BRICKS_PER_SPLIT.key(), c[0]);
       jc.setInt("mapreduce.local.map.tasks.maximum", c[1]);
-      jc.setInt(VolmrConfig.TILE_SIZE.key(), 16);
+      jc.setInt(RenderKeys.TILE_SIZE.key(), 16);
       Path out = tmp.resolve(name);
-      Job job = RenderJob.run(jc, volume, s, new org.apache.hadoop.fs.Path(out.toUri()), c[2]);
+      Job job = RenderJob.run(jc, volume, s.build(), new org.apache.hadoop.fs.Path(out.toUri()), c[2]);
       assertTrue(Files.exists(out.resolve(FrameWriter.SUCCESS)), name + ": _SUCCESS");
       // the settings took effect: one split per brick the scene needs (isosurfaces and slices cull
       // bricks at getSplits) or one split (the 430 kB file lies in one block); c[2] reducers

@@ -35,12 +35,15 @@ import org.volmr.render.ReferenceRenderer;
 import org.volmr.scene.Scene;
 import org.volmr.testutil.ClAssume;
 import org.volmr.testutil.Images;
-import org.volmr.volume.BrickImporter;
+import org.volmr.store.BrickImporter;
 import org.volmr.volume.BrickInfo;
 import org.volmr.volume.DType;
 import org.volmr.volume.Volume;
 import org.volmr.volume.VolumeGenerator;
 import org.volmr.volume.VolumeMeta;
+import org.volmr.render.RenderKeys;
+import org.volmr.store.VolumeStore;
+import org.volmr.scene.SceneSpec;
 
 /**
  * The render job on HDFS: one MiniDFSCluster (one datanode) for the class, a volume imported into
@@ -98,13 +101,13 @@ class MiniDfsRenderIT {
     // the local runner stages on the local file system, whatever fs.defaultFS says
     conf.set("mapreduce.jobtracker.staging.root.dir", new File(baseDir, "staging").toURI().toString());
     conf.setInt("mapreduce.client.completion.pollinterval", 50);
-    conf.setInt(VolmrConfig.TILE_SIZE.key(), 16);
+    conf.setInt(RenderKeys.TILE_SIZE.key(), 16);
 
     volumeDir = fs.makeQualified(new Path("/volumes/ml"));
     new BrickImporter(conf).importVolume(
         VolumeGenerator.source(VolumeGenerator.Shape.MARSCHNER_LOBB, DIMS, DType.UINT16, 1), BRICK, 1, volumeDir);
-    meta = VolumeMeta.read(conf, volumeDir);
-    volume = Volume.readBricked(conf, volumeDir);
+    meta = VolumeStore.readMeta(conf, volumeDir);
+    volume = VolumeStore.readVolume(conf, volumeDir);
   }
 
   @AfterAll
@@ -196,18 +199,18 @@ class MiniDfsRenderIT {
 
   @Test
   void nearestMipFromHdfsEqualsReference() throws Exception {
-    Scene s = scene("mip", "nearest", "30,20");
-    float[] ref = new ReferenceRenderer(volume, meta, s).render(0);
-    float[] img = renderOnHdfs("mip-nearest", s, 2);
+    SceneSpec s = scene("mip", "nearest", "30,20");
+    float[] ref = new ReferenceRenderer(volume, meta, s.build()).render(0);
+    float[] img = renderOnHdfs("mip-nearest", s.build(), 2);
     assertTrue(Images.spread(ref) > 1000, "reference image has structure");
     assertEquals(0, Images.countDiff(ref, img), "nearest MIP from HDFS differs from the reference");
   }
 
   @Test
   void trilinearMipFromHdfsWithinBound() throws Exception {
-    Scene s = scene("mip", "trilinear", "-115,35");
-    float[] ref = new ReferenceRenderer(volume, meta, s).render(0);
-    float[] img = renderOnHdfs("mip-trilinear", s, 3);
+    SceneSpec s = scene("mip", "trilinear", "-115,35");
+    float[] ref = new ReferenceRenderer(volume, meta, s.build()).render(0);
+    float[] img = renderOnHdfs("mip-trilinear", s.build(), 3);
     double range = meta.valueRange[1] - meta.valueRange[0];
     double err = Images.maxAbsDiff(ref, img);
     assertTrue(Images.spread(ref) > 1000, "reference image has structure");
@@ -216,10 +219,10 @@ class MiniDfsRenderIT {
 
   @Test
   void dvrFromHdfsWithinBound() throws Exception {
-    Scene s = scene("dvr", "trilinear", "200,-40");
+    SceneSpec s = scene("dvr", "trilinear", "200,-40");
     s.ertThreshold = 1.0;
-    float[] ref = new ReferenceRenderer(volume, meta, s).render(0);
-    float[] img = renderOnHdfs("dvr", s, 2);
+    float[] ref = new ReferenceRenderer(volume, meta, s.build()).render(0);
+    float[] img = renderOnHdfs("dvr", s.build(), 2);
     double err = Images.maxAbsDiff(ref, img);
     assertTrue(Images.spread(ref) > 0.05, "reference image has structure");
     assertTrue(err <= DVR_BOUND, "DVR error " + err + " > " + DVR_BOUND);
@@ -239,11 +242,11 @@ class MiniDfsRenderIT {
       assertArrayEquals(new byte[] {(byte) 0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'}, magic, png + " is a PNG");
     }
     // the CLI defaults: +z view, trilinear, step 0.5
-    Scene s = new Scene();
+    SceneSpec s = new SceneSpec();
     s.projection = "mip";
-    float[] ref = new ReferenceRenderer(volume, meta, s).render(0);
+    float[] ref = new ReferenceRenderer(volume, meta, s.build()).render(0);
     PfmReader pfm = readPfm(new Path(out, FrameWriter.stem(0) + ".pfm"));
-    int[] size = s.imageSize(meta);
+    int[] size = s.build().imageSize(meta);
     assertEquals(size[0], pfm.width);
     assertEquals(size[1], pfm.height);
     assertEquals(1, pfm.channels);
@@ -252,15 +255,15 @@ class MiniDfsRenderIT {
     assertTrue(err <= MIP_BOUND * range, "CLI MIP error " + err + " > " + MIP_BOUND * range);
   }
 
-  private static Scene scene(String projection, String interpolation, String view) {
-    Scene s = new Scene();
+  private static SceneSpec scene(String projection, String interpolation, String view) {
+    SceneSpec s = new SceneSpec();
     s.projection = projection;
     s.interpolation = interpolation;
     s.view = view;
     s.width = 45;
     s.height = 38;
     s.step = 0.7;
-    return s.validate();
+    return s;
   }
 
   /** Renders on the local runner from and into HDFS; checks the output directory; returns frame 0 from its PFM. */
@@ -303,7 +306,7 @@ class MiniDfsRenderIT {
   private static List<InputSplit> splits(int perSplit) throws Exception {
     Configuration c = new Configuration(conf);
     VolumeInputFormat.setVolumeDir(c, volumeDir);
-    c.setInt(VolmrConfig.BRICKS_PER_SPLIT.key(), perSplit);
+    c.setInt(JobKeys.BRICKS_PER_SPLIT.key(), perSplit);
     return new VolumeInputFormat().getSplits(Job.getInstance(c));
   }
 

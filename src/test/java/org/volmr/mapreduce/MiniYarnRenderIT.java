@@ -27,11 +27,14 @@ import org.volmr.render.ReferenceRenderer;
 import org.volmr.scene.Scene;
 import org.volmr.testutil.ClAssume;
 import org.volmr.testutil.Images;
-import org.volmr.volume.BrickImporter;
+import org.volmr.store.BrickImporter;
 import org.volmr.volume.DType;
 import org.volmr.volume.Volume;
 import org.volmr.volume.VolumeGenerator;
 import org.volmr.volume.VolumeMeta;
+import org.volmr.render.RenderKeys;
+import org.volmr.store.VolumeStore;
+import org.volmr.scene.SceneSpec;
 
 /**
  * The render job as a real YARN application: one MiniMRYarnCluster (one node manager) for the
@@ -103,8 +106,12 @@ class MiniYarnRenderIT {
     c.setInt("mapreduce.map.maxattempts", 1);
     c.setInt("mapreduce.reduce.maxattempts", 1);
     c.setInt("mapreduce.am.max-attempts", 1);
-    c.setInt(VolmrConfig.TILE_SIZE.key(), 16);
-    c.setInt(VolmrConfig.BRICKS_PER_SPLIT.key(), BRICKS_PER_SPLIT);
+    // a slow attempt on a busy 2-core machine must not be speculated: the test counts one map
+    // container per split
+    c.setBoolean("mapreduce.map.speculative", false);
+    c.setBoolean("mapreduce.reduce.speculative", false);
+    c.setInt(RenderKeys.TILE_SIZE.key(), 16);
+    c.setInt(JobKeys.BRICKS_PER_SPLIT.key(), BRICKS_PER_SPLIT);
     cluster = new MiniMRYarnCluster(NAME, 1);
     cluster.init(c);
     cluster.start();
@@ -116,14 +123,14 @@ class MiniYarnRenderIT {
     localConf.set("hadoop.tmp.dir", new File(baseDir, "local-tmp").getPath());
     localConf.set("mapreduce.jobtracker.staging.root.dir", new File(baseDir, "local-staging").toURI().toString());
     localConf.setInt("mapreduce.client.completion.pollinterval", 50);
-    localConf.setInt(VolmrConfig.TILE_SIZE.key(), 16);
-    localConf.setInt(VolmrConfig.BRICKS_PER_SPLIT.key(), BRICKS_PER_SPLIT);
+    localConf.setInt(RenderKeys.TILE_SIZE.key(), 16);
+    localConf.setInt(JobKeys.BRICKS_PER_SPLIT.key(), BRICKS_PER_SPLIT);
 
     volumeDir = new Path(new File(baseDir, "volume").toURI());
     new BrickImporter(localConf).importVolume(
         VolumeGenerator.source(VolumeGenerator.Shape.MARSCHNER_LOBB, DIMS, DType.UINT16, 1), BRICK, 1, volumeDir);
-    meta = VolumeMeta.read(localConf, volumeDir);
-    volume = Volume.readBricked(localConf, volumeDir);
+    meta = VolumeStore.readMeta(localConf, volumeDir);
+    volume = VolumeStore.readVolume(localConf, volumeDir);
   }
 
   @AfterAll
@@ -144,7 +151,7 @@ class MiniYarnRenderIT {
 
   @Test
   void mipOnYarnEqualsLocalRunnerAndReference() throws Exception {
-    Scene s = new Scene();
+    SceneSpec s = new SceneSpec();
     s.projection = "mip";
     s.interpolation = "trilinear";
     s.view = "35,25";
@@ -153,17 +160,17 @@ class MiniYarnRenderIT {
     s.step = 0.6;
     s.frames = 2;
     s.orbit = 90;
-    s.validate();
-    Job yarn = RenderJob.run(new Configuration(yarnConf), volumeDir, s, out("mip-yarn"), 2);
-    Job local = RenderJob.run(new Configuration(localConf), volumeDir, s, out("mip-local"), 2);
+    s.build();
+    Job yarn = RenderJob.run(new Configuration(yarnConf), volumeDir, s.build(), out("mip-yarn"), 2);
+    Job local = RenderJob.run(new Configuration(localConf), volumeDir, s.build(), out("mip-local"), 2);
     assertRanOnYarn(yarn);
     assertFalse(isYarnJob(local), "the comparison job ran on the local runner: " + local.getJobID());
 
     double range = meta.valueRange[1] - meta.valueRange[0];
     for (int f = 0; f < s.frames; f++) {
-      float[] y = readFrame(out("mip-yarn"), f, s);
-      float[] l = readFrame(out("mip-local"), f, s);
-      float[] ref = new ReferenceRenderer(volume, meta, s).render(f);
+      float[] y = readFrame(out("mip-yarn"), f, s.build());
+      float[] l = readFrame(out("mip-local"), f, s.build());
+      float[] ref = new ReferenceRenderer(volume, meta, s.build()).render(f);
       assertTrue(Images.spread(ref) > 1000, "reference frame " + f + " has structure");
       assertEquals(0, Images.countDiff(l, y), "frame " + f + ": YARN and local runner MIP differ");
       double err = Images.maxAbsDiff(ref, y);
@@ -186,7 +193,7 @@ class MiniYarnRenderIT {
 
   @Test
   void dvrOnYarnMatchesLocalRunnerAndReference() throws Exception {
-    Scene s = new Scene();
+    SceneSpec s = new SceneSpec();
     s.projection = "dvr";
     s.interpolation = "trilinear";
     s.view = "-120,-30";
@@ -194,14 +201,14 @@ class MiniYarnRenderIT {
     s.height = 43;
     s.step = 0.5;
     s.ertThreshold = 1.0;
-    s.validate();
-    Job yarn = RenderJob.run(new Configuration(yarnConf), volumeDir, s, out("dvr-yarn"), 2);
-    Job local = RenderJob.run(new Configuration(localConf), volumeDir, s, out("dvr-local"), 2);
+    s.build();
+    Job yarn = RenderJob.run(new Configuration(yarnConf), volumeDir, s.build(), out("dvr-yarn"), 2);
+    Job local = RenderJob.run(new Configuration(localConf), volumeDir, s.build(), out("dvr-local"), 2);
     assertRanOnYarn(yarn);
 
-    float[] y = readFrame(out("dvr-yarn"), 0, s);
-    float[] l = readFrame(out("dvr-local"), 0, s);
-    float[] ref = new ReferenceRenderer(volume, meta, s).render(0);
+    float[] y = readFrame(out("dvr-yarn"), 0, s.build());
+    float[] l = readFrame(out("dvr-local"), 0, s.build());
+    float[] ref = new ReferenceRenderer(volume, meta, s.build()).render(0);
     assertTrue(Images.spread(ref) > 0.05, "reference image has structure");
     double dl = Images.maxAbsDiff(l, y);
     assertTrue(dl <= YARN_VS_LOCAL_DVR, "YARN and local runner DVR differ by " + dl + " > " + YARN_VS_LOCAL_DVR);

@@ -19,11 +19,13 @@ import org.volmr.scene.Scene;
 import org.volmr.testutil.ClAssume;
 import org.volmr.testutil.CliRunner;
 import org.volmr.testutil.Images;
-import org.volmr.volume.BrickImporter;
+import org.volmr.store.BrickImporter;
 import org.volmr.volume.Volume;
 import org.volmr.volume.VolumeMeta;
 import org.volmr.volume.VolumeSource;
 import org.volmr.volume.VolumeSources;
+import org.volmr.store.VolumeStore;
+import org.volmr.scene.SceneSpec;
 
 /**
  * A real MRI volume through the job: Debian's mricron-data template {@code ch2better.nii.gz}
@@ -56,19 +58,19 @@ class RealVolumeTest {
     }
     assertArrayEquals(DIMS, meta.dims, "ch2better dims");
     assertEquals(5 * 6 * 5, meta.bricks.size());
-    volume = Volume.readBricked(conf, dir);
+    volume = VolumeStore.readVolume(conf, dir);
   }
 
   @Test
   void nearestMipAlongZIsExact() throws Exception {
-    Scene s = new Scene();
+    SceneSpec s = new SceneSpec();
     s.projection = "mip";
     s.interpolation = "nearest";
     s.view = "+z";
-    PfmReader img = render(s, "mip");
+    PfmReader img = render(s.build(), "mip");
     assertEquals(DIMS[0], img.width);
     assertEquals(DIMS[1], img.height);
-    float[] ref = new ReferenceRenderer(volume, meta, s).render(0);
+    float[] ref = new ReferenceRenderer(volume, meta, s.build()).render(0);
     assertTrue(Images.spread(img.data) > 50, "MIP of a brain is not blank: spread " + Images.spread(img.data));
     assertEquals(0, Images.countDiff(ref, img.data), "nearest MIP differs from the reference");
     // +z: right = +x, up = -y, so pixel (c, r) is the column at x = c, y = r
@@ -88,15 +90,15 @@ class RealVolumeTest {
 
   @Test
   void trilinearDvrAtRotatedViewWithinBound() throws Exception {
-    Scene s = new Scene();
+    SceneSpec s = new SceneSpec();
     s.projection = "dvr";
     s.interpolation = "trilinear";
     s.view = "35,25";
     s.width = 160;
     s.height = 160;
     s.ertThreshold = 1.0;
-    PfmReader img = render(s, "dvr");
-    float[] ref = new ReferenceRenderer(volume, meta, s).render(0);
+    PfmReader img = render(s.build(), "dvr");
+    float[] ref = new ReferenceRenderer(volume, meta, s.build()).render(0);
     assertTrue(Images.spread(ref) > 0.1, "reference image has structure");
     double err = Images.maxAbsDiff(ref, img.data);
     assertTrue(err <= DVR_BOUND, "DVR error " + err + " > " + DVR_BOUND);

@@ -29,10 +29,13 @@ import org.volmr.render.BrickRays;
 import org.volmr.render.FrameGeometry;
 import org.volmr.scene.Scene;
 import org.volmr.testutil.ArraySource;
-import org.volmr.volume.BrickImporter;
+import org.volmr.store.BrickImporter;
 import org.volmr.volume.BrickInfo;
 import org.volmr.volume.VolumeFormatException;
 import org.volmr.volume.VolumeMeta;
+import org.volmr.store.StoreKeys;
+import org.volmr.volume.Brick;
+import org.volmr.scene.SceneSpec;
 
 /** Splits of whole bricks over a local-FS import, the record reader over each, and bad input. */
 class VolumeInputFormatTest {
@@ -54,8 +57,8 @@ class VolumeInputFormatTest {
     assertEquals(36, meta.bricks.size());
   }
 
-  private static Scene scene() {
-    Scene s = new Scene();
+  private static SceneSpec scene() {
+    SceneSpec s = new SceneSpec();
     s.view = "30,20";
     s.frames = FRAMES;
     s.orbit = 90;
@@ -69,8 +72,8 @@ class VolumeInputFormatTest {
     // a fresh local FS per conf, so fs.local.block.size below takes effect
     c.setBoolean("fs.file.impl.disable.cache", true);
     VolumeInputFormat.setVolumeDir(c, dir);
-    c.set(VolmrConfig.SCENE.key(), scene().toJson());
-    c.setInt(VolmrConfig.BRICKS_PER_SPLIT.key(), perSplit);
+    c.set(JobKeys.SCENE.key(), scene().toJson());
+    c.setInt(JobKeys.BRICKS_PER_SPLIT.key(), perSplit);
     return c;
   }
 
@@ -170,14 +173,14 @@ class VolumeInputFormatTest {
   @Test
   void negativeBricksPerSplitIsRefused() {
     IllegalArgumentException e = assertThrows(IllegalArgumentException.class, () -> splits(conf(volume, -1)));
-    assertTrue(e.getMessage().contains(VolmrConfig.BRICKS_PER_SPLIT.key()), e.getMessage());
+    assertTrue(e.getMessage().contains(JobKeys.BRICKS_PER_SPLIT.key()), e.getMessage());
   }
 
   @Test
   void recordReaderYieldsEveryBrickForEveryFrame() throws Exception {
     for (int perSplit : new int[] {1, 3, 0}) {
       Configuration c = conf(volume, perSplit);
-      Scene scene = scene();
+      SceneSpec scene = scene();
       int records = 0;
       for (InputSplit is : splits(c)) {
         BrickSplit split = (BrickSplit) is;
@@ -185,7 +188,7 @@ class VolumeInputFormatTest {
         try (VolumeRecordReader rr = (VolumeRecordReader) new VolumeInputFormat().createRecordReader(split, ctx)) {
           rr.initialize(split, ctx);
           assertEquals(0f, rr.getProgress());
-          SubVolumeValue value = rr.getCurrentValue();
+          Brick value = rr.getCurrentValue();
           float progress = 0;
           for (int b : split.bricks()) {
             BrickInfo info = meta.bricks.get(b);
@@ -195,13 +198,13 @@ class VolumeInputFormatTest {
               assertEquals(b, k.brick(), "keys in (brick, frame) order");
               assertEquals(f, k.frame(), "keys in (brick, frame) order");
               assertSame(value, rr.getCurrentValue(), "the value object is reused");
-              assertEquals(b, value.brick());
+              assertEquals(b, value.index());
               assertArrayEquals(info.storedSize, value.dims());
               assertEquals(info.crc32c, value.crc32c());
               assertArrayEquals(info.origin, k.brickOrigin());
               assertArrayEquals(info.size, k.brickSize());
               assertArrayEquals(info.storedOrigin, k.storedOrigin());
-              FrameGeometry g = new FrameGeometry(scene, f, meta);
+              FrameGeometry g = new FrameGeometry(scene.build(), f, meta);
               FrameGeometry kg = k.geometry(meta.spacing);
               assertEquals(g.t0(), kg.t0(), "frame " + f + " lattice t0");
               assertEquals(g.dt(), kg.dt());
@@ -274,7 +277,7 @@ class VolumeInputFormatTest {
     }
 
     // the record is well-formed: only the checksum check catches the flipped voxel byte
-    c.setBoolean(VolmrConfig.VERIFY_CHECKSUMS.key(), false);
+    c.setBoolean(StoreKeys.VERIFY_CHECKSUMS.key(), false);
     try (VolumeRecordReader rr = new VolumeRecordReader()) {
       rr.initialize(split, new TaskAttemptContextImpl(c, new TaskAttemptID()));
       int n = 0;

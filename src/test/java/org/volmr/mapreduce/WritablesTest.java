@@ -24,6 +24,9 @@ import org.volmr.scene.Interpolation;
 import org.volmr.scene.Projection;
 import org.volmr.scene.ViewSpec;
 import org.volmr.volume.DType;
+import org.volmr.render.Fragment;
+import org.volmr.store.BrickRecord;
+import org.volmr.volume.Brick;
 
 /**
  * The shuffle and input writables: exact round trips, buffer reuse, the raw comparators against
@@ -156,12 +159,12 @@ class WritablesTest {
     assertTrue(b.compareTo(a) > 0);
   }
 
-  // ---- SubVolumeValue -----------------------------------------------------------------------
+  // ---- BrickRecord (bricks.seq's value) -------------------------------------------------------
 
   @Test
-  void subVolumeValueRoundTripsEveryDtype() throws IOException {
+  void brickRecordRoundTripsEveryDtype() throws IOException {
     SplittableRandom r = new SplittableRandom(7);
-    SubVolumeValue reused = new SubVolumeValue();
+    BrickRecord reused = new BrickRecord();
     for (DType t : DType.values()) {
       for (int[] dims : new int[][] {{3, 4, 5}, {1, 1, 1}, {7, 2, 9}, {2, 3, 1}}) {
         int n = dims[0] * dims[1] * dims[2] * t.bytes();
@@ -170,10 +173,11 @@ class WritablesTest {
           data[i] = (byte) r.nextInt(256);
         }
         int brick = r.nextInt(1 << 20);
-        SubVolumeValue v = new SubVolumeValue(brick, t, dims, data);
-        for (SubVolumeValue back : new SubVolumeValue[] {deserialize(serialize(v), new SubVolumeValue()),
-            deserialize(serialize(v), reused)}) {
-          assertEquals(brick, back.brick());
+        Brick v = new Brick(brick, t, dims, data);
+        for (BrickRecord rec : new BrickRecord[] {deserialize(serialize(new BrickRecord(v)), new BrickRecord()),
+            deserialize(serialize(new BrickRecord(v)), reused)}) {
+          Brick back = rec.get();
+          assertEquals(brick, back.index());
           assertSame(t, back.dtype());
           assertArrayEquals(dims, back.dims());
           assertEquals(n, back.length());
@@ -186,15 +190,17 @@ class WritablesTest {
   }
 
   @Test
-  void subVolumeValueCrcCoversOnlyValidBytes() throws IOException {
+  void brickCrcCoversOnlyValidBytes() throws IOException {
     byte[] big = new byte[64];
     Arrays.fill(big, (byte) 9);
-    SubVolumeValue reused = deserialize(serialize(new SubVolumeValue(0, DType.UINT8, new int[] {4, 4, 4}, big)),
-        new SubVolumeValue());
+    BrickRecord rec = deserialize(serialize(new BrickRecord(new Brick(0, DType.UINT8, new int[] {4, 4, 4}, big))),
+        new BrickRecord());
     byte[] small = {1, 2, 3, 4, 5, 6};
-    SubVolumeValue s = new SubVolumeValue(1, DType.UINT16, new int[] {3, 1, 1}, small);
-    deserialize(serialize(s), reused);
+    Brick s = new Brick(1, DType.UINT16, new int[] {3, 1, 1}, small);
+    deserialize(serialize(new BrickRecord(s)), rec);
+    Brick reused = rec.get();
     assertEquals(6, reused.length());
+    assertEquals(64, reused.data().length, "the larger array is reused");
     assertEquals(s.crc32c(), reused.crc32c(), "stale bytes past length() must not enter the checksum");
     java.util.zip.CRC32C c = new java.util.zip.CRC32C();
     c.update(small);
@@ -204,7 +210,16 @@ class WritablesTest {
     assertArrayEquals(new float[] {0x0201, 0x0403, 0x0605}, f, "little-endian uint16");
   }
 
-  // ---- SubImageKey / SubImageValue ----------------------------------------------------------
+  @Test
+  void brickRecordRefusesALengthItsDimsDoNotNeed() throws IOException {
+    byte[] b = serialize(new BrickRecord(new Brick(3, DType.UINT16, new int[] {2, 2, 2}, new byte[16])));
+    // the int after index, dtype code and three dims is the byte count: make it disagree
+    java.nio.ByteBuffer.wrap(b).putInt(4 + 1 + 12, 15);
+    IOException e = org.junit.jupiter.api.Assertions.assertThrows(IOException.class, () -> deserialize(b, new BrickRecord()));
+    assertTrue(e.getMessage().contains("brick 3") && e.getMessage().contains("need 16"), e.getMessage());
+  }
+
+  // ---- SubImageKey / FragmentWritable ----------------------------------------------------------
 
   @Test
   void subImageKeyRoundTripsExtremeInts() throws IOException {
@@ -226,8 +241,8 @@ class WritablesTest {
     }
   }
 
-  private static SubImageValue imageValue(SplittableRandom r, int w, int h, int c) {
-    SubImageValue v = new SubImageValue();
+  private static Fragment imageValue(SplittableRandom r, int w, int h, int c) {
+    Fragment v = new Fragment();
     v.reset(r.nextInt(-5, 1000), r.nextInt(-5, 1000), w, h, c);
     float[] specials = {Float.NaN, -0.0f, Float.POSITIVE_INFINITY, Float.MIN_VALUE, -Float.MAX_VALUE};
     for (int i = 0; i < v.floatCount(); i++) {
@@ -236,7 +251,7 @@ class WritablesTest {
     return v;
   }
 
-  private static void assertSameImage(SubImageValue a, SubImageValue b) {
+  private static void assertSameImage(Fragment a, Fragment b) {
     assertEquals(a.x0(), b.x0());
     assertEquals(a.y0(), b.y0());
     assertEquals(a.width(), b.width());
@@ -249,17 +264,18 @@ class WritablesTest {
   }
 
   @Test
-  void subImageValueRoundTripsAndReusesItsBuffer() throws IOException {
+  void fragmentWritableRoundTripsAndReusesItsBuffer() throws IOException {
     SplittableRandom r = new SplittableRandom(11);
-    SubImageValue reused = new SubImageValue();
+    FragmentWritable reusedW = new FragmentWritable();
+    Fragment reused = reusedW.get();
     int[][] shapes = {{5, 4, 4}, {2, 1, 1}, {7, 6, 4}, {0, 3, 1}, {3, 3, 1}, {16, 9, 4}};
     for (int[] s : shapes) {
-      SubImageValue v = imageValue(r, s[0], s[1], s[2]);
-      byte[] b = serialize(v);
-      assertEquals(v.serializedBytes(), b.length);
-      assertSameImage(v, deserialize(b, new SubImageValue()));
+      Fragment v = imageValue(r, s[0], s[1], s[2]);
+      byte[] b = serialize(new FragmentWritable(v));
+      assertEquals(FragmentWritable.serializedBytes(v), b.length);
+      assertSameImage(v, deserialize(b, new FragmentWritable()).get());
       float[] before = reused.data();
-      deserialize(b, reused);
+      deserialize(b, reusedW);
       assertSameImage(v, reused);
       assertTrue(reused.data().length >= reused.floatCount());
       if (before.length >= v.floatCount()) {

@@ -18,7 +18,7 @@ import org.volmr.scene.TransferFunction;
 import org.volmr.testutil.ArraySource;
 import org.volmr.testutil.ClAssume;
 import org.volmr.testutil.InProcessRender;
-import org.volmr.volume.BrickImporter;
+import org.volmr.store.BrickImporter;
 import org.volmr.volume.DType;
 import org.volmr.volume.NiftiReader;
 import org.volmr.volume.Volume;
@@ -26,6 +26,7 @@ import org.volmr.volume.VolumeFiles;
 import org.volmr.volume.VolumeGenerator;
 import org.volmr.volume.VolumeMeta;
 import org.volmr.volume.VolumeSource;
+import org.volmr.scene.SceneSpec;
 
 /**
  * Convergence-order verification (Etiene et al., "Verifying volume rendering using discretization
@@ -154,7 +155,7 @@ class ConvergenceTest {
 
   @Test
   void dvrOpacityAndColourConvergeAtOrderTwo() throws Exception {
-    Scene s = scene("dvr", "trilinear", "30,20", 40);
+    SceneSpec s = scene("dvr", "trilinear", "30,20", 40);
     TransferFunction tf = new TransferFunction();
     tf.space = "normalized";
     tf.points.add(new TransferFunction.Point(0.0, 0.1, 0.2, 0.9, 0.0));
@@ -169,11 +170,11 @@ class ConvergenceTest {
     double[][] pts = null;
     for (int i = 0; i < STEPS.length; i++) {
       s.step = STEPS[i];
-      float[] raw = InProcessRender.renderRaw(CONF, stepDir, s, 0, 16);
-      pts = s.transferPoints(stepMeta, 0);
-      Camera cam = s.camera(0, stepMeta);
-      ReferenceRenderer field = new ReferenceRenderer(stepVolume, stepMeta, s);
-      double dt = s.worldStep(stepMeta);
+      float[] raw = InProcessRender.renderRaw(CONF, stepDir, s.build(), 0, 16);
+      pts = s.build().transferPoints(stepMeta, 0);
+      Camera cam = s.build().camera(0, stepMeta);
+      ReferenceRenderer field = new ReferenceRenderer(stepVolume, stepMeta, s.build());
+      double dt = s.build().worldStep(stepMeta);
       double t0 = minDepth(cam, stepMeta) + 0.5 * dt;
       double ea = 0, sa = 0, ec = 0, sc = 0;
       double[] o = new double[3];
@@ -223,9 +224,9 @@ class ConvergenceTest {
       VolumeMeta meta = importFloats(v, new int[] {n, n, n}, 64, 2, dir);
       for (int j = 0; j < projs.length; j++) {
         for (int i = 0; i < interps.length; i++) {
-          Scene s = scene(projs[j], interps[i], "slice".equals(projs[j]) ? "30,20" : "+x", "slice".equals(projs[j]) ? 32 : 40);
-          float[] img = InProcessRender.render(CONF, dir, s, 0, 16);
-          err[j][i][r] = analyticError(projs[j], s, meta, img, n);
+          SceneSpec s = scene(projs[j], interps[i], "slice".equals(projs[j]) ? "30,20" : "+x", "slice".equals(projs[j]) ? 32 : 40);
+          float[] img = InProcessRender.render(CONF, dir, s.build(), 0, 16);
+          err[j][i][r] = analyticError(projs[j], s.build(), meta, img, n);
         }
       }
     }
@@ -307,13 +308,13 @@ class ConvergenceTest {
       int size, double[] steps) throws Exception {
     Errors e = new Errors(steps.length);
     for (int i = 0; i < steps.length; i++) {
-      Scene s = scene("sum", interp, view, size);
+      SceneSpec s = scene("sum", interp, view, size);
       s.step = steps[i];
-      float[] img = InProcessRender.render(CONF, dir, s, 0, 16);
-      Camera cam = s.camera(0, meta);
-      ReferenceRenderer field = new ReferenceRenderer(vol, meta, s);
-      Interpolation mode = s.interpolationMode();
-      double dt = s.worldStep(meta);
+      float[] img = InProcessRender.render(CONF, dir, s.build(), 0, 16);
+      Camera cam = s.build().camera(0, meta);
+      ReferenceRenderer field = new ReferenceRenderer(vol, meta, s.build());
+      Interpolation mode = s.build().interpolationMode();
+      double dt = s.build().worldStep(meta);
       double t0 = minDepth(cam, meta) + 0.5 * dt;
       double ef = 0, ei = 0, sf = 0, si = 0;
       double[] o = new double[3];
@@ -396,8 +397,8 @@ class ConvergenceTest {
     }
   }
 
-  private static Scene scene(String projection, String interpolation, String view, int size) {
-    Scene s = new Scene();
+  private static SceneSpec scene(String projection, String interpolation, String view, int size) {
+    SceneSpec s = new SceneSpec();
     s.projection = projection;
     s.interpolation = interpolation;
     s.view = view;

@@ -10,7 +10,6 @@ import java.util.SplittableRandom;
 import org.apache.hadoop.conf.Configuration;
 import org.junit.jupiter.api.Test;
 import org.junit.jupiter.api.io.TempDir;
-import org.volmr.cl.ClBrickRenderer;
 import org.volmr.cl.ClContext;
 import org.volmr.scene.Camera;
 import org.volmr.scene.Interpolation;
@@ -20,11 +19,14 @@ import org.volmr.scene.TransferFunction;
 import org.volmr.testutil.ArraySource;
 import org.volmr.testutil.ClAssume;
 import org.volmr.testutil.InProcessRender;
-import org.volmr.volume.BrickImporter;
+import org.volmr.store.BrickImporter;
 import org.volmr.volume.BrickInfo;
 import org.volmr.volume.DType;
 import org.volmr.volume.Volume;
 import org.volmr.volume.VolumeMeta;
+import org.volmr.store.VolumeStore;
+import org.volmr.cl.ClBrickKernel;
+import org.volmr.scene.SceneSpec;
 
 /**
  * Numerical stability at the extremes (DESIGN invariants 3 and 4): opacity correction over step
@@ -74,8 +76,8 @@ class NumericalExtremesTest {
     Vol v = new Vol();
     v.dir = new org.apache.hadoop.fs.Path(tmp.resolve("v" + (dirs++)).toUri());
     new BrickImporter(conf).importVolume(src, brick, 1, v.dir);
-    v.meta = VolumeMeta.read(conf, v.dir);
-    v.volume = Volume.readBricked(conf, v.dir);
+    v.meta = VolumeStore.readMeta(conf, v.dir);
+    v.volume = VolumeStore.readVolume(conf, v.dir);
     return v;
   }
 
@@ -131,15 +133,15 @@ class NumericalExtremesTest {
       Vol v = step < 1e-3 ? thin : deep;
       double depth = v.meta.dims[2];
       for (double a : opacities) {
-        Scene s = new Scene();
+        SceneSpec s = new SceneSpec();
         s.projection = "dvr";
         s.interpolation = "nearest";
         s.view = "+z";
         s.step = step;
         s.ertThreshold = 1;
         s.transferFunction = flat(a);
-        float[] cl = InProcessRender.renderRaw(new Configuration(), v.dir, s, 0, 16);
-        float[] ref = new ReferenceRenderer(v.volume, v.meta, s).renderRaw(0);
+        float[] cl = InProcessRender.renderRaw(new Configuration(), v.dir, s.build(), 0, 16);
+        float[] ref = new ReferenceRenderer(v.volume, v.meta, s.build()).renderRaw(0);
         assertNoNaN(cl, "step " + step + " a " + a);
         double analytic = -Math.expm1(depth * Math.log1p(-a));
         double err = 0;
@@ -181,8 +183,8 @@ class NumericalExtremesTest {
     return tf;
   }
 
-  static Scene dvr(String view, int w, int h, double step, TransferFunction tf) {
-    Scene s = new Scene();
+  static SceneSpec dvr(String view, int w, int h, double step, TransferFunction tf) {
+    SceneSpec s = new SceneSpec();
     s.projection = "dvr";
     s.interpolation = "trilinear";
     s.view = view;
@@ -208,9 +210,9 @@ class NumericalExtremesTest {
     StringBuilder sb = new StringBuilder();
     for (double maxOpacity : new double[] {0.002, 0.05, 0.5}) {
       for (String view : new String[] {"+z", "-z"}) {
-        Scene s = dvr(view, 4, 4, 0.5, randomTf(21, maxOpacity));
-        float[] cl = InProcessRender.renderRaw(new Configuration(), v.dir, s, 0, 16);
-        float[] ref = new ReferenceRenderer(v.volume, v.meta, s).renderRaw(0);
+        SceneSpec s = dvr(view, 4, 4, 0.5, randomTf(21, maxOpacity));
+        float[] cl = InProcessRender.renderRaw(new Configuration(), v.dir, s.build(), 0, 16);
+        float[] ref = new ReferenceRenderer(v.volume, v.meta, s.build()).renderRaw(0);
         assertNoNaN(cl, "raw DVR " + view);
         double err = maxDiff(ref, cl);
         sb.append(String.format(" [max opacity %g %s: alpha %.6f, error %.2e]", maxOpacity, view, ref[3], err));
@@ -232,9 +234,9 @@ class NumericalExtremesTest {
           new int[] {6, 6, 512 / bricks});
       double worst = 0;
       for (String view : new String[] {"+z", "-z", "20,80"}) {
-        Scene s = dvr(view, view.startsWith("20") ? 24 : 6, view.startsWith("20") ? 24 : 6, 0.5, randomTf(41, 0.02));
-        float[] cl = InProcessRender.renderRaw(new Configuration(), v.dir, s, 0, 16);
-        float[] ref = new ReferenceRenderer(v.volume, v.meta, s).renderRaw(0);
+        SceneSpec s = dvr(view, view.startsWith("20") ? 24 : 6, view.startsWith("20") ? 24 : 6, 0.5, randomTf(41, 0.02));
+        float[] cl = InProcessRender.renderRaw(new Configuration(), v.dir, s.build(), 0, 16);
+        float[] ref = new ReferenceRenderer(v.volume, v.meta, s.build()).renderRaw(0);
         assertNoNaN(cl, bricks + " bricks, " + view);
         double err = maxDiff(ref, cl);
         worst = Math.max(worst, err);
@@ -245,8 +247,8 @@ class NumericalExtremesTest {
     System.out.println("DVR error vs bricks along the ray:" + sb);
   }
 
-  static Scene mipNearest(String view, int w, int h, double step) {
-    Scene s = new Scene();
+  static SceneSpec mipNearest(String view, int w, int h, double step) {
+    SceneSpec s = new SceneSpec();
     s.projection = "mip";
     s.interpolation = "nearest";
     s.view = view;
@@ -269,16 +271,16 @@ class NumericalExtremesTest {
         new int[] {3, 3, 3});
     for (String view : new String[] {"+x", "-x", "+y", "-y", "+z", "-z"}) {
       for (double step : new double[] {2, 1, 0.5}) {
-        Scene s = mipNearest(view, 6, 6, step);
-        float[] cl = InProcessRender.render(new Configuration(), v.dir, s, 0, 4);
-        float[] ref = new ReferenceRenderer(v.volume, v.meta, s).render(0);
+        SceneSpec s = mipNearest(view, 6, 6, step);
+        float[] cl = InProcessRender.render(new Configuration(), v.dir, s.build(), 0, 4);
+        float[] ref = new ReferenceRenderer(v.volume, v.meta, s.build()).render(0);
         assertEquals(0, org.volmr.testutil.Images.countDiff(ref, cl), view + " step " + step + ": nearest MIP on brick faces");
         assertTrue(org.volmr.testutil.Images.spread(ref) > 1, "image has structure");
       }
-      Scene d = dvr(view, 6, 6, 2, randomTf(61, 0.3));
+      SceneSpec d = dvr(view, 6, 6, 2, randomTf(61, 0.3));
       d.interpolation = "nearest";
-      float[] cl = InProcessRender.renderRaw(new Configuration(), v.dir, d, 0, 4);
-      float[] ref = new ReferenceRenderer(v.volume, v.meta, d).renderRaw(0);
+      float[] cl = InProcessRender.renderRaw(new Configuration(), v.dir, d.build(), 0, 4);
+      float[] ref = new ReferenceRenderer(v.volume, v.meta, d.build()).renderRaw(0);
       assertNoNaN(cl, "DVR " + view);
       assertTrue(maxDiff(ref, cl) <= DVR_BOUND, view + ": DVR on brick faces " + maxDiff(ref, cl));
     }
@@ -307,22 +309,22 @@ class NumericalExtremesTest {
     };
     for (double[][] e : eyes) {
       String what = "eye " + java.util.Arrays.toString(e[0]) + " centre " + java.util.Arrays.toString(e[1]);
-      Scene s = mipNearest("+z", 15, 15, 0.5);
+      SceneSpec s = mipNearest("+z", 15, 15, 0.5);
       s.camera = "perspective";
       s.fov = 80;
       s.eye = e[0];
       s.center = e[1];
-      float[] cl = InProcessRender.render(new Configuration(), v.dir, s, 0, 8);
-      float[] ref = new ReferenceRenderer(v.volume, v.meta, s).render(0);
+      float[] cl = InProcessRender.render(new Configuration(), v.dir, s.build(), 0, 8);
+      float[] ref = new ReferenceRenderer(v.volume, v.meta, s.build()).render(0);
       assertTrue(org.volmr.testutil.Images.spread(ref) > 1, what + ": image has structure");
       assertEquals(0, org.volmr.testutil.Images.countDiff(ref, cl), what + ": nearest MIP");
-      Scene d = dvr("+z", 15, 15, 0.5, randomTf(81, 0.2));
+      SceneSpec d = dvr("+z", 15, 15, 0.5, randomTf(81, 0.2));
       d.camera = "perspective";
       d.fov = 80;
       d.eye = e[0];
       d.center = e[1];
-      float[] clD = InProcessRender.renderRaw(new Configuration(), v.dir, d, 0, 8);
-      float[] refD = new ReferenceRenderer(v.volume, v.meta, d).renderRaw(0);
+      float[] clD = InProcessRender.renderRaw(new Configuration(), v.dir, d.build(), 0, 8);
+      float[] refD = new ReferenceRenderer(v.volume, v.meta, d.build()).renderRaw(0);
       assertNoNaN(clD, what + " DVR");
       double err = maxDiff(refD, clD);
       assertTrue(err <= DVR_BOUND, what + ": DVR error " + err);
@@ -478,9 +480,9 @@ class NumericalExtremesTest {
             BrickInfo b = which == 0 ? far : near;
             Camera cam = axis ? axisCameraAt(worldCentre(b, sp), persp) : cameraAt(worldCentre(b, sp), persp);
             rays[which] = new BrickRays().compute(new FrameGeometry(cam, sp, dt, 0.5 * dt), b);
-            try (ClBrickRenderer k = new ClBrickRenderer(cl, new ClBrickRenderer.Options(Projection.MIP, interp, null, 0, 1, dt,
-                persp, 0, sp, true, false, 1.0))) {
-              k.loadBrick(voxels, b.storedSize);
+            try (ClBrickKernel k = new ClBrickKernel(cl, new KernelSpec(Projection.MIP, interp, null, 0, 1, dt,
+                persp, 0, sp, false, 1.0), true)) {
+              k.load(voxels, b.storedSize);
               img[which] = new float[rays[which].rays()];
               k.render(rays[which], img[which], new int[rays[which].rays()]);
             }

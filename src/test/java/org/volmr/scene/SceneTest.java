@@ -16,8 +16,8 @@ import org.volmr.volume.VolumeMeta;
 /** Scene JSON round trip, field validation, and per-frame views and cameras. */
 class SceneTest {
 
-  private static Scene full() {
-    Scene s = new Scene();
+  private static SceneSpec full() {
+    SceneSpec s = new SceneSpec();
     s.projection = "dvr";
     s.interpolation = "nearest";
     s.step = 0.3125;
@@ -41,12 +41,12 @@ class SceneTest {
 
   @Test
   void jsonRoundTripKeepsEveryField() throws IOException {
-    Scene s = full();
-    Scene b = Scene.fromJson(s.toJson());
+    SceneSpec s = full();
+    SceneSpec b = s.copy();
     assertEquals("dvr", b.projection);
-    assertSame(Projection.DVR, b.projectionMode());
+    assertSame(Projection.DVR, b.build().projectionMode());
     assertEquals("nearest", b.interpolation);
-    assertSame(Interpolation.NEAREST, b.interpolationMode());
+    assertSame(Interpolation.NEAREST, b.build().interpolationMode());
     assertEquals(0.3125, b.step);
     assertEquals(123, b.width);
     assertEquals(45, b.height);
@@ -72,14 +72,14 @@ class SceneTest {
 
   @Test
   void defaultsRoundTripAndFillMissingFields() throws IOException {
-    Scene d = Scene.fromJson(new Scene().toJson());
+    Scene d = Scene.fromJson(new SceneSpec().toJson());
     assertEquals("mip", d.projection);
     assertEquals("trilinear", d.interpolation);
     assertEquals(0.5, d.step);
     assertEquals("+z", d.view);
     assertEquals(1, d.frames);
-    assertNull(d.transferFunction);
-    assertFalse(new Scene().toJson().contains("transferFunction"), "null fields are left out");
+    assertNull(d.transferFunction());
+    assertFalse(new SceneSpec().toJson().contains("transferFunction"), "null fields are left out");
     // a misspelt field is an error naming it, not silently ignored
     Exception unknown = assertThrows(Exception.class, () -> Scene.read(new java.io.ByteArrayInputStream(
         "{\"projection\": \"dvr\", \"stepp\": 3}".getBytes(java.nio.charset.StandardCharsets.UTF_8)), "s.json"));
@@ -135,33 +135,33 @@ class SceneTest {
 
   @Test
   void framesOrbitTheView() {
-    Scene s = new Scene();
+    SceneSpec s = new SceneSpec();
     s.view = "10,20";
     s.frames = 4;
     s.orbit = 360;
     double[] azimuths = {10, 100, 190, 280};
     for (int f = 0; f < 4; f++) {
-      assertEquals(azimuths[f], s.view(f).azimuth(), 1e-12, "frame " + f);
-      assertEquals(20, s.view(f).elevation());
+      assertEquals(azimuths[f], s.build().view(f).azimuth(), 1e-12, "frame " + f);
+      assertEquals(20, s.build().view(f).elevation());
     }
     s.frames = 1;
-    assertEquals(10, s.view(0).azimuth(), "one frame is the view itself");
+    assertEquals(10, s.build().view(0).azimuth(), "one frame is the view itself");
   }
 
   @Test
   void camerasAndStepsFollowTheVolume() {
     VolumeMeta m = TestMetas.of(new int[] {20, 10, 6}, new int[] {8, 8, 8}, new double[] {0.5, 2, 1.5});
-    Scene s = new Scene();
+    SceneSpec s = new SceneSpec();
     s.view = "+x";
-    assertArrayEquals(new int[] {10, 6}, s.imageSize(m), "axis view: the voxel counts along right and up");
-    Camera c = s.camera(0, m);
+    assertArrayEquals(new int[] {10, 6}, s.build().imageSize(m), "axis view: the voxel counts along right and up");
+    Camera c = s.build().camera(0, m);
     assertEquals(10 * 2, c.width(), 1e-12);
     assertEquals(6 * 1.5, c.height(), 1e-12);
     s.width = 64;
     s.height = 32;
-    assertArrayEquals(new int[] {64, 32}, s.imageSize(m));
+    assertArrayEquals(new int[] {64, 32}, s.build().imageSize(m));
     s.step = 0.25;
-    assertEquals(0.125, s.worldStep(m), "steps are in voxels of the smallest spacing");
+    assertEquals(0.125, s.build().worldStep(m), "steps are in voxels of the smallest spacing");
     assertArrayEquals(new double[] {-0.25, -1, -0.75}, Scene.boxLo(m));
     assertArrayEquals(new double[] {9.75, 19, 8.25}, Scene.boxHi(m));
   }

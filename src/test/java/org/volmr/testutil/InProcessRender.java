@@ -3,11 +3,11 @@ package org.volmr.testutil;
 import java.io.IOException;
 import org.apache.hadoop.conf.Configuration;
 import org.apache.hadoop.fs.Path;
-import org.volmr.render.DirectRenderer;
+import org.volmr.local.LocalRenderer;
 import org.volmr.scene.Scene;
 
 /**
- * The OpenCL path without Hadoop, for tests: a thin delegate to {@link DirectRenderer} (every
+ * The OpenCL path without Hadoop, for tests: a thin delegate to {@link LocalRenderer} (every
  * brick through the engine, fragments sorted by (tile, rank), composited per tile). Lets tests
  * check kernels against the reference on many random inputs quickly; the job itself is tested
  * separately.
@@ -17,16 +17,16 @@ public final class InProcessRender {
 
   /** Final image of one frame. */
   public static float[] render(Configuration conf, Path dir, Scene scene, int frame, int tileSize) throws IOException {
-    return new DirectRenderer(conf, dir).render(scene, frame, tileSize);
+    return new LocalRenderer(conf, dir).render(scene, frame, tileSize);
   }
 
   /** Isosurface depth image of one frame (0 where no hit). */
   public static float[] depth(Configuration conf, Path dir, Scene scene, int frame, int tileSize) throws IOException {
-    return new DirectRenderer(conf, dir).depth(scene, frame, tileSize);
+    return new LocalRenderer(conf, dir).depth(scene, frame, tileSize);
   }
 
   /** Raw composited image of one frame (see Compositing). */
   public static float[] renderRaw(Configuration conf, Path dir, Scene scene, int frame, int tileSize) throws IOException {
-    return new DirectRenderer(conf, dir).renderRaw(scene, frame, tileSize);
+    return new LocalRenderer(conf, dir).renderRaw(scene, frame, tileSize);
   }
 }

@@ -14,13 +14,15 @@ import org.junit.jupiter.api.BeforeAll;
 import org.junit.jupiter.api.Test;
 import org.junit.jupiter.api.io.TempDir;
 import org.volmr.image.PfmReader;
-import org.volmr.render.DirectRenderer;
+import org.volmr.local.LocalRenderer;
 import org.volmr.render.ReferenceRenderer;
 import org.volmr.scene.Scene;
 import org.volmr.testutil.ClAssume;
 import org.volmr.testutil.CliRunner;
 import org.volmr.volume.Volume;
 import org.volmr.volume.VolumeMeta;
+import org.volmr.store.VolumeStore;
+import org.volmr.scene.SceneSpec;
 
 /**
  * {@code render --error-budget E}: a loose budget picks a cheaper setting than a tight one, the
@@ -74,17 +76,17 @@ class ErrorBudgetTest {
   /** The setting's relative RMSE on the 32x32 calibration render, measured here from scratch. */
   static double measure(Tradeoff.Setting s) throws Exception {
     org.apache.hadoop.fs.Path dir = new org.apache.hadoop.fs.Path(vol.toUri());
-    VolumeMeta meta = VolumeMeta.read(conf, dir);
-    Scene base = new Scene();
+    VolumeMeta meta = VolumeStore.readMeta(conf, dir);
+    SceneSpec base = new SceneSpec();
     base.view = "30,20";
     base.width = 32;
     base.height = 32;
-    Scene ref = Tradeoff.copy(base);
+    SceneSpec ref = base.copy();
     ref.step = 0.0625;
     ref.interpolation = "trilinear";
-    float[] refImg = new ReferenceRenderer(Volume.readBricked(conf, dir), meta, ref).render(0);
-    Scene sc = s.apply(base);
-    DirectRenderer r = new DirectRenderer(conf, dir);
+    float[] refImg = new ReferenceRenderer(VolumeStore.readVolume(conf, dir), meta, ref.build()).render(0);
+    Scene sc = s.apply(base.build());
+    LocalRenderer r = new LocalRenderer(conf, dir);
     float[] img = r.finishAtOutputSize(sc, r.renderFrame(sc, 0, 64));
     return ImageMetrics.rmse(img, refImg, 32, 32, 1) / (meta.valueRange[1] - meta.valueRange[0]);
   }

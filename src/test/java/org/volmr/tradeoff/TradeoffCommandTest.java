@@ -97,16 +97,16 @@ class TradeoffCommandTest {
     assertEquals(base.get("samples"), u8.get("samples"), "the same rays and samples");
     assertTrue(Tradeoff.number(u8.get("rmse")) > 0 && Tradeoff.number(u16.get("rmse")) > 0);
     // the requantisation itself: a nearest MIP moves by at most half a level, and does move
-    org.volmr.render.DirectRenderer r = new org.volmr.render.DirectRenderer(conf, new org.apache.hadoop.fs.Path(vol1.toUri()));
-    org.volmr.scene.Scene sc = new org.volmr.scene.Scene();
+    org.volmr.local.LocalRenderer r = new org.volmr.local.LocalRenderer(conf, new org.apache.hadoop.fs.Path(vol1.toUri()));
+    org.volmr.scene.SceneSpec sc = new org.volmr.scene.SceneSpec();
     sc.interpolation = "nearest";
     sc.view = "30,20";
     sc.width = 40;
     sc.height = 40;
-    float[] stored = r.renderFrame(sc, 0, 16).raw;
+    float[] stored = r.renderFrame(sc.build(), 0, 16).raw;
     double range = r.meta().valueRange[1] - r.meta().valueRange[0];
     for (org.volmr.volume.DType t : new org.volmr.volume.DType[] {org.volmr.volume.DType.UINT16, org.volmr.volume.DType.UINT8}) {
-      float[] q = r.requantized(t).renderFrame(sc, 0, 16).raw;
+      float[] q = r.requantized(t).renderFrame(sc.build(), 0, 16).raw;
       double half = range / (t.max() - t.min()) / 2;
       double max = 0;
       for (int i = 0; i < q.length; i++) {

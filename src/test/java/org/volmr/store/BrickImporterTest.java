@@ -1,4 +1,4 @@
-package org.volmr.volume;
+package org.volmr.store;
 
 import static org.junit.jupiter.api.Assertions.assertArrayEquals;
 import static org.junit.jupiter.api.Assertions.assertEquals;
@@ -21,8 +21,15 @@ import org.apache.hadoop.io.IntWritable;
 import org.apache.hadoop.io.SequenceFile;
 import org.junit.jupiter.api.Test;
 import org.junit.jupiter.api.io.TempDir;
-import org.volmr.mapreduce.SubVolumeValue;
 import org.volmr.testutil.ArraySource;
+import org.volmr.volume.Brick;
+import org.volmr.volume.BrickGrid;
+import org.volmr.volume.BrickInfo;
+import org.volmr.volume.DType;
+import org.volmr.volume.Volume;
+import org.volmr.volume.VolumeFormatException;
+import org.volmr.volume.VolumeMeta;
+import org.volmr.volume.VolumeSource;
 
 /**
  * Import of in-memory volumes into bricks: metadata, exact voxels (owned and ghost), record
@@ -76,7 +83,7 @@ class BrickImporterTest {
   private void checkImport(ArraySource src, int[] brick, int ghost, String name) throws IOException {
     Path o = out(name);
     VolumeMeta returned = new BrickImporter(conf).importVolume(src, brick, ghost, o);
-    VolumeMeta meta = VolumeMeta.read(conf, o);
+    VolumeMeta meta = VolumeStore.readMeta(conf, o);
     assertEquals(returned.toJson(), meta.toJson(), "volume.json holds what importVolume returned");
 
     BrickGrid grid = new BrickGrid(src.dims(), brick, ghost);
@@ -118,12 +125,13 @@ class BrickImporterTest {
 
     // every stored record equals the source at its stored origin, ghosts included
     IntWritable key = new IntWritable();
-    SubVolumeValue value = new SubVolumeValue();
+    BrickRecord record = new BrickRecord();
+    Brick value = record.get();
     int seen = 0;
     try (SequenceFile.Reader r = new SequenceFile.Reader(conf, SequenceFile.Reader.file(bricks))) {
-      while (r.next(key, value)) {
+      while (r.next(key, record)) {
         BrickInfo info = meta.bricks.get(key.get());
-        assertEquals(key.get(), value.brick());
+        assertEquals(key.get(), value.index());
         assertEquals(src.dtype(), value.dtype());
         assertArrayEquals(info.storedSize, value.dims());
         assertArrayEquals(region(src, info.storedOrigin, info.storedSize), Arrays.copyOf(value.data(), value.length()),
@@ -135,7 +143,7 @@ class BrickImporterTest {
     assertEquals(grid.brickCount(), seen);
 
     // the whole volume reassembles exactly
-    Volume v = Volume.readBricked(conf, o);
+    Volume v = VolumeStore.readVolume(conf, o);
     assertArrayEquals(src.dims(), v.dims());
     assertArrayEquals(src.spacing(), v.spacing());
     float[] data = v.data();
@@ -171,15 +179,16 @@ class BrickImporterTest {
     Path o = out("seek");
     VolumeMeta meta = new BrickImporter(conf).importVolume(src, new int[] {16, 16, 16}, 1, o);
     IntWritable key = new IntWritable();
-    SubVolumeValue value = new SubVolumeValue();
+    BrickRecord record = new BrickRecord();
+    Brick value = record.get();
     List<BrickInfo> order = new java.util.ArrayList<>(meta.bricks);
     java.util.Collections.shuffle(order, new java.util.Random(3));
     try (SequenceFile.Reader r = new SequenceFile.Reader(conf, SequenceFile.Reader.file(new Path(o, meta.bricksFile)))) {
       for (BrickInfo info : order) {
         r.seek(info.offset);
-        assertTrue(r.next(key, value), "brick " + info.index + " at offset " + info.offset);
+        assertTrue(r.next(key, record), "brick " + info.index + " at offset " + info.offset);
         assertEquals(info.index, key.get());
-        assertEquals(info.index, value.brick());
+        assertEquals(info.index, value.index());
         assertEquals(info.crc32c, value.crc32c());
         assertEquals(info.offset + info.length, r.getPosition(), "brick " + info.index + " record ends at its length");
       }
@@ -284,8 +293,8 @@ class BrickImporterTest {
     java.nio.file.Path json = dir.resolve("crc").resolve(VolumeMeta.META_FILE);
     Files.delete(json);
     Files.deleteIfExists(dir.resolve("crc").resolve("." + VolumeMeta.META_FILE + ".crc"));
-    meta.write(conf, o);
-    VolumeFormatException e = assertThrows(VolumeFormatException.class, () -> Volume.readBricked(conf, o));
+    VolumeStore.writeMeta(conf, o, meta);
+    VolumeFormatException e = assertThrows(VolumeFormatException.class, () -> VolumeStore.readVolume(conf, o));
     assertTrue(e.getMessage().contains("brick 2") && e.getMessage().contains("CRC32C")
         && e.getMessage().contains(VolumeMeta.BRICKS_FILE), e.getMessage());
   }
@@ -300,7 +309,7 @@ class BrickImporterTest {
       int[] brick = {1 + r.nextInt(6), 1 + r.nextInt(6), 1 + r.nextInt(6)};
       Path o = out("rnd" + c);
       new BrickImporter(conf).importVolume(src, brick, r.nextInt(3), o);
-      float[] data = Volume.readBricked(conf, o).data();
+      float[] data = VolumeStore.readVolume(conf, o).data();
       for (int i = 0; i < data.length; i++) {
         assertEquals((float) t.get(src.bytes(), i), data[i], "case " + c + " voxel " + i);
       }

@@ -1,0 +1,36 @@
+package org.volmr.cl;
+
+import org.volmr.config.ConfigKey;
+import org.volmr.render.BrickKernel;
+import org.volmr.render.KernelSpec;
+
+/**
+ * Makes the render core's brick kernels on the OpenCL device the configuration names
+ * ({@link ClKeys}): one JVM-wide context per (platform, device type), whose programs are built
+ * once per option set; each kernel owns its queue and buffers.
+ */
+public final class ClKernels implements BrickKernel.Factory {
+  private final ClContext cl;
+  private final boolean fp64;
+
+  public ClKernels(ClContext cl, boolean fp64) {
+    this.cl = cl;
+    this.fp64 = fp64;
+  }
+
+  /** Kernels on the shared context for the configured platform and device type. */
+  public static ClKernels fromConfig(ConfigKey.Lookup conf) {
+    return new ClKernels(ClContext.shared(ClKeys.PLATFORM.get(conf), ClKeys.DEVICE_TYPE.get(conf)),
+        ClKeys.FP64_POSITIONS.getBoolean(conf));
+  }
+
+  /** The device kernels run on. */
+  public ClContext context() {
+    return cl;
+  }
+
+  @Override
+  public BrickKernel create(KernelSpec spec) {
+    return new ClBrickKernel(cl, spec, fp64);
+  }
+}

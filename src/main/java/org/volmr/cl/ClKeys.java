@@ -1,0 +1,15 @@
+package org.volmr.cl;
+
+import org.volmr.config.ConfigKey;
+
+/** Keys choosing the OpenCL device and how its kernels compute sample positions. */
+public final class ClKeys {
+  private ClKeys() {}
+
+  public static final ConfigKey PLATFORM = ConfigKey.of("volmr.cl.platform", "",
+      "Case-insensitive substring of the OpenCL platform name to use; empty takes any platform.");
+  public static final ConfigKey DEVICE_TYPE = ConfigKey.of("volmr.cl.device-type", "auto",
+      "OpenCL device type: auto (first GPU, else first device), gpu, cpu, accelerator or all.");
+  public static final ConfigKey FP64_POSITIONS = ConfigKey.of("volmr.cl.fp64-positions.enabled", "true",
+      "Compute sample positions in double on devices with cl_khr_fp64 (exact lattice); float otherwise.");
+}

@@ -1,0 +1,193 @@
+package org.volmr.local;
+
+import java.io.IOException;
+import java.util.ArrayList;
+import java.util.HashMap;
+import java.util.List;
+import java.util.Map;
+import org.apache.hadoop.conf.Configuration;
+import org.apache.hadoop.fs.Path;
+import org.volmr.cl.ClContext;
+import org.volmr.cl.ClKernels;
+import org.volmr.render.BrickRenderer;
+import org.volmr.render.Compositing;
+import org.volmr.render.Fragment;
+import org.volmr.render.RenderKeys;
+import org.volmr.render.RenderPlan;
+import org.volmr.render.TileCompositor;
+import org.volmr.render.TileGrid;
+import org.volmr.scene.Projection;
+import org.volmr.scene.Scene;
+import org.volmr.store.BrickReader;
+import org.volmr.store.VolumeStore;
+import org.volmr.volume.Brick;
+import org.volmr.volume.BrickInfo;
+import org.volmr.volume.DType;
+import org.volmr.volume.Requantization;
+import org.volmr.volume.VolumeMeta;
+
+/**
+ * The render job's pipeline in process, without Hadoop's tasks: the same {@link RenderPlan}
+ * (culling included, {@link RenderKeys#CULL}), the same checked brick reads ({@link BrickReader}:
+ * CRC32C as {@code volmr.input.verify-checksums.enabled} says), the same {@link BrickRenderer} and
+ * kernels, fragments sorted by (tile, depth rank) as the shuffle sorts them, each tile composited
+ * by the reducers' {@link TileCompositor} and placed with {@link TileGrid#place}. The image is the
+ * one the job makes, without the job's start-up, shuffle and file output, so it serves the
+ * trade-off harness, the error budget, tests and benchmarks.
+ *
+ * <p>Each frame reads its bricks from the store again (as map tasks do), so a frame's time covers
+ * reading, upload, kernels and compositing. The OpenCL device is chosen by the job's keys.
+ */
+public final class LocalRenderer {
+  private final Configuration conf;
+  private final Path dir;
+  private final VolumeMeta meta;
+  private final ClKernels kernels;
+  private final boolean cull;
+  /** Requantised views only: the bricks in their requantised levels, made once. */
+  private final Map<Integer, Brick> held;
+  private final Map<DType, LocalRenderer> requantized = new HashMap<>();
+
+  /** One rendered frame: the raw composited pixels (see {@link Compositing}) at the rendered size, and the renderer's counts. */
+  public static final class Frame {
+    public final float[] raw;
+    public final int width;
+    public final int height;
+    /** Samples taken by the kernels (after early ray termination). */
+    public final long samplesTaken;
+    /** Lattice samples inside the bricks. */
+    public final long latticeSamples;
+    /** Bricks read for this frame (the plan's, after culling). */
+    public final int bricksRead;
+
+    Frame(float[] raw, int width, int height, long samplesTaken, long latticeSamples, int bricksRead) {
+      this.raw = raw;
+      this.width = width;
+      this.height = height;
+      this.samplesTaken = samplesTaken;
+      this.latticeSamples = latticeSamples;
+      this.bricksRead = bricksRead;
+    }
+  }
+
+  /** Reads the volume's metadata and opens the OpenCL device the configuration names. */
+  public LocalRenderer(Configuration conf, Path dir) throws IOException {
+    this(conf, dir, VolumeStore.readMeta(conf, dir), ClKernels.fromConfig(conf::get), null);
+    VolumeStore.bricksFile(conf, dir, meta);
+  }
+
+  private LocalRenderer(Configuration conf, Path dir, VolumeMeta meta, ClKernels kernels, Map<Integer, Brick> held) {
+    this.conf = conf;
+    this.dir = dir;
+    this.meta = meta;
+    this.kernels = kernels;
+    this.cull = RenderKeys.CULL.getBoolean(conf::get);
+    this.held = held;
+  }
+
+  public VolumeMeta meta() {
+    return meta;
+  }
+
+  /** The OpenCL device in use. */
+  public ClContext cl() {
+    return kernels.context();
+  }
+
+  /**
+   * The same volume as a requantising import ({@code import --requantize TYPE}) over the volume's
+   * value range would have stored it ({@link Requantization}): the bricks in {@code type}'s levels,
+   * volume.json's value mapping and brick ranges as that import records them. Its bricks are read
+   * (and checked) once and held in memory; the view is cached per type.
+   */
+  public LocalRenderer requantized(DType type) throws IOException {
+    LocalRenderer r = requantized.get(type);
+    if (r != null) {
+      return r;
+    }
+    Requantization q = new Requantization(type, meta.valueRange[0], meta.valueRange[1]);
+    Map<Integer, Brick> bricks = new HashMap<>();
+    try (BrickReader reader = new BrickReader(conf, dir, meta)) {
+      for (BrickInfo b : meta.bricks) {
+        Brick out = new Brick();
+        q.apply(reader.read(b.index), meta, out);
+        bricks.put(b.index, out);
+      }
+    }
+    r = new LocalRenderer(conf, dir, q.mapped(meta), kernels, bricks);
+    requantized.put(type, r);
+    return r;
+  }
+
+  /** Raw composited image of one frame at the rendered size ({@link Scene#imageSize}), with the renderer's counts. */
+  public Frame renderFrame(Scene scene, int frame, int tileSize) throws IOException {
+    RenderPlan plan = new RenderPlan(scene, meta, cull);
+    List<BrickInfo> bricks = plan.bricks(frame);
+    List<Keyed> frags = new ArrayList<>();
+    long taken;
+    long lattice;
+    try (BrickRenderer renderer = new BrickRenderer(kernels, scene, meta, tileSize);
+        BrickReader reader = held == null ? new BrickReader(conf, dir, meta) : null) {
+      for (BrickInfo b : bricks) {
+        renderer.loadBrick(held == null ? reader.read(b.index) : held.get(b.index));
+        renderer.render(plan.geometry(frame), frame, b, (f, tile, rank, v) -> frags.add(new Keyed(tile, rank, v.copy())));
+      }
+      taken = renderer.samplesTaken();
+      lattice = renderer.latticeSamples();
+    } catch (InterruptedException e) {
+      Thread.currentThread().interrupt();
+      throw new IOException("interrupted while rendering frame " + frame, e);
+    }
+    // the shuffle's order: by tile, then depth rank (a stable sort keeps bricks in index order within a rank)
+    frags.sort((a, b) -> a.tile != b.tile ? Integer.compare(a.tile, b.tile) : Integer.compare(a.rank, b.rank));
+    Projection p = scene.projectionMode();
+    int[] size = scene.imageSize(meta);
+    TileGrid grid = new TileGrid(size[0], size[1], tileSize);
+    int ch = p.channels();
+    float[] raw = new float[size[0] * size[1] * ch];
+    Compositing.clear(p, raw, size[0] * size[1]);
+    TileCompositor comp = new TileCompositor(p);
+    Fragment tileOut = new Fragment();
+    int i = 0;
+    while (i < frags.size()) {
+      int tile = frags.get(i).tile;
+      int[] r = grid.rect(tile);
+      comp.begin(r[0], r[1], r[2], r[3]);
+      while (i < frags.size() && frags.get(i).tile == tile) {
+        comp.add(frags.get(i).fragment);
+        i++;
+      }
+      comp.finish(tileOut);
+      grid.place(tileOut, raw, ch);
+    }
+    return new Frame(raw, size[0], size[1], taken, lattice, bricks.size());
+  }
+
+  /** Raw composited image of one frame (see {@link Compositing}) at the rendered size. */
+  public float[] renderRaw(Scene scene, int frame, int tileSize) throws IOException {
+    return renderFrame(scene, frame, tileSize).raw;
+  }
+
+  /** Finished image of one frame (see {@link Compositing#finish}) at the rendered size. */
+  public float[] render(Scene scene, int frame, int tileSize) throws IOException {
+    Frame f = renderFrame(scene, frame, tileSize);
+    return Compositing.finish(scene.projectionMode(), f.raw, f.width * f.height, scene, meta);
+  }
+
+  /** Isosurface depth image of one frame at the rendered size (0 where no ray hits). */
+  public float[] depth(Scene scene, int frame, int tileSize) throws IOException {
+    Frame f = renderFrame(scene, frame, tileSize);
+    return Compositing.depth(f.raw, f.width * f.height);
+  }
+
+  /**
+   * The finished image of a rendered frame at the scene's output size ({@link Scene#outputSize}):
+   * a frame rendered below it (2D scale S) is scaled up bilinearly, as the job's frame writer does.
+   */
+  public float[] finishAtOutputSize(Scene scene, Frame f) {
+    return Compositing.finishAtOutputSize(scene, meta, f.raw, f.width, f.height);
+  }
+
+  /** A fragment with its shuffle key. */
+  private record Keyed(int tile, int rank, Fragment fragment) {}
+}

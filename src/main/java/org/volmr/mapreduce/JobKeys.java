@@ -1,0 +1,15 @@
+package org.volmr.mapreduce;
+
+import org.volmr.config.ConfigKey;
+
+/** The job's keys: how bricks group into splits, and what the render command hands its tasks. */
+public final class JobKeys {
+  private JobKeys() {}
+
+  public static final ConfigKey BRICKS_PER_SPLIT = ConfigKey.of("volmr.input.bricks-per-split", "0",
+      "Bricks per input split; 0 groups the bricks whose records start in the same file block.");
+  public static final ConfigKey SCENE = ConfigKey.internal("volmr.scene.json",
+      "The scene (projection, cameras, transfer function) as JSON, for the tasks.");
+  public static final ConfigKey VOLUME_DIR = ConfigKey.internal("volmr.volume.dir",
+      "The bricked volume directory (volume.json and bricks.seq) the tasks read.");
+}

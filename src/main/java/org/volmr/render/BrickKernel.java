@@ -1,0 +1,35 @@
+package org.volmr.render;
+
+/**
+ * The device side of a brick render: what the render core asks of an OpenCL (or any other)
+ * implementation, after the shape of VTK's abstract volume mapper over its OpenGL subclass. A
+ * kernel is made for one {@link KernelSpec} (only the scene's features), takes one brick at a time
+ * in value units, and renders a brick's rays ({@link BrickRays}) into per-ray raw pixels
+ * ({@link Compositing}'s layout) and per-ray sample counts. It owns its device objects and releases
+ * them in {@link #close}.
+ */
+public interface BrickKernel extends AutoCloseable {
+  /** Makes kernels; one factory per device and settings. */
+  @FunctionalInterface
+  interface Factory {
+    BrickKernel create(KernelSpec spec);
+  }
+
+  /** Uploads a brick's stored voxels in value units (x fastest, ghosts included) of {@code dims}. */
+  void load(float[] voxels, int[] dims);
+
+  /** Renders the rays of the loaded brick: {@code out} gets the projection's channels per ray, {@code taken} the samples taken. */
+  void render(BrickRays rays, float[] out, int[] taken);
+
+  /** Isosurface value for the following renders (sweeps change it per frame). */
+  void setIsoValue(double iso);
+
+  /** DVR transfer function points (v, r, g, b, a) for the following renders. */
+  void setTransferFunction(double[][] points);
+
+  /** What the kernel was built for (the device and its build options), for status lines. */
+  String describe();
+
+  @Override
+  void close();
+}

@@ -1,0 +1,22 @@
+package org.volmr.render;
+
+import org.volmr.scene.Interpolation;
+import org.volmr.scene.Projection;
+
+/**
+ * What a brick kernel is built for: only these features of the scene reach it.
+ *
+ * @param tf resolved transfer-function points (v, r, g, b, a) for DVR; null otherwise
+ * @param opacityRatio step / unit distance (DVR)
+ * @param ertThreshold early ray termination threshold (DVR)
+ * @param sampleLength world length one sample stands for (SUM)
+ * @param perRayStep each ray has its own step (perspective cameras)
+ * @param isoValue isosurface value (ISO)
+ * @param spacing voxel spacing (ISO gradients)
+ * @param image read voxels through a 3D image and the device's sampler instead of a buffer
+ * @param sumScale power of two each sample is multiplied by before average and sum add it up
+ *     (see {@link Compositing#sumScale})
+ */
+public record KernelSpec(Projection projection, Interpolation interpolation, double[][] tf, double opacityRatio,
+    double ertThreshold, double sampleLength, boolean perRayStep, double isoValue, double[] spacing, boolean image,
+    double sumScale) {}

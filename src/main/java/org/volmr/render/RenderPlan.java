@@ -1,0 +1,77 @@
+package org.volmr.render;
+
+import java.util.ArrayList;
+import java.util.List;
+import java.util.Set;
+import java.util.TreeSet;
+import org.volmr.scene.Scene;
+import org.volmr.volume.BrickInfo;
+import org.volmr.volume.VolumeMeta;
+
+/**
+ * The plan of a render: each frame's lattice and which (brick, frame) pairs it renders. The one
+ * place the culling decision ({@link BrickCulling}, switched by {@link RenderKeys#CULL}) is
+ * applied, shared by the job (input splits and record reader) and the local renderer, so both
+ * read exactly the same bricks.
+ */
+public final class RenderPlan {
+  private final Scene scene;
+  private final VolumeMeta meta;
+  private final boolean cull;
+  private final FrameGeometry[] frames;
+
+  public RenderPlan(Scene scene, VolumeMeta meta, boolean cull) {
+    this.scene = scene;
+    this.meta = meta;
+    this.cull = cull;
+    this.frames = new FrameGeometry[scene.frames];
+    for (int f = 0; f < frames.length; f++) {
+      frames[f] = new FrameGeometry(scene, f, meta);
+    }
+  }
+
+  public int frames() {
+    return frames.length;
+  }
+
+  public FrameGeometry geometry(int frame) {
+    return frames[frame];
+  }
+
+  /** Whether frame {@code frame} renders brick {@code b}. */
+  public boolean needed(BrickInfo b, int frame) {
+    return !cull || BrickCulling.needed(scene, meta, b, frames[frame], frame);
+  }
+
+  /** Whether some frame renders brick {@code b}. */
+  public boolean neededInAnyFrame(BrickInfo b) {
+    for (int f = 0; f < frames.length; f++) {
+      if (needed(b, f)) {
+        return true;
+      }
+    }
+    return false;
+  }
+
+  /** The bricks some frame renders, by index. */
+  public Set<Integer> neededBricks() {
+    Set<Integer> out = new TreeSet<>();
+    for (BrickInfo b : meta.bricks) {
+      if (neededInAnyFrame(b)) {
+        out.add(b.index);
+      }
+    }
+    return out;
+  }
+
+  /** The bricks frame {@code frame} renders, in index order. */
+  public List<BrickInfo> bricks(int frame) {
+    List<BrickInfo> out = new ArrayList<>();
+    for (BrickInfo b : meta.bricks) {
+      if (needed(b, frame)) {
+        out.add(b);
+      }
+    }
+    return out;
+  }
+}

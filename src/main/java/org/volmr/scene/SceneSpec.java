@@ -1,0 +1,202 @@
+package org.volmr.scene;
+
+import com.fasterxml.jackson.annotation.JsonInclude;
+import com.fasterxml.jackson.databind.ObjectMapper;
+import java.io.IOException;
+
+/**
+ * The description of a scene as scene files and flags give it: plain, mutable fields with their
+ * defaults, read and written as JSON. {@link #build} checks it and makes the immutable
+ * {@link Scene} every renderer takes; a scene file is read strictly (an unknown field or a bad
+ * value fails naming the file and the field).
+ */
+@JsonInclude(JsonInclude.Include.NON_NULL)
+public final class SceneSpec {
+  private static final ObjectMapper JSON = new ObjectMapper();
+
+  /** Optional: the bricked volume directory this scene renders (used by {@code tradeoff SCENE.json}). */
+  public String volume;
+  public String projection = "mip";
+  public String interpolation = "trilinear";
+  /** Sample spacing along each ray in voxels (of the smallest spacing). */
+  public double step = 0.5;
+  /** Image size; 0 means the default for the view (see {@link Camera#defaultSize}). */
+  public int width;
+  public int height;
+  public String view = "+z";
+  public int frames = 1;
+  /** Total azimuth turned over all frames, degrees: frame i looks from view turned by i * orbit / frames. */
+  public double orbit;
+  public double zoom = 1.0;
+  /** 2D scale S >= 1: the job renders at 1/S of the output size and the images are scaled up bilinearly. */
+  public double scale = 1.0;
+  /** {@code orthographic} or {@code perspective}. */
+  public String camera = "orthographic";
+  /** Perspective: vertical field of view, degrees. */
+  public double fov = 30;
+  /** Look-at camera: the eye (world coordinates); null uses {@link #view}. */
+  public double[] eye;
+  /** Look-at camera: the point looked at; null is the volume's centre. */
+  public double[] center;
+  /** Look-at camera: the up vector; null is +z (or -y when looking along z). */
+  public double[] up;
+  /** Clipping: depths along the view direction from the eye; samples outside [near, far) are skipped. */
+  public double near;
+  /** Far clipping depth; null means none. */
+  public Double far;
+  /** Isosurface value (value units); null is the middle of the volume's value range. */
+  public Double iso;
+  /** Slice projection: offset of the slice plane from the centre along the view direction, world units. */
+  public double slice;
+  /** {@code buffer} (filtering in the kernel, exact) or {@code image} (3D image and the device's sampler). */
+  public String sampler = "buffer";
+  /** {@code raycast} (samples on each ray's lattice) or {@code planecut} (samples on view-aligned planes). */
+  public String algorithm = "raycast";
+  /** DVR: a ray segment stops once its accumulated opacity reaches this (1 disables early termination). */
+  public double ertThreshold = 0.999;
+  /** DVR: null means {@link TransferFunction#defaultRamp()}. */
+  public TransferFunction transferFunction;
+  /** DVR: background colour the image is composited over. */
+  public double[] background = {0, 0, 0};
+  /** DVR: value range [lo, hi] a normalized transfer function spans; null is the volume's value range. */
+  public double[] window;
+  /** Flythrough: cameras at key frames, interpolated linearly in between (eye, center, up). */
+  public java.util.List<Keyframe> keyframes;
+  /** A sweep of one parameter over the frames, from {@code from} at frame 0 to {@code to} at the last. */
+  public Sweep sweep;
+
+  /** One key camera of a flythrough. */
+  @JsonInclude(JsonInclude.Include.NON_NULL)
+  public static final class Keyframe {
+    public int frame;
+    public double[] eye;
+    public double[] center;
+    public double[] up;
+  }
+
+  /** A parameter swept linearly over the frames: {@code iso}, {@code slice} or {@code window} ([lo, hi]). */
+  @JsonInclude(JsonInclude.Include.NON_NULL)
+  public static final class Sweep {
+    public String parameter;
+    public double[] from;
+    public double[] to;
+  }
+
+  /** Files written per frame, any of {@code png}, {@code pfm}, {@code depth} (isosurfaces only); nothing else is computed. */
+  public java.util.List<String> outputs = new java.util.ArrayList<>(java.util.List.of("png", "pfm", "depth"));
+
+  /** PNG bits per channel: 8 or 16. */
+  public int pngBits = 8;
+  /** PNG with an alpha channel (DVR opacity, or coverage), DVR colour not composited over the background. */
+  public boolean transparent;
+
+  /** Checks every field (messages name the field) and makes the immutable scene. */
+  public Scene build() {
+    return new Scene(this);
+  }
+
+  /** A deep copy, field by field (nulls included). */
+  public SceneSpec copy() {
+    SceneSpec c = new SceneSpec();
+    c.volume = volume;
+    c.projection = projection;
+    c.interpolation = interpolation;
+    c.step = step;
+    c.width = width;
+    c.height = height;
+    c.view = view;
+    c.frames = frames;
+    c.orbit = orbit;
+    c.zoom = zoom;
+    c.scale = scale;
+    c.camera = camera;
+    c.fov = fov;
+    c.eye = clone(eye);
+    c.center = clone(center);
+    c.up = clone(up);
+    c.near = near;
+    c.far = far;
+    c.iso = iso;
+    c.slice = slice;
+    c.sampler = sampler;
+    c.algorithm = algorithm;
+    c.ertThreshold = ertThreshold;
+    c.transferFunction = transferFunction == null ? null : transferFunction.copy();
+    c.background = clone(background);
+    c.window = clone(window);
+    if (keyframes != null) {
+      c.keyframes = new java.util.ArrayList<>();
+      for (Keyframe k : keyframes) {
+        if (k == null) {
+          c.keyframes.add(null);
+          continue;
+        }
+        Keyframe d = new Keyframe();
+        d.frame = k.frame;
+        d.eye = clone(k.eye);
+        d.center = clone(k.center);
+        d.up = clone(k.up);
+        c.keyframes.add(d);
+      }
+    }
+    if (sweep != null) {
+      c.sweep = new Sweep();
+      c.sweep.parameter = sweep.parameter;
+      c.sweep.from = clone(sweep.from);
+      c.sweep.to = clone(sweep.to);
+    }
+    c.outputs = outputs == null ? null : new java.util.ArrayList<>(outputs);
+    c.pngBits = pngBits;
+    c.transparent = transparent;
+    return c;
+  }
+
+  private static double[] clone(double[] a) {
+    return a == null ? null : a.clone();
+  }
+
+  public String toJson() {
+    try {
+      return JSON.writeValueAsString(this);
+    } catch (IOException e) {
+      throw new IllegalStateException("scene cannot be serialised", e);
+    }
+  }
+
+  public static SceneSpec fromJson(String json) throws IOException {
+    return JSON.readValue(json, SceneSpec.class);
+  }
+
+  /**
+   * Reads a scene file: the fields of this class as JSON (unknown fields rejected, so a typo is
+   * reported rather than ignored); a value of the wrong type fails naming the file and the field.
+   * The values themselves are checked by {@link #build} (see {@link Scene#read}).
+   */
+  public static SceneSpec read(java.io.InputStream in, String name) throws IOException {
+    SceneSpec s;
+    try {
+      s = JSON.readerFor(SceneSpec.class).with(com.fasterxml.jackson.databind.DeserializationFeature.FAIL_ON_UNKNOWN_PROPERTIES)
+          .readValue(in);
+    } catch (com.fasterxml.jackson.databind.exc.UnrecognizedPropertyException e) {
+      throw new IllegalArgumentException(name + ": unknown scene field '" + e.getPropertyName() + "' (known: "
+          + e.getKnownPropertyIds() + ")", e);
+    } catch (com.fasterxml.jackson.databind.JsonMappingException e) {
+      StringBuilder path = new StringBuilder();
+      for (com.fasterxml.jackson.databind.JsonMappingException.Reference r : e.getPath()) {
+        if (r.getFieldName() != null) {
+          path.append(path.length() == 0 ? "" : ".").append(r.getFieldName());
+        } else if (r.getIndex() >= 0) {
+          path.append('[').append(r.getIndex()).append(']');
+        }
+      }
+      String field = path.length() == 0 ? "" : " in field '" + path + "'";
+      throw new IllegalArgumentException(name + ": bad value" + field + ": " + e.getOriginalMessage(), e);
+    } catch (com.fasterxml.jackson.core.JacksonException e) {
+      throw new IOException(name + ": not a scene file: " + e.getOriginalMessage(), e);
+    }
+    if (s == null) {
+      throw new IllegalArgumentException(name + ": not a scene file: it holds null, expected a JSON object");
+    }
+    return s;
+  }
+}

@@ -1,0 +1,142 @@
+package org.volmr.local;
+
+import static org.junit.jupiter.api.Assertions.assertArrayEquals;
+import static org.junit.jupiter.api.Assertions.assertEquals;
+import static org.junit.jupiter.api.Assertions.assertThrows;
+import static org.junit.jupiter.api.Assertions.assertTrue;
+
+import java.io.RandomAccessFile;
+import java.nio.file.Files;
+import java.nio.file.Path;
+import org.apache.hadoop.conf.Configuration;
+import org.junit.jupiter.api.BeforeAll;
+import org.junit.jupiter.api.Test;
+import org.junit.jupiter.api.io.TempDir;
+import org.volmr.render.RenderKeys;
+import org.volmr.render.RenderPlan;
+import org.volmr.scene.Scene;
+import org.volmr.scene.SceneSpec;
+import org.volmr.store.StoreKeys;
+import org.volmr.store.VolumeStore;
+import org.volmr.testutil.ClAssume;
+import org.volmr.testutil.CliRunner;
+import org.volmr.volume.BrickInfo;
+import org.volmr.volume.DType;
+import org.volmr.volume.VolumeFormatException;
+import org.volmr.volume.VolumeMeta;
+
+/**
+ * The local driver runs the job's pipeline: the plan's culling (it reads exactly the bricks the
+ * job reads, and the image does not change), CRC32C-checked reads through the store's one brick
+ * reader, and a requantised view that renders exactly what a requantising import renders.
+ */
+class LocalRendererTest {
+  @TempDir
+  static Path tmp;
+
+  static Configuration conf;
+  static Path nrrd;
+  static org.apache.hadoop.fs.Path vol;
+  static VolumeMeta meta;
+
+  @BeforeAll
+  static void volume() throws Exception {
+    ClAssume.openClAvailable();
+    conf = CliRunner.localConf(tmp);
+    nrrd = tmp.resolve("ml.nrrd");
+    CliRunner.run(conf, "generate", "--shape", "marschner-lobb", "--dims", "33,30,28", "--dtype", "float32", "--out",
+        nrrd.toString()).ok();
+    CliRunner.run(conf, "import", nrrd.toString(), "--brick", "8", "--ghost", "2", "--out", tmp.resolve("vol").toString()).ok();
+    vol = new org.apache.hadoop.fs.Path(tmp.resolve("vol").toUri());
+    meta = VolumeStore.readMeta(conf, vol);
+  }
+
+  static Scene zoomedIso() {
+    SceneSpec s = new SceneSpec();
+    s.projection = "iso";
+    s.iso = 0.75;
+    s.view = "30,20";
+    s.zoom = 2.5;
+    s.width = 40;
+    s.height = 36;
+    return s.build();
+  }
+
+  @Test
+  void readsOnlyThePlansBricksAndCullingLeavesTheImageAsItWas() throws Exception {
+    Scene s = zoomedIso();
+    LocalRenderer.Frame culled = new LocalRenderer(conf, vol).renderFrame(s, 0, 16);
+    int planned = new RenderPlan(s, meta, true).bricks(0).size();
+    assertEquals(planned, culled.bricksRead, "the plan's bricks and no others");
+    assertTrue(planned < meta.bricks.size(), "zoom and the iso value cull some of the " + meta.bricks.size() + " bricks");
+    Configuration all = new Configuration(conf);
+    all.setBoolean(RenderKeys.CULL.key(), false);
+    LocalRenderer.Frame full = new LocalRenderer(all, vol).renderFrame(s, 0, 16);
+    assertEquals(meta.bricks.size(), full.bricksRead);
+    assertArrayEquals(full.raw, culled.raw, "culling never changes the image");
+    assertTrue(org.volmr.testutil.Images.spread(full.raw) > 0, "the surface is in view");
+  }
+
+  @Test
+  void aCorruptBrickFailsNamingItUnlessChecksAreOff() throws Exception {
+    Path copy = tmp.resolve("corrupt");
+    CliRunner.run(conf, "import", nrrd.toString(), "--brick", "8", "--ghost", "2", "--out", copy.toString()).ok();
+    org.apache.hadoop.fs.Path dir = new org.apache.hadoop.fs.Path(copy.toUri());
+    // flip one voxel byte in the middle of the record of a brick every view needs (the centre brick)
+    int[] c = meta.grid().counts();
+    int centre = meta.grid().index(c[0] / 2, c[1] / 2, c[2] / 2);
+    BrickInfo b = meta.bricks.get(centre);
+    Path bricks = copy.resolve(meta.bricksFile);
+    try (RandomAccessFile f = new RandomAccessFile(bricks.toFile(), "rw")) {
+      long at = b.offset + b.length / 2;
+      f.seek(at);
+      int v = f.read();
+      f.seek(at);
+      f.write(v ^ 0x40);
+    }
+    // Hadoop's own .crc side file would report the flip first, with no brick named
+    Files.deleteIfExists(copy.resolve("." + meta.bricksFile + ".crc"));
+    SceneSpec s = new SceneSpec();
+    s.view = "+z";
+    VolumeFormatException e = assertThrows(VolumeFormatException.class,
+        () -> new LocalRenderer(conf, dir).renderFrame(s.build(), 0, 16));
+    assertTrue(e.getMessage().contains("brick " + centre) && e.getMessage().contains("CRC32C")
+        && e.getMessage().contains(meta.bricksFile), e.getMessage());
+    Configuration unchecked = new Configuration(conf);
+    unchecked.setBoolean(StoreKeys.VERIFY_CHECKSUMS.key(), false);
+    assertEquals(new RenderPlan(s.build(), meta, true).bricks(0).size(),
+        new LocalRenderer(unchecked, dir).renderFrame(s.build(), 0, 16).bricksRead, "with checks off the render goes on");
+  }
+
+  /** The trade-off precision knob and import --requantize share one rule: the same bytes on screen. */
+  @Test
+  void requantisedViewRendersWhatARequantisingImportRenders() throws Exception {
+    for (String type : new String[] {"uint8", "uint16"}) {
+      Path q = tmp.resolve("q-" + type);
+      CliRunner.run(conf, "import", nrrd.toString(), "--brick", "8", "--ghost", "2", "--requantize", type, "--out",
+          q.toString()).ok();
+      LocalRenderer imported = new LocalRenderer(conf, new org.apache.hadoop.fs.Path(q.toUri()));
+      LocalRenderer view = new LocalRenderer(conf, vol).requantized(DType.parse(type));
+      assertEquals(imported.meta().valueScale, view.meta().valueScale, type + " scale");
+      assertEquals(imported.meta().valueOffset, view.meta().valueOffset, type + " offset");
+      for (BrickInfo b : imported.meta().bricks) {
+        BrickInfo v = view.meta().bricks.get(b.index);
+        assertEquals(b.min, v.min, type + " brick " + b.index + " min");
+        assertEquals(b.max, v.max, type + " brick " + b.index + " max");
+      }
+      for (String p : new String[] {"mip", "dvr", "iso"}) {
+        SceneSpec s = new SceneSpec();
+        s.projection = p;
+        s.view = "35,25";
+        s.width = 30;
+        s.height = 30;
+        if ("iso".equals(p)) {
+          s.iso = 0.5;
+        }
+        float[] a = imported.renderFrame(s.build(), 0, 16).raw;
+        float[] b = view.renderFrame(s.build(), 0, 16).raw;
+        assertArrayEquals(a, b, type + " " + p + ": the requantised view equals the requantised import");
+      }
+    }
+  }
+}
