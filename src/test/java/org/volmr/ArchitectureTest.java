@@ -19,7 +19,7 @@ import org.junit.jupiter.api.Test;
  * <pre>
  * config <- volume <- scene <- render <- cl
  *                  store (volume, Hadoop)      image (render)
- *        mapreduce, local (render, cl, store, image) <- tradeoff (local) <- cli
+ *        mapreduce, local (render, cl, store, image) <- tradeoff (local), bench (local, mapreduce) <- cli
  * </pre>
  */
 class ArchitectureTest {
@@ -30,7 +30,7 @@ class ArchitectureTest {
     classes = new ClassFileImporter().withImportOption(ImportOption.Predefined.DO_NOT_INCLUDE_TESTS).importPackages("org.volmr");
     // the rules below mean something only if the packages hold classes
     for (String p : new String[] {"config", "volume", "scene", "render", "cl", "store", "image", "mapreduce", "local",
-        "tradeoff", "cli"}) {
+        "tradeoff", "bench", "cli"}) {
       assertTrue(classes.stream().anyMatch(c -> c.getPackageName().equals("org.volmr." + p)), "no classes in org.volmr." + p);
     }
   }
@@ -75,16 +75,19 @@ class ArchitectureTest {
         .layer("mapreduce").definedBy("org.volmr.mapreduce..")
         .layer("local").definedBy("org.volmr.local..")
         .layer("tradeoff").definedBy("org.volmr.tradeoff..")
+        .layer("bench").definedBy("org.volmr.bench..")
         .layer("cli").definedBy("org.volmr.cli..")
         .whereLayer("cli").mayNotBeAccessedByAnyLayer()
         .whereLayer("tradeoff").mayOnlyBeAccessedByLayers("cli")
-        .whereLayer("mapreduce").mayOnlyBeAccessedByLayers("cli")
-        .whereLayer("local").mayOnlyBeAccessedByLayers("tradeoff", "cli")
-        .whereLayer("image").mayOnlyBeAccessedByLayers("mapreduce", "local", "tradeoff", "cli")
-        .whereLayer("store").mayOnlyBeAccessedByLayers("mapreduce", "local", "tradeoff", "cli")
-        .whereLayer("cl").mayOnlyBeAccessedByLayers("mapreduce", "local", "tradeoff", "cli")
-        .whereLayer("render").mayOnlyBeAccessedByLayers("cl", "image", "mapreduce", "local", "tradeoff", "cli")
-        .whereLayer("scene").mayOnlyBeAccessedByLayers("render", "cl", "image", "mapreduce", "local", "tradeoff", "cli")
+        .whereLayer("bench").mayOnlyBeAccessedByLayers("cli")
+        .whereLayer("mapreduce").mayOnlyBeAccessedByLayers("bench", "cli")
+        .whereLayer("local").mayOnlyBeAccessedByLayers("tradeoff", "bench", "cli")
+        .whereLayer("image").mayOnlyBeAccessedByLayers("mapreduce", "local", "tradeoff", "bench", "cli")
+        .whereLayer("store").mayOnlyBeAccessedByLayers("mapreduce", "local", "tradeoff", "bench", "cli")
+        .whereLayer("cl").mayOnlyBeAccessedByLayers("mapreduce", "local", "tradeoff", "bench", "cli")
+        .whereLayer("render").mayOnlyBeAccessedByLayers("cl", "image", "mapreduce", "local", "tradeoff", "bench", "cli")
+        .whereLayer("scene").mayOnlyBeAccessedByLayers("render", "cl", "image", "mapreduce", "local", "tradeoff", "bench",
+            "cli")
         .check(classes);
   }
 }

@@ -16,7 +16,7 @@ import picocli.CommandLine.Command;
 @Command(name = "volmr", mixinStandardHelpOptions = true, version = "VolMR 0.1.0",
     description = "Volume rendering as a Hadoop MapReduce job with OpenCL kernels.",
     subcommands = {GenerateCommand.class, ImportCommand.class, RenderCommand.class, ReferenceCommand.class,
-        TradeoffCommand.class,
+        TradeoffCommand.class, BenchCommand.class,
         CommandLine.HelpCommand.class})
 public final class VolmrTool extends Configured implements Tool {
   public static final int EXIT_FAILURE = 1;

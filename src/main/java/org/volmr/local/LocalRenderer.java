@@ -14,6 +14,7 @@ import org.volmr.render.Compositing;
 import org.volmr.render.Fragment;
 import org.volmr.render.RenderKeys;
 import org.volmr.render.RenderPlan;
+import org.volmr.render.StageTimes;
 import org.volmr.render.TileCompositor;
 import org.volmr.render.TileGrid;
 import org.volmr.scene.Projection;
@@ -59,14 +60,21 @@ public final class LocalRenderer {
     public final long latticeSamples;
     /** Bricks read for this frame (the plan's, after culling). */
     public final int bricksRead;
+    /** Fragments the bricks contributed. */
+    public final int fragments;
+    /** Time per stage: read, convert, upload, ray set-up, kernel, fragment cut, composite (the shuffle's sort counts as composite). */
+    public final StageTimes times;
 
-    Frame(float[] raw, int width, int height, long samplesTaken, long latticeSamples, int bricksRead) {
+    Frame(float[] raw, int width, int height, long samplesTaken, long latticeSamples, int bricksRead, int fragments,
+        StageTimes times) {
       this.raw = raw;
       this.width = width;
       this.height = height;
       this.samplesTaken = samplesTaken;
       this.latticeSamples = latticeSamples;
       this.bricksRead = bricksRead;
+      this.fragments = fragments;
+      this.times = times;
     }
   }
 
@@ -126,18 +134,26 @@ public final class LocalRenderer {
     List<Keyed> frags = new ArrayList<>();
     long taken;
     long lattice;
+    StageTimes times;
+    long readNanos = 0;
     try (BrickRenderer renderer = new BrickRenderer(kernels, scene, meta, tileSize);
         BrickReader reader = held == null ? new BrickReader(conf, dir, meta) : null) {
       for (BrickInfo b : bricks) {
-        renderer.loadBrick(held == null ? reader.read(b.index) : held.get(b.index));
+        long r0 = System.nanoTime();
+        Brick brick = held == null ? reader.read(b.index) : held.get(b.index);
+        readNanos += System.nanoTime() - r0;
+        renderer.loadBrick(brick);
         renderer.render(plan.geometry(frame), frame, b, (f, tile, rank, v) -> frags.add(new Keyed(tile, rank, v.copy())));
       }
       taken = renderer.samplesTaken();
       lattice = renderer.latticeSamples();
+      times = renderer.times().copy();
     } catch (InterruptedException e) {
       Thread.currentThread().interrupt();
       throw new IOException("interrupted while rendering frame " + frame, e);
     }
+    times.add(StageTimes.Stage.READ, readNanos);
+    long c0 = System.nanoTime();
     // the shuffle's order: by tile, then depth rank (a stable sort keeps bricks in index order within a rank)
     frags.sort((a, b) -> a.tile != b.tile ? Integer.compare(a.tile, b.tile) : Integer.compare(a.rank, b.rank));
     Projection p = scene.projectionMode();
@@ -160,7 +176,8 @@ public final class LocalRenderer {
       comp.finish(tileOut);
       grid.place(tileOut, raw, ch);
     }
-    return new Frame(raw, size[0], size[1], taken, lattice, bricks.size());
+    times.add(StageTimes.Stage.COMPOSITE, System.nanoTime() - c0);
+    return new Frame(raw, size[0], size[1], taken, lattice, bricks.size(), frags.size(), times);
   }
 
   /** Raw composited image of one frame (see {@link Compositing}) at the rendered size. */

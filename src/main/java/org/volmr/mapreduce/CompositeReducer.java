@@ -20,6 +20,7 @@ public final class CompositeReducer extends Reducer<SubImageKey, FragmentWritabl
   private TileGrid grid;
   private final SubImageKey outKey = new SubImageKey();
   private final FragmentWritable out = new FragmentWritable();
+  private long compositeNanos;
 
   @Override
   protected void setup(Context context) {
@@ -50,17 +51,26 @@ public final class CompositeReducer extends Reducer<SubImageKey, FragmentWritabl
     }
     int rank = key.depthRank();
     int[] r = grid.rect(tile);
+    long t0 = System.nanoTime();
     compositor.begin(r[0], r[1], r[2], r[3]);
     for (FragmentWritable v : values) {
       compositor.add(v.get());
     }
     compositor.finish(out.get());
+    compositeNanos += System.nanoTime() - t0;
     // keep the group's first rank: as the combiner, a group is one full key (average and sum
     // fragments of different bricks keep their own ranks, so the reducer adds them in rank order)
     outKey.set(frame, tile, rank);
     context.write(outKey, out);
     if (context.getTaskAttemptID().getTaskType() == org.apache.hadoop.mapreduce.TaskType.REDUCE) {
       context.getCounter(RenderCounters.TILES_COMPOSITED).increment(1);
+    }
+  }
+
+  @Override
+  protected void cleanup(Context context) {
+    if (context.getTaskAttemptID().getTaskType() == org.apache.hadoop.mapreduce.TaskType.REDUCE) {
+      context.getCounter(RenderCounters.MS_COMPOSITE).increment(compositeNanos / 1_000_000);
     }
   }
 }

@@ -19,5 +19,19 @@ public enum RenderCounters {
   /** Serialised bytes of those fragments (before any combiner). */
   FRAGMENT_BYTES,
   /** Finished tiles written by reducers. */
-  TILES_COMPOSITED
+  TILES_COMPOSITED,
+  /** Milliseconds, summed over tasks, spent reading and checking bricks (record readers). */
+  MS_READ,
+  /** Milliseconds converting stored voxels to float values (mappers). */
+  MS_CONVERT,
+  /** Milliseconds uploading bricks to the device (mappers). */
+  MS_UPLOAD,
+  /** Milliseconds computing rays' brick-local starts and sample counts on the host (mappers). */
+  MS_RAY_SETUP,
+  /** Milliseconds in the OpenCL kernel, launch and read-back included (mappers). */
+  MS_KERNEL,
+  /** Milliseconds cutting kernel output into tile fragments (mappers). */
+  MS_FRAGMENT_CUT,
+  /** Milliseconds compositing fragments into tiles (reducers). */
+  MS_COMPOSITE
 }

@@ -16,6 +16,7 @@ import org.volmr.image.FrameWriter;
 import org.volmr.render.Compositing;
 import org.volmr.render.Fragment;
 import org.volmr.render.RenderKeys;
+import org.volmr.render.StageTimes;
 import org.volmr.render.TileGrid;
 import org.volmr.scene.Projection;
 import org.volmr.scene.Scene;
@@ -117,6 +118,12 @@ public final class RenderJob {
    */
   public static Job run(Configuration conf, Path volumeDir, Scene scene, Path outDir, int reducers)
       throws IOException, InterruptedException {
+    return run(conf, volumeDir, scene, outDir, reducers, null);
+  }
+
+  /** As {@link #run(Configuration, Path, Scene, Path, int)}, adding the time spent writing frames to {@code times} (when given). */
+  public static Job run(Configuration conf, Path volumeDir, Scene scene, Path outDir, int reducers, StageTimes times)
+      throws IOException, InterruptedException {
     VolumeMeta meta = VolumeStore.readMeta(conf, volumeDir);
     scene.requireServable(meta);
     FileSystem fs = outDir.getFileSystem(conf);
@@ -134,7 +141,11 @@ public final class RenderJob {
       if (!ok) {
         throw new RenderFailedException(failureMessage(job));
       }
+      long w0 = System.nanoTime();
       assemble(job.getConfiguration(), meta, scene, outDir);
+      if (times != null) {
+        times.add(StageTimes.Stage.WRITE, System.nanoTime() - w0);
+      }
       done = true;
       return job;
     } finally {

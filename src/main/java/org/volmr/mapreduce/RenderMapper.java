@@ -6,6 +6,7 @@ import org.apache.hadoop.mapreduce.Mapper;
 import org.volmr.cl.ClKernels;
 import org.volmr.render.BrickRenderer;
 import org.volmr.render.RenderKeys;
+import org.volmr.render.StageTimes;
 import org.volmr.scene.Scene;
 import org.volmr.store.VolumeStore;
 import org.volmr.volume.Brick;
@@ -64,6 +65,12 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
       context.getCounter(RenderCounters.SAMPLES_TAKEN).increment(renderer.samplesTaken());
       context.getCounter(RenderCounters.FRAGMENTS).increment(renderer.fragments());
       context.getCounter(RenderCounters.FRAGMENT_BYTES).increment(fragmentBytes);
+      StageTimes t = renderer.times();
+      context.getCounter(RenderCounters.MS_CONVERT).increment(t.nanos(StageTimes.Stage.CONVERT) / 1_000_000);
+      context.getCounter(RenderCounters.MS_UPLOAD).increment(t.nanos(StageTimes.Stage.UPLOAD) / 1_000_000);
+      context.getCounter(RenderCounters.MS_RAY_SETUP).increment(t.nanos(StageTimes.Stage.RAY_SETUP) / 1_000_000);
+      context.getCounter(RenderCounters.MS_KERNEL).increment(t.nanos(StageTimes.Stage.KERNEL) / 1_000_000);
+      context.getCounter(RenderCounters.MS_FRAGMENT_CUT).increment(t.nanos(StageTimes.Stage.FRAGMENT_CUT) / 1_000_000);
     } finally {
       renderer.close();
       renderer = null;

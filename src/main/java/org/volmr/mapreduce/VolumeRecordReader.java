@@ -33,6 +33,7 @@ public final class VolumeRecordReader extends RecordReader<SubVolumeKey, Brick> 
   private final Brick value = new Brick();
   private int brickPos = -1;
   private int frame;
+  private long readNanos;
 
   @Override
   public void initialize(InputSplit split, TaskAttemptContext ctx) throws IOException {
@@ -69,7 +70,9 @@ public final class VolumeRecordReader extends RecordReader<SubVolumeKey, Brick> 
           frame = frames - 1;
           continue;
         }
+        long r0 = System.nanoTime();
         reader.read(b.index);
+        readNanos += System.nanoTime() - r0;
         context.getCounter(RenderCounters.BRICKS_READ).increment(1);
       }
       b = meta.bricks.get(bricks[brickPos]);
@@ -105,6 +108,10 @@ public final class VolumeRecordReader extends RecordReader<SubVolumeKey, Brick> 
 
   @Override
   public void close() throws IOException {
+    if (context != null) {
+      context.getCounter(RenderCounters.MS_READ).increment(readNanos / 1_000_000);
+      readNanos = 0;
+    }
     if (reader != null) {
       reader.close();
       reader = null;

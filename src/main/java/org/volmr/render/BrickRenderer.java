@@ -43,6 +43,7 @@ public final class BrickRenderer implements AutoCloseable {
   private long latticeSamples;
   private long samplesTaken;
   private long fragments;
+  private final StageTimes times = new StageTimes();
   private long bricksLoaded;
 
   /** A renderer of {@code scene} over {@code meta}'s bricks, cutting fragments on tiles of {@code tileSize}. */
@@ -87,9 +88,13 @@ public final class BrickRenderer implements AutoCloseable {
     if (voxels.length < n) {
       voxels = new float[n];
     }
+    long t0 = System.nanoTime();
     value.toFloats(voxels);
     meta.toValues(voxels, n);
+    long t1 = System.nanoTime();
     renderer.load(voxels, value.dims());
+    times.add(StageTimes.Stage.CONVERT, t1 - t0);
+    times.add(StageTimes.Stage.UPLOAD, System.nanoTime() - t1);
     loadedBrick = value.index();
     bricksLoaded++;
   }
@@ -113,7 +118,9 @@ public final class BrickRenderer implements AutoCloseable {
       }
       parametersFrame = frame;
     }
+    long t0 = System.nanoTime();
     rays.compute(g, b);
+    times.add(StageTimes.Stage.RAY_SETUP, System.nanoTime() - t0);
     latticeSamples += rays.samples();
     if (rays.samples() == 0) {
       return;
@@ -124,7 +131,11 @@ public final class BrickRenderer implements AutoCloseable {
       out = new float[n * ch];
       taken = new int[n];
     }
+    long k0 = System.nanoTime();
     renderer.render(rays, out, taken);
+    long k1 = System.nanoTime();
+    times.add(StageTimes.Stage.KERNEL, k1 - k0);
+    long sinkNanos = 0;
     if (projection == Projection.ISO) {
       // fractional sample index -> depth along the view direction from the eye
       for (int i = 0; i < n; i++) {
@@ -172,10 +183,19 @@ public final class BrickRenderer implements AutoCloseable {
         }
         if (any) {
           fragments++;
+          long s0 = System.nanoTime();
           sink.fragment(frame, ty * tiles.tilesX() + tx, rank, fragment);
+          sinkNanos += System.nanoTime() - s0;
         }
       }
     }
+    // the fragment cut: depth conversion, ranks and copying into tiles, without the sink's own time
+    times.add(StageTimes.Stage.FRAGMENT_CUT, System.nanoTime() - k1 - sinkNanos);
+  }
+
+  /** Time spent so far per stage (convert, upload, ray set-up, kernel, fragment cut). */
+  public StageTimes times() {
+    return times;
   }
 
   private FrameGeometry geometry(int frame) {

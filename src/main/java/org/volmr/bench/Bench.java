@@ -1,0 +1,446 @@
+package org.volmr.bench;
+
+import com.fasterxml.jackson.databind.JsonNode;
+import com.fasterxml.jackson.databind.ObjectMapper;
+import java.io.IOException;
+import java.io.OutputStream;
+import java.io.PrintStream;
+import java.nio.ByteBuffer;
+import java.nio.ByteOrder;
+import java.nio.charset.StandardCharsets;
+import java.nio.file.Files;
+import java.util.ArrayList;
+import java.util.Arrays;
+import java.util.LinkedHashMap;
+import java.util.List;
+import java.util.Locale;
+import java.util.Map;
+import java.util.concurrent.TimeUnit;
+import org.apache.commons.csv.CSVFormat;
+import org.apache.commons.csv.CSVPrinter;
+import org.apache.hadoop.conf.Configuration;
+import org.apache.hadoop.fs.FileSystem;
+import org.apache.hadoop.fs.Path;
+import org.apache.hadoop.mapreduce.Counters;
+import org.apache.hadoop.mapreduce.Job;
+import org.apache.hadoop.mapreduce.TaskCounter;
+import org.volmr.local.LocalRenderer;
+import org.volmr.mapreduce.RenderCounters;
+import org.volmr.mapreduce.RenderJob;
+import org.volmr.render.RenderKeys;
+import org.volmr.render.StageTimes;
+import org.volmr.render.StageTimes.Stage;
+import org.volmr.scene.Scene;
+import org.volmr.scene.SceneSpec;
+import org.volmr.scene.TransferFunction;
+import org.volmr.store.BrickImporter;
+import org.volmr.store.VolumeStore;
+import org.volmr.volume.DType;
+import org.volmr.volume.Volume;
+import org.volmr.volume.VolumeGenerator;
+import org.volmr.volume.VolumeMeta;
+import org.volmr.volume.VolumeSource;
+import org.volmr.volume.VolumeSources;
+
+/**
+ * VolMR beside VTK on the same volumes, camera, image size, step and transfer function: VolMR's
+ * in-process path ({@link LocalRenderer}), VolMR's whole job ({@link RenderJob} on the
+ * configured runner) and, when a Python with VTK is given, VTK's CPU ray caster
+ * ({@code vtkFixedPointVolumeRayCastMapper}, through {@code scripts/vtk_bench.py}), interleaved
+ * round by round so that drift on a shared machine hits all three alike. Each case is a volume
+ * (generated noise or Marschner-Lobb, or a file such as the mricron-data brain) rendered as MIP
+ * or DVR over an orbit of frames; the first frame is timed apart (it builds tables and kernels),
+ * the rest give median, min and max per frame, samples per second and, for VolMR, the time per
+ * stage. Results: {@code bench.csv} (one row per case, runner and round) and {@code bench.md}.
+ */
+public final class Bench {
+  private static final ObjectMapper JSON = new ObjectMapper();
+
+  /** What to run. */
+  public static final class Options {
+    public List<String> volumes = List.of("noise", "marschner-lobb");
+    public List<Integer> sizes = List.of(256);
+    public List<String> modes = List.of("mip", "dvr");
+    public List<String> runners = List.of("local", "job", "vtk");
+    public int frames = 36;
+    public int imageSize = 512;
+    public double step = 1;
+    public int rounds = 3;
+    public int brick = 64;
+    public int reducers = 1;
+    /** Python with vtk and numpy, or null to leave VTK out. */
+    public String vtkPython;
+    /** scripts/vtk_bench.py. */
+    public String vtkScript;
+    public String commit = "unknown";
+  }
+
+  /** One runner's timing of one case in one round. */
+  public static final class Row {
+    String volume;
+    String dims;
+    String mode;
+    String runner;
+    int round;
+    int frames;
+    double firstFrame;
+    double[] perFrame;
+    long samples;
+    double[] stages = new double[Stage.values().length];
+    long shuffleBytes = -1;
+    String note = "";
+
+    double median() {
+      double[] s = perFrame.clone();
+      Arrays.sort(s);
+      int n = s.length;
+      return n == 0 ? Double.NaN : n % 2 == 1 ? s[n / 2] : 0.5 * (s[n / 2 - 1] + s[n / 2]);
+    }
+
+    double min() {
+      return Arrays.stream(perFrame).min().orElse(Double.NaN);
+    }
+
+    double max() {
+      return Arrays.stream(perFrame).max().orElse(Double.NaN);
+    }
+
+    /** Seconds for all frames: the first plus the rest. */
+    double total() {
+      return firstFrame + Arrays.stream(perFrame).sum();
+    }
+  }
+
+  private final Configuration conf;
+  private final Options o;
+  private final java.nio.file.Path work;
+  private final PrintStream log;
+
+  public Bench(Configuration conf, Options o, java.nio.file.Path work, PrintStream log) {
+    this.conf = conf;
+    this.o = o;
+    this.work = work;
+    this.log = log;
+  }
+
+  /** A prepared case: the bricked volume, its raw float32 copy for VTK, the scene. */
+  private static final class Case {
+    String volume;
+    Path dir;
+    VolumeMeta meta;
+    java.nio.file.Path raw;
+    java.nio.file.Path tf;
+    Scene scene;
+    String mode;
+  }
+
+  /** Runs every case, round by round, and writes bench.csv and bench.md into {@code out}. */
+  public List<Row> run(java.nio.file.Path out) throws Exception {
+    Files.createDirectories(work);
+    List<Case> cases = new ArrayList<>();
+    for (String v : o.volumes) {
+      for (int size : volumeSizes(v)) {
+        Case base = prepare(v, size);
+        for (String mode : o.modes) {
+          Case c = new Case();
+          c.volume = base.volume;
+          c.dir = base.dir;
+          c.meta = base.meta;
+          c.raw = base.raw;
+          c.mode = mode;
+          c.tf = work.resolve(base.volume + "-tf.json");
+          TransferFunction tf = benchTransferFunction(c.meta);
+          Files.writeString(c.tf, JSON.writeValueAsString(tf));
+          c.scene = scene(mode, tf);
+          cases.add(c);
+        }
+      }
+    }
+    List<Row> rows = new ArrayList<>();
+    for (int r = 0; r < o.rounds; r++) {
+      for (Case c : cases) {
+        for (String runner : o.runners) {
+          Row row = switch (runner) {
+            case "local" -> local(c);
+            case "job" -> job(c, r);
+            case "vtk" -> vtk(c);
+            default -> throw new IllegalArgumentException("unknown runner '" + runner + "': expected local, job or vtk");
+          };
+          if (row == null) {
+            continue;
+          }
+          row.round = r;
+          rows.add(row);
+          log.printf(Locale.ROOT, "bench: round %d %s %s %s: first %.3f s, median %.3f s/frame%s%n", r, row.volume, row.mode,
+              row.runner, row.firstFrame, row.median(), row.note.isEmpty() ? "" : " (" + row.note + ")");
+        }
+      }
+    }
+    Files.createDirectories(out);
+    writeCsv(rows, out.resolve("bench.csv"));
+    Files.writeString(out.resolve("bench.md"), BenchReport.markdown(rows, o, machine()), StandardCharsets.UTF_8);
+    return rows;
+  }
+
+  private List<Integer> volumeSizes(String v) {
+    return v.endsWith(".nii.gz") || v.endsWith(".nii") || v.endsWith(".nrrd") || v.equals("brain") ? List.of(0) : o.sizes;
+  }
+
+  /** The brain MRI of Debian's mricron-data, when {@code brain} is asked for. */
+  static final String BRAIN = "/usr/share/mricron/templates/ch2better.nii.gz";
+
+  private Case prepare(String v, int size) throws Exception {
+    Case c = new Case();
+    String source = v.equals("brain") ? BRAIN : v;
+    boolean file = size == 0;
+    c.volume = file ? new java.io.File(source).getName().replaceAll("\\.(nii\\.gz|nii|nrrd)$", "") : v + "-" + size;
+    java.nio.file.Path bricked = work.resolve(c.volume + "-b" + o.brick);
+    c.dir = new Path(bricked.toUri());
+    if (!Files.exists(bricked.resolve(VolumeMeta.META_FILE))) {
+      FileSystem.getLocal(conf).delete(c.dir, true);
+      VolumeSource src;
+      if (file) {
+        if (!Files.exists(java.nio.file.Path.of(source))) {
+          throw new IllegalArgumentException(source + ": volume file not found (brain needs Debian's mricron-data)");
+        }
+        src = VolumeSources.open(java.nio.file.Path.of(source), null, null, null);
+      } else {
+        src = VolumeGenerator.source(VolumeGenerator.Shape.parse(v), new int[] {size, size, size}, DType.FLOAT32, 1);
+      }
+      try (VolumeSource s = src) {
+        new BrickImporter(conf).importVolume(s, new int[] {o.brick, o.brick, o.brick}, 1, c.dir);
+      }
+    }
+    c.meta = VolumeStore.readMeta(conf, c.dir);
+    c.raw = work.resolve(c.volume + ".f32");
+    if (o.runners.contains("vtk") && o.vtkPython != null && !Files.exists(c.raw)) {
+      writeRaw(VolumeStore.readVolume(conf, c.dir, c.meta), c.raw);
+    }
+    return c;
+  }
+
+  private static void writeRaw(Volume v, java.nio.file.Path file) throws IOException {
+    java.nio.file.Path tmp = file.resolveSibling(file.getFileName() + ".tmp");
+    float[] d = v.data();
+    ByteBuffer b = ByteBuffer.allocate(1 << 20).order(ByteOrder.LITTLE_ENDIAN);
+    try (OutputStream out = Files.newOutputStream(tmp)) {
+      for (float f : d) {
+        if (!b.hasRemaining()) {
+          out.write(b.array(), 0, b.position());
+          b.clear();
+        }
+        b.putFloat(f);
+      }
+      out.write(b.array(), 0, b.position());
+    }
+    Files.move(tmp, file, java.nio.file.StandardCopyOption.REPLACE_EXISTING);
+  }
+
+  /**
+   * The DVR transfer function of the bench, in value units over the volume's range: transparent at
+   * the minimum, opacity rising to 0.1 at the maximum (per unit distance of one voxel), grey to
+   * white; colour and opacity share the points, as VTK's two functions are given the same points.
+   */
+  static TransferFunction benchTransferFunction(VolumeMeta meta) {
+    double lo = meta.valueRange[0];
+    double hi = meta.valueRange[1];
+    TransferFunction tf = new TransferFunction();
+    tf.space = "value";
+    tf.unitDistance = 1;
+    tf.points.add(new TransferFunction.Point(lo, 0, 0, 0, 0));
+    tf.points.add(new TransferFunction.Point(lo + 0.5 * (hi - lo), 0.8, 0.5, 0.3, 0.02));
+    tf.points.add(new TransferFunction.Point(hi, 1, 1, 1, 0.1));
+    return tf;
+  }
+
+  private Scene scene(String mode, TransferFunction tf) {
+    SceneSpec s = new SceneSpec();
+    s.projection = mode;
+    s.interpolation = "trilinear";
+    s.step = o.step;
+    s.view = "30,25";
+    s.frames = o.frames;
+    s.orbit = 360;
+    s.width = o.imageSize;
+    s.height = o.imageSize;
+    s.outputs = new ArrayList<>(List.of("png"));
+    if ("dvr".equals(mode)) {
+      s.transferFunction = tf;
+    }
+    return s.build();
+  }
+
+  private Row row(Case c, String runner) {
+    Row r = new Row();
+    r.volume = c.volume;
+    r.dims = c.meta.dims[0] + "x" + c.meta.dims[1] + "x" + c.meta.dims[2];
+    r.mode = c.mode;
+    r.runner = runner;
+    r.frames = o.frames;
+    return r;
+  }
+
+  private Row local(Case c) throws IOException {
+    Row r = row(c, "local");
+    LocalRenderer renderer = new LocalRenderer(conf, c.dir);
+    int tile = RenderKeys.tileSize(conf::get);
+    r.perFrame = new double[o.frames - 1];
+    StageTimes total = new StageTimes();
+    for (int f = 0; f < o.frames; f++) {
+      long t0 = System.nanoTime();
+      LocalRenderer.Frame fr = renderer.renderFrame(c.scene, f, tile);
+      double s = (System.nanoTime() - t0) * 1e-9;
+      if (f == 0) {
+        r.firstFrame = s;
+      } else {
+        r.perFrame[f - 1] = s;
+        total.addAll(fr.times);
+      }
+      r.samples += fr.samplesTaken;
+    }
+    for (Stage st : Stage.values()) {
+      r.stages[st.ordinal()] = total.seconds(st) / Math.max(1, o.frames - 1);
+    }
+    return r;
+  }
+
+  private Row job(Case c, int round) throws IOException, InterruptedException {
+    Row r = row(c, "job");
+    Path out = new Path(work.resolve("job-" + c.volume + "-" + c.mode + "-" + round).toUri());
+    FileSystem fs = out.getFileSystem(conf);
+    fs.delete(out, true);
+    StageTimes times = new StageTimes();
+    long t0 = System.nanoTime();
+    Job job = RenderJob.run(new Configuration(conf), c.dir, c.scene, out, o.reducers, times);
+    double total = (System.nanoTime() - t0) * 1e-9;
+    fs.delete(out, true);
+    // a job renders all frames at once: its per-frame time is the whole job's over the frames
+    r.firstFrame = Double.NaN;
+    r.perFrame = new double[] {total / o.frames};
+    Counters k = job.getCounters();
+    r.samples = k.findCounter(RenderCounters.SAMPLES_TAKEN).getValue();
+    r.shuffleBytes = k.findCounter(TaskCounter.REDUCE_SHUFFLE_BYTES).getValue();
+    double f = o.frames;
+    r.stages[Stage.READ.ordinal()] = k.findCounter(RenderCounters.MS_READ).getValue() / 1e3 / f;
+    r.stages[Stage.CONVERT.ordinal()] = k.findCounter(RenderCounters.MS_CONVERT).getValue() / 1e3 / f;
+    r.stages[Stage.UPLOAD.ordinal()] = k.findCounter(RenderCounters.MS_UPLOAD).getValue() / 1e3 / f;
+    r.stages[Stage.RAY_SETUP.ordinal()] = k.findCounter(RenderCounters.MS_RAY_SETUP).getValue() / 1e3 / f;
+    r.stages[Stage.KERNEL.ordinal()] = k.findCounter(RenderCounters.MS_KERNEL).getValue() / 1e3 / f;
+    r.stages[Stage.FRAGMENT_CUT.ordinal()] = k.findCounter(RenderCounters.MS_FRAGMENT_CUT).getValue() / 1e3 / f;
+    r.stages[Stage.COMPOSITE.ordinal()] = k.findCounter(RenderCounters.MS_COMPOSITE).getValue() / 1e3 / f;
+    r.stages[Stage.WRITE.ordinal()] = times.seconds(Stage.WRITE) / f;
+    // what the job spends outside the measured stages: start-up, scheduling, map-side sort, shuffle, merge
+    r.stages[Stage.SHUFFLE.ordinal()] = Math.max(0, total / f - Arrays.stream(r.stages).sum());
+    return r;
+  }
+
+  private Row vtk(Case c) throws IOException, InterruptedException {
+    if (o.vtkPython == null) {
+      return null;
+    }
+    Row r = row(c, "vtk");
+    List<String> cmd = new ArrayList<>(List.of(o.vtkPython, o.vtkScript, "--raw", c.raw.toString(), "--dims",
+        c.meta.dims[0] + "," + c.meta.dims[1] + "," + c.meta.dims[2], "--spacing",
+        c.meta.spacing[0] + "," + c.meta.spacing[1] + "," + c.meta.spacing[2], "--mode", c.mode, "--frames",
+        Integer.toString(o.frames), "--size", Integer.toString(o.imageSize), "--step", Double.toString(o.step * c.meta.minSpacing()),
+        "--view", "30,25", "--orbit", "360", "--tf", c.tf.toString()));
+    ProcessBuilder pb = new ProcessBuilder(cmd).redirectErrorStream(false);
+    pb.environment().putIfAbsent("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow");
+    Process p = pb.start();
+    byte[] outBytes;
+    byte[] errBytes;
+    try {
+      java.util.concurrent.Future<byte[]> err = java.util.concurrent.ForkJoinPool.commonPool()
+          .submit(() -> p.getErrorStream().readAllBytes());
+      outBytes = p.getInputStream().readAllBytes();
+      errBytes = err.get(60, TimeUnit.SECONDS);
+    } catch (java.util.concurrent.ExecutionException | java.util.concurrent.TimeoutException e) {
+      p.destroyForcibly();
+      throw new IOException("VTK bench: could not read its output: " + e.getMessage(), e);
+    }
+    if (!p.waitFor(30, TimeUnit.MINUTES) || p.exitValue() != 0) {
+      p.destroyForcibly();
+      String err = new String(errBytes, StandardCharsets.UTF_8).strip();
+      throw new IOException("VTK bench failed (" + String.join(" ", cmd) + "): "
+          + err.lines().reduce((a, b) -> b).orElse("no message"));
+    }
+    JsonNode j = JSON.readTree(outBytes);
+    r.firstFrame = j.get("first").asDouble();
+    JsonNode fr = j.get("frames");
+    r.perFrame = new double[fr.size()];
+    for (int i = 0; i < fr.size(); i++) {
+      r.perFrame[i] = fr.get(i).asDouble();
+    }
+    Arrays.fill(r.stages, Double.NaN);
+    r.samples = -1;
+    r.note = "VTK " + j.get("vtk").asText() + ", " + j.get("threads").asInt() + " threads";
+    return r;
+  }
+
+  /** The CSV columns. */
+  public static final List<String> COLUMNS;
+
+  static {
+    List<String> c = new ArrayList<>(List.of("round", "volume", "dims", "mode", "runner", "frames", "first_frame_s",
+        "median_frame_s", "min_frame_s", "max_frame_s", "total_s", "samples", "samples_per_s"));
+    for (Stage s : Stage.values()) {
+      c.add(s.name().toLowerCase(Locale.ROOT) + "_s");
+    }
+    c.add("shuffle_bytes");
+    c.add("note");
+    COLUMNS = List.copyOf(c);
+  }
+
+  static void writeCsv(List<Row> rows, java.nio.file.Path file) throws IOException {
+    try (CSVPrinter p = new CSVPrinter(Files.newBufferedWriter(file, StandardCharsets.UTF_8),
+        CSVFormat.DEFAULT.builder().setHeader(COLUMNS.toArray(new String[0])).build())) {
+      for (Row r : rows) {
+        List<Object> v = new ArrayList<>(List.of(r.round, r.volume, r.dims, r.mode, r.runner, r.frames, num(r.firstFrame),
+            num(r.median()), num(r.min()), num(r.max()), num(r.runner.equals("job") ? r.median() * r.frames : r.total()),
+            r.samples, r.samples < 0 ? "" : num(r.samples / (r.median() * r.frames))));
+        for (double s : r.stages) {
+          v.add(num(s));
+        }
+        v.add(r.shuffleBytes < 0 ? "" : Long.toString(r.shuffleBytes));
+        v.add(r.note);
+        p.printRecord(v);
+      }
+    }
+  }
+
+  static String num(double v) {
+    return Double.isFinite(v) ? String.format(Locale.ROOT, "%.6g", v) : "";
+  }
+
+  /** The machine, for the report: CPU model, cores, memory, Java, OpenCL device. */
+  Map<String, String> machine() {
+    Map<String, String> m = new LinkedHashMap<>();
+    String cpu = "unknown";
+    try {
+      for (String line : Files.readAllLines(java.nio.file.Path.of("/proc/cpuinfo"))) {
+        if (line.startsWith("model name")) {
+          cpu = line.substring(line.indexOf(':') + 1).strip();
+          break;
+        }
+      }
+    } catch (IOException e) {
+      cpu = "unknown (" + e.getMessage() + ")";
+    }
+    m.put("cpu", cpu + ", " + Runtime.getRuntime().availableProcessors() + " cores");
+    try {
+      for (String line : Files.readAllLines(java.nio.file.Path.of("/proc/meminfo"))) {
+        if (line.startsWith("MemTotal")) {
+          m.put("memory", line.substring(line.indexOf(':') + 1).strip());
+          break;
+        }
+      }
+    } catch (IOException e) {
+      m.put("memory", "unknown");
+    }
+    m.put("java", System.getProperty("java.vm.name") + " " + System.getProperty("java.version"));
+    m.put("opencl", org.volmr.cl.ClKernels.fromConfig(conf::get).context().toString());
+    m.put("commit", o.commit);
+    m.put("date", java.time.LocalDate.now(java.time.ZoneOffset.UTC).toString());
+    return m;
+  }
+}

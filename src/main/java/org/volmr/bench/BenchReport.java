@@ -1,0 +1,114 @@
+package org.volmr.bench;
+
+import java.util.ArrayList;
+import java.util.Arrays;
+import java.util.LinkedHashMap;
+import java.util.List;
+import java.util.Locale;
+import java.util.Map;
+import org.volmr.render.StageTimes.Stage;
+
+/**
+ * The bench's Markdown report: the machine and commit, then per case (volume and mode) the
+ * median per-frame time over rounds of each runner, the whole orbit's time, the ratio to VTK, the
+ * samples per second, and VolMR's time per stage.
+ */
+final class BenchReport {
+  private BenchReport() {}
+
+  static String markdown(List<Bench.Row> rows, Bench.Options o, Map<String, String> machine) {
+    StringBuilder s = new StringBuilder();
+    s.append("# Bench: VolMR beside VTK\n\n");
+    s.append("Measured ").append(machine.get("date")).append(", commit ").append(machine.get("commit")).append(".\n\n");
+    for (Map.Entry<String, String> e : machine.entrySet()) {
+      if (!e.getKey().equals("date") && !e.getKey().equals("commit")) {
+        s.append("- ").append(e.getKey()).append(": ").append(e.getValue()).append('\n');
+      }
+    }
+    s.append(String.format(Locale.ROOT, "- settings: %d frames (a 360-degree orbit from view 30,25), %dx%d pixels, "
+        + "orthographic, trilinear, step %s voxel(s), bricks of %d, %d round(s) interleaved (local, job, vtk per case)%n%n",
+        o.frames, o.imageSize, o.imageSize, new java.math.BigDecimal(Double.toString(o.step)).stripTrailingZeros().toPlainString(), o.brick, o.rounds));
+    s.append("Per frame: the median over rounds of each round's median frame (local and VTK time the first frame "
+        + "apart; the job's time per frame is the whole job's, start-up included, over its frames). Orbit: that per-frame "
+        + "time times the frame count, plus the first frame where it is timed apart.\n\n");
+    s.append("| volume | mode | runner | first frame (s) | per frame (s) | spread (s) | orbit (s) | / VTK | samples/s |\n");
+    s.append("|---|---|---|---|---|---|---|---|---|\n");
+    Map<String, List<Bench.Row>> byCase = group(rows);
+    for (Map.Entry<String, List<Bench.Row>> e : byCase.entrySet()) {
+      Map<String, List<Bench.Row>> byRunner = new LinkedHashMap<>();
+      for (Bench.Row r : e.getValue()) {
+        byRunner.computeIfAbsent(r.runner, k -> new ArrayList<>()).add(r);
+      }
+      double vtkOrbit = byRunner.containsKey("vtk") ? orbit(byRunner.get("vtk")) : Double.NaN;
+      for (Map.Entry<String, List<Bench.Row>> rr : byRunner.entrySet()) {
+        List<Bench.Row> l = rr.getValue();
+        Bench.Row first = l.get(0);
+        double per = median(l.stream().mapToDouble(Bench.Row::median).toArray());
+        double lo = l.stream().mapToDouble(Bench.Row::min).min().orElse(Double.NaN);
+        double hi = l.stream().mapToDouble(Bench.Row::max).max().orElse(Double.NaN);
+        double orb = orbit(l);
+        double samples = l.stream().mapToLong(r -> r.samples).max().orElse(-1);
+        s.append("| ").append(first.volume).append(" (").append(first.dims).append(") | ").append(first.mode).append(" | ")
+            .append(first.runner).append(" | ").append(fmt(median(l.stream().mapToDouble(r -> r.firstFrame).toArray())))
+            .append(" | ").append(fmt(per)).append(" | ").append(fmt(lo)).append(" to ").append(fmt(hi)).append(" | ")
+            .append(fmt(orb)).append(" | ").append(Double.isFinite(vtkOrbit) ? fmt(orb / vtkOrbit) : "").append(" | ")
+            .append(samples > 0 ? String.format(Locale.ROOT, "%.1f M", samples / first.frames / per / 1e6) : "")
+            .append(" |\n");
+      }
+    }
+    s.append("\nVolMR's time per frame by stage (seconds; the job's stages are summed over its tasks, and its *shuffle* is "
+        + "the rest of its time: start-up, scheduling, sort, shuffle and merge; *composite* in the job includes reading "
+        + "the merged fragments):\n\n| volume | mode | runner |");
+    for (Stage st : Stage.values()) {
+      s.append(' ').append(st.label()).append(" |");
+    }
+    s.append("\n|---|---|---|");
+    for (int i = 0; i < Stage.values().length; i++) {
+      s.append("---|");
+    }
+    s.append('\n');
+    for (List<Bench.Row> l : byCase.values()) {
+      for (String runner : new String[] {"local", "job"}) {
+        List<Bench.Row> m = l.stream().filter(r -> r.runner.equals(runner)).toList();
+        if (m.isEmpty()) {
+          continue;
+        }
+        s.append("| ").append(m.get(0).volume).append(" | ").append(m.get(0).mode).append(" | ").append(runner).append(" |");
+        for (Stage st : Stage.values()) {
+          double v = median(m.stream().mapToDouble(r -> r.stages[st.ordinal()]).toArray());
+          s.append(' ').append(fmt(v)).append(" |");
+        }
+        s.append('\n');
+      }
+    }
+    return s.toString();
+  }
+
+  /** Rows by case (volume, mode), in first-seen order. */
+  private static Map<String, List<Bench.Row>> group(List<Bench.Row> rows) {
+    Map<String, List<Bench.Row>> m = new LinkedHashMap<>();
+    for (Bench.Row r : rows) {
+      m.computeIfAbsent(r.volume + "/" + r.mode, k -> new ArrayList<>()).add(r);
+    }
+    return m;
+  }
+
+  /** Whole-orbit seconds: per-frame median times frames, plus the first frame where timed apart. */
+  private static double orbit(List<Bench.Row> l) {
+    double per = median(l.stream().mapToDouble(Bench.Row::median).toArray());
+    double first = median(l.stream().mapToDouble(r -> r.firstFrame).toArray());
+    Bench.Row r = l.get(0);
+    return Double.isFinite(first) ? first + per * (r.frames - 1) : per * r.frames;
+  }
+
+  static double median(double[] v) {
+    double[] s = Arrays.stream(v).filter(Double::isFinite).sorted().toArray();
+    int n = s.length;
+    return n == 0 ? Double.NaN : n % 2 == 1 ? s[n / 2] : 0.5 * (s[n / 2 - 1] + s[n / 2]);
+  }
+
+  private static String fmt(double v) {
+    return Double.isFinite(v) ? String.format(Locale.ROOT, v >= 100 ? "%.0f" : v >= 10 ? "%.1f" : v >= 1 ? "%.2f" : "%.3f", v)
+        : "";
+  }
+}

@@ -1,0 +1,123 @@
+package org.volmr.cli;
+
+import java.nio.file.Files;
+import java.nio.file.Path;
+import java.util.ArrayList;
+import java.util.Arrays;
+import java.util.List;
+import org.volmr.bench.Bench;
+import picocli.CommandLine.Command;
+import picocli.CommandLine.Option;
+
+/** {@code volmr bench}: VolMR's in-process path and whole job beside VTK's CPU ray caster. */
+@Command(name = "bench", mixinStandardHelpOptions = true,
+    description = "Time VolMR's in-process path, VolMR's whole job and (with --vtk-python) VTK's fixed-point CPU ray caster on "
+        + "the same volumes, orbit, image size, step and transfer function, interleaved over rounds; writes OUTDIR/bench.csv "
+        + "and OUTDIR/bench.md (median and spread per frame, samples per second, VolMR's time per stage).")
+final class BenchCommand extends HadoopCommand {
+  @Option(names = "--volumes", defaultValue = "noise,marschner-lobb",
+      description = "comma-separated: noise, marschner-lobb, sphere (generated at each --sizes), brain (Debian's mricron-data "
+          + "T1 MRI) or a .nrrd/.nii/.nii.gz file (default: ${DEFAULT-VALUE})")
+  String volumes;
+
+  @Option(names = "--sizes", defaultValue = "256", description = "edges of the generated cubes, e.g. 128,256,512 (default: ${DEFAULT-VALUE})")
+  String sizes;
+
+  @Option(names = "--modes", defaultValue = "mip,dvr", description = "mip and/or dvr (default: ${DEFAULT-VALUE})")
+  String modes;
+
+  @Option(names = "--runners", defaultValue = "local,job,vtk", description = "local, job and/or vtk (default: ${DEFAULT-VALUE})")
+  String runners;
+
+  @Option(names = "--frames", defaultValue = "36", description = "frames of the orbit (default: ${DEFAULT-VALUE})")
+  int frames;
+
+  @Option(names = "--image", defaultValue = "512", description = "image edge in pixels (default: ${DEFAULT-VALUE})")
+  int image;
+
+  @Option(names = "--step", defaultValue = "1", description = "sample spacing in voxels (default: ${DEFAULT-VALUE})")
+  double step;
+
+  @Option(names = "--rounds", defaultValue = "3", description = "interleaved rounds (default: ${DEFAULT-VALUE})")
+  int rounds;
+
+  @Option(names = "--brick", defaultValue = "64", description = "brick edge for the imported volumes (default: ${DEFAULT-VALUE})")
+  int brick;
+
+  @Option(names = "--vtk-python", paramLabel = "PYTHON", description = "a Python with vtk and numpy; without it VTK is left out")
+  String vtkPython;
+
+  @Option(names = "--vtk-script", paramLabel = "FILE", defaultValue = "scripts/vtk_bench.py",
+      description = "the VTK side (default: ${DEFAULT-VALUE})")
+  String vtkScript;
+
+  @Option(names = "--work", defaultValue = "bench-work", description = "folder for the bench's volumes, kept between runs "
+      + "(default: ${DEFAULT-VALUE})")
+  Path work;
+
+  @Option(names = "--commit", defaultValue = "unknown", description = "the commit measured, for the report")
+  String commit;
+
+  @Option(names = "--out", required = true, description = "output directory for bench.csv and bench.md (must not exist)")
+  Path out;
+
+  @Override
+  public Integer call() throws Exception {
+    if (Files.exists(out)) {
+      throw new IllegalArgumentException("output directory " + out + " already exists: choose a new one or remove it");
+    }
+    Bench.Options o = new Bench.Options();
+    o.volumes = list(volumes);
+    o.sizes = new ArrayList<>();
+    for (String s : list(sizes)) {
+      int[] d = Args.dims(s + "," + s + "," + s, "--sizes");
+      o.sizes.add(d[0]);
+    }
+    o.modes = list(modes);
+    for (String m : o.modes) {
+      if (!m.equals("mip") && !m.equals("dvr")) {
+        throw new IllegalArgumentException("--modes takes mip and dvr, got '" + m + "'");
+      }
+    }
+    o.runners = list(runners);
+    for (String r : o.runners) {
+      if (!List.of("local", "job", "vtk").contains(r)) {
+        throw new IllegalArgumentException("--runners takes local, job and vtk, got '" + r + "'");
+      }
+    }
+    if (frames < 2) {
+      throw new IllegalArgumentException("--frames must be at least 2 (the first is timed apart), got " + frames);
+    }
+    if (image < 1 || image > 16384) {
+      throw new IllegalArgumentException("--image must lie in 1..16384, got " + image);
+    }
+    if (!(step > 0) || !Double.isFinite(step)) {
+      throw new IllegalArgumentException("--step must be a positive number of voxels, got " + step);
+    }
+    if (rounds < 1) {
+      throw new IllegalArgumentException("--rounds must be at least 1, got " + rounds);
+    }
+    o.frames = frames;
+    o.imageSize = image;
+    o.step = step;
+    o.rounds = rounds;
+    o.brick = brick;
+    o.commit = commit;
+    if (vtkPython != null && o.runners.contains("vtk")) {
+      if (!Files.exists(Path.of(vtkScript))) {
+        throw new IllegalArgumentException("--vtk-script " + vtkScript + " not found");
+      }
+      o.vtkPython = vtkPython;
+      o.vtkScript = vtkScript;
+    } else if (o.runners.contains("vtk")) {
+      System.err.println("volmr: bench: no --vtk-python given: VTK is left out, VolMR's side runs alone");
+    }
+    new Bench(conf, o, work, System.err).run(out);
+    System.out.println("wrote " + out.resolve("bench.csv") + " and " + out.resolve("bench.md"));
+    return 0;
+  }
+
+  private static List<String> list(String s) {
+    return Arrays.stream(s.split(",")).map(String::trim).filter(x -> !x.isEmpty()).toList();
+  }
+}
