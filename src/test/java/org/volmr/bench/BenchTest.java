@@ -1,0 +1,98 @@
+package org.volmr.bench;
+
+import static org.junit.jupiter.api.Assertions.assertEquals;
+import static org.junit.jupiter.api.Assertions.assertTrue;
+
+import java.io.Reader;
+import java.nio.file.Files;
+import java.nio.file.Path;
+import java.util.List;
+import java.util.stream.Collectors;
+import org.apache.commons.csv.CSVFormat;
+import org.apache.commons.csv.CSVParser;
+import org.apache.commons.csv.CSVRecord;
+import org.apache.hadoop.conf.Configuration;
+import org.junit.jupiter.api.BeforeAll;
+import org.junit.jupiter.api.Test;
+import org.junit.jupiter.api.io.TempDir;
+import org.volmr.testutil.ClAssume;
+import org.volmr.testutil.CliRunner;
+
+/**
+ * The bench on a tiny case, VolMR's side only (VTK needs the Python environment scripts/bench
+ * makes): one CSV row per (case, runner, round) with the documented columns, times that add up,
+ * the same samples in both VolMR runners, and a report table per case. Timings are not asserted.
+ */
+class BenchTest {
+  @TempDir
+  static Path tmp;
+
+  static Configuration conf;
+
+  @BeforeAll
+  static void setUp() {
+    ClAssume.openClAvailable();
+    conf = CliRunner.localConf(tmp);
+  }
+
+  @Test
+  void rowsColumnsAndReportForEveryCaseAndRunner() throws Exception {
+    Path out = tmp.resolve("out");
+    CliRunner.run(conf, "bench", "--volumes", "noise,marschner-lobb", "--sizes", "20", "--frames", "3", "--image", "24",
+        "--rounds", "2", "--brick", "8", "--runners", "local,job", "--work", tmp.resolve("work").toString(), "--commit",
+        "abc1234", "--out", out.toString()).ok();
+    List<CSVRecord> rows;
+    try (Reader r = Files.newBufferedReader(out.resolve("bench.csv"));
+        CSVParser p = CSVFormat.DEFAULT.builder().setHeader().setSkipHeaderRecord(true).build().parse(r)) {
+      assertEquals(Bench.COLUMNS, p.getHeaderNames());
+      rows = p.getRecords();
+    }
+    assertEquals(2 * 2 * 2 * 2, rows.size(), "volumes x modes x runners x rounds");
+    for (CSVRecord row : rows) {
+      String what = row.get("volume") + " " + row.get("mode") + " " + row.get("runner") + " round " + row.get("round");
+      double median = Double.parseDouble(row.get("median_frame_s"));
+      assertTrue(median > 0, what + ": a time per frame");
+      assertTrue(Long.parseLong(row.get("samples")) > 0, what + ": samples taken");
+      assertEquals("20x20x20", row.get("dims"));
+      double stages = 0;
+      for (String c : List.of("read_s", "convert_s", "upload_s", "ray_setup_s", "kernel_s", "fragment_cut_s", "composite_s")) {
+        stages += Double.parseDouble(row.get(c));
+      }
+      assertTrue(Double.parseDouble(row.get("kernel_s")) > 0, what + ": kernel time");
+      if (row.get("runner").equals("local")) {
+        assertTrue(stages <= median * 1.05 + 1e-3, what + ": the stages (" + stages + " s) fit in the frame (" + median + " s)");
+        assertTrue(Double.parseDouble(row.get("first_frame_s")) > 0, what + ": first frame timed apart");
+      } else {
+        assertTrue(Long.parseLong(row.get("shuffle_bytes")) > 0, what + ": the job shuffled fragments");
+        assertTrue(Double.parseDouble(row.get("write_s")) > 0, what + ": the job wrote frames");
+      }
+    }
+    // the same rays and samples whichever VolMR runner
+    for (String v : List.of("noise-20", "marschner-lobb-20")) {
+      for (String m : List.of("mip", "dvr")) {
+        List<String> samples = rows.stream().filter(r -> r.get("volume").equals(v) && r.get("mode").equals(m))
+            .map(r -> r.get("samples")).distinct().collect(Collectors.toList());
+        assertEquals(1, samples.size(), v + " " + m + ": samples per runner " + samples);
+      }
+    }
+    String md = Files.readString(out.resolve("bench.md"));
+    assertTrue(md.contains("commit abc1234"), md);
+    for (String v : List.of("noise-20", "marschner-lobb-20")) {
+      for (String m : List.of("mip", "dvr")) {
+        for (String runner : List.of("local", "job")) {
+          assertTrue(md.contains("| " + v + " (20x20x20) | " + m + " | " + runner + " |"), v + " " + m + " " + runner + " in\n" + md);
+        }
+      }
+    }
+  }
+
+  @Test
+  void badOptionsExit2NamingTheOption() throws Exception {
+    for (String[] bad : new String[][] {{"--modes", "iso"}, {"--runners", "paraview"}, {"--frames", "1"}, {"--image", "0"}}) {
+      CliRunner.Result r = CliRunner.run(conf, "bench", bad[0], bad[1], "--out", tmp.resolve("bad").toString());
+      assertEquals(2, r.exit, r.describe());
+      assertTrue(r.err.contains(bad[0]), r.describe());
+      assertTrue(!Files.exists(tmp.resolve("bad")), "nothing written");
+    }
+  }
+}
