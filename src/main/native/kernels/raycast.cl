@@ -12,6 +12,7 @@
  *   VOLMR_FP64                       positions in double (exact lattice; needs cl_khr_fp64)
  *   VOLMR_IMAGE                      voxels in a 3D image read with the device's sampler (nearest or
  *                                    linear filtering in hardware on GPUs) instead of a buffer
+ *   VOLMR_SAFE_LERP                  trilinear interpolation that cannot overflow (values near FLT_MAX)
  *   VOLMR_PER_RAY_STEP               each ray has its own step (perspective): stepRay holds, per ray,
  *                                    the brick-local step and the ratio of its length to the lattice
  *                                    step, which scales opacity correction and ray sums
@@ -59,13 +60,20 @@ static void catmullRom(float t, float* w)
 #endif
 
 #if defined(VOLMR_TRILINEAR) && !defined(VOLMR_IMAGE)
-/* Linear interpolation that cannot overflow: mix(a, b, t) = a + (b - a) * t overflows to Inf (and
-   Inf * 0 to NaN) once b - a exceeds FLT_MAX, e.g. for neighbours -3e38 and 3e38. Each product
-   here is at most max(|a|, |b|); the clamp keeps the rounded sum inside [min(a, b), max(a, b)]. */
+#ifdef VOLMR_SAFE_LERP
+/* Linear interpolation that cannot overflow, for volumes whose values come within a factor 4 of
+   FLT_MAX (the host decides from volume.json's value range): mix(a, b, t) = a + (b - a) * t
+   overflows to Inf (and Inf * 0 to NaN) once b - a exceeds FLT_MAX, e.g. for neighbours -3e38 and
+   3e38. Each product here is at most max(|a|, |b|); the clamp keeps the rounded sum inside
+   [min(a, b), max(a, b)]. It costs about 40% of a trilinear MIP on PoCL, so other volumes skip it. */
 static float lerpSafe(float a, float b, float t)
 {
     return clamp((1.0f - t) * a + t * b, fmin(a, b), fmax(a, b));
 }
+#else
+/* |a|, |b| <= FLT_MAX / 4: b - a and a + (b - a) * t stay finite. */
+#define lerpSafe(a, b, t) mix((a), (b), (t))
+#endif
 #endif
 
 static float sampleBrick(VOX_PARAM, const int nx, const int ny, const int nz,

@@ -101,6 +101,9 @@ public final class ClBrickKernel implements BrickKernel {
     if (perRayStep) {
       opt.append(" -D VOLMR_PER_RAY_STEP");
     }
+    if (o.overflowSafe() && interpolation == Interpolation.TRILINEAR && !image) {
+      opt.append(" -D VOLMR_SAFE_LERP");
+    }
     if (projection == Projection.ISO) {
       opt.append(LightModel.defines());
     }

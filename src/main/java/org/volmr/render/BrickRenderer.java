@@ -71,7 +71,8 @@ public final class BrickRenderer implements AutoCloseable {
     }
     return new KernelSpec(projection, scene.interpolationMode(), tf, ratio, scene.ertThreshold, scene.worldStep(meta),
         scene.cameraKind() == org.volmr.scene.Camera.Kind.PERSPECTIVE, scene.isoValue(meta, 0), meta.spacing,
-        scene.imageSampler(), Compositing.sumScale(scene, meta));
+        scene.imageSampler(), Compositing.sumScale(scene, meta), KernelSpec.needsOverflowSafeArithmetic(
+            Math.max(Math.abs(meta.valueRange[0]), Math.abs(meta.valueRange[1]))));
   }
 
   /** The kernel in use: its device and build options (the scene's features). */

@@ -16,7 +16,18 @@ import org.volmr.scene.Projection;
  * @param image read voxels through a 3D image and the device's sampler instead of a buffer
  * @param sumScale power of two each sample is multiplied by before average and sum add it up
  *     (see {@link Compositing#sumScale})
+ * @param overflowSafe the volume's values come within a factor 4 of FLT_MAX: interpolate with the
+ *     overflow-safe (slower) arithmetic ({@link #needsOverflowSafeArithmetic})
  */
 public record KernelSpec(Projection projection, Interpolation interpolation, double[][] tf, double opacityRatio,
     double ertThreshold, double sampleLength, boolean perRayStep, double isoValue, double[] spacing, boolean image,
-    double sumScale) {}
+    double sumScale, boolean overflowSafe) {
+
+  /**
+   * Whether values as large as {@code maxAbs} need overflow-safe interpolation: above FLT_MAX / 4,
+   * {@code a + (b - a) * t} can overflow for two neighbours of opposite sign.
+   */
+  public static boolean needsOverflowSafeArithmetic(double maxAbs) {
+    return !(maxAbs <= Float.MAX_VALUE / 4.0);
+  }
+}
