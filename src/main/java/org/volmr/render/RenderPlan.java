@@ -25,22 +25,25 @@ public final class RenderPlan {
     this.meta = meta;
     this.cull = cull;
     this.frames = new FrameGeometry[scene.frames];
-    for (int f = 0; f < frames.length; f++) {
-      frames[f] = new FrameGeometry(scene, f, meta);
-    }
   }
 
   public int frames() {
     return frames.length;
   }
 
+  /** The lattice of frame {@code frame}, made on first use. */
   public FrameGeometry geometry(int frame) {
-    return frames[frame];
+    FrameGeometry g = frames[frame];
+    if (g == null) {
+      g = new FrameGeometry(scene, frame, meta);
+      frames[frame] = g;
+    }
+    return g;
   }
 
   /** Whether frame {@code frame} renders brick {@code b}. */
   public boolean needed(BrickInfo b, int frame) {
-    return !cull || BrickCulling.needed(scene, meta, b, frames[frame], frame);
+    return !cull || BrickCulling.needed(scene, meta, b, geometry(frame), frame);
   }
 
   /** Whether some frame renders brick {@code b}. */

@@ -25,6 +25,7 @@ import org.volmr.testutil.CliRunner;
 import org.volmr.volume.BrickInfo;
 import org.volmr.volume.VolumeMeta;
 import org.volmr.store.VolumeStore;
+import org.volmr.testutil.Corrupt;
 
 /**
  * Invariant 6 at the command line: each bad input exits non-zero (2 for a bad parameter, 1 for bad
@@ -136,19 +137,7 @@ class BadInputTest {
     Path vol = tmp.resolve("corrupt-vol");
     CliRunner.run(conf, "import", nrrd.toString(), "--brick", "8", "--out", vol.toString()).ok();
     VolumeMeta meta = VolumeStore.readMeta(conf, new org.apache.hadoop.fs.Path(vol.toUri()));
-    BrickInfo b = meta.bricks.get(5);
-    // a record is: sync mark (maybe, 20 bytes), lengths and key (12), brick header (21), voxels
-    assertTrue(b.length / 2 > 60, "the middle of brick 5's record lies in its voxels");
-    Path seq = vol.resolve(VolumeMeta.BRICKS_FILE);
-    try (RandomAccessFile f = new RandomAccessFile(seq.toFile(), "rw")) {
-      long at = b.offset + b.length / 2;
-      f.seek(at);
-      int v = f.read();
-      f.seek(at);
-      f.write(v ^ 0x5a);
-    }
-    // without its .crc side file the checksum file system cannot catch the change first
-    Files.delete(vol.resolve("." + VolumeMeta.BRICKS_FILE + ".crc"));
+    Corrupt.flipVoxelByte(vol, meta, meta.bricks.get(5), 0x5a);
     Path out = tmp.resolve("corrupt-out");
     String line = fails(1, out, "render", vol.toString(), "--out", out.toString());
     assertTrue(line.contains(VolumeMeta.BRICKS_FILE) && line.contains("brick 5 ") && line.contains("CRC32C"), line);

@@ -5,8 +5,6 @@ import static org.junit.jupiter.api.Assertions.assertEquals;
 import static org.junit.jupiter.api.Assertions.assertThrows;
 import static org.junit.jupiter.api.Assertions.assertTrue;
 
-import java.io.RandomAccessFile;
-import java.nio.file.Files;
 import java.nio.file.Path;
 import org.apache.hadoop.conf.Configuration;
 import org.junit.jupiter.api.BeforeAll;
@@ -24,6 +22,7 @@ import org.volmr.volume.BrickInfo;
 import org.volmr.volume.DType;
 import org.volmr.volume.VolumeFormatException;
 import org.volmr.volume.VolumeMeta;
+import org.volmr.testutil.Corrupt;
 
 /**
  * The local driver runs the job's pipeline: the plan's culling (it reads exactly the bricks the
@@ -85,17 +84,7 @@ class LocalRendererTest {
     // flip one voxel byte in the middle of the record of a brick every view needs (the centre brick)
     int[] c = meta.grid().counts();
     int centre = meta.grid().index(c[0] / 2, c[1] / 2, c[2] / 2);
-    BrickInfo b = meta.bricks.get(centre);
-    Path bricks = copy.resolve(meta.bricksFile);
-    try (RandomAccessFile f = new RandomAccessFile(bricks.toFile(), "rw")) {
-      long at = b.offset + b.length / 2;
-      f.seek(at);
-      int v = f.read();
-      f.seek(at);
-      f.write(v ^ 0x40);
-    }
-    // Hadoop's own .crc side file would report the flip first, with no brick named
-    Files.deleteIfExists(copy.resolve("." + meta.bricksFile + ".crc"));
+    Corrupt.flipVoxelByte(copy, meta, meta.bricks.get(centre), 0x40);
     SceneSpec s = new SceneSpec();
     s.view = "+z";
     VolumeFormatException e = assertThrows(VolumeFormatException.class,
