@@ -87,7 +87,11 @@ public final class RenderJob {
     if (from == null || (from.length == 1 && from[0].endsWith("-default.xml"))) {
       conf.setInt(poll, 50);
     }
-    job.setJarByClass(RenderJob.class);
+    if (!"local".equals(conf.get("mapreduce.framework.name", "local"))) {
+      // a cluster's tasks need the job jar; the local runner's tasks run in this JVM with these
+      // classes, and setting the jar would copy it (70 MB for the standalone jar) into staging per job
+      job.setJarByClass(RenderJob.class);
+    }
     job.setJobName("volmr render " + scene.projection + " " + volumeDir.getName());
     job.setInputFormatClass(VolumeInputFormat.class);
     job.setMapperClass(RenderMapper.class);
