@@ -272,9 +272,7 @@ final class SceneOptions {
   private static java.util.List<SceneSpec.Keyframe> readKeyframes(Configuration conf, String file) throws IOException {
     Path p = new Path(file);
     try (InputStream in = p.getFileSystem(conf).open(p)) {
-      return java.util.Arrays.asList(new com.fasterxml.jackson.databind.ObjectMapper()
-          .enable(com.fasterxml.jackson.databind.DeserializationFeature.FAIL_ON_UNKNOWN_PROPERTIES)
-          .readValue(in, SceneSpec.Keyframe[].class));
+      return java.util.Arrays.asList(org.volmr.volume.StrictJson.mapper(true).readValue(in, SceneSpec.Keyframe[].class));
     } catch (java.io.FileNotFoundException e) {
       throw new IOException(file + ": keyframe file not found", e);
     } catch (com.fasterxml.jackson.core.JacksonException e) {

@@ -12,7 +12,7 @@ import java.io.IOException;
  */
 @JsonInclude(JsonInclude.Include.NON_NULL)
 public final class SceneSpec {
-  private static final ObjectMapper JSON = new ObjectMapper();
+  private static final ObjectMapper JSON = org.volmr.volume.StrictJson.mapper(true);
 
   /** Optional: the bricked volume directory this scene renders (used by {@code tradeoff SCENE.json}). */
   public String volume;
@@ -175,8 +175,7 @@ public final class SceneSpec {
   public static SceneSpec read(java.io.InputStream in, String name) throws IOException {
     SceneSpec s;
     try {
-      s = JSON.readerFor(SceneSpec.class).with(com.fasterxml.jackson.databind.DeserializationFeature.FAIL_ON_UNKNOWN_PROPERTIES)
-          .readValue(in);
+      s = JSON.readerFor(SceneSpec.class).readValue(in);
     } catch (com.fasterxml.jackson.databind.exc.UnrecognizedPropertyException e) {
       throw new IllegalArgumentException(name + ": unknown scene field '" + e.getPropertyName() + "' (known: "
           + e.getKnownPropertyIds() + ")", e);

@@ -1,7 +1,6 @@
 package org.volmr.scene;
 
 import com.fasterxml.jackson.annotation.JsonIgnore;
-import com.fasterxml.jackson.annotation.JsonIgnoreProperties;
 import com.fasterxml.jackson.annotation.JsonProperty;
 import com.fasterxml.jackson.databind.ObjectMapper;
 import java.io.IOException;
@@ -20,12 +19,12 @@ import java.util.List;
  * <p>File format (JSON): {@code {"space": "value"|"normalized", "unitDistance": 1.0,
  * "points": [{"value": v, "color": [r, g, b], "opacity": a}, ...]}}.
  */
-@JsonIgnoreProperties(ignoreUnknown = true)
 public final class TransferFunction {
-  private static final ObjectMapper JSON = new ObjectMapper();
+  private static final ObjectMapper JSON = org.volmr.volume.StrictJson.mapper(true);
+  /** Control points a transfer function may hold (presets hold a few dozen). */
+  public static final int MAX_POINTS = 4096;
 
   /** One control point. */
-  @JsonIgnoreProperties(ignoreUnknown = true)
   public static final class Point {
     public double value;
     public double[] color;
@@ -89,6 +88,9 @@ public final class TransferFunction {
     TransferFunction tf;
     try {
       tf = JSON.readValue(in, TransferFunction.class);
+    } catch (com.fasterxml.jackson.databind.exc.UnrecognizedPropertyException e) {
+      throw new IllegalArgumentException(name + ": unknown transfer-function field '" + e.getPropertyName() + "' (known: "
+          + e.getKnownPropertyIds() + ")", e);
     } catch (com.fasterxml.jackson.core.JacksonException e) {
       throw new IOException(name + ": not a transfer function: " + e.getOriginalMessage(), e);
     }
@@ -106,6 +108,10 @@ public final class TransferFunction {
     }
     if (points == null || points.isEmpty()) {
       throw new IllegalArgumentException(source + ": points must hold at least one control point");
+    }
+    if (points.size() > MAX_POINTS) {
+      throw new IllegalArgumentException(source + ": points holds " + points.size() + " control points, at most "
+          + MAX_POINTS + " are allowed");
     }
     for (int i = 0; i < points.size(); i++) {
       Point p = points.get(i);

@@ -21,7 +21,8 @@ public final class VolumeMeta {
   public static final String META_FILE = "volume.json";
   public static final String BRICKS_FILE = "bricks.seq";
 
-  private static final ObjectMapper JSON = new ObjectMapper().enable(SerializationFeature.INDENT_OUTPUT);
+  /** Unknown fields are allowed (room for later versions of the format); trailing tokens and duplicate keys are not. */
+  private static final ObjectMapper JSON = StrictJson.mapper(false).enable(SerializationFeature.INDENT_OUTPUT);
 
   public String format = FORMAT;
   /** Where the volume was imported from. */
@@ -120,6 +121,26 @@ public final class VolumeMeta {
         || brickSize.length != 3 || valueRange == null || valueRange.length != 2) {
       throw new VolumeFormatException(file, "dims, spacing, brickSize and valueRange must be present with 3, 3, 3 and 2 values");
     }
+    for (int a = 0; a < 3; a++) {
+      if (!(spacing[a] > 0) || !Double.isFinite(spacing[a])) {
+        throw new VolumeFormatException(file, "spacing[" + a + "] is " + spacing[a] + ", expected a finite positive number");
+      }
+    }
+    if (!Double.isFinite(valueRange[0]) || !Double.isFinite(valueRange[1]) || valueRange[0] > valueRange[1]) {
+      throw new VolumeFormatException(file, "valueRange is [" + valueRange[0] + ", " + valueRange[1]
+          + "], expected two finite numbers, the smaller first");
+    }
+    if (!(valueScale > 0) || !Double.isFinite(valueScale) || !Double.isFinite(valueOffset)) {
+      throw new VolumeFormatException(file, "valueScale " + valueScale + " and valueOffset " + valueOffset
+          + ": expected a finite positive scale and a finite offset");
+    }
+    if (ghost < 0) {
+      throw new VolumeFormatException(file, "ghost is " + ghost + ", expected 0 or more");
+    }
+    if (bricksFile == null || bricksFile.isEmpty() || bricksFile.contains("/") || bricksFile.contains("\\")
+        || bricksFile.startsWith(".")) {
+      throw new VolumeFormatException(file, "bricksFile is '" + bricksFile + "', expected a file name beside volume.json");
+    }
     try {
       DType.parse(dtype);
     } catch (IllegalArgumentException e) {
@@ -135,10 +156,27 @@ public final class VolumeMeta {
       throw new VolumeFormatException(file, "expected " + expected + " bricks for dims and brick size, found "
           + (bricks == null ? 0 : bricks.size()));
     }
+    BrickGrid g = grid();
+    long end = 0;
     for (int i = 0; i < bricks.size(); i++) {
-      if (bricks.get(i).index != i) {
-        throw new VolumeFormatException(file, "brick entry " + i + " has index " + bricks.get(i).index);
+      BrickInfo b = bricks.get(i);
+      if (b == null || b.index != i) {
+        throw new VolumeFormatException(file, "brick entry " + i + (b == null ? " is null" : " has index " + b.index));
       }
+      if (!java.util.Arrays.equals(b.origin, g.origin(i)) || !java.util.Arrays.equals(b.size, g.size(i))
+          || !java.util.Arrays.equals(b.storedOrigin, g.storedOrigin(i)) || !java.util.Arrays.equals(b.storedSize, g.storedSize(i))) {
+        throw new VolumeFormatException(file, "brick " + i + ": origin, size, storedOrigin or storedSize disagree with dims, "
+            + "brickSize and ghost");
+      }
+      if (!Double.isFinite(b.min) || !Double.isFinite(b.max) || b.min > b.max) {
+        throw new VolumeFormatException(file, "brick " + i + ": min " + b.min + " and max " + b.max
+            + ", expected finite numbers, min <= max");
+      }
+      if (b.offset < end || b.length <= 0) {
+        throw new VolumeFormatException(file, "brick " + i + ": offset " + b.offset + " and length " + b.length
+            + " overlap the previous record or are empty (records follow each other from offset " + end + ")");
+      }
+      end = b.offset + b.length;
     }
   }
 }

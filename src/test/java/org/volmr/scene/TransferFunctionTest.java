@@ -38,7 +38,7 @@ class TransferFunctionTest {
   void parsesAFile() throws IOException {
     TransferFunction tf = readFile("{\"space\": \"normalized\", \"unitDistance\": 2.5, \"points\": ["
         + "{\"value\": 0, \"color\": [0, 0.5, 1], \"opacity\": 0},"
-        + "{\"value\": 0.25, \"color\": [1, 1, 1], \"opacity\": 0.75, \"comment\": \"ignored\"}]}");
+        + "{\"value\": 0.25, \"color\": [1, 1, 1], \"opacity\": 0.75}]}");
     assertEquals("normalized", tf.space);
     assertEquals(2.5, tf.unitDistance);
     assertEquals(2, tf.points.size());
