@@ -243,6 +243,29 @@ public final class RawReader {
         }
         slicesRead++;
       }
+      if (slicesRead == dims[2] && in instanceof java.util.zip.InflaterInputStream) {
+        verifyCompressedEnd();
+      }
+    }
+
+    /**
+     * Reads a compressed stream to its end once every voxel is delivered, so that gzip's CRC32 and
+     * ISIZE trailer (checked by {@link java.util.zip.GZIPInputStream} only there) is verified: a
+     * flipped bit in a deflate block or in the trailer fails the import instead of passing unseen.
+     */
+    private void verifyCompressedEnd() throws IOException {
+      byte[] sink = new byte[1 << 16];
+      long extra = 0;
+      try {
+        for (int k = in.read(sink); k >= 0; k = in.read(sink)) {
+          extra += k;
+        }
+      } catch (ZipException e) {
+        throw new VolumeFormatException(name, "corrupt gzip data (checked at the end of " + expectedBytes
+            + " bytes of voxel data" + (extra > 0 ? " and " + extra + " more" : "") + "): " + e.getMessage(), e);
+      } catch (EOFException e) {
+        throw new VolumeFormatException(name, "truncated gzip data: the stream ends before its CRC32/ISIZE trailer", e);
+      }
     }
 
     private void readFully(byte[] b, int off, int len) throws IOException {

@@ -182,6 +182,33 @@ class NiftiReaderTest {
     }
   }
 
+  /** A gzip trailer whose CRC32 or ISIZE does not match, or a flipped bit in the deflate data, is refused naming the file. */
+  @Test
+  void corruptGzipIsRefusedNotImported() throws IOException {
+    Header h = new Header().dims(16, 16, 16);
+    h.datatype = 512;
+    int[] v = new int[16 * 16 * 16];
+    for (int i = 0; i < v.length; i++) {
+      v[i] = (int) (i * 2654435761L % 65536);
+    }
+    byte[] good = gzip(h.file(shorts(ByteOrder.LITTLE_ENDIAN, v)));
+    try (VolumeSource src = NiftiReader.open(file("good.nii.gz", good))) {
+      assertEquals(v.length, values(src).length, "the intact file reads");
+    }
+    // trailer: CRC32 (little-endian, 8th to 5th byte from the end), then ISIZE (last 4 bytes)
+    for (int at : new int[] {good.length - 8, good.length - 2, good.length / 2}) {
+      byte[] bad = good.clone();
+      bad[at] ^= 0x10;
+      Path f = file("bad-" + at + ".nii.gz", bad);
+      IOException e = assertThrows(IOException.class, () -> {
+        try (VolumeSource src = NiftiReader.open(f)) {
+          values(src);
+        }
+      }, "byte " + at + " of " + good.length);
+      assertTrue(e.getMessage().contains(f.toString()) && e.getMessage().contains("gzip"), e.getMessage());
+    }
+  }
+
   @Test
   void bigEndianHeaderAndData() throws IOException {
     Header h = new Header().dims(2, 1, 2);

@@ -298,4 +298,27 @@ class NrrdReaderTest {
       assertThrows(IllegalArgumentException.class, () -> src.readSlices(1, dst, 0));
     }
   }
+
+  /** Through the command line: a gzip NRRD with a flipped bit in its data or its CRC32/ISIZE trailer does not import. */
+  @Test
+  void corruptGzipDataFailsTheImportNamingTheFile() throws Exception {
+    org.apache.hadoop.conf.Configuration conf = org.volmr.testutil.CliRunner.localConf(dir);
+    Path good = dir.resolve("g.nrrd");
+    VolumeGenerator.writeNrrd(VolumeGenerator.Shape.NOISE, new int[] {24, 20, 16}, DType.UINT16, 5, true, good);
+    byte[] bytes = Files.readAllBytes(good);
+    org.volmr.testutil.CliRunner.run(conf, "import", good.toString(), "--brick", "8", "--out", dir.resolve("ok").toString()).ok();
+    for (int at : new int[] {bytes.length - 7, bytes.length - 1, bytes.length - 2000}) {
+      byte[] bad = bytes.clone();
+      bad[at] ^= 0x04;
+      Path f = dir.resolve("bad-" + at + ".nrrd");
+      Files.write(f, bad);
+      Path out = dir.resolve("out-" + at);
+      org.volmr.testutil.CliRunner.Result r = org.volmr.testutil.CliRunner.run(conf, "import", f.toString(), "--brick", "8",
+          "--out", out.toString());
+      assertEquals(1, r.exit, "byte " + at + ": " + r.describe());
+      assertEquals(1, r.errLines().size(), r.describe());
+      assertTrue(r.err.contains(f.toString()) && r.err.contains("gzip"), r.describe());
+      assertTrue(!Files.exists(out), "nothing half-written: " + out);
+    }
+  }
 }
