@@ -91,10 +91,7 @@ public final class Bench {
     String note = "";
 
     double median() {
-      double[] s = perFrame.clone();
-      Arrays.sort(s);
-      int n = s.length;
-      return n == 0 ? Double.NaN : n % 2 == 1 ? s[n / 2] : 0.5 * (s[n / 2 - 1] + s[n / 2]);
+      return BenchReport.median(perFrame);
     }
 
     double min() {
@@ -311,7 +308,7 @@ public final class Bench {
     fs.delete(out, true);
     StageTimes times = new StageTimes();
     long t0 = System.nanoTime();
-    Job job = RenderJob.run(new Configuration(conf), c.dir, c.scene, out, o.reducers, times);
+    Job job = RenderJob.run(conf, c.dir, c.scene, out, o.reducers, times);
     double total = (System.nanoTime() - t0) * 1e-9;
     fs.delete(out, true);
     // a job renders all frames at once: its per-frame time is the whole job's over the frames

@@ -6,6 +6,7 @@ import java.util.ArrayList;
 import java.util.Arrays;
 import java.util.List;
 import org.volmr.bench.Bench;
+import org.volmr.store.OutputDirs;
 import picocli.CommandLine.Command;
 import picocli.CommandLine.Option;
 
@@ -63,9 +64,7 @@ final class BenchCommand extends HadoopCommand {
 
   @Override
   public Integer call() throws Exception {
-    if (Files.exists(out)) {
-      throw new IllegalArgumentException("output directory " + out + " already exists: choose a new one or remove it");
-    }
+    OutputDirs.requireAbsent(org.apache.hadoop.fs.FileSystem.getLocal(conf), new org.apache.hadoop.fs.Path(out.toUri()));
     Bench.Options o = new Bench.Options();
     o.volumes = list(volumes);
     o.sizes = new ArrayList<>();

@@ -34,10 +34,10 @@ public final class BrickReader implements Closeable {
 
   /** As above, reading into {@code into}. */
   public BrickReader(Configuration conf, Path dir, VolumeMeta meta, Brick into) throws IOException {
-    BrickRecord.registerNames();
     this.meta = meta;
     this.file = new Path(dir, meta.bricksFile);
     this.verify = StoreKeys.VERIFY_CHECKSUMS.getBoolean(conf::get);
+    // made before the reader opens the file: loading BrickRecord registers the old value class name
     this.record = new BrickRecord(into);
     try {
       this.reader = new SequenceFile.Reader(conf, SequenceFile.Reader.file(file));

@@ -29,9 +29,6 @@ public final class BrickRecord implements Writable {
     this.brick = brick;
   }
 
-  /** Makes the old value class name resolvable (done when this class loads). */
-  static void registerNames() {}
-
   public Brick get() {
     return brick;
   }
