@@ -16,6 +16,17 @@
  *   VOLMR_PER_RAY_STEP               each ray has its own step (perspective): stepRay holds, per ray,
  *                                    the brick-local step and the ratio of its length to the lattice
  *                                    step, which scales opacity correction and ray sums
+ *   VOLMR_EDGE_WEIGHTS               (average, sum, DVR) edge holds, per ray, the extra weight in steps
+ *                                    of the brick's first and last sample (non-zero where they end the
+ *                                    ray's chord through the volume), so that the samples' weights add
+ *                                    up to the chord length (org.volmr.render.FrameGeometry.edgeWeights)
+ *   VOLMR_SKIP                       (MIP, MinIP, DVR; nearest or trilinear) empty-space skipping over a
+ *                                    coarse grid of cells of VOLMR_CELL^3 voxels (org.volmr.render.CellRanges):
+ *                                    cellKey holds per cell an upper bound of any sample in it (MIP), a lower
+ *                                    bound (MinIP) or 1 where every sample maps to zero opacity (DVR); a ray
+ *                                    leaps a cell that cannot raise its maximum, lower its minimum or add
+ *                                    opacity. The skipped samples would not have changed the result, so the
+ *                                    image is the same bit for bit.
  */
 #ifdef VOLMR_FP64
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
@@ -139,6 +150,45 @@ static float sampleBrick(VOX_PARAM, const int nx, const int ny, const int nz,
 #endif
 }
 
+#ifdef VOLMR_SKIP
+#ifndef VOLMR_CELL
+#error "VOLMR_SKIP needs VOLMR_CELL (org.volmr.render.CellRanges.CELL)"
+#endif
+/* How many samples from position p (in cell c) until the ray may leave the cell: samples k < span lie
+   inside the cell's box (up to rounding, which the cell ranges' one-voxel apron covers); a sample on a
+   face counts as outside, which only skips less. At least 1. */
+static int cellSpan(real_t px, real_t py, real_t pz, real_t sx, real_t sy, real_t sz, int cx, int cy, int cz)
+{
+    real_t t = (real_t)1e30f;
+    if (sx > (real_t)0) t = fmin(t, ((real_t)((cx + 1) * VOLMR_CELL) - px) / sx);
+    else if (sx < (real_t)0) t = fmin(t, ((real_t)(cx * VOLMR_CELL) - px) / sx);
+    if (sy > (real_t)0) t = fmin(t, ((real_t)((cy + 1) * VOLMR_CELL) - py) / sy);
+    else if (sy < (real_t)0) t = fmin(t, ((real_t)(cy * VOLMR_CELL) - py) / sy);
+    if (sz > (real_t)0) t = fmin(t, ((real_t)((cz + 1) * VOLMR_CELL) - pz) / sz);
+    else if (sz < (real_t)0) t = fmin(t, ((real_t)(cz * VOLMR_CELL) - pz) / sz);
+    real_t k = ceil(t);
+    return k < (real_t)1 ? 1 : (k > (real_t)1073741824 ? 1073741824 : (int)k);
+}
+
+/* At sample s (position px, py, pz): when s enters a new cell, find where the cell ends (cellEnd,
+   at most n) and, when SKIPPABLE(key) holds for the cell's key, leap to it. */
+#define CELL_LEAP(SKIPPABLE)                                                                            \
+    if (s >= cellEnd) {                                                                                 \
+        const real_t inv = (real_t)1 / (real_t)VOLMR_CELL;                                              \
+        int cx = clamp((int)(px * inv), 0, gx - 1);                                                     \
+        int cy = clamp((int)(py * inv), 0, gy - 1);                                                     \
+        int cz = clamp((int)(pz * inv), 0, gz - 1);                                                     \
+        cellEnd = min(n, s + cellSpan(px, py, pz, stepX, stepY, stepZ, cx, cy, cz));                    \
+        const float key = cellKey[cx + gx * (cy + gy * cz)];                                            \
+        if (SKIPPABLE(key)) { s = cellEnd - 1; continue; }                                              \
+    }
+#define MIP_SKIPPABLE(key) ((key) <= m)
+#define MINIP_SKIPPABLE(key) ((key) >= m)
+#define DVR_SKIPPABLE(key) ((key) > 0.0f)
+#else
+#define CELL_LEAP(SKIPPABLE)
+#endif
+
 #ifdef VOLMR_DVR
 /* Piecewise-linear transfer function over tfCount control points; constant outside. */
 static float4 transfer(__global const float* tfValue, __global const float4* tfColor, const int tfCount, float v)
@@ -161,6 +211,12 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
                       const real_t stepUniformX, const real_t stepUniformY, const real_t stepUniformZ,
 #endif
                       const int rays,
+#ifdef VOLMR_EDGE_WEIGHTS
+                      __global const float2* edge,
+#endif
+#ifdef VOLMR_SKIP
+                      __global const float* cellKey, const int gx, const int gy, const int gz,
+#endif
 #ifdef VOLMR_DVR
                       __global const float* tfValue, __global const float4* tfColor, const int tfCount,
                       const float opacityRatio, const float ertThreshold,
@@ -197,12 +253,24 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
     const real_t stepZ = stepUniformZ;
     const float lengthScale = 1.0f;
 #endif
+#ifdef VOLMR_EDGE_WEIGHTS
+    const float2 ew = edge[i];
+    /* weight of sample s: 1 inside the chord, 1 + ew.x for the first, 1 + ew.y for the last */
+#define SAMPLE_WEIGHT(s) (1.0f + ((s) == 0 ? ew.x : 0.0f) + ((s) == n - 1 ? ew.y : 0.0f))
+#else
+#define SAMPLE_WEIGHT(s) 1.0f
+#endif
     int s = 0;
+#ifdef VOLMR_SKIP
+    int cellEnd = 0;
+#endif
 #ifdef VOLMR_MIP
     float m = -INFINITY;
     for (; s < n; s++) {
         real_t rs = (real_t)s;
-        float v = sampleBrick(vox, nx, ny, nz, x0 + rs * stepX, y0 + rs * stepY, z0 + rs * stepZ);
+        real_t px = x0 + rs * stepX, py = y0 + rs * stepY, pz = z0 + rs * stepZ;
+        CELL_LEAP(MIP_SKIPPABLE)
+        float v = sampleBrick(vox, nx, ny, nz, px, py, pz);
         m = fmax(m, v);
     }
     outValue[i] = m;
@@ -210,17 +278,22 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
     float m = INFINITY;
     for (; s < n; s++) {
         real_t rs = (real_t)s;
-        m = fmin(m, sampleBrick(vox, nx, ny, nz, x0 + rs * stepX, y0 + rs * stepY, z0 + rs * stepZ));
+        real_t px = x0 + rs * stepX, py = y0 + rs * stepY, pz = z0 + rs * stepZ;
+        CELL_LEAP(MINIP_SKIPPABLE)
+        m = fmin(m, sampleBrick(vox, nx, ny, nz, px, py, pz));
     }
     outValue[i] = m;
 #elif defined(VOLMR_AVERAGE) || defined(VOLMR_SUM)
     /* compensated (Kahan) summation: float sums of thousands of samples stay near double accuracy */
     float sum = 0.0f;
     float carry = 0.0f;
+    float weights = 0.0f;
     for (; s < n; s++) {
         real_t rs = (real_t)s;
+        const float w = SAMPLE_WEIGHT(s);
+        weights += w;
         /* sumScale (a power of two, 1 unless values near FLT_MAX could overflow the sum) keeps sums finite */
-        float y = sampleBrick(vox, nx, ny, nz, x0 + rs * stepX, y0 + rs * stepY, z0 + rs * stepZ) * sumScale - carry;
+        float y = sampleBrick(vox, nx, ny, nz, x0 + rs * stepX, y0 + rs * stepY, z0 + rs * stepZ) * sumScale * w - carry;
         float t = sum + y;
         /* once the sum overflows (|values| near FLT_MAX) keep it infinite: (Inf - sum) - y would
            make the carry, and from then on the sum, NaN */
@@ -231,7 +304,7 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
     outValue[i] = sum * (sampleLength * lengthScale);
 #else
     outValue[2 * i] = sum;
-    outValue[2 * i + 1] = (float)n;
+    outValue[2 * i + 1] = weights;
 #endif
 #elif defined(VOLMR_ISO)
     /* First upward crossing of isoValue between consecutive lattice samples; the sample before the
@@ -282,7 +355,9 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
     const float transStop = 1.0f - ertThreshold;
     for (; s < n; s++) {
         real_t rs = (real_t)s;
-        float v = sampleBrick(vox, nx, ny, nz, x0 + rs * stepX, y0 + rs * stepY, z0 + rs * stepZ);
+        real_t px = x0 + rs * stepX, py = y0 + rs * stepY, pz = z0 + rs * stepZ;
+        CELL_LEAP(DVR_SKIPPABLE)
+        float v = sampleBrick(vox, nx, ny, nz, px, py, pz);
         float4 c = transfer(tfValue, tfColor, tfCount, v);
         float a = clamp(c.w, 0.0f, 1.0f);
         if (a >= 1.0f) {
@@ -294,7 +369,7 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
             break;
         }
         if (a <= 0.0f) continue;
-        float dtau = -ratio * log1p(-a);
+        float dtau = -ratio * SAMPLE_WEIGHT(s) * log1p(-a);
         float w = trans * -expm1(-dtau);
         float3 y = w * c.xyz - colCarry;
         float3 t3 = col + y;

@@ -46,6 +46,7 @@ public final class ClBrickKernel implements BrickKernel {
   private float isoValue;
   private final float[] spacing;
   private cl_mem prevBuf;
+  private cl_mem edgeBuf;
   private cl_mem stepBuf;
   private float[] stepF = new float[0];
 
@@ -58,6 +59,7 @@ public final class ClBrickKernel implements BrickKernel {
   private cl_mem takenBuf;
   private long rayCapacity;
   private float[] posF = new float[0];
+  private float[] edgeF = new float[0];
 
   private final float sumScale;
 
@@ -106,6 +108,9 @@ public final class ClBrickKernel implements BrickKernel {
     }
     if (projection == Projection.ISO) {
       opt.append(LightModel.defines());
+    }
+    if (projection.integrates()) {
+      opt.append(" -D VOLMR_EDGE_WEIGHTS");
     }
     this.options = opt.toString();
     boolean ok = false;
@@ -236,6 +241,17 @@ public final class ClBrickKernel implements BrickKernel {
       CL.clEnqueueWriteBuffer(queue, prevBuf, CL_TRUE, 0, 4L * n, Pointer.to(rays.hasPrevious()), 0, null, null);
     }
     CL.clEnqueueWriteBuffer(queue, countBuf, CL_TRUE, 0, 4L * n, Pointer.to(rays.counts()), 0, null, null);
+    if (projection.integrates()) {
+      if (!rays.hasEdgeWeights()) {
+        throw new IllegalArgumentException("rays for " + projection + " need the edge weights of their chords (BrickRays.weightEdges)");
+      }
+      double[] e = rays.edges();
+      edgeF = edgeF.length < 2 * n ? new float[2 * n] : edgeF;
+      for (int k = 0; k < 2 * n; k++) {
+        edgeF[k] = (float) e[k];
+      }
+      CL.clEnqueueWriteBuffer(queue, edgeBuf, CL_TRUE, 0, 8L * n, Pointer.to(edgeF), 0, null, null);
+    }
     int a = 0;
     CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(vox));
     CL.clSetKernelArg(kernel, a++, Sizeof.cl_int, Pointer.to(new int[] {voxDims[0]}));
@@ -256,6 +272,9 @@ public final class ClBrickKernel implements BrickKernel {
       }
     }
     CL.clSetKernelArg(kernel, a++, Sizeof.cl_int, Pointer.to(new int[] {n}));
+    if (projection.integrates()) {
+      CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(edgeBuf));
+    }
     if (projection == Projection.DVR) {
       CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(tfValue));
       CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(tfColor));
@@ -306,7 +325,11 @@ public final class ClBrickKernel implements BrickKernel {
     release(takenBuf);
     release(stepBuf);
     release(prevBuf);
-    posBuf = countBuf = outBuf = takenBuf = stepBuf = prevBuf = null;
+    release(edgeBuf);
+    posBuf = countBuf = outBuf = takenBuf = stepBuf = prevBuf = edgeBuf = null;
+    if (projection.integrates()) {
+      edgeBuf = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY, 8L * n, null, null);
+    }
     if (projection == Projection.ISO) {
       prevBuf = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY, 4L * n, null, null);
     }
@@ -329,14 +352,14 @@ public final class ClBrickKernel implements BrickKernel {
   @Override
   public void close() {
     List<RuntimeException> errors = new ArrayList<>();
-    for (cl_mem m : new cl_mem[] {vox, posBuf, countBuf, outBuf, takenBuf, stepBuf, prevBuf, tfValue, tfColor}) {
+    for (cl_mem m : new cl_mem[] {vox, posBuf, countBuf, outBuf, takenBuf, stepBuf, prevBuf, edgeBuf, tfValue, tfColor}) {
       try {
         release(m);
       } catch (RuntimeException e) {
         errors.add(e);
       }
     }
-    vox = posBuf = countBuf = outBuf = takenBuf = stepBuf = prevBuf = tfValue = tfColor = null;
+    vox = posBuf = countBuf = outBuf = takenBuf = stepBuf = prevBuf = edgeBuf = tfValue = tfColor = null;
     if (kernel != null) {
       CL.clReleaseKernel(kernel);
       kernel = null;

@@ -25,6 +25,8 @@ public final class BrickRays {
   private double[] depthStep = new double[0];
   private double[] volumeLo;
   private double[] volumeHi;
+  private boolean edgeWeights;
+  private double[] edges = new double[0];
   private long samples;
 
   /**
@@ -34,6 +36,18 @@ public final class BrickRays {
   public BrickRays trackPrevious(double[] lo, double[] hi) {
     this.volumeLo = lo.clone();
     this.volumeHi = hi.clone();
+    return this;
+  }
+
+  /**
+   * Also computes, per ray, the extra length weights of the ray's first and last samples in the
+   * volume box {@code [lo, hi)} when this brick holds them ({@link FrameGeometry#edgeWeights}); 0
+   * for samples inside the chord.
+   */
+  public BrickRays weightEdges(double[] lo, double[] hi) {
+    this.volumeLo = lo.clone();
+    this.volumeHi = hi.clone();
+    this.edgeWeights = true;
     return this;
   }
 
@@ -56,6 +70,7 @@ public final class BrickRays {
       hasPrevious = new int[n];
       depthStart = new double[n];
       depthStep = new double[n];
+      edges = new double[2 * n];
     }
     double[] f = cam.dir();
     long[] whole = new long[2];
@@ -68,6 +83,8 @@ public final class BrickRays {
     // (orthographic rays all share one step, even when cutting planes)
     double[] o = new double[3];
     long[] range = new long[2];
+    double[] chord = new double[2];
+    double[] w = new double[2];
     samples = 0;
     for (int row = 0; row < height; row++) {
       for (int col = 0; col < width; col++) {
@@ -80,6 +97,7 @@ public final class BrickRays {
           steps[4 * i] = steps[4 * i + 1] = steps[4 * i + 2] = steps[4 * i + 3] = 0;
           hasPrevious[i] = 0;
           depthStart[i] = depthStep[i] = 0;
+          edges[2 * i] = edges[2 * i + 1] = 0;
           continue;
         }
         long k = range[1] - range[0];
@@ -100,7 +118,18 @@ public final class BrickRays {
         double c = d[0] * f[0] + d[1] * f[1] + d[2] * f[2];
         depthStart[i] = t * c;
         depthStep[i] = st * c;
-        hasPrevious[i] = volumeLo != null && g.range(o, d, volumeLo, volumeHi, whole) && whole[0] < range[0] ? 1 : 0;
+        boolean inVolume = volumeLo != null && g.range(o, d, volumeLo, volumeHi, whole);
+        hasPrevious[i] = inVolume && whole[0] < range[0] ? 1 : 0;
+        edges[2 * i] = edges[2 * i + 1] = 0;
+        if (edgeWeights && inVolume && g.chord(o, d, volumeLo, volumeHi, chord)) {
+          g.edgeWeights(d, whole, chord, w);
+          if (whole[0] == range[0]) {
+            edges[2 * i] = w[0];
+          }
+          if (whole[1] == range[1]) {
+            edges[2 * i + 1] = w[1];
+          }
+        }
       }
     }
     return this;
@@ -184,6 +213,19 @@ public final class BrickRays {
    */
   public double[] steps() {
     return steps;
+  }
+
+  /** Whether {@link #edges()} holds the end samples' weights ({@link #weightEdges}). */
+  public boolean hasEdgeWeights() {
+    return edgeWeights;
+  }
+
+  /**
+   * Per ray, 2 values: the extra weight (in steps, added to 1) of the brick's first sample and of
+   * its last one; non-zero only where they are the ray's first or last sample in the volume.
+   */
+  public double[] edges() {
+    return edges;
   }
 
   /** Per ray: 1 when the ray sampled the volume before this brick (needs {@link #trackPrevious}). */

@@ -57,6 +57,9 @@ public final class BrickRenderer implements AutoCloseable {
     if (projection == Projection.ISO) {
       rays.trackPrevious(Scene.boxLo(meta), Scene.boxHi(meta));
     }
+    if (projection.integrates()) {
+      rays.weightEdges(Scene.boxLo(meta), Scene.boxHi(meta));
+    }
   }
 
   /** What the scene asks of the kernel for frame 0 (sweeps change the iso value or transfer function per frame). */

@@ -200,6 +200,57 @@ public final class FrameGeometry {
     return k1 > k0;
   }
 
+  /**
+   * The part of ray (o, d) inside box {@code [lo, hi]} and the clipping depths, as ray parameters
+   * {@code out[0] = tIn, out[1] = tOut} (the continuous chord whose lattice samples
+   * {@link #range} counts).
+   *
+   * @return whether the chord has positive length
+   */
+  public boolean chord(double[] o, double[] d, double[] lo, double[] hi, double[] out) {
+    double c = cosine(d);
+    if (!(c > 0)) {
+      return false;
+    }
+    double a = near > 0 || camera.isPerspective() ? near / c : Double.NEGATIVE_INFINITY;
+    double b = far / c;
+    for (int k = 0; k < 3; k++) {
+      if (d[k] == 0) {
+        if (o[k] >= lo[k] && o[k] < hi[k]) {
+          continue;
+        }
+        return false;
+      }
+      double t1 = (lo[k] - o[k]) / d[k];
+      double t2 = (hi[k] - o[k]) / d[k];
+      a = Math.max(a, Math.min(t1, t2));
+      b = Math.min(b, Math.max(t1, t2));
+    }
+    out[0] = a;
+    out[1] = b;
+    return b > a;
+  }
+
+  /**
+   * Length weights of a ray's first and last lattice samples in the box, in steps, minus the
+   * interior samples' weight of 1 (so 0 means "weighted as an interior sample"). Every sample stands
+   * for the segment between the midpoints to its neighbours; the first one's reaches back to the
+   * chord's entry {@code tIn} and the last one's forward to its exit {@code tOut}, so the weights
+   * of a ray's samples add up to the chord length exactly and ray integrals converge at order 2
+   * to the integral over the box (the composite midpoint rule with its end cells cut or stretched
+   * to the chord). {@code range} is the ray's lattice range in the box ({@link #range}) and
+   * {@code chord} its {@link #chord}; out[0] is the extra weight of sample {@code range[0]},
+   * out[1] that of sample {@code range[1] - 1} (for a ray of one sample both apply to it).
+   */
+  public void edgeWeights(double[] d, long[] range, double[] chord, double[] out) {
+    double st = step(d);
+    double first = (t(d, range[0]) - chord[0]) / st;
+    double last = (chord[1] - t(d, range[1] - 1)) / st;
+    // within [0, 1] by construction (t_first >= tIn > t_first - step); clamp against rounding
+    out[0] = Math.max(0, Math.min(1, first)) - 0.5;
+    out[1] = Math.max(0, Math.min(1, last)) - 0.5;
+  }
+
   /** Smallest k with {@code t_k >= t}. */
   private long ceilIndex(double t, double scale) {
     return (long) Math.ceil((t * scale - base) / dt);

@@ -47,6 +47,8 @@ public final class ReferenceRenderer {
     // raw average and sum hold sums scaled as the kernels scale them (see Compositing.sumScale)
     double sumScale = Compositing.sumScale(scene, meta);
     double[] f = cam.dir();
+    double[] chord = new double[2];
+    double[] edge = new double[2];
     if (proj == Projection.ISO) {
       isoMargins = new float[w * h];
     }
@@ -56,6 +58,11 @@ public final class ReferenceRenderer {
         cam.rayOrigin(col, row, o);
         cam.rayDirection(col, row, d);
         boolean hit = g.range(o, d, lo, hi, range);
+        // the end samples of an integral stand for the chord's partial segments (FrameGeometry.edgeWeights)
+        edge[0] = edge[1] = 0;
+        if (hit && proj.integrates() && g.chord(o, d, lo, hi, chord)) {
+          g.edgeWeights(d, range, chord, edge);
+        }
         if (proj == Projection.ISO) {
           double depth = Double.POSITIVE_INFINITY;
           double shade = 0;
@@ -87,7 +94,7 @@ public final class ReferenceRenderer {
           isoMargins[pix] = (float) margin;
         } else if (proj != Projection.DVR) {
           double m = proj == Projection.MIP ? Double.NEGATIVE_INFINITY : proj == Projection.MINIP ? Double.POSITIVE_INFINITY : 0;
-          long n = 0;
+          double n = 0;
           if (hit) {
             for (long k = range[0]; k < range[1]; k++) {
               double t = g.t(d, k);
@@ -97,14 +104,15 @@ public final class ReferenceRenderer {
               } else if (proj == Projection.MINIP) {
                 m = Math.min(m, v);
               } else {
-                m += v;
+                double wk = weight(k, range, edge);
+                m += wk * v;
+                n += wk;
               }
-              n++;
             }
           }
           if (proj.channels() == 2) {
             out[2 * pix] = (float) (m * sumScale);
-            out[2 * pix + 1] = n;
+            out[2 * pix + 1] = (float) n;
           } else {
             out[pix] = (float) (proj == Projection.SUM ? m * g.step(d) * sumScale : m);
           }
@@ -118,7 +126,7 @@ public final class ReferenceRenderer {
               double t = g.t(d, k);
               double v = sample(interp, (o[0] + t * d[0]) / sp[0], (o[1] + t * d[1]) / sp[1], (o[2] + t * d[2]) / sp[2]);
               TransferFunction.evaluate(tf, v, rgba);
-              double a = correctOpacity(rgba[3], ratio * g.step(d) / g.dt());
+              double a = correctOpacity(rgba[3], ratio * g.step(d) / g.dt() * weight(k, range, edge));
               double tr = 1 - ca;
               cr += tr * rgba[0] * a;
               cg += tr * rgba[1] * a;
@@ -137,6 +145,11 @@ public final class ReferenceRenderer {
       }
     }
     return out;
+  }
+
+  /** Length weight, in steps, of lattice sample k of a ray whose samples in the volume are {@code range}. */
+  private static double weight(long k, long[] range, double[] edge) {
+    return 1 + (k == range[0] ? edge[0] : 0) + (k == range[1] - 1 ? edge[1] : 0);
   }
 
   /** Headlight shading from the central-difference gradient (one voxel each way) at voxel coordinates q. */

@@ -76,6 +76,14 @@ public enum Projection {
     return define;
   }
 
+  /**
+   * Whether the projection integrates along the ray (average, ray sum, DVR), so that the samples
+   * at the ends of the ray's chord through the volume are weighted by the length they stand for.
+   */
+  public boolean integrates() {
+    return this == AVERAGE || this == SUM || this == DVR;
+  }
+
   public static Projection parse(String s) {
     String n = s == null ? "" : s.trim().toLowerCase(Locale.ROOT);
     for (Projection p : values()) {

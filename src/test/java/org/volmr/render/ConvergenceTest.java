@@ -44,37 +44,37 @@ import org.volmr.scene.SceneSpec;
  *
  * <p><b>Step refinement, the lattice.</b> A ray samples at {@code t_k = t0 + k dt} with
  * {@code t0} half a step past the depth of the volume's nearest corner, and keeps the samples
- * inside the box: {@code k0 = ceil((tIn - t0) / dt)}, {@code k1 = ceil((tOut - t0) / dt)}. The ray
- * sum {@code dt * sum f(t_k)} is the composite midpoint rule over the cells
- * {@code [t_k - dt/2, t_k + dt/2]}, which cover {@code [t0 + (k0 - 1/2) dt, t0 + (k1 - 1/2) dt]}:
- * that interval differs from {@code [tIn, tOut]} by up to {@code dt/2} at each end, and the partial
- * segments are not weighted. So
+ * inside the box: {@code k0 = ceil((tIn - t0) / dt)}, {@code k1 = ceil((tOut - t0) / dt)}. Each
+ * sample stands for the segment between the midpoints to its neighbours; the first one's reaches
+ * back to {@code tIn}, the last one's forward to {@code tOut} ({@link FrameGeometry#edgeWeights}).
+ * The ray sum {@code sum w_k f(t_k)} is then the composite midpoint rule over {@code [tIn, tOut]}
+ * with its two end cells cut or stretched to the chord: the weights add up to the chord length
+ * exactly (a constant volume's ray sum is its chord at any step), and the end cells, of length up
+ * to 1.5 dt sampled at a point within dt of their middle, cost {@code O(dt^2)} each. So
  * <ul>
- *   <li>against the integral over the lattice's own cells the error is the midpoint rule's:
- *       order 2 (the interpolant is piecewise smooth, and a kink inside a cell still costs only
- *       {@code O(dt^2)});</li>
- *   <li>against the integral over {@code [tIn, tOut]} the end mismatch {@code f(tIn) c dt},
- *       {@code c} in [-1/2, 1/2] spread over the rays, dominates: order 1 for oblique views;</li>
+ *   <li>against the integral over the box {@code [tIn, tOut]} the error is order 2 (the
+ *       interpolant is piecewise smooth, and a kink inside a cell still costs only
+ *       {@code O(dt^2)}), for oblique views, for a real MRI, and for an axis view whose depth is a
+ *       whole number and a half of steps (48 voxels = n + 1/2 steps, n = 48, 96, 192, 384: the
+ *       last sample stands for 1.5 steps up to the exit face);</li>
  *   <li>for an axis view with a step dividing the depth (1, 1/2, 1/4, 1/8 voxel here) the box faces
- *       lie on cell boundaries ({@code t0} is half a step past the entry face), so there is no end
- *       mismatch, and the ray sum is exact up to float rounding for all three interpolations:
- *       along an axis-parallel ray nearest is piecewise constant with jumps at half-integers (cell
+ *       lie on cell boundaries ({@code t0} is half a step past the entry face, all weights are 1),
+ *       and the ray sum is exact up to float rounding for all three interpolations: along an
+ *       axis-parallel ray nearest is piecewise constant with jumps at half-integers (cell
  *       boundaries), trilinear piecewise linear (the midpoint rule is exact on linear pieces, and
  *       with kinks at voxel centres the sum over all cells telescopes to the trapezoid sum, as the
  *       clamped ends are flat), Catmull-Rom piecewise cubic (the midpoint rule's error per cell is
  *       {@code dt^3 f''(mid) / 24}, summing to {@code dt^2 / 24 (f'(end) - f'(start)) = 0} on the flat
- *       clamped ends);</li>
- *   <li>an axis view whose depth is a whole number and a half of steps (48 voxels = n + 1/2 steps,
- *       n = 48, 96, 192, 384) has a last cell overhanging the exit face by exactly dt/2: error
- *       {@code -dt/2 f(exit) + O(dt^2)}, order 1, and all of it from that partial step.</li>
+ *       clamped ends).</li>
  * </ul>
- * A lattice offset by half a step (t0 at the corner) makes the sum a left-endpoint rule: order 1
- * against the lattice cells and O(dt) for the axis view, both of which fail below.
+ * Unweighted end samples (the lattice before this rule) converge at order 1 to the box integral,
+ * and a lattice offset by half a step (t0 at the corner) makes the sum a left-endpoint rule,
+ * O(dt) for the axis view: both fail below.
  *
- * <p><b>Step refinement, DVR.</b> With opacity correction {@code alpha = 1 - (1 - a)^(dt/u)} the
- * composited opacity is exactly {@code 1 - exp(-dt sum sigma(t_k))}, {@code sigma = -ln(1 - a)/u}:
- * the midpoint rule again, so opacity and colour converge at order 2 to the emission-absorption
- * integral over the lattice's cells. A wrong exponent does not converge at all.
+ * <p><b>Step refinement, DVR.</b> With opacity correction {@code alpha = 1 - (1 - a)^(w dt/u)} the
+ * composited opacity is exactly {@code 1 - exp(-sum w_k dt sigma(t_k))}, {@code sigma = -ln(1 - a)/u}:
+ * the same weighted midpoint rule, so opacity and colour converge at order 2 to the
+ * emission-absorption integral over the box. A wrong exponent does not converge at all.
  *
  * <p><b>Resolution refinement.</b> The Marschner-Lobb field sampled at N = 16, 32, 64, 128 voxels
  * per axis (step in voxels fixed, so the world step shrinks with the voxel size h) against the
@@ -133,24 +133,78 @@ class ConvergenceTest {
   }
 
   @Test
-  void raySumAxisViewWithAPartialLastStepConvergesAtOrderOne() throws Exception {
-    // 48 voxels = (n + 1/2) steps: no mismatch at the entry face, the last cell overhangs the exit
-    // face by exactly dt / 2, so the error is -dt/2 f(exit) + O(dt^2): order 1; the view along x
-    // crosses the radial oscillation of Marschner-Lobb, so f(exit) varies over the image
+  void raySumAxisViewWithAPartialLastStepConvergesAtOrderTwo() throws Exception {
+    // 48 voxels = (n + 1/2) steps: no mismatch at the entry face, the last sample stands for 1.5
+    // steps up to the exit face; unweighted, the sum would stop dt / 2 short of it (error
+    // -dt/2 f(exit), order 1); the view along x crosses the radial oscillation of Marschner-Lobb,
+    // so f(exit) varies over the image
     double[] steps = {48 / 48.5, 48 / 96.5, 48 / 192.5, 48 / 384.5};
     Errors e = stepRefinementSum(stepDir, stepMeta, stepVolume, "+x", "trilinear", 0, steps);
-    assertOrders(e.full, steps, 1, "axis-view ray sum, depth (n + 1/2) steps, vs exact integral over the box");
-    assertOrders(e.interior, steps, 2, "axis-view ray sum, depth (n + 1/2) steps, vs exact integral over the lattice's cells");
+    // asserted over the three finer steps: at step 48/48.5 the error (1.2e-3) is far above the
+    // asymptotic regime (3.5e-6 at the next step, then order 2.00 and 1.99), which would fit an
+    // order near 4
+    double[] fine = Arrays.copyOfRange(e.full, 1, steps.length);
+    assertOrders(fine, Arrays.copyOfRange(steps, 1, steps.length), 2,
+        "axis-view ray sum, depth (n + 1/2) steps, vs exact integral over the box");
     for (int i = 0; i < steps.length; i++) {
-      assertTrue(e.interior[i] < 0.05 * e.full[i], "the partial last step is the whole error: " + e);
+      assertTrue(e.full[i] < 0.2 * e.cells[i], "weighting the partial last step removes most of the error: " + e);
     }
   }
 
   @Test
-  void raySumObliqueViewOrderOneOverTheBoxTwoOverTheLatticeCells() throws Exception {
+  void raySumObliqueViewConvergesAtOrderTwoToTheBoxIntegral() throws Exception {
     Errors e = stepRefinementSum(stepDir, stepMeta, stepVolume, "30,20", "trilinear", 64, STEPS);
-    assertOrders(e.full, STEPS, 1, "oblique ray sum vs exact integral over [tIn, tOut]");
-    assertOrders(e.interior, STEPS, 2, "oblique ray sum vs exact integral over the lattice's cells");
+    assertOrders(e.full, STEPS, 2, "oblique ray sum vs exact integral over [tIn, tOut]");
+  }
+
+  @Test
+  void constantVolumeRaySumIsTheChordLengthAtAnyStep() throws Exception {
+    int n = 20;
+    float c = 3.0f;
+    float[] v = new float[n * n * n];
+    Arrays.fill(v, c);
+    org.apache.hadoop.fs.Path dir = path("const20");
+    VolumeMeta meta = importFloats(v, new int[] {n, n, n}, 8, 1, dir);
+    int checked = 0;
+    int empty = 0;
+    for (String view : new String[] {"30,20", "+x", "-17,61"}) {
+      for (String camera : new String[] {"orthographic", "perspective"}) {
+        for (double step : new double[] {2.3, 1, 0.7, 0.37}) {
+          SceneSpec s = scene("sum", "trilinear", view, 24);
+          s.camera = camera;
+          s.step = step;
+          Scene sc = s.build();
+          float[] img = InProcessRender.render(CONF, dir, sc, 0, 8);
+          FrameGeometry g = new FrameGeometry(sc, 0, meta);
+          Camera cam = g.camera();
+          double[] o = new double[3];
+          double[] d = new double[3];
+          double[] chord = new double[2];
+          long[] range = new long[2];
+          for (int row = 0; row < cam.pixelsY(); row++) {
+            for (int col = 0; col < cam.pixelsX(); col++) {
+              cam.rayOrigin(col, row, o);
+              cam.rayDirection(col, row, d);
+              double[] in = boxInterval(o, d, Scene.boxLo(meta), Scene.boxHi(meta));
+              double got = img[row * cam.pixelsX() + col];
+              if (in == null || !g.range(o, d, Scene.boxLo(meta), Scene.boxHi(meta), range)) {
+                // a chord shorter than a step can hold no lattice sample: nothing to weight
+                empty += in == null ? 0 : 1;
+                assertTrue(got == 0, view + " " + camera + " step " + step + ": a ray without samples sums to 0, got " + got);
+                continue;
+              }
+              double len = in[1] - in[0];
+              double want = c * len;
+              assertTrue(Math.abs(got - want) <= 2e-6 * want + 1e-6, view + " " + camera + " step " + step + " pixel " + col + ","
+                  + row + ": ray sum " + got + ", chord " + len + " x " + c + " = " + want);
+              checked++;
+            }
+          }
+        }
+      }
+    }
+    assertTrue(checked > 3000, "rays checked: " + checked);
+    assertTrue(empty < checked / 50, "rays with a chord but no sample: " + empty + " of " + checked);
   }
 
   @Test
@@ -189,7 +243,10 @@ class ConvergenceTest {
           }
           long k0 = (long) Math.ceil((in[0] - t0) / dt);
           long k1 = (long) Math.ceil((in[1] - t0) / dt);
-          double[] lim = emissionAbsorption(field, pts, tf.unitDistance, o, d, t0 + (k0 - 0.5) * dt, t0 + (k1 - 0.5) * dt);
+          if (k1 <= k0) {
+            continue;
+          }
+          double[] lim = emissionAbsorption(field, pts, tf.unitDistance, o, d, in[0], in[1]);
           int p = row * cam.pixelsX() + col;
           ea += Math.abs(raw[4 * p + 3] - lim[3]);
           sa += Math.abs(lim[3]);
@@ -206,8 +263,8 @@ class ConvergenceTest {
     System.out.println("[ConvergenceTest] dvr 30,20 step " + Arrays.toString(STEPS) + ": opacity errors " + Arrays.toString(opacity)
         + " orders " + Arrays.toString(orders(opacity, STEPS)) + " fitted " + fittedOrder(opacity, STEPS) + "; colour errors "
         + Arrays.toString(colour) + " orders " + Arrays.toString(orders(colour, STEPS)) + " fitted " + fittedOrder(colour, STEPS));
-    assertOrders(opacity, STEPS, 2, "DVR opacity vs emission-absorption integral over the lattice's cells");
-    assertOrders(colour, STEPS, 2, "DVR colour vs emission-absorption integral over the lattice's cells");
+    assertOrders(opacity, STEPS, 2, "DVR opacity vs emission-absorption integral over the box");
+    assertOrders(colour, STEPS, 2, "DVR colour vs emission-absorption integral over the box");
   }
 
   // ---------------------------------------------------------------- (b) resolution refinement
@@ -282,25 +339,29 @@ class ConvergenceTest {
     Volume vol = new Volume(cd, new double[] {1, 1, 1}, crop);
     assertTrue(meta.valueRange[1] - meta.valueRange[0] > 50, "the crop holds brain, not background");
     Errors e = stepRefinementSum(dir, meta, vol, "30,20", "trilinear", 64, STEPS);
-    assertOrders(e.full, STEPS, 1, "ch2better crop, oblique ray sum vs exact integral over [tIn, tOut]");
-    assertOrders(e.interior, STEPS, 2, "ch2better crop, oblique ray sum vs exact integral over the lattice's cells");
+    assertOrders(e.full, STEPS, 2, "ch2better crop, oblique ray sum vs exact integral over [tIn, tOut]");
   }
 
   // ---------------------------------------------------------------- helpers
 
-  /** Relative L1 errors per step: against the box interval ({@code full}) and the lattice's cells ({@code interior}). */
+  /**
+   * Relative L1 errors per step against the integral over the box interval ({@code full}), and,
+   * for comparison, the error the unweighted lattice cells alone would make against it
+   * ({@code cells}: the exact integral over {@code [t0 + (k0 - 1/2) dt, t0 + (k1 - 1/2) dt]}, what
+   * an unweighted sum converges to).
+   */
   static final class Errors {
     final double[] full;
-    final double[] interior;
+    final double[] cells;
 
     Errors(int n) {
       full = new double[n];
-      interior = new double[n];
+      cells = new double[n];
     }
 
     @Override
     public String toString() {
-      return "errors over [tIn, tOut] " + Arrays.toString(full) + "; over the lattice cells " + Arrays.toString(interior);
+      return "errors over [tIn, tOut] " + Arrays.toString(full) + "; the unweighted cells' own " + Arrays.toString(cells);
     }
   }
 
@@ -334,16 +395,16 @@ class ConvergenceTest {
           double cells = k1 > k0 ? exactIntegral(field, mode, o, d, meta.spacing, t0 + (k0 - 0.5) * dt, t0 + (k1 - 0.5) * dt) : 0;
           ef += Math.abs(v - full);
           sf += Math.abs(full);
-          ei += Math.abs(v - cells);
-          si += Math.abs(cells);
+          ei += Math.abs(cells - full);
+          si += Math.abs(full);
         }
       }
       e.full[i] = ef / sf;
-      e.interior[i] = ei / si;
+      e.cells[i] = ei / si;
     }
     System.out.println("[ConvergenceTest] ray sum " + view + " " + interp + " steps " + Arrays.toString(steps) + ": " + e
         + "; orders over the box " + Arrays.toString(orders(e.full, steps)) + " fitted " + fittedOrder(e.full, steps)
-        + "; over the cells " + Arrays.toString(orders(e.interior, steps)) + " fitted " + fittedOrder(e.interior, steps));
+        + "; the unweighted cells' " + Arrays.toString(orders(e.cells, steps)) + " fitted " + fittedOrder(e.cells, steps));
     return e;
   }
 
