@@ -180,7 +180,7 @@ static int cellSpan(real_t px, real_t py, real_t pz, real_t sx, real_t sy, real_
         int cz = clamp((int)(pz * inv), 0, gz - 1);                                                     \
         cellEnd = min(n, s + cellSpan(px, py, pz, stepX, stepY, stepZ, cx, cy, cz));                    \
         const float key = cellKey[cx + gx * (cy + gy * cz)];                                            \
-        if (SKIPPABLE(key)) { s = cellEnd - 1; continue; }                                              \
+        if (SKIPPABLE(key)) { leapt += cellEnd - s; s = cellEnd - 1; continue; }                        \
     }
 #define MIP_SKIPPABLE(key) ((key) <= m)
 #define MINIP_SKIPPABLE(key) ((key) >= m)
@@ -263,6 +263,7 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
     int s = 0;
 #ifdef VOLMR_SKIP
     int cellEnd = 0;
+    int leapt = 0; /* samples leapt over: taken counts only the samples evaluated */
 #endif
 #ifdef VOLMR_MIP
     float m = -INFINITY;
@@ -385,5 +386,9 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
     if (alpha < 1.0f) alpha = -expm1(-tau);
     outRgba[i] = (float4)(col, alpha);
 #endif
+#ifdef VOLMR_SKIP
+    taken[i] = s - leapt;
+#else
     taken[i] = s;
+#endif
 }

@@ -16,6 +16,7 @@ import org.jocl.cl_kernel;
 import org.jocl.cl_mem;
 import org.volmr.render.BrickKernel;
 import org.volmr.render.BrickRays;
+import org.volmr.render.CellRanges;
 import org.volmr.render.KernelSpec;
 import org.volmr.render.LightModel;
 import org.volmr.scene.Interpolation;
@@ -47,6 +48,12 @@ public final class ClBrickKernel implements BrickKernel {
   private final float[] spacing;
   private cl_mem prevBuf;
   private cl_mem edgeBuf;
+  private cl_mem cellBuf;
+  private long cellCapacity;
+  private final boolean skip;
+  private final CellRanges cells = new CellRanges();
+  private float[] cellKeys = new float[0];
+  private double[][] tfPoints;
   private cl_mem stepBuf;
   private float[] stepF = new float[0];
 
@@ -71,6 +78,15 @@ public final class ClBrickKernel implements BrickKernel {
    * @param fp64 compute sample positions in double if the device supports it
    */
   public ClBrickKernel(ClContext cl, KernelSpec o, boolean fp64) {
+    this(cl, o, fp64, true);
+  }
+
+  /**
+   * As {@link #ClBrickKernel(ClContext, KernelSpec, boolean)}; {@code skip} enables empty-space
+   * skipping ({@link CellRanges}) where the projection and interpolation allow it: MIP, MinIP and
+   * DVR with nearest or trilinear samples.
+   */
+  public ClBrickKernel(ClContext cl, KernelSpec o, boolean fp64, boolean skip) {
     this.cl = cl;
     this.projection = o.projection();
     this.fp64 = fp64 && cl.supportsFp64();
@@ -112,6 +128,11 @@ public final class ClBrickKernel implements BrickKernel {
     if (projection.integrates()) {
       opt.append(" -D VOLMR_EDGE_WEIGHTS");
     }
+    this.skip = skip && interpolation != Interpolation.CUBIC
+        && (projection == Projection.MIP || projection == Projection.MINIP || projection == Projection.DVR);
+    if (this.skip) {
+      opt.append(" -D VOLMR_SKIP -D VOLMR_CELL=").append(CellRanges.CELL);
+    }
     this.options = opt.toString();
     boolean ok = false;
     try {
@@ -152,6 +173,13 @@ public final class ClBrickKernel implements BrickKernel {
     }
     tfValue = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY | CL.CL_MEM_COPY_HOST_PTR, 4L * tfCount, Pointer.to(v), null);
     tfColor = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY | CL.CL_MEM_COPY_HOST_PTR, 16L * tfCount, Pointer.to(c), null);
+    tfPoints = new double[tfCount][];
+    for (int i = 0; i < tfCount; i++) {
+      tfPoints[i] = tf[i].clone();
+    }
+    if (skip && vox != null) {
+      uploadCellKeys();
+    }
   }
 
   /** The build options the kernel was compiled with. */
@@ -183,6 +211,51 @@ public final class ClBrickKernel implements BrickKernel {
     }
     CL.clEnqueueWriteBuffer(queue, vox, CL_TRUE, 0, n * 4, Pointer.to(voxels), 0, null, null);
     System.arraycopy(dims, 0, voxDims, 0, 3);
+    loadCells(voxels, dims);
+  }
+
+  /** The skipping grid of a newly loaded brick. */
+  private void loadCells(float[] voxels, int[] dims) {
+    if (!skip) {
+      return;
+    }
+    cells.compute(voxels, dims);
+    uploadCellKeys();
+  }
+
+  /**
+   * Per cell the key the kernel compares (see raycast.cl, VOLMR_SKIP): an upper bound of its
+   * samples for MIP, a lower bound for MinIP, 1 where the transfer function gives every sample in
+   * it zero opacity for DVR.
+   */
+  private void uploadCellKeys() {
+    int n = cells.cells();
+    if (cellKeys.length < n) {
+      cellKeys = new float[n];
+    }
+    float[] lo = cells.min();
+    float[] hi = cells.max();
+    for (int i = 0; i < n; i++) {
+      float mag = Math.max(Math.abs(lo[i]), Math.abs(hi[i]));
+      switch (projection) {
+        case MIP:
+          cellKeys[i] = CellRanges.widen(hi[i], mag, true);
+          break;
+        case MINIP:
+          cellKeys[i] = CellRanges.widen(lo[i], mag, false);
+          break;
+        default:
+          cellKeys[i] = tfPoints != null
+              && CellRanges.transparent(tfPoints, CellRanges.widen(lo[i], mag, false), CellRanges.widen(hi[i], mag, true)) ? 1f : 0f;
+      }
+    }
+    long bytes = 4L * Math.max(1, n);
+    if (cellBuf == null || cellCapacity < bytes) {
+      release(cellBuf);
+      cellBuf = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY, bytes, null, null);
+      cellCapacity = bytes;
+    }
+    CL.clEnqueueWriteBuffer(queue, cellBuf, CL_TRUE, 0, 4L * n, Pointer.to(cellKeys), 0, null, null);
   }
 
   private void loadImage(float[] voxels, int[] dims) {
@@ -209,6 +282,7 @@ public final class ClBrickKernel implements BrickKernel {
     CL.clEnqueueWriteImage(queue, vox, CL_TRUE, new long[] {0, 0, 0}, new long[] {dims[0], dims[1], dims[2]}, 0, 0,
         Pointer.to(voxels), 0, null, null);
     System.arraycopy(dims, 0, voxDims, 0, 3);
+    loadCells(voxels, dims);
   }
 
   /**
@@ -274,6 +348,13 @@ public final class ClBrickKernel implements BrickKernel {
     CL.clSetKernelArg(kernel, a++, Sizeof.cl_int, Pointer.to(new int[] {n}));
     if (projection.integrates()) {
       CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(edgeBuf));
+    }
+    if (skip) {
+      int[] g = cells.grid();
+      CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(cellBuf));
+      for (int k = 0; k < 3; k++) {
+        CL.clSetKernelArg(kernel, a++, Sizeof.cl_int, Pointer.to(new int[] {g[k]}));
+      }
     }
     if (projection == Projection.DVR) {
       CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(tfValue));
@@ -352,14 +433,14 @@ public final class ClBrickKernel implements BrickKernel {
   @Override
   public void close() {
     List<RuntimeException> errors = new ArrayList<>();
-    for (cl_mem m : new cl_mem[] {vox, posBuf, countBuf, outBuf, takenBuf, stepBuf, prevBuf, edgeBuf, tfValue, tfColor}) {
+    for (cl_mem m : new cl_mem[] {vox, posBuf, countBuf, outBuf, takenBuf, stepBuf, prevBuf, edgeBuf, cellBuf, tfValue, tfColor}) {
       try {
         release(m);
       } catch (RuntimeException e) {
         errors.add(e);
       }
     }
-    vox = posBuf = countBuf = outBuf = takenBuf = stepBuf = prevBuf = edgeBuf = tfValue = tfColor = null;
+    vox = posBuf = countBuf = outBuf = takenBuf = stepBuf = prevBuf = edgeBuf = cellBuf = tfValue = tfColor = null;
     if (kernel != null) {
       CL.clReleaseKernel(kernel);
       kernel = null;

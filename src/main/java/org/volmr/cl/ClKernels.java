@@ -12,16 +12,23 @@ import org.volmr.render.KernelSpec;
 public final class ClKernels implements BrickKernel.Factory {
   private final ClContext cl;
   private final boolean fp64;
+  private final boolean skip;
 
   public ClKernels(ClContext cl, boolean fp64) {
+    this(cl, fp64, true);
+  }
+
+  /** @param skip empty-space skipping where the projection allows it ({@link ClKeys#EMPTY_SPACE_SKIPPING}) */
+  public ClKernels(ClContext cl, boolean fp64, boolean skip) {
     this.cl = cl;
     this.fp64 = fp64;
+    this.skip = skip;
   }
 
   /** Kernels on the shared context for the configured platform and device type. */
   public static ClKernels fromConfig(ConfigKey.Lookup conf) {
     return new ClKernels(ClContext.shared(ClKeys.PLATFORM.get(conf), ClKeys.DEVICE_TYPE.get(conf)),
-        ClKeys.FP64_POSITIONS.getBoolean(conf));
+        ClKeys.FP64_POSITIONS.getBoolean(conf), ClKeys.EMPTY_SPACE_SKIPPING.getBoolean(conf));
   }
 
   /** The device kernels run on. */
@@ -31,6 +38,6 @@ public final class ClKernels implements BrickKernel.Factory {
 
   @Override
   public BrickKernel create(KernelSpec spec) {
-    return new ClBrickKernel(cl, spec, fp64);
+    return new ClBrickKernel(cl, spec, fp64, skip);
   }
 }

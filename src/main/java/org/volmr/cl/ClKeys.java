@@ -12,4 +12,7 @@ public final class ClKeys {
       "OpenCL device type: auto (first GPU, else first device), gpu, cpu, accelerator or all.");
   public static final ConfigKey FP64_POSITIONS = ConfigKey.of("volmr.cl.fp64-positions.enabled", "true",
       "Compute sample positions in double on devices with cl_khr_fp64 (exact lattice); float otherwise.");
+  public static final ConfigKey EMPTY_SPACE_SKIPPING = ConfigKey.of("volmr.cl.empty-space-skipping.enabled", "true",
+      "MIP, MinIP and DVR rays (nearest or trilinear) leap cells of 8^3 voxels that cannot raise the maximum, lower the "
+          + "minimum or add opacity; the image is the same bit for bit, only faster where such cells are common.");
 }

@@ -54,7 +54,7 @@ public final class LocalRenderer {
     public final float[] raw;
     public final int width;
     public final int height;
-    /** Samples taken by the kernels (after early ray termination). */
+    /** Samples evaluated by the kernels (after early ray termination and empty-space skipping). */
     public final long samplesTaken;
     /** Lattice samples inside the bricks. */
     public final long latticeSamples;

@@ -12,7 +12,7 @@ public enum RenderCounters {
   BRICKS_UPLOADED,
   /** Lattice samples inside the bricks rendered. */
   SAMPLES_LATTICE,
-  /** Samples actually taken (early ray termination skips the rest). */
+  /** Samples actually evaluated (early ray termination and empty-space skipping leave out the rest). */
   SAMPLES_TAKEN,
   /** Fragments emitted by mappers. */
   FRAGMENTS,

@@ -211,7 +211,7 @@ public final class BrickRenderer implements AutoCloseable {
     return latticeSamples;
   }
 
-  /** Samples actually taken (early ray termination skips some). */
+  /** Samples actually evaluated (early ray termination and empty-space skipping leave out the rest). */
   public long samplesTaken() {
     return samplesTaken;
   }

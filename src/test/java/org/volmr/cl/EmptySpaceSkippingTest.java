@@ -1,0 +1,197 @@
+package org.volmr.cl;
+
+import static org.junit.jupiter.api.Assertions.assertArrayEquals;
+import static org.junit.jupiter.api.Assertions.assertEquals;
+import static org.junit.jupiter.api.Assertions.assertFalse;
+import static org.junit.jupiter.api.Assertions.assertTrue;
+
+import java.nio.file.Path;
+import java.util.Random;
+import org.apache.hadoop.conf.Configuration;
+import org.junit.jupiter.api.BeforeAll;
+import org.junit.jupiter.api.Test;
+import org.junit.jupiter.api.io.TempDir;
+import org.volmr.local.LocalRenderer;
+import org.volmr.render.CellRanges;
+import org.volmr.scene.SceneSpec;
+import org.volmr.scene.TransferFunction;
+import org.volmr.store.BrickImporter;
+import org.volmr.testutil.ArraySource;
+import org.volmr.testutil.ClAssume;
+import org.volmr.volume.DType;
+
+/**
+ * Empty-space skipping ({@link CellRanges}, VOLMR_SKIP in raycast.cl) changes no pixel and leaves
+ * samples out: MIP, MinIP and DVR render the same bits with it on and off over volumes with empty
+ * regions and over noise, for nearest and trilinear sampling, orthographic and perspective
+ * cameras, float and double positions; and the samples evaluated drop where cells are empty.
+ */
+class EmptySpaceSkippingTest {
+  @TempDir
+  static Path tmp;
+
+  static org.apache.hadoop.fs.Path blob;
+  static org.apache.hadoop.fs.Path noise;
+
+  @BeforeAll
+  static void volumes() throws Exception {
+    ClAssume.openClAvailable();
+    Random rnd = new Random(20261216);
+    // a noisy ball off centre in a zero background, and its negative twin for MinIP, in one volume:
+    // values in (-1, 1) inside two balls, 0 elsewhere; dimensions not multiples of the cell
+    int[] d = {45, 38, 51};
+    float[] v = new float[d[0] * d[1] * d[2]];
+    for (int z = 0; z < d[2]; z++) {
+      for (int y = 0; y < d[1]; y++) {
+        for (int x = 0; x < d[0]; x++) {
+          double r1 = Math.hypot(Math.hypot(x - 15, y - 17), z - 20);
+          double r2 = Math.hypot(Math.hypot(x - 33, y - 22), z - 35);
+          float f = 0;
+          if (r1 < 11) {
+            f = (float) (0.3 + 0.7 * rnd.nextDouble());
+          } else if (r2 < 8) {
+            f = (float) (-0.3 - 0.7 * rnd.nextDouble());
+          }
+          v[x + d[0] * (y + d[1] * z)] = f;
+        }
+      }
+    }
+    blob = importFloats(v, d, 20, 1, "blob");
+    int[] e = {33, 33, 33};
+    float[] w = new float[e[0] * e[1] * e[2]];
+    for (int i = 0; i < w.length; i++) {
+      w[i] = rnd.nextFloat();
+    }
+    noise = importFloats(w, e, 16, 1, "noise");
+  }
+
+  private static org.apache.hadoop.fs.Path importFloats(float[] v, int[] dims, int brick, int ghost, String name) throws Exception {
+    byte[] b = new byte[4 * v.length];
+    for (int i = 0; i < v.length; i++) {
+      DType.FLOAT32.put(b, i, v[i]);
+    }
+    org.apache.hadoop.fs.Path dir = new org.apache.hadoop.fs.Path(tmp.resolve(name).toUri());
+    new BrickImporter(new Configuration()).importVolume(new ArraySource(dims, new double[] {1, 1, 1}, DType.FLOAT32, b),
+        new int[] {brick, brick, brick}, ghost, dir);
+    return dir;
+  }
+
+  private static LocalRenderer.Frame render(org.apache.hadoop.fs.Path dir, SceneSpec s, boolean skip, boolean fp64) throws Exception {
+    Configuration conf = new Configuration();
+    conf.setBoolean(ClKeys.EMPTY_SPACE_SKIPPING.key(), skip);
+    conf.setBoolean(ClKeys.FP64_POSITIONS.key(), fp64);
+    return new LocalRenderer(conf, dir).renderFrame(s.build(), 0, 16);
+  }
+
+  private static SceneSpec scene(String projection, String interpolation, String camera, String view, double step) {
+    SceneSpec s = new SceneSpec();
+    s.projection = projection;
+    s.interpolation = interpolation;
+    s.camera = camera;
+    s.view = view;
+    s.step = step;
+    s.width = 48;
+    s.height = 40;
+    if ("dvr".equals(projection)) {
+      // transparent up to 0.25 of the range (0 maps to 0.5 of the range [-1, 1]): background and
+      // the negative ball are empty space; ERT off so every sample counts
+      TransferFunction tf = new TransferFunction();
+      tf.space = "normalized";
+      tf.points.add(new TransferFunction.Point(0.0, 0, 0, 0, 0));
+      tf.points.add(new TransferFunction.Point(0.62, 0, 0, 0, 0));
+      tf.points.add(new TransferFunction.Point(0.8, 1.0, 0.6, 0.2, 0.05));
+      tf.points.add(new TransferFunction.Point(1.0, 1, 1, 1, 0.4));
+      s.transferFunction = tf;
+      s.ertThreshold = 1.0;
+    }
+    return s;
+  }
+
+  @Test
+  void sameBitsWithAndWithoutSkippingAndFewerSamplesWhereCellsAreEmpty() throws Exception {
+    int cases = 0;
+    for (String proj : new String[] {"mip", "minip", "dvr"}) {
+      for (String interp : new String[] {"nearest", "trilinear"}) {
+        for (String cam : new String[] {"orthographic", "perspective"}) {
+          for (boolean fp64 : new boolean[] {true, false}) {
+            for (String view : new String[] {"30,20", "+y", "-113,-47"}) {
+              SceneSpec s = scene(proj, interp, cam, view, 0.5);
+              String what = proj + " " + interp + " " + cam + " fp64=" + fp64 + " view " + view;
+              LocalRenderer.Frame on = render(blob, s, true, fp64);
+              LocalRenderer.Frame off = render(blob, s, false, fp64);
+              assertArrayEquals(off.raw, on.raw, what + ": skipping changed the image");
+              assertEquals(off.latticeSamples, on.latticeSamples, what);
+              assertEquals(off.latticeSamples, off.samplesTaken, what + ": without skipping (and ERT off) every sample is evaluated");
+              assertTrue(on.samplesTaken < 0.8 * off.samplesTaken,
+                  what + ": samples evaluated with skipping " + on.samplesTaken + " of " + off.samplesTaken);
+              cases++;
+            }
+          }
+        }
+      }
+    }
+    assertEquals(72, cases);
+  }
+
+  @Test
+  void noiseRendersTheSameBits() throws Exception {
+    for (String proj : new String[] {"mip", "minip", "dvr"}) {
+      for (double step : new double[] {0.37, 1, 2}) {
+        SceneSpec s = scene(proj, "trilinear", "orthographic", "41,-33", step);
+        LocalRenderer.Frame on = render(noise, s, true, false);
+        LocalRenderer.Frame off = render(noise, s, false, false);
+        assertArrayEquals(off.raw, on.raw, proj + " step " + step + ": skipping changed the image of noise");
+        assertTrue(on.samplesTaken <= off.samplesTaken, proj + " step " + step);
+      }
+    }
+  }
+
+  @Test
+  void cellRangesBoundEveryVoxelASampleInTheCellCanRead() {
+    Random rnd = new Random(7);
+    for (int trial = 0; trial < 20; trial++) {
+      int[] d = {1 + rnd.nextInt(30), 1 + rnd.nextInt(30), 1 + rnd.nextInt(30)};
+      float[] v = new float[d[0] * d[1] * d[2]];
+      for (int i = 0; i < v.length; i++) {
+        v[i] = (float) rnd.nextGaussian();
+      }
+      CellRanges c = new CellRanges().compute(v, d);
+      int[] g = c.grid();
+      assertArrayEquals(CellRanges.gridOf(d), g);
+      for (int cz = 0; cz < g[2]; cz++) {
+        for (int cy = 0; cy < g[1]; cy++) {
+          for (int cx = 0; cx < g[0]; cx++) {
+            float lo = Float.POSITIVE_INFINITY;
+            float hi = Float.NEGATIVE_INFINITY;
+            int n = CellRanges.CELL;
+            for (int z = Math.max(0, cz * n - 1); z <= Math.min(d[2] - 1, (cz + 1) * n + 1); z++) {
+              for (int y = Math.max(0, cy * n - 1); y <= Math.min(d[1] - 1, (cy + 1) * n + 1); y++) {
+                for (int x = Math.max(0, cx * n - 1); x <= Math.min(d[0] - 1, (cx + 1) * n + 1); x++) {
+                  float f = v[x + d[0] * (y + d[1] * z)];
+                  lo = Math.min(lo, f);
+                  hi = Math.max(hi, f);
+                }
+              }
+            }
+            int k = cx + g[0] * (cy + g[1] * cz);
+            assertEquals(lo, c.min()[k], "min of cell " + cx + "," + cy + "," + cz + " of " + d[0] + "x" + d[1] + "x" + d[2]);
+            assertEquals(hi, c.max()[k], "max of cell " + cx + "," + cy + "," + cz);
+          }
+        }
+      }
+    }
+  }
+
+  @Test
+  void transparentOnlyWhereEveryPointTheKernelCouldUseHasZeroOpacity() {
+    double[][] tf = {{0, 0, 0, 0, 0}, {10, 0, 0, 0, 0}, {20, 1, 1, 1, 0.5}, {30, 1, 1, 1, 0}, {40, 1, 1, 1, 0}, {50, 1, 1, 1, 0}};
+    assertTrue(CellRanges.transparent(tf, -5, 3), "below the ramp");
+    assertFalse(CellRanges.transparent(tf, 12, 13), "on the ramp");
+    assertTrue(CellRanges.transparent(tf, 5, 10), "up to the foot of the ramp");
+    assertFalse(CellRanges.transparent(tf, 5, 10.001), "just onto the ramp");
+    assertTrue(CellRanges.transparent(tf, 30, 60), "from the end of the falling ramp on");
+    assertFalse(CellRanges.transparent(tf, 29.99, 31), "just before the end of the falling ramp");
+    assertFalse(CellRanges.transparent(tf, 25, 45), "across the falling ramp");
+    assertFalse(CellRanges.transparent(new double[][] {{0, 1, 1, 1, 0.1}}, -100, 100), "one opaque point holds everywhere");
+  }
+}
