@@ -20,7 +20,7 @@ public final class ClKernels implements BrickKernel.Factory {
 
   /** Kernels on the shared context for the configured platform and device type. */
   public static ClKernels fromConfig(ConfigKey.Lookup conf) {
-    return new ClKernels(ClContext.shared(ClKeys.PLATFORM.get(conf), ClKeys.DEVICE_TYPE.get(conf)),
+    return new ClKernels(ClContext.shared(ClKeys.PLATFORM.get(conf), ClKeys.deviceType(conf)),
         ClKeys.FP64_POSITIONS.getBoolean(conf));
   }
 

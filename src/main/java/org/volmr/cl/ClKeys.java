@@ -1,5 +1,7 @@
 package org.volmr.cl;
 
+import java.util.List;
+import java.util.Locale;
 import org.volmr.config.ConfigKey;
 
 /** Keys choosing the OpenCL device and how its kernels compute sample positions. */
@@ -12,4 +14,22 @@ public final class ClKeys {
       "OpenCL device type: auto (first GPU, else first device), gpu, cpu, accelerator or all.");
   public static final ConfigKey FP64_POSITIONS = ConfigKey.of("volmr.cl.fp64-positions.enabled", "true",
       "Compute sample positions in double on devices with cl_khr_fp64 (exact lattice); float otherwise.");
+
+  /** The device types {@link #DEVICE_TYPE} takes. */
+  public static final List<String> DEVICE_TYPES = List.of("auto", "gpu", "cpu", "accelerator", "all");
+
+  /**
+   * The configured device type, checked; a job's driver calls this so that a bad value is a bad
+   * parameter before any task starts (exit 2), not a failed task.
+   *
+   * @throws IllegalArgumentException naming the key and the types it takes
+   */
+  public static String deviceType(ConfigKey.Lookup conf) {
+    String t = DEVICE_TYPE.get(conf).trim().toLowerCase(Locale.ROOT);
+    if (!DEVICE_TYPES.contains(t)) {
+      throw new IllegalArgumentException(DEVICE_TYPE.key() + ": unknown OpenCL device type '" + DEVICE_TYPE.get(conf)
+          + "': expected " + String.join(", ", DEVICE_TYPES));
+    }
+    return t;
+  }
 }

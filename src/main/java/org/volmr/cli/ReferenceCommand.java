@@ -36,25 +36,18 @@ final class ReferenceCommand extends HadoopCommand {
     Path volumeDir = new Path(dir);
     VolumeMeta meta = VolumeStore.readMeta(conf, volumeDir);
     Path outDir = new Path(out);
-    FileSystem fs = outDir.getFileSystem(conf);
-    OutputDirs.requireAbsent(fs, outDir);
+    OutputDirs.requireAbsent(outDir.getFileSystem(conf), outDir);
     Volume volume = VolumeStore.readVolume(conf, volumeDir, meta);
     long t = System.nanoTime();
-    boolean done = false;
-    try {
-      fs.mkdirs(outDir);
+    try (OutputDirs.Claim claim = OutputDirs.claim(conf, outDir)) {
       ReferenceRenderer r = new ReferenceRenderer(volume, meta, scene);
-      FrameWriter w = new FrameWriter(conf, outDir, scene, meta);
+      FrameWriter w = new FrameWriter(conf, claim.dir(), scene, meta);
       int[] size = scene.imageSize(meta);
       for (int f = 0; f < scene.frames; f++) {
         w.write(f, r.renderRaw(f), size[0], size[1]);
       }
       w.markSuccess();
-      done = true;
-    } finally {
-      if (!done) {
-        fs.delete(outDir, true);
-      }
+      claim.publish();
     }
     System.out.printf(java.util.Locale.ROOT, "reference-rendered %d frame(s) of %s to %s in %.2f s%n", scene.frames,
         scene.projection, out, (System.nanoTime() - t) / 1e9);

@@ -74,10 +74,9 @@ final class TradeoffCommand extends HadoopCommand {
     if (base.frames > 1) {
       System.err.println("volmr: warning: tradeoff measures frame 0 only");
     }
-    boolean done = false;
     long t0 = System.nanoTime();
-    try {
-      fs.mkdirs(outDir);
+    try (OutputDirs.Claim claim = OutputDirs.claim(conf, outDir)) {
+      Path work = claim.dir();
       LocalRenderer r = new LocalRenderer(conf, volumeDir);
       int tileSize = RenderKeys.tileSize(conf::get);
       List<Tradeoff.Setting> settings = Tradeoff.settings(base, meta, r.cl().supportsImages(), requantize);
@@ -101,19 +100,15 @@ final class TradeoffCommand extends HadoopCommand {
       }
       Tradeoff.markPareto(rows);
       boolean dvr = base.projectionMode() == Projection.DVR;
-      try (OutputStream os = fs.create(new Path(outDir, "tradeoff.csv"), false)) {
+      try (OutputStream os = fs.create(new Path(work, "tradeoff.csv"), false)) {
         Tradeoff.writeCsv(os, rows, dvr);
       }
-      Tradeoff.writePlot(fs, new Path(outDir, "tradeoff.png"), rows, String.format(Locale.ROOT, "%s, %s, %dx%d",
+      Tradeoff.writePlot(fs, new Path(work, "tradeoff.png"), rows, String.format(Locale.ROOT, "%s, %s, %dx%d",
           volumeDir.getName(), base.projection, size[0], size[1]));
-      done = true;
+      claim.publish();
       System.out.printf(Locale.ROOT, "tradeoff of %d settings written to %s in %.1f s%n", rows.size(), out,
           (System.nanoTime() - t0) / 1e9);
       return 0;
-    } finally {
-      if (!done) {
-        fs.delete(outDir, true);
-      }
     }
   }
 }

@@ -1,10 +1,13 @@
 package org.volmr.cli;
 
 import java.io.PrintWriter;
+import java.util.List;
 import org.apache.hadoop.conf.Configuration;
 import org.apache.hadoop.conf.Configured;
 import org.apache.hadoop.util.Tool;
 import org.apache.hadoop.util.ToolRunner;
+import org.volmr.mapreduce.RenderJob;
+import org.volmr.store.Faults;
 import picocli.CommandLine;
 import picocli.CommandLine.Command;
 
@@ -31,13 +34,45 @@ public final class VolmrTool extends Configured implements Tool {
     Configuration conf = getConf() != null ? getConf() : new Configuration();
     CommandLine cl = new CommandLine(this, new Factory(conf));
     cl.setExecutionExceptionHandler(VolmrTool::handle);
+    cl.setExecutionStrategy(parsed -> {
+      try {
+        return new CommandLine.RunLast().execute(parsed);
+      } catch (Error e) {
+        // out of memory or disk (FSError) reach here as Errors: one line too, when it is one of those
+        List<CommandLine> cmds = parsed.asCommandLineList();
+        CommandLine cmd = cmds.get(cmds.size() - 1);
+        if (Faults.describe("", e, "", "") == null) {
+          throw e;
+        }
+        return report(e, cmd, message(e, cmd));
+      }
+    });
     return cl.execute(args);
   }
 
   /** One line naming the fault; the stack trace only with VOLMR_DEBUG set. */
   private static int handle(Exception e, CommandLine cmd, CommandLine.ParseResult parsed) {
+    return report(e, cmd, message(e, cmd));
+  }
+
+  /** The message: running out of memory or disk with the remedy for the command, else the exception's own. */
+  private static String message(Throwable e, CommandLine cmd) {
+    if (!(e instanceof RenderJob.RenderFailedException)) {
+      // a failed job's message already names the task and the remedy
+      String name = cmd.getCommandName();
+      String memory = "import".equals(name) ? "use a smaller --brick (one layer of bricks is held in memory) or more heap "
+          + "(JAVA_OPTS=-Xmx8g)" : List.of("render", "reference", "tradeoff").contains(name)
+          ? "use --scale or a smaller --size, or more heap (JAVA_OPTS=-Xmx8g)" : "give the JVM more heap (JAVA_OPTS=-Xmx8g)";
+      String line = Faults.describe(name, e, memory, "free space, or write --out (and hadoop.tmp.dir) to a larger disk");
+      if (line != null) {
+        return line;
+      }
+    }
+    return e.getMessage() == null ? e.toString() : e.getMessage();
+  }
+
+  private static int report(Throwable e, CommandLine cmd, String msg) {
     PrintWriter err = cmd.getErr();
-    String msg = e.getMessage() == null ? e.toString() : e.getMessage();
     err.println("volmr " + cmd.getCommandName() + ": error: " + msg);
     if (System.getenv("VOLMR_DEBUG") != null) {
       e.printStackTrace(err);

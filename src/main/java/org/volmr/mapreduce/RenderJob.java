@@ -12,6 +12,7 @@ import org.apache.hadoop.mapreduce.Job;
 import org.apache.hadoop.mapreduce.TaskCompletionEvent;
 import org.apache.hadoop.mapreduce.lib.output.FileOutputFormat;
 import org.apache.hadoop.mapreduce.lib.output.SequenceFileOutputFormat;
+import org.volmr.cl.ClKeys;
 import org.volmr.image.FrameWriter;
 import org.volmr.render.Compositing;
 import org.volmr.render.Fragment;
@@ -27,8 +28,10 @@ import org.volmr.volume.VolumeMeta;
 /**
  * The render job: configures it consistently in one call ({@link #configure}), runs it, then
  * assembles the reducers' tiles into {@code frame-NNNNN.png/.pfm} and writes {@code _SUCCESS}
- * only when every frame is complete. The reducers write tiles under {@code OUTDIR/_tiles}; on any
- * failure the whole output directory is removed, so nothing half-written is left.
+ * only when every frame is complete. Everything is written under a private temporary directory
+ * beside {@code OUTDIR} (reducers' tiles under its {@code _tiles}) and published with one rename
+ * ({@link OutputDirs}); on any failure, or when the JVM is shut down, the temporary directory is
+ * removed, so nothing half-written is left and {@code OUTDIR} is never touched.
  */
 public final class RenderJob {
   /** Folder under the output directory where reducers write finished tiles. */
@@ -44,6 +47,11 @@ public final class RenderJob {
 
     public RenderFailedException(String message) {
       super(message);
+    }
+
+    /** With the task's exception, when the runner gave it (shown with VOLMR_DEBUG). */
+    public RenderFailedException(String message, Throwable cause) {
+      super(message, cause);
     }
   }
 
@@ -117,51 +125,110 @@ public final class RenderJob {
    * Renders and writes the frames.
    *
    * @return the finished job (for its counters)
-   * @throws IllegalArgumentException for a bad scene or an existing output directory
-   * @throws IOException for bad data or a failed job; the output directory is then removed
+   * @throws IllegalArgumentException for a bad scene or configuration, or an existing output directory
+   *     (also one that appeared while the job ran: exactly one of two jobs given the same output publishes)
+   * @throws IOException for bad data or a failed job; nothing is left at {@code outDir}
    */
   public static Job run(Configuration conf, Path volumeDir, Scene scene, Path outDir, int reducers)
       throws IOException, InterruptedException {
     return run(conf, volumeDir, scene, outDir, reducers, null);
   }
 
-  /** As {@link #run(Configuration, Path, Scene, Path, int)}, adding the time spent writing frames to {@code times} (when given). */
+  /**
+   * As {@link #run(Configuration, Path, Scene, Path, int)}, adding the time spent writing frames to
+   * {@code times} (when given). The job writes under a private temporary directory beside
+   * {@code outDir} ({@link OutputDirs#claim}); the steps after the job are separate: assemble the
+   * frames, write whatever else belongs in the output, mark it complete with {@code _SUCCESS},
+   * publish it onto {@code outDir} with one rename.
+   */
   public static Job run(Configuration conf, Path volumeDir, Scene scene, Path outDir, int reducers, StageTimes times)
       throws IOException, InterruptedException {
     VolumeMeta meta = VolumeStore.readMeta(conf, volumeDir);
     scene.requireServable(meta);
-    FileSystem fs = outDir.getFileSystem(conf);
-    OutputDirs.requireAbsent(fs, outDir);
-    Job job = Job.getInstance(new Configuration(conf));
-    configure(job, volumeDir, meta, scene, outDir, reducers);
-    boolean done = false;
-    try {
+    ClKeys.deviceType(conf::get); // a bad device type is a bad parameter, not a failed task
+    try (OutputDirs.Claim claim = OutputDirs.claim(conf, outDir)) {
+      Path work = claim.dir();
+      Job job = Job.getInstance(new Configuration(conf));
+      configure(job, volumeDir, meta, scene, work, reducers);
+      privateLocalDirs(job, claim);
+      claim.onInterrupt(() -> stop(job));
       boolean ok;
-      try {
-        ok = job.waitForCompletion(false);
-      } catch (ClassNotFoundException e) {
-        throw new IOException("job classes missing: " + e.getMessage(), e);
+      try (LocalRunnerErrors seen = LocalRunnerErrors.watch(job.getConfiguration())) {
+        try {
+          ok = job.waitForCompletion(false);
+        } catch (ClassNotFoundException e) {
+          throw new IOException("job classes missing: " + e.getMessage(), e);
+        }
+        if (!ok) {
+          throw new RenderFailedException(failureMessage(job, seen), seen.first(job.getJobID()));
+        }
       }
-      if (!ok) {
-        throw new RenderFailedException(failureMessage(job));
-      }
+      // 1. the frames, from the reducers' tiles
       long w0 = System.nanoTime();
-      assemble(job.getConfiguration(), meta, scene, outDir);
+      FrameWriter frames = assemble(job.getConfiguration(), meta, scene, work);
       if (times != null) {
         times.add(StageTimes.Stage.WRITE, System.nanoTime() - w0);
       }
-      done = true;
+      // 2. (outputs made from the finished frames go here, into work, before the directory is marked complete)
+      // 3. complete: _SUCCESS, then 4. published onto outDir with one rename
+      frames.markSuccess();
+      claim.publish();
       return job;
-    } finally {
-      if (!done) {
-        fs.delete(outDir, true);
+    }
+  }
+
+  /**
+   * The local runner stages each job under {@code mapreduce.jobtracker.staging.root.dir} and keeps
+   * its job files and map outputs under {@code mapreduce.cluster.local.dir}; this job gets a
+   * private folder under each, removed when it ends or the JVM is shut down, so an interrupted
+   * job leaves none of them behind. (On YARN the application master cleans its own.)
+   */
+  private static void privateLocalDirs(Job job, OutputDirs.Claim claim) throws IOException {
+    Configuration c = job.getConfiguration();
+    if (!"local".equals(c.get("mapreduce.framework.name", "local"))) {
+      return;
+    }
+    String name = "volmr-" + java.util.UUID.randomUUID();
+    FileSystem local = FileSystem.getLocal(c);
+    String stagingKey = "mapreduce.jobtracker.staging.root.dir";
+    Path staging = new Path(c.get(stagingKey, "/tmp/hadoop/mapred/staging"), name);
+    c.set(stagingKey, staging.toString());
+    claim.removeOnClose(local, staging);
+    String localKey = "mapreduce.cluster.local.dir";
+    String[] dirs = c.getTrimmedStrings(localKey, c.get("hadoop.tmp.dir") + "/mapred/local");
+    String[] mine = new String[dirs.length];
+    for (int i = 0; i < dirs.length; i++) {
+      Path d = new Path(dirs[i], name);
+      mine[i] = d.toString();
+      claim.removeOnClose(local, d);
+    }
+    c.setStrings(localKey, mine);
+  }
+
+  /** Kills a running job and waits (a few seconds at most) for its tasks to stop writing. */
+  private static void stop(Job job) {
+    try {
+      if (job.getJobState() == null || job.isComplete()) {
+        return;
       }
+      job.killJob();
+      long end = System.nanoTime() + 10_000_000_000L;
+      while (!job.isComplete() && System.nanoTime() < end) {
+        Thread.sleep(50);
+      }
+    } catch (IOException | IllegalStateException e) {
+      // not submitted yet, or gone: nothing runs
+    } catch (InterruptedException e) {
+      Thread.currentThread().interrupt();
     }
   }
 
   /** The task error that failed the job, first line of each distinct one; the job's own info otherwise. */
-  static String failureMessage(Job job) throws IOException, InterruptedException {
+  static String failureMessage(Job job, LocalRunnerErrors seen) throws IOException, InterruptedException {
     List<String> found = new ArrayList<>(TaskErrors.read(job.getConfiguration(), FileOutputFormat.getOutputPath(job)));
+    if (found.isEmpty()) {
+      found.addAll(seen.lines(job.getJobID()));
+    }
     if (!found.isEmpty()) {
       return String.join("; ", found);
     }
@@ -178,7 +245,9 @@ public final class RenderJob {
     }
     if (found.isEmpty()) {
       String info = job.getStatus().getFailureInfo();
-      found.add("render job " + job.getJobID() + " failed" + (info == null || info.isEmpty() ? "" : ": " + rootLine(info)));
+      boolean none = info == null || info.isBlank() || "NA".equals(info.strip());
+      found.add("render job " + job.getJobID() + " failed" + (none ? " and no task reported why (see the job's task logs)"
+          : ": " + rootLine(info)));
     }
     return String.join("; ", found);
   }
@@ -194,8 +263,8 @@ public final class RenderJob {
     return line;
   }
 
-  /** Reads every reducer's tiles, frame by frame, and writes the finished frames, then _SUCCESS. */
-  static void assemble(Configuration conf, VolumeMeta meta, Scene scene, Path outDir) throws IOException {
+  /** Reads every reducer's tiles, frame by frame, writes the finished frames and removes the tiles; returns the writer. */
+  static FrameWriter assemble(Configuration conf, VolumeMeta meta, Scene scene, Path outDir) throws IOException {
     Path tilesDir = new Path(outDir, TILES_DIR);
     FileSystem fs = tilesDir.getFileSystem(conf);
     FileStatus[] parts = fs.listStatus(tilesDir, p -> p.getName().startsWith("part-"));
@@ -250,6 +319,6 @@ public final class RenderJob {
       }
     }
     fs.delete(tilesDir, true);
-    writer.markSuccess();
+    return writer;
   }
 }

@@ -38,7 +38,8 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
   public void run(Context context) throws IOException, InterruptedException {
     try {
       super.run(context);
-    } catch (IOException | RuntimeException e) {
+    } catch (Throwable e) {
+      // every failure, out of memory and FSError (disk full) included, reaches the client as one line
       TaskErrors.record(context, e);
       throw e;
     }

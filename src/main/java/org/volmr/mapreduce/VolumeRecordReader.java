@@ -37,6 +37,16 @@ public final class VolumeRecordReader extends RecordReader<SubVolumeKey, Brick> 
 
   @Override
   public void initialize(InputSplit split, TaskAttemptContext ctx) throws IOException {
+    try {
+      open(split, ctx);
+    } catch (Throwable e) {
+      // the task runs this before the mapper: a bad bricks file must reach the client too
+      TaskErrors.record(ctx, TaskErrors.mapTask(split), e);
+      throw e;
+    }
+  }
+
+  private void open(InputSplit split, TaskAttemptContext ctx) throws IOException {
     if (!(split instanceof BrickSplit)) {
       throw new IOException("VolumeRecordReader needs a BrickSplit, got " + split.getClass().getName() + ": " + split);
     }

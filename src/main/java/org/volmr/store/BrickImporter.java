@@ -20,8 +20,10 @@ import org.volmr.volume.VolumeSource;
  * Cuts a {@link VolumeSource} into bricks with ghost voxels and writes a bricked volume to a
  * directory on any Hadoop FileSystem: {@code bricks.seq} (SequenceFile of brick index to
  * {@link BrickRecord}) and, last, {@code volume.json}. The source is read once, slice by slice;
- * only one layer of bricks (brick size plus twice the ghost width in z) is held in memory. On any
- * failure the output directory is removed, so a directory holding {@code volume.json} is complete.
+ * only one layer of bricks (brick size plus twice the ghost width in z) is held in memory. Both are
+ * written under a private temporary directory beside the output and published with one rename
+ * ({@link OutputDirs#claim}): on any failure, or when the JVM is shut down, the temporary directory
+ * is removed and the output path is never touched, so a volume directory that exists is complete.
  */
 public final class BrickImporter {
   private final Configuration conf;
@@ -33,7 +35,8 @@ public final class BrickImporter {
   /**
    * Imports {@code src} into {@code outDir}, which must not exist.
    *
-   * @throws IllegalArgumentException for a bad brick size, ghost width or an existing output
+   * @throws IllegalArgumentException for a bad brick size, ghost width or an existing output (also one that
+   *     appeared during the import)
    * @throws IOException for bad voxel data (non-finite floats, truncated source) or I/O failure
    */
   public VolumeMeta importVolume(VolumeSource src, int[] brickSize, int ghost, Path outDir) throws IOException {
@@ -52,14 +55,9 @@ public final class BrickImporter {
     }
     int[] dims = src.dims();
     BrickGrid grid = new BrickGrid(dims, brickSize, ghost);
-    FileSystem fs = outDir.getFileSystem(conf);
-    OutputDirs.requireAbsent(fs, outDir);
-    if (!fs.mkdirs(outDir)) {
-      throw new IOException("could not create output directory " + outDir);
-    }
-    boolean done = false;
-    try {
-      VolumeMeta meta = writeBricks(src, grid, fs, outDir);
+    try (OutputDirs.Claim claim = OutputDirs.claim(conf, outDir)) {
+      Path work = claim.dir();
+      VolumeMeta meta = writeBricks(src, grid, work.getFileSystem(conf), work);
       if (scale != 1 || offset != 0) {
         meta.valueScale = scale;
         meta.valueOffset = offset;
@@ -69,13 +67,9 @@ public final class BrickImporter {
           b.max = offset + scale * b.max;
         }
       }
-      VolumeStore.writeMeta(conf, outDir, meta);
-      done = true;
+      VolumeStore.writeMeta(conf, work, meta);
+      claim.publish();
       return meta;
-    } finally {
-      if (!done) {
-        fs.delete(outDir, true);
-      }
     }
   }
 
