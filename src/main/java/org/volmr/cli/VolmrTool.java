@@ -57,6 +57,9 @@ public final class VolmrTool extends Configured implements Tool {
 
   /** The message: running out of memory or disk with the remedy for the command, else the exception's own. */
   private static String message(Throwable e, CommandLine cmd) {
+    if (e instanceof InterruptedException) {
+      return "interrupted";
+    }
     if (!(e instanceof RenderJob.RenderFailedException)) {
       // a failed job's message already names the task and the remedy
       String name = cmd.getCommandName();

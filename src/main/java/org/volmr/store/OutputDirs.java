@@ -269,13 +269,50 @@ public final class OutputDirs {
       }
       PrintStream err = System.err;
       try {
-        fs.delete(dir, true);
+        removeUntilGone(fs, dir);
         err.println("volmr: interrupted: removed the unfinished output " + dir + " (" + target + " was not written)");
       } catch (IOException e) {
         err.println("volmr: interrupted: could not remove the unfinished output " + dir + ": " + e.getMessage());
       }
-      removeRegistered(null);
+      List<Object[]> paths;
+      synchronized (this) {
+        paths = new ArrayList<>(alsoRemove);
+        alsoRemove.clear();
+      }
+      for (Object[] p : paths) {
+        try {
+          removeUntilGone((FileSystem) p[0], (Path) p[1]);
+        } catch (IOException ignored) {
+          // best effort while the JVM goes down
+        }
+      }
       err.flush();
+    }
+
+    /**
+     * Deletes {@code p} and keeps deleting while something (a task thread of a killed local job
+     * finishing its brick) writes it again: until it has stayed gone for 0.5 s, 10 s at most.
+     */
+    private static void removeUntilGone(FileSystem fs, Path p) throws IOException {
+      long end = System.nanoTime() + 10_000_000_000L;
+      long goneSince = -1;
+      while (System.nanoTime() < end) {
+        if (fs.exists(p)) {
+          fs.delete(p, true);
+          goneSince = -1;
+        } else if (goneSince < 0) {
+          goneSince = System.nanoTime();
+        } else if (System.nanoTime() - goneSince > 500_000_000L) {
+          return;
+        }
+        try {
+          Thread.sleep(50);
+        } catch (InterruptedException e) {
+          Thread.currentThread().interrupt();
+          fs.delete(p, true);
+          return;
+        }
+      }
     }
   }
 }
