@@ -1,5 +1,7 @@
 package org.volmr.cl;
 
+import java.util.List;
+import java.util.Locale;
 import org.volmr.config.ConfigKey;
 
 /** Keys choosing the OpenCL device and how its kernels compute sample positions. */
@@ -15,4 +17,22 @@ public final class ClKeys {
   public static final ConfigKey EMPTY_SPACE_SKIPPING = ConfigKey.of("volmr.cl.empty-space-skipping.enabled", "true",
       "MIP, MinIP and DVR rays (nearest or trilinear) leap cells of 8^3 voxels that cannot raise the maximum, lower the "
           + "minimum or add opacity; the image is the same bit for bit, only faster where such cells are common.");
+
+  /** The device types {@link #DEVICE_TYPE} takes. */
+  public static final List<String> DEVICE_TYPES = List.of("auto", "gpu", "cpu", "accelerator", "all");
+
+  /**
+   * The configured device type, checked; a job's driver calls this so that a bad value is a bad
+   * parameter before any task starts (exit 2), not a failed task.
+   *
+   * @throws IllegalArgumentException naming the key and the types it takes
+   */
+  public static String deviceType(ConfigKey.Lookup conf) {
+    String t = DEVICE_TYPE.get(conf).trim().toLowerCase(Locale.ROOT);
+    if (!DEVICE_TYPES.contains(t)) {
+      throw new IllegalArgumentException(DEVICE_TYPE.key() + ": unknown OpenCL device type '" + DEVICE_TYPE.get(conf)
+          + "': expected " + String.join(", ", DEVICE_TYPES));
+    }
+    return t;
+  }
 }
