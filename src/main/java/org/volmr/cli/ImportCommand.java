@@ -23,7 +23,9 @@ final class ImportCommand extends HadoopCommand {
   @Option(names = "--brick", required = true, description = "brick edge in voxels (need not divide the dims)")
   int brick;
 
-  @Option(names = "--ghost", defaultValue = "1", description = "ghost voxels per side (default: ${DEFAULT-VALUE}; 2 where gradients are used)")
+  @Option(names = "--ghost", defaultValue = "" + BrickImporter.DEFAULT_GHOST,
+      description = "ghost voxels per side (default: ${DEFAULT-VALUE}, enough for every projection and for cubic "
+          + "sampling; cubic isosurfaces need 3)")
   int ghost;
 
   @Option(names = "--out", required = true, description = "output directory (must not exist)")

@@ -32,7 +32,7 @@ final class SceneOptions {
   @Option(names = "--step", description = "sample spacing in voxels (default: 0.5)")
   Double step;
 
-  @Option(names = "--interpolation", description = "nearest, trilinear or cubic (Catmull-Rom; needs --ghost 2 at import) (default: trilinear)")
+  @Option(names = "--interpolation", description = "nearest, trilinear or cubic (Catmull-Rom; needs 2 ghost voxels, the import default, 3 for isosurfaces) (default: trilinear)")
   String interpolation;
 
   @Option(names = "--tf", paramLabel = "FILE", description = "DVR transfer function (JSON); default: a ramp over the value range")

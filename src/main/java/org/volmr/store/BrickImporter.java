@@ -24,6 +24,14 @@ import org.volmr.volume.VolumeSource;
  * failure the output directory is removed, so a directory holding {@code volume.json} is complete.
  */
 public final class BrickImporter {
+  /**
+   * Ghost voxels per side that {@code volmr import} stores unless told otherwise: 2, enough for
+   * every projection at its default settings (trilinear sampling needs 1, isosurfaces' gradients
+   * one more) and for cubic sampling; only cubic isosurfaces ask for more, 3 (see
+   * {@code Scene.requiredGhost}).
+   */
+  public static final int DEFAULT_GHOST = 2;
+
   private final Configuration conf;
 
   public BrickImporter(Configuration conf) {
