@@ -76,6 +76,13 @@
       <version>1.5.6</version>
     </dependency>
 
+    <!-- image stacks: TIFF slices (the JDK's ImageIO reads PNG); registered through META-INF/services -->
+    <dependency>
+      <groupId>com.twelvemonkeys.imageio</groupId>
+      <artifactId>imageio-tiff</artifactId>
+      <version>3.12.0</version>
+    </dependency>
+
     <!-- logging binding for the standalone jar (Hadoop ships its own on a cluster) -->
     <dependency>
       <groupId>org.slf4j</groupId>

@@ -23,6 +23,9 @@
         <!-- volmr tradeoff: the CSV table and the plot -->
         <include>org.apache.commons:commons-csv</include>
         <include>org.jfree:jfreechart</include>
+        <!-- import of TIFF image stacks: TwelveMonkeys ImageIO and its common libraries -->
+        <include>com.twelvemonkeys.imageio:*</include>
+        <include>com.twelvemonkeys.common:*</include>
       </includes>
     </dependencySet>
   </dependencySets>

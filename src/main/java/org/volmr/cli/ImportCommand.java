@@ -3,6 +3,7 @@ package org.volmr.cli;
 import org.apache.hadoop.fs.Path;
 import org.volmr.store.BrickImporter;
 import org.volmr.volume.DType;
+import org.volmr.volume.ImageStackReader;
 import org.volmr.volume.RawReader;
 import org.volmr.volume.RequantizedSource;
 import org.volmr.volume.VolumeMeta;
@@ -12,13 +13,19 @@ import picocli.CommandLine.Command;
 import picocli.CommandLine.Option;
 import picocli.CommandLine.Parameters;
 
-/** {@code volmr import}: bricks a NRRD, NIfTI or raw file onto any Hadoop FileSystem. */
+/** {@code volmr import}: bricks a NRRD, NIfTI, raw file or image stack onto any Hadoop FileSystem. */
 @Command(name = "import", mixinStandardHelpOptions = true,
-    description = "Cut a NRRD (.nrrd/.nhdr), NIfTI-1 (.nii/.nii.gz) or headerless raw volume into bricks with ghost "
-        + "voxels: writes DIR/bricks.seq and DIR/volume.json on any Hadoop FileSystem (file:, hdfs:).")
+    description = "Cut a NRRD (.nrrd/.nhdr), NIfTI-1 (.nii/.nii.gz) or headerless raw volume, or a stack of PNG/TIFF "
+        + "slices (a folder or a glob), into bricks with ghost voxels: writes DIR/bricks.seq and DIR/volume.json on any "
+        + "Hadoop FileSystem (file:, hdfs:).")
 final class ImportCommand extends HadoopCommand {
-  @Parameters(index = "0", paramLabel = "FILE", description = "source volume (local file)")
+  @Parameters(index = "0", paramLabel = "FILE", description = "source volume (local file), or a folder or glob of "
+      + "PNG/TIFF slices, sorted by name in natural order")
   java.nio.file.Path file;
+
+  @Parameters(index = "1..*", arity = "0..*", paramLabel = "SLICE",
+      description = "more slice files: FILE and these form one image stack (a glob the shell expanded)")
+  java.util.List<java.nio.file.Path> moreSlices = new java.util.ArrayList<>();
 
   @Option(names = "--brick", required = true, description = "brick edge in voxels (need not divide the dims)")
   int brick;
@@ -37,7 +44,7 @@ final class ImportCommand extends HadoopCommand {
   @Option(names = "--dtype", description = "raw only: uint8, int8, uint16, int16, uint32, int32, float32, float64")
   String dtype;
 
-  @Option(names = "--spacing", description = "raw only: X,Y,Z voxel spacing (default 1,1,1)")
+  @Option(names = "--spacing", description = "raw and image stacks only: X,Y,Z voxel spacing (default 1,1,1)")
   String spacing;
 
   @Option(names = "--big-endian", description = "raw only: multi-byte voxels are big-endian")
@@ -56,6 +63,13 @@ final class ImportCommand extends HadoopCommand {
 
   /** Opens the source (twice when requantising: a first pass finds its range). */
   private VolumeSource open(boolean known) throws java.io.IOException {
+    if (!moreSlices.isEmpty()) {
+      java.util.List<java.nio.file.Path> slices = new java.util.ArrayList<>(moreSlices);
+      slices.add(0, file);
+      slices.sort(java.util.Comparator.comparing(p -> String.valueOf(p.getFileName()), ImageStackReader.NATURAL_ORDER));
+      return ImageStackReader.open(slices.size() + " slice files from " + slices.get(0), slices,
+          spacing == null ? null : Args.spacing(spacing, "--spacing"));
+    }
     if (!known && dims != null && dtype != null) {
       double[] sp = spacing == null ? new double[] {1, 1, 1} : Args.spacing(spacing, "--spacing");
       return RawReader.open(file, Args.dims(dims, "--dims"), DType.parse(dtype), sp, bigEndian);
@@ -74,6 +88,13 @@ final class ImportCommand extends HadoopCommand {
     }
     String name = file.getFileName().toString().toLowerCase(java.util.Locale.ROOT);
     boolean known = name.endsWith(".nrrd") || name.endsWith(".nhdr") || name.endsWith(".nii") || name.endsWith(".nii.gz");
+    if (!moreSlices.isEmpty() || ImageStackReader.isStack(file) || VolumeSources.isImage(name)) {
+      if (dims != null || dtype != null || bigEndian) {
+        throw new IllegalArgumentException((dims != null ? "--dims" : dtype != null ? "--dtype" : "--big-endian")
+            + " applies to raw volumes only; an image stack's slices give its size and type");
+      }
+      known = true;
+    }
     if (range != null && requantize == null) {
       throw new IllegalArgumentException("--range applies with --requantize only");
     }

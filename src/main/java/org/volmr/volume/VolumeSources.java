@@ -10,8 +10,10 @@ public final class VolumeSources {
 
   /**
    * Opens {@code file}: {@code .nrrd} and {@code .nhdr} as NRRD, {@code .nii} and {@code .nii.gz}
-   * as NIfTI-1 (case-insensitive); any other name as a headerless little-endian raw volume, which
-   * needs {@code rawDims} and {@code rawDtype}. The raw parameters are ignored for NRRD and NIfTI,
+   * as NIfTI-1 (case-insensitive); a folder, a glob ({@code slices/*.tif}) or one {@code .png},
+   * {@code .tif} or {@code .tiff} file as an image stack ({@link ImageStackReader}, spacing
+   * {@code rawSpacing}); any other name as a headerless little-endian raw volume, which needs
+   * {@code rawDims} and {@code rawDtype}. The raw dims and dtype are ignored for the other formats,
    * whose headers say the same.
    *
    * @param rawDims voxel counts x, y, z of a raw volume, or {@code null}
@@ -32,12 +34,23 @@ public final class VolumeSources {
     if (n.endsWith(".nii") || n.endsWith(".nii.gz")) {
       return NiftiReader.open(file);
     }
+    if (ImageStackReader.isStack(file)) {
+      return ImageStackReader.open(file, rawSpacing);
+    }
+    if (isImage(n)) {
+      return ImageStackReader.open(file.toString(), java.util.List.of(file), rawSpacing);
+    }
     if (rawDims == null || rawDtype == null) {
-      throw new IllegalArgumentException(file + ": not a recognised volume format (.nrrd, .nhdr, .nii, .nii.gz);"
+      throw new IllegalArgumentException(file + ": not a recognised volume format (.nrrd, .nhdr, .nii, .nii.gz, a folder or glob of PNG/TIFF slices);"
           + " reading it as headerless raw needs --dims X,Y,Z and --dtype"
           + (rawDims == null && rawDtype == null ? "" : rawDims == null ? " (--dims is missing)"
               : " (--dtype is missing)"));
     }
     return RawReader.open(file, rawDims, rawDtype, rawSpacing, false);
+  }
+
+  /** Whether a (lower-case) file name is a slice image: {@code .png}, {@code .tif}, {@code .tiff}. */
+  public static boolean isImage(String lowerCaseName) {
+    return lowerCaseName.endsWith(".png") || lowerCaseName.endsWith(".tif") || lowerCaseName.endsWith(".tiff");
   }
 }

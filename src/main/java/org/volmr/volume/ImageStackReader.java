@@ -1,0 +1,452 @@
+package org.volmr.volume;
+
+import java.awt.image.ColorModel;
+import java.awt.image.DataBuffer;
+import java.awt.image.IndexColorModel;
+import java.awt.image.Raster;
+import java.awt.image.SampleModel;
+import java.io.IOException;
+import java.nio.file.DirectoryStream;
+import java.nio.file.FileSystems;
+import java.nio.file.Files;
+import java.nio.file.NoSuchFileException;
+import java.nio.file.Path;
+import java.nio.file.PathMatcher;
+import java.util.ArrayList;
+import java.util.Comparator;
+import java.util.Iterator;
+import java.util.List;
+import java.util.Locale;
+import javax.imageio.ImageIO;
+import javax.imageio.ImageReader;
+import javax.imageio.ImageTypeSpecifier;
+import javax.imageio.stream.ImageInputStream;
+
+/**
+ * Reads a stack of 2D greyscale slices, one PNG or TIFF file per z-slice, as a volume: slice
+ * {@code k} of the files sorted by name in natural order ({@code slice2 < slice10}) is z = k,
+ * image row {@code y} is y and column {@code x} is x. Samples of 8 bits are {@code uint8}, of 16
+ * bits {@code uint16} (TIFF: {@code int16} when signed), 32-bit float TIFF samples
+ * {@code float32}; other layouts (colour, palette, fewer bits, 32-bit integers) are refused.
+ *
+ * <p>TIFF is read through TwelveMonkeys ImageIO, PNG through the JDK's ImageIO. Opening checks
+ * every slice's header (size, sample layout, one image per file) so that a stack whose slices
+ * disagree fails at once, naming the first slice that differs; voxels are then decoded one slice
+ * at a time as the importer asks for them, so memory holds one slice, not the volume.
+ */
+public final class ImageStackReader {
+  private ImageStackReader() {}
+
+  /**
+   * Whether {@code arg} names an image stack: an existing directory, or a file-name pattern
+   * holding glob characters ({@code * ? [ {}) in its last component.
+   */
+  public static boolean isStack(Path arg) {
+    if (Files.isDirectory(arg)) {
+      return true;
+    }
+    Path name = arg.getFileName();
+    return name != null && isGlob(name.toString());
+  }
+
+  private static boolean isGlob(String s) {
+    return s.indexOf('*') >= 0 || s.indexOf('?') >= 0 || s.indexOf('[') >= 0 || s.indexOf('{') >= 0;
+  }
+
+  /**
+   * The slice files of a stack: every regular, non-hidden file of a directory, or the files that
+   * match a glob in the last path component ({@code scans/slice_*.tif}), in natural name order.
+   *
+   * @throws IllegalArgumentException when the directory or pattern holds no file
+   * @throws VolumeFormatException when the directory does not exist
+   */
+  public static List<Path> slices(Path arg) throws IOException {
+    Path dir;
+    PathMatcher matcher;
+    if (Files.isDirectory(arg)) {
+      dir = arg;
+      matcher = p -> true;
+    } else {
+      dir = arg.getParent() == null ? Path.of(".") : arg.getParent();
+      matcher = FileSystems.getDefault().getPathMatcher("glob:" + arg.getFileName());
+      if (!Files.isDirectory(dir)) {
+        throw new VolumeFormatException(arg.toString(), "folder " + dir + " not found");
+      }
+    }
+    List<Path> files = new ArrayList<>();
+    try (DirectoryStream<Path> ds = Files.newDirectoryStream(dir)) {
+      for (Path p : ds) {
+        String n = p.getFileName().toString();
+        if (!n.startsWith(".") && Files.isRegularFile(p) && matcher.matches(p.getFileName())) {
+          files.add(p);
+        }
+      }
+    } catch (NoSuchFileException e) {
+      throw new VolumeFormatException(arg.toString(), "folder not found", e);
+    }
+    if (files.isEmpty()) {
+      throw new IllegalArgumentException(arg + ": no slice files " + (Files.isDirectory(arg) ? "in the folder" : "match the pattern")
+          + " (an image stack is a folder or a glob of PNG or TIFF slices)");
+    }
+    files.sort(Comparator.comparing((Path p) -> p.getFileName().toString(), NATURAL_ORDER));
+    return files;
+  }
+
+  /**
+   * Natural order of names: runs of digits compare by their numeric value ({@code 2 < 10}),
+   * everything else character by character; names equal that way (as {@code 7} and {@code 007})
+   * fall back to plain string order, so the order is total.
+   */
+  public static final Comparator<String> NATURAL_ORDER = ImageStackReader::compareNatural;
+
+  private static int compareNatural(String a, String b) {
+    int i = 0;
+    int j = 0;
+    while (i < a.length() && j < b.length()) {
+      char ca = a.charAt(i);
+      char cb = b.charAt(j);
+      if (Character.isDigit(ca) && Character.isDigit(cb)) {
+        int ea = digitsEnd(a, i);
+        int eb = digitsEnd(b, j);
+        String da = stripZeros(a.substring(i, ea));
+        String db = stripZeros(b.substring(j, eb));
+        int c = da.length() != db.length() ? Integer.compare(da.length(), db.length()) : da.compareTo(db);
+        if (c != 0) {
+          return c;
+        }
+        i = ea;
+        j = eb;
+      } else {
+        if (ca != cb) {
+          return Character.compare(ca, cb);
+        }
+        i++;
+        j++;
+      }
+    }
+    int c = Integer.compare(a.length() - i, b.length() - j);
+    return c != 0 ? c : a.compareTo(b);
+  }
+
+  private static int digitsEnd(String s, int from) {
+    int e = from;
+    while (e < s.length() && Character.isDigit(s.charAt(e))) {
+      e++;
+    }
+    return e;
+  }
+
+  private static String stripZeros(String digits) {
+    int k = 0;
+    while (k < digits.length() - 1 && digits.charAt(k) == '0') {
+      k++;
+    }
+    return digits.substring(k);
+  }
+
+  /**
+   * Opens the stack a folder or glob names (see {@link #slices}).
+   *
+   * @param spacing voxel spacing x, y, z, or {@code null} for 1, 1, 1
+   */
+  public static VolumeSource open(Path arg, double[] spacing) throws IOException {
+    return open(arg.toString(), slices(arg), spacing);
+  }
+
+  /**
+   * Opens the given slice files, in the given order, as a stack named {@code name}.
+   *
+   * @throws IllegalArgumentException for bad spacing or no files, and naming the first slice that
+   *     is not a PNG or TIFF image, has an unsupported sample layout, or differs from the first
+   *     slice in size or type, and how
+   * @throws VolumeFormatException naming a slice that is missing or cannot be decoded
+   */
+  public static VolumeSource open(String name, List<Path> files, double[] spacing) throws IOException {
+    if (files.isEmpty()) {
+      throw new IllegalArgumentException(name + ": an image stack needs at least one slice file");
+    }
+    double[] s = spacing == null ? new double[] {1, 1, 1} : RawReader.checkSpacing(name, spacing);
+    // registers plug-ins on the context class loader too (the job jar's lib/ under `hadoop jar`)
+    ImageIO.scanForPlugins();
+    Layout first = null;
+    Path firstFile = null;
+    for (Path f : files) {
+      Layout l = header(f);
+      if (first == null) {
+        first = l;
+        firstFile = f;
+      } else if (!l.equals(first)) {
+        throw new IllegalArgumentException(f + ": slice is " + l + " but the first slice " + firstFile.getFileName()
+            + " is " + first + ": every slice of a stack must have the same size and sample type");
+      }
+    }
+    return new StackSource(name, List.copyOf(files), first, s);
+  }
+
+  /** What every slice must share: size and voxel type (PNG and TIFF slices may mix). */
+  private static final class Layout {
+    final int width;
+    final int height;
+    final DType dtype;
+
+    Layout(int width, int height, DType dtype) {
+      this.width = width;
+      this.height = height;
+      this.dtype = dtype;
+    }
+
+    @Override
+    public boolean equals(Object o) {
+      return o instanceof Layout && ((Layout) o).width == width && ((Layout) o).height == height
+          && ((Layout) o).dtype == dtype;
+    }
+
+    @Override
+    public int hashCode() {
+      return (width * 31 + height) * 31 + dtype.hashCode();
+    }
+
+    @Override
+    public String toString() {
+      return width + "x" + height + " " + dtype;
+    }
+  }
+
+  /** Opens {@code f} with the ImageIO reader its content calls for; the caller disposes it. */
+  private static ImageReader reader(Path f, ImageInputStream in) throws IOException {
+    Iterator<ImageReader> it = ImageIO.getImageReaders(in);
+    while (it.hasNext()) {
+      ImageReader r = it.next();
+      String format = r.getFormatName().toLowerCase(Locale.ROOT);
+      if (format.equals("png") || format.startsWith("tif")) {
+        r.setInput(in, false, true);
+        return r;
+      }
+    }
+    throw new IllegalArgumentException(f + ": not a PNG or TIFF image (an image stack holds one PNG or TIFF slice per file)");
+  }
+
+  private static ImageInputStream stream(Path f) throws IOException {
+    if (!Files.isRegularFile(f)) {
+      throw new VolumeFormatException(f.toString(), "file not found");
+    }
+    ImageInputStream in = ImageIO.createImageInputStream(f.toFile());
+    if (in == null) {
+      throw new VolumeFormatException(f.toString(), "cannot be opened as an image");
+    }
+    return in;
+  }
+
+  /** Reads and checks the header of one slice. */
+  private static Layout header(Path f) throws IOException {
+    int pages;
+    int width;
+    int height;
+    ImageTypeSpecifier type;
+    try (ImageInputStream in = stream(f)) {
+      ImageReader r = reader(f, in);
+      try {
+        pages = r.getNumImages(true);
+        width = r.getWidth(0);
+        height = r.getHeight(0);
+        type = r.getRawImageType(0);
+        if (type == null) {
+          type = r.getImageTypes(0).next();
+        }
+      } catch (IOException | RuntimeException e) {
+        throw new VolumeFormatException(f.toString(), "unreadable " + r.getFormatName() + " image: " + e.getMessage(), e);
+      } finally {
+        r.dispose();
+      }
+    }
+    if (pages != 1) {
+      throw new IllegalArgumentException(f + ": holds " + pages + " images; an image stack has one slice per file");
+    }
+    return new Layout(width, height, sampleType(f, type.getSampleModel(), type.getColorModel()));
+  }
+
+  /** The voxel type of a one-band greyscale sample model, or an IllegalArgumentException saying why not. */
+  private static DType sampleType(Path f, SampleModel sm, ColorModel cm) {
+    if (cm instanceof IndexColorModel) {
+      throw new IllegalArgumentException(f + ": is a palette (indexed colour) image; VolMR reads 8- or 16-bit greyscale slices");
+    }
+    if (sm.getNumBands() != 1) {
+      throw new IllegalArgumentException(f + ": has " + sm.getNumBands() + " channels (colour or alpha); VolMR reads "
+          + "one-channel 8- or 16-bit greyscale slices");
+    }
+    int bits = sm.getSampleSize(0);
+    int type = sm.getDataType();
+    if (type == DataBuffer.TYPE_BYTE && bits == 8) {
+      return DType.UINT8;
+    }
+    if (type == DataBuffer.TYPE_USHORT && bits == 16) {
+      return DType.UINT16;
+    }
+    if (type == DataBuffer.TYPE_SHORT && bits == 16) {
+      return DType.INT16;
+    }
+    if (type == DataBuffer.TYPE_FLOAT && bits == 32) {
+      return DType.FLOAT32;
+    }
+    throw new IllegalArgumentException(f + ": has " + bits + "-bit " + dataTypeName(type) + " samples; VolMR reads 8- or "
+        + "16-bit greyscale (and 16-bit signed or 32-bit float TIFF) slices");
+  }
+
+  private static String dataTypeName(int type) {
+    switch (type) {
+      case DataBuffer.TYPE_BYTE:
+        return "byte";
+      case DataBuffer.TYPE_USHORT:
+        return "unsigned short";
+      case DataBuffer.TYPE_SHORT:
+        return "signed short";
+      case DataBuffer.TYPE_INT:
+        return "integer";
+      case DataBuffer.TYPE_FLOAT:
+        return "float";
+      case DataBuffer.TYPE_DOUBLE:
+        return "double";
+      default:
+        return "unknown";
+    }
+  }
+
+  /** Decodes one slice file per {@link #readSlices} slice. */
+  private static final class StackSource implements VolumeSource {
+    private final String name;
+    private final List<Path> files;
+    private final Layout layout;
+    private final double[] spacing;
+    private int next;
+    private boolean closed;
+
+    StackSource(String name, List<Path> files, Layout layout, double[] spacing) throws VolumeFormatException {
+      this.name = name;
+      this.files = files;
+      this.layout = layout;
+      this.spacing = spacing.clone();
+      long slice = (long) layout.width * layout.height * layout.dtype.bytes();
+      if (slice > Integer.MAX_VALUE - 8) {
+        throw new VolumeFormatException(name, "one slice of " + layout.width + "x" + layout.height + " voxels is " + slice
+            + " bytes, more than a Java array holds");
+      }
+    }
+
+    @Override
+    public int[] dims() {
+      return new int[] {layout.width, layout.height, files.size()};
+    }
+
+    @Override
+    public double[] spacing() {
+      return spacing.clone();
+    }
+
+    @Override
+    public DType dtype() {
+      return layout.dtype;
+    }
+
+    @Override
+    public String name() {
+      return name;
+    }
+
+    @Override
+    public void readSlices(int nz, byte[] dst, int offset) throws IOException {
+      if (closed) {
+        throw new IOException(name + ": source is closed");
+      }
+      if (nz < 0 || nz > files.size() - next) {
+        throw new IllegalArgumentException(name + ": asked for " + nz + " z-slices at slice " + next + " of a stack of "
+            + files.size());
+      }
+      int sliceBytes = layout.width * layout.height * layout.dtype.bytes();
+      if (offset < 0 || (long) offset + (long) nz * sliceBytes > dst.length) {
+        throw new IllegalArgumentException(name + ": " + nz + " slices of " + sliceBytes + " bytes do not fit at offset "
+            + offset + " of a " + dst.length + "-byte array");
+      }
+      for (int k = 0; k < nz; k++) {
+        decode(files.get(next), dst, offset + k * sliceBytes);
+        next++;
+      }
+    }
+
+    /** Decodes one slice into {@code dst} at {@code at}, little-endian, x fastest. */
+    private void decode(Path f, byte[] dst, int at) throws IOException {
+      Raster raster;
+      try (ImageInputStream in = stream(f)) {
+        ImageReader r = reader(f, in);
+        try {
+          raster = r.canReadRaster() ? r.readRaster(0, null) : r.read(0).getRaster();
+        } catch (IOException | RuntimeException e) {
+          throw new VolumeFormatException(f.toString(), "unreadable " + r.getFormatName() + " image: " + e.getMessage(), e);
+        } finally {
+          r.dispose();
+        }
+      }
+      // the header check refused palettes; the decoded samples must agree with the header
+      Layout l = new Layout(raster.getWidth(), raster.getHeight(), sampleType(f, raster.getSampleModel(), null));
+      if (!l.equals(layout)) {
+        throw new VolumeFormatException(f.toString(), "decoded as " + l + " but the stack's slices are " + layout);
+      }
+      int w = layout.width;
+      int h = layout.height;
+      int x0 = raster.getMinX();
+      int y0 = raster.getMinY();
+      switch (layout.dtype) {
+        case UINT8: {
+          int[] row = new int[w];
+          for (int y = 0; y < h; y++) {
+            raster.getSamples(x0, y0 + y, w, 1, 0, row);
+            int o = at + y * w;
+            for (int x = 0; x < w; x++) {
+              dst[o + x] = (byte) row[x];
+            }
+          }
+          break;
+        }
+        case UINT16:
+        case INT16: {
+          int[] row = new int[w];
+          for (int y = 0; y < h; y++) {
+            raster.getSamples(x0, y0 + y, w, 1, 0, row);
+            int o = at + 2 * y * w;
+            for (int x = 0; x < w; x++) {
+              dst[o + 2 * x] = (byte) row[x];
+              dst[o + 2 * x + 1] = (byte) (row[x] >>> 8);
+            }
+          }
+          break;
+        }
+        case FLOAT32: {
+          float[] row = new float[w];
+          for (int y = 0; y < h; y++) {
+            raster.getSamples(x0, y0 + y, w, 1, 0, row);
+            int o = at + 4 * y * w;
+            for (int x = 0; x < w; x++) {
+              int bits = Float.floatToRawIntBits(row[x]);
+              dst[o + 4 * x] = (byte) bits;
+              dst[o + 4 * x + 1] = (byte) (bits >>> 8);
+              dst[o + 4 * x + 2] = (byte) (bits >>> 16);
+              dst[o + 4 * x + 3] = (byte) (bits >>> 24);
+            }
+          }
+          break;
+        }
+        default:
+          throw new IllegalStateException("unsupported slice type " + layout.dtype);
+      }
+    }
+
+    @Override
+    public void close() {
+      closed = true;
+    }
+
+    @Override
+    public String toString() {
+      return name + " (" + files.size() + " slices of " + layout + ")";
+    }
+  }
+}
