@@ -83,7 +83,9 @@ class ErrorBudgetTest {
     base.height = 32;
     SceneSpec ref = base.copy();
     ref.step = 0.0625;
-    ref.interpolation = "trilinear";
+    // the budget's reference (docs/accuracy.md): cubic where the bricks have the ghosts for it, as
+    // the default import's 2 do; trilinear otherwise
+    ref.interpolation = meta.ghost >= 2 ? "cubic" : "trilinear";
     float[] refImg = new ReferenceRenderer(VolumeStore.readVolume(conf, dir), meta, ref.build()).render(0);
     Scene sc = s.apply(base.build());
     LocalRenderer r = new LocalRenderer(conf, dir);
