@@ -26,6 +26,14 @@ import org.volmr.volume.VolumeSource;
  * is removed and the output path is never touched, so a volume directory that exists is complete.
  */
 public final class BrickImporter {
+  /**
+   * Ghost voxels per side that {@code volmr import} stores unless told otherwise: 2, enough for
+   * every projection at its default settings (trilinear sampling needs 1, isosurfaces' gradients
+   * one more) and for cubic sampling; only cubic isosurfaces ask for more, 3 (see
+   * {@code Scene.requiredGhost}).
+   */
+  public static final int DEFAULT_GHOST = 2;
+
   private final Configuration conf;
 
   public BrickImporter(Configuration conf) {
