@@ -49,6 +49,7 @@ final class ReferenceCommand extends HadoopCommand {
       for (int f = 0; f < scene.frames; f++) {
         w.write(f, r.renderRaw(f), size[0], size[1]);
       }
+      org.volmr.image.FrameSequenceWriter.write(conf, outDir, scene);
       w.markSuccess();
       done = true;
     } finally {

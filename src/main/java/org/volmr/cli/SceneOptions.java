@@ -7,6 +7,7 @@ import org.apache.hadoop.fs.Path;
 import org.volmr.scene.Scene;
 import org.volmr.scene.SceneSpec;
 import org.volmr.scene.TransferFunction;
+import org.volmr.scene.TransferPresets;
 import picocli.CommandLine.Option;
 
 /**
@@ -35,7 +36,9 @@ final class SceneOptions {
   @Option(names = "--interpolation", description = "nearest, trilinear or cubic (Catmull-Rom; needs --ghost 2 at import) (default: trilinear)")
   String interpolation;
 
-  @Option(names = "--tf", paramLabel = "FILE", description = "DVR transfer function (JSON); default: a ramp over the value range")
+  @Option(names = "--tf", paramLabel = "FILE|PRESET",
+      description = "DVR transfer function: a JSON file, or a preset named by 'volmr presets' (an existing file wins); "
+          + "default: a ramp over the value range")
   String tf;
 
   @Option(names = "--frames", description = "frames to render (default: 1)")
@@ -89,13 +92,29 @@ final class SceneOptions {
       description = "sweep iso, slice or window over the frames, e.g. iso:0.2:0.8 or window:0,100:50,150")
   String sweep;
 
-  @Option(names = "--window", paramLabel = "LO,HI", description = "DVR: value range a normalized transfer function spans")
+  @Option(names = "--window", paramLabel = "LO,HI",
+      description = "value range: DVR the range a normalized transfer function spans; mip, minip, average, sum, slice the "
+          + "range the PNG maps from black to white (default: the volume's value range; sum: the frame's own range)")
   String window;
+
+  @Option(names = "--level", paramLabel = "L", description = "window centre, with --width: the same as --window L-W/2,L+W/2")
+  Double level;
+
+  @Option(names = "--width", paramLabel = "W", description = "window width, with --level")
+  Double width;
+
+  @Option(names = "--colormap", description = "PNG colours of every projection but dvr: grey or viridis (default: grey)")
+  String colormap;
+
+  @Option(names = "--fps", description = "frames per second of movie.gif (--outputs gif), 1..100 (default: 10)")
+  Integer fps;
 
   @Option(names = "--scale", paramLabel = "S", description = "2D scale: render at 1/S resolution and scale up (default: 1)")
   Double scale;
 
-  @Option(names = "--outputs", paramLabel = "LIST", description = "files per frame: any of png,pfm,depth (default: all that apply)")
+  @Option(names = "--outputs", paramLabel = "LIST",
+      description = "files to write: any of png,pfm,depth per frame, gif (movie.gif) and sheet (sheet.png, a contact "
+          + "sheet), the last two made from the PNGs (default: png,pfm,depth, those that apply)")
   String outputs;
 
   @Option(names = "--png16", description = "write 16-bit PNGs (default: 8-bit)")
@@ -181,8 +200,17 @@ final class SceneOptions {
     if (sweep != null) {
       s.sweep = parseSweep(sweep);
     }
+    if (level != null || width != null) {
+      s.window = levelWidth();
+    }
     if (window != null) {
       s.window = Args.pair(window, "--window");
+    }
+    if (colormap != null) {
+      s.colormap = colormap;
+    }
+    if (fps != null) {
+      s.fps = fps;
     }
     if (scale != null) {
       s.scale = scale;
@@ -219,7 +247,9 @@ final class SceneOptions {
       case "fov": return fov != null ? "--fov" : null;
       case "iso": return iso != null ? "--iso" : null;
       case "slice": return slice != null ? "--slice" : null;
-      case "window": return window != null ? "--window" : null;
+      case "window": return window != null ? "--window" : level != null ? "--level/--width" : null;
+      case "colormap": return colormap != null ? "--colormap" : null;
+      case "fps": return fps != null ? "--fps" : null;
       case "background": return background != null ? "--background" : null;
       case "ertThreshold": return ert != null ? "--ert" : null;
       case "transferFunction": return tf != null ? "--tf" : null;
@@ -238,18 +268,42 @@ final class SceneOptions {
       String what = flag != null ? flag : "scene field '" + field + "'";
       if ("fov".equals(field)) {
         System.err.println("volmr: warning: " + what + " applies to --camera perspective only and is ignored");
+      } else if ("fps".equals(field)) {
+        System.err.println("volmr: warning: " + what + " applies to --outputs gif only and is ignored");
       } else {
         System.err.println("volmr: warning: " + what + " does not apply to --projection " + s.projection + " and is ignored");
       }
     }
   }
 
-  private static TransferFunction readTransferFunction(Configuration conf, String file) throws IOException {
-    Path p = new Path(file);
-    try (InputStream in = p.getFileSystem(conf).open(p)) {
-      return TransferFunction.read(in, file);
+  /** The window --level L --width W spell: [L - W/2, L + W/2]; both or neither, and not with --window. */
+  private double[] levelWidth() {
+    if (window != null) {
+      throw new IllegalArgumentException("--window and --level/--width both set the window: give one of them");
+    }
+    if (level == null || width == null) {
+      throw new IllegalArgumentException((level == null ? "--width needs --level" : "--level needs --width")
+          + ": the window is --level L --width W");
+    }
+    if (!Double.isFinite(level) || !(width > 0) || !Double.isFinite(width)) {
+      throw new IllegalArgumentException("--level must be finite and --width positive, got --level " + level + " --width "
+          + width);
+    }
+    return new double[] {level - width / 2, level + width / 2};
+  }
+
+  /** A transfer-function file when one exists at {@code arg}, else the preset of that name (see {@link TransferPresets}). */
+  private static TransferFunction readTransferFunction(Configuration conf, String arg) throws IOException {
+    Path p = new Path(arg);
+    org.apache.hadoop.fs.FileSystem fs = p.getFileSystem(conf);
+    if (!fs.exists(p) && TransferPresets.exists(arg)) {
+      return TransferPresets.get(arg);
+    }
+    try (InputStream in = fs.open(p)) {
+      return TransferFunction.read(in, arg);
     } catch (java.io.FileNotFoundException e) {
-      throw new IOException(file + ": transfer function file not found", e);
+      throw new IllegalArgumentException("--tf " + arg + ": no such file and no such preset (presets: "
+          + TransferPresets.names() + ")", e);
     }
   }
 

@@ -13,10 +13,10 @@ import picocli.CommandLine.Command;
  * and the other generic options work, before the subcommand) dispatching to picocli subcommands.
  * Exit codes: 0 success, 1 failure (bad data, failed job), 2 bad usage or parameter.
  */
-@Command(name = "volmr", mixinStandardHelpOptions = true, version = "VolMR 0.1.0",
+@Command(name = "volmr", mixinStandardHelpOptions = true, version = org.volmr.config.Version.NAME,
     description = "Volume rendering as a Hadoop MapReduce job with OpenCL kernels.",
     subcommands = {GenerateCommand.class, ImportCommand.class, RenderCommand.class, ReferenceCommand.class,
-        TradeoffCommand.class, BenchCommand.class,
+        TradeoffCommand.class, BenchCommand.class, PresetsCommand.class,
         CommandLine.HelpCommand.class})
 public final class VolmrTool extends Configured implements Tool {
   public static final int EXIT_FAILURE = 1;

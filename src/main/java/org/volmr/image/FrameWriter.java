@@ -26,15 +26,21 @@ public final class FrameWriter {
   private final Projection projection;
   private final Scene scene;
   private final VolumeMeta meta;
+  private final String sceneJson;
 
   public FrameWriter(Configuration conf, Path dir, Scene scene, VolumeMeta meta) throws IOException {
-    FileSystem f = dir.getFileSystem(conf);
-    // images need no .crc side files on the local file system
-    this.fs = f instanceof org.apache.hadoop.fs.LocalFileSystem ? ((org.apache.hadoop.fs.LocalFileSystem) f).getRaw() : f;
+    this.fs = imageFs(conf, dir);
     this.dir = dir;
     this.projection = scene.projectionMode();
     this.scene = scene;
     this.meta = meta;
+    this.sceneJson = scene.toJson();
+  }
+
+  /** The file system images are written to: {@code dir}'s, without .crc side files on the local file system. */
+  static FileSystem imageFs(Configuration conf, Path dir) throws IOException {
+    FileSystem f = dir.getFileSystem(conf);
+    return f instanceof org.apache.hadoop.fs.LocalFileSystem ? ((org.apache.hadoop.fs.LocalFileSystem) f).getRaw() : f;
   }
 
   /** File name stem of a frame: {@code frame-00000}, sorting in frame order. */
@@ -49,7 +55,10 @@ public final class FrameWriter {
    * ray sums over the frame's own range, isosurface shading over [0, 1], DVR colour as is. With
    * {@code transparent} the PNG gets an alpha channel (opacity for DVR, coverage otherwise) and DVR
    * colour is not composited over the background. Isosurfaces also get {@code frame-NNNNN-depth.pfm}.
-   * A frame rendered below the output size (2D scale S) is scaled up bilinearly.
+   * A frame rendered below the output size (2D scale S) is scaled up bilinearly. A window given to
+   * a grey projection replaces the value range of its PNG; colour map viridis makes the PNG of a
+   * one-channel projection RGB. The PNG carries tEXt chunks: {@code Software}, {@code volmr.scene}
+   * (the scene's JSON) and {@code volmr.frame} (frame index, camera and swept value, JSON).
    */
   public void write(int frame, float[] raw, int rw, int rh) throws IOException {
     String stem = stem(frame);
@@ -60,7 +69,7 @@ public final class FrameWriter {
     int px = w * h;
     float[] finished = Compositing.finishAtOutputSize(scene, meta, raw, rw, rh);
     if (projection == Projection.ISO && scene.wants("depth")) {
-      try (Stream s = new Stream(new Path(dir, stem + "-depth.pfm"))) {
+      try (Stream s = new Stream(fs, new Path(dir, stem + "-depth.pfm"))) {
         ImageWriters.writePfm(s.out, Resample.bilinear(Compositing.depth(raw, rw * rh), rw, rh, 1, w, h), w, h, 1);
         s.commit();
       }
@@ -70,21 +79,58 @@ public final class FrameWriter {
       if (projection == Projection.DVR && alpha != null) {
         raw = Resample.bilinear(raw, rw, rh, 4, w, h);
       }
-      try (Stream s = new Stream(new Path(dir, stem + ".png"))) {
-        ImageWriters.writePng(s.out, pngValues(raw, finished, alpha, px), projection.finishedChannels(), alpha, w, h, scene.pngBits);
+      float[] values = pngValues(frame, raw, finished, alpha, px);
+      int bands = projection.finishedChannels();
+      if (bands == 1 && "viridis".equals(scene.colormap)) {
+        values = Colormap.viridis(values);
+        bands = 3;
+      }
+      try (Stream s = new Stream(fs, new Path(dir, stem + ".png"))) {
+        ImageWriters.writePng(s.out, values, bands, alpha, w, h, scene.pngBits, pngText(frame));
         s.commit();
       }
     }
     if (scene.wants("pfm")) {
-      try (Stream s = new Stream(new Path(dir, stem + ".pfm"))) {
+      try (Stream s = new Stream(fs, new Path(dir, stem + ".pfm"))) {
         ImageWriters.writePfm(s.out, finished, w, h, projection.finishedChannels());
         s.commit();
       }
     }
   }
 
+  /** The tEXt chunks of a frame's PNG: software, the scene, and the frame's index, camera and swept value. */
+  private java.util.Map<String, String> pngText(int frame) throws IOException {
+    java.util.Map<String, String> text = new java.util.LinkedHashMap<>();
+    text.put("Software", org.volmr.config.Version.NAME);
+    text.put("volmr.scene", sceneJson);
+    java.util.Map<String, Object> f = new java.util.LinkedHashMap<>();
+    f.put("frame", frame);
+    f.put("frames", scene.frames);
+    org.volmr.scene.Camera c = scene.camera(frame, meta);
+    java.util.Map<String, Object> cam = new java.util.LinkedHashMap<>();
+    cam.put("kind", c.kind().toString().toLowerCase(Locale.ROOT));
+    if (c.isPerspective()) {
+      cam.put("eye", c.eye());
+    }
+    cam.put("centre", c.centre());
+    cam.put("dir", c.dir());
+    cam.put("up", c.up());
+    cam.put("width", c.width());
+    cam.put("height", c.height());
+    f.put("camera", cam);
+    String swept = scene.sweepParameter();
+    if (swept != null) {
+      f.put(swept, "iso".equals(swept) ? scene.isoValue(meta, frame) : "slice".equals(swept) ? scene.sliceOffset(frame)
+          : scene.window(meta, frame));
+    }
+    text.put("volmr.frame", JSON.writeValueAsString(f));
+    return text;
+  }
+
+  private static final com.fasterxml.jackson.databind.ObjectMapper JSON = new com.fasterxml.jackson.databind.ObjectMapper();
+
   /** PNG channel values in [0, 1]. */
-  private float[] pngValues(float[] raw, float[] finished, float[] alpha, int px) {
+  private float[] pngValues(int frame, float[] raw, float[] finished, float[] alpha, int px) {
     if (projection == Projection.DVR) {
       if (alpha == null) {
         return finished;
@@ -114,6 +160,11 @@ public final class FrameWriter {
       lo = meta.valueRange[0];
       hi = meta.valueRange[1];
     }
+    double[] window = projection == Projection.ISO ? null : scene.windowOrNull(frame);
+    if (window != null) {
+      lo = window[0];
+      hi = window[1];
+    }
     double scale = hi > lo ? 1 / (hi - lo) : 0;
     float[] out = new float[px];
     for (int i = 0; i < px; i++) {
@@ -128,13 +179,15 @@ public final class FrameWriter {
   }
 
   /** Output to a temporary name, renamed on {@link #commit}, deleted if never committed. */
-  private final class Stream implements AutoCloseable {
+  static final class Stream implements AutoCloseable {
+    final FileSystem fs;
     final Path target;
     final Path tmp;
     final OutputStream out;
     private boolean committed;
 
-    Stream(Path target) throws IOException {
+    Stream(FileSystem fs, Path target) throws IOException {
+      this.fs = fs;
       this.target = target;
       this.tmp = new Path(target.getParent(), "_" + target.getName() + ".tmp");
       FSDataOutputStream o = fs.create(tmp, true);

@@ -12,6 +12,7 @@ import org.apache.hadoop.mapreduce.Job;
 import org.apache.hadoop.mapreduce.TaskCompletionEvent;
 import org.apache.hadoop.mapreduce.lib.output.FileOutputFormat;
 import org.apache.hadoop.mapreduce.lib.output.SequenceFileOutputFormat;
+import org.volmr.image.FrameSequenceWriter;
 import org.volmr.image.FrameWriter;
 import org.volmr.render.Compositing;
 import org.volmr.render.Fragment;
@@ -194,7 +195,7 @@ public final class RenderJob {
     return line;
   }
 
-  /** Reads every reducer's tiles, frame by frame, and writes the finished frames, then _SUCCESS. */
+  /** Reads every reducer's tiles, frame by frame, and writes the finished frames, then movie.gif and sheet.png when asked, then _SUCCESS. */
   static void assemble(Configuration conf, VolumeMeta meta, Scene scene, Path outDir) throws IOException {
     Path tilesDir = new Path(outDir, TILES_DIR);
     FileSystem fs = tilesDir.getFileSystem(conf);
@@ -250,6 +251,7 @@ public final class RenderJob {
       }
     }
     fs.delete(tilesDir, true);
+    FrameSequenceWriter.write(conf, outDir, scene);
     writer.markSuccess();
   }
 }

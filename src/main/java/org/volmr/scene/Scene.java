@@ -39,6 +39,10 @@ public final class Scene {
   private final TransferFunction transferFunction;
   private final double[] background;
   private final double[] window;
+  /** PNG colour map: {@code grey} or {@code viridis}. */
+  public final String colormap;
+  /** Frames per second of movie.gif. */
+  public final int fps;
   private final java.util.List<SceneSpec.Keyframe> keyframes;
   private final SceneSpec.Sweep sweep;
   private final java.util.List<String> outputs;
@@ -77,6 +81,8 @@ public final class Scene {
     transferFunction = c.transferFunction;
     background = c.background;
     window = c.window;
+    colormap = c.colormap == null ? "grey" : c.colormap;
+    fps = c.fps == null ? DEFAULT_FPS : c.fps;
     keyframes = c.keyframes == null ? null : java.util.Collections.unmodifiableList(c.keyframes);
     sweep = c.sweep;
     outputs = c.outputs == null ? null : java.util.Collections.unmodifiableList(c.outputs);
@@ -110,7 +116,14 @@ public final class Scene {
     return background.clone();
   }
 
-  /** DVR window [lo, hi] as given, or null. */
+  /** Frames per second of movie.gif when the scene gives none. */
+  public static final int DEFAULT_FPS = 10;
+  /** The PNG colour maps. */
+  public static final java.util.List<String> COLORMAPS = java.util.List.of("grey", "viridis");
+  /** What {@code outputs} may name. */
+  public static final java.util.List<String> OUTPUTS = java.util.List.of("png", "pfm", "depth", "gif", "sheet");
+
+  /** Window [lo, hi] as given, or null. */
   public double[] window() {
     return window == null ? null : window.clone();
   }
@@ -217,13 +230,14 @@ public final class Scene {
 
   /** The fields only some projections or cameras use (see {@link #uses}), in the order warnings name them. */
   public static final java.util.List<String> CONDITIONAL_FIELDS = java.util.List.of("fov", "iso", "slice", "window",
-      "background", "ertThreshold", "transferFunction");
+      "background", "ertThreshold", "transferFunction", "colormap", "fps");
 
   /**
    * Whether this scene's projection and camera use a field: {@code fov} perspective cameras only;
-   * {@code iso} isosurfaces; {@code slice} slices; {@code window}, {@code background},
-   * {@code ertThreshold} and {@code transferFunction} DVR. Every other field is always used. The one
-   * rule for flags and scene files alike.
+   * {@code iso} isosurfaces; {@code slice} slices; {@code window} DVR and the grey projections
+   * (all but iso); {@code background}, {@code ertThreshold} and {@code transferFunction} DVR;
+   * {@code colormap} all but DVR; {@code fps} scenes whose outputs hold {@code gif}. Every other
+   * field is always used. The one rule for flags and scene files alike.
    */
   public boolean uses(String field) {
     Projection p = projectionMode();
@@ -235,6 +249,11 @@ public final class Scene {
       case "slice":
         return p == Projection.SLICE;
       case "window":
+        return p != Projection.ISO;
+      case "colormap":
+        return p != Projection.DVR;
+      case "fps":
+        return outputs != null && outputs.contains("gif");
       case "background":
       case "ertThreshold":
       case "transferFunction":
@@ -257,6 +276,8 @@ public final class Scene {
         case "window": set = window != null; break;
         case "background": set = !java.util.Arrays.equals(background, d.background); break;
         case "ertThreshold": set = ertThreshold != d.ertThreshold; break;
+        case "colormap": set = !"grey".equals(colormap); break;
+        case "fps": set = fps != DEFAULT_FPS; break;
         default: set = transferFunction != null; break;
       }
       if (set && !uses(f)) {
@@ -283,6 +304,8 @@ public final class Scene {
         case "background": s.background = d.background; break;
         case "ertThreshold": s.ertThreshold = d.ertThreshold; break;
         case "transferFunction": s.transferFunction = null; break;
+        case "colormap": s.colormap = null; break;
+        case "fps": s.fps = null; break;
         default: throw new IllegalStateException(f);
       }
     }
@@ -383,12 +406,21 @@ public final class Scene {
       }
     }
     if (outputs == null || outputs.isEmpty()) {
-      throw new IllegalArgumentException("outputs must name at least one of png, pfm, depth");
+      throw new IllegalArgumentException("outputs must name at least one of png, pfm, depth, gif, sheet");
     }
     for (String o : outputs) {
-      if (!"png".equals(o) && !"pfm".equals(o) && !"depth".equals(o)) {
-        throw new IllegalArgumentException("outputs holds '" + o + "': expected png, pfm or depth");
+      if (!OUTPUTS.contains(o)) {
+        throw new IllegalArgumentException("outputs holds '" + o + "': expected png, pfm, depth, gif or sheet");
       }
+    }
+    if ((outputs.contains("gif") || outputs.contains("sheet")) && !outputs.contains("png")) {
+      throw new IllegalArgumentException("outputs gif and sheet are made from the frame PNGs: add png to outputs");
+    }
+    if (!COLORMAPS.contains(colormap)) {
+      throw new IllegalArgumentException("colormap is '" + colormap + "', expected grey or viridis");
+    }
+    if (fps < 1 || fps > 100) {
+      throw new IllegalArgumentException("fps must lie in 1..100 (GIF delays are hundredths of a second), got " + fps);
     }
     if (outputs.size() == 1 && "depth".equals(outputs.get(0)) && p != Projection.ISO) {
       throw new IllegalArgumentException("outputs asks only for depth, which only --projection iso writes");
@@ -502,6 +534,15 @@ public final class Scene {
   public double sliceOffset(int frame) {
     double[] s = swept("slice", frame);
     return s != null ? s[0] : slice;
+  }
+
+  /** The window of a frame as given (swept or {@link #window}), or null when the scene gives none. */
+  public double[] windowOrNull(int frame) {
+    double[] s = swept("window", frame);
+    if (s != null) {
+      return s;
+    }
+    return window == null ? null : window.clone();
   }
 
   /** Value range a normalized transfer function spans in a frame: swept, {@link #window} or the volume's range. */

@@ -58,8 +58,16 @@ public final class SceneSpec {
   public TransferFunction transferFunction;
   /** DVR: background colour the image is composited over. */
   public double[] background = {0, 0, 0};
-  /** DVR: value range [lo, hi] a normalized transfer function spans; null is the volume's value range. */
+  /**
+   * Value range [lo, hi]: for DVR the range a normalized transfer function spans, for the grey
+   * projections (mip, minip, average, sum, slice) the range the PNG maps from black to white; null
+   * is the volume's value range (a ray sum's own range for sum).
+   */
   public double[] window;
+  /** PNG colour map of the one-channel projections (all but DVR): {@code grey} (null) or {@code viridis}. */
+  public String colormap;
+  /** Frames per second of {@code movie.gif} (outputs {@code gif}); null is 10. */
+  public Integer fps;
   /** Flythrough: cameras at key frames, interpolated linearly in between (eye, center, up). */
   public java.util.List<Keyframe> keyframes;
   /** A sweep of one parameter over the frames, from {@code from} at frame 0 to {@code to} at the last. */
@@ -82,7 +90,10 @@ public final class SceneSpec {
     public double[] to;
   }
 
-  /** Files written per frame, any of {@code png}, {@code pfm}, {@code depth} (isosurfaces only); nothing else is computed. */
+  /**
+   * Files written: per frame any of {@code png}, {@code pfm}, {@code depth} (isosurfaces only), and
+   * from the frame PNGs {@code gif} (movie.gif) and {@code sheet} (sheet.png); nothing else is computed.
+   */
   public java.util.List<String> outputs = new java.util.ArrayList<>(java.util.List.of("png", "pfm", "depth"));
 
   /** PNG bits per channel: 8 or 16. */
@@ -124,6 +135,8 @@ public final class SceneSpec {
     c.transferFunction = transferFunction == null ? null : transferFunction.copy();
     c.background = clone(background);
     c.window = clone(window);
+    c.colormap = colormap;
+    c.fps = fps;
     if (keyframes != null) {
       c.keyframes = new java.util.ArrayList<>();
       for (Keyframe k : keyframes) {

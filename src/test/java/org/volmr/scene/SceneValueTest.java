@@ -82,12 +82,13 @@ class SceneValueTest {
     s.iso = 0.3;
     s.fov = 50;
     Scene mip = s.build();
-    assertEquals(List.of("fov", "iso", "window", "background", "transferFunction"), mip.unusedFields());
-    assertFalse(mip.uses("window"));
+    assertEquals(List.of("fov", "iso", "background", "transferFunction"), mip.unusedFields());
+    assertTrue(mip.uses("window"), "the window maps a grey projection's PNG");
+    assertFalse(mip.uses("fps"), "fps applies to outputs gif only");
     assertTrue(mip.uses("step"), "every other field is always used");
     Scene clean = mip.withoutUnused();
     assertEquals(List.of(), clean.unusedFields());
-    assertNull(clean.window());
+    assertArrayEquals(new double[] {0, 5}, clean.window(), "the window stays: mip uses it");
     assertNull(clean.transferFunction());
     assertArrayEquals(new double[] {0, 0, 0}, clean.background());
     assertEquals(40, clean.eye()[0], "fields that apply stay");

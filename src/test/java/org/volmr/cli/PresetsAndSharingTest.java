@@ -1,0 +1,261 @@
+package org.volmr.cli;
+
+import static org.junit.jupiter.api.Assertions.assertArrayEquals;
+import static org.junit.jupiter.api.Assertions.assertEquals;
+import static org.junit.jupiter.api.Assertions.assertFalse;
+import static org.junit.jupiter.api.Assertions.assertTrue;
+
+import com.fasterxml.jackson.databind.JsonNode;
+import com.fasterxml.jackson.databind.ObjectMapper;
+import java.awt.image.BufferedImage;
+import java.io.InputStream;
+import java.nio.file.Files;
+import java.nio.file.Path;
+import java.util.ArrayList;
+import java.util.List;
+import java.util.Map;
+import javax.imageio.ImageIO;
+import javax.imageio.ImageReader;
+import javax.imageio.metadata.IIOMetadataNode;
+import javax.imageio.stream.ImageInputStream;
+import org.apache.hadoop.conf.Configuration;
+import org.junit.jupiter.api.BeforeAll;
+import org.junit.jupiter.api.Test;
+import org.junit.jupiter.api.io.TempDir;
+import org.volmr.config.Version;
+import org.volmr.image.ImageWriters;
+import org.volmr.scene.Scene;
+import org.volmr.scene.TransferPresets;
+import org.volmr.store.BrickImporter;
+import org.volmr.testutil.ArraySource;
+import org.volmr.testutil.ClAssume;
+import org.volmr.testutil.CliRunner;
+import org.volmr.volume.DType;
+
+/**
+ * A user's first hour through the command line: transfer-function presets, window/level and the
+ * viridis colour map, and the outputs people share (movie.gif, sheet.png, PNG text chunks).
+ */
+class PresetsAndSharingTest {
+  @TempDir
+  static Path tmp;
+
+  static Configuration conf;
+  /** Marschner-Lobb, float values 0..1. */
+  static String ml;
+  /** A CT-like volume in Hounsfield units: a ball of bone (1000 HU) in air (-1000 HU). */
+  static String ct;
+
+  @BeforeAll
+  static void volumes() throws Exception {
+    ClAssume.openClAvailable();
+    conf = CliRunner.localConf(tmp);
+    String nrrd = tmp.resolve("ml.nrrd").toString();
+    CliRunner.run(conf, "generate", "--shape", "marschner-lobb", "--dims", "24,22,20", "--dtype", "float32", "--out", nrrd)
+        .ok();
+    ml = tmp.resolve("ml").toString();
+    CliRunner.run(conf, "import", nrrd, "--brick", "12", "--out", ml).ok();
+    int n = 20;
+    byte[] b = new byte[4 * n * n * n];
+    for (int z = 0; z < n; z++) {
+      for (int y = 0; y < n; y++) {
+        for (int x = 0; x < n; x++) {
+          double r = Math.sqrt((x - 9.5) * (x - 9.5) + (y - 9.5) * (y - 9.5) + (z - 9.5) * (z - 9.5));
+          DType.FLOAT32.put(b, (z * n + y) * n + x, r < 6 ? 1000 : -1000);
+        }
+      }
+    }
+    ct = tmp.resolve("ct").toString();
+    new BrickImporter(new Configuration()).importVolume(new ArraySource(new int[] {n, n, n}, new double[] {1, 1, 1},
+        DType.FLOAT32, b), new int[] {10, 10, 10}, 1, new org.apache.hadoop.fs.Path(tmp.resolve("ct").toUri()));
+  }
+
+  private static CliRunner.Result render(String vol, String name, String... flags) throws Exception {
+    List<String> a = new ArrayList<>(List.of("render", vol, "--out", tmp.resolve(name).toString()));
+    a.addAll(List.of(flags));
+    return CliRunner.run(conf, a.toArray(new String[0]));
+  }
+
+  private static BufferedImage png(String name, int frame) throws Exception {
+    return ImageIO.read(tmp.resolve(name).resolve(String.format("frame-%05d.png", frame)).toFile());
+  }
+
+  private static int[] pixels(BufferedImage img) {
+    return img.getRaster().getPixels(0, 0, img.getWidth(), img.getHeight(), (int[]) null);
+  }
+
+  @Test
+  void presetsCommandListsEveryPresetWithItsDescription() throws Exception {
+    CliRunner.Result r = CliRunner.run(conf, "presets").ok();
+    List<String> lines = r.out.lines().toList();
+    assertEquals(TransferPresets.all().size(), lines.size(), r.out);
+    for (int i = 0; i < lines.size(); i++) {
+      TransferPresets.Preset p = TransferPresets.all().get(i);
+      assertTrue(lines.get(i).startsWith(p.name + " ") && lines.get(i).contains(p.units)
+          && lines.get(i).endsWith(p.description), lines.get(i));
+    }
+  }
+
+  @Test
+  void everyPresetRendersAndCtBoneShowsTheBoneButNotTheAir() throws Exception {
+    for (TransferPresets.Preset p : TransferPresets.all()) {
+      String vol = p.name.startsWith("ct-") ? ct : ml;
+      render(vol, "tf-" + p.name, "--projection", "dvr", "--tf", p.name, "--view", "30,20", "--size", "24x24",
+          "--transparent", "--outputs", "png").ok();
+      BufferedImage img = png("tf-" + p.name, 0);
+      assertEquals(4, img.getRaster().getNumBands(), p.name);
+      Scene s = Scene.fromJson(ImageWriters.readPngText(Files.newInputStream(tmp.resolve("tf-" + p.name)
+          .resolve("frame-00000.png"))).get("volmr.scene"));
+      assertEquals(TransferPresets.get(p.name).points.size(), s.transferFunction().points.size(), p.name + " in the scene");
+    }
+    BufferedImage bone = png("tf-ct-bone", 0);
+    assertTrue(bone.getRaster().getSample(12, 12, 3) > 200, "the ball of bone is opaque: " + bone.getRaster().getSample(12, 12, 3));
+    assertEquals(0, bone.getRaster().getSample(1, 1, 3), "air around it is transparent");
+  }
+
+  @Test
+  void anExistingFileWinsOverAPresetAndAnUnknownNameListsThePresets() throws Exception {
+    CliRunner.Result bad = render(ml, "tf-bad", "--projection", "dvr", "--tf", "ct-bones");
+    assertEquals(2, bad.exit, bad.describe());
+    assertEquals(1, bad.errLines().size(), bad.err);
+    assertTrue(bad.err.contains("ct-bones") && bad.err.contains(TransferPresets.names()), bad.err);
+    assertFalse(Files.exists(tmp.resolve("tf-bad")), "nothing written");
+    // a file named like a preset is read as the file
+    Path local = tmp.resolve("ct-bone");
+    Files.writeString(local, "{\"space\": \"normalized\", \"points\": [{\"value\": 0, \"color\": [1, 0, 0], \"opacity\": 1}]}");
+    render(ml, "tf-file", "--projection", "dvr", "--tf", local.toString(), "--size", "8x8", "--outputs", "png").ok();
+    assertEquals(0xff0000, png("tf-file", 0).getRGB(4, 4) & 0xffffff, "the file's opaque red, not the preset");
+  }
+
+  @Test
+  void levelAndWidthSpellTheWindowOfAGreyProjection() throws Exception {
+    render(ml, "win", "--projection", "mip", "--window", "0.25,0.75", "--outputs", "png,pfm").ok();
+    render(ml, "lw", "--projection", "mip", "--level", "0.5", "--width", "0.5", "--outputs", "png").ok();
+    render(ml, "plain", "--projection", "mip", "--outputs", "png").ok();
+    int[] win = pixels(png("win", 0));
+    assertArrayEquals(win, pixels(png("lw", 0)), "--level 0.5 --width 0.5 is --window 0.25,0.75");
+    float[] pfm = CliRunner.readPfm(tmp.resolve("win").resolve("frame-00000.pfm")).data;
+    for (int i = 0; i < pfm.length; i++) {
+      double unit = Math.max(0, Math.min(1, (pfm[i] - 0.25) / 0.5));
+      assertEquals(Math.round(unit * 255), win[i], 1, "pixel " + i + " maps the window to black..white");
+    }
+    assertFalse(java.util.Arrays.equals(win, pixels(png("plain", 0))), "the window changes the grey mapping");
+    for (String[] flags : new String[][] {{"--window", "0,1", "--level", "0.5", "--width", "1"}, {"--level", "0.5"},
+        {"--width", "1"}, {"--level", "0.5", "--width", "0"}}) {
+      List<String> a = new ArrayList<>(List.of("--projection", "mip"));
+      a.addAll(List.of(flags));
+      CliRunner.Result r = render(ml, "lw-bad", a.toArray(new String[0]));
+      assertEquals(2, r.exit, String.join(" ", flags) + ": " + r.describe());
+      assertEquals(1, r.errLines().size(), r.err);
+      assertTrue(r.err.contains("--level") || r.err.contains("--width"), r.err);
+      assertFalse(Files.exists(tmp.resolve("lw-bad")));
+    }
+  }
+
+  @Test
+  void viridisColoursTheGreyProjectionsAndGreyLeavesThePixelsAsTheyWere() throws Exception {
+    render(ml, "grey-default", "--projection", "mip", "--outputs", "png").ok();
+    render(ml, "grey", "--projection", "mip", "--colormap", "grey", "--outputs", "png").ok();
+    assertArrayEquals(pixels(png("grey-default", 0)), pixels(png("grey", 0)), "grey is today's mapping");
+    render(ml, "vir", "--projection", "mip", "--colormap", "viridis", "--outputs", "png").ok();
+    BufferedImage v = png("vir", 0);
+    assertEquals(3, v.getRaster().getNumBands(), "viridis PNGs are RGB");
+    int[] grey = pixels(png("grey", 0));
+    for (int i = 0; i < grey.length; i += 7) {
+      float[] e = org.volmr.image.Colormap.viridisEntry(grey[i]);
+      int want = (int) ((Math.round((double) e[0] * 255) << 16) | (Math.round((double) e[1] * 255) << 8)
+          | Math.round((double) e[2] * 255));
+      assertEquals(want, v.getRGB(i % v.getWidth(), i / v.getWidth()) & 0xffffff, "pixel " + i + " of grey " + grey[i]);
+    }
+    // a window above every value maps all to viridis' first colour, one below to its last
+    render(ml, "vir-lo", "--projection", "mip", "--colormap", "viridis", "--window", "5,6", "--outputs", "png").ok();
+    render(ml, "vir-hi", "--projection", "mip", "--colormap", "viridis", "--window", "-6,-5", "--outputs", "png").ok();
+    assertEquals(0x440154, png("vir-lo", 0).getRGB(3, 3) & 0xffffff);
+    assertEquals(0xfde725, png("vir-hi", 0).getRGB(3, 3) & 0xffffff);
+    CliRunner.Result bad = render(ml, "vir-bad", "--projection", "mip", "--colormap", "jet");
+    assertEquals(2, bad.exit, bad.describe());
+    assertTrue(bad.err.contains("colormap") && bad.err.contains("viridis"), bad.err);
+  }
+
+  @Test
+  void gifAndSheetHoldEveryFrameInOrderAndPngsCarryTheScene() throws Exception {
+    int n = 5;
+    render(ml, "share", "--projection", "mip", "--view", "30,20", "--orbit", "180", "--frames", Integer.toString(n), "--size",
+        "30x20", "--outputs", "png,gif,sheet", "--fps", "20").ok();
+    Path out = tmp.resolve("share");
+    assertTrue(Files.exists(out.resolve("_SUCCESS")));
+    assertFalse(Files.exists(out.resolve("frame-00000.pfm")), "only what was asked for");
+    List<int[]> frames = new ArrayList<>();
+    ObjectMapper json = new ObjectMapper();
+    for (int f = 0; f < n; f++) {
+      BufferedImage img = png("share", f);
+      assertEquals(1, img.getRaster().getNumBands(), "grey frames");
+      frames.add(pixels(img));
+      Map<String, String> text;
+      try (InputStream in = Files.newInputStream(out.resolve(String.format("frame-%05d.png", f)))) {
+        text = ImageWriters.readPngText(in);
+      }
+      assertEquals(Version.NAME, text.get("Software"));
+      Scene s = Scene.fromJson(text.get("volmr.scene"));
+      assertEquals(n, s.frames);
+      assertEquals(180, s.orbit);
+      JsonNode fr = json.readTree(text.get("volmr.frame"));
+      assertEquals(f, fr.get("frame").asInt());
+      assertEquals(n, fr.get("frames").asInt());
+      assertEquals(3, fr.get("camera").get("dir").size());
+    }
+    assertFalse(java.util.Arrays.equals(frames.get(0), frames.get(2)), "the orbit turns the view");
+    try (ImageInputStream in = ImageIO.createImageInputStream(out.resolve("movie.gif").toFile())) {
+      ImageReader r = ImageIO.getImageReadersByFormatName("gif").next();
+      r.setInput(in);
+      assertEquals(n, r.getNumImages(true));
+      for (int f = 0; f < n; f++) {
+        int[] g = r.read(f).getRGB(0, 0, 30, 20, null, 0, 30);
+        for (int k = 0; k < n; k++) {
+          double d = meanDiff(g, frames.get(k));
+          if (k == f) {
+            assertTrue(d < 2, "GIF frame " + f + " is frame " + f + ": mean difference " + d);
+          } else if (!java.util.Arrays.equals(frames.get(k), frames.get(f))) {
+            assertTrue(d > meanDiff(g, frames.get(f)), "GIF frame " + f + " is closer to its own frame than to " + k);
+          }
+        }
+        IIOMetadataNode root = (IIOMetadataNode) r.getImageMetadata(f).getAsTree("javax_imageio_gif_image_1.0");
+        assertEquals("5", ((IIOMetadataNode) root.getElementsByTagName("GraphicControlExtension").item(0))
+            .getAttribute("delayTime"), "20 fps: 5 hundredths of a second");
+      }
+      r.dispose();
+    }
+    BufferedImage sheet = ImageIO.read(out.resolve("sheet.png").toFile());
+    assertEquals(3 * 30, sheet.getWidth(), "5 frames: 3 columns of unscaled 30x20 frames");
+    assertEquals(2 * 20, sheet.getHeight(), "2 rows");
+    for (int f = 0; f < n; f++) {
+      int x = (f % 3) * 30;
+      int y = (f / 3) * 20;
+      assertEquals(frames.get(f)[19 * 30 + 29] * 0x010101, sheet.getRGB(x + 29, y + 19) & 0xffffff, "cell " + f);
+    }
+  }
+
+  @Test
+  void gifAndSheetNeedThePngsAndFpsWarnsWithoutGif() throws Exception {
+    CliRunner.Result r = render(ml, "gif-only", "--projection", "mip", "--outputs", "gif");
+    assertEquals(2, r.exit, r.describe());
+    assertTrue(r.err.contains("add png"), r.err);
+    assertFalse(Files.exists(tmp.resolve("gif-only")));
+    CliRunner.Result w = render(ml, "fps-no-gif", "--projection", "mip", "--outputs", "png", "--fps", "5").ok();
+    assertTrue(w.err.contains("--fps applies to --outputs gif only"), w.err);
+    CliRunner.Result fast = render(ml, "fps-bad", "--projection", "mip", "--outputs", "png,gif", "--fps", "500");
+    assertEquals(2, fast.exit, fast.describe());
+    assertTrue(fast.err.contains("fps"), fast.err);
+  }
+
+  /** Mean difference of RGB pixels from grey samples, over all channels. */
+  private static double meanDiff(int[] rgb, int[] grey) {
+    double s = 0;
+    for (int i = 0; i < rgb.length; i++) {
+      for (int c = 0; c < 24; c += 8) {
+        s += Math.abs(((rgb[i] >> c) & 0xff) - grey[i]);
+      }
+    }
+    return s / (3.0 * rgb.length);
+  }
+}
