@@ -1,6 +1,7 @@
 package org.volmr.cli;
 
 import static org.junit.jupiter.api.Assertions.assertEquals;
+import static org.junit.jupiter.api.Assertions.assertFalse;
 import static org.junit.jupiter.api.Assertions.assertTrue;
 
 import java.awt.image.BufferedImage;
@@ -154,9 +155,10 @@ class OutputOptionsTest {
       assertEquals(java.util.Set.of("frame-00000.pfm", "_SUCCESS"),
           files.map(f -> f.getFileName().toString()).filter(n -> !n.startsWith(".")).collect(java.util.stream.Collectors.toSet()));
     }
-    CliRunner.Result bad = CliRunner.run(conf, "render", vol, "--outputs", "png,gif", "--out", tmp.resolve("gif").toString());
+    CliRunner.Result bad = CliRunner.run(conf, "render", vol, "--outputs", "png,mp4", "--out", tmp.resolve("mp4").toString());
     assertEquals(2, bad.exit);
-    assertTrue(bad.errLines().get(0).contains("gif"), bad.describe());
+    assertTrue(bad.errLines().get(0).contains("'mp4'") && bad.errLines().get(0).contains("gif or sheet"), bad.describe());
+    assertFalse(Files.exists(tmp.resolve("mp4")));
   }
 
   @Test

@@ -205,6 +205,15 @@ class PresetsAndSharingTest {
       assertEquals(3, fr.get("camera").get("dir").size());
     }
     assertFalse(java.util.Arrays.equals(frames.get(0), frames.get(2)), "the orbit turns the view");
+    // the scene chunk is a scene file: rendering it again gives the same frames
+    Path again = tmp.resolve("share-scene.json");
+    try (InputStream in = Files.newInputStream(out.resolve("frame-00003.png"))) {
+      Files.writeString(again, ImageWriters.readPngText(in).get("volmr.scene"));
+    }
+    render(ml, "share-again", "--scene", again.toString(), "--outputs", "png").ok();
+    for (int f = 0; f < n; f++) {
+      assertArrayEquals(frames.get(f), pixels(png("share-again", f)), "frame " + f + " from the scene chunk");
+    }
     try (ImageInputStream in = ImageIO.createImageInputStream(out.resolve("movie.gif").toFile())) {
       ImageReader r = ImageIO.getImageReadersByFormatName("gif").next();
       r.setInput(in);
