@@ -245,6 +245,23 @@ class PresetsAndSharingTest {
   }
 
   @Test
+  void referenceWritesTheSharedOutputsToo() throws Exception {
+    Path out = tmp.resolve("ref-share");
+    CliRunner.run(conf, "reference", ml, "--projection", "mip", "--frames", "2", "--orbit", "90", "--size", "16x12",
+        "--outputs", "png,gif,sheet", "--out", out.toString()).ok();
+    try (ImageInputStream in = ImageIO.createImageInputStream(out.resolve("movie.gif").toFile())) {
+      ImageReader r = ImageIO.getImageReadersByFormatName("gif").next();
+      r.setInput(in);
+      assertEquals(2, r.getNumImages(true));
+      r.dispose();
+    }
+    BufferedImage sheet = ImageIO.read(out.resolve("sheet.png").toFile());
+    assertEquals(2 * 16, sheet.getWidth(), "2 frames: 2 columns");
+    assertEquals(12, sheet.getHeight(), "one row");
+    assertTrue(Files.exists(out.resolve("_SUCCESS")));
+  }
+
+  @Test
   void gifAndSheetNeedThePngsAndFpsWarnsWithoutGif() throws Exception {
     CliRunner.Result r = render(ml, "gif-only", "--projection", "mip", "--outputs", "gif");
     assertEquals(2, r.exit, r.describe());
