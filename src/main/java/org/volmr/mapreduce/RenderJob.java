@@ -13,6 +13,7 @@ import org.apache.hadoop.mapreduce.TaskCompletionEvent;
 import org.apache.hadoop.mapreduce.lib.output.FileOutputFormat;
 import org.apache.hadoop.mapreduce.lib.output.SequenceFileOutputFormat;
 import org.volmr.cl.ClKeys;
+import org.volmr.image.FrameSequenceWriter;
 import org.volmr.image.FrameWriter;
 import org.volmr.render.Compositing;
 import org.volmr.render.Fragment;
@@ -169,7 +170,8 @@ public final class RenderJob {
       if (times != null) {
         times.add(StageTimes.Stage.WRITE, System.nanoTime() - w0);
       }
-      // 2. (outputs made from the finished frames go here, into work, before the directory is marked complete)
+      // 2. outputs made from the finished frames (movie.gif, sheet.png), into work, before the directory is marked complete
+      FrameSequenceWriter.write(job.getConfiguration(), work, scene);
       // 3. complete: _SUCCESS, then 4. published onto outDir with one rename
       frames.markSuccess();
       claim.publish();
