@@ -20,6 +20,10 @@
  *                                    of the brick's first and last sample (non-zero where they end the
  *                                    ray's chord through the volume), so that the samples' weights add
  *                                    up to the chord length (org.volmr.render.FrameGeometry.edgeWeights)
+ *   VOLMR_VOXEL_T                    voxels in their stored type (uchar, char, ushort or short: 8- and 16-bit
+ *                                    integers whose stored numbers are their values), converted to float as
+ *                                    they are read; a quarter or half of a float brick's bytes
+ *   VOLMR_TILED                      2D work-groups of square screen tiles instead of 1D runs of rays
  *   VOLMR_SKIP                       (MIP, MinIP, DVR; nearest or trilinear) empty-space skipping over a
  *                                    coarse grid of cells of VOLMR_CELL^3 voxels (org.volmr.render.CellRanges):
  *                                    cellKey holds per cell an upper bound of any sample in it (MIP), a lower
@@ -51,11 +55,13 @@ typedef float real_t;
 
 #ifdef VOLMR_IMAGE
 #define VOX_PARAM __read_only image3d_t vox
+#elif defined(VOLMR_VOXEL_T)
+#define VOX_PARAM __global const VOLMR_VOXEL_T* vox
 #else
 #define VOX_PARAM __global const float* vox
 #endif
 
-#define VOXEL(vox, x, y, z) (vox)[(size_t)(x) + (size_t)nx * ((size_t)(y) + (size_t)ny * (size_t)(z))]
+#define VOXEL(vox, x, y, z) ((float)(vox)[(size_t)(x) + (size_t)nx * ((size_t)(y) + (size_t)ny * (size_t)(z))])
 
 #ifdef VOLMR_CUBIC
 /* Catmull-Rom weights of the taps at -1, 0, 1, 2 for fraction t in [0, 1). */
@@ -211,6 +217,9 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
                       const real_t stepUniformX, const real_t stepUniformY, const real_t stepUniformZ,
 #endif
                       const int rays,
+#ifdef VOLMR_TILED
+                      const int raysWide,
+#endif
 #ifdef VOLMR_EDGE_WEIGHTS
                       __global const float2* edge,
 #endif
@@ -236,8 +245,17 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
 #endif
                       __global int* taken)
 {
+#ifdef VOLMR_TILED
+    /* 2D work-groups over square screen tiles of the brick's footprint (raysWide pixels wide): the
+       rays of a group sample neighbouring voxels, which keeps a group's voxels in cache */
+    const int rx = get_global_id(0);
+    const int ry = get_global_id(1);
+    if (rx >= raysWide || ry >= rays / raysWide) return;
+    const int i = ry * raysWide + rx;
+#else
     const int i = get_global_id(0);
     if (i >= rays) return;
+#endif
     const int n = count[i];
     const real_t x0 = posBrick[3 * i];
     const real_t y0 = posBrick[3 * i + 1];

@@ -17,6 +17,7 @@ import org.jocl.cl_mem;
 import org.volmr.render.BrickKernel;
 import org.volmr.render.BrickRays;
 import org.volmr.render.CellRanges;
+import org.volmr.volume.DType;
 import org.volmr.render.KernelSpec;
 import org.volmr.render.LightModel;
 import org.volmr.scene.Interpolation;
@@ -36,7 +37,12 @@ public final class ClBrickKernel implements BrickKernel {
   private final boolean fp64;
   private final String options;
   private cl_command_queue queue;
+  /** The kernel of the loaded brick: {@link #floatKernel} or {@link #storedKernel}. */
   private cl_kernel kernel;
+  private cl_kernel floatKernel;
+  private cl_kernel storedKernel;
+  private DType storedType;
+  private final boolean stored;
   private cl_mem tfValue;
   private cl_mem tfColor;
   private int tfCount;
@@ -51,6 +57,7 @@ public final class ClBrickKernel implements BrickKernel {
   private cl_mem cellBuf;
   private long cellCapacity;
   private final boolean skip;
+  private final int tile;
   private final CellRanges cells = new CellRanges();
   private float[] cellKeys = new float[0];
   private double[][] tfPoints;
@@ -87,7 +94,26 @@ public final class ClBrickKernel implements BrickKernel {
    * DVR with nearest or trilinear samples.
    */
   public ClBrickKernel(ClContext cl, KernelSpec o, boolean fp64, boolean skip) {
+    this(cl, o, fp64, skip, 0);
+  }
+
+  /**
+   * As {@link #ClBrickKernel(ClContext, KernelSpec, boolean, boolean)}; {@code tile} &gt; 0 launches
+   * 2D work-groups of {@code tile x tile} rays over the brick's footprint, 0 1D groups of 64.
+   */
+  public ClBrickKernel(ClContext cl, KernelSpec o, boolean fp64, boolean skip, int tile) {
+    this(cl, o, fp64, skip, tile, true);
+  }
+
+  /**
+   * As {@link #ClBrickKernel(ClContext, KernelSpec, boolean, boolean, int)}; {@code stored} lets
+   * bricks of 8- and 16-bit integers without a value mapping stay in their stored type on the
+   * device ({@link #acceptsStored}).
+   */
+  public ClBrickKernel(ClContext cl, KernelSpec o, boolean fp64, boolean skip, int tile, boolean stored) {
     this.cl = cl;
+    this.tile = tile;
+    this.stored = stored && !o.image() && cl.littleEndian();
     this.projection = o.projection();
     this.fp64 = fp64 && cl.supportsFp64();
     this.opacityRatio = (float) o.opacityRatio();
@@ -133,11 +159,15 @@ public final class ClBrickKernel implements BrickKernel {
     if (this.skip) {
       opt.append(" -D VOLMR_SKIP -D VOLMR_CELL=").append(CellRanges.CELL);
     }
+    if (tile > 0) {
+      opt.append(" -D VOLMR_TILED");
+    }
     this.options = opt.toString();
     boolean ok = false;
     try {
       queue = cl.newQueue();
-      kernel = CL.clCreateKernel(cl.program("raycast.cl", options), "raycast", null);
+      floatKernel = CL.clCreateKernel(cl.program("raycast.cl", options), "raycast", null);
+      kernel = floatKernel;
       if (projection == Projection.DVR) {
         setTransferFunction(tf);
       }
@@ -199,19 +229,78 @@ public final class ClBrickKernel implements BrickKernel {
     if (voxels.length < n) {
       throw new IllegalArgumentException("brick needs " + n + " voxels, got " + voxels.length);
     }
+    kernel = floatKernel;
     if (image) {
       loadImage(voxels, dims);
       return;
     }
-    long bytes = Math.max(4, n * 4);
+    ensureVoxelBuffer(n * 4);
+    CL.clEnqueueWriteBuffer(queue, vox, CL_TRUE, 0, n * 4, Pointer.to(voxels), 0, null, null);
+    System.arraycopy(dims, 0, voxDims, 0, 3);
+    loadCells(voxels, dims);
+  }
+
+  private void ensureVoxelBuffer(long bytes) {
+    bytes = Math.max(4, bytes);
     if (vox == null || voxCapacity < bytes) {
       release(vox);
       vox = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY, bytes, null, null);
       voxCapacity = bytes;
     }
-    CL.clEnqueueWriteBuffer(queue, vox, CL_TRUE, 0, n * 4, Pointer.to(voxels), 0, null, null);
+  }
+
+  /** 8- and 16-bit integers, on a little-endian device, buffer sampling, when enabled. */
+  @Override
+  public boolean acceptsStored(DType type) {
+    return stored && (type == DType.UINT8 || type == DType.INT8 || type == DType.UINT16 || type == DType.INT16);
+  }
+
+  /**
+   * Uploads the stored bytes as they are; the kernel built for their type (VOLMR_VOXEL_T, built on
+   * the first such brick) converts each voxel it reads to float, which gives the very floats the
+   * host conversion would (the values are small integers), so images are the same bit for bit.
+   */
+  @Override
+  public void loadStored(byte[] data, DType type, int[] dims) {
+    if (!acceptsStored(type)) {
+      throw new IllegalArgumentException(describe() + " does not take " + type + " voxels as stored");
+    }
+    long n = (long) dims[0] * dims[1] * dims[2];
+    long bytes = n * type.bytes();
+    if (data.length < bytes) {
+      throw new IllegalArgumentException("brick needs " + bytes + " bytes, got " + data.length);
+    }
+    if (storedKernel == null || storedType != type) {
+      if (storedKernel != null) {
+        CL.clReleaseKernel(storedKernel);
+        storedKernel = null;
+      }
+      storedKernel = CL.clCreateKernel(cl.program("raycast.cl", options + " -D VOLMR_VOXEL_T=" + clType(type)), "raycast", null);
+      storedType = type;
+    }
+    kernel = storedKernel;
+    ensureVoxelBuffer(bytes);
+    CL.clEnqueueWriteBuffer(queue, vox, CL_TRUE, 0, bytes, Pointer.to(data), 0, null, null);
     System.arraycopy(dims, 0, voxDims, 0, 3);
-    loadCells(voxels, dims);
+    if (skip) {
+      cells.compute(data, type, dims);
+      uploadCellKeys();
+    }
+  }
+
+  private static String clType(DType type) {
+    switch (type) {
+      case UINT8:
+        return "uchar";
+      case INT8:
+        return "char";
+      case UINT16:
+        return "ushort";
+      case INT16:
+        return "short";
+      default:
+        throw new IllegalArgumentException(type + " is not stored on the device as it is");
+    }
   }
 
   /** The skipping grid of a newly loaded brick. */
@@ -346,6 +435,9 @@ public final class ClBrickKernel implements BrickKernel {
       }
     }
     CL.clSetKernelArg(kernel, a++, Sizeof.cl_int, Pointer.to(new int[] {n}));
+    if (tile > 0) {
+      CL.clSetKernelArg(kernel, a++, Sizeof.cl_int, Pointer.to(new int[] {rays.width()}));
+    }
     if (projection.integrates()) {
       CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(edgeBuf));
     }
@@ -376,8 +468,14 @@ public final class ClBrickKernel implements BrickKernel {
     }
     CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(outBuf));
     CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(takenBuf));
-    long global = ((n + LOCAL_SIZE - 1) / LOCAL_SIZE) * (long) LOCAL_SIZE;
-    CL.clEnqueueNDRangeKernel(queue, kernel, 1, null, new long[] {global}, new long[] {LOCAL_SIZE}, 0, null, null);
+    if (tile > 0) {
+      long gw = ((rays.width() + tile - 1) / tile) * (long) tile;
+      long gh = ((rays.height() + tile - 1) / tile) * (long) tile;
+      CL.clEnqueueNDRangeKernel(queue, kernel, 2, null, new long[] {gw, gh}, new long[] {tile, tile}, 0, null, null);
+    } else {
+      long global = ((n + LOCAL_SIZE - 1) / LOCAL_SIZE) * (long) LOCAL_SIZE;
+      CL.clEnqueueNDRangeKernel(queue, kernel, 1, null, new long[] {global}, new long[] {LOCAL_SIZE}, 0, null, null);
+    }
     CL.clEnqueueReadBuffer(queue, outBuf, CL_TRUE, 0, 4L * n * ch, Pointer.to(out), 0, null, null);
     CL.clEnqueueReadBuffer(queue, takenBuf, CL_TRUE, 0, 4L * n, Pointer.to(taken), 0, null, null);
   }
@@ -441,10 +539,12 @@ public final class ClBrickKernel implements BrickKernel {
       }
     }
     vox = posBuf = countBuf = outBuf = takenBuf = stepBuf = prevBuf = edgeBuf = cellBuf = tfValue = tfColor = null;
-    if (kernel != null) {
-      CL.clReleaseKernel(kernel);
-      kernel = null;
+    for (cl_kernel k : new cl_kernel[] {floatKernel, storedKernel}) {
+      if (k != null) {
+        CL.clReleaseKernel(k);
+      }
     }
+    kernel = floatKernel = storedKernel = null;
     if (queue != null) {
       CL.clReleaseCommandQueue(queue);
       queue = null;

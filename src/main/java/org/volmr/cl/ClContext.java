@@ -50,6 +50,7 @@ public final class ClContext implements AutoCloseable {
   private final String deviceName;
   private final boolean fp64;
   private final boolean images;
+  private final boolean littleEndian;
   private final long[] image3dMax;
   private final Map<String, cl_program> programs = new HashMap<>();
   private boolean closed;
@@ -63,6 +64,9 @@ public final class ClContext implements AutoCloseable {
     int[] img = new int[1];
     CL.clGetDeviceInfo(device, CL.CL_DEVICE_IMAGE_SUPPORT, Sizeof.cl_int, Pointer.to(img), null);
     this.images = img[0] != 0;
+    int[] little = new int[1];
+    CL.clGetDeviceInfo(device, CL.CL_DEVICE_ENDIAN_LITTLE, Sizeof.cl_int, Pointer.to(little), null);
+    this.littleEndian = little[0] != 0;
     this.image3dMax = new long[3];
     if (images) {
       int[] params = {CL.CL_DEVICE_IMAGE3D_MAX_WIDTH, CL.CL_DEVICE_IMAGE3D_MAX_HEIGHT, CL.CL_DEVICE_IMAGE3D_MAX_DEPTH};
@@ -250,6 +254,11 @@ public final class ClContext implements AutoCloseable {
   /** Whether the device supports double precision ({@code cl_khr_fp64}). */
   public boolean supportsFp64() {
     return fp64;
+  }
+
+  /** Whether the device is little-endian (stored voxels, little-endian in bricks.seq, upload as they are). */
+  public boolean littleEndian() {
+    return littleEndian;
   }
 
   /** Whether the device supports images (and so hardware sampling). */

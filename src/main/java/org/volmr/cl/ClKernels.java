@@ -13,22 +13,39 @@ public final class ClKernels implements BrickKernel.Factory {
   private final ClContext cl;
   private final boolean fp64;
   private final boolean skip;
+  private final int tile;
+  private final boolean stored;
 
   public ClKernels(ClContext cl, boolean fp64) {
     this(cl, fp64, true);
   }
 
-  /** @param skip empty-space skipping where the projection allows it ({@link ClKeys#EMPTY_SPACE_SKIPPING}) */
   public ClKernels(ClContext cl, boolean fp64, boolean skip) {
+    this(cl, fp64, skip, 0);
+  }
+
+  /**
+   * @param skip empty-space skipping where the projection allows it ({@link ClKeys#EMPTY_SPACE_SKIPPING})
+   * @param tile edge of the 2D work-groups over a brick's footprint, 0 for 1D groups ({@link ClKeys#WORK_GROUP_TILE})
+   */
+  public ClKernels(ClContext cl, boolean fp64, boolean skip, int tile) {
+    this(cl, fp64, skip, tile, true);
+  }
+
+  /** @param stored 8- and 16-bit bricks stay in their stored type on the device ({@link ClKeys#STORED_VOXELS}) */
+  public ClKernels(ClContext cl, boolean fp64, boolean skip, int tile, boolean stored) {
     this.cl = cl;
     this.fp64 = fp64;
     this.skip = skip;
+    this.tile = tile;
+    this.stored = stored;
   }
 
   /** Kernels on the shared context for the configured platform and device type. */
   public static ClKernels fromConfig(ConfigKey.Lookup conf) {
     return new ClKernels(ClContext.shared(ClKeys.PLATFORM.get(conf), ClKeys.deviceType(conf)),
-        ClKeys.FP64_POSITIONS.getBoolean(conf), ClKeys.EMPTY_SPACE_SKIPPING.getBoolean(conf));
+        ClKeys.FP64_POSITIONS.getBoolean(conf), ClKeys.EMPTY_SPACE_SKIPPING.getBoolean(conf),
+        ClKeys.WORK_GROUP_TILE.getInt(conf, 0, 32), ClKeys.STORED_VOXELS.getBoolean(conf));
   }
 
   /** The device kernels run on. */
@@ -38,6 +55,6 @@ public final class ClKernels implements BrickKernel.Factory {
 
   @Override
   public BrickKernel create(KernelSpec spec) {
-    return new ClBrickKernel(cl, spec, fp64, skip);
+    return new ClBrickKernel(cl, spec, fp64, skip, tile, stored);
   }
 }

@@ -14,6 +14,11 @@ public final class ClKeys {
       "OpenCL device type: auto (first GPU, else first device), gpu, cpu, accelerator or all.");
   public static final ConfigKey FP64_POSITIONS = ConfigKey.of("volmr.cl.fp64-positions.enabled", "true",
       "Compute sample positions in double on devices with cl_khr_fp64 (exact lattice); float otherwise.");
+  public static final ConfigKey WORK_GROUP_TILE = ConfigKey.of("volmr.cl.work-group.tile", "0",
+      "Edge of the square 2D work-groups over a brick's screen footprint (1..32), or 0 for 1D work-groups of 64 rays.");
+  public static final ConfigKey STORED_VOXELS = ConfigKey.of("volmr.cl.stored-voxels.enabled", "true",
+      "Keep 8- and 16-bit integer bricks without a value mapping in their stored type on the device (a quarter or half "
+          + "of a float brick's bytes, no conversion on the host; the same images bit for bit); buffer sampling only.");
   public static final ConfigKey EMPTY_SPACE_SKIPPING = ConfigKey.of("volmr.cl.empty-space-skipping.enabled", "true",
       "MIP, MinIP and DVR rays (nearest or trilinear) leap cells of 8^3 voxels that cannot raise the maximum, lower the "
           + "minimum or add opacity; the image is the same bit for bit, only faster where such cells are common.");

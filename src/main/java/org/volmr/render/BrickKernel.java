@@ -18,6 +18,20 @@ public interface BrickKernel extends AutoCloseable {
   /** Uploads a brick's stored voxels in value units (x fastest, ghosts included) of {@code dims}. */
   void load(float[] voxels, int[] dims);
 
+  /**
+   * Whether {@link #loadStored} takes voxels of {@code type} as stored (their values are the
+   * stored numbers: the volume has no value mapping), so that the device holds them in 1 or 2
+   * bytes instead of a float's 4 and the host converts nothing.
+   */
+  default boolean acceptsStored(org.volmr.volume.DType type) {
+    return false;
+  }
+
+  /** Uploads a brick's voxels in their stored type (little-endian, x fastest, ghosts included); see {@link #acceptsStored}. */
+  default void loadStored(byte[] data, org.volmr.volume.DType type, int[] dims) {
+    throw new UnsupportedOperationException(describe() + " takes voxels as floats only");
+  }
+
   /** Renders the rays of the loaded brick: {@code out} gets the projection's channels per ray, {@code taken} the samples taken. */
   void render(BrickRays rays, float[] out, int[] taken);
 

@@ -89,14 +89,21 @@ public final class BrickRenderer implements AutoCloseable {
       return;
     }
     int n = value.voxelCount();
-    if (voxels.length < n) {
-      voxels = new float[n];
-    }
     long t0 = System.nanoTime();
-    value.toFloats(voxels);
-    meta.toValues(voxels, n);
-    long t1 = System.nanoTime();
-    renderer.load(voxels, value.dims());
+    long t1;
+    if (!meta.mapped() && renderer.acceptsStored(value.dtype())) {
+      // the stored numbers are the values: the device takes them as they are
+      t1 = t0;
+      renderer.loadStored(value.data(), value.dtype(), value.dims());
+    } else {
+      if (voxels.length < n) {
+        voxels = new float[n];
+      }
+      value.toFloats(voxels);
+      meta.toValues(voxels, n);
+      t1 = System.nanoTime();
+      renderer.load(voxels, value.dims());
+    }
     times.add(StageTimes.Stage.CONVERT, t1 - t0);
     times.add(StageTimes.Stage.UPLOAD, System.nanoTime() - t1);
     loadedBrick = value.index();

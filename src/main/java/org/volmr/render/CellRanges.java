@@ -30,8 +30,22 @@ public final class CellRanges {
     return new int[] {(dims[0] + CELL - 1) / CELL, (dims[1] + CELL - 1) / CELL, (dims[2] + CELL - 1) / CELL};
   }
 
+  private float[] row = new float[0];
+
   /** Computes the ranges of a brick's voxels (x fastest) of {@code dims}; arrays are reused. */
   public CellRanges compute(float[] vox, int[] dims) {
+    return compute(vox, null, null, dims);
+  }
+
+  /**
+   * As {@link #compute(float[], int[])} for voxels in their stored type ({@code data} little-endian
+   * {@code type}, read as they are, without a value mapping).
+   */
+  public CellRanges compute(byte[] data, org.volmr.volume.DType type, int[] dims) {
+    return compute(null, data, type, dims);
+  }
+
+  private CellRanges compute(float[] vox, byte[] data, org.volmr.volume.DType type, int[] dims) {
     int nx = dims[0];
     int ny = dims[1];
     int nz = dims[2];
@@ -46,16 +60,25 @@ public final class CellRanges {
       rowMin = new float[n1];
       rowMax = new float[n1];
     }
+    float[] src = vox;
+    if (vox == null && row.length < nx) {
+      row = new float[nx];
+    }
     for (int z = 0; z < nz; z++) {
       for (int y = 0; y < ny; y++) {
         int base = nx * (y + ny * z);
+        if (vox == null) {
+          type.toFloats(data, base, nx, row, 0);
+          src = row;
+          base = 0;
+        }
         for (int c = 0; c < gx; c++) {
           int a = Math.max(0, c * CELL - 1);
           int b = Math.min(nx - 1, (c + 1) * CELL + 1);
           float lo = Float.POSITIVE_INFINITY;
           float hi = Float.NEGATIVE_INFINITY;
           for (int x = a; x <= b; x++) {
-            float v = vox[base + x];
+            float v = src[base + x];
             lo = Math.min(lo, v);
             hi = Math.max(hi, v);
           }
