@@ -3,25 +3,45 @@ package org.volmr.store;
 import java.io.Closeable;
 import java.io.IOException;
 import org.apache.hadoop.conf.Configuration;
+import org.apache.hadoop.fs.ChecksumException;
+import org.apache.hadoop.fs.FSDataInputStream;
+import org.apache.hadoop.fs.FileSystem;
 import org.apache.hadoop.fs.Path;
 import org.apache.hadoop.io.IntWritable;
 import org.apache.hadoop.io.SequenceFile;
 import org.volmr.volume.Brick;
 import org.volmr.volume.BrickInfo;
+import org.volmr.volume.DType;
 import org.volmr.volume.VolumeFormatException;
 import org.volmr.volume.VolumeMeta;
 
 /**
  * The one reader of {@code bricks.seq}: reads a brick by its index (seeking to the offset
- * volume.json records) and checks that the record is the brick volume.json describes (index,
- * stored size) and, unless turned off ({@link StoreKeys#VERIFY_CHECKSUMS}), its CRC32C; every fault
- * is a {@link VolumeFormatException} naming the file and the brick. The brick object is reused
- * from one read to the next.
+ * volume.json records) and checks every byte of the record before it allocates anything for it:
+ * the record's offset and end against the file's length, its record and key lengths against the
+ * size volume.json's brick geometry gives (stored dims x dtype), then the record itself (index,
+ * stored size) and, unless turned off ({@link StoreKeys#VERIFY_CHECKSUMS}), its CRC32C. A corrupt
+ * length therefore fails at once instead of making Hadoop's SequenceFile.Reader allocate what it
+ * says; a failed Hadoop checksum ({@code .crc}) is reported naming the brick. Every fault is a
+ * {@link VolumeFormatException} naming the file and the brick. The brick object is reused from
+ * one read to the next.
  */
 public final class BrickReader implements Closeable {
+  /** SequenceFile's escape before a sync mark, in place of a record length. */
+  private static final int SYNC_ESCAPE = -1;
+  /** Bytes of a sync mark after its escape. */
+  private static final int SYNC_HASH_BYTES = 16;
+  /** A serialised IntWritable key. */
+  private static final int KEY_BYTES = 4;
+  /** A BrickRecord's header before its voxels: index, dtype code, 3 dims, byte count. */
+  private static final int RECORD_HEADER_BYTES = 4 + 1 + 3 * 4 + 4;
+
   private final VolumeMeta meta;
   private final Path file;
+  private final String name;
   private final boolean verify;
+  private final long fileLength;
+  private final FSDataInputStream in;
   private final SequenceFile.Reader reader;
   private final IntWritable fileKey = new IntWritable();
   private final BrickRecord record;
@@ -36,15 +56,32 @@ public final class BrickReader implements Closeable {
   public BrickReader(Configuration conf, Path dir, VolumeMeta meta, Brick into) throws IOException {
     this.meta = meta;
     this.file = new Path(dir, meta.bricksFile);
+    this.name = file.toString();
     this.verify = StoreKeys.VERIFY_CHECKSUMS.getBoolean(conf::get);
     // made before the reader opens the file: loading BrickRecord registers the old value class name
     this.record = new BrickRecord(into);
+    FileSystem fs = file.getFileSystem(conf);
     try {
-      this.reader = new SequenceFile.Reader(conf, SequenceFile.Reader.file(file));
+      this.fileLength = fs.getFileStatus(file).getLen();
+      this.in = fs.open(file);
     } catch (java.io.FileNotFoundException e) {
-      throw new VolumeFormatException(file.toString(), "bricks file not found (volume.json lists " + meta.bricks.size()
+      throw new VolumeFormatException(name, "bricks file not found (volume.json lists " + meta.bricks.size()
           + " bricks)", e);
     }
+    SequenceFile.Reader r = null;
+    try {
+      r = new SequenceFile.Reader(conf, SequenceFile.Reader.stream(in), SequenceFile.Reader.length(fileLength));
+    } catch (ChecksumException e) {
+      throw new VolumeFormatException(name, "header is corrupt: Hadoop's checksum (." + file.getName()
+          + ".crc) fails at byte " + e.getPos(), e);
+    } catch (IOException | RuntimeException e) {
+      throw new VolumeFormatException(name, "not a readable bricks file: " + oneLine(e), e);
+    } finally {
+      if (r == null) {
+        in.close();
+      }
+    }
+    this.reader = r;
   }
 
   /** The bricks file. */
@@ -55,29 +92,92 @@ public final class BrickReader implements Closeable {
   /** Reads brick {@code index}, checked; the returned object is reused by the next read. */
   public Brick read(int index) throws IOException {
     BrickInfo info = meta.bricks.get(index);
-    reader.seek(info.offset);
-    if (!reader.next(fileKey, record)) {
-      throw new VolumeFormatException(file.toString(), "brick " + index + " missing: the file ends at its offset " + info.offset);
+    String at = "brick " + index + " (offset " + info.offset + ")";
+    try {
+      checkRecordFrame(info, at);
+      reader.seek(info.offset);
+      if (!reader.next(fileKey, record)) {
+        throw new VolumeFormatException(name, at + " missing: the file ends at its offset");
+      }
+    } catch (VolumeFormatException e) {
+      throw e;
+    } catch (ChecksumException e) {
+      throw new VolumeFormatException(name, at + " is corrupt: Hadoop's checksum (." + file.getName()
+          + ".crc) fails at byte " + e.getPos(), e);
+    } catch (java.io.EOFException e) {
+      throw new VolumeFormatException(name, at + " is corrupt: the file ends inside its record", e);
+    } catch (IOException e) {
+      throw new VolumeFormatException(name, at + " is corrupt: " + oneLine(e), e);
     }
     Brick b = record.get();
     if (fileKey.get() != index || b.index() != index) {
-      throw new VolumeFormatException(file.toString(), "offset " + info.offset + " holds brick " + fileKey.get()
+      throw new VolumeFormatException(name, "offset " + info.offset + " holds brick " + fileKey.get()
           + ", volume.json says brick " + index);
     }
     int[] d = b.dims();
     if (d[0] != info.storedSize[0] || d[1] != info.storedSize[1] || d[2] != info.storedSize[2]) {
-      throw new VolumeFormatException(file.toString(), "brick " + index + " is " + d[0] + "x" + d[1] + "x" + d[2]
+      throw new VolumeFormatException(name, "brick " + index + " is " + d[0] + "x" + d[1] + "x" + d[2]
           + ", volume.json says " + info.storedSize[0] + "x" + info.storedSize[1] + "x" + info.storedSize[2]);
+    }
+    if (b.dtype() != meta.dataType()) {
+      throw new VolumeFormatException(name, "brick " + index + " holds " + b.dtype().id() + " voxels, volume.json says "
+          + meta.dtype);
     }
     if (verify) {
       long crc = b.crc32c();
       if (crc != info.crc32c) {
-        throw new VolumeFormatException(file.toString(), "brick " + index + " is corrupt: CRC32C "
+        throw new VolumeFormatException(name, "brick " + index + " is corrupt: CRC32C "
             + Long.toHexString(crc) + " but volume.json records " + Long.toHexString(info.crc32c));
       }
     }
     bricksRead++;
     return b;
+  }
+
+  /**
+   * Checks the record at {@code info.offset} before SequenceFile.Reader reads it (it allocates the
+   * record length it finds): offset and end inside the file, an optional sync mark, then the record
+   * and key lengths a brick of volume.json's stored size and dtype has.
+   */
+  private void checkRecordFrame(BrickInfo info, String at) throws IOException {
+    if (info.offset < 0 || info.offset + 2L * Integer.BYTES > fileLength || info.offset + info.length > fileLength) {
+      throw new VolumeFormatException(name, at + " lies outside the file: its record of " + info.length
+          + " bytes does not fit in the file's " + fileLength + " bytes");
+    }
+    int[] s = info.storedSize;
+    DType dtype = meta.dataType();
+    long voxelBytes = Brick.bytesFor(dtype, s);
+    long expected = KEY_BYTES + RECORD_HEADER_BYTES + voxelBytes;
+    String geometry = s[0] + "x" + s[1] + "x" + s[2] + " " + dtype.id() + " = " + voxelBytes + " bytes";
+    in.seek(info.offset);
+    long pos = info.offset;
+    int recordLength = in.readInt();
+    pos += Integer.BYTES;
+    if (recordLength == SYNC_ESCAPE) {
+      in.readFully(new byte[SYNC_HASH_BYTES]);
+      recordLength = in.readInt();
+      pos += SYNC_HASH_BYTES + Integer.BYTES;
+    }
+    if (recordLength != expected) {
+      throw new VolumeFormatException(name, at + " is corrupt: record length " + recordLength + " does not match "
+          + geometry + " (a record of " + expected + " bytes)");
+    }
+    int keyLength = in.readInt();
+    pos += Integer.BYTES;
+    if (keyLength != KEY_BYTES) {
+      throw new VolumeFormatException(name, at + " is corrupt: key length " + keyLength + ", expected " + KEY_BYTES);
+    }
+    long end = pos + recordLength;
+    if (end != info.offset + info.length || end > fileLength) {
+      throw new VolumeFormatException(name, at + " is corrupt: its record ends at byte " + end + ", volume.json says "
+          + (info.offset + info.length) + " and the file has " + fileLength);
+    }
+  }
+
+  /** An exception's message on one line (Hadoop's checksum messages name the file and span lines). */
+  private static String oneLine(Exception e) {
+    String m = e.getMessage() == null ? e.getClass().getSimpleName() : e.getMessage();
+    return m.replaceAll("\\s+", " ").strip();
   }
 
   /** Bricks read so far. */
@@ -87,6 +187,10 @@ public final class BrickReader implements Closeable {
 
   @Override
   public void close() throws IOException {
-    reader.close();
+    try {
+      reader.close();
+    } finally {
+      in.close();
+    }
   }
 }
