@@ -29,4 +29,34 @@ public final class Corrupt {
     }
     Files.deleteIfExists(volumeDir.resolve("." + meta.bricksFile + ".crc"));
   }
+
+  /**
+   * Overwrites brick {@code b}'s SequenceFile record length (after the sync mark, when one comes
+   * first) with {@code length} and removes the {@code .crc} side file, as a stray write in the
+   * record header would; returns the position of the length field.
+   */
+  public static long setRecordLength(Path volumeDir, VolumeMeta meta, BrickInfo b, int length) throws IOException {
+    long at;
+    try (RandomAccessFile f = new RandomAccessFile(volumeDir.resolve(meta.bricksFile).toFile(), "rw")) {
+      f.seek(b.offset);
+      at = f.readInt() == -1 ? b.offset + 20 : b.offset;
+      f.seek(at);
+      f.writeInt(length);
+    }
+    Files.deleteIfExists(volumeDir.resolve("." + meta.bricksFile + ".crc"));
+    return at;
+  }
+
+  /**
+   * XORs the byte at {@code at} of {@code file} with {@code mask} and leaves Hadoop's {@code .crc}
+   * side file as it was, so that the local file system's checksum catches the change first.
+   */
+  public static void flipByteKeepingCrc(Path file, long at, int mask) throws IOException {
+    try (RandomAccessFile f = new RandomAccessFile(file.toFile(), "rw")) {
+      f.seek(at);
+      int v = f.read();
+      f.seek(at);
+      f.write(v ^ mask);
+    }
+  }
 }
