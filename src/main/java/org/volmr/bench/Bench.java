@@ -1,5 +1,6 @@
 package org.volmr.bench;
 
+import org.volmr.config.Echo;
 import com.fasterxml.jackson.databind.JsonNode;
 import com.fasterxml.jackson.databind.ObjectMapper;
 import java.io.IOException;
@@ -161,7 +162,7 @@ public final class Bench {
             case "local" -> local(c);
             case "job" -> job(c, r);
             case "vtk" -> vtk(c);
-            default -> throw new IllegalArgumentException("unknown runner '" + runner + "': expected local, job or vtk");
+            default -> throw new IllegalArgumentException("unknown runner " + Echo.quote(runner) + ": expected local, job or vtk");
           };
           if (row == null) {
             continue;

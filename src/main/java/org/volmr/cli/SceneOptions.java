@@ -1,5 +1,6 @@
 package org.volmr.cli;
 
+import org.volmr.config.Echo;
 import java.io.IOException;
 import java.io.InputStream;
 import org.apache.hadoop.conf.Configuration;
@@ -256,7 +257,7 @@ final class SceneOptions {
   private static SceneSpec.Sweep parseSweep(String text) {
     String[] p = text.split(":");
     if (p.length != 3) {
-      throw new IllegalArgumentException("--sweep must be PARAM:FROM:TO, got '" + text + "'");
+      throw new IllegalArgumentException("--sweep must be PARAM:FROM:TO, got " + Echo.quote(text) + "");
     }
     SceneSpec.Sweep sw = new SceneSpec.Sweep();
     sw.parameter = p[0].trim();
@@ -264,7 +265,7 @@ final class SceneOptions {
       sw.from = java.util.Arrays.stream(p[1].split(",")).mapToDouble(v -> Double.parseDouble(v.trim())).toArray();
       sw.to = java.util.Arrays.stream(p[2].split(",")).mapToDouble(v -> Double.parseDouble(v.trim())).toArray();
     } catch (NumberFormatException e) {
-      throw new IllegalArgumentException("--sweep values must be numbers, got '" + text + "'");
+      throw new IllegalArgumentException("--sweep values must be numbers, got " + Echo.quote(text) + "");
     }
     return sw;
   }
@@ -272,7 +273,8 @@ final class SceneOptions {
   private static java.util.List<SceneSpec.Keyframe> readKeyframes(Configuration conf, String file) throws IOException {
     Path p = new Path(file);
     try (InputStream in = p.getFileSystem(conf).open(p)) {
-      return java.util.Arrays.asList(org.volmr.volume.StrictJson.mapper(true).readValue(in, SceneSpec.Keyframe[].class));
+      return java.util.Arrays.asList(org.volmr.volume.StrictJson.mapper(true).readValue(
+          org.volmr.volume.StrictJson.readFile(in, file), SceneSpec.Keyframe[].class));
     } catch (java.io.FileNotFoundException e) {
       throw new IOException(file + ": keyframe file not found", e);
     } catch (com.fasterxml.jackson.core.JacksonException e) {

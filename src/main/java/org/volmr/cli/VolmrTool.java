@@ -5,6 +5,7 @@ import org.apache.hadoop.conf.Configuration;
 import org.apache.hadoop.conf.Configured;
 import org.apache.hadoop.util.Tool;
 import org.apache.hadoop.util.ToolRunner;
+import org.volmr.config.Echo;
 import picocli.CommandLine;
 import picocli.CommandLine.Command;
 
@@ -31,6 +32,7 @@ public final class VolmrTool extends Configured implements Tool {
     Configuration conf = getConf() != null ? getConf() : new Configuration();
     CommandLine cl = new CommandLine(this, new Factory(conf));
     cl.setExecutionExceptionHandler(VolmrTool::handle);
+    cl.setParameterExceptionHandler(VolmrTool::handleBadArguments);
     return cl.execute(args);
   }
 
@@ -38,12 +40,22 @@ public final class VolmrTool extends Configured implements Tool {
   private static int handle(Exception e, CommandLine cmd, CommandLine.ParseResult parsed) {
     PrintWriter err = cmd.getErr();
     String msg = e.getMessage() == null ? e.toString() : e.getMessage();
-    err.println("volmr " + cmd.getCommandName() + ": error: " + msg);
+    err.println("volmr " + cmd.getCommandName() + ": error: " + Echo.oneLine(msg));
     if (System.getenv("VOLMR_DEBUG") != null) {
       e.printStackTrace(err);
     }
     err.flush();
     return e instanceof IllegalArgumentException ? EXIT_USAGE : EXIT_FAILURE;
+  }
+
+  /** Bad arguments (picocli's parse errors): one line, the value echoed cut short, and where the usage is. */
+  private static int handleBadArguments(CommandLine.ParameterException e, String[] args) {
+    CommandLine cmd = e.getCommandLine();
+    PrintWriter err = cmd.getErr();
+    String name = cmd.getCommandSpec().qualifiedName();
+    err.println(name + ": error: " + Echo.oneLine(e.getMessage()) + " (see '" + name + " --help')");
+    err.flush();
+    return EXIT_USAGE;
   }
 
   /** Hands the Hadoop configuration to subcommands that take it. */

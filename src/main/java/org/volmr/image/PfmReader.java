@@ -1,5 +1,6 @@
 package org.volmr.image;
 
+import org.volmr.config.Echo;
 import java.io.ByteArrayOutputStream;
 import java.io.DataInputStream;
 import java.io.IOException;
@@ -32,7 +33,7 @@ public final class PfmReader {
     } else if ("PF".equals(magic)) {
       ch = 3;
     } else {
-      throw new IOException(name + ": not a PFM file (magic '" + magic + "')");
+      throw new IOException(name + ": not a PFM file (magic " + Echo.quote(magic) + ")");
     }
     int w = Integer.parseInt(token(d));
     int h = Integer.parseInt(token(d));

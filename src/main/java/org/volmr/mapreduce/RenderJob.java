@@ -31,6 +31,9 @@ import org.volmr.volume.VolumeMeta;
  * failure the whole output directory is removed, so nothing half-written is left.
  */
 public final class RenderJob {
+  /** Reduce tasks a render may ask for; each costs a task start and a tiles file, however few tiles it gets. */
+  public static final int MAX_REDUCERS = 1000;
+
   /** Folder under the output directory where reducers write finished tiles. */
   public static final String TILES_DIR = "_tiles";
   private static final String IMAGE_WIDTH = "volmr.internal.image.width";
@@ -69,8 +72,8 @@ public final class RenderJob {
    * reducer and output, all at once.
    */
   public static void configure(Job job, Path volumeDir, VolumeMeta meta, Scene scene, Path outDir, int reducers) {
-    if (reducers < 1) {
-      throw new IllegalArgumentException("reducers must be at least 1, got " + reducers);
+    if (reducers < 1 || reducers > MAX_REDUCERS) {
+      throw new IllegalArgumentException("reducers must be between 1 and " + MAX_REDUCERS + ", got " + reducers);
     }
     Configuration conf = job.getConfiguration();
     VolumeInputFormat.setVolumeDir(conf, volumeDir);

@@ -1,5 +1,6 @@
 package org.volmr.scene;
 
+import org.volmr.config.Echo;
 /**
  * A camera resolved for one frame, in world coordinates (double precision). The image plane has
  * basis {@code right} (columns grow along it) and {@code up} (rows grow against it; row 0 is the
@@ -27,7 +28,7 @@ public final class Camera {
       if (n.equals("perspective")) {
         return PERSPECTIVE;
       }
-      throw new IllegalArgumentException("unknown camera '" + s + "': expected orthographic or perspective");
+      throw new IllegalArgumentException("unknown camera " + Echo.quote(s) + ": expected orthographic or perspective");
     }
   }
 

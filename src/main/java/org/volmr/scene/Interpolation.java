@@ -1,5 +1,6 @@
 package org.volmr.scene;
 
+import org.volmr.config.Echo;
 import java.util.Locale;
 
 /** How a sample position is turned into a value. */
@@ -37,7 +38,7 @@ public enum Interpolation {
         return p;
       }
     }
-    throw new IllegalArgumentException("unknown interpolation '" + s + "': expected nearest, trilinear or cubic");
+    throw new IllegalArgumentException("unknown interpolation " + Echo.quote(s) + ": expected nearest, trilinear or cubic");
   }
 
   @Override

@@ -1,5 +1,6 @@
 package org.volmr.scene;
 
+import org.volmr.config.Echo;
 import java.util.Locale;
 
 /**
@@ -83,7 +84,7 @@ public enum Projection {
         return p;
       }
     }
-    throw new IllegalArgumentException("unknown projection '" + s + "': expected mip, minip, average, sum, slice, iso or dvr");
+    throw new IllegalArgumentException("unknown projection " + Echo.quote(s) + ": expected mip, minip, average, sum, slice, iso or dvr");
   }
 
   @Override

@@ -1,5 +1,6 @@
 package org.volmr.scene;
 
+import org.volmr.config.Echo;
 import java.io.IOException;
 import org.volmr.volume.VolumeMeta;
 
@@ -20,6 +21,9 @@ public final class Scene {
   public final int width;
   public final int height;
   public final String view;
+  /** Frames one render may have: frame files are numbered with five digits (frame-00000 to frame-99999). */
+  public static final int MAX_FRAMES = 100_000;
+
   public final int frames;
   public final double orbit;
   public final double zoom;
@@ -155,7 +159,7 @@ public final class Scene {
       case "planecut":
         return true;
       default:
-        throw new IllegalArgumentException("unknown algorithm '" + algorithm + "': expected raycast or planecut");
+        throw new IllegalArgumentException("unknown algorithm " + Echo.quote(algorithm) + ": expected raycast or planecut");
     }
   }
 
@@ -175,7 +179,7 @@ public final class Scene {
         }
         return true;
       default:
-        throw new IllegalArgumentException("unknown sampler '" + sampler + "': expected buffer or image");
+        throw new IllegalArgumentException("unknown sampler " + Echo.quote(sampler) + ": expected buffer or image");
     }
   }
 
@@ -302,8 +306,8 @@ public final class Scene {
     if ((long) width * height > 1L << 28) {
       throw new IllegalArgumentException("size " + width + "x" + height + " is more than 2^28 pixels");
     }
-    if (frames < 1) {
-      throw new IllegalArgumentException("frames must be at least 1, got " + frames);
+    if (frames < 1 || frames > MAX_FRAMES) {
+      throw new IllegalArgumentException("frames must be between 1 and " + MAX_FRAMES + ", got " + frames);
     }
     if (!Double.isFinite(orbit)) {
       throw new IllegalArgumentException("orbit must be finite, got " + orbit);
@@ -375,7 +379,7 @@ public final class Scene {
     if (sweep != null) {
       int n = "window".equals(sweep.parameter) ? 2 : 1;
       if (!"iso".equals(sweep.parameter) && !"slice".equals(sweep.parameter) && !"window".equals(sweep.parameter)) {
-        throw new IllegalArgumentException("sweep.parameter is '" + sweep.parameter + "', expected iso, slice or window");
+        throw new IllegalArgumentException("sweep.parameter is " + Echo.quote(sweep.parameter) + ", expected iso, slice or window");
       }
       if (sweep.from == null || sweep.to == null || sweep.from.length != n || sweep.to.length != n) {
         throw new IllegalArgumentException("sweep.from and sweep.to must hold " + n + " number" + (n == 1 ? "" : "s")
@@ -387,7 +391,7 @@ public final class Scene {
     }
     for (String o : outputs) {
       if (!"png".equals(o) && !"pfm".equals(o) && !"depth".equals(o)) {
-        throw new IllegalArgumentException("outputs holds '" + o + "': expected png, pfm or depth");
+        throw new IllegalArgumentException("outputs holds " + Echo.quote(o) + ": expected png, pfm or depth");
       }
     }
     if (outputs.size() == 1 && "depth".equals(outputs.get(0)) && p != Projection.ISO) {

@@ -1,5 +1,6 @@
 package org.volmr.scene;
 
+import org.volmr.config.Echo;
 import com.fasterxml.jackson.annotation.JsonInclude;
 import com.fasterxml.jackson.databind.ObjectMapper;
 import java.io.IOException;
@@ -175,9 +176,9 @@ public final class SceneSpec {
   public static SceneSpec read(java.io.InputStream in, String name) throws IOException {
     SceneSpec s;
     try {
-      s = JSON.readerFor(SceneSpec.class).readValue(in);
+      s = JSON.readerFor(SceneSpec.class).readValue(org.volmr.volume.StrictJson.readFile(in, name));
     } catch (com.fasterxml.jackson.databind.exc.UnrecognizedPropertyException e) {
-      throw new IllegalArgumentException(name + ": unknown scene field '" + e.getPropertyName() + "' (known: "
+      throw new IllegalArgumentException(name + ": unknown scene field " + Echo.quote(e.getPropertyName()) + " (known: "
           + e.getKnownPropertyIds() + ")", e);
     } catch (com.fasterxml.jackson.databind.JsonMappingException e) {
       StringBuilder path = new StringBuilder();

@@ -1,5 +1,6 @@
 package org.volmr.scene;
 
+import org.volmr.config.Echo;
 import com.fasterxml.jackson.annotation.JsonIgnore;
 import com.fasterxml.jackson.annotation.JsonProperty;
 import com.fasterxml.jackson.databind.ObjectMapper;
@@ -44,7 +45,42 @@ public final class TransferFunction {
   @JsonProperty
   public double unitDistance = 1.0;
   @JsonProperty
+  @com.fasterxml.jackson.databind.annotation.JsonDeserialize(using = PointsReader.class)
   public List<Point> points = new ArrayList<>();
+
+  /** Points as read from a file: at most {@code MAX_POINTS + 1} kept, all counted. */
+  static final class ReadPoints extends ArrayList<Point> {
+    private static final long serialVersionUID = 1L;
+    long inFile;
+  }
+
+  /**
+   * Reads a points array making at most {@code MAX_POINTS + 1} Point objects: the rest are only
+   * counted (skipped token by token), so a file of a million points costs no million objects and
+   * {@link #validate} still names how many it held.
+   */
+  static final class PointsReader extends com.fasterxml.jackson.databind.JsonDeserializer<List<Point>> {
+    @Override
+    public List<Point> deserialize(com.fasterxml.jackson.core.JsonParser p,
+        com.fasterxml.jackson.databind.DeserializationContext ctxt) throws IOException {
+      if (!p.isExpectedStartArrayToken()) {
+        return ctxt.reportInputMismatch(List.class, "points must be an array of {value, color, opacity}");
+      }
+      ReadPoints out = new ReadPoints();
+      com.fasterxml.jackson.core.JsonToken t;
+      while ((t = p.nextToken()) != com.fasterxml.jackson.core.JsonToken.END_ARRAY) {
+        out.inFile++;
+        if (out.size() > MAX_POINTS) {
+          p.skipChildren();
+        } else if (t == com.fasterxml.jackson.core.JsonToken.VALUE_NULL) {
+          out.add(null);
+        } else {
+          out.add(ctxt.readValue(p, Point.class));
+        }
+      }
+      return out;
+    }
+  }
 
   /**
    * The default used without {@code --tf}: over the value range [lo, hi], transparent below 20%,
@@ -87,9 +123,9 @@ public final class TransferFunction {
   public static TransferFunction read(InputStream in, String name) throws IOException {
     TransferFunction tf;
     try {
-      tf = JSON.readValue(in, TransferFunction.class);
+      tf = JSON.readValue(org.volmr.volume.StrictJson.readFile(in, name), TransferFunction.class);
     } catch (com.fasterxml.jackson.databind.exc.UnrecognizedPropertyException e) {
-      throw new IllegalArgumentException(name + ": unknown transfer-function field '" + e.getPropertyName() + "' (known: "
+      throw new IllegalArgumentException(name + ": unknown transfer-function field " + Echo.quote(e.getPropertyName()) + " (known: "
           + e.getKnownPropertyIds() + ")", e);
     } catch (com.fasterxml.jackson.core.JacksonException e) {
       throw new IOException(name + ": not a transfer function: " + e.getOriginalMessage(), e);
@@ -101,7 +137,7 @@ public final class TransferFunction {
   /** Checks every field; the message names {@code source} and the bad field. */
   public void validate(String source) {
     if (!"value".equals(space) && !"normalized".equals(space)) {
-      throw new IllegalArgumentException(source + ": space is '" + space + "', expected value or normalized");
+      throw new IllegalArgumentException(source + ": space is " + Echo.quote(space) + ", expected value or normalized");
     }
     if (!(unitDistance > 0) || !Double.isFinite(unitDistance)) {
       throw new IllegalArgumentException(source + ": unitDistance must be positive, got " + unitDistance);
@@ -109,8 +145,9 @@ public final class TransferFunction {
     if (points == null || points.isEmpty()) {
       throw new IllegalArgumentException(source + ": points must hold at least one control point");
     }
-    if (points.size() > MAX_POINTS) {
-      throw new IllegalArgumentException(source + ": points holds " + points.size() + " control points, at most "
+    long count = points instanceof ReadPoints ? ((ReadPoints) points).inFile : points.size();
+    if (count > MAX_POINTS) {
+      throw new IllegalArgumentException(source + ": points holds " + count + " control points, at most "
           + MAX_POINTS + " are allowed");
     }
     for (int i = 0; i < points.size(); i++) {

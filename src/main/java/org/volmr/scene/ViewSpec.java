@@ -1,5 +1,6 @@
 package org.volmr.scene;
 
+import org.volmr.config.Echo;
 import java.util.Locale;
 
 /**
@@ -56,8 +57,8 @@ public final class ViewSpec {
         // fall through to the error below
       }
     }
-    throw new IllegalArgumentException("bad view '" + s
-        + "': expected +x, -x, +y, -y, +z, -z or AZ,EL in degrees with -90 <= EL <= 90");
+    throw new IllegalArgumentException("bad view " + Echo.quote(s)
+        + ": expected +x, -x, +y, -y, +z, -z or AZ,EL in degrees with -90 <= EL <= 90");
   }
 
   public double azimuth() {

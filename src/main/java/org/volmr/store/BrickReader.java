@@ -95,6 +95,7 @@ public final class BrickReader implements Closeable {
     String at = "brick " + index + " (offset " + info.offset + ")";
     try {
       checkRecordFrame(info, at);
+      record.expect(meta.dataType(), info.storedSize);
       reader.seek(info.offset);
       if (!reader.next(fileKey, record)) {
         throw new VolumeFormatException(name, at + " missing: the file ends at its offset");

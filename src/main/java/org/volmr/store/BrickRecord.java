@@ -20,6 +20,8 @@ public final class BrickRecord implements Writable {
   }
 
   private final Brick brick;
+  private DType expectedType;
+  private int[] expectedDims;
 
   public BrickRecord() {
     this(new Brick());
@@ -27,6 +29,15 @@ public final class BrickRecord implements Writable {
 
   public BrickRecord(Brick brick) {
     this.brick = brick;
+  }
+
+  /**
+   * Makes the next {@link #readFields} refuse, before it allocates, a record whose dtype or stored
+   * dims are not these (the reader knows them from volume.json); null for any.
+   */
+  void expect(DType dtype, int[] dims) {
+    this.expectedType = dtype;
+    this.expectedDims = dims;
   }
 
   public Brick get() {
@@ -58,6 +69,11 @@ public final class BrickRecord implements Writable {
       if (dims[a] < 1) {
         throw new IOException("brick record " + index + " has dimension " + dims[a] + " on axis " + a);
       }
+    }
+    if (expectedDims != null && (dtype != expectedType || !java.util.Arrays.equals(dims, expectedDims))) {
+      throw new IOException("brick record " + index + " holds " + dims[0] + "x" + dims[1] + "x" + dims[2] + " " + dtype.id()
+          + " voxels, volume.json says " + expectedDims[0] + "x" + expectedDims[1] + "x" + expectedDims[2] + " "
+          + expectedType.id());
     }
     int n = in.readInt();
     long need = Brick.bytesFor(dtype, dims);

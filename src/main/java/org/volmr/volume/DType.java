@@ -1,5 +1,6 @@
 package org.volmr.volume;
 
+import org.volmr.config.Echo;
 import java.nio.ByteBuffer;
 import java.nio.ByteOrder;
 import java.util.Locale;
@@ -64,8 +65,8 @@ public enum DType {
         return t;
       }
     }
-    throw new IllegalArgumentException("unknown dtype '" + name
-        + "': expected one of uint8, int8, uint16, int16, uint32, int32, float32, float64");
+    throw new IllegalArgumentException("unknown dtype " + Echo.quote(name)
+        + ": expected one of uint8, int8, uint16, int16, uint32, int32, float32, float64");
   }
 
   /** Reads voxel {@code index} (not byte offset) from little-endian {@code data}. */

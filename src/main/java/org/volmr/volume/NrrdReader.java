@@ -1,5 +1,6 @@
 package org.volmr.volume;
 
+import org.volmr.config.Echo;
 import java.io.ByteArrayOutputStream;
 import java.io.EOFException;
 import java.io.IOException;
@@ -112,7 +113,7 @@ public final class NrrdReader {
         if (!fields.containsKey("encoding")) {
           throw new VolumeFormatException(name, "missing 'encoding' field: expected raw or gzip");
         }
-        throw new VolumeFormatException(name, "unsupported encoding '" + encoding + "': expected raw or gzip");
+        throw new VolumeFormatException(name, "unsupported encoding " + Echo.quote(encoding) + ": expected raw or gzip");
     }
     boolean bigEndian = false;
     String endian = fields.get("endian");
@@ -124,7 +125,7 @@ public final class NrrdReader {
           bigEndian = true;
           break;
         default:
-          throw new VolumeFormatException(name, "unknown endian '" + endian + "': expected little or big");
+          throw new VolumeFormatException(name, "unknown endian " + Echo.quote(endian) + ": expected little or big");
       }
     } else if (dtype.bytes() > 1) {
       throw new VolumeFormatException(name, "missing 'endian' field, needed for " + dtype.bytes()
@@ -280,21 +281,21 @@ public final class NrrdReader {
         throw new VolumeFormatException(name, "NRRD type '" + type
             + "' is not supported: 64-bit integers have no voxel type here; convert to float or double");
       default:
-        throw new VolumeFormatException(name, "unknown NRRD type '" + type
-            + "': expected an 8-, 16- or 32-bit integer type, float or double");
+        throw new VolumeFormatException(name, "unknown NRRD type " + Echo.quote(type)
+            + ": expected an 8-, 16- or 32-bit integer type, float or double");
     }
   }
 
   private static int[] parseSizes(String name, String value) throws VolumeFormatException {
     String[] tokens = value.trim().split("\\s+");
     if (tokens.length != 3) {
-      throw new VolumeFormatException(name, "sizes '" + value + "': expected 3 sizes for dimension 3");
+      throw new VolumeFormatException(name, "sizes " + Echo.quote(value) + ": expected 3 sizes for dimension 3");
     }
     int[] dims = new int[3];
     for (int i = 0; i < 3; i++) {
       long v = parseLong(name, "sizes", tokens[i]);
       if (v < 1 || v > Integer.MAX_VALUE) {
-        throw new VolumeFormatException(name, "sizes '" + value + "': each size must be between 1 and "
+        throw new VolumeFormatException(name, "sizes " + Echo.quote(value) + ": each size must be between 1 and "
             + Integer.MAX_VALUE);
       }
       dims[i] = (int) v;
@@ -334,7 +335,7 @@ public final class NrrdReader {
       String value = fields.get("spacings");
       String[] tokens = value.trim().split("\\s+");
       if (tokens.length != 3) {
-        throw new VolumeFormatException(name, "spacings '" + value + "': expected 3 values for dimension 3");
+        throw new VolumeFormatException(name, "spacings " + Echo.quote(value) + ": expected 3 values for dimension 3");
       }
       for (int i = 0; i < 3; i++) {
         s[i] = tokens[i].equalsIgnoreCase("nan") ? 1 : Math.abs(parseDouble(name, "spacings", tokens[i]));
@@ -360,7 +361,7 @@ public final class NrrdReader {
   private static int parseInt(String name, String field, String value) throws VolumeFormatException {
     long v = parseLong(name, field, value);
     if (v < Integer.MIN_VALUE || v > Integer.MAX_VALUE) {
-      throw new VolumeFormatException(name, field + " '" + value + "': out of range");
+      throw new VolumeFormatException(name, field + " " + Echo.quote(value) + ": out of range");
     }
     return (int) v;
   }
@@ -369,7 +370,7 @@ public final class NrrdReader {
     try {
       return Long.parseLong(value.trim());
     } catch (NumberFormatException e) {
-      throw new VolumeFormatException(name, field + " '" + value + "': expected an integer");
+      throw new VolumeFormatException(name, field + " " + Echo.quote(value) + ": expected an integer");
     }
   }
 
@@ -377,7 +378,7 @@ public final class NrrdReader {
     try {
       return Double.parseDouble(value);
     } catch (NumberFormatException e) {
-      throw new VolumeFormatException(name, field + " '" + value + "': expected a number");
+      throw new VolumeFormatException(name, field + " " + Echo.quote(value) + ": expected a number");
     }
   }
 
@@ -426,14 +427,6 @@ public final class NrrdReader {
   }
 
   private static String preview(String s) {
-    if (s == null) {
-      return "";
-    }
-    String p = s.length() > 40 ? s.substring(0, 40) + "..." : s;
-    StringBuilder b = new StringBuilder();
-    for (char c : p.toCharArray()) {
-      b.append(c >= 0x20 && c < 0x7f ? c : '?');
-    }
-    return b.toString();
+    return s == null ? "" : Echo.clip(s);
   }
 }

@@ -1,5 +1,6 @@
 package org.volmr.volume;
 
+import org.volmr.config.Echo;
 import java.io.IOException;
 import java.nio.file.Path;
 import java.util.Locale;
@@ -56,7 +57,7 @@ public final class VolumeGenerator {
           return s;
         }
       }
-      throw new IllegalArgumentException("unknown shape '" + name + "': expected sphere, marschner-lobb or noise");
+      throw new IllegalArgumentException("unknown shape " + Echo.quote(name) + ": expected sphere, marschner-lobb or noise");
     }
 
     @Override

@@ -1,5 +1,6 @@
 package org.volmr.volume;
 
+import org.volmr.config.Echo;
 import com.fasterxml.jackson.annotation.JsonIgnore;
 import com.fasterxml.jackson.annotation.JsonIgnoreProperties;
 import com.fasterxml.jackson.databind.ObjectMapper;
@@ -83,7 +84,7 @@ public final class VolumeMeta {
   public static VolumeMeta read(InputStream in, String name) throws IOException {
     VolumeMeta m;
     try {
-      m = JSON.readValue(in, VolumeMeta.class);
+      m = JSON.readValue(StrictJson.readFile(in, name, StrictJson.MAX_VOLUME_JSON_BYTES), VolumeMeta.class);
     } catch (com.fasterxml.jackson.core.JacksonException e) {
       throw new VolumeFormatException(name, "malformed JSON: " + e.getOriginalMessage(), e);
     }
@@ -115,7 +116,7 @@ public final class VolumeMeta {
 
   void validate(String file) throws VolumeFormatException {
     if (!FORMAT.equals(format)) {
-      throw new VolumeFormatException(file, "format is '" + format + "', expected '" + FORMAT + "'");
+      throw new VolumeFormatException(file, "format is " + Echo.quote(format) + ", expected '" + FORMAT + "'");
     }
     if (dims == null || dims.length != 3 || spacing == null || spacing.length != 3 || brickSize == null
         || brickSize.length != 3 || valueRange == null || valueRange.length != 2) {
@@ -139,7 +140,7 @@ public final class VolumeMeta {
     }
     if (bricksFile == null || bricksFile.isEmpty() || bricksFile.contains("/") || bricksFile.contains("\\")
         || bricksFile.startsWith(".")) {
-      throw new VolumeFormatException(file, "bricksFile is '" + bricksFile + "', expected a file name beside volume.json");
+      throw new VolumeFormatException(file, "bricksFile is " + Echo.quote(bricksFile) + ", expected a file name beside volume.json");
     }
     try {
       DType.parse(dtype);
