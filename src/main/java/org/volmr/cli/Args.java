@@ -9,17 +9,17 @@ final class Args {
   private static double[] numbers(String s, String option, int n, String form) {
     String[] p = s.split(",");
     if (p.length != n) {
-      throw new IllegalArgumentException(option + " must be " + form + ", got " + Echo.quote(s) + "");
+      throw new IllegalArgumentException(option + " must be " + form + ", got " + Echo.quote(s));
     }
     double[] d = new double[n];
     for (int i = 0; i < n; i++) {
       try {
         d[i] = Double.parseDouble(p[i].trim());
       } catch (NumberFormatException e) {
-        throw new IllegalArgumentException(option + " must be " + form + " numbers, got " + Echo.quote(s) + "");
+        throw new IllegalArgumentException(option + " must be " + form + " numbers, got " + Echo.quote(s));
       }
       if (!Double.isFinite(d[i])) {
-        throw new IllegalArgumentException(option + " components must be finite, got " + Echo.quote(s) + "");
+        throw new IllegalArgumentException(option + " components must be finite, got " + Echo.quote(s));
       }
     }
     return d;
@@ -31,7 +31,7 @@ final class Args {
     int[] out = new int[3];
     for (int i = 0; i < 3; i++) {
       if (d[i] != Math.rint(d[i]) || d[i] < 1 || d[i] > Integer.MAX_VALUE) {
-        throw new IllegalArgumentException(option + " components must be integers >= 1, got " + Echo.quote(s) + "");
+        throw new IllegalArgumentException(option + " components must be integers >= 1, got " + Echo.quote(s));
       }
       out[i] = (int) d[i];
     }
@@ -43,7 +43,7 @@ final class Args {
     double[] d = numbers(s, option, 3, "X,Y,Z");
     for (double v : d) {
       if (!(v > 0)) {
-        throw new IllegalArgumentException(option + " components must be positive, got " + Echo.quote(s) + "");
+        throw new IllegalArgumentException(option + " components must be positive, got " + Echo.quote(s));
       }
     }
     return d;
@@ -63,17 +63,17 @@ final class Args {
   static int[] size(String s) {
     String[] p = s.toLowerCase(java.util.Locale.ROOT).split("x");
     if (p.length != 2) {
-      throw new IllegalArgumentException("--size must be WxH, got " + Echo.quote(s) + "");
+      throw new IllegalArgumentException("--size must be WxH, got " + Echo.quote(s));
     }
     try {
       int w = Integer.parseInt(p[0].trim());
       int h = Integer.parseInt(p[1].trim());
       if (w < 1 || h < 1) {
-        throw new IllegalArgumentException("--size must be at least 1x1, got " + Echo.quote(s) + "");
+        throw new IllegalArgumentException("--size must be at least 1x1, got " + Echo.quote(s));
       }
       return new int[] {w, h};
     } catch (NumberFormatException e) {
-      throw new IllegalArgumentException("--size must be WxH integers, got " + Echo.quote(s) + "");
+      throw new IllegalArgumentException("--size must be WxH integers, got " + Echo.quote(s));
     }
   }
 }

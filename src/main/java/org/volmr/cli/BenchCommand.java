@@ -76,13 +76,13 @@ final class BenchCommand extends HadoopCommand {
     o.modes = list(modes);
     for (String m : o.modes) {
       if (!m.equals("mip") && !m.equals("dvr")) {
-        throw new IllegalArgumentException("--modes takes mip and dvr, got " + Echo.quote(m) + "");
+        throw new IllegalArgumentException("--modes takes mip and dvr, got " + Echo.quote(m));
       }
     }
     o.runners = list(runners);
     for (String r : o.runners) {
       if (!List.of("local", "job", "vtk").contains(r)) {
-        throw new IllegalArgumentException("--runners takes local, job and vtk, got " + Echo.quote(r) + "");
+        throw new IllegalArgumentException("--runners takes local, job and vtk, got " + Echo.quote(r));
       }
     }
     if (frames < 2) {

@@ -37,7 +37,7 @@ final class GenerateCommand implements Callable<Integer> {
     int[] d = Args.dims(dims, "--dims");
     DType t = DType.parse(dtype);
     if (!"raw".equals(encoding) && !"gzip".equals(encoding)) {
-      throw new IllegalArgumentException("--encoding must be raw or gzip, got " + Echo.quote(encoding) + "");
+      throw new IllegalArgumentException("--encoding must be raw or gzip, got " + Echo.quote(encoding));
     }
     if (!out.getFileName().toString().endsWith(".nrrd")) {
       throw new IllegalArgumentException("--out must name a .nrrd file, got " + out);

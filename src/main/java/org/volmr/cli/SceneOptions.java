@@ -257,7 +257,7 @@ final class SceneOptions {
   private static SceneSpec.Sweep parseSweep(String text) {
     String[] p = text.split(":");
     if (p.length != 3) {
-      throw new IllegalArgumentException("--sweep must be PARAM:FROM:TO, got " + Echo.quote(text) + "");
+      throw new IllegalArgumentException("--sweep must be PARAM:FROM:TO, got " + Echo.quote(text));
     }
     SceneSpec.Sweep sw = new SceneSpec.Sweep();
     sw.parameter = p[0].trim();
@@ -265,7 +265,7 @@ final class SceneOptions {
       sw.from = java.util.Arrays.stream(p[1].split(",")).mapToDouble(v -> Double.parseDouble(v.trim())).toArray();
       sw.to = java.util.Arrays.stream(p[2].split(",")).mapToDouble(v -> Double.parseDouble(v.trim())).toArray();
     } catch (NumberFormatException e) {
-      throw new IllegalArgumentException("--sweep values must be numbers, got " + Echo.quote(text) + "");
+      throw new IllegalArgumentException("--sweep values must be numbers, got " + Echo.quote(text));
     }
     return sw;
   }

@@ -71,7 +71,7 @@ public final class ConfigKey {
     try {
       return Integer.parseInt(v);
     } catch (NumberFormatException e) {
-      throw new IllegalArgumentException(key + " must be an integer, got " + Echo.quote(v) + "");
+      throw new IllegalArgumentException(key + " must be an integer, got " + Echo.quote(v));
     }
   }
 
@@ -87,7 +87,7 @@ public final class ConfigKey {
   public boolean getBoolean(Lookup conf) {
     String v = get(conf).trim();
     if (!"true".equalsIgnoreCase(v) && !"false".equalsIgnoreCase(v)) {
-      throw new IllegalArgumentException(key + " must be true or false, got " + Echo.quote(v) + "");
+      throw new IllegalArgumentException(key + " must be true or false, got " + Echo.quote(v));
     }
     return Boolean.parseBoolean(v);
   }
