@@ -21,6 +21,11 @@ public final class Scene {
   public final int width;
   public final int height;
   public final String view;
+  /**
+   * The smallest sample step, voxels: 10,000 samples a voxel. A step of 1e-320 (which once hung a
+   * render, found by the fuzzer) or 1e-9 would take more samples per ray than any image needs.
+   */
+  public static final double MIN_STEP = 1e-4;
   /** Frames one render may have: frame files are numbered with five digits (frame-00000 to frame-99999). */
   public static final int MAX_FRAMES = 100_000;
 
@@ -297,8 +302,8 @@ public final class Scene {
     Projection p = projectionMode();
     interpolationMode();
     ViewSpec.parse(view);
-    if (!(step > 0) || !Double.isFinite(step)) {
-      throw new IllegalArgumentException("step must be a positive number of voxels, got " + step);
+    if (!(step >= MIN_STEP) || !Double.isFinite(step)) {
+      throw new IllegalArgumentException("step must be a number of voxels, at least " + MIN_STEP + ", got " + step);
     }
     if (width < 0 || height < 0 || (width == 0) != (height == 0)) {
       throw new IllegalArgumentException("size must be WxH with both at least 1, got " + width + "x" + height);

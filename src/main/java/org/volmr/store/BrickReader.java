@@ -75,7 +75,7 @@ public final class BrickReader implements Closeable {
       throw new VolumeFormatException(name, "header is corrupt: Hadoop's checksum (." + file.getName()
           + ".crc) fails at byte " + e.getPos(), e);
     } catch (IOException | RuntimeException e) {
-      throw new VolumeFormatException(name, "not a readable bricks file: " + oneLine(e), e);
+      throw new VolumeFormatException(name, "header is corrupt (not a readable bricks file): " + oneLine(e), e);
     } finally {
       if (r == null) {
         in.close();
@@ -175,10 +175,18 @@ public final class BrickReader implements Closeable {
     }
   }
 
-  /** An exception's message on one line (Hadoop's checksum messages name the file and span lines). */
+  /**
+   * An exception's message on one line, without the Java class names Hadoop puts before a cause's
+   * message, and with the file's bytes it may quote (a corrupt class name) shown as printable text.
+   */
   private static String oneLine(Exception e) {
     String m = e.getMessage() == null ? e.getClass().getSimpleName() : e.getMessage();
-    return m.replaceAll("\\s+", " ").strip();
+    m = m.replaceAll("(?:java|org\\.apache\\.hadoop)\\.[\\w.$]*(?:Exception|Error): ", "");
+    StringBuilder b = new StringBuilder();
+    for (char c : m.toCharArray()) {
+      b.append(c >= 0x20 && c < 0x7f ? c : Character.isWhitespace(c) ? ' ' : '?');
+    }
+    return org.volmr.config.Echo.oneLine(b.toString());
   }
 
   /** Bricks read so far. */

@@ -33,6 +33,9 @@ public final class VolumeStore {
     }
     try (FSDataInputStream in = fs.open(file)) {
       return VolumeMeta.read(in, file.toString());
+    } catch (org.apache.hadoop.fs.ChecksumException e) {
+      throw new VolumeFormatException(file.toString(), "changed after it was written: Hadoop's checksum (." + file.getName()
+          + ".crc) fails at byte " + e.getPos() + " (remove the .crc file to accept an edit made by hand)", e);
     }
   }
 

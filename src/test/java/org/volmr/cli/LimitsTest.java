@@ -70,6 +70,9 @@ class LimitsTest {
     line = renderFails(2, "--reducers", "10000");
     assertTrue(line.contains("reducers") && line.contains(Integer.toString(RenderJob.MAX_REDUCERS)) && line.contains("10000"),
         line);
+    // a vanishing step once hung the render (found by FuzzTest): it has a floor
+    line = renderFails(2, "--step", "1e-320");
+    assertTrue(line.contains("step must be a number of voxels, at least " + Scene.MIN_STEP), line);
     // a keyframe path whose last key is a billion frames away is refused the same way
     Path keys = tmp.resolve("keys.json");
     Files.writeString(keys, "[{\"frame\": 0, \"eye\": [0, 0, 40]}, {\"frame\": 1000000000, \"eye\": [40, 0, 0]}]");

@@ -65,7 +65,7 @@ import org.volmr.volume.VolumeMeta;
  * {@code target/fuzz-summary.txt}.
  */
 class FuzzTest {
-  static final int DEFAULT_CASES = 500;
+  static final int DEFAULT_CASES = 1500;
   static final int CASES = Integer.getInteger("volmr.fuzz.cases", DEFAULT_CASES);
   static final long SEED = Long.getLong("volmr.fuzz.seed", 20261216L);
   static final int JOB_CASES = Integer.getInteger("volmr.fuzz.jobCases", 3);
@@ -73,7 +73,7 @@ class FuzzTest {
   static final String[] VIEW = {"--projection", "mip", "--view", "30,25", "--size", "16x16"};
   static final String[] EXTREMES = {"0", "-1", "1", "-0", "1e308", "-1e308", "1e-320", "NaN", "Infinity", "-Infinity",
       "2147483647", "2147483648", "-2147483649", "4294967296", "9223372036854775808", "65536", "99999999999", "0.5",
-      "1e5", "3"};
+      "1e5", "3", "1e-9", "0.001", "4097"};
   static final Pattern UNEXPECTED = Pattern.compile("NullPointerException|IndexOutOfBounds|out of bounds for length"
       + "|NegativeArraySize|ClassCastException|ArithmeticException|IllegalStateException|NumberFormatException"
       + "|Cannot invoke|Cannot read|Cannot load|because \"|OutOfMemory|StackOverflow|^java\\.|: java\\.");
@@ -376,6 +376,29 @@ class FuzzTest {
     return m;
   }
 
+  /** A numeric field anywhere in the document (step, zoom, sizes, opacities, offsets...) set to an extreme number. */
+  static Mutation extremeNumber(Random r, byte[] in) throws Exception {
+    JsonNode root = JSON.readTree(in);
+    List<JsonNode> containers = new ArrayList<>();
+    collect(root, containers);
+    List<Object[]> numeric = new ArrayList<>();
+    for (JsonNode c : containers) {
+      if (c instanceof ObjectNode o) {
+        o.fields().forEachRemaining(e -> {
+          if (e.getValue().isNumber()) {
+            numeric.add(new Object[] {o, e.getKey()});
+          }
+        });
+      }
+    }
+    Object[] pick = numeric.get(r.nextInt(numeric.size()));
+    String v = EXTREMES[r.nextInt(EXTREMES.length)];
+    Mutation m = new Mutation();
+    m.what = "number '" + pick[1] + "' = " + v;
+    m.bytes = setRaw(root, (ObjectNode) pick[0], (String) pick[1], v).getBytes(StandardCharsets.UTF_8);
+    return m;
+  }
+
   /** The document with {@code o.f} set to the raw JSON token {@code v} (NaN and Infinity as Jackson writes them unquoted). */
   static String setRaw(JsonNode root, ObjectNode o, String f, String v) {
     o.put(f, "\u0000" + v);
@@ -435,7 +458,11 @@ class FuzzTest {
         return mutateBytes(r, o, 0, o.length);
       }
       default -> {
-        return r.nextInt(10) < 6 ? mutateJson(r, o) : mutateBytes(r, o, 0, o.length);
+        int pick = r.nextInt(10);
+        if (pick < 3) {
+          return extremeNumber(r, o);
+        }
+        return pick < 7 ? mutateJson(r, o) : mutateBytes(r, o, 0, o.length);
       }
     }
   }

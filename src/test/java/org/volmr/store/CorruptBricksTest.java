@@ -110,6 +110,20 @@ class CorruptBricksTest {
     assertFalse(e.getMessage().contains("\n"), e.getMessage());
   }
 
+  /** A corrupt class name in the file header (found by FuzzTest): one printable line, no Java class names. */
+  @Test
+  void corruptHeaderIsOnePrintableLine() throws Exception {
+    Path dir = copy();
+    byte[] seq = Files.readAllBytes(dir.resolve(meta.bricksFile));
+    int at = new String(seq, StandardCharsets.ISO_8859_1).indexOf("BrickRecord") + 5;
+    Corrupt.flipByteKeepingCrc(dir.resolve(meta.bricksFile), at, 0x80);
+    Files.delete(dir.resolve("." + meta.bricksFile + ".crc"));
+    VolumeFormatException e = assertThrows(VolumeFormatException.class, () -> new BrickReader(conf, hpath(dir), meta));
+    String m = e.getMessage();
+    assertTrue(m.contains(VolumeMeta.BRICKS_FILE + ": header is corrupt") && m.contains("Brick?ecord"), m);
+    assertFalse(m.contains("java.") || m.chars().anyMatch(c -> c < 0x20 || c >= 0x7f), m);
+  }
+
   /**
    * A huge corrupt length under a small heap: the reference command (no OpenCL) in a child JVM with
    * -Xmx64m exits 1 with one line naming the brick, where an unchecked read dies of an
