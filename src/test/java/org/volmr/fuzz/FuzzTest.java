@@ -65,7 +65,7 @@ import org.volmr.volume.VolumeMeta;
  * {@code target/fuzz-summary.txt}.
  */
 class FuzzTest {
-  static final int DEFAULT_CASES = 1500;
+  static final int DEFAULT_CASES = 3000;
   static final int CASES = Integer.getInteger("volmr.fuzz.cases", DEFAULT_CASES);
   static final long SEED = Long.getLong("volmr.fuzz.seed", 20261216L);
   static final int JOB_CASES = Integer.getInteger("volmr.fuzz.jobCases", 3);
