@@ -8,6 +8,7 @@ import org.apache.hadoop.util.Tool;
 import org.apache.hadoop.util.ToolRunner;
 import org.volmr.mapreduce.RenderJob;
 import org.volmr.store.Faults;
+import org.volmr.config.Echo;
 import picocli.CommandLine;
 import picocli.CommandLine.Command;
 
@@ -47,6 +48,7 @@ public final class VolmrTool extends Configured implements Tool {
         return report(e, cmd, message(e, cmd));
       }
     });
+    cl.setParameterExceptionHandler(VolmrTool::handleBadArguments);
     return cl.execute(args);
   }
 
@@ -76,12 +78,22 @@ public final class VolmrTool extends Configured implements Tool {
 
   private static int report(Throwable e, CommandLine cmd, String msg) {
     PrintWriter err = cmd.getErr();
-    err.println("volmr " + cmd.getCommandName() + ": error: " + msg);
+    err.println("volmr " + cmd.getCommandName() + ": error: " + Echo.oneLine(msg));
     if (System.getenv("VOLMR_DEBUG") != null) {
       e.printStackTrace(err);
     }
     err.flush();
     return e instanceof IllegalArgumentException ? EXIT_USAGE : EXIT_FAILURE;
+  }
+
+  /** Bad arguments (picocli's parse errors): one line, the value echoed cut short, and where the usage is. */
+  private static int handleBadArguments(CommandLine.ParameterException e, String[] args) {
+    CommandLine cmd = e.getCommandLine();
+    PrintWriter err = cmd.getErr();
+    String name = cmd.getCommandSpec().qualifiedName();
+    err.println(name + ": error: " + Echo.oneLine(e.getMessage()) + " (see '" + name + " --help')");
+    err.flush();
+    return EXIT_USAGE;
   }
 
   /** Hands the Hadoop configuration to subcommands that take it. */

@@ -1,5 +1,6 @@
 package org.volmr.scene;
 
+import org.volmr.config.Echo;
 import java.io.IOException;
 import org.volmr.volume.VolumeMeta;
 
@@ -20,6 +21,14 @@ public final class Scene {
   public final int width;
   public final int height;
   public final String view;
+  /**
+   * The smallest sample step, voxels: 10,000 samples a voxel. A step of 1e-320 (which once hung a
+   * render, found by the fuzzer) or 1e-9 would take more samples per ray than any image needs.
+   */
+  public static final double MIN_STEP = 1e-4;
+  /** Frames one render may have: frame files are numbered with five digits (frame-00000 to frame-99999). */
+  public static final int MAX_FRAMES = 100_000;
+
   public final int frames;
   public final double orbit;
   public final double zoom;
@@ -168,7 +177,7 @@ public final class Scene {
       case "planecut":
         return true;
       default:
-        throw new IllegalArgumentException("unknown algorithm '" + algorithm + "': expected raycast or planecut");
+        throw new IllegalArgumentException("unknown algorithm " + Echo.quote(algorithm) + ": expected raycast or planecut");
     }
   }
 
@@ -188,7 +197,7 @@ public final class Scene {
         }
         return true;
       default:
-        throw new IllegalArgumentException("unknown sampler '" + sampler + "': expected buffer or image");
+        throw new IllegalArgumentException("unknown sampler " + Echo.quote(sampler) + ": expected buffer or image");
     }
   }
 
@@ -316,8 +325,8 @@ public final class Scene {
     Projection p = projectionMode();
     interpolationMode();
     ViewSpec.parse(view);
-    if (!(step > 0) || !Double.isFinite(step)) {
-      throw new IllegalArgumentException("step must be a positive number of voxels, got " + step);
+    if (!(step >= MIN_STEP) || !Double.isFinite(step)) {
+      throw new IllegalArgumentException("step must be a number of voxels, at least " + MIN_STEP + ", got " + step);
     }
     if (width < 0 || height < 0 || (width == 0) != (height == 0)) {
       throw new IllegalArgumentException("size must be WxH with both at least 1, got " + width + "x" + height);
@@ -325,8 +334,8 @@ public final class Scene {
     if ((long) width * height > 1L << 28) {
       throw new IllegalArgumentException("size " + width + "x" + height + " is more than 2^28 pixels");
     }
-    if (frames < 1) {
-      throw new IllegalArgumentException("frames must be at least 1, got " + frames);
+    if (frames < 1 || frames > MAX_FRAMES) {
+      throw new IllegalArgumentException("frames must be between 1 and " + MAX_FRAMES + ", got " + frames);
     }
     if (!Double.isFinite(orbit)) {
       throw new IllegalArgumentException("orbit must be finite, got " + orbit);
@@ -398,7 +407,7 @@ public final class Scene {
     if (sweep != null) {
       int n = "window".equals(sweep.parameter) ? 2 : 1;
       if (!"iso".equals(sweep.parameter) && !"slice".equals(sweep.parameter) && !"window".equals(sweep.parameter)) {
-        throw new IllegalArgumentException("sweep.parameter is '" + sweep.parameter + "', expected iso, slice or window");
+        throw new IllegalArgumentException("sweep.parameter is " + Echo.quote(sweep.parameter) + ", expected iso, slice or window");
       }
       if (sweep.from == null || sweep.to == null || sweep.from.length != n || sweep.to.length != n) {
         throw new IllegalArgumentException("sweep.from and sweep.to must hold " + n + " number" + (n == 1 ? "" : "s")
@@ -410,14 +419,14 @@ public final class Scene {
     }
     for (String o : outputs) {
       if (!OUTPUTS.contains(o)) {
-        throw new IllegalArgumentException("outputs holds '" + o + "': expected png, pfm, depth, gif or sheet");
+        throw new IllegalArgumentException("outputs holds " + Echo.quote(o) + ": expected png, pfm, depth, gif or sheet");
       }
     }
     if ((outputs.contains("gif") || outputs.contains("sheet")) && !outputs.contains("png")) {
       throw new IllegalArgumentException("outputs gif and sheet are made from the frame PNGs: add png to outputs");
     }
     if (!COLORMAPS.contains(colormap)) {
-      throw new IllegalArgumentException("colormap is '" + colormap + "', expected grey or viridis");
+      throw new IllegalArgumentException("colormap is " + Echo.quote(colormap) + ", expected grey or viridis");
     }
     if (fps < 1 || fps > 100) {
       throw new IllegalArgumentException("fps must lie in 1..100 (GIF delays are hundredths of a second), got " + fps);
