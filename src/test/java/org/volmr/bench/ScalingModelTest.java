@@ -1,0 +1,179 @@
+package org.volmr.bench;
+
+import static org.junit.jupiter.api.Assertions.assertEquals;
+import static org.junit.jupiter.api.Assertions.assertThrows;
+import static org.junit.jupiter.api.Assertions.assertTrue;
+
+import java.nio.file.Path;
+import java.util.List;
+import org.apache.hadoop.conf.Configuration;
+import org.apache.hadoop.mapreduce.Counters;
+import org.apache.hadoop.mapreduce.Job;
+import org.apache.hadoop.mapreduce.TaskCounter;
+import org.junit.jupiter.api.Test;
+import org.junit.jupiter.api.io.TempDir;
+import org.volmr.mapreduce.JobKeys;
+import org.volmr.mapreduce.RenderCounters;
+import org.volmr.mapreduce.RenderJob;
+import org.volmr.render.RenderKeys;
+import org.volmr.scene.Scene;
+import org.volmr.scene.SceneSpec;
+import org.volmr.scene.TransferFunction;
+import org.volmr.store.BrickImporter;
+import org.volmr.store.VolumeStore;
+import org.volmr.testutil.ClAssume;
+import org.volmr.testutil.CliRunner;
+import org.volmr.volume.DType;
+import org.volmr.volume.VolumeGenerator;
+import org.volmr.volume.VolumeMeta;
+
+/**
+ * The scaling model's arithmetic (IFile record sizes, one brick seen face on, the time formulas)
+ * and its counts against a real small job on the local runner: fragments, fragment bytes, map
+ * output bytes and shuffle bytes exactly, lattice samples within 3 %.
+ */
+class ScalingModelTest {
+  /** Lattice samples: the model's volume / (step x pixel area) against the counted lattice. */
+  static final double SAMPLES_TOLERANCE = 0.03;
+
+  @TempDir
+  Path tmp;
+
+  @Test
+  void vintAndRecordSizesAreHadoops() {
+    assertEquals(1, ScalingModel.vintSize(12));
+    assertEquals(1, ScalingModel.vintSize(127));
+    assertEquals(2, ScalingModel.vintSize(128));
+    assertEquals(2, ScalingModel.vintSize(255));
+    assertEquals(3, ScalingModel.vintSize(256));
+    assertEquals(3, ScalingModel.vintSize(65535));
+    assertEquals(4, ScalingModel.vintSize(65536));
+    assertEquals(1, ScalingModel.vintSize(-1));
+    // a 16x16 RGBA fragment: 20 + 4096 bytes, key 12, lengths 1 + 3
+    assertEquals(1 + 3 + 12 + 4116, ScalingModel.record(4116));
+  }
+
+  @Test
+  void oneBrickFaceOnGivesTheFootprintByHand() {
+    // a 16^3 volume in one brick, seen along +z on 32x32 pixels: an axis-aligned view frames the
+    // box [-0.5, 15.5) exactly, so a pixel is 0.5 world units and the footprint (one pixel of
+    // margin, clipped) is the whole image: 4 x 4 tiles of 8 x 8 pixels
+    VolumeMeta meta = ScalingModel.syntheticMeta(new int[] {16, 16, 16}, DType.UINT8, 16, 1);
+    Scene s = scene("mip", "+z", 32, 1, 1);
+    ScalingModel.Workload w = ScalingModel.workload(s, meta, 8, 1, 2, false);
+    assertEquals(1, w.bricks);
+    assertEquals(16L * 16 * 16, w.bytesRead, "stored voxels, one byte each (no ghost voxels beyond the volume's faces)");
+    long pixels = 32L * 32;
+    assertEquals(16, w.fragments);
+    assertEquals(16L * 20 + 4L * pixels, w.fragmentBytes, "headers plus one float per pixel");
+    assertEquals(w.fragmentBytes + 16L * 12, w.mapOutputBytes);
+    // MIP combines map-side into full 8x8 tiles: 16 records of 20 + 256 value bytes (a 3-byte vint)
+    assertEquals(16L * (1 + 3 + 12 + 276) + 2L * ScalingModel.SEGMENT_TRAILER_BYTES, w.shuffleBytes);
+    double px = 0.5;
+    assertEquals(16.0 * 16 * 16 / (1 * px * px), w.samples, 1e-6);
+    assertEquals(1, w.maxTileFragments);
+  }
+
+  @Test
+  void predictionAddsTheStagesAndSpreadsBricksOverNodes() {
+    ScalingModel.Workload w = new ScalingModel.Workload();
+    w.bricks = 8;
+    w.bytesRead = 800;
+    w.voxelsUploaded = 800;
+    w.samples = 8000;
+    w.fragmentBytes = 400;
+    w.mapOutputBytes = 500;
+    w.shuffleBytes = 600;
+    w.reducers = 2;
+    w.reducerBytes = new long[] {400, 200};
+    w.pixelsX = 10;
+    w.pixelsY = 10;
+    w.frames = 2;
+    ScalingModel.Rates r = new ScalingModel.Rates();
+    r.samplesPerSecond = 1000;
+    r.readBytesPerSecond = 100;
+    r.uploadBytesPerSecond = 400;
+    r.cutBytesPerSecond = 100;
+    r.sortBytesPerSecond = 100;
+    r.networkBytesPerSecond = 100;
+    r.compositeBytesPerSecond = 100;
+    r.writePixelsPerSecond = 100;
+    r.jobSeconds = 1;
+    ScalingModel.Prediction one = ScalingModel.predict(w, r, 1);
+    assertEquals(8, one.read, 1e-12);
+    assertEquals(8, one.upload, 1e-12, "4 float bytes per stored voxel");
+    assertEquals(8, one.kernel, 1e-12);
+    assertEquals(0, one.network, 1e-12, "one node: nothing crosses the network");
+    assertEquals(4, one.composite, 1e-12, "the most loaded reducer");
+    assertEquals(2, one.write, 1e-12);
+    assertEquals(1 + 8 + 8 + 8 + 4 + 5 + 0 + 4 + 2, one.serial(), 1e-12);
+    ScalingModel.Prediction four = ScalingModel.predict(w, r, 4);
+    assertEquals(2, four.kernel, 1e-12, "two bricks per node");
+    assertEquals(600 * 0.75 / 4 / 100, four.network, 1e-12, "3/4 of the bytes cross, over four links");
+    assertEquals(1 + 2 + 2 + Math.max(2 + 1 + 1.25, Math.max(four.network, 4)) + 2, four.overlapped(), 1e-12);
+    assertThrows(IllegalArgumentException.class, () -> ScalingModel.predict(w, r, 0));
+  }
+
+  @Test
+  void countsEqualARealSmallJobsCounters() throws Exception {
+    ClAssume.openClAvailable();
+    Configuration conf = CliRunner.localConf(tmp);
+    int tile = 16;
+    int perSplit = 5;
+    int reducers = 3;
+    conf.setInt(RenderKeys.TILE_SIZE.key(), tile);
+    conf.setInt(JobKeys.BRICKS_PER_SPLIT.key(), perSplit);
+    org.apache.hadoop.fs.Path dir = new org.apache.hadoop.fs.Path(tmp.resolve("vol").toUri());
+    new BrickImporter(conf).importVolume(
+        VolumeGenerator.source(VolumeGenerator.Shape.MARSCHNER_LOBB, new int[] {40, 36, 32}, DType.UINT8, 1),
+        new int[] {16, 16, 16}, 1, dir);
+    VolumeMeta meta = VolumeStore.readMeta(conf, dir);
+    for (String mode : List.of("dvr", "mip")) {
+      Scene s = scene(mode, "30,20", 70, 3, 0.75);
+      Job job = RenderJob.run(new Configuration(conf), dir, s, new org.apache.hadoop.fs.Path(tmp.resolve("out-" + mode).toUri()),
+          reducers);
+      Counters k = job.getCounters();
+      ScalingModel.Workload w = ScalingModel.workload(s, meta, tile, perSplit, reducers, true);
+      assertEquals(k.findCounter(RenderCounters.BRICKS_READ).getValue(), w.bricks, mode + ": bricks");
+      assertEquals(k.findCounter(RenderCounters.BRICK_FRAMES).getValue(), w.brickFrames, mode + ": (brick, frame) records");
+      assertEquals(k.findCounter(RenderCounters.FRAGMENTS).getValue(), w.fragments, mode + ": fragments");
+      assertEquals(k.findCounter(RenderCounters.FRAGMENT_BYTES).getValue(), w.fragmentBytes, mode + ": fragment bytes");
+      assertEquals(k.findCounter(TaskCounter.MAP_OUTPUT_BYTES).getValue(), w.mapOutputBytes, mode + ": map output bytes");
+      assertEquals(k.findCounter(TaskCounter.MAP_OUTPUT_MATERIALIZED_BYTES).getValue(), w.shuffleBytes,
+          mode + ": materialised map output");
+      assertEquals(k.findCounter(TaskCounter.REDUCE_SHUFFLE_BYTES).getValue(), w.shuffleBytes, mode + ": shuffle bytes");
+      assertEquals(k.findCounter(RenderCounters.TILES_COMPOSITED).getValue(), w.tiles, mode + ": tiles");
+      double lattice = k.findCounter(RenderCounters.SAMPLES_LATTICE).getValue();
+      assertTrue(Math.abs(w.samples / lattice - 1) <= SAMPLES_TOLERANCE,
+          mode + ": model samples " + w.samples + " against " + lattice + " counted");
+      assertEquals((meta.bricks.size() + perSplit - 1) / perSplit, w.maps);
+    }
+  }
+
+  /** A transfer function with opacity above 0 at every value: no sampled pixel comes out empty. */
+  static TransferFunction opaqueEverywhere() {
+    TransferFunction tf = new TransferFunction();
+    tf.space = "normalized";
+    tf.points.add(new TransferFunction.Point(0.0, 0.1, 0.1, 0.2, 0.01));
+    tf.points.add(new TransferFunction.Point(1.0, 1, 1, 1, 0.2));
+    return tf;
+  }
+
+  static Scene scene(String mode, String view, int size, int frames, double step) {
+    SceneSpec s = new SceneSpec();
+    s.projection = mode;
+    s.interpolation = "trilinear";
+    s.view = view;
+    s.width = size;
+    s.height = size;
+    s.step = step;
+    s.frames = frames;
+    s.orbit = frames > 1 ? 90 : 0;
+    s.ertThreshold = 1.0;
+    s.outputs = new java.util.ArrayList<>(List.of("png"));
+    if ("dvr".equals(mode)) {
+      s.transferFunction = opaqueEverywhere();
+    }
+    return s.build();
+  }
+}
