@@ -67,6 +67,8 @@ public final class Bench {
     public double step = 1;
     public int rounds = 3;
     public int brick = 64;
+    /** Voxel types of the generated volumes (files keep their own). */
+    public List<DType> dtypes = List.of(DType.FLOAT32);
     public int reducers = 1;
     /** Python with vtk and numpy, or null to leave VTK out. */
     public String vtkPython;
@@ -137,19 +139,21 @@ public final class Bench {
     List<Case> cases = new ArrayList<>();
     for (String v : o.volumes) {
       for (int size : volumeSizes(v)) {
-        Case base = prepare(v, size);
-        for (String mode : o.modes) {
-          Case c = new Case();
-          c.volume = base.volume;
-          c.dir = base.dir;
-          c.meta = base.meta;
-          c.raw = base.raw;
-          c.mode = mode;
-          c.tf = work.resolve(base.volume + "-tf.json");
-          TransferFunction tf = benchTransferFunction(c.meta);
-          Files.writeString(c.tf, JSON.writeValueAsString(tf));
-          c.scene = scene(mode, tf);
-          cases.add(c);
+        for (DType dtype : size == 0 ? List.of(DType.FLOAT32) : o.dtypes) {
+          Case base = prepare(v, size, dtype);
+          for (String mode : o.modes) {
+            Case c = new Case();
+            c.volume = base.volume;
+            c.dir = base.dir;
+            c.meta = base.meta;
+            c.raw = base.raw;
+            c.mode = mode;
+            c.tf = work.resolve(base.volume + "-tf.json");
+            TransferFunction tf = benchTransferFunction(c.meta);
+            Files.writeString(c.tf, JSON.writeValueAsString(tf));
+            c.scene = scene(mode, tf);
+            cases.add(c);
+          }
         }
       }
     }
@@ -186,11 +190,12 @@ public final class Bench {
   /** The brain MRI of Debian's mricron-data, when {@code brain} is asked for. */
   static final String BRAIN = "/usr/share/mricron/templates/ch2better.nii.gz";
 
-  private Case prepare(String v, int size) throws Exception {
+  private Case prepare(String v, int size, DType dtype) throws Exception {
     Case c = new Case();
     String source = v.equals("brain") ? BRAIN : v;
     boolean file = size == 0;
-    c.volume = file ? new java.io.File(source).getName().replaceAll("\\.(nii\\.gz|nii|nrrd)$", "") : v + "-" + size;
+    c.volume = file ? new java.io.File(source).getName().replaceAll("\\.(nii\\.gz|nii|nrrd)$", "")
+        : v + "-" + size + (dtype == DType.FLOAT32 ? "" : "-" + dtype.id());
     java.nio.file.Path bricked = work.resolve(c.volume + "-b" + o.brick);
     c.dir = new Path(bricked.toUri());
     if (!Files.exists(bricked.resolve(VolumeMeta.META_FILE))) {
@@ -202,7 +207,7 @@ public final class Bench {
         }
         src = VolumeSources.open(java.nio.file.Path.of(source), null, null, null);
       } else {
-        src = VolumeGenerator.source(VolumeGenerator.Shape.parse(v), new int[] {size, size, size}, DType.FLOAT32, 1);
+        src = VolumeGenerator.source(VolumeGenerator.Shape.parse(v), new int[] {size, size, size}, dtype, 1);
       }
       try (VolumeSource s = src) {
         new BrickImporter(conf).importVolume(s, new int[] {o.brick, o.brick, o.brick}, 1, c.dir);

@@ -24,6 +24,10 @@ final class BenchCommand extends HadoopCommand {
   @Option(names = "--sizes", defaultValue = "256", description = "edges of the generated cubes, e.g. 128,256,512 (default: ${DEFAULT-VALUE})")
   String sizes;
 
+  @Option(names = "--dtypes", defaultValue = "float32",
+      description = "voxel types of the generated cubes: float32 and/or uint8 (default: ${DEFAULT-VALUE}; files keep their own)")
+  String dtypes;
+
   @Option(names = "--modes", defaultValue = "mip,dvr", description = "mip and/or dvr (default: ${DEFAULT-VALUE})")
   String modes;
 
@@ -71,6 +75,13 @@ final class BenchCommand extends HadoopCommand {
     for (String s : list(sizes)) {
       int[] d = Args.dims(s + "," + s + "," + s, "--sizes");
       o.sizes.add(d[0]);
+    }
+    o.dtypes = new ArrayList<>();
+    for (String d : list(dtypes)) {
+      if (!d.equals("float32") && !d.equals("uint8")) {
+        throw new IllegalArgumentException("--dtypes takes float32 and uint8, got '" + d + "'");
+      }
+      o.dtypes.add(org.volmr.volume.DType.parse(d));
     }
     o.modes = list(modes);
     for (String m : o.modes) {

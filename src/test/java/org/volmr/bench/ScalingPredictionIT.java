@@ -1,0 +1,144 @@
+package org.volmr.bench;
+
+import static org.junit.jupiter.api.Assertions.assertTrue;
+
+import java.nio.charset.StandardCharsets;
+import java.nio.file.Files;
+import java.util.Locale;
+import org.junit.jupiter.api.Test;
+import org.junit.jupiter.api.condition.EnabledIfSystemProperty;
+import org.volmr.scene.Scene;
+import org.volmr.volume.DType;
+import org.volmr.volume.VolumeMeta;
+
+/**
+ * The scaling model's numbers for docs/scaling.md, not a CI test: runs only with {@code
+ * -Dvolmr.scaling=true} ({@code mvn -B -ntp -o verify -Dit.test=ScalingPredictionIT -Dtest=none
+ * -Dsurefire.failIfNoSpecifiedTests=false -Dvolmr.scaling=true}). It derives this machine's rates
+ * from the bench's measured stage times (docs/bench/2026-12-15-ee4f6ec.md) and the model's byte
+ * counts for the same configuration, then predicts 8192^3 uint8 on 64 GPU nodes with the stated
+ * GPU-cluster assumptions, and writes {@code bench-out/scaling/prediction.md}. Needs no OpenCL.
+ */
+@EnabledIfSystemProperty(named = "volmr.scaling", matches = "true")
+class ScalingPredictionIT {
+  // docs/bench/2026-12-15-ee4f6ec.md, noise-256 float32, 64^3 bricks, 512^2, step 1, 36 frames; seconds per frame
+  static final double MIP_JOB_SAMPLES_PER_S = 43.1e6;
+  static final double MIP_JOB_FRAME_S = 0.519;
+  static final double MIP_KERNEL_S = 0.402;
+  static final double DVR_JOB_SAMPLES_PER_S = 11.8e6;
+  static final double DVR_JOB_FRAME_S = 1.89;
+  static final double DVR_KERNEL_S = 1.72;
+  static final double LOCAL_READ_S = 0.046;
+  static final double LOCAL_CONVERT_UPLOAD_S = 0.010 + 0.022;
+  static final double DVR_CUT_S = 0.007;
+  static final double DVR_COMPOSITE_S = 0.017;
+  static final double DVR_WRITE_S = 0.036;
+  /** The job's time outside the stages, per frame, DVR (start-up included: about 2.2 s a job, docs/measurements.md). */
+  static final double DVR_REST_S = 0.076;
+
+  @Test
+  void predict8192OnSixtyFourNodes() throws Exception {
+    StringBuilder md = new StringBuilder();
+    // this machine's rates, from measured times over modelled bytes of the same configuration
+    VolumeMeta bench = ScalingModel.syntheticMeta(new int[] {256, 256, 256}, DType.FLOAT32, 64, 1);
+    Scene benchDvr = scene("dvr", 512, 1, "30,25");
+    ScalingModel.Workload bw = ScalingModel.workload(benchDvr, bench, 64, 64, 1, false);
+    double mipRate = MIP_JOB_SAMPLES_PER_S * MIP_JOB_FRAME_S / MIP_KERNEL_S;
+    double dvrRate = DVR_JOB_SAMPLES_PER_S * DVR_JOB_FRAME_S / DVR_KERNEL_S;
+    ScalingModel.Rates here = new ScalingModel.Rates();
+    here.name = "this machine (2 cores, PoCL), from the bench";
+    here.samplesPerSecond = dvrRate;
+    here.readBytesPerSecond = bw.bytesRead / LOCAL_READ_S;
+    here.uploadBytesPerSecond = 4.0 * bw.voxelsUploaded / LOCAL_CONVERT_UPLOAD_S;
+    here.cutBytesPerSecond = bw.fragmentBytes / DVR_CUT_S;
+    here.sortBytesPerSecond = bw.mapOutputBytes / Math.max(1e-3, DVR_REST_S - 2.2 / 36);
+    here.networkBytesPerSecond = Double.NaN;
+    here.compositeBytesPerSecond = bw.shuffleBytes / DVR_COMPOSITE_S;
+    here.writePixelsPerSecond = 512.0 * 512 / DVR_WRITE_S;
+    here.jobSeconds = 2.2;
+    md.append("## Rates of this machine\n\n");
+    md.append(String.format(Locale.ROOT, "Model of the bench's DVR frame (256^3 float32, bricks of 64, 512x512, view 30,25): "
+        + "%d bricks, %.3g samples, %d fragments, %.4g MB fragments, %.4g MB map output, %.4g MB shuffle, "
+        + "depth complexity mean %.2f, max %d.%n%n", bw.bricks, bw.samples, bw.fragments, bw.fragmentBytes / 1e6,
+        bw.mapOutputBytes / 1e6, bw.shuffleBytes / 1e6, bw.meanTileFragments, bw.maxTileFragments));
+    md.append("| rate | value |\n|---|---|\n");
+    md.append(row("kernel samples/s, MIP", mipRate));
+    md.append(row("kernel samples/s, DVR", dvrRate));
+    md.append(row("read bytes/s (page cache, CRC32C)", here.readBytesPerSecond));
+    md.append(row("convert + upload float bytes/s", here.uploadBytesPerSecond));
+    md.append(row("fragment cut bytes/s", here.cutBytesPerSecond));
+    md.append(row("map-side sort/spill/merge bytes/s (residual, rough)", here.sortBytesPerSecond));
+    md.append(row("composite bytes/s", here.compositeBytesPerSecond));
+    md.append(row("write pixels/s (PNG, client)", here.writePixelsPerSecond));
+    md.append('\n');
+
+    ScalingModel.Rates gpu = new ScalingModel.Rates();
+    gpu.name = "64 nodes, one H100 each (assumed)";
+    gpu.samplesPerSecond = 5e9;
+    gpu.readBytesPerSecond = 2e9;
+    gpu.uploadBytesPerSecond = here.uploadBytesPerSecond;
+    gpu.cutBytesPerSecond = here.cutBytesPerSecond;
+    gpu.sortBytesPerSecond = 300e6;
+    gpu.networkBytesPerSecond = 1.25e9;
+    gpu.compositeBytesPerSecond = here.compositeBytesPerSecond;
+    gpu.writePixelsPerSecond = here.writePixelsPerSecond;
+    gpu.jobSeconds = 15;
+
+    md.append("## 8192^3 uint8 on 64 nodes\n\n");
+    md.append("| brick | tile | reducers | image | frames | bricks | samples/frame | fragments/frame | shuffle GB/frame "
+        + "| depth mean / max | reducer skew | read | upload | kernel | cut | sort | network | composite | write | total (s) "
+        + "| per frame (s) |\n");
+    md.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    int[][] configs = {{256, 64, 128, 4096}, {512, 64, 128, 4096}, {256, 128, 128, 4096}, {256, 32, 128, 4096},
+        {256, 64, 64, 4096}, {256, 64, 512, 4096}, {256, 64, 128, 8192}};
+    for (int[] cfg : configs) {
+      VolumeMeta big = ScalingModel.syntheticMeta(new int[] {8192, 8192, 8192}, DType.UINT8, cfg[0], 1);
+      ScalingModel.Workload w1 = ScalingModel.workload(scene("dvr", cfg[3], 1, "30,25"), big, cfg[1], 1, cfg[2], false);
+      assertTrue(w1.fragments > 0);
+      for (int frames : new int[] {1, 36}) {
+        ScalingModel.Workload w = frames == 1 ? w1 : scaled(w1, frames);
+        ScalingModel.Prediction p = ScalingModel.predict(w, gpu, 64);
+        md.append(String.format(Locale.ROOT, "| %d | %d | %d | %d | %d | %d | %.3g | %d | %.2f | %.1f / %d | %.2f | %.2f | %.2f | "
+            + "%.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.1f-%.1f | %.3f-%.3f |%n", cfg[0], cfg[1], cfg[2], cfg[3], frames, w1.bricks,
+            w1.samples, w1.fragments, w1.shuffleBytes / 1e9, w1.meanTileFragments, w1.maxTileFragments, w1.reducerSkew(), p.read,
+            p.upload, p.kernel, p.cut, p.sort, p.network, p.composite, p.write, p.overlapped(), p.serial(),
+            (p.overlapped() - p.job - p.read - p.upload) / frames, (p.serial() - p.job - p.read - p.upload) / frames));
+      }
+    }
+    md.append('\n');
+    java.nio.file.Path dir = java.nio.file.Path.of(System.getProperty("volmr.scaling.out", "bench-out/scaling"));
+    Files.createDirectories(dir);
+    Files.writeString(dir.resolve("prediction.md"), md, StandardCharsets.UTF_8);
+    System.err.println(md);
+  }
+
+  /** A one-frame workload repeated over {@code frames} frames of the same cost (bricks read once). */
+  static ScalingModel.Workload scaled(ScalingModel.Workload w1, int frames) {
+    ScalingModel.Workload w = new ScalingModel.Workload();
+    w.frames = frames;
+    w.pixelsX = w1.pixelsX;
+    w.pixelsY = w1.pixelsY;
+    w.bricks = w1.bricks;
+    w.bytesRead = w1.bytesRead;
+    w.voxelsUploaded = w1.voxelsUploaded;
+    w.samples = w1.samples * frames;
+    w.fragmentBytes = w1.fragmentBytes * frames;
+    w.mapOutputBytes = w1.mapOutputBytes * frames;
+    w.shuffleBytes = w1.shuffleBytes * frames;
+    w.reducers = w1.reducers;
+    w.reducerBytes = new long[w1.reducerBytes.length];
+    for (int i = 0; i < w.reducerBytes.length; i++) {
+      w.reducerBytes[i] = w1.reducerBytes[i] * frames;
+    }
+    return w;
+  }
+
+  static Scene scene(String mode, int size, int frames, String view) {
+    Scene s = ScalingModelTest.scene(mode, view, size, frames, 1.0);
+    return s;
+  }
+
+  private static String row(String name, double v) {
+    return String.format(Locale.ROOT, "| %s | %.3g |%n", name, v);
+  }
+}
