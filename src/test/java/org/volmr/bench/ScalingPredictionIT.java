@@ -90,7 +90,7 @@ class ScalingPredictionIT {
         + "| per frame (s) |\n");
     md.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     int[][] configs = {{256, 64, 128, 4096}, {512, 64, 128, 4096}, {256, 128, 128, 4096}, {256, 32, 128, 4096},
-        {256, 64, 64, 4096}, {256, 64, 512, 4096}, {256, 64, 128, 8192}};
+        {256, 64, 64, 4096}, {256, 64, 512, 4096}, {256, 64, 127, 4096}, {256, 64, 128, 8192}};
     for (int[] cfg : configs) {
       VolumeMeta big = ScalingModel.syntheticMeta(new int[] {8192, 8192, 8192}, DType.UINT8, cfg[0], 1);
       ScalingModel.Workload w1 = ScalingModel.workload(scene("dvr", cfg[3], 1, "30,25"), big, cfg[1], 1, cfg[2], false);
