@@ -388,8 +388,10 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
             break;
         }
         if (a <= 0.0f) continue;
-        float dtau = -ratio * SAMPLE_WEIGHT(s) * log1p(-a);
-        float w = trans * -expm1(-dtau);
+        const float thick = ratio * SAMPLE_WEIGHT(s);
+        float dtau = -thick * log1p(-a);
+        /* a sample exactly one unit distance thick keeps its opacity: 1 - (1 - a)^1 = a, exactly */
+        float w = trans * (thick == 1.0f ? a : -expm1(-dtau));
         float3 y = w * c.xyz - colCarry;
         float3 t3 = col + y;
         colCarry = (t3 - col) - y;

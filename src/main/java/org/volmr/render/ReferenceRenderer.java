@@ -189,6 +189,9 @@ public final class ReferenceRenderer {
     if (a >= 1) {
       return 1;
     }
+    if (ratio == 1) {
+      return a;
+    }
     return -Math.expm1(ratio * Math.log1p(-a));
   }
 
