@@ -5,8 +5,11 @@ import static org.jocl.CL.CL_MEM_WRITE_ONLY;
 import static org.jocl.CL.CL_TRUE;
 
 import java.util.ArrayList;
+import java.util.IdentityHashMap;
 import java.util.List;
+import java.util.Map;
 import org.jocl.CL;
+import org.jocl.CLException;
 import org.jocl.Pointer;
 import org.jocl.Sizeof;
 import org.jocl.cl_command_queue;
@@ -72,6 +75,14 @@ public final class ClBrickKernel implements BrickKernel {
 
   private final boolean image;
 
+  /** Bytes this kernel may hold on the device, and the bytes it holds, per buffer. */
+  private final long memoryLimit;
+  private final boolean memoryCapped;
+  private final Map<cl_mem, Long> held = new IdentityHashMap<>();
+  private long heldBytes;
+  /** What the loaded brick is called in messages. */
+  private String brickName = "a brick";
+
   /**
    * Builds (or takes from the context's cache) the kernel for {@code o} on {@code cl}.
    *
@@ -87,7 +98,22 @@ public final class ClBrickKernel implements BrickKernel {
    * DVR with nearest or trilinear samples.
    */
   public ClBrickKernel(ClContext cl, KernelSpec o, boolean fp64, boolean skip) {
+    this(cl, o, fp64, skip, 0);
+  }
+
+  /**
+   * As {@link #ClBrickKernel(ClContext, KernelSpec, boolean, boolean)}, holding at most
+   * {@code maxDeviceMemory} bytes on the device (0: the device's global memory); an allocation
+   * beyond that, or beyond the device's largest buffer, throws {@link ClException} before OpenCL
+   * is called.
+   */
+  public ClBrickKernel(ClContext cl, KernelSpec o, boolean fp64, boolean skip, long maxDeviceMemory) {
+    if (maxDeviceMemory < 0) {
+      throw new IllegalArgumentException(ClKeys.MAX_DEVICE_MEMORY.key() + " must be 0 or more bytes, got " + maxDeviceMemory);
+    }
     this.cl = cl;
+    this.memoryCapped = maxDeviceMemory > 0;
+    this.memoryLimit = memoryCapped ? maxDeviceMemory : cl.globalMemBytes() > 0 ? cl.globalMemBytes() : Long.MAX_VALUE;
     this.projection = o.projection();
     this.fp64 = fp64 && cl.supportsFp64();
     this.opacityRatio = (float) o.opacityRatio();
@@ -137,7 +163,12 @@ public final class ClBrickKernel implements BrickKernel {
     boolean ok = false;
     try {
       queue = cl.newQueue();
-      kernel = CL.clCreateKernel(cl.program("raycast.cl", options), "raycast", null);
+      try {
+        kernel = CL.clCreateKernel(cl.program("raycast.cl", options), "raycast", null);
+      } catch (CLException e) {
+        throw cl.failure(e, "creating kernel raycast");
+      }
+      ClObjects.created(ClObjects.Kind.KERNEL);
       if (projection == Projection.DVR) {
         setTransferFunction(tf);
       }
@@ -163,6 +194,9 @@ public final class ClBrickKernel implements BrickKernel {
     release(tfColor);
     tfValue = tfColor = null;
     tfCount = tf.length;
+    if (tfCount == 0) {
+      throw new IllegalArgumentException("a transfer function needs at least one point");
+    }
     float[] v = new float[tfCount];
     float[] c = new float[4 * tfCount];
     for (int i = 0; i < tfCount; i++) {
@@ -171,8 +205,8 @@ public final class ClBrickKernel implements BrickKernel {
         c[4 * i + k] = (float) tf[i][k + 1];
       }
     }
-    tfValue = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY | CL.CL_MEM_COPY_HOST_PTR, 4L * tfCount, Pointer.to(v), null);
-    tfColor = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY | CL.CL_MEM_COPY_HOST_PTR, 16L * tfCount, Pointer.to(c), null);
+    tfValue = buffer(CL_MEM_READ_ONLY | CL.CL_MEM_COPY_HOST_PTR, 4L * tfCount, Pointer.to(v), "the transfer function");
+    tfColor = buffer(CL_MEM_READ_ONLY | CL.CL_MEM_COPY_HOST_PTR, 16L * tfCount, Pointer.to(c), "the transfer function");
     tfPoints = new double[tfCount][];
     for (int i = 0; i < tfCount; i++) {
       tfPoints[i] = tf[i].clone();
@@ -194,7 +228,21 @@ public final class ClBrickKernel implements BrickKernel {
 
 
   @Override
+  public void load(float[] voxels, int[] dims, int brick) {
+    brickName = "brick " + brick;
+    load(voxels, dims);
+  }
+
+  @Override
   public void load(float[] voxels, int[] dims) {
+    try {
+      loadVoxels(voxels, dims);
+    } catch (CLException e) {
+      throw cl.failure(e, "uploading " + brickName);
+    }
+  }
+
+  private void loadVoxels(float[] voxels, int[] dims) {
     long n = (long) dims[0] * dims[1] * dims[2];
     if (voxels.length < n) {
       throw new IllegalArgumentException("brick needs " + n + " voxels, got " + voxels.length);
@@ -206,7 +254,8 @@ public final class ClBrickKernel implements BrickKernel {
     long bytes = Math.max(4, n * 4);
     if (vox == null || voxCapacity < bytes) {
       release(vox);
-      vox = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY, bytes, null, null);
+      vox = null;
+      vox = buffer(CL_MEM_READ_ONLY, bytes, null, brickName + " (" + dims[0] + "x" + dims[1] + "x" + dims[2] + " voxels)");
       voxCapacity = bytes;
     }
     CL.clEnqueueWriteBuffer(queue, vox, CL_TRUE, 0, n * 4, Pointer.to(voxels), 0, null, null);
@@ -252,7 +301,8 @@ public final class ClBrickKernel implements BrickKernel {
     long bytes = 4L * Math.max(1, n);
     if (cellBuf == null || cellCapacity < bytes) {
       release(cellBuf);
-      cellBuf = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY, bytes, null, null);
+      cellBuf = null;
+      cellBuf = buffer(CL_MEM_READ_ONLY, bytes, null, "the skipping cells of " + brickName);
       cellCapacity = bytes;
     }
     CL.clEnqueueWriteBuffer(queue, cellBuf, CL_TRUE, 0, 4L * n, Pointer.to(cellKeys), 0, null, null);
@@ -277,7 +327,8 @@ public final class ClBrickKernel implements BrickKernel {
       desc.image_width = dims[0];
       desc.image_height = dims[1];
       desc.image_depth = dims[2];
-      vox = CL.clCreateImage(cl.context(), CL_MEM_READ_ONLY, format, desc, null, null);
+      vox = allocate(4L * dims[0] * dims[1] * dims[2], brickName + " (" + dims[0] + "x" + dims[1] + "x" + dims[2]
+          + " voxels, image)", () -> CL.clCreateImage(cl.context(), CL_MEM_READ_ONLY, format, desc, null, null));
     }
     CL.clEnqueueWriteImage(queue, vox, CL_TRUE, new long[] {0, 0, 0}, new long[] {dims[0], dims[1], dims[2]}, 0, 0,
         Pointer.to(voxels), 0, null, null);
@@ -293,6 +344,14 @@ public final class ClBrickKernel implements BrickKernel {
    */
   @Override
   public void render(BrickRays rays, float[] out, int[] taken) {
+    try {
+      renderRays(rays, out, taken);
+    } catch (CLException e) {
+      throw cl.failure(e, "rendering the rays of " + brickName);
+    }
+  }
+
+  private void renderRays(BrickRays rays, float[] out, int[] taken) {
     if (vox == null) {
       throw new IllegalStateException("no brick loaded");
     }
@@ -408,24 +467,69 @@ public final class ClBrickKernel implements BrickKernel {
     release(prevBuf);
     release(edgeBuf);
     posBuf = countBuf = outBuf = takenBuf = stepBuf = prevBuf = edgeBuf = null;
+    rayCapacity = 0;
+    String what = "the " + n + " rays of " + brickName;
     if (projection.integrates()) {
-      edgeBuf = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY, 8L * n, null, null);
+      edgeBuf = buffer(CL_MEM_READ_ONLY, 8L * n, null, what);
     }
     if (projection == Projection.ISO) {
-      prevBuf = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY, 4L * n, null, null);
+      prevBuf = buffer(CL_MEM_READ_ONLY, 4L * n, null, what);
     }
     if (perRayStep) {
-      stepBuf = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY, 4L * n * realBytes, null, null);
+      stepBuf = buffer(CL_MEM_READ_ONLY, 4L * n * realBytes, null, what);
     }
-    posBuf = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY, 3L * n * realBytes, null, null);
-    countBuf = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY, 4L * n, null, null);
-    outBuf = CL.clCreateBuffer(cl.context(), CL_MEM_WRITE_ONLY, 4L * n * ch, null, null);
-    takenBuf = CL.clCreateBuffer(cl.context(), CL_MEM_WRITE_ONLY, 4L * n, null, null);
+    posBuf = buffer(CL_MEM_READ_ONLY, 3L * n * realBytes, null, what);
+    countBuf = buffer(CL_MEM_READ_ONLY, 4L * n, null, what);
+    outBuf = buffer(CL_MEM_WRITE_ONLY, 4L * n * ch, null, what);
+    takenBuf = buffer(CL_MEM_WRITE_ONLY, 4L * n, null, what);
     rayCapacity = n;
   }
 
-  private static void release(cl_mem m) {
+  /** A device buffer of {@code bytes} for {@code what}, within this kernel's memory limit. */
+  private cl_mem buffer(long flags, long bytes, Pointer host, String what) {
+    return allocate(bytes, what, () -> CL.clCreateBuffer(cl.context(), flags, bytes, host, null));
+  }
+
+  /**
+   * Makes a memory object of {@code bytes} for {@code what} with {@code create}, after checking it
+   * against the device's largest buffer and this kernel's limit; counts it and its bytes.
+   */
+  private cl_mem allocate(long bytes, String what, java.util.function.Supplier<cl_mem> create) {
+    long maxAlloc = cl.maxAllocBytes();
+    if (maxAlloc > 0 && bytes > maxAlloc) {
+      throw outOfMemory(bytes, what, "the device's largest buffer, CL_DEVICE_MAX_MEM_ALLOC_SIZE, is " + ClContext.bytes(maxAlloc));
+    }
+    if (bytes > memoryLimit - heldBytes) {
+      throw outOfMemory(bytes, what, ClContext.bytes(heldBytes) + " held, limit " + ClContext.bytes(memoryLimit) + " ("
+          + (memoryCapped ? ClKeys.MAX_DEVICE_MEMORY.key() : "CL_DEVICE_GLOBAL_MEM_SIZE") + ")");
+    }
+    cl_mem m;
+    try {
+      m = create.get();
+    } catch (CLException e) {
+      throw cl.failure(e, "allocating " + ClContext.bytes(bytes) + " for " + what);
+    }
+    held.put(m, bytes);
+    heldBytes += bytes;
+    ClObjects.created(ClObjects.Kind.MEM);
+    return m;
+  }
+
+  private ClException outOfMemory(long bytes, String what, String limit) {
+    return new ClException(cl.label() + " ran out of memory allocating " + ClContext.bytes(bytes) + " for " + what + " (" + limit
+        + "): " + cl.memoryRemedy());
+  }
+
+  /** Bytes this kernel holds on the device. */
+  long heldBytes() {
+    return heldBytes;
+  }
+
+  private void release(cl_mem m) {
     if (m != null) {
+      Long bytes = held.remove(m);
+      heldBytes -= bytes == null ? 0 : bytes;
+      ClObjects.released(ClObjects.Kind.MEM);
       CL.clReleaseMemObject(m);
     }
   }
@@ -442,12 +546,14 @@ public final class ClBrickKernel implements BrickKernel {
     }
     vox = posBuf = countBuf = outBuf = takenBuf = stepBuf = prevBuf = edgeBuf = cellBuf = tfValue = tfColor = null;
     if (kernel != null) {
+      ClObjects.released(ClObjects.Kind.KERNEL);
       CL.clReleaseKernel(kernel);
       kernel = null;
     }
     if (queue != null) {
-      CL.clReleaseCommandQueue(queue);
+      cl_command_queue q = queue;
       queue = null;
+      ClContext.releaseQueue(q);
     }
     if (!errors.isEmpty()) {
       throw errors.get(0);

@@ -51,6 +51,9 @@ public final class ClContext implements AutoCloseable {
   private final boolean fp64;
   private final boolean images;
   private final long[] image3dMax;
+  private final long maxAllocBytes;
+  private final long globalMemBytes;
+  private final boolean cpu;
   private final Map<String, cl_program> programs = new HashMap<>();
   private boolean closed;
 
@@ -72,9 +75,17 @@ public final class ClContext implements AutoCloseable {
         image3dMax[a] = v[0];
       }
     }
+    this.maxAllocBytes = deviceLong(device, CL.CL_DEVICE_MAX_MEM_ALLOC_SIZE);
+    this.globalMemBytes = deviceLong(device, CL.CL_DEVICE_GLOBAL_MEM_SIZE);
+    this.cpu = (deviceLong(device, CL.CL_DEVICE_TYPE) & CL_DEVICE_TYPE_CPU) != 0;
     cl_context_properties props = new cl_context_properties();
     props.addProperty(CL_CONTEXT_PLATFORM, platform);
-    this.context = CL.clCreateContext(props, 1, new cl_device_id[] {device}, null, null, null);
+    try {
+      this.context = CL.clCreateContext(props, 1, new cl_device_id[] {device}, null, null, null);
+    } catch (CLException e) {
+      throw failure(e, "creating a context");
+    }
+    ClObjects.created(ClObjects.Kind.CONTEXT);
   }
 
   /**
@@ -94,7 +105,7 @@ public final class ClContext implements AutoCloseable {
     List<String> seen = new ArrayList<>();
     for (cl_platform_id p : platforms) {
       String name = platformString(p, CL_PLATFORM_NAME);
-      seen.add(name);
+      seen.add(describePlatform(p, name));
       if (!name.toLowerCase(Locale.ROOT).contains(match)) {
         continue;
       }
@@ -115,7 +126,8 @@ public final class ClContext implements AutoCloseable {
     }
     if (firstDevice == null) {
       throw new ClException("no OpenCL device of type '" + deviceType + "' on a platform matching '" + platformMatch
-          + "' (platforms found: " + seen + ")");
+          + "' (found: " + String.join("; ", seen) + "): use -D " + ClKeys.DEVICE_TYPE.key() + "=auto (any device) or a type "
+          + "listed, -D " + ClKeys.PLATFORM.key() + "=NAME for another platform, or install the device's OpenCL driver (ICD)");
     }
     return new ClContext(firstPlatform, firstDevice);
   }
@@ -175,6 +187,25 @@ public final class ClContext implements AutoCloseable {
     cl_platform_id[] ps = new cl_platform_id[n[0]];
     CL.clGetPlatformIDs(n[0], ps, null);
     return List.of(ps);
+  }
+
+  /** {@code Portable Computing Language: cpu 'pthread-haswell'}, for a message listing what exists. */
+  private static String describePlatform(cl_platform_id p, String name) {
+    List<String> ds = new ArrayList<>();
+    for (cl_device_id d : devices(p, CL_DEVICE_TYPE_ALL)) {
+      long[] type = new long[1];
+      CL.clGetDeviceInfo(d, CL.CL_DEVICE_TYPE, Sizeof.cl_ulong, Pointer.to(type), null);
+      String t = (type[0] & CL_DEVICE_TYPE_GPU) != 0 ? "gpu" : (type[0] & CL_DEVICE_TYPE_CPU) != 0 ? "cpu"
+          : (type[0] & CL_DEVICE_TYPE_ACCELERATOR) != 0 ? "accelerator" : "other";
+      ds.add(t + " '" + deviceString(d, CL_DEVICE_NAME) + "'");
+    }
+    return "platform '" + name + "' with " + (ds.isEmpty() ? "no devices" : String.join(", ", ds));
+  }
+
+  private static long deviceLong(cl_device_id d, int param) {
+    long[] v = new long[1];
+    CL.clGetDeviceInfo(d, param, Sizeof.cl_ulong, Pointer.to(v), null);
+    return v[0];
   }
 
   private static cl_device_id[] devices(cl_platform_id p, long type) {
@@ -257,6 +288,61 @@ public final class ClContext implements AutoCloseable {
     return images;
   }
 
+  /** {@code OpenCL device 'pthread-haswell' (Portable Computing Language)}, the start of each device message. */
+  public String label() {
+    return "OpenCL device '" + deviceName + "' (" + platformName + ")";
+  }
+
+  /** The largest single buffer the device allocates ({@code CL_DEVICE_MAX_MEM_ALLOC_SIZE}, bytes). */
+  public long maxAllocBytes() {
+    return maxAllocBytes;
+  }
+
+  /** The device's global memory ({@code CL_DEVICE_GLOBAL_MEM_SIZE}, bytes). */
+  public long globalMemBytes() {
+    return globalMemBytes;
+  }
+
+  /** Whether an OpenCL status means the device (or the host on its behalf) ran out of memory. */
+  static boolean outOfMemory(int status) {
+    return status == CL.CL_MEM_OBJECT_ALLOCATION_FAILURE || status == CL.CL_OUT_OF_RESOURCES
+        || status == CL.CL_OUT_OF_HOST_MEMORY || status == CL.CL_INVALID_BUFFER_SIZE;
+  }
+
+  /**
+   * The one-line exception for an OpenCL call that failed while {@code doing} (e.g. "uploading
+   * brick 7"): out of memory with its remedy, else the call's status.
+   */
+  ClException failure(CLException e, String doing) {
+    if (outOfMemory(e.getStatus())) {
+      return new ClException(label() + " ran out of memory " + doing + " (" + CL.stringFor_errorCode(e.getStatus()) + "): "
+          + memoryRemedy(), e);
+    }
+    return new ClException(label() + " failed " + doing + ": " + firstLine(e.getMessage()), e);
+  }
+
+  /** What to change when the device's memory does not hold a brick and its rays. */
+  String memoryRemedy() {
+    return "import with a smaller --brick or render a smaller --size or --scale" + (cpu ? "" : ", or render on the CPU (-D "
+        + ClKeys.DEVICE_TYPE.key() + "=cpu)");
+  }
+
+  static String firstLine(String s) {
+    return s == null ? "" : s.strip().lines().findFirst().orElse("");
+  }
+
+  /** {@code 512 B}, {@code 3.9 KiB}, {@code 1.2 GiB}. */
+  static String bytes(long n) {
+    String[] units = {"B", "KiB", "MiB", "GiB", "TiB"};
+    double v = n;
+    int u = 0;
+    while (v >= 1024 && u < units.length - 1) {
+      v /= 1024;
+      u++;
+    }
+    return (u == 0 || v == Math.rint(v) ? String.valueOf((long) v) : String.format(Locale.ROOT, "%.1f", v)) + " " + units[u];
+  }
+
   /** Largest 3D image per axis (0 without image support). */
   public long[] image3dMax() {
     return image3dMax.clone();
@@ -266,7 +352,20 @@ public final class ClContext implements AutoCloseable {
   @SuppressWarnings("deprecation")
   public cl_command_queue newQueue() {
     checkOpen();
-    return CL.clCreateCommandQueue(context, device, 0, null);
+    cl_command_queue q;
+    try {
+      q = CL.clCreateCommandQueue(context, device, 0, null);
+    } catch (CLException e) {
+      throw failure(e, "creating a command queue");
+    }
+    ClObjects.created(ClObjects.Kind.QUEUE);
+    return q;
+  }
+
+  /** Releases a queue made by {@link #newQueue}. */
+  static void releaseQueue(cl_command_queue q) {
+    CL.clReleaseCommandQueue(q);
+    ClObjects.released(ClObjects.Kind.QUEUE);
   }
 
   /**
@@ -280,18 +379,53 @@ public final class ClContext implements AutoCloseable {
     if (p != null) {
       return p;
     }
-    String src = loadKernel(name);
-    p = CL.clCreateProgramWithSource(context, 1, new String[] {src}, null, null);
+    p = build(name, loadKernel(name), options);
+    programs.put(key, p);
+    return p;
+  }
+
+  /**
+   * Builds {@code src} (named {@code name} in messages) with {@code options}; the caller owns the
+   * program. A failed build throws {@link ClException} whose message is one line with the build
+   * log's first error line, and whose {@link ClException#buildLog} is the whole log.
+   */
+  cl_program build(String name, String src, String options) {
+    checkOpen();
+    cl_program p = CL.clCreateProgramWithSource(context, 1, new String[] {src}, null, null);
+    ClObjects.created(ClObjects.Kind.PROGRAM);
     try {
       CL.clBuildProgram(p, 1, new cl_device_id[] {device}, options, null, null);
     } catch (CLException e) {
       String log = buildLog(p);
-      CL.clReleaseProgram(p);
-      throw new ClException("building kernel " + name + " with '" + options + "' failed on " + deviceName + ": "
-          + e.getMessage() + "\n" + log, e);
+      releaseProgram(p);
+      String status = CL.stringFor_errorCode(e.getStatus());
+      String first = firstErrorLine(log);
+      throw new ClException("building kernel " + name + " with '" + options + "' failed on " + label() + " (" + status + ")"
+          + (first.isEmpty() ? ", no build log" : ": " + first + " (build log: " + log.lines().count() + " line(s))"), log, e);
     }
-    programs.put(key, p);
     return p;
+  }
+
+  /** The first line of a compiler log that reports an error; else its first non-blank line; "" for an empty log. */
+  static String firstErrorLine(String log) {
+    String first = "";
+    for (String line : log.lines().map(String::strip).toArray(String[]::new)) {
+      if (line.isEmpty()) {
+        continue;
+      }
+      if (first.isEmpty()) {
+        first = line;
+      }
+      if (line.toLowerCase(Locale.ROOT).contains("error")) {
+        return line;
+      }
+    }
+    return first;
+  }
+
+  static void releaseProgram(cl_program p) {
+    CL.clReleaseProgram(p);
+    ClObjects.released(ClObjects.Kind.PROGRAM);
   }
 
   private String buildLog(cl_program p) {
@@ -332,10 +466,11 @@ public final class ClContext implements AutoCloseable {
     }
     closed = true;
     for (cl_program p : programs.values()) {
-      CL.clReleaseProgram(p);
+      releaseProgram(p);
     }
     programs.clear();
     CL.clReleaseContext(context);
+    ClObjects.released(ClObjects.Kind.CONTEXT);
   }
 
   @Override

@@ -13,6 +13,7 @@ public final class ClKernels implements BrickKernel.Factory {
   private final ClContext cl;
   private final boolean fp64;
   private final boolean skip;
+  private final long maxDeviceMemory;
 
   public ClKernels(ClContext cl, boolean fp64) {
     this(cl, fp64, true);
@@ -20,15 +21,21 @@ public final class ClKernels implements BrickKernel.Factory {
 
   /** @param skip empty-space skipping where the projection allows it ({@link ClKeys#EMPTY_SPACE_SKIPPING}) */
   public ClKernels(ClContext cl, boolean fp64, boolean skip) {
+    this(cl, fp64, skip, 0);
+  }
+
+  /** @param maxDeviceMemory bytes each kernel may hold on the device, 0 for the device's own ({@link ClKeys#MAX_DEVICE_MEMORY}) */
+  public ClKernels(ClContext cl, boolean fp64, boolean skip, long maxDeviceMemory) {
     this.cl = cl;
     this.fp64 = fp64;
     this.skip = skip;
+    this.maxDeviceMemory = maxDeviceMemory;
   }
 
   /** Kernels on the shared context for the configured platform and device type. */
   public static ClKernels fromConfig(ConfigKey.Lookup conf) {
     return new ClKernels(ClContext.shared(ClKeys.PLATFORM.get(conf), ClKeys.deviceType(conf)),
-        ClKeys.FP64_POSITIONS.getBoolean(conf), ClKeys.EMPTY_SPACE_SKIPPING.getBoolean(conf));
+        ClKeys.FP64_POSITIONS.getBoolean(conf), ClKeys.EMPTY_SPACE_SKIPPING.getBoolean(conf), ClKeys.maxDeviceMemory(conf));
   }
 
   /** The device kernels run on. */
@@ -38,6 +45,6 @@ public final class ClKernels implements BrickKernel.Factory {
 
   @Override
   public BrickKernel create(KernelSpec spec) {
-    return new ClBrickKernel(cl, spec, fp64, skip);
+    return new ClBrickKernel(cl, spec, fp64, skip, maxDeviceMemory);
   }
 }

@@ -17,6 +17,10 @@ public final class ClKeys {
   public static final ConfigKey EMPTY_SPACE_SKIPPING = ConfigKey.of("volmr.cl.empty-space-skipping.enabled", "true",
       "MIP, MinIP and DVR rays (nearest or trilinear) leap cells of 8^3 voxels that cannot raise the maximum, lower the "
           + "minimum or add opacity; the image is the same bit for bit, only faster where such cells are common.");
+  public static final ConfigKey MAX_DEVICE_MEMORY = ConfigKey.of("volmr.cl.max-device-memory", "0",
+      "Bytes of device memory one brick kernel (a map task's brick, rays and tables) may hold; an allocation beyond it, or a "
+          + "buffer beyond the device's CL_DEVICE_MAX_MEM_ALLOC_SIZE, fails with one line naming the device and the remedy "
+          + "before OpenCL is called; 0 takes the device's CL_DEVICE_GLOBAL_MEM_SIZE.");
 
   /** The device types {@link #DEVICE_TYPE} takes. */
   public static final List<String> DEVICE_TYPES = List.of("auto", "gpu", "cpu", "accelerator", "all");
@@ -34,5 +38,24 @@ public final class ClKeys {
           + "': expected " + String.join(", ", DEVICE_TYPES));
     }
     return t;
+  }
+
+  /**
+   * The configured device memory cap in bytes (0: the device's own), checked.
+   *
+   * @throws IllegalArgumentException for a value that is not a whole number of bytes, or negative
+   */
+  public static long maxDeviceMemory(ConfigKey.Lookup conf) {
+    String v = MAX_DEVICE_MEMORY.get(conf).trim();
+    long n;
+    try {
+      n = Long.parseLong(v);
+    } catch (NumberFormatException e) {
+      throw new IllegalArgumentException(MAX_DEVICE_MEMORY.key() + " must be a number of bytes, got '" + v + "'");
+    }
+    if (n < 0) {
+      throw new IllegalArgumentException(MAX_DEVICE_MEMORY.key() + " must be 0 (the device's own) or more bytes, got " + n);
+    }
+    return n;
   }
 }

@@ -21,6 +21,7 @@ public final class CompositeReducer extends Reducer<SubImageKey, FragmentWritabl
   private final SubImageKey outKey = new SubImageKey();
   private final FragmentWritable out = new FragmentWritable();
   private long compositeNanos;
+  private InjectedFaults faults;
 
   @Override
   protected void setup(Context context) {
@@ -30,6 +31,7 @@ public final class CompositeReducer extends Reducer<SubImageKey, FragmentWritabl
     int[] size = RenderJob.getImageSize(conf);
     compositor = new TileCompositor(p);
     grid = new TileGrid(size[0], size[1], RenderKeys.tileSize(conf::get));
+    faults = InjectedFaults.of(conf, context);
   }
 
   @Override
@@ -65,6 +67,7 @@ public final class CompositeReducer extends Reducer<SubImageKey, FragmentWritabl
     context.write(outKey, out);
     if (context.getTaskAttemptID().getTaskType() == org.apache.hadoop.mapreduce.TaskType.REDUCE) {
       context.getCounter(RenderCounters.TILES_COMPOSITED).increment(1);
+      faults.afterWork(context);
     }
   }
 

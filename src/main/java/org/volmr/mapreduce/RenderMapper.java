@@ -24,6 +24,7 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
   private final SubImageKey outKey = new SubImageKey();
   private final FragmentWritable outValue = new FragmentWritable();
   private long fragmentBytes;
+  private InjectedFaults faults;
 
   @Override
   protected void setup(Context context) throws IOException {
@@ -32,6 +33,7 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
     Scene scene = RenderJob.getScene(conf);
     renderer = new BrickRenderer(ClKernels.fromConfig(conf::get), scene, meta, RenderKeys.tileSize(conf::get));
     context.setStatus(renderer.kernelDescription());
+    faults = InjectedFaults.of(conf, context);
   }
 
   @Override
@@ -53,6 +55,7 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
       fragmentBytes += FragmentWritable.serializedBytes(f);
       context.write(outKey, outValue.set(f));
     });
+    faults.afterWork(context);
   }
 
   @Override

@@ -18,6 +18,11 @@ public interface BrickKernel extends AutoCloseable {
   /** Uploads a brick's stored voxels in value units (x fastest, ghosts included) of {@code dims}. */
   void load(float[] voxels, int[] dims);
 
+  /** As {@link #load(float[], int[])} for brick {@code brick} of the volume, which failures name. */
+  default void load(float[] voxels, int[] dims, int brick) {
+    load(voxels, dims);
+  }
+
   /** Renders the rays of the loaded brick: {@code out} gets the projection's channels per ray, {@code taken} the samples taken. */
   void render(BrickRays rays, float[] out, int[] taken);
 

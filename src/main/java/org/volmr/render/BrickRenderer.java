@@ -96,7 +96,7 @@ public final class BrickRenderer implements AutoCloseable {
     value.toFloats(voxels);
     meta.toValues(voxels, n);
     long t1 = System.nanoTime();
-    renderer.load(voxels, value.dims());
+    renderer.load(voxels, value.dims(), value.index());
     times.add(StageTimes.Stage.CONVERT, t1 - t0);
     times.add(StageTimes.Stage.UPLOAD, System.nanoTime() - t1);
     loadedBrick = value.index();

@@ -15,6 +15,7 @@ import org.apache.hadoop.fs.FileUtil;
 import org.apache.hadoop.fs.Path;
 import org.apache.hadoop.mapreduce.Counters;
 import org.apache.hadoop.mapreduce.Job;
+import org.apache.hadoop.mapreduce.JobCounter;
 import org.apache.hadoop.mapreduce.v2.MiniMRYarnCluster;
 import org.apache.hadoop.yarn.conf.YarnConfiguration;
 import org.junit.jupiter.api.AfterAll;
@@ -53,6 +54,8 @@ class MiniYarnRenderIT {
   static final int[] BRICK = {12, 16, 16};
   /** Bricks per split: several map containers. */
   static final int BRICKS_PER_SPLIT = 6;
+  /** How long the speculation test's stalled map attempt waits before going on (if no speculative attempt overtook it). */
+  static final int SPECULATION_STALL_MS = 60_000;
 
   /** Hadoop's test data folder property (GenericTestUtils). */
   static final String TEST_DATA = "test.build.data";
@@ -223,6 +226,103 @@ class MiniYarnRenderIT {
         "early ray termination is off: every lattice sample is taken");
     assertEquals(count(local.getCounters(), RenderCounters.FRAGMENTS), count(cy, RenderCounters.FRAGMENTS),
         "YARN and local runner emitted different fragment counts");
+  }
+
+  /**
+   * The DVR scene the retry and speculation tests render: ordered fragments (no combiner), so a
+   * map attempt's output reaching the reducers twice or half would change the composite.
+   */
+  private static SceneSpec faultScene() {
+    SceneSpec s = new SceneSpec();
+    s.projection = "dvr";
+    s.interpolation = "trilinear";
+    s.view = "30,-20";
+    s.width = 37;
+    s.height = 35;
+    s.step = 0.5;
+    return s;
+  }
+
+  /** The clean YARN run the fault tests compare against, rendered once for the class. */
+  private static synchronized Path cleanFaultSceneRun() throws Exception {
+    Path clean = out("faults-clean");
+    if (!clean.getFileSystem(localConf).exists(clean)) {
+      Job job = RenderJob.run(new Configuration(yarnConf), volumeDir, faultScene().build(), clean, 2);
+      assertRanOnYarn(job);
+      assertEquals(0, job.getCounters().findCounter(JobCounter.NUM_FAILED_MAPS).getValue(), "clean run: no failed map");
+    }
+    return clean;
+  }
+
+  @Test
+  void failedMapAndReduceAttemptsAreRetriedAndGiveTheSameBytes() throws Exception {
+    Path clean = cleanFaultSceneRun();
+    Configuration c = new Configuration(yarnConf);
+    c.setInt("mapreduce.map.maxattempts", 2);
+    c.setInt("mapreduce.reduce.maxattempts", 2);
+    // map task 1 fails after its first record, reduce task 0 after writing its first tile
+    c.setInt(InjectedFaults.MAP_TASK.key(), 1);
+    c.setInt(InjectedFaults.REDUCE_TASK.key(), 0);
+    Path faulty = out("faults-retried");
+    Job job = RenderJob.run(c, volumeDir, faultScene().build(), faulty, 2);
+    assertRanOnYarn(job);
+    Counters k = job.getCounters();
+    assertEquals(1, k.findCounter(JobCounter.NUM_FAILED_MAPS).getValue(), "one map attempt failed and was retried");
+    assertEquals(1, k.findCounter(JobCounter.NUM_FAILED_REDUCES).getValue(), "one reduce attempt failed and was retried");
+    assertEquals(meta.bricks.size(), count(k, RenderCounters.BRICKS_READ), "job counters add up the successful attempts only");
+    assertSameBytes(clean, faulty);
+  }
+
+  @Test
+  void speculativeAttemptsGiveTheSameBytes() throws Exception {
+    Path clean = cleanFaultSceneRun();
+    Configuration c = new Configuration(yarnConf);
+    c.setBoolean("mapreduce.map.speculative", true);
+    c.setBoolean("mapreduce.reduce.speculative", true);
+    // the speculator looks often and acts on few, short tasks
+    c.setInt("mapreduce.job.speculative.retry-after-no-speculate", 200);
+    c.setInt("mapreduce.job.speculative.retry-after-speculate", 1000);
+    // map task 1's first attempt stalls after its first record, so a speculative attempt overtakes it
+    c.setInt(InjectedFaults.MAP_TASK.key(), 1);
+    c.setInt(InjectedFaults.MAP_STALL_MS.key(), SPECULATION_STALL_MS);
+    Path spec = out("faults-speculative");
+    Job job = RenderJob.run(c, volumeDir, faultScene().build(), spec, 2);
+    assertRanOnYarn(job);
+    Counters k = job.getCounters();
+    long splits = (meta.bricks.size() + BRICKS_PER_SPLIT - 1) / BRICKS_PER_SPLIT;
+    assertTrue(k.findCounter(JobCounter.TOTAL_LAUNCHED_MAPS).getValue() > splits,
+        "a speculative map attempt was launched beside the stalled one: " + k.findCounter(JobCounter.TOTAL_LAUNCHED_MAPS).getValue()
+            + " map attempts for " + splits + " splits");
+    assertSameBytes(clean, spec);
+  }
+
+  /** Every file of the two output directories, by name and byte for byte. */
+  private static void assertSameBytes(Path want, Path got) throws IOException {
+    FileSystem fs = want.getFileSystem(localConf);
+    java.util.TreeMap<String, byte[]> a = files(fs, want);
+    java.util.TreeMap<String, byte[]> b = files(fs, got);
+    assertEquals(a.keySet(), b.keySet(), "files of " + got + " versus the clean run " + want);
+    assertTrue(a.keySet().stream().anyMatch(n -> n.endsWith(".png")) && a.keySet().stream().anyMatch(n -> n.endsWith(".pfm")),
+        "the clean run wrote a PNG and a PFM: " + a.keySet());
+    for (String n : a.keySet()) {
+      assertTrue(java.util.Arrays.equals(a.get(n), b.get(n)), n + " differs from the clean run's");
+    }
+  }
+
+  private static java.util.TreeMap<String, byte[]> files(FileSystem fs, Path dir) throws IOException {
+    java.util.TreeMap<String, byte[]> m = new java.util.TreeMap<>();
+    org.apache.hadoop.fs.RemoteIterator<org.apache.hadoop.fs.LocatedFileStatus> it = fs.listFiles(dir, true);
+    while (it.hasNext()) {
+      Path p = it.next().getPath();
+      String rel = dir.toUri().relativize(p.toUri()).getPath();
+      if (rel.endsWith(".crc")) {
+        continue;
+      }
+      try (InputStream in = fs.open(p)) {
+        m.put(rel, in.readAllBytes());
+      }
+    }
+    return m;
   }
 
   private static Path out(String name) {
