@@ -147,6 +147,7 @@ public final class RenderJob {
     VolumeMeta meta = VolumeStore.readMeta(conf, volumeDir);
     scene.requireServable(meta);
     ClKeys.deviceType(conf::get); // a bad device type is a bad parameter, not a failed task
+    ClKeys.maxDeviceMemory(conf::get); // so is a bad device memory cap
     try (OutputDirs.Claim claim = OutputDirs.claim(conf, outDir)) {
       Path work = claim.dir();
       Job job = Job.getInstance(new Configuration(conf));

@@ -32,7 +32,8 @@ import org.volmr.volume.VolumeSources;
 /**
  * Outputs under hostile conditions: two jobs given one output (exactly one publishes a complete
  * output, the other fails naming it); out of memory and out of disk in import and render, each
- * one line with its remedy and no output left; a bad OpenCL device type is a bad parameter.
+ * one line with its remedy and no output left; a bad OpenCL device type or device memory cap is a bad parameter, and
+ * a render beyond the device memory cap is one line naming the device, the brick and the remedy.
  */
 class OutputsAndFailuresTest {
   @TempDir
@@ -153,6 +154,34 @@ class OutputsAndFailuresTest {
     assertTrue(line.startsWith("volmr render: error: volmr.cl.device-type") && line.contains("'quantum'")
         && line.contains("gpu, cpu"), line);
     assertFalse(Files.exists(out));
+  }
+
+  @Test
+  void aBadDeviceMemoryCapIsABadParameter() throws Exception {
+    Path out = tmp.resolve("bad-cap");
+    CliRunner.Result r = CliRunner.run(conf, "-D", "volmr.cl.max-device-memory=-5", "render", volume.toString(), "--out",
+        out.toString());
+    assertEquals(2, r.exit, r.describe());
+    assertEquals(1, r.errLines().size(), r.describe());
+    assertTrue(r.errLines().get(0).startsWith("volmr render: error: volmr.cl.max-device-memory"), r.describe());
+    assertFalse(Files.exists(out));
+  }
+
+  @Test
+  void renderBeyondTheDeviceMemoryCapNamesTheDeviceTheBrickAndTheRemedy() throws Exception {
+    ClAssume.openClAvailable();
+    Path out = tmp.resolve("device-full");
+    // a 10^3-voxel float brick (8^3 and its ghosts) takes 4000 bytes
+    CliRunner.Result r = CliRunner.run(conf, "-D", "volmr.cl.max-device-memory=1000", "render", volume.toString(), "--out",
+        out.toString());
+    assertEquals(1, r.exit, r.describe());
+    assertEquals(1, r.errLines().size(), "one line, no stack trace: " + r.describe());
+    String line = r.errLines().get(0);
+    assertTrue(line.matches("volmr render: error: OpenCL device '.+' \\(.+\\) ran out of memory allocating [0-9.]+ KiB for brick "
+        + "[0-9]+ \\([0-9]+x[0-9]+x[0-9]+ voxels\\) \\(0 B held, limit 1000 B \\(volmr.cl.max-device-memory\\)\\): import with "
+        + "a smaller --brick.*"), line);
+    assertFalse(Files.exists(out));
+    assertEquals(List.of(), named(tmp, ".device-full.tmp-"), "no temporary directory left");
   }
 
   @Test

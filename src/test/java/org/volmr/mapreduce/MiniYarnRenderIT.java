@@ -42,7 +42,10 @@ import org.volmr.scene.SceneSpec;
  * class, each projection rendered once in YARN containers (application master, several map tasks,
  * two reducers) and once on the local job runner, over the same volume on the local file system.
  * The two images must agree exactly (MIP) or within 1e-6 (DVR), both must agree with the
- * reference, and the job's counters, summed over the containers, must match the volume.
+ * reference, and the job's counters, summed over the containers, must match the volume. Faults
+ * survived: a DVR job whose first attempts of one map and one reduce task fail part-way
+ * ({@link InjectedFaults}) and are retried, and one with speculation on whose stalled map attempt
+ * is overtaken by a speculative one, write the same bytes as a clean run of the same job.
  */
 @Timeout(value = 240, unit = TimeUnit.SECONDS)
 class MiniYarnRenderIT {
@@ -263,6 +266,9 @@ class MiniYarnRenderIT {
     // map task 1 fails after its first record, reduce task 0 after writing its first tile
     c.setInt(InjectedFaults.MAP_TASK.key(), 1);
     c.setInt(InjectedFaults.REDUCE_TASK.key(), 0);
+    // do not let the application master wait up to 60 s for a failed attempt's container to exit on its own
+    c.setInt("mapreduce.task.exit.timeout", 1000);
+    c.setInt("mapreduce.task.exit.timeout.check-interval-ms", 200);
     Path faulty = out("faults-retried");
     Job job = RenderJob.run(c, volumeDir, faultScene().build(), faulty, 2);
     assertRanOnYarn(job);
