@@ -305,8 +305,8 @@ public final class ClContext implements AutoCloseable {
 
   /** Whether an OpenCL status means the device (or the host on its behalf) ran out of memory. */
   static boolean outOfMemory(int status) {
-    return status == CL.CL_MEM_OBJECT_ALLOCATION_FAILURE || status == CL.CL_OUT_OF_RESOURCES
-        || status == CL.CL_OUT_OF_HOST_MEMORY || status == CL.CL_INVALID_BUFFER_SIZE;
+    // not CL_INVALID_BUFFER_SIZE: a buffer beyond CL_DEVICE_MAX_MEM_ALLOC_SIZE is refused before the call
+    return status == CL.CL_MEM_OBJECT_ALLOCATION_FAILURE || status == CL.CL_OUT_OF_RESOURCES || status == CL.CL_OUT_OF_HOST_MEMORY;
   }
 
   /**
