@@ -5,8 +5,11 @@ import static org.jocl.CL.CL_MEM_WRITE_ONLY;
 import static org.jocl.CL.CL_TRUE;
 
 import java.util.ArrayList;
+import java.util.IdentityHashMap;
 import java.util.List;
+import java.util.Map;
 import org.jocl.CL;
+import org.jocl.CLException;
 import org.jocl.Pointer;
 import org.jocl.Sizeof;
 import org.jocl.cl_command_queue;
@@ -43,6 +46,7 @@ public final class ClBrickKernel implements BrickKernel {
   private cl_kernel storedKernel;
   private DType storedType;
   private final boolean stored;
+  private final int tile;
   private cl_mem tfValue;
   private cl_mem tfColor;
   private int tfCount;
@@ -57,7 +61,6 @@ public final class ClBrickKernel implements BrickKernel {
   private cl_mem cellBuf;
   private long cellCapacity;
   private final boolean skip;
-  private final int tile;
   private final CellRanges cells = new CellRanges();
   private float[] cellKeys = new float[0];
   private double[][] tfPoints;
@@ -79,6 +82,14 @@ public final class ClBrickKernel implements BrickKernel {
 
   private final boolean image;
 
+  /** Bytes this kernel may hold on the device, and the bytes it holds, per buffer. */
+  private final long memoryLimit;
+  private final boolean memoryCapped;
+  private final Map<cl_mem, Long> held = new IdentityHashMap<>();
+  private long heldBytes;
+  /** What the loaded brick is called in messages. */
+  private String brickName = "a brick";
+
   /**
    * Builds (or takes from the context's cache) the kernel for {@code o} on {@code cl}.
    *
@@ -98,22 +109,30 @@ public final class ClBrickKernel implements BrickKernel {
   }
 
   /**
-   * As {@link #ClBrickKernel(ClContext, KernelSpec, boolean, boolean)}; {@code tile} &gt; 0 launches
-   * 2D work-groups of {@code tile x tile} rays over the brick's footprint, 0 1D groups of 64.
+   * As {@link #ClBrickKernel(ClContext, KernelSpec, boolean, boolean)}, holding at most
+   * {@code maxDeviceMemory} bytes on the device (0: the device's global memory); an allocation
+   * beyond that, or beyond the device's largest buffer, throws {@link ClException} before OpenCL
+   * is called.
    */
-  public ClBrickKernel(ClContext cl, KernelSpec o, boolean fp64, boolean skip, int tile) {
-    this(cl, o, fp64, skip, tile, true);
+  public ClBrickKernel(ClContext cl, KernelSpec o, boolean fp64, boolean skip, long maxDeviceMemory) {
+    this(cl, o, fp64, skip, maxDeviceMemory, 0, true);
   }
 
   /**
-   * As {@link #ClBrickKernel(ClContext, KernelSpec, boolean, boolean, int)}; {@code stored} lets
-   * bricks of 8- and 16-bit integers without a value mapping stay in their stored type on the
-   * device ({@link #acceptsStored}).
+   * As {@link #ClBrickKernel(ClContext, KernelSpec, boolean, boolean, long)}; {@code tile} &gt; 0
+   * launches 2D work-groups of {@code tile x tile} rays over the brick's footprint (0: 1D groups of
+   * 64), and {@code stored} lets bricks of 8- and 16-bit integers without a value mapping stay in
+   * their stored type on the device ({@link #acceptsStored}).
    */
-  public ClBrickKernel(ClContext cl, KernelSpec o, boolean fp64, boolean skip, int tile, boolean stored) {
+  public ClBrickKernel(ClContext cl, KernelSpec o, boolean fp64, boolean skip, long maxDeviceMemory, int tile, boolean stored) {
+    if (maxDeviceMemory < 0) {
+      throw new IllegalArgumentException(ClKeys.MAX_DEVICE_MEMORY.key() + " must be 0 or more bytes, got " + maxDeviceMemory);
+    }
     this.cl = cl;
     this.tile = tile;
     this.stored = stored && !o.image() && cl.littleEndian();
+    this.memoryCapped = maxDeviceMemory > 0;
+    this.memoryLimit = memoryCapped ? maxDeviceMemory : cl.globalMemBytes() > 0 ? cl.globalMemBytes() : Long.MAX_VALUE;
     this.projection = o.projection();
     this.fp64 = fp64 && cl.supportsFp64();
     this.opacityRatio = (float) o.opacityRatio();
@@ -166,8 +185,13 @@ public final class ClBrickKernel implements BrickKernel {
     boolean ok = false;
     try {
       queue = cl.newQueue();
-      floatKernel = CL.clCreateKernel(cl.program("raycast.cl", options), "raycast", null);
-      kernel = floatKernel;
+      try {
+        floatKernel = CL.clCreateKernel(cl.program("raycast.cl", options), "raycast", null);
+        kernel = floatKernel;
+      } catch (CLException e) {
+        throw cl.failure(e, "creating kernel raycast");
+      }
+      ClObjects.created(ClObjects.Kind.KERNEL);
       if (projection == Projection.DVR) {
         setTransferFunction(tf);
       }
@@ -193,6 +217,9 @@ public final class ClBrickKernel implements BrickKernel {
     release(tfColor);
     tfValue = tfColor = null;
     tfCount = tf.length;
+    if (tfCount == 0) {
+      throw new IllegalArgumentException("a transfer function needs at least one point");
+    }
     float[] v = new float[tfCount];
     float[] c = new float[4 * tfCount];
     for (int i = 0; i < tfCount; i++) {
@@ -201,8 +228,8 @@ public final class ClBrickKernel implements BrickKernel {
         c[4 * i + k] = (float) tf[i][k + 1];
       }
     }
-    tfValue = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY | CL.CL_MEM_COPY_HOST_PTR, 4L * tfCount, Pointer.to(v), null);
-    tfColor = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY | CL.CL_MEM_COPY_HOST_PTR, 16L * tfCount, Pointer.to(c), null);
+    tfValue = buffer(CL_MEM_READ_ONLY | CL.CL_MEM_COPY_HOST_PTR, 4L * tfCount, Pointer.to(v), "the transfer function");
+    tfColor = buffer(CL_MEM_READ_ONLY | CL.CL_MEM_COPY_HOST_PTR, 16L * tfCount, Pointer.to(c), "the transfer function");
     tfPoints = new double[tfCount][];
     for (int i = 0; i < tfCount; i++) {
       tfPoints[i] = tf[i].clone();
@@ -224,7 +251,21 @@ public final class ClBrickKernel implements BrickKernel {
 
 
   @Override
+  public void load(float[] voxels, int[] dims, int brick) {
+    brickName = "brick " + brick;
+    load(voxels, dims);
+  }
+
+  @Override
   public void load(float[] voxels, int[] dims) {
+    try {
+      loadVoxels(voxels, dims);
+    } catch (CLException e) {
+      throw cl.failure(e, "uploading " + brickName);
+    }
+  }
+
+  private void loadVoxels(float[] voxels, int[] dims) {
     long n = (long) dims[0] * dims[1] * dims[2];
     if (voxels.length < n) {
       throw new IllegalArgumentException("brick needs " + n + " voxels, got " + voxels.length);
@@ -234,17 +275,18 @@ public final class ClBrickKernel implements BrickKernel {
       loadImage(voxels, dims);
       return;
     }
-    ensureVoxelBuffer(n * 4);
+    ensureVoxelBuffer(n * 4, dims);
     CL.clEnqueueWriteBuffer(queue, vox, CL_TRUE, 0, n * 4, Pointer.to(voxels), 0, null, null);
     System.arraycopy(dims, 0, voxDims, 0, 3);
     loadCells(voxels, dims);
   }
 
-  private void ensureVoxelBuffer(long bytes) {
+  private void ensureVoxelBuffer(long bytes, int[] dims) {
     bytes = Math.max(4, bytes);
     if (vox == null || voxCapacity < bytes) {
       release(vox);
-      vox = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY, bytes, null, null);
+      vox = null;
+      vox = buffer(CL_MEM_READ_ONLY, bytes, null, brickName + " (" + dims[0] + "x" + dims[1] + "x" + dims[2] + " voxels)");
       voxCapacity = bytes;
     }
   }
@@ -255,13 +297,22 @@ public final class ClBrickKernel implements BrickKernel {
     return stored && (type == DType.UINT8 || type == DType.INT8 || type == DType.UINT16 || type == DType.INT16);
   }
 
+  @Override
+  public void loadStored(byte[] data, DType type, int[] dims, int brick) {
+    brickName = "brick " + brick;
+    try {
+      loadStoredVoxels(data, type, dims);
+    } catch (CLException e) {
+      throw cl.failure(e, "uploading " + brickName);
+    }
+  }
+
   /**
    * Uploads the stored bytes as they are; the kernel built for their type (VOLMR_VOXEL_T, built on
    * the first such brick) converts each voxel it reads to float, which gives the very floats the
    * host conversion would (the values are small integers), so images are the same bit for bit.
    */
-  @Override
-  public void loadStored(byte[] data, DType type, int[] dims) {
+  private void loadStoredVoxels(byte[] data, DType type, int[] dims) {
     if (!acceptsStored(type)) {
       throw new IllegalArgumentException(describe() + " does not take " + type + " voxels as stored");
     }
@@ -272,14 +323,21 @@ public final class ClBrickKernel implements BrickKernel {
     }
     if (storedKernel == null || storedType != type) {
       if (storedKernel != null) {
+        ClObjects.released(ClObjects.Kind.KERNEL);
         CL.clReleaseKernel(storedKernel);
         storedKernel = null;
       }
-      storedKernel = CL.clCreateKernel(cl.program("raycast.cl", options + " -D VOLMR_VOXEL_T=" + clType(type)), "raycast", null);
+      String opts = options + " -D VOLMR_VOXEL_T=" + clType(type);
+      try {
+        storedKernel = CL.clCreateKernel(cl.program("raycast.cl", opts), "raycast", null);
+      } catch (CLException e) {
+        throw cl.failure(e, "creating kernel raycast for " + type + " voxels");
+      }
+      ClObjects.created(ClObjects.Kind.KERNEL);
       storedType = type;
     }
     kernel = storedKernel;
-    ensureVoxelBuffer(bytes);
+    ensureVoxelBuffer(bytes, dims);
     CL.clEnqueueWriteBuffer(queue, vox, CL_TRUE, 0, bytes, Pointer.to(data), 0, null, null);
     System.arraycopy(dims, 0, voxDims, 0, 3);
     if (skip) {
@@ -341,7 +399,8 @@ public final class ClBrickKernel implements BrickKernel {
     long bytes = 4L * Math.max(1, n);
     if (cellBuf == null || cellCapacity < bytes) {
       release(cellBuf);
-      cellBuf = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY, bytes, null, null);
+      cellBuf = null;
+      cellBuf = buffer(CL_MEM_READ_ONLY, bytes, null, "the skipping cells of " + brickName);
       cellCapacity = bytes;
     }
     CL.clEnqueueWriteBuffer(queue, cellBuf, CL_TRUE, 0, 4L * n, Pointer.to(cellKeys), 0, null, null);
@@ -366,7 +425,8 @@ public final class ClBrickKernel implements BrickKernel {
       desc.image_width = dims[0];
       desc.image_height = dims[1];
       desc.image_depth = dims[2];
-      vox = CL.clCreateImage(cl.context(), CL_MEM_READ_ONLY, format, desc, null, null);
+      vox = allocate(4L * dims[0] * dims[1] * dims[2], brickName + " (" + dims[0] + "x" + dims[1] + "x" + dims[2]
+          + " voxels, image)", () -> CL.clCreateImage(cl.context(), CL_MEM_READ_ONLY, format, desc, null, null));
     }
     CL.clEnqueueWriteImage(queue, vox, CL_TRUE, new long[] {0, 0, 0}, new long[] {dims[0], dims[1], dims[2]}, 0, 0,
         Pointer.to(voxels), 0, null, null);
@@ -382,6 +442,14 @@ public final class ClBrickKernel implements BrickKernel {
    */
   @Override
   public void render(BrickRays rays, float[] out, int[] taken) {
+    try {
+      renderRays(rays, out, taken);
+    } catch (CLException e) {
+      throw cl.failure(e, "rendering the rays of " + brickName);
+    }
+  }
+
+  private void renderRays(BrickRays rays, float[] out, int[] taken) {
     if (vox == null) {
       throw new IllegalStateException("no brick loaded");
     }
@@ -506,24 +574,69 @@ public final class ClBrickKernel implements BrickKernel {
     release(prevBuf);
     release(edgeBuf);
     posBuf = countBuf = outBuf = takenBuf = stepBuf = prevBuf = edgeBuf = null;
+    rayCapacity = 0;
+    String what = "the " + n + " rays of " + brickName;
     if (projection.integrates()) {
-      edgeBuf = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY, 8L * n, null, null);
+      edgeBuf = buffer(CL_MEM_READ_ONLY, 8L * n, null, what);
     }
     if (projection == Projection.ISO) {
-      prevBuf = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY, 4L * n, null, null);
+      prevBuf = buffer(CL_MEM_READ_ONLY, 4L * n, null, what);
     }
     if (perRayStep) {
-      stepBuf = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY, 4L * n * realBytes, null, null);
+      stepBuf = buffer(CL_MEM_READ_ONLY, 4L * n * realBytes, null, what);
     }
-    posBuf = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY, 3L * n * realBytes, null, null);
-    countBuf = CL.clCreateBuffer(cl.context(), CL_MEM_READ_ONLY, 4L * n, null, null);
-    outBuf = CL.clCreateBuffer(cl.context(), CL_MEM_WRITE_ONLY, 4L * n * ch, null, null);
-    takenBuf = CL.clCreateBuffer(cl.context(), CL_MEM_WRITE_ONLY, 4L * n, null, null);
+    posBuf = buffer(CL_MEM_READ_ONLY, 3L * n * realBytes, null, what);
+    countBuf = buffer(CL_MEM_READ_ONLY, 4L * n, null, what);
+    outBuf = buffer(CL_MEM_WRITE_ONLY, 4L * n * ch, null, what);
+    takenBuf = buffer(CL_MEM_WRITE_ONLY, 4L * n, null, what);
     rayCapacity = n;
   }
 
-  private static void release(cl_mem m) {
+  /** A device buffer of {@code bytes} for {@code what}, within this kernel's memory limit. */
+  private cl_mem buffer(long flags, long bytes, Pointer host, String what) {
+    return allocate(bytes, what, () -> CL.clCreateBuffer(cl.context(), flags, bytes, host, null));
+  }
+
+  /**
+   * Makes a memory object of {@code bytes} for {@code what} with {@code create}, after checking it
+   * against the device's largest buffer and this kernel's limit; counts it and its bytes.
+   */
+  private cl_mem allocate(long bytes, String what, java.util.function.Supplier<cl_mem> create) {
+    long maxAlloc = cl.maxAllocBytes();
+    if (maxAlloc > 0 && bytes > maxAlloc) {
+      throw outOfMemory(bytes, what, "the device's largest buffer, CL_DEVICE_MAX_MEM_ALLOC_SIZE, is " + ClContext.bytes(maxAlloc));
+    }
+    if (bytes > memoryLimit - heldBytes) {
+      throw outOfMemory(bytes, what, ClContext.bytes(heldBytes) + " held, limit " + ClContext.bytes(memoryLimit) + " ("
+          + (memoryCapped ? ClKeys.MAX_DEVICE_MEMORY.key() : "CL_DEVICE_GLOBAL_MEM_SIZE") + ")");
+    }
+    cl_mem m;
+    try {
+      m = create.get();
+    } catch (CLException e) {
+      throw cl.failure(e, "allocating " + ClContext.bytes(bytes) + " for " + what);
+    }
+    held.put(m, bytes);
+    heldBytes += bytes;
+    ClObjects.created(ClObjects.Kind.MEM);
+    return m;
+  }
+
+  private ClException outOfMemory(long bytes, String what, String limit) {
+    return new ClException(cl.label() + " ran out of memory allocating " + ClContext.bytes(bytes) + " for " + what + " (" + limit
+        + "): " + cl.memoryRemedy());
+  }
+
+  /** Bytes this kernel holds on the device. */
+  long heldBytes() {
+    return heldBytes;
+  }
+
+  private void release(cl_mem m) {
     if (m != null) {
+      Long bytes = held.remove(m);
+      heldBytes -= bytes == null ? 0 : bytes;
+      ClObjects.released(ClObjects.Kind.MEM);
       CL.clReleaseMemObject(m);
     }
   }
@@ -541,13 +654,15 @@ public final class ClBrickKernel implements BrickKernel {
     vox = posBuf = countBuf = outBuf = takenBuf = stepBuf = prevBuf = edgeBuf = cellBuf = tfValue = tfColor = null;
     for (cl_kernel k : new cl_kernel[] {floatKernel, storedKernel}) {
       if (k != null) {
+        ClObjects.released(ClObjects.Kind.KERNEL);
         CL.clReleaseKernel(k);
       }
     }
     kernel = floatKernel = storedKernel = null;
     if (queue != null) {
-      CL.clReleaseCommandQueue(queue);
+      cl_command_queue q = queue;
       queue = null;
+      ClContext.releaseQueue(q);
     }
     if (!errors.isEmpty()) {
       throw errors.get(0);

@@ -15,6 +15,7 @@ public final class ClKernels implements BrickKernel.Factory {
   private final boolean skip;
   private final int tile;
   private final boolean stored;
+  private final long maxDeviceMemory;
 
   public ClKernels(ClContext cl, boolean fp64) {
     this(cl, fp64, true);
@@ -26,17 +27,21 @@ public final class ClKernels implements BrickKernel.Factory {
 
   /**
    * @param skip empty-space skipping where the projection allows it ({@link ClKeys#EMPTY_SPACE_SKIPPING})
-   * @param tile edge of the 2D work-groups over a brick's footprint, 0 for 1D groups ({@link ClKeys#WORK_GROUP_TILE})
+   * @param maxDeviceMemory bytes each kernel may hold on the device, 0 for the device's own ({@link ClKeys#MAX_DEVICE_MEMORY})
    */
-  public ClKernels(ClContext cl, boolean fp64, boolean skip, int tile) {
-    this(cl, fp64, skip, tile, true);
+  public ClKernels(ClContext cl, boolean fp64, boolean skip, long maxDeviceMemory) {
+    this(cl, fp64, skip, maxDeviceMemory, 0, true);
   }
 
-  /** @param stored 8- and 16-bit bricks stay in their stored type on the device ({@link ClKeys#STORED_VOXELS}) */
-  public ClKernels(ClContext cl, boolean fp64, boolean skip, int tile, boolean stored) {
+  /**
+   * @param tile edge of the 2D work-groups over a brick's footprint, 0 for 1D groups ({@link ClKeys#WORK_GROUP_TILE})
+   * @param stored 8- and 16-bit bricks stay in their stored type on the device ({@link ClKeys#STORED_VOXELS})
+   */
+  public ClKernels(ClContext cl, boolean fp64, boolean skip, long maxDeviceMemory, int tile, boolean stored) {
     this.cl = cl;
     this.fp64 = fp64;
     this.skip = skip;
+    this.maxDeviceMemory = maxDeviceMemory;
     this.tile = tile;
     this.stored = stored;
   }
@@ -44,7 +49,7 @@ public final class ClKernels implements BrickKernel.Factory {
   /** Kernels on the shared context for the configured platform and device type. */
   public static ClKernels fromConfig(ConfigKey.Lookup conf) {
     return new ClKernels(ClContext.shared(ClKeys.PLATFORM.get(conf), ClKeys.deviceType(conf)),
-        ClKeys.FP64_POSITIONS.getBoolean(conf), ClKeys.EMPTY_SPACE_SKIPPING.getBoolean(conf),
+        ClKeys.FP64_POSITIONS.getBoolean(conf), ClKeys.EMPTY_SPACE_SKIPPING.getBoolean(conf), ClKeys.maxDeviceMemory(conf),
         ClKeys.WORK_GROUP_TILE.getInt(conf, 0, 32), ClKeys.STORED_VOXELS.getBoolean(conf));
   }
 
@@ -55,6 +60,6 @@ public final class ClKernels implements BrickKernel.Factory {
 
   @Override
   public BrickKernel create(KernelSpec spec) {
-    return new ClBrickKernel(cl, spec, fp64, skip, tile, stored);
+    return new ClBrickKernel(cl, spec, fp64, skip, maxDeviceMemory, tile, stored);
   }
 }

@@ -18,6 +18,11 @@ public interface BrickKernel extends AutoCloseable {
   /** Uploads a brick's stored voxels in value units (x fastest, ghosts included) of {@code dims}. */
   void load(float[] voxels, int[] dims);
 
+  /** As {@link #load(float[], int[])} for brick {@code brick} of the volume, which failures name. */
+  default void load(float[] voxels, int[] dims, int brick) {
+    load(voxels, dims);
+  }
+
   /**
    * Whether {@link #loadStored} takes voxels of {@code type} as stored (their values are the
    * stored numbers: the volume has no value mapping), so that the device holds them in 1 or 2
@@ -27,8 +32,11 @@ public interface BrickKernel extends AutoCloseable {
     return false;
   }
 
-  /** Uploads a brick's voxels in their stored type (little-endian, x fastest, ghosts included); see {@link #acceptsStored}. */
-  default void loadStored(byte[] data, org.volmr.volume.DType type, int[] dims) {
+  /**
+   * Uploads brick {@code brick}'s voxels in their stored type (little-endian, x fastest, ghosts
+   * included); see {@link #acceptsStored}.
+   */
+  default void loadStored(byte[] data, org.volmr.volume.DType type, int[] dims, int brick) {
     throw new UnsupportedOperationException(describe() + " takes voxels as floats only");
   }
 

@@ -94,7 +94,7 @@ public final class BrickRenderer implements AutoCloseable {
     if (!meta.mapped() && renderer.acceptsStored(value.dtype())) {
       // the stored numbers are the values: the device takes them as they are
       t1 = t0;
-      renderer.loadStored(value.data(), value.dtype(), value.dims());
+      renderer.loadStored(value.data(), value.dtype(), value.dims(), value.index());
     } else {
       if (voxels.length < n) {
         voxels = new float[n];
@@ -102,7 +102,7 @@ public final class BrickRenderer implements AutoCloseable {
       value.toFloats(voxels);
       meta.toValues(voxels, n);
       t1 = System.nanoTime();
-      renderer.load(voxels, value.dims());
+      renderer.load(voxels, value.dims(), value.index());
     }
     times.add(StageTimes.Stage.CONVERT, t1 - t0);
     times.add(StageTimes.Stage.UPLOAD, System.nanoTime() - t1);
