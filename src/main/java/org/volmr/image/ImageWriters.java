@@ -2,12 +2,19 @@ package org.volmr.image;
 
 import java.awt.Transparency;
 import java.awt.color.ColorSpace;
+import java.awt.Point;
+import java.awt.Rectangle;
 import java.awt.image.BufferedImage;
+import java.awt.image.ColorModel;
 import java.awt.image.ComponentColorModel;
 import java.awt.image.DataBuffer;
+import java.awt.image.Raster;
+import java.awt.image.RenderedImage;
+import java.awt.image.SampleModel;
 import java.awt.image.WritableRaster;
 import java.io.IOException;
 import java.io.OutputStream;
+import java.io.UncheckedIOException;
 import java.nio.ByteBuffer;
 import java.nio.ByteOrder;
 import java.nio.charset.StandardCharsets;
@@ -25,7 +32,8 @@ import javax.imageio.stream.ImageOutputStream;
 /**
  * Image encoders: PNG (8 or 16 bits, grey or RGB, optional alpha) through {@link ImageIO}, and PFM (portable float map: {@code Pf} greyscale
  * or {@code PF} RGB, little-endian, rows stored bottom to top as the format defines). Input
- * pixels are row-major with row 0 at the top.
+ * pixels are row-major with row 0 at the top. Both also take their pixels a row at a time
+ * ({@link PngRows}, {@link PfmOut}), so a frame of any size is written holding one row.
  */
 public final class ImageWriters {
   private ImageWriters() {}
@@ -38,34 +46,46 @@ public final class ImageWriters {
    */
   public static void writePng(OutputStream out, float[] unit, int bands, float[] alpha, int w, int h, int bits,
       Map<String, String> text) throws IOException {
+    writePng(out, bands, alpha != null, w, h, bits, text, (y, rowUnit, rowAlpha) -> {
+      System.arraycopy(unit, y * w * bands, rowUnit, 0, w * bands);
+      if (rowAlpha != null) {
+        System.arraycopy(alpha, y * w, rowAlpha, 0, w);
+      }
+    });
+  }
+
+  /** The rows of a PNG being written, asked for once each, top to bottom. */
+  public interface PngRows {
+    /**
+     * Fills {@code unit} ({@code bands} values per pixel in [0, 1]) and, for a PNG with alpha,
+     * {@code alpha} (one per pixel; null otherwise) with row {@code y}.
+     */
+    void row(int y, float[] unit, float[] alpha) throws IOException;
+  }
+
+  /**
+   * As {@link #writePng(OutputStream, float[], int, float[], int, int, int, Map)}, the pixels asked
+   * of {@code rows} one row at a time as the encoder needs them, so no more than a row is held: the
+   * same JDK encoder, settings and metadata, so the same bytes as from a whole image. (The JDK's PNG
+   * writer reads an image that is not a {@link BufferedImage} and has more than one tile row by row,
+   * top to bottom, through {@link RenderedImage#getData(Rectangle)}; a non-interlaced PNG is one pass.)
+   */
+  public static void writePng(OutputStream out, int bands, boolean hasAlpha, int w, int h, int bits, Map<String, String> text,
+      PngRows rows) throws IOException {
     if (bands != 1 && bands != 3) {
       throw new IllegalArgumentException("PNG of 1 or 3 colour channels, not " + bands);
     }
     if (bits != 8 && bits != 16) {
       throw new IllegalArgumentException("PNG bit depth must be 8 or 16, got " + bits);
     }
-    boolean hasAlpha = alpha != null;
+    if (w < 1 || h < 1) {
+      throw new IllegalArgumentException("PNG of at least 1x1 pixels, got " + w + "x" + h);
+    }
     int type = bits == 8 ? DataBuffer.TYPE_BYTE : DataBuffer.TYPE_USHORT;
     ColorSpace cs = ColorSpace.getInstance(bands == 1 ? ColorSpace.CS_GRAY : ColorSpace.CS_sRGB);
     ComponentColorModel cm = new ComponentColorModel(cs, hasAlpha, false,
         hasAlpha ? Transparency.TRANSLUCENT : Transparency.OPAQUE, type);
-    WritableRaster r = cm.createCompatibleWritableRaster(w, h);
-    int nb = bands + (hasAlpha ? 1 : 0);
-    double max = bits == 8 ? 255 : 65535;
-    int[] row = new int[nb * w];
-    for (int y = 0; y < h; y++) {
-      for (int x = 0; x < w; x++) {
-        int p = y * w + x;
-        for (int b = 0; b < bands; b++) {
-          row[nb * x + b] = quantize(unit[bands * p + b], max);
-        }
-        if (hasAlpha) {
-          row[nb * x + bands] = quantize(alpha[p], max);
-        }
-      }
-      r.setPixels(0, y, w, 1, row);
-    }
-    BufferedImage img = new BufferedImage(cm, r, false, null);
+    RowImage img = new RowImage(cm, w, h, bands, hasAlpha, bits == 8 ? 255 : 65535, rows);
     Iterator<ImageWriter> writers = ImageIO.getImageWritersByFormatName("png");
     if (!writers.hasNext()) {
       throw new IOException("no PNG writer available in this JVM");
@@ -89,9 +109,183 @@ public final class ImageWriters {
       try (ImageOutputStream ios = ImageIO.createImageOutputStream(out)) {
         writer.setOutput(ios);
         writer.write(null, new IIOImage(img, null, meta), param);
+      } catch (UncheckedIOException e) {
+        throw e.getCause();
+      }
+      if (img.nextRow != h) {
+        throw new IOException("the PNG encoder asked for " + img.nextRow + " of " + h + " rows");
       }
     } finally {
       writer.dispose();
+    }
+  }
+
+  /**
+   * A {@link RenderedImage} of one-row tiles whose rows are made by {@link PngRows} when asked for,
+   * each once, in order; a request for any other row fails (the encoder never makes one).
+   */
+  private static final class RowImage implements RenderedImage {
+    private final ColorModel cm;
+    private final SampleModel rowModel;
+    private final int w;
+    private final int h;
+    private final int bands;
+    private final boolean hasAlpha;
+    private final double max;
+    private final PngRows rows;
+    private final float[] unit;
+    private final float[] alpha;
+    private final int[] samples;
+    int nextRow;
+
+    RowImage(ColorModel cm, int w, int h, int bands, boolean hasAlpha, double max, PngRows rows) {
+      this.cm = cm;
+      this.rowModel = cm.createCompatibleSampleModel(w, 1);
+      this.w = w;
+      this.h = h;
+      this.bands = bands;
+      this.hasAlpha = hasAlpha;
+      this.max = max;
+      this.rows = rows;
+      this.unit = new float[bands * w];
+      this.alpha = hasAlpha ? new float[w] : null;
+      this.samples = new int[(bands + (hasAlpha ? 1 : 0)) * w];
+    }
+
+    private Raster row(int y) {
+      if (y != nextRow) {
+        throw new IllegalStateException("PNG rows are made once each, top to bottom: asked for row " + y + ", next is "
+            + nextRow);
+      }
+      try {
+        rows.row(y, unit, alpha);
+      } catch (IOException e) {
+        throw new UncheckedIOException(e);
+      }
+      int nb = bands + (hasAlpha ? 1 : 0);
+      for (int x = 0; x < w; x++) {
+        for (int b = 0; b < bands; b++) {
+          samples[nb * x + b] = quantize(unit[bands * x + b], max);
+        }
+        if (hasAlpha) {
+          samples[nb * x + bands] = quantize(alpha[x], max);
+        }
+      }
+      WritableRaster r = Raster.createWritableRaster(rowModel, new Point(0, y));
+      r.setPixels(0, y, w, 1, samples);
+      nextRow++;
+      return r;
+    }
+
+    @Override
+    public Raster getData(Rectangle rect) {
+      if (rect.x != 0 || rect.width != w || rect.height != 1) {
+        throw new IllegalStateException("PNG rows are made whole, one at a time: asked for " + rect);
+      }
+      return row(rect.y);
+    }
+
+    @Override
+    public Raster getTile(int tileX, int tileY) {
+      if (tileX != 0) {
+        throw new IllegalArgumentException("tile column " + tileX + " of an image one tile wide");
+      }
+      return row(tileY);
+    }
+
+    @Override
+    public Raster getData() {
+      throw new UnsupportedOperationException("a PNG row image is never held whole");
+    }
+
+    @Override
+    public WritableRaster copyData(WritableRaster raster) {
+      throw new UnsupportedOperationException("a PNG row image is never held whole");
+    }
+
+    @Override
+    public java.util.Vector<RenderedImage> getSources() {
+      return null;
+    }
+
+    @Override
+    public Object getProperty(String name) {
+      return java.awt.Image.UndefinedProperty;
+    }
+
+    @Override
+    public String[] getPropertyNames() {
+      return null;
+    }
+
+    @Override
+    public ColorModel getColorModel() {
+      return cm;
+    }
+
+    @Override
+    public SampleModel getSampleModel() {
+      return rowModel;
+    }
+
+    @Override
+    public int getWidth() {
+      return w;
+    }
+
+    @Override
+    public int getHeight() {
+      return h;
+    }
+
+    @Override
+    public int getMinX() {
+      return 0;
+    }
+
+    @Override
+    public int getMinY() {
+      return 0;
+    }
+
+    @Override
+    public int getNumXTiles() {
+      return 1;
+    }
+
+    @Override
+    public int getNumYTiles() {
+      return h;
+    }
+
+    @Override
+    public int getMinTileX() {
+      return 0;
+    }
+
+    @Override
+    public int getMinTileY() {
+      return 0;
+    }
+
+    @Override
+    public int getTileWidth() {
+      return w;
+    }
+
+    @Override
+    public int getTileHeight() {
+      return 1;
+    }
+
+    @Override
+    public int getTileGridXOffset() {
+      return 0;
+    }
+
+    @Override
+    public int getTileGridYOffset() {
+      return 0;
     }
   }
 
@@ -152,15 +346,46 @@ public final class ImageWriters {
 
   /** PFM with 1 (greyscale) or 3 (RGB) channels. */
   public static void writePfm(OutputStream out, float[] data, int w, int h, int channels) throws IOException {
-    if (channels != 1 && channels != 3) {
-      throw new IllegalArgumentException("PFM holds 1 or 3 channels, not " + channels);
-    }
-    out.write(((channels == 1 ? "Pf" : "PF") + "\n" + w + " " + h + "\n-1.0\n").getBytes(StandardCharsets.US_ASCII));
-    ByteBuffer row = ByteBuffer.allocate(4 * w * channels).order(ByteOrder.LITTLE_ENDIAN);
+    PfmOut pfm = new PfmOut(out, w, h, channels);
+    float[] row = new float[w * channels];
     for (int y = h - 1; y >= 0; y--) {
-      row.clear();
-      row.asFloatBuffer().put(data, y * w * channels, w * channels);
-      out.write(row.array());
+      System.arraycopy(data, y * w * channels, row, 0, row.length);
+      pfm.row(y, row);
+    }
+  }
+
+  /**
+   * A PFM written row by row: the header at once, then {@link #row} for every row from the bottom
+   * ({@code h - 1}) to the top (0), the order the format stores them in; nothing else is held.
+   */
+  public static final class PfmOut {
+    private final OutputStream out;
+    private final int w;
+    private final int channels;
+    private final ByteBuffer bytes;
+    private int next;
+
+    public PfmOut(OutputStream out, int w, int h, int channels) throws IOException {
+      if (channels != 1 && channels != 3) {
+        throw new IllegalArgumentException("PFM holds 1 or 3 channels, not " + channels);
+      }
+      this.out = out;
+      this.w = w;
+      this.channels = channels;
+      this.next = h - 1;
+      this.bytes = ByteBuffer.allocate(4 * w * channels).order(ByteOrder.LITTLE_ENDIAN);
+      out.write(((channels == 1 ? "Pf" : "PF") + "\n" + w + " " + h + "\n-1.0\n").getBytes(StandardCharsets.US_ASCII));
+    }
+
+    /** Writes row {@code y} (top-down numbering; {@code w * channels} values): the next one up from the last. */
+    public void row(int y, float[] values) throws IOException {
+      if (y != next) {
+        throw new IllegalStateException("PFM rows go bottom to top: got row " + y + ", next is " + next);
+      }
+      bytes.clear();
+      bytes.asFloatBuffer().put(values, 0, w * channels);
+      out.write(bytes.array());
+      next--;
     }
   }
 }
