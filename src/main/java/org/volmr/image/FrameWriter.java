@@ -16,7 +16,9 @@ import org.volmr.volume.VolumeMeta;
 /**
  * Writes finished frames as {@code frame-NNNNN.png} and {@code frame-NNNNN.pfm} into an output
  * directory on any Hadoop FileSystem, each through a temporary name and a rename, and marks the
- * directory complete with {@code _SUCCESS} only after the last frame.
+ * directory complete with {@code _SUCCESS} only after the last frame. Frames are taken in bands of
+ * raw rows ({@link RawBands}) and written row by row: memory is a few bands and rows, whatever
+ * the frame's size.
  */
 public final class FrameWriter {
   public static final String SUCCESS = "_SUCCESS";
@@ -61,39 +63,224 @@ public final class FrameWriter {
    * (the scene's JSON) and {@code volmr.frame} (frame index, camera and swept value, JSON).
    */
   public void write(int frame, float[] raw, int rw, int rh) throws IOException {
+    write(frame, RawBands.of(raw, rw, rh, projection.channels(), Math.min(rh, IN_MEMORY_BAND)));
+  }
+
+  /** Rows per band when a whole raw frame is handed over in memory. */
+  private static final int IN_MEMORY_BAND = 64;
+
+  /**
+   * As {@link #write(int, float[], int, int)} from raw pixels in bands: the images are made row by
+   * row, so what is held is two raw bands and a few rows at the output size, never the frame. The
+   * PNG is written top to bottom (a ray sum's PNG range takes one pass of its own before it); the
+   * PFM and the depth PFM, which store rows bottom to top, in one pass from the bottom band up.
+   */
+  public void write(int frame, RawBands raw) throws IOException {
+    if (raw.channels() != projection.channels()) {
+      throw new IllegalArgumentException("raw bands of " + raw.channels() + " channels, " + projection + " has "
+          + projection.channels());
+    }
     String stem = stem(frame);
-    // the 2D scale: rendered at rw x rh, written at the output size
-    int[] size = scene.outputSize(meta);
-    int w = size[0];
-    int h = size[1];
-    int px = w * h;
-    float[] finished = Compositing.finishAtOutputSize(scene, meta, raw, rw, rh);
-    if (projection == Projection.ISO && scene.wants("depth")) {
-      try (Stream s = new Stream(fs, new Path(dir, stem + "-depth.pfm"))) {
-        ImageWriters.writePfm(s.out, Resample.bilinear(Compositing.depth(raw, rw * rh), rw, rh, 1, w, h), w, h, 1);
-        s.commit();
-      }
-    }
+    Rows rows = new Rows(raw);
     if (scene.wants("png")) {
-      float[] alpha = scene.transparent ? Resample.bilinear(Compositing.alpha(projection, raw, rw * rh), rw, rh, 1, w, h) : null;
-      if (projection == Projection.DVR && alpha != null) {
-        raw = Resample.bilinear(raw, rw, rh, 4, w, h);
-      }
-      float[] values = pngValues(frame, raw, finished, alpha, px);
-      int bands = projection.finishedChannels();
-      if (bands == 1 && "viridis".equals(scene.colormap)) {
-        values = Colormap.viridis(values);
-        bands = 3;
-      }
-      try (Stream s = new Stream(fs, new Path(dir, stem + ".png"))) {
-        ImageWriters.writePng(s.out, values, bands, alpha, w, h, scene.pngBits, pngText(frame));
-        s.commit();
+      writePng(frame, stem, rows);
+    }
+    boolean depth = projection == Projection.ISO && scene.wants("depth");
+    boolean pfm = scene.wants("pfm");
+    if (depth || pfm) {
+      try (Stream d = depth ? new Stream(fs, new Path(dir, stem + "-depth.pfm")) : null;
+          Stream f = pfm ? new Stream(fs, new Path(dir, stem + ".pfm")) : null) {
+        ImageWriters.PfmOut dOut = depth ? new ImageWriters.PfmOut(d.out, rows.w, rows.h, 1) : null;
+        ImageWriters.PfmOut fOut = pfm ? new ImageWriters.PfmOut(f.out, rows.w, rows.h, projection.finishedChannels()) : null;
+        for (int y = rows.h - 1; y >= 0; y--) {
+          if (depth) {
+            dOut.row(y, rows.depth.row(y));
+          }
+          if (pfm) {
+            fOut.row(y, rows.finished.row(y));
+          }
+        }
+        if (depth) {
+          d.commit();
+        }
+        if (pfm) {
+          f.commit();
+        }
       }
     }
-    if (scene.wants("pfm")) {
-      try (Stream s = new Stream(fs, new Path(dir, stem + ".pfm"))) {
-        ImageWriters.writePfm(s.out, finished, w, h, projection.finishedChannels());
-        s.commit();
+  }
+
+  private void writePng(int frame, String stem, Rows rows) throws IOException {
+    int w = rows.w;
+    boolean transparent = scene.transparent;
+    double[] range = pngRange(frame, rows);
+    double lo = range[0];
+    double scale = range[1] > lo ? 1 / (range[1] - lo) : 0;
+    int finishedBands = projection.finishedChannels();
+    boolean viridis = finishedBands == 1 && "viridis".equals(scene.colormap);
+    int bands = viridis ? 3 : finishedBands;
+    float[] grey = new float[finishedBands * w];
+    try (Stream s = new Stream(fs, new Path(dir, stem + ".png"))) {
+      ImageWriters.writePng(s.out, bands, transparent, w, rows.h, scene.pngBits, pngText(frame), (y, unit, alpha) -> {
+        if (projection == Projection.DVR) {
+          if (!transparent) {
+            System.arraycopy(rows.finished.row(y), 0, unit, 0, 3 * w);
+          } else {
+            // straight (not premultiplied) colour of the raw RGBA at the output size
+            float[] rgba = rows.raw.row(y);
+            for (int i = 0; i < w; i++) {
+              float a = rgba[4 * i + 3];
+              for (int c = 0; c < 3; c++) {
+                unit[3 * i + c] = a > 0 ? rgba[4 * i + c] / a : 0f;
+              }
+            }
+          }
+        } else {
+          float[] finished = rows.finished.row(y);
+          float[] dst = viridis ? grey : unit;
+          for (int i = 0; i < w; i++) {
+            dst[i] = (float) ((finished[i] - lo) * scale);
+          }
+          if (viridis) {
+            System.arraycopy(Colormap.viridis(grey), 0, unit, 0, 3 * w);
+          }
+        }
+        if (transparent) {
+          System.arraycopy(rows.alpha.row(y), 0, alpha, 0, w);
+        }
+      });
+      s.commit();
+    }
+  }
+
+  /**
+   * The values a grey PNG maps onto [0, 1]: the window when one is given, else [0, 1] for
+   * isosurface shading, the frame's own range for ray sums (one pass over the finished rows), the
+   * volume's value range otherwise. Unused for DVR.
+   */
+  private double[] pngRange(int frame, Rows rows) throws IOException {
+    if (projection == Projection.DVR) {
+      return new double[] {0, 1};
+    }
+    double[] window = projection == Projection.ISO ? null : scene.windowOrNull(frame);
+    if (window != null) {
+      return new double[] {window[0], window[1]};
+    }
+    if (projection == Projection.ISO) {
+      return new double[] {0, 1};
+    }
+    if (projection == Projection.SUM) {
+      double lo = Double.POSITIVE_INFINITY;
+      double hi = Double.NEGATIVE_INFINITY;
+      for (int y = 0; y < rows.h; y++) {
+        float[] finished = rows.finished.row(y);
+        for (int i = 0; i < rows.w; i++) {
+          lo = Math.min(lo, finished[i]);
+          hi = Math.max(hi, finished[i]);
+        }
+      }
+      return new double[] {lo, hi};
+    }
+    return new double[] {meta.valueRange[0], meta.valueRange[1]};
+  }
+
+  /**
+   * One frame's rows at the output size, each computed when asked for from the one or two raw rows
+   * it is scaled from (the same arithmetic as scaling the whole image, {@link Resample}); the raw
+   * rows come from the two bands read last.
+   */
+  private final class Rows {
+    final RawBands src;
+    final int rw;
+    final int rh;
+    final int w;
+    final int h;
+    final int ch;
+    private final int[] bandIndex = {-1, -1};
+    private final float[][] bands = new float[2][];
+    private int lastBand;
+    private final float[] rawRow;
+    /** Finished values (projection units, finished channels). */
+    final Product finished;
+    /** PNG alpha: DVR opacity, else coverage. */
+    final Product alpha;
+    /** Isosurface depth. */
+    final Product depth;
+    /** The raw pixels themselves (DVR's straight colour for a transparent PNG). */
+    final Product raw;
+
+    Rows(RawBands src) {
+      this.src = src;
+      this.rw = src.width();
+      this.rh = src.height();
+      int[] size = scene.outputSize(meta);
+      this.w = size[0];
+      this.h = size[1];
+      this.ch = src.channels();
+      this.rawRow = new float[rw * ch];
+      this.finished = new Product(projection.finishedChannels(), r -> Compositing.finish(projection, r, rw, scene, meta));
+      this.alpha = new Product(1, r -> Compositing.alpha(projection, r, rw));
+      this.depth = new Product(1, r -> Compositing.depth(r, rw));
+      this.raw = new Product(ch, float[]::clone);
+    }
+
+    /** Raw row {@code y} (render size), in a buffer reused by the next call. */
+    float[] rawRow(int y) throws IOException {
+      int bh = src.bandHeight();
+      int b = y / bh;
+      int slot = bandIndex[0] == b ? 0 : bandIndex[1] == b ? 1 : -1;
+      if (slot < 0) {
+        slot = 1 - lastBand;
+        if (bands[slot] == null) {
+          bands[slot] = new float[bh * rw * ch];
+        }
+        bandIndex[slot] = -1;
+        src.readBand(b, bands[slot]);
+        bandIndex[slot] = b;
+      }
+      lastBand = slot;
+      System.arraycopy(bands[slot], (y - b * bh) * rw * ch, rawRow, 0, rw * ch);
+      return rawRow;
+    }
+
+    /** A per-pixel function of the raw rows, scaled up to the output size row by row. */
+    final class Product {
+      private final int pch;
+      private final java.util.function.Function<float[], float[]> fn;
+      private final int[] cachedRow = {-1, -1};
+      private final float[][] cached = new float[2][];
+      private int lastSlot;
+      private final float[] out;
+      private final Resample.RowWeights weights = new Resample.RowWeights();
+
+      Product(int channels, java.util.function.Function<float[], float[]> fn) {
+        this.pch = channels;
+        this.fn = fn;
+        this.out = new float[w * channels];
+      }
+
+      /** The product of raw row {@code y}, render size. */
+      private float[] source(int y) throws IOException {
+        int slot = cachedRow[0] == y ? 0 : cachedRow[1] == y ? 1 : -1;
+        if (slot < 0) {
+          slot = 1 - lastSlot;
+          cached[slot] = fn.apply(rawRow(y));
+          cachedRow[slot] = y;
+        }
+        lastSlot = slot;
+        return cached[slot];
+      }
+
+      /** Output row {@code y} ({@code w * channels} values), valid until the next call. */
+      float[] row(int y) throws IOException {
+        if (rw == w && rh == h) {
+          return source(y);
+        }
+        Resample.sourceRows(y, rh, h, weights);
+        float[] a = source(weights.y0);
+        float[] b = source(weights.y1);
+        Resample.bilinearRow(a, b, weights.fy, rw, pch, w, out);
+        return out;
       }
     }
   }
@@ -128,50 +315,6 @@ public final class FrameWriter {
   }
 
   private static final com.fasterxml.jackson.databind.ObjectMapper JSON = new com.fasterxml.jackson.databind.ObjectMapper();
-
-  /** PNG channel values in [0, 1]. */
-  private float[] pngValues(int frame, float[] raw, float[] finished, float[] alpha, int px) {
-    if (projection == Projection.DVR) {
-      if (alpha == null) {
-        return finished;
-      }
-      float[] straight = new float[3 * px];
-      for (int i = 0; i < px; i++) {
-        float a = raw[4 * i + 3];
-        for (int c = 0; c < 3; c++) {
-          straight[3 * i + c] = a > 0 ? raw[4 * i + c] / a : 0f;
-        }
-      }
-      return straight;
-    }
-    double lo;
-    double hi;
-    if (projection == Projection.ISO) {
-      lo = 0;
-      hi = 1;
-    } else if (projection == Projection.SUM) {
-      lo = Double.POSITIVE_INFINITY;
-      hi = Double.NEGATIVE_INFINITY;
-      for (int i = 0; i < px; i++) {
-        lo = Math.min(lo, finished[i]);
-        hi = Math.max(hi, finished[i]);
-      }
-    } else {
-      lo = meta.valueRange[0];
-      hi = meta.valueRange[1];
-    }
-    double[] window = projection == Projection.ISO ? null : scene.windowOrNull(frame);
-    if (window != null) {
-      lo = window[0];
-      hi = window[1];
-    }
-    double scale = hi > lo ? 1 / (hi - lo) : 0;
-    float[] out = new float[px];
-    for (int i = 0; i < px; i++) {
-      out[i] = (float) ((finished[i] - lo) * scale);
-    }
-    return out;
-  }
 
   /** Marks the directory complete. */
   public void markSuccess() throws IOException {

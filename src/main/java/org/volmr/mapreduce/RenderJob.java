@@ -7,7 +7,6 @@ import org.apache.hadoop.conf.Configuration;
 import org.apache.hadoop.fs.FileStatus;
 import org.apache.hadoop.fs.FileSystem;
 import org.apache.hadoop.fs.Path;
-import org.apache.hadoop.io.SequenceFile;
 import org.apache.hadoop.mapreduce.Job;
 import org.apache.hadoop.mapreduce.TaskCompletionEvent;
 import org.apache.hadoop.mapreduce.lib.output.FileOutputFormat;
@@ -15,8 +14,6 @@ import org.apache.hadoop.mapreduce.lib.output.SequenceFileOutputFormat;
 import org.volmr.cl.ClKeys;
 import org.volmr.image.FrameSequenceWriter;
 import org.volmr.image.FrameWriter;
-import org.volmr.render.Compositing;
-import org.volmr.render.Fragment;
 import org.volmr.render.RenderKeys;
 import org.volmr.render.StageTimes;
 import org.volmr.render.TileGrid;
@@ -119,6 +116,8 @@ public final class RenderJob {
     job.setOutputKeyClass(SubImageKey.class);
     job.setOutputValueClass(FragmentWritable.class);
     job.setOutputFormatClass(SequenceFileOutputFormat.class);
+    // tiles are read back by seeking to tile rows (TileBands): never block-compressed
+    FileOutputFormat.setCompressOutput(job, false);
     FileOutputFormat.setOutputPath(job, new Path(outDir, TILES_DIR));
   }
 
@@ -265,60 +264,24 @@ public final class RenderJob {
     return line;
   }
 
-  /** Reads every reducer's tiles, frame by frame, writes the finished frames and removes the tiles; returns the writer. */
+  /**
+   * Reads every reducer's tiles, frame by frame, writes the finished frames and removes the tiles;
+   * returns the writer. Frames are assembled one row of screen tiles at a time ({@link TileBands}):
+   * what is held is a couple of tile rows and a few image rows, never a frame.
+   */
   static FrameWriter assemble(Configuration conf, VolumeMeta meta, Scene scene, Path outDir) throws IOException {
     Path tilesDir = new Path(outDir, TILES_DIR);
     FileSystem fs = tilesDir.getFileSystem(conf);
     FileStatus[] parts = fs.listStatus(tilesDir, p -> p.getName().startsWith("part-"));
-    Projection p = scene.projectionMode();
     int[] size = scene.imageSize(meta);
-    int w = size[0];
-    int h = size[1];
-    int ch = p.channels();
-    TileGrid grid = new TileGrid(w, h, RenderKeys.tileSize(conf::get));
-    List<SequenceFile.Reader> readers = new ArrayList<>();
-    List<SubImageKey> keys = new ArrayList<>();
-    List<FragmentWritable> values = new ArrayList<>();
-    List<Boolean> more = new ArrayList<>();
+    TileGrid grid = new TileGrid(size[0], size[1], RenderKeys.tileSize(conf::get));
     FrameWriter writer = new FrameWriter(conf, outDir, scene, meta);
-    try {
-      for (FileStatus st : parts) {
-        SequenceFile.Reader r = new SequenceFile.Reader(conf, SequenceFile.Reader.file(st.getPath()));
-        readers.add(r);
-        SubImageKey k = new SubImageKey();
-        FragmentWritable v = new FragmentWritable();
-        keys.add(k);
-        values.add(v);
-        more.add(r.next(k, v));
-      }
-      float[] raw = new float[w * h * ch];
+    try (TileBands bands = new TileBands(conf, parts, grid, scene.projectionMode())) {
       for (int frame = 0; frame < scene.frames; frame++) {
-        Compositing.clear(p, raw, w * h);
-        for (int i = 0; i < readers.size(); i++) {
-          SubImageKey k = keys.get(i);
-          Fragment v = values.get(i).get();
-          while (more.get(i) && k.frame() == frame) {
-            int[] r = grid.rect(k.tile());
-            if (v.x0() != r[0] || v.y0() != r[1] || v.width() != r[2] || v.height() != r[3] || v.channels() != ch) {
-              throw new IOException(readers.get(i) + ": tile " + k.tile() + " of frame " + frame + " has shape " + v
-                  + ", expected " + r[2] + "x" + r[3] + "x" + ch + " at (" + r[0] + "," + r[1] + ")");
-            }
-            grid.place(v, raw, ch);
-            more.set(i, readers.get(i).next(k, values.get(i)));
-          }
-        }
-        writer.write(frame, raw, w, h);
+        bands.startFrame(frame);
+        writer.write(frame, bands);
       }
-      for (int i = 0; i < readers.size(); i++) {
-        if (more.get(i)) {
-          throw new IOException(parts[i].getPath() + ": holds a tile for frame " + keys.get(i).frame() + " after the last frame "
-              + (scene.frames - 1) + " or out of order");
-        }
-      }
-    } finally {
-      for (SequenceFile.Reader r : readers) {
-        r.close();
-      }
+      bands.finish(scene.frames);
     }
     fs.delete(tilesDir, true);
     return writer;
