@@ -224,13 +224,18 @@ public final class FrameWriter {
       this.raw = new Product(ch, float[]::clone);
     }
 
-    /** Raw row {@code y} (render size), in a buffer reused by the next call. */
-    float[] rawRow(int y) throws IOException {
+    /**
+     * Raw row {@code y} (render size), in a buffer reused by the next call; a band read for it
+     * replaces neither the band of row {@code keep} (the other row being interpolated from) nor,
+     * failing that, the band used last.
+     */
+    float[] rawRow(int y, int keep) throws IOException {
       int bh = src.bandHeight();
       int b = y / bh;
+      int keepBand = keep / bh;
       int slot = bandIndex[0] == b ? 0 : bandIndex[1] == b ? 1 : -1;
       if (slot < 0) {
-        slot = 1 - lastBand;
+        slot = bandIndex[0] == keepBand ? 1 : bandIndex[1] == keepBand ? 0 : 1 - lastBand;
         if (bands[slot] == null) {
           bands[slot] = new float[bh * rw * ch];
         }
@@ -259,12 +264,12 @@ public final class FrameWriter {
         this.out = new float[w * channels];
       }
 
-      /** The product of raw row {@code y}, render size. */
-      private float[] source(int y) throws IOException {
+      /** The product of raw row {@code y}, render size; a new one replaces neither row {@code keep}'s nor, failing that, the last used. */
+      private float[] source(int y, int keep) throws IOException {
         int slot = cachedRow[0] == y ? 0 : cachedRow[1] == y ? 1 : -1;
         if (slot < 0) {
-          slot = 1 - lastSlot;
-          cached[slot] = fn.apply(rawRow(y));
+          slot = cachedRow[0] == keep ? 1 : cachedRow[1] == keep ? 0 : 1 - lastSlot;
+          cached[slot] = fn.apply(rawRow(y, keep));
           cachedRow[slot] = y;
         }
         lastSlot = slot;
@@ -274,11 +279,11 @@ public final class FrameWriter {
       /** Output row {@code y} ({@code w * channels} values), valid until the next call. */
       float[] row(int y) throws IOException {
         if (rw == w && rh == h) {
-          return source(y);
+          return source(y, y);
         }
         Resample.sourceRows(y, rh, h, weights);
-        float[] a = source(weights.y0);
-        float[] b = source(weights.y1);
+        float[] a = source(weights.y0, weights.y1);
+        float[] b = source(weights.y1, weights.y0);
         Resample.bilinearRow(a, b, weights.fy, rw, pch, w, out);
         return out;
       }
