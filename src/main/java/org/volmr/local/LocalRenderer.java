@@ -38,6 +38,9 @@ import org.volmr.volume.VolumeMeta;
  *
  * <p>Each frame reads its bricks from the store again (as map tasks do), so a frame's time covers
  * reading, upload, kernels and compositing. The OpenCL device is chosen by the job's keys.
+ *
+ * <p>Unlike the job, it holds each whole raw frame in memory (O(frame), fine for the harness's
+ * image sizes; see docs/design.md, Memory): large frames belong to the job.
  */
 public final class LocalRenderer {
   private final Configuration conf;
