@@ -49,6 +49,13 @@
       <groupId>org.apache.hadoop</groupId>
       <artifactId>hadoop-client</artifactId>
       <version>${hadoop.version}</version>
+      <!-- jline 3.9 (all-in-one) serves only YARN's container shell; progressbar brings jline-terminal 3.29 -->
+      <exclusions>
+        <exclusion>
+          <groupId>org.jline</groupId>
+          <artifactId>jline</artifactId>
+        </exclusion>
+      </exclusions>
     </dependency>
     <dependency>
       <groupId>org.jocl</groupId>
@@ -74,6 +81,13 @@
       <groupId>org.jfree</groupId>
       <artifactId>jfreechart</artifactId>
       <version>1.5.6</version>
+    </dependency>
+
+    <!-- progress bars on a terminal (render, import, tradeoff) -->
+    <dependency>
+      <groupId>me.tongfei</groupId>
+      <artifactId>progressbar</artifactId>
+      <version>0.10.2</version>
     </dependency>
 
     <!-- image stacks: TIFF slices (the JDK's ImageIO reads PNG); registered through META-INF/services -->
@@ -106,6 +120,13 @@
       <artifactId>hadoop-minicluster</artifactId>
       <version>${hadoop.version}</version>
       <scope>test</scope>
+      <!-- jline 3.9 (all-in-one) serves only YARN's container shell; progressbar brings jline-terminal 3.29 -->
+      <exclusions>
+        <exclusion>
+          <groupId>org.jline</groupId>
+          <artifactId>jline</artifactId>
+        </exclusion>
+      </exclusions>
     </dependency>
   </dependencies>
 

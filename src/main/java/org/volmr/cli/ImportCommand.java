@@ -59,6 +59,9 @@ final class ImportCommand extends HadoopCommand {
       + "(default: the source's own minimum and maximum, found in a first pass)")
   String range;
 
+  @picocli.CommandLine.Mixin
+  ProgressOptions progressOptions;
+
 
 
   /** Opens the source (twice when requantising: a first pass finds its range). */
@@ -80,6 +83,7 @@ final class ImportCommand extends HadoopCommand {
 
   @Override
   public Integer call() throws Exception {
+    Progress.intervalMillis(conf);
     if (brick < 1) {
       throw new IllegalArgumentException("--brick must be >= 1, got " + brick);
     }
@@ -99,6 +103,40 @@ final class ImportCommand extends HadoopCommand {
       throw new IllegalArgumentException("--range applies with --requantize only");
     }
     int[] bricks = {brick, brick, brick};
+    long t0 = System.nanoTime();
+    VolumeMeta meta;
+    // the brick count is known once the source's dims are: the bar starts with the first brick written
+    Progress[] progress = {null};
+    BrickImporter importer = new BrickImporter(conf).withProgress((done, total) -> {
+      if (progress[0] == null) {
+        progress[0] = Progress.start(conf, progressOptions.quiet, "import", "brick", total, t0);
+      }
+      progress[0].update(done, null);
+    });
+    try {
+      meta = importAll(importer, bricks, known);
+    } finally {
+      if (progress[0] != null) {
+        progress[0].close();
+      }
+    }
+    long stored = 0;
+    for (org.volmr.volume.BrickInfo b : meta.bricks) {
+      stored += b.length;
+    }
+    System.out.println("imported " + file + " -> " + out + ": " + meta.dims[0] + "x" + meta.dims[1] + "x" + meta.dims[2] + " "
+        + meta.dtype + ", " + meta.bricks.size() + " bricks of " + brick + " (ghost " + ghost + "), values "
+        + meta.valueRange[0] + ".." + meta.valueRange[1]);
+    if (!progressOptions.quiet) {
+      System.err.println("import: " + meta.bricks.size() + " bricks in " + Progress.seconds((System.nanoTime() - t0) / 1e9) + ", "
+          + Progress.bytes((long) meta.dims[0] * meta.dims[1] * meta.dims[2] * DType.parse(meta.dtype).bytes()) + " of voxels, "
+          + Progress.bytes(stored) + " stored with ghost voxels");
+    }
+    return 0;
+  }
+
+  /** Runs the import (two passes over the source when requantising without --range). */
+  private VolumeMeta importAll(BrickImporter importer, int[] bricks, boolean known) throws java.io.IOException {
     VolumeMeta meta;
     if (requantize != null) {
       DType target = DType.parse(requantize);
@@ -112,16 +150,13 @@ final class ImportCommand extends HadoopCommand {
       }
       try (VolumeSource src = open(known)) {
         RequantizedSource q = new RequantizedSource(src, target, lohi[0], lohi[1]);
-        meta = new BrickImporter(conf).importVolume(q, bricks, ghost, new Path(out), q.scale(), q.offset());
+        meta = importer.importVolume(q, bricks, ghost, new Path(out), q.scale(), q.offset());
       }
     } else {
       try (VolumeSource src = open(known)) {
-        meta = new BrickImporter(conf).importVolume(src, bricks, ghost, new Path(out));
+        meta = importer.importVolume(src, bricks, ghost, new Path(out));
       }
     }
-    System.out.println("imported " + file + " -> " + out + ": " + meta.dims[0] + "x" + meta.dims[1] + "x" + meta.dims[2] + " "
-        + meta.dtype + ", " + meta.bricks.size() + " bricks of " + brick + " (ghost " + ghost + "), values "
-        + meta.valueRange[0] + ".." + meta.valueRange[1]);
-    return 0;
+    return meta;
   }
 }

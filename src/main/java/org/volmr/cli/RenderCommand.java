@@ -3,9 +3,13 @@ package org.volmr.cli;
 import org.apache.hadoop.fs.Path;
 import org.apache.hadoop.mapreduce.Counters;
 import org.apache.hadoop.mapreduce.Job;
+import org.apache.hadoop.mapreduce.TaskCounter;
 import org.volmr.mapreduce.RenderCounters;
 import org.volmr.mapreduce.RenderJob;
 import org.volmr.render.RenderKeys;
+import org.volmr.render.RenderPlan;
+import org.volmr.render.StageTimes;
+import org.volmr.volume.VolumeMeta;
 import org.volmr.local.LocalRenderer;
 import org.volmr.store.OutputDirs;
 import org.volmr.store.VolumeStore;
@@ -40,22 +44,91 @@ final class RenderCommand extends HadoopCommand {
           + "render of frame 0 at 1/4 of the output size (at least 32x32); exit 2 when none is")
   Double errorBudget;
 
+  @Mixin
+  ProgressOptions progressOptions;
+
 
 
   @Override
   public Integer call() throws Exception {
+    Progress.intervalMillis(conf);
     Scene scene = sceneOptions.scene(conf);
     if (errorBudget != null) {
       scene = chooseForBudget(scene);
     }
     long t = System.nanoTime();
-    Job job = RenderJob.run(conf, new Path(dir), scene, new Path(out), reducers);
-    double s = (System.nanoTime() - t) / 1e9;
-    Counters c = job.getCounters();
-    System.out.printf(java.util.Locale.ROOT, "rendered %d frame(s) of %s to %s in %.2f s: %d bricks read, %d fragments, %d samples%n",
-        scene.frames, scene.projection, out, s, c.findCounter(RenderCounters.BRICKS_READ).getValue(),
-        c.findCounter(RenderCounters.FRAGMENTS).getValue(), c.findCounter(RenderCounters.SAMPLES_TAKEN).getValue());
+    Path volumeDir = new Path(dir);
+    VolumeMeta meta = VolumeStore.readMeta(conf, volumeDir);
+    scene.requireServable(meta); // as RenderJob.run does first, before the plan below is made
+    int needed = new RenderPlan(scene, meta, RenderKeys.CULL.getBoolean(conf::get)).neededBricks().size();
+    StageTimes times = new StageTimes();
+    Job job;
+    try (Progress progress = Progress.start(conf, progressOptions.quiet, "render", "frame", scene.frames)) {
+      int frames = scene.frames;
+      job = RenderJob.run(conf, volumeDir, scene, new Path(out), reducers, times, running -> {
+        if (progress.due()) {
+          progress.update(frames * jobProgress(running), bricksRead(running, needed));
+        }
+      });
+      double s = (System.nanoTime() - t) / 1e9;
+      Counters c = job.getCounters();
+      System.out.printf(java.util.Locale.ROOT, "rendered %d frame(s) of %s to %s in %.2f s: %d bricks read, %d fragments, %d samples%n",
+          scene.frames, scene.projection, out, s, c.findCounter(RenderCounters.BRICKS_READ).getValue(),
+          c.findCounter(RenderCounters.FRAGMENTS).getValue(), c.findCounter(RenderCounters.SAMPLES_TAKEN).getValue());
+      progress.summary(summary(scene.frames, s, meta.bricks.size(), c, times));
+    }
     return 0;
+  }
+
+  /**
+   * Share of a render's time its map phase takes, for the progress estimate: ray casting (the
+   * mappers) is most of a render; the reducers composite and write tiles (measured on the demo's
+   * renders, see docs/measurements.md).
+   */
+  static final double MAP_SHARE = 0.9;
+
+  /** The job's progress in 0..1: map progress (records of (brick, frame) pairs) and reduce progress, weighted. */
+  private static double jobProgress(Job job) {
+    try {
+      return MAP_SHARE * job.mapProgress() + (1 - MAP_SHARE) * job.reduceProgress();
+    } catch (java.io.IOException e) {
+      // the status could not be fetched this time (a cluster's application master busy); the job's outcome is judged
+      // by RenderJob, and the next poll asks again
+      return 0;
+    }
+  }
+
+  /** {@code bricks read 3/8} from the running job's counters; null when they cannot be had now. */
+  private static String bricksRead(Job job, int needed) {
+    try {
+      Counters c = job.getCounters();
+      return c == null ? null : "bricks read " + c.findCounter(RenderCounters.BRICKS_READ).getValue() + "/" + needed;
+    } catch (java.io.IOException e) {
+      return null; // as above: shown at the next poll
+    }
+  }
+
+  /** The lines printed on stderr at the end: frames, bricks, samples, bytes shuffled, then time per stage. */
+  static String summary(int frames, double seconds, int bricks, Counters c, StageTimes times) {
+    long read = c.findCounter(RenderCounters.BRICKS_READ).getValue();
+    long lattice = c.findCounter(RenderCounters.SAMPLES_LATTICE).getValue();
+    long taken = c.findCounter(RenderCounters.SAMPLES_TAKEN).getValue();
+    long shuffled = c.findCounter(TaskCounter.REDUCE_SHUFFLE_BYTES).getValue();
+    StringBuilder s = new StringBuilder(String.format(java.util.Locale.ROOT,
+        "render: %d frame(s) in %s; bricks: %d read, %d culled of %d (brick-frames: %d rendered, %d culled); "
+            + "samples: %d lattice, %d evaluated (%.0f%%); shuffled %s (fragments %s before the combiner)%n",
+        frames, Progress.seconds(seconds), read, bricks - read, bricks, c.findCounter(RenderCounters.BRICK_FRAMES).getValue(),
+        c.findCounter(RenderCounters.BRICK_FRAMES_CULLED).getValue(), lattice, taken, lattice == 0 ? 0.0 : 100.0 * taken / lattice,
+        Progress.bytes(shuffled), Progress.bytes(c.findCounter(RenderCounters.FRAGMENT_BYTES).getValue())));
+    s.append("render: time per stage (summed over tasks): ");
+    RenderCounters[] stages = {RenderCounters.MS_READ, RenderCounters.MS_CONVERT, RenderCounters.MS_UPLOAD,
+        RenderCounters.MS_RAY_SETUP, RenderCounters.MS_KERNEL, RenderCounters.MS_FRAGMENT_CUT, RenderCounters.MS_COMPOSITE};
+    for (RenderCounters k : stages) {
+      String name = k.name().substring(3).toLowerCase(java.util.Locale.ROOT).replace('_', ' ');
+      s.append(name).append(' ').append(Progress.seconds(c.findCounter(k).getValue() / 1e3)).append(", ");
+    }
+    s.append("write frames ").append(Progress.seconds(times.seconds(StageTimes.Stage.WRITE)));
+    return s.toString();
   }
 
   /** The scene with the settings {@code --error-budget} picks (see {@link ErrorBudget}); prints the choice. */

@@ -44,10 +44,14 @@ final class TradeoffCommand extends HadoopCommand {
   @Option(names = "--out", required = true, description = "output directory (must not exist)")
   String out;
 
+  @Mixin
+  ProgressOptions progressOptions;
+
 
 
   @Override
   public Integer call() throws Exception {
+    Progress.intervalMillis(conf);
     System.setProperty("java.awt.headless", "true");
     if (repeats < 1) {
       throw new IllegalArgumentException("--repeats must be at least 1, got " + repeats);
@@ -93,10 +97,16 @@ final class TradeoffCommand extends HadoopCommand {
       System.out.printf(Locale.ROOT, "reference: %s, step %s, %dx%d, in %.1f s; peak %s; %d settings on %s%n",
           refScene.interpolation, refScene.step, size[0], size[1], refS, peak, settings.size(), r.cl());
       List<Tradeoff.Measurement> rows = new ArrayList<>();
-      for (Tradeoff.Setting s : settings) {
-        Tradeoff.Measurement m = Tradeoff.measure(r, base, s, ref, peak, repeats, tileSize);
-        rows.add(m);
-        System.out.printf(Locale.ROOT, "  %-22s %8.4f s  rmse %.4g  ssim %.4f%n", s.name, m.timeS, m.metrics.rmse, m.metrics.ssim);
+      long tm = System.nanoTime();
+      try (Progress progress = Progress.start(conf, progressOptions.quiet, "tradeoff", "setting", settings.size())) {
+        for (Tradeoff.Setting s : settings) {
+          Tradeoff.Measurement m = Tradeoff.measure(r, base, s, ref, peak, repeats, tileSize);
+          rows.add(m);
+          System.out.printf(Locale.ROOT, "  %-22s %8.4f s  rmse %.4g  ssim %.4f%n", s.name, m.timeS, m.metrics.rmse, m.metrics.ssim);
+          progress.update(rows.size(), s.name);
+        }
+        progress.summary(String.format(Locale.ROOT, "tradeoff: %d settings x %d timed renders (+1 warm-up) in %s; reference %s",
+            rows.size(), repeats, Progress.seconds((System.nanoTime() - tm) / 1e9), Progress.seconds(refS)));
       }
       Tradeoff.markPareto(rows);
       boolean dvr = base.projectionMode() == Projection.DVR;

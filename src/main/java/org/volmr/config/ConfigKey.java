@@ -21,7 +21,7 @@ public final class ConfigKey {
 
   /** The classes whose {@code public static final ConfigKey} fields are every key, in the order the page lists them. */
   public static final List<String> HOLDERS = List.of("org.volmr.render.RenderKeys", "org.volmr.store.StoreKeys",
-      "org.volmr.cl.ClKeys", "org.volmr.mapreduce.JobKeys");
+      "org.volmr.cl.ClKeys", "org.volmr.mapreduce.JobKeys", "org.volmr.cli.CliKeys");
 
   private final String key;
   private final String defaultValue;

@@ -144,6 +144,22 @@ public final class RenderJob {
    */
   public static Job run(Configuration conf, Path volumeDir, Scene scene, Path outDir, int reducers, StageTimes times)
       throws IOException, InterruptedException {
+    return run(conf, volumeDir, scene, outDir, reducers, times, null);
+  }
+
+  /**
+   * Looks at the job while it runs (progress bars, progress lines): called on the thread that
+   * waits for the job, once per completion poll ({@code mapreduce.client.completion.pollinterval}),
+   * with the submitted, still running job. It should return quickly and throttle its own work.
+   */
+  @FunctionalInterface
+  public interface Watcher {
+    void running(Job job) throws InterruptedException;
+  }
+
+  /** As {@link #run(Configuration, Path, Scene, Path, int, StageTimes)}, with {@code watcher} (when given) called while the job runs. */
+  public static Job run(Configuration conf, Path volumeDir, Scene scene, Path outDir, int reducers, StageTimes times,
+      Watcher watcher) throws IOException, InterruptedException {
     VolumeMeta meta = VolumeStore.readMeta(conf, volumeDir);
     scene.requireServable(meta);
     ClKeys.deviceType(conf::get); // a bad device type is a bad parameter, not a failed task
@@ -156,7 +172,7 @@ public final class RenderJob {
       boolean ok;
       try (LocalRunnerErrors seen = LocalRunnerErrors.watch(job.getConfiguration())) {
         try {
-          ok = job.waitForCompletion(false);
+          ok = waitFor(job, watcher);
         } catch (ClassNotFoundException e) {
           throw new IOException("job classes missing: " + e.getMessage(), e);
         }
@@ -177,6 +193,23 @@ public final class RenderJob {
       claim.publish();
       return job;
     }
+  }
+
+  /**
+   * Submits the job and waits for it as {@code job.waitForCompletion(false)} does (no log lines),
+   * calling {@code watcher} at each poll; true when it succeeded.
+   */
+  private static boolean waitFor(Job job, Watcher watcher) throws IOException, InterruptedException, ClassNotFoundException {
+    if (watcher == null) {
+      return job.waitForCompletion(false);
+    }
+    job.submit();
+    int poll = Job.getCompletionPollInterval(job.getConfiguration());
+    while (!job.isComplete()) {
+      watcher.running(job);
+      Thread.sleep(poll);
+    }
+    return job.isSuccessful();
   }
 
   /**

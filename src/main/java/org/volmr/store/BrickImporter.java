@@ -34,10 +34,23 @@ public final class BrickImporter {
    */
   public static final int DEFAULT_GHOST = 2;
 
+  /** Told after each brick is written: {@code done} of {@code total} bricks (progress bars, progress lines). */
+  @FunctionalInterface
+  public interface Progress {
+    void bricksWritten(int done, int total);
+  }
+
   private final Configuration conf;
+  private Progress progress = (done, total) -> { };
 
   public BrickImporter(Configuration conf) {
     this.conf = conf;
+  }
+
+  /** Reports each brick written to {@code p}; returns this. */
+  public BrickImporter withProgress(Progress p) {
+    this.progress = java.util.Objects.requireNonNull(p, "progress");
+    return this;
   }
 
   /**
@@ -109,6 +122,7 @@ public final class BrickImporter {
     int windowDepth = Math.min(dims[2], bs[2] + 2 * ghost);
     byte[][] window = new byte[windowDepth][];
     int nextZ = 0; // next slice to read from the source
+    int written = 0;
 
     Path bricksPath = new Path(outDir, VolumeMeta.BRICKS_FILE);
     IntWritable key = new IntWritable();
@@ -177,6 +191,7 @@ public final class BrickImporter {
             info.offset = writer.getLength();
             writer.append(key, record);
             infos[b] = info;
+            progress.bricksWritten(++written, infos.length);
             vmin = Math.min(vmin, bmin);
             vmax = Math.max(vmax, bmax);
           }

@@ -1,0 +1,13 @@
+package org.volmr.cli;
+
+import org.volmr.config.ConfigKey;
+
+/** The command line's keys. */
+public final class CliKeys {
+  private CliKeys() {}
+
+  public static final ConfigKey PROGRESS_INTERVAL = ConfigKey.of("volmr.cli.progress-interval-ms", "5000",
+      "When stderr is not a terminal, `render`, `import` and `tradeoff` print a progress line (such as `render: frame 12/36 "
+          + "(33%), ETA 25 s`) at most once per this many milliseconds (0..3600000); on a terminal they draw a progress bar "
+          + "instead. `--quiet` turns both off.");
+}

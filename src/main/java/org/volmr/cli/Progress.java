@@ -1,0 +1,161 @@
+package org.volmr.cli;
+
+import java.io.PrintStream;
+import java.util.Locale;
+import me.tongfei.progressbar.ProgressBar;
+import me.tongfei.progressbar.ProgressBarBuilder;
+import org.apache.hadoop.conf.Configuration;
+
+/**
+ * Progress of one long command on stderr, and its summary. On a terminal ({@link System#console()}
+ * present) a progress bar (me.tongfei:progressbar); otherwise plain lines such as
+ * {@code render: frame 12/36 (33%), bricks read 3/8, ETA 25 s}, at most one per
+ * {@link CliKeys#PROGRESS_INTERVAL} and none before the first interval has passed (a short
+ * command prints only its summary); with {@code --quiet} nothing. Errors are not its business:
+ * they print whatever this is told.
+ */
+final class Progress implements AutoCloseable {
+  /** Bar ticks per unit, so that fractions of a frame move the bar. */
+  private static final int TICKS = 100;
+  /** How often the bar is worth refreshing. */
+  private static final long BAR_REFRESH_NANOS = 250_000_000L;
+
+  private final String task;
+  private final String unit;
+  private final long total;
+  private final boolean quiet;
+  private final long intervalNanos;
+  private final PrintStream err;
+  private final long start;
+  private long lastShown;
+  private double done;
+  private ProgressBar bar;
+
+  private Progress(Configuration conf, boolean quiet, String task, String unit, long total, long startNanos) {
+    this.start = startNanos;
+    this.lastShown = startNanos;
+    this.task = task;
+    this.unit = unit;
+    this.total = Math.max(1, total);
+    this.quiet = quiet;
+    this.intervalNanos = intervalMillis(conf) * 1_000_000L;
+    this.err = System.err;
+    if (!quiet && System.console() != null && !"dumb".equals(System.getenv("TERM"))) {
+      try {
+        bar = new ProgressBarBuilder().setTaskName(task).setInitialMax(this.total * TICKS).setUnit(" " + unit + "s", TICKS)
+            .setUpdateIntervalMillis((int) (BAR_REFRESH_NANOS / 1_000_000)).build();
+      } catch (RuntimeException | LinkageError e) {
+        // no usable terminal library (another jline first on a cluster's class path): plain lines
+        bar = null;
+      }
+    }
+  }
+
+  /**
+   * Progress of {@code total} units named {@code unit} ("frame", "brick", "setting") for {@code task}.
+   *
+   * @throws IllegalArgumentException for a bad {@link CliKeys#PROGRESS_INTERVAL}
+   */
+  static Progress start(Configuration conf, boolean quiet, String task, String unit, long total) {
+    return new Progress(conf, quiet, task, unit, total, System.nanoTime());
+  }
+
+  /** As above, for work that began at {@code startNanos} ({@link System#nanoTime}) before its total was known. */
+  static Progress start(Configuration conf, boolean quiet, String task, String unit, long total, long startNanos) {
+    return new Progress(conf, quiet, task, unit, total, startNanos);
+  }
+
+  /**
+   * The interval between progress lines; commands call it first, so a bad value is a bad parameter found before any work.
+   *
+   * @throws IllegalArgumentException when it is not an integer in 0..3600000
+   */
+  static int intervalMillis(Configuration conf) {
+    return CliKeys.PROGRESS_INTERVAL.getInt(conf::get, 0, 3_600_000);
+  }
+
+  /** Whether {@link #update} would show something now (callers with costly progress to compute ask first). */
+  boolean due() {
+    if (quiet) {
+      return false;
+    }
+    long wait = bar != null ? BAR_REFRESH_NANOS : intervalNanos;
+    return System.nanoTime() - lastShown >= wait;
+  }
+
+  /** {@code units} of the total are done (a fraction for a frame half rendered); {@code detail} is appended when not null. */
+  void update(double units, String detail) {
+    done = Math.max(done, Math.min(total, units));
+    if (!due()) {
+      return;
+    }
+    lastShown = System.nanoTime();
+    if (bar != null) {
+      bar.stepTo(Math.round(done * TICKS));
+      if (detail != null) {
+        bar.setExtraMessage(detail);
+      }
+      return;
+    }
+    StringBuilder s = new StringBuilder(task).append(": ").append(unit).append(' ').append((long) Math.floor(done)).append('/')
+        .append(total).append(" (").append((int) Math.floor(100 * done / total)).append("%)");
+    if (detail != null) {
+      s.append(", ").append(detail);
+    }
+    double elapsed = (lastShown - start) / 1e9;
+    if (done > 0) {
+      s.append(", ETA ").append(duration(elapsed * (total - done) / done));
+    }
+    err.println(s);
+  }
+
+  /** Ends the bar and prints {@code line} (unless quiet). */
+  void summary(String line) {
+    close();
+    if (!quiet) {
+      err.println(line);
+    }
+  }
+
+  /** Ends the bar, where there is one (it stays on screen at its last state). */
+  @Override
+  public void close() {
+    if (bar != null) {
+      bar.stepTo(Math.round(done * TICKS));
+      bar.close();
+      bar = null;
+    }
+  }
+
+  /** {@code 25 s}, {@code 4 min 10 s}, {@code 2 h 5 min}. */
+  static String duration(double seconds) {
+    long s = Math.round(Math.max(0, seconds));
+    if (s < 120) {
+      return s + " s";
+    }
+    if (s < 7200) {
+      return (s / 60) + " min " + (s % 60) + " s";
+    }
+    return (s / 3600) + " h " + (s % 3600 / 60) + " min";
+  }
+
+  /** {@code 12.3 MiB}. */
+  static String bytes(long n) {
+    if (n < 1024) {
+      return n + " B";
+    }
+    String[] u = {"KiB", "MiB", "GiB", "TiB"};
+    double v = n;
+    int i = -1;
+    while (v >= 1024 && i < u.length - 1) {
+      v /= 1024;
+      i++;
+    }
+    return String.format(Locale.ROOT, "%.1f %s", v, u[i]);
+  }
+
+  /** Seconds with one decimal. */
+  static String seconds(double s) {
+    return String.format(Locale.ROOT, "%.1f s", s);
+  }
+}
