@@ -17,6 +17,8 @@ import org.apache.hadoop.conf.Configuration;
 final class Progress implements AutoCloseable {
   /** Bar ticks per unit, so that fractions of a frame move the bar. */
   private static final int TICKS = 100;
+  /** Share of the work done before an ETA is worth showing (the first units carry start-up costs). */
+  private static final double MIN_DONE_FOR_ETA = 0.02;
   /** How often the bar is worth refreshing. */
   private static final long BAR_REFRESH_NANOS = 250_000_000L;
 
@@ -26,13 +28,14 @@ final class Progress implements AutoCloseable {
   private final boolean quiet;
   private final long intervalNanos;
   private final PrintStream err;
-  private final long start;
   private long lastShown;
   private double done;
+  /** The first progress seen above zero, and when: the ETA is the rate since then. */
+  private double firstDone;
+  private long firstSeen;
   private ProgressBar bar;
 
   private Progress(Configuration conf, boolean quiet, String task, String unit, long total, long startNanos) {
-    this.start = startNanos;
     this.lastShown = startNanos;
     this.task = task;
     this.unit = unit;
@@ -86,6 +89,10 @@ final class Progress implements AutoCloseable {
   /** {@code units} of the total are done (a fraction for a frame half rendered); {@code detail} is appended when not null. */
   void update(double units, String detail) {
     done = Math.max(done, Math.min(total, units));
+    if (firstDone == 0 && done > 0) {
+      firstDone = done;
+      firstSeen = System.nanoTime();
+    }
     if (!due()) {
       return;
     }
@@ -97,14 +104,19 @@ final class Progress implements AutoCloseable {
       }
       return;
     }
-    StringBuilder s = new StringBuilder(task).append(": ").append(unit).append(' ').append((long) Math.floor(done)).append('/')
-        .append(total).append(" (").append((int) Math.floor(100 * done / total)).append("%)");
+    StringBuilder s = new StringBuilder(task).append(": ");
+    int percent = (int) Math.floor(100 * done / total);
+    if (total > 1) {
+      s.append(unit).append(' ').append((long) Math.floor(done)).append('/').append(total).append(" (").append(percent).append("%)");
+    } else {
+      s.append(percent).append('%');
+    }
     if (detail != null) {
       s.append(", ").append(detail);
     }
-    double elapsed = (lastShown - start) / 1e9;
-    if (done > 0) {
-      s.append(", ETA ").append(duration(elapsed * (total - done) / done));
+    if (firstDone > 0 && done > firstDone && done / total >= MIN_DONE_FOR_ETA) {
+      // the rate since the first work was seen: start-up (job set-up, kernel builds) does not repeat
+      s.append(", ETA ").append(duration((lastShown - firstSeen) / 1e9 * (total - done) / (done - firstDone)));
     }
     err.println(s);
   }

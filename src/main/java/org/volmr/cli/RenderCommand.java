@@ -47,8 +47,6 @@ final class RenderCommand extends HadoopCommand {
   @Mixin
   ProgressOptions progressOptions;
 
-
-
   @Override
   public Integer call() throws Exception {
     Progress.intervalMillis(conf);
@@ -62,12 +60,17 @@ final class RenderCommand extends HadoopCommand {
     scene.requireServable(meta); // as RenderJob.run does first, before the plan below is made
     int needed = new RenderPlan(scene, meta, RenderKeys.CULL.getBoolean(conf::get)).neededBricks().size();
     StageTimes times = new StageTimes();
+    if ("local".equals(conf.get("mapreduce.framework.name", "local")) && conf.get(TASK_REPORT_INTERVAL) == null) {
+      // the local runner's tasks report progress and counters to this JVM every 3 s by default: fresher, at no cost here
+      conf.setInt(TASK_REPORT_INTERVAL, 1000);
+    }
     Job job;
     try (Progress progress = Progress.start(conf, progressOptions.quiet, "render", "frame", scene.frames)) {
       int frames = scene.frames;
+      long pairs = (long) needed * frames;
       job = RenderJob.run(conf, volumeDir, scene, new Path(out), reducers, times, running -> {
         if (progress.due()) {
-          progress.update(frames * jobProgress(running), bricksRead(running, needed));
+          show(progress, running, frames, needed, pairs);
         }
       });
       double s = (System.nanoTime() - t) / 1e9;
@@ -87,24 +90,31 @@ final class RenderCommand extends HadoopCommand {
    */
   static final double MAP_SHARE = 0.9;
 
-  /** The job's progress in 0..1: map progress (records of (brick, frame) pairs) and reduce progress, weighted. */
-  private static double jobProgress(Job job) {
-    try {
-      return MAP_SHARE * job.mapProgress() + (1 - MAP_SHARE) * job.reduceProgress();
-    } catch (java.io.IOException e) {
-      // the status could not be fetched this time (a cluster's application master busy); the job's outcome is judged
-      // by RenderJob, and the next poll asks again
-      return 0;
-    }
-  }
+  /** The most a running job shows as done. */
+  private static final double ALMOST_ALL = 0.999;
 
-  /** {@code bricks read 3/8} from the running job's counters; null when they cannot be had now. */
-  private static String bricksRead(Job job, int needed) {
+  private static final String TASK_REPORT_INTERVAL = "mapreduce.task.progress-report.interval";
+
+  /**
+   * Shows the running job's progress. The map phase's part is counted in (brick, frame) pairs done (rendered or culled,
+   * from the counters; the bricks getSplits culled are not in {@code pairs}), so {@code frame k/N} says how many frames'
+   * worth of bricks the mappers have ray-cast; the reducers' part is the job's reduce progress. When the status cannot be
+   * fetched this time (a cluster's application master busy) nothing is shown: RenderJob judges the job's outcome, and
+   * the next poll asks again.
+   */
+  private static void show(Progress progress, Job job, int frames, int needed, long pairs) {
     try {
       Counters c = job.getCounters();
-      return c == null ? null : "bricks read " + c.findCounter(RenderCounters.BRICKS_READ).getValue() + "/" + needed;
+      if (c == null) {
+        return;
+      }
+      long done = c.findCounter(RenderCounters.BRICK_FRAMES).getValue() + c.findCounter(RenderCounters.BRICK_FRAMES_CULLED).getValue();
+      double map = pairs == 0 ? 1 : Math.min(1, done / (double) pairs);
+      double p = MAP_SHARE * map + (1 - MAP_SHARE) * job.reduceProgress();
+      // the job's last steps (commit) and assembling the frames follow: all frames done shows only as the summary
+      progress.update(frames * Math.min(p, ALMOST_ALL), "bricks read " + c.findCounter(RenderCounters.BRICKS_READ).getValue() + "/" + needed);
     } catch (java.io.IOException e) {
-      return null; // as above: shown at the next poll
+      // see above: shown at a later poll
     }
   }
 

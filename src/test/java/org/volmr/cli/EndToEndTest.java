@@ -216,7 +216,8 @@ class EndToEndTest {
     a.add("--out");
     a.add(out.toString());
     CliRunner.Result r = CliRunner.run(conf, a.toArray(new String[0])).ok();
-    assertTrue(r.err.isBlank(), "nothing on stderr: " + r.describe());
+    assertTrue(r.errLines().stream().allMatch(l -> l.startsWith(command + ": ")),
+        "nothing on stderr but the command's own summary: " + r.describe());
     checkComplete(out, 1);
     return out;
   }

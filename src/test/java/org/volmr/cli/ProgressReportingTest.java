@@ -1,0 +1,158 @@
+package org.volmr.cli;
+
+import static org.junit.jupiter.api.Assertions.assertEquals;
+import static org.junit.jupiter.api.Assertions.assertFalse;
+import static org.junit.jupiter.api.Assertions.assertTrue;
+
+import java.nio.file.Files;
+import java.nio.file.Path;
+import java.util.ArrayList;
+import java.util.List;
+import java.util.regex.Matcher;
+import java.util.regex.Pattern;
+import org.apache.hadoop.conf.Configuration;
+import org.junit.jupiter.api.BeforeAll;
+import org.junit.jupiter.api.Test;
+import org.junit.jupiter.api.io.TempDir;
+import org.volmr.testutil.ClAssume;
+import org.volmr.testutil.CliRunner;
+
+/**
+ * Progress on stderr when it is not a terminal (as under a test): plain lines with counts that
+ * grow, at most one per {@code volmr.cli.progress-interval-ms}, a summary at the end, and nothing
+ * at all with {@code --quiet}. The interval is made short here so a small job prints several lines.
+ */
+class ProgressReportingTest {
+  @TempDir
+  static Path tmp;
+
+  static Configuration conf;
+  static Path nrrd;
+  static Path vol;
+
+  private static final Pattern RENDER_LINE =
+      Pattern.compile("render: frame (\\d+)/6 \\((\\d+)%\\), bricks read (\\d+)/(\\d+)(, ETA \\d+ (s|min \\d+ s))?");
+  private static final Pattern IMPORT_LINE = Pattern.compile("import: brick (\\d+)/(\\d+) \\((\\d+)%\\)(, ETA .*)?");
+  private static final Pattern TRADEOFF_LINE = Pattern.compile("tradeoff: setting (\\d+)/(\\d+) \\((\\d+)%\\), .+");
+
+  @BeforeAll
+  static void volume() throws Exception {
+    conf = CliRunner.localConf(tmp);
+    nrrd = tmp.resolve("ml.nrrd");
+    CliRunner.run(conf, "generate", "--shape", "marschner-lobb", "--dims", "32,32,32", "--dtype", "uint8", "--out",
+        nrrd.toString()).ok();
+    vol = tmp.resolve("vol");
+    CliRunner.run(conf, "-D", "volmr.cli.progress-interval-ms=0", "import", nrrd.toString(), "--brick", "8", "--out",
+        vol.toString()).ok();
+  }
+
+  private static List<Matcher> matching(CliRunner.Result r, Pattern p) {
+    List<Matcher> out = new ArrayList<>();
+    for (String line : r.errLines()) {
+      Matcher m = p.matcher(line);
+      if (m.matches()) {
+        out.add(m);
+      }
+    }
+    return out;
+  }
+
+  @Test
+  void importPrintsOneLinePerBrickAtIntervalZeroThenASummary() throws Exception {
+    CliRunner.Result r = CliRunner.run(conf, "-D", "volmr.cli.progress-interval-ms=0", "import", nrrd.toString(), "--brick", "16",
+        "--out", tmp.resolve("vol16").toString()).ok();
+    List<Matcher> lines = matching(r, IMPORT_LINE);
+    assertEquals(8, lines.size(), "one line per brick of 8: " + r.describe());
+    for (int i = 0; i < lines.size(); i++) {
+      assertEquals(i + 1, Integer.parseInt(lines.get(i).group(1)), "brick count " + r.describe());
+      assertEquals("8", lines.get(i).group(2), r.describe());
+      assertEquals((i + 1) * 100 / 8, Integer.parseInt(lines.get(i).group(3)), "percent " + r.describe());
+    }
+    String last = r.errLines().get(r.errLines().size() - 1);
+    assertTrue(last.matches("import: 8 bricks in [0-9.]+ s, 32\\.0 KiB of voxels, [0-9.]+ KiB stored with ghost voxels"), last);
+    assertEquals(lines.size() + 1, r.errLines().size(), "nothing else on stderr: " + r.describe());
+  }
+
+  @Test
+  void renderLinesGrowAndTheSummaryNamesFramesBricksSamplesAndStages() throws Exception {
+    ClAssume.openClAvailable();
+    // the local runner's tasks report every 20 ms here, so a small job's counters move between lines
+    CliRunner.Result r = CliRunner.run(conf, "-D", "volmr.cli.progress-interval-ms=30", "-D",
+        "mapreduce.task.progress-report.interval=20", "render", vol.toString(), "--projection", "dvr", "--view", "30,25",
+        "--size", "32x32", "--frames", "6", "--orbit", "360", "--out", tmp.resolve("orbit").toString()).ok();
+    List<Matcher> lines = matching(r, RENDER_LINE);
+    assertTrue(lines.size() >= 2, "several progress lines: " + r.describe());
+    int[] prev = {-1, -1, -1};
+    for (Matcher m : lines) {
+      int[] now = {Integer.parseInt(m.group(1)), Integer.parseInt(m.group(2)), Integer.parseInt(m.group(3))};
+      for (int i = 0; i < 3; i++) {
+        assertTrue(now[i] >= prev[i], "frames, percent and bricks never go back: " + r.describe());
+      }
+      assertTrue(now[1] < 100 && now[0] <= 6 && now[2] <= Integer.parseInt(m.group(4)), m.group());
+      prev = now;
+    }
+    Matcher first = lines.get(0);
+    Matcher last = lines.get(lines.size() - 1);
+    assertTrue(Integer.parseInt(last.group(2)) > Integer.parseInt(first.group(2)), "the percentage grows: " + r.describe());
+    assertTrue(Integer.parseInt(last.group(1)) >= 1, "frames are counted: " + r.describe());
+
+    List<String> err = r.errLines();
+    String summary = err.get(err.size() - 2);
+    String stages = err.get(err.size() - 1);
+    Matcher bricks = Pattern.compile("(\\d+) bricks read").matcher(r.out);
+    assertTrue(bricks.find(), r.describe());
+    assertTrue(summary.startsWith("render: 6 frame(s) in "), summary);
+    assertTrue(summary.contains("bricks: " + bricks.group(1) + " read, " + (64 - Integer.parseInt(bricks.group(1))) + " culled of 64"),
+        summary);
+    assertTrue(summary.matches(".*samples: [1-9]\\d* lattice, [1-9]\\d* evaluated \\(\\d+%\\); shuffled [0-9.]+ [KM]iB.*"), summary);
+    assertTrue(stages.matches("render: time per stage \\(summed over tasks\\): read [0-9.]+ s, convert .*, kernel [0-9.]+ s, "
+        + ".*composite [0-9.]+ s, write frames [0-9.]+ s"), stages);
+    assertEquals(lines.size() + 2, err.size(), "nothing else on stderr: " + r.describe());
+  }
+
+  @Test
+  void tradeoffCountsSettings() throws Exception {
+    ClAssume.openClAvailable();
+    CliRunner.Result r = CliRunner.run(conf, "-D", "volmr.cli.progress-interval-ms=0", "tradeoff", vol.toString(), "--projection",
+        "mip", "--size", "16x16", "--repeats", "1", "--out", tmp.resolve("tradeoff").toString()).ok();
+    List<Matcher> lines = matching(r, TRADEOFF_LINE);
+    assertTrue(lines.size() >= 3, r.describe());
+    int n = Integer.parseInt(lines.get(0).group(2));
+    assertEquals(n, lines.size(), "one line per setting: " + r.describe());
+    for (int i = 0; i < n; i++) {
+      assertEquals(i + 1, Integer.parseInt(lines.get(i).group(1)), r.describe());
+    }
+    String last = r.errLines().get(r.errLines().size() - 1);
+    assertTrue(last.startsWith("tradeoff: " + n + " settings x 1 timed renders"), last);
+  }
+
+  @Test
+  void quietPrintsNothingOnStderrAndKeepsTheResultLine() throws Exception {
+    ClAssume.openClAvailable();
+    Path qvol = tmp.resolve("quiet-vol");
+    CliRunner.Result imp = CliRunner.run(conf, "-D", "volmr.cli.progress-interval-ms=0", "import", nrrd.toString(), "--brick", "8",
+        "--quiet", "--out", qvol.toString()).ok();
+    assertEquals("", imp.err, imp.describe());
+    assertTrue(imp.out.startsWith("imported "), imp.describe());
+    Path out = tmp.resolve("quiet-render");
+    CliRunner.Result r = CliRunner.run(conf, "-D", "volmr.cli.progress-interval-ms=0", "render", qvol.toString(), "--projection",
+        "mip", "--size", "32x32", "--frames", "3", "--orbit", "90", "-q", "--out", out.toString()).ok();
+    assertEquals("", r.err, r.describe());
+    assertTrue(r.out.startsWith("rendered 3 frame(s)"), r.describe());
+    assertTrue(Files.exists(out.resolve("_SUCCESS")), "the render itself happened");
+    CliRunner.Result t = CliRunner.run(conf, "-D", "volmr.cli.progress-interval-ms=0", "tradeoff", qvol.toString(), "--projection",
+        "mip", "--size", "16x16", "--repeats", "1", "--quiet", "--out", tmp.resolve("quiet-tradeoff").toString()).ok();
+    assertEquals("", t.err, t.describe());
+  }
+
+  @Test
+  void aBadIntervalIsABadParameter() throws Exception {
+    Path out = tmp.resolve("bad-interval");
+    CliRunner.Result r = CliRunner.run(conf, "-D", "volmr.cli.progress-interval-ms=soon", "import", nrrd.toString(), "--brick", "8",
+        "--out", out.toString());
+    assertEquals(2, r.exit, r.describe());
+    assertEquals(1, r.errLines().size(), r.describe());
+    assertTrue(r.errLines().get(0).contains("volmr.cli.progress-interval-ms must be an integer"), r.describe());
+    assertFalse(Files.exists(out), "no output");
+  }
+}
