@@ -26,6 +26,10 @@
         <!-- import of TIFF image stacks: TwelveMonkeys ImageIO and its common libraries -->
         <include>com.twelvemonkeys.imageio:*</include>
         <include>com.twelvemonkeys.common:*</include>
+        <!-- progress bars on the client's terminal (a cluster's own jline 3.9, when first, leaves plain lines) -->
+        <include>me.tongfei:progressbar</include>
+        <include>org.jline:jline-terminal</include>
+        <include>org.jline:jline-native</include>
       </includes>
     </dependencySet>
   </dependencySets>
