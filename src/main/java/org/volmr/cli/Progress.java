@@ -121,8 +121,9 @@ final class Progress implements AutoCloseable {
     err.println(s);
   }
 
-  /** Ends the bar and prints {@code line} (unless quiet). */
+  /** The work is complete: ends the bar at its total and prints {@code line} (unless quiet). */
   void summary(String line) {
+    done = total;
     close();
     if (!quiet) {
       err.println(line);
