@@ -171,14 +171,14 @@ class OutputsAndFailuresTest {
   void renderBeyondTheDeviceMemoryCapNamesTheDeviceTheBrickAndTheRemedy() throws Exception {
     ClAssume.openClAvailable();
     Path out = tmp.resolve("device-full");
-    // a 10^3-voxel float brick (8^3 and its ghosts) takes 4000 bytes
-    CliRunner.Result r = CliRunner.run(conf, "-D", "volmr.cl.max-device-memory=1000", "render", volume.toString(), "--out",
+    // a brick of 8^3 voxels and its ghosts takes more than 500 bytes, even as stored uint8
+    CliRunner.Result r = CliRunner.run(conf, "-D", "volmr.cl.max-device-memory=500", "render", volume.toString(), "--out",
         out.toString());
     assertEquals(1, r.exit, r.describe());
     assertEquals(1, r.errLines().size(), "one line, no stack trace: " + r.describe());
     String line = r.errLines().get(0);
-    assertTrue(line.matches("volmr render: error: OpenCL device '.+' \\(.+\\) ran out of memory allocating [0-9.]+ KiB for brick "
-        + "[0-9]+ \\([0-9]+x[0-9]+x[0-9]+ voxels\\) \\(0 B held, limit 1000 B \\(volmr.cl.max-device-memory\\)\\): import with "
+    assertTrue(line.matches("volmr render: error: OpenCL device '.+' \\(.+\\) ran out of memory allocating [0-9.]+ (B|KiB) for brick "
+        + "[0-9]+ \\([0-9]+x[0-9]+x[0-9]+ voxels\\) \\(0 B held, limit 500 B \\(volmr.cl.max-device-memory\\)\\): import with "
         + "a smaller --brick.*"), line);
     assertFalse(Files.exists(out));
     assertEquals(List.of(), named(tmp, ".device-full.tmp-"), "no temporary directory left");
