@@ -40,11 +40,21 @@ public final class ClBrickKernel implements BrickKernel {
   private final boolean fp64;
   private final String options;
   private cl_command_queue queue;
-  /** The kernel of the loaded brick: {@link #floatKernel} or {@link #storedKernel}. */
+  /** The kernel of the loaded brick, one of {@link #kernels}. */
   private cl_kernel kernel;
-  private cl_kernel floatKernel;
-  private cl_kernel storedKernel;
-  private DType storedType;
+  /** Kernels by build options: float or stored voxels, with or without skipping. */
+  private final java.util.Map<String, cl_kernel> kernels = new java.util.LinkedHashMap<>();
+  /** The stored type of the loaded brick, null for floats. */
+  private DType loadedType;
+  /** Whether the loaded brick's cells make skipping pay ({@link #SKIP_WORTH}). */
+  private boolean skipNow;
+  private static final String SKIP_OPTIONS = " -D VOLMR_SKIP -D VOLMR_CELL=" + CellRanges.CELL;
+  /**
+   * Smallest share of a brick's cells that must be leapable for the kernel to test cells at all:
+   * testing costs every ray a few operations per cell, which on noise, where no cell can be
+   * leapt, made MIP 15% slower (measured 2026-12-16, docs/measurements.md).
+   */
+  static final double SKIP_WORTH = 0.25;
   private final boolean stored;
   private final int tile;
   private cl_mem tfValue;
@@ -175,23 +185,17 @@ public final class ClBrickKernel implements BrickKernel {
     }
     this.skip = skip && interpolation != Interpolation.CUBIC
         && (projection == Projection.MIP || projection == Projection.MINIP || projection == Projection.DVR);
-    if (this.skip) {
-      opt.append(" -D VOLMR_SKIP -D VOLMR_CELL=").append(CellRanges.CELL);
-    }
     if (tile > 0) {
       opt.append(" -D VOLMR_TILED");
+    }
+    if (this.skip) {
+      opt.append(SKIP_OPTIONS);
     }
     this.options = opt.toString();
     boolean ok = false;
     try {
       queue = cl.newQueue();
-      try {
-        floatKernel = CL.clCreateKernel(cl.program("raycast.cl", options), "raycast", null);
-        kernel = floatKernel;
-      } catch (CLException e) {
-        throw cl.failure(e, "creating kernel raycast");
-      }
-      ClObjects.created(ClObjects.Kind.KERNEL);
+      kernel = kernelFor(null, this.skip);
       if (projection == Projection.DVR) {
         setTransferFunction(tf);
       }
@@ -270,7 +274,8 @@ public final class ClBrickKernel implements BrickKernel {
     if (voxels.length < n) {
       throw new IllegalArgumentException("brick needs " + n + " voxels, got " + voxels.length);
     }
-    kernel = floatKernel;
+    loadedType = null;
+    kernel = kernelFor(null, false);
     if (image) {
       loadImage(voxels, dims);
       return;
@@ -321,22 +326,8 @@ public final class ClBrickKernel implements BrickKernel {
     if (data.length < bytes) {
       throw new IllegalArgumentException("brick needs " + bytes + " bytes, got " + data.length);
     }
-    if (storedKernel == null || storedType != type) {
-      if (storedKernel != null) {
-        ClObjects.released(ClObjects.Kind.KERNEL);
-        CL.clReleaseKernel(storedKernel);
-        storedKernel = null;
-      }
-      String opts = options + " -D VOLMR_VOXEL_T=" + clType(type);
-      try {
-        storedKernel = CL.clCreateKernel(cl.program("raycast.cl", opts), "raycast", null);
-      } catch (CLException e) {
-        throw cl.failure(e, "creating kernel raycast for " + type + " voxels");
-      }
-      ClObjects.created(ClObjects.Kind.KERNEL);
-      storedType = type;
-    }
-    kernel = storedKernel;
+    loadedType = type;
+    kernel = kernelFor(type, false);
     ensureVoxelBuffer(bytes, dims);
     CL.clEnqueueWriteBuffer(queue, vox, CL_TRUE, 0, bytes, Pointer.to(data), 0, null, null);
     System.arraycopy(dims, 0, voxDims, 0, 3);
@@ -344,6 +335,33 @@ public final class ClBrickKernel implements BrickKernel {
       cells.compute(data, type, dims);
       uploadCellKeys();
     }
+  }
+
+  /**
+   * The kernel for voxels of {@code stored} type (null: floats), testing cells or not; built on
+   * first use (the context caches programs by options).
+   */
+  private cl_kernel kernelFor(DType stored, boolean skipCells) {
+    String opts = skipCells ? options : options.replace(SKIP_OPTIONS, "");
+    if (stored != null) {
+      opts += " -D VOLMR_VOXEL_T=" + clType(stored);
+    }
+    cl_kernel k = kernels.get(opts);
+    if (k == null) {
+      try {
+        k = CL.clCreateKernel(cl.program("raycast.cl", opts), "raycast", null);
+      } catch (CLException e) {
+        throw cl.failure(e, "creating kernel raycast" + (stored == null ? "" : " for " + stored + " voxels"));
+      }
+      ClObjects.created(ClObjects.Kind.KERNEL);
+      kernels.put(opts, k);
+    }
+    return k;
+  }
+
+  /** Whether the loaded brick's kernel tests cells (for tests). */
+  boolean skipping() {
+    return skipNow;
   }
 
   private static String clType(DType type) {
@@ -382,20 +400,39 @@ public final class ClBrickKernel implements BrickKernel {
     }
     float[] lo = cells.min();
     float[] hi = cells.max();
+    float bmin = Float.POSITIVE_INFINITY;
+    float bmax = Float.NEGATIVE_INFINITY;
+    for (int i = 0; i < n; i++) {
+      bmin = Math.min(bmin, lo[i]);
+      bmax = Math.max(bmax, hi[i]);
+    }
+    // a cell a ray may leap: for MIP one whose bound lies in the lower 95% of the brick's range
+    // (a ray that has met the brick's higher values leaps it) or a constant one (background: leapt
+    // once the ray has met its value), for MinIP the mirror, for DVR a transparent one; noise,
+    // whose every cell reaches the brick's extremes, has none
+    float high = bmin + 0.95f * (bmax - bmin);
+    float low = bmin + 0.05f * (bmax - bmin);
+    int leapable = 0;
     for (int i = 0; i < n; i++) {
       float mag = Math.max(Math.abs(lo[i]), Math.abs(hi[i]));
       switch (projection) {
         case MIP:
           cellKeys[i] = CellRanges.widen(hi[i], mag, true);
+          leapable += hi[i] < high || hi[i] == lo[i] ? 1 : 0;
           break;
         case MINIP:
           cellKeys[i] = CellRanges.widen(lo[i], mag, false);
+          leapable += lo[i] > low || hi[i] == lo[i] ? 1 : 0;
           break;
         default:
           cellKeys[i] = tfPoints != null
               && CellRanges.transparent(tfPoints, CellRanges.widen(lo[i], mag, false), CellRanges.widen(hi[i], mag, true)) ? 1f : 0f;
+          leapable += cellKeys[i] > 0 ? 1 : 0;
       }
     }
+    // a constant brick: after its first sample a MIP or MinIP ray leaps every cell
+    skipNow = leapable >= SKIP_WORTH * n || (projection != Projection.DVR && !(bmax > bmin));
+    kernel = kernelFor(loadedType, skipNow);
     long bytes = 4L * Math.max(1, n);
     if (cellBuf == null || cellCapacity < bytes) {
       release(cellBuf);
@@ -509,7 +546,7 @@ public final class ClBrickKernel implements BrickKernel {
     if (projection.integrates()) {
       CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(edgeBuf));
     }
-    if (skip) {
+    if (skip && skipNow) {
       int[] g = cells.grid();
       CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(cellBuf));
       for (int k = 0; k < 3; k++) {
@@ -652,13 +689,12 @@ public final class ClBrickKernel implements BrickKernel {
       }
     }
     vox = posBuf = countBuf = outBuf = takenBuf = stepBuf = prevBuf = edgeBuf = cellBuf = tfValue = tfColor = null;
-    for (cl_kernel k : new cl_kernel[] {floatKernel, storedKernel}) {
-      if (k != null) {
-        ClObjects.released(ClObjects.Kind.KERNEL);
-        CL.clReleaseKernel(k);
-      }
+    for (cl_kernel k : kernels.values()) {
+      ClObjects.released(ClObjects.Kind.KERNEL);
+      CL.clReleaseKernel(k);
     }
-    kernel = floatKernel = storedKernel = null;
+    kernels.clear();
+    kernel = null;
     if (queue != null) {
       cl_command_queue q = queue;
       queue = null;

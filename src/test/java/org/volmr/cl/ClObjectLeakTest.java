@@ -85,7 +85,8 @@ class ClObjectLeakTest {
           ClObjects.Kind.MEM}) {
         assertEquals(base.get(k), now.get(k), k + " objects live after cycle " + cycles[0]);
       }
-      assertTrue(now.get(ClObjects.Kind.PROGRAM) <= base.get(ClObjects.Kind.PROGRAM) + PROJECTIONS.length,
+      // per projection at most four option sets: float or stored voxels, with or without cell tests
+      assertTrue(now.get(ClObjects.Kind.PROGRAM) <= base.get(ClObjects.Kind.PROGRAM) + 4 * PROJECTIONS.length,
           "programs are cached per option set, not made per kernel: " + now + " after cycle " + cycles[0] + ", from " + base);
     });
     assertEquals(BRICKS / PER_RENDERER, cycles[0], "create/close cycles");
@@ -106,10 +107,12 @@ class ClObjectLeakTest {
       assertEquals(base.get(ClObjects.Kind.MEM) + 2, ClObjects.live(ClObjects.Kind.MEM), "the transfer function's two tables");
       r.loadBrick(ClFaultsTest.brick(meta, 0, 0));
       assertTrue(ClObjects.live(ClObjects.Kind.MEM) >= base.get(ClObjects.Kind.MEM) + 3, "and the brick");
+      assertTrue(ClObjects.live(ClObjects.Kind.KERNEL) <= base.get(ClObjects.Kind.KERNEL) + 2, "a kernel per variant in use");
     }
     Map<ClObjects.Kind, Long> after = ClObjects.snapshot();
-    // the program stays cached in the shared context, for the next kernel of the same options
-    assertTrue(after.remove(ClObjects.Kind.PROGRAM) <= base.remove(ClObjects.Kind.PROGRAM) + 1, "one program at most");
+    // the programs stay cached in the shared context, for the next kernel of the same options: the
+    // kernel's own and, for the loaded brick, at most one more (its voxel type, with or without cell tests)
+    assertTrue(after.remove(ClObjects.Kind.PROGRAM) <= base.remove(ClObjects.Kind.PROGRAM) + 2, "two programs at most");
     assertEquals(base, after, "queue, kernel and buffers released");
   }
 }

@@ -142,6 +142,10 @@ class EmptySpaceSkippingTest {
         LocalRenderer.Frame off = render(noise, s, false, false);
         assertArrayEquals(off.raw, on.raw, proj + " step " + step + ": skipping changed the image of noise");
         assertTrue(on.samplesTaken <= off.samplesTaken, proj + " step " + step);
+        if (!"dvr".equals(proj)) {
+          // every cell of noise reaches the brick's extremes: not worth testing cells, all samples evaluated
+          assertEquals(on.latticeSamples, on.samplesTaken, proj + " step " + step + ": noise leaves no cell to leap");
+        }
       }
     }
   }
