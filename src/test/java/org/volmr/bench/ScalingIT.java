@@ -20,7 +20,6 @@ import org.apache.hadoop.mapreduce.TaskCounter;
 import org.apache.hadoop.mapreduce.TaskReport;
 import org.apache.hadoop.mapreduce.TaskType;
 import org.apache.hadoop.mapreduce.v2.MiniMRYarnCluster;
-import org.apache.hadoop.yarn.conf.YarnConfiguration;
 import org.junit.jupiter.api.Test;
 import org.junit.jupiter.api.Timeout;
 import org.junit.jupiter.api.condition.EnabledIfSystemProperty;
@@ -31,6 +30,7 @@ import org.volmr.render.RenderKeys;
 import org.volmr.scene.Scene;
 import org.volmr.store.BrickImporter;
 import org.volmr.store.VolumeStore;
+import org.volmr.testutil.MiniYarnConf;
 import org.volmr.testutil.ClAssume;
 import org.volmr.volume.DType;
 import org.volmr.volume.VolumeGenerator;
@@ -139,30 +139,9 @@ class ScalingIT {
   }
 
   static Configuration clusterConf(File tmp) {
-    Configuration c = new YarnConfiguration();
-    c.set("hadoop.tmp.dir", tmp.getPath());
-    // NOTES-hadoop pitfalls 3 and 4, and small containers (as MiniYarnRenderIT)
-    c.setInt("yarn.nodemanager.log.retain-seconds", 0);
-    c.setFloat("yarn.scheduler.capacity.maximum-am-resource-percent", 0.5f);
-    c.setInt("yarn.app.mapreduce.am.scheduler.heartbeat.interval-ms", 100);
-    c.setInt("mapreduce.client.completion.pollinterval", 50);
-    c.setInt("yarn.nodemanager.resource.memory-mb", 2048);
-    c.setInt("yarn.nodemanager.resource.cpu-vcores", 4);
-    c.setInt("yarn.scheduler.minimum-allocation-mb", 128);
-    c.setInt("yarn.scheduler.maximum-allocation-mb", 1024);
-    c.setInt("yarn.app.mapreduce.am.resource.mb", 512);
-    c.set("yarn.app.mapreduce.am.command-opts", "-Xmx384m");
-    c.setInt("mapreduce.map.memory.mb", 512);
-    c.set("mapreduce.map.java.opts", "-Xmx384m");
-    c.setInt("mapreduce.reduce.memory.mb", 512);
-    c.set("mapreduce.reduce.java.opts", "-Xmx384m");
-    c.setInt("mapreduce.task.io.sort.mb", 32);
-    c.setInt("mapreduce.map.maxattempts", 1);
-    c.setInt("mapreduce.reduce.maxattempts", 1);
-    c.setInt("mapreduce.am.max-attempts", 1);
-    // speculative attempts would fetch and count shuffle bytes twice
-    c.setBoolean("mapreduce.map.speculative", false);
-    c.setBoolean("mapreduce.reduce.speculative", false);
+    // as MiniYarnRenderIT, smaller nodes; no speculation: speculative attempts would fetch and
+    // count shuffle bytes twice
+    Configuration c = MiniYarnConf.small(tmp, 2048, 4);
     return c;
   }
 

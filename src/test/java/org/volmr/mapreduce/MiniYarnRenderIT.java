@@ -17,7 +17,6 @@ import org.apache.hadoop.mapreduce.Counters;
 import org.apache.hadoop.mapreduce.Job;
 import org.apache.hadoop.mapreduce.JobCounter;
 import org.apache.hadoop.mapreduce.v2.MiniMRYarnCluster;
-import org.apache.hadoop.yarn.conf.YarnConfiguration;
 import org.junit.jupiter.api.AfterAll;
 import org.junit.jupiter.api.BeforeAll;
 import org.junit.jupiter.api.Test;
@@ -26,6 +25,7 @@ import org.volmr.image.FrameWriter;
 import org.volmr.image.PfmReader;
 import org.volmr.render.ReferenceRenderer;
 import org.volmr.scene.Scene;
+import org.volmr.testutil.MiniYarnConf;
 import org.volmr.testutil.ClAssume;
 import org.volmr.testutil.Images;
 import org.volmr.store.BrickImporter;
@@ -89,33 +89,9 @@ class MiniYarnRenderIT {
     previousTestData = System.getProperty(TEST_DATA);
     System.setProperty(TEST_DATA, new File(baseDir, "yarn").getPath());
 
-    Configuration c = new YarnConfiguration();
-    c.set("hadoop.tmp.dir", new File(baseDir, "tmp").getPath());
-    // NOTES-hadoop pitfalls 3 and 4: no wait for kept logs at shutdown, no serialised app masters
-    c.setInt("yarn.nodemanager.log.retain-seconds", 0);
-    c.setFloat("yarn.scheduler.capacity.maximum-am-resource-percent", 0.5f);
-    c.setInt("yarn.app.mapreduce.am.scheduler.heartbeat.interval-ms", 100);
-    c.setInt("mapreduce.client.completion.pollinterval", 50);
-    // small containers: AM, a few mappers and two reducers fit a 2-core machine at once
-    c.setInt("yarn.nodemanager.resource.memory-mb", 4096);
-    c.setInt("yarn.nodemanager.resource.cpu-vcores", 8);
-    c.setInt("yarn.scheduler.minimum-allocation-mb", 128);
-    c.setInt("yarn.scheduler.maximum-allocation-mb", 1024);
-    c.setInt("yarn.app.mapreduce.am.resource.mb", 512);
-    c.set("yarn.app.mapreduce.am.command-opts", "-Xmx384m");
-    c.setInt("mapreduce.map.memory.mb", 512);
-    c.set("mapreduce.map.java.opts", "-Xmx384m");
-    c.setInt("mapreduce.reduce.memory.mb", 512);
-    c.set("mapreduce.reduce.java.opts", "-Xmx384m");
-    c.setInt("mapreduce.task.io.sort.mb", 32);
-    // fail fast instead of retrying a broken task four times
-    c.setInt("mapreduce.map.maxattempts", 1);
-    c.setInt("mapreduce.reduce.maxattempts", 1);
-    c.setInt("mapreduce.am.max-attempts", 1);
-    // a slow attempt on a busy 2-core machine must not be speculated: the test counts one map
-    // container per split
-    c.setBoolean("mapreduce.map.speculative", false);
-    c.setBoolean("mapreduce.reduce.speculative", false);
+    // NOTES-hadoop pitfalls, small containers, one attempt and no speculation (the test counts one
+    // map container per split)
+    Configuration c = MiniYarnConf.small(new File(baseDir, "tmp"), 4096, 8);
     c.setInt(RenderKeys.TILE_SIZE.key(), 16);
     c.setInt(JobKeys.BRICKS_PER_SPLIT.key(), BRICKS_PER_SPLIT);
     cluster = new MiniMRYarnCluster(NAME, 1);
