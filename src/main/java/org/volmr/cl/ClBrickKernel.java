@@ -106,33 +106,19 @@ public final class ClBrickKernel implements BrickKernel {
    * @param fp64 compute sample positions in double if the device supports it
    */
   public ClBrickKernel(ClContext cl, KernelSpec o, boolean fp64) {
-    this(cl, o, fp64, true);
+    this(cl, o, fp64, true, 0, 0, true);
   }
 
   /**
-   * As {@link #ClBrickKernel(ClContext, KernelSpec, boolean)}; {@code skip} enables empty-space
-   * skipping ({@link CellRanges}) where the projection and interpolation allow it: MIP, MinIP and
-   * DVR with nearest or trilinear samples.
-   */
-  public ClBrickKernel(ClContext cl, KernelSpec o, boolean fp64, boolean skip) {
-    this(cl, o, fp64, skip, 0);
-  }
-
-  /**
-   * As {@link #ClBrickKernel(ClContext, KernelSpec, boolean, boolean)}, holding at most
-   * {@code maxDeviceMemory} bytes on the device (0: the device's global memory); an allocation
-   * beyond that, or beyond the device's largest buffer, throws {@link ClException} before OpenCL
-   * is called.
-   */
-  public ClBrickKernel(ClContext cl, KernelSpec o, boolean fp64, boolean skip, long maxDeviceMemory) {
-    this(cl, o, fp64, skip, maxDeviceMemory, 0, true);
-  }
-
-  /**
-   * As {@link #ClBrickKernel(ClContext, KernelSpec, boolean, boolean, long)}; {@code tile} &gt; 0
-   * launches 2D work-groups of {@code tile x tile} rays over the brick's footprint (0: 1D groups of
-   * 64), and {@code stored} lets bricks of 8- and 16-bit integers without a value mapping stay in
-   * their stored type on the device ({@link #acceptsStored}).
+   * As {@link #ClBrickKernel(ClContext, KernelSpec, boolean)}, with the settings of
+   * {@link ClKernels}: {@code skip} enables empty-space skipping ({@link CellRanges}) where the
+   * projection and interpolation allow it (MIP, MinIP and DVR with nearest or trilinear samples);
+   * at most {@code maxDeviceMemory} bytes are held on the device (0: the device's global memory;
+   * an allocation beyond that, or beyond the device's largest buffer, throws {@link ClException}
+   * before OpenCL is called); {@code tile} &gt; 0 launches 2D work-groups of {@code tile x tile}
+   * rays over the brick's footprint (0: 1D groups of 64); {@code stored} lets bricks of 8- and
+   * 16-bit integers without a value mapping stay in their stored type on the device
+   * ({@link #acceptsStored}).
    */
   public ClBrickKernel(ClContext cl, KernelSpec o, boolean fp64, boolean skip, long maxDeviceMemory, int tile, boolean stored) {
     if (maxDeviceMemory < 0) {
@@ -359,11 +345,6 @@ public final class ClBrickKernel implements BrickKernel {
     return k;
   }
 
-  /** Whether the loaded brick's kernel tests cells (for tests). */
-  boolean skipping() {
-    return skipNow;
-  }
-
   private static String clType(DType type) {
     switch (type) {
       case UINT8:
@@ -433,6 +414,9 @@ public final class ClBrickKernel implements BrickKernel {
     // a constant brick: after its first sample a MIP or MinIP ray leaps every cell
     skipNow = leapable >= SKIP_WORTH * n || (projection != Projection.DVR && !(bmax > bmin));
     kernel = kernelFor(loadedType, skipNow);
+    if (!skipNow) {
+      return; // the kernel without cell tests reads no keys
+    }
     long bytes = 4L * Math.max(1, n);
     if (cellBuf == null || cellCapacity < bytes) {
       release(cellBuf);

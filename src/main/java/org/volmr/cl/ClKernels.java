@@ -17,10 +17,6 @@ public final class ClKernels implements BrickKernel.Factory {
   private final boolean stored;
   private final long maxDeviceMemory;
 
-  public ClKernels(ClContext cl, boolean fp64) {
-    this(cl, fp64, true);
-  }
-
   public ClKernels(ClContext cl, boolean fp64, boolean skip) {
     this(cl, fp64, skip, 0);
   }
