@@ -31,6 +31,14 @@
  *                                    leaps a cell that cannot raise its maximum, lower its minimum or add
  *                                    opacity. The skipped samples would not have changed the result, so the
  *                                    image is the same bit for bit.
+ *   VOLMR_PACKET=W                   (MIP, MinIP, average, sum, DVR; nearest or trilinear buffer sampling; not with
+ *                                    VOLMR_TILED) each work-item casts a packet of W (8 or 16) neighbouring rays
+ *                                    with W-wide vector arithmetic, the rays of a packet stepping together and each
+ *                                    lane masked once its own ray is done. CPU devices (PoCL) run one work-item's
+ *                                    code scalar, not across work-items, when the kernel loops a per-ray number of
+ *                                    times; the packet puts the SIMD lanes to work. Each lane computes exactly what
+ *                                    the scalar kernel computes for its ray (same operations in the same order), so
+ *                                    images are the same; the host launches ceil(rays / W) work-items.
  */
 #ifdef VOLMR_FP64
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
@@ -209,6 +217,96 @@ static float4 transfer(__global const float* tfValue, __global const float4* tfC
 }
 #endif
 
+
+#ifdef VOLMR_PACKET
+#if defined(VOLMR_TILED) || defined(VOLMR_IMAGE) || defined(VOLMR_CUBIC) || defined(VOLMR_ISO)
+#error "VOLMR_PACKET takes MIP, MinIP, average, sum or DVR with nearest or trilinear buffer sampling, without VOLMR_TILED"
+#endif
+#if VOLMR_PACKET == 8
+typedef float8 floatP;
+typedef int8 intP;
+#define PACKED(f) f##8
+#define GATHER_P(idx) ((floatP)(VOX1(idx.s0), VOX1(idx.s1), VOX1(idx.s2), VOX1(idx.s3), \
+                                VOX1(idx.s4), VOX1(idx.s5), VOX1(idx.s6), VOX1(idx.s7)))
+#elif VOLMR_PACKET == 16
+typedef float16 floatP;
+typedef int16 intP;
+#define PACKED(f) f##16
+#define GATHER_P(idx) ((floatP)(VOX1(idx.s0), VOX1(idx.s1), VOX1(idx.s2), VOX1(idx.s3), \
+                                VOX1(idx.s4), VOX1(idx.s5), VOX1(idx.s6), VOX1(idx.s7), \
+                                VOX1(idx.s8), VOX1(idx.s9), VOX1(idx.sa), VOX1(idx.sb), \
+                                VOX1(idx.sc), VOX1(idx.sd), VOX1(idx.se), VOX1(idx.sf)))
+#else
+#error "VOLMR_PACKET must be 8 or 16"
+#endif
+#define VOX1(k) ((float)vox[(k)])
+#ifdef VOLMR_FP64
+typedef PACKED(double) realP;
+#define convert_realP PACKED(convert_double)
+#else
+typedef floatP realP;
+#define convert_realP PACKED(convert_float)
+#endif
+#define convert_intP PACKED(convert_int)
+#define convert_floatP PACKED(convert_float)
+#define vloadP PACKED(vload)
+#define vstoreP PACKED(vstore)
+
+#if defined(VOLMR_TRILINEAR) && defined(VOLMR_SAFE_LERP)
+#define LERP_P(a, b, t) clamp((1.0f - (t)) * (a) + (t) * (b), fmin((a), (b)), fmax((a), (b)))
+#elif defined(VOLMR_TRILINEAR)
+#define LERP_P(a, b, t) mix((a), (b), (t))
+#endif
+
+/* sampleBrick for a packet of positions, lane by lane the same operations (the host keeps a packet
+   brick's voxel count below 2^31, so int indices are exact) */
+static floatP sampleP(VOX_PARAM, const int nx, const int ny, const int nz, realP px, realP py, realP pz)
+{
+#ifdef VOLMR_NEAREST
+    intP ix = clamp(convert_intP(floor(px + (real_t)0.5)), 0, nx - 1);
+    intP iy = clamp(convert_intP(floor(py + (real_t)0.5)), 0, ny - 1);
+    intP iz = clamp(convert_intP(floor(pz + (real_t)0.5)), 0, nz - 1);
+    intP k = ix + nx * (iy + ny * iz);
+    return GATHER_P(k);
+#else
+    realP cx = clamp(px, (real_t)0, (real_t)(nx - 1));
+    realP cy = clamp(py, (real_t)0, (real_t)(ny - 1));
+    realP cz = clamp(pz, (real_t)0, (real_t)(nz - 1));
+    realP fx0 = floor(cx), fy0 = floor(cy), fz0 = floor(cz);
+    intP x0 = convert_intP(fx0), y0 = convert_intP(fy0), z0 = convert_intP(fz0);
+    intP dx = min(x0 + 1, nx - 1) - x0;
+    intP dy = (min(y0 + 1, ny - 1) - y0) * nx;
+    intP dz = (min(z0 + 1, nz - 1) - z0) * (nx * ny);
+    floatP fx = convert_floatP(cx - fx0), fy = convert_floatP(cy - fy0), fz = convert_floatP(cz - fz0);
+    intP k000 = x0 + nx * (y0 + ny * z0);
+    intP k100 = k000 + dx, k010 = k000 + dy, k110 = k100 + dy;
+    floatP c00 = LERP_P(GATHER_P(k000), GATHER_P(k100), fx);
+    floatP c10 = LERP_P(GATHER_P(k010), GATHER_P(k110), fx);
+    floatP c01 = LERP_P(GATHER_P((k000 + dz)), GATHER_P((k100 + dz)), fx);
+    floatP c11 = LERP_P(GATHER_P((k010 + dz)), GATHER_P((k110 + dz)), fx);
+    return LERP_P(LERP_P(c00, c10, fy), LERP_P(c01, c11, fy), fz);
+#endif
+}
+
+/* the largest and smallest lane of an int packet */
+static int maxLane(intP v)
+{
+    int a[VOLMR_PACKET];
+    vstoreP(v, 0, a);
+    int m = a[0];
+    for (int l = 1; l < VOLMR_PACKET; l++) m = max(m, a[l]);
+    return m;
+}
+static int minLane(intP v)
+{
+    int a[VOLMR_PACKET];
+    vstoreP(v, 0, a);
+    int m = a[0];
+    for (int l = 1; l < VOLMR_PACKET; l++) m = min(m, a[l]);
+    return m;
+}
+#endif
+
 __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
                       __global const real_t* posBrick, __global const int* count,
 #ifdef VOLMR_PER_RAY_STEP
@@ -245,6 +343,224 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
 #endif
                       __global int* taken)
 {
+#ifdef VOLMR_PACKET
+    /* rays p0 .. p0 + W - 1; lanes past the last ray repeat it with no samples */
+    const int p0 = get_global_id(0) * VOLMR_PACKET;
+    if (p0 >= rays) return;
+    int ns[VOLMR_PACKET];
+    real_t xs[VOLMR_PACKET], ys[VOLMR_PACKET], zs[VOLMR_PACKET];
+#ifdef VOLMR_PER_RAY_STEP
+    real_t sxs[VOLMR_PACKET], sys[VOLMR_PACKET], szs[VOLMR_PACKET];
+    float lss[VOLMR_PACKET];
+#define LANE_STEP_X(l) sxs[l]
+#define LANE_STEP_Y(l) sys[l]
+#define LANE_STEP_Z(l) szs[l]
+#else
+#define LANE_STEP_X(l) stepUniformX
+#define LANE_STEP_Y(l) stepUniformY
+#define LANE_STEP_Z(l) stepUniformZ
+#endif
+#ifdef VOLMR_EDGE_WEIGHTS
+    float ewxs[VOLMR_PACKET], ewys[VOLMR_PACKET];
+#endif
+    for (int l = 0; l < VOLMR_PACKET; l++) {
+        const int r = min(p0 + l, rays - 1);
+        ns[l] = p0 + l < rays ? count[r] : 0;
+        xs[l] = posBrick[3 * r];
+        ys[l] = posBrick[3 * r + 1];
+        zs[l] = posBrick[3 * r + 2];
+#ifdef VOLMR_PER_RAY_STEP
+        sxs[l] = stepRay[4 * r];
+        sys[l] = stepRay[4 * r + 1];
+        szs[l] = stepRay[4 * r + 2];
+        lss[l] = (float)stepRay[4 * r + 3];
+#endif
+#ifdef VOLMR_EDGE_WEIGHTS
+        const float2 e = edge[r];
+        ewxs[l] = e.x;
+        ewys[l] = e.y;
+#endif
+    }
+    const intP N = vloadP(0, ns);
+    const int nmax = maxLane(N);
+    const realP X0 = vloadP(0, xs), Y0 = vloadP(0, ys), Z0 = vloadP(0, zs);
+#ifdef VOLMR_PER_RAY_STEP
+    const realP SX = vloadP(0, sxs), SY = vloadP(0, sys), SZ = vloadP(0, szs);
+    const floatP lengthScale = vloadP(0, lss);
+#else
+    const realP SX = (realP)stepUniformX, SY = (realP)stepUniformY, SZ = (realP)stepUniformZ;
+    const floatP lengthScale = (floatP)1.0f;
+#endif
+#ifdef VOLMR_EDGE_WEIGHTS
+    const floatP EWX = vloadP(0, ewxs), EWY = vloadP(0, ewys);
+#define SAMPLE_WEIGHT_P(u) (1.0f + select((floatP)0.0f, EWX, (intP)(u) == (intP)0) + select((floatP)0.0f, EWY, (intP)(u) == N - 1))
+#else
+#define SAMPLE_WEIGHT_P(u) ((floatP)1.0f)
+#endif
+    intP done = (intP)0;     /* lanes stopped early (DVR: opaque or early termination) */
+    intP stopAt = N;         /* where a stopped lane's ray ended */
+#ifdef VOLMR_SKIP
+    int cellEnds[VOLMR_PACKET], skips[VOLMR_PACKET], leapts[VOLMR_PACKET];
+    for (int l = 0; l < VOLMR_PACKET; l++) { cellEnds[l] = 0; skips[l] = 0; leapts[l] = 0; }
+    intP cellEnd = (intP)0;  /* per lane as cellEnd in the scalar kernel */
+    intP skipping = (intP)0; /* lanes inside a cell they leap */
+    /* PACKET_LEAP(SKIPPABLE_LANE): lanes that reach the end of their cell look up the next one, lane by
+       lane as the scalar kernel does; lanes in a cell they may leap evaluate nothing until its end; when
+       every live lane leaps, the packet jumps to the nearest cell end */
+#define PACKET_LEAP(SKIPPABLE_LANE, STATE)                                                               \
+    {                                                                                                   \
+        const intP enter = live & ((intP)(u) >= cellEnd);                                                \
+        if (any(enter)) {                                                                               \
+            int enters[VOLMR_PACKET];                                                                   \
+            float states[VOLMR_PACKET];                                                                 \
+            vstoreP(enter, 0, enters);                                                                  \
+            vstoreP(STATE, 0, states);                                                                  \
+            const real_t inv = (real_t)1 / (real_t)VOLMR_CELL;                                          \
+            for (int l = 0; l < VOLMR_PACKET; l++) {                                                    \
+                if (!enters[l]) continue;                                                               \
+                const real_t ru = (real_t)u;                                                            \
+                const real_t px = xs[l] + ru * LANE_STEP_X(l), py = ys[l] + ru * LANE_STEP_Y(l),          \
+                             pz = zs[l] + ru * LANE_STEP_Z(l);                                          \
+                int cx = clamp((int)(px * inv), 0, gx - 1);                                             \
+                int cy = clamp((int)(py * inv), 0, gy - 1);                                             \
+                int cz = clamp((int)(pz * inv), 0, gz - 1);                                             \
+                cellEnds[l] = min(ns[l], u + cellSpan(px, py, pz, LANE_STEP_X(l), LANE_STEP_Y(l),          \
+                                                      LANE_STEP_Z(l), cx, cy, cz));                     \
+                const float key = cellKey[cx + gx * (cy + gy * cz)];                                    \
+                const float m = states[l];                                                              \
+                skips[l] = (SKIPPABLE_LANE) ? -1 : 0;                                                   \
+                if (skips[l]) leapts[l] += cellEnds[l] - u;                                             \
+            }                                                                                           \
+            cellEnd = vloadP(0, cellEnds);                                                              \
+            skipping = vloadP(0, skips);                                                                \
+        }                                                                                               \
+        eval = live & ~skipping;                                                                        \
+        if (!any(eval)) {                                                                               \
+            u = minLane(select((intP)INT_MAX, cellEnd, live)) - 1;                                      \
+            continue;                                                                                   \
+        }                                                                                               \
+    }
+#define LANE_TAKEN(l) (takens[l] - leapts[l])
+#else
+#define PACKET_LEAP(SKIPPABLE_LANE, STATE)
+#define LANE_TAKEN(l) takens[l]
+#endif
+#if defined(VOLMR_MIP) || defined(VOLMR_MINIP)
+#ifdef VOLMR_MIP
+    floatP m = (floatP)(-INFINITY);
+#define EXTREME fmax
+#define SKIPPABLE_LANE (key <= m)
+#else
+    floatP m = (floatP)(INFINITY);
+#define EXTREME fmin
+#define SKIPPABLE_LANE (key >= m)
+#endif
+    for (int u = 0; u < nmax; u++) {
+        const intP live = (intP)(u) < N;
+        intP eval = live;
+        PACKET_LEAP(SKIPPABLE_LANE, m)
+        const realP ru = (realP)((real_t)u);
+        const floatP v = sampleP(vox, nx, ny, nz, X0 + ru * SX, Y0 + ru * SY, Z0 + ru * SZ);
+        m = select(m, EXTREME(m, v), eval);
+    }
+    float ms[VOLMR_PACKET];
+    vstoreP(m, 0, ms);
+#elif defined(VOLMR_AVERAGE) || defined(VOLMR_SUM)
+    floatP sum = (floatP)0.0f, carry = (floatP)0.0f, weights = (floatP)0.0f;
+    for (int u = 0; u < nmax; u++) {
+        const intP eval = (intP)(u) < N;
+        const realP ru = (realP)((real_t)u);
+        const floatP w = SAMPLE_WEIGHT_P(u);
+        weights = select(weights, weights + w, eval);
+        const floatP y = sampleP(vox, nx, ny, nz, X0 + ru * SX, Y0 + ru * SY, Z0 + ru * SZ) * sumScale * w - carry;
+        const floatP t = sum + y;
+        carry = select(carry, select((floatP)0.0f, (t - sum) - y, isfinite(t)), eval);
+        sum = select(sum, t, eval);
+    }
+#ifdef VOLMR_SUM
+    sum = sum * (sampleLength * lengthScale);
+#endif
+    float sums[VOLMR_PACKET], ws[VOLMR_PACKET];
+    vstoreP(sum, 0, sums);
+    vstoreP(weights, 0, ws);
+#else
+    /* DVR as in the scalar kernel below, lane by lane */
+    floatP colR = (floatP)0.0f, colG = (floatP)0.0f, colB = (floatP)0.0f;
+    floatP carR = (floatP)0.0f, carG = (floatP)0.0f, carB = (floatP)0.0f;
+    floatP tau = (floatP)0.0f, tauCarry = (floatP)0.0f, trans = (floatP)1.0f, alpha = (floatP)0.0f;
+    const floatP ratio = opacityRatio * lengthScale;
+    const float transStop = 1.0f - ertThreshold;
+    float vs[VOLMR_PACKET], crs[VOLMR_PACKET], cgs[VOLMR_PACKET], cbs[VOLMR_PACKET], cas[VOLMR_PACKET];
+    for (int u = 0; u < nmax; u++) {
+        const intP live = ((intP)(u) < N) & ~done;
+        if (!any(live)) break;
+        intP eval = live;
+        PACKET_LEAP(key > 0.0f, alpha)
+        const realP ru = (realP)((real_t)u);
+        vstoreP(sampleP(vox, nx, ny, nz, X0 + ru * SX, Y0 + ru * SY, Z0 + ru * SZ), 0, vs);
+        for (int l = 0; l < VOLMR_PACKET; l++) {
+            const float4 c = transfer(tfValue, tfColor, tfCount, vs[l]);
+            crs[l] = c.x;
+            cgs[l] = c.y;
+            cbs[l] = c.z;
+            cas[l] = c.w;
+        }
+        const floatP cr = vloadP(0, crs), cg = vloadP(0, cgs), cb = vloadP(0, cbs);
+        const floatP a = clamp(vloadP(0, cas), 0.0f, 1.0f);
+        /* opaque: the sample takes all the light that is left */
+        const intP opaque = eval & (a >= 1.0f);
+        colR = select(colR, colR + (trans * cr - carR), opaque);
+        colG = select(colG, colG + (trans * cg - carG), opaque);
+        colB = select(colB, colB + (trans * cb - carB), opaque);
+        alpha = select(alpha, (floatP)1.0f, opaque);
+        const intP part = eval & (a > 0.0f) & (a < 1.0f);
+        const floatP thick = ratio * SAMPLE_WEIGHT_P(u);
+        const floatP dtau = -thick * log1p(-a);
+        const floatP w = trans * select(-expm1(-dtau), a, thick == 1.0f);
+        floatP y = w * cr - carR, t = colR + y;
+        carR = select(carR, (t - colR) - y, part);
+        colR = select(colR, t, part);
+        y = w * cg - carG;
+        t = colG + y;
+        carG = select(carG, (t - colG) - y, part);
+        colG = select(colG, t, part);
+        y = w * cb - carB;
+        t = colB + y;
+        carB = select(carB, (t - colB) - y, part);
+        colB = select(colB, t, part);
+        y = dtau - tauCarry;
+        t = tau + y;
+        tauCarry = select(tauCarry, (t - tau) - y, part);
+        tau = select(tau, t, part);
+        trans = select(trans, exp(-tau), part);
+        const intP stop = opaque | (part & (trans <= transStop));
+        stopAt = select(stopAt, (intP)(u + 1), stop);
+        done |= stop;
+    }
+    alpha = select(alpha, -expm1(-tau), alpha < 1.0f);
+    float rs[VOLMR_PACKET], gs[VOLMR_PACKET], bs[VOLMR_PACKET], as[VOLMR_PACKET];
+    vstoreP(colR, 0, rs);
+    vstoreP(colG, 0, gs);
+    vstoreP(colB, 0, bs);
+    vstoreP(alpha, 0, as);
+#endif
+    int takens[VOLMR_PACKET];
+    vstoreP(stopAt, 0, takens);
+    for (int l = 0; l < VOLMR_PACKET && p0 + l < rays; l++) {
+        const int r = p0 + l;
+#if defined(VOLMR_MIP) || defined(VOLMR_MINIP)
+        outValue[r] = ms[l];
+#elif defined(VOLMR_SUM)
+        outValue[r] = sums[l];
+#elif defined(VOLMR_AVERAGE)
+        outValue[2 * r] = sums[l];
+        outValue[2 * r + 1] = ws[l];
+#else
+        outRgba[r] = (float4)(rs[l], gs[l], bs[l], as[l]);
+#endif
+        taken[r] = LANE_TAKEN(l);
+    }
+#else
 #ifdef VOLMR_TILED
     /* 2D work-groups over square screen tiles of the brick's footprint (raysWide pixels wide): the
        rays of a group sample neighbouring voxels, which keeps a group's voxels in cache */
@@ -410,5 +726,6 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
     taken[i] = s - leapt;
 #else
     taken[i] = s;
+#endif
 #endif
 }

@@ -42,6 +42,9 @@ public final class ClBrickKernel implements BrickKernel {
   private cl_command_queue queue;
   /** The kernel of the loaded brick, one of {@link #kernels}. */
   private cl_kernel kernel;
+  /** Rays per work-item where packets apply (0: none), and for the kernel now chosen. */
+  private final int packet;
+  private int kernelPacket;
   /** Kernels by build options: float or stored voxels, with or without skipping. */
   private final java.util.Map<String, cl_kernel> kernels = new java.util.LinkedHashMap<>();
   /** The stored type of the loaded brick, null for floats. */
@@ -106,7 +109,7 @@ public final class ClBrickKernel implements BrickKernel {
    * @param fp64 compute sample positions in double if the device supports it
    */
   public ClBrickKernel(ClContext cl, KernelSpec o, boolean fp64) {
-    this(cl, o, fp64, true, 0, 0, true);
+    this(cl, o, fp64, true, 0, 0, true, ClKeys.PACKET_AUTO);
   }
 
   /**
@@ -118,9 +121,12 @@ public final class ClBrickKernel implements BrickKernel {
    * before OpenCL is called); {@code tile} &gt; 0 launches 2D work-groups of {@code tile x tile}
    * rays over the brick's footprint (0: 1D groups of 64); {@code stored} lets bricks of 8- and
    * 16-bit integers without a value mapping stay in their stored type on the device
-   * ({@link #acceptsStored}).
+   * ({@link #acceptsStored}); {@code packet} rays per work-item in W-wide vector code (8 or 16; 0:
+   * one ray per work-item; {@link ClKeys#PACKET_AUTO}: {@link ClKeys#PACKET_CPU} on CPU devices,
+   * else 0) where the projection and sampler have a packet kernel ({@link #packetWidth}).
    */
-  public ClBrickKernel(ClContext cl, KernelSpec o, boolean fp64, boolean skip, long maxDeviceMemory, int tile, boolean stored) {
+  public ClBrickKernel(ClContext cl, KernelSpec o, boolean fp64, boolean skip, long maxDeviceMemory, int tile, boolean stored,
+      int packet) {
     if (maxDeviceMemory < 0) {
       throw new IllegalArgumentException(ClKeys.MAX_DEVICE_MEMORY.key() + " must be 0 or more bytes, got " + maxDeviceMemory);
     }
@@ -177,11 +183,12 @@ public final class ClBrickKernel implements BrickKernel {
     if (this.skip) {
       opt.append(SKIP_OPTIONS);
     }
+    this.packet = packetWidth(packet, cl.isCpu(), o, tile);
     this.options = opt.toString();
     boolean ok = false;
     try {
       queue = cl.newQueue();
-      kernel = kernelFor(null, this.skip);
+      kernel = kernelFor(null, this.skip, null);
       if (projection == Projection.DVR) {
         setTransferFunction(tf);
       }
@@ -261,7 +268,7 @@ public final class ClBrickKernel implements BrickKernel {
       throw new IllegalArgumentException("brick needs " + n + " voxels, got " + voxels.length);
     }
     loadedType = null;
-    kernel = kernelFor(null, false);
+    kernel = kernelFor(null, false, dims);
     if (image) {
       loadImage(voxels, dims);
       return;
@@ -313,7 +320,7 @@ public final class ClBrickKernel implements BrickKernel {
       throw new IllegalArgumentException("brick needs " + bytes + " bytes, got " + data.length);
     }
     loadedType = type;
-    kernel = kernelFor(type, false);
+    kernel = kernelFor(type, false, dims);
     ensureVoxelBuffer(bytes, dims);
     CL.clEnqueueWriteBuffer(queue, vox, CL_TRUE, 0, bytes, Pointer.to(data), 0, null, null);
     System.arraycopy(dims, 0, voxDims, 0, 3);
@@ -327,10 +334,34 @@ public final class ClBrickKernel implements BrickKernel {
    * The kernel for voxels of {@code stored} type (null: floats), testing cells or not; built on
    * first use (the context caches programs by options).
    */
-  private cl_kernel kernelFor(DType stored, boolean skipCells) {
+  /**
+   * The packet width a kernel for {@code o} takes: 0 for isosurfaces, cubic samples, the image
+   * sampler and 2D work-groups (which have no packet kernel), else {@code packet} resolved
+   * ({@link ClKeys#PACKET_AUTO}: {@link ClKeys#PACKET_CPU} on a CPU device, 0 elsewhere: GPUs
+   * spread work-items over their SIMD lanes themselves).
+   */
+  static int packetWidth(int packet, boolean cpuDevice, KernelSpec o, int tile) {
+    boolean has = !o.image() && tile == 0 && o.projection() != Projection.ISO && o.interpolation() != Interpolation.CUBIC;
+    if (!has) {
+      return 0;
+    }
+    return packet == ClKeys.PACKET_AUTO ? (cpuDevice ? ClKeys.PACKET_CPU : 0) : packet;
+  }
+
+  /** Rays per work-item of the kernel for the loaded brick (0: one ray per work-item, no packets). */
+  public int packetNow() {
+    return kernelPacket;
+  }
+
+  private cl_kernel kernelFor(DType stored, boolean skipCells, int[] dims) {
     String opts = skipCells ? options : options.replace(SKIP_OPTIONS, "");
     if (stored != null) {
       opts += " -D VOLMR_VOXEL_T=" + clType(stored);
+    }
+    // packets index voxels with int: bricks of 2^31 voxels or more take the scalar kernel
+    kernelPacket = packet > 0 && (dims == null || (long) dims[0] * dims[1] * dims[2] < (1L << 31)) ? packet : 0;
+    if (kernelPacket > 0) {
+      opts += " -D VOLMR_PACKET=" + kernelPacket;
     }
     cl_kernel k = kernels.get(opts);
     if (k == null) {
@@ -413,7 +444,7 @@ public final class ClBrickKernel implements BrickKernel {
     }
     // a constant brick: after its first sample a MIP or MinIP ray leaps every cell
     skipNow = leapable >= SKIP_WORTH * n || (projection != Projection.DVR && !(bmax > bmin));
-    kernel = kernelFor(loadedType, skipNow);
+    kernel = kernelFor(loadedType, skipNow, voxDims);
     if (!skipNow) {
       return; // the kernel without cell tests reads no keys
     }
@@ -562,7 +593,8 @@ public final class ClBrickKernel implements BrickKernel {
       long gh = ((rays.height() + tile - 1) / tile) * (long) tile;
       CL.clEnqueueNDRangeKernel(queue, kernel, 2, null, new long[] {gw, gh}, new long[] {tile, tile}, 0, null, null);
     } else {
-      long global = ((n + LOCAL_SIZE - 1) / LOCAL_SIZE) * (long) LOCAL_SIZE;
+      long items = kernelPacket > 0 ? (n + kernelPacket - 1) / kernelPacket : n;
+      long global = ((items + LOCAL_SIZE - 1) / LOCAL_SIZE) * (long) LOCAL_SIZE;
       CL.clEnqueueNDRangeKernel(queue, kernel, 1, null, new long[] {global}, new long[] {LOCAL_SIZE}, 0, null, null);
     }
     CL.clEnqueueReadBuffer(queue, outBuf, CL_TRUE, 0, 4L * n * ch, Pointer.to(out), 0, null, null);

@@ -193,6 +193,11 @@ public final class ClContext implements AutoCloseable {
     return List.of(ps);
   }
 
+  /** Whether the device is a CPU (CL_DEVICE_TYPE_CPU). */
+  public boolean isCpu() {
+    return cpu;
+  }
+
   /** {@code Portable Computing Language: cpu 'pthread-haswell'}, for a message listing what exists. */
   private static String describePlatform(cl_platform_id p, String name) {
     List<String> ds = new ArrayList<>();

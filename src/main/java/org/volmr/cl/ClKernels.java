@@ -16,6 +16,7 @@ public final class ClKernels implements BrickKernel.Factory {
   private final int tile;
   private final boolean stored;
   private final long maxDeviceMemory;
+  private final int packet;
 
   public ClKernels(ClContext cl, boolean fp64, boolean skip) {
     this(cl, fp64, skip, 0);
@@ -34,6 +35,12 @@ public final class ClKernels implements BrickKernel.Factory {
    * @param stored 8- and 16-bit bricks stay in their stored type on the device ({@link ClKeys#STORED_VOXELS})
    */
   public ClKernels(ClContext cl, boolean fp64, boolean skip, long maxDeviceMemory, int tile, boolean stored) {
+    this(cl, fp64, skip, maxDeviceMemory, tile, stored, ClKeys.PACKET_AUTO);
+  }
+
+  /** @param packet rays per work-item in vector code: 0, 8, 16 or {@link ClKeys#PACKET_AUTO} ({@link ClKeys#PACKET}) */
+  public ClKernels(ClContext cl, boolean fp64, boolean skip, long maxDeviceMemory, int tile, boolean stored, int packet) {
+    this.packet = packet;
     this.cl = cl;
     this.fp64 = fp64;
     this.skip = skip;
@@ -46,7 +53,7 @@ public final class ClKernels implements BrickKernel.Factory {
   public static ClKernels fromConfig(ConfigKey.Lookup conf) {
     return new ClKernels(ClContext.shared(ClKeys.PLATFORM.get(conf), ClKeys.deviceType(conf)),
         ClKeys.FP64_POSITIONS.getBoolean(conf), ClKeys.EMPTY_SPACE_SKIPPING.getBoolean(conf), ClKeys.maxDeviceMemory(conf),
-        ClKeys.WORK_GROUP_TILE.getInt(conf, 0, 32), ClKeys.STORED_VOXELS.getBoolean(conf));
+        ClKeys.WORK_GROUP_TILE.getInt(conf, 0, 32), ClKeys.STORED_VOXELS.getBoolean(conf), ClKeys.packet(conf));
   }
 
   /** The device kernels run on. */
@@ -56,6 +63,6 @@ public final class ClKernels implements BrickKernel.Factory {
 
   @Override
   public BrickKernel create(KernelSpec spec) {
-    return new ClBrickKernel(cl, spec, fp64, skip, maxDeviceMemory, tile, stored);
+    return new ClBrickKernel(cl, spec, fp64, skip, maxDeviceMemory, tile, stored, packet);
   }
 }

@@ -27,6 +27,35 @@ public final class ClKeys {
           + "buffer beyond the device's CL_DEVICE_MAX_MEM_ALLOC_SIZE, fails with one line naming the device and the remedy "
           + "before OpenCL is called; 0 takes the device's CL_DEVICE_GLOBAL_MEM_SIZE.");
 
+  public static final ConfigKey PACKET = ConfigKey.of("volmr.cl.packet", "auto",
+      "Rays per work-item cast together in vector code (MIP, MinIP, average, sum, slice and DVR with nearest or trilinear "
+          + "buffer sampling): 8 or 16, 0 for one ray per work-item, auto for 16 on CPU devices (whose OpenCL runs a "
+          + "work-item's ray loop scalar) and 0 on GPUs; the same images either way.");
+
+  /** {@link #PACKET} "auto", resolved per device by the kernel. */
+  public static final int PACKET_AUTO = -1;
+  /** The packet width "auto" takes on CPU devices (measured: docs/measurements.md). */
+  public static final int PACKET_CPU = 16;
+
+  /**
+   * The configured packet width: {@link #PACKET_AUTO}, 0, 8 or 16.
+   *
+   * @throws IllegalArgumentException naming the key and the values it takes
+   */
+  public static int packet(ConfigKey.Lookup conf) {
+    String v = PACKET.get(conf).trim().toLowerCase(Locale.ROOT);
+    switch (v) {
+      case "auto":
+        return PACKET_AUTO;
+      case "0":
+      case "8":
+      case "16":
+        return Integer.parseInt(v);
+      default:
+        throw new IllegalArgumentException(PACKET.key() + " must be auto, 0, 8 or 16, got '" + PACKET.get(conf) + "'");
+    }
+  }
+
   /** The device types {@link #DEVICE_TYPE} takes. */
   public static final List<String> DEVICE_TYPES = List.of("auto", "gpu", "cpu", "accelerator", "all");
 

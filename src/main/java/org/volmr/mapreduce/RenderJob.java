@@ -166,6 +166,7 @@ public final class RenderJob {
     scene.requireServable(meta);
     ClKeys.deviceType(conf::get); // a bad device type is a bad parameter, not a failed task
     ClKeys.maxDeviceMemory(conf::get); // so is a bad device memory cap
+    ClKeys.packet(conf::get); // and a bad packet width
     try (OutputDirs.Claim claim = OutputDirs.claim(conf, outDir)) {
       Path work = claim.dir();
       Job job = Job.getInstance(new Configuration(conf));

@@ -1,0 +1,187 @@
+package org.volmr.cl;
+
+import static org.junit.jupiter.api.Assertions.assertArrayEquals;
+import static org.junit.jupiter.api.Assertions.assertEquals;
+import static org.junit.jupiter.api.Assertions.assertThrows;
+import static org.junit.jupiter.api.Assertions.assertTrue;
+
+import java.nio.file.Path;
+import java.util.Random;
+import org.apache.hadoop.conf.Configuration;
+import org.junit.jupiter.api.BeforeAll;
+import org.junit.jupiter.api.Test;
+import org.junit.jupiter.api.io.TempDir;
+import org.volmr.local.LocalRenderer;
+import org.volmr.render.KernelSpec;
+import org.volmr.scene.Interpolation;
+import org.volmr.scene.Projection;
+import org.volmr.scene.SceneSpec;
+import org.volmr.scene.TransferFunction;
+import org.volmr.store.BrickImporter;
+import org.volmr.testutil.ArraySource;
+import org.volmr.testutil.ClAssume;
+import org.volmr.volume.DType;
+
+/**
+ * Packet kernels (VOLMR_PACKET in raycast.cl: 8 or 16 rays per work-item in vector code) render
+ * the same bits as the one-ray-per-work-item kernel: every projection with a packet kernel, nearest
+ * and trilinear samples, orthographic and perspective cameras, float and double positions, empty
+ * space skipping on and off, float and stored 8-bit voxels, footprints whose ray counts are not
+ * multiples of the packet; they evaluate the same samples. The kernel-against-reference tests
+ * (KernelVsReferenceTest and the others) run the packet kernels, the default on a CPU device, so
+ * this equality carries their bounds over to the scalar kernel GPUs run.
+ */
+class PacketKernelTest {
+  @TempDir
+  static Path tmp;
+
+  static org.apache.hadoop.fs.Path blob;
+  static org.apache.hadoop.fs.Path bytes;
+
+  @BeforeAll
+  static void volumes() throws Exception {
+    ClAssume.openClAvailable();
+    Random rnd = new Random(20261217);
+    // a noisy ball in a zero background (empty cells for skipping) with noise around it; odd dims
+    int[] d = {37, 29, 41};
+    byte[] f = new byte[4 * d[0] * d[1] * d[2]];
+    byte[] u8 = new byte[d[0] * d[1] * d[2]];
+    for (int z = 0; z < d[2]; z++) {
+      for (int y = 0; y < d[1]; y++) {
+        for (int x = 0; x < d[0]; x++) {
+          int i = x + d[0] * (y + d[1] * z);
+          double r = Math.hypot(Math.hypot(x - 15, y - 13), z - 22);
+          float v = r < 10 ? (float) (0.3 + 0.7 * rnd.nextDouble()) : r > 17 ? (float) (0.2 * rnd.nextDouble()) : 0f;
+          DType.FLOAT32.put(f, i, v);
+          u8[i] = (byte) Math.round(v * 255);
+        }
+      }
+    }
+    blob = importVolume(new ArraySource(d, new double[] {1, 1.5, 0.75}, DType.FLOAT32, f), 16, "blob");
+    bytes = importVolume(new ArraySource(d, new double[] {1, 1, 1}, DType.UINT8, u8), 20, "bytes");
+  }
+
+  private static org.apache.hadoop.fs.Path importVolume(ArraySource src, int brick, String name) throws Exception {
+    org.apache.hadoop.fs.Path dir = new org.apache.hadoop.fs.Path(tmp.resolve(name).toUri());
+    new BrickImporter(new Configuration()).importVolume(src, new int[] {brick, brick, brick}, 2, dir);
+    return dir;
+  }
+
+  private static LocalRenderer.Frame render(org.apache.hadoop.fs.Path dir, SceneSpec s, String packet, boolean skip, boolean fp64)
+      throws Exception {
+    Configuration conf = new Configuration();
+    conf.set(ClKeys.PACKET.key(), packet);
+    conf.setBoolean(ClKeys.EMPTY_SPACE_SKIPPING.key(), skip);
+    conf.setBoolean(ClKeys.FP64_POSITIONS.key(), fp64);
+    return new LocalRenderer(conf, dir).renderFrame(s.build(), 0, 16);
+  }
+
+  private static SceneSpec scene(String projection, String interpolation, String camera, String view, double step) {
+    SceneSpec s = new SceneSpec();
+    s.projection = projection;
+    s.interpolation = interpolation;
+    s.camera = camera;
+    s.view = view;
+    s.step = step;
+    s.width = 45;
+    s.height = 37;
+    if ("dvr".equals(projection)) {
+      TransferFunction tf = new TransferFunction();
+      tf.space = "normalized";
+      tf.points.add(new TransferFunction.Point(0.0, 0, 0, 0, 0));
+      tf.points.add(new TransferFunction.Point(0.1, 0.2, 0.4, 0.9, 0.02));
+      tf.points.add(new TransferFunction.Point(0.25, 0, 0, 0, 0));
+      tf.points.add(new TransferFunction.Point(0.6, 1.0, 0.6, 0.2, 0.3));
+      tf.points.add(new TransferFunction.Point(0.9, 1, 1, 1, 1));
+      s.transferFunction = tf;
+      s.ertThreshold = 0.97; // some rays stop early, some turn opaque, lanes of one packet at different samples
+    }
+    return s;
+  }
+
+  @Test
+  void packetsRenderTheSameBitsAsOneRayPerWorkItem() throws Exception {
+    int cases = 0;
+    for (String proj : new String[] {"mip", "minip", "average", "sum", "slice", "dvr"}) {
+      for (String interp : new String[] {"nearest", "trilinear"}) {
+        for (String cam : new String[] {"orthographic", "perspective"}) {
+          for (boolean fp64 : new boolean[] {true, false}) {
+            String view = cases % 2 == 0 ? "30,20" : "-113,-47";
+            SceneSpec s = scene(proj, interp, cam, view, "slice".equals(proj) ? 1 : 0.7);
+            if ("slice".equals(proj)) {
+              s.slice = 0.4;
+            }
+            for (boolean skip : new boolean[] {true, false}) {
+              LocalRenderer.Frame one = render(blob, s, "0", skip, fp64);
+              for (String packet : new String[] {"8", "16"}) {
+                String what = proj + " " + interp + " " + cam + " fp64=" + fp64 + " skip=" + skip + " packet " + packet;
+                LocalRenderer.Frame p = render(blob, s, packet, skip, fp64);
+                assertSame(proj, one, p, what);
+              }
+            }
+            cases++;
+          }
+        }
+      }
+    }
+    assertEquals(48, cases);
+  }
+
+  @Test
+  void storedVoxelsInPacketsRenderTheSameBits() throws Exception {
+    for (String proj : new String[] {"mip", "minip", "sum", "dvr"}) {
+      for (String interp : new String[] {"nearest", "trilinear"}) {
+        SceneSpec s = scene(proj, interp, "perspective", "57,11", 1);
+        LocalRenderer.Frame one = render(bytes, s, "0", true, true);
+        LocalRenderer.Frame p = render(bytes, s, "auto", true, true);
+        assertSame(proj, one, p, proj + " " + interp + ", uint8 voxels");
+        assertTrue(one.samplesTaken > 0, proj + " " + interp);
+      }
+    }
+  }
+
+  /**
+   * The same bits, but for DVR: its vector exp, log1p and expm1 may round differently from the
+   * scalar ones in the last place, so DVR is within 2e-6 per channel (the kernel-against-reference
+   * bound is 1e-5) and evaluates the same samples but where a last-place difference moves an early
+   * termination by one sample.
+   */
+  private static void assertSame(String proj, LocalRenderer.Frame one, LocalRenderer.Frame p, String what) {
+    assertEquals(one.latticeSamples, p.latticeSamples, what);
+    if (!"dvr".equals(proj)) {
+      assertArrayEquals(one.raw, p.raw, what + ": the packet kernel changed the image");
+      assertEquals(one.samplesTaken, p.samplesTaken, what + ": samples evaluated");
+      return;
+    }
+    assertEquals(one.raw.length, p.raw.length, what);
+    double worst = 0;
+    int differ = 0;
+    for (int i = 0; i < one.raw.length; i++) {
+      worst = Math.max(worst, Math.abs(one.raw[i] - p.raw[i]));
+      differ += one.raw[i] != p.raw[i] ? 1 : 0;
+    }
+    assertTrue(worst <= 2e-6, what + ": the packet kernel's DVR differs by " + worst);
+    assertTrue(differ < one.raw.length / 10, what + ": " + differ + " of " + one.raw.length + " channels differ at all");
+    assertEquals(one.samplesTaken, p.samplesTaken, 1e-3 * one.samplesTaken, what + ": samples evaluated");
+  }
+
+  @Test
+  void packetsOnlyWhereAPacketKernelExists() {
+    KernelSpec mip = spec(Projection.MIP, Interpolation.TRILINEAR, false);
+    assertEquals(16, ClBrickKernel.packetWidth(ClKeys.PACKET_AUTO, true, mip, 0), "auto on a CPU");
+    assertEquals(0, ClBrickKernel.packetWidth(ClKeys.PACKET_AUTO, false, mip, 0), "auto on a GPU");
+    assertEquals(8, ClBrickKernel.packetWidth(8, false, mip, 0), "asked for");
+    assertEquals(0, ClBrickKernel.packetWidth(16, true, mip, 8), "2D work-groups have no packet kernel");
+    assertEquals(0, ClBrickKernel.packetWidth(16, true, spec(Projection.ISO, Interpolation.TRILINEAR, false), 0), "isosurface");
+    assertEquals(0, ClBrickKernel.packetWidth(16, true, spec(Projection.MIP, Interpolation.CUBIC, false), 0), "cubic");
+    assertEquals(0, ClBrickKernel.packetWidth(16, true, spec(Projection.MIP, Interpolation.TRILINEAR, true), 0), "image sampler");
+    Configuration conf = new Configuration();
+    conf.set(ClKeys.PACKET.key(), "12");
+    IllegalArgumentException e = assertThrows(IllegalArgumentException.class, () -> ClKeys.packet(conf::get));
+    assertTrue(e.getMessage().contains(ClKeys.PACKET.key()) && e.getMessage().contains("12"), e.getMessage());
+  }
+
+  private static KernelSpec spec(Projection p, Interpolation i, boolean image) {
+    return new KernelSpec(p, i, null, 1, 1, 1, false, 0, new double[] {1, 1, 1}, image, 1, false);
+  }
+}
