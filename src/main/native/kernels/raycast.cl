@@ -288,6 +288,43 @@ static floatP sampleP(VOX_PARAM, const int nx, const int ny, const int nz, realP
 #endif
 }
 
+#ifdef VOLMR_DVR
+/* transfer() for a packet of values, branch-free: the segment is found by selects over the control
+   points (the scalar search's j is the number of inner points at or below v), then interpolated
+   with the same formula; outside the points the end colours hold */
+static void transferP(__global const float* tfValue, __global const float4* tfColor, const int tfCount, const floatP v,
+                      floatP* r, floatP* g, floatP* b, floatP* a)
+{
+    const int second = min(1, tfCount - 1);
+    floatP v0 = (floatP)tfValue[0], v1 = (floatP)tfValue[second];
+    const float4 first = tfColor[0], last = tfColor[tfCount - 1], c1 = tfColor[second];
+    floatP r0 = (floatP)first.x, g0 = (floatP)first.y, b0 = (floatP)first.z, a0 = (floatP)first.w;
+    floatP r1 = (floatP)c1.x, g1 = (floatP)c1.y, b1 = (floatP)c1.z, a1 = (floatP)c1.w;
+    for (int k = 1; k + 1 < tfCount; k++) {
+        const intP at = (floatP)tfValue[k] <= v;
+        const float4 ck = tfColor[k], cn = tfColor[k + 1];
+        v0 = select(v0, (floatP)tfValue[k], at);
+        v1 = select(v1, (floatP)tfValue[k + 1], at);
+        r0 = select(r0, (floatP)ck.x, at);
+        g0 = select(g0, (floatP)ck.y, at);
+        b0 = select(b0, (floatP)ck.z, at);
+        a0 = select(a0, (floatP)ck.w, at);
+        r1 = select(r1, (floatP)cn.x, at);
+        g1 = select(g1, (floatP)cn.y, at);
+        b1 = select(b1, (floatP)cn.z, at);
+        a1 = select(a1, (floatP)cn.w, at);
+    }
+    const floatP span = v1 - v0;
+    const floatP t = select((floatP)1.0f, (v - v0) / span, span > 0.0f);
+    const intP below = v <= tfValue[0];
+    const intP above = v >= tfValue[tfCount - 1];
+    *r = select(select(r0 + (r1 - r0) * t, (floatP)last.x, above), (floatP)first.x, below);
+    *g = select(select(g0 + (g1 - g0) * t, (floatP)last.y, above), (floatP)first.y, below);
+    *b = select(select(b0 + (b1 - b0) * t, (floatP)last.z, above), (floatP)first.z, below);
+    *a = select(select(a0 + (a1 - a0) * t, (floatP)last.w, above), (floatP)first.w, below);
+}
+#endif
+
 /* the largest and smallest lane of an int packet */
 static int maxLane(intP v)
 {
@@ -490,23 +527,16 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
     floatP tau = (floatP)0.0f, tauCarry = (floatP)0.0f, trans = (floatP)1.0f, alpha = (floatP)0.0f;
     const floatP ratio = opacityRatio * lengthScale;
     const float transStop = 1.0f - ertThreshold;
-    float vs[VOLMR_PACKET], crs[VOLMR_PACKET], cgs[VOLMR_PACKET], cbs[VOLMR_PACKET], cas[VOLMR_PACKET];
     for (int u = 0; u < nmax; u++) {
         const intP live = ((intP)(u) < N) & ~done;
         if (!any(live)) break;
         intP eval = live;
         PACKET_LEAP(key > 0.0f, alpha)
         const realP ru = (realP)((real_t)u);
-        vstoreP(sampleP(vox, nx, ny, nz, X0 + ru * SX, Y0 + ru * SY, Z0 + ru * SZ), 0, vs);
-        for (int l = 0; l < VOLMR_PACKET; l++) {
-            const float4 c = transfer(tfValue, tfColor, tfCount, vs[l]);
-            crs[l] = c.x;
-            cgs[l] = c.y;
-            cbs[l] = c.z;
-            cas[l] = c.w;
-        }
-        const floatP cr = vloadP(0, crs), cg = vloadP(0, cgs), cb = vloadP(0, cbs);
-        const floatP a = clamp(vloadP(0, cas), 0.0f, 1.0f);
+        floatP cr, cg, cb, ca;
+        transferP(tfValue, tfColor, tfCount, sampleP(vox, nx, ny, nz, X0 + ru * SX, Y0 + ru * SY, Z0 + ru * SZ),
+                  &cr, &cg, &cb, &ca);
+        const floatP a = clamp(ca, 0.0f, 1.0f);
         /* opaque: the sample takes all the light that is left */
         const intP opaque = eval & (a >= 1.0f);
         colR = select(colR, colR + (trans * cr - carR), opaque);
