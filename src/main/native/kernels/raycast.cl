@@ -32,13 +32,17 @@
  *                                    opacity. The skipped samples would not have changed the result, so the
  *                                    image is the same bit for bit.
  *   VOLMR_PACKET=W                   (MIP, MinIP, average, sum, DVR; nearest or trilinear buffer sampling; not with
- *                                    VOLMR_TILED) each work-item casts a packet of W (8 or 16) neighbouring rays
+ *                                    VOLMR_TILED or VOLMR_SKIP) each work-item casts a packet of W (8 or 16) neighbouring rays
  *                                    with W-wide vector arithmetic, the rays of a packet stepping together and each
  *                                    lane masked once its own ray is done. CPU devices (PoCL) run one work-item's
  *                                    code scalar, not across work-items, when the kernel loops a per-ray number of
  *                                    times; the packet puts the SIMD lanes to work. Each lane computes exactly what
  *                                    the scalar kernel computes for its ray (same operations in the same order), so
- *                                    images are the same; the host launches ceil(rays / W) work-items.
+ *                                    images are the same (DVR within float rounding of the vector exp, log1p and
+ *                                    expm1); the host launches ceil(rays / W) work-items. Empty-space skipping
+ *                                    lane by lane was tried and measured slower on PoCL (lanes leave their cells at
+ *                                    different samples, and a packet leaps only when all of them may), so packets
+ *                                    evaluate every sample.
  */
 #ifdef VOLMR_FP64
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
@@ -219,8 +223,8 @@ static float4 transfer(__global const float* tfValue, __global const float4* tfC
 
 
 #ifdef VOLMR_PACKET
-#if defined(VOLMR_TILED) || defined(VOLMR_IMAGE) || defined(VOLMR_CUBIC) || defined(VOLMR_ISO)
-#error "VOLMR_PACKET takes MIP, MinIP, average, sum or DVR with nearest or trilinear buffer sampling, without VOLMR_TILED"
+#if defined(VOLMR_TILED) || defined(VOLMR_IMAGE) || defined(VOLMR_CUBIC) || defined(VOLMR_ISO) || defined(VOLMR_SKIP)
+#error "VOLMR_PACKET takes MIP, MinIP, average, sum or DVR with nearest or trilinear buffer sampling, without VOLMR_TILED or VOLMR_SKIP"
 #endif
 #if VOLMR_PACKET == 8
 typedef float8 floatP;
@@ -325,21 +329,13 @@ static void transferP(__global const float* tfValue, __global const float4* tfCo
 }
 #endif
 
-/* the largest and smallest lane of an int packet */
+/* the largest lane of an int packet */
 static int maxLane(intP v)
 {
     int a[VOLMR_PACKET];
     vstoreP(v, 0, a);
     int m = a[0];
     for (int l = 1; l < VOLMR_PACKET; l++) m = max(m, a[l]);
-    return m;
-}
-static int minLane(intP v)
-{
-    int a[VOLMR_PACKET];
-    vstoreP(v, 0, a);
-    int m = a[0];
-    for (int l = 1; l < VOLMR_PACKET; l++) m = min(m, a[l]);
     return m;
 }
 #endif
@@ -389,13 +385,6 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
 #ifdef VOLMR_PER_RAY_STEP
     real_t sxs[VOLMR_PACKET], sys[VOLMR_PACKET], szs[VOLMR_PACKET];
     float lss[VOLMR_PACKET];
-#define LANE_STEP_X(l) sxs[l]
-#define LANE_STEP_Y(l) sys[l]
-#define LANE_STEP_Z(l) szs[l]
-#else
-#define LANE_STEP_X(l) stepUniformX
-#define LANE_STEP_Y(l) stepUniformY
-#define LANE_STEP_Z(l) stepUniformZ
 #endif
 #ifdef VOLMR_EDGE_WEIGHTS
     float ewxs[VOLMR_PACKET], ewys[VOLMR_PACKET];
@@ -436,66 +425,16 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
 #endif
     intP done = (intP)0;     /* lanes stopped early (DVR: opaque or early termination) */
     intP stopAt = N;         /* where a stopped lane's ray ended */
-#ifdef VOLMR_SKIP
-    int cellEnds[VOLMR_PACKET], skips[VOLMR_PACKET], leapts[VOLMR_PACKET];
-    for (int l = 0; l < VOLMR_PACKET; l++) { cellEnds[l] = 0; skips[l] = 0; leapts[l] = 0; }
-    intP cellEnd = (intP)0;  /* per lane as cellEnd in the scalar kernel */
-    intP skipping = (intP)0; /* lanes inside a cell they leap */
-    /* PACKET_LEAP(SKIPPABLE_LANE): lanes that reach the end of their cell look up the next one, lane by
-       lane as the scalar kernel does; lanes in a cell they may leap evaluate nothing until its end; when
-       every live lane leaps, the packet jumps to the nearest cell end */
-#define PACKET_LEAP(SKIPPABLE_LANE, STATE)                                                               \
-    {                                                                                                   \
-        const intP enter = live & ((intP)(u) >= cellEnd);                                                \
-        if (any(enter)) {                                                                               \
-            int enters[VOLMR_PACKET];                                                                   \
-            float states[VOLMR_PACKET];                                                                 \
-            vstoreP(enter, 0, enters);                                                                  \
-            vstoreP(STATE, 0, states);                                                                  \
-            const real_t inv = (real_t)1 / (real_t)VOLMR_CELL;                                          \
-            for (int l = 0; l < VOLMR_PACKET; l++) {                                                    \
-                if (!enters[l]) continue;                                                               \
-                const real_t ru = (real_t)u;                                                            \
-                const real_t px = xs[l] + ru * LANE_STEP_X(l), py = ys[l] + ru * LANE_STEP_Y(l),          \
-                             pz = zs[l] + ru * LANE_STEP_Z(l);                                          \
-                int cx = clamp((int)(px * inv), 0, gx - 1);                                             \
-                int cy = clamp((int)(py * inv), 0, gy - 1);                                             \
-                int cz = clamp((int)(pz * inv), 0, gz - 1);                                             \
-                cellEnds[l] = min(ns[l], u + cellSpan(px, py, pz, LANE_STEP_X(l), LANE_STEP_Y(l),          \
-                                                      LANE_STEP_Z(l), cx, cy, cz));                     \
-                const float key = cellKey[cx + gx * (cy + gy * cz)];                                    \
-                const float m = states[l];                                                              \
-                skips[l] = (SKIPPABLE_LANE) ? -1 : 0;                                                   \
-                if (skips[l]) leapts[l] += cellEnds[l] - u;                                             \
-            }                                                                                           \
-            cellEnd = vloadP(0, cellEnds);                                                              \
-            skipping = vloadP(0, skips);                                                                \
-        }                                                                                               \
-        eval = live & ~skipping;                                                                        \
-        if (!any(eval)) {                                                                               \
-            u = minLane(select((intP)INT_MAX, cellEnd, live)) - 1;                                      \
-            continue;                                                                                   \
-        }                                                                                               \
-    }
-#define LANE_TAKEN(l) (takens[l] - leapts[l])
-#else
-#define PACKET_LEAP(SKIPPABLE_LANE, STATE)
-#define LANE_TAKEN(l) takens[l]
-#endif
 #if defined(VOLMR_MIP) || defined(VOLMR_MINIP)
 #ifdef VOLMR_MIP
     floatP m = (floatP)(-INFINITY);
 #define EXTREME fmax
-#define SKIPPABLE_LANE (key <= m)
 #else
     floatP m = (floatP)(INFINITY);
 #define EXTREME fmin
-#define SKIPPABLE_LANE (key >= m)
 #endif
     for (int u = 0; u < nmax; u++) {
-        const intP live = (intP)(u) < N;
-        intP eval = live;
-        PACKET_LEAP(SKIPPABLE_LANE, m)
+        const intP eval = (intP)(u) < N;
         const realP ru = (realP)((real_t)u);
         const floatP v = sampleP(vox, nx, ny, nz, X0 + ru * SX, Y0 + ru * SY, Z0 + ru * SZ);
         m = select(m, EXTREME(m, v), eval);
@@ -528,10 +467,8 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
     const floatP ratio = opacityRatio * lengthScale;
     const float transStop = 1.0f - ertThreshold;
     for (int u = 0; u < nmax; u++) {
-        const intP live = ((intP)(u) < N) & ~done;
-        if (!any(live)) break;
-        intP eval = live;
-        PACKET_LEAP(key > 0.0f, alpha)
+        const intP eval = ((intP)(u) < N) & ~done;
+        if (!any(eval)) break;
         const realP ru = (realP)((real_t)u);
         floatP cr, cg, cb, ca;
         transferP(tfValue, tfColor, tfCount, sampleP(vox, nx, ny, nz, X0 + ru * SX, Y0 + ru * SY, Z0 + ru * SZ),
@@ -588,7 +525,7 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
 #else
         outRgba[r] = (float4)(rs[l], gs[l], bs[l], as[l]);
 #endif
-        taken[r] = LANE_TAKEN(l);
+        taken[r] = takens[l];
     }
 #else
 #ifdef VOLMR_TILED

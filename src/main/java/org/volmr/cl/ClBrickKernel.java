@@ -175,7 +175,10 @@ public final class ClBrickKernel implements BrickKernel {
     if (projection.integrates()) {
       opt.append(" -D VOLMR_EDGE_WEIGHTS");
     }
-    this.skip = skip && interpolation != Interpolation.CUBIC
+    this.packet = packetWidth(packet, cl.isCpu(), o, tile);
+    // packets evaluate every sample: cell tests lane by lane cost more than they leap on PoCL (measured
+    // 2026-12-16, docs/measurements.md), so skipping is for one-ray-per-work-item kernels (GPUs)
+    this.skip = skip && this.packet == 0 && interpolation != Interpolation.CUBIC
         && (projection == Projection.MIP || projection == Projection.MINIP || projection == Projection.DVR);
     if (tile > 0) {
       opt.append(" -D VOLMR_TILED");
@@ -183,7 +186,6 @@ public final class ClBrickKernel implements BrickKernel {
     if (this.skip) {
       opt.append(SKIP_OPTIONS);
     }
-    this.packet = packetWidth(packet, cl.isCpu(), o, tile);
     this.options = opt.toString();
     boolean ok = false;
     try {
@@ -346,11 +348,6 @@ public final class ClBrickKernel implements BrickKernel {
       return 0;
     }
     return packet == ClKeys.PACKET_AUTO ? (cpuDevice ? ClKeys.PACKET_CPU : 0) : packet;
-  }
-
-  /** Rays per work-item of the kernel for the loaded brick (0: one ray per work-item, no packets). */
-  public int packetNow() {
-    return kernelPacket;
   }
 
   private cl_kernel kernelFor(DType stored, boolean skipCells, int[] dims) {

@@ -24,7 +24,8 @@ import org.volmr.volume.DType;
  * Empty-space skipping ({@link CellRanges}, VOLMR_SKIP in raycast.cl) changes no pixel and leaves
  * samples out: MIP, MinIP and DVR render the same bits with it on and off over volumes with empty
  * regions and over noise, for nearest and trilinear sampling, orthographic and perspective
- * cameras, float and double positions; and the samples evaluated drop where cells are empty.
+ * cameras, float and double positions; and the samples evaluated drop where cells are empty. The
+ * kernels here cast one ray per work-item (as on GPUs): packet kernels do not skip.
  */
 class EmptySpaceSkippingTest {
   @TempDir
@@ -80,6 +81,7 @@ class EmptySpaceSkippingTest {
     Configuration conf = new Configuration();
     conf.setBoolean(ClKeys.EMPTY_SPACE_SKIPPING.key(), skip);
     conf.setBoolean(ClKeys.FP64_POSITIONS.key(), fp64);
+    conf.set(ClKeys.PACKET.key(), "0"); // skipping is for kernels of one ray per work-item (packets evaluate every sample)
     return new LocalRenderer(conf, dir).renderFrame(s.build(), 0, 16);
   }
 

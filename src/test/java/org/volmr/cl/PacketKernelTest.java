@@ -25,9 +25,9 @@ import org.volmr.volume.DType;
 /**
  * Packet kernels (VOLMR_PACKET in raycast.cl: 8 or 16 rays per work-item in vector code) render
  * the same bits as the one-ray-per-work-item kernel: every projection with a packet kernel, nearest
- * and trilinear samples, orthographic and perspective cameras, float and double positions, empty
- * space skipping on and off, float and stored 8-bit voxels, footprints whose ray counts are not
- * multiples of the packet; they evaluate the same samples. The kernel-against-reference tests
+ * and trilinear samples, orthographic and perspective cameras, float and double positions, float
+ * and stored 8-bit voxels, footprints whose ray counts are not multiples of the packet; they
+ * evaluate the same samples, every one of them also where empty-space skipping is enabled. The kernel-against-reference tests
  * (KernelVsReferenceTest and the others) run the packet kernels, the default on a CPU device, so
  * this equality carries their bounds over to the scalar kernel GPUs run.
  */
@@ -111,8 +111,9 @@ class PacketKernelTest {
             if ("slice".equals(proj)) {
               s.slice = 0.4;
             }
+            LocalRenderer.Frame one = render(blob, s, "0", false, fp64);
             for (boolean skip : new boolean[] {true, false}) {
-              LocalRenderer.Frame one = render(blob, s, "0", skip, fp64);
+              // packets evaluate every sample whether skipping is enabled or not
               for (String packet : new String[] {"8", "16"}) {
                 String what = proj + " " + interp + " " + cam + " fp64=" + fp64 + " skip=" + skip + " packet " + packet;
                 LocalRenderer.Frame p = render(blob, s, packet, skip, fp64);
@@ -132,7 +133,7 @@ class PacketKernelTest {
     for (String proj : new String[] {"mip", "minip", "sum", "dvr"}) {
       for (String interp : new String[] {"nearest", "trilinear"}) {
         SceneSpec s = scene(proj, interp, "perspective", "57,11", 1);
-        LocalRenderer.Frame one = render(bytes, s, "0", true, true);
+        LocalRenderer.Frame one = render(bytes, s, "0", false, true);
         LocalRenderer.Frame p = render(bytes, s, "auto", true, true);
         assertSame(proj, one, p, proj + " " + interp + ", uint8 voxels");
         assertTrue(one.samplesTaken > 0, proj + " " + interp);
