@@ -483,7 +483,10 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
         const intP part = eval & (a > 0.0f) & (a < 1.0f);
         const floatP thick = ratio * SAMPLE_WEIGHT_P(u);
         const floatP dtau = -thick * log1p(-a);
-        const floatP w = trans * select(-expm1(-dtau), a, thick == 1.0f);
+        /* samples one unit distance thick keep their opacity (as in the scalar kernel); expm1 only
+           where a lane needs it */
+        const intP unit = thick == 1.0f;
+        const floatP w = trans * (all(unit) ? a : select(-expm1(-dtau), a, unit));
         floatP y = w * cr - carR, t = colR + y;
         carR = select(carR, (t - colR) - y, part);
         colR = select(colR, t, part);
