@@ -332,7 +332,8 @@ public final class ClContext implements AutoCloseable {
 
   /** What to change when the device's memory does not hold a brick and its rays. */
   String memoryRemedy() {
-    return "import with a smaller --brick or render a smaller --size or --scale" + (cpu ? "" : ", or render on the CPU (-D "
+    return "import with a smaller --brick or cast fewer rays per launch (-D " + org.volmr.render.RenderKeys.MAX_RAYS_PER_LAUNCH.key()
+        + ")" + (cpu ? "" : ", or render on the CPU (-D "
         + ClKeys.DEVICE_TYPE.key() + "=cpu)");
   }
 

@@ -48,6 +48,7 @@ public final class LocalRenderer {
   private final VolumeMeta meta;
   private final ClKernels kernels;
   private final boolean cull;
+  private final int maxRays;
   /** Requantised views only: the bricks in their requantised levels, made once. */
   private final Map<Integer, Brick> held;
   private final Map<DType, LocalRenderer> requantized = new HashMap<>();
@@ -93,6 +94,7 @@ public final class LocalRenderer {
     this.meta = meta;
     this.kernels = kernels;
     this.cull = RenderKeys.CULL.getBoolean(conf::get);
+    this.maxRays = RenderKeys.maxRaysPerLaunch(conf::get);
     this.held = held;
   }
 
@@ -139,7 +141,7 @@ public final class LocalRenderer {
     long lattice;
     StageTimes times;
     long readNanos = 0;
-    try (BrickRenderer renderer = new BrickRenderer(kernels, scene, meta, tileSize);
+    try (BrickRenderer renderer = new BrickRenderer(kernels, scene, meta, tileSize, maxRays);
         BrickReader reader = held == null ? new BrickReader(conf, dir, meta) : null) {
       for (BrickInfo b : bricks) {
         long r0 = System.nanoTime();

@@ -88,6 +88,7 @@ public final class RenderJob {
     conf.setInt(IMAGE_WIDTH, size[0]);
     conf.setInt(IMAGE_HEIGHT, size[1]);
     RenderKeys.tileSize(conf::get);
+    RenderKeys.maxRaysPerLaunch(conf::get);
     // the output directory gets frames and our own _SUCCESS; tiles are intermediate
     conf.setBoolean("mapreduce.fileoutputcommitter.marksuccessfuljobs", false);
     // Hadoop polls a finished job only every 5 s by default; keep a user's own setting

@@ -31,7 +31,8 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
     Configuration conf = context.getConfiguration();
     meta = VolumeStore.readMeta(conf, VolumeInputFormat.getVolumeDir(conf));
     Scene scene = RenderJob.getScene(conf);
-    renderer = new BrickRenderer(ClKernels.fromConfig(conf::get), scene, meta, RenderKeys.tileSize(conf::get));
+    renderer = new BrickRenderer(ClKernels.fromConfig(conf::get), scene, meta, RenderKeys.tileSize(conf::get),
+        RenderKeys.maxRaysPerLaunch(conf::get));
     context.setStatus(renderer.kernelDescription());
     faults = InjectedFaults.of(conf, context);
   }

@@ -23,7 +23,7 @@ import org.volmr.store.Faults;
  */
 final class TaskErrors {
   static final String DIR = "_errors";
-  static final String MEMORY_REMEDY = "use --scale, a smaller --size or -D volmr.render.tile-size, or more heap "
+  static final String MEMORY_REMEDY = "use --scale, a smaller --size, -D volmr.render.max-rays-per-launch or -D volmr.render.tile-size, or more heap "
       + "(JAVA_OPTS=-Xmx8g for the local runner, -D mapreduce.map.memory.mb / mapreduce.reduce.memory.mb on YARN)";
   static final String DISK_REMEDY = "free space where --out, hadoop.tmp.dir and mapreduce.cluster.local.dir point, "
       + "or point them at a larger disk";

@@ -8,9 +8,14 @@ import org.volmr.volume.BrickInfo;
  * brick's screen footprint (a pixel rectangle), and per pixel the brick-local voxel coordinates of
  * its first lattice sample inside the brick and how many lattice samples the brick owns. Global
  * positions never reach the kernel, so a brick far from the origin samples as exactly as one at it.
- * Arrays are reused between calls.
+ * The rays can be prepared for any pixel rectangle of the footprint ({@link #compute(FrameGeometry,
+ * BrickInfo, int, int, int, int)}): a pixel's values depend on the pixel alone, never on the
+ * rectangle, so a footprint rendered in chunks gives the same rays bit for bit as in one piece.
+ * Arrays are reused between calls and grow to the largest rectangle asked for.
  */
 public final class BrickRays {
+  /** The most rays one computation prepares: the most pixels a frame may have (2^28). */
+  public static final int MAX_RAYS = 1 << 28;
   private int x0;
   private int y0;
   private int width;
@@ -51,17 +56,40 @@ public final class BrickRays {
     return this;
   }
 
-  /** Prepares the rays of {@code g}'s frame through brick {@code b}; returns this. */
+  /** Prepares the rays of {@code g}'s frame through brick {@code b} over its whole footprint; returns this. */
   public BrickRays compute(FrameGeometry g, BrickInfo b) {
+    int[] fp = footprint(g, b);
+    return compute(g, b, fp[0], fp[1], fp[2], fp[3]);
+  }
+
+  /** Screen footprint (x0, y0, w, h) of brick {@code b}'s owned box in {@code g}'s frame ({@link #footprint(Camera, double[], double[])}). */
+  public static int[] footprint(FrameGeometry g, BrickInfo b) {
+    double[] sp = g.spacing();
+    return footprint(g.camera(), FrameGeometry.ownedLo(b, sp), FrameGeometry.ownedHi(b, sp));
+  }
+
+  /**
+   * Prepares the rays of {@code g}'s frame through brick {@code b} for the pixels of rectangle
+   * ({@code rx0}, {@code ry0}, {@code rw}, {@code rh}) of the image, usually a part of the brick's
+   * footprint; the arrays then hold {@code rw * rh} rays, row by row. Each pixel's values are those
+   * {@link #compute(FrameGeometry, BrickInfo)} gives it. Returns this.
+   */
+  public BrickRays compute(FrameGeometry g, BrickInfo b, int rx0, int ry0, int rw, int rh) {
     Camera cam = g.camera();
+    if (rx0 < 0 || ry0 < 0 || rw < 0 || rh < 0 || (long) rx0 + rw > cam.pixelsX() || (long) ry0 + rh > cam.pixelsY()) {
+      throw new IllegalArgumentException("ray rectangle " + rw + "x" + rh + " at (" + rx0 + ", " + ry0 + ") is not inside the "
+          + cam.pixelsX() + "x" + cam.pixelsY() + " image");
+    }
+    if ((long) rw * rh > MAX_RAYS) {
+      throw new IllegalArgumentException("ray rectangle " + rw + "x" + rh + " has more than " + MAX_RAYS + " rays");
+    }
     double[] sp = g.spacing();
     double[] lo = FrameGeometry.ownedLo(b, sp);
     double[] hi = FrameGeometry.ownedHi(b, sp);
-    int[] fp = footprint(cam, lo, hi);
-    x0 = fp[0];
-    y0 = fp[1];
-    width = fp[2];
-    height = fp[3];
+    x0 = rx0;
+    y0 = ry0;
+    width = rw;
+    height = rh;
     int n = width * height;
     if (count.length < n) {
       count = new int[n];
@@ -166,6 +194,7 @@ public final class BrickRays {
     return new int[] {c0, r0, Math.max(0, c1 - c0 + 1), Math.max(0, r1 - r0 + 1)};
   }
 
+  /** Left column of the rays prepared (their rectangle: {@link #x0}, {@link #y0}, {@link #width}, {@link #height}). */
   public int x0() {
     return x0;
   }
@@ -182,7 +211,7 @@ public final class BrickRays {
     return height;
   }
 
-  /** Rays in the footprint ({@code width * height}). */
+  /** Rays prepared ({@code width * height}): the footprint, or the rectangle asked for. */
   public int rays() {
     return width * height;
   }
@@ -241,7 +270,7 @@ public final class BrickRays {
     return depthStart[i] + idx * depthStep[i];
   }
 
-  /** Lattice samples over all rays. */
+  /** Lattice samples over all rays prepared. */
   public long samples() {
     return samples;
   }

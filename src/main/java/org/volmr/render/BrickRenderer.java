@@ -2,6 +2,7 @@ package org.volmr.render;
 
 import java.io.IOException;
 import java.util.HashMap;
+import java.util.List;
 import java.util.Map;
 import org.volmr.scene.Projection;
 import org.volmr.scene.Scene;
@@ -13,7 +14,10 @@ import org.volmr.volume.VolumeMeta;
 /**
  * Renders one brick for one frame through a {@link BrickKernel} and cuts the result into
  * fragments on the global tile grid: the work of a map call, shared by the job's mapper and the
- * local renderer. It knows no Hadoop and no OpenCL type.
+ * local renderer. It knows no Hadoop and no OpenCL type. A brick's screen footprint is rendered in
+ * tile-aligned chunks of a bounded number of rays ({@link FootprintChunks}), so what it holds is
+ * O(brick + chunk), whatever the frame size; the fragments are those of one launch over the whole
+ * footprint, bit for bit.
  * Exactly order-free projections (MIP, MinIP, slice, isosurface) give every fragment depth rank 0; DVR gives
  * the brick's front-to-back rank for the frame; average and sum give the brick's index, so the reducer
  * adds a tile's float partial sums in one fixed order whatever the splits, map slots and reducers (float
@@ -29,6 +33,7 @@ public final class BrickRenderer implements AutoCloseable {
   private final VolumeMeta meta;
   private final Projection projection;
   private final int tileSize;
+  private final int maxRays;
   private final BrickKernel renderer;
   private final Map<Integer, FrameGeometry> frames = new HashMap<>();
   private final Map<Integer, int[]> ranks = new HashMap<>();
@@ -46,8 +51,29 @@ public final class BrickRenderer implements AutoCloseable {
   private final StageTimes times = new StageTimes();
   private long bricksLoaded;
 
-  /** A renderer of {@code scene} over {@code meta}'s bricks, cutting fragments on tiles of {@code tileSize}. */
+  /**
+   * A renderer of {@code scene} over {@code meta}'s bricks, cutting fragments on tiles of
+   * {@code tileSize}, at most {@link RenderKeys#MAX_RAYS_PER_LAUNCH}'s default rays per launch.
+   */
   public BrickRenderer(BrickKernel.Factory kernels, Scene scene, VolumeMeta meta, int tileSize) {
+    this(kernels, scene, meta, tileSize, Integer.parseInt(RenderKeys.MAX_RAYS_PER_LAUNCH.defaultValue()));
+  }
+
+  /**
+   * A renderer of {@code scene} over {@code meta}'s bricks, cutting fragments on tiles of
+   * {@code tileSize}; a brick's footprint is rendered in tile-aligned chunks of at most
+   * {@code maxRays} rays ({@link FootprintChunks}; one tile at least), so the per-ray arrays here
+   * and in the kernel are sized by the chunk, never by the frame.
+   */
+  public BrickRenderer(BrickKernel.Factory kernels, Scene scene, VolumeMeta meta, int tileSize, int maxRays) {
+    if (maxRays < 1 || maxRays > RenderKeys.MAX_RAYS_LIMIT) {
+      throw new IllegalArgumentException(RenderKeys.MAX_RAYS_PER_LAUNCH.key() + " must lie in 1.." + RenderKeys.MAX_RAYS_LIMIT
+          + ", got " + maxRays);
+    }
+    if (tileSize < 1) {
+      throw new IllegalArgumentException("tile size must be >= 1, got " + tileSize);
+    }
+    this.maxRays = maxRays;
     this.scene = scene;
     scene.requireServable(meta);
     this.meta = meta;
@@ -130,11 +156,26 @@ public final class BrickRenderer implements AutoCloseable {
       parametersFrame = frame;
     }
     long t0 = System.nanoTime();
-    rays.compute(g, b);
+    int[] fp = BrickRays.footprint(g, b);
+    List<int[]> chunks = FootprintChunks.of(fp, tileSize, maxRays);
+    times.add(StageTimes.Stage.RAY_SETUP, System.nanoTime() - t0);
+    for (int[] c : chunks) {
+      renderChunk(g, frame, b, c, sink);
+    }
+  }
+
+  /**
+   * Renders one chunk of the brick's footprint ({@link FootprintChunks}: tile-aligned, so the
+   * tiles it meets are cut whole) and hands its fragments to {@code sink}.
+   */
+  private void renderChunk(FrameGeometry g, int frame, BrickInfo b, int[] c, FragmentSink sink)
+      throws IOException, InterruptedException {
+    long t0 = System.nanoTime();
+    rays.compute(g, b, c[0], c[1], c[2], c[3]);
     times.add(StageTimes.Stage.RAY_SETUP, System.nanoTime() - t0);
     latticeSamples += rays.samples();
     if (rays.samples() == 0) {
-      return;
+      return; // every ray misses the brick's samples: the kernel would leave each pixel empty
     }
     int n = rays.rays();
     int ch = projection.channels();

@@ -2,17 +2,33 @@ package org.volmr.render;
 
 import org.volmr.config.ConfigKey;
 
-/** The render core's keys: the tile grid fragments are cut on, and the plan's culling decision. */
+/**
+ * The render core's keys: the tile grid fragments are cut on, how many rays one kernel launch
+ * casts, and the plan's culling decision.
+ */
 public final class RenderKeys {
   private RenderKeys() {}
 
   public static final ConfigKey TILE_SIZE = ConfigKey.of("volmr.render.tile-size", "64",
       "Edge of the square screen tiles fragments are cut on (pixels, 1..4096); one reduce group per (frame, tile).");
+  /** Largest value of {@link #MAX_RAYS_PER_LAUNCH}: the most pixels a frame may have (2^28). */
+  public static final int MAX_RAYS_LIMIT = BrickRays.MAX_RAYS;
+  public static final ConfigKey MAX_RAYS_PER_LAUNCH = ConfigKey.of("volmr.render.max-rays-per-launch", "262144",
+      "Most rays one kernel launch casts (1..268435456; the default is one 512x512 frame): a brick whose screen footprint "
+          + "has more is rendered in tile-aligned chunks (bands of whole tile rows, else runs of tiles along one row; one tile "
+          + "is the smallest chunk, so the bound is max(this, tile-size^2) rays). A map task's per-ray host arrays (about "
+          + "100-150 bytes a ray) and device buffers (25-70 bytes a ray) are sized by the chunk, not by the frame; the image "
+          + "is the same bit for bit.");
   public static final ConfigKey CULL = ConfigKey.of("volmr.input.cull.enabled", "true",
       "Skip bricks that cannot change a frame: off-screen, fully transparent (DVR), below the iso value, missed by the slice.");
 
   /** The tile size, checked. */
   public static int tileSize(ConfigKey.Lookup conf) {
     return TILE_SIZE.getInt(conf, 1, 4096);
+  }
+
+  /** The most rays per kernel launch, checked. */
+  public static int maxRaysPerLaunch(ConfigKey.Lookup conf) {
+    return MAX_RAYS_PER_LAUNCH.getInt(conf, 1, MAX_RAYS_LIMIT);
   }
 }

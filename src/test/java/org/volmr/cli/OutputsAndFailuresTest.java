@@ -168,6 +168,20 @@ class OutputsAndFailuresTest {
   }
 
   @Test
+  void aBadRayBoundIsABadParameter() throws Exception {
+    for (String bad : new String[] {"0", "268435457", "lots"}) {
+      Path out = tmp.resolve("bad-rays-" + bad);
+      CliRunner.Result r = CliRunner.run(conf, "-D", "volmr.render.max-rays-per-launch=" + bad, "render", volume.toString(),
+          "--out", out.toString());
+      assertEquals(2, r.exit, r.describe());
+      assertEquals(1, r.errLines().size(), r.describe());
+      assertTrue(r.errLines().get(0).startsWith("volmr render: error: volmr.render.max-rays-per-launch must "), r.describe());
+      assertTrue(r.errLines().get(0).endsWith("got " + ("lots".equals(bad) ? "'lots'" : bad)), r.describe());
+      assertFalse(Files.exists(out));
+    }
+  }
+
+  @Test
   void renderBeyondTheDeviceMemoryCapNamesTheDeviceTheBrickAndTheRemedy() throws Exception {
     ClAssume.openClAvailable();
     Path out = tmp.resolve("device-full");
