@@ -1,6 +1,5 @@
 package org.volmr.render;
 
-import java.util.stream.IntStream;
 import org.volmr.scene.Camera;
 import org.volmr.volume.BrickInfo;
 
@@ -17,8 +16,6 @@ import org.volmr.volume.BrickInfo;
 public final class BrickRays {
   /** The most rays one computation prepares: the most pixels a frame may have (2^28). */
   public static final int MAX_RAYS = 1 << 28;
-  /** Rectangles of at least this many rays are set up on several threads, a row each. */
-  static final int PARALLEL_RAYS = 1 << 14;
   private int x0;
   private int y0;
   private int width;
@@ -103,6 +100,8 @@ public final class BrickRays {
       depthStep = new double[n];
       edges = new double[2 * n];
     }
+    double[] f = cam.dir();
+    long[] whole = new long[2];
     double[] d = cam.dir();
     double dt = g.step(d);
     for (int a = 0; a < 3; a++) {
@@ -110,80 +109,58 @@ public final class BrickRays {
     }
     perRayStep = cam.isPerspective();
     // (orthographic rays all share one step, even when cutting planes)
-    // rows are independent: large rectangles take them on two or more threads (the device is idle
-    // while the host sets rays up); each pixel's values do not depend on which thread computes it
-    long[] rowSamples = new long[height];
-    if ((long) width * height >= PARALLEL_RAYS && height > 1) {
-      IntStream.range(0, height).parallel().forEach(row -> rowSamples[row] = computeRow(g, b, lo, hi, row));
-    } else {
-      for (int row = 0; row < height; row++) {
-        rowSamples[row] = computeRow(g, b, lo, hi, row);
-      }
-    }
-    samples = 0;
-    for (long k : rowSamples) {
-      samples += k;
-    }
-    return this;
-  }
-
-  /** The rays of one row of the rectangle set by {@link #compute(FrameGeometry, BrickInfo, int, int, int, int)}; returns its samples. */
-  private long computeRow(FrameGeometry g, BrickInfo b, double[] lo, double[] hi, int row) {
-    Camera cam = g.camera();
-    double[] sp = g.spacing();
-    double[] f = cam.dir();
-    double[] d = new double[3];
-    long[] whole = new long[2];
     double[] o = new double[3];
     long[] range = new long[2];
     double[] chord = new double[2];
     double[] w = new double[2];
-    long rowSamples = 0;
-    for (int col = 0; col < width; col++) {
-      int i = row * width + col;
-      cam.rayOrigin(x0 + col, y0 + row, o);
-      cam.rayDirection(x0 + col, y0 + row, d);
-      if (!g.range(o, d, lo, hi, range)) {
-        count[i] = 0;
-        pos[3 * i] = pos[3 * i + 1] = pos[3 * i + 2] = 0;
-        steps[4 * i] = steps[4 * i + 1] = steps[4 * i + 2] = steps[4 * i + 3] = 0;
-        hasPrevious[i] = 0;
-        depthStart[i] = depthStep[i] = 0;
-        edges[2 * i] = edges[2 * i + 1] = 0;
-        continue;
-      }
-      long k = range[1] - range[0];
-      if (k > Integer.MAX_VALUE) {
-        throw new IllegalArgumentException("brick " + b.index + ": " + k + " samples along one ray");
-      }
-      count[i] = (int) k;
-      rowSamples += k;
-      double t = g.t(d, range[0]);
-      double st = g.step(d);
-      for (int a = 0; a < 3; a++) {
-        // relative to the brick first: o - storedOrigin * sp is exact for a brick far from the
-        // origin (the two are close), so the start position keeps the accuracy of small numbers
-        pos[3 * i + a] = ((o[a] - b.storedOrigin[a] * sp[a]) + t * d[a]) / sp[a];
-        steps[4 * i + a] = st * d[a] / sp[a];
-      }
-      steps[4 * i + 3] = st / g.dt();
-      double c = d[0] * f[0] + d[1] * f[1] + d[2] * f[2];
-      depthStart[i] = t * c;
-      depthStep[i] = st * c;
-      boolean inVolume = volumeLo != null && g.range(o, d, volumeLo, volumeHi, whole);
-      hasPrevious[i] = inVolume && whole[0] < range[0] ? 1 : 0;
-      edges[2 * i] = edges[2 * i + 1] = 0;
-      if (edgeWeights && inVolume && g.chord(o, d, volumeLo, volumeHi, chord)) {
-        g.edgeWeights(d, whole, chord, w);
-        if (whole[0] == range[0]) {
-          edges[2 * i] = w[0];
+    samples = 0;
+    for (int row = 0; row < height; row++) {
+      for (int col = 0; col < width; col++) {
+        int i = row * width + col;
+        cam.rayOrigin(x0 + col, y0 + row, o);
+        cam.rayDirection(x0 + col, y0 + row, d);
+        if (!g.range(o, d, lo, hi, range)) {
+          count[i] = 0;
+          pos[3 * i] = pos[3 * i + 1] = pos[3 * i + 2] = 0;
+          steps[4 * i] = steps[4 * i + 1] = steps[4 * i + 2] = steps[4 * i + 3] = 0;
+          hasPrevious[i] = 0;
+          depthStart[i] = depthStep[i] = 0;
+          edges[2 * i] = edges[2 * i + 1] = 0;
+          continue;
         }
-        if (whole[1] == range[1]) {
-          edges[2 * i + 1] = w[1];
+        long k = range[1] - range[0];
+        if (k > Integer.MAX_VALUE) {
+          throw new IllegalArgumentException("brick " + b.index + ": " + k + " samples along one ray");
+        }
+        count[i] = (int) k;
+        samples += k;
+        double t = g.t(d, range[0]);
+        double st = g.step(d);
+        for (int a = 0; a < 3; a++) {
+          // relative to the brick first: o - storedOrigin * sp is exact for a brick far from the
+          // origin (the two are close), so the start position keeps the accuracy of small numbers
+          pos[3 * i + a] = ((o[a] - b.storedOrigin[a] * sp[a]) + t * d[a]) / sp[a];
+          steps[4 * i + a] = st * d[a] / sp[a];
+        }
+        steps[4 * i + 3] = st / g.dt();
+        double c = d[0] * f[0] + d[1] * f[1] + d[2] * f[2];
+        depthStart[i] = t * c;
+        depthStep[i] = st * c;
+        boolean inVolume = volumeLo != null && g.range(o, d, volumeLo, volumeHi, whole);
+        hasPrevious[i] = inVolume && whole[0] < range[0] ? 1 : 0;
+        edges[2 * i] = edges[2 * i + 1] = 0;
+        if (edgeWeights && inVolume && g.chord(o, d, volumeLo, volumeHi, chord)) {
+          g.edgeWeights(d, whole, chord, w);
+          if (whole[0] == range[0]) {
+            edges[2 * i] = w[0];
+          }
+          if (whole[1] == range[1]) {
+            edges[2 * i + 1] = w[1];
+          }
         }
       }
     }
-    return rowSamples;
+    return this;
   }
 
   /**
