@@ -31,16 +31,19 @@ public final class BrickRays {
   private double[] volumeLo;
   private double[] volumeHi;
   private boolean edgeWeights;
+  private boolean previous;
   private double[] edges = new double[0];
   private long samples;
 
   /**
    * Also records, per ray, whether the ray had a lattice sample inside the volume box [lo, hi)
-   * before the brick's first one (isosurfaces look for crossings from that sample).
+   * before the brick's first one (isosurfaces look for crossings from that sample), and the depth
+   * of its samples ({@link #depth}, for isosurface hits).
    */
   public BrickRays trackPrevious(double[] lo, double[] hi) {
     this.volumeLo = lo.clone();
     this.volumeHi = hi.clone();
+    this.previous = true;
     return this;
   }
 
@@ -91,13 +94,22 @@ public final class BrickRays {
     width = rw;
     height = rh;
     int n = width * height;
+    perRayStep = cam.isPerspective();
+    // only the arrays the rays' users read: per-ray steps for perspective cameras, sample depths and
+    // "sampled before" flags for isosurfaces, end weights for integrals
     if (count.length < n) {
       count = new int[n];
       pos = new double[3 * n];
+    }
+    if (perRayStep && steps.length < 4 * n) {
       steps = new double[4 * n];
+    }
+    if (previous && hasPrevious.length < n) {
       hasPrevious = new int[n];
       depthStart = new double[n];
       depthStep = new double[n];
+    }
+    if (edgeWeights && edges.length < 2 * n) {
       edges = new double[2 * n];
     }
     double[] f = cam.dir();
@@ -107,7 +119,6 @@ public final class BrickRays {
     for (int a = 0; a < 3; a++) {
       step[a] = dt * d[a] / sp[a];
     }
-    perRayStep = cam.isPerspective();
     // (orthographic rays all share one step, even when cutting planes)
     double[] o = new double[3];
     long[] range = new long[2];
@@ -122,10 +133,16 @@ public final class BrickRays {
         if (!g.range(o, d, lo, hi, range)) {
           count[i] = 0;
           pos[3 * i] = pos[3 * i + 1] = pos[3 * i + 2] = 0;
-          steps[4 * i] = steps[4 * i + 1] = steps[4 * i + 2] = steps[4 * i + 3] = 0;
-          hasPrevious[i] = 0;
-          depthStart[i] = depthStep[i] = 0;
-          edges[2 * i] = edges[2 * i + 1] = 0;
+          if (perRayStep) {
+            steps[4 * i] = steps[4 * i + 1] = steps[4 * i + 2] = steps[4 * i + 3] = 0;
+          }
+          if (previous) {
+            hasPrevious[i] = 0;
+            depthStart[i] = depthStep[i] = 0;
+          }
+          if (edgeWeights) {
+            edges[2 * i] = edges[2 * i + 1] = 0;
+          }
           continue;
         }
         long k = range[1] - range[0];
@@ -135,27 +152,39 @@ public final class BrickRays {
         count[i] = (int) k;
         samples += k;
         double t = g.t(d, range[0]);
-        double st = g.step(d);
         for (int a = 0; a < 3; a++) {
           // relative to the brick first: o - storedOrigin * sp is exact for a brick far from the
           // origin (the two are close), so the start position keeps the accuracy of small numbers
           pos[3 * i + a] = ((o[a] - b.storedOrigin[a] * sp[a]) + t * d[a]) / sp[a];
-          steps[4 * i + a] = st * d[a] / sp[a];
         }
-        steps[4 * i + 3] = st / g.dt();
-        double c = d[0] * f[0] + d[1] * f[1] + d[2] * f[2];
-        depthStart[i] = t * c;
-        depthStep[i] = st * c;
-        boolean inVolume = volumeLo != null && g.range(o, d, volumeLo, volumeHi, whole);
-        hasPrevious[i] = inVolume && whole[0] < range[0] ? 1 : 0;
-        edges[2 * i] = edges[2 * i + 1] = 0;
-        if (edgeWeights && inVolume && g.chord(o, d, volumeLo, volumeHi, chord)) {
-          g.edgeWeights(d, whole, chord, w);
-          if (whole[0] == range[0]) {
-            edges[2 * i] = w[0];
+        if (perRayStep) {
+          double st = g.step(d);
+          for (int a = 0; a < 3; a++) {
+            steps[4 * i + a] = st * d[a] / sp[a];
           }
-          if (whole[1] == range[1]) {
-            edges[2 * i + 1] = w[1];
+          steps[4 * i + 3] = st / g.dt();
+        }
+        if (!previous && !edgeWeights) {
+          continue;
+        }
+        boolean inVolume = g.range(o, d, volumeLo, volumeHi, whole);
+        if (previous) {
+          double st = g.step(d);
+          double c = d[0] * f[0] + d[1] * f[1] + d[2] * f[2];
+          depthStart[i] = t * c;
+          depthStep[i] = st * c;
+          hasPrevious[i] = inVolume && whole[0] < range[0] ? 1 : 0;
+        }
+        if (edgeWeights) {
+          edges[2 * i] = edges[2 * i + 1] = 0;
+          if (inVolume && g.chord(o, d, volumeLo, volumeHi, chord)) {
+            g.edgeWeights(d, whole, chord, w);
+            if (whole[0] == range[0]) {
+              edges[2 * i] = w[0];
+            }
+            if (whole[1] == range[1]) {
+              edges[2 * i + 1] = w[1];
+            }
           }
         }
       }
@@ -238,7 +267,7 @@ public final class BrickRays {
 
   /**
    * Per ray: the brick-local step (3 values) and the ratio of its world length to the lattice step
-   * (which scales opacity correction and ray sums); valid when {@link #perRayStep()}.
+   * (which scales opacity correction and ray sums); computed only when {@link #perRayStep()}.
    */
   public double[] steps() {
     return steps;
@@ -257,14 +286,14 @@ public final class BrickRays {
     return edges;
   }
 
-  /** Per ray: 1 when the ray sampled the volume before this brick (needs {@link #trackPrevious}). */
+  /** Per ray: 1 when the ray sampled the volume before this brick (computed only after {@link #trackPrevious}). */
   public int[] hasPrevious() {
     return hasPrevious;
   }
 
   /**
    * Depth along the view direction from the eye of fractional sample index {@code idx} of ray
-   * {@code i} (0 = the brick's first sample).
+   * {@code i} (0 = the brick's first sample); needs {@link #trackPrevious}.
    */
   public double depth(int i, double idx) {
     return depthStart[i] + idx * depthStep[i];

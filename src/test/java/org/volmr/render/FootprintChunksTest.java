@@ -155,8 +155,10 @@ class FootprintChunksTest {
               for (int a = 0; a < 3; a++) {
                 assertEquals(whole.positions()[3 * j + a], part.positions()[3 * i + a], 0, what);
               }
-              for (int a = 0; a < 4; a++) {
-                assertEquals(whole.steps()[4 * j + a], part.steps()[4 * i + a], 0, what);
+              if (whole.perRayStep()) {
+                for (int a = 0; a < 4; a++) {
+                  assertEquals(whole.steps()[4 * j + a], part.steps()[4 * i + a], 0, what);
+                }
               }
               for (int a = 0; a < 2; a++) {
                 assertEquals(whole.edges()[2 * j + a], part.edges()[2 * i + a], 0, what);
