@@ -246,10 +246,8 @@ typedef int16 intP;
 #define VOX1(k) ((float)vox[(k)])
 #ifdef VOLMR_FP64
 typedef PACKED(double) realP;
-#define convert_realP PACKED(convert_double)
 #else
 typedef floatP realP;
-#define convert_realP PACKED(convert_float)
 #endif
 #define convert_intP PACKED(convert_int)
 #define convert_floatP PACKED(convert_float)
