@@ -25,12 +25,12 @@ import org.volmr.render.RenderPlan;
 import org.volmr.render.StageTimes;
 import org.volmr.scene.Scene;
 import org.volmr.scene.SceneSpec;
-import org.volmr.scene.TransferFunction;
 import org.volmr.store.BrickImporter;
 import org.volmr.store.BrickReader;
 import org.volmr.store.VolumeStore;
 import org.volmr.testutil.ArraySource;
 import org.volmr.testutil.ClAssume;
+import org.volmr.testutil.Scenes;
 import org.volmr.volume.BrickInfo;
 import org.volmr.volume.DType;
 import org.volmr.volume.VolumeMeta;
@@ -83,22 +83,11 @@ class ChunkedFootprintTest {
   }
 
   static SceneSpec scene(String projection, String camera) {
-    SceneSpec s = new SceneSpec();
-    s.projection = projection;
-    s.camera = camera;
-    s.view = "37,-21";
-    s.width = WIDTH;
-    s.height = HEIGHT;
-    s.step = 0.6;
+    SceneSpec s = Scenes.spec(projection, "trilinear", camera, "37,-21", 0.6, WIDTH, HEIGHT);
     if ("dvr".equals(projection)) {
       // the background transparent, so that skipping leaps cells
-      TransferFunction tf = new TransferFunction();
-      tf.space = "normalized";
-      tf.points.add(new TransferFunction.Point(0.0, 0, 0, 0, 0));
-      tf.points.add(new TransferFunction.Point(0.2, 0, 0, 0, 0));
-      tf.points.add(new TransferFunction.Point(0.6, 1.0, 0.6, 0.2, 0.08));
-      tf.points.add(new TransferFunction.Point(1.0, 1, 1, 1, 0.5));
-      s.transferFunction = tf;
+      s.transferFunction = Scenes.normalizedTf(new double[] {0.0, 0, 0, 0, 0}, new double[] {0.2, 0, 0, 0, 0},
+          new double[] {0.6, 1.0, 0.6, 0.2, 0.08}, new double[] {1.0, 1, 1, 1, 0.5});
     }
     if ("iso".equals(projection)) {
       s.iso = 0.45;

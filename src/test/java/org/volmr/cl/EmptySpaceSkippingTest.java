@@ -14,10 +14,10 @@ import org.junit.jupiter.api.io.TempDir;
 import org.volmr.local.LocalRenderer;
 import org.volmr.render.CellRanges;
 import org.volmr.scene.SceneSpec;
-import org.volmr.scene.TransferFunction;
 import org.volmr.store.BrickImporter;
 import org.volmr.testutil.ArraySource;
 import org.volmr.testutil.ClAssume;
+import org.volmr.testutil.Scenes;
 import org.volmr.volume.DType;
 
 /**
@@ -86,24 +86,12 @@ class EmptySpaceSkippingTest {
   }
 
   private static SceneSpec scene(String projection, String interpolation, String camera, String view, double step) {
-    SceneSpec s = new SceneSpec();
-    s.projection = projection;
-    s.interpolation = interpolation;
-    s.camera = camera;
-    s.view = view;
-    s.step = step;
-    s.width = 48;
-    s.height = 40;
+    SceneSpec s = Scenes.spec(projection, interpolation, camera, view, step, 48, 40);
     if ("dvr".equals(projection)) {
       // transparent up to 0.25 of the range (0 maps to 0.5 of the range [-1, 1]): background and
       // the negative ball are empty space; ERT off so every sample counts
-      TransferFunction tf = new TransferFunction();
-      tf.space = "normalized";
-      tf.points.add(new TransferFunction.Point(0.0, 0, 0, 0, 0));
-      tf.points.add(new TransferFunction.Point(0.62, 0, 0, 0, 0));
-      tf.points.add(new TransferFunction.Point(0.8, 1.0, 0.6, 0.2, 0.05));
-      tf.points.add(new TransferFunction.Point(1.0, 1, 1, 1, 0.4));
-      s.transferFunction = tf;
+      s.transferFunction = Scenes.normalizedTf(new double[] {0.0, 0, 0, 0, 0}, new double[] {0.62, 0, 0, 0, 0},
+          new double[] {0.8, 1.0, 0.6, 0.2, 0.05}, new double[] {1.0, 1, 1, 1, 0.4});
       s.ertThreshold = 1.0;
     }
     return s;

@@ -16,10 +16,10 @@ import org.volmr.render.KernelSpec;
 import org.volmr.scene.Interpolation;
 import org.volmr.scene.Projection;
 import org.volmr.scene.SceneSpec;
-import org.volmr.scene.TransferFunction;
 import org.volmr.store.BrickImporter;
 import org.volmr.testutil.ArraySource;
 import org.volmr.testutil.ClAssume;
+import org.volmr.testutil.Scenes;
 import org.volmr.volume.DType;
 
 /**
@@ -77,23 +77,10 @@ class PacketKernelTest {
   }
 
   private static SceneSpec scene(String projection, String interpolation, String camera, String view, double step) {
-    SceneSpec s = new SceneSpec();
-    s.projection = projection;
-    s.interpolation = interpolation;
-    s.camera = camera;
-    s.view = view;
-    s.step = step;
-    s.width = 45;
-    s.height = 37;
+    SceneSpec s = Scenes.spec(projection, interpolation, camera, view, step, 45, 37);
     if ("dvr".equals(projection)) {
-      TransferFunction tf = new TransferFunction();
-      tf.space = "normalized";
-      tf.points.add(new TransferFunction.Point(0.0, 0, 0, 0, 0));
-      tf.points.add(new TransferFunction.Point(0.1, 0.2, 0.4, 0.9, 0.02));
-      tf.points.add(new TransferFunction.Point(0.25, 0, 0, 0, 0));
-      tf.points.add(new TransferFunction.Point(0.6, 1.0, 0.6, 0.2, 0.3));
-      tf.points.add(new TransferFunction.Point(0.9, 1, 1, 1, 1));
-      s.transferFunction = tf;
+      s.transferFunction = Scenes.normalizedTf(new double[] {0.0, 0, 0, 0, 0}, new double[] {0.1, 0.2, 0.4, 0.9, 0.02},
+          new double[] {0.25, 0, 0, 0, 0}, new double[] {0.6, 1.0, 0.6, 0.2, 0.3}, new double[] {0.9, 1, 1, 1, 1});
       s.ertThreshold = 0.97; // some rays stop early, some turn opaque, lanes of one packet at different samples
     }
     return s;
