@@ -176,8 +176,9 @@ public final class ClBrickKernel implements BrickKernel {
       opt.append(" -D VOLMR_EDGE_WEIGHTS");
     }
     this.packet = packetWidth(packet, cl.isCpu(), o, tile);
-    // packets evaluate every sample: cell tests lane by lane cost more than they leap on PoCL (measured
-    // 2026-12-16, docs/measurements.md), so skipping is for one-ray-per-work-item kernels (GPUs)
+    // packets evaluate every sample: skipping inside packets, lane by lane or block by block, was
+    // measured slower or no faster on PoCL (2026-12-16, docs/measurements.md), so skipping is for
+    // kernels of one ray per work-item (GPUs)
     this.skip = skip && this.packet == 0 && interpolation != Interpolation.CUBIC
         && (projection == Projection.MIP || projection == Projection.MINIP || projection == Projection.DVR);
     if (tile > 0) {
@@ -333,10 +334,6 @@ public final class ClBrickKernel implements BrickKernel {
   }
 
   /**
-   * The kernel for voxels of {@code stored} type (null: floats), testing cells or not; built on
-   * first use (the context caches programs by options).
-   */
-  /**
    * The packet width a kernel for {@code o} takes: 0 for isosurfaces, cubic samples, the image
    * sampler and 2D work-groups (which have no packet kernel), else {@code packet} resolved
    * ({@link ClKeys#PACKET_AUTO}: {@link ClKeys#PACKET_CPU} on a CPU device, 0 elsewhere: GPUs
@@ -350,6 +347,11 @@ public final class ClBrickKernel implements BrickKernel {
     return packet == ClKeys.PACKET_AUTO ? (cpuDevice ? ClKeys.PACKET_CPU : 0) : packet;
   }
 
+  /**
+   * The kernel for voxels of {@code stored} type (null: floats), testing cells or not, for a brick
+   * of {@code dims} voxels (null: none loaded yet); built on first use (the context caches programs
+   * by options).
+   */
   private cl_kernel kernelFor(DType stored, boolean skipCells, int[] dims) {
     String opts = skipCells ? options : options.replace(SKIP_OPTIONS, "");
     if (stored != null) {
