@@ -90,6 +90,8 @@ public final class Bench {
     double[] perFrame;
     long samples;
     double[] stages = new double[Stage.values().length];
+    /** Kernel seconds a frame the host did not wait for (streaming), within the stages' sum. */
+    double overlap;
     long shuffleBytes = -1;
     String note = "";
 
@@ -304,6 +306,7 @@ public final class Bench {
     for (Stage st : Stage.values()) {
       r.stages[st.ordinal()] = total.seconds(st) / Math.max(1, o.frames - 1);
     }
+    r.overlap = total.overlapSeconds() / Math.max(1, o.frames - 1);
     return r;
   }
 
@@ -332,8 +335,11 @@ public final class Bench {
     r.stages[Stage.FRAGMENT_CUT.ordinal()] = k.findCounter(RenderCounters.MS_FRAGMENT_CUT).getValue() / 1e3 / f;
     r.stages[Stage.COMPOSITE.ordinal()] = k.findCounter(RenderCounters.MS_COMPOSITE).getValue() / 1e3 / f;
     r.stages[Stage.WRITE.ordinal()] = times.seconds(Stage.WRITE) / f;
-    // what the job spends outside the measured stages: start-up, scheduling, map-side sort, shuffle, merge
-    r.stages[Stage.SHUFFLE.ordinal()] = Math.max(0, total / f - Arrays.stream(r.stages).sum());
+    r.overlap = Math.max(0, k.findCounter(RenderCounters.MS_KERNEL).getValue()
+        - k.findCounter(RenderCounters.MS_DEVICE_WAIT).getValue()) / 1e3 / f;
+    // what the job spends outside the measured stages (whose overlap streaming hid counts once):
+    // start-up, scheduling, map-side sort, shuffle, merge
+    r.stages[Stage.SHUFFLE.ordinal()] = Math.max(0, total / f - (Arrays.stream(r.stages).sum() - r.overlap));
     return r;
   }
 
@@ -389,6 +395,7 @@ public final class Bench {
     for (Stage s : Stage.values()) {
       c.add(s.name().toLowerCase(Locale.ROOT) + "_s");
     }
+    c.add("overlap_s");
     c.add("shuffle_bytes");
     c.add("note");
     COLUMNS = List.copyOf(c);
@@ -404,6 +411,7 @@ public final class Bench {
         for (double s : r.stages) {
           v.add(num(s));
         }
+        v.add(num(r.overlap));
         v.add(r.shuffleBytes < 0 ? "" : Long.toString(r.shuffleBytes));
         v.add(r.note);
         p.printRecord(v);

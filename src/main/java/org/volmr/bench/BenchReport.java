@@ -58,12 +58,13 @@ final class BenchReport {
     }
     s.append("\nVolMR's time per frame by stage (seconds; the job's stages are summed over its tasks, and its *shuffle* is "
         + "the rest of its time: start-up, scheduling, sort, shuffle and merge; *composite* in the job includes reading "
-        + "the merged fragments):\n\n| volume | mode | runner |");
+        + "the merged fragments; *overlap* is kernel time the host did not wait for, spent on its own stages while "
+        + "the device cast rays: the stages add up to the frame's time plus the overlap):\n\n| volume | mode | runner |");
     for (Stage st : Stage.values()) {
       s.append(' ').append(st.label()).append(" |");
     }
-    s.append("\n|---|---|---|");
-    for (int i = 0; i < Stage.values().length; i++) {
+    s.append(" overlap |\n|---|---|---|");
+    for (int i = 0; i <= Stage.values().length; i++) {
       s.append("---|");
     }
     s.append('\n');
@@ -78,6 +79,7 @@ final class BenchReport {
           double v = median(m.stream().mapToDouble(r -> r.stages[st.ordinal()]).toArray());
           s.append(' ').append(fmt(v)).append(" |");
         }
+        s.append(' ').append(fmt(median(m.stream().mapToDouble(r -> r.overlap).toArray()))).append(" |");
         s.append('\n');
       }
     }

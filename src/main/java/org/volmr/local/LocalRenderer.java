@@ -49,6 +49,7 @@ public final class LocalRenderer {
   private final ClKernels kernels;
   private final boolean cull;
   private final int maxRays;
+  private final boolean streaming;
   /** Requantised views only: the bricks in their requantised levels, made once. */
   private final Map<Integer, Brick> held;
   private final Map<DType, LocalRenderer> requantized = new HashMap<>();
@@ -95,6 +96,7 @@ public final class LocalRenderer {
     this.kernels = kernels;
     this.cull = RenderKeys.CULL.getBoolean(conf::get);
     this.maxRays = RenderKeys.maxRaysPerLaunch(conf::get);
+    this.streaming = RenderKeys.streaming(conf::get);
     this.held = held;
   }
 
@@ -141,15 +143,17 @@ public final class LocalRenderer {
     long lattice;
     StageTimes times;
     long readNanos = 0;
-    try (BrickRenderer renderer = new BrickRenderer(kernels, scene, meta, tileSize, maxRays);
+    try (BrickRenderer renderer = new BrickRenderer(kernels, scene, meta, tileSize, maxRays, streaming);
         BrickReader reader = held == null ? new BrickReader(conf, dir, meta) : null) {
       for (BrickInfo b : bricks) {
         long r0 = System.nanoTime();
         Brick brick = held == null ? reader.read(b.index) : held.get(b.index);
         readNanos += System.nanoTime() - r0;
         renderer.loadBrick(brick);
-        renderer.render(plan.geometry(frame), frame, b, (f, tile, rank, v) -> frags.add(new Keyed(tile, rank, v.copy())));
+        // streamed: the next brick is read and converted while this one renders
+        renderer.submit(plan.geometry(frame), frame, b, (f, tile, rank, v) -> frags.add(new Keyed(tile, rank, v.copy())));
       }
+      renderer.flush();
       taken = renderer.samplesTaken();
       lattice = renderer.latticeSamples();
       times = renderer.times().copy();

@@ -32,6 +32,11 @@ public enum RenderCounters {
   MS_KERNEL,
   /** Milliseconds cutting kernel output into tile fragments (mappers). */
   MS_FRAGMENT_CUT,
+  /**
+   * Milliseconds the mappers' own threads waited for the device; below {@link #MS_KERNEL} by the
+   * kernel time streaming hid behind their other work ({@code volmr.render.streaming.enabled}).
+   */
+  MS_DEVICE_WAIT,
   /** Milliseconds compositing fragments into tiles (reducers). */
   MS_COMPOSITE
 }

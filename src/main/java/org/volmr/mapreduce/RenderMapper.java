@@ -25,6 +25,8 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
   private final FragmentWritable outValue = new FragmentWritable();
   private long fragmentBytes;
   private InjectedFaults faults;
+  /** A map call failed: cleanup releases the kernel without writing what is still streaming. */
+  private boolean failed;
 
   @Override
   protected void setup(Context context) throws IOException {
@@ -32,7 +34,7 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
     meta = VolumeStore.readMeta(conf, VolumeInputFormat.getVolumeDir(conf));
     Scene scene = RenderJob.getScene(conf);
     renderer = new BrickRenderer(ClKernels.fromConfig(conf::get), scene, meta, RenderKeys.tileSize(conf::get),
-        RenderKeys.maxRaysPerLaunch(conf::get));
+        RenderKeys.maxRaysPerLaunch(conf::get), RenderKeys.streaming(conf::get));
     context.setStatus(renderer.kernelDescription());
     faults = InjectedFaults.of(conf, context);
   }
@@ -50,21 +52,31 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
 
   @Override
   protected void map(SubVolumeKey key, Brick value, Context context) throws IOException, InterruptedException {
-    renderer.loadBrick(value);
-    renderer.render(key.geometry(meta.spacing), key.frame(), meta.bricks.get(key.brick()), (frame, tile, rank, f) -> {
-      outKey.set(frame, tile, rank);
-      fragmentBytes += FragmentWritable.serializedBytes(f);
-      context.write(outKey, outValue.set(f));
-    });
-    faults.afterWork(context);
+    boolean ok = false;
+    try {
+      renderer.loadBrick(value);
+      // streamed: this record's fragments are written during the next record's map or in cleanup
+      renderer.submit(key.geometry(meta.spacing), key.frame(), meta.bricks.get(key.brick()), (frame, tile, rank, f) -> {
+        outKey.set(frame, tile, rank);
+        fragmentBytes += FragmentWritable.serializedBytes(f);
+        context.write(outKey, outValue.set(f));
+      });
+      faults.afterWork(context);
+      ok = true;
+    } finally {
+      failed |= !ok;
+    }
   }
 
   @Override
-  protected void cleanup(Context context) {
+  protected void cleanup(Context context) throws IOException, InterruptedException {
     if (renderer == null) {
       return;
     }
     try {
+      if (!failed) {
+        renderer.flush(); // the last records' fragments
+      }
       context.getCounter(RenderCounters.BRICKS_UPLOADED).increment(renderer.bricksLoaded());
       context.getCounter(RenderCounters.SAMPLES_LATTICE).increment(renderer.latticeSamples());
       context.getCounter(RenderCounters.SAMPLES_TAKEN).increment(renderer.samplesTaken());
@@ -76,6 +88,7 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
       context.getCounter(RenderCounters.MS_RAY_SETUP).increment(t.nanos(StageTimes.Stage.RAY_SETUP) / 1_000_000);
       context.getCounter(RenderCounters.MS_KERNEL).increment(t.nanos(StageTimes.Stage.KERNEL) / 1_000_000);
       context.getCounter(RenderCounters.MS_FRAGMENT_CUT).increment(t.nanos(StageTimes.Stage.FRAGMENT_CUT) / 1_000_000);
+      context.getCounter(RenderCounters.MS_DEVICE_WAIT).increment(t.deviceWaitNanos() / 1_000_000);
     } finally {
       renderer.close();
       renderer = null;

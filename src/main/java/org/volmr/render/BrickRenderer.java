@@ -4,6 +4,11 @@ import java.io.IOException;
 import java.util.HashMap;
 import java.util.List;
 import java.util.Map;
+import java.util.concurrent.ExecutionException;
+import java.util.concurrent.ExecutorService;
+import java.util.concurrent.Executors;
+import java.util.concurrent.Future;
+import java.util.concurrent.TimeUnit;
 import org.volmr.scene.Projection;
 import org.volmr.scene.Scene;
 import org.volmr.scene.TransferFunction;
@@ -22,6 +27,14 @@ import org.volmr.volume.VolumeMeta;
  * the brick's front-to-back rank for the frame; average and sum give the brick's index, so the reducer
  * adds a tile's float partial sums in one fixed order whatever the splits, map slots and reducers (float
  * addition does not associate: with rank 0 the order would be that of Hadoop's merge).
+ *
+ * <p>Streaming (the paper's asynchronous interface, {@link RenderKeys#STREAMING}): {@link #submit}
+ * hands a chunk's rays to a device thread and returns; while the device casts them, the caller's
+ * thread cuts the previous chunk's fragments and hands them to its sink, sets up the next chunk's
+ * rays, and reads and converts the next brick. Two sets of rays and outputs alternate (double
+ * buffering), so at most one chunk is on the device and one waits to be cut. {@link #flush} cuts
+ * what is left; {@link #render} is submit and flush. Fragments, their order and the images are those
+ * of rendering each chunk before the next, bit for bit; only when the sink is called changes.
  */
 public final class BrickRenderer implements AutoCloseable {
   /** Receives the fragments of one brick. The value object is reused after the call returns. */
@@ -37,11 +50,15 @@ public final class BrickRenderer implements AutoCloseable {
   private final BrickKernel renderer;
   private final Map<Integer, FrameGeometry> frames = new HashMap<>();
   private final Map<Integer, int[]> ranks = new HashMap<>();
-  private final BrickRays rays = new BrickRays();
+  /** Two slots of rays and kernel output: one on the device, one being cut or set up. */
+  private final Slot[] slots = {new Slot(), new Slot()};
+  private int nextSlot;
+  /** The chunk submitted last and not yet cut, or null. */
+  private Slot pending;
+  /** The device thread when streaming, else null (chunks render on the caller's thread). */
+  private final ExecutorService device;
   private final Fragment fragment = new Fragment();
   private float[] voxels = new float[0];
-  private float[] out = new float[0];
-  private int[] taken = new int[0];
   private int loadedBrick = -1;
   private int parametersFrame;
 
@@ -66,6 +83,15 @@ public final class BrickRenderer implements AutoCloseable {
    * and in the kernel are sized by the chunk, never by the frame.
    */
   public BrickRenderer(BrickKernel.Factory kernels, Scene scene, VolumeMeta meta, int tileSize, int maxRays) {
+    this(kernels, scene, meta, tileSize, maxRays, Boolean.parseBoolean(RenderKeys.STREAMING.defaultValue()));
+  }
+
+  /**
+   * As {@link #BrickRenderer(BrickKernel.Factory, Scene, VolumeMeta, int, int)}, streaming chunks
+   * through a device thread when {@code streaming} ({@link RenderKeys#STREAMING}).
+   */
+  public BrickRenderer(BrickKernel.Factory kernels, Scene scene, VolumeMeta meta, int tileSize, int maxRays,
+      boolean streaming) {
     if (maxRays < 1 || maxRays > RenderKeys.MAX_RAYS_LIMIT) {
       throw new IllegalArgumentException(RenderKeys.MAX_RAYS_PER_LAUNCH.key() + " must lie in 1.." + RenderKeys.MAX_RAYS_LIMIT
           + ", got " + maxRays);
@@ -80,12 +106,37 @@ public final class BrickRenderer implements AutoCloseable {
     this.projection = scene.projectionMode();
     this.tileSize = tileSize;
     this.renderer = kernels.create(kernelSpec(scene, meta));
-    if (projection == Projection.ISO) {
-      rays.trackPrevious(Scene.boxLo(meta), Scene.boxHi(meta));
+    for (Slot slot : slots) {
+      if (projection == Projection.ISO) {
+        slot.rays.trackPrevious(Scene.boxLo(meta), Scene.boxHi(meta));
+      }
+      if (projection.integrates()) {
+        slot.rays.weightEdges(Scene.boxLo(meta), Scene.boxHi(meta));
+      }
     }
-    if (projection.integrates()) {
-      rays.weightEdges(Scene.boxLo(meta), Scene.boxHi(meta));
-    }
+    this.device = streaming ? Executors.newSingleThreadExecutor(r -> {
+      Thread t = new Thread(r, "volmr-device");
+      t.setDaemon(true);
+      return t;
+    }) : null;
+  }
+
+  /** One chunk's rays, kernel output and what its fragment cut needs. */
+  private static final class Slot {
+    final BrickRays rays = new BrickRays();
+    float[] out = new float[0];
+    int[] taken = new int[0];
+    Future<?> done;
+    long kernelNanos;
+    int frame;
+    BrickInfo brick;
+    FrameGeometry geometry;
+    FragmentSink sink;
+  }
+
+  /** Whether chunks stream through a device thread ({@link RenderKeys#STREAMING}). */
+  public boolean streaming() {
+    return device != null;
   }
 
   /** What the scene asks of the kernel for frame 0 (sweeps change the iso value or transfer function per frame). */
@@ -109,29 +160,36 @@ public final class BrickRenderer implements AutoCloseable {
     return renderer.describe();
   }
 
-  /** Uploads a brick unless it is the one already on the device. */
+  /**
+   * Uploads a brick unless it is the one already on the device. When streaming, the voxels are
+   * converted while the device may still cast the previous brick's last chunk; the upload waits for it.
+   */
   public void loadBrick(Brick value) {
     if (value.index() == loadedBrick) {
       return;
     }
     int n = value.voxelCount();
-    long t0 = System.nanoTime();
-    long t1;
-    if (!meta.mapped() && renderer.acceptsStored(value.dtype())) {
-      // the stored numbers are the values: the device takes them as they are
-      t1 = t0;
-      renderer.loadStored(value.data(), value.dtype(), value.dims(), value.index());
-    } else {
+    boolean stored = !meta.mapped() && renderer.acceptsStored(value.dtype());
+    long convert = 0;
+    if (!stored) {
+      long c0 = System.nanoTime();
       if (voxels.length < n) {
         voxels = new float[n];
       }
       value.toFloats(voxels);
       meta.toValues(voxels, n);
-      t1 = System.nanoTime();
+      convert = System.nanoTime() - c0;
+    }
+    awaitDevice();
+    long u0 = System.nanoTime();
+    if (stored) {
+      // the stored numbers are the values: the device takes them as they are
+      renderer.loadStored(value.data(), value.dtype(), value.dims(), value.index());
+    } else {
       renderer.load(voxels, value.dims(), value.index());
     }
-    times.add(StageTimes.Stage.CONVERT, t1 - t0);
-    times.add(StageTimes.Stage.UPLOAD, System.nanoTime() - t1);
+    times.add(StageTimes.Stage.CONVERT, convert);
+    times.add(StageTimes.Stage.UPLOAD, System.nanoTime() - u0);
     loadedBrick = value.index();
     bricksLoaded++;
   }
@@ -141,13 +199,29 @@ public final class BrickRenderer implements AutoCloseable {
     render(geometry(frame), frame, b, sink);
   }
 
-  /** As {@link #render(int, BrickInfo, FragmentSink)} with the frame's lattice given (from a SubVolumeKey). */
+  /**
+   * As {@link #render(int, BrickInfo, FragmentSink)} with the frame's lattice given (from a
+   * SubVolumeKey): {@link #submit} and {@link #flush}, so every fragment has reached {@code sink}
+   * (and any earlier submit's fragments theirs) when it returns.
+   */
   public void render(FrameGeometry g, int frame, BrickInfo b, FragmentSink sink) throws IOException, InterruptedException {
+    submit(g, frame, b, sink);
+    flush();
+  }
+
+  /**
+   * Starts rendering the loaded brick (which must be {@code b}) for {@code frame}. When streaming,
+   * this returns once the brick's last chunk is on the device; its fragments reach {@code sink} during
+   * a later {@link #submit} or {@link #flush} (in submit order, never from another thread). A failed
+   * chunk's error (a {@code ClException}, say) is thrown by the call that waits for it.
+   */
+  public void submit(FrameGeometry g, int frame, BrickInfo b, FragmentSink sink) throws IOException, InterruptedException {
     if (b.index != loadedBrick) {
       throw new IllegalStateException("brick " + b.index + " is not loaded (loaded: " + loadedBrick + ")");
     }
     if (frame != parametersFrame && scene.sweepParameter() != null) {
       // per-frame parameters of a sweep (the slice position travels in the frame's lattice)
+      awaitDevice();
       if (projection == Projection.ISO) {
         renderer.setIsoValue(scene.isoValue(meta, frame));
       } else if (projection == Projection.DVR) {
@@ -160,33 +234,132 @@ public final class BrickRenderer implements AutoCloseable {
     List<int[]> chunks = FootprintChunks.of(fp, tileSize, maxRays);
     times.add(StageTimes.Stage.RAY_SETUP, System.nanoTime() - t0);
     for (int[] c : chunks) {
-      renderChunk(g, frame, b, c, sink);
+      submitChunk(g, frame, b, c, sink);
+    }
+  }
+
+  /** Cuts the fragments of every submitted chunk and hands them to their sinks. */
+  public void flush() throws IOException, InterruptedException {
+    if (pending != null) {
+      Slot s = pending;
+      pending = null;
+      finish(s);
     }
   }
 
   /**
-   * Renders one chunk of the brick's footprint ({@link FootprintChunks}: tile-aligned, so the
-   * tiles it meets are cut whole) and hands its fragments to {@code sink}.
+   * Sets up one chunk of the brick's footprint ({@link FootprintChunks}: tile-aligned, so the tiles
+   * it meets are cut whole) in the free slot, starts it on the device, then cuts the chunk before it.
    */
-  private void renderChunk(FrameGeometry g, int frame, BrickInfo b, int[] c, FragmentSink sink)
+  private void submitChunk(FrameGeometry g, int frame, BrickInfo b, int[] c, FragmentSink sink)
       throws IOException, InterruptedException {
+    Slot s = slots[nextSlot];
     long t0 = System.nanoTime();
-    rays.compute(g, b, c[0], c[1], c[2], c[3]);
+    s.rays.compute(g, b, c[0], c[1], c[2], c[3]);
     times.add(StageTimes.Stage.RAY_SETUP, System.nanoTime() - t0);
-    latticeSamples += rays.samples();
-    if (rays.samples() == 0) {
+    latticeSamples += s.rays.samples();
+    if (s.rays.samples() == 0) {
       return; // every ray misses the brick's samples: the kernel would leave each pixel empty
     }
+    int n = s.rays.rays();
+    int ch = projection.channels();
+    if (s.out.length < n * ch) {
+      s.out = new float[n * ch];
+      s.taken = new int[n];
+    }
+    s.frame = frame;
+    s.brick = b;
+    s.geometry = g;
+    s.sink = sink;
+    s.kernelNanos = 0;
+    nextSlot = 1 - nextSlot;
+    if (device == null) {
+      long k0 = System.nanoTime();
+      renderer.render(s.rays, s.out, s.taken);
+      s.kernelNanos = System.nanoTime() - k0;
+      times.add(StageTimes.Stage.KERNEL, s.kernelNanos);
+      times.addDeviceWait(s.kernelNanos);
+      cut(s);
+      return;
+    }
+    s.done = device.submit(() -> {
+      long k0 = System.nanoTime();
+      renderer.render(s.rays, s.out, s.taken);
+      s.kernelNanos = System.nanoTime() - k0;
+    });
+    // the device now casts this chunk: meanwhile cut the one before it
+    flush();
+    pending = s;
+  }
+
+  /** Waits for a chunk's kernel (streaming) and cuts its fragments. */
+  private void finish(Slot s) throws IOException, InterruptedException {
+    if (s.done != null) {
+      long w0 = System.nanoTime();
+      try {
+        s.done.get();
+      } catch (ExecutionException e) {
+        throw rethrow(e);
+      } finally {
+        s.done = null;
+        times.addDeviceWait(System.nanoTime() - w0);
+      }
+      times.add(StageTimes.Stage.KERNEL, s.kernelNanos);
+    }
+    cut(s);
+  }
+
+  /** Waits, without cutting, until the device thread is idle (before the caller's thread uses the kernel). */
+  private void awaitDevice() {
+    Slot s = pending;
+    if (s == null || s.done == null || s.done.isDone()) {
+      return;
+    }
+    long w0 = System.nanoTime();
+    boolean interrupted = false;
+    try {
+      while (true) {
+        try {
+          s.done.get();
+          break;
+        } catch (InterruptedException e) {
+          interrupted = true; // a kernel ends; the flag is set again below
+        } catch (ExecutionException e) {
+          break; // thrown when the chunk is finished
+        }
+      }
+    } finally {
+      times.addDeviceWait(System.nanoTime() - w0);
+      if (interrupted) {
+        Thread.currentThread().interrupt();
+      }
+    }
+  }
+
+  /** The device thread's failure as the caller's: runtime exceptions and errors as they are. */
+  private static RuntimeException rethrow(ExecutionException e) {
+    Throwable c = e.getCause();
+    if (c instanceof RuntimeException r) {
+      throw r;
+    }
+    if (c instanceof Error er) {
+      throw er;
+    }
+    throw new IllegalStateException("device thread failed: " + c, c);
+  }
+
+  /** Cuts a rendered chunk's output into tile fragments and hands them to its sink. */
+  private void cut(Slot s) throws IOException, InterruptedException {
+    long k1 = System.nanoTime();
+    BrickRays rays = s.rays;
+    float[] out = s.out;
+    int[] taken = s.taken;
+    int frame = s.frame;
+    BrickInfo b = s.brick;
+    FrameGeometry g = s.geometry;
+    FragmentSink sink = s.sink;
     int n = rays.rays();
     int ch = projection.channels();
-    if (out.length < n * ch) {
-      out = new float[n * ch];
-      taken = new int[n];
-    }
-    long k0 = System.nanoTime();
-    renderer.render(rays, out, taken);
-    long k1 = System.nanoTime();
-    times.add(StageTimes.Stage.KERNEL, k1 - k0);
     long sinkNanos = 0;
     if (projection == Projection.ISO) {
       // fractional sample index -> depth along the view direction from the eye
@@ -245,7 +418,10 @@ public final class BrickRenderer implements AutoCloseable {
     times.add(StageTimes.Stage.FRAGMENT_CUT, System.nanoTime() - k1 - sinkNanos);
   }
 
-  /** Time spent so far per stage (convert, upload, ray set-up, kernel, fragment cut). */
+  /**
+   * Time spent so far per stage (convert, upload, ray set-up, kernel, fragment cut), and how long the
+   * caller's thread waited for the device ({@link StageTimes#overlapSeconds}: kernel time it did not wait for).
+   */
   public StageTimes times() {
     return times;
   }
@@ -273,8 +449,32 @@ public final class BrickRenderer implements AutoCloseable {
     return bricksLoaded;
   }
 
+  /**
+   * Releases the kernel's device objects, after the device thread (when streaming) has finished
+   * what it was casting; chunks not flushed are dropped.
+   */
   @Override
   public void close() {
-    renderer.close();
+    pending = null;
+    try {
+      if (device != null) {
+        device.shutdown();
+        boolean interrupted = false;
+        while (true) {
+          try {
+            if (device.awaitTermination(1, TimeUnit.MINUTES)) {
+              break;
+            }
+          } catch (InterruptedException e) {
+            interrupted = true; // the kernel in flight ends; release after it
+          }
+        }
+        if (interrupted) {
+          Thread.currentThread().interrupt();
+        }
+      }
+    } finally {
+      renderer.close();
+    }
   }
 }

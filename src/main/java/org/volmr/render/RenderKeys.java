@@ -19,12 +19,22 @@ public final class RenderKeys {
           + "is the smallest chunk, so the bound is max(this, tile-size^2) rays). A map task's per-ray host arrays (36 to about "
           + "130 bytes a ray, by projection and camera) and device buffers (25-70 bytes a ray) are sized by the chunk, not by the frame; the image "
           + "is the same bit for bit.");
+  public static final ConfigKey STREAMING = ConfigKey.of("volmr.render.streaming.enabled", "true",
+      "Stream a map task's bricks through the device as the paper's asynchronous interface: one thread casts a chunk's rays "
+          + "while the task's own thread cuts the previous chunk's fragments, hands them on, sets up the next chunk's rays and "
+          + "reads and converts the next brick; false renders each chunk before anything else happens. The same images bit "
+          + "for bit either way; the bench's overlap column is the device time the host did not wait for.");
   public static final ConfigKey CULL = ConfigKey.of("volmr.input.cull.enabled", "true",
       "Skip bricks that cannot change a frame: off-screen, fully transparent (DVR), below the iso value, missed by the slice.");
 
   /** The tile size, checked. */
   public static int tileSize(ConfigKey.Lookup conf) {
     return TILE_SIZE.getInt(conf, 1, 4096);
+  }
+
+  /** Whether bricks stream through the device ({@link #STREAMING}), checked. */
+  public static boolean streaming(ConfigKey.Lookup conf) {
+    return STREAMING.getBoolean(conf);
   }
 
   /** The most rays per kernel launch, checked. */

@@ -20,6 +20,7 @@ public final class StageTimes {
   }
 
   private final long[] nanos = new long[Stage.values().length];
+  private long deviceWait;
 
   public void add(Stage s, long ns) {
     nanos[s.ordinal()] += ns;
@@ -30,6 +31,27 @@ public final class StageTimes {
     for (int i = 0; i < nanos.length; i++) {
       nanos[i] += o.nanos[i];
     }
+    deviceWait += o.deviceWait;
+  }
+
+  /**
+   * Adds time the host's thread spent waiting for the device (for a kernel or before using it);
+   * without streaming every kernel is waited for in full.
+   */
+  public void addDeviceWait(long ns) {
+    deviceWait += ns;
+  }
+
+  public long deviceWaitNanos() {
+    return deviceWait;
+  }
+
+  /**
+   * Kernel time the host did not wait for, in seconds: what streaming hid behind the host's own
+   * stages (0 without streaming). The stages' sum minus this is the wall time they took.
+   */
+  public double overlapSeconds() {
+    return Math.max(0, nanos[Stage.KERNEL.ordinal()] - deviceWait) * 1e-9;
   }
 
   public long nanos(Stage s) {

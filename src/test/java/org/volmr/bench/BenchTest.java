@@ -58,9 +58,14 @@ class BenchTest {
       for (String c : List.of("read_s", "convert_s", "upload_s", "ray_setup_s", "kernel_s", "fragment_cut_s", "composite_s")) {
         stages += Double.parseDouble(row.get(c));
       }
-      assertTrue(Double.parseDouble(row.get("kernel_s")) > 0, what + ": kernel time");
+      double kernel = Double.parseDouble(row.get("kernel_s"));
+      assertTrue(kernel > 0, what + ": kernel time");
+      double overlap = Double.parseDouble(row.get("overlap_s"));
+      assertTrue(overlap >= 0 && overlap <= kernel, what + ": overlap " + overlap + " s within the kernel's " + kernel + " s");
       if (row.get("runner").equals("local")) {
-        assertTrue(stages <= median * 1.05 + 1e-3, what + ": the stages (" + stages + " s) fit in the frame (" + median + " s)");
+        // streaming hides kernel time behind the host's stages: the stages less that fit in the frame
+        assertTrue(stages - overlap <= median * 1.05 + 1e-3,
+            what + ": the stages (" + stages + " s, " + overlap + " s overlapped) fit in the frame (" + median + " s)");
         assertTrue(Double.parseDouble(row.get("first_frame_s")) > 0, what + ": first frame timed apart");
       } else {
         assertTrue(Long.parseLong(row.get("shuffle_bytes")) > 0, what + ": the job shuffled fragments");
