@@ -67,7 +67,8 @@ public final class Bench {
     public int imageSize = 512;
     public double step = 1;
     public int rounds = 3;
-    public int brick = 64;
+    /** Brick edges: VolMR runs once per edge, VTK once per case. */
+    public List<Integer> bricks = List.of(128);
     /** Voxel types of the generated volumes (files keep their own). */
     public List<DType> dtypes = List.of(DType.FLOAT32);
     public int reducers = 1;
@@ -84,6 +85,8 @@ public final class Bench {
     String dims;
     String mode;
     String runner;
+    /** VolMR's brick edge; 0 for VTK. */
+    int brick;
     int round;
     int frames;
     double firstFrame;
@@ -134,6 +137,7 @@ public final class Bench {
     java.nio.file.Path tf;
     Scene scene;
     String mode;
+    int brick;
   }
 
   /** Runs every case, round by round, and writes bench.csv and bench.md into {@code out}. */
@@ -143,19 +147,22 @@ public final class Bench {
     for (String v : o.volumes) {
       for (int size : volumeSizes(v)) {
         for (DType dtype : size == 0 ? List.of(DType.FLOAT32) : o.dtypes) {
-          Case base = prepare(v, size, dtype);
           for (String mode : o.modes) {
-            Case c = new Case();
-            c.volume = base.volume;
-            c.dir = base.dir;
-            c.meta = base.meta;
-            c.raw = base.raw;
-            c.mode = mode;
-            c.tf = work.resolve(base.volume + "-tf.json");
-            TransferFunction tf = benchTransferFunction(c.meta);
-            Files.writeString(c.tf, JSON.writeValueAsString(tf));
-            c.scene = scene(mode, tf);
-            cases.add(c);
+            for (int brick : o.bricks) {
+              Case base = prepare(v, size, dtype, brick);
+              Case c = new Case();
+              c.brick = brick;
+              c.volume = base.volume;
+              c.dir = base.dir;
+              c.meta = base.meta;
+              c.raw = base.raw;
+              c.mode = mode;
+              c.tf = work.resolve(base.volume + "-tf.json");
+              TransferFunction tf = benchTransferFunction(c.meta);
+              Files.writeString(c.tf, JSON.writeValueAsString(tf));
+              c.scene = scene(mode, tf);
+              cases.add(c);
+            }
           }
         }
       }
@@ -164,6 +171,9 @@ public final class Bench {
     for (int r = 0; r < o.rounds; r++) {
       for (Case c : cases) {
         for (String runner : o.runners) {
+          if (runner.equals("vtk") && c.brick != o.bricks.get(0)) {
+            continue; // VTK does not brick: once per case
+          }
           Row row = switch (runner) {
             case "local" -> local(c);
             case "job" -> job(c, r);
@@ -175,8 +185,8 @@ public final class Bench {
           }
           row.round = r;
           rows.add(row);
-          log.printf(Locale.ROOT, "bench: round %d %s %s %s: first %.3f s, median %.3f s/frame%s%n", r, row.volume, row.mode,
-              row.runner, row.firstFrame, row.median(), row.note.isEmpty() ? "" : " (" + row.note + ")");
+          log.printf(Locale.ROOT, "bench: round %d %s %s %s%s: first %.3f s, median %.3f s/frame%s%n", r, row.volume, row.mode,
+              row.runner, row.brick > 0 ? " (bricks of " + row.brick + ")" : "", row.firstFrame, row.median(), row.note.isEmpty() ? "" : " (" + row.note + ")");
         }
       }
     }
@@ -193,13 +203,13 @@ public final class Bench {
   /** The brain MRI of Debian's mricron-data, when {@code brain} is asked for. */
   static final String BRAIN = "/usr/share/mricron/templates/ch2better.nii.gz";
 
-  private Case prepare(String v, int size, DType dtype) throws Exception {
+  private Case prepare(String v, int size, DType dtype, int brick) throws Exception {
     Case c = new Case();
     String source = v.equals("brain") ? BRAIN : v;
     boolean file = size == 0;
     c.volume = file ? new java.io.File(source).getName().replaceAll("\\.(nii\\.gz|nii|nrrd)$", "")
         : v + "-" + size + (dtype == DType.FLOAT32 ? "" : "-" + dtype.id());
-    java.nio.file.Path bricked = work.resolve(c.volume + "-b" + o.brick);
+    java.nio.file.Path bricked = work.resolve(c.volume + "-b" + brick);
     c.dir = new Path(bricked.toUri());
     if (!Files.exists(bricked.resolve(VolumeMeta.META_FILE))) {
       FileSystem.getLocal(conf).delete(c.dir, true);
@@ -213,7 +223,7 @@ public final class Bench {
         src = VolumeGenerator.source(VolumeGenerator.Shape.parse(v), new int[] {size, size, size}, dtype, 1);
       }
       try (VolumeSource s = src) {
-        new BrickImporter(conf).importVolume(s, new int[] {o.brick, o.brick, o.brick}, 1, c.dir);
+        new BrickImporter(conf).importVolume(s, new int[] {brick, brick, brick}, 1, c.dir);
       }
     }
     c.meta = VolumeStore.readMeta(conf, c.dir);
@@ -281,6 +291,7 @@ public final class Bench {
     r.dims = c.meta.dims[0] + "x" + c.meta.dims[1] + "x" + c.meta.dims[2];
     r.mode = c.mode;
     r.runner = runner;
+    r.brick = runner.equals("vtk") ? 0 : c.brick;
     r.frames = o.frames;
     return r;
   }
@@ -390,7 +401,7 @@ public final class Bench {
   public static final List<String> COLUMNS;
 
   static {
-    List<String> c = new ArrayList<>(List.of("round", "volume", "dims", "mode", "runner", "frames", "first_frame_s",
+    List<String> c = new ArrayList<>(List.of("round", "volume", "dims", "mode", "runner", "brick", "frames", "first_frame_s",
         "median_frame_s", "min_frame_s", "max_frame_s", "total_s", "samples", "samples_per_s"));
     for (Stage s : Stage.values()) {
       c.add(s.name().toLowerCase(Locale.ROOT) + "_s");
@@ -405,7 +416,7 @@ public final class Bench {
     try (CSVPrinter p = new CSVPrinter(Files.newBufferedWriter(file, StandardCharsets.UTF_8),
         CSVFormat.DEFAULT.builder().setHeader(COLUMNS.toArray(new String[0])).build())) {
       for (Row r : rows) {
-        List<Object> v = new ArrayList<>(List.of(r.round, r.volume, r.dims, r.mode, r.runner, r.frames, num(r.firstFrame),
+        List<Object> v = new ArrayList<>(List.of(r.round, r.volume, r.dims, r.mode, r.runner, r.brick, r.frames, num(r.firstFrame),
             num(r.median()), num(r.min()), num(r.max()), num(r.runner.equals("job") ? r.median() * r.frames : r.total()),
             r.samples, r.samples < 0 ? "" : num(r.samples / (r.median() * r.frames))));
         for (double s : r.stages) {

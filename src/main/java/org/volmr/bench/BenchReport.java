@@ -26,8 +26,9 @@ final class BenchReport {
       }
     }
     s.append(String.format(Locale.ROOT, "- settings: %d frames (a 360-degree orbit from view 30,25), %dx%d pixels, "
-        + "orthographic, trilinear, step %s voxel(s), bricks of %d, %d round(s) interleaved (local, job, vtk per case)%n%n",
-        o.frames, o.imageSize, o.imageSize, new java.math.BigDecimal(Double.toString(o.step)).stripTrailingZeros().toPlainString(), o.brick, o.rounds));
+        + "orthographic, trilinear, step %s voxel(s), bricks of %s, %d round(s) interleaved (local, job, vtk per case)%n%n",
+        o.frames, o.imageSize, o.imageSize, new java.math.BigDecimal(Double.toString(o.step)).stripTrailingZeros().toPlainString(),
+        o.bricks.stream().map(String::valueOf).collect(java.util.stream.Collectors.joining(" and ")), o.rounds));
     s.append("Per frame: the median over rounds of each round's median frame (local and VTK time the first frame "
         + "apart; the job's time per frame is the whole job's, start-up included, over its frames). Orbit: that per-frame "
         + "time times the frame count, plus the first frame where it is timed apart.\n\n");
@@ -37,7 +38,7 @@ final class BenchReport {
     for (Map.Entry<String, List<Bench.Row>> e : byCase.entrySet()) {
       Map<String, List<Bench.Row>> byRunner = new LinkedHashMap<>();
       for (Bench.Row r : e.getValue()) {
-        byRunner.computeIfAbsent(r.runner, k -> new ArrayList<>()).add(r);
+        byRunner.computeIfAbsent(runnerLabel(r, o), k -> new ArrayList<>()).add(r);
       }
       double vtkOrbit = byRunner.containsKey("vtk") ? orbit(byRunner.get("vtk")) : Double.NaN;
       for (Map.Entry<String, List<Bench.Row>> rr : byRunner.entrySet()) {
@@ -49,7 +50,7 @@ final class BenchReport {
         double orb = orbit(l);
         double samples = l.stream().mapToLong(r -> r.samples).max().orElse(-1);
         s.append("| ").append(first.volume).append(" (").append(first.dims).append(") | ").append(first.mode).append(" | ")
-            .append(first.runner).append(" | ").append(fmt(median(l.stream().mapToDouble(r -> r.firstFrame).toArray())))
+            .append(rr.getKey()).append(" | ").append(fmt(median(l.stream().mapToDouble(r -> r.firstFrame).toArray())))
             .append(" | ").append(fmt(per)).append(" | ").append(fmt(lo)).append(" to ").append(fmt(hi)).append(" | ")
             .append(fmt(orb)).append(" | ").append(Double.isFinite(vtkOrbit) ? fmt(orb / vtkOrbit) : "").append(" | ")
             .append(samples > 0 ? String.format(Locale.ROOT, "%.1f M", samples / first.frames / per / 1e6) : "")
@@ -70,20 +71,27 @@ final class BenchReport {
     s.append('\n');
     for (List<Bench.Row> l : byCase.values()) {
       for (String runner : new String[] {"local", "job"}) {
-        List<Bench.Row> m = l.stream().filter(r -> r.runner.equals(runner)).toList();
-        if (m.isEmpty()) {
-          continue;
+        for (int brick : o.bricks) {
+          List<Bench.Row> m = l.stream().filter(r -> r.runner.equals(runner) && r.brick == brick).toList();
+          if (m.isEmpty()) {
+            continue;
+          }
+          s.append("| ").append(m.get(0).volume).append(" | ").append(m.get(0).mode).append(" | ")
+              .append(runnerLabel(m.get(0), o)).append(" |");
+          for (Stage st : Stage.values()) {
+            double v = median(m.stream().mapToDouble(r -> r.stages[st.ordinal()]).toArray());
+            s.append(' ').append(fmt(v)).append(" |");
+          }
+          s.append(' ').append(fmt(median(m.stream().mapToDouble(r -> r.overlap).toArray()))).append(" |\n");
         }
-        s.append("| ").append(m.get(0).volume).append(" | ").append(m.get(0).mode).append(" | ").append(runner).append(" |");
-        for (Stage st : Stage.values()) {
-          double v = median(m.stream().mapToDouble(r -> r.stages[st.ordinal()]).toArray());
-          s.append(' ').append(fmt(v)).append(" |");
-        }
-        s.append(' ').append(fmt(median(m.stream().mapToDouble(r -> r.overlap).toArray()))).append(" |");
-        s.append('\n');
       }
     }
     return s.toString();
+  }
+
+  /** The runner as the tables name it: with its brick edge when the bench ran several. */
+  static String runnerLabel(Bench.Row r, Bench.Options o) {
+    return r.brick > 0 && o.bricks.size() > 1 ? r.runner + " b" + r.brick : r.runner;
   }
 
   /** Rows by case (volume, mode), in first-seen order. */

@@ -47,8 +47,10 @@ final class BenchCommand extends HadoopCommand {
   @Option(names = "--rounds", defaultValue = "3", description = "interleaved rounds (default: ${DEFAULT-VALUE})")
   int rounds;
 
-  @Option(names = "--brick", defaultValue = "64", description = "brick edge for the imported volumes (default: ${DEFAULT-VALUE})")
-  int brick;
+  @Option(names = "--brick", split = ",", defaultValue = "128", description = "brick edge(s) for the imported volumes, "
+      + "e.g. 64,128: VolMR runs each, interleaved, beside one VTK run (default: ${DEFAULT-VALUE}, measured fastest on "
+      + "2 cores: docs/measurements.md)")
+  List<Integer> bricks;
 
   @Option(names = "--vtk-python", paramLabel = "PYTHON", description = "a Python with vtk and numpy; without it VTK is left out")
   String vtkPython;
@@ -112,7 +114,12 @@ final class BenchCommand extends HadoopCommand {
     o.imageSize = image;
     o.step = step;
     o.rounds = rounds;
-    o.brick = brick;
+    for (int b : bricks) {
+      if (b < 1) {
+        throw new IllegalArgumentException("--brick must be >= 1, got " + b);
+      }
+    }
+    o.bricks = List.copyOf(new java.util.LinkedHashSet<>(bricks));
     o.commit = commit;
     if (vtkPython != null && o.runners.contains("vtk")) {
       if (!Files.exists(Path.of(vtkScript))) {

@@ -39,7 +39,7 @@ class BenchTest {
   void rowsColumnsAndReportForEveryCaseAndRunner() throws Exception {
     Path out = tmp.resolve("out");
     CliRunner.run(conf, "bench", "--volumes", "noise,marschner-lobb", "--sizes", "20", "--frames", "3", "--image", "24",
-        "--rounds", "2", "--brick", "8", "--runners", "local,job", "--work", tmp.resolve("work").toString(), "--commit",
+        "--rounds", "2", "--brick", "8,10", "--runners", "local,job", "--work", tmp.resolve("work").toString(), "--commit",
         "abc1234", "--out", out.toString()).ok();
     List<CSVRecord> rows;
     try (Reader r = Files.newBufferedReader(out.resolve("bench.csv"));
@@ -47,7 +47,8 @@ class BenchTest {
       assertEquals(Bench.COLUMNS, p.getHeaderNames());
       rows = p.getRecords();
     }
-    assertEquals(2 * 2 * 2 * 2, rows.size(), "volumes x modes x runners x rounds");
+    assertEquals(2 * 2 * 2 * 2 * 2, rows.size(), "volumes x modes x runners x rounds x brick edges");
+    assertEquals(List.of("10", "8"), rows.stream().map(r -> r.get("brick")).distinct().sorted().toList(), "brick edges");
     for (CSVRecord row : rows) {
       String what = row.get("volume") + " " + row.get("mode") + " " + row.get("runner") + " round " + row.get("round");
       double median = Double.parseDouble(row.get("median_frame_s"));
@@ -72,7 +73,7 @@ class BenchTest {
         assertTrue(Double.parseDouble(row.get("write_s")) > 0, what + ": the job wrote frames");
       }
     }
-    // the same rays and samples whichever VolMR runner
+    // the same rays and samples whichever VolMR runner and brick edge
     for (String v : List.of("noise-20", "marschner-lobb-20")) {
       for (String m : List.of("mip", "dvr")) {
         List<String> samples = rows.stream().filter(r -> r.get("volume").equals(v) && r.get("mode").equals(m))
@@ -85,7 +86,11 @@ class BenchTest {
     for (String v : List.of("noise-20", "marschner-lobb-20")) {
       for (String m : List.of("mip", "dvr")) {
         for (String runner : List.of("local", "job")) {
-          assertTrue(md.contains("| " + v + " (20x20x20) | " + m + " | " + runner + " |"), v + " " + m + " " + runner + " in\n" + md);
+          for (String b : List.of("8", "10")) {
+            assertTrue(md.contains("| " + v + " (20x20x20) | " + m + " | " + runner + " b" + b + " |"),
+                v + " " + m + " " + runner + " bricks of " + b + " in\n" + md);
+            assertTrue(md.contains("| " + v + " | " + m + " | " + runner + " b" + b + " |"), "stage row in\n" + md);
+          }
         }
       }
     }
@@ -93,7 +98,7 @@ class BenchTest {
 
   @Test
   void badOptionsExit2NamingTheOption() throws Exception {
-    for (String[] bad : new String[][] {{"--modes", "iso"}, {"--runners", "paraview"}, {"--frames", "1"}, {"--image", "0"}}) {
+    for (String[] bad : new String[][] {{"--modes", "iso"}, {"--runners", "paraview"}, {"--frames", "1"}, {"--image", "0"}, {"--brick", "64,0"}}) {
       CliRunner.Result r = CliRunner.run(conf, "bench", bad[0], bad[1], "--out", tmp.resolve("bad").toString());
       assertEquals(2, r.exit, r.describe());
       assertTrue(r.err.contains(bad[0]), r.describe());
