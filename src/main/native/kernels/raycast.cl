@@ -202,6 +202,8 @@ static int cellSpan(real_t px, real_t py, real_t pz, real_t sx, real_t sy, real_
     }
 #define MIP_SKIPPABLE(key) ((key) <= m)
 #define MINIP_SKIPPABLE(key) ((key) >= m)
+#define MIP_SKIPPABLE_BY(key, bound) ((key) <= (bound))
+#define MINIP_SKIPPABLE_BY(key, bound) ((key) >= (bound))
 #define DVR_SKIPPABLE(key) ((key) > 0.0f)
 #else
 #define CELL_LEAP(SKIPPABLE)
@@ -223,8 +225,11 @@ static float4 transfer(__global const float* tfValue, __global const float4* tfC
 
 
 #ifdef VOLMR_PACKET
-#if defined(VOLMR_TILED) || defined(VOLMR_IMAGE) || defined(VOLMR_CUBIC) || defined(VOLMR_ISO) || defined(VOLMR_SKIP)
-#error "VOLMR_PACKET takes MIP, MinIP, average, sum or DVR with nearest or trilinear buffer sampling, without VOLMR_TILED or VOLMR_SKIP"
+#if defined(VOLMR_TILED) || defined(VOLMR_IMAGE) || defined(VOLMR_CUBIC) || defined(VOLMR_ISO)
+#error "VOLMR_PACKET takes MIP, MinIP, average, sum or DVR with nearest or trilinear buffer sampling, without VOLMR_TILED"
+#endif
+#if defined(VOLMR_SKIP) && !defined(VOLMR_MIP) && !defined(VOLMR_MINIP)
+#error "VOLMR_PACKET with VOLMR_SKIP takes MIP or MinIP"
 #endif
 #if VOLMR_PACKET == 8
 typedef float8 floatP;
@@ -325,6 +330,36 @@ static void transferP(__global const float* tfValue, __global const float4* tfCo
     *b = select(select(b0 + (b1 - b0) * t, (floatP)last.z, above), (floatP)first.z, below);
     *a = select(select(a0 + (a1 - a0) * t, (floatP)last.w, above), (floatP)first.w, below);
 }
+#endif
+
+#ifdef VOLMR_SKIP
+/* the smallest or largest lane of a packet, by halves */
+#ifdef VOLMR_FP64
+typedef double8 real8_t;
+typedef double4 real4_t;
+typedef double2 real2_t;
+#else
+typedef float8 real8_t;
+typedef float4 real4_t;
+typedef float2 real2_t;
+#endif
+#if VOLMR_PACKET == 16
+#define LANES_TO_8(f, v) f((v).lo, (v).hi)
+#else
+#define LANES_TO_8(f, v) (v)
+#endif
+#define LANE_REDUCTION(name, T, T8, T4, T2, P, f)   \
+    static T name(const P v)                         \
+    {                                                \
+        const T8 a = LANES_TO_8(f, v);               \
+        const T4 b = f(a.lo, a.hi);                  \
+        const T2 c = f(b.lo, b.hi);                  \
+        return f(c.s0, c.s1);                        \
+    }
+LANE_REDUCTION(minLaneR, real_t, real8_t, real4_t, real2_t, realP, fmin)
+LANE_REDUCTION(maxLaneR, real_t, real8_t, real4_t, real2_t, realP, fmax)
+LANE_REDUCTION(minLaneF, float, float8, float4, float2, floatP, fmin)
+LANE_REDUCTION(maxLaneF, float, float8, float4, float2, floatP, fmax)
 #endif
 
 /* the largest lane of an int packet */
@@ -431,12 +466,82 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
     floatP m = (floatP)(INFINITY);
 #define EXTREME fmin
 #endif
+#ifdef VOLMR_SKIP
+    /* Skipping for a packet, exact. Pass 1: every SKIP_EVERY-th sample gives each lane a bound its
+       result reaches (MIP: at least, MinIP: at most). Pass 2, block by block of SKIP_EVERY samples:
+       the cells around the positions of the lanes still running (a box from each one's first and
+       last position in the block) are looked up; a block whose cells cannot beat the
+       weakest bound of the lanes still in it is leapt; else its samples are taken. The result is
+       the extreme of pass 1's samples and the samples taken: the extreme of all. */
+#define SKIP_EVERY 8
+    for (int u = 0; u < nmax; u += SKIP_EVERY) {
+        const intP eval = (intP)(u) < N;
+        const realP ru = (realP)((real_t)u);
+        const floatP v = sampleP(vox, nx, ny, nz, X0 + ru * SX, Y0 + ru * SY, Z0 + ru * SZ);
+        m = select(m, EXTREME(m, v), eval);
+    }
+    const real_t inv = (real_t)1 / (real_t)VOLMR_CELL;
+    intP leaptLane = (intP)0;
+    for (int u0 = 0; u0 < nmax; u0 += SKIP_EVERY) {
+        const int u1 = min(u0 + SKIP_EVERY, nmax) - 1;
+        const intP live = (intP)(u0) < N;
+#ifdef VOLMR_MIP
+        const float weakest = minLaneF(select((floatP)INFINITY, m, live));
+#else
+        const float weakest = maxLaneF(select((floatP)(-INFINITY), m, live));
+#endif
+        const realP ra = (realP)((real_t)u0), rb = (realP)((real_t)u1);
+        const realP xa = X0 + ra * SX, xb = X0 + rb * SX;
+        const realP ya = Y0 + ra * SY, yb = Y0 + rb * SY;
+        const realP za = Z0 + ra * SZ, zb = Z0 + rb * SZ;
+        const realP big = (realP)((real_t)1e30f);
+#ifdef VOLMR_FP64
+        const PACKED(long) liveR = PACKED(convert_long)(live); /* double selects take long masks */
+#else
+        const intP liveR = live;
+#endif
+        const int cx0 = clamp((int)floor(minLaneR(select(big, fmin(xa, xb), liveR)) * inv), 0, gx - 1);
+        const int cx1 = clamp((int)floor(maxLaneR(select(-big, fmax(xa, xb), liveR)) * inv), 0, gx - 1);
+        const int cy0 = clamp((int)floor(minLaneR(select(big, fmin(ya, yb), liveR)) * inv), 0, gy - 1);
+        const int cy1 = clamp((int)floor(maxLaneR(select(-big, fmax(ya, yb), liveR)) * inv), 0, gy - 1);
+        const int cz0 = clamp((int)floor(minLaneR(select(big, fmin(za, zb), liveR)) * inv), 0, gz - 1);
+        const int cz1 = clamp((int)floor(maxLaneR(select(-big, fmax(za, zb), liveR)) * inv), 0, gz - 1);
+        bool leap = true;
+        for (int cz = cz0; cz <= cz1 && leap; cz++) {
+            for (int cy = cy0; cy <= cy1 && leap; cy++) {
+                for (int cx = cx0; cx <= cx1 && leap; cx++) {
+                    const float key = cellKey[cx + gx * (cy + gy * cz)];
+#ifdef VOLMR_MIP
+                    leap = MIP_SKIPPABLE_BY(key, weakest);
+#else
+                    leap = MINIP_SKIPPABLE_BY(key, weakest);
+#endif
+                }
+            }
+        }
+        if (leap) {
+            /* samples of this block the lanes would have taken, less pass 1's one */
+            const intP inBlock = max(min(N, (intP)(u1 + 1)) - (intP)(u0), (intP)0);
+            leaptLane += max(inBlock - 1, (intP)0);
+            continue;
+        }
+        for (int u = u0; u <= u1; u++) {
+            if (u % SKIP_EVERY == 0) continue; /* taken in pass 1 */
+            const intP eval = (intP)(u) < N;
+            const realP ru = (realP)((real_t)u);
+            const floatP v = sampleP(vox, nx, ny, nz, X0 + ru * SX, Y0 + ru * SY, Z0 + ru * SZ);
+            m = select(m, EXTREME(m, v), eval);
+        }
+    }
+    stopAt = N - leaptLane; /* taken: the samples evaluated */
+#else
     for (int u = 0; u < nmax; u++) {
         const intP eval = (intP)(u) < N;
         const realP ru = (realP)((real_t)u);
         const floatP v = sampleP(vox, nx, ny, nz, X0 + ru * SX, Y0 + ru * SY, Z0 + ru * SZ);
         m = select(m, EXTREME(m, v), eval);
     }
+#endif
     float ms[VOLMR_PACKET];
     vstoreP(m, 0, ms);
 #elif defined(VOLMR_AVERAGE) || defined(VOLMR_SUM)

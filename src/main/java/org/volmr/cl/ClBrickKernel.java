@@ -176,11 +176,11 @@ public final class ClBrickKernel implements BrickKernel {
       opt.append(" -D VOLMR_EDGE_WEIGHTS");
     }
     this.packet = packetWidth(packet, cl.isCpu(), o, tile);
-    // packets evaluate every sample: skipping inside packets, lane by lane or block by block, was
-    // measured slower or no faster on PoCL (2026-12-16, docs/measurements.md), so skipping is for
-    // kernels of one ray per work-item (GPUs)
-    this.skip = skip && this.packet == 0 && interpolation != Interpolation.CUBIC
-        && (projection == Projection.MIP || projection == Projection.MINIP || projection == Projection.DVR);
+    // packets skip for MIP and MinIP (a bound from every 8th sample, then blocks of 8 samples leapt
+    // when the cells around the packet cannot beat it); DVR packets evaluate every sample: skipping
+    // there, lane by lane or block by block, measured slower or no faster on PoCL (docs/measurements.md)
+    this.skip = skip && interpolation != Interpolation.CUBIC
+        && (projection == Projection.MIP || projection == Projection.MINIP || (projection == Projection.DVR && this.packet == 0));
     if (tile > 0) {
       opt.append(" -D VOLMR_TILED");
     }
@@ -520,7 +520,8 @@ public final class ClBrickKernel implements BrickKernel {
     }
     // packets run to their longest lane: rays sorted by sample count (stable, so equal counts keep
     // their screen order) fill the lanes of a packet alike; the output is put back in ray order
-    int[] order = kernelPacket > 0 ? countOrder(rays.counts(), n) : null;
+    // (not when packets skip cells: a packet's box of cells needs neighbouring rays)
+    int[] order = kernelPacket > 0 && !(skip && skipNow) ? countOrder(rays.counts(), n) : null;
     double[] positions = order == null ? rays.positions() : (posP = permute(rays.positions(), 3, order, n, posP));
     int[] counts = order == null ? rays.counts() : (countP = permute(rays.counts(), order, n, countP));
     posF = writeReals(posBuf, positions, 3 * n, realBytes, posF);

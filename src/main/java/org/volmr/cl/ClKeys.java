@@ -21,8 +21,9 @@ public final class ClKeys {
           + "of a float brick's bytes, no conversion on the host; the same images bit for bit); buffer sampling only.");
   public static final ConfigKey EMPTY_SPACE_SKIPPING = ConfigKey.of("volmr.cl.empty-space-skipping.enabled", "true",
       "MIP, MinIP and DVR rays (nearest or trilinear) leap cells of 8^3 voxels that cannot raise the maximum, lower the "
-          + "minimum or add opacity; the image is the same bit for bit, only faster where such cells are common. Kernels "
-          + "of one ray per work-item only (GPUs, or volmr.cl.packet=0): packets evaluate every sample.");
+          + "minimum or add opacity; the image is the same bit for bit, only faster where such cells are common. Packet "
+          + "kernels (volmr.cl.packet) leap for MIP and MinIP, block by block for a packet's rays; DVR packets evaluate every "
+          + "sample.");
   public static final ConfigKey MAX_DEVICE_MEMORY = ConfigKey.of("volmr.cl.max-device-memory", "0",
       "Bytes of device memory one brick kernel (a map task's brick, rays and tables) may hold; an allocation beyond it, or a "
           + "buffer beyond the device's CL_DEVICE_MAX_MEM_ALLOC_SIZE, fails with one line naming the device and the remedy "

@@ -24,8 +24,9 @@ import org.volmr.volume.DType;
  * Empty-space skipping ({@link CellRanges}, VOLMR_SKIP in raycast.cl) changes no pixel and leaves
  * samples out: MIP, MinIP and DVR render the same bits with it on and off over volumes with empty
  * regions and over noise, for nearest and trilinear sampling, orthographic and perspective
- * cameras, float and double positions; and the samples evaluated drop where cells are empty. The
- * kernels here cast one ray per work-item (as on GPUs): packet kernels do not skip.
+ * cameras, float and double positions, kernels of one ray per work-item (as on GPUs) and of
+ * 16-ray packets (the CPU default, which skip for MIP and MinIP); and the samples evaluated drop
+ * where cells are empty. DVR packets do not skip: they evaluate every sample.
  */
 class EmptySpaceSkippingTest {
   @TempDir
@@ -77,11 +78,12 @@ class EmptySpaceSkippingTest {
     return dir;
   }
 
-  private static LocalRenderer.Frame render(org.apache.hadoop.fs.Path dir, SceneSpec s, boolean skip, boolean fp64) throws Exception {
+  private static LocalRenderer.Frame render(org.apache.hadoop.fs.Path dir, SceneSpec s, boolean skip, boolean fp64,
+      String packet) throws Exception {
     Configuration conf = new Configuration();
     conf.setBoolean(ClKeys.EMPTY_SPACE_SKIPPING.key(), skip);
     conf.setBoolean(ClKeys.FP64_POSITIONS.key(), fp64);
-    conf.set(ClKeys.PACKET.key(), "0"); // skipping is for kernels of one ray per work-item (packets evaluate every sample)
+    conf.set(ClKeys.PACKET.key(), packet);
     return new LocalRenderer(conf, dir).renderFrame(s.build(), 0, 16);
   }
 
@@ -105,36 +107,45 @@ class EmptySpaceSkippingTest {
         for (String cam : new String[] {"orthographic", "perspective"}) {
           for (boolean fp64 : new boolean[] {true, false}) {
             for (String view : new String[] {"30,20", "+y", "-113,-47"}) {
-              SceneSpec s = scene(proj, interp, cam, view, 0.5);
-              String what = proj + " " + interp + " " + cam + " fp64=" + fp64 + " view " + view;
-              LocalRenderer.Frame on = render(blob, s, true, fp64);
-              LocalRenderer.Frame off = render(blob, s, false, fp64);
-              assertArrayEquals(off.raw, on.raw, what + ": skipping changed the image");
-              assertEquals(off.latticeSamples, on.latticeSamples, what);
-              assertEquals(off.latticeSamples, off.samplesTaken, what + ": without skipping (and ERT off) every sample is evaluated");
-              assertTrue(on.samplesTaken < 0.8 * off.samplesTaken,
-                  what + ": samples evaluated with skipping " + on.samplesTaken + " of " + off.samplesTaken);
-              cases++;
+              for (String packet : new String[] {"0", "16"}) {
+                SceneSpec s = scene(proj, interp, cam, view, 0.5);
+                String what = proj + " " + interp + " " + cam + " fp64=" + fp64 + " view " + view + " packet " + packet;
+                LocalRenderer.Frame on = render(blob, s, true, fp64, packet);
+                LocalRenderer.Frame off = render(blob, s, false, fp64, packet);
+                assertArrayEquals(off.raw, on.raw, what + ": skipping changed the image");
+                assertEquals(off.latticeSamples, on.latticeSamples, what);
+                assertEquals(off.latticeSamples, off.samplesTaken, what + ": without skipping (and ERT off) every sample is evaluated");
+                if ("dvr".equals(proj) && "16".equals(packet)) {
+                  assertEquals(off.samplesTaken, on.samplesTaken, what + ": DVR packets evaluate every sample");
+                } else {
+                  assertTrue(on.samplesTaken < 0.8 * off.samplesTaken,
+                      what + ": samples evaluated with skipping " + on.samplesTaken + " of " + off.samplesTaken);
+                }
+                cases++;
+              }
             }
           }
         }
       }
     }
-    assertEquals(72, cases);
+    assertEquals(144, cases);
   }
 
   @Test
   void noiseRendersTheSameBits() throws Exception {
     for (String proj : new String[] {"mip", "minip", "dvr"}) {
       for (double step : new double[] {0.37, 1, 2}) {
-        SceneSpec s = scene(proj, "trilinear", "orthographic", "41,-33", step);
-        LocalRenderer.Frame on = render(noise, s, true, false);
-        LocalRenderer.Frame off = render(noise, s, false, false);
-        assertArrayEquals(off.raw, on.raw, proj + " step " + step + ": skipping changed the image of noise");
-        assertTrue(on.samplesTaken <= off.samplesTaken, proj + " step " + step);
-        if (!"dvr".equals(proj)) {
-          // every cell of noise reaches the brick's extremes: not worth testing cells, all samples evaluated
-          assertEquals(on.latticeSamples, on.samplesTaken, proj + " step " + step + ": noise leaves no cell to leap");
+        for (String packet : new String[] {"0", "16"}) {
+          String what = proj + " step " + step + " packet " + packet;
+          SceneSpec s = scene(proj, "trilinear", "orthographic", "41,-33", step);
+          LocalRenderer.Frame on = render(noise, s, true, false, packet);
+          LocalRenderer.Frame off = render(noise, s, false, false, packet);
+          assertArrayEquals(off.raw, on.raw, what + ": skipping changed the image of noise");
+          assertTrue(on.samplesTaken <= off.samplesTaken, what);
+          if (!"dvr".equals(proj)) {
+            // every cell of noise reaches the brick's extremes: not worth testing cells, all samples evaluated
+            assertEquals(on.latticeSamples, on.samplesTaken, what + ": noise leaves no cell to leap");
+          }
         }
       }
     }

@@ -27,7 +27,8 @@ import org.volmr.volume.DType;
  * the same bits as the one-ray-per-work-item kernel: every projection with a packet kernel, nearest
  * and trilinear samples, orthographic and perspective cameras, float and double positions, float
  * and stored 8-bit voxels, footprints whose ray counts are not multiples of the packet; they
- * evaluate the same samples, every one of them also where empty-space skipping is enabled. The kernel-against-reference tests
+ * evaluate the same samples, every one of them, but where MIP and MinIP packets leap cells
+ * (empty-space skipping enabled: fewer samples, the same bits). The kernel-against-reference tests
  * (KernelVsReferenceTest and the others) run the packet kernels, the default on a CPU device, so
  * this equality carries their bounds over to the scalar kernel GPUs run.
  */
@@ -100,11 +101,11 @@ class PacketKernelTest {
             }
             LocalRenderer.Frame one = render(blob, s, "0", false, fp64);
             for (boolean skip : new boolean[] {true, false}) {
-              // packets evaluate every sample whether skipping is enabled or not
+              // packets evaluate every sample but where MIP and MinIP skip cells
               for (String packet : new String[] {"8", "16"}) {
                 String what = proj + " " + interp + " " + cam + " fp64=" + fp64 + " skip=" + skip + " packet " + packet;
                 LocalRenderer.Frame p = render(blob, s, packet, skip, fp64);
-                assertSame(proj, one, p, what);
+                assertSame(proj, one, p, what, skip && ("mip".equals(proj) || "minip".equals(proj)));
               }
             }
             cases++;
@@ -122,7 +123,7 @@ class PacketKernelTest {
         SceneSpec s = scene(proj, interp, "perspective", "57,11", 1);
         LocalRenderer.Frame one = render(bytes, s, "0", false, true);
         LocalRenderer.Frame p = render(bytes, s, "auto", true, true);
-        assertSame(proj, one, p, proj + " " + interp + ", uint8 voxels");
+        assertSame(proj, one, p, proj + " " + interp + ", uint8 voxels", "mip".equals(proj) || "minip".equals(proj));
         assertTrue(one.samplesTaken > 0, proj + " " + interp);
       }
     }
@@ -134,11 +135,15 @@ class PacketKernelTest {
    * bound is 1e-5) and evaluates the same samples but where a last-place difference moves an early
    * termination by one sample.
    */
-  private static void assertSame(String proj, LocalRenderer.Frame one, LocalRenderer.Frame p, String what) {
+  private static void assertSame(String proj, LocalRenderer.Frame one, LocalRenderer.Frame p, String what, boolean leaps) {
     assertEquals(one.latticeSamples, p.latticeSamples, what);
     if (!"dvr".equals(proj)) {
       assertArrayEquals(one.raw, p.raw, what + ": the packet kernel changed the image");
-      assertEquals(one.samplesTaken, p.samplesTaken, what + ": samples evaluated");
+      if (leaps) {
+        assertTrue(p.samplesTaken <= one.samplesTaken, what + ": samples evaluated " + p.samplesTaken + " of " + one.samplesTaken);
+      } else {
+        assertEquals(one.samplesTaken, p.samplesTaken, what + ": samples evaluated");
+      }
       return;
     }
     assertEquals(one.raw.length, p.raw.length, what);
