@@ -51,6 +51,12 @@ public final class ClBrickKernel implements BrickKernel {
   private DType loadedType;
   /** Whether the loaded brick's cells make skipping pay ({@link #SKIP_WORTH}). */
   private boolean skipNow;
+  /**
+   * Renders per upload from which MIP and MinIP packets skip: computing a brick's cell ranges cost
+   * about 0.1 s a frame for the 17 M voxels of a 256^3 volume's bricks on this 2-core machine, and
+   * skipping saved 0.02-0.04 s a frame (docs/measurements.md).
+   */
+  static final int PACKET_SKIP_RENDERS = Integer.parseInt(ClKeys.PACKET_SKIP_RENDERS.defaultValue());
   private static final String SKIP_OPTIONS = " -D VOLMR_SKIP -D VOLMR_CELL=" + CellRanges.CELL;
   /**
    * Smallest share of a brick's cells that must be leapable for the kernel to test cells at all:
@@ -127,6 +133,12 @@ public final class ClBrickKernel implements BrickKernel {
    */
   public ClBrickKernel(ClContext cl, KernelSpec o, boolean fp64, boolean skip, long maxDeviceMemory, int tile, boolean stored,
       int packet) {
+    this(cl, o, fp64, skip, maxDeviceMemory, tile, stored, packet, PACKET_SKIP_RENDERS);
+  }
+
+  /** As above; MIP and MinIP packets skip when {@code o.rendersPerUpload() >= packetSkipRenders}. */
+  public ClBrickKernel(ClContext cl, KernelSpec o, boolean fp64, boolean skip, long maxDeviceMemory, int tile, boolean stored,
+      int packet, int packetSkipRenders) {
     if (maxDeviceMemory < 0) {
       throw new IllegalArgumentException(ClKeys.MAX_DEVICE_MEMORY.key() + " must be 0 or more bytes, got " + maxDeviceMemory);
     }
@@ -179,8 +191,13 @@ public final class ClBrickKernel implements BrickKernel {
     // packets skip for MIP and MinIP (a bound from every 8th sample, then blocks of 8 samples leapt
     // when the cells around the packet cannot beat it); DVR packets evaluate every sample: skipping
     // there, lane by lane or block by block, measured slower or no faster on PoCL (docs/measurements.md)
-    this.skip = skip && interpolation != Interpolation.CUBIC
-        && (projection == Projection.MIP || projection == Projection.MINIP || (projection == Projection.DVR && this.packet == 0));
+    // (a packet's cell tests save less than one ray's, so packets skip only where the cell ranges,
+    // computed at every upload, serve many renders: the job's mappers, not the local path, which
+    // uploads every brick again for each frame)
+    boolean packetSkips = (projection == Projection.MIP || projection == Projection.MINIP)
+        && o.rendersPerUpload() >= packetSkipRenders;
+    this.skip = skip && interpolation != Interpolation.CUBIC && (this.packet == 0
+        ? projection == Projection.MIP || projection == Projection.MINIP || projection == Projection.DVR : packetSkips);
     if (tile > 0) {
       opt.append(" -D VOLMR_TILED");
     }

@@ -17,6 +17,7 @@ public final class ClKernels implements BrickKernel.Factory {
   private final boolean stored;
   private final long maxDeviceMemory;
   private final int packet;
+  private final int packetSkipRenders;
 
   public ClKernels(ClContext cl, boolean fp64, boolean skip) {
     this(cl, fp64, skip, 0);
@@ -40,6 +41,13 @@ public final class ClKernels implements BrickKernel.Factory {
 
   /** @param packet rays per work-item in vector code: 0, 8, 16 or {@link ClKeys#PACKET_AUTO} ({@link ClKeys#PACKET}) */
   public ClKernels(ClContext cl, boolean fp64, boolean skip, long maxDeviceMemory, int tile, boolean stored, int packet) {
+    this(cl, fp64, skip, maxDeviceMemory, tile, stored, packet, ClBrickKernel.PACKET_SKIP_RENDERS);
+  }
+
+  /** @param packetSkipRenders renders per upload from which MIP and MinIP packets skip ({@link ClKeys#PACKET_SKIP_RENDERS}) */
+  public ClKernels(ClContext cl, boolean fp64, boolean skip, long maxDeviceMemory, int tile, boolean stored, int packet,
+      int packetSkipRenders) {
+    this.packetSkipRenders = packetSkipRenders;
     this.packet = packet;
     this.cl = cl;
     this.fp64 = fp64;
@@ -53,7 +61,8 @@ public final class ClKernels implements BrickKernel.Factory {
   public static ClKernels fromConfig(ConfigKey.Lookup conf) {
     return new ClKernels(ClContext.shared(ClKeys.PLATFORM.get(conf), ClKeys.deviceType(conf)),
         ClKeys.FP64_POSITIONS.getBoolean(conf), ClKeys.EMPTY_SPACE_SKIPPING.getBoolean(conf), ClKeys.maxDeviceMemory(conf),
-        ClKeys.WORK_GROUP_TILE.getInt(conf, 0, 32), ClKeys.STORED_VOXELS.getBoolean(conf), ClKeys.packet(conf));
+        ClKeys.WORK_GROUP_TILE.getInt(conf, 0, 32), ClKeys.STORED_VOXELS.getBoolean(conf), ClKeys.packet(conf),
+        ClKeys.PACKET_SKIP_RENDERS.getInt(conf, 1, Integer.MAX_VALUE));
   }
 
   /** The device kernels run on. */
@@ -63,6 +72,6 @@ public final class ClKernels implements BrickKernel.Factory {
 
   @Override
   public BrickKernel create(KernelSpec spec) {
-    return new ClBrickKernel(cl, spec, fp64, skip, maxDeviceMemory, tile, stored, packet);
+    return new ClBrickKernel(cl, spec, fp64, skip, maxDeviceMemory, tile, stored, packet, packetSkipRenders);
   }
 }

@@ -34,7 +34,7 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
     meta = VolumeStore.readMeta(conf, VolumeInputFormat.getVolumeDir(conf));
     Scene scene = RenderJob.getScene(conf);
     renderer = new BrickRenderer(ClKernels.fromConfig(conf::get), scene, meta, RenderKeys.tileSize(conf::get),
-        RenderKeys.maxRaysPerLaunch(conf::get), RenderKeys.streaming(conf::get));
+        RenderKeys.maxRaysPerLaunch(conf::get), RenderKeys.streaming(conf::get), scene.frames);
     context.setStatus(renderer.kernelDescription());
     faults = InjectedFaults.of(conf, context);
   }

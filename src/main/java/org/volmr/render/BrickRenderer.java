@@ -92,6 +92,16 @@ public final class BrickRenderer implements AutoCloseable {
    */
   public BrickRenderer(BrickKernel.Factory kernels, Scene scene, VolumeMeta meta, int tileSize, int maxRays,
       boolean streaming) {
+    this(kernels, scene, meta, tileSize, maxRays, streaming, 1);
+  }
+
+  /**
+   * As above, for a driver that renders each uploaded brick {@code rendersPerUpload} times before
+   * the next upload (the job's mappers: every frame; the local path: 1), which the kernel weighs
+   * against work it does per upload ({@link KernelSpec#rendersPerUpload}).
+   */
+  public BrickRenderer(BrickKernel.Factory kernels, Scene scene, VolumeMeta meta, int tileSize, int maxRays,
+      boolean streaming, int rendersPerUpload) {
     if (maxRays < 1 || maxRays > RenderKeys.MAX_RAYS_LIMIT) {
       throw new IllegalArgumentException(RenderKeys.MAX_RAYS_PER_LAUNCH.key() + " must lie in 1.." + RenderKeys.MAX_RAYS_LIMIT
           + ", got " + maxRays);
@@ -105,7 +115,7 @@ public final class BrickRenderer implements AutoCloseable {
     this.meta = meta;
     this.projection = scene.projectionMode();
     this.tileSize = tileSize;
-    this.renderer = kernels.create(kernelSpec(scene, meta));
+    this.renderer = kernels.create(kernelSpec(scene, meta, rendersPerUpload));
     for (Slot slot : slots) {
       if (projection == Projection.ISO) {
         slot.rays.trackPrevious(Scene.boxLo(meta), Scene.boxHi(meta));
@@ -139,8 +149,13 @@ public final class BrickRenderer implements AutoCloseable {
     return device != null;
   }
 
-  /** What the scene asks of the kernel for frame 0 (sweeps change the iso value or transfer function per frame). */
+  /** What the scene asks of the kernel for frame 0, one render per upload. */
   public static KernelSpec kernelSpec(Scene scene, VolumeMeta meta) {
+    return kernelSpec(scene, meta, 1);
+  }
+
+  /** What the scene asks of the kernel for frame 0 (sweeps change the iso value or transfer function per frame). */
+  public static KernelSpec kernelSpec(Scene scene, VolumeMeta meta, int rendersPerUpload) {
     Projection projection = scene.projectionMode();
     double[][] tf = null;
     double ratio = 0;
@@ -152,7 +167,7 @@ public final class BrickRenderer implements AutoCloseable {
     return new KernelSpec(projection, scene.interpolationMode(), tf, ratio, scene.ertThreshold, scene.worldStep(meta),
         scene.cameraKind() == org.volmr.scene.Camera.Kind.PERSPECTIVE, scene.isoValue(meta, 0), meta.spacing,
         scene.imageSampler(), Compositing.sumScale(scene, meta), KernelSpec.needsOverflowSafeArithmetic(
-            Math.max(Math.abs(meta.valueRange[0]), Math.abs(meta.valueRange[1]))));
+            Math.max(Math.abs(meta.valueRange[0]), Math.abs(meta.valueRange[1]))), Math.max(1, rendersPerUpload));
   }
 
   /** The kernel in use: its device and build options (the scene's features). */

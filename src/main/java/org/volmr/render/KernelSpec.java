@@ -18,10 +18,13 @@ import org.volmr.scene.Projection;
  *     (see {@link Compositing#sumScale})
  * @param overflowSafe the volume's values come within a factor 4 of FLT_MAX: interpolate with the
  *     overflow-safe (slower) arithmetic ({@link #needsOverflowSafeArithmetic})
+ * @param rendersPerUpload how many renders (frames) an uploaded brick serves before the next upload:
+ *     the job's mappers render every frame of a brick per upload, the local path one; work done
+ *     per upload to save work per render (cell ranges for packet skipping) pays only when it is large
  */
 public record KernelSpec(Projection projection, Interpolation interpolation, double[][] tf, double opacityRatio,
     double ertThreshold, double sampleLength, boolean perRayStep, double isoValue, double[] spacing, boolean image,
-    double sumScale, boolean overflowSafe) {
+    double sumScale, boolean overflowSafe, int rendersPerUpload) {
 
   /**
    * Whether values as large as {@code maxAbs} need overflow-safe interpolation: above FLT_MAX / 4,

@@ -101,6 +101,7 @@ class ChunkedFootprintTest {
     conf.setBoolean(ClKeys.EMPTY_SPACE_SKIPPING.key(), skip);
     conf.setBoolean(ClKeys.FP64_POSITIONS.key(), fp64);
     conf.setInt(ClKeys.WORK_GROUP_TILE.key(), workGroupTile);
+    conf.setInt(ClKeys.PACKET_SKIP_RENDERS.key(), 1); // packets skip here too (the local path renders once per upload)
     return conf;
   }
 

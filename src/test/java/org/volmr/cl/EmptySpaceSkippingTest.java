@@ -84,6 +84,7 @@ class EmptySpaceSkippingTest {
     conf.setBoolean(ClKeys.EMPTY_SPACE_SKIPPING.key(), skip);
     conf.setBoolean(ClKeys.FP64_POSITIONS.key(), fp64);
     conf.set(ClKeys.PACKET.key(), packet);
+    conf.setInt(ClKeys.PACKET_SKIP_RENDERS.key(), 1); // packets skip here too (the local path renders once per upload)
     return new LocalRenderer(conf, dir).renderFrame(s.build(), 0, 16);
   }
 

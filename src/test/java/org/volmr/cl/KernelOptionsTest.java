@@ -18,7 +18,7 @@ import org.volmr.testutil.ClAssume;
 class KernelOptionsTest {
   static KernelSpec spec(Projection p, Interpolation i, boolean overflowSafe) {
     double[][] tf = p == Projection.DVR ? new double[][] {{0, 0, 0, 0, 0}, {1, 1, 1, 1, 0.5}} : null;
-    return new KernelSpec(p, i, tf, 1, 1, 1, false, 0.5, new double[] {1, 1, 1}, false, 1, overflowSafe);
+    return new KernelSpec(p, i, tf, 1, 1, 1, false, 0.5, new double[] {1, 1, 1}, false, 1, overflowSafe, 1);
   }
 
   @Test

@@ -73,6 +73,7 @@ class PacketKernelTest {
     Configuration conf = new Configuration();
     conf.set(ClKeys.PACKET.key(), packet);
     conf.setBoolean(ClKeys.EMPTY_SPACE_SKIPPING.key(), skip);
+    conf.setInt(ClKeys.PACKET_SKIP_RENDERS.key(), 1); // MIP and MinIP packets skip here too
     conf.setBoolean(ClKeys.FP64_POSITIONS.key(), fp64);
     return new LocalRenderer(conf, dir).renderFrame(s.build(), 0, 16);
   }
@@ -175,6 +176,6 @@ class PacketKernelTest {
   }
 
   private static KernelSpec spec(Projection p, Interpolation i, boolean image) {
-    return new KernelSpec(p, i, null, 1, 1, 1, false, 0, new double[] {1, 1, 1}, image, 1, false);
+    return new KernelSpec(p, i, null, 1, 1, 1, false, 0, new double[] {1, 1, 1}, image, 1, false, 1);
   }
 }

@@ -481,7 +481,7 @@ class NumericalExtremesTest {
             Camera cam = axis ? axisCameraAt(worldCentre(b, sp), persp) : cameraAt(worldCentre(b, sp), persp);
             rays[which] = new BrickRays().compute(new FrameGeometry(cam, sp, dt, 0.5 * dt), b);
             try (ClBrickKernel k = new ClBrickKernel(cl, new KernelSpec(Projection.MIP, interp, null, 0, 1, dt,
-                persp, 0, sp, false, 1.0, false), true)) {
+                persp, 0, sp, false, 1.0, false, 1), true)) {
               k.load(voxels, b.storedSize);
               img[which] = new float[rays[which].rays()];
               k.render(rays[which], img[which], new int[rays[which].rays()]);
