@@ -147,9 +147,14 @@ public final class Bench {
     for (String v : o.volumes) {
       for (int size : volumeSizes(v)) {
         for (DType dtype : size == 0 ? List.of(DType.FLOAT32) : o.dtypes) {
+          // each brick edge's import prepared once, for every mode
+          java.util.Map<Integer, Case> bases = new java.util.HashMap<>();
+          for (int brick : o.bricks) {
+            bases.put(brick, prepare(v, size, dtype, brick));
+          }
           for (String mode : o.modes) {
             for (int brick : o.bricks) {
-              Case base = prepare(v, size, dtype, brick);
+              Case base = bases.get(brick);
               Case c = new Case();
               c.brick = brick;
               c.volume = base.volume;
