@@ -32,17 +32,18 @@
  *                                    opacity. The skipped samples would not have changed the result, so the
  *                                    image is the same bit for bit.
  *   VOLMR_PACKET=W                   (MIP, MinIP, average, sum, DVR; nearest or trilinear buffer sampling; not with
- *                                    VOLMR_TILED or VOLMR_SKIP) each work-item casts a packet of W (8 or 16) neighbouring rays
+ *                                    VOLMR_TILED) each work-item casts a packet of W (8 or 16) neighbouring rays
  *                                    with W-wide vector arithmetic, the rays of a packet stepping together and each
  *                                    lane masked once its own ray is done. CPU devices (PoCL) run one work-item's
  *                                    code scalar, not across work-items, when the kernel loops a per-ray number of
  *                                    times; the packet puts the SIMD lanes to work. Each lane computes exactly what
  *                                    the scalar kernel computes for its ray (same operations in the same order), so
  *                                    images are the same (DVR within float rounding of the vector exp, log1p and
- *                                    expm1); the host launches ceil(rays / W) work-items. Empty-space skipping
- *                                    lane by lane was tried and measured slower on PoCL (lanes leave their cells at
- *                                    different samples, and a packet leaps only when all of them may), so packets
- *                                    evaluate every sample.
+ *                                    expm1); the host launches ceil(rays / W) work-items. With VOLMR_SKIP (MIP,
+ *                                    MinIP, DVR) a packet leaps blocks of 8 samples at once, when the cells around
+ *                                    all its running lanes' positions in the block may be leapt (lane by lane, as
+ *                                    one ray does, was measured slower on PoCL: lanes leave their cells at
+ *                                    different samples); MIP and MinIP first take every 8th sample for a bound.
  */
 #ifdef VOLMR_FP64
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
@@ -228,8 +229,8 @@ static float4 transfer(__global const float* tfValue, __global const float4* tfC
 #if defined(VOLMR_TILED) || defined(VOLMR_IMAGE) || defined(VOLMR_CUBIC) || defined(VOLMR_ISO)
 #error "VOLMR_PACKET takes MIP, MinIP, average, sum or DVR with nearest or trilinear buffer sampling, without VOLMR_TILED"
 #endif
-#if defined(VOLMR_SKIP) && !defined(VOLMR_MIP) && !defined(VOLMR_MINIP)
-#error "VOLMR_PACKET with VOLMR_SKIP takes MIP or MinIP"
+#if defined(VOLMR_SKIP) && !defined(VOLMR_MIP) && !defined(VOLMR_MINIP) && !defined(VOLMR_DVR)
+#error "VOLMR_PACKET with VOLMR_SKIP takes MIP, MinIP or DVR"
 #endif
 #if VOLMR_PACKET == 8
 typedef float8 floatP;
@@ -371,6 +372,35 @@ static int maxLane(intP v)
     for (int l = 1; l < VOLMR_PACKET; l++) m = max(m, a[l]);
     return m;
 }
+
+#ifdef VOLMR_SKIP
+#define SKIP_EVERY 8
+/* The cells (cx0, cx1, cy0, cy1, cz0, cz1 in c) around the positions of the live lanes over samples
+   u0 .. u1: a box from each live lane's first and last position in the block (the lattice is straight,
+   so a lane's positions in between lie in that box; the cells' one-voxel apron covers trilinear
+   neighbours) */
+static void blockCells(const realP X0, const realP Y0, const realP Z0, const realP SX, const realP SY, const realP SZ,
+                       const intP live, const int u0, const int u1, const int gx, const int gy, const int gz, int* c)
+{
+    const real_t inv = (real_t)1 / (real_t)VOLMR_CELL;
+    const realP ra = (realP)((real_t)u0), rb = (realP)((real_t)u1);
+    const realP xa = X0 + ra * SX, xb = X0 + rb * SX;
+    const realP ya = Y0 + ra * SY, yb = Y0 + rb * SY;
+    const realP za = Z0 + ra * SZ, zb = Z0 + rb * SZ;
+    const realP big = (realP)((real_t)1e30f);
+#ifdef VOLMR_FP64
+    const PACKED(long) liveR = PACKED(convert_long)(live); /* double selects take long masks */
+#else
+    const intP liveR = live;
+#endif
+    c[0] = clamp((int)floor(minLaneR(select(big, fmin(xa, xb), liveR)) * inv), 0, gx - 1);
+    c[1] = clamp((int)floor(maxLaneR(select(-big, fmax(xa, xb), liveR)) * inv), 0, gx - 1);
+    c[2] = clamp((int)floor(minLaneR(select(big, fmin(ya, yb), liveR)) * inv), 0, gy - 1);
+    c[3] = clamp((int)floor(maxLaneR(select(-big, fmax(ya, yb), liveR)) * inv), 0, gy - 1);
+    c[4] = clamp((int)floor(minLaneR(select(big, fmin(za, zb), liveR)) * inv), 0, gz - 1);
+    c[5] = clamp((int)floor(maxLaneR(select(-big, fmax(za, zb), liveR)) * inv), 0, gz - 1);
+}
+#endif
 #endif
 
 __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
@@ -473,14 +503,12 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
        last position in the block) are looked up; a block whose cells cannot beat the
        weakest bound of the lanes still in it is leapt; else its samples are taken. The result is
        the extreme of pass 1's samples and the samples taken: the extreme of all. */
-#define SKIP_EVERY 8
     for (int u = 0; u < nmax; u += SKIP_EVERY) {
         const intP eval = (intP)(u) < N;
         const realP ru = (realP)((real_t)u);
         const floatP v = sampleP(vox, nx, ny, nz, X0 + ru * SX, Y0 + ru * SY, Z0 + ru * SZ);
         m = select(m, EXTREME(m, v), eval);
     }
-    const real_t inv = (real_t)1 / (real_t)VOLMR_CELL;
     intP leaptLane = (intP)0;
     for (int u0 = 0; u0 < nmax; u0 += SKIP_EVERY) {
         const int u1 = min(u0 + SKIP_EVERY, nmax) - 1;
@@ -490,26 +518,12 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
 #else
         const float weakest = maxLaneF(select((floatP)(-INFINITY), m, live));
 #endif
-        const realP ra = (realP)((real_t)u0), rb = (realP)((real_t)u1);
-        const realP xa = X0 + ra * SX, xb = X0 + rb * SX;
-        const realP ya = Y0 + ra * SY, yb = Y0 + rb * SY;
-        const realP za = Z0 + ra * SZ, zb = Z0 + rb * SZ;
-        const realP big = (realP)((real_t)1e30f);
-#ifdef VOLMR_FP64
-        const PACKED(long) liveR = PACKED(convert_long)(live); /* double selects take long masks */
-#else
-        const intP liveR = live;
-#endif
-        const int cx0 = clamp((int)floor(minLaneR(select(big, fmin(xa, xb), liveR)) * inv), 0, gx - 1);
-        const int cx1 = clamp((int)floor(maxLaneR(select(-big, fmax(xa, xb), liveR)) * inv), 0, gx - 1);
-        const int cy0 = clamp((int)floor(minLaneR(select(big, fmin(ya, yb), liveR)) * inv), 0, gy - 1);
-        const int cy1 = clamp((int)floor(maxLaneR(select(-big, fmax(ya, yb), liveR)) * inv), 0, gy - 1);
-        const int cz0 = clamp((int)floor(minLaneR(select(big, fmin(za, zb), liveR)) * inv), 0, gz - 1);
-        const int cz1 = clamp((int)floor(maxLaneR(select(-big, fmax(za, zb), liveR)) * inv), 0, gz - 1);
+        int c[6];
+        blockCells(X0, Y0, Z0, SX, SY, SZ, live, u0, u1, gx, gy, gz, c);
         bool leap = true;
-        for (int cz = cz0; cz <= cz1 && leap; cz++) {
-            for (int cy = cy0; cy <= cy1 && leap; cy++) {
-                for (int cx = cx0; cx <= cx1 && leap; cx++) {
+        for (int cz = c[4]; cz <= c[5] && leap; cz++) {
+            for (int cy = c[2]; cy <= c[3] && leap; cy++) {
+                for (int cx = c[0]; cx <= c[1] && leap; cx++) {
                     const float key = cellKey[cx + gx * (cy + gy * cz)];
 #ifdef VOLMR_MIP
                     leap = MIP_SKIPPABLE_BY(key, weakest);
@@ -569,9 +583,34 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
     floatP tau = (floatP)0.0f, tauCarry = (floatP)0.0f, trans = (floatP)1.0f, alpha = (floatP)0.0f;
     const floatP ratio = opacityRatio * lengthScale;
     const float transStop = 1.0f - ertThreshold;
+#ifdef VOLMR_SKIP
+    /* blocks of SKIP_EVERY samples whose cells around the running lanes are all transparent add
+       nothing: leapt, the same bits */
+    intP leaptLane = (intP)0;
+#endif
     for (int u = 0; u < nmax; u++) {
         const intP eval = ((intP)(u) < N) & ~done;
         if (!any(eval)) break;
+#ifdef VOLMR_SKIP
+        if (u % SKIP_EVERY == 0) {
+            const int u1 = min(u + SKIP_EVERY, nmax) - 1;
+            int c[6];
+            blockCells(X0, Y0, Z0, SX, SY, SZ, eval, u, u1, gx, gy, gz, c);
+            bool leap = true;
+            for (int cz = c[4]; cz <= c[5] && leap; cz++) {
+                for (int cy = c[2]; cy <= c[3] && leap; cy++) {
+                    for (int cx = c[0]; cx <= c[1] && leap; cx++) {
+                        leap = DVR_SKIPPABLE(cellKey[cx + gx * (cy + gy * cz)]);
+                    }
+                }
+            }
+            if (leap) {
+                leaptLane += select((intP)0, max(min(N, (intP)(u1 + 1)) - (intP)(u), (intP)0), eval);
+                u = u1;
+                continue;
+            }
+        }
+#endif
         const realP ru = (realP)((real_t)u);
         floatP cr, cg, cb, ca;
         transferP(tfValue, tfColor, tfCount, sampleP(vox, nx, ny, nz, X0 + ru * SX, Y0 + ru * SY, Z0 + ru * SZ),
@@ -610,6 +649,9 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
         stopAt = select(stopAt, (intP)(u + 1), stop);
         done |= stop;
     }
+#ifdef VOLMR_SKIP
+    stopAt -= leaptLane; /* taken: the samples evaluated */
+#endif
     alpha = select(alpha, -expm1(-tau), alpha < 1.0f);
     float rs[VOLMR_PACKET], gs[VOLMR_PACKET], bs[VOLMR_PACKET], as[VOLMR_PACKET];
     vstoreP(colR, 0, rs);

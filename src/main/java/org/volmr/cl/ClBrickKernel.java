@@ -188,13 +188,13 @@ public final class ClBrickKernel implements BrickKernel {
       opt.append(" -D VOLMR_EDGE_WEIGHTS");
     }
     this.packet = packetWidth(packet, cl.isCpu(), o, tile);
-    // packets skip for MIP and MinIP (a bound from every 8th sample, then blocks of 8 samples leapt
-    // when the cells around the packet cannot beat it); DVR packets evaluate every sample: skipping
-    // there, lane by lane or block by block, measured slower or no faster on PoCL (docs/measurements.md)
+    // packets skip block by block: MIP and MinIP with a bound from every 8th sample, blocks of 8
+    // samples leapt when the cells around the packet cannot beat it; DVR where those cells are all
+    // transparent (the brain's background: its in-process kernel 20-25% faster, docs/measurements.md)
     // (a packet's cell tests save less than one ray's, so packets skip only where the cell ranges,
     // computed at every upload, serve many renders: the job's mappers, not the local path, which
     // uploads every brick again for each frame)
-    boolean packetSkips = (projection == Projection.MIP || projection == Projection.MINIP)
+    boolean packetSkips = (projection == Projection.MIP || projection == Projection.MINIP || projection == Projection.DVR)
         && o.rendersPerUpload() >= packetSkipRenders;
     this.skip = skip && interpolation != Interpolation.CUBIC && (this.packet == 0
         ? projection == Projection.MIP || projection == Projection.MINIP || projection == Projection.DVR : packetSkips);

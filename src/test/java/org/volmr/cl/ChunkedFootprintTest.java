@@ -128,7 +128,7 @@ class ChunkedFootprintTest {
             assertArrayEquals(whole.raw, chunked.raw, what + ": chunks changed the image");
             assertEquals(whole.fragments, chunked.fragments, what + ": fragments");
             assertEquals(whole.latticeSamples, chunked.latticeSamples, what + ": lattice samples");
-            if (skip && v[2] == 0 && ("mip".equals(proj) || "minip".equals(proj))) {
+            if (skip && v[2] == 0 && ("mip".equals(proj) || "minip".equals(proj) || "dvr".equals(proj))) {
               // packets (the CPU default) leap cells block by block for a packet's rays, and a chunk
               // groups rays into packets differently: the same image, but not the same leaps
               assertTrue(chunked.samplesTaken > 0 && chunked.samplesTaken <= chunked.latticeSamples, what + ": samples taken");

@@ -25,8 +25,8 @@ import org.volmr.volume.DType;
  * samples out: MIP, MinIP and DVR render the same bits with it on and off over volumes with empty
  * regions and over noise, for nearest and trilinear sampling, orthographic and perspective
  * cameras, float and double positions, kernels of one ray per work-item (as on GPUs) and of
- * 16-ray packets (the CPU default, which skip for MIP and MinIP); and the samples evaluated drop
- * where cells are empty. DVR packets do not skip: they evaluate every sample.
+ * 16-ray packets (the CPU default); and the samples evaluated drop
+ * where cells are empty, packets (block by block) as well as one ray per work-item.
  */
 class EmptySpaceSkippingTest {
   @TempDir
@@ -116,12 +116,11 @@ class EmptySpaceSkippingTest {
                 assertArrayEquals(off.raw, on.raw, what + ": skipping changed the image");
                 assertEquals(off.latticeSamples, on.latticeSamples, what);
                 assertEquals(off.latticeSamples, off.samplesTaken, what + ": without skipping (and ERT off) every sample is evaluated");
-                if ("dvr".equals(proj) && "16".equals(packet)) {
-                  assertEquals(off.samplesTaken, on.samplesTaken, what + ": DVR packets evaluate every sample");
-                } else {
-                  assertTrue(on.samplesTaken < 0.8 * off.samplesTaken,
-                      what + ": samples evaluated with skipping " + on.samplesTaken + " of " + off.samplesTaken);
-                }
+                // DVR packets leap a block of 8 samples only when the cells around all running lanes
+                // are transparent: coarser than one ray's cell by cell
+                double most = "dvr".equals(proj) && "16".equals(packet) ? 0.9 : 0.8;
+                assertTrue(on.samplesTaken < most * off.samplesTaken,
+                    what + ": samples evaluated with skipping " + on.samplesTaken + " of " + off.samplesTaken);
                 cases++;
               }
             }
