@@ -25,7 +25,7 @@
  *                                    they are read; a quarter or half of a float brick's bytes
  *   VOLMR_TILED                      2D work-groups of square screen tiles instead of 1D runs of rays
  *   VOLMR_SKIP                       (MIP, MinIP, DVR; nearest or trilinear) empty-space skipping over a
- *                                    coarse grid of cells of VOLMR_CELL^3 voxels (org.volmr.render.CellRanges):
+ *                                    coarse grid of cells of VOLMR_CELL^3 voxels (org.volmr.volume.CellRanges):
  *                                    cellKey holds per cell an upper bound of any sample in it (MIP), a lower
  *                                    bound (MinIP) or 1 where every sample maps to zero opacity (DVR); a ray
  *                                    leaps a cell that cannot raise its maximum, lower its minimum or add
@@ -171,7 +171,7 @@ static float sampleBrick(VOX_PARAM, const int nx, const int ny, const int nz,
 
 #ifdef VOLMR_SKIP
 #ifndef VOLMR_CELL
-#error "VOLMR_SKIP needs VOLMR_CELL (org.volmr.render.CellRanges.CELL)"
+#error "VOLMR_SKIP needs VOLMR_CELL (org.volmr.volume.CellRanges.CELL)"
 #endif
 /* How many samples from position p (in cell c) until the ray may leave the cell: samples k < span lie
    inside the cell's box (up to rounding, which the cell ranges' one-voxel apron covers); a sample on a

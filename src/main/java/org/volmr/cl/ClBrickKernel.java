@@ -5,6 +5,7 @@ import static org.jocl.CL.CL_MEM_WRITE_ONLY;
 import static org.jocl.CL.CL_TRUE;
 
 import java.util.ArrayList;
+import java.util.Arrays;
 import java.util.IdentityHashMap;
 import java.util.List;
 import java.util.Map;
@@ -19,7 +20,7 @@ import org.jocl.cl_kernel;
 import org.jocl.cl_mem;
 import org.volmr.render.BrickKernel;
 import org.volmr.render.BrickRays;
-import org.volmr.render.CellRanges;
+import org.volmr.volume.CellRanges;
 import org.volmr.volume.DType;
 import org.volmr.render.KernelSpec;
 import org.volmr.render.LightModel;
@@ -52,9 +53,9 @@ public final class ClBrickKernel implements BrickKernel {
   /** Whether the loaded brick's cells make skipping pay ({@link #SKIP_WORTH}). */
   private boolean skipNow;
   /**
-   * Renders per upload from which MIP and MinIP packets skip: computing a brick's cell ranges cost
-   * about 0.1 s a frame for the 17 M voxels of a 256^3 volume's bricks on this 2-core machine, and
-   * skipping saved 0.02-0.04 s a frame (docs/measurements.md).
+   * Renders per upload from which packets compute a brick's cell ranges to skip where the importer
+   * stored none: computing them cost about 0.1 s a frame for the 17 M voxels of a 256^3 volume's
+   * bricks on this 2-core machine, and skipping saved 0.02-0.04 s a frame (docs/measurements.md).
    */
   static final int PACKET_SKIP_RENDERS = Integer.parseInt(ClKeys.PACKET_SKIP_RENDERS.defaultValue());
   private static final String SKIP_OPTIONS = " -D VOLMR_SKIP -D VOLMR_CELL=" + CellRanges.CELL;
@@ -80,7 +81,11 @@ public final class ClBrickKernel implements BrickKernel {
   private cl_mem cellBuf;
   private long cellCapacity;
   private final boolean skip;
+  /** Whether cell ranges are computed at upload where none come with the brick. */
+  private final boolean computeCells;
   private final CellRanges cells = new CellRanges();
+  /** Whether {@link #cells} are the loaded brick's. */
+  private boolean cellsLoaded;
   private float[] cellKeys = new float[0];
   private double[][] tfPoints;
   private cl_mem stepBuf;
@@ -136,7 +141,10 @@ public final class ClBrickKernel implements BrickKernel {
     this(cl, o, fp64, skip, maxDeviceMemory, tile, stored, packet, PACKET_SKIP_RENDERS);
   }
 
-  /** As above; MIP and MinIP packets skip when {@code o.rendersPerUpload() >= packetSkipRenders}. */
+  /**
+   * As above; packets compute cell ranges to skip, where a brick comes without stored ones, when
+   * {@code o.rendersPerUpload() >= packetSkipRenders}.
+   */
   public ClBrickKernel(ClContext cl, KernelSpec o, boolean fp64, boolean skip, long maxDeviceMemory, int tile, boolean stored,
       int packet, int packetSkipRenders) {
     if (maxDeviceMemory < 0) {
@@ -190,14 +198,13 @@ public final class ClBrickKernel implements BrickKernel {
     this.packet = packetWidth(packet, cl.isCpu(), o, tile);
     // packets skip block by block: MIP and MinIP with a bound from every 8th sample, blocks of 8
     // samples leapt when the cells around the packet cannot beat it; DVR where those cells are all
-    // transparent (the brain's background: its in-process kernel 20-25% faster, docs/measurements.md)
-    // (a packet's cell tests save less than one ray's, so packets skip only where the cell ranges,
-    // computed at every upload, serve many renders: the job's mappers, not the local path, which
-    // uploads every brick again for each frame)
-    boolean packetSkips = (projection == Projection.MIP || projection == Projection.MINIP || projection == Projection.DVR)
-        && o.rendersPerUpload() >= packetSkipRenders;
-    this.skip = skip && interpolation != Interpolation.CUBIC && (this.packet == 0
-        ? projection == Projection.MIP || projection == Projection.MINIP || projection == Projection.DVR : packetSkips);
+    // transparent (the brain's background: its in-process kernel 20-25% faster, docs/measurements.md).
+    // A packet's cell tests save less than one ray's, so where the importer stored no cell ranges,
+    // packets skip only where computing them at each upload serves many renders (the job's mappers,
+    // not the local path, which uploads every brick again for each frame)
+    this.skip = skip && interpolation != Interpolation.CUBIC
+        && (projection == Projection.MIP || projection == Projection.MINIP || projection == Projection.DVR);
+    this.computeCells = this.packet == 0 || o.rendersPerUpload() >= packetSkipRenders;
     if (tile > 0) {
       opt.append(" -D VOLMR_TILED");
     }
@@ -251,7 +258,7 @@ public final class ClBrickKernel implements BrickKernel {
     for (int i = 0; i < tfCount; i++) {
       tfPoints[i] = tf[i].clone();
     }
-    if (skip && vox != null) {
+    if (skip && vox != null && cellsLoaded) {
       uploadCellKeys();
     }
   }
@@ -269,20 +276,29 @@ public final class ClBrickKernel implements BrickKernel {
 
   @Override
   public void load(float[] voxels, int[] dims, int brick) {
-    brickName = "brick " + brick;
-    load(voxels, dims);
+    load(voxels, dims, brick, null);
   }
 
   @Override
-  public void load(float[] voxels, int[] dims) {
+  public void load(float[] voxels, int[] dims, int brick, CellRanges stored) {
+    brickName = "brick " + brick;
     try {
-      loadVoxels(voxels, dims);
+      loadVoxels(voxels, dims, stored);
     } catch (CLException e) {
       throw cl.failure(e, "uploading " + brickName);
     }
   }
 
-  private void loadVoxels(float[] voxels, int[] dims) {
+  @Override
+  public void load(float[] voxels, int[] dims) {
+    try {
+      loadVoxels(voxels, dims, null);
+    } catch (CLException e) {
+      throw cl.failure(e, "uploading " + brickName);
+    }
+  }
+
+  private void loadVoxels(float[] voxels, int[] dims, CellRanges stored) {
     long n = (long) dims[0] * dims[1] * dims[2];
     if (voxels.length < n) {
       throw new IllegalArgumentException("brick needs " + n + " voxels, got " + voxels.length);
@@ -290,13 +306,13 @@ public final class ClBrickKernel implements BrickKernel {
     loadedType = null;
     kernel = kernelFor(null, false, dims);
     if (image) {
-      loadImage(voxels, dims);
+      loadImage(voxels, dims, stored);
       return;
     }
     ensureVoxelBuffer(n * 4, dims);
     CL.clEnqueueWriteBuffer(queue, vox, CL_TRUE, 0, n * 4, Pointer.to(voxels), 0, null, null);
     System.arraycopy(dims, 0, voxDims, 0, 3);
-    loadCells(voxels, dims);
+    loadCells(voxels, null, null, dims, stored);
   }
 
   private void ensureVoxelBuffer(long bytes, int[] dims) {
@@ -317,9 +333,14 @@ public final class ClBrickKernel implements BrickKernel {
 
   @Override
   public void loadStored(byte[] data, DType type, int[] dims, int brick) {
+    loadStored(data, type, dims, brick, null);
+  }
+
+  @Override
+  public void loadStored(byte[] data, DType type, int[] dims, int brick, CellRanges stored) {
     brickName = "brick " + brick;
     try {
-      loadStoredVoxels(data, type, dims);
+      loadStoredVoxels(data, type, dims, stored);
     } catch (CLException e) {
       throw cl.failure(e, "uploading " + brickName);
     }
@@ -330,7 +351,7 @@ public final class ClBrickKernel implements BrickKernel {
    * the first such brick) converts each voxel it reads to float, which gives the very floats the
    * host conversion would (the values are small integers), so images are the same bit for bit.
    */
-  private void loadStoredVoxels(byte[] data, DType type, int[] dims) {
+  private void loadStoredVoxels(byte[] data, DType type, int[] dims, CellRanges stored) {
     if (!acceptsStored(type)) {
       throw new IllegalArgumentException(describe() + " does not take " + type + " voxels as stored");
     }
@@ -344,10 +365,7 @@ public final class ClBrickKernel implements BrickKernel {
     ensureVoxelBuffer(bytes, dims);
     CL.clEnqueueWriteBuffer(queue, vox, CL_TRUE, 0, bytes, Pointer.to(data), 0, null, null);
     System.arraycopy(dims, 0, voxDims, 0, 3);
-    if (skip) {
-      cells.compute(data, type, dims);
-      uploadCellKeys();
-    }
+    loadCells(null, data, type, dims, stored);
   }
 
   /**
@@ -407,12 +425,29 @@ public final class ClBrickKernel implements BrickKernel {
     }
   }
 
-  /** The skipping grid of a newly loaded brick. */
-  private void loadCells(float[] voxels, int[] dims) {
+  /**
+   * The skipping grid of a newly loaded brick ({@code voxels}, or {@code data} of {@code type}): the
+   * ranges stored with it where they fit its cells, else computed where that pays
+   * ({@link #computeCells}), else none (the kernel without cell tests).
+   */
+  private void loadCells(float[] voxels, byte[] data, DType type, int[] dims, CellRanges stored) {
+    cellsLoaded = false;
+    skipNow = false;
     if (!skip) {
       return;
     }
-    cells.compute(voxels, dims);
+    if (stored != null && Arrays.equals(stored.grid(), CellRanges.gridOf(dims))) {
+      cells.set(stored);
+    } else if (computeCells) {
+      if (voxels != null) {
+        cells.compute(voxels, dims);
+      } else {
+        cells.compute(data, type, dims);
+      }
+    } else {
+      return; // the kernel chosen at upload tests no cells
+    }
+    cellsLoaded = true;
     uploadCellKeys();
   }
 
@@ -474,7 +509,7 @@ public final class ClBrickKernel implements BrickKernel {
     CL.clEnqueueWriteBuffer(queue, cellBuf, CL_TRUE, 0, 4L * n, Pointer.to(cellKeys), 0, null, null);
   }
 
-  private void loadImage(float[] voxels, int[] dims) {
+  private void loadImage(float[] voxels, int[] dims, CellRanges stored) {
     long[] max = cl.image3dMax();
     for (int a = 0; a < 3; a++) {
       if (dims[a] > max[a]) {
@@ -499,7 +534,7 @@ public final class ClBrickKernel implements BrickKernel {
     CL.clEnqueueWriteImage(queue, vox, CL_TRUE, new long[] {0, 0, 0}, new long[] {dims[0], dims[1], dims[2]}, 0, 0,
         Pointer.to(voxels), 0, null, null);
     System.arraycopy(dims, 0, voxDims, 0, 3);
-    loadCells(voxels, dims);
+    loadCells(voxels, null, null, dims, stored);
   }
 
   /**

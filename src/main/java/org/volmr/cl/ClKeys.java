@@ -25,9 +25,10 @@ public final class ClKeys {
           + "kernels (volmr.cl.packet) leap for MIP and MinIP, block by block for a packet's rays; DVR packets evaluate every "
           + "sample.");
   public static final ConfigKey PACKET_SKIP_RENDERS = ConfigKey.of("volmr.cl.packet-skip.min-renders", "8",
-      "MIP and MinIP packet kernels skip cells (volmr.cl.empty-space-skipping.enabled) when an uploaded brick serves at "
-          + "least this many renders: the job's mappers render every frame of a brick per upload, the local path one, and "
-          + "the cell ranges are computed at each upload (1 or more).");
+      "Packet kernels (MIP, MinIP, DVR) skip cells (volmr.cl.empty-space-skipping.enabled) with the cell ranges the "
+          + "importer stored beside the bricks; for volumes imported without them, they compute the ranges at upload, and "
+          + "skip, only when an uploaded brick serves at least this many renders: the job's mappers render every frame of "
+          + "a brick per upload, the local path one (1 or more).");
   public static final ConfigKey MAX_DEVICE_MEMORY = ConfigKey.of("volmr.cl.max-device-memory", "0",
       "Bytes of device memory one brick kernel (a map task's brick, rays and tables) may hold; an allocation beyond it, or a "
           + "buffer beyond the device's CL_DEVICE_MAX_MEM_ALLOC_SIZE, fails with one line naming the device and the remedy "

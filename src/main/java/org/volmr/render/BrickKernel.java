@@ -24,6 +24,15 @@ public interface BrickKernel extends AutoCloseable {
   }
 
   /**
+   * As {@link #load(float[], int[], int)}, with the brick's cell ranges in value units as the
+   * importer stored them ({@link org.volmr.volume.Brick#cells()}), for kernels that skip empty
+   * space to take instead of computing them; null: none stored.
+   */
+  default void load(float[] voxels, int[] dims, int brick, org.volmr.volume.CellRanges cells) {
+    load(voxels, dims, brick);
+  }
+
+  /**
    * Whether {@link #loadStored} takes voxels of {@code type} as stored (their values are the
    * stored numbers: the volume has no value mapping), so that the device holds them in 1 or 2
    * bytes instead of a float's 4 and the host converts nothing.
@@ -38,6 +47,12 @@ public interface BrickKernel extends AutoCloseable {
    */
   default void loadStored(byte[] data, org.volmr.volume.DType type, int[] dims, int brick) {
     throw new UnsupportedOperationException(describe() + " takes voxels as floats only");
+  }
+
+  /** As {@link #loadStored(byte[], org.volmr.volume.DType, int[], int)}, with the brick's stored cell ranges (or null). */
+  default void loadStored(byte[] data, org.volmr.volume.DType type, int[] dims, int brick,
+      org.volmr.volume.CellRanges cells) {
+    loadStored(data, type, dims, brick);
   }
 
   /** Renders the rays of the loaded brick: {@code out} gets the projection's channels per ray, {@code taken} the samples taken. */

@@ -14,6 +14,7 @@ import org.volmr.scene.Scene;
 import org.volmr.scene.TransferFunction;
 import org.volmr.volume.Brick;
 import org.volmr.volume.BrickInfo;
+import org.volmr.volume.CellRanges;
 import org.volmr.volume.VolumeMeta;
 
 /**
@@ -60,6 +61,7 @@ public final class BrickRenderer implements AutoCloseable {
   private final Fragment fragment = new Fragment();
   private float[] voxels = new float[0];
   private int loadedBrick = -1;
+  private final CellRanges mappedCells = new CellRanges();
   private int parametersFrame;
 
   private long latticeSamples;
@@ -197,11 +199,16 @@ public final class BrickRenderer implements AutoCloseable {
     }
     awaitDevice();
     long u0 = System.nanoTime();
+    // the cell ranges stored beside the bricks, in stored numbers: mapped to values as the voxels are
+    CellRanges cells = value.cells();
+    if (cells != null && meta.mapped()) {
+      cells = mappedCells.setMapped(cells, meta.valueScale, meta.valueOffset);
+    }
     if (stored) {
       // the stored numbers are the values: the device takes them as they are
-      renderer.loadStored(value.data(), value.dtype(), value.dims(), value.index());
+      renderer.loadStored(value.data(), value.dtype(), value.dims(), value.index(), cells);
     } else {
-      renderer.load(voxels, value.dims(), value.index());
+      renderer.load(voxels, value.dims(), value.index(), cells);
     }
     times.add(StageTimes.Stage.CONVERT, convert);
     times.add(StageTimes.Stage.UPLOAD, System.nanoTime() - u0);

@@ -3,6 +3,7 @@ package org.volmr.store;
 import java.io.IOException;
 import java.util.Arrays;
 import org.apache.hadoop.conf.Configuration;
+import org.apache.hadoop.fs.FSDataOutputStream;
 import org.apache.hadoop.fs.FileSystem;
 import org.apache.hadoop.fs.Path;
 import org.apache.hadoop.io.IntWritable;
@@ -10,6 +11,7 @@ import org.apache.hadoop.io.SequenceFile;
 import org.volmr.volume.Brick;
 import org.volmr.volume.BrickGrid;
 import org.volmr.volume.BrickInfo;
+import org.volmr.volume.CellRanges;
 import org.volmr.volume.DType;
 import org.volmr.volume.RequantizedSource;
 import org.volmr.volume.VolumeFormatException;
@@ -125,16 +127,22 @@ public final class BrickImporter {
     int written = 0;
 
     Path bricksPath = new Path(outDir, VolumeMeta.BRICKS_FILE);
+    Path cellsPath = new Path(outDir, VolumeMeta.CELLS_FILE);
     IntWritable key = new IntWritable();
     Brick value = new Brick();
     BrickRecord record = new BrickRecord(value);
-    try (SequenceFile.Writer writer = SequenceFile.createWriter(conf,
+    CellRanges cells = new CellRanges();
+    java.util.zip.CRC32C cellsCrc = new java.util.zip.CRC32C();
+    try (FSDataOutputStream cellsOut = fs.create(cellsPath, false);
+        SequenceFile.Writer writer = SequenceFile.createWriter(conf,
         SequenceFile.Writer.file(bricksPath),
         SequenceFile.Writer.keyClass(IntWritable.class),
         SequenceFile.Writer.valueClass(BrickRecord.class),
         SequenceFile.Writer.compression(SequenceFile.CompressionType.NONE),
         // the conf's block size, even when a cached FileSystem instance was made with another one
         SequenceFile.Writer.blockSize(conf.getLongBytes("dfs.blocksize", fs.getDefaultBlockSize(bricksPath))))) {
+      cellsOut.write(CellRangesFile.MAGIC);
+      cellsOut.writeInt(CellRanges.CELL);
       for (int k = 0; k < counts[2]; k++) {
         int first = grid.index(0, 0, k);
         int zLo = grid.storedOrigin(first)[2];
@@ -190,6 +198,14 @@ public final class BrickImporter {
             info.crc32c = value.crc32c();
             info.offset = writer.getLength();
             writer.append(key, record);
+            // the cells' ranges over the stored numbers, beside the bricks: renderers read them
+            // with the brick instead of computing them at each upload
+            byte[] cellBytes = cells.compute(data, dtype, ss).toBytes(b);
+            cellsCrc.reset();
+            cellsCrc.update(cellBytes, 0, cellBytes.length);
+            info.cellsOffset = cellsOut.getPos();
+            info.cellsCrc32c = cellsCrc.getValue();
+            cellsOut.write(cellBytes);
             infos[b] = info;
             progress.bricksWritten(++written, infos.length);
             vmin = Math.min(vmin, bmin);
@@ -198,6 +214,7 @@ public final class BrickImporter {
         }
       }
       writer.hsync();
+      cellsOut.hsync();
       long end = writer.getLength();
       for (int b = 0; b < infos.length; b++) {
         long next = b + 1 < infos.length ? infos[b + 1].offset : end;
@@ -206,6 +223,8 @@ public final class BrickImporter {
     }
     meta.valueRange = new double[] {vmin, vmax};
     meta.bricks = Arrays.asList(infos);
+    meta.cellsFile = VolumeMeta.CELLS_FILE;
+    meta.cellEdge = CellRanges.CELL;
     return meta;
   }
 

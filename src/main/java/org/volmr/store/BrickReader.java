@@ -23,8 +23,9 @@ import org.volmr.volume.VolumeMeta;
  * stored size) and, unless turned off ({@link StoreKeys#VERIFY_CHECKSUMS}), its CRC32C. A corrupt
  * length therefore fails at once instead of making Hadoop's SequenceFile.Reader allocate what it
  * says; a failed Hadoop checksum ({@code .crc}) is reported naming the brick. Every fault is a
- * {@link VolumeFormatException} naming the file and the brick. The brick object is reused from
- * one read to the next.
+ * {@link VolumeFormatException} naming the file and the brick. Where the volume stores cell ranges
+ * beside the bricks ({@link CellRangesFile}), each brick comes with its own ({@link Brick#cells()}),
+ * as checked. The brick object is reused from one read to the next.
  */
 public final class BrickReader implements Closeable {
   /** SequenceFile's escape before a sync mark, in place of a record length. */
@@ -45,6 +46,8 @@ public final class BrickReader implements Closeable {
   private final SequenceFile.Reader reader;
   private final IntWritable fileKey = new IntWritable();
   private final BrickRecord record;
+  /** The volume's stored cell ranges, read with each brick; null where it has none. */
+  private final CellRangesFile cells;
   private long bricksRead;
 
   /** Opens {@code dir}'s bricks file, checking CRC32C as the configuration says. */
@@ -82,6 +85,29 @@ public final class BrickReader implements Closeable {
       }
     }
     this.reader = r;
+    CellRangesFile c = null;
+    try {
+      c = CellRangesFile.open(conf, dir, meta, verify);
+    } finally {
+      if (c == null && meta.cellsFile != null && meta.cellEdge == org.volmr.volume.CellRanges.CELL) {
+        // open failed: close the bricks file before the exception leaves
+        closeQuietly();
+      }
+    }
+    this.cells = c;
+  }
+
+  private void closeQuietly() {
+    try {
+      reader.close();
+    } catch (IOException ignored) {
+      // the failure on its way out says what went wrong
+    }
+    try {
+      in.close();
+    } catch (IOException ignored) {
+      // as above
+    }
   }
 
   /** The bricks file. */
@@ -130,6 +156,10 @@ public final class BrickReader implements Closeable {
         throw new VolumeFormatException(name, "brick " + index + " is corrupt: CRC32C "
             + Long.toHexString(crc) + " but volume.json records " + Long.toHexString(info.crc32c));
       }
+    }
+    if (cells != null) {
+      cells.read(info, b.cellsToFill());
+      b.cellsRead();
     }
     bricksRead++;
     return b;
@@ -199,7 +229,13 @@ public final class BrickReader implements Closeable {
     try {
       reader.close();
     } finally {
-      in.close();
+      try {
+        in.close();
+      } finally {
+        if (cells != null) {
+          cells.close();
+        }
+      }
     }
   }
 }

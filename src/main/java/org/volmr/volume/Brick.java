@@ -13,6 +13,8 @@ public final class Brick {
   private final int[] dims = new int[3];
   private byte[] data = new byte[0];
   private int length;
+  private final CellRanges cells = new CellRanges();
+  private boolean hasCells;
 
   public Brick() {}
 
@@ -45,6 +47,7 @@ public final class Brick {
     System.arraycopy(dims, 0, this.dims, 0, 3);
     this.data = data;
     this.length = length;
+    this.hasCells = false;
   }
 
   /**
@@ -60,7 +63,28 @@ public final class Brick {
     this.dtype = dtype;
     System.arraycopy(dims, 0, this.dims, 0, 3);
     this.length = n;
+    this.hasCells = false;
     return data;
+  }
+
+  /**
+   * The brick's cell ranges over its stored numbers, as the importer stored them beside the bricks
+   * (read with the brick), or null where the volume has none or they were not read; a new
+   * {@link #set} or {@link #reset} drops them.
+   */
+  public CellRanges cells() {
+    return hasCells ? cells : null;
+  }
+
+  /** Ranges to fill for this brick's cells ({@link #cells()} returns them once {@link #cellsRead()}). */
+  public CellRanges cellsToFill() {
+    hasCells = false;
+    return cells;
+  }
+
+  /** Marks the ranges of {@link #cellsToFill()} as read. */
+  public void cellsRead() {
+    hasCells = true;
   }
 
   public int index() {

@@ -22,4 +22,8 @@ public final class BrickInfo {
   public long offset;
   /** Bytes up to the next record (or the end of the file). */
   public long length;
+  /** Byte offset of the brick's cell ranges in {@link VolumeMeta#cellsFile} (when the volume has one). */
+  public long cellsOffset;
+  /** CRC32C of those cell ranges' bytes. */
+  public long cellsCrc32c;
 }

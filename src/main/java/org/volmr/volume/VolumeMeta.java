@@ -21,6 +21,8 @@ public final class VolumeMeta {
   public static final String FORMAT = "volmr-bricked-1";
   public static final String META_FILE = "volume.json";
   public static final String BRICKS_FILE = "bricks.seq";
+  /** The cell ranges file the importer writes ({@link #cellsFile}). */
+  public static final String CELLS_FILE = "cells.bin";
 
   /** Unknown fields are allowed (room for later versions of the format); trailing tokens and duplicate keys are not. */
   private static final ObjectMapper JSON = StrictJson.mapper(false).enable(SerializationFeature.INDENT_OUTPUT);
@@ -36,6 +38,15 @@ public final class VolumeMeta {
   public int[] brickSize;
   public int ghost;
   public String bricksFile = BRICKS_FILE;
+  /**
+   * The file beside the bricks holding each brick's cell ranges ({@link CellRanges}, at
+   * {@link BrickInfo#cellsOffset}); absent in volumes imported before it existed, which compute
+   * them when rendering.
+   */
+  @com.fasterxml.jackson.annotation.JsonInclude(com.fasterxml.jackson.annotation.JsonInclude.Include.NON_NULL)
+  public String cellsFile;
+  /** Voxels per cell edge of the stored cell ranges ({@link CellRanges#CELL} when written). */
+  public int cellEdge;
   /**
    * Stored voxels map to values as {@code value = valueOffset + valueScale * stored}: the identity
    * unless the import requantised the source to fewer bits ({@code import --requantize}).
@@ -141,6 +152,15 @@ public final class VolumeMeta {
     if (bricksFile == null || bricksFile.isEmpty() || bricksFile.contains("/") || bricksFile.contains("\\")
         || bricksFile.startsWith(".")) {
       throw new VolumeFormatException(file, "bricksFile is " + Echo.quote(bricksFile) + ", expected a file name beside volume.json");
+    }
+    if (cellsFile != null && (cellsFile.isEmpty() || cellsFile.contains("/") || cellsFile.contains("\\")
+        || cellsFile.startsWith(".") || cellsFile.equals(bricksFile))) {
+      throw new VolumeFormatException(file, "cellsFile is " + Echo.quote(cellsFile)
+          + ", expected a file name beside volume.json other than the bricks file");
+    }
+    if (cellsFile != null && cellEdge <= 0) {
+      throw new VolumeFormatException(file, "cellEdge is " + cellEdge + ", expected the cells' edge in voxels (cellsFile "
+          + Echo.quote(cellsFile) + " is given)");
     }
     try {
       DType.parse(dtype);

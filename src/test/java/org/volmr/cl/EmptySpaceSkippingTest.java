@@ -12,12 +12,12 @@ import org.junit.jupiter.api.BeforeAll;
 import org.junit.jupiter.api.Test;
 import org.junit.jupiter.api.io.TempDir;
 import org.volmr.local.LocalRenderer;
-import org.volmr.render.CellRanges;
 import org.volmr.scene.SceneSpec;
 import org.volmr.store.BrickImporter;
 import org.volmr.testutil.ArraySource;
 import org.volmr.testutil.ClAssume;
 import org.volmr.testutil.Scenes;
+import org.volmr.volume.CellRanges;
 import org.volmr.volume.DType;
 
 /**

@@ -21,7 +21,8 @@ import org.volmr.volume.VolumeMeta;
  * Volumes imported before the store layer existed name their bricks' value class
  * {@code org.volmr.mapreduce.SubVolumeValue} in bricks.seq's header. Such a file (made here by
  * rewriting a fresh import's header to the old name and shifting volume.json's offsets by the
- * longer name) reads and renders exactly as the fresh one.
+ * longer name, and without the cell ranges file, which came later) reads and renders exactly as the
+ * fresh one.
  */
 class OldVolumeNamesTest {
   static final String NEW = "org.volmr.store.BrickRecord";
@@ -60,6 +61,8 @@ class OldVolumeNamesTest {
     for (BrickInfo b : meta.bricks) {
       b.offset += shift;
     }
+    // nor did such volumes store cell ranges beside the bricks: renderers compute them
+    meta.cellsFile = null;
     VolumeStore.writeMeta(conf, new org.apache.hadoop.fs.Path(old.toUri()), meta);
     assertTrue(new String(Files.readAllBytes(old.resolve(VolumeMeta.BRICKS_FILE)), 0, 80, StandardCharsets.ISO_8859_1)
         .contains(OLD), "the old name is in the header");

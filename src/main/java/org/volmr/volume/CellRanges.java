@@ -1,4 +1,4 @@
-package org.volmr.render;
+package org.volmr.volume;
 
 /**
  * A coarse grid over one brick's stored voxels for empty-space skipping: per cell of
@@ -11,7 +11,10 @@ package org.volmr.render;
  * covered. Interpolated values are convex combinations of the voxels they read, so they lie in the
  * cell's range; Catmull-Rom overshoots and is not covered (the kernels do not skip with it).
  *
- * <p>Computed with three separable passes (x, then y, then z), about 1.5 reads per voxel.
+ * <p>Computed with three separable passes (x, then y, then z), about 1.5 reads per voxel. The
+ * importer computes each brick's ranges over its stored numbers and stores them beside the bricks
+ * ({@link #toBytes}, {@link #fromBytes}; {@link VolumeMeta#cellsFile}), so a renderer reads them
+ * with the brick instead of computing them at each upload.
  */
 public final class CellRanges {
   /** Voxels per cell edge; a power of two, so the kernel's {@code p / CELL} is exact. */
@@ -136,6 +139,106 @@ public final class CellRanges {
         }
       }
     }
+    return this;
+  }
+
+  /** Bytes of one brick's stored ranges ({@link #toBytes}) for a brick of {@code dims} stored voxels. */
+  public static int recordBytes(int[] dims) {
+    int[] g = gridOf(dims);
+    long n = (long) g[0] * g[1] * g[2];
+    return (int) Math.min(Integer.MAX_VALUE, 4L * Integer.BYTES + 2L * Float.BYTES * n);
+  }
+
+  /**
+   * The ranges as stored beside the bricks, little-endian: the brick's index, the cells per axis,
+   * then every cell's minimum and every cell's maximum (x fastest).
+   */
+  public byte[] toBytes(int brick) {
+    int n = cells();
+    java.nio.ByteBuffer b = java.nio.ByteBuffer.allocate(4 * Integer.BYTES + 2 * Float.BYTES * n)
+        .order(java.nio.ByteOrder.LITTLE_ENDIAN);
+    b.putInt(brick).putInt(grid[0]).putInt(grid[1]).putInt(grid[2]);
+    for (int i = 0; i < n; i++) {
+      b.putFloat(min[i]);
+    }
+    for (int i = 0; i < n; i++) {
+      b.putFloat(max[i]);
+    }
+    return b.array();
+  }
+
+  /**
+   * Reads ranges {@link #toBytes} wrote for brick {@code brick} of {@code dims} stored voxels from
+   * {@code len} bytes at {@code off}; arrays are reused.
+   *
+   * @throws IllegalArgumentException naming what disagrees (length, brick index, grid) or a
+   *     minimum above its maximum
+   */
+  public CellRanges fromBytes(byte[] bytes, int off, int len, int brick, int[] dims) {
+    int[] g = gridOf(dims);
+    int n = g[0] * g[1] * g[2];
+    if (len != recordBytes(dims)) {
+      throw new IllegalArgumentException(len + " bytes of cell ranges, expected " + recordBytes(dims) + " for "
+          + g[0] + "x" + g[1] + "x" + g[2] + " cells");
+    }
+    java.nio.ByteBuffer b = java.nio.ByteBuffer.wrap(bytes, off, len).order(java.nio.ByteOrder.LITTLE_ENDIAN);
+    int index = b.getInt();
+    int gx = b.getInt();
+    int gy = b.getInt();
+    int gz = b.getInt();
+    if (index != brick || gx != g[0] || gy != g[1] || gz != g[2]) {
+      throw new IllegalArgumentException("cell ranges of brick " + index + " with " + gx + "x" + gy + "x" + gz
+          + " cells, expected brick " + brick + " with " + g[0] + "x" + g[1] + "x" + g[2]);
+    }
+    if (min.length < n) {
+      min = new float[n];
+      max = new float[n];
+    }
+    for (int i = 0; i < n; i++) {
+      min[i] = b.getFloat();
+    }
+    for (int i = 0; i < n; i++) {
+      max[i] = b.getFloat();
+      if (!(min[i] <= max[i])) {
+        throw new IllegalArgumentException("cell " + i + " has minimum " + min[i] + " and maximum " + max[i]);
+      }
+    }
+    System.arraycopy(g, 0, grid, 0, 3);
+    return this;
+  }
+
+  /** Sets these ranges to a copy of {@code from}'s; returns this. */
+  public CellRanges set(CellRanges from) {
+    int n = from.cells();
+    if (min.length < n) {
+      min = new float[n];
+      max = new float[n];
+    }
+    System.arraycopy(from.min, 0, min, 0, n);
+    System.arraycopy(from.max, 0, max, 0, n);
+    System.arraycopy(from.grid, 0, grid, 0, 3);
+    return this;
+  }
+
+  /**
+   * Sets these ranges to {@code from}'s mapped to value units as {@link VolumeMeta#toValues} maps
+   * voxels, {@code (float) (offset + scale * v)}: for a positive scale the mapping keeps order, so
+   * a cell's mapped minimum and maximum are those of its mapped voxels, bit for bit. Returns this.
+   */
+  public CellRanges setMapped(CellRanges from, double scale, double offset) {
+    if (!(scale > 0)) {
+      throw new IllegalArgumentException("value mapping needs a positive scale, got " + scale);
+    }
+    int n = from.cells();
+    if (min.length < n) {
+      min = new float[n];
+      max = new float[n];
+    }
+    for (int i = 0; i < n; i++) {
+      min[i] = (float) (offset + scale * from.min[i]);
+      max[i] = (float) (offset + scale * from.max[i]);
+    }
+    System.arraycopy(from.grid, 0, grid, 0, 3);
     return this;
   }
 
