@@ -23,6 +23,15 @@
  *   VOLMR_VOXEL_T                    voxels in their stored type (uchar, char, ushort or short: 8- and 16-bit
  *                                    integers whose stored numbers are their values), converted to float as
  *                                    they are read; a quarter or half of a float brick's bytes
+ *   VOLMR_PREINT                     (DVR) pre-integrated classification (org.volmr.render.PreIntegration): the
+ *                                    segment between consecutive samples takes the transfer function's means
+ *                                    along a linear ramp of values from a table (preTable: preN x preN float4
+ *                                    entries, kBar r, g, b and tauBar, for front value node i and back node j at
+ *                                    i + preN * j; value v at node (v - preLo) * preScale), bilinear between
+ *                                    nodes. With VOLMR_EDGE_WEIGHTS edge then holds, per ray, the length in steps
+ *                                    of the entry segment before the ray's first sample in the volume (negative:
+ *                                    the ray has a sample before this brick, read one step back through the
+ *                                    ghosts) and of the exit segment after its last (negative: not in this brick).
  *   VOLMR_TILED                      2D work-groups of square screen tiles instead of 1D runs of rays
  *   VOLMR_SKIP                       (MIP, MinIP, DVR; nearest or trilinear) empty-space skipping over a
  *                                    coarse grid of cells of VOLMR_CELL^3 voxels (org.volmr.volume.CellRanges):
@@ -222,6 +231,18 @@ static float4 transfer(__global const float* tfValue, __global const float4* tfC
     float t = span > 0.0f ? (v - tfValue[j]) / span : 1.0f;
     return tfColor[j] + (tfColor[j + 1] - tfColor[j]) * t;
 }
+#ifdef VOLMR_PREINT
+/* preLookupP for one ray */
+static float4 preLookup(__global const float* t, const int n, const float lo, const float scale, const float a, const float b)
+{
+    const float ua = clamp((a - lo) * scale, 0.0f, (float)(n - 1));
+    const float ub = clamp((b - lo) * scale, 0.0f, (float)(n - 1));
+    const int ia = min((int)ua, n - 2), ib = min((int)ub, n - 2);
+    const float fa = ua - (float)ia, fb = ub - (float)ib;
+    const int k00 = 4 * (ia + n * ib), k10 = k00 + 4, k01 = k00 + 4 * n, k11 = k01 + 4;
+    return mix(mix(vload4(0, t + k00), vload4(0, t + k10), fa), mix(vload4(0, t + k01), vload4(0, t + k11), fa), fb);
+}
+#endif
 #endif
 
 
@@ -231,6 +252,9 @@ static float4 transfer(__global const float* tfValue, __global const float4* tfC
 #endif
 #if defined(VOLMR_SKIP) && !defined(VOLMR_MIP) && !defined(VOLMR_MINIP) && !defined(VOLMR_DVR)
 #error "VOLMR_PACKET with VOLMR_SKIP takes MIP, MinIP or DVR"
+#endif
+#if defined(VOLMR_PREINT) && defined(VOLMR_SKIP)
+#error "VOLMR_PREINT takes no VOLMR_SKIP (a segment's ramp may cross values its two cells do not hold)"
 #endif
 #if VOLMR_PACKET == 8
 typedef float8 floatP;
@@ -250,6 +274,15 @@ typedef int16 intP;
 #error "VOLMR_PACKET must be 8 or 16"
 #endif
 #define VOX1(k) ((float)vox[(k)])
+#define ARR_GATHER_P(arr, idx, c) ((floatP)(arr[idx.s0 + c], arr[idx.s1 + c], arr[idx.s2 + c], arr[idx.s3 + c], \
+                                             arr[idx.s4 + c], arr[idx.s5 + c], arr[idx.s6 + c], arr[idx.s7 + c] \
+                                             ARR_GATHER_HI(arr, idx, c)))
+#if VOLMR_PACKET == 16
+#define ARR_GATHER_HI(arr, idx, c) , arr[idx.s8 + c], arr[idx.s9 + c], arr[idx.sa + c], arr[idx.sb + c], \
+                                   arr[idx.sc + c], arr[idx.sd + c], arr[idx.se + c], arr[idx.sf + c]
+#else
+#define ARR_GATHER_HI(arr, idx, c)
+#endif
 #ifdef VOLMR_FP64
 typedef PACKED(double) realP;
 #else
@@ -331,6 +364,26 @@ static void transferP(__global const float* tfValue, __global const float4* tfCo
     *b = select(select(b0 + (b1 - b0) * t, (floatP)last.z, above), (floatP)first.z, below);
     *a = select(select(a0 + (a1 - a0) * t, (floatP)last.w, above), (floatP)first.w, below);
 }
+
+#ifdef VOLMR_PREINT
+/* The pre-integration table's means for front values a and back values b, bilinear between nodes */
+static void preLookupP(__global const float* t, const int n, const float lo, const float scale, const floatP a,
+                       const floatP b, floatP* kr, floatP* kg, floatP* kb, floatP* tb)
+{
+    const floatP ua = clamp((a - lo) * scale, 0.0f, (float)(n - 1));
+    const floatP ub = clamp((b - lo) * scale, 0.0f, (float)(n - 1));
+    const intP ia = min(convert_intP(ua), n - 2), ib = min(convert_intP(ub), n - 2);
+    const floatP fa = ua - convert_floatP(ia), fb = ub - convert_floatP(ib);
+    const intP k00 = 4 * (ia + n * ib), k10 = k00 + 4, k01 = k00 + 4 * n, k11 = k01 + 4;
+#define PRE_BILERP(c) mix(mix(ARR_GATHER_P(t, k00, c), ARR_GATHER_P(t, k10, c), fa), \
+                          mix(ARR_GATHER_P(t, k01, c), ARR_GATHER_P(t, k11, c), fa), fb)
+    *kr = PRE_BILERP(0);
+    *kg = PRE_BILERP(1);
+    *kb = PRE_BILERP(2);
+    *tb = PRE_BILERP(3);
+#undef PRE_BILERP
+}
+#endif
 #endif
 
 #ifdef VOLMR_SKIP
@@ -423,6 +476,9 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
 #ifdef VOLMR_DVR
                       __global const float* tfValue, __global const float4* tfColor, const int tfCount,
                       const float opacityRatio, const float ertThreshold,
+#ifdef VOLMR_PREINT
+                      __global const float* preTable, const int preN, const float preLo, const float preScale,
+#endif
                       __global float4* outRgba,
 #elif defined(VOLMR_SUM)
                       const float sampleLength, const float sumScale,
@@ -583,6 +639,54 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
     floatP tau = (floatP)0.0f, tauCarry = (floatP)0.0f, trans = (floatP)1.0f, alpha = (floatP)0.0f;
     const floatP ratio = opacityRatio * lengthScale;
     const float transStop = 1.0f - ertThreshold;
+#ifdef VOLMR_PREINT
+    /* one segment per lane of mask: front values A, back values B, LEN steps long; STOP_AT: where a
+       lane that stops here ends */
+#define PRE_SEGMENT_P(A, B, LEN, MASK, STOP_AT)                                                       \
+    {                                                                                                 \
+        floatP kr, kg, kb, tb;                                                                        \
+        preLookupP(preTable, preN, preLo, preScale, (A), (B), &kr, &kg, &kb, &tb);                    \
+        const intP part = (MASK) & (tb > 0.0f) & ((LEN) > 0.0f);                                      \
+        const floatP dtau = ratio * (LEN) * tb;                                                       \
+        const floatP w = trans * -expm1(-dtau) / select((floatP)1.0f, tb, part);                      \
+        floatP y = w * kr - carR, t = colR + y;                                                       \
+        carR = select(carR, (t - colR) - y, part);                                                    \
+        colR = select(colR, t, part);                                                                 \
+        y = w * kg - carG;                                                                            \
+        t = colG + y;                                                                                 \
+        carG = select(carG, (t - colG) - y, part);                                                    \
+        colG = select(colG, t, part);                                                                 \
+        y = w * kb - carB;                                                                            \
+        t = colB + y;                                                                                 \
+        carB = select(carB, (t - colB) - y, part);                                                    \
+        colB = select(colB, t, part);                                                                 \
+        y = dtau - tauCarry;                                                                          \
+        t = tau + y;                                                                                  \
+        tauCarry = select(tauCarry, (t - tau) - y, part);                                             \
+        tau = select(tau, t, part);                                                                   \
+        trans = select(trans, exp(-tau), part);                                                       \
+        const intP stop = part & (trans <= transStop);                                                \
+        stopAt = select(stopAt, (STOP_AT), stop);                                                     \
+        done |= stop;                                                                                 \
+    }
+    /* the sample one step before the brick (through the ghosts), for lanes whose ray has one */
+    floatP prev = sampleP(vox, nx, ny, nz, X0 - SX, Y0 - SY, Z0 - SZ);
+    floatP lastV = (floatP)0.0f;
+    for (int u = 0; u < nmax; u++) {
+        const intP eval = ((intP)(u) < N) & ~done;
+        if (!any(eval)) break;
+        const realP ru = (realP)((real_t)u);
+        const floatP v = sampleP(vox, nx, ny, nz, X0 + ru * SX, Y0 + ru * SY, Z0 + ru * SZ);
+        /* the entry segment before a ray's first sample, else the one from the sample before */
+        const intP entry = (intP)(u == 0 ? -1 : 0) & (EWX >= 0.0f);
+        PRE_SEGMENT_P(select(prev, v, entry), v, select((floatP)1.0f, EWX, entry), eval, (intP)(u + 1))
+        lastV = select(lastV, v, (intP)(u) == N - 1);
+        prev = v;
+    }
+    /* the exit segment after a ray's last sample */
+    const intP exitLanes = ~done & (EWY >= 0.0f) & (N > 0);
+    if (any(exitLanes)) PRE_SEGMENT_P(lastV, lastV, EWY, exitLanes, N)
+#else
 #ifdef VOLMR_SKIP
     /* blocks of SKIP_EVERY samples whose cells around the running lanes are all transparent add
        nothing: leapt, the same bits */
@@ -651,6 +755,7 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
     }
 #ifdef VOLMR_SKIP
     stopAt -= leaptLane; /* taken: the samples evaluated */
+#endif
 #endif
     alpha = select(alpha, -expm1(-tau), alpha < 1.0f);
     float rs[VOLMR_PACKET], gs[VOLMR_PACKET], bs[VOLMR_PACKET], as[VOLMR_PACKET];
@@ -803,6 +908,40 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
     float alpha = 0.0f;
     const float ratio = opacityRatio * lengthScale;
     const float transStop = 1.0f - ertThreshold;
+#ifdef VOLMR_PREINT
+    /* segments as in the packet kernel: entry (ew.x >= 0) or from the sample before, exit (ew.y >= 0) */
+    bool stopped = false;
+#define PRE_SEGMENT(A, B, LEN)                                                                        \
+    {                                                                                                 \
+        const float4 k = preLookup(preTable, preN, preLo, preScale, (A), (B));                        \
+        if (k.w > 0.0f && (LEN) > 0.0f) {                                                             \
+            const float dtau = ratio * (LEN) * k.w;                                                   \
+            const float w = trans * -expm1(-dtau) / k.w;                                              \
+            float3 y = w * k.xyz - colCarry;                                                          \
+            float3 t3 = col + y;                                                                      \
+            colCarry = (t3 - col) - y;                                                                \
+            col = t3;                                                                                 \
+            float yt = dtau - tauCarry;                                                               \
+            float tt = tau + yt;                                                                      \
+            tauCarry = (tt - tau) - yt;                                                               \
+            tau = tt;                                                                                 \
+            trans = exp(-tau);                                                                        \
+            stopped = trans <= transStop;                                                             \
+        }                                                                                             \
+    }
+    float prev = sampleBrick(vox, nx, ny, nz, x0 - stepX, y0 - stepY, z0 - stepZ);
+    for (; s < n; s++) {
+        real_t rs = (real_t)s;
+        float v = sampleBrick(vox, nx, ny, nz, x0 + rs * stepX, y0 + rs * stepY, z0 + rs * stepZ);
+        const bool entry = s == 0 && ew.x >= 0.0f;
+        PRE_SEGMENT(entry ? v : prev, v, entry ? ew.x : 1.0f)
+        if (stopped) { s++; break; }
+        if (s == n - 1 && ew.y >= 0.0f) {
+            PRE_SEGMENT(v, v, ew.y)
+        }
+        prev = v;
+    }
+#else
     for (; s < n; s++) {
         real_t rs = (real_t)s;
         real_t px = x0 + rs * stepX, py = y0 + rs * stepY, pz = z0 + rs * stepZ;
@@ -834,6 +973,7 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
         trans = exp(-tau);
         if (trans <= transStop) { s++; break; }
     }
+#endif
     if (alpha < 1.0f) alpha = -expm1(-tau);
     outRgba[i] = (float4)(col, alpha);
 #endif

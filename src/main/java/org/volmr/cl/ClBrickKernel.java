@@ -24,6 +24,7 @@ import org.volmr.volume.CellRanges;
 import org.volmr.volume.DType;
 import org.volmr.render.KernelSpec;
 import org.volmr.render.LightModel;
+import org.volmr.render.PreIntegration;
 import org.volmr.scene.Interpolation;
 import org.volmr.scene.Projection;
 
@@ -70,6 +71,11 @@ public final class ClBrickKernel implements BrickKernel {
   private cl_mem tfValue;
   private cl_mem tfColor;
   private int tfCount;
+  /** Pre-integrated DVR: its table on the device (made at each transfer function) and value domain. */
+  private final boolean preIntegrated;
+  private final double[] valueDomain;
+  private cl_mem preTable;
+  private int preSize;
   private final float opacityRatio;
   private final float ertThreshold;
   private final float sampleLength;
@@ -157,6 +163,8 @@ public final class ClBrickKernel implements BrickKernel {
     this.memoryLimit = memoryCapped ? maxDeviceMemory : cl.globalMemBytes() > 0 ? cl.globalMemBytes() : Long.MAX_VALUE;
     this.projection = o.projection();
     this.fp64 = fp64 && cl.supportsFp64();
+    this.preIntegrated = o.preIntegrated() && projection == Projection.DVR;
+    this.valueDomain = preIntegrated ? o.valueDomain().clone() : null;
     this.opacityRatio = (float) o.opacityRatio();
     this.ertThreshold = (float) o.ertThreshold();
     this.sampleLength = (float) o.sampleLength();
@@ -202,8 +210,13 @@ public final class ClBrickKernel implements BrickKernel {
     // A packet's cell tests save less than one ray's, so where the importer stored no cell ranges,
     // packets skip only where computing them at each upload serves many renders (the job's mappers,
     // not the local path, which uploads every brick again for each frame)
-    this.skip = skip && interpolation != Interpolation.CUBIC
+    // (pre-integrated segments ramp between two samples' values, which their cells' ranges need not
+    // hold: such DVR does not skip)
+    this.skip = skip && interpolation != Interpolation.CUBIC && !preIntegrated
         && (projection == Projection.MIP || projection == Projection.MINIP || projection == Projection.DVR);
+    if (preIntegrated) {
+      opt.append(" -D VOLMR_PREINT");
+    }
     this.computeCells = this.packet == 0 || o.rendersPerUpload() >= packetSkipRenders;
     if (tile > 0) {
       opt.append(" -D VOLMR_TILED");
@@ -257,6 +270,15 @@ public final class ClBrickKernel implements BrickKernel {
     tfPoints = new double[tfCount][];
     for (int i = 0; i < tfCount; i++) {
       tfPoints[i] = tf[i].clone();
+    }
+    if (preIntegrated) {
+      release(preTable);
+      preTable = null;
+      preSize = PreIntegration.tableSize(tfPoints, valueDomain[0], valueDomain[1]);
+      float[] table = new PreIntegration(tfPoints).table(valueDomain[0], valueDomain[1] > valueDomain[0] ? valueDomain[1]
+          : valueDomain[0] + 1, preSize);
+      preTable = buffer(CL_MEM_READ_ONLY | CL.CL_MEM_COPY_HOST_PTR, 4L * table.length, Pointer.to(table),
+          "the pre-integration table");
     }
     if (skip && vox != null && cellsLoaded) {
       uploadCellKeys();
@@ -570,6 +592,10 @@ public final class ClBrickKernel implements BrickKernel {
     if (projection.integrates() && !rays.hasEdgeWeights()) {
       throw new IllegalArgumentException("rays for " + projection + " need the edge weights of their chords (BrickRays.weightEdges)");
     }
+    if (rays.hasSegmentEdges() != preIntegrated) {
+      throw new IllegalArgumentException("rays " + (rays.hasSegmentEdges() ? "have" : "lack") + " the end segments of "
+          + "pre-integration (BrickRays.segmentEdges), the kernel was built " + (preIntegrated ? "with" : "without") + " it");
+    }
     // packets run to their longest lane: rays sorted by sample count (stable, so equal counts keep
     // their screen order) fill the lanes of a packet alike; the output is put back in ray order
     // (not when packets skip cells: a packet's box of cells needs neighbouring rays)
@@ -634,6 +660,15 @@ public final class ClBrickKernel implements BrickKernel {
       CL.clSetKernelArg(kernel, a++, Sizeof.cl_int, Pointer.to(new int[] {tfCount}));
       CL.clSetKernelArg(kernel, a++, Sizeof.cl_float, Pointer.to(new float[] {opacityRatio}));
       CL.clSetKernelArg(kernel, a++, Sizeof.cl_float, Pointer.to(new float[] {ertThreshold}));
+      if (preIntegrated) {
+        int tn = preSize;
+        double lo = valueDomain[0];
+        double hi = valueDomain[1] > lo ? valueDomain[1] : lo + 1; // as PreIntegration.table spans a constant volume
+        CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(preTable));
+        CL.clSetKernelArg(kernel, a++, Sizeof.cl_int, Pointer.to(new int[] {tn}));
+        CL.clSetKernelArg(kernel, a++, Sizeof.cl_float, Pointer.to(new float[] {(float) lo}));
+        CL.clSetKernelArg(kernel, a++, Sizeof.cl_float, Pointer.to(new float[] {(float) ((tn - 1) / (hi - lo))}));
+      }
     } else if (projection == Projection.SUM) {
       CL.clSetKernelArg(kernel, a++, Sizeof.cl_float, Pointer.to(new float[] {sampleLength}));
       CL.clSetKernelArg(kernel, a++, Sizeof.cl_float, Pointer.to(new float[] {sumScale}));
@@ -818,14 +853,15 @@ public final class ClBrickKernel implements BrickKernel {
   @Override
   public void close() {
     List<RuntimeException> errors = new ArrayList<>();
-    for (cl_mem m : new cl_mem[] {vox, posBuf, countBuf, outBuf, takenBuf, stepBuf, prevBuf, edgeBuf, cellBuf, tfValue, tfColor}) {
+    for (cl_mem m : new cl_mem[] {vox, posBuf, countBuf, outBuf, takenBuf, stepBuf, prevBuf, edgeBuf, cellBuf, tfValue, tfColor,
+        preTable}) {
       try {
         release(m);
       } catch (RuntimeException e) {
         errors.add(e);
       }
     }
-    vox = posBuf = countBuf = outBuf = takenBuf = stepBuf = prevBuf = edgeBuf = cellBuf = tfValue = tfColor = null;
+    vox = posBuf = countBuf = outBuf = takenBuf = stepBuf = prevBuf = edgeBuf = cellBuf = tfValue = tfColor = preTable = null;
     for (cl_kernel k : kernels.values()) {
       ClObjects.released(ClObjects.Kind.KERNEL);
       CL.clReleaseKernel(k);

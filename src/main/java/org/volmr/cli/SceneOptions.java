@@ -42,6 +42,12 @@ final class SceneOptions {
           + "default: a ramp over the value range")
   String tf;
 
+  @Option(names = "--preintegrate", description = "DVR: pre-integrated classification (Engel et al. 2001): the transfer "
+      + "function integrated along each segment between samples instead of evaluated at the samples; catches features "
+      + "narrower than a step in value; needs 2 ghost voxels (the import default) and --step <= 1 (default: off, or the "
+      + "transfer function file's \"integration\")")
+  Boolean preintegrate;
+
   @Option(names = "--frames", description = "frames to render (default: 1)")
   Integer frames;
 
@@ -237,6 +243,11 @@ final class SceneOptions {
     if (tf != null) {
       s.transferFunction = readTransferFunction(conf, tf);
     }
+    if (preintegrate != null && preintegrate) {
+      TransferFunction t = s.transferFunction != null ? s.transferFunction.copy() : TransferFunction.defaultRamp();
+      t.integration = TransferFunction.PREINTEGRATED;
+      s.transferFunction = t;
+    }
     Scene built = s.build();
     warnUnused(built);
     return built.withoutUnused();
@@ -253,7 +264,7 @@ final class SceneOptions {
       case "fps": return fps != null ? "--fps" : null;
       case "background": return background != null ? "--background" : null;
       case "ertThreshold": return ert != null ? "--ert" : null;
-      case "transferFunction": return tf != null ? "--tf" : null;
+      case "transferFunction": return tf != null ? "--tf" : preintegrate != null && preintegrate ? "--preintegrate" : null;
       default: return null;
     }
   }

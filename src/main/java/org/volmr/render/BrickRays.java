@@ -31,6 +31,7 @@ public final class BrickRays {
   private double[] volumeLo;
   private double[] volumeHi;
   private boolean edgeWeights;
+  private boolean segments;
   private boolean previous;
   private double[] edges = new double[0];
   private long samples;
@@ -56,6 +57,20 @@ public final class BrickRays {
     this.volumeLo = lo.clone();
     this.volumeHi = hi.clone();
     this.edgeWeights = true;
+    return this;
+  }
+
+  /**
+   * As {@link #weightEdges}, for pre-integrated DVR ({@link PreIntegration}), whose samples bound
+   * segments: {@link #edges()} then holds, per ray, the length in steps of the segment from the
+   * chord's entry to the ray's first sample in the volume where this brick holds that sample, else
+   * -1 (the ray has a sample before this brick, and its segment from there is the brick's), and
+   * the length of the segment from its last sample to the chord's exit where this brick holds the
+   * last, else -1. Lengths lie in [0, 1].
+   */
+  public BrickRays segmentEdges(double[] lo, double[] hi) {
+    weightEdges(lo, hi);
+    this.segments = true;
     return this;
   }
 
@@ -177,8 +192,16 @@ public final class BrickRays {
         }
         if (edgeWeights) {
           edges[2 * i] = edges[2 * i + 1] = 0;
-          if (inVolume && g.chord(o, d, volumeLo, volumeHi, chord)) {
+          w[0] = w[1] = 0;
+          boolean chordOk = inVolume && g.chord(o, d, volumeLo, volumeHi, chord);
+          if (chordOk) {
             g.edgeWeights(d, whole, chord, w);
+          }
+          if (segments) {
+            // a sample's extra weight w is its end segment's length less half a step
+            edges[2 * i] = !inVolume || whole[0] == range[0] ? w[0] + 0.5 : -1;
+            edges[2 * i + 1] = !inVolume || whole[1] == range[1] ? w[1] + 0.5 : -1;
+          } else if (chordOk) {
             if (whole[0] == range[0]) {
               edges[2 * i] = w[0];
             }
@@ -273,7 +296,12 @@ public final class BrickRays {
     return steps;
   }
 
-  /** Whether {@link #edges()} holds the end samples' weights ({@link #weightEdges}). */
+  /** Whether {@link #edges()} holds end segments' lengths ({@link #segmentEdges}) rather than weights. */
+  public boolean hasSegmentEdges() {
+    return segments;
+  }
+
+  /** Whether {@link #edges()} holds the end samples' weights ({@link #weightEdges}) or segments' lengths. */
   public boolean hasEdgeWeights() {
     return edgeWeights;
   }

@@ -122,7 +122,9 @@ public final class BrickRenderer implements AutoCloseable {
       if (projection == Projection.ISO) {
         slot.rays.trackPrevious(Scene.boxLo(meta), Scene.boxHi(meta));
       }
-      if (projection.integrates()) {
+      if (scene.preIntegrated()) {
+        slot.rays.segmentEdges(Scene.boxLo(meta), Scene.boxHi(meta));
+      } else if (projection.integrates()) {
         slot.rays.weightEdges(Scene.boxLo(meta), Scene.boxHi(meta));
       }
     }
@@ -169,7 +171,8 @@ public final class BrickRenderer implements AutoCloseable {
     return new KernelSpec(projection, scene.interpolationMode(), tf, ratio, scene.ertThreshold, scene.worldStep(meta),
         scene.cameraKind() == org.volmr.scene.Camera.Kind.PERSPECTIVE, scene.isoValue(meta, 0), meta.spacing,
         scene.imageSampler(), Compositing.sumScale(scene, meta), KernelSpec.needsOverflowSafeArithmetic(
-            Math.max(Math.abs(meta.valueRange[0]), Math.abs(meta.valueRange[1]))), Math.max(1, rendersPerUpload));
+            Math.max(Math.abs(meta.valueRange[0]), Math.abs(meta.valueRange[1]))), Math.max(1, rendersPerUpload),
+        scene.preIntegrated(), scene.preIntegrated() ? meta.valueRange.clone() : null);
   }
 
   /** The kernel in use: its device and build options (the scene's features). */

@@ -21,10 +21,21 @@ import org.volmr.scene.Projection;
  * @param rendersPerUpload how many renders (frames) an uploaded brick serves before the next upload:
  *     the job's mappers render every frame of a brick per upload, the local path one; work done
  *     per upload to save work per render (cell ranges for packet skipping) pays only when it is large
+ * @param preIntegrated DVR classifies segments between samples by pre-integration ({@link PreIntegration})
+ * @param valueDomain the values samples can take (the volume's range), over which a pre-integration
+ *     table is made; null unless {@code preIntegrated}
  */
 public record KernelSpec(Projection projection, Interpolation interpolation, double[][] tf, double opacityRatio,
     double ertThreshold, double sampleLength, boolean perRayStep, double isoValue, double[] spacing, boolean image,
-    double sumScale, boolean overflowSafe, int rendersPerUpload) {
+    double sumScale, boolean overflowSafe, int rendersPerUpload, boolean preIntegrated, double[] valueDomain) {
+
+  /** A spec with post-classification (no pre-integration). */
+  public KernelSpec(Projection projection, Interpolation interpolation, double[][] tf, double opacityRatio,
+      double ertThreshold, double sampleLength, boolean perRayStep, double isoValue, double[] spacing, boolean image,
+      double sumScale, boolean overflowSafe, int rendersPerUpload) {
+    this(projection, interpolation, tf, opacityRatio, ertThreshold, sampleLength, perRayStep, isoValue, spacing, image,
+        sumScale, overflowSafe, rendersPerUpload, false, null);
+  }
 
   /**
    * Whether values as large as {@code maxAbs} need overflow-safe interpolation: above FLT_MAX / 4,

@@ -17,11 +17,22 @@ public final class ReferenceRenderer {
   private final VolumeMeta meta;
   private final Scene scene;
   private float[] isoMargins;
+  private boolean preTable;
 
   public ReferenceRenderer(Volume volume, VolumeMeta meta, Scene scene) {
     this.volume = volume;
     this.meta = meta;
     this.scene = scene;
+  }
+
+  /**
+   * Pre-integrated DVR through the kernels' table ({@link PreIntegration#tabled}), interpolated in
+   * double, instead of each segment's exact integrals: the reference for the kernels' own
+   * arithmetic, apart from the table's resolution. Returns this.
+   */
+  public ReferenceRenderer withPreIntegrationTable() {
+    this.preTable = true;
+    return this;
   }
 
   /** Raw image of one frame (see {@link Compositing}): W*H*channels, row-major, row 0 at the top. */
@@ -42,6 +53,13 @@ public final class ReferenceRenderer {
     long[] range = new long[2];
     double[][] tf = proj == Projection.DVR ? scene.transferPoints(meta, frame) : null;
     double ratio = proj == Projection.DVR ? scene.step / scene.transferFunctionOrDefault().unitDistance : 0;
+    PreIntegration pre = null;
+    if (scene.preIntegrated()) {
+      pre = new PreIntegration(tf);
+      if (preTable) {
+        pre = pre.tabled(meta.valueRange[0], meta.valueRange[1]);
+      }
+    }
     double[] rgba = new double[4];
     double iso = scene.isoValue(meta, frame);
     // raw average and sum hold sums scaled as the kernels scale them (see Compositing.sumScale)
@@ -121,7 +139,36 @@ public final class ReferenceRenderer {
           double cg = 0;
           double cb = 0;
           double ca = 0;
-          if (hit) {
+          if (hit && pre != null) {
+            // pre-integrated: the entry segment, the segments between consecutive samples, the exit one
+            double thick = ratio * g.step(d) / g.dt();
+            double prev = 0;
+            double[] seg = new double[4];
+            for (long k = range[0]; k <= range[1] && ca < scene.ertThreshold; k++) {
+              double a;
+              double b;
+              double len;
+              if (k == range[1]) {
+                a = b = prev;
+                len = edge[1] + 0.5;
+              } else {
+                double t = g.t(d, k);
+                b = sample(interp, (o[0] + t * d[0]) / sp[0], (o[1] + t * d[1]) / sp[1], (o[2] + t * d[2]) / sp[2]);
+                a = k == range[0] ? b : prev;
+                len = k == range[0] ? edge[0] + 0.5 : 1;
+                prev = b;
+              }
+              pre.segment(a, b, seg);
+              if (seg[3] > 0 && len > 0) {
+                double alpha = -Math.expm1(-thick * len * seg[3]);
+                double tr = 1 - ca;
+                cr += tr * alpha * seg[0] / seg[3];
+                cg += tr * alpha * seg[1] / seg[3];
+                cb += tr * alpha * seg[2] / seg[3];
+                ca += tr * alpha;
+              }
+            }
+          } else if (hit) {
             for (long k = range[0]; k < range[1]; k++) {
               double t = g.t(d, k);
               double v = sample(interp, (o[0] + t * d[0]) / sp[0], (o[1] + t * d[1]) / sp[1], (o[2] + t * d[2]) / sp[2]);

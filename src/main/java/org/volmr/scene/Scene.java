@@ -214,26 +214,37 @@ public final class Scene {
    */
   public int requiredGhost() {
     boolean cubic = interpolationMode() == Interpolation.CUBIC;
-    return (cubic ? 2 : 1) + (projectionMode() == Projection.ISO ? 1 : 0);
+    return (cubic ? 2 : 1) + (projectionMode() == Projection.ISO || preIntegrated() ? 1 : 0);
+  }
+
+  /**
+   * Whether DVR classifies segments by pre-integration ({@link TransferFunction#integration}); its
+   * segments reach from the sample before each brick, so, as isosurfaces, it needs one more ghost
+   * voxel and steps of at most one voxel.
+   */
+  public boolean preIntegrated() {
+    return projectionMode() == Projection.DVR && TransferFunction.PREINTEGRATED.equals(transferFunctionOrDefault().integration);
   }
 
   /**
    * Checks that a volume can serve this scene: enough ghost voxels ({@link #requiredGhost}), and
-   * for isosurfaces steps of at most one voxel (the ghosts cover one step).
+   * for isosurfaces and pre-integrated DVR steps of at most one voxel (the ghosts cover one step).
    *
    * @throws IllegalArgumentException naming the option to change
    */
   public void requireServable(VolumeMeta meta) {
     boolean cubic = interpolationMode() == Interpolation.CUBIC;
     boolean isoSurface = projectionMode() == Projection.ISO;
+    boolean pre = preIntegrated();
+    String reads = isoSurface ? "--projection iso" : pre ? "a pre-integrated transfer function" : "";
     int need = requiredGhost();
     if (meta.ghost < need) {
-      throw new IllegalArgumentException((isoSurface ? "--projection iso" : "") + (isoSurface && cubic ? " with " : "")
+      throw new IllegalArgumentException(reads + (!reads.isEmpty() && cubic ? " with " : "")
           + (cubic ? "--interpolation cubic" : "") + " needs bricks with " + need + " ghost voxels, this volume has "
           + meta.ghost + ": import it again with --ghost " + need);
     }
-    if (isoSurface && step > 1) {
-      throw new IllegalArgumentException("--projection iso needs --step <= 1 voxel (ghost voxels cover one step), got " + step);
+    if ((isoSurface || pre) && step > 1) {
+      throw new IllegalArgumentException(reads + " needs --step <= 1 voxel (ghost voxels cover one step), got " + step);
     }
   }
 

@@ -44,6 +44,18 @@ public final class TransferFunction {
   public String space = "value";
   @JsonProperty
   public double unitDistance = 1.0;
+  /**
+   * How samples are classified: {@code post} (the default: the function evaluated at each sample,
+   * its opacity corrected for the step) or {@code preintegrated} (the function integrated along the
+   * segment between consecutive samples, Engel et al. 2001: {@code org.volmr.render.PreIntegration}).
+   */
+  @JsonProperty
+  public String integration = POST;
+
+  /** {@link #integration}: the function evaluated at each sample. */
+  public static final String POST = "post";
+  /** {@link #integration}: the function integrated along each segment between samples. */
+  public static final String PREINTEGRATED = "preintegrated";
   @JsonProperty
   @com.fasterxml.jackson.databind.annotation.JsonDeserialize(using = PointsReader.class)
   public List<Point> points = new ArrayList<>();
@@ -91,6 +103,7 @@ public final class TransferFunction {
     TransferFunction t = new TransferFunction();
     t.space = space;
     t.unitDistance = unitDistance;
+    t.integration = integration;
     if (points == null) {
       t.points = null;
       return t;
@@ -141,6 +154,10 @@ public final class TransferFunction {
     }
     if (!(unitDistance > 0) || !Double.isFinite(unitDistance)) {
       throw new IllegalArgumentException(source + ": unitDistance must be positive, got " + unitDistance);
+    }
+    if (!POST.equals(integration) && !PREINTEGRATED.equals(integration)) {
+      throw new IllegalArgumentException(source + ": integration is " + Echo.quote(integration) + ", expected " + POST
+          + " or " + PREINTEGRATED);
     }
     if (points == null || points.isEmpty()) {
       throw new IllegalArgumentException(source + ": points must hold at least one control point");

@@ -35,7 +35,7 @@ import org.volmr.volume.VolumeMeta;
 public final class Tradeoff {
   /** The CSV columns, in order. */
   public static final List<String> COLUMNS = List.of("setting", "step", "interpolation", "ert", "scale", "algorithm",
-      "sampler", "precision", "voxel_bytes", "time_s", "samples", "rmse", "psnr", "max_abs", "ssim", "pareto");
+      "sampler", "precision", "integration", "voxel_bytes", "time_s", "samples", "rmse", "psnr", "max_abs", "ssim", "pareto");
   /** Steps swept, voxels. */
   public static final double[] STEPS = {2, 1, 0.5, 0.25};
   /** DVR early-termination thresholds swept. */
@@ -56,6 +56,11 @@ public final class Tradeoff {
     public final String sampler;
     /** Voxel storage precision: {@code stored} (as imported), or requantised to {@code uint16} or {@code uint8}. */
     public final String precision;
+    /**
+     * DVR classification ({@link org.volmr.scene.TransferFunction#integration}): {@code post} or
+     * {@code preintegrated}; null until {@link #add} sets the base scene's.
+     */
+    public final String integration;
 
     public Setting(String name, double step, String interpolation, double ert, double scale, String algorithm, String sampler) {
       this(name, step, interpolation, ert, scale, algorithm, sampler, "stored");
@@ -63,6 +68,12 @@ public final class Tradeoff {
 
     public Setting(String name, double step, String interpolation, double ert, double scale, String algorithm, String sampler,
         String precision) {
+      this(name, step, interpolation, ert, scale, algorithm, sampler, precision, null);
+    }
+
+    public Setting(String name, double step, String interpolation, double ert, double scale, String algorithm, String sampler,
+        String precision, String integration) {
+      this.integration = integration;
       this.precision = precision;
       this.name = name;
       this.step = step;
@@ -78,7 +89,12 @@ public final class Tradeoff {
     }
 
     Setting named(String n) {
-      return new Setting(n, step, interpolation, ert, scale, algorithm, sampler, precision);
+      return new Setting(n, step, interpolation, ert, scale, algorithm, sampler, precision, integration);
+    }
+
+    /** This setting with DVR classification {@code i}. */
+    Setting integrating(String i) {
+      return new Setting(name, step, interpolation, ert, scale, algorithm, sampler, precision, i);
     }
 
     /** A copy of {@code base} with this setting's knobs. */
@@ -90,17 +106,25 @@ public final class Tradeoff {
       s.scale = scale;
       s.algorithm = algorithm;
       s.sampler = sampler;
+      if (integration != null && base.projectionMode() == Projection.DVR
+          && !integration.equals(base.transferFunctionOrDefault().integration)) {
+        org.volmr.scene.TransferFunction tf = base.transferFunctionOrDefault().copy();
+        tf.integration = integration;
+        s.transferFunction = tf;
+      }
       return s.build();
     }
 
     String key() {
-      return step + "/" + interpolation + "/" + ert + "/" + scale + "/" + algorithm + "/" + sampler + "/" + precision;
+      return step + "/" + interpolation + "/" + ert + "/" + scale + "/" + algorithm + "/" + sampler + "/" + precision + "/"
+          + integration;
     }
 
     /** {@code step=..., interpolation=..., scale=..., [ert=...,] algorithm=..., sampler=...}. */
     public String describe(boolean dvr) {
       return "step=" + num(step) + ", interpolation=" + interpolation + ", scale=" + num(scale) + (dvr ? ", ert=" + num(ert) : "")
-          + ", algorithm=" + algorithm + ", sampler=" + sampler + ("stored".equals(precision) ? "" : ", precision=" + precision);
+          + ", algorithm=" + algorithm + ", sampler=" + sampler + ("stored".equals(precision) ? "" : ", precision=" + precision)
+          + (dvr && org.volmr.scene.TransferFunction.PREINTEGRATED.equals(integration) ? ", preintegrated" : "");
     }
   }
 
@@ -156,7 +180,8 @@ public final class Tradeoff {
       Setting b = list.get(0);
       for (org.volmr.volume.DType t : new org.volmr.volume.DType[] {org.volmr.volume.DType.UINT16, org.volmr.volume.DType.UINT8}) {
         if (t.bytes() < meta.dataType().bytes() || (meta.dataType().isFloat() && t.bytes() <= meta.dataType().bytes())) {
-          list.add(new Setting("precision=" + t.id(), b.step, b.interpolation, b.ert, b.scale, b.algorithm, b.sampler, t.id()));
+          list.add(new Setting("precision=" + t.id(), b.step, b.interpolation, b.ert, b.scale, b.algorithm, b.sampler, t.id(),
+              b.integration));
         }
       }
     }
@@ -189,6 +214,16 @@ public final class Tradeoff {
       for (double e : ERTS) {
         add(out, new Setting("ert=" + num(e), b.step, b.interpolation, e, b.scale, b.algorithm, b.sampler), base, meta);
       }
+      // pre-integrated classification at the base step and the steps it allows (at most one voxel;
+      // volumes with 2 ghost voxels): the same error at a larger step where the transfer function is sharp
+      for (String in : List.of(org.volmr.scene.TransferFunction.POST, org.volmr.scene.TransferFunction.PREINTEGRATED)) {
+        add(out, new Setting("integration=" + in, b.step, b.interpolation, b.ert, b.scale, b.algorithm, b.sampler)
+            .integrating(in), base, meta);
+        for (double st : STEPS) {
+          add(out, new Setting("integration=" + in + ", step=" + num(st), st, b.interpolation, b.ert, b.scale, b.algorithm,
+              b.sampler).integrating(in), base, meta);
+        }
+      }
     }
     for (double sc : SCALES) {
       add(out, new Setting("scale=" + num(sc), b.step, b.interpolation, b.ert, sc, b.algorithm, b.sampler), base, meta);
@@ -212,6 +247,10 @@ public final class Tradeoff {
   }
 
   private static void add(Map<String, Setting> out, Setting s, Scene base, VolumeMeta meta) {
+    if (s.integration == null) {
+      s = s.integrating(base.projectionMode() == Projection.DVR ? base.transferFunctionOrDefault().integration
+          : org.volmr.scene.TransferFunction.POST);
+    }
     if (out.containsKey(s.key())) {
       return;
     }
@@ -319,7 +358,7 @@ public final class Tradeoff {
       for (Measurement m : rows) {
         Setting s = m.setting;
         p.printRecord(s.name, num(s.step), s.interpolation, dvr ? num(s.ert) : "", num(s.scale), s.algorithm, s.sampler,
-            s.precision, m.voxelBytes,
+            s.precision, dvr ? s.integration : "", m.voxelBytes,
             fmt(m.timeS), m.samples, fmt(m.metrics.rmse), fmt(m.metrics.psnr),
             fmt(m.metrics.maxAbs), fmt(m.metrics.ssim), m.pareto);
       }

@@ -80,7 +80,56 @@ class TradeoffCommandTest {
     assertTrue(bad.errLines().get(0).contains("names no volume"), bad.describe());
   }
 
-  /** --requantize adds the base at 16 and 8 bits per voxel: less storage, more error, same samples. */
+  /**
+   * DVR sweeps pre-integration beside post-classification: with a transfer function of thin shells,
+   * pre-integrated rows at a step of 1 and 0.5 voxel lie closer to the reference than post-classified
+   * ones at the same steps; a volume with one ghost voxel (too few for pre-integration) gets none.
+   */
+  @Test
+  void dvrSweepsPreIntegrationAndItWinsOnThinShells() throws Exception {
+    Path tf = tmp.resolve("shells.json");
+    Files.writeString(tf, "{\"space\": \"normalized\", \"points\": ["
+        + "{\"value\": 0.0, \"color\": [0, 0, 0], \"opacity\": 0},"
+        + "{\"value\": 0.40, \"color\": [0, 0, 0], \"opacity\": 0},"
+        + "{\"value\": 0.41, \"color\": [1, 0.6, 0.2], \"opacity\": 0.8},"
+        + "{\"value\": 0.42, \"color\": [0, 0, 0], \"opacity\": 0},"
+        + "{\"value\": 0.70, \"color\": [0, 0, 0], \"opacity\": 0},"
+        + "{\"value\": 0.71, \"color\": [0.2, 0.5, 1], \"opacity\": 0.6},"
+        + "{\"value\": 0.72, \"color\": [0, 0, 0], \"opacity\": 0}]}");
+    Path out = tmp.resolve("preint");
+    CliRunner.run(conf, "tradeoff", vol2.toString(), "--projection", "dvr", "--tf", tf.toString(), "--view", "30,20",
+        "--size", "40x40", "--repeats", "1", "--out", out.toString()).ok();
+    List<Map<String, String>> rows = csv(out);
+    // (against the reference, a fine post-classified cubic render, trilinear rows also pay for their
+    // interpolation; measured 2026-12-16: rmse 0.078 and 0.050 at a step of 1, 0.061 and 0.045 at 0.5)
+    for (String step : new String[] {"1", "0.5"}) {
+      double ePost = rmse(rows, step, "post");
+      double ePre = rmse(rows, step, "preintegrated");
+      assertTrue(ePre < 0.85 * ePost, "step " + step + ": pre-integrated rmse " + ePre + " against post-classified " + ePost);
+    }
+    assertTrue(rmse(rows, "1", "preintegrated") < rmse(rows, "0.5", "post"),
+        "pre-integrated at a step of 1 beats post-classified at 0.5");
+    Path thin = tmp.resolve("preint-ghost1");
+    CliRunner.run(conf, "tradeoff", vol1.toString(), "--projection", "dvr", "--tf", tf.toString(), "--view", "30,20",
+        "--size", "24x24", "--repeats", "1", "--out", thin.toString()).ok();
+    for (Map<String, String> r : csv(thin)) {
+      assertEquals("post", r.get("integration"), r.get("setting") + ": one ghost voxel allows no pre-integration");
+    }
+  }
+
+  /** The rmse of the trilinear row of full size, ray casting and no requantisation at {@code step} and {@code integration}. */
+  static double rmse(List<Map<String, String>> rows, String step, String integration) {
+    for (Map<String, String> r : rows) {
+      if (r.get("step").equals(step) && r.get("integration").equals(integration) && r.get("interpolation").equals("trilinear")
+          && r.get("scale").equals("1") && r.get("algorithm").equals("raycast") && r.get("sampler").equals("buffer")
+          && r.get("precision").equals("stored") && r.get("ert").equals("0.999")) {
+        return Tradeoff.number(r.get("rmse"));
+      }
+    }
+    throw new AssertionError("no trilinear row at step " + step + " with " + integration + " in " + rows);
+  }
+
+  /** --requantize adds the base at 16 and 8 bits per voxel: less storage, more error, about the same samples. */
   @Test
   void requantizedPrecisionsCostAccuracy() throws Exception {
     Path out = tmp.resolve("requant");
@@ -94,7 +143,10 @@ class TradeoffCommandTest {
     assertEquals("4", base.get("voxel_bytes"), "float32 as imported");
     assertEquals("2", u16.get("voxel_bytes"));
     assertEquals("1", u8.get("voxel_bytes"));
-    assertEquals(base.get("samples"), u8.get("samples"), "the same rays and samples");
+    // the same rays and lattice; the samples evaluated may differ by the few that empty-space
+    // skipping leaps in one and not the other (the requantised values move the cells' ranges)
+    double samples = Tradeoff.number(base.get("samples"));
+    assertEquals(samples, Tradeoff.number(u8.get("samples")), 0.01 * samples, "about the same samples");
     assertTrue(Tradeoff.number(u8.get("rmse")) > 0 && Tradeoff.number(u16.get("rmse")) > 0);
     // the requantisation itself: a nearest MIP moves by at most half a level, and does move
     org.volmr.local.LocalRenderer r = new org.volmr.local.LocalRenderer(conf, new org.apache.hadoop.fs.Path(vol1.toUri()));
