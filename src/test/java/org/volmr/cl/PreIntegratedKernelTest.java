@@ -3,12 +3,14 @@ package org.volmr.cl;
 import static org.junit.jupiter.api.Assertions.assertThrows;
 import static org.junit.jupiter.api.Assertions.assertTrue;
 
+import java.nio.file.Files;
 import java.nio.file.Path;
 import java.util.SplittableRandom;
 import org.apache.hadoop.conf.Configuration;
 import org.junit.jupiter.api.BeforeAll;
 import org.junit.jupiter.api.Test;
 import org.junit.jupiter.api.io.TempDir;
+import org.volmr.image.FrameWriter;
 import org.volmr.render.ReferenceRenderer;
 import org.volmr.scene.Scene;
 import org.volmr.scene.SceneSpec;
@@ -17,6 +19,7 @@ import org.volmr.store.BrickImporter;
 import org.volmr.store.VolumeStore;
 import org.volmr.testutil.ArraySource;
 import org.volmr.testutil.ClAssume;
+import org.volmr.testutil.CliRunner;
 import org.volmr.testutil.Images;
 import org.volmr.testutil.InProcessRender;
 import org.volmr.volume.DType;
@@ -191,6 +194,24 @@ class PreIntegratedKernelTest {
     // integrals, at most 0.097 of post-classification's error
     assertTrue(cases == 4 * 2 * 2 * 2 * 3 * 2, "cases " + cases);
     assertTrue(worstTable > worstKernel, "the table's interpolation shows against the exact integrals");
+  }
+
+  @Test
+  void renderPreintegrateSelectsItAndRefusesThinGhostsWithExit2() throws Exception {
+    Configuration local = CliRunner.localConf(tmp);
+    Path out = tmp.resolve("cli-pre");
+    CliRunner.run(local, "render", tmp.resolve("f7").toString(), "--projection", "dvr", "--preintegrate",
+        "--view", "30,20", "--size", "24x20", "--step", "0.5", "--out", out.toString()).ok();
+    Path post = tmp.resolve("cli-post");
+    CliRunner.run(local, "render", tmp.resolve("f7").toString(), "--projection", "dvr",
+        "--view", "30,20", "--size", "24x20", "--step", "0.5", "--out", post.toString()).ok();
+    float[] a = CliRunner.readPfm(out.resolve(FrameWriter.stem(0) + ".pfm")).data;
+    float[] b = CliRunner.readPfm(post.resolve(FrameWriter.stem(0) + ".pfm")).data;
+    assertTrue(Images.maxAbsDiff(a, b) > 1e-4, "--preintegrate changes the image");
+    CliRunner.Result bad = CliRunner.run(local, "render", tmp.resolve("ghost1").toString(),
+        "--projection", "dvr", "--preintegrate", "--view", "30,20", "--size", "24x20", "--out", tmp.resolve("cli-bad").toString());
+    assertTrue(bad.exit == 2 && bad.errLines().get(0).contains("needs bricks with 2 ghost voxels"), bad.describe());
+    assertTrue(!Files.exists(tmp.resolve("cli-bad")), "nothing written");
   }
 
   @Test
