@@ -47,10 +47,17 @@ public final class TransferFunction {
   /**
    * How samples are classified: {@code post} (the default: the function evaluated at each sample,
    * its opacity corrected for the step) or {@code preintegrated} (the function integrated along the
-   * segment between consecutive samples, Engel et al. 2001: {@code org.volmr.render.PreIntegration}).
+   * segment between consecutive samples, Engel et al. 2001: {@code org.volmr.render.PreIntegration});
+   * null is {@code post} (and keeps the field out of the JSON written, as files before it had none).
    */
   @JsonProperty
-  public String integration = POST;
+  @com.fasterxml.jackson.annotation.JsonInclude(com.fasterxml.jackson.annotation.JsonInclude.Include.NON_NULL)
+  public String integration;
+
+  /** {@link #integration}, null read as {@link #POST}. */
+  public String integrationMode() {
+    return integration == null ? POST : integration;
+  }
 
   /** {@link #integration}: the function evaluated at each sample. */
   public static final String POST = "post";
@@ -155,7 +162,7 @@ public final class TransferFunction {
     if (!(unitDistance > 0) || !Double.isFinite(unitDistance)) {
       throw new IllegalArgumentException(source + ": unitDistance must be positive, got " + unitDistance);
     }
-    if (!POST.equals(integration) && !PREINTEGRATED.equals(integration)) {
+    if (integration != null && !POST.equals(integration) && !PREINTEGRATED.equals(integration)) {
       throw new IllegalArgumentException(source + ": integration is " + Echo.quote(integration) + ", expected " + POST
           + " or " + PREINTEGRATED);
     }

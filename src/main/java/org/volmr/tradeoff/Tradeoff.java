@@ -107,7 +107,7 @@ public final class Tradeoff {
       s.algorithm = algorithm;
       s.sampler = sampler;
       if (integration != null && base.projectionMode() == Projection.DVR
-          && !integration.equals(base.transferFunctionOrDefault().integration)) {
+          && !integration.equals(base.transferFunctionOrDefault().integrationMode())) {
         org.volmr.scene.TransferFunction tf = base.transferFunctionOrDefault().copy();
         tf.integration = integration;
         s.transferFunction = tf;
@@ -220,7 +220,7 @@ public final class Tradeoff {
         add(out, new Setting("integration=" + in, b.step, b.interpolation, b.ert, b.scale, b.algorithm, b.sampler)
             .integrating(in), base, meta);
         for (double st : STEPS) {
-          add(out, new Setting("integration=" + in + ", step=" + num(st), st, b.interpolation, b.ert, b.scale, b.algorithm,
+          add(out, new Setting("integration=" + in + ",step=" + num(st), st, b.interpolation, b.ert, b.scale, b.algorithm,
               b.sampler).integrating(in), base, meta);
         }
       }
@@ -248,7 +248,7 @@ public final class Tradeoff {
 
   private static void add(Map<String, Setting> out, Setting s, Scene base, VolumeMeta meta) {
     if (s.integration == null) {
-      s = s.integrating(base.projectionMode() == Projection.DVR ? base.transferFunctionOrDefault().integration
+      s = s.integrating(base.projectionMode() == Projection.DVR ? base.transferFunctionOrDefault().integrationMode()
           : org.volmr.scene.TransferFunction.POST);
     }
     if (out.containsKey(s.key())) {
