@@ -134,7 +134,7 @@ class MiniDfsRenderIT {
       names.add(st.getPath().getName());
     }
     names.sort(null);
-    assertEquals(List.of(VolumeMeta.BRICKS_FILE, VolumeMeta.META_FILE), names, "nothing but the volume is left");
+    assertEquals(List.of(VolumeMeta.BRICKS_FILE, VolumeMeta.CELLS_FILE, VolumeMeta.META_FILE), names, "nothing but the volume is left");
 
     FileStatus st = fs.getFileStatus(bricks);
     assertEquals(BLOCK_SIZE, st.getBlockSize(), "bricks file written with the importer's block size");
