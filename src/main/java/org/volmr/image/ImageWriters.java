@@ -106,7 +106,8 @@ public final class ImageWriters {
         root.appendChild(chunk);
         meta.mergeTree(PNG_METADATA, root);
       }
-      try (ImageOutputStream ios = ImageIO.createImageOutputStream(out)) {
+      // an in-memory cache: ImageIO's default for a plain stream is a temporary file per image
+      try (ImageOutputStream ios = new javax.imageio.stream.MemoryCacheImageOutputStream(out)) {
         writer.setOutput(ios);
         writer.write(null, new IIOImage(img, null, meta), param);
       } catch (UncheckedIOException e) {

@@ -8,6 +8,10 @@ public final class JobKeys {
 
   public static final ConfigKey BRICKS_PER_SPLIT = ConfigKey.of("volmr.input.bricks-per-split", "0",
       "Bricks per input split; 0 groups the bricks whose records start in the same file block.");
+  public static final ConfigKey WRITE_THREADS = ConfigKey.of("volmr.output.write-threads", "0",
+      "Threads that encode finished frames (PNG, PFM) after the job while the next frame's tiles are read: 0 is one per "
+          + "core, at most 4; 1 writes frame by frame, streaming each in bands. Frames above 64 MiB of raw pixels are "
+          + "always streamed (memory holds a few tile rows, never a frame). The same bytes either way.");
   public static final ConfigKey SCENE = ConfigKey.internal("volmr.scene.json",
       "The scene (projection, cameras, transfer function) as JSON, for the tasks.");
   public static final ConfigKey VOLUME_DIR = ConfigKey.internal("volmr.volume.dir",

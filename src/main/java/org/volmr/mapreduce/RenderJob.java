@@ -315,14 +315,101 @@ public final class RenderJob {
     int[] size = scene.imageSize(meta);
     TileGrid grid = new TileGrid(size[0], size[1], RenderKeys.tileSize(conf::get));
     FrameWriter writer = new FrameWriter(conf, outDir, scene, meta);
+    int threads = writeThreads(conf, scene, size);
     try (TileBands bands = new TileBands(conf, parts, grid, scene.projectionMode())) {
-      for (int frame = 0; frame < scene.frames; frame++) {
-        bands.startFrame(frame);
-        writer.write(frame, bands);
+      if (threads <= 1) {
+        for (int frame = 0; frame < scene.frames; frame++) {
+          bands.startFrame(frame);
+          writer.write(frame, bands);
+        }
+      } else {
+        writeInParallel(writer, bands, scene.frames, threads);
       }
       bands.finish(scene.frames);
     }
     fs.delete(tilesDir, true);
     return writer;
+  }
+
+  /** Raw frames larger than this are always streamed in bands ({@link JobKeys#WRITE_THREADS}). */
+  static final long PARALLEL_FRAME_BYTES = 64L << 20;
+
+  /** Encoder threads for {@code scene}'s frames of {@code size} ({@link JobKeys#WRITE_THREADS}): 1 for one frame or large frames. */
+  static int writeThreads(Configuration conf, Scene scene, int[] size) {
+    int asked = JobKeys.WRITE_THREADS.getInt(conf::get, 0, 64);
+    int threads = asked == 0 ? Math.min(4, Runtime.getRuntime().availableProcessors()) : asked;
+    long bytes = 4L * size[0] * size[1] * scene.projectionMode().channels();
+    return scene.frames > 1 && bytes <= PARALLEL_FRAME_BYTES ? Math.min(threads, scene.frames) : 1;
+  }
+
+  /**
+   * Reads each frame's tiles on this thread into a raw frame and hands it to one of {@code threads}
+   * encoders, at most {@code threads} frames waiting or being written at once (so memory holds
+   * about {@code 2 x threads} raw frames); each frame is written by the same code as when streamed,
+   * so its files are the same bytes. The first failure stops the rest and is thrown.
+   */
+  private static void writeInParallel(FrameWriter writer, TileBands bands, int frames, int threads) throws IOException {
+    java.util.concurrent.ExecutorService pool = java.util.concurrent.Executors.newFixedThreadPool(threads, r -> {
+      Thread t = new Thread(r, "volmr-frame-writer");
+      t.setDaemon(true);
+      return t;
+    });
+    java.util.ArrayDeque<java.util.concurrent.Future<?>> inFlight = new java.util.ArrayDeque<>();
+    boolean ok = false;
+    try {
+      int w = bands.width();
+      int h = bands.height();
+      int ch = bands.channels();
+      int bh = bands.bandHeight();
+      float[] band = new float[bh * w * ch];
+      for (int frame = 0; frame < frames; frame++) {
+        bands.startFrame(frame);
+        float[] raw = new float[w * h * ch];
+        for (int b = 0, y0 = 0; y0 < h; b++, y0 += bh) {
+          bands.readBand(b, band);
+          System.arraycopy(band, 0, raw, y0 * w * ch, Math.min(bh, h - y0) * w * ch);
+        }
+        int f = frame;
+        inFlight.add(pool.submit(() -> {
+          writer.write(f, raw, w, h);
+          return null;
+        }));
+        while (inFlight.size() >= threads) {
+          await(inFlight.poll());
+        }
+      }
+      while (!inFlight.isEmpty()) {
+        await(inFlight.poll());
+      }
+      ok = true;
+    } finally {
+      if (!ok) {
+        for (java.util.concurrent.Future<?> f : inFlight) {
+          f.cancel(true);
+        }
+      }
+      pool.shutdownNow();
+    }
+  }
+
+  private static void await(java.util.concurrent.Future<?> f) throws IOException {
+    try {
+      f.get();
+    } catch (InterruptedException e) {
+      Thread.currentThread().interrupt();
+      throw new java.io.InterruptedIOException("interrupted while writing frames");
+    } catch (java.util.concurrent.ExecutionException e) {
+      Throwable c = e.getCause();
+      if (c instanceof IOException) {
+        throw (IOException) c;
+      }
+      if (c instanceof RuntimeException) {
+        throw (RuntimeException) c;
+      }
+      if (c instanceof Error) {
+        throw (Error) c;
+      }
+      throw new IOException(c);
+    }
   }
 }

@@ -155,6 +155,49 @@ class DeterminismTest {
     }
   }
 
+  /**
+   * Frames encoded on several threads after the job ({@link JobKeys#WRITE_THREADS}) are the same
+   * files, byte for byte, as frames streamed one by one: an orbit of 5 frames, DVR and isosurface
+   * (which also writes depth images).
+   */
+  @ParameterizedTest(name = "{0}")
+  @CsvSource({"dvr", "iso"})
+  void framesWrittenOnSeveralThreadsAreTheSameBytes(String projection) throws Exception {
+    SceneSpec s = new SceneSpec();
+    s.projection = projection;
+    s.view = "37.5,23.25";
+    s.width = SIZE;
+    s.height = SIZE;
+    s.frames = 5;
+    s.orbit = 200;
+    if ("iso".equals(projection)) {
+      s.iso = 65.0;
+    }
+    TreeMap<String, byte[]> base = null;
+    for (int threads : new int[] {1, 3, 0}) {
+      Configuration jc = new Configuration(conf);
+      jc.setInt(JobKeys.WRITE_THREADS.key(), threads);
+      Path out = tmp.resolve(projection + "-write-threads-" + threads);
+      RenderJob.run(jc, volume, s.build(), new org.apache.hadoop.fs.Path(out.toUri()), 2);
+      TreeMap<String, byte[]> files = images(out);
+      assertEquals("iso".equals(projection) ? 15 : 10, files.size(), threads + " threads: files " + files.keySet());
+      if (base == null) {
+        base = files;
+        continue;
+      }
+      assertEquals(base.keySet(), files.keySet(), threads + " threads: same files");
+      for (String f : base.keySet()) {
+        assertArrayEquals(base.get(f), files.get(f), threads + " threads: " + f + " differs from frame-by-frame writing");
+      }
+    }
+    Configuration three = new Configuration(conf);
+    three.setInt(JobKeys.WRITE_THREADS.key(), 3);
+    assertEquals(3, RenderJob.writeThreads(three, s.build(), new int[] {SIZE, SIZE}), "three threads where asked");
+    assertEquals(1, RenderJob.writeThreads(three, s.build(), new int[] {8192, 8192}), "large frames are streamed");
+    s.frames = 1;
+    assertEquals(1, RenderJob.writeThreads(three, s.build(), new int[] {SIZE, SIZE}), "one frame is streamed");
+  }
+
   /** The PNG and PFM files of an output directory, by name. */
   private static TreeMap<String, byte[]> images(Path dir) throws Exception {
     TreeMap<String, byte[]> m = new TreeMap<>();
