@@ -15,32 +15,34 @@ import org.volmr.volume.VolumeMeta;
  * The scaling model's numbers for docs/scaling.md, not a CI test: runs only with {@code
  * -Dvolmr.scaling=true} ({@code mvn -B -ntp -o verify -Dit.test=ScalingPredictionIT -Dtest=none
  * -Dsurefire.failIfNoSpecifiedTests=false -Dvolmr.scaling=true}). It derives this machine's rates
- * from the bench's measured stage times (docs/bench/2026-12-15-ee4f6ec.md) and the model's byte
+ * from the bench's measured stage times ({@link #BENCH}) and the model's byte
  * counts for the same configuration, then predicts 8192^3 uint8 on 64 GPU nodes with the stated
  * GPU-cluster assumptions, and writes {@code bench-out/scaling/prediction.md}. Needs no OpenCL.
  */
 @EnabledIfSystemProperty(named = "volmr.scaling", matches = "true")
 class ScalingPredictionIT {
-  // docs/bench/2026-12-15-ee4f6ec.md, noise-256 float32, 64^3 bricks, 512^2, step 1, 36 frames; seconds per frame
-  static final double MIP_JOB_SAMPLES_PER_S = 43.1e6;
-  static final double MIP_JOB_FRAME_S = 0.519;
-  static final double MIP_KERNEL_S = 0.402;
-  static final double DVR_JOB_SAMPLES_PER_S = 11.8e6;
-  static final double DVR_JOB_FRAME_S = 1.89;
-  static final double DVR_KERNEL_S = 1.72;
-  static final double LOCAL_READ_S = 0.046;
-  static final double LOCAL_CONVERT_UPLOAD_S = 0.010 + 0.022;
-  static final double DVR_CUT_S = 0.007;
-  static final double DVR_COMPOSITE_S = 0.017;
-  static final double DVR_WRITE_S = 0.036;
+  // docs/bench/2026-12-16-2a36be9.md, noise-256 float32, 128^3 bricks, 512^2, step 1, 36 frames; seconds per frame
+  static final String BENCH = "docs/bench/2026-12-16-2a36be9.md";
+  static final int BENCH_BRICK = 128;
+  static final double MIP_JOB_SAMPLES_PER_S = 127.3e6;
+  static final double MIP_JOB_FRAME_S = 0.176;
+  static final double MIP_KERNEL_S = 0.127;
+  static final double DVR_JOB_SAMPLES_PER_S = 75.9e6;
+  static final double DVR_JOB_FRAME_S = 0.295;
+  static final double DVR_KERNEL_S = 0.202;
+  static final double LOCAL_READ_S = 0.064;
+  static final double LOCAL_CONVERT_UPLOAD_S = 0.017 + 0.011;
+  static final double DVR_CUT_S = 0.004;
+  static final double DVR_COMPOSITE_S = 0.004;
+  static final double DVR_WRITE_S = 0.035;
   /** The job's time outside the stages, per frame, DVR (start-up included: about 2.2 s a job, docs/measurements.md). */
-  static final double DVR_REST_S = 0.076;
+  static final double DVR_REST_S = 0.059;
 
   @Test
   void predict8192OnSixtyFourNodes() throws Exception {
     StringBuilder md = new StringBuilder();
     // this machine's rates, from measured times over modelled bytes of the same configuration
-    VolumeMeta bench = ScalingModel.syntheticMeta(new int[] {256, 256, 256}, DType.FLOAT32, 64, 1);
+    VolumeMeta bench = ScalingModel.syntheticMeta(new int[] {256, 256, 256}, DType.FLOAT32, BENCH_BRICK, 1);
     Scene benchDvr = scene("dvr", 512, 1, "30,25");
     ScalingModel.Workload bw = ScalingModel.workload(benchDvr, bench, 64, 64, 1, false);
     double mipRate = MIP_JOB_SAMPLES_PER_S * MIP_JOB_FRAME_S / MIP_KERNEL_S;
@@ -51,13 +53,16 @@ class ScalingPredictionIT {
     here.readBytesPerSecond = bw.bytesRead / LOCAL_READ_S;
     here.uploadBytesPerSecond = 4.0 * bw.voxelsUploaded / LOCAL_CONVERT_UPLOAD_S;
     here.cutBytesPerSecond = bw.fragmentBytes / DVR_CUT_S;
-    here.sortBytesPerSecond = bw.mapOutputBytes / Math.max(1e-3, DVR_REST_S - 2.2 / 36);
+    // the rest of the job less its start-up share; where nothing is left the bench cannot tell the sort's rate
+    double sortS = DVR_REST_S - 2.2 / 36;
+    here.sortBytesPerSecond = sortS > 2e-3 ? bw.mapOutputBytes / sortS : Double.NaN;
     here.networkBytesPerSecond = Double.NaN;
     here.compositeBytesPerSecond = bw.shuffleBytes / DVR_COMPOSITE_S;
     here.writePixelsPerSecond = 512.0 * 512 / DVR_WRITE_S;
     here.jobSeconds = 2.2;
     md.append("## Rates of this machine\n\n");
-    md.append(String.format(Locale.ROOT, "Model of the bench's DVR frame (256^3 float32, bricks of 64, 512x512, view 30,25): "
+    md.append(String.format(Locale.ROOT, "From " + BENCH + ". Model of the bench's DVR frame (256^3 float32, bricks of "
+        + BENCH_BRICK + ", 512x512, view 30,25): "
         + "%d bricks, %.3g samples, %d fragments, %.4g MB fragments, %.4g MB map output, %.4g MB shuffle, "
         + "depth complexity mean %.2f, max %d.%n%n", bw.bricks, bw.samples, bw.fragments, bw.fragmentBytes / 1e6,
         bw.mapOutputBytes / 1e6, bw.shuffleBytes / 1e6, bw.meanTileFragments, bw.maxTileFragments));
@@ -139,6 +144,7 @@ class ScalingPredictionIT {
   }
 
   private static String row(String name, double v) {
-    return String.format(Locale.ROOT, "| %s | %.3g |%n", name, v);
+    return Double.isNaN(v) ? "| " + name + " | not measurable here (the rest of the job is its start-up) |\n"
+        : String.format(Locale.ROOT, "| %s | %.3g |%n", name, v);
   }
 }
