@@ -228,7 +228,8 @@ public final class ClBrickKernel implements BrickKernel {
     boolean ok = false;
     try {
       queue = cl.newQueue();
-      kernel = kernelFor(null, this.skip, null);
+      // the variant without cell tests: a load picks the one its brick needs, and most bricks test none
+      kernel = kernelFor(null, false, null);
       if (projection == Projection.DVR) {
         setTransferFunction(tf);
       }
