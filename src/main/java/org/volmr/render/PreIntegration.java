@@ -4,7 +4,7 @@ import org.volmr.scene.TransferFunction;
 
 /**
  * Pre-integrated classification (Engel, Kraus and Ertl, 2001) of a transfer function, in double
- * precision: the ray segment between two samples of values {@code a} (front) and {@code b} (back)
+ * precision (an instance keeps scratch arrays: one thread each): the ray segment between two samples of values {@code a} (front) and {@code b} (back)
  * is taken as a linear ramp of values from a to b, and the transfer function is integrated along
  * it instead of being evaluated at the samples alone, so that features narrower than a step in
  * value (thin shells of a sharp transfer function) are neither missed nor aliased.
@@ -40,6 +40,13 @@ public final class PreIntegration {
 
   private final double[][] tf;
   private final double[] rgba = new double[4];
+  // scratch for segment and linearPiece (an instance serves one thread)
+  private final double[] rgb = new double[3];
+  private final double[] sum = new double[4];
+  private final double[] c0 = new double[4];
+  private final double[] c1 = new double[4];
+  private final double[] q0 = new double[3];
+  private final double[] q1 = new double[3];
   /** Where set ({@link #tabled}): segments interpolate this table as the kernels do. */
   private float[] lookup;
   private int lookupSize;
@@ -76,7 +83,6 @@ public final class PreIntegration {
       return;
     }
     if (a == b) {
-      double[] rgb = new double[3];
       double t = tau(a, rgb);
       out[0] = rgb[0] * t;
       out[1] = rgb[1] * t;
@@ -86,7 +92,7 @@ public final class PreIntegration {
     }
     double lo = Math.min(a, b);
     double hi = Math.max(a, b);
-    double[] sum = new double[4];
+    java.util.Arrays.fill(sum, 0);
     integrate(lo, hi, sum);
     double len = hi - lo;
     for (int c = 0; c < 4; c++) {
@@ -117,8 +123,6 @@ public final class PreIntegration {
    * then integrated in closed form.
    */
   private void linearPiece(double lo, double hi, double[] sum) {
-    double[] c0 = new double[4];
-    double[] c1 = new double[4];
     TransferFunction.evaluate(tf, lo, c0);
     TransferFunction.evaluate(tf, hi, c1);
     double a0 = c0[3];
@@ -146,8 +150,6 @@ public final class PreIntegration {
       // opacity and colour at the sub-piece's ends by the piece's own lines (clamped opacity)
       double f0 = (x0 - lo) / (hi - lo);
       double f1 = (x1 - lo) / (hi - lo);
-      double[] q0 = new double[3];
-      double[] q1 = new double[3];
       for (int c = 0; c < 3; c++) {
         q0[c] = c0[c] + (c1[c] - c0[c]) * f0;
         q1[c] = c0[c] + (c1[c] - c0[c]) * f1;

@@ -265,7 +265,7 @@ public final class Tradeoff {
   /**
    * The reference scene: {@code base} at its output size with the step {@code fineStep}, cubic
    * sampling when the bricks have the ghosts for it (trilinear otherwise), no early termination,
-   * no 2D scale, ray casting.
+   * no 2D scale, ray casting, DVR post-classified.
    */
   public static Scene referenceScene(Scene base, VolumeMeta meta, double fineStep) {
     SceneSpec r = base.toSpec();
@@ -278,6 +278,12 @@ public final class Tradeoff {
     r.scale = 1;
     r.algorithm = "raycast";
     r.sampler = "buffer";
+    if (base.preIntegrated()) {
+      // post-classified at the fine step: the reference every setting is measured against, whatever its classification
+      org.volmr.scene.TransferFunction tf = base.transferFunctionOrDefault().copy();
+      tf.integration = null;
+      r.transferFunction = tf;
+    }
     return r.build();
   }
 

@@ -109,6 +109,15 @@ class TradeoffCommandTest {
     }
     assertTrue(rmse(rows, "1", "preintegrated") < rmse(rows, "0.5", "post"),
         "pre-integrated at a step of 1 beats post-classified at 0.5");
+    // the reference stays post-classified (the fine step's truth) when the base is pre-integrated
+    org.volmr.scene.SceneSpec pb = new org.volmr.scene.SceneSpec();
+    pb.projection = "dvr";
+    pb.transferFunction = org.volmr.scene.TransferFunction.defaultRamp();
+    pb.transferFunction.integration = org.volmr.scene.TransferFunction.PREINTEGRATED;
+    org.volmr.volume.VolumeMeta m2 = org.volmr.store.VolumeStore.readMeta(conf, new org.apache.hadoop.fs.Path(vol2.toUri()));
+    assertTrue(pb.build().preIntegrated());
+    org.volmr.scene.Scene ref = Tradeoff.referenceScene(pb.build(), m2, 0.0625);
+    assertTrue(!ref.preIntegrated() && ref.step == 0.0625, "a post-classified reference at the fine step");
     Path thin = tmp.resolve("preint-ghost1");
     CliRunner.run(conf, "tradeoff", vol1.toString(), "--projection", "dvr", "--tf", tf.toString(), "--view", "30,20",
         "--size", "24x24", "--repeats", "1", "--out", thin.toString()).ok();
