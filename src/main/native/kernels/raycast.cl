@@ -432,6 +432,16 @@ static int maxLane(intP v)
    u0 .. u1: a box from each live lane's first and last position in the block (the lattice is straight,
    so a lane's positions in between lie in that box; the cells' one-voxel apron covers trilinear
    neighbours) */
+/* LEAP: whether KEY_LEAPS(key) holds for every cell of box c (from blockCells) */
+#define BLOCK_LEAPS(LEAP, c, KEY_LEAPS)                                                         \
+    LEAP = true;                                                                                \
+    for (int cz = (c)[4]; cz <= (c)[5] && LEAP; cz++) {                                         \
+        for (int cy = (c)[2]; cy <= (c)[3] && LEAP; cy++) {                                     \
+            for (int cx = (c)[0]; cx <= (c)[1] && LEAP; cx++) {                                 \
+                LEAP = KEY_LEAPS(cellKey[cx + gx * (cy + gy * cz)]);                            \
+            }                                                                                   \
+        }                                                                                       \
+    }
 static void blockCells(const realP X0, const realP Y0, const realP Z0, const realP SX, const realP SY, const realP SZ,
                        const intP live, const int u0, const int u1, const int gx, const int gy, const int gz, int* c)
 {
@@ -576,19 +586,14 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
 #endif
         int c[6];
         blockCells(X0, Y0, Z0, SX, SY, SZ, live, u0, u1, gx, gy, gz, c);
-        bool leap = true;
-        for (int cz = c[4]; cz <= c[5] && leap; cz++) {
-            for (int cy = c[2]; cy <= c[3] && leap; cy++) {
-                for (int cx = c[0]; cx <= c[1] && leap; cx++) {
-                    const float key = cellKey[cx + gx * (cy + gy * cz)];
 #ifdef VOLMR_MIP
-                    leap = MIP_SKIPPABLE_BY(key, weakest);
+#define BLOCK_KEY_LEAPS(key) MIP_SKIPPABLE_BY(key, weakest)
 #else
-                    leap = MINIP_SKIPPABLE_BY(key, weakest);
+#define BLOCK_KEY_LEAPS(key) MINIP_SKIPPABLE_BY(key, weakest)
 #endif
-                }
-            }
-        }
+        bool leap;
+        BLOCK_LEAPS(leap, c, BLOCK_KEY_LEAPS)
+#undef BLOCK_KEY_LEAPS
         if (leap) {
             /* samples of this block the lanes would have taken, less pass 1's one */
             const intP inBlock = max(min(N, (intP)(u1 + 1)) - (intP)(u0), (intP)0);
@@ -700,14 +705,8 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
             const int u1 = min(u + SKIP_EVERY, nmax) - 1;
             int c[6];
             blockCells(X0, Y0, Z0, SX, SY, SZ, eval, u, u1, gx, gy, gz, c);
-            bool leap = true;
-            for (int cz = c[4]; cz <= c[5] && leap; cz++) {
-                for (int cy = c[2]; cy <= c[3] && leap; cy++) {
-                    for (int cx = c[0]; cx <= c[1] && leap; cx++) {
-                        leap = DVR_SKIPPABLE(cellKey[cx + gx * (cy + gy * cz)]);
-                    }
-                }
-            }
+            bool leap;
+            BLOCK_LEAPS(leap, c, DVR_SKIPPABLE)
             if (leap) {
                 leaptLane += select((intP)0, max(min(N, (intP)(u1 + 1)) - (intP)(u), (intP)0), eval);
                 u = u1;

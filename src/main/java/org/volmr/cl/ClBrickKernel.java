@@ -71,7 +71,7 @@ public final class ClBrickKernel implements BrickKernel {
   private cl_mem tfValue;
   private cl_mem tfColor;
   private int tfCount;
-  /** Pre-integrated DVR: its table on the device (made at each transfer function) and value domain. */
+  /** Pre-integrated DVR: its table on the device (made at each transfer function) and the table's value span. */
   private final boolean preIntegrated;
   private final double[] valueDomain;
   private cl_mem preTable;
@@ -164,7 +164,8 @@ public final class ClBrickKernel implements BrickKernel {
     this.projection = o.projection();
     this.fp64 = fp64 && cl.supportsFp64();
     this.preIntegrated = o.preIntegrated() && projection == Projection.DVR;
-    this.valueDomain = preIntegrated ? o.valueDomain().clone() : null;
+    this.valueDomain = preIntegrated
+        ? new double[] {o.valueDomain()[0], PreIntegration.tableHigh(o.valueDomain()[0], o.valueDomain()[1])} : null;
     this.opacityRatio = (float) o.opacityRatio();
     this.ertThreshold = (float) o.ertThreshold();
     this.sampleLength = (float) o.sampleLength();
@@ -276,8 +277,7 @@ public final class ClBrickKernel implements BrickKernel {
       release(preTable);
       preTable = null;
       preSize = PreIntegration.tableSize(tfPoints, valueDomain[0], valueDomain[1]);
-      float[] table = new PreIntegration(tfPoints).table(valueDomain[0], valueDomain[1] > valueDomain[0] ? valueDomain[1]
-          : valueDomain[0] + 1, preSize);
+      float[] table = new PreIntegration(tfPoints).table(valueDomain[0], valueDomain[1], preSize);
       preTable = buffer(CL_MEM_READ_ONLY | CL.CL_MEM_COPY_HOST_PTR, 4L * table.length, Pointer.to(table),
           "the pre-integration table");
     }
@@ -664,7 +664,7 @@ public final class ClBrickKernel implements BrickKernel {
       if (preIntegrated) {
         int tn = preSize;
         double lo = valueDomain[0];
-        double hi = valueDomain[1] > lo ? valueDomain[1] : lo + 1; // as PreIntegration.table spans a constant volume
+        double hi = valueDomain[1];
         CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(preTable));
         CL.clSetKernelArg(kernel, a++, Sizeof.cl_int, Pointer.to(new int[] {tn}));
         CL.clSetKernelArg(kernel, a++, Sizeof.cl_float, Pointer.to(new float[] {(float) lo}));

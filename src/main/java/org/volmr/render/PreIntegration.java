@@ -210,13 +210,22 @@ public final class PreIntegration {
   }
 
   /**
+   * The high end of the table over a volume's values [lo, hi]: hi, or lo + 1 for a constant volume
+   * (whose segments are all constant, so any span serves).
+   */
+  public static double tableHigh(double lo, double hi) {
+    return hi > lo ? hi : lo + 1;
+  }
+
+  /**
    * Table nodes per axis for values [lo, hi]: enough that the narrowest piece of the transfer
    * function between points inside the range spans {@link #NODES_PER_PIECE} of them, as a power of
    * two from {@link #MIN_TABLE_SIZE} to {@link #MAX_TABLE_SIZE}; the kernels interpolate the table
    * bilinearly, and its error grows where opacity changes within a few nodes.
    */
   public static int tableSize(double[][] points, double lo, double hi) {
-    double range = hi > lo ? hi - lo : 1;
+    hi = tableHigh(lo, hi);
+    double range = hi - lo;
     double narrowest = range;
     for (int i = 0; i + 1 < points.length; i++) {
       double w = points[i + 1][0] - points[i][0];
@@ -240,7 +249,7 @@ public final class PreIntegration {
    */
   public PreIntegration tabled(double lo, double hi) {
     PreIntegration p = new PreIntegration(tf);
-    double h = hi > lo ? hi : lo + 1;
+    double h = tableHigh(lo, hi);
     p.lookupSize = tableSize(tf, lo, hi);
     p.lookup = table(lo, h, p.lookupSize);
     p.lookupLo = lo;
@@ -277,10 +286,7 @@ public final class PreIntegration {
     if (n < 2) {
       throw new IllegalArgumentException("a pre-integration table needs at least 2 nodes per axis, got " + n);
     }
-    if (!(hi > lo)) {
-      // a constant volume: every segment is constant
-      hi = lo + 1;
-    }
+    hi = tableHigh(lo, hi);
     double[] node = new double[n];
     double[][] prefix = new double[n][4];
     double[] acc = new double[4];

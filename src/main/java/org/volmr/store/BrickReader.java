@@ -85,16 +85,16 @@ public final class BrickReader implements Closeable {
       }
     }
     this.reader = r;
-    CellRangesFile c = null;
+    boolean opened = false;
     try {
-      c = CellRangesFile.open(conf, dir, meta, verify);
+      this.cells = CellRangesFile.open(conf, dir, meta, verify);
+      opened = true;
     } finally {
-      if (c == null && meta.cellsFile != null && meta.cellEdge == org.volmr.volume.CellRanges.CELL) {
-        // open failed: close the bricks file before the exception leaves
+      if (!opened) {
+        // the cell ranges failed: close the bricks file before the exception leaves
         closeQuietly();
       }
     }
-    this.cells = c;
   }
 
   private void closeQuietly() {
