@@ -34,6 +34,9 @@ public final class BrickRays {
   private boolean segments;
   private boolean previous;
   private double[] edges = new double[0];
+  /** Orthographic origins' terms per column and per row of the rectangle ({@link Camera#rayOriginTerms}). */
+  private double[] colTerms = new double[0];
+  private double[] rowTerms = new double[0];
   private long samples;
 
   /**
@@ -144,13 +147,35 @@ public final class BrickRays {
     long[] range = new long[2];
     double[] chord = new double[2];
     double[] w = new double[2];
+    // orthographic rays share their direction: the boxes' cuts and the origins' terms are set up once
+    FrameGeometry.BoxCut brickCut = perRayStep ? null : g.boxCut(d, lo, hi);
+    FrameGeometry.BoxCut volumeCut = perRayStep || volumeLo == null ? null : g.boxCut(d, volumeLo, volumeHi);
+    double[] back = new double[3];
+    if (!perRayStep) {
+      if (colTerms.length < 3 * width) {
+        colTerms = new double[3 * width];
+      }
+      if (rowTerms.length < 3 * height) {
+        rowTerms = new double[3 * height];
+      }
+      cam.rayOriginTerms(x0, width, y0, height, colTerms, rowTerms, back);
+    }
     samples = 0;
     for (int row = 0; row < height; row++) {
       for (int col = 0; col < width; col++) {
         int i = row * width + col;
-        cam.rayOrigin(x0 + col, y0 + row, o);
-        cam.rayDirection(x0 + col, y0 + row, d);
-        if (!g.range(o, d, lo, hi, range)) {
+        boolean inBrick;
+        if (brickCut != null) {
+          for (int a = 0; a < 3; a++) {
+            o[a] = (colTerms[3 * col + a] + rowTerms[3 * row + a]) - back[a];
+          }
+          inBrick = (brickCut.cut(o, range, null) & 1) != 0;
+        } else {
+          cam.rayOrigin(x0 + col, y0 + row, o);
+          cam.rayDirection(x0 + col, y0 + row, d);
+          inBrick = g.range(o, d, lo, hi, range);
+        }
+        if (!inBrick) {
           count[i] = 0;
           pos[3 * i] = pos[3 * i + 1] = pos[3 * i + 2] = 0;
           if (perRayStep) {
@@ -192,11 +217,11 @@ public final class BrickRays {
         boolean inVolume;
         boolean chordOk = false;
         if (edgeWeights) {
-          int hit = g.rangeAndChord(o, d, volumeLo, volumeHi, whole, chord);
+          int hit = volumeCut != null ? volumeCut.cut(o, whole, chord) : g.rangeAndChord(o, d, volumeLo, volumeHi, whole, chord);
           inVolume = (hit & 1) != 0;
           chordOk = inVolume && (hit & 2) != 0;
         } else {
-          inVolume = g.range(o, d, volumeLo, volumeHi, whole);
+          inVolume = volumeCut != null ? (volumeCut.cut(o, whole, null) & 1) != 0 : g.range(o, d, volumeLo, volumeHi, whole);
         }
         if (previous) {
           double st = g.step(d);

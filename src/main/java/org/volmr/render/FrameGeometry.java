@@ -205,6 +205,93 @@ public final class FrameGeometry {
   }
 
   /**
+   * The cut of box {@code [lo, hi)} for the rays of one direction {@code d} (all rays of an
+   * orthographic camera): {@link #rangeAndChord} with what depends only on the direction and the box
+   * (its cosine, the clipping indices, each axis's orientation) computed once. The same values, bit
+   * for bit; the arrays are not copied and must not change while it is used.
+   */
+  public BoxCut boxCut(double[] d, double[] lo, double[] hi) {
+    return new BoxCut(d, lo, hi);
+  }
+
+  /** {@link #boxCut}: one box, one direction, many origins. */
+  public final class BoxCut {
+    private final double[] d;
+    private final double[] lo;
+    private final double[] hi;
+    /** The direction runs toward the view (cut's cosine is positive). */
+    private final boolean ahead;
+    private final double scale;
+    private final long k0Clip;
+    private final long k1Clip;
+    private final double tInClip;
+    private final double tOutClip;
+
+    private BoxCut(double[] d, double[] lo, double[] hi) {
+      this.d = d;
+      this.lo = lo;
+      this.hi = hi;
+      double c = cosine(d);
+      ahead = c > 0;
+      scale = planes ? c : 1;
+      boolean clipNear = near > 0 || camera.isPerspective();
+      long k0 = clipNear ? ceilIndex(near / c, scale) : Long.MIN_VALUE;
+      long k1 = Double.isInfinite(far) ? Long.MAX_VALUE : ceilIndex(far / c, scale);
+      if (single) {
+        k0 = Math.max(k0, 0);
+        k1 = Math.min(k1, 1);
+      }
+      k0Clip = k0;
+      k1Clip = k1;
+      tInClip = clipNear ? near / c : Double.NEGATIVE_INFINITY;
+      tOutClip = far / c;
+    }
+
+    /** {@link FrameGeometry#rangeAndChord}{@code (o, d, lo, hi, range, chord)}; either array may be null (not computed). */
+    public int cut(double[] o, long[] range, double[] chord) {
+      if (!ahead) {
+        return 0;
+      }
+      long k0 = range != null ? k0Clip : Long.MIN_VALUE;
+      long k1 = range != null ? k1Clip : Long.MAX_VALUE;
+      double tIn = tInClip;
+      double tOut = tOutClip;
+      for (int a = 0; a < 3; a++) {
+        double da = d[a];
+        double oa = o[a];
+        if (da == 0) {
+          if (oa >= lo[a] && oa < hi[a]) {
+            continue;
+          }
+          return 0;
+        }
+        double t1 = (lo[a] - oa) / da;
+        double t2 = (hi[a] - oa) / da;
+        if (range != null) {
+          if (da > 0) {
+            k0 = Math.max(k0, ceilIndex(t1, scale));
+            k1 = Math.min(k1, ceilIndex(t2, scale));
+          } else {
+            k0 = Math.max(k0, floorIndex(t2, scale) + 1);
+            k1 = Math.min(k1, floorIndex(t1, scale) + 1);
+          }
+        }
+        tIn = Math.max(tIn, Math.min(t1, t2));
+        tOut = Math.min(tOut, Math.max(t1, t2));
+      }
+      if (range != null) {
+        range[0] = k0;
+        range[1] = k1;
+      }
+      if (chord != null) {
+        chord[0] = tIn;
+        chord[1] = tOut;
+      }
+      return (k1 > k0 ? 1 : 0) | (tOut > tIn ? 2 : 0);
+    }
+  }
+
+  /**
    * Ray (o, d) against box {@code [lo, hi)} and the clipping depths, from the face parameters
    * {@code (lo - o) / d} and {@code (hi - o) / d}: the lattice range into {@code range} and the
    * continuous chord into {@code chord}, each only where its array is given (nothing is written

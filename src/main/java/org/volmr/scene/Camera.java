@@ -276,6 +276,34 @@ public final class Camera {
     }
   }
 
+  /**
+   * The parts of {@link #rayOrigin} for orthographic cameras, for the pixels of columns
+   * {@code col0 .. col0 + cols - 1} and rows {@code row0 .. row0 + rows - 1}, so that origin
+   * {@code a} of pixel (col, row) is {@code (colTerms[3 * (col - col0) + a] + rowTerms[3 * (row - row0) + a]) - back[a]}:
+   * the same operations in the same order, so the same bits, with the terms of a column, a row and
+   * the eye's offset each computed once.
+   */
+  public void rayOriginTerms(int col0, int cols, int row0, int rows, double[] colTerms, double[] rowTerms, double[] back) {
+    if (kind != Kind.ORTHOGRAPHIC) {
+      throw new IllegalStateException("perspective rays all start at the eye");
+    }
+    for (int c = 0; c < cols; c++) {
+      double x = (col0 + c + 0.5) * pixelWidth - width / 2;
+      for (int a = 0; a < 3; a++) {
+        colTerms[3 * c + a] = centre[a] + right[a] * x;
+      }
+    }
+    for (int r = 0; r < rows; r++) {
+      double y = height / 2 - (row0 + r + 0.5) * pixelHeight;
+      for (int a = 0; a < 3; a++) {
+        rowTerms[3 * r + a] = up[a] * y;
+      }
+    }
+    for (int a = 0; a < 3; a++) {
+      back[a] = dir[a] * distance;
+    }
+  }
+
   /** The unit ray direction of pixel (col, row) into {@code out} ({@link #dir()} for orthographic cameras). */
   public void rayDirection(int col, int row, double[] out) {
     if (kind == Kind.ORTHOGRAPHIC) {

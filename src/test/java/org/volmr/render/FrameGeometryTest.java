@@ -1,10 +1,12 @@
 package org.volmr.render;
 
+import static org.junit.jupiter.api.Assertions.assertArrayEquals;
 import static org.junit.jupiter.api.Assertions.assertEquals;
 import static org.junit.jupiter.api.Assertions.assertFalse;
 import static org.junit.jupiter.api.Assertions.assertTrue;
 
 import java.util.ArrayList;
+import java.util.Arrays;
 import java.util.Comparator;
 import java.util.List;
 import java.util.SplittableRandom;
@@ -353,6 +355,66 @@ class FrameGeometryTest {
               assertEquals(Double.doubleToRawLongBits(chord[0]), Double.doubleToRawLongBits(chord2[0]), what);
               assertEquals(Double.doubleToRawLongBits(chord[1]), Double.doubleToRawLongBits(chord2[1]), what);
             }
+            rays++;
+          }
+        }
+      }
+    }
+    assertTrue(rays > 5000, rays + " rays");
+  }
+
+  /**
+   * The cut of one box for all rays of one direction (BrickRays' orthographic rays) gives exactly
+   * what the cut of each ray gives: range, chord and their flags, with either array left out, for
+   * brick and volume boxes, axis views (rays parallel to faces, on them), plane cutting, near and far
+   * clipping and single planes, and directions running away from the view.
+   */
+  @Test
+  void boxCutForOneDirectionEqualsTheCutOfEachRay() {
+    SplittableRandom r = new SplittableRandom(2026_12_17L);
+    int rays = 0;
+    for (VolumeMeta m : grids(r)) {
+      for (int v = 0; v < 6; v++) {
+        ViewSpec view = v < AXIS_VIEWS.length && r.nextBoolean() ? ViewSpec.parse(AXIS_VIEWS[v])
+            : ViewSpec.of(r.nextDouble() * 360, r.nextDouble() * 180 - 90);
+        Camera cam = camera(view, m, 9, 7);
+        double dt = new double[] {1, 0.5, 0.7, 2}[r.nextInt(4)];
+        FrameGeometry g0 = new FrameGeometry(cam, m, dt);
+        double near = r.nextBoolean() ? 0 : g0.t0() + 3 * r.nextDouble();
+        double far = r.nextBoolean() ? Double.POSITIVE_INFINITY : near + 0.5 + 6 * r.nextDouble();
+        FrameGeometry g = new FrameGeometry(cam, m.spacing, dt, g0.t0(), r.nextBoolean(), near, far, r.nextInt(4) == 0);
+        double[] d = cam.dir();
+        if (r.nextInt(8) == 0) {
+          d = new double[] {-d[0], -d[1], -d[2]}; // away from the view: no samples
+        }
+        BrickInfo b = m.bricks.get(r.nextInt(m.bricks.size()));
+        double[][] box = r.nextBoolean() ? new double[][] {Scene.boxLo(m), Scene.boxHi(m)}
+            : new double[][] {FrameGeometry.ownedLo(b, m.spacing), FrameGeometry.ownedHi(b, m.spacing)};
+        FrameGeometry.BoxCut cut = g.boxCut(d, box[0], box[1]);
+        double[] o = new double[3];
+        for (int row = 0; row < 7; row++) {
+          for (int col = 0; col < 9; col++) {
+            cam.rayOrigin(col, row, o);
+            if (r.nextInt(4) == 0) {
+              int a = r.nextInt(3);
+              o[a] = box[r.nextInt(2)][a]; // on a face's plane
+            }
+            String what = "ray (" + col + ", " + row + ") of view " + view + " through " + Arrays.toString(box[0]) + " .. "
+                + Arrays.toString(box[1]);
+            long[] range = {-7, -7};
+            long[] range2 = {-7, -7};
+            double[] chord = {-7, -7};
+            double[] chord2 = {-7, -7};
+            assertEquals(g.rangeAndChord(o, d, box[0], box[1], range2, chord2), cut.cut(o, range, chord), what);
+            assertArrayEquals(range2, range, what);
+            assertArrayEquals(new long[] {Double.doubleToRawLongBits(chord2[0]), Double.doubleToRawLongBits(chord2[1])},
+                new long[] {Double.doubleToRawLongBits(chord[0]), Double.doubleToRawLongBits(chord[1])}, what);
+            long[] rangeOnly = {-7, -7};
+            assertEquals(g.range(o, d, box[0], box[1], range2), (cut.cut(o, rangeOnly, null) & 1) != 0, what);
+            assertArrayEquals(range2, rangeOnly, what);
+            double[] chordOnly = {-7, -7};
+            assertEquals(g.chord(o, d, box[0], box[1], chord2), (cut.cut(o, null, chordOnly) & 2) != 0, what);
+            assertArrayEquals(chord2, chordOnly, what);
             rays++;
           }
         }

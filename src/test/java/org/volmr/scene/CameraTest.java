@@ -212,6 +212,43 @@ class CameraTest {
     }
   }
 
+  /** The orthographic origins' column, row and eye terms add up to rayOrigin's origin, bit for bit. */
+  @Test
+  void rayOriginTermsAddUpToRayOrigin() {
+    SplittableRandom r = new SplittableRandom(15);
+    double[] o = new double[3];
+    int pixels = 0;
+    for (int i = 0; i < 200; i++) {
+      ViewSpec v = ViewSpec.of(r.nextDouble() * 360, r.nextDouble() * 180 - 90);
+      int w = 1 + r.nextInt(300);
+      int h = 1 + r.nextInt(300);
+      Camera c = Camera.frame(v, new double[] {-1e3 * r.nextDouble(), 0, 3}, new double[] {1 + 50 * r.nextDouble(),
+          1 + 50 * r.nextDouble(), 4 + 1e4 * r.nextDouble()}, w, h, 0.3 + 3 * r.nextDouble());
+      int col0 = r.nextInt(w);
+      int row0 = r.nextInt(h);
+      int cols = 1 + r.nextInt(w - col0);
+      int rows = 1 + r.nextInt(h - row0);
+      double[] colTerms = new double[3 * cols];
+      double[] rowTerms = new double[3 * rows];
+      double[] back = new double[3];
+      c.rayOriginTerms(col0, cols, row0, rows, colTerms, rowTerms, back);
+      for (int k = 0; k < 20; k++) {
+        int col = r.nextInt(cols);
+        int row = r.nextInt(rows);
+        c.rayOrigin(col0 + col, row0 + row, o);
+        for (int a = 0; a < 3; a++) {
+          assertEquals(Double.doubleToRawLongBits(o[a]),
+              Double.doubleToRawLongBits((colTerms[3 * col + a] + rowTerms[3 * row + a]) - back[a]), v + " pixel (" + (col0 + col)
+                  + ", " + (row0 + row) + ") axis " + a);
+        }
+        pixels++;
+      }
+    }
+    assertEquals(4000, pixels);
+    Camera p = Camera.perspective(ViewSpec.of(30, 20), 40, LO, new double[] {5, 5, 5}, 8, 8, 1);
+    assertThrows(IllegalStateException.class, () -> p.rayOriginTerms(0, 1, 0, 1, new double[3], new double[3], new double[3]));
+  }
+
   @Test
   void badCamerasAreRefused() {
     assertThrows(IllegalArgumentException.class, () -> Camera.frame(ViewSpec.parse("+z"), LO, LO.clone(), 0, 4, 1));
