@@ -71,6 +71,11 @@ typedef float real_t;
 #if defined(VOLMR_ISO) && (!defined(ISO_AMBIENT) || !defined(ISO_DIFFUSE) || !defined(ISO_SPECULAR) || !defined(ISO_SHININESS))
 #error "VOLMR_ISO needs ISO_AMBIENT, ISO_DIFFUSE, ISO_SPECULAR and ISO_SHININESS (org.volmr.render.LightModel.defines())"
 #endif
+/* DVR (but pre-integrated) ends a ray that turns opaque enough at the end of that block of ERT_EVERY
+   samples of the brick's (both kernels): the packet kernels recompute exp(-tau) from their
+   compensated sums only there */
+#define ERT_EVERY 8
+
 #if !defined(VOLMR_NEAREST) && !defined(VOLMR_TRILINEAR) && !defined(VOLMR_CUBIC)
 #error "define VOLMR_NEAREST, VOLMR_TRILINEAR or VOLMR_CUBIC"
 #endif
@@ -804,6 +809,34 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
     const intP exitLanes = ~done & (EWY >= 0.0f) & (N > 0);
     if (any(exitLanes)) PRE_SEGMENT_P(lastV, lastV, EWY, exitLanes, N)
 #else
+    /* Per block of ERT_EVERY samples (the blocks of the skip test and of the positions): the
+       samples' colour weights and optical depths are summed plainly into the block's partial sums,
+       which are added to the totals with compensation at the block's end, where the transmittance
+       is exp(-tau) again; in between it steps as T (1 - frac), a few roundings that never
+       accumulate past a block. The scalar kernel's compensated sums per sample and exp per sample
+       agree within 1e-6 of a channel at a fraction of the cost (an eighth of the exp calls and of
+       the compensation). */
+    floatP blkR = (floatP)0.0f, blkG = (floatP)0.0f, blkB = (floatP)0.0f, blkTau = (floatP)0.0f;
+    /* lanes with samples in their block's partial sums: only they add them, once, so a lane's
+       result does not depend on how long the other lanes of its packet run */
+    intP pending = (intP)0;
+#define KAHAN_ADD_P(sum, carry, x)                 \
+    {                                              \
+        const floatP y_ = (x) - (carry);           \
+        const floatP t_ = (sum) + y_;              \
+        carry = select(carry, (t_ - (sum)) - y_, pending); \
+        sum = select(sum, t_, pending);            \
+    }
+#define DVR_BLOCK_END                                                                  \
+    if (any(pending)) {                                                                \
+        KAHAN_ADD_P(colR, carR, blkR)                                                  \
+        KAHAN_ADD_P(colG, carG, blkG)                                                  \
+        KAHAN_ADD_P(colB, carB, blkB)                                                  \
+        KAHAN_ADD_P(tau, tauCarry, blkTau)                                             \
+        trans = select(trans, exp(-tau), pending);                                     \
+        blkR = blkG = blkB = blkTau = (floatP)0.0f;                                    \
+        pending = (intP)0;                                                             \
+    }
 #ifdef VOLMR_SKIP
     /* blocks of SKIP_EVERY samples whose cells around the running lanes are all transparent add
        nothing: leapt, the same bits */
@@ -832,37 +865,34 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
         const floatP a = clamp(ca, 0.0f, 1.0f);
         /* opaque: the sample takes all the light that is left */
         const intP opaque = eval & (a >= 1.0f);
-        colR = select(colR, colR + (trans * cr - carR), opaque);
-        colG = select(colG, colG + (trans * cg - carG), opaque);
-        colB = select(colB, colB + (trans * cb - carB), opaque);
-        alpha = select(alpha, (floatP)1.0f, opaque);
         const intP part = eval & (a > 0.0f) & (a < 1.0f);
         const floatP thick = ratio * SAMPLE_WEIGHT_P(u);
         const floatP dtau = -thick * log1p(-a);
         /* samples one unit distance thick keep their opacity (as in the scalar kernel); expm1 only
            where a lane needs it */
         const intP unit = thick == 1.0f;
-        const floatP w = trans * (all(unit) ? a : select(-expm1(-dtau), a, unit));
-        floatP y = w * cr - carR, t = colR + y;
-        carR = select(carR, (t - colR) - y, part);
-        colR = select(colR, t, part);
-        y = w * cg - carG;
-        t = colG + y;
-        carG = select(carG, (t - colG) - y, part);
-        colG = select(colG, t, part);
-        y = w * cb - carB;
-        t = colB + y;
-        carB = select(carB, (t - colB) - y, part);
-        colB = select(colB, t, part);
-        y = dtau - tauCarry;
-        t = tau + y;
-        tauCarry = select(tauCarry, (t - tau) - y, part);
-        tau = select(tau, t, part);
-        trans = select(trans, exp(-tau), part);
-        const intP stop = opaque | (part & (trans <= transStop));
-        stopAt = select(stopAt, (intP)(u + 1), stop);
-        done |= stop;
+        const floatP frac = select(all(unit) ? a : select(-expm1(-dtau), a, unit), (floatP)1.0f, opaque);
+        const floatP w = trans * frac;
+        const intP lit = part | opaque;
+        pending |= lit;
+        blkR = select(blkR, blkR + w * cr, lit);
+        blkG = select(blkG, blkG + w * cg, lit);
+        blkB = select(blkB, blkB + w * cb, lit);
+        blkTau = select(blkTau, blkTau + dtau, part);
+        /* within the block, T (1 - frac); exp(-tau) again at its end */
+        trans = select(trans, trans - w, part);
+        alpha = select(alpha, (floatP)1.0f, opaque);
+        stopAt = select(stopAt, (intP)(u + 1), opaque);
+        done |= opaque;
+        if ((u & (ERT_EVERY - 1)) == ERT_EVERY - 1) {
+            DVR_BLOCK_END
+            /* early termination at the block's end, as the scalar kernel */
+            const intP stop = eval & ~opaque & (trans <= transStop);
+            stopAt = select(stopAt, (intP)(u + 1), stop);
+            done |= stop;
+        }
     }
+    DVR_BLOCK_END
 #ifdef VOLMR_SKIP
     stopAt -= leaptLane; /* taken: the samples evaluated */
 #endif
@@ -1052,7 +1082,8 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
         prev = v;
     }
 #else
-    for (; s < n; s++) {
+    int end = n;
+    for (; s < end; s++) {
         real_t rs = (real_t)s;
         real_t px = x0 + rs * stepX, py = y0 + rs * stepY, pz = z0 + rs * stepZ;
         CELL_LEAP(DVR_SKIPPABLE)
@@ -1081,7 +1112,9 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
         tauCarry = (tt - tau) - yt;
         tau = tt;
         trans = exp(-tau);
-        if (trans <= transStop) { s++; break; }
+        /* early termination: the ray ends with the block of ERT_EVERY samples in which it turned
+           opaque enough, as in the packet kernels */
+        if (trans <= transStop) end = min(end, (s | (ERT_EVERY - 1)) + 1);
     }
 #endif
     if (alpha < 1.0f) alpha = -expm1(-tau);

@@ -136,10 +136,11 @@ class PacketKernelTest {
   }
 
   /**
-   * The same bits, but for DVR: its vector exp, log1p and expm1 may round differently from the
-   * scalar ones in the last place, so DVR is within 2e-6 per channel (the kernel-against-reference
-   * bound is 1e-5) and evaluates the same samples but where a last-place difference moves an early
-   * termination by one sample.
+   * The same bits, but for DVR: packets sum each block of samples plainly and add the blocks with
+   * compensation (the scalar kernel compensates every sample), and their vector exp, log1p and expm1
+   * may round differently from the scalar ones in the last place, so DVR is within 2e-6 per channel
+   * (the kernel-against-reference bound is 1e-5), 5e-8 on average, and evaluates the same samples
+   * but where a last-place difference moves an early termination by a block.
    */
   /** Whether raycast.cl steps this packet kernel's positions in float within blocks (VOLMR_BLOCK_POS). */
   private static boolean blockPositions(String proj, String interp, boolean fp64) {
@@ -168,16 +169,18 @@ class PacketKernelTest {
     }
     assertEquals(one.raw.length, p.raw.length, what);
     double worst = 0;
+    double sum = 0;
     int differ = 0;
     for (int i = 0; i < one.raw.length; i++) {
       worst = Math.max(worst, Math.abs(one.raw[i] - p.raw[i]));
+      sum += Math.abs(one.raw[i] - p.raw[i]);
       differ += one.raw[i] != p.raw[i] ? 1 : 0;
     }
     assertTrue(worst <= 2e-6, what + ": the packet kernel's DVR differs by " + worst);
-    if (!blockPositions) {
-      // (block positions move most samples by a few 1e-7 of a voxel: most channels differ a little)
-      assertTrue(differ < one.raw.length / 10, what + ": " + differ + " of " + one.raw.length + " channels differ at all");
-    }
+    // rounding, not a different sum: on average the channels agree to a few units of float's last place
+    double mean = sum / one.raw.length;
+    assertTrue(mean <= 5e-8, what + ": the packet kernel's DVR differs by " + mean + " on average (" + differ + " of "
+        + one.raw.length + " channels differ at all, by at most " + worst + ")");
     assertEquals(one.samplesTaken, p.samplesTaken, 1e-3 * one.samplesTaken, what + ": samples evaluated");
   }
 
