@@ -71,9 +71,9 @@ typedef float real_t;
 #if defined(VOLMR_ISO) && (!defined(ISO_AMBIENT) || !defined(ISO_DIFFUSE) || !defined(ISO_SPECULAR) || !defined(ISO_SHININESS))
 #error "VOLMR_ISO needs ISO_AMBIENT, ISO_DIFFUSE, ISO_SPECULAR and ISO_SHININESS (org.volmr.render.LightModel.defines())"
 #endif
-/* DVR (but pre-integrated) ends a ray that turns opaque enough at the end of that block of ERT_EVERY
-   samples of the brick's (both kernels): the packet kernels recompute exp(-tau) from their
-   compensated sums only there */
+/* Post-classified DVR (not pre-integrated) ends a ray that turns opaque enough with the block of
+   ERT_EVERY of the brick's samples in which it did, in both kernels: the packet kernels recompute
+   exp(-tau) from their compensated sums only at block ends */
 #define ERT_EVERY 8
 
 #if !defined(VOLMR_NEAREST) && !defined(VOLMR_TRILINEAR) && !defined(VOLMR_CUBIC)
@@ -813,9 +813,8 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
        samples' colour weights and optical depths are summed plainly into the block's partial sums,
        which are added to the totals with compensation at the block's end, where the transmittance
        is exp(-tau) again; in between it steps as T (1 - frac), a few roundings that never
-       accumulate past a block. The scalar kernel's compensated sums per sample and exp per sample
-       agree within 1e-6 of a channel at a fraction of the cost (an eighth of the exp calls and of
-       the compensation). */
+       accumulate past a block. Within PacketKernelTest's 2e-6 of the scalar kernel's compensated
+       sums and exp per sample, at an eighth of the exp calls and of the compensation. */
     floatP blkR = (floatP)0.0f, blkG = (floatP)0.0f, blkB = (floatP)0.0f, blkTau = (floatP)0.0f;
     /* lanes with samples in their block's partial sums: only they add them, once, so a lane's
        result does not depend on how long the other lanes of its packet run */
