@@ -300,60 +300,7 @@ public final class FrameGeometry {
    * @return bit 0: the range holds a sample; bit 1: the chord has positive length
    */
   private int cut(double[] o, double[] d, double[] lo, double[] hi, long[] range, double[] chord) {
-    double c = cosine(d);
-    if (!(c > 0)) {
-      return 0;
-    }
-    double scale = planes ? c : 1;
-    // perspective rays never sample behind the eye; orthographic rays are clipped only when asked
-    boolean clipNear = near > 0 || camera.isPerspective();
-    long k0 = Long.MIN_VALUE;
-    long k1 = Long.MAX_VALUE;
-    if (range != null) {
-      k0 = clipNear ? ceilIndex(near / c, scale) : Long.MIN_VALUE;
-      k1 = Double.isInfinite(far) ? Long.MAX_VALUE : ceilIndex(far / c, scale);
-      if (single) {
-        k0 = Math.max(k0, 0);
-        k1 = Math.min(k1, 1);
-      }
-    }
-    double tIn = clipNear ? near / c : Double.NEGATIVE_INFINITY;
-    double tOut = far / c;
-    for (int a = 0; a < 3; a++) {
-      if (d[a] == 0) {
-        if (o[a] >= lo[a] && o[a] < hi[a]) {
-          continue;
-        }
-        return 0;
-      }
-      double t1 = (lo[a] - o[a]) / d[a];
-      double t2 = (hi[a] - o[a]) / d[a];
-      if (range != null) {
-        long a0;
-        long a1;
-        if (d[a] > 0) {
-          a0 = ceilIndex(t1, scale);
-          a1 = ceilIndex(t2, scale);
-        } else {
-          // position falls with t: x in [lo, hi) <=> t in ((hi - o) / d, (lo - o) / d]
-          a0 = floorIndex(t2, scale) + 1;
-          a1 = floorIndex(t1, scale) + 1;
-        }
-        k0 = Math.max(k0, a0);
-        k1 = Math.min(k1, a1);
-      }
-      tIn = Math.max(tIn, Math.min(t1, t2));
-      tOut = Math.min(tOut, Math.max(t1, t2));
-    }
-    if (range != null) {
-      range[0] = k0;
-      range[1] = k1;
-    }
-    if (chord != null) {
-      chord[0] = tIn;
-      chord[1] = tOut;
-    }
-    return (k1 > k0 ? 1 : 0) | (tOut > tIn ? 2 : 0);
+    return new BoxCut(d, lo, hi).cut(o, range, chord);
   }
 
   /**

@@ -364,10 +364,11 @@ class FrameGeometryTest {
   }
 
   /**
-   * The cut of one box for all rays of one direction (BrickRays' orthographic rays) gives exactly
-   * what the cut of each ray gives: range, chord and their flags, with either array left out, for
-   * brick and volume boxes, axis views (rays parallel to faces, on them), plane cutting, near and far
-   * clipping and single planes, and directions running away from the view.
+   * One cut set up for a box and a direction and used for many origins (BrickRays' orthographic
+   * rays) gives exactly what a cut set up per ray gives (range, chord and their flags, with either
+   * array left out): nothing of one origin stays for the next. For brick and volume boxes, axis views
+   * (rays parallel to faces, on them), plane cutting, near and far clipping and single planes, and
+   * directions running away from the view.
    */
   @Test
   void boxCutForOneDirectionEqualsTheCutOfEachRay() {
