@@ -72,6 +72,27 @@ public final class RenderJob {
     return new int[] {conf.getInt(IMAGE_WIDTH, 0), conf.getInt(IMAGE_HEIGHT, 0)};
   }
 
+  /** Share of the heap a reduce keeps shuffled map outputs in during the reduce (Hadoop's default: 0). */
+  static final String REDUCE_INPUT_BUFFER = "mapreduce.reduce.input.buffer.percent";
+
+  /**
+   * The local runner's reducer keeps the fragments it has shuffled into memory there for the reduce,
+   * up to 70% of the heap (Hadoop's shuffle already holds them in memory, up to its own 70%); Hadoop's
+   * default, 0, first writes them all to disk and reads them back (217 MB for the brain's 36-frame
+   * DVR orbit: its reduce phase took 0.69 s that way, 0.55 s kept in memory). A user's own setting is kept.
+   */
+  static void localRunnerSettings(Configuration conf) {
+    setUnlessUsers(conf, REDUCE_INPUT_BUFFER, "0.7");
+  }
+
+  /** Sets {@code key} to {@code value} unless a configuration file or the user already set it. */
+  private static void setUnlessUsers(Configuration conf, String key, String value) {
+    String[] from = conf.getPropertySources(key);
+    if (from == null || (from.length == 1 && from[0].endsWith("-default.xml"))) {
+      conf.set(key, value);
+    }
+  }
+
   /**
    * Makes {@code job} a render of {@code scene} over the volume in {@code volumeDir}: input format,
    * mapper, combiner (order-free projections only), partitioner, sort and grouping comparators,
@@ -92,12 +113,10 @@ public final class RenderJob {
     // the output directory gets frames and our own _SUCCESS; tiles are intermediate
     conf.setBoolean("mapreduce.fileoutputcommitter.marksuccessfuljobs", false);
     // Hadoop polls a finished job only every 5 s by default; keep a user's own setting
-    String poll = "mapreduce.client.completion.pollinterval";
-    String[] from = conf.getPropertySources(poll);
-    if (from == null || (from.length == 1 && from[0].endsWith("-default.xml"))) {
-      conf.setInt(poll, 50);
-    }
-    if (!"local".equals(conf.get("mapreduce.framework.name", "local"))) {
+    setUnlessUsers(conf, "mapreduce.client.completion.pollinterval", "50");
+    if ("local".equals(conf.get("mapreduce.framework.name", "local"))) {
+      localRunnerSettings(conf);
+    } else {
       // a cluster's tasks need the job jar; the local runner's tasks run in this JVM with these
       // classes, and setting the jar would copy it (70 MB for the standalone jar) into staging per job
       job.setJarByClass(RenderJob.class);
