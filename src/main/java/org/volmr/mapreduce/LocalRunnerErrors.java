@@ -86,6 +86,23 @@ final class LocalRunnerErrors implements AutoCloseable {
 
   private synchronized void offer(String message, Throwable t) {
     seen.add(new Logged(message, t));
+    notifyAll();
+  }
+
+  /**
+   * Waits up to {@code millis} for the local runner to log an exception for {@code jobId}, when it
+   * has logged none yet: it marks a job failed a moment before it logs why, so a client polling the
+   * job's state can see the failure first. Returns at once when not listening.
+   */
+  synchronized void awaitFirst(JobID jobId, long millis) throws InterruptedException {
+    long end = System.nanoTime() + millis * 1_000_000L;
+    while (listening && exceptions(jobId).isEmpty()) {
+      long left = (end - System.nanoTime()) / 1_000_000L;
+      if (left <= 0) {
+        return;
+      }
+      wait(left);
+    }
   }
 
   @Override

@@ -218,6 +218,7 @@ public final class RenderJob {
           throw new IOException("job classes missing: " + e.getMessage(), e);
         }
         if (!ok) {
+          seen.awaitFirst(job.getJobID(), 2000); // the local runner logs why just after it marks the job failed
           throw new RenderFailedException(failureMessage(job, seen), seen.first(job.getJobID()));
         }
       }
