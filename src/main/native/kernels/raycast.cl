@@ -762,6 +762,14 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
     floatP tau = (floatP)0.0f, tauCarry = (floatP)0.0f, trans = (floatP)1.0f, alpha = (floatP)0.0f;
     const floatP ratio = opacityRatio * lengthScale;
     const float transStop = 1.0f - ertThreshold;
+    /* sum += x with compensation (Kahan), in the lanes of M_ */
+#define KAHAN_ADD_P(sum, carry, x, M_)                     \
+    {                                                      \
+        const floatP y_ = (x) - (carry);                   \
+        const floatP t_ = (sum) + y_;                      \
+        carry = select(carry, (t_ - (sum)) - y_, (M_));    \
+        sum = select(sum, t_, (M_));                       \
+    }
 #ifdef VOLMR_PREINT
     /* one segment per lane of mask: front values A, back values B, LEN steps long; STOP_AT: where a
        lane that stops here ends */
@@ -772,21 +780,10 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
         const intP part = (MASK) & (tb > 0.0f) & ((LEN) > 0.0f);                                      \
         const floatP dtau = ratio * (LEN) * tb;                                                       \
         const floatP w = trans * -expm1(-dtau) / select((floatP)1.0f, tb, part);                      \
-        floatP y = w * kr - carR, t = colR + y;                                                       \
-        carR = select(carR, (t - colR) - y, part);                                                    \
-        colR = select(colR, t, part);                                                                 \
-        y = w * kg - carG;                                                                            \
-        t = colG + y;                                                                                 \
-        carG = select(carG, (t - colG) - y, part);                                                    \
-        colG = select(colG, t, part);                                                                 \
-        y = w * kb - carB;                                                                            \
-        t = colB + y;                                                                                 \
-        carB = select(carB, (t - colB) - y, part);                                                    \
-        colB = select(colB, t, part);                                                                 \
-        y = dtau - tauCarry;                                                                          \
-        t = tau + y;                                                                                  \
-        tauCarry = select(tauCarry, (t - tau) - y, part);                                             \
-        tau = select(tau, t, part);                                                                   \
+        KAHAN_ADD_P(colR, carR, w * kr, part)                                                         \
+        KAHAN_ADD_P(colG, carG, w * kg, part)                                                         \
+        KAHAN_ADD_P(colB, carB, w * kb, part)                                                         \
+        KAHAN_ADD_P(tau, tauCarry, dtau, part)                                                        \
         trans = select(trans, exp(-tau), part);                                                       \
         const intP stop = part & (trans <= transStop);                                                \
         stopAt = select(stopAt, (STOP_AT), stop);                                                     \
@@ -819,19 +816,12 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
     /* lanes with samples in their block's partial sums: only they add them, once, so a lane's
        result does not depend on how long the other lanes of its packet run */
     intP pending = (intP)0;
-#define KAHAN_ADD_P(sum, carry, x)                 \
-    {                                              \
-        const floatP y_ = (x) - (carry);           \
-        const floatP t_ = (sum) + y_;              \
-        carry = select(carry, (t_ - (sum)) - y_, pending); \
-        sum = select(sum, t_, pending);            \
-    }
 #define DVR_BLOCK_END                                                                  \
     if (any(pending)) {                                                                \
-        KAHAN_ADD_P(colR, carR, blkR)                                                  \
-        KAHAN_ADD_P(colG, carG, blkG)                                                  \
-        KAHAN_ADD_P(colB, carB, blkB)                                                  \
-        KAHAN_ADD_P(tau, tauCarry, blkTau)                                             \
+        KAHAN_ADD_P(colR, carR, blkR, pending)                                         \
+        KAHAN_ADD_P(colG, carG, blkG, pending)                                         \
+        KAHAN_ADD_P(colB, carB, blkB, pending)                                         \
+        KAHAN_ADD_P(tau, tauCarry, blkTau, pending)                                    \
         trans = select(trans, exp(-tau), pending);                                     \
         blkR = blkG = blkB = blkTau = (floatP)0.0f;                                    \
         pending = (intP)0;                                                             \

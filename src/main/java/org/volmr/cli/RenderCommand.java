@@ -60,7 +60,7 @@ final class RenderCommand extends HadoopCommand {
     scene.requireServable(meta); // as RenderJob.run does first, before the plan below is made
     int needed = new RenderPlan(scene, meta, RenderKeys.CULL.getBoolean(conf::get)).neededBricks().size();
     StageTimes times = new StageTimes();
-    if ("local".equals(conf.get("mapreduce.framework.name", "local")) && conf.get(TASK_REPORT_INTERVAL) == null) {
+    if (RenderJob.isLocal(conf) && conf.get(TASK_REPORT_INTERVAL) == null) {
       // the local runner's tasks report progress and counters to this JVM every 3 s by default: fresher, at no cost here
       conf.setInt(TASK_REPORT_INTERVAL, 1000);
     }

@@ -33,7 +33,7 @@ final class LocalRunnerErrors implements AutoCloseable {
 
   /** Listens while the local runner runs a job with {@code conf}; does nothing for other runners. */
   static LocalRunnerErrors watch(Configuration conf) {
-    if (!"local".equals(conf.get("mapreduce.framework.name", "local"))) {
+    if (!RenderJob.isLocal(conf)) {
       return new LocalRunnerErrors(false);
     }
     LocalRunnerErrors w = new LocalRunnerErrors(true);

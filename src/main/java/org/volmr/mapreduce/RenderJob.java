@@ -72,6 +72,11 @@ public final class RenderJob {
     return new int[] {conf.getInt(IMAGE_WIDTH, 0), conf.getInt(IMAGE_HEIGHT, 0)};
   }
 
+  /** Whether {@code conf} runs its jobs in this JVM, on Hadoop's local runner (the default framework). */
+  public static boolean isLocal(Configuration conf) {
+    return "local".equals(conf.get("mapreduce.framework.name", "local"));
+  }
+
   /** Share of the heap a reduce keeps shuffled map outputs in during the reduce (Hadoop's default: 0). */
   static final String REDUCE_INPUT_BUFFER = "mapreduce.reduce.input.buffer.percent";
 
@@ -114,7 +119,7 @@ public final class RenderJob {
     conf.setBoolean("mapreduce.fileoutputcommitter.marksuccessfuljobs", false);
     // Hadoop polls a finished job only every 5 s by default; keep a user's own setting
     setUnlessUsers(conf, "mapreduce.client.completion.pollinterval", "50");
-    if ("local".equals(conf.get("mapreduce.framework.name", "local"))) {
+    if (isLocal(conf)) {
       localRunnerSettings(conf);
     } else {
       // a cluster's tasks need the job jar; the local runner's tasks run in this JVM with these
@@ -262,7 +267,7 @@ public final class RenderJob {
    */
   private static void privateLocalDirs(Job job, OutputDirs.Claim claim) throws IOException {
     Configuration c = job.getConfiguration();
-    if (!"local".equals(c.get("mapreduce.framework.name", "local"))) {
+    if (!isLocal(c)) {
       return;
     }
     String name = "volmr-" + java.util.UUID.randomUUID();
