@@ -48,7 +48,12 @@
  *                                    times; the packet puts the SIMD lanes to work. Each lane computes exactly what
  *                                    the scalar kernel computes for its ray (same operations in the same order), so
  *                                    images are the same (DVR within float rounding of the vector exp, log1p and
- *                                    expm1); the host launches ceil(rays / W) work-items. With VOLMR_SKIP (MIP,
+ *                                    expm1). A packet is a block of PACKET_W x PACKET_H neighbouring pixels of the
+ *                                    raysWide-pixel-wide rectangle of rays, and the packets go tile by tile (tiles
+ *                                    of PACKET_TILE pixels square, row by row; the blocks of a tile row by row), so
+ *                                    the packets that run one after another sample a compact bundle of the brick
+ *                                    and find its voxels in cache; lanes outside the rectangle cast nothing; the
+ *                                    host launches packetCount(...) work-items (below). With VOLMR_SKIP (MIP,
  *                                    MinIP, DVR) a packet leaps blocks of 8 samples at once, when the cells around
  *                                    all its running lanes' positions in the block may be leapt (lane by lane, as
  *                                    one ray does, was measured slower on PoCL: lanes leave their cells at
@@ -258,6 +263,15 @@ static float4 preLookup(__global const float* t, const int n, const float lo, co
 #if defined(VOLMR_SKIP) && !defined(VOLMR_MIP) && !defined(VOLMR_MINIP) && !defined(VOLMR_DVR)
 #error "VOLMR_PACKET with VOLMR_SKIP takes MIP, MinIP or DVR"
 #endif
+#if VOLMR_PACKET != 8 && VOLMR_PACKET != 16
+#error "VOLMR_PACKET is 8 or 16"
+#endif
+/* a packet's block of pixels (4x4 or 4x2) and the tiles the blocks go by (org.volmr.cl.ClBrickKernel
+   launches as many work-items: tiles over the rectangle times blocks per tile) */
+#define PACKET_W 4
+#define PACKET_H (VOLMR_PACKET / PACKET_W)
+#define PACKET_TILE 32
+#define PACKET_BLOCKS_PER_TILE ((PACKET_TILE / PACKET_W) * (PACKET_TILE / PACKET_H))
 #if defined(VOLMR_PREINT) && defined(VOLMR_SKIP)
 #error "VOLMR_PREINT takes no VOLMR_SKIP (a segment's ramp may cross values its two cells do not hold)"
 #endif
@@ -595,7 +609,7 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
                       const real_t stepUniformX, const real_t stepUniformY, const real_t stepUniformZ,
 #endif
                       const int rays,
-#ifdef VOLMR_TILED
+#if defined(VOLMR_TILED) || defined(VOLMR_PACKET)
                       const int raysWide,
 #endif
 #ifdef VOLMR_EDGE_WEIGHTS
@@ -627,9 +641,20 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
                       __global int* taken)
 {
 #ifdef VOLMR_PACKET
-    /* rays p0 .. p0 + W - 1; lanes past the last ray repeat it with no samples */
-    const int p0 = get_global_id(0) * VOLMR_PACKET;
-    if (p0 >= rays) return;
+    /* the packet's block of pixels: lanes row by row, from corner (bx, by); lanes outside the
+       rectangle repeat its corner's ray with no samples */
+    const int raysHigh = rays / raysWide;
+    const int packet = get_global_id(0);
+    const int tile = packet / PACKET_BLOCKS_PER_TILE, block = packet - tile * PACKET_BLOCKS_PER_TILE;
+    const int tilesWide = (raysWide + PACKET_TILE - 1) / PACKET_TILE;
+    const int bx = (tile % tilesWide) * PACKET_TILE + (block % (PACKET_TILE / PACKET_W)) * PACKET_W;
+    const int by = (tile / tilesWide) * PACKET_TILE + (block / (PACKET_TILE / PACKET_W)) * PACKET_H;
+    if (bx >= raysWide || by >= raysHigh) return;
+    int ray[VOLMR_PACKET];
+    for (int l = 0; l < VOLMR_PACKET; l++) {
+        const int x = bx + l % PACKET_W, y = by + l / PACKET_W;
+        ray[l] = x < raysWide && y < raysHigh ? y * raysWide + x : -1;
+    }
     int ns[VOLMR_PACKET];
     real_t xs[VOLMR_PACKET], ys[VOLMR_PACKET], zs[VOLMR_PACKET];
 #ifdef VOLMR_PER_RAY_STEP
@@ -640,8 +665,8 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
     float ewxs[VOLMR_PACKET], ewys[VOLMR_PACKET];
 #endif
     for (int l = 0; l < VOLMR_PACKET; l++) {
-        const int r = min(p0 + l, rays - 1);
-        ns[l] = p0 + l < rays ? count[r] : 0;
+        const int r = ray[l] >= 0 ? ray[l] : by * raysWide + bx;
+        ns[l] = ray[l] >= 0 ? count[r] : 0;
         xs[l] = posBrick[3 * r];
         ys[l] = posBrick[3 * r + 1];
         zs[l] = posBrick[3 * r + 2];
@@ -895,8 +920,9 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
 #endif
     int takens[VOLMR_PACKET];
     vstoreP(stopAt, 0, takens);
-    for (int l = 0; l < VOLMR_PACKET && p0 + l < rays; l++) {
-        const int r = p0 + l;
+    for (int l = 0; l < VOLMR_PACKET; l++) {
+        const int r = ray[l];
+        if (r < 0) continue;
 #if defined(VOLMR_MIP) || defined(VOLMR_MINIP)
         outValue[r] = ms[l];
 #elif defined(VOLMR_SUM)

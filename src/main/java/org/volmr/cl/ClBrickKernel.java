@@ -604,28 +604,21 @@ public final class ClBrickKernel implements BrickKernel {
       throw new IllegalArgumentException("rays " + (rays.hasSegmentEdges() ? "have" : "lack") + " the end segments of "
           + "pre-integration (BrickRays.segmentEdges), the kernel was built " + (preIntegrated ? "with" : "without") + " it");
     }
-    // packets run to their longest lane: rays sorted by sample count (stable, so equal counts keep
-    // their screen order) fill the lanes of a packet alike; the output is put back in ray order
-    // (not when packets skip cells: a packet's box of cells needs neighbouring rays)
-    int[] order = kernelPacket > 0 && !(skip && skipNow) ? countOrder(rays.counts(), n) : null;
-    double[] positions = order == null ? rays.positions() : (posP = permute(rays.positions(), 3, order, n, posP));
-    int[] counts = order == null ? rays.counts() : (countP = permute(rays.counts(), order, n, countP));
-    posF = writeReals(posBuf, positions, 3 * n, realBytes, posF);
+    // packets take blocks of neighbouring pixels tile by tile (the kernel's packet index), so the
+    // rays keep their order here
+    posF = writeReals(posBuf, rays.positions(), 3 * n, realBytes, posF);
     if (perRayStep) {
-      double[] steps = order == null ? rays.steps() : (stepP = permute(rays.steps(), 4, order, n, stepP));
-      stepF = writeReals(stepBuf, steps, 4 * n, realBytes, stepF);
+      stepF = writeReals(stepBuf, rays.steps(), 4 * n, realBytes, stepF);
     }
     if (projection == Projection.ISO) {
       CL.clEnqueueWriteBuffer(queue, prevBuf, CL_TRUE, 0, 4L * n, Pointer.to(rays.hasPrevious()), 0, null, null);
     }
-    CL.clEnqueueWriteBuffer(queue, countBuf, CL_TRUE, 0, 4L * n, Pointer.to(counts), 0, null, null);
+    CL.clEnqueueWriteBuffer(queue, countBuf, CL_TRUE, 0, 4L * n, Pointer.to(rays.counts()), 0, null, null);
     if (projection.integrates()) {
       double[] e = rays.edges();
       edgeF = edgeF.length < 2 * n ? new float[2 * n] : edgeF;
-      for (int k = 0; k < n; k++) {
-        int src = order == null ? k : order[k];
-        edgeF[2 * k] = (float) e[2 * src];
-        edgeF[2 * k + 1] = (float) e[2 * src + 1];
+      for (int k = 0; k < 2 * n; k++) {
+        edgeF[k] = (float) e[k];
       }
       CL.clEnqueueWriteBuffer(queue, edgeBuf, CL_TRUE, 0, 8L * n, Pointer.to(edgeF), 0, null, null);
     }
@@ -649,7 +642,7 @@ public final class ClBrickKernel implements BrickKernel {
       }
     }
     CL.clSetKernelArg(kernel, a++, Sizeof.cl_int, Pointer.to(new int[] {n}));
-    if (tile > 0) {
+    if (tile > 0 || kernelPacket > 0) {
       CL.clSetKernelArg(kernel, a++, Sizeof.cl_int, Pointer.to(new int[] {rays.width()}));
     }
     if (projection.integrates()) {
@@ -696,73 +689,27 @@ public final class ClBrickKernel implements BrickKernel {
       long gh = ((rays.height() + tile - 1) / tile) * (long) tile;
       CL.clEnqueueNDRangeKernel(queue, kernel, 2, null, new long[] {gw, gh}, new long[] {tile, tile}, 0, null, null);
     } else {
-      long items = kernelPacket > 0 ? (n + kernelPacket - 1) / kernelPacket : n;
+      long items = kernelPacket > 0 ? packetCount(rays.width(), rays.height(), kernelPacket) : n;
       long global = ((items + LOCAL_SIZE - 1) / LOCAL_SIZE) * (long) LOCAL_SIZE;
       CL.clEnqueueNDRangeKernel(queue, kernel, 1, null, new long[] {global}, new long[] {LOCAL_SIZE}, 0, null, null);
     }
-    if (order == null) {
-      CL.clEnqueueReadBuffer(queue, outBuf, CL_TRUE, 0, 4L * n * ch, Pointer.to(out), 0, null, null);
-      CL.clEnqueueReadBuffer(queue, takenBuf, CL_TRUE, 0, 4L * n, Pointer.to(taken), 0, null, null);
-      return;
-    }
-    outP = outP.length < n * ch ? new float[n * ch] : outP;
-    takenP = takenP.length < n ? new int[n] : takenP;
-    CL.clEnqueueReadBuffer(queue, outBuf, CL_TRUE, 0, 4L * n * ch, Pointer.to(outP), 0, null, null);
-    CL.clEnqueueReadBuffer(queue, takenBuf, CL_TRUE, 0, 4L * n, Pointer.to(takenP), 0, null, null);
-    for (int k = 0; k < n; k++) {
-      int dst = order[k];
-      System.arraycopy(outP, k * ch, out, dst * ch, ch);
-      taken[dst] = takenP[k];
-    }
+    CL.clEnqueueReadBuffer(queue, outBuf, CL_TRUE, 0, 4L * n * ch, Pointer.to(out), 0, null, null);
+    CL.clEnqueueReadBuffer(queue, takenBuf, CL_TRUE, 0, 4L * n, Pointer.to(taken), 0, null, null);
   }
 
-  // scratch of the count sort: ray order, histogram, the permuted inputs and outputs
-  private int[] orderScratch = new int[0];
-  private int[] histogram = new int[0];
-  private double[] posP = new double[0];
-  private double[] stepP = new double[0];
-  private int[] countP = new int[0];
-  private float[] outP = new float[0];
-  private int[] takenP = new int[0];
+  /** Edge of the square screen tiles packet kernels take their blocks by (raycast.cl's PACKET_TILE). */
+  static final int PACKET_TILE = 32;
+  /** Width of a packet's block of pixels (raycast.cl's PACKET_W); its height is the packet over it. */
+  static final int PACKET_W = 4;
 
-  /** Ray indices in order of sample count (a stable counting sort). */
-  private int[] countOrder(int[] counts, int n) {
-    int max = 0;
-    for (int i = 0; i < n; i++) {
-      max = Math.max(max, counts[i]);
-    }
-    if (histogram.length < max + 2) {
-      histogram = new int[max + 2];
-    } else {
-      java.util.Arrays.fill(histogram, 0, max + 2, 0);
-    }
-    for (int i = 0; i < n; i++) {
-      histogram[counts[i] + 1]++;
-    }
-    for (int c = 1; c <= max + 1; c++) {
-      histogram[c] += histogram[c - 1];
-    }
-    orderScratch = orderScratch.length < n ? new int[n] : orderScratch;
-    for (int i = 0; i < n; i++) {
-      orderScratch[histogram[counts[i]]++] = i;
-    }
-    return orderScratch;
-  }
-
-  private static double[] permute(double[] src, int width, int[] order, int n, double[] dst) {
-    dst = dst.length < width * n ? new double[width * n] : dst;
-    for (int k = 0; k < n; k++) {
-      System.arraycopy(src, width * order[k], dst, width * k, width);
-    }
-    return dst;
-  }
-
-  private static int[] permute(int[] src, int[] order, int n, int[] dst) {
-    dst = dst.length < n ? new int[n] : dst;
-    for (int k = 0; k < n; k++) {
-      dst[k] = src[order[k]];
-    }
-    return dst;
+  /**
+   * Work-items a packet kernel of {@code packet} lanes launches for a {@code width x height}
+   * rectangle of rays: one per block of pixels over whole tiles (raycast.cl's packet index), so
+   * blocks of the right and bottom tiles may lie partly or wholly outside the rectangle.
+   */
+  static long packetCount(int width, int height, int packet) {
+    long tiles = (long) ((width + PACKET_TILE - 1) / PACKET_TILE) * ((height + PACKET_TILE - 1) / PACKET_TILE);
+    return tiles * (PACKET_TILE / PACKET_W) * (PACKET_TILE / (packet / PACKET_W));
   }
 
   /** Writes {@code count} reals as double or float; returns the (maybe grown) float scratch array. */

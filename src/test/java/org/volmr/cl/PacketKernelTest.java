@@ -121,6 +121,28 @@ class PacketKernelTest {
     assertEquals(48, cases);
   }
 
+  /**
+   * Packets take 4x4 (or 4x2) blocks of pixels tile by tile (raycast.cl's PACKET_TILE of 32): brick
+   * footprints of several tiles, with widths and heights that are no multiple of a block or tile,
+   * cast every ray once and put each result at its own pixel.
+   */
+  @Test
+  void footprintsOfSeveralPacketTilesRenderTheSameBits() throws Exception {
+    for (String proj : new String[] {"mip", "sum", "dvr"}) {
+      for (String cam : new String[] {"orthographic", "perspective"}) {
+        SceneSpec s = scene(proj, "nearest", cam, "23,-31", 0.7);
+        s.width = 157;
+        s.height = 93;
+        LocalRenderer.Frame one = render(blob, s, "0", false, false);
+        assertTrue(one.latticeSamples > 0, proj + " " + cam);
+        for (String packet : new String[] {"8", "16"}) {
+          String what = proj + " " + cam + " 157x93, packet " + packet;
+          assertSame(proj, one, render(blob, s, packet, false, false), what, false, false, 1);
+        }
+      }
+    }
+  }
+
   @Test
   void storedVoxelsInPacketsRenderTheSameBits() throws Exception {
     for (String proj : new String[] {"mip", "minip", "sum", "dvr"}) {
