@@ -266,9 +266,9 @@ static float4 preLookup(__global const float* t, const int n, const float lo, co
 #if VOLMR_PACKET != 8 && VOLMR_PACKET != 16
 #error "VOLMR_PACKET is 8 or 16"
 #endif
-/* a packet's block of pixels (4x4 or 4x2) and the tiles the blocks go by (org.volmr.cl.ClBrickKernel
+/* a packet's block of pixels (8x2 or 8x1) and the tiles the blocks go by (org.volmr.cl.ClBrickKernel
    launches as many work-items: tiles over the rectangle times blocks per tile) */
-#define PACKET_W 4
+#define PACKET_W 8
 #define PACKET_H (VOLMR_PACKET / PACKET_W)
 #define PACKET_TILE 32
 #define PACKET_BLOCKS_PER_TILE ((PACKET_TILE / PACKET_W) * (PACKET_TILE / PACKET_H))

@@ -700,7 +700,7 @@ public final class ClBrickKernel implements BrickKernel {
   /** Edge of the square screen tiles packet kernels take their blocks by (raycast.cl's PACKET_TILE). */
   static final int PACKET_TILE = 32;
   /** Width of a packet's block of pixels (raycast.cl's PACKET_W); its height is the packet over it. */
-  static final int PACKET_W = 4;
+  static final int PACKET_W = 8;
 
   /**
    * Work-items a packet kernel of {@code packet} lanes launches for a {@code width x height}

@@ -122,7 +122,7 @@ class PacketKernelTest {
   }
 
   /**
-   * Packets take 4x4 (or 4x2) blocks of pixels tile by tile (raycast.cl's PACKET_TILE of 32): brick
+   * Packets take 8x2 (or 8x1) blocks of pixels tile by tile (raycast.cl's PACKET_TILE of 32): brick
    * footprints of several tiles, with widths and heights that are no multiple of a block or tile,
    * cast every ray once and put each result at its own pixel.
    */
