@@ -230,15 +230,18 @@ static int cellSpan(real_t px, real_t py, real_t pz, real_t sx, real_t sy, real_
 #endif
 
 #ifdef VOLMR_DVR
-/* Piecewise-linear transfer function over tfCount control points; constant outside. */
+/* Piecewise-linear transfer function over tfCount control points; constant outside. tfValue holds
+   the points' values, then per segment j the inverse of its span (0 where the span is 0, infinite
+   where the inverse passes float's range: such a segment divides), so that a sample's weight in its
+   segment is a product, not a division */
 static float4 transfer(__global const float* tfValue, __global const float4* tfColor, const int tfCount, float v)
 {
     if (v <= tfValue[0]) return tfColor[0];
     if (v >= tfValue[tfCount - 1]) return tfColor[tfCount - 1];
     int j = 0;
     while (j + 1 < tfCount && tfValue[j + 1] <= v) j++;
-    float span = tfValue[j + 1] - tfValue[j];
-    float t = span > 0.0f ? (v - tfValue[j]) / span : 1.0f;
+    const float inv = tfValue[tfCount + j];
+    float t = inv > 0.0f ? (isinf(inv) ? (v - tfValue[j]) / (tfValue[j + 1] - tfValue[j]) : (v - tfValue[j]) * inv) : 1.0f;
     return tfColor[j] + (tfColor[j + 1] - tfColor[j]) * t;
 }
 #ifdef VOLMR_PREINT
@@ -465,7 +468,7 @@ static void transferP(__global const float* tfValue, __global const float4* tfCo
                       floatP* r, floatP* g, floatP* b, floatP* a)
 {
     const int second = min(1, tfCount - 1);
-    floatP v0 = (floatP)tfValue[0], v1 = (floatP)tfValue[second];
+    floatP v0 = (floatP)tfValue[0], v1 = (floatP)tfValue[second], inv = (floatP)tfValue[tfCount];
     const float4 first = tfColor[0], last = tfColor[tfCount - 1], c1 = tfColor[second];
     floatP r0 = (floatP)first.x, g0 = (floatP)first.y, b0 = (floatP)first.z, a0 = (floatP)first.w;
     floatP r1 = (floatP)c1.x, g1 = (floatP)c1.y, b1 = (floatP)c1.z, a1 = (floatP)c1.w;
@@ -474,6 +477,7 @@ static void transferP(__global const float* tfValue, __global const float4* tfCo
         const float4 ck = tfColor[k], cn = tfColor[k + 1];
         v0 = select(v0, (floatP)tfValue[k], at);
         v1 = select(v1, (floatP)tfValue[k + 1], at);
+        inv = select(inv, (floatP)tfValue[tfCount + k], at);
         r0 = select(r0, (floatP)ck.x, at);
         g0 = select(g0, (floatP)ck.y, at);
         b0 = select(b0, (floatP)ck.z, at);
@@ -483,8 +487,9 @@ static void transferP(__global const float* tfValue, __global const float4* tfCo
         b1 = select(b1, (floatP)cn.z, at);
         a1 = select(a1, (floatP)cn.w, at);
     }
-    const floatP span = v1 - v0;
-    const floatP t = select((floatP)1.0f, (v - v0) / span, span > 0.0f);
+    /* segments whose inverse span passes float's range (subnormal spans) divide, as the scalar transfer() */
+    const floatP q = any(isinf(inv)) ? select((v - v0) * inv, (v - v0) / (v1 - v0), isinf(inv)) : (v - v0) * inv;
+    const floatP t = select((floatP)1.0f, q, inv > 0.0f);
     const intP below = v <= tfValue[0];
     const intP above = v >= tfValue[tfCount - 1];
     *r = select(select(r0 + (r1 - r0) * t, (floatP)last.x, above), (floatP)first.x, below);

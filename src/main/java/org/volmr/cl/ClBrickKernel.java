@@ -259,7 +259,9 @@ public final class ClBrickKernel implements BrickKernel {
     if (tfCount == 0) {
       throw new IllegalArgumentException("a transfer function needs at least one point");
     }
-    float[] v = new float[tfCount];
+    // the points' values, then each segment's inverse span (raycast.cl's transfer: a product per
+    // sample, not a division; 0 for a segment of no width)
+    float[] v = new float[2 * tfCount];
     float[] c = new float[4 * tfCount];
     for (int i = 0; i < tfCount; i++) {
       v[i] = (float) tf[i][0];
@@ -267,7 +269,11 @@ public final class ClBrickKernel implements BrickKernel {
         c[4 * i + k] = (float) tf[i][k + 1];
       }
     }
-    tfValue = buffer(CL_MEM_READ_ONLY | CL.CL_MEM_COPY_HOST_PTR, 4L * tfCount, Pointer.to(v), "the transfer function");
+    for (int i = 0; i + 1 < tfCount; i++) {
+      double span = (double) v[i + 1] - v[i];
+      v[tfCount + i] = span > 0 ? (float) (1 / span) : 0f;
+    }
+    tfValue = buffer(CL_MEM_READ_ONLY | CL.CL_MEM_COPY_HOST_PTR, 8L * tfCount, Pointer.to(v), "the transfer function");
     tfColor = buffer(CL_MEM_READ_ONLY | CL.CL_MEM_COPY_HOST_PTR, 16L * tfCount, Pointer.to(c), "the transfer function");
     tfPoints = new double[tfCount][];
     for (int i = 0; i < tfCount; i++) {
