@@ -70,6 +70,9 @@ public final class ImageWriters {
    * writer reads an image that is not a {@link BufferedImage} and has more than one tile row by row,
    * top to bottom, through {@link RenderedImage#getData(Rectangle)}; a non-interlaced PNG is one pass.)
    */
+  /** The JDK PNG writer's compression quality: 0.85 is deflate level 1 (see {@link #writePng}). */
+  static final float PNG_QUALITY = 0.85f;
+
   public static void writePng(OutputStream out, int bands, boolean hasAlpha, int w, int h, int bits, Map<String, String> text,
       PngRows rows) throws IOException {
     if (bands != 1 && bands != 3) {
@@ -93,6 +96,10 @@ public final class ImageWriters {
     ImageWriter writer = writers.next();
     try {
       ImageWriteParam param = writer.getDefaultWriteParam();
+      // zlib's fastest level (the JDK writer's level is 9 x (1 - quality), rounded down; its default
+      // is 4): a 512x512 DVR frame of noise encoded in 14-16 ms against 19-20, and 5% smaller
+      param.setCompressionMode(ImageWriteParam.MODE_EXPLICIT);
+      param.setCompressionQuality(PNG_QUALITY);
       IIOMetadata meta = writer.getDefaultImageMetadata(new ImageTypeSpecifier(img), param);
       if (text != null && !text.isEmpty()) {
         IIOMetadataNode root = new IIOMetadataNode(PNG_METADATA);

@@ -34,6 +34,23 @@ import org.junit.jupiter.api.Test;
  * with text chunks, one row and many rows, values outside [0, 1] and NaN included.
  */
 class ImageWritersTest {
+  /** The FLEVEL field (0 fastest .. 3 best) of the zlib header that opens a PNG's first IDAT chunk. */
+  private static int zlibLevel(byte[] png) {
+    for (int i = 8; i + 8 <= png.length; ) {
+      int len = ((png[i] & 0xff) << 24) | ((png[i + 1] & 0xff) << 16) | ((png[i + 2] & 0xff) << 8) | (png[i + 3] & 0xff);
+      String type = new String(png, i + 4, 4, java.nio.charset.StandardCharsets.US_ASCII);
+      if ("IDAT".equals(type)) {
+        int cmf = png[i + 8] & 0xff;
+        int flg = png[i + 9] & 0xff;
+        assertEquals(8, cmf & 0x0f, "deflate");
+        assertEquals(0, (cmf * 256 + flg) % 31, "zlib header check");
+        return flg >> 6;
+      }
+      i += 12 + len;
+    }
+    throw new AssertionError("no IDAT chunk");
+  }
+
   @Test
   void streamedPngHasTheBytesOfTheWholeImagePng() throws IOException {
     Random rnd = new Random(7);
@@ -54,6 +71,7 @@ class ImageWritersTest {
             ImageWriters.writePng(streamed, unit, bands, a, w, h, bits, t);
             byte[] whole = wholeImagePng(unit, bands, a, w, h, bits, t);
             assertArrayEquals(whole, streamed.toByteArray(), w + "x" + h + " bands " + bands + " alpha " + alpha + " bits " + bits);
+            assertEquals(0, zlibLevel(streamed.toByteArray()), "frames are deflated at zlib's fastest level");
           }
         }
       }
@@ -154,6 +172,8 @@ class ImageWritersTest {
     ByteArrayOutputStream out = new ByteArrayOutputStream();
     try {
       ImageWriteParam param = writer.getDefaultWriteParam();
+      param.setCompressionMode(ImageWriteParam.MODE_EXPLICIT);
+      param.setCompressionQuality(ImageWriters.PNG_QUALITY);
       IIOMetadata meta = writer.getDefaultImageMetadata(new ImageTypeSpecifier(img), param);
       if (text != null) {
         IIOMetadataNode root = new IIOMetadataNode(ImageWriters.PNG_METADATA);
