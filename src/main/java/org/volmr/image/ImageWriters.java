@@ -63,6 +63,9 @@ public final class ImageWriters {
     void row(int y, float[] unit, float[] alpha) throws IOException;
   }
 
+  /** The JDK PNG writer's compression quality: 0.85 is deflate level 1 (zlib's fastest; the JDK's default quality is level 4). */
+  static final float PNG_QUALITY = 0.85f;
+
   /**
    * As {@link #writePng(OutputStream, float[], int, float[], int, int, int, Map)}, the pixels asked
    * of {@code rows} one row at a time as the encoder needs them, so no more than a row is held: the
@@ -70,9 +73,6 @@ public final class ImageWriters {
    * writer reads an image that is not a {@link BufferedImage} and has more than one tile row by row,
    * top to bottom, through {@link RenderedImage#getData(Rectangle)}; a non-interlaced PNG is one pass.)
    */
-  /** The JDK PNG writer's compression quality: 0.85 is deflate level 1 (see {@link #writePng}). */
-  static final float PNG_QUALITY = 0.85f;
-
   public static void writePng(OutputStream out, int bands, boolean hasAlpha, int w, int h, int bits, Map<String, String> text,
       PngRows rows) throws IOException {
     if (bands != 1 && bands != 3) {
