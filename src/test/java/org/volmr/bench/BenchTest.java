@@ -73,12 +73,18 @@ class BenchTest {
         assertTrue(Double.parseDouble(row.get("write_s")) > 0, what + ": the job wrote frames");
       }
     }
-    // the same rays and samples whichever VolMR runner and brick edge
+    // the same rays and samples whichever VolMR runner; another brick edge groups the rays into
+    // other packets, whose leaps over skippable cells may evaluate a few samples more or fewer
     for (String v : List.of("noise-20", "marschner-lobb-20")) {
       for (String m : List.of("mip", "dvr")) {
-        List<String> samples = rows.stream().filter(r -> r.get("volume").equals(v) && r.get("mode").equals(m))
-            .map(r -> r.get("samples")).distinct().collect(Collectors.toList());
-        assertEquals(1, samples.size(), v + " " + m + ": samples per runner " + samples);
+        List<Long> perEdge = new java.util.ArrayList<>();
+        for (String b : List.of("8", "10")) {
+          List<String> samples = rows.stream().filter(r -> r.get("volume").equals(v) && r.get("mode").equals(m)
+              && r.get("brick").equals(b)).map(r -> r.get("samples")).distinct().collect(Collectors.toList());
+          assertEquals(1, samples.size(), v + " " + m + " bricks of " + b + ": samples per runner " + samples);
+          perEdge.add(Long.parseLong(samples.get(0)));
+        }
+        assertEquals(perEdge.get(0), perEdge.get(1), 0.01 * perEdge.get(0), v + " " + m + ": samples per brick edge " + perEdge);
       }
     }
     String md = Files.readString(out.resolve("bench.md"));
