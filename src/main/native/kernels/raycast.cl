@@ -841,19 +841,35 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
        which are added to the totals with compensation at the block's end, where the transmittance
        is exp(-tau) again; in between it steps as T (1 - frac), a few roundings that never
        accumulate past a block. Within PacketKernelTest's 2e-6 of the scalar kernel's compensated
-       sums and exp per sample, at an eighth of the exp calls and of the compensation. */
+       sums and exp per sample, at an eighth of the exp calls and of the compensation. (With double
+       positions, samples one unit distance thick in every lane multiply their 1 - a instead, below.) */
     floatP blkR = (floatP)0.0f, blkG = (floatP)0.0f, blkB = (floatP)0.0f, blkTau = (floatP)0.0f;
+#ifdef VOLMR_FP64
+    /* samples one unit distance thick (in every lane) add their optical depth -log1p(-a) as the
+       product of their (1 - a) in double, whose log is taken once at the block's end: no float log1p
+       per sample, and a block's depth closer to exact than the sum of rounded log1p terms */
+    PACKED(double) blkKeep = (PACKED(double))1.0;
+#endif
     /* lanes with samples in their block's partial sums: only they add them, once, so a lane's
        result does not depend on how long the other lanes of its packet run */
     intP pending = (intP)0;
+#ifdef VOLMR_FP64
+#define BLOCK_TAU PACKED(convert_float)(PACKED(convert_double)(blkTau) - log(blkKeep))
+#define BLOCK_KEEP_RESET blkKeep = (PACKED(double))1.0;
+#else
+#define BLOCK_TAU blkTau
+#define BLOCK_KEEP_RESET
+#endif
 #define DVR_BLOCK_END                                                                  \
     if (any(pending)) {                                                                \
         KAHAN_ADD_P(colR, carR, blkR, pending)                                         \
         KAHAN_ADD_P(colG, carG, blkG, pending)                                         \
         KAHAN_ADD_P(colB, carB, blkB, pending)                                         \
-        KAHAN_ADD_P(tau, tauCarry, blkTau, pending)                                    \
+        const floatP blockTau_ = BLOCK_TAU;                                            \
+        KAHAN_ADD_P(tau, tauCarry, blockTau_, pending)                                 \
         trans = select(trans, exp(-tau), pending);                                     \
         blkR = blkG = blkB = blkTau = (floatP)0.0f;                                    \
+        BLOCK_KEEP_RESET                                                               \
         pending = (intP)0;                                                             \
     }
 #ifdef VOLMR_SKIP
@@ -886,18 +902,27 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
         const intP opaque = eval & (a >= 1.0f);
         const intP part = eval & (a > 0.0f) & (a < 1.0f);
         const floatP thick = ratio * SAMPLE_WEIGHT_P(u);
-        const floatP dtau = -thick * log1p(-a);
         /* samples one unit distance thick keep their opacity (as in the scalar kernel); expm1 only
            where a lane needs it */
         const intP unit = thick == 1.0f;
-        const floatP frac = select(all(unit) ? a : select(-expm1(-dtau), a, unit), (floatP)1.0f, opaque);
+        floatP frac;
+#ifdef VOLMR_FP64
+        if (all(unit)) {
+            blkKeep = select(blkKeep, blkKeep * (1.0 - PACKED(convert_double)(a)), PACKED(convert_long)(part));
+            frac = select(a, (floatP)1.0f, opaque);
+        } else
+#endif
+        {
+            const floatP dtau = -thick * log1p(-a);
+            frac = select(all(unit) ? a : select(-expm1(-dtau), a, unit), (floatP)1.0f, opaque);
+            blkTau = select(blkTau, blkTau + dtau, part);
+        }
         const floatP w = trans * frac;
         const intP lit = part | opaque;
         pending |= lit;
         blkR = select(blkR, blkR + w * cr, lit);
         blkG = select(blkG, blkG + w * cg, lit);
         blkB = select(blkB, blkB + w * cb, lit);
-        blkTau = select(blkTau, blkTau + dtau, part);
         /* within the block, T (1 - frac); exp(-tau) again at its end */
         trans = select(trans, trans - w, part);
         alpha = select(alpha, (floatP)1.0f, opaque);

@@ -39,8 +39,8 @@ public final class ClKeys {
       "Rays per work-item cast together in vector code (MIP, MinIP, average, sum, slice and DVR with nearest or trilinear "
           + "buffer sampling): 8 or 16, 0 for one ray per work-item, auto for 16 on CPU devices (whose OpenCL runs a "
           + "work-item's ray loop scalar) and 0 on GPUs; the same images either way (DVR within 2e-6: vector and "
-          + "scalar exp and log1p may round differently, and DVR packets add each block of 8 samples plainly and the blocks "
-          + "with compensation; trilinear DVR, sum and average step positions in float between double "
+          + "scalar exp and log1p may round differently, and DVR packets add each block of 8 samples plainly, or multiply "
+          + "unit-thick samples' 1 - a in double, and the blocks with compensation; trilinear DVR, sum and average step positions in float between double "
           + "ones every 8 samples, within 1e-6 of the range).");
 
   /** {@link #PACKET} "auto", resolved per device by the kernel. */

@@ -143,6 +143,33 @@ class PacketKernelTest {
     }
   }
 
+  /**
+   * DVR samples one unit distance thick (orthographic, step 1, the transfer function's unit distance
+   * 1) take their block's optical depth from the product of their (1 - a) in double, one log per
+   * block, where the scalar kernel sums a compensated log1p per sample: within the DVR bounds of
+   * {@link #assertSame}, for every packet width, with and without skipping, float and 8-bit voxels.
+   */
+  @Test
+  void unitThickDvrSamplesAgreeWithOneRayPerWorkItem() throws Exception {
+    for (org.apache.hadoop.fs.Path dir : new org.apache.hadoop.fs.Path[] {blob, bytes}) {
+      for (String interp : new String[] {"nearest", "trilinear"}) {
+        for (String view : new String[] {"30,20", "0,0", "-113,-47"}) {
+          SceneSpec s = scene("dvr", interp, "orthographic", view, 1);
+          s.transferFunction.unitDistance = 1;
+          LocalRenderer.Frame one = render(dir, s, "0", false, true);
+          assertTrue(one.samplesTaken > 0, view);
+          for (boolean skip : new boolean[] {true, false}) {
+            for (String packet : new String[] {"8", "16"}) {
+              String what = dir.getName() + " dvr " + interp + " view " + view + " step 1 skip=" + skip + " packet " + packet;
+              assertSame("dvr", one, render(dir, s, packet, skip, true), what, false, blockPositions("dvr", interp, true),
+                  dir == bytes ? 255 : 1);
+            }
+          }
+        }
+      }
+    }
+  }
+
   @Test
   void storedVoxelsInPacketsRenderTheSameBits() throws Exception {
     for (String proj : new String[] {"mip", "minip", "sum", "dvr"}) {
