@@ -48,12 +48,12 @@
  *                                    times; the packet puts the SIMD lanes to work. Each lane computes exactly what
  *                                    the scalar kernel computes for its ray (same operations in the same order), so
  *                                    images are the same (DVR within float rounding of the vector exp, log1p and
- *                                    expm1). A packet is a block of PACKET_W x PACKET_H neighbouring pixels of the
- *                                    raysWide-pixel-wide rectangle of rays, and the packets go tile by tile (tiles
- *                                    of PACKET_TILE pixels square, row by row; the blocks of a tile row by row), so
- *                                    the packets that run one after another sample a compact bundle of the brick
- *                                    and find its voxels in cache; lanes outside the rectangle cast nothing; the
- *                                    host launches packetCount(...) work-items (below). With VOLMR_SKIP (MIP,
+ *                                    expm1). A packet is a block of VOLMR_PACKET_W x (W / VOLMR_PACKET_W) neighbouring
+ *                                    pixels of the raysWide-pixel-wide rectangle of rays, and the packets go tile by
+ *                                    tile (tiles of VOLMR_PACKET_TILE pixels square, row by row; a tile's blocks row
+ *                                    by row), so the packets that run one after another sample a compact bundle of
+ *                                    the brick and find its voxels in cache; lanes outside the rectangle cast
+ *                                    nothing; the host launches ClBrickKernel.packetCount work-items. With VOLMR_SKIP (MIP,
  *                                    MinIP, DVR) a packet leaps blocks of 8 samples at once, when the cells around
  *                                    all its running lanes' positions in the block may be leapt (lane by lane, as
  *                                    one ray does, was measured slower on PoCL: lanes leave their cells at
@@ -269,11 +269,15 @@ static float4 preLookup(__global const float* t, const int n, const float lo, co
 #if VOLMR_PACKET != 8 && VOLMR_PACKET != 16
 #error "VOLMR_PACKET is 8 or 16"
 #endif
-/* a packet's block of pixels (8x2 or 8x1) and the tiles the blocks go by (org.volmr.cl.ClBrickKernel
-   launches as many work-items: tiles over the rectangle times blocks per tile) */
-#define PACKET_W 8
+/* a packet's block of pixels (VOLMR_PACKET_W wide) and the tiles the blocks go by, from the host
+   (org.volmr.cl.ClBrickKernel.packetOptions), which launches as many work-items: tiles over the
+   rectangle times blocks per tile */
+#if !defined(VOLMR_PACKET_W) || !defined(VOLMR_PACKET_TILE)
+#error "VOLMR_PACKET needs VOLMR_PACKET_W and VOLMR_PACKET_TILE (org.volmr.cl.ClBrickKernel.packetOptions)"
+#endif
+#define PACKET_W VOLMR_PACKET_W
 #define PACKET_H (VOLMR_PACKET / PACKET_W)
-#define PACKET_TILE 32
+#define PACKET_TILE VOLMR_PACKET_TILE
 #define PACKET_BLOCKS_PER_TILE ((PACKET_TILE / PACKET_W) * (PACKET_TILE / PACKET_H))
 #if defined(VOLMR_PREINT) && defined(VOLMR_SKIP)
 #error "VOLMR_PREINT takes no VOLMR_SKIP (a segment's ramp may cross values its two cells do not hold)"

@@ -425,7 +425,7 @@ public final class ClBrickKernel implements BrickKernel {
     // packets index voxels with int: bricks of 2^31 voxels or more take the scalar kernel
     kernelPacket = packet > 0 && (dims == null || (long) dims[0] * dims[1] * dims[2] < (1L << 31)) ? packet : 0;
     if (kernelPacket > 0) {
-      opts += " -D VOLMR_PACKET=" + kernelPacket;
+      opts += packetOptions(kernelPacket);
     }
     cl_kernel k = kernels.get(opts);
     if (k == null) {
@@ -703,10 +703,15 @@ public final class ClBrickKernel implements BrickKernel {
     CL.clEnqueueReadBuffer(queue, takenBuf, CL_TRUE, 0, 4L * n, Pointer.to(taken), 0, null, null);
   }
 
-  /** Edge of the square screen tiles packet kernels take their blocks by (raycast.cl's PACKET_TILE). */
+  /** Edge of the square screen tiles packet kernels take their blocks by (raycast.cl's VOLMR_PACKET_TILE). */
   static final int PACKET_TILE = 32;
-  /** Width of a packet's block of pixels (raycast.cl's PACKET_W); its height is the packet over it. */
+  /** Width of a packet's block of pixels (raycast.cl's VOLMR_PACKET_W); its height is the packet over it. */
   static final int PACKET_W = 8;
+
+  /** Build options of a packet kernel of {@code packet} lanes: the width, its blocks and tiles ({@link #packetCount}). */
+  static String packetOptions(int packet) {
+    return " -D VOLMR_PACKET=" + packet + " -D VOLMR_PACKET_W=" + PACKET_W + " -D VOLMR_PACKET_TILE=" + PACKET_TILE;
+  }
 
   /**
    * Work-items a packet kernel of {@code packet} lanes launches for a {@code width x height}

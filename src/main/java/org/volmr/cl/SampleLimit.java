@@ -102,7 +102,7 @@ public final class SampleLimit {
     checkType(type);
     int packet = ClKeys.PACKET_CPU;
     boolean stored = type != DType.FLOAT32;
-    StringBuilder opts = new StringBuilder("-cl-std=CL1.2 -D VOLMR_MIP -D VOLMR_TRILINEAR -D VOLMR_LIMIT -D VOLMR_PACKET=" + packet);
+    StringBuilder opts = new StringBuilder("-cl-std=CL1.2 -D VOLMR_MIP -D VOLMR_TRILINEAR -D VOLMR_LIMIT" + ClBrickKernel.packetOptions(packet));
     if (cl.supportsFp64()) {
       opts.append(" -D VOLMR_FP64");
     }
