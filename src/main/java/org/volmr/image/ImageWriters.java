@@ -63,7 +63,11 @@ public final class ImageWriters {
     void row(int y, float[] unit, float[] alpha) throws IOException;
   }
 
-  /** The JDK PNG writer's compression quality: 0.85 is deflate level 1 (zlib's fastest; the JDK's default quality is level 4). */
+  /**
+   * The JDK PNG writer's compression quality: its deflate level is 9 x (1 - quality) rounded down, so
+   * 0.85 is level 1, zlib's fastest (its default is level 4): a 512x512 noise DVR frame encodes in
+   * 14-16 ms against 19-20, and is 5% smaller (docs/measurements.md).
+   */
   static final float PNG_QUALITY = 0.85f;
 
   /**
@@ -96,8 +100,6 @@ public final class ImageWriters {
     ImageWriter writer = writers.next();
     try {
       ImageWriteParam param = writer.getDefaultWriteParam();
-      // zlib's fastest level (the JDK writer's level is 9 x (1 - quality), rounded down; its default
-      // is 4): a 512x512 DVR frame of noise encoded in 14-16 ms against 19-20, and 5% smaller
       param.setCompressionMode(ImageWriteParam.MODE_EXPLICIT);
       param.setCompressionQuality(PNG_QUALITY);
       IIOMetadata meta = writer.getDefaultImageMetadata(new ImageTypeSpecifier(img), param);
