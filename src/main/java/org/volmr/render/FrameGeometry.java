@@ -247,7 +247,10 @@ public final class FrameGeometry {
       tOutClip = far / c;
     }
 
-    /** {@link FrameGeometry#rangeAndChord}{@code (o, d, lo, hi, range, chord)}; either array may be null (not computed). */
+    /**
+     * {@link FrameGeometry#rangeAndChord}{@code (o, d, lo, hi, range, chord)}; either array may be
+     * null (not computed; without {@code chord}, bit 1 of the result is 0).
+     */
     public int cut(double[] o, long[] range, double[] chord) {
       if (!ahead) {
         return 0;
@@ -267,17 +270,30 @@ public final class FrameGeometry {
         }
         double t1 = (lo[a] - oa) / da;
         double t2 = (hi[a] - oa) / da;
-        if (range != null) {
-          if (da > 0) {
+        // lo <= hi and rounding is monotone: the ray meets the lo face first where da > 0 (t1 <= t2),
+        // else the hi face; so the entry and exit need no min and max (Math's, which order signed
+        // zeros and NaN, cost more than the divisions here; a zero's sign cannot change a range or a weight)
+        double tNear;
+        double tFar;
+        if (da > 0) {
+          tNear = t1;
+          tFar = t2;
+          if (range != null) {
             k0 = Math.max(k0, ceilIndex(t1, scale));
             k1 = Math.min(k1, ceilIndex(t2, scale));
-          } else {
+          }
+        } else {
+          tNear = t2;
+          tFar = t1;
+          if (range != null) {
             k0 = Math.max(k0, floorIndex(t2, scale) + 1);
             k1 = Math.min(k1, floorIndex(t1, scale) + 1);
           }
         }
-        tIn = Math.max(tIn, Math.min(t1, t2));
-        tOut = Math.min(tOut, Math.max(t1, t2));
+        if (chord != null) {
+          tIn = tNear > tIn ? tNear : tIn;
+          tOut = tFar < tOut ? tFar : tOut;
+        }
       }
       if (range != null) {
         range[0] = k0;
@@ -286,8 +302,9 @@ public final class FrameGeometry {
       if (chord != null) {
         chord[0] = tIn;
         chord[1] = tOut;
+        return (k1 > k0 ? 1 : 0) | (tOut > tIn ? 2 : 0);
       }
-      return (k1 > k0 ? 1 : 0) | (tOut > tIn ? 2 : 0);
+      return k1 > k0 ? 1 : 0;
     }
   }
 
@@ -297,7 +314,7 @@ public final class FrameGeometry {
    * continuous chord into {@code chord}, each only where its array is given (nothing is written
    * when the ray misses the box's slab on an axis it runs parallel to, or runs away from the view).
    *
-   * @return bit 0: the range holds a sample; bit 1: the chord has positive length
+   * @return bit 0: the range holds a sample; bit 1: the chord has positive length (0 without {@code chord})
    */
   private int cut(double[] o, double[] d, double[] lo, double[] hi, long[] range, double[] chord) {
     return new BoxCut(d, lo, hi).cut(o, range, chord);
