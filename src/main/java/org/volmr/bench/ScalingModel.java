@@ -166,11 +166,12 @@ public final class ScalingModel {
               int y0 = Math.max(fp[1], ty * tileSize);
               int x1 = Math.min(fp[0] + fp[2], Math.min(w.pixelsX, (tx + 1) * tileSize));
               int y1 = Math.min(fp[1] + fp[3], Math.min(w.pixelsY, (ty + 1) * tileSize));
-              if (x1 <= x0 || y1 <= y0 || !anyRayHits(geo[f], lo, hi, x0, y0, x1, y1)) {
+              int[] box = x1 <= x0 || y1 <= y0 ? null : hitBox(geo[f], lo, hi, x0, y0, x1, y1);
+              if (box == null) {
                 continue;
               }
               int tile = ty * grid.tilesX() + tx;
-              long value = FRAGMENT_HEADER_BYTES + 4L * w.channels * (x1 - x0) * (y1 - y0);
+              long value = FRAGMENT_HEADER_BYTES + 4L * w.channels * (box[2] - box[0]) * (box[3] - box[1]);
               w.fragments++;
               w.fragmentBytes += value;
               w.mapOutputBytes += SubImageKey.BYTES + value;
@@ -207,33 +208,63 @@ public final class ScalingModel {
   }
 
   /**
-   * Whether some pixel of [x0, x1) x [y0, y1) casts a ray with a lattice sample in the box: the
-   * mapper emits a tile's fragment only then (a fragment of pixels that all missed the brick is
-   * empty). The corners first, then every pixel.
+   * The bounding rectangle {x0, y0, x1, y1} (ends exclusive) of the pixels of [x0, x1) x [y0, y1)
+   * whose rays have a lattice sample in the box, or null where none has: the mapper crops a tile's
+   * fragment to its pixels that carry something (here: that sample the brick; a transfer function
+   * that makes some of them transparent crops the job's fragments further). The first and last rows
+   * with a hit, then the first and last columns between them; each row or column is looked at only
+   * until its first hit.
    */
-  static boolean anyRayHits(FrameGeometry g, double[] lo, double[] hi, int x0, int y0, int x1, int y1) {
+  static int[] hitBox(FrameGeometry g, double[] lo, double[] hi, int x0, int y0, int x1, int y1) {
     Camera cam = g.camera();
     double[] o = new double[3];
     double[] d = new double[3];
     long[] range = new long[2];
-    int[][] corners = {{x0, y0}, {x1 - 1, y0}, {x0, y1 - 1}, {x1 - 1, y1 - 1}};
-    for (int[] c : corners) {
-      cam.rayOrigin(c[0], c[1], o);
-      cam.rayDirection(c[0], c[1], d);
-      if (g.range(o, d, lo, hi, range)) {
-        return true;
-      }
-    }
-    for (int y = y0; y < y1; y++) {
+    java.util.function.IntBinaryOperator hit = (x, y) -> {
+      cam.rayOrigin(x, y, o);
+      cam.rayDirection(x, y, d);
+      return g.range(o, d, lo, hi, range) ? 1 : 0;
+    };
+    int top = -1;
+    for (int y = y0; y < y1 && top < 0; y++) {
       for (int x = x0; x < x1; x++) {
-        cam.rayOrigin(x, y, o);
-        cam.rayDirection(x, y, d);
-        if (g.range(o, d, lo, hi, range)) {
-          return true;
+        if (hit.applyAsInt(x, y) != 0) {
+          top = y;
+          break;
         }
       }
     }
-    return false;
+    if (top < 0) {
+      return null;
+    }
+    int bottom = top;
+    for (int y = y1 - 1; y > top && bottom == top; y--) {
+      for (int x = x0; x < x1; x++) {
+        if (hit.applyAsInt(x, y) != 0) {
+          bottom = y;
+          break;
+        }
+      }
+    }
+    int left = -1;
+    for (int x = x0; x < x1 && left < 0; x++) {
+      for (int y = top; y <= bottom; y++) {
+        if (hit.applyAsInt(x, y) != 0) {
+          left = x;
+          break;
+        }
+      }
+    }
+    int right = left;
+    for (int x = x1 - 1; x > left && right == left; x--) {
+      for (int y = top; y <= bottom; y++) {
+        if (hit.applyAsInt(x, y) != 0) {
+          right = x;
+          break;
+        }
+      }
+    }
+    return new int[] {left, top, right + 1, bottom + 1};
   }
 
   private static long key(int frame, int tile) {

@@ -417,21 +417,30 @@ public final class BrickRenderer implements AutoCloseable {
         if (x1 <= x0 || y1 <= y0) {
           continue;
         }
-        fragment.reset(x0, y0, x1 - x0, y1 - y0, ch);
-        float[] dst = fragment.data();
-        boolean any = false;
-        int di = 0;
+        // the fragment is the tile's part of the footprint cropped to the pixels that carry
+        // something: an empty pixel leaves every compositing operator's accumulator as it is
+        int cx0 = x1;
+        int cx1 = x0;
+        int cy0 = y1;
+        int cy1 = y0;
         for (int y = y0; y < y1; y++) {
+          int row = (y - fy0) * fw - fx0;
           for (int x = x0; x < x1; x++) {
-            int si = (y - fy0) * fw + (x - fx0);
-            if (!Compositing.isEmpty(projection, out, si)) {
-              any = true;
+            if (!Compositing.isEmpty(projection, out, row + x)) {
+              cx0 = Math.min(cx0, x);
+              cx1 = Math.max(cx1, x + 1);
+              cy0 = Math.min(cy0, y);
+              cy1 = y + 1;
             }
-            System.arraycopy(out, si * ch, dst, di * ch, ch);
-            di++;
           }
         }
-        if (any) {
+        if (cx1 > cx0) {
+          int cw = cx1 - cx0;
+          fragment.reset(cx0, cy0, cw, cy1 - cy0, ch);
+          float[] dst = fragment.data();
+          for (int y = cy0; y < cy1; y++) {
+            System.arraycopy(out, ((y - fy0) * fw + (cx0 - fx0)) * ch, dst, (y - cy0) * cw * ch, cw * ch);
+          }
           fragments++;
           long s0 = System.nanoTime();
           sink.fragment(frame, ty * tiles.tilesX() + tx, rank, fragment);

@@ -279,6 +279,50 @@ class ChunkedFootprintTest {
     }
   }
 
+  /**
+   * A fragment is its tile's part of the brick's footprint cropped to the pixels that carry
+   * something: inside its tile, and its first and last rows and columns each hold a pixel that is
+   * not empty (an empty pixel changes no compositing operator's result, so the crop keeps the image,
+   * which the other tests here and the regression manifest check). The ball in its empty
+   * background gives footprints with empty margins, so some fragments are cropped.
+   */
+  @Test
+  void fragmentsAreCroppedToThePixelsThatCarrySomething() throws Exception {
+    for (String proj : PROJECTIONS) {
+      for (String camera : new String[] {"orthographic", "perspective"}) {
+        Scene scene = scene(proj, camera).build();
+        org.volmr.scene.Projection p = scene.projectionMode();
+        List<Emitted> frags = renderBricks(scene, RenderKeys.MAX_RAYS_LIMIT, new ArrayList<>(), new StageTimes());
+        org.volmr.render.TileGrid grid = new org.volmr.render.TileGrid(WIDTH, HEIGHT, TILE);
+        assertTrue(!frags.isEmpty(), proj + " " + camera + ": the ball is in view");
+        int cropped = 0;
+        for (Emitted e : frags) {
+          String what = proj + " " + camera + ": fragment " + e.width() + "x" + e.height() + " at (" + e.x0() + ", " + e.y0()
+              + ") of tile " + e.tile();
+          int[] r = grid.rect(e.tile());
+          assertTrue(e.width() > 0 && e.height() > 0 && e.x0() >= r[0] && e.y0() >= r[1] && e.x0() + e.width() <= r[0] + r[2]
+              && e.y0() + e.height() <= r[1] + r[3], what + ": inside its tile " + java.util.Arrays.toString(r));
+          boolean[] rows = new boolean[e.height()];
+          boolean[] cols = new boolean[e.width()];
+          for (int y = 0; y < e.height(); y++) {
+            for (int x = 0; x < e.width(); x++) {
+              if (!org.volmr.render.Compositing.isEmpty(p, e.data(), y * e.width() + x)) {
+                rows[y] = true;
+                cols[x] = true;
+              }
+            }
+          }
+          assertTrue(rows[0] && rows[e.height() - 1], what + ": an empty first or last row");
+          assertTrue(cols[0] && cols[e.width() - 1], what + ": an empty first or last column");
+          if (e.width() * e.height() < r[2] * r[3]) {
+            cropped++;
+          }
+        }
+        assertTrue(cropped > 0, proj + " " + camera + ": some fragment is smaller than its tile");
+      }
+    }
+  }
+
   @Test
   void aBadBoundIsRefusedNamingTheKey() throws Exception {
     IllegalArgumentException e = assertThrows(IllegalArgumentException.class,
