@@ -468,8 +468,8 @@ static floatP sampleAtP(VOX_PARAM, const int nx, const int ny, const int nz, Blo
 /* transfer() for a packet of values, branch-free: the segment is found by selects over the control
    points (the scalar search's j is the number of inner points at or below v), then interpolated
    with the same formula; outside the points the end colours hold */
-static void transferP(__global const float* tfValue, __global const float4* tfColor, const int tfCount, const floatP v,
-                      floatP* r, floatP* g, floatP* b, floatP* a)
+static void transferP(__global const float* tfValue, __global const float4* tfColor, const int tfCount, const bool divides,
+                      const floatP v, floatP* r, floatP* g, floatP* b, floatP* a)
 {
     const int second = min(1, tfCount - 1);
     floatP v0 = (floatP)tfValue[0], v1 = (floatP)tfValue[second], inv = (floatP)tfValue[tfCount];
@@ -491,8 +491,9 @@ static void transferP(__global const float* tfValue, __global const float4* tfCo
         b1 = select(b1, (floatP)cn.z, at);
         a1 = select(a1, (floatP)cn.w, at);
     }
-    /* segments whose inverse span passes float's range (subnormal spans) divide, as the scalar transfer() */
-    const floatP q = any(isinf(inv)) ? select((v - v0) * inv, (v - v0) / (v1 - v0), isinf(inv)) : (v - v0) * inv;
+    /* segments whose inverse span passes float's range (subnormal spans; divides: the transfer
+       function has one) divide, as the scalar transfer(); the other lanes take the product either way */
+    const floatP q = divides ? select((v - v0) * inv, (v - v0) / (v1 - v0), isinf(inv)) : (v - v0) * inv;
     const floatP t = select((floatP)1.0f, q, inv > 0.0f);
     const intP below = v <= tfValue[0];
     const intP above = v >= tfValue[tfCount - 1];
@@ -796,6 +797,10 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
     floatP tau = (floatP)0.0f, tauCarry = (floatP)0.0f, trans = (floatP)1.0f, alpha = (floatP)0.0f;
     const floatP ratio = opacityRatio * lengthScale;
     const float transStop = 1.0f - ertThreshold;
+    /* whether some segment's inverse span passes float's range (transferP then divides there):
+       once per work-item, not a lane test per sample */
+    bool tfDivides = false;
+    for (int k = 0; k + 1 < tfCount; k++) tfDivides |= isinf(tfValue[tfCount + k]);
     /* sum += x with compensation (Kahan), in the lanes of M_ */
 #define KAHAN_ADD_P(sum, carry, x, M_)                     \
     {                                                      \
@@ -883,7 +888,10 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
 #endif
     for (int u = 0; u < nmax; u++) {
         const intP eval = ((intP)(u) < N) & ~done;
-        if (!any(eval)) break;
+        /* lanes end at block ends (early termination is tested there) or, rarely, where a sample is
+           opaque: the packet stops at the first block whose lanes have all ended, one lane test per
+           block (a lane that has ended adds nothing: every update below is masked by eval) */
+        if ((u & (ERT_EVERY - 1)) == 0 && !any(eval)) break;
 #ifdef VOLMR_SKIP
         if (u % SKIP_EVERY == 0) {
             const int u1 = min(u + SKIP_EVERY, nmax) - 1;
@@ -899,7 +907,7 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
         }
 #endif
         floatP cr, cg, cb, ca;
-        transferP(tfValue, tfColor, tfCount, SAMPLE_AT(u),
+        transferP(tfValue, tfColor, tfCount, tfDivides, SAMPLE_AT(u),
                   &cr, &cg, &cb, &ca);
         const floatP a = clamp(ca, 0.0f, 1.0f);
         /* opaque: the sample takes all the light that is left */
