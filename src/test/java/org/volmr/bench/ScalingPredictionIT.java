@@ -21,22 +21,28 @@ import org.volmr.volume.VolumeMeta;
  */
 @EnabledIfSystemProperty(named = "volmr.scaling", matches = "true")
 class ScalingPredictionIT {
-  // docs/bench/2026-12-16-2a36be9.md, noise-256 float32, 128^3 bricks, 512^2, step 1, 36 frames; seconds per frame
-  static final String BENCH = "docs/bench/2026-12-16-2a36be9.md";
+  // docs/bench/2026-12-16-0612953.md, noise-256 float32, 128^3 bricks, 512^2, step 1, 36 frames, medians of 3 rounds;
+  // seconds per frame (the rates of 2a36be9's bench, before packets were blocks and fragments were cropped, are in docs/scaling.md)
+  static final String BENCH = "docs/bench/2026-12-16-0612953.md";
   static final int BENCH_BRICK = 128;
-  static final double MIP_JOB_SAMPLES_PER_S = 127.3e6;
-  static final double MIP_JOB_FRAME_S = 0.176;
-  static final double MIP_KERNEL_S = 0.127;
-  static final double DVR_JOB_SAMPLES_PER_S = 75.9e6;
-  static final double DVR_JOB_FRAME_S = 0.295;
-  static final double DVR_KERNEL_S = 0.202;
-  static final double LOCAL_READ_S = 0.064;
-  static final double LOCAL_CONVERT_UPLOAD_S = 0.017 + 0.011;
-  static final double DVR_CUT_S = 0.004;
-  static final double DVR_COMPOSITE_S = 0.004;
-  static final double DVR_WRITE_S = 0.035;
+  static final double MIP_JOB_SAMPLES_PER_S = 246.9e6;
+  static final double MIP_JOB_FRAME_S = 0.0906;
+  static final double MIP_KERNEL_S = 0.0719;
+  static final double DVR_JOB_SAMPLES_PER_S = 162.1e6;
+  static final double DVR_JOB_FRAME_S = 0.1381;
+  static final double DVR_KERNEL_S = 0.0916;
+  static final double LOCAL_READ_S = 0.0413;
+  static final double LOCAL_CONVERT_UPLOAD_S = 0.0116 + 0.0067;
+  static final double DVR_CUT_S = 0.0019;
+  static final double DVR_COMPOSITE_S = 0.0016;
+  /**
+   * One encoder thread's time a frame (RenderJob.assemble over the tiles of a 36-frame noise DVR job, warm,
+   * volmr.output.write-threads=1: 19.5-21.4 ms, docs/measurements.md, eighth session): frames over 64 MB raw, as
+   * at 4096^2, are written by one thread (the bench's jobs use two: 0.0162 s a frame).
+   */
+  static final double DVR_WRITE_S = 0.0200;
   /** The job's time outside the stages, per frame, DVR (start-up included: about 2.2 s a job, docs/measurements.md). */
-  static final double DVR_REST_S = 0.059;
+  static final double DVR_REST_S = 0.0297;
 
   @Test
   void predict8192OnSixtyFourNodes() throws Exception {
