@@ -216,22 +216,11 @@ public final class ScalingModel {
    * until its first hit.
    */
   static int[] hitBox(FrameGeometry g, double[] lo, double[] hi, int x0, int y0, int x1, int y1) {
-    Camera cam = g.camera();
-    double[] o = new double[3];
-    double[] d = new double[3];
-    long[] range = new long[2];
-    java.util.function.IntBinaryOperator hit = (x, y) -> {
-      cam.rayOrigin(x, y, o);
-      cam.rayDirection(x, y, d);
-      return g.range(o, d, lo, hi, range) ? 1 : 0;
-    };
+    Hits hits = new Hits(g, lo, hi);
     int top = -1;
     for (int y = y0; y < y1 && top < 0; y++) {
-      for (int x = x0; x < x1; x++) {
-        if (hit.applyAsInt(x, y) != 0) {
-          top = y;
-          break;
-        }
+      if (hits.firstInRow(y, x0, x1) >= 0) {
+        top = y;
       }
     }
     if (top < 0) {
@@ -239,32 +228,67 @@ public final class ScalingModel {
     }
     int bottom = top;
     for (int y = y1 - 1; y > top && bottom == top; y--) {
-      for (int x = x0; x < x1; x++) {
-        if (hit.applyAsInt(x, y) != 0) {
-          bottom = y;
-          break;
-        }
+      if (hits.firstInRow(y, x0, x1) >= 0) {
+        bottom = y;
       }
     }
     int left = -1;
     for (int x = x0; x < x1 && left < 0; x++) {
-      for (int y = top; y <= bottom; y++) {
-        if (hit.applyAsInt(x, y) != 0) {
-          left = x;
-          break;
-        }
+      if (hits.anyInColumn(x, top, bottom)) {
+        left = x;
       }
     }
     int right = left;
     for (int x = x1 - 1; x > left && right == left; x--) {
-      for (int y = top; y <= bottom; y++) {
-        if (hit.applyAsInt(x, y) != 0) {
-          right = x;
-          break;
-        }
+      if (hits.anyInColumn(x, top, bottom)) {
+        right = x;
       }
     }
     return new int[] {left, top, right + 1, bottom + 1};
+  }
+
+  /** Whether pixels' rays take a lattice sample in one box (what the mapper's kernel would find). */
+  private static final class Hits {
+    private final FrameGeometry g;
+    private final Camera cam;
+    private final double[] lo;
+    private final double[] hi;
+    private final double[] o = new double[3];
+    private final double[] d = new double[3];
+    private final long[] range = new long[2];
+
+    Hits(FrameGeometry g, double[] lo, double[] hi) {
+      this.g = g;
+      this.cam = g.camera();
+      this.lo = lo;
+      this.hi = hi;
+    }
+
+    boolean at(int x, int y) {
+      cam.rayOrigin(x, y, o);
+      cam.rayDirection(x, y, d);
+      return g.range(o, d, lo, hi, range);
+    }
+
+    /** The first column of [x0, x1) in row y whose ray hits, or -1. */
+    int firstInRow(int y, int x0, int x1) {
+      for (int x = x0; x < x1; x++) {
+        if (at(x, y)) {
+          return x;
+        }
+      }
+      return -1;
+    }
+
+    /** Whether some pixel of column x, rows [y0, y1], hits. */
+    boolean anyInColumn(int x, int y0, int y1) {
+      for (int y = y0; y <= y1; y++) {
+        if (at(x, y)) {
+          return true;
+        }
+      }
+      return false;
+    }
   }
 
   private static long key(int frame, int tile) {
