@@ -16,9 +16,9 @@ public final class RenderKeys {
   public static final ConfigKey MAX_RAYS_PER_LAUNCH = ConfigKey.of("volmr.render.max-rays-per-launch", "262144",
       "Most rays one kernel launch casts (1..268435456; the default is one 512x512 frame): a brick whose screen footprint "
           + "has more is rendered in tile-aligned chunks (bands of whole tile rows, else runs of tiles along one row; one tile "
-          + "is the smallest chunk, so the bound is max(this, tile-size^2) rays). A map task's per-ray host arrays (36 to about "
-          + "130 bytes a ray, by projection and camera) and device buffers (25-70 bytes a ray) are sized by the chunk, not by the frame; the image "
-          + "is the same bit for bit.");
+          + "is the smallest chunk, so the bound is max(this, tile-size^2) rays). A map task's per-ray host arrays (about 70 to "
+          + "230 bytes a ray over its two streaming slots, by projection and camera) and device buffers (24-88 bytes a ray) are sized by "
+          + "the chunk, not by the frame; the image is the same bit for bit.");
   public static final ConfigKey STREAMING = ConfigKey.of("volmr.render.streaming.enabled", "true",
       "Stream a map task's bricks through the device as the paper's asynchronous interface: one thread casts a chunk's rays "
           + "while the task's own thread cuts the previous chunk's fragments, hands them on, sets up the next chunk's rays and "
