@@ -41,8 +41,13 @@ class ScalingPredictionIT {
    * at 4096^2, are written by one thread (the bench's jobs use two: 0.0162 s a frame).
    */
   static final double DVR_WRITE_S = 0.0200;
-  /** The job's time outside the stages, per frame, DVR (start-up included: about 2.2 s a job, docs/measurements.md). */
+  /** The job's time outside the stages, per frame, DVR (start-up, spills and merges, the reduce's fetch and merge). */
   static final double DVR_REST_S = 0.0297;
+  /**
+   * A warm job's start-up: from its first log line to its first map task, 0.12 s (noise DVR, a bench's second
+   * round, log4j timeline; docs/measurements.md, eighth session).
+   */
+  static final double JOB_START_S = 0.12;
 
   @Test
   void predict8192OnSixtyFourNodes() throws Exception {
@@ -60,12 +65,12 @@ class ScalingPredictionIT {
     here.uploadBytesPerSecond = 4.0 * bw.voxelsUploaded / LOCAL_CONVERT_UPLOAD_S;
     here.cutBytesPerSecond = bw.fragmentBytes / DVR_CUT_S;
     // the rest of the job less its start-up share; where nothing is left the bench cannot tell the sort's rate
-    double sortS = DVR_REST_S - 2.2 / 36;
+    double sortS = DVR_REST_S - JOB_START_S / 36;
     here.sortBytesPerSecond = sortS > 2e-3 ? bw.mapOutputBytes / sortS : Double.NaN;
     here.networkBytesPerSecond = Double.NaN;
     here.compositeBytesPerSecond = bw.shuffleBytes / DVR_COMPOSITE_S;
     here.writePixelsPerSecond = 512.0 * 512 / DVR_WRITE_S;
-    here.jobSeconds = 2.2;
+    here.jobSeconds = JOB_START_S;
     md.append("## Rates of this machine\n\n");
     md.append(String.format(Locale.ROOT, "From " + BENCH + ". Model of the bench's DVR frame (256^3 float32, bricks of "
         + BENCH_BRICK + ", 512x512, view 30,25): "
@@ -78,7 +83,7 @@ class ScalingPredictionIT {
     md.append(row("read bytes/s (page cache, CRC32C)", here.readBytesPerSecond));
     md.append(row("convert + upload float bytes/s", here.uploadBytesPerSecond));
     md.append(row("fragment cut bytes/s", here.cutBytesPerSecond));
-    md.append(row("map-side sort/spill/merge bytes/s (residual, rough)", here.sortBytesPerSecond));
+    md.append(row("sort, spill, merge and fetch bytes/s (the rest of the job less its start-up, rough)", here.sortBytesPerSecond));
     md.append(row("composite bytes/s", here.compositeBytesPerSecond));
     md.append(row("write pixels/s (PNG, client)", here.writePixelsPerSecond));
     md.append('\n');
