@@ -160,7 +160,10 @@ public final class VolumeGenerator {
 
   /**
    * A source generating the volume slice by slice, spacing 1, 1, 1, named e.g.
-   * {@code generator:noise(seed=7)}. Nothing is allocated beyond one slice.
+   * {@code generator:noise(seed=7)}. Slices are made ahead in batches of at most about
+   * {@value #BATCH_BYTES} bytes (their values and stored bytes), the batch's slices in parallel on
+   * the common fork-join pool; each slice depends only on its index, so the volume is the same
+   * whatever the batch or the thread count.
    *
    * @throws IllegalArgumentException for bad dims or a null shape or dtype
    */
@@ -202,6 +205,9 @@ public final class VolumeGenerator {
     return z ^ (z >>> 31);
   }
 
+  /** About the most memory a generator's batch of slices made ahead takes (values and stored bytes). */
+  static final long BATCH_BYTES = 64L << 20;
+
   /** The generator as a source. */
   private static final class Generated implements VolumeSource {
     private final String name;
@@ -209,8 +215,12 @@ public final class VolumeGenerator {
     private final int[] dims;
     private final DType dtype;
     private final long seed;
-    private final double[] values;
-    private final byte[] slice;
+    /** Slices made ahead: {@code batchCount} of them from slice {@code batchStart}, stored bytes. */
+    private final byte[] batch;
+    private final int batchSlices;
+    private final int sliceLength;
+    private int batchStart;
+    private int batchCount;
     private int next;
 
     Generated(String name, Shape shape, int[] dims, DType dtype, long seed) {
@@ -219,8 +229,27 @@ public final class VolumeGenerator {
       this.dims = dims;
       this.dtype = dtype;
       this.seed = seed;
-      this.values = new double[dims[0] * dims[1]];
-      this.slice = new byte[dims[0] * dims[1] * dtype.bytes()];
+      this.sliceLength = dims[0] * dims[1] * dtype.bytes();
+      long perSlice = (long) dims[0] * dims[1] * (Double.BYTES + dtype.bytes());
+      int threads = java.util.concurrent.ForkJoinPool.getCommonPoolParallelism() + 1;
+      this.batchSlices = (int) Math.max(1, Math.min(Math.min(dims[2], 4L * threads), BATCH_BYTES / perSlice));
+      this.batch = new byte[batchSlices * sliceLength];
+    }
+
+    /** Makes slices {@code from}.. (as many as the batch holds, to the volume's end), in parallel. */
+    private void makeBatch(int from) {
+      int count = Math.min(batchSlices, dims[2] - from);
+      int pixels = dims[0] * dims[1];
+      java.util.stream.IntStream.range(0, count).parallel().forEach(k -> {
+        double[] values = new double[pixels];
+        sliceValues(shape, dims, seed, from + k, values);
+        int first = k * pixels; // the slice's first voxel in the batch
+        for (int i = 0; i < pixels; i++) {
+          dtype.put(batch, first + i, toStored(values[i], dtype));
+        }
+      });
+      batchStart = from;
+      batchCount = count;
     }
 
     @Override
@@ -249,16 +278,15 @@ public final class VolumeGenerator {
         throw new IllegalArgumentException(name + ": asked for " + nz + " z-slices at slice " + next
             + " of a volume with " + dims[2]);
       }
-      if (offset < 0 || (long) offset + (long) nz * slice.length > dst.length) {
-        throw new IllegalArgumentException(name + ": " + nz + " slices of " + slice.length
+      if (offset < 0 || (long) offset + (long) nz * sliceLength > dst.length) {
+        throw new IllegalArgumentException(name + ": " + nz + " slices of " + sliceLength
             + " bytes do not fit at offset " + offset + " of a " + dst.length + "-byte array");
       }
       for (int k = 0; k < nz; k++) {
-        sliceValues(shape, dims, seed, next, values);
-        for (int i = 0; i < values.length; i++) {
-          dtype.put(slice, i, toStored(values[i], dtype));
+        if (next < batchStart || next >= batchStart + batchCount) {
+          makeBatch(next);
         }
-        System.arraycopy(slice, 0, dst, offset + k * slice.length, slice.length);
+        System.arraycopy(batch, (next - batchStart) * sliceLength, dst, offset + k * sliceLength, sliceLength);
         next++;
       }
     }

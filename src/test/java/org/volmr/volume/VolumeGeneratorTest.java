@@ -154,6 +154,33 @@ class VolumeGeneratorTest {
   }
 
   @Test
+  void slicesMadeAheadInParallelBatchesAreEachSlicesOwn() throws IOException {
+    // more slices than one batch holds (at most 4 per thread of the common pool), read across the
+    // batches' ends in uneven pieces: every slice is what sliceValues makes for its index alone
+    int nz = 4 * (java.util.concurrent.ForkJoinPool.getCommonPoolParallelism() + 1) * 2 + 3;
+    int[] dims = {9, 7, nz};
+    for (Shape shape : new Shape[] {Shape.NOISE, Shape.MARSCHNER_LOBB}) {
+      int slice = 9 * 7 * 4;
+      byte[] all = new byte[slice * nz];
+      try (VolumeSource src = VolumeGenerator.source(shape, dims, DType.FLOAT32, 5)) {
+        int z = 0;
+        for (int piece = 1; z < nz; piece = piece % 5 + 1) {
+          int n = Math.min(piece, nz - z);
+          src.readSlices(n, all, z * slice);
+          z += n;
+        }
+      }
+      double[] expected = new double[9 * 7];
+      for (int z = 0; z < nz; z++) {
+        VolumeGenerator.sliceValues(shape, dims, 5, z, expected);
+        for (int i = 0; i < expected.length; i++) {
+          assertEquals((float) expected[i], DType.FLOAT32.get(all, z * 9 * 7 + i), 0, shape + " slice " + z + " voxel " + i);
+        }
+      }
+    }
+  }
+
+  @Test
   void sphereCentreIsTheMaximumAndCornersAreEmpty() throws IOException {
     int[] dims = {9, 5, 7};
     Path f = dir.resolve("s.nrrd");
