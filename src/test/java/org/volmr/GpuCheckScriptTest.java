@@ -121,7 +121,8 @@ class GpuCheckScriptTest {
     assertTrue(javaCalls.contains("junit-console.jar execute --class-path " + bundle + "/tests.jar:" + bundle + "/volmr-gpu.jar"),
         javaCalls);
     assertTrue(javaCalls.contains("--select-class org.volmr.cl.KernelVsReferenceTest"), javaCalls);
-    assertTrue(javaCalls.contains("-jar " + bundle + "/volmr-gpu.jar -D volmr.cl.platform=NVIDIA -D volmr.cl.device-type=gpu bench"),
+    assertTrue(javaCalls.contains("-jar " + bundle + "/volmr-gpu.jar -D volmr.cl.platform=NVIDIA -D volmr.cl.device-type=gpu "
+        + "-D volmr.local.resident-mib=65536 bench"),
         javaCalls);
     String summary = Files.readString(outDir.resolve("summary.md"));
     assertTrue(summary.contains("ICD: " + vendorLib), summary);

@@ -335,17 +335,21 @@ public final class Bench {
     int tile = RenderKeys.tileSize(conf::get);
     r.perFrame = new double[o.frames - 1];
     StageTimes total = new StageTimes();
-    for (int f = 0; f < o.frames; f++) {
-      long t0 = System.nanoTime();
-      LocalRenderer.Frame fr = renderer.renderFrame(c.scene, f, tile);
-      double s = (System.nanoTime() - t0) * 1e-9;
-      if (f == 0) {
-        r.firstFrame = s;
-      } else {
-        r.perFrame[f - 1] = s;
-        total.addAll(fr.times);
+    // the orbit as one sequence: bricks within volmr.local.resident-mib are read and uploaded in the
+    // first frame and stay on the device, as a map task's do (the first frame is timed apart)
+    try (LocalRenderer.Sequence seq = renderer.sequence(c.scene, tile)) {
+      for (int f = 0; f < o.frames; f++) {
+        long t0 = System.nanoTime();
+        LocalRenderer.Frame fr = seq.render(f);
+        double s = (System.nanoTime() - t0) * 1e-9;
+        if (f == 0) {
+          r.firstFrame = s;
+        } else {
+          r.perFrame[f - 1] = s;
+          total.addAll(fr.times);
+        }
+        r.samples += fr.samplesTaken;
       }
-      r.samples += fr.samplesTaken;
     }
     for (Stage st : Stage.values()) {
       r.stages[st.ordinal()] = total.seconds(st) / Math.max(1, o.frames - 1);

@@ -12,6 +12,7 @@ import org.volmr.cl.ClKernels;
 import org.volmr.render.BrickRenderer;
 import org.volmr.render.Compositing;
 import org.volmr.render.Fragment;
+import org.volmr.render.FrameGeometry;
 import org.volmr.render.RenderKeys;
 import org.volmr.render.RenderPlan;
 import org.volmr.render.StageTimes;
@@ -36,8 +37,10 @@ import org.volmr.volume.VolumeMeta;
  * one the job makes, without the job's start-up, shuffle and file output, so it serves the
  * trade-off harness, the error budget, tests and benchmarks.
  *
- * <p>Each frame reads its bricks from the store again (as map tasks do), so a frame's time covers
- * reading, upload, kernels and compositing. The OpenCL device is chosen by the job's keys.
+ * <p>{@link #renderFrame} reads its bricks from the store again for each frame, so a frame's time
+ * covers reading, upload, kernels and compositing. A {@link #sequence} of one scene's frames keeps
+ * the bricks that fit {@link RenderKeys#RESIDENT_MIB} on the device from frame to frame, as a map
+ * task keeps its brick for every frame. The OpenCL device is chosen by the job's keys.
  *
  * <p>Unlike the job, it holds each whole raw frame in memory (O(frame), fine for the harness's
  * image sizes; see docs/design.md, Memory): large frames belong to the job.
@@ -162,6 +165,175 @@ public final class LocalRenderer {
       throw new IOException("interrupted while rendering frame " + frame, e);
     }
     times.add(StageTimes.Stage.READ, readNanos);
+    return composite(scene, tileSize, frags, taken, lattice, bricks.size(), times);
+  }
+
+  /**
+   * The frames of one scene rendered in turn, as an orbit or a sweep is: bricks within
+   * {@link RenderKeys#RESIDENT_MIB} stay on the device from the first frame that needs them to the
+   * sequence's close, each with a kernel of its own told it renders the scene's frames per upload
+   * (as a map task's is), so they are read, checked, converted and uploaded once; the other bricks
+   * go through one streaming renderer every frame, as {@link #renderFrame} does. Every frame is
+   * the image {@link #renderFrame} makes, bit for bit. Close it to release the resident bricks.
+   */
+  public Sequence sequence(Scene scene, int tileSize) throws IOException {
+    // at most half the device's memory, whatever the key says: the streaming renderer and the
+    // kernels' ray buffers need the rest
+    long budget = Math.min(RenderKeys.residentBytes(conf::get), kernels.context().globalMemBytes() / 2);
+    return new Sequence(scene, tileSize, budget);
+  }
+
+  /** See {@link #sequence}. Not thread-safe; frames may come in any order. */
+  public final class Sequence implements AutoCloseable {
+    /** Counted per ray of a resident brick's footprint: its host arrays over two slots and its device buffers, rounded up. */
+    static final long BYTES_PER_RAY = 320;
+    private final Scene scene;
+    private final int tileSize;
+    private final RenderPlan plan;
+    private final long budget;
+    private long residentBytes;
+    private final Map<Integer, BrickRenderer> resident = new HashMap<>();
+    /** Bricks that did not fit: rendered through {@link #streamer} every frame. */
+    private final java.util.Set<Integer> passing = new java.util.HashSet<>();
+    private BrickRenderer streamer;
+    private BrickReader reader;
+
+    private Sequence(Scene scene, int tileSize, long budget) {
+      this.scene = scene;
+      this.tileSize = tileSize;
+      this.plan = new RenderPlan(scene, meta, cull);
+      this.budget = budget;
+    }
+
+    /** Bricks on the device for the whole sequence so far. */
+    public int residentBricks() {
+      return resident.size();
+    }
+
+    /** Bytes those bricks are counted at against the budget. */
+    public long residentBytes() {
+      return residentBytes;
+    }
+
+    /** Raw composited image of {@code frame}, with the counts and stage times of this frame alone. */
+    public Frame render(int frame) throws IOException {
+      List<BrickInfo> bricks = plan.bricks(frame);
+      FrameGeometry g = plan.geometry(frame);
+      List<Keyed> frags = new ArrayList<>();
+      StageTimes times = new StageTimes();
+      long taken = 0;
+      long lattice = 0;
+      long readNanos = 0;
+      List<BrickRenderer> used = new ArrayList<>();
+      Map<BrickRenderer, long[]> before = new java.util.IdentityHashMap<>();
+      Map<BrickRenderer, StageTimes> beforeTimes = new java.util.IdentityHashMap<>();
+      BrickRenderer.FragmentSink sink = (f, tile, rank, v) -> frags.add(new Keyed(tile, rank, v.copy()));
+      try {
+        for (BrickInfo b : bricks) {
+          BrickRenderer r = resident.get(b.index);
+          boolean load = false;
+          if (r == null && !passing.contains(b.index)) {
+            long bytes = deviceBytes(b, g);
+            if (residentBytes + bytes <= budget) {
+              r = new BrickRenderer(kernels, scene, meta, tileSize, maxRays, streaming, Math.max(1, scene.frames));
+              resident.put(b.index, r);
+              residentBytes += bytes;
+              load = true;
+            } else {
+              passing.add(b.index);
+            }
+          }
+          if (r == null) {
+            if (streamer == null) {
+              streamer = new BrickRenderer(kernels, scene, meta, tileSize, maxRays, streaming);
+            }
+            r = streamer;
+            load = true;
+          }
+          if (!before.containsKey(r)) {
+            used.add(r);
+            before.put(r, new long[] {r.samplesTaken(), r.latticeSamples()});
+            beforeTimes.put(r, r.times().copy());
+          }
+          if (load) {
+            long r0 = System.nanoTime();
+            Brick brick;
+            if (held != null) {
+              brick = held.get(b.index);
+            } else {
+              if (reader == null) {
+                reader = new BrickReader(conf, dir, meta);
+              }
+              // the reader reuses its brick: loadBrick has uploaded it (and the kernel copied its cells) when it returns
+              brick = reader.read(b.index);
+            }
+            readNanos += System.nanoTime() - r0;
+            r.loadBrick(brick);
+          }
+          r.submit(g, frame, b, sink);
+        }
+        for (BrickRenderer r : used) {
+          r.flush();
+        }
+      } catch (InterruptedException e) {
+        Thread.currentThread().interrupt();
+        throw new IOException("interrupted while rendering frame " + frame, e);
+      }
+      for (BrickRenderer r : used) {
+        long[] b0 = before.get(r);
+        taken += r.samplesTaken() - b0[0];
+        lattice += r.latticeSamples() - b0[1];
+        times.addAll(r.times());
+        times.subtract(beforeTimes.get(r));
+      }
+      times.add(StageTimes.Stage.READ, readNanos);
+      return composite(scene, tileSize, frags, taken, lattice, bricks.size(), times);
+    }
+
+    /** What a resident brick is counted at: 4 bytes a voxel, ghosts included, and its footprint's rays in this frame. */
+    private long deviceBytes(BrickInfo b, FrameGeometry g) {
+      long voxels = 1;
+      for (int a = 0; a < 3; a++) {
+        voxels *= b.size[a] + 2L * meta.ghost;
+      }
+      int[] fp = org.volmr.render.BrickRays.footprint(g, b);
+      long rays = Math.min((long) fp[2] * fp[3], maxRays);
+      return 4 * voxels + BYTES_PER_RAY * rays;
+    }
+
+    @Override
+    public void close() throws IOException {
+      RuntimeException failed = null;
+      List<AutoCloseable> all = new ArrayList<>(resident.values());
+      if (streamer != null) {
+        all.add(streamer);
+      }
+      resident.clear();
+      streamer = null;
+      for (AutoCloseable c : all) {
+        try {
+          c.close();
+        } catch (Exception e) {
+          if (failed == null) {
+            failed = e instanceof RuntimeException ? (RuntimeException) e : new IllegalStateException(e);
+          } else {
+            failed.addSuppressed(e);
+          }
+        }
+      }
+      if (reader != null) {
+        reader.close();
+        reader = null;
+      }
+      if (failed != null) {
+        throw failed;
+      }
+    }
+  }
+
+  /** Sorts a frame's fragments as the shuffle does and composites them tile by tile, as the reducers do. */
+  private Frame composite(Scene scene, int tileSize, List<Keyed> frags, long taken, long lattice, int bricksRead,
+      StageTimes times) {
     long c0 = System.nanoTime();
     // the shuffle's order: by tile, then depth rank (a stable sort keeps bricks in index order within a rank)
     frags.sort((a, b) -> a.tile != b.tile ? Integer.compare(a.tile, b.tile) : Integer.compare(a.rank, b.rank));
@@ -186,7 +358,7 @@ public final class LocalRenderer {
       grid.place(tileOut, raw, ch);
     }
     times.add(StageTimes.Stage.COMPOSITE, System.nanoTime() - c0);
-    return new Frame(raw, size[0], size[1], taken, lattice, bricks.size(), frags.size(), times);
+    return new Frame(raw, size[0], size[1], taken, lattice, bricksRead, frags.size(), times);
   }
 
   /** Raw composited image of one frame (see {@link Compositing}) at the rendered size. */

@@ -27,6 +27,13 @@ public final class RenderKeys {
   public static final ConfigKey CULL = ConfigKey.of("volmr.input.cull.enabled", "true",
       "Skip bricks that cannot change a frame: off-screen, fully transparent (DVR), below the iso value, missed by the slice.");
 
+  public static final ConfigKey RESIDENT_MIB = ConfigKey.of("volmr.local.resident-mib", "1024",
+      "In-process renders of several frames of one scene (the bench's local runner, LocalRenderer.sequence): MiB of bricks "
+          + "kept on the device from their first frame to the last, each with a kernel of its own (4 bytes a voxel and about "
+          + "320 bytes a ray of its footprint counted, host and device), read, checked, converted and uploaded once as a map "
+          + "task's brick is; the other bricks are read and uploaded every frame. At most half the device's global memory; 0 keeps "
+          + "none. The same images bit for bit.");
+
   /** The tile size, checked. */
   public static int tileSize(ConfigKey.Lookup conf) {
     return TILE_SIZE.getInt(conf, 1, 4096);
@@ -35,6 +42,11 @@ public final class RenderKeys {
   /** Whether bricks stream through the device ({@link #STREAMING}), checked. */
   public static boolean streaming(ConfigKey.Lookup conf) {
     return STREAMING.getBoolean(conf);
+  }
+
+  /** Bytes of bricks an in-process frame sequence may keep on the device ({@link #RESIDENT_MIB}), checked. */
+  public static long residentBytes(ConfigKey.Lookup conf) {
+    return (long) RESIDENT_MIB.getInt(conf, 0, 1 << 24) << 20;
   }
 
   /** The most rays per kernel launch, checked. */

@@ -34,6 +34,14 @@ public final class StageTimes {
     deviceWait += o.deviceWait;
   }
 
+  /** Takes away every stage of {@code o} (an earlier copy of these times: what came since). */
+  public void subtract(StageTimes o) {
+    for (int i = 0; i < nanos.length; i++) {
+      nanos[i] -= o.nanos[i];
+    }
+    deviceWait -= o.deviceWait;
+  }
+
   /**
    * Adds time the host's thread spent waiting for the device (for a kernel or before using it);
    * without streaming every kernel is waited for in full.

@@ -10,6 +10,7 @@ import org.apache.hadoop.conf.Configuration;
 import org.junit.jupiter.api.BeforeAll;
 import org.junit.jupiter.api.Test;
 import org.junit.jupiter.api.io.TempDir;
+import org.volmr.cl.ClObjects;
 import org.volmr.render.RenderKeys;
 import org.volmr.render.RenderPlan;
 import org.volmr.scene.Scene;
@@ -74,6 +75,79 @@ class LocalRendererTest {
     assertEquals(meta.bricks.size(), full.bricksRead);
     assertArrayEquals(full.raw, culled.raw, "culling never changes the image");
     assertTrue(org.volmr.testutil.Images.spread(full.raw) > 0, "the surface is in view");
+  }
+
+  static Scene orbit(String mode) {
+    SceneSpec s = new SceneSpec();
+    s.projection = mode;
+    s.view = "30,20";
+    s.frames = 4;
+    s.orbit = 100;
+    s.width = 40;
+    s.height = 36;
+    if (mode.equals("iso")) {
+      s.iso = 0.75;
+    }
+    return s.build();
+  }
+
+  @Test
+  void aSequenceKeepsBricksOnTheDeviceAndMakesTheImagesRenderFrameMakes() throws Exception {
+    // the kernels as they are; packets that test cells once a brick renders twice per upload (the
+    // sequence's resident kernels are told the scene's 4 frames, renderFrame's 1); one ray per work-item (GPUs)
+    String[][] kernelSettings = {{}, {org.volmr.cl.ClKeys.PACKET_SKIP_RENDERS.key(), "2"}, {org.volmr.cl.ClKeys.PACKET.key(), "0"}};
+    for (String[] ks : kernelSettings) {
+      Configuration k = new Configuration(conf);
+      if (ks.length > 0) {
+        k.set(ks[0], ks[1]);
+      }
+      sequenceMatchesRenderFrame(k, String.join("=", ks));
+    }
+  }
+
+  private void sequenceMatchesRenderFrame(Configuration conf, String kernelSetting) throws Exception {
+    for (String mode : new String[] {"mip", "dvr", "iso"}) {
+      Scene scene = orbit(mode);
+      LocalRenderer plain = new LocalRenderer(conf, vol);
+      LocalRenderer.Frame[] expected = new LocalRenderer.Frame[scene.frames];
+      java.util.Set<Integer> planned = new java.util.HashSet<>();
+      RenderPlan plan = new RenderPlan(scene, meta, true);
+      for (int f = 0; f < scene.frames; f++) {
+        expected[f] = plain.renderFrame(scene, f, 16);
+        plan.bricks(f).forEach(b -> planned.add(b.index));
+      }
+      assertTrue(org.volmr.testutil.Images.spread(expected[0].raw) > 0, mode + ": something in view");
+      // every brick resident, none, and some: about 40 kB a brick here, so 1 MiB keeps about a third of the plan's
+      for (int mib : new int[] {1024, 0, 1}) {
+        Configuration c = new Configuration(conf);
+        c.setInt(RenderKeys.RESIDENT_MIB.key(), mib);
+        ClObjects.Kind mem = ClObjects.Kind.MEM;
+        long memBefore = ClObjects.live(mem);
+        try (LocalRenderer.Sequence q = new LocalRenderer(c, vol).sequence(scene, 16)) {
+          // frames in any order, one twice
+          for (int f : new int[] {0, 1, 2, 3, 1}) {
+            LocalRenderer.Frame got = q.render(f);
+            String what = mode + " " + kernelSetting + ", " + mib + " MiB resident, frame " + f;
+            assertArrayEquals(expected[f].raw, got.raw, what + ": the image renderFrame makes, bit for bit");
+            assertEquals(expected[f].samplesTaken, got.samplesTaken, what + ": samples of this frame alone");
+            assertEquals(expected[f].latticeSamples, got.latticeSamples, what);
+            assertEquals(expected[f].bricksRead, got.bricksRead, what);
+            assertEquals(expected[f].fragments, got.fragments, what);
+          }
+          if (mib == 1024) {
+            assertEquals(planned.size(), q.residentBricks(), mode + ": every brick the orbit needs stays");
+          } else if (mib == 0) {
+            assertEquals(0, q.residentBricks(), mode);
+          } else {
+            assertTrue(q.residentBricks() > 0 && q.residentBricks() < planned.size(),
+                mode + ": some of the " + planned.size() + " bricks stay, not all: " + q.residentBricks());
+            assertTrue(q.residentBytes() <= 1 << 20, mode + ": within the budget");
+          }
+          assertTrue(ClObjects.live(mem) > memBefore, "the resident bricks hold device buffers");
+        }
+        assertEquals(memBefore, ClObjects.live(mem), mode + ", " + mib + " MiB: closing the sequence releases every buffer");
+      }
+    }
   }
 
   @Test
