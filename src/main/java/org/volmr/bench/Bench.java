@@ -201,9 +201,17 @@ public final class Bench {
         }
       }
     }
-    List<org.volmr.cl.SampleLimit.Result> limits = o.limit ? limits() : List.of();
     Files.createDirectories(out);
     writeCsv(rows, out.resolve("bench.csv"));
+    List<org.volmr.cl.SampleLimit.Result> limits = List.of();
+    if (o.limit) {
+      // the rows are written first: a device that cannot run the limit's kernel keeps the bench's times
+      try {
+        limits = limits();
+      } catch (RuntimeException e) {
+        log.println("bench: the sample limit was not measured: " + e.getMessage());
+      }
+    }
     Files.writeString(out.resolve("bench.md"), BenchReport.markdown(rows, o, machine(), limits), StandardCharsets.UTF_8);
     return rows;
   }

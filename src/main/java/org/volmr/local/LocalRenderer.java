@@ -10,6 +10,7 @@ import org.apache.hadoop.fs.Path;
 import org.volmr.cl.ClContext;
 import org.volmr.cl.ClKernels;
 import org.volmr.render.BrickRenderer;
+import org.volmr.render.DeviceGate;
 import org.volmr.render.Compositing;
 import org.volmr.render.Fragment;
 import org.volmr.render.FrameGeometry;
@@ -197,6 +198,12 @@ public final class LocalRenderer {
     private final java.util.Set<Integer> passing = new java.util.HashSet<>();
     private BrickRenderer streamer;
     private BrickReader reader;
+    /**
+     * The sequence's renderers cast on threads of their own, at most {@link RenderKeys#KERNELS_AT_ONCE}
+     * chunks at once: on PoCL the next kernel fills the cores while one starts and ends its
+     * work-groups (docs/measurements.md, 2026-12-16, ninth session).
+     */
+    private final DeviceGate gate = new DeviceGate(RenderKeys.kernelsAtOnce(conf::get));
 
     private Sequence(Scene scene, int tileSize, long budget) {
       this.scene = scene;
@@ -224,6 +231,7 @@ public final class LocalRenderer {
       long taken = 0;
       long lattice = 0;
       long readNanos = 0;
+      long busy0 = gate.busyNanos();
       List<BrickRenderer> used = new ArrayList<>();
       Map<BrickRenderer, long[]> before = new java.util.IdentityHashMap<>();
       Map<BrickRenderer, StageTimes> beforeTimes = new java.util.IdentityHashMap<>();
@@ -235,7 +243,7 @@ public final class LocalRenderer {
           if (r == null && !passing.contains(b.index)) {
             long bytes = deviceBytes(b, g);
             if (residentBytes + bytes <= budget) {
-              r = new BrickRenderer(kernels, scene, meta, tileSize, maxRays, streaming, Math.max(1, scene.frames));
+              r = new BrickRenderer(kernels, scene, meta, tileSize, maxRays, streaming, Math.max(1, scene.frames), gate);
               resident.put(b.index, r);
               residentBytes += bytes;
               load = true;
@@ -245,7 +253,7 @@ public final class LocalRenderer {
           }
           if (r == null) {
             if (streamer == null) {
-              streamer = new BrickRenderer(kernels, scene, meta, tileSize, maxRays, streaming);
+              streamer = new BrickRenderer(kernels, scene, meta, tileSize, maxRays, streaming, 1, gate);
             }
             r = streamer;
             load = true;
@@ -285,6 +293,10 @@ public final class LocalRenderer {
         lattice += r.latticeSamples() - b0[1];
         times.addAll(r.times());
         times.subtract(beforeTimes.get(r));
+      }
+      if (streaming) {
+        // kernels of several renderers may overlap: the stage is the wall time the device was casting
+        times.add(StageTimes.Stage.KERNEL, gate.busyNanos() - busy0 - times.nanos(StageTimes.Stage.KERNEL));
       }
       times.add(StageTimes.Stage.READ, readNanos);
       return composite(scene, tileSize, frags, taken, lattice, bricks.size(), times);

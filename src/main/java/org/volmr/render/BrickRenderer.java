@@ -58,6 +58,8 @@ public final class BrickRenderer implements AutoCloseable {
   private Slot pending;
   /** The device thread when streaming, else null (chunks render on the caller's thread). */
   private final ExecutorService device;
+  /** Shared with other renderers on the device (or null): how many chunks cast at once. */
+  private final DeviceGate gate;
   private final Fragment fragment = new Fragment();
   private float[] voxels = new float[0];
   private int loadedBrick = -1;
@@ -104,6 +106,16 @@ public final class BrickRenderer implements AutoCloseable {
    */
   public BrickRenderer(BrickKernel.Factory kernels, Scene scene, VolumeMeta meta, int tileSize, int maxRays,
       boolean streaming, int rendersPerUpload) {
+    this(kernels, scene, meta, tileSize, maxRays, streaming, rendersPerUpload, null);
+  }
+
+  /**
+   * As above; when streaming and {@code gate} is given, this renderer's device thread casts a chunk
+   * only when the gate, which other renderers on the device share, lets it through.
+   */
+  public BrickRenderer(BrickKernel.Factory kernels, Scene scene, VolumeMeta meta, int tileSize, int maxRays,
+      boolean streaming, int rendersPerUpload, DeviceGate gate) {
+    this.gate = gate;
     if (maxRays < 1 || maxRays > RenderKeys.MAX_RAYS_LIMIT) {
       throw new IllegalArgumentException(RenderKeys.MAX_RAYS_PER_LAUNCH.key() + " must lie in 1.." + RenderKeys.MAX_RAYS_LIMIT
           + ", got " + maxRays);
@@ -308,9 +320,19 @@ public final class BrickRenderer implements AutoCloseable {
       return;
     }
     s.done = device.submit(() -> {
-      long k0 = System.nanoTime();
-      renderer.render(s.rays, s.out, s.taken);
-      s.kernelNanos = System.nanoTime() - k0;
+      if (gate != null) {
+        gate.enter();
+      }
+      try {
+        long k0 = System.nanoTime();
+        renderer.render(s.rays, s.out, s.taken);
+        s.kernelNanos = System.nanoTime() - k0;
+      } finally {
+        if (gate != null) {
+          gate.exit();
+        }
+      }
+      return null;
     });
     // the device now casts this chunk: meanwhile cut the one before it
     flush();

@@ -27,6 +27,11 @@ public final class RenderKeys {
   public static final ConfigKey CULL = ConfigKey.of("volmr.input.cull.enabled", "true",
       "Skip bricks that cannot change a frame: off-screen, fully transparent (DVR), below the iso value, missed by the slice.");
 
+  public static final ConfigKey KERNELS_AT_ONCE = ConfigKey.of("volmr.local.kernels-at-once", "3",
+      "When streaming, how many of an in-process frame sequence's kernels (one per resident brick, one for the rest) may "
+          + "cast at once, each from its own device thread: on PoCL the next kernel fills the cores while one starts and "
+          + "ends its work-groups (a map task, whose records are one brick's frames, casts one at a time: it gained nothing "
+          + "from more). 1..16. The same images bit for bit.");
   public static final ConfigKey RESIDENT_MIB = ConfigKey.of("volmr.local.resident-mib", "1024",
       "In-process renders of several frames of one scene (the bench's local runner, LocalRenderer.sequence): MiB of bricks "
           + "kept on the device from their first frame to the last, each with a kernel of its own (4 bytes a voxel and about "
@@ -47,6 +52,11 @@ public final class RenderKeys {
   /** Bytes of bricks an in-process frame sequence may keep on the device ({@link #RESIDENT_MIB}), checked. */
   public static long residentBytes(ConfigKey.Lookup conf) {
     return (long) RESIDENT_MIB.getInt(conf, 0, 1 << 24) << 20;
+  }
+
+  /** How many kernels may cast at once ({@link #KERNELS_AT_ONCE}), checked. */
+  public static int kernelsAtOnce(ConfigKey.Lookup conf) {
+    return KERNELS_AT_ONCE.getInt(conf, 1, 16);
   }
 
   /** The most rays per kernel launch, checked. */

@@ -93,9 +93,11 @@ class LocalRendererTest {
 
   @Test
   void aSequenceKeepsBricksOnTheDeviceAndMakesTheImagesRenderFrameMakes() throws Exception {
-    // the kernels as they are; packets that test cells once a brick renders twice per upload (the
-    // sequence's resident kernels are told the scene's 4 frames, renderFrame's 1); one ray per work-item (GPUs)
-    String[][] kernelSettings = {{}, {org.volmr.cl.ClKeys.PACKET_SKIP_RENDERS.key(), "2"}, {org.volmr.cl.ClKeys.PACKET.key(), "0"}};
+    // the kernels as they are (three may cast at once); packets that test cells once a brick renders
+    // twice per upload (the sequence's resident kernels are told the scene's 4 frames, renderFrame's
+    // 1); one ray per work-item (GPUs); one kernel at a time; no streaming
+    String[][] kernelSettings = {{}, {org.volmr.cl.ClKeys.PACKET_SKIP_RENDERS.key(), "2"}, {org.volmr.cl.ClKeys.PACKET.key(), "0"},
+        {RenderKeys.KERNELS_AT_ONCE.key(), "1"}, {RenderKeys.STREAMING.key(), "false"}};
     for (String[] ks : kernelSettings) {
       Configuration k = new Configuration(conf);
       if (ks.length > 0) {
