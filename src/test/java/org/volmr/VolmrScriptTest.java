@@ -1,0 +1,113 @@
+package org.volmr;
+
+import static org.junit.jupiter.api.Assertions.assertEquals;
+import static org.junit.jupiter.api.Assertions.assertFalse;
+import static org.junit.jupiter.api.Assertions.assertTrue;
+
+import java.io.IOException;
+import java.nio.charset.StandardCharsets;
+import java.nio.file.Files;
+import java.nio.file.Path;
+import java.nio.file.attribute.FileTime;
+import java.nio.file.attribute.PosixFilePermissions;
+import java.util.List;
+import java.util.Map;
+import java.util.concurrent.TimeUnit;
+import java.util.stream.Collectors;
+import java.util.stream.Stream;
+import org.junit.jupiter.api.BeforeEach;
+import org.junit.jupiter.api.Test;
+import org.junit.jupiter.api.io.TempDir;
+
+/**
+ * {@code scripts/volmr}'s class-data-sharing archive, against a fake {@code java} that records its
+ * options and, when asked to archive at exit, writes the archive: the first {@code render} writes
+ * one beside the jar (only when it succeeds, and no temporary file is left), later commands map it,
+ * a newer jar makes the next render write it again, and {@code VOLMR_CDS=0} leaves it out.
+ */
+class VolmrScriptTest {
+  static final Path SCRIPT = Path.of("scripts/volmr").toAbsolutePath();
+
+  @TempDir
+  Path tmp;
+
+  Path jarDir;
+  Path jar;
+  Path calls;
+  Path fakeBin;
+
+  @BeforeEach
+  void fakes() throws IOException {
+    fakeBin = Files.createDirectories(tmp.resolve("bin"));
+    calls = tmp.resolve("java-calls.log");
+    Path java = fakeBin.resolve("java");
+    Files.writeString(java, "#!/usr/bin/env bash\n"
+        + "echo \"$*\" >> '" + calls + "'\n"
+        + "for a in \"$@\"; do case \"$a\" in -XX:ArchiveClassesAtExit=*) [ \"${FAKE_RC:-0}\" = 0 ] && echo archive > \"${a#*=}\" ;; esac; done\n"
+        + "exit \"${FAKE_RC:-0}\"\n");
+    Files.setPosixFilePermissions(java, PosixFilePermissions.fromString("rwxr-xr-x"));
+    jarDir = Files.createDirectories(tmp.resolve("target"));
+    jar = Files.writeString(jarDir.resolve("volmr-9.9-standalone.jar"), "not really a jar");
+    Files.setLastModifiedTime(jar, FileTime.fromMillis(System.currentTimeMillis() - 60_000));
+  }
+
+  /** Runs the script; returns its exit status and the java options of its one java call. */
+  private String[] run(Map<String, String> env, String... args) throws Exception {
+    Files.deleteIfExists(calls);
+    String[] cmd = Stream.concat(Stream.of("bash", SCRIPT.toString()), Stream.of(args)).toArray(String[]::new);
+    ProcessBuilder pb = new ProcessBuilder(cmd).redirectErrorStream(true);
+    pb.environment().put("PATH", fakeBin + ":/usr/local/bin:/usr/bin:/bin");
+    pb.environment().put("VOLMR_JAR", jar.toString());
+    pb.environment().remove("VOLMR_CDS");
+    pb.environment().putAll(env);
+    Process p = pb.start();
+    String out = new String(p.getInputStream().readAllBytes(), StandardCharsets.UTF_8);
+    assertTrue(p.waitFor(60, TimeUnit.SECONDS));
+    List<String> lines = Files.exists(calls) ? Files.readAllLines(calls) : List.of();
+    assertEquals(1, lines.size(), "one java call: " + lines + "\n" + out);
+    return new String[] {Integer.toString(p.exitValue()), lines.get(0)};
+  }
+
+  private List<Path> inJarDir(String suffix) throws IOException {
+    try (Stream<Path> s = Files.list(jarDir)) {
+      return s.filter(f -> f.getFileName().toString().endsWith(suffix)).collect(Collectors.toList());
+    }
+  }
+
+  @Test
+  void theFirstRenderWritesTheArchiveAndLaterCommandsMapIt() throws Exception {
+    String[] r = run(Map.of(), "--version");
+    assertEquals("0", r[0]);
+    assertFalse(r[1].contains("-XX:ArchiveClassesAtExit") || r[1].contains("-XX:SharedArchiveFile"),
+        "no archive yet and not a render: neither written nor mapped: " + r[1]);
+
+    r = run(Map.of("FAKE_RC", "1"), "-D", "volmr.render.tile-size=32", "render", "vol", "--out", "o");
+    assertEquals("1", r[0], "the command's own exit status");
+    assertTrue(r[1].contains("-XX:ArchiveClassesAtExit="), "a render writes the archive: " + r[1]);
+    assertTrue(r[1].endsWith("-jar " + jar + " -D volmr.render.tile-size=32 render vol --out o"), r[1]);
+    assertTrue(inJarDir(".jsa").isEmpty(), "a failed render leaves no archive");
+    assertTrue(inJarDir(".tmp").isEmpty(), "and no temporary file");
+
+    r = run(Map.of(), "render", "vol", "--out", "o");
+    assertEquals("0", r[0]);
+    List<Path> archives = inJarDir(".jsa");
+    assertEquals(1, archives.size(), "one archive beside the jar: " + archives);
+    assertTrue(inJarDir(".tmp").isEmpty());
+
+    r = run(Map.of(), "import", "x.nrrd", "--out", "b");
+    assertTrue(r[1].contains("-XX:SharedArchiveFile=" + archives.get(0)), "later commands map it: " + r[1]);
+    assertFalse(r[1].contains("ArchiveClassesAtExit"), r[1]);
+
+    r = run(Map.of("VOLMR_CDS", "0"), "render", "vol", "--out", "o");
+    assertFalse(r[1].contains("-XX:ArchiveClassesAtExit") || r[1].contains("-XX:SharedArchiveFile"), r[1]);
+
+    // a new build: the archive is older than the jar (made a minute ago), so the next render writes it again
+    Files.setLastModifiedTime(archives.get(0), FileTime.fromMillis(System.currentTimeMillis() - 120_000));
+    r = run(Map.of(), "import", "x.nrrd", "--out", "b");
+    assertFalse(r[1].contains("SharedArchiveFile"), "a stale archive is not mapped: " + r[1]);
+    r = run(Map.of(), "render", "vol", "--out", "o");
+    assertTrue(r[1].contains("-XX:ArchiveClassesAtExit="), "a stale archive is written again: " + r[1]);
+    assertTrue(Files.getLastModifiedTime(archives.get(0)).toMillis() > System.currentTimeMillis() - 30_000, "moved into place anew");
+    assertEquals(archives, inJarDir(".jsa"), "under the same name");
+  }
+}
