@@ -87,9 +87,11 @@ class GpuCheckScriptTest {
   void bundleModeFindsTheVendorLibraryAndUsesOnlyTheBundlesJava() throws Exception {
     Path driver = Files.createDirectories(tmp.resolve("driver/lib64"));
     Path vendorLib = Files.writeString(driver.resolve("libnvidia-opencl.so.1"), "");
-    // clinfo sees NVIDIA only through an .icd file that names the vendor library
+    // clinfo sees NVIDIA only through an .icd file that names the vendor library, with the bundle's
+    // loader first on the library path and the driver's folder (for what the library opens) after it
     exe("clinfo", "#!/usr/bin/env bash\n"
-        + "if [ -f \"$OCL_ICD_VENDORS\" ] && [ \"$(cat \"$OCL_ICD_VENDORS\")\" = '" + vendorLib + "' ]; then\n"
+        + "if [ -f \"$OCL_ICD_VENDORS\" ] && [ \"$(cat \"$OCL_ICD_VENDORS\")\" = '" + vendorLib + "' ] \\\n"
+        + "   && [[ \"$LD_LIBRARY_PATH\" == '" + tmp.resolve("bundle/lib") + ":'*'" + driver + "' ]]; then\n"
         + "  echo 'Platform #0: NVIDIA CUDA'; echo ' `-- Device #0: NVIDIA H100 80GB HBM3'\n"
         + "else echo 'Platform #0: Portable Computing Language'; fi\n");
     Path bundle = Files.createDirectories(tmp.resolve("bundle"));
