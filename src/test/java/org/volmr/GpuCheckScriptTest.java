@@ -8,7 +8,7 @@ import java.io.IOException;
 import java.nio.charset.StandardCharsets;
 import java.nio.file.Files;
 import java.nio.file.Path;
-import java.nio.file.attribute.PosixFilePermissions;
+import org.volmr.testutil.FakeTools;
 import java.util.Map;
 import java.util.concurrent.TimeUnit;
 import org.junit.jupiter.api.BeforeEach;
@@ -44,9 +44,7 @@ class GpuCheckScriptTest {
   }
 
   private void exe(String name, String body) throws IOException {
-    Path p = fakeBin.resolve(name);
-    Files.writeString(p, body);
-    Files.setPosixFilePermissions(p, PosixFilePermissions.fromString("rwxr-xr-x"));
+    FakeTools.executable(fakeBin.resolve(name), body);
   }
 
   private String[] run() throws Exception {
@@ -103,13 +101,12 @@ class GpuCheckScriptTest {
     // the bundle's java: records its calls; as the bench, writes a bench.csv into --out
     Path jreBin = Files.createDirectories(tmp.resolve("jre-src/jre/bin"));
     Path bundleCalls = tmp.resolve("bundle-java.log");
-    Path fakeJava = Files.writeString(jreBin.resolve("java"), "#!/usr/bin/env bash\n"
+    FakeTools.executable(jreBin.resolve("java"), "#!/usr/bin/env bash\n"
         + "echo \"$*\" >> '" + bundleCalls + "'\n"
         + "prev=''; for a in \"$@\"; do if [ \"$prev\" = --out ]; then mkdir -p \"$a\"; printf '%s\\n' "
         + "'round,volume,dims,mode,runner,brick,frames,first_frame_s,median_frame_s,min_frame_s,max_frame_s,total_s,samples,samples_per_s' "
         + "'0,marschner-lobb-1024-uint8,1024x1024x1024,mip,job,256,6,,0.0421,0.0421,0.0421,0.25,1,2.4e10' > \"$a/bench.csv\"; fi; prev=\"$a\"; done\n"
         + "exit 0\n");
-    Files.setPosixFilePermissions(fakeJava, PosixFilePermissions.fromString("rwxr-xr-x"));
     Process tar = new ProcessBuilder("tar", "-C", tmp.resolve("jre-src").toString(), "-cJf",
         bundle.resolve("jre.tar.xz").toString(), "jre").inheritIO().start();
     assertEquals(0, tar.waitFor());

@@ -8,7 +8,6 @@ import java.io.IOException;
 import java.nio.charset.StandardCharsets;
 import java.nio.file.Files;
 import java.nio.file.Path;
-import java.nio.file.attribute.PosixFilePermissions;
 import java.util.ArrayList;
 import java.util.HashMap;
 import java.util.List;
@@ -18,6 +17,7 @@ import org.junit.jupiter.api.Assumptions;
 import org.junit.jupiter.api.BeforeEach;
 import org.junit.jupiter.api.Test;
 import org.junit.jupiter.api.io.TempDir;
+import org.volmr.testutil.FakeTools;
 
 /**
  * {@code scripts/submit} against a fake {@code hadoop} executable that records its arguments: the
@@ -44,8 +44,7 @@ class SubmitScriptTest {
     }
     fakeBin = Files.createDirectories(tmp.resolve("bin"));
     log = tmp.resolve("hadoop-calls.log");
-    Path hadoop = fakeBin.resolve("hadoop");
-    Files.writeString(hadoop, "#!/usr/bin/env bash\n"
+    FakeTools.executable(fakeBin.resolve("hadoop"), "#!/usr/bin/env bash\n"
         + "printf '%s\\n' \"$@\" >> \"$FAKE_LOG\"\n"
         + "echo '<end>' >> \"$FAKE_LOG\"\n"
         + "case \"$1 $*\" in\n"
@@ -53,7 +52,6 @@ class SubmitScriptTest {
         + "  *' -put '*) exit \"${FAKE_PUT_RC:-0}\" ;;\n"
         + "esac\n"
         + "exit 0\n");
-    Files.setPosixFilePermissions(hadoop, PosixFilePermissions.fromString("rwxr-xr-x"));
     jar = Files.writeString(tmp.resolve("volmr-9.9-job.jar"), "not really a jar");
     confDir = Files.createDirectories(tmp.resolve("hadoop-conf"));
   }

@@ -9,7 +9,7 @@ import java.nio.charset.StandardCharsets;
 import java.nio.file.Files;
 import java.nio.file.Path;
 import java.nio.file.attribute.FileTime;
-import java.nio.file.attribute.PosixFilePermissions;
+import org.volmr.testutil.FakeTools;
 import java.util.List;
 import java.util.Map;
 import java.util.concurrent.TimeUnit;
@@ -40,12 +40,10 @@ class VolmrScriptTest {
   void fakes() throws IOException {
     fakeBin = Files.createDirectories(tmp.resolve("bin"));
     calls = tmp.resolve("java-calls.log");
-    Path java = fakeBin.resolve("java");
-    Files.writeString(java, "#!/usr/bin/env bash\n"
+    FakeTools.executable(fakeBin.resolve("java"), "#!/usr/bin/env bash\n"
         + "echo \"$*\" >> '" + calls + "'\n"
         + "for a in \"$@\"; do case \"$a\" in -XX:ArchiveClassesAtExit=*) [ \"${FAKE_RC:-0}\" = 0 ] && echo archive > \"${a#*=}\" ;; esac; done\n"
         + "exit \"${FAKE_RC:-0}\"\n");
-    Files.setPosixFilePermissions(java, PosixFilePermissions.fromString("rwxr-xr-x"));
     jarDir = Files.createDirectories(tmp.resolve("target"));
     jar = Files.writeString(jarDir.resolve("volmr-9.9-standalone.jar"), "not really a jar");
     Files.setLastModifiedTime(jar, FileTime.fromMillis(System.currentTimeMillis() - 60_000));
