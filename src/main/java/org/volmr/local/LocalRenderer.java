@@ -138,35 +138,15 @@ public final class LocalRenderer {
     return r;
   }
 
-  /** Raw composited image of one frame at the rendered size ({@link Scene#imageSize}), with the renderer's counts. */
+  /**
+   * Raw composited image of one frame at the rendered size ({@link Scene#imageSize}), with the
+   * renderer's counts: a sequence of one frame that keeps no brick, so every brick is read and
+   * uploaded, streamed through one renderer.
+   */
   public Frame renderFrame(Scene scene, int frame, int tileSize) throws IOException {
-    RenderPlan plan = new RenderPlan(scene, meta, cull);
-    List<BrickInfo> bricks = plan.bricks(frame);
-    List<Keyed> frags = new ArrayList<>();
-    long taken;
-    long lattice;
-    StageTimes times;
-    long readNanos = 0;
-    try (BrickRenderer renderer = new BrickRenderer(kernels, scene, meta, tileSize, maxRays, streaming);
-        BrickReader reader = held == null ? new BrickReader(conf, dir, meta) : null) {
-      for (BrickInfo b : bricks) {
-        long r0 = System.nanoTime();
-        Brick brick = held == null ? reader.read(b.index) : held.get(b.index);
-        readNanos += System.nanoTime() - r0;
-        renderer.loadBrick(brick);
-        // streamed: the next brick is read and converted while this one renders
-        renderer.submit(plan.geometry(frame), frame, b, (f, tile, rank, v) -> frags.add(new Keyed(tile, rank, v.copy())));
-      }
-      renderer.flush();
-      taken = renderer.samplesTaken();
-      lattice = renderer.latticeSamples();
-      times = renderer.times().copy();
-    } catch (InterruptedException e) {
-      Thread.currentThread().interrupt();
-      throw new IOException("interrupted while rendering frame " + frame, e);
+    try (Sequence one = new Sequence(scene, tileSize, 0)) {
+      return one.render(frame);
     }
-    times.add(StageTimes.Stage.READ, readNanos);
-    return composite(scene, tileSize, frags, taken, lattice, bricks.size(), times);
   }
 
   /**
@@ -174,7 +154,7 @@ public final class LocalRenderer {
    * {@link RenderKeys#RESIDENT_MIB} stay on the device from the first frame that needs them to the
    * sequence's close, each with a kernel of its own told it renders the scene's frames per upload
    * (as a map task's is), so they are read, checked, converted and uploaded once; the other bricks
-   * go through one streaming renderer every frame, as {@link #renderFrame} does. Every frame is
+   * go through one streaming renderer every frame, as {@link #renderFrame}'s do. Every frame is
    * the image {@link #renderFrame} makes, bit for bit. Close it to release the resident bricks.
    */
   public Sequence sequence(Scene scene, int tileSize) throws IOException {
@@ -232,15 +212,14 @@ public final class LocalRenderer {
       long lattice = 0;
       long readNanos = 0;
       long busy0 = gate.busyNanos();
-      List<BrickRenderer> used = new ArrayList<>();
-      Map<BrickRenderer, long[]> before = new java.util.IdentityHashMap<>();
-      Map<BrickRenderer, StageTimes> beforeTimes = new java.util.IdentityHashMap<>();
+      // the renderers this frame uses, each with its counts before it: the frame's are the difference
+      Map<BrickRenderer, Counts> before = new java.util.LinkedHashMap<>();
       BrickRenderer.FragmentSink sink = (f, tile, rank, v) -> frags.add(new Keyed(tile, rank, v.copy()));
       try {
         for (BrickInfo b : bricks) {
           BrickRenderer r = resident.get(b.index);
           boolean load = false;
-          if (r == null && !passing.contains(b.index)) {
+          if (r == null && budget > 0 && !passing.contains(b.index)) {
             long bytes = deviceBytes(b, g);
             if (residentBytes + bytes <= budget) {
               r = new BrickRenderer(kernels, scene, meta, tileSize, maxRays, streaming, Math.max(1, scene.frames), gate);
@@ -258,11 +237,7 @@ public final class LocalRenderer {
             r = streamer;
             load = true;
           }
-          if (!before.containsKey(r)) {
-            used.add(r);
-            before.put(r, new long[] {r.samplesTaken(), r.latticeSamples()});
-            beforeTimes.put(r, r.times().copy());
-          }
+          before.computeIfAbsent(r, Counts::of);
           if (load) {
             long r0 = System.nanoTime();
             Brick brick;
@@ -280,19 +255,19 @@ public final class LocalRenderer {
           }
           r.submit(g, frame, b, sink);
         }
-        for (BrickRenderer r : used) {
+        for (BrickRenderer r : before.keySet()) {
           r.flush();
         }
       } catch (InterruptedException e) {
         Thread.currentThread().interrupt();
         throw new IOException("interrupted while rendering frame " + frame, e);
       }
-      for (BrickRenderer r : used) {
-        long[] b0 = before.get(r);
-        taken += r.samplesTaken() - b0[0];
-        lattice += r.latticeSamples() - b0[1];
+      for (Map.Entry<BrickRenderer, Counts> e : before.entrySet()) {
+        BrickRenderer r = e.getKey();
+        taken += r.samplesTaken() - e.getValue().taken;
+        lattice += r.latticeSamples() - e.getValue().lattice;
         times.addAll(r.times());
-        times.subtract(beforeTimes.get(r));
+        times.subtract(e.getValue().times);
       }
       if (streaming) {
         // kernels of several renderers may overlap: the stage is the wall time the device was casting
@@ -300,6 +275,13 @@ public final class LocalRenderer {
       }
       times.add(StageTimes.Stage.READ, readNanos);
       return composite(scene, tileSize, frags, taken, lattice, bricks.size(), times);
+    }
+
+    /** A renderer's cumulative counts at some moment. */
+    private record Counts(long taken, long lattice, StageTimes times) {
+      static Counts of(BrickRenderer r) {
+        return new Counts(r.samplesTaken(), r.latticeSamples(), r.times().copy());
+      }
     }
 
     /** What a resident brick is counted at: 4 bytes a voxel, ghosts included, and its footprint's rays in this frame. */
