@@ -110,6 +110,18 @@ public final class ClBrickKernel implements BrickKernel {
 
   private final float sumScale;
 
+  /**
+   * Whether this kernel sets up orthographic rays on the device ({@code raysetup.cl}, in double:
+   * devices with {@code cl_khr_fp64}), so that the host computes and copies no per-ray array
+   * ({@link BrickRays#setUpOnDevice}); {@link ClKeys#DEVICE_RAYS}.
+   */
+  private boolean deviceRays;
+  private cl_kernel setupKernel;
+  private cl_mem paramBuf;
+  private cl_mem termBuf;
+  private long termCapacity;
+  private int[] countBack = new int[0];
+
   private final boolean image;
 
   /** Bytes this kernel may hold on the device, and the bytes it holds, per buffer. */
@@ -163,6 +175,7 @@ public final class ClBrickKernel implements BrickKernel {
     this.memoryLimit = memoryCapped ? maxDeviceMemory : cl.globalMemBytes() > 0 ? cl.globalMemBytes() : Long.MAX_VALUE;
     this.projection = o.projection();
     this.fp64 = fp64 && cl.supportsFp64();
+    this.deviceRays = !cl.isCpu() && cl.supportsFp64() && !o.perRayStep() && o.projection() != Projection.ISO;
     this.preIntegrated = o.preIntegrated() && projection == Projection.DVR;
     this.valueDomain = preIntegrated
         ? new double[] {o.valueDomain()[0], PreIntegration.tableHigh(o.valueDomain()[0], o.valueDomain()[1])} : null;
@@ -290,6 +303,22 @@ public final class ClBrickKernel implements BrickKernel {
     if (skip && vox != null && cellsLoaded) {
       uploadCellKeys();
     }
+  }
+
+  @Override
+  public boolean setsUpRays() {
+    return deviceRays;
+  }
+
+  /**
+   * Sets up orthographic rays on the device ({@code true}, where the device and the scene allow
+   * it), on the host ({@code false}), or as {@link ClKeys#DEVICE_RAYS}'s auto does ({@code null},
+   * the default: on GPUs and accelerators); returns this.
+   */
+  public ClBrickKernel deviceRays(Boolean on) {
+    boolean want = on != null ? on : !cl.isCpu();
+    this.deviceRays = want && cl.supportsFp64() && !perRayStep && projection != Projection.ISO;
+    return this;
   }
 
   /** The build options the kernel was compiled with. */
@@ -612,21 +641,28 @@ public final class ClBrickKernel implements BrickKernel {
     }
     // packets take blocks of neighbouring pixels tile by tile (the kernel's packet index), so the
     // rays keep their order here
-    posF = writeReals(posBuf, rays.positions(), 3 * n, realBytes, posF);
-    if (perRayStep) {
-      stepF = writeReals(stepBuf, rays.steps(), 4 * n, realBytes, stepF);
-    }
-    if (projection == Projection.ISO) {
-      CL.clEnqueueWriteBuffer(queue, prevBuf, CL_TRUE, 0, 4L * n, Pointer.to(rays.hasPrevious()), 0, null, null);
-    }
-    CL.clEnqueueWriteBuffer(queue, countBuf, CL_TRUE, 0, 4L * n, Pointer.to(rays.counts()), 0, null, null);
-    if (projection.integrates()) {
-      double[] e = rays.edges();
-      edgeF = edgeF.length < 2 * n ? new float[2 * n] : edgeF;
-      for (int k = 0; k < 2 * n; k++) {
-        edgeF[k] = (float) e[k];
+    if (rays.onDevice()) {
+      if (!deviceRays) {
+        throw new IllegalArgumentException("rays left to the device's set-up, which this kernel does not do (" + describe() + ")");
       }
-      CL.clEnqueueWriteBuffer(queue, edgeBuf, CL_TRUE, 0, 8L * n, Pointer.to(edgeF), 0, null, null);
+      setUpRays(rays, n);
+    } else {
+      posF = writeReals(posBuf, rays.positions(), 3 * n, realBytes, posF);
+      if (perRayStep) {
+        stepF = writeReals(stepBuf, rays.steps(), 4 * n, realBytes, stepF);
+      }
+      if (projection == Projection.ISO) {
+        CL.clEnqueueWriteBuffer(queue, prevBuf, CL_TRUE, 0, 4L * n, Pointer.to(rays.hasPrevious()), 0, null, null);
+      }
+      CL.clEnqueueWriteBuffer(queue, countBuf, CL_TRUE, 0, 4L * n, Pointer.to(rays.counts()), 0, null, null);
+      if (projection.integrates()) {
+        double[] e = rays.edges();
+        edgeF = edgeF.length < 2 * n ? new float[2 * n] : edgeF;
+        for (int k = 0; k < 2 * n; k++) {
+          edgeF[k] = (float) e[k];
+        }
+        CL.clEnqueueWriteBuffer(queue, edgeBuf, CL_TRUE, 0, 8L * n, Pointer.to(edgeF), 0, null, null);
+      }
     }
     int a = 0;
     CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(vox));
@@ -701,6 +737,92 @@ public final class ClBrickKernel implements BrickKernel {
     }
     CL.clEnqueueReadBuffer(queue, outBuf, CL_TRUE, 0, 4L * n * ch, Pointer.to(out), 0, null, null);
     CL.clEnqueueReadBuffer(queue, takenBuf, CL_TRUE, 0, 4L * n, Pointer.to(taken), 0, null, null);
+    if (rays.onDevice()) {
+      // the lattice's samples (the host's count, for the counters) from the device's counts
+      countBack = countBack.length < n ? new int[n] : countBack;
+      CL.clEnqueueReadBuffer(queue, countBuf, CL_TRUE, 0, 4L * n, Pointer.to(countBack), 0, null, null);
+      rays.deviceCounts(countBack);
+    }
+  }
+
+  /**
+   * Enqueues raysetup.cl over {@code rays} (orthographic, set up on the device): it fills the
+   * position, count and end buffers the cast then reads, as the host would have.
+   */
+  private void setUpRays(BrickRays rays, int n) {
+    if (setupKernel == null) {
+      try {
+        setupKernel = CL.clCreateKernel(cl.program("raysetup.cl", "-cl-std=CL1.2" + (fp64 ? " -D VOLMR_FP64" : "")), "raysetup", null);
+      } catch (CLException e) {
+        throw cl.failure(e, "creating kernel raysetup");
+      }
+      ClObjects.created(ClObjects.Kind.KERNEL);
+    }
+    if (paramBuf == null) {
+      paramBuf = buffer(CL_MEM_READ_ONLY, 8L * BrickRays.DEVICE_PARAMS, null, "the ray set-up's parameters");
+    }
+    int w = rays.width();
+    int h = rays.height();
+    long terms = 3L * (w + h);
+    if (termCapacity < terms) {
+      release(termBuf);
+      termBuf = null;
+      termCapacity = 0;
+      termBuf = buffer(CL_MEM_READ_ONLY, 8 * terms, null, "the ray origins' terms of " + brickName);
+      termCapacity = terms;
+    }
+    CL.clEnqueueWriteBuffer(queue, paramBuf, CL_TRUE, 0, 8L * BrickRays.DEVICE_PARAMS, Pointer.to(rays.deviceParams()), 0, null,
+        null);
+    CL.clEnqueueWriteBuffer(queue, termBuf, CL_TRUE, 0, 24L * w, Pointer.to(rays.columnTerms()), 0, null, null);
+    CL.clEnqueueWriteBuffer(queue, termBuf, CL_TRUE, 24L * w, 24L * h, Pointer.to(rays.rowTerms()), 0, null, null);
+    long[] clip = rays.deviceClip();
+    int edges = !projection.integrates() ? 0 : rays.hasSegmentEdges() ? 2 : 1;
+    int a = 0;
+    CL.clSetKernelArg(setupKernel, a++, Sizeof.cl_mem, Pointer.to(paramBuf));
+    CL.clSetKernelArg(setupKernel, a++, Sizeof.cl_mem, Pointer.to(termBuf));
+    CL.clSetKernelArg(setupKernel, a++, Sizeof.cl_long, Pointer.to(new long[] {clip[0]}));
+    CL.clSetKernelArg(setupKernel, a++, Sizeof.cl_long, Pointer.to(new long[] {clip[1]}));
+    CL.clSetKernelArg(setupKernel, a++, Sizeof.cl_int, Pointer.to(new int[] {rays.deviceAhead() ? 1 : 0}));
+    CL.clSetKernelArg(setupKernel, a++, Sizeof.cl_int, Pointer.to(new int[] {rays.devicePlanes() ? 1 : 0}));
+    CL.clSetKernelArg(setupKernel, a++, Sizeof.cl_int, Pointer.to(new int[] {edges}));
+    CL.clSetKernelArg(setupKernel, a++, Sizeof.cl_int, Pointer.to(new int[] {w}));
+    CL.clSetKernelArg(setupKernel, a++, Sizeof.cl_int, Pointer.to(new int[] {n}));
+    CL.clSetKernelArg(setupKernel, a++, Sizeof.cl_mem, Pointer.to(posBuf));
+    CL.clSetKernelArg(setupKernel, a++, Sizeof.cl_mem, Pointer.to(countBuf));
+    // without end weights the kernel writes none: any buffer stands in for the argument
+    CL.clSetKernelArg(setupKernel, a++, Sizeof.cl_mem, Pointer.to(edgeBuf != null ? edgeBuf : countBuf));
+    long global = ((n + LOCAL_SIZE - 1) / LOCAL_SIZE) * (long) LOCAL_SIZE;
+    CL.clEnqueueNDRangeKernel(queue, setupKernel, 1, null, new long[] {global}, new long[] {LOCAL_SIZE}, 0, null, null);
+  }
+
+  /**
+   * For tests: sets up {@code rays} (left to the device) on the device and reads back what the
+   * cast would read: positions (as doubles, from floats where positions are float), counts, and
+   * the end values (2 per ray, zeros without them).
+   */
+  Object[] deviceSetUpForTest(BrickRays rays) {
+    int n = rays.rays();
+    long realBytes = fp64 ? Sizeof.cl_double : Sizeof.cl_float;
+    ensureRayBuffers(n, realBytes, projection.channels());
+    setUpRays(rays, n);
+    double[] pos = new double[3 * n];
+    if (fp64) {
+      CL.clEnqueueReadBuffer(queue, posBuf, CL_TRUE, 0, 24L * n, Pointer.to(pos), 0, null, null);
+    } else {
+      float[] f = new float[3 * n];
+      CL.clEnqueueReadBuffer(queue, posBuf, CL_TRUE, 0, 12L * n, Pointer.to(f), 0, null, null);
+      for (int i = 0; i < 3 * n; i++) {
+        pos[i] = f[i];
+      }
+    }
+    int[] count = new int[n];
+    CL.clEnqueueReadBuffer(queue, countBuf, CL_TRUE, 0, 4L * n, Pointer.to(count), 0, null, null);
+    float[] edge = new float[2 * n];
+    if (edgeBuf != null) {
+      CL.clEnqueueReadBuffer(queue, edgeBuf, CL_TRUE, 0, 8L * n, Pointer.to(edge), 0, null, null);
+    }
+    rays.deviceCounts(count);
+    return new Object[] {pos, count, edge};
   }
 
   /** Edge of the square screen tiles packet kernels take their blocks by (raycast.cl's VOLMR_PACKET_TILE). */
@@ -751,8 +873,9 @@ public final class ClBrickKernel implements BrickKernel {
     posBuf = countBuf = outBuf = takenBuf = stepBuf = prevBuf = edgeBuf = null;
     rayCapacity = 0;
     String what = "the " + n + " rays of " + brickName;
+    // positions, counts and end values: written by the host, or by the device's ray set-up
     if (projection.integrates()) {
-      edgeBuf = buffer(CL_MEM_READ_ONLY, 8L * n, null, what);
+      edgeBuf = buffer(CL.CL_MEM_READ_WRITE, 8L * n, null, what);
     }
     if (projection == Projection.ISO) {
       prevBuf = buffer(CL_MEM_READ_ONLY, 4L * n, null, what);
@@ -760,8 +883,8 @@ public final class ClBrickKernel implements BrickKernel {
     if (perRayStep) {
       stepBuf = buffer(CL_MEM_READ_ONLY, 4L * n * realBytes, null, what);
     }
-    posBuf = buffer(CL_MEM_READ_ONLY, 3L * n * realBytes, null, what);
-    countBuf = buffer(CL_MEM_READ_ONLY, 4L * n, null, what);
+    posBuf = buffer(CL.CL_MEM_READ_WRITE, 3L * n * realBytes, null, what);
+    countBuf = buffer(CL.CL_MEM_READ_WRITE, 4L * n, null, what);
     outBuf = buffer(CL_MEM_WRITE_ONLY, 4L * n * ch, null, what);
     takenBuf = buffer(CL_MEM_WRITE_ONLY, 4L * n, null, what);
     rayCapacity = n;
@@ -820,7 +943,7 @@ public final class ClBrickKernel implements BrickKernel {
   public void close() {
     List<RuntimeException> errors = new ArrayList<>();
     for (cl_mem m : new cl_mem[] {vox, posBuf, countBuf, outBuf, takenBuf, stepBuf, prevBuf, edgeBuf, cellBuf, tfValue, tfColor,
-        preTable}) {
+        preTable, paramBuf, termBuf}) {
       try {
         release(m);
       } catch (RuntimeException e) {
@@ -828,6 +951,13 @@ public final class ClBrickKernel implements BrickKernel {
       }
     }
     vox = posBuf = countBuf = outBuf = takenBuf = stepBuf = prevBuf = edgeBuf = cellBuf = tfValue = tfColor = preTable = null;
+    paramBuf = termBuf = null;
+    termCapacity = 0;
+    if (setupKernel != null) {
+      ClObjects.released(ClObjects.Kind.KERNEL);
+      CL.clReleaseKernel(setupKernel);
+      setupKernel = null;
+    }
     for (cl_kernel k : kernels.values()) {
       ClObjects.released(ClObjects.Kind.KERNEL);
       CL.clReleaseKernel(k);

@@ -18,6 +18,8 @@ public final class ClKernels implements BrickKernel.Factory {
   private final long maxDeviceMemory;
   private final int packet;
   private final int packetSkipRenders;
+  /** {@link ClKeys#DEVICE_RAYS}: true, false, null for auto. */
+  private Boolean deviceRays;
 
   public ClKernels(ClContext cl, boolean fp64, boolean skip) {
     this(cl, fp64, skip, 0);
@@ -57,12 +59,21 @@ public final class ClKernels implements BrickKernel.Factory {
     this.stored = stored;
   }
 
+  /**
+   * Whether the kernels set up orthographic rays on the device where it can ({@link ClKeys#DEVICE_RAYS}):
+   * true, false, or null for auto (GPUs and accelerators, not CPU devices); returns this.
+   */
+  public ClKernels deviceRays(Boolean on) {
+    this.deviceRays = on;
+    return this;
+  }
+
   /** Kernels on the shared context for the configured platform and device type. */
   public static ClKernels fromConfig(ConfigKey.Lookup conf) {
     return new ClKernels(ClContext.shared(ClKeys.PLATFORM.get(conf), ClKeys.deviceType(conf)),
         ClKeys.FP64_POSITIONS.getBoolean(conf), ClKeys.EMPTY_SPACE_SKIPPING.getBoolean(conf), ClKeys.maxDeviceMemory(conf),
         ClKeys.WORK_GROUP_TILE.getInt(conf, 0, 32), ClKeys.STORED_VOXELS.getBoolean(conf), ClKeys.packet(conf),
-        ClKeys.PACKET_SKIP_RENDERS.getInt(conf, 1, Integer.MAX_VALUE));
+        ClKeys.PACKET_SKIP_RENDERS.getInt(conf, 1, Integer.MAX_VALUE)).deviceRays(ClKeys.deviceRays(conf));
   }
 
   /** The device kernels run on. */
@@ -72,6 +83,6 @@ public final class ClKernels implements BrickKernel.Factory {
 
   @Override
   public BrickKernel create(KernelSpec spec) {
-    return new ClBrickKernel(cl, spec, fp64, skip, maxDeviceMemory, tile, stored, packet, packetSkipRenders);
+    return new ClBrickKernel(cl, spec, fp64, skip, maxDeviceMemory, tile, stored, packet, packetSkipRenders).deviceRays(deviceRays);
   }
 }

@@ -14,6 +14,28 @@ public final class ClKeys {
       "OpenCL device type: auto (first GPU, else first device), gpu, cpu, accelerator or all.");
   public static final ConfigKey FP64_POSITIONS = ConfigKey.of("volmr.cl.fp64-positions.enabled", "true",
       "Compute sample positions in double on devices with cl_khr_fp64 (exact lattice); float otherwise.");
+  public static final ConfigKey DEVICE_RAYS = ConfigKey.of("volmr.cl.device-rays", "auto",
+      "Where orthographic rays (all projections but the isosurface) are set up: true on the device (raysetup.cl, in "
+          + "double, devices with cl_khr_fp64; the same positions, counts and end weights as the host's bit for bit, and "
+          + "the host computes and copies no per-ray array), false on the host, auto on the device for GPUs and "
+          + "accelerators and on the host for CPU devices (which share their cores with the host, whose set-up runs while "
+          + "the device casts: no faster there, docs/measurements.md).");
+
+  /** {@link #DEVICE_RAYS}: true, false, or null for auto. */
+  public static Boolean deviceRays(ConfigKey.Lookup conf) {
+    String v = DEVICE_RAYS.get(conf).trim().toLowerCase(Locale.ROOT);
+    switch (v) {
+      case "auto":
+        return null;
+      case "true":
+        return Boolean.TRUE;
+      case "false":
+        return Boolean.FALSE;
+      default:
+        throw new IllegalArgumentException(DEVICE_RAYS.key() + " must be auto, true or false, got '" + DEVICE_RAYS.get(conf) + "'");
+    }
+  }
+
   public static final ConfigKey WORK_GROUP_TILE = ConfigKey.of("volmr.cl.work-group.tile", "0",
       "Edge of the square 2D work-groups over a brick's screen footprint (1..32), or 0 for 1D work-groups of 64 rays.");
   public static final ConfigKey STORED_VOXELS = ConfigKey.of("volmr.cl.stored-voxels.enabled", "true",

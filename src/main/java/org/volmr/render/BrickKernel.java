@@ -55,6 +55,15 @@ public interface BrickKernel extends AutoCloseable {
     loadStored(data, type, dims, brick);
   }
 
+  /**
+   * Whether {@link #render} takes rays whose per-ray arrays were left to the device
+   * ({@link BrickRays#setUpOnDevice}): it then sets them up there and gives the rays their counts
+   * back ({@link BrickRays#deviceCounts}). Rays set up on the host it takes either way.
+   */
+  default boolean setsUpRays() {
+    return false;
+  }
+
   /** Renders the rays of the loaded brick: {@code out} gets the projection's channels per ray, {@code taken} the samples taken. */
   void render(BrickRays rays, float[] out, int[] taken);
 

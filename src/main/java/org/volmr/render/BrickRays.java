@@ -38,6 +38,18 @@ public final class BrickRays {
   private double[] colTerms = new double[0];
   private double[] rowTerms = new double[0];
   private long samples;
+  /** Whether {@link #compute} may leave orthographic rays' arrays to the device ({@link #setUpOnDevice}). */
+  private boolean deviceAllowed;
+  /** Whether the last computation left the per-ray arrays to the device. */
+  private boolean onDevice;
+  private final double[] deviceParams = new double[DEVICE_PARAMS];
+  private final long[] deviceClip = new long[2];
+  private boolean deviceAhead;
+  private boolean devicePlanes;
+  private int brickIndex;
+
+  /** Doubles in {@link #deviceParams()} (raysetup.cl's P). */
+  public static final int DEVICE_PARAMS = 34;
 
   /**
    * Also records, per ray, whether the ray had a lattice sample inside the volume box [lo, hi)
@@ -75,6 +87,98 @@ public final class BrickRays {
     weightEdges(lo, hi);
     this.segments = true;
     return this;
+  }
+
+  /**
+   * Lets {@link #compute} leave the per-ray arrays of orthographic rays without isosurface depths to
+   * a kernel that computes them on its device ({@code raysetup.cl}) from what all the rays share:
+   * the origins' terms per column and per row, the boxes, the lattice ({@link #deviceParams()}).
+   * The host then loops over no ray, and copies no per-ray array to the device. After such a
+   * computation ({@link #onDevice()}) the per-ray arrays here are not filled and
+   * {@link #samples()} is known only once the kernel has given back the rays' counts
+   * ({@link #deviceCounts}). Returns this.
+   */
+  public BrickRays setUpOnDevice(boolean allowed) {
+    this.deviceAllowed = allowed;
+    return this;
+  }
+
+  /** Whether the last {@link #compute} left the per-ray arrays to the device ({@link #setUpOnDevice}). */
+  public boolean onDevice() {
+    return onDevice;
+  }
+
+  /**
+   * What the device's ray set-up reads, in raysetup.cl's order: the origins' back term (3), the
+   * direction (3), the brick's owned box (lo 3, hi 3), the volume's box (lo 3, hi 3; zeros without
+   * end weights), the cut's scale, the lattice's base, step and step inverse (NaN where dividing),
+   * the clipping parameters tIn and tOut, the direction's cosine to the view, the brick's stored
+   * origin in world units (3), the spacing's inverses (NaN where dividing, 3) and the spacing (3).
+   */
+  public double[] deviceParams() {
+    requireOnDevice();
+    return deviceParams;
+  }
+
+  /** The clipping lattice indices k0 and k1 of the device's cuts (both boxes share them). */
+  public long[] deviceClip() {
+    requireOnDevice();
+    return deviceClip;
+  }
+
+  /** Whether the rays run toward the view (else no ray samples anything). */
+  public boolean deviceAhead() {
+    requireOnDevice();
+    return deviceAhead;
+  }
+
+  /** Whether the lattice is of planes (plane cutting): t then divides by the cosine. */
+  public boolean devicePlanes() {
+    requireOnDevice();
+    return devicePlanes;
+  }
+
+  /** The origins' terms per column (3 each), as {@link Camera#rayOriginTerms} gives them. */
+  public double[] columnTerms() {
+    requireOnDevice();
+    return colTerms;
+  }
+
+  /** The origins' terms per row (3 each). */
+  public double[] rowTerms() {
+    requireOnDevice();
+    return rowTerms;
+  }
+
+  /**
+   * Takes the device's per-ray counts ({@link #rays()} of them) after its set-up: {@link #samples()}
+   * becomes their sum. A count of -1 is a ray with more samples in the brick than an int holds,
+   * which fails here as on the host.
+   */
+  public void deviceCounts(int[] counts) {
+    requireOnDevice();
+    long sum = 0;
+    int n = rays();
+    for (int i = 0; i < n; i++) {
+      int k = counts[i];
+      if (k < 0) {
+        throw new IllegalArgumentException("brick " + brickIndex + ": more than " + Integer.MAX_VALUE + " samples along one ray");
+      }
+      sum += k;
+    }
+    samples = sum;
+  }
+
+  private void requireOnDevice() {
+    if (!onDevice) {
+      throw new IllegalStateException("these rays were set up on the host");
+    }
+  }
+
+  private void requireOnHost() {
+    if (onDevice) {
+      throw new IllegalStateException("these rays' per-ray arrays are set up on the device (BrickRays.setUpOnDevice)");
+    }
   }
 
   /** Prepares the rays of {@code g}'s frame through brick {@code b} over its whole footprint; returns this. */
@@ -161,6 +265,34 @@ public final class BrickRays {
       cam.rayOriginTerms(x0, width, y0, height, colTerms, rowTerms, back);
     }
     samples = 0;
+    brickIndex = b.index;
+    onDevice = deviceAllowed && !perRayStep && !previous;
+    if (onDevice) {
+      double[] p = deviceParams;
+      java.util.Arrays.fill(p, 0);
+      for (int a = 0; a < 3; a++) {
+        p[a] = back[a];
+        p[3 + a] = d[a];
+        p[6 + a] = lo[a];
+        p[9 + a] = hi[a];
+        if (edgeWeights) {
+          p[12 + a] = volumeLo[a];
+          p[15 + a] = volumeHi[a];
+        }
+        p[25 + a] = b.storedOrigin[a] * sp[a];
+        p[28 + a] = invSp[a];
+        p[31 + a] = sp[a];
+      }
+      brickCut.exportTo(p, deviceClip);
+      p[19] = g.t0();
+      p[20] = g.dt();
+      p[21] = g.invDt();
+      p[24] = g.cosineOf(d);
+      deviceAhead = brickCut.ahead();
+      devicePlanes = g.planeCutting();
+      samples = -1;
+      return this;
+    }
     for (int row = 0; row < height; row++) {
       for (int col = 0; col < width; col++) {
         int i = row * width + col;
@@ -313,11 +445,13 @@ public final class BrickRays {
 
   /** Brick-local start coordinates, 3 per ray. */
   public double[] positions() {
+    requireOnHost();
     return pos;
   }
 
   /** Lattice samples per ray inside the brick. */
   public int[] counts() {
+    requireOnHost();
     return count;
   }
 
@@ -354,6 +488,7 @@ public final class BrickRays {
    * its last one; non-zero only where they are the ray's first or last sample in the volume.
    */
   public double[] edges() {
+    requireOnHost();
     return edges;
   }
 
@@ -370,8 +505,11 @@ public final class BrickRays {
     return depthStart[i] + idx * depthStep[i];
   }
 
-  /** Lattice samples over all rays prepared. */
+  /** Lattice samples over all rays prepared (after {@link #deviceCounts} where they were set up on the device). */
   public long samples() {
+    if (onDevice && samples < 0) {
+      throw new IllegalStateException("these rays' samples are counted on the device: none given back yet (BrickRays.deviceCounts)");
+    }
     return samples;
   }
 }

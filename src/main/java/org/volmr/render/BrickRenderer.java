@@ -131,6 +131,7 @@ public final class BrickRenderer implements AutoCloseable {
     this.tileSize = tileSize;
     this.renderer = kernels.create(kernelSpec(scene, meta, rendersPerUpload));
     for (Slot slot : slots) {
+      slot.rays.setUpOnDevice(renderer.setsUpRays());
       if (projection == Projection.ISO) {
         slot.rays.trackPrevious(Scene.boxLo(meta), Scene.boxHi(meta));
       }
@@ -294,9 +295,12 @@ public final class BrickRenderer implements AutoCloseable {
     long t0 = System.nanoTime();
     s.rays.compute(g, b, c[0], c[1], c[2], c[3]);
     times.add(StageTimes.Stage.RAY_SETUP, System.nanoTime() - t0);
-    latticeSamples += s.rays.samples();
-    if (s.rays.samples() == 0) {
-      return; // every ray misses the brick's samples: the kernel would leave each pixel empty
+    // rays set up on the device are counted when the kernel gives their counts back (cut)
+    if (!s.rays.onDevice()) {
+      latticeSamples += s.rays.samples();
+      if (s.rays.samples() == 0) {
+        return; // every ray misses the brick's samples: the kernel would leave each pixel empty
+      }
     }
     int n = s.rays.rays();
     int ch = projection.channels();
@@ -418,6 +422,9 @@ public final class BrickRenderer implements AutoCloseable {
     }
     for (int i = 0; i < n; i++) {
       samplesTaken += taken[i];
+    }
+    if (rays.onDevice()) {
+      latticeSamples += rays.samples();
     }
     int rank = projection.ordered() ? ranks.computeIfAbsent(frame, f -> DepthOrder.ranks(meta, g.camera())) [b.index]
         : projection.exactlyOrderFree() ? 0 : b.index;

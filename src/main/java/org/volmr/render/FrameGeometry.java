@@ -145,6 +145,16 @@ public final class FrameGeometry {
     return spacing.clone();
   }
 
+  /** {@link #cosine}, for the device's ray set-up. */
+  double cosineOf(double[] d) {
+    return cosine(d);
+  }
+
+  /** 1 / dt where dt is a power of two, else NaN ({@link #exactInverse}). */
+  double invDt() {
+    return invDt;
+  }
+
   /** Cosine between a ray direction and the view direction (1 for orthographic rays). */
   private double cosine(double[] d) {
     double[] f = camera.dirRef();
@@ -245,6 +255,24 @@ public final class FrameGeometry {
       k1Clip = k1;
       tInClip = clipNear ? near / c : Double.NEGATIVE_INFINITY;
       tOutClip = far / c;
+    }
+
+    /** Whether the direction runs toward the view (else every cut is empty). */
+    boolean ahead() {
+      return ahead;
+    }
+
+    /**
+     * What depends on the direction alone, for a device that cuts as {@link #cut} does
+     * (raysetup.cl): the scale into {@code p[18]}, the clipping parameters tIn and tOut into
+     * {@code p[22]} and {@code p[23]}, the clipping indices into {@code clip}.
+     */
+    void exportTo(double[] p, long[] clip) {
+      p[18] = scale;
+      p[22] = tInClip;
+      p[23] = tOutClip;
+      clip[0] = k0Clip;
+      clip[1] = k1Clip;
     }
 
     /**
