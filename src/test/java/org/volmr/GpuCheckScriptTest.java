@@ -120,12 +120,18 @@ class GpuCheckScriptTest {
     assertTrue(javaCalls.contains("junit-console.jar execute --class-path " + bundle + "/tests.jar:" + bundle + "/volmr-gpu.jar"),
         javaCalls);
     assertTrue(javaCalls.contains("--select-class org.volmr.cl.KernelVsReferenceTest"), javaCalls);
+    assertTrue(javaCalls.contains("--select-class org.volmr.cl.DeviceRaySetupTest"), "the device's ray set-up checked on the GPU: "
+        + javaCalls);
+    // the in-process path again with the rays set up on the host: what the device's set-up is worth there
+    assertTrue(javaCalls.contains("-D volmr.cl.device-rays=false bench --volumes marschner-lobb --sizes 512 --dtypes float32 "
+        + "--modes mip,dvr --runners local"), javaCalls);
     assertTrue(javaCalls.contains("-jar " + bundle + "/volmr-gpu.jar -D volmr.cl.platform=NVIDIA -D volmr.cl.device-type=gpu "
         + "-D volmr.local.resident-mib=65536 bench"),
         javaCalls);
     String summary = Files.readString(outDir.resolve("summary.md"));
     assertTrue(summary.contains("ICD: " + vendorLib), summary);
     assertTrue(summary.contains("| marschner-lobb-1024-uint8 | mip | job |  | 0.0421 | 2.4e10 | yes |"), summary);
+    assertTrue(summary.contains("| marschner-lobb-1024-uint8 | mip | job, rays set up on the host |  | 0.0421 | 2.4e10 |  |"), summary);
     assertTrue(Files.exists(outDir.resolve("results.tar.gz")), "the results travel back as one file");
   }
 }
