@@ -161,7 +161,7 @@ class DeviceRaySetupTest {
   }
 
   /**
-   * Whole renders (the render core's streaming, chunked footprints, packets, skipping) with the
+   * Whole renders (the render core's streaming, chunked footprints, packets or one ray per work-item, skipping) with the
    * rays set up on the device and on the host: the same image bits, fragments and samples, in
    * every orthographic projection the device sets up, ray casting and plane cutting.
    */
@@ -184,7 +184,10 @@ class DeviceRaySetupTest {
     int cases = 0;
     for (String proj : new String[] {"mip", "minip", "average", "sum", "dvr", "dvr-pre", "slice"}) {
       for (String algorithm : proj.equals("slice") ? new String[] {"raycast"} : new String[] {"raycast", "planecut"}) {
-        for (int maxRays : new int[] {RenderKeys.MAX_RAYS_LIMIT, 150}) {
+        // {rays per launch, packet}: one launch or chunks, the CPU's packets (auto) or one ray per
+        // work-item (what GPUs run)
+        for (String[] v : new String[][] {{"" + RenderKeys.MAX_RAYS_LIMIT, "auto"}, {"150", "auto"}, {"150", "0"}}) {
+          int maxRays = Integer.parseInt(v[0]);
           SceneSpec s = Scenes.spec(proj.startsWith("dvr") ? "dvr" : proj, "trilinear", "orthographic", "31,-17", 0.7, 61, 53);
           s.algorithm = algorithm;
           if (proj.startsWith("dvr")) {
@@ -201,9 +204,10 @@ class DeviceRaySetupTest {
             conf.set(ClKeys.DEVICE_RAYS.key(), k == 0 ? "false" : "true");
             conf.setInt(RenderKeys.MAX_RAYS_PER_LAUNCH.key(), maxRays);
             conf.setInt(ClKeys.PACKET_SKIP_RENDERS.key(), 1);
+            conf.set(ClKeys.PACKET.key(), v[1]);
             f[k] = new LocalRenderer(conf, dir).renderFrame(scene, 0, 8);
           }
-          String what = proj + " " + algorithm + ", at most " + maxRays + " rays per launch";
+          String what = proj + " " + algorithm + ", at most " + maxRays + " rays per launch, packet " + v[1];
           assertTrue(f[0].fragments > 0 && f[0].latticeSamples > 1000, what + ": the ball is in view");
           assertArrayEquals(f[0].raw, f[1].raw, what + ": the image");
           assertEquals(f[0].fragments, f[1].fragments, what + ": fragments");
@@ -213,7 +217,7 @@ class DeviceRaySetupTest {
         }
       }
     }
-    assertEquals(26, cases);
+    assertEquals(39, cases);
   }
 
   @Test
