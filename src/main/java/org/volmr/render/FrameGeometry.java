@@ -314,8 +314,8 @@ public final class FrameGeometry {
           tNear = t2;
           tFar = t1;
           if (range != null) {
-            k0 = Math.max(k0, floorIndex(t2, scale) + 1);
-            k1 = Math.min(k1, floorIndex(t1, scale) + 1);
+            k0 = Math.max(k0, aboveIndex(t2, scale));
+            k1 = Math.min(k1, aboveIndex(t1, scale));
           }
         }
         if (chord != null) {
@@ -389,6 +389,16 @@ public final class FrameGeometry {
   /** Largest k with {@code t_k <= t}. */
   private long floorIndex(double t, double scale) {
     return (long) Math.floor(steps(t * scale - base));
+  }
+
+  /**
+   * Smallest k with {@code t_k > t}: {@link #floorIndex} + 1, saturated, so that a face parameter
+   * past long's range (a ray all but parallel to the face, a direction component below about
+   * 1e-18) gives the last index rather than wrapping to the first, which emptied the ray.
+   */
+  private long aboveIndex(double t, double scale) {
+    long f = floorIndex(t, scale);
+    return f == Long.MAX_VALUE ? f : f + 1;
   }
 
   /** World low corner of a brick's owned box: {@code (origin - 0.5) * spacing}. */

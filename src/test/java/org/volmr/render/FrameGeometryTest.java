@@ -530,4 +530,36 @@ class FrameGeometryTest {
     }
     assertTrue(rays > 1000, "rays checked: " + rays);
   }
+
+  /**
+   * A ray all but parallel to a face (a direction component of 1e-18 either way) inside the face's
+   * slab: the face parameters pass long's range as lattice indices and saturate, and the ray keeps
+   * the samples of the ray exactly parallel to it (they used to wrap to an empty range where the
+   * component was negative).
+   */
+  @Test
+  void raysAllButParallelToAFaceKeepTheirSamples() {
+    VolumeMeta m = TestMetas.of(new int[] {20, 10, 12}, new int[] {8, 8, 8}, new double[] {1, 1, 1});
+    double[] lo = Scene.boxLo(m);
+    double[] hi = Scene.boxHi(m);
+    FrameGeometry g = new FrameGeometry(Camera.lookAt(Camera.Kind.ORTHOGRAPHIC, new double[] {-1000, 4.5, 5.5},
+        new double[] {10, 4.5, 5.5}, new double[] {0, 0, 1}, 30, lo, hi, 8, 8, 1), m, 1.0);
+    long[] straight = new long[2];
+    double[] o = {-1000, 4.5, 5.5};
+    assertTrue(g.range(o, new double[] {1, 0, 0}, lo, hi, straight));
+    assertEquals(20, straight[1] - straight[0], "the parallel ray: a sample per voxel along x");
+    for (double tilt : new double[] {1e-18, -1e-18, 1e-30, -1e-30, 1e-300, -1e-300}) {
+      long[] r = new long[2];
+      assertTrue(g.range(o, new double[] {1, tilt, 0}, lo, hi, r), "tilt " + tilt + ": the ray samples the volume");
+      assertArrayEquals(straight, r, "tilt " + tilt + ": the samples of the parallel ray");
+      long n = 0;
+      for (BrickInfo b : m.bricks) {
+        long[] q = new long[2];
+        if (g.range(o, new double[] {1, tilt, 0}, FrameGeometry.ownedLo(b, m.spacing), FrameGeometry.ownedHi(b, m.spacing), q)) {
+          n += q[1] - q[0];
+        }
+      }
+      assertEquals(20, n, "tilt " + tilt + ": the bricks' samples add up to the volume's");
+    }
+  }
 }
