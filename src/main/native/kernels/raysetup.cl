@@ -50,15 +50,24 @@ static double stepsOf(const double x, const double dt, const double invDt)
     return invDt == invDt ? x * invDt : x / dt;
 }
 
-/* FrameGeometry.ceilIndex and floorIndex */
-static long ceilIndex(const double t, __constant const double* P)
+/* Java's (long) of an integral double: saturated at the ends of long's range, NaN to 0 (what
+   convert_long_sat does; as selects, which vectorise where PoCL's convert_long_sat is a call) */
+static long toLong(const double x)
 {
-    return convert_long_sat(ceil(stepsOf(t * P[P_SCALE] - P[P_BASE], P[P_DT], P[P_INV_DT])));
+    return x >= 0x1p63 ? LONG_MAX : (x < -0x1p63 ? LONG_MIN : (x != x ? 0 : (long)x));
 }
 
-static long floorIndex(const double t, __constant const double* P)
+/* FrameGeometry.ceilIndex */
+static long ceilIndex(const double t, __constant const double* P)
 {
-    return convert_long_sat(floor(stepsOf(t * P[P_SCALE] - P[P_BASE], P[P_DT], P[P_INV_DT])));
+    return toLong(ceil(stepsOf(t * P[P_SCALE] - P[P_BASE], P[P_DT], P[P_INV_DT])));
+}
+
+/* FrameGeometry.aboveIndex: floorIndex + 1, saturated */
+static long aboveIndex(const double t, __constant const double* P)
+{
+    const long f = toLong(floor(stepsOf(t * P[P_SCALE] - P[P_BASE], P[P_DT], P[P_INV_DT])));
+    return f == LONG_MAX ? f : f + 1;
 }
 
 /* FrameGeometry.t: the ray parameter of lattice index k */
@@ -80,63 +89,45 @@ static double javaMax(const double a, const double b)
     return a != a ? a : (b != b ? b : (a >= b ? a : b));
 }
 
-/* FrameGeometry.BoxCut.cut for the box at P[lo..lo+2], P[hi..hi+2]: bit 0, the range holds a
-   sample; bit 1 (with wantChord), the chord has positive length; range and chord are written
-   only where the host writes them */
-static int cutBox(const double o0, const double o1, const double o2, __constant const double* P, const int lo, const int hi,
-                  const long k0Clip, const long k1Clip, const int wantChord, long* range, double* chord)
-{
-    long k0 = k0Clip;
-    long k1 = k1Clip;
-    double tIn = P[P_T_IN_CLIP];
-    double tOut = P[P_T_OUT_CLIP];
-    for (int a = 0; a < 3; a++) {
-        const double da = P[P_DIR + a];
-        const double oa = a == 0 ? o0 : (a == 1 ? o1 : o2);
-        const double la = P[lo + a];
-        const double ha = P[hi + a];
-        if (da == 0) {
-            if (oa >= la && oa < ha) continue;
-            return 0;
-        }
-        const double t1 = (la - oa) / da;
-        const double t2 = (ha - oa) / da;
-        double tNear;
-        double tFar;
-        if (da > 0) {
-            tNear = t1;
-            tFar = t2;
-            k0 = max(k0, ceilIndex(t1, P));
-            k1 = min(k1, ceilIndex(t2, P));
-        } else {
-            tNear = t2;
-            tFar = t1;
-            k0 = max(k0, floorIndex(t2, P) + 1);
-            k1 = min(k1, floorIndex(t1, P) + 1);
-        }
-        if (wantChord) {
-            tIn = tNear > tIn ? tNear : tIn;
-            tOut = tFar < tOut ? tFar : tOut;
-        }
+/* One axis of FrameGeometry.BoxCut.cut for the box at P[LO..LO+2], P[HI..HI+2]: the lattice range
+   [K0, K1), the chord [TIN, TOUT], and INSIDE cleared where the ray runs parallel to the axis outside
+   the box's slab (the host returns "no sample" there). The direction is every work-item's, so the
+   branches on it are uniform and the rest is straight-line code the compiler can vectorise across
+   work-items. */
+#define CUT_AXIS(a, oa, LO, HI, K0, K1, TIN, TOUT, INSIDE)                                  \
+    {                                                                                      \
+        const double da = P[P_DIR + (a)];                                                  \
+        const double la = P[(LO) + (a)];                                                   \
+        const double ha = P[(HI) + (a)];                                                   \
+        if (da == 0) {                                                                     \
+            INSIDE = INSIDE && (oa) >= la && (oa) < ha;                                    \
+        } else {                                                                           \
+            const double t1 = (la - (oa)) / da;                                            \
+            const double t2 = (ha - (oa)) / da;                                            \
+            if (da > 0) {                                                                  \
+                K0 = max(K0, ceilIndex(t1, P));                                            \
+                K1 = min(K1, ceilIndex(t2, P));                                            \
+                TIN = t1 > TIN ? t1 : TIN;                                                 \
+                TOUT = t2 < TOUT ? t2 : TOUT;                                              \
+            } else {                                                                       \
+                K0 = max(K0, aboveIndex(t2, P));                                           \
+                K1 = min(K1, aboveIndex(t1, P));                                           \
+                TIN = t2 > TIN ? t2 : TIN;                                                 \
+                TOUT = t1 < TOUT ? t1 : TOUT;                                              \
+            }                                                                              \
+        }                                                                                  \
     }
-    range[0] = k0;
-    range[1] = k1;
-    if (wantChord) {
-        chord[0] = tIn;
-        chord[1] = tOut;
-        return (k1 > k0 ? 1 : 0) | (tOut > tIn ? 2 : 0);
-    }
-    return k1 > k0 ? 1 : 0;
-}
 
 /*
  * One work-item per pixel of the width x (rays / width) rectangle, row by row. count gets -1 where
  * a ray would have more than 2^31 - 1 samples in the brick (the host then fails as it would have).
  * edges: 0 none (MIP, MinIP, slices), 1 end weights (integrals), 2 end segments (pre-integration).
+ * Every value is computed for every ray and the ray's own are selected, so that work-items do
+ * not diverge.
  */
-__kernel void raysetup(__constant const double* P, __global const double* terms, const long k0Clip, const long k1Clip,
-                       const int ahead, const int planes, const int edges, const int width, const int rays,
-                       __global real_t* pos, __global int* count, __global float2* edge)
+__kernel void raysetup(__constant const double* restrict P, __global const double* restrict terms, const long k0Clip,
+                       const long k1Clip, const int ahead, const int planes, const int edges, const int width, const int rays,
+                       __global real_t* restrict pos, __global int* restrict count, __global float2* restrict edge)
 {
     const int i = get_global_id(0);
     if (i >= rays) return;
@@ -147,55 +138,65 @@ __kernel void raysetup(__constant const double* P, __global const double* terms,
     const double o0 = (ct[0] + rt[0]) - P[P_BACK];
     const double o1 = (ct[1] + rt[1]) - P[P_BACK + 1];
     const double o2 = (ct[2] + rt[2]) - P[P_BACK + 2];
-    long range[2];
-    double unused[2];
-    const int inBrick = ahead && (cutBox(o0, o1, o2, P, P_BRICK_LO, P_BRICK_HI, k0Clip, k1Clip, 0, range, unused) & 1) != 0;
-    if (!inBrick) {
-        count[i] = 0;
-        pos[3 * i] = pos[3 * i + 1] = pos[3 * i + 2] = 0;
-        if (edges != 0) edge[i] = (float2)(0.0f, 0.0f);
-        return;
-    }
-    const long k = range[1] - range[0];
-    count[i] = k > 2147483647L ? -1 : (int)k;
-    const double t = tAt(range[0], planes, P);
-    for (int a = 0; a < 3; a++) {
-        const double oa = a == 0 ? o0 : (a == 1 ? o1 : o2);
-        /* relative to the brick first, as on the host */
-        const double rel = (oa - P[P_ORIGIN + a]) + t * P[P_DIR + a];
-        const double inv = P[P_INV_SPACING + a];
-        pos[3 * i + a] = (real_t)(inv == inv ? rel * inv : rel / P[P_SPACING + a]);
-    }
+    /* the brick's range */
+    long k0 = k0Clip;
+    long k1 = k1Clip;
+    double tIn = P[P_T_IN_CLIP];
+    double tOut = P[P_T_OUT_CLIP];
+    int inside = ahead != 0;
+    CUT_AXIS(0, o0, P_BRICK_LO, P_BRICK_HI, k0, k1, tIn, tOut, inside)
+    CUT_AXIS(1, o1, P_BRICK_LO, P_BRICK_HI, k0, k1, tIn, tOut, inside)
+    CUT_AXIS(2, o2, P_BRICK_LO, P_BRICK_HI, k0, k1, tIn, tOut, inside)
+    const int inBrick = inside && k1 > k0;
+    const long k = k1 - k0;
+    count[i] = !inBrick ? 0 : (k > 2147483647L ? -1 : (int)k);
+    const double t = tAt(k0, planes, P);
+    /* relative to the brick first, as on the host */
+    const double rel0 = (o0 - P[P_ORIGIN]) + t * P[P_DIR];
+    const double rel1 = (o1 - P[P_ORIGIN + 1]) + t * P[P_DIR + 1];
+    const double rel2 = (o2 - P[P_ORIGIN + 2]) + t * P[P_DIR + 2];
+    const double inv0 = P[P_INV_SPACING], inv1 = P[P_INV_SPACING + 1], inv2 = P[P_INV_SPACING + 2];
+    const double p0 = inv0 == inv0 ? rel0 * inv0 : rel0 / P[P_SPACING];
+    const double p1 = inv1 == inv1 ? rel1 * inv1 : rel1 / P[P_SPACING + 1];
+    const double p2 = inv2 == inv2 ? rel2 * inv2 : rel2 / P[P_SPACING + 2];
+    pos[3 * i] = inBrick ? (real_t)p0 : (real_t)0;
+    pos[3 * i + 1] = inBrick ? (real_t)p1 : (real_t)0;
+    pos[3 * i + 2] = inBrick ? (real_t)p2 : (real_t)0;
     if (edges == 0) return;
-    long whole[2];
-    double chord[2];
-    const int hit = cutBox(o0, o1, o2, P, P_VOLUME_LO, P_VOLUME_HI, k0Clip, k1Clip, 1, whole, chord);
-    const int inVolume = (hit & 1) != 0;
-    const int chordOk = inVolume && (hit & 2) != 0;
-    double w0 = 0;
-    double w1 = 0;
-    if (chordOk && (whole[0] == range[0] || whole[1] == range[1])) {
-        double first;
-        double last;
-        if (planes) {
-            const double st = P[P_DT] / P[P_COSINE];
-            first = (tAt(whole[0], planes, P) - chord[0]) / st;
-            last = (chord[1] - tAt(whole[1] - 1, planes, P)) / st;
-        } else {
-            first = stepsOf(tAt(whole[0], planes, P) - chord[0], P[P_DT], P[P_INV_DT]);
-            last = stepsOf(chord[1] - tAt(whole[1] - 1, planes, P), P[P_DT], P[P_INV_DT]);
-        }
-        w0 = javaMax(0, javaMin(1, first)) - 0.5;
-        w1 = javaMax(0, javaMin(1, last)) - 0.5;
+    /* the volume's range and chord, and the end weights where this brick holds a ray's end */
+    long w0k = k0Clip;
+    long w1k = k1Clip;
+    double cIn = P[P_T_IN_CLIP];
+    double cOut = P[P_T_OUT_CLIP];
+    int inVol = 1;
+    CUT_AXIS(0, o0, P_VOLUME_LO, P_VOLUME_HI, w0k, w1k, cIn, cOut, inVol)
+    CUT_AXIS(1, o1, P_VOLUME_LO, P_VOLUME_HI, w0k, w1k, cIn, cOut, inVol)
+    CUT_AXIS(2, o2, P_VOLUME_LO, P_VOLUME_HI, w0k, w1k, cIn, cOut, inVol)
+    const int inVolume = inVol && w1k > w0k;
+    const int chordOk = inVolume && cOut > cIn;
+    const int holdsFirst = w0k == k0;
+    const int holdsLast = w1k == k1;
+    double first;
+    double last;
+    if (planes) {
+        const double st = P[P_DT] / P[P_COSINE];
+        first = (tAt(w0k, planes, P) - cIn) / st;
+        last = (cOut - tAt(w1k - 1, planes, P)) / st;
+    } else {
+        first = stepsOf(tAt(w0k, planes, P) - cIn, P[P_DT], P[P_INV_DT]);
+        last = stepsOf(cOut - tAt(w1k - 1, planes, P), P[P_DT], P[P_INV_DT]);
     }
-    double e0 = 0;
-    double e1 = 0;
+    const int weigh = chordOk && (holdsFirst || holdsLast);
+    const double w0 = weigh ? javaMax(0, javaMin(1, first)) - 0.5 : 0;
+    const double w1 = weigh ? javaMax(0, javaMin(1, last)) - 0.5 : 0;
+    double e0;
+    double e1;
     if (edges == 2) {
-        e0 = !inVolume || whole[0] == range[0] ? w0 + 0.5 : -1;
-        e1 = !inVolume || whole[1] == range[1] ? w1 + 0.5 : -1;
-    } else if (chordOk) {
-        if (whole[0] == range[0]) e0 = w0;
-        if (whole[1] == range[1]) e1 = w1;
+        e0 = !inVolume || holdsFirst ? w0 + 0.5 : -1;
+        e1 = !inVolume || holdsLast ? w1 + 0.5 : -1;
+    } else {
+        e0 = chordOk && holdsFirst ? w0 : 0;
+        e1 = chordOk && holdsLast ? w1 : 0;
     }
-    edge[i] = (float2)((float)e0, (float)e1);
+    edge[i] = inBrick ? (float2)((float)e0, (float)e1) : (float2)(0.0f, 0.0f);
 }

@@ -68,7 +68,12 @@ class DeviceRaySetupTest {
       String projection = projections[k % projections.length];
       SceneSpec s = new SceneSpec();
       s.projection = projection.startsWith("dvr") ? "dvr" : projection;
-      s.view = (rnd.nextInt(360) - 180) + "," + (rnd.nextInt(170) - 85);
+      // some cases look along an axis (directions with zero or tiny components: rays parallel to
+      // faces and, two million voxels long, face parameters past long's range, which the
+      // conversion to a lattice index saturates)
+      String[] axes = {"0,0", "90,0", "180,0", "-90,0", "0,89"};
+      s.view = k % 10 == 9 ? axes[(k / 10) % 5] : k % 8 == 7 ? axes[(k / 8) % 5]
+          : (rnd.nextInt(360) - 180) + "," + (rnd.nextInt(170) - 85);
       s.width = 40 + rnd.nextInt(60);
       s.height = 40 + rnd.nextInt(60);
       s.step = new double[] {1, 0.5, 0.6, 0.37, 2}[rnd.nextInt(5)];
@@ -76,6 +81,14 @@ class DeviceRaySetupTest {
       if (far) {
         // a window of about 100 voxels on the volume's centre, a million voxels from the origin
         s.zoom = dims[0] / 100.0;
+      }
+      if (k % 10 == 3) {
+        // a look-at camera along x with a y component of about -1e-18 or +1e-18: the y faces'
+        // parameters pass long's range as lattice indices, which saturate (as Java's (long) does)
+        double cy = 0.5;
+        s.center = new double[] {dims[0] * spacing[0] / 2, cy, dims[2] * spacing[2] / 2};
+        s.eye = new double[] {s.center[0] - 1000, cy + (k % 20 == 3 ? 1e-15 : -1e-15), s.center[2]};
+        s.up = new double[] {0, 0, 1};
       }
       if (rnd.nextInt(3) == 0 && !projection.equals("slice")) {
         s.near = rnd.nextDouble() * 20;
@@ -117,7 +130,7 @@ class DeviceRaySetupTest {
             double[] pos = (double[]) got[0];
             int[] count = (int[]) got[1];
             float[] edges = (float[]) got[2];
-            String what = projection + " case " + k + (fp64 ? " double" : " float") + " positions, view " + s.view + ", step " + s.step
+            String what = projection + " case " + k + (fp64 ? " double" : " float") + " positions, view " + (s.eye != null ? "look-at along x" : s.view) + ", step " + s.step
                 + ", " + s.algorithm + ", near " + s.near + ", brick " + b.index;
             int n = host.rays();
             assertEquals(n, dev.rays(), what);
