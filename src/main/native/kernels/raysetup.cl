@@ -15,7 +15,7 @@
  * Options: VOLMR_FP64 writes positions as double (raycast.cl's real_t), else as float
  * (rounded to nearest, as Java's (float) cast).
  *
- * Parameters P (doubles, BrickRays.deviceParams): see the P_ indices below. Per column of the
+ * Parameters P (doubles, BrickRays.deviceParams, laid out as BrickRays.P_* says). Per column of the
  * rectangle three origin terms, then per row three (Camera.rayOriginTerms) in TERMS.
  */
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
@@ -27,22 +27,13 @@ typedef double real_t;
 typedef float real_t;
 #endif
 
-#define P_BACK 0
-#define P_DIR 3
-#define P_BRICK_LO 6
-#define P_BRICK_HI 9
-#define P_VOLUME_LO 12
-#define P_VOLUME_HI 15
-#define P_SCALE 18
-#define P_BASE 19
-#define P_DT 20
-#define P_INV_DT 21
-#define P_T_IN_CLIP 22
-#define P_T_OUT_CLIP 23
-#define P_COSINE 24
-#define P_ORIGIN 25
-#define P_INV_SPACING 28
-#define P_SPACING 31
+/* where each value of P starts: BrickRays.P_*, passed as build options (BrickRays.deviceParamLayout) */
+#if !defined(P_BACK) || !defined(P_DIR) || !defined(P_BRICK_LO) || !defined(P_BRICK_HI) || !defined(P_VOLUME_LO) \
+    || !defined(P_VOLUME_HI) || !defined(P_SCALE) || !defined(P_BASE) || !defined(P_DT) || !defined(P_INV_DT) \
+    || !defined(P_T_IN_CLIP) || !defined(P_T_OUT_CLIP) || !defined(P_COSINE) || !defined(P_ORIGIN) || !defined(P_INV_SPACING) \
+    || !defined(P_SPACING)
+#error "build with the P_ layout of BrickRays.deviceParamLayout()"
+#endif
 
 /* x / dt, by the multiplication the host uses where dt is a power of two (invDt is then not NaN) */
 static double stepsOf(const double x, const double dt, const double invDt)

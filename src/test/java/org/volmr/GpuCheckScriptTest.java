@@ -123,8 +123,9 @@ class GpuCheckScriptTest {
     assertTrue(javaCalls.contains("--select-class org.volmr.cl.DeviceRaySetupTest"), "the device's ray set-up checked on the GPU: "
         + javaCalls);
     // the in-process path again with the rays set up on the host: what the device's set-up is worth there
-    assertTrue(javaCalls.contains("-D volmr.cl.device-rays=false bench --volumes marschner-lobb --sizes 512 --dtypes float32 "
-        + "--modes mip,dvr --runners local"), javaCalls);
+    assertTrue(javaCalls.contains("-D volmr.local.resident-mib=65536 -D volmr.cl.device-rays=false bench --volumes marschner-lobb "
+        + "--modes mip,dvr"), javaCalls);
+    assertTrue(javaCalls.contains("--sizes 512 --dtypes float32 --runners local --no-limit --out "), javaCalls);
     assertTrue(javaCalls.contains("-jar " + bundle + "/volmr-gpu.jar -D volmr.cl.platform=NVIDIA -D volmr.cl.device-type=gpu "
         + "-D volmr.local.resident-mib=65536 bench"),
         javaCalls);

@@ -752,7 +752,9 @@ public final class ClBrickKernel implements BrickKernel {
   private void setUpRays(BrickRays rays, int n) {
     if (setupKernel == null) {
       try {
-        setupKernel = CL.clCreateKernel(cl.program("raysetup.cl", "-cl-std=CL1.2" + (fp64 ? " -D VOLMR_FP64" : "")), "raysetup", null);
+        StringBuilder opts = new StringBuilder("-cl-std=CL1.2").append(fp64 ? " -D VOLMR_FP64" : "");
+        BrickRays.deviceParamLayout().forEach((name, at) -> opts.append(" -D ").append(name).append('=').append(at));
+        setupKernel = CL.clCreateKernel(cl.program("raysetup.cl", opts.toString()), "raysetup", null);
       } catch (CLException e) {
         throw cl.failure(e, "creating kernel raysetup");
       }
@@ -795,12 +797,11 @@ public final class ClBrickKernel implements BrickKernel {
     CL.clEnqueueNDRangeKernel(queue, setupKernel, 1, null, new long[] {global}, new long[] {LOCAL_SIZE}, 0, null, null);
   }
 
-  /**
-   * For tests: sets up {@code rays} (left to the device) on the device and reads back what the
-   * cast would read: positions (as doubles, from floats where positions are float), counts, and
-   * the end values (2 per ray, zeros without them).
-   */
-  Object[] deviceSetUpForTest(BrickRays rays) {
+  /** What the device's ray set-up wrote: positions (as doubles), counts, end values (2 per ray, zeros without them). */
+  record DeviceRays(double[] positions, int[] counts, float[] edges) {}
+
+  /** For tests: sets up {@code rays} (left to the device) on the device and reads back what the cast would read. */
+  DeviceRays deviceSetUpForTest(BrickRays rays) {
     int n = rays.rays();
     long realBytes = fp64 ? Sizeof.cl_double : Sizeof.cl_float;
     ensureRayBuffers(n, realBytes, projection.channels());
@@ -822,7 +823,7 @@ public final class ClBrickKernel implements BrickKernel {
       CL.clEnqueueReadBuffer(queue, edgeBuf, CL_TRUE, 0, 8L * n, Pointer.to(edge), 0, null, null);
     }
     rays.deviceCounts(count);
-    return new Object[] {pos, count, edge};
+    return new DeviceRays(pos, count, edge);
   }
 
   /** Edge of the square screen tiles packet kernels take their blocks by (raycast.cl's VOLMR_PACKET_TILE). */

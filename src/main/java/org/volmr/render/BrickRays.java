@@ -48,8 +48,44 @@ public final class BrickRays {
   private boolean devicePlanes;
   private int brickIndex;
 
+  /**
+   * The layout of {@link #deviceParams()}: where each shared value starts (three in a row for a
+   * vector). The kernel is built with these as its P_ defines ({@link #deviceParamLayout()}), so
+   * the layout is written here alone.
+   */
+  public static final int P_BACK = 0;
+  public static final int P_DIR = 3;
+  public static final int P_BRICK_LO = 6;
+  public static final int P_BRICK_HI = 9;
+  public static final int P_VOLUME_LO = 12;
+  public static final int P_VOLUME_HI = 15;
+  public static final int P_SCALE = 18;
+  public static final int P_BASE = 19;
+  public static final int P_DT = 20;
+  public static final int P_INV_DT = 21;
+  public static final int P_T_IN_CLIP = 22;
+  public static final int P_T_OUT_CLIP = 23;
+  public static final int P_COSINE = 24;
+  public static final int P_ORIGIN = 25;
+  public static final int P_INV_SPACING = 28;
+  public static final int P_SPACING = 31;
   /** Doubles in {@link #deviceParams()} (raysetup.cl's P). */
   public static final int DEVICE_PARAMS = 34;
+
+  /** The names and offsets of {@link #deviceParams()}'s values, in order (P_BACK = 0, ...). */
+  public static java.util.Map<String, Integer> deviceParamLayout() {
+    java.util.Map<String, Integer> m = new java.util.LinkedHashMap<>();
+    for (java.lang.reflect.Field f : BrickRays.class.getFields()) {
+      if (f.getName().startsWith("P_") && f.getType() == int.class) {
+        try {
+          m.put(f.getName(), f.getInt(null));
+        } catch (IllegalAccessException e) {
+          throw new IllegalStateException(e);
+        }
+      }
+    }
+    return m;
+  }
 
   /**
    * Also records, per ray, whether the ray had a lattice sample inside the volume box [lo, hi)
@@ -109,7 +145,7 @@ public final class BrickRays {
   }
 
   /**
-   * What the device's ray set-up reads, in raysetup.cl's order: the origins' back term (3), the
+   * What the device's ray set-up reads, at the P_ offsets: the origins' back term (3), the
    * direction (3), the brick's owned box (lo 3, hi 3), the volume's box (lo 3, hi 3; zeros without
    * end weights), the cut's scale, the lattice's base, step and step inverse (NaN where dividing),
    * the clipping parameters tIn and tOut, the direction's cosine to the view, the brick's stored
@@ -271,23 +307,27 @@ public final class BrickRays {
       double[] p = deviceParams;
       java.util.Arrays.fill(p, 0);
       for (int a = 0; a < 3; a++) {
-        p[a] = back[a];
-        p[3 + a] = d[a];
-        p[6 + a] = lo[a];
-        p[9 + a] = hi[a];
+        p[P_BACK + a] = back[a];
+        p[P_DIR + a] = d[a];
+        p[P_BRICK_LO + a] = lo[a];
+        p[P_BRICK_HI + a] = hi[a];
         if (edgeWeights) {
-          p[12 + a] = volumeLo[a];
-          p[15 + a] = volumeHi[a];
+          p[P_VOLUME_LO + a] = volumeLo[a];
+          p[P_VOLUME_HI + a] = volumeHi[a];
         }
-        p[25 + a] = b.storedOrigin[a] * sp[a];
-        p[28 + a] = invSp[a];
-        p[31 + a] = sp[a];
+        p[P_ORIGIN + a] = b.storedOrigin[a] * sp[a];
+        p[P_INV_SPACING + a] = invSp[a];
+        p[P_SPACING + a] = sp[a];
       }
-      brickCut.exportTo(p, deviceClip);
-      p[19] = g.t0();
-      p[20] = g.dt();
-      p[21] = g.invDt();
-      p[24] = g.cosineOf(d);
+      p[P_SCALE] = brickCut.scale();
+      p[P_T_IN_CLIP] = brickCut.tInClip();
+      p[P_T_OUT_CLIP] = brickCut.tOutClip();
+      deviceClip[0] = brickCut.k0Clip();
+      deviceClip[1] = brickCut.k1Clip();
+      p[P_BASE] = g.t0();
+      p[P_DT] = g.dt();
+      p[P_INV_DT] = g.invDt();
+      p[P_COSINE] = g.cosineOf(d);
       deviceAhead = brickCut.ahead();
       devicePlanes = g.planeCutting();
       samples = -1;

@@ -295,12 +295,9 @@ public final class BrickRenderer implements AutoCloseable {
     long t0 = System.nanoTime();
     s.rays.compute(g, b, c[0], c[1], c[2], c[3]);
     times.add(StageTimes.Stage.RAY_SETUP, System.nanoTime() - t0);
-    // rays set up on the device are counted when the kernel gives their counts back (cut)
-    if (!s.rays.onDevice()) {
-      latticeSamples += s.rays.samples();
-      if (s.rays.samples() == 0) {
-        return; // every ray misses the brick's samples: the kernel would leave each pixel empty
-      }
+    // (rays set up on the device are counted by the kernel: they are cast whatever their count)
+    if (!s.rays.onDevice() && s.rays.samples() == 0) {
+      return; // every ray misses the brick's samples: the kernel would leave each pixel empty
     }
     int n = s.rays.rays();
     int ch = projection.channels();
@@ -423,9 +420,7 @@ public final class BrickRenderer implements AutoCloseable {
     for (int i = 0; i < n; i++) {
       samplesTaken += taken[i];
     }
-    if (rays.onDevice()) {
-      latticeSamples += rays.samples();
-    }
+    latticeSamples += rays.samples();
     int rank = projection.ordered() ? ranks.computeIfAbsent(frame, f -> DepthOrder.ranks(meta, g.camera())) [b.index]
         : projection.exactlyOrderFree() ? 0 : b.index;
     TileGrid tiles = new TileGrid(g.camera().pixelsX(), g.camera().pixelsY(), tileSize);

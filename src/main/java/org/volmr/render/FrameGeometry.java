@@ -262,17 +262,25 @@ public final class FrameGeometry {
       return ahead;
     }
 
-    /**
-     * What depends on the direction alone, for a device that cuts as {@link #cut} does
-     * (raysetup.cl): the scale into {@code p[18]}, the clipping parameters tIn and tOut into
-     * {@code p[22]} and {@code p[23]}, the clipping indices into {@code clip}.
-     */
-    void exportTo(double[] p, long[] clip) {
-      p[18] = scale;
-      p[22] = tInClip;
-      p[23] = tOutClip;
-      clip[0] = k0Clip;
-      clip[1] = k1Clip;
+    // what depends on the direction alone, for a device that cuts as cut does (raysetup.cl)
+    double scale() {
+      return scale;
+    }
+
+    double tInClip() {
+      return tInClip;
+    }
+
+    double tOutClip() {
+      return tOutClip;
+    }
+
+    long k0Clip() {
+      return k0Clip;
+    }
+
+    long k1Clip() {
+      return k1Clip;
     }
 
     /**

@@ -126,10 +126,10 @@ class DeviceRaySetupTest {
             BrickRays dev = configured(new BrickRays(), scene, meta).setUpOnDevice(true).compute(g, b, r[0], r[1], r[2], r[3]);
             assertFalse(host.onDevice());
             assertTrue(dev.onDevice());
-            Object[] got = kernel.deviceSetUpForTest(dev);
-            double[] pos = (double[]) got[0];
-            int[] count = (int[]) got[1];
-            float[] edges = (float[]) got[2];
+            ClBrickKernel.DeviceRays got = kernel.deviceSetUpForTest(dev);
+            double[] pos = got.positions();
+            int[] count = got.counts();
+            float[] edges = got.edges();
             String what = projection + " case " + k + (fp64 ? " double" : " float") + " positions, view " + (s.eye != null ? "look-at along x" : s.view) + ", step " + s.step
                 + ", " + s.algorithm + ", near " + s.near + ", brick " + b.index;
             int n = host.rays();
