@@ -51,6 +51,7 @@ class DeviceRaySetupTest {
   @Test
   void deviceArraysAreTheHostsBitForBit() {
     Random rnd = new Random(20261217);
+    java.util.Map<ClObjects.Kind, Long> before = ClObjects.snapshot();
     String[] projections = {"mip", "minip", "sum", "average", "dvr", "dvr-pre", "slice"};
     long rays = 0;
     long sampled = 0;
@@ -156,6 +157,10 @@ class DeviceRaySetupTest {
           }
         }
       }
+    }
+    // (programs stay in the context's cache)
+    for (ClObjects.Kind kind : new ClObjects.Kind[] {ClObjects.Kind.MEM, ClObjects.Kind.KERNEL, ClObjects.Kind.QUEUE}) {
+      assertEquals(before.get(kind), ClObjects.live(kind), kind + ": the kernels released all they made, the set-up's included");
     }
     // the cases reached what they are meant to: many rays, samples, end values, plane cutting
     assertTrue(rays > 200_000, rays + " rays compared");
