@@ -175,7 +175,6 @@ public final class ClBrickKernel implements BrickKernel {
     this.memoryLimit = memoryCapped ? maxDeviceMemory : cl.globalMemBytes() > 0 ? cl.globalMemBytes() : Long.MAX_VALUE;
     this.projection = o.projection();
     this.fp64 = fp64 && cl.supportsFp64();
-    this.deviceRays = !cl.isCpu() && cl.supportsFp64() && !o.perRayStep() && o.projection() != Projection.ISO;
     this.preIntegrated = o.preIntegrated() && projection == Projection.DVR;
     this.valueDomain = preIntegrated
         ? new double[] {o.valueDomain()[0], PreIntegration.tableHigh(o.valueDomain()[0], o.valueDomain()[1])} : null;
@@ -239,6 +238,7 @@ public final class ClBrickKernel implements BrickKernel {
       opt.append(SKIP_OPTIONS);
     }
     this.options = opt.toString();
+    deviceRays(null);
     boolean ok = false;
     try {
       queue = cl.newQueue();
