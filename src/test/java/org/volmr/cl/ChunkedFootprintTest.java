@@ -9,7 +9,6 @@ import java.io.IOException;
 import java.nio.file.Path;
 import java.util.ArrayList;
 import java.util.List;
-import java.util.Random;
 import org.apache.hadoop.conf.Configuration;
 import org.junit.jupiter.api.BeforeAll;
 import org.junit.jupiter.api.Test;
@@ -25,12 +24,11 @@ import org.volmr.render.RenderPlan;
 import org.volmr.render.StageTimes;
 import org.volmr.scene.Scene;
 import org.volmr.scene.SceneSpec;
-import org.volmr.store.BrickImporter;
 import org.volmr.store.BrickReader;
 import org.volmr.store.VolumeStore;
-import org.volmr.testutil.ArraySource;
 import org.volmr.testutil.ClAssume;
 import org.volmr.testutil.Scenes;
+import org.volmr.testutil.TestVolumes;
 import org.volmr.volume.BrickInfo;
 import org.volmr.volume.DType;
 import org.volmr.volume.VolumeMeta;
@@ -65,21 +63,8 @@ class ChunkedFootprintTest {
     ClAssume.openClAvailable();
     // a noisy ball off centre in a zero background (empty cells for skipping), dimensions not
     // multiples of the brick, anisotropic spacing
-    Random rnd = new Random(20261216);
-    int[] d = {37, 30, 34};
-    byte[] b = new byte[4 * d[0] * d[1] * d[2]];
-    for (int z = 0; z < d[2]; z++) {
-      for (int y = 0; y < d[1]; y++) {
-        for (int x = 0; x < d[0]; x++) {
-          double r = Math.hypot(Math.hypot(x - 15, y - 14), z - 18) / 13;
-          double v = r < 1 ? (1 - r) * 0.7 + 0.3 * rnd.nextDouble() : 0;
-          DType.FLOAT32.put(b, x + d[0] * (y + d[1] * z), v);
-        }
-      }
-    }
     dir = new org.apache.hadoop.fs.Path(tmp.resolve("ball").toUri());
-    new BrickImporter(new Configuration()).importVolume(new ArraySource(d, new double[] {1, 0.8, 1.3}, DType.FLOAT32, b),
-        new int[] {13, 13, 13}, 2, dir);
+    TestVolumes.importNoisyBall(dir, new int[] {37, 30, 34}, new double[] {1, 0.8, 1.3}, new double[] {15, 14, 18}, 13, 20261216, 13);
   }
 
   static SceneSpec scene(String projection, String camera) {

@@ -21,13 +21,11 @@ import org.volmr.render.RenderKeys;
 import org.volmr.scene.Scene;
 import org.volmr.scene.SceneSpec;
 import org.volmr.scene.TransferFunction;
-import org.volmr.store.BrickImporter;
-import org.volmr.testutil.ArraySource;
 import org.volmr.testutil.ClAssume;
 import org.volmr.testutil.Scenes;
 import org.volmr.testutil.TestMetas;
+import org.volmr.testutil.TestVolumes;
 import org.volmr.volume.BrickInfo;
-import org.volmr.volume.DType;
 import org.volmr.volume.VolumeMeta;
 
 /**
@@ -185,20 +183,8 @@ class DeviceRaySetupTest {
    */
   @Test
   void rendersWithDeviceRaysAreTheHostsBitForBit(@TempDir Path tmp) throws IOException {
-    Random rnd = new Random(17);
-    int[] d = {29, 33, 26};
-    byte[] bytes = new byte[4 * d[0] * d[1] * d[2]];
-    for (int z = 0; z < d[2]; z++) {
-      for (int y = 0; y < d[1]; y++) {
-        for (int x = 0; x < d[0]; x++) {
-          double r = Math.hypot(Math.hypot(x - 13, y - 17), z - 12) / 12;
-          DType.FLOAT32.put(bytes, x + d[0] * (y + d[1] * z), r < 1 ? (1 - r) * 0.7 + 0.3 * rnd.nextDouble() : 0);
-        }
-      }
-    }
     org.apache.hadoop.fs.Path dir = new org.apache.hadoop.fs.Path(tmp.resolve("ball").toUri());
-    new BrickImporter(new Configuration()).importVolume(new ArraySource(d, new double[] {0.9, 1, 1.25}, DType.FLOAT32, bytes),
-        new int[] {11, 11, 11}, 2, dir);
+    TestVolumes.importNoisyBall(dir, new int[] {29, 33, 26}, new double[] {0.9, 1, 1.25}, new double[] {13, 17, 12}, 12, 17, 11);
     int cases = 0;
     for (String proj : new String[] {"mip", "minip", "average", "sum", "dvr", "dvr-pre", "slice"}) {
       for (String algorithm : proj.equals("slice") ? new String[] {"raycast"} : new String[] {"raycast", "planecut"}) {

@@ -1,0 +1,34 @@
+package org.volmr.testutil;
+
+import java.io.IOException;
+import java.util.Random;
+import org.apache.hadoop.conf.Configuration;
+import org.apache.hadoop.fs.Path;
+import org.volmr.store.BrickImporter;
+import org.volmr.volume.DType;
+
+/** Small imported volumes that several kernel tests render. */
+public final class TestVolumes {
+  private TestVolumes() {}
+
+  /**
+   * Imports into {@code dir} a float32 volume of {@code dims}: a noisy ball of {@code radius} voxels
+   * around {@code centre} (value 0.7 (1 - r / radius) plus 0.3 of uniform noise from {@code seed})
+   * in a zero background, so that skipping has empty cells; bricks of {@code brick}, ghost 2.
+   */
+  public static void importNoisyBall(Path dir, int[] dims, double[] spacing, double[] centre, double radius, long seed, int brick)
+      throws IOException {
+    Random rnd = new Random(seed);
+    byte[] b = new byte[4 * dims[0] * dims[1] * dims[2]];
+    for (int z = 0; z < dims[2]; z++) {
+      for (int y = 0; y < dims[1]; y++) {
+        for (int x = 0; x < dims[0]; x++) {
+          double r = Math.hypot(Math.hypot(x - centre[0], y - centre[1]), z - centre[2]) / radius;
+          DType.FLOAT32.put(b, x + dims[0] * (y + dims[1] * z), r < 1 ? (1 - r) * 0.7 + 0.3 * rnd.nextDouble() : 0);
+        }
+      }
+    }
+    new BrickImporter(new Configuration()).importVolume(new ArraySource(dims, spacing, DType.FLOAT32, b),
+        new int[] {brick, brick, brick}, 2, dir);
+  }
+}
