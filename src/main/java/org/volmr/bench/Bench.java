@@ -389,7 +389,9 @@ public final class Bench {
     r.stages[Stage.RAY_SETUP.ordinal()] = k.findCounter(RenderCounters.MS_RAY_SETUP).getValue() / 1e3 / f;
     r.stages[Stage.KERNEL.ordinal()] = k.findCounter(RenderCounters.MS_KERNEL).getValue() / 1e3 / f;
     r.stages[Stage.FRAGMENT_CUT.ordinal()] = k.findCounter(RenderCounters.MS_FRAGMENT_CUT).getValue() / 1e3 / f;
-    r.stages[Stage.COMPOSITE.ordinal()] = k.findCounter(RenderCounters.MS_COMPOSITE).getValue() / 1e3 / f;
+    // the reducers' compositing and the maps' own (DVR: their bricks' fragments into pieces before the shuffle)
+    r.stages[Stage.COMPOSITE.ordinal()] = (k.findCounter(RenderCounters.MS_COMPOSITE).getValue()
+        + k.findCounter(RenderCounters.MS_MAP_COMPOSITE).getValue()) / 1e3 / f;
     r.stages[Stage.WRITE.ordinal()] = times.seconds(Stage.WRITE) / f;
     r.overlap = Math.max(0, k.findCounter(RenderCounters.MS_KERNEL).getValue()
         - k.findCounter(RenderCounters.MS_DEVICE_WAIT).getValue()) / 1e3 / f;

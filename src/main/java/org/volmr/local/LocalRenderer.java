@@ -17,6 +17,8 @@ import org.volmr.render.FrameGeometry;
 import org.volmr.render.RenderKeys;
 import org.volmr.render.RenderPlan;
 import org.volmr.render.StageTimes;
+import org.volmr.render.CompositeOrder;
+import org.volmr.render.DepthOrder;
 import org.volmr.render.TileCompositor;
 import org.volmr.render.TileGrid;
 import org.volmr.scene.Projection;
@@ -274,7 +276,7 @@ public final class LocalRenderer {
         times.add(StageTimes.Stage.KERNEL, gate.busyNanos() - busy0 - times.nanos(StageTimes.Stage.KERNEL));
       }
       times.add(StageTimes.Stage.READ, readNanos);
-      return composite(scene, tileSize, frags, taken, lattice, bricks.size(), times);
+      return composite(scene, frame, tileSize, frags, taken, lattice, bricks.size(), times);
     }
 
     /** A renderer's cumulative counts at some moment. */
@@ -326,7 +328,7 @@ public final class LocalRenderer {
   }
 
   /** Sorts a frame's fragments as the shuffle does and composites them tile by tile, as the reducers do. */
-  private Frame composite(Scene scene, int tileSize, List<Keyed> frags, long taken, long lattice, int bricksRead,
+  private Frame composite(Scene scene, int frame, int tileSize, List<Keyed> frags, long taken, long lattice, int bricksRead,
       StageTimes times) {
     long c0 = System.nanoTime();
     // the shuffle's order: by tile, then depth rank (a stable sort keeps bricks in index order within a rank)
@@ -338,14 +340,16 @@ public final class LocalRenderer {
     float[] raw = new float[size[0] * size[1] * ch];
     Compositing.clear(p, raw, size[0] * size[1]);
     TileCompositor comp = new TileCompositor(p);
+    // DVR folds in the frame's nested order, as the reducers do (the same floats)
+    CompositeOrder order = p == Projection.DVR ? DepthOrder.order(meta, scene.camera(frame, meta)) : null;
     Fragment tileOut = new Fragment();
     int i = 0;
     while (i < frags.size()) {
       int tile = frags.get(i).tile;
       int[] r = grid.rect(tile);
-      comp.begin(r[0], r[1], r[2], r[3]);
+      comp.begin(r[0], r[1], r[2], r[3], order);
       while (i < frags.size() && frags.get(i).tile == tile) {
-        comp.add(frags.get(i).fragment);
+        comp.add(frags.get(i).fragment, frags.get(i).rank);
         i++;
       }
       comp.finish(tileOut);

@@ -3,31 +3,44 @@ package org.volmr.mapreduce;
 import java.io.IOException;
 import org.apache.hadoop.conf.Configuration;
 import org.apache.hadoop.mapreduce.Reducer;
+import org.volmr.render.CompositeOrder;
+import org.volmr.render.DepthOrder;
 import org.volmr.render.RenderKeys;
 import org.volmr.render.TileCompositor;
 import org.volmr.render.TileGrid;
 import org.volmr.scene.Projection;
 import org.volmr.scene.Scene;
+import org.volmr.store.VolumeStore;
+import org.volmr.volume.VolumeMeta;
 
 /**
  * Composites all fragments of one (frame, tile), which arrive front to back (sorted by depth
- * rank), into the finished tile: over for DVR; max, min or sum for the order-free projections, for
+ * rank), into the finished tile: over for DVR, nested by the frame's {@link CompositeOrder} (so a
+ * piece a map task composited from its own rows or slabs folds in as its fragments would); max, min or sum for the order-free projections, for
  * which the same class runs as the combiner (those are associative and order-free), so its output
  * is again a fragment of the tile.
  */
 public final class CompositeReducer extends Reducer<SubImageKey, FragmentWritable, SubImageKey, FragmentWritable> {
   private TileCompositor compositor;
   private TileGrid grid;
+  private Scene scene;
+  /** DVR: the volume, for each frame's nested order; null for the other projections. */
+  private VolumeMeta meta;
+  private int orderFrame = -1;
+  private CompositeOrder order;
   private final SubImageKey outKey = new SubImageKey();
   private final FragmentWritable out = new FragmentWritable();
   private long compositeNanos;
   private InjectedFaults faults;
 
   @Override
-  protected void setup(Context context) {
+  protected void setup(Context context) throws IOException {
     Configuration conf = context.getConfiguration();
-    Scene scene = RenderJob.getScene(conf);
+    scene = RenderJob.getScene(conf);
     Projection p = scene.projectionMode();
+    if (p == Projection.DVR) {
+      meta = VolumeStore.readMeta(conf, VolumeInputFormat.getVolumeDir(conf));
+    }
     int[] size = RenderJob.getImageSize(conf);
     compositor = new TileCompositor(p);
     grid = new TileGrid(size[0], size[1], RenderKeys.tileSize(conf::get));
@@ -55,9 +68,10 @@ public final class CompositeReducer extends Reducer<SubImageKey, FragmentWritabl
     int rank = key.depthRank();
     int[] r = grid.rect(tile);
     long t0 = System.nanoTime();
-    compositor.begin(r[0], r[1], r[2], r[3]);
+    compositor.begin(r[0], r[1], r[2], r[3], order(frame));
     for (FragmentWritable v : values) {
-      compositor.add(v.get());
+      // the key follows the values: each fragment's own rank
+      compositor.add(v.get(), key.depthRank());
     }
     compositor.finish(out.get());
     compositeNanos += System.nanoTime() - t0;
@@ -69,6 +83,21 @@ public final class CompositeReducer extends Reducer<SubImageKey, FragmentWritabl
       context.getCounter(RenderCounters.TILES_COMPOSITED).increment(1);
       faults.afterWork(context);
     }
+  }
+
+  /** DVR's nested order for {@code frame} (keys arrive frame by frame, so one is kept), else null. */
+  private CompositeOrder order(int frame) {
+    if (meta == null) {
+      return null;
+    }
+    if (frame != orderFrame) {
+      if (frame < 0 || frame >= scene.frames) {
+        throw new IllegalArgumentException("fragment for frame " + frame + ": the scene has " + scene.frames + " frames");
+      }
+      order = DepthOrder.order(meta, scene.camera(frame, meta));
+      orderFrame = frame;
+    }
+    return order;
   }
 
   @Override

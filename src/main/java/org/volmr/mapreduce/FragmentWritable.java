@@ -10,7 +10,8 @@ import org.volmr.render.Fragment;
 
 /**
  * A {@link Fragment} as the shuffle carries it: shape (x0, y0, w, h, channels) and the floats,
- * big-endian. The wrapped fragment (and its array) is reused across {@link #readFields} calls.
+ * big-endian; the channel count's upper 16 bits carry the fragment's compositing level
+ * ({@link Fragment#level}, 0 for one brick's fragment). The wrapped fragment (and its array) is reused across {@link #readFields} calls.
  */
 public final class FragmentWritable implements Writable {
   private Fragment fragment;
@@ -47,7 +48,7 @@ public final class FragmentWritable implements Writable {
     out.writeInt(f.y0());
     out.writeInt(f.width());
     out.writeInt(f.height());
-    out.writeInt(f.channels());
+    out.writeInt(f.channels() | f.level() << 16);
     int n = f.floatCount();
     byte[] buf = scratch(n);
     ByteBuffer.wrap(buf, 0, n * 4).asFloatBuffer().put(f.data(), 0, n);
@@ -67,11 +68,17 @@ public final class FragmentWritable implements Writable {
     int ny = in.readInt();
     int nw = in.readInt();
     int nh = in.readInt();
-    int nc = in.readInt();
+    int packed = in.readInt();
+    int nc = packed & 0xFFFF;
+    int level = packed >>> 16;
     if (nw < 0 || nh < 0 || nc < 1 || (long) nw * nh * nc > Integer.MAX_VALUE / 4) {
       throw new IOException("corrupt fragment: shape " + nw + "x" + nh + "x" + nc);
     }
+    if (level > org.volmr.render.CompositeOrder.NESTED_LEVELS) {
+      throw new IOException("corrupt fragment: compositing level " + level);
+    }
     fragment.reset(nx, ny, nw, nh, nc);
+    fragment.setLevel(level);
     int n = fragment.floatCount();
     byte[] buf = scratch(n);
     in.readFully(buf, 0, n * 4);

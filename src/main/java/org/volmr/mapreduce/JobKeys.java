@@ -8,10 +8,21 @@ public final class JobKeys {
 
   public static final ConfigKey BRICKS_PER_SPLIT = ConfigKey.of("volmr.input.bricks-per-split", "0",
       "Bricks per input split; 0 groups the bricks whose records start in the same file block.");
+  public static final ConfigKey MAP_COMPOSITE_MIB = ConfigKey.of("volmr.map.composite-mib", "256",
+      "DVR, orthographic: memory (MiB, at most a quarter of the heap) in which a map task holds the fragments of its "
+          + "own whole rows and slabs of bricks until it composites them into one piece per tile before the shuffle; "
+          + "beyond it the groups holding most pass their fragments through unmerged. 0 shuffles every brick's "
+          + "fragments. The same image bits whatever the value.");
   public static final ConfigKey WRITE_THREADS = ConfigKey.of("volmr.output.write-threads", "0",
       "Threads that encode finished frames (PNG, PFM) after the job while the next frame's tiles are read: 0 is one per "
           + "core, at most 4; 1 writes frame by frame, streaming each in bands. Frames above 64 MiB of raw pixels are "
           + "always streamed (memory holds a few tile rows, never a frame). The same bytes either way.");
+  /** A map task's budget for map-side compositing in bytes ({@link #MAP_COMPOSITE_MIB}, capped at a quarter of the heap); 0 off. */
+  public static long mapCompositeBytes(ConfigKey.Lookup conf) {
+    long asked = (long) MAP_COMPOSITE_MIB.getInt(conf, 0, 1 << 20) << 20;
+    return Math.min(asked, Runtime.getRuntime().maxMemory() / 4);
+  }
+
   public static final ConfigKey SCENE = ConfigKey.internal("volmr.scene.json",
       "The scene (projection, cameras, transfer function) as JSON, for the tasks.");
   public static final ConfigKey VOLUME_DIR = ConfigKey.internal("volmr.volume.dir",

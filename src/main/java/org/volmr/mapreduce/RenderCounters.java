@@ -14,10 +14,19 @@ public enum RenderCounters {
   SAMPLES_LATTICE,
   /** Samples actually evaluated (early ray termination and empty-space skipping leave out the rest). */
   SAMPLES_TAKEN,
-  /** Fragments emitted by mappers. */
+  /** Fragments cut by mappers: one per brick, frame and tile its rays reach. */
   FRAGMENTS,
-  /** Serialised bytes of those fragments (before any combiner). */
+  /**
+   * Records the mappers wrote: fragments, and DVR's pieces that each hold a group of one task's
+   * bricks on one tile (map-side compositing, {@code volmr.map.composite-mib}).
+   */
+  FRAGMENTS_WRITTEN,
+  /** Serialised bytes of the records the mappers wrote (before any combiner). */
   FRAGMENT_BYTES,
+  /** Groups of bricks whose fragments a mapper passed on unmerged to stay within its compositing memory. */
+  MAP_COMPOSITE_SHED,
+  /** Milliseconds mappers spent compositing their own bricks' DVR fragments into pieces. */
+  MS_MAP_COMPOSITE,
   /** Finished tiles written by reducers. */
   TILES_COMPOSITED,
   /** Milliseconds, summed over tasks, spent reading and checking bricks (record readers). */

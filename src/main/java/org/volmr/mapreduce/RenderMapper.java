@@ -6,8 +6,11 @@ import org.apache.hadoop.mapreduce.Mapper;
 import org.volmr.cl.ClKernels;
 import org.volmr.cl.SignalChaining;
 import org.volmr.render.BrickRenderer;
+import org.volmr.render.FragmentGroups;
+import org.volmr.render.RenderPlan;
 import org.volmr.render.RenderKeys;
 import org.volmr.render.StageTimes;
+import org.volmr.scene.Projection;
 import org.volmr.scene.Scene;
 import org.volmr.store.VolumeStore;
 import org.volmr.volume.Brick;
@@ -17,7 +20,9 @@ import org.volmr.volume.VolumeMeta;
  * Renders each (brick, frame) record with the core's {@link BrickRenderer} on OpenCL and emits its
  * fragments keyed by (frame, tile, depth rank). The OpenCL program is built in {@link #setup} (once
  * per JVM through the shared context), the task's queue, kernel and buffers are released in
- * {@link #cleanup}; a brick is uploaded once and rendered for every frame it serves.
+ * {@link #cleanup}; a brick is uploaded once and rendered for every frame it serves. For DVR the
+ * fragments of the split's own whole rows and slabs of bricks are composited into one piece per
+ * tile before they are written ({@link FragmentGroups}, {@link JobKeys#MAP_COMPOSITE_MIB}).
  */
 public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey, FragmentWritable> {
   private VolumeMeta meta;
@@ -25,6 +30,10 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
   private final SubImageKey outKey = new SubImageKey();
   private final FragmentWritable outValue = new FragmentWritable();
   private long fragmentBytes;
+  private long fragmentsWritten;
+  /** What the renderer hands its fragments to: the task's output, or the map-side compositing in front of it. */
+  private BrickRenderer.FragmentSink sink;
+  private FragmentGroups groups;
   private InjectedFaults faults;
   /** A map call failed: cleanup releases the kernel without writing what is still streaming. */
   private boolean failed;
@@ -37,6 +46,19 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
     renderer = new BrickRenderer(ClKernels.fromConfig(conf::get), scene, meta, RenderKeys.tileSize(conf::get),
         RenderKeys.maxRaysPerLaunch(conf::get), RenderKeys.streaming(conf::get), scene.frames);
     context.setStatus(renderer.kernelDescription());
+    BrickRenderer.FragmentSink write = (frame, tile, rank, f) -> {
+      outKey.set(frame, tile, rank);
+      fragmentBytes += FragmentWritable.serializedBytes(f);
+      fragmentsWritten++;
+      context.write(outKey, outValue.set(f));
+    };
+    sink = write;
+    long budget = JobKeys.mapCompositeBytes(conf::get);
+    if (scene.projectionMode() == Projection.DVR && budget > 0 && context.getInputSplit() instanceof BrickSplit split) {
+      groups = new FragmentGroups(new RenderPlan(scene, meta, RenderKeys.CULL.getBoolean(conf::get)), meta,
+          RenderKeys.tileSize(conf::get), split.bricks(), budget, write);
+      sink = groups;
+    }
     faults = InjectedFaults.of(conf, context);
     if (!SignalChaining.chained()) {
       context.getCounter(RenderCounters.TASKS_UNCHAINED_SIGNALS).increment(1);
@@ -60,11 +82,7 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
     try {
       renderer.loadBrick(value);
       // streamed: this record's fragments are written during the next record's map or in cleanup
-      renderer.submit(key.geometry(meta.spacing), key.frame(), meta.bricks.get(key.brick()), (frame, tile, rank, f) -> {
-        outKey.set(frame, tile, rank);
-        fragmentBytes += FragmentWritable.serializedBytes(f);
-        context.write(outKey, outValue.set(f));
-      });
+      renderer.submit(key.geometry(meta.spacing), key.frame(), meta.bricks.get(key.brick()), sink);
       faults.afterWork(context);
       ok = true;
     } finally {
@@ -80,12 +98,20 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
     try {
       if (!failed) {
         renderer.flush(); // the last records' fragments
+        if (groups != null) {
+          groups.finish();
+        }
       }
       context.getCounter(RenderCounters.BRICKS_UPLOADED).increment(renderer.bricksLoaded());
       context.getCounter(RenderCounters.SAMPLES_LATTICE).increment(renderer.latticeSamples());
       context.getCounter(RenderCounters.SAMPLES_TAKEN).increment(renderer.samplesTaken());
       context.getCounter(RenderCounters.FRAGMENTS).increment(renderer.fragments());
+      context.getCounter(RenderCounters.FRAGMENTS_WRITTEN).increment(fragmentsWritten);
       context.getCounter(RenderCounters.FRAGMENT_BYTES).increment(fragmentBytes);
+      if (groups != null) {
+        context.getCounter(RenderCounters.MAP_COMPOSITE_SHED).increment(groups.groupsShed());
+        context.getCounter(RenderCounters.MS_MAP_COMPOSITE).increment(groups.compositeNanos() / 1_000_000);
+      }
       StageTimes t = renderer.times();
       context.getCounter(RenderCounters.MS_CONVERT).increment(t.nanos(StageTimes.Stage.CONVERT) / 1_000_000);
       context.getCounter(RenderCounters.MS_UPLOAD).increment(t.nanos(StageTimes.Stage.UPLOAD) / 1_000_000);

@@ -41,6 +41,12 @@ public final class BrickRenderer implements AutoCloseable {
   /** Receives the fragments of one brick. The value object is reused after the call returns. */
   public interface FragmentSink {
     void fragment(int frame, int tile, int depthRank, Fragment fragment) throws IOException, InterruptedException;
+
+    /**
+     * Every fragment of {@code brick} for {@code frame} has been handed over (a submit whose rays all
+     * miss the brick's samples hands none): called once per {@link #submit}, after its last fragment.
+     */
+    default void brickDone(int frame, BrickInfo brick) throws IOException, InterruptedException {}
   }
 
   private final Scene scene;
@@ -159,7 +165,14 @@ public final class BrickRenderer implements AutoCloseable {
     BrickInfo brick;
     FrameGeometry geometry;
     FragmentSink sink;
+    /** The last chunk of its submit: its cut ends with the sink's {@link FragmentSink#brickDone}. */
+    boolean endsSubmit;
+    /** Later submits that cast nothing, done after this chunk's (so dones come in submit order). */
+    final List<Done> thenDone = new java.util.ArrayList<>();
   }
+
+  /** A submit's {@link FragmentSink#brickDone}, waiting for an earlier chunk's cut. */
+  private record Done(FragmentSink sink, int frame, BrickInfo brick) {}
 
   /** Whether chunks stream through a device thread ({@link RenderKeys#STREAMING}). */
   public boolean streaming() {
@@ -271,8 +284,20 @@ public final class BrickRenderer implements AutoCloseable {
     int[] fp = BrickRays.footprint(g, b);
     List<int[]> chunks = FootprintChunks.of(fp, tileSize, maxRays);
     times.add(StageTimes.Stage.RAY_SETUP, System.nanoTime() - t0);
+    Slot last = null;
     for (int[] c : chunks) {
-      submitChunk(g, frame, b, c, sink);
+      Slot s = submitChunk(g, frame, b, c, sink);
+      if (s != null) {
+        last = s;
+      }
+    }
+    if (last != null && last == pending) {
+      last.endsSubmit = true; // its cut, later, is the brick's last
+    } else if (pending != null) {
+      // nothing of this brick is pending, an earlier brick's chunk is: done after that one's
+      pending.thenDone.add(new Done(sink, frame, b));
+    } else {
+      sink.brickDone(frame, b); // every chunk is cut (or none was cast)
     }
   }
 
@@ -288,8 +313,9 @@ public final class BrickRenderer implements AutoCloseable {
   /**
    * Sets up one chunk of the brick's footprint ({@link FootprintChunks}: tile-aligned, so the tiles
    * it meets are cut whole) in the free slot, starts it on the device, then cuts the chunk before it.
+   * Returns the slot, or null when no ray of the chunk takes a sample (nothing is cast).
    */
-  private void submitChunk(FrameGeometry g, int frame, BrickInfo b, int[] c, FragmentSink sink)
+  private Slot submitChunk(FrameGeometry g, int frame, BrickInfo b, int[] c, FragmentSink sink)
       throws IOException, InterruptedException {
     Slot s = slots[nextSlot];
     long t0 = System.nanoTime();
@@ -297,7 +323,7 @@ public final class BrickRenderer implements AutoCloseable {
     times.add(StageTimes.Stage.RAY_SETUP, System.nanoTime() - t0);
     // (rays set up on the device are counted by the kernel: they are cast whatever their count)
     if (!s.rays.onDevice() && s.rays.samples() == 0) {
-      return; // every ray misses the brick's samples: the kernel would leave each pixel empty
+      return null; // every ray misses the brick's samples: the kernel would leave each pixel empty
     }
     int n = s.rays.rays();
     int ch = projection.channels();
@@ -309,6 +335,8 @@ public final class BrickRenderer implements AutoCloseable {
     s.brick = b;
     s.geometry = g;
     s.sink = sink;
+    s.endsSubmit = false;
+    s.thenDone.clear();
     s.kernelNanos = 0;
     nextSlot = 1 - nextSlot;
     if (device == null) {
@@ -318,7 +346,7 @@ public final class BrickRenderer implements AutoCloseable {
       times.add(StageTimes.Stage.KERNEL, s.kernelNanos);
       times.addDeviceWait(s.kernelNanos);
       cut(s);
-      return;
+      return s;
     }
     s.done = device.submit(() -> {
       if (gate != null) {
@@ -338,6 +366,7 @@ public final class BrickRenderer implements AutoCloseable {
     // the device now casts this chunk: meanwhile cut the one before it
     flush();
     pending = s;
+    return s;
   }
 
   /** Waits for a chunk's kernel (streaming) and cuts its fragments. */
@@ -474,6 +503,17 @@ public final class BrickRenderer implements AutoCloseable {
     }
     // the fragment cut: depth conversion, ranks and copying into tiles, without the sink's own time
     times.add(StageTimes.Stage.FRAGMENT_CUT, System.nanoTime() - k1 - sinkNanos);
+    if (s.endsSubmit) {
+      s.endsSubmit = false;
+      sink.brickDone(frame, b);
+    }
+    if (!s.thenDone.isEmpty()) {
+      List<Done> later = new java.util.ArrayList<>(s.thenDone);
+      s.thenDone.clear();
+      for (Done d : later) {
+        d.sink().brickDone(d.frame(), d.brick());
+      }
+    }
   }
 
   /**

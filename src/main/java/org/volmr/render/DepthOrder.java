@@ -3,16 +3,19 @@ package org.volmr.render;
 import java.util.Arrays;
 import java.util.Comparator;
 import org.volmr.scene.Camera;
-import org.volmr.volume.BrickInfo;
 import org.volmr.volume.VolumeMeta;
 
 /**
  * Front-to-back rank of every brick for a frame, ties broken by brick index.
  *
- * <p>Orthographic: bricks sorted by the depth of their owned box's centre along the view direction
- * ({@code dot(centre, dir)}). For parallel rays through a regular grid this order holds for every
- * ray, edge bricks of smaller size included: along any ray, the bricks it crosses have increasing
- * centre depth.
+ * <p>Orthographic: the grid's bricks slab by slab ({@code k}), row by row ({@code j}) within a slab,
+ * brick by brick ({@code i}) within a row, each axis walked in the direction the view moves along
+ * it ({@code dir[a] >= 0}: increasing index). A parallel ray moves monotonically along every axis
+ * of a rectilinear grid, edge bricks of smaller size included, so the bricks it crosses come in
+ * increasing rank; and each slab and each row is a contiguous run of ranks, which
+ * {@link CompositeOrder} nests DVR's compositing by (so a map task holding whole rows or slabs can
+ * composite them before the shuffle without changing a bit). Earlier orders sorted by the depth of
+ * the bricks' centres, which is valid too but scatters a slab's bricks.
  *
  * <p>Perspective: distance from the eye to brick centres is wrong for uneven edge bricks and for an
  * eye inside the volume. Instead each axis counts slabs away from the slab holding the eye: a ray
@@ -25,9 +28,18 @@ public final class DepthOrder {
 
   /** rank[brick] for a frame's camera. */
   public static int[] ranks(VolumeMeta meta, Camera camera) {
+    return order(meta, camera).ranks();
+  }
+
+  /** The frame's order and nesting: nested for orthographic cameras, flat for perspective ones. */
+  public static CompositeOrder order(VolumeMeta meta, Camera camera) {
     if (!camera.isPerspective()) {
-      return ranks(meta, camera.dir());
+      return order(meta, camera.dir());
     }
+    return new CompositeOrder(perspectiveRanks(meta, camera), null);
+  }
+
+  private static int[] perspectiveRanks(VolumeMeta meta, Camera camera) {
     double[] eye = camera.eye();
     int[] counts = meta.grid().counts();
     int[] bs = meta.grid().brickSize();
@@ -55,24 +67,27 @@ public final class DepthOrder {
 
   /** rank[brick] for an orthographic view along {@code dir}. */
   public static int[] ranks(VolumeMeta meta, double[] dir) {
+    return order(meta, dir).ranks();
+  }
+
+  /** The nested order of an orthographic view along {@code dir}. */
+  public static CompositeOrder order(VolumeMeta meta, double[] dir) {
+    int[] c = meta.grid().counts();
     int n = meta.bricks.size();
-    double[] depth = new double[n];
-    Integer[] order = new Integer[n];
-    for (int i = 0; i < n; i++) {
-      BrickInfo b = meta.bricks.get(i);
-      double d = 0;
-      for (int a = 0; a < 3; a++) {
-        double c = (b.origin[a] + 0.5 * b.size[a] - 0.5) * meta.spacing[a];
-        d += c * dir[a];
-      }
-      depth[i] = d;
-      order[i] = i;
+    if (n != c[0] * c[1] * c[2]) {
+      throw new IllegalArgumentException("volume lists " + n + " bricks, its grid has " + c[0] * c[1] * c[2]);
     }
-    Arrays.sort(order, Comparator.<Integer>comparingDouble(i -> depth[i]).thenComparingInt(i -> i));
     int[] rank = new int[n];
-    for (int r = 0; r < n; r++) {
-      rank[order[r]] = r;
+    int[][] group = new int[CompositeOrder.NESTED_LEVELS][n];
+    for (int b = 0; b < n; b++) {
+      int[] g = meta.bricks.get(b).grid;
+      int i = dir[0] >= 0 ? g[0] : c[0] - 1 - g[0];
+      int j = dir[1] >= 0 ? g[1] : c[1] - 1 - g[1];
+      int k = dir[2] >= 0 ? g[2] : c[2] - 1 - g[2];
+      rank[b] = i + c[0] * (j + c[1] * k);
+      group[0][b] = j + c[1] * k;
+      group[1][b] = k;
     }
-    return rank;
+    return new CompositeOrder(rank, group);
   }
 }

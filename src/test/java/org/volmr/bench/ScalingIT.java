@@ -93,6 +93,8 @@ class ScalingIT {
             Configuration c = new Configuration(cluster.getConfig());
             c.setInt(RenderKeys.TILE_SIZE.key(), TILE);
             c.setInt(JobKeys.BRICKS_PER_SPLIT.key(), PER_SPLIT);
+            // the model counts every brick's fragment: the shuffle without DVR's map-side compositing
+            c.setInt(JobKeys.MAP_COMPOSITE_MIB.key(), 0);
             Path out = new Path(new File(base, "out-" + nms + "-" + mode).toURI());
             long t0 = System.nanoTime();
             Job job = RenderJob.run(c, volumeDir, s, out, nms);

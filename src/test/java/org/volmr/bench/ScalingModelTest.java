@@ -123,6 +123,8 @@ class ScalingModelTest {
     int reducers = 3;
     conf.setInt(RenderKeys.TILE_SIZE.key(), tile);
     conf.setInt(JobKeys.BRICKS_PER_SPLIT.key(), perSplit);
+    // the model counts every brick's fragment: the shuffle without DVR's map-side compositing, its upper bound
+    conf.setInt(JobKeys.MAP_COMPOSITE_MIB.key(), 0);
     org.apache.hadoop.fs.Path dir = new org.apache.hadoop.fs.Path(tmp.resolve("vol").toUri());
     new BrickImporter(conf).importVolume(
         VolumeGenerator.source(VolumeGenerator.Shape.MARSCHNER_LOBB, new int[] {40, 36, 32}, DType.UINT8, 1),

@@ -143,6 +143,69 @@ class StreamingTest {
     }
   }
 
+  /**
+   * {@link BrickRenderer.FragmentSink#brickDone}, which map-side compositing waits for: once per
+   * submit, after the last of that brick's fragments and before any later submit's, streaming or
+   * not, with one chunk or many, for bricks whose rays take no sample too (perspective, so some
+   * bricks' footprints are cut into chunks that cast nothing).
+   */
+  @Test
+  void eachSubmitEndsWithItsBrickDoneAfterItsLastFragment() throws Exception {
+    ClKernels cl = ClKernels.fromConfig(new Configuration()::get);
+    SceneSpec spec = scene("dvr");
+    spec.frames = 2;
+    spec.orbit = 140;
+    Scene scene = spec.build();
+    RenderPlan plan = new RenderPlan(scene, meta, false);
+    for (boolean streaming : new boolean[] {false, true}) {
+      for (int maxRays : new int[] {RenderKeys.MAX_RAYS_LIMIT, 64}) {
+        String what = (streaming ? "streaming" : "plain") + ", at most " + maxRays + " rays per launch";
+        List<String> events = new ArrayList<>();
+        List<BrickInfo> bricks = new ArrayList<>();
+        try (BrickRenderer r = new BrickRenderer(cl, scene, meta, TILE, maxRays, streaming);
+            BrickReader reader = new BrickReader(new Configuration(), dir, meta)) {
+          for (int frame = 0; frame < 2; frame++) {
+            FrameGeometry g = plan.geometry(frame);
+            for (BrickInfo b : plan.bricks(frame)) {
+              r.loadBrick(reader.read(b.index));
+              r.submit(g, frame, b, new BrickRenderer.FragmentSink() {
+                @Override
+                public void fragment(int f, int tile, int rank, org.volmr.render.Fragment v) {
+                  events.add("fragment " + f + " " + b.index);
+                }
+
+                @Override
+                public void brickDone(int f, BrickInfo done) {
+                  assertSame(b, done, what + ": the submit's own brick");
+                  events.add("done " + f + " " + done.index);
+                }
+              });
+              bricks.add(b);
+            }
+          }
+          r.flush();
+        }
+        // the events, record by record: some fragments of that record, then its done
+        int e = 0;
+        int withFragments = 0;
+        for (int i = 0; i < bricks.size(); i++) {
+          int frame = i < plan.bricks(0).size() ? 0 : 1;
+          String rec = frame + " " + bricks.get(i).index;
+          int start = e;
+          while (e < events.size() && events.get(e).equals("fragment " + rec)) {
+            e++;
+          }
+          withFragments += e > start ? 1 : 0;
+          assertTrue(e < events.size() && events.get(e).equals("done " + rec),
+              what + ": record " + i + " (" + rec + ") should end with its done, got " + (e < events.size() ? events.get(e) : "nothing"));
+          e++;
+        }
+        assertEquals(events.size(), e, what + ": nothing after the last record's done");
+        assertTrue(withFragments > 5 && withFragments < bricks.size() + 1, what + ": records with fragments " + withFragments);
+      }
+    }
+  }
+
   @Test
   void theHostCutsFragmentsWhileTheDeviceCasts() throws Exception {
     // each launch lingers 20 ms on the device and each fragment takes the sink 2 ms: a streaming

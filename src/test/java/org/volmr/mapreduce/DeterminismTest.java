@@ -156,6 +156,71 @@ class DeterminismTest {
   }
 
   /**
+   * DVR's map-side compositing ({@link JobKeys#MAP_COMPOSITE_MIB}) changes what the shuffle carries,
+   * never a byte of the frames: off, on with the whole volume in one split (one piece per frame and
+   * tile), on with splits of three bricks (the grid's rows: one piece per row and tile), and on with
+   * a budget too small to hold the groups (they are given up and their fragments pass through).
+   */
+  @org.junit.jupiter.api.Test
+  void mapSideCompositingChangesTheShuffleNotTheFrames() throws Exception {
+    SceneSpec s = new SceneSpec();
+    s.projection = "dvr";
+    s.view = "37.5,23.25";
+    s.width = 192;
+    s.height = 192;
+    s.frames = 6;
+    s.orbit = 300;
+    TransferFunction tf = new TransferFunction();
+    tf.space = "normalized";
+    tf.points.add(new TransferFunction.Point(0.0, 0, 0, 0, 0));
+    tf.points.add(new TransferFunction.Point(0.5, 0.2, 0.5, 0.9, 0.02));
+    tf.points.add(new TransferFunction.Point(1.0, 1, 0.8, 0.4, 0.2));
+    s.transferFunction = tf;
+    // (MiB, bricks per split)
+    int[][] settings = {{0, 0}, {256, 0}, {256, 3}, {1, 0}};
+    TreeMap<String, byte[]> base = null;
+    long[] written = new long[settings.length];
+    long[] bytes = new long[settings.length];
+    for (int i = 0; i < settings.length; i++) {
+      String name = "dvr-composite-" + settings[i][0] + "-bps" + settings[i][1];
+      Configuration jc = new Configuration(conf);
+      jc.setInt(JobKeys.MAP_COMPOSITE_MIB.key(), settings[i][0]);
+      jc.setInt(JobKeys.BRICKS_PER_SPLIT.key(), settings[i][1]);
+      jc.setInt(RenderKeys.TILE_SIZE.key(), 16);
+      Path out = tmp.resolve(name);
+      org.apache.hadoop.mapreduce.Counters k = RenderJob.run(jc, volume, s.build(), new org.apache.hadoop.fs.Path(out.toUri()), 2)
+          .getCounters();
+      long fragments = k.findCounter(RenderCounters.FRAGMENTS).getValue();
+      long tiles = k.findCounter(RenderCounters.TILES_COMPOSITED).getValue();
+      long shed = k.findCounter(RenderCounters.MAP_COMPOSITE_SHED).getValue();
+      written[i] = k.findCounter(RenderCounters.FRAGMENTS_WRITTEN).getValue();
+      bytes[i] = k.findCounter(RenderCounters.FRAGMENT_BYTES).getValue();
+      String at = name + ": " + fragments + " fragments cut, " + written[i] + " records written, " + tiles + " tiles, " + shed
+          + " groups given up";
+      switch (i) {
+        case 0 -> assertEquals(fragments, written[i], at);
+        case 1 -> {
+          assertEquals(tiles, written[i], at);
+          assertEquals(0, shed, at);
+        }
+        case 2 -> assertTrue(written[i] > tiles && written[i] < 0.8 * fragments, at);
+        default -> assertTrue(shed > 0 && written[i] > written[1], at);
+      }
+      TreeMap<String, byte[]> files = images(out);
+      assertEquals(12, files.size(), name + ": files " + files.keySet());
+      if (base == null) {
+        base = files;
+        continue;
+      }
+      assertEquals(base.keySet(), files.keySet(), name + ": same files");
+      for (String f : base.keySet()) {
+        assertArrayEquals(base.get(f), files.get(f), name + ": " + f + " differs from the job without map-side compositing");
+      }
+    }
+    assertTrue(bytes[1] < 0.6 * bytes[0], "bytes written: " + bytes[1] + " merged against " + bytes[0]);
+  }
+
+  /**
    * Frames encoded on several threads after the job ({@link JobKeys#WRITE_THREADS}) are the same
    * files, byte for byte, as frames streamed one by one: an orbit of 5 frames, DVR and isosurface
    * (which also writes depth images).

@@ -257,6 +257,7 @@ class WritablesTest {
     assertEquals(a.width(), b.width());
     assertEquals(a.height(), b.height());
     assertEquals(a.channels(), b.channels());
+    assertEquals(a.level(), b.level(), "compositing level");
     assertEquals(a.floatCount(), b.floatCount());
     for (int i = 0; i < a.floatCount(); i++) {
       assertEquals(Float.floatToRawIntBits(a.data()[i]), Float.floatToRawIntBits(b.data()[i]), "float " + i);
@@ -271,6 +272,7 @@ class WritablesTest {
     int[][] shapes = {{5, 4, 4}, {2, 1, 1}, {7, 6, 4}, {0, 3, 1}, {3, 3, 1}, {16, 9, 4}};
     for (int[] s : shapes) {
       Fragment v = imageValue(r, s[0], s[1], s[2]);
+      v.setLevel(r.nextInt(3)); // a map-side piece's level rides in the channel field's upper half
       if (v.floatCount() > 1) {
         v.data()[0] = Float.intBitsToFloat(0x7fc00123); // a NaN's payload travels too
         v.data()[1] = -0.0f;
@@ -290,6 +292,15 @@ class WritablesTest {
         assertSame(before, reused.data(), "a large enough buffer is reused for " + Arrays.toString(s));
       }
     }
+  }
+
+  @Test
+  void aCorruptFragmentLevelIsRefused() throws IOException {
+    Fragment v = imageValue(new SplittableRandom(3), 2, 2, 4);
+    byte[] b = serialize(new FragmentWritable(v));
+    java.nio.ByteBuffer.wrap(b).putInt(16, 4 | 7 << 16);
+    IOException e = org.junit.jupiter.api.Assertions.assertThrows(IOException.class, () -> deserialize(b, new FragmentWritable()));
+    assertTrue(e.getMessage().contains("compositing level 7"), e.getMessage());
   }
 
   // ---- BrickSplit ---------------------------------------------------------------------------
