@@ -19,6 +19,12 @@ import org.volmr.volume.VolumeMeta;
  * piece a map task composited from its own rows or slabs folds in as its fragments would); max, min or sum for the order-free projections, for
  * which the same class runs as the combiner (those are associative and order-free), so its output
  * is again a fragment of the tile.
+ *
+ * <p>When the job's reducers write the frames ({@link JobKeys#FRAMES_IN_REDUCERS}), each reducer
+ * gets whole frames (frame mod R), places its finished tiles into the frame, and hands each frame,
+ * when its last tile is in, to encoder threads ({@link FrameFlow}) that write it into the task's
+ * work directory (committed with the task, moved into place by the client) while it composites the
+ * next; frames of its share with no tile at all are written empty. Otherwise it writes the tiles.
  */
 public final class CompositeReducer extends Reducer<SubImageKey, FragmentWritable, SubImageKey, FragmentWritable> {
   private TileCompositor compositor;
@@ -32,19 +38,30 @@ public final class CompositeReducer extends Reducer<SubImageKey, FragmentWritabl
   private final FragmentWritable out = new FragmentWritable();
   private long compositeNanos;
   private InjectedFaults faults;
+  /** The frames this reducer writes, or null when it writes tiles (and as the combiner). */
+  private FrameFlow frames;
+  /** A reduce call failed: cleanup stops the encoders without writing the rest. */
+  private boolean failed;
 
   @Override
-  protected void setup(Context context) throws IOException {
+  protected void setup(Context context) throws IOException, InterruptedException {
     Configuration conf = context.getConfiguration();
     scene = RenderJob.getScene(conf);
     Projection p = scene.projectionMode();
-    if (p == Projection.DVR) {
-      meta = VolumeStore.readMeta(conf, VolumeInputFormat.getVolumeDir(conf));
-    }
+    boolean reduce = context.getTaskAttemptID().getTaskType() == org.apache.hadoop.mapreduce.TaskType.REDUCE;
+    boolean writeFrames = reduce && RenderJob.framesInReducers(conf);
+    VolumeMeta volume = p == Projection.DVR || writeFrames ? VolumeStore.readMeta(conf, VolumeInputFormat.getVolumeDir(conf)) : null;
+    meta = p == Projection.DVR ? volume : null;
     int[] size = RenderJob.getImageSize(conf);
     compositor = new TileCompositor(p);
     grid = new TileGrid(size[0], size[1], RenderKeys.tileSize(conf::get));
     faults = InjectedFaults.of(conf, context);
+    if (writeFrames) {
+      org.volmr.image.FrameWriter writer = new org.volmr.image.FrameWriter(conf,
+          org.apache.hadoop.mapreduce.lib.output.FileOutputFormat.getWorkOutputPath(context), scene, volume);
+      frames = new FrameFlow(writer, p, grid, scene.frames, context.getTaskAttemptID().getTaskID().getId(),
+          context.getNumReduceTasks(), RenderJob.writeThreads(conf, scene, size));
+    }
   }
 
   @Override
@@ -60,6 +77,16 @@ public final class CompositeReducer extends Reducer<SubImageKey, FragmentWritabl
 
   @Override
   protected void reduce(SubImageKey key, Iterable<FragmentWritable> values, Context context) throws IOException, InterruptedException {
+    boolean ok = false;
+    try {
+      reduceTile(key, values, context);
+      ok = true;
+    } finally {
+      failed |= !ok;
+    }
+  }
+
+  private void reduceTile(SubImageKey key, Iterable<FragmentWritable> values, Context context) throws IOException, InterruptedException {
     int frame = key.frame();
     int tile = key.tile();
     if (tile < 0 || tile >= grid.tileCount()) {
@@ -75,6 +102,12 @@ public final class CompositeReducer extends Reducer<SubImageKey, FragmentWritabl
     }
     compositor.finish(out.get());
     compositeNanos += System.nanoTime() - t0;
+    if (frames != null) {
+      frames.tile(frame, out.get());
+      context.getCounter(RenderCounters.TILES_COMPOSITED).increment(1);
+      faults.afterWork(context);
+      return;
+    }
     // keep the group's first rank: as the combiner, a group is one full key (average and sum
     // fragments of different bricks keep their own ranks, so the reducer adds them in rank order)
     outKey.set(frame, tile, rank);
@@ -101,9 +134,18 @@ public final class CompositeReducer extends Reducer<SubImageKey, FragmentWritabl
   }
 
   @Override
-  protected void cleanup(Context context) {
+  protected void cleanup(Context context) throws IOException {
     if (context.getTaskAttemptID().getTaskType() == org.apache.hadoop.mapreduce.TaskType.REDUCE) {
       context.getCounter(RenderCounters.MS_COMPOSITE).increment(compositeNanos / 1_000_000);
+    }
+    if (frames != null) {
+      FrameFlow f = frames;
+      frames = null;
+      if (failed) {
+        f.abort();
+      } else {
+        f.finish(); // the last frames, and the empty ones of this reducer's share
+      }
     }
   }
 }

@@ -23,6 +23,15 @@ public final class JobKeys {
     return Math.min(asked, Runtime.getRuntime().maxMemory() / 4);
   }
 
+  public static final ConfigKey REDUCE_WRITE_FRAMES = ConfigKey.of("volmr.reduce.write-frames", "auto",
+      "Whether the reducers write the finished frames themselves (each reducer whole frames, frame mod the reducer "
+          + "count, encoded on its own threads, volmr.output.write-threads, while it composites the next) instead of "
+          + "writing tiles that the client reads back and assembles after the job: auto does so when there are at "
+          + "least as many frames as reducers and a frame's raw pixels fit 64 MiB (larger frames are streamed by the "
+          + "client in bands); true or false. The same bytes either way.");
+  /** Set by the job: whether its reducers write the frames ({@link #REDUCE_WRITE_FRAMES} decided). */
+  public static final ConfigKey FRAMES_IN_REDUCERS = ConfigKey.internal("volmr.job.frames-in-reducers",
+      "Whether this job's reducers write its frames (and its partitioner deals whole frames to them).");
   public static final ConfigKey SCENE = ConfigKey.internal("volmr.scene.json",
       "The scene (projection, cameras, transfer function) as JSON, for the tasks.");
   public static final ConfigKey VOLUME_DIR = ConfigKey.internal("volmr.volume.dir",

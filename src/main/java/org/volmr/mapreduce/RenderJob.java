@@ -132,6 +132,7 @@ public final class RenderJob {
     job.setMapperClass(RenderMapper.class);
     job.setMapOutputKeyClass(SubImageKey.class);
     job.setMapOutputValueClass(FragmentWritable.class);
+    conf.setBoolean(JobKeys.FRAMES_IN_REDUCERS.key(), framesInReducers(conf, scene, size, reducers));
     job.setPartitionerClass(TilePartitioner.class);
     job.setSortComparatorClass(SubImageKey.Comparator.class);
     job.setGroupingComparatorClass(SubImageKey.GroupComparator.class);
@@ -227,9 +228,10 @@ public final class RenderJob {
           throw new RenderFailedException(failureMessage(job, seen), seen.first(job.getJobID()));
         }
       }
-      // 1. the frames, from the reducers' tiles
+      // 1. the frames: written by the reducers, or assembled here from their tiles
       long w0 = System.nanoTime();
-      FrameWriter frames = assemble(job.getConfiguration(), meta, scene, work);
+      FrameWriter frames = framesInReducers(job.getConfiguration()) ? collectFrames(job.getConfiguration(), meta, scene, work)
+          : assemble(job.getConfiguration(), meta, scene, work);
       if (times != null) {
         times.add(StageTimes.Stage.WRITE, System.nanoTime() - w0);
       }
@@ -373,6 +375,56 @@ public final class RenderJob {
     return writer;
   }
 
+  /**
+   * Whether a job's reducers write its frames ({@link JobKeys#REDUCE_WRITE_FRAMES}): asked, or
+   * (auto) when every reducer gets a frame and a frame's raw pixels fit {@link #PARALLEL_FRAME_BYTES}.
+   */
+  static boolean framesInReducers(Configuration conf, Scene scene, int[] size, int reducers) {
+    String v = JobKeys.REDUCE_WRITE_FRAMES.get(conf::get).trim().toLowerCase(java.util.Locale.ROOT);
+    switch (v) {
+      case "true":
+        return true;
+      case "false":
+        return false;
+      case "auto":
+        return scene.frames >= reducers && 4L * size[0] * size[1] * scene.projectionMode().channels() <= PARALLEL_FRAME_BYTES;
+      default:
+        throw new IllegalArgumentException(JobKeys.REDUCE_WRITE_FRAMES.key() + " must be auto, true or false, got '" + v + "'");
+    }
+  }
+
+  /** What the job decided ({@link JobKeys#FRAMES_IN_REDUCERS}). */
+  static boolean framesInReducers(Configuration conf) {
+    return Boolean.parseBoolean(conf.get(JobKeys.FRAMES_IN_REDUCERS.key(), "false"));
+  }
+
+  /**
+   * Moves the frames the reducers wrote (committed under {@code outDir/_tiles}) into {@code outDir}
+   * and removes the tiles folder; fails, naming it, when a frame is missing. Returns the writer
+   * that marks the directory complete.
+   */
+  static FrameWriter collectFrames(Configuration conf, VolumeMeta meta, Scene scene, Path outDir) throws IOException {
+    Path tilesDir = new Path(outDir, TILES_DIR);
+    FileSystem fs = tilesDir.getFileSystem(conf);
+    java.util.Set<String> names = new java.util.HashSet<>();
+    for (FileStatus st : fs.listStatus(tilesDir, p -> p.getName().startsWith("frame-"))) {
+      Path dst = new Path(outDir, st.getPath().getName());
+      if (!fs.rename(st.getPath(), dst)) {
+        throw new IOException("could not move " + st.getPath() + " to " + dst);
+      }
+      names.add(st.getPath().getName());
+    }
+    String ext = scene.wants("png") ? ".png" : scene.wants("pfm") ? ".pfm" : null;
+    for (int f = 0; ext != null && f < scene.frames; f++) {
+      if (!names.contains(FrameWriter.stem(f) + ext)) {
+        throw new IOException("reducer " + Math.floorMod(f, Math.max(1, conf.getInt("mapreduce.job.reduces", 1))) + " wrote no "
+            + FrameWriter.stem(f) + ext + " (" + names.size() + " frame files in " + tilesDir + ")");
+      }
+    }
+    fs.delete(tilesDir, true);
+    return new FrameWriter(conf, outDir, scene, meta);
+  }
+
   /** Raw frames larger than this are always streamed in bands ({@link JobKeys#WRITE_THREADS}). */
   static final long PARALLEL_FRAME_BYTES = 64L << 20;
 
@@ -434,7 +486,7 @@ public final class RenderJob {
     }
   }
 
-  private static void await(java.util.concurrent.Future<?> f) throws IOException {
+  static void await(java.util.concurrent.Future<?> f) throws IOException {
     try {
       f.get();
     } catch (InterruptedException e) {

@@ -156,6 +156,67 @@ class DeterminismTest {
   }
 
   /**
+   * Frames written by the reducers themselves ({@link JobKeys#REDUCE_WRITE_FRAMES}, whole frames
+   * dealt frame mod R) are the files the client assembles from the reducers' tiles, byte for byte:
+   * 5 frames over 3 reducers (so reducers get two and one frames), isosurfaces with depth images.
+   */
+  @ParameterizedTest(name = "{0}")
+  @CsvSource({"dvr", "iso", "mip"})
+  void framesWrittenByTheReducersAreTheAssembledBytes(String projection) throws Exception {
+    SceneSpec s = new SceneSpec();
+    s.projection = projection;
+    s.view = "37.5,23.25";
+    s.width = SIZE;
+    s.height = SIZE;
+    s.frames = 5;
+    s.orbit = 200;
+    if ("iso".equals(projection)) {
+      s.iso = 65.0;
+    }
+    TreeMap<String, byte[]> base = null;
+    for (String mode : new String[] {"false", "true"}) {
+      Configuration jc = new Configuration(conf);
+      jc.set(JobKeys.REDUCE_WRITE_FRAMES.key(), mode);
+      Path out = tmp.resolve(projection + "-reducer-frames-" + mode);
+      Job job = RenderJob.run(jc, volume, s.build(), new org.apache.hadoop.fs.Path(out.toUri()), 3);
+      assertEquals(Boolean.parseBoolean(mode), RenderJob.framesInReducers(job.getConfiguration()), mode + ": the job's decision");
+      TreeMap<String, byte[]> files = images(out);
+      assertEquals("iso".equals(projection) ? 15 : 10, files.size(), mode + ": files " + files.keySet());
+      try (Stream<Path> left = Files.list(out)) {
+        assertTrue(left.noneMatch(p -> p.getFileName().toString().equals(RenderJob.TILES_DIR)), mode + ": the tiles folder is gone");
+      }
+      if (base == null) {
+        base = files;
+        continue;
+      }
+      assertEquals(base.keySet(), files.keySet(), "same files");
+      for (String f : base.keySet()) {
+        assertArrayEquals(base.get(f), files.get(f), f + " written by a reducer differs from the client's assembly");
+      }
+    }
+  }
+
+  @org.junit.jupiter.api.Test
+  void theReducersWriteFramesWhenEachGetsOneAndTheyFit() {
+    Configuration c = new Configuration(false);
+    SceneSpec s = new SceneSpec();
+    s.projection = "dvr";
+    s.frames = 4;
+    Scene four = s.build();
+    assertTrue(RenderJob.framesInReducers(c, four, new int[] {512, 512}, 4), "auto: 4 frames, 4 reducers");
+    assertTrue(!RenderJob.framesInReducers(c, four, new int[] {512, 512}, 5), "auto: a reducer would get no frame");
+    assertTrue(!RenderJob.framesInReducers(c, four, new int[] {4096, 4096}, 1), "auto: 256 MiB frames are streamed by the client");
+    c.set(JobKeys.REDUCE_WRITE_FRAMES.key(), "true");
+    assertTrue(RenderJob.framesInReducers(c, four, new int[] {4096, 4096}, 5), "asked");
+    c.set(JobKeys.REDUCE_WRITE_FRAMES.key(), "false");
+    assertTrue(!RenderJob.framesInReducers(c, four, new int[] {8, 8}, 1), "refused");
+    c.set(JobKeys.REDUCE_WRITE_FRAMES.key(), "sometimes");
+    IllegalArgumentException e = org.junit.jupiter.api.Assertions.assertThrows(IllegalArgumentException.class,
+        () -> RenderJob.framesInReducers(c, four, new int[] {8, 8}, 1));
+    assertTrue(e.getMessage().contains(JobKeys.REDUCE_WRITE_FRAMES.key()) && e.getMessage().contains("sometimes"), e.getMessage());
+  }
+
+  /**
    * DVR's map-side compositing ({@link JobKeys#MAP_COMPOSITE_MIB}) changes what the shuffle carries,
    * never a byte of the frames: off, on with the whole volume in one split (one piece per frame and
    * tile), on with splits of three bricks (the grid's rows: one piece per row and tile), and on with

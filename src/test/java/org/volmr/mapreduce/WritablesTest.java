@@ -13,6 +13,7 @@ import java.util.HashSet;
 import java.util.Set;
 import java.util.SplittableRandom;
 import org.apache.hadoop.fs.Path;
+import org.apache.hadoop.conf.Configuration;
 import org.apache.hadoop.io.DataInputBuffer;
 import org.apache.hadoop.io.DataOutputBuffer;
 import org.apache.hadoop.io.Writable;
@@ -449,6 +450,28 @@ class WritablesTest {
             "frame " + frame + " tile " + tile);
       }
     }
+  }
+
+  @Test
+  void partitionerDealsWholeFramesWhenTheReducersWriteThem() {
+    TilePartitioner p = new TilePartitioner();
+    Configuration c = new Configuration(false);
+    c.setBoolean(JobKeys.FRAMES_IN_REDUCERS.key(), true);
+    p.setConf(c);
+    SplittableRandom r = new SplittableRandom(7);
+    for (int i = 0; i < 2000; i++) {
+      int frame = r.nextInt(100_000);
+      int parts = 1 + r.nextInt(97);
+      assertEquals(frame % parts, p.getPartition(new SubImageKey(frame, randomInt(r), randomInt(r)), null, parts),
+          "frame " + frame + " of " + parts + " reducers");
+    }
+    c.setBoolean(JobKeys.FRAMES_IN_REDUCERS.key(), false);
+    p.setConf(c);
+    java.util.Set<Integer> used = new java.util.HashSet<>();
+    for (int t = 0; t < 7; t++) {
+      used.add(p.getPartition(new SubImageKey(3, t, 0), null, 7));
+    }
+    assertEquals(7, used.size(), "tiles spread again when the client assembles");
   }
 
   @Test
