@@ -12,7 +12,9 @@ import org.volmr.scene.Projection;
  * those that {@code r} does not belong to (each folded into the level above), then is folded into
  * level {@code L}'s accumulator (opened empty when closed). Folding a level's accumulator into an
  * empty one copies it exactly ({@code 0 + 1 * x}), so a piece that a map task composited from
- * fragments of whole rows or slabs gives the same floats as those fragments one by one.
+ * fragments of whole rows or slabs gives the same floats as those fragments one by one; and so
+ * closing a group into a level nothing has reached yet hands its buffer up instead of folding it
+ * (the buffers trade places), which keeps a lone fragment's cost that of one fold.
  */
 public final class TileCompositor {
   private final Projection projection;
@@ -20,23 +22,20 @@ public final class TileCompositor {
   private int y0;
   private int w;
   private int h;
-  private float[] acc = new float[0];
-  /** The frame's order when DVR is nested, else null (everything folds into {@link #acc}). */
+  /** The frame's order when DVR is nested, else null (everything folds into the tile's accumulator). */
   private CompositeOrder order;
-  /** Accumulators of the levels below the tile (row, slab), each with its group and touched box. */
-  private final Level[] levels = {new Level(), new Level()};
-
-  private static final class Level {
-    float[] acc = new float[0];
-    boolean open;
-    int group;
-    /** A rank in the open group, for the group above. */
-    int rank;
-    int bx0;
-    int by0;
-    int bx1;
-    int by1;
-  }
+  /**
+   * Accumulators: [0] row, [1] slab, [2] the tile (the only one when flat). A closed level's
+   * buffer is all zeros; all three have the same length.
+   */
+  private final float[][] acc = {new float[0], new float[0], new float[0]};
+  private final boolean[] open = new boolean[3];
+  private final int[] group = new int[3];
+  /** A rank in the open group, for the group above. */
+  private final int[] rank = new int[3];
+  /** Touched box per level, tile-relative: x0, y0, x1, y1. */
+  private final int[][] box = new int[3][4];
+  private static final int TOP = CompositeOrder.NESTED_LEVELS;
 
   public TileCompositor(Projection projection) {
     this.projection = projection;
@@ -52,25 +51,37 @@ public final class TileCompositor {
    * DVR follows the order's nesting, other projections ignore it.
    */
   public void begin(int x0, int y0, int w, int h, CompositeOrder order) {
+    for (int l = 0; l < TOP; l++) {
+      if (open[l]) {
+        zero(l); // a previous tile left it open (in its own tile's geometry): the invariant wants zeros
+      }
+    }
     this.x0 = x0;
     this.y0 = y0;
     this.w = w;
     this.h = h;
-    int n = w * h * projection.channels();
-    if (acc.length < n) {
-      acc = new float[n];
-    }
-    Compositing.clear(projection, acc, w * h);
     this.order = projection == Projection.DVR && order != null && order.levels() > 0 ? order : null;
-    if (this.order != null) {
-      for (Level l : levels) {
-        if (l.acc.length < n) {
-          l.acc = new float[n];
-        }
-        java.util.Arrays.fill(l.acc, 0, n, 0f);
-        l.open = false;
+    int n = w * h * projection.channels();
+    if (acc[TOP].length < n) {
+      for (int l = 0; l <= TOP; l++) {
+        acc[l] = new float[n];
       }
     }
+    if (this.order != null) {
+      // the whole buffer: it may trade places with a level's, which must be zeros throughout
+      java.util.Arrays.fill(acc[TOP], 0f);
+    } else {
+      Compositing.clear(projection, acc[TOP], w * h);
+    }
+    open[TOP] = false;
+    reset(TOP);
+  }
+
+  private void reset(int l) {
+    box[l][0] = w;
+    box[l][1] = h;
+    box[l][2] = 0;
+    box[l][3] = 0;
   }
 
   /** Adds the next fragment (behind all earlier ones for DVR), folded flat. */
@@ -78,7 +89,7 @@ public final class TileCompositor {
     if (order != null) {
       throw new IllegalStateException("a nested tile takes fragments with their ranks");
     }
-    fold(acc, f);
+    fold(TOP, f);
   }
 
   /**
@@ -90,159 +101,163 @@ public final class TileCompositor {
       if (f.level() != 0) {
         throw new IllegalArgumentException("fragment " + f + " of level " + f.level() + " in a flat tile");
       }
-      fold(acc, f);
+      fold(TOP, f);
       return;
     }
     int level = f.level();
-    if (level < 0 || level > levels.length) {
-      throw new IllegalArgumentException("fragment " + f + " has level " + level + ": levels run 0.." + levels.length);
+    if (level < 0 || level > TOP) {
+      throw new IllegalArgumentException("fragment " + f + " has level " + level + ": levels run 0.." + TOP);
     }
-    for (int l = 0; l < levels.length; l++) {
-      Level lv = levels[l];
-      if (lv.open && (l < level || lv.group != order.group(l, rank))) {
+    for (int l = 0; l < TOP; l++) {
+      if (open[l] && (l < level || group[l] != order.group(l, rank))) {
         close(l);
       }
     }
-    if (level == levels.length) {
-      fold(acc, f);
-      return;
+    if (level < TOP && !open[level]) {
+      openLevel(level, order.group(level, rank), rank);
     }
-    Level lv = levels[level];
-    if (!lv.open) {
-      open(lv, order.group(level, rank), rank);
-    }
-    fold(lv.acc, f);
-    lv.bx0 = Math.min(lv.bx0, f.x0() - x0);
-    lv.by0 = Math.min(lv.by0, f.y0() - y0);
-    lv.bx1 = Math.max(lv.bx1, f.x0() - x0 + f.width());
-    lv.by1 = Math.max(lv.by1, f.y0() - y0 + f.height());
+    fold(level, f);
   }
 
-  private void open(Level lv, int group, int rank) {
-    lv.open = true;
-    lv.group = group;
-    lv.rank = rank;
-    lv.bx0 = w;
-    lv.by0 = h;
-    lv.bx1 = 0;
-    lv.by1 = 0;
+  private void openLevel(int l, int g, int r) {
+    open[l] = true;
+    group[l] = g;
+    rank[l] = r;
+    reset(l);
   }
 
-  /** Folds level {@code l}'s accumulator into the level above and empties it. */
+  /** Folds level {@code l}'s accumulator into the level above (or hands its buffer up) and closes it. */
   private void close(int l) {
-    Level lv = levels[l];
-    lv.open = false;
-    if (lv.bx1 <= lv.bx0) {
+    open[l] = false;
+    int[] b = box[l];
+    if (b[2] <= b[0]) {
       return;
     }
-    float[] dst;
-    if (l + 1 < levels.length) {
-      Level up = levels[l + 1];
-      if (!up.open) {
-        open(up, order.group(l + 1, lv.rank), lv.rank);
-      }
-      up.bx0 = Math.min(up.bx0, lv.bx0);
-      up.by0 = Math.min(up.by0, lv.by0);
-      up.bx1 = Math.max(up.bx1, lv.bx1);
-      up.by1 = Math.max(up.by1, lv.by1);
-      dst = up.acc;
-    } else {
-      dst = acc;
+    int up = l + 1;
+    boolean upEmpty = up == TOP ? !open[TOP] : !open[up];
+    if (up < TOP && !open[up]) {
+      openLevel(up, order.group(up, rank[l]), rank[l]);
     }
-    float[] src = lv.acc;
-    for (int y = lv.by0; y < lv.by1; y++) {
-      for (int x = lv.bx0; x < lv.bx1; x++) {
-        int i = y * w + x;
-        Compositing.under(projection, dst, i, src, i);
-        int o = 4 * i;
-        src[o] = 0f;
-        src[o + 1] = 0f;
-        src[o + 2] = 0f;
-        src[o + 3] = 0f;
-      }
+    open[TOP] |= up == TOP;
+    int[] ub = box[up];
+    if (upEmpty) {
+      // the level above holds nothing (zeros): folding would copy, so the buffers trade places
+      float[] t = acc[up];
+      acc[up] = acc[l];
+      acc[l] = t;
+      System.arraycopy(b, 0, ub, 0, 4);
+      reset(l);
+      return;
     }
+    ub[0] = Math.min(ub[0], b[0]);
+    ub[1] = Math.min(ub[1], b[1]);
+    ub[2] = Math.max(ub[2], b[2]);
+    ub[3] = Math.max(ub[3], b[3]);
+    float[] src = acc[l];
+    float[] dst = acc[up];
+    for (int y = b[1]; y < b[3]; y++) {
+      int i = 4 * (y * w + b[0]);
+      int end = 4 * (y * w + b[2]);
+      for (; i < end; i += 4) {
+        float t = 1f - dst[i + 3];
+        dst[i] += t * src[i];
+        dst[i + 1] += t * src[i + 1];
+        dst[i + 2] += t * src[i + 2];
+        dst[i + 3] += t * src[i + 3];
+      }
+      java.util.Arrays.fill(src, 4 * (y * w + b[0]), end, 0f);
+    }
+    reset(l);
   }
 
-  private void fold(float[] dst, Fragment f) {
-    float[] d = f.data();
+  /** Zeros level {@code l}'s touched box and closes it. */
+  private void zero(int l) {
+    int[] b = box[l];
+    for (int y = b[1]; y < b[3]; y++) {
+      java.util.Arrays.fill(acc[l], 4 * (y * w + b[0]), 4 * (y * w + b[2]), 0f);
+    }
+    open[l] = false;
+    reset(l);
+  }
+
+  /** Folds {@code f} behind what level {@code l} holds. */
+  private void fold(int l, Fragment f) {
+    int fx = f.x0() - x0;
+    int fy = f.y0() - y0;
     int fw = f.width();
-    for (int y = 0; y < f.height(); y++) {
-      int ty = f.y0() + y - y0;
-      if (ty < 0 || ty >= h) {
-        throw new IllegalArgumentException("fragment " + f + " outside tile at (" + x0 + "," + y0 + ") " + w + "x" + h);
-      }
-      for (int x = 0; x < fw; x++) {
-        int tx = f.x0() + x - x0;
-        if (tx < 0 || tx >= w) {
-          throw new IllegalArgumentException("fragment " + f + " outside tile at (" + x0 + "," + y0 + ") " + w + "x" + h);
+    int fh = f.height();
+    if (fx < 0 || fy < 0 || fx + fw > w || fy + fh > h) {
+      throw new IllegalArgumentException("fragment " + f + " outside tile at (" + x0 + "," + y0 + ") " + w + "x" + h);
+    }
+    if (fw == 0 || fh == 0) {
+      return;
+    }
+    int[] b = box[l];
+    b[0] = Math.min(b[0], fx);
+    b[1] = Math.min(b[1], fy);
+    b[2] = Math.max(b[2], fx + fw);
+    b[3] = Math.max(b[3], fy + fh);
+    if (l == TOP) {
+      open[TOP] = true;
+    }
+    float[] d = f.data();
+    float[] dst = acc[l];
+    if (projection == Projection.DVR) {
+      for (int y = 0; y < fh; y++) {
+        int i = 4 * ((fy + y) * w + fx);
+        int s = 4 * y * fw;
+        for (int x = 0; x < fw; x++, i += 4, s += 4) {
+          float t = 1f - dst[i + 3];
+          dst[i] += t * d[s];
+          dst[i + 1] += t * d[s + 1];
+          dst[i + 2] += t * d[s + 2];
+          dst[i + 3] += t * d[s + 3];
         }
-        Compositing.under(projection, dst, ty * w + tx, d, y * fw + x);
+      }
+      return;
+    }
+    for (int y = 0; y < fh; y++) {
+      for (int x = 0; x < fw; x++) {
+        Compositing.under(projection, dst, (fy + y) * w + fx + x, d, y * fw + x);
       }
     }
   }
 
   /** Writes the finished tile into {@code out}. */
   public void finish(Fragment out) {
-    closeBelow(levels.length);
+    closeBelow(TOP);
     int ch = projection.channels();
     out.reset(x0, y0, w, h, ch);
-    System.arraycopy(acc, 0, out.data(), 0, w * h * ch);
+    System.arraycopy(acc[TOP], 0, out.data(), 0, w * h * ch);
   }
 
   /**
    * Writes what has been added, composited up to {@code level} (a piece for a later
-   * {@link #add(Fragment, int)} at that level), into {@code out}, cropped to the pixels that
-   * fragments covered; false (and {@code out} untouched) when none did. Nested DVR only.
+   * {@link #add(Fragment, int)} at that level), into {@code out}, cropped to the box that fragments
+   * covered; false (and {@code out} untouched) when none did. Nested DVR only.
    */
   public boolean finishPiece(int level, Fragment out) {
     if (order == null) {
       throw new IllegalStateException("pieces are made of nested DVR tiles");
     }
-    if (level < 0 || level > levels.length) {
-      throw new IllegalArgumentException("level " + level + ": levels run 0.." + levels.length);
+    if (level < 0 || level > TOP) {
+      throw new IllegalArgumentException("level " + level + ": levels run 0.." + TOP);
     }
     closeBelow(level);
-    float[] src;
-    int bx0;
-    int by0;
-    int bx1;
-    int by1;
-    if (level < levels.length) {
-      Level lv = levels[level];
-      if (!lv.open) {
-        return false;
-      }
-      src = lv.acc;
-      bx0 = lv.bx0;
-      by0 = lv.by0;
-      bx1 = lv.bx1;
-      by1 = lv.by1;
-    } else {
-      src = acc;
-      bx0 = w;
-      by0 = h;
-      bx1 = 0;
-      by1 = 0;
-      for (int y = 0; y < h; y++) {
-        for (int x = 0; x < w; x++) {
-          if (!Compositing.isEmpty(projection, acc, y * w + x)) {
-            bx0 = Math.min(bx0, x);
-            bx1 = Math.max(bx1, x + 1);
-            by0 = Math.min(by0, y);
-            by1 = y + 1;
-          }
-        }
-      }
-    }
-    if (bx1 <= bx0 || by1 <= by0) {
+    int[] b = box[level];
+    if (!open[level] || b[2] <= b[0] || b[3] <= b[1]) {
       return false;
     }
-    int cw = bx1 - bx0;
-    out.reset(x0 + bx0, y0 + by0, cw, by1 - by0, 4);
+    int cw = b[2] - b[0];
+    out.reset(x0 + b[0], y0 + b[1], cw, b[3] - b[1], 4);
     out.setLevel(level);
+    float[] src = acc[level];
     float[] dst = out.data();
-    for (int y = by0; y < by1; y++) {
-      System.arraycopy(src, (y * w + bx0) * 4, dst, (y - by0) * cw * 4, cw * 4);
+    for (int y = b[1]; y < b[3]; y++) {
+      System.arraycopy(src, (y * w + b[0]) * 4, dst, (y - b[1]) * cw * 4, cw * 4);
+    }
+    if (level < TOP) {
+      zero(level);
     }
     return true;
   }
@@ -252,7 +267,7 @@ public final class TileCompositor {
       return;
     }
     for (int l = 0; l < level; l++) {
-      if (levels[l].open) {
+      if (open[l]) {
         close(l);
       }
     }
