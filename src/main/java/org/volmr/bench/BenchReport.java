@@ -67,7 +67,8 @@ final class BenchReport {
       }
     }
     s.append("\nVolMR's time per frame by stage (seconds; the job's stages are summed over its tasks, and its *shuffle* is "
-        + "the rest of its time: start-up, scheduling, sort, shuffle and merge; *composite* in the job includes reading "
+        + "the rest of its time: start-up, scheduling, sort, shuffle and merge, and the reducers' encoding of the frames "
+        + "when they write them; *write* in the job is the client's part after it; *composite* in the job includes reading "
         + "the merged fragments, and the map tasks' compositing of their own bricks' DVR fragments; *overlap* is kernel time the host did not wait for, spent on its own stages while "
         + "the device cast rays: the stages add up to the frame's time plus the overlap):\n\n| volume | mode | runner |");
     for (Stage st : Stage.values()) {

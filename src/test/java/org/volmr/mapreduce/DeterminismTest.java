@@ -163,16 +163,7 @@ class DeterminismTest {
   @ParameterizedTest(name = "{0}")
   @CsvSource({"dvr", "iso", "mip"})
   void framesWrittenByTheReducersAreTheAssembledBytes(String projection) throws Exception {
-    SceneSpec s = new SceneSpec();
-    s.projection = projection;
-    s.view = "37.5,23.25";
-    s.width = SIZE;
-    s.height = SIZE;
-    s.frames = 5;
-    s.orbit = 200;
-    if ("iso".equals(projection)) {
-      s.iso = 65.0;
-    }
+    SceneSpec s = orbit(projection);
     TreeMap<String, byte[]> base = null;
     for (String mode : new String[] {"false", "true"}) {
       Configuration jc = new Configuration(conf);
@@ -289,16 +280,7 @@ class DeterminismTest {
   @ParameterizedTest(name = "{0}")
   @CsvSource({"dvr", "iso"})
   void framesWrittenOnSeveralThreadsAreTheSameBytes(String projection) throws Exception {
-    SceneSpec s = new SceneSpec();
-    s.projection = projection;
-    s.view = "37.5,23.25";
-    s.width = SIZE;
-    s.height = SIZE;
-    s.frames = 5;
-    s.orbit = 200;
-    if ("iso".equals(projection)) {
-      s.iso = 65.0;
-    }
+    SceneSpec s = orbit(projection);
     TreeMap<String, byte[]> base = null;
     for (int threads : new int[] {1, 3, 0}) {
       Configuration jc = new Configuration(conf);
@@ -325,6 +307,21 @@ class DeterminismTest {
   }
 
   /** The PNG and PFM files of an output directory, by name. */
+  /** A 5-frame orbit of {@code projection} over the volume (isosurfaces at 65). */
+  private static SceneSpec orbit(String projection) {
+    SceneSpec s = new SceneSpec();
+    s.projection = projection;
+    s.view = "37.5,23.25";
+    s.width = SIZE;
+    s.height = SIZE;
+    s.frames = 5;
+    s.orbit = 200;
+    if ("iso".equals(projection)) {
+      s.iso = 65.0;
+    }
+    return s;
+  }
+
   private static TreeMap<String, byte[]> images(Path dir) throws Exception {
     TreeMap<String, byte[]> m = new TreeMap<>();
     try (Stream<Path> files = Files.list(dir)) {

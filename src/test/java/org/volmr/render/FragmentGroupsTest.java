@@ -92,6 +92,11 @@ class FragmentGroupsTest {
 
   /** What the reducers make of the records: each (frame, tile) folded in rank order. */
   private static float[][][] reduce(Case c, List<Out> records) {
+    return reduce(c, records, true);
+  }
+
+  /** As above, nested by each frame's order, or folded flat front to back. */
+  private static float[][][] reduce(Case c, List<Out> records, boolean nested) {
     records.sort((a, b) -> a.frame != b.frame ? Integer.compare(a.frame, b.frame)
         : a.tile != b.tile ? Integer.compare(a.tile, b.tile) : Integer.compare(a.rank, b.rank));
     int frames = c.scene.frames;
@@ -107,7 +112,7 @@ class FragmentGroupsTest {
         tiles[first.frame] = new float[grid.tileCount()][];
       }
       int[] rect = grid.rect(first.tile);
-      comp.begin(rect[0], rect[1], rect[2], rect[3], DepthOrder.order(c.meta, cam));
+      comp.begin(rect[0], rect[1], rect[2], rect[3], nested ? DepthOrder.order(c.meta, cam) : null);
       int last = -1;
       while (i < records.size() && records.get(i).frame == first.frame && records.get(i).tile == first.tile) {
         Out o = records.get(i);
@@ -279,28 +284,16 @@ class FragmentGroupsTest {
       Case c = randomCase(r, false);
       Fragment[][][] frags = fragments(r, c);
       List<Out> one = singles(c, frags);
-      float[][][] nested = reduce(c, new ArrayList<>(one));
-      one.sort((a, b) -> a.frame != b.frame ? Integer.compare(a.frame, b.frame)
-          : a.tile != b.tile ? Integer.compare(a.tile, b.tile) : Integer.compare(a.rank, b.rank));
-      TileCompositor flat = new TileCompositor(Projection.DVR);
-      Fragment done = new Fragment();
-      int i = 0;
-      while (i < one.size()) {
-        Out first = one.get(i);
-        Camera cam = c.plan.geometry(first.frame).camera();
-        int[] rect = new TileGrid(cam.pixelsX(), cam.pixelsY(), c.tileSize).rect(first.tile);
-        flat.begin(rect[0], rect[1], rect[2], rect[3]);
-        while (i < one.size() && one.get(i).frame == first.frame && one.get(i).tile == first.tile) {
-          flat.add(one.get(i).fragment);
-          i++;
-        }
-        flat.finish(done);
-        float[] n = nested[first.frame][first.tile];
-        for (int j = 0; j < n.length; j++) {
-          if (n[j] != done.data()[j]) {
-            differing++;
+      float[][][] nested = reduce(c, new ArrayList<>(one), true);
+      float[][][] flat = reduce(c, new ArrayList<>(one), false);
+      for (int f = 0; f < nested.length; f++) {
+        for (int t = 0; nested[f] != null && t < nested[f].length; t++) {
+          for (int i = 0; nested[f][t] != null && i < nested[f][t].length; i++) {
+            float a = nested[f][t][i];
+            float b = flat[f][t][i];
+            differing += a != b ? 1 : 0;
+            worst = Math.max(worst, Math.abs(a - b));
           }
-          worst = Math.max(worst, Math.abs(n[j] - done.data()[j]));
         }
       }
     }
