@@ -91,7 +91,9 @@ public final class ScalingModel {
   /**
    * Counts what a job of {@code scene} over {@code meta} moves with tiles of {@code tileSize},
    * input splits of {@code bricksPerSplit} consecutive needed bricks (as VolumeInputFormat groups
-   * them when the key is positive) and {@code reducers} reducers partitioned as TilePartitioner.
+   * them when the key is positive) and {@code reducers} reducers partitioned as TilePartitioner
+   * does when the client assembles the frames ({@code volmr.reduce.write-frames} false), without
+   * DVR's map-side compositing ({@code volmr.map.composite-mib} 0), which only lowers the counts.
    * Culling follows RenderPlan ({@code cull}). Assumes one spill per map task (so the combiner
    * sees each map's whole output once). A fragment is counted when some ray of its pixels takes a
    * lattice sample in the brick; the mapper also drops fragments whose pixels all come out
