@@ -17,7 +17,7 @@ public final class TilePartitioner extends Partitioner<SubImageKey, FragmentWrit
   @Override
   public void setConf(Configuration conf) {
     this.conf = conf;
-    this.wholeFrames = conf != null && Boolean.parseBoolean(conf.get(JobKeys.FRAMES_IN_REDUCERS.key(), "false"));
+    this.wholeFrames = conf != null && RenderJob.framesInReducers(conf);
   }
 
   @Override

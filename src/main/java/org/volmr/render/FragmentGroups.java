@@ -129,7 +129,7 @@ public final class FragmentGroups implements BrickRenderer.FragmentSink {
         status[r] = !plan.needed(b, frame) ? VOID : owned[b.index] ? OWN : FOREIGN;
       }
       List<int[]> groups = new ArrayList<>();
-      groupSlabs(order, status, groups);
+      groupUnits(order, status, 0, n, CompositeOrder.NESTED_LEVELS - 1, groups);
       for (int[] gr : groups) {
         Group group = new Group(frame, gr[2], gr[0]);
         for (int r = gr[0]; r < gr[1]; r++) {
@@ -155,57 +155,39 @@ public final class FragmentGroups implements BrickRenderer.FragmentSink {
     return st;
   }
 
-  /** Appends {start, end, level} runs: the volume's slabs, then rows and row fronts where other tasks' bricks lie. */
-  private static void groupSlabs(CompositeOrder order, int[] status, List<int[]> groups) {
-    int n = order.bricks();
+  /**
+   * Appends {start, end, level} runs for the ranks [from, to), walked as units of {@code unit}
+   * (1: slabs, 0: rows): the units from the first that hold no other task's brick form one group
+   * (a prefix, at level {@code unit + 1}), as does each later such unit; a unit holding another
+   * task's brick is walked the same way one level down, and a row holding one gives its front up
+   * to that brick (level 0).
+   */
+  private static void groupUnits(CompositeOrder order, int[] status, int from, int to, int unit, List<int[]> groups) {
     boolean front = true;
     int[] prefix = null;
-    for (int s0 = 0; s0 < n; ) {
-      int s1 = end(order, 1, s0);
-      if (!has(status, s0, s1, FOREIGN)) {
-        if (front) {
-          if (prefix == null) {
-            prefix = new int[] {s0, s1, 2};
-            groups.add(prefix);
-          } else {
-            prefix[1] = s1;
-          }
+    for (int u0 = from; u0 < to; ) {
+      int u1 = end(order, unit, u0);
+      if (!has(status, u0, u1, FOREIGN)) {
+        if (front && prefix != null) {
+          prefix[1] = u1;
         } else {
-          groups.add(new int[] {s0, s1, 2});
+          int[] g = {u0, u1, unit + 1};
+          groups.add(g);
+          prefix = front ? g : null;
         }
       } else {
         front = false;
-        groupRows(order, status, s0, s1, groups);
-      }
-      s0 = s1;
-    }
-  }
-
-  private static void groupRows(CompositeOrder order, int[] status, int s0, int s1, List<int[]> groups) {
-    boolean front = true;
-    int[] prefix = null;
-    for (int w0 = s0; w0 < s1; ) {
-      int w1 = end(order, 0, w0);
-      if (!has(status, w0, w1, FOREIGN)) {
-        if (front) {
-          if (prefix == null) {
-            prefix = new int[] {w0, w1, 1};
-            groups.add(prefix);
-          } else {
-            prefix[1] = w1;
-          }
+        if (unit > 0) {
+          groupUnits(order, status, u0, u1, unit - 1, groups);
         } else {
-          groups.add(new int[] {w0, w1, 1});
+          int r = u0;
+          while (r < u1 && status[r] != FOREIGN) {
+            r++;
+          }
+          groups.add(new int[] {u0, r, 0}); // the row's front, up to another task's brick
         }
-      } else {
-        front = false;
-        int r = w0;
-        while (r < w1 && status[r] != FOREIGN) {
-          r++;
-        }
-        groups.add(new int[] {w0, r, 0}); // the row's front, up to another task's brick
       }
-      w0 = w1;
+      u0 = u1;
     }
   }
 

@@ -197,6 +197,24 @@ class FragmentGroupsTest {
     return out;
   }
 
+  /** Every brick dealt to one of {@code tasks} at random (most to the first): owned sets with holes. */
+  private static List<int[]> scattered(SplittableRandom r, int n, int tasks) {
+    List<List<Integer>> owned = new ArrayList<>();
+    for (int t = 0; t < tasks; t++) {
+      owned.add(new ArrayList<>());
+    }
+    for (int b = 0; b < n; b++) {
+      owned.get(r.nextInt(4) == 0 ? 1 + r.nextInt(tasks - 1) : 0).add(b);
+    }
+    List<int[]> out = new ArrayList<>();
+    for (List<Integer> o : owned) {
+      if (!o.isEmpty()) {
+        out.add(o.stream().mapToInt(Integer::intValue).toArray());
+      }
+    }
+    return out;
+  }
+
   private static void assertSameTiles(float[][][] want, float[][][] got, String what) {
     for (int f = 0; f < want.length; f++) {
       if (want[f] == null) {
@@ -232,7 +250,9 @@ class FragmentGroupsTest {
       List<Out> one = singles(c, frags);
       float[][][] want = reduce(c, new ArrayList<>(one));
       int n = c.meta.bricks.size();
-      List<int[]> splits = k % 4 == 0 ? List.of(java.util.stream.IntStream.range(0, n).toArray()) : randomSplits(r, n, 1 + r.nextInt(n));
+      // one split, contiguous runs of bricks (VolumeInputFormat's splits), or bricks dealt to tasks at random
+      List<int[]> splits = k % 4 == 0 ? List.of(java.util.stream.IntStream.range(0, n).toArray())
+          : k % 4 == 1 ? scattered(r, n, 2 + r.nextInt(3)) : randomSplits(r, n, 1 + r.nextInt(n));
       long budget = k % 5 == 4 ? 200 + r.nextInt(4000) : 1L << 30;
       List<Out> records = new ArrayList<>();
       for (int[] split : splits) {
