@@ -148,10 +148,7 @@ class DeterminismTest {
         assertTrue(Images.spread(img) > 1e-3, name + ": the image is not blank");
         continue;
       }
-      assertEquals(base.keySet(), files.keySet(), name + " vs " + baseName + ": same files");
-      for (String f : base.keySet()) {
-        assertArrayEquals(base.get(f), files.get(f), name + " vs " + baseName + ": " + f + " differs");
-      }
+      assertSameFiles(base, files, name + " vs " + baseName);
     }
   }
 
@@ -180,10 +177,7 @@ class DeterminismTest {
         base = files;
         continue;
       }
-      assertEquals(base.keySet(), files.keySet(), "same files");
-      for (String f : base.keySet()) {
-        assertArrayEquals(base.get(f), files.get(f), f + " written by a reducer differs from the client's assembly");
-      }
+      assertSameFiles(base, files, "frames written by the reducers against the client's assembly");
     }
   }
 
@@ -264,10 +258,7 @@ class DeterminismTest {
         base = files;
         continue;
       }
-      assertEquals(base.keySet(), files.keySet(), name + ": same files");
-      for (String f : base.keySet()) {
-        assertArrayEquals(base.get(f), files.get(f), name + ": " + f + " differs from the job without map-side compositing");
-      }
+      assertSameFiles(base, files, name + " against the job without map-side compositing");
     }
     assertTrue(bytes[1] < 0.6 * bytes[0], "bytes written: " + bytes[1] + " merged against " + bytes[0]);
   }
@@ -285,6 +276,7 @@ class DeterminismTest {
     for (int threads : new int[] {1, 3, 0}) {
       Configuration jc = new Configuration(conf);
       jc.setInt(JobKeys.WRITE_THREADS.key(), threads);
+      jc.set(JobKeys.REDUCE_WRITE_FRAMES.key(), "false"); // the client's encoders (the reducers': the test above)
       Path out = tmp.resolve(projection + "-write-threads-" + threads);
       RenderJob.run(jc, volume, s.build(), new org.apache.hadoop.fs.Path(out.toUri()), 2);
       TreeMap<String, byte[]> files = images(out);
@@ -293,10 +285,7 @@ class DeterminismTest {
         base = files;
         continue;
       }
-      assertEquals(base.keySet(), files.keySet(), threads + " threads: same files");
-      for (String f : base.keySet()) {
-        assertArrayEquals(base.get(f), files.get(f), threads + " threads: " + f + " differs from frame-by-frame writing");
-      }
+      assertSameFiles(base, files, threads + " threads against frame-by-frame writing");
     }
     Configuration three = new Configuration(conf);
     three.setInt(JobKeys.WRITE_THREADS.key(), 3);
@@ -307,6 +296,14 @@ class DeterminismTest {
   }
 
   /** The PNG and PFM files of an output directory, by name. */
+  /** The same file names, and every file the same bytes. */
+  private static void assertSameFiles(TreeMap<String, byte[]> base, TreeMap<String, byte[]> files, String what) {
+    assertEquals(base.keySet(), files.keySet(), what + ": same files");
+    for (String f : base.keySet()) {
+      assertArrayEquals(base.get(f), files.get(f), what + ": " + f + " differs");
+    }
+  }
+
   /** A 5-frame orbit of {@code projection} over the volume (isosurfaces at 65). */
   private static SceneSpec orbit(String projection) {
     SceneSpec s = new SceneSpec();
