@@ -8,6 +8,9 @@ import java.util.Map;
 import java.util.Set;
 import org.volmr.mapreduce.SubImageKey;
 import org.volmr.render.BrickRays;
+import org.volmr.render.CompositeOrder;
+import org.volmr.render.DepthOrder;
+import org.volmr.render.FragmentGroups;
 import org.volmr.render.FrameGeometry;
 import org.volmr.render.RenderPlan;
 import org.volmr.render.TileGrid;
@@ -54,9 +57,11 @@ public final class ScalingModel {
     public long voxelsUploaded;
     /** Lattice samples, estimated as owned world volume / (step x pixel area) per (brick, frame). */
     public double samples;
-    /** Fragments the mappers emit (before a combiner). */
+    /** Fragments the mappers cut (RenderCounters.FRAGMENTS). */
     public long fragments;
-    /** Their serialised bytes: header plus pixels x channels x 4 (RenderCounters.FRAGMENT_BYTES). */
+    /** Records the mappers write: fragments, and map-side pieces (RenderCounters.FRAGMENTS_WRITTEN). */
+    public long records;
+    /** Serialised bytes of the records written: header plus pixels x channels x 4 (RenderCounters.FRAGMENT_BYTES). */
     public long fragmentBytes;
     /** Keys plus values (Hadoop's MAP_OUTPUT_BYTES). */
     public long mapOutputBytes;
@@ -101,6 +106,17 @@ public final class ScalingModel {
    * for DVR the counts are upper bounds, exact when the transfer function is nowhere transparent.
    */
   public static Workload workload(Scene scene, VolumeMeta meta, int tileSize, int bricksPerSplit, int reducers, boolean cull) {
+    return workload(scene, meta, tileSize, bricksPerSplit, reducers, cull, false);
+  }
+
+  /**
+   * As above; with {@code mapComposite} (DVR, {@code volmr.map.composite-mib} above 0 and never
+   * reached) each map task's groups of its own bricks ({@link FragmentGroups#runs}) leave it as one
+   * piece per tile, the bounding rectangle of its bricks' fragments there, in place of those
+   * fragments: the records, bytes written and shuffled follow, the fragments cut do not change.
+   */
+  public static Workload workload(Scene scene, VolumeMeta meta, int tileSize, int bricksPerSplit, int reducers, boolean cull,
+      boolean mapComposite) {
     if (bricksPerSplit < 1) {
       throw new IllegalArgumentException("bricksPerSplit must be >= 1 for the model, got " + bricksPerSplit);
     }
@@ -140,6 +156,28 @@ public final class ScalingModel {
       List<BrickInfo> split = needed.subList(m * bricksPerSplit, Math.min(needed.size(), (m + 1) * bricksPerSplit));
       Set<Long> combined = new HashSet<>();
       long[] segment = new long[reducers];
+      // map-side compositing: per frame, each own brick's group (-1: none), and each (frame, group, tile)'s piece
+      int[][] groupOf = null;
+      Map<List<Integer>, int[]> pieces = new java.util.TreeMap<>(java.util.Comparator.<List<Integer>>comparingInt(l -> l.get(0))
+          .thenComparingInt(l -> l.get(1)).thenComparingInt(l -> l.get(2)));
+      if (mapComposite && p == Projection.DVR) {
+        boolean[] owned = new boolean[meta.bricks.size()];
+        for (BrickInfo b : split) {
+          owned[b.index] = true;
+        }
+        groupOf = new int[scene.frames][];
+        for (int f = 0; f < scene.frames; f++) {
+          CompositeOrder order = DepthOrder.order(meta, geo[f].camera());
+          groupOf[f] = new int[meta.bricks.size()];
+          java.util.Arrays.fill(groupOf[f], -1);
+          List<FragmentGroups.Run> runs = FragmentGroups.runs(plan, meta, owned, f, order);
+          for (int g = 0; g < runs.size(); g++) {
+            for (int r : runs.get(g).ranks()) {
+              groupOf[f][order.brickAt(r)] = g;
+            }
+          }
+        }
+      }
       for (BrickInfo b : split) {
         w.bricks++;
         long stored = (long) b.storedSize[0] * b.storedSize[1] * b.storedSize[2];
@@ -173,8 +211,16 @@ public final class ScalingModel {
                 continue;
               }
               int tile = ty * grid.tilesX() + tx;
+              if (groupOf != null && groupOf[f][b.index] >= 0) {
+                w.fragments++;
+                perTile.merge(key(f, tile), 1, Integer::sum);
+                pieces.merge(List.of(f, groupOf[f][b.index], tile), box.clone(), (a, c) -> new int[] {Math.min(a[0], c[0]),
+                    Math.min(a[1], c[1]), Math.max(a[2], c[2]), Math.max(a[3], c[3])});
+                continue;
+              }
               long value = FRAGMENT_HEADER_BYTES + 4L * w.channels * (box[2] - box[0]) * (box[3] - box[1]);
               w.fragments++;
+              w.records++;
               w.fragmentBytes += value;
               w.mapOutputBytes += SubImageKey.BYTES + value;
               perTile.merge(key(f, tile), 1, Integer::sum);
@@ -192,6 +238,15 @@ public final class ScalingModel {
             }
           }
         }
+      }
+      for (Map.Entry<List<Integer>, int[]> e : pieces.entrySet()) {
+        int[] box = e.getValue();
+        long value = FRAGMENT_HEADER_BYTES + 4L * w.channels * (box[2] - box[0]) * (box[3] - box[1]);
+        w.fragmentBytes += value;
+        w.mapOutputBytes += SubImageKey.BYTES + value;
+        w.records++;
+        segment[partition(e.getKey().get(0), e.getKey().get(2), reducers)] += record(value);
+        w.shuffleRecords++;
       }
       for (int r = 0; r < reducers; r++) {
         long bytes = segment[r] + SEGMENT_TRAILER_BYTES;

@@ -107,6 +107,50 @@ public final class FragmentGroups implements BrickRenderer.FragmentSink {
     }
   }
 
+  /**
+   * A group of a frame: its level, its first rank (the key of its pieces) and the ranks of the
+   * task's own bricks in it (two or more) that it composites.
+   */
+  public record Run(int level, int firstRank, int[] ranks) {}
+
+  /**
+   * The groups a task holding {@code owned} (by brick index) composites in {@code frame}, whose
+   * order is {@code order}: none for a flat (perspective) order; groups of one own brick are left
+   * out (its fragments fold in the same as a piece of it would). The scaling model counts with
+   * the same groups.
+   */
+  public static List<Run> runs(RenderPlan plan, VolumeMeta meta, boolean[] owned, int frame, CompositeOrder order) {
+    List<Run> out = new ArrayList<>();
+    if (order.levels() != CompositeOrder.NESTED_LEVELS) {
+      return out;
+    }
+    int n = order.bricks();
+    int[] status = new int[n];
+    for (int r = 0; r < n; r++) {
+      BrickInfo b = meta.bricks.get(order.brickAt(r));
+      status[r] = !plan.needed(b, frame) ? VOID : owned[b.index] ? OWN : FOREIGN;
+    }
+    List<int[]> groups = new ArrayList<>();
+    groupUnits(order, status, 0, n, CompositeOrder.NESTED_LEVELS - 1, groups);
+    for (int[] gr : groups) {
+      int own = 0;
+      for (int r = gr[0]; r < gr[1]; r++) {
+        own += status[r] == OWN ? 1 : 0;
+      }
+      if (own < 2) {
+        continue;
+      }
+      int[] ranks = new int[own];
+      for (int r = gr[0], i = 0; r < gr[1]; r++) {
+        if (status[r] == OWN) {
+          ranks[i++] = r;
+        }
+      }
+      out.add(new Run(gr[2], gr[0], ranks));
+    }
+    return out;
+  }
+
   private static final int VOID = 0;
   private static final int OWN = 1;
   private static final int FOREIGN = 2;
@@ -121,32 +165,13 @@ public final class FragmentGroups implements BrickRenderer.FragmentSink {
     CompositeOrder order = DepthOrder.order(meta, cam);
     st = new FrameState(order, new TileGrid(cam.pixelsX(), cam.pixelsY(), tileSize));
     frames.put(frame, st);
-    if (order.levels() == CompositeOrder.NESTED_LEVELS) {
-      int n = order.bricks();
-      int[] status = new int[n];
-      for (int r = 0; r < n; r++) {
-        BrickInfo b = meta.bricks.get(order.brickAt(r));
-        status[r] = !plan.needed(b, frame) ? VOID : owned[b.index] ? OWN : FOREIGN;
+    for (Run run : runs(plan, meta, owned, frame, order)) {
+      Group group = new Group(frame, run.level(), run.firstRank());
+      group.remaining = run.ranks().length;
+      for (int r : run.ranks()) {
+        st.groupAt.put(r, group);
       }
-      List<int[]> groups = new ArrayList<>();
-      groupUnits(order, status, 0, n, CompositeOrder.NESTED_LEVELS - 1, groups);
-      for (int[] gr : groups) {
-        Group group = new Group(frame, gr[2], gr[0]);
-        for (int r = gr[0]; r < gr[1]; r++) {
-          if (status[r] == OWN) {
-            group.remaining++;
-          }
-        }
-        if (group.remaining < 2) {
-          continue; // one brick: its fragments fold in the same as a piece of it would
-        }
-        for (int r = gr[0]; r < gr[1]; r++) {
-          if (status[r] == OWN) {
-            st.groupAt.put(r, group);
-          }
-        }
-        st.liveGroups++;
-      }
+      st.liveGroups++;
     }
     if (st.liveGroups == 0) {
       frames.remove(frame); // nothing to group: every fragment passes through

@@ -93,8 +93,8 @@ class ScalingIT {
             Configuration c = new Configuration(cluster.getConfig());
             c.setInt(RenderKeys.TILE_SIZE.key(), TILE);
             c.setInt(JobKeys.BRICKS_PER_SPLIT.key(), PER_SPLIT);
-            // the model counts every brick's fragment (the shuffle without DVR's map-side compositing)
-            // and deals tiles as TilePartitioner does when the client assembles the frames
+            // as docs/scaling.md's table was measured: without DVR's map-side compositing (the model
+            // counts it too, ScalingModelTest), tiles dealt as when the client assembles the frames
             c.setInt(JobKeys.MAP_COMPOSITE_MIB.key(), 0);
             c.set(JobKeys.REDUCE_WRITE_FRAMES.key(), "false");
             Path out = new Path(new File(base, "out-" + nms + "-" + mode).toURI());

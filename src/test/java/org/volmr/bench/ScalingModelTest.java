@@ -119,36 +119,49 @@ class ScalingModelTest {
     ClAssume.openClAvailable();
     Configuration conf = CliRunner.localConf(tmp);
     int tile = 16;
-    int perSplit = 5;
     int reducers = 3;
     conf.setInt(RenderKeys.TILE_SIZE.key(), tile);
-    conf.setInt(JobKeys.BRICKS_PER_SPLIT.key(), perSplit);
-    // the model counts every brick's fragment: the shuffle without DVR's map-side compositing, its upper bound
-    conf.setInt(JobKeys.MAP_COMPOSITE_MIB.key(), 0);
     org.apache.hadoop.fs.Path dir = new org.apache.hadoop.fs.Path(tmp.resolve("vol").toUri());
     new BrickImporter(conf).importVolume(
         VolumeGenerator.source(VolumeGenerator.Shape.MARSCHNER_LOBB, new int[] {40, 36, 32}, DType.UINT8, 1),
         new int[] {16, 16, 16}, 1, dir);
     VolumeMeta meta = VolumeStore.readMeta(conf, dir);
-    for (String mode : List.of("dvr", "mip")) {
+    // (mode, map-side compositing MiB, bricks per split): without it; with it over splits of five
+    // bricks (rows of three: row fronts and whole rows) and of nine (whole slabs)
+    Object[][] cases = {{"dvr", 0, 5}, {"mip", 0, 5}, {"dvr", 256, 5}, {"dvr", 256, 9}};
+    for (Object[] c : cases) {
+      String mode = (String) c[0];
+      int mib = (Integer) c[1];
+      int perSplit = (Integer) c[2];
+      String what = mode + ", map-side compositing " + mib + " MiB, " + perSplit + " bricks a split";
+      Configuration jc = new Configuration(conf);
+      jc.setInt(JobKeys.BRICKS_PER_SPLIT.key(), perSplit);
+      jc.setInt(JobKeys.MAP_COMPOSITE_MIB.key(), mib);
       Scene s = scene(mode, "30,20", 70, 3, 0.75);
-      Job job = RenderJob.run(new Configuration(conf), dir, s, new org.apache.hadoop.fs.Path(tmp.resolve("out-" + mode).toUri()),
+      Job job = RenderJob.run(jc, dir, s, new org.apache.hadoop.fs.Path(tmp.resolve("out-" + mode + "-" + mib + "-" + perSplit).toUri()),
           reducers);
       Counters k = job.getCounters();
-      ScalingModel.Workload w = ScalingModel.workload(s, meta, tile, perSplit, reducers, true);
-      assertEquals(k.findCounter(RenderCounters.BRICKS_READ).getValue(), w.bricks, mode + ": bricks");
-      assertEquals(k.findCounter(RenderCounters.BRICK_FRAMES).getValue(), w.brickFrames, mode + ": (brick, frame) records");
-      assertEquals(k.findCounter(RenderCounters.FRAGMENTS).getValue(), w.fragments, mode + ": fragments");
-      assertEquals(k.findCounter(RenderCounters.FRAGMENT_BYTES).getValue(), w.fragmentBytes, mode + ": fragment bytes");
-      assertEquals(k.findCounter(TaskCounter.MAP_OUTPUT_BYTES).getValue(), w.mapOutputBytes, mode + ": map output bytes");
+      ScalingModel.Workload w = ScalingModel.workload(s, meta, tile, perSplit, reducers, true, mib > 0);
+      assertEquals(k.findCounter(RenderCounters.BRICKS_READ).getValue(), w.bricks, what + ": bricks");
+      assertEquals(k.findCounter(RenderCounters.BRICK_FRAMES).getValue(), w.brickFrames, what + ": (brick, frame) records");
+      assertEquals(k.findCounter(RenderCounters.FRAGMENTS).getValue(), w.fragments, what + ": fragments cut");
+      assertEquals(k.findCounter(RenderCounters.FRAGMENTS_WRITTEN).getValue(), w.records, what + ": records written");
+      assertEquals(0, k.findCounter(RenderCounters.MAP_COMPOSITE_SHED).getValue(), what + ": groups given up");
+      assertEquals(k.findCounter(RenderCounters.FRAGMENT_BYTES).getValue(), w.fragmentBytes, what + ": bytes written");
+      assertEquals(k.findCounter(TaskCounter.MAP_OUTPUT_BYTES).getValue(), w.mapOutputBytes, what + ": map output bytes");
       assertEquals(k.findCounter(TaskCounter.MAP_OUTPUT_MATERIALIZED_BYTES).getValue(), w.shuffleBytes,
-          mode + ": materialised map output");
-      assertEquals(k.findCounter(TaskCounter.REDUCE_SHUFFLE_BYTES).getValue(), w.shuffleBytes, mode + ": shuffle bytes");
-      assertEquals(k.findCounter(RenderCounters.TILES_COMPOSITED).getValue(), w.tiles, mode + ": tiles");
+          what + ": materialised map output");
+      assertEquals(k.findCounter(TaskCounter.REDUCE_SHUFFLE_BYTES).getValue(), w.shuffleBytes, what + ": shuffle bytes");
+      assertEquals(k.findCounter(RenderCounters.TILES_COMPOSITED).getValue(), w.tiles, what + ": tiles");
       double lattice = k.findCounter(RenderCounters.SAMPLES_LATTICE).getValue();
       assertTrue(Math.abs(w.samples / lattice - 1) <= SAMPLES_TOLERANCE,
-          mode + ": model samples " + w.samples + " against " + lattice + " counted");
+          what + ": model samples " + w.samples + " against " + lattice + " counted");
       assertEquals((meta.bricks.size() + perSplit - 1) / perSplit, w.maps);
+      if (mib > 0) {
+        assertTrue(w.records < 0.8 * w.fragments, what + ": " + w.records + " records for " + w.fragments + " fragments");
+      } else {
+        assertEquals(w.fragments, w.records, what + ": one record a fragment");
+      }
     }
   }
 
