@@ -1,10 +1,6 @@
 package org.volmr.mapreduce;
 
 import java.io.IOException;
-import java.util.ArrayDeque;
-import java.util.concurrent.ExecutorService;
-import java.util.concurrent.Executors;
-import java.util.concurrent.Future;
 import org.volmr.image.FrameWriter;
 import org.volmr.render.Compositing;
 import org.volmr.render.Fragment;
@@ -16,21 +12,18 @@ import org.volmr.scene.Projection;
  * {@code f mod reducers == partition}, whose tiles arrive frame by frame in tile order. Each
  * finished tile is placed into the current frame's raw pixels (cleared to empty, as the client's
  * assembly clears a band); when a later frame's first tile comes (or at {@link #finish}) the frame
- * goes to one of {@code threads} encoders, at most {@code threads} frames waiting or being written,
+ * goes to one of {@code threads} encoders ({@link FrameEncoders}, as the client's assembly uses)
  * while the reducer composites on. Frames of the share that got no tile are written empty. The
  * files are those the client's assembly writes from the same tiles, byte for byte (the same
  * {@link FrameWriter}, from the same raw pixels).
  */
 final class FrameFlow {
-  private final FrameWriter writer;
   private final Projection projection;
   private final TileGrid grid;
   private final int frames;
   private final int partition;
   private final int reducers;
-  private final int threads;
-  private final ExecutorService pool;
-  private final ArrayDeque<Future<?>> inFlight = new ArrayDeque<>();
+  private final FrameEncoders encoders;
   /** The frame being filled, and the next frame of the share not yet handed to an encoder. */
   private int current = -1;
   private int next;
@@ -40,19 +33,13 @@ final class FrameFlow {
     if (reducers < 1 || partition < 0 || partition >= reducers) {
       throw new IllegalArgumentException("reducer " + partition + " of " + reducers);
     }
-    this.writer = writer;
     this.projection = projection;
     this.grid = grid;
     this.frames = frames;
     this.partition = partition;
     this.reducers = reducers;
-    this.threads = Math.max(1, threads);
     this.next = partition;
-    this.pool = Executors.newFixedThreadPool(this.threads, r -> {
-      Thread t = new Thread(r, "volmr-frame-writer");
-      t.setDaemon(true);
-      return t;
-    });
+    this.encoders = new FrameEncoders(writer, threads);
   }
 
   /** Places a finished tile of {@code frame} (frames come in increasing order). */
@@ -81,18 +68,10 @@ final class FrameFlow {
     return r;
   }
 
-  /** Hands {@code frame}'s pixels to an encoder, waiting while {@code threads} frames are in flight. */
+  /** Hands {@code frame}'s pixels to an encoder. */
   private void hand(int frame, float[] pixels) throws IOException {
-    int w = grid.width();
-    int h = grid.height();
-    inFlight.add(pool.submit(() -> {
-      writer.write(frame, pixels, w, h);
-      return null;
-    }));
     next = frame + reducers;
-    while (inFlight.size() >= threads) {
-      RenderJob.await(inFlight.poll());
-    }
+    encoders.write(frame, pixels, grid.width(), grid.height());
   }
 
   /** Writes the current frame and the rest of the share (empty), and waits for every encoder. */
@@ -106,20 +85,14 @@ final class FrameFlow {
       while (next < frames) {
         hand(next, empty());
       }
-      while (!inFlight.isEmpty()) {
-        RenderJob.await(inFlight.poll());
-      }
+      encoders.finish();
     } finally {
-      abort();
+      encoders.close();
     }
   }
 
   /** Stops the encoders (after a failure: what they were writing stays in the task's discarded work directory). */
   void abort() {
-    for (Future<?> f : inFlight) {
-      f.cancel(true);
-    }
-    inFlight.clear();
-    pool.shutdownNow();
+    encoders.close();
   }
 }

@@ -443,14 +443,7 @@ public final class RenderJob {
    * so its files are the same bytes. The first failure stops the rest and is thrown.
    */
   private static void writeInParallel(FrameWriter writer, TileBands bands, int frames, int threads) throws IOException {
-    java.util.concurrent.ExecutorService pool = java.util.concurrent.Executors.newFixedThreadPool(threads, r -> {
-      Thread t = new Thread(r, "volmr-frame-writer");
-      t.setDaemon(true);
-      return t;
-    });
-    java.util.ArrayDeque<java.util.concurrent.Future<?>> inFlight = new java.util.ArrayDeque<>();
-    boolean ok = false;
-    try {
+    try (FrameEncoders encoders = new FrameEncoders(writer, threads)) {
       int w = bands.width();
       int h = bands.height();
       int ch = bands.channels();
@@ -463,47 +456,9 @@ public final class RenderJob {
           bands.readBand(b, band);
           System.arraycopy(band, 0, raw, y0 * w * ch, Math.min(bh, h - y0) * w * ch);
         }
-        int f = frame;
-        inFlight.add(pool.submit(() -> {
-          writer.write(f, raw, w, h);
-          return null;
-        }));
-        while (inFlight.size() >= threads) {
-          await(inFlight.poll());
-        }
+        encoders.write(frame, raw, w, h);
       }
-      while (!inFlight.isEmpty()) {
-        await(inFlight.poll());
-      }
-      ok = true;
-    } finally {
-      if (!ok) {
-        for (java.util.concurrent.Future<?> f : inFlight) {
-          f.cancel(true);
-        }
-      }
-      pool.shutdownNow();
-    }
-  }
-
-  static void await(java.util.concurrent.Future<?> f) throws IOException {
-    try {
-      f.get();
-    } catch (InterruptedException e) {
-      Thread.currentThread().interrupt();
-      throw new java.io.InterruptedIOException("interrupted while writing frames");
-    } catch (java.util.concurrent.ExecutionException e) {
-      Throwable c = e.getCause();
-      if (c instanceof IOException) {
-        throw (IOException) c;
-      }
-      if (c instanceof RuntimeException) {
-        throw (RuntimeException) c;
-      }
-      if (c instanceof Error) {
-        throw (Error) c;
-      }
-      throw new IOException(c);
+      encoders.finish();
     }
   }
 }

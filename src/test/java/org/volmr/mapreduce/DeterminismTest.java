@@ -111,12 +111,7 @@ class DeterminismTest {
       s.slice = 3.5;
     }
     if ("dvr".equals(projection)) {
-      TransferFunction tf = new TransferFunction();
-      tf.space = "normalized";
-      tf.points.add(new TransferFunction.Point(0.0, 0, 0, 0, 0));
-      tf.points.add(new TransferFunction.Point(0.5, 0.2, 0.5, 0.9, 0.02));
-      tf.points.add(new TransferFunction.Point(1.0, 1, 0.8, 0.4, 0.2));
-      s.transferFunction = tf;
+      s.transferFunction = transferFunction();
     }
     TreeMap<String, byte[]> base = null;
     String baseName = null;
@@ -216,12 +211,7 @@ class DeterminismTest {
     s.height = 192;
     s.frames = 6;
     s.orbit = 300;
-    TransferFunction tf = new TransferFunction();
-    tf.space = "normalized";
-    tf.points.add(new TransferFunction.Point(0.0, 0, 0, 0, 0));
-    tf.points.add(new TransferFunction.Point(0.5, 0.2, 0.5, 0.9, 0.02));
-    tf.points.add(new TransferFunction.Point(1.0, 1, 0.8, 0.4, 0.2));
-    s.transferFunction = tf;
+    s.transferFunction = transferFunction();
     // (MiB, bricks per split)
     int[][] settings = {{0, 0}, {256, 0}, {256, 3}, {1, 0}};
     TreeMap<String, byte[]> base = null;
@@ -296,6 +286,16 @@ class DeterminismTest {
   }
 
   /** The PNG and PFM files of an output directory, by name. */
+  /** The DVR transfer function of these tests: transparent at 0, more opaque towards 1. */
+  private static TransferFunction transferFunction() {
+    TransferFunction tf = new TransferFunction();
+    tf.space = "normalized";
+    tf.points.add(new TransferFunction.Point(0.0, 0, 0, 0, 0));
+    tf.points.add(new TransferFunction.Point(0.5, 0.2, 0.5, 0.9, 0.02));
+    tf.points.add(new TransferFunction.Point(1.0, 1, 0.8, 0.4, 0.2));
+    return tf;
+  }
+
   /** The same file names, and every file the same bytes. */
   private static void assertSameFiles(TreeMap<String, byte[]> base, TreeMap<String, byte[]> files, String what) {
     assertEquals(base.keySet(), files.keySet(), what + ": same files");
