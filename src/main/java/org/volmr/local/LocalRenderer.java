@@ -183,7 +183,7 @@ public final class LocalRenderer {
     /**
      * The sequence's renderers cast on threads of their own, at most {@link RenderKeys#KERNELS_AT_ONCE}
      * chunks at once: on PoCL the next kernel fills the cores while one starts and ends its
-     * work-groups (docs/measurements.md, 2026-12-16, ninth session).
+     * work-groups (2026-12-16 at 603ffbb, docs/bench/history-2026-12-16.md).
      */
     private final DeviceGate gate = new DeviceGate(RenderKeys.kernelsAtOnce(conf::get));
 

@@ -37,7 +37,7 @@ class ScalingPredictionIT {
   static final double DVR_COMPOSITE_S = 0.0016;
   /**
    * One encoder thread's time a frame (RenderJob.assemble over the tiles of a 36-frame noise DVR job, warm,
-   * volmr.output.write-threads=1: 19.5-21.4 ms, docs/measurements.md, eighth session): frames over 64 MB raw, as
+   * volmr.output.write-threads=1: 19.5-21.4 ms, 2026-12-16 at 0612953, docs/bench/history-2026-12-16.md): frames over 64 MB raw, as
    * at 4096^2, are written by one thread (the bench's jobs use two: 0.0162 s a frame).
    */
   static final double DVR_WRITE_S = 0.0200;
@@ -45,7 +45,7 @@ class ScalingPredictionIT {
   static final double DVR_REST_S = 0.0297;
   /**
    * A warm job's start-up: from its first log line to its first map task, 0.12 s (noise DVR, a bench's second
-   * round, log4j timeline; docs/measurements.md, eighth session).
+   * round, log4j timeline; 2026-12-16 at 44bbf59, docs/bench/history-2026-12-16.md).
    */
   static final double JOB_START_S = 0.12;
 
