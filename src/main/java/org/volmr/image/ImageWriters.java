@@ -66,7 +66,7 @@ public final class ImageWriters {
   /**
    * The JDK PNG writer's compression quality: its deflate level is 9 x (1 - quality) rounded down, so
    * 0.85 is level 1, zlib's fastest (its default is level 4): a 512x512 noise DVR frame encodes in
-   * 14-16 ms against 19-20, and is 5% smaller (docs/measurements.md).
+   * 14-16 ms against 19-20, and is 5% smaller (2026-12-16 at b7b9008, docs/bench/history-2026-12-16.md).
    */
   static final float PNG_QUALITY = 0.85f;
 
