@@ -3,18 +3,29 @@ package org.volmr;
 import static com.tngtech.archunit.lang.syntax.ArchRuleDefinition.noClasses;
 import static com.tngtech.archunit.library.Architectures.layeredArchitecture;
 import static com.tngtech.archunit.library.dependencies.SlicesRuleDefinition.slices;
+import static org.junit.jupiter.api.Assertions.assertEquals;
 import static org.junit.jupiter.api.Assertions.assertTrue;
 
+import com.tngtech.archunit.core.domain.JavaClass;
 import com.tngtech.archunit.core.domain.JavaClasses;
+import com.tngtech.archunit.core.domain.JavaModifier;
 import com.tngtech.archunit.core.importer.ClassFileImporter;
 import com.tngtech.archunit.core.importer.ImportOption;
+import java.io.InputStream;
+import java.nio.charset.StandardCharsets;
+import java.util.Set;
+import java.util.TreeSet;
+import java.util.regex.Matcher;
+import java.util.regex.Pattern;
 import org.junit.jupiter.api.BeforeAll;
 import org.junit.jupiter.api.Test;
+import org.volmr.config.ConfigKey;
 
 /**
  * The package structure of docs/design.md, enforced on the main classes: no package cycle; the
  * render core, the scene and the volume model free of Hadoop, JOCL and the layers above them;
- * JOCL only in cl; nothing depends on cli; and each layer reaches only the layers below it:
+ * JOCL only in cl; nothing depends on cli; config names no other package even in a string (which
+ * the rules on dependencies cannot see); and each layer reaches only the layers below it:
  *
  * <pre>
  * config <- volume <- scene <- render <- cl
@@ -89,5 +100,46 @@ class ArchitectureTest {
         .whereLayer("scene").mayOnlyBeAccessedByLayers("render", "cl", "image", "mapreduce", "local", "tradeoff", "bench",
             "cli")
         .check(classes);
+  }
+
+  /**
+   * Class names in strings (for reflection) are dependencies the rules above cannot see: the
+   * constant pool of each config class names no other VolMR package, in dotted or internal form.
+   */
+  @Test
+  void configNamesNoOtherPackageEvenInAString() throws Exception {
+    Pattern name = Pattern.compile("org[./]volmr[./]([A-Za-z0-9_]+)");
+    int read = 0;
+    for (JavaClass c : classes) {
+      if (!c.getPackageName().equals("org.volmr.config")) {
+        continue;
+      }
+      String bytes;
+      try (InputStream in = c.getSource().orElseThrow().getUri().toURL().openStream()) {
+        bytes = new String(in.readAllBytes(), StandardCharsets.ISO_8859_1);
+      }
+      read++;
+      Matcher m = name.matcher(bytes);
+      while (m.find()) {
+        assertEquals("config", m.group(1), c.getName() + " names " + m.group() + "...");
+      }
+    }
+    assertTrue(read >= 2, "config classes read: " + read);
+  }
+
+  /** Every class that declares configuration keys is a holder the lookup finds, so its keys are on the page. */
+  @Test
+  void everyClassDeclaringKeysIsAHolderTheLookupFinds() {
+    Set<String> declaring = new TreeSet<>();
+    for (JavaClass c : classes) {
+      if (c.getFields().stream().anyMatch(f -> f.getRawType().isEquivalentTo(ConfigKey.class)
+          && f.getModifiers().contains(JavaModifier.PUBLIC) && f.getModifiers().contains(JavaModifier.STATIC))) {
+        declaring.add(c.getName());
+      }
+    }
+    Set<String> found = new TreeSet<>();
+    ConfigKey.holders().forEach(h -> found.add(h.getName()));
+    assertTrue(declaring.size() >= 5, "classes declaring keys: " + declaring);
+    assertEquals(declaring, found, "classes declaring public static ConfigKeys vs META-INF/services/org.volmr.config.KeyHolder");
   }
 }

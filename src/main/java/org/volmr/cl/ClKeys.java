@@ -3,10 +3,12 @@ package org.volmr.cl;
 import java.util.List;
 import java.util.Locale;
 import org.volmr.config.ConfigKey;
+import org.volmr.config.KeyHolder;
 
 /** Keys choosing the OpenCL device and how its kernels compute sample positions. */
-public final class ClKeys {
-  private ClKeys() {}
+public final class ClKeys implements KeyHolder {
+  /** Public because the lookup that finds every layer's keys ({@link KeyHolder}) requires it; nothing makes one. */
+  public ClKeys() {}
 
   public static final ConfigKey PLATFORM = ConfigKey.of("volmr.cl.platform", "",
       "Case-insensitive substring of the OpenCL platform name to use; empty takes any platform.");

@@ -1,10 +1,12 @@
 package org.volmr.cli;
 
 import org.volmr.config.ConfigKey;
+import org.volmr.config.KeyHolder;
 
 /** The command line's keys. */
-public final class CliKeys {
-  private CliKeys() {}
+public final class CliKeys implements KeyHolder {
+  /** Public because the lookup that finds every layer's keys ({@link KeyHolder}) requires it; nothing makes one. */
+  public CliKeys() {}
 
   public static final ConfigKey PROGRESS_INTERVAL = ConfigKey.of("volmr.cli.progress-interval-ms", "5000",
       "When stderr is not a terminal, `render`, `import` and `tradeoff` print a progress line (such as `render: frame 12/36 "

@@ -4,13 +4,15 @@ import java.lang.reflect.Field;
 import java.lang.reflect.Modifier;
 import java.util.ArrayList;
 import java.util.List;
+import java.util.ServiceLoader;
 
 /**
  * One configuration key VolMR reads: its name, default and description, and typed, checked
  * getters over a plain {@link Lookup} (a Hadoop {@code Configuration} is one through
  * {@code conf::get}). Each layer declares the keys it owns as constants of its own holder class
- * ({@link #HOLDERS}); {@code docs/configuration.md} is generated from them, and a test fails when
- * the page and the code disagree.
+ * (a {@link KeyHolder}, found through a ServiceLoader, so that this package names no layer above
+ * it); {@code docs/configuration.md} is generated from them, and a test fails when the page and
+ * the code disagree.
  */
 public final class ConfigKey {
   /** Reads a key's raw value: null when the key is not set. */
@@ -18,10 +20,6 @@ public final class ConfigKey {
   public interface Lookup {
     String get(String key);
   }
-
-  /** The classes whose {@code public static final ConfigKey} fields are every key, in the order the page lists them. */
-  public static final List<String> HOLDERS = List.of("org.volmr.render.RenderKeys", "org.volmr.store.StoreKeys",
-      "org.volmr.cl.ClKeys", "org.volmr.mapreduce.JobKeys", "org.volmr.cli.CliKeys", "org.volmr.mapreduce.InjectedFaults");
 
   private final String key;
   private final String defaultValue;
@@ -97,26 +95,36 @@ public final class ConfigKey {
     return key;
   }
 
-  /** Every key of every holder, in {@link #HOLDERS} order and declaration order within each. */
+  /** The classes whose {@code public static final ConfigKey} fields are every key, in the order the page lists them. */
+  public static List<Class<? extends KeyHolder>> holders() {
+    List<Class<? extends KeyHolder>> out = new ArrayList<>();
+    for (ServiceLoader.Provider<KeyHolder> p : ServiceLoader.load(KeyHolder.class, ConfigKey.class.getClassLoader())
+        .stream().toList()) {
+      out.add(p.type());
+    }
+    return out;
+  }
+
+  /** Every key of every holder, in {@link #holders()} order and declaration order within each. */
   public static List<ConfigKey> all() {
     List<ConfigKey> out = new ArrayList<>();
-    for (String holder : HOLDERS) {
+    for (Class<?> holder : holders()) {
       out.addAll(keysOf(holder));
     }
     return out;
   }
 
   /** The keys one holder class declares. */
-  static List<ConfigKey> keysOf(String holder) {
+  static List<ConfigKey> keysOf(Class<?> holder) {
     List<ConfigKey> out = new ArrayList<>();
     try {
-      for (Field f : Class.forName(holder).getFields()) {
+      for (Field f : holder.getFields()) {
         if (f.getType() == ConfigKey.class && Modifier.isStatic(f.getModifiers())) {
           out.add((ConfigKey) f.get(null));
         }
       }
     } catch (ReflectiveOperationException e) {
-      throw new IllegalStateException("configuration key holder " + holder + " cannot be read", e);
+      throw new IllegalStateException("configuration key holder " + holder.getName() + " cannot be read", e);
     }
     return out;
   }
@@ -130,8 +138,8 @@ public final class ConfigKey {
         + "`scripts/volmr -D volmr.render.tile-size=32 render ...`, or in the job configuration on a cluster.\n"
         + "Keys marked *set by VolMR* are written by the render command for its tasks.\n\n");
     s.append("| key | default | layer | description |\n|---|---|---|---|\n");
-    for (String holder : HOLDERS) {
-      String layer = holder.substring("org.volmr.".length(), holder.lastIndexOf('.'));
+    for (Class<?> holder : holders()) {
+      String layer = holder.getPackageName().substring(holder.getPackageName().lastIndexOf('.') + 1);
       for (ConfigKey k : keysOf(holder)) {
         String def = k.internal ? "*set by VolMR*" : k.defaultValue.isEmpty() ? "(empty)" : "`" + k.defaultValue + "`";
         s.append("| `").append(k.key).append("` | ").append(def).append(" | ").append(layer).append(" | ")

@@ -6,6 +6,7 @@ import org.apache.hadoop.mapreduce.TaskAttemptContext;
 import org.apache.hadoop.mapreduce.TaskAttemptID;
 import org.apache.hadoop.mapreduce.TaskType;
 import org.volmr.config.ConfigKey;
+import org.volmr.config.KeyHolder;
 
 /**
  * TEST ONLY: faults injected into one task's first attempt, so that integration tests can show
@@ -13,7 +14,7 @@ import org.volmr.config.ConfigKey;
  * named task is affected, so its retry (attempt 1 and later) runs clean; with the local job
  * runner, which never retries, the job fails. All keys are off by default.
  */
-public final class InjectedFaults {
+public final class InjectedFaults implements KeyHolder {
   public static final ConfigKey MAP_TASK = ConfigKey.of("volmr.test.fault.map-task", "-1",
       "TEST ONLY: the first attempt of map task N fails (or stalls, see volmr.test.fault.map-stall-ms) after rendering and "
           + "emitting its first (brick, frame) record; retries run clean (set mapreduce.map.maxattempts > 1); -1 is off.");
@@ -37,6 +38,11 @@ public final class InjectedFaults {
   private final long stallMs;
   private boolean armed;
 
+  /** No faults (public also because the lookup that finds every layer's keys, {@link KeyHolder}, requires it). */
+  public InjectedFaults() {
+    this("", 0, false);
+  }
+
   private InjectedFaults(String what, long stallMs, boolean armed) {
     this.what = what;
     this.stallMs = stallMs;
@@ -49,7 +55,7 @@ public final class InjectedFaults {
     TaskType type = id.getTaskType();
     ConfigKey key = type == TaskType.MAP ? MAP_TASK : type == TaskType.REDUCE ? REDUCE_TASK : null;
     if (key == null) {
-      return new InjectedFaults("", 0, false);
+      return new InjectedFaults();
     }
     int task = key.getInt(conf::get);
     long stall = type == TaskType.MAP ? MAP_STALL_MS.getInt(conf::get, 0, Integer.MAX_VALUE) : 0;

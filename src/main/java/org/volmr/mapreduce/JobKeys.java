@@ -1,10 +1,12 @@
 package org.volmr.mapreduce;
 
 import org.volmr.config.ConfigKey;
+import org.volmr.config.KeyHolder;
 
 /** The job's keys: how bricks group into splits, and what the render command hands its tasks. */
-public final class JobKeys {
-  private JobKeys() {}
+public final class JobKeys implements KeyHolder {
+  /** Public because the lookup that finds every layer's keys ({@link KeyHolder}) requires it; nothing makes one. */
+  public JobKeys() {}
 
   public static final ConfigKey BRICKS_PER_SPLIT = ConfigKey.of("volmr.input.bricks-per-split", "0",
       "Bricks per input split; 0 groups the bricks whose records start in the same file block.");

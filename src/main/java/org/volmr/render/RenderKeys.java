@@ -1,13 +1,15 @@
 package org.volmr.render;
 
 import org.volmr.config.ConfigKey;
+import org.volmr.config.KeyHolder;
 
 /**
  * The render core's keys: the tile grid fragments are cut on, how many rays one kernel launch
  * casts, and the plan's culling decision.
  */
-public final class RenderKeys {
-  private RenderKeys() {}
+public final class RenderKeys implements KeyHolder {
+  /** Public because the lookup that finds every layer's keys ({@link KeyHolder}) requires it; nothing makes one. */
+  public RenderKeys() {}
 
   public static final ConfigKey TILE_SIZE = ConfigKey.of("volmr.render.tile-size", "64",
       "Edge of the square screen tiles fragments are cut on (pixels, 1..4096); one reduce group per (frame, tile).");
