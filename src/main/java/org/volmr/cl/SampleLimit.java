@@ -102,12 +102,12 @@ public final class SampleLimit {
     checkType(type);
     int packet = ClKeys.PACKET_CPU;
     boolean stored = type != DType.FLOAT32;
-    StringBuilder opts = new StringBuilder("-cl-std=CL1.2 -D VOLMR_MIP -D VOLMR_TRILINEAR -D VOLMR_LIMIT" + ClBrickKernel.packetOptions(packet));
+    StringBuilder opts = new StringBuilder("-cl-std=CL1.2 -D VOLMR_MIP -D VOLMR_TRILINEAR -D VOLMR_LIMIT" + RaycastProgram.packetOptions(packet));
     if (cl.supportsFp64()) {
       opts.append(" -D VOLMR_FP64");
     }
     if (stored) {
-      opts.append(ClBrickKernel.storedVoxelOptions(type));
+      opts.append(RaycastProgram.storedVoxelOptions(type));
     }
     int rays = across * across;
     int items = (rays + packet - 1) / packet;

@@ -125,7 +125,7 @@ class DeviceRaySetupTest {
             BrickRays dev = configured(new BrickRays(), scene, meta).setUpOnDevice(true).compute(g, b, r[0], r[1], r[2], r[3]);
             assertFalse(host.onDevice());
             assertTrue(dev.onDevice());
-            ClBrickKernel.DeviceRays got = kernel.deviceSetUpForTest(dev);
+            DeviceRaySetup.DeviceRays got = kernel.deviceSetUpForTest(dev);
             double[] pos = got.positions();
             int[] count = got.counts();
             float[] edges = got.edges();

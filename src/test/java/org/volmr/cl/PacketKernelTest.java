@@ -236,13 +236,13 @@ class PacketKernelTest {
   @Test
   void packetsOnlyWhereAPacketKernelExists() {
     KernelSpec mip = spec(Projection.MIP, Interpolation.TRILINEAR, false);
-    assertEquals(16, ClBrickKernel.packetWidth(ClKeys.PACKET_AUTO, true, mip, 0), "auto on a CPU");
-    assertEquals(0, ClBrickKernel.packetWidth(ClKeys.PACKET_AUTO, false, mip, 0), "auto on a GPU");
-    assertEquals(8, ClBrickKernel.packetWidth(8, false, mip, 0), "asked for");
-    assertEquals(0, ClBrickKernel.packetWidth(16, true, mip, 8), "2D work-groups have no packet kernel");
-    assertEquals(0, ClBrickKernel.packetWidth(16, true, spec(Projection.ISO, Interpolation.TRILINEAR, false), 0), "isosurface");
-    assertEquals(0, ClBrickKernel.packetWidth(16, true, spec(Projection.MIP, Interpolation.CUBIC, false), 0), "cubic");
-    assertEquals(0, ClBrickKernel.packetWidth(16, true, spec(Projection.MIP, Interpolation.TRILINEAR, true), 0), "image sampler");
+    assertEquals(16, RaycastProgram.packetWidth(ClKeys.PACKET_AUTO, true, mip, 0), "auto on a CPU");
+    assertEquals(0, RaycastProgram.packetWidth(ClKeys.PACKET_AUTO, false, mip, 0), "auto on a GPU");
+    assertEquals(8, RaycastProgram.packetWidth(8, false, mip, 0), "asked for");
+    assertEquals(0, RaycastProgram.packetWidth(16, true, mip, 8), "2D work-groups have no packet kernel");
+    assertEquals(0, RaycastProgram.packetWidth(16, true, spec(Projection.ISO, Interpolation.TRILINEAR, false), 0), "isosurface");
+    assertEquals(0, RaycastProgram.packetWidth(16, true, spec(Projection.MIP, Interpolation.CUBIC, false), 0), "cubic");
+    assertEquals(0, RaycastProgram.packetWidth(16, true, spec(Projection.MIP, Interpolation.TRILINEAR, true), 0), "image sampler");
     Configuration conf = new Configuration();
     conf.set(ClKeys.PACKET.key(), "12");
     IllegalArgumentException e = assertThrows(IllegalArgumentException.class, () -> ClKeys.packet(conf::get));
