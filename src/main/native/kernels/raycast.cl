@@ -1070,13 +1070,44 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
         real_t px = x0 + rs * stepX, py = y0 + rs * stepY, pz = z0 + rs * stepZ;
         float v = sampleBrick(vox, nx, ny, nz, px, py, pz);
         if (v >= isoValue && (!havePrev || prev < isoValue)) {
-            float idx = havePrev ? (float)(s - 1) + (isoValue - prev) / (v - prev) : (float)s;
+            /* v - prev passes FLT_MAX only for neighbours near +-FLT_MAX: then the halves' fraction */
+            const float span = v - prev;
+            float idx = havePrev ? (float)(s - 1) + (isfinite(span) ? (isoValue - prev) / span
+                : (0.5f * isoValue - 0.5f * prev) / (0.5f * v - 0.5f * prev)) : (float)s;
             /* central differences of the interpolated field, one voxel each way, in world units */
-            float gx = (sampleBrick(vox, nx, ny, nz, px + 1, py, pz) - sampleBrick(vox, nx, ny, nz, px - 1, py, pz)) / (2.0f * spacingX);
-            float gy = (sampleBrick(vox, nx, ny, nz, px, py + 1, pz) - sampleBrick(vox, nx, ny, nz, px, py - 1, pz)) / (2.0f * spacingY);
-            float gz = (sampleBrick(vox, nx, ny, nz, px, py, pz + 1) - sampleBrick(vox, nx, ny, nz, px, py, pz - 1)) / (2.0f * spacingZ);
+            const float ax = sampleBrick(vox, nx, ny, nz, px + 1, py, pz), bx = sampleBrick(vox, nx, ny, nz, px - 1, py, pz);
+            const float ay = sampleBrick(vox, nx, ny, nz, px, py + 1, pz), by = sampleBrick(vox, nx, ny, nz, px, py - 1, pz);
+            const float az = sampleBrick(vox, nx, ny, nz, px, py, pz + 1), bz = sampleBrick(vox, nx, ny, nz, px, py, pz - 1);
+            float gx = (ax - bx) / (2.0f * spacingX);
+            float gy = (ay - by) / (2.0f * spacingY);
+            float gz = (az - bz) / (2.0f * spacingZ);
             float3 dirW = (float3)((float)stepX * spacingX, (float)stepY * spacingY, (float)stepZ * spacingZ);
-            float g = sqrt(gx * gx + gy * gy + gz * gz);
+            float q = gx * gx + gy * gy + gz * gz;
+            if (!(q >= 0x1p-100f && q <= FLT_MAX)) {
+                /* the squares overflow (gradients past about 1.8e19 a voxel), underflow (tiny ones) or a
+                   difference overflows (values near +-FLT_MAX): only the direction matters, so take the
+                   differences (halved if one overflows), divide by the largest, then by the spacing, and
+                   by the largest again */
+                float dx = ax - bx, dy = ay - by, dz = az - bz;
+                if (!(isfinite(dx) && isfinite(dy) && isfinite(dz))) {
+                    dx = 0.5f * ax - 0.5f * bx;
+                    dy = 0.5f * ay - 0.5f * by;
+                    dz = 0.5f * az - 0.5f * bz;
+                }
+                float mg = fmax(fabs(dx), fmax(fabs(dy), fabs(dz)));
+                gx = gy = gz = 0.0f;
+                if (mg > 0.0f) {
+                    gx = dx / mg / spacingX;
+                    gy = dy / mg / spacingY;
+                    gz = dz / mg / spacingZ;
+                    mg = fmax(fabs(gx), fmax(fabs(gy), fabs(gz)));
+                    gx /= mg;
+                    gy /= mg;
+                    gz /= mg;
+                }
+                q = gx * gx + gy * gy + gz * gz;
+            }
+            float g = sqrt(q);
             float c = 1.0f;
             if (g > 0.0f) {
                 c = fabs(gx * dirW.x + gy * dirW.y + gz * dirW.z) / (g * length(dirW));
