@@ -13,11 +13,15 @@ import static org.jocl.CL.CL_PROGRAM_BUILD_LOG;
 import java.io.IOException;
 import java.io.InputStream;
 import java.nio.charset.StandardCharsets;
+import java.util.ArrayDeque;
 import java.util.ArrayList;
+import java.util.Deque;
 import java.util.HashMap;
 import java.util.List;
 import java.util.Locale;
 import java.util.Map;
+import java.util.regex.Matcher;
+import java.util.regex.Pattern;
 import org.jocl.CL;
 import org.jocl.CLException;
 import org.jocl.Pointer;
@@ -456,17 +460,50 @@ public final class ClContext implements AutoCloseable {
     }
   }
 
-  /** Reads kernel source {@code org/volmr/kernels/NAME} from the classpath. */
+  /** A line that includes another piece of kernel source, by its name under {@code org/volmr/kernels/}. */
+  private static final Pattern INCLUDE = Pattern.compile("\\s*#\\s*include\\s+\"([^\"]+)\"\\s*");
+
+  /**
+   * Reads kernel source {@code org/volmr/kernels/NAME} from the classpath, each line
+   * {@code #include "PIECE"} replaced by that piece's source (read the same way, in place, so the
+   * compiler gets one text and no include path); a missing piece fails naming it and its includer.
+   */
   public static String loadKernel(String name) {
+    return loadKernel(name, null, new ArrayDeque<>());
+  }
+
+  private static String loadKernel(String name, String includer, Deque<String> open) {
+    if (open.contains(name)) {
+      throw new ClException("kernel org/volmr/kernels/" + name + " includes itself (through " + String.join(", ", open) + ")");
+    }
     String path = "org/volmr/kernels/" + name;
+    String src;
     try (InputStream in = ClContext.class.getClassLoader().getResourceAsStream(path)) {
       if (in == null) {
-        throw new ClException("kernel " + path + " not found on the classpath (is the jar complete?)");
+        throw new ClException("kernel " + path + (includer == null ? "" : " (included by " + includer + ")")
+            + " not found on the classpath (is the jar complete?)");
       }
-      return new String(in.readAllBytes(), StandardCharsets.UTF_8);
+      src = new String(in.readAllBytes(), StandardCharsets.UTF_8);
     } catch (IOException e) {
       throw new ClException("kernel " + path + " could not be read: " + e.getMessage(), e);
     }
+    if (!src.contains("#include")) {
+      return src;
+    }
+    open.push(name);
+    StringBuilder out = new StringBuilder(src.length());
+    for (String line : src.split("\n", -1)) {
+      Matcher m = INCLUDE.matcher(line);
+      if (m.matches()) {
+        out.append(loadKernel(m.group(1), name, open));
+      } else {
+        out.append(line).append('\n');
+      }
+    }
+    open.pop();
+    // split's last part follows the final newline
+    out.setLength(out.length() - 1);
+    return out.toString();
   }
 
   private void checkOpen() {

@@ -46,8 +46,11 @@ final class RaycastProgram implements AutoCloseable {
     this.packet = packet;
   }
 
-  /** The build options of every variant before its voxel type and packet width, in the order the kernel was always built with. */
-  private static String options(KernelSpec o, boolean fp64, int tile, boolean skip) {
+  /**
+   * The build options of every variant before its voxel type and packet width (each option
+   * listed in {@link RaycastDefines}), in the order the kernel was always built with.
+   */
+  static String options(KernelSpec o, boolean fp64, int tile, boolean skip) {
     Projection projection = o.projection();
     Interpolation interpolation = o.interpolation();
     StringBuilder opt = new StringBuilder("-cl-std=CL1.2");

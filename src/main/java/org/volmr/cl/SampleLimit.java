@@ -95,20 +95,26 @@ public final class SampleLimit {
     }
   }
 
+  /** The build options of the sampleLimit kernel for voxels of {@code type}, positions in double where {@code fp64}. */
+  static String options(DType type, boolean fp64) {
+    StringBuilder opts = new StringBuilder("-cl-std=CL1.2 -D VOLMR_MIP -D VOLMR_TRILINEAR -D VOLMR_LIMIT"
+        + RaycastProgram.packetOptions(ClKeys.PACKET_CPU));
+    if (fp64) {
+      opts.append(" -D VOLMR_FP64");
+    }
+    if (type != DType.FLOAT32) {
+      opts.append(RaycastProgram.storedVoxelOptions(type));
+    }
+    return opts.toString();
+  }
+
   static Result measure(ClContext cl, DType type, byte[] data, int edge, int across, int launches) {
     if (edge < 8 || across < 4 || launches < 1) {
       throw new IllegalArgumentException("edge >= 8, across >= 4 and launches >= 1, got " + edge + ", " + across + ", " + launches);
     }
     checkType(type);
     int packet = ClKeys.PACKET_CPU;
-    boolean stored = type != DType.FLOAT32;
-    StringBuilder opts = new StringBuilder("-cl-std=CL1.2 -D VOLMR_MIP -D VOLMR_TRILINEAR -D VOLMR_LIMIT" + RaycastProgram.packetOptions(packet));
-    if (cl.supportsFp64()) {
-      opts.append(" -D VOLMR_FP64");
-    }
-    if (stored) {
-      opts.append(RaycastProgram.storedVoxelOptions(type));
-    }
+    String opts = options(type, cl.supportsFp64());
     int rays = across * across;
     int items = (rays + packet - 1) / packet;
     int steps = edge - 2;
@@ -121,7 +127,7 @@ public final class SampleLimit {
       ClObjects.created(ClObjects.Kind.MEM);
       out = CL.clCreateBuffer(cl.context(), CL_MEM_WRITE_ONLY, (long) items * Sizeof.cl_float, null, null);
       ClObjects.created(ClObjects.Kind.MEM);
-      k = CL.clCreateKernel(cl.program("raycast.cl", opts.toString()), "sampleLimit", null);
+      k = CL.clCreateKernel(cl.program("raycast.cl", opts), "sampleLimit", null);
       ClObjects.created(ClObjects.Kind.KERNEL);
       int a = 0;
       CL.clSetKernelArg(k, a++, Sizeof.cl_mem, Pointer.to(vox));

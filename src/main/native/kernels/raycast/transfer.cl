@@ -1,0 +1,32 @@
+/*
+ * raycast.cl, piece 4: DVR's classification for one ray: the piecewise-linear transfer function
+ * and, with VOLMR_PREINT, the pre-integration table's lookup (org.volmr.render.PreIntegration).
+ */
+#ifdef VOLMR_DVR
+/* Piecewise-linear transfer function over tfCount control points; constant outside. tfValue holds
+   the points' values, then per segment j the inverse of its span (0 where the span is 0, infinite
+   where the inverse passes float's range: such a segment divides), so that a sample's weight in its
+   segment is a product, not a division */
+static float4 transfer(__global const float* tfValue, __global const float4* tfColor, const int tfCount, float v)
+{
+    if (v <= tfValue[0]) return tfColor[0];
+    if (v >= tfValue[tfCount - 1]) return tfColor[tfCount - 1];
+    int j = 0;
+    while (j + 1 < tfCount && tfValue[j + 1] <= v) j++;
+    const float inv = tfValue[tfCount + j];
+    float t = inv > 0.0f ? (isinf(inv) ? (v - tfValue[j]) / (tfValue[j + 1] - tfValue[j]) : (v - tfValue[j]) * inv) : 1.0f;
+    return tfColor[j] + (tfColor[j + 1] - tfColor[j]) * t;
+}
+#ifdef VOLMR_PREINT
+/* preLookupP for one ray */
+static float4 preLookup(__global const float* t, const int n, const float lo, const float scale, const float a, const float b)
+{
+    const float ua = clamp((a - lo) * scale, 0.0f, (float)(n - 1));
+    const float ub = clamp((b - lo) * scale, 0.0f, (float)(n - 1));
+    const int ia = min((int)ua, n - 2), ib = min((int)ub, n - 2);
+    const float fa = ua - (float)ia, fb = ub - (float)ib;
+    const int k00 = 4 * (ia + n * ib), k10 = k00 + 4, k01 = k00 + 4 * n, k11 = k01 + 4;
+    return mix(mix(vload4(0, t + k00), vload4(0, t + k10), fa), mix(vload4(0, t + k01), vload4(0, t + k11), fa), fb);
+}
+#endif
+#endif

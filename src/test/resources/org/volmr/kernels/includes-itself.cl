@@ -1,0 +1,2 @@
+/* a kernel that includes itself: RaycastDefinesTest */
+#include "includes-itself.cl"

@@ -1,0 +1,2 @@
+/* a kernel whose piece is missing: RaycastDefinesTest */
+#include "raycast/no-such-piece.cl"
