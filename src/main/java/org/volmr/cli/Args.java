@@ -7,19 +7,27 @@ final class Args {
 
   /** {@code n} comma-separated finite numbers. */
   private static double[] numbers(String s, String option, int n, String form) {
-    String[] p = s.split(",");
-    if (p.length != n) {
+    if (s.split(",").length != n) {
       throw new IllegalArgumentException(option + " must be " + form + ", got " + Echo.quote(s));
     }
-    double[] d = new double[n];
-    for (int i = 0; i < n; i++) {
+    return finite(s, option, form, s);
+  }
+
+  /**
+   * Comma-separated finite numbers, any count; a fault names {@code option}, its {@code form} and
+   * the whole value {@code given}.
+   */
+  static double[] finite(String s, String option, String form, String given) {
+    String[] p = s.split(",", -1);
+    double[] d = new double[p.length];
+    for (int i = 0; i < p.length; i++) {
       try {
         d[i] = Double.parseDouble(p[i].trim());
       } catch (NumberFormatException e) {
-        throw new IllegalArgumentException(option + " must be " + form + " numbers, got " + Echo.quote(s));
+        throw new IllegalArgumentException(option + " must be " + form + " numbers, got " + Echo.quote(given));
       }
       if (!Double.isFinite(d[i])) {
-        throw new IllegalArgumentException(option + " components must be finite, got " + Echo.quote(s));
+        throw new IllegalArgumentException(option + " components must be finite, got " + Echo.quote(given));
       }
     }
     return d;

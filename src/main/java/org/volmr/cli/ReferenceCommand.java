@@ -35,6 +35,7 @@ final class ReferenceCommand extends HadoopCommand {
     Scene scene = sceneOptions.scene(conf);
     Path volumeDir = new Path(dir);
     VolumeMeta meta = VolumeStore.readMeta(conf, volumeDir);
+    org.volmr.render.RenderWork.require(scene, meta, conf::get);
     Path outDir = new Path(out);
     OutputDirs.requireAbsent(outDir.getFileSystem(conf), outDir);
     Volume volume = VolumeStore.readVolume(conf, volumeDir, meta);

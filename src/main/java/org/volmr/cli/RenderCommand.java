@@ -8,6 +8,7 @@ import org.volmr.mapreduce.RenderCounters;
 import org.volmr.mapreduce.RenderJob;
 import org.volmr.render.RenderKeys;
 import org.volmr.render.RenderPlan;
+import org.volmr.render.RenderWork;
 import org.volmr.render.StageTimes;
 import org.volmr.volume.VolumeMeta;
 import org.volmr.local.LocalRenderer;
@@ -57,7 +58,7 @@ final class RenderCommand extends HadoopCommand {
     long t = System.nanoTime();
     Path volumeDir = new Path(dir);
     VolumeMeta meta = VolumeStore.readMeta(conf, volumeDir);
-    scene.requireServable(meta); // as RenderJob.run does first, before the plan below is made
+    RenderWork.require(scene, meta, conf::get); // as RenderJob.run does first, before the plan below is made
     int needed = new RenderPlan(scene, meta, RenderKeys.CULL.getBoolean(conf::get)).neededBricks().size();
     StageTimes times = new StageTimes();
     if (RenderJob.isLocal(conf) && conf.get(TASK_REPORT_INTERVAL) == null) {

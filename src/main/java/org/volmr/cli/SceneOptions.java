@@ -201,7 +201,12 @@ final class SceneOptions {
     if (keyframes != null) {
       s.keyframes = readKeyframes(conf, keyframes);
       if (frames == null) {
-        s.frames = s.keyframes.get(s.keyframes.size() - 1).frame + 1;
+        long n = s.keyframes.get(s.keyframes.size() - 1).frame + 1L;
+        if (n > Scene.MAX_FRAMES) {
+          throw new IllegalArgumentException(keyframes + ": frames must be between 1 and " + Scene.MAX_FRAMES + ", got " + n
+              + " (the last key's frame + 1): give keys up to frame " + (Scene.MAX_FRAMES - 1) + ", or --frames");
+        }
+        s.frames = (int) n;
       }
     }
     if (sweep != null) {
@@ -326,25 +331,17 @@ final class SceneOptions {
     }
     SceneSpec.Sweep sw = new SceneSpec.Sweep();
     sw.parameter = p[0].trim();
-    try {
-      sw.from = java.util.Arrays.stream(p[1].split(",")).mapToDouble(v -> Double.parseDouble(v.trim())).toArray();
-      sw.to = java.util.Arrays.stream(p[2].split(",")).mapToDouble(v -> Double.parseDouble(v.trim())).toArray();
-    } catch (NumberFormatException e) {
-      throw new IllegalArgumentException("--sweep values must be numbers, got " + Echo.quote(text));
-    }
+    sw.from = Args.finite(p[1], "--sweep", "PARAM:FROM:TO", text);
+    sw.to = Args.finite(p[2], "--sweep", "PARAM:FROM:TO", text);
     return sw;
   }
 
   private static java.util.List<SceneSpec.Keyframe> readKeyframes(Configuration conf, String file) throws IOException {
     Path p = new Path(file);
     try (InputStream in = p.getFileSystem(conf).open(p)) {
-      return java.util.Arrays.asList(org.volmr.volume.StrictJson.mapper(true).readValue(
-          org.volmr.volume.StrictJson.readFile(in, file), SceneSpec.Keyframe[].class));
+      return SceneSpec.readKeyframes(in, file);
     } catch (java.io.FileNotFoundException e) {
       throw new IOException(file + ": keyframe file not found", e);
-    } catch (com.fasterxml.jackson.core.JacksonException e) {
-      throw new IllegalArgumentException(file + ": not a keyframe list ([{\"frame\": 0, \"eye\": [x, y, z]}, ...]): "
-          + e.getOriginalMessage(), e);
     }
   }
 

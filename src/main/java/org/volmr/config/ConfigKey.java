@@ -84,6 +84,21 @@ public final class ConfigKey {
     return v;
   }
 
+  /** A long integer in [lo, hi], checked. */
+  public long getLong(Lookup conf, long lo, long hi) {
+    String v = get(conf).trim();
+    long n;
+    try {
+      n = Long.parseLong(v);
+    } catch (NumberFormatException e) {
+      throw new IllegalArgumentException(key + " must be an integer, got " + Echo.quote(v));
+    }
+    if (n < lo || n > hi) {
+      throw new IllegalArgumentException(key + " must lie in " + lo + ".." + hi + ", got " + n);
+    }
+    return n;
+  }
+
   public boolean getBoolean(Lookup conf) {
     String v = get(conf).trim();
     if (!"true".equalsIgnoreCase(v) && !"false".equalsIgnoreCase(v)) {

@@ -15,6 +15,7 @@ import org.volmr.cl.ClKeys;
 import org.volmr.image.FrameSequenceWriter;
 import org.volmr.image.FrameWriter;
 import org.volmr.render.RenderKeys;
+import org.volmr.render.RenderWork;
 import org.volmr.render.StageTimes;
 import org.volmr.render.TileGrid;
 import org.volmr.scene.Projection;
@@ -206,7 +207,7 @@ public final class RenderJob {
   public static Job run(Configuration conf, Path volumeDir, Scene scene, Path outDir, int reducers, StageTimes times,
       Watcher watcher) throws IOException, InterruptedException {
     VolumeMeta meta = VolumeStore.readMeta(conf, volumeDir);
-    scene.requireServable(meta);
+    RenderWork.require(scene, meta, conf::get); // the scene servable, its work bounded
     ClKeys.deviceType(conf::get); // a bad device type is a bad parameter, not a failed task
     ClKeys.maxDeviceMemory(conf::get); // so is a bad device memory cap
     ClKeys.packet(conf::get); // and a bad packet width

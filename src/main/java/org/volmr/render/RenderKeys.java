@@ -27,6 +27,21 @@ public final class RenderKeys {
   public static final ConfigKey CULL = ConfigKey.of("volmr.input.cull.enabled", "true",
       "Skip bricks that cannot change a frame: off-screen, fully transparent (DVR), below the iso value, missed by the slice.");
 
+  public static final ConfigKey MAX_SAMPLES_PER_RAY = ConfigKey.of("volmr.render.max-samples-per-ray", "1048576",
+      "Most lattice samples one ray may take (1..2147483647), counted before the job starts from the longest path through "
+          + "the volume and the step (RenderWork): a render asking more is refused naming the spacing, the step and the "
+          + "step that fits. The default is a 64k-voxel path at 1/16 voxel; a volume imported with very anisotropic "
+          + "spacing (the step counts voxels of the smallest axis) is what reaches it.");
+  public static final ConfigKey MAX_SAMPLES_PER_FRAME = ConfigKey.of("volmr.render.max-samples-per-frame", "68719476736",
+      "Most lattice samples one frame may take (2^36 by default: a 4096x4096 image of a 4096^3 volume along an axis at "
+          + "step 1), counted before the job starts (an upper bound: rays times samples per ray, or for orthographic "
+          + "views the volume's box over a pixel's area and the step); a render asking more is refused before the job "
+          + "starts.");
+  public static final ConfigKey MAX_SAMPLES_PER_JOB = ConfigKey.of("volmr.render.max-samples-per-job", "4398046511104",
+      "Most lattice samples all frames of one render may take together (2^42 by default: about an hour and a quarter at "
+          + "10^9 samples a second), counted as for max-samples-per-frame; a render asking more is refused before the "
+          + "job starts.");
+
   public static final ConfigKey KERNELS_AT_ONCE = ConfigKey.of("volmr.local.kernels-at-once", "3",
       "When streaming, how many of an in-process frame sequence's kernels (one per resident brick, one for the rest) may "
           + "cast at once, each from its own device thread: on PoCL the next kernel fills the cores while one starts and "

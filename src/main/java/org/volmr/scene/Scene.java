@@ -363,7 +363,7 @@ public final class Scene {
     Camera.Kind kind = cameraKind();
     planeCutting();
     imageSampler();
-    if (kind == Camera.Kind.PERSPECTIVE && !(fov > 0 && fov < 180)) {
+    if (!Double.isFinite(fov) || (kind == Camera.Kind.PERSPECTIVE && !(fov > 0 && fov < 180))) {
       throw new IllegalArgumentException("fov must lie in (0, 180) degrees, got " + fov);
     }
     checkPoint("eye", eye);
@@ -396,24 +396,7 @@ public final class Scene {
       throw new IllegalArgumentException("window must be [lo, hi] with lo < hi");
     }
     if (keyframes != null) {
-      if (keyframes.isEmpty()) {
-        throw new IllegalArgumentException("keyframes must hold at least one key camera");
-      }
-      for (int i = 0; i < keyframes.size(); i++) {
-        SceneSpec.Keyframe k = keyframes.get(i);
-        if (k == null) {
-          throw new IllegalArgumentException("keyframes[" + i + "] is null, expected {frame, eye, center, up}");
-        }
-        if (k.eye == null) {
-          throw new IllegalArgumentException("keyframes[" + i + "].eye is missing");
-        }
-        checkPoint("keyframes[" + i + "].eye", k.eye);
-        checkPoint("keyframes[" + i + "].center", k.center);
-        checkPoint("keyframes[" + i + "].up", k.up);
-        if (k.frame < 0 || (i > 0 && k.frame <= keyframes.get(i - 1).frame)) {
-          throw new IllegalArgumentException("keyframes[" + i + "].frame must be >= 0 and above the previous key's");
-        }
-      }
+      checkKeyframes(keyframes, "keyframes");
     }
     if (sweep != null) {
       int n = "window".equals(sweep.parameter) ? 2 : 1;
@@ -423,6 +406,16 @@ public final class Scene {
       if (sweep.from == null || sweep.to == null || sweep.from.length != n || sweep.to.length != n) {
         throw new IllegalArgumentException("sweep.from and sweep.to must hold " + n + " number" + (n == 1 ? "" : "s")
             + " for " + sweep.parameter);
+      }
+      for (int i = 0; i < n; i++) {
+        if (!Double.isFinite(sweep.from[i]) || !Double.isFinite(sweep.to[i])) {
+          throw new IllegalArgumentException("sweep.from and sweep.to must be finite, got "
+              + java.util.Arrays.toString(sweep.from) + " and " + java.util.Arrays.toString(sweep.to));
+        }
+      }
+      if (n == 2 && !(sweep.from[1] > sweep.from[0] && sweep.to[1] > sweep.to[0])) {
+        throw new IllegalArgumentException("sweep of window: from and to must each be [lo, hi] with lo < hi, got "
+            + java.util.Arrays.toString(sweep.from) + " and " + java.util.Arrays.toString(sweep.to));
       }
     }
     if (outputs == null || outputs.isEmpty()) {
@@ -450,6 +443,34 @@ public final class Scene {
     }
     if (p == Projection.DVR && transferFunction != null) {
       transferFunction.validate("transferFunction");
+    }
+  }
+
+  /**
+   * Checks a list of key cameras: at least one, each with an eye, frames from 0 up, each above the
+   * previous key's; messages name each key as {@code field[i]} (or {@code key i} when {@code field}
+   * is empty: a keyframe file's own list).
+   */
+  static void checkKeyframes(java.util.List<SceneSpec.Keyframe> keyframes, String field) {
+    if (keyframes.isEmpty()) {
+      throw new IllegalArgumentException((field.isEmpty() ? "the keyframe list" : field) + " is empty: give at least one "
+          + "key camera, as [{\"frame\": 0, \"eye\": [x, y, z]}, ...]");
+    }
+    for (int i = 0; i < keyframes.size(); i++) {
+      SceneSpec.Keyframe k = keyframes.get(i);
+      String at = field.isEmpty() ? "key " + i : field + "[" + i + "]";
+      if (k == null) {
+        throw new IllegalArgumentException(at + " is null, expected {frame, eye, center, up}");
+      }
+      if (k.eye == null) {
+        throw new IllegalArgumentException(at + ".eye is missing");
+      }
+      checkPoint(at + ".eye", k.eye);
+      checkPoint(at + ".center", k.center);
+      checkPoint(at + ".up", k.up);
+      if (k.frame < 0 || (i > 0 && k.frame <= keyframes.get(i - 1).frame)) {
+        throw new IllegalArgumentException(at + ".frame must be >= 0 and above the previous key's, got " + k.frame);
+      }
     }
   }
 
@@ -539,7 +560,9 @@ public final class Scene {
     double w = frames > 1 ? frame / (double) (frames - 1) : 0;
     double[] v = new double[sweep.from.length];
     for (int i = 0; i < v.length; i++) {
-      v[i] = sweep.from[i] + (sweep.to[i] - sweep.from[i]) * w;
+      double span = sweep.to[i] - sweep.from[i];
+      // from and to finite: a span that overflows (from -1e308 to 1e308) is weighed term by term instead
+      v[i] = Double.isFinite(span) ? sweep.from[i] + span * w : sweep.from[i] * (1 - w) + sweep.to[i] * w;
     }
     return v;
   }

@@ -13,7 +13,7 @@ import java.io.IOException;
  */
 @JsonInclude(JsonInclude.Include.NON_NULL)
 public final class SceneSpec {
-  private static final ObjectMapper JSON = org.volmr.volume.StrictJson.mapper(true);
+  private static final ObjectMapper JSON = SceneJson.JSON;
 
   /** Optional: the bricked volume directory this scene renders (used by {@code tradeoff SCENE.json}). */
   public String volume;
@@ -177,39 +177,33 @@ public final class SceneSpec {
     }
   }
 
-  public static SceneSpec fromJson(String json) throws IOException {
-    return JSON.readValue(json, SceneSpec.class);
+  /** A scene description from JSON (a job's configuration), read as a scene file is. */
+  public static SceneSpec fromJson(String json) {
+    return SceneJson.parse(json.getBytes(java.nio.charset.StandardCharsets.UTF_8), "scene", SceneSpec.class);
   }
 
   /**
    * Reads a scene file: the fields of this class as JSON (unknown fields rejected, so a typo is
-   * reported rather than ignored); a value of the wrong type fails naming the file and the field.
-   * The values themselves are checked by {@link #build} (see {@link Scene#read}).
+   * reported rather than ignored), each value of its field's type ({@link SceneJson}); every fault
+   * of the file's content is an {@link IllegalArgumentException} naming the file, the line and
+   * column and the field. The values themselves are checked by {@link #build} (see {@link Scene#read}).
    */
   public static SceneSpec read(java.io.InputStream in, String name) throws IOException {
-    SceneSpec s;
+    return SceneJson.read(in, name, SceneSpec.class);
+  }
+
+  /**
+   * Reads a keyframe file: a JSON array of {@code {frame, eye, center, up}} as {@link #keyframes}
+   * holds, read as a scene file is, and checked as {@link Scene} checks a scene's keyframes (at
+   * least one key, each with an eye, frames increasing); faults name the file.
+   */
+  public static java.util.List<Keyframe> readKeyframes(java.io.InputStream in, String name) throws IOException {
+    java.util.List<Keyframe> keys = java.util.Arrays.asList(SceneJson.read(in, name, Keyframe[].class));
     try {
-      s = JSON.readerFor(SceneSpec.class).readValue(org.volmr.volume.StrictJson.readFile(in, name));
-    } catch (com.fasterxml.jackson.databind.exc.UnrecognizedPropertyException e) {
-      throw new IllegalArgumentException(name + ": unknown scene field " + Echo.quote(e.getPropertyName()) + " (known: "
-          + e.getKnownPropertyIds() + ")", e);
-    } catch (com.fasterxml.jackson.databind.JsonMappingException e) {
-      StringBuilder path = new StringBuilder();
-      for (com.fasterxml.jackson.databind.JsonMappingException.Reference r : e.getPath()) {
-        if (r.getFieldName() != null) {
-          path.append(path.length() == 0 ? "" : ".").append(r.getFieldName());
-        } else if (r.getIndex() >= 0) {
-          path.append('[').append(r.getIndex()).append(']');
-        }
-      }
-      String field = path.length() == 0 ? "" : " in field '" + path + "'";
-      throw new IllegalArgumentException(name + ": bad value" + field + ": " + e.getOriginalMessage(), e);
-    } catch (com.fasterxml.jackson.core.JacksonException e) {
-      throw new IOException(name + ": not a scene file: " + e.getOriginalMessage(), e);
+      Scene.checkKeyframes(keys, "");
+    } catch (IllegalArgumentException e) {
+      throw new IllegalArgumentException(name + ": " + e.getMessage(), e);
     }
-    if (s == null) {
-      throw new IllegalArgumentException(name + ": not a scene file: it holds null, expected a JSON object");
-    }
-    return s;
+    return keys;
   }
 }

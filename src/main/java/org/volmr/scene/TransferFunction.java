@@ -3,7 +3,6 @@ package org.volmr.scene;
 import org.volmr.config.Echo;
 import com.fasterxml.jackson.annotation.JsonIgnore;
 import com.fasterxml.jackson.annotation.JsonProperty;
-import com.fasterxml.jackson.databind.ObjectMapper;
 import java.io.IOException;
 import java.io.InputStream;
 import java.util.ArrayList;
@@ -21,7 +20,6 @@ import java.util.List;
  * "points": [{"value": v, "color": [r, g, b], "opacity": a}, ...]}}.
  */
 public final class TransferFunction {
-  private static final ObjectMapper JSON = org.volmr.volume.StrictJson.mapper(true);
   /** Control points a transfer function may hold (presets hold a few dozen). */
   public static final int MAX_POINTS = 4096;
 
@@ -94,7 +92,11 @@ public final class TransferFunction {
         } else if (t == com.fasterxml.jackson.core.JsonToken.VALUE_NULL) {
           out.add(null);
         } else {
-          out.add(ctxt.readValue(p, Point.class));
+          try {
+            out.add(ctxt.readValue(p, Point.class));
+          } catch (com.fasterxml.jackson.databind.JsonMappingException e) {
+            throw com.fasterxml.jackson.databind.JsonMappingException.wrapWithPath(e, out, out.size());
+          }
         }
       }
       return out;
@@ -139,17 +141,12 @@ public final class TransferFunction {
     return tf;
   }
 
-  /** Reads and validates a transfer-function file. */
+  /**
+   * Reads and validates a transfer-function file, as a scene file is read ({@link SceneJson}): every
+   * fault of its content is an {@link IllegalArgumentException} naming the file.
+   */
   public static TransferFunction read(InputStream in, String name) throws IOException {
-    TransferFunction tf;
-    try {
-      tf = JSON.readValue(org.volmr.volume.StrictJson.readFile(in, name), TransferFunction.class);
-    } catch (com.fasterxml.jackson.databind.exc.UnrecognizedPropertyException e) {
-      throw new IllegalArgumentException(name + ": unknown transfer-function field " + Echo.quote(e.getPropertyName()) + " (known: "
-          + e.getKnownPropertyIds() + ")", e);
-    } catch (com.fasterxml.jackson.core.JacksonException e) {
-      throw new IOException(name + ": not a transfer function: " + e.getOriginalMessage(), e);
-    }
+    TransferFunction tf = SceneJson.read(in, name, TransferFunction.class);
     tf.validate(name);
     return tf;
   }

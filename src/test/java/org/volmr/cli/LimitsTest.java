@@ -24,9 +24,9 @@ import org.volmr.volume.VolumeFormatException;
 import org.volmr.volume.VolumeMeta;
 
 /**
- * The small limits: frames, reducers, JSON file sizes and transfer-function points each have a
- * documented bound that fails with one line (exit 2 for a parameter, 1 for a file), and a huge
- * bad value is echoed cut short, never whole.
+ * The small limits: frames, reducers, JSON file sizes, transfer-function points and a render's
+ * samples each have a documented bound that fails with one line (exit 2: a bad parameter or file
+ * content) before the job starts, and a huge bad value is echoed cut short, never whole.
  */
 class LimitsTest {
   @TempDir
@@ -47,6 +47,11 @@ class LimitsTest {
 
   /** Runs render, expects {@code exit} and one short stderr line, and no output directory; returns the line. */
   static String renderFails(int exit, String... flags) throws Exception {
+    return renderFails(conf, volume, exit, flags);
+  }
+
+  /** As {@link #renderFails(int, String...)} with a configuration and volume of its own. */
+  static String renderFails(Configuration conf, Path volume, int exit, String... flags) throws Exception {
     Path out = tmp.resolve("out-" + outs++);
     String[] args = new String[flags.length + 4];
     args[0] = "render";
@@ -99,12 +104,12 @@ class LimitsTest {
     Path scene = tmp.resolve("big-scene.json");
     // valid JSON all the way: only the size is wrong
     Files.writeString(scene, "{\"projection\": \"mip\"" + " ".repeat(StrictJson.MAX_FILE_BYTES) + "}");
-    String line = renderFails(1, "--scene", scene.toString());
+    String line = renderFails(2, "--scene", scene.toString());
     assertTrue(line.contains(scene.toString()) && line.contains("larger than 16 MiB"), line);
     Path tf = tmp.resolve("big-tf.json");
     Files.writeString(tf, "{\"points\": [{\"value\": 0, \"color\": [0, 0, 0], \"opacity\": 0}]"
         + " ".repeat(StrictJson.MAX_FILE_BYTES) + "}");
-    line = renderFails(1, "--projection", "dvr", "--tf", tf.toString());
+    line = renderFails(2, "--projection", "dvr", "--tf", tf.toString());
     assertTrue(line.contains(tf.toString()) && line.contains("larger than 16 MiB"), line);
     // volume.json has its own, larger limit; the same check, shown with a small one
     byte[] good = Files.readAllBytes(volume.resolve(VolumeMeta.META_FILE));
@@ -131,5 +136,72 @@ class LimitsTest {
     Files.write(tf, json);
     String line = renderFails(2, "--projection", "dvr", "--tf", tf.toString());
     assertTrue(line.contains("points holds 1000000 control points"), line);
+  }
+
+  /** A copy of the test volume whose volume.json gives {@code spacing} (as one imported before import checked it would). */
+  static Path withSpacing(String name, double... spacing) throws Exception {
+    Path dir = tmp.resolve(name);
+    Files.createDirectory(dir);
+    try (java.util.stream.Stream<Path> files = Files.list(volume)) {
+      for (Path f : (Iterable<Path>) files::iterator) {
+        Files.copy(f, dir.resolve(f.getFileName()));
+      }
+    }
+    Path json = dir.resolve(VolumeMeta.META_FILE);
+    VolumeMeta m;
+    try (java.io.InputStream in = Files.newInputStream(json)) {
+      m = VolumeMeta.read(in, json.toString());
+    }
+    m.spacing = spacing;
+    try (java.io.OutputStream out = Files.newOutputStream(json)) {
+      m.write(out);
+    }
+    Files.delete(dir.resolve(".volume.json.crc")); // an edit by hand
+    return dir;
+  }
+
+  @Test
+  void aRendersSamplesAreBoundedBeforeTheJobStarts() throws Exception {
+    // spacing 1,1,1e-6 viewed along x ran past 120 s; 1e-9 failed inside the job with "32000000000 samples along one ray"
+    Path aniso = withSpacing("aniso", 1, 1, 1e-6);
+    String line = renderFails(conf, aniso, 2, "--view", "+x");
+    assertTrue(line.startsWith("volmr render: error: 24000001 samples along one ray (a path of 12 world units at a step of "
+        + "0.5 voxels of the smallest spacing, 1e-6), more than volmr.render.max-samples-per-ray allows (1048576): use a "
+        + "larger --step (at least 11.4), or import the volume again with less anisotropic --spacing (it has 1,1,1e-6"), line);
+    line = renderFails(conf, aniso, 2, "--view", "+x", "--projection", "dvr");
+    assertTrue(line.contains("samples along one ray"), "every projection: " + line);
+    CliRunner.Result r = CliRunner.run(conf, "reference", aniso.toString(), "--view", "+x", "--out", tmp.resolve("ref-aniso")
+        .toString());
+    assertEquals(2, r.exit, r.describe());
+    assertTrue(r.err.contains("samples along one ray"), "the reference renderer too: " + r.err);
+    // per frame and per job, with the limits set lower
+    Configuration low = new Configuration(conf);
+    low.set("volmr.render.max-samples-per-frame", "1000");
+    line = renderFails(low, volume, 2);
+    assertTrue(line.contains("samples in one frame") && line.contains("volmr.render.max-samples-per-frame allows (1000): "
+        + "use a larger --step, a smaller --size or a larger --scale"), line);
+    Configuration lowJob = new Configuration(conf);
+    lowJob.set("volmr.render.max-samples-per-job", "10000");
+    line = renderFails(lowJob, volume, 2, "--frames", "20");
+    assertTrue(line.contains("samples over 20 frames, more than volmr.render.max-samples-per-job allows (10000)"), line);
+    Configuration bad = new Configuration(conf);
+    bad.set("volmr.render.max-samples-per-ray", "many");
+    line = renderFails(bad, volume, 2);
+    assertTrue(line.contains("volmr.render.max-samples-per-ray must be an integer, got 'many'"), line);
+  }
+
+  @Test
+  void aVolumeOutOfTheCamerasRangeOrAStepPastEveryRayIsRefused() throws Exception {
+    // spacing 1e300 rendered blank with exit 0
+    String line = renderFails(conf, withSpacing("huge", 1e300, 1e300, 1e300), 2);
+    assertTrue(line.contains("the volume's spacing 1e300,1e300,1e300 makes it 1.2e301 world units across, more than the "
+        + "1e150"), line);
+    line = renderFails(conf, withSpacing("tiny", 1e-300, 1e-300, 1e-300), 2);
+    assertTrue(line.contains("the volume's spacing 1e-300,1e-300,1e-300 is below 1e-9 world units"), line);
+    // a step of twice the depth rendered blank without a word
+    line = renderFails(2, "--step", "24");
+    assertTrue(line.endsWith("--step 24 voxels (24 world units) is longer than every ray's path through the volume (at "
+        + "most 12 world units), so rays would take no sample and the image would be blank: use a --step of at most 12"),
+        line);
   }
 }

@@ -109,6 +109,7 @@ class SceneTest {
     assertRefused("{\"pngBits\": 12}", "pngBits");
     assertRefused("{\"sweep\": {\"parameter\": \"fov\", \"from\": [1], \"to\": [2]}}", "sweep.parameter");
     assertRefused("{\"keyframes\": [{\"frame\": 0}]}", "keyframes[0].eye");
+    assertRefused("{\"keyframes\": []}", "keyframes is empty: give at least one key camera");
     assertRefused("{\"step\": 0}", "step");
     assertRefused("{\"step\": -1}", "step");
     assertRefused("{\"width\": 10, \"height\": 0}", "size");
@@ -127,10 +128,95 @@ class SceneTest {
   }
 
   @Test
-  void malformedJsonIsAnIOException() {
-    assertThrows(IOException.class, () -> Scene.fromJson("{\"frames\": "));
-    IOException e = assertThrows(IOException.class, () -> Scene.fromJson("{\"frames\": \"many\"}"));
-    assertTrue(e.getMessage().contains("frames"), e.getMessage());
+  void malformedJsonIsABadParameterNamingTheLineAndTheField() {
+    IllegalArgumentException e = assertThrows(IllegalArgumentException.class, () -> Scene.fromJson("{\"frames\": "));
+    assertEquals("scene: line 1, column 12: the file ends before the JSON value is complete", e.getMessage());
+    e = assertThrows(IllegalArgumentException.class, () -> Scene.fromJson("{\"frames\": \"many\"}"));
+    assertEquals("scene: line 1, column 12: field 'frames': expected an integer, found a string", e.getMessage());
+  }
+
+  /** The message a scene file {@code json} is refused with (it names the file). */
+  private static String fileRefused(String json) {
+    IllegalArgumentException e = assertThrows(IllegalArgumentException.class, () -> Scene.read(
+        new java.io.ByteArrayInputStream(json.getBytes(java.nio.charset.StandardCharsets.UTF_8)), "s.json"), json);
+    assertTrue(e.getMessage().startsWith("s.json: "), e.getMessage());
+    for (String internal : new String[] {"`", "Jackson", "jackson", "Feature", "Cannot deserialize", "org.volmr", "token",
+        "Exception", "java."}) {
+      assertFalse(e.getMessage().contains(internal), "no reader internals (" + internal + "): " + e.getMessage());
+    }
+    return e.getMessage();
+  }
+
+  @Test
+  void everyValueHasItsFieldsTypeNothingConverted() throws IOException {
+    // integers are integers: a fraction is refused naming the field and the value (12.7 once became 12)
+    assertEquals("s.json: line 1, column 11: field 'width': '12.7' is not an integer",
+        fileRefused("{\"width\": 12.7, \"height\": 9}"));
+    assertTrue(fileRefused("{\"keyframes\": [{\"frame\": 2.5, \"eye\": [0, 0, 9]}]}")
+        .endsWith("field 'keyframes[0].frame': '2.5' is not an integer"));
+    assertTrue(fileRefused("{\"fps\": 1.5}").endsWith("field 'fps': '1.5' is not an integer"));
+    assertTrue(fileRefused("{\"frames\": 1e20}").endsWith("field 'frames': '1e20' is beyond the integers a field holds "
+        + "(-2147483648 to 2147483647)"));
+    Scene whole = Scene.read(new java.io.ByteArrayInputStream("{\"width\": 12.0, \"height\": 1e1}".getBytes(
+        java.nio.charset.StandardCharsets.UTF_8)), "s.json");
+    assertEquals(12, whole.width, "a number with no fraction is that integer");
+    assertEquals(10, whole.height);
+    // numbers are finite numbers: NaN and Infinity are no JSON, and 1e400 is beyond a double
+    assertTrue(fileRefused("{\"zoom\": NaN}").endsWith("field 'zoom': NaN and Infinity are not JSON numbers: give a "
+        + "finite number"));
+    assertTrue(fileRefused("{\"orbit\": -Infinity}").contains("field 'orbit': NaN and Infinity"));
+    assertTrue(fileRefused("{\"sweep\": {\"parameter\": \"iso\", \"from\": [1e400], \"to\": [2]}}")
+        .endsWith("field 'sweep.from[0]': '1e400' is beyond the largest number a field holds (about 1.8e308)"));
+    assertTrue(fileRefused("{\"iso\": 1e999}").contains("field 'iso': '1e999' is beyond"));
+    // no conversions between kinds: strings, booleans, numbers and arrays are each what the field takes
+    assertTrue(fileRefused("{\"frames\": \"5\"}").endsWith("field 'frames': expected an integer, found a string"));
+    assertTrue(fileRefused("{\"step\": \"0.5\"}").endsWith("field 'step': expected a number, found a string"));
+    assertTrue(fileRefused("{\"transparent\": 1}").endsWith("field 'transparent': expected true or false, found an integer"));
+    assertTrue(fileRefused("{\"projection\": 5}").endsWith("field 'projection': expected a string, found an integer"));
+    assertTrue(fileRefused("{\"eye\": 3}").endsWith("field 'eye': expected an array of numbers, found an integer"));
+    assertTrue(fileRefused("{\"eye\": [1, null, 3]}").endsWith("field 'eye[1]': expected a number, found null"));
+    assertTrue(fileRefused("{\"width\": null, \"height\": 4}").endsWith("field 'width': expected an integer, found null"));
+    assertTrue(fileRefused("{\"sweep\": [1]}").endsWith("field 'sweep': expected an object, found an array"));
+    // syntax, in plain words
+    assertEquals("s.json: line 1, column 1: expected an object, found an array", fileRefused("[1, 2]"));
+    assertTrue(fileRefused("{\"frames\": 2, \"frames\": 3}").endsWith("field 'frames' is given twice"));
+    assertTrue(fileRefused("{\"frames\": 2} {}").endsWith("more follows the end of the JSON value, where a file holds "
+        + "one value"));
+    assertTrue(fileRefused("{\"frames\": 2 // two\n}").endsWith("comments are not JSON"));
+    assertTrue(fileRefused("{\"frames\": +2}").endsWith("field 'frames': Unexpected character ('+') in numeric value: JSON "
+        + "spec does not allow numbers to have plus signs"));
+    assertEquals("s.json: the file is empty, where a JSON value is expected", fileRefused(""));
+    String unknown = fileRefused("{\"stepp\": 3}");
+    assertTrue(unknown.startsWith("s.json: line 1, column 12: unknown field 'stepp' (known here: algorithm, background, "),
+        unknown);
+    assertTrue(unknown.contains(", step, "), unknown);
+    assertTrue(fileRefused("null").endsWith("holds null, expected a JSON object"));
+  }
+
+  @Test
+  void sweepsAreFiniteAndWindowsOrdered() {
+    assertRefused("{\"frames\": 3, \"sweep\": {\"parameter\": \"window\", \"from\": [0, 1], \"to\": [5, 2]}}",
+        "sweep of window: from and to must each be [lo, hi] with lo < hi");
+    SceneSpec s = new SceneSpec();
+    s.projection = "iso";
+    s.frames = 3;
+    s.sweep = new SceneSpec.Sweep();
+    s.sweep.parameter = "iso";
+    s.sweep.from = new double[] {Double.NaN};
+    s.sweep.to = new double[] {1};
+    IllegalArgumentException e = assertThrows(IllegalArgumentException.class, s::build);
+    assertTrue(e.getMessage().startsWith("sweep.from and sweep.to must be finite"), e.getMessage());
+    // a span beyond a double (from -1.5e308 to 1.5e308) still sweeps through finite values
+    s.sweep.from = new double[] {-1.5e308};
+    s.sweep.to = new double[] {1.5e308};
+    Scene sc = s.build();
+    VolumeMeta m = TestMetas.of(new int[] {8, 8, 8}, new int[] {8, 8, 8}, new double[] {1, 1, 1});
+    assertEquals(-1.5e308, sc.isoValue(m, 0));
+    assertEquals(0, sc.isoValue(m, 1));
+    assertEquals(1.5e308, sc.isoValue(m, 2));
+    s.sweep.from = new double[] {0.25};
+    s.sweep.to = new double[] {0.75};
+    assertEquals(0.5, s.build().isoValue(m, 1), "an ordinary sweep as before");
   }
 
   @Test

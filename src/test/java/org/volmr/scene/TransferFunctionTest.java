@@ -96,15 +96,19 @@ class TransferFunctionTest {
   }
 
   @Test
-  void malformedFileIsAnIOExceptionNamingIt() throws IOException {
+  void malformedFileIsABadParameterNamingItTheLineAndTheField() throws IOException {
     Path f = dir.resolve("broken.json");
     Files.writeString(f, "{\"points\": [");
     try (InputStream in = Files.newInputStream(f)) {
-      IOException e = assertThrows(IOException.class, () -> TransferFunction.read(in, f.toString()));
-      assertTrue(e.getMessage().startsWith(f + ": not a transfer function"), e.getMessage());
+      IllegalArgumentException e = assertThrows(IllegalArgumentException.class, () -> TransferFunction.read(in, f.toString()));
+      assertEquals(f + ": line 1, column 13: the file ends before the JSON value is complete", e.getMessage());
     }
-    IOException e = assertThrows(IOException.class, () -> readString("{\"points\": \"many\"}"));
-    assertTrue(e.getMessage().contains("tf.json"), e.getMessage());
+    IllegalArgumentException e = assertThrows(IllegalArgumentException.class, () -> readString("{\"points\": \"many\"}"));
+    assertTrue(e.getMessage().startsWith("tf.json: line 1, column 12: field 'points': expected an array"), e.getMessage());
+    // the point's index is named, and a non-number is refused as such, never converted
+    e = assertThrows(IllegalArgumentException.class, () -> readString("{\"points\": [{\"value\": 0, \"color\": [0, 0, 0], "
+        + "\"opacity\": 0}, {\"value\": 1, \"color\": [0, \"1\", 0], \"opacity\": 0}]}"));
+    assertTrue(e.getMessage().endsWith("field 'points[1].color[1]': expected a number, found a string"), e.getMessage());
   }
 
   @Test
