@@ -32,6 +32,12 @@ public final class RenderWork {
    * world distances, which overflow past about 1e154 (a volume of spacing 1e300 rendered blank).
    */
   public static final double MAX_EXTENT = 1e150;
+  /**
+   * The farthest an eye may be from the point it looks at, in voxels of the smallest spacing: rays
+   * start at the eye (or on its plane), so a sample position rounds to about this distance times
+   * 2^-53, here 5e-7 voxel (an eye 1e20 world units away lost the image).
+   */
+  public static final double MAX_EYE_VOXELS = 0x1p32;
 
   private RenderWork() {}
 
@@ -80,12 +86,13 @@ public final class RenderWork {
     double diagonal = Math.sqrt(extent[0] * extent[0] + extent[1] * extent[1] + extent[2] * extent[2]);
     double job = 0;
     for (int f = 0; f < scene.frames; f++) {
+      Camera c = scene.camera(f, meta);
       if (slice) {
         // one plane: one sample a ray, whatever the step
+        requireNearEye(c, scene, meta, f);
         job += rays;
         continue;
       }
-      Camera c = scene.camera(f, meta);
       boolean parallel = c.kind() == Camera.Kind.ORTHOGRAPHIC;
       double chord = parallel ? chord(c.dir(), extent) : diagonal;
       if (dt > chord) {
@@ -113,6 +120,7 @@ public final class RenderWork {
             + "larger --step, a smaller --size or a larger --scale%s", num(frame), at(scene, f), size[0], size[1],
             num(perRay), num(scene.step), limits.perFrame, anisotropy(meta)));
       }
+      requireNearEye(c, scene, meta, f);
       job += frame;
     }
     if (job > limits.perJob) {
@@ -141,6 +149,18 @@ public final class RenderWork {
             + " world units across, more than the " + num(MAX_EXTENT) + " the cameras' arithmetic holds: import it "
             + "again with the spacing in larger units (a smaller --spacing)");
       }
+    }
+  }
+
+  /** Checks that frame {@code f}'s eye lies within {@link #MAX_EYE_VOXELS} of the point it looks at. */
+  private static void requireNearEye(Camera c, Scene scene, VolumeMeta meta, int f) {
+    if (!(c.distance() <= MAX_EYE_VOXELS * meta.minSpacing())) {
+      throw new IllegalArgumentException(String.format(Locale.ROOT, "the eye%s is %s world units from the point looked "
+          + "at, more than the 2^32 voxels (%s world units) within which rays keep their sample positions: %s", at(scene, f),
+          num(c.distance()), num(MAX_EYE_VOXELS * meta.minSpacing()), scene.eye() == null
+              ? "import the volume again with less anisotropic --spacing (it has " + num(meta.spacing[0]) + ","
+                  + num(meta.spacing[1]) + "," + num(meta.spacing[2]) + ")"
+              : "move --eye closer (an orthographic view looks the same from any distance; --zoom magnifies)"));
     }
   }
 

@@ -26,6 +26,11 @@ public final class Scene {
    * render, found by the fuzzer) or 1e-9 would take more samples per ray than any image needs.
    */
   public static final double MIN_STEP = 1e-4;
+  /**
+   * The largest zoom, and 1 over it the smallest: beyond, a volume is far below a pixel or a pixel
+   * far below a voxel's rounding, and a zoom of 1e-320 made the image's extent infinite.
+   */
+  public static final double MAX_ZOOM = 1e6;
   /** Frames one render may have: frame files are numbered with five digits (frame-00000 to frame-99999). */
   public static final int MAX_FRAMES = 100_000;
 
@@ -354,8 +359,8 @@ public final class Scene {
     if (!(scale >= 1) || !Double.isFinite(scale)) {
       throw new IllegalArgumentException("scale must be >= 1, got " + scale);
     }
-    if (!(zoom > 0) || !Double.isFinite(zoom)) {
-      throw new IllegalArgumentException("zoom must be positive, got " + zoom);
+    if (!(zoom >= 1 / MAX_ZOOM && zoom <= MAX_ZOOM)) {
+      throw new IllegalArgumentException("zoom must lie in [" + 1 / MAX_ZOOM + ", " + MAX_ZOOM + "], got " + zoom);
     }
     if (!(ertThreshold > 0 && ertThreshold <= 1)) {
       throw new IllegalArgumentException("ertThreshold must lie in (0, 1], got " + ertThreshold);

@@ -97,7 +97,7 @@ public final class VolumeMeta {
     try {
       m = JSON.readValue(StrictJson.readFile(in, name, StrictJson.MAX_VOLUME_JSON_BYTES), VolumeMeta.class);
     } catch (com.fasterxml.jackson.core.JacksonException e) {
-      throw new VolumeFormatException(name, "malformed JSON: " + e.getOriginalMessage(), e);
+      throw new VolumeFormatException(name, "malformed JSON: " + StrictJson.describe(e), e);
     }
     m.validate(name);
     return m;

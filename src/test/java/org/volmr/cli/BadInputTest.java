@@ -172,6 +172,81 @@ class BadInputTest {
     assertTrue(line.contains("--size") && line.contains("'" + size + "'"), line);
   }
 
+  // ---- scene, transfer-function and keyframe files: every fault of their content is exit 2 ----
+
+  /** Writes {@code content} to a new file and returns its path. */
+  private static Path file(String content) throws Exception {
+    Path f = tmp.resolve("file-" + Math.abs((long) content.hashCode()) + "-" + content.length() + ".json");
+    Files.writeString(f, content, StandardCharsets.UTF_8);
+    return f;
+  }
+
+  @ParameterizedTest
+  @ValueSource(strings = {"{\"frames\": ", "{\"frames\": \"many\"}", "{\"zoom\": NaN}", "{\"width\": 12.7, \"height\": 9}",
+      "[1, 2]", "", "{\"frames\": 2, \"frames\": 2}", "{\"stepp\": 1}", "{\"frames\": 0}", "{\"transparent\": 1}",
+      "{\"sweep\": {\"parameter\": \"iso\", \"from\": [1e400], \"to\": [1]}}", "{\"keyframes\": []}", "null"})
+  void everyFaultOfASceneFileExits2NamingIt(String json) throws Exception {
+    Path f = file(json);
+    Path out = tmp.resolve("scene-out-" + f.getFileName());
+    String line = fails(2, out, "render", volume.toString(), "--scene", f.toString(), "--out", out.toString());
+    assertTrue(line.contains(f.toString() + ": "), line);
+  }
+
+  @ParameterizedTest
+  @ValueSource(strings = {"{\"points\": [", "{\"points\": \"many\"}", "{\"unitDistance\": Infinity, \"points\": []}",
+      "{\"points\": []}", "{\"points\": [{\"value\": 0, \"color\": [0, 0, 0], \"opacity\": \"x\"}]}",
+      "{\"points\": [{\"value\": 0, \"color\": [0, 0, 0], \"opacity\": 2}]}", "{\"pointz\": []}"})
+  void everyFaultOfATransferFunctionFileExits2NamingIt(String json) throws Exception {
+    Path f = file(json);
+    Path out = tmp.resolve("tf-out-" + f.getFileName());
+    String line = fails(2, out, "render", volume.toString(), "--projection", "dvr", "--tf", f.toString(), "--out",
+        out.toString());
+    assertTrue(line.contains(f.toString() + ": "), line);
+  }
+
+  @ParameterizedTest
+  @ValueSource(strings = {"[", "{\"frame\": 0}", "[{\"frame\": 0.5, \"eye\": [0, 0, 40]}]", "[null]", "[{\"frame\": 0}]",
+      "[{\"frame\": 0, \"eye\": [0, 0, 40], \"bogus\": 1}]", "[{\"frame\": 0, \"eye\": [0, 0, NaN]}]",
+      "[{\"frame\": 3, \"eye\": [0, 0, 40]}, {\"frame\": 2, \"eye\": [0, 0, 40]}]"})
+  void everyFaultOfAKeyframeFileExits2NamingIt(String json) throws Exception {
+    Path f = file(json);
+    Path out = tmp.resolve("keys-out-" + f.getFileName());
+    String line = fails(2, out, "render", volume.toString(), "--keyframes", f.toString(), "--out", out.toString());
+    assertTrue(line.contains(f.toString() + ": "), line);
+  }
+
+  @Test
+  void anEmptyOrEndlessKeyframeListIsOneLineNamingTheFile() throws Exception {
+    // an empty list gave "Index -1 out of bounds for length 0"
+    Path empty = file("[]");
+    Path out = tmp.resolve("keys-empty-out");
+    String line = fails(2, out, "render", volume.toString(), "--keyframes", empty.toString(), "--out", out.toString());
+    assertEquals("volmr render: error: " + empty + ": the keyframe list is empty: give at least one key camera, as "
+        + "[{\"frame\": 0, \"eye\": [x, y, z]}, ...]", line);
+    // a last key at the largest int made the frame count overflow
+    Path endless = file("[{\"frame\": 2147483647, \"eye\": [0, 0, 40]}]");
+    line = fails(2, out, "render", volume.toString(), "--keyframes", endless.toString(), "--out", out.toString());
+    assertTrue(line.contains(endless + ": frames must be between 1 and 100000, got 2147483648 (the last key's frame + 1)"),
+        line);
+    // a file that cannot be read is an I/O fault
+    line = fails(1, out, "render", volume.toString(), "--keyframes", tmp.resolve("no-keys.json").toString(), "--out",
+        out.toString());
+    assertTrue(line.contains("keyframe file not found"), line);
+    line = fails(1, out, "render", volume.toString(), "--scene", tmp.resolve("no-scene.json").toString(), "--out",
+        out.toString());
+    assertTrue(line.contains("scene file not found"), line);
+  }
+
+  @ParameterizedTest
+  @ValueSource(strings = {"iso:NaN:1", "iso:0.1:Infinity", "slice:-Infinity:0", "window:0,1:1,NaN", "iso:0.1:x"})
+  void aSweepTakesFiniteNumbersOnly(String sweep) throws Exception {
+    // NaN and Infinity once rendered blank frames, where --iso NaN was refused
+    Path out = tmp.resolve("sweep-out-" + Math.abs(sweep.hashCode()));
+    String line = fails(2, out, "render", volume.toString(), "--projection", "iso", "--frames", "2", "--sweep", sweep,
+        "--out", out.toString());
+    assertTrue(line.contains("--sweep") && line.contains("'" + sweep + "'"), line);
+  }
+
   // ---- helpers ----
 
   /**

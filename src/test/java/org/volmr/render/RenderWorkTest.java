@@ -125,6 +125,15 @@ class RenderWorkTest {
         + "cameras' arithmetic holds: import it again with the spacing in larger units (a smaller --spacing)", line);
     line = refused(scene("+x", 0.5), cube(32, 1e-300, 1e-300, 1e-300), DEFAULTS);
     assertTrue(line.startsWith("the volume's spacing 1e-300,1e-300,1e-300 is below 1e-9 world units"), line);
+    // an eye far away: its rays start there, and their sample positions round to its distance
+    SceneSpec s = new SceneSpec();
+    s.eye = new double[] {1e20, 0, 0};
+    line = refused(s.build(), cube(32, 1, 1, 1), DEFAULTS);
+    assertTrue(line.startsWith("the eye is 1e20 world units from the point looked at, more than the 2^32 voxels "
+        + "(4294967296 world units) within which rays keep their sample positions: move --eye closer"), line);
+    s.eye = new double[] {1e9, 0, 0};
+    s.camera = "perspective";
+    RenderWork.require(s.build(), cube(32, 1, 1, 1), DEFAULTS);
     // the largest and smallest allowed render
     RenderWork.require(scene("+x", 0.5), cube(32, 1e148, 1e148, 1e148), DEFAULTS);
     RenderWork.require(scene("+x", 0.5), cube(32, 1e-9, 1e-9, 1e-9), DEFAULTS);

@@ -118,6 +118,8 @@ class SceneTest {
     assertRefused("{\"frames\": 0}", "frames");
     assertRefused("{\"zoom\": 0}", "zoom");
     assertRefused("{\"zoom\": -2}", "zoom");
+    assertRefused("{\"zoom\": 1e-320}", "zoom must lie in [1.0E-6, 1000000.0], got 1.0E-320");
+    assertRefused("{\"zoom\": 1e7}", "zoom must lie in");
     assertRefused("{\"ertThreshold\": 0}", "ertThreshold");
     assertRefused("{\"ertThreshold\": 1.5}", "ertThreshold");
     assertRefused("{\"background\": [1, 2]}", "background");

@@ -82,11 +82,11 @@ class StrictFilesTest {
     assertTrue(v.getMessage().contains("volume.json"), v.getMessage());
     byte[] dup = good.replaceFirst("\\{", "{\"ghost\": 1, ").getBytes(StandardCharsets.UTF_8);
     v = assertThrows(VolumeFormatException.class, () -> VolumeMeta.read(new ByteArrayInputStream(dup), "volume.json"));
-    assertTrue(v.getMessage().toLowerCase().contains("duplicate"), v.getMessage());
+    assertTrue(v.getMessage().endsWith("field 'ghost' is given twice"), v.getMessage());
 
     Exception s = assertThrows(Exception.class,
         () -> SceneSpec.read(new ByteArrayInputStream("{\"frames\": 2, \"frames\": 3}".getBytes(StandardCharsets.UTF_8)), "s.json"));
-    assertTrue(s.getMessage().contains("s.json") && s.getMessage().toLowerCase().contains("duplicate"), s.getMessage());
+    assertTrue(s.getMessage().contains("s.json") && s.getMessage().endsWith("field 'frames' is given twice"), s.getMessage());
     Exception t = assertThrows(Exception.class,
         () -> SceneSpec.read(new ByteArrayInputStream("{\"frames\": 2} x".getBytes(StandardCharsets.UTF_8)), "s.json"));
     assertTrue(t.getMessage().contains("s.json"), t.getMessage());
