@@ -134,8 +134,12 @@ public final class Camera {
       double[] boxHi, int pixelsX, int pixelsY, double zoom) {
     double[] f = {target[0] - eye[0], target[1] - eye[1], target[2] - eye[2]};
     double dist = Math.sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
-    if (!(dist > 0) || !Double.isFinite(dist)) {
+    if (!(dist > 0)) {
       throw new IllegalArgumentException("eye and center must be distinct finite points");
+    }
+    if (!Double.isFinite(dist)) {
+      throw new IllegalArgumentException("eye and center lie farther apart than a distance holds (about 1e154 world units "
+          + "along each axis): move the eye closer");
     }
     normalize(f);
     double[] r = cross(f, up);

@@ -1,6 +1,5 @@
 package org.volmr.scene;
 
-import org.volmr.config.Echo;
 import com.fasterxml.jackson.annotation.JsonInclude;
 import com.fasterxml.jackson.databind.ObjectMapper;
 import java.io.IOException;

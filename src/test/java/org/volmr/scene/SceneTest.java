@@ -196,6 +196,15 @@ class SceneTest {
   }
 
   @Test
+  void anEyeBeyondADistanceIsNamedAsSuch() {
+    SceneSpec s = new SceneSpec();
+    s.eye = new double[] {1e300, 0, 0};
+    VolumeMeta m = TestMetas.of(new int[] {8, 8, 8}, new int[] {8, 8, 8}, new double[] {1, 1, 1});
+    IllegalArgumentException e = assertThrows(IllegalArgumentException.class, () -> s.build().camera(0, m));
+    assertTrue(e.getMessage().startsWith("eye and center lie farther apart than a distance holds"), e.getMessage());
+  }
+
+  @Test
   void sweepsAreFiniteAndWindowsOrdered() {
     assertRefused("{\"frames\": 3, \"sweep\": {\"parameter\": \"window\", \"from\": [0, 1], \"to\": [5, 2]}}",
         "sweep of window: from and to must each be [lo, hi] with lo < hi");
