@@ -15,6 +15,7 @@ import org.volmr.local.LocalRenderer;
 import org.volmr.store.OutputDirs;
 import org.volmr.store.VolumeStore;
 import org.volmr.tradeoff.ErrorBudget;
+import org.volmr.tradeoff.Tradeoff;
 import org.volmr.volume.Volume;
 import org.volmr.scene.Scene;
 import picocli.CommandLine.Command;
@@ -163,6 +164,10 @@ final class RenderCommand extends HadoopCommand {
     Path outDir = new Path(out);
     OutputDirs.requireAbsent(outDir.getFileSystem(conf), outDir);
     Path volumeDir = new Path(dir);
+    VolumeMeta meta = VolumeStore.readMeta(conf, volumeDir);
+    // the calibration's fine reference is the most work the choice does: bounded as a render is
+    RenderWork.require(Tradeoff.referenceScene(ErrorBudget.calibrationScene(scene, meta), meta, ErrorBudget.REFERENCE_STEP),
+        meta, conf::get);
     LocalRenderer r = new LocalRenderer(conf, volumeDir);
     ErrorBudget.Choice c = ErrorBudget.choose(r, VolumeStore.readVolume(conf, volumeDir, r.meta()), scene, errorBudget,
         RenderKeys.tileSize(conf::get));

@@ -71,7 +71,7 @@ final class TradeoffCommand extends HadoopCommand {
     }
     Path volumeDir = new Path(dir);
     VolumeMeta meta = VolumeStore.readMeta(conf, volumeDir);
-    base.requireServable(meta);
+    org.volmr.render.RenderWork.require(base, meta, conf::get);
     Path outDir = new Path(out);
     FileSystem fs = outDir.getFileSystem(conf);
     OutputDirs.requireAbsent(fs, outDir);

@@ -174,6 +174,8 @@ class LimitsTest {
         .toString());
     assertEquals(2, r.exit, r.describe());
     assertTrue(r.err.contains("samples along one ray"), "the reference renderer too: " + r.err);
+    line = renderFails(conf, aniso, 2, "--view", "+x", "--error-budget", "0.01");
+    assertTrue(line.contains("samples along one ray"), "the calibration of --error-budget too: " + line);
     // per frame and per job, with the limits set lower
     Configuration low = new Configuration(conf);
     low.set("volmr.render.max-samples-per-frame", "1000");
