@@ -87,6 +87,7 @@ public final class RenderWork {
     double job = 0;
     for (int f = 0; f < scene.frames; f++) {
       Camera c = scene.camera(f, meta);
+      requireSomethingSampled(c, scene, lo, hi, f);
       if (slice) {
         // one plane: one sample a ray, whatever the step
         requireNearEye(c, scene, meta, f);
@@ -148,6 +149,38 @@ public final class RenderWork {
         throw new IllegalArgumentException("the volume's spacing " + spacing + " makes it " + num(meta.dims[a] * sp[a])
             + " world units across, more than the " + num(MAX_EXTENT) + " the cameras' arithmetic holds: import it "
             + "again with the spacing in larger units (a smaller --spacing)");
+      }
+    }
+  }
+
+  /**
+   * Checks that frame {@code f} samples some of the volume: the clipping range {@code [near, far)}
+   * meets the depths of the volume's box, and a slice's plane (unless swept) cuts it; else the
+   * frame would be blank.
+   */
+  private static void requireSomethingSampled(Camera c, Scene scene, double[] lo, double[] hi, int f) {
+    double min = Double.POSITIVE_INFINITY;
+    double max = Double.NEGATIVE_INFINITY;
+    double[] p = new double[3];
+    for (int k = 0; k < 8; k++) {
+      p[0] = (k & 1) == 0 ? lo[0] : hi[0];
+      p[1] = (k & 2) == 0 ? lo[1] : hi[1];
+      p[2] = (k & 4) == 0 ? lo[2] : hi[2];
+      double d = c.depth(p);
+      min = Math.min(min, d);
+      max = Math.max(max, d);
+    }
+    if (scene.near >= max || scene.farDepth() <= min) {
+      throw new IllegalArgumentException(String.format(Locale.ROOT, "--near %s and --far %s clip away the whole volume%s, "
+          + "whose depths from the eye lie in [%s, %s]: give a range that meets it", num(scene.near),
+          scene.far == null ? "(none)" : num(scene.far), at(scene, f), num(min), num(max)));
+    }
+    if (scene.projectionMode() == Projection.SLICE && !"slice".equals(scene.sweepParameter())) {
+      double plane = c.distance() + scene.sliceOffset(f);
+      if (plane < min || plane > max) {
+        throw new IllegalArgumentException(String.format(Locale.ROOT, "--slice %s puts the plane outside the volume%s, "
+            + "so the image would be blank: give an offset from the centre between %s and %s", num(scene.sliceOffset(f)),
+            at(scene, f), num(min - c.distance()), num(max - c.distance())));
       }
     }
   }

@@ -118,6 +118,33 @@ class RenderWorkTest {
   }
 
   @Test
+  void clippingOrASliceThatMissesTheVolumeIsRefused() {
+    VolumeMeta m = cube(32, 1, 1, 1);
+    SceneSpec s = new SceneSpec();
+    s.near = 1e300;
+    String line = refused(s.build(), m, DEFAULTS);
+    assertTrue(line.startsWith("--near 1e300 and --far (none) clip away the whole volume, whose depths from the eye lie "
+        + "in ["), line);
+    s.near = 0;
+    s.far = 0.5;
+    assertTrue(refused(s.build(), m, DEFAULTS).startsWith("--near 0 and --far 0.5 clip away the whole volume"));
+    s.far = null;
+    s.projection = "slice";
+    s.slice = 40;
+    assertEquals("--slice 40 puts the plane outside the volume, so the image would be blank: give an offset from the centre "
+        + "between -16 and 16", refused(s.build(), m, DEFAULTS));
+    s.slice = 15.5;
+    RenderWork.require(s.build(), m, DEFAULTS);
+    // a sweep may pass beyond the volume: only its frames' own planes are the user's to choose
+    s.frames = 3;
+    s.sweep = new SceneSpec.Sweep();
+    s.sweep.parameter = "slice";
+    s.sweep.from = new double[] {-40};
+    s.sweep.to = new double[] {40};
+    RenderWork.require(s.build(), m, DEFAULTS);
+  }
+
+  @Test
   void aVolumeTooSmallOrTooLargeInWorldUnitsIsRefused() {
     // spacing 1e300 rendered blank with exit 0: the cameras' squared distances overflow
     String line = refused(scene("+x", 0.5), cube(32, 1e300, 1e300, 1e300), DEFAULTS);
