@@ -78,7 +78,7 @@ class RenderWorkTest {
     s.frames = 4;
     s.orbit = 360;
     s.view = "+x";
-    // four frames: +x (10x6 rays of 41), then turned 90 degrees (+y, 20x6 rays... of the same size 10x6 image)
+    // four frames turned a quarter each, every one 10x6 rays (the size of +x): between one sample a ray and the diagonal's
     double job = RenderWork.require(s.build(), m, DEFAULTS);
     assertTrue(job >= 4 * 10 * 6 && job <= 4 * 10 * 6 * (Math.floor(Math.sqrt(20 * 20 + 10 * 10 + 6 * 6) / 0.5) + 1), "" + job);
     // a slice takes one sample a ray, whatever the step
