@@ -8,12 +8,14 @@ import org.volmr.mapreduce.RenderCounters;
 import org.volmr.mapreduce.RenderJob;
 import org.volmr.render.RenderKeys;
 import org.volmr.render.RenderPlan;
+import org.volmr.render.RenderWork;
 import org.volmr.render.StageTimes;
 import org.volmr.volume.VolumeMeta;
 import org.volmr.local.LocalRenderer;
 import org.volmr.store.OutputDirs;
 import org.volmr.store.VolumeStore;
 import org.volmr.tradeoff.ErrorBudget;
+import org.volmr.tradeoff.Tradeoff;
 import org.volmr.volume.Volume;
 import org.volmr.scene.Scene;
 import picocli.CommandLine.Command;
@@ -57,7 +59,7 @@ final class RenderCommand extends HadoopCommand {
     long t = System.nanoTime();
     Path volumeDir = new Path(dir);
     VolumeMeta meta = VolumeStore.readMeta(conf, volumeDir);
-    scene.requireServable(meta); // as RenderJob.run does first, before the plan below is made
+    RenderWork.require(scene, meta, conf::get); // as RenderJob.run does first, before the plan below is made
     int needed = new RenderPlan(scene, meta, RenderKeys.CULL.getBoolean(conf::get)).neededBricks().size();
     StageTimes times = new StageTimes();
     if (RenderJob.isLocal(conf) && conf.get(TASK_REPORT_INTERVAL) == null) {
@@ -162,6 +164,10 @@ final class RenderCommand extends HadoopCommand {
     Path outDir = new Path(out);
     OutputDirs.requireAbsent(outDir.getFileSystem(conf), outDir);
     Path volumeDir = new Path(dir);
+    VolumeMeta meta = VolumeStore.readMeta(conf, volumeDir);
+    // the calibration's fine reference is the most work the choice does: bounded as a render is
+    RenderWork.require(Tradeoff.referenceScene(ErrorBudget.calibrationScene(scene, meta), meta, ErrorBudget.REFERENCE_STEP),
+        meta, conf::get);
     LocalRenderer r = new LocalRenderer(conf, volumeDir);
     ErrorBudget.Choice c = ErrorBudget.choose(r, VolumeStore.readVolume(conf, volumeDir, r.meta()), scene, errorBudget,
         RenderKeys.tileSize(conf::get));
