@@ -25,9 +25,11 @@ import javax.imageio.stream.ImageInputStream;
 /**
  * Reads a stack of 2D greyscale slices, one PNG or TIFF file per z-slice, as a volume: slice
  * {@code k} of the files sorted by name in natural order ({@code slice2 < slice10}) is z = k,
- * image row {@code y} is y and column {@code x} is x. Samples of 8 bits are {@code uint8}, of 16
- * bits {@code uint16} (TIFF: {@code int16} when signed), 32-bit float TIFF samples
- * {@code float32}; other layouts (colour, palette, fewer bits, 32-bit integers) are refused.
+ * image row {@code y} is y and column {@code x} is x. The sample format is honoured as libtiff
+ * reads it (TIFF's {@code SampleFormat}: unsigned where absent): 8-bit samples are {@code uint8}
+ * or {@code int8}, 16-bit {@code uint16} or {@code int16}, 32-bit {@code uint32}, {@code int32}
+ * or {@code float32}, and 16-bit floats widen to {@code float32}; other layouts (colour, palette,
+ * fewer than 8 bits, 64-bit floats, untyped samples) are refused.
  *
  * <p>TIFF is read through TwelveMonkeys ImageIO, PNG through the JDK's ImageIO. Opening checks
  * every slice's header (size, sample layout, one image per file) so that a stack whose slices
@@ -243,6 +245,7 @@ public final class ImageStackReader {
     int width;
     int height;
     ImageTypeSpecifier type;
+    SampleFormat format;
     try (ImageInputStream in = stream(f)) {
       ImageReader r = reader(f, in);
       try {
@@ -253,8 +256,9 @@ public final class ImageStackReader {
         if (type == null) {
           type = r.getImageTypes(0).next();
         }
+        format = SampleFormat.of(r);
       } catch (IOException | RuntimeException e) {
-        throw new VolumeFormatException(f.toString(), "unreadable " + r.getFormatName() + " image: " + e.getMessage(), e);
+        throw unreadable(f, r, e);
       } finally {
         r.dispose();
       }
@@ -262,34 +266,134 @@ public final class ImageStackReader {
     if (pages != 1) {
       throw new IllegalArgumentException(f + ": holds " + pages + " images; an image stack has one slice per file");
     }
-    return new Layout(width, height, sampleType(f, type.getSampleModel(), type.getColorModel()));
+    return new Layout(width, height, sampleType(f, type.getSampleModel(), type.getColorModel(), format));
   }
 
-  /** The voxel type of a one-band greyscale sample model, or an IllegalArgumentException saying why not. */
-  private static DType sampleType(Path f, SampleModel sm, ColorModel cm) {
-    if (cm instanceof IndexColorModel) {
-      throw new IllegalArgumentException(f + ": is a palette (indexed colour) image; VolMR reads 8- or 16-bit greyscale slices");
+  /** A slice the decoder refuses: an unsupported TIFF SampleFormat and bit depth is a layout fault, named so. */
+  private static IOException unreadable(Path f, ImageReader r, Exception e) {
+    String m = String.valueOf(e.getMessage());
+    if (m.startsWith("Unsupported BitsPerSample for SampleFormat")) {
+      throw new IllegalArgumentException(f + ": has a sample format and bit depth that do not go together (" + m
+          + "); VolMR reads " + TAKES + " slices");
     }
+    String format;
+    try {
+      format = r.getFormatName();
+    } catch (IOException formatUnknown) {
+      format = "PNG or TIFF";
+    }
+    return new VolumeFormatException(f.toString(), "unreadable " + format + " image: " + m
+        + "; re-save it as an uncompressed greyscale PNG or TIFF", e);
+  }
+
+  /** The slice layouts read, for messages. */
+  private static final String TAKES = "one-channel greyscale 8-bit (unsigned or signed), 16-bit (unsigned or signed), "
+      + "32-bit (unsigned, signed or float) or 16-bit float";
+
+  /**
+   * A slice's bits per sample and how to interpret them, from the image's standard metadata: TIFF's
+   * {@code SampleFormat} (1 unsigned, 2 signed, 3 IEEE float; libtiff's default, unsigned, where
+   * the tag is absent), PNG's greyscale (unsigned) or palette.
+   */
+  private static final class SampleFormat {
+    /** {@code UnsignedIntegral}, {@code SignedIntegral}, {@code Real}, {@code Index}, or another value; null when unknown. */
+    final String kind;
+    /** Bits per sample as stored in the file (a 16-bit float TIFF decodes to 32-bit floats), or 0 when unknown. */
+    final int bits;
+
+    SampleFormat(String kind, int bits) {
+      this.kind = kind;
+      this.bits = bits;
+    }
+
+    static SampleFormat of(ImageReader r) throws IOException {
+      javax.imageio.metadata.IIOMetadata m = r.getImageMetadata(0);
+      if (m == null || !m.isStandardMetadataFormatSupported()) {
+        return new SampleFormat(null, 0);
+      }
+      org.w3c.dom.Node root = m.getAsTree(javax.imageio.metadata.IIOMetadataFormatImpl.standardMetadataFormatName);
+      String kind = null;
+      int bits = 0;
+      for (org.w3c.dom.Node n = root.getFirstChild(); n != null; n = n.getNextSibling()) {
+        if (!n.getNodeName().equals("Data")) {
+          continue;
+        }
+        for (org.w3c.dom.Node d = n.getFirstChild(); d != null; d = d.getNextSibling()) {
+          org.w3c.dom.Node v = d.getAttributes() == null ? null : d.getAttributes().getNamedItem("value");
+          if (v == null) {
+            continue;
+          }
+          if (d.getNodeName().equals("SampleFormat")) {
+            kind = v.getNodeValue().trim();
+          } else if (d.getNodeName().equals("BitsPerSample")) {
+            try {
+              bits = Integer.parseInt(v.getNodeValue().trim().split("\\s+")[0]);
+            } catch (NumberFormatException e) {
+              bits = 0;
+            }
+          }
+        }
+      }
+      return new SampleFormat(kind, bits);
+    }
+
+    boolean signed() {
+      return "SignedIntegral".equals(kind);
+    }
+
+    boolean real() {
+      return "Real".equals(kind);
+    }
+  }
+
+  /**
+   * The voxel type of a one-band greyscale slice, honouring its sample format as libtiff does
+   * (signed, unsigned, IEEE float), or an IllegalArgumentException saying why it is not one VolMR
+   * reads.
+   *
+   * @param cm the colour model, or {@code null} for a decoded raster
+   */
+  private static DType sampleType(Path f, SampleModel sm, ColorModel cm, SampleFormat format) {
+    int decodedBits = sm.getSampleSize(0);
+    int bits = format.bits > 0 ? format.bits : decodedBits;
     if (sm.getNumBands() != 1) {
       throw new IllegalArgumentException(f + ": has " + sm.getNumBands() + " channels (colour or alpha); VolMR reads "
-          + "one-channel 8- or 16-bit greyscale slices");
+          + TAKES + " slices; convert it to one greyscale channel");
     }
-    int bits = sm.getSampleSize(0);
+    if (bits < 8) {
+      throw new IllegalArgumentException(f + ": has " + bits + "-bit samples (" + (bits == 1 ? "a bilevel image" : "packed greyscale")
+          + "); VolMR reads " + TAKES + " slices; convert it to 8-bit greyscale");
+    }
+    if (cm instanceof IndexColorModel || "Index".equals(format.kind)) {
+      throw new IllegalArgumentException(f + ": is a palette (indexed colour) image; VolMR reads " + TAKES
+          + " slices; convert it to greyscale");
+    }
+    if (format.kind != null && !format.signed() && !format.real() && !"UnsignedIntegral".equals(format.kind)) {
+      throw new IllegalArgumentException(f + ": has samples of format '" + format.kind + "' (neither unsigned, signed nor "
+          + "float); VolMR reads " + TAKES + " slices");
+    }
     int type = sm.getDataType();
-    if (type == DataBuffer.TYPE_BYTE && bits == 8) {
-      return DType.UINT8;
+    boolean integer = type == DataBuffer.TYPE_BYTE || type == DataBuffer.TYPE_USHORT || type == DataBuffer.TYPE_SHORT
+        || type == DataBuffer.TYPE_INT;
+    if (integer && !format.real() && decodedBits == bits) {
+      // the stored bits are copied as they are; the sample format says how they read
+      switch (bits) {
+        case 8:
+          return format.signed() ? DType.INT8 : DType.UINT8;
+        case 16:
+          return format.signed() ? DType.INT16 : DType.UINT16;
+        case 32:
+          return format.signed() ? DType.INT32 : DType.UINT32;
+        default:
+          break;
+      }
     }
-    if (type == DataBuffer.TYPE_USHORT && bits == 16) {
-      return DType.UINT16;
+    if (type == DataBuffer.TYPE_FLOAT && decodedBits == 32 && (bits == 32 || bits == 16) && (format.kind == null || format.real())) {
+      return DType.FLOAT32; // 16-bit floats widen to 32 exactly
     }
-    if (type == DataBuffer.TYPE_SHORT && bits == 16) {
-      return DType.INT16;
-    }
-    if (type == DataBuffer.TYPE_FLOAT && bits == 32) {
-      return DType.FLOAT32;
-    }
-    throw new IllegalArgumentException(f + ": has " + bits + "-bit " + dataTypeName(type) + " samples; VolMR reads 8- or "
-        + "16-bit greyscale (and 16-bit signed or 32-bit float TIFF) slices");
+    throw new IllegalArgumentException(f + ": has " + bits + "-bit " + (format.kind == null ? dataTypeName(type)
+        : format.signed() ? "signed integer" : format.real() ? "float" : "unsigned integer") + " samples; VolMR reads "
+        + TAKES + " slices" + (format.real() && bits == 64 ? "; convert it to 32-bit float" : ""));
   }
 
   private static String dataTypeName(int type) {
@@ -375,18 +479,20 @@ public final class ImageStackReader {
     /** Decodes one slice into {@code dst} at {@code at}, little-endian, x fastest. */
     private void decode(Path f, byte[] dst, int at) throws IOException {
       Raster raster;
+      SampleFormat format;
       try (ImageInputStream in = stream(f)) {
         ImageReader r = reader(f, in);
         try {
           raster = r.canReadRaster() ? r.readRaster(0, null) : r.read(0).getRaster();
+          format = SampleFormat.of(r);
         } catch (IOException | RuntimeException e) {
-          throw new VolumeFormatException(f.toString(), "unreadable " + r.getFormatName() + " image: " + e.getMessage(), e);
+          throw unreadable(f, r, e);
         } finally {
           r.dispose();
         }
       }
       // the header check refused palettes; the decoded samples must agree with the header
-      Layout l = new Layout(raster.getWidth(), raster.getHeight(), sampleType(f, raster.getSampleModel(), null));
+      Layout l = new Layout(raster.getWidth(), raster.getHeight(), sampleType(f, raster.getSampleModel(), null, format));
       if (!l.equals(layout)) {
         throw new VolumeFormatException(f.toString(), "decoded as " + l + " but the stack's slices are " + layout);
       }
@@ -395,7 +501,8 @@ public final class ImageStackReader {
       int x0 = raster.getMinX();
       int y0 = raster.getMinY();
       switch (layout.dtype) {
-        case UINT8: {
+        case UINT8:
+        case INT8: {
           int[] row = new int[w];
           for (int y = 0; y < h; y++) {
             raster.getSamples(x0, y0 + y, w, 1, 0, row);
@@ -415,6 +522,21 @@ public final class ImageStackReader {
             for (int x = 0; x < w; x++) {
               dst[o + 2 * x] = (byte) row[x];
               dst[o + 2 * x + 1] = (byte) (row[x] >>> 8);
+            }
+          }
+          break;
+        }
+        case UINT32:
+        case INT32: {
+          int[] row = new int[w];
+          for (int y = 0; y < h; y++) {
+            raster.getSamples(x0, y0 + y, w, 1, 0, row);
+            int o = at + 4 * y * w;
+            for (int x = 0; x < w; x++) {
+              dst[o + 4 * x] = (byte) row[x];
+              dst[o + 4 * x + 1] = (byte) (row[x] >>> 8);
+              dst[o + 4 * x + 2] = (byte) (row[x] >>> 16);
+              dst[o + 4 * x + 3] = (byte) (row[x] >>> 24);
             }
           }
           break;

@@ -269,6 +269,21 @@ class ImageStackImportTest {
     assertSameVoxels(meta(rawVol), meta(viaList));
   }
 
+  @Test
+  void aSignedEightBitTiffStackImportsAsInt8() throws Exception {
+    Path dir = Files.createDirectories(tmp.resolve("int8-tiff"));
+    for (int z = 0; z < 2; z++) {
+      org.volmr.testutil.TiffBytes.write(dir.resolve("s" + z + ".tif"), 2, 2, 8, org.volmr.testutil.TiffBytes.SIGNED,
+          org.volmr.testutil.TiffBytes.ints(8, -10, 5 + z, -128, 127));
+    }
+    Path out = tmp.resolve("int8-tiff-out");
+    CliRunner.Result r = CliRunner.run(conf, "import", dir.toString(), "--brick", "4", "--out", out.toString()).ok();
+    assertTrue(r.out.contains("2x2x2 int8"), r.describe());
+    VolumeMeta m = meta(out);
+    assertEquals("int8", m.dtype);
+    assertArrayEquals(new double[] {-128, 127}, m.valueRange);
+  }
+
   // ---- bad stacks: one line naming the slice and the fault, exit 2, no output ----
 
   private static String fails(Path out, String... args) throws Exception {

@@ -13,8 +13,11 @@ import java.util.stream.Collectors;
 import javax.imageio.ImageIO;
 import org.junit.jupiter.api.Test;
 import org.junit.jupiter.api.io.TempDir;
+import org.junit.jupiter.params.ParameterizedTest;
+import org.junit.jupiter.params.provider.CsvSource;
+import org.volmr.testutil.TiffBytes;
 
-/** Natural name order, what counts as a stack, and slice-at-a-time reading. */
+/** Natural name order, what counts as a stack, slice-at-a-time reading and TIFF sample formats. */
 class ImageStackReaderTest {
   @TempDir
   Path tmp;
@@ -78,6 +81,85 @@ class ImageStackReaderTest {
         }
       }
     }
+  }
+
+  /**
+   * TIFF slices written byte by byte: the SampleFormat tag decides how the stored bits read, as in
+   * libtiff (absent: unsigned). The bytes F6 FF.. read -10 when signed and 246, 65526, 4294967286
+   * when unsigned.
+   */
+  @ParameterizedTest(name = "{0} bits, SampleFormat {1}")
+  @CsvSource({"8, 2, int8, -10, 127, -128", "8, 1, uint8, 246, 127, 128", "8, 0, uint8, 246, 127, 128",
+      "16, 2, int16, -10, 32767, -32768", "16, 1, uint16, 65526, 32767, 32768",
+      "32, 2, int32, -10, 2147483647, -2147483648", "32, 1, uint32, 4294967286, 2147483647, 2147483648"})
+  void tiffSampleFormatSaysHowTheBitsRead(int bits, int sampleFormat, String dtype, long a, long b, long c) throws Exception {
+    Path f = tmp.resolve("s" + bits + "-" + sampleFormat + ".tif");
+    TiffBytes.write(f, 2, 2, bits, sampleFormat, TiffBytes.ints(bits, -10, 127, 0, 0));
+    Files.write(f, patchLast(Files.readAllBytes(f), bits, -10, (1L << (bits - 1)) - 1, 0, 1L << (bits - 1)));
+    try (VolumeSource src = ImageStackReader.open(f.toString(), List.of(f), null)) {
+      assertEquals(DType.parse(dtype), src.dtype());
+      byte[] v = new byte[4 * bits / 8];
+      src.readSlices(1, v, 0);
+      assertEquals(a, (long) src.dtype().get(v, 0));
+      assertEquals(b, (long) src.dtype().get(v, 1));
+      assertEquals(0, (long) src.dtype().get(v, 2));
+      assertEquals(c, (long) src.dtype().get(v, 3));
+    }
+  }
+
+  @Test
+  void tiffFloatSamplesReadAsFloat32IncludingHalfFloats() throws Exception {
+    Path f = tmp.resolve("f32.tif");
+    java.nio.ByteBuffer b = java.nio.ByteBuffer.allocate(16).order(java.nio.ByteOrder.LITTLE_ENDIAN);
+    b.putFloat(-2.5f).putFloat(1e-3f).putFloat(3e38f).putFloat(0f);
+    TiffBytes.write(f, 2, 2, 32, TiffBytes.FLOAT, b.array());
+    Path h = tmp.resolve("f16.tif");
+    // IEEE half: -2.5 is C100, 1.5 is 3E00, 65504 (the largest) is 7BFF
+    TiffBytes.write(h, 2, 2, 16, TiffBytes.FLOAT, TiffBytes.ints(16, 0xC100, 0x3E00, 0x7BFF, 0));
+    float[][] want = {{-2.5f, 1e-3f, 3e38f, 0f}, {-2.5f, 1.5f, 65504f, 0f}};
+    Path[] files = {f, h};
+    for (int k = 0; k < 2; k++) {
+      try (VolumeSource src = ImageStackReader.open(files[k].toString(), List.of(files[k]), null)) {
+        assertEquals(DType.FLOAT32, src.dtype());
+        byte[] v = new byte[16];
+        src.readSlices(1, v, 0);
+        for (int i = 0; i < 4; i++) {
+          assertEquals(want[k][i], (float) DType.FLOAT32.get(v, i), files[k] + " sample " + i);
+        }
+      }
+    }
+  }
+
+  @ParameterizedTest(name = "{0} bits, SampleFormat {1}")
+  @CsvSource({"8, 3, sample format and bit depth", "64, 3, convert it to 32-bit float", "8, 4, samples of format",
+      "1, 1, 1-bit samples (a bilevel image)", "4, 1, 4-bit samples (packed greyscale)"})
+  void tiffLayoutsWithoutAVoxelTypeAreRefusedSayingWhy(int bits, int sampleFormat, String why) throws Exception {
+    Path f = tmp.resolve("bad" + bits + "-" + sampleFormat + ".tif");
+    TiffBytes.write(f, 8, 2, bits, sampleFormat, new byte[Math.max(2, 16 * bits / 8)]);
+    IllegalArgumentException e = org.junit.jupiter.api.Assertions.assertThrows(IllegalArgumentException.class,
+        () -> ImageStackReader.open(f.toString(), List.of(f), null).close());
+    assertTrue(e.getMessage().startsWith(f + ": ") && e.getMessage().contains(why), e.getMessage());
+    assertFalse(e.getMessage().contains("palette"), e.getMessage());
+  }
+
+  @Test
+  void aOneBitPngIsNotCalledAPalette() throws Exception {
+    BufferedImage img = new BufferedImage(8, 2, BufferedImage.TYPE_BYTE_BINARY);
+    img.getRaster().setSample(1, 1, 0, 1);
+    Path f = tmp.resolve("bilevel.png");
+    assertTrue(ImageIO.write(img, "png", f.toFile()));
+    IllegalArgumentException e = org.junit.jupiter.api.Assertions.assertThrows(IllegalArgumentException.class,
+        () -> ImageStackReader.open(f.toString(), List.of(f), null).close());
+    assertTrue(e.getMessage().contains("1-bit samples") && e.getMessage().contains("convert it to 8-bit greyscale"),
+        e.getMessage());
+    assertFalse(e.getMessage().contains("palette"), e.getMessage());
+  }
+
+  /** Replaces the last four samples of a TIFF written by {@link TiffBytes} with {@code v}. */
+  private static byte[] patchLast(byte[] tiff, int bits, long... v) {
+    byte[] s = TiffBytes.ints(bits, v);
+    System.arraycopy(s, 0, tiff, tiff.length - s.length, s.length);
+    return tiff;
   }
 
   private static List<String> names(List<Path> files) {
