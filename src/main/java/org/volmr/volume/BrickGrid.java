@@ -7,6 +7,13 @@ package org.volmr.volume;
  * Brick indices run x fastest: {@code index = i + nx * (j + ny * k)}.
  */
 public final class BrickGrid {
+  /**
+   * Most bricks a volume has: their entries must fit the largest volume.json VolMR reads
+   * ({@link StrictJson#MAX_VOLUME_JSON_BYTES}: at most about 600 bytes an entry with every number
+   * at its longest, checked by BrickGridTest; 2048^3 in bricks of 32 is 262,144).
+   */
+  public static final int MAX_BRICKS = 400_000;
+
   private final int[] dims;
   private final int[] brick;
   private final int ghost;
@@ -30,10 +37,13 @@ public final class BrickGrid {
         throw new IllegalArgumentException("brick size must be >= 1, got " + brickSize[a]);
       }
       brick[a] = Math.min(brickSize[a], dims[a]);
-      counts[a] = (dims[a] + brick[a] - 1) / brick[a];
+      counts[a] = (int) (((long) dims[a] + brick[a] - 1) / brick[a]);
     }
-    if ((long) counts[0] * counts[1] * counts[2] > Integer.MAX_VALUE) {
-      throw new IllegalArgumentException("too many bricks: " + counts[0] + "x" + counts[1] + "x" + counts[2]);
+    long count = (long) counts[0] * counts[1] * counts[2];
+    if (count > MAX_BRICKS) {
+      throw new IllegalArgumentException("too many bricks: dims " + dims[0] + "x" + dims[1] + "x" + dims[2] + " in bricks of "
+          + brick[0] + "x" + brick[1] + "x" + brick[2] + " make " + count + " bricks (" + counts[0] + "x" + counts[1] + "x"
+          + counts[2] + "), more than the " + MAX_BRICKS + " one volume.json holds; use a larger brick size");
     }
     this.ghost = ghost;
   }

@@ -168,4 +168,57 @@ class BrickGridTest {
     assertThrows(IllegalArgumentException.class, () -> g.origin(-1));
     assertThrows(IllegalArgumentException.class, () -> g.storedSize(8));
   }
+
+  @Test
+  void brickCountsAreComputedWithoutOverflowAndBoundedByWhatVolumeJsonHolds() {
+    // (2^31 - 1 + 2 - 1) / 2 overflowed an int: the count came out negative and passed the bound
+    IllegalArgumentException e = assertThrows(IllegalArgumentException.class,
+        () -> new BrickGrid(new int[] {Integer.MAX_VALUE, 1, 1}, 2, 1));
+    assertTrue(e.getMessage().contains("make 1073741824 bricks (1073741824x1x1), more than the " + BrickGrid.MAX_BRICKS)
+        && e.getMessage().contains("use a larger brick size") && !e.getMessage().contains("-"), e.getMessage());
+    e = assertThrows(IllegalArgumentException.class, () -> new BrickGrid(new int[] {1000, 401, 1}, 1, 1));
+    assertTrue(e.getMessage().contains("make 401000 bricks"), e.getMessage());
+    assertEquals(BrickGrid.MAX_BRICKS, new BrickGrid(new int[] {1000, 400, 1}, 1, 1).brickCount());
+    BrickGrid big = new BrickGrid(new int[] {Integer.MAX_VALUE, 1, 1}, Integer.MAX_VALUE / 4, 1);
+    assertEquals(5, big.brickCount());
+  }
+
+  @Test
+  void theMostBricksFitTheLargestVolumeJson() throws Exception {
+    // every number of an entry at its longest: the bound on bricks keeps volume.json readable
+    VolumeMeta m = new VolumeMeta();
+    m.source = "x".repeat(4096);
+    m.dims = new int[] {Integer.MAX_VALUE, Integer.MAX_VALUE, Integer.MAX_VALUE};
+    m.spacing = new double[] {1.2345678901234567e-10, 1.2345678901234567e-10, 1.2345678901234567e-10};
+    m.dtype = "float32";
+    m.valueRange = new double[] {-1.2345678901234567e-300, 1.2345678901234567e300};
+    m.brickSize = new int[] {Integer.MAX_VALUE, Integer.MAX_VALUE, Integer.MAX_VALUE};
+    m.cellsFile = VolumeMeta.CELLS_FILE;
+    m.cellEdge = 8;
+    java.util.List<BrickInfo> bricks = new java.util.ArrayList<>();
+    m.bricks = bricks;
+    int base = m.toJson().getBytes(java.nio.charset.StandardCharsets.UTF_8).length;
+    for (int k = 0; k < 2; k++) {
+      BrickInfo b = new BrickInfo();
+      b.index = Integer.MAX_VALUE;
+      int n = -Integer.MAX_VALUE;
+      b.grid = new int[] {n, n, n};
+      b.origin = new int[] {n, n, n};
+      b.size = new int[] {n, n, n};
+      b.storedOrigin = new int[] {n, n, n};
+      b.storedSize = new int[] {n, n, n};
+      b.min = -1.2345678901234567e-300;
+      b.max = -1.2345678901234567e300;
+      b.crc32c = Long.MIN_VALUE;
+      b.offset = Long.MIN_VALUE;
+      b.length = Long.MIN_VALUE;
+      b.cellsOffset = Long.MIN_VALUE;
+      b.cellsCrc32c = Long.MIN_VALUE;
+      bricks.add(b);
+    }
+    int two = m.toJson().getBytes(java.nio.charset.StandardCharsets.UTF_8).length;
+    long perBrick = (two - base) / 2 + 1;
+    assertTrue(base + perBrick * BrickGrid.MAX_BRICKS <= StrictJson.MAX_VOLUME_JSON_BYTES,
+        perBrick + " bytes a brick, " + BrickGrid.MAX_BRICKS + " bricks");
+  }
 }
