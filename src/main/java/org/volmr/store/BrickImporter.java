@@ -36,6 +36,13 @@ public final class BrickImporter {
    */
   public static final int DEFAULT_GHOST = 2;
 
+  /**
+   * Fewest ghost voxels a renderable volume has: every projection samples one voxel beyond a
+   * brick's owned voxels (trilinear and nearest sampling alike, {@code Scene.requiredGhost}), so
+   * a volume of 0 could be rendered by no projection.
+   */
+  public static final int MIN_GHOST = 1;
+
   /** Told after each brick is written: {@code done} of {@code total} bricks (progress bars, progress lines). */
   @FunctionalInterface
   public interface Progress {
@@ -58,8 +65,8 @@ public final class BrickImporter {
   /**
    * Imports {@code src} into {@code outDir}, which must not exist.
    *
-   * @throws IllegalArgumentException for a bad brick size, ghost width or an existing output (also one that
-   *     appeared during the import)
+   * @throws IllegalArgumentException for a bad brick size, a ghost width below {@link #MIN_GHOST} or an existing
+   *     output (also one that appeared during the import)
    * @throws IOException for bad voxel data (non-finite floats, truncated source) or I/O failure
    */
   public VolumeMeta importVolume(VolumeSource src, int[] brickSize, int ghost, Path outDir) throws IOException {
@@ -73,11 +80,22 @@ public final class BrickImporter {
    */
   public VolumeMeta importVolume(VolumeSource src, int[] brickSize, int ghost, Path outDir, double scale, double offset)
       throws IOException {
+    if (ghost < MIN_GHOST) {
+      throw new IllegalArgumentException("ghost width " + ghost + ": every projection samples one voxel beyond a brick's edge, so"
+          + " a render needs at least " + MIN_GHOST);
+    }
     if (!(scale > 0) || !Double.isFinite(scale) || !Double.isFinite(offset)) {
       throw new IllegalArgumentException("value mapping needs a positive finite scale, got " + scale + " and offset " + offset);
     }
+    // the readers check their spacing where it is read, naming the field; this holds any source to the same rule
+    org.volmr.volume.Spacing.checkHeader(src.name(), "spacing " + org.volmr.volume.Spacing.list(src.spacing()), src.spacing());
     int[] dims = src.dims();
-    BrickGrid grid = new BrickGrid(dims, brickSize, ghost);
+    BrickGrid grid;
+    try {
+      grid = new BrickGrid(dims, brickSize, ghost);
+    } catch (IllegalArgumentException e) {
+      throw new IllegalArgumentException(src.name() + ": " + e.getMessage(), e);
+    }
     try (OutputDirs.Claim claim = OutputDirs.claim(conf, outDir)) {
       Path work = claim.dir();
       VolumeMeta meta = writeBricks(src, grid, work.getFileSystem(conf), work);

@@ -85,6 +85,8 @@ public final class ImageStackReader {
       }
     } catch (NoSuchFileException e) {
       throw new VolumeFormatException(arg.toString(), "folder not found", e);
+    } catch (java.nio.file.FileSystemException e) {
+      throw RawReader.unreadable(dir, e);
     }
     if (files.isEmpty()) {
       throw new IllegalArgumentException(arg + ": no slice files " + (Files.isDirectory(arg) ? "in the folder" : "match the pattern")
@@ -229,9 +231,8 @@ public final class ImageStackReader {
   }
 
   private static ImageInputStream stream(Path f) throws IOException {
-    if (!Files.isRegularFile(f)) {
-      throw new VolumeFormatException(f.toString(), "file not found");
-    }
+    // not found, a directory, permission denied: said as such, before the image decoder sees the file
+    RawReader.openFile(f).close();
     ImageInputStream in = ImageIO.createImageInputStream(f.toFile());
     if (in == null) {
       throw new VolumeFormatException(f.toString(), "cannot be opened as an image");

@@ -16,12 +16,12 @@ import java.util.zip.ZipException;
  *
  * <p>The byte order comes from {@code sizeof_hdr} (348 read little- or big-endian); the magic
  * must be {@code n+1}. {@code dim[0]} must be 3, or 4 or 5 with the extra dims 1; dims are
- * {@code dim[1..3]}, spacing {@code |pixdim[1..3]|} (1 where 0 or not finite). Datatypes: 2
+ * {@code dim[1..3]}, spacing {@code |pixdim[1..3]|} (1 where 0, as nibabel; refused where not finite). Datatypes: 2
  * uint8, 4 int16, 8 int32, 16 float32, 64 float64, 256 int8, 512 uint16, 768 uint32. Voxels
  * start at {@code vox_offset}. Where {@code scl_slope} is non-zero, finite and the pair is not
  * the identity (slope 1, intercept 0), voxels are delivered as FLOAT32
  * {@code stored * scl_slope + scl_inter}; otherwise in the stored type. Orientation (qform,
- * sform) is not applied: voxels come in stored order.
+ * sform) is not applied: voxels come in stored order, with a warning where it turns or flips them.
  */
 public final class NiftiReader {
   /** Bytes of the NIfTI-1 header. */
@@ -115,11 +115,8 @@ public final class NiftiReader {
     }
     short datatype = b.getShort(70);
     DType stored = dtype(name, datatype);
-    double[] spacing = new double[3];
-    for (int i = 0; i < 3; i++) {
-      double p = Math.abs(b.getFloat(76 + 4 * (i + 1)));
-      spacing[i] = p > 0 && !Double.isInfinite(p) ? p : 1;
-    }
+    java.util.List<String> warnings = new java.util.ArrayList<>();
+    double[] spacing = spacing(name, b, warnings);
     float voxOffset = b.getFloat(108);
     if (!(voxOffset >= HEADER_BYTES) || voxOffset != Math.rint(voxOffset) || voxOffset > 1e15f) {
       throw new VolumeFormatException(name, "vox_offset is " + voxOffset
@@ -149,7 +146,59 @@ public final class NiftiReader {
           + "; expected " + expected + " bytes of voxel data, found 0");
     }
     return new RawReader.StreamSource(name, in, dims, spacing, stored, b.order() == ByteOrder.BIG_ENDIAN,
-        scaled, slope, inter);
+        scaled, slope, inter).warn(warnings);
+  }
+
+  /**
+   * The spacing {@code pixdim[1..3]} as nibabel reads it: a negative value reads its magnitude
+   * and 0 reads 1, each with a warning; a value that is not finite is refused; the result meets
+   * {@link Spacing}'s rule. A qform or sform that turns or flips the axes adds the warning that
+   * orientation is not applied.
+   */
+  private static double[] spacing(String name, ByteBuffer b, java.util.List<String> warnings) throws VolumeFormatException {
+    double[] spacing = new double[3];
+    String what = "pixdim[1..3] " + Spacing.num(b.getFloat(80)) + "," + Spacing.num(b.getFloat(84)) + ","
+        + Spacing.num(b.getFloat(88));
+    for (int i = 0; i < 3; i++) {
+      double p = b.getFloat(76 + 4 * (i + 1));
+      if (p == 0) {
+        warnings.add(name + ": pixdim[" + (i + 1) + "] is 0 (no spacing given for the " + "xyz".charAt(i) + " axis); 1 is used");
+        p = 1;
+      } else if (p < 0) {
+        warnings.add(name + ": pixdim[" + (i + 1) + "] is negative; its magnitude " + Spacing.num(-p) + " is used");
+        p = -p;
+      }
+      spacing[i] = p;
+    }
+    Spacing.checkHeader(name, what, spacing);
+    if (oriented(b)) {
+      warnings.add(name + ": its " + (b.getShort(254) > 0 ? "sform" : "qform") + " turns or flips the axes; orientation is not"
+          + " applied yet: the voxels are rendered in stored order, spaced by pixdim");
+    }
+    return spacing;
+  }
+
+  /**
+   * Whether the header's sform (when {@code sform_code > 0}) or else qform (when
+   * {@code qform_code > 0}) maps the voxel axes other than onto positive x, y, z.
+   */
+  private static boolean oriented(ByteBuffer b) {
+    if (b.getShort(254) > 0) {
+      for (int r = 0; r < 3; r++) {
+        for (int c = 0; c < 3; c++) {
+          float v = b.getFloat(280 + 16 * r + 4 * c);
+          if (r == c ? !(v > 0) : v != 0) {
+            return true;
+          }
+        }
+      }
+      return false;
+    }
+    if (b.getShort(252) > 0) {
+      // quaternion b, c, d (a is implied): the identity rotation has them 0; qfac (pixdim[0]) -1 flips z
+      return b.getFloat(256) != 0 || b.getFloat(260) != 0 || b.getFloat(264) != 0 || b.getFloat(76) < 0;
+    }
+    return false;
   }
 
   /** Maps a NIfTI-1 datatype code to a DType. */

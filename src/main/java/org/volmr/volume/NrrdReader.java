@@ -27,7 +27,9 @@ import java.util.zip.ZipException;
  * {@code byte skip} ({@code -1} allowed for raw: data at the end of the file; for gzip it is
  * applied to the decompressed data), {@code line skip} (applied to the data file as stored) and
  * {@code data file}. Comments ({@code #}), key/value pairs ({@code :=}) and other fields are
- * ignored. The voxel data is streamed: nothing beyond the header is read at open.
+ * ignored; a field given twice is refused, as teem refuses it. Space directions that turn or flip
+ * the axes (and negative spacings) give a warning: orientation is not applied. The voxel data is
+ * streamed: nothing beyond the header is read at open.
  */
 public final class NrrdReader {
   private static final int MAX_LINE_BYTES = 1 << 20;
@@ -67,8 +69,11 @@ public final class NrrdReader {
           + "': expected NRRD0001 to NRRD0005");
     }
     Map<String, String> fields = new HashMap<>();
+    Map<String, Integer> lineOf = new HashMap<>();
+    int lineNumber = 1;
     while (true) {
       String line = readLine(in, pos, name, MAX_LINE_BYTES);
+      lineNumber++;
       if (line == null || line.isEmpty()) {
         break;
       }
@@ -88,8 +93,15 @@ public final class NrrdReader {
         continue; // key/value pair
       }
       String field = line.substring(0, colon).replaceAll("\\s+", "").toLowerCase(Locale.ROOT);
+      Integer first = lineOf.putIfAbsent(field, lineNumber);
+      if (first != null) {
+        // as teem: a field is set once; which value was meant cannot be known
+        throw new VolumeFormatException(name, "field '" + line.substring(0, colon).trim() + "' is given twice, on header lines "
+            + first + " and " + lineNumber + "; keep one of them");
+      }
       fields.put(field, line.substring(colon + 1).trim());
     }
+    java.util.List<String> warnings = new java.util.ArrayList<>();
 
     DType dtype = parseType(name, require(name, fields, "type"));
     int dimension = parseInt(name, "dimension", require(name, fields, "dimension"));
@@ -98,7 +110,7 @@ public final class NrrdReader {
           + ": only 3-dimensional scalar volumes are supported");
     }
     int[] dims = parseSizes(name, require(name, fields, "sizes"));
-    double[] spacing = parseSpacing(name, fields);
+    double[] spacing = parseSpacing(name, fields, warnings);
     String encoding = fields.getOrDefault("encoding", "");
     boolean gzip;
     switch (encoding.toLowerCase(Locale.ROOT)) {
@@ -203,7 +215,7 @@ public final class NrrdReader {
           throw new VolumeFormatException(dataName, "truncated: ended inside the byte skip of " + skip);
         }
       }
-      return new RawReader.StreamSource(name, data, dims, spacing, dtype, bigEndian, false, 1, 0);
+      return new RawReader.StreamSource(name, data, dims, spacing, dtype, bigEndian, false, 1, 0).warn(warnings);
     } catch (IOException | RuntimeException | Error e) {
       if (data != in) {
         RawReader.closeSuppressing(data, e);
@@ -222,8 +234,18 @@ public final class NrrdReader {
           + "': volumes split over several data files are not supported; expected one file name");
     }
     Path folder = header.toAbsolutePath().getParent();
-    Path p = Path.of(value.trim());
-    return p.isAbsolute() || folder == null ? p : folder.resolve(p);
+    Path p;
+    try {
+      p = Path.of(value.trim());
+    } catch (java.nio.file.InvalidPathException e) {
+      throw new VolumeFormatException(name, "data file '" + preview(value) + "' is not a file name: " + e.getReason());
+    }
+    Path resolved = p.isAbsolute() || folder == null ? p : folder.resolve(p);
+    if (java.nio.file.Files.isDirectory(resolved)) {
+      throw new VolumeFormatException(name, "data file '" + preview(value) + "' names the folder " + resolved
+          + ", not a file; give the name of the file that holds the voxels");
+    }
+    return resolved;
   }
 
   /** Maps a NRRD type name (any of its spellings) to a DType. */
@@ -303,50 +325,101 @@ public final class NrrdReader {
     return dims;
   }
 
-  private static double[] parseSpacing(String name, Map<String, String> fields) throws VolumeFormatException {
+  /**
+   * The spacing from {@code space directions} (each axis vector's length) or {@code spacings},
+   * as teem reads them: refused when both are given, when a vector component is not finite, and
+   * when a spacing is 0 or infinite; a {@code nan} spacing is NRRD's "unknown" and reads 1; a
+   * negative one (the axis runs the other way) reads its magnitude. Directions other than
+   * positive multiples of x, y, z, and negative spacings, add the warning that orientation is not
+   * applied. The result then meets {@link Spacing}'s rule.
+   */
+  private static double[] parseSpacing(String name, Map<String, String> fields, java.util.List<String> warnings)
+      throws VolumeFormatException {
     double[] s = {1, 1, 1};
     String dirs = fields.get("spacedirections");
+    String spacings = fields.get("spacings");
+    if (dirs != null && spacings != null) {
+      throw new VolumeFormatException(name, "both 'spacings' and 'space directions' are given, two spacings for each axis;"
+          + " keep one of them");
+    }
+    boolean oriented = false;
+    String what;
     if (dirs != null) {
+      what = "space directions " + Echo.quote(dirs);
       Matcher m = VECTOR.matcher(dirs);
       int axis = 0;
       int end = 0;
       while (m.find()) {
         if (!dirs.substring(end, m.start()).isBlank() || axis >= 3) {
-          throw new VolumeFormatException(name, "space directions '" + dirs
-              + "': expected 3 vectors like (1,0,0) or 'none'");
+          throw new VolumeFormatException(name, what + ": expected 3 vectors like (1,0,0) or 'none'");
         }
         end = m.end();
         if (m.group(1) != null) {
           double sum = 0;
           String[] comps = m.group(1).split(",");
-          for (String c : comps) {
-            double v = parseDouble(name, "space directions", c.trim());
+          for (int c = 0; c < comps.length; c++) {
+            double v = parseNumber(name, "space directions", comps[c].trim());
+            if (!Double.isFinite(v)) {
+              throw new VolumeFormatException(name, what + ": the " + "xyz".charAt(axis) + " axis vector holds "
+                  + comps[c].trim() + ", expected finite numbers (or 'none' for the whole vector)");
+            }
             sum += v * v;
+            oriented |= comps.length != 3 || (c == axis ? v < 0 : v != 0);
           }
           s[axis] = Math.sqrt(sum);
         }
         axis++;
       }
       if (axis != 3 || !dirs.substring(end).isBlank()) {
-        throw new VolumeFormatException(name, "space directions '" + dirs
-            + "': expected 3 vectors like (1,0,0) or 'none'");
+        throw new VolumeFormatException(name, what + ": expected 3 vectors like (1,0,0) or 'none'");
       }
-    } else if (fields.containsKey("spacings")) {
-      String value = fields.get("spacings");
-      String[] tokens = value.trim().split("\\s+");
+    } else if (spacings != null) {
+      what = "spacings " + Echo.quote(spacings);
+      String[] tokens = spacings.trim().split("\\s+");
       if (tokens.length != 3) {
-        throw new VolumeFormatException(name, "spacings " + Echo.quote(value) + ": expected 3 values for dimension 3");
+        throw new VolumeFormatException(name, what + ": expected 3 values for dimension 3");
       }
       for (int i = 0; i < 3; i++) {
-        s[i] = tokens[i].equalsIgnoreCase("nan") ? 1 : Math.abs(parseDouble(name, "spacings", tokens[i]));
+        double v = parseNumber(name, "spacings", tokens[i]);
+        if (Double.isNaN(v)) {
+          warnings.add(name + ": spacings gives nan (unknown) for the " + "xyz".charAt(i) + " axis; 1 is used");
+          v = 1;
+        } else if (v < 0) {
+          oriented = true;
+          v = -v;
+        }
+        s[i] = v;
       }
+    } else {
+      return s;
     }
-    for (int i = 0; i < 3; i++) {
-      if (!(s[i] > 0) || Double.isInfinite(s[i])) {
-        s[i] = 1;
-      }
+    Spacing.checkHeader(name, what, s);
+    if (oriented) {
+      warnings.add(name + ": " + what + " turn or flip the axes; orientation is not applied yet: the voxels are rendered in "
+          + "stored order, spaced by the length of each axis vector");
     }
     return s;
+  }
+
+  /** A number as teem's parser takes it: decimal, or nan, inf, -inf in any case (also Java's NaN, Infinity). */
+  private static double parseNumber(String name, String field, String value) throws VolumeFormatException {
+    String t = value.trim().toLowerCase(Locale.ROOT);
+    switch (t.startsWith("+") ? t.substring(1) : t) {
+      case "nan":
+      case "-nan":
+        return Double.NaN;
+      case "inf":
+      case "infinity":
+        return Double.POSITIVE_INFINITY;
+      case "-inf":
+      case "-infinity":
+        return Double.NEGATIVE_INFINITY;
+      default:
+        if (!t.matches("[-+]?(\\d+\\.?\\d*|\\.\\d+)(e[-+]?\\d+)?")) {
+          throw new VolumeFormatException(name, field + " " + Echo.quote(value) + ": expected a number");
+        }
+        return Double.parseDouble(t);
+    }
   }
 
   private static String require(String name, Map<String, String> fields, String field)
@@ -371,14 +444,6 @@ public final class NrrdReader {
       return Long.parseLong(value.trim());
     } catch (NumberFormatException e) {
       throw new VolumeFormatException(name, field + " " + Echo.quote(value) + ": expected an integer");
-    }
-  }
-
-  private static double parseDouble(String name, String field, String value) throws VolumeFormatException {
-    try {
-      return Double.parseDouble(value);
-    } catch (NumberFormatException e) {
-      throw new VolumeFormatException(name, field + " " + Echo.quote(value) + ": expected a number");
     }
   }
 

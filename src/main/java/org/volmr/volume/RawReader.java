@@ -30,7 +30,7 @@ public final class RawReader {
    * @param file the raw file
    * @param dims voxel counts along x, y, z (each at least 1)
    * @param dtype stored voxel type
-   * @param spacing voxel spacing along x, y, z (positive, finite), or {@code null} for 1, 1, 1
+   * @param spacing voxel spacing along x, y, z (by {@link Spacing}'s rule), or {@code null} for 1, 1, 1
    * @param bigEndian whether multi-byte voxels are stored big-endian (they are delivered
    *     little-endian)
    * @return a source delivering the voxels in {@code dtype}, little-endian
@@ -74,37 +74,47 @@ public final class RawReader {
     return dims.clone();
   }
 
-  /** Validates spacing: three positive finite values. */
+  /** Validates a given spacing by {@link Spacing}'s rule. */
   static double[] checkSpacing(String name, double[] spacing) {
-    if (spacing == null || spacing.length != 3) {
-      throw new IllegalArgumentException(name + ": spacing must be three values x,y,z, got "
-          + (spacing == null ? "none" : Arrays.toString(spacing)));
-    }
-    for (double v : spacing) {
-      if (!(v > 0) || Double.isInfinite(v)) {
-        throw new IllegalArgumentException(name + ": spacing must be positive and finite, got "
-            + Arrays.toString(spacing));
-      }
-    }
-    return spacing.clone();
+    return Spacing.checkParameter(name, "spacing " + Spacing.list(spacing), spacing);
   }
 
-  /** Size of {@code file}, or a VolumeFormatException naming it when it does not exist. */
+  /** Size of {@code file}, or a VolumeFormatException naming it and why it cannot be read. */
   static long fileSize(Path file) throws IOException {
     try {
+      if (Files.isDirectory(file)) {
+        throw new VolumeFormatException(file.toString(), "is a directory, not a volume file; name the file itself"
+            + " (a folder of PNG or TIFF slices imports as an image stack)");
+      }
       return Files.size(file);
-    } catch (NoSuchFileException e) {
-      throw new VolumeFormatException(file.toString(), "file not found", e);
+    } catch (java.nio.file.FileSystemException e) {
+      throw unreadable(file, e);
     }
   }
 
-  /** Opens {@code file} buffered, or a VolumeFormatException naming it when it does not exist. */
+  /** Opens {@code file} buffered, or a VolumeFormatException naming it and why it cannot be read. */
   static InputStream openFile(Path file) throws IOException {
+    fileSize(file);
     try {
       return new BufferedInputStream(Files.newInputStream(file), BUFFER_BYTES);
-    } catch (NoSuchFileException e) {
-      throw new VolumeFormatException(file.toString(), "file not found", e);
+    } catch (java.nio.file.FileSystemException e) {
+      throw unreadable(file, e);
     }
+  }
+
+  /** The file, what is wrong (not found, permission denied, ...) and what to do. */
+  static VolumeFormatException unreadable(Path file, java.nio.file.FileSystemException e) {
+    String why;
+    if (e instanceof NoSuchFileException) {
+      why = "file not found; check the name and the folder";
+    } else if (e instanceof java.nio.file.AccessDeniedException) {
+      why = "permission denied; make the file readable (chmod u+r) or run as a user who may read it";
+    } else {
+      String reason = e.getReason() == null ? "cannot be read" : e.getReason();
+      why = "cannot be read (" + reason.toLowerCase(java.util.Locale.ROOT) + ")"
+          + (reason.contains("Is a directory") ? "; name the file itself" : "; check the file");
+    }
+    return new VolumeFormatException(file.toString(), why, e);
   }
 
   /** Closes {@code c} after a failure, attaching any close failure to {@code primary}. */
@@ -157,6 +167,7 @@ public final class RawReader {
     private final double inter;
     private final int storedSliceBytes;
     private final long expectedBytes;
+    private final java.util.List<String> warnings = new java.util.ArrayList<>();
     private byte[] buffer;
     private long bytesRead;
     private int slicesRead;
@@ -206,6 +217,17 @@ public final class RawReader {
     @Override
     public String name() {
       return name;
+    }
+
+    @Override
+    public java.util.List<String> warnings() {
+      return java.util.List.copyOf(warnings);
+    }
+
+    /** Adds the warnings a reader found in the header; returns this. */
+    StreamSource warn(java.util.List<String> lines) {
+      warnings.addAll(lines);
+      return this;
     }
 
     @Override

@@ -28,6 +28,14 @@ public interface VolumeSource extends Closeable {
    */
   void readSlices(int nz, byte[] dst, int offset) throws IOException;
 
+  /**
+   * Lines the user should see about how the file was read (e.g. an orientation that is not
+   * applied), each naming the file; none by default.
+   */
+  default java.util.List<String> warnings() {
+    return java.util.List.of();
+  }
+
   /** Bytes of one z-slice. */
   default long sliceBytes() {
     int[] d = dims();

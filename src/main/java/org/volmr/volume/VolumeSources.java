@@ -13,8 +13,8 @@ public final class VolumeSources {
    * as NIfTI-1 (case-insensitive); a folder, a glob ({@code slices/*.tif}) or one {@code .png},
    * {@code .tif} or {@code .tiff} file as an image stack ({@link ImageStackReader}, spacing
    * {@code rawSpacing}); any other name as a headerless little-endian raw volume, which needs
-   * {@code rawDims} and {@code rawDtype}. The raw dims and dtype are ignored for the other formats,
-   * whose headers say the same.
+   * {@code rawDims} and {@code rawDtype}. The raw dims and dtype are not used for the other formats,
+   * whose headers say the same ({@code volmr import} refuses them there).
    *
    * @param rawDims voxel counts x, y, z of a raw volume, or {@code null}
    * @param rawDtype voxel type of a raw volume, or {@code null}

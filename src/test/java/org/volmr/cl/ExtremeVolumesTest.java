@@ -29,7 +29,7 @@ import org.volmr.scene.SceneSpec;
 
 /**
  * Volumes at the extremes of shape and value against the double-precision reference: one voxel
- * thick, a single voxel, extreme aspect ratios, spacing from 1e-3 to 1e3; values from subnormal
+ * thick, a single voxel, extreme aspect ratios, spacing from 1e-9 to 1e9 and up to the ratio 1e4 Spacing allows; values from subnormal
  * floats to near {@code Float.MAX_VALUE}, uint16 at full range. Bounds (measured on PoCL 3.1, CPU):
  * nearest MIP exact; trilinear MIP and average within 1e-5 of the value range; DVR within 1e-5 per
  * channel; no NaN in any raw or finished image. NaN and Inf in a float source are rejected at
@@ -134,7 +134,8 @@ class ExtremeVolumesTest {
   }
 
   /**
-   * 1xNxN, Nx1xN, NxNx1, 1x1x1, 2x2x500 and an anisotropic volume with spacing (1e-3, 1, 1e3):
+   * 1xNxN, Nx1xN, NxNx1, 1x1x1, 2x2x500 and an anisotropic volume with spacing (1e-2, 1, 1e2), the most anisotropic import accepts, and as
+   * anisotropic at import's bounds (1e-9, 1e9):
    * nearest MIP exact, trilinear MIP within 1e-5 of the range, DVR within 1e-5, axis and oblique
    * views, orthographic and (oblique) perspective.
    */
@@ -146,8 +147,11 @@ class ExtremeVolumesTest {
       {new int[] {16, 16, 1}, new double[] {1, 1, 1}, new int[] {5, 5, 5}},
       {new int[] {1, 1, 1}, new double[] {1, 1, 1}, new int[] {1, 1, 1}},
       {new int[] {2, 2, 500}, new double[] {1, 1, 1}, new int[] {2, 2, 37}},
-      {new int[] {8, 6, 4}, new double[] {1e-3, 1, 1e3}, new int[] {3, 3, 3}},
-      {new int[] {1, 12, 12}, new double[] {1e-3, 1, 1e3}, new int[] {1, 5, 5}},
+      {new int[] {8, 6, 4}, new double[] {1e-2, 1, 1e2}, new int[] {3, 3, 3}},
+      {new int[] {1, 12, 12}, new double[] {1e-2, 1, 1e2}, new int[] {1, 5, 5}},
+      // the smallest and largest spacings import accepts
+      {new int[] {8, 6, 4}, new double[] {1e-9, 1e-9, 1e-5}, new int[] {3, 3, 3}},
+      {new int[] {8, 6, 4}, new double[] {1e9, 1e5, 1e9}, new int[] {3, 3, 3}},
     };
     String[] views = {"+x", "+y", "-z", "30,40", "200,-35", "45,35.26438968"};
     int seed = 0;

@@ -168,8 +168,28 @@ class BrickImporterTest {
   }
 
   @Test
-  void importsFloat32WithoutGhosts() throws IOException {
-    checkImport(float32Source(), new int[] {6, 3, 7}, 0, "f32g0");
+  void importsFloat32WithTheFewestGhosts() throws IOException {
+    checkImport(float32Source(), new int[] {6, 3, 7}, BrickImporter.MIN_GHOST, "f32g1");
+  }
+
+  @Test
+  void ghostZeroIsRefusedBeforeAnythingIsWritten() {
+    // every projection samples a voxel beyond its brick: a volume without ghosts could not be rendered
+    Path o = out("f32g0");
+    IllegalArgumentException e = assertThrows(IllegalArgumentException.class,
+        () -> new BrickImporter(conf).importVolume(float32Source(), new int[] {6, 3, 7}, 0, o));
+    assertTrue(e.getMessage().contains("ghost width 0") && e.getMessage().contains("needs at least 1"), e.getMessage());
+    assertFalse(Files.exists(dir.resolve("f32g0")), "nothing written");
+  }
+
+  @Test
+  void spacingOfAnySourceMeetsTheOneRule() {
+    ArraySource src = new ArraySource(new int[] {2, 2, 2}, new double[] {1, 1, 1e-5}, DType.UINT8, new byte[8]);
+    Path o = out("aniso");
+    VolumeFormatException e = assertThrows(VolumeFormatException.class, () -> new BrickImporter(conf).importVolume(src,
+        new int[] {2, 2, 2}, 1, o));
+    assertTrue(e.getMessage().contains("100000 times the smallest"), e.getMessage());
+    assertFalse(Files.exists(dir.resolve("aniso")), "nothing written");
   }
 
   @Test
@@ -308,7 +328,7 @@ class BrickImporterTest {
       ArraySource src = ArraySource.randomInt(dims, t, c);
       int[] brick = {1 + r.nextInt(6), 1 + r.nextInt(6), 1 + r.nextInt(6)};
       Path o = out("rnd" + c);
-      new BrickImporter(conf).importVolume(src, brick, r.nextInt(3), o);
+      new BrickImporter(conf).importVolume(src, brick, 1 + r.nextInt(2), o);
       float[] data = VolumeStore.readVolume(conf, o).data();
       for (int i = 0; i < data.length; i++) {
         assertEquals((float) t.get(src.bytes(), i), data[i], "case " + c + " voxel " + i);

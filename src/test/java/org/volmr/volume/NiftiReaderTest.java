@@ -14,6 +14,7 @@ import java.nio.charset.StandardCharsets;
 import java.nio.file.Files;
 import java.nio.file.Path;
 import java.util.Arrays;
+import java.util.List;
 import java.util.zip.GZIPOutputStream;
 import org.junit.jupiter.api.Assumptions;
 import org.junit.jupiter.api.Test;
@@ -36,6 +37,12 @@ class NiftiReaderTest {
     float slope = 0;
     float inter = 0;
     String magic = "n+1\0";
+    short qformCode = 0;
+    short sformCode = 0;
+    /** quatern_b, c, d. */
+    float[] quatern = {0, 0, 0};
+    /** srow_x, srow_y, srow_z, row by row. */
+    float[] srow = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
 
     Header dims(int... d) {
       dim[0] = (short) d.length;
@@ -61,6 +68,14 @@ class NiftiReaderTest {
       b.putFloat(108, voxOffset);
       b.putFloat(112, slope);
       b.putFloat(116, inter);
+      b.putShort(252, qformCode);
+      b.putShort(254, sformCode);
+      for (int i = 0; i < 3; i++) {
+        b.putFloat(256 + 4 * i, quatern[i]);
+      }
+      for (int i = 0; i < 12; i++) {
+        b.putFloat(280 + 4 * i, srow[i]);
+      }
       byte[] m = magic.getBytes(StandardCharsets.ISO_8859_1);
       for (int i = 0; i < 4; i++) {
         b.put(344 + i, m[i]);
@@ -165,6 +180,55 @@ class NiftiReaderTest {
       assertArrayEquals(new int[] {3, 2, 1}, src.dims());
       assertArrayEquals(new double[] {0.5, 2, 1}, src.spacing());
       assertArrayEquals(floats(ByteOrder.LITTLE_ENDIAN, v), VolumeFiles.readAll(src));
+      // as nibabel: a negative pixdim reads its magnitude, 0 reads 1, each said
+      assertEquals(List.of(f + ": pixdim[2] is negative; its magnitude 2 is used",
+          f + ": pixdim[3] is 0 (no spacing given for the z axis); 1 is used"), src.warnings());
+    }
+  }
+
+  @Test
+  void pixdimThatIsNotFiniteOrTooAnisotropicIsRefused() throws IOException {
+    float[][] bad = {{1, 1, Float.POSITIVE_INFINITY, 1}, {1, Float.NaN, 1, 1}, {1, 1, 1, 1e-6f}, {1, 1e-13f, 1e-13f, 1e-13f}};
+    String[] why = {"the y spacing is Infinity", "the x spacing is NaN", "1000000 times the smallest", "lies outside 1e-9..1e9"};
+    for (int k = 0; k < bad.length; k++) {
+      Header h = new Header();
+      h.pixdim = new float[] {bad[k][0], bad[k][1], bad[k][2], bad[k][3], 0, 0, 0, 0};
+      Path f = file("bad-pixdim" + k + ".nii", h.file(new byte[1]));
+      VolumeFormatException e = assertThrows(VolumeFormatException.class, () -> NiftiReader.open(f));
+      assertTrue(e.getMessage().startsWith(f + ": pixdim[1..3] ") && e.getMessage().contains(why[k]), e.getMessage());
+    }
+  }
+
+  @Test
+  void anObliqueOrFlippedQformOrSformIsSaidNotApplied() throws IOException {
+    Header aligned = new Header();
+    aligned.sformCode = 1;
+    aligned.srow = new float[] {2, 0, 0, -10, 0, 2, 0, -10, 0, 0, 3, 5};
+    aligned.qformCode = 1;
+    Header oblique = new Header();
+    oblique.sformCode = 2;
+    oblique.srow = new float[] {0.9f, 0.1f, 0, 0, -0.1f, 0.9f, 0, 0, 0, 0, 1, 0};
+    Header flipped = new Header();
+    flipped.sformCode = 1;
+    flipped.srow = new float[] {-1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
+    Header rotatedQ = new Header();
+    rotatedQ.qformCode = 1;
+    rotatedQ.quatern = new float[] {0, 0, 0.2f};
+    Header qfac = new Header();
+    qfac.qformCode = 1;
+    qfac.pixdim = new float[] {-1, 1, 1, 1, 0, 0, 0, 0};
+    Header[] hs = {aligned, oblique, flipped, rotatedQ, qfac};
+    String[] want = {null, "sform", "sform", "qform", "qform"};
+    for (int k = 0; k < hs.length; k++) {
+      Path f = file("orient" + k + ".nii", hs[k].file(new byte[1]));
+      try (VolumeSource src = NiftiReader.open(f)) {
+        if (want[k] == null) {
+          assertEquals(List.of(), src.warnings());
+        } else {
+          assertEquals(List.of(f + ": its " + want[k] + " turns or flips the axes; orientation is not applied yet: the voxels"
+              + " are rendered in stored order, spaced by pixdim"), src.warnings(), "case " + k);
+        }
+      }
     }
   }
 

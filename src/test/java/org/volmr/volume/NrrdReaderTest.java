@@ -150,7 +150,79 @@ class NrrdReaderTest {
       assertEquals(2.5, s[1], 1e-12);
       assertEquals(1.5, s[2], 1e-12);
       assertArrayEquals(new byte[] {42}, VolumeFiles.readAll(src));
+      // these directions turn the axes: said once, naming the file
+      assertEquals(1, src.warnings().size(), src.warnings().toString());
+      String w = src.warnings().get(0);
+      assertTrue(w.startsWith(f + ": space directions") && w.contains("orientation is not applied yet"), w);
     }
+    Path aligned = file("aligned.nrrd", concat(ascii(header("uint8", "1 1 1", "raw", null,
+        "space: left-posterior-superior\nspace directions: (0.5,0,0) (0,0.5,0) (0,0,2)\n")), new byte[] {42}));
+    try (VolumeSource src = NrrdReader.open(aligned)) {
+      assertArrayEquals(new double[] {0.5, 0.5, 2}, src.spacing());
+      assertEquals(java.util.List.of(), src.warnings(), "axis-aligned directions need no warning");
+    }
+  }
+
+  @ParameterizedTest(name = "spacings: {0}")
+  @CsvSource(delimiter = '|', value = {
+      "1 1 Infinity | the z spacing is Infinity, expected a positive finite number",
+      "1 inf 1 | the y spacing is Infinity, expected a positive finite number",
+      "1 -INF 1 | the y spacing is Infinity, expected a positive finite number",
+      "0 1 1 | the x spacing is 0, expected a positive finite number",
+      "1 1 1e-300 | the z spacing 1e-300 lies outside 1e-9..1e9, the range the renderers' single-precision arithmetic holds",
+      "1e300 1e300 1e300 | the x spacing 1e300 lies outside",
+      "1 1 1e-6 | the largest spacing 1 is 1000000 times the smallest 1e-6, more than the 10000 VolMR renders",
+      "1 1 abc | spacings 'abc': expected a number"})
+  void badSpacingsAreRefusedWithTheReason(String spacings, String reason) throws IOException {
+    Path f = file("bad-sp.nrrd", concat(ascii(header("uint8", "1 1 1", "raw", null, "spacings: " + spacings + "\n")),
+        new byte[] {1}));
+    VolumeFormatException e = assertThrows(VolumeFormatException.class, () -> NrrdReader.open(f));
+    assertTrue(e.getMessage().startsWith(f + ": ") && e.getMessage().contains(reason), e.getMessage());
+  }
+
+  @ParameterizedTest(name = "space directions: {0}")
+  @CsvSource(delimiter = '|', value = {
+      "(1,0,0) (0,1,0) (0,0,0) | the z spacing is 0",
+      "(1,0,0) (0,nan,0) (0,0,1) | the y axis vector holds nan, expected finite numbers",
+      "(1,0,0) (0,1,0) (0,0,1e-7) | 1e7 times the smallest 1e-7"})
+  void badSpaceDirectionsAreRefusedWithTheReason(String dirs, String reason) throws IOException {
+    Path f = file("bad-sd.nrrd", concat(ascii(header("uint8", "1 1 1", "raw", null,
+        "space: right-anterior-superior\nspace directions: " + dirs + "\n")), new byte[] {1}));
+    VolumeFormatException e = assertThrows(VolumeFormatException.class, () -> NrrdReader.open(f));
+    assertTrue(e.getMessage().startsWith(f + ": space directions") && e.getMessage().contains(reason), e.getMessage());
+  }
+
+  @Test
+  void spacingsAndSpaceDirectionsTogetherAreRefused() throws IOException {
+    Path f = file("both.nrrd", concat(ascii(header("uint8", "1 1 1", "raw", null,
+        "spacings: 1 1 1\nspace directions: (2,0,0) (0,2,0) (0,0,2)\n")), new byte[] {1}));
+    VolumeFormatException e = assertThrows(VolumeFormatException.class, () -> NrrdReader.open(f));
+    assertTrue(e.getMessage().contains("both 'spacings' and 'space directions'"), e.getMessage());
+  }
+
+  @Test
+  void aFieldGivenTwiceIsRefusedNamingItAndBothLines() throws IOException {
+    // line 1 magic, 2 type, 3 dimension, 4 sizes, 5 encoding, 6 the second sizes
+    Path f = file("twice.nrrd", concat(ascii(header("uint8", "1 1 1", "raw", null, "sizes: 2 2 2\n")), new byte[8]));
+    VolumeFormatException e = assertThrows(VolumeFormatException.class, () -> NrrdReader.open(f));
+    assertTrue(e.getMessage().startsWith(f + ": field 'sizes' is given twice, on header lines 4 and 6; keep one"),
+        e.getMessage());
+    // spelled with other spacing it is the same field
+    Path g = file("twice2.nrrd", concat(ascii(header("uint8", "1 1 1", "raw", null, "byte skip: 0\nbyteskip: 0\n")),
+        new byte[1]));
+    e = assertThrows(VolumeFormatException.class, () -> NrrdReader.open(g));
+    assertTrue(e.getMessage().contains("field 'byteskip' is given twice, on header lines 6 and 7"), e.getMessage());
+    // key/value pairs and comments may repeat
+    Path h = file("kv.nrrd", concat(ascii(header("uint8", "1 1 1", "raw", null, "# a\n# a\nk:=1\nk:=2\n")), new byte[1]));
+    NrrdReader.open(h).close();
+  }
+
+  @Test
+  void aDataFileThatNamesAFolderIsSaidSo() throws IOException {
+    Path h = file("dot.nhdr", ascii(header("uchar", "1 1 1", "raw", null, "data file: .\n")));
+    VolumeFormatException e = assertThrows(VolumeFormatException.class, () -> NrrdReader.open(h));
+    assertTrue(e.getMessage().startsWith(h + ": data file '.' names the folder ") && e.getMessage().contains("not a file"),
+        e.getMessage());
   }
 
   @Test
@@ -158,7 +230,12 @@ class NrrdReaderTest {
     Path f = file("sp.nrrd", concat(ascii(header("uint8", "1 1 1", "raw", null, "spacings: 0.5 -0.25 nan\n")),
         new byte[] {1}));
     try (VolumeSource src = NrrdReader.open(f)) {
+      // as teem: nan is "unknown" (1 here), a negative spacing runs the axis the other way (not applied)
       assertArrayEquals(new double[] {0.5, 0.25, 1}, src.spacing());
+      assertEquals(2, src.warnings().size(), src.warnings().toString());
+      assertTrue(src.warnings().get(0).equals(f + ": spacings gives nan (unknown) for the z axis; 1 is used"),
+          src.warnings().toString());
+      assertTrue(src.warnings().get(1).contains("orientation is not applied yet"), src.warnings().toString());
     }
     Path g = file("nosp.nrrd", concat(ascii(header("uint8", "1 1 1", "raw", null, "")), new byte[] {1}));
     try (VolumeSource src = NrrdReader.open(g)) {

@@ -81,4 +81,34 @@ class RawReaderTest {
     assertTrue(io.getMessage().contains(missing.toString()) && io.getMessage().contains("not found"),
         io.getMessage());
   }
+
+  @Test
+  void unreadableFilesSayWhyAndWhatToDo() throws IOException {
+    Path f = dir.resolve("secret.raw");
+    String denied = RawReader.unreadable(f, new java.nio.file.AccessDeniedException(f.toString())).getMessage();
+    assertEquals(f + ": permission denied; make the file readable (chmod u+r) or run as a user who may read it", denied);
+    Path plain = Files.write(dir.resolve("plain"), new byte[1]);
+    Path under = plain.resolve("x.raw");
+    IOException e = assertThrows(IOException.class, () -> RawReader.open(under, new int[] {1, 1, 1}, DType.UINT8, null, false));
+    assertEquals(under + ": cannot be read (not a directory); check the file", e.getMessage());
+    Path folder = Files.createDirectories(dir.resolve("folder.raw"));
+    e = assertThrows(IOException.class, () -> RawReader.open(folder, new int[] {1, 1, 1}, DType.UINT8, null, false));
+    assertTrue(e.getMessage().startsWith(folder + ": is a directory, not a volume file; name the file itself"), e.getMessage());
+    Path gone = dir.resolve("gone.raw");
+    e = assertThrows(IOException.class, () -> RawReader.open(gone, new int[] {1, 1, 1}, DType.UINT8, null, false));
+    assertEquals(gone + ": file not found; check the name and the folder", e.getMessage());
+  }
+
+  @Test
+  void spacingMeetsTheOneRule() throws IOException {
+    Path f = Files.write(dir.resolve("one.raw"), new byte[1]);
+    for (double[] bad : new double[][] {{1, 1, 1e-6}, {1, 0, 1}, {1, Double.NaN, 1}, {1e13, 1e13, 1e13}}) {
+      IllegalArgumentException e = assertThrows(IllegalArgumentException.class,
+          () -> RawReader.open(f, new int[] {1, 1, 1}, DType.UINT8, bad, false));
+      assertTrue(e.getMessage().startsWith(f + ": spacing ") && e.getMessage().equals(f + ": spacing " + Spacing.list(bad)
+          + ": " + Spacing.fault(bad)), e.getMessage());
+    }
+    // at the bound: accepted
+    RawReader.open(f, new int[] {1, 1, 1}, DType.UINT8, new double[] {1e-2, 1, 1e2}, false).close();
+  }
 }
