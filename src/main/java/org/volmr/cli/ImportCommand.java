@@ -6,6 +6,7 @@ import org.volmr.volume.DType;
 import org.volmr.volume.ImageStackReader;
 import org.volmr.volume.RawReader;
 import org.volmr.volume.RequantizedSource;
+import org.volmr.volume.Spacing;
 import org.volmr.volume.VolumeMeta;
 import org.volmr.volume.VolumeSource;
 import org.volmr.volume.VolumeSources;
@@ -31,7 +32,7 @@ final class ImportCommand extends HadoopCommand {
   int brick;
 
   @Option(names = "--ghost", defaultValue = "" + BrickImporter.DEFAULT_GHOST,
-      description = "ghost voxels per side (default: ${DEFAULT-VALUE}, enough for every projection and for cubic "
+      description = "ghost voxels per side, 1 to 8 (default: ${DEFAULT-VALUE}, enough for every projection and for cubic "
           + "sampling; cubic isosurfaces need 3)")
   int ghost;
 
@@ -87,11 +88,24 @@ final class ImportCommand extends HadoopCommand {
     if (brick < 1) {
       throw new IllegalArgumentException("--brick must be >= 1, got " + brick);
     }
-    if (ghost < 0 || ghost > 8) {
-      throw new IllegalArgumentException("--ghost must lie in 0..8, got " + ghost);
+    if (ghost < BrickImporter.MIN_GHOST || ghost > 8) {
+      throw new IllegalArgumentException("--ghost must lie in " + BrickImporter.MIN_GHOST + "..8, got " + ghost
+          + (ghost == 0 ? ": every projection samples one voxel beyond a brick's edge, so a render needs at least "
+          + BrickImporter.MIN_GHOST + " (cubic sampling 2, cubic isosurfaces 3)" : ""));
     }
     String name = file.getFileName().toString().toLowerCase(java.util.Locale.ROOT);
-    boolean known = name.endsWith(".nrrd") || name.endsWith(".nhdr") || name.endsWith(".nii") || name.endsWith(".nii.gz");
+    boolean header = name.endsWith(".nrrd") || name.endsWith(".nhdr") || name.endsWith(".nii") || name.endsWith(".nii.gz");
+    boolean known = header;
+    if (header) {
+      // the header says these; no flag overrides it
+      String flag = dims != null ? "--dims" : dtype != null ? "--dtype" : spacing != null ? "--spacing" : bigEndian ? "--big-endian" : null;
+      if (flag != null) {
+        String format = name.endsWith(".nrrd") || name.endsWith(".nhdr") ? "NRRD" : "NIfTI";
+        throw new IllegalArgumentException(file + ": " + flag + " applies to raw volumes" + (flag.equals("--spacing")
+            ? " and image stacks" : "") + " only; this " + format + " file's header gives the size, type, byte order and spacing"
+            + " (edit the header to change them)");
+      }
+    }
     if (!moreSlices.isEmpty() || ImageStackReader.isStack(file) || VolumeSources.isImage(name)) {
       if (dims != null || dtype != null || bigEndian) {
         throw new IllegalArgumentException((dims != null ? "--dims" : dtype != null ? "--dtype" : "--big-endian")
@@ -99,8 +113,19 @@ final class ImportCommand extends HadoopCommand {
       }
       known = true;
     }
+    if (spacing != null) {
+      Spacing.checkParameter(file.toString(), "--spacing " + spacing, Args.spacing(spacing, "--spacing"));
+    }
     if (range != null && requantize == null) {
       throw new IllegalArgumentException("--range applies with --requantize only");
+    }
+    if (range != null) {
+      double[] lohi = Args.pair(range, "--range");
+      if (!(lohi[0] < lohi[1])) {
+        throw new IllegalArgumentException("--range " + range + ": " + (lohi[0] == lohi[1] ? "an empty" : "an inverted")
+            + " range, every voxel would map to one level; give LO,HI with LO below HI (or leave --range out for the "
+            + "volume's own minimum and maximum)");
+      }
     }
     int[] bricks = {brick, brick, brick};
     long t0 = System.nanoTime();
@@ -135,6 +160,14 @@ final class ImportCommand extends HadoopCommand {
     return 0;
   }
 
+  /** Prints the source's warnings (one line each, before any brick is written); returns it. */
+  private static VolumeSource warned(VolumeSource src) {
+    for (String w : src.warnings()) {
+      System.err.println("volmr: warning: " + w);
+    }
+    return src;
+  }
+
   /** Runs the import (two passes over the source when requantising without --range). */
   private VolumeMeta importAll(BrickImporter importer, int[] bricks, boolean known) throws java.io.IOException {
     VolumeMeta meta;
@@ -148,12 +181,12 @@ final class ImportCommand extends HadoopCommand {
           lohi = RequantizedSource.range(pass);
         }
       }
-      try (VolumeSource src = open(known)) {
+      try (VolumeSource src = warned(open(known))) {
         RequantizedSource q = new RequantizedSource(src, target, lohi[0], lohi[1]);
         meta = importer.importVolume(q, bricks, ghost, new Path(out), q.scale(), q.offset());
       }
     } else {
-      try (VolumeSource src = open(known)) {
+      try (VolumeSource src = warned(open(known))) {
         meta = importer.importVolume(src, bricks, ghost, new Path(out));
       }
     }

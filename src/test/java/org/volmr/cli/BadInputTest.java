@@ -108,7 +108,92 @@ class BadInputTest {
     assertTrue(line.contains(raw.toString()) && line.contains("2000") && line.contains("1999"), line);
   }
 
+  @Test
+  void importOfNrrdWithSpacingOutsideWhatRendersNamesTheFieldAndTheBound() throws Exception {
+    for (String sp : new String[] {"1 1 1e-300", "1 1 0", "1 Infinity 1", "-1 1 0"}) {
+      Path bad = tmp.resolve("sp-" + Math.abs(sp.hashCode()) + ".nrrd");
+      Files.write(bad, nrrdBytes("spacings: " + sp + "\n"));
+      Path out = tmp.resolve("sp-out-" + Math.abs(sp.hashCode()));
+      String line = fails(1, out, "import", bad.toString(), "--brick", "8", "--out", out.toString());
+      assertTrue(line.contains(bad + ": spacings '" + sp + "': the "), line);
+    }
+  }
+
+  @Test
+  void importOfADirectoryNamedLikeAVolumeSaysSo() throws Exception {
+    Path d = Files.createDirectories(tmp.resolve("folder.nrrd"));
+    Path out = tmp.resolve("folder-out");
+    String line = fails(1, out, "import", d.toString(), "--brick", "8", "--out", out.toString());
+    assertTrue(line.contains(d + ": is a directory, not a volume file"), line);
+  }
+
+  @Test
+  void importOfObliqueNrrdWarnsOnceThatOrientationIsNotApplied() throws Exception {
+    Path oblique = tmp.resolve("oblique.nrrd");
+    Files.write(oblique, nrrdBytes("space: left-posterior-superior\nspace directions: (0,1,0) (1,0,0) (0,0,2)\n"));
+    Path out = tmp.resolve("oblique-out");
+    CliRunner.Result r = CliRunner.run(conf, "import", oblique.toString(), "--brick", "8", "--quiet", "--out", out.toString()).ok();
+    assertEquals(List.of("volmr: warning: " + oblique + ": space directions '(0,1,0) (1,0,0) (0,0,2)' turn or flip the axes;"
+        + " orientation is not applied yet: the voxels are rendered in stored order, spaced by the length of each axis vector"),
+        r.errLines(), r.describe());
+    assertArrayEquals(new double[] {1, 1, 2}, VolumeStore.readMeta(conf, new org.apache.hadoop.fs.Path(out.toUri())).spacing);
+  }
+
   // ---- import: bad parameters (exit 2) ----
+
+  @ParameterizedTest
+  @ValueSource(strings = {"1,1,1e-6", "1,1,1e-9", "1,1,1e300", "1e300,1e300,1e300", "1e-13,1e-13,1e-13"})
+  void importOfRawWithSpacingOutsideWhatRendersIsRefused(String sp) throws Exception {
+    Path raw = tmp.resolve("cube32.raw");
+    if (!Files.exists(raw)) {
+      Files.write(raw, new byte[32 * 32 * 32]);
+    }
+    Path out = tmp.resolve("spacing-out-" + Math.abs(sp.hashCode()));
+    String line = fails(2, out, "import", raw.toString(), "--dims", "32,32,32", "--dtype", "uint8", "--spacing", sp,
+        "--brick", "16", "--out", out.toString());
+    assertTrue(line.contains(raw + ": --spacing " + sp + ": the "), line);
+    assertTrue(line.contains("times the smallest") || line.contains("lies outside 1e-9..1e9"), line);
+  }
+
+  @Test
+  void importWithGhostZeroIsRefusedWithTheMinimum() throws Exception {
+    Path out = tmp.resolve("ghost0-out");
+    String line = fails(2, out, "import", nrrd.toString(), "--brick", "8", "--ghost", "0", "--out", out.toString());
+    assertTrue(line.contains("--ghost must lie in 1..8, got 0") && line.contains("a render needs at least 1"), line);
+  }
+
+  @Test
+  void rawOnlyFlagsForNrrdOrNiftiAreRefused() throws Exception {
+    Path nii = tmp.resolve("tiny.nii");
+    byte[] h = new byte[352 + 8];
+    java.nio.ByteBuffer b = java.nio.ByteBuffer.wrap(h).order(java.nio.ByteOrder.LITTLE_ENDIAN);
+    b.putInt(0, 348).putShort(40, (short) 3).putShort(42, (short) 2).putShort(44, (short) 2).putShort(46, (short) 2);
+    b.putShort(70, (short) 2).putFloat(80, 1).putFloat(84, 1).putFloat(88, 1).putFloat(108, 352);
+    h[344] = 'n';
+    h[345] = '+';
+    h[346] = '1';
+    Files.write(nii, h);
+    String[][] cases = {{nrrd.toString(), "--dims", "20,18,16"}, {nrrd.toString(), "--dtype", "uint8"},
+        {nii.toString(), "--spacing", "1,1,2"}, {nii.toString(), "--big-endian"}};
+    for (String[] c : cases) {
+      Path out = tmp.resolve("rawflag-out-" + c[1].substring(2));
+      List<String> args = new java.util.ArrayList<>(List.of("import"));
+      args.addAll(List.of(c));
+      args.addAll(List.of("--brick", "8", "--out", out.toString()));
+      String line = fails(2, out, args.toArray(new String[0]));
+      assertTrue(line.contains(c[0] + ": " + c[1] + " applies to raw volumes") && line.contains("header gives"), line);
+    }
+  }
+
+  @ParameterizedTest
+  @ValueSource(strings = {"5,5", "9,5"})
+  void requantizeWithAnEmptyOrInvertedRangeIsRefused(String range) throws Exception {
+    Path out = tmp.resolve("range-out-" + range.charAt(0));
+    String line = fails(2, out, "import", nrrd.toString(), "--brick", "8", "--requantize", "uint8", "--range", range,
+        "--out", out.toString());
+    assertTrue(line.contains("--range " + range + ": an " + (range.equals("5,5") ? "empty" : "inverted") + " range")
+        && line.contains("LO below HI"), line);
+  }
 
   @Test
   void importOfRawWithUnknownDtype() throws Exception {
@@ -208,6 +293,15 @@ class BadInputTest {
     }
     assertEquals(List.of("keep.txt"), names, d + " is left as it was (no " + FrameWriter.SUCCESS + ", nothing added)");
     assertArrayEquals("precious\n".getBytes(StandardCharsets.UTF_8), Files.readAllBytes(d.resolve("keep.txt")));
+  }
+
+  /** A 2x2x2 uint8 NRRD with the extra header lines {@code extra}. */
+  private static byte[] nrrdBytes(String extra) {
+    byte[] header = ("NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n" + extra + "\n")
+        .getBytes(StandardCharsets.US_ASCII);
+    byte[] file = new byte[header.length + 8];
+    System.arraycopy(header, 0, file, 0, header.length);
+    return file;
   }
 
   private static void truncate(Path file, long size) throws Exception {
