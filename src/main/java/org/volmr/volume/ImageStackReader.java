@@ -235,7 +235,7 @@ public final class ImageStackReader {
     RawReader.openFile(f).close();
     ImageInputStream in = ImageIO.createImageInputStream(f.toFile());
     if (in == null) {
-      throw new VolumeFormatException(f.toString(), "cannot be opened as an image");
+      throw new VolumeFormatException(f.toString(), "cannot be opened as an image; check that it is a PNG or TIFF file");
     }
     return in;
   }

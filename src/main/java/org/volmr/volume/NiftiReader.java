@@ -48,7 +48,8 @@ public final class NiftiReader {
         try {
           in = new GZIPInputStream(in, RawReader.BUFFER_BYTES);
         } catch (EOFException | ZipException e) {
-          throw new VolumeFormatException(name, "bad gzip data: " + e.getMessage(), e);
+          throw new VolumeFormatException(name, "starts as gzip but its gzip header is damaged (" + e.getMessage()
+              + "); re-compress the .nii or use the uncompressed file", e);
         }
       }
       return open(name, in, gzip ? -1 : fileSize);

@@ -96,7 +96,7 @@ public final class NrrdReader {
       Integer first = lineOf.putIfAbsent(field, lineNumber);
       if (first != null) {
         // as teem: a field is set once; which value was meant cannot be known
-        throw new VolumeFormatException(name, "field '" + line.substring(0, colon).trim() + "' is given twice, on header lines "
+        throw new VolumeFormatException(name, "field " + Echo.quote(line.substring(0, colon).trim()) + " is given twice, on header lines "
             + first + " and " + lineNumber + "; keep one of them");
       }
       fields.put(field, line.substring(colon + 1).trim());
@@ -361,7 +361,7 @@ public final class NrrdReader {
             double v = parseNumber(name, "space directions", comps[c].trim());
             if (!Double.isFinite(v)) {
               throw new VolumeFormatException(name, what + ": the " + "xyz".charAt(axis) + " axis vector holds "
-                  + comps[c].trim() + ", expected finite numbers (or 'none' for the whole vector)");
+                  + preview(comps[c].trim()) + ", expected finite numbers (or 'none' for the whole vector)");
             }
             sum += v * v;
             oriented |= comps.length != 3 || (c == axis ? v < 0 : v != 0);

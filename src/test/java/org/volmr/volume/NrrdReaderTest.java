@@ -212,6 +212,13 @@ class NrrdReaderTest {
         new byte[1]));
     e = assertThrows(VolumeFormatException.class, () -> NrrdReader.open(g));
     assertTrue(e.getMessage().contains("field 'byteskip' is given twice, on header lines 6 and 7"), e.getMessage());
+    // a runaway field name is echoed cut short
+    String longName = "x".repeat(5000);
+    Path l = file("twice3.nrrd", concat(ascii(header("uint8", "1 1 1", "raw", null,
+        longName + ": 1\n" + longName + ": 2\n")), new byte[1]));
+    e = assertThrows(VolumeFormatException.class, () -> NrrdReader.open(l));
+    assertTrue(e.getMessage().contains("is given twice, on header lines 6 and 7") && e.getMessage().length() < 400,
+        e.getMessage());
     // key/value pairs and comments may repeat
     Path h = file("kv.nrrd", concat(ascii(header("uint8", "1 1 1", "raw", null, "# a\n# a\nk:=1\nk:=2\n")), new byte[1]));
     NrrdReader.open(h).close();
