@@ -79,7 +79,7 @@ final class BenchCommand extends HadoopCommand {
 
   @Override
   public Integer call() throws Exception {
-    OutputDirs.requireAbsent(org.apache.hadoop.fs.FileSystem.getLocal(conf), new org.apache.hadoop.fs.Path(out.toUri()));
+    OutputDirs.check(conf, new org.apache.hadoop.fs.Path(out.toAbsolutePath().toUri()));
     Bench.Options o = new Bench.Options();
     o.volumes = list(volumes);
     o.sizes = new ArrayList<>();

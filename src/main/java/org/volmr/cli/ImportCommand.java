@@ -1,6 +1,7 @@
 package org.volmr.cli;
 
 import org.apache.hadoop.fs.Path;
+import org.volmr.store.OutputDirs;
 import org.volmr.store.BrickImporter;
 import org.volmr.volume.DType;
 import org.volmr.volume.ImageStackReader;
@@ -84,6 +85,7 @@ final class ImportCommand extends HadoopCommand {
   @Override
   public Integer call() throws Exception {
     Progress.intervalMillis(conf);
+    Path outDir = OutputDirs.check(conf, out); // before any pass over the source
     if (brick < 1) {
       throw new IllegalArgumentException("--brick must be >= 1, got " + brick);
     }
@@ -114,7 +116,7 @@ final class ImportCommand extends HadoopCommand {
       progress[0].update(done, null);
     });
     try {
-      meta = importAll(importer, bricks, known);
+      meta = importAll(importer, bricks, known, outDir);
     } finally {
       if (progress[0] != null) {
         progress[0].close();
@@ -136,7 +138,7 @@ final class ImportCommand extends HadoopCommand {
   }
 
   /** Runs the import (two passes over the source when requantising without --range). */
-  private VolumeMeta importAll(BrickImporter importer, int[] bricks, boolean known) throws java.io.IOException {
+  private VolumeMeta importAll(BrickImporter importer, int[] bricks, boolean known, Path outDir) throws java.io.IOException {
     VolumeMeta meta;
     if (requantize != null) {
       DType target = DType.parse(requantize);
@@ -150,11 +152,11 @@ final class ImportCommand extends HadoopCommand {
       }
       try (VolumeSource src = open(known)) {
         RequantizedSource q = new RequantizedSource(src, target, lohi[0], lohi[1]);
-        meta = importer.importVolume(q, bricks, ghost, new Path(out), q.scale(), q.offset());
+        meta = importer.importVolume(q, bricks, ghost, outDir, q.scale(), q.offset());
       }
     } else {
       try (VolumeSource src = open(known)) {
-        meta = importer.importVolume(src, bricks, ghost, new Path(out));
+        meta = importer.importVolume(src, bricks, ghost, outDir);
       }
     }
     return meta;

@@ -32,11 +32,10 @@ final class ReferenceCommand extends HadoopCommand {
 
   @Override
   public Integer call() throws Exception {
+    Path outDir = OutputDirs.check(conf, out);
     Scene scene = sceneOptions.scene(conf);
     Path volumeDir = new Path(dir);
     VolumeMeta meta = VolumeStore.readMeta(conf, volumeDir);
-    Path outDir = new Path(out);
-    OutputDirs.requireAbsent(outDir.getFileSystem(conf), outDir);
     Volume volume = VolumeStore.readVolume(conf, volumeDir, meta);
     long t = System.nanoTime();
     try (OutputDirs.Claim claim = OutputDirs.claim(conf, outDir)) {

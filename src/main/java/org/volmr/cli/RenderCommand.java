@@ -50,6 +50,7 @@ final class RenderCommand extends HadoopCommand {
   @Override
   public Integer call() throws Exception {
     Progress.intervalMillis(conf);
+    Path outDir = OutputDirs.check(conf, out); // before any work: nothing is discarded for want of a place to publish
     Scene scene = sceneOptions.scene(conf);
     if (errorBudget != null) {
       scene = chooseForBudget(scene);
@@ -68,7 +69,7 @@ final class RenderCommand extends HadoopCommand {
     try (Progress progress = Progress.start(conf, progressOptions.quiet, "render", "frame", scene.frames)) {
       int frames = scene.frames;
       long pairs = (long) needed * frames;
-      job = RenderJob.run(conf, volumeDir, scene, new Path(out), reducers, times, running -> {
+      job = RenderJob.run(conf, volumeDir, scene, outDir, reducers, times, running -> {
         if (progress.due()) {
           show(progress, running, frames, needed, pairs);
         }
@@ -159,8 +160,6 @@ final class RenderCommand extends HadoopCommand {
         System.err.println("volmr: warning: " + f[0] + " is chosen by --error-budget; the value given is ignored");
       }
     }
-    Path outDir = new Path(out);
-    OutputDirs.requireAbsent(outDir.getFileSystem(conf), outDir);
     Path volumeDir = new Path(dir);
     LocalRenderer r = new LocalRenderer(conf, volumeDir);
     ErrorBudget.Choice c = ErrorBudget.choose(r, VolumeStore.readVolume(conf, volumeDir, r.meta()), scene, errorBudget,

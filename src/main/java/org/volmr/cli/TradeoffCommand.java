@@ -52,6 +52,7 @@ final class TradeoffCommand extends HadoopCommand {
   @Override
   public Integer call() throws Exception {
     Progress.intervalMillis(conf);
+    Path outDir = OutputDirs.check(conf, out);
     System.setProperty("java.awt.headless", "true");
     if (repeats < 1) {
       throw new IllegalArgumentException("--repeats must be at least 1, got " + repeats);
@@ -72,9 +73,7 @@ final class TradeoffCommand extends HadoopCommand {
     Path volumeDir = new Path(dir);
     VolumeMeta meta = VolumeStore.readMeta(conf, volumeDir);
     base.requireServable(meta);
-    Path outDir = new Path(out);
     FileSystem fs = outDir.getFileSystem(conf);
-    OutputDirs.requireAbsent(fs, outDir);
     if (base.frames > 1) {
       System.err.println("volmr: warning: tradeoff measures frame 0 only");
     }

@@ -1,7 +1,6 @@
 package org.volmr.store;
 
 import java.io.IOException;
-import java.io.PrintStream;
 import java.nio.file.DirectoryNotEmptyException;
 import java.nio.file.FileSystemException;
 import java.nio.file.Files;
@@ -27,13 +26,26 @@ import org.apache.hadoop.util.ShutdownHookManager;
  * two jobs given the same {@code --out} cannot mix or delete each other's files (exactly one
  * publishes; the other fails naming the directory), and a job only ever removes what it created.
  * A JVM shutdown hook (SIGINT, SIGTERM) removes the temporary directory of a job that has not
- * published; after {@code kill -9} only the hidden {@code .NAME.tmp-*} directory is left.
+ * published and records it ({@link #interrupted}); after {@code kill -9} only the hidden {@code .NAME.tmp-*}
+ * directory is left. Whether the output can be published at all is checked before any work ({@link #check}).
  */
 public final class OutputDirs {
   /** Runs before Hadoop closes its cached file systems (priority 10), so their paths can still be removed. */
   static final int SHUTDOWN_PRIORITY = FileSystem.SHUTDOWN_HOOK_PRIORITY + 20;
 
   private OutputDirs() {}
+
+  /** What the shutdown did with each claim it interrupted (see {@link #interrupted}). */
+  private static final List<String> INTERRUPTED = new java.util.concurrent.CopyOnWriteArrayList<>();
+
+  /**
+   * What a JVM shutdown (SIGINT, SIGTERM) did with the outputs of the claims it interrupted, one phrase each in the
+   * order they were removed: {@code nothing written to OUT}, or that the unfinished output could not be removed. The
+   * command line prints them in its one line about the stop; empty when no claim was open.
+   */
+  public static List<String> interrupted() {
+    return List.copyOf(INTERRUPTED);
+  }
 
   /** An output path that exists already, or appeared while the job ran: exit status 2, like any bad parameter. */
   public static final class OutputExistsException extends IllegalArgumentException {
@@ -44,6 +56,119 @@ public final class OutputDirs {
     }
   }
 
+  /**
+   * The output path an option names ({@code --out}), checked as {@link #check(Configuration, Path)} checks it, and
+   * before that refused in one line when it is no path at all: a {@code ':'} in a name reads as a file system
+   * scheme ({@code out-12:30}), and a scheme no file system serves.
+   *
+   * @throws IllegalArgumentException naming {@code out}, what is wrong and what to do
+   * @throws OutputExistsException when it exists
+   */
+  public static Path check(Configuration conf, String out) throws IOException {
+    Path p;
+    try {
+      p = new Path(out);
+    } catch (IllegalArgumentException e) {
+      throw colon(out);
+    }
+    return check(conf, p);
+  }
+
+  /**
+   * Everything that decides whether {@code out} can be published, checked before any work: it does not exist, is no
+   * symbolic link (a dangling link would make the final rename fail after the work), holds no {@code ':'} in a name,
+   * its nearest existing parent is a directory, and that directory lets this user create (and so rename) in it.
+   * Commands call it first; {@link #claim} checks the same again.
+   *
+   * @return {@code out}
+   * @throws OutputExistsException when {@code out} exists
+   * @throws IllegalArgumentException for any other of the reasons above, naming the path and what to do
+   */
+  public static Path check(Configuration conf, Path out) throws IOException {
+    if (out.toUri().getPath().contains(":")) {
+      throw colon(out.toString());
+    }
+    FileSystem fs;
+    try {
+      fs = out.getFileSystem(conf);
+    } catch (org.apache.hadoop.fs.UnsupportedFileSystemException e) {
+      throw new IllegalArgumentException("output directory " + out + ": no file system serves '" + out.toUri().getScheme()
+          + ":' (a ':' in a name reads as a scheme): use another character than ':', or a scheme such as file: or hdfs:");
+    }
+    Path target = fs.makeQualified(out);
+    if (target.getParent() == null) {
+      throw new IllegalArgumentException("output directory " + out + " is the root of its file system: name a directory under it");
+    }
+    requireAbsent(fs, target);
+    java.nio.file.Path local = localPath(fs, target);
+    if (local != null) {
+      checkLocal(out, local);
+      return out;
+    }
+    for (Path p = target.getParent(); p != null; p = p.getParent()) {
+      if (fs.exists(p)) {
+        if (!fs.getFileStatus(p).isDirectory()) {
+          throw notDirectory(out, p.toString());
+        }
+        try {
+          fs.access(p, org.apache.hadoop.fs.permission.FsAction.WRITE_EXECUTE);
+        } catch (org.apache.hadoop.security.AccessControlException e) {
+          throw notWritable(out, p.toString());
+        } catch (UnsupportedOperationException e) {
+          // a file system that cannot tell: the claim's mkdir finds out, still before the work
+        }
+        break;
+      }
+    }
+    return out;
+  }
+
+  private static void checkLocal(Path out, java.nio.file.Path local) {
+    if (Files.isSymbolicLink(local)) {
+      throw danglingLink(out, local);
+    }
+    for (java.nio.file.Path p = local.getParent(); p != null; p = p.getParent()) {
+      if (Files.exists(p)) {
+        if (!Files.isDirectory(p)) {
+          throw notDirectory(out, p.toString());
+        }
+        if (!Files.isWritable(p) || !Files.isExecutable(p)) {
+          throw notWritable(out, p.toString());
+        }
+        return;
+      }
+      if (Files.isSymbolicLink(p)) {
+        throw danglingLink(out, p);
+      }
+    }
+  }
+
+  private static IllegalArgumentException colon(String out) {
+    return new IllegalArgumentException("output directory '" + out + "': a name holding ':' cannot be written (it reads as "
+        + "a file system scheme): use another character, e.g. '" + out.replace(':', '-') + "'");
+  }
+
+  private static IllegalArgumentException danglingLink(Path out, java.nio.file.Path link) {
+    String to;
+    try {
+      to = String.valueOf(Files.readSymbolicLink(link));
+    } catch (IOException e) {
+      to = "?";
+    }
+    return new IllegalArgumentException("output directory " + out + ": " + link + " is a symbolic link to " + to
+        + ", which does not exist: remove the link, or give its target (or another new path) as the output");
+  }
+
+  private static IllegalArgumentException notDirectory(Path out, String parent) {
+    return new IllegalArgumentException("output directory " + out + ": " + parent + " is a file, not a directory: "
+        + "name an output under a directory");
+  }
+
+  private static IllegalArgumentException notWritable(Path out, String parent) {
+    return new IllegalArgumentException("output directory " + out + " cannot be created: " + parent + " is not writable "
+        + "by this user (permission denied or read-only storage): name an output in a directory you can write");
+  }
+
   /** @throws OutputExistsException naming the directory when it already exists */
   public static void requireAbsent(FileSystem fs, Path dir) throws IOException {
     if (fs.exists(dir)) {
@@ -52,32 +177,21 @@ public final class OutputDirs {
   }
 
   /**
-   * Checks that {@code out} does not exist and makes the private temporary directory the command
+   * Checks {@code out} ({@link #check(Configuration, Path)}) and makes the private temporary directory the command
    * writes into. The claim must be closed (try-with-resources): unless it was published, closing
    * removes the temporary directory; closing always removes what was registered with {@link Claim#removeOnClose}.
    *
    * @throws OutputExistsException when {@code out} exists
-   * @throws IllegalArgumentException when a parent of {@code out} is a file
+   * @throws IllegalArgumentException when {@code out} cannot be published (see {@link #check(Configuration, Path)})
    * @throws IOException when the temporary directory cannot be made (permissions, read-only storage)
    */
   public static Claim claim(Configuration conf, Path out) throws IOException {
+    check(conf, out);
     FileSystem fs = out.getFileSystem(conf);
     Path target = fs.makeQualified(out);
-    if (target.getParent() == null) {
-      throw new IllegalArgumentException("output directory " + out + " is the root of its file system: name a directory under it");
-    }
-    requireAbsent(fs, target);
-    for (Path p = target.getParent(); p != null; p = p.getParent()) {
-      if (fs.exists(p)) {
-        if (!fs.getFileStatus(p).isDirectory()) {
-          throw new IllegalArgumentException("output directory " + out + ": " + p + " is a file, not a directory");
-        }
-        break;
-      }
-    }
     Path tmp = new Path(target.getParent(), "." + target.getName() + ".tmp-" + UUID.randomUUID());
     makeDir(fs, tmp, out);
-    return new Claim(fs, tmp, target);
+    return new Claim(fs, tmp, target, out);
   }
 
   private static void makeDir(FileSystem fs, Path tmp, Path out) throws IOException {
@@ -154,15 +268,17 @@ public final class OutputDirs {
     private final FileSystem fs;
     private final Path dir;
     private final Path target;
+    private final Path given;
     private final List<Runnable> onInterrupt = new ArrayList<>();
     private final List<Object[]> alsoRemove = new ArrayList<>();
     private final Runnable hook = this::interrupted;
     private State state = State.OPEN;
 
-    private Claim(FileSystem fs, Path dir, Path target) {
+    private Claim(FileSystem fs, Path dir, Path target, Path given) {
       this.fs = fs;
       this.dir = dir;
       this.target = target;
+      this.given = given;
       ShutdownHookManager.get().addShutdownHook(hook, SHUTDOWN_PRIORITY, 30, TimeUnit.SECONDS);
     }
 
@@ -250,7 +366,7 @@ public final class OutputDirs {
       return first;
     }
 
-    /** The shutdown hook: stop the work, remove what it created, say so in one line. */
+    /** The shutdown hook: stop the work, remove what it created, record it for the stop's one line. */
     private void interrupted() {
       List<Runnable> actions;
       synchronized (this) {
@@ -267,12 +383,11 @@ public final class OutputDirs {
           // cleanup goes on whatever a stop action does
         }
       }
-      PrintStream err = System.err;
       try {
         removeUntilGone(fs, dir);
-        err.println("volmr: interrupted: removed the unfinished output " + dir + " (" + target + " was not written)");
+        INTERRUPTED.add("nothing written to " + given);
       } catch (IOException e) {
-        err.println("volmr: interrupted: could not remove the unfinished output " + dir + ": " + e.getMessage());
+        INTERRUPTED.add("could not remove the unfinished output " + dir + " (" + e.getMessage() + "): remove it by hand");
       }
       List<Object[]> paths;
       synchronized (this) {
@@ -286,7 +401,6 @@ public final class OutputDirs {
           // best effort while the JVM goes down
         }
       }
-      err.flush();
     }
 
     /**

@@ -207,6 +207,40 @@ class OutputsAndFailuresTest {
     assertTrue(r.errLines().get(0).contains(file + " is a file"), r.describe());
   }
 
+  /**
+   * An output that could never be published is refused before any work, in one line naming it and what to do: a
+   * dangling symbolic link (the final rename would fail after the whole job, blaming a concurrent job) and a name
+   * holding ':' (a timestamp), for render and for import (whose requantising first pass would also be lost).
+   */
+  @Test
+  void anOutputThatCannotBePublishedIsRefusedBeforeTheWork() throws Exception {
+    ClAssume.openClAvailable();
+    Path dir = Files.createDirectory(tmp.resolve("unpublishable"));
+    Path link = Files.createSymbolicLink(dir.resolve("dangling"), dir.resolve("nowhere"));
+    String[][] commands = {
+        {"render", volume.toString(), "--size", "16x16", "--frames", "3", "--out", link.toString()},
+        {"import", nrrd.toString(), "--brick", "8", "--requantize", "uint8", "--out", link.toString()},
+        {"render", volume.toString(), "--size", "16x16", "--out", dir.resolve("run-12:30").toString()},
+        {"import", nrrd.toString(), "--brick", "8", "--out", "run-12:30"}};
+    for (String[] c : commands) {
+      CliRunner.Result r = CliRunner.run(conf, c);
+      assertEquals(2, r.exit, r.describe());
+      assertEquals(1, r.errLines().size(), r.describe());
+      String line = r.errLines().get(0);
+      assertTrue(line.startsWith("volmr " + c[0] + ": error: output directory "), line);
+      if (c[c.length - 1].equals(link.toString())) {
+        assertTrue(line.contains(link + " is a symbolic link to " + dir.resolve("nowhere") + ", which does not exist: remove "),
+            line);
+      } else {
+        assertTrue(line.contains("a name holding ':' cannot be written") && line.contains("run-12-30"), line);
+        assertFalse(line.contains("URISyntaxException"), line);
+      }
+      assertEquals("", r.out, "no work done: " + r.describe());
+      assertEquals(List.of("dangling"), named(dir, ""), "nothing made beside the output: " + r.describe());
+    }
+    assertFalse(Files.exists(Path.of("run-12:30")));
+  }
+
   @Test
   void importOntoAFullDiskSaysSoInOneLine() throws Exception {
     Path out = tmp.resolve("full-import");

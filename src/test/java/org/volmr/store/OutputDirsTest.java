@@ -123,6 +123,50 @@ class OutputDirsTest {
   }
 
   @Test
+  void aDanglingLinkAsOutputIsRefusedBeforeAnyWorkNamingTheLink() throws Exception {
+    Path link = Files.createSymbolicLink(tmp.resolve("out"), tmp.resolve("gone"));
+    for (org.junit.jupiter.api.function.Executable call : List.<org.junit.jupiter.api.function.Executable>of(
+        () -> OutputDirs.check(conf, hpath(link)), () -> OutputDirs.claim(conf, hpath(link)))) {
+      IllegalArgumentException e = assertThrows(IllegalArgumentException.class, call);
+      assertTrue(e.getMessage().contains(link + " is a symbolic link to " + tmp.resolve("gone") + ", which does not exist"),
+          e.getMessage());
+    }
+    Path parentLink = Files.createSymbolicLink(tmp.resolve("parent"), tmp.resolve("also-gone"));
+    IllegalArgumentException e = assertThrows(IllegalArgumentException.class,
+        () -> OutputDirs.check(conf, hpath(parentLink.resolve("sub").resolve("out"))));
+    assertTrue(e.getMessage().contains(parentLink + " is a symbolic link"), e.getMessage());
+    assertEquals(List.of("out", "parent"), names(tmp), "no temporary directory made");
+  }
+
+  @Test
+  void aNameHoldingAColonIsRefusedInOneLineWithoutTheParsersWords() throws Exception {
+    for (String out : new String[] {"out-12:30", tmp.resolve("run-12:30").toString(), tmp + "/a:b/out"}) {
+      IllegalArgumentException e = assertThrows(IllegalArgumentException.class, () -> OutputDirs.check(conf, out));
+      assertTrue(e.getMessage().startsWith("output directory '" + out + "': a name holding ':' cannot be written"), e.getMessage());
+      assertTrue(e.getMessage().contains(out.replace(':', '-')), e.getMessage());
+      assertFalse(e.getMessage().contains("URI"), e.getMessage());
+    }
+    IllegalArgumentException e = assertThrows(IllegalArgumentException.class, () -> OutputDirs.check(conf, "nosuchfs:/out"));
+    assertTrue(e.getMessage().contains("no file system serves 'nosuchfs:'"), e.getMessage());
+    assertEquals(List.of(), names(tmp));
+  }
+
+  @Test
+  void aParentThisUserCannotWriteIsRefusedNamingIt() throws Exception {
+    org.junit.jupiter.api.Assumptions.assumeFalse("root".equals(System.getProperty("user.name")),
+        "permissions do not bind root");
+    Path ro = Files.createDirectory(tmp.resolve("ro"));
+    Files.setPosixFilePermissions(ro, java.nio.file.attribute.PosixFilePermissions.fromString("r-xr-xr-x"));
+    try {
+      IllegalArgumentException e = assertThrows(IllegalArgumentException.class,
+          () -> OutputDirs.check(conf, hpath(ro.resolve("new").resolve("out"))));
+      assertTrue(e.getMessage().contains(ro + " is not writable by this user"), e.getMessage());
+    } finally {
+      Files.setPosixFilePermissions(ro, java.nio.file.attribute.PosixFilePermissions.fromString("rwxr-xr-x"));
+    }
+  }
+
+  @Test
   void publishingAfterTheClaimClosedFails() throws Exception {
     Path out = tmp.resolve("out");
     OutputDirs.Claim c = OutputDirs.claim(conf, hpath(out));
