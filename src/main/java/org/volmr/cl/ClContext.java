@@ -137,25 +137,20 @@ public final class ClContext implements AutoCloseable {
     return new ClContext(firstPlatform, firstDevice);
   }
 
-  /** The JVM-wide context for these settings, opened on first use and released at JVM exit. */
+  /**
+   * The JVM-wide context for these settings, opened on first use and held until the process ends, which frees it.
+   * It is not released in a shutdown hook: hooks run while a stopped job's task threads may still build kernels from
+   * its programs (SIGTERM during a render), and PoCL then crashes the JVM (SIGSEGV, exit 134) instead of letting it
+   * exit with the signal's status.
+   */
   public static synchronized ClContext shared(String platformMatch, String deviceType) {
     String key = platformMatch + "\u0000" + deviceType;
     ClContext c = SHARED.get(key);
     if (c == null || c.closed) {
       c = open(platformMatch, deviceType);
       SHARED.put(key, c);
-      if (SHARED.size() == 1) {
-        Runtime.getRuntime().addShutdownHook(new Thread(ClContext::closeShared, "volmr-opencl-release"));
-      }
     }
     return c;
-  }
-
-  private static synchronized void closeShared() {
-    for (ClContext c : SHARED.values()) {
-      c.close();
-    }
-    SHARED.clear();
   }
 
   /** Whether an OpenCL platform with at least one device can be opened; {@code why} gets the reason if not. */

@@ -15,7 +15,8 @@ import picocli.CommandLine.Command;
 /**
  * The {@code volmr} command: one Hadoop {@link Tool} (so {@code -D}, {@code -conf}, {@code -fs}
  * and the other generic options work, before the subcommand) dispatching to picocli subcommands.
- * Exit codes: 0 success, 1 failure (bad data, failed job), 2 bad usage or parameter.
+ * Exit codes: 0 success, 1 failure (bad data, failed job), 2 bad usage or parameter; stopped by a signal, 128 plus
+ * its number (143 for SIGTERM, 130 for SIGINT) after one line saying so ({@link Stop}).
  */
 @Command(name = "volmr", mixinStandardHelpOptions = true, version = org.volmr.config.Version.NAME,
     description = "Volume rendering as a Hadoop MapReduce job with OpenCL kernels.",
@@ -27,6 +28,9 @@ public final class VolmrTool extends Configured implements Tool {
   public static final int EXIT_USAGE = 2;
 
   public static void main(String[] args) throws Exception {
+    for (String s : new String[] {"TERM", "INT", "HUP"}) {
+      Stop.record(s);
+    }
     System.exit(ToolRunner.run(new Configuration(), new VolmrTool(), args));
   }
 
@@ -36,7 +40,8 @@ public final class VolmrTool extends Configured implements Tool {
     CommandLine cl = new CommandLine(this, new Factory(conf));
     cl.setExecutionExceptionHandler(VolmrTool::handle);
     cl.setExecutionStrategy(parsed -> {
-      try {
+      List<CommandLine> all = parsed.asCommandLineList();
+      try (Stop stop = Stop.watch(all.get(all.size() - 1).getCommandName())) {
         return new CommandLine.RunLast().execute(parsed);
       } catch (Error e) {
         // out of memory or disk (FSError) reach here as Errors: one line too, when it is one of those
@@ -77,6 +82,9 @@ public final class VolmrTool extends Configured implements Tool {
   }
 
   private static int report(Throwable e, CommandLine cmd, String msg) {
+    if (Stop.stopping()) {
+      return EXIT_FAILURE; // what a stopped job threw is no error of its own: the stop says its one line
+    }
     PrintWriter err = cmd.getErr();
     err.println("volmr " + cmd.getCommandName() + ": error: " + Echo.oneLine(msg));
     if (System.getenv("VOLMR_DEBUG") != null) {

@@ -24,7 +24,7 @@ import org.volmr.testutil.CliRunner;
 /**
  * A render killed in a real child process (the CLI's main class on this test's class path):
  * SIGTERM removes its unfinished output and the local runner's staging and job-cache folders it
- * made; after SIGKILL nothing looks complete (no output published, only the hidden temporary
+ * made, says so in one line and exits 143; after SIGKILL nothing looks complete (no output published, only the hidden temporary
  * directory) and a rerun to the same output works.
  */
 class KilledRenderTest {
@@ -104,12 +104,14 @@ class KilledRenderTest {
     } finally {
       p.destroyForcibly();
     }
-    assertNotEquals(0, p.exitValue(), log(base));
+    assertEquals(143, p.exitValue(), "128 + SIGTERM, as shells expect: " + log(base));
     assertFalse(Files.exists(out), "no output published: " + log(base));
     assertEquals(List.of(), named(base, ".out.tmp-"), "the temporary output is removed: " + log(base));
     assertEquals(List.of(), named(base.resolve("staging"), "volmr-"), "the job's staging folder is removed");
     assertEquals(List.of(), named(base.resolve("hadoop-tmp/mapred/local"), "volmr-"), "the job's local job cache is removed");
-    assertTrue(log(base).contains("volmr: interrupted: removed the unfinished output"), log(base));
+    List<String> said = log(base).lines().filter(l -> l.startsWith("volmr")).collect(Collectors.toList());
+    assertEquals(List.of("volmr render: stopped by SIGTERM; nothing written to " + out), said, log(base));
+    assertFalse(log(base).contains("Exception"), "no exception's name, no error of the killed job: " + log(base));
   }
 
   @Test
