@@ -108,4 +108,60 @@ class VolmrScriptTest {
     assertTrue(Files.getLastModifiedTime(archives.get(0)).toMillis() > System.currentTimeMillis() - 30_000, "moved into place anew");
     assertEquals(archives, inJarDir(".jsa"), "under the same name");
   }
+
+  /**
+   * HADOOP_CONF_DIR reaches the JVM as Hadoop's launchers make it reach theirs: its site files are passed as -conf
+   * before the command's own options (which come later and so win), and the render is still recognised as one.
+   */
+  @Test
+  void hadoopConfDirsSiteFilesArePassedBeforeTheCommandsOwnOptions() throws Exception {
+    Path confDir = Files.createDirectories(tmp.resolve("cluster-conf"));
+    Files.writeString(confDir.resolve("core-site.xml"), "<configuration/>");
+    Files.writeString(confDir.resolve("mapred-site.xml"), "<configuration/>");
+    Files.writeString(confDir.resolve("capacity-scheduler.xml"), "<configuration/>");
+    String[] r = run(Map.of("HADOOP_CONF_DIR", confDir.toString()), "-D", "a=b", "render", "vol", "--out", "o");
+    assertEquals("0", r[0]);
+    assertTrue(r[1].endsWith("-jar " + jar + " -conf " + confDir.resolve("core-site.xml") + " -conf "
+        + confDir.resolve("mapred-site.xml") + " -D a=b render vol --out o"), r[1]);
+    assertTrue(r[1].contains("-XX:ArchiveClassesAtExit="), "still a render for the archive: " + r[1]);
+
+    Files.deleteIfExists(calls);
+    ProcessBuilder pb = new ProcessBuilder("bash", SCRIPT.toString(), "render", "vol").redirectErrorStream(true);
+    pb.environment().put("PATH", fakeBin + ":/usr/local/bin:/usr/bin:/bin");
+    pb.environment().put("VOLMR_JAR", jar.toString());
+    pb.environment().put("HADOOP_CONF_DIR", tmp.resolve("no-such-dir").toString());
+    Process p = pb.start();
+    String out = new String(p.getInputStream().readAllBytes(), StandardCharsets.UTF_8);
+    assertTrue(p.waitFor(60, TimeUnit.SECONDS));
+    assertEquals(2, p.exitValue(), out);
+    assertEquals("volmr: error: HADOOP_CONF_DIR=" + tmp.resolve("no-such-dir") + " is not a directory; point it at the "
+        + "cluster's configuration directory or unset it", out.strip());
+    assertFalse(Files.exists(calls), "no JVM started");
+  }
+
+  /** SIGTERM to the script while its render writes the archive reaches the JVM, and the script waits for it. */
+  @Test
+  void aSignalToTheScriptReachesTheJvmWritingTheArchive() throws Exception {
+    Path got = tmp.resolve("java-got");
+    FakeTools.executable(fakeBin.resolve("java"), "#!/usr/bin/env bash\n"
+        + "trap 'echo TERM > \"" + got + "\"; exit 143' TERM\n"
+        + "echo started >> '" + calls + "'\n"
+        + "sleep 30 & wait $!\n"
+        + "echo not-stopped > '" + got + "'\n");
+    ProcessBuilder pb = new ProcessBuilder("bash", SCRIPT.toString(), "render", "vol", "--out", "o").redirectErrorStream(true);
+    pb.environment().put("PATH", fakeBin + ":/usr/local/bin:/usr/bin:/bin");
+    pb.environment().put("VOLMR_JAR", jar.toString());
+    pb.environment().remove("VOLMR_CDS");
+    Process p = pb.start();
+    long end = System.nanoTime() + TimeUnit.SECONDS.toNanos(20);
+    while (!Files.exists(calls) && System.nanoTime() < end) {
+      Thread.sleep(20);
+    }
+    assertTrue(Files.exists(calls), "the JVM started");
+    p.destroy(); // SIGTERM to the script
+    assertTrue(p.waitFor(20, TimeUnit.SECONDS));
+    assertEquals(143, p.exitValue(), "the JVM's own status");
+    assertEquals("TERM", Files.readString(got).strip(), "the JVM was told, and ended before the script did");
+    assertTrue(inJarDir(".tmp").isEmpty() && inJarDir(".jsa").isEmpty(), "no archive left half-written");
+  }
 }
