@@ -214,7 +214,9 @@ public final class RenderJob {
       Path work = claim.dir();
       Job job = Job.getInstance(new Configuration(conf));
       configure(job, volumeDir, meta, scene, work, reducers);
-      privateLocalDirs(job, claim);
+      if (isLocal(job.getConfiguration())) {
+        LocalDirs.forJob(job, claim); // staging and job cache private to the user and the job
+      }
       claim.onInterrupt(() -> stop(job));
       boolean ok;
       try (LocalRunnerErrors seen = LocalRunnerErrors.watch(job.getConfiguration())) {
@@ -259,34 +261,6 @@ public final class RenderJob {
       Thread.sleep(poll);
     }
     return job.isSuccessful();
-  }
-
-  /**
-   * The local runner stages each job under {@code mapreduce.jobtracker.staging.root.dir} and keeps
-   * its job files and map outputs under {@code mapreduce.cluster.local.dir}; this job gets a
-   * private folder under each, removed when it ends or the JVM is shut down, so an interrupted
-   * job leaves none of them behind. (On YARN the application master cleans its own.)
-   */
-  private static void privateLocalDirs(Job job, OutputDirs.Claim claim) throws IOException {
-    Configuration c = job.getConfiguration();
-    if (!isLocal(c)) {
-      return;
-    }
-    String name = "volmr-" + java.util.UUID.randomUUID();
-    FileSystem local = FileSystem.getLocal(c);
-    String stagingKey = "mapreduce.jobtracker.staging.root.dir";
-    Path staging = new Path(c.get(stagingKey, "/tmp/hadoop/mapred/staging"), name);
-    c.set(stagingKey, staging.toString());
-    claim.removeOnClose(local, staging);
-    String localKey = "mapreduce.cluster.local.dir";
-    String[] dirs = c.getTrimmedStrings(localKey, c.get("hadoop.tmp.dir") + "/mapred/local");
-    String[] mine = new String[dirs.length];
-    for (int i = 0; i < dirs.length; i++) {
-      Path d = new Path(dirs[i], name);
-      mine[i] = d.toString();
-      claim.removeOnClose(local, d);
-    }
-    c.setStrings(localKey, mine);
   }
 
   /** Kills a running job and waits (a few seconds at most) for its tasks to stop writing. */

@@ -1,12 +1,24 @@
 package org.volmr.mapreduce;
 
 import static org.junit.jupiter.api.Assertions.assertEquals;
+import static org.junit.jupiter.api.Assertions.assertFalse;
+import static org.junit.jupiter.api.Assertions.assertNotEquals;
+import static org.junit.jupiter.api.Assertions.assertTrue;
 
+import java.nio.file.Files;
+import java.nio.file.Path;
+import java.nio.file.attribute.PosixFilePermissions;
 import org.apache.hadoop.conf.Configuration;
 import org.junit.jupiter.api.Test;
+import org.junit.jupiter.api.io.TempDir;
+import org.volmr.testutil.ClAssume;
+import org.volmr.testutil.CliRunner;
 
 /** What a render sets for Hadoop's local runner, and that a user's own settings win. */
 class LocalRunnerSettingsTest {
+  @TempDir
+  Path tmp;
+
   /** The local runner keeps shuffled fragments in memory for the reduce, unless the user says otherwise. */
   @Test
   void localReducersKeepTheirInputInMemoryUnlessTheUserSetsIt() {
@@ -20,5 +32,68 @@ class LocalRunnerSettingsTest {
     own.set(RenderJob.REDUCE_INPUT_BUFFER, "0.0");
     RenderJob.localRunnerSettings(own);
     assertEquals(0f, own.getFloat(RenderJob.REDUCE_INPUT_BUFFER, -1), "the user's own setting");
+  }
+
+  /** Runs {@code r} with the JVM's user name set to {@code user} (Hadoop's ${user.name}). */
+  static <T> T as(String user, java.util.concurrent.Callable<T> r) throws Exception {
+    String was = System.getProperty("user.name");
+    System.setProperty("user.name", user);
+    try {
+      return r.call();
+    } finally {
+      System.setProperty("user.name", was);
+    }
+  }
+
+  /** Two users' staging and temporary folders differ: Hadoop's /tmp/hadoop-${user.name}, or under $TMPDIR; never the shared one. */
+  @Test
+  void stagingAndTheTemporaryFolderArePrivateToTheUser() throws Exception {
+    String alice = as("alice", () -> LocalDirs.stagingRoot(new Configuration()));
+    String bob = as("bob", () -> LocalDirs.stagingRoot(new Configuration()));
+    assertEquals("/tmp/hadoop-alice/mapred/staging", alice);
+    assertEquals("/tmp/hadoop-bob/mapred/staging", bob);
+    String underTmpdir = as("alice", () -> {
+      Configuration c = new Configuration();
+      LocalDirs.userTmp(c, "/scratch/alice-tmp");
+      return c.get(LocalDirs.TMP) + " " + LocalDirs.stagingRoot(c);
+    });
+    assertEquals("/scratch/alice-tmp/hadoop-alice /scratch/alice-tmp/hadoop-alice/mapred/staging", underTmpdir);
+    Configuration own = new Configuration();
+    own.set(LocalDirs.TMP, "/data/tmp");
+    LocalDirs.userTmp(own, "/scratch");
+    assertEquals("/data/tmp/mapred/staging", LocalDirs.stagingRoot(own), "a user's own hadoop.tmp.dir is kept");
+    own.set(LocalDirs.STAGING, "/data/staging");
+    assertEquals("/data/staging", LocalDirs.stagingRoot(own), "and a user's own staging root");
+  }
+
+  /**
+   * A second user renders on a machine where another has: each render stages under its own user's temporary folder
+   * (Hadoop's hadoop.tmp.dir pattern, here under this test's folder), the other user's folder being closed to it (mode
+   * 0700; binding when the tests do not run as root). Before, every user's local job staged in the one shared
+   * /tmp/hadoop/mapred/staging, whose first owner's 0700 folders refused everyone else.
+   */
+  @Test
+  void aSecondUserRendersWhereAnotherHas() throws Exception {
+    ClAssume.openClAvailable();
+    Configuration conf = new Configuration();
+    conf.set("mapreduce.framework.name", "local");
+    conf.set("fs.defaultFS", "file:///");
+    conf.set(LocalDirs.TMP, tmp + "/hadoop-${user.name}");
+    Path nrrd = tmp.resolve("v.nrrd");
+    CliRunner.run(conf, "generate", "--shape", "sphere", "--dims", "16,16,16", "--out", nrrd.toString()).ok();
+    Path vol = tmp.resolve("vol");
+    CliRunner.run(conf, "import", nrrd.toString(), "--brick", "8", "--out", vol.toString()).ok();
+    for (String user : new String[] {"volmr-first-user", "volmr-second-user"}) {
+      as(user, () -> CliRunner.run(conf, "render", vol.toString(), "--size", "16x16", "--out", tmp.resolve("out-" + user).toString())
+          .ok());
+      Path mine = tmp.resolve("hadoop-" + user);
+      assertTrue(Files.isDirectory(mine.resolve("mapred/staging")), "staged under the user's own folder: " + mine);
+      try (java.util.stream.Stream<Path> s = Files.list(mine.resolve("mapred/staging"))) {
+        assertEquals(0, s.count(), "the job's own staging folder removed");
+      }
+      Files.setPosixFilePermissions(mine, PosixFilePermissions.fromString("rwx------"));
+    }
+    assertNotEquals(tmp.resolve("hadoop-volmr-first-user"), tmp.resolve("hadoop-volmr-second-user"));
+    assertFalse(Files.exists(tmp.resolve("hadoop-" + System.getProperty("user.name"))), "nothing under the JVM's own user");
   }
 }
