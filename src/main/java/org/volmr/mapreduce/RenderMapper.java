@@ -68,7 +68,20 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
   @Override
   public void run(Context context) throws IOException, InterruptedException {
     try {
-      super.run(context);
+      // Mapper.run, except that a record the reader could not give (a brick file removed meanwhile) counts as a
+      // failure: cleanup then does not finish the fragment groups, whose complaint about the brick never rendered
+      // would replace the reader's own error
+      setup(context);
+      boolean ok = false;
+      try {
+        while (context.nextKeyValue()) {
+          map(context.getCurrentKey(), context.getCurrentValue(), context);
+        }
+        ok = true;
+      } finally {
+        failed |= !ok;
+        cleanup(context);
+      }
     } catch (Throwable e) {
       // every failure, out of memory and FSError (disk full) included, reaches the client as one line
       TaskErrors.record(context, e);

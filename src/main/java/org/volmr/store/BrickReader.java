@@ -110,6 +110,15 @@ public final class BrickReader implements Closeable {
     }
   }
 
+  /**
+   * A volume file that existed when the command opened it and is gone when a read reopens it (the local file
+   * system's checksummed reads reopen it, HDFS reads reopen blocks): the directory was removed or moved meanwhile.
+   */
+  static VolumeFormatException removed(String file, String what, java.io.FileNotFoundException e) {
+    return new VolumeFormatException(file, "no longer exists (reading " + what + "): the volume directory was removed or "
+        + "moved while this command ran; restore it, or import the volume again, and rerun", e);
+  }
+
   /** The bricks file. */
   public Path file() {
     return file;
@@ -133,6 +142,8 @@ public final class BrickReader implements Closeable {
           + ".crc) fails at byte " + e.getPos(), e);
     } catch (java.io.EOFException e) {
       throw new VolumeFormatException(name, at + " is corrupt: the file ends inside its record", e);
+    } catch (java.io.FileNotFoundException e) {
+      throw removed(name, at, e);
     } catch (IOException e) {
       throw new VolumeFormatException(name, at + " is corrupt: " + oneLine(e), e);
     }

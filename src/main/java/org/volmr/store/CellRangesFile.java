@@ -129,6 +129,8 @@ final class CellRangesFile implements Closeable {
           + e.getPos(), e);
     } catch (java.io.EOFException e) {
       throw new VolumeFormatException(name, what + ": the file ends inside it", e);
+    } catch (java.io.FileNotFoundException e) {
+      throw BrickReader.removed(name, what, e);
     }
   }
 

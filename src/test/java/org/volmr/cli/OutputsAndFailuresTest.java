@@ -241,6 +241,56 @@ class OutputsAndFailuresTest {
     assertFalse(Files.exists(Path.of("run-12:30")));
   }
 
+  /**
+   * The volume directory removed while a render reads it: the error names the missing file (the task's reader fails
+   * first), not the fragment group its cleanup then finds incomplete ("brick 0 of this task's bricks was never
+   * rendered"), nor the file system's bare "File ... does not exist". The map task stalls after its first record (a
+   * test fault); the directory is removed once the job's counters show that record done.
+   */
+  @Test
+  void aVolumeRemovedDuringTheRenderIsNamedAsMissing() throws Exception {
+    ClAssume.openClAvailable();
+    Path copy = Files.createDirectory(tmp.resolve("vol-to-remove"));
+    try (Stream<Path> s = Files.list(volume)) {
+      for (Path f : s.collect(Collectors.toList())) {
+        Files.copy(f, copy.resolve(f.getFileName()));
+      }
+    }
+    Configuration jc = new Configuration(conf);
+    jc.set("volmr.test.fault.map-task", "0");
+    jc.set("volmr.test.fault.map-stall-ms", "8000");
+    jc.set("mapreduce.task.progress-report.interval", "100");
+    Path out = tmp.resolve("removed-out");
+    boolean[] removed = {false};
+    org.volmr.scene.Scene scene = org.volmr.scene.Scene.fromJson("{\"projection\": \"dvr\", \"width\": 32, \"height\": 32, "
+        + "\"frames\": 2}");
+    java.io.IOException e = org.junit.jupiter.api.Assertions.assertThrows(java.io.IOException.class, () -> RenderJob.run(jc,
+        hpath(copy), scene, hpath(out), 1, null, job -> {
+          try {
+            if (!removed[0] && job.getCounters() != null
+                && job.getCounters().findCounter(org.volmr.mapreduce.RenderCounters.BRICK_FRAMES).getValue() > 0) {
+              try (Stream<Path> s = Files.list(copy)) {
+                for (Path f : s.collect(Collectors.toList())) {
+                  Files.delete(f);
+                }
+              }
+              Files.delete(copy);
+              removed[0] = true;
+            }
+          } catch (java.io.IOException io) {
+            throw new java.io.UncheckedIOException(io);
+          }
+        }));
+    assertTrue(removed[0], "removed while the job ran");
+    String line = e.getMessage();
+    assertTrue(line.matches(".*" + java.util.regex.Pattern.quote(copy.toString()) + "/(cells\\.bin|bricks\\.seq): no longer "
+        + "exists \\(reading .*\\): the volume directory was removed or moved while this command ran; restore it, or import "
+        + "the volume again, and rerun"), line);
+    assertFalse(line.contains("never rendered"), line);
+    assertFalse(Files.exists(out));
+    assertEquals(List.of(), named(tmp, ".removed-out.tmp-"));
+  }
+
   @Test
   void importOntoAFullDiskSaysSoInOneLine() throws Exception {
     Path out = tmp.resolve("full-import");
