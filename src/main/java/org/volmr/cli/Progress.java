@@ -30,20 +30,29 @@ final class Progress implements AutoCloseable {
   private final PrintStream err;
   private long lastShown;
   private double done;
-  /** The first progress seen above zero, and when: the ETA is the rate since then. */
+  /** The first progress seen above zero (or where the current phase began), and when: the ETA is the rate since then. */
   private double firstDone;
   private long firstSeen;
+  private int phase;
+  private final java.util.function.LongSupplier clock;
   private ProgressBar bar;
 
   private Progress(Configuration conf, boolean quiet, String task, String unit, long total, long startNanos) {
+    this(conf, quiet, task, unit, total, startNanos, System::nanoTime, System.err);
+  }
+
+  /** As above, reading the time from {@code clock} (nanoseconds) and printing lines on {@code err} (tests). */
+  Progress(Configuration conf, boolean quiet, String task, String unit, long total, long startNanos,
+      java.util.function.LongSupplier clock, PrintStream err) {
+    this.clock = clock;
     this.lastShown = startNanos;
     this.task = task;
     this.unit = unit;
     this.total = Math.max(1, total);
     this.quiet = quiet;
     this.intervalNanos = intervalMillis(conf) * 1_000_000L;
-    this.err = System.err;
-    if (!quiet && System.console() != null && !"dumb".equals(System.getenv("TERM"))) {
+    this.err = err;
+    if (!quiet && err == System.err && System.console() != null && !"dumb".equals(System.getenv("TERM"))) {
       try {
         bar = new ProgressBarBuilder().setTaskName(task).setInitialMax(this.total * TICKS).setUnit(" " + unit + "s", TICKS)
             .setUpdateIntervalMillis((int) (BAR_REFRESH_NANOS / 1_000_000)).build();
@@ -83,20 +92,33 @@ final class Progress implements AutoCloseable {
       return false;
     }
     long wait = bar != null ? BAR_REFRESH_NANOS : intervalNanos;
-    return System.nanoTime() - lastShown >= wait;
+    return clock.getAsLong() - lastShown >= wait;
+  }
+
+  /**
+   * The work enters phase {@code n} (a render: 0 ray casting in the mappers, 1 compositing in the reducers, 2 writing
+   * frames), whose units go at a speed of their own: from a change of phase on, the ETA is the rate since the phase
+   * began, so that a slow last phase is not timed by a fast first one.
+   */
+  void phase(int n) {
+    if (n != phase) {
+      phase = n;
+      firstDone = done;
+      firstSeen = clock.getAsLong();
+    }
   }
 
   /** {@code units} of the total are done (a fraction for a frame half rendered); {@code detail} is appended when not null. */
   void update(double units, String detail) {
     done = Math.max(done, Math.min(total, units));
-    if (firstDone == 0 && done > 0) {
+    if (phase == 0 && firstDone == 0 && done > 0) {
       firstDone = done;
-      firstSeen = System.nanoTime();
+      firstSeen = clock.getAsLong();
     }
     if (!due()) {
       return;
     }
-    lastShown = System.nanoTime();
+    lastShown = clock.getAsLong();
     if (bar != null) {
       bar.stepTo(Math.round(done * TICKS));
       if (detail != null) {
@@ -115,7 +137,7 @@ final class Progress implements AutoCloseable {
       s.append(", ").append(detail);
     }
     if (firstDone > 0 && done > firstDone && done / total >= MIN_DONE_FOR_ETA) {
-      // the rate since the first work was seen: start-up (job set-up, kernel builds) does not repeat
+      // the rate since the first work was seen in this phase: start-up (job set-up, kernel builds) does not repeat
       s.append(", ETA ").append(duration((lastShown - firstSeen) / 1e9 * (total - done) / (done - firstDone)));
     }
     err.println(s);

@@ -69,9 +69,24 @@ final class RenderCommand extends HadoopCommand {
     try (Progress progress = Progress.start(conf, progressOptions.quiet, "render", "frame", scene.frames)) {
       int frames = scene.frames;
       long pairs = (long) needed * frames;
-      job = RenderJob.run(conf, volumeDir, scene, outDir, reducers, times, running -> {
-        if (progress.due()) {
-          show(progress, running, frames, needed, pairs);
+      job = RenderJob.run(conf, volumeDir, scene, outDir, reducers, times, new RenderJob.Watcher() {
+        private String bricks = "bricks read " + needed + "/" + needed;
+
+        @Override
+        public void running(Job running) {
+          if (progress.due()) {
+            String shown = show(progress, running, frames, needed, pairs);
+            bricks = shown != null ? shown : bricks;
+          }
+        }
+
+        @Override
+        public void writing(int done, int total) {
+          progress.phase(2);
+          if (progress.due()) {
+            progress.update(frames * Math.min(MAP_SHARE + REDUCE_SHARE + WRITE_SHARE * done / (double) total, ALMOST_ALL),
+                bricks + ", writing frames " + done + "/" + total);
+          }
         }
       });
       double s = (System.nanoTime() - t) / 1e9;
@@ -85,11 +100,14 @@ final class RenderCommand extends HadoopCommand {
   }
 
   /**
-   * Share of a render's time its map phase takes, for the progress estimate: ray casting (the
-   * mappers) is most of a render; the reducers composite and write tiles (measured on the demo's
-   * renders, see docs/measurements.md).
+   * Shares of a render's time its phases take, for the progress bar and, until a phase begins, its ETA: ray casting
+   * (the mappers) is most of a render of few frames; the reducers composite and write tiles (or frames); the client
+   * then writes (or moves) the frames (measured on the demo's renders, see docs/measurements.md). Each phase is timed
+   * by its own rate once it runs ({@link Progress#phase}): many small frames make the later phases the longer ones.
    */
   static final double MAP_SHARE = 0.9;
+  static final double REDUCE_SHARE = 0.08;
+  static final double WRITE_SHARE = 0.02;
 
   /** The most a running job shows as done. */
   private static final double ALMOST_ALL = 0.999;
@@ -97,25 +115,29 @@ final class RenderCommand extends HadoopCommand {
   private static final String TASK_REPORT_INTERVAL = "mapreduce.task.progress-report.interval";
 
   /**
-   * Shows the running job's progress. The map phase's part is counted in (brick, frame) pairs done (rendered or culled,
+   * Shows the running job's progress; returns the detail shown (null when nothing was). The map phase's part is counted in (brick, frame) pairs done (rendered or culled,
    * from the counters; the bricks getSplits culled are not in {@code pairs}), so {@code frame k/N} says how many frames'
    * worth of bricks the mappers have ray-cast; the reducers' part is the job's reduce progress. When the status cannot be
    * fetched this time (a cluster's application master busy) nothing is shown: RenderJob judges the job's outcome, and
    * the next poll asks again.
    */
-  private static void show(Progress progress, Job job, int frames, int needed, long pairs) {
+  private static String show(Progress progress, Job job, int frames, int needed, long pairs) {
     try {
       Counters c = job.getCounters();
       if (c == null) {
-        return;
+        return null;
       }
       long done = c.findCounter(RenderCounters.BRICK_FRAMES).getValue() + c.findCounter(RenderCounters.BRICK_FRAMES_CULLED).getValue();
       double map = pairs == 0 ? 1 : Math.min(1, done / (double) pairs);
-      double p = MAP_SHARE * map + (1 - MAP_SHARE) * job.reduceProgress();
+      // phase 1 from when the mappers are done: the reducers' speed times the rest
+      progress.phase(map >= 1 ? 1 : 0);
+      double p = MAP_SHARE * map + REDUCE_SHARE * job.reduceProgress();
       // the job's last steps (commit) and assembling the frames follow: all frames done shows only as the summary
-      progress.update(frames * Math.min(p, ALMOST_ALL), "bricks read " + c.findCounter(RenderCounters.BRICKS_READ).getValue() + "/" + needed);
+      String detail = "bricks read " + c.findCounter(RenderCounters.BRICKS_READ).getValue() + "/" + needed;
+      progress.update(frames * Math.min(p, ALMOST_ALL), detail);
+      return detail;
     } catch (java.io.IOException e) {
-      // see above: shown at a later poll
+      return null; // see above: shown at a later poll
     }
   }
 

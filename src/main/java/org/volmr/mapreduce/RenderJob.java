@@ -200,6 +200,13 @@ public final class RenderJob {
   @FunctionalInterface
   public interface Watcher {
     void running(Job job) throws InterruptedException;
+
+    /**
+     * After the job, while its frames are written (assembled from the reducers' tiles, or the reducers' files moved
+     * into place): {@code done} of {@code total} are, called on the same thread after each frame.
+     */
+    default void writing(int done, int total) {
+    }
   }
 
   /** As {@link #run(Configuration, Path, Scene, Path, int, StageTimes)}, with {@code watcher} (when given) called while the job runs. */
@@ -232,8 +239,13 @@ public final class RenderJob {
       }
       // 1. the frames: written by the reducers, or assembled here from their tiles
       long w0 = System.nanoTime();
-      FrameWriter frames = framesInReducers(job.getConfiguration()) ? collectFrames(job.getConfiguration(), meta, scene, work)
-          : assemble(job.getConfiguration(), meta, scene, work);
+      Watcher w = watcher != null ? watcher : new Watcher() {
+        @Override
+        public void running(Job j) {
+        }
+      };
+      FrameWriter frames = framesInReducers(job.getConfiguration()) ? collectFrames(job.getConfiguration(), meta, scene, work, w)
+          : assemble(job.getConfiguration(), meta, scene, work, w);
       if (times != null) {
         times.add(StageTimes.Stage.WRITE, System.nanoTime() - w0);
       }
@@ -326,7 +338,8 @@ public final class RenderJob {
    * returns the writer. Frames are assembled one row of screen tiles at a time ({@link TileBands}):
    * what is held is a couple of tile rows and a few image rows, never a frame.
    */
-  static FrameWriter assemble(Configuration conf, VolumeMeta meta, Scene scene, Path outDir) throws IOException {
+  static FrameWriter assemble(Configuration conf, VolumeMeta meta, Scene scene, Path outDir, Watcher watcher)
+      throws IOException {
     Path tilesDir = new Path(outDir, TILES_DIR);
     FileSystem fs = tilesDir.getFileSystem(conf);
     FileStatus[] parts = fs.listStatus(tilesDir, p -> p.getName().startsWith("part-"));
@@ -339,9 +352,10 @@ public final class RenderJob {
         for (int frame = 0; frame < scene.frames; frame++) {
           bands.startFrame(frame);
           writer.write(frame, bands);
+          watcher.writing(frame + 1, scene.frames);
         }
       } else {
-        writeInParallel(writer, bands, scene.frames, threads);
+        writeInParallel(writer, bands, scene.frames, threads, watcher);
       }
       bands.finish(scene.frames);
     }
@@ -377,16 +391,21 @@ public final class RenderJob {
    * and removes the tiles folder; fails, naming it, when a frame is missing. Returns the writer
    * that marks the directory complete.
    */
-  static FrameWriter collectFrames(Configuration conf, VolumeMeta meta, Scene scene, Path outDir) throws IOException {
+  static FrameWriter collectFrames(Configuration conf, VolumeMeta meta, Scene scene, Path outDir, Watcher watcher)
+      throws IOException {
     Path tilesDir = new Path(outDir, TILES_DIR);
     FileSystem fs = tilesDir.getFileSystem(conf);
     java.util.Set<String> names = new java.util.HashSet<>();
-    for (FileStatus st : fs.listStatus(tilesDir, p -> p.getName().startsWith("frame-"))) {
+    FileStatus[] files = fs.listStatus(tilesDir, p -> p.getName().startsWith("frame-"));
+    int perFrame = Math.max(1, files.length / Math.max(1, scene.frames));
+    for (int i = 0; i < files.length; i++) {
+      FileStatus st = files[i];
       Path dst = new Path(outDir, st.getPath().getName());
       if (!fs.rename(st.getPath(), dst)) {
         throw new IOException("could not move " + st.getPath() + " to " + dst);
       }
       names.add(st.getPath().getName());
+      watcher.writing(Math.min(scene.frames, (i + 1) / perFrame), scene.frames);
     }
     String ext = scene.wants("png") ? ".png" : scene.wants("pfm") ? ".pfm" : null;
     for (int f = 0; ext != null && f < scene.frames; f++) {
@@ -416,7 +435,8 @@ public final class RenderJob {
    * about {@code 2 x threads} raw frames); each frame is written by the same code as when streamed,
    * so its files are the same bytes. The first failure stops the rest and is thrown.
    */
-  private static void writeInParallel(FrameWriter writer, TileBands bands, int frames, int threads) throws IOException {
+  private static void writeInParallel(FrameWriter writer, TileBands bands, int frames, int threads, Watcher watcher)
+      throws IOException {
     try (FrameEncoders encoders = new FrameEncoders(writer, threads)) {
       int w = bands.width();
       int h = bands.height();
@@ -431,6 +451,7 @@ public final class RenderJob {
           System.arraycopy(band, 0, raw, y0 * w * ch, Math.min(bh, h - y0) * w * ch);
         }
         encoders.write(frame, raw, w, h);
+        watcher.writing(frame + 1, frames); // handed to an encoder: at most a few frames ahead of the files
       }
       encoders.finish();
     }

@@ -31,7 +31,8 @@ class ProgressReportingTest {
   static Path vol;
 
   private static final Pattern RENDER_LINE =
-      Pattern.compile("render: frame (\\d+)/6 \\((\\d+)%\\), bricks read (\\d+)/(\\d+)(, ETA \\d+ (s|min \\d+ s))?");
+      Pattern.compile("render: frame (\\d+)/6 \\((\\d+)%\\), bricks read (\\d+)/(\\d+)(, writing frames \\d+/6)?"
+          + "(, ETA \\d+ (s|min \\d+ s))?");
   private static final Pattern IMPORT_LINE = Pattern.compile("import: brick (\\d+)/(\\d+) \\((\\d+)%\\)(, ETA .*)?");
   private static final Pattern TRADEOFF_LINE = Pattern.compile("tradeoff: setting (\\d+)/(\\d+) \\((\\d+)%\\), .+");
 
@@ -154,5 +155,52 @@ class ProgressReportingTest {
     assertEquals(1, r.errLines().size(), r.describe());
     assertTrue(r.errLines().get(0).contains("volmr.cli.progress-interval-ms must be an integer"), r.describe());
     assertFalse(Files.exists(out), "no output");
+  }
+
+  /** The seconds of the last ETA in {@code lines}, -1 when none. */
+  static long lastEta(String lines) {
+    Matcher m = Pattern.compile("ETA (\\d+) s$|ETA (\\d+) min (\\d+) s$").matcher("");
+    long eta = -1;
+    for (String l : lines.split("\n")) {
+      if (m.reset(l).find()) {
+        eta = m.group(1) != null ? Long.parseLong(m.group(1)) : 60 * Long.parseLong(m.group(2)) + Long.parseLong(m.group(3));
+      }
+    }
+    return eta;
+  }
+
+  /**
+   * A render of many small frames, where the reducers' phase is slow after a fast map phase (30,000 8x8 frames: the
+   * mappers 30 s, the reducers 120 s): halfway through the reduce the ETA is about the minute left, where the rate since
+   * the start (the ETA before phases were told apart) said 6 s, and "ETA 1 s" near the end of the map phase's share.
+   */
+  @Test
+  void theEtaTimesTheReducePhaseByItsOwnRate() {
+    Configuration c = new Configuration(false);
+    c.set("volmr.cli.progress-interval-ms", "1000");
+    long[] now = {0};
+    java.io.ByteArrayOutputStream bytes = new java.io.ByteArrayOutputStream();
+    java.io.PrintStream err = new java.io.PrintStream(bytes, true, java.nio.charset.StandardCharsets.UTF_8);
+    int frames = 30_000;
+    Progress p = new Progress(c, false, "render", "frame", frames, 0, () -> now[0], err);
+    for (int t = 1; t <= 150; t++) {
+      now[0] = t * 1_000_000_000L;
+      double map = Math.min(1, t / 30.0);
+      double reduce = t <= 30 ? 0 : (t - 30) / 120.0;
+      p.phase(map >= 1 ? 1 : 0);
+      p.update(frames * Math.min(0.999, RenderCommand.MAP_SHARE * map + RenderCommand.REDUCE_SHARE * reduce), null);
+      if (t == 29) {
+        long eta = lastEta(bytes.toString(java.nio.charset.StandardCharsets.UTF_8));
+        assertTrue(eta >= 1 && eta <= 10, "in the map phase the rest is timed at its rate: " + eta);
+      }
+      if (t == 90) {
+        long eta = lastEta(bytes.toString(java.nio.charset.StandardCharsets.UTF_8));
+        assertTrue(eta >= 50 && eta <= 100, "halfway through the reduce phase, about its minute left (and the frames' "
+            + "share at its rate): ETA " + eta + " s\n" + bytes);
+      }
+    }
+    long eta = lastEta(bytes.toString(java.nio.charset.StandardCharsets.UTF_8));
+    assertTrue(eta >= 0 && eta <= 35, "near the end, little left: " + eta);
+    p.close();
   }
 }
