@@ -326,25 +326,59 @@ public final class FrameWriter {
     fs.create(new Path(dir, SUCCESS), true).close();
   }
 
-  /** Output to a temporary name, renamed on {@link #commit}, deleted if never committed. */
+  /**
+   * Output to a temporary name, renamed on {@link #commit}, deleted if never committed. On the plain local file system
+   * the file is written and renamed directly: Hadoop's local file system sets each new file's permissions by running
+   * {@code chmod} in a child process where its native library is missing (as in the standalone jar), once a file
+   * (frames are written without checksum files, {@link #imageFs}), which made writing 3,000 8x8 frames cost about 28 s
+   * of forks in the reducers. The bytes are the same.
+   */
   static final class Stream implements AutoCloseable {
     final FileSystem fs;
     final Path target;
     final Path tmp;
     final OutputStream out;
+    /** The temporary file's and the target's local paths when written directly, else null. */
+    private final java.nio.file.Path localTmp;
+    private final java.nio.file.Path localTarget;
     private boolean committed;
 
     Stream(FileSystem fs, Path target) throws IOException {
       this.fs = fs;
       this.target = target;
       this.tmp = new Path(target.getParent(), "_" + target.getName() + ".tmp");
-      FSDataOutputStream o = fs.create(tmp, true);
-      this.out = new java.io.BufferedOutputStream(o, 1 << 16);
+      java.io.File raw = plainLocalFile(fs, tmp);
+      if (raw != null) {
+        localTmp = raw.toPath();
+        localTarget = plainLocalFile(fs, target).toPath();
+        java.nio.file.Files.createDirectories(localTmp.getParent()); // as Hadoop's create makes the parents
+        this.out = new java.io.BufferedOutputStream(java.nio.file.Files.newOutputStream(localTmp), 1 << 16);
+      } else {
+        localTmp = null;
+        localTarget = null;
+        FSDataOutputStream o = fs.create(tmp, true);
+        this.out = new java.io.BufferedOutputStream(o, 1 << 16);
+      }
+    }
+
+    /**
+     * The file of {@code p} when {@code fs} is exactly Hadoop's raw local file system ({@link #imageFs} unwraps the
+     * checksummed one), else null: a subclass (a test's full disk) keeps its own behaviour.
+     */
+    static java.io.File plainLocalFile(FileSystem fs, Path p) {
+      return fs.getClass() == org.apache.hadoop.fs.RawLocalFileSystem.class
+          ? ((org.apache.hadoop.fs.RawLocalFileSystem) fs).pathToFile(p) : null;
     }
 
     void commit() throws IOException {
       out.close();
-      if (!fs.rename(tmp, target)) {
+      if (localTmp != null) {
+        try {
+          java.nio.file.Files.move(localTmp, localTarget, java.nio.file.StandardCopyOption.ATOMIC_MOVE);
+        } catch (IOException e) {
+          throw new IOException("could not rename " + tmp + " to " + target + ": " + e.getMessage(), e);
+        }
+      } else if (!fs.rename(tmp, target)) {
         throw new IOException("could not rename " + tmp + " to " + target);
       }
       committed = true;
@@ -356,7 +390,11 @@ public final class FrameWriter {
         try {
           out.close();
         } finally {
-          fs.delete(tmp, false);
+          if (localTmp != null) {
+            java.nio.file.Files.deleteIfExists(localTmp);
+          } else {
+            fs.delete(tmp, false);
+          }
         }
       }
     }

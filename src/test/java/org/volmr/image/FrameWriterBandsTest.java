@@ -82,6 +82,48 @@ class FrameWriterBandsTest {
     }
   }
 
+  /** Hadoop's raw local file system under another class: FrameWriter takes Hadoop's own path through it. */
+  public static final class OtherLocalFileSystem extends org.apache.hadoop.fs.RawLocalFileSystem {
+  }
+
+  /**
+   * On the plain local file system frames are written directly (Hadoop's create would run a child process per file to
+   * set its permissions where its native library is missing), with the same bytes and names as through Hadoop's layer.
+   */
+  @Test
+  void onTheLocalFileSystemFramesAreWrittenDirectlyWithTheSameBytes() throws Exception {
+    VolumeMeta meta = TestMetas.of(new int[] {20, 18, 16}, new int[] {8, 8, 8}, new double[] {1, 1, 1});
+    SceneSpec s = new SceneSpec();
+    s.projection = "mip";
+    s.width = 23;
+    s.height = 17;
+    Scene scene = s.build();
+    float[] raw = randomRaw(scene.projectionMode(), 23 * 17, new Random(3));
+    Path direct = tmp.resolve("direct");
+    org.apache.hadoop.fs.Path directDir = new org.apache.hadoop.fs.Path(direct.toUri());
+    org.apache.hadoop.fs.FileSystem fs = FrameWriter.imageFs(new Configuration(), directDir);
+    assertTrue(FrameWriter.Stream.plainLocalFile(fs, directDir) != null, "written directly: " + fs.getClass());
+    new FrameWriter(new Configuration(), directDir, scene, meta).write(0, RawBands.of(raw, 23, 17, 1, 17));
+    Configuration other = new Configuration();
+    other.set("fs.file.impl", OtherLocalFileSystem.class.getName());
+    other.setBoolean("fs.file.impl.disable.cache", true);
+    Path layered = tmp.resolve("layered");
+    org.apache.hadoop.fs.Path layeredDir = new org.apache.hadoop.fs.Path(layered.toUri());
+    assertEquals(null, FrameWriter.Stream.plainLocalFile(FrameWriter.imageFs(other, layeredDir), layeredDir));
+    new FrameWriter(other, layeredDir, scene, meta).write(0, RawBands.of(raw, 23, 17, 1, 17));
+    List<String> names;
+    try (Stream<Path> list = Files.list(direct)) {
+      names = list.map(f -> f.getFileName().toString()).sorted().collect(Collectors.toList());
+    }
+    assertEquals(List.of("frame-00000.pfm", "frame-00000.png"), names, "the frames alone, no temporary file");
+    try (Stream<Path> list = Files.list(layered)) {
+      assertEquals(names, list.map(f -> f.getFileName().toString()).sorted().collect(Collectors.toList()));
+    }
+    for (String f : names) {
+      assertArrayEquals(Files.readAllBytes(layered.resolve(f)), Files.readAllBytes(direct.resolve(f)), f);
+    }
+  }
+
   /** Writes frame 0 through a band source that counts its reads; returns file name -> bytes. */
   private TreeMap<String, byte[]> write(Scene scene, VolumeMeta meta, RawBands bands, String name, int bh) throws Exception {
     int bandCount = (bands.height() + bh - 1) / bh;
