@@ -34,6 +34,7 @@ final class Progress implements AutoCloseable {
   private double firstDone;
   private long firstSeen;
   private int phase;
+  private boolean rearm;
   private final java.util.function.LongSupplier clock;
   private ProgressBar bar;
 
@@ -103,15 +104,15 @@ final class Progress implements AutoCloseable {
   void phase(int n) {
     if (n != phase) {
       phase = n;
-      firstDone = done;
-      firstSeen = clock.getAsLong();
+      rearm = true; // the next update is where the phase's rate is timed from
     }
   }
 
   /** {@code units} of the total are done (a fraction for a frame half rendered); {@code detail} is appended when not null. */
   void update(double units, String detail) {
     done = Math.max(done, Math.min(total, units));
-    if (phase == 0 && firstDone == 0 && done > 0) {
+    if (rearm || (phase == 0 && firstDone == 0 && done > 0)) {
+      rearm = false;
       firstDone = done;
       firstSeen = clock.getAsLong();
     }

@@ -189,6 +189,11 @@ class ProgressReportingTest {
       double reduce = t <= 30 ? 0 : (t - 30) / 120.0;
       p.phase(map >= 1 ? 1 : 0);
       p.update(frames * Math.min(0.999, RenderCommand.MAP_SHARE * map + RenderCommand.REDUCE_SHARE * reduce), null);
+      if (t == 30) {
+        String out = bytes.toString(java.nio.charset.StandardCharsets.UTF_8).strip();
+        String line = out.substring(out.lastIndexOf('\n') + 1);
+        assertFalse(line.contains("ETA"), "the reduce phase's first line has no rate of its own yet: " + line);
+      }
       if (t == 29) {
         long eta = lastEta(bytes.toString(java.nio.charset.StandardCharsets.UTF_8));
         assertTrue(eta >= 1 && eta <= 10, "in the map phase the rest is timed at its rate: " + eta);
