@@ -81,8 +81,10 @@ final class TaskErrors {
 
   /** As {@link #record(TaskAttemptContext, Throwable)} for the task described as {@code task}. */
   static void record(TaskAttemptContext context, String task, Throwable e) {
-    if (e instanceof InterruptedException) {
-      return; // a killed job: nothing to explain
+    if (e instanceof InterruptedException || e instanceof java.io.InterruptedIOException
+        || e instanceof java.nio.channels.ClosedByInterruptException || Thread.currentThread().isInterrupted()) {
+      // a killed job: nothing to explain, and writing it would only fail (Hadoop logging the interrupted chmod)
+      return;
     }
     try {
       Path out = FileOutputFormat.getOutputPath(context);
