@@ -115,8 +115,8 @@ final class RenderCommand extends HadoopCommand {
   private static final String TASK_REPORT_INTERVAL = "mapreduce.task.progress-report.interval";
 
   /**
-   * Shows the running job's progress; returns the detail shown (null when nothing was). The map phase's part is counted in (brick, frame) pairs done (rendered or culled,
-   * from the counters; the bricks getSplits culled are not in {@code pairs}), so {@code frame k/N} says how many frames'
+   * Shows the running job's progress; returns the detail shown (null when nothing was). The map phase's part is
+   * counted in (brick, frame) pairs done (rendered or culled, from the counters; the bricks getSplits culled are not in {@code pairs}), so {@code frame k/N} says how many frames'
    * worth of bricks the mappers have ray-cast; the reducers' part is the job's reduce progress. When the status cannot be
    * fetched this time (a cluster's application master busy) nothing is shown: RenderJob judges the job's outcome, and
    * the next poll asks again.
