@@ -207,6 +207,90 @@ class OutputsAndFailuresTest {
     assertTrue(r.errLines().get(0).contains(file + " is a file"), r.describe());
   }
 
+  /**
+   * An output that could never be published is refused before any work, in one line naming it and what to do: a
+   * dangling symbolic link (the final rename would fail after the whole job, blaming a concurrent job) and a name
+   * holding ':' (a timestamp), for render and for import (whose requantising first pass would also be lost).
+   */
+  @Test
+  void anOutputThatCannotBePublishedIsRefusedBeforeTheWork() throws Exception {
+    ClAssume.openClAvailable();
+    Path dir = Files.createDirectory(tmp.resolve("unpublishable"));
+    Path link = Files.createSymbolicLink(dir.resolve("dangling"), dir.resolve("nowhere"));
+    String[][] commands = {
+        {"render", volume.toString(), "--size", "16x16", "--frames", "3", "--out", link.toString()},
+        {"import", nrrd.toString(), "--brick", "8", "--requantize", "uint8", "--out", link.toString()},
+        {"render", volume.toString(), "--size", "16x16", "--out", dir.resolve("run-12:30").toString()},
+        {"import", nrrd.toString(), "--brick", "8", "--out", "run-12:30"}};
+    for (String[] c : commands) {
+      CliRunner.Result r = CliRunner.run(conf, c);
+      assertEquals(2, r.exit, r.describe());
+      assertEquals(1, r.errLines().size(), r.describe());
+      String line = r.errLines().get(0);
+      assertTrue(line.startsWith("volmr " + c[0] + ": error: output directory "), line);
+      if (c[c.length - 1].equals(link.toString())) {
+        assertTrue(line.contains(link + " is a symbolic link to " + dir.resolve("nowhere") + ", which does not exist: remove "),
+            line);
+      } else {
+        assertTrue(line.contains("a name holding ':' cannot be written") && line.contains("run-12-30"), line);
+        assertFalse(line.contains("URISyntaxException"), line);
+      }
+      assertEquals("", r.out, "no work done: " + r.describe());
+      assertEquals(List.of("dangling"), named(dir, ""), "nothing made beside the output: " + r.describe());
+    }
+    assertFalse(Files.exists(Path.of("run-12:30")));
+  }
+
+  /**
+   * The volume directory removed while a render reads it: the error names the missing file (the task's reader fails
+   * first), not the fragment group its cleanup then finds incomplete ("brick 0 of this task's bricks was never
+   * rendered"), nor the file system's bare "File ... does not exist". The map task stalls after its first record (a
+   * test fault); the directory is removed once the job's counters show that record done.
+   */
+  @Test
+  void aVolumeRemovedDuringTheRenderIsNamedAsMissing() throws Exception {
+    ClAssume.openClAvailable();
+    Path copy = Files.createDirectory(tmp.resolve("vol-to-remove"));
+    try (Stream<Path> s = Files.list(volume)) {
+      for (Path f : s.collect(Collectors.toList())) {
+        Files.copy(f, copy.resolve(f.getFileName()));
+      }
+    }
+    Configuration jc = new Configuration(conf);
+    jc.set("volmr.test.fault.map-task", "0");
+    jc.set("volmr.test.fault.map-stall-ms", "8000");
+    jc.set("mapreduce.task.progress-report.interval", "100");
+    Path out = tmp.resolve("removed-out");
+    boolean[] removed = {false};
+    org.volmr.scene.Scene scene = org.volmr.scene.Scene.fromJson("{\"projection\": \"dvr\", \"width\": 32, \"height\": 32, "
+        + "\"frames\": 2}");
+    java.io.IOException e = org.junit.jupiter.api.Assertions.assertThrows(java.io.IOException.class, () -> RenderJob.run(jc,
+        hpath(copy), scene, hpath(out), 1, null, job -> {
+          try {
+            if (!removed[0] && job.getCounters() != null
+                && job.getCounters().findCounter(org.volmr.mapreduce.RenderCounters.BRICK_FRAMES).getValue() > 0) {
+              try (Stream<Path> s = Files.list(copy)) {
+                for (Path f : s.collect(Collectors.toList())) {
+                  Files.delete(f);
+                }
+              }
+              Files.delete(copy);
+              removed[0] = true;
+            }
+          } catch (java.io.IOException io) {
+            throw new java.io.UncheckedIOException(io);
+          }
+        }));
+    assertTrue(removed[0], "removed while the job ran");
+    String line = e.getMessage();
+    assertTrue(line.matches(".*" + java.util.regex.Pattern.quote(copy.toString()) + "/(cells\\.bin|bricks\\.seq): no longer "
+        + "exists \\(reading .*\\): the volume directory was removed or moved while this command ran; restore it, or import "
+        + "the volume again, and rerun"), line);
+    assertFalse(line.contains("never rendered"), line);
+    assertFalse(Files.exists(out));
+    assertEquals(List.of(), named(tmp, ".removed-out.tmp-"));
+  }
+
   @Test
   void importOntoAFullDiskSaysSoInOneLine() throws Exception {
     Path out = tmp.resolve("full-import");
