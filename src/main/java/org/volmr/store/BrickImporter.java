@@ -17,6 +17,7 @@ import org.volmr.volume.RequantizedSource;
 import org.volmr.volume.VolumeFormatException;
 import org.volmr.volume.VolumeMeta;
 import org.volmr.volume.VolumeSource;
+import org.volmr.volume.VoxelValues;
 
 /**
  * Cuts a {@link VolumeSource} into bricks with ghost voxels and writes a bricked volume to a
@@ -228,18 +229,8 @@ public final class BrickImporter {
     return meta;
   }
 
-  /** VolMR's policy for non-finite floats: rejected at import, naming the first bad voxel. */
+  /** VolMR's policy for float voxels ({@link VoxelValues}): refused at import, naming the first bad voxel. */
   private static void checkFinite(VolumeSource src, DType dtype, byte[] slice, int[] dims, int z) throws IOException {
-    if (!dtype.isFloat()) {
-      return;
-    }
-    int n = dims[0] * dims[1];
-    for (int v = 0; v < n; v++) {
-      double x = dtype.get(slice, v);
-      if (!Double.isFinite(x)) {
-        throw new VolumeFormatException(src.name(), "voxel (" + (v % dims[0]) + "," + (v / dims[0]) + "," + z + ") is "
-            + x + ": VolMR rejects NaN and Inf at import (replace them, e.g. with the volume's minimum)");
-      }
-    }
+    VoxelValues.checkSlice(src.name(), dtype, slice, dims[0] * dims[1], dims[0], z);
   }
 }

@@ -3,8 +3,8 @@ package org.volmr.volume;
 import java.io.IOException;
 
 /**
- * A source requantised to an integer dtype by {@link Requantization}, slice by slice. Non-finite
- * source values are rejected, naming the voxel.
+ * A source requantised to an integer dtype by {@link Requantization}, slice by slice. Source values
+ * {@link VoxelValues} refuses (non-finite, or beyond float32) are rejected, naming the voxel.
  */
 public final class RequantizedSource implements VolumeSource {
   private final VolumeSource src;
@@ -37,10 +37,7 @@ public final class RequantizedSource implements VolumeSource {
       s.readSlices(1, b, 0);
       for (int i = 0; i < n; i++) {
         double v = s.dtype().get(b, i);
-        if (!Double.isFinite(v)) {
-          throw new VolumeFormatException(s.name(), "voxel (" + (i % d[0]) + "," + (i / d[0]) + "," + z + ") is " + v
-              + ": VolMR rejects NaN and Inf at import (replace them, e.g. with the volume's minimum)");
-        }
+        VoxelValues.check(s.name(), v, i % d[0], i / d[0], z);
         min = Math.min(min, v);
         max = Math.max(max, v);
       }
@@ -82,10 +79,7 @@ public final class RequantizedSource implements VolumeSource {
       int base = (offset / target.bytes()) + k * n;
       for (int i = 0; i < n; i++) {
         double v = src.dtype().get(slice, i);
-        if (!Double.isFinite(v)) {
-          throw new VolumeFormatException(src.name(), "voxel (" + (i % d[0]) + "," + (i / d[0]) + "," + z + ") is " + v
-              + ": VolMR rejects NaN and Inf at import (replace them, e.g. with the volume's minimum)");
-        }
+        VoxelValues.check(src.name(), v, i % d[0], i / d[0], z);
         target.put(dst, base + i, rule.level(v));
       }
     }
