@@ -25,6 +25,7 @@ import org.volmr.volume.DType;
 import org.volmr.render.KernelSpec;
 import org.volmr.render.LightModel;
 import org.volmr.render.PreIntegration;
+import org.volmr.scene.TransferFunction;
 import org.volmr.scene.Interpolation;
 import org.volmr.scene.Projection;
 
@@ -268,18 +269,20 @@ public final class ClBrickKernel implements BrickKernel {
     release(tfValue);
     release(tfColor);
     tfValue = tfColor = null;
-    tfCount = tf.length;
-    if (tfCount == 0) {
+    if (tf.length == 0) {
       throw new IllegalArgumentException("a transfer function needs at least one point");
     }
     // the points' values, then each segment's inverse span (raycast.cl's transfer: a product per
-    // sample, not a division; 0 for a segment of no width)
+    // sample, not a division; 0 for a segment of no width); points float cannot hold as they are
+    // (beyond its range, spans wider than it) resampled at floats with the same function
+    double[][] fp = TransferFunction.forFloats(tf);
+    tfCount = fp.length;
     float[] v = new float[2 * tfCount];
     float[] c = new float[4 * tfCount];
     for (int i = 0; i < tfCount; i++) {
-      v[i] = (float) tf[i][0];
+      v[i] = (float) fp[i][0];
       for (int k = 0; k < 4; k++) {
-        c[4 * i + k] = (float) tf[i][k + 1];
+        c[4 * i + k] = (float) fp[i][k + 1];
       }
     }
     for (int i = 0; i + 1 < tfCount; i++) {
@@ -288,8 +291,8 @@ public final class ClBrickKernel implements BrickKernel {
     }
     tfValue = buffer(CL_MEM_READ_ONLY | CL.CL_MEM_COPY_HOST_PTR, 8L * tfCount, Pointer.to(v), "the transfer function");
     tfColor = buffer(CL_MEM_READ_ONLY | CL.CL_MEM_COPY_HOST_PTR, 16L * tfCount, Pointer.to(c), "the transfer function");
-    tfPoints = new double[tfCount][];
-    for (int i = 0; i < tfCount; i++) {
+    tfPoints = new double[tf.length][];
+    for (int i = 0; i < tf.length; i++) {
       tfPoints[i] = tf[i].clone();
     }
     if (preIntegrated) {

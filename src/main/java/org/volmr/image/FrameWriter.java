@@ -115,7 +115,8 @@ public final class FrameWriter {
     boolean transparent = scene.transparent;
     double[] range = pngRange(frame, rows);
     double lo = range[0];
-    double scale = range[1] > lo ? 1 / (range[1] - lo) : 0;
+    // a window wider than double's range (e.g. +-1e308): hi - lo overflows, its half does not
+    double scale = range[1] > lo ? (Double.isFinite(range[1] - lo) ? 1 / (range[1] - lo) : 0.5 / (0.5 * range[1] - 0.5 * lo)) : 0;
     int finishedBands = projection.finishedChannels();
     boolean viridis = finishedBands == 1 && "viridis".equals(scene.colormap);
     int bands = viridis ? 3 : finishedBands;

@@ -171,8 +171,9 @@ public final class Compositing {
       for (int i = 0; i < pixels; i++) {
         double v = p.channels() == 2 ? (raw[2 * i + 1] > 0 ? (raw[2 * i] / (double) raw[2 * i + 1]) * unscale : bg)
             : p == Projection.SUM ? raw[i] * unscale : raw[i];
-        if (p == Projection.SUM && Double.isFinite(v)) {
-          // a ray sum beyond float's range saturates rather than leave the image
+        if (Double.isFinite(v)) {
+          // a ray sum beyond float's range saturates rather than leave the image, and so does an
+          // average of values near FLT_MAX that the rounding of its sum and weight pushes past it
           v = Math.max(-Float.MAX_VALUE, Math.min(Float.MAX_VALUE, v));
         }
         out[i] = Double.isFinite(v) ? (float) v : bg;

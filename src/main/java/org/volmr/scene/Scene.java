@@ -246,7 +246,20 @@ public final class Scene {
     if ((isoSurface || pre) && step > 1) {
       throw new IllegalArgumentException(reads + " needs --step <= 1 voxel (ghost voxels cover one step), got " + step);
     }
+    double span = meta.valueRange[1] - meta.valueRange[0];
+    if (pre && span > 0 && !(span >= PRE_SPAN_MIN && span <= PRE_SPAN_MAX)) {
+      throw new IllegalArgumentException(reads + " needs a volume whose values span " + PRE_SPAN_MIN + " to " + PRE_SPAN_MAX
+          + " (its table's coordinates are float32), this one's span " + span
+          + ": classify after sampling instead (leave out --preintegrate and \"integration\": \"preintegrated\")");
+    }
   }
+
+  /**
+   * The value spans pre-integrated DVR takes (2^-110 and 2^126): the kernels find a sample's table
+   * node as {@code (v - lo) * (nodes - 1) / span} in float, which overflows beyond them.
+   */
+  public static final double PRE_SPAN_MIN = 0x1p-110;
+  public static final double PRE_SPAN_MAX = 0x1p126;
 
   /** The fields only some projections or cameras use (see {@link #uses}), in the order warnings name them. */
   public static final java.util.List<String> CONDITIONAL_FIELDS = java.util.List.of("fov", "iso", "slice", "window",

@@ -208,6 +208,11 @@ public final class TransferFunction {
     for (int i = 0; i < out.length; i++) {
       Point p = points.get(i);
       double v = norm ? lo + p.value * (hi - lo) : p.value;
+      if (norm && !Double.isFinite(v)) {
+        // a window wider than double's range (e.g. +-1e308): the same point without forming hi - lo
+        v = lo * (1 - p.value) + hi * p.value;
+      }
+      v = Math.max(-Double.MAX_VALUE, Math.min(Double.MAX_VALUE, v));
       out[i] = new double[] {v, p.color[0], p.color[1], p.color[2], p.opacity};
     }
     return out;
@@ -235,9 +240,74 @@ public final class TransferFunction {
     double[] b = pts[j + 1];
     double span = b[0] - a[0];
     double t = span > 0 ? (v - a[0]) / span : 1;
+    if (Double.isInfinite(span)) {
+      // points at both ends of double's range
+      t = (0.5 * v - 0.5 * a[0]) / (0.5 * b[0] - 0.5 * a[0]);
+    }
     for (int c = 0; c < 4; c++) {
       rgba[c] = a[c + 1] + (b[c + 1] - a[c + 1]) * t;
     }
+  }
+
+  /**
+   * Resolved control points as float32 arithmetic can use them, giving the function of {@code pts}
+   * (as {@link #evaluate}) at every float value: the points themselves when each is a float within
+   * float's range (or a normal number, which rounds by less than 2^-24 of its magnitude), no two
+   * distinct points round to the same float and no span between neighbours passes
+   * {@link Float#MAX_VALUE}. Otherwise (transfer functions or windows beyond float's range, spans
+   * wider than it, points closer than float's spacing near 0) the function is sampled at the floats
+   * just below and above each point, at +-{@link Float#MAX_VALUE} for points beyond them, and at 0
+   * inside a span wider than {@link Float#MAX_VALUE}: between such nodes the function is linear or
+   * no float lies, and where it jumps (two points at one value) a node of each side is kept.
+   */
+  public static double[][] forFloats(double[][] pts) {
+    boolean plain = true;
+    for (int i = 0; i < pts.length && plain; i++) {
+      double v = pts[i][0];
+      double f = (float) v;
+      plain = Math.abs(v) <= Float.MAX_VALUE && (f == v || Math.abs(v) >= Float.MIN_NORMAL)
+          && (i == 0 || (double) (float) pts[i - 1][0] != f || pts[i - 1][0] == v)
+          && (i == 0 || f - (float) pts[i - 1][0] <= Float.MAX_VALUE);
+    }
+    if (plain) {
+      return pts;
+    }
+    java.util.TreeSet<Double> nodes = new java.util.TreeSet<>();
+    for (double[] p : pts) {
+      double v = Math.max(-Float.MAX_VALUE, Math.min(Float.MAX_VALUE, p[0]));
+      float f = (float) v;
+      nodes.add((double) f);
+      nodes.add((double) (f < v ? Math.nextUp(f) : f > v ? Math.nextDown(f) : f));
+    }
+    if (nodes.first() < 0 && nodes.last() > 0 && nodes.last() - nodes.first() > Float.MAX_VALUE) {
+      nodes.add(0.0);
+    }
+    java.util.List<double[]> out = new java.util.ArrayList<>();
+    double[] rgba = new double[4];
+    for (double v : nodes) {
+      double[] left = leftLimit(pts, v);
+      evaluate(pts, v, rgba);
+      if (left != null && !java.util.Arrays.equals(left, rgba)) {
+        out.add(new double[] {v, left[0], left[1], left[2], left[3]});
+      }
+      out.add(new double[] {v, rgba[0], rgba[1], rgba[2], rgba[3]});
+    }
+    return out.toArray(new double[0][]);
+  }
+
+  /** The function's limit from below at {@code v} where points jump there (two points at v), else null. */
+  private static double[] leftLimit(double[][] pts, double v) {
+    for (int i = 0; i + 1 < pts.length; i++) {
+      if (pts[i][0] == v && pts[i + 1][0] == v) {
+        if (i == 0) {
+          return new double[] {pts[0][1], pts[0][2], pts[0][3], pts[0][4]};
+        }
+        double[] rgba = new double[4];
+        evaluate(java.util.Arrays.copyOf(pts, i + 1), v, rgba);
+        return rgba;
+      }
+    }
+    return null;
   }
 
   private static void copy(double[] p, double[] rgba) {

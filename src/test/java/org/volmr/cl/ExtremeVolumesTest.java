@@ -33,7 +33,8 @@ import org.volmr.scene.SceneSpec;
  * floats to near {@code Float.MAX_VALUE}, uint16 at full range. Bounds (measured on PoCL 3.1, CPU):
  * nearest MIP exact; trilinear MIP and average within 1e-5 of the value range; DVR within 1e-5 per
  * channel; no NaN in any raw or finished image. NaN and Inf in a float source are rejected at
- * import, naming the voxel.
+ * import, naming the voxel. Every projection is also checked against the reference on one volume
+ * scaled to each magnitude from 1e-45 to FLT_MAX ({@link #everyProjectionAgainstReferenceAtEveryMagnitude}).
  */
 class ExtremeVolumesTest {
   static final double REL_BOUND = 1e-5;
@@ -56,10 +57,14 @@ class ExtremeVolumesTest {
   }
 
   private static Vol importVolume(ArraySource src, int[] brick) throws Exception {
+    return importVolume(src, brick, 1);
+  }
+
+  private static Vol importVolume(ArraySource src, int[] brick, int ghost) throws Exception {
     Configuration conf = new Configuration();
     Vol v = new Vol();
     v.dir = new org.apache.hadoop.fs.Path(tmp.resolve("v" + (dirs++)).toUri());
-    new BrickImporter(conf).importVolume(src, brick, 1, v.dir);
+    new BrickImporter(conf).importVolume(src, brick, ghost, v.dir);
     v.meta = VolumeStore.readMeta(conf, v.dir);
     v.volume = VolumeStore.readVolume(conf, v.dir);
     return v;
@@ -331,5 +336,174 @@ class ExtremeVolumesTest {
       assertTrue(e.getMessage().contains((String) c[2]), "message names the value " + c[2] + ": " + e.getMessage());
       assertFalse(Files.exists(out), "a failed import leaves no output directory");
     }
+  }
+
+  /** The magnitudes every projection is checked at: subnormal, the smallest normal, around 2^64 (whose squares pass FLT_MAX), near FLT_MAX. */
+  static final double[] MAGNITUDES = {1e-45, 1e-38, 1e19, 1e21, 3e38, Float.MAX_VALUE};
+
+  /** {@code m (1 - 2 r / R)}: a sphere's radial ramp from m at the centre to -m at the corners, gradient 2 m / R a voxel. */
+  private static ArraySource sphere(int[] dims, double m) {
+    double r0 = 0;
+    for (int a = 0; a < 3; a++) {
+      r0 += Math.pow((dims[a] - 1) / 2.0, 2);
+    }
+    r0 = Math.sqrt(r0);
+    float[] v = new float[dims[0] * dims[1] * dims[2]];
+    for (int z = 0, i = 0; z < dims[2]; z++) {
+      for (int y = 0; y < dims[1]; y++) {
+        for (int x = 0; x < dims[0]; x++, i++) {
+          double r = Math.sqrt(Math.pow(x - (dims[0] - 1) / 2.0, 2) + Math.pow(y - (dims[1] - 1) / 2.0, 2)
+              + Math.pow(z - (dims[2] - 1) / 2.0, 2));
+          v[i] = (float) (m * (1 - 2 * r / r0));
+        }
+      }
+    }
+    return floats(dims, v);
+  }
+
+  /**
+   * Every projection against the reference on a sphere's radial ramp scaled to each of
+   * {@link #MAGNITUDES}, in bricks, axis and oblique views, nearest and trilinear. Nearest MIP,
+   * MinIP and slice exact; trilinear ones and averages within 1e-5 of the value range; ray sums within
+   * 1e-5 of (largest |value| x diagonal), equal where both saturate at FLT_MAX; DVR within 1e-5 per
+   * channel under a two-point ramp over the whole range (a span beyond FLT_MAX), post-classified and
+   * pre-integrated (refused, naming the span, where the range lies outside what its float table
+   * coordinates hold: 1e-45, 1e-38, 3e38, FLT_MAX), and the default transfer function; isosurfaces hit and miss alike, depth within 1e-4 of a step and shading within
+   * 1e-4 of the reference (every pixel with nearest sampling; with trilinear, those whose samples
+   * never come within float rounding of the iso value). Float holds subnormal values to 2^-149
+   * absolute only, so every bound above also allows 4 of those units per sample (times the diagonal
+   * for sums), and trilinear isosurfaces and DVR are only checked for finite images at 1e-45, where
+   * the voxels are -1, 0 and 1 of those units, so that a trilinear sample's rounding is half the value
+   * range (nearest ones are compared there as everywhere).
+   */
+  @Test
+  void everyProjectionAgainstReferenceAtEveryMagnitude() throws Exception {
+    int[] dims = {14, 13, 12};
+    double diag = Math.sqrt(14 * 14 + 13 * 13 + 12 * 12);
+    double sub = 4 * Float.MIN_VALUE;
+    StringBuilder sb = new StringBuilder();
+    java.util.List<String> failures = new java.util.ArrayList<>();
+    for (double m : MAGNITUDES) {
+      Vol v = importVolume(sphere(dims, m), new int[] {6, 6, 6}, 2);
+      double range = v.meta.valueRange[1] - v.meta.valueRange[0];
+      double maxAbs = Math.max(-v.meta.valueRange[0], v.meta.valueRange[1]);
+      assertTrue(range > 0, m + ": value range " + range);
+      for (String view : new String[] {"+z", "30,40"}) {
+        boolean oblique = view.contains(",");
+        for (String interp : new String[] {"nearest", "trilinear"}) {
+          String at = "magnitude " + m + " view " + view + " " + interp;
+          for (String p : new String[] {"mip", "minip", "slice", "average", "sum"}) {
+            SceneSpec s = scene(p, interp, view, v, oblique);
+            float[][] r = bothOrFailure(v, s.build(), at + " " + p, failures);
+            if (r == null) {
+              continue;
+            }
+            double err = Images.maxAbsDiff(r[0], r[1]);
+            double bound = "sum".equals(p) ? REL_BOUND * maxAbs * diag + sub * diag : REL_BOUND * range + sub;
+            if ("nearest".equals(interp) && !"average".equals(p) && !"sum".equals(p)) {
+              bound = 0;
+            }
+            assertTrue(Images.spread(r[0]) > 0, at + " " + p + ": image has structure");
+            check(failures, err <= bound, at + " " + p + ": error " + err + " > " + bound);
+            sb.append(String.format(" [%.0e %s %s %s: %.1e]", m, view, interp, p, err / (bound > 0 ? bound : 1)));
+          }
+          TransferFunction ramp = new TransferFunction();
+          ramp.space = "normalized";
+          ramp.points.add(new TransferFunction.Point(0, 0, 0.2, 1, 0));
+          ramp.points.add(new TransferFunction.Point(1, 1, 0.8, 0, 0.4));
+          TransferFunction preRamp = ramp.copy();
+          preRamp.integration = TransferFunction.PREINTEGRATED;
+          for (TransferFunction tf : new TransferFunction[] {ramp, TransferFunction.defaultRamp(), preRamp}) {
+            SceneSpec s = scene("dvr", interp, view, v, oblique);
+            s.transferFunction = tf;
+            if (tf == preRamp && !(range >= Scene.PRE_SPAN_MIN && range <= Scene.PRE_SPAN_MAX)) {
+              // pre-integration's float table coordinates would overflow: refused before rendering
+              IllegalArgumentException e = assertThrows(IllegalArgumentException.class,
+                  () -> InProcessRender.render(new Configuration(), v.dir, s.build(), 0, 16), at);
+              assertTrue(e.getMessage().contains("span") && e.getMessage().contains("preintegrate"), e.getMessage());
+              continue;
+            }
+            float[][] d = bothOrFailure(v, s.build(), at + " dvr", failures);
+            if (d == null) {
+              continue;
+            }
+            assertTrue(Images.spread(d[0]) > 0, at + " dvr: image has structure");
+            double err = Images.maxAbsDiff(d[0], d[1]);
+            // trilinear samples of voxels of -1, 0 and 1 times 2^-149 round to that grid, half the value range
+            check(failures, err <= DVR_BOUND || (m < 1e-40 && !"nearest".equals(interp)), at + " dvr (" + tf.points.size() + " points, " + tf.integrationMode() + "): error " + err);
+          }
+          boolean shade = !("trilinear".equals(interp) && m < 1e-40);
+          sb.append(String.format(" [%.0e %s %s iso: %d hits]", m, view, interp, isoAgainstReference(v, interp, view, m, sub, shade, at, failures)));
+        }
+      }
+    }
+    System.out.println("magnitudes, error / bound:" + sb);
+    assertTrue(failures.isEmpty(), failures.size() + " failures:\n" + String.join("\n", failures));
+  }
+
+  private static float[][] bothOrFailure(Vol v, Scene s, String what, java.util.List<String> failures) throws Exception {
+    try {
+      return both(v, s, what);
+    } catch (AssertionError e) {
+      failures.add(e.getMessage());
+      return null;
+    }
+  }
+
+  private static void check(java.util.List<String> failures, boolean ok, String what) {
+    if (!ok) {
+      failures.add(what);
+    }
+  }
+
+  /** Isosurface at 0.3 m (a float) against the reference: hit and miss, depth, shading (when asked) on unambiguous pixels; returns the hits. */
+  private static int isoAgainstReference(Vol v, String interp, String view, double m, double sub, boolean shade, String at,
+      java.util.List<String> failures)
+      throws Exception {
+    SceneSpec s = scene("iso", interp, view, v, view.contains(","));
+    s.iso = (double) Math.max(Float.MIN_VALUE, (float) (0.3 * m));
+    Scene scene = s.build();
+    ReferenceRenderer ref = new ReferenceRenderer(v.volume, v.meta, scene);
+    float[] rawRef = ref.renderRaw(0);
+    float[] margins = ref.isoMargins();
+    int[] size = scene.imageSize(v.meta);
+    int pixels = size[0] * size[1];
+    float[] shadeRef = org.volmr.render.Compositing.finish(scene.projectionMode(), rawRef, pixels, scene, v.meta);
+    float[] depthRef = org.volmr.render.Compositing.depth(rawRef, pixels);
+    float[] shadeCl = InProcessRender.render(new Configuration(), v.dir, scene, 0, 16);
+    float[] depthCl = InProcessRender.depth(new Configuration(), v.dir, scene, 0, 16);
+    double range = v.meta.valueRange[1] - v.meta.valueRange[0];
+    double dt = scene.worldStep(v.meta);
+    boolean nearest = "nearest".equals(interp);
+    int hits = 0;
+    int lit = 0;
+    for (int p = 0; p < pixels; p++) {
+      // nearest samples are the voxels themselves in both, so every pixel counts; trilinear ones may
+      // differ by float rounding, so a ray whose samples come that close to the iso value is ambiguous
+      if (!nearest && margins[p] < 1e-4 * range + sub) {
+        continue;
+      }
+      boolean hitRef = Float.isFinite(rawRef[2 * p]);
+      if (hitRef != (depthCl[p] != 0)) {
+        failures.add(at + " iso pixel " + p + ": hit/miss differs");
+        continue;
+      }
+      if (hitRef) {
+        hits++;
+        check(failures, Math.abs(depthRef[p] - depthCl[p]) <= 1e-4 * dt, at + " iso pixel " + p + ": depth " + depthCl[p]
+            + ", reference " + depthRef[p]);
+        if (shade) {
+          check(failures, Math.abs(shadeRef[p] - shadeCl[p]) <= 1e-4, at + " iso pixel " + p + ": shade " + shadeCl[p]
+              + ", reference " + shadeRef[p]);
+          lit += shadeCl[p] > org.volmr.render.LightModel.AMBIENT + 0.1 ? 1 : 0;
+        }
+      }
+    }
+    // at 1e-45 the surface is small (voxels of -1, 0 and 1 times 2^-149) and every trilinear ray ambiguous
+    check(failures, hits > (m < 1e-40 ? 0 : pixels / 20) || (!nearest && m < 1e-40), at + " iso: the surface covers the image (" + hits + " hits)");
+    if (shade) {
+      check(failures, lit > hits / 4, at + " iso: hits are lit, not all ambient (" + lit + " of " + hits + ")");
+    }
+    return hits;
   }
 }

@@ -246,4 +246,44 @@ class TransferFunctionTest {
     assertTrue(ReferenceRenderer.correctOpacity(1e-300, 1e-4) > 0);
     assertEquals(1.0, ReferenceRenderer.correctOpacity(1 - 1e-16, 100), 1e-300);
   }
+
+  /**
+   * The kernel's float points ({@link TransferFunction#forFloats}): ordinary points are handed over
+   * as they are (so images keep their bits); points beyond float's range, spans beyond FLT_MAX,
+   * subnormal points closer than float's spacing and jumps give, at every float value tried, the
+   * function of the double points, with every value a float within its range and spans within FLT_MAX.
+   */
+  @Test
+  void floatPointsKeepTheFunctionAtEveryFloat() {
+    double[][] ordinary = TransferFunction.defaultRamp().resolve(0, 255);
+    assertTrue(ordinary == TransferFunction.forFloats(ordinary), "ordinary points are passed through");
+    double[][][] cases = {
+      {{-1e308, 0, 0, 1, 0}, {0, 1, 0.5, 0, 0.2}, {1e308, 1, 1, 1, 1}},
+      TransferFunction.defaultRamp().resolve(-1e308, 1e308),
+      {{-3e38, 0, 0, 0, 0}, {3e38, 1, 1, 1, 1}},
+      TransferFunction.defaultRamp().resolve(-Float.MIN_VALUE, Float.MIN_VALUE),
+      {{2e-45, 0, 0, 0, 0}, {2e-45, 1, 1, 1, 1}, {5e-45, 0.5, 0.5, 0.5, 0.5}},
+      {{-1, 0, 0, 0, 0}, {1, 0.2, 0.2, 0.2, 0.2}, {1, 1, 1, 1, 1}, {1e300, 0, 0, 0, 1}},
+    };
+    float[] probes = {-Float.MAX_VALUE, -1e38f, -1, -Float.MIN_VALUE, 0, Float.MIN_VALUE, 2 * Float.MIN_VALUE,
+        3 * Float.MIN_VALUE, 4 * Float.MIN_VALUE, 1e-40f, Math.nextDown(1f), 1, Math.nextUp(1f), 1e38f, 3e38f, Float.MAX_VALUE};
+    double[] want = new double[4];
+    double[] got = new double[4];
+    for (double[][] pts : cases) {
+      double[][] f = TransferFunction.forFloats(pts);
+      for (int i = 0; i < f.length; i++) {
+        assertEquals((double) (float) f[i][0], f[i][0], 0, "node " + i + " is a float");
+        assertTrue(i == 0 || (f[i][0] >= f[i - 1][0] && f[i][0] - f[i - 1][0] <= Float.MAX_VALUE), "nodes ordered, spans within FLT_MAX");
+      }
+      for (float v : probes) {
+        TransferFunction.evaluate(pts, v, want);
+        TransferFunction.evaluate(f, v, got);
+        assertArrayEquals(want, got, 1e-9, java.util.Arrays.deepToString(pts) + " at " + v);
+      }
+    }
+    // a window of +-1e308 resolves to finite points (it gave NaN and infinities)
+    for (double[] p : TransferFunction.defaultRamp().resolve(-1e308, 1e308)) {
+      assertTrue(Double.isFinite(p[0]), "finite point " + p[0]);
+    }
+  }
 }
