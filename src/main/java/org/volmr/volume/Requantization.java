@@ -22,6 +22,10 @@ public final class Requantization {
     if (!Double.isFinite(lo) || !Double.isFinite(hi) || !(hi >= lo)) {
       throw new IllegalArgumentException("requantising needs a finite range LO <= HI, got " + lo + ", " + hi);
     }
+    if (Math.max(Math.abs(lo), Math.abs(hi)) > Float.MAX_VALUE) {
+      throw new IllegalArgumentException("--range " + lo + "," + hi + " reaches beyond what float32, the type VolMR renders in, holds"
+          + " (magnitudes up to " + Float.MAX_VALUE + "): give a range within it");
+    }
     this.target = target;
     this.lo = lo;
     this.hi = hi;

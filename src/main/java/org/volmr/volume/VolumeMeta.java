@@ -142,6 +142,11 @@ public final class VolumeMeta {
       throw new VolumeFormatException(file, "valueRange is [" + valueRange[0] + ", " + valueRange[1]
           + "], expected two finite numbers, the smaller first");
     }
+    if (Math.max(Math.abs(valueRange[0]), Math.abs(valueRange[1])) > Float.MAX_VALUE) {
+      throw new VolumeFormatException(file, "valueRange is [" + valueRange[0] + ", " + valueRange[1]
+          + "], beyond what float32, the type VolMR renders in, holds (magnitudes up to " + Float.MAX_VALUE
+          + "): import the source again (the import refuses such values, naming the voxel)");
+    }
     if (!(valueScale > 0) || !Double.isFinite(valueScale) || !Double.isFinite(valueOffset)) {
       throw new VolumeFormatException(file, "valueScale " + valueScale + " and valueOffset " + valueOffset
           + ": expected a finite positive scale and a finite offset");

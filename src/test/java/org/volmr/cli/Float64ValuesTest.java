@@ -155,4 +155,34 @@ class Float64ValuesTest {
       assertArrayEquals(img[2], img[1], p + ": the NIfTI float64 renders as its float32 values");
     }
   }
+
+  /**
+   * What reaches a render without a source to check: a volume.json whose value range float32 cannot
+   * hold (an old import of such a source, or an edited file) and an import's {@code --range} beyond it
+   * are refused in one line naming the file or option.
+   */
+  @Test
+  void valueRangesFloat32CannotHoldAreRefused() throws Exception {
+    Path src = nrrd(values(1, null, 0), DType.FLOAT64);
+    Path vol = tmp.resolve("edited");
+    CliRunner.run(conf, "import", src.toString(), "--brick", "3", "--out", vol.toString()).ok();
+    Path json = vol.resolve("volume.json");
+    String text = Files.readString(json);
+    String edited = text.replaceFirst("\"valueRange\" : \\[ [^,]+,", "\"valueRange\" : [ -1.0E40,");
+    assertNotEquals(text, edited, "the value range is edited");
+    Files.writeString(json, edited);
+    Files.deleteIfExists(vol.resolve(".volume.json.crc"));
+    CliRunner.Result r = CliRunner.run(conf, "render", vol.toString(), "--projection", "mip", "--out", tmp.resolve("r1").toString());
+    assertNotEquals(0, r.exit, r.toString());
+    String err = r.err.strip();
+    assertEquals(1, err.lines().count(), "one line: " + err);
+    assertTrue(err.contains("volume.json") && err.contains("-1.0E40") && err.contains("3.4028235E38"), err);
+    assertFalse(Files.exists(tmp.resolve("r1")), "no output");
+
+    CliRunner.Result q = CliRunner.run(conf, "import", src.toString(), "--brick", "3", "--requantize", "uint8", "--range", "0,1e39",
+        "--out", tmp.resolve("q").toString());
+    assertNotEquals(0, q.exit, q.toString());
+    assertTrue(q.err.strip().lines().count() == 1 && q.err.contains("--range") && q.err.contains("3.4028235E38"), q.err);
+    assertFalse(Files.exists(tmp.resolve("q")), "no output");
+  }
 }
