@@ -12,7 +12,8 @@
  *   VOLMR_FP64                       positions in double (exact lattice; needs cl_khr_fp64)
  *   VOLMR_IMAGE                      voxels in a 3D image read with the device's sampler (nearest or
  *                                    linear filtering in hardware on GPUs) instead of a buffer
- *   VOLMR_SAFE_LERP                  trilinear interpolation that cannot overflow (values near FLT_MAX)
+ *   VOLMR_SAFE_LERP                  trilinear and cubic interpolation that cannot overflow (values near FLT_MAX;
+ *                                    cubic overshoot saturates at +-FLT_MAX)
  *   VOLMR_PER_RAY_STEP               each ray has its own step (perspective): stepRay holds, per ray,
  *                                    the brick-local step and the ratio of its length to the lattice
  *                                    step, which scales opacity correction and ray sums
@@ -152,6 +153,13 @@ static float sampleBrick(VOX_PARAM, const int nx, const int ny, const int nz,
     catmullRom((float)(cx - (real_t)x0), wx);
     catmullRom((float)(cy - (real_t)y0), wy);
     catmullRom((float)(cz - (real_t)z0), wz);
+#ifdef VOLMR_SAFE_LERP
+    /* values near FLT_MAX: taps summed at a quarter (|weights| add up to at most 1.25 an axis, so no
+       partial sum overflows), the overshoot past float's range saturating at +-FLT_MAX */
+    const float tapScale = 0.25f;
+#else
+    const float tapScale = 1.0f;
+#endif
     float acc = 0.0f;
     for (int k = 0; k < 4; k++) {
         int z = clamp(z0 - 1 + k, 0, nz - 1);
@@ -160,13 +168,17 @@ static float sampleBrick(VOX_PARAM, const int nx, const int ny, const int nz,
             int y = clamp(y0 - 1 + j, 0, ny - 1);
             float row = 0.0f;
             for (int i = 0; i < 4; i++) {
-                row += wx[i] * VOXEL(vox, clamp(x0 - 1 + i, 0, nx - 1), y, z);
+                row += wx[i] * (tapScale * VOXEL(vox, clamp(x0 - 1 + i, 0, nx - 1), y, z));
             }
             plane += wy[j] * row;
         }
         acc += wz[k] * plane;
     }
+#ifdef VOLMR_SAFE_LERP
+    return clamp(acc * 4.0f, -FLT_MAX, FLT_MAX);
+#else
     return acc;
+#endif
 #else
     real_t cx = clamp(px, (real_t)0, (real_t)(nx - 1));
     real_t cy = clamp(py, (real_t)0, (real_t)(ny - 1));

@@ -208,7 +208,7 @@ public final class ClBrickKernel implements BrickKernel {
     if (perRayStep) {
       opt.append(" -D VOLMR_PER_RAY_STEP");
     }
-    if (o.overflowSafe() && interpolation == Interpolation.TRILINEAR && !image) {
+    if (o.overflowSafe() && (interpolation == Interpolation.TRILINEAR || interpolation == Interpolation.CUBIC) && !image) {
       opt.append(" -D VOLMR_SAFE_LERP");
     }
     if (projection == Projection.ISO) {

@@ -16,10 +16,16 @@ public final class Compositing {
   /**
    * The power of two average and sum multiply samples by before adding them, so the float sums of
    * a frame stay finite: 1 unless |value| x (samples or length along the longest ray) could come
-   * within a factor 16 of FLT_MAX (volumes with values near 1e38). Exact: only the exponent changes.
+   * within a factor 16 of FLT_MAX (volumes with values near 1e38), and above 1 for volumes whose
+   * values all lie below 2^-100, which it lifts to [1, 2) (at most 2^126): a subnormal sample times a
+   * short segment's weight would otherwise round to float's absolute 2^-149, which an average's
+   * division by a small total weight magnifies. Exact: only the exponent changes.
    */
   public static double sumScale(Scene scene, VolumeMeta meta) {
     double maxAbs = Math.max(Math.abs(meta.valueRange[0]), Math.abs(meta.valueRange[1]));
+    if (maxAbs > 0 && maxAbs < 0x1p-100) {
+      return Math.scalb(1.0, Math.min(126, -Math.getExponent(maxAbs)));
+    }
     double diag = 0;
     for (int a = 0; a < 3; a++) {
       diag += Math.pow(meta.dims[a] * meta.spacing[a], 2);

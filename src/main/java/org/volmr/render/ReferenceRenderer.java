@@ -293,7 +293,8 @@ public final class ReferenceRenderer {
       }
       acc += wz[k] * plane;
     }
-    return acc;
+    // Catmull-Rom overshoots its taps; past float's range the kernels saturate, and so does this
+    return Math.max(-Float.MAX_VALUE, Math.min(Float.MAX_VALUE, acc));
   }
 
   /** Catmull-Rom weights of the taps at -1, 0, 1, 2 for fraction t. */

@@ -384,13 +384,13 @@ class ExtremeVolumesTest {
     StringBuilder sb = new StringBuilder();
     java.util.List<String> failures = new java.util.ArrayList<>();
     for (double m : MAGNITUDES) {
-      Vol v = importVolume(sphere(dims, m), new int[] {6, 6, 6}, 2);
+      Vol v = importVolume(sphere(dims, m), new int[] {6, 6, 6}, 3);
       double range = v.meta.valueRange[1] - v.meta.valueRange[0];
       double maxAbs = Math.max(-v.meta.valueRange[0], v.meta.valueRange[1]);
       assertTrue(range > 0, m + ": value range " + range);
       for (String view : new String[] {"+z", "30,40"}) {
         boolean oblique = view.contains(",");
-        for (String interp : new String[] {"nearest", "trilinear"}) {
+        for (String interp : new String[] {"nearest", "trilinear", "cubic"}) {
           String at = "magnitude " + m + " view " + view + " " + interp;
           for (String p : new String[] {"mip", "minip", "slice", "average", "sum"}) {
             SceneSpec s = scene(p, interp, view, v, oblique);
@@ -399,7 +399,9 @@ class ExtremeVolumesTest {
               continue;
             }
             double err = Images.maxAbsDiff(r[0], r[1]);
-            double bound = "sum".equals(p) ? REL_BOUND * maxAbs * diag + sub * diag : REL_BOUND * range + sub;
+            // a cubic sample sums 64 taps, each rounded at subnormal magnitudes
+            double subs = "cubic".equals(interp) ? 16 * sub : sub;
+            double bound = "sum".equals(p) ? REL_BOUND * maxAbs * diag + subs * diag : REL_BOUND * range + subs;
             if ("nearest".equals(interp) && !"average".equals(p) && !"sum".equals(p)) {
               bound = 0;
             }
@@ -413,7 +415,10 @@ class ExtremeVolumesTest {
           ramp.points.add(new TransferFunction.Point(1, 1, 0.8, 0, 0.4));
           TransferFunction preRamp = ramp.copy();
           preRamp.integration = TransferFunction.PREINTEGRATED;
-          for (TransferFunction tf : new TransferFunction[] {ramp, TransferFunction.defaultRamp(), preRamp}) {
+          // (cubic pre-integration is outside PreIntegratedKernelTest's bounds at any magnitude)
+          TransferFunction[] tfs = "cubic".equals(interp) ? new TransferFunction[] {ramp, TransferFunction.defaultRamp()}
+              : new TransferFunction[] {ramp, TransferFunction.defaultRamp(), preRamp};
+          for (TransferFunction tf : tfs) {
             SceneSpec s = scene("dvr", interp, view, v, oblique);
             s.transferFunction = tf;
             if (tf == preRamp && !(range >= Scene.PRE_SPAN_MIN && range <= Scene.PRE_SPAN_MAX)) {
@@ -432,8 +437,9 @@ class ExtremeVolumesTest {
             // trilinear samples of voxels of -1, 0 and 1 times 2^-149 round to that grid, half the value range
             check(failures, err <= DVR_BOUND || (m < 1e-40 && !"nearest".equals(interp)), at + " dvr (" + tf.points.size() + " points, " + tf.integrationMode() + "): error " + err);
           }
-          boolean shade = !("trilinear".equals(interp) && m < 1e-40);
-          sb.append(String.format(" [%.0e %s %s iso: %d hits]", m, view, interp, isoAgainstReference(v, interp, view, m, sub, shade, at, failures)));
+          boolean shade = !(!"nearest".equals(interp) && m < 1e-40);
+          sb.append(String.format(" [%.0e %s %s iso: %d hits]", m, view, interp,
+              isoAgainstReference(v, interp, view, m, "cubic".equals(interp) ? 16 * sub : sub, shade, at, failures)));
         }
       }
     }

@@ -37,11 +37,13 @@ class KernelOptionsTest {
     try (ClBrickKernel safe = new ClBrickKernel(cl, spec(Projection.MIP, Interpolation.TRILINEAR, true), true);
         ClBrickKernel fast = new ClBrickKernel(cl, spec(Projection.MIP, Interpolation.TRILINEAR, false), true);
         ClBrickKernel nearest = new ClBrickKernel(cl, spec(Projection.MIP, Interpolation.NEAREST, true), true);
+        ClBrickKernel cubic = new ClBrickKernel(cl, spec(Projection.MIP, Interpolation.CUBIC, true), true);
         ClBrickKernel iso = new ClBrickKernel(cl, spec(Projection.ISO, Interpolation.TRILINEAR, false), true);
         ClBrickKernel dvr = new ClBrickKernel(cl, spec(Projection.DVR, Interpolation.TRILINEAR, false), true)) {
       assertTrue(safe.options().contains("-D VOLMR_SAFE_LERP"), safe.options());
       assertFalse(fast.options().contains("VOLMR_SAFE_LERP"), fast.options());
       assertFalse(nearest.options().contains("VOLMR_SAFE_LERP"), "nearest sampling never interpolates: " + nearest.options());
+      assertTrue(cubic.options().contains("-D VOLMR_SAFE_LERP"), "cubic taps near FLT_MAX are summed safely: " + cubic.options());
       assertTrue(iso.options().contains(LightModel.defines().strip()), iso.options());
       assertFalse(dvr.options().contains("ISO_AMBIENT"), dvr.options());
       assertEquals(1, countOf(safe.options(), "-D VOLMR_MIP"));
