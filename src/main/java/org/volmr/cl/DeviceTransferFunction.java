@@ -6,6 +6,7 @@ import org.jocl.CL;
 import org.jocl.Pointer;
 import org.jocl.cl_mem;
 import org.volmr.render.PreIntegration;
+import org.volmr.scene.TransferFunction;
 
 /**
  * DVR's transfer function on the device: its points' values with each segment's inverse span,
@@ -35,18 +36,20 @@ final class DeviceTransferFunction {
     memory.release(values);
     memory.release(colors);
     values = colors = null;
-    count = tf.length;
-    if (count == 0) {
+    if (tf.length == 0) {
       throw new IllegalArgumentException("a transfer function needs at least one point");
     }
     // the points' values, then each segment's inverse span (raycast.cl's transfer: a product per
-    // sample, not a division; 0 for a segment of no width)
+    // sample, not a division; 0 for a segment of no width); points float cannot hold as they are
+    // (beyond its range, spans wider than it) resampled at floats with the same function
+    double[][] fp = TransferFunction.forFloats(tf);
+    count = fp.length;
     float[] v = new float[2 * count];
     float[] c = new float[4 * count];
     for (int i = 0; i < count; i++) {
-      v[i] = (float) tf[i][0];
+      v[i] = (float) fp[i][0];
       for (int k = 0; k < 4; k++) {
-        c[4 * i + k] = (float) tf[i][k + 1];
+        c[4 * i + k] = (float) fp[i][k + 1];
       }
     }
     for (int i = 0; i + 1 < count; i++) {
@@ -55,8 +58,8 @@ final class DeviceTransferFunction {
     }
     values = memory.buffer(CL_MEM_READ_ONLY | CL.CL_MEM_COPY_HOST_PTR, 8L * count, Pointer.to(v), "the transfer function");
     colors = memory.buffer(CL_MEM_READ_ONLY | CL.CL_MEM_COPY_HOST_PTR, 16L * count, Pointer.to(c), "the transfer function");
-    points = new double[count][];
-    for (int i = 0; i < count; i++) {
+    points = new double[tf.length][];
+    for (int i = 0; i < tf.length; i++) {
       points[i] = tf[i].clone();
     }
     if (valueDomain != null) {

@@ -30,8 +30,8 @@ final class RaycastDefines {
       "VOLMR_FP64", "positions in double (exact lattice; needs cl_khr_fp64), else float",
       "VOLMR_IMAGE", "voxels in a 3D image read with the device's sampler (nearest or linear filtering in hardware on "
           + "GPUs) instead of a buffer",
-      "VOLMR_SAFE_LERP", "trilinear interpolation that cannot overflow (values within a factor 4 of FLT_MAX); about 40% "
-          + "slower, so only such volumes get it",
+      "VOLMR_SAFE_LERP", "trilinear and cubic interpolation that cannot overflow (values within a factor 4 of FLT_MAX; "
+          + "cubic overshoot saturates at +-FLT_MAX); about 40% slower, so only such volumes get it",
       "VOLMR_PER_RAY_STEP", "each ray has its own step (perspective): stepRay holds, per ray, the brick-local step and "
           + "the ratio of its length to the lattice step, which scales opacity correction and ray sums",
       "VOLMR_EDGE_WEIGHTS", "(average, sum, DVR) edge holds, per ray, the extra weight in steps of the brick's first "

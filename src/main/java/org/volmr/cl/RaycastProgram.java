@@ -65,7 +65,7 @@ final class RaycastProgram implements AutoCloseable {
     if (o.perRayStep()) {
       opt.append(" -D VOLMR_PER_RAY_STEP");
     }
-    if (o.overflowSafe() && interpolation == Interpolation.TRILINEAR && !o.image()) {
+    if (o.overflowSafe() && (interpolation == Interpolation.TRILINEAR || interpolation == Interpolation.CUBIC) && !o.image()) {
       opt.append(" -D VOLMR_SAFE_LERP");
     }
     if (projection == Projection.ISO) {
