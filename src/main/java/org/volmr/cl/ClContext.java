@@ -288,6 +288,28 @@ public final class ClContext implements AutoCloseable {
     return platformName;
   }
 
+  /**
+   * What decides the bits this device computes, one line each: the platform's version (for PoCL
+   * its release and LLVM version), the driver's version, and the target its compiler emits code
+   * for (PoCL's device version names the LLVM triple and CPU; other devices add their name). Two
+   * devices with equal lines compile the same kernels with the same options to the same code.
+   */
+  public java.util.List<String> compilerIdentity() {
+    String version = deviceString(device, CL.CL_DEVICE_VERSION);
+    String target = version.contains("HSTR:") ? version : version + " " + deviceName;
+    return java.util.List.of("platform " + platformString(platform, CL.CL_PLATFORM_VERSION),
+        "driver " + deviceString(device, CL.CL_DRIVER_VERSION), "target " + target);
+  }
+
+  /** The build options of every program built on this context so far, sorted. */
+  public synchronized java.util.SortedSet<String> builtOptions() {
+    java.util.SortedSet<String> s = new java.util.TreeSet<>();
+    for (String key : programs.keySet()) {
+      s.add(key.substring(key.indexOf('\u0000') + 1));
+    }
+    return s;
+  }
+
   /** Whether the device supports double precision ({@code cl_khr_fp64}). */
   public boolean supportsFp64() {
     return fp64;
