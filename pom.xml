@@ -21,6 +21,8 @@
     <main.class>org.volmr.cli.VolmrTool</main.class>
     <!-- build folder; override with -Dvolmr.build.dir=... to keep parallel builds apart -->
     <volmr.build.dir>${project.basedir}/target</volmr.build.dir>
+    <!-- test JVMs run at once (1C: one per core); override with -Dvolmr.test.forks=N -->
+    <volmr.test.forks>1C</volmr.test.forks>
   </properties>
 
   <dependencyManagement>
@@ -163,9 +165,14 @@
         <groupId>org.apache.maven.plugins</groupId>
         <artifactId>maven-surefire-plugin</artifactId>
         <version>3.5.4</version>
+        <!-- one JVM per core, each running many test classes in turn: they share the JVM's OpenCL
+             context and the programs it built (unit tests start no cluster, so no Hadoop static
+             state needs a JVM of its own); all share PoCL's kernel cache in the user's cache folder, so
+             a kernel compiled by one is found by the others (a cache per JVM compiled each kernel in
+             every JVM: PacketKernelTest took 334 s instead of 93 s, docs/design.md) -->
         <configuration>
-          <forkCount>1</forkCount>
-          <reuseForks>false</reuseForks>
+          <forkCount>${volmr.test.forks}</forkCount>
+          <reuseForks>true</reuseForks>
           <argLine>-Xmx2g</argLine>
           <environmentVariables>
             <JAVA_HOME>${java.home}</JAVA_HOME>
@@ -181,8 +188,10 @@
         <groupId>org.apache.maven.plugins</groupId>
         <artifactId>maven-failsafe-plugin</artifactId>
         <version>3.5.4</version>
+        <!-- each cluster test class in a JVM of its own (Hadoop's mini clusters leave static state
+             behind), one per core at once; each class has its own folder and cluster name -->
         <configuration>
-          <forkCount>1</forkCount>
+          <forkCount>${volmr.test.forks}</forkCount>
           <reuseForks>false</reuseForks>
           <argLine>-Xmx2g</argLine>
           <environmentVariables>
