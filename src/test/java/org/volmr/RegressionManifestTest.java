@@ -212,7 +212,8 @@ class RegressionManifestTest {
   /**
    * What decides the bits: the OpenCL platform's and driver's versions, the target the device's
    * compiler emits code for, and the compiler flags of every kernel built (the {@code -D} defines
-   * select code and are part of what is tested; PoCL's POCL_EXTRA_BUILD_FLAGS adds to every build).
+   * select code and are part of what is tested, {@code -I} folders only say where included source
+   * lies; PoCL's POCL_EXTRA_BUILD_FLAGS adds to every build).
    */
   static List<String> buildKey() {
     ClContext cl = ClContext.shared("", "auto");
@@ -221,9 +222,9 @@ class RegressionManifestTest {
     for (String options : cl.builtOptions()) {
       String[] t = options.trim().split("\\s+");
       for (int i = 0; i < t.length; i++) {
-        if (t[i].equals("-D")) {
+        if (t[i].equals("-D") || t[i].equals("-I")) {
           i++;
-        } else if (!t[i].startsWith("-D") && !t[i].isEmpty()) {
+        } else if (!t[i].startsWith("-D") && !t[i].startsWith("-I") && !t[i].isEmpty()) {
           flags.add(t[i]);
         }
       }
