@@ -1,4 +1,4 @@
-package org.volmr.testutil;
+package org.volmr;
 
 import static org.junit.jupiter.api.Assertions.assertEquals;
 import static org.junit.jupiter.api.Assertions.assertNotNull;
@@ -12,23 +12,18 @@ import java.io.ByteArrayInputStream;
 import java.io.ByteArrayOutputStream;
 import java.io.IOException;
 import java.io.InputStream;
-import java.nio.charset.StandardCharsets;
-import java.nio.file.Files;
-import java.nio.file.Path;
-import java.nio.file.Paths;
 import java.security.MessageDigest;
 import java.util.HexFormat;
 import java.util.List;
 import java.util.Map;
 import java.util.TreeMap;
 import java.util.function.UnaryOperator;
-import java.util.zip.ZipEntry;
-import java.util.zip.ZipInputStream;
 import javax.imageio.ImageIO;
 import org.junit.jupiter.api.BeforeAll;
 import org.junit.jupiter.api.Test;
 import org.volmr.image.ImageWriters;
 import org.volmr.image.PfmReader;
+import org.volmr.testutil.ImageTolerance;
 
 /**
  * The regression manifest's tolerant comparison (used where the OpenCL build differs from the
@@ -38,23 +33,13 @@ import org.volmr.image.PfmReader;
  * references are the files the manifest hashes.
  */
 class ImageToleranceTest {
-  static final Path MANIFEST = Paths.get("src/test/resources/regression-manifest.txt");
-  static final Path REFERENCES = Paths.get("src/test/resources/regression-images.zip");
-  static final Map<String, byte[]> refs = new TreeMap<>();
+  static Map<String, byte[]> refs;
   static final Map<String, String> manifest = new TreeMap<>();
 
   @BeforeAll
   static void load() throws IOException {
-    try (ZipInputStream z = new ZipInputStream(Files.newInputStream(REFERENCES))) {
-      for (ZipEntry e = z.getNextEntry(); e != null; e = z.getNextEntry()) {
-        refs.put(e.getName(), z.readAllBytes());
-      }
-    }
-    for (String line : Files.readAllLines(MANIFEST, StandardCharsets.UTF_8)) {
-      if (!line.startsWith("#") && !line.isBlank()) {
-        manifest.put(line.substring(0, line.indexOf(' ')), line.substring(line.indexOf(' ') + 1));
-      }
-    }
+    refs = RegressionManifestTest.readReferences();
+    RegressionManifestTest.read(manifest);
   }
 
   @Test
