@@ -8,6 +8,7 @@ import org.apache.hadoop.util.Tool;
 import org.apache.hadoop.util.ToolRunner;
 import org.volmr.mapreduce.RenderJob;
 import org.volmr.store.Faults;
+import org.volmr.volume.BadContentException;
 import org.volmr.config.Echo;
 import picocli.CommandLine;
 import picocli.CommandLine.Command;
@@ -15,7 +16,10 @@ import picocli.CommandLine.Command;
 /**
  * The {@code volmr} command: one Hadoop {@link Tool} (so {@code -D}, {@code -conf}, {@code -fs}
  * and the other generic options work, before the subcommand) dispatching to picocli subcommands.
- * Exit codes: 0 success, 1 failure (bad data, failed job), 2 bad usage or parameter.
+ * Exit codes (the table in docs/usage.md, "Exit codes"): 0 success, 1 bad data (voxels, bricks, I/O
+ * and device faults, a failed job), 2 a bad parameter or bad file content (options, headers, scene,
+ * transfer-function, keyframe and sweep files); {@link #exitCode} is the one place that maps a
+ * fault to its code.
  */
 @Command(name = "volmr", mixinStandardHelpOptions = true, version = org.volmr.config.Version.NAME,
     description = "Volume rendering as a Hadoop MapReduce job with OpenCL kernels.",
@@ -83,7 +87,18 @@ public final class VolmrTool extends Configured implements Tool {
       e.printStackTrace(err);
     }
     err.flush();
-    return e instanceof IllegalArgumentException ? EXIT_USAGE : EXIT_FAILURE;
+    return exitCode(e);
+  }
+
+  /**
+   * The exit code of a fault: {@link #EXIT_USAGE} for a bad parameter ({@link IllegalArgumentException},
+   * which the options' and scene files' checks throw) or a file whose content VolMR refuses
+   * ({@link BadContentException}: a header field), {@link #EXIT_FAILURE} for everything else (bad or
+   * truncated data, I/O, the device, a failed job). picocli's own parse errors are
+   * {@link #EXIT_USAGE} too ({@link #handleBadArguments}).
+   */
+  static int exitCode(Throwable e) {
+    return e instanceof IllegalArgumentException || e instanceof BadContentException ? EXIT_USAGE : EXIT_FAILURE;
   }
 
   /** Bad arguments (picocli's parse errors): one line, the value echoed cut short, and where the usage is. */

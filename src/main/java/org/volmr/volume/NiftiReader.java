@@ -76,9 +76,9 @@ public final class NiftiReader {
       b.order(ByteOrder.BIG_ENDIAN);
       if (b.getInt(0) != HEADER_BYTES) {
         if (sizeofHdr == 540 || b.getInt(0) == 540) {
-          throw new VolumeFormatException(name, "NIfTI-2 (sizeof_hdr 540) is not supported: expected NIfTI-1");
+          throw new BadContentException(name, "NIfTI-2 (sizeof_hdr 540) is not supported: expected NIfTI-1");
         }
-        throw new VolumeFormatException(name, "not a NIfTI-1 file: sizeof_hdr is " + sizeofHdr
+        throw new BadContentException(name, "not a NIfTI-1 file: sizeof_hdr is " + sizeofHdr
             + ", expected " + HEADER_BYTES);
       }
     }
@@ -87,11 +87,11 @@ public final class NiftiReader {
     }
     String magic = new String(h, 344, 4, StandardCharsets.ISO_8859_1);
     if (magic.equals("ni1\0")) {
-      throw new VolumeFormatException(name, "magic is 'ni1': a two-file NIfTI-1 header (.hdr/.img);"
+      throw new BadContentException(name, "magic is 'ni1': a two-file NIfTI-1 header (.hdr/.img);"
           + " expected a single-file 'n+1' .nii");
     }
     if (!magic.equals("n+1\0")) {
-      throw new VolumeFormatException(name, "not a single-file NIfTI-1: magic is '"
+      throw new BadContentException(name, "not a single-file NIfTI-1: magic is '"
           + magic.replaceAll("[^\\x20-\\x7e]", "?") + "', expected 'n+1'");
     }
     short[] dim = new short[8];
@@ -105,12 +105,12 @@ public final class NiftiReader {
       for (int i = 1; i <= Math.min(Math.max(rank, 0), 7); i++) {
         dims.append(i > 1 ? "," : "").append(dim[i]);
       }
-      throw new VolumeFormatException(name, "dim[0] is " + rank + " (dims " + dims
+      throw new BadContentException(name, "dim[0] is " + rank + " (dims " + dims
           + "): only 3-D scalar volumes are supported (dim[0] 3, or 4/5 with the extra dims 1)");
     }
     int[] dims = {dim[1], dim[2], dim[3]};
     if (dims[0] < 1 || dims[1] < 1 || dims[2] < 1) {
-      throw new VolumeFormatException(name, "dims " + dims[0] + "," + dims[1] + "," + dims[2]
+      throw new BadContentException(name, "dims " + dims[0] + "," + dims[1] + "," + dims[2]
           + ": expected each at least 1");
     }
     short datatype = b.getShort(70);
@@ -122,7 +122,7 @@ public final class NiftiReader {
     }
     float voxOffset = b.getFloat(108);
     if (!(voxOffset >= HEADER_BYTES) || voxOffset != Math.rint(voxOffset) || voxOffset > 1e15f) {
-      throw new VolumeFormatException(name, "vox_offset is " + voxOffset
+      throw new BadContentException(name, "vox_offset is " + voxOffset
           + ": expected a whole number of bytes, at least " + HEADER_BYTES);
     }
     long offset = (long) voxOffset;
@@ -172,7 +172,7 @@ public final class NiftiReader {
       case 768:
         return DType.UINT32;
       default:
-        throw new VolumeFormatException(name, "unsupported NIfTI datatype " + code
+        throw new BadContentException(name, "unsupported NIfTI datatype " + code
             + ": expected a scalar type (2 uint8, 4 int16, 8 int32, 16 float32, 64 float64, 256 int8,"
             + " 512 uint16, 768 uint32)");
     }

@@ -59,11 +59,11 @@ public final class NrrdReader {
     long[] pos = {0};
     String magic = readLine(in, pos, name, 64);
     if (magic == null || !magic.startsWith("NRRD")) {
-      throw new VolumeFormatException(name, "not a NRRD file: first line is '"
+      throw new BadContentException(name, "not a NRRD file: first line is '"
           + preview(magic) + "', expected NRRD0001 to NRRD0005");
     }
     if (!magic.matches("NRRD000[1-5]")) {
-      throw new VolumeFormatException(name, "unsupported NRRD version '" + preview(magic)
+      throw new BadContentException(name, "unsupported NRRD version '" + preview(magic)
           + "': expected NRRD0001 to NRRD0005");
     }
     Map<String, String> fields = new HashMap<>();
@@ -73,7 +73,7 @@ public final class NrrdReader {
         break;
       }
       if (pos[0] > MAX_HEADER_BYTES) {
-        throw new VolumeFormatException(name, "header is longer than " + MAX_HEADER_BYTES
+        throw new BadContentException(name, "header is longer than " + MAX_HEADER_BYTES
             + " bytes without the blank line that ends it");
       }
       if (line.startsWith("#")) {
@@ -81,7 +81,7 @@ public final class NrrdReader {
       }
       int colon = line.indexOf(':');
       if (colon < 0) {
-        throw new VolumeFormatException(name, "malformed header line '" + preview(line)
+        throw new BadContentException(name, "malformed header line '" + preview(line)
             + "': expected 'field: value', 'key:=value' or a '#' comment");
       }
       if (colon + 1 < line.length() && line.charAt(colon + 1) == '=') {
@@ -94,7 +94,7 @@ public final class NrrdReader {
     DType dtype = parseType(name, require(name, fields, "type"));
     int dimension = parseInt(name, "dimension", require(name, fields, "dimension"));
     if (dimension != 3) {
-      throw new VolumeFormatException(name, "dimension is " + dimension
+      throw new BadContentException(name, "dimension is " + dimension
           + ": only 3-dimensional scalar volumes are supported");
     }
     int[] dims = parseSizes(name, require(name, fields, "sizes"));
@@ -111,9 +111,9 @@ public final class NrrdReader {
         break;
       default:
         if (!fields.containsKey("encoding")) {
-          throw new VolumeFormatException(name, "missing 'encoding' field: expected raw or gzip");
+          throw new BadContentException(name, "missing 'encoding' field: expected raw or gzip");
         }
-        throw new VolumeFormatException(name, "unsupported encoding " + Echo.quote(encoding) + ": expected raw or gzip");
+        throw new BadContentException(name, "unsupported encoding " + Echo.quote(encoding) + ": expected raw or gzip");
     }
     boolean bigEndian = false;
     String endian = fields.get("endian");
@@ -125,19 +125,19 @@ public final class NrrdReader {
           bigEndian = true;
           break;
         default:
-          throw new VolumeFormatException(name, "unknown endian " + Echo.quote(endian) + ": expected little or big");
+          throw new BadContentException(name, "unknown endian " + Echo.quote(endian) + ": expected little or big");
       }
     } else if (dtype.bytes() > 1) {
-      throw new VolumeFormatException(name, "missing 'endian' field, needed for " + dtype.bytes()
+      throw new BadContentException(name, "missing 'endian' field, needed for " + dtype.bytes()
           + "-byte type " + dtype);
     }
     long lineSkip = fields.containsKey("lineskip") ? parseLong(name, "line skip", fields.get("lineskip")) : 0;
     if (lineSkip < 0) {
-      throw new VolumeFormatException(name, "line skip is " + lineSkip + ": expected a count of at least 0");
+      throw new BadContentException(name, "line skip is " + lineSkip + ": expected a count of at least 0");
     }
     long byteSkip = fields.containsKey("byteskip") ? parseLong(name, "byte skip", fields.get("byteskip")) : 0;
     if (byteSkip < -1 || (byteSkip == -1 && gzip)) {
-      throw new VolumeFormatException(name, "byte skip is " + byteSkip
+      throw new BadContentException(name, "byte skip is " + byteSkip
           + (gzip ? ": expected at least 0 with gzip encoding" : ": expected -1 or at least 0"));
     }
     long expected = (long) dims[0] * dims[1] * dims[2] * dtype.bytes();
@@ -215,10 +215,10 @@ public final class NrrdReader {
   private static Path dataFile(Path header, String name, String value) throws VolumeFormatException {
     String[] tokens = value.trim().split("\\s+");
     if (value.trim().isEmpty()) {
-      throw new VolumeFormatException(name, "'data file' field is empty");
+      throw new BadContentException(name, "'data file' field is empty");
     }
     if (tokens[0].equals("LIST") || (tokens.length >= 4 && tokens[0].contains("%"))) {
-      throw new VolumeFormatException(name, "data file '" + preview(value)
+      throw new BadContentException(name, "data file '" + preview(value)
           + "': volumes split over several data files are not supported; expected one file name");
     }
     Path folder = header.toAbsolutePath().getParent();
@@ -278,10 +278,10 @@ public final class NrrdReader {
       case "unsigned long long int":
       case "uint64":
       case "uint64_t":
-        throw new VolumeFormatException(name, "NRRD type '" + type
+        throw new BadContentException(name, "NRRD type '" + type
             + "' is not supported: 64-bit integers have no voxel type here; convert to float or double");
       default:
-        throw new VolumeFormatException(name, "unknown NRRD type " + Echo.quote(type)
+        throw new BadContentException(name, "unknown NRRD type " + Echo.quote(type)
             + ": expected an 8-, 16- or 32-bit integer type, float or double");
     }
   }
@@ -289,13 +289,13 @@ public final class NrrdReader {
   private static int[] parseSizes(String name, String value) throws VolumeFormatException {
     String[] tokens = value.trim().split("\\s+");
     if (tokens.length != 3) {
-      throw new VolumeFormatException(name, "sizes " + Echo.quote(value) + ": expected 3 sizes for dimension 3");
+      throw new BadContentException(name, "sizes " + Echo.quote(value) + ": expected 3 sizes for dimension 3");
     }
     int[] dims = new int[3];
     for (int i = 0; i < 3; i++) {
       long v = parseLong(name, "sizes", tokens[i]);
       if (v < 1 || v > Integer.MAX_VALUE) {
-        throw new VolumeFormatException(name, "sizes " + Echo.quote(value) + ": each size must be between 1 and "
+        throw new BadContentException(name, "sizes " + Echo.quote(value) + ": each size must be between 1 and "
             + Integer.MAX_VALUE);
       }
       dims[i] = (int) v;
@@ -312,7 +312,7 @@ public final class NrrdReader {
       int end = 0;
       while (m.find()) {
         if (!dirs.substring(end, m.start()).isBlank() || axis >= 3) {
-          throw new VolumeFormatException(name, "space directions '" + dirs
+          throw new BadContentException(name, "space directions '" + dirs
               + "': expected 3 vectors like (1,0,0) or 'none'");
         }
         end = m.end();
@@ -328,14 +328,14 @@ public final class NrrdReader {
         axis++;
       }
       if (axis != 3 || !dirs.substring(end).isBlank()) {
-        throw new VolumeFormatException(name, "space directions '" + dirs
+        throw new BadContentException(name, "space directions '" + dirs
             + "': expected 3 vectors like (1,0,0) or 'none'");
       }
     } else if (fields.containsKey("spacings")) {
       String value = fields.get("spacings");
       String[] tokens = value.trim().split("\\s+");
       if (tokens.length != 3) {
-        throw new VolumeFormatException(name, "spacings " + Echo.quote(value) + ": expected 3 values for dimension 3");
+        throw new BadContentException(name, "spacings " + Echo.quote(value) + ": expected 3 values for dimension 3");
       }
       for (int i = 0; i < 3; i++) {
         s[i] = tokens[i].equalsIgnoreCase("nan") ? 1 : Math.abs(parseDouble(name, "spacings", tokens[i]));
@@ -353,7 +353,7 @@ public final class NrrdReader {
       throws VolumeFormatException {
     String v = fields.get(field);
     if (v == null) {
-      throw new VolumeFormatException(name, "missing '" + field + "' field in the NRRD header");
+      throw new BadContentException(name, "missing '" + field + "' field in the NRRD header");
     }
     return v;
   }
@@ -361,7 +361,7 @@ public final class NrrdReader {
   private static int parseInt(String name, String field, String value) throws VolumeFormatException {
     long v = parseLong(name, field, value);
     if (v < Integer.MIN_VALUE || v > Integer.MAX_VALUE) {
-      throw new VolumeFormatException(name, field + " " + Echo.quote(value) + ": out of range");
+      throw new BadContentException(name, field + " " + Echo.quote(value) + ": out of range");
     }
     return (int) v;
   }
@@ -370,7 +370,7 @@ public final class NrrdReader {
     try {
       return Long.parseLong(value.trim());
     } catch (NumberFormatException e) {
-      throw new VolumeFormatException(name, field + " " + Echo.quote(value) + ": expected an integer");
+      throw new BadContentException(name, field + " " + Echo.quote(value) + ": expected an integer");
     }
   }
 
@@ -378,7 +378,7 @@ public final class NrrdReader {
     try {
       return Double.parseDouble(value);
     } catch (NumberFormatException e) {
-      throw new VolumeFormatException(name, field + " " + Echo.quote(value) + ": expected a number");
+      throw new BadContentException(name, field + " " + Echo.quote(value) + ": expected a number");
     }
   }
 
@@ -404,7 +404,7 @@ public final class NrrdReader {
           // the first line: binary data or a different format
           return line.toString(StandardCharsets.ISO_8859_1);
         }
-        throw new VolumeFormatException(name, "header line longer than " + maxBytes + " bytes");
+        throw new BadContentException(name, "header line longer than " + maxBytes + " bytes");
       }
       line.write(b);
       b = in.read();

@@ -28,9 +28,9 @@ import org.volmr.store.VolumeStore;
 import org.volmr.testutil.Corrupt;
 
 /**
- * Invariant 6 at the command line: each bad input exits non-zero (2 for a bad parameter, 1 for bad
- * data), prints exactly one line on stderr naming the file or option and the fault, and leaves no
- * output: no {@code _SUCCESS}, and no output directory at all (an existing one is left exactly as
+ * Invariant 6 at the command line: each bad input exits non-zero (2 for a bad parameter or a header
+ * VolMR refuses, 1 for bad data: the table in docs/usage.md, "Exit codes"), prints exactly one line
+ * on stderr naming the file or option and the fault, and leaves no output: no {@code _SUCCESS}, and no output directory at all (an existing one is left exactly as
  * it was). A missing or unreadable input file counts as bad data (an I/O fault, exit 1); a value
  * the command does not accept (dtype, projection, size, an existing output) as a bad parameter.
  */
@@ -86,19 +86,6 @@ class BadInputTest {
   }
 
   @Test
-  void importOfNrrdWithUnknownType() throws Exception {
-    Path bad = tmp.resolve("complex.nrrd");
-    byte[] header = ("NRRD0004\ntype: complex\ndimension: 3\nsizes: 4 4 4\nencoding: raw\nendian: little\n\n")
-        .getBytes(StandardCharsets.US_ASCII);
-    byte[] file = new byte[header.length + 4 * 4 * 4 * 8];
-    System.arraycopy(header, 0, file, 0, header.length);
-    Files.write(bad, file);
-    Path out = tmp.resolve("complex-out");
-    String line = fails(1, out, "import", bad.toString(), "--brick", "8", "--out", out.toString());
-    assertTrue(line.contains(bad.toString()) && line.contains("'complex'"), line);
-  }
-
-  @Test
   void importOfRawWhoseSizeDisagreesWithDimsAndDtype() throws Exception {
     Path raw = tmp.resolve("short.raw");
     Files.write(raw, new byte[10 * 10 * 10 * 2 - 1]);
@@ -108,7 +95,20 @@ class BadInputTest {
     assertTrue(line.contains(raw.toString()) && line.contains("2000") && line.contains("1999"), line);
   }
 
-  // ---- import: bad parameters (exit 2) ----
+  // ---- import: bad parameters or file content (exit 2) ----
+
+  @Test
+  void importOfNrrdWithUnknownType() throws Exception {
+    Path bad = tmp.resolve("complex.nrrd");
+    byte[] header = ("NRRD0004\ntype: complex\ndimension: 3\nsizes: 4 4 4\nencoding: raw\nendian: little\n\n")
+        .getBytes(StandardCharsets.US_ASCII);
+    byte[] file = new byte[header.length + 4 * 4 * 4 * 8];
+    System.arraycopy(header, 0, file, 0, header.length);
+    Files.write(bad, file);
+    Path out = tmp.resolve("complex-out");
+    String line = fails(2, out, "import", bad.toString(), "--brick", "8", "--out", out.toString());
+    assertTrue(line.contains(bad.toString()) && line.contains("'complex'"), line);
+  }
 
   @Test
   void importOfRawWithUnknownDtype() throws Exception {
