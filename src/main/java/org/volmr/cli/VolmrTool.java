@@ -22,11 +22,13 @@ import picocli.CommandLine.Command;
  * fault to its code.
  */
 @Command(name = "volmr", mixinStandardHelpOptions = true, version = org.volmr.config.Version.NAME,
-    description = "Volume rendering as a Hadoop MapReduce job with OpenCL kernels.",
-    subcommands = {GenerateCommand.class, ImportCommand.class, RenderCommand.class, ReferenceCommand.class,
-        TradeoffCommand.class, BenchCommand.class, PresetsCommand.class,
-        CommandLine.HelpCommand.class})
+    description = "Volume rendering as a Hadoop MapReduce job with OpenCL kernels.")
 public final class VolmrTool extends Configured implements Tool {
+  /** The subcommands, in the order {@code --help} lists them. */
+  static final List<Class<?>> SUBCOMMANDS = List.of(GenerateCommand.class, ImportCommand.class, RenderCommand.class,
+      ReferenceCommand.class, TradeoffCommand.class, BenchCommand.class, PresetsCommand.class,
+      CommandLine.HelpCommand.class);
+
   public static final int EXIT_FAILURE = 1;
   public static final int EXIT_USAGE = 2;
 
@@ -37,7 +39,22 @@ public final class VolmrTool extends Configured implements Tool {
   @Override
   public int run(String[] args) {
     Configuration conf = getConf() != null ? getConf() : new Configuration();
-    CommandLine cl = new CommandLine(this, new Factory(conf));
+    Factory factory = new Factory(conf);
+    CommandLine cl = new CommandLine(this, factory);
+    // picocli reflects over every option of a subcommand it is given: a command that names its
+    // subcommand first is given that one alone (half the start-up of a small command); help, a
+    // bad or missing name get them all, for the listing and the suggestions
+    String named = args.length > 0 ? args[0] : "";
+    boolean one = SUBCOMMANDS.stream().anyMatch(c -> name(c).equals(named) && c != CommandLine.HelpCommand.class);
+    for (Class<?> c : SUBCOMMANDS) {
+      if (!one || name(c).equals(named)) {
+        try {
+          cl.addSubcommand(name(c), factory.create(c));
+        } catch (Exception e) {
+          throw new IllegalStateException("subcommand " + c.getSimpleName() + " cannot be made", e);
+        }
+      }
+    }
     cl.setExecutionExceptionHandler(VolmrTool::handle);
     cl.setExecutionStrategy(parsed -> {
       try {
@@ -54,6 +71,10 @@ public final class VolmrTool extends Configured implements Tool {
     });
     cl.setParameterExceptionHandler(VolmrTool::handleBadArguments);
     return cl.execute(args);
+  }
+
+  private static String name(Class<?> c) {
+    return c.getAnnotation(Command.class).name();
   }
 
   /** One line naming the fault; the stack trace only with VOLMR_DEBUG set. */
