@@ -35,7 +35,7 @@ public final class CliRunner {
     public final String err;
     private final String command;
 
-    Result(int exit, String out, String err, String command) {
+    public Result(int exit, String out, String err, String command) {
       this.exit = exit;
       this.out = out;
       this.err = err;
