@@ -102,6 +102,14 @@ final class ImportCommand extends HadoopCommand {
     if (range != null && requantize == null) {
       throw new IllegalArgumentException("--range applies with --requantize only");
     }
+    if (range != null) {
+      double[] lohi = Args.pair(range, "--range");
+      if (!(lohi[0] < lohi[1])) {
+        // a range of no width would map every voxel to one level: a flat volume, exit 0
+        throw new IllegalArgumentException("--range " + org.volmr.config.Echo.quote(range)
+            + ": LO must be below HI; give the values' range, or leave --range out to measure it");
+      }
+    }
     int[] bricks = {brick, brick, brick};
     long t0 = System.nanoTime();
     VolumeMeta meta;

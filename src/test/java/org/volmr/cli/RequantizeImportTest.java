@@ -115,4 +115,18 @@ class RequantizeImportTest {
     assertTrue(!Files.exists(tmp.resolve("bad")) && !Files.exists(tmp.resolve("bad2")));
     assertEquals(DType.UINT16, m.dataType());
   }
+
+  @Test
+  void aRangeOfNoWidthIsRefusedBeforeTheWork() throws Exception {
+    for (String range : new String[] {"5,5", "0.8,0.2"}) {
+      Path out = tmp.resolve("flat-" + Math.abs(range.hashCode()));
+      CliRunner.Result r = CliRunner.run(conf, "import", nrrd.toString(), "--brick", "10", "--requantize", "uint8",
+          "--range", range, "--out", out.toString());
+      assertEquals(2, r.exit, r.describe());
+      assertEquals(1, r.errLines().size(), r.describe());
+      assertTrue(r.errLines().get(0).startsWith("volmr import: error: --range '" + range + "': LO must be below HI"),
+          r.describe());
+      assertTrue(!Files.exists(out), "no output for --range " + range);
+    }
+  }
 }
