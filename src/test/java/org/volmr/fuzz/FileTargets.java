@@ -71,7 +71,8 @@ final class FileTargets {
     Path out = dir.resolve("ref");
     CliRunner.Result ref = run(vol, out, VIEW);
     if (ref.exit != 0) {
-      Outcome o = refused(ref, out, m.what, "reference", EITHER, vol.toString());
+      // a render whose work is bounded names the spacing or step at fault (docs/usage.md, "Limits")
+      Outcome o = refused(ref, out, m.what, "reference", EITHER, vol.toString(), "spacing", "--step");
       return o.failure() != null ? o : new Outcome("imports, render refused: " + o.kind(), null);
     }
     byte[] img = Files.readAllBytes(out.resolve("frame-00000.pfm"));
