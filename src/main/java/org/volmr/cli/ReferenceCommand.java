@@ -32,12 +32,11 @@ final class ReferenceCommand extends HadoopCommand {
 
   @Override
   public Integer call() throws Exception {
+    Path outDir = OutputDirs.check(conf, out);
     Scene scene = sceneOptions.scene(conf);
     Path volumeDir = new Path(dir);
     VolumeMeta meta = VolumeStore.readMeta(conf, volumeDir);
     org.volmr.render.RenderWork.require(scene, meta, conf::get);
-    Path outDir = new Path(out);
-    OutputDirs.requireAbsent(outDir.getFileSystem(conf), outDir);
     Volume volume = VolumeStore.readVolume(conf, volumeDir, meta);
     long t = System.nanoTime();
     try (OutputDirs.Claim claim = OutputDirs.claim(conf, outDir)) {

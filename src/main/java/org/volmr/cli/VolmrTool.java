@@ -20,6 +20,8 @@ import picocli.CommandLine.Command;
  * and device faults, a failed job), 2 a bad parameter or bad file content (options, headers, scene,
  * transfer-function, keyframe and sweep files); {@link #exitCode} is the one place that maps a
  * fault to its code.
+ * Stopped by a signal: 128 plus its number (143 for SIGTERM, 130 for SIGINT) after one line saying so
+ * ({@link Stop}).
  */
 @Command(name = "volmr", mixinStandardHelpOptions = true, version = org.volmr.config.Version.NAME,
     description = "Volume rendering as a Hadoop MapReduce job with OpenCL kernels.")
@@ -33,6 +35,9 @@ public final class VolmrTool extends Configured implements Tool {
   public static final int EXIT_USAGE = 2;
 
   public static void main(String[] args) throws Exception {
+    for (String s : new String[] {"TERM", "INT", "HUP"}) {
+      Stop.record(s);
+    }
     System.exit(ToolRunner.run(new Configuration(), new VolmrTool(), args));
   }
 
@@ -57,7 +62,8 @@ public final class VolmrTool extends Configured implements Tool {
     }
     cl.setExecutionExceptionHandler(VolmrTool::handle);
     cl.setExecutionStrategy(parsed -> {
-      try {
+      List<CommandLine> all = parsed.asCommandLineList();
+      try (Stop stop = Stop.watch(all.get(all.size() - 1).getCommandName())) {
         return new CommandLine.RunLast().execute(parsed);
       } catch (Error e) {
         // out of memory or disk (FSError) reach here as Errors: one line too, when it is one of those
@@ -102,6 +108,9 @@ public final class VolmrTool extends Configured implements Tool {
   }
 
   private static int report(Throwable e, CommandLine cmd, String msg) {
+    if (Stop.stopping()) {
+      return EXIT_FAILURE; // what a stopped job threw is no error of its own: the stop says its one line
+    }
     PrintWriter err = cmd.getErr();
     err.println("volmr " + cmd.getCommandName() + ": error: " + Echo.oneLine(msg));
     if (System.getenv("VOLMR_DEBUG") != null) {
