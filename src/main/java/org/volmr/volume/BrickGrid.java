@@ -39,11 +39,13 @@ public final class BrickGrid {
       brick[a] = Math.min(brickSize[a], dims[a]);
       counts[a] = (int) (((long) dims[a] + brick[a] - 1) / brick[a]);
     }
-    long count = (long) counts[0] * counts[1] * counts[2];
+    // three counts near 2^31 overflow even a long (2^93): their product as a double decides, exactly below 2^53
+    double count = (double) counts[0] * counts[1] * counts[2];
     if (count > MAX_BRICKS) {
       throw new IllegalArgumentException("too many bricks: dims " + dims[0] + "x" + dims[1] + "x" + dims[2] + " in bricks of "
-          + brick[0] + "x" + brick[1] + "x" + brick[2] + " make " + count + " bricks (" + counts[0] + "x" + counts[1] + "x"
-          + counts[2] + "), more than the " + MAX_BRICKS + " one volume.json holds; use a larger brick size");
+          + brick[0] + "x" + brick[1] + "x" + brick[2] + " make " + String.format(java.util.Locale.ROOT,
+          count < 1e15 ? "%.0f" : "%.3g", count) + " bricks (" + counts[0] + "x" + counts[1] + "x" + counts[2]
+          + "), more than the " + MAX_BRICKS + " one volume.json holds; use a larger brick size");
     }
     this.ghost = ghost;
   }

@@ -179,6 +179,10 @@ class BrickGridTest {
     e = assertThrows(IllegalArgumentException.class, () -> new BrickGrid(new int[] {1000, 401, 1}, 1, 1));
     assertTrue(e.getMessage().contains("make 401000 bricks"), e.getMessage());
     assertEquals(BrickGrid.MAX_BRICKS, new BrickGrid(new int[] {1000, 400, 1}, 1, 1).brickCount());
+    // three counts of 2.5e8 make 1.6e25 bricks, past a long: the product wrapped to a count that passed the bound
+    e = assertThrows(IllegalArgumentException.class, () -> new BrickGrid(new int[] {2_000_000_000, 2_000_000_000,
+        2_000_000_000}, 8, 1));
+    assertTrue(e.getMessage().contains("make 1.56e+25 bricks (250000000x250000000x250000000)"), e.getMessage());
     BrickGrid big = new BrickGrid(new int[] {Integer.MAX_VALUE, 1, 1}, Integer.MAX_VALUE / 4, 1);
     assertEquals(5, big.brickCount());
   }
