@@ -108,7 +108,8 @@ class ErrorFormTest {
     Path fracScene = write("frac-scene.json", "{\"projection\": \"mip\", \"width\": 12.7, \"height\": 8}"
         .getBytes(StandardCharsets.UTF_8));
     p.add(probe("scene width 12.7", CONTENT, "width", "reference", vol, "--scene", fracScene.toString()));
-    for (String s : new String[] {"Infinity", "nan", "0", "-1"}) {
+    // nan (unknown, as teem reads it) and a negative spacing (a flipped axis) import with a warning
+    for (String s : new String[] {"Infinity", "0", "1e-300"}) {
       Path f = write("spacings-" + s + ".nrrd", nrrdBytes("type: uint8\ndimension: 3\nsizes: 2 2 2\nspacings: 1 " + s
           + " 1\nencoding: raw\n", 8));
       p.add(probe("NRRD spacings " + s, CONTENT, "spacing", "import", f.toString(), "--brick", "8"));

@@ -18,6 +18,7 @@ import java.util.Random;
 import org.volmr.fuzz.Oracle.Outcome;
 import org.volmr.image.PfmReader;
 import org.volmr.testutil.CliRunner;
+import org.volmr.store.VolumeStore;
 import org.volmr.volume.VolumeMeta;
 
 /**
@@ -34,7 +35,8 @@ import org.volmr.volume.VolumeMeta;
  *   <li>{@code SPACING}: the raw NRRD's {@code spacings} or a raw file's {@code --spacing},
  *       isotropic powers of two (the image must equal spacing 1's), anisotropic ratios up to 1e9
  *       and degenerate values (0, negative, NaN, infinities, 1e-300, 1e300, 1e-320) that must be
- *       refused with exit 2; a render must not be blank;
+ *       refused with exit 2 or, where teem reads them (nan unknown, negative a flipped axis),
+ *       imported with a warning naming the spacing; a render must not be blank;
  *   <li>{@code IMAGE_STACK}: TIFF slices with SampleFormat 2 (int8, int16) or 1 (uint8) and 1-bit
  *       greyscale PNG slices; a signed stack must import as signed values;
  *   <li>{@code REPEATED_FIELD}: a NRRD header with one field given twice, which teem (the
@@ -218,8 +220,9 @@ final class EdgeTargets {
     if (imp.exit != 0) {
       return refused(imp, vol, what, "import", CONTENT, raw ? "--spacing" : "spacing");
     }
-    if (degenerate) {
-      return new Outcome(null, "imported a degenerate spacing: " + what + " (volume.json spacing "
+    if (degenerate && imp.errLines().stream().noneMatch(l -> l.startsWith("volmr: warning: ") && l.contains("spacing"))) {
+      // teem reads nan as unknown and a negative spacing as a flipped axis: imported with a warning, never silently
+      return new Outcome(null, "imported a degenerate spacing without a word: " + what + " (volume.json spacing "
           + Mutations.JSON.readTree(Files.readString(vol.resolve(VolumeMeta.META_FILE))).get("spacing") + ")");
     }
     Path out = dir.resolve("ref");
@@ -236,12 +239,11 @@ final class EdgeTargets {
       }
       top = Math.max(top, x);
     }
-    // a spacing of up to 10 against 1 leaves the volume wide enough to cover pixels of a 16x16 frame
-    double odd = 1;
-    for (String x : s) {
-      odd = Math.max(odd, Double.parseDouble(x));
-    }
-    if (top == 0 && odd <= 10) {
+    // unless one axis is over 10 times the others (a needle thinner than a pixel of a 16x16 frame),
+    // the volume covers pixels: its MIP is not blank
+    double[] sp = VolumeStore.readMeta(conf, new org.apache.hadoop.fs.Path(vol.toUri())).spacing.clone();
+    java.util.Arrays.sort(sp);
+    if (top == 0 && sp[2] <= 10 * sp[1]) {
       return new Outcome(null, "blank image with exit 0: " + what);
     }
     if (iso) {
@@ -255,7 +257,8 @@ final class EdgeTargets {
       }
       return new Outcome("exit 0, isotropic spacing, same image", null);
     }
-    return new Outcome("exit 0, anisotropic spacing, finite and not blank", null);
+    return new Outcome("exit 0, " + (degenerate ? "degenerate spacing with a warning" : "anisotropic spacing")
+        + ", finite and not blank", null);
   }
 
   static final int[] SPACING_DIMS = {6, 5, 4};
