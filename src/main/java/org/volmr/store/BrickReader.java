@@ -78,7 +78,8 @@ public final class BrickReader implements Closeable {
       throw new VolumeFormatException(name, "header is corrupt: Hadoop's checksum (." + file.getName()
           + ".crc) fails at byte " + e.getPos(), e);
     } catch (IOException | RuntimeException e) {
-      throw new VolumeFormatException(name, "header is corrupt (not a readable bricks file): " + oneLine(e), e);
+      throw new VolumeFormatException(name, "header is corrupt (not a readable bricks file: " + headerFault(e)
+          + "); import the volume again", e);
     } finally {
       if (r == null) {
         in.close();
@@ -220,6 +221,25 @@ public final class BrickReader implements Closeable {
    * An exception's message on one line, without the Java class names Hadoop puts before a cause's
    * message, and with the file's bytes it may quote (a corrupt class name) shown as printable text.
    */
+  /**
+   * What broke in a bricks file's header, in words: the reader's own message names its classes and
+   * buffers ("WritableName can't load class: org.apache.hadoop.io.IntW?itable", "Range [0, 0 + -72)
+   * out of bounds for length 0").
+   */
+  private static String headerFault(Exception e) {
+    String m = String.valueOf(e.getMessage());
+    if (e instanceof java.io.EOFException) {
+      return "it ends inside its header";
+    }
+    if (m.contains("can't load class") || e.getCause() instanceof ClassNotFoundException) {
+      return "a class name recorded in its header is damaged";
+    }
+    if (m.contains("not a SequenceFile")) {
+      return "it does not start with a bricks file's magic bytes";
+    }
+    return "its header's fields do not parse";
+  }
+
   private static String oneLine(Exception e) {
     String m = e.getMessage() == null ? e.getClass().getSimpleName() : e.getMessage();
     m = m.replaceAll("(?:java|org\\.apache\\.hadoop)\\.[\\w.$]*(?:Exception|Error): ", "");

@@ -120,8 +120,9 @@ class CorruptBricksTest {
     Files.delete(dir.resolve("." + meta.bricksFile + ".crc"));
     VolumeFormatException e = assertThrows(VolumeFormatException.class, () -> new BrickReader(conf, hpath(dir), meta));
     String m = e.getMessage();
-    assertTrue(m.contains(VolumeMeta.BRICKS_FILE + ": header is corrupt") && m.contains("Brick?ecord"), m);
-    assertFalse(m.contains("java.") || m.chars().anyMatch(c -> c < 0x20 || c >= 0x7f), m);
+    assertTrue(m.endsWith(VolumeMeta.BRICKS_FILE + ": header is corrupt (not a readable bricks file: a class name recorded"
+        + " in its header is damaged); import the volume again"), m);
+    assertFalse(org.volmr.testutil.ErrorForm.LIBRARY.matcher(m).find() || m.chars().anyMatch(c -> c < 0x20 || c >= 0x7f), m);
   }
 
   /**
