@@ -333,6 +333,10 @@ final class SceneOptions {
     sw.parameter = p[0].trim();
     sw.from = Args.finite(p[1], "--sweep", "PARAM:FROM:TO", text);
     sw.to = Args.finite(p[2], "--sweep", "PARAM:FROM:TO", text);
+    if ("window".equals(sw.parameter) && sw.from.length == 2 && sw.to.length == 2
+        && !(sw.from[0] < sw.from[1] && sw.to[0] < sw.to[1])) {
+      throw new IllegalArgumentException("--sweep " + Echo.quote(text) + ": each window must be LO,HI with LO below HI");
+    }
     return sw;
   }
 

@@ -483,6 +483,9 @@ public final class Scene {
       if (k.eye == null) {
         throw new IllegalArgumentException(at + ".eye is missing");
       }
+      if (k.frame == SceneSpec.Keyframe.UNSET) {
+        throw new IllegalArgumentException(at + ".frame is missing: give each key its frame number");
+      }
       checkPoint(at + ".eye", k.eye);
       checkPoint(at + ".center", k.center);
       checkPoint(at + ".up", k.up);

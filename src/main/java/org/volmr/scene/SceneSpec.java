@@ -76,7 +76,9 @@ public final class SceneSpec {
   /** One key camera of a flythrough. */
   @JsonInclude(JsonInclude.Include.NON_NULL)
   public static final class Keyframe {
-    public int frame;
+    /** {@link #frame} of a key that gave none: refused by the scene's check, never frame 0 by default. */
+    public static final int UNSET = Integer.MIN_VALUE;
+    public int frame = UNSET;
     public double[] eye;
     public double[] center;
     public double[] up;

@@ -100,6 +100,11 @@ class ErrorFormTest {
         "--sweep", "iso:0.2:Infinity"));
     Path emptyKeys = write("empty-keys.json", "[]".getBytes(StandardCharsets.UTF_8));
     p.add(probe("empty keyframe list", CONTENT, emptyKeys.toString(), "reference", vol, "--keyframes", emptyKeys.toString()));
+    Path noFrame = write("no-frame-keys.json", "[{\"eye\": [40, 30, 20]}, {\"frame\": 2, \"eye\": [-30, 40, 25]}]"
+        .getBytes(StandardCharsets.UTF_8));
+    p.add(probe("keyframe without a frame", CONTENT, noFrame.toString(), "reference", vol, "--keyframes", noFrame.toString()));
+    p.add(probe("--sweep window with LO above HI", CONTENT, "--sweep", "reference", vol, "--frames", "2", "--sweep",
+        "window:1e308,100:0,200"));
     Path nanScene = write("nan-scene.json", "{\"projection\": \"mip\", \"zoom\": NaN}".getBytes(StandardCharsets.UTF_8));
     p.add(probe("scene with NaN", CONTENT, nanScene.toString(), "reference", vol, "--scene", nanScene.toString()));
     Path brokenScene = write("broken-scene.json", "{\"projection\": \"mip\",".getBytes(StandardCharsets.UTF_8));
