@@ -8,6 +8,7 @@ import org.apache.hadoop.util.Tool;
 import org.apache.hadoop.util.ToolRunner;
 import org.volmr.mapreduce.RenderJob;
 import org.volmr.store.Faults;
+import org.volmr.volume.BadContentException;
 import org.volmr.config.Echo;
 import picocli.CommandLine;
 import picocli.CommandLine.Command;
@@ -15,15 +16,21 @@ import picocli.CommandLine.Command;
 /**
  * The {@code volmr} command: one Hadoop {@link Tool} (so {@code -D}, {@code -conf}, {@code -fs}
  * and the other generic options work, before the subcommand) dispatching to picocli subcommands.
- * Exit codes: 0 success, 1 failure (bad data, failed job), 2 bad usage or parameter; stopped by a signal, 128 plus
- * its number (143 for SIGTERM, 130 for SIGINT) after one line saying so ({@link Stop}).
+ * Exit codes (the table in docs/usage.md, "Exit codes"): 0 success, 1 bad data (voxels, bricks, I/O
+ * and device faults, a failed job), 2 a bad parameter or bad file content (options, headers, scene,
+ * transfer-function, keyframe and sweep files); {@link #exitCode} is the one place that maps a
+ * fault to its code.
+ * Stopped by a signal: 128 plus its number (143 for SIGTERM, 130 for SIGINT) after one line saying so
+ * ({@link Stop}).
  */
 @Command(name = "volmr", mixinStandardHelpOptions = true, version = org.volmr.config.Version.NAME,
-    description = "Volume rendering as a Hadoop MapReduce job with OpenCL kernels.",
-    subcommands = {GenerateCommand.class, ImportCommand.class, RenderCommand.class, ReferenceCommand.class,
-        TradeoffCommand.class, BenchCommand.class, PresetsCommand.class,
-        CommandLine.HelpCommand.class})
+    description = "Volume rendering as a Hadoop MapReduce job with OpenCL kernels.")
 public final class VolmrTool extends Configured implements Tool {
+  /** The subcommands, in the order {@code --help} lists them. */
+  static final List<Class<?>> SUBCOMMANDS = List.of(GenerateCommand.class, ImportCommand.class, RenderCommand.class,
+      ReferenceCommand.class, TradeoffCommand.class, BenchCommand.class, PresetsCommand.class,
+      CommandLine.HelpCommand.class);
+
   public static final int EXIT_FAILURE = 1;
   public static final int EXIT_USAGE = 2;
 
@@ -37,7 +44,22 @@ public final class VolmrTool extends Configured implements Tool {
   @Override
   public int run(String[] args) {
     Configuration conf = getConf() != null ? getConf() : new Configuration();
-    CommandLine cl = new CommandLine(this, new Factory(conf));
+    Factory factory = new Factory(conf);
+    CommandLine cl = new CommandLine(this, factory);
+    // picocli reflects over every option of a subcommand it is given: a command that names its
+    // subcommand first is given that one alone (half the start-up of a small command); help, a
+    // bad or missing name get them all, for the listing and the suggestions
+    String named = args.length > 0 ? args[0] : "";
+    boolean one = SUBCOMMANDS.stream().anyMatch(c -> name(c).equals(named) && c != CommandLine.HelpCommand.class);
+    for (Class<?> c : SUBCOMMANDS) {
+      if (!one || name(c).equals(named)) {
+        try {
+          cl.addSubcommand(name(c), factory.create(c));
+        } catch (Exception e) {
+          throw new IllegalStateException("subcommand " + c.getSimpleName() + " cannot be made", e);
+        }
+      }
+    }
     cl.setExecutionExceptionHandler(VolmrTool::handle);
     cl.setExecutionStrategy(parsed -> {
       List<CommandLine> all = parsed.asCommandLineList();
@@ -55,6 +77,10 @@ public final class VolmrTool extends Configured implements Tool {
     });
     cl.setParameterExceptionHandler(VolmrTool::handleBadArguments);
     return cl.execute(args);
+  }
+
+  private static String name(Class<?> c) {
+    return c.getAnnotation(Command.class).name();
   }
 
   /** One line naming the fault; the stack trace only with VOLMR_DEBUG set. */
@@ -91,7 +117,18 @@ public final class VolmrTool extends Configured implements Tool {
       e.printStackTrace(err);
     }
     err.flush();
-    return e instanceof IllegalArgumentException ? EXIT_USAGE : EXIT_FAILURE;
+    return exitCode(e);
+  }
+
+  /**
+   * The exit code of a fault: {@link #EXIT_USAGE} for a bad parameter ({@link IllegalArgumentException},
+   * which the options' and scene files' checks throw) or a file whose content VolMR refuses
+   * ({@link BadContentException}: a header field), {@link #EXIT_FAILURE} for everything else (bad or
+   * truncated data, I/O, the device, a failed job). picocli's own parse errors are
+   * {@link #EXIT_USAGE} too ({@link #handleBadArguments}).
+   */
+  static int exitCode(Throwable e) {
+    return e instanceof IllegalArgumentException || e instanceof BadContentException ? EXIT_USAGE : EXIT_FAILURE;
   }
 
   /** Bad arguments (picocli's parse errors): one line, the value echoed cut short, and where the usage is. */

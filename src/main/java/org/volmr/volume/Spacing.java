@@ -82,7 +82,7 @@ public final class Spacing {
   public static double[] checkHeader(String name, String what, double[] s) throws VolumeFormatException {
     String fault = fault(s);
     if (fault != null) {
-      throw new VolumeFormatException(name, what + ": " + fault);
+      throw new BadContentException(name, what + ": " + fault);
     }
     return s.clone();
   }

@@ -28,9 +28,9 @@ import org.volmr.store.VolumeStore;
 import org.volmr.testutil.Corrupt;
 
 /**
- * Invariant 6 at the command line: each bad input exits non-zero (2 for a bad parameter, 1 for bad
- * data), prints exactly one line on stderr naming the file or option and the fault, and leaves no
- * output: no {@code _SUCCESS}, and no output directory at all (an existing one is left exactly as
+ * Invariant 6 at the command line: each bad input exits non-zero (2 for a bad parameter or a header
+ * VolMR refuses, 1 for bad data: the table in docs/usage.md, "Exit codes"), prints exactly one line
+ * on stderr naming the file or option and the fault, and leaves no output: no {@code _SUCCESS}, and no output directory at all (an existing one is left exactly as
  * it was). A missing or unreadable input file counts as bad data (an I/O fault, exit 1); a value
  * the command does not accept (dtype, projection, size, an existing output) as a bad parameter.
  */
@@ -86,19 +86,6 @@ class BadInputTest {
   }
 
   @Test
-  void importOfNrrdWithUnknownType() throws Exception {
-    Path bad = tmp.resolve("complex.nrrd");
-    byte[] header = ("NRRD0004\ntype: complex\ndimension: 3\nsizes: 4 4 4\nencoding: raw\nendian: little\n\n")
-        .getBytes(StandardCharsets.US_ASCII);
-    byte[] file = new byte[header.length + 4 * 4 * 4 * 8];
-    System.arraycopy(header, 0, file, 0, header.length);
-    Files.write(bad, file);
-    Path out = tmp.resolve("complex-out");
-    String line = fails(1, out, "import", bad.toString(), "--brick", "8", "--out", out.toString());
-    assertTrue(line.contains(bad.toString()) && line.contains("'complex'"), line);
-  }
-
-  @Test
   void importOfRawWhoseSizeDisagreesWithDimsAndDtype() throws Exception {
     Path raw = tmp.resolve("short.raw");
     Files.write(raw, new byte[10 * 10 * 10 * 2 - 1]);
@@ -109,22 +96,36 @@ class BadInputTest {
   }
 
   @Test
-  void importOfNrrdWithSpacingOutsideWhatRendersNamesTheFieldAndTheBound() throws Exception {
-    for (String sp : new String[] {"1 1 1e-300", "1 1 0", "1 Infinity 1", "-1 1 0"}) {
-      Path bad = tmp.resolve("sp-" + Math.abs(sp.hashCode()) + ".nrrd");
-      Files.write(bad, nrrdBytes("spacings: " + sp + "\n"));
-      Path out = tmp.resolve("sp-out-" + Math.abs(sp.hashCode()));
-      String line = fails(1, out, "import", bad.toString(), "--brick", "8", "--out", out.toString());
-      assertTrue(line.contains(bad + ": spacings '" + sp + "': the "), line);
-    }
-  }
-
-  @Test
   void importOfADirectoryNamedLikeAVolumeSaysSo() throws Exception {
     Path d = Files.createDirectories(tmp.resolve("folder.nrrd"));
     Path out = tmp.resolve("folder-out");
     String line = fails(1, out, "import", d.toString(), "--brick", "8", "--out", out.toString());
     assertTrue(line.contains(d + ": is a directory, not a volume file"), line);
+  }
+
+  // ---- import: bad parameters or file content (exit 2) ----
+
+  @Test
+  void importOfNrrdWithUnknownType() throws Exception {
+    Path bad = tmp.resolve("complex.nrrd");
+    byte[] header = ("NRRD0004\ntype: complex\ndimension: 3\nsizes: 4 4 4\nencoding: raw\nendian: little\n\n")
+        .getBytes(StandardCharsets.US_ASCII);
+    byte[] file = new byte[header.length + 4 * 4 * 4 * 8];
+    System.arraycopy(header, 0, file, 0, header.length);
+    Files.write(bad, file);
+    Path out = tmp.resolve("complex-out");
+    String line = fails(2, out, "import", bad.toString(), "--brick", "8", "--out", out.toString());
+    assertTrue(line.contains(bad.toString()) && line.contains("'complex'"), line);
+  }
+  @Test
+  void importOfNrrdWithSpacingOutsideWhatRendersNamesTheFieldAndTheBound() throws Exception {
+    for (String sp : new String[] {"1 1 1e-300", "1 1 0", "1 Infinity 1", "-1 1 0"}) {
+      Path bad = tmp.resolve("sp-" + Math.abs(sp.hashCode()) + ".nrrd");
+      Files.write(bad, nrrdBytes("spacings: " + sp + "\n"));
+      Path out = tmp.resolve("sp-out-" + Math.abs(sp.hashCode()));
+      String line = fails(2, out, "import", bad.toString(), "--brick", "8", "--out", out.toString());
+      assertTrue(line.contains(bad + ": spacings '" + sp + "': the "), line);
+    }
   }
 
   @Test
@@ -139,7 +140,6 @@ class BadInputTest {
     assertArrayEquals(new double[] {1, 1, 2}, VolumeStore.readMeta(conf, new org.apache.hadoop.fs.Path(out.toUri())).spacing);
   }
 
-  // ---- import: bad parameters (exit 2) ----
 
   @ParameterizedTest
   @ValueSource(strings = {"1,1,1e-6", "1,1,1e-9", "1,1,1e300", "1e300,1e300,1e300", "1e-13,1e-13,1e-13"})
