@@ -138,7 +138,8 @@ final class SceneOptions {
 
   /** The scene the file and flags describe, checked. */
   Scene scene(Configuration conf) throws IOException {
-    SceneSpec s = sceneFile == null ? new SceneSpec() : readScene(conf, sceneFile).toSpec();
+    Scene base = sceneFile == null ? null : readScene(conf, sceneFile);
+    SceneSpec s = base == null ? new SceneSpec() : base.toSpec();
     if (projection != null) {
       s.projection = projection;
     }
@@ -255,12 +256,38 @@ final class SceneOptions {
     }
     Scene built = s.build();
     warnUnused(built);
-    return built.withoutUnused();
+    return built.withoutUnused().withOrigins(origins(base == null ? java.util.Map.of() : base.origins()));
   }
 
-  /** The flag that sets each scene field {@link Scene#unusedFields} can name. */
+  /**
+   * Where each field's value came from ({@link Scene#origin}): the scene file's fields, each one a
+   * flag set replaced by that flag ({@link #flagFor}), and the keyframe file's keys.
+   */
+  private java.util.Map<String, String> origins(java.util.Map<String, String> fromFile) {
+    java.util.Map<String, String> o = new java.util.HashMap<>(fromFile);
+    for (String field : fromFile.keySet()) {
+      String flag = flagFor(field);
+      if (flag != null) {
+        o.put(field, flag);
+      }
+    }
+    if (keyframes != null) {
+      o.put("keyframes", keyframes + ": keyframes");
+    }
+    return o;
+  }
+
+  /** The flag given that sets a scene field, or null: each field {@link Scene#unusedFields} or a render's bounds name. */
   private String flagFor(String field) {
     switch (field) {
+      case "step": return step != null ? "--step" : null;
+      case "near": return near != null ? "--near" : null;
+      case "far": return far != null ? "--far" : null;
+      case "eye": return eye != null ? "--eye" : null;
+      case "center": return center != null ? "--center" : null;
+      case "up": return up != null ? "--up" : null;
+      case "keyframes": return keyframes != null ? "--keyframes" : null;
+      case "sweep": return sweep != null ? "--sweep" : null;
       case "fov": return fov != null ? "--fov" : null;
       case "iso": return iso != null ? "--iso" : null;
       case "slice": return slice != null ? "--slice" : null;

@@ -97,17 +97,17 @@ public final class RenderWork {
       boolean parallel = c.kind() == Camera.Kind.ORTHOGRAPHIC;
       double chord = parallel ? chord(c.dir(), extent) : diagonal;
       if (dt > chord) {
-        throw new IllegalArgumentException(String.format(Locale.ROOT, "--step %s voxels (%s world units) is longer than "
+        throw new IllegalArgumentException(String.format(Locale.ROOT, "%s voxels (%s world units) is longer than "
             + "every ray's path through the volume (at most %s world units%s), so rays would take no sample and the image "
-            + "would be blank: use a --step of at most %s", num(scene.step), num(dt), num(chord), at(scene, f),
-            num(chord / meta.minSpacing())));
+            + "would be blank: use a %s of at most %s", given(scene, "step", scene.step), num(dt), num(chord), at(scene, f),
+            stepName(scene), num(chord / meta.minSpacing())));
       }
       double perRay = Math.floor(chord / dt) + 1;
       if (perRay > limits.perRay) {
         throw new IllegalArgumentException(String.format(Locale.ROOT, "%s samples along one ray%s (a path of %s world "
             + "units at a step of %s voxels of the smallest spacing, %s), more than volmr.render.max-samples-per-ray "
-            + "allows (%d): use a larger --step (at least %s)%s", num(perRay), at(scene, f), num(chord), num(scene.step),
-            num(meta.minSpacing()), limits.perRay, num(chord / (limits.perRay - 1.0) / meta.minSpacing()),
+            + "allows (%d): use a larger %s (at least %s)%s", num(perRay), at(scene, f), num(chord), num(scene.step),
+            num(meta.minSpacing()), limits.perRay, stepName(scene), num(chord / (limits.perRay - 1.0) / meta.minSpacing()),
             anisotropy(meta)));
       }
       double frame = rays * perRay;
@@ -118,8 +118,8 @@ public final class RenderWork {
       if (frame > limits.perFrame) {
         throw new IllegalArgumentException(String.format(Locale.ROOT, "up to %s samples in one frame%s (%dx%d rays of up "
             + "to %s samples at a step of %s voxels), more than volmr.render.max-samples-per-frame allows (%d): use a "
-            + "larger --step, a smaller --size or a larger --scale%s", num(frame), at(scene, f), size[0], size[1],
-            num(perRay), num(scene.step), limits.perFrame, anisotropy(meta)));
+            + "larger %s, a smaller --size or a larger --scale%s", num(frame), at(scene, f), size[0], size[1],
+            num(perRay), num(scene.step), limits.perFrame, stepName(scene), anisotropy(meta)));
       }
       requireNearEye(c, scene, meta, f);
       job += frame;
@@ -171,30 +171,51 @@ public final class RenderWork {
       max = Math.max(max, d);
     }
     if (scene.near >= max || scene.farDepth() <= min) {
-      throw new IllegalArgumentException(String.format(Locale.ROOT, "--near %s and --far %s clip away the whole volume%s, "
-          + "whose depths from the eye lie in [%s, %s]: give a range that meets it", num(scene.near),
-          scene.far == null ? "(none)" : num(scene.far), at(scene, f), num(min), num(max)));
+      throw new IllegalArgumentException(String.format(Locale.ROOT, "%s and %s clip away the whole volume%s, "
+          + "whose depths from the eye lie in [%s, %s]: give a range that meets it", given(scene, "near", scene.near),
+          scene.far == null ? "--far (none)" : given(scene, "far", scene.far), at(scene, f), num(min), num(max)));
     }
     if (scene.projectionMode() == Projection.SLICE && !"slice".equals(scene.sweepParameter())) {
       double plane = c.distance() + scene.sliceOffset(f);
       if (plane < min || plane > max) {
-        throw new IllegalArgumentException(String.format(Locale.ROOT, "--slice %s puts the plane outside the volume%s, "
-            + "so the image would be blank: give an offset from the centre between %s and %s", num(scene.sliceOffset(f)),
+        throw new IllegalArgumentException(String.format(Locale.ROOT, "%s puts the plane outside the volume%s, "
+            + "so the image would be blank: give an offset from the centre between %s and %s",
+            given(scene, "slice", scene.sliceOffset(f)),
             at(scene, f), num(min - c.distance()), num(max - c.distance())));
       }
     }
   }
 
-  /** Checks that frame {@code f}'s eye lies within {@link #MAX_EYE_VOXELS} of the point it looks at. */
+  /**
+   * Checks that frame {@code f}'s eye lies within {@link #MAX_EYE_VOXELS} of the point it looks at;
+   * an eye given in a file (a scene's eye, a key camera) is named by the file and field.
+   */
   private static void requireNearEye(Camera c, Scene scene, VolumeMeta meta, int f) {
     if (!(c.distance() <= MAX_EYE_VOXELS * meta.minSpacing())) {
-      throw new IllegalArgumentException(String.format(Locale.ROOT, "the eye%s is %s world units from the point looked "
-          + "at, more than the 2^32 voxels (%s world units) within which rays keep their sample positions: %s", at(scene, f),
-          num(c.distance()), num(MAX_EYE_VOXELS * meta.minSpacing()), scene.eye() == null
+      String origin = scene.eyeOrigin(f);
+      boolean flag = origin != null && origin.startsWith("--");
+      throw new IllegalArgumentException(String.format(Locale.ROOT, "%sthe eye%s is %s world units from the point looked "
+          + "at, more than the 2^32 voxels (%s world units) within which rays keep their sample positions: %s",
+          origin == null || flag ? "" : origin + ": ", at(scene, f), num(c.distance()),
+          num(MAX_EYE_VOXELS * meta.minSpacing()), origin == null
               ? "import the volume again with less anisotropic --spacing (it has " + num(meta.spacing[0]) + ","
                   + num(meta.spacing[1]) + "," + num(meta.spacing[2]) + ")"
-              : "move --eye closer (an orthographic view looks the same from any distance; --zoom magnifies)"));
+              : "move " + (flag ? "--eye" : "the eye") + " closer (an orthographic view looks the same from any "
+                  + "distance; --zoom magnifies)"));
     }
+  }
+
+  /**
+   * A scene's value as a message gives it, named by {@link Scene#origin}: {@code --step 64} for a
+   * flag, {@code scene.json: field step: 64} for a file's field.
+   */
+  private static String given(Scene scene, String field, double value) {
+    return scene.origin(field) + (scene.fromFlag(field) ? " " : ": ") + num(value);
+  }
+
+  /** The step as a remedy names it: {@code --step}, or {@code step (scene.json: field step)}. */
+  private static String stepName(Scene scene) {
+    return scene.fromFlag("step") ? "--step" : "step (" + scene.origin("step") + ")";
   }
 
   /** The longest path through a box of {@code extent} along the unit direction {@code d}. */

@@ -64,6 +64,8 @@ public final class Scene {
   public final boolean transparent;
   /** This scene's own deep copy of its description; the arrays and lists above are its, never handed out. */
   private final SceneSpec spec;
+  /** Where each field's value came from, as messages name it ({@link #origin}); not part of the scene's JSON. */
+  private java.util.Map<String, String> origins = java.util.Map.of();
 
   /** Checks every field of {@code s} (messages name the field) and copies it. */
   Scene(SceneSpec s) {
@@ -108,6 +110,63 @@ public final class Scene {
   /** A mutable copy of this scene's description. */
   public SceneSpec toSpec() {
     return spec.copy();
+  }
+
+  /**
+   * This scene, its messages naming where each field's value came from: {@code origins} maps a
+   * field to the flag that gave it ({@code --step}) or to its file and field ({@code scene.json:
+   * field step}, {@code keys.json: keyframes}); see {@link #origin}.
+   */
+  public Scene withOrigins(java.util.Map<String, String> origins) {
+    Scene s = new Scene(spec);
+    s.origins = java.util.Map.copyOf(origins);
+    return s;
+  }
+
+  /** Where each field's value came from, as {@link #withOrigins} was given it (empty when unknown). */
+  public java.util.Map<String, String> origins() {
+    return origins;
+  }
+
+  /**
+   * How a message names the value of {@code field}, which may carry an index ({@code keyframes[1]}):
+   * its origin with the index appended ({@code keys.json: keyframes[1]}, {@code scene.json: field
+   * step}, {@code --step}); a field of no known origin is named as its flag ({@code --step}), or as
+   * itself when indexed. The one rule every message about a scene's values follows.
+   */
+  public String origin(String field) {
+    int bracket = field.indexOf('[');
+    String base = bracket < 0 ? field : field.substring(0, bracket);
+    String o = origins.get(base);
+    if (o == null) {
+      return bracket < 0 ? "--" + field : field;
+    }
+    return bracket < 0 ? o : o + field.substring(bracket);
+  }
+
+  /** Whether {@link #origin} names {@code field} as a flag (given as one, or of no known origin). */
+  public boolean fromFlag(String field) {
+    return origin(field).startsWith("--");
+  }
+
+  /**
+   * How a message names what places frame {@code frame}'s eye: the key cameras around the frame
+   * ({@code keys.json: keyframes[0] to [1]}), or the eye (and the centre, when given); null when the
+   * view places it.
+   */
+  public String eyeOrigin(int frame) {
+    if (keyframes != null) {
+      int[] k = keyIndexAround(frame);
+      if (keyframes.get(k[1]).frame == frame) {
+        return origin("keyframes[" + k[1] + "]");
+      }
+      String first = origin("keyframes[" + k[0] + "]");
+      return k[0] == k[1] ? first : first + " to [" + k[1] + "]";
+    }
+    if (eye == null) {
+      return null;
+    }
+    return center == null ? origin("eye") : origin("eye") + " and " + origin("center");
   }
 
   /** Look-at camera: the eye, or null. */
@@ -545,7 +604,11 @@ public final class Scene {
         double n = Math.sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
         u = Math.abs(f[2]) > (1 - 1e-12) * n ? new double[] {0, -1, 0} : new double[] {0, 0, 1};
       }
-      return Camera.lookAt(kind, e, c, u, fov, lo, hi, size[0], size[1], zoom);
+      try {
+        return Camera.lookAt(kind, e, c, u, fov, lo, hi, size[0], size[1], zoom);
+      } catch (IllegalArgumentException bad) {
+        throw new IllegalArgumentException(eyeOrigin(frame) + ": " + bad.getMessage(), bad);
+      }
     }
     ViewSpec v = view(frame);
     if (kind == Camera.Kind.PERSPECTIVE) {
@@ -556,17 +619,21 @@ public final class Scene {
 
   /** The key cameras before and after {@code frame} (the same one twice outside the keys). */
   private SceneSpec.Keyframe[] keyAround(int frame) {
-    SceneSpec.Keyframe prev = keyframes.get(0);
-    if (frame <= prev.frame) {
-      return new SceneSpec.Keyframe[] {prev, prev};
+    int[] k = keyIndexAround(frame);
+    return new SceneSpec.Keyframe[] {keyframes.get(k[0]), keyframes.get(k[1])};
+  }
+
+  /** The indices of {@link #keyAround}'s keys. */
+  private int[] keyIndexAround(int frame) {
+    if (frame <= keyframes.get(0).frame) {
+      return new int[] {0, 0};
     }
-    for (SceneSpec.Keyframe k : keyframes) {
-      if (k.frame >= frame) {
-        return new SceneSpec.Keyframe[] {prev, k};
+    for (int i = 1; i < keyframes.size(); i++) {
+      if (keyframes.get(i).frame >= frame) {
+        return new int[] {i - 1, i};
       }
-      prev = k;
     }
-    return new SceneSpec.Keyframe[] {prev, prev};
+    return new int[] {keyframes.size() - 1, keyframes.size() - 1};
   }
 
   private static double[] lerp(double[] a, double[] b, double w) {
@@ -685,14 +752,21 @@ public final class Scene {
 
   /**
    * Reads and checks a scene file ({@link SceneSpec#read}); a bad value fails naming the file and
-   * the field.
+   * the field. The scene's {@link #origins} name each field the file gives as {@code name: field F}.
    */
   public static Scene read(java.io.InputStream in, String name) throws IOException {
-    SceneSpec s = SceneSpec.read(in, name);
+    byte[] bytes = SceneJson.readBytes(in, name);
+    SceneSpec s = SceneJson.parse(bytes, name, SceneSpec.class);
+    Scene scene;
     try {
-      return s.build();
+      scene = s.build();
     } catch (IllegalArgumentException e) {
       throw new IllegalArgumentException(name + ": " + e.getMessage(), e);
     }
+    java.util.Map<String, String> o = new java.util.HashMap<>();
+    for (String f : SceneJson.fieldNames(bytes)) {
+      o.put(f, name + ": field " + f);
+    }
+    return scene.withOrigins(o);
   }
 }

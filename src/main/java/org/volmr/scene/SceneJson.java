@@ -29,13 +29,27 @@ final class SceneJson {
 
   /** Reads {@code type} from a file of at most {@link StrictJson#MAX_FILE_BYTES}; faults name {@code name}. */
   static <T> T read(InputStream in, String name, Class<T> type) throws IOException {
-    byte[] bytes;
+    return parse(readBytes(in, name), name, type);
+  }
+
+  /** The bytes of a file of at most {@link StrictJson#MAX_FILE_BYTES}; faults name {@code name}. */
+  static byte[] readBytes(InputStream in, String name) throws IOException {
     try {
-      bytes = StrictJson.readFile(in, name);
+      return StrictJson.readFile(in, name);
     } catch (VolumeFormatException e) {
       throw new IllegalArgumentException(e.getMessage(), e);
     }
-    return parse(bytes, name, type);
+  }
+
+  /** The names of the top-level fields of JSON bytes that {@link #parse} took as an object. */
+  static java.util.List<String> fieldNames(byte[] json) {
+    java.util.List<String> names = new java.util.ArrayList<>();
+    try {
+      JSON.readTree(json).fieldNames().forEachRemaining(names::add);
+    } catch (IOException e) {
+      throw new java.io.UncheckedIOException(e); // parsed once already
+    }
+    return names;
   }
 
   /** Reads {@code type} from JSON bytes; faults name {@code name}. */

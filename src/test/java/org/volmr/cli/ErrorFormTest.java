@@ -113,6 +113,20 @@ class ErrorFormTest {
     Path fracScene = write("frac-scene.json", "{\"projection\": \"mip\", \"width\": 12.7, \"height\": 8}"
         .getBytes(StandardCharsets.UTF_8));
     p.add(probe("scene width 12.7", CONTENT, "width", "reference", vol, "--scene", fracScene.toString()));
+    // the render-work bound names where a value came from: the flag, or the file and field (found by the fuzzer)
+    Path longStep = write("long-step-scene.json", "{\"step\": 4097}".getBytes(StandardCharsets.UTF_8));
+    p.add(probe("scene step longer than every ray", CONTENT, longStep + ": field step", "reference", vol, "--scene",
+        longStep.toString()));
+    p.add(probe("--step over a scene's step, longer than every ray", CONTENT, "--step", "reference", vol, "--scene",
+        longStep.toString(), "--step", "65536"));
+    Path farKey = write("far-eye-keys.json", "[{\"frame\": 0, \"eye\": [99999999999, 30, 20]}, {\"frame\": 2, "
+        .concat("\"eye\": [-30, 40, 25]}]").getBytes(StandardCharsets.UTF_8));
+    p.add(probe("keyframe eye 1e11 from its centre", CONTENT, farKey + ": keyframes[0]", "reference", vol, "--keyframes",
+        farKey.toString()));
+    Path overflowKey = write("overflow-eye-keys.json", "[{\"frame\": 0, \"eye\": [40, 30, 20]}, {\"frame\": 1, "
+        .concat("\"eye\": [-30, 1e308, 25], \"center\": [6, -1e308, 5]}]").getBytes(StandardCharsets.UTF_8));
+    p.add(probe("keyframe eye whose distance overflows", CONTENT, overflowKey + ": keyframes[1]", "reference", vol,
+        "--keyframes", overflowKey.toString()));
     // nan (unknown, as teem reads it) and a negative spacing (a flipped axis) import with a warning
     for (String s : new String[] {"Infinity", "0", "1e-300"}) {
       Path f = write("spacings-" + s + ".nrrd", nrrdBytes("type: uint8\ndimension: 3\nsizes: 2 2 2\nspacings: 1 " + s

@@ -118,6 +118,46 @@ class RenderWorkTest {
   }
 
   @Test
+  void aValueFromAFileIsNamedByTheFileAndField() throws Exception {
+    VolumeMeta m = cube(32, 1, 1, 1);
+    // a scene file's step was named as the option --step (found by the fuzzer)
+    Scene file = Scene.read(new java.io.ByteArrayInputStream("{\"step\": 64, \"near\": 1e300}".getBytes(
+        java.nio.charset.StandardCharsets.UTF_8)), "s.json");
+    String line = refused(file, m, DEFAULTS);
+    assertTrue(line.startsWith("s.json: field near: 1e300 and --far (none) clip away the whole volume"), line);
+    SceneSpec near = file.toSpec();
+    near.near = 0;
+    Scene stepOnly = near.build().withOrigins(file.origins());
+    assertEquals("s.json: field step: 64 voxels (64 world units) is longer than every ray's path through the volume (at "
+        + "most 32 world units), so rays would take no sample and the image would be blank: use a step (s.json: field "
+        + "step) of at most 32", refused(stepOnly, m, DEFAULTS));
+    // a flag over the file's field: the flag
+    assertTrue(refused(near.build().withOrigins(java.util.Map.of("step", "--step")), m, DEFAULTS)
+        .startsWith("--step 64 voxels"));
+    // a key camera's eye far away, or so far that its distance overflows: the file and the key
+    SceneSpec keys = new SceneSpec();
+    keys.frames = 3;
+    keys.keyframes = java.util.List.of(key(0, 1e11), key(2, 40));
+    java.util.Map<String, String> fromKeys = java.util.Map.of("keyframes", "k.json: keyframes");
+    line = refused(keys.build().withOrigins(fromKeys), m, DEFAULTS);
+    assertTrue(line.startsWith("k.json: keyframes[0]: the eye in frame 0 is 1e11 world units from the point looked at"),
+        line);
+    assertTrue(line.endsWith("move the eye closer (an orthographic view looks the same from any distance; --zoom "
+        + "magnifies)"), line);
+    keys.keyframes = java.util.List.of(key(0, 40), key(2, -1e308));
+    line = refused(keys.build().withOrigins(fromKeys), m, DEFAULTS);
+    assertTrue(line.startsWith("k.json: keyframes[0] to [1]: eye and center lie farther apart than a distance holds"),
+        line);
+  }
+
+  static SceneSpec.Keyframe key(int frame, double x) {
+    SceneSpec.Keyframe k = new SceneSpec.Keyframe();
+    k.frame = frame;
+    k.eye = new double[] {x, 30, 20};
+    return k;
+  }
+
+  @Test
   void clippingOrASliceThatMissesTheVolumeIsRefused() {
     VolumeMeta m = cube(32, 1, 1, 1);
     SceneSpec s = new SceneSpec();

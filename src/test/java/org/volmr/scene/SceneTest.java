@@ -201,7 +201,7 @@ class SceneTest {
     s.eye = new double[] {1e300, 0, 0};
     VolumeMeta m = TestMetas.of(new int[] {8, 8, 8}, new int[] {8, 8, 8}, new double[] {1, 1, 1});
     IllegalArgumentException e = assertThrows(IllegalArgumentException.class, () -> s.build().camera(0, m));
-    assertTrue(e.getMessage().startsWith("eye and center lie farther apart than a distance holds"), e.getMessage());
+    assertTrue(e.getMessage().startsWith("--eye: eye and center lie farther apart than a distance holds"), e.getMessage());
   }
 
   @Test
