@@ -19,6 +19,7 @@ import java.util.regex.Pattern;
 import java.util.stream.Stream;
 import org.junit.jupiter.api.Assumptions;
 import org.junit.jupiter.api.DynamicTest;
+import org.junit.jupiter.api.Tag;
 import org.junit.jupiter.api.TestFactory;
 import org.junit.jupiter.api.io.TempDir;
 import org.volmr.testutil.ClAssume;
@@ -30,8 +31,10 @@ import org.volmr.testutil.ClAssume;
  * the jar with Maven first). Each must exit 0 and write the files the README says its subcommand
  * writes; the error-budget choice it shows must be the one printed. Commands reading
  * {@code /usr/share/mricron} skip when Debian's mricron-data is absent, and those needing OpenCL
- * when no device opens, each through Assumptions saying why.
+ * when no device opens, each through Assumptions saying why. Tagged {@code readme-tour}: the whole
+ * suite runs it, {@code scripts/test --quick} leaves it out (about 20 s of bash and CLI runs).
  */
+@Tag("readme-tour")
 class ReadmeCommandsTest {
   private static final Path README = Paths.get("README.md");
   private static final Path MRICRON = Paths.get("/usr/share/mricron");
