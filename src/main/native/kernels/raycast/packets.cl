@@ -254,8 +254,9 @@ static void transferP(__global const float* tfValue, __global const float4* tfCo
 static void preLookupP(__global const float* t, const int n, const float lo, const float scale, const floatP a,
                        const floatP b, floatP* kr, floatP* kg, floatP* kb, floatP* tb)
 {
-    const floatP ua = clamp((a - lo) * scale, 0.0f, (float)(n - 1));
-    const floatP ub = clamp((b - lo) * scale, 0.0f, (float)(n - 1));
+    const floatP va = (a - lo) * scale, vb = (b - lo) * scale;
+    const floatP ua = clamp(va, 0.0f, (float)(n - 1));
+    const floatP ub = clamp(vb, 0.0f, (float)(n - 1));
     const intP ia = min(convert_intP(ua), n - 2), ib = min(convert_intP(ub), n - 2);
     const floatP fa = ua - convert_floatP(ia), fb = ub - convert_floatP(ib);
     const intP k00 = 4 * (ia + n * ib), k10 = k00 + 4, k01 = k00 + 4 * n, k11 = k01 + 4;
@@ -266,6 +267,20 @@ static void preLookupP(__global const float* t, const int n, const float lo, con
     *kb = PRE_BILERP(2);
     *tb = PRE_BILERP(3);
 #undef PRE_BILERP
+#ifdef VOLMR_CUBIC
+    /* beyond the table's ends: as preLookup */
+    const floatP u0 = fmin(va, vb), u1 = fmax(va, vb), top = (floatP)(float)(n - 1);
+    const floatP below = fmin(u1, 0.0f) - fmin(u0, 0.0f), above = fmax(u1, top) - fmax(u0, top);
+    const intP out = below + above > 0.0f;
+    if (any(out)) {
+        const floatP d = select((floatP)1.0f, u1 - u0, out), inside = d - below - above;
+        const int last = 4 * (n - 1 + n * (n - 1));
+        *kr = select(*kr, (*kr * inside + below * t[0] + above * t[last]) / d, out);
+        *kg = select(*kg, (*kg * inside + below * t[1] + above * t[last + 1]) / d, out);
+        *kb = select(*kb, (*kb * inside + below * t[2] + above * t[last + 2]) / d, out);
+        *tb = select(*tb, (*tb * inside + below * t[3] + above * t[last + 3]) / d, out);
+    }
+#endif
 }
 #endif
 #endif

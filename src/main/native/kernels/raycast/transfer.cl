@@ -21,12 +21,24 @@ static float4 transfer(__global const float* tfValue, __global const float4* tfC
 /* preLookupP for one ray */
 static float4 preLookup(__global const float* t, const int n, const float lo, const float scale, const float a, const float b)
 {
-    const float ua = clamp((a - lo) * scale, 0.0f, (float)(n - 1));
-    const float ub = clamp((b - lo) * scale, 0.0f, (float)(n - 1));
+    const float va = (a - lo) * scale, vb = (b - lo) * scale;
+    const float ua = clamp(va, 0.0f, (float)(n - 1));
+    const float ub = clamp(vb, 0.0f, (float)(n - 1));
     const int ia = min((int)ua, n - 2), ib = min((int)ub, n - 2);
     const float fa = ua - (float)ia, fb = ub - (float)ib;
     const int k00 = 4 * (ia + n * ib), k10 = k00 + 4, k01 = k00 + 4 * n, k11 = k01 + 4;
-    return mix(mix(vload4(0, t + k00), vload4(0, t + k10), fa), mix(vload4(0, t + k01), vload4(0, t + k11), fa), fb);
+    float4 k = mix(mix(vload4(0, t + k00), vload4(0, t + k10), fa), mix(vload4(0, t + k01), vload4(0, t + k11), fa), fb);
+#ifdef VOLMR_CUBIC
+    /* cubic samples overshoot the table's ends (the volume's range): the ramp's parts beyond meet
+       the transfer function's values at the ends, the table's corners (PreIntegration.interpolate) */
+    const float u0 = fmin(va, vb), u1 = fmax(va, vb), top = (float)(n - 1);
+    const float below = fmin(u1, 0.0f) - fmin(u0, 0.0f), above = fmax(u1, top) - fmax(u0, top);
+    if (below + above > 0.0f) {
+        const float d = u1 - u0;
+        k = (k * (d - below - above) + below * vload4(0, t) + above * vload4(0, t + 4 * (n - 1 + n * (n - 1)))) / d;
+    }
+#endif
+    return k;
 }
 #endif
 #endif

@@ -246,6 +246,8 @@ public final class PreIntegration {
    * A view of this transfer function whose {@link #segment} interpolates its table over values
    * [lo, hi] ({@link #tableSize} nodes) bilinearly, in double, exactly as the kernels address and
    * weight it (value to node in float, as they compute it): the reference for their arithmetic.
+   * A ramp's parts beyond [lo, hi] (cubic samples overshoot the volume's range) take the transfer
+   * function's values at the ends, the table's corners.
    */
   public PreIntegration tabled(double lo, double hi) {
     PreIntegration p = new PreIntegration(tf);
@@ -261,8 +263,10 @@ public final class PreIntegration {
     int n = lookupSize;
     float lo = (float) lookupLo;
     float scale = (float) lookupScale;
-    float ua = Math.min(Math.max(((float) a - lo) * scale, 0f), n - 1);
-    float ub = Math.min(Math.max(((float) b - lo) * scale, 0f), n - 1);
+    float va = ((float) a - lo) * scale;
+    float vb = ((float) b - lo) * scale;
+    float ua = Math.min(Math.max(va, 0f), n - 1);
+    float ub = Math.min(Math.max(vb, 0f), n - 1);
     int ia = Math.min((int) ua, n - 2);
     int ib = Math.min((int) ub, n - 2);
     double fa = ua - ia;
@@ -274,10 +278,25 @@ public final class PreIntegration {
       double t11 = lookup[4 * (ia + 1 + n * (ib + 1)) + c];
       out[c] = (t00 + (t10 - t00) * fa) * (1 - fb) + (t01 + (t11 - t01) * fa) * fb;
     }
+    // a ramp beyond the table's ends (cubic samples overshoot the volume's range) meets the transfer
+    // function's values at the ends there: the means over those parts are the table's corners
+    float u0 = Math.min(va, vb);
+    float u1 = Math.max(va, vb);
+    float below = Math.min(u1, 0f) - Math.min(u0, 0f);
+    float above = Math.max(u1, n - 1) - Math.max(u0, n - 1);
+    if (below + above > 0) {
+      double d = (double) u1 - u0;
+      for (int c = 0; c < 4; c++) {
+        double first = lookup[c];
+        double last = lookup[4 * (n - 1 + n * (n - 1)) + c];
+        out[c] = (out[c] * (d - below - above) + below * first + above * last) / d;
+      }
+    }
   }
 
   /**
-   * The kernels' table over values [lo, hi] (which must hold every sample value: the volume's range),
+   * The kernels' table over values [lo, hi] (the volume's range; the parts of a ramp beyond it, where
+   * cubic samples overshoot, take the end values: {@link #tabled}),
    * {@code n} nodes per axis: float4 entries (kBar r, g, b, tauBar) for front node i and back node j
    * at {@code 4 * (i + n * j)}. Entries come from prefix integrals at the nodes (their differences
    * over neighbouring nodes keep double accuracy), the diagonal from the values at the node.

@@ -419,9 +419,8 @@ class ExtremeVolumesTest {
           ramp.points.add(new TransferFunction.Point(1, 1, 0.8, 0, 0.4));
           TransferFunction preRamp = ramp.copy();
           preRamp.integration = TransferFunction.PREINTEGRATED;
-          // (cubic pre-integration is outside PreIntegratedKernelTest's bounds at any magnitude)
-          TransferFunction[] tfs = "cubic".equals(interp) ? new TransferFunction[] {ramp, TransferFunction.defaultRamp()}
-              : new TransferFunction[] {ramp, TransferFunction.defaultRamp(), preRamp};
+          // cubic too: its samples overshoot the volume's range at the sphere's centre, past the table's ends
+          TransferFunction[] tfs = {ramp, TransferFunction.defaultRamp(), preRamp};
           for (TransferFunction tf : tfs) {
             SceneSpec s = scene("dvr", interp, view, v, oblique);
             s.transferFunction = tf;

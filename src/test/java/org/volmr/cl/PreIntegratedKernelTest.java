@@ -30,7 +30,7 @@ import org.volmr.volume.VolumeMeta;
 /**
  * Pre-integrated DVR (VOLMR_PREINT, {@link org.volmr.render.PreIntegration}) against the
  * double-precision reference, which integrates every segment exactly: random transfer functions
- * with sharp features, float and 8-bit voxels, nearest and trilinear samples, orthographic and
+ * with sharp features, float and 8-bit voxels, nearest, trilinear and cubic samples, orthographic and
  * perspective cameras, one ray per work-item and 16-ray packets, bricks of 3, 7 and the whole
  * volume. The kernels interpolate a 256 x 256 table, so they match the reference to the table's
  * accuracy; the post-classified kernel, on the same inputs, lies far outside it, and the bricks
@@ -47,6 +47,8 @@ class PreIntegratedKernelTest {
   static Configuration conf;
   static org.apache.hadoop.fs.Path[] floatDirs;
   static org.apache.hadoop.fs.Path[] byteDirs;
+  static org.apache.hadoop.fs.Path[] cubicFloatDirs;
+  static org.apache.hadoop.fs.Path[] cubicByteDirs;
   static org.apache.hadoop.fs.Path thinGhosts;
   static Volume floatVolume;
   static Volume byteVolume;
@@ -78,12 +80,19 @@ class PreIntegratedKernelTest {
     int[] bricks = {3, 7, 16};
     floatDirs = new org.apache.hadoop.fs.Path[bricks.length];
     byteDirs = new org.apache.hadoop.fs.Path[bricks.length];
+    cubicFloatDirs = new org.apache.hadoop.fs.Path[bricks.length];
+    cubicByteDirs = new org.apache.hadoop.fs.Path[bricks.length];
     for (int k = 0; k < bricks.length; k++) {
       int[] b = {bricks[k], bricks[k], bricks[k]};
       floatDirs[k] = new org.apache.hadoop.fs.Path(tmp.resolve("f" + bricks[k]).toUri());
       byteDirs[k] = new org.apache.hadoop.fs.Path(tmp.resolve("u" + bricks[k]).toUri());
       new BrickImporter(conf).importVolume(new ArraySource(DIMS, sp, DType.FLOAT32, f), b, 2, floatDirs[k]);
       new BrickImporter(conf).importVolume(new ArraySource(DIMS, sp, DType.UINT8, u8), b, 2, byteDirs[k]);
+      // cubic pre-integration reads one more ghost
+      cubicFloatDirs[k] = new org.apache.hadoop.fs.Path(tmp.resolve("cf" + bricks[k]).toUri());
+      cubicByteDirs[k] = new org.apache.hadoop.fs.Path(tmp.resolve("cu" + bricks[k]).toUri());
+      new BrickImporter(conf).importVolume(new ArraySource(DIMS, sp, DType.FLOAT32, f), b, 3, cubicFloatDirs[k]);
+      new BrickImporter(conf).importVolume(new ArraySource(DIMS, sp, DType.UINT8, u8), b, 3, cubicByteDirs[k]);
     }
     thinGhosts = new org.apache.hadoop.fs.Path(tmp.resolve("ghost1").toUri());
     new BrickImporter(conf).importVolume(new ArraySource(DIMS, sp, DType.FLOAT32, f), new int[] {7, 7, 7}, 1, thinGhosts);
@@ -138,7 +147,11 @@ class PreIntegratedKernelTest {
   @Test
   void matchesTheExactReferenceAtEveryBrickingAndPostClassificationDoesNot() throws Exception {
     SplittableRandom r = new SplittableRandom(77);
+    // cubic's cameras and steps drawn apart, so the other samplers' cases stay as they were
+    SplittableRandom cubicR = new SplittableRandom(78);
     int cases = 0;
+    double worstCubic = 0;
+    double worstCubicKernel = 0;
     double worstKernel = 0;
     double worstTable = 0;
     double worstRatio = 0;
@@ -146,14 +159,16 @@ class PreIntegratedKernelTest {
       TransferFunction tf = sharpTf(r);
       TransferFunction post = tf.copy();
       post.integration = TransferFunction.POST;
-      for (String interp : new String[] {"trilinear", "nearest"}) {
+      for (String interp : new String[] {"trilinear", "nearest", "cubic"}) {
+        boolean cubic = "cubic".equals(interp);
+        SplittableRandom draw = cubic ? cubicR : r;
         for (String cam : new String[] {"orthographic", "perspective"}) {
-          String view = (r.nextInt(360) - 180) + "," + (r.nextInt(120) - 60);
-          double step = 0.3 + 0.7 * r.nextDouble();
+          String view = (draw.nextInt(360) - 180) + "," + (draw.nextInt(120) - 60);
+          double step = 0.3 + 0.7 * draw.nextDouble();
           for (boolean bytes : new boolean[] {false, true}) {
             Volume vol = bytes ? byteVolume : floatVolume;
             VolumeMeta meta = bytes ? byteMeta : floatMeta;
-            org.apache.hadoop.fs.Path[] dirs = bytes ? byteDirs : floatDirs;
+            org.apache.hadoop.fs.Path[] dirs = cubic ? (bytes ? cubicByteDirs : cubicFloatDirs) : bytes ? byteDirs : floatDirs;
             Scene s = scene(tf, interp, cam, view, step);
             float[] exact = new ReferenceRenderer(vol, meta, s).render(0);
             float[] tabled = new ReferenceRenderer(vol, meta, s).withPreIntegrationTable().render(0);
@@ -174,6 +189,10 @@ class PreIntegratedKernelTest {
                 assertTrue(err <= 2e-5, at + ": error " + err + " against the reference through the same table");
                 double tableErr = Images.maxAbsDiff(exact, got);
                 worstTable = Math.max(worstTable, tableErr);
+                if (cubic) {
+                  worstCubic = Math.max(worstCubic, tableErr);
+                  worstCubicKernel = Math.max(worstCubicKernel, err);
+                }
                 worstRatio = Math.max(worstRatio, tableErr / postErr);
                 assertTrue(tableErr <= 0.2 * postErr && tableErr <= 0.05, at + ": error " + tableErr
                     + " against the exact integrals, post-classification's " + postErr);
@@ -192,7 +211,11 @@ class PreIntegratedKernelTest {
     }
     // measured 2026-12-16: worst 4.5e-6 against the tabled reference, 0.0285 against the exact
     // integrals, at most 0.097 of post-classification's error
-    assertTrue(cases == 4 * 2 * 2 * 2 * 3 * 2, "cases " + cases);
+    // cubic (2026-12-24, ghost 3): worst 7.8e-6 against the tabled reference, 0.0153 against the
+    // exact integrals, within the same bounds
+    System.out.println("pre-integrated: worst " + worstKernel + " against the table, " + worstTable
+        + " against the exact integrals (cubic " + worstCubicKernel + ", " + worstCubic + ")");
+    assertTrue(cases == 4 * 3 * 2 * 2 * 3 * 2, "cases " + cases);
     assertTrue(worstTable > worstKernel, "the table's interpolation shows against the exact integrals");
   }
 

@@ -96,6 +96,38 @@ class PreIntegrationTest {
   }
 
   /**
+   * Cubic samples overshoot the volume's range, where the table ends: a ramp from inside to beyond
+   * either end (or wholly beyond) meets the transfer function's end values there, as the exact
+   * integral does; clamping both ends to the table (the lookup before 2026-12-24) is 0.021 off.
+   */
+  @Test
+  void rampsBeyondTheTablesEndsMeetTheEndValues() {
+    double lo = -1;
+    double hi = 1;
+    double[][] tf = {{lo, 0, 0.2, 1, 0}, {hi, 1, 0.8, 0, 0.4}};
+    PreIntegration exact = new PreIntegration(tf);
+    PreIntegration tabled = exact.tabled(lo, hi);
+    SplittableRandom r = new SplittableRandom(1);
+    double[] e = new double[4];
+    double[] t = new double[4];
+    double worst = 0;
+    int beyond = 0;
+    for (int k = 0; k < 20000; k++) {
+      double a = -1.5 + 3 * r.nextDouble();
+      double b = a + (r.nextDouble() - 0.5) * (k % 2 == 0 ? 0.6 : 1e-4);
+      beyond += Math.max(a, b) > hi || Math.min(a, b) < lo ? 1 : 0;
+      exact.segment(a, b, e);
+      tabled.segment(a, b, t);
+      for (int c = 0; c < 4; c++) {
+        worst = Math.max(worst, Math.abs(e[c] - t[c]));
+      }
+    }
+    assertTrue(beyond > 5000, "ramps beyond the ends: " + beyond);
+    // measured 2026-12-24: 2.3e-6 (the table's interpolation inside the range)
+    assertTrue(worst <= 1e-5, "tabled segments differ from the exact integrals by " + worst);
+  }
+
+  /**
    * A radial field through a transfer function whose opacity is a spike 2% of the value range wide:
    * at a step of one voxel the values jump by more than the spike between samples, so post
    * classification misses it on some rays and hits it on others (rings); pre-integration integrates
