@@ -99,12 +99,32 @@ final class SceneJson {
     return d;
   }
 
-  /** An integer: a JSON integer within int's range, or a number with no fraction ({@code 12.0}, {@code 1e3}). */
-  private static final class IntValue extends JsonDeserializer<Integer> {
+  /**
+   * A value of a scalar field: a primitive field ({@code int}, {@code double}, {@code boolean}) may not be null,
+   * its boxed form may ({@code null} is the field left unset).
+   */
+  private abstract static class Scalar<T> extends JsonDeserializer<T> {
     private final boolean primitive;
+    private final String expected;
 
-    IntValue(boolean primitive) {
+    Scalar(boolean primitive, String expected) {
       this.primitive = primitive;
+      this.expected = expected;
+    }
+
+    @Override
+    public T getNullValue(DeserializationContext ctxt) throws StrictJson.BadValue {
+      if (primitive) {
+        throw bad(ctxt.getParser(), "expected " + expected + ", found null");
+      }
+      return null;
+    }
+  }
+
+  /** An integer: a JSON integer within int's range, or a number with no fraction ({@code 12.0}, {@code 1e3}). */
+  private static final class IntValue extends Scalar<Integer> {
+    IntValue(boolean primitive) {
+      super(primitive, "an integer");
     }
 
     @Override
@@ -126,35 +146,17 @@ final class SceneJson {
       }
       return (int) d;
     }
-
-    @Override
-    public Integer getNullValue(DeserializationContext ctxt) throws StrictJson.BadValue {
-      if (primitive) {
-        throw bad(ctxt.getParser(), "expected an integer, found null");
-      }
-      return null;
-    }
   }
 
   /** A finite number. */
-  private static final class DoubleValue extends JsonDeserializer<Double> {
-    private final boolean primitive;
-
+  private static final class DoubleValue extends Scalar<Double> {
     DoubleValue(boolean primitive) {
-      this.primitive = primitive;
+      super(primitive, "a number");
     }
 
     @Override
     public Double deserialize(JsonParser p, DeserializationContext ctxt) throws IOException {
       return finite(p, -1);
-    }
-
-    @Override
-    public Double getNullValue(DeserializationContext ctxt) throws StrictJson.BadValue {
-      if (primitive) {
-        throw bad(ctxt.getParser(), "expected a number, found null");
-      }
-      return null;
     }
   }
 
@@ -179,11 +181,9 @@ final class SceneJson {
   }
 
   /** true or false. */
-  private static final class BooleanValue extends JsonDeserializer<Boolean> {
-    private final boolean primitive;
-
+  private static final class BooleanValue extends Scalar<Boolean> {
     BooleanValue(boolean primitive) {
-      this.primitive = primitive;
+      super(primitive, "true or false");
     }
 
     @Override
@@ -193,14 +193,6 @@ final class SceneJson {
         throw bad(p, "expected true or false, found " + StrictJson.found(t));
       }
       return t == JsonToken.VALUE_TRUE;
-    }
-
-    @Override
-    public Boolean getNullValue(DeserializationContext ctxt) throws StrictJson.BadValue {
-      if (primitive) {
-        throw bad(ctxt.getParser(), "expected true or false, found null");
-      }
-      return null;
     }
   }
 
