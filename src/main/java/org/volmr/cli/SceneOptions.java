@@ -133,6 +133,15 @@ final class SceneOptions {
   @Option(names = "--background", paramLabel = "R,G,B", description = "DVR background colour in [0, 1] (default: 0,0,0)")
   String background;
 
+  @Option(names = "--jitter", description = "offset each ray's samples by a fraction of a step, hashed from its pixel, "
+      + "the frame and --jitter-seed: hides the wood-grain rings of coarse steps as fine noise, the same bytes whatever "
+      + "the bricking; every projection but slice (default: off)")
+  Boolean jitter;
+
+  @Option(names = "--jitter-seed", paramLabel = "N", description = "seed of --jitter's hash, an integer in 0..2147483647 "
+      + "(default: 0)")
+  Integer jitterSeed;
+
   @Option(names = "--ert", description = "DVR early ray termination threshold on opacity; 1 disables it (default: 0.999)")
   Double ert;
 
@@ -246,6 +255,15 @@ final class SceneOptions {
     if (ert != null) {
       s.ertThreshold = ert;
     }
+    if (jitter != null) {
+      s.jitter = jitter;
+    }
+    if (jitterSeed != null) {
+      if (jitterSeed < 0) {
+        throw new IllegalArgumentException("--jitter-seed must be an integer in 0..2147483647, got " + jitterSeed);
+      }
+      s.jitterSeed = jitterSeed;
+    }
     if (tf != null) {
       s.transferFunction = readTransferFunction(conf, tf);
     }
@@ -296,6 +314,8 @@ final class SceneOptions {
       case "fps": return fps != null ? "--fps" : null;
       case "background": return background != null ? "--background" : null;
       case "ertThreshold": return ert != null ? "--ert" : null;
+      case "jitter": return jitter != null ? "--jitter" : null;
+      case "jitterSeed": return jitterSeed != null ? "--jitter-seed" : null;
       case "transferFunction": return tf != null ? "--tf" : preintegrate != null && preintegrate ? "--preintegrate" : null;
       default: return null;
     }
@@ -312,6 +332,8 @@ final class SceneOptions {
       String what = flag != null ? flag : "scene field '" + field + "'";
       if ("fov".equals(field)) {
         System.err.println("volmr: warning: " + what + " applies to --camera perspective only and is ignored");
+      } else if ("jitterSeed".equals(field) && s.uses("jitter")) {
+        System.err.println("volmr: warning: " + what + " applies to --jitter only and is ignored");
       } else if ("fps".equals(field)) {
         System.err.println("volmr: warning: " + what + " applies to --outputs gif only and is ignored");
       } else {

@@ -13,8 +13,8 @@ import org.volmr.scene.Projection;
  * Map input key: everything a mapper needs to render one brick for one frame. The fields of
  * Guan's design: the brick offset (owned origin and size, stored origin with ghosts), the screen
  * footprint offset and size, the transform (the frame's camera basis, centre, extent and the
- * sampling lattice t0, dt), the resampling mode, the 3D zoom and 2D scale, and the projection;
- * plus the frame. Orders by (frame, brick).
+ * sampling lattice t0, dt, whether it is jittered and its seed), the resampling mode, the 3D zoom
+ * and 2D scale, and the projection; plus the frame. Orders by (frame, brick).
  */
 public final class SubVolumeKey implements WritableComparable<SubVolumeKey> {
   private int frame;
@@ -29,6 +29,9 @@ public final class SubVolumeKey implements WritableComparable<SubVolumeKey> {
   private Camera.Kind cameraKind = Camera.Kind.ORTHOGRAPHIC;
   private boolean planeCutting;
   private boolean singlePlane;
+  /** Whether each ray's lattice is jittered ({@link FrameGeometry#jittered}), and the seed it hashes. */
+  private boolean jitter;
+  private long jitterSeed;
   private int pixelsX;
   private int pixelsY;
   private Interpolation resampling = Interpolation.TRILINEAR;
@@ -59,6 +62,8 @@ public final class SubVolumeKey implements WritableComparable<SubVolumeKey> {
     cameraKind = c.kind();
     planeCutting = g.planeCutting();
     singlePlane = g.singlePlane();
+    jitter = g.isJittered();
+    jitterSeed = g.jitterSeed();
     pixelsX = c.pixelsX();
     pixelsY = c.pixelsY();
     this.resampling = resampling;
@@ -117,8 +122,9 @@ public final class SubVolumeKey implements WritableComparable<SubVolumeKey> {
 
   /** The frame's sampling lattice over a volume with this voxel spacing. */
   public FrameGeometry geometry(double[] spacing) {
-    return new FrameGeometry(camera(), spacing, transform[16], transform[15], planeCutting, transform[17], transform[18],
-        singlePlane);
+    FrameGeometry g = new FrameGeometry(camera(), spacing, transform[16], transform[15], planeCutting, transform[17],
+        transform[18], singlePlane);
+    return jitter ? g.jittered(frame, jitterSeed) : g;
   }
 
   @Override
@@ -149,6 +155,8 @@ public final class SubVolumeKey implements WritableComparable<SubVolumeKey> {
     out.writeByte(cameraKind.ordinal());
     out.writeBoolean(planeCutting);
     out.writeBoolean(singlePlane);
+    out.writeBoolean(jitter);
+    out.writeLong(jitterSeed);
   }
 
   @Override
@@ -179,6 +187,8 @@ public final class SubVolumeKey implements WritableComparable<SubVolumeKey> {
     cameraKind = Camera.Kind.values()[in.readByte()];
     planeCutting = in.readBoolean();
     singlePlane = in.readBoolean();
+    jitter = in.readBoolean();
+    jitterSeed = in.readLong();
   }
 
   @Override
@@ -195,7 +205,8 @@ public final class SubVolumeKey implements WritableComparable<SubVolumeKey> {
     SubVolumeKey k = (SubVolumeKey) o;
     return frame == k.frame && brick == k.brick && java.util.Arrays.equals(transform, k.transform)
         && java.util.Arrays.equals(footprint, k.footprint) && resampling == k.resampling && projection == k.projection
-        && zoom == k.zoom && scale == k.scale && cameraKind == k.cameraKind && planeCutting == k.planeCutting && singlePlane == k.singlePlane && pixelsX == k.pixelsX && pixelsY == k.pixelsY
+        && zoom == k.zoom && scale == k.scale && cameraKind == k.cameraKind && planeCutting == k.planeCutting && singlePlane == k.singlePlane
+        && jitter == k.jitter && jitterSeed == k.jitterSeed && pixelsX == k.pixelsX && pixelsY == k.pixelsY
         && java.util.Arrays.equals(brickOrigin, k.brickOrigin) && java.util.Arrays.equals(brickSize, k.brickSize)
         && java.util.Arrays.equals(storedOrigin, k.storedOrigin);
   }

@@ -302,7 +302,8 @@ public final class BrickRays {
     }
     samples = 0;
     brickIndex = b.index;
-    onDevice = deviceAllowed && !perRayStep && !previous;
+    // a jittered ray has a lattice of its own (FrameGeometry.ray): set up here, on the host alone
+    onDevice = deviceAllowed && !perRayStep && !previous && !g.isJittered();
     if (onDevice) {
       double[] p = deviceParams;
       java.util.Arrays.fill(p, 0);
@@ -337,15 +338,23 @@ public final class BrickRays {
       for (int col = 0; col < width; col++) {
         int i = row * width + col;
         boolean inBrick;
-        if (brickCut != null) {
+        FrameGeometry.BoxCut rayBrickCut = brickCut;
+        FrameGeometry.BoxCut rayVolumeCut = volumeCut;
+        FrameGeometry rg = g;
+        if (g.isJittered()) {
+          rg = g.ray(x0 + col, y0 + row);
+          rayBrickCut = rayBrickCut == null ? null : rg.boxCut(d, lo, hi);
+          rayVolumeCut = rayVolumeCut == null ? null : rg.boxCut(d, volumeLo, volumeHi);
+        }
+        if (rayBrickCut != null) {
           for (int a = 0; a < 3; a++) {
             o[a] = (colTerms[3 * col + a] + rowTerms[3 * row + a]) - back[a];
           }
-          inBrick = (brickCut.cut(o, range, null) & 1) != 0;
+          inBrick = (rayBrickCut.cut(o, range, null) & 1) != 0;
         } else {
           cam.rayOrigin(x0 + col, y0 + row, o);
           cam.rayDirection(x0 + col, y0 + row, d);
-          inBrick = g.range(o, d, lo, hi, range);
+          inBrick = rg.range(o, d, lo, hi, range);
         }
         if (!inBrick) {
           count[i] = 0;
@@ -368,7 +377,7 @@ public final class BrickRays {
         }
         count[i] = (int) k;
         samples += k;
-        double t = g.t(d, range[0]);
+        double t = rg.t(d, range[0]);
         for (int a = 0; a < 3; a++) {
           // relative to the brick first: o - storedOrigin * sp is exact for a brick far from the
           // origin (the two are close), so the start position keeps the accuracy of small numbers
@@ -389,11 +398,11 @@ public final class BrickRays {
         boolean inVolume;
         boolean chordOk = false;
         if (edgeWeights) {
-          int hit = volumeCut != null ? volumeCut.cut(o, whole, chord) : g.rangeAndChord(o, d, volumeLo, volumeHi, whole, chord);
+          int hit = rayVolumeCut != null ? rayVolumeCut.cut(o, whole, chord) : rg.rangeAndChord(o, d, volumeLo, volumeHi, whole, chord);
           inVolume = (hit & 1) != 0;
           chordOk = inVolume && (hit & 2) != 0;
         } else {
-          inVolume = volumeCut != null ? (volumeCut.cut(o, whole, null) & 1) != 0 : g.range(o, d, volumeLo, volumeHi, whole);
+          inVolume = rayVolumeCut != null ? (rayVolumeCut.cut(o, whole, null) & 1) != 0 : rg.range(o, d, volumeLo, volumeHi, whole);
         }
         if (previous) {
           double st = g.step(d);
@@ -407,7 +416,7 @@ public final class BrickRays {
           w[0] = w[1] = 0;
           // the weights matter only where this brick holds the ray's first or last sample
           if (chordOk && (whole[0] == range[0] || whole[1] == range[1])) {
-            g.edgeWeights(d, whole, chord, w);
+            rg.edgeWeights(d, whole, chord, w);
           }
           if (segments) {
             // a sample's extra weight w is its end segment's length less half a step

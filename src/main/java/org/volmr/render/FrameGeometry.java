@@ -22,6 +22,11 @@ import org.volmr.volume.VolumeMeta;
  * face compute the same boundary index from the same double value, and their ranges tile the
  * volume's range exactly: each sample belongs to exactly one brick. Samples are also clipped to
  * depths {@code [near, far)} from the eye (and never behind the eye).
+ *
+ * <p>A jittered lattice ({@link #jittered}, a scene's {@code jitter}) moves each ray's index 0 on by
+ * a fraction {@code j} in [0, 1) of a step, a hash of the ray's global pixel, the frame and the seed
+ * ({@link #jitterOffset}): ray (col, row) samples at {@code t_k = (base + j * dt) + k * dt}, its own
+ * lattice {@link #ray}, which every brick computes alike, so bricking changes nothing.
  */
 public final class FrameGeometry {
   private final Camera camera;
@@ -34,13 +39,17 @@ public final class FrameGeometry {
   private final boolean single;
   /** 1 / dt where dt is a power of two (dividing by it then equals multiplying by this, bit for bit), else NaN. */
   private final double invDt;
+  /** Whether each ray's lattice is offset by {@link #jitterOffset} of its pixel, {@link #jitterFrame} and {@link #jitterSeed}. */
+  private final boolean jitter;
+  private final int jitterFrame;
+  private final long jitterSeed;
 
   public FrameGeometry(Scene scene, int frame, VolumeMeta meta) {
     this(scene.camera(frame, meta), meta, scene, frame, scene.worldStep(meta));
   }
 
   private FrameGeometry(Camera camera, VolumeMeta meta, Scene scene, int frame, double dt) {
-    this(camera, meta.spacing, dt, scene.projectionMode() == org.volmr.scene.Projection.SLICE
+    this(scene.jitters(), frame, scene.jitterSeed, camera, meta.spacing, dt, scene.projectionMode() == org.volmr.scene.Projection.SLICE
         ? camera.distance() + scene.sliceOffset(frame) : baseOf(camera, meta, dt),
         scene.planeCutting() || scene.projectionMode() == org.volmr.scene.Projection.SLICE, scene.near, scene.farDepth(),
         scene.projectionMode() == org.volmr.scene.Projection.SLICE);
@@ -67,6 +76,11 @@ public final class FrameGeometry {
    */
   public FrameGeometry(Camera camera, double[] spacing, double dt, double base, boolean planeCutting, double near, double far,
       boolean single) {
+    this(false, 0, 0, camera, spacing, dt, base, planeCutting, near, far, single);
+  }
+
+  private FrameGeometry(boolean jitter, int jitterFrame, long jitterSeed, Camera camera, double[] spacing, double dt,
+      double base, boolean planeCutting, double near, double far, boolean single) {
     if (!(dt > 0) || !Double.isFinite(dt)) {
       throw new IllegalArgumentException("step must be positive, got " + dt);
     }
@@ -82,6 +96,85 @@ public final class FrameGeometry {
     this.far = far;
     this.single = single;
     this.invDt = exactInverse(dt);
+    this.jitter = jitter;
+    this.jitterFrame = jitterFrame;
+    this.jitterSeed = jitterSeed;
+  }
+
+  /** {@code g}'s lattice, unjittered, with index 0 at {@code base} ({@link #ray}). */
+  private FrameGeometry(FrameGeometry g, double base) {
+    this.camera = g.camera;
+    this.spacing = g.spacing;
+    this.dt = g.dt;
+    this.base = base;
+    this.planes = g.planes;
+    this.near = g.near;
+    this.far = g.far;
+    this.single = g.single;
+    this.invDt = g.invDt;
+    this.jitter = false;
+    this.jitterFrame = 0;
+    this.jitterSeed = 0;
+  }
+
+  /**
+   * This lattice jittered: each ray's index 0 moved on by {@link #jitterOffset}{@code (col, row,
+   * frame, seed)} steps ({@link #ray}). A single plane (a slice) is never jittered.
+   */
+  public FrameGeometry jittered(int frame, long seed) {
+    if (single) {
+      throw new IllegalArgumentException("a single plane (a slice) has no lattice to jitter");
+    }
+    return new FrameGeometry(true, frame, seed, camera, spacing, dt, base, planes, near, far, false);
+  }
+
+  /** Whether each ray has its own lattice ({@link #ray}). */
+  public boolean isJittered() {
+    return jitter;
+  }
+
+  /** The frame a jittered lattice's offsets hash (0 unjittered). */
+  public int jitterFrame() {
+    return jitterFrame;
+  }
+
+  /** The seed a jittered lattice's offsets hash (0 unjittered). */
+  public long jitterSeed() {
+    return jitterSeed;
+  }
+
+  /**
+   * The lattice of the ray through pixel ({@code col}, {@code row}) of the image: this one, or where
+   * jittered, the same step with index 0 at {@code base + j * dt} (rounded once), {@code j =
+   * jitterOffset(col, row, frame, seed)}. Its range, chord and edge weights are then those of that
+   * ray's own lattice, so the end weights stay exact (they add up to the chord).
+   */
+  public FrameGeometry ray(int col, int row) {
+    return jitter ? new FrameGeometry(this, base + jitterOffset(col, row, jitterFrame, jitterSeed) * dt) : this;
+  }
+
+  private static final long GOLDEN = 0x9E3779B97F4A7C15L;
+
+  /** splitmix64's finaliser (Steele, Lea and Flood 2014): a bijection of the 64-bit integers that mixes every bit. */
+  static long mix64(long z) {
+    z = (z ^ (z >>> 30)) * 0xBF58476D1CE4E5B9L;
+    z = (z ^ (z >>> 27)) * 0x94D049BB133111EBL;
+    return z ^ (z >>> 31);
+  }
+
+  /**
+   * The jitter of a ray, a fraction of a step in [0, 1): integer arithmetic alone (two's-complement
+   * 64-bit, wrapping), then the top 53 bits as a double, exact. With {@code G = 0x9E3779B97F4A7C15}
+   * and {@code mix64} splitmix64's finaliser: {@code h = mix64(seed + G)}, then for {@code v} in
+   * frame, row, column (each as an unsigned 32-bit value) {@code h = mix64((h ^ v) + G)}; {@code j =
+   * (h >>> 11) * 2^-53}. It depends on the global pixel, the frame and the seed alone.
+   */
+  public static double jitterOffset(int col, int row, int frame, long seed) {
+    long h = mix64(seed + GOLDEN);
+    h = mix64((h ^ (frame & 0xFFFFFFFFL)) + GOLDEN);
+    h = mix64((h ^ (row & 0xFFFFFFFFL)) + GOLDEN);
+    h = mix64((h ^ (col & 0xFFFFFFFFL)) + GOLDEN);
+    return (h >>> 11) * 0x1p-53;
   }
 
   /**

@@ -37,8 +37,8 @@ public final class ReferenceRenderer {
 
   /** Raw image of one frame (see {@link Compositing}): W*H*channels, row-major, row 0 at the top. */
   public float[] renderRaw(int frame) {
-    FrameGeometry g = new FrameGeometry(scene, frame, meta);
-    Camera cam = g.camera();
+    FrameGeometry lattice = new FrameGeometry(scene, frame, meta);
+    Camera cam = lattice.camera();
     Projection proj = scene.projectionMode();
     Interpolation interp = scene.interpolationMode();
     int w = cam.pixelsX();
@@ -73,6 +73,7 @@ public final class ReferenceRenderer {
     for (int row = 0; row < h; row++) {
       for (int col = 0; col < w; col++) {
         int pix = row * w + col;
+        FrameGeometry g = lattice.ray(col, row); // the ray's own lattice where jittered
         cam.rayOrigin(col, row, o);
         cam.rayDirection(col, row, d);
         boolean hit = g.range(o, d, lo, hi, range);

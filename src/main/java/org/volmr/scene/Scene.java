@@ -62,6 +62,10 @@ public final class Scene {
   private final java.util.List<String> outputs;
   public final int pngBits;
   public final boolean transparent;
+  /** Whether each ray's lattice is jittered (see {@link SceneSpec#jitter}; {@link #jitters}). */
+  public final boolean jitter;
+  /** The jitter's seed, 0..2147483647. */
+  public final int jitterSeed;
   /** This scene's own deep copy of its description; the arrays and lists above are its, never handed out. */
   private final SceneSpec spec;
   /** Where each field's value came from, as messages name it ({@link #origin}); not part of the scene's JSON. */
@@ -104,6 +108,8 @@ public final class Scene {
     outputs = c.outputs == null ? null : java.util.Collections.unmodifiableList(c.outputs);
     pngBits = c.pngBits;
     transparent = c.transparent;
+    jitter = c.jitter;
+    jitterSeed = c.jitterSeed;
     validate();
   }
 
@@ -233,6 +239,11 @@ public final class Scene {
     return Camera.Kind.parse(camera);
   }
 
+  /** Whether rays take jittered lattices: {@link #jitter} set and a projection with a lattice (not a slice's one plane). */
+  public boolean jitters() {
+    return jitter && projectionMode() != Projection.SLICE;
+  }
+
   /** Whether samples lie on view-aligned planes (plane cutting) rather than on each ray's lattice. */
   public boolean planeCutting() {
     switch (algorithm == null ? "" : algorithm) {
@@ -327,13 +338,14 @@ public final class Scene {
 
   /** The fields only some projections or cameras use (see {@link #uses}), in the order warnings name them. */
   public static final java.util.List<String> CONDITIONAL_FIELDS = java.util.List.of("fov", "iso", "slice", "window",
-      "background", "ertThreshold", "transferFunction", "colormap", "fps");
+      "background", "ertThreshold", "transferFunction", "colormap", "fps", "jitter", "jitterSeed");
 
   /**
    * Whether this scene's projection and camera use a field: {@code fov} perspective cameras only;
    * {@code iso} isosurfaces; {@code slice} slices; {@code window} DVR and the grey projections
    * (all but iso); {@code background}, {@code ertThreshold} and {@code transferFunction} DVR;
-   * {@code colormap} all but DVR; {@code fps} scenes whose outputs hold {@code gif}. Every other
+   * {@code colormap} all but DVR; {@code fps} scenes whose outputs hold {@code gif}; {@code jitter}
+   * all but slices, {@code jitterSeed} jittered scenes ({@link #jitters}). Every other
    * field is always used. The one rule for flags and scene files alike.
    */
   public boolean uses(String field) {
@@ -351,6 +363,10 @@ public final class Scene {
         return p != Projection.DVR;
       case "fps":
         return outputs != null && outputs.contains("gif");
+      case "jitter":
+        return p != Projection.SLICE;
+      case "jitterSeed":
+        return jitters();
       case "background":
       case "ertThreshold":
       case "transferFunction":
@@ -375,6 +391,8 @@ public final class Scene {
         case "ertThreshold": set = ertThreshold != d.ertThreshold; break;
         case "colormap": set = !"grey".equals(colormap); break;
         case "fps": set = fps != DEFAULT_FPS; break;
+        case "jitter": set = jitter; break;
+        case "jitterSeed": set = jitterSeed != 0; break;
         default: set = transferFunction != null; break;
       }
       if (set && !uses(f)) {
@@ -403,6 +421,8 @@ public final class Scene {
         case "transferFunction": s.transferFunction = null; break;
         case "colormap": s.colormap = null; break;
         case "fps": s.fps = null; break;
+        case "jitter": s.jitter = false; break;
+        case "jitterSeed": s.jitterSeed = 0; break;
         default: throw new IllegalStateException(f);
       }
     }
@@ -514,6 +534,9 @@ public final class Scene {
     }
     if (outputs.size() == 1 && "depth".equals(outputs.get(0)) && p != Projection.ISO) {
       throw new IllegalArgumentException("outputs asks only for depth, which only --projection iso writes");
+    }
+    if (jitterSeed < 0) {
+      throw new IllegalArgumentException("jitterSeed must be an integer in 0..2147483647, got " + jitterSeed);
     }
     if (pngBits != 8 && pngBits != 16) {
       throw new IllegalArgumentException("pngBits must be 8 or 16, got " + pngBits);

@@ -102,6 +102,16 @@ public final class SceneSpec {
   public int pngBits = 8;
   /** PNG with an alpha channel (DVR opacity, or coverage), DVR colour not composited over the background. */
   public boolean transparent;
+  /**
+   * Jitter: each ray's samples move on by a fraction of a step in [0, 1), a hash of its pixel, the
+   * frame and {@link #jitterSeed} (the same whatever the bricking), which turns the wood-grain rings
+   * of coarse steps into fine noise. Every projection with a lattice; not slices (one plane).
+   */
+  @JsonInclude(JsonInclude.Include.NON_DEFAULT) // out of the JSON unless set: existing scenes' PNG metadata unchanged
+  public boolean jitter;
+  /** The seed of the jitter's hash: an integer in 0..2147483647 (default 0). */
+  @JsonInclude(JsonInclude.Include.NON_DEFAULT)
+  public int jitterSeed;
 
   /** Checks every field (messages name the field) and makes the immutable scene. */
   public Scene build() {
@@ -163,6 +173,8 @@ public final class SceneSpec {
     c.outputs = outputs == null ? null : new java.util.ArrayList<>(outputs);
     c.pngBits = pngBits;
     c.transparent = transparent;
+    c.jitter = jitter;
+    c.jitterSeed = jitterSeed;
     return c;
   }
 

@@ -26,7 +26,7 @@ import org.volmr.scene.SceneSpec;
  * The OpenCL kernels against the double-precision reference on random volumes, random cameras,
  * random brickings and random transfer functions. Bounds: nearest MIP exact; trilinear MIP within
  * 1e-5 of the value range; DVR within 1e-5 (colour units) with early termination off and within
- * 1 - threshold + 1e-5 with it on.
+ * 1 - threshold + 1e-5 with it on; the same bounds on jittered lattices.
  */
 class KernelVsReferenceTest {
   static final double MIP_BOUND = 1e-5;
@@ -398,5 +398,66 @@ class KernelVsReferenceTest {
       double bound = (1 - c.scene.ertThreshold) + DVR_BOUND;
       assertTrue(err <= bound, "case " + i + ": DVR with ERT error " + err + " > " + bound);
     }
+  }
+
+  /**
+   * Jittered lattices ({@code jitter}: each ray its own offset, FrameGeometry.ray) through the
+   * kernels against the reference on the same lattices, orthographic and perspective, ray casting
+   * and plane cutting: nearest MIP exact, trilinear sums within the sums' bound, DVR within
+   * {@link #DVR_BOUND}. Each jittered reference differs from the unjittered one by far more than
+   * the bound, so kernels that left a ray on the frame's lattice would fail.
+   */
+  @Test
+  void jitteredLatticesMatchReference() throws Exception {
+    for (int i = 0; i < 4; i++) {
+      boolean persp = i % 2 == 1;
+      String alg = i >= 2 ? "planecut" : "raycast";
+      String what = (persp ? "perspective" : "orthographic") + " " + alg + " case " + i;
+
+      Case mip = randomCase(1100 + i, "mip", "nearest");
+      jitter(mip, persp, alg, 1200 + i);
+      float[] ref = new ReferenceRenderer(mip.volume, mip.meta, mip.scene.build()).render(0);
+      float[] cl = InProcessRender.render(new Configuration(), mip.dir, mip.scene.build(), 0, mip.tile);
+      mip.scene.jitter = false;
+      float[] plain = new ReferenceRenderer(mip.volume, mip.meta, mip.scene.build()).render(0);
+      assertTrue(Images.spread(ref) > 10, what + ": reference image has structure");
+      assertTrue(Images.countDiff(ref, plain) > 5, what + ": jitter changes the nearest MIP ("
+          + Images.countDiff(ref, plain) + " pixels)");
+      assertEquals(0, Images.countDiff(ref, cl), what + ": jittered nearest MIP differs");
+
+      Case sum = randomCase(1300 + i, "sum", "trilinear");
+      jitter(sum, persp, alg, 1400 + i);
+      ref = new ReferenceRenderer(sum.volume, sum.meta, sum.scene.build()).render(0);
+      cl = InProcessRender.render(new Configuration(), sum.dir, sum.scene.build(), 0, sum.tile);
+      sum.scene.jitter = false;
+      plain = new ReferenceRenderer(sum.volume, sum.meta, sum.scene.build()).render(0);
+      double scale = maxAbs(sum.meta) * diagonal(sum.meta);
+      double err = Images.maxAbsDiff(ref, cl);
+      assertTrue(Images.maxAbsDiff(ref, plain) > 10 * MIP_BOUND * scale, what + ": jitter changes the sum by only "
+          + Images.maxAbsDiff(ref, plain));
+      assertTrue(err <= MIP_BOUND * scale, what + ": jittered sum error " + err + " > " + MIP_BOUND * scale);
+
+      Case dvr = randomCase(1500 + i, "dvr", "trilinear");
+      jitter(dvr, persp, alg, 1600 + i);
+      ref = new ReferenceRenderer(dvr.volume, dvr.meta, dvr.scene.build()).render(0);
+      cl = InProcessRender.render(new Configuration(), dvr.dir, dvr.scene.build(), 0, dvr.tile);
+      dvr.scene.jitter = false;
+      plain = new ReferenceRenderer(dvr.volume, dvr.meta, dvr.scene.build()).render(0);
+      err = Images.maxAbsDiff(ref, cl);
+      assertTrue(Images.spread(ref) > 0.02, what + ": reference image has structure");
+      assertTrue(Images.maxAbsDiff(ref, plain) > 10 * DVR_BOUND, what + ": jitter changes DVR by only "
+          + Images.maxAbsDiff(ref, plain));
+      assertTrue(err <= DVR_BOUND, what + ": jittered DVR error " + err + " > " + DVR_BOUND);
+    }
+  }
+
+  /** Turns on the jitter of case {@code c} (seed drawn from {@code seed}), with a perspective camera outside the volume or not. */
+  private static void jitter(Case c, boolean persp, String algorithm, long seed) {
+    if (persp) {
+      perspective(c, seed, false);
+    }
+    c.scene.algorithm = algorithm;
+    c.scene.jitter = true;
+    c.scene.jitterSeed = new SplittableRandom(seed).nextInt(Integer.MAX_VALUE);
   }
 }

@@ -249,4 +249,36 @@ class PreIntegratedKernelTest {
         .getMessage();
     assertTrue(m.contains("a pre-integrated transfer function needs --step <= 1 voxel"), m);
   }
+
+  /**
+   * Pre-integrated DVR on jittered lattices: the segments run between each ray's own samples, the
+   * entry and exit segments to its own first and last; the kernels within 2e-5 of the reference
+   * through the same table at every bricking, packets or not, orthographic and perspective; the
+   * jitter changes the image by far more.
+   */
+  @Test
+  void jitteredLatticesMatchTheTabledReference() throws Exception {
+    SplittableRandom r = new SplittableRandom(79);
+    for (String cam : new String[] {"orthographic", "perspective"}) {
+      TransferFunction tf = sharpTf(r);
+      String view = (r.nextInt(360) - 180) + "," + (r.nextInt(120) - 60);
+      double step = 0.3 + 0.7 * r.nextDouble();
+      SceneSpec spec = scene(tf, "trilinear", cam, view, step).toSpec();
+      spec.jitter = true;
+      spec.jitterSeed = 1 + r.nextInt(1000);
+      Scene s = spec.build();
+      float[] tabled = new ReferenceRenderer(floatVolume, floatMeta, s).withPreIntegrationTable().render(0);
+      float[] plain = new ReferenceRenderer(floatVolume, floatMeta, scene(tf, "trilinear", cam, view, step))
+          .withPreIntegrationTable().render(0);
+      String what = cam + " view " + view + " step " + step;
+      assertTrue(Images.maxAbsDiff(tabled, plain) > 1e-3, what + ": jitter changes the image by only "
+          + Images.maxAbsDiff(tabled, plain));
+      for (org.apache.hadoop.fs.Path dir : floatDirs) {
+        for (String packet : new String[] {"0", "16"}) {
+          double err = Images.maxAbsDiff(tabled, InProcessRender.render(packets(packet), dir, s, 0, 8));
+          assertTrue(err <= 2e-5, what + " " + dir.getName() + " packet " + packet + ": jittered error " + err);
+        }
+      }
+    }
+  }
 }

@@ -34,7 +34,8 @@ import org.volmr.scene.SceneSpec;
  * with bricks of the whole volume, 64 and 37, rendered at one rotated view with 1 and 3 reducers,
  * screen tiles of 16 and 64 and 1 or all-in-a-block bricks per split. Six combinations cover every
  * brick size with both reducer counts, and every brick size and reducer count with both tile sizes
- * and both split settings; each projection is rendered once per combination (18 local jobs).
+ * and both split settings; each projection is rendered once per combination (18 local jobs);
+ * jittered lattices ({@code -jitter}) alike.
  */
 class BrickingInvarianceTest {
   static final int[] DIMS = {100, 90, 80};
@@ -87,13 +88,19 @@ class BrickingInvarianceTest {
   @ParameterizedTest(name = "{0} {1} {2}")
   @CsvSource({"mip, trilinear, ortho", "mip, nearest, ortho", "dvr, trilinear, ortho", "minip, nearest, ortho",
       "average, trilinear, ortho", "sum, trilinear, ortho", "slice, trilinear, ortho", "iso, trilinear, ortho",
-      "mip, cubic, ortho", "dvr, trilinear, inside", "mip, nearest, inside"})
+      "mip, cubic, ortho", "dvr, trilinear, inside", "mip, nearest, inside", "mip, nearest, ortho-jitter",
+      "dvr, trilinear, inside-jitter", "sum, trilinear, ortho-jitter", "iso, trilinear, ortho-jitter"})
   void imageIndependentOfBrickingSplitsTilesAndReducers(String projection, String interpolation, String camera) throws Exception {
     SceneSpec s = new SceneSpec();
     s.projection = projection;
     s.interpolation = interpolation;
     s.view = view;
-    if ("inside".equals(camera)) {
+    if (camera.endsWith("-jitter")) {
+      // each ray's own lattice, hashed from its global pixel: the same whatever the bricking
+      s.jitter = true;
+      s.jitterSeed = 2010;
+    }
+    if (camera.startsWith("inside")) {
       // perspective with the eye inside the volume (inside a brick of every bricking)
       s.camera = "perspective";
       s.fov = 70;

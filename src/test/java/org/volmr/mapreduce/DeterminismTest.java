@@ -95,9 +95,13 @@ class DeterminismTest {
 
   @ParameterizedTest(name = "{0} {1}")
   @CsvSource({"mip, trilinear", "minip, trilinear", "average, trilinear", "sum, trilinear", "dvr, trilinear", "iso, trilinear",
-      "slice, trilinear"})
-  void sameBytesWhateverSplitsSlotsAndReducers(String projection, String interpolation) throws Exception {
+      "slice, trilinear", "mip, trilinear-jitter", "dvr, trilinear-jitter", "iso, trilinear-jitter"})
+  void sameBytesWhateverSplitsSlotsAndReducers(String projection, String interpolationAndJitter) throws Exception {
+    String interpolation = interpolationAndJitter.replace("-jitter", "");
     SceneSpec s = new SceneSpec();
+    // jittered rows: each ray has its own lattice, hashed from its global pixel
+    s.jitter = interpolationAndJitter.endsWith("-jitter");
+    s.jitterSeed = 99;
     s.projection = projection;
     s.interpolation = interpolation;
     s.view = "37.5,23.25";
@@ -116,7 +120,7 @@ class DeterminismTest {
     TreeMap<String, byte[]> base = null;
     String baseName = null;
     for (int[] c : SETTINGS) {
-      String name = String.format(Locale.ROOT, "%s-bps%d-slots%d-r%d", projection, c[0], c[1], c[2]);
+      String name = String.format(Locale.ROOT, "%s%s-bps%d-slots%d-r%d", projection, s.jitter ? "-jitter" : "", c[0], c[1], c[2]);
       Configuration jc = new Configuration(conf);
       jc.setInt(JobKeys.BRICKS_PER_SPLIT.key(), c[0]);
       jc.setInt("mapreduce.local.map.tasks.maximum", c[1]);

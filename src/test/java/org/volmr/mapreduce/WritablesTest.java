@@ -3,6 +3,7 @@ package org.volmr.mapreduce;
 import static org.junit.jupiter.api.Assertions.assertArrayEquals;
 import static org.junit.jupiter.api.Assertions.assertEquals;
 import static org.junit.jupiter.api.Assertions.assertInstanceOf;
+import static org.junit.jupiter.api.Assertions.assertFalse;
 import static org.junit.jupiter.api.Assertions.assertNotEquals;
 import static org.junit.jupiter.api.Assertions.assertSame;
 import static org.junit.jupiter.api.Assertions.assertTrue;
@@ -108,6 +109,8 @@ class WritablesTest {
     double[] sp = {1, 0.5, 2};
     assertEquals(a.geometry(sp).t0(), b.geometry(sp).t0());
     assertEquals(a.geometry(sp).dt(), b.geometry(sp).dt());
+    assertEquals(a.geometry(sp).isJittered(), b.geometry(sp).isJittered());
+    assertEquals(a.geometry(sp).jitterSeed(), b.geometry(sp).jitterSeed());
     assertEquals(a, b);
   }
 
@@ -123,6 +126,32 @@ class WritablesTest {
       assertSameVolumeKey(k, reused);
       assertEquals(0, k.compareTo(reused));
     }
+  }
+
+  /** A jittered lattice reaches the mapper whole: its frame and seed, so every ray's offset is the driver's. */
+  @Test
+  void subVolumeKeyCarriesTheJitter() throws IOException {
+    Camera cam = Camera.frame(ViewSpec.of(33, -21), new double[] {-0.5, -0.5, -0.5}, new double[] {9.5, 7.5, 5.5},
+        31, 23, 1);
+    FrameGeometry g = new FrameGeometry(cam, new double[] {1, 1, 1}, 0.37, -12.125).jittered(3, Integer.MAX_VALUE);
+    SubVolumeKey k = new SubVolumeKey();
+    k.set(3, 7, new int[] {1, 2, 3}, new int[] {4, 5, 6}, new int[] {0, 1, 2}, new int[] {5, 6, 7, 8}, g,
+        Interpolation.NEAREST, 2.0, 1.0, Projection.DVR);
+    SubVolumeKey b = deserialize(serialize(k), new SubVolumeKey());
+    FrameGeometry gb = b.geometry(new double[] {1, 1, 1});
+    assertTrue(gb.isJittered());
+    assertEquals(3, gb.jitterFrame());
+    assertEquals(Integer.MAX_VALUE, gb.jitterSeed());
+    for (int row = 0; row < 23; row++) {
+      for (int col = 0; col < 31; col++) {
+        assertEquals(g.ray(col, row).t0(), gb.ray(col, row).t0(), 0, "pixel " + col + "," + row);
+      }
+    }
+    SubVolumeKey plain = new SubVolumeKey();
+    plain.set(3, 7, new int[] {1, 2, 3}, new int[] {4, 5, 6}, new int[] {0, 1, 2}, new int[] {5, 6, 7, 8},
+        new FrameGeometry(cam, new double[] {1, 1, 1}, 0.37, -12.125), Interpolation.NEAREST, 2.0, 1.0, Projection.DVR);
+    assertFalse(deserialize(serialize(plain), new SubVolumeKey()).geometry(new double[] {1, 1, 1}).isJittered());
+    assertNotEquals(plain, b, "keys of jittered and plain lattices differ");
   }
 
   @Test
