@@ -8,19 +8,28 @@ import static org.junit.jupiter.api.Assertions.assertTrue;
 
 import java.util.HashSet;
 import java.util.Set;
+import org.apache.hadoop.conf.Configuration;
 import org.junit.jupiter.api.Test;
+import org.junit.jupiter.api.io.TempDir;
 import org.volmr.scene.Camera;
 import org.volmr.scene.Scene;
 import org.volmr.scene.SceneSpec;
+import org.volmr.store.BrickImporter;
+import org.volmr.store.VolumeStore;
+import org.volmr.testutil.ArraySource;
+import org.volmr.testutil.ClAssume;
+import org.volmr.testutil.InProcessRender;
 import org.volmr.testutil.TestMetas;
+import org.volmr.volume.DType;
+import org.volmr.volume.Volume;
 import org.volmr.volume.BrickInfo;
 import org.volmr.volume.VolumeMeta;
 
 /**
  * The jittered lattice ({@link FrameGeometry#jittered}, {@link FrameGeometry#ray}): each ray's
  * offset is a documented integer hash of (column, row, frame, seed) in [0, 1), its own lattice
- * keeps the end weights exact, unjittered scenes keep the frame's one lattice, and jittered rays
- * are set up on the host.
+ * keeps the end weights exact (a constant volume's ray sum is the chord, kernels and reference),
+ * unjittered scenes keep the frame's one lattice, and jittered rays are set up on the host.
  */
 class JitterLatticeTest {
   private static final VolumeMeta META = TestMetas.of(new int[] {13, 11, 9}, new int[] {5, 4, 3}, new double[] {0.8, 1.1, 1.3});
@@ -190,5 +199,65 @@ class JitterLatticeTest {
       }
     }
     assertTrue(differ > host.rays() / 4, "jittered start positions differ from the plain lattice's: " + differ + " of " + host.rays());
+  }
+
+  /**
+   * A constant volume's jittered ray sum is its chord times the value at every ray with a sample,
+   * through the kernels (bricks of 8, so rays cross several) and the reference alike, orthographic
+   * and perspective, at steps that do and do not divide the chord: the end weights stay exact.
+   */
+  @Test
+  void constantVolumeJitteredRaySumIsTheChord(@TempDir java.nio.file.Path tmp) throws Exception {
+    ClAssume.openClAvailable();
+    int n = 20;
+    float c = 3.0f;
+    byte[] b = new byte[4 * n * n * n];
+    for (int i = 0; i < n * n * n; i++) {
+      DType.FLOAT32.put(b, i, c);
+    }
+    Configuration conf = new Configuration();
+    org.apache.hadoop.fs.Path dir = new org.apache.hadoop.fs.Path(tmp.resolve("const").toUri());
+    VolumeMeta meta = new BrickImporter(conf).importVolume(new ArraySource(new int[] {n, n, n}, new double[] {1, 1, 1},
+        DType.FLOAT32, b), new int[] {8, 8, 8}, 1, dir);
+    Volume volume = VolumeStore.readVolume(conf, dir);
+    int checked = 0;
+    for (String camera : new String[] {"orthographic", "perspective"}) {
+      for (double step : new double[] {2.3, 1, 0.37}) {
+        SceneSpec s = new SceneSpec();
+        s.projection = "sum";
+        s.view = "30,20";
+        s.camera = camera;
+        s.width = 24;
+        s.height = 24;
+        s.step = step;
+        s.jitter = true;
+        s.jitterSeed = 41;
+        Scene sc = s.build();
+        float[] kernel = InProcessRender.render(conf, dir, sc, 0, 8);
+        float[] ref = new ReferenceRenderer(volume, meta, sc).render(0);
+        FrameGeometry g = new FrameGeometry(sc, 0, meta);
+        Camera cam = g.camera();
+        double[] o = new double[3];
+        double[] d = new double[3];
+        double[] chord = new double[2];
+        long[] range = new long[2];
+        for (int row = 0; row < cam.pixelsY(); row++) {
+          for (int col = 0; col < cam.pixelsX(); col++) {
+            cam.rayOrigin(col, row, o);
+            cam.rayDirection(col, row, d);
+            int p = row * cam.pixelsX() + col;
+            if ((g.ray(col, row).rangeAndChord(o, d, Scene.boxLo(meta), Scene.boxHi(meta), range, chord) & 3) != 3) {
+              continue;
+            }
+            double want = c * (chord[1] - chord[0]);
+            String at = camera + " step " + step + " pixel " + col + "," + row;
+            assertEquals(want, kernel[p], 2e-6 * want + 1e-6, at + ": kernel's ray sum against the chord");
+            assertEquals(want, ref[p], 2e-6 * want + 1e-6, at + ": reference's ray sum against the chord");
+            checked++;
+          }
+        }
+      }
+    }
+    assertTrue(checked > 1500, "rays checked: " + checked);
   }
 }
