@@ -35,7 +35,7 @@ import org.volmr.volume.VolumeMeta;
 public final class Tradeoff {
   /** The CSV columns, in order. */
   public static final List<String> COLUMNS = List.of("setting", "step", "interpolation", "ert", "scale", "algorithm",
-      "sampler", "precision", "integration", "voxel_bytes", "time_s", "samples", "rmse", "psnr", "max_abs", "ssim", "pareto");
+      "sampler", "precision", "integration", "jitter", "voxel_bytes", "time_s", "samples", "rmse", "psnr", "max_abs", "ssim", "pareto");
   /** Steps swept, voxels. */
   public static final double[] STEPS = {2, 1, 0.5, 0.25};
   /** DVR early-termination thresholds swept. */
@@ -61,6 +61,8 @@ public final class Tradeoff {
      * {@code preintegrated}; null until {@link #add} sets the base scene's.
      */
     public final String integration;
+    /** Whether each ray's lattice is jittered ({@link SceneSpec#jitter}); null until {@link #add} sets the base scene's. */
+    public final Boolean jitter;
 
     public Setting(String name, double step, String interpolation, double ert, double scale, String algorithm, String sampler) {
       this(name, step, interpolation, ert, scale, algorithm, sampler, "stored");
@@ -73,6 +75,12 @@ public final class Tradeoff {
 
     public Setting(String name, double step, String interpolation, double ert, double scale, String algorithm, String sampler,
         String precision, String integration) {
+      this(name, step, interpolation, ert, scale, algorithm, sampler, precision, integration, null);
+    }
+
+    private Setting(String name, double step, String interpolation, double ert, double scale, String algorithm, String sampler,
+        String precision, String integration, Boolean jitter) {
+      this.jitter = jitter;
       this.integration = integration;
       this.precision = precision;
       this.name = name;
@@ -89,12 +97,17 @@ public final class Tradeoff {
     }
 
     Setting named(String n) {
-      return new Setting(n, step, interpolation, ert, scale, algorithm, sampler, precision, integration);
+      return new Setting(n, step, interpolation, ert, scale, algorithm, sampler, precision, integration, jitter);
     }
 
     /** This setting with DVR classification {@code i}. */
     Setting integrating(String i) {
-      return new Setting(name, step, interpolation, ert, scale, algorithm, sampler, precision, i);
+      return new Setting(name, step, interpolation, ert, scale, algorithm, sampler, precision, i, jitter);
+    }
+
+    /** This setting with each ray's lattice jittered or not. */
+    Setting jittering(boolean j) {
+      return new Setting(name, step, interpolation, ert, scale, algorithm, sampler, precision, integration, j);
     }
 
     /** A copy of {@code base} with this setting's knobs. */
@@ -106,6 +119,9 @@ public final class Tradeoff {
       s.scale = scale;
       s.algorithm = algorithm;
       s.sampler = sampler;
+      if (jitter != null) {
+        s.jitter = jitter;
+      }
       if (integration != null && base.projectionMode() == Projection.DVR
           && !integration.equals(base.transferFunctionOrDefault().integrationMode())) {
         org.volmr.scene.TransferFunction tf = base.transferFunctionOrDefault().copy();
@@ -117,14 +133,15 @@ public final class Tradeoff {
 
     String key() {
       return step + "/" + interpolation + "/" + ert + "/" + scale + "/" + algorithm + "/" + sampler + "/" + precision + "/"
-          + integration;
+          + integration + "/" + jitter;
     }
 
     /** {@code step=..., interpolation=..., scale=..., [ert=...,] algorithm=..., sampler=...}. */
     public String describe(boolean dvr) {
       return "step=" + num(step) + ", interpolation=" + interpolation + ", scale=" + num(scale) + (dvr ? ", ert=" + num(ert) : "")
           + ", algorithm=" + algorithm + ", sampler=" + sampler + ("stored".equals(precision) ? "" : ", precision=" + precision)
-          + (dvr && org.volmr.scene.TransferFunction.PREINTEGRATED.equals(integration) ? ", preintegrated" : "");
+          + (dvr && org.volmr.scene.TransferFunction.PREINTEGRATED.equals(integration) ? ", preintegrated" : "")
+          + (Boolean.TRUE.equals(jitter) ? ", jitter" : "");
     }
   }
 
@@ -160,7 +177,8 @@ public final class Tradeoff {
    * The settings swept: the base scene; each knob varied alone around it (step over {@link #STEPS},
    * interpolation nearest/trilinear and cubic when the bricks have the ghosts for it, DVR's
    * early-termination threshold over {@link #ERTS}, 2D scale over {@link #SCALES}, raycast and
-   * planecut, buffer and image samplers where the device has images); and four combinations:
+   * planecut, buffer and image samplers where the device has images, jitter off and on at the base
+   * step and on at each of {@link #STEPS}, but for slices); and four combinations:
    * {@code fastest} (step 2, nearest, scale 2, ERT 0.95), {@code fast} (step 1, trilinear,
    * scale 2), {@code fine-nearest} (step 0.25, nearest) and {@code finest} (step 0.25, cubic when
    * allowed else trilinear, ERT 1). Settings equal to one already listed, and those the scene
@@ -181,7 +199,7 @@ public final class Tradeoff {
       for (org.volmr.volume.DType t : new org.volmr.volume.DType[] {org.volmr.volume.DType.UINT16, org.volmr.volume.DType.UINT8}) {
         if (t.bytes() < meta.dataType().bytes() || (meta.dataType().isFloat() && t.bytes() <= meta.dataType().bytes())) {
           list.add(new Setting("precision=" + t.id(), b.step, b.interpolation, b.ert, b.scale, b.algorithm, b.sampler, t.id(),
-              b.integration));
+              b.integration, b.jitter));
         }
       }
     }
@@ -228,6 +246,17 @@ public final class Tradeoff {
     for (double sc : SCALES) {
       add(out, new Setting("scale=" + num(sc), b.step, b.interpolation, b.ert, sc, b.algorithm, b.sampler), base, meta);
     }
+    if (base.projectionMode() != Projection.SLICE) {
+      // each ray's lattice offset by a hashed fraction of a step: wood grain at coarse steps turned to noise
+      for (boolean j : new boolean[] {false, true}) {
+        add(out, new Setting("jitter=" + (j ? "on" : "off"), b.step, b.interpolation, b.ert, b.scale, b.algorithm, b.sampler)
+            .jittering(j), base, meta);
+      }
+      for (double st : STEPS) {
+        add(out, new Setting("jitter=on,step=" + num(st), st, b.interpolation, b.ert, b.scale, b.algorithm, b.sampler)
+            .jittering(true), base, meta);
+      }
+    }
     for (String a : List.of("raycast", "planecut")) {
       add(out, new Setting("algorithm=" + a, b.step, b.interpolation, b.ert, b.scale, a, b.sampler), base, meta);
     }
@@ -251,6 +280,9 @@ public final class Tradeoff {
       s = s.integrating(base.projectionMode() == Projection.DVR ? base.transferFunctionOrDefault().integrationMode()
           : org.volmr.scene.TransferFunction.POST);
     }
+    if (s.jitter == null) {
+      s = s.jittering(base.jitters());
+    }
     if (out.containsKey(s.key())) {
       return;
     }
@@ -265,7 +297,7 @@ public final class Tradeoff {
   /**
    * The reference scene: {@code base} at its output size with the step {@code fineStep}, cubic
    * sampling when the bricks have the ghosts for it (trilinear otherwise), no early termination,
-   * no 2D scale, ray casting, DVR post-classified.
+   * no 2D scale, ray casting, no jitter, DVR post-classified.
    */
   public static Scene referenceScene(Scene base, VolumeMeta meta, double fineStep) {
     SceneSpec r = base.toSpec();
@@ -278,6 +310,7 @@ public final class Tradeoff {
     r.scale = 1;
     r.algorithm = "raycast";
     r.sampler = "buffer";
+    r.jitter = false;
     if (base.preIntegrated()) {
       // post-classified at the fine step: the reference every setting is measured against, whatever its classification
       org.volmr.scene.TransferFunction tf = base.transferFunctionOrDefault().copy();
@@ -364,7 +397,7 @@ public final class Tradeoff {
       for (Measurement m : rows) {
         Setting s = m.setting;
         p.printRecord(s.name, num(s.step), s.interpolation, dvr ? num(s.ert) : "", num(s.scale), s.algorithm, s.sampler,
-            s.precision, dvr ? s.integration : "", m.voxelBytes,
+            s.precision, dvr ? s.integration : "", s.jitter, m.voxelBytes,
             fmt(m.timeS), m.samples, fmt(m.metrics.rmse), fmt(m.metrics.psnr),
             fmt(m.metrics.maxAbs), fmt(m.metrics.ssim), m.pareto);
       }

@@ -188,7 +188,8 @@ class TradeoffCommandTest {
     List<Map<String, String>> rows = csv(out);
     assertEquals(Tradeoff.COLUMNS, new ArrayList<>(rows.get(0).keySet()));
     Set<String> expected = new HashSet<>(List.of("base", "step=2", "step=1", "step=0.25", "interpolation=nearest",
-        "scale=2", "algorithm=planecut", "fastest", "fast", "fine-nearest"));
+        "scale=2", "algorithm=planecut", "fastest", "fast", "fine-nearest", "jitter=on", "jitter=on,step=2", "jitter=on,step=1",
+        "jitter=on,step=0.25"));
     if (ClContext.shared("", "auto").supportsImages()) {
       expected.add("sampler=image");
     }
@@ -215,6 +216,12 @@ class TradeoffCommandTest {
     assertTrue(Tradeoff.number(fine.get("psnr")) > Tradeoff.number(coarse.get("psnr")));
     assertTrue(Long.parseLong(fine.get("samples")) > 6 * Long.parseLong(coarse.get("samples")),
         "8x the step count gives about 8x the samples");
+    // the jitter knob: on in its rows alone, at the step each names, and it moves the samples
+    for (Map<String, String> r : rows) {
+      assertEquals(Boolean.toString(r.get("setting").startsWith("jitter=on")), r.get("jitter"), r.get("setting"));
+    }
+    assertEquals("2", row(rows, "jitter=on,step=2").get("step"));
+    assertFalse(row(rows, "jitter=on,step=2").get("rmse").equals(coarse.get("rmse")), "jitter changes the error at step 2");
     // orthographic: plane cutting takes the very same samples as ray casting
     assertEquals(row(rows, "base").get("rmse"), row(rows, "algorithm=planecut").get("rmse"));
     // scale 2 renders a quarter of the rays
