@@ -49,7 +49,8 @@ public final class FrameGeometry {
   }
 
   private FrameGeometry(Camera camera, VolumeMeta meta, Scene scene, int frame, double dt) {
-    this(scene.jitters(), frame, scene.jitterSeed, camera, meta.spacing, dt, scene.projectionMode() == org.volmr.scene.Projection.SLICE
+    this(scene.jitters(), frame, scene.jitterSeed,
+        camera, meta.spacing, dt, scene.projectionMode() == org.volmr.scene.Projection.SLICE
         ? camera.distance() + scene.sliceOffset(frame) : baseOf(camera, meta, dt),
         scene.planeCutting() || scene.projectionMode() == org.volmr.scene.Projection.SLICE, scene.near, scene.farDepth(),
         scene.projectionMode() == org.volmr.scene.Projection.SLICE);
