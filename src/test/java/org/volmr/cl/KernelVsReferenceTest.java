@@ -186,7 +186,8 @@ class KernelVsReferenceTest {
 
   /**
    * Isosurfaces against the reference on the Marschner-Lobb signal (many curved crossings), random
-   * views, orthographic and perspective, ray casting and plane cutting. Stated bound: outside
+   * views, orthographic and perspective, ray casting and plane cutting, the last two cases on
+   * jittered lattices (the search for the crossing). Stated bound: outside
    * ambiguous rays (a sample within 1e-4 of the value range of the iso value, where float and double
    * may see different crossings) hit and miss agree, depth is within 1e-4 of a step and shading
    * within 1e-4.
@@ -194,7 +195,7 @@ class KernelVsReferenceTest {
   @Test
   void isosurfaceMatchesReference() throws Exception {
     int checked = 0;
-    for (int i = 0; i < 6; i++) {
+    for (int i = 0; i < 8; i++) {
       SplittableRandom r = new SplittableRandom(1400 + i);
       int[] dims = {24 + r.nextInt(16), 24 + r.nextInt(16), 24 + r.nextInt(16)};
       Configuration conf = new Configuration();
@@ -213,7 +214,9 @@ class KernelVsReferenceTest {
       s.height = 36;
       s.step = 0.3 + 0.7 * r.nextDouble();
       s.algorithm = i % 2 == 0 ? "raycast" : "planecut";
-      if (i >= 3) {
+      s.jitter = i >= 6;
+      s.jitterSeed = i;
+      if (i >= 3 && i != 6) {
         Case c = new Case();
         c.meta = meta;
         c.scene = s;
@@ -244,7 +247,7 @@ class KernelVsReferenceTest {
       }
       assertTrue(hits > 50, "case " + i + ": the surface covers the image (" + hits + " hits)");
     }
-    assertTrue(checked > 6 * 40 * 36 * 0.9, "most pixels are unambiguous: " + checked);
+    assertTrue(checked > 8 * 40 * 36 * 0.9, "most pixels are unambiguous: " + checked);
   }
 
   private static double maxAbs(VolumeMeta m) {
