@@ -11,7 +11,6 @@ import java.util.concurrent.Future;
 import java.util.concurrent.TimeUnit;
 import org.volmr.scene.Projection;
 import org.volmr.scene.Scene;
-import org.volmr.scene.TransferFunction;
 import org.volmr.volume.Brick;
 import org.volmr.volume.BrickInfo;
 import org.volmr.volume.CellRanges;
@@ -190,9 +189,8 @@ public final class BrickRenderer implements AutoCloseable {
     double[][] tf = null;
     double ratio = 0;
     if (projection == Projection.DVR) {
-      TransferFunction t = scene.transferFunctionOrDefault();
       tf = scene.transferPoints(meta, 0);
-      ratio = scene.step / t.unitDistance;
+      ratio = scene.opacityRatio(meta);
     }
     return new KernelSpec(projection, scene.interpolationMode(), tf, ratio, scene.ertThreshold, scene.worldStep(meta),
         scene.cameraKind() == org.volmr.scene.Camera.Kind.PERSPECTIVE, scene.isoValue(meta, 0), meta.spacing,

@@ -52,7 +52,7 @@ public final class ReferenceRenderer {
     double[] o = new double[3];
     long[] range = new long[2];
     double[][] tf = proj == Projection.DVR ? scene.transferPoints(meta, frame) : null;
-    double ratio = proj == Projection.DVR ? scene.step / scene.transferFunctionOrDefault().unitDistance : 0;
+    double ratio = proj == Projection.DVR ? scene.opacityRatio(meta) : 0;
     PreIntegration pre = null;
     if (scene.preIntegrated()) {
       pre = new PreIntegration(tf);

@@ -717,6 +717,11 @@ public final class Scene {
     return transferFunction != null ? transferFunction : TransferFunction.defaultRamp();
   }
 
+  /** DVR's opacity-correction exponent: the step in the transfer function's unit distances ({@link TransferFunction#opacityRatio}). */
+  public double opacityRatio(VolumeMeta meta) {
+    return transferFunctionOrDefault().opacityRatio(step, meta.minSpacing());
+  }
+
   /** Sample spacing in world units. */
   public double worldStep(VolumeMeta meta) {
     return step * meta.minSpacing();

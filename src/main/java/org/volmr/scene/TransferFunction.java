@@ -11,13 +11,16 @@ import java.util.List;
 /**
  * A 1D transfer function: control points (value, r, g, b, opacity), piecewise linear between
  * them, constant beyond the first and last. Colours and opacities lie in [0, 1]. The opacity of a
- * point is the opacity of a slab {@code unitDistance} voxels thick (of the smallest spacing);
- * samples {@code step} voxels apart get {@code 1 - (1 - a)^(step / unitDistance)}, computed as
+ * point is the opacity of a slab {@code unitDistance} voxels thick (of the smallest spacing), or,
+ * where {@code scalarOpacityUnitDistance} is given instead, of a slab that many world units thick
+ * (VTK's and 3D Slicer's scalar opacity unit distance, mm for a CT); samples {@code r} unit
+ * distances apart ({@link #opacityRatio}) get {@code 1 - (1 - a)^r}, computed as
  * {@code -expm1(r * log1p(-a))}. With {@code space = "normalized"} values are fractions of the
  * volume's value range.
  *
  * <p>File format (JSON): {@code {"space": "value"|"normalized", "unitDistance": 1.0,
- * "points": [{"value": v, "color": [r, g, b], "opacity": a}, ...]}}.
+ * "points": [{"value": v, "color": [r, g, b], "opacity": a}, ...]}}, or
+ * {@code "scalarOpacityUnitDistance": D} in place of {@code unitDistance}.
  */
 public final class TransferFunction {
   /** Control points a transfer function may hold (presets hold a few dozen). */
@@ -42,6 +45,30 @@ public final class TransferFunction {
   public String space = "value";
   @JsonProperty
   public double unitDistance = 1.0;
+  /**
+   * The unit distance in world units (VTK's and 3D Slicer's scalar opacity unit distance: mm for a
+   * CT), so that the opacity per world unit is the same whatever the volume's spacing; null (the
+   * default, kept out of the JSON written) leaves it to {@link #unitDistance}, in voxels. A file
+   * gives one of the two; with this one given, {@link #unitDistance} keeps its default 1.
+   */
+  @JsonProperty
+  @com.fasterxml.jackson.annotation.JsonInclude(com.fasterxml.jackson.annotation.JsonInclude.Include.NON_NULL)
+  public Double scalarOpacityUnitDistance;
+
+  /** The file fields that give the unit distance, of which a file gives at most one. */
+  private static final String UNIT_FIELDS = "unitDistance (voxels) or scalarOpacityUnitDistance (world units)";
+
+  /**
+   * The exponent of the opacity correction for samples {@code step} voxels of the smallest spacing
+   * apart, {@code minSpacing} world units each: the step in unit distances. The one place the two
+   * ways of giving the unit distance are resolved, for every renderer.
+   */
+  public double opacityRatio(double step, double minSpacing) {
+    if (scalarOpacityUnitDistance == null) {
+      return step / unitDistance;
+    }
+    return step * minSpacing / scalarOpacityUnitDistance;
+  }
   /**
    * How samples are classified: {@code post} (the default: the function evaluated at each sample,
    * its opacity corrected for the step) or {@code preintegrated} (the function integrated along the
@@ -112,6 +139,7 @@ public final class TransferFunction {
     TransferFunction t = new TransferFunction();
     t.space = space;
     t.unitDistance = unitDistance;
+    t.scalarOpacityUnitDistance = scalarOpacityUnitDistance;
     t.integration = integration;
     if (points == null) {
       t.points = null;
@@ -146,7 +174,13 @@ public final class TransferFunction {
    * fault of its content is an {@link IllegalArgumentException} naming the file.
    */
   public static TransferFunction read(InputStream in, String name) throws IOException {
-    TransferFunction tf = SceneJson.read(in, name, TransferFunction.class);
+    byte[] bytes = SceneJson.readBytes(in, name);
+    TransferFunction tf = SceneJson.parse(bytes, name, TransferFunction.class);
+    java.util.List<String> fields = SceneJson.fieldNames(bytes);
+    if (fields.contains("unitDistance") && fields.contains("scalarOpacityUnitDistance")) {
+      throw new IllegalArgumentException(name + ": gives both unitDistance and scalarOpacityUnitDistance, give one: "
+          + UNIT_FIELDS);
+    }
     tf.validate(name);
     return tf;
   }
@@ -158,6 +192,16 @@ public final class TransferFunction {
     }
     if (!(unitDistance > 0) || !Double.isFinite(unitDistance)) {
       throw new IllegalArgumentException(source + ": unitDistance must be positive, got " + unitDistance);
+    }
+    if (scalarOpacityUnitDistance != null) {
+      if (!(scalarOpacityUnitDistance > 0) || !Double.isFinite(scalarOpacityUnitDistance)) {
+        throw new IllegalArgumentException(source + ": scalarOpacityUnitDistance must be positive, got "
+            + scalarOpacityUnitDistance);
+      }
+      if (unitDistance != 1.0) {
+        throw new IllegalArgumentException(source + ": unitDistance " + unitDistance + " and scalarOpacityUnitDistance "
+            + scalarOpacityUnitDistance + " both given, give one: " + UNIT_FIELDS);
+      }
     }
     if (integration != null && !POST.equals(integration) && !PREINTEGRATED.equals(integration)) {
       throw new IllegalArgumentException(source + ": integration is " + Echo.quote(integration) + ", expected " + POST
