@@ -48,6 +48,32 @@ final class SceneOptions {
       + "transfer function file's \"integration\")")
   Boolean preintegrate;
 
+  @Option(names = "--shade", negatable = true, description = "DVR: light every sample (Blinn-Phong on the gradient of "
+      + "the interpolated field, two-sided, headlight); --no-shade turns off a transfer function's or scene's shade; needs "
+      + "one more ghost voxel (2 trilinear, the import default; 3 cubic) (default: the scene's, else the transfer "
+      + "function's \"shade\", else off)")
+  Boolean shade;
+
+  @Option(names = "--ambient", paramLabel = "A", description = "DVR shading: ambient coefficient in [0, 1] (default: the "
+      + "scene's, else the transfer function's, else 0.1)")
+  Double ambient;
+
+  @Option(names = "--diffuse", paramLabel = "D", description = "DVR shading: diffuse coefficient in [0, 1] (default: the "
+      + "scene's, else the transfer function's, else 0.7)")
+  Double diffuse;
+
+  @Option(names = "--specular", paramLabel = "S", description = "DVR shading: specular coefficient in [0, 1] (default: "
+      + "the scene's, else the transfer function's, else 0.2)")
+  Double specular;
+
+  @Option(names = "--specular-power", paramLabel = "P", description = "DVR shading: specular power in [0, 128] (default: "
+      + "the scene's, else the transfer function's, else 10)")
+  Double specularPower;
+
+  @Option(names = "--light", paramLabel = "AZ,EL", description = "DVR shading: the light's azimuth (towards the view's "
+      + "right) and elevation (towards its up), degrees relative to the view (default: 0,0, the headlight)")
+  String light;
+
   @Option(names = "--frames", description = "frames to render (default: 1)")
   Integer frames;
 
@@ -249,6 +275,7 @@ final class SceneOptions {
     if (tf != null) {
       s.transferFunction = readTransferFunction(conf, tf);
     }
+    applyShading(s);
     if (preintegrate != null && preintegrate) {
       TransferFunction t = s.transferFunction != null ? s.transferFunction.copy() : TransferFunction.defaultRamp();
       t.integration = TransferFunction.PREINTEGRATED;
@@ -257,6 +284,33 @@ final class SceneOptions {
     Scene built = s.build();
     warnUnused(built);
     return built.withoutUnused().withOrigins(origins(base == null ? java.util.Map.of() : base.origins()));
+  }
+
+  /** The shading flags into the scene's fields (over the scene file's), each value checked naming its flag. */
+  private void applyShading(SceneSpec s) {
+    if (shade != null) {
+      s.shade = shade;
+    }
+    if (ambient != null || diffuse != null || specular != null || specularPower != null) {
+      org.volmr.scene.ShadingParams p = s.shading == null ? new org.volmr.scene.ShadingParams() : s.shading.copy();
+      org.volmr.scene.ShadingParams.checkCoefficient("--ambient", ambient);
+      org.volmr.scene.ShadingParams.checkCoefficient("--diffuse", diffuse);
+      org.volmr.scene.ShadingParams.checkCoefficient("--specular", specular);
+      org.volmr.scene.ShadingParams.checkPower("--specular-power", specularPower);
+      p.ambient = ambient != null ? ambient : p.ambient;
+      p.diffuse = diffuse != null ? diffuse : p.diffuse;
+      p.specular = specular != null ? specular : p.specular;
+      p.specularPower = specularPower != null ? specularPower : p.specularPower;
+      s.shading = p;
+    }
+    if (light != null) {
+      double[] l = Args.finite(light, "--light", "AZ,EL", light);
+      if (l.length != 2 || !(Math.abs(l[1]) <= 90)) {
+        throw new IllegalArgumentException("--light must be AZ,EL in degrees, the elevation in [-90, 90], got "
+            + Echo.quote(light));
+      }
+      s.light = l;
+    }
   }
 
   /**
@@ -297,8 +351,29 @@ final class SceneOptions {
       case "background": return background != null ? "--background" : null;
       case "ertThreshold": return ert != null ? "--ert" : null;
       case "transferFunction": return tf != null ? "--tf" : preintegrate != null && preintegrate ? "--preintegrate" : null;
+      case "shade": return shade != null ? (shade ? "--shade" : "--no-shade") : null;
+      case "shading": return shadingFlag();
+      case "light": return light != null ? "--light" : null;
       default: return null;
     }
+  }
+
+  /** The shading coefficient flags given, as a message names them ({@code --ambient/--specular}), or null. */
+  private String shadingFlag() {
+    java.util.List<String> f = new java.util.ArrayList<>();
+    if (ambient != null) {
+      f.add("--ambient");
+    }
+    if (diffuse != null) {
+      f.add("--diffuse");
+    }
+    if (specular != null) {
+      f.add("--specular");
+    }
+    if (specularPower != null) {
+      f.add("--specular-power");
+    }
+    return f.isEmpty() ? null : String.join("/", f);
   }
 
   /** One warning per field the scene does not use, naming the flag that set it, or else the scene file's field. */

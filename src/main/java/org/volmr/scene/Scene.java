@@ -51,6 +51,9 @@ public final class Scene {
   public final String algorithm;
   public final double ertThreshold;
   private final TransferFunction transferFunction;
+  private final Boolean shade;
+  private final ShadingParams shading;
+  private final double[] light;
   private final double[] background;
   private final double[] window;
   /** PNG colour map: {@code grey} or {@code viridis}. */
@@ -95,6 +98,9 @@ public final class Scene {
     algorithm = c.algorithm;
     ertThreshold = c.ertThreshold;
     transferFunction = c.transferFunction;
+    shade = c.shade;
+    shading = c.shading;
+    light = c.light;
     background = c.background;
     window = c.window;
     colormap = c.colormap == null ? "grey" : c.colormap;
@@ -270,15 +276,64 @@ public final class Scene {
     return far == null ? Double.POSITIVE_INFINITY : far;
   }
 
-  /** Checks every field; messages name the field. */
   /**
    * Ghost voxels this scene needs around each brick: 1 for nearest and trilinear, 2 for cubic;
    * isosurfaces read one sample before each brick and central differences one voxel around each
-   * hit, so one more.
+   * hit, so one more; DVR with shading or gradient opacity one more ({@link Shading#GHOST_REACH}:
+   * the gradient's central differences).
    */
   public int requiredGhost() {
     boolean cubic = interpolationMode() == Interpolation.CUBIC;
-    return (cubic ? 2 : 1) + (projectionMode() == Projection.ISO || preIntegrated() ? 1 : 0);
+    return (cubic ? 2 : 1) + (projectionMode() == Projection.ISO || preIntegrated() ? 1 : 0)
+        + (needsGradient() ? Shading.GHOST_REACH : 0);
+  }
+
+  /** Whether DVR samples are lit: the scene's {@code shade}, else the transfer function's, else off. */
+  public boolean shaded() {
+    if (projectionMode() != Projection.DVR) {
+      return false;
+    }
+    if (shade != null) {
+      return shade;
+    }
+    TransferFunction tf = transferFunctionOrDefault();
+    return tf.shade != null && tf.shade;
+  }
+
+  /** Whether DVR samples need the field's gradient: lit, or the transfer function has a gradient opacity. */
+  public boolean needsGradient() {
+    return shaded() || (projectionMode() == Projection.DVR && transferFunctionOrDefault().gradientOpacity != null);
+  }
+
+  /**
+   * How DVR frame {@code frame} of a volume lights and weighs its samples ({@link Shading}): each
+   * coefficient from the scene's {@code shading} (flags write there), else the transfer function's,
+   * else vtkVolumeProperty's default; the gradient opacity's magnitudes resolved for the frame's
+   * window; {@link Shading#NONE} for the other projections.
+   */
+  public Shading shadingFor(VolumeMeta meta, int frame) {
+    if (projectionMode() != Projection.DVR) {
+      return Shading.NONE;
+    }
+    TransferFunction tf = transferFunctionOrDefault();
+    ShadingParams own = shading == null ? new ShadingParams() : shading;
+    ShadingParams tfs = tf.shading == null ? new ShadingParams() : tf.shading;
+    double[] w = window(meta, frame);
+    double[] range = meta.valueRange;
+    double top = Math.max(Math.abs(range[0]), Math.abs(range[1]));
+    return new Shading(shaded(), pick(own.ambient, tfs.ambient, Shading.DEFAULT_AMBIENT),
+        pick(own.diffuse, tfs.diffuse, Shading.DEFAULT_DIFFUSE), pick(own.specular, tfs.specular, Shading.DEFAULT_SPECULAR),
+        pick(own.specularPower, tfs.specularPower, Shading.DEFAULT_SPECULAR_POWER), light == null ? 0 : light[0],
+        light == null ? 0 : light[1], Shading.FLAT_FRACTION * top / meta.minSpacing(), tf.resolveGradientOpacity(w[0], w[1]));
+  }
+
+  private static double pick(Double first, Double second, double otherwise) {
+    return first != null ? first : second != null ? second : otherwise;
+  }
+
+  /** The light's [azimuth, elevation] as given, or null (the headlight). */
+  public double[] light() {
+    return light == null ? null : light.clone();
   }
 
   /**
@@ -300,7 +355,8 @@ public final class Scene {
     boolean cubic = interpolationMode() == Interpolation.CUBIC;
     boolean isoSurface = projectionMode() == Projection.ISO;
     boolean pre = preIntegrated();
-    String reads = isoSurface ? "--projection iso" : pre ? "a pre-integrated transfer function" : "";
+    String reads = isoSurface ? "--projection iso" : pre ? "a pre-integrated transfer function"
+        : needsGradient() ? (shaded() ? "shading (--shade)" : "gradient opacity") : "";
     int need = requiredGhost();
     if (meta.ghost < need) {
       throw new IllegalArgumentException(reads + (!reads.isEmpty() && cubic ? " with " : "")
@@ -327,12 +383,13 @@ public final class Scene {
 
   /** The fields only some projections or cameras use (see {@link #uses}), in the order warnings name them. */
   public static final java.util.List<String> CONDITIONAL_FIELDS = java.util.List.of("fov", "iso", "slice", "window",
-      "background", "ertThreshold", "transferFunction", "colormap", "fps");
+      "background", "ertThreshold", "transferFunction", "shade", "shading", "light", "colormap", "fps");
 
   /**
    * Whether this scene's projection and camera use a field: {@code fov} perspective cameras only;
    * {@code iso} isosurfaces; {@code slice} slices; {@code window} DVR and the grey projections
-   * (all but iso); {@code background}, {@code ertThreshold} and {@code transferFunction} DVR;
+   * (all but iso); {@code background}, {@code ertThreshold}, {@code transferFunction}, {@code shade},
+   * {@code shading} and {@code light} DVR;
    * {@code colormap} all but DVR; {@code fps} scenes whose outputs hold {@code gif}. Every other
    * field is always used. The one rule for flags and scene files alike.
    */
@@ -354,6 +411,9 @@ public final class Scene {
       case "background":
       case "ertThreshold":
       case "transferFunction":
+      case "shade":
+      case "shading":
+      case "light":
         return p == Projection.DVR;
       default:
         return true;
@@ -375,6 +435,9 @@ public final class Scene {
         case "ertThreshold": set = ertThreshold != d.ertThreshold; break;
         case "colormap": set = !"grey".equals(colormap); break;
         case "fps": set = fps != DEFAULT_FPS; break;
+        case "shade": set = shade != null; break;
+        case "shading": set = shading != null; break;
+        case "light": set = light != null; break;
         default: set = transferFunction != null; break;
       }
       if (set && !uses(f)) {
@@ -403,6 +466,9 @@ public final class Scene {
         case "transferFunction": s.transferFunction = null; break;
         case "colormap": s.colormap = null; break;
         case "fps": s.fps = null; break;
+        case "shade": s.shade = null; break;
+        case "shading": s.shading = null; break;
+        case "light": s.light = null; break;
         default: throw new IllegalStateException(f);
       }
     }
@@ -520,6 +586,31 @@ public final class Scene {
     }
     if (p == Projection.DVR && transferFunction != null) {
       transferFunction.validate("transferFunction");
+    }
+    if (shading != null) {
+      shading.validate("shading");
+    }
+    if (light != null && (light.length != 2 || !(Math.abs(light[1]) <= 90) || !Double.isFinite(light[0]))) {
+      throw new IllegalArgumentException("light must be [azimuth, elevation] in degrees, the elevation in [-90, 90], got "
+          + java.util.Arrays.toString(light));
+    }
+    if (needsGradient()) {
+      checkGradientCombinations();
+    }
+  }
+
+  /** Shading and gradient opacity: the combinations they refuse (one line each, naming what to leave out). */
+  private void checkGradientCombinations() {
+    String what = shaded() ? "shading (--shade)" : "gradient opacity (the transfer function's gradientOpacity)";
+    if (preIntegrated()) {
+      throw new IllegalArgumentException(what + " does not combine with pre-integrated classification: leave out "
+          + "--preintegrate (or \"integration\": \"preintegrated\"), or " + (shaded() ? "--shade" : "the gradientOpacity"));
+    }
+    if (imageSampler()) {
+      throw new IllegalArgumentException(what + " needs --sampler buffer: the image sampler does not compute gradients");
+    }
+    if (planeCutting()) {
+      throw new IllegalArgumentException(what + " needs --algorithm raycast: plane cutting does not compute gradients");
     }
   }
 

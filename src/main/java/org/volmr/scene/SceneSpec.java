@@ -56,6 +56,12 @@ public final class SceneSpec {
   public double ertThreshold = 0.999;
   /** DVR: null means {@link TransferFunction#defaultRamp()}. */
   public TransferFunction transferFunction;
+  /** DVR: whether samples are lit (see {@link Shading}); null takes the transfer function's {@code shade}, else off. */
+  public Boolean shade;
+  /** DVR: light coefficients; a field left null takes the transfer function's, else vtkVolumeProperty's default. */
+  public ShadingParams shading;
+  /** DVR: the light's [azimuth, elevation], degrees relative to the view; null is the headlight [0, 0]. */
+  public double[] light;
   /** DVR: background colour the image is composited over. */
   public double[] background = {0, 0, 0};
   /**
@@ -135,6 +141,9 @@ public final class SceneSpec {
     c.algorithm = algorithm;
     c.ertThreshold = ertThreshold;
     c.transferFunction = transferFunction == null ? null : transferFunction.copy();
+    c.shade = shade;
+    c.shading = shading == null ? null : shading.copy();
+    c.light = clone(light);
     c.background = clone(background);
     c.window = clone(window);
     c.colormap = colormap;

@@ -17,7 +17,10 @@ import java.util.List;
  * volume's value range.
  *
  * <p>File format (JSON): {@code {"space": "value"|"normalized", "unitDistance": 1.0,
- * "points": [{"value": v, "color": [r, g, b], "opacity": a}, ...]}}.
+ * "points": [{"value": v, "color": [r, g, b], "opacity": a}, ...]}}, and optionally
+ * {@code "shade": true|false}, {@code "shading": {"ambient": A, "diffuse": D, "specular": S,
+ * "specularPower": P}} ({@link ShadingParams}) and {@code "gradientOpacity": [{"magnitude": g,
+ * "opacity": o}, ...]} (see {@link Shading}: the scene's fields and flags override these).
  */
 public final class TransferFunction {
   /** Control points a transfer function may hold (presets hold a few dozen). */
@@ -64,6 +67,38 @@ public final class TransferFunction {
   @JsonProperty
   @com.fasterxml.jackson.databind.annotation.JsonDeserialize(using = PointsReader.class)
   public List<Point> points = new ArrayList<>();
+
+  /** DVR: whether samples are lit ({@link Shading}); null is not given (off unless the scene turns it on). */
+  @JsonProperty
+  @com.fasterxml.jackson.annotation.JsonInclude(com.fasterxml.jackson.annotation.JsonInclude.Include.NON_NULL)
+  public Boolean shade;
+
+  /** DVR: the light coefficients; null (or a null field) is not given. */
+  @JsonProperty
+  @com.fasterxml.jackson.annotation.JsonInclude(com.fasterxml.jackson.annotation.JsonInclude.Include.NON_NULL)
+  public ShadingParams shading;
+
+  /**
+   * DVR: opacity as a function of the gradient magnitude (value units per world unit; fractions of
+   * the window per world unit with {@code space = "normalized"}), piecewise linear between the points,
+   * constant beyond the first and last, multiplied into the scalar opacity; null is none (1 everywhere).
+   */
+  @JsonProperty
+  @com.fasterxml.jackson.annotation.JsonInclude(com.fasterxml.jackson.annotation.JsonInclude.Include.NON_NULL)
+  public List<GradientPoint> gradientOpacity;
+
+  /** One point of {@link #gradientOpacity}. */
+  public static final class GradientPoint {
+    public Double magnitude;
+    public Double opacity;
+
+    public GradientPoint() {}
+
+    public GradientPoint(double magnitude, double opacity) {
+      this.magnitude = magnitude;
+      this.opacity = opacity;
+    }
+  }
 
   /** Points as read from a file: at most {@code MAX_POINTS + 1} kept, all counted. */
   static final class ReadPoints extends ArrayList<Point> {
@@ -113,6 +148,20 @@ public final class TransferFunction {
     t.space = space;
     t.unitDistance = unitDistance;
     t.integration = integration;
+    t.shade = shade;
+    t.shading = shading == null ? null : shading.copy();
+    if (gradientOpacity != null) {
+      t.gradientOpacity = new ArrayList<>();
+      for (GradientPoint g : gradientOpacity) {
+        GradientPoint c = null;
+        if (g != null) {
+          c = new GradientPoint();
+          c.magnitude = g.magnitude;
+          c.opacity = g.opacity;
+        }
+        t.gradientOpacity.add(c);
+      }
+    }
     if (points == null) {
       t.points = null;
       return t;
@@ -195,6 +244,62 @@ public final class TransferFunction {
         throw new IllegalArgumentException(at + ".opacity must lie in [0, 1], got " + p.opacity);
       }
     }
+    if (shading != null) {
+      shading.validate(source + ": shading");
+    }
+    if (gradientOpacity != null) {
+      validateGradientOpacity(source);
+    }
+  }
+
+  private void validateGradientOpacity(String source) {
+    if (gradientOpacity.isEmpty()) {
+      throw new IllegalArgumentException(source + ": gradientOpacity must hold at least one point "
+          + "{\"magnitude\": g, \"opacity\": o}, or be left out");
+    }
+    if (gradientOpacity.size() > MAX_POINTS) {
+      throw new IllegalArgumentException(source + ": gradientOpacity holds " + gradientOpacity.size() + " points, at most "
+          + MAX_POINTS + " are allowed");
+    }
+    for (int i = 0; i < gradientOpacity.size(); i++) {
+      GradientPoint g = gradientOpacity.get(i);
+      String at = source + ": gradientOpacity[" + i + "]";
+      if (g == null) {
+        throw new IllegalArgumentException(at + " is null, expected {magnitude, opacity}");
+      }
+      if (g.magnitude == null || g.opacity == null) {
+        throw new IllegalArgumentException(at + " needs both magnitude and opacity");
+      }
+      if (!(g.magnitude >= 0)) {
+        throw new IllegalArgumentException(at + ".magnitude must be >= 0, got " + g.magnitude);
+      }
+      if (i > 0 && !(g.magnitude > gradientOpacity.get(i - 1).magnitude)) {
+        throw new IllegalArgumentException(at + ".magnitude " + g.magnitude + " must exceed the previous point's "
+            + gradientOpacity.get(i - 1).magnitude);
+      }
+      if (!(g.opacity >= 0 && g.opacity <= 1)) {
+        throw new IllegalArgumentException(at + ".opacity must lie in [0, 1], got " + g.opacity);
+      }
+    }
+  }
+
+  /**
+   * {@link #gradientOpacity} as rows (magnitude in value units per world unit, opacity) for a window
+   * [lo, hi]: a normalized function's magnitudes are fractions of hi - lo; null when there is none.
+   */
+  @JsonIgnore
+  public double[][] resolveGradientOpacity(double lo, double hi) {
+    if (gradientOpacity == null) {
+      return null;
+    }
+    boolean norm = "normalized".equals(space);
+    double[][] out = new double[gradientOpacity.size()][];
+    for (int i = 0; i < out.length; i++) {
+      GradientPoint g = gradientOpacity.get(i);
+      double m = norm ? g.magnitude * (hi - lo) : g.magnitude;
+      out[i] = new double[] {Math.min(Double.MAX_VALUE, m), g.opacity};
+    }
+    return out;
   }
 
   /** Control points in value units for a volume whose values span [lo, hi]: rows of (v, r, g, b, a). */
