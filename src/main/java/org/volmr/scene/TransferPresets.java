@@ -10,11 +10,13 @@ import java.util.List;
 
 /**
  * The built-in transfer functions, by name: JSON resources under {@code org/volmr/scene/presets/}
- * in the format {@link TransferFunction#read} reads, listed with their units and a description in
- * {@code index.json}. CT presets are in Hounsfield units ({@code "space": "value"}), MRI presets in
- * fractions of the volume's value range ({@code "space": "normalized"}); the values follow 3D
- * Slicer's volume-rendering presets (scalar opacity and colour only: Slicer's gradient opacity and
- * shading are not part of a transfer function here).
+ * in the format {@link TransferFunction#read} reads, listed with their units, source and a
+ * description in {@code index.json}. All 25 of 3D Slicer's volume-rendering presets (presets.xml,
+ * written by {@code scripts/slicer_presets.py}) under their names in lower case, in value units
+ * ({@code "space": "value"}: Hounsfield units for CT) with Slicer's scalar opacity, colour,
+ * gradient opacity, shading and opacity unit distance (one world unit); and the {@code mri-*}
+ * presets, three of them rescaled to fractions of the volume's value range ({@code "space":
+ * "normalized"}), scalar opacity and colour only.
  */
 public final class TransferPresets {
   private static final String DIR = "/org/volmr/scene/presets/";
@@ -24,8 +26,14 @@ public final class TransferPresets {
   /** One entry of the index. */
   public static final class Preset {
     public String name;
-    /** {@code Hounsfield} (value units of a CT volume) or {@code normalized} (0..1 of the value range). */
+    /**
+     * The values' units: {@code Hounsfield} (a CT's values), {@code value} (the volume's own values,
+     * as an MR scanner writes them), {@code FA} (fractional anisotropy, 0..1) or {@code normalized}
+     * (0..1 of the volume's value range, the one units of {@code "space": "normalized"}).
+     */
     public String units;
+    /** Where the preset's numbers come from, e.g. {@code Slicer CT-Bone}. */
+    public String source;
     public String description;
   }
 
@@ -43,6 +51,11 @@ public final class TransferPresets {
       n.add(p.name);
     }
     return String.join(", ", n);
+  }
+
+  /** Whether the preset lights its samples: its transfer function's {@code shade}. */
+  public static boolean shades(String name) {
+    return Boolean.TRUE.equals(get(name).shade);
   }
 
   /** Whether {@code name} is a preset. */

@@ -43,8 +43,10 @@ class PresetsAndSharingTest {
   static Configuration conf;
   /** Marschner-Lobb, float values 0..1. */
   static String ml;
-  /** A CT-like volume in Hounsfield units: a ball of bone (1000 HU) in air (-1000 HU). */
+  /** A CT-like volume in Hounsfield units: a ball of bone (1000 HU) in air (-1000 HU), 2 ghost voxels (shading's gradient). */
   static String ct;
+  /** The same voxels with 1 ghost voxel. */
+  static String ct1;
 
   @BeforeAll
   static void volumes() throws Exception {
@@ -66,8 +68,11 @@ class PresetsAndSharingTest {
       }
     }
     ct = tmp.resolve("ct").toString();
-    new BrickImporter(new Configuration()).importVolume(new ArraySource(new int[] {n, n, n}, new double[] {1, 1, 1},
-        DType.FLOAT32, b), new int[] {10, 10, 10}, 1, new org.apache.hadoop.fs.Path(tmp.resolve("ct").toUri()));
+    ct1 = tmp.resolve("ct1").toString();
+    for (int ghost = 1; ghost <= 2; ghost++) {
+      new BrickImporter(new Configuration()).importVolume(new ArraySource(new int[] {n, n, n}, new double[] {1, 1, 1},
+          DType.FLOAT32, b), new int[] {10, 10, 10}, ghost, new org.apache.hadoop.fs.Path((ghost == 1 ? ct1 : ct)));
+    }
   }
 
   private static CliRunner.Result render(String vol, String name, String... flags) throws Exception {
@@ -85,15 +90,27 @@ class PresetsAndSharingTest {
   }
 
   @Test
-  void presetsCommandListsEveryPresetWithItsDescription() throws Exception {
+  void presetsCommandListsEveryPresetWithWhetherItShadesItsSourceAndDescription() throws Exception {
     CliRunner.Result r = CliRunner.run(conf, "presets").ok();
     List<String> lines = r.out.lines().toList();
-    assertEquals(TransferPresets.all().size(), lines.size(), r.out);
-    for (int i = 0; i < lines.size(); i++) {
-      TransferPresets.Preset p = TransferPresets.all().get(i);
-      assertTrue(lines.get(i).startsWith(p.name + " ") && lines.get(i).contains(p.units)
-          && lines.get(i).endsWith(p.description), lines.get(i));
+    assertEquals(TransferPresets.all().size() + 1, lines.size(), r.out);
+    assertEquals(List.of("name", "units", "shade", "source", "description"), List.of(lines.get(0).trim().split("\\s+")),
+        "the header");
+    int shaded = 0;
+    for (int i = 1; i < lines.size(); i++) {
+      TransferPresets.Preset p = TransferPresets.all().get(i - 1);
+      String l = lines.get(i);
+      String shade = Boolean.TRUE.equals(TransferPresets.get(p.name).shade) ? "yes" : "no";
+      shaded += shade.equals("yes") ? 1 : 0;
+      assertTrue(l.matches(java.util.regex.Pattern.quote(p.name) + " +" + p.units + " +" + shade + " +"
+          + java.util.regex.Pattern.quote(p.source) + " +" + java.util.regex.Pattern.quote(p.description)), l);
+      // the columns line up under the header
+      assertEquals(lines.get(0).indexOf("shade"), l.indexOf(" " + shade + " ") + 1, l);
+      assertEquals(lines.get(0).indexOf("source"), l.indexOf(p.source), l);
     }
+    assertEquals(19, shaded, "19 of Slicer's 25 presets have shade 1, the mri-* none");
+    assertTrue(lines.stream().anyMatch(l -> l.startsWith("ct-bone ") && l.contains(" yes ") && l.contains("Slicer CT-Bone")),
+        r.out);
   }
 
   @Test
@@ -113,12 +130,47 @@ class PresetsAndSharingTest {
     assertEquals(0, bone.getRaster().getSample(1, 1, 3), "air around it is transparent");
   }
 
+  /** The shading a render resolved, from its PNG's scene. */
+  private static org.volmr.scene.Shading shading(String name, String vol) throws Exception {
+    Scene s = Scene.fromJson(ImageWriters.readPngText(Files.newInputStream(tmp.resolve(name).resolve("frame-00000.png")))
+        .get("volmr.scene"));
+    return s.shadingFor(org.volmr.store.VolumeStore.readMeta(new Configuration(), new org.apache.hadoop.fs.Path(vol)), 0);
+  }
+
+  @Test
+  void aPresetsShadingAppliesAndFlagsOverrideIt() throws Exception {
+    render(ct, "sh-bone", "--projection", "dvr", "--tf", "ct-bone", "--size", "8x8", "--outputs", "png").ok();
+    org.volmr.scene.Shading bone = shading("sh-bone", ct);
+    assertTrue(bone.shade, "Slicer's CT-Bone shades");
+    assertArrayEquals(new double[] {0.1, 0.9, 0.2, 10}, new double[] {bone.ambient, bone.diffuse, bone.specular,
+        bone.specularPower}, "CT-Bone's ambient, diffuse, specular and power");
+    assertArrayEquals(new double[][] {{0, 1}, {255, 1}}, bone.gradientOpacityPoints(), "CT-Bone's gradient opacity");
+    render(ct, "sh-flags", "--projection", "dvr", "--tf", "ct-bone", "--ambient", "0.4", "--specular-power", "20",
+        "--size", "8x8", "--outputs", "png").ok();
+    org.volmr.scene.Shading flags = shading("sh-flags", ct);
+    assertArrayEquals(new double[] {0.4, 0.9, 0.2, 20}, new double[] {flags.ambient, flags.diffuse, flags.specular,
+        flags.specularPower}, "the flags given win, the preset keeps the others");
+    render(ct, "sh-off", "--projection", "dvr", "--tf", "ct-bone", "--no-shade", "--size", "8x8", "--outputs", "png").ok();
+    assertFalse(shading("sh-off", ct).shade, "--no-shade turns the preset's shading off");
+    render(ct, "sh-on", "--projection", "dvr", "--tf", "ct-soft-tissue", "--shade", "--size", "8x8", "--outputs", "png")
+        .ok();
+    org.volmr.scene.Shading soft = shading("sh-on", ct);
+    assertTrue(soft.shade, "--shade lights Slicer's unshaded CT-Soft-Tissue");
+    assertEquals(0.2, soft.ambient, 0, "with its own ambient");
+    // a volume with one ghost voxel: the shaded preset's gradient needs two
+    CliRunner.Result thin = render(ct1, "sh-thin", "--projection", "dvr", "--tf", "ct-bone", "--size", "8x8");
+    assertEquals(2, thin.exit, thin.describe());
+    assertEquals(1, thin.errLines().size(), thin.err);
+    assertTrue(thin.err.contains("--ghost 2"), thin.err);
+    assertFalse(Files.exists(tmp.resolve("sh-thin")), "nothing written");
+  }
+
   @Test
   void anExistingFileWinsOverAPresetAndAnUnknownNameListsThePresets() throws Exception {
-    CliRunner.Result bad = render(ml, "tf-bad", "--projection", "dvr", "--tf", "ct-bones");
+    CliRunner.Result bad = render(ml, "tf-bad", "--projection", "dvr", "--tf", "ct-bonez");
     assertEquals(2, bad.exit, bad.describe());
     assertEquals(1, bad.errLines().size(), bad.err);
-    assertTrue(bad.err.contains("ct-bones") && bad.err.contains(TransferPresets.names()), bad.err);
+    assertTrue(bad.err.contains("ct-bonez") && bad.err.contains(TransferPresets.names()), bad.err);
     assertFalse(Files.exists(tmp.resolve("tf-bad")), "nothing written");
     // a file named like a preset is read as the file
     Path local = tmp.resolve("ct-bone");

@@ -12,25 +12,55 @@ import org.junit.jupiter.api.Test;
 /** The built-in transfer functions: each loads and is valid, units are explicit, CT presets in Hounsfield units. */
 class TransferPresetsTest {
   @Test
-  void everyPresetLoadsWithItsDeclaredUnitsAndADescriptionNamingItsSource() {
+  void everyPresetLoadsWithItsDeclaredUnitsAndSource() {
     List<String> names = new ArrayList<>();
     for (TransferPresets.Preset p : TransferPresets.all()) {
       names.add(p.name);
       TransferFunction tf = TransferPresets.get(p.name);
       tf.validate(p.name);
-      String want = "Hounsfield".equals(p.units) ? "value" : "normalized";
-      assertTrue("Hounsfield".equals(p.units) || "normalized".equals(p.units), p.name + ": units " + p.units);
-      assertEquals(want, tf.space, p.name + ": space matches the declared units");
-      assertEquals(p.name.startsWith("ct-"), "value".equals(tf.space), p.name + ": CT in Hounsfield units, MRI normalized");
-      assertTrue(p.description.contains("Slicer") && p.description.contains("presets.xml"), p.name + ": " + p.description);
+      assertTrue(List.of("Hounsfield", "value", "FA", "normalized").contains(p.units), p.name + ": units " + p.units);
+      assertEquals("normalized".equals(p.units) ? "normalized" : "value", tf.space, p.name + ": space matches the declared units");
+      assertEquals(p.name.startsWith("ct-"), "Hounsfield".equals(p.units), p.name + ": CT presets in Hounsfield units");
+      assertEquals(p.name.startsWith("mri-"), "normalized".equals(p.units), p.name + ": the mri-* presets normalized");
+      assertTrue(p.source.startsWith("Slicer "), p.name + ": " + p.source);
+      assertFalse(p.description.isBlank(), p.name);
       if ("normalized".equals(tf.space)) {
         for (TransferFunction.Point q : tf.points) {
           assertTrue(q.value >= 0 && q.value <= 1, p.name + ": normalized value " + q.value + " outside 0..1");
         }
       }
     }
-    assertTrue(names.containsAll(List.of("ct-bone", "ct-soft-tissue", "ct-lung", "mri-brain", "mri-angio")), names.toString());
+    assertTrue(names.containsAll(List.of("ct-bone", "ct-soft-tissue", "ct-lung", "mri-brain", "mri-angio", "mri-default")),
+        names.toString());
     assertEquals(names.size(), names.stream().distinct().count(), "names are unique");
+    assertEquals(28, names.size(), "Slicer's 25 and the three mri-*");
+  }
+
+  @Test
+  void theIndexListsExactlyThePresetResources() throws Exception {
+    java.net.URL dir = TransferPresets.class.getResource("/org/volmr/scene/presets/");
+    java.util.Set<String> files = new java.util.TreeSet<>();
+    try (java.util.stream.Stream<java.nio.file.Path> l = java.nio.file.Files.list(java.nio.file.Path.of(dir.toURI()))) {
+      l.map(f -> f.getFileName().toString()).filter(f -> !f.equals("index.json")).forEach(files::add);
+    }
+    java.util.Set<String> listed = new java.util.TreeSet<>();
+    TransferPresets.all().forEach(p -> listed.add(p.name + ".json"));
+    assertEquals(files, listed, "index.json names every preset resource and no other");
+  }
+
+  @Test
+  void theMriPresetsStayUnlitScalarFunctionsInVoxelUnitDistances() {
+    for (String n : List.of("mri-brain", "mri-default", "mri-angio")) {
+      TransferFunction tf = TransferPresets.get(n);
+      assertEquals(null, tf.shade, n);
+      assertEquals(null, tf.shading, n);
+      assertEquals(null, tf.gradientOpacity, n);
+      assertEquals(null, tf.scalarOpacityUnitDistance, n);
+      assertEquals(1.0, tf.unitDistance, n);
+      assertFalse(TransferPresets.shades(n), n);
+    }
+    assertTrue(TransferPresets.shades("ct-bone"));
+    assertFalse(TransferPresets.shades("ct-soft-tissue"), "Slicer's CT-Soft-Tissue has shade 0");
   }
 
   @Test
@@ -80,8 +110,8 @@ class TransferPresetsTest {
 
   @Test
   void unknownNameListsThePresets() {
-    assertFalse(TransferPresets.exists("ct-bones"));
-    IllegalArgumentException e = assertThrows(IllegalArgumentException.class, () -> TransferPresets.get("ct-bones"));
-    assertTrue(e.getMessage().contains("'ct-bones'") && e.getMessage().contains("ct-bone, ct-soft-tissue"), e.getMessage());
+    assertFalse(TransferPresets.exists("ct-bonez"));
+    IllegalArgumentException e = assertThrows(IllegalArgumentException.class, () -> TransferPresets.get("ct-bonez"));
+    assertTrue(e.getMessage().contains("'ct-bonez'") && e.getMessage().contains("ct-bone, ct-bones, ct-cardiac"), e.getMessage());
   }
 }
