@@ -9,7 +9,7 @@
  *
  * The program is this file with its pieces included in this order (org.volmr.cl.ClContext expands
  * each #include "..." from the classpath and fails naming a missing one): options, sampling,
- * skipping, transfer, packets, then the entry kernels below, whose per-projection loops are
+ * skipping, transfer, shading, packets, then the entry kernels below, whose per-projection loops are
  * composite_packet.cl and composite_ray.cl. Rays set up on the device are raysetup.cl's, a program
  * of its own. Every -D build option and what it selects: org.volmr.cl.RaycastDefines (the one
  * list; RaycastDefinesTest fails when these files read an option it does not list, or it lists
@@ -22,6 +22,8 @@
 #include "raycast/skipping.cl"
 
 #include "raycast/transfer.cl"
+
+#include "raycast/shading.cl"
 
 #include "raycast/packets.cl"
 
@@ -47,6 +49,15 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
                       const float opacityRatio, const float ertThreshold,
 #ifdef VOLMR_PREINT
                       __global const float* preTable, const int preN, const float preLo, const float preScale,
+#endif
+#ifdef VOLMR_GRADIENT_OPACITY
+                      __global const float* goTable, const int goCount,
+#endif
+#ifdef VOLMR_SHADE
+                      const float4 shadeCoef, const float4 shadeLight, const float4 shadeHalf,
+#endif
+#if defined(VOLMR_SHADE) || defined(VOLMR_GRADIENT_OPACITY)
+                      const float4 gradSpacing,
 #endif
                       __global float4* outRgba,
 #elif defined(VOLMR_SUM)

@@ -2,7 +2,7 @@
  * Included in raycast()'s body (raycast.cl), one ray per work-item: each projection's loop over
  * the ray's samples (MIP, MinIP with cell leaps, average and sum compensated, the isosurface's
  * first crossing and its shading, DVR front to back over the optical depth, or pre-integrated
- * segments), its result and the samples taken. In scope: the ray's index i, samples n, start
+ * segments, shaded with VOLMR_SHADE and weighed by VOLMR_GRADIENT_OPACITY), its result and the samples taken. In scope: the ray's index i, samples n, start
  * (x0, y0, z0), step (stepX..stepZ, lengthScale), SAMPLE_WEIGHT, and the kernel's arguments.
  */
     int s = 0;
@@ -172,6 +172,19 @@
         float v = sampleBrick(vox, nx, ny, nz, px, py, pz);
         float4 c = transfer(tfValue, tfColor, tfCount, v);
         float a = clamp(c.w, 0.0f, 1.0f);
+#if defined(VOLMR_SHADE) || defined(VOLMR_GRADIENT_OPACITY)
+        /* the gradient only where the sample has opacity (shading.cl) */
+        if (a > 0.0f) {
+            float3 gn;
+            const float gm = gradientAt(vox, nx, ny, nz, px, py, pz, gradSpacing.xyz, &gn);
+#ifdef VOLMR_GRADIENT_OPACITY
+            a *= gradientOpacity(goTable, goCount, gm);
+#endif
+#ifdef VOLMR_SHADE
+            c.xyz = shade(c.xyz, gm, gn, shadeCoef, shadeLight, shadeHalf.xyz);
+#endif
+        }
+#endif
         if (a >= 1.0f) {
             /* opaque: this sample takes all the light that is left */
             float3 y = trans * c.xyz - colCarry;

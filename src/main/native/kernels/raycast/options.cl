@@ -1,5 +1,5 @@
 /*
- * raycast.cl, piece 1 of 5 before the entry kernels: what the build options decide for every piece
+ * raycast.cl, piece 1 of 6 before the entry kernels: what the build options decide for every piece
  * after it: positions in double or float (real_t), the blend mode and sampler the build must name,
  * the isosurface light model's constants, the blocks of early ray termination, and how the brick's
  * voxels reach the kernel (VOX_PARAM: a float buffer, a buffer of a stored type, or a 3D image).

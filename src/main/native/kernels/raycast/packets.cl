@@ -1,5 +1,5 @@
 /*
- * raycast.cl, piece 5 (VOLMR_PACKET): the packet kernels' W-lane building blocks: the packet's
+ * raycast.cl, piece 6 (VOLMR_PACKET): the packet kernels' W-lane building blocks: the packet's
  * vector types and gathers (8- and 16-bit voxels gathered as the words that hold them), sampling
  * (sampleP; trilinear packets that integrate step in float from double block positions), DVR's
  * transfer function and pre-integration lookup per lane, and the block leaps of skipping

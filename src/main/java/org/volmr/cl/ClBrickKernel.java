@@ -44,6 +44,11 @@ public final class ClBrickKernel implements BrickKernel {
   private ResidentBrick brick;
   private RayBuffers rayBuffers;
   private DeviceTransferFunction tf;
+  private final DeviceLight light = new DeviceLight();
+  /** Whether the kernel lights DVR samples or weighs them by a gradient opacity: it renders only after {@link #setShading}. */
+  private final boolean shaded;
+  private final boolean gradientOpacity;
+  private boolean shadingSet;
   private DeviceRaySetup raySetup;
   /** The variant for the loaded brick. */
   private RaycastProgram.Variant variant;
@@ -96,6 +101,8 @@ public final class ClBrickKernel implements BrickKernel {
     this.preIntegrated = o.preIntegrated() && projection == Projection.DVR;
     this.perRayStep = o.perRayStep();
     this.isoValue = (float) o.isoValue();
+    this.shaded = o.shaded();
+    this.gradientOpacity = o.gradientOpacity();
     if (o.image() && !cl.supportsImages()) {
       throw new IllegalArgumentException("--sampler image: OpenCL device " + cl.deviceName() + " has no image support");
     }
@@ -150,6 +157,21 @@ public final class ClBrickKernel implements BrickKernel {
     tf.set(points);
     brick.transferFunction(tf.points());
     chooseVariant();
+  }
+
+  @Override
+  public void setShading(org.volmr.scene.Shading shading, org.volmr.scene.Camera cam) {
+    if (shading.shade != shaded || shading.hasGradientOpacity() != gradientOpacity) {
+      throw new IllegalArgumentException("shading " + shading.shade + " and gradient opacity " + shading.hasGradientOpacity()
+          + " for a kernel built with " + shaded + " and " + gradientOpacity);
+    }
+    if (shaded) {
+      light.set(shading, cam);
+    }
+    if (gradientOpacity) {
+      tf.setGradientOpacity(shading.gradientOpacityPoints());
+    }
+    shadingSet = true;
   }
 
   @Override
@@ -263,6 +285,9 @@ public final class ClBrickKernel implements BrickKernel {
       throw new IllegalArgumentException("rays " + (rays.perRayStep() ? "have" : "lack") + " per-ray steps, the kernel was built "
           + (perRayStep ? "with" : "without"));
     }
+    if ((shaded || gradientOpacity) && !shadingSet) {
+      throw new IllegalStateException("a kernel that shades renders after setShading");
+    }
     rayBuffers.ensure(n, brick.name());
     if (projection.integrates() && !rays.hasEdgeWeights()) {
       throw new IllegalArgumentException("rays for " + projection + " need the edge weights of their chords (BrickRays.weightEdges)");
@@ -281,7 +306,7 @@ public final class ClBrickKernel implements BrickKernel {
     } else {
       rayBuffers.writeFromHost(rays, n);
     }
-    launch.enqueue(queue, variant, brick, rays, n, rayBuffers, tf, isoValue);
+    launch.enqueue(queue, variant, brick, rays, n, rayBuffers, tf, light, isoValue);
     rayBuffers.readResults(n, out, taken);
     if (rays.onDevice()) {
       rayBuffers.readDeviceCounts(rays, n);

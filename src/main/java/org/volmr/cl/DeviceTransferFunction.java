@@ -23,6 +23,8 @@ final class DeviceTransferFunction {
   private double[][] points;
   private cl_mem preTable;
   private int preSize;
+  private cl_mem gradientOpacity;
+  private int gradientOpacityCount;
 
   /** A transfer function held in {@code memory}; pre-integrated over {@code valueDomain} (lo, hi) unless that is null. */
   DeviceTransferFunction(DeviceMemory memory, double[] valueDomain) {
@@ -70,6 +72,38 @@ final class DeviceTransferFunction {
       preTable = memory.buffer(CL_MEM_READ_ONLY | CL.CL_MEM_COPY_HOST_PTR, 4L * table.length, Pointer.to(table),
           "the pre-integration table");
     }
+  }
+
+  /**
+   * Uploads a gradient opacity's points (magnitude, opacity) ({@link org.volmr.scene.Shading}),
+   * replacing the last: as raycast.cl's gradientOpacity reads them, the magnitudes, each segment's
+   * inverse span (a product per sample, not a division), then the opacities.
+   */
+  void setGradientOpacity(double[][] pts) {
+    memory.release(gradientOpacity);
+    gradientOpacity = null;
+    int n = pts.length;
+    float[] t = new float[3 * n - 1];
+    for (int i = 0; i < n; i++) {
+      t[i] = (float) pts[i][0];
+      t[2 * n - 1 + i] = (float) pts[i][1];
+    }
+    for (int i = 0; i + 1 < n; i++) {
+      double span = (double) t[i + 1] - t[i];
+      t[n + i] = span > 0 && Double.isFinite(span) ? (float) (1 / span) : 0f;
+    }
+    gradientOpacityCount = n;
+    gradientOpacity = memory.buffer(CL_MEM_READ_ONLY | CL.CL_MEM_COPY_HOST_PTR, 4L * t.length, Pointer.to(t),
+        "the gradient opacity");
+  }
+
+  /** The gradient opacity's table and its points, null and 0 before {@link #setGradientOpacity}. */
+  cl_mem gradientOpacity() {
+    return gradientOpacity;
+  }
+
+  int gradientOpacityCount() {
+    return gradientOpacityCount;
   }
 
   /** The points last set, null before the first. */

@@ -45,6 +45,11 @@ final class RaycastDefines {
       "VOLMR_PREINT", "(DVR) pre-integrated classification (org.volmr.render.PreIntegration): each segment between "
           + "samples takes the transfer function's means along a linear ramp from a table (preTable: preN x preN "
           + "float4), bilinear between its nodes",
+      "VOLMR_SHADE", "(DVR, post-classified) each sample with opacity lit by two-sided Blinn-Phong on the gradient "
+          + "of the interpolated field (central differences one voxel each way; org.volmr.scene.Shading): shadeCoef, "
+          + "shadeLight, shadeHalf and gradSpacing",
+      "VOLMR_GRADIENT_OPACITY", "(DVR, post-classified) each sample's opacity times the gradient opacity at its "
+          + "gradient's magnitude (goTable: goCount magnitudes, inverse spans, opacities)",
       "VOLMR_TILED", "2D work-groups of square screen tiles instead of 1D runs of rays",
       "VOLMR_SKIP", "(MIP, MinIP, DVR; nearest or trilinear) empty-space skipping over a coarse grid of cells "
           + "(org.volmr.volume.CellRanges): a ray leaps a cell whose key says it cannot raise its maximum, lower its "

@@ -29,6 +29,8 @@ final class RaycastLaunch {
   private final float sampleLength;
   private final float sumScale;
   private final float[] spacing;
+  private final boolean shaded;
+  private final boolean gradientOpacity;
 
   /**
    * Launches for {@code o}, positions in double where {@code fp64} (resolved for the device),
@@ -47,6 +49,8 @@ final class RaycastLaunch {
     this.sumScale = (float) o.sumScale();
     double[] s = o.spacing();
     this.spacing = new float[] {(float) s[0], (float) s[1], (float) s[2]};
+    this.shaded = o.shaded();
+    this.gradientOpacity = o.gradientOpacity();
   }
 
   /**
@@ -62,10 +66,11 @@ final class RaycastLaunch {
 
   /**
    * Sets {@code variant}'s arguments for the {@code n} rays of {@code rays} through {@code brick}
-   * and enqueues it on {@code queue}; {@code tf} for DVR, {@code isoValue} for isosurfaces.
+   * and enqueues it on {@code queue}; {@code tf} for DVR (with its gradient opacity), {@code light}
+   * for shaded DVR ({@link DeviceLight}), {@code isoValue} for isosurfaces.
    */
   void enqueue(cl_command_queue queue, RaycastProgram.Variant variant, ResidentBrick brick, BrickRays rays, int n,
-      RayBuffers buffers, DeviceTransferFunction tf, float isoValue) {
+      RayBuffers buffers, DeviceTransferFunction tf, DeviceLight light, float isoValue) {
     cl_kernel kernel = variant.kernel();
     int[] dims = brick.dims();
     int a = 0;
@@ -112,6 +117,18 @@ final class RaycastLaunch {
         CL.clSetKernelArg(kernel, a++, Sizeof.cl_int, Pointer.to(new int[] {tf.preSize()}));
         CL.clSetKernelArg(kernel, a++, Sizeof.cl_float, Pointer.to(new float[] {tf.preLow()}));
         CL.clSetKernelArg(kernel, a++, Sizeof.cl_float, Pointer.to(new float[] {tf.preScale()}));
+      }
+      if (gradientOpacity) {
+        CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(tf.gradientOpacity()));
+        CL.clSetKernelArg(kernel, a++, Sizeof.cl_int, Pointer.to(new int[] {tf.gradientOpacityCount()}));
+      }
+      if (shaded) {
+        CL.clSetKernelArg(kernel, a++, Sizeof.cl_float4, Pointer.to(light.coefficients()));
+        CL.clSetKernelArg(kernel, a++, Sizeof.cl_float4, Pointer.to(light.light()));
+        CL.clSetKernelArg(kernel, a++, Sizeof.cl_float4, Pointer.to(light.halfway()));
+      }
+      if (shaded || gradientOpacity) {
+        CL.clSetKernelArg(kernel, a++, Sizeof.cl_float4, Pointer.to(new float[] {spacing[0], spacing[1], spacing[2], 0f}));
       }
     } else if (projection == Projection.SUM) {
       CL.clSetKernelArg(kernel, a++, Sizeof.cl_float, Pointer.to(new float[] {sampleLength}));

@@ -73,6 +73,17 @@ public interface BrickKernel extends AutoCloseable {
   /** DVR transfer function points (v, r, g, b, a) for the following renders. */
   void setTransferFunction(double[][] points);
 
+  /**
+   * DVR shading and gradient opacity for the following renders: the coefficients, the gradient
+   * opacity's table and the light placed for camera {@code cam} (the frame's); a kernel whose spec
+   * has either ({@link KernelSpec#shaded}, {@link KernelSpec#gradientOpacity}) renders only after it.
+   */
+  default void setShading(org.volmr.scene.Shading shading, org.volmr.scene.Camera cam) {
+    if (shading.needsGradient()) {
+      throw new UnsupportedOperationException(describe() + " does not shade");
+    }
+  }
+
   /** What the kernel was built for (the device and its build options), for status lines. */
   String describe();
 

@@ -71,6 +71,9 @@ public final class BrickRenderer implements AutoCloseable {
   private int loadedBrick = -1;
   private final CellRanges mappedCells = new CellRanges();
   private int parametersFrame;
+  /** Whether DVR needs the gradient (shading or gradient opacity), and the frame whose light the kernel has (-1: none yet). */
+  private final boolean gradient;
+  private int shadingFrame = -1;
 
   private long latticeSamples;
   private long samplesTaken;
@@ -134,6 +137,7 @@ public final class BrickRenderer implements AutoCloseable {
     scene.requireServable(meta);
     this.meta = meta;
     this.projection = scene.projectionMode();
+    this.gradient = scene.needsGradient();
     this.tileSize = tileSize;
     this.renderer = kernels.create(kernelSpec(scene, meta, rendersPerUpload));
     for (Slot slot : slots) {
@@ -198,7 +202,7 @@ public final class BrickRenderer implements AutoCloseable {
         scene.cameraKind() == org.volmr.scene.Camera.Kind.PERSPECTIVE, scene.isoValue(meta, 0), meta.spacing,
         scene.imageSampler(), Compositing.sumScale(scene, meta), KernelSpec.needsOverflowSafeArithmetic(
             Math.max(Math.abs(meta.valueRange[0]), Math.abs(meta.valueRange[1]))), Math.max(1, rendersPerUpload),
-        scene.preIntegrated(), scene.preIntegrated() ? meta.valueRange.clone() : null);
+        scene.preIntegrated(), scene.preIntegrated() ? meta.valueRange.clone() : null, scene.shadingFor(meta, 0));
   }
 
   /** The kernel in use: its device and build options (the scene's features). */
@@ -279,6 +283,12 @@ public final class BrickRenderer implements AutoCloseable {
         renderer.setTransferFunction(scene.transferPoints(meta, frame));
       }
       parametersFrame = frame;
+    }
+    if (frame != shadingFrame && gradient) {
+      // the light turns with each frame's camera (and a swept window moves a normalized gradient opacity)
+      awaitDevice();
+      renderer.setShading(scene.shadingFor(meta, frame), g.camera());
+      shadingFrame = frame;
     }
     long t0 = System.nanoTime();
     int[] fp = BrickRays.footprint(g, b);

@@ -2,6 +2,7 @@ package org.volmr.render;
 
 import org.volmr.scene.Interpolation;
 import org.volmr.scene.Projection;
+import org.volmr.scene.Shading;
 
 /**
  * What a brick kernel is built for: only these features of the scene reach it.
@@ -24,10 +25,32 @@ import org.volmr.scene.Projection;
  * @param preIntegrated DVR classifies segments between samples by pre-integration ({@link PreIntegration})
  * @param valueDomain the values samples can take (the volume's range), over which a pre-integration
  *     table is made; null unless {@code preIntegrated}
+ * @param shading DVR's shading and gradient opacity ({@link Shading#NONE}: neither), which select the
+ *     kernel's build ({@link Shading#shade}, {@link Shading#hasGradientOpacity}); the light and the
+ *     table are set per frame ({@link BrickKernel#setShading})
  */
 public record KernelSpec(Projection projection, Interpolation interpolation, double[][] tf, double opacityRatio,
     double ertThreshold, double sampleLength, boolean perRayStep, double isoValue, double[] spacing, boolean image,
-    double sumScale, boolean overflowSafe, int rendersPerUpload, boolean preIntegrated, double[] valueDomain) {
+    double sumScale, boolean overflowSafe, int rendersPerUpload, boolean preIntegrated, double[] valueDomain,
+    Shading shading) {
+
+  /** A spec without shading or gradient opacity. */
+  public KernelSpec(Projection projection, Interpolation interpolation, double[][] tf, double opacityRatio,
+      double ertThreshold, double sampleLength, boolean perRayStep, double isoValue, double[] spacing, boolean image,
+      double sumScale, boolean overflowSafe, int rendersPerUpload, boolean preIntegrated, double[] valueDomain) {
+    this(projection, interpolation, tf, opacityRatio, ertThreshold, sampleLength, perRayStep, isoValue, spacing, image,
+        sumScale, overflowSafe, rendersPerUpload, preIntegrated, valueDomain, Shading.NONE);
+  }
+
+  /** Whether the kernel lights DVR samples. */
+  public boolean shaded() {
+    return projection == Projection.DVR && shading.shade;
+  }
+
+  /** Whether the kernel weighs DVR samples by a gradient opacity. */
+  public boolean gradientOpacity() {
+    return projection == Projection.DVR && shading.hasGradientOpacity();
+  }
 
   /** A spec with post-classification (no pre-integration). */
   public KernelSpec(Projection projection, Interpolation interpolation, double[][] tf, double opacityRatio,

@@ -61,6 +61,12 @@ public final class ReferenceRenderer {
       }
     }
     double[] rgba = new double[4];
+    org.volmr.scene.Shading shading = scene.shadingFor(meta, frame);
+    boolean gradient = proj == Projection.DVR && shading.needsGradient();
+    double[] light = shading.lightDirection(cam);
+    double[] halfway = shading.halfway(cam);
+    double[] gr = new double[3];
+    double[] qs = new double[3];
     double iso = scene.isoValue(meta, frame);
     // raw average and sum hold sums scaled as the kernels scale them (see Compositing.sumScale)
     double sumScale = Compositing.sumScale(scene, meta);
@@ -171,8 +177,19 @@ public final class ReferenceRenderer {
           } else if (hit) {
             for (long k = range[0]; k < range[1]; k++) {
               double t = g.t(d, k);
-              double v = sample(interp, (o[0] + t * d[0]) / sp[0], (o[1] + t * d[1]) / sp[1], (o[2] + t * d[2]) / sp[2]);
+              for (int a = 0; a < 3; a++) {
+                qs[a] = (o[a] + t * d[a]) / sp[a];
+              }
+              double v = sample(interp, qs[0], qs[1], qs[2]);
               TransferFunction.evaluate(tf, v, rgba);
+              if (gradient && rgba[3] > 0) {
+                // shading and gradient opacity (org.volmr.scene.Shading): only where the sample has opacity
+                gradient(interp, qs, sp, gr);
+                rgba[3] *= shading.gradientOpacity(Math.sqrt(gr[0] * gr[0] + gr[1] * gr[1] + gr[2] * gr[2]));
+                if (shading.shade) {
+                  shading.light(rgba, gr, light, halfway);
+                }
+              }
               double a = correctOpacity(rgba[3], ratio * g.step(d) / g.dt() * weight(k, range, edge));
               double tr = 1 - ca;
               cr += tr * rgba[0] * a;
@@ -199,9 +216,12 @@ public final class ReferenceRenderer {
     return 1 + (k == range[0] ? edge[0] : 0) + (k == range[1] - 1 ? edge[1] : 0);
   }
 
-  /** Headlight shading from the central-difference gradient (one voxel each way) at voxel coordinates q. */
-  private double isoShade(Interpolation interp, double[] q, double[] sp, double[] d) {
-    double[] gr = new double[3];
+  /**
+   * The gradient at voxel coordinates q into {@code gr}, value units per world unit: central
+   * differences of the interpolated field one voxel each way ({@link org.volmr.scene.Shading#GRADIENT_H}),
+   * samples beyond the faces clamped as every sample is.
+   */
+  private void gradient(Interpolation interp, double[] q, double[] sp, double[] gr) {
     for (int a = 0; a < 3; a++) {
       double[] p1 = q.clone();
       double[] p0 = q.clone();
@@ -209,6 +229,12 @@ public final class ReferenceRenderer {
       p0[a] -= 1;
       gr[a] = (sample(interp, p1[0], p1[1], p1[2]) - sample(interp, p0[0], p0[1], p0[2])) / (2 * sp[a]);
     }
+  }
+
+  /** Headlight shading from the central-difference gradient (one voxel each way) at voxel coordinates q. */
+  private double isoShade(Interpolation interp, double[] q, double[] sp, double[] d) {
+    double[] gr = new double[3];
+    gradient(interp, q, sp, gr);
     double gn = Math.sqrt(gr[0] * gr[0] + gr[1] * gr[1] + gr[2] * gr[2]);
     double c = gn > 0 ? Math.min(1, Math.abs(gr[0] * d[0] + gr[1] * d[1] + gr[2] * d[2]) / gn) : 1;
     return LightModel.shade(c);

@@ -10,13 +10,17 @@ package org.volmr.scene;
  * each axis, in value units per world unit: {@code g_a = (f(p + e_a) - f(p - e_a)) / (2 spacing_a)}
  * ({@link #GRADIENT_H} voxels; samples beyond the volume's faces clamped as every sample is), so it
  * reaches {@link #GHOST_REACH} voxel further than the sample itself. A lit sample of transfer-function
- * colour C gets {@code min(1, ambient C + diffuse C max(0, n.l) + specular max(0, n.h)^power)} per
- * channel (white specular, none where n.l <= 0), with n the unit gradient turned to face the viewer
- * ({@code n.v >= 0}: two-sided, as VTK's ray casters light), l the unit light direction (towards the
- * light), v the unit direction towards the eye of the view's centre ray (the same for every ray) and
- * h the unit halfway vector of l and v. A sample whose gradient magnitude is at most
- * {@link #flatGradient} has no normal: it gets {@code min(1, (ambient + diffuse) C)}, as if facing the
- * light, no specular. Gradient opacity multiplies the scalar opacity before the step's correction.
+ * colour C gets {@code min(1, (ambient + diffuse |n.l|) C + specular |n.h|^power)} per channel (white
+ * specular), with n the unit gradient, l the unit direction towards the light and h the unit halfway
+ * vector of l and the direction towards the eye of the view's centre ray (the same for every ray, as
+ * VTK's directional headlight): two-sided, a gradient and its opposite lit alike, as VTK's ray casters
+ * light both sides of a surface. A vanishing gradient has no normal: a sample whose gradient is 0
+ * gets {@code min(1, (ambient + diffuse) C)}, as if facing the light, no specular, and below
+ * {@link #flatGradient} the lit terms fade linearly into those, with weight {@code w = min(1, |g| /
+ * flatGradient)}: {@code min(1, (ambient + diffuse (w |n.l| + 1 - w)) C + w specular |n.h|^power)}.
+ * So a gradient whose direction float32 rounding blurs (near a critical point of the field) weighs
+ * little, and kernels stay near the reference there.
+ * Gradient opacity multiplies the scalar opacity before the step's correction.
  */
 public final class Shading {
   public static final double DEFAULT_AMBIENT = 0.1;
@@ -28,11 +32,11 @@ public final class Shading {
   /** Ghost voxels the gradient reaches beyond its sample's own interpolation ({@link Scene#requiredGhost}). */
   public static final int GHOST_REACH = 1;
   /**
-   * The vanishing gradient: a magnitude at most this fraction of the volume's largest absolute value
-   * per world unit of the smallest spacing has no normal ({@link #flatGradient}); above float32's
-   * rounding of a difference of two samples, so kernels and reference agree on which samples are flat.
+   * The vanishing gradient ({@link #flatGradient}): this fraction of the volume's largest absolute
+   * value per world unit of the smallest spacing, about 3000 times float32's rounding of a sample
+   * (which blurs a float gradient's direction by about 3e-7 of that scale).
    */
-  public static final double FLAT_FRACTION = 1e-4;
+  public static final double FLAT_FRACTION = 1e-3;
 
   /** Whether samples are lit. */
   public final boolean shade;
@@ -43,7 +47,7 @@ public final class Shading {
   /** The light's azimuth and elevation, degrees, relative to the view (0, 0: the headlight). */
   public final double lightAzimuth;
   public final double lightElevation;
-  /** The gradient magnitude at or below which a sample has no normal (value units per world unit). */
+  /** The gradient magnitude below which the lit terms fade into the flat ones (value units per world unit). */
   public final double flatGradient;
   private final double[][] gradientOpacity;
 
@@ -123,28 +127,25 @@ public final class Shading {
     double[] d = cam.dir();
     double[] h = {l[0] - d[0], l[1] - d[1], l[2] - d[2]};
     double n = Math.sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
-    // light straight behind the volume: no halfway vector; n.h is then taken as 0 (no specular)
+    // light straight behind the volume: no halfway vector, taken as 0 (n.h = 0)
     return n == 0 ? new double[3] : new double[] {h[0] / n, h[1] / n, h[2] / n};
   }
 
   /**
    * Lights {@code rgb} (the transfer function's colour, in place) for gradient {@code g} (value units
-   * per world unit), {@code dir} the camera's viewing direction, {@code l} and {@code h} from
-   * {@link #lightDirection} and {@link #halfway}: the rule of the class comment, in double.
+   * per world unit), {@code l} and {@code h} from {@link #lightDirection} and {@link #halfway}: the
+   * rule of the class comment, in double.
    */
-  public void light(double[] rgb, double[] g, double[] dir, double[] l, double[] h) {
+  public void light(double[] rgb, double[] g, double[] l, double[] h) {
     double m = Math.sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
-    double diff;
-    double spec;
-    if (!(m > flatGradient)) {
-      diff = diffuse;
-      spec = 0;
-    } else {
-      double s = g[0] * dir[0] + g[1] * dir[1] + g[2] * dir[2] > 0 ? -1 / m : 1 / m;
-      double nl = s * (g[0] * l[0] + g[1] * l[1] + g[2] * l[2]);
-      double nh = s * (g[0] * h[0] + g[1] * h[1] + g[2] * h[2]);
-      diff = diffuse * Math.max(0, nl);
-      spec = nl > 0 && nh > 0 ? specular * Math.pow(nh, specularPower) : 0;
+    double diff = diffuse;
+    double spec = 0;
+    if (m > 0) {
+      double w = m >= flatGradient ? 1 : m / flatGradient;
+      double nl = Math.abs(g[0] * l[0] + g[1] * l[1] + g[2] * l[2]) / m;
+      double nh = Math.abs(g[0] * h[0] + g[1] * h[1] + g[2] * h[2]) / m;
+      diff = diffuse * (w * Math.min(1, nl) + (1 - w));
+      spec = w * specular * Math.pow(Math.min(1, nh), specularPower);
     }
     for (int c = 0; c < 3; c++) {
       rgb[c] = Math.min(1, (ambient + diff) * rgb[c] + spec);

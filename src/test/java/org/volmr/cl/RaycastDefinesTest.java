@@ -19,6 +19,7 @@ import org.junit.jupiter.api.Test;
 import org.volmr.render.KernelSpec;
 import org.volmr.scene.Interpolation;
 import org.volmr.scene.Projection;
+import org.volmr.scene.Shading;
 import org.volmr.volume.DType;
 
 /**
@@ -75,15 +76,18 @@ class RaycastDefinesTest {
     double[][] tf = {{0, 0, 0, 0, 0}, {1, 1, 1, 1, 1}};
     for (Projection p : Projection.values()) {
       for (Interpolation i : Interpolation.values()) {
-        for (int flags = 0; flags < 64; flags++) {
+        for (int flags = 0; flags < 256; flags++) {
           boolean image = (flags & 1) != 0;
           boolean perRay = (flags & 2) != 0;
           boolean safe = (flags & 4) != 0;
           boolean preInt = (flags & 8) != 0;
           boolean skip = (flags & 16) != 0;
           boolean fp64 = (flags & 32) != 0;
+          boolean shade = (flags & 64) != 0;
+          boolean gradientOpacity = (flags & 128) != 0;
+          Shading shading = new Shading(shade, 0.1, 0.7, 0.2, 10, 0, 0, 0, gradientOpacity ? new double[][] {{0, 1}} : null);
           KernelSpec spec = new KernelSpec(p, i, tf, 1, 0.999, 1, perRay, 0.5, new double[] {1, 1, 1}, image, 1, safe, 1,
-              preInt, new double[] {0, 1});
+              preInt, new double[] {0, 1}, shading);
           for (int tile : new int[] {0, 8}) {
             builds.add(RaycastProgram.options(spec, fp64, tile, skip));
           }

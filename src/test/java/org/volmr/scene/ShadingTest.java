@@ -129,8 +129,8 @@ class ShadingTest {
     assertEquals(-20.0, fromScene.lightElevation);
     assertSame(Shading.NONE, scene("{\"projection\": \"mip\", \"shade\": true}").shadingFor(m, 0));
     assertFalse(scene("{\"projection\": \"iso\", \"shade\": true}").needsGradient(), "shading is for DVR only");
-    assertEquals(1e-4 * 30, none.flatGradient, 1e-18, "the flat threshold: 1e-4 of the largest |value| per world unit");
-    assertEquals(1e-4 * 30 / 0.5, scene("{\"projection\": \"dvr\"}").shadingFor(meta(2, new double[] {2, 0.5, 1}), 0).flatGradient,
+    assertEquals(1e-3 * 30, none.flatGradient, 1e-18, "the flat threshold: 1e-3 of the largest |value| per world unit");
+    assertEquals(1e-3 * 30 / 0.5, scene("{\"projection\": \"dvr\"}").shadingFor(meta(2, new double[] {2, 0.5, 1}), 0).flatGradient,
         1e-18);
   }
 
@@ -197,28 +197,37 @@ class ShadingTest {
   @Test
   void lightingIsTwoSidedBlinnPhongAndAFlatGradientIsAmbientPlusDiffuse() {
     Shading s = new Shading(true, 0.1, 0.7, 0.2, 10, 0, 0, 1e-3, null);
-    double[] dir = {0, 0, 1};
     double[] l = {0, 0, -1};
     double[] h = {0, 0, -1};
     double[] facing = {0.5, 0.25, 0};
-    s.light(facing, new double[] {0, 0, -4}, dir, l, h);
+    s.light(facing, new double[] {0, 0, -4}, l, h);
     assertArrayEquals(new double[] {0.5 * 0.8 + 0.2, 0.25 * 0.8 + 0.2, 0.2}, facing, 1e-15, "facing the light: all terms");
     double[] away = {0.5, 0.25, 0};
-    s.light(away, new double[] {0, 0, 4}, dir, l, h);
+    s.light(away, new double[] {0, 0, 4}, l, h);
     assertArrayEquals(new double[] {0.5 * 0.8 + 0.2, 0.25 * 0.8 + 0.2, 0.2}, away, 1e-15, "the back side is lit alike");
     double[] flat = {0.5, 0.25, 1};
-    s.light(flat, new double[] {0, 0, 1e-3}, dir, l, h);
-    assertArrayEquals(new double[] {0.4, 0.2, 0.8}, flat, 1e-15, "flat: ambient + diffuse, no specular");
+    s.light(flat, new double[3], l, h);
+    assertArrayEquals(new double[] {0.4, 0.2, 0.8}, flat, 1e-15, "no gradient: ambient + diffuse, no specular");
+    double[] fading = {0.5, 0.25, 1};
+    s.light(fading, new double[] {0.5e-3, 0, 0}, l, h);
+    assertArrayEquals(new double[] {0.5 * 0.45, 0.25 * 0.45, 0.45}, fading, 1e-15,
+        "half the flat magnitude, across the light: half lit (0), half flat (0.7)");
     double[] grazing = {0.5, 0.25, 0};
-    s.light(grazing, new double[] {1, 0, 0}, dir, l, h);
+    s.light(grazing, new double[] {1, 0, 0}, l, h);
     assertArrayEquals(new double[] {0.05, 0.025, 0}, grazing, 1e-15, "a normal across the light: ambient only");
     double[] bright = {1, 1, 1};
-    new Shading(true, 1, 1, 1, 1, 0, 0, 0, null).light(bright, new double[] {0, 0, -1}, dir, l, h);
+    new Shading(true, 1, 1, 1, 1, 0, 0, 0, null).light(bright, new double[] {0, 0, -1}, l, h);
     assertArrayEquals(new double[] {1, 1, 1}, bright, 0, "clamped to 1");
     double[] side = {1, 1, 1};
     double c = Math.cos(Math.toRadians(60));
-    s.light(side, new double[] {0, Math.sin(Math.toRadians(60)), -c}, dir, l, h);
+    s.light(side, new double[] {0, Math.sin(Math.toRadians(60)), -c}, l, h);
     double want = 0.1 + 0.7 * c + 0.2 * Math.pow(c, 10);
     assertArrayEquals(new double[] {want, want, want}, side, 1e-15, "n.l = n.h = cos 60 deg with the headlight");
+    double[] lit = {1, 1, 1};
+    double[] l2 = {0, 1, 0};
+    double[] h2 = {0, Math.sqrt(0.5), -Math.sqrt(0.5)};
+    s.light(lit, new double[] {0, -2, 0}, l2, h2);
+    double want2 = 0.1 + 0.7 + 0.2 * Math.pow(Math.sqrt(0.5), 10);
+    assertArrayEquals(new double[] {want2, want2, want2}, lit, 1e-15, "a light from the side: n.l = 1, n.h = cos 45 deg");
   }
 }
