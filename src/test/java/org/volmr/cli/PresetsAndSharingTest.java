@@ -152,6 +152,24 @@ class PresetsAndSharingTest {
         flags.specularPower}, "the flags given win, the preset keeps the others");
     render(ct, "sh-off", "--projection", "dvr", "--tf", "ct-bone", "--no-shade", "--size", "8x8", "--outputs", "png").ok();
     assertFalse(shading("sh-off", ct).shade, "--no-shade turns the preset's shading off");
+    // the ball of bone lit by the headlight: brightest where it faces the eye, darker towards its rim;
+    // unlit, the same opacity (CT-Bone's gradient opacity is 1) and a flat colour
+    render(ct, "sh-lit", "--projection", "dvr", "--tf", "ct-bone", "--view", "30,20", "--size", "24x24", "--transparent",
+        "--outputs", "png").ok();
+    BufferedImage lit = png("sh-lit", 0);
+    render(ct, "tf-ct-bone-flat", "--projection", "dvr", "--tf", "ct-bone", "--no-shade", "--view", "30,20", "--size",
+        "24x24", "--transparent", "--outputs", "png").ok();
+    BufferedImage flat = png("tf-ct-bone-flat", 0);
+    int[] litAlpha = lit.getAlphaRaster().getPixels(0, 0, 24, 24, (int[]) null);
+    assertArrayEquals(flat.getAlphaRaster().getPixels(0, 0, 24, 24, (int[]) null), litAlpha, "shading leaves opacity alone");
+    // row 12 crosses the ball from x = 8 to 15 (measured: lit green 94 at the rim, 225 at the centre; unlit 198..212)
+    int centre = Math.min(lit.getRaster().getSample(11, 12, 1), lit.getRaster().getSample(12, 12, 1));
+    int rim = Math.max(lit.getRaster().getSample(8, 12, 1), lit.getRaster().getSample(15, 12, 1));
+    assertTrue(lit.getRaster().getSample(8, 12, 3) > 200 && lit.getRaster().getSample(15, 12, 3) > 200, "the rim is on the ball");
+    assertTrue(centre - rim > 60, "lit: centre " + centre + " brighter than the rim " + rim);
+    for (int x = 8; x <= 15; x++) {
+      assertEquals(205, flat.getRaster().getSample(x, 12, 1), 15, "unlit: a flat colour at x " + x);
+    }
     render(ct, "sh-on", "--projection", "dvr", "--tf", "ct-soft-tissue", "--shade", "--size", "8x8", "--outputs", "png")
         .ok();
     org.volmr.scene.Shading soft = shading("sh-on", ct);
