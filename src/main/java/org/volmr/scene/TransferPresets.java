@@ -14,9 +14,10 @@ import java.util.List;
  * description in {@code index.json}. All 25 of 3D Slicer's volume-rendering presets (presets.xml,
  * written by {@code scripts/slicer_presets.py}) under their names in lower case, in value units
  * ({@code "space": "value"}: Hounsfield units for CT) with Slicer's scalar opacity, colour,
- * gradient opacity, shading and opacity unit distance (one world unit); and the {@code mri-*}
- * presets, three of them rescaled to fractions of the volume's value range ({@code "space":
- * "normalized"}), scalar opacity and colour only.
+ * gradient opacity, shading and opacity unit distance (one world unit; {@link Shading} resolves
+ * the shading under the scene's flags and fields); and the three {@code mri-*} presets, Slicer's
+ * scalar opacity and colour rescaled to fractions of the volume's value range ({@code "space":
+ * "normalized"}), unshaded.
  */
 public final class TransferPresets {
   private static final String DIR = "/org/volmr/scene/presets/";
