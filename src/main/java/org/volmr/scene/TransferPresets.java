@@ -13,8 +13,9 @@ import java.util.List;
  * in the format {@link TransferFunction#read} reads, listed with their units and a description in
  * {@code index.json}. CT presets are in Hounsfield units ({@code "space": "value"}), MRI presets in
  * fractions of the volume's value range ({@code "space": "normalized"}); the values follow 3D
- * Slicer's volume-rendering presets (scalar opacity and colour only: Slicer's gradient opacity and
- * shading are not part of a transfer function here).
+ * Slicer's volume-rendering presets. A preset may carry shading and a gradient opacity as any
+ * transfer-function file does ({@link TransferFunction#shade}, {@link TransferFunction#shading},
+ * {@link TransferFunction#gradientOpacity}; {@link Shading} resolves them under the scene's flags and fields).
  */
 public final class TransferPresets {
   private static final String DIR = "/org/volmr/scene/presets/";

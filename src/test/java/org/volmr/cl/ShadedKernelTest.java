@@ -128,8 +128,8 @@ class ShadedKernelTest {
   }
 
   private static double check(Case c, String what) throws Exception {
-    float[] ref = new ReferenceRenderer(c.volume, c.meta, c.scene.build()).render(0);
-    float[] cl = InProcessRender.render(new Configuration(), c.dir, c.scene.build(), 0, c.tile);
+    float[] ref = new ReferenceRenderer(c.volume, c.meta, c.scene.build()).renderRaw(0);
+    float[] cl = InProcessRender.renderRaw(new Configuration(), c.dir, c.scene.build(), 0, c.tile);
     assertTrue(Images.spread(ref) > 0.05, what + ": the reference image has structure");
     double err = Images.maxAbsDiff(ref, cl);
     assertTrue(err <= BOUND, what + ": error " + err + " > " + BOUND + " (view " + c.scene.view + ")");
@@ -210,9 +210,10 @@ class ShadedKernelTest {
       s.transferFunction.points.add(new TransferFunction.Point(0, 1, 1, 1, 0.2));
       s.transferFunction.gradientOpacity = java.util.List.of(new TransferFunction.GradientPoint(0.75, 0),
           new TransferFunction.GradientPoint(0.8, 1));
-      float[] ref = new ReferenceRenderer(v.volume, v.meta, s.build()).render(0);
-      float[] cl = InProcessRender.render(new Configuration(), v.dir, s.build(), 0, 16);
+      float[] ref = new ReferenceRenderer(v.volume, v.meta, s.build()).renderRaw(0);
+      float[] cl = InProcessRender.renderRaw(new Configuration(), v.dir, s.build(), 0, 16);
       assertTrue(Images.maxAbsDiff(ref, cl) <= BOUND, "spacing " + sx + ": kernel vs reference " + Images.maxAbsDiff(ref, cl));
+      // the opacity of the middle pixel (raw images are premultiplied RGBA)
       int w = 16;
       int centre = (6 * w + 8) * 4 + 3;
       if (sx == 1) {
@@ -249,5 +250,96 @@ class ShadedKernelTest {
     assertTrue(Images.maxAbsDiff(a, b) <= BOUND, "a volume and its negation: " + Images.maxAbsDiff(a, b));
     System.out.println("both sides: kernel vs reference " + Images.maxAbsDiff(ra, a) + ", volume vs negation "
         + Images.maxAbsDiff(a, b));
+  }
+
+  /** A smooth ball of radius {@code radius} voxels at the centre of a cube of {@code n} voxels: about 1 inside, 0 outside. */
+  private static Case ball(String name, int n, double radius) throws Exception {
+    return volume(name, new int[] {n, n, n}, new double[] {1, 1, 1}, i -> {
+      double c = (n - 1) / 2.0;
+      double x = i % n - c;
+      double y = (i / n) % n - c;
+      double z = i / (n * n) - c;
+      return 1 / (1 + Math.exp((Math.sqrt(x * x + y * y + z * z) - radius) / 1.5));
+    }, 11, 2);
+  }
+
+  /** An opaque white surface at the ball's half value, lit diffusely (no specular), seen along +z. */
+  private static SceneSpec litBall(double[] light) {
+    SceneSpec s = new SceneSpec();
+    s.projection = "dvr";
+    s.view = "+z";
+    s.ertThreshold = 1.0;
+    s.shade = true;
+    s.shading = new ShadingParams();
+    s.shading.ambient = 0.1;
+    s.shading.diffuse = 0.9;
+    s.shading.specular = 0.0;
+    s.light = light;
+    s.transferFunction = new TransferFunction();
+    s.transferFunction.points.add(new TransferFunction.Point(0.45, 1, 1, 1, 0));
+    s.transferFunction.points.add(new TransferFunction.Point(0.5, 1, 1, 1, 1));
+    return s;
+  }
+
+  /**
+   * The headlight lights a ball's centre brightest, its silhouette dimly; a light turned to the
+   * view's right (azimuth 60) or up (elevation 60) moves the brightest pixel of the middle row
+   * right, or of the middle column up, by about sin 60 of the radius.
+   */
+  @Test
+  void aBallIsLitWhereItFacesTheLight() throws Exception {
+    int n = 41;
+    double radius = 14;
+    Case v = ball("ball", n, radius);
+    int c = n / 2;
+    float[] head = InProcessRender.render(new Configuration(), v.dir, litBall(null).build(), 0, 16);
+    float[] ref = new ReferenceRenderer(v.volume, v.meta, litBall(null).build()).render(0);
+    assertTrue(Images.maxAbsDiff(ref, head) <= BOUND, "kernel vs reference " + Images.maxAbsDiff(ref, head));
+    double centre = head[3 * (c * n + c)];
+    double rim = head[3 * (c * n + c + 12)];
+    assertTrue(centre > 0.95, "the centre faces the headlight: " + centre);
+    assertTrue(rim < 0.7 && rim > 0.1, "near the silhouette the surface turns away: " + rim);
+    float[] right = InProcessRender.render(new Configuration(), v.dir, litBall(new double[] {60, 0}).build(), 0, 16);
+    int best = brightest(right, n, c, true);
+    assertTrue(Math.abs(best - (c + radius * Math.sin(Math.toRadians(60)))) <= 2.5, "light to the right: brightest column " + best);
+    float[] up = InProcessRender.render(new Configuration(), v.dir, litBall(new double[] {0, 60}).build(), 0, 16);
+    int top = brightest(up, n, c, false);
+    assertTrue(Math.abs(top - (c - radius * Math.sin(Math.toRadians(60)))) <= 2.5, "light from above: brightest row " + top);
+  }
+
+  /** The brightest pixel's column along the middle row ({@code alongRow}) or its row along the middle column. */
+  private static int brightest(float[] img, int n, int c, boolean alongRow) {
+    int best = -1;
+    double max = -1;
+    for (int k = 0; k < n; k++) {
+      double v = img[3 * (alongRow ? c * n + k : k * n + c)];
+      if (v > max) {
+        max = v;
+        best = k;
+      }
+    }
+    return best;
+  }
+
+  /** The light turns with the camera: each frame of an orbit lit as the reference lights it, bricks resident across frames. */
+  @Test
+  void eachFrameOfAnOrbitHasItsOwnLight() throws Exception {
+    Case v = ball("orbit-ball", 29, 10);
+    SceneSpec s = litBall(new double[] {60, 20});
+    s.view = "10,15";
+    s.frames = 3;
+    s.orbit = 180;
+    s.ertThreshold = 1.0;
+    s.shading.specular = 0.4;
+    org.volmr.scene.Scene scene = s.build();
+    ReferenceRenderer ref = new ReferenceRenderer(v.volume, v.meta, scene);
+    try (org.volmr.local.LocalRenderer.Sequence seq = new org.volmr.local.LocalRenderer(new Configuration(), v.dir)
+        .sequence(scene, 16)) {
+      for (int f = 0; f < 3; f++) {
+        float[] want = ref.renderRaw(f);
+        float[] got = seq.render(f).raw;
+        assertTrue(Images.maxAbsDiff(want, got) <= BOUND, "frame " + f + ": " + Images.maxAbsDiff(want, got));
+      }
+    }
   }
 }

@@ -34,7 +34,9 @@ import org.volmr.scene.SceneSpec;
  * with bricks of the whole volume, 64 and 37, rendered at one rotated view with 1 and 3 reducers,
  * screen tiles of 16 and 64 and 1 or all-in-a-block bricks per split. Six combinations cover every
  * brick size with both reducer counts, and every brick size and reducer count with both tile sizes
- * and both split settings; each projection is rendered once per combination (18 local jobs).
+ * and both split settings; each projection is rendered once per combination (18 local jobs). Shaded
+ * DVR with a gradient opacity is among them: its gradients read one voxel past each sample, through
+ * the ghost voxels (2, the import default).
  */
 class BrickingInvarianceTest {
   static final int[] DIMS = {100, 90, 80};
@@ -87,8 +89,12 @@ class BrickingInvarianceTest {
   @ParameterizedTest(name = "{0} {1} {2}")
   @CsvSource({"mip, trilinear, ortho", "mip, nearest, ortho", "dvr, trilinear, ortho", "minip, nearest, ortho",
       "average, trilinear, ortho", "sum, trilinear, ortho", "slice, trilinear, ortho", "iso, trilinear, ortho",
-      "mip, cubic, ortho", "dvr, trilinear, inside", "mip, nearest, inside"})
-  void imageIndependentOfBrickingSplitsTilesAndReducers(String projection, String interpolation, String camera) throws Exception {
+      "mip, cubic, ortho", "dvr, trilinear, inside", "mip, nearest, inside", "dvr-shaded, trilinear, ortho",
+      "dvr-shaded, nearest, inside"})
+  void imageIndependentOfBrickingSplitsTilesAndReducers(String label, String interpolation, String camera) throws Exception {
+    // dvr-shaded: DVR lit from the side, with a gradient opacity (both read one voxel past each sample, through the ghosts)
+    boolean shaded = "dvr-shaded".equals(label);
+    String projection = shaded ? "dvr" : label;
     SceneSpec s = new SceneSpec();
     s.projection = projection;
     s.interpolation = interpolation;
@@ -116,13 +122,19 @@ class BrickingInvarianceTest {
       tf.points.add(new TransferFunction.Point(0.8, 0.9, 0.6, 0.2, 0.03));
       tf.points.add(new TransferFunction.Point(1.0, 1, 1, 1, 0.08));
       s.transferFunction = tf;
+      if (shaded) {
+        s.shade = true;
+        s.light = new double[] {35, -20};
+        tf.gradientOpacity = java.util.List.of(new TransferFunction.GradientPoint(0, 0.2),
+            new TransferFunction.GradientPoint(30, 1));
+      }
     }
     // (brick index, reducers, tile size, bricks per split)
     int[][] combos = {{0, 1, 64, 0}, {0, 3, 16, 1}, {1, 1, 16, 1}, {1, 3, 64, 0}, {2, 1, 64, 1}, {2, 3, 16, 0}};
     PfmReader base = null;
     String baseName = null;
     for (int[] c : combos) {
-      String name = String.format(Locale.ROOT, "%s-%s-%s-brick%d-r%d-tile%d-bps%d", projection, interpolation, camera,
+      String name = String.format(Locale.ROOT, "%s-%s-%s-brick%d-r%d-tile%d-bps%d", label, interpolation, camera,
           BRICKS[c[0]], c[1], c[2], c[3]);
       Configuration jc = new Configuration(conf);
       jc.setInt(RenderKeys.TILE_SIZE.key(), c[2]);

@@ -95,8 +95,9 @@ class DeterminismTest {
 
   @ParameterizedTest(name = "{0} {1}")
   @CsvSource({"mip, trilinear", "minip, trilinear", "average, trilinear", "sum, trilinear", "dvr, trilinear", "iso, trilinear",
-      "slice, trilinear"})
-  void sameBytesWhateverSplitsSlotsAndReducers(String projection, String interpolation) throws Exception {
+      "slice, trilinear", "dvr-shaded, trilinear", "dvr-shaded, nearest"})
+  void sameBytesWhateverSplitsSlotsAndReducers(String label, String interpolation) throws Exception {
+    String projection = shadedLabel(label);
     SceneSpec s = new SceneSpec();
     s.projection = projection;
     s.interpolation = interpolation;
@@ -113,10 +114,11 @@ class DeterminismTest {
     if ("dvr".equals(projection)) {
       s.transferFunction = transferFunction();
     }
+    shadeIf(label, s);
     TreeMap<String, byte[]> base = null;
     String baseName = null;
     for (int[] c : SETTINGS) {
-      String name = String.format(Locale.ROOT, "%s-bps%d-slots%d-r%d", projection, c[0], c[1], c[2]);
+      String name = String.format(Locale.ROOT, "%s-%s-bps%d-slots%d-r%d", label, interpolation, c[0], c[1], c[2]);
       Configuration jc = new Configuration(conf);
       jc.setInt(JobKeys.BRICKS_PER_SPLIT.key(), c[0]);
       jc.setInt("mapreduce.local.map.tasks.maximum", c[1]);
@@ -153,14 +155,16 @@ class DeterminismTest {
    * 5 frames over 3 reducers (so reducers get two and one frames), isosurfaces with depth images.
    */
   @ParameterizedTest(name = "{0}")
-  @CsvSource({"dvr", "iso", "mip"})
-  void framesWrittenByTheReducersAreTheAssembledBytes(String projection) throws Exception {
+  @CsvSource({"dvr", "iso", "mip", "dvr-shaded"})
+  void framesWrittenByTheReducersAreTheAssembledBytes(String label) throws Exception {
+    String projection = shadedLabel(label);
     SceneSpec s = orbit(projection);
+    shadeIf(label, s);
     TreeMap<String, byte[]> base = null;
     for (String mode : new String[] {"false", "true"}) {
       Configuration jc = new Configuration(conf);
       jc.set(JobKeys.REDUCE_WRITE_FRAMES.key(), mode);
-      Path out = tmp.resolve(projection + "-reducer-frames-" + mode);
+      Path out = tmp.resolve(label + "-reducer-frames-" + mode);
       Job job = RenderJob.run(jc, volume, s.build(), new org.apache.hadoop.fs.Path(out.toUri()), 3);
       assertEquals(Boolean.parseBoolean(mode), RenderJob.framesInReducers(job.getConfiguration()), mode + ": the job's decision");
       TreeMap<String, byte[]> files = images(out);
@@ -297,6 +301,23 @@ class DeterminismTest {
   }
 
   /** The same file names, and every file the same bytes. */
+  /** The projection of a case's label: {@code dvr-shaded} is DVR ({@link #shadeIf}). */
+  private static String shadedLabel(String label) {
+    return "dvr-shaded".equals(label) ? "dvr" : label;
+  }
+
+  /** For {@code dvr-shaded}: lit from above the view's right, with a gradient opacity (the gradients read the ghosts). */
+  private static void shadeIf(String label, SceneSpec s) {
+    if (!"dvr-shaded".equals(label)) {
+      return;
+    }
+    s.shade = true;
+    s.light = new double[] {50, 30};
+    TransferFunction tf = s.transferFunction != null ? s.transferFunction : TransferFunction.defaultRamp();
+    tf.gradientOpacity = java.util.List.of(new TransferFunction.GradientPoint(0, 0.3), new TransferFunction.GradientPoint(40, 1));
+    s.transferFunction = tf;
+  }
+
   private static void assertSameFiles(TreeMap<String, byte[]> base, TreeMap<String, byte[]> files, String what) {
     assertEquals(base.keySet(), files.keySet(), what + ": same files");
     for (String f : base.keySet()) {
