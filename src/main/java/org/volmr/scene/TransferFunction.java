@@ -11,13 +11,19 @@ import java.util.List;
 /**
  * A 1D transfer function: control points (value, r, g, b, opacity), piecewise linear between
  * them, constant beyond the first and last. Colours and opacities lie in [0, 1]. The opacity of a
- * point is the opacity of a slab {@code unitDistance} voxels thick (of the smallest spacing);
- * samples {@code step} voxels apart get {@code 1 - (1 - a)^(step / unitDistance)}, computed as
+ * point is the opacity of a slab {@code unitDistance} voxels thick (of the smallest spacing), or,
+ * where {@code scalarOpacityUnitDistance} is given instead, of a slab that many world units thick
+ * (VTK's and 3D Slicer's scalar opacity unit distance, mm for a CT); samples {@code r} unit
+ * distances apart ({@link #opacityRatio}) get {@code 1 - (1 - a)^r}, computed as
  * {@code -expm1(r * log1p(-a))}. With {@code space = "normalized"} values are fractions of the
  * volume's value range.
  *
  * <p>File format (JSON): {@code {"space": "value"|"normalized", "unitDistance": 1.0,
- * "points": [{"value": v, "color": [r, g, b], "opacity": a}, ...]}}.
+ * "points": [{"value": v, "color": [r, g, b], "opacity": a}, ...]}}, or
+ * {@code "scalarOpacityUnitDistance": D} in place of {@code unitDistance}, and optionally
+ * {@code "shade": true|false}, {@code "shading": {"ambient": A, "diffuse": D, "specular": S,
+ * "specularPower": P}} ({@link ShadingParams}) and {@code "gradientOpacity": [{"magnitude": g,
+ * "opacity": o}, ...]} (see {@link Shading}: the scene's fields and flags override these).
  */
 public final class TransferFunction {
   /** Control points a transfer function may hold (presets hold a few dozen). */
@@ -43,6 +49,30 @@ public final class TransferFunction {
   @JsonProperty
   public double unitDistance = 1.0;
   /**
+   * The unit distance in world units (VTK's and 3D Slicer's scalar opacity unit distance: mm for a
+   * CT), so that the opacity per world unit is the same whatever the volume's spacing; null (the
+   * default, kept out of the JSON written) leaves it to {@link #unitDistance}, in voxels. A file
+   * gives one of the two; with this one given, {@link #unitDistance} keeps its default 1.
+   */
+  @JsonProperty
+  @com.fasterxml.jackson.annotation.JsonInclude(com.fasterxml.jackson.annotation.JsonInclude.Include.NON_NULL)
+  public Double scalarOpacityUnitDistance;
+
+  /** The file fields that give the unit distance, of which a file gives at most one. */
+  private static final String UNIT_FIELDS = "unitDistance (voxels) or scalarOpacityUnitDistance (world units)";
+
+  /**
+   * The exponent of the opacity correction for samples {@code step} voxels of the smallest spacing
+   * apart, {@code minSpacing} world units each: the step in unit distances. The one place the two
+   * ways of giving the unit distance are resolved, for every renderer.
+   */
+  public double opacityRatio(double step, double minSpacing) {
+    if (scalarOpacityUnitDistance == null) {
+      return step / unitDistance;
+    }
+    return step * minSpacing / scalarOpacityUnitDistance;
+  }
+  /**
    * How samples are classified: {@code post} (the default: the function evaluated at each sample,
    * its opacity corrected for the step) or {@code preintegrated} (the function integrated along the
    * segment between consecutive samples, Engel et al. 2001: {@code org.volmr.render.PreIntegration});
@@ -64,6 +94,38 @@ public final class TransferFunction {
   @JsonProperty
   @com.fasterxml.jackson.databind.annotation.JsonDeserialize(using = PointsReader.class)
   public List<Point> points = new ArrayList<>();
+
+  /** DVR: whether samples are lit ({@link Shading}); null is not given (off unless the scene turns it on). */
+  @JsonProperty
+  @com.fasterxml.jackson.annotation.JsonInclude(com.fasterxml.jackson.annotation.JsonInclude.Include.NON_NULL)
+  public Boolean shade;
+
+  /** DVR: the light coefficients; null (or a null field) is not given. */
+  @JsonProperty
+  @com.fasterxml.jackson.annotation.JsonInclude(com.fasterxml.jackson.annotation.JsonInclude.Include.NON_NULL)
+  public ShadingParams shading;
+
+  /**
+   * DVR: opacity as a function of the gradient magnitude (value units per world unit; fractions of
+   * the window per world unit with {@code space = "normalized"}), piecewise linear between the points,
+   * constant beyond the first and last, multiplied into the scalar opacity; null is none (1 everywhere).
+   */
+  @JsonProperty
+  @com.fasterxml.jackson.annotation.JsonInclude(com.fasterxml.jackson.annotation.JsonInclude.Include.NON_NULL)
+  public List<GradientPoint> gradientOpacity;
+
+  /** One point of {@link #gradientOpacity}. */
+  public static final class GradientPoint {
+    public Double magnitude;
+    public Double opacity;
+
+    public GradientPoint() {}
+
+    public GradientPoint(double magnitude, double opacity) {
+      this.magnitude = magnitude;
+      this.opacity = opacity;
+    }
+  }
 
   /** Points as read from a file: at most {@code MAX_POINTS + 1} kept, all counted. */
   static final class ReadPoints extends ArrayList<Point> {
@@ -112,7 +174,22 @@ public final class TransferFunction {
     TransferFunction t = new TransferFunction();
     t.space = space;
     t.unitDistance = unitDistance;
+    t.scalarOpacityUnitDistance = scalarOpacityUnitDistance;
     t.integration = integration;
+    t.shade = shade;
+    t.shading = shading == null ? null : shading.copy();
+    if (gradientOpacity != null) {
+      t.gradientOpacity = new ArrayList<>();
+      for (GradientPoint g : gradientOpacity) {
+        GradientPoint c = null;
+        if (g != null) {
+          c = new GradientPoint();
+          c.magnitude = g.magnitude;
+          c.opacity = g.opacity;
+        }
+        t.gradientOpacity.add(c);
+      }
+    }
     if (points == null) {
       t.points = null;
       return t;
@@ -146,7 +223,13 @@ public final class TransferFunction {
    * fault of its content is an {@link IllegalArgumentException} naming the file.
    */
   public static TransferFunction read(InputStream in, String name) throws IOException {
-    TransferFunction tf = SceneJson.read(in, name, TransferFunction.class);
+    byte[] bytes = SceneJson.readBytes(in, name);
+    TransferFunction tf = SceneJson.parse(bytes, name, TransferFunction.class);
+    java.util.List<String> fields = SceneJson.fieldNames(bytes);
+    if (fields.contains("unitDistance") && fields.contains("scalarOpacityUnitDistance")) {
+      throw new IllegalArgumentException(name + ": gives both unitDistance and scalarOpacityUnitDistance, give one: "
+          + UNIT_FIELDS);
+    }
     tf.validate(name);
     return tf;
   }
@@ -158,6 +241,16 @@ public final class TransferFunction {
     }
     if (!(unitDistance > 0) || !Double.isFinite(unitDistance)) {
       throw new IllegalArgumentException(source + ": unitDistance must be positive, got " + unitDistance);
+    }
+    if (scalarOpacityUnitDistance != null) {
+      if (!(scalarOpacityUnitDistance > 0) || !Double.isFinite(scalarOpacityUnitDistance)) {
+        throw new IllegalArgumentException(source + ": scalarOpacityUnitDistance must be positive, got "
+            + scalarOpacityUnitDistance);
+      }
+      if (unitDistance != 1.0) {
+        throw new IllegalArgumentException(source + ": unitDistance " + unitDistance + " and scalarOpacityUnitDistance "
+            + scalarOpacityUnitDistance + " both given, give one: " + UNIT_FIELDS);
+      }
     }
     if (integration != null && !POST.equals(integration) && !PREINTEGRATED.equals(integration)) {
       throw new IllegalArgumentException(source + ": integration is " + Echo.quote(integration) + ", expected " + POST
@@ -195,6 +288,62 @@ public final class TransferFunction {
         throw new IllegalArgumentException(at + ".opacity must lie in [0, 1], got " + p.opacity);
       }
     }
+    if (shading != null) {
+      shading.validate(source + ": shading");
+    }
+    if (gradientOpacity != null) {
+      validateGradientOpacity(source);
+    }
+  }
+
+  private void validateGradientOpacity(String source) {
+    if (gradientOpacity.isEmpty()) {
+      throw new IllegalArgumentException(source + ": gradientOpacity must hold at least one point "
+          + "{\"magnitude\": g, \"opacity\": o}, or be left out");
+    }
+    if (gradientOpacity.size() > MAX_POINTS) {
+      throw new IllegalArgumentException(source + ": gradientOpacity holds " + gradientOpacity.size() + " points, at most "
+          + MAX_POINTS + " are allowed");
+    }
+    for (int i = 0; i < gradientOpacity.size(); i++) {
+      GradientPoint g = gradientOpacity.get(i);
+      String at = source + ": gradientOpacity[" + i + "]";
+      if (g == null) {
+        throw new IllegalArgumentException(at + " is null, expected {magnitude, opacity}");
+      }
+      if (g.magnitude == null || g.opacity == null) {
+        throw new IllegalArgumentException(at + " needs both magnitude and opacity");
+      }
+      if (!(g.magnitude >= 0)) {
+        throw new IllegalArgumentException(at + ".magnitude must be >= 0, got " + g.magnitude);
+      }
+      if (i > 0 && !(g.magnitude > gradientOpacity.get(i - 1).magnitude)) {
+        throw new IllegalArgumentException(at + ".magnitude " + g.magnitude + " must exceed the previous point's "
+            + gradientOpacity.get(i - 1).magnitude);
+      }
+      if (!(g.opacity >= 0 && g.opacity <= 1)) {
+        throw new IllegalArgumentException(at + ".opacity must lie in [0, 1], got " + g.opacity);
+      }
+    }
+  }
+
+  /**
+   * {@link #gradientOpacity} as rows (magnitude in value units per world unit, opacity) for a window
+   * [lo, hi]: a normalized function's magnitudes are fractions of hi - lo; null when there is none.
+   */
+  @JsonIgnore
+  public double[][] resolveGradientOpacity(double lo, double hi) {
+    if (gradientOpacity == null) {
+      return null;
+    }
+    boolean norm = "normalized".equals(space);
+    double[][] out = new double[gradientOpacity.size()][];
+    for (int i = 0; i < out.length; i++) {
+      GradientPoint g = gradientOpacity.get(i);
+      double m = norm ? g.magnitude * (hi - lo) : g.magnitude;
+      out[i] = new double[] {Math.min(Double.MAX_VALUE, m), g.opacity};
+    }
+    return out;
   }
 
   /** Control points in value units for a volume whose values span [lo, hi]: rows of (v, r, g, b, a). */
