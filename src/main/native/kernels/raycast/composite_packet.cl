@@ -205,7 +205,24 @@
         floatP cr, cg, cb, ca;
         transferP(tfValue, tfColor, tfCount, tfDivides, SAMPLE_AT(u),
                   &cr, &cg, &cb, &ca);
+#if defined(VOLMR_SHADE) || defined(VOLMR_GRADIENT_OPACITY)
+        floatP a = clamp(ca, 0.0f, 1.0f);
+        /* the gradient where some running lane's sample has opacity (lanes without add nothing) */
+        if (any(eval & (a > 0.0f))) {
+            floatP ux, uy, uz;
+            const floatP gm = gradientP(SAMPLE_NEAR(u, 1, 0, 0), SAMPLE_NEAR(u, -1, 0, 0), SAMPLE_NEAR(u, 0, 1, 0),
+                                        SAMPLE_NEAR(u, 0, -1, 0), SAMPLE_NEAR(u, 0, 0, 1), SAMPLE_NEAR(u, 0, 0, -1),
+                                        gradSpacing.xyz, &ux, &uy, &uz);
+#ifdef VOLMR_GRADIENT_OPACITY
+            a *= gradientOpacityP(goTable, goCount, gm);
+#endif
+#ifdef VOLMR_SHADE
+            shadeP(&cr, &cg, &cb, gm, ux, uy, uz, shadeCoef, shadeLight, shadeHalf);
+#endif
+        }
+#else
         const floatP a = clamp(ca, 0.0f, 1.0f);
+#endif
         /* opaque: the sample takes all the light that is left */
         const intP opaque = eval & (a >= 1.0f);
         const intP part = eval & (a > 0.0f) & (a < 1.0f);

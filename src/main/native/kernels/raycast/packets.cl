@@ -2,7 +2,8 @@
  * raycast.cl, piece 6 (VOLMR_PACKET): the packet kernels' W-lane building blocks: the packet's
  * vector types and gathers (8- and 16-bit voxels gathered as the words that hold them), sampling
  * (sampleP; trilinear packets that integrate step in float from double block positions), DVR's
- * transfer function and pre-integration lookup per lane, and the block leaps of skipping
+ * transfer function and pre-integration lookup per lane, shading and gradient opacity per lane
+ * (gradientP, gradientOpacityP, shadeP: shading.cl's rule), and the block leaps of skipping
  * (blockCells, BLOCK_LEAPS). Each lane computes what the one-ray pieces compute for its ray.
  */
 #ifdef VOLMR_PACKET
@@ -204,10 +205,34 @@ static floatP sampleAtP(VOX_PARAM, const int nx, const int ny, const int nz, Blo
     bpos.u0 = INT_MIN / 2;                                                          \
     const floatP SXf = convert_floatP(SX), SYf = convert_floatP(SY), SZf = convert_floatP(SZ);
 #define SAMPLE_AT(u) sampleAtP(vox, nx, ny, nz, &bpos, X0, Y0, Z0, SX, SY, SZ, SXf, SYf, SZf, (u))
+#if defined(VOLMR_SHADE) || defined(VOLMR_GRADIENT_OPACITY)
+/* sampleAtP at sample u moved by whole voxels (dx, dy, dz): the block's integer voxel moved, the
+   fraction the same, so the position is the sample's plus the offset, exactly (the gradient's) */
+static floatP sampleNearP(VOX_PARAM, const int nx, const int ny, const int nz, BlockPos* b, const realP X0,
+                          const realP Y0, const realP Z0, const realP SX, const realP SY, const realP SZ,
+                          const floatP SXf, const floatP SYf, const floatP SZf, const int u, const int dx, const int dy,
+                          const int dz)
+{
+    if (u < b->u0 || u >= b->u0 + POS_BLOCK) blockPosAt(b, X0, Y0, Z0, SX, SY, SZ, u);
+    const float k = (float)(u - b->u0);
+    intP x0, y0, z0;
+    floatP fx, fy, fz;
+    SPLIT_AXIS(b->ix + dx, b->fx + k * SXf, nx, x0, fx)
+    SPLIT_AXIS(b->iy + dy, b->fy + k * SYf, ny, y0, fy)
+    SPLIT_AXIS(b->iz + dz, b->fz + k * SZf, nz, z0, fz)
+    return trilerpP(vox, nx, ny, nz, x0, y0, z0, fx, fy, fz);
+}
+#define SAMPLE_NEAR(u, dx, dy, dz) sampleNearP(vox, nx, ny, nz, &bpos, X0, Y0, Z0, SX, SY, SZ, SXf, SYf, SZf, (u), \
+                                               (dx), (dy), (dz))
+#endif
 #else
 #define POS_SETUP
 #define SAMPLE_AT(u) sampleP(vox, nx, ny, nz, X0 + (realP)((real_t)(u)) * SX, Y0 + (realP)((real_t)(u)) * SY, \
                              Z0 + (realP)((real_t)(u)) * SZ)
+/* SAMPLE_AT moved by whole voxels, as the one-ray kernel's gradient moves its position */
+#define SAMPLE_NEAR(u, dx, dy, dz) sampleP(vox, nx, ny, nz, X0 + (realP)((real_t)(u)) * SX + (real_t)(dx), \
+                                           Y0 + (realP)((real_t)(u)) * SY + (real_t)(dy), \
+                                           Z0 + (realP)((real_t)(u)) * SZ + (real_t)(dz))
 #endif
 
 #ifdef VOLMR_DVR
@@ -368,6 +393,88 @@ static void blockCells(const realP X0, const realP Y0, const realP Z0, const rea
     c[3] = clamp((int)floor((maxLaneR(select(-big, fmax(ya, yb), liveR)) + margin) * inv), 0, gy - 1);
     c[4] = clamp((int)floor((minLaneR(select(big, fmin(za, zb), liveR)) - margin) * inv), 0, gz - 1);
     c[5] = clamp((int)floor((maxLaneR(select(-big, fmax(za, zb), liveR)) + margin) * inv), 0, gz - 1);
+}
+#endif
+#if defined(VOLMR_DVR) && (defined(VOLMR_SHADE) || defined(VOLMR_GRADIENT_OPACITY))
+/* gradientAt for a packet, from the six samples one voxel each way: the magnitude, the unit
+   direction into (ux, uy, uz); lanes whose squares overflow or underflow take the halves, as there */
+static floatP gradientP(const floatP ax, const floatP bx, const floatP ay, const floatP by, const floatP az,
+                        const floatP bz, const float3 sp, floatP* ux, floatP* uy, floatP* uz)
+{
+    const floatP gx = (ax - bx) / (2.0f * sp.x), gy = (ay - by) / (2.0f * sp.y), gz = (az - bz) / (2.0f * sp.z);
+    const floatP q = gx * gx + gy * gy + gz * gz;
+    const intP fast = (q >= 0x1p-100f) & (q <= FLT_MAX);
+    floatP m = sqrt(q);
+    *ux = gx / m;
+    *uy = gy / m;
+    *uz = gz / m;
+    if (!all(fast)) {
+        const floatP dx = 0.5f * ax - 0.5f * bx, dy = 0.5f * ay - 0.5f * by, dz = 0.5f * az - 0.5f * bz;
+        floatP hx = dx / sp.x, hy = dy / sp.y, hz = dz / sp.z;
+        const floatP mg = fmax(fabs(hx), fmax(fabs(hy), fabs(hz)));
+        const intP zero = ~(mg > 0.0f);
+        const intP inf = isinf(mg);
+        hx /= mg;
+        hy /= mg;
+        hz /= mg;
+        const floatP l = sqrt(hx * hx + hy * hy + hz * hz);
+        floatP vx = hx / l, vy = hy / l, vz = hz / l, vm = mg * l;
+        if (any(inf)) {
+            const floatP dm = fmax(fabs(dx), fmax(fabs(dy), fabs(dz)));
+            floatP ex = dx / dm / sp.x, ey = dy / dm / sp.y, ez = dz / dm / sp.z;
+            const floatP em = fmax(fabs(ex), fmax(fabs(ey), fabs(ez)));
+            ex /= em;
+            ey /= em;
+            ez /= em;
+            const floatP el = sqrt(ex * ex + ey * ey + ez * ez);
+            vx = select(vx, ex / el, inf);
+            vy = select(vy, ey / el, inf);
+            vz = select(vz, ez / el, inf);
+            vm = select(vm, (floatP)INFINITY, inf);
+        }
+        vx = select(vx, (floatP)0.0f, zero);
+        vy = select(vy, (floatP)0.0f, zero);
+        vz = select(vz, (floatP)0.0f, zero);
+        vm = select(vm, (floatP)0.0f, zero);
+        *ux = select(vx, *ux, fast);
+        *uy = select(vy, *uy, fast);
+        *uz = select(vz, *uz, fast);
+        m = select(vm, m, fast);
+    }
+    return m;
+}
+#endif
+
+#if defined(VOLMR_DVR) && defined(VOLMR_GRADIENT_OPACITY)
+/* gradientOpacity for a packet, branch-free: lane by lane the segment the scalar search finds */
+static floatP gradientOpacityP(__global const float* goTable, const int goCount, const floatP m)
+{
+    __global const float* op = goTable + 2 * goCount - 1;
+    floatP out = (floatP)op[0];
+    for (int j = 0; j + 1 < goCount; j++) {
+        const float m0 = goTable[j], m1 = goTable[j + 1], inv = goTable[goCount + j];
+        const floatP t = isinf(inv) ? (m - m0) / (m1 - m0) : (m - m0) * inv;
+        const intP in = (j == 0 ? (m > m0) : (m >= m0)) & (m < m1);
+        out = select(out, op[j] + (op[j + 1] - op[j]) * t, in);
+    }
+    return select(out, (floatP)op[goCount - 1], (m >= goTable[goCount - 1]) & (m > goTable[0]));
+}
+#endif
+
+#if defined(VOLMR_DVR) && defined(VOLMR_SHADE)
+/* shade for a packet: the colours (r, g, b) lit in place */
+static void shadeP(floatP* r, floatP* g, floatP* b, const floatP m, const floatP ux, const floatP uy, const floatP uz,
+                   const float4 coef, const float4 light, const float4 hw)
+{
+    const intP lit = m > 0.0f;
+    const floatP w = select(m / light.w, (floatP)1.0f, m >= light.w);
+    const floatP nl = fmin((floatP)1.0f, fabs(ux * light.x + uy * light.y + uz * light.z));
+    const floatP nh = fmin((floatP)1.0f, fabs(ux * hw.x + uy * hw.y + uz * hw.z));
+    const floatP diff = select((floatP)coef.y, coef.y * (w * nl + (1.0f - w)), lit);
+    const floatP spec = select((floatP)0.0f, w * coef.z * pow(nh, (floatP)coef.w), lit);
+    *r = fmin((floatP)1.0f, (coef.x + diff) * *r + spec);
+    *g = fmin((floatP)1.0f, (coef.x + diff) * *g + spec);
+    *b = fmin((floatP)1.0f, (coef.x + diff) * *b + spec);
 }
 #endif
 #endif

@@ -102,14 +102,12 @@ final class RaycastProgram implements AutoCloseable {
 
   /**
    * The packet width a kernel for {@code o} takes: 0 for isosurfaces, cubic samples, the image
-   * sampler, 2D work-groups and shaded DVR or DVR with a gradient opacity (which have no packet
-   * kernel), else {@code packet} resolved
+   * sampler and 2D work-groups (which have no packet kernel), else {@code packet} resolved
    * ({@link ClKeys#PACKET_AUTO}: {@link ClKeys#PACKET_CPU} on a CPU device, 0 elsewhere: GPUs
    * spread work-items over their SIMD lanes themselves).
    */
   static int packetWidth(int packet, boolean cpuDevice, KernelSpec o, int tile) {
-    boolean has = !o.image() && tile == 0 && o.projection() != Projection.ISO && o.interpolation() != Interpolation.CUBIC
-        && !o.shaded() && !o.gradientOpacity();
+    boolean has = !o.image() && tile == 0 && o.projection() != Projection.ISO && o.interpolation() != Interpolation.CUBIC;
     if (!has) {
       return 0;
     }

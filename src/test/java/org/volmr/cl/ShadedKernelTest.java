@@ -25,7 +25,7 @@ import org.volmr.volume.Volume;
 import org.volmr.volume.VolumeMeta;
 
 /**
- * Shaded DVR and gradient opacity, the one-ray kernel against the double-precision reference
+ * Shaded DVR and gradient opacity, the one-ray and the packet kernels against the double-precision reference
  * (org.volmr.scene.Shading's rule): random smooth volumes, random views, anisotropic spacing, random
  * lights (grazing ones included) and coefficients, nearest, trilinear and cubic samples, random
  * brickings. Stated bound: {@link #BOUND} (colour and opacity units), early termination off. And a
@@ -127,13 +127,20 @@ class ShadedKernelTest {
     return new Case(v.dir, v.volume, v.meta, s, 8 + r.nextInt(40));
   }
 
+  /** The case's kernel image against the reference, one ray per work-item and in packets of 8 and 16 (cubic: no packets). */
   private static double check(Case c, String what) throws Exception {
     float[] ref = new ReferenceRenderer(c.volume, c.meta, c.scene.build()).renderRaw(0);
-    float[] cl = InProcessRender.renderRaw(new Configuration(), c.dir, c.scene.build(), 0, c.tile);
     assertTrue(Images.spread(ref) > 0.05, what + ": the reference image has structure");
-    double err = Images.maxAbsDiff(ref, cl);
-    assertTrue(err <= BOUND, what + ": error " + err + " > " + BOUND + " (view " + c.scene.view + ")");
-    return err;
+    double worst = 0;
+    for (String packet : new String[] {"0", "8", "16"}) {
+      Configuration conf = new Configuration();
+      conf.set(ClKeys.PACKET.key(), packet);
+      float[] cl = InProcessRender.renderRaw(conf, c.dir, c.scene.build(), 0, c.tile);
+      double err = Images.maxAbsDiff(ref, cl);
+      assertTrue(err <= BOUND, what + ", packet " + packet + ": error " + err + " > " + BOUND + " (view " + c.scene.view + ")");
+      worst = Math.max(worst, err);
+    }
+    return worst;
   }
 
   @Test
