@@ -601,16 +601,20 @@ public final class Scene {
 
   /** Shading and gradient opacity: the combinations they refuse (one line each, naming what to leave out). */
   private void checkGradientCombinations() {
-    String what = shaded() ? "shading (--shade)" : "gradient opacity (the transfer function's gradientOpacity)";
+    String what = shaded() ? "shading (--shade, or the transfer function's shade)"
+        : "gradient opacity (the transfer function's gradientOpacity)";
+    String off = shaded() ? "give --no-shade" : "leave out the gradientOpacity";
     if (preIntegrated()) {
       throw new IllegalArgumentException(what + " does not combine with pre-integrated classification: leave out "
-          + "--preintegrate (or \"integration\": \"preintegrated\"), or " + (shaded() ? "--shade" : "the gradientOpacity"));
+          + "--preintegrate (or \"integration\": \"preintegrated\"), or " + off);
     }
     if (imageSampler()) {
-      throw new IllegalArgumentException(what + " needs --sampler buffer: the image sampler does not compute gradients");
+      throw new IllegalArgumentException(what + " needs --sampler buffer: the image sampler does not compute gradients; "
+          + "leave out --sampler image, or " + off);
     }
     if (planeCutting()) {
-      throw new IllegalArgumentException(what + " needs --algorithm raycast: plane cutting does not compute gradients");
+      throw new IllegalArgumentException(what + " needs --algorithm raycast: plane cutting does not compute gradients; "
+          + "leave out --algorithm planecut, or " + off);
     }
   }
 
