@@ -313,7 +313,7 @@ public final class Scene {
 
   /** Whether DVR samples need the field's gradient: lit, or the transfer function has a gradient opacity. */
   public boolean needsGradient() {
-    return shaded() || (projectionMode() == Projection.DVR && transferFunctionOrDefault().gradientOpacity != null);
+    return shaded() || (projectionMode() == Projection.DVR && transferFunctionOrDefault().weighsGradient());
   }
 
   /**

@@ -333,7 +333,7 @@ public final class TransferFunction {
    */
   @JsonIgnore
   public double[][] resolveGradientOpacity(double lo, double hi) {
-    if (gradientOpacity == null) {
+    if (!weighsGradient()) {
       return null;
     }
     boolean norm = "normalized".equals(space);
@@ -344,6 +344,24 @@ public final class TransferFunction {
       out[i] = new double[] {Math.min(Double.MAX_VALUE, m), g.opacity};
     }
     return out;
+  }
+
+  /**
+   * Whether the gradient opacity changes any sample's opacity: given, with some point below 1. A
+   * gradient opacity of 1 at every magnitude (every one of Slicer's presets has one) multiplies by 1,
+   * so it needs no gradient, no extra ghost voxel, and composes with pre-integration.
+   */
+  @JsonIgnore
+  public boolean weighsGradient() {
+    if (gradientOpacity == null) {
+      return false;
+    }
+    for (GradientPoint g : gradientOpacity) {
+      if (g.opacity != 1) {
+        return true;
+      }
+    }
+    return false;
   }
 
   /** Control points in value units for a volume whose values span [lo, hi]: rows of (v, r, g, b, a). */

@@ -100,7 +100,7 @@ class ShadingTest {
     assertTrue(refusedScene(dvr + "\"shade\": true, \"transferFunction\": {" + POINTS + ", \"integration\": \"preintegrated\"}}")
         .contains("does not combine with pre-integrated classification"));
     assertTrue(refusedScene(dvr + "\"transferFunction\": {" + POINTS + ", \"integration\": \"preintegrated\", "
-        + "\"gradientOpacity\": [{\"magnitude\": 0, \"opacity\": 1}]}}").contains("gradient opacity"));
+        + "\"gradientOpacity\": [{\"magnitude\": 0, \"opacity\": 0.3}]}}").contains("gradient opacity"));
   }
 
   @Test
@@ -160,7 +160,15 @@ class ShadingTest {
     assertEquals(2, scene("{\"projection\": \"dvr\", \"shade\": true, \"interpolation\": \"nearest\"}").requiredGhost());
     assertEquals(3, scene("{\"projection\": \"dvr\", \"shade\": true, \"interpolation\": \"cubic\"}").requiredGhost());
     assertEquals(2, scene("{\"projection\": \"dvr\", \"transferFunction\": {" + POINTS
-        + ", \"gradientOpacity\": [{\"magnitude\": 0, \"opacity\": 1}]}}").requiredGhost());
+        + ", \"gradientOpacity\": [{\"magnitude\": 0, \"opacity\": 0.5}, {\"magnitude\": 9, \"opacity\": 1}]}}")
+        .requiredGhost());
+    // a gradient opacity of 1 at every magnitude (Slicer's presets) weighs nothing: no gradient, no ghost, pre-integration allowed
+    Scene ones = scene("{\"projection\": \"dvr\", \"transferFunction\": {" + POINTS + ", \"integration\": \"preintegrated\""
+        + ", \"gradientOpacity\": [{\"magnitude\": 0, \"opacity\": 1}, {\"magnitude\": 900, \"opacity\": 1}]}}");
+    assertFalse(ones.needsGradient());
+    assertEquals(2, ones.requiredGhost(), "pre-integration's own ghost only");
+    assertFalse(ones.shadingFor(meta(2, new double[] {1, 1, 1}), 0).hasGradientOpacity());
+    ones.requireServable(meta(2, new double[] {1, 1, 1}));
     Scene s = scene("{\"projection\": \"dvr\", \"shade\": true}");
     s.requireServable(meta(2, new double[] {1, 1, 1}));
     String msg = assertThrows(IllegalArgumentException.class, () -> s.requireServable(meta(1, new double[] {1, 1, 1})))
