@@ -15,9 +15,10 @@ import picocli.CommandLine.Command;
 import picocli.CommandLine.Option;
 import picocli.CommandLine.Parameters;
 
-/** {@code volmr import}: bricks a NRRD, NIfTI, raw file or image stack onto any Hadoop FileSystem. */
+/** {@code volmr import}: bricks a NRRD, NIfTI, MetaImage, VTK image, raw file or image stack onto any Hadoop FileSystem. */
 @Command(name = "import", mixinStandardHelpOptions = true,
-    description = "Cut a NRRD (.nrrd/.nhdr), NIfTI-1 (.nii/.nii.gz) or headerless raw volume, or a stack of PNG/TIFF "
+    description = "Cut a NRRD (.nrrd/.nhdr), NIfTI-1 (.nii/.nii.gz), MetaImage (.mha/.mhd), VTK XML image (.vti) or "
+        + "headerless raw volume, or a stack of PNG/TIFF "
         + "slices (a folder or a glob), into bricks with ghost voxels: writes DIR/bricks.seq and DIR/volume.json on any "
         + "Hadoop FileSystem (file:, hdfs:).")
 final class ImportCommand extends HadoopCommand {
@@ -52,6 +53,10 @@ final class ImportCommand extends HadoopCommand {
   @Option(names = "--big-endian", description = "raw only: multi-byte voxels are big-endian")
   boolean bigEndian;
 
+  @Option(names = "--array", paramLabel = "NAME", description = "VTK image (.vti) only: the point-data array to import "
+      + "when the file holds several")
+  String array;
+
   @Option(names = "--requantize", paramLabel = "uint8|uint16",
       description = "store voxels with fewer bits: levels spread linearly over the value range (or --range); volume.json "
           + "records the mapping back to values")
@@ -80,7 +85,7 @@ final class ImportCommand extends HadoopCommand {
       return RawReader.open(file, Args.dims(dims, "--dims"), DType.parse(dtype), sp, bigEndian);
     }
     return VolumeSources.open(file, dims == null ? null : Args.dims(dims, "--dims"), dtype == null ? null : DType.parse(dtype),
-        spacing == null ? null : Args.spacing(spacing, "--spacing"));
+        spacing == null ? null : Args.spacing(spacing, "--spacing"), array);
   }
 
   @Override
@@ -96,13 +101,19 @@ final class ImportCommand extends HadoopCommand {
           + BrickImporter.MIN_GHOST + " (cubic sampling 2, cubic isosurfaces 3)" : ""));
     }
     String name = file.getFileName().toString().toLowerCase(java.util.Locale.ROOT);
-    boolean header = name.endsWith(".nrrd") || name.endsWith(".nhdr") || name.endsWith(".nii") || name.endsWith(".nii.gz");
+    boolean header = name.endsWith(".nrrd") || name.endsWith(".nhdr") || name.endsWith(".nii") || name.endsWith(".nii.gz")
+        || name.endsWith(".mha") || name.endsWith(".mhd") || name.endsWith(".vti");
+    if (array != null && !name.endsWith(".vti")) {
+      throw new IllegalArgumentException("--array applies to VTK images (.vti) only, which may hold several arrays; " + file
+          + " is not one");
+    }
     boolean known = header;
     if (header) {
       // the header says these; no flag overrides it
       String flag = dims != null ? "--dims" : dtype != null ? "--dtype" : spacing != null ? "--spacing" : bigEndian ? "--big-endian" : null;
       if (flag != null) {
-        String format = name.endsWith(".nrrd") || name.endsWith(".nhdr") ? "NRRD" : "NIfTI";
+        String format = name.endsWith(".nrrd") || name.endsWith(".nhdr") ? "NRRD" : name.endsWith(".vti") ? "VTK image"
+            : name.endsWith(".mha") || name.endsWith(".mhd") ? "MetaImage" : "NIfTI";
         throw new IllegalArgumentException(file + ": " + flag + " applies to raw volumes" + (flag.equals("--spacing")
             ? " and image stacks" : "") + " only; this " + format + " file's header gives the size, type, byte order and spacing"
             + " (edit the header to change them)");

@@ -168,6 +168,7 @@ public final class RawReader {
     private final int storedSliceBytes;
     private final long expectedBytes;
     private final java.util.List<String> warnings = new java.util.ArrayList<>();
+    private SourceOrientation orientation;
     private byte[] buffer;
     private long bytesRead;
     private int slicesRead;
@@ -228,6 +229,17 @@ public final class RawReader {
     StreamSource warn(java.util.List<String> lines) {
       warnings.addAll(lines);
       return this;
+    }
+
+    /** Records where the volume lies, as the file states it; returns this. */
+    StreamSource oriented(SourceOrientation o) {
+      orientation = o;
+      return this;
+    }
+
+    @Override
+    public SourceOrientation orientation() {
+      return orientation;
     }
 
     @Override

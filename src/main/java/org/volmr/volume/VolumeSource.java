@@ -36,6 +36,14 @@ public interface VolumeSource extends Closeable {
     return java.util.List.of();
   }
 
+  /**
+   * Where the volume lies as the file states it (directions and origin in the file's convention),
+   * or {@code null} where the reader records none.
+   */
+  default SourceOrientation orientation() {
+    return null;
+  }
+
   /** Bytes of one z-slice. */
   default long sliceBytes() {
     int[] d = dims();

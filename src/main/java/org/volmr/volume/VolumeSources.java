@@ -10,7 +10,8 @@ public final class VolumeSources {
 
   /**
    * Opens {@code file}: {@code .nrrd} and {@code .nhdr} as NRRD, {@code .nii} and {@code .nii.gz}
-   * as NIfTI-1 (case-insensitive); a folder, a glob ({@code slices/*.tif}) or one {@code .png},
+   * as NIfTI-1, {@code .mha} and {@code .mhd} as MetaImage, {@code .vti} as a VTK XML image
+   * (case-insensitive); a folder, a glob ({@code slices/*.tif}) or one {@code .png},
    * {@code .tif} or {@code .tiff} file as an image stack ({@link ImageStackReader}, spacing
    * {@code rawSpacing}); any other name as a headerless little-endian raw volume, which needs
    * {@code rawDims} and {@code rawDtype}. The raw dims and dtype are not used for the other formats,
@@ -26,6 +27,16 @@ public final class VolumeSources {
    */
   public static VolumeSource open(Path file, int[] rawDims, DType rawDtype, double[] rawSpacing)
       throws IOException {
+    return open(file, rawDims, rawDtype, rawSpacing, null);
+  }
+
+  /**
+   * As {@link #open(Path, int[], DType, double[])}, also {@code .mha} and {@code .mhd} as MetaImage
+   * and {@code .vti} as a VTK XML image, whose point-data array {@code array} is read ({@code null}:
+   * the only one).
+   */
+  public static VolumeSource open(Path file, int[] rawDims, DType rawDtype, double[] rawSpacing, String array)
+      throws IOException {
     Path fileName = file.getFileName();
     String n = fileName == null ? "" : fileName.toString().toLowerCase(Locale.ROOT);
     if (n.endsWith(".nrrd") || n.endsWith(".nhdr")) {
@@ -34,6 +45,12 @@ public final class VolumeSources {
     if (n.endsWith(".nii") || n.endsWith(".nii.gz")) {
       return NiftiReader.open(file);
     }
+    if (n.endsWith(".mha") || n.endsWith(".mhd")) {
+      return MetaImageReader.open(file);
+    }
+    if (n.endsWith(".vti")) {
+      return VtiReader.open(file, array);
+    }
     if (ImageStackReader.isStack(file)) {
       return ImageStackReader.open(file, rawSpacing);
     }
@@ -41,7 +58,7 @@ public final class VolumeSources {
       return ImageStackReader.open(file.toString(), java.util.List.of(file), rawSpacing);
     }
     if (rawDims == null || rawDtype == null) {
-      throw new IllegalArgumentException(file + ": not a recognised volume format (.nrrd, .nhdr, .nii, .nii.gz, a folder or glob of PNG/TIFF slices);"
+      throw new IllegalArgumentException(file + ": not a recognised volume format (.nrrd, .nhdr, .nii, .nii.gz, .mha, .mhd, .vti, a folder or glob of PNG/TIFF slices);"
           + " reading it as headerless raw needs --dims X,Y,Z and --dtype"
           + (rawDims == null && rawDtype == null ? "" : rawDims == null ? " (--dims is missing)"
               : " (--dtype is missing)"));
