@@ -269,7 +269,8 @@ public final class MetaImageReader {
         }
       }
       String ao = f.get("AnatomicalOrientation");
-      return new SourceOrientation("LPS", axes, origin, ao == null || ao.isEmpty() ? null : ao);
+      // '???' (or empty): unknown, as vtkMetaImageWriter and MetaIO write it
+      return new SourceOrientation("LPS", axes, origin, ao == null || ao.matches("\\?*") ? null : ao);
     }
   }
 
