@@ -81,7 +81,7 @@ public final class MetaImageReader {
       } else {
         Path p = resolve(file, name, where);
         in.close();
-        long size = RawReader.fileSize(p);
+        long size = dataFileSize(name, p);
         long[] r = region(name, p.toString(), size, 0, h, h.bytes);
         InputStream d = RawReader.openFile(p);
         data = d;
@@ -440,7 +440,7 @@ public final class MetaImageReader {
       this.h = h;
       this.sliceBytes = (long) h.dims[0] * h.dims[1] * h.dtype.bytes();
       for (Path p : files) {
-        region(name, p.toString(), RawReader.fileSize(p), 0, h, sliceBytes); // every file there and of its size
+        region(name, p.toString(), dataFileSize(name, p), 0, h, sliceBytes); // every file there and of its size
       }
     }
 
@@ -493,6 +493,17 @@ public final class MetaImageReader {
       if (current != null) {
         current.close();
       }
+    }
+  }
+
+  /** A data file's size; a missing or unreadable one named with the header that names it. */
+  private static long dataFileSize(String name, Path p) throws VolumeFormatException {
+    try {
+      return RawReader.fileSize(p);
+    } catch (VolumeFormatException e) {
+      throw new VolumeFormatException(name, "ElementDataFile: " + e.getMessage(), e);
+    } catch (IOException e) {
+      throw new VolumeFormatException(name, "ElementDataFile: " + p + ": cannot be read", e);
     }
   }
 

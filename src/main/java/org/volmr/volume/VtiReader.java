@@ -116,7 +116,9 @@ public final class VtiReader {
     f.setProperty(XMLInputFactory.IS_SUPPORTING_EXTERNAL_ENTITIES, false);
     f.setProperty(XMLInputFactory.IS_COALESCING, false);
     try {
-      return f.createXMLStreamReader(in);
+      // decoded here, not by the parser, which reports a malformed byte on stderr too; one that is
+      // not UTF-8 becomes U+FFFD, refused wherever a number or keyword is expected
+      return f.createXMLStreamReader(new java.io.InputStreamReader(in, java.nio.charset.StandardCharsets.UTF_8));
     } catch (XMLStreamException e) {
       throw notXml(name, e);
     }

@@ -36,7 +36,8 @@ import org.volmr.volume.VolumeMeta;
  * A seeded fuzzer for every file VolMR reads: random mutations (bit flips, byte changes,
  * truncation, insertion, deletion, duplicated ranges; for text formats also removed, duplicated and
  * retyped JSON fields, removed or duplicated header lines and extreme numbers) of a valid raw NRRD,
- * gzip NRRD and NIfTI-1 file, a bricked volume's volume.json and bricks.seq, a scene file and a
+ * gzip NRRD and NIfTI-1 file, a raw and a zlib MetaImage (.mha), a base64 and a zlib-appended VTK
+ * image (.vti; {@link SourceFiles}), a bricked volume's volume.json and bricks.seq, a scene file and a
  * transfer-function file ({@link FileTargets}, mutations in {@link Mutations}); and the inputs at
  * the edges, each with its own oracle ({@link EdgeTargets}: float64 and extreme float32 values,
  * anisotropic and degenerate spacing, signed and 1-bit image stacks, repeated NRRD fields, keyframe
@@ -79,7 +80,8 @@ class FuzzTest {
   static final int FAILURES_SHOWN = Integer.getInteger("volmr.fuzz.failuresShown", 30);
   static final String[] VIEW = {"--projection", "mip", "--view", "30,25", "--size", "16x16"};
 
-  enum Target { NRRD_RAW, NRRD_GZIP, NIFTI, VOLUME_JSON, BRICKS_SEQ, SCENE, TRANSFER_FUNCTION }
+  enum Target { NRRD_RAW, NRRD_GZIP, NIFTI, MHA_RAW, MHA_ZLIB, VTI_BINARY, VTI_ZLIB, VOLUME_JSON, BRICKS_SEQ, SCENE,
+    TRANSFER_FUNCTION }
 
   @TempDir
   static Path tmp;
@@ -109,7 +111,9 @@ class FuzzTest {
     byte[] voxels = Arrays.copyOfRange(rawBytes, header, rawBytes.length);
     originals.put(Target.NIFTI, nifti(12, 11, 10, voxels));
     dataStart.put(Target.NIFTI, 352);
-    for (Target t : new Target[] {Target.NRRD_RAW, Target.NRRD_GZIP, Target.NIFTI}) {
+    SourceFiles.put(voxels);
+    for (Target t : new Target[] {Target.NRRD_RAW, Target.NRRD_GZIP, Target.NIFTI, Target.MHA_RAW, Target.MHA_ZLIB,
+        Target.VTI_BINARY, Target.VTI_ZLIB}) {
       Path src = tmp.resolve("base-" + t + ext(t));
       Files.write(src, originals.get(t));
       Path vol = tmp.resolve("vol-" + t);
@@ -135,7 +139,12 @@ class FuzzTest {
   }
 
   static String ext(Target t) {
-    return t == Target.NIFTI ? ".nii" : ".nrrd";
+    return switch (t) {
+      case NIFTI -> ".nii";
+      case MHA_RAW, MHA_ZLIB -> ".mha";
+      case VTI_BINARY, VTI_ZLIB -> ".vti";
+      default -> ".nrrd";
+    };
   }
 
   /** A NIfTI-1 single file (.nii), little endian, uint8, spacing 1, vox_offset 352. */
@@ -195,7 +204,7 @@ class FuzzTest {
     Path dir = Files.createDirectories(tmp.resolve("case-" + i));
     try {
       return switch (t) {
-        case NRRD_RAW, NRRD_GZIP, NIFTI -> FileTargets.sourceCase(t, r, dir);
+        case NRRD_RAW, NRRD_GZIP, NIFTI, MHA_RAW, MHA_ZLIB, VTI_BINARY, VTI_ZLIB -> FileTargets.sourceCase(t, r, dir);
         case VOLUME_JSON, BRICKS_SEQ -> FileTargets.volumeCase(t, r, dir, job);
         case SCENE, TRANSFER_FUNCTION -> FileTargets.sceneCase(t, r, dir);
       };

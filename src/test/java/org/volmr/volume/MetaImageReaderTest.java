@@ -248,7 +248,8 @@ class MetaImageReaderTest {
     assertTrue(e.getMessage().contains("names 2 slice files, DimSize needs 4"), e.getMessage());
     Files.write(dir.resolve("m.mhd"), ascii(header("MET_USHORT", "") + "ElementDataFile = missing.raw\n"));
     e = assertThrows(VolumeFormatException.class, () -> read(dir.resolve("m.mhd")));
-    assertTrue(e.getMessage().startsWith(dir.resolve("missing.raw") + ": file not found"), e.getMessage());
+    assertTrue(e.getMessage().startsWith(dir.resolve("m.mhd") + ": ElementDataFile: " + dir.resolve("missing.raw")
+        + ": file not found"), e.getMessage());
     Files.write(f, ascii(header("MET_USHORT", "")));
     e = assertThrows(BadContentException.class, () -> read(f));
     assertTrue(e.getMessage().contains("without 'ElementDataFile'"), e.getMessage());
