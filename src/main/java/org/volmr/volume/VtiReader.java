@@ -87,7 +87,8 @@ public final class VtiReader {
           decoded = false;
         }
         case "binary" -> {
-          data = payload(name, what, new Base64Stream(name, ElementText.at(name, file0, a.ordinal), what), s, expected);
+          Base64Stream text = new Base64Stream(name, ElementText.at(name, file0, a.ordinal), what);
+          data = whole(name, what, payload(name, what, text, s, expected), text, expected);
           decoded = false;
         }
         case "ascii" -> {
@@ -486,6 +487,38 @@ public final class VtiReader {
       }
     }
     return new Blocks(name, what, payload, sizes, (int) blockSize, last == 0 ? (int) blockSize : (int) last);
+  }
+
+  /**
+   * An inline array's voxels, whose text must end with them: more data than the header gives is
+   * refused (appended data may hold other arrays after it; inline text holds one).
+   */
+  private static InputStream whole(String name, String what, InputStream data, InputStream text, long expected) {
+    return new java.io.FilterInputStream(data) {
+      private long left = expected;
+
+      @Override
+      public int read() throws IOException {
+        byte[] one = new byte[1];
+        return read(one, 0, 1) < 0 ? -1 : one[0] & 0xff;
+      }
+
+      @Override
+      public int read(byte[] b, int off, int n) throws IOException {
+        if (left == 0) {
+          return -1;
+        }
+        int k = in.read(b, off, (int) Math.min(n, left));
+        if (k > 0) {
+          left -= k;
+          if (left == 0 && text.read() >= 0) {
+            throw new VolumeFormatException(name, what + " holds more data than the " + expected
+                + " bytes its header gives");
+          }
+        }
+        return k;
+      }
+    };
   }
 
   /** The header's integers, UInt32 or UInt64, in the file's byte order. */

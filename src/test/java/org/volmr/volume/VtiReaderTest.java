@@ -288,6 +288,10 @@ class VtiReaderTest {
     e = assertThrows(VolumeFormatException.class, () -> read(f, null));
     assertTrue(e.getMessage().contains("holds the character '$' at its character"), e.getMessage());
 
+    Files.writeString(f, b.replace("\n</DataArray>", "AAAA\n</DataArray>"));
+    e = assertThrows(VolumeFormatException.class, () -> read(f, null));
+    assertTrue(e.getMessage().contains("point-data array 'v' holds more data than the 48 bytes its header gives"),
+        e.getMessage());
     Files.writeString(f, b.substring(0, b.length() / 2));
     e = assertThrows(VolumeFormatException.class, () -> read(f, null));
     assertTrue(e.getMessage().startsWith(f + ": ") && e.getMessage().lines().count() == 1, e.getMessage());
