@@ -37,6 +37,9 @@ import javax.xml.stream.XMLStreamReader;
 public final class VtiReader {
   /** Largest zlib block (uncompressed) a header may ask for. */
   static final int MAX_BLOCK = 1 << 26;
+  private static final java.util.regex.Pattern DECIMAL = java.util.regex.Pattern.compile(
+      "[-+]?(\\d+\\.?\\d*|\\.\\d+)([eE][-+]?\\d+)?");
+  private static final java.util.regex.Pattern INTEGER = java.util.regex.Pattern.compile("[-+]?\\d{1,19}");
   private static final byte[] APPENDED = "<AppendedData".getBytes(java.nio.charset.StandardCharsets.US_ASCII);
 
   private VtiReader() {}
@@ -643,7 +646,7 @@ public final class VtiReader {
     Base64Stream(String name, Reader text, String what) {
       this.name = name;
       this.what = what;
-      this.text = text;
+      this.text = new java.io.BufferedReader(text, 1 << 16);
     }
 
     private static int value(int c) {
@@ -738,7 +741,7 @@ public final class VtiReader {
     AsciiValues(String name, String what, Reader text, DType dtype, long count) {
       this.name = name;
       this.what = what;
-      this.text = text;
+      this.text = new java.io.BufferedReader(text, 1 << 16);
       this.dtype = dtype;
       this.count = count;
       this.one = new byte[dtype.bytes()];
@@ -778,13 +781,13 @@ public final class VtiReader {
           v = Double.POSITIVE_INFINITY;
         } else if (l.equals("-inf") || l.equals("-infinity")) {
           v = Double.NEGATIVE_INFINITY;
-        } else if (t.matches("[-+]?(\\d+\\.?\\d*|\\.\\d+)([eE][-+]?\\d+)?")) {
+        } else if (DECIMAL.matcher(t).matches()) {
           v = Double.parseDouble(t);
         } else {
           throw bad(t);
         }
       } else {
-        if (!t.matches("[-+]?\\d{1,19}")) {
+        if (!INTEGER.matcher(t).matches()) {
           throw bad(t);
         }
         v = Long.parseLong(t);
