@@ -64,6 +64,20 @@ vti("appended-zlib-uint64.vti", both, "appended", compress=True, encode=False, u
 vti("appended-raw-bigendian.vti", both, "appended", encode=False, big=True)
 vti("density-only.vti", [("density", density)], "appended", compress=True, encode=False)
 
+# a turned grid: the Direction matrix's first column (0 1 0) is the x axis, as VTK maps indices
+im = image([("density", density)])
+im.SetDirectionMatrix(0, -1, 0, 1, 0, 0, 0, 0, 1)
+p = [0.0, 0.0, 0.0]
+im.TransformContinuousIndexToPhysicalPoint(1, 0, 0, p)
+assert p == [1.0, 2.5, 3.0], p  # origin + 0.5 * (0, 1, 0)
+w = vtk.vtkXMLImageDataWriter()
+w.SetInputData(im)
+w.SetFileName(os.path.join(out, "direction.vti"))
+w.SetDataModeToAppended()
+w.SetEncodeAppendedData(False)
+w.SetCompressorTypeToNone()
+assert w.Write() == 1
+
 for name, compress in (("density.mhd", False), ("density-zlib.mhd", True)):
     w = vtk.vtkMetaImageWriter()
     w.SetInputData(image([("density", density)]))

@@ -104,6 +104,19 @@ class VtiReaderTest {
     }
   }
 
+  @Test
+  void directionIsReadAsVtkMapsIndicesToTheWorld() throws Exception {
+    // the script checked with VTK that index (1, 0, 0) lies at origin + 0.5 * (0, 1, 0)
+    try (VolumeSource s = VolumeSources.open(resource("direction.vti"), null, null, null, null)) {
+      assertArrayEquals(new double[] {0, 1, 0}, s.orientation().axis(0));
+      assertArrayEquals(new double[] {-1, 0, 0}, s.orientation().axis(1));
+      assertArrayEquals(new double[] {0, 0, 1}, s.orientation().axis(2));
+      assertTrue(s.warnings().get(0).contains("Direction 0 -1 0 1 0 0 0 0 1 turns or flips the axes"),
+          s.warnings().toString());
+      assertArrayEquals(fixture("density"), readAll(s));
+    }
+  }
+
   // ---- files written here ----
 
   /** How a test file stores its array. */
