@@ -194,6 +194,35 @@ class MetaImageReaderTest {
     }
   }
 
+  @Test
+  void filesItkWroteReadWithItsDirections() throws Exception {
+    // scripts/make_itk_fixtures.py: SimpleITK's direction rows 0 -1 0 / 1 0 0 / 0 0 1, so index (1, 0, 0)
+    // lies at origin + 0.5 * (0, 1, 0), as the script checked with ITK
+    byte[] density = VtiReaderTest.fixture("density");
+    for (String n : new String[] {"turned.mha", "turned-zlib.mhd", "turned-double.mha"}) {
+      Path f = Path.of(MetaImageReaderTest.class.getResource("itk/" + n).toURI());
+      try (VolumeSource s = VolumeSources.open(f, null, null, null)) {
+        SourceOrientation o = s.orientation();
+        assertArrayEquals(new double[] {0, 1, 0}, o.axis(0), n);
+        assertArrayEquals(new double[] {-1, 0, 0}, o.axis(1), n);
+        assertArrayEquals(new double[] {0, 0, 1}, o.axis(2), n);
+        assertArrayEquals(new double[] {1, 2, 3}, o.origin(), n);
+        assertEquals("ALI", o.anatomical());
+        assertArrayEquals(new double[] {0.5, 0.75, 2}, s.spacing());
+        byte[] got = readAll(s);
+        if (n.contains("double")) {
+          assertEquals(DType.FLOAT64, s.dtype());
+          for (int i = 0; i < density.length / 2; i++) {
+            assertEquals(DType.INT16.get(density, i), DType.FLOAT64.get(got, i), n + " voxel " + i);
+          }
+        } else {
+          assertEquals(DType.INT16, s.dtype());
+          assertArrayEquals(density, got, n);
+        }
+      }
+    }
+  }
+
   /** A header fault: one BadContentException line naming the file and the field. */
   @ParameterizedTest
   @CsvSource(delimiter = '|', value = {
