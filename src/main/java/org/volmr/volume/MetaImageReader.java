@@ -189,6 +189,7 @@ public final class MetaImageReader {
         throw missing(name, "ElementType");
       }
       dtype = elementType(name, et);
+      RawReader.checkSlice(name, dims, dtype); // before any size is computed from them
       bytes = (long) dims[0] * dims[1] * dims[2] * dtype.bytes();
       if (f.containsKey("BinaryData") && !bool(name, f, "BinaryData")) {
         throw new BadContentException(name, "BinaryData is False (voxels written as text): only binary voxel data is read;"
@@ -596,7 +597,7 @@ public final class MetaImageReader {
       line.write(b);
       b = in.read();
     }
-    String s = line.toString(StandardCharsets.ISO_8859_1);
+    String s = line.toString(StandardCharsets.UTF_8);
     return s.endsWith("\r") ? s.substring(0, s.length() - 1) : s;
   }
 }

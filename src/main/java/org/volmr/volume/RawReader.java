@@ -74,6 +74,15 @@ public final class RawReader {
     return dims.clone();
   }
 
+  /** Refuses dims whose z-slice (of {@code dtype} voxels) is more than a Java array holds. */
+  static void checkSlice(String name, int[] dims, DType dtype) throws VolumeFormatException {
+    long slice = (long) dims[0] * dims[1] * dtype.bytes();
+    if (slice > Integer.MAX_VALUE - 8) {
+      throw new VolumeFormatException(name, "one z-slice of " + dims[0] + "x" + dims[1] + " voxels is "
+          + slice + " bytes, more than a Java array holds");
+    }
+  }
+
   /** Validates a given spacing by {@link Spacing}'s rule. */
   static double[] checkSpacing(String name, double[] spacing) {
     return Spacing.checkParameter(name, "spacing " + Spacing.list(spacing), spacing);
@@ -191,11 +200,7 @@ public final class RawReader {
       this.scaled = scaled;
       this.slope = slope;
       this.inter = inter;
-      long slice = (long) dims[0] * dims[1] * Math.max(stored.bytes(), delivered.bytes());
-      if (slice > Integer.MAX_VALUE - 8) {
-        throw new VolumeFormatException(name, "one z-slice of " + dims[0] + "x" + dims[1] + " voxels is "
-            + slice + " bytes, more than a Java array holds");
-      }
+      checkSlice(name, dims, scaled && stored.bytes() < 4 ? DType.FLOAT32 : stored); // the wider of stored, delivered
       this.storedSliceBytes = dims[0] * dims[1] * stored.bytes();
       this.expectedBytes = (long) storedSliceBytes * dims[2];
     }

@@ -64,6 +64,7 @@ public final class VtiReader {
     }
     ArrayInfo a = s.choose(array);
     DType dtype = dtype(name, a);
+    RawReader.checkSlice(name, s.dims, dtype); // before any size is computed from them
     long expected = (long) s.dims[0] * s.dims[1] * s.dims[2] * dtype.bytes();
     String what = "point-data array " + Echo.quote(a.name);
     InputStream data;

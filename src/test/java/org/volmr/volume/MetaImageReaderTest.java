@@ -279,6 +279,10 @@ class MetaImageReaderTest {
     e = assertThrows(VolumeFormatException.class, () -> read(dir.resolve("m.mhd")));
     assertTrue(e.getMessage().startsWith(dir.resolve("m.mhd") + ": ElementDataFile: " + dir.resolve("missing.raw")
         + ": file not found"), e.getMessage());
+    Files.write(f, ascii("NDims = 3\nDimSize = 2147483647 2147483647 1\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n"));
+    e = assertThrows(VolumeFormatException.class, () -> read(f));
+    assertTrue(e.getMessage().contains("one z-slice of 2147483647x2147483647 voxels is 4611686014132420609 bytes, more than a"
+        + " Java array holds"), e.getMessage());
     Files.write(f, ascii(header("MET_USHORT", "")));
     e = assertThrows(BadContentException.class, () -> read(f));
     assertTrue(e.getMessage().contains("without 'ElementDataFile'"), e.getMessage());
