@@ -4,6 +4,7 @@ import org.apache.hadoop.fs.Path;
 import org.volmr.store.OutputDirs;
 import org.volmr.store.BrickImporter;
 import org.volmr.volume.DType;
+import org.volmr.volume.DicomSeries;
 import org.volmr.volume.ImageStackReader;
 import org.volmr.volume.RawReader;
 import org.volmr.volume.RequantizedSource;
@@ -17,16 +18,18 @@ import picocli.CommandLine.Parameters;
 
 /** {@code volmr import}: bricks a NRRD, NIfTI, raw file or image stack onto any Hadoop FileSystem. */
 @Command(name = "import", mixinStandardHelpOptions = true,
-    description = "Cut a NRRD (.nrrd/.nhdr), NIfTI-1 (.nii/.nii.gz) or headerless raw volume, or a stack of PNG/TIFF "
+    description = "Cut a NRRD (.nrrd/.nhdr), NIfTI-1 (.nii/.nii.gz) or headerless raw volume, a DICOM CT or MR series "
+        + "(a folder, searched recursively, a DICOMDIR or DICOM files), or a stack of PNG/TIFF "
         + "slices (a folder or a glob), into bricks with ghost voxels: writes DIR/bricks.seq and DIR/volume.json on any "
         + "Hadoop FileSystem (file:, hdfs:).")
 final class ImportCommand extends HadoopCommand {
-  @Parameters(index = "0", paramLabel = "FILE", description = "source volume (local file), or a folder or glob of "
-      + "PNG/TIFF slices, sorted by name in natural order")
+  @Parameters(index = "0", paramLabel = "FILE", description = "source volume (local file), a DICOM folder, DICOMDIR or "
+      + "file, or a folder or glob of PNG/TIFF slices, sorted by name in natural order")
   java.nio.file.Path file;
 
   @Parameters(index = "1..*", arity = "0..*", paramLabel = "SLICE",
-      description = "more slice files: FILE and these form one image stack (a glob the shell expanded)")
+      description = "more slice files: FILE and these form one image stack (a glob the shell expanded), or more DICOM "
+          + "files and folders")
   java.util.List<java.nio.file.Path> moreSlices = new java.util.ArrayList<>();
 
   @Option(names = "--brick", required = true, description = "brick edge in voxels (need not divide the dims)")
@@ -39,6 +42,13 @@ final class ImportCommand extends HadoopCommand {
 
   @Option(names = "--out", required = true, description = "output directory (must not exist)")
   String out;
+
+  @Option(names = "--series", paramLabel = "N|UID", description = "DICOM only: the series to import where the input "
+      + "holds several (its number in the listing the import prints, or its SeriesInstanceUID)")
+  String series;
+
+  /** Whether the input is DICOM (found once, in call). */
+  private boolean dicom;
 
   @Option(names = "--dims", description = "raw only: X,Y,Z")
   String dims;
@@ -68,6 +78,18 @@ final class ImportCommand extends HadoopCommand {
 
   /** Opens the source (twice when requantising: a first pass finds its range). */
   private VolumeSource open(boolean known) throws java.io.IOException {
+    if (dicom) {
+      java.util.List<java.nio.file.Path> inputs = new java.util.ArrayList<>(moreSlices);
+      inputs.add(0, file);
+      try {
+        return DicomSeries.open(inputs, series);
+      } catch (DicomSeries.SeveralSeries e) {
+        for (String line : e.lines()) {
+          System.err.println("import: series " + line);
+        }
+        throw e;
+      }
+    }
     if (!moreSlices.isEmpty()) {
       java.util.List<java.nio.file.Path> slices = new java.util.ArrayList<>(moreSlices);
       slices.add(0, file);
@@ -108,7 +130,18 @@ final class ImportCommand extends HadoopCommand {
             + " (edit the header to change them)");
       }
     }
-    if (!moreSlices.isEmpty() || ImageStackReader.isStack(file) || VolumeSources.isImage(name)) {
+    dicom = !header && DicomSeries.isDicom(file);
+    if (dicom) {
+      String flag = dims != null ? "--dims" : dtype != null ? "--dtype" : spacing != null ? "--spacing" : bigEndian ? "--big-endian" : null;
+      if (flag != null) {
+        throw new IllegalArgumentException(file + ": " + flag + " does not apply to DICOM: the files give the size, type, "
+            + "byte order and spacing (from PixelSpacing and the slice positions)");
+      }
+      known = true;
+    } else if (series != null) {
+      throw new IllegalArgumentException("--series applies to DICOM input only; " + file + " is not a DICOM file or folder");
+    }
+    if (!dicom && (!moreSlices.isEmpty() || ImageStackReader.isStack(file) || VolumeSources.isImage(name))) {
       if (dims != null || dtype != null || bigEndian) {
         throw new IllegalArgumentException((dims != null ? "--dims" : dtype != null ? "--dtype" : "--big-endian")
             + " applies to raw volumes only; an image stack's slices give its size and type");
@@ -163,9 +196,12 @@ final class ImportCommand extends HadoopCommand {
   }
 
   /** Prints the source's warnings (one line each, before any brick is written); returns it. */
-  private static VolumeSource warned(VolumeSource src) {
+  private VolumeSource warned(VolumeSource src) {
     for (String w : src.warnings()) {
       System.err.println("volmr: warning: " + w);
+    }
+    if (src instanceof DicomSeries.Source && !progressOptions.quiet) {
+      System.err.println("import: " + ((DicomSeries.Source) src).summary());
     }
     return src;
   }

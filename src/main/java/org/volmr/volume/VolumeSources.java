@@ -10,7 +10,8 @@ public final class VolumeSources {
 
   /**
    * Opens {@code file}: {@code .nrrd} and {@code .nhdr} as NRRD, {@code .nii} and {@code .nii.gz}
-   * as NIfTI-1 (case-insensitive); a folder, a glob ({@code slices/*.tif}) or one {@code .png},
+   * as NIfTI-1 (case-insensitive); DICOM ({@link DicomSeries#isDicom}: a DICOMDIR, a DICOM file or a
+   * folder holding DICOM files) as the one series it holds; a folder, a glob ({@code slices/*.tif}) or one {@code .png},
    * {@code .tif} or {@code .tiff} file as an image stack ({@link ImageStackReader}, spacing
    * {@code rawSpacing}); any other name as a headerless little-endian raw volume, which needs
    * {@code rawDims} and {@code rawDtype}. The raw dims and dtype are not used for the other formats,
@@ -33,6 +34,9 @@ public final class VolumeSources {
     }
     if (n.endsWith(".nii") || n.endsWith(".nii.gz")) {
       return NiftiReader.open(file);
+    }
+    if (DicomSeries.isDicom(file)) {
+      return DicomSeries.open(java.util.List.of(file), null);
     }
     if (ImageStackReader.isStack(file)) {
       return ImageStackReader.open(file, rawSpacing);

@@ -1,0 +1,746 @@
+package org.volmr.volume;
+
+import java.io.IOException;
+import java.nio.file.Files;
+import java.nio.file.Path;
+import java.util.ArrayList;
+import java.util.Arrays;
+import java.util.Comparator;
+import java.util.LinkedHashMap;
+import java.util.List;
+import java.util.Locale;
+import java.util.Map;
+import java.util.stream.Stream;
+
+/**
+ * Opens a DICOM CT or MR series as a volume, as Slicer's and ITK's readers do: files are found
+ * recursively (or through a DICOMDIR's records) and grouped by SeriesInstanceUID; where several
+ * series are found, none is imported until one is picked by number or UID. Slices (the files of a
+ * series, and each frame of a multi-frame file, placed by its per-frame functional groups or a
+ * GridFrameOffsetVector) are ordered by the projection of ImagePositionPatient on the slice normal,
+ * the cross product of ImageOrientationPatient's row and column directions, never by file name
+ * or InstanceNumber; the slice spacing comes from those positions, the in-plane spacing from
+ * PixelSpacing. Slices whose gaps differ by more than {@link #GAP_TOLERANCE_MM} mm or
+ * {@link #GAP_TOLERANCE} of the gap, whichever is larger, are refused (a missing slice, variable
+ * spacing), and so are slices offset across the normal by more than {@link #TILT_TOLERANCE} of
+ * their gap (gantry tilt, about 0.57 degrees). Values are RescaleSlope x stored + RescaleIntercept
+ * (MONOCHROME1 inverted first): the stored type where no slice rescales, int16 where every value
+ * is an integer in its range (Hounsfield units of a CT), float32 otherwise. Colour images and
+ * objects without pixel data (structured reports, waveforms, presentation states, plans) are
+ * skipped and counted.
+ */
+public final class DicomSeries {
+  /** Gaps may differ from the median gap by this many millimetres (Slicer's scalar-volume epsilon)... */
+  public static final double GAP_TOLERANCE_MM = 0.01;
+  /** ...or by this fraction of it, whichever is larger (positions are decimal strings of a few digits). */
+  public static final double GAP_TOLERANCE = 0.01;
+  /** The offset between neighbouring slices may leave the normal by this fraction of the gap (the sine of the angle). */
+  public static final double TILT_TOLERANCE = 0.01;
+
+  static final int SOP_CLASS = 0x00080016;
+  static final int MODALITY = 0x00080060;
+  static final int SERIES_DESCRIPTION = 0x0008103E;
+  static final int SERIES_UID = 0x0020000E;
+  static final int SERIES_NUMBER = 0x00200011;
+  static final int POSITION = 0x00200032;
+  static final int ORIENTATION = 0x00200037;
+  static final int PIXEL_SPACING = 0x00280030;
+  static final int SLICE_THICKNESS = 0x00180050;
+  static final int SPACING_BETWEEN_SLICES = 0x00180088;
+  static final int SAMPLES = 0x00280002;
+  static final int PHOTOMETRIC = 0x00280004;
+  static final int FRAMES = 0x00280008;
+  static final int ROWS = 0x00280010;
+  static final int COLUMNS = 0x00280011;
+  static final int BITS_ALLOCATED = 0x00280100;
+  static final int BITS_STORED = 0x00280101;
+  static final int HIGH_BIT = 0x00280102;
+  static final int PIXEL_REPRESENTATION = 0x00280103;
+  static final int INTERCEPT = 0x00281052;
+  static final int SLOPE = 0x00281053;
+  static final int GRID_FRAME_OFFSETS = 0x3004000C;
+  static final int SHARED_GROUPS = 0x52009229;
+  static final int PER_FRAME_GROUPS = 0x52009230;
+  static final int PLANE_POSITION = 0x00209113;
+  static final int PLANE_ORIENTATION = 0x00209116;
+  static final int PIXEL_MEASURES = 0x00289110;
+  static final int VALUE_TRANSFORMATION = 0x00289145;
+  static final int DIRECTORY_RECORDS = 0x00041220;
+  static final int REFERENCED_FILE = 0x00041500;
+
+  private DicomSeries() {}
+
+  /** Whether {@code p} looks like DICOM input: a DICOMDIR, a {@code .dcm} file, a file with the DICM marker, or a folder holding one. */
+  public static boolean isDicom(Path p) throws IOException {
+    if (Files.isDirectory(p)) {
+      try (Stream<Path> s = Files.walk(p, 8)) {
+        return s.filter(Files::isRegularFile).filter(f -> !f.getFileName().toString().startsWith(".")).limit(64)
+            .anyMatch(DicomSeries::isDicomFile);
+      } catch (java.io.UncheckedIOException e) {
+        return false;
+      }
+    }
+    return Files.isRegularFile(p) && isDicomFile(p);
+  }
+
+  private static boolean isDicomFile(Path f) {
+    String n = f.getFileName().toString().toLowerCase(Locale.ROOT);
+    if (n.equals("dicomdir") || n.endsWith(".dcm") || n.endsWith(".dicom")) {
+      return true;
+    }
+    byte[] head = new byte[132];
+    try (java.io.InputStream in = Files.newInputStream(f)) {
+      return DicomParser.hasMarker(head, in.readNBytes(head, 0, 132));
+    } catch (IOException e) {
+      return false;
+    }
+  }
+
+  /** One slice: a file, or one frame of a multi-frame file. */
+  static final class Slice {
+    final DicomParser.Parsed file;
+    final int frame;
+    final int frames;
+    double[] position;
+    double[] orientation;
+    double[] pixelSpacing;
+    double slope = 1;
+    double intercept;
+    double along;
+
+    Slice(DicomParser.Parsed file, int frame, int frames) {
+      this.file = file;
+      this.frame = frame;
+      this.frames = frames;
+    }
+
+    String label() {
+      return file.file.getFileName() + (frames > 1 ? " frame " + (frame + 1) : "");
+    }
+  }
+
+  /** The image files of one SeriesInstanceUID. */
+  static final class Series {
+    final String uid;
+    final List<DicomParser.Parsed> files = new ArrayList<>();
+
+    Series(String uid) {
+      this.uid = uid;
+    }
+
+    DicomObject first() {
+      return files.get(0).data;
+    }
+
+    int slices() {
+      int n = 0;
+      for (DicomParser.Parsed p : files) {
+        n += frameCount(p);
+      }
+      return n;
+    }
+
+    String describe(int number) {
+      DicomObject d = first();
+      String desc = d.string(SERIES_DESCRIPTION);
+      return number + ") " + uid + " " + (d.string(MODALITY) == null ? "?" : d.string(MODALITY))
+          + (desc == null ? "" : " '" + desc + "'") + ", " + slices() + " slice" + (slices() == 1 ? "" : "s") + " of "
+          + d.uint16(COLUMNS, 0) + "x" + d.uint16(ROWS, 0);
+    }
+  }
+
+  static int frameCount(DicomParser.Parsed p) {
+    String s = p.data.string(FRAMES);
+    if (s == null) {
+      return 1;
+    }
+    try {
+      int n = Integer.parseInt(s.trim());
+      return Math.max(n, 1);
+    } catch (NumberFormatException e) {
+      return -1;
+    }
+  }
+
+  /**
+   * Opens the series the inputs hold.
+   *
+   * @param inputs folders (searched recursively), DICOMDIR files and DICOM files
+   * @param pick the series' number in the listing (1, 2, ...) or its SeriesInstanceUID; null when the
+   *     inputs must hold one series
+   * @throws IllegalArgumentException listing the series when several are found and none is picked,
+   *     or naming the pick that matches none
+   * @throws BadContentException for a series VolMR refuses (geometry, undecodable transfer syntax)
+   * @throws VolumeFormatException for a file that is not DICOM or cannot be parsed
+   */
+  public static Source open(List<Path> inputs, String pick) throws IOException {
+    String name = inputs.size() == 1 ? inputs.get(0).toString() : inputs.size() + " inputs from " + inputs.get(0);
+    List<Path> files = new ArrayList<>();
+    for (Path in : inputs) {
+      collect(in, files);
+    }
+    int notDicom = 0;
+    int colour = 0;
+    int nonImage = 0;
+    Map<String, Series> series = new LinkedHashMap<>();
+    for (Path f : files) {
+      DicomParser.Parsed p = DicomParser.parse(f);
+      if (p == null) {
+        if (inputs.contains(f)) {
+          throw new VolumeFormatException(f.toString(), "not a DICOM file: no DICM marker after the 128-byte preamble and no "
+              + "data set at its start");
+        }
+        notDicom++;
+        continue;
+      }
+      if (p.data.has(DIRECTORY_RECORDS)) {
+        continue; // a DICOMDIR named among files: its files are named too
+      }
+      String photometric = p.data.string(PHOTOMETRIC);
+      if (!p.hasPixels()) {
+        nonImage++;
+        continue;
+      }
+      int bits = p.data.uint16(BITS_ALLOCATED, 0);
+      if (p.data.uint16(SAMPLES, 1) != 1 || photometric == null
+          || !(photometric.equals("MONOCHROME1") || photometric.equals("MONOCHROME2"))) {
+        colour++;
+        continue;
+      }
+      if (bits != 8 && bits != 16 && bits != 32) {
+        nonImage++; // 1-bit segmentations and overlays: no CT or MR slices
+        continue;
+      }
+      String uid = p.data.string(SERIES_UID);
+      series.computeIfAbsent(uid == null ? "(no SeriesInstanceUID)" : uid, Series::new).files.add(p);
+    }
+    String skipped = skipped(notDicom, colour, nonImage);
+    if (series.isEmpty()) {
+      throw new BadContentException(name, "no greyscale CT or MR image found" + (skipped.isEmpty() ? " (no DICOM file)"
+          : " (" + skipped + ")") + "; name the folder or files of an image series");
+    }
+    List<Series> list = new ArrayList<>(series.values());
+    list.sort(Comparator.comparingInt((Series s) -> seriesNumber(s)).thenComparing(s -> s.uid));
+    Series chosen = choose(name, list, pick);
+    return build(name, chosen, list.indexOf(chosen) + 1, skipped);
+  }
+
+  private static int seriesNumber(Series s) {
+    try {
+      String n = s.first().string(SERIES_NUMBER);
+      return n == null ? Integer.MAX_VALUE : Integer.parseInt(n.trim());
+    } catch (NumberFormatException e) {
+      return Integer.MAX_VALUE;
+    }
+  }
+
+  private static String skipped(int notDicom, int colour, int nonImage) {
+    List<String> parts = new ArrayList<>();
+    if (colour > 0) {
+      parts.add(colour + " colour image" + (colour == 1 ? "" : "s"));
+    }
+    if (nonImage > 0) {
+      parts.add(nonImage + " non-image object" + (nonImage == 1 ? "" : "s") + " (reports, waveforms, presentation states, "
+          + "segmentations)");
+    }
+    if (notDicom > 0) {
+      parts.add(notDicom + " file" + (notDicom == 1 ? "" : "s") + " that " + (notDicom == 1 ? "is" : "are") + " not DICOM");
+    }
+    return parts.isEmpty() ? "" : "skipped " + String.join(", ", parts);
+  }
+
+  private static Series choose(String name, List<Series> list, String pick) {
+    StringBuilder listing = new StringBuilder();
+    for (int i = 0; i < list.size(); i++) {
+      listing.append(i == 0 ? "" : "; ").append(list.get(i).describe(i + 1));
+    }
+    if (pick == null) {
+      if (list.size() == 1) {
+        return list.get(0);
+      }
+      List<String> lines = new ArrayList<>();
+      for (int i = 0; i < list.size(); i++) {
+        lines.add(list.get(i).describe(i + 1));
+      }
+      throw new SeveralSeries(name, lines);
+    }
+    for (Series s : list) {
+      if (s.uid.equals(pick.trim())) {
+        return s;
+      }
+    }
+    if (pick.trim().matches("[0-9]{1,9}")) {
+      int k = Integer.parseInt(pick.trim());
+      if (k >= 1 && k <= list.size()) {
+        return list.get(k - 1);
+      }
+    }
+    throw new IllegalArgumentException("--series " + pick + ": no such series in " + name + "; it holds " + listing);
+  }
+
+  /**
+   * Several series and none picked: the message lists them (number, UID, modality, description,
+   * slices, size) where they fit on one line, else says they are listed apart ({@link #lines}).
+   */
+  public static final class SeveralSeries extends IllegalArgumentException {
+    private static final long serialVersionUID = 1L;
+    /** Listings longer than this go on lines of their own. */
+    static final int ONE_LINE = 480;
+    private final transient List<String> lines;
+
+    SeveralSeries(String name, List<String> lines) {
+      super(name + ": holds " + lines.size() + " series; pick one with --series N or --series UID: "
+          + (String.join("; ", lines).length() <= ONE_LINE ? String.join("; ", lines) : "they are listed above"));
+      this.lines = List.copyOf(lines);
+    }
+
+    /** The series, one line each; empty when the message holds them. */
+    public List<String> lines() {
+      return getMessage().endsWith("listed above") ? lines : List.of();
+    }
+  }
+
+  /** The files of one input: a folder's, recursively, in name order; a DICOMDIR's records; or the file. */
+  private static void collect(Path in, List<Path> into) throws IOException {
+    if (Files.isDirectory(in)) {
+      try (Stream<Path> s = Files.walk(in)) {
+        // a DICOMDIR in a folder indexes files the search finds anyway
+        s.filter(Files::isRegularFile).filter(f -> !f.getFileName().toString().startsWith("."))
+            .filter(f -> !f.getFileName().toString().toUpperCase(Locale.ROOT).startsWith("DICOMDIR")).sorted().forEach(into::add);
+      } catch (java.io.UncheckedIOException e) {
+        throw new VolumeFormatException(in.toString(), "folder cannot be searched (" + e.getCause().getMessage() + ")", e);
+      }
+      return;
+    }
+    DicomParser.Parsed p = in.getFileName().toString().equalsIgnoreCase("DICOMDIR") ? DicomParser.parse(in) : null;
+    if (p == null || !p.data.has(DIRECTORY_RECORDS)) {
+      into.add(in);
+      return;
+    }
+    Path base = in.toAbsolutePath().getParent();
+    for (DicomObject record : p.data.items(DIRECTORY_RECORDS)) {
+      String ref = record.string(REFERENCED_FILE);
+      if (ref == null) {
+        continue;
+      }
+      Path f = base;
+      for (String part : ref.split("\\\\")) {
+        f = f.resolve(part.trim());
+      }
+      if (!Files.isRegularFile(f)) {
+        throw new VolumeFormatException(in.toString(), "lists " + ref + " but " + f + " is not there; copy the whole "
+            + "folder the DICOMDIR describes");
+      }
+      into.add(f);
+    }
+  }
+
+  /** A number list of a tag, or a one-line fault naming it. */
+  private static double[] numbers(DicomObject d, int tag, String what, Path file) throws BadContentException {
+    try {
+      return d == null ? null : d.numbers(tag);
+    } catch (NumberFormatException e) {
+      throw new BadContentException(file.toString(), what + " " + DicomObject.tagName(tag) + " is not a list of numbers: "
+          + org.volmr.config.Echo.quote(d.string(tag)));
+    }
+  }
+
+  /** A value of a frame's functional group (per-frame, then shared), else of the data set itself. */
+  private static double[] frameValue(DicomParser.Parsed p, int frame, int group, int tag, String what) throws BadContentException {
+    List<DicomObject> perFrame = p.data.items(PER_FRAME_GROUPS);
+    DicomObject[] places = {frame < perFrame.size() ? perFrame.get(frame).item(group) : null,
+        p.data.item(SHARED_GROUPS) == null ? null : p.data.item(SHARED_GROUPS).item(group), p.data};
+    for (DicomObject d : places) {
+      double[] v = numbers(d, tag, what, p.file);
+      if (v != null) {
+        return v;
+      }
+    }
+    return null;
+  }
+
+  private static Source build(String name, Series s, int number, String skipped) throws IOException {
+    DicomParser.Parsed f0 = s.files.get(0);
+    DicomObject d0 = f0.data;
+    DicomPixels.Layout layout = layout(f0);
+    String photometric = d0.string(PHOTOMETRIC);
+    List<Slice> slices = new ArrayList<>();
+    for (DicomParser.Parsed p : s.files) {
+      String why = DicomPixels.decodable(p.transferSyntax, p.data.uint16(BITS_ALLOCATED, 0));
+      if (why != null) {
+        throw new BadContentException(p.file.toString(), why + "; convert the series to an uncompressed transfer syntax "
+            + "(for example with dcmdjpeg or gdcmconv --raw) and import that");
+      }
+      DicomPixels.Layout l = layout(p);
+      if (l.rows != layout.rows || l.cols != layout.cols || l.bitsAllocated != layout.bitsAllocated
+          || l.bitsStored != layout.bitsStored || l.signed != layout.signed || !photometric.equals(p.data.string(PHOTOMETRIC))) {
+        throw new BadContentException(p.file.toString(), "is " + l.cols + "x" + l.rows + ", " + l.bitsStored + " of "
+            + l.bitsAllocated + " bits " + (l.signed ? "signed" : "unsigned") + " " + p.data.string(PHOTOMETRIC) + " but "
+            + f0.file.getFileName() + " of the same series is " + layout.cols + "x" + layout.rows + ", " + layout.bitsStored
+            + " of " + layout.bitsAllocated + " bits " + (layout.signed ? "signed" : "unsigned") + " " + photometric
+            + ": the slices of a volume must agree");
+      }
+      int frames = frameCount(p);
+      if (frames < 1) {
+        throw new BadContentException(p.file.toString(), "NumberOfFrames (0028,0008) is not a whole number: "
+            + org.volmr.config.Echo.quote(p.data.string(FRAMES)));
+      }
+      double[] gridOffsets = numbers(p.data, GRID_FRAME_OFFSETS, "GridFrameOffsetVector", p.file);
+      boolean perFrame = p.data.items(PER_FRAME_GROUPS).size() >= frames && frames > 1;
+      for (int k = 0; k < frames; k++) {
+        Slice sl = new Slice(p, k, frames);
+        sl.position = frameValue(p, k, PLANE_POSITION, POSITION, "ImagePositionPatient");
+        sl.orientation = frameValue(p, k, PLANE_ORIENTATION, ORIENTATION, "ImageOrientationPatient");
+        sl.pixelSpacing = frameValue(p, k, PIXEL_MEASURES, PIXEL_SPACING, "PixelSpacing");
+        double[] slope = frameValue(p, k, VALUE_TRANSFORMATION, SLOPE, "RescaleSlope");
+        double[] intercept = frameValue(p, k, VALUE_TRANSFORMATION, INTERCEPT, "RescaleIntercept");
+        sl.slope = slope == null ? 1 : slope[0];
+        sl.intercept = intercept == null ? 0 : intercept[0];
+        if (sl.slope == 0) {
+          throw new BadContentException(p.file.toString(), "RescaleSlope (0028,1053) is 0: every voxel would be the intercept");
+        }
+        check(sl, p.file);
+        if (frames > 1 && !perFrame && sl.position != null && sl.orientation != null) {
+          // a multi-frame image without per-frame positions: frames stacked along the normal
+          double[] n = normal(sl.orientation);
+          double offset;
+          if (gridOffsets != null && gridOffsets.length == frames) {
+            offset = gridOffsets[k];
+          } else {
+            double[] sbs = numbers(p.data, SPACING_BETWEEN_SLICES, "SpacingBetweenSlices", p.file);
+            if (sbs == null || !(sbs[0] > 0)) {
+              throw new BadContentException(p.file.toString(), "holds " + frames + " frames but gives no position for each "
+                  + "(no per-frame functional groups, GridFrameOffsetVector or SpacingBetweenSlices): their order and spacing "
+                  + "are unknown");
+            }
+            offset = k * sbs[0];
+          }
+          sl.position = new double[] {sl.position[0] + offset * n[0], sl.position[1] + offset * n[1],
+              sl.position[2] + offset * n[2]};
+        }
+        slices.add(sl);
+      }
+    }
+    return new Source(name, s, number, slices, layout, photometric.equals("MONOCHROME1"), skipped);
+  }
+
+  private static void check(Slice sl, Path file) throws BadContentException {
+    if (sl.position != null && sl.position.length != 3) {
+      throw new BadContentException(file.toString(), "ImagePositionPatient (0020,0032) has " + sl.position.length
+          + " values, expected 3");
+    }
+    if (sl.orientation != null) {
+      if (sl.orientation.length != 6) {
+        throw new BadContentException(file.toString(), "ImageOrientationPatient (0020,0037) has " + sl.orientation.length
+            + " values, expected 6");
+      }
+      double[] n = cross(sl.orientation);
+      double r = Math.sqrt(dot(sl.orientation, 0, sl.orientation, 0));
+      double c = Math.sqrt(dot(sl.orientation, 3, sl.orientation, 3));
+      if (Math.abs(r - 1) > 0.01 || Math.abs(c - 1) > 0.01 || Math.abs(Math.sqrt(dot(n, 0, n, 0)) - 1) > 0.01) {
+        throw new BadContentException(file.toString(), "ImageOrientationPatient (0020,0037) "
+            + Arrays.toString(sl.orientation) + " is not two perpendicular unit vectors");
+      }
+    }
+    if (sl.pixelSpacing != null && (sl.pixelSpacing.length != 2 || !(sl.pixelSpacing[0] > 0) || !(sl.pixelSpacing[1] > 0))) {
+      throw new BadContentException(file.toString(), "PixelSpacing (0028,0030) " + Arrays.toString(sl.pixelSpacing)
+          + " is not two positive numbers");
+    }
+    if (!Double.isFinite(sl.slope) || !Double.isFinite(sl.intercept)) {
+      throw new BadContentException(file.toString(), "RescaleSlope or RescaleIntercept is not finite");
+    }
+  }
+
+  private static DicomPixels.Layout layout(DicomParser.Parsed p) throws BadContentException {
+    DicomObject d = p.data;
+    int rows = d.uint16(ROWS, 0);
+    int cols = d.uint16(COLUMNS, 0);
+    int alloc = d.uint16(BITS_ALLOCATED, 0);
+    int stored = d.uint16(BITS_STORED, alloc);
+    int high = d.uint16(HIGH_BIT, stored - 1);
+    int rep = d.uint16(PIXEL_REPRESENTATION, 0);
+    if (rows < 1 || cols < 1) {
+      throw new BadContentException(p.file.toString(), "Rows and Columns (0028,0010-0011) are " + rows + " and " + cols
+          + ": an image needs at least one of each");
+    }
+    if (stored < 1 || stored > alloc || high < stored - 1 || high >= alloc || rep > 1) {
+      throw new BadContentException(p.file.toString(), "BitsStored " + stored + ", HighBit " + high + ", BitsAllocated " + alloc
+          + " and PixelRepresentation " + rep + " do not go together");
+    }
+    if ((long) rows * cols * (alloc / 8) > Integer.MAX_VALUE - 8) {
+      throw new BadContentException(p.file.toString(), "a " + cols + "x" + rows + " slice is more than VolMR reads in one piece");
+    }
+    return new DicomPixels.Layout(rows, cols, alloc, stored, high, rep == 1);
+  }
+
+  static double[] normal(double[] iop) {
+    double[] n = cross(iop);
+    double len = Math.sqrt(dot(n, 0, n, 0));
+    return new double[] {n[0] / len, n[1] / len, n[2] / len};
+  }
+
+  private static double[] cross(double[] iop) {
+    return new double[] {iop[1] * iop[5] - iop[2] * iop[4], iop[2] * iop[3] - iop[0] * iop[5], iop[0] * iop[4] - iop[1] * iop[3]};
+  }
+
+  private static double dot(double[] a, int ao, double[] b, int bo) {
+    return a[ao] * b[bo] + a[ao + 1] * b[bo + 1] + a[ao + 2] * b[bo + 2];
+  }
+
+  private static String mm(double v) {
+    return String.format(Locale.ROOT, "%.4g mm", v);
+  }
+
+  /** A DICOM series read one slice at a time, in the order of the slice normal. */
+  public static final class Source implements VolumeSource {
+    private final String name;
+    private final List<Slice> slices;
+    private final DicomPixels.Layout layout;
+    private final boolean invert;
+    private final int[] dims;
+    private final double[] spacing;
+    private final DType dtype;
+    private final PatientGeometry geometry;
+    private final String summary;
+    private final List<String> warnings = new ArrayList<>();
+    private final double[] values;
+    private int next;
+    private boolean closed;
+
+    Source(String name, Series s, int number, List<Slice> slices, DicomPixels.Layout layout, boolean invert, String skipped)
+        throws IOException {
+      this.name = name;
+      this.layout = layout;
+      this.invert = invert;
+      this.values = new double[layout.rows * layout.cols];
+      Slice first = slices.get(0);
+      double[] iop = first.orientation;
+      if (iop == null || first.position == null) {
+        if (slices.size() > 1) {
+          Slice bad = slices.stream().filter(x -> x.position == null || x.orientation == null).findFirst().orElse(first);
+          throw new BadContentException(bad.file.file.toString(), "has no " + (bad.position == null ? "ImagePositionPatient "
+              + "(0020,0032)" : "ImageOrientationPatient (0020,0037)") + ": the slices of the series cannot be placed or "
+              + "ordered");
+        }
+        iop = iop == null ? new double[] {1, 0, 0, 0, 1, 0} : iop;
+        warnings.add(first.file.file + ": no " + (first.position == null ? "ImagePositionPatient" : "ImageOrientationPatient")
+            + "; the slice is placed at the origin");
+      }
+      double[] n = normal(iop);
+      for (Slice sl : slices) {
+        if (sl.orientation == null || sl.position == null) {
+          sl.along = 0;
+          continue;
+        }
+        for (int i = 0; i < 6; i++) {
+          if (Math.abs(sl.orientation[i] - iop[i]) > 1e-3) {
+            throw new BadContentException(sl.file.file.toString(), "ImageOrientationPatient "
+                + Arrays.toString(sl.orientation) + " differs from " + first.label() + "'s " + Arrays.toString(iop)
+                + ": the slices of a volume must share one orientation");
+          }
+        }
+        sl.along = dot(sl.position, 0, n, 0);
+      }
+      List<Slice> sorted = new ArrayList<>(slices);
+      sorted.sort(Comparator.comparingDouble((Slice x) -> x.along));
+      this.slices = sorted;
+      double dz = geometryCheck(sorted, n);
+      double[] ps = first.pixelSpacing;
+      for (Slice sl : sorted) {
+        if (ps != null && sl.pixelSpacing != null && (Math.abs(sl.pixelSpacing[0] - ps[0]) > 1e-4 * ps[0]
+            || Math.abs(sl.pixelSpacing[1] - ps[1]) > 1e-4 * ps[1])) {
+          throw new BadContentException(sl.file.file.toString(), "PixelSpacing " + Arrays.toString(sl.pixelSpacing)
+              + " differs from " + first.label() + "'s " + Arrays.toString(ps) + ": the slices of a volume must share it");
+        }
+      }
+      if (ps == null) {
+        ps = new double[] {1, 1};
+        warnings.add(first.file.file + ": no PixelSpacing (0028,0030); 1 mm between pixels assumed");
+      }
+      if (sorted.size() == 1) {
+        double[] t = numbers(first.file.data, SLICE_THICKNESS, "SliceThickness", first.file.file);
+        dz = t != null && t[0] > 0 ? t[0] : 1;
+      }
+      this.dims = new int[] {layout.cols, layout.rows, sorted.size()};
+      this.spacing = new double[] {ps[1], ps[0], dz};
+      Spacing.checkHeader(name, "PixelSpacing and slice positions give spacing " + Spacing.list(spacing), spacing);
+      Slice o = sorted.get(0);
+      this.geometry = new PatientGeometry(new double[][] {{iop[0], iop[1], iop[2]}, {iop[3], iop[4], iop[5]}, n},
+          o.position == null ? new double[3] : o.position, spacing);
+      this.dtype = chooseType();
+      DicomObject d = s.first();
+      String modality = d.string(MODALITY);
+      String desc = d.string(SERIES_DESCRIPTION);
+      this.summary = "DICOM series " + number + " " + s.uid + " (" + (modality == null ? "?" : modality)
+          + (desc == null ? "" : " '" + desc + "'") + "): " + sorted.size() + " slice" + (sorted.size() == 1 ? "" : "s")
+          + " of " + layout.cols + "x" + layout.rows + ", spacing " + String.format(Locale.ROOT, "%.6g x %.6g x %.6g mm",
+              spacing[0], spacing[1], spacing[2]) + ", " + dtype + (skipped.isEmpty() ? "" : "; " + skipped);
+    }
+
+    /** Refuses uneven gaps, shared positions and gantry tilt; returns the slice spacing. */
+    private static double geometryCheck(List<Slice> sorted, double[] n) throws BadContentException {
+      int m = sorted.size();
+      if (m < 2) {
+        return 1;
+      }
+      double[] gaps = new double[m - 1];
+      for (int i = 0; i + 1 < m; i++) {
+        gaps[i] = sorted.get(i + 1).along - sorted.get(i).along;
+      }
+      double[] g = gaps.clone();
+      Arrays.sort(g);
+      double median = g[g.length / 2];
+      for (int i = 0; i + 1 < m; i++) {
+        Slice a = sorted.get(i);
+        Slice b = sorted.get(i + 1);
+        if (gaps[i] <= GAP_TOLERANCE_MM) {
+          throw new BadContentException(a.file.file.toString(), "slices " + a.label() + " and " + b.label() + " lie "
+              + mm(gaps[i]) + " apart along the slice normal (the same position): a series of several volumes (echoes, "
+              + "phases, times) cannot be imported as one; split it by those");
+        }
+        double tol = Math.max(GAP_TOLERANCE_MM, GAP_TOLERANCE * median);
+        if (Math.abs(gaps[i] - median) > tol) {
+          throw new BadContentException(a.file.file.toString(), "slices " + a.label() + " and " + b.label() + " are "
+              + mm(gaps[i]) + " apart where the series' slices are " + mm(median) + " apart (a missing slice or uneven "
+              + "spacing, beyond " + mm(tol) + "): VolMR imports evenly spaced slices only");
+        }
+        double[] v = {b.position[0] - a.position[0], b.position[1] - a.position[1], b.position[2] - a.position[2]};
+        double along = dot(v, 0, n, 0);
+        double[] across = {v[0] - along * n[0], v[1] - along * n[1], v[2] - along * n[2]};
+        double off = Math.sqrt(dot(across, 0, across, 0));
+        if (off > TILT_TOLERANCE * Math.abs(along) && off > GAP_TOLERANCE_MM) {
+          double angle = Math.toDegrees(Math.atan2(off, Math.abs(along)));
+          throw new BadContentException(a.file.file.toString(), "slices " + a.label() + " and " + b.label() + " are offset "
+              + String.format(Locale.ROOT, "%.3g degrees", angle) + " from the slice normal (gantry tilt): VolMR imports "
+              + "slices stacked along their normal only; resample the series to an untilted grid first");
+        }
+      }
+      return (sorted.get(m - 1).along - sorted.get(0).along) / (m - 1);
+    }
+
+    /**
+     * The delivered type: the stored one where no slice rescales; int16 where every slope and
+     * intercept is an integer and the values fit (found from the stored range, else by a first
+     * pass over the slices); float32 otherwise.
+     */
+    private DType chooseType() throws IOException {
+      boolean identity = true;
+      boolean integral = true;
+      for (Slice sl : slices) {
+        identity &= sl.slope == 1 && sl.intercept == 0;
+        integral &= sl.slope == Math.rint(sl.slope) && sl.intercept == Math.rint(sl.intercept);
+      }
+      if (identity) {
+        switch (layout.bitsAllocated) {
+          case 8:
+            return layout.signed ? DType.INT8 : DType.UINT8;
+          case 16:
+            return layout.signed ? DType.INT16 : DType.UINT16;
+          default:
+            return layout.signed ? DType.INT32 : DType.UINT32;
+        }
+      }
+      if (!integral) {
+        return DType.FLOAT32;
+      }
+      double lo = layout.signed ? -Math.pow(2, layout.bitsStored - 1) : 0;
+      double hi = layout.signed ? Math.pow(2, layout.bitsStored - 1) - 1 : Math.pow(2, layout.bitsStored) - 1;
+      if (fitsInt16(lo, hi)) {
+        return DType.INT16;
+      }
+      // the stored range is wider than the values: look at the values themselves
+      for (Slice sl : slices) {
+        DicomPixels.read(sl.file, layout, sl.frame, sl.frames, values);
+        double min = Double.POSITIVE_INFINITY;
+        double max = Double.NEGATIVE_INFINITY;
+        for (double v : values) {
+          min = Math.min(min, v);
+          max = Math.max(max, v);
+        }
+        if (invert) {
+          double a = invert(min);
+          min = invert(max);
+          max = a;
+        }
+        double p = sl.slope * min + sl.intercept;
+        double q = sl.slope * max + sl.intercept;
+        if (!fitsInt16(Math.min(p, q), Math.max(p, q))) {
+          return DType.FLOAT32;
+        }
+      }
+      return DType.INT16;
+    }
+
+    private static boolean fitsInt16(double lo, double hi) {
+      return lo >= Short.MIN_VALUE && hi <= Short.MAX_VALUE;
+    }
+
+    private double invert(double v) {
+      return layout.signed ? -1 - v : Math.pow(2, layout.bitsStored) - 1 - v;
+    }
+
+    /** Where the volume lies in the patient (LPS). */
+    public PatientGeometry geometry() {
+      return geometry;
+    }
+
+    /** One line: the series, its slice count, size, spacing and type, and what was skipped. */
+    public String summary() {
+      return summary;
+    }
+
+    @Override
+    public int[] dims() {
+      return dims.clone();
+    }
+
+    @Override
+    public double[] spacing() {
+      return spacing.clone();
+    }
+
+    @Override
+    public DType dtype() {
+      return dtype;
+    }
+
+    @Override
+    public String name() {
+      return name;
+    }
+
+    @Override
+    public List<String> warnings() {
+      return List.copyOf(warnings);
+    }
+
+    @Override
+    public void readSlices(int nz, byte[] dst, int offset) throws IOException {
+      if (closed) {
+        throw new IOException(name + ": source is closed");
+      }
+      if (nz < 0 || nz > slices.size() - next) {
+        throw new IllegalArgumentException(name + ": asked for " + nz + " z-slices at slice " + next + " of " + slices.size());
+      }
+      int n = layout.rows * layout.cols;
+      for (int k = 0; k < nz; k++) {
+        Slice sl = slices.get(next);
+        DicomPixels.read(sl.file, layout, sl.frame, sl.frames, values);
+        int base = (offset / dtype.bytes()) + k * n;
+        if (offset % dtype.bytes() != 0) {
+          throw new IllegalArgumentException(name + ": offset " + offset + " is not a whole number of voxels");
+        }
+        for (int i = 0; i < n; i++) {
+          double v = invert ? invert(values[i]) : values[i];
+          dtype.put(dst, base + i, sl.slope * v + sl.intercept);
+        }
+        next++;
+      }
+    }
+
+    @Override
+    public void close() {
+      closed = true;
+    }
+  }
+}
