@@ -50,6 +50,9 @@ final class ImportCommand extends HadoopCommand {
   /** Whether the input is DICOM (found once, in call). */
   private boolean dicom;
 
+  /** What the DICOM series read holds, printed once the import succeeded; null for other formats. */
+  private String dicomSummary;
+
   @Option(names = "--dims", description = "raw only: X,Y,Z")
   String dims;
 
@@ -188,6 +191,9 @@ final class ImportCommand extends HadoopCommand {
         + meta.dtype + ", " + meta.bricks.size() + " bricks of " + brick + " (ghost " + ghost + "), values "
         + meta.valueRange[0] + ".." + meta.valueRange[1]);
     if (!progressOptions.quiet) {
+      if (dicomSummary != null) {
+        System.err.println("import: " + dicomSummary);
+      }
       System.err.println("import: " + meta.bricks.size() + " bricks in " + Progress.seconds((System.nanoTime() - t0) / 1e9) + ", "
           + Progress.bytes((long) meta.dims[0] * meta.dims[1] * meta.dims[2] * DType.parse(meta.dtype).bytes()) + " of voxels, "
           + Progress.bytes(stored) + " stored with ghost voxels");
@@ -200,8 +206,8 @@ final class ImportCommand extends HadoopCommand {
     for (String w : src.warnings()) {
       System.err.println("volmr: warning: " + w);
     }
-    if (src instanceof DicomSeries.Source && !progressOptions.quiet) {
-      System.err.println("import: " + ((DicomSeries.Source) src).summary());
+    if (src instanceof DicomSeries.Source) {
+      dicomSummary = ((DicomSeries.Source) src).summary();
     }
     return src;
   }
