@@ -17,8 +17,8 @@ import org.volmr.testutil.CliRunner;
 import org.volmr.volume.VolumeMeta;
 
 /**
- * The fuzzer's targets of mutated files ({@link FuzzTest.Target}): raw and gzip NRRD and NIfTI-1
- * sources (imported, then rendered by {@code reference}), a bricked volume's volume.json and
+ * The fuzzer's targets of mutated files ({@link FuzzTest.Target}): raw and gzip NRRD, NIfTI-1 and
+ * DICOM sources (imported, then rendered by {@code reference}), a bricked volume's volume.json and
  * bricks.seq, scene and transfer-function files, each case judged as {@link FuzzTest} describes.
  */
 final class FileTargets {
@@ -45,6 +45,9 @@ final class FileTargets {
       }
       case NIFTI -> {
         return r.nextInt(10) < 7 ? mutateBytes(r, o, 0, 352) : mutateBytes(r, o, 0, o.length);
+      }
+      case DICOM -> {
+        return r.nextInt(10) < 7 ? mutateBytes(r, o, 0, dataStart.get(t)) : mutateBytes(r, o, 0, o.length);
       }
       case BRICKS_SEQ -> {
         return mutateBytes(r, o, 0, o.length);

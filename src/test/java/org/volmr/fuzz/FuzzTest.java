@@ -36,7 +36,7 @@ import org.volmr.volume.VolumeMeta;
  * A seeded fuzzer for every file VolMR reads: random mutations (bit flips, byte changes,
  * truncation, insertion, deletion, duplicated ranges; for text formats also removed, duplicated and
  * retyped JSON fields, removed or duplicated header lines and extreme numbers) of a valid raw NRRD,
- * gzip NRRD and NIfTI-1 file, a bricked volume's volume.json and bricks.seq, a scene file and a
+ * gzip NRRD, NIfTI-1 and multi-frame DICOM file, a bricked volume's volume.json and bricks.seq, a scene file and a
  * transfer-function file ({@link FileTargets}, mutations in {@link Mutations}); and the inputs at
  * the edges, each with its own oracle ({@link EdgeTargets}: float64 and extreme float32 values,
  * anisotropic and degenerate spacing, signed and 1-bit image stacks, repeated NRRD fields, keyframe
@@ -79,7 +79,7 @@ class FuzzTest {
   static final int FAILURES_SHOWN = Integer.getInteger("volmr.fuzz.failuresShown", 30);
   static final String[] VIEW = {"--projection", "mip", "--view", "30,25", "--size", "16x16"};
 
-  enum Target { NRRD_RAW, NRRD_GZIP, NIFTI, VOLUME_JSON, BRICKS_SEQ, SCENE, TRANSFER_FUNCTION }
+  enum Target { NRRD_RAW, NRRD_GZIP, NIFTI, DICOM, VOLUME_JSON, BRICKS_SEQ, SCENE, TRANSFER_FUNCTION }
 
   @TempDir
   static Path tmp;
@@ -109,7 +109,9 @@ class FuzzTest {
     byte[] voxels = Arrays.copyOfRange(rawBytes, header, rawBytes.length);
     originals.put(Target.NIFTI, nifti(12, 11, 10, voxels));
     dataStart.put(Target.NIFTI, 352);
-    for (Target t : new Target[] {Target.NRRD_RAW, Target.NRRD_GZIP, Target.NIFTI}) {
+    originals.put(Target.DICOM, dicom(12, 11, 10, voxels));
+    dataStart.put(Target.DICOM, originals.get(Target.DICOM).length - 2 * voxels.length);
+    for (Target t : new Target[] {Target.NRRD_RAW, Target.NRRD_GZIP, Target.NIFTI, Target.DICOM}) {
       Path src = tmp.resolve("base-" + t + ext(t));
       Files.write(src, originals.get(t));
       Path vol = tmp.resolve("vol-" + t);
@@ -135,7 +137,25 @@ class FuzzTest {
   }
 
   static String ext(Target t) {
-    return t == Target.NIFTI ? ".nii" : ".nrrd";
+    return t == Target.NIFTI ? ".nii" : t == Target.DICOM ? ".dcm" : ".nrrd";
+  }
+
+  /**
+   * A multi-frame DICOM file (explicit VR little endian): {@code z} frames of x by y 16-bit unsigned
+   * samples stacked 1 mm apart along the normal (SpacingBetweenSlices), pixel data last.
+   */
+  static byte[] dicom(int x, int y, int z, byte[] voxels) throws java.io.IOException {
+    short[] px = new short[voxels.length];
+    for (int i = 0; i < px.length; i++) {
+      px[i] = (short) (voxels[i] & 0xff);
+    }
+    Path f = tmp.resolve("base-dicom-written.dcm");
+    new org.volmr.volume.DicomTestWriter().str(0x00080060, "CS", "CT").str(0x0020000E, "UI", "1.2.826.0.1.3680043.2.1")
+        .str(0x00180088, "DS", "1").str(0x00200032, "DS", "0\\0\\0").str(0x00200037, "DS", "1\\0\\0\\0\\1\\0")
+        .us(0x00280002, 1).str(0x00280004, "CS", "MONOCHROME2").str(0x00280008, "IS", "" + z).us(0x00280010, y)
+        .us(0x00280011, x).str(0x00280030, "DS", "1\\1").us(0x00280100, 16).us(0x00280101, 16).us(0x00280102, 15)
+        .us(0x00280103, 0).pixels16(px).write(f, "1.2.840.10008.1.2.1");
+    return Files.readAllBytes(f);
   }
 
   /** A NIfTI-1 single file (.nii), little endian, uint8, spacing 1, vox_offset 352. */
@@ -195,7 +215,7 @@ class FuzzTest {
     Path dir = Files.createDirectories(tmp.resolve("case-" + i));
     try {
       return switch (t) {
-        case NRRD_RAW, NRRD_GZIP, NIFTI -> FileTargets.sourceCase(t, r, dir);
+        case NRRD_RAW, NRRD_GZIP, NIFTI, DICOM -> FileTargets.sourceCase(t, r, dir);
         case VOLUME_JSON, BRICKS_SEQ -> FileTargets.volumeCase(t, r, dir, job);
         case SCENE, TRANSFER_FUNCTION -> FileTargets.sceneCase(t, r, dir);
       };
