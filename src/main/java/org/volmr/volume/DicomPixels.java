@@ -51,7 +51,8 @@ final class DicomPixels {
         return bitsAllocated == 8 ? null : "transfer syntax " + NAMES.get(ts) + " (" + ts + ") with " + bitsAllocated
             + "-bit samples is not decoded (8-bit JPEG only)";
       default:
-        return "transfer syntax " + NAMES.getOrDefault(ts, "unknown") + " (" + ts + ") is not decoded";
+        return NAMES.containsKey(ts) ? "transfer syntax " + NAMES.get(ts) + " (" + ts + ") is not decoded"
+            : "transfer syntax " + org.volmr.config.Echo.quote(ts) + " is not one VolMR knows";
     }
   }
 

@@ -246,6 +246,37 @@ class DicomSeriesTest {
     assertFalse(f.isEmpty());
   }
 
+  @Test
+  void jpegBaselineGreyscaleDecodesAsTheJdkDecodesIt() throws IOException {
+    int w = 24;
+    int h = 16;
+    java.awt.image.BufferedImage img = new java.awt.image.BufferedImage(w, h, java.awt.image.BufferedImage.TYPE_BYTE_GRAY);
+    for (int y = 0; y < h; y++) {
+      for (int x = 0; x < w; x++) {
+        img.getRaster().setSample(x, y, 0, (x * 10 + y * 3) % 256);
+      }
+    }
+    java.io.ByteArrayOutputStream jpg = new java.io.ByteArrayOutputStream();
+    assertTrue(javax.imageio.ImageIO.write(img, "jpeg", jpg));
+    java.awt.image.Raster back = javax.imageio.ImageIO.read(new java.io.ByteArrayInputStream(jpg.toByteArray())).getRaster();
+    Path f = tmp.resolve("jpeg.dcm");
+    new DicomTestWriter().str(0x0020000E, "UI", "1.2.3.11").str(0x00280004, "CS", "MONOCHROME2").us(0x00280010, h)
+        .us(0x00280011, w).us(0x00280100, 8).us(0x00280101, 8).us(0x00280102, 7).us(0x00280103, 0)
+        .encapsulated(jpg.toByteArray()).write(f, DicomPixels.JPEG_BASELINE);
+    try (DicomSeries.Source s = DicomSeries.open(List.of(f), null)) {
+      assertEquals(DType.UINT8, s.dtype());
+      byte[] all = readAll(s);
+      int differ = 0;
+      for (int y = 0; y < h; y++) {
+        for (int x = 0; x < w; x++) {
+          assertEquals(back.getSample(x, y, 0), voxel(s, all, x, y, 0), x + "," + y);
+          differ += back.getSample(x, y, 0) != (x * 10 + y * 3) % 256 ? 1 : 0;
+        }
+      }
+      assertTrue(differ > 0, "lossy JPEG: the check compares with the decoder, not the written values");
+    }
+  }
+
   // ---- real files: the pydicom and nibabel wheels ----
 
   @Test
