@@ -277,6 +277,57 @@ class DicomSeriesTest {
     }
   }
 
+  @Test
+  void enhancedMultiFrameFramesAreSortedByTheirPerFramePositionsWithPerFrameRescale() throws IOException {
+    // frame f lies at k = ks[f] along the normal, with intercept 10 * f; shared orientation and spacing
+    double[] ks = {2, 0, 3, 1};
+    List<DicomTestWriter> perFrame = new ArrayList<>();
+    short[] px = new short[ks.length * ROWS * COLS];
+    for (int f = 0; f < ks.length; f++) {
+      perFrame.add(new DicomTestWriter(true).seq(0x00209113, List.of(new DicomTestWriter(true).ds(0x00200032, at(1.25 * ks[f], 0))))
+          .seq(0x00289145, List.of(new DicomTestWriter(true).ds(0x00281052, 10 * f).ds(0x00281053, 1))));
+      System.arraycopy(pixels(f), 0, px, f * ROWS * COLS, ROWS * COLS);
+    }
+    DicomTestWriter shared = new DicomTestWriter(true).seq(0x00209116, List.of(new DicomTestWriter(true).ds(0x00200037, IOP)))
+        .seq(0x00289110, List.of(new DicomTestWriter(true).ds(0x00280030, 0.5, 0.7)));
+    DicomTestWriter w = new DicomTestWriter(true); // implicit VR: the sequences are known by their tags
+    w.str(0x00080060, "CS", "MR").str(0x0020000E, "UI", "1.2.3.12").str(0x00280004, "CS", "MONOCHROME2")
+        .str(0x00280008, "IS", "" + ks.length).us(0x00280010, ROWS).us(0x00280011, COLS).us(0x00280100, 16)
+        .us(0x00280101, 16).us(0x00280102, 15).us(0x00280103, 0).seq(0x52009229, List.of(shared))
+        .seq(0x52009230, perFrame).pixels16(px);
+    Path f = tmp.resolve("enhanced.dcm");
+    w.write(f, DicomParser.IMPLICIT_LE);
+    try (DicomSeries.Source s = DicomSeries.open(List.of(f), null)) {
+      assertArrayEquals(new int[] {COLS, ROWS, 4}, s.dims());
+      assertArrayEquals(new double[] {0.7, 0.5, 1.25}, s.spacing(), 1e-6); // decimal strings of 10 digits
+      assertEquals(DType.INT16, s.dtype());
+      byte[] all = readAll(s);
+      int[] frameAt = {1, 3, 0, 2}; // the frame whose k is z
+      for (int z = 0; z < 4; z++) {
+        assertEquals(value(1, 2, frameAt[z]) + 10 * frameAt[z], voxel(s, all, 1, 2, z), "z " + z);
+      }
+      assertArrayEquals(ORIGIN, s.geometry().origin(), 1e-6);
+    }
+  }
+
+  @Test
+  void volumeSourcesOpensADicomFolder() throws IOException {
+    series(tmp, "1.2.3.13", 1, new double[] {0, 1, 2}, 0, plain());
+    try (VolumeSource s = VolumeSources.open(tmp, null, null, null)) {
+      assertTrue(s instanceof DicomSeries.Source);
+      assertArrayEquals(new int[] {COLS, ROWS, 3}, s.dims());
+    }
+  }
+
+  @Test
+  void rtDoseFramesArePlacedByTheGridFrameOffsetVector() throws IOException {
+    try (DicomSeries.Source s = DicomSeries.open(List.of(DicomTestData.pydicom("rtdose.dcm")), null)) {
+      assertArrayEquals(new int[] {10, 10, 15}, s.dims());
+      assertArrayEquals(new double[] {10, 10, 5}, s.spacing(), 1e-9);
+      assertEquals(DType.UINT32, s.dtype());
+    }
+  }
+
   // ---- real files: the pydicom and nibabel wheels ----
 
   @Test
