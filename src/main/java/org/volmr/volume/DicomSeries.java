@@ -385,6 +385,12 @@ public final class DicomSeries {
         throw new BadContentException(p.file.toString(), "NumberOfFrames (0028,0008) is not a whole number: "
             + org.volmr.config.Echo.quote(p.data.string(FRAMES)));
       }
+      // the pixel data must hold every frame before a slice is made for each
+      if (p.fragments == null ? p.pixelLength < frames * l.frameBytes() : p.fragments.size() < frames) {
+        throw new VolumeFormatException(p.file.toString(), "truncated DICOM pixel data: NumberOfFrames is " + frames + " but the "
+            + "pixel data hold " + (p.fragments == null ? p.pixelLength + " bytes, " + frames * l.frameBytes() + " needed"
+            : p.fragments.size() + " fragments"));
+      }
       double[] gridOffsets = numbers(p.data, GRID_FRAME_OFFSETS, "GridFrameOffsetVector", p.file);
       boolean perFrame = p.data.items(PER_FRAME_GROUPS).size() >= frames && frames > 1;
       for (int k = 0; k < frames; k++) {

@@ -311,6 +311,19 @@ class DicomSeriesTest {
   }
 
   @Test
+  void moreFramesThanThePixelDataHoldIsBadDataFoundBeforeAnySliceIsMade() throws IOException {
+    Path f = tmp.resolve("frames.dcm");
+    DicomTestWriter w = new DicomTestWriter().str(0x0020000E, "UI", "1.2.3.14").ds(0x00200032, ORIGIN).ds(0x00200037, IOP)
+        .str(0x00180088, "DS", "1").str(0x00280008, "IS", "100000000");
+    plain().accept(w);
+    w.us(0x00280010, ROWS).us(0x00280011, COLS).pixels16(pixels(0)).write(f, DicomParser.EXPLICIT_LE);
+    VolumeFormatException e = assertThrows(VolumeFormatException.class, () -> DicomSeries.open(List.of(f), null));
+    assertFalse(e instanceof BadContentException);
+    assertTrue(e.getMessage().contains("NumberOfFrames is 100000000 but the pixel data hold 40 bytes, 4000000000 needed"),
+        e.getMessage());
+  }
+
+  @Test
   void volumeSourcesOpensADicomFolder() throws IOException {
     series(tmp, "1.2.3.13", 1, new double[] {0, 1, 2}, 0, plain());
     try (VolumeSource s = VolumeSources.open(tmp, null, null, null)) {
