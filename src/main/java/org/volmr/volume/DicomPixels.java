@@ -14,7 +14,7 @@ import javax.imageio.stream.ImageInputStream;
 /**
  * Decodes one frame of a DICOM file's pixel data into stored values (BitsStored bits at HighBit,
  * sign-extended where PixelRepresentation is 1): native data in either byte order, RLE lossless
- * (PS3.5 annex G), and 8-bit JPEG baseline and extended (process 1 and 2-4 at 8 bits) through the
+ * (PS3.5 annex G), and 8-bit JPEG baseline and extended (processes 1, and 2 and 4 at 8 bits) through the
  * JDK's own JPEG decoder. Other compressed syntaxes are refused when the series is opened
  * ({@link #decodable}), before anything is written.
  */
