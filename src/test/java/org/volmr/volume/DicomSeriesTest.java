@@ -333,11 +333,22 @@ class DicomSeriesTest {
   }
 
   @Test
-  void rtDoseFramesArePlacedByTheGridFrameOffsetVector() throws IOException {
-    try (DicomSeries.Source s = DicomSeries.open(List.of(DicomTestData.pydicom("rtdose.dcm")), null)) {
-      assertArrayEquals(new int[] {10, 10, 15}, s.dims());
-      assertArrayEquals(new double[] {10, 10, 5}, s.spacing(), 1e-9);
-      assertEquals(DType.UINT32, s.dtype());
+  void rtDoseFramesArePlacedByTheGridFrameOffsetVectorAlikeInEverySyntax() throws IOException {
+    byte[] base = null;
+    for (String n : new String[] {"rtdose.dcm", "rtdose_expb.dcm", "rtdose_rle.dcm"}) {
+      try (DicomSeries.Source s = DicomSeries.open(List.of(DicomTestData.pydicom(n)), null)) {
+        assertArrayEquals(new int[] {10, 10, 15}, s.dims(), n);
+        assertArrayEquals(new double[] {10, 10, 5}, s.spacing(), 1e-9, n);
+        assertEquals(DType.UINT32, s.dtype(), n);
+        byte[] all = readAll(s);
+        if (base == null) {
+          base = all;
+          assertEquals(978000, voxel(s, all, 5, 5, 0)); // pydicom: pixel_array[0, 5, 5]
+        } else {
+          // 32-bit samples: four RLE segments per frame, one fragment per frame; big-endian words
+          assertArrayEquals(base, all, n);
+        }
+      }
     }
   }
 
