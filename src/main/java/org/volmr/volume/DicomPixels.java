@@ -282,9 +282,12 @@ final class DicomPixels {
       try {
         reader.setInput(in, true, true);
         r = reader.readRaster(0, null);
-      } catch (IOException | RuntimeException e) {
+      } catch (IOException e) {
         throw new VolumeFormatException(name, "corrupt JPEG pixel data (" + e.getMessage() + "); copy the file again from "
             + "its source", e);
+      } catch (RuntimeException e) {
+        throw new VolumeFormatException(name, "corrupt JPEG pixel data: the decoder could not read them; copy the file again "
+            + "from its source", e);
       } finally {
         reader.dispose();
       }
