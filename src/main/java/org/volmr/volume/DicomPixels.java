@@ -14,19 +14,21 @@ import javax.imageio.stream.ImageInputStream;
 /**
  * Decodes one frame of a DICOM file's pixel data into stored values (BitsStored bits at HighBit,
  * sign-extended where PixelRepresentation is 1): native data in either byte order, RLE lossless
- * (PS3.5 annex G), and 8-bit JPEG baseline and extended (processes 1, and 2 and 4 at 8 bits) through the
- * JDK's own JPEG decoder. Other compressed syntaxes are refused when the series is opened
+ * (PS3.5 annex G), lossless JPEG ({@link DicomJpegLossless}), and 8-bit JPEG baseline and extended
+ * (processes 1, and 2 and 4 at 8 bits) through the JDK's own JPEG decoder. Other compressed syntaxes are refused when the series is opened
  * ({@link #decodable}), before anything is written.
  */
 final class DicomPixels {
   static final String RLE = "1.2.840.10008.1.2.5";
   static final String JPEG_BASELINE = "1.2.840.10008.1.2.4.50";
   static final String JPEG_EXTENDED = "1.2.840.10008.1.2.4.51";
+  static final String JPEG_LOSSLESS = "1.2.840.10008.1.2.4.57";
+  static final String JPEG_LOSSLESS_SV1 = "1.2.840.10008.1.2.4.70";
 
   /** The compressed syntaxes, by UID, for messages. */
   static final Map<String, String> NAMES = Map.ofEntries(
       Map.entry(JPEG_BASELINE, "JPEG baseline"), Map.entry(JPEG_EXTENDED, "JPEG extended"),
-      Map.entry("1.2.840.10008.1.2.4.57", "JPEG lossless"), Map.entry("1.2.840.10008.1.2.4.70", "JPEG lossless (first-order prediction)"),
+      Map.entry(JPEG_LOSSLESS, "JPEG lossless"), Map.entry(JPEG_LOSSLESS_SV1, "JPEG lossless (first-order prediction)"),
       Map.entry("1.2.840.10008.1.2.4.80", "JPEG-LS lossless"), Map.entry("1.2.840.10008.1.2.4.81", "JPEG-LS near-lossless"),
       Map.entry("1.2.840.10008.1.2.4.90", "JPEG 2000 lossless"), Map.entry("1.2.840.10008.1.2.4.91", "JPEG 2000"),
       Map.entry("1.2.840.10008.1.2.4.100", "MPEG-2"), Map.entry("1.2.840.10008.1.2.4.102", "MPEG-4"),
@@ -46,6 +48,10 @@ final class DicomPixels {
       case DicomParser.DEFLATED_LE:
       case RLE:
         return null;
+      case JPEG_LOSSLESS:
+      case JPEG_LOSSLESS_SV1:
+        return bitsAllocated <= 16 ? null : "transfer syntax " + NAMES.get(ts) + " (" + ts + ") with " + bitsAllocated
+            + "-bit samples is not decoded (lossless JPEG holds at most 16)";
       case JPEG_BASELINE:
       case JPEG_EXTENDED:
         return bitsAllocated == 8 ? null : "transfer syntax " + NAMES.get(ts) + " (" + ts + ") with " + bitsAllocated
@@ -117,6 +123,12 @@ final class DicomPixels {
     byte[] data = fragments(p, frame, frames);
     if (p.transferSyntax.equals(RLE)) {
       rle(name, data, l, dst);
+    } else if (p.transferSyntax.equals(JPEG_LOSSLESS) || p.transferSyntax.equals(JPEG_LOSSLESS_SV1)) {
+      long[] raw = new long[n];
+      DicomJpegLossless.decode(name, data, l.cols, l.rows, raw);
+      for (int i = 0; i < n; i++) {
+        dst[i] = l.value(raw[i]);
+      }
     } else {
       jpeg(name, data, l, dst);
     }

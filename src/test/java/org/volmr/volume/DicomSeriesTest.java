@@ -403,6 +403,70 @@ class DicomSeriesTest {
     }
   }
 
+  /** The sum of a decoded volume's values and of their squares modulo 1000000007. */
+  static long[] sums(VolumeSource s, byte[] all) {
+    long sum = 0;
+    long squares = 0;
+    int n = all.length / s.dtype().bytes();
+    for (int i = 0; i < n; i++) {
+      long v = (long) s.dtype().get(all, i);
+      sum += v;
+      squares = (squares + v * v) % 1_000_000_007L;
+    }
+    return new long[] {sum, squares};
+  }
+
+  @Test
+  void losslessJpegDecodesAsLibjpegDoes() throws IOException {
+    // pydicom-data's 16-bit NM image and 8-bit ultrasound image in JPEG lossless (process 14, first-order
+    // prediction); the sums are those of pydicom's pixel_array decoded by libjpeg (pylibjpeg-libjpeg 2.5.0)
+    try (DicomSeries.Source s = DicomSeries.open(List.of(DicomTestData.pydicomData("JPEG-LL.dcm")), null)) {
+      assertArrayEquals(new int[] {256, 1024, 1}, s.dims());
+      assertEquals(DType.INT16, s.dtype());
+      byte[] all = readAll(s);
+      assertEquals(227, voxel(s, all, 140, 420, 0));
+      assertArrayEquals(new long[] {3596452, 175760492}, sums(s, all));
+    }
+    try (DicomSeries.Source s = DicomSeries.open(List.of(DicomTestData.pydicomData("JPGLosslessP14SV1_1s_1f_8b.dcm")), null)) {
+      assertEquals(DType.UINT8, s.dtype());
+      assertArrayEquals(new int[] {1024, 768, 1}, s.dims());
+      assertArrayEquals(new long[] {13572107, 521342842}, sums(s, readAll(s)));
+    }
+  }
+
+  @Test
+  void corruptLosslessJpegDataAreBadDataNeverAnotherFault() throws IOException {
+    byte[] good = Files.readAllBytes(DicomTestData.pydicomData("JPEG-LL.dcm"));
+    Random r = new Random(20261224);
+    int refused = 0;
+    for (int c = 0; c < 60; c++) {
+      byte[] b = c % 3 == 0 ? java.util.Arrays.copyOf(good, good.length - 1 - r.nextInt(good.length / 2)) : good.clone();
+      if (c % 3 != 0) {
+        for (int k = 0; k < 1 + r.nextInt(8); k++) {
+          // bytes of the compressed stream, past the header
+          b[good.length - 1 - r.nextInt(good.length - 2000)] = (byte) r.nextInt(256);
+        }
+      }
+      Path f = tmp.resolve("ll-" + c + ".dcm");
+      Files.write(f, b);
+      try (DicomSeries.Source s = DicomSeries.open(List.of(f), null)) {
+        readAll(s);
+      } catch (VolumeFormatException e) {
+        assertTrue(e.getMessage().startsWith(f.toString()), e.getMessage());
+        refused++;
+      }
+    }
+    assertTrue(refused > 0, "no mutation was caught");
+  }
+
+  @Test
+  void anEnhancedImageWithoutFramePositionsIsRefusedNamingIt() {
+    // pydicom-data's emri_small: 10 MR frames with neither per-frame nor shared plane positions
+    Path f = DicomTestData.pydicomData("emri_small.dcm");
+    BadContentException e = assertThrows(BadContentException.class, () -> DicomSeries.open(List.of(f), null));
+    assertTrue(e.getMessage().startsWith(f + ": has no ImagePositionPatient (0020,0032)"), e.getMessage());
+  }
+
   @Test
   void compressedSyntaxesNotDecodedAreRefusedNamingTheSyntax() {
     String[][] cases = {{"MR_small_jpeg_ls_lossless.dcm", "JPEG-LS lossless (1.2.840.10008.1.2.4.80)"},

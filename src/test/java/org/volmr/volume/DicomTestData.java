@@ -5,7 +5,7 @@ import java.nio.file.Path;
 import org.junit.jupiter.api.Assumptions;
 
 /**
- * The real DICOM files of the pydicom 3.0.2 and nibabel 5.4.2 wheels, which {@code scripts/setup
+ * The real DICOM files of the pydicom 3.0.2, pydicom-data 1.0.0 and nibabel 5.4.2 wheels, which {@code scripts/setup
  * --test} unpacks into {@code ${XDG_CACHE_HOME:-~/.cache}/volmr/dicom-testdata}
  * ({@code -Dvolmr.dicom.testdata=DIR} names another place).
  */
@@ -25,6 +25,11 @@ public final class DicomTestData {
   /** A file of pydicom's test_files folder; the test skips, naming it, when it is not there. */
   public static Path pydicom(String name) {
     return need(root().resolve("pydicom-3.0.2/pydicom/data/test_files").resolve(name));
+  }
+
+  /** A file of the pydicom-data 1.0.0 wheel's data_store/data folder (those scripts/setup --test keeps). */
+  public static Path pydicomData(String name) {
+    return need(root().resolve("pydicom_data-1.0.0/data_store/data").resolve(name));
   }
 
   /** A file under nibabel's package folder (e.g. {@code nicom/tests/data/0.dcm}). */
