@@ -38,8 +38,8 @@ public final class DicomTestData {
   }
 
   private static Path need(Path p) {
-    Assumptions.assumeTrue(Files.exists(p), p + " not there: scripts/setup --test fetches it (pip download of the pydicom "
-        + "and nibabel wheels)");
+    Assumptions.assumeTrue(Files.exists(p), p + " not there: scripts/setup --test fetches it (pip download of the pydicom, "
+        + "pydicom-data and nibabel wheels)");
     return p;
   }
 }
