@@ -729,13 +729,14 @@ public final class DicomSeries {
         throw new IllegalArgumentException(name + ": asked for " + nz + " z-slices at slice " + next + " of " + slices.size());
       }
       int n = layout.rows * layout.cols;
+      if (offset % dtype.bytes() != 0 || offset < 0 || (long) offset + (long) nz * n * dtype.bytes() > dst.length) {
+        throw new IllegalArgumentException(name + ": " + nz + " slices do not fit at offset " + offset + " of a " + dst.length
+            + "-byte array");
+      }
       for (int k = 0; k < nz; k++) {
         Slice sl = slices.get(next);
         DicomPixels.read(sl.file, layout, sl.frame, sl.frames, values);
-        int base = (offset / dtype.bytes()) + k * n;
-        if (offset % dtype.bytes() != 0) {
-          throw new IllegalArgumentException(name + ": offset " + offset + " is not a whole number of voxels");
-        }
+        int base = offset / dtype.bytes() + k * n;
         for (int i = 0; i < n; i++) {
           double v = invert ? invert(values[i]) : values[i];
           dtype.put(dst, base + i, sl.slope * v + sl.intercept);
