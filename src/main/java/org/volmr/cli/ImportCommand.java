@@ -5,6 +5,7 @@ import org.volmr.store.OutputDirs;
 import org.volmr.store.BrickImporter;
 import org.volmr.volume.DType;
 import org.volmr.volume.DicomSeries;
+import org.volmr.volume.DicomSource;
 import org.volmr.volume.ImageStackReader;
 import org.volmr.volume.RawReader;
 import org.volmr.volume.RequantizedSource;
@@ -206,8 +207,8 @@ final class ImportCommand extends HadoopCommand {
     for (String w : src.warnings()) {
       System.err.println("volmr: warning: " + w);
     }
-    if (src instanceof DicomSeries.Source) {
-      dicomSummary = ((DicomSeries.Source) src).summary();
+    if (src instanceof DicomSource) {
+      dicomSummary = ((DicomSource) src).summary();
     }
     return src;
   }

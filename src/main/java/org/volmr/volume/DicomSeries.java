@@ -173,7 +173,7 @@ public final class DicomSeries {
    * @throws BadContentException for a series VolMR refuses (geometry, undecodable transfer syntax)
    * @throws VolumeFormatException for a file that is not DICOM or cannot be parsed
    */
-  public static Source open(List<Path> inputs, String pick) throws IOException {
+  public static DicomSource open(List<Path> inputs, String pick) throws IOException {
     String name = inputs.size() == 1 ? inputs.get(0).toString() : inputs.size() + " inputs from " + inputs.get(0);
     List<Path> files = new ArrayList<>();
     for (Path in : inputs) {
@@ -336,7 +336,7 @@ public final class DicomSeries {
   }
 
   /** A number list of a tag, or a one-line fault naming it. */
-  private static double[] numbers(DicomObject d, int tag, String what, Path file) throws BadContentException {
+  static double[] numbers(DicomObject d, int tag, String what, Path file) throws BadContentException {
     try {
       return d == null ? null : d.numbers(tag);
     } catch (NumberFormatException e) {
@@ -359,7 +359,7 @@ public final class DicomSeries {
     return null;
   }
 
-  private static Source build(String name, Series s, int number, String skipped) throws IOException {
+  private static DicomSource build(String name, Series s, int number, String skipped) throws IOException {
     DicomParser.Parsed f0 = s.files.get(0);
     DicomObject d0 = f0.data;
     DicomPixels.Layout layout = layout(f0);
@@ -427,7 +427,7 @@ public final class DicomSeries {
         slices.add(sl);
       }
     }
-    return new Source(name, s, number, slices, layout, photometric.equals("MONOCHROME1"), skipped);
+    return new DicomSource(name, s, number, slices, layout, photometric.equals("MONOCHROME1"), skipped);
   }
 
   private static void check(Slice sl, Path file) throws BadContentException {
@@ -489,265 +489,11 @@ public final class DicomSeries {
     return new double[] {iop[1] * iop[5] - iop[2] * iop[4], iop[2] * iop[3] - iop[0] * iop[5], iop[0] * iop[4] - iop[1] * iop[3]};
   }
 
-  private static double dot(double[] a, int ao, double[] b, int bo) {
+  static double dot(double[] a, int ao, double[] b, int bo) {
     return a[ao] * b[bo] + a[ao + 1] * b[bo + 1] + a[ao + 2] * b[bo + 2];
   }
 
-  private static String mm(double v) {
+  static String mm(double v) {
     return String.format(Locale.ROOT, "%.4g mm", v);
-  }
-
-  /** A DICOM series read one slice at a time, in the order of the slice normal. */
-  public static final class Source implements VolumeSource {
-    private final String name;
-    private final List<Slice> slices;
-    private final DicomPixels.Layout layout;
-    private final boolean invert;
-    private final int[] dims;
-    private final double[] spacing;
-    private final DType dtype;
-    private final PatientGeometry geometry;
-    private final String summary;
-    private final List<String> warnings = new ArrayList<>();
-    private final double[] values;
-    private int next;
-    private boolean closed;
-
-    Source(String name, Series s, int number, List<Slice> slices, DicomPixels.Layout layout, boolean invert, String skipped)
-        throws IOException {
-      this.name = name;
-      this.layout = layout;
-      this.invert = invert;
-      this.values = new double[layout.rows * layout.cols];
-      Slice first = slices.get(0);
-      double[] iop = first.orientation;
-      if (iop == null || first.position == null) {
-        if (slices.size() > 1) {
-          Slice bad = slices.stream().filter(x -> x.position == null || x.orientation == null).findFirst().orElse(first);
-          throw new BadContentException(bad.file.file.toString(), "has no " + (bad.position == null ? "ImagePositionPatient "
-              + "(0020,0032)" : "ImageOrientationPatient (0020,0037)") + ": the slices of the series cannot be placed or "
-              + "ordered");
-        }
-        iop = iop == null ? new double[] {1, 0, 0, 0, 1, 0} : iop;
-        warnings.add(first.file.file + ": no " + (first.position == null ? "ImagePositionPatient" : "ImageOrientationPatient")
-            + "; the slice is placed at the origin");
-      }
-      double[] n = normal(iop);
-      for (Slice sl : slices) {
-        if (sl.orientation == null || sl.position == null) {
-          sl.along = 0;
-          continue;
-        }
-        for (int i = 0; i < 6; i++) {
-          if (Math.abs(sl.orientation[i] - iop[i]) > 1e-3) {
-            throw new BadContentException(sl.file.file.toString(), "ImageOrientationPatient "
-                + Arrays.toString(sl.orientation) + " differs from " + first.label() + "'s " + Arrays.toString(iop)
-                + ": the slices of a volume must share one orientation");
-          }
-        }
-        sl.along = dot(sl.position, 0, n, 0);
-      }
-      List<Slice> sorted = new ArrayList<>(slices);
-      sorted.sort(Comparator.comparingDouble((Slice x) -> x.along));
-      this.slices = sorted;
-      double dz = geometryCheck(sorted, n);
-      double[] ps = first.pixelSpacing;
-      for (Slice sl : sorted) {
-        if (ps != null && sl.pixelSpacing != null && (Math.abs(sl.pixelSpacing[0] - ps[0]) > 1e-4 * ps[0]
-            || Math.abs(sl.pixelSpacing[1] - ps[1]) > 1e-4 * ps[1])) {
-          throw new BadContentException(sl.file.file.toString(), "PixelSpacing " + Arrays.toString(sl.pixelSpacing)
-              + " differs from " + first.label() + "'s " + Arrays.toString(ps) + ": the slices of a volume must share it");
-        }
-      }
-      if (ps == null) {
-        ps = new double[] {1, 1};
-        warnings.add(first.file.file + ": no PixelSpacing (0028,0030); 1 mm between pixels assumed");
-      }
-      if (sorted.size() == 1) {
-        double[] t = numbers(first.file.data, SLICE_THICKNESS, "SliceThickness", first.file.file);
-        dz = t != null && t[0] > 0 ? t[0] : 1;
-      }
-      this.dims = new int[] {layout.cols, layout.rows, sorted.size()};
-      this.spacing = new double[] {ps[1], ps[0], dz};
-      Spacing.checkHeader(name, "PixelSpacing and slice positions give spacing " + Spacing.list(spacing), spacing);
-      Slice o = sorted.get(0);
-      this.geometry = new PatientGeometry(new double[][] {{iop[0], iop[1], iop[2]}, {iop[3], iop[4], iop[5]}, n},
-          o.position == null ? new double[3] : o.position, spacing);
-      this.dtype = chooseType();
-      DicomObject d = s.first();
-      String modality = d.string(MODALITY);
-      String desc = d.string(SERIES_DESCRIPTION);
-      this.summary = "DICOM series " + number + " " + s.uid + " (" + (modality == null ? "?" : modality)
-          + (desc == null ? "" : " '" + desc + "'") + "): " + sorted.size() + " slice" + (sorted.size() == 1 ? "" : "s")
-          + " of " + layout.cols + "x" + layout.rows + ", spacing " + String.format(Locale.ROOT, "%.6g x %.6g x %.6g mm",
-              spacing[0], spacing[1], spacing[2]) + ", " + dtype + (skipped.isEmpty() ? "" : "; " + skipped);
-    }
-
-    /** Refuses uneven gaps, shared positions and gantry tilt; returns the slice spacing. */
-    private static double geometryCheck(List<Slice> sorted, double[] n) throws BadContentException {
-      int m = sorted.size();
-      if (m < 2) {
-        return 1;
-      }
-      double[] gaps = new double[m - 1];
-      for (int i = 0; i + 1 < m; i++) {
-        gaps[i] = sorted.get(i + 1).along - sorted.get(i).along;
-      }
-      double[] g = gaps.clone();
-      Arrays.sort(g);
-      double median = g[g.length / 2];
-      for (int i = 0; i + 1 < m; i++) {
-        Slice a = sorted.get(i);
-        Slice b = sorted.get(i + 1);
-        if (gaps[i] <= GAP_TOLERANCE_MM) {
-          throw new BadContentException(a.file.file.toString(), "slices " + a.label() + " and " + b.label() + " lie "
-              + mm(gaps[i]) + " apart along the slice normal (the same position): a series of several volumes (echoes, "
-              + "phases, times) cannot be imported as one; split it by those");
-        }
-        double tol = Math.max(GAP_TOLERANCE_MM, GAP_TOLERANCE * median);
-        if (Math.abs(gaps[i] - median) > tol) {
-          throw new BadContentException(a.file.file.toString(), "slices " + a.label() + " and " + b.label() + " are "
-              + mm(gaps[i]) + " apart where the series' slices are " + mm(median) + " apart (a missing slice or uneven "
-              + "spacing, beyond " + mm(tol) + "): VolMR imports evenly spaced slices only");
-        }
-        double[] v = {b.position[0] - a.position[0], b.position[1] - a.position[1], b.position[2] - a.position[2]};
-        double along = dot(v, 0, n, 0);
-        double[] across = {v[0] - along * n[0], v[1] - along * n[1], v[2] - along * n[2]};
-        double off = Math.sqrt(dot(across, 0, across, 0));
-        if (off > TILT_TOLERANCE * Math.abs(along) && off > GAP_TOLERANCE_MM) {
-          double angle = Math.toDegrees(Math.atan2(off, Math.abs(along)));
-          throw new BadContentException(a.file.file.toString(), "slices " + a.label() + " and " + b.label() + " are offset "
-              + String.format(Locale.ROOT, "%.3g degrees", angle) + " from the slice normal (gantry tilt): VolMR imports "
-              + "slices stacked along their normal only; resample the series to an untilted grid first");
-        }
-      }
-      return (sorted.get(m - 1).along - sorted.get(0).along) / (m - 1);
-    }
-
-    /**
-     * The delivered type: the stored one where no slice rescales; int16 where every slope and
-     * intercept is an integer and the values fit (found from the stored range, else by a first
-     * pass over the slices); float32 otherwise.
-     */
-    private DType chooseType() throws IOException {
-      boolean identity = true;
-      boolean integral = true;
-      for (Slice sl : slices) {
-        identity &= sl.slope == 1 && sl.intercept == 0;
-        integral &= sl.slope == Math.rint(sl.slope) && sl.intercept == Math.rint(sl.intercept);
-      }
-      if (identity) {
-        switch (layout.bitsAllocated) {
-          case 8:
-            return layout.signed ? DType.INT8 : DType.UINT8;
-          case 16:
-            return layout.signed ? DType.INT16 : DType.UINT16;
-          default:
-            return layout.signed ? DType.INT32 : DType.UINT32;
-        }
-      }
-      if (!integral) {
-        return DType.FLOAT32;
-      }
-      double lo = layout.signed ? -Math.pow(2, layout.bitsStored - 1) : 0;
-      double hi = layout.signed ? Math.pow(2, layout.bitsStored - 1) - 1 : Math.pow(2, layout.bitsStored) - 1;
-      if (fitsInt16(lo, hi)) {
-        return DType.INT16;
-      }
-      // the stored range is wider than the values: look at the values themselves
-      for (Slice sl : slices) {
-        DicomPixels.read(sl.file, layout, sl.frame, sl.frames, values);
-        double min = Double.POSITIVE_INFINITY;
-        double max = Double.NEGATIVE_INFINITY;
-        for (double v : values) {
-          min = Math.min(min, v);
-          max = Math.max(max, v);
-        }
-        if (invert) {
-          double a = invert(min);
-          min = invert(max);
-          max = a;
-        }
-        double p = sl.slope * min + sl.intercept;
-        double q = sl.slope * max + sl.intercept;
-        if (!fitsInt16(Math.min(p, q), Math.max(p, q))) {
-          return DType.FLOAT32;
-        }
-      }
-      return DType.INT16;
-    }
-
-    private static boolean fitsInt16(double lo, double hi) {
-      return lo >= Short.MIN_VALUE && hi <= Short.MAX_VALUE;
-    }
-
-    private double invert(double v) {
-      return layout.signed ? -1 - v : Math.pow(2, layout.bitsStored) - 1 - v;
-    }
-
-    /** Where the volume lies in the patient (LPS). */
-    public PatientGeometry geometry() {
-      return geometry;
-    }
-
-    /** One line: the series, its slice count, size, spacing and type, and what was skipped. */
-    public String summary() {
-      return summary;
-    }
-
-    @Override
-    public int[] dims() {
-      return dims.clone();
-    }
-
-    @Override
-    public double[] spacing() {
-      return spacing.clone();
-    }
-
-    @Override
-    public DType dtype() {
-      return dtype;
-    }
-
-    @Override
-    public String name() {
-      return name;
-    }
-
-    @Override
-    public List<String> warnings() {
-      return List.copyOf(warnings);
-    }
-
-    @Override
-    public void readSlices(int nz, byte[] dst, int offset) throws IOException {
-      if (closed) {
-        throw new IOException(name + ": source is closed");
-      }
-      if (nz < 0 || nz > slices.size() - next) {
-        throw new IllegalArgumentException(name + ": asked for " + nz + " z-slices at slice " + next + " of " + slices.size());
-      }
-      int n = layout.rows * layout.cols;
-      if (offset % dtype.bytes() != 0 || offset < 0 || (long) offset + (long) nz * n * dtype.bytes() > dst.length) {
-        throw new IllegalArgumentException(name + ": " + nz + " slices do not fit at offset " + offset + " of a " + dst.length
-            + "-byte array");
-      }
-      for (int k = 0; k < nz; k++) {
-        Slice sl = slices.get(next);
-        DicomPixels.read(sl.file, layout, sl.frame, sl.frames, values);
-        int base = offset / dtype.bytes() + k * n;
-        for (int i = 0; i < n; i++) {
-          double v = invert ? invert(values[i]) : values[i];
-          dtype.put(dst, base + i, sl.slope * v + sl.intercept);
-        }
-        next++;
-      }
-    }
-
-    @Override
-    public void close() {
-      closed = true;
-    }
   }
 }

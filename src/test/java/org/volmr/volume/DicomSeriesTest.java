@@ -111,7 +111,7 @@ class DicomSeriesTest {
     // positions out of file-name and InstanceNumber order: slice i of the writer lies at k = ks[i]
     double[] ks = {3, 0, 5, 1, 4, 2};
     series(tmp, "1.2.3.1", 1, ks, 0, plain());
-    try (DicomSeries.Source s = DicomSeries.open(List.of(tmp), null)) {
+    try (DicomSource s = DicomSeries.open(List.of(tmp), null)) {
       assertArrayEquals(new int[] {COLS, ROWS, 6}, s.dims());
       assertArrayEquals(new double[] {0.7, 0.5, 2.5}, s.spacing(), 1e-9);
       assertEquals(DType.UINT16, s.dtype());
@@ -146,7 +146,7 @@ class DicomSeriesTest {
   void unevenGapsWithinTheToleranceImport() throws IOException {
     // 1% of 2.5 mm is 0.025 mm: gaps of 2.49 and 2.51 pass
     series(tmp, "1.2.3.3", 1, new double[] {0, 1, 2.004 - 1e-9, 3}, 0, plain());
-    try (DicomSeries.Source s = DicomSeries.open(List.of(tmp), null)) {
+    try (DicomSource s = DicomSeries.open(List.of(tmp), null)) {
       assertEquals(4, s.dims()[2]);
       assertEquals(2.5, s.spacing()[2], 1e-9);
     }
@@ -168,10 +168,10 @@ class DicomSeriesTest {
     DicomSeries.SeveralSeries e = assertThrows(DicomSeries.SeveralSeries.class, () -> DicomSeries.open(List.of(tmp), null));
     assertTrue(e.getMessage().contains("holds 2 series; pick one with --series N or --series UID: 1) 1.2.3.10 CT 'test series', "
         + "3 slices of 5x4; 2) 1.2.3.20 CT 'test series', 5 slices of 5x4"), e.getMessage());
-    try (DicomSeries.Source s = DicomSeries.open(List.of(tmp), "2")) {
+    try (DicomSource s = DicomSeries.open(List.of(tmp), "2")) {
       assertEquals(5, s.dims()[2]);
     }
-    try (DicomSeries.Source s = DicomSeries.open(List.of(tmp), "1.2.3.10")) {
+    try (DicomSource s = DicomSeries.open(List.of(tmp), "1.2.3.10")) {
       assertEquals(3, s.dims()[2]);
     }
     IllegalArgumentException bad = assertThrows(IllegalArgumentException.class, () -> DicomSeries.open(List.of(tmp), "3"));
@@ -182,7 +182,7 @@ class DicomSeriesTest {
   void monochrome1IsInvertedWithinBitsStored() throws IOException {
     series(tmp, "1.2.3.5", 1, new double[] {0, 1}, 0, w -> w.str(0x00280004, "CS", "MONOCHROME1").us(0x00280100, 16)
         .us(0x00280101, 12).us(0x00280102, 11).us(0x00280103, 0));
-    try (DicomSeries.Source s = DicomSeries.open(List.of(tmp), null)) {
+    try (DicomSource s = DicomSeries.open(List.of(tmp), null)) {
       byte[] all = readAll(s);
       assertEquals(DType.UINT16, s.dtype());
       assertEquals(4095 - value(4, 3, 1), voxel(s, all, 4, 3, 1));
@@ -201,7 +201,7 @@ class DicomSeriesTest {
         .us(0x00280010, ROWS).us(0x00280011, COLS).us(0x00280100, 16).us(0x00280101, 12).us(0x00280102, 11)
         .us(0x00280103, 1).pixels16(px);
     w.write(tmp.resolve("s.dcm"), DicomParser.EXPLICIT_LE);
-    try (DicomSeries.Source s = DicomSeries.open(List.of(tmp.resolve("s.dcm")), null)) {
+    try (DicomSource s = DicomSeries.open(List.of(tmp.resolve("s.dcm")), null)) {
       byte[] all = readAll(s);
       assertEquals(DType.INT16, s.dtype());
       assertEquals(-1, voxel(s, all, 0, 0, 0));
@@ -217,7 +217,7 @@ class DicomSeriesTest {
       plain().accept(w);
       w.ds(0x00281052, -1024).ds(0x00281053, 1);
     });
-    try (DicomSeries.Source s = DicomSeries.open(List.of(hu), null)) {
+    try (DicomSource s = DicomSeries.open(List.of(hu), null)) {
       // 16 stored bits minus 1024 could leave int16; the values themselves (a first pass) fit
       assertEquals(DType.INT16, s.dtype());
       assertEquals(value(2, 1, 1) - 1024, voxel(s, readAll(s), 2, 1, 1));
@@ -227,7 +227,7 @@ class DicomSeriesTest {
       plain().accept(w);
       w.ds(0x00281052, 0.25).ds(0x00281053, 0.5);
     });
-    try (DicomSeries.Source s = DicomSeries.open(List.of(frac), null)) {
+    try (DicomSource s = DicomSeries.open(List.of(frac), null)) {
       assertEquals(DType.FLOAT32, s.dtype());
       assertEquals(value(2, 1, 1) * 0.5 + 0.25, voxel(s, readAll(s), 2, 1, 1));
     }
@@ -263,7 +263,7 @@ class DicomSeriesTest {
     new DicomTestWriter().str(0x0020000E, "UI", "1.2.3.11").str(0x00280004, "CS", "MONOCHROME2").us(0x00280010, h)
         .us(0x00280011, w).us(0x00280100, 8).us(0x00280101, 8).us(0x00280102, 7).us(0x00280103, 0)
         .encapsulated(jpg.toByteArray()).write(f, DicomPixels.JPEG_BASELINE);
-    try (DicomSeries.Source s = DicomSeries.open(List.of(f), null)) {
+    try (DicomSource s = DicomSeries.open(List.of(f), null)) {
       assertEquals(DType.UINT8, s.dtype());
       byte[] all = readAll(s);
       int differ = 0;
@@ -297,7 +297,7 @@ class DicomSeriesTest {
         .seq(0x52009230, perFrame).pixels16(px);
     Path f = tmp.resolve("enhanced.dcm");
     w.write(f, DicomParser.IMPLICIT_LE);
-    try (DicomSeries.Source s = DicomSeries.open(List.of(f), null)) {
+    try (DicomSource s = DicomSeries.open(List.of(f), null)) {
       assertArrayEquals(new int[] {COLS, ROWS, 4}, s.dims());
       assertArrayEquals(new double[] {0.7, 0.5, 1.25}, s.spacing(), 1e-6); // decimal strings of 10 digits
       assertEquals(DType.INT16, s.dtype());
@@ -327,7 +327,7 @@ class DicomSeriesTest {
   void volumeSourcesOpensADicomFolder() throws IOException {
     series(tmp, "1.2.3.13", 1, new double[] {0, 1, 2}, 0, plain());
     try (VolumeSource s = VolumeSources.open(tmp, null, null, null)) {
-      assertTrue(s instanceof DicomSeries.Source);
+      assertTrue(s instanceof DicomSource);
       assertArrayEquals(new int[] {COLS, ROWS, 3}, s.dims());
     }
   }
@@ -336,7 +336,7 @@ class DicomSeriesTest {
   void rtDoseFramesArePlacedByTheGridFrameOffsetVectorAlikeInEverySyntax() throws IOException {
     byte[] base = null;
     for (String n : new String[] {"rtdose.dcm", "rtdose_expb.dcm", "rtdose_rle.dcm"}) {
-      try (DicomSeries.Source s = DicomSeries.open(List.of(DicomTestData.pydicom(n)), null)) {
+      try (DicomSource s = DicomSeries.open(List.of(DicomTestData.pydicom(n)), null)) {
         assertArrayEquals(new int[] {10, 10, 15}, s.dims(), n);
         assertArrayEquals(new double[] {10, 10, 5}, s.spacing(), 1e-9, n);
         assertEquals(DType.UINT32, s.dtype(), n);
@@ -359,7 +359,7 @@ class DicomSeriesTest {
     byte[] base = null;
     for (String n : new String[] {"MR_small.dcm", "MR_small_implicit.dcm", "MR_small_bigendian.dcm", "MR_small_expb.dcm",
         "MR_small_RLE.dcm"}) {
-      try (DicomSeries.Source s = DicomSeries.open(List.of(DicomTestData.pydicom(n)), null)) {
+      try (DicomSource s = DicomSeries.open(List.of(DicomTestData.pydicom(n)), null)) {
         assertArrayEquals(new int[] {64, 64, 1}, s.dims(), n);
         assertEquals(DType.INT16, s.dtype(), n);
         byte[] all = readAll(s);
@@ -377,7 +377,7 @@ class DicomSeriesTest {
 
   @Test
   void ctSmallIsInHounsfieldUnitsAsInt16() throws IOException {
-    try (DicomSeries.Source s = DicomSeries.open(List.of(DicomTestData.pydicom("CT_small.dcm")), null)) {
+    try (DicomSource s = DicomSeries.open(List.of(DicomTestData.pydicom("CT_small.dcm")), null)) {
       assertEquals(DType.INT16, s.dtype());
       assertArrayEquals(new double[] {0.661468, 0.661468, 5}, s.spacing(), 1e-6);
       byte[] all = readAll(s);
@@ -390,7 +390,7 @@ class DicomSeriesTest {
 
   @Test
   void deflatedFileDecodes() throws IOException {
-    try (DicomSeries.Source s = DicomSeries.open(List.of(DicomTestData.pydicom("image_dfl.dcm")), null)) {
+    try (DicomSource s = DicomSeries.open(List.of(DicomTestData.pydicom("image_dfl.dcm")), null)) {
       assertEquals(DType.UINT8, s.dtype());
       byte[] all = readAll(s);
       assertEquals(65, voxel(s, all, 256, 256, 0));
@@ -420,14 +420,14 @@ class DicomSeriesTest {
   void losslessJpegDecodesAsLibjpegDoes() throws IOException {
     // pydicom-data's 16-bit NM image and 8-bit ultrasound image in JPEG lossless (process 14, first-order
     // prediction); the sums are those of pydicom's pixel_array decoded by libjpeg (pylibjpeg-libjpeg 2.5.0)
-    try (DicomSeries.Source s = DicomSeries.open(List.of(DicomTestData.pydicomData("JPEG-LL.dcm")), null)) {
+    try (DicomSource s = DicomSeries.open(List.of(DicomTestData.pydicomData("JPEG-LL.dcm")), null)) {
       assertArrayEquals(new int[] {256, 1024, 1}, s.dims());
       assertEquals(DType.INT16, s.dtype());
       byte[] all = readAll(s);
       assertEquals(227, voxel(s, all, 140, 420, 0));
       assertArrayEquals(new long[] {3596452, 175760492}, sums(s, all));
     }
-    try (DicomSeries.Source s = DicomSeries.open(List.of(DicomTestData.pydicomData("JPGLosslessP14SV1_1s_1f_8b.dcm")), null)) {
+    try (DicomSource s = DicomSeries.open(List.of(DicomTestData.pydicomData("JPGLosslessP14SV1_1s_1f_8b.dcm")), null)) {
       assertEquals(DType.UINT8, s.dtype());
       assertArrayEquals(new int[] {1024, 768, 1}, s.dims());
       assertArrayEquals(new long[] {13572107, 521342842}, sums(s, readAll(s)));
@@ -449,7 +449,7 @@ class DicomSeriesTest {
       }
       Path f = tmp.resolve("ll-" + c + ".dcm");
       Files.write(f, b);
-      try (DicomSeries.Source s = DicomSeries.open(List.of(f), null)) {
+      try (DicomSource s = DicomSeries.open(List.of(f), null)) {
         readAll(s);
       } catch (VolumeFormatException e) {
         assertTrue(e.getMessage().startsWith(f.toString()), e.getMessage());
@@ -493,7 +493,7 @@ class DicomSeriesTest {
       Files.copy(DicomTestData.pydicom(n), tmp.resolve(n));
     }
     Files.writeString(tmp.resolve("notes.txt"), "not DICOM");
-    try (DicomSeries.Source s = DicomSeries.open(List.of(tmp), null)) {
+    try (DicomSource s = DicomSeries.open(List.of(tmp), null)) {
       assertArrayEquals(new int[] {64, 64, 1}, s.dims());
       assertTrue(s.summary().endsWith("skipped 1 colour image, 2 non-image objects (reports, waveforms, presentation states, "
           + "segmentations), 1 file that is not DICOM"), s.summary());
@@ -507,7 +507,7 @@ class DicomSeriesTest {
     assertEquals(13, e.lines().size());
     assertTrue(e.lines().contains("12) 1.3.6.1.4.1.5962.1.1.0.0.0.1194734704.16302.0.6 CT 'SmartScore - Gated 0.5 sec', "
         + "5 slices of 16x16"), e.lines().toString());
-    try (DicomSeries.Source s = DicomSeries.open(List.of(dir), "1.3.6.1.4.1.5962.1.1.0.0.0.1194734704.16302.0.6")) {
+    try (DicomSource s = DicomSeries.open(List.of(dir), "1.3.6.1.4.1.5962.1.1.0.0.0.1194734704.16302.0.6")) {
       assertArrayEquals(new int[] {16, 16, 5}, s.dims());
       assertArrayEquals(new double[] {0.488281, 0.488281, 2.5}, s.spacing(), 1e-6);
       assertEquals(DType.INT16, s.dtype());
@@ -518,7 +518,7 @@ class DicomSeriesTest {
   void siemensSlicesFromNibabelImportWithTheirSpacing() throws IOException {
     Path a = DicomTestData.nibabel("tests/data/0.dcm");
     Path b = DicomTestData.nibabel("tests/data/1.dcm");
-    try (DicomSeries.Source s = DicomSeries.open(List.of(b, a), null)) {
+    try (DicomSource s = DicomSeries.open(List.of(b, a), null)) {
       assertArrayEquals(new int[] {256, 256, 2}, s.dims());
       assertEquals(3 * 0.999986, s.spacing()[2], 1e-4); // 3 mm in z along a normal 0.3 degrees off it
       assertArrayEquals(new double[] {-805.0, -825.019119, -75.097641}, s.geometry().origin(), 1e-6);
@@ -532,7 +532,7 @@ class DicomSeriesTest {
     try (var in = new java.util.zip.GZIPInputStream(Files.newInputStream(gz))) {
       Files.copy(in, f);
     }
-    try (DicomSeries.Source s = DicomSeries.open(List.of(f), null)) {
+    try (DicomSource s = DicomSeries.open(List.of(f), null)) {
       assertArrayEquals(new int[] {256, 256, 176}, s.dims());
       assertEquals(1.0, s.spacing()[2], 1e-3);
       assertEquals(DType.FLOAT32, s.dtype()); // RescaleSlope 2.1079... per frame
@@ -545,7 +545,7 @@ class DicomSeriesTest {
 
   @Test
   void realMonochrome1ComputedRadiographIsInvertedThenRescaled() throws IOException {
-    try (DicomSeries.Source s = DicomSeries.open(List.of(DicomTestData.pydicom("dicomdirtests/77654033/CR1/6154")), null)) {
+    try (DicomSource s = DicomSeries.open(List.of(DicomTestData.pydicom("dicomdirtests/77654033/CR1/6154")), null)) {
       assertEquals(DType.FLOAT32, s.dtype());
       // stored 2515 of 12 bits at row 8, column 8; slope 0.684, intercept 200
       assertEquals((float) ((4095 - 2515) * 0.684 + 200), voxel(s, readAll(s), 8, 8, 0), 1e-3);
