@@ -18,7 +18,7 @@ import org.volmr.volume.VolumeMeta;
 
 /**
  * The fuzzer's targets of mutated files ({@link FuzzTest.Target}): raw and gzip NRRD, NIfTI-1,
- * MetaImage and VTK image sources (imported, then rendered by {@code reference}), a bricked volume's volume.json and
+ * MetaImage, VTK image and DICOM sources (imported, then rendered by {@code reference}), a bricked volume's volume.json and
  * bricks.seq, scene and transfer-function files, each case judged as {@link FuzzTest} describes.
  */
 final class FileTargets {
@@ -48,6 +48,9 @@ final class FileTargets {
       }
       case MHA_RAW, MHA_ZLIB, VTI_BINARY, VTI_ZLIB -> {
         return SourceFiles.mutate(t, r);
+      }
+      case DICOM -> {
+        return r.nextInt(10) < 7 ? mutateBytes(r, o, 0, dataStart.get(t)) : mutateBytes(r, o, 0, o.length);
       }
       case BRICKS_SEQ -> {
         return mutateBytes(r, o, 0, o.length);
