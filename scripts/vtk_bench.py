@@ -11,6 +11,13 @@ Framing matches VolMR's orthographic views: parallel projection, the volume's bo
 view direction (cos EL cos AZ, cos EL sin AZ, sin EL) turned about +z by orbit * i / frames.
 Opacity is per unit distance of one world unit (SetScalarOpacityUnitDistance), as VolMR's
 transfer function with unitDistance 1 and spacing 1; colour and opacity share the points.
+
+Shaded DVR (--shade): vtkVolumeProperty ShadeOn with --ambient, --diffuse, --specular and
+--specular-power, lit by the renderer's own light, which VTK makes when none is added: a white
+headlight of intensity 1 at the camera (the direction of VolMR's default light); --light AZ,EL
+replaces it by a camera light turned AZ degrees about the view's up and EL towards it. The
+renderer lights both sides of a surface (TwoSidedLighting, VTK's default) unless --one-sided.
+A transfer function with "gradientOpacity" points gets them as the property's gradient opacity.
 """
 import argparse
 import json
@@ -32,6 +39,13 @@ def main():
     ap.add_argument("--orbit", type=float, default=360.0)
     ap.add_argument("--tf", required=True, help="VolMR transfer function JSON in value units")
     ap.add_argument("--png", help="also write the first frame to this PNG (to compare the framing with VolMR's)")
+    ap.add_argument("--shade", action="store_true", help="shaded DVR (vtkVolumeProperty ShadeOn)")
+    ap.add_argument("--ambient", type=float, default=0.1)
+    ap.add_argument("--diffuse", type=float, default=0.7)
+    ap.add_argument("--specular", type=float, default=0.2)
+    ap.add_argument("--specular-power", type=float, default=10.0)
+    ap.add_argument("--light", help="AZ,EL degrees relative to the view (default: a headlight)")
+    ap.add_argument("--one-sided", action="store_true", help="light only the side of a surface facing the light")
     a = ap.parse_args()
 
     import numpy as np
@@ -63,7 +77,21 @@ def main():
     prop.SetScalarOpacity(opacity)
     prop.SetColor(color)
     prop.SetInterpolationTypeToLinear()
-    prop.ShadeOff()
+    if a.shade:
+        if a.mode != "dvr":
+            sys.exit("--shade is for --mode dvr")
+        prop.ShadeOn()
+        prop.SetAmbient(a.ambient)
+        prop.SetDiffuse(a.diffuse)
+        prop.SetSpecular(a.specular)
+        prop.SetSpecularPower(a.specular_power)
+    else:
+        prop.ShadeOff()
+    if tf.get("gradientOpacity"):
+        gradient = vtk.vtkPiecewiseFunction()
+        for p in tf["gradientOpacity"]:
+            gradient.AddPoint(p["magnitude"], p["opacity"])
+        prop.SetGradientOpacity(gradient)
     prop.SetScalarOpacityUnitDistance(float(tf.get("unitDistance", 1.0)) * min(spacing))
 
     mapper = vtk.vtkFixedPointVolumeRayCastMapper()
@@ -93,6 +121,15 @@ def main():
     rw.SetOffScreenRendering(1)
     rw.AddRenderer(ren)
     rw.SetSize(a.size, a.size)
+    ren.SetTwoSidedLighting(0 if a.one_sided else 1)
+    if a.light:
+        laz, lel = (math.radians(float(v)) for v in a.light.split(","))
+        light = vtk.vtkLight()
+        light.SetLightTypeToCameraLight()
+        # camera coordinates: +z towards the viewer, +y the view's up
+        light.SetPosition(math.cos(lel) * math.sin(laz), math.sin(lel), math.cos(lel) * math.cos(laz))
+        light.SetFocalPoint(0, 0, 0)
+        ren.AddLight(light)
 
     lo = [-0.5 * s for s in spacing]
     hi = [(d - 0.5) * s for d, s in zip(dims, spacing)]
@@ -124,8 +161,18 @@ def main():
             w.SetFileName(a.png)
             w.SetInputConnection(grab.GetOutputPort())
             w.Write()
+    lights = ren.GetLights()
+    lights.InitTraversal()
+    light = lights.GetNextItem()
+    lit = None
+    if a.shade:
+        lit = {"ambient": prop.GetAmbient(), "diffuse": prop.GetDiffuse(), "specular": prop.GetSpecular(),
+               "specularPower": prop.GetSpecularPower(), "twoSided": bool(ren.GetTwoSidedLighting()),
+               "lights": lights.GetNumberOfItems(),
+               "light": "headlight" if light.LightTypeIsHeadlight() else "camera light" if light.LightTypeIsCameraLight()
+               else "scene light", "intensity": light.GetIntensity()}
     json.dump({"vtk": vtk.vtkVersion.GetVTKVersion(), "threads": mapper.GetNumberOfThreads(), "first": times[0],
-               "frames": times[1:]}, sys.stdout)
+               "frames": times[1:], "shading": lit}, sys.stdout)
     print()
 
 

@@ -61,7 +61,7 @@ public final class Bench {
   public static final class Options {
     public List<String> volumes = List.of("noise", "marschner-lobb");
     public List<Integer> sizes = List.of(256);
-    public List<String> modes = List.of("mip", "dvr");
+    public List<String> modes = List.of("mip", "dvr", SHADED);
     public List<String> runners = List.of("local", "job", "vtk");
     public int frames = 36;
     public int imageSize = 512;
@@ -81,7 +81,17 @@ public final class Bench {
     /** scripts/vtk_bench.py. */
     public String vtkScript;
     public String commit = "unknown";
+    /** A transfer function (a preset's or a file's) instead of the bench's ramp, or null for the ramp. */
+    public TransferFunction tf;
+    /** Folder for each case's first frame from VolMR and from VTK, compared in the report; null leaves them out. */
+    public java.nio.file.Path images;
   }
+
+  /**
+   * The mode of shaded DVR: DVR lit by a headlight with the transfer function's shading
+   * coefficients, else vtkVolumeProperty's defaults, and VTK's caster with {@code ShadeOn} and the same.
+   */
+  public static final String SHADED = "dvr-shaded";
 
   /** One runner's timing of one case in one round. */
   public static final class Row {
@@ -153,14 +163,18 @@ public final class Bench {
     for (String v : o.volumes) {
       for (int size : volumeSizes(v)) {
         for (DType dtype : size == 0 ? List.of(DType.FLOAT32) : o.dtypes) {
-          // each brick edge's import prepared once, for every mode
-          java.util.Map<Integer, Case> bases = new java.util.HashMap<>();
-          for (int brick : o.bricks) {
-            bases.put(brick, prepare(v, size, dtype, brick));
-          }
+          // each brick edge's import prepared once for every mode that needs as many ghost voxels
+          // (shaded DVR's gradient one more than the others)
+          Map<String, Case> bases = new java.util.HashMap<>();
           for (String mode : o.modes) {
+            int ghost = Math.max(BrickImporter.MIN_GHOST,
+                scene(mode, o.tf != null ? o.tf : TransferFunction.defaultRamp()).requiredGhost());
             for (int brick : o.bricks) {
-              Case base = bases.get(brick);
+              Case base = bases.get(brick + "/" + ghost);
+              if (base == null) {
+                base = prepare(v, size, dtype, brick, ghost);
+                bases.put(brick + "/" + ghost, base);
+              }
               Case c = new Case();
               c.brick = brick;
               c.volume = base.volume;
@@ -169,8 +183,9 @@ public final class Bench {
               c.raw = base.raw;
               c.mode = mode;
               c.tf = work.resolve(base.volume + "-tf.json");
-              TransferFunction tf = benchTransferFunction(c.meta);
-              Files.writeString(c.tf, JSON.writeValueAsString(tf));
+              TransferFunction tf = o.tf != null ? o.tf : benchTransferFunction(c.meta);
+              // VTK gets the same function in value units
+              Files.writeString(c.tf, JSON.writeValueAsString(inValueUnits(tf, c.meta)));
               c.scene = scene(mode, tf);
               cases.add(c);
             }
@@ -212,8 +227,93 @@ public final class Bench {
         log.println("bench: the sample limit was not measured: " + e.getMessage());
       }
     }
-    Files.writeString(out.resolve("bench.md"), BenchReport.markdown(rows, o, machine(), limits), StandardCharsets.UTF_8);
+    List<BenchReport.ImagePair> images = o.images == null ? List.of() : images(cases);
+    Files.writeString(out.resolve("bench.md"), BenchReport.markdown(rows, o, machine(), limits, images, lighting(cases)),
+        StandardCharsets.UTF_8);
     return rows;
+  }
+
+  /** How the shaded cases were lit, for the report, or null without them. */
+  private static String lighting(List<Case> cases) {
+    for (Case c : cases) {
+      if (SHADED.equals(c.mode)) {
+        org.volmr.scene.Shading sh = c.scene.shadingFor(c.meta, 0);
+        return String.format(Locale.ROOT, "VolMR lights each sample by a headlight on the gradient (central differences of "
+            + "the interpolated field, both sides of a surface lit), ambient %s, diffuse %s, specular %s, specular power %s%s; "
+            + "VTK's caster the same with `ShadeOn()` and the same coefficients under its renderer's own headlight, two-sided "
+            + "(VTK's default); VolMR's bricks for it carry %d ghost voxels (the gradient reaches a voxel further than a sample).",
+            BenchReport.plain(sh.ambient), BenchReport.plain(sh.diffuse), BenchReport.plain(sh.specular),
+            BenchReport.plain(sh.specularPower),
+            sh.hasGradientOpacity() ? ", the transfer function's gradient opacity (VTK's the same points)" : "",
+            Math.max(BrickImporter.MIN_GHOST, c.scene.requiredGhost()));
+      }
+    }
+    return null;
+  }
+
+  /**
+   * Each case's first frame (first brick edge) from VolMR's in-process path and, when VTK is in the
+   * bench, from VTK, as PNG files in {@link Options#images} named {@code VOLUME-MODE-volmr.png} and
+   * {@code VOLUME-MODE-vtk.png}, and their RMSE. Untimed, after the rounds.
+   */
+  private List<BenchReport.ImagePair> images(List<Case> cases) throws Exception {
+    Files.createDirectories(o.images);
+    List<BenchReport.ImagePair> pairs = new ArrayList<>();
+    for (Case c : cases) {
+      if (c.brick != o.bricks.get(0)) {
+        continue;
+      }
+      String stem = c.volume + "-" + c.mode;
+      java.nio.file.Path volmr = o.images.resolve(stem + "-volmr.png");
+      java.nio.file.Path tmp = o.images.resolve(stem + "-volmr.tmp");
+      LocalRenderer.Frame fr;
+      try (LocalRenderer.Sequence seq = new LocalRenderer(conf, c.dir).sequence(c.scene, RenderKeys.tileSize(conf::get))) {
+        fr = seq.render(0);
+      }
+      new org.volmr.image.FrameWriter(conf, new Path(tmp.toUri()), c.scene, c.meta).write(0, fr.raw, fr.width, fr.height);
+      Files.move(tmp.resolve(org.volmr.image.FrameWriter.stem(0) + ".png"), volmr, java.nio.file.StandardCopyOption.REPLACE_EXISTING);
+      FileSystem.getLocal(conf).delete(new Path(tmp.toUri()), true);
+      BenchReport.ImagePair pair = new BenchReport.ImagePair(c.volume, c.mode, volmr.getFileName().toString());
+      if (o.vtkPython != null && o.runners.contains("vtk")) {
+        java.nio.file.Path vtk = o.images.resolve(stem + "-vtk.png");
+        runVtk(vtkCommand(c, 2, vtk));
+        pair.vtk = vtk.getFileName().toString();
+        double[] d = rgbDifference(volmr, vtk);
+        pair.rmse = d[0];
+        pair.maxAbs = d[1];
+      }
+      log.printf(Locale.ROOT, "bench: images %s %s%s%n", c.volume, c.mode,
+          Double.isFinite(pair.rmse) ? String.format(Locale.ROOT, ": RMSE %.4f against VTK", pair.rmse) : "");
+      pairs.add(pair);
+    }
+    return pairs;
+  }
+
+  /** RMSE and largest difference of two PNG files' red, green and blue, in 0..1 of full scale. */
+  static double[] rgbDifference(java.nio.file.Path a, java.nio.file.Path b) throws IOException {
+    java.awt.image.BufferedImage x = javax.imageio.ImageIO.read(a.toFile());
+    java.awt.image.BufferedImage y = javax.imageio.ImageIO.read(b.toFile());
+    if (x == null || y == null) {
+      throw new IOException((x == null ? a : b) + ": not a PNG image");
+    }
+    if (x.getWidth() != y.getWidth() || x.getHeight() != y.getHeight()) {
+      throw new IOException(a + " is " + x.getWidth() + "x" + x.getHeight() + " pixels, " + b + " " + y.getWidth() + "x"
+          + y.getHeight());
+    }
+    double sum = 0;
+    double max = 0;
+    for (int j = 0; j < x.getHeight(); j++) {
+      for (int i = 0; i < x.getWidth(); i++) {
+        int p = x.getRGB(i, j);
+        int q = y.getRGB(i, j);
+        for (int shift = 0; shift <= 16; shift += 8) {
+          double d = (((p >> shift) & 255) - ((q >> shift) & 255)) / 255.0;
+          sum += d * d;
+          max = Math.max(max, Math.abs(d));
+        }
+      }
+    }
+    return new double[] {Math.sqrt(sum / (3.0 * x.getWidth() * x.getHeight())), max};
   }
 
   /**
@@ -240,13 +340,13 @@ public final class Bench {
   /** The brain MRI of Debian's mricron-data, when {@code brain} is asked for. */
   static final String BRAIN = "/usr/share/mricron/templates/ch2better.nii.gz";
 
-  private Case prepare(String v, int size, DType dtype, int brick) throws Exception {
+  private Case prepare(String v, int size, DType dtype, int brick, int ghost) throws Exception {
     Case c = new Case();
     String source = v.equals("brain") ? BRAIN : v;
     boolean file = size == 0;
     c.volume = file ? new java.io.File(source).getName().replaceAll("\\.(nii\\.gz|nii|nrrd)$", "")
         : v + "-" + size + (dtype == DType.FLOAT32 ? "" : "-" + dtype.id());
-    java.nio.file.Path bricked = work.resolve(c.volume + "-b" + brick);
+    java.nio.file.Path bricked = work.resolve(c.volume + "-b" + brick + (ghost == BrickImporter.MIN_GHOST ? "" : "-g" + ghost));
     c.dir = new Path(bricked.toUri());
     if (!Files.exists(bricked.resolve(VolumeMeta.META_FILE))) {
       FileSystem.getLocal(conf).delete(c.dir, true);
@@ -260,7 +360,7 @@ public final class Bench {
         src = VolumeGenerator.source(VolumeGenerator.Shape.parse(v), new int[] {size, size, size}, dtype, 1);
       }
       try (VolumeSource s = src) {
-        new BrickImporter(conf).importVolume(s, new int[] {brick, brick, brick}, 1, c.dir);
+        new BrickImporter(conf).importVolume(s, new int[] {brick, brick, brick}, ghost, c.dir);
       }
     }
     c.meta = VolumeStore.readMeta(conf, c.dir);
@@ -305,9 +405,48 @@ public final class Bench {
     return tf;
   }
 
+  /**
+   * {@code tf} in value units over the volume's value range, as VTK is given it: the points and the
+   * gradient opacity's magnitudes resolved ({@link TransferFunction#resolve}), the rest as it is.
+   */
+  static TransferFunction inValueUnits(TransferFunction tf, VolumeMeta meta) {
+    double lo = meta.valueRange[0];
+    double hi = meta.valueRange[1];
+    TransferFunction v = tf.copy();
+    v.space = "value";
+    v.points = new ArrayList<>();
+    for (double[] p : tf.resolve(lo, hi)) {
+      v.points.add(new TransferFunction.Point(p[0], p[1], p[2], p[3], p[4]));
+    }
+    double[][] g = tf.resolveGradientOpacity(lo, hi);
+    if (g != null) {
+      v.gradientOpacity = new ArrayList<>();
+      for (double[] q : g) {
+        v.gradientOpacity.add(new TransferFunction.GradientPoint(q[0], q[1]));
+      }
+    }
+    return v;
+  }
+
+  /**
+   * VTK's shading arguments for a shaded scene: {@code --shade} and the coefficients VolMR lights
+   * with ({@link Scene#shadingFor}: the transfer function's, else vtkVolumeProperty's defaults), and
+   * {@code --light} when the light is not the headlight. Both light both sides of a surface.
+   */
+  static List<String> vtkShadingArgs(Scene scene, VolumeMeta meta) {
+    org.volmr.scene.Shading sh = scene.shadingFor(meta, 0);
+    List<String> a = new ArrayList<>(List.of("--shade", "--ambient", Double.toString(sh.ambient), "--diffuse",
+        Double.toString(sh.diffuse), "--specular", Double.toString(sh.specular), "--specular-power",
+        Double.toString(sh.specularPower)));
+    if (sh.lightAzimuth != 0 || sh.lightElevation != 0) {
+      a.addAll(List.of("--light", sh.lightAzimuth + "," + sh.lightElevation));
+    }
+    return a;
+  }
+
   private Scene scene(String mode, TransferFunction tf) {
     SceneSpec s = new SceneSpec();
-    s.projection = mode;
+    s.projection = SHADED.equals(mode) ? "dvr" : mode;
     s.interpolation = "trilinear";
     s.step = o.step;
     s.view = "30,25";
@@ -316,8 +455,10 @@ public final class Bench {
     s.width = o.imageSize;
     s.height = o.imageSize;
     s.outputs = new ArrayList<>(List.of("png"));
-    if ("dvr".equals(mode)) {
+    if (!"mip".equals(mode)) {
       s.transferFunction = tf;
+      // plain DVR stays unlit whatever the transfer function says; shaded DVR lights with its coefficients
+      s.shade = SHADED.equals(mode);
       if (o.ert != null) {
         s.ertThreshold = o.ert;
       }
@@ -406,11 +547,48 @@ public final class Bench {
       return null;
     }
     Row r = row(c, "vtk");
+    JsonNode j = runVtk(vtkCommand(c, o.frames, null));
+    r.firstFrame = j.get("first").asDouble();
+    JsonNode fr = j.get("frames");
+    r.perFrame = new double[fr.size()];
+    for (int i = 0; i < fr.size(); i++) {
+      r.perFrame[i] = fr.get(i).asDouble();
+    }
+    Arrays.fill(r.stages, Double.NaN);
+    r.samples = -1;
+    r.note = "VTK " + j.get("vtk").asText() + ", " + j.get("threads").asInt() + " threads";
+    JsonNode lit = j.get("shading");
+    if (lit != null && lit.isObject()) {
+      // what VTK says it lit with, from its own objects
+      r.note += String.format(Locale.ROOT, ", shaded %s/%s/%s/%s, %s, %s", lit.path("ambient").asText(),
+          lit.path("diffuse").asText(), lit.path("specular").asText(), lit.path("specularPower").asText(),
+          lit.path("light").asText(), lit.path("twoSided").asBoolean() ? "two-sided" : "one-sided");
+    }
+    return r;
+  }
+
+  /**
+   * The command that runs scripts/vtk_bench.py on a case: the same raw voxels, orbit, image size,
+   * step (in world units) and transfer function (in value units), and for shaded DVR VTK's
+   * {@code ShadeOn} with the scene's ambient, diffuse, specular and specular power and its light
+   * (a headlight unless the scene gives a direction), lit on the side the scene lights.
+   */
+  List<String> vtkCommand(Case c, int frames, java.nio.file.Path png) {
     List<String> cmd = new ArrayList<>(List.of(o.vtkPython, o.vtkScript, "--raw", c.raw.toString(), "--dims",
         c.meta.dims[0] + "," + c.meta.dims[1] + "," + c.meta.dims[2], "--spacing",
-        c.meta.spacing[0] + "," + c.meta.spacing[1] + "," + c.meta.spacing[2], "--mode", c.mode, "--frames",
-        Integer.toString(o.frames), "--size", Integer.toString(o.imageSize), "--step", Double.toString(o.step * c.meta.minSpacing()),
-        "--view", "30,25", "--orbit", "360", "--tf", c.tf.toString()));
+        c.meta.spacing[0] + "," + c.meta.spacing[1] + "," + c.meta.spacing[2], "--mode", SHADED.equals(c.mode) ? "dvr" : c.mode,
+        "--frames", Integer.toString(frames), "--size", Integer.toString(o.imageSize), "--step",
+        Double.toString(o.step * c.meta.minSpacing()), "--view", "30,25", "--orbit", "360", "--tf", c.tf.toString()));
+    if (SHADED.equals(c.mode)) {
+      cmd.addAll(vtkShadingArgs(c.scene, c.meta));
+    }
+    if (png != null) {
+      cmd.addAll(List.of("--png", png.toString()));
+    }
+    return cmd;
+  }
+
+  private JsonNode runVtk(List<String> cmd) throws IOException, InterruptedException {
     ProcessBuilder pb = new ProcessBuilder(cmd).redirectErrorStream(false);
     pb.environment().putIfAbsent("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow");
     Process p = pb.start();
@@ -431,17 +609,7 @@ public final class Bench {
       throw new IOException("VTK bench failed (" + String.join(" ", cmd) + "): "
           + err.lines().reduce((a, b) -> b).orElse("no message"));
     }
-    JsonNode j = JSON.readTree(outBytes);
-    r.firstFrame = j.get("first").asDouble();
-    JsonNode fr = j.get("frames");
-    r.perFrame = new double[fr.size()];
-    for (int i = 0; i < fr.size(); i++) {
-      r.perFrame[i] = fr.get(i).asDouble();
-    }
-    Arrays.fill(r.stages, Double.NaN);
-    r.samples = -1;
-    r.note = "VTK " + j.get("vtk").asText() + ", " + j.get("threads").asInt() + " threads";
-    return r;
+    return JSON.readTree(outBytes);
   }
 
   /** The CSV columns. */

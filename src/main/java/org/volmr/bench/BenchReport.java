@@ -17,13 +17,32 @@ import org.volmr.scene.SceneSpec;
 final class BenchReport {
   private BenchReport() {}
 
-  static String markdown(List<Bench.Row> rows, Bench.Options o, Map<String, String> machine) {
-    return markdown(rows, o, machine, List.of());
+  /** One case's first frame from VolMR and from VTK ({@code --images}), and their difference. */
+  static final class ImagePair {
+    final String volume;
+    final String mode;
+    final String volmr;
+    /** VTK's file, or null when VTK was left out. */
+    String vtk;
+    /** RMSE and largest difference over red, green and blue, 0..1 of full scale; NaN without VTK. */
+    double rmse = Double.NaN;
+    double maxAbs = Double.NaN;
+
+    ImagePair(String volume, String mode, String volmr) {
+      this.volume = volume;
+      this.mode = mode;
+      this.volmr = volmr;
+    }
   }
 
-  /** As above, with the device's sample limit ({@link org.volmr.cl.SampleLimit}) and each kernel's share of it. */
+  /**
+   * The report: the tables of times, the stages, the targets of VolMR's whole job over VTK, with
+   * {@code limits} the device's sample limit ({@link org.volmr.cl.SampleLimit}) and each kernel's
+   * share of it, with {@code images} the first frames beside VTK's; {@code lighting} says how shaded
+   * DVR was lit (null without it).
+   */
   static String markdown(List<Bench.Row> rows, Bench.Options o, Map<String, String> machine,
-      List<org.volmr.cl.SampleLimit.Result> limits) {
+      List<org.volmr.cl.SampleLimit.Result> limits, List<ImagePair> images, String lighting) {
     StringBuilder s = new StringBuilder();
     s.append("# Bench: VolMR beside VTK\n\n");
     s.append("Measured ").append(machine.get("date")).append(", commit ").append(machine.get("commit")).append(".\n\n");
@@ -35,9 +54,12 @@ final class BenchReport {
     s.append(String.format(Locale.ROOT, "- settings: %d frames (a 360-degree orbit from view 30,25), %dx%d pixels, "
         + "orthographic, trilinear, step %s voxel(s), bricks of %s, %d round(s) interleaved (local, job, vtk per case), "
         + "VolMR's DVR early ray termination at %s (VTK's fixed-point caster: 0.9922)%n%n",
-        o.frames, o.imageSize, o.imageSize, new java.math.BigDecimal(Double.toString(o.step)).stripTrailingZeros().toPlainString(),
+        o.frames, o.imageSize, o.imageSize, plain(o.step),
         o.bricks.stream().map(String::valueOf).collect(java.util.stream.Collectors.joining(" and ")), o.rounds,
         o.ert == null ? "the default " + new SceneSpec().ertThreshold : o.ert.toString()));
+    if (lighting != null) {
+      s.append("Shaded DVR (").append(Bench.SHADED).append("): ").append(lighting).append("\n\n");
+    }
     s.append("Per frame: the median over rounds of each round's median frame (local and VTK time the first frame "
         + "apart; the job's time per frame is the whole job's, start-up included, over its frames). Orbit: that per-frame "
         + "time times the frame count, plus the first frame where it is timed apart.\n\n");
@@ -88,10 +110,77 @@ final class BenchReport {
       }
       s.append(' ').append(fmt(median(m.stream().mapToDouble(r -> r.overlap).toArray()))).append(" |\n");
     }
+    targetSection(s, byCase, o);
     if (!limits.isEmpty()) {
       limitSection(s, byCase, o, limits);
     }
+    if (!images.isEmpty()) {
+      imageSection(s, images);
+    }
     return s.toString();
+  }
+
+  /**
+   * The target for VolMR's whole job over VTK's orbit: noise's MIP and DVR at most 0.5 (issue 8),
+   * every other case at most 1.0, shaded DVR on every volume included (issue 26).
+   */
+  static double target(String volume, String mode) {
+    return volume.startsWith("noise-") && !Bench.SHADED.equals(mode) ? 0.5 : 1.0;
+  }
+
+  /**
+   * Each job row's orbit over VTK's against its {@link #target}, met or missed by how much, and
+   * the stage that took most of the job's frame (the first thing limiting it).
+   */
+  private static void targetSection(StringBuilder s, Map<String, List<Bench.Row>> byCase, Bench.Options o) {
+    StringBuilder t = new StringBuilder();
+    for (List<Bench.Row> l : byCase.values()) {
+      List<Bench.Row> vtk = l.stream().filter(r -> r.runner.equals("vtk")).toList();
+      if (vtk.isEmpty()) {
+        continue;
+      }
+      double vtkOrbit = orbit(vtk);
+      for (List<Bench.Row> m : volmrRuns(Map.of("", l), o)) {
+        Bench.Row first = m.get(0);
+        if (!first.runner.equals("job")) {
+          continue;
+        }
+        double ratio = orbit(m) / vtkOrbit;
+        double target = target(first.volume, first.mode);
+        Stage most = Stage.READ;
+        double[] st = new double[Stage.values().length];
+        for (Stage x : Stage.values()) {
+          st[x.ordinal()] = median(m.stream().mapToDouble(r -> r.stages[x.ordinal()]).toArray());
+          if (st[x.ordinal()] > st[most.ordinal()]) {
+            most = x;
+          }
+        }
+        t.append("| ").append(first.volume).append(" | ").append(first.mode).append(" | ").append(runnerLabel(first, o))
+            .append(" | ").append(fmt(ratio)).append(" | <= ").append(fmt(target)).append(" | ")
+            .append(!Double.isFinite(ratio) ? "" : ratio <= target ? "met" : "missed by " + fmt(ratio - target))
+            .append(" | ").append(most.label()).append(' ').append(fmt(st[most.ordinal()])).append(" s of ")
+            .append(fmt(median(m.stream().mapToDouble(Bench.Row::median).toArray()))).append(" |\n");
+      }
+    }
+    if (t.length() > 0) {
+      s.append("\nTargets: VolMR's whole job over VTK's orbit (issue 8: noise's MIP and DVR at most 0.5, the others 1.0; "
+          + "issue 26: shaded DVR at most 1.0 on every volume), the figure written whether met or not, and the stage that "
+          + "took most of the job's frame:\n\n| volume | mode | runner | job / VTK | target | | largest stage (s a frame) |\n"
+          + "|---|---|---|---|---|---|---|\n").append(t);
+    }
+  }
+
+  /** The first frames beside VTK's: the files and the RMSE of red, green and blue. */
+  private static void imageSection(StringBuilder s, List<ImagePair> images) {
+    s.append("\nFirst frames (`--images`): VolMR's in-process path and VTK's caster, the same scene; RMSE and largest "
+        + "difference over red, green and blue in 0..1 of full scale (8-bit PNGs):\n\n| volume | mode | VolMR | VTK | RMSE | "
+        + "largest difference |\n|---|---|---|---|---|---|\n");
+    for (ImagePair p : images) {
+      s.append("| ").append(p.volume).append(" | ").append(p.mode).append(" | ").append(p.volmr).append(" | ")
+          .append(p.vtk == null ? "" : p.vtk).append(" | ")
+          .append(Double.isFinite(p.rmse) ? String.format(Locale.ROOT, "%.4f", p.rmse) : "").append(" | ")
+          .append(Double.isFinite(p.maxAbs) ? String.format(Locale.ROOT, "%.3f", p.maxAbs) : "").append(" |\n");
+    }
   }
 
   /**
@@ -161,13 +250,18 @@ final class BenchReport {
     return Double.isFinite(first) ? first + per * (r.frames - 1) : per * r.frames;
   }
 
+  /** A number as written, without trailing zeros: 0.1, 10, 0.25. */
+  static String plain(double v) {
+    return new java.math.BigDecimal(Double.toString(v)).stripTrailingZeros().toPlainString();
+  }
+
   static double median(double[] v) {
     double[] s = Arrays.stream(v).filter(Double::isFinite).sorted().toArray();
     int n = s.length;
     return n == 0 ? Double.NaN : n % 2 == 1 ? s[n / 2] : 0.5 * (s[n / 2 - 1] + s[n / 2]);
   }
 
-  private static String fmt(double v) {
+  static String fmt(double v) {
     return Double.isFinite(v) ? String.format(Locale.ROOT, v >= 100 ? "%.0f" : v >= 10 ? "%.1f" : v >= 1 ? "%.2f" : "%.3f", v)
         : "";
   }

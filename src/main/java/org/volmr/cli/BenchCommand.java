@@ -29,8 +29,19 @@ final class BenchCommand extends HadoopCommand {
       description = "voxel types of the generated cubes: float32 and/or uint8 (default: ${DEFAULT-VALUE}; files keep their own)")
   String dtypes;
 
-  @Option(names = "--modes", defaultValue = "mip,dvr", description = "mip and/or dvr (default: ${DEFAULT-VALUE})")
+  @Option(names = "--modes", defaultValue = "mip,dvr,dvr-shaded", description = "mip, dvr and/or dvr-shaded (DVR lit by a "
+      + "headlight with the transfer function's shading, else VTK's defaults 0.1/0.7/0.2/10; VTK's caster with ShadeOn and "
+      + "the same) (default: ${DEFAULT-VALUE})")
   String modes;
+
+  @Option(names = "--tf", paramLabel = "FILE|PRESET", description = "the DVR transfer function (a file or a preset, "
+      + "with its shading and gradient opacity) instead of the bench's ramp over the volume's value range; VTK gets it in "
+      + "value units")
+  String tf;
+
+  @Option(names = "--images", paramLabel = "DIR", description = "also write each case's first frame from VolMR and from "
+      + "VTK as PNG files into DIR (VOLUME-MODE-volmr.png, VOLUME-MODE-vtk.png) and their RMSE into the report (untimed)")
+  Path images;
 
   @Option(names = "--runners", defaultValue = "local,job,vtk", description = "local, job and/or vtk (default: ${DEFAULT-VALUE})")
   String runners;
@@ -96,10 +107,14 @@ final class BenchCommand extends HadoopCommand {
     }
     o.modes = list(modes);
     for (String m : o.modes) {
-      if (!m.equals("mip") && !m.equals("dvr")) {
-        throw new IllegalArgumentException("--modes takes mip and dvr, got " + Echo.quote(m));
+      if (!List.of("mip", "dvr", Bench.SHADED).contains(m)) {
+        throw new IllegalArgumentException("--modes takes mip, dvr and " + Bench.SHADED + ", got " + Echo.quote(m));
       }
     }
+    if (tf != null) {
+      o.tf = SceneOptions.readTransferFunction(conf, tf);
+    }
+    o.images = images;
     o.runners = list(runners);
     for (String r : o.runners) {
       if (!List.of("local", "job", "vtk").contains(r)) {

@@ -412,7 +412,7 @@ final class SceneOptions {
   }
 
   /** A transfer-function file when one exists at {@code arg}, else the preset of that name (see {@link TransferPresets}). */
-  private static TransferFunction readTransferFunction(Configuration conf, String arg) throws IOException {
+  static TransferFunction readTransferFunction(Configuration conf, String arg) throws IOException {
     Path p = new Path(arg);
     org.apache.hadoop.fs.FileSystem fs = p.getFileSystem(conf);
     if (!fs.exists(p) && TransferPresets.exists(arg)) {

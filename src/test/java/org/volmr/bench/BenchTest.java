@@ -39,7 +39,7 @@ class BenchTest {
   void rowsColumnsAndReportForEveryCaseAndRunner() throws Exception {
     Path out = tmp.resolve("out");
     CliRunner.run(conf, "bench", "--volumes", "noise,marschner-lobb", "--sizes", "20", "--frames", "3", "--image", "24",
-        "--rounds", "2", "--brick", "8,10", "--runners", "local,job", "--work", tmp.resolve("work").toString(), "--commit",
+        "--modes", "mip,dvr", "--rounds", "2", "--brick", "8,10", "--runners", "local,job", "--work", tmp.resolve("work").toString(), "--commit",
         "abc1234", "--out", out.toString()).ok();
     List<CSVRecord> rows;
     try (Reader r = Files.newBufferedReader(out.resolve("bench.csv"));
@@ -130,10 +130,145 @@ class BenchTest {
     assertTrue(samples[1] < samples[0], "rays stop sooner at 0.2: " + samples[1] + " against " + samples[0] + " samples");
   }
 
+  /**
+   * A stand-in for scripts/vtk_bench.py: logs its arguments, copies a black PNG to {@code --png},
+   * and prints VTK's JSON with a first frame of 0.5 s and 0.25 s for each other frame (so VTK's
+   * orbit is {@code 0.5 + 0.25 (frames - 1)}), echoing the lighting it was given as VTK does.
+   */
+  private static Path fakeVtk(Path dir, Path log, Path black) throws Exception {
+    Path script = dir.resolve("fake_vtk.sh");
+    Files.writeString(script, """
+        set -eu
+        echo "$*" >> 'LOG'
+        frames=2; png=; shade=; amb=; dif=; spe=; pow=; light=headlight
+        while [ $# -gt 0 ]; do
+          case $1 in
+            --frames) frames=$2; shift;; --png) png=$2; shift;; --shade) shade=1;; --ambient) amb=$2; shift;;
+            --diffuse) dif=$2; shift;; --specular) spe=$2; shift;; --specular-power) pow=$2; shift;;
+            --light) light='camera light'; shift;;
+          esac
+          shift
+        done
+        [ -z "$png" ] || cp 'BLACK' "$png"
+        f=; for ((i = 1; i < frames; i++)); do f="$f${f:+,}0.25"; done
+        lit=null
+        [ -z "$shade" ] || lit="{\\\"ambient\\\": $amb, \\\"diffuse\\\": $dif, \\\"specular\\\": $spe, \\\"specularPower\\\": $pow, \\\"light\\\": \\\"$light\\\", \\\"twoSided\\\": true}"
+        echo "{\\\"vtk\\\": \\\"9.7-fake\\\", \\\"threads\\\": 1, \\\"first\\\": 0.5, \\\"frames\\\": [$f], \\\"shading\\\": $lit}"
+        """.replace("LOG", log.toString()).replace("BLACK", black.toString()));
+    return script;
+  }
+
+  /**
+   * Shaded DVR beside VTK: VTK's command carries ShadeOn's coefficients (the transfer function's
+   * where it gives them, else vtkVolumeProperty's defaults) and the same transfer function in value
+   * units, gradient opacity included; VolMR's shaded bricks have the gradient's extra ghost voxel;
+   * the report has the shaded rows with their ratio to VTK, the targets, and the first frames beside
+   * VTK's with their RMSE; the shaded frame differs from the unshaded one.
+   */
+  @Test
+  void shadedDvrBesideVtkWithItsLightingRatiosTargetsAndImages() throws Exception {
+    Path dir = Files.createDirectories(tmp.resolve("shaded"));
+    Path log = dir.resolve("vtk-args.log");
+    Path black = dir.resolve("black.png");
+    javax.imageio.ImageIO.write(new java.awt.image.BufferedImage(24, 24, java.awt.image.BufferedImage.TYPE_INT_RGB), "png",
+        black.toFile());
+    Path script = fakeVtk(dir, log, black);
+    Path tf = dir.resolve("tf.json");
+    Files.writeString(tf, "{\"space\": \"normalized\", \"points\": [{\"value\": 0, \"color\": [0, 0, 0], \"opacity\": 0}, "
+        + "{\"value\": 1, \"color\": [1, 0.8, 0.6], \"opacity\": 0.3}], \"shading\": {\"ambient\": 0.3, \"specularPower\": 40}, "
+        + "\"gradientOpacity\": [{\"magnitude\": 0, \"opacity\": 0.2}, {\"magnitude\": 0.5, \"opacity\": 1}]}");
+    Path out = dir.resolve("out");
+    Path images = dir.resolve("images");
+    Path work = dir.resolve("work");
+    CliRunner.run(conf, "bench", "--volumes", "noise", "--sizes", "20", "--frames", "3", "--image", "24", "--rounds", "1",
+        "--brick", "10", "--modes", "dvr,dvr-shaded", "--vtk-python", "/bin/bash", "--vtk-script", script.toString(), "--tf",
+        tf.toString(), "--images", images.toString(), "--no-limit", "--work", work.toString(), "--out", out.toString()).ok();
+
+    List<String> calls = Files.readAllLines(log);
+    assertEquals(4, calls.size(), "two timed runs and two first frames: " + calls);
+    for (String call : calls) {
+      assertTrue(call.contains("--mode dvr "), call);
+      boolean shaded = call.contains("--shade");
+      assertEquals(calls.indexOf(call) % 2 == 1, shaded, "the dvr-shaded case (second of each pair) alone is shaded: " + call);
+      if (shaded) {
+        // the transfer function's ambient and power, vtkVolumeProperty's diffuse and specular; a headlight
+        assertTrue(call.contains("--shade --ambient 0.3 --diffuse 0.7 --specular 0.2 --specular-power 40.0"), call);
+        assertTrue(!call.contains("--light"), "the headlight is VTK's own: " + call);
+      }
+    }
+    // VTK's transfer function in value units: points and gradient magnitudes over the volume's range
+    org.volmr.volume.VolumeMeta meta = org.volmr.store.VolumeStore.readMeta(conf,
+        new org.apache.hadoop.fs.Path(work.resolve("noise-20-b10-g2").toUri()));
+    assertEquals(2, meta.ghost, "the gradient's extra ghost voxel");
+    assertTrue(!Files.exists(work.resolve("noise-20-b10")), "the gradient opacity needs it in plain DVR too: one import");
+    com.fasterxml.jackson.databind.JsonNode vtkTf = new com.fasterxml.jackson.databind.ObjectMapper()
+        .readTree(work.resolve("noise-20-tf.json").toFile());
+    double lo = meta.valueRange[0];
+    double hi = meta.valueRange[1];
+    assertEquals("value", vtkTf.get("space").asText());
+    assertEquals(lo, vtkTf.get("points").get(0).get("value").asDouble(), 1e-12);
+    assertEquals(hi, vtkTf.get("points").get(1).get("value").asDouble(), 1e-12 * Math.abs(hi));
+    assertEquals(0.5 * (hi - lo), vtkTf.get("gradientOpacity").get(1).get("magnitude").asDouble(), 1e-12 * (hi - lo));
+    assertEquals(0.2, vtkTf.get("gradientOpacity").get(0).get("opacity").asDouble());
+
+    List<CSVRecord> rows;
+    try (Reader r = Files.newBufferedReader(out.resolve("bench.csv"));
+        CSVParser p = CSVFormat.DEFAULT.builder().setHeader().setSkipHeaderRecord(true).build().parse(r)) {
+      rows = p.getRecords();
+    }
+    assertEquals(2 * 3, rows.size(), "two modes, three runners");
+    String md = Files.readString(out.resolve("bench.md"));
+    double vtkOrbit = 0.5 + 0.25 * 2;
+    for (String mode : List.of("dvr", "dvr-shaded")) {
+      CSVRecord job = rows.stream().filter(r -> r.get("mode").equals(mode) && r.get("runner").equals("job")).findFirst()
+          .orElseThrow();
+      CSVRecord vtk = rows.stream().filter(r -> r.get("mode").equals(mode) && r.get("runner").equals("vtk")).findFirst()
+          .orElseThrow();
+      assertEquals(mode.equals("dvr-shaded"), vtk.get("note").contains("shaded 0.3/0.7/0.2/40.0, headlight, two-sided"),
+          "VTK's note says how it lit: " + vtk.get("note"));
+      String ratio = BenchReport.fmt(Double.parseDouble(job.get("median_frame_s")) * 3 / vtkOrbit);
+      String line = md.lines().filter(l -> l.startsWith("| noise-20 (20x20x20) | " + mode + " | job | ")).findFirst()
+          .orElseThrow(() -> new AssertionError(mode + "'s job row in\n" + md));
+      assertEquals(ratio, line.split(" \\| ")[7], "job over VTK for " + mode + ": " + line);
+      String target = mode.equals("dvr") ? "0.500" : "1.00";
+      double t = Double.parseDouble(target);
+      double q = Double.parseDouble(ratio);
+      String verdict = q <= t ? "met" : "missed by " + BenchReport.fmt(Double.parseDouble(job.get("median_frame_s")) * 3 / vtkOrbit - t);
+      assertTrue(md.contains("| noise-20 | " + mode + " | job | " + ratio + " | <= " + target + " | " + verdict + " | "),
+          "target row for " + mode + " (" + verdict + ") in\n" + md);
+    }
+    assertTrue(md.contains("Shaded DVR (dvr-shaded): VolMR lights each sample by a headlight")
+        && md.contains("ambient 0.3, diffuse 0.7, specular 0.2, specular power 40, the transfer function's gradient opacity")
+        && md.contains("carry 2 ghost voxels"), md);
+
+    // the first frames: VolMR's shaded frame is lit (differs from the unshaded one); VTK's (black here) beside it
+    Path plain = images.resolve("noise-20-dvr-volmr.png");
+    Path lit = images.resolve("noise-20-dvr-shaded-volmr.png");
+    assertTrue(Files.exists(images.resolve("noise-20-dvr-shaded-vtk.png")));
+    java.awt.image.BufferedImage img = javax.imageio.ImageIO.read(lit.toFile());
+    double sum = 0;
+    double max = 0;
+    for (int y = 0; y < 24; y++) {
+      for (int x = 0; x < 24; x++) {
+        int rgb = img.getRGB(x, y);
+        for (int c = 0; c < 3; c++) {
+          double v = ((rgb >> (8 * c)) & 255) / 255.0;
+          sum += v * v;
+          max = Math.max(max, v);
+        }
+      }
+    }
+    assertTrue(max > 0, "something drawn");
+    String rmse = String.format(java.util.Locale.ROOT, "%.4f", Math.sqrt(sum / (24 * 24 * 3)));
+    assertTrue(md.contains("| noise-20 | dvr-shaded | noise-20-dvr-shaded-volmr.png | noise-20-dvr-shaded-vtk.png | " + rmse
+        + " | " + String.format(java.util.Locale.ROOT, "%.3f", max) + " |"), "RMSE " + rmse + " against the black frame in\n" + md);
+    assertTrue(Bench.rgbDifference(plain, lit)[0] > 1e-3, "shading changes the frame");
+  }
+
   @Test
   void badOptionsExit2NamingTheOption() throws Exception {
-    for (String[] bad : new String[][] {{"--modes", "iso"}, {"--runners", "paraview"}, {"--frames", "1"}, {"--image", "0"}, {"--brick", "64,0"},
-        {"--ert", "0"}, {"--ert", "1.5"}}) {
+    for (String[] bad : new String[][] {{"--modes", "iso"}, {"--modes", "dvr-shade"}, {"--runners", "paraview"}, {"--frames", "1"},
+        {"--image", "0"}, {"--brick", "64,0"}, {"--ert", "0"}, {"--ert", "1.5"}, {"--tf", "no-such-preset"}}) {
       CliRunner.Result r = CliRunner.run(conf, "bench", bad[0], bad[1], "--out", tmp.resolve("bad").toString());
       assertEquals(2, r.exit, r.describe());
       assertTrue(r.err.contains(bad[0]), r.describe());
