@@ -92,7 +92,11 @@ def main():
         for p in tf["gradientOpacity"]:
             gradient.AddPoint(p["magnitude"], p["opacity"])
         prop.SetGradientOpacity(gradient)
-    prop.SetScalarOpacityUnitDistance(float(tf.get("unitDistance", 1.0)) * min(spacing))
+    if "scalarOpacityUnitDistance" in tf:
+        # given in world units, as VTK takes it
+        prop.SetScalarOpacityUnitDistance(float(tf["scalarOpacityUnitDistance"]))
+    else:
+        prop.SetScalarOpacityUnitDistance(float(tf.get("unitDistance", 1.0)) * min(spacing))
 
     mapper = vtk.vtkFixedPointVolumeRayCastMapper()
     mapper.SetInputData(img)
