@@ -70,6 +70,9 @@ public final class CliRunner {
     conf.set("fs.defaultFS", "file:///");
     conf.set("hadoop.tmp.dir", base.resolve("hadoop-tmp").toAbsolutePath().toString());
     conf.set("mapreduce.jobtracker.staging.root.dir", base.resolve("staging").toAbsolutePath().toString());
+    // no progress lines: a command slower than the default 5 s interval (a loaded machine) would
+    // otherwise add lines to the stderr that tests count; ProgressReportingTest sets its own interval
+    conf.set("volmr.cli.progress-interval-ms", "3600000");
     return conf;
   }
 
