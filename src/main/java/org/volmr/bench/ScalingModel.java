@@ -12,6 +12,7 @@ import org.volmr.render.CompositeOrder;
 import org.volmr.render.DepthOrder;
 import org.volmr.render.FragmentGroups;
 import org.volmr.render.FrameGeometry;
+import org.volmr.render.KeptRegion;
 import org.volmr.render.RenderPlan;
 import org.volmr.render.TileGrid;
 import org.volmr.scene.Camera;
@@ -134,6 +135,8 @@ public final class ScalingModel {
     w.reducers = reducers;
     w.reducerBytes = new long[reducers];
     RenderPlan plan = new RenderPlan(scene, meta, cull);
+    // the region the scene keeps: its bricks' fragments and (within its kept box) samples
+    KeptRegion region = KeptRegion.of(scene, meta);
     List<BrickInfo> needed = new ArrayList<>();
     for (BrickInfo b : meta.bricks) {
       if (plan.neededInAnyFrame(b)) {
@@ -185,7 +188,12 @@ public final class ScalingModel {
         w.voxelsUploaded += stored;
         double[] lo = FrameGeometry.ownedLo(b, meta.spacing);
         double[] hi = FrameGeometry.ownedHi(b, meta.spacing);
-        double worldVolume = (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]);
+        // samples: the brick's part of the kept box (clip planes not counted: an upper bound there)
+        double worldVolume = 1;
+        for (int a = 0; a < 3; a++) {
+          worldVolume *= region == null ? hi[a] - lo[a]
+              : Math.max(0, Math.min(hi[a], region.hi()[a]) - Math.max(lo[a], region.lo()[a]));
+        }
         for (int f = 0; f < scene.frames; f++) {
           if (!plan.needed(b, f)) {
             continue;
@@ -206,7 +214,7 @@ public final class ScalingModel {
               int y0 = Math.max(fp[1], ty * tileSize);
               int x1 = Math.min(fp[0] + fp[2], Math.min(w.pixelsX, (tx + 1) * tileSize));
               int y1 = Math.min(fp[1] + fp[3], Math.min(w.pixelsY, (ty + 1) * tileSize));
-              int[] box = x1 <= x0 || y1 <= y0 ? null : hitBox(geo[f], lo, hi, x0, y0, x1, y1);
+              int[] box = x1 <= x0 || y1 <= y0 ? null : hitBox(geo[f], lo, hi, region, x0, y0, x1, y1);
               if (box == null) {
                 continue;
               }
@@ -273,7 +281,12 @@ public final class ScalingModel {
    * until its first hit.
    */
   static int[] hitBox(FrameGeometry g, double[] lo, double[] hi, int x0, int y0, int x1, int y1) {
-    Hits hits = new Hits(g, lo, hi);
+    return hitBox(g, lo, hi, null, x0, y0, x1, y1);
+  }
+
+  /** As above, counting only the samples inside {@code region} (null: the whole volume), as BrickRays keeps them. */
+  static int[] hitBox(FrameGeometry g, double[] lo, double[] hi, KeptRegion region, int x0, int y0, int x1, int y1) {
+    Hits hits = new Hits(g, lo, hi, region);
     int top = -1;
     for (int y = y0; y < y1 && top < 0; y++) {
       if (hits.firstInRow(y, x0, x1) >= 0) {
@@ -313,18 +326,29 @@ public final class ScalingModel {
     private final double[] o = new double[3];
     private final double[] d = new double[3];
     private final long[] range = new long[2];
+    private final KeptRegion region;
+    private final long[] kept = new long[2];
+    private final double[] chord = new double[2];
 
-    Hits(FrameGeometry g, double[] lo, double[] hi) {
+    Hits(FrameGeometry g, double[] lo, double[] hi, KeptRegion region) {
       this.g = g;
       this.cam = g.camera();
       this.lo = lo;
       this.hi = hi;
+      this.region = region;
     }
 
     boolean at(int x, int y) {
       cam.rayOrigin(x, y, o);
       cam.rayDirection(x, y, d);
-      return g.range(o, d, lo, hi, range);
+      if (!g.range(o, d, lo, hi, range)) {
+        return false;
+      }
+      if (region == null) {
+        return true;
+      }
+      // the brick's samples inside the region kept (BrickRays.keep)
+      return (g.keptCut(o, d, region, kept, chord) & 1) != 0 && Math.min(range[1], kept[1]) > Math.max(range[0], kept[0]);
     }
 
     /** The first column of [x0, x1) in row y whose ray hits, or -1. */

@@ -61,7 +61,9 @@ final class RenderCommand extends HadoopCommand {
     Path volumeDir = new Path(dir);
     VolumeMeta meta = VolumeStore.readMeta(conf, volumeDir);
     RenderWork.require(scene, meta, conf::get); // as RenderJob.run does first, before the plan below is made
-    int needed = new RenderPlan(scene, meta, RenderKeys.CULL.getBoolean(conf::get)).neededBricks().size();
+    RenderPlan plan = new RenderPlan(scene, meta, RenderKeys.CULL.getBoolean(conf::get));
+    int needed = plan.neededBricks().size();
+    int outside = plan.bricksOutsideKeptRegion();
     StageTimes times = new StageTimes();
     if (RenderJob.isLocal(conf) && conf.get(TASK_REPORT_INTERVAL) == null) {
       // the local runner's tasks report progress and counters to this JVM every 3 s by default: fresher, at no cost here
@@ -96,7 +98,7 @@ final class RenderCommand extends HadoopCommand {
       System.out.printf(java.util.Locale.ROOT, "rendered %d frame(s) of %s to %s in %.2f s: %d bricks read, %d fragments, %d samples%n",
           scene.frames, scene.projection, out, s, c.findCounter(RenderCounters.BRICKS_READ).getValue(),
           c.findCounter(RenderCounters.FRAGMENTS).getValue(), c.findCounter(RenderCounters.SAMPLES_TAKEN).getValue());
-      progress.summary(summary(scene.frames, s, meta.bricks.size(), c, times));
+      progress.summary(summary(scene.frames, s, meta.bricks.size(), scene.cuts() ? outside : -1, c, times));
     }
     return 0;
   }
@@ -145,14 +147,23 @@ final class RenderCommand extends HadoopCommand {
 
   /** The lines printed on stderr at the end: frames, bricks, samples, bytes shuffled, then time per stage. */
   static String summary(int frames, double seconds, int bricks, Counters c, StageTimes times) {
+    return summary(frames, seconds, bricks, -1, c, times);
+  }
+
+  /**
+   * As above; {@code outside} (where not negative) is how many of the bricks culled lie wholly
+   * outside the crop box and clip planes (render.RenderPlan#bricksOutsideKeptRegion), said after the culled count.
+   */
+  static String summary(int frames, double seconds, int bricks, int outside, Counters c, StageTimes times) {
     long read = c.findCounter(RenderCounters.BRICKS_READ).getValue();
     long lattice = c.findCounter(RenderCounters.SAMPLES_LATTICE).getValue();
     long taken = c.findCounter(RenderCounters.SAMPLES_TAKEN).getValue();
     long shuffled = c.findCounter(TaskCounter.REDUCE_SHUFFLE_BYTES).getValue();
     StringBuilder s = new StringBuilder(String.format(java.util.Locale.ROOT,
-        "render: %d frame(s) in %s; bricks: %d read, %d culled of %d (brick-frames: %d rendered, %d culled); "
+        "render: %d frame(s) in %s; bricks: %d read, %d culled%s of %d (brick-frames: %d rendered, %d culled); "
             + "samples: %d lattice, %d evaluated (%.0f%%); shuffled %s (fragments %s before the combiner)%n",
-        frames, Progress.seconds(seconds), read, bricks - read, bricks, c.findCounter(RenderCounters.BRICK_FRAMES).getValue(),
+        frames, Progress.seconds(seconds), read, bricks - read, outside < 0 ? "" : " (" + outside
+            + " outside the crop box and clip planes)", bricks, c.findCounter(RenderCounters.BRICK_FRAMES).getValue(),
         c.findCounter(RenderCounters.BRICK_FRAMES_CULLED).getValue(), lattice, taken, lattice == 0 ? 0.0 : 100.0 * taken / lattice,
         Progress.bytes(shuffled), Progress.bytes(c.findCounter(RenderCounters.FRAGMENT_BYTES).getValue())));
     s.append("render: time per stage (summed over tasks): ");

@@ -91,6 +91,16 @@ final class SceneOptions {
   @Option(names = "--far", description = "far clipping depth from the eye (default: none)")
   Double far;
 
+  @Option(names = "--crop", paramLabel = "X0:X1,Y0:Y1,Z0:Z1",
+      description = "keep only the voxels whose centres lie in this box of voxel indices (fractions allowed; 0:63 keeps all "
+          + "64 along that axis): the box from X0 - 0.5 to X1 + 0.5 voxels (default: the whole volume)")
+  String crop;
+
+  @Option(names = "--clip", paramLabel = "NX,NY,NZ,D",
+      description = "keep the half-space NX*x + NY*y + NZ*z <= D of world coordinates (voxel (i,j,k) at (i*sx, j*sy, k*sz)); "
+          + "repeatable, at most 6 (default: none)")
+  java.util.List<String> clip;
+
   @Option(names = "--keyframes", paramLabel = "FILE.json",
       description = "flythrough: JSON array of {frame, eye, center, up}; cameras in between are interpolated")
   String keyframes;
@@ -193,6 +203,12 @@ final class SceneOptions {
     if (fov != null) {
       s.fov = fov;
     }
+    if (crop != null) {
+      s.crop = parseCrop(crop);
+    }
+    if (clip != null) {
+      s.clipPlanes = parseClip(clip);
+    }
     if (iso != null) {
       s.iso = iso;
     }
@@ -274,6 +290,9 @@ final class SceneOptions {
     if (keyframes != null) {
       o.put("keyframes", keyframes + ": keyframes");
     }
+    if (clip != null) {
+      o.put("clipPlanes", "--clip");
+    }
     return o;
   }
 
@@ -283,6 +302,8 @@ final class SceneOptions {
       case "step": return step != null ? "--step" : null;
       case "near": return near != null ? "--near" : null;
       case "far": return far != null ? "--far" : null;
+      case "crop": return crop != null ? "--crop" : null;
+      case "clipPlanes": return clip != null ? "--clip" : null;
       case "eye": return eye != null ? "--eye" : null;
       case "center": return center != null ? "--center" : null;
       case "up": return up != null ? "--up" : null;
@@ -349,6 +370,57 @@ final class SceneOptions {
       throw new IllegalArgumentException("--tf " + arg + ": no such file and no such preset (presets: "
           + TransferPresets.names() + ")", e);
     }
+  }
+
+  /** {@code X0:X1,Y0:Y1,Z0:Z1}, checked as the scene's crop is ({@link Scene#checkCrop}), faults naming --crop. */
+  static double[][] parseCrop(String text) {
+    String[] axes = text.split(",", -1);
+    if (axes.length != 3) {
+      throw new IllegalArgumentException("--crop must be X0:X1,Y0:Y1,Z0:Z1 (first and last voxel indices kept per axis), got "
+          + Echo.quote(text));
+    }
+    double[][] box = new double[3][];
+    for (int a = 0; a < 3; a++) {
+      String[] ends = axes[a].split(":", -1);
+      if (ends.length != 2) {
+        throw new IllegalArgumentException("--crop must be X0:X1,Y0:Y1,Z0:Z1 (first and last voxel indices kept per axis), got "
+            + Echo.quote(text));
+      }
+      box[a] = new double[2];
+      for (int e = 0; e < 2; e++) {
+        try {
+          box[a][e] = Double.parseDouble(ends[e].trim());
+        } catch (NumberFormatException bad) {
+          throw new IllegalArgumentException("--crop must be X0:X1,Y0:Y1,Z0:Z1 numbers, got " + Echo.quote(text));
+        }
+      }
+    }
+    try {
+      Scene.checkCrop(box, "crop");
+    } catch (IllegalArgumentException e) {
+      throw new IllegalArgumentException("--crop " + Echo.quote(text) + ": " + e.getMessage(), e);
+    }
+    return box;
+  }
+
+  /** Each {@code NX,NY,NZ,D}, at most {@link Scene#MAX_CLIP_PLANES}, checked as the scene's planes are, faults naming --clip. */
+  static double[][] parseClip(java.util.List<String> texts) {
+    if (texts.size() > Scene.MAX_CLIP_PLANES) {
+      throw new IllegalArgumentException("--clip is given " + texts.size() + " times, at most " + Scene.MAX_CLIP_PLANES
+          + " planes are taken");
+    }
+    double[][] planes = new double[texts.size()][];
+    for (int i = 0; i < planes.length; i++) {
+      String t = texts.get(i);
+      if (t.split(",", -1).length != 4) {
+        throw new IllegalArgumentException("--clip must be NX,NY,NZ,D (keeping NX*x + NY*y + NZ*z <= D), got " + Echo.quote(t));
+      }
+      planes[i] = Args.finite(t, "--clip", "NX,NY,NZ,D", t);
+      if (planes[i][0] == 0 && planes[i][1] == 0 && planes[i][2] == 0) {
+        throw new IllegalArgumentException("--clip " + Echo.quote(t) + " has a zero normal: give NX, NY, NZ not all 0");
+      }
+    }
+    return planes;
   }
 
   private static SceneSpec.Sweep parseSweep(String text) {

@@ -33,6 +33,8 @@ public final class BrickRays {
   private boolean edgeWeights;
   private boolean segments;
   private boolean previous;
+  /** The region the scene keeps ({@link #keep}), or null: the whole volume. */
+  private KeptRegion region;
   private double[] edges = new double[0];
   /** Orthographic origins' terms per column and per row of the rectangle ({@link Camera#rayOriginTerms}). */
   private double[] colTerms = new double[0];
@@ -122,6 +124,18 @@ public final class BrickRays {
   public BrickRays segmentEdges(double[] lo, double[] hi) {
     weightEdges(lo, hi);
     this.segments = true;
+    return this;
+  }
+
+  /**
+   * Keeps only the samples inside {@code region} (a crop box, clip planes; null: the whole volume):
+   * each ray's lattice range in the brick is cut to its range in the region
+   * ({@link FrameGeometry#keptCut}), and the end weights, end segments and "sampled before" flags
+   * are those of the region's chord, in place of the volume box's given to {@link #weightEdges},
+   * {@link #segmentEdges} and {@link #trackPrevious}. Such rays are set up on the host. Returns this.
+   */
+  public BrickRays keep(KeptRegion region) {
+    this.region = region;
     return this;
   }
 
@@ -289,7 +303,10 @@ public final class BrickRays {
     double[] w = new double[2];
     // orthographic rays share their direction: the boxes' cuts and the origins' terms are set up once
     FrameGeometry.BoxCut brickCut = perRayStep ? null : g.boxCut(d, lo, hi);
-    FrameGeometry.BoxCut volumeCut = perRayStep || volumeLo == null ? null : g.boxCut(d, volumeLo, volumeHi);
+    // the box the rays' ends are judged against: the volume's, or the region's kept box
+    double[] vLo = region != null ? region.loRef() : volumeLo;
+    double[] vHi = region != null ? region.hiRef() : volumeHi;
+    FrameGeometry.BoxCut volumeCut = perRayStep || vLo == null ? null : g.boxCut(d, vLo, vHi);
     double[] back = new double[3];
     if (!perRayStep) {
       if (colTerms.length < 3 * width) {
@@ -302,7 +319,7 @@ public final class BrickRays {
     }
     samples = 0;
     brickIndex = b.index;
-    onDevice = deviceAllowed && !perRayStep && !previous;
+    onDevice = deviceAllowed && !perRayStep && !previous && region == null;
     if (onDevice) {
       double[] p = deviceParams;
       java.util.Arrays.fill(p, 0);
@@ -347,6 +364,13 @@ public final class BrickRays {
           cam.rayDirection(x0 + col, y0 + row, d);
           inBrick = g.range(o, d, lo, hi, range);
         }
+        int kept = -1; // the region's cut of this ray, when there is a region
+        if (inBrick && region != null) {
+          kept = cutKept(g, volumeCut, o, d, whole, chord);
+          range[0] = Math.max(range[0], whole[0]);
+          range[1] = Math.min(range[1], whole[1]);
+          inBrick = (kept & 1) != 0 && range[1] > range[0];
+        }
         if (!inBrick) {
           count[i] = 0;
           pos[3 * i] = pos[3 * i + 1] = pos[3 * i + 2] = 0;
@@ -388,7 +412,10 @@ public final class BrickRays {
         // the volume's range, and (for end weights) its chord from the same face parameters
         boolean inVolume;
         boolean chordOk = false;
-        if (edgeWeights) {
+        if (kept >= 0) {
+          inVolume = (kept & 1) != 0;
+          chordOk = inVolume && (kept & 2) != 0;
+        } else if (edgeWeights) {
           int hit = volumeCut != null ? volumeCut.cut(o, whole, chord) : g.rangeAndChord(o, d, volumeLo, volumeHi, whole, chord);
           inVolume = (hit & 1) != 0;
           chordOk = inVolume && (hit & 2) != 0;
@@ -425,6 +452,17 @@ public final class BrickRays {
       }
     }
     return this;
+  }
+
+  /**
+   * The region's cut of ray (o, d) ({@link FrameGeometry#keptCut}), through the kept box's cut
+   * shared by the rectangle's rays where they share a direction: the same values either way.
+   */
+  private int cutKept(FrameGeometry g, FrameGeometry.BoxCut boxCut, double[] o, double[] d, long[] whole, double[] chord) {
+    if (boxCut == null) {
+      return g.keptCut(o, d, region, whole, chord);
+    }
+    return g.clipToPlanes(o, d, region, boxCut.cut(o, whole, chord), whole, chord);
   }
 
   /**

@@ -136,8 +136,10 @@ public final class BrickRenderer implements AutoCloseable {
     this.projection = scene.projectionMode();
     this.tileSize = tileSize;
     this.renderer = kernels.create(kernelSpec(scene, meta, rendersPerUpload));
+    KeptRegion region = KeptRegion.of(scene, meta);
     for (Slot slot : slots) {
       slot.rays.setUpOnDevice(renderer.setsUpRays());
+      slot.rays.keep(region);
       if (projection == Projection.ISO) {
         slot.rays.trackPrevious(Scene.boxLo(meta), Scene.boxHi(meta));
       }

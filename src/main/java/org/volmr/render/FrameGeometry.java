@@ -409,6 +409,57 @@ public final class FrameGeometry {
     return f == Long.MAX_VALUE ? f : f + 1;
   }
 
+  // ---------------------------------------------------------------- the kept region (crop box, clip planes)
+
+  /**
+   * Ray (o, d) against a {@link KeptRegion}: its lattice range and chord in the kept box
+   * ({@link #rangeAndChord}), then cut by each plane ({@link #clipToPlanes}). Both arrays are
+   * written whenever the result is not 0.
+   *
+   * @return bit 0: the range holds a sample; bit 1: the chord has positive length
+   */
+  public int keptCut(double[] o, double[] d, KeptRegion region, long[] range, double[] chord) {
+    int hit = rangeAndChord(o, d, region.loRef(), region.hiRef(), range, chord);
+    return clipToPlanes(o, d, region, hit, range, chord);
+  }
+
+  /**
+   * Cuts a ray's lattice range and chord in the kept box ({@code hit}: what the box's cut returned,
+   * both arrays written unless it is 0) by the region's half-spaces {@code n . p <= d}. Where the
+   * ray runs toward the outside of a plane ({@code n . dir > 0}) the plane's parameter
+   * {@code t* = (d - n . o) / (n . dir)} ends the chord and the lattice keeps {@code t_k <= t*};
+   * where toward the inside it starts the chord and the lattice keeps {@code t_k >= t*}: the plane
+   * itself is kept. A ray parallel to a plane is kept or not whole, by {@code n . o <= d}. Each ray's
+   * cut is computed from its own origin and direction alone, so every brick sees the same.
+   */
+  int clipToPlanes(double[] o, double[] d, KeptRegion region, int hit, long[] range, double[] chord) {
+    if (hit == 0) {
+      return 0;
+    }
+    double scale = planes ? cosine(d) : 1;
+    for (double[] p : region.planesRef()) {
+      double nd = p[0] * d[0] + p[1] * d[1] + p[2] * d[2];
+      double no = p[0] * o[0] + p[1] * o[1] + p[2] * o[2];
+      if (nd == 0) {
+        if (no > p[3]) {
+          range[1] = range[0];
+          chord[1] = chord[0];
+          return 0;
+        }
+        continue;
+      }
+      double ts = (p[3] - no) / nd;
+      if (nd > 0) {
+        range[1] = Math.min(range[1], aboveIndex(ts, scale));
+        chord[1] = ts < chord[1] ? ts : chord[1];
+      } else {
+        range[0] = Math.max(range[0], ceilIndex(ts, scale));
+        chord[0] = ts > chord[0] ? ts : chord[0];
+      }
+    }
+    return (range[1] > range[0] ? 1 : 0) | (chord[1] > chord[0] ? 2 : 0);
+  }
+
   /** World low corner of a brick's owned box: {@code (origin - 0.5) * spacing}. */
   public static double[] ownedLo(BrickInfo b, double[] spacing) {
     return new double[] {

@@ -67,6 +67,7 @@ public final class ReferenceRenderer {
     double[] f = cam.dir();
     double[] chord = new double[2];
     double[] edge = new double[2];
+    KeptRegion region = KeptRegion.of(scene, meta);
     if (proj == Projection.ISO) {
       isoMargins = new float[w * h];
     }
@@ -75,10 +76,20 @@ public final class ReferenceRenderer {
         int pix = row * w + col;
         cam.rayOrigin(col, row, o);
         cam.rayDirection(col, row, d);
-        boolean hit = g.range(o, d, lo, hi, range);
+        // the samples and chord in the region kept (the volume's box, cut by a crop box and clip planes)
+        boolean hit;
+        boolean chordOk;
+        if (region != null) {
+          int cut = g.keptCut(o, d, region, range, chord);
+          hit = (cut & 1) != 0;
+          chordOk = (cut & 2) != 0;
+        } else {
+          hit = g.range(o, d, lo, hi, range);
+          chordOk = hit && proj.integrates() && g.chord(o, d, lo, hi, chord);
+        }
         // the end samples of an integral stand for the chord's partial segments (FrameGeometry.edgeWeights)
         edge[0] = edge[1] = 0;
-        if (hit && proj.integrates() && g.chord(o, d, lo, hi, chord)) {
+        if (hit && proj.integrates() && chordOk) {
           g.edgeWeights(d, range, chord, edge);
         }
         if (proj == Projection.ISO) {

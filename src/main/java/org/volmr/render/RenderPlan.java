@@ -19,12 +19,16 @@ public final class RenderPlan {
   private final VolumeMeta meta;
   private final boolean cull;
   private final FrameGeometry[] frames;
+  /** The region the scene keeps, or null; and per brick whether it may meet it (null: not yet judged). */
+  private final KeptRegion region;
+  private Boolean[] meetsRegion;
 
   public RenderPlan(Scene scene, VolumeMeta meta, boolean cull) {
     this.scene = scene;
     this.meta = meta;
     this.cull = cull;
     this.frames = new FrameGeometry[scene.frames];
+    this.region = KeptRegion.of(scene, meta);
   }
 
   public int frames() {
@@ -43,7 +47,38 @@ public final class RenderPlan {
 
   /** Whether frame {@code frame} renders brick {@code b}. */
   public boolean needed(BrickInfo b, int frame) {
-    return !cull || BrickCulling.needed(scene, meta, b, geometry(frame), frame);
+    return !cull || (!outsideKeptRegion(b) && BrickCulling.needed(scene, meta, b, geometry(frame), frame));
+  }
+
+  /**
+   * Whether brick {@code b} lies wholly outside the region the scene keeps (crop box, clip planes;
+   * {@link KeptRegion#mayMeet}): with culling on, no frame then renders it (its rays would take no
+   * sample). Judged once per brick.
+   */
+  public boolean outsideKeptRegion(BrickInfo b) {
+    if (region == null) {
+      return false;
+    }
+    if (meetsRegion == null) {
+      meetsRegion = new Boolean[meta.bricks.size()];
+    }
+    Boolean m = meetsRegion[b.index];
+    if (m == null) {
+      m = region.mayMeet(FrameGeometry.ownedLo(b, meta.spacing), FrameGeometry.ownedHi(b, meta.spacing));
+      meetsRegion[b.index] = m;
+    }
+    return !m;
+  }
+
+  /** The bricks {@link #outsideKeptRegion}, with culling on (else none is left out). */
+  public int bricksOutsideKeptRegion() {
+    int n = 0;
+    for (BrickInfo b : meta.bricks) {
+      if (cull && outsideKeptRegion(b)) {
+        n++;
+      }
+    }
+    return n;
   }
 
   /** Whether some frame renders brick {@code b}. */

@@ -70,6 +70,7 @@ public final class RenderWork {
    */
   public static double require(Scene scene, VolumeMeta meta, ConfigKey.Lookup conf) {
     scene.requireServable(meta);
+    KeptRegion.require(scene, meta);
     return require(scene, meta, Limits.of(conf));
   }
 

@@ -45,6 +45,8 @@ public final class Scene {
   private final double[] up;
   public final double near;
   public final Double far;
+  private final double[][] crop;
+  private final double[][] clipPlanes;
   public final Double iso;
   public final double slice;
   public final String sampler;
@@ -89,6 +91,8 @@ public final class Scene {
     up = c.up;
     near = c.near;
     far = c.far;
+    crop = c.crop;
+    clipPlanes = c.clipPlanes;
     iso = c.iso;
     slice = c.slice;
     sampler = c.sampler;
@@ -182,6 +186,36 @@ public final class Scene {
   /** Look-at camera: the up vector, or null. */
   public double[] up() {
     return up == null ? null : up.clone();
+  }
+
+  /** The most clip planes a scene may have (VTK's mappers take six). */
+  public static final int MAX_CLIP_PLANES = 6;
+
+  /**
+   * The crop box as given: {@code [[X0, X1], [Y0, Y1], [Z0, Z1]]}, the voxel centres kept per axis
+   * (voxel index coordinates), or null for none. The box kept is {@code [X0 - 0.5, X1 + 0.5]} voxel
+   * units per axis, the volume's own box being {@code [-0.5, dim - 0.5]}: {@code 0:dim-1} keeps
+   * every voxel, {@code 5:5} one slab of voxels one voxel thick.
+   */
+  public double[][] crop() {
+    return crop == null ? null : new double[][] {crop[0].clone(), crop[1].clone(), crop[2].clone()};
+  }
+
+  /** The clip planes as given, {@code [nx, ny, nz, d]} each (keeping {@code n . p <= d}); empty for none. */
+  public double[][] clipPlanes() {
+    if (clipPlanes == null) {
+      return new double[0][];
+    }
+    double[][] c = new double[clipPlanes.length][];
+    for (int i = 0; i < c.length; i++) {
+      c[i] = clipPlanes[i].clone();
+    }
+    return c;
+  }
+
+  /** Whether the scene keeps less than the whole volume: a crop box or a clip plane. */
+  public boolean cuts() {
+    return crop != null || (clipPlanes != null && clipPlanes.length > 0);
   }
 
   /** DVR background colour. */
@@ -461,6 +495,8 @@ public final class Scene {
     if (far != null && !(far > near)) {
       throw new IllegalArgumentException("far must exceed near (" + near + "), got " + far);
     }
+    checkCrop(crop, "crop");
+    checkClipPlanes(clipPlanes, "clipPlanes");
     if (background == null || background.length != 3) {
       throw new IllegalArgumentException("background must be [r, g, b]");
     }
@@ -550,6 +586,64 @@ public final class Scene {
       checkPoint(at + ".up", k.up);
       if (k.frame < 0 || (i > 0 && k.frame <= keyframes.get(i - 1).frame)) {
         throw new IllegalArgumentException(at + ".frame must be >= 0 and above the previous key's, got " + k.frame);
+      }
+    }
+  }
+
+  /**
+   * Checks a crop box {@code [[X0, X1], [Y0, Y1], [Z0, Z1]]}: three pairs of finite numbers, each
+   * with {@code X0 <= X1}; messages name {@code field} (whether it meets the volume is judged
+   * against the volume, {@code render.KeptRegion}).
+   */
+  public static void checkCrop(double[][] crop, String field) {
+    if (crop == null) {
+      return;
+    }
+    if (crop.length != 3) {
+      throw new IllegalArgumentException(field + " must be [[X0, X1], [Y0, Y1], [Z0, Z1]] (voxel indices), got " + crop.length
+          + " pair" + (crop.length == 1 ? "" : "s"));
+    }
+    for (int a = 0; a < 3; a++) {
+      double[] r = crop[a];
+      String axis = "xyz".substring(a, a + 1);
+      if (r == null || r.length != 2) {
+        throw new IllegalArgumentException(field + "[" + a + "] must be the pair [" + axis.toUpperCase(java.util.Locale.ROOT)
+            + "0, " + axis.toUpperCase(java.util.Locale.ROOT) + "1] of first and last voxel indices kept along " + axis);
+      }
+      if (!Double.isFinite(r[0]) || !Double.isFinite(r[1])) {
+        throw new IllegalArgumentException(field + "[" + a + "] must be finite, got " + r[0] + ":" + r[1]);
+      }
+      if (!(r[0] <= r[1])) {
+        throw new IllegalArgumentException(field + "[" + a + "] keeps nothing along " + axis + ": " + r[0] + ":" + r[1]
+            + " must have its first index at most its last");
+      }
+    }
+  }
+
+  /**
+   * Checks clip planes: at most {@link #MAX_CLIP_PLANES} of {@code [nx, ny, nz, d]}, finite, with a
+   * normal that is not zero; messages name {@code field[i]}.
+   */
+  public static void checkClipPlanes(double[][] planes, String field) {
+    if (planes == null) {
+      return;
+    }
+    if (planes.length > MAX_CLIP_PLANES) {
+      throw new IllegalArgumentException(field + " holds " + planes.length + " planes, at most " + MAX_CLIP_PLANES + " are taken");
+    }
+    for (int i = 0; i < planes.length; i++) {
+      double[] p = planes[i];
+      String at = field + "[" + i + "]";
+      if (p == null || p.length != 4) {
+        throw new IllegalArgumentException(at + " must be [nx, ny, nz, d], the half-space nx*x + ny*y + nz*z <= d kept");
+      }
+      for (double v : p) {
+        if (!Double.isFinite(v)) {
+          throw new IllegalArgumentException(at + " must be four finite numbers, got " + java.util.Arrays.toString(p));
+        }
+      }
+      if (p[0] == 0 && p[1] == 0 && p[2] == 0) {
+        throw new IllegalArgumentException(at + " has a zero normal: give nx, ny, nz not all 0");
       }
     }
   }

@@ -44,6 +44,17 @@ public final class SceneSpec {
   public double near;
   /** Far clipping depth; null means none. */
   public Double far;
+  /**
+   * Crop box: {@code [[X0, X1], [Y0, Y1], [Z0, Z1]]} in voxel index coordinates (fractions allowed),
+   * the voxel centres kept: the box {@code [X0 - 0.5, X1 + 0.5]} of voxel units per axis, in world
+   * units {@code [(X0 - 0.5) sx, (X1 + 0.5) sx]}; null keeps the whole volume ({@link Scene#crop}).
+   */
+  public double[][] crop;
+  /**
+   * Clip planes: up to {@link Scene#MAX_CLIP_PLANES} of {@code [nx, ny, nz, d]}, each keeping the
+   * half-space {@code n . p <= d} of world coordinates; null or empty keeps all ({@link Scene#clipPlanes}).
+   */
+  public double[][] clipPlanes;
   /** Isosurface value (value units); null is the middle of the volume's value range. */
   public Double iso;
   /** Slice projection: offset of the slice plane from the centre along the view direction, world units. */
@@ -129,6 +140,8 @@ public final class SceneSpec {
     c.up = clone(up);
     c.near = near;
     c.far = far;
+    c.crop = clone(crop);
+    c.clipPlanes = clone(clipPlanes);
     c.iso = iso;
     c.slice = slice;
     c.sampler = sampler;
@@ -168,6 +181,17 @@ public final class SceneSpec {
 
   private static double[] clone(double[] a) {
     return a == null ? null : a.clone();
+  }
+
+  private static double[][] clone(double[][] a) {
+    if (a == null) {
+      return null;
+    }
+    double[][] c = new double[a.length][];
+    for (int i = 0; i < a.length; i++) {
+      c[i] = clone(a[i]);
+    }
+    return c;
   }
 
   public String toJson() {

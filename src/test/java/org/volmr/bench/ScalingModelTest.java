@@ -128,7 +128,8 @@ class ScalingModelTest {
     VolumeMeta meta = VolumeStore.readMeta(conf, dir);
     // (mode, map-side compositing MiB, bricks per split): without it; with it over splits of five
     // bricks (rows of three: row fronts and whole rows) and of nine (whole slabs)
-    Object[][] cases = {{"dvr", 0, 5}, {"mip", 0, 5}, {"dvr", 256, 5}, {"dvr", 256, 9}};
+    // and a MIP cut by a crop box and a clip plane (bricks outside culled, fragments only where rays keep samples)
+    Object[][] cases = {{"dvr", 0, 5}, {"mip", 0, 5}, {"dvr", 256, 5}, {"dvr", 256, 9}, {"mipcut", 0, 2}};
     for (Object[] c : cases) {
       String mode = (String) c[0];
       int mib = (Integer) c[1];
@@ -137,7 +138,13 @@ class ScalingModelTest {
       Configuration jc = new Configuration(conf);
       jc.setInt(JobKeys.BRICKS_PER_SPLIT.key(), perSplit);
       jc.setInt(JobKeys.MAP_COMPOSITE_MIB.key(), mib);
-      Scene s = scene(mode, "30,20", 70, 3, 0.75);
+      Scene s = scene(mode.replace("cut", ""), "30,20", 70, 3, 0.75);
+      if (mode.endsWith("cut")) {
+        SceneSpec cut = s.toSpec();
+        cut.crop = new double[][] {{0, 39}, {3.5, 30}, {0, 14.2}};
+        cut.clipPlanes = new double[][] {{1, 1, 0, 40}};
+        s = cut.build();
+      }
       Job job = RenderJob.run(jc, dir, s, new org.apache.hadoop.fs.Path(tmp.resolve("out-" + mode + "-" + mib + "-" + perSplit).toUri()),
           reducers);
       Counters k = job.getCounters();
@@ -154,9 +161,16 @@ class ScalingModelTest {
       assertEquals(k.findCounter(TaskCounter.REDUCE_SHUFFLE_BYTES).getValue(), w.shuffleBytes, what + ": shuffle bytes");
       assertEquals(k.findCounter(RenderCounters.TILES_COMPOSITED).getValue(), w.tiles, what + ": tiles");
       double lattice = k.findCounter(RenderCounters.SAMPLES_LATTICE).getValue();
-      assertTrue(Math.abs(w.samples / lattice - 1) <= SAMPLES_TOLERANCE,
-          what + ": model samples " + w.samples + " against " + lattice + " counted");
-      assertEquals((meta.bricks.size() + perSplit - 1) / perSplit, w.maps);
+      if (mode.endsWith("cut")) {
+        // the samples of the bricks' parts of the crop box: the plane's cut is not counted, an upper bound
+        assertTrue(w.samples >= (1 - SAMPLES_TOLERANCE) * lattice && w.samples < 2 * lattice,
+            what + ": model samples " + w.samples + " against " + lattice + " counted");
+        assertTrue(w.bricks < meta.bricks.size(), what + ": bricks outside the crop box and plane culled: " + w.bricks);
+      } else {
+        assertTrue(Math.abs(w.samples / lattice - 1) <= SAMPLES_TOLERANCE,
+            what + ": model samples " + w.samples + " against " + lattice + " counted");
+      }
+      assertEquals((w.bricks + perSplit - 1) / perSplit, w.maps);
       if (mib > 0) {
         assertTrue(w.records < 0.8 * w.fragments, what + ": " + w.records + " records for " + w.fragments + " fragments");
       } else {

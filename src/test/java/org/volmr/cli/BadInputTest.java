@@ -332,6 +332,57 @@ class BadInputTest {
     assertTrue(line.contains("--sweep") && line.contains("'" + sweep + "'"), line);
   }
 
+  // ---- crop box and clip planes: every bad value is one line naming the flag or the file's field, exit 2 ----
+
+  @ParameterizedTest
+  @ValueSource(strings = {"1:2,3:4", "1:2,3:4,5", "a:2,0:1,0:1", "2:1,0:5,0:5", "NaN:1,0:1,0:1", "0:Infinity,0:1,0:1",
+      "0:1:2,0:1,0:1", "30:40,0:5,0:5", "0:5,-9:-1.5,0:5", ""})
+  void aBadCropIsOneLineNamingIt(String crop) throws Exception {
+    Path out = tmp.resolve("crop-out-" + Math.abs((long) crop.hashCode()));
+    String line = fails(2, out, "render", volume.toString(), "--crop", crop, "--out", out.toString());
+    assertTrue(line.contains("--crop"), line);
+  }
+
+  @ParameterizedTest
+  @ValueSource(strings = {"1,0,0", "1,0,0,2,3", "0,0,0,5", "1,0,NaN,2", "1,x,0,2", "1,0,0,-5", "-1,-1,-1,-60", ""})
+  void aBadClipPlaneIsOneLineNamingIt(String plane) throws Exception {
+    Path out = tmp.resolve("clip-out-" + Math.abs((long) plane.hashCode()));
+    String line = fails(2, out, "render", volume.toString(), "--clip", plane, "--out", out.toString());
+    assertTrue(line.contains("--clip"), line);
+  }
+
+  @Test
+  void moreThanSixClipPlanesOrPlanesThatKeepNothingTogetherAreRefused() throws Exception {
+    Path out = tmp.resolve("clip-seven-out");
+    java.util.List<String> args = new java.util.ArrayList<>(List.of("render", volume.toString(), "--out", out.toString()));
+    for (int i = 0; i < 7; i++) {
+      args.add("--clip");
+      args.add("1,0,0," + (10 + i));
+    }
+    String line = fails(2, out, args.toArray(new String[0]));
+    assertTrue(line.contains("--clip") && line.contains("7") && line.contains("6"), line);
+    // each plane alone keeps half the volume, together nothing (x <= 8 and x >= 9)
+    line = fails(2, out, "render", volume.toString(), "--clip", "1,0,0,8", "--clip", "-1,0,0,-9", "--out", out.toString());
+    assertTrue(line.contains("--clip") && line.contains("nothing"), line);
+    // a crop and a plane that each keep something, but not together
+    line = fails(2, out, "render", volume.toString(), "--crop", "0:5,0:17,0:15", "--clip", "-1,0,0,-7", "--out", out.toString());
+    assertTrue(line.contains("--clip") && line.contains("cropped"), line);
+  }
+
+  @ParameterizedTest
+  @ValueSource(strings = {"{\"crop\": [[0, 1], [0, 1]]}", "{\"crop\": [[2, 1], [0, 1], [0, 1]]}", "{\"crop\": [[0, 1], null, [0, 1]]}",
+      "{\"crop\": [[0, 1, 2], [0, 1], [0, 1]]}", "{\"crop\": [[100, 200], [0, 1], [0, 1]]}", "{\"crop\": 5}",
+      "{\"clipPlanes\": [[0, 0, 0, 1]]}", "{\"clipPlanes\": [[1, 2, 3]]}", "{\"clipPlanes\": [null]}",
+      "{\"clipPlanes\": [[1, 0, 0, -3]]}", "{\"clipPlanes\": [[1, 0, 0, 1e400]]}",
+      "{\"clipPlanes\": [[1,0,0,1],[1,0,0,2],[1,0,0,3],[1,0,0,4],[1,0,0,5],[1,0,0,6],[1,0,0,7]]}"})
+  void aBadCropOrClipPlaneInASceneFileNamesTheFileAndField(String json) throws Exception {
+    Path f = file(json);
+    Path out = tmp.resolve("cut-scene-out-" + f.getFileName());
+    String line = fails(2, out, "render", volume.toString(), "--scene", f.toString(), "--out", out.toString());
+    assertTrue(line.contains(f.toString() + ": "), line);
+    assertTrue(line.contains(json.contains("crop") ? "crop" : "clipPlanes"), line);
+  }
+
   // ---- helpers ----
 
   /**

@@ -112,6 +112,22 @@ class ProgressReportingTest {
   }
 
   @Test
+  void theSummaryCountsTheBricksOutsideTheCropBoxAndClipPlanes() throws Exception {
+    ClAssume.openClAvailable();
+    // 64 bricks of 8: the crop keeps z <= 13.5 (2 of 4 brick layers), the plane x + y <= 30 leaves
+    // out the 6 columns of bricks whose lowest corner has x + y = 8 (i + j) - 1 > 30 in each
+    CliRunner.Result r = CliRunner.run(conf, "render", vol.toString(), "--projection", "mip", "--view", "30,25", "--size",
+        "24x24", "--crop", "0:31,0:31,0:13", "--clip", "1,1,0,30", "--out", tmp.resolve("cut").toString()).ok();
+    List<String> err = r.errLines();
+    String summary = err.get(err.size() - 2);
+    assertTrue(summary.contains("bricks: 20 read, 44 culled (44 outside the crop box and clip planes) of 64"), summary);
+    CliRunner.Result whole = CliRunner.run(conf, "render", vol.toString(), "--projection", "mip", "--view", "30,25", "--size",
+        "24x24", "--out", tmp.resolve("uncut").toString()).ok();
+    String plain = whole.errLines().get(whole.errLines().size() - 2);
+    assertTrue(plain.contains("bricks: 64 read, 0 culled of 64"), "no crop, no planes: the line as before: " + plain);
+  }
+
+  @Test
   void tradeoffCountsSettings() throws Exception {
     ClAssume.openClAvailable();
     CliRunner.Result r = CliRunner.run(conf, "-D", "volmr.cli.progress-interval-ms=0", "tradeoff", vol.toString(), "--projection",

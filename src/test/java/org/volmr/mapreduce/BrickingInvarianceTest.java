@@ -84,12 +84,22 @@ class BrickingInvarianceTest {
     }
   }
 
-  @ParameterizedTest(name = "{0} {1} {2}")
-  @CsvSource({"mip, trilinear, ortho", "mip, nearest, ortho", "dvr, trilinear, ortho", "minip, nearest, ortho",
-      "average, trilinear, ortho", "sum, trilinear, ortho", "slice, trilinear, ortho", "iso, trilinear, ortho",
-      "mip, cubic, ortho", "dvr, trilinear, inside", "mip, nearest, inside"})
-  void imageIndependentOfBrickingSplitsTilesAndReducers(String projection, String interpolation, String camera) throws Exception {
+  @ParameterizedTest(name = "{0} {1} {2} {3}")
+  @CsvSource({"mip, trilinear, ortho, whole", "mip, nearest, ortho, whole", "dvr, trilinear, ortho, whole",
+      "minip, nearest, ortho, whole", "average, trilinear, ortho, whole", "sum, trilinear, ortho, whole",
+      "slice, trilinear, ortho, whole", "iso, trilinear, ortho, whole", "mip, cubic, ortho, whole",
+      "dvr, trilinear, inside, whole", "mip, nearest, inside, whole", "mip, nearest, ortho, cut", "dvr, trilinear, ortho, cut",
+      "sum, cubic, inside, cut", "iso, trilinear, ortho, cut"})
+  void imageIndependentOfBrickingSplitsTilesAndReducers(String projection, String interpolation, String camera, String cut)
+      throws Exception {
     SceneSpec s = new SceneSpec();
+    if ("cut".equals(cut)) {
+      // a crop box with fractional faces, one inside the ghost layer of the 64 bricking's face at
+      // x = 63.5 and one on the 37 bricking's face at y = 73.5, an oblique plane and one
+      // parallel to z through the 37 bricking's ghost layer
+      s.crop = new double[][] {{3.25, 63.3}, {10, 73}, {0, 71.6}};
+      s.clipPlanes = new double[][] {{1, 2, -0.5, 120}, {0, 0, -3, -3 * 36.2}};
+    }
     s.projection = projection;
     s.interpolation = interpolation;
     s.view = view;
@@ -122,7 +132,7 @@ class BrickingInvarianceTest {
     PfmReader base = null;
     String baseName = null;
     for (int[] c : combos) {
-      String name = String.format(Locale.ROOT, "%s-%s-%s-brick%d-r%d-tile%d-bps%d", projection, interpolation, camera,
+      String name = String.format(Locale.ROOT, "%s-%s-%s-%s-brick%d-r%d-tile%d-bps%d", projection, interpolation, camera, cut,
           BRICKS[c[0]], c[1], c[2], c[3]);
       Configuration jc = new Configuration(conf);
       jc.setInt(RenderKeys.TILE_SIZE.key(), c[2]);

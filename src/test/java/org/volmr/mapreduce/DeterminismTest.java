@@ -93,11 +93,16 @@ class DeterminismTest {
     assertEquals(3 * 2 * 2, meta.bricks.size(), "bricks");
   }
 
-  @ParameterizedTest(name = "{0} {1}")
-  @CsvSource({"mip, trilinear", "minip, trilinear", "average, trilinear", "sum, trilinear", "dvr, trilinear", "iso, trilinear",
-      "slice, trilinear"})
-  void sameBytesWhateverSplitsSlotsAndReducers(String projection, String interpolation) throws Exception {
+  @ParameterizedTest(name = "{0} {1} {2}")
+  @CsvSource({"mip, trilinear, whole", "minip, trilinear, whole", "average, trilinear, whole", "sum, trilinear, whole",
+      "dvr, trilinear, whole", "iso, trilinear, whole", "slice, trilinear, whole", "dvr, trilinear, cut", "sum, nearest, cut"})
+  void sameBytesWhateverSplitsSlotsAndReducers(String projection, String interpolation, String cut) throws Exception {
     SceneSpec s = new SceneSpec();
+    if ("cut".equals(cut)) {
+      // a crop box whose x faces lie inside bricks, and two oblique clip planes
+      s.crop = new double[][] {{4.5, 50.25}, {2, 47}, {0, 39}};
+      s.clipPlanes = new double[][] {{1, -1, 0.5, 20}, {-0.3, -0.2, -1, -14}};
+    }
     s.projection = projection;
     s.interpolation = interpolation;
     s.view = "37.5,23.25";
@@ -116,7 +121,7 @@ class DeterminismTest {
     TreeMap<String, byte[]> base = null;
     String baseName = null;
     for (int[] c : SETTINGS) {
-      String name = String.format(Locale.ROOT, "%s-bps%d-slots%d-r%d", projection, c[0], c[1], c[2]);
+      String name = String.format(Locale.ROOT, "%s-%s-%s-bps%d-slots%d-r%d", projection, interpolation, cut, c[0], c[1], c[2]);
       Configuration jc = new Configuration(conf);
       jc.setInt(JobKeys.BRICKS_PER_SPLIT.key(), c[0]);
       jc.setInt("mapreduce.local.map.tasks.maximum", c[1]);

@@ -71,6 +71,29 @@ class SceneTest {
   }
 
   @Test
+  void cropAndClipPlanesRoundTripAndAreDeepCopies() throws IOException {
+    SceneSpec s = new SceneSpec();
+    s.crop = new double[][] {{1.5, 10}, {0, 7.25}, {-2, 3}};
+    s.clipPlanes = new double[][] {{1, 0, 0, 4.5}, {0.2, -1, 3, -7}};
+    Scene sc = Scene.fromJson(s.toJson());
+    assertTrue(sc.cuts());
+    assertArrayEquals(s.crop[1], sc.crop()[1]);
+    assertEquals(2, sc.clipPlanes().length);
+    assertArrayEquals(s.clipPlanes[1], sc.clipPlanes()[1]);
+    SceneSpec c = s.copy();
+    c.crop[0][0] = 99;
+    c.clipPlanes[0][3] = 99;
+    assertEquals(1.5, s.crop[0][0], "copy() copies the crop's pairs");
+    assertEquals(4.5, s.clipPlanes[0][3], "copy() copies each plane");
+    sc.crop()[0][0] = 99;
+    sc.clipPlanes()[0][3] = 99;
+    assertEquals(1.5, sc.crop()[0][0], "the scene hands out copies");
+    assertEquals(4.5, sc.clipPlanes()[0][3], "the scene hands out copies");
+    assertFalse(new SceneSpec().build().cuts(), "no crop, no planes: the whole volume");
+    assertFalse(new SceneSpec().toJson().contains("crop"), "an unset crop is left out of the JSON");
+  }
+
+  @Test
   void defaultsRoundTripAndFillMissingFields() throws IOException {
     Scene d = Scene.fromJson(new SceneSpec().toJson());
     assertEquals("mip", d.projection);
