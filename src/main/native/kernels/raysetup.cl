@@ -109,10 +109,29 @@ static double javaMax(const double a, const double b)
         }                                                                                  \
     }
 
+/* One axis of FrameGeometry.owns for the brick's box: OWN cleared where the point of lattice
+   index units U (of parameter tm) lies outside the box's slab on axis a, judged per axis in index
+   units, half-open on the side the lattice's ranges are */
+#define OWN_AXIS(a, oa, U, OWN)                                                             \
+    {                                                                                      \
+        const double da = P[P_DIR + (a)];                                                  \
+        const double la = P[P_BRICK_LO + (a)];                                             \
+        const double ha = P[P_BRICK_HI + (a)];                                             \
+        if (da == 0) {                                                                     \
+            OWN = OWN && (oa) >= la && (oa) < ha;                                          \
+        } else {                                                                           \
+            const double u1 = stepsOf((la - (oa)) / da * P[P_SCALE] - P[P_BASE], P[P_DT], P[P_INV_DT]); \
+            const double u2 = stepsOf((ha - (oa)) / da * P[P_SCALE] - P[P_BASE], P[P_DT], P[P_INV_DT]); \
+            OWN = OWN && (da > 0 ? (u1 <= (U) && (U) < u2) : (u2 < (U) && (U) <= u1));     \
+        }                                                                                  \
+    }
+
 /*
  * One work-item per pixel of the width x (rays / width) rectangle, row by row. count gets -1 where
  * a ray would have more than 2^31 - 1 samples in the brick (the host then fails as it would have).
- * edges: 0 none (MIP, MinIP, slices), 1 end weights (integrals), 2 end segments (pre-integration).
+ * edges: 0 none (MIP, MinIP, slices), 1 end weights (integrals), 2 end segments (pre-integration);
+ * plus 4 where a chord without a lattice sample takes one at its midpoint in the brick owning it
+ * (BrickRays.shortChords: FrameGeometry.shortChord, midpoint, owns, shortChordWeights).
  * Every value is computed for every ray and the ray's own are selected, so that work-items do
  * not diverge.
  */
@@ -139,9 +158,29 @@ __kernel void raysetup(__constant const double* restrict P, __global const doubl
     CUT_AXIS(1, o1, P_BRICK_LO, P_BRICK_HI, k0, k1, tIn, tOut, inside)
     CUT_AXIS(2, o2, P_BRICK_LO, P_BRICK_HI, k0, k1, tIn, tOut, inside)
     const int inBrick = inside && k1 > k0;
+    const int shortChords = (edges & 4) != 0;
+    const int ends = edges & 3;
+    /* the volume's range and chord (for end weights and short chords) */
+    long w0k = k0Clip;
+    long w1k = k1Clip;
+    double cIn = P[P_T_IN_CLIP];
+    double cOut = P[P_T_OUT_CLIP];
+    int inVol = 1;
+    if (ends != 0 || shortChords) {
+        CUT_AXIS(0, o0, P_VOLUME_LO, P_VOLUME_HI, w0k, w1k, cIn, cOut, inVol)
+        CUT_AXIS(1, o1, P_VOLUME_LO, P_VOLUME_HI, w0k, w1k, cIn, cOut, inVol)
+        CUT_AXIS(2, o2, P_VOLUME_LO, P_VOLUME_HI, w0k, w1k, cIn, cOut, inVol)
+    }
+    /* a chord with no lattice sample: its midpoint, where this brick owns it */
+    const double tm = cIn + 0.5 * (cOut - cIn);
+    const double um = stepsOf(tm * P[P_SCALE] - P[P_BASE], P[P_DT], P[P_INV_DT]);
+    int own = shortChords && !inBrick && ahead != 0 && inVol && !(w1k > w0k) && cOut > cIn;
+    OWN_AXIS(0, o0, um, own)
+    OWN_AXIS(1, o1, um, own)
+    OWN_AXIS(2, o2, um, own)
     const long k = k1 - k0;
-    count[i] = !inBrick ? 0 : (k > 2147483647L ? -1 : (int)k);
-    const double t = tAt(k0, planes, P);
+    count[i] = own ? 1 : (!inBrick ? 0 : (k > 2147483647L ? -1 : (int)k));
+    const double t = own ? tm : tAt(k0, planes, P);
     /* relative to the brick first, as on the host */
     const double rel0 = (o0 - P[P_ORIGIN]) + t * P[P_DIR];
     const double rel1 = (o1 - P[P_ORIGIN + 1]) + t * P[P_DIR + 1];
@@ -150,19 +189,12 @@ __kernel void raysetup(__constant const double* restrict P, __global const doubl
     const double p0 = inv0 == inv0 ? rel0 * inv0 : rel0 / P[P_SPACING];
     const double p1 = inv1 == inv1 ? rel1 * inv1 : rel1 / P[P_SPACING + 1];
     const double p2 = inv2 == inv2 ? rel2 * inv2 : rel2 / P[P_SPACING + 2];
-    pos[3 * i] = inBrick ? (real_t)p0 : (real_t)0;
-    pos[3 * i + 1] = inBrick ? (real_t)p1 : (real_t)0;
-    pos[3 * i + 2] = inBrick ? (real_t)p2 : (real_t)0;
-    if (edges == 0) return;
-    /* the volume's range and chord, and the end weights where this brick holds a ray's end */
-    long w0k = k0Clip;
-    long w1k = k1Clip;
-    double cIn = P[P_T_IN_CLIP];
-    double cOut = P[P_T_OUT_CLIP];
-    int inVol = 1;
-    CUT_AXIS(0, o0, P_VOLUME_LO, P_VOLUME_HI, w0k, w1k, cIn, cOut, inVol)
-    CUT_AXIS(1, o1, P_VOLUME_LO, P_VOLUME_HI, w0k, w1k, cIn, cOut, inVol)
-    CUT_AXIS(2, o2, P_VOLUME_LO, P_VOLUME_HI, w0k, w1k, cIn, cOut, inVol)
+    const int sampled = inBrick || own;
+    pos[3 * i] = sampled ? (real_t)p0 : (real_t)0;
+    pos[3 * i + 1] = sampled ? (real_t)p1 : (real_t)0;
+    pos[3 * i + 2] = sampled ? (real_t)p2 : (real_t)0;
+    if (ends == 0) return;
+    /* the end weights where this brick holds a ray's end */
     const int inVolume = inVol && w1k > w0k;
     const int chordOk = inVolume && cOut > cIn;
     const int holdsFirst = w0k == k0;
@@ -182,12 +214,19 @@ __kernel void raysetup(__constant const double* restrict P, __global const doubl
     const double w1 = weigh ? javaMax(0, javaMin(1, last)) - 0.5 : 0;
     double e0;
     double e1;
-    if (edges == 2) {
+    /* a short chord's sample: its length in steps L, each end L / 2 - 1/2 (end segments: L / 2) */
+    const double len = cOut - cIn;
+    const double lenSteps = planes ? len / (P[P_DT] / P[P_COSINE]) : stepsOf(len, P[P_DT], P[P_INV_DT]);
+    const double endHalf = 0.5 * lenSteps - 0.5;
+    if (own) {
+        e0 = ends == 2 ? endHalf + 0.5 : endHalf;
+        e1 = e0;
+    } else if (ends == 2) {
         e0 = !inVolume || holdsFirst ? w0 + 0.5 : -1;
         e1 = !inVolume || holdsLast ? w1 + 0.5 : -1;
     } else {
         e0 = chordOk && holdsFirst ? w0 : 0;
         e1 = chordOk && holdsLast ? w1 : 0;
     }
-    edge[i] = inBrick ? (float2)((float)e0, (float)e1) : (float2)(0.0f, 0.0f);
+    edge[i] = sampled ? (float2)((float)e0, (float)e1) : (float2)(0.0f, 0.0f);
 }

@@ -214,7 +214,8 @@ public final class ScalingModel {
               int y0 = Math.max(fp[1], ty * tileSize);
               int x1 = Math.min(fp[0] + fp[2], Math.min(w.pixelsX, (tx + 1) * tileSize));
               int y1 = Math.min(fp[1] + fp[3], Math.min(w.pixelsY, (ty + 1) * tileSize));
-              int[] box = x1 <= x0 || y1 <= y0 ? null : hitBox(geo[f], lo, hi, region, x0, y0, x1, y1);
+              int[] box = x1 <= x0 || y1 <= y0 ? null
+                  : hitBox(geo[f], lo, hi, region, Scene.boxLo(meta), Scene.boxHi(meta), x0, y0, x1, y1);
               if (box == null) {
                 continue;
               }
@@ -274,19 +275,15 @@ public final class ScalingModel {
 
   /**
    * The bounding rectangle {x0, y0, x1, y1} (ends exclusive) of the pixels of [x0, x1) x [y0, y1)
-   * whose rays have a lattice sample in the box, or null where none has: the mapper crops a tile's
+   * whose rays have a sample in the box (FrameGeometry.samplesIn: a lattice sample in the region kept, or a short chord's midpoint), or null where none has: the mapper crops a tile's
    * fragment to its pixels that carry something (here: that sample the brick; a transfer function
    * that makes some of them transparent crops the job's fragments further). The first and last rows
    * with a hit, then the first and last columns between them; each row or column is looked at only
    * until its first hit.
    */
-  static int[] hitBox(FrameGeometry g, double[] lo, double[] hi, int x0, int y0, int x1, int y1) {
-    return hitBox(g, lo, hi, null, x0, y0, x1, y1);
-  }
-
-  /** As above, counting only the samples inside {@code region} (null: the whole volume), as BrickRays keeps them. */
-  static int[] hitBox(FrameGeometry g, double[] lo, double[] hi, KeptRegion region, int x0, int y0, int x1, int y1) {
-    Hits hits = new Hits(g, lo, hi, region);
+  static int[] hitBox(FrameGeometry g, double[] lo, double[] hi, KeptRegion region, double[] volumeLo, double[] volumeHi,
+      int x0, int y0, int x1, int y1) {
+    Hits hits = new Hits(g, lo, hi, region, volumeLo, volumeHi);
     int top = -1;
     for (int y = y0; y < y1 && top < 0; y++) {
       if (hits.firstInRow(y, x0, x1) >= 0) {
@@ -325,30 +322,25 @@ public final class ScalingModel {
     private final double[] hi;
     private final double[] o = new double[3];
     private final double[] d = new double[3];
-    private final long[] range = new long[2];
     private final KeptRegion region;
-    private final long[] kept = new long[2];
-    private final double[] chord = new double[2];
+    private final double[] volumeLo;
+    private final double[] volumeHi;
 
-    Hits(FrameGeometry g, double[] lo, double[] hi, KeptRegion region) {
+    Hits(FrameGeometry g, double[] lo, double[] hi, KeptRegion region, double[] volumeLo, double[] volumeHi) {
       this.g = g;
       this.cam = g.camera();
       this.lo = lo;
       this.hi = hi;
       this.region = region;
+      this.volumeLo = volumeLo;
+      this.volumeHi = volumeHi;
     }
 
     boolean at(int x, int y) {
       cam.rayOrigin(x, y, o);
       cam.rayDirection(x, y, d);
-      if (!g.range(o, d, lo, hi, range)) {
-        return false;
-      }
-      if (region == null) {
-        return true;
-      }
-      // the brick's samples inside the region kept (BrickRays.keep)
-      return (g.keptCut(o, d, region, kept, chord) & 1) != 0 && Math.min(range[1], kept[1]) > Math.max(range[0], kept[0]);
+      // the brick's samples inside the region kept (BrickRays.keep), or a short chord's midpoint it owns
+      return g.samplesIn(o, d, lo, hi, region, volumeLo, volumeHi);
     }
 
     /** The first column of [x0, x1) in row y whose ray hits, or -1. */

@@ -71,7 +71,8 @@ final class DeviceRaySetup implements AutoCloseable {
     CL.clEnqueueWriteBuffer(queue, terms, CL_TRUE, 0, 24L * w, Pointer.to(rays.columnTerms()), 0, null, null);
     CL.clEnqueueWriteBuffer(queue, terms, CL_TRUE, 24L * w, 24L * h, Pointer.to(rays.rowTerms()), 0, null, null);
     long[] clip = rays.deviceClip();
-    int edges = !projection.integrates() ? 0 : rays.hasSegmentEdges() ? 2 : 1;
+    // bit 2: short chords take their midpoint sample (BrickRays.shortChords)
+    int edges = (!projection.integrates() ? 0 : rays.hasSegmentEdges() ? 2 : 1) | (rays.deviceShortChords() ? 4 : 0);
     int a = 0;
     CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(params));
     CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(terms));

@@ -35,6 +35,8 @@ public final class BrickRays {
   private boolean previous;
   /** The region the scene keeps ({@link #keep}), or null: the whole volume. */
   private KeptRegion region;
+  /** Whether chords without a lattice sample take one at their midpoint ({@link #shortChords}). */
+  private boolean shortChords;
   private double[] edges = new double[0];
   /** Orthographic origins' terms per column and per row of the rectangle ({@link Camera#rayOriginTerms}). */
   private double[] colTerms = new double[0];
@@ -47,6 +49,7 @@ public final class BrickRays {
   private final double[] deviceParams = new double[DEVICE_PARAMS];
   private final long[] deviceClip = new long[2];
   private boolean deviceAhead;
+  private boolean deviceShort;
   private boolean devicePlanes;
   private int brickIndex;
 
@@ -125,6 +128,26 @@ public final class BrickRays {
     weightEdges(lo, hi);
     this.segments = true;
     return this;
+  }
+
+  /**
+   * Gives every chord through the volume box {@code [lo, hi)} (or the region {@link #keep}s) its
+   * sample: a ray whose chord holds no lattice sample, being shorter than a step, takes one at the
+   * chord's midpoint in the brick that owns that point ({@link FrameGeometry#shortChord},
+   * {@link FrameGeometry#owns}), weighted by the chord's length ({@link FrameGeometry#shortChordWeights});
+   * as an isosurface's first sample it has no sample before it. Slices (one plane) take none. Returns this.
+   */
+  public BrickRays shortChords(double[] lo, double[] hi) {
+    this.volumeLo = lo.clone();
+    this.volumeHi = hi.clone();
+    this.shortChords = true;
+    return this;
+  }
+
+  /** Whether the device's set-up gives short chords their midpoint sample ({@link #shortChords}, not for slices). */
+  public boolean deviceShortChords() {
+    requireOnDevice();
+    return deviceShort;
   }
 
   /**
@@ -328,7 +351,7 @@ public final class BrickRays {
         p[P_DIR + a] = d[a];
         p[P_BRICK_LO + a] = lo[a];
         p[P_BRICK_HI + a] = hi[a];
-        if (edgeWeights) {
+        if (edgeWeights || shortChords) {
           p[P_VOLUME_LO + a] = volumeLo[a];
           p[P_VOLUME_HI + a] = volumeHi[a];
         }
@@ -346,6 +369,7 @@ public final class BrickRays {
       p[P_INV_DT] = g.invDt();
       p[P_COSINE] = g.cosineOf(d);
       deviceAhead = brickCut.ahead();
+      deviceShort = shortChords && !g.singlePlane();
       devicePlanes = g.planeCutting();
       samples = -1;
       return this;
@@ -365,11 +389,25 @@ public final class BrickRays {
           inBrick = g.range(o, d, lo, hi, range);
         }
         int kept = -1; // the region's cut of this ray, when there is a region
-        if (inBrick && region != null) {
+        if (region != null && (inBrick || shortChords)) {
           kept = cutKept(g, volumeCut, o, d, whole, chord);
-          range[0] = Math.max(range[0], whole[0]);
-          range[1] = Math.min(range[1], whole[1]);
-          inBrick = (kept & 1) != 0 && range[1] > range[0];
+          if (inBrick) {
+            range[0] = Math.max(range[0], whole[0]);
+            range[1] = Math.min(range[1], whole[1]);
+            inBrick = (kept & 1) != 0 && range[1] > range[0];
+          }
+        }
+        if (!inBrick && shortChords) {
+          // a chord without a lattice sample: its midpoint, where this brick owns it
+          int hit = kept >= 0 ? kept
+              : volumeCut != null ? volumeCut.cut(o, whole, chord) : g.rangeAndChord(o, d, vLo, vHi, whole, chord);
+          if (g.shortChord(hit)) {
+            double tm = FrameGeometry.midpoint(chord);
+            if (g.owns(o, d, lo, hi, tm)) {
+              midpointSample(g, b, i, o, d, f, sp, invSp, tm, chord, w);
+              continue;
+            }
+          }
         }
         if (!inBrick) {
           count[i] = 0;
@@ -452,6 +490,35 @@ public final class BrickRays {
       }
     }
     return this;
+  }
+
+  /** Ray {@code i}'s one sample at parameter {@code tm}, the midpoint of its short chord {@code chord} (see {@link #shortChords}). */
+  private void midpointSample(FrameGeometry g, BrickInfo b, int i, double[] o, double[] d, double[] f, double[] sp, double[] invSp,
+      double tm, double[] chord, double[] w) {
+    count[i] = 1;
+    samples += 1;
+    for (int a = 0; a < 3; a++) {
+      double rel = (o[a] - b.storedOrigin[a] * sp[a]) + tm * d[a];
+      pos[3 * i + a] = invSp[a] == invSp[a] ? rel * invSp[a] : rel / sp[a];
+    }
+    double st = g.step(d);
+    if (perRayStep) {
+      for (int a = 0; a < 3; a++) {
+        steps[4 * i + a] = st * d[a] / sp[a];
+      }
+      steps[4 * i + 3] = st / g.dt();
+    }
+    if (previous) {
+      double c = d[0] * f[0] + d[1] * f[1] + d[2] * f[2];
+      hasPrevious[i] = 0;
+      depthStart[i] = tm * c;
+      depthStep[i] = st * c;
+    }
+    if (edgeWeights) {
+      g.shortChordWeights(d, chord, w);
+      edges[2 * i] = segments ? w[0] + 0.5 : w[0];
+      edges[2 * i + 1] = segments ? w[1] + 0.5 : w[1];
+    }
   }
 
   /**

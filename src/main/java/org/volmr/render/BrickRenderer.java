@@ -140,6 +140,7 @@ public final class BrickRenderer implements AutoCloseable {
     for (Slot slot : slots) {
       slot.rays.setUpOnDevice(renderer.setsUpRays());
       slot.rays.keep(region);
+      slot.rays.shortChords(Scene.boxLo(meta), Scene.boxHi(meta));
       if (projection == Projection.ISO) {
         slot.rays.trackPrevious(Scene.boxLo(meta), Scene.boxHi(meta));
       }

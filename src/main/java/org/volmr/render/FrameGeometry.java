@@ -460,6 +460,81 @@ public final class FrameGeometry {
     return (range[1] > range[0] ? 1 : 0) | (chord[1] > chord[0] ? 2 : 0);
   }
 
+  // ---------------------------------------------------------------- short chords
+
+  /**
+   * Whether a ray whose cut of the volume (or of the region kept) gave {@code hit}
+   * ({@link #rangeAndChord}, {@link #keptCut}) takes a short chord's sample: its chord has positive
+   * length but holds no lattice sample (it is shorter than a step), and the lattice is not a single
+   * slice plane. Such a ray takes one sample at its chord's midpoint ({@link #midpoint}), in the
+   * brick that owns that point ({@link #owns}), weighted by the chord's length
+   * ({@link #shortChordWeights}), so every chord has its integral.
+   */
+  public boolean shortChord(int hit) {
+    return !single && (hit & 3) == 2;
+  }
+
+  /** Ray parameter of a short chord's one sample: the middle of {@code chord} ({@code [tIn, tOut]}). */
+  public static double midpoint(double[] chord) {
+    return chord[0] + 0.5 * (chord[1] - chord[0]);
+  }
+
+  /**
+   * Whether box {@code [lo, hi)} owns the point of parameter {@code t} on ray (o, d), judged as
+   * {@link #range} judges lattice samples: per axis against the face parameters, in the lattice's
+   * index units ({@code (t * scale - base) / dt}), half-open on the side the lattice's ranges are.
+   * Bricks sharing a face compute its parameter from the same doubles, so at most one brick of a
+   * volume owns a point, and exactly one owns a point inside the volume's box.
+   */
+  public boolean owns(double[] o, double[] d, double[] lo, double[] hi, double t) {
+    double scale = planes ? cosine(d) : 1;
+    double u = steps(t * scale - base);
+    for (int a = 0; a < 3; a++) {
+      double da = d[a];
+      double oa = o[a];
+      if (da == 0) {
+        if (!(oa >= lo[a] && oa < hi[a])) {
+          return false;
+        }
+        continue;
+      }
+      double u1 = steps((lo[a] - oa) / da * scale - base);
+      double u2 = steps((hi[a] - oa) / da * scale - base);
+      if (da > 0 ? !(u1 <= u && u < u2) : !(u2 < u && u <= u1)) {
+        return false;
+      }
+    }
+    return true;
+  }
+
+  /**
+   * {@link #edgeWeights} for a short chord's one sample: its weight is the chord's length in steps
+   * {@code L}, split over the two ends as {@code out[0] = out[1] = L / 2 - 1/2} (so
+   * {@code 1 + out[0] + out[1] = L}; as end segments, each half of the chord).
+   */
+  public void shortChordWeights(double[] d, double[] chord, double[] out) {
+    double len = chord[1] - chord[0];
+    double steps = planes ? len / step(d) : steps(len);
+    out[0] = out[1] = 0.5 * steps - 0.5;
+  }
+
+  /**
+   * Whether ray (o, d) takes a sample in box {@code [lo, hi)} (a brick's owned box): a lattice sample
+   * inside the region {@code region} keeps (null: the volume's box {@code [vlo, vhi)}), or the
+   * midpoint of a short chord there ({@link #shortChord}) that the box owns. What
+   * {@link BrickRays#compute} gives a count above 0, ray by ray.
+   */
+  public boolean samplesIn(double[] o, double[] d, double[] lo, double[] hi, KeptRegion region, double[] vlo, double[] vhi) {
+    long[] range = new long[2];
+    long[] whole = new long[2];
+    double[] chord = new double[2];
+    int hit = region != null ? keptCut(o, d, region, whole, chord) : rangeAndChord(o, d, vlo, vhi, whole, chord);
+    if (range(o, d, lo, hi, range) && (hit & 1) != 0 && Math.min(range[1], whole[1]) > Math.max(range[0], whole[0])) {
+      return true;
+    }
+    return shortChord(hit) && owns(o, d, lo, hi, midpoint(chord));
+  }
+
   /** World low corner of a brick's owned box: {@code (origin - 0.5) * spacing}. */
   public static double[] ownedLo(BrickInfo b, double[] spacing) {
     return new double[] {

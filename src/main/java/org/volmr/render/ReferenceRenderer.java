@@ -77,19 +77,22 @@ public final class ReferenceRenderer {
         cam.rayOrigin(col, row, o);
         cam.rayDirection(col, row, d);
         // the samples and chord in the region kept (the volume's box, cut by a crop box and clip planes)
-        boolean hit;
-        boolean chordOk;
-        if (region != null) {
-          int cut = g.keptCut(o, d, region, range, chord);
-          hit = (cut & 1) != 0;
-          chordOk = (cut & 2) != 0;
-        } else {
-          hit = g.range(o, d, lo, hi, range);
-          chordOk = hit && proj.integrates() && g.chord(o, d, lo, hi, chord);
-        }
+        int cut = region != null ? g.keptCut(o, d, region, range, chord) : g.rangeAndChord(o, d, lo, hi, range, chord);
+        boolean hit = (cut & 1) != 0;
+        boolean chordOk = (cut & 2) != 0;
+        // a chord without a lattice sample takes one at its midpoint, weighted by its length (FrameGeometry.shortChord)
+        boolean mid = g.shortChord(cut);
+        double tMid = mid ? FrameGeometry.midpoint(chord) : 0;
         // the end samples of an integral stand for the chord's partial segments (FrameGeometry.edgeWeights)
         edge[0] = edge[1] = 0;
-        if (hit && proj.integrates() && chordOk) {
+        if (mid) {
+          hit = true;
+          range[0] = 0;
+          range[1] = 1;
+          if (proj.integrates()) {
+            g.shortChordWeights(d, chord, edge);
+          }
+        } else if (hit && proj.integrates() && chordOk) {
           g.edgeWeights(d, range, chord, edge);
         }
         if (proj == Projection.ISO) {
@@ -101,7 +104,7 @@ public final class ReferenceRenderer {
             boolean havePrev = false;
             double[] q = new double[3];
             for (long k = range[0]; k < range[1]; k++) {
-              double t = g.t(d, k);
+              double t = mid ? tMid : g.t(d, k);
               for (int a = 0; a < 3; a++) {
                 q[a] = (o[a] + t * d[a]) / sp[a];
               }
@@ -126,7 +129,7 @@ public final class ReferenceRenderer {
           double n = 0;
           if (hit) {
             for (long k = range[0]; k < range[1]; k++) {
-              double t = g.t(d, k);
+              double t = mid ? tMid : g.t(d, k);
               double v = sample(interp, (o[0] + t * d[0]) / sp[0], (o[1] + t * d[1]) / sp[1], (o[2] + t * d[2]) / sp[2]);
               if (proj == Projection.MIP) {
                 m = Math.max(m, v);
@@ -163,7 +166,7 @@ public final class ReferenceRenderer {
                 a = b = prev;
                 len = edge[1] + 0.5;
               } else {
-                double t = g.t(d, k);
+                double t = mid ? tMid : g.t(d, k);
                 b = sample(interp, (o[0] + t * d[0]) / sp[0], (o[1] + t * d[1]) / sp[1], (o[2] + t * d[2]) / sp[2]);
                 a = k == range[0] ? b : prev;
                 len = k == range[0] ? edge[0] + 0.5 : 1;
@@ -181,7 +184,7 @@ public final class ReferenceRenderer {
             }
           } else if (hit) {
             for (long k = range[0]; k < range[1]; k++) {
-              double t = g.t(d, k);
+              double t = mid ? tMid : g.t(d, k);
               double v = sample(interp, (o[0] + t * d[0]) / sp[0], (o[1] + t * d[1]) / sp[1], (o[2] + t * d[2]) / sp[2]);
               TransferFunction.evaluate(tf, v, rgba);
               double a = correctOpacity(rgba[3], ratio * g.step(d) / g.dt() * weight(k, range, edge));

@@ -54,6 +54,7 @@ class DeviceRaySetupTest {
     long rays = 0;
     long sampled = 0;
     int withEdges = 0;
+    int midpoints = 0;
     int planes = 0;
     for (int k = 0; k < 60; k++) {
       boolean far = k % 5 == 4;
@@ -123,6 +124,7 @@ class DeviceRaySetupTest {
             }
             BrickRays host = configured(new BrickRays(), scene, meta).compute(g, b, r[0], r[1], r[2], r[3]);
             BrickRays dev = configured(new BrickRays(), scene, meta).setUpOnDevice(true).compute(g, b, r[0], r[1], r[2], r[3]);
+            BrickRays plain = lattice(new BrickRays(), scene, meta).compute(g, b, r[0], r[1], r[2], r[3]);
             assertFalse(host.onDevice());
             assertTrue(dev.onDevice());
             DeviceRaySetup.DeviceRays got = kernel.deviceSetUpForTest(dev);
@@ -136,6 +138,7 @@ class DeviceRaySetupTest {
             assertEquals(host.samples(), dev.samples(), what + ": the lattice's samples");
             for (int i = 0; i < n; i++) {
               assertEquals(host.counts()[i], count[i], what + " ray " + i + ": count");
+              midpoints += host.counts()[i] > 0 && plain.counts()[i] == 0 ? 1 : 0;
               for (int a = 0; a < 3; a++) {
                 double want = fp64 ? host.positions()[3 * i + a] : (float) host.positions()[3 * i + a];
                 assertEquals(Double.doubleToLongBits(want), Double.doubleToLongBits(pos[3 * i + a]),
@@ -165,9 +168,16 @@ class DeviceRaySetupTest {
     assertTrue(sampled > 1_000_000, sampled + " samples");
     assertTrue(withEdges > 10_000, withEdges + " non-zero end values");
     assertTrue(planes > 5, planes + " plane-cutting cases");
+    assertTrue(midpoints > 20, midpoints + " short chords' midpoint samples");
   }
 
+  /** Rays configured as BrickRenderer configures them: end weights or segments, and short chords' midpoints. */
   private static BrickRays configured(BrickRays r, Scene scene, VolumeMeta meta) {
+    return lattice(r, scene, meta).shortChords(Scene.boxLo(meta), Scene.boxHi(meta));
+  }
+
+  /** As {@link #configured}, without short chords' midpoints: the lattice's samples alone. */
+  private static BrickRays lattice(BrickRays r, Scene scene, VolumeMeta meta) {
     if (scene.preIntegrated()) {
       r.segmentEdges(Scene.boxLo(meta), Scene.boxHi(meta));
     } else if (scene.projectionMode().integrates()) {

@@ -166,7 +166,7 @@ class ConvergenceTest {
     org.apache.hadoop.fs.Path dir = path("const20");
     VolumeMeta meta = importFloats(v, new int[] {n, n, n}, 8, 1, dir);
     int checked = 0;
-    int empty = 0;
+    int grazing = 0;
     for (String view : new String[] {"30,20", "+x", "-17,61"}) {
       for (String camera : new String[] {"orthographic", "perspective"}) {
         for (double step : new double[] {2.3, 1, 0.7, 0.37}) {
@@ -187,12 +187,12 @@ class ConvergenceTest {
               cam.rayDirection(col, row, d);
               double[] in = boxInterval(o, d, Scene.boxLo(meta), Scene.boxHi(meta));
               double got = img[row * cam.pixelsX() + col];
-              if (in == null || !g.range(o, d, Scene.boxLo(meta), Scene.boxHi(meta), range)) {
-                // a chord shorter than a step can hold no lattice sample: nothing to weight
-                empty += in == null ? 0 : 1;
-                assertTrue(got == 0, view + " " + camera + " step " + step + ": a ray without samples sums to 0, got " + got);
+              if (in == null) {
+                assertTrue(got == 0, view + " " + camera + " step " + step + ": a ray missing the volume sums to 0, got " + got);
                 continue;
               }
+              // a chord shorter than a step, holding no lattice sample, takes its midpoint weighted by its length
+              grazing += g.range(o, d, Scene.boxLo(meta), Scene.boxHi(meta), range) ? 0 : 1;
               double len = in[1] - in[0];
               double want = c * len;
               assertTrue(Math.abs(got - want) <= 2e-6 * want + 1e-6, view + " " + camera + " step " + step + " pixel " + col + ","
@@ -204,12 +204,141 @@ class ConvergenceTest {
       }
     }
     assertTrue(checked > 3000, "rays checked: " + checked);
-    assertTrue(empty < checked / 50, "rays with a chord but no sample: " + empty + " of " + checked);
+    assertTrue(grazing > 20, "grazing rays (a chord but no lattice sample) among them: " + grazing + " of " + checked);
+    System.out.println("[ConvergenceTest] constant volume: " + checked + " rays, " + grazing + " of them grazing, each its chord");
   }
 
+  /**
+   * Cut edges: a crop box with fractional faces and clip planes of three orientations cut the
+   * constant volume; at step 1 (and at 0.37, 2.3) every pixel's ray sum equals the value times its
+   * chord through the region kept, computed here independently (slabs, then half-spaces), orthographic
+   * and perspective, grazing rays along the cuts included.
+   */
+  @Test
+  void constantVolumeRaySumIsTheKeptChordAtEveryPixel() throws Exception {
+    int n = 20;
+    float c = 3.0f;
+    float[] v = new float[n * n * n];
+    Arrays.fill(v, c);
+    org.apache.hadoop.fs.Path dir = path("const20cut");
+    VolumeMeta meta = importFloats(v, new int[] {n, n, n}, 8, 1, dir);
+    double[][] crop = {{1.3, 17.6}, {0, 19}, {2, 15.25}};
+    double[][] planes = {{1, 1, 1, 38.5}, {0, -1, 0, -3.2}, {-0.6, 0.2, -0.9, -6}};
+    double[] lo = new double[3];
+    double[] hi = new double[3];
+    for (int a = 0; a < 3; a++) {
+      lo[a] = Math.max(-0.5, crop[a][0] - 0.5);
+      hi[a] = Math.min(n - 0.5, crop[a][1] + 0.5);
+    }
+    int checked = 0;
+    int grazing = 0;
+    for (String view : new String[] {"30,20", "+x", "-17,61", "135,-40"}) {
+      for (String camera : new String[] {"orthographic", "perspective"}) {
+        for (double step : new double[] {1, 2.3, 0.37}) {
+          SceneSpec s = scene("sum", "trilinear", view, 32);
+          s.camera = camera;
+          s.step = step;
+          s.crop = crop;
+          s.clipPlanes = planes;
+          Scene sc = s.build();
+          float[] img = InProcessRender.render(CONF, dir, sc, 0, 8);
+          FrameGeometry g = new FrameGeometry(sc, 0, meta);
+          Camera cam = g.camera();
+          double[] o = new double[3];
+          double[] d = new double[3];
+          for (int row = 0; row < cam.pixelsY(); row++) {
+            for (int col = 0; col < cam.pixelsX(); col++) {
+              cam.rayOrigin(col, row, o);
+              cam.rayDirection(col, row, d);
+              double[] in = keptInterval(o, d, lo, hi, planes);
+              double got = img[row * cam.pixelsX() + col];
+              String at = view + " " + camera + " step " + step + " pixel " + col + "," + row;
+              if (in == null) {
+                assertTrue(got == 0, at + ": a ray missing the region sums to 0, got " + got);
+                continue;
+              }
+              double len = in[1] - in[0];
+              double want = c * len;
+              double dt = sc.worldStep(meta);
+              grazing += len < dt ? 1 : 0;
+              assertTrue(Math.abs(got - want) <= 2e-6 * c * n + 1e-6, at + ": ray sum " + got + ", chord " + len + " x " + c + " = " + want);
+              checked++;
+            }
+          }
+        }
+      }
+    }
+    assertTrue(checked > 5000, "rays checked: " + checked);
+    assertTrue(grazing > 50, "rays with a chord shorter than a step: " + grazing + " of " + checked);
+    System.out.println("[ConvergenceTest] constant volume cut by a crop box and 3 planes: " + checked + " rays, " + grazing
+        + " shorter than a step, each its chord");
+  }
+
+  /** The part of ray o + t d in box [lo, hi] and the half-spaces n . p <= d: [tIn, tOut], or null when empty. */
+  static double[] keptInterval(double[] o, double[] d, double[] lo, double[] hi, double[][] planes) {
+    double[] in = boxInterval(o, d, lo, hi);
+    if (in == null) {
+      return null;
+    }
+    double a = in[0];
+    double b = in[1];
+    for (double[] p : planes) {
+      double nd = p[0] * d[0] + p[1] * d[1] + p[2] * d[2];
+      double no = p[0] * o[0] + p[1] * o[1] + p[2] * o[2];
+      if (nd == 0) {
+        if (no > p[3]) {
+          return null;
+        }
+        continue;
+      }
+      double t = (p[3] - no) / nd;
+      if (nd > 0) {
+        b = Math.min(b, t);
+      } else {
+        a = Math.max(a, t);
+      }
+    }
+    return b > a ? new double[] {a, b} : null;
+  }
+
+  /**
+   * DVR over the whole image: every pixel whose ray meets the volume, the grazing rays along the
+   * silhouette included (before short chords took their midpoint, their chords rendered empty and
+   * pulled the image's order to 1.5-1.6).
+   */
   @Test
   void dvrOpacityAndColourConvergeAtOrderTwo() throws Exception {
     SceneSpec s = scene("dvr", "trilinear", "30,20", 40);
+    double[][] orders = dvrOrders(s, Scene.boxLo(stepMeta), Scene.boxHi(stepMeta), new double[0][], "dvr 30,20");
+    assertOrders(orders[0], STEPS, 2, "DVR opacity vs emission-absorption integral over the box, every pixel");
+    assertOrders(orders[1], STEPS, 2, "DVR colour vs emission-absorption integral over the box, every pixel");
+    assertTrue(fittedOrder(orders[0], STEPS) >= 1.8 && fittedOrder(orders[1], STEPS) >= 1.8, "order at least 1.8 over the image");
+  }
+
+  /** DVR cut by a crop box and two oblique clip planes: every pixel, the cut edges' short chords included. */
+  @Test
+  void dvrConvergesAtOrderTwoAcrossCutEdges() throws Exception {
+    SceneSpec s = scene("dvr", "trilinear", "30,20", 40);
+    s.crop = new double[][] {{3.3, 41.6}, {0, 47}, {5, 40.2}};
+    s.clipPlanes = new double[][] {{1, 1, 1, 100}, {0.3, -1, 0.2, 4}};
+    double[] lo = new double[3];
+    double[] hi = new double[3];
+    for (int a = 0; a < 3; a++) {
+      lo[a] = Math.max(-0.5, s.crop[a][0] - 0.5);
+      hi[a] = Math.min(STEP_N - 0.5, s.crop[a][1] + 0.5);
+    }
+    double[][] orders = dvrOrders(s, lo, hi, s.clipPlanes, "dvr 30,20 cut");
+    assertOrders(orders[0], STEPS, 2, "cut DVR opacity vs emission-absorption integral over the region kept, every pixel");
+    assertOrders(orders[1], STEPS, 2, "cut DVR colour vs emission-absorption integral over the region kept, every pixel");
+    assertTrue(fittedOrder(orders[0], STEPS) >= 1.8 && fittedOrder(orders[1], STEPS) >= 1.8, "order at least 1.8 over the image");
+  }
+
+  /**
+   * Relative L1 errors of DVR opacity ([0]) and colour ([1]) per step of {@link #STEPS} against the
+   * emission-absorption integral over each ray's chord through box [lo, hi] and {@code planes},
+   * over every pixel with a chord.
+   */
+  private static double[][] dvrOrders(SceneSpec s, double[] lo, double[] hi, double[][] planes, String what) throws Exception {
     TransferFunction tf = new TransferFunction();
     tf.space = "normalized";
     tf.points.add(new TransferFunction.Point(0.0, 0.1, 0.2, 0.9, 0.0));
@@ -218,34 +347,32 @@ class ConvergenceTest {
     tf.unitDistance = 1.0;
     s.transferFunction = tf;
     s.ertThreshold = 1.0;
-    double[][] errA = new double[STEPS.length][];
     double[] opacity = new double[STEPS.length];
     double[] colour = new double[STEPS.length];
-    double[][] pts = null;
+    int rays = 0;
+    int grazing = 0;
     for (int i = 0; i < STEPS.length; i++) {
       s.step = STEPS[i];
       float[] raw = InProcessRender.renderRaw(CONF, stepDir, s.build(), 0, 16);
-      pts = s.build().transferPoints(stepMeta, 0);
+      double[][] pts = s.build().transferPoints(stepMeta, 0);
       Camera cam = s.build().camera(0, stepMeta);
       ReferenceRenderer field = new ReferenceRenderer(stepVolume, stepMeta, s.build());
       double dt = s.build().worldStep(stepMeta);
-      double t0 = minDepth(cam, stepMeta) + 0.5 * dt;
       double ea = 0, sa = 0, ec = 0, sc = 0;
       double[] o = new double[3];
       double[] d = new double[3];
+      rays = 0;
+      grazing = 0;
       for (int row = 0; row < cam.pixelsY(); row++) {
         for (int col = 0; col < cam.pixelsX(); col++) {
           cam.rayOrigin(col, row, o);
           cam.rayDirection(col, row, d);
-          double[] in = boxInterval(o, d, Scene.boxLo(stepMeta), Scene.boxHi(stepMeta));
+          double[] in = keptInterval(o, d, lo, hi, planes);
           if (in == null) {
             continue;
           }
-          long k0 = (long) Math.ceil((in[0] - t0) / dt);
-          long k1 = (long) Math.ceil((in[1] - t0) / dt);
-          if (k1 <= k0) {
-            continue;
-          }
+          rays++;
+          grazing += in[1] - in[0] < dt ? 1 : 0;
           double[] lim = emissionAbsorption(field, pts, tf.unitDistance, o, d, in[0], in[1]);
           int p = row * cam.pixelsX() + col;
           ea += Math.abs(raw[4 * p + 3] - lim[3]);
@@ -259,12 +386,11 @@ class ConvergenceTest {
       opacity[i] = ea / sa;
       colour[i] = ec / sc;
     }
-    assertTrue(pts != null);
-    System.out.println("[ConvergenceTest] dvr 30,20 step " + Arrays.toString(STEPS) + ": opacity errors " + Arrays.toString(opacity)
-        + " orders " + Arrays.toString(orders(opacity, STEPS)) + " fitted " + fittedOrder(opacity, STEPS) + "; colour errors "
+    System.out.println("[ConvergenceTest] " + what + " step " + Arrays.toString(STEPS) + " (" + rays + " rays, " + grazing
+        + " shorter than the last step): opacity errors " + Arrays.toString(opacity) + " orders "
+        + Arrays.toString(orders(opacity, STEPS)) + " fitted " + fittedOrder(opacity, STEPS) + "; colour errors "
         + Arrays.toString(colour) + " orders " + Arrays.toString(orders(colour, STEPS)) + " fitted " + fittedOrder(colour, STEPS));
-    assertOrders(opacity, STEPS, 2, "DVR opacity vs emission-absorption integral over the box");
-    assertOrders(colour, STEPS, 2, "DVR colour vs emission-absorption integral over the box");
+    return new double[][] {opacity, colour};
   }
 
   // ---------------------------------------------------------------- (b) resolution refinement

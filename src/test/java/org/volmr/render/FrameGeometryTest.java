@@ -118,6 +118,52 @@ class FrameGeometryTest {
     return v;
   }
 
+  /**
+   * A chord shorter than a step that holds no lattice sample takes one at its midpoint, and exactly
+   * one brick owns that point ({@link FrameGeometry#owns}): rays grazing the volume's edges and
+   * corners (through brick corners on its outer faces, nudged by up to a hundredth of a voxel), random
+   * views, ray casting and plane cutting, steps up to 2 voxels.
+   */
+  @Test
+  void everyShortChordsMidpointIsOwnedByExactlyOneBrick() {
+    SplittableRandom r = new SplittableRandom(26);
+    int shortChords = 0;
+    for (VolumeMeta m : grids(r)) {
+      for (int v = 0; v < 6; v++) {
+        Camera cam = camera(ViewSpec.of(r.nextDouble() * 360, r.nextDouble() * 170 - 85), m, 16, 16);
+        double dt = (0.3 + 1.7 * r.nextDouble()) * m.minSpacing();
+        FrameGeometry g0 = new FrameGeometry(cam, m, dt);
+        FrameGeometry g = new FrameGeometry(cam, m.spacing, dt, g0.t0(), v % 2 == 1, 0, Double.POSITIVE_INFINITY, false);
+        double[] d = cam.dir();
+        long[] whole = new long[2];
+        double[] chord = new double[2];
+        for (int i = 0; i < 400; i++) {
+          double[] p = randomVertex(m, r);
+          for (int a = 0; a < 3; a++) {
+            p[a] += (r.nextDouble() - 0.5) * 0.02 * m.spacing[a];
+          }
+          double[] o = rayThrough(p, d, cam.distance() + 2);
+          int hit = g.rangeAndChord(o, d, Scene.boxLo(m), Scene.boxHi(m), whole, chord);
+          if (!g.shortChord(hit)) {
+            continue;
+          }
+          shortChords++;
+          double tm = FrameGeometry.midpoint(chord);
+          int owners = 0;
+          for (BrickInfo b : m.bricks) {
+            owners += g.owns(o, d, FrameGeometry.ownedLo(b, m.spacing), FrameGeometry.ownedHi(b, m.spacing), tm) ? 1 : 0;
+          }
+          assertEquals(1, owners, "a short chord's midpoint has one brick, chord " + Arrays.toString(chord));
+          double[] w = new double[2];
+          g.shortChordWeights(d, chord, w);
+          assertEquals((chord[1] - chord[0]) / g.step(d), 1 + w[0] + w[1], 1e-12, "its weight is the chord in steps");
+          assertTrue(1 + w[0] + w[1] < 1 && 1 + w[0] + w[1] > 0, "a short chord is shorter than a step");
+        }
+      }
+    }
+    assertTrue(shortChords > 200, shortChords + " short chords checked");
+  }
+
   @Test
   void bricksSplitEveryRayExactlyForRandomViews() {
     SplittableRandom r = new SplittableRandom(1);
