@@ -12,7 +12,7 @@ import org.volmr.volume.VolumeMeta;
  * frame and in the whole job, computed from the volume's dims and spacing, the step and the image
  * size ({@link RenderKeys#MAX_SAMPLES_PER_RAY}, {@link RenderKeys#MAX_SAMPLES_PER_FRAME},
  * {@link RenderKeys#MAX_SAMPLES_PER_JOB}); a step longer than every ray's path through the volume
- * (rays would take no sample, the image blank); and a volume too small or too large in world units
+ * (no ray would take a lattice sample, only its chord's midpoint); and a volume too small or too large in world units
  * for the cameras' double arithmetic. Each fails with one line naming the spacing or the step and
  * the remedy. The counts are upper bounds of what the lattice holds: a ray takes at most
  * {@code floor(chord / dt) + 1} samples, where the chord is the longest path through the volume's
@@ -99,8 +99,8 @@ public final class RenderWork {
       double chord = parallel ? chord(c.dir(), extent) : diagonal;
       if (dt > chord) {
         throw new IllegalArgumentException(String.format(Locale.ROOT, "%s voxels (%s world units) is longer than "
-            + "every ray's path through the volume (at most %s world units%s), so rays would take no sample and the image "
-            + "would be blank: use a %s of at most %s", given(scene, "step", scene.step), num(dt), num(chord), at(scene, f),
+            + "every ray's path through the volume (at most %s world units%s), so no ray would take more than one sample "
+            + "(its chord's midpoint): use a %s of at most %s", given(scene, "step", scene.step), num(dt), num(chord), at(scene, f),
             stepName(scene), num(chord / meta.minSpacing())));
       }
       double perRay = Math.floor(chord / dt) + 1;

@@ -203,7 +203,7 @@ class LimitsTest {
     // a step of twice the depth rendered blank without a word
     line = renderFails(2, "--step", "24");
     assertTrue(line.endsWith("--step 24 voxels (24 world units) is longer than every ray's path through the volume (at "
-        + "most 12 world units), so rays would take no sample and the image would be blank: use a --step of at most 12"),
+        + "most 12 world units), so no ray would take more than one sample (its chord's midpoint): use a --step of at most 12"),
         line);
   }
 }

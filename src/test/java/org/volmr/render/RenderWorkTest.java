@@ -110,7 +110,7 @@ class RenderWorkTest {
     // twice the depth: no ray took a sample and the image was blank, with exit 0
     String line = refused(scene("+z", 64), m, DEFAULTS);
     assertEquals("--step 64 voxels (64 world units) is longer than every ray's path through the volume (at most 32 world "
-        + "units), so rays would take no sample and the image would be blank: use a --step of at most 32", line);
+        + "units), so no ray would take more than one sample (its chord's midpoint): use a --step of at most 32", line);
     RenderWork.require(scene("+z", 32), m, DEFAULTS);
     // an oblique view's rays are longer: the bound is the longest path along the view
     RenderWork.require(scene("45,0", 40), m, DEFAULTS);
@@ -129,7 +129,7 @@ class RenderWorkTest {
     near.near = 0;
     Scene stepOnly = near.build().withOrigins(file.origins());
     assertEquals("s.json: field step: 64 voxels (64 world units) is longer than every ray's path through the volume (at "
-        + "most 32 world units), so rays would take no sample and the image would be blank: use a step (s.json: field "
+        + "most 32 world units), so no ray would take more than one sample (its chord's midpoint): use a step (s.json: field "
         + "step) of at most 32", refused(stepOnly, m, DEFAULTS));
     // a flag over the file's field: the flag
     assertTrue(refused(near.build().withOrigins(java.util.Map.of("step", "--step")), m, DEFAULTS)
