@@ -33,6 +33,10 @@ public final class BrickRays {
   private boolean edgeWeights;
   private boolean segments;
   private boolean previous;
+  /** The region the scene keeps ({@link #keep}), or null: the whole volume. */
+  private KeptRegion region;
+  /** Whether chords without a lattice sample take one at their midpoint ({@link #shortChords}). */
+  private boolean shortChords;
   private double[] edges = new double[0];
   /** Orthographic origins' terms per column and per row of the rectangle ({@link Camera#rayOriginTerms}). */
   private double[] colTerms = new double[0];
@@ -45,6 +49,7 @@ public final class BrickRays {
   private final double[] deviceParams = new double[DEVICE_PARAMS];
   private final long[] deviceClip = new long[2];
   private boolean deviceAhead;
+  private boolean deviceShort;
   private boolean devicePlanes;
   private int brickIndex;
 
@@ -122,6 +127,38 @@ public final class BrickRays {
   public BrickRays segmentEdges(double[] lo, double[] hi) {
     weightEdges(lo, hi);
     this.segments = true;
+    return this;
+  }
+
+  /**
+   * Gives every chord through the volume box {@code [lo, hi)} (or the region {@link #keep}s) its
+   * sample: a ray whose chord holds no lattice sample, being shorter than a step, takes one at the
+   * chord's midpoint in the brick that owns that point ({@link FrameGeometry#shortChord},
+   * {@link FrameGeometry#owns}), weighted by the chord's length ({@link FrameGeometry#shortChordWeights});
+   * as an isosurface's first sample it has no sample before it. Slices (one plane) take none. Returns this.
+   */
+  public BrickRays shortChords(double[] lo, double[] hi) {
+    this.volumeLo = lo.clone();
+    this.volumeHi = hi.clone();
+    this.shortChords = true;
+    return this;
+  }
+
+  /** Whether the device's set-up gives short chords their midpoint sample ({@link #shortChords}, not for slices). */
+  public boolean deviceShortChords() {
+    requireOnDevice();
+    return deviceShort;
+  }
+
+  /**
+   * Keeps only the samples inside {@code region} (a crop box, clip planes; null: the whole volume):
+   * each ray's lattice range in the brick is cut to its range in the region
+   * ({@link FrameGeometry#keptCut}), and the end weights, end segments and "sampled before" flags
+   * are those of the region's chord, in place of the volume box's given to {@link #weightEdges},
+   * {@link #segmentEdges} and {@link #trackPrevious}. Such rays are set up on the host. Returns this.
+   */
+  public BrickRays keep(KeptRegion region) {
+    this.region = region;
     return this;
   }
 
@@ -289,7 +326,10 @@ public final class BrickRays {
     double[] w = new double[2];
     // orthographic rays share their direction: the boxes' cuts and the origins' terms are set up once
     FrameGeometry.BoxCut brickCut = perRayStep ? null : g.boxCut(d, lo, hi);
-    FrameGeometry.BoxCut volumeCut = perRayStep || volumeLo == null ? null : g.boxCut(d, volumeLo, volumeHi);
+    // the box the rays' ends are judged against: the volume's, or the region's kept box
+    double[] vLo = region != null ? region.loRef() : volumeLo;
+    double[] vHi = region != null ? region.hiRef() : volumeHi;
+    FrameGeometry.BoxCut volumeCut = perRayStep || vLo == null ? null : g.boxCut(d, vLo, vHi);
     double[] back = new double[3];
     if (!perRayStep) {
       if (colTerms.length < 3 * width) {
@@ -302,8 +342,9 @@ public final class BrickRays {
     }
     samples = 0;
     brickIndex = b.index;
-    // a jittered ray has a lattice of its own (FrameGeometry.ray): set up here, on the host alone
-    onDevice = deviceAllowed && !perRayStep && !previous && !g.isJittered();
+    // a jittered ray has a lattice of its own (FrameGeometry.ray), and a kept region cuts each ray:
+    // both are set up here, on the host alone
+    onDevice = deviceAllowed && !perRayStep && !previous && !g.isJittered() && region == null;
     if (onDevice) {
       double[] p = deviceParams;
       java.util.Arrays.fill(p, 0);
@@ -312,7 +353,7 @@ public final class BrickRays {
         p[P_DIR + a] = d[a];
         p[P_BRICK_LO + a] = lo[a];
         p[P_BRICK_HI + a] = hi[a];
-        if (edgeWeights) {
+        if (edgeWeights || shortChords) {
           p[P_VOLUME_LO + a] = volumeLo[a];
           p[P_VOLUME_HI + a] = volumeHi[a];
         }
@@ -330,6 +371,7 @@ public final class BrickRays {
       p[P_INV_DT] = g.invDt();
       p[P_COSINE] = g.cosineOf(d);
       deviceAhead = brickCut.ahead();
+      deviceShort = shortChords && !g.singlePlane();
       devicePlanes = g.planeCutting();
       samples = -1;
       return this;
@@ -344,7 +386,7 @@ public final class BrickRays {
         if (g.isJittered()) {
           rg = g.ray(x0 + col, y0 + row);
           rayBrickCut = rayBrickCut == null ? null : rg.boxCut(d, lo, hi);
-          rayVolumeCut = rayVolumeCut == null ? null : rg.boxCut(d, volumeLo, volumeHi);
+          rayVolumeCut = rayVolumeCut == null ? null : rg.boxCut(d, vLo, vHi);
         }
         if (rayBrickCut != null) {
           for (int a = 0; a < 3; a++) {
@@ -355,6 +397,27 @@ public final class BrickRays {
           cam.rayOrigin(x0 + col, y0 + row, o);
           cam.rayDirection(x0 + col, y0 + row, d);
           inBrick = rg.range(o, d, lo, hi, range);
+        }
+        int kept = -1; // the region's cut of this ray, when there is a region
+        if (region != null && (inBrick || shortChords)) {
+          kept = cutKept(rg, rayVolumeCut, o, d, whole, chord);
+          if (inBrick) {
+            range[0] = Math.max(range[0], whole[0]);
+            range[1] = Math.min(range[1], whole[1]);
+            inBrick = (kept & 1) != 0 && range[1] > range[0];
+          }
+        }
+        if (!inBrick && shortChords) {
+          // a chord without a lattice sample: its midpoint, where this brick owns it
+          int hit = kept >= 0 ? kept
+              : rayVolumeCut != null ? rayVolumeCut.cut(o, whole, chord) : rg.rangeAndChord(o, d, vLo, vHi, whole, chord);
+          if (rg.shortChord(hit)) {
+            double tm = FrameGeometry.midpoint(chord);
+            if (rg.owns(o, d, lo, hi, tm)) {
+              midpointSample(rg, b, i, o, d, f, sp, invSp, tm, chord, w);
+              continue;
+            }
+          }
         }
         if (!inBrick) {
           count[i] = 0;
@@ -397,7 +460,10 @@ public final class BrickRays {
         // the volume's range, and (for end weights) its chord from the same face parameters
         boolean inVolume;
         boolean chordOk = false;
-        if (edgeWeights) {
+        if (kept >= 0) {
+          inVolume = (kept & 1) != 0;
+          chordOk = inVolume && (kept & 2) != 0;
+        } else if (edgeWeights) {
           int hit = rayVolumeCut != null ? rayVolumeCut.cut(o, whole, chord) : rg.rangeAndChord(o, d, volumeLo, volumeHi, whole, chord);
           inVolume = (hit & 1) != 0;
           chordOk = inVolume && (hit & 2) != 0;
@@ -434,6 +500,46 @@ public final class BrickRays {
       }
     }
     return this;
+  }
+
+  /** Ray {@code i}'s one sample at parameter {@code tm}, the midpoint of its short chord {@code chord} (see {@link #shortChords}). */
+  private void midpointSample(FrameGeometry g, BrickInfo b, int i, double[] o, double[] d, double[] f, double[] sp, double[] invSp,
+      double tm, double[] chord, double[] w) {
+    count[i] = 1;
+    samples += 1;
+    for (int a = 0; a < 3; a++) {
+      double rel = (o[a] - b.storedOrigin[a] * sp[a]) + tm * d[a];
+      pos[3 * i + a] = invSp[a] == invSp[a] ? rel * invSp[a] : rel / sp[a];
+    }
+    double st = g.step(d);
+    if (perRayStep) {
+      for (int a = 0; a < 3; a++) {
+        steps[4 * i + a] = st * d[a] / sp[a];
+      }
+      steps[4 * i + 3] = st / g.dt();
+    }
+    if (previous) {
+      double c = d[0] * f[0] + d[1] * f[1] + d[2] * f[2];
+      hasPrevious[i] = 0;
+      depthStart[i] = tm * c;
+      depthStep[i] = st * c;
+    }
+    if (edgeWeights) {
+      g.shortChordWeights(d, chord, w);
+      edges[2 * i] = segments ? w[0] + 0.5 : w[0];
+      edges[2 * i + 1] = segments ? w[1] + 0.5 : w[1];
+    }
+  }
+
+  /**
+   * The region's cut of ray (o, d) ({@link FrameGeometry#keptCut}), through the kept box's cut
+   * shared by the rectangle's rays where they share a direction: the same values either way.
+   */
+  private int cutKept(FrameGeometry g, FrameGeometry.BoxCut boxCut, double[] o, double[] d, long[] whole, double[] chord) {
+    if (boxCut == null) {
+      return g.keptCut(o, d, region, whole, chord);
+    }
+    return g.clipToPlanes(o, d, region, boxCut.cut(o, whole, chord), whole, chord);
   }
 
   /**

@@ -139,8 +139,11 @@ public final class BrickRenderer implements AutoCloseable {
     this.gradient = scene.needsGradient();
     this.tileSize = tileSize;
     this.renderer = kernels.create(kernelSpec(scene, meta, rendersPerUpload));
+    KeptRegion region = KeptRegion.of(scene, meta);
     for (Slot slot : slots) {
       slot.rays.setUpOnDevice(renderer.setsUpRays());
+      slot.rays.keep(region);
+      slot.rays.shortChords(Scene.boxLo(meta), Scene.boxHi(meta));
       if (projection == Projection.ISO) {
         slot.rays.trackPrevious(Scene.boxLo(meta), Scene.boxHi(meta));
       }

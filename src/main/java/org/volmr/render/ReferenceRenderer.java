@@ -73,6 +73,7 @@ public final class ReferenceRenderer {
     double[] f = cam.dir();
     double[] chord = new double[2];
     double[] edge = new double[2];
+    KeptRegion region = KeptRegion.of(scene, meta);
     if (proj == Projection.ISO) {
       isoMargins = new float[w * h];
     }
@@ -82,10 +83,23 @@ public final class ReferenceRenderer {
         FrameGeometry g = lattice.ray(col, row); // the ray's own lattice where jittered
         cam.rayOrigin(col, row, o);
         cam.rayDirection(col, row, d);
-        boolean hit = g.range(o, d, lo, hi, range);
+        // the samples and chord in the region kept (the volume's box, cut by a crop box and clip planes)
+        int cut = region != null ? g.keptCut(o, d, region, range, chord) : g.rangeAndChord(o, d, lo, hi, range, chord);
+        boolean hit = (cut & 1) != 0;
+        boolean chordOk = (cut & 2) != 0;
+        // a chord without a lattice sample takes one at its midpoint, weighted by its length (FrameGeometry.shortChord)
+        boolean mid = g.shortChord(cut);
+        double tMid = mid ? FrameGeometry.midpoint(chord) : 0;
         // the end samples of an integral stand for the chord's partial segments (FrameGeometry.edgeWeights)
         edge[0] = edge[1] = 0;
-        if (hit && proj.integrates() && g.chord(o, d, lo, hi, chord)) {
+        if (mid) {
+          hit = true;
+          range[0] = 0;
+          range[1] = 1;
+          if (proj.integrates()) {
+            g.shortChordWeights(d, chord, edge);
+          }
+        } else if (hit && proj.integrates() && chordOk) {
           g.edgeWeights(d, range, chord, edge);
         }
         if (proj == Projection.ISO) {
@@ -97,7 +111,7 @@ public final class ReferenceRenderer {
             boolean havePrev = false;
             double[] q = new double[3];
             for (long k = range[0]; k < range[1]; k++) {
-              double t = g.t(d, k);
+              double t = mid ? tMid : g.t(d, k);
               for (int a = 0; a < 3; a++) {
                 q[a] = (o[a] + t * d[a]) / sp[a];
               }
@@ -122,7 +136,7 @@ public final class ReferenceRenderer {
           double n = 0;
           if (hit) {
             for (long k = range[0]; k < range[1]; k++) {
-              double t = g.t(d, k);
+              double t = mid ? tMid : g.t(d, k);
               double v = sample(interp, (o[0] + t * d[0]) / sp[0], (o[1] + t * d[1]) / sp[1], (o[2] + t * d[2]) / sp[2]);
               if (proj == Projection.MIP) {
                 m = Math.max(m, v);
@@ -159,7 +173,7 @@ public final class ReferenceRenderer {
                 a = b = prev;
                 len = edge[1] + 0.5;
               } else {
-                double t = g.t(d, k);
+                double t = mid ? tMid : g.t(d, k);
                 b = sample(interp, (o[0] + t * d[0]) / sp[0], (o[1] + t * d[1]) / sp[1], (o[2] + t * d[2]) / sp[2]);
                 a = k == range[0] ? b : prev;
                 len = k == range[0] ? edge[0] + 0.5 : 1;
@@ -177,7 +191,7 @@ public final class ReferenceRenderer {
             }
           } else if (hit) {
             for (long k = range[0]; k < range[1]; k++) {
-              double t = g.t(d, k);
+              double t = mid ? tMid : g.t(d, k);
               for (int a = 0; a < 3; a++) {
                 qs[a] = (o[a] + t * d[a]) / sp[a];
               }

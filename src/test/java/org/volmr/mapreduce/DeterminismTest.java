@@ -93,17 +93,23 @@ class DeterminismTest {
     assertEquals(3 * 2 * 2, meta.bricks.size(), "bricks");
   }
 
-  @ParameterizedTest(name = "{0} {1}")
-  @CsvSource({"mip, trilinear", "minip, trilinear", "average, trilinear", "sum, trilinear", "dvr, trilinear", "iso, trilinear",
-      "slice, trilinear", "mip, trilinear-jitter", "dvr, trilinear-jitter", "iso, trilinear-jitter", "dvr-shaded, trilinear",
-      "dvr-shaded, nearest"})
-  void sameBytesWhateverSplitsSlotsAndReducers(String label, String interpolationAndJitter) throws Exception {
+  @ParameterizedTest(name = "{0} {1} {2}")
+  @CsvSource({"mip, trilinear, whole", "minip, trilinear, whole", "average, trilinear, whole", "sum, trilinear, whole",
+      "dvr, trilinear, whole", "iso, trilinear, whole", "slice, trilinear, whole", "dvr, trilinear, cut", "sum, nearest, cut",
+      "mip, trilinear-jitter, whole", "dvr, trilinear-jitter, cut", "iso, trilinear-jitter, whole", "dvr-shaded, trilinear, whole",
+      "dvr-shaded, nearest, cut"})
+  void sameBytesWhateverSplitsSlotsAndReducers(String label, String interpolationAndJitter, String cut) throws Exception {
     String interpolation = interpolationAndJitter.replace("-jitter", "");
     String projection = shadedLabel(label);
     SceneSpec s = new SceneSpec();
     // jittered rows: each ray has its own lattice, hashed from its global pixel
     s.jitter = interpolationAndJitter.endsWith("-jitter");
     s.jitterSeed = 99;
+    if ("cut".equals(cut)) {
+      // a crop box whose x faces lie inside bricks, and two oblique clip planes
+      s.crop = new double[][] {{4.5, 50.25}, {2, 47}, {0, 39}};
+      s.clipPlanes = new double[][] {{1, -1, 0.5, 20}, {-0.3, -0.2, -1, -14}};
+    }
     s.projection = projection;
     s.interpolation = interpolation;
     s.view = "37.5,23.25";
@@ -123,8 +129,8 @@ class DeterminismTest {
     TreeMap<String, byte[]> base = null;
     String baseName = null;
     for (int[] c : SETTINGS) {
-      String name = String.format(Locale.ROOT, "%s-%s%s-bps%d-slots%d-r%d", label, interpolation, s.jitter ? "-jitter" : "",
-          c[0], c[1], c[2]);
+      String name = String.format(Locale.ROOT, "%s-%s%s-%s-bps%d-slots%d-r%d", label, interpolation, s.jitter ? "-jitter" : "",
+          cut, c[0], c[1], c[2]);
       Configuration jc = new Configuration(conf);
       jc.setInt(JobKeys.BRICKS_PER_SPLIT.key(), c[0]);
       jc.setInt("mapreduce.local.map.tasks.maximum", c[1]);
