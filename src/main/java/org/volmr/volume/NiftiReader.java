@@ -22,6 +22,8 @@ import java.util.zip.ZipException;
  * the identity (slope 1, intercept 0), voxels are delivered as FLOAT32
  * {@code stored * scl_slope + scl_inter}; otherwise in the stored type. Orientation (qform,
  * sform) is not applied: voxels come in stored order, with a warning where it turns or flips them.
+ * The voxel data from {@code vox_offset} must be exactly what the dims and datatype give (for
+ * {@code .nii.gz}, once decompressed): shorter or longer is refused.
  */
 public final class NiftiReader {
   /** Bytes of the NIfTI-1 header. */
@@ -134,6 +136,10 @@ public final class NiftiReader {
     if (fileSize >= 0 && fileSize - offset < expected) {
       throw new VolumeFormatException(name, "truncated: expected " + expected + " bytes of voxel data from byte "
           + offset + ", found " + Math.max(0, fileSize - offset));
+    }
+    if (fileSize >= 0 && fileSize - offset > expected) {
+      throw new VolumeFormatException(name, "longer than its header says: expected " + expected
+          + " bytes of voxel data (dims and datatype) from byte " + offset + ", found " + (fileSize - offset));
     }
     long skip = offset - HEADER_BYTES;
     long skipped;

@@ -28,8 +28,10 @@ import java.util.zip.ZipException;
  * applied to the decompressed data), {@code line skip} (applied to the data file as stored) and
  * {@code data file}. Comments ({@code #}), key/value pairs ({@code :=}) and other fields are
  * ignored; a field given twice is refused, as teem refuses it. Space directions that turn or flip
- * the axes (and negative spacings) give a warning: orientation is not applied. The voxel data is
- * streamed: nothing beyond the header is read at open.
+ * the axes (and negative spacings) give a warning: orientation is not applied. The voxel data must
+ * be exactly what the sizes and type give: a data file (or a gzip stream's decompressed data)
+ * shorter or longer is refused, except that {@code byte skip: -1} reads the last bytes of a longer
+ * raw file. The voxel data is streamed: nothing beyond the header is read at open.
  */
 public final class NrrdReader {
   private static final int MAX_LINE_BYTES = 1 << 20;
@@ -206,10 +208,15 @@ public final class NrrdReader {
       } else {
         long skip = byteSkip == -1 ? dataSize - expected - dataPos : byteSkip;
         long found = Math.max(0, dataSize - dataPos - Math.max(0, skip));
+        String of = dataName.equals(name) ? "" : " (data file of " + name + ")";
         if (skip < 0 || found < expected) {
           throw new VolumeFormatException(dataName, "truncated: expected " + expected
-              + " bytes of voxel data, found " + found
-              + (dataName.equals(name) ? "" : " (data file of " + name + ")"));
+              + " bytes of voxel data, found " + found + of);
+        }
+        if (found > expected) {
+          // teem reads the first bytes and warns that the file is not at its end: which bytes were meant cannot be known
+          throw new VolumeFormatException(dataName, "longer than its header says: expected " + expected
+              + " bytes of voxel data (sizes and type), found " + found + of + "; byte skip: -1 reads the last bytes");
         }
         if (RawReader.skipFully(data, skip) != skip) {
           throw new VolumeFormatException(dataName, "truncated: ended inside the byte skip of " + skip);

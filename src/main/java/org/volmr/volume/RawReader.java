@@ -290,7 +290,8 @@ public final class RawReader {
     /**
      * Reads a compressed stream to its end once every voxel is delivered, so that gzip's CRC32 and
      * ISIZE trailer (checked by {@link java.util.zip.GZIPInputStream} only there) is verified: a
-     * flipped bit in a deflate block or in the trailer fails the import instead of passing unseen.
+     * flipped bit in a deflate block or in the trailer fails the import instead of passing unseen;
+     * and so that data longer than the header gives is refused, as for uncompressed files.
      */
     private void verifyCompressedEnd() throws IOException {
       byte[] sink = new byte[1 << 16];
@@ -304,6 +305,11 @@ public final class RawReader {
             + " bytes of voxel data" + (extra > 0 ? " and " + extra + " more" : "") + "): " + e.getMessage(), e);
       } catch (EOFException e) {
         throw new VolumeFormatException(name, "truncated gzip data: the stream ends before its CRC32/ISIZE trailer", e);
+      }
+      if (extra > 0) {
+        throw new VolumeFormatException(name, "longer than its header says: the gzip data decompresses to "
+            + (expectedBytes + extra) + " bytes, expected " + expectedBytes + " bytes of voxel data (the header's sizes"
+            + " and type)");
       }
     }
 

@@ -85,6 +85,45 @@ class BadInputTest {
     assertTrue(line.contains(cut.toString()) && line.contains("truncated"), line);
   }
 
+  /**
+   * Voxel data longer than the header gives (a byte inserted into a raw NRRD's data; gzip NRRD and
+   * .nii.gz data that decompresses to one byte more) is bad data: one line with both sizes, exit 1,
+   * no output.
+   */
+  @Test
+  void importOfNrrdAndNiftiLongerThanTheirHeaders() throws Exception {
+    byte[] good = Files.readAllBytes(nrrd);
+    int data = new String(good, StandardCharsets.ISO_8859_1).indexOf("\n\n") + 2;
+    int voxels = good.length - data; // 20 x 18 x 16 uint8
+    byte[] inserted = new byte[good.length + 1];
+    System.arraycopy(good, 0, inserted, 0, data + 100);
+    System.arraycopy(good, data + 100, inserted, data + 101, voxels - 100);
+    Path raw = Files.write(tmp.resolve("inserted.nrrd"), inserted);
+    byte[] plusOne = java.util.Arrays.copyOfRange(inserted, data, inserted.length);
+    java.io.ByteArrayOutputStream z = new java.io.ByteArrayOutputStream();
+    try (java.util.zip.GZIPOutputStream g = new java.util.zip.GZIPOutputStream(z)) {
+      g.write(plusOne);
+    }
+    String header = new String(good, 0, data, StandardCharsets.ISO_8859_1).replace("encoding: raw", "encoding: gzip");
+    java.io.ByteArrayOutputStream gz = new java.io.ByteArrayOutputStream();
+    gz.writeBytes(header.getBytes(StandardCharsets.ISO_8859_1));
+    gz.writeBytes(z.toByteArray());
+    Path gzip = Files.write(tmp.resolve("longer-gzip.nrrd"), gz.toByteArray());
+    java.nio.ByteBuffer nii = java.nio.ByteBuffer.allocate(352 + plusOne.length).order(java.nio.ByteOrder.LITTLE_ENDIAN);
+    nii.putInt(0, 348).putShort(40, (short) 3).putShort(42, (short) 20).putShort(44, (short) 18).putShort(46, (short) 16)
+        .putShort(70, (short) 2).putShort(72, (short) 8).putFloat(108, 352f);
+    nii.put(344, (byte) 'n').put(345, (byte) '+').put(346, (byte) '1');
+    nii.position(352);
+    nii.put(plusOne);
+    Path nifti = Files.write(tmp.resolve("longer.nii"), nii.array());
+    for (Path f : new Path[] {raw, gzip, nifti}) {
+      Path out = tmp.resolve(f.getFileName() + "-out");
+      String line = fails(1, out, "import", f.toString(), "--brick", "8", "--out", out.toString());
+      assertTrue(line.contains(f + ": longer than its header says") && line.contains(String.valueOf(voxels))
+          && line.contains(String.valueOf(voxels + 1)), line);
+    }
+  }
+
   @Test
   void importOfRawWhoseSizeDisagreesWithDimsAndDtype() throws Exception {
     Path raw = tmp.resolve("short.raw");

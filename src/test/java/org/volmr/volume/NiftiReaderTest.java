@@ -374,6 +374,32 @@ class NiftiReaderTest {
     }
   }
 
+  /**
+   * Voxel data longer than the dims and datatype give is refused (exit 1), naming the file, the size
+   * the header gives and the size found: a byte inserted into the data would otherwise shift every
+   * later voxel unseen (nibabel reads the first bytes and ignores the rest).
+   */
+  @Test
+  void dataLongerThanTheHeaderSaysIsRefused() throws IOException {
+    Header h = new Header().dims(4, 4, 4);
+    h.datatype = 4;
+    byte[] longer = h.file(new byte[129]);
+    Path f = file("l.nii", longer);
+    VolumeFormatException e = assertThrows(VolumeFormatException.class, () -> NiftiReader.open(f));
+    assertEquals(f + ": longer than its header says: expected 128 bytes of voxel data (dims and datatype) from byte 352,"
+        + " found 129", e.getMessage());
+    assertTrue(!(e instanceof BadContentException), "bad data, exit 1");
+
+    Path g = file("l.nii.gz", gzip(longer));
+    IOException e2 = assertThrows(IOException.class, () -> {
+      try (VolumeSource src = NiftiReader.open(g)) {
+        values(src);
+      }
+    });
+    assertEquals(g + ": longer than its header says: the gzip data decompresses to 129 bytes, expected 128 bytes of"
+        + " voxel data (the header's sizes and type)", e2.getMessage());
+  }
+
   @Test
   void missingFileIsNamed() {
     Path f = dir.resolve("none.nii.gz");

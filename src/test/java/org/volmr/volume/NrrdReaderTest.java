@@ -296,6 +296,57 @@ class NrrdReaderTest {
     assertTrue(e.getMessage().contains(h.toString()), e.getMessage());
   }
 
+  /**
+   * Data longer than the sizes and type give is refused (exit 1: a VolumeFormatException that is no
+   * BadContentException), naming the file, the size the header gives and the size found; teem would
+   * read the first bytes, but which bytes were meant cannot be known. byte skip -1 still reads the
+   * last bytes.
+   */
+  @Test
+  void rawLongerThanTheHeaderSaysIsRefusedWithBothSizes() throws IOException {
+    Path f = file("long.nrrd", concat(ascii(header("ushort", "2 2 2", "raw", "little", "")), new byte[17]));
+    VolumeFormatException e = assertThrows(VolumeFormatException.class, () -> NrrdReader.open(f));
+    assertEquals(f + ": longer than its header says: expected 16 bytes of voxel data (sizes and type), found 17;"
+        + " byte skip: -1 reads the last bytes", e.getMessage());
+    assertTrue(!(e instanceof BadContentException), "bad data, exit 1");
+
+    Path skipped = file("long-skip.nrrd", concat(ascii(header("uchar", "2 2 1", "raw", null, "byte skip: 3\n")),
+        ascii("abc1234x")));
+    e = assertThrows(VolumeFormatException.class, () -> NrrdReader.open(skipped));
+    assertTrue(e.getMessage().startsWith(skipped + ": longer than its header says: expected 4 bytes of voxel data"
+        + " (sizes and type), found 5"), e.getMessage());
+
+    Path data = file("dl.raw", ascii("\n12345678\n"));
+    Path h = file("dl.nhdr", ascii(header("uchar", "2 2 2", "raw", null, "data file: dl.raw\nline skip: 1\n")));
+    e = assertThrows(VolumeFormatException.class, () -> NrrdReader.open(h));
+    assertEquals(data + ": longer than its header says: expected 8 bytes of voxel data (sizes and type), found 9"
+        + " (data file of " + h + "); byte skip: -1 reads the last bytes", e.getMessage());
+
+    Path tail = file("dl-tail.nhdr", ascii(header("uchar", "2 2 2", "raw", null, "data file: dl.raw\nbyte skip: -1\n")));
+    try (VolumeSource src = NrrdReader.open(tail)) {
+      assertArrayEquals(ascii("2345678\n"), VolumeFiles.readAll(src), "byte skip -1: the last 8 bytes");
+    }
+  }
+
+  @Test
+  void gzipDecompressingToMoreThanTheHeaderSaysIsRefused() throws IOException {
+    for (String name : new String[] {"longer.nrrd", "longer.nhdr"}) {
+      Path f = name.endsWith(".nrrd")
+          ? file(name, concat(ascii(header("uchar", "4 4 2", "gzip", null, "")), gzip(new byte[33])))
+          : file(name, ascii(header("uchar", "4 4 2", "gzip", null, "data file: longer.raw.gz\n")));
+      if (name.endsWith(".nhdr")) {
+        file("longer.raw.gz", gzip(new byte[40]));
+      }
+      IOException e = assertThrows(IOException.class, () -> {
+        try (VolumeSource src = NrrdReader.open(f)) {
+          VolumeFiles.readAll(src);
+        }
+      });
+      assertEquals(f + ": longer than its header says: the gzip data decompresses to " + (name.endsWith(".nrrd") ? 33 : 40)
+          + " bytes, expected 32 bytes of voxel data (the header's sizes and type)", e.getMessage());
+    }
+  }
+
   @Test
   void gzipWithTooLittleDataFailsWhileReadingWithExactCounts() throws IOException {
     Path f = file("tg.nrrd", concat(ascii(header("uchar", "10 10 3", "gzip", null, "")), gzip(new byte[250])));
