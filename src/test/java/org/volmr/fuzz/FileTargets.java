@@ -63,7 +63,11 @@ final class FileTargets {
   }
 
   static Outcome sourceCase(Target t, Random r, Path dir) throws Exception {
-    Mutation m = mutate(t, r);
+    return judgeSource(t, mutate(t, r), dir);
+  }
+
+  /** Imports and renders a mutated source file in {@code dir} and judges the outcome as {@link FuzzTest} describes. */
+  static Outcome judgeSource(Target t, Mutation m, Path dir) throws Exception {
     Path src = dir.resolve("in" + ext(t));
     Files.write(src, m.bytes);
     Path vol = dir.resolve("vol");

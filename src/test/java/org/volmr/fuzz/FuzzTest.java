@@ -166,9 +166,15 @@ class FuzzTest {
     return b.array();
   }
 
-  /** The volume a volume.json describes, without per-brick values and checksums. */
+  /**
+   * The volume a volume.json describes: dims, type, spacing, value mapping, brick layout; without
+   * {@code source} (the imported file's path, which differs between the base import and every
+   * case) and without per-brick values, checksums and the value range (which follow the voxels).
+   * Nothing left depends on a path or a time, so two imports of the same volume describe it alike.
+   */
   static String describe(String volumeJson) throws Exception {
     ObjectNode n = (ObjectNode) JSON.readTree(volumeJson);
+    n.remove("source");
     n.remove("bricks");
     n.remove("valueRange");
     return n.toString();
@@ -235,6 +241,29 @@ class FuzzTest {
     args[flags.length + 2] = "--out";
     args[flags.length + 3] = out.toString();
     return CliRunner.run(conf, args);
+  }
+
+  /**
+   * The oracle can fail: a raw NRRD whose header is the base's but one voxel differs (what a reader
+   * that misreads a voxel delivers), judged as a case that moved bytes, is a failure, not "header
+   * changed"; the unchanged file under another name renders the identical image with the same
+   * description.
+   */
+  @Test
+  void oracleFailsADifferentImageOfTheSameVolume() throws Exception {
+    byte[] o = originals.get(Target.NRRD_RAW);
+    Mutations.Mutation same = new Mutations.Mutation();
+    same.bytes = o.clone();
+    same.what = "the base file under another name";
+    Outcome copy = FileTargets.judgeSource(Target.NRRD_RAW, same, Files.createDirectories(tmp.resolve("oracle-same")));
+    assertEquals(new Outcome("exit 0, identical image", null), copy);
+    Mutations.Mutation planted = new Mutations.Mutation();
+    planted.bytes = o.clone();
+    int centre = dataStart.get(Target.NRRD_RAW) + 6 + 12 * (5 + 11 * 5); // voxel (6,5,5) of the 12 x 11 x 10 sphere
+    planted.bytes[centre] = (byte) (planted.bytes[centre] == 0 ? 255 : 0);
+    planted.what = "planted: voxel (6,5,5) misread";
+    Outcome judged = FileTargets.judgeSource(Target.NRRD_RAW, planted, Files.createDirectories(tmp.resolve("oracle-planted")));
+    assertEquals("different image with the same volume description: " + planted.what, judged.failure(), judged.toString());
   }
 
   @Test
