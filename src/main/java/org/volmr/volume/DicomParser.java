@@ -184,7 +184,8 @@ final class DicomParser {
       }
       if (r == PIXEL_DATA) {
         readPixels(s, top);
-        return; // what follows the pixel data (padding, signatures) is not needed
+        afterPixels(s, top);
+        return;
       }
     }
     if (end >= 0 && s.pos != end) {
@@ -309,6 +310,30 @@ final class DicomParser {
       if (r == SEQUENCE_END) {
         throw new VolumeFormatException(file.toString(), "corrupt DICOM file: a sequence ends inside an item");
       }
+    }
+  }
+
+  /**
+   * What follows the pixel data (trailing padding, digital signatures) is not needed, but it must be
+   * elements in ascending tag order, each within the file: bytes inserted into native pixel data
+   * (whose length the element's header gives) would otherwise leave the data shifted and the file's
+   * tail unread, a different image from a file that reads cleanly.
+   */
+  private static void afterPixels(Stream s, Parsed p) throws IOException {
+    if (p.fragments == null) {
+      s.skip(p.pixelLength);
+    }
+    DicomObject tail = new DicomObject(s.bigEndian);
+    int last = PIXEL_DATA;
+    while (!s.atEnd()) {
+      long at = s.pos;
+      int tag = element(s, tail, 0, false, p.file);
+      if (Integer.compareUnsigned(tag, last) <= 0 || tag == ITEM || tag == ITEM_END || tag == SEQUENCE_END) {
+        throw new VolumeFormatException(p.file.toString(), "corrupt DICOM file: the bytes at offset " + at
+            + ", after the pixel data, are not a DICOM element (" + DicomObject.tagName(tag)
+            + " after " + DicomObject.tagName(last) + "); copy the file again from its source");
+      }
+      last = tag;
     }
   }
 

@@ -480,6 +480,34 @@ class DicomSeriesTest {
   }
 
   @Test
+  void bytesInsertedIntoThePixelDataAreBadDataWhileTrailingPaddingReads(@TempDir Path tmp) throws IOException {
+    Path f = tmp.resolve("one.dcm");
+    slice(f, "1.2.3.77", 1, 1, at(0, 0), pixels(0), plain());
+    byte[] b = java.nio.file.Files.readAllBytes(f);
+    int pixels = b.length - 2 * ROWS * COLS;
+    // 12 bytes inserted inside the pixel data: the element's length is unchanged, so the data shift and 12 bytes trail
+    int mid = pixels + ROWS * COLS;
+    byte[] ins = new byte[b.length + 12];
+    System.arraycopy(b, 0, ins, 0, mid);
+    java.util.Arrays.fill(ins, mid, mid + 12, (byte) 0x41);
+    System.arraycopy(b, mid, ins, mid + 12, b.length - mid);
+    Path bad = tmp.resolve("inserted.dcm");
+    java.nio.file.Files.write(bad, ins);
+    VolumeFormatException e = assertThrows(VolumeFormatException.class, () -> DicomSeries.open(List.of(bad), null));
+    assertFalse(e instanceof BadContentException, "bad data, exit 1");
+    assertTrue(e.getMessage().startsWith(bad + ": "), e.getMessage());
+    // trailing padding (FFFC,FFFC), an element after the pixel data, reads as the file without it
+    byte[] pad = {(byte) 0xFC, (byte) 0xFF, (byte) 0xFC, (byte) 0xFF, 'O', 'B', 0, 0, 4, 0, 0, 0, 0, 0, 0, 0};
+    byte[] padded = java.util.Arrays.copyOf(b, b.length + pad.length);
+    System.arraycopy(pad, 0, padded, b.length, pad.length);
+    Path ok = tmp.resolve("padded.dcm");
+    java.nio.file.Files.write(ok, padded);
+    try (VolumeSource a = DicomSeries.open(List.of(f), null); VolumeSource c = DicomSeries.open(List.of(ok), null)) {
+      assertArrayEquals(readAll(a), readAll(c));
+    }
+  }
+
+  @Test
   void aTruncatedFileIsBadData() {
     Path f = DicomTestData.pydicom("MR_truncated.dcm");
     VolumeFormatException e = assertThrows(VolumeFormatException.class, () -> DicomSeries.open(List.of(f), null));
