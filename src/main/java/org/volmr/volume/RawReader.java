@@ -74,6 +74,15 @@ public final class RawReader {
     return dims.clone();
   }
 
+  /** Refuses dims whose z-slice (of {@code dtype} voxels) is more than a Java array holds. */
+  static void checkSlice(String name, int[] dims, DType dtype) throws VolumeFormatException {
+    long slice = (long) dims[0] * dims[1] * dtype.bytes();
+    if (slice > Integer.MAX_VALUE - 8) {
+      throw new VolumeFormatException(name, "one z-slice of " + dims[0] + "x" + dims[1] + " voxels is "
+          + slice + " bytes, more than a Java array holds");
+    }
+  }
+
   /** Validates a given spacing by {@link Spacing}'s rule. */
   static double[] checkSpacing(String name, double[] spacing) {
     return Spacing.checkParameter(name, "spacing " + Spacing.list(spacing), spacing);
@@ -168,6 +177,7 @@ public final class RawReader {
     private final int storedSliceBytes;
     private final long expectedBytes;
     private final java.util.List<String> warnings = new java.util.ArrayList<>();
+    private SourceOrientation orientation;
     private byte[] buffer;
     private long bytesRead;
     private int slicesRead;
@@ -190,11 +200,7 @@ public final class RawReader {
       this.scaled = scaled;
       this.slope = slope;
       this.inter = inter;
-      long slice = (long) dims[0] * dims[1] * Math.max(stored.bytes(), delivered.bytes());
-      if (slice > Integer.MAX_VALUE - 8) {
-        throw new VolumeFormatException(name, "one z-slice of " + dims[0] + "x" + dims[1] + " voxels is "
-            + slice + " bytes, more than a Java array holds");
-      }
+      checkSlice(name, dims, scaled && stored.bytes() < 4 ? DType.FLOAT32 : stored); // the wider of stored, delivered
       this.storedSliceBytes = dims[0] * dims[1] * stored.bytes();
       this.expectedBytes = (long) storedSliceBytes * dims[2];
     }
@@ -228,6 +234,17 @@ public final class RawReader {
     StreamSource warn(java.util.List<String> lines) {
       warnings.addAll(lines);
       return this;
+    }
+
+    /** Records where the volume lies, as the file states it; returns this. */
+    StreamSource oriented(SourceOrientation o) {
+      orientation = o;
+      return this;
+    }
+
+    @Override
+    public SourceOrientation orientation() {
+      return orientation;
     }
 
     @Override
