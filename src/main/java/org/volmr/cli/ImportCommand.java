@@ -201,7 +201,8 @@ final class ImportCommand extends HadoopCommand {
     }
     System.out.println("imported " + file + " -> " + out + ": " + meta.dims[0] + "x" + meta.dims[1] + "x" + meta.dims[2] + " "
         + meta.dtype + ", " + meta.bricks.size() + " bricks of " + brick + " (ghost " + ghost + "), values "
-        + meta.valueRange[0] + ".." + meta.valueRange[1]);
+        + meta.valueRange[0] + ".." + meta.valueRange[1] + ", " + (meta.affine == null ? "orientation unknown"
+            : "orientation " + meta.affine.describe()));
     if (!progressOptions.quiet) {
       if (dicomSummary != null) {
         System.err.println("import: " + dicomSummary);

@@ -132,6 +132,7 @@ public final class BrickImporter {
     meta.source = src.name();
     meta.dims = dims;
     meta.spacing = src.spacing().clone();
+    meta.affine = src.affine();
     meta.dtype = dtype.id();
     meta.brickSize = bs;
     meta.ghost = ghost;

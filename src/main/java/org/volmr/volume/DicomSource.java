@@ -21,6 +21,7 @@ public final class DicomSource implements VolumeSource {
   private final double[] spacing;
   private final DType dtype;
   private final PatientGeometry geometry;
+  private final Affine affine;
   private final String summary;
   private final List<String> warnings = new ArrayList<>();
   private final double[] values;
@@ -87,6 +88,8 @@ public final class DicomSource implements VolumeSource {
     DicomSeries.Slice o = sorted.get(0);
     this.geometry = new PatientGeometry(new double[][] {{iop[0], iop[1], iop[2]}, {iop[3], iop[4], iop[5]}, n},
         o.position == null ? new double[3] : o.position, spacing);
+    this.affine = first.orientation == null || first.position == null ? null : Affine.of(name, "ImageOrientationPatient and ImagePositionPatient", new double[][] {geometry.axis(0),
+        geometry.axis(1), geometry.axis(2)}, geometry.origin(), true);
     this.dtype = chooseType();
     DicomObject d = s.first();
     String modality = d.string(DicomSeries.MODALITY);
@@ -197,6 +200,15 @@ public final class DicomSource implements VolumeSource {
 
   private double invert(double v) {
     return layout.signed ? -1 - v : Math.pow(2, layout.bitsStored) - 1 - v;
+  }
+
+  /**
+   * The series' {@link #geometry} in RAS (DICOM's LPS with x and y negated); {@code null} (unknown)
+   * for a single slice without ImagePositionPatient or ImageOrientationPatient.
+   */
+  @Override
+  public Affine affine() {
+    return affine;
   }
 
   /** Where the volume lies in the patient (LPS). */

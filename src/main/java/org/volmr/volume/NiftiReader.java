@@ -147,7 +147,56 @@ public final class NiftiReader {
           + "; expected " + expected + " bytes of voxel data, found 0");
     }
     return new RawReader.StreamSource(name, in, dims, spacing, stored, b.order() == ByteOrder.BIG_ENDIAN,
-        scaled, slope, inter).warn(warnings);
+        scaled, slope, inter).warn(warnings).affine(affine(name, b, dims, spacing));
+  }
+
+  /**
+   * The patient's orientation as nibabel's {@code get_best_affine} reads it: the sform when
+   * {@code sform_code > 0}; else the qform when {@code qform_code > 0} (quaternion b, c, d with
+   * {@code a = sqrt(1 - b^2 - c^2 - d^2)}, 0 where rounding makes that negative; {@code qfac}
+   * {@code pixdim[0]} -1 flips z, any other value counts as 1; qoffset the origin); else
+   * nibabel's default for neither: LAS (x flipped, as Analyze), centred on the volume.
+   */
+  static Affine affine(String name, ByteBuffer b, int[] dims, double[] spacing) throws BadContentException {
+    double[][] axes = new double[3][3];
+    double[] origin = new double[3];
+    if (b.getShort(254) > 0) {
+      for (int r = 0; r < 3; r++) {
+        for (int c = 0; c < 3; c++) {
+          axes[c][r] = b.getFloat(280 + 16 * r + 4 * c);
+        }
+        origin[r] = b.getFloat(280 + 16 * r + 12);
+      }
+      return Affine.of(name, "sform (srow_x, srow_y, srow_z)", axes, origin, false);
+    }
+    if (b.getShort(252) > 0) {
+      double qb = b.getFloat(256);
+      double qc = b.getFloat(260);
+      double qd = b.getFloat(264);
+      double a2 = 1 - (qb * qb + qc * qc + qd * qd);
+      if (a2 < -1e-6 || !Double.isFinite(a2)) {
+        throw new BadContentException(name, "qform quaternion b, c, d " + qb + ", " + qc + ", " + qd
+            + " is longer than 1 (or not finite); expected the unit quaternion's last three parts");
+      }
+      double qa = a2 > 0 ? Math.sqrt(a2) : 0;
+      double qfac = b.getFloat(76) < 0 ? -1 : 1;
+      double[][] r = {
+          {qa * qa + qb * qb - qc * qc - qd * qd, 2 * (qb * qc - qa * qd), 2 * (qb * qd + qa * qc)},
+          {2 * (qb * qc + qa * qd), qa * qa + qc * qc - qb * qb - qd * qd, 2 * (qc * qd - qa * qb)},
+          {2 * (qb * qd - qa * qc), 2 * (qc * qd + qa * qb), qa * qa + qd * qd - qc * qc - qb * qb}};
+      for (int i = 0; i < 3; i++) {
+        for (int c = 0; c < 3; c++) {
+          axes[i][c] = r[c][i] * (i == 2 ? qfac : 1);
+        }
+        origin[i] = b.getFloat(268 + 4 * i);
+      }
+      return Affine.of(name, "qform (quatern_b, quatern_c, quatern_d, qoffset)", axes, origin, false);
+    }
+    for (int i = 0; i < 3; i++) {
+      axes[i][i] = i == 0 ? -1 : 1;
+      origin[i] = (i == 0 ? 1 : -1) * (dims[i] - 1) / 2.0 * spacing[i];
+    }
+    return Affine.of(name, "pixdim", axes, origin, false);
   }
 
   /**

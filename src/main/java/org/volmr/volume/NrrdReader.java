@@ -111,6 +111,7 @@ public final class NrrdReader {
     }
     int[] dims = parseSizes(name, require(name, fields, "sizes"));
     double[] spacing = parseSpacing(name, fields, warnings);
+    Affine affine = parseAffine(name, fields);
     String encoding = fields.getOrDefault("encoding", "");
     boolean gzip;
     switch (encoding.toLowerCase(Locale.ROOT)) {
@@ -215,7 +216,8 @@ public final class NrrdReader {
           throw new VolumeFormatException(dataName, "truncated: ended inside the byte skip of " + skip);
         }
       }
-      return new RawReader.StreamSource(name, data, dims, spacing, dtype, bigEndian, false, 1, 0).warn(warnings);
+      return new RawReader.StreamSource(name, data, dims, spacing, dtype, bigEndian, false, 1, 0).warn(warnings)
+          .affine(affine);
     } catch (IOException | RuntimeException | Error e) {
       if (data != in) {
         RawReader.closeSuppressing(data, e);
@@ -399,6 +401,66 @@ public final class NrrdReader {
           + "stored order, spaced by the length of each axis vector");
     }
     return s;
+  }
+
+  /**
+   * The patient's orientation from {@code space}, {@code space directions} and {@code space origin}
+   * (absent: 0), or null (unknown) without {@code space directions} or where an axis is
+   * {@code none}. The space names the world: {@code right-anterior-superior} (RAS) as given,
+   * {@code left-anterior-superior} (LAS) with x negated, {@code left-posterior-superior} (LPS)
+   * and every other space (scanner-xyz, 3D-right-handed, 3D-left-handed, or {@code space dimension}
+   * alone) with x and y negated, as ITK, and so Slicer, read them as LPS.
+   */
+  private static Affine parseAffine(String name, Map<String, String> fields) throws VolumeFormatException {
+    String dirs = fields.get("spacedirections");
+    if (dirs == null) {
+      return null;
+    }
+    double[][] axes = new double[3][];
+    Matcher m = VECTOR.matcher(dirs);
+    for (int a = 0; a < 3; a++) {
+      if (!m.find() || m.group(1) == null) {
+        return null;
+      }
+      axes[a] = vector(name, "space directions", m.group(1));
+      if (axes[a] == null) {
+        return null;
+      }
+    }
+    double[] origin = {0, 0, 0};
+    String o = fields.get("spaceorigin");
+    if (o != null) {
+      Matcher om = VECTOR.matcher(o.trim());
+      origin = om.matches() && om.group(1) != null ? vector(name, "space origin", om.group(1)) : null;
+      if (origin == null) {
+        throw new BadContentException(name, "space origin " + Echo.quote(o) + ": expected one vector like (0,0,0)");
+      }
+    }
+    String space = fields.getOrDefault("space", "").trim().toLowerCase(Locale.ROOT);
+    String what = "space directions and space origin";
+    if (space.equals("right-anterior-superior") || space.equals("ras")) {
+      return Affine.of(name, what, axes, origin, false);
+    }
+    if (space.equals("left-anterior-superior") || space.equals("las")) {
+      for (double[] v : new double[][] {axes[0], axes[1], axes[2], origin}) {
+        v[0] = -v[0];
+      }
+      return Affine.of(name, what, axes, origin, false);
+    }
+    return Affine.of(name, what, axes, origin, true);
+  }
+
+  /** Three comma-separated numbers, or null where there are not three. */
+  private static double[] vector(String name, String field, String inner) throws VolumeFormatException {
+    String[] comps = inner.split(",");
+    if (comps.length != 3) {
+      return null;
+    }
+    double[] v = new double[3];
+    for (int c = 0; c < 3; c++) {
+      v[c] = parseNumber(name, field, comps[c].trim());
+    }
+    return v;
   }
 
   /** A number as teem's parser takes it: decimal, or nan, inf, -inf in any case (also Java's NaN, Infinity). */

@@ -178,6 +178,7 @@ public final class RawReader {
     private final long expectedBytes;
     private final java.util.List<String> warnings = new java.util.ArrayList<>();
     private SourceOrientation orientation;
+    private Affine affine;
     private byte[] buffer;
     private long bytesRead;
     private int slicesRead;
@@ -236,10 +237,28 @@ public final class RawReader {
       return this;
     }
 
-    /** Records where the volume lies, as the file states it; returns this. */
-    StreamSource oriented(SourceOrientation o) {
+    /**
+     * Records where the volume lies, as the file states it, and its {@link #affine} (the file's
+     * world taken as LPS, as ITK reads MetaImage and VTK images); returns this.
+     *
+     * @throws BadContentException where the directions are not finite or singular
+     */
+    StreamSource oriented(SourceOrientation o) throws BadContentException {
       orientation = o;
+      affine = o == null ? null : Affine.of(name, o.space().equals("LPS") ? "TransformMatrix and Offset" : "Direction and Origin",
+          o.axes(), o.origin(), true);
       return this;
+    }
+
+    /** Records the patient's orientation (RAS); returns this. */
+    StreamSource affine(Affine a) {
+      affine = a;
+      return this;
+    }
+
+    @Override
+    public Affine affine() {
+      return affine;
     }
 
     @Override

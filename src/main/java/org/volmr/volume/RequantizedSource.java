@@ -56,6 +56,11 @@ public final class RequantizedSource implements VolumeSource {
   }
 
   @Override
+  public Affine affine() {
+    return src.affine();
+  }
+
+  @Override
   public DType dtype() {
     return rule.target();
   }

@@ -14,7 +14,8 @@ import java.util.List;
 /**
  * The contents of a bricked volume's {@code volume.json}: geometry, value range and one
  * {@link BrickInfo} per brick. World coordinates put voxel (i, j, k) at
- * {@code (i*sx, j*sy, k*sz)}; the volume covers {@code [-0.5, dim-0.5) * spacing} per axis.
+ * {@code (i*sx, j*sy, k*sz)}; the volume covers {@code [-0.5, dim-0.5) * spacing} per axis; {@link #affine}
+ * places that world in the patient.
  */
 @JsonIgnoreProperties(ignoreUnknown = true)
 public final class VolumeMeta {
@@ -54,6 +55,13 @@ public final class VolumeMeta {
    */
   public double valueScale = 1;
   public double valueOffset;
+  /**
+   * The patient's orientation (RAS millimetres, {@link Affine}) read from the source; absent where
+   * it is unknown, and in volumes imported before it was recorded: those render as before, in the
+   * world above, and anatomical views refuse them.
+   */
+  @com.fasterxml.jackson.annotation.JsonInclude(com.fasterxml.jackson.annotation.JsonInclude.Include.NON_NULL)
+  public Affine affine;
 
   /** Whether stored voxels need {@link #valueScale}/{@link #valueOffset} to become values. */
   @JsonIgnore
@@ -150,6 +158,9 @@ public final class VolumeMeta {
     if (!(valueScale > 0) || !Double.isFinite(valueScale) || !Double.isFinite(valueOffset)) {
       throw new VolumeFormatException(file, "valueScale " + valueScale + " and valueOffset " + valueOffset
           + ": expected a finite positive scale and a finite offset");
+    }
+    if (affine != null) {
+      affine.validate(file);
     }
     if (ghost < 0) {
       throw new VolumeFormatException(file, "ghost is " + ghost + ", expected 0 or more");

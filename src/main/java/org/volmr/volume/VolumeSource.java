@@ -44,6 +44,14 @@ public interface VolumeSource extends Closeable {
     return null;
   }
 
+  /**
+   * The patient's orientation ({@link Affine}: RAS millimetres), converted from the file's own
+   * convention, or {@code null} where it is unknown; each reader says how it reads its format's.
+   */
+  default Affine affine() {
+    return null;
+  }
+
   /** Bytes of one z-slice. */
   default long sliceBytes() {
     int[] d = dims();
