@@ -1,6 +1,7 @@
 package org.volmr.scene;
 
 import org.volmr.config.Echo;
+import org.volmr.volume.Affine;
 /**
  * A camera resolved for one frame, in world coordinates (double precision). The image plane has
  * basis {@code right} (columns grow along it) and {@code up} (rows grow against it; row 0 is the
@@ -156,6 +157,56 @@ public final class Camera {
     }
     double pixel = 2 * boundingRadius(boxLo, boxHi) / Math.min(pixelsX, pixelsY) / zoom;
     return new Camera(kind, f, r, u, target, pixel * pixelsX, pixel * pixelsY, pixelsX, pixelsY, dist);
+  }
+
+  /**
+   * The camera of a patient view ({@link ViewSpec#patient}) of a volume placed in the patient by
+   * {@code affine}: its direction, up and right, given in RAS, mapped into the renderer's world
+   * through the affine's inverse ({@link Affine#toWorld}). The right vector is mapped too, not
+   * recomputed as {@code dir x up}: where the affine mirrors (determinant < 0, e.g. LAS) the world
+   * frame is left-handed, so the patient's left stays on the same side of the image whatever the
+   * file's axis order and flips. Directions that the affine shears are made perpendicular (up
+   * against the direction, right against both, keeping its side). Framed as a view that is not
+   * along an axis: the volume's bounding sphere around the box centre, square pixels; perspective
+   * views as {@link #perspective}.
+   */
+  public static Camera patient(ViewSpec view, Affine affine, Kind kind, double fovDeg, double[] boxLo, double[] boxHi,
+      int pixelsX, int pixelsY, double zoom) {
+    if (!(zoom > 0) || !Double.isFinite(zoom)) {
+      throw new IllegalArgumentException("zoom must be positive, got " + zoom);
+    }
+    double[] pd = view.patientDirection();
+    double[] pu = view.patientUp();
+    double[] f = affine.toWorld(pd);
+    double[] u = affine.toWorld(pu);
+    double[] r = affine.toWorld(cross(pd, pu));
+    normalize(f);
+    double fu = f[0] * u[0] + f[1] * u[1] + f[2] * u[2];
+    if (fu != 0) {
+      for (int a = 0; a < 3; a++) {
+        u[a] -= fu * f[a];
+      }
+    }
+    normalize(u);
+    double[] rr = cross(f, u);
+    if (rr[0] * r[0] + rr[1] * r[1] + rr[2] * r[2] < 0) {
+      for (int a = 0; a < 3; a++) {
+        rr[a] = -rr[a];
+      }
+    }
+    normalize(rr);
+    double[] c = new double[3];
+    for (int a = 0; a < 3; a++) {
+      c[a] = 0.5 * (boxLo[a] + boxHi[a]);
+    }
+    double radius = boundingRadius(boxLo, boxHi);
+    if (kind == Kind.PERSPECTIVE) {
+      double[] tan = perspectiveTangents(fovDeg, pixelsX, pixelsY, zoom);
+      double half = Math.atan(Math.min(tan[0], tan[1]) * zoom);
+      return new Camera(Kind.PERSPECTIVE, f, rr, u, c, tan[0], tan[1], pixelsX, pixelsY, radius / Math.sin(half));
+    }
+    double pixel = 2 * radius / Math.min(pixelsX, pixelsY);
+    return new Camera(f, rr, u, c, pixel * pixelsX / zoom, pixel * pixelsY / zoom, pixelsX, pixelsY, Math.ceil(radius) + 1);
   }
 
   /** A perspective camera for a view direction, placed so the volume's bounding sphere fills the field of view. */

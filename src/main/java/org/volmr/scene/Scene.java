@@ -730,10 +730,23 @@ public final class Scene {
       }
     }
     ViewSpec v = view(frame);
+    if (v.patient()) {
+      return Camera.patient(v, patientAffine(meta), kind, fov, lo, hi, size[0], size[1], zoom);
+    }
     if (kind == Camera.Kind.PERSPECTIVE) {
       return Camera.perspective(v, fov, lo, hi, size[0], size[1], zoom);
     }
     return Camera.frame(v, lo, hi, size[0], size[1], zoom);
+  }
+
+  /** The volume's affine, which a patient view needs; refused in one line where the volume has none. */
+  private org.volmr.volume.Affine patientAffine(VolumeMeta meta) {
+    if (meta.affine == null) {
+      throw new IllegalArgumentException("view " + Echo.quote(view) + " looks at the patient, but the volume's orientation "
+          + "is unknown (its file gives none, or it was imported before VolMR recorded it: import it again); use +x, -x, +y, "
+          + "-y, +z, -z or AZ,EL");
+    }
+    return meta.affine;
   }
 
   /** The key cameras before and after {@code frame} (the same one twice outside the keys). */
@@ -824,7 +837,7 @@ public final class Scene {
     if (width > 0) {
       return new int[] {width, height};
     }
-    if (eye != null || cameraKind() == Camera.Kind.PERSPECTIVE) {
+    if (eye != null || cameraKind() == Camera.Kind.PERSPECTIVE || ViewSpec.parse(view).patient()) {
       int m = Math.max(meta.dims[0], Math.max(meta.dims[1], meta.dims[2]));
       return new int[] {m, m};
     }

@@ -53,9 +53,9 @@ public final class Affine {
             + " expected a non-zero direction for each axis");
       }
       for (int c = 0; c < 3; c++) {
-        d[a][c] /= n;
+        d[a][c] = d[a][c] / n + 0.0; // + 0.0: no negative zeros
       }
-      o[a] = lps && a < 2 ? -origin[a] : origin[a];
+      o[a] = (lps && a < 2 ? -origin[a] : origin[a]) + 0.0;
       if (!Double.isFinite(o[a])) {
         throw new BadContentException(file, what + ": the origin holds " + origin[a] + ", expected finite numbers");
       }
