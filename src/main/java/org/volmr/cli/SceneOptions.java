@@ -25,7 +25,9 @@ final class SceneOptions {
   String projection;
 
   @Option(names = "--view",
-      description = "+x, -x, +y, -y, +z, -z (look along that axis) or AZ,EL in degrees (default: +z)")
+      description = "+x, -x, +y, -y, +z, -z (look along that axis) or AZ,EL in degrees, in the volume's grid; or a view "
+          + "of the patient through the volume's orientation: anterior, posterior, left, right, superior, inferior or "
+          + "anterior:AZ,EL (default: +z)")
   String view;
 
   @Option(names = "--size", description = "WxH pixels (default: the volume's two other dims for axis views)")
