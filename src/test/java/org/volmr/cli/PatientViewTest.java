@@ -78,6 +78,51 @@ class PatientViewTest {
     return CliRunner.readPfm(out.resolve("frame-00000.pfm")).data;
   }
 
+  static float[] perspective(Path vol, String command) throws Exception {
+    Path out = tmp.resolve("p" + (files++));
+    CliRunner.run(conf, command, vol.toString(), "--projection", "mip", "--view", "anterior:20,10", "--camera", "perspective",
+        "--size", "23x19", "--out", out.toString()).ok();
+    return CliRunner.readPfm(out.resolve("frame-00000.pfm")).data;
+  }
+
+  /**
+   * The OpenCL renderer's patient views of the rotated and the mirrored file (a left-handed world
+   * frame) match its view of the axis-aligned file, and the reference renderer's, within float rounding.
+   */
+  @Test
+  void openClRendersPatientViewsAsTheReference() throws Exception {
+    org.volmr.testutil.ClAssume.openClAvailable();
+    int dx = 9;
+    int dy = 7;
+    int dz = 6;
+    float[] a = new float[dx * dy * dz];
+    float[] c = new float[a.length];
+    for (int k = 0; k < dz; k++) {
+      for (int j = 0; j < dy; j++) {
+        for (int i = 0; i < dx; i++) {
+          a[i + dx * (j + dy * k)] = value(i, j, k);
+          c[i + dx * (j + dy * k)] = value(dx - 1 - i, j, k);
+        }
+      }
+    }
+    Path va = imported(nrrd(new int[] {dx, dy, dz}, a, "RAS", new double[][] {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}},
+        new double[3]));
+    Path vc = imported(nrrd(new int[] {dx, dy, dz}, c, "RAS", new double[][] {{-1, 0, 0}, {0, 1, 0}, {0, 0, 1}},
+        new double[] {dx - 1, 0, 0}));
+    for (String projection : new String[] {"mip", "dvr"}) {
+      float[][] img = new float[3][];
+      int n = 0;
+      for (Object[] run : new Object[][] {{"render", va}, {"render", vc}, {"reference", va}}) {
+        Path out = tmp.resolve("cl" + (files++));
+        CliRunner.run(conf, (String) run[0], run[1].toString(), "--projection", projection, "--view", "anterior:30,20",
+            "--size", "23x19", "--out", out.toString()).ok();
+        img[n++] = CliRunner.readPfm(out.resolve("frame-00000.pfm")).data;
+      }
+      assertTrue(maxDiff(img[0], img[1]) <= 1e-5, projection + " mirrored: " + maxDiff(img[0], img[1]));
+      assertTrue(maxDiff(img[0], img[2]) <= 1e-4, projection + " against the reference: " + maxDiff(img[0], img[2]));
+    }
+  }
+
   static int differing(float[] a, float[] b) {
     int n = 0;
     for (int i = 0; i < a.length; i++) {
@@ -238,6 +283,16 @@ class PatientViewTest {
               && differing(ia, render(vc, view, "23x19", interp)) <= ia.length / 10, view + " nearest");
         }
       }
+    }
+    // an orbit turns about the superior axis: a quarter turn from anterior is the left view
+    Path orbit = tmp.resolve("orbit" + (files++));
+    CliRunner.run(conf, "reference", va.toString(), "--projection", "mip", "--view", "anterior", "--frames", "4", "--orbit",
+        "360", "--size", "23x19", "--out", orbit.toString()).ok();
+    assertEquals(0, maxDiff(render(va, "left", "23x19", "trilinear"),
+        CliRunner.readPfm(orbit.resolve("frame-00001.pfm")).data), "anterior turned 90 is left");
+    // perspective patient views follow the affine too
+    for (Path v : new Path[] {vb, vc}) {
+      assertEquals(0, maxDiff(perspective(va, "reference"), perspective(v, "reference")), "perspective " + v);
     }
     // the plain world views still show stored order: the mirrored file's +y view is the mirror image of A's
     float[] wa = render(va, "+y", "9x6", "nearest");
