@@ -20,8 +20,9 @@ import java.util.zip.ZipException;
  * uint8, 4 int16, 8 int32, 16 float32, 64 float64, 256 int8, 512 uint16, 768 uint32. Voxels
  * start at {@code vox_offset}. Where {@code scl_slope} is non-zero, finite and the pair is not
  * the identity (slope 1, intercept 0), voxels are delivered as FLOAT32
- * {@code stored * scl_slope + scl_inter}; otherwise in the stored type. Orientation (qform,
- * sform) is not applied: voxels come in stored order, with a warning where it turns or flips them.
+ * {@code stored * scl_slope + scl_inter}; otherwise in the stored type. The sform or qform is
+ * read into the source's {@link Affine} ({@link #affine}); voxels come in stored order, with a
+ * warning where it turns or flips them.
  */
 public final class NiftiReader {
   /** Bytes of the NIfTI-1 header. */

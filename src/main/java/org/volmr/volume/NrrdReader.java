@@ -23,7 +23,8 @@ import java.util.zip.ZipException;
  * 32-bit integers, {@code float}, {@code double}), {@code dimension} (must be 3), {@code sizes},
  * {@code encoding} ({@code raw} or {@code gzip}/{@code gz}), {@code endian} ({@code little} or
  * {@code big}; big-endian data is delivered little-endian), {@code spacings} or
- * {@code space directions} (spacing is the length of each axis vector; 1 where absent),
+ * {@code space directions} (spacing is the length of each axis vector; 1 where absent; with
+ * {@code space} and {@code space origin} also the source's {@link Affine}),
  * {@code byte skip} ({@code -1} allowed for raw: data at the end of the file; for gzip it is
  * applied to the decompressed data), {@code line skip} (applied to the data file as stored) and
  * {@code data file}. Comments ({@code #}), key/value pairs ({@code :=}) and other fields are

@@ -7,7 +7,8 @@ import java.util.Arrays;
  * in the file's world space, and the world position of voxel (0, 0, 0). Kept in the file's own
  * convention ({@link #space}): MetaImage's {@code TransformMatrix} and {@code Offset} are LPS, as
  * ITK reads them; a VTK image's {@code Direction} and {@code Origin} are VTK's world coordinates,
- * as given. Nothing is converted or applied yet: renders still use stored voxel order.
+ * as given. The readers convert it, taken as LPS, into the source's {@link Affine}, the one value
+ * the rest of VolMR uses.
  *
  * @param space the world convention, e.g. {@code LPS}, or {@code VTK world}
  * @param axes three direction vectors, {@code axes[i]} the world direction of index axis i, as
