@@ -15,6 +15,10 @@ import java.util.Locale;
  */
 @JsonIgnoreProperties(ignoreUnknown = true)
 public final class Affine {
+  /** What the warning of a reader whose file turns or flips the axes says about the views. */
+  public static final String STORED_ORDER = "the world views (--view +x ... AZ,EL) render the voxels in stored order, the "
+      + "patient views (--view anterior ...) in the patient's orientation";
+
   public double[][] directions;
   public double[] origin;
 

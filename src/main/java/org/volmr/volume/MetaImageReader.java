@@ -228,8 +228,8 @@ public final class MetaImageReader {
         }
       }
       if (!identity) {
-        warnings.add(name + ": TransformMatrix " + f.get(transformKey(name, f)) + " turns or flips the axes; orientation is not"
-            + " applied yet: the voxels are rendered in stored order");
+        warnings.add(name + ": TransformMatrix " + f.get(transformKey(name, f)) + " turns or flips the axes; "
+            + Affine.STORED_ORDER);
       }
     }
 

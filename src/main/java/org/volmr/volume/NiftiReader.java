@@ -223,8 +223,8 @@ public final class NiftiReader {
     }
     Spacing.checkHeader(name, what, spacing);
     if (oriented(b)) {
-      warnings.add(name + ": its " + (b.getShort(254) > 0 ? "sform" : "qform") + " turns or flips the axes; orientation is not"
-          + " applied yet: the voxels are rendered in stored order, spaced by pixdim");
+      warnings.add(name + ": its " + (b.getShort(254) > 0 ? "sform" : "qform") + " turns or flips the axes; " + Affine.STORED_ORDER
+          + ", spaced by pixdim");
     }
     return spacing;
   }

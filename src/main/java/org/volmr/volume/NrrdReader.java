@@ -398,8 +398,8 @@ public final class NrrdReader {
     }
     Spacing.checkHeader(name, what, s);
     if (oriented) {
-      warnings.add(name + ": " + what + " turn or flip the axes; orientation is not applied yet: the voxels are rendered in "
-          + "stored order, spaced by the length of each axis vector");
+      warnings.add(name + ": " + what + " turn or flip the axes; " + Affine.STORED_ORDER
+          + ", spaced by the length of each axis vector");
     }
     return s;
   }

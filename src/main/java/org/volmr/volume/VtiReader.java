@@ -107,8 +107,7 @@ public final class VtiReader {
     }
     List<String> warnings = new ArrayList<>();
     if (!s.identityDirection()) {
-      warnings.add(name + ": Direction " + s.directionText + " turns or flips the axes; orientation is not applied yet:"
-          + " the voxels are rendered in stored order");
+      warnings.add(name + ": Direction " + s.directionText + " turns or flips the axes; " + Affine.STORED_ORDER);
     }
     return new RawReader.StreamSource(name, data, s.dims, s.spacing, dtype, s.bigEndian && !decoded, false, 1, 0)
         .warn(warnings).oriented(s.orientation());

@@ -135,7 +135,7 @@ class BadInputTest {
     Path out = tmp.resolve("oblique-out");
     CliRunner.Result r = CliRunner.run(conf, "import", oblique.toString(), "--brick", "8", "--quiet", "--out", out.toString()).ok();
     assertEquals(List.of("volmr: warning: " + oblique + ": space directions '(0,1,0) (1,0,0) (0,0,2)' turn or flip the axes;"
-        + " orientation is not applied yet: the voxels are rendered in stored order, spaced by the length of each axis vector"),
+        + " " + org.volmr.volume.Affine.STORED_ORDER + ", spaced by the length of each axis vector"),
         r.errLines(), r.describe());
     assertArrayEquals(new double[] {1, 1, 2}, VolumeStore.readMeta(conf, new org.apache.hadoop.fs.Path(out.toUri())).spacing);
   }

@@ -179,7 +179,7 @@ class MetaImageReaderTest {
       assertArrayEquals(new double[] {0, 0, 1}, o.axis(2));
       assertArrayEquals(new double[] {-10, 20.5, 3}, o.origin());
       assertEquals("RAI", o.anatomical());
-      assertTrue(s.warnings().get(0).contains("orientation is not applied yet"), s.warnings().toString());
+      assertTrue(s.warnings().get(0).contains("render the voxels in stored order"), s.warnings().toString());
       assertArrayEquals(v, readAll(s));
     }
     Path two = dir.resolve("two.mha");

@@ -225,8 +225,8 @@ class NiftiReaderTest {
         if (want[k] == null) {
           assertEquals(List.of(), src.warnings());
         } else {
-          assertEquals(List.of(f + ": its " + want[k] + " turns or flips the axes; orientation is not applied yet: the voxels"
-              + " are rendered in stored order, spaced by pixdim"), src.warnings(), "case " + k);
+          assertEquals(List.of(f + ": its " + want[k] + " turns or flips the axes; " + Affine.STORED_ORDER
+              + ", spaced by pixdim"), src.warnings(), "case " + k);
         }
       }
     }

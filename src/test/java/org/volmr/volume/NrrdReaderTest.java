@@ -153,7 +153,7 @@ class NrrdReaderTest {
       // these directions turn the axes: said once, naming the file
       assertEquals(1, src.warnings().size(), src.warnings().toString());
       String w = src.warnings().get(0);
-      assertTrue(w.startsWith(f + ": space directions") && w.contains("orientation is not applied yet"), w);
+      assertTrue(w.startsWith(f + ": space directions") && w.contains("render the voxels in stored order"), w);
     }
     Path aligned = file("aligned.nrrd", concat(ascii(header("uint8", "1 1 1", "raw", null,
         "space: left-posterior-superior\nspace directions: (0.5,0,0) (0,0.5,0) (0,0,2)\n")), new byte[] {42}));
@@ -242,7 +242,7 @@ class NrrdReaderTest {
       assertEquals(2, src.warnings().size(), src.warnings().toString());
       assertTrue(src.warnings().get(0).equals(f + ": spacings gives nan (unknown) for the z axis; 1 is used"),
           src.warnings().toString());
-      assertTrue(src.warnings().get(1).contains("orientation is not applied yet"), src.warnings().toString());
+      assertTrue(src.warnings().get(1).contains("render the voxels in stored order"), src.warnings().toString());
     }
     Path g = file("nosp.nrrd", concat(ascii(header("uint8", "1 1 1", "raw", null, "")), new byte[] {1}));
     try (VolumeSource src = NrrdReader.open(g)) {

@@ -235,7 +235,7 @@ class VtiReaderTest {
       assertArrayEquals(new double[] {0, 1, 0}, s.orientation().axis(0), "the matrix's first column: the x axis");
       assertArrayEquals(new double[] {-1, 0, 0}, s.orientation().axis(1));
       assertArrayEquals(new double[] {-1, 2.5, 0}, s.orientation().origin());
-      assertTrue(s.warnings().get(0).contains("orientation is not applied yet"), s.warnings().toString());
+      assertTrue(s.warnings().get(0).contains("render the voxels in stored order"), s.warnings().toString());
     }
     Files.writeString(f, xml.replace("<PointData>", "<PointData/><CellData>").replace("</PointData>", "</CellData>"));
     BadContentException c = assertThrows(BadContentException.class, () -> read(f, null));
