@@ -204,7 +204,7 @@ public final class NiftiReader {
    * The spacing {@code pixdim[1..3]} as nibabel reads it: a negative value reads its magnitude
    * and 0 reads 1, each with a warning; a value that is not finite is refused; the result meets
    * {@link Spacing}'s rule. A qform or sform that turns or flips the axes adds the warning that
-   * orientation is not applied.
+   * world views render stored order ({@link Affine#STORED_ORDER}).
    */
   private static double[] spacing(String name, ByteBuffer b, java.util.List<String> warnings) throws VolumeFormatException {
     double[] spacing = new double[3];

@@ -29,7 +29,7 @@ import java.util.zip.ZipException;
  * applied to the decompressed data), {@code line skip} (applied to the data file as stored) and
  * {@code data file}. Comments ({@code #}), key/value pairs ({@code :=}) and other fields are
  * ignored; a field given twice is refused, as teem refuses it. Space directions that turn or flip
- * the axes (and negative spacings) give a warning: orientation is not applied. The voxel data is
+ * the axes (and negative spacings) give a warning: world views render stored order. The voxel data is
  * streamed: nothing beyond the header is read at open.
  */
 public final class NrrdReader {
