@@ -333,8 +333,8 @@ public final class NrrdReader {
    * as teem reads them: refused when both are given, when a vector component is not finite, and
    * when a spacing is 0 or infinite; a {@code nan} spacing is NRRD's "unknown" and reads 1; a
    * negative one (the axis runs the other way) reads its magnitude. Directions other than
-   * positive multiples of x, y, z, and negative spacings, add the warning that orientation is not
-   * applied. The result then meets {@link Spacing}'s rule.
+   * positive multiples of x, y, z, and negative spacings, add the warning that world views render
+   * stored order ({@link Affine#STORED_ORDER}). The result then meets {@link Spacing}'s rule.
    */
   private static double[] parseSpacing(String name, Map<String, String> fields, java.util.List<String> warnings)
       throws VolumeFormatException {
