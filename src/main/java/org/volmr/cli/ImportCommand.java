@@ -17,7 +17,7 @@ import picocli.CommandLine.Command;
 import picocli.CommandLine.Option;
 import picocli.CommandLine.Parameters;
 
-/** {@code volmr import}: bricks a NRRD, NIfTI, MetaImage, VTK image, raw file or image stack onto any Hadoop FileSystem. */
+/** {@code volmr import}: bricks a NRRD, NIfTI, MetaImage, VTK image, DICOM series, raw file or image stack onto any Hadoop FileSystem. */
 @Command(name = "import", mixinStandardHelpOptions = true,
     description = "Cut a NRRD (.nrrd/.nhdr), NIfTI-1 (.nii/.nii.gz), MetaImage (.mha/.mhd), VTK XML image (.vti) or "
         + "headerless raw volume, a DICOM CT or MR series (a folder, searched recursively, a DICOMDIR or DICOM files), "
@@ -201,7 +201,8 @@ final class ImportCommand extends HadoopCommand {
     }
     System.out.println("imported " + file + " -> " + out + ": " + meta.dims[0] + "x" + meta.dims[1] + "x" + meta.dims[2] + " "
         + meta.dtype + ", " + meta.bricks.size() + " bricks of " + brick + " (ghost " + ghost + "), values "
-        + meta.valueRange[0] + ".." + meta.valueRange[1]);
+        + meta.valueRange[0] + ".." + meta.valueRange[1] + ", " + (meta.affine == null ? "orientation unknown"
+            : "orientation " + meta.affine.describe()));
     if (!progressOptions.quiet) {
       if (dicomSummary != null) {
         System.err.println("import: " + dicomSummary);
