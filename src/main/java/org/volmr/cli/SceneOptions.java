@@ -129,6 +129,11 @@ final class SceneOptions {
           + "repeatable, at most 6 (default: none)")
   java.util.List<String> clip;
 
+  @Option(names = "--clip-space", paramLabel = "world|patient",
+      description = "coordinates of --clip: world (the renderer's, as --eye) or patient (RAS millimetres through the volume's "
+          + "orientation, as --view anterior) (default: world)")
+  String clipSpace;
+
   @Option(names = "--keyframes", paramLabel = "FILE.json",
       description = "flythrough: JSON array of {frame, eye, center, up}; cameras in between are interpolated")
   String keyframes;
@@ -239,6 +244,9 @@ final class SceneOptions {
     }
     if (fov != null) {
       s.fov = fov;
+    }
+    if (clipSpace != null) {
+      s.clipSpace = clipSpace;
     }
     if (crop != null) {
       s.crop = parseCrop(crop);
@@ -367,6 +375,9 @@ final class SceneOptions {
     if (clip != null) {
       o.put("clipPlanes", "--clip");
     }
+    if (clipSpace != null) {
+      o.put("clipSpace", "--clip-space");
+    }
     return o;
   }
 
@@ -378,6 +389,7 @@ final class SceneOptions {
       case "far": return far != null ? "--far" : null;
       case "crop": return crop != null ? "--crop" : null;
       case "clipPlanes": return clip != null ? "--clip" : null;
+      case "clipSpace": return clipSpace != null ? "--clip-space" : null;
       case "eye": return eye != null ? "--eye" : null;
       case "center": return center != null ? "--center" : null;
       case "up": return up != null ? "--up" : null;

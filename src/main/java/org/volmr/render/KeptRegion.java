@@ -48,7 +48,7 @@ public final class KeptRegion {
         hi[a] = Math.min(hi[a], (crop[a][1] + 0.5) * sp[a]);
       }
     }
-    double[][] given = scene.clipPlanes();
+    double[][] given = scene.clipPlanesInWorld(meta);
     double[][] planes = new double[given.length][];
     for (int i = 0; i < given.length; i++) {
       planes[i] = unit(given[i]);

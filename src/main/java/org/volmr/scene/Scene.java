@@ -47,6 +47,7 @@ public final class Scene {
   public final Double far;
   private final double[][] crop;
   private final double[][] clipPlanes;
+  private final String clipSpace;
   public final Double iso;
   public final double slice;
   public final String sampler;
@@ -100,6 +101,7 @@ public final class Scene {
     far = c.far;
     crop = c.crop;
     clipPlanes = c.clipPlanes;
+    clipSpace = c.clipSpace;
     iso = c.iso;
     slice = c.slice;
     sampler = c.sampler;
@@ -223,6 +225,44 @@ public final class Scene {
       c[i] = clipPlanes[i].clone();
     }
     return c;
+  }
+
+  /** Whether the clip planes are given in patient coordinates (RAS mm, {@code clipSpace: patient}). */
+  public boolean patientClip() {
+    return "patient".equals(clipSpace);
+  }
+
+  /**
+   * The clip planes in the renderer's world: as given ({@link #clipPlanes}), or, for patient planes,
+   * each {@code n . p_RAS <= d} rewritten through the volume's affine ({@code p_RAS = origin +
+   * sum_a w_a dir_a}, {@code w} the world position): normal {@code (n . dir_a)_a}, offset
+   * {@code d - n . origin}. Exact where the directions are axis permutations and flips.
+   *
+   * @throws IllegalArgumentException naming the clip space where the volume's orientation is unknown
+   */
+  public double[][] clipPlanesInWorld(VolumeMeta meta) {
+    double[][] given = clipPlanes();
+    if (!patientClip() || given.length == 0) {
+      return given;
+    }
+    org.volmr.volume.Affine af = meta.affine;
+    if (af == null) {
+      throw new IllegalArgumentException(origin("clipSpace") + " patient needs the patient's orientation, which this volume "
+          + "does not record (its file gives none, or it was imported before 2026-12-24: import it again), or give the planes "
+          + "in world coordinates");
+    }
+    double[][] w = new double[given.length][];
+    for (int i = 0; i < given.length; i++) {
+      double[] n = given[i];
+      double[] o = af.origin;
+      w[i] = new double[4];
+      for (int a = 0; a < 3; a++) {
+        double[] dir = af.directions[a];
+        w[i][a] = n[0] * dir[0] + n[1] * dir[1] + n[2] * dir[2];
+      }
+      w[i][3] = n[3] - (n[0] * o[0] + n[1] * o[1] + n[2] * o[2]);
+    }
+    return w;
   }
 
   /** Whether the scene keeps less than the whole volume: a crop box or a clip plane. */
@@ -584,6 +624,9 @@ public final class Scene {
     }
     checkCrop(crop, "crop");
     checkClipPlanes(clipPlanes, "clipPlanes");
+    if (clipSpace != null && !clipSpace.equals("world") && !clipSpace.equals("patient")) {
+      throw new IllegalArgumentException("unknown clipSpace " + Echo.quote(clipSpace) + ": expected world or patient");
+    }
     if (background == null || background.length != 3) {
       throw new IllegalArgumentException("background must be [r, g, b]");
     }

@@ -55,6 +55,12 @@ public final class SceneSpec {
    * half-space {@code n . p <= d} of world coordinates; null or empty keeps all ({@link Scene#clipPlanes}).
    */
   public double[][] clipPlanes;
+  /**
+   * Where the clip planes' coordinates live: {@code world} (null: the renderer's world, voxel
+   * (i, j, k) at (i*sx, j*sy, k*sz)) or {@code patient} (RAS millimetres, through the volume's
+   * affine, as the patient views; {@link Scene#clipPlanesInWorld}).
+   */
+  public String clipSpace;
   /** Isosurface value (value units); null is the middle of the volume's value range. */
   public Double iso;
   /** Slice projection: offset of the slice plane from the centre along the view direction, world units. */
@@ -158,6 +164,7 @@ public final class SceneSpec {
     c.far = far;
     c.crop = clone(crop);
     c.clipPlanes = clone(clipPlanes);
+    c.clipSpace = clipSpace;
     c.iso = iso;
     c.slice = slice;
     c.sampler = sampler;

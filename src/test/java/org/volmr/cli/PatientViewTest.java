@@ -294,6 +294,14 @@ class PatientViewTest {
     for (Path v : new Path[] {vb, vc}) {
       assertEquals(0, maxDiff(perspective(va, "reference"), perspective(v, "reference")), "perspective " + v);
     }
+    // clip planes in patient coordinates (--clip-space patient) cut the same anatomy whatever the file's axes
+    float[] whole = render(va, "anterior", "23x19", "trilinear");
+    float[] cutA = clipped(va, "patient");
+    assertTrue(maxDiff(whole, cutA) > 0.1, "the patient plane cuts");
+    for (Path v : new Path[] {vl, vb, vc}) {
+      assertTrue(maxDiff(cutA, clipped(v, "patient")) < 1e-6, "patient clip plane on " + v);
+    }
+    assertTrue(maxDiff(cutA, clipped(vc, "world")) > 0.1, "a world plane cuts the mirrored file elsewhere");
     // the plain world views still show stored order: the mirrored file's +y view is the mirror image of A's
     float[] wa = render(va, "+y", "9x6", "nearest");
     float[] wc = render(vc, "+y", "9x6", "nearest");
@@ -301,6 +309,14 @@ class PatientViewTest {
     float[] ant = render(va, "anterior", "23x19", "nearest");
     float[] post = render(va, "posterior", "23x19", "nearest");
     assertTrue(maxDiff(ant, post) > 0.1, "anterior and posterior differ");
+  }
+
+  /** The anterior trilinear MIP of {@code vol} keeping {@code 1.0 x + 0.3 y + 0.2 z <= 3.5} in {@code space}. */
+  static float[] clipped(Path vol, String space) throws Exception {
+    Path out = tmp.resolve("c" + (files++));
+    CliRunner.run(conf, "reference", vol.toString(), "--projection", "mip", "--interpolation", "trilinear", "--view",
+        "anterior", "--size", "23x19", "--clip", "1,0.3,0.2,3.5", "--clip-space", space, "--out", out.toString()).ok();
+    return CliRunner.readPfm(out.resolve("frame-00000.pfm")).data;
   }
 
   /** Three Gaussian blobs placed asymmetrically about the patient's origin. */
@@ -383,6 +399,15 @@ class PatientViewTest {
     assertEquals(2, r.exit, r.describe());
     assertTrue(r.err.contains("orientation is unknown") && r.err.strip().lines().count() == 1, r.describe());
     CliRunner.run(conf, "reference", vol.toString(), "--view", "30,25", "--out", tmp.resolve("plain").toString()).ok();
+    CliRunner.Result clip = CliRunner.run(conf, "reference", vol.toString(), "--view", "30,25", "--clip", "1,0,0,1",
+        "--clip-space", "patient", "--out", tmp.resolve("clip-refused").toString());
+    assertEquals(2, clip.exit, clip.describe());
+    assertTrue(clip.err.contains("--clip-space patient needs the patient's orientation")
+        && clip.err.strip().lines().count() == 1, clip.describe());
+    CliRunner.Result space = CliRunner.run(conf, "reference", vol.toString(), "--clip-space", "ras", "--out",
+        tmp.resolve("space-refused").toString());
+    assertEquals(2, space.exit, space.describe());
+    assertTrue(space.err.contains("clipSpace 'ras'") && space.err.strip().lines().count() == 1, space.describe());
     // a singular affine in volume.json: one line, exit 1, as a volume.json that does not describe its bricks
     Path good = imported(nrrd(d, new float[27], "RAS", new double[][] {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, new double[3]));
     Path meta = good.resolve("volume.json");
