@@ -11,9 +11,9 @@ import picocli.CommandLine.Option;
 
 /** {@code volmr generate}: writes a synthetic volume as NRRD. */
 @Command(name = "generate", mixinStandardHelpOptions = true,
-    description = "Write a synthetic volume (sphere, Marschner-Lobb or noise) as a NRRD file.")
+    description = "Write a synthetic volume (sphere, Marschner-Lobb, noise or vessels) as a NRRD file.")
 final class GenerateCommand implements Callable<Integer> {
-  @Option(names = "--shape", required = true, description = "sphere, marschner-lobb or noise")
+  @Option(names = "--shape", required = true, description = "sphere, marschner-lobb, noise or vessels")
   String shape;
 
   @Option(names = "--dims", required = true, description = "X,Y,Z voxels")
@@ -22,7 +22,7 @@ final class GenerateCommand implements Callable<Integer> {
   @Option(names = "--dtype", defaultValue = "uint8", description = "uint8, uint16 or float32 (default: ${DEFAULT-VALUE})")
   String dtype;
 
-  @Option(names = "--seed", defaultValue = "1", description = "random seed for noise (default: ${DEFAULT-VALUE})")
+  @Option(names = "--seed", defaultValue = "1", description = "random seed for noise and vessels (default: ${DEFAULT-VALUE})")
   long seed;
 
   @Option(names = "--encoding", defaultValue = "gzip", description = "raw or gzip (default: ${DEFAULT-VALUE})")

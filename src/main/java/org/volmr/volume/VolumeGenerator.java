@@ -32,7 +32,12 @@ public final class VolumeGenerator {
     /** The Marschner-Lobb test signal, f_M = 6, alpha = 0.25. */
     MARSCHNER_LOBB("marschner-lobb"),
     /** Uniform random values in [0, 1) from {@link SplittableRandom}, fixed by the seed. */
-    NOISE("noise");
+    NOISE("noise"),
+    /**
+     * Thin branching tubes grown from the seed, bright (0.6 to 1 on their axes) on a zero background
+     * like an angiogram, about 1 % of the voxels non-zero ({@link VesselTree}).
+     */
+    VESSELS("vessels");
 
     private final String id;
 
@@ -46,7 +51,8 @@ public final class VolumeGenerator {
     }
 
     /**
-     * Parses a shape name: {@code sphere}, {@code marschner-lobb}, {@code noise} (case-insensitive).
+     * Parses a shape name: {@code sphere}, {@code marschner-lobb}, {@code noise}, {@code vessels}
+     * (case-insensitive).
      *
      * @throws IllegalArgumentException naming the value and the accepted ones
      */
@@ -57,7 +63,7 @@ public final class VolumeGenerator {
           return s;
         }
       }
-      throw new IllegalArgumentException("unknown shape " + Echo.quote(name) + ": expected sphere, marschner-lobb or noise");
+      throw new IllegalArgumentException("unknown shape " + Echo.quote(name) + ": expected sphere, marschner-lobb, noise or vessels");
     }
 
     @Override
@@ -91,7 +97,8 @@ public final class VolumeGenerator {
   /**
    * Values in [0, 1] of z-slice {@code z}, x fastest: {@code dst[y * dims[0] + x]}.
    * For {@link Shape#NOISE} they depend only on {@code seed}, {@code z} and the voxel's index in
-   * the slice, so slices can be made in any order; {@code seed} is unused by the other shapes.
+   * the slice, for {@link Shape#VESSELS} on {@code seed}, the dims and {@code z}, so slices can be
+   * made in any order; {@code seed} is unused by the other shapes.
    *
    * @param dst at least {@code dims[0] * dims[1]} long
    */
@@ -109,6 +116,9 @@ public final class VolumeGenerator {
         }
         break;
       }
+      case VESSELS:
+        VesselTree.grow(seed).slice(dims, z, dst);
+        break;
       case SPHERE:
       case MARSCHNER_LOBB: {
         double cz = coordinate(z, dims[2]);
@@ -144,6 +154,11 @@ public final class VolumeGenerator {
         }
         return r.nextDouble();
       }
+      case VESSELS: {
+        double[] slice = new double[dims[0] * dims[1]];
+        VesselTree.grow(seed).slice(dims, z, slice);
+        return slice[y * dims[0] + x];
+      }
       default:
         throw new AssertionError(shape);
     }
@@ -168,7 +183,7 @@ public final class VolumeGenerator {
    * @throws IllegalArgumentException for bad dims or a null shape or dtype
    */
   public static VolumeSource source(Shape shape, int[] dims, DType dtype, long seed) {
-    String name = "generator:" + shape + (shape == Shape.NOISE ? "(seed=" + seed + ")" : "");
+    String name = "generator:" + shape + (shape == Shape.NOISE || shape == Shape.VESSELS ? "(seed=" + seed + ")" : "");
     int[] d = RawReader.checkDims(name, dims);
     if (dtype == null) {
       throw new IllegalArgumentException(name + ": dtype is required");

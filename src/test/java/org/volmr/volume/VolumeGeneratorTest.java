@@ -131,6 +131,56 @@ class VolumeGeneratorTest {
     assertFalse(Arrays.equals(Arrays.copyOfRange(va, 0, 4096), Arrays.copyOfRange(va, 4096, 8192)));
   }
 
+  /** The fraction of non-zero voxels of the vessels from {@code seed} at n^3, and their values' range checked. */
+  private static double vesselFraction(int n, long seed) {
+    int[] dims = {n, n, n};
+    double[] v = new double[n * n];
+    long nonZero = 0;
+    double max = 0;
+    for (int z = 0; z < n; z++) {
+      VolumeGenerator.sliceValues(Shape.VESSELS, dims, seed, z, v);
+      for (double x : v) {
+        assertTrue(x >= 0 && x <= 1, "value " + x);
+        nonZero += x > 0 ? 1 : 0;
+        max = Math.max(max, x);
+      }
+    }
+    assertTrue(max > 0.9, "brightest vessel voxel " + max); // the trunk's axis, peak 1
+    return (double) nonZero / ((long) n * n * n);
+  }
+
+  @Test
+  void vesselsAreAboutOnePercentOfTheVoxelsAtEverySizeAndSeed() {
+    for (long seed : new long[] {1, 2, 3}) {
+      for (int n : new int[] {64, 128}) {
+        double f = vesselFraction(n, seed);
+        assertTrue(f > 0.008 && f < 0.013, "seed " + seed + " " + n + "^3: non-zero fraction " + f);
+      }
+    }
+  }
+
+  @Test
+  void vesselsAreDeterministicPerSeedAndDifferBetweenSeeds() throws IOException {
+    int[] dims = {48, 40, 36};
+    Path a = dir.resolve("a.nrrd");
+    Path b = dir.resolve("b.nrrd");
+    Path c = dir.resolve("c.nrrd");
+    VolumeGenerator.writeNrrd(Shape.VESSELS, dims, DType.UINT8, 7, false, a);
+    VolumeGenerator.writeNrrd(Shape.VESSELS, dims, DType.UINT8, 7, true, b);
+    VolumeGenerator.writeNrrd(Shape.VESSELS, dims, DType.UINT8, 8, false, c);
+    byte[] va = read(a);
+    assertArrayEquals(va, read(b));
+    assertFalse(Arrays.equals(va, read(c)));
+    // the corners are background, a voxel reads as the slice gives it
+    assertEquals(0, DType.UINT8.get(va, 0));
+    for (int i : new int[] {0, 1234, 20000, va.length - 1}) {
+      int x = i % 48, y = (i / 48) % 40, z = i / (48 * 40);
+      assertEquals(VolumeGenerator.toStored(VolumeGenerator.value(Shape.VESSELS, dims, 7, x, y, z), DType.UINT8),
+          DType.UINT8.get(va, i), "voxel " + i);
+    }
+    assertEquals("generator:vessels(seed=7)", VolumeGenerator.source(Shape.VESSELS, dims, DType.UINT8, 7).name());
+  }
+
   @Test
   void noiseDoesNotDependOnHowItIsSliced() throws IOException {
     int[] dims = {7, 5, 6};
@@ -221,6 +271,7 @@ class VolumeGeneratorTest {
     assertSame(Shape.SPHERE, Shape.parse("sphere"));
     assertSame(Shape.MARSCHNER_LOBB, Shape.parse("Marschner-Lobb"));
     assertSame(Shape.NOISE, Shape.parse(" noise "));
+    assertSame(Shape.VESSELS, Shape.parse("Vessels"));
     IllegalArgumentException e = assertThrows(IllegalArgumentException.class, () -> Shape.parse("cube"));
     assertTrue(e.getMessage().contains("'cube'") && e.getMessage().contains("marschner-lobb"), e.getMessage());
   }
