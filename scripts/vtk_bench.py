@@ -2,6 +2,10 @@
 """VTK's side of `volmr bench`: vtkFixedPointVolumeRayCastMapper (VTK's CPU ray caster) on the
 same raw float32 volume, orbit, image size, sample distance and transfer function as VolMR.
 
+The voxels come from --raw (the bench's per-frame runs) or from --nrrd, a raw NRRD file read by
+vtkNrrdReader inside this process (the bench's whole-process runs, timed from outside, from
+Python's start to the exit).
+
 Prints one JSON object on stdout: {"vtk": version, "threads": n, "first": seconds, "frames": [...]}
 (the first frame apart: it builds VTK's tables). Offscreen through EGL (set
 VTK_DEFAULT_OPENGL_WINDOW=vtkEGLRenderWindow); see shared notes on how VTK was measured.
@@ -28,7 +32,9 @@ import time
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--raw", required=True, help="little-endian float32 voxels, x fastest")
+    src = ap.add_mutually_exclusive_group(required=True)
+    src.add_argument("--raw", help="little-endian float32 voxels, x fastest")
+    src.add_argument("--nrrd", help="a raw NRRD file (read by vtkNrrdReader; its dims and spacing win over --dims, --spacing)")
     ap.add_argument("--dims", required=True, help="X,Y,Z")
     ap.add_argument("--spacing", default="1,1,1")
     ap.add_argument("--mode", choices=["mip", "dvr"], required=True)
@@ -54,15 +60,28 @@ def main():
 
     dims = [int(v) for v in a.dims.split(",")]
     spacing = [float(v) for v in a.spacing.split(",")]
-    data = np.fromfile(a.raw, dtype="<f4")
-    if data.size != dims[0] * dims[1] * dims[2]:
-        sys.exit("%s holds %d floats, dims need %d" % (a.raw, data.size, dims[0] * dims[1] * dims[2]))
-    img = vtk.vtkImageData()
-    img.SetDimensions(*dims)
-    img.SetSpacing(*spacing)
-    arr = numpy_support.numpy_to_vtk(data, deep=True, array_type=vtk.VTK_FLOAT)
-    arr.SetName("v")
-    img.GetPointData().SetScalars(arr)
+    if a.nrrd:
+        reader = vtk.vtkNrrdReader()
+        reader.SetFileName(a.nrrd)
+        reader.Update()
+        img = reader.GetOutput()
+        dims = list(img.GetDimensions())
+        spacing = list(img.GetSpacing())
+        if dims[0] * dims[1] * dims[2] <= 0 or img.GetPointData().GetScalars() is None:
+            sys.exit("%s: VTK read no voxels" % a.nrrd)
+        img.SetOrigin(0, 0, 0)
+        value_range = img.GetPointData().GetScalars().GetRange()
+    else:
+        data = np.fromfile(a.raw, dtype="<f4")
+        if data.size != dims[0] * dims[1] * dims[2]:
+            sys.exit("%s holds %d floats, dims need %d" % (a.raw, data.size, dims[0] * dims[1] * dims[2]))
+        img = vtk.vtkImageData()
+        img.SetDimensions(*dims)
+        img.SetSpacing(*spacing)
+        arr = numpy_support.numpy_to_vtk(data, deep=True, array_type=vtk.VTK_FLOAT)
+        arr.SetName("v")
+        img.GetPointData().SetScalars(arr)
+        value_range = (float(data.min()), float(data.max()))
 
     with open(a.tf) as f:
         tf = json.load(f)
@@ -107,7 +126,7 @@ def main():
     mapper.SetImageSampleDistance(1.0)
     if a.mode == "mip":
         # MIP shows the maximum through a grey map over the value range, as VolMR's PNG does
-        lo, hi = float(data.min()), float(data.max())
+        lo, hi = value_range
         opacity.RemoveAllPoints()
         opacity.AddPoint(lo, 1.0)
         opacity.AddPoint(hi, 1.0)

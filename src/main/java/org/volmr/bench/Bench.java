@@ -62,7 +62,7 @@ public final class Bench {
     public List<String> volumes = List.of("noise", "marschner-lobb");
     public List<Integer> sizes = List.of(256);
     public List<String> modes = List.of("mip", "dvr", SHADED);
-    public List<String> runners = List.of("local", "job", "vtk");
+    public List<String> runners = List.of("local", "job", "vtk", PROCESS);
     public int frames = 36;
     public int imageSize = 512;
     public double step = 1;
@@ -80,6 +80,8 @@ public final class Bench {
     public String vtkPython;
     /** scripts/vtk_bench.py. */
     public String vtkScript;
+    /** scripts/volmr, which the {@link #PROCESS} runner runs as a user does, or null to leave that runner out. */
+    public String volmrScript;
     public String commit = "unknown";
     /** A transfer function (a preset's or a file's) instead of the bench's ramp, or null for the ramp. */
     public TransferFunction tf;
@@ -92,6 +94,14 @@ public final class Bench {
    * coefficients, else vtkVolumeProperty's defaults, and VTK's caster with {@code ShadeOn} and the same.
    */
   public static final String SHADED = "dvr-shaded";
+
+  /**
+   * The runner of whole processes: {@code volmr import} of the volume's NRRD file (timed once per
+   * volume, reported apart), then {@code volmr render} of the whole orbit in a new JVM, and beside it
+   * VTK's whole Python process on the same NRRD file (start, {@code import vtk}, reading the file,
+   * the first frame and the rest); rows {@code volmr process} and {@code vtk process}.
+   */
+  public static final String PROCESS = "process";
 
   /** One runner's timing of one case in one round. */
   public static final class Row {
@@ -112,6 +122,9 @@ public final class Bench {
     /** Kernel seconds a frame the host did not wait for (streaming), within the stages' sum. */
     double overlap;
     long shuffleBytes = -1;
+    /** Whole processes: the process's wall seconds, and for VolMR its import's (once per volume); else NaN. */
+    double wall = Double.NaN;
+    double importWall = Double.NaN;
     String note = "";
 
     double median() {
@@ -152,8 +165,13 @@ public final class Bench {
     java.nio.file.Path raw;
     java.nio.file.Path tf;
     Scene scene;
+    SceneSpec spec;
     String mode;
     int brick;
+    /** The volume as a raw NRRD file, written once (its generation untimed), and its timed import. */
+    java.nio.file.Path nrrd;
+    java.nio.file.Path processDir;
+    double importWall = Double.NaN;
   }
 
   /** Runs every case, round by round, and writes bench.csv and bench.md into {@code out}. */
@@ -181,12 +199,16 @@ public final class Bench {
               c.dir = base.dir;
               c.meta = base.meta;
               c.raw = base.raw;
+              c.nrrd = base.nrrd;
+              c.processDir = base.processDir;
+              c.importWall = base.importWall;
               c.mode = mode;
               c.tf = work.resolve(base.volume + "-tf.json");
               TransferFunction tf = o.tf != null ? o.tf : benchTransferFunction(c.meta);
               // VTK gets the same function in value units
               Files.writeString(c.tf, JSON.writeValueAsString(inValueUnits(tf, c.meta)));
-              c.scene = scene(mode, tf);
+              c.spec = spec(mode, tf);
+              c.scene = c.spec.build();
               cases.add(c);
             }
           }
@@ -200,19 +222,21 @@ public final class Bench {
           if (runner.equals("vtk") && c.brick != o.bricks.get(0)) {
             continue; // VTK does not brick: once per case
           }
-          Row row = switch (runner) {
-            case "local" -> local(c);
-            case "job" -> job(c, r);
-            case "vtk" -> vtk(c);
-            default -> throw new IllegalArgumentException("unknown runner " + Echo.quote(runner) + ": expected local, job or vtk");
+          List<Row> got = switch (runner) {
+            case "local" -> List.of(local(c));
+            case "job" -> List.of(job(c, r));
+            case "vtk" -> o.vtkPython == null ? List.<Row>of() : List.of(vtk(c));
+            case PROCESS -> processes(c, r);
+            default -> throw new IllegalArgumentException("unknown runner " + Echo.quote(runner) + ": expected local, job, vtk or "
+                + PROCESS);
           };
-          if (row == null) {
-            continue;
+          for (Row row : got) {
+            row.round = r;
+            rows.add(row);
+            log.printf(Locale.ROOT, "bench: round %d %s %s %s%s: first %.3f s, median %.3f s/frame%s%n", r, row.volume, row.mode,
+                row.runner, row.brick > 0 ? " (bricks of " + row.brick + ")" : "", row.firstFrame, row.median(),
+                row.note.isEmpty() ? "" : " (" + row.note + ")");
           }
-          row.round = r;
-          rows.add(row);
-          log.printf(Locale.ROOT, "bench: round %d %s %s %s%s: first %.3f s, median %.3f s/frame%s%n", r, row.volume, row.mode,
-              row.runner, row.brick > 0 ? " (bricks of " + row.brick + ")" : "", row.firstFrame, row.median(), row.note.isEmpty() ? "" : " (" + row.note + ")");
         }
       }
     }
@@ -364,6 +388,24 @@ public final class Bench {
       }
     }
     c.meta = VolumeStore.readMeta(conf, c.dir);
+    if (o.runners.contains(PROCESS) && o.volmrScript != null) {
+      c.nrrd = work.resolve(c.volume + ".nrrd");
+      if (!Files.exists(c.nrrd)) {
+        // written once, untimed: what both whole processes read
+        java.nio.file.Path tmp = work.resolve(c.volume + ".tmp.nrrd");
+        try (VolumeSource s = file ? VolumeSources.open(java.nio.file.Path.of(source), null, null, null)
+            : VolumeGenerator.source(VolumeGenerator.Shape.parse(v), new int[] {size, size, size}, dtype, 1)) {
+          org.volmr.volume.NrrdWriter.write(tmp, s.dims(), s.spacing(), s.dtype(), false, (z, dst) -> s.readSlices(1, dst, 0));
+        }
+        Files.move(tmp, c.nrrd, java.nio.file.StandardCopyOption.REPLACE_EXISTING);
+      }
+      // the import as a user runs it, timed apart, into a folder of its own
+      java.nio.file.Path imported = work.resolve("process-" + bricked.getFileName());
+      FileSystem.getLocal(conf).delete(new Path(imported.toUri()), true);
+      c.importWall = runProcess(List.of(o.volmrScript, "import", c.nrrd.toString(), "--brick", Integer.toString(brick),
+          "--ghost", Integer.toString(ghost), "--quiet", "--out", imported.toString()), null);
+      c.processDir = imported;
+    }
     c.raw = work.resolve(c.volume + ".f32");
     if (o.runners.contains("vtk") && o.vtkPython != null && !Files.exists(c.raw)) {
       writeRaw(VolumeStore.readVolume(conf, c.dir, c.meta), c.raw);
@@ -445,6 +487,10 @@ public final class Bench {
   }
 
   private Scene scene(String mode, TransferFunction tf) {
+    return spec(mode, tf).build();
+  }
+
+  private SceneSpec spec(String mode, TransferFunction tf) {
     SceneSpec s = new SceneSpec();
     s.projection = SHADED.equals(mode) ? "dvr" : mode;
     s.interpolation = "trilinear";
@@ -463,7 +509,7 @@ public final class Bench {
         s.ertThreshold = o.ert;
       }
     }
-    return s.build();
+    return s;
   }
 
   private Row row(Case c, String runner) {
@@ -574,7 +620,12 @@ public final class Bench {
    * (a headlight unless the scene gives a direction), lit on the side the scene lights.
    */
   List<String> vtkCommand(Case c, int frames, java.nio.file.Path png) {
-    List<String> cmd = new ArrayList<>(List.of(o.vtkPython, o.vtkScript, "--raw", c.raw.toString(), "--dims",
+    return vtkCommand(c, frames, png, "--raw", c.raw);
+  }
+
+  /** As above, the voxels from {@code file} after {@code how} ({@code --raw} or {@code --nrrd}). */
+  List<String> vtkCommand(Case c, int frames, java.nio.file.Path png, String how, java.nio.file.Path file) {
+    List<String> cmd = new ArrayList<>(List.of(o.vtkPython, o.vtkScript, how, file.toString(), "--dims",
         c.meta.dims[0] + "," + c.meta.dims[1] + "," + c.meta.dims[2], "--spacing",
         c.meta.spacing[0] + "," + c.meta.spacing[1] + "," + c.meta.spacing[2], "--mode", SHADED.equals(c.mode) ? "dvr" : c.mode,
         "--frames", Integer.toString(frames), "--size", Integer.toString(o.imageSize), "--step",
@@ -586,6 +637,74 @@ public final class Bench {
       cmd.addAll(List.of("--png", png.toString()));
     }
     return cmd;
+  }
+
+  /**
+   * The whole processes of one case and round: {@code volmr render} of the orbit from the volume
+   * {@code volmr import} made, and VTK's script on the same NRRD file, each timed from its start
+   * to its exit.
+   */
+  private List<Row> processes(Case c, int round) throws IOException, InterruptedException {
+    if (o.volmrScript == null) {
+      return List.of();
+    }
+    List<Row> rows = new ArrayList<>();
+    Row r = row(c, "volmr " + PROCESS);
+    java.nio.file.Path scene = work.resolve("process-" + c.volume + "-" + c.mode + "-scene.json");
+    Files.writeString(scene, JSON.writeValueAsString(c.spec));
+    java.nio.file.Path out = work.resolve("process-" + c.volume + "-" + c.mode + "-" + round);
+    FileSystem.getLocal(conf).delete(new Path(out.toUri()), true);
+    r.wall = runProcess(List.of(o.volmrScript, "render", c.processDir.toString(), "--scene", scene.toString(),
+        "--reducers", Integer.toString(o.reducers), "--out", out.toString()), null);
+    FileSystem.getLocal(conf).delete(new Path(out.toUri()), true);
+    r.importWall = c.importWall;
+    processTimes(r);
+    rows.add(r);
+    if (o.vtkPython != null && c.brick == o.bricks.get(0)) {
+      Row v = row(c, "vtk " + PROCESS);
+      v.brick = 0;
+      v.wall = runProcess(vtkCommand(c, o.frames, null, "--nrrd", c.nrrd), null);
+      processTimes(v);
+      rows.add(v);
+    }
+    return rows;
+  }
+
+  /** A whole process's row: its wall time over the frames as the time per frame, no stages. */
+  private static void processTimes(Row r) {
+    r.firstFrame = Double.NaN;
+    r.perFrame = new double[] {r.wall / r.frames};
+    Arrays.fill(r.stages, Double.NaN);
+    r.samples = -1;
+  }
+
+  /** Runs {@code cmd} to its end, its output discarded (its error output kept for a failure): wall seconds. */
+  private static double runProcess(List<String> cmd, java.util.Map<String, String> env) throws IOException,
+      InterruptedException {
+    java.io.File err = java.io.File.createTempFile("volmr-bench-", ".err");
+    try {
+      ProcessBuilder pb = new ProcessBuilder(cmd).redirectOutput(ProcessBuilder.Redirect.DISCARD)
+          .redirectError(ProcessBuilder.Redirect.to(err));
+      pb.environment().putIfAbsent("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow");
+      if (env != null) {
+        pb.environment().putAll(env);
+      }
+      long t0 = System.nanoTime();
+      Process p = pb.start();
+      if (!p.waitFor(30, TimeUnit.MINUTES)) {
+        p.destroyForcibly();
+        throw new IOException("bench: " + String.join(" ", cmd) + " ran past 30 minutes");
+      }
+      double wall = (System.nanoTime() - t0) * 1e-9;
+      if (p.exitValue() != 0) {
+        String msg = Files.readString(err.toPath(), StandardCharsets.UTF_8).strip();
+        throw new IOException("bench: " + String.join(" ", cmd) + " failed (exit " + p.exitValue() + "): "
+            + msg.lines().reduce((a, b) -> b).orElse("no message"));
+      }
+      return wall;
+    } finally {
+      Files.deleteIfExists(err.toPath());
+    }
   }
 
   private JsonNode runVtk(List<String> cmd) throws IOException, InterruptedException {
@@ -617,7 +736,7 @@ public final class Bench {
 
   static {
     List<String> c = new ArrayList<>(List.of("round", "volume", "dims", "mode", "runner", "brick", "frames", "first_frame_s",
-        "median_frame_s", "min_frame_s", "max_frame_s", "total_s", "samples", "samples_per_s"));
+        "median_frame_s", "min_frame_s", "max_frame_s", "total_s", "samples", "samples_per_s", "process_s", "import_s"));
     for (Stage s : Stage.values()) {
       c.add(s.name().toLowerCase(Locale.ROOT) + "_s");
     }
@@ -632,8 +751,8 @@ public final class Bench {
         CSVFormat.DEFAULT.builder().setHeader(COLUMNS.toArray(new String[0])).build())) {
       for (Row r : rows) {
         List<Object> v = new ArrayList<>(List.of(r.round, r.volume, r.dims, r.mode, r.runner, r.brick, r.frames, num(r.firstFrame),
-            num(r.median()), num(r.min()), num(r.max()), num(r.runner.equals("job") ? r.median() * r.frames : r.total()),
-            r.samples, r.samples < 0 ? "" : num(r.samples / (r.median() * r.frames))));
+            num(r.median()), num(r.min()), num(r.max()), num(r.runner.equals("job") || r.runner.endsWith(PROCESS) ? r.median() * r.frames : r.total()),
+            r.samples, r.samples < 0 ? "" : num(r.samples / (r.median() * r.frames)), num(r.wall), num(r.importWall)));
         for (double s : r.stages) {
           v.add(num(s));
         }

@@ -44,7 +44,7 @@ final class BenchReport {
   static String markdown(List<Bench.Row> rows, Bench.Options o, Map<String, String> machine,
       List<org.volmr.cl.SampleLimit.Result> limits, List<ImagePair> images, String lighting) {
     StringBuilder s = new StringBuilder();
-    s.append("# Bench: VolMR beside VTK\n\n");
+    s.append("# Bench: VolMR beside VTK on ").append(machine.getOrDefault("cpu", "an unknown CPU")).append("\n\n");
     s.append("Measured ").append(machine.get("date")).append(", commit ").append(machine.get("commit")).append(".\n\n");
     for (Map.Entry<String, String> e : machine.entrySet()) {
       if (!e.getKey().equals("date") && !e.getKey().equals("commit")) {
@@ -69,6 +69,9 @@ final class BenchReport {
     for (Map.Entry<String, List<Bench.Row>> e : byCase.entrySet()) {
       Map<String, List<Bench.Row>> byRunner = new LinkedHashMap<>();
       for (Bench.Row r : e.getValue()) {
+        if (r.runner.endsWith(Bench.PROCESS)) {
+          continue; // whole processes: their own table
+        }
         byRunner.computeIfAbsent(runnerLabel(r, o), k -> new ArrayList<>()).add(r);
       }
       double vtkOrbit = byRunner.containsKey("vtk") ? orbit(byRunner.get("vtk")) : Double.NaN;
@@ -110,6 +113,7 @@ final class BenchReport {
       }
       s.append(' ').append(fmt(median(m.stream().mapToDouble(r -> r.overlap).toArray()))).append(" |\n");
     }
+    processSection(s, byCase, o);
     targetSection(s, byCase, o);
     if (!limits.isEmpty()) {
       limitSection(s, byCase, o, limits);
@@ -167,6 +171,39 @@ final class BenchReport {
           + "issue 26: shaded DVR at most 1.0 on every volume), the figure written whether met or not, and the stage that "
           + "took most of the job's frame:\n\n| volume | mode | runner | job / VTK | target | | largest stage (s a frame) |\n"
           + "|---|---|---|---|---|---|---|\n").append(t);
+    }
+  }
+
+  /**
+   * Whole process against whole process: {@code volmr render}'s wall time (a new JVM, the whole
+   * orbit, PNG frames written) beside VTK's whole Python process (start, {@code import vtk}, reading
+   * the same NRRD file, every frame), medians over rounds, and the import apart.
+   */
+  private static void processSection(StringBuilder s, Map<String, List<Bench.Row>> byCase, Bench.Options o) {
+    StringBuilder t = new StringBuilder();
+    for (List<Bench.Row> l : byCase.values()) {
+      List<Bench.Row> vtk = l.stream().filter(r -> r.runner.equals("vtk " + Bench.PROCESS)).toList();
+      double vtkWall = median(vtk.stream().mapToDouble(r -> r.wall).toArray());
+      for (int brick : o.bricks) {
+        List<Bench.Row> m = l.stream().filter(r -> r.runner.equals("volmr " + Bench.PROCESS) && r.brick == brick).toList();
+        if (m.isEmpty()) {
+          continue;
+        }
+        double wall = median(m.stream().mapToDouble(r -> r.wall).toArray());
+        double imp = median(m.stream().mapToDouble(r -> r.importWall).toArray());
+        Bench.Row first = m.get(0);
+        t.append("| ").append(first.volume).append(" (").append(first.dims).append(") | ").append(first.mode).append(" | ")
+            .append(brick).append(" | ").append(fmt(imp)).append(" | ").append(fmt(wall)).append(" | ").append(fmt(vtkWall))
+            .append(" | ").append(fmt(wall / vtkWall)).append(" |\n");
+      }
+    }
+    if (t.length() > 0) {
+      s.append("\nWhole process against whole process: `volmr render` of the whole orbit as a user runs it (a new JVM, "
+          + "the job on the configured runner, the frames written as PNG) from the volume `volmr import` made of a raw NRRD "
+          + "file (its wall time apart, once per volume and brick edge), beside VTK's whole Python process (Python's start, "
+          + "`import vtk`, reading the same NRRD file, the first frame and the rest); the synthetic volumes' generation "
+          + "left out of both; medians over rounds, seconds:\n\n| volume | mode | brick | volmr import | volmr render | "
+          + "VTK process | render / VTK |\n|---|---|---|---|---|---|---|\n").append(t);
     }
   }
 

@@ -43,7 +43,8 @@ final class BenchCommand extends HadoopCommand {
       + "VTK as PNG files into DIR (VOLUME-MODE-volmr.png, VOLUME-MODE-vtk.png) and their RMSE into the report (untimed)")
   Path images;
 
-  @Option(names = "--runners", defaultValue = "local,job,vtk", description = "local, job and/or vtk (default: ${DEFAULT-VALUE})")
+  @Option(names = "--runners", defaultValue = "local,job,vtk,process", description = "local, job, vtk and/or process "
+      + "(whole processes: volmr import, volmr render and VTK's Python process, with --volmr-script) (default: ${DEFAULT-VALUE})")
   String runners;
 
   @Option(names = "--frames", defaultValue = "36", description = "frames of the orbit (default: ${DEFAULT-VALUE})")
@@ -77,6 +78,10 @@ final class BenchCommand extends HadoopCommand {
   @Option(names = "--vtk-script", paramLabel = "FILE", defaultValue = "scripts/vtk_bench.py",
       description = "the VTK side (default: ${DEFAULT-VALUE})")
   String vtkScript;
+
+  @Option(names = "--volmr-script", paramLabel = "FILE", description = "scripts/volmr, for the whole processes of "
+      + "runner process; without it they are left out")
+  String volmrScript;
 
   @Option(names = "--work", defaultValue = "bench-work", description = "folder for the bench's volumes, kept between runs "
       + "(default: ${DEFAULT-VALUE})")
@@ -117,8 +122,8 @@ final class BenchCommand extends HadoopCommand {
     o.images = images;
     o.runners = list(runners);
     for (String r : o.runners) {
-      if (!List.of("local", "job", "vtk").contains(r)) {
-        throw new IllegalArgumentException("--runners takes local, job and vtk, got " + Echo.quote(r));
+      if (!List.of("local", "job", "vtk", Bench.PROCESS).contains(r)) {
+        throw new IllegalArgumentException("--runners takes local, job, vtk and " + Bench.PROCESS + ", got " + Echo.quote(r));
       }
     }
     if (frames < 2) {
@@ -149,7 +154,15 @@ final class BenchCommand extends HadoopCommand {
     }
     o.bricks = List.copyOf(new java.util.LinkedHashSet<>(bricks));
     o.commit = commit;
-    if (vtkPython != null && o.runners.contains("vtk")) {
+    if (volmrScript != null && o.runners.contains(Bench.PROCESS)) {
+      if (!Files.isExecutable(Path.of(volmrScript))) {
+        throw new IllegalArgumentException("--volmr-script " + volmrScript + " is not an executable file");
+      }
+      o.volmrScript = volmrScript;
+    } else if (o.runners.contains(Bench.PROCESS)) {
+      System.err.println("volmr: bench: no --volmr-script given: the whole processes are left out");
+    }
+    if (vtkPython != null && (o.runners.contains("vtk") || o.runners.contains(Bench.PROCESS))) {
       if (!Files.exists(Path.of(vtkScript))) {
         throw new IllegalArgumentException("--vtk-script " + vtkScript + " not found");
       }

@@ -1,5 +1,6 @@
 package org.volmr.bench;
 
+import static org.junit.jupiter.api.Assertions.assertArrayEquals;
 import static org.junit.jupiter.api.Assertions.assertEquals;
 import static org.junit.jupiter.api.Assertions.assertTrue;
 
@@ -263,6 +264,89 @@ class BenchTest {
     assertTrue(md.contains("| noise-20 | dvr-shaded | noise-20-dvr-shaded-volmr.png | noise-20-dvr-shaded-vtk.png | " + rmse
         + " | " + String.format(java.util.Locale.ROOT, "%.3f", max) + " |"), "RMSE " + rmse + " against the black frame in\n" + md);
     assertTrue(Bench.rgbDifference(plain, lit)[0] > 1e-3, "shading changes the frame");
+  }
+
+  /**
+   * Runner process: the volume written once as a raw NRRD file, {@code volmr import} of it run once
+   * per volume and brick edge, {@code volmr render} of the whole orbit per mode and round with the
+   * case's scene, VTK's script on the same NRRD file; their wall times in the CSV and in the report's
+   * whole-process table beside the page's CPU, apart from the per-frame table.
+   */
+  @Test
+  void wholeProcessesOfVolmrAndVtkOnTheSameNrrdFile() throws Exception {
+    Path dir = Files.createDirectories(tmp.resolve("process"));
+    Path vtkLog = dir.resolve("vtk-args.log");
+    Path black = dir.resolve("black.png");
+    Path vtk = fakeVtk(dir, vtkLog, black);
+    Path volmrLog = dir.resolve("volmr-args.log");
+    Path volmr = dir.resolve("fake_volmr.sh");
+    Files.writeString(volmr, "#!/bin/bash\nset -eu\necho \"$*\" >> '" + volmrLog + "'\n"
+        + "[ \"$1\" != render ] || sleep 0.3\n");
+    assertTrue(volmr.toFile().setExecutable(true));
+    Path out = dir.resolve("out");
+    Path work = dir.resolve("work");
+    CliRunner.run(conf, "bench", "--volumes", "vessels", "--sizes", "20", "--frames", "3", "--image", "24", "--rounds", "2",
+        "--brick", "10", "--modes", "mip,dvr", "--runners", "local,process", "--vtk-python", "/bin/bash", "--vtk-script",
+        vtk.toString(), "--volmr-script", volmr.toString(), "--no-limit", "--work", work.toString(), "--out", out.toString()).ok();
+
+    // the NRRD file holds the generated volume (seed 1), as VTK and volmr import read it
+    Path nrrd = work.resolve("vessels-20.nrrd");
+    byte[] expect = new byte[20 * 20 * 20 * 4];
+    try (org.volmr.volume.VolumeSource g = org.volmr.volume.VolumeGenerator.source(org.volmr.volume.VolumeGenerator.Shape.VESSELS,
+        new int[] {20, 20, 20}, org.volmr.volume.DType.FLOAT32, 1)) {
+      g.readSlices(20, expect, 0);
+    }
+    try (org.volmr.volume.VolumeSource r = org.volmr.volume.NrrdReader.open(nrrd)) {
+      assertArrayEquals(expect, org.volmr.volume.VolumeFiles.readAll(r));
+    }
+    List<String> calls = Files.readAllLines(volmrLog);
+    List<String> imports = calls.stream().filter(c -> c.startsWith("import ")).toList();
+    List<String> renders = calls.stream().filter(c -> c.startsWith("render ")).toList();
+    assertEquals(List.of("import " + nrrd + " --brick 10 --ghost 1 --quiet --out " + work.resolve("process-vessels-20-b10")),
+        imports, "one import, before the rounds");
+    assertEquals(2 * 2, renders.size(), "modes x rounds: " + renders);
+    for (String r : renders) {
+      assertTrue(r.startsWith("render " + work.resolve("process-vessels-20-b10") + " --scene "), r);
+      Path scene = Path.of(r.split(" ")[3]);
+      org.volmr.scene.SceneSpec spec = new com.fasterxml.jackson.databind.ObjectMapper().readValue(scene.toFile(),
+          org.volmr.scene.SceneSpec.class);
+      assertEquals(3, spec.frames, r);
+      assertEquals(24, spec.width, r);
+      assertEquals(360, spec.orbit, r);
+      assertEquals(r.contains("-dvr-scene"), "dvr".equals(spec.projection), r);
+    }
+    List<String> vtkCalls = Files.readAllLines(vtkLog);
+    assertEquals(2 * 2, vtkCalls.size(), vtkCalls.toString());
+    for (String c : vtkCalls) {
+      assertTrue(c.contains("--nrrd " + nrrd + " ") && c.contains("--frames 3 "), c);
+    }
+
+    List<CSVRecord> rows;
+    try (Reader r = Files.newBufferedReader(out.resolve("bench.csv"));
+        CSVParser p = CSVFormat.DEFAULT.builder().setHeader().setSkipHeaderRecord(true).build().parse(r)) {
+      rows = p.getRecords();
+    }
+    assertEquals(2 * 2 * 3, rows.size(), "modes x rounds x (local, volmr process, vtk process)");
+    String md = Files.readString(out.resolve("bench.md"));
+    String cpu = md.lines().findFirst().orElseThrow();
+    assertTrue(cpu.startsWith("# Bench: VolMR beside VTK on ") && cpu.matches(".*, [0-9]+ cores"), cpu);
+    for (String mode : List.of("mip", "dvr")) {
+      double[] volmrWall = rows.stream().filter(r -> r.get("mode").equals(mode) && r.get("runner").equals("volmr process"))
+          .mapToDouble(r -> Double.parseDouble(r.get("process_s"))).sorted().toArray();
+      double[] vtkWall = rows.stream().filter(r -> r.get("mode").equals(mode) && r.get("runner").equals("vtk process"))
+          .mapToDouble(r -> Double.parseDouble(r.get("process_s"))).sorted().toArray();
+      assertEquals(2, volmrWall.length);
+      assertTrue(volmrWall[0] >= 0.3, "the render's whole process, its sleep included: " + volmrWall[0]);
+      double imp = rows.stream().filter(r -> r.get("mode").equals(mode) && r.get("runner").equals("volmr process"))
+          .mapToDouble(r -> Double.parseDouble(r.get("import_s"))).distinct().toArray()[0];
+      double v = BenchReport.median(volmrWall);
+      double k = BenchReport.median(vtkWall);
+      String line = "| vessels-20 (20x20x20) | " + mode + " | 10 | " + BenchReport.fmt(imp) + " | " + BenchReport.fmt(v) + " | "
+          + BenchReport.fmt(k) + " | " + BenchReport.fmt(v / k) + " |";
+      assertTrue(md.contains(line), line + " in\n" + md);
+      assertTrue(md.lines().noneMatch(l -> l.startsWith("| vessels-20 (20x20x20) | " + mode + " | volmr process")),
+          "whole processes stay out of the per-frame table");
+    }
   }
 
   @Test
