@@ -216,6 +216,10 @@ public final class Bench {
       }
     }
     List<Row> rows = new ArrayList<>();
+    if (o.runners.contains(PROCESS) && o.volmrScript != null && !cases.isEmpty()) {
+      // untimed: the first render after a build writes scripts/volmr's class-data archive, once
+      processes(cases.get(0), -1);
+    }
     for (int r = 0; r < o.rounds; r++) {
       for (Case c : cases) {
         for (String runner : o.runners) {
@@ -642,7 +646,7 @@ public final class Bench {
   /**
    * The whole processes of one case and round: {@code volmr render} of the orbit from the volume
    * {@code volmr import} made, and VTK's script on the same NRRD file, each timed from its start
-   * to its exit.
+   * to its exit (round -1: the render alone, a warm-up).
    */
   private List<Row> processes(Case c, int round) throws IOException, InterruptedException {
     if (o.volmrScript == null) {
@@ -660,7 +664,7 @@ public final class Bench {
     r.importWall = c.importWall;
     processTimes(r);
     rows.add(r);
-    if (o.vtkPython != null && c.brick == o.bricks.get(0)) {
+    if (o.vtkPython != null && c.brick == o.bricks.get(0) && round >= 0) {
       Row v = row(c, "vtk " + PROCESS);
       v.brick = 0;
       v.wall = runProcess(vtkCommand(c, o.frames, null, "--nrrd", c.nrrd), null);

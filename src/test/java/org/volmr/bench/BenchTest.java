@@ -304,7 +304,7 @@ class BenchTest {
     List<String> renders = calls.stream().filter(c -> c.startsWith("render ")).toList();
     assertEquals(List.of("import " + nrrd + " --brick 10 --ghost 1 --quiet --out " + work.resolve("process-vessels-20-b10")),
         imports, "one import, before the rounds");
-    assertEquals(2 * 2, renders.size(), "modes x rounds: " + renders);
+    assertEquals(1 + 2 * 2, renders.size(), "an untimed warm-up, then modes x rounds: " + renders);
     for (String r : renders) {
       assertTrue(r.startsWith("render " + work.resolve("process-vessels-20-b10") + " --scene "), r);
       Path scene = Path.of(r.split(" ")[3]);
