@@ -17,7 +17,7 @@
 #endif
 #ifdef VOLMR_SKIP
     /* Skipping for a packet, exact. Pass 1: every SKIP_EVERY-th sample gives each lane a bound its
-       result reaches (MIP: at least, MinIP: at most). Pass 2, block by block of SKIP_EVERY samples:
+       result reaches (MIP: at least, MinIP: at most). Pass 2, block by block of SKIP_BLOCK samples:
        the cells around the positions of the lanes still running (a box from each one's first and
        last position in the block) are looked up; a block whose cells cannot beat the
        weakest bound of the lanes still in it is leapt; else its samples are taken. The result is
@@ -28,8 +28,8 @@
         m = select(m, EXTREME(m, v), eval);
     }
     intP leaptLane = (intP)0;
-    for (int u0 = 0; u0 < nmax; u0 += SKIP_EVERY) {
-        const int u1 = min(u0 + SKIP_EVERY, nmax) - 1;
+    for (int u0 = 0; u0 < nmax; u0 += SKIP_BLOCK) {
+        const int u1 = min(u0 + SKIP_BLOCK, nmax) - 1;
         const intP live = (intP)(u0) < N;
 #ifdef VOLMR_MIP
         const float weakest = minLaneF(select((floatP)INFINITY, m, live));
@@ -47,9 +47,9 @@
         BLOCK_LEAPS(leap, c, BLOCK_KEY_LEAPS)
 #undef BLOCK_KEY_LEAPS
         if (leap) {
-            /* samples of this block the lanes would have taken, less pass 1's one */
+            /* samples of this block the lanes would have taken, less pass 1's one where it holds it */
             const intP inBlock = max(min(N, (intP)(u1 + 1)) - (intP)(u0), (intP)0);
-            leaptLane += max(inBlock - 1, (intP)0);
+            leaptLane += u0 % SKIP_EVERY == 0 ? max(inBlock - 1, (intP)0) : inBlock;
             continue;
         }
         for (int u = u0; u <= u1; u++) {
@@ -178,8 +178,9 @@
         pending = (intP)0;                                                             \
     }
 #ifdef VOLMR_SKIP
-    /* blocks of SKIP_EVERY samples whose cells around the running lanes are all transparent add
-       nothing: leapt, the same bits */
+    /* blocks of SKIP_BLOCK samples whose cells around the running lanes are all transparent add
+       nothing: leapt, the same bits (a leap to the end of an ERT_EVERY block ends that block as its
+       last sample would: the partial sums of the samples before added, early termination tested) */
     intP leaptLane = (intP)0;
 #endif
     for (int u = 0; u < nmax; u++) {
@@ -189,14 +190,21 @@
            block (a lane that has ended adds nothing: every update below is masked by eval) */
         if ((u & (ERT_EVERY - 1)) == 0 && !any(eval)) break;
 #ifdef VOLMR_SKIP
-        if (u % SKIP_EVERY == 0) {
-            const int u1 = min(u + SKIP_EVERY, nmax) - 1;
+        if (u % SKIP_BLOCK == 0) {
+            const int u1 = min(u + SKIP_BLOCK, nmax) - 1;
             int c[6];
             blockCells(X0, Y0, Z0, SX, SY, SZ, eval, u, u1, gx, gy, gz, c);
             bool leap;
             BLOCK_LEAPS(leap, c, DVR_SKIPPABLE)
             if (leap) {
                 leaptLane += select((intP)0, max(min(N, (intP)(u1 + 1)) - (intP)(u), (intP)0), eval);
+                if ((u1 & (ERT_EVERY - 1)) == ERT_EVERY - 1 && any(pending)) {
+                    /* as sample u1 (transparent wherever it is taken) ends its block */
+                    DVR_BLOCK_END
+                    const intP stop = ((intP)(u1) < N) & ~done & (trans <= transStop);
+                    stopAt = select(stopAt, (intP)(u1 + 1), stop);
+                    done |= stop;
+                }
                 u = u1;
                 continue;
             }

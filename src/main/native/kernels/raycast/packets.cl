@@ -351,7 +351,14 @@ static int maxLane(intP v)
 }
 
 #ifdef VOLMR_SKIP
+/* MIP and MinIP take every SKIP_EVERY-th sample first, for a bound; the leap test is per block of
+   SKIP_BLOCK samples (a divisor of SKIP_EVERY and of ERT_EVERY): the box around a shorter stretch
+   of the lanes' rays holds fewer cells, so fewer blocks touch one that is not empty */
 #define SKIP_EVERY 8
+#define SKIP_BLOCK 4
+#if SKIP_EVERY % SKIP_BLOCK != 0 || ERT_EVERY % SKIP_BLOCK != 0
+#error "SKIP_BLOCK must divide SKIP_EVERY and ERT_EVERY"
+#endif
 /* The cells (cx0, cx1, cy0, cy1, cz0, cz1 in c) around the positions of the live lanes over samples
    u0 .. u1: a box from each live lane's first and last position in the block (the lattice is straight,
    so a lane's positions in between lie in that box; the cells' one-voxel apron covers trilinear

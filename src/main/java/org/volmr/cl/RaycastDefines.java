@@ -57,7 +57,7 @@ final class RaycastDefines {
       "VOLMR_CELL=voxels", "with VOLMR_SKIP, the cells' edge in voxels (org.volmr.volume.CellRanges.CELL)",
       "VOLMR_PACKET=W", "(MIP, MinIP, average, sum, DVR; nearest or trilinear buffer sampling; not tiled) each "
           + "work-item casts a packet of W (8 or 16) neighbouring rays in W-wide vector code, each lane computing what "
-          + "the one-ray kernel computes for its ray; with VOLMR_SKIP a packet leaps blocks of 8 samples",
+          + "the one-ray kernel computes for its ray; with VOLMR_SKIP a packet leaps blocks of 4 samples",
       "VOLMR_PACKET_W=pixels", "with VOLMR_PACKET, the width of a packet's block of pixels (its height: W over it)",
       "VOLMR_PACKET_TILE=pixels", "with VOLMR_PACKET, the edge of the square screen tiles the packets go by, tile by "
           + "tile, so that packets run one after another sample a compact bundle of the brick",

@@ -151,6 +151,96 @@ class EmptySpaceSkippingTest {
     }
   }
 
+  /**
+   * The sparse volume of the bench (vessels, about 1 % of the voxels non-zero, imported with its cell
+   * ranges as the render path reads it): MIP, plain DVR with and without early termination and shaded
+   * DVR render the same bytes with leaping on and off in packets of 8 and 16 rays, double and float
+   * positions, several views, and the packets leave out at least 0.3 of the samples. DVR opaque enough to end rays
+   * inside the vessels checks that a leap to the end of a block of early termination ends that block
+   * as its last sample would.
+   */
+  @Test
+  void sparseVesselsRenderTheSameBytesWithLeapingAndPacketsLeaveSamplesOut() throws Exception {
+    org.apache.hadoop.fs.Path vessels = new org.apache.hadoop.fs.Path(tmp.resolve("vessels").toUri());
+    try (org.volmr.volume.VolumeSource src = org.volmr.volume.VolumeGenerator.source(
+        org.volmr.volume.VolumeGenerator.Shape.VESSELS, new int[] {128, 128, 128}, DType.UINT8, 1)) {
+      new BrickImporter(new Configuration()).importVolume(src, new int[] {64, 64, 64}, 2, vessels);
+    }
+    int cases = 0;
+    for (String mode : new String[] {"mip", "dvr", "dvr-opaque", "dvr-shaded"}) {
+      for (String packet : new String[] {"8", "16"}) {
+        for (boolean fp64 : new boolean[] {true, false}) {
+          for (String view : new String[] {"30,25", "-113,-47", "+x"}) {
+            SceneSpec s = Scenes.spec(mode.startsWith("dvr") ? "dvr" : "mip", "trilinear", "orthographic", view, 1, 128, 128);
+            if (s.projection.equals("dvr")) {
+              // transparent on the background and the vessels' faint rims; "opaque" ends rays in the bright ones
+              double top = "dvr-opaque".equals(mode) ? 1.0 : 0.1;
+              s.transferFunction = Scenes.normalizedTf(new double[] {0.0, 0, 0, 0, 0}, new double[] {0.3, 0, 0, 0, 0},
+                  new double[] {0.6, 0.8, 0.5, 0.3, top / 5}, new double[] {1.0, 1, 1, 1, top});
+              s.ertThreshold = "dvr".equals(mode) ? 1.0 : "dvr-opaque".equals(mode) ? 0.3 : 0.999;
+              s.shade = "dvr-shaded".equals(mode);
+            }
+            String what = mode + " packet " + packet + " fp64=" + fp64 + " view " + view;
+            LocalRenderer.Frame on = render(vessels, s, true, fp64, packet);
+            LocalRenderer.Frame off = render(vessels, s, false, fp64, packet);
+            assertArrayEquals(off.raw, on.raw, what + ": leaping changed the image");
+            if ("dvr-opaque".equals(mode)) {
+              assertTrue(off.samplesTaken < 0.99 * off.latticeSamples, what + ": rays end early in the vessels "
+                  + off.samplesTaken + " of " + off.latticeSamples);
+            }
+            // about 1 % of the voxels but 27 % of the cells of 8^3 hold vessels at 128^3: 0.4-0.62 of the samples
+            assertTrue(on.samplesTaken < 0.7 * off.samplesTaken,
+                what + ": samples evaluated with leaping " + on.samplesTaken + " of " + off.samplesTaken);
+            cases++;
+          }
+        }
+      }
+    }
+    assertEquals(48, cases);
+  }
+
+  /**
+   * Slabs across x, bright in voxels 1..5 of every 16 and 0 elsewhere, so that every other cell of
+   * 8^3 (apron included) is transparent: near-axial rays at about 2 voxels a step take lit samples
+   * in the first half of a block of early termination, leap its second half, and reach the next
+   * slab in the next block. The leap must end that block as its last sample would (partial sums
+   * added, early termination tested): the same bytes with leaping on and off.
+   */
+  @Test
+  void aLeapToTheEndOfAnEarlyTerminationBlockEndsIt() throws Exception {
+    int[] d = {64, 24, 24};
+    float[] v = new float[d[0] * d[1] * d[2]];
+    for (int i = 0; i < v.length; i++) {
+      // the cells lie on the brick's voxels, the ghost one included: in the first brick of 32, cell c
+      // holds voxels 8c - 1 to 8c + 6 and its range those from 8c - 2 to 8c + 8, for odd c all 0 (the
+      // second brick's the same, 16 voxels on)
+      int x = (i % d[0]) % 16;
+      v[i] = x >= 1 && x <= 5 ? 1f : 0f;
+    }
+    org.apache.hadoop.fs.Path slabs = importFloats(v, d, 32, 1, "slabs");
+    int cases = 0;
+    for (String packet : new String[] {"8", "16"}) {
+      for (double step : new double[] {1.9, 2, 2.1}) {
+        for (String view : new String[] {"+x", "-x", "3,2", "-4,-3", "177,4"}) {
+          SceneSpec s = Scenes.spec("dvr", "trilinear", "orthographic", view, step, 32, 32);
+          s.transferFunction = Scenes.normalizedTf(new double[] {0.0, 0, 0, 0, 0}, new double[] {0.3, 0, 0, 0, 0},
+              new double[] {1.0, 1, 0.5, 0.2, 0.5});
+          s.ertThreshold = 0.5;
+          String what = "packet " + packet + " step " + step + " view " + view;
+          LocalRenderer.Frame on = render(slabs, s, true, false, packet);
+          LocalRenderer.Frame off = render(slabs, s, false, false, packet);
+          assertArrayEquals(off.raw, on.raw, what + ": leaping changed the image");
+          assertTrue(on.samplesTaken <= off.samplesTaken, what);
+          if (view.endsWith("x")) {
+            assertTrue(on.samplesTaken < off.samplesTaken, what + ": axial rays leap the gaps");
+          }
+          cases++;
+        }
+      }
+    }
+    assertEquals(30, cases);
+  }
+
   @Test
   void cellRangesBoundEveryVoxelASampleInTheCellCanRead() {
     Random rnd = new Random(7);
