@@ -59,7 +59,7 @@ public final class Bench {
 
   /** What to run. */
   public static final class Options {
-    public List<String> volumes = List.of("noise", "marschner-lobb");
+    public List<String> volumes = List.of("noise", "marschner-lobb", "vessels");
     public List<Integer> sizes = List.of(256);
     public List<String> modes = List.of("mip", "dvr", SHADED);
     public List<String> runners = List.of("local", "job", "vtk", PROCESS);
