@@ -129,6 +129,8 @@ class MetaImageVtiImportTest {
   static String volume(Path vol) throws Exception {
     ObjectNode n = (ObjectNode) new ObjectMapper().readTree(Files.readString(vol.resolve(VolumeMeta.META_FILE)));
     n.remove("source");
+    // the orientation: the NRRD here gives none, MetaImage and VTK images always one (LPS)
+    n.remove("affine");
     return n.toString();
   }
 

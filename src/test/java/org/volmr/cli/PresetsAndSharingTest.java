@@ -3,6 +3,7 @@ package org.volmr.cli;
 import static org.junit.jupiter.api.Assertions.assertArrayEquals;
 import static org.junit.jupiter.api.Assertions.assertEquals;
 import static org.junit.jupiter.api.Assertions.assertFalse;
+import static org.junit.jupiter.api.Assertions.assertNull;
 import static org.junit.jupiter.api.Assertions.assertTrue;
 
 import com.fasterxml.jackson.databind.JsonNode;
@@ -144,7 +145,8 @@ class PresetsAndSharingTest {
     assertTrue(bone.shade, "Slicer's CT-Bone shades");
     assertArrayEquals(new double[] {0.1, 0.9, 0.2, 10}, new double[] {bone.ambient, bone.diffuse, bone.specular,
         bone.specularPower}, "CT-Bone's ambient, diffuse, specular and power");
-    assertArrayEquals(new double[][] {{0, 1}, {255, 1}}, bone.gradientOpacityPoints(), "CT-Bone's gradient opacity");
+    // CT-Bone's gradient opacity is 1 at every magnitude: it weighs nothing, so the renderers take none
+    assertNull(bone.gradientOpacityPoints(), "CT-Bone's gradient opacity (1 at 0 and at 255) weighs nothing");
     render(ct, "sh-flags", "--projection", "dvr", "--tf", "ct-bone", "--ambient", "0.4", "--specular-power", "20",
         "--size", "8x8", "--outputs", "png").ok();
     org.volmr.scene.Shading flags = shading("sh-flags", ct);

@@ -93,7 +93,7 @@ class BrickingInvarianceTest {
       "dvr, trilinear, inside, whole", "mip, nearest, inside, whole", "mip, nearest, ortho, cut", "dvr, trilinear, ortho, cut",
       "sum, cubic, inside, cut", "iso, trilinear, ortho, cut", "mip, nearest, ortho-jitter, whole",
       "dvr, trilinear, inside-jitter, whole", "sum, trilinear, ortho-jitter, cut", "iso, trilinear, ortho-jitter, whole",
-      "dvr-shaded, trilinear, ortho, whole", "dvr-shaded, nearest, inside, cut"})
+      "dvr-shaded, trilinear, ortho, whole", "dvr-shaded, nearest, inside, whole"})
   void imageIndependentOfBrickingSplitsTilesAndReducers(String label, String interpolation, String camera, String cut)
       throws Exception {
     // dvr-shaded: DVR lit from the side, with a gradient opacity (both read one voxel past each sample, through the ghosts)

@@ -184,11 +184,11 @@ class SlicerPresetsTest {
       assertEquals(Double.parseDouble(e.getAttribute("specular")), tf.shading.specular, 0, name);
       assertEquals(Double.parseDouble(e.getAttribute("specularPower")), tf.shading.specularPower, 0, name);
       List<double[]> gradient = nodes(e.getAttribute("gradientOpacity"), 2, s);
-      double[][] g = tf.resolveGradientOpacity(0, 1);
-      assertEquals(gradient.size(), g.length, name);
-      for (int i = 0; i < g.length; i++) {
-        assertEquals(gradient.get(i)[0], g[i][0], 0, name);
-        assertEquals(gradient.get(i)[1], g[i][1], 0, name);
+      List<TransferFunction.GradientPoint> g = tf.gradientOpacity;
+      assertEquals(gradient.size(), g.size(), name);
+      for (int i = 0; i < g.size(); i++) {
+        assertEquals(gradient.get(i)[0], g.get(i).magnitude, 0, name);
+        assertEquals(gradient.get(i)[1], g.get(i).opacity, 0, name);
       }
       List<double[]> color = nodes(e.getAttribute("colorTransfer"), 4, s);
       List<double[]> opacity = nodes(e.getAttribute("scalarOpacity"), 2, s);
