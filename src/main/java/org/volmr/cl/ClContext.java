@@ -94,6 +94,7 @@ public final class ClContext implements AutoCloseable {
       throw failure(e, "creating a context");
     }
     ClObjects.created(ClObjects.Kind.CONTEXT);
+    org.volmr.config.StartupTrace.mark("OpenCL context created");
   }
 
   /**
@@ -105,6 +106,7 @@ public final class ClContext implements AutoCloseable {
    * @throws ClException when no OpenCL platform or no matching device exists
    */
   public static ClContext open(String platformMatch, String deviceType) {
+    org.volmr.config.StartupTrace.mark("opening OpenCL device");
     long type = deviceTypeOf(deviceType);
     SignalChaining.warnIfUnchained();
     List<cl_platform_id> platforms = platforms();
@@ -416,7 +418,9 @@ public final class ClContext implements AutoCloseable {
     if (p != null) {
       return p;
     }
+    org.volmr.config.StartupTrace.mark("building " + name + " " + options);
     p = build(name, loadKernel(name), options);
+    org.volmr.config.StartupTrace.mark("built");
     programs.put(key, p);
     return p;
   }

@@ -51,6 +51,7 @@ final class RenderCommand extends HadoopCommand {
 
   @Override
   public Integer call() throws Exception {
+    org.volmr.config.StartupTrace.mark("render command parsed");
     Progress.intervalMillis(conf);
     Path outDir = OutputDirs.check(conf, out); // before any work: nothing is discarded for want of a place to publish
     Scene scene = sceneOptions.scene(conf);

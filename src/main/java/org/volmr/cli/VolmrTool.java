@@ -35,10 +35,13 @@ public final class VolmrTool extends Configured implements Tool {
   public static final int EXIT_USAGE = 2;
 
   public static void main(String[] args) throws Exception {
+    org.volmr.config.StartupTrace.mark("main");
     for (String s : new String[] {"TERM", "INT", "HUP"}) {
       Stop.record(s);
     }
-    System.exit(ToolRunner.run(new Configuration(), new VolmrTool(), args));
+    int rc = ToolRunner.run(new Configuration(), new VolmrTool(), args);
+    org.volmr.config.StartupTrace.mark("exit");
+    System.exit(rc);
   }
 
   @Override

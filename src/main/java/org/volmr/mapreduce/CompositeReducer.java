@@ -45,6 +45,7 @@ public final class CompositeReducer extends Reducer<SubImageKey, FragmentWritabl
 
   @Override
   protected void setup(Context context) throws IOException, InterruptedException {
+    org.volmr.config.StartupTrace.mark("reduce/combine setup");
     Configuration conf = context.getConfiguration();
     scene = RenderJob.getScene(conf);
     Projection p = scene.projectionMode();

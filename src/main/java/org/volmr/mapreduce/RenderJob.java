@@ -220,12 +220,14 @@ public final class RenderJob {
     ClKeys.packet(conf::get); // and a bad packet width
     try (OutputDirs.Claim claim = OutputDirs.claim(conf, outDir)) {
       Path work = claim.dir();
+      org.volmr.config.StartupTrace.mark("output claimed");
       Job job = Job.getInstance(new Configuration(conf));
       configure(job, volumeDir, meta, scene, work, reducers);
       if (isLocal(job.getConfiguration())) {
         LocalDirs.forJob(job, claim); // staging and job cache private to the user and the job
       }
       claim.onInterrupt(() -> stop(job));
+      org.volmr.config.StartupTrace.mark("job configured");
       boolean ok;
       try (LocalRunnerErrors seen = LocalRunnerErrors.watch(job.getConfiguration())) {
         try {
@@ -238,6 +240,7 @@ public final class RenderJob {
           throw new RenderFailedException(failureMessage(job, seen), seen.first(job.getJobID()));
         }
       }
+      org.volmr.config.StartupTrace.mark("job complete");
       // 1. the frames: written by the reducers, or assembled here from their tiles
       long w0 = System.nanoTime();
       Watcher w = watcher != null ? watcher : new Watcher() {
@@ -255,6 +258,7 @@ public final class RenderJob {
       // 3. complete: _SUCCESS, then 4. published onto outDir with one rename
       frames.markSuccess();
       claim.publish();
+      org.volmr.config.StartupTrace.mark("published");
       return job;
     }
   }
@@ -268,6 +272,7 @@ public final class RenderJob {
       return job.waitForCompletion(false);
     }
     job.submit();
+    org.volmr.config.StartupTrace.mark("job submitted");
     int poll = Job.getCompletionPollInterval(job.getConfiguration());
     while (!job.isComplete()) {
       watcher.running(job);

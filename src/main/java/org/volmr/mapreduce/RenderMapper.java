@@ -37,15 +37,18 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
   private InjectedFaults faults;
   /** A map call failed: cleanup releases the kernel without writing what is still streaming. */
   private boolean failed;
+  private boolean firstLoaded;
 
   @Override
   protected void setup(Context context) throws IOException {
+    org.volmr.config.StartupTrace.mark("map task setup");
     Configuration conf = context.getConfiguration();
     meta = VolumeStore.readMeta(conf, VolumeInputFormat.getVolumeDir(conf));
     Scene scene = RenderJob.getScene(conf);
     renderer = new BrickRenderer(ClKernels.fromConfig(conf::get), scene, meta, RenderKeys.tileSize(conf::get),
         RenderKeys.maxRaysPerLaunch(conf::get), RenderKeys.streaming(conf::get), scene.frames);
     context.setStatus(renderer.kernelDescription());
+    org.volmr.config.StartupTrace.mark("map renderer ready");
     BrickRenderer.FragmentSink write = (frame, tile, rank, f) -> {
       outKey.set(frame, tile, rank);
       fragmentBytes += FragmentWritable.serializedBytes(f);
@@ -94,6 +97,10 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
     boolean ok = false;
     try {
       renderer.loadBrick(value);
+      if (!firstLoaded) {
+        firstLoaded = true;
+        org.volmr.config.StartupTrace.mark("first brick loaded");
+      }
       // streamed: this record's fragments are written during the next record's map or in cleanup
       renderer.submit(key.geometry(meta.spacing), key.frame(), meta.bricks.get(key.brick()), sink);
       faults.afterWork(context);
@@ -110,6 +117,7 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
     }
     try {
       if (!failed) {
+        org.volmr.config.StartupTrace.mark("map records done");
         renderer.flush(); // the last records' fragments
         if (groups != null) {
           groups.finish();
