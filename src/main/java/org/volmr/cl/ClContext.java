@@ -61,6 +61,11 @@ public final class ClContext implements AutoCloseable {
   private final boolean cpu;
   private final Map<String, cl_program> programs = new HashMap<>();
   private boolean closed;
+  /** Where compiled programs are kept between processes; null: compiled from source each time. */
+  private KernelBinaryCache binaryCache;
+  private List<String> identity;
+  /** Programs made from a kept binary instead of compiled ({@link #binaryCache}). */
+  private int programsLoaded;
 
   private ClContext(cl_platform_id platform, cl_device_id device) {
     this.platform = platform;
@@ -419,10 +424,79 @@ public final class ClContext implements AutoCloseable {
       return p;
     }
     org.volmr.config.StartupTrace.mark("building " + name + " " + options);
-    p = build(name, loadKernel(name), options);
-    org.volmr.config.StartupTrace.mark("built");
+    String src = loadKernel(name);
+    int loaded = programsLoaded;
+    p = binaryCache == null ? null : loadCached(src, options);
+    if (p == null) {
+      p = build(name, src, options);
+      if (binaryCache != null) {
+        keep(p, src, options);
+      }
+    }
+    org.volmr.config.StartupTrace.mark(loaded == programsLoaded ? "compiled" : "loaded from the binary cache");
     programs.put(key, p);
     return p;
+  }
+
+  /**
+   * Keeps the programs built from now on in {@code cache} and takes them from there where it has them
+   * (null: compiles every program from source); programs built already stay as they are.
+   */
+  synchronized void binaryCache(KernelBinaryCache cache) {
+    this.binaryCache = cache;
+  }
+
+  /** How many programs this context made from a kept binary rather than compiling them. */
+  synchronized int programsLoaded() {
+    return programsLoaded;
+  }
+
+  private String cacheKey(String src, String options) {
+    if (identity == null) {
+      identity = compilerIdentity();
+    }
+    return KernelBinaryCache.key(src, options, deviceName, identity);
+  }
+
+  /** The program from its kept binary; null when none is kept or the device refuses it (then it is compiled and kept anew). */
+  private cl_program loadCached(String src, String options) {
+    byte[] bin = binaryCache.read(cacheKey(src, options));
+    if (bin == null) {
+      return null;
+    }
+    cl_program p;
+    try {
+      p = CL.clCreateProgramWithBinary(context, 1, new cl_device_id[] {device}, new long[] {bin.length}, new byte[][] {bin},
+          new int[1], null);
+    } catch (CLException e) {
+      return null;
+    }
+    ClObjects.created(ClObjects.Kind.PROGRAM);
+    try {
+      CL.clBuildProgram(p, 1, new cl_device_id[] {device}, options, null, null);
+    } catch (CLException e) {
+      releaseProgram(p);
+      return null;
+    }
+    programsLoaded++;
+    return p;
+  }
+
+  /** Writes the binary of {@code p}, built from {@code src} with {@code options}, into the cache. */
+  private void keep(cl_program p, String src, String options) {
+    byte[] bin;
+    try {
+      long[] size = new long[1];
+      CL.clGetProgramInfo(p, CL.CL_PROGRAM_BINARY_SIZES, Sizeof.size_t, Pointer.to(size), null);
+      if (size[0] <= 0 || size[0] > Integer.MAX_VALUE) {
+        return;
+      }
+      bin = new byte[(int) size[0]];
+      CL.clGetProgramInfo(p, CL.CL_PROGRAM_BINARIES, Sizeof.POINTER, Pointer.to(Pointer.to(bin)), null);
+    } catch (CLException e) {
+      return; // a device that gives no binary compiles each time
+    }
+    binaryCache.write(cacheKey(src, options), bin);
   }
 
   /**

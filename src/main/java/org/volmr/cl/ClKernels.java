@@ -70,7 +70,9 @@ public final class ClKernels implements BrickKernel.Factory {
 
   /** Kernels on the shared context for the configured platform and device type. */
   public static ClKernels fromConfig(ConfigKey.Lookup conf) {
-    return new ClKernels(ClContext.shared(ClKeys.PLATFORM.get(conf), ClKeys.deviceType(conf)),
+    ClContext cl = ClContext.shared(ClKeys.PLATFORM.get(conf), ClKeys.deviceType(conf));
+    cl.binaryCache(KernelBinaryCache.of(conf));
+    return new ClKernels(cl,
         ClKeys.FP64_POSITIONS.getBoolean(conf), ClKeys.EMPTY_SPACE_SKIPPING.getBoolean(conf), ClKeys.maxDeviceMemory(conf),
         ClKeys.WORK_GROUP_TILE.getInt(conf, 0, 32), ClKeys.STORED_VOXELS.getBoolean(conf), ClKeys.packet(conf),
         ClKeys.PACKET_SKIP_RENDERS.getInt(conf, 1, Integer.MAX_VALUE)).deviceRays(ClKeys.deviceRays(conf));

@@ -59,6 +59,15 @@ public final class ClKeys implements KeyHolder {
           + "buffer beyond the device's CL_DEVICE_MAX_MEM_ALLOC_SIZE, fails with one line naming the device and the remedy "
           + "before OpenCL is called; 0 takes the device's CL_DEVICE_GLOBAL_MEM_SIZE.");
 
+  public static final ConfigKey BINARY_CACHE = ConfigKey.of("volmr.cl.binary-cache.enabled", "true",
+      "Keep each compiled kernel program on disk (volmr.cl.binary-cache.dir) and load it in later processes instead "
+          + "of compiling it again, keyed on the kernel source, the build options, the device and its driver and compiler "
+          + "versions (a change of any builds anew); a damaged entry is rebuilt and replaced. The same code, so the same "
+          + "images; false compiles every program from source.");
+  public static final ConfigKey BINARY_CACHE_DIR = ConfigKey.of("volmr.cl.binary-cache.dir", "",
+      "Directory of the compiled kernel programs (volmr.cl.binary-cache.enabled); empty: $XDG_CACHE_HOME/volmr/kernels, "
+          + "else ~/.cache/volmr/kernels. Created when missing; one that cannot be written only costs the compile.");
+
   public static final ConfigKey PACKET = ConfigKey.of("volmr.cl.packet", "auto",
       "Rays per work-item cast together in vector code (MIP, MinIP, average, sum, slice and DVR with nearest or trilinear "
           + "buffer sampling): 8 or 16, 0 for one ray per work-item, auto for 16 on CPU devices (whose OpenCL runs a "
