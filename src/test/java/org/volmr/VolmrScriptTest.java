@@ -110,6 +110,25 @@ class VolmrScriptTest {
   }
 
   /**
+   * A render of one frame runs with the first compiler only; one of several frames (or whose scene file may ask for
+   * them), another command, VOLMR_QUICK_JIT=0 run with both; JAVA_OPTS comes after it, so a user's own setting wins.
+   */
+  @Test
+  void oneFrameRendersTakeTheFirstCompilerOnly() throws Exception {
+    String quick = "-XX:TieredStopAtLevel=1";
+    assertTrue(run(Map.of(), "render", "vol", "--out", "o")[1].contains(quick));
+    assertFalse(run(Map.of(), "-D", "k=v", "render", "vol", "--frames", "2", "--out", "o")[1].contains(quick));
+    assertFalse(run(Map.of(), "render", "vol", "--frames", "36", "--orbit", "360", "--out", "o")[1].contains(quick));
+    assertFalse(run(Map.of(), "render", "vol", "--scene=s.json", "--out", "o")[1].contains(quick));
+    assertFalse(run(Map.of(), "render", "vol", "--keyframes", "k.json", "--out", "o")[1].contains(quick));
+    assertFalse(run(Map.of(), "render", "vol", "--sweep", "step:1:2", "--out", "o")[1].contains(quick));
+    assertFalse(run(Map.of(), "import", "x.nrrd", "--out", "frames")[1].contains(quick));
+    assertFalse(run(Map.of("VOLMR_QUICK_JIT", "0"), "render", "vol", "--out", "o")[1].contains(quick));
+    String line = run(Map.of("JAVA_OPTS", "-XX:TieredStopAtLevel=4"), "render", "vol", "--out", "o")[1];
+    assertTrue(line.indexOf(quick) >= 0 && line.indexOf(quick) < line.indexOf("-XX:TieredStopAtLevel=4"), line);
+  }
+
+  /**
    * HADOOP_CONF_DIR reaches the JVM as Hadoop's launchers make it reach theirs: its site files are passed as -conf
    * before the command's own options (which come later and so win), and the render is still recognised as one.
    */
