@@ -54,13 +54,16 @@ final class RenderCommand extends HadoopCommand {
     org.volmr.config.StartupTrace.mark("render command parsed");
     Progress.intervalMillis(conf);
     Path outDir = OutputDirs.check(conf, out); // before any work: nothing is discarded for want of a place to publish
+    org.volmr.config.StartupTrace.mark("output directory checked");
     Scene scene = sceneOptions.scene(conf);
+    org.volmr.config.StartupTrace.mark("scene read");
     if (errorBudget != null) {
       scene = chooseForBudget(scene);
     }
     long t = System.nanoTime();
     Path volumeDir = new Path(dir);
     VolumeMeta meta = VolumeStore.readMeta(conf, volumeDir);
+    org.volmr.config.StartupTrace.mark("volume description read");
     RenderWork.require(scene, meta, conf::get); // as RenderJob.run does first, before the plan below is made
     RenderPlan plan = new RenderPlan(scene, meta, RenderKeys.CULL.getBoolean(conf::get));
     int needed = plan.neededBricks().size();
@@ -70,6 +73,7 @@ final class RenderCommand extends HadoopCommand {
       // the local runner's tasks report progress and counters to this JVM every 3 s by default: fresher, at no cost here
       conf.setInt(TASK_REPORT_INTERVAL, 1000);
     }
+    org.volmr.config.StartupTrace.mark("render plan made");
     Job job;
     try (Progress progress = Progress.start(conf, progressOptions.quiet, "render", "frame", scene.frames)) {
       int frames = scene.frames;

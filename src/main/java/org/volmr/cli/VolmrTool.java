@@ -46,6 +46,7 @@ public final class VolmrTool extends Configured implements Tool {
 
   @Override
   public int run(String[] args) {
+    org.volmr.config.StartupTrace.mark("generic options parsed");
     Configuration conf = getConf() != null ? getConf() : new Configuration();
     Factory factory = new Factory(conf);
     CommandLine cl = new CommandLine(this, factory);
@@ -63,6 +64,7 @@ public final class VolmrTool extends Configured implements Tool {
         }
       }
     }
+    org.volmr.config.StartupTrace.mark("subcommand built");
     cl.setExecutionExceptionHandler(VolmrTool::handle);
     cl.setExecutionStrategy(parsed -> {
       List<CommandLine> all = parsed.asCommandLineList();
