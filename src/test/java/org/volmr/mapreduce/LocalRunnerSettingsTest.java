@@ -34,6 +34,43 @@ class LocalRunnerSettingsTest {
     assertEquals(0f, own.getFloat(RenderJob.REDUCE_INPUT_BUFFER, -1), "the user's own setting");
   }
 
+  /**
+   * Running one map task at a time, the local runner takes every brick in one split; a user's own split size, or
+   * several map tasks at once, keep the splits by file block.
+   */
+  @Test
+  void oneMapTaskAtATimeTakesOneSplit() throws Exception {
+    Configuration c = new Configuration(false);
+    RenderJob.localRunnerSettings(c);
+    assertEquals(Integer.MAX_VALUE, JobKeys.BRICKS_PER_SPLIT.getInt(c::get));
+    Configuration own = new Configuration(false);
+    own.set(JobKeys.BRICKS_PER_SPLIT.key(), "0");
+    RenderJob.localRunnerSettings(own);
+    assertEquals(0, JobKeys.BRICKS_PER_SPLIT.getInt(own::get), "the user's own setting");
+    Configuration parallel = new Configuration(false);
+    parallel.setInt(RenderJob.LOCAL_MAPS, 2);
+    RenderJob.localRunnerSettings(parallel);
+    assertEquals(0, JobKeys.BRICKS_PER_SPLIT.getInt(parallel::get), "two map tasks at once: splits by block");
+
+    // a volume whose bricks span several file blocks: one split of them all
+    Configuration conf = new Configuration();
+    conf.setLong("fs.local.block.size", 4096);
+    conf.setBoolean("fs.file.impl.disable.cache", true); // a file system of its own, with these blocks
+    Path nrrd = tmp.resolve("v.nrrd");
+    CliRunner.run(conf, "generate", "--shape", "sphere", "--dims", "24,24,24", "--out", nrrd.toString()).ok();
+    Path vol = tmp.resolve("vol");
+    CliRunner.run(conf, "import", nrrd.toString(), "--brick", "8", "--out", vol.toString()).ok();
+    org.apache.hadoop.fs.Path dir = new org.apache.hadoop.fs.Path(vol.toUri());
+    org.volmr.volume.VolumeMeta meta = org.volmr.store.VolumeStore.readMeta(conf, dir);
+    assertTrue(VolumeInputFormat.splits(conf, dir, meta, 0).size() > 1, "by file block: several splits");
+    Configuration local = new Configuration(conf);
+    RenderJob.localRunnerSettings(local);
+    java.util.List<org.apache.hadoop.mapreduce.InputSplit> one = VolumeInputFormat.splits(local, dir, meta,
+        JobKeys.BRICKS_PER_SPLIT.getInt(local::get));
+    assertEquals(1, one.size());
+    assertEquals(meta.bricks.size(), ((BrickSplit) one.get(0)).bricks().length, "every brick in it");
+  }
+
   /** Runs {@code r} with the JVM's user name set to {@code user} (Hadoop's ${user.name}). */
   static <T> T as(String user, java.util.concurrent.Callable<T> r) throws Exception {
     String was = System.getProperty("user.name");
