@@ -9,8 +9,9 @@ public final class JobKeys implements KeyHolder {
   public JobKeys() {}
 
   public static final ConfigKey BRICKS_PER_SPLIT = ConfigKey.of("volmr.input.bricks-per-split", "0",
-      "Bricks per input split; 0 groups the bricks whose records start in the same file block. Unset, Hadoop's local "
-          + "runner running one map task at a time (mapreduce.local.map.tasks.maximum 1) takes all bricks in one split.");
+      "Bricks per input split; 0 groups the bricks whose records start in the same file block. Unset, a job of one frame "
+          + "on Hadoop's local runner running one map task at a time (mapreduce.local.map.tasks.maximum 1) takes all bricks "
+          + "in one split.");
   public static final ConfigKey MAP_COMPOSITE_MIB = ConfigKey.of("volmr.map.composite-mib", "256",
       "DVR, orthographic: memory (MiB, at most a quarter of the heap) in which a map task holds the fragments of its "
           + "own whole rows and slabs of bricks until it composites them into one piece per tile before the shuffle; "

@@ -85,14 +85,15 @@ public final class RenderJob {
    * The local runner's reducer keeps the fragments it has shuffled into memory there for the reduce,
    * up to 70% of the heap (Hadoop's shuffle already holds them in memory, up to its own 70%); Hadoop's
    * default, 0, first writes them all to disk and reads them back (217 MB for the brain's 36-frame
-   * DVR orbit: its reduce phase took 0.69 s that way, 0.55 s kept in memory). Running one map task at a time
-   * ({@link #LOCAL_MAPS}, Hadoop's default 1), it takes all bricks in one split: more splits only add a task's
-   * set-up, sort buffer, spill and shuffle each (a 512x512 frame of a 256^3 volume in 64 bricks: 3 splits by file
-   * block, 0.15 s more; docs/bench/2026-12-24-7166cef-startup.md). A user's own settings are kept.
+   * DVR orbit: its reduce phase took 0.69 s that way, 0.55 s kept in memory). A job of one frame, running one map
+   * task at a time ({@link #LOCAL_MAPS}, Hadoop's default 1), takes all bricks in one split: more splits only add a
+   * task's set-up, sort buffer, spill and shuffle each (a 512x512 frame of a 256^3 volume in 64 bricks: 3 splits by
+   * file block, 0.15 s more; docs/bench/2026-12-24-7166cef-startup.md); a 36-frame DVR orbit of it was 8-10% slower in
+   * one split, so more frames keep the blocks. A user's own settings are kept.
    */
-  static void localRunnerSettings(Configuration conf) {
+  static void localRunnerSettings(Configuration conf, int frames) {
     setUnlessUsers(conf, REDUCE_INPUT_BUFFER, "0.7");
-    if (conf.getInt(LOCAL_MAPS, 1) <= 1) {
+    if (frames == 1 && conf.getInt(LOCAL_MAPS, 1) <= 1) {
       setUnlessUsers(conf, JobKeys.BRICKS_PER_SPLIT.key(), Integer.toString(Integer.MAX_VALUE));
     }
   }
@@ -130,7 +131,7 @@ public final class RenderJob {
     // Hadoop polls a finished job only every 5 s by default; keep a user's own setting
     setUnlessUsers(conf, "mapreduce.client.completion.pollinterval", "50");
     if (isLocal(conf)) {
-      localRunnerSettings(conf);
+      localRunnerSettings(conf, scene.frames);
     } else {
       // a cluster's tasks need the job jar; the local runner's tasks run in this JVM with these
       // classes, and setting the jar would copy it (70 MB for the standalone jar) into staging per job

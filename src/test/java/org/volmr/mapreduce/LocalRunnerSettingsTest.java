@@ -25,32 +25,35 @@ class LocalRunnerSettingsTest {
     Configuration c = new Configuration(false);
     c.addResource("mapred-default.xml");
     assertEquals(0f, c.getFloat(RenderJob.REDUCE_INPUT_BUFFER, -1), "Hadoop's default");
-    RenderJob.localRunnerSettings(c);
+    RenderJob.localRunnerSettings(c, 1);
     assertEquals(0.7f, c.getFloat(RenderJob.REDUCE_INPUT_BUFFER, -1));
     Configuration own = new Configuration(false);
     own.addResource("mapred-default.xml");
     own.set(RenderJob.REDUCE_INPUT_BUFFER, "0.0");
-    RenderJob.localRunnerSettings(own);
+    RenderJob.localRunnerSettings(own, 1);
     assertEquals(0f, own.getFloat(RenderJob.REDUCE_INPUT_BUFFER, -1), "the user's own setting");
   }
 
   /**
-   * Running one map task at a time, the local runner takes every brick in one split; a user's own split size, or
-   * several map tasks at once, keep the splits by file block.
+   * A one-frame job running one map task at a time takes every brick in one split; a user's own split size, several
+   * map tasks at once, or several frames keep the splits by file block.
    */
   @Test
   void oneMapTaskAtATimeTakesOneSplit() throws Exception {
     Configuration c = new Configuration(false);
-    RenderJob.localRunnerSettings(c);
+    RenderJob.localRunnerSettings(c, 1);
     assertEquals(Integer.MAX_VALUE, JobKeys.BRICKS_PER_SPLIT.getInt(c::get));
     Configuration own = new Configuration(false);
     own.set(JobKeys.BRICKS_PER_SPLIT.key(), "0");
-    RenderJob.localRunnerSettings(own);
+    RenderJob.localRunnerSettings(own, 1);
     assertEquals(0, JobKeys.BRICKS_PER_SPLIT.getInt(own::get), "the user's own setting");
     Configuration parallel = new Configuration(false);
     parallel.setInt(RenderJob.LOCAL_MAPS, 2);
-    RenderJob.localRunnerSettings(parallel);
+    RenderJob.localRunnerSettings(parallel, 1);
     assertEquals(0, JobKeys.BRICKS_PER_SPLIT.getInt(parallel::get), "two map tasks at once: splits by block");
+    Configuration orbit = new Configuration(false);
+    RenderJob.localRunnerSettings(orbit, 36);
+    assertEquals(0, JobKeys.BRICKS_PER_SPLIT.getInt(orbit::get), "many frames: splits by block");
 
     // a volume whose bricks span several file blocks: one split of them all
     Configuration conf = new Configuration();
@@ -64,7 +67,7 @@ class LocalRunnerSettingsTest {
     org.volmr.volume.VolumeMeta meta = org.volmr.store.VolumeStore.readMeta(conf, dir);
     assertTrue(VolumeInputFormat.splits(conf, dir, meta, 0).size() > 1, "by file block: several splits");
     Configuration local = new Configuration(conf);
-    RenderJob.localRunnerSettings(local);
+    RenderJob.localRunnerSettings(local, 1);
     java.util.List<org.apache.hadoop.mapreduce.InputSplit> one = VolumeInputFormat.splits(local, dir, meta,
         JobKeys.BRICKS_PER_SPLIT.getInt(local::get));
     assertEquals(1, one.size());
