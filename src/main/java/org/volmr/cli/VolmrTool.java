@@ -35,14 +35,18 @@ public final class VolmrTool extends Configured implements Tool {
   public static final int EXIT_USAGE = 2;
 
   public static void main(String[] args) throws Exception {
+    org.volmr.config.StartupTrace.mark("main");
     for (String s : new String[] {"TERM", "INT", "HUP"}) {
       Stop.record(s);
     }
-    System.exit(ToolRunner.run(new Configuration(), new VolmrTool(), args));
+    int rc = ToolRunner.run(new Configuration(), new VolmrTool(), args);
+    org.volmr.config.StartupTrace.mark("exit");
+    System.exit(rc);
   }
 
   @Override
   public int run(String[] args) {
+    org.volmr.config.StartupTrace.mark("generic options parsed");
     Configuration conf = getConf() != null ? getConf() : new Configuration();
     Factory factory = new Factory(conf);
     CommandLine cl = new CommandLine(this, factory);
@@ -60,6 +64,7 @@ public final class VolmrTool extends Configured implements Tool {
         }
       }
     }
+    org.volmr.config.StartupTrace.mark("subcommand built");
     cl.setExecutionExceptionHandler(VolmrTool::handle);
     cl.setExecutionStrategy(parsed -> {
       List<CommandLine> all = parsed.asCommandLineList();
