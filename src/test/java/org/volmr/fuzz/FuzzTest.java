@@ -143,7 +143,6 @@ class FuzzTest {
   static String ext(Target t) {
     return switch (t) {
       case NIFTI -> ".nii";
-      case DICOM -> ".dcm";
       case MHA_RAW, MHA_ZLIB -> ".mha";
       case VTI_BINARY, VTI_ZLIB -> ".vti";
       case DICOM -> ".dcm";
