@@ -4,6 +4,7 @@ import org.apache.hadoop.fs.Path;
 import org.volmr.store.OutputDirs;
 import org.volmr.store.BrickImporter;
 import org.volmr.volume.DType;
+import org.volmr.volume.LabelGrid;
 import org.volmr.volume.DicomSeries;
 import org.volmr.volume.DicomSource;
 import org.volmr.volume.ImageStackReader;
@@ -79,6 +80,15 @@ final class ImportCommand extends HadoopCommand {
   @Option(names = "--range", paramLabel = "LO,HI", description = "with --requantize: the value range to spread the levels over "
       + "(default: the source's own minimum and maximum, found in a first pass)")
   String range;
+
+  @Option(names = "--labels", paramLabel = "LABELS", description = "a label map (segmentation: integer labels 0..65535, "
+      + "e.g. NIfTI uint8 or int16) on the scan's grid, stored beside the voxels in the same bricks for render --labels, "
+      + "--iso-labels and --mask-labels; its dims, spacing and orientation must match the scan's")
+  java.nio.file.Path labels;
+
+  @Option(names = "--labels-resample", description = "with --labels: resample a label map on another grid onto the scan's "
+      + "by nearest neighbour through the two files' orientations (voxels outside it get label 0)")
+  boolean labelsResample;
 
   @picocli.CommandLine.Mixin
   ProgressOptions progressOptions;
@@ -177,6 +187,9 @@ final class ImportCommand extends HadoopCommand {
             + "volume's own minimum and maximum)");
       }
     }
+    if (labelsResample && labels == null) {
+      throw new IllegalArgumentException("--labels-resample applies with --labels only");
+    }
     int[] bricks = {brick, brick, brick};
     long t0 = System.nanoTime();
     VolumeMeta meta;
@@ -202,7 +215,7 @@ final class ImportCommand extends HadoopCommand {
     System.out.println("imported " + file + " -> " + out + ": " + meta.dims[0] + "x" + meta.dims[1] + "x" + meta.dims[2] + " "
         + meta.dtype + ", " + meta.bricks.size() + " bricks of " + brick + " (ghost " + ghost + "), values "
         + meta.valueRange[0] + ".." + meta.valueRange[1] + ", " + (meta.affine == null ? "orientation unknown"
-            : "orientation " + meta.affine.describe()));
+            : "orientation " + meta.affine.describe()) + (meta.hasLabels() ? ", labels from " + labels : ""));
     if (!progressOptions.quiet) {
       if (dicomSummary != null) {
         System.err.println("import: " + dicomSummary);
@@ -225,6 +238,31 @@ final class ImportCommand extends HadoopCommand {
     return src;
   }
 
+  /** Opens --labels on {@code scan}'s grid (checked, or resampled where --labels-resample asks); null without it. */
+  private VolumeSource labelSource(VolumeSource scan) throws java.io.IOException {
+    if (labels == null) {
+      return null;
+    }
+    VolumeSource l = VolumeSources.open(labels, null, null, null);
+    boolean ok = false;
+    try {
+      VolumeSource out;
+      if (labelsResample) {
+        out = LabelGrid.resample(scan, l);
+        l.close();
+      } else {
+        LabelGrid.check(scan, l);
+        out = l;
+      }
+      ok = true;
+      return out;
+    } finally {
+      if (!ok) {
+        l.close();
+      }
+    }
+  }
+
   /** Runs the import (two passes over the source when requantising without --range). */
   private VolumeMeta importAll(BrickImporter importer, int[] bricks, boolean known, Path outDir) throws java.io.IOException {
     VolumeMeta meta;
@@ -238,13 +276,13 @@ final class ImportCommand extends HadoopCommand {
           lohi = RequantizedSource.range(pass);
         }
       }
-      try (VolumeSource src = warned(open(known))) {
+      try (VolumeSource src = warned(open(known)); VolumeSource lab = labelSource(src)) {
         RequantizedSource q = new RequantizedSource(src, target, lohi[0], lohi[1]);
-        meta = importer.importVolume(q, bricks, ghost, outDir, q.scale(), q.offset());
+        meta = importer.withLabels(lab).importVolume(q, bricks, ghost, outDir, q.scale(), q.offset());
       }
     } else {
-      try (VolumeSource src = warned(open(known))) {
-        meta = importer.importVolume(src, bricks, ghost, outDir);
+      try (VolumeSource src = warned(open(known)); VolumeSource lab = labelSource(src)) {
+        meta = importer.withLabels(lab).importVolume(src, bricks, ghost, outDir);
       }
     }
     return meta;

@@ -52,6 +52,8 @@ public final class BrickImporter {
 
   private final Configuration conf;
   private Progress progress = (done, total) -> { };
+  /** The label map stored beside the voxels ({@link #withLabels}), or null. */
+  private VolumeSource labels;
 
   public BrickImporter(Configuration conf) {
     this.conf = conf;
@@ -60,6 +62,17 @@ public final class BrickImporter {
   /** Reports each brick written to {@code p}; returns this. */
   public BrickImporter withProgress(Progress p) {
     this.progress = java.util.Objects.requireNonNull(p, "progress");
+    return this;
+  }
+
+  /**
+   * Stores {@code labels}, a label map on the source's grid, beside the voxels
+   * ({@link VolumeMeta#labelsFile}): every voxel must hold an integer label 0..65535 (an integer
+   * type, or a float type whose values are all integers). The caller checks the grid
+   * ({@link org.volmr.volume.LabelGrid}) and closes the source; returns this.
+   */
+  public BrickImporter withLabels(VolumeSource labels) {
+    this.labels = labels;
     return this;
   }
 
@@ -91,6 +104,10 @@ public final class BrickImporter {
     // the readers check their spacing where it is read, naming the field; this holds any source to the same rule
     org.volmr.volume.Spacing.checkHeader(src.name(), "spacing " + org.volmr.volume.Spacing.list(src.spacing()), src.spacing());
     int[] dims = src.dims();
+    if (labels != null && !java.util.Arrays.equals(labels.dims(), dims)) {
+      throw new IllegalArgumentException(labels.name() + ": dims " + org.volmr.volume.LabelGrid.list(labels.dims())
+          + " differ from the scan's " + org.volmr.volume.LabelGrid.list(dims));
+    }
     BrickGrid grid;
     try {
       grid = new BrickGrid(dims, brickSize, ghost);
@@ -143,6 +160,10 @@ public final class BrickImporter {
     // Rolling window of z-slices [winLo, winLo + window.length) read so far.
     int windowDepth = Math.min(dims[2], bs[2] + 2 * ghost);
     byte[][] window = new byte[windowDepth][];
+    short[][] labelWindow = labels == null ? null : new short[windowDepth][];
+    byte[] labelSlice = labels == null ? null : new byte[(int) ((long) dims[0] * dims[1] * labels.dtype().bytes())];
+    FSDataOutputStream labelsOut = null;
+    java.util.zip.CRC32C labelsCrc = new java.util.zip.CRC32C();
     int nextZ = 0; // next slice to read from the source
     int written = 0;
 
@@ -163,6 +184,10 @@ public final class BrickImporter {
         SequenceFile.Writer.blockSize(conf.getLongBytes("dfs.blocksize", fs.getDefaultBlockSize(bricksPath))))) {
       cellsOut.write(CellRangesFile.MAGIC);
       cellsOut.writeInt(CellRanges.CELL);
+      if (labels != null) {
+        labelsOut = fs.create(new Path(outDir, VolumeMeta.LABELS_FILE), false);
+        labelsOut.write(LabelsFile.MAGIC);
+      }
       for (int k = 0; k < counts[2]; k++) {
         int first = grid.index(0, 0, k);
         int zLo = grid.storedOrigin(first)[2];
@@ -175,6 +200,15 @@ public final class BrickImporter {
           }
           src.readSlices(1, slice, 0);
           checkFinite(src, dtype, slice, dims, nextZ);
+          if (labels != null) {
+            short[] ls = labelWindow[nextZ % windowDepth];
+            if (ls == null) {
+              ls = new short[dims[0] * dims[1]];
+              labelWindow[nextZ % windowDepth] = ls;
+            }
+            labels.readSlices(1, labelSlice, 0);
+            labelSlice(labels, labelSlice, ls, dims, nextZ);
+          }
           nextZ++;
         }
         for (int j = 0; j < counts[1]; j++) {
@@ -226,6 +260,9 @@ public final class BrickImporter {
             info.cellsOffset = cellsOut.getPos();
             info.cellsCrc32c = cellsCrc.getValue();
             cellsOut.write(cellBytes);
+            if (labels != null) {
+              writeLabels(labelWindow, windowDepth, dims, so, ss, info, labelsOut, labelsCrc);
+            }
             infos[b] = info;
             progress.bricksWritten(++written, infos.length);
             vmin = Math.min(vmin, bmin);
@@ -235,17 +272,70 @@ public final class BrickImporter {
       }
       writer.hsync();
       cellsOut.hsync();
+      if (labelsOut != null) {
+        labelsOut.hsync();
+        labelsOut.close();
+        labelsOut = null;
+      }
       long end = writer.getLength();
       for (int b = 0; b < infos.length; b++) {
         long next = b + 1 < infos.length ? infos[b + 1].offset : end;
         infos[b].length = next - infos[b].offset;
+      }
+    } finally {
+      if (labelsOut != null) {
+        labelsOut.close();
       }
     }
     meta.valueRange = new double[] {vmin, vmax};
     meta.bricks = Arrays.asList(infos);
     meta.cellsFile = VolumeMeta.CELLS_FILE;
     meta.cellEdge = CellRanges.CELL;
+    if (labels != null) {
+      meta.labelsFile = VolumeMeta.LABELS_FILE;
+      meta.labelsSource = labels.name();
+    }
     return meta;
+  }
+
+  /** Converts one z-slice of the label source to labels, refusing a voxel that is no label 0..65535. */
+  private static void labelSlice(VolumeSource labels, byte[] raw, short[] out, int[] dims, int z) throws IOException {
+    DType t = labels.dtype();
+    for (int v = 0, n = dims[0] * dims[1]; v < n; v++) {
+      double x = t.get(raw, v);
+      if (!(x >= 0 && x <= 0xffff && x == Math.rint(x))) {
+        throw new org.volmr.volume.BadContentException(labels.name(), "voxel (" + (v % dims[0]) + ", " + (v / dims[0])
+            + ", " + z + ") holds " + x + ", not a label (an integer 0..65535): a label map holds integer labels; give "
+            + "the segmentation, not an intensity image");
+      }
+      out[v] = (short) (int) x;
+    }
+  }
+
+  /** Writes brick {@code info}'s labels (its stored extent) to the label file, recording offset, CRC32C and label set. */
+  private static void writeLabels(short[][] window, int depth, int[] dims, int[] so, int[] ss, BrickInfo info,
+      FSDataOutputStream out, java.util.zip.CRC32C crc) throws IOException {
+    byte[] bytes = new byte[ss[0] * ss[1] * ss[2] * 2];
+    java.util.BitSet seen = new java.util.BitSet();
+    int p = 0;
+    for (int z = 0; z < ss[2]; z++) {
+      short[] slice = window[(so[2] + z) % depth];
+      for (int y = 0; y < ss[1]; y++) {
+        int row = (so[1] + y) * dims[0] + so[0];
+        for (int x = 0; x < ss[0]; x++) {
+          int l = slice[row + x] & 0xffff;
+          seen.set(l);
+          bytes[p++] = (byte) l;
+          bytes[p++] = (byte) (l >>> 8);
+        }
+      }
+    }
+    crc.reset();
+    crc.update(bytes, 0, bytes.length);
+    info.labelsOffset = out.getPos();
+    info.labelsCrc32c = crc.getValue();
+    info.labels = seen.stream().toArray();
+    out.write(bytes);
   }
 
   /** VolMR's policy for float voxels ({@link VoxelValues}): refused at import, naming the first bad voxel. */

@@ -25,7 +25,8 @@ import org.volmr.volume.VolumeMeta;
  * says; a failed Hadoop checksum ({@code .crc}) is reported naming the brick. Every fault is a
  * {@link VolumeFormatException} naming the file and the brick. Where the volume stores cell ranges
  * beside the bricks ({@link CellRangesFile}), each brick comes with its own ({@link Brick#cells()}),
- * as checked. The brick object is reused from one read to the next.
+ * as checked, and so its labels where the volume has a label map ({@link LabelsFile}, {@link Brick#labels()}).
+ * The brick object is reused from one read to the next.
  */
 public final class BrickReader implements Closeable {
   /** SequenceFile's escape before a sync mark, in place of a record length. */
@@ -48,6 +49,8 @@ public final class BrickReader implements Closeable {
   private final BrickRecord record;
   /** The volume's stored cell ranges, read with each brick; null where it has none. */
   private final CellRangesFile cells;
+  /** The volume's label map, read with each brick; null where it has none. */
+  private final LabelsFile labels;
   private long bricksRead;
 
   /** Opens {@code dir}'s bricks file, checking CRC32C as the configuration says. */
@@ -87,15 +90,21 @@ public final class BrickReader implements Closeable {
     }
     this.reader = r;
     boolean opened = false;
+    CellRangesFile c = null;
     try {
-      this.cells = CellRangesFile.open(conf, dir, meta, verify);
+      c = CellRangesFile.open(conf, dir, meta, verify);
+      this.labels = LabelsFile.open(conf, dir, meta, verify);
       opened = true;
     } finally {
       if (!opened) {
-        // the cell ranges failed: close the bricks file before the exception leaves
+        // the cell ranges or labels failed: close the files before the exception leaves
+        if (c != null) {
+          c.close();
+        }
         closeQuietly();
       }
     }
+    this.cells = c;
   }
 
   private void closeQuietly() {
@@ -172,6 +181,10 @@ public final class BrickReader implements Closeable {
     if (cells != null) {
       cells.read(info, b.cellsToFill());
       b.cellsRead();
+    }
+    if (labels != null) {
+      labels.read(info, b.labelsToFill());
+      b.labelsRead();
     }
     bricksRead++;
     return b;
@@ -263,8 +276,14 @@ public final class BrickReader implements Closeable {
       try {
         in.close();
       } finally {
-        if (cells != null) {
-          cells.close();
+        try {
+          if (cells != null) {
+            cells.close();
+          }
+        } finally {
+          if (labels != null) {
+            labels.close();
+          }
         }
       }
     }

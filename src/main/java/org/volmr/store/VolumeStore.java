@@ -109,4 +109,37 @@ public final class VolumeStore {
     }
     return new Volume(d, meta.spacing, out);
   }
+
+  /**
+   * The volume's label map, whole (owned voxels, x fastest, unsigned 16-bit: read a label as
+   * {@code l & 0xffff}), or null where the volume has none.
+   */
+  public static short[] readLabels(Configuration conf, Path dir, VolumeMeta meta) throws IOException {
+    if (!meta.hasLabels()) {
+      return null;
+    }
+    long n = (long) meta.dims[0] * meta.dims[1] * meta.dims[2];
+    if (n > Integer.MAX_VALUE - 8) {
+      throw new IllegalArgumentException(dir + ": " + n + " voxels do not fit in one Java array");
+    }
+    int[] d = meta.dims;
+    short[] out = new short[(int) n];
+    try (BrickReader reader = new BrickReader(conf, dir, meta)) {
+      for (BrickInfo info : meta.bricks) {
+        short[] l = reader.read(info.index).labels();
+        int[] ss = info.storedSize;
+        for (int z = 0; z < info.size[2]; z++) {
+          for (int y = 0; y < info.size[1]; y++) {
+            int lz = info.origin[2] - info.storedOrigin[2] + z;
+            int ly = info.origin[1] - info.storedOrigin[1] + y;
+            int lx = info.origin[0] - info.storedOrigin[0];
+            int src = lx + ss[0] * (ly + ss[1] * lz);
+            int dst = info.origin[0] + d[0] * ((info.origin[1] + y) + d[1] * (info.origin[2] + z));
+            System.arraycopy(l, src, out, dst, info.size[0]);
+          }
+        }
+      }
+    }
+    return out;
+  }
 }

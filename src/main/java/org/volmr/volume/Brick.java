@@ -15,6 +15,8 @@ public final class Brick {
   private int length;
   private final CellRanges cells = new CellRanges();
   private boolean hasCells;
+  private short[] labels = new short[0];
+  private boolean hasLabels;
 
   public Brick() {}
 
@@ -48,6 +50,7 @@ public final class Brick {
     this.data = data;
     this.length = length;
     this.hasCells = false;
+    this.hasLabels = false;
   }
 
   /**
@@ -64,6 +67,7 @@ public final class Brick {
     System.arraycopy(dims, 0, this.dims, 0, 3);
     this.length = n;
     this.hasCells = false;
+    this.hasLabels = false;
     return data;
   }
 
@@ -85,6 +89,29 @@ public final class Brick {
   /** Marks the ranges of {@link #cellsToFill()} as read. */
   public void cellsRead() {
     hasCells = true;
+  }
+
+  /**
+   * The brick's label map (unsigned 16-bit labels, one per stored voxel, x fastest, ghosts
+   * included) as the importer stored it beside the voxels, or null where the volume has none or it
+   * was not read; a new {@link #set} or {@link #reset} drops it. Read a label as {@code l & 0xffff}.
+   */
+  public short[] labels() {
+    return hasLabels ? labels : null;
+  }
+
+  /** An array of at least {@link #voxelCount()} labels to fill; {@link #labels()} returns it once {@link #labelsRead()}. */
+  public short[] labelsToFill() {
+    hasLabels = false;
+    if (labels.length < voxelCount()) {
+      labels = new short[voxelCount()];
+    }
+    return labels;
+  }
+
+  /** Marks the labels of {@link #labelsToFill()} as read. */
+  public void labelsRead() {
+    hasLabels = true;
   }
 
   public int index() {

@@ -26,4 +26,16 @@ public final class BrickInfo {
   public long cellsOffset;
   /** CRC32C of those cell ranges' bytes. */
   public long cellsCrc32c;
+  /** Byte offset of the brick's labels in {@link VolumeMeta#labelsFile}; absent in volumes without labels. */
+  @com.fasterxml.jackson.annotation.JsonInclude(com.fasterxml.jackson.annotation.JsonInclude.Include.NON_NULL)
+  public Long labelsOffset;
+  /** CRC32C of those labels' bytes (little-endian uint16, x fastest). */
+  @com.fasterxml.jackson.annotation.JsonInclude(com.fasterxml.jackson.annotation.JsonInclude.Include.NON_NULL)
+  public Long labelsCrc32c;
+  /**
+   * The distinct labels among the brick's stored voxels (ghosts included: what a sample in the
+   * brick can see), ascending; renders that show only some labels skip a brick holding none of them.
+   */
+  @com.fasterxml.jackson.annotation.JsonInclude(com.fasterxml.jackson.annotation.JsonInclude.Include.NON_NULL)
+  public int[] labels;
 }

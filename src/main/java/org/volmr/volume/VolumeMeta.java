@@ -62,6 +62,25 @@ public final class VolumeMeta {
    */
   @com.fasterxml.jackson.annotation.JsonInclude(com.fasterxml.jackson.annotation.JsonInclude.Include.NON_NULL)
   public Affine affine;
+  /**
+   * The label map file beside the bricks ({@code labels.bin}, {@code import --labels}): one
+   * record per brick at {@link BrickInfo#labelsOffset}, on the bricks' stored extent; absent in
+   * volumes without labels.
+   */
+  @com.fasterxml.jackson.annotation.JsonInclude(com.fasterxml.jackson.annotation.JsonInclude.Include.NON_NULL)
+  public String labelsFile;
+  /** Where the label map was imported from (with {@link #labelsFile}). */
+  @com.fasterxml.jackson.annotation.JsonInclude(com.fasterxml.jackson.annotation.JsonInclude.Include.NON_NULL)
+  public String labelsSource;
+
+  /** The file name {@code import --labels} writes ({@link #labelsFile}). */
+  public static final String LABELS_FILE = "labels.bin";
+
+  /** Whether the volume stores a label map. */
+  @JsonIgnore
+  public boolean hasLabels() {
+    return labelsFile != null;
+  }
 
   /** Whether stored voxels need {@link #valueScale}/{@link #valueOffset} to become values. */
   @JsonIgnore
@@ -178,6 +197,11 @@ public final class VolumeMeta {
       throw new VolumeFormatException(file, "cellEdge is " + cellEdge + ", expected the cells' edge in voxels (cellsFile "
           + Echo.quote(cellsFile) + " is given)");
     }
+    if (labelsFile != null && (labelsFile.isEmpty() || labelsFile.contains("/") || labelsFile.contains("\\")
+        || labelsFile.startsWith(".") || labelsFile.equals(bricksFile) || labelsFile.equals(cellsFile))) {
+      throw new VolumeFormatException(file, "labelsFile is " + Echo.quote(labelsFile)
+          + ", expected a file name beside volume.json other than the bricks and cells files");
+    }
     try {
       DType.parse(dtype);
     } catch (IllegalArgumentException e) {
@@ -214,6 +238,18 @@ public final class VolumeMeta {
             + " overlap the previous record or are empty (records follow each other from offset " + end + ")");
       }
       end = b.offset + b.length;
+      if (labelsFile != null && (b.labelsOffset == null || b.labelsCrc32c == null || b.labels == null)) {
+        throw new VolumeFormatException(file, "brick " + i + ": labelsOffset, labelsCrc32c and labels must be present "
+            + "(labelsFile " + Echo.quote(labelsFile) + " is given)");
+      }
+      if (labelsFile != null) {
+        for (int l = 0; l < b.labels.length; l++) {
+          if (b.labels[l] < 0 || b.labels[l] > 0xffff || (l > 0 && b.labels[l] <= b.labels[l - 1])) {
+            throw new VolumeFormatException(file, "brick " + i + ": labels must be distinct labels 0..65535 in ascending "
+                + "order, found " + b.labels[l] + " at position " + l);
+          }
+        }
+      }
     }
   }
 }
