@@ -40,7 +40,7 @@ final class ReferenceCommand extends HadoopCommand {
     Volume volume = VolumeStore.readVolume(conf, volumeDir, meta);
     long t = System.nanoTime();
     try (OutputDirs.Claim claim = OutputDirs.claim(conf, outDir)) {
-      ReferenceRenderer r = new ReferenceRenderer(volume, meta, scene);
+      ReferenceRenderer r = new ReferenceRenderer(volume, meta, scene).withLabels(VolumeStore.readLabels(conf, volumeDir, meta));
       FrameWriter w = new FrameWriter(conf, claim.dir(), scene, meta);
       int[] size = scene.imageSize(meta);
       for (int f = 0; f < scene.frames; f++) {

@@ -5,6 +5,7 @@ import java.io.IOException;
 import java.io.InputStream;
 import org.apache.hadoop.conf.Configuration;
 import org.apache.hadoop.fs.Path;
+import org.volmr.scene.LabelTable;
 import org.volmr.scene.Scene;
 import org.volmr.scene.SceneSpec;
 import org.volmr.scene.TransferFunction;
@@ -41,6 +42,14 @@ final class SceneOptions {
       description = "DVR transfer function: a JSON file, or a preset named by 'volmr presets' (an existing file wins); "
           + "default: a ramp over the value range")
   String tf;
+
+  @Option(names = "--labels", paramLabel = "TABLE",
+      description = "DVR of a volume imported with --labels: colour, opacity and visibility per label from a JSON table "
+          + "({\"labels\": [{\"label\": 3, \"color\": [r, g, b], \"opacity\": 1, \"visible\": true}]}) or mricron's "
+          + "NAME.lut (with NAME.txt beside it, when there, naming the labels shown); a visible label's colour replaces the "
+          + "transfer function's and its opacity multiplies it, a hidden label is transparent, labels not in the table "
+          + "keep the transfer function's")
+  String labels;
 
   @Option(names = "--preintegrate", description = "DVR: pre-integrated classification (Engel et al. 2001): the transfer "
       + "function integrated along each segment between samples instead of evaluated at the samples; catches features "
@@ -309,6 +318,9 @@ final class SceneOptions {
     if (tf != null) {
       s.transferFunction = readTransferFunction(conf, tf);
     }
+    if (labels != null) {
+      s.labels = readLabelTable(conf, labels);
+    }
     applyShading(s);
     if (preintegrate != null && preintegrate) {
       TransferFunction t = s.transferFunction != null ? s.transferFunction.copy() : TransferFunction.defaultRamp();
@@ -395,6 +407,7 @@ final class SceneOptions {
       case "shade": return shade != null ? (shade ? "--shade" : "--no-shade") : null;
       case "shading": return shadingFlag();
       case "light": return light != null ? "--light" : null;
+      case "labels": return labels != null ? "--labels" : null;
       default: return null;
     }
   }
@@ -466,6 +479,48 @@ final class SceneOptions {
     } catch (java.io.FileNotFoundException e) {
       throw new IllegalArgumentException("--tf " + arg + ": no such file and no such preset (presets: "
           + TransferPresets.names() + ")", e);
+    }
+  }
+
+  /**
+   * A label table: {@code .lut} (mricron's colours, with the {@code .txt} of the same stem beside it
+   * when there), {@code .txt} (names; colours from the {@code .lut} beside it, which must exist), or
+   * else a JSON table ({@link LabelTable}).
+   */
+  static LabelTable readLabelTable(Configuration conf, String arg) throws IOException {
+    String lower = arg.toLowerCase(java.util.Locale.ROOT);
+    boolean lut = lower.endsWith(".lut");
+    boolean txt = lower.endsWith(".txt");
+    Path p = new Path(arg);
+    org.apache.hadoop.fs.FileSystem fs = p.getFileSystem(conf);
+    if (!fs.exists(p)) {
+      throw new IllegalArgumentException("--labels " + arg + ": no such file (give a JSON label table, or mricron's "
+          + "NAME.lut or NAME.txt)");
+    }
+    if (!lut && !txt) {
+      try (InputStream in = fs.open(p)) {
+        return LabelTable.readJson(in, arg);
+      }
+    }
+    String stem = arg.substring(0, arg.length() - 4);
+    Path lutPath = lut ? p : new Path(stem + ".lut");
+    Path txtPath = txt ? p : new Path(stem + ".txt");
+    if (!fs.exists(lutPath)) {
+      throw new IllegalArgumentException("--labels " + arg + ": names labels but " + lutPath + " (their colours) does not "
+          + "exist; put mricron's .lut beside it");
+    }
+    byte[] lutBytes = readSmall(fs, lutPath, LabelTable.LUT_BYTES + 1);
+    byte[] txtBytes = fs.exists(txtPath) ? readSmall(fs, txtPath, 16 << 20) : null;
+    return LabelTable.mricron(lutBytes, lutPath.toString(), txtBytes, txtPath.toString());
+  }
+
+  private static byte[] readSmall(org.apache.hadoop.fs.FileSystem fs, Path p, int max) throws IOException {
+    try (InputStream in = fs.open(p)) {
+      byte[] b = in.readNBytes(max + 1);
+      if (b.length > max) {
+        throw new IllegalArgumentException("--labels " + p + ": larger than " + max + " bytes, not a label table");
+      }
+      return b;
     }
   }
 

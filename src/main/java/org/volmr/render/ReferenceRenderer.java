@@ -1,5 +1,7 @@
 package org.volmr.render;
 
+import org.volmr.scene.LabelTable;
+
 import org.volmr.scene.Camera;
 import org.volmr.scene.Interpolation;
 import org.volmr.scene.Projection;
@@ -18,6 +20,8 @@ public final class ReferenceRenderer {
   private final Scene scene;
   private float[] isoMargins;
   private boolean preTable;
+  /** The volume's label map (owned voxels, x fastest, unsigned 16-bit), or null. */
+  private short[] labels;
 
   public ReferenceRenderer(Volume volume, VolumeMeta meta, Scene scene) {
     this.volume = volume;
@@ -33,6 +37,23 @@ public final class ReferenceRenderer {
   public ReferenceRenderer withPreIntegrationTable() {
     this.preTable = true;
     return this;
+  }
+
+  /**
+   * The volume's label map ({@link org.volmr.store.VolumeStore#readLabels}), which scenes with
+   * labels ({@link Scene#packedLabels}) need; returns this.
+   */
+  public ReferenceRenderer withLabels(short[] labelMap) {
+    this.labels = labelMap;
+    return this;
+  }
+
+  /** The label of the voxel nearest voxel coordinates (x, y, z), clamped to the volume as every sample is. */
+  public int labelAt(double x, double y, double z) {
+    int nx = volume.dim(0);
+    int ny = volume.dim(1);
+    int nz = volume.dim(2);
+    return labels[nearest(x, nx) + nx * (nearest(y, ny) + ny * nearest(z, nz))] & 0xffff;
   }
 
   /** Raw image of one frame (see {@link Compositing}): W*H*channels, row-major, row 0 at the top. */
@@ -52,6 +73,10 @@ public final class ReferenceRenderer {
     double[] o = new double[3];
     long[] range = new long[2];
     double[][] tf = proj == Projection.DVR ? scene.transferPoints(meta, frame) : null;
+    float[] labelTable = scene.packedLabels();
+    if (labelTable != null && labels == null) {
+      throw new IllegalStateException("a scene with labels needs the volume's label map (withLabels)");
+    }
     double ratio = proj == Projection.DVR ? scene.opacityRatio(meta) : 0;
     PreIntegration pre = null;
     if (scene.preIntegrated()) {
@@ -197,6 +222,10 @@ public final class ReferenceRenderer {
               }
               double v = sample(interp, qs[0], qs[1], qs[2]);
               TransferFunction.evaluate(tf, v, rgba);
+              if (labelTable != null) {
+                // the nearest voxel's label colours the sample (LabelTable's rule)
+                LabelTable.apply(labelTable, labelAt(qs[0], qs[1], qs[2]), rgba);
+              }
               if (gradient && rgba[3] > 0) {
                 // shading and gradient opacity (org.volmr.scene.Shading): only where the sample has opacity
                 gradient(interp, qs, sp, gr);

@@ -46,6 +46,7 @@ public final class Scene {
   public final double near;
   public final Double far;
   private final double[][] crop;
+  private final LabelTable labels;
   private final double[][] clipPlanes;
   public final Double iso;
   public final double slice;
@@ -99,6 +100,7 @@ public final class Scene {
     near = c.near;
     far = c.far;
     crop = c.crop;
+    labels = c.labels;
     clipPlanes = c.clipPlanes;
     iso = c.iso;
     slice = c.slice;
@@ -223,6 +225,16 @@ public final class Scene {
       c[i] = clipPlanes[i].clone();
     }
     return c;
+  }
+
+  /** DVR's label table ({@link LabelTable}), or null where the scene renders intensities alone. */
+  public LabelTable labelTable() {
+    return labels == null ? null : labels.copy();
+  }
+
+  /** {@link LabelTable#packed} of the label table, or null without one. */
+  public float[] packedLabels() {
+    return labels == null || projectionMode() != Projection.DVR ? null : labels.packed();
   }
 
   /** Whether the scene keeps less than the whole volume: a crop box or a clip plane. */
@@ -402,6 +414,10 @@ public final class Scene {
     boolean pre = preIntegrated();
     String reads = isoSurface ? "--projection iso" : pre ? "a pre-integrated transfer function"
         : needsGradient() ? (shaded() ? "shading (--shade)" : "gradient opacity") : "";
+    if (packedLabels() != null && !meta.hasLabels()) {
+      throw new IllegalArgumentException("--labels: this volume has no label map; import it with --labels LABELS to store "
+          + "its segmentation beside the voxels");
+    }
     int need = requiredGhost();
     if (meta.ghost < need) {
       throw new IllegalArgumentException(reads + (!reads.isEmpty() && cubic ? " with " : "")
@@ -429,7 +445,7 @@ public final class Scene {
   /** The fields only some projections or cameras use (see {@link #uses}), in the order warnings name them. */
   public static final java.util.List<String> CONDITIONAL_FIELDS = java.util.List.of("fov", "iso", "slice", "window",
       "background", "ertThreshold", "transferFunction", "shade", "shading", "light", "colormap", "fps", "jitter",
-      "jitterSeed");
+      "jitterSeed", "labels");
 
   /**
    * Whether this scene's projection and camera use a field: {@code fov} perspective cameras only;
@@ -459,6 +475,7 @@ public final class Scene {
         return p != Projection.SLICE;
       case "jitterSeed":
         return jitters();
+      case "labels":
       case "background":
       case "ertThreshold":
       case "transferFunction":
@@ -491,6 +508,7 @@ public final class Scene {
         case "shade": set = shade != null; break;
         case "shading": set = shading != null; break;
         case "light": set = light != null; break;
+        case "labels": set = labels != null; break;
         default: set = transferFunction != null; break;
       }
       if (set && !uses(f)) {
@@ -524,6 +542,7 @@ public final class Scene {
         case "shade": s.shade = null; break;
         case "shading": s.shading = null; break;
         case "light": s.light = null; break;
+        case "labels": s.labels = null; break;
         default: throw new IllegalStateException(f);
       }
     }
@@ -583,6 +602,9 @@ public final class Scene {
       throw new IllegalArgumentException("far must exceed near (" + near + "), got " + far);
     }
     checkCrop(crop, "crop");
+    if (labels != null) {
+      labels.validate("labels");
+    }
     checkClipPlanes(clipPlanes, "clipPlanes");
     if (background == null || background.length != 3) {
       throw new IllegalArgumentException("background must be [r, g, b]");

@@ -51,6 +51,11 @@ public final class SceneSpec {
    */
   public double[][] crop;
   /**
+   * DVR of a volume with a label map ({@code import --labels}): each label's colour, opacity and
+   * visibility ({@link LabelTable}); null renders the intensities alone.
+   */
+  public LabelTable labels;
+  /**
    * Clip planes: up to {@link Scene#MAX_CLIP_PLANES} of {@code [nx, ny, nz, d]}, each keeping the
    * half-space {@code n . p <= d} of world coordinates; null or empty keeps all ({@link Scene#clipPlanes}).
    */
@@ -157,6 +162,7 @@ public final class SceneSpec {
     c.near = near;
     c.far = far;
     c.crop = clone(crop);
+    c.labels = labels == null ? null : labels.copy();
     c.clipPlanes = clone(clipPlanes);
     c.iso = iso;
     c.slice = slice;
