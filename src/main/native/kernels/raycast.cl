@@ -47,6 +47,9 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
 #ifdef VOLMR_DVR
                       __global const float* tfValue, __global const float4* tfColor, const int tfCount,
                       const float opacityRatio, const float ertThreshold,
+#ifdef VOLMR_LABELS
+                      __global const ushort* lab, __global const float4* labTable, const int labCount,
+#endif
 #ifdef VOLMR_PREINT
                       __global const float* preTable, const int preN, const float preLo, const float preScale,
 #endif

@@ -171,6 +171,9 @@
         CELL_LEAP(DVR_SKIPPABLE)
         float v = sampleBrick(vox, nx, ny, nz, px, py, pz);
         float4 c = transfer(tfValue, tfColor, tfCount, v);
+#ifdef VOLMR_LABELS
+        c = labelled(c, lab, labTable, labCount, nx, ny, nz, px, py, pz);
+#endif
         float a = clamp(c.w, 0.0f, 1.0f);
 #if defined(VOLMR_SHADE) || defined(VOLMR_GRADIENT_OPACITY)
         /* the gradient only where the sample has opacity (shading.cl) */

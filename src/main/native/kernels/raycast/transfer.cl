@@ -17,6 +17,24 @@ static float4 transfer(__global const float* tfValue, __global const float4* tfC
     float t = inv > 0.0f ? (isinf(inv) ? (v - tfValue[j]) / (tfValue[j + 1] - tfValue[j]) : (v - tfValue[j]) * inv) : 1.0f;
     return tfColor[j] + (tfColor[j + 1] - tfColor[j]) * t;
 }
+#ifdef VOLMR_LABELS
+/* The sample's colour and opacity from its label (org.volmr.scene.LabelTable): the label of the
+   nearest stored voxel (as nearest sampling finds it, so boundaries fall where they fall in every
+   brick); a label in the table (factor k >= 0) gives its colour and multiplies the transfer
+   function's opacity by k (0: hidden); a label not in the table (k < 0, or beyond the table)
+   leaves the transfer function's */
+static float4 labelled(float4 c, __global const ushort* lab, __global const float4* labTable, const int labCount,
+                       const int nx, const int ny, const int nz, real_t px, real_t py, real_t pz)
+{
+    const int ix = clamp((int)floor(px + (real_t)0.5), 0, nx - 1);
+    const int iy = clamp((int)floor(py + (real_t)0.5), 0, ny - 1);
+    const int iz = clamp((int)floor(pz + (real_t)0.5), 0, nz - 1);
+    const int l = (int)lab[ix + nx * (iy + ny * iz)];
+    if (l >= labCount) return c;
+    const float4 e = labTable[l];
+    return e.w < 0.0f ? c : (float4)(e.xyz, c.w * e.w);
+}
+#endif
 #ifdef VOLMR_PREINT
 /* preLookupP for one ray */
 static float4 preLookup(__global const float* t, const int n, const float lo, const float scale, const float a, const float b)

@@ -136,6 +136,9 @@ public final class ClBrickKernel implements BrickKernel {
       if (projection == Projection.DVR) {
         setTransferFunction(o.tf());
       }
+      if (o.labelled()) {
+        tf.setLabels(o.labels());
+      }
       ok = true;
     } finally {
       if (!ok) {
@@ -223,6 +226,15 @@ public final class ClBrickKernel implements BrickKernel {
       chooseVariant();
     } catch (CLException e) {
       throw cl.failure(e, "uploading " + brick.name());
+    }
+  }
+
+  @Override
+  public void loadLabels(short[] labels, int[] dims) {
+    try {
+      brick.loadLabels(labels, dims);
+    } catch (CLException e) {
+      throw cl.failure(e, "uploading the labels of " + brick.name());
     }
   }
 

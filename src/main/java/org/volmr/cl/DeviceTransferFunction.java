@@ -22,6 +22,8 @@ final class DeviceTransferFunction {
   private int count;
   private double[][] points;
   private cl_mem preTable;
+  private cl_mem labelTable;
+  private int labelCount;
   private int preSize;
   private cl_mem gradientOpacity;
   private int gradientOpacityCount;
@@ -109,6 +111,23 @@ final class DeviceTransferFunction {
   /** The points last set, null before the first. */
   double[][] points() {
     return points;
+  }
+
+  /** Uploads DVR's label table ({@link org.volmr.scene.LabelTable#packed}: r, g, b, opacity factor per label). */
+  void setLabels(float[] packed) {
+    memory.release(labelTable);
+    labelTable = null;
+    labelTable = memory.buffer(CL_MEM_READ_ONLY | CL.CL_MEM_COPY_HOST_PTR, 4L * packed.length, Pointer.to(packed),
+        "the label table");
+    labelCount = packed.length / 4;
+  }
+
+  cl_mem labelTable() {
+    return labelTable;
+  }
+
+  int labelCount() {
+    return labelCount;
   }
 
   cl_mem values() {

@@ -45,6 +45,9 @@ final class RaycastDefines {
       "VOLMR_PREINT", "(DVR) pre-integrated classification (org.volmr.render.PreIntegration): each segment between "
           + "samples takes the transfer function's means along a linear ramp from a table (preTable: preN x preN "
           + "float4), bilinear between its nodes",
+      "VOLMR_LABELS", "(DVR, post-classified, one ray per work-item) each sample's colour and opacity from the label of "
+          + "its nearest stored voxel through the label table (org.volmr.scene.LabelTable): a listed label's colour, "
+          + "the transfer function's opacity times the label's; unlisted labels keep the transfer function's",
       "VOLMR_SHADE", "(DVR, post-classified) each sample with opacity lit by two-sided Blinn-Phong on the gradient "
           + "of the interpolated field (central differences one voxel each way; org.volmr.scene.Shading): shadeCoef, "
           + "shadeLight, shadeHalf and gradSpacing",

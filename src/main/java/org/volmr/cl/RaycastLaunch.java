@@ -30,6 +30,7 @@ final class RaycastLaunch {
   private final float sumScale;
   private final float[] spacing;
   private final boolean shaded;
+  private final boolean labelled;
   private final boolean gradientOpacity;
 
   /**
@@ -50,6 +51,7 @@ final class RaycastLaunch {
     double[] s = o.spacing();
     this.spacing = new float[] {(float) s[0], (float) s[1], (float) s[2]};
     this.shaded = o.shaded();
+    this.labelled = o.labelled();
     this.gradientOpacity = o.gradientOpacity();
   }
 
@@ -112,6 +114,14 @@ final class RaycastLaunch {
       CL.clSetKernelArg(kernel, a++, Sizeof.cl_int, Pointer.to(new int[] {tf.count()}));
       CL.clSetKernelArg(kernel, a++, Sizeof.cl_float, Pointer.to(new float[] {opacityRatio}));
       CL.clSetKernelArg(kernel, a++, Sizeof.cl_float, Pointer.to(new float[] {ertThreshold}));
+      if (labelled) {
+        if (brick.labels() == null) {
+          throw new IllegalStateException("a kernel with labels renders after loadLabels");
+        }
+        CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(brick.labels()));
+        CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(tf.labelTable()));
+        CL.clSetKernelArg(kernel, a++, Sizeof.cl_int, Pointer.to(new int[] {tf.labelCount()}));
+      }
       if (preIntegrated) {
         CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(tf.preTable()));
         CL.clSetKernelArg(kernel, a++, Sizeof.cl_int, Pointer.to(new int[] {tf.preSize()}));

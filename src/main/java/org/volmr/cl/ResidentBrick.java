@@ -37,6 +37,8 @@ final class ResidentBrick {
   private final boolean computeCells;
 
   private cl_mem vox;
+  private cl_mem labelBuf;
+  private long labelCapacity;
   private long voxCapacity;
   private final int[] dims = new int[3];
   /** The stored type of the loaded brick, null for floats. */
@@ -152,6 +154,30 @@ final class ResidentBrick {
     if (skip && vox != null && cellsLoaded) {
       uploadCellKeys(tf);
     }
+  }
+
+  /** The loaded brick's labels (unsigned 16-bit, one per stored voxel), or null before {@link #loadLabels}. */
+  cl_mem labels() {
+    return labelBuf;
+  }
+
+  /**
+   * Uploads the brick's labels ({@link org.volmr.volume.Brick#labels}), one per stored voxel of the
+   * loaded brick, for DVR with a label table (VOLMR_LABELS).
+   */
+  void loadLabels(short[] labels, int[] dims) {
+    long n = (long) dims[0] * dims[1] * dims[2];
+    if (labels.length < n) {
+      throw new IllegalArgumentException(name + " needs " + n + " labels, got " + labels.length);
+    }
+    long bytes = Math.max(4, n * 2);
+    if (labelBuf == null || labelCapacity < bytes) {
+      memory.release(labelBuf);
+      labelBuf = null;
+      labelBuf = memory.buffer(CL_MEM_READ_ONLY, bytes, null, "the labels of " + name);
+      labelCapacity = bytes;
+    }
+    CL.clEnqueueWriteBuffer(queue, labelBuf, CL_TRUE, 0, n * 2, Pointer.to(labels), 0, null, null);
   }
 
   private void ensureVoxelBuffer(long bytes, int[] dims) {

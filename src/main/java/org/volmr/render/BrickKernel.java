@@ -56,6 +56,15 @@ public interface BrickKernel extends AutoCloseable {
   }
 
   /**
+   * Uploads the loaded brick's labels ({@link org.volmr.volume.Brick#labels}: one per stored voxel,
+   * unsigned 16-bit), which a kernel whose spec has labels ({@link KernelSpec#labelled}) needs after
+   * each load.
+   */
+  default void loadLabels(short[] labels, int[] dims) {
+    throw new UnsupportedOperationException(describe() + " does not render labels");
+  }
+
+  /**
    * Whether {@link #render} takes rays whose per-ray arrays were left to the device
    * ({@link BrickRays#setUpOnDevice}): it then sets them up there and gives the rays their counts
    * back ({@link BrickRays#deviceCounts}). Rays set up on the host it takes either way.

@@ -49,6 +49,8 @@ public final class BrickRenderer implements AutoCloseable {
   }
 
   private final Scene scene;
+  /** Whether DVR samples are coloured by the bricks' labels (the scene has a label table). */
+  private final boolean labelled;
   private final VolumeMeta meta;
   private final Projection projection;
   private final int tileSize;
@@ -133,6 +135,7 @@ public final class BrickRenderer implements AutoCloseable {
     }
     this.maxRays = maxRays;
     this.scene = scene;
+    this.labelled = scene.packedLabels() != null;
     scene.requireServable(meta);
     this.meta = meta;
     this.projection = scene.projectionMode();
@@ -203,7 +206,7 @@ public final class BrickRenderer implements AutoCloseable {
         scene.cameraKind() == org.volmr.scene.Camera.Kind.PERSPECTIVE, scene.isoValue(meta, 0), meta.spacing,
         scene.imageSampler(), Compositing.sumScale(scene, meta), KernelSpec.needsOverflowSafeArithmetic(
             Math.max(Math.abs(meta.valueRange[0]), Math.abs(meta.valueRange[1]))), Math.max(1, rendersPerUpload),
-        scene.preIntegrated(), scene.preIntegrated() ? meta.valueRange.clone() : null, scene.shadingFor(meta, 0));
+        scene.preIntegrated(), scene.preIntegrated() ? meta.valueRange.clone() : null, scene.shadingFor(meta, 0), scene.packedLabels());
   }
 
   /** The kernel in use: its device and build options (the scene's features). */
@@ -243,6 +246,13 @@ public final class BrickRenderer implements AutoCloseable {
       renderer.loadStored(value.data(), value.dtype(), value.dims(), value.index(), cells);
     } else {
       renderer.load(voxels, value.dims(), value.index(), cells);
+    }
+    if (labelled) {
+      short[] labels = value.labels();
+      if (labels == null) {
+        throw new IllegalStateException(value + " came without its labels; a scene with labels reads them with the brick");
+      }
+      renderer.loadLabels(labels, value.dims());
     }
     times.add(StageTimes.Stage.CONVERT, convert);
     times.add(StageTimes.Stage.UPLOAD, System.nanoTime() - u0);

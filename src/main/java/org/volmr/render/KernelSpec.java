@@ -28,11 +28,27 @@ import org.volmr.scene.Shading;
  * @param shading DVR's shading and gradient opacity ({@link Shading#NONE}: neither), which select the
  *     kernel's build ({@link Shading#shade}, {@link Shading#hasGradientOpacity}); the light and the
  *     table are set per frame ({@link BrickKernel#setShading})
+ * @param labels DVR's label table ({@link org.volmr.scene.LabelTable#packed}): samples coloured by
+ *     the brick's labels ({@link BrickKernel#loadLabels}); null renders intensities alone
  */
 public record KernelSpec(Projection projection, Interpolation interpolation, double[][] tf, double opacityRatio,
     double ertThreshold, double sampleLength, boolean perRayStep, double isoValue, double[] spacing, boolean image,
     double sumScale, boolean overflowSafe, int rendersPerUpload, boolean preIntegrated, double[] valueDomain,
-    Shading shading) {
+    Shading shading, float[] labels) {
+
+  /** A spec without labels. */
+  public KernelSpec(Projection projection, Interpolation interpolation, double[][] tf, double opacityRatio,
+      double ertThreshold, double sampleLength, boolean perRayStep, double isoValue, double[] spacing, boolean image,
+      double sumScale, boolean overflowSafe, int rendersPerUpload, boolean preIntegrated, double[] valueDomain,
+      Shading shading) {
+    this(projection, interpolation, tf, opacityRatio, ertThreshold, sampleLength, perRayStep, isoValue, spacing, image,
+        sumScale, overflowSafe, rendersPerUpload, preIntegrated, valueDomain, shading, null);
+  }
+
+  /** Whether DVR samples take their colour from the brick's labels. */
+  public boolean labelled() {
+    return projection == Projection.DVR && labels != null;
+  }
 
   /** A spec without shading or gradient opacity. */
   public KernelSpec(Projection projection, Interpolation interpolation, double[][] tf, double opacityRatio,

@@ -604,6 +604,11 @@ public final class Scene {
     checkCrop(crop, "crop");
     if (labels != null) {
       labels.validate("labels");
+      if (p == Projection.DVR && preIntegrated()) {
+        throw new IllegalArgumentException("labels colour each sample by its nearest voxel's label, which pre-integrated "
+            + "segments between two samples have no one of: leave out --preintegrate (and \"integration\": "
+            + "\"preintegrated\") with --labels");
+      }
     }
     checkClipPlanes(clipPlanes, "clipPlanes");
     if (background == null || background.length != 3) {

@@ -77,13 +77,25 @@ class BrickingInvarianceTest {
         }
       }
     }
+    byte[] labels = org.volmr.testutil.LabelMaps.random(DIMS, 2010);
     int[] expectedBricks = {1, 2 * 2 * 2, 3 * 3 * 3};
     for (int k = 0; k < BRICKS.length; k++) {
       volumes[k] = new org.apache.hadoop.fs.Path(tmp.resolve("vol" + BRICKS[k]).toUri());
-      VolumeMeta m = metas[k] = new BrickImporter(conf).importVolume(new ArraySource(DIMS, new double[] {1, 1, 1}, DType.FLOAT32, b),
+      VolumeMeta m = metas[k] = new BrickImporter(conf).withLabels(new ArraySource(DIMS, new double[] {1, 1, 1}, DType.UINT16,
+          labels)).importVolume(new ArraySource(DIMS, new double[] {1, 1, 1}, DType.FLOAT32, b),
           new int[] {BRICKS[k], BRICKS[k], BRICKS[k]}, 2, volumes[k]);
       assertEquals(expectedBricks[k], m.bricks.size(), "bricks of " + BRICKS[k]);
     }
+  }
+
+  /** The label table of the label rows: 0 and 5 unlisted (the transfer function), 1 hidden, 2..4 coloured. */
+  static org.volmr.scene.LabelTable labelTable() {
+    org.volmr.scene.LabelTable t = new org.volmr.scene.LabelTable();
+    t.labels.add(new org.volmr.scene.LabelTable.Entry(1, null, new double[] {1, 1, 1}, 1, false));
+    t.labels.add(new org.volmr.scene.LabelTable.Entry(2, null, new double[] {1, 0, 0}, 1, true));
+    t.labels.add(new org.volmr.scene.LabelTable.Entry(3, null, new double[] {0, 1, 0.2}, 0.5, true));
+    t.labels.add(new org.volmr.scene.LabelTable.Entry(4, null, new double[] {0.1, 0.2, 1}, 0.8, true));
+    return t;
   }
 
   @ParameterizedTest(name = "{0} {1} {2} {3}")
@@ -93,12 +105,13 @@ class BrickingInvarianceTest {
       "dvr, trilinear, inside, whole", "mip, nearest, inside, whole", "mip, nearest, ortho, cut", "dvr, trilinear, ortho, cut",
       "sum, cubic, inside, cut", "iso, trilinear, ortho, cut", "mip, nearest, ortho-jitter, whole",
       "dvr, trilinear, inside-jitter, whole", "sum, trilinear, ortho-jitter, cut", "iso, trilinear, ortho-jitter, whole",
-      "dvr-shaded, trilinear, ortho, whole", "dvr-shaded, nearest, inside, cut"})
+      "dvr-shaded, trilinear, ortho, whole", "dvr-shaded, nearest, inside, cut",
+      "dvr-labels, trilinear, ortho, whole", "dvr-labels, nearest, inside-jitter, cut", "dvr-labels-shaded, trilinear, ortho, whole"})
   void imageIndependentOfBrickingSplitsTilesAndReducers(String label, String interpolation, String camera, String cut)
       throws Exception {
     // dvr-shaded: DVR lit from the side, with a gradient opacity (both read one voxel past each sample, through the ghosts)
-    boolean shaded = "dvr-shaded".equals(label);
-    String projection = shaded ? "dvr" : label;
+    boolean shaded = label.endsWith("-shaded");
+    String projection = label.startsWith("dvr") ? "dvr" : label;
     SceneSpec s = new SceneSpec();
     if ("cut".equals(cut)) {
       // a crop box with fractional faces, one inside the ghost layer of the 64 bricking's face at
@@ -138,6 +151,10 @@ class BrickingInvarianceTest {
       tf.points.add(new TransferFunction.Point(0.8, 0.9, 0.6, 0.2, 0.03));
       tf.points.add(new TransferFunction.Point(1.0, 1, 1, 1, 0.08));
       s.transferFunction = tf;
+      if (label.startsWith("dvr-labels")) {
+        // each sample coloured by its nearest voxel's label: label boundaries cross every brick face
+        s.labels = labelTable();
+      }
       if (shaded) {
         s.shade = true;
         s.light = new double[] {35, -20};
