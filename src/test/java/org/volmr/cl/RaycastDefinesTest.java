@@ -76,7 +76,7 @@ class RaycastDefinesTest {
     double[][] tf = {{0, 0, 0, 0, 0}, {1, 1, 1, 1, 1}};
     for (Projection p : Projection.values()) {
       for (Interpolation i : Interpolation.values()) {
-        for (int flags = 0; flags < 256; flags++) {
+        for (int flags = 0; flags < 512; flags++) {
           boolean image = (flags & 1) != 0;
           boolean perRay = (flags & 2) != 0;
           boolean safe = (flags & 4) != 0;
@@ -85,9 +85,10 @@ class RaycastDefinesTest {
           boolean fp64 = (flags & 32) != 0;
           boolean shade = (flags & 64) != 0;
           boolean gradientOpacity = (flags & 128) != 0;
+          float[] labels = (flags & 256) != 0 ? new float[] {1, 0, 0, 1} : null;
           Shading shading = new Shading(shade, 0.1, 0.7, 0.2, 10, 0, 0, 0, gradientOpacity ? new double[][] {{0, 1}} : null);
           KernelSpec spec = new KernelSpec(p, i, tf, 1, 0.999, 1, perRay, 0.5, new double[] {1, 1, 1}, image, 1, safe, 1,
-              preInt, new double[] {0, 1}, shading);
+              preInt, new double[] {0, 1}, shading, labels);
           for (int tile : new int[] {0, 8}) {
             builds.add(RaycastProgram.options(spec, fp64, tile, skip));
           }
