@@ -76,6 +76,9 @@ __kernel void raycast(VOX_PARAM, const int nx, const int ny, const int nz,
 #else
                       __global float* outValue,
 #endif
+#ifdef VOLMR_MASK
+                      __global const ushort* lab, __global const float4* labTable, const int labCount,
+#endif
                       __global int* taken)
 {
 #ifdef VOLMR_PACKET

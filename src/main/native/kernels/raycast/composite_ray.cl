@@ -16,6 +16,7 @@
         real_t rs = (real_t)s;
         real_t px = x0 + rs * stepX, py = y0 + rs * stepY, pz = z0 + rs * stepZ;
         CELL_LEAP(MIP_SKIPPABLE)
+        if (MASKED(px, py, pz)) continue;
         float v = sampleBrick(vox, nx, ny, nz, px, py, pz);
         m = fmax(m, v);
     }
@@ -26,6 +27,7 @@
         real_t rs = (real_t)s;
         real_t px = x0 + rs * stepX, py = y0 + rs * stepY, pz = z0 + rs * stepZ;
         CELL_LEAP(MINIP_SKIPPABLE)
+        if (MASKED(px, py, pz)) continue;
         m = fmin(m, sampleBrick(vox, nx, ny, nz, px, py, pz));
     }
     outValue[i] = m;
@@ -36,6 +38,7 @@
     float weights = 0.0f;
     for (; s < n; s++) {
         real_t rs = (real_t)s;
+        if (MASKED(x0 + rs * stepX, y0 + rs * stepY, z0 + rs * stepZ)) continue;
         const float w = SAMPLE_WEIGHT(s);
         weights += w;
         /* sumScale (a power of two, 1 unless values near FLT_MAX could overflow the sum) keeps sums finite */

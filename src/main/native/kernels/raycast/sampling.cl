@@ -33,6 +33,23 @@ static float lerpSafe(float a, float b, float t)
 #endif
 #endif
 
+#ifdef VOLMR_MASK
+/* Whether the label of the stored voxel nearest the sample (as nearest sampling finds it) is in the
+   mask: labTable[l].w is 1 for a label in it, 0 for one outside; labels beyond the table are outside */
+static bool inMask(__global const ushort* lab, __global const float4* labTable, const int labCount,
+                   const int nx, const int ny, const int nz, real_t px, real_t py, real_t pz)
+{
+    const int ix = clamp((int)floor(px + (real_t)0.5), 0, nx - 1);
+    const int iy = clamp((int)floor(py + (real_t)0.5), 0, ny - 1);
+    const int iz = clamp((int)floor(pz + (real_t)0.5), 0, nz - 1);
+    const int l = (int)lab[ix + nx * (iy + ny * iz)];
+    return l < labCount && labTable[l].w > 0.0f;
+}
+#define MASKED(px, py, pz) (!inMask(lab, labTable, labCount, nx, ny, nz, (px), (py), (pz)))
+#else
+#define MASKED(px, py, pz) false
+#endif
+
 static float sampleBrick(VOX_PARAM, const int nx, const int ny, const int nz,
                          real_t px, real_t py, real_t pz)
 {

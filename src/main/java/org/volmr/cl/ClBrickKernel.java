@@ -136,7 +136,7 @@ public final class ClBrickKernel implements BrickKernel {
       if (projection == Projection.DVR) {
         setTransferFunction(o.tf());
       }
-      if (o.labelled()) {
+      if (o.labelled() || o.masked()) {
         tf.setLabels(o.labels());
       }
       ok = true;

@@ -48,6 +48,8 @@ final class RaycastDefines {
       "VOLMR_LABELS", "(DVR, post-classified, one ray per work-item) each sample's colour and opacity from the label of "
           + "its nearest stored voxel through the label table (org.volmr.scene.LabelTable): a listed label's colour, "
           + "the transfer function's opacity times the label's; unlisted labels keep the transfer function's",
+      "VOLMR_MASK", "(MIP, MinIP, average, sum, slices; one ray per work-item) only samples whose nearest stored "
+          + "voxel's label is in the mask (labTable's 4th component 1) count; the others are skipped",
       "VOLMR_SHADE", "(DVR, post-classified) each sample with opacity lit by two-sided Blinn-Phong on the gradient "
           + "of the interpolated field (central differences one voxel each way; org.volmr.scene.Shading): shadeCoef, "
           + "shadeLight, shadeHalf and gradSpacing",

@@ -31,6 +31,7 @@ final class RaycastLaunch {
   private final float[] spacing;
   private final boolean shaded;
   private final boolean labelled;
+  private final boolean masked;
   private final boolean gradientOpacity;
 
   /**
@@ -52,6 +53,7 @@ final class RaycastLaunch {
     this.spacing = new float[] {(float) s[0], (float) s[1], (float) s[2]};
     this.shaded = o.shaded();
     this.labelled = o.labelled();
+    this.masked = o.masked();
     this.gradientOpacity = o.gradientOpacity();
   }
 
@@ -153,6 +155,14 @@ final class RaycastLaunch {
       CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(buffers.previous()));
     }
     CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(buffers.out()));
+    if (masked) {
+      if (brick.labels() == null) {
+        throw new IllegalStateException("a kernel with a label mask renders after loadLabels");
+      }
+      CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(brick.labels()));
+      CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(tf.labelTable()));
+      CL.clSetKernelArg(kernel, a++, Sizeof.cl_int, Pointer.to(new int[] {tf.labelCount()}));
+    }
     CL.clSetKernelArg(kernel, a++, Sizeof.cl_mem, Pointer.to(buffers.taken()));
     if (tile > 0) {
       long gw = ((rays.width() + tile - 1) / tile) * (long) tile;

@@ -86,6 +86,9 @@ final class RaycastProgram implements AutoCloseable {
     if (o.labelled()) {
       opt.append(" -D VOLMR_LABELS");
     }
+    if (o.masked()) {
+      opt.append(" -D VOLMR_MASK");
+    }
     if (tile > 0) {
       opt.append(" -D VOLMR_TILED");
     }
@@ -104,14 +107,14 @@ final class RaycastProgram implements AutoCloseable {
   }
 
   /**
-   * The packet width a kernel for {@code o} takes: 0 for isosurfaces, labelled DVR, cubic samples, the image
+   * The packet width a kernel for {@code o} takes: 0 for isosurfaces, labelled or masked renders, cubic samples, the image
    * sampler and 2D work-groups (which have no packet kernel), else {@code packet} resolved
    * ({@link ClKeys#PACKET_AUTO}: {@link ClKeys#PACKET_CPU} on a CPU device, 0 elsewhere: GPUs
    * spread work-items over their SIMD lanes themselves).
    */
   static int packetWidth(int packet, boolean cpuDevice, KernelSpec o, int tile) {
     boolean has = !o.image() && tile == 0 && o.projection() != Projection.ISO && o.interpolation() != Interpolation.CUBIC
-        && !o.labelled();
+        && o.labels() == null;
     if (!has) {
       return 0;
     }

@@ -51,6 +51,16 @@ final class SceneOptions {
           + "keep the transfer function's")
   String labels;
 
+  @Option(names = "--mask-labels", paramLabel = "L1,L2,...",
+      description = "MIP, MinIP, average, sum and slices of a volume imported with --labels: only samples whose nearest "
+          + "voxel's label is one of these count")
+  String maskLabels;
+
+  @Option(names = "--iso-labels", paramLabel = "L1,L2,...",
+      description = "an isosurface of these labels (of a volume imported with --labels): where their indicator (1 inside, "
+          + "0 outside, interpolated) crosses 0.5; implies --projection iso")
+  String isoLabels;
+
   @Option(names = "--preintegrate", description = "DVR: pre-integrated classification (Engel et al. 2001): the transfer "
       + "function integrated along each segment between samples instead of evaluated at the samples; catches features "
       + "narrower than a step in value; needs 2 ghost voxels (the import default) and --step <= 1 (default: off, or the "
@@ -321,6 +331,15 @@ final class SceneOptions {
     if (labels != null) {
       s.labels = readLabelTable(conf, labels);
     }
+    if (maskLabels != null) {
+      s.maskLabels = labelSet(maskLabels, "--mask-labels");
+    }
+    if (isoLabels != null) {
+      s.isoLabels = labelSet(isoLabels, "--iso-labels");
+      if (projection == null) {
+        s.projection = "iso";
+      }
+    }
     applyShading(s);
     if (preintegrate != null && preintegrate) {
       TransferFunction t = s.transferFunction != null ? s.transferFunction.copy() : TransferFunction.defaultRamp();
@@ -408,6 +427,8 @@ final class SceneOptions {
       case "shading": return shadingFlag();
       case "light": return light != null ? "--light" : null;
       case "labels": return labels != null ? "--labels" : null;
+      case "maskLabels": return maskLabels != null ? "--mask-labels" : null;
+      case "isoLabels": return isoLabels != null ? "--iso-labels" : null;
       default: return null;
     }
   }
@@ -512,6 +533,26 @@ final class SceneOptions {
     byte[] lutBytes = readSmall(fs, lutPath, LabelTable.LUT_BYTES + 1);
     byte[] txtBytes = fs.exists(txtPath) ? readSmall(fs, txtPath, 16 << 20) : null;
     return LabelTable.mricron(lutBytes, lutPath.toString(), txtBytes, txtPath.toString());
+  }
+
+  /** {@code 3,4,17}: labels 0..65535, faults naming {@code flag}. */
+  static int[] labelSet(String text, String flag) {
+    String[] parts = text.split(",", -1);
+    int[] set = new int[parts.length];
+    for (int i = 0; i < parts.length; i++) {
+      String p = parts[i].strip();
+      try {
+        set[i] = Integer.parseInt(p);
+      } catch (NumberFormatException e) {
+        throw new IllegalArgumentException(flag + " " + Echo.quote(text) + ": " + Echo.quote(p) + " is not a label; give "
+            + "labels 0.." + LabelTable.MAX_LABEL + " separated by commas, e.g. 3,4", e);
+      }
+      if (set[i] < 0 || set[i] > LabelTable.MAX_LABEL) {
+        throw new IllegalArgumentException(flag + " " + Echo.quote(text) + ": label " + set[i] + " lies outside 0.."
+            + LabelTable.MAX_LABEL);
+      }
+    }
+    return set;
   }
 
   private static byte[] readSmall(org.apache.hadoop.fs.FileSystem fs, Path p, int max) throws IOException {

@@ -28,6 +28,17 @@ public final class BrickCulling {
     }
     double vmin = b.min;
     double vmax = b.max;
+    int[] mask = scene.maskLabelSet();
+    if (mask != null && b.labels != null && !org.volmr.scene.LabelTable.intersects(b.labels, mask)) {
+      // no sample in the brick has a label of the mask: none counts
+      return false;
+    }
+    int[] isoSet = scene.isoLabelSet();
+    if (isoSet != null && b.labels != null) {
+      // the brick's indicator: 1 where it holds a label of the set, 0 elsewhere
+      vmax = org.volmr.scene.LabelTable.intersects(b.labels, isoSet) ? 1 : 0;
+      vmin = 0;
+    }
     if (scene.interpolationMode() == Interpolation.CUBIC) {
       double widen = 0.5 * (vmax - vmin);
       vmin -= widen;

@@ -51,6 +51,8 @@ public final class BrickRenderer implements AutoCloseable {
   private final Scene scene;
   /** Whether DVR samples are coloured by the bricks' labels (the scene has a label table). */
   private final boolean labelled;
+  /** The labels whose indicator the isosurface is drawn of ({@link Scene#isoLabelSet}), or null. */
+  private final int[] isoLabels;
   private final VolumeMeta meta;
   private final Projection projection;
   private final int tileSize;
@@ -136,6 +138,7 @@ public final class BrickRenderer implements AutoCloseable {
     this.maxRays = maxRays;
     this.scene = scene;
     this.labelled = scene.packedLabels() != null;
+    this.isoLabels = scene.isoLabelSet();
     scene.requireServable(meta);
     this.meta = meta;
     this.projection = scene.projectionMode();
@@ -223,6 +226,10 @@ public final class BrickRenderer implements AutoCloseable {
       return;
     }
     int n = value.voxelCount();
+    if (isoLabels != null) {
+      loadIndicator(value, n);
+      return;
+    }
     boolean stored = !meta.mapped() && renderer.acceptsStored(value.dtype());
     long convert = 0;
     if (!stored) {
@@ -258,6 +265,42 @@ public final class BrickRenderer implements AutoCloseable {
     times.add(StageTimes.Stage.UPLOAD, System.nanoTime() - u0);
     loadedBrick = value.index();
     bricksLoaded++;
+  }
+
+  /**
+   * Uploads the indicator of the scene's isosurface labels ({@link Scene#isoLabelSet}) in place of
+   * the brick's values: 1 at voxels whose label is in the set, 0 elsewhere.
+   */
+  private void loadIndicator(Brick value, int n) {
+    short[] labels = value.labels();
+    if (labels == null) {
+      throw new IllegalStateException(value + " came without its labels; a scene with labels reads them with the brick");
+    }
+    long c0 = System.nanoTime();
+    if (voxels.length < n) {
+      voxels = new float[n];
+    }
+    indicator(labels, n, isoLabels, voxels);
+    long convert = System.nanoTime() - c0;
+    awaitDevice();
+    long u0 = System.nanoTime();
+    renderer.load(voxels, value.dims(), value.index(), null);
+    times.add(StageTimes.Stage.CONVERT, convert);
+    times.add(StageTimes.Stage.UPLOAD, System.nanoTime() - u0);
+    loadedBrick = value.index();
+    bricksLoaded++;
+  }
+
+  /** The indicator of label set {@code set} (ascending) over the first {@code n} labels: 1 in the set, 0 outside. */
+  public static void indicator(short[] labels, int n, int[] set, float[] out) {
+    boolean[] in = new boolean[set[set.length - 1] + 1];
+    for (int l : set) {
+      in[l] = true;
+    }
+    for (int v = 0; v < n; v++) {
+      int l = labels[v] & 0xffff;
+      out[v] = l < in.length && in[l] ? 1f : 0f;
+    }
   }
 
   /** Renders the loaded brick (which must be {@code b}) for {@code frame}, handing fragments to {@code sink}. */

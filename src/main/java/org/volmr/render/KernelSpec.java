@@ -29,7 +29,9 @@ import org.volmr.scene.Shading;
  *     kernel's build ({@link Shading#shade}, {@link Shading#hasGradientOpacity}); the light and the
  *     table are set per frame ({@link BrickKernel#setShading})
  * @param labels DVR's label table ({@link org.volmr.scene.LabelTable#packed}): samples coloured by
- *     the brick's labels ({@link BrickKernel#loadLabels}); null renders intensities alone
+ *     the brick's labels ({@link BrickKernel#loadLabels}); for the other projections but the
+ *     isosurface, the mask of labels whose samples count ({@link org.volmr.scene.Scene#packedLabels});
+ *     null renders intensities alone
  */
 public record KernelSpec(Projection projection, Interpolation interpolation, double[][] tf, double opacityRatio,
     double ertThreshold, double sampleLength, boolean perRayStep, double isoValue, double[] spacing, boolean image,
@@ -43,6 +45,11 @@ public record KernelSpec(Projection projection, Interpolation interpolation, dou
       Shading shading) {
     this(projection, interpolation, tf, opacityRatio, ertThreshold, sampleLength, perRayStep, isoValue, spacing, image,
         sumScale, overflowSafe, rendersPerUpload, preIntegrated, valueDomain, shading, null);
+  }
+
+  /** Whether MIP, MinIP, average, sum or slice samples count only where their label is in the mask {@link #labels} holds. */
+  public boolean masked() {
+    return labels != null && projection != Projection.DVR && projection != Projection.ISO;
   }
 
   /** Whether DVR samples take their colour from the brick's labels. */

@@ -15,7 +15,7 @@ import org.volmr.volume.VolumeMeta;
  * ({@link FrameGeometry}) and with the same conventions as the OpenCL kernels. No Hadoop.
  */
 public final class ReferenceRenderer {
-  private final Volume volume;
+  private Volume volume;
   private final VolumeMeta meta;
   private final Scene scene;
   private float[] isoMargins;
@@ -45,6 +45,13 @@ public final class ReferenceRenderer {
    */
   public ReferenceRenderer withLabels(short[] labelMap) {
     this.labels = labelMap;
+    int[] isoSet = scene.isoLabelSet();
+    if (isoSet != null && labelMap != null) {
+      // the isosurface of labels is the isosurface at 0.5 of their indicator
+      float[] ind = new float[labelMap.length];
+      BrickRenderer.indicator(labelMap, labelMap.length, isoSet, ind);
+      this.volume = new Volume(volume.dims(), volume.spacing(), ind);
+    }
     return this;
   }
 
@@ -74,7 +81,7 @@ public final class ReferenceRenderer {
     long[] range = new long[2];
     double[][] tf = proj == Projection.DVR ? scene.transferPoints(meta, frame) : null;
     float[] labelTable = scene.packedLabels();
-    if (labelTable != null && labels == null) {
+    if (scene.readsLabels() && labels == null) {
       throw new IllegalStateException("a scene with labels needs the volume's label map (withLabels)");
     }
     double ratio = proj == Projection.DVR ? scene.opacityRatio(meta) : 0;
@@ -162,7 +169,14 @@ public final class ReferenceRenderer {
           if (hit) {
             for (long k = range[0]; k < range[1]; k++) {
               double t = mid ? tMid : g.t(d, k);
-              double v = sample(interp, (o[0] + t * d[0]) / sp[0], (o[1] + t * d[1]) / sp[1], (o[2] + t * d[2]) / sp[2]);
+              double qx = (o[0] + t * d[0]) / sp[0];
+              double qy = (o[1] + t * d[1]) / sp[1];
+              double qz = (o[2] + t * d[2]) / sp[2];
+              if (labelTable != null && !LabelTable.inSet(labelTable, labelAt(qx, qy, qz))) {
+                // --mask-labels: a sample whose label is outside the set does not count
+                continue;
+              }
+              double v = sample(interp, qx, qy, qz);
               if (proj == Projection.MIP) {
                 m = Math.max(m, v);
               } else if (proj == Projection.MINIP) {

@@ -186,6 +186,59 @@ public final class LabelTable {
     return p;
   }
 
+  /** Refuses a label set that is empty or names a label outside 0..65535; null passes. */
+  public static void checkSet(int[] set, String field) {
+    if (set == null) {
+      return;
+    }
+    if (set.length == 0) {
+      throw new IllegalArgumentException(field + " must name at least one label");
+    }
+    for (int l : set) {
+      if (l < 0 || l > MAX_LABEL) {
+        throw new IllegalArgumentException(field + " names label " + l + ", expected integers 0.." + MAX_LABEL);
+      }
+    }
+  }
+
+  /** The distinct labels of {@code set}, ascending. */
+  public static int[] sortedSet(int[] set) {
+    return java.util.Arrays.stream(set).distinct().sorted().toArray();
+  }
+
+  /** Whether the ascending label lists {@code a} and {@code b} share a label. */
+  public static boolean intersects(int[] a, int[] b) {
+    for (int i = 0, j = 0; i < a.length && j < b.length;) {
+      if (a[i] == b[j]) {
+        return true;
+      }
+      if (a[i] < b[j]) {
+        i++;
+      } else {
+        j++;
+      }
+    }
+    return false;
+  }
+
+  /** A label set as the kernels take it: 4 floats per label 0..largest, the 4th 1 in the set, 0 outside. */
+  public static float[] packedSet(int[] set) {
+    int max = 0;
+    for (int l : set) {
+      max = Math.max(max, l);
+    }
+    float[] p = new float[4 * (max + 1)];
+    for (int l : set) {
+      p[4 * l + 3] = 1;
+    }
+    return p;
+  }
+
+  /** Whether {@code label} is in the set {@code packed} ({@link #packedSet}) holds. */
+  public static boolean inSet(float[] packed, int label) {
+    return 4 * label < packed.length && packed[4 * label + 3] > 0;
+  }
+
   /**
    * One sample's colour and opacity from the transfer function's {@code rgba} and its label
    * {@code label} (the class comment's rule), in place; {@code packed} is {@link #packed()}.

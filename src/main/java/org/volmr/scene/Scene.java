@@ -47,6 +47,8 @@ public final class Scene {
   public final Double far;
   private final double[][] crop;
   private final LabelTable labels;
+  private final int[] maskLabels;
+  private final int[] isoLabels;
   private final double[][] clipPlanes;
   public final Double iso;
   public final double slice;
@@ -101,6 +103,8 @@ public final class Scene {
     far = c.far;
     crop = c.crop;
     labels = c.labels;
+    maskLabels = c.maskLabels;
+    isoLabels = c.isoLabels;
     clipPlanes = c.clipPlanes;
     iso = c.iso;
     slice = c.slice;
@@ -232,9 +236,39 @@ public final class Scene {
     return labels == null ? null : labels.copy();
   }
 
-  /** {@link LabelTable#packed} of the label table, or null without one. */
+  /**
+   * What the kernels take of the labels, per label 0..largest named as 4 floats: DVR's label table
+   * ({@link LabelTable#packed}); for MIP, MinIP, average, sum and slices restricted to
+   * {@link #maskLabels} a mask whose 4th float is 1 for a label in the set, 0 for one outside; null
+   * where samples ignore the labels.
+   */
   public float[] packedLabels() {
-    return labels == null || projectionMode() != Projection.DVR ? null : labels.packed();
+    Projection p = projectionMode();
+    if (p == Projection.DVR) {
+      return labels == null ? null : labels.packed();
+    }
+    return masks() ? LabelTable.packedSet(maskLabels) : null;
+  }
+
+  /** Whether the projection counts only samples whose label is in {@link #maskLabelSet}. */
+  private boolean masks() {
+    Projection p = projectionMode();
+    return maskLabels != null && p != Projection.DVR && p != Projection.ISO;
+  }
+
+  /** The labels MIP, MinIP, average, sum and slices are restricted to, ascending, or null. */
+  public int[] maskLabelSet() {
+    return masks() ? LabelTable.sortedSet(maskLabels) : null;
+  }
+
+  /** The labels whose indicator the isosurface is drawn of (at 0.5), ascending, or null for the intensity's. */
+  public int[] isoLabelSet() {
+    return isoLabels != null && projectionMode() == Projection.ISO ? LabelTable.sortedSet(isoLabels) : null;
+  }
+
+  /** Whether the scene reads the bricks' labels (a label table, a mask or labels' isosurface). */
+  public boolean readsLabels() {
+    return packedLabels() != null || isoLabelSet() != null;
   }
 
   /** Whether the scene keeps less than the whole volume: a crop box or a clip plane. */
@@ -310,6 +344,9 @@ public final class Scene {
 
   /** The isosurface value for a volume: {@link #iso}, or the middle of its value range. */
   public double isoValue(VolumeMeta meta) {
+    if (isoLabelSet() != null) {
+      return 0.5;
+    }
     return iso != null ? iso : 0.5 * (meta.valueRange[0] + meta.valueRange[1]);
   }
 
@@ -414,8 +451,9 @@ public final class Scene {
     boolean pre = preIntegrated();
     String reads = isoSurface ? "--projection iso" : pre ? "a pre-integrated transfer function"
         : needsGradient() ? (shaded() ? "shading (--shade)" : "gradient opacity") : "";
-    if (packedLabels() != null && !meta.hasLabels()) {
-      throw new IllegalArgumentException("--labels: this volume has no label map; import it with --labels LABELS to store "
+    if (readsLabels() && !meta.hasLabels()) {
+      throw new IllegalArgumentException((packedLabels() == null ? "--iso-labels" : maskLabelSet() != null ? "--mask-labels"
+          : "--labels") + ": this volume has no label map; import it with --labels LABELS to store "
           + "its segmentation beside the voxels");
     }
     int need = requiredGhost();
@@ -445,7 +483,7 @@ public final class Scene {
   /** The fields only some projections or cameras use (see {@link #uses}), in the order warnings name them. */
   public static final java.util.List<String> CONDITIONAL_FIELDS = java.util.List.of("fov", "iso", "slice", "window",
       "background", "ertThreshold", "transferFunction", "shade", "shading", "light", "colormap", "fps", "jitter",
-      "jitterSeed", "labels");
+      "jitterSeed", "labels", "maskLabels", "isoLabels");
 
   /**
    * Whether this scene's projection and camera use a field: {@code fov} perspective cameras only;
@@ -475,6 +513,10 @@ public final class Scene {
         return p != Projection.SLICE;
       case "jitterSeed":
         return jitters();
+      case "maskLabels":
+        return p != Projection.DVR && p != Projection.ISO;
+      case "isoLabels":
+        return p == Projection.ISO;
       case "labels":
       case "background":
       case "ertThreshold":
@@ -509,6 +551,8 @@ public final class Scene {
         case "shading": set = shading != null; break;
         case "light": set = light != null; break;
         case "labels": set = labels != null; break;
+        case "maskLabels": set = maskLabels != null; break;
+        case "isoLabels": set = isoLabels != null; break;
         default: set = transferFunction != null; break;
       }
       if (set && !uses(f)) {
@@ -543,6 +587,8 @@ public final class Scene {
         case "shading": s.shading = null; break;
         case "light": s.light = null; break;
         case "labels": s.labels = null; break;
+        case "maskLabels": s.maskLabels = null; break;
+        case "isoLabels": s.isoLabels = null; break;
         default: throw new IllegalStateException(f);
       }
     }
@@ -602,6 +648,12 @@ public final class Scene {
       throw new IllegalArgumentException("far must exceed near (" + near + "), got " + far);
     }
     checkCrop(crop, "crop");
+    LabelTable.checkSet(maskLabels, "maskLabels");
+    LabelTable.checkSet(isoLabels, "isoLabels");
+    if (isoLabels != null && iso != null && p == Projection.ISO) {
+      throw new IllegalArgumentException("iso and isoLabels both given: iso draws the intensity's isosurface, isoLabels the "
+          + "labels' (at 0.5); give one");
+    }
     if (labels != null) {
       labels.validate("labels");
       if (p == Projection.DVR && preIntegrated()) {

@@ -56,6 +56,18 @@ public final class SceneSpec {
    */
   public LabelTable labels;
   /**
+   * MIP, MinIP, average, sum and slices of a volume with a label map: only samples whose nearest
+   * voxel's label is one of these count (the others are skipped, as samples outside the volume
+   * are); null counts every sample.
+   */
+  public int[] maskLabels;
+  /**
+   * An isosurface of these labels ({@code iso} projection): the surface where their indicator (1
+   * at voxels whose label is one of them, 0 elsewhere, interpolated as the scene says) crosses
+   * 0.5, shaded as every isosurface is; null draws the intensity's isosurface ({@link #iso}).
+   */
+  public int[] isoLabels;
+  /**
    * Clip planes: up to {@link Scene#MAX_CLIP_PLANES} of {@code [nx, ny, nz, d]}, each keeping the
    * half-space {@code n . p <= d} of world coordinates; null or empty keeps all ({@link Scene#clipPlanes}).
    */
@@ -163,6 +175,8 @@ public final class SceneSpec {
     c.far = far;
     c.crop = clone(crop);
     c.labels = labels == null ? null : labels.copy();
+    c.maskLabels = maskLabels == null ? null : maskLabels.clone();
+    c.isoLabels = isoLabels == null ? null : isoLabels.clone();
     c.clipPlanes = clone(clipPlanes);
     c.iso = iso;
     c.slice = slice;

@@ -87,12 +87,40 @@ class LabelRenderCliTest {
 
   static void refused(String expect, Path volume, String... more) throws Exception {
     Path out = tmp.resolve("refused-" + Integer.toHexString(String.join(" ", more).hashCode()));
-    CliRunner.Result r = CliRunner.run(conf, concat(new String[] {"render", volume.toString(), "--projection", "dvr", "--size",
-        "16x16", "--out", out.toString()}, more));
+    boolean projection = java.util.Arrays.asList(more).contains("--projection") || java.util.Arrays.asList(more).contains(
+        "--iso-labels");
+    CliRunner.Result r = CliRunner.run(conf, concat(new String[] {"render", volume.toString(), "--size", "16x16", "--out",
+        out.toString()}, projection ? more : concat(new String[] {"--projection", "dvr"}, more)));
     assertEquals(2, r.exit, r.describe());
     assertEquals(1, r.errLines().size(), r.describe());
     assertTrue(r.err.contains(expect), r.describe());
     assertFalse(Files.exists(out), "nothing written");
+  }
+
+  @Test
+  void maskAndLabelIsosurfaceFromTheCommandLine() throws Exception {
+    ClAssume.openClAvailable();
+    // the sphere's labels are its values: with nearest samples and the mask 0, every sample counted is 0
+    Path mip = tmp.resolve("mask-mip");
+    Path all = tmp.resolve("all-mip");
+    String[] view = {"--projection", "mip", "--interpolation", "nearest", "--size", "16x16", "--view", "30,20"};
+    CliRunner.run(conf, concat(new String[] {"render", labelled.toString(), "--mask-labels", "0", "--out", mip.toString()}, view))
+        .ok();
+    CliRunner.run(conf, concat(new String[] {"render", labelled.toString(), "--out", all.toString()}, view)).ok();
+    PfmReader m = CliRunner.readPfm(mip.resolve("frame-00000.pfm"));
+    PfmReader a = CliRunner.readPfm(all.resolve("frame-00000.pfm"));
+    double maxMasked = Double.NEGATIVE_INFINITY;
+    double maxAll = Double.NEGATIVE_INFINITY;
+    for (int p = 0; p < m.data.length; p++) {
+      maxMasked = Math.max(maxMasked, m.data[p]);
+      maxAll = Math.max(maxAll, a.data[p]);
+    }
+    assertEquals(0, maxMasked, "only label-0 samples count");
+    assertTrue(maxAll > 0, "the unmasked image is brighter: " + maxAll);
+    Path iso = tmp.resolve("iso-labels");
+    CliRunner.Result r = CliRunner.run(conf, "render", labelled.toString(), "--iso-labels", "1,2,3", "--size", "16x16", "--out",
+        iso.toString()).ok();
+    assertTrue(r.out.contains("of iso"), r.describe());
   }
 
   @Test
@@ -114,5 +142,12 @@ class LabelRenderCliTest {
     Files.writeString(ok, "{\"labels\": [{\"label\": 1, \"color\": [1, 0, 0]}]}");
     refused("this volume has no label map; import it with --labels", plain, "--labels", ok.toString());
     refused("leave out --preintegrate", labelled, "--labels", ok.toString(), "--preintegrate");
+    refused("--mask-labels '1,x': 'x' is not a label", labelled, "--projection", "mip", "--mask-labels", "1,x");
+    refused("--mask-labels '70000': label 70000 lies outside 0..65535", labelled, "--projection", "mip", "--mask-labels",
+        "70000");
+    refused("--iso-labels '': '' is not a label", labelled, "--iso-labels", "");
+    refused("iso and isoLabels both given", labelled, "--projection", "iso", "--iso", "3", "--iso-labels", "1");
+    refused("--mask-labels: this volume has no label map", plain, "--projection", "mip", "--mask-labels", "1");
+    refused("--iso-labels: this volume has no label map", plain, "--iso-labels", "1");
   }
 }

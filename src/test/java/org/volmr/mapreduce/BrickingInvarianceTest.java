@@ -106,12 +106,14 @@ class BrickingInvarianceTest {
       "sum, cubic, inside, cut", "iso, trilinear, ortho, cut", "mip, nearest, ortho-jitter, whole",
       "dvr, trilinear, inside-jitter, whole", "sum, trilinear, ortho-jitter, cut", "iso, trilinear, ortho-jitter, whole",
       "dvr-shaded, trilinear, ortho, whole", "dvr-shaded, nearest, inside, cut",
-      "dvr-labels, trilinear, ortho, whole", "dvr-labels, nearest, inside-jitter, cut", "dvr-labels-shaded, trilinear, ortho, whole"})
+      "dvr-labels, trilinear, ortho, whole", "dvr-labels, nearest, inside-jitter, cut", "dvr-labels-shaded, trilinear, ortho, whole",
+      "mip-mask, nearest, ortho, whole", "average-mask, trilinear, inside, cut", "minip-mask, trilinear, ortho-jitter, whole",
+      "iso-labels, trilinear, ortho, whole", "iso-labels, nearest, inside, cut"})
   void imageIndependentOfBrickingSplitsTilesAndReducers(String label, String interpolation, String camera, String cut)
       throws Exception {
     // dvr-shaded: DVR lit from the side, with a gradient opacity (both read one voxel past each sample, through the ghosts)
     boolean shaded = label.endsWith("-shaded");
-    String projection = label.startsWith("dvr") ? "dvr" : label;
+    String projection = label.startsWith("dvr") ? "dvr" : label.replaceFirst("-.*", "");
     SceneSpec s = new SceneSpec();
     if ("cut".equals(cut)) {
       // a crop box with fractional faces, one inside the ghost layer of the 64 bricking's face at
@@ -137,6 +139,15 @@ class BrickingInvarianceTest {
     }
     if ("iso".equals(projection)) {
       s.iso = 70.0;
+    }
+    if (label.endsWith("-mask")) {
+      // only samples of labels 2 and 3 count: boundaries of the mask cross every brick face
+      s.maskLabels = new int[] {2, 3};
+    }
+    if ("iso-labels".equals(label)) {
+      // the surface of labels 2 and 4 (their indicator at 0.5)
+      s.iso = null;
+      s.isoLabels = new int[] {2, 4};
     }
     s.width = SIZE;
     s.height = SIZE;
