@@ -88,7 +88,9 @@ class DeterminismTest {
     }
     volume = new org.apache.hadoop.fs.Path(tmp.resolve("vol").toUri());
     // ghost 2: enough for isosurfaces with trilinear sampling
-    meta = new BrickImporter(conf).importVolume(new ArraySource(DIMS, new double[] {1, 1, 1}, DType.FLOAT32, b),
+    // with a random label map, for the rows with labels
+    meta = new BrickImporter(conf).withLabels(new ArraySource(DIMS, new double[] {1, 1, 1}, DType.UINT16,
+        org.volmr.testutil.LabelMaps.random(DIMS, 314))).importVolume(new ArraySource(DIMS, new double[] {1, 1, 1}, DType.FLOAT32, b),
         new int[] {BRICK, BRICK, BRICK}, 2, volume);
     assertEquals(3 * 2 * 2, meta.bricks.size(), "bricks");
   }
@@ -97,10 +99,11 @@ class DeterminismTest {
   @CsvSource({"mip, trilinear, whole", "minip, trilinear, whole", "average, trilinear, whole", "sum, trilinear, whole",
       "dvr, trilinear, whole", "iso, trilinear, whole", "slice, trilinear, whole", "dvr, trilinear, cut", "sum, nearest, cut",
       "mip, trilinear-jitter, whole", "dvr, trilinear-jitter, cut", "iso, trilinear-jitter, whole", "dvr-shaded, trilinear, whole",
-      "dvr-shaded, nearest, cut"})
+      "dvr-shaded, nearest, cut", "dvr-labels, trilinear, cut", "dvr-labels, nearest-jitter, whole", "mip-mask, nearest, cut",
+      "average-mask, trilinear, whole", "iso-labels, trilinear, whole"})
   void sameBytesWhateverSplitsSlotsAndReducers(String label, String interpolationAndJitter, String cut) throws Exception {
     String interpolation = interpolationAndJitter.replace("-jitter", "");
-    String projection = shadedLabel(label);
+    String projection = shadedLabel(label.replaceFirst("-(labels|mask)$", ""));
     SceneSpec s = new SceneSpec();
     // jittered rows: each ray has its own lattice, hashed from its global pixel
     s.jitter = interpolationAndJitter.endsWith("-jitter");
@@ -126,6 +129,16 @@ class DeterminismTest {
       s.transferFunction = transferFunction();
     }
     shadeIf(label, s);
+    if ("dvr-labels".equals(label)) {
+      s.labels = BrickingInvarianceTest.labelTable();
+    }
+    if (label.endsWith("-mask")) {
+      s.maskLabels = new int[] {1, 4};
+    }
+    if ("iso-labels".equals(label)) {
+      s.iso = null;
+      s.isoLabels = new int[] {3, 5};
+    }
     TreeMap<String, byte[]> base = null;
     String baseName = null;
     for (int[] c : SETTINGS) {
