@@ -148,6 +148,27 @@ class ErrorFormTest {
         "\"dims\" : [ 2000000000, 2000000000, 2000000000 ]"));
     Files.deleteIfExists(huge.resolve("." + VolumeMeta.META_FILE + ".crc"));
     p.add(probe("volume.json brick count beyond int", DATA, VolumeMeta.META_FILE, "reference", huge.toString()));
+    // ---- labels ----
+    Path shortLabels = tmp.resolve("short-labels.nrrd");
+    CliRunner.run(conf, "generate", "--shape", "sphere", "--dims", "12,11,9", "--encoding", "raw", "--out",
+        shortLabels.toString()).ok();
+    p.add(probe("--labels on another grid", CONTENT, shortLabels.toString(), "import", nrrd.toString(), "--labels",
+        shortLabels.toString(), "--brick", "8"));
+    Path floatLabels = tmp.resolve("float-labels.nrrd");
+    CliRunner.run(conf, "generate", "--shape", "sphere", "--dims", "12,11,10", "--dtype", "float32", "--encoding", "raw",
+        "--out", floatLabels.toString()).ok();
+    p.add(probe("--labels holding fractions", CONTENT, floatLabels.toString(), "import", nrrd.toString(), "--labels",
+        floatLabels.toString(), "--brick", "8"));
+    Path badTable = write("bad-table.json", "{\"labels\": [{\"label\": -1, \"color\": [0, 0, 0]}]}"
+        .getBytes(StandardCharsets.UTF_8));
+    p.add(probe("label table with a negative label", CONTENT, badTable.toString(), "reference", vol, "--projection", "dvr",
+        "--labels", badTable.toString()));
+    Path goodTable = write("good-table.json", "{\"labels\": [{\"label\": 1, \"color\": [0, 0, 0]}]}"
+        .getBytes(StandardCharsets.UTF_8));
+    p.add(probe("--labels on a volume without labels", CONTENT, "--labels", "reference", vol, "--projection", "dvr",
+        "--labels", goodTable.toString()));
+    p.add(probe("--mask-labels not a number", CONTENT, "--mask-labels", "reference", vol, "--mask-labels", "a"));
+    p.add(probe("--iso-labels beyond 65535", CONTENT, "--iso-labels", "reference", vol, "--iso-labels", "65536"));
     return p.stream();
   }
 
