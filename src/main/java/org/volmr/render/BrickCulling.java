@@ -46,6 +46,11 @@ public final class BrickCulling {
     }
     Projection p = scene.projectionMode();
     if (p == Projection.DVR) {
+      float[] table = scene.packedLabels();
+      if (table != null && b.labels != null && allHidden(table, b.labels)) {
+        // every label the brick's samples can see is hidden: the brick is transparent
+        return false;
+      }
       return maxOpacity(scene.transferPoints(meta, frame), vmin, vmax) > 0;
     }
     if (p == Projection.ISO) {
@@ -65,6 +70,16 @@ public final class BrickCulling {
         dmax = Math.max(dmax, d);
       }
       return depth >= dmin && depth <= dmax;
+    }
+    return true;
+  }
+
+  /** Whether label table {@code table} ({@link org.volmr.scene.LabelTable#packed}) hides each of {@code labels}. */
+  static boolean allHidden(float[] table, int[] labels) {
+    for (int l : labels) {
+      if (4 * l >= table.length || table[4 * l + 3] != 0) {
+        return false;
+      }
     }
     return true;
   }
