@@ -131,7 +131,14 @@ public final class LocalRenderer {
     try (BrickReader reader = new BrickReader(conf, dir, meta)) {
       for (BrickInfo b : meta.bricks) {
         Brick out = new Brick();
-        q.apply(reader.read(b.index), meta, out);
+        Brick in = reader.read(b.index);
+        q.apply(in, meta, out);
+        short[] labels = in.labels();
+        if (labels != null) {
+          // the labels stay as they are: only the values are requantised
+          System.arraycopy(labels, 0, out.labelsToFill(), 0, out.voxelCount());
+          out.labelsRead();
+        }
         bricks.put(b.index, out);
       }
     }
@@ -248,6 +255,10 @@ public final class LocalRenderer {
             } else {
               if (reader == null) {
                 reader = new BrickReader(conf, dir, meta);
+                if (!scene.readsLabels()) {
+                  // the labels stay on disk unless the scene colours, masks or surfaces by them
+                  reader.withoutLabels();
+                }
               }
               // the reader reuses its brick: loadBrick has uploaded it (and the kernel copied its cells) when it returns
               brick = reader.read(b.index);

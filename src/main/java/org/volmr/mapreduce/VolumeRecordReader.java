@@ -58,6 +58,10 @@ public final class VolumeRecordReader extends RecordReader<SubVolumeKey, Brick> 
     this.scene = RenderJob.getScene(conf);
     this.plan = new RenderPlan(scene, meta, RenderKeys.CULL.getBoolean(conf::get));
     this.reader = new BrickReader(conf, dir, meta, value);
+    if (!scene.readsLabels()) {
+      // the labels stay on disk unless the scene colours, masks or surfaces by them
+      reader.withoutLabels();
+    }
   }
 
   @Override

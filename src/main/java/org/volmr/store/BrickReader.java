@@ -50,7 +50,7 @@ public final class BrickReader implements Closeable {
   /** The volume's stored cell ranges, read with each brick; null where it has none. */
   private final CellRangesFile cells;
   /** The volume's label map, read with each brick; null where it has none. */
-  private final LabelsFile labels;
+  private LabelsFile labels;
   private long bricksRead;
 
   /** Opens {@code dir}'s bricks file, checking CRC32C as the configuration says. */
@@ -127,6 +127,19 @@ public final class BrickReader implements Closeable {
   static VolumeFormatException removed(String file, String what, java.io.FileNotFoundException e) {
     return new VolumeFormatException(file, "no longer exists (reading " + what + "): the volume directory was removed or "
         + "moved while this command ran; restore it, or import the volume again, and rerun", e);
+  }
+
+  /**
+   * Reads no labels from here on, for renders that do not use them ({@code Scene#readsLabels});
+   * returns this.
+   */
+  public BrickReader withoutLabels() throws IOException {
+    if (labels != null) {
+      LabelsFile l = labels;
+      labels = null;
+      l.close();
+    }
+    return this;
   }
 
   /** The bricks file. */

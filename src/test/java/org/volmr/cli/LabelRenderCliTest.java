@@ -124,6 +124,34 @@ class LabelRenderCliTest {
   }
 
   @Test
+  void labelsAreReadOnlyByRendersThatUseThem() throws Exception {
+    ClAssume.openClAvailable();
+    // a copy whose label records are all damaged (the header intact): renders without labels never read them
+    Path broken = tmp.resolve("broken-labels");
+    Files.createDirectories(broken);
+    try (var files = Files.list(labelled)) {
+      for (Path f : (Iterable<Path>) files::iterator) {
+        if (!f.getFileName().toString().equals("." + org.volmr.volume.VolumeMeta.LABELS_FILE + ".crc")) {
+          Files.copy(f, broken.resolve(f.getFileName()));
+        }
+      }
+    }
+    Path bin = broken.resolve(org.volmr.volume.VolumeMeta.LABELS_FILE);
+    byte[] b = Files.readAllBytes(bin);
+    for (int i = 8; i < b.length; i++) {
+      b[i] ^= 0x55;
+    }
+    Files.write(bin, b);
+    CliRunner.run(conf, "render", broken.toString(), "--projection", "mip", "--size", "16x16", "--out",
+        tmp.resolve("plain-of-broken").toString()).ok();
+    CliRunner.Result r = CliRunner.run(conf, "render", broken.toString(), "--projection", "mip", "--mask-labels", "0",
+        "--size", "16x16", "--out", tmp.resolve("masked-of-broken").toString());
+    assertEquals(1, r.exit, r.describe());
+    assertTrue(r.err.contains("labels of brick") && r.err.contains("CRC32C"), r.describe());
+    assertFalse(Files.exists(tmp.resolve("masked-of-broken")), "nothing written");
+  }
+
+  @Test
   void badLabelInputsRefusedInOneLine() throws Exception {
     refused("--labels " + tmp.resolve("none.json") + ": no such file", labelled, "--labels", tmp.resolve("none.json").toString());
     Path bad = tmp.resolve("bad.json");
