@@ -169,6 +169,48 @@ class LabelImportTest {
     assertFalse(Files.exists(tmp.resolve("no-labels")));
   }
 
+  /** A raw uint8 NRRD on the test's dims in RAS space, its first voxel at {@code origin}, every voxel {@code value}. */
+  static Path rasNrrd(String name, String origin, String directions, int value) throws Exception {
+    Path p = tmp.resolve(name);
+    String header = "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 13 11 9\nspace: right-anterior-superior\n"
+        + "space directions: " + directions + "\nspace origin: " + origin + "\nencoding: raw\n\n";
+    byte[] h = header.getBytes(java.nio.charset.StandardCharsets.US_ASCII);
+    byte[] all = java.util.Arrays.copyOf(h, h.length + 13 * 11 * 9);
+    java.util.Arrays.fill(all, h.length, all.length, (byte) value);
+    Files.write(p, all);
+    return p;
+  }
+
+  @Test
+  void theAffinesMustAgree() throws Exception {
+    String axes = "(1,0,0) (0,1,0) (0,0,1)";
+    Path ras = rasNrrd("ras.nrrd", "(0,0,0)", axes, 40);
+    Path shifted = rasNrrd("shifted-labels.nrrd", "(5,0,0)", axes, 3);
+    Path flipped = rasNrrd("flipped-labels.nrrd", "(0,0,0)", "(-1,0,0) (0,1,0) (0,0,1)", 3);
+    Path same = rasNrrd("same-labels.nrrd", "(0,0,0)", axes, 3);
+    for (Path[] c : new Path[][] {{shifted, null}, {flipped, null}}) {
+      Path out = tmp.resolve("affine-" + c[0].getFileName());
+      CliRunner.Result r = CliRunner.run(conf, "import", ras.toString(), "--labels", c[0].toString(), "--brick", "5", "--out",
+          out.toString());
+      assertEquals(2, r.exit, r.describe());
+      assertEquals(1, r.errLines().size(), r.describe());
+      assertTrue(r.err.contains(c[0] == shifted ? "affine origin (5.00000, 0.00000, 0.00000) differs from the scan's "
+          + "(0.00000, 0.00000, 0.00000)" : "affine directions"), r.describe());
+      assertFalse(Files.exists(out));
+    }
+    CliRunner.run(conf, "import", ras.toString(), "--labels", same.toString(), "--brick", "5", "--out",
+        tmp.resolve("affine-same").toString()).ok();
+    // resampled through the affines: the label map shifted 5 mm to the right covers the scan's voxels x >= 5
+    Path out = tmp.resolve("affine-resampled");
+    CliRunner.run(conf, "import", ras.toString(), "--labels", shifted.toString(), "--labels-resample", "--brick", "5", "--out",
+        out.toString()).ok();
+    org.apache.hadoop.fs.Path dir = new org.apache.hadoop.fs.Path(out.toUri());
+    short[] all = VolumeStore.readLabels(conf, dir, VolumeStore.readMeta(conf, dir));
+    for (int x = 0; x < 13; x++) {
+      assertEquals(x >= 5 ? 3 : 0, all[x + 13 * (4 + 11 * 4)], "voxel x = " + x);
+    }
+  }
+
   @Test
   void resampledByNearestNeighbourWhereAsked() throws Exception {
     // a label map at half the resolution, covering the same extent from the same first voxel centre
