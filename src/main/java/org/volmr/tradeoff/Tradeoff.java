@@ -300,6 +300,10 @@ public final class Tradeoff {
    * no 2D scale, ray casting, no jitter, DVR post-classified.
    */
   public static Scene referenceScene(Scene base, VolumeMeta meta, double fineStep) {
+    if (base.readsLabels()) {
+      throw new IllegalArgumentException("--labels, --mask-labels and --iso-labels: tradeoff and --error-budget measure "
+          + "renders of the intensities only; leave the labels out");
+    }
     SceneSpec r = base.toSpec();
     int[] out = base.outputSize(meta);
     r.width = out[0];

@@ -177,5 +177,7 @@ class LabelRenderCliTest {
     refused("iso and isoLabels both given", labelled, "--projection", "iso", "--iso", "3", "--iso-labels", "1");
     refused("--mask-labels: this volume has no label map", plain, "--projection", "mip", "--mask-labels", "1");
     refused("--iso-labels: this volume has no label map", plain, "--iso-labels", "1");
+    refused("--error-budget measure renders of the intensities only", labelled, "--projection", "mip", "--mask-labels", "0",
+        "--error-budget", "0.01");
   }
 }
