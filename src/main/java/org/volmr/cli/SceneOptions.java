@@ -26,7 +26,9 @@ final class SceneOptions {
   String projection;
 
   @Option(names = "--view",
-      description = "+x, -x, +y, -y, +z, -z (look along that axis) or AZ,EL in degrees (default: +z)")
+      description = "+x, -x, +y, -y, +z, -z (look along that axis) or AZ,EL in degrees, in the volume's grid; or a view "
+          + "of the patient through the volume's orientation: anterior, posterior, left, right, superior, inferior or "
+          + "anterior:AZ,EL (default: +z)")
   String view;
 
   @Option(names = "--size", description = "WxH pixels (default: the volume's two other dims for axis views)")
@@ -146,6 +148,11 @@ final class SceneOptions {
           + "repeatable, at most 6 (default: none)")
   java.util.List<String> clip;
 
+  @Option(names = "--clip-space", paramLabel = "world|patient",
+      description = "coordinates of --clip: world (the renderer's, as --eye) or patient (RAS millimetres through the volume's "
+          + "orientation, as --view anterior) (default: world)")
+  String clipSpace;
+
   @Option(names = "--keyframes", paramLabel = "FILE.json",
       description = "flythrough: JSON array of {frame, eye, center, up}; cameras in between are interpolated")
   String keyframes;
@@ -256,6 +263,9 @@ final class SceneOptions {
     }
     if (fov != null) {
       s.fov = fov;
+    }
+    if (clipSpace != null) {
+      s.clipSpace = clipSpace;
     }
     if (crop != null) {
       s.crop = parseCrop(crop);
@@ -396,6 +406,9 @@ final class SceneOptions {
     if (clip != null) {
       o.put("clipPlanes", "--clip");
     }
+    if (clipSpace != null) {
+      o.put("clipSpace", "--clip-space");
+    }
     return o;
   }
 
@@ -407,6 +420,7 @@ final class SceneOptions {
       case "far": return far != null ? "--far" : null;
       case "crop": return crop != null ? "--crop" : null;
       case "clipPlanes": return clip != null ? "--clip" : null;
+      case "clipSpace": return clipSpace != null ? "--clip-space" : null;
       case "eye": return eye != null ? "--eye" : null;
       case "center": return center != null ? "--center" : null;
       case "up": return up != null ? "--up" : null;

@@ -20,8 +20,11 @@ import java.util.zip.ZipException;
  * uint8, 4 int16, 8 int32, 16 float32, 64 float64, 256 int8, 512 uint16, 768 uint32. Voxels
  * start at {@code vox_offset}. Where {@code scl_slope} is non-zero, finite and the pair is not
  * the identity (slope 1, intercept 0), voxels are delivered as FLOAT32
- * {@code stored * scl_slope + scl_inter}; otherwise in the stored type. Orientation (qform,
- * sform) is not applied: voxels come in stored order, with a warning where it turns or flips them.
+ * {@code stored * scl_slope + scl_inter}; otherwise in the stored type. The sform or qform is
+ * read into the source's {@link Affine} ({@link #affine}); voxels come in stored order, with a
+ * warning where it turns or flips them. The voxel data from {@code vox_offset} must be exactly
+ * what the dims and datatype give (for {@code .nii.gz}, once decompressed): shorter or longer is
+ * refused.
  */
 public final class NiftiReader {
   /** Bytes of the NIfTI-1 header. */
@@ -135,6 +138,10 @@ public final class NiftiReader {
       throw new VolumeFormatException(name, "truncated: expected " + expected + " bytes of voxel data from byte "
           + offset + ", found " + Math.max(0, fileSize - offset));
     }
+    if (fileSize >= 0 && fileSize - offset > expected) {
+      throw new VolumeFormatException(name, "longer than its header says: expected " + expected
+          + " bytes of voxel data (dims and datatype) from byte " + offset + ", found " + (fileSize - offset));
+    }
     long skip = offset - HEADER_BYTES;
     long skipped;
     try {
@@ -203,7 +210,7 @@ public final class NiftiReader {
    * The spacing {@code pixdim[1..3]} as nibabel reads it: a negative value reads its magnitude
    * and 0 reads 1, each with a warning; a value that is not finite is refused; the result meets
    * {@link Spacing}'s rule. A qform or sform that turns or flips the axes adds the warning that
-   * orientation is not applied.
+   * world views render stored order ({@link Affine#STORED_ORDER}).
    */
   private static double[] spacing(String name, ByteBuffer b, java.util.List<String> warnings) throws VolumeFormatException {
     double[] spacing = new double[3];
@@ -222,8 +229,8 @@ public final class NiftiReader {
     }
     Spacing.checkHeader(name, what, spacing);
     if (oriented(b)) {
-      warnings.add(name + ": its " + (b.getShort(254) > 0 ? "sform" : "qform") + " turns or flips the axes; orientation is not"
-          + " applied yet: the voxels are rendered in stored order, spaced by pixdim");
+      warnings.add(name + ": its " + (b.getShort(254) > 0 ? "sform" : "qform") + " turns or flips the axes; " + Affine.STORED_ORDER
+          + ", spaced by pixdim");
     }
     return spacing;
   }

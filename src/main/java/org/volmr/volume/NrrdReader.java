@@ -23,13 +23,16 @@ import java.util.zip.ZipException;
  * 32-bit integers, {@code float}, {@code double}), {@code dimension} (must be 3), {@code sizes},
  * {@code encoding} ({@code raw} or {@code gzip}/{@code gz}), {@code endian} ({@code little} or
  * {@code big}; big-endian data is delivered little-endian), {@code spacings} or
- * {@code space directions} (spacing is the length of each axis vector; 1 where absent),
+ * {@code space directions} (spacing is the length of each axis vector; 1 where absent; with
+ * {@code space} and {@code space origin} also the source's {@link Affine}),
  * {@code byte skip} ({@code -1} allowed for raw: data at the end of the file; for gzip it is
  * applied to the decompressed data), {@code line skip} (applied to the data file as stored) and
  * {@code data file}. Comments ({@code #}), key/value pairs ({@code :=}) and other fields are
  * ignored; a field given twice is refused, as teem refuses it. Space directions that turn or flip
- * the axes (and negative spacings) give a warning: orientation is not applied. The voxel data is
- * streamed: nothing beyond the header is read at open.
+ * the axes (and negative spacings) give a warning: world views render stored order. The voxel data
+ * must be exactly what the sizes and type give: a data file (or a gzip stream's decompressed data)
+ * shorter or longer is refused, except that {@code byte skip: -1} reads the last bytes of a longer
+ * raw file. The voxel data is streamed: nothing beyond the header is read at open.
  */
 public final class NrrdReader {
   private static final int MAX_LINE_BYTES = 1 << 20;
@@ -207,10 +210,15 @@ public final class NrrdReader {
       } else {
         long skip = byteSkip == -1 ? dataSize - expected - dataPos : byteSkip;
         long found = Math.max(0, dataSize - dataPos - Math.max(0, skip));
+        String of = dataName.equals(name) ? "" : " (data file of " + name + ")";
         if (skip < 0 || found < expected) {
           throw new VolumeFormatException(dataName, "truncated: expected " + expected
-              + " bytes of voxel data, found " + found
-              + (dataName.equals(name) ? "" : " (data file of " + name + ")"));
+              + " bytes of voxel data, found " + found + of);
+        }
+        if (found > expected) {
+          // teem reads the first bytes and warns that the file is not at its end: which bytes were meant cannot be known
+          throw new VolumeFormatException(dataName, "longer than its header says: expected " + expected
+              + " bytes of voxel data (sizes and type), found " + found + of + "; byte skip: -1 reads the last bytes");
         }
         if (RawReader.skipFully(data, skip) != skip) {
           throw new VolumeFormatException(dataName, "truncated: ended inside the byte skip of " + skip);
@@ -332,8 +340,8 @@ public final class NrrdReader {
    * as teem reads them: refused when both are given, when a vector component is not finite, and
    * when a spacing is 0 or infinite; a {@code nan} spacing is NRRD's "unknown" and reads 1; a
    * negative one (the axis runs the other way) reads its magnitude. Directions other than
-   * positive multiples of x, y, z, and negative spacings, add the warning that orientation is not
-   * applied. The result then meets {@link Spacing}'s rule.
+   * positive multiples of x, y, z, and negative spacings, add the warning that world views render
+   * stored order ({@link Affine#STORED_ORDER}). The result then meets {@link Spacing}'s rule.
    */
   private static double[] parseSpacing(String name, Map<String, String> fields, java.util.List<String> warnings)
       throws VolumeFormatException {
@@ -397,8 +405,8 @@ public final class NrrdReader {
     }
     Spacing.checkHeader(name, what, s);
     if (oriented) {
-      warnings.add(name + ": " + what + " turn or flip the axes; orientation is not applied yet: the voxels are rendered in "
-          + "stored order, spaced by the length of each axis vector");
+      warnings.add(name + ": " + what + " turn or flip the axes; " + Affine.STORED_ORDER
+          + ", spaced by the length of each axis vector");
     }
     return s;
   }

@@ -78,6 +78,51 @@ class PatientViewTest {
     return CliRunner.readPfm(out.resolve("frame-00000.pfm")).data;
   }
 
+  static float[] perspective(Path vol, String command) throws Exception {
+    Path out = tmp.resolve("p" + (files++));
+    CliRunner.run(conf, command, vol.toString(), "--projection", "mip", "--view", "anterior:20,10", "--camera", "perspective",
+        "--size", "23x19", "--out", out.toString()).ok();
+    return CliRunner.readPfm(out.resolve("frame-00000.pfm")).data;
+  }
+
+  /**
+   * The OpenCL renderer's patient views of the rotated and the mirrored file (a left-handed world
+   * frame) match its view of the axis-aligned file, and the reference renderer's, within float rounding.
+   */
+  @Test
+  void openClRendersPatientViewsAsTheReference() throws Exception {
+    org.volmr.testutil.ClAssume.openClAvailable();
+    int dx = 9;
+    int dy = 7;
+    int dz = 6;
+    float[] a = new float[dx * dy * dz];
+    float[] c = new float[a.length];
+    for (int k = 0; k < dz; k++) {
+      for (int j = 0; j < dy; j++) {
+        for (int i = 0; i < dx; i++) {
+          a[i + dx * (j + dy * k)] = value(i, j, k);
+          c[i + dx * (j + dy * k)] = value(dx - 1 - i, j, k);
+        }
+      }
+    }
+    Path va = imported(nrrd(new int[] {dx, dy, dz}, a, "RAS", new double[][] {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}},
+        new double[3]));
+    Path vc = imported(nrrd(new int[] {dx, dy, dz}, c, "RAS", new double[][] {{-1, 0, 0}, {0, 1, 0}, {0, 0, 1}},
+        new double[] {dx - 1, 0, 0}));
+    for (String projection : new String[] {"mip", "dvr"}) {
+      float[][] img = new float[3][];
+      int n = 0;
+      for (Object[] run : new Object[][] {{"render", va}, {"render", vc}, {"reference", va}}) {
+        Path out = tmp.resolve("cl" + (files++));
+        CliRunner.run(conf, (String) run[0], run[1].toString(), "--projection", projection, "--view", "anterior:30,20",
+            "--size", "23x19", "--out", out.toString()).ok();
+        img[n++] = CliRunner.readPfm(out.resolve("frame-00000.pfm")).data;
+      }
+      assertTrue(maxDiff(img[0], img[1]) <= 1e-5, projection + " mirrored: " + maxDiff(img[0], img[1]));
+      assertTrue(maxDiff(img[0], img[2]) <= 1e-4, projection + " against the reference: " + maxDiff(img[0], img[2]));
+    }
+  }
+
   static int differing(float[] a, float[] b) {
     int n = 0;
     for (int i = 0; i < a.length; i++) {
@@ -239,6 +284,24 @@ class PatientViewTest {
         }
       }
     }
+    // an orbit turns about the superior axis: a quarter turn from anterior is the left view
+    Path orbit = tmp.resolve("orbit" + (files++));
+    CliRunner.run(conf, "reference", va.toString(), "--projection", "mip", "--view", "anterior", "--frames", "4", "--orbit",
+        "360", "--size", "23x19", "--out", orbit.toString()).ok();
+    assertEquals(0, maxDiff(render(va, "left", "23x19", "trilinear"),
+        CliRunner.readPfm(orbit.resolve("frame-00001.pfm")).data), "anterior turned 90 is left");
+    // perspective patient views follow the affine too
+    for (Path v : new Path[] {vb, vc}) {
+      assertEquals(0, maxDiff(perspective(va, "reference"), perspective(v, "reference")), "perspective " + v);
+    }
+    // clip planes in patient coordinates (--clip-space patient) cut the same anatomy whatever the file's axes
+    float[] whole = render(va, "anterior", "23x19", "trilinear");
+    float[] cutA = clipped(va, "patient");
+    assertTrue(maxDiff(whole, cutA) > 0.1, "the patient plane cuts");
+    for (Path v : new Path[] {vl, vb, vc}) {
+      assertTrue(maxDiff(cutA, clipped(v, "patient")) < 1e-6, "patient clip plane on " + v);
+    }
+    assertTrue(maxDiff(cutA, clipped(vc, "world")) > 0.1, "a world plane cuts the mirrored file elsewhere");
     // the plain world views still show stored order: the mirrored file's +y view is the mirror image of A's
     float[] wa = render(va, "+y", "9x6", "nearest");
     float[] wc = render(vc, "+y", "9x6", "nearest");
@@ -246,6 +309,14 @@ class PatientViewTest {
     float[] ant = render(va, "anterior", "23x19", "nearest");
     float[] post = render(va, "posterior", "23x19", "nearest");
     assertTrue(maxDiff(ant, post) > 0.1, "anterior and posterior differ");
+  }
+
+  /** The anterior trilinear MIP of {@code vol} keeping {@code 1.0 x + 0.3 y + 0.2 z <= 3.5} in {@code space}. */
+  static float[] clipped(Path vol, String space) throws Exception {
+    Path out = tmp.resolve("c" + (files++));
+    CliRunner.run(conf, "reference", vol.toString(), "--projection", "mip", "--interpolation", "trilinear", "--view",
+        "anterior", "--size", "23x19", "--clip", "1,0.3,0.2,3.5", "--clip-space", space, "--out", out.toString()).ok();
+    return CliRunner.readPfm(out.resolve("frame-00000.pfm")).data;
   }
 
   /** Three Gaussian blobs placed asymmetrically about the patient's origin. */
@@ -328,6 +399,15 @@ class PatientViewTest {
     assertEquals(2, r.exit, r.describe());
     assertTrue(r.err.contains("orientation is unknown") && r.err.strip().lines().count() == 1, r.describe());
     CliRunner.run(conf, "reference", vol.toString(), "--view", "30,25", "--out", tmp.resolve("plain").toString()).ok();
+    CliRunner.Result clip = CliRunner.run(conf, "reference", vol.toString(), "--view", "30,25", "--clip", "1,0,0,1",
+        "--clip-space", "patient", "--out", tmp.resolve("clip-refused").toString());
+    assertEquals(2, clip.exit, clip.describe());
+    assertTrue(clip.err.contains("--clip-space patient needs the patient's orientation")
+        && clip.err.strip().lines().count() == 1, clip.describe());
+    CliRunner.Result space = CliRunner.run(conf, "reference", vol.toString(), "--clip-space", "ras", "--out",
+        tmp.resolve("space-refused").toString());
+    assertEquals(2, space.exit, space.describe());
+    assertTrue(space.err.contains("clipSpace 'ras'") && space.err.strip().lines().count() == 1, space.describe());
     // a singular affine in volume.json: one line, exit 1, as a volume.json that does not describe its bricks
     Path good = imported(nrrd(d, new float[27], "RAS", new double[][] {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, new double[3]));
     Path meta = good.resolve("volume.json");
