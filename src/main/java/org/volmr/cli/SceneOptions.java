@@ -5,6 +5,7 @@ import java.io.IOException;
 import java.io.InputStream;
 import org.apache.hadoop.conf.Configuration;
 import org.apache.hadoop.fs.Path;
+import org.volmr.scene.LabelTable;
 import org.volmr.scene.Scene;
 import org.volmr.scene.SceneSpec;
 import org.volmr.scene.TransferFunction;
@@ -43,6 +44,24 @@ final class SceneOptions {
       description = "DVR transfer function: a JSON file, or a preset named by 'volmr presets' (an existing file wins); "
           + "default: a ramp over the value range")
   String tf;
+
+  @Option(names = "--labels", paramLabel = "TABLE",
+      description = "DVR of a volume imported with --labels: colour, opacity and visibility per label from a JSON table "
+          + "({\"labels\": [{\"label\": 3, \"color\": [r, g, b], \"opacity\": 1, \"visible\": true}]}) or mricron's "
+          + "NAME.lut (with NAME.txt beside it, when there, naming the labels shown); a visible label's colour replaces the "
+          + "transfer function's and its opacity multiplies it, a hidden label is transparent, labels not in the table "
+          + "keep the transfer function's")
+  String labels;
+
+  @Option(names = "--mask-labels", paramLabel = "L1,L2,...",
+      description = "MIP, MinIP, average, sum and slices of a volume imported with --labels: only samples whose nearest "
+          + "voxel's label is one of these count")
+  String maskLabels;
+
+  @Option(names = "--iso-labels", paramLabel = "L1,L2,...",
+      description = "an isosurface of these labels (of a volume imported with --labels): where their indicator (1 inside, "
+          + "0 outside, interpolated) crosses 0.5; implies --projection iso")
+  String isoLabels;
 
   @Option(names = "--preintegrate", description = "DVR: pre-integrated classification (Engel et al. 2001): the transfer "
       + "function integrated along each segment between samples instead of evaluated at the samples; catches features "
@@ -319,6 +338,18 @@ final class SceneOptions {
     if (tf != null) {
       s.transferFunction = readTransferFunction(conf, tf);
     }
+    if (labels != null) {
+      s.labels = readLabelTable(conf, labels);
+    }
+    if (maskLabels != null) {
+      s.maskLabels = labelSet(maskLabels, "--mask-labels");
+    }
+    if (isoLabels != null) {
+      s.isoLabels = labelSet(isoLabels, "--iso-labels");
+      if (projection == null) {
+        s.projection = "iso";
+      }
+    }
     applyShading(s);
     if (preintegrate != null && preintegrate) {
       TransferFunction t = s.transferFunction != null ? s.transferFunction.copy() : TransferFunction.defaultRamp();
@@ -409,6 +440,9 @@ final class SceneOptions {
       case "shade": return shade != null ? (shade ? "--shade" : "--no-shade") : null;
       case "shading": return shadingFlag();
       case "light": return light != null ? "--light" : null;
+      case "labels": return labels != null ? "--labels" : null;
+      case "maskLabels": return maskLabels != null ? "--mask-labels" : null;
+      case "isoLabels": return isoLabels != null ? "--iso-labels" : null;
       default: return null;
     }
   }
@@ -480,6 +514,68 @@ final class SceneOptions {
     } catch (java.io.FileNotFoundException e) {
       throw new IllegalArgumentException("--tf " + arg + ": no such file and no such preset (presets: "
           + TransferPresets.names() + ")", e);
+    }
+  }
+
+  /**
+   * A label table: {@code .lut} (mricron's colours, with the {@code .txt} of the same stem beside it
+   * when there), {@code .txt} (names; colours from the {@code .lut} beside it, which must exist), or
+   * else a JSON table ({@link LabelTable}).
+   */
+  static LabelTable readLabelTable(Configuration conf, String arg) throws IOException {
+    String lower = arg.toLowerCase(java.util.Locale.ROOT);
+    boolean lut = lower.endsWith(".lut");
+    boolean txt = lower.endsWith(".txt");
+    Path p = new Path(arg);
+    org.apache.hadoop.fs.FileSystem fs = p.getFileSystem(conf);
+    if (!fs.exists(p)) {
+      throw new IllegalArgumentException("--labels " + arg + ": no such file (give a JSON label table, or mricron's "
+          + "NAME.lut or NAME.txt)");
+    }
+    if (!lut && !txt) {
+      try (InputStream in = fs.open(p)) {
+        return LabelTable.readJson(in, arg);
+      }
+    }
+    String stem = arg.substring(0, arg.length() - 4);
+    Path lutPath = lut ? p : new Path(stem + ".lut");
+    Path txtPath = txt ? p : new Path(stem + ".txt");
+    if (!fs.exists(lutPath)) {
+      throw new IllegalArgumentException("--labels " + arg + ": names labels but " + lutPath + " (their colours) does not "
+          + "exist; put mricron's .lut beside it");
+    }
+    byte[] lutBytes = readSmall(fs, lutPath, LabelTable.LUT_BYTES + 1);
+    byte[] txtBytes = fs.exists(txtPath) ? readSmall(fs, txtPath, 16 << 20) : null;
+    return LabelTable.mricron(lutBytes, lutPath.toString(), txtBytes, txtPath.toString());
+  }
+
+  /** {@code 3,4,17}: labels 0..65535, faults naming {@code flag}. */
+  static int[] labelSet(String text, String flag) {
+    String[] parts = text.split(",", -1);
+    int[] set = new int[parts.length];
+    for (int i = 0; i < parts.length; i++) {
+      String p = parts[i].strip();
+      try {
+        set[i] = Integer.parseInt(p);
+      } catch (NumberFormatException e) {
+        throw new IllegalArgumentException(flag + " " + Echo.quote(text) + ": " + Echo.quote(p) + " is not a label; give "
+            + "labels 0.." + LabelTable.MAX_LABEL + " separated by commas, e.g. 3,4", e);
+      }
+      if (set[i] < 0 || set[i] > LabelTable.MAX_LABEL) {
+        throw new IllegalArgumentException(flag + " " + Echo.quote(text) + ": label " + set[i] + " lies outside 0.."
+            + LabelTable.MAX_LABEL);
+      }
+    }
+    return set;
+  }
+
+  private static byte[] readSmall(org.apache.hadoop.fs.FileSystem fs, Path p, int max) throws IOException {
+    try (InputStream in = fs.open(p)) {
+      byte[] b = in.readNBytes(max + 1);
+      if (b.length > max) {
+        throw new IllegalArgumentException("--labels " + p + ": larger than " + max + " bytes, not a label table");
+      }
+      return b;
     }
   }
 

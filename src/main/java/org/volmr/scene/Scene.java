@@ -46,6 +46,9 @@ public final class Scene {
   public final double near;
   public final Double far;
   private final double[][] crop;
+  private final LabelTable labels;
+  private final int[] maskLabels;
+  private final int[] isoLabels;
   private final double[][] clipPlanes;
   private final String clipSpace;
   public final Double iso;
@@ -100,6 +103,9 @@ public final class Scene {
     near = c.near;
     far = c.far;
     crop = c.crop;
+    labels = c.labels;
+    maskLabels = c.maskLabels;
+    isoLabels = c.isoLabels;
     clipPlanes = c.clipPlanes;
     clipSpace = c.clipSpace;
     iso = c.iso;
@@ -227,6 +233,46 @@ public final class Scene {
     return c;
   }
 
+  /** DVR's label table ({@link LabelTable}), or null where the scene renders intensities alone. */
+  public LabelTable labelTable() {
+    return labels == null ? null : labels.copy();
+  }
+
+  /**
+   * What the kernels take of the labels, per label 0..largest named as 4 floats: DVR's label table
+   * ({@link LabelTable#packed}); for MIP, MinIP, average, sum and slices restricted to
+   * {@link #maskLabels} a mask whose 4th float is 1 for a label in the set, 0 for one outside; null
+   * where samples ignore the labels.
+   */
+  public float[] packedLabels() {
+    Projection p = projectionMode();
+    if (p == Projection.DVR) {
+      return labels == null ? null : labels.packed();
+    }
+    return masks() ? LabelTable.packedSet(maskLabels) : null;
+  }
+
+  /** Whether the projection counts only samples whose label is in {@link #maskLabelSet}. */
+  private boolean masks() {
+    Projection p = projectionMode();
+    return maskLabels != null && p != Projection.DVR && p != Projection.ISO;
+  }
+
+  /** The labels MIP, MinIP, average, sum and slices are restricted to, ascending, or null. */
+  public int[] maskLabelSet() {
+    return masks() ? LabelTable.sortedSet(maskLabels) : null;
+  }
+
+  /** The labels whose indicator the isosurface is drawn of (at 0.5), ascending, or null for the intensity's. */
+  public int[] isoLabelSet() {
+    return isoLabels != null && projectionMode() == Projection.ISO ? LabelTable.sortedSet(isoLabels) : null;
+  }
+
+  /** Whether the scene reads the bricks' labels (a label table, a mask or labels' isosurface). */
+  public boolean readsLabels() {
+    return packedLabels() != null || isoLabelSet() != null;
+  }
+
   /** Whether the clip planes are given in patient coordinates (RAS mm, {@code clipSpace: patient}). */
   public boolean patientClip() {
     return "patient".equals(clipSpace);
@@ -338,6 +384,9 @@ public final class Scene {
 
   /** The isosurface value for a volume: {@link #iso}, or the middle of its value range. */
   public double isoValue(VolumeMeta meta) {
+    if (isoLabelSet() != null) {
+      return 0.5;
+    }
     return iso != null ? iso : 0.5 * (meta.valueRange[0] + meta.valueRange[1]);
   }
 
@@ -442,6 +491,11 @@ public final class Scene {
     boolean pre = preIntegrated();
     String reads = isoSurface ? "--projection iso" : pre ? "a pre-integrated transfer function"
         : needsGradient() ? (shaded() ? "shading (--shade)" : "gradient opacity") : "";
+    if (readsLabels() && !meta.hasLabels()) {
+      throw new IllegalArgumentException((packedLabels() == null ? "--iso-labels" : maskLabelSet() != null ? "--mask-labels"
+          : "--labels") + ": this volume has no label map; import it with --labels LABELS to store "
+          + "its segmentation beside the voxels");
+    }
     int need = requiredGhost();
     if (meta.ghost < need) {
       throw new IllegalArgumentException(reads + (!reads.isEmpty() && cubic ? " with " : "")
@@ -469,7 +523,7 @@ public final class Scene {
   /** The fields only some projections or cameras use (see {@link #uses}), in the order warnings name them. */
   public static final java.util.List<String> CONDITIONAL_FIELDS = java.util.List.of("fov", "iso", "slice", "window",
       "background", "ertThreshold", "transferFunction", "shade", "shading", "light", "colormap", "fps", "jitter",
-      "jitterSeed");
+      "jitterSeed", "labels", "maskLabels", "isoLabels");
 
   /**
    * Whether this scene's projection and camera use a field: {@code fov} perspective cameras only;
@@ -499,6 +553,11 @@ public final class Scene {
         return p != Projection.SLICE;
       case "jitterSeed":
         return jitters();
+      case "maskLabels":
+        return p != Projection.DVR && p != Projection.ISO;
+      case "isoLabels":
+        return p == Projection.ISO;
+      case "labels":
       case "background":
       case "ertThreshold":
       case "transferFunction":
@@ -531,6 +590,9 @@ public final class Scene {
         case "shade": set = shade != null; break;
         case "shading": set = shading != null; break;
         case "light": set = light != null; break;
+        case "labels": set = labels != null; break;
+        case "maskLabels": set = maskLabels != null; break;
+        case "isoLabels": set = isoLabels != null; break;
         default: set = transferFunction != null; break;
       }
       if (set && !uses(f)) {
@@ -564,6 +626,9 @@ public final class Scene {
         case "shade": s.shade = null; break;
         case "shading": s.shading = null; break;
         case "light": s.light = null; break;
+        case "labels": s.labels = null; break;
+        case "maskLabels": s.maskLabels = null; break;
+        case "isoLabels": s.isoLabels = null; break;
         default: throw new IllegalStateException(f);
       }
     }
@@ -623,6 +688,20 @@ public final class Scene {
       throw new IllegalArgumentException("far must exceed near (" + near + "), got " + far);
     }
     checkCrop(crop, "crop");
+    LabelTable.checkSet(maskLabels, "maskLabels");
+    LabelTable.checkSet(isoLabels, "isoLabels");
+    if (isoLabels != null && iso != null && p == Projection.ISO) {
+      throw new IllegalArgumentException("iso and isoLabels both given: iso draws the intensity's isosurface, isoLabels the "
+          + "labels' (at 0.5); give one");
+    }
+    if (labels != null) {
+      labels.validate("labels");
+      if (p == Projection.DVR && preIntegrated()) {
+        throw new IllegalArgumentException("labels colour each sample by its nearest voxel's label, which pre-integrated "
+            + "segments between two samples have no one of: leave out --preintegrate (and \"integration\": "
+            + "\"preintegrated\") with --labels");
+      }
+    }
     checkClipPlanes(clipPlanes, "clipPlanes");
     if (clipSpace != null && !clipSpace.equals("world") && !clipSpace.equals("patient")) {
       throw new IllegalArgumentException("unknown clipSpace " + Echo.quote(clipSpace) + ": expected world or patient");
