@@ -1,17 +1,10 @@
 package org.volmr.store;
 
-import java.io.Closeable;
 import java.io.IOException;
 import java.nio.charset.StandardCharsets;
-import java.util.Arrays;
-import java.util.zip.CRC32C;
 import org.apache.hadoop.conf.Configuration;
-import org.apache.hadoop.fs.ChecksumException;
-import org.apache.hadoop.fs.FSDataInputStream;
-import org.apache.hadoop.fs.FileSystem;
 import org.apache.hadoop.fs.Path;
 import org.volmr.volume.BrickInfo;
-import org.volmr.volume.VolumeFormatException;
 import org.volmr.volume.VolumeMeta;
 
 /**
@@ -24,24 +17,12 @@ import org.volmr.volume.VolumeMeta;
  * stored size, never from the file) and, unless turned off ({@link StoreKeys#VERIFY_CHECKSUMS}),
  * its CRC32C; every fault is a {@link VolumeFormatException} naming the file and the brick.
  */
-final class LabelsFile implements Closeable {
+final class LabelsFile extends SideFile {
   /** The file's first bytes. */
   static final byte[] MAGIC = "VOLMRLBL".getBytes(StandardCharsets.US_ASCII);
 
-  private final String name;
-  private final Path file;
-  private final boolean verify;
-  private final long fileLength;
-  private final FSDataInputStream in;
-  private byte[] buf = new byte[0];
-  private final CRC32C crc = new CRC32C();
-
-  private LabelsFile(Path file, boolean verify, long fileLength, FSDataInputStream in) {
-    this.file = file;
-    this.name = file.toString();
-    this.verify = verify;
-    this.fileLength = fileLength;
-    this.in = in;
+  private LabelsFile(Opened o, boolean verify) {
+    super(o, verify, MAGIC.length);
   }
 
   /** Bytes of brick {@code info}'s record. */
@@ -54,83 +35,18 @@ final class LabelsFile implements Closeable {
     if (meta.labelsFile == null) {
       return null;
     }
-    Path file = new Path(dir, meta.labelsFile);
-    FileSystem fs = file.getFileSystem(conf);
-    long length;
-    FSDataInputStream in;
-    try {
-      length = fs.getFileStatus(file).getLen();
-      in = fs.open(file);
-    } catch (java.io.FileNotFoundException e) {
-      throw new VolumeFormatException(file.toString(), "label map file not found (volume.json names it as labelsFile; "
-          + "import the volume and its labels again)", e);
-    }
-    LabelsFile f = new LabelsFile(file, verify, length, in);
-    boolean ok = false;
-    try {
-      f.checkHeader();
-      ok = true;
-      return f;
-    } finally {
-      if (!ok) {
-        in.close();
-      }
-    }
-  }
-
-  private void checkHeader() throws IOException {
-    if (fileLength < MAGIC.length) {
-      throw new VolumeFormatException(name, "is " + fileLength + " bytes, shorter than its " + MAGIC.length + "-byte header");
-    }
-    byte[] h = new byte[MAGIC.length];
-    readFully(0, h, h.length, "the header");
-    if (!Arrays.equals(h, MAGIC)) {
-      throw new VolumeFormatException(name, "does not start with " + new String(MAGIC, StandardCharsets.US_ASCII)
-          + ": not a label map file");
-    }
+    Opened o = SideFile.open(conf, dir, meta.labelsFile, "label map file not found (volume.json names it as labelsFile; "
+        + "import the volume and its labels again)");
+    return checked(new LabelsFile(o, verify), f -> f.header(MAGIC, "a label map file"));
   }
 
   /** Reads brick {@code info}'s labels into {@code into} (at least its stored voxel count long), checked. */
   void read(BrickInfo info, short[] into) throws IOException {
-    String at = "the labels of brick " + info.index + " (offset " + info.labelsOffset + ")";
     int len = recordBytes(info.storedSize);
-    long off = info.labelsOffset;
-    if (off < MAGIC.length || off + len > fileLength) {
-      throw new VolumeFormatException(name, at + " lie outside the file: " + len + " bytes from the offset do not fit in "
-          + "the file's " + fileLength + " bytes after its header");
-    }
-    if (buf.length < len) {
-      buf = new byte[len];
-    }
-    readFully(off, buf, len, at);
-    if (verify) {
-      crc.reset();
-      crc.update(buf, 0, len);
-      if (crc.getValue() != info.labelsCrc32c) {
-        throw new VolumeFormatException(name, at + " are corrupt: CRC32C " + Long.toHexString(crc.getValue())
-            + " but volume.json records " + Long.toHexString(info.labelsCrc32c));
-      }
-    }
+    byte[] buf = record(info.labelsOffset, len, info.labelsCrc32c,
+        "the labels of brick " + info.index + " (offset " + info.labelsOffset + ")");
     for (int v = 0, n = len / 2; v < n; v++) {
       into[v] = (short) ((buf[2 * v] & 0xff) | (buf[2 * v + 1] & 0xff) << 8);
     }
-  }
-
-  private void readFully(long pos, byte[] b, int len, String what) throws IOException {
-    try {
-      in.readFully(pos, b, 0, len);
-    } catch (ChecksumException e) {
-      throw new VolumeFormatException(name, what + ": Hadoop's checksum (." + file.getName() + ".crc) fails at byte "
-          + e.getPos(), e);
-    } catch (java.io.EOFException e) {
-      throw new VolumeFormatException(name, what + ": the file ends inside it", e);
-    } catch (java.io.FileNotFoundException e) {
-      throw BrickReader.removed(name, what, e);
-    }
-  }
-
-  @Override
-  public void close() throws IOException {
-    in.close();
   }
 }
