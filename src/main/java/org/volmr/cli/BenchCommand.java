@@ -18,7 +18,7 @@ import picocli.CommandLine.Option;
         + "and OUTDIR/bench.md (median and spread per frame, samples per second, VolMR's time per stage).")
 final class BenchCommand extends HadoopCommand {
   @Option(names = "--volumes", defaultValue = "noise,marschner-lobb,vessels",
-      description = "comma-separated: noise, marschner-lobb, vessels (sparse, about 1 % non-zero), sphere (generated at "
+      description = "comma-separated: noise, marschner-lobb, vessels (sparse, about 1 %% non-zero), sphere (generated at "
           + "each --sizes), brain (Debian's mricron-data "
           + "T1 MRI) or a .nrrd/.nii/.nii.gz file (default: ${DEFAULT-VALUE})")
   String volumes;
