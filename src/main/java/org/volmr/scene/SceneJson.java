@@ -45,22 +45,43 @@ final class SceneJson {
   static java.util.List<String> fieldNames(byte[] json) {
     java.util.List<String> names = new java.util.ArrayList<>();
     try {
-      JSON.readTree(json).fieldNames().forEachRemaining(names::add);
+      JSON.readTree(utf8(json, "")).fieldNames().forEachRemaining(names::add);
     } catch (IOException e) {
       throw new java.io.UncheckedIOException(e); // parsed once already
     }
     return names;
   }
 
-  /** Reads {@code type} from JSON bytes; faults name {@code name}. */
+  /**
+   * JSON bytes as text: UTF-8, as JSON's standard has it (RFC 8259), decoded strictly, so bytes that
+   * are not UTF-8 (or a file the parser would take for UTF-16 or UTF-32) are one line naming the
+   * file and the byte, never the decoder's own fault.
+   */
+  static String utf8(byte[] json, String name) {
+    java.nio.charset.CharsetDecoder d = java.nio.charset.StandardCharsets.UTF_8.newDecoder()
+        .onMalformedInput(java.nio.charset.CodingErrorAction.REPORT)
+        .onUnmappableCharacter(java.nio.charset.CodingErrorAction.REPORT);
+    java.nio.ByteBuffer in = java.nio.ByteBuffer.wrap(json);
+    try {
+      String t = d.decode(in).toString();
+      // a byte order mark (EF BB BF), which some editors write, is not part of the JSON
+      return t.startsWith("\uFEFF") ? t.substring(1) : t;
+    } catch (java.nio.charset.CharacterCodingException e) {
+      throw new IllegalArgumentException(name + ": is not UTF-8 text (byte " + in.position() + " starts no UTF-8 character): "
+          + "save it as UTF-8 JSON");
+    }
+  }
+
+  /** Reads {@code type} from JSON bytes (UTF-8, {@link #utf8}); faults name {@code name}. */
   static <T> T parse(byte[] json, String name, Class<T> type) {
     T value;
+    String text = utf8(json, name);
     try {
-      value = JSON.readValue(json, type);
+      value = JSON.readValue(text, type);
     } catch (JacksonException e) {
       throw new IllegalArgumentException(name + ": " + StrictJson.describe(e), e);
     } catch (IOException e) {
-      throw new java.io.UncheckedIOException(e); // a byte array cannot fail to read
+      throw new java.io.UncheckedIOException(e); // a string cannot fail to read
     }
     if (value == null) {
       throw new IllegalArgumentException(name + ": holds null, expected a JSON " + (type.isArray() ? "array" : "object"));

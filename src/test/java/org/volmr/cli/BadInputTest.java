@@ -316,6 +316,33 @@ class BadInputTest {
     assertTrue(line.contains(f.toString() + ": "), line);
   }
 
+  /**
+   * JSON files are UTF-8 text: four NUL bytes first (which a byte-sniffing parser takes for UTF-32)
+   * and bytes that are not UTF-8 are one line naming the file, exit 2; a byte order mark is allowed.
+   */
+  @Test
+  void aSceneFileThatIsNotUtf8Exits2NamingItAndAByteOrderMarkIsAllowed() throws Exception {
+    byte[] body = "{\"frames\": 1}".getBytes(StandardCharsets.UTF_8);
+    for (byte[] head : new byte[][] {{0, 0, 0, 0}, {(byte) 0xff, (byte) 0xfe, 0x7b}}) {
+      Path f = Files.createTempFile(tmp, "enc", ".json");
+      byte[] b = java.util.Arrays.copyOf(head, head.length + body.length);
+      System.arraycopy(body, 0, b, head.length, body.length);
+      Files.write(f, b);
+      Path out = tmp.resolve("enc-out-" + f.getFileName());
+      String line = fails(2, out, "render", volume.toString(), "--scene", f.toString(), "--out", out.toString());
+      assertTrue(line.contains(f.toString() + ": "), line);
+    }
+    Path bom = Files.createTempFile(tmp, "bom", ".json");
+    byte[] b = new byte[body.length + 3];
+    b[0] = (byte) 0xef;
+    b[1] = (byte) 0xbb;
+    b[2] = (byte) 0xbf;
+    System.arraycopy(body, 0, b, 3, body.length);
+    Files.write(bom, b);
+    CliRunner.run(conf, "render", volume.toString(), "--scene", bom.toString(), "--size", "8x8", "--out",
+        tmp.resolve("bom-out").toString()).ok();
+  }
+
   @ParameterizedTest
   @ValueSource(strings = {"{\"points\": [", "{\"points\": \"many\"}", "{\"unitDistance\": Infinity, \"points\": []}",
       "{\"points\": []}", "{\"points\": [{\"value\": 0, \"color\": [0, 0, 0], \"opacity\": \"x\"}]}",

@@ -89,11 +89,14 @@ final class FileTargets {
     if (Arrays.equals(img, baseImageFor(t, dir))) {
       return new Outcome("exit 0, identical image", null);
     }
-    boolean voxelsOnly = m.inPlace && dataStart.containsKey(t) && m.from >= dataStart.get(t);
+    String meta = describe(Files.readString(vol.resolve(VolumeMeta.META_FILE)));
+    // bytes replaced in the voxel data, or in a range that runs from the header into them while the
+    // volume's description stayed the same (the header bytes it changed are ones the reader ignores)
+    boolean touchesVoxels = m.inPlace && dataStart.containsKey(t) && m.to > dataStart.get(t);
+    boolean voxelsOnly = touchesVoxels && (m.from >= dataStart.get(t) || meta.equals(baseMeta.get(t)));
     if (voxelsOnly && t != Target.NRRD_GZIP) {
       return new Outcome("exit 0, data changed (uncompressed voxels, no checksum)", null);
     }
-    String meta = describe(Files.readString(vol.resolve(VolumeMeta.META_FILE)));
     if (!meta.equals(baseMeta.get(t))) {
       return new Outcome("exit 0, header changed (valid header of another volume)", null);
     }
