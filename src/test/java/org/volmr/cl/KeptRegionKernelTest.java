@@ -24,6 +24,7 @@ import org.volmr.store.VolumeStore;
 import org.volmr.testutil.ArraySource;
 import org.volmr.testutil.ClAssume;
 import org.volmr.testutil.Images;
+import org.volmr.testutil.ReferenceBounds;
 import org.volmr.testutil.InProcessRender;
 import org.volmr.volume.DType;
 import org.volmr.volume.Volume;
@@ -147,44 +148,10 @@ class KeptRegionKernelTest {
     float[] uncut = Compositing.finish(sc.projectionMode(), new ReferenceRenderer(volume, meta, whole.build()).renderRaw(0), 22 * 20,
         whole.build(), meta);
     assertTrue(Images.countDiff(expect, uncut) > 0, what + ": the crop and planes change the reference image");
-    double range = meta.valueRange[1] - meta.valueRange[0];
     for (org.apache.hadoop.fs.Path dir : new org.apache.hadoop.fs.Path[] {bricks7, bricks3}) {
       float[] got = InProcessRender.render(conf, dir, sc, 0, 8);
       String at = what + " bricks " + (dir == bricks7 ? 7 : 3);
-      switch (projection) {
-        case "mip":
-        case "minip":
-        case "slice":
-          if ("nearest".equals(interpolation)) {
-            assertEquals(0, Images.countDiff(expect, got), at + ": nearest differs");
-          } else {
-            assertTrue(Images.maxAbsDiff(expect, got) <= 1e-5 * range, at + ": error " + Images.maxAbsDiff(expect, got));
-          }
-          break;
-        case "average":
-          assertTrue(Images.maxAbsDiff(expect, got) <= 1e-5 * range, at + ": error " + Images.maxAbsDiff(expect, got));
-          break;
-        case "sum": {
-          double scale = Math.max(Math.abs(meta.valueRange[0]), Math.abs(meta.valueRange[1])) * 20;
-          assertTrue(Images.maxAbsDiff(expect, got) <= 1e-5 * scale, at + ": error " + Images.maxAbsDiff(expect, got));
-          break;
-        }
-        case "dvr":
-        case "preint":
-          assertTrue(Images.maxAbsDiff(expect, got) <= 1e-5, at + ": error " + Images.maxAbsDiff(expect, got));
-          break;
-        case "iso": {
-          float[] margins = ref.isoMargins();
-          for (int p = 0; p < expect.length; p++) {
-            if (margins[p] >= 1e-4 * range) {
-              assertEquals(expect[p], got[p], 1e-4, at + ": shade at pixel " + p);
-            }
-          }
-          break;
-        }
-        default:
-          throw new AssertionError(projection);
-      }
+      ReferenceBounds.assertWithin(projection, interpolation, expect, got, meta, "iso".equals(projection) ? ref.isoMargins() : null, at);
     }
   }
 

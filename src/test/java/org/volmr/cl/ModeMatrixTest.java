@@ -17,6 +17,7 @@ import org.volmr.scene.Scene;
 import org.volmr.testutil.ArraySource;
 import org.volmr.testutil.ClAssume;
 import org.volmr.testutil.Images;
+import org.volmr.testutil.ReferenceBounds;
 import org.volmr.testutil.InProcessRender;
 import org.volmr.store.BrickImporter;
 import org.volmr.volume.DType;
@@ -103,43 +104,10 @@ class ModeMatrixTest {
     float[] expect = Compositing.finish(s.build().projectionMode(), raw, 22 * 20, s.build(), meta);
     String what = projection + " " + algorithm + " " + interpolation + " " + camera;
     assertTrue(Images.spread(expect) > ("dvr".equals(projection) ? 0.01 : "iso".equals(projection) ? 0.1 : 1), what + ": has structure");
-    double range = meta.valueRange[1] - meta.valueRange[0];
     for (org.apache.hadoop.fs.Path dir : new org.apache.hadoop.fs.Path[] {bricks7, bricks2}) {
       float[] got = InProcessRender.render(conf, dir, s.build(), 0, 8);
       String at = what + " bricks " + (dir == bricks7 ? 7 : 2);
-      switch (projection) {
-        case "mip":
-        case "minip":
-        case "slice":
-          if ("nearest".equals(interpolation)) {
-            assertEquals(0, Images.countDiff(expect, got), at + ": nearest differs");
-          } else {
-            assertTrue(Images.maxAbsDiff(expect, got) <= 1e-5 * range, at + ": error " + Images.maxAbsDiff(expect, got));
-          }
-          break;
-        case "average":
-          assertTrue(Images.maxAbsDiff(expect, got) <= 1e-5 * range, at + ": error " + Images.maxAbsDiff(expect, got));
-          break;
-        case "sum": {
-          double scale = Math.max(Math.abs(meta.valueRange[0]), Math.abs(meta.valueRange[1])) * 20;
-          assertTrue(Images.maxAbsDiff(expect, got) <= 1e-5 * scale, at + ": error " + Images.maxAbsDiff(expect, got));
-          break;
-        }
-        case "dvr":
-          assertTrue(Images.maxAbsDiff(expect, got) <= 1e-5, at + ": error " + Images.maxAbsDiff(expect, got));
-          break;
-        case "iso": {
-          float[] margins = ref.isoMargins();
-          for (int p = 0; p < expect.length; p++) {
-            if (margins[p] >= 1e-4 * range) {
-              assertEquals(expect[p], got[p], 1e-4, at + ": shade at pixel " + p);
-            }
-          }
-          break;
-        }
-        default:
-          throw new AssertionError(projection);
-      }
+      ReferenceBounds.assertWithin(projection, interpolation, expect, got, meta, "iso".equals(projection) ? ref.isoMargins() : null, at);
     }
   }
 }
