@@ -4,7 +4,6 @@ import static org.junit.jupiter.api.Assertions.assertEquals;
 import static org.junit.jupiter.api.Assertions.assertTrue;
 
 import java.nio.file.Path;
-import java.util.SplittableRandom;
 import org.apache.hadoop.conf.Configuration;
 import org.junit.jupiter.api.BeforeAll;
 import org.junit.jupiter.api.Test;
@@ -23,12 +22,12 @@ import org.volmr.store.BrickImporter;
 import org.volmr.store.VolumeStore;
 import org.volmr.testutil.ArraySource;
 import org.volmr.testutil.ClAssume;
+import org.volmr.testutil.TestVolumes;
 import org.volmr.testutil.Images;
 import org.volmr.testutil.ReferenceBounds;
 import org.volmr.testutil.InProcessRender;
 import org.volmr.volume.DType;
 import org.volmr.volume.Volume;
-import org.volmr.volume.VolumeGenerator;
 import org.volmr.volume.VolumeMeta;
 
 /**
@@ -58,19 +57,7 @@ class KeptRegionKernelTest {
   static void volumes() throws Exception {
     ClAssume.openClAvailable();
     conf = new Configuration();
-    int n = DIMS[0] * DIMS[1] * DIMS[2];
-    byte[] b = new byte[4 * n];
-    SplittableRandom r = new SplittableRandom(26);
-    int i = 0;
-    for (int z = 0; z < DIMS[2]; z++) {
-      for (int y = 0; y < DIMS[1]; y++) {
-        for (int x = 0; x < DIMS[0]; x++) {
-          double ml = VolumeGenerator.marschnerLobb(VolumeGenerator.coordinate(x, DIMS[0]), VolumeGenerator.coordinate(y, DIMS[1]),
-              VolumeGenerator.coordinate(z, DIMS[2]));
-          DType.FLOAT32.put(b, i++, 80 * ml + 20 * r.nextDouble());
-        }
-      }
-    }
+    byte[] b = TestVolumes.noisyMarschnerLobb(DIMS, 80, 20, 26);
     bricks7 = new org.apache.hadoop.fs.Path(tmp.resolve("b7").toUri());
     bricks3 = new org.apache.hadoop.fs.Path(tmp.resolve("b3").toUri());
     meta = new BrickImporter(conf).importVolume(new ArraySource(DIMS, SP, DType.FLOAT32, b), new int[] {7, 7, 7}, 3, bricks7);

@@ -4,7 +4,6 @@ import static org.junit.jupiter.api.Assertions.assertEquals;
 import static org.junit.jupiter.api.Assertions.assertTrue;
 
 import java.nio.file.Path;
-import java.util.SplittableRandom;
 import org.apache.hadoop.conf.Configuration;
 import org.junit.jupiter.api.BeforeAll;
 import org.junit.jupiter.api.io.TempDir;
@@ -16,13 +15,13 @@ import org.volmr.render.ReferenceRenderer;
 import org.volmr.scene.Scene;
 import org.volmr.testutil.ArraySource;
 import org.volmr.testutil.ClAssume;
+import org.volmr.testutil.TestVolumes;
 import org.volmr.testutil.Images;
 import org.volmr.testutil.ReferenceBounds;
 import org.volmr.testutil.InProcessRender;
 import org.volmr.store.BrickImporter;
 import org.volmr.volume.DType;
 import org.volmr.volume.Volume;
-import org.volmr.volume.VolumeGenerator;
 import org.volmr.volume.VolumeMeta;
 import org.volmr.store.VolumeStore;
 import org.volmr.scene.SceneSpec;
@@ -48,19 +47,7 @@ class ModeMatrixTest {
   static void volumes() throws Exception {
     ClAssume.openClAvailable();
     conf = new Configuration();
-    int n = DIMS[0] * DIMS[1] * DIMS[2];
-    byte[] b = new byte[4 * n];
-    SplittableRandom r = new SplittableRandom(31);
-    int i = 0;
-    for (int z = 0; z < DIMS[2]; z++) {
-      for (int y = 0; y < DIMS[1]; y++) {
-        for (int x = 0; x < DIMS[0]; x++) {
-          double ml = VolumeGenerator.marschnerLobb(VolumeGenerator.coordinate(x, DIMS[0]), VolumeGenerator.coordinate(y, DIMS[1]),
-              VolumeGenerator.coordinate(z, DIMS[2]));
-          DType.FLOAT32.put(b, i++, 80 * ml + 20 * r.nextDouble());
-        }
-      }
-    }
+    byte[] b = TestVolumes.noisyMarschnerLobb(DIMS, 80, 20, 31);
     double[] sp = {1.0, 0.8, 1.3};
     bricks7 = new org.apache.hadoop.fs.Path(tmp.resolve("b7").toUri());
     bricks2 = new org.apache.hadoop.fs.Path(tmp.resolve("b2").toUri());

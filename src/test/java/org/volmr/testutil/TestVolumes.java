@@ -12,6 +12,28 @@ public final class TestVolumes {
   private TestVolumes() {}
 
   /**
+   * The float32 voxels (little-endian, x fastest) of a Marschner-Lobb field over {@code dims},
+   * {@code scale * ml + noise * u} with {@code u} uniform in [0, 1) from a SplittableRandom seeded
+   * {@code seed}, drawn in voxel order: the smooth-plus-noise volume the kernel and invariance tests
+   * render.
+   */
+  public static byte[] noisyMarschnerLobb(int[] dims, double scale, double noise, long seed) {
+    byte[] b = new byte[4 * dims[0] * dims[1] * dims[2]];
+    java.util.SplittableRandom r = new java.util.SplittableRandom(seed);
+    int i = 0;
+    for (int z = 0; z < dims[2]; z++) {
+      for (int y = 0; y < dims[1]; y++) {
+        for (int x = 0; x < dims[0]; x++) {
+          double ml = org.volmr.volume.VolumeGenerator.marschnerLobb(org.volmr.volume.VolumeGenerator.coordinate(x, dims[0]),
+              org.volmr.volume.VolumeGenerator.coordinate(y, dims[1]), org.volmr.volume.VolumeGenerator.coordinate(z, dims[2]));
+          DType.FLOAT32.put(b, i++, scale * ml + noise * r.nextDouble());
+        }
+      }
+    }
+    return b;
+  }
+
+  /**
    * Imports into {@code dir} a float32 volume of {@code dims}: a noisy ball of {@code radius} voxels
    * around {@code centre} (value 0.7 (1 - r / radius) plus 0.3 of uniform noise from {@code seed})
    * in a zero background, so that skipping has empty cells; bricks of {@code brick}, ghost 2.
