@@ -37,7 +37,12 @@ public final class VolumeGenerator {
      * Thin branching tubes grown from the seed, bright (0.6 to 1 on their axes) on a zero background
      * like an angiogram, about 1 % of the voxels non-zero ({@link VesselTree}).
      */
-    VESSELS("vessels");
+    VESSELS("vessels"),
+    /**
+     * A rising, swelling, swirling plume ({@link PlumeField}) at a time in [0, 1]: the moving,
+     * deforming field of the bench's time series.
+     */
+    PLUME("plume");
 
     private final String id;
 
@@ -51,8 +56,8 @@ public final class VolumeGenerator {
     }
 
     /**
-     * Parses a shape name: {@code sphere}, {@code marschner-lobb}, {@code noise}, {@code vessels}
-     * (case-insensitive).
+     * Parses a shape name: {@code sphere}, {@code marschner-lobb}, {@code noise}, {@code vessels},
+     * {@code plume} (case-insensitive).
      *
      * @throws IllegalArgumentException naming the value and the accepted ones
      */
@@ -63,7 +68,7 @@ public final class VolumeGenerator {
           return s;
         }
       }
-      throw new IllegalArgumentException("unknown shape " + Echo.quote(name) + ": expected sphere, marschner-lobb, noise or vessels");
+      throw new IllegalArgumentException("unknown shape " + Echo.quote(name) + ": expected sphere, marschner-lobb, noise, vessels or plume");
     }
 
     @Override
@@ -103,6 +108,14 @@ public final class VolumeGenerator {
    * @param dst at least {@code dims[0] * dims[1]} long
    */
   public static void sliceValues(Shape shape, int[] dims, long seed, int z, double[] dst) {
+    sliceValues(shape, dims, seed, 0, z, dst);
+  }
+
+  /**
+   * As {@link #sliceValues(Shape, int[], long, int, double[])}, at time {@code time} in [0, 1]
+   * for {@link Shape#PLUME} (the other shapes do not move).
+   */
+  public static void sliceValues(Shape shape, int[] dims, long seed, double time, int z, double[] dst) {
     int nx = dims[0];
     int ny = dims[1];
     if (z < 0 || z >= dims[2]) {
@@ -119,6 +132,17 @@ public final class VolumeGenerator {
       case VESSELS:
         VesselTree.grow(seed).slice(dims, z, dst);
         break;
+      case PLUME: {
+        PlumeField field = new PlumeField(time);
+        double cz = coordinate(z, dims[2]);
+        for (int y = 0; y < ny; y++) {
+          double cy = coordinate(y, ny);
+          for (int x = 0; x < nx; x++) {
+            dst[y * nx + x] = field.value(coordinate(x, nx), cy, cz);
+          }
+        }
+        break;
+      }
       case SPHERE:
       case MARSCHNER_LOBB: {
         double cz = coordinate(z, dims[2]);
@@ -137,7 +161,7 @@ public final class VolumeGenerator {
   }
 
   /**
-   * Value in [0, 1] of one voxel (before mapping to a dtype). For {@link Shape#NOISE} this draws
+   * Value in [0, 1] of one voxel (before mapping to a dtype; {@link Shape#PLUME} at time 0). For {@link Shape#NOISE} this draws
    * the slice up to the voxel: fine for tests, use {@link #sliceValues} for whole slices.
    */
   public static double value(Shape shape, int[] dims, long seed, int x, int y, int z) {
@@ -154,6 +178,8 @@ public final class VolumeGenerator {
         }
         return r.nextDouble();
       }
+      case PLUME:
+        return new PlumeField(0).value(coordinate(x, dims[0]), coordinate(y, dims[1]), coordinate(z, dims[2]));
       case VESSELS: {
         double[] slice = new double[dims[0] * dims[1]];
         VesselTree.grow(seed).slice(dims, z, slice);
@@ -183,7 +209,21 @@ public final class VolumeGenerator {
    * @throws IllegalArgumentException for bad dims or a null shape or dtype
    */
   public static VolumeSource source(Shape shape, int[] dims, DType dtype, long seed) {
-    String name = "generator:" + shape + (shape == Shape.NOISE || shape == Shape.VESSELS ? "(seed=" + seed + ")" : "");
+    return source(shape, dims, dtype, seed, 0);
+  }
+
+  /**
+   * As {@link #source(Shape, int[], DType, long)}, at time {@code time} in [0, 1] for
+   * {@link Shape#PLUME} (named e.g. {@code generator:plume(t=0.25)}).
+   *
+   * @throws IllegalArgumentException for bad dims, a null shape or dtype, or a time outside [0, 1]
+   */
+  public static VolumeSource source(Shape shape, int[] dims, DType dtype, long seed, double time) {
+    if (!(time >= 0 && time <= 1)) {
+      throw new IllegalArgumentException("time " + time + " outside [0, 1]");
+    }
+    String name = "generator:" + shape + (shape == Shape.NOISE || shape == Shape.VESSELS ? "(seed=" + seed + ")"
+        : shape == Shape.PLUME ? "(t=" + time + ")" : "");
     int[] d = RawReader.checkDims(name, dims);
     if (dtype == null) {
       throw new IllegalArgumentException(name + ": dtype is required");
@@ -193,7 +233,7 @@ public final class VolumeGenerator {
       throw new IllegalArgumentException(name + ": one z-slice of " + d[0] + "x" + d[1]
           + " voxels is too large to generate");
     }
-    return new Generated(name, shape, d, dtype, seed);
+    return new Generated(name, shape, d, dtype, seed, time);
   }
 
   /**
@@ -203,7 +243,13 @@ public final class VolumeGenerator {
    */
   public static void writeNrrd(Shape shape, int[] dims, DType dtype, long seed, boolean gzip, Path out)
       throws IOException {
-    try (VolumeSource src = source(shape, dims, dtype, seed)) {
+    writeNrrd(shape, dims, dtype, seed, 0, gzip, out);
+  }
+
+  /** As {@link #writeNrrd(Shape, int[], DType, long, boolean, Path)}, at time {@code time} in [0, 1]. */
+  public static void writeNrrd(Shape shape, int[] dims, DType dtype, long seed, double time, boolean gzip, Path out)
+      throws IOException {
+    try (VolumeSource src = source(shape, dims, dtype, seed, time)) {
       NrrdWriter.write(out, dims, src.spacing(), dtype, gzip, (z, dst) -> src.readSlices(1, dst, 0));
     }
   }
@@ -230,6 +276,7 @@ public final class VolumeGenerator {
     private final int[] dims;
     private final DType dtype;
     private final long seed;
+    private final double time;
     /** Slices made ahead: {@code batchCount} of them from slice {@code batchStart}, stored bytes. */
     private final byte[] batch;
     private final int batchSlices;
@@ -238,8 +285,9 @@ public final class VolumeGenerator {
     private int batchCount;
     private int next;
 
-    Generated(String name, Shape shape, int[] dims, DType dtype, long seed) {
+    Generated(String name, Shape shape, int[] dims, DType dtype, long seed, double time) {
       this.name = name;
+      this.time = time;
       this.shape = shape;
       this.dims = dims;
       this.dtype = dtype;
@@ -257,7 +305,7 @@ public final class VolumeGenerator {
       int pixels = dims[0] * dims[1];
       java.util.stream.IntStream.range(0, count).parallel().forEach(k -> {
         double[] values = new double[pixels];
-        sliceValues(shape, dims, seed, from + k, values);
+        sliceValues(shape, dims, seed, time, from + k, values);
         int first = k * pixels; // the slice's first voxel in the batch
         for (int i = 0; i < pixels; i++) {
           dtype.put(batch, first + i, toStored(values[i], dtype));
