@@ -4,7 +4,9 @@ same raw float32 volume, orbit, image size, sample distance and transfer functio
 
 The voxels come from --raw (the bench's per-frame runs) or from --nrrd, a raw NRRD file read by
 vtkNrrdReader inside this process (the bench's whole-process runs, timed from outside, from
-Python's start to the exit).
+Python's start to the exit), or from --series, a text file listing raw NRRD files of the same
+dims, one a line: frame i reads file i with vtkNrrdReader and renders it (the bench's time
+series; the frames are the files, their reading timed with their render).
 
 Prints one JSON object on stdout: {"vtk": version, "threads": n, "first": seconds, "frames": [...]}
 (the first frame apart: it builds VTK's tables). Offscreen through EGL (set
@@ -35,6 +37,7 @@ def main():
     src = ap.add_mutually_exclusive_group(required=True)
     src.add_argument("--raw", help="little-endian float32 voxels, x fastest")
     src.add_argument("--nrrd", help="a raw NRRD file (read by vtkNrrdReader; its dims and spacing win over --dims, --spacing)")
+    src.add_argument("--series", help="a text file naming raw NRRD files, one a line: frame i reads and renders file i")
     ap.add_argument("--dims", required=True, help="X,Y,Z")
     ap.add_argument("--spacing", default="1,1,1")
     ap.add_argument("--mode", choices=["mip", "dvr"], required=True)
@@ -60,16 +63,29 @@ def main():
 
     dims = [int(v) for v in a.dims.split(",")]
     spacing = [float(v) for v in a.spacing.split(",")]
-    if a.nrrd:
+    series = None
+    if a.series:
+        with open(a.series) as f:
+            series = [line.strip() for line in f if line.strip()]
+        if not series:
+            sys.exit("%s names no NRRD files" % a.series)
+        a.frames = len(series)
+
+    def read_nrrd(path):
         reader = vtk.vtkNrrdReader()
-        reader.SetFileName(a.nrrd)
+        reader.SetFileName(path)
         reader.Update()
-        img = reader.GetOutput()
+        out = reader.GetOutput()
+        d = list(out.GetDimensions())
+        if d[0] * d[1] * d[2] <= 0 or out.GetPointData().GetScalars() is None:
+            sys.exit("%s: VTK read no voxels" % path)
+        out.SetOrigin(0, 0, 0)
+        return out
+
+    if a.nrrd or series:
+        img = read_nrrd(a.nrrd or series[0])
         dims = list(img.GetDimensions())
         spacing = list(img.GetSpacing())
-        if dims[0] * dims[1] * dims[2] <= 0 or img.GetPointData().GetScalars() is None:
-            sys.exit("%s: VTK read no voxels" % a.nrrd)
-        img.SetOrigin(0, 0, 0)
         value_range = img.GetPointData().GetScalars().GetRange()
     else:
         data = np.fromfile(a.raw, dtype="<f4")
@@ -173,6 +189,8 @@ def main():
         cam.SetViewUp(0, 0, 1)
         ren.ResetCameraClippingRange()
         t0 = time.perf_counter()
+        if series and i > 0:
+            mapper.SetInputData(read_nrrd(series[i]))
         rw.Render()
         rw.WaitForCompletion()
         times.append(time.perf_counter() - t0)

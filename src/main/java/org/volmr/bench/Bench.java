@@ -440,8 +440,11 @@ public final class Bench {
    * white; colour and opacity share the points, as VTK's two functions are given the same points.
    */
   static TransferFunction benchTransferFunction(VolumeMeta meta) {
-    double lo = meta.valueRange[0];
-    double hi = meta.valueRange[1];
+    return benchTransferFunction(meta.valueRange[0], meta.valueRange[1]);
+  }
+
+  /** The bench's DVR transfer function over the values {@code lo} to {@code hi} (see above). */
+  static TransferFunction benchTransferFunction(double lo, double hi) {
     TransferFunction tf = new TransferFunction();
     tf.space = "value";
     tf.unitDistance = 1;
@@ -683,7 +686,7 @@ public final class Bench {
   }
 
   /** Runs {@code cmd} to its end, its output discarded (its error output kept for a failure): wall seconds. */
-  private static double runProcess(List<String> cmd, java.util.Map<String, String> env) throws IOException,
+  static double runProcess(List<String> cmd, java.util.Map<String, String> env) throws IOException,
       InterruptedException {
     java.io.File err = java.io.File.createTempFile("volmr-bench-", ".err");
     try {

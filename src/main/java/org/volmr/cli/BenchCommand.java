@@ -94,6 +94,14 @@ final class BenchCommand extends HadoopCommand {
   @Option(names = "--out", required = true, description = "output directory for bench.csv and bench.md (must not exist)")
   Path out;
 
+  @Option(names = "--series", paramLabel = "N", description = "instead of the orbits: a time series of N timesteps of the "
+      + "moving plume, one DVR frame each, rendered by one VolMR job, by N separate VolMR jobs and by one VTK process "
+      + "(whole processes; needs --volmr-script)")
+  Integer series;
+
+  @Option(names = "--series-edge", defaultValue = "128", description = "the series' cube edge in voxels (default: ${DEFAULT-VALUE})")
+  int seriesEdge;
+
   @Override
   public Integer call() throws Exception {
     OutputDirs.check(conf, new org.apache.hadoop.fs.Path(out.toAbsolutePath().toUri()));
@@ -172,7 +180,15 @@ final class BenchCommand extends HadoopCommand {
     } else if (o.runners.contains("vtk")) {
       System.err.println("volmr: bench: no --vtk-python given: VTK is left out, VolMR's side runs alone");
     }
-    new Bench(conf, o, work, System.err).run(out);
+    if (series != null) {
+      if (series < 1 || series > 100_000) {
+        throw new IllegalArgumentException("--series must lie in 1..100000, got " + series);
+      }
+      Args.dims(seriesEdge + "," + seriesEdge + "," + seriesEdge, "--series-edge");
+      new org.volmr.bench.SeriesBench(conf, o, series, seriesEdge, work, System.err).run(out);
+    } else {
+      new Bench(conf, o, work, System.err).run(out);
+    }
     System.out.println("wrote " + out.resolve("bench.csv") + " and " + out.resolve("bench.md"));
     return 0;
   }
