@@ -96,8 +96,9 @@ public final class ScalingModel {
 
   /**
    * Counts what a job of {@code scene} over {@code meta} moves with tiles of {@code tileSize},
-   * input splits of {@code bricksPerSplit} consecutive needed bricks (as VolumeInputFormat groups
-   * them when the key is positive) and {@code reducers} reducers partitioned as TilePartitioner
+   * input splits of {@code bricksPerSplit} consecutive needed bricks in the store's brick order
+   * (as VolumeInputFormat groups them when the key is positive: runs along rows in raster order,
+   * compact boxes in Morton order) and {@code reducers} reducers partitioned as TilePartitioner
    * does when the client assembles the frames ({@code volmr.reduce.write-frames} false), without
    * DVR's map-side compositing ({@code volmr.map.composite-mib} 0), which only lowers the counts.
    * Culling follows RenderPlan ({@code cull}). Assumes one spill per map task (so the combiner
@@ -138,7 +139,8 @@ public final class ScalingModel {
     // the region the scene keeps: its bricks' fragments and (within its kept box) samples
     KeptRegion region = KeptRegion.of(scene, meta);
     List<BrickInfo> needed = new ArrayList<>();
-    for (BrickInfo b : meta.bricks) {
+    for (int index : meta.storageSequence()) {
+      BrickInfo b = meta.bricks.get(index);
       if (plan.neededInAnyFrame(b)) {
         needed.add(b);
       }
@@ -397,7 +399,13 @@ public final class ScalingModel {
    * spacing 1, every brick spanning the whole value range (so nothing is culled as empty).
    */
   public static VolumeMeta syntheticMeta(int[] dims, DType dtype, int brick, int ghost) {
+    return syntheticMeta(dims, dtype, brick, ghost, null);
+  }
+
+  /** As above, the bricks' records laid out in {@code brickOrder} ({@link org.volmr.volume.BrickOrder}; null: raster). */
+  public static VolumeMeta syntheticMeta(int[] dims, DType dtype, int brick, int ghost, String brickOrder) {
     VolumeMeta m = new VolumeMeta();
+    m.brickOrder = org.volmr.volume.BrickOrder.RASTER.equals(brickOrder) ? null : org.volmr.volume.BrickOrder.check(brickOrder);
     m.source = "scaling-model";
     m.dims = dims.clone();
     m.spacing = new double[] {1, 1, 1};
@@ -417,10 +425,13 @@ public final class ScalingModel {
       b.storedSize = g.storedSize(i);
       b.min = 0;
       b.max = 255;
-      b.offset = offset;
       b.length = (long) b.storedSize[0] * b.storedSize[1] * b.storedSize[2] * dtype.bytes();
-      offset += b.length;
       m.bricks.add(b);
+    }
+    for (int i : m.storageSequence()) {
+      BrickInfo b = m.bricks.get(i);
+      b.offset = offset;
+      offset += b.length;
     }
     return m;
   }

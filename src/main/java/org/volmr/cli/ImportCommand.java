@@ -43,6 +43,12 @@ final class ImportCommand extends HadoopCommand {
           + "sampling; cubic isosurfaces need 3)")
   int ghost;
 
+  @Option(names = "--brick-order", paramLabel = "raster|morton", defaultValue = "raster",
+      description = "the order of the bricks in the store (default: ${DEFAULT-VALUE}): morton stores them in Z-order, so "
+          + "that a file block's bricks, one map task's, form a compact box whose DVR fragments the task composites "
+          + "into one piece per tile")
+  String brickOrder;
+
   @Option(names = "--out", required = true, description = "output directory (must not exist)")
   String out;
 
@@ -136,6 +142,12 @@ final class ImportCommand extends HadoopCommand {
           + (ghost == 0 ? ": every projection samples one voxel beyond a brick's edge, so a render needs at least "
           + BrickImporter.MIN_GHOST + " (cubic sampling 2, cubic isosurfaces 3)" : ""));
     }
+    try {
+      org.volmr.volume.BrickOrder.check(brickOrder);
+    } catch (IllegalArgumentException e) {
+      throw new IllegalArgumentException("--brick-order " + org.volmr.config.Echo.quote(brickOrder) + ": expected "
+          + org.volmr.volume.BrickOrder.RASTER + " or " + org.volmr.volume.BrickOrder.MORTON, e);
+    }
     String name = file.getFileName().toString().toLowerCase(java.util.Locale.ROOT);
     boolean header = name.endsWith(".nrrd") || name.endsWith(".nhdr") || name.endsWith(".nii") || name.endsWith(".nii.gz")
         || name.endsWith(".mha") || name.endsWith(".mhd") || name.endsWith(".vti");
@@ -195,7 +207,7 @@ final class ImportCommand extends HadoopCommand {
     VolumeMeta meta;
     // the brick count is known once the source's dims are: the bar starts with the first brick written
     Progress[] progress = {null};
-    BrickImporter importer = new BrickImporter(conf).withProgress((done, total) -> {
+    BrickImporter importer = new BrickImporter(conf).withBrickOrder(brickOrder).withProgress((done, total) -> {
       if (progress[0] == null) {
         progress[0] = Progress.start(conf, progressOptions.quiet, "import", "brick", total, t0);
       }

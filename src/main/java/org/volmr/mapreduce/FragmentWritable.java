@@ -74,7 +74,7 @@ public final class FragmentWritable implements Writable {
     if (nw < 0 || nh < 0 || nc < 1 || (long) nw * nh * nc > Integer.MAX_VALUE / 4) {
       throw new IOException("corrupt fragment: shape " + nw + "x" + nh + "x" + nc);
     }
-    if (level > org.volmr.render.CompositeOrder.NESTED_LEVELS) {
+    if (level > org.volmr.render.CompositeOrder.MAX_LEVELS) {
       throw new IOException("corrupt fragment: compositing level " + level);
     }
     fragment.reset(nx, ny, nw, nh, nc);

@@ -23,7 +23,9 @@ import org.volmr.volume.VolumeMeta;
 /**
  * Splits a bricked volume (its {@code bricks.seq} SequenceFile, as in Guan's design) into
  * {@link BrickSplit}s of whole bricks, using the record offsets in {@code volume.json}, with the
- * hosts of the block holding most of each split's bytes. Records are (brick, frame) pairs from
+ * hosts of the block holding most of each split's bytes. A split is a run of consecutive records
+ * in the file's {@link org.volmr.volume.BrickOrder}: a run along rows of bricks in raster order, a
+ * compact box of bricks in Morton order. Records are (brick, frame) pairs from
  * {@link VolumeRecordReader}. No state is kept between calls.
  */
 public final class VolumeInputFormat extends SequenceFileInputFormat<SubVolumeKey, Brick> {
@@ -71,7 +73,8 @@ public final class VolumeInputFormat extends SequenceFileInputFormat<SubVolumeKe
     List<InputSplit> out = new ArrayList<>();
     List<Integer> group = new ArrayList<>();
     long groupBlock = -1;
-    for (BrickInfo b : meta.bricks) {
+    for (int index : meta.storageSequence()) {
+      BrickInfo b = meta.bricks.get(index);
       if (needed != null && !needed.contains(b.index)) {
         continue;
       }

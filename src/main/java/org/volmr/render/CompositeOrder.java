@@ -17,10 +17,20 @@ package org.volmr.render;
  * row, or the rows of a slab from its first), whole slabs (level 2: one slab, or the slabs from the
  * first). {@link TileCompositor} folds each piece in at its level, which gives the same floats as
  * folding the bricks it holds one by one.
+ *
+ * <p>A volume stored in Morton order is nested by boxes instead ({@link DepthOrder}): level
+ * {@code l} is an aligned box of {@code 2^(l+1)} bricks a side, {@link #levels()} the bits per axis
+ * of its grid; a piece is a prefix of a level-0 box, or whole boxes of a level below the one it carries.
  */
 public final class CompositeOrder {
-  /** Levels below the tile in a nested order: row and slab. */
+  /** Levels below the tile in a slab-and-row order: row and slab. */
   public static final int NESTED_LEVELS = 2;
+
+  /**
+   * Most levels below the tile any order has: a box order's (a volume stored in Morton order) are
+   * the bits a brick's grid coordinate needs, at most 19 for {@code BrickGrid.MAX_BRICKS}.
+   */
+  public static final int MAX_LEVELS = 24;
 
   private final int[] rank;
   private final int[] brickAt;
@@ -28,6 +38,9 @@ public final class CompositeOrder {
   private final int[][] group;
 
   CompositeOrder(int[] rank, int[][] groupOfBrick) {
+    if (groupOfBrick != null && groupOfBrick.length > MAX_LEVELS) {
+      throw new IllegalArgumentException(groupOfBrick.length + " compositing levels, more than " + MAX_LEVELS);
+    }
     this.rank = rank;
     int n = rank.length;
     this.brickAt = new int[n];
@@ -46,7 +59,7 @@ public final class CompositeOrder {
     }
   }
 
-  /** Levels below the tile: {@link #NESTED_LEVELS} for a nested (orthographic) order, 0 for a flat one. */
+  /** Levels below the tile: above 0 for a nested (orthographic) order ({@link #NESTED_LEVELS} for slabs and rows), 0 for a flat one. */
   public int levels() {
     return group == null ? 0 : group.length;
   }
@@ -72,7 +85,7 @@ public final class CompositeOrder {
   }
 
   /**
-   * The group at {@code level} (0 row, 1 slab, below {@link #levels()}) that the brick at
+   * The group at {@code level} (0 row, 1 slab; boxes in a box order; below {@link #levels()}) that the brick at
    * {@code rank} belongs to; a group's ranks are contiguous.
    */
   public int group(int level, int rank) {

@@ -3,6 +3,7 @@ package org.volmr.render;
 import java.util.Arrays;
 import java.util.Comparator;
 import org.volmr.scene.Camera;
+import org.volmr.volume.BrickOrder;
 import org.volmr.volume.VolumeMeta;
 
 /**
@@ -22,6 +23,11 @@ import org.volmr.volume.VolumeMeta;
  * leaving the eye moves away from it along every axis, so along any ray that count never falls on
  * any axis and rises on the axis whose face it crosses. Sorting by the sum over the three axes
  * therefore orders every ray's bricks front to back, the eye inside a brick included.
+ *
+ * <p>A volume stored in Morton order ({@link BrickOrder}) is nested by boxes instead of slabs and
+ * rows for orthographic views (its runs of records, a split's bricks, are boxes): its images agree
+ * with the raster store's within float rounding, not bit for bit, since the over-operations
+ * associate differently; they are the same bits whatever the splits, as the slab and row nesting's are.
  */
 public final class DepthOrder {
   private DepthOrder() {}
@@ -70,12 +76,18 @@ public final class DepthOrder {
     return order(meta, dir).ranks();
   }
 
-  /** The nested order of an orthographic view along {@code dir}. */
+  /**
+   * The nested order of an orthographic view along {@code dir}: slabs and rows, or for a volume
+   * stored in Morton order ({@link BrickOrder}) its boxes.
+   */
   public static CompositeOrder order(VolumeMeta meta, double[] dir) {
     int[] c = meta.grid().counts();
     int n = meta.bricks.size();
     if (n != c[0] * c[1] * c[2]) {
       throw new IllegalArgumentException("volume lists " + n + " bricks, its grid has " + c[0] * c[1] * c[2]);
+    }
+    if (BrickOrder.isMorton(meta.brickOrder)) {
+      return boxes(c, dir);
     }
     int[] rank = new int[n];
     int[][] group = new int[CompositeOrder.NESTED_LEVELS][n];
@@ -87,6 +99,37 @@ public final class DepthOrder {
       rank[b] = i + c[0] * (j + c[1] * k);
       group[0][b] = j + c[1] * k;
       group[1][b] = k;
+    }
+    return new CompositeOrder(rank, group);
+  }
+
+  /**
+   * The box nesting of a grid stored in Morton order: ranks by Morton code with each axis the view
+   * walks downwards flipped, so the bricks of every aligned box of 2^(l+1) bricks a side (clipped
+   * to the grid) are one contiguous run, the group at level {@code l}. Sibling boxes come in the
+   * order of their Morton digit, which grows along every axis the view moves along, so a parallel
+   * ray meets its bricks in increasing rank (as a k-d tree walked near side first). At least one
+   * level: the top one (the whole grid) is folded into the empty tile, which copies it.
+   */
+  private static CompositeOrder boxes(int[] counts, double[] dir) {
+    long[] code = BrickOrder.codes(counts, new boolean[] {dir[0] < 0, dir[1] < 0, dir[2] < 0});
+    int[] seq = BrickOrder.byCode(code);
+    int n = seq.length;
+    int[] rank = new int[n];
+    for (int r = 0; r < n; r++) {
+      rank[seq[r]] = r;
+    }
+    int levels = Math.max(1, BrickOrder.bits(counts));
+    int[][] group = new int[levels][n];
+    for (int l = 0; l < levels; l++) {
+      int shift = 3 * (l + 1);
+      int id = 0;
+      for (int r = 0; r < n; r++) {
+        if (r > 0 && code[seq[r]] >>> shift != code[seq[r - 1]] >>> shift) {
+          id++;
+        }
+        group[l][seq[r]] = id;
+      }
     }
     return new CompositeOrder(rank, group);
   }

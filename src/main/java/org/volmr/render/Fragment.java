@@ -62,14 +62,14 @@ public final class Fragment {
     return channels;
   }
 
-  /** What a DVR fragment covers in its frame's {@link CompositeOrder}: 0 a brick or a row's front, 1 rows, 2 slabs. */
+  /** What a DVR fragment covers in its frame's {@link CompositeOrder}: 0 a brick or a row's front, 1 rows, 2 slabs (boxes in a box order). */
   public int level() {
     return level;
   }
 
   public void setLevel(int level) {
-    if (level < 0 || level > CompositeOrder.NESTED_LEVELS) {
-      throw new IllegalArgumentException("fragment level " + level + ": levels run 0.." + CompositeOrder.NESTED_LEVELS);
+    if (level < 0 || level > CompositeOrder.MAX_LEVELS) {
+      throw new IllegalArgumentException("fragment level " + level + ": levels run 0.." + CompositeOrder.MAX_LEVELS);
     }
     this.level = level;
   }

@@ -26,7 +26,9 @@ import org.volmr.volume.VolumeMeta;
  * task's brick form one group (level 0); every other brick's fragments pass straight through. A
  * group's fragments are held until every brick of it has rendered the frame
  * ({@link BrickRenderer.FragmentSink#brickDone}), then composited tile by tile and written, keyed
- * by the group's first rank.
+ * by the group's first rank. A volume stored in Morton order is nested by boxes: the same walk runs
+ * over its levels of boxes (the largest first), so a task whose split is a whole box writes one
+ * piece per tile for it.
  *
  * <p>Memory is bounded: when the fragments held pass {@code budgetBytes}, the groups holding most
  * are given up (their fragments, and their bricks' later ones, pass through as single fragments,
@@ -121,7 +123,7 @@ public final class FragmentGroups implements BrickRenderer.FragmentSink {
    */
   public static List<Run> runs(RenderPlan plan, VolumeMeta meta, boolean[] owned, int frame, CompositeOrder order) {
     List<Run> out = new ArrayList<>();
-    if (order.levels() != CompositeOrder.NESTED_LEVELS) {
+    if (order.levels() == 0) {
       return out;
     }
     int n = order.bricks();
@@ -131,7 +133,7 @@ public final class FragmentGroups implements BrickRenderer.FragmentSink {
       status[r] = !plan.needed(b, frame) ? VOID : owned[b.index] ? OWN : FOREIGN;
     }
     List<int[]> groups = new ArrayList<>();
-    groupUnits(order, status, 0, n, CompositeOrder.NESTED_LEVELS - 1, groups);
+    groupUnits(order, status, 0, n, order.levels() - 1, groups);
     for (int[] gr : groups) {
       int own = 0;
       for (int r = gr[0]; r < gr[1]; r++) {
@@ -182,7 +184,7 @@ public final class FragmentGroups implements BrickRenderer.FragmentSink {
 
   /**
    * Appends {start, end, level} runs for the ranks [from, to), walked as units of {@code unit}
-   * (1: slabs, 0: rows): the units from the first that hold no other task's brick form one group
+   * (1: slabs, 0: rows; boxes of a box order): the units from the first that hold no other task's brick form one group
    * (a prefix, at level {@code unit + 1}), as does each later such unit; a unit holding another
    * task's brick is walked the same way one level down, and a row holding one gives its front up
    * to that brick (level 0).

@@ -25,17 +25,19 @@ public final class TileCompositor {
   /** The frame's order when DVR is nested, else null (everything folds into the tile's accumulator). */
   private CompositeOrder order;
   /**
-   * Accumulators: [0] row, [1] slab, [2] the tile (the only one when flat). A closed level's
-   * buffer is all zeros; all three have the same length.
+   * Accumulators: [0] row, [1] slab, [top] the tile (the only one when flat); a box order has
+   * one per level of boxes below the tile. A closed level's buffer is all zeros; all have the
+   * same length.
    */
-  private final float[][] acc = {new float[0], new float[0], new float[0]};
-  private final boolean[] open = new boolean[3];
-  private final int[] group = new int[3];
+  private float[][] acc = new float[CompositeOrder.NESTED_LEVELS + 1][0];
+  private boolean[] open = new boolean[CompositeOrder.NESTED_LEVELS + 1];
+  private int[] group = new int[CompositeOrder.NESTED_LEVELS + 1];
   /** A rank in the open group, for the group above. */
-  private final int[] rank = new int[3];
+  private int[] rank = new int[CompositeOrder.NESTED_LEVELS + 1];
   /** Touched box per level, tile-relative: x0, y0, x1, y1. */
-  private final int[][] box = new int[3][4];
-  private static final int TOP = CompositeOrder.NESTED_LEVELS;
+  private int[][] box = new int[CompositeOrder.NESTED_LEVELS + 1][4];
+  /** The tile's level: the order's levels when nested, {@link CompositeOrder#NESTED_LEVELS} when flat. */
+  private int top = CompositeOrder.NESTED_LEVELS;
 
   public TileCompositor(Projection projection) {
     this.projection = projection;
@@ -51,7 +53,7 @@ public final class TileCompositor {
    * DVR follows the order's nesting, other projections ignore it.
    */
   public void begin(int x0, int y0, int w, int h, CompositeOrder order) {
-    for (int l = 0; l < TOP; l++) {
+    for (int l = 0; l < top; l++) {
       if (open[l]) {
         zero(l); // a previous tile left it open (in its own tile's geometry): the invariant wants zeros
       }
@@ -62,19 +64,25 @@ public final class TileCompositor {
     this.h = h;
     this.order = projection == Projection.DVR && order != null && order.levels() > 0 ? order : null;
     int n = w * h * projection.channels();
-    if (acc[TOP].length < n) {
-      for (int l = 0; l <= TOP; l++) {
-        acc[l] = new float[n];
-      }
+    int levels = this.order != null ? this.order.levels() : CompositeOrder.NESTED_LEVELS;
+    if (acc.length != levels + 1 || acc[levels].length < n) {
+      // fresh buffers (zeros) for another nesting depth or a larger tile
+      int len = Math.max(n, acc[acc.length - 1].length);
+      top = levels;
+      acc = new float[levels + 1][len];
+      open = new boolean[levels + 1];
+      group = new int[levels + 1];
+      rank = new int[levels + 1];
+      box = new int[levels + 1][4];
     }
     if (this.order != null) {
       // the whole buffer: it may trade places with a level's, which must be zeros throughout
-      java.util.Arrays.fill(acc[TOP], 0f);
+      java.util.Arrays.fill(acc[top], 0f);
     } else {
-      Compositing.clear(projection, acc[TOP], w * h);
+      Compositing.clear(projection, acc[top], w * h);
     }
-    open[TOP] = false;
-    reset(TOP);
+    open[top] = false;
+    reset(top);
   }
 
   private void reset(int l) {
@@ -89,7 +97,7 @@ public final class TileCompositor {
     if (order != null) {
       throw new IllegalStateException("a nested tile takes fragments with their ranks");
     }
-    fold(TOP, f);
+    fold(top, f);
   }
 
   /**
@@ -101,19 +109,19 @@ public final class TileCompositor {
       if (f.level() != 0) {
         throw new IllegalArgumentException("fragment " + f + " of level " + f.level() + " in a flat tile");
       }
-      fold(TOP, f);
+      fold(top, f);
       return;
     }
     int level = f.level();
-    if (level < 0 || level > TOP) {
-      throw new IllegalArgumentException("fragment " + f + " has level " + level + ": levels run 0.." + TOP);
+    if (level < 0 || level > top) {
+      throw new IllegalArgumentException("fragment " + f + " has level " + level + ": levels run 0.." + top);
     }
-    for (int l = 0; l < TOP; l++) {
+    for (int l = 0; l < top; l++) {
       if (open[l] && (l < level || group[l] != order.group(l, rank))) {
         close(l);
       }
     }
-    if (level < TOP && !open[level]) {
+    if (level < top && !open[level]) {
       openLevel(level, order.group(level, rank), rank);
     }
     fold(level, f);
@@ -134,11 +142,11 @@ public final class TileCompositor {
       return;
     }
     int up = l + 1;
-    boolean upEmpty = up == TOP ? !open[TOP] : !open[up];
-    if (up < TOP && !open[up]) {
+    boolean upEmpty = up == top ? !open[top] : !open[up];
+    if (up < top && !open[up]) {
       openLevel(up, order.group(up, rank[l]), rank[l]);
     }
-    open[TOP] |= up == TOP;
+    open[top] |= up == top;
     int[] ub = box[up];
     if (upEmpty) {
       // the level above holds nothing (zeros): folding would copy, so the buffers trade places
@@ -197,8 +205,8 @@ public final class TileCompositor {
     b[1] = Math.min(b[1], fy);
     b[2] = Math.max(b[2], fx + fw);
     b[3] = Math.max(b[3], fy + fh);
-    if (l == TOP) {
-      open[TOP] = true;
+    if (l == top) {
+      open[top] = true;
     }
     float[] d = f.data();
     float[] dst = acc[l];
@@ -225,10 +233,10 @@ public final class TileCompositor {
 
   /** Writes the finished tile into {@code out}. */
   public void finish(Fragment out) {
-    closeBelow(TOP);
+    closeBelow(top);
     int ch = projection.channels();
     out.reset(x0, y0, w, h, ch);
-    System.arraycopy(acc[TOP], 0, out.data(), 0, w * h * ch);
+    System.arraycopy(acc[top], 0, out.data(), 0, w * h * ch);
   }
 
   /**
@@ -240,8 +248,8 @@ public final class TileCompositor {
     if (order == null) {
       throw new IllegalStateException("pieces are made of nested DVR tiles");
     }
-    if (level < 0 || level > TOP) {
-      throw new IllegalArgumentException("level " + level + ": levels run 0.." + TOP);
+    if (level < 0 || level > top) {
+      throw new IllegalArgumentException("level " + level + ": levels run 0.." + top);
     }
     closeBelow(level);
     int[] b = box[level];
@@ -256,7 +264,7 @@ public final class TileCompositor {
     for (int y = b[1]; y < b[3]; y++) {
       System.arraycopy(src, (y * w + b[0]) * 4, dst, (y - b[1]) * cw * 4, cw * 4);
     }
-    if (level < TOP) {
+    if (level < top) {
       zero(level);
     }
     return true;

@@ -11,6 +11,7 @@ import org.apache.hadoop.io.SequenceFile;
 import org.volmr.volume.Brick;
 import org.volmr.volume.BrickGrid;
 import org.volmr.volume.BrickInfo;
+import org.volmr.volume.BrickOrder;
 import org.volmr.volume.CellRanges;
 import org.volmr.volume.DType;
 import org.volmr.volume.RequantizedSource;
@@ -54,6 +55,8 @@ public final class BrickImporter {
   private Progress progress = (done, total) -> { };
   /** The label map stored beside the voxels ({@link #withLabels}), or null. */
   private VolumeSource labels;
+  /** The order of the records in the bricks file ({@link #withBrickOrder}); null: raster. */
+  private String brickOrder;
 
   public BrickImporter(Configuration conf) {
     this.conf = conf;
@@ -73,6 +76,15 @@ public final class BrickImporter {
    */
   public BrickImporter withLabels(VolumeSource labels) {
     this.labels = labels;
+    return this;
+  }
+
+  /**
+   * Stores the bricks' records in {@code order} ({@link BrickOrder}: raster, the default, or
+   * morton, so that a run of records, a file-block split, is a compact box of bricks); returns this.
+   */
+  public BrickImporter withBrickOrder(String order) {
+    this.brickOrder = BrickOrder.RASTER.equals(BrickOrder.check(order)) ? null : order;
     return this;
   }
 
@@ -117,6 +129,10 @@ public final class BrickImporter {
     try (OutputDirs.Claim claim = OutputDirs.claim(conf, outDir)) {
       Path work = claim.dir();
       VolumeMeta meta = writeBricks(src, grid, work.getFileSystem(conf), work);
+      if (brickOrder != null) {
+        // written slab by slab as the source streams in, then copied record by record into the order
+        BrickReorder.reorder(conf, work, meta, brickOrder);
+      }
       if (scale != 1 || offset != 0) {
         meta.valueScale = scale;
         meta.valueOffset = offset;
@@ -175,13 +191,7 @@ public final class BrickImporter {
     CellRanges cells = new CellRanges();
     java.util.zip.CRC32C cellsCrc = new java.util.zip.CRC32C();
     try (FSDataOutputStream cellsOut = fs.create(cellsPath, false);
-        SequenceFile.Writer writer = SequenceFile.createWriter(conf,
-        SequenceFile.Writer.file(bricksPath),
-        SequenceFile.Writer.keyClass(IntWritable.class),
-        SequenceFile.Writer.valueClass(BrickRecord.class),
-        SequenceFile.Writer.compression(SequenceFile.CompressionType.NONE),
-        // the conf's block size, even when a cached FileSystem instance was made with another one
-        SequenceFile.Writer.blockSize(conf.getLongBytes("dfs.blocksize", fs.getDefaultBlockSize(bricksPath))))) {
+        SequenceFile.Writer writer = bricksWriter(conf, fs, bricksPath)) {
       cellsOut.write(CellRangesFile.MAGIC);
       cellsOut.writeInt(CellRanges.CELL);
       if (labels != null) {
@@ -296,6 +306,17 @@ public final class BrickImporter {
       meta.labelsSource = labels.name();
     }
     return meta;
+  }
+
+  /** A writer of a bricks file at {@code path}: brick index to {@link BrickRecord}, uncompressed. */
+  static SequenceFile.Writer bricksWriter(Configuration conf, FileSystem fs, Path path) throws IOException {
+    return SequenceFile.createWriter(conf,
+        SequenceFile.Writer.file(path),
+        SequenceFile.Writer.keyClass(IntWritable.class),
+        SequenceFile.Writer.valueClass(BrickRecord.class),
+        SequenceFile.Writer.compression(SequenceFile.CompressionType.NONE),
+        // the conf's block size, even when a cached FileSystem instance was made with another one
+        SequenceFile.Writer.blockSize(conf.getLongBytes("dfs.blocksize", fs.getDefaultBlockSize(path))));
   }
 
   /** Converts one z-slice of the label source to labels, refusing a voxel that is no label 0..65535. */

@@ -63,7 +63,8 @@ public final class VolumeStore {
     } catch (java.io.FileNotFoundException e) {
       throw new VolumeFormatException(file.toString(), "bricks file not found (volume.json lists " + meta.bricks.size() + " bricks)");
     }
-    BrickInfo last = meta.bricks.get(meta.bricks.size() - 1);
+    int[] seq = meta.storageSequence();
+    BrickInfo last = meta.bricks.get(seq[seq.length - 1]);
     if (last.offset + last.length != st.getLen()) {
       throw new VolumeFormatException(file.toString(), "is " + st.getLen() + " bytes, volume.json expects "
           + (last.offset + last.length) + " (truncated or replaced)");

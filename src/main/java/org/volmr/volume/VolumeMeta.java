@@ -73,6 +73,20 @@ public final class VolumeMeta {
   @com.fasterxml.jackson.annotation.JsonInclude(com.fasterxml.jackson.annotation.JsonInclude.Include.NON_NULL)
   public String labelsSource;
 
+  /**
+   * The order of the bricks' records in the bricks file ({@link BrickOrder}): absent (raster, as
+   * in every volume imported before it was recorded) or {@code "morton"}. A brick's index, and
+   * what it names, are the same in both.
+   */
+  @com.fasterxml.jackson.annotation.JsonInclude(com.fasterxml.jackson.annotation.JsonInclude.Include.NON_NULL)
+  public String brickOrder;
+
+  /** The brick indices in the order their records follow each other in the bricks file. */
+  @JsonIgnore
+  public int[] storageSequence() {
+    return BrickOrder.sequence(brickOrder, grid().counts());
+  }
+
   /** The file name {@code import --labels} writes ({@link #labelsFile}). */
   public static final String LABELS_FILE = "labels.bin";
 
@@ -217,13 +231,22 @@ public final class VolumeMeta {
       throw new VolumeFormatException(file, "expected " + expected + " bricks for dims and brick size, found "
           + (bricks == null ? 0 : bricks.size()));
     }
+    try {
+      BrickOrder.check(brickOrder);
+    } catch (IllegalArgumentException e) {
+      throw new VolumeFormatException(file, "brickOrder is " + Echo.quote(brickOrder) + ", expected '" + BrickOrder.RASTER
+          + "' or '" + BrickOrder.MORTON + "'");
+    }
     BrickGrid g = grid();
-    long end = 0;
     for (int i = 0; i < bricks.size(); i++) {
       BrickInfo b = bricks.get(i);
       if (b == null || b.index != i) {
         throw new VolumeFormatException(file, "brick entry " + i + (b == null ? " is null" : " has index " + b.index));
       }
+    }
+    long end = 0;
+    for (int i : storageSequence()) {
+      BrickInfo b = bricks.get(i);
       if (!java.util.Arrays.equals(b.origin, g.origin(i)) || !java.util.Arrays.equals(b.size, g.size(i))
           || !java.util.Arrays.equals(b.storedOrigin, g.storedOrigin(i)) || !java.util.Arrays.equals(b.storedSize, g.storedSize(i))) {
         throw new VolumeFormatException(file, "brick " + i + ": origin, size, storedOrigin or storedSize disagree with dims, "

@@ -328,9 +328,10 @@ class WritablesTest {
   void aCorruptFragmentLevelIsRefused() throws IOException {
     Fragment v = imageValue(new SplittableRandom(3), 2, 2, 4);
     byte[] b = serialize(new FragmentWritable(v));
-    java.nio.ByteBuffer.wrap(b).putInt(16, 4 | 7 << 16);
+    int level = org.volmr.render.CompositeOrder.MAX_LEVELS + 1; // past any order's levels (a box order's are up to 19)
+    java.nio.ByteBuffer.wrap(b).putInt(16, 4 | level << 16);
     IOException e = org.junit.jupiter.api.Assertions.assertThrows(IOException.class, () -> deserialize(b, new FragmentWritable()));
-    assertTrue(e.getMessage().contains("compositing level 7"), e.getMessage());
+    assertTrue(e.getMessage().contains("compositing level " + level), e.getMessage());
   }
 
   // ---- BrickSplit ---------------------------------------------------------------------------

@@ -79,6 +79,53 @@ class DepthOrderTest {
     assertTrue(crossing > 20_000, "brick-to-brick crossings checked: " + crossing);
   }
 
+  /**
+   * A volume stored in Morton order is nested by boxes: its ranks too follow every ray (uneven
+   * grids, counts that are no power of two), and the group of each level is exactly the aligned box
+   * of 2^(level+1) bricks a side holding the brick, its ranks one contiguous run.
+   */
+  @Test
+  void boxOrderRanksFollowEveryRayAndGroupAlignedBoxes() {
+    SplittableRandom r = new SplittableRandom(29);
+    int crossing = 0;
+    for (int c = 0; c < 40; c++) {
+      int[] brick = {2 + r.nextInt(3), 2 + r.nextInt(3), 2 + r.nextInt(3)};
+      int[] dims = new int[3];
+      for (int a = 0; a < 3; a++) {
+        dims[a] = brick[a] * (1 + r.nextInt(9)) + r.nextInt(brick[a]);
+      }
+      double[] sp = {0.2 + 3 * r.nextDouble(), 0.2 + 3 * r.nextDouble(), 0.2 + 3 * r.nextDouble()};
+      VolumeMeta m = TestMetas.of(dims, brick, sp);
+      m.brickOrder = org.volmr.volume.BrickOrder.MORTON;
+      int[] counts = m.grid().counts();
+      for (int v = 0; v < 4; v++) {
+        ViewSpec view = ViewSpec.of(r.nextDouble() * 360, r.nextDouble() * 180 - 90);
+        Camera cam = Camera.frame(view, Scene.boxLo(m), Scene.boxHi(m), 24, 24, 1);
+        String what = "morton dims " + Arrays.toString(dims) + " brick " + Arrays.toString(brick) + " view " + view;
+        crossing += assertRaysCrossInRankOrder(m, cam, r, what);
+        CompositeOrder order = DepthOrder.order(m, cam);
+        assertTrue(order.levels() == Math.max(1, org.volmr.volume.BrickOrder.bits(counts)), what + ": levels " + order.levels());
+        for (int l = 0; l < order.levels(); l++) {
+          java.util.Map<Integer, Long> boxOfGroup = new java.util.HashMap<>();
+          java.util.Map<Long, Integer> groupOfBox = new java.util.HashMap<>();
+          int runs = 0;
+          for (int ra = 0; ra < order.bricks(); ra++) {
+            int[] g = m.bricks.get(order.brickAt(ra)).grid;
+            long box = ((long) (g[0] >> (l + 1)) << 40) | ((long) (g[1] >> (l + 1)) << 20) | (g[2] >> (l + 1));
+            int group = order.group(l, ra);
+            assertTrue(boxOfGroup.computeIfAbsent(group, x -> box) == box, what + ": level " + l + " group " + group
+                + " holds two boxes");
+            assertTrue(groupOfBox.computeIfAbsent(box, x -> group) == group, what + ": level " + l + " box in two groups");
+            runs += ra == 0 || order.group(l, ra - 1) != group ? 1 : 0;
+          }
+          assertTrue(runs == groupOfBox.size(), what + ": level " + l + ": " + groupOfBox.size() + " boxes in " + runs
+              + " runs of ranks");
+        }
+      }
+    }
+    assertTrue(crossing > 10_000, "brick-to-brick crossings checked: " + crossing);
+  }
+
   @Test
   void ranksFollowAxisAndFaceParallelViews() {
     SplittableRandom r = new SplittableRandom(9);

@@ -32,12 +32,18 @@ class FragmentGroupsTest {
   private record Case(VolumeMeta meta, Scene scene, RenderPlan plan, int tileSize) {}
 
   private static Case randomCase(SplittableRandom r, boolean cull) {
+    return randomCase(r, cull, null);
+  }
+
+  /** A random case whose volume's bricks are stored in {@code brickOrder} (null: raster). */
+  private static Case randomCase(SplittableRandom r, boolean cull, String brickOrder) {
     int[] brick = {2 + r.nextInt(5), 2 + r.nextInt(5), 2 + r.nextInt(5)};
     int[] dims = new int[3];
     for (int a = 0; a < 3; a++) {
-      dims[a] = brick[a] * (1 + r.nextInt(4)) + r.nextInt(brick[a]);
+      dims[a] = brick[a] * (1 + r.nextInt(brickOrder == null ? 4 : 6)) + r.nextInt(brick[a]);
     }
     VolumeMeta meta = TestMetas.of(dims, brick, new double[] {0.5 + r.nextDouble(), 0.5 + r.nextDouble(), 0.5 + r.nextDouble()});
+    meta.brickOrder = brickOrder;
     SceneSpec s = new SceneSpec();
     s.projection = "dvr";
     s.width = 20 + r.nextInt(40);
@@ -182,14 +188,16 @@ class FragmentGroupsTest {
     return new Run(groups.piecesWritten(), groups.fragmentsPassed(), groups.groupsShed(), groups.peakHeldBytes(), largest);
   }
 
-  /** Contiguous runs of brick indices, of random lengths: the splits. */
-  private static List<int[]> randomSplits(SplittableRandom r, int n, int maxLen) {
+  /** Contiguous runs of the volume's records (its brick order), of random lengths: the splits. */
+  private static List<int[]> randomSplits(SplittableRandom r, VolumeMeta meta, int maxLen) {
+    int[] seq = meta.storageSequence();
+    int n = seq.length;
     List<int[]> out = new ArrayList<>();
     for (int s = 0; s < n; ) {
       int len = Math.min(n - s, 1 + r.nextInt(maxLen));
       int[] split = new int[len];
       for (int i = 0; i < len; i++) {
-        split[i] = s + i;
+        split[i] = seq[s + i];
       }
       out.add(split);
       s += len;
@@ -239,20 +247,32 @@ class FragmentGroupsTest {
 
   @Test
   void mapSideGroupsGiveTheReducersBitsOnRandomSplitsAndBudgets() throws Exception {
-    SplittableRandom r = new SplittableRandom(20261217);
+    randomSplitsAndBudgets(new SplittableRandom(20261217), null, 0.8);
+  }
+
+  /**
+   * A volume stored in Morton order is nested by boxes, and its splits (runs of its records) are
+   * boxes: the groups give the reducers' bits bit for bit, and shrink what the tasks write.
+   */
+  @Test
+  void boxOrderGroupsGiveTheReducersBitsOnRandomSplitsAndBudgets() throws Exception {
+    randomSplitsAndBudgets(new SplittableRandom(29), org.volmr.volume.BrickOrder.MORTON, 0.8);
+  }
+
+  private static void randomSplitsAndBudgets(SplittableRandom r, String brickOrder, double shrink) throws Exception {
     long pieces = 0;
     long shed = 0;
     long singlesCount = 0;
     long written = 0;
     for (int k = 0; k < 120; k++) {
-      Case c = randomCase(r, k % 3 == 0);
+      Case c = randomCase(r, k % 3 == 0, brickOrder);
       Fragment[][][] frags = fragments(r, c);
       List<Out> one = singles(c, frags);
       float[][][] want = reduce(c, new ArrayList<>(one));
       int n = c.meta.bricks.size();
       // one split, contiguous runs of bricks (VolumeInputFormat's splits), or bricks dealt to tasks at random
       List<int[]> splits = k % 4 == 0 ? List.of(java.util.stream.IntStream.range(0, n).toArray())
-          : k % 4 == 1 ? scattered(r, n, 2 + r.nextInt(3)) : randomSplits(r, n, 1 + r.nextInt(n));
+          : k % 4 == 1 ? scattered(r, n, 2 + r.nextInt(3)) : randomSplits(r, c.meta, 1 + r.nextInt(n));
       long budget = k % 5 == 4 ? 200 + r.nextInt(4000) : 1L << 30;
       List<Out> records = new ArrayList<>();
       for (int[] split : splits) {
@@ -267,15 +287,15 @@ class FragmentGroupsTest {
     }
     assertTrue(pieces > 500, "pieces written: " + pieces);
     assertTrue(shed > 20, "groups given up to the budget: " + shed);
-    assertTrue(written < 0.8 * singlesCount, "records written " + written + " against " + singlesCount + " fragments");
+    assertTrue(written < shrink * singlesCount, "records written " + written + " against " + singlesCount + " fragments");
   }
 
   /** A task holding the whole volume writes one record per (frame, tile): the tile itself. */
   @Test
   void aTaskHoldingEveryBrickWritesOneRecordPerTile() throws Exception {
     SplittableRandom r = new SplittableRandom(5);
-    for (int k = 0; k < 20; k++) {
-      Case c = randomCase(r, false);
+    for (int k = 0; k < 40; k++) {
+      Case c = randomCase(r, false, k % 2 == 0 ? null : org.volmr.volume.BrickOrder.MORTON);
       Fragment[][][] frags = fragments(r, c);
       List<Out> one = singles(c, frags);
       long tiles = one.stream().map(o -> o.frame * 100_000L + o.tile).distinct().count();
@@ -284,7 +304,8 @@ class FragmentGroupsTest {
       assertEquals(tiles, records.size(), "records: one per (frame, tile) reached");
       assertEquals(0, run.passed, "fragments passed through");
       for (Out o : records) {
-        assertEquals(c.meta.bricks.size() > 1 ? CompositeOrder.NESTED_LEVELS : 0, o.fragment.level(), "a whole volume's piece is at the tile's level");
+        int levels = DepthOrder.order(c.meta, c.plan.geometry(o.frame).camera()).levels();
+        assertEquals(c.meta.bricks.size() > 1 ? levels : 0, o.fragment.level(), "a whole volume's piece is at the tile's level");
       }
       assertSameTiles(reduce(c, new ArrayList<>(one)), reduce(c, records), "case " + k);
     }
