@@ -125,16 +125,27 @@ class ScalingModelTest {
     new BrickImporter(conf).importVolume(
         VolumeGenerator.source(VolumeGenerator.Shape.MARSCHNER_LOBB, new int[] {40, 36, 32}, DType.UINT8, 1),
         new int[] {16, 16, 16}, 1, dir);
-    VolumeMeta meta = VolumeStore.readMeta(conf, dir);
-    // (mode, map-side compositing MiB, bricks per split): without it; with it over splits of five
+    VolumeMeta rasterMeta = VolumeStore.readMeta(conf, dir);
+    // the same volume with its bricks stored in Morton order: splits are boxes, nested by boxes
+    org.apache.hadoop.fs.Path mortonDir = new org.apache.hadoop.fs.Path(tmp.resolve("vol-morton").toUri());
+    new BrickImporter(conf).withBrickOrder(org.volmr.volume.BrickOrder.MORTON).importVolume(
+        VolumeGenerator.source(VolumeGenerator.Shape.MARSCHNER_LOBB, new int[] {40, 36, 32}, DType.UINT8, 1),
+        new int[] {16, 16, 16}, 1, mortonDir);
+    VolumeMeta mortonMeta = VolumeStore.readMeta(conf, mortonDir);
+    // (mode, map-side compositing MiB, bricks per split[, Morton store]): without it; with it over splits of five
     // bricks (rows of three: row fronts and whole rows) and of nine (whole slabs)
-    // and a MIP cut by a crop box and a clip plane (bricks outside culled, fragments only where rays keep samples)
-    Object[][] cases = {{"dvr", 0, 5}, {"mip", 0, 5}, {"dvr", 256, 5}, {"dvr", 256, 9}, {"mipcut", 0, 2}};
+    // and a MIP cut by a crop box and a clip plane (bricks outside culled, fragments only where rays keep samples);
+    // the Morton store's splits of four and eight (2x2x1 and 2x2x2 boxes, and the partial boxes at its faces)
+    Object[][] cases = {{"dvr", 0, 5}, {"mip", 0, 5}, {"dvr", 256, 5}, {"dvr", 256, 9}, {"mipcut", 0, 2},
+        {"dvr", 256, 4, "morton"}, {"dvr", 256, 8, "morton"}};
     for (Object[] c : cases) {
       String mode = (String) c[0];
       int mib = (Integer) c[1];
       int perSplit = (Integer) c[2];
-      String what = mode + ", map-side compositing " + mib + " MiB, " + perSplit + " bricks a split";
+      boolean boxes = c.length > 3;
+      VolumeMeta meta = boxes ? mortonMeta : rasterMeta;
+      org.apache.hadoop.fs.Path store = boxes ? mortonDir : dir;
+      String what = mode + ", map-side compositing " + mib + " MiB, " + perSplit + " bricks a split" + (boxes ? ", Morton store" : "");
       Configuration jc = new Configuration(conf);
       jc.setInt(JobKeys.BRICKS_PER_SPLIT.key(), perSplit);
       jc.setInt(JobKeys.MAP_COMPOSITE_MIB.key(), mib);
@@ -145,8 +156,8 @@ class ScalingModelTest {
         cut.clipPlanes = new double[][] {{1, 1, 0, 40}};
         s = cut.build();
       }
-      Job job = RenderJob.run(jc, dir, s, new org.apache.hadoop.fs.Path(tmp.resolve("out-" + mode + "-" + mib + "-" + perSplit).toUri()),
-          reducers);
+      Job job = RenderJob.run(jc, store, s, new org.apache.hadoop.fs.Path(tmp.resolve("out-" + mode + "-" + mib + "-" + perSplit
+          + (boxes ? "-morton" : "")).toUri()), reducers);
       Counters k = job.getCounters();
       ScalingModel.Workload w = ScalingModel.workload(s, meta, tile, perSplit, reducers, true, mib > 0);
       assertEquals(k.findCounter(RenderCounters.BRICKS_READ).getValue(), w.bricks, what + ": bricks");
