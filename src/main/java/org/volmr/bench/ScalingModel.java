@@ -156,6 +156,11 @@ public final class ScalingModel {
       samplesPerWorldVolume[f] = 1 / (geo[f].dt() * pixelArea);
     }
     Map<Long, Integer> perTile = new HashMap<>();
+    // each frame's order, once: every map task's groups are formed in it
+    CompositeOrder[] orders = new CompositeOrder[scene.frames];
+    for (int f = 0; mapComposite && p == Projection.DVR && f < scene.frames; f++) {
+      orders[f] = DepthOrder.order(meta, geo[f].camera());
+    }
     w.maps = (needed.size() + bricksPerSplit - 1) / bricksPerSplit;
     for (int m = 0; m < w.maps; m++) {
       List<BrickInfo> split = needed.subList(m * bricksPerSplit, Math.min(needed.size(), (m + 1) * bricksPerSplit));
@@ -172,7 +177,7 @@ public final class ScalingModel {
         }
         groupOf = new int[scene.frames][];
         for (int f = 0; f < scene.frames; f++) {
-          CompositeOrder order = DepthOrder.order(meta, geo[f].camera());
+          CompositeOrder order = orders[f];
           groupOf[f] = new int[meta.bricks.size()];
           java.util.Arrays.fill(groupOf[f], -1);
           List<FragmentGroups.Run> runs = FragmentGroups.runs(plan, meta, owned, f, order);

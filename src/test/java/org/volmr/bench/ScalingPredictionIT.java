@@ -122,10 +122,37 @@ class ScalingPredictionIT {
       }
     }
     md.append('\n');
+    boxOrder(md, gpu);
     java.nio.file.Path dir = java.nio.file.Path.of(System.getProperty("volmr.scaling.out", "bench-out/scaling"));
     Files.createDirectories(dir);
     Files.writeString(dir.resolve("prediction.md"), md, StandardCharsets.UTF_8);
     System.err.println(md);
+  }
+
+  /**
+   * 8192^3 with DVR's map-side compositing on, bricks stored in raster against Morton order: bricks
+   * of 256 (a 32^3 grid), splits of 8 bricks (what a 128 MB block holds: raster a quarter of a row,
+   * Morton a 2x2x2 box) and of 64 (raster two rows, Morton a 4x4x4 box), one frame at 4096^2, tiles
+   * of 64, 128 reducers.
+   */
+  private static void boxOrder(StringBuilder md, ScalingModel.Rates gpu) {
+    md.append("## 8192^3 uint8 on 64 nodes, map-side compositing on: raster against Morton brick order\n\n");
+    md.append("| order | bricks a split | maps | fragments/frame | records/frame | shuffle GB/frame | of raster's | sort | network "
+        + "| composite | per frame (s) |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+    Scene s = scene("dvr", 4096, 1, "30,25");
+    for (int perSplit : new int[] {8, 64}) {
+      long rasterBytes = 0;
+      for (String order : new String[] {org.volmr.volume.BrickOrder.RASTER, org.volmr.volume.BrickOrder.MORTON}) {
+        VolumeMeta big = ScalingModel.syntheticMeta(new int[] {8192, 8192, 8192}, DType.UINT8, 256, 1, order);
+        ScalingModel.Workload w = ScalingModel.workload(s, big, 64, perSplit, 128, false, true);
+        rasterBytes = rasterBytes == 0 ? w.shuffleBytes : rasterBytes;
+        ScalingModel.Prediction p = ScalingModel.predict(w, gpu, 64);
+        md.append(String.format(Locale.ROOT, "| %s | %d | %d | %d | %d | %.2f | %.3f | %.2f | %.2f | %.2f | %.3f-%.3f |%n", order,
+            perSplit, w.maps, w.fragments, w.records, w.shuffleBytes / 1e9, (double) w.shuffleBytes / rasterBytes, p.sort,
+            p.network, p.composite, p.overlapped() - p.job - p.read - p.upload, p.serial() - p.job - p.read - p.upload));
+      }
+    }
+    md.append('\n');
   }
 
   /** A one-frame workload repeated over {@code frames} frames of the same cost (bricks read once). */
