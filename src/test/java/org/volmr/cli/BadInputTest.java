@@ -202,6 +202,13 @@ class BadInputTest {
   }
 
   @Test
+  void importWithAnUnknownBrickOrderIsRefused() throws Exception {
+    Path out = tmp.resolve("brick-order-out");
+    String line = fails(2, out, "import", nrrd.toString(), "--brick", "8", "--brick-order", "hilbert", "--out", out.toString());
+    assertTrue(line.contains("--brick-order 'hilbert': expected raster or morton"), line);
+  }
+
+  @Test
   void rawOnlyFlagsForNrrdOrNiftiAreRefused() throws Exception {
     Path nii = tmp.resolve("tiny.nii");
     byte[] h = new byte[352 + 8];

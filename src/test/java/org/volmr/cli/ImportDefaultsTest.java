@@ -42,6 +42,18 @@ class ImportDefaultsTest {
     assertTrue(r.out.contains("(ghost 2)"), r.describe());
   }
 
+  /** Raster order unless asked: the default store's volume.json has no brickOrder; --brick-order morton records it. */
+  @Test
+  void bricksAreInRasterOrderUnlessMortonIsAsked() throws Exception {
+    assertEquals(null, VolumeStore.readMeta(conf, new org.apache.hadoop.fs.Path(defaultVol.toUri())).brickOrder);
+    Path morton = tmp.resolve("morton-vol");
+    CliRunner.run(conf, "import", nrrd.toString(), "--brick", "8", "--brick-order", "morton", "--out", morton.toString()).ok();
+    VolumeMeta m = VolumeStore.readMeta(conf, new org.apache.hadoop.fs.Path(morton.toUri()));
+    assertEquals(org.volmr.volume.BrickOrder.MORTON, m.brickOrder);
+    // a 3x3x2 grid: brick 3, (0,1,0), comes before brick 2, (2,0,0), which opens the next 2x2x2 box
+    assertTrue(m.bricks.get(3).offset < m.bricks.get(2).offset, "brick 3 is stored before brick 2");
+  }
+
   @Test
   void defaultGhostServesEveryProjectionAtItsDefaults() throws Exception {
     VolumeMeta meta = VolumeStore.readMeta(conf, new org.apache.hadoop.fs.Path(defaultVol.toUri()));
