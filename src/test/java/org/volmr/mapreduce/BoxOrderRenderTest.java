@@ -33,8 +33,8 @@ import org.volmr.volume.VolumeMeta;
  * bricks), rendered by the job with splits of 8 bricks: raster splits are half rows, Morton splits
  * 2x2x2 boxes. The Morton store's DVR frames are the same bytes whatever its splits, within float
  * rounding of the raster store's (the boxes associate the over-operations otherwise than slabs and
- * rows), and its tasks write fewer records and shuffle fewer bytes; MIP, which needs no order, is
- * the same bytes in both.
+ * rows), and its tasks write fewer records and shuffle fewer bytes; MIP, isosurfaces, sums and
+ * perspective DVR, which no box nesting reaches, are the same bytes in both.
  */
 class BoxOrderRenderTest {
   @TempDir
@@ -54,9 +54,9 @@ class BoxOrderRenderTest {
     raster = new org.apache.hadoop.fs.Path(tmp.resolve("raster").toUri());
     morton = new org.apache.hadoop.fs.Path(tmp.resolve("morton").toUri());
     rasterMeta = new BrickImporter(conf).importVolume(
-        VolumeGenerator.source(VolumeGenerator.Shape.MARSCHNER_LOBB, dims, DType.UINT8, 1), new int[] {8, 8, 8}, 1, raster);
+        VolumeGenerator.source(VolumeGenerator.Shape.MARSCHNER_LOBB, dims, DType.UINT8, 1), new int[] {8, 8, 8}, 2, raster);
     mortonMeta = new BrickImporter(conf).withBrickOrder(BrickOrder.MORTON).importVolume(
-        VolumeGenerator.source(VolumeGenerator.Shape.MARSCHNER_LOBB, dims, DType.UINT8, 1), new int[] {8, 8, 8}, 1, morton);
+        VolumeGenerator.source(VolumeGenerator.Shape.MARSCHNER_LOBB, dims, DType.UINT8, 1), new int[] {8, 8, 8}, 2, morton);
   }
 
   /** Each split's bricks' bounding box, in bricks: its three edges. */
@@ -97,9 +97,15 @@ class BoxOrderRenderTest {
     }
   }
 
-  private static SceneSpec scene(String projection) {
+  private static SceneSpec scene(String label) {
     SceneSpec s = new SceneSpec();
-    s.projection = projection;
+    s.projection = label.replace("-perspective", "");
+    if (label.endsWith("-perspective")) {
+      s.camera = "perspective";
+    }
+    if ("iso".equals(label)) {
+      s.iso = 128.0;
+    }
     s.view = "30,25";
     s.width = 96;
     s.height = 96;
@@ -126,7 +132,7 @@ class BoxOrderRenderTest {
         }
       }
     }
-    assertEquals(4, m.size(), name + ": " + m.keySet());
+    assertTrue(m.size() >= 4, name + ": a PNG and a PFM a frame at least: " + m.keySet());
     return m;
   }
 
@@ -171,10 +177,16 @@ class BoxOrderRenderTest {
     assertTrue(ms < 0.9 * rs, at);
   }
 
-  @Test
-  void mipIsTheSameBytesInBothOrders() throws Exception {
-    render(raster, "mip", 8, "raster-mip-8");
-    render(morton, "mip", 8, "morton-mip-8");
-    assertSameBytes(images("raster-mip-8"), images("morton-mip-8"), "MIP, Morton store against raster store");
+  /**
+   * What needs no box nesting is the same bytes in both orders: projections whose fragments combine
+   * in any order (MIP, isosurface), sums (ranked by brick index, which both orders share) and
+   * perspective DVR (folded flat by its own order).
+   */
+  @org.junit.jupiter.params.ParameterizedTest(name = "{0}")
+  @org.junit.jupiter.params.provider.CsvSource({"mip", "sum", "iso", "dvr-perspective"})
+  void otherProjectionsAndPerspectiveDvrAreTheSameBytesInBothOrders(String label) throws Exception {
+    render(raster, label, 8, "raster-" + label);
+    render(morton, label, 8, "morton-" + label);
+    assertSameBytes(images("raster-" + label), images("morton-" + label), label + ", Morton store against raster store");
   }
 }
