@@ -45,8 +45,8 @@ final class ImportCommand extends HadoopCommand {
 
   @Option(names = "--brick-order", paramLabel = "raster|morton", defaultValue = "raster",
       description = "the order of the bricks in the store (default: ${DEFAULT-VALUE}): morton stores them in Z-order, so "
-          + "that a file block's bricks, one map task's, form a compact box whose DVR fragments the task composites "
-          + "into one piece per tile")
+          + "that a map task's run of bricks (8 or 64 with volmr.input.bricks-per-split) is a compact box, whose DVR "
+          + "fragments the task composites into one piece per tile")
   String brickOrder;
 
   @Option(names = "--out", required = true, description = "output directory (must not exist)")
