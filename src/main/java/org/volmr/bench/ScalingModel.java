@@ -6,6 +6,8 @@ import java.util.HashSet;
 import java.util.List;
 import java.util.Map;
 import java.util.Set;
+import java.util.function.IntBinaryOperator;
+import org.volmr.mapreduce.ReducerPlan;
 import org.volmr.mapreduce.SubImageKey;
 import org.volmr.render.BrickRays;
 import org.volmr.render.CompositeOrder;
@@ -97,8 +99,8 @@ public final class ScalingModel {
   /**
    * Counts what a job of {@code scene} over {@code meta} moves with tiles of {@code tileSize},
    * input splits of {@code bricksPerSplit} consecutive needed bricks (as VolumeInputFormat groups
-   * them when the key is positive) and {@code reducers} reducers partitioned as TilePartitioner
-   * does when the client assembles the frames ({@code volmr.reduce.write-frames} false), without
+   * them when the key is positive; 0: by file block, {@link #splits}) and {@code reducers} reducers partitioned as TilePartitioner
+   * does (by the job's {@link ReducerPlan}) when the client assembles the frames ({@code volmr.reduce.write-frames} false), without
    * DVR's map-side compositing ({@code volmr.map.composite-mib} 0), which only lowers the counts.
    * Culling follows RenderPlan ({@code cull}). Assumes one spill per map task (so the combiner
    * sees each map's whole output once). A fragment is counted when some ray of its pixels takes a
@@ -118,8 +120,18 @@ public final class ScalingModel {
    */
   public static Workload workload(Scene scene, VolumeMeta meta, int tileSize, int bricksPerSplit, int reducers, boolean cull,
       boolean mapComposite) {
-    if (bricksPerSplit < 1) {
-      throw new IllegalArgumentException("bricksPerSplit must be >= 1 for the model, got " + bricksPerSplit);
+    return workload(scene, meta, tileSize, bricksPerSplit, reducers, cull, mapComposite,
+        ReducerPlan.forJob(scene, meta, tileSize, reducers, cull)::reducer);
+  }
+
+  /**
+   * As above, with (frame, tile) dealt to reducers by {@code partition} instead of the job's
+   * {@link ReducerPlan} (to compare partitioners).
+   */
+  public static Workload workload(Scene scene, VolumeMeta meta, int tileSize, int bricksPerSplit, int reducers, boolean cull,
+      boolean mapComposite, IntBinaryOperator partition) {
+    if (bricksPerSplit < 0) {
+      throw new IllegalArgumentException("bricksPerSplit must be >= 0 for the model, got " + bricksPerSplit);
     }
     if (reducers < 1) {
       throw new IllegalArgumentException("reducers must be >= 1, got " + reducers);
@@ -154,9 +166,9 @@ public final class ScalingModel {
       samplesPerWorldVolume[f] = 1 / (geo[f].dt() * pixelArea);
     }
     Map<Long, Integer> perTile = new HashMap<>();
-    w.maps = (needed.size() + bricksPerSplit - 1) / bricksPerSplit;
-    for (int m = 0; m < w.maps; m++) {
-      List<BrickInfo> split = needed.subList(m * bricksPerSplit, Math.min(needed.size(), (m + 1) * bricksPerSplit));
+    List<List<BrickInfo>> splits = splits(needed, bricksPerSplit);
+    w.maps = splits.size();
+    for (List<BrickInfo> split : splits) {
       Set<Long> combined = new HashSet<>();
       long[] segment = new long[reducers];
       // map-side compositing: per frame, each own brick's group (-1: none), and each (frame, group, tile)'s piece
@@ -237,11 +249,11 @@ public final class ScalingModel {
                 if (combined.add(key(f, tile))) {
                   int[] r = grid.rect(tile);
                   long full = FRAGMENT_HEADER_BYTES + 4L * w.channels * r[2] * r[3];
-                  segment[partition(f, tile, reducers)] += record(full);
+                  segment[partition.applyAsInt(f, tile)] += record(full);
                   w.shuffleRecords++;
                 }
               } else {
-                segment[partition(f, tile, reducers)] += record(value);
+                segment[partition.applyAsInt(f, tile)] += record(value);
                 w.shuffleRecords++;
               }
             }
@@ -254,7 +266,7 @@ public final class ScalingModel {
         w.fragmentBytes += value;
         w.mapOutputBytes += SubImageKey.BYTES + value;
         w.records++;
-        segment[partition(e.getKey().get(0), e.getKey().get(2), reducers)] += record(value);
+        segment[partition.applyAsInt(e.getKey().get(0), e.getKey().get(2))] += record(value);
         w.shuffleRecords++;
       }
       for (int r = 0; r < reducers; r++) {
@@ -271,6 +283,33 @@ public final class ScalingModel {
     }
     w.meanTileFragments = perTile.isEmpty() ? 0 : (double) sum / perTile.size();
     return w;
+  }
+
+  /** An HDFS file block (its default size): the splits of {@code bricksPerSplit} 0 group the bricks that start in one. */
+  public static final long BLOCK_BYTES = 128L << 20;
+
+  /**
+   * The needed bricks in splits of {@code bricksPerSplit} consecutive ones, or (0) runs of those whose
+   * records start in the same {@link #BLOCK_BYTES} block, as VolumeInputFormat groups them (by the
+   * bricks' offsets, which {@link #syntheticMeta} lays end to end without the records' headers).
+   */
+  static List<List<BrickInfo>> splits(List<BrickInfo> needed, int bricksPerSplit) {
+    List<List<BrickInfo>> out = new ArrayList<>();
+    if (bricksPerSplit > 0) {
+      for (int i = 0; i < needed.size(); i += bricksPerSplit) {
+        out.add(needed.subList(i, Math.min(needed.size(), i + bricksPerSplit)));
+      }
+      return out;
+    }
+    long block = -1;
+    for (BrickInfo b : needed) {
+      if (b.offset / BLOCK_BYTES != block) {
+        block = b.offset / BLOCK_BYTES;
+        out.add(new ArrayList<>());
+      }
+      out.get(out.size() - 1).add(b);
+    }
+    return out;
   }
 
   /**
@@ -366,12 +405,6 @@ public final class ScalingModel {
 
   private static long key(int frame, int tile) {
     return ((long) frame << 32) | (tile & 0xffffffffL);
-  }
-
-  /** TilePartitioner's rule. */
-  static int partition(int frame, int tile, int reducers) {
-    long id = (long) frame * 1_000_003L + tile;
-    return (int) Math.floorMod(id, (long) reducers);
   }
 
   /** Bytes of one IFile record: vint key length, vint value length, key, value. */

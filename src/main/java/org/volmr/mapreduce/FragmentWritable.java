@@ -36,9 +36,12 @@ public final class FragmentWritable implements Writable {
     return this;
   }
 
+  /** Bytes of the shape before the floats: x0, y0, w, h, channels. */
+  public static final int HEADER_BYTES = 5 * 4;
+
   /** Bytes a fragment takes when serialised. */
   public static int serializedBytes(Fragment f) {
-    return 5 * 4 + f.floatCount() * 4;
+    return HEADER_BYTES + f.floatCount() * 4;
   }
 
   @Override

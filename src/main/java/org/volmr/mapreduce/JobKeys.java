@@ -36,6 +36,9 @@ public final class JobKeys implements KeyHolder {
   /** Set by the job: whether its reducers write the frames ({@link #REDUCE_WRITE_FRAMES} decided). */
   public static final ConfigKey FRAMES_IN_REDUCERS = ConfigKey.internal("volmr.job.frames-in-reducers",
       "Whether this job's reducers write its frames (and its partitioner deals whole frames to them).");
+  /** Set by the job: which reducer composites each (frame, tile) ({@link ReducerPlan#encode}). */
+  public static final ConfigKey REDUCER_PLAN = ConfigKey.internal("volmr.job.reducer-plan",
+      "Which reducer composites each (frame, tile): a table balanced on the tiles' expected shuffle bytes, or hashed.");
   public static final ConfigKey SCENE = ConfigKey.internal("volmr.scene.json",
       "The scene (projection, cameras, transfer function) as JSON, for the tasks.");
   public static final ConfigKey VOLUME_DIR = ConfigKey.internal("volmr.volume.dir",

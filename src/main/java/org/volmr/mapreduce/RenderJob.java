@@ -143,7 +143,12 @@ public final class RenderJob {
     job.setMapperClass(RenderMapper.class);
     job.setMapOutputKeyClass(SubImageKey.class);
     job.setMapOutputValueClass(FragmentWritable.class);
-    conf.setBoolean(JobKeys.FRAMES_IN_REDUCERS.key(), framesInReducers(conf, scene, size, reducers));
+    boolean wholeFrames = framesInReducers(conf, scene, size, reducers);
+    conf.setBoolean(JobKeys.FRAMES_IN_REDUCERS.key(), wholeFrames);
+    if (!wholeFrames) {
+      conf.set(JobKeys.REDUCER_PLAN.key(), ReducerPlan.forJob(scene, meta, RenderKeys.tileSize(conf::get), reducers,
+          RenderKeys.CULL.getBoolean(conf::get)).encode());
+    }
     job.setPartitionerClass(TilePartitioner.class);
     job.setSortComparatorClass(SubImageKey.Comparator.class);
     job.setGroupingComparatorClass(SubImageKey.GroupComparator.class);

@@ -6,18 +6,21 @@ import org.apache.hadoop.mapreduce.Partitioner;
 
 /**
  * Sends every fragment of a (frame, tile) to one reducer. When the client assembles the frames,
- * neighbouring tiles go to different reducers (round robin over frame-major tile numbers), so a
- * compact object spreads over all; when the reducers write the frames
- * ({@link JobKeys#FRAMES_IN_REDUCERS}), every tile of a frame goes to reducer {@code frame mod R}.
+ * the job's {@link ReducerPlan} ({@link JobKeys#REDUCER_PLAN}, balanced on the tiles' expected
+ * shuffle bytes) says which; without one, (frame, tile) is hashed. When the reducers write the
+ * frames ({@link JobKeys#FRAMES_IN_REDUCERS}), every tile of a frame goes to reducer {@code frame mod R}.
  */
 public final class TilePartitioner extends Partitioner<SubImageKey, FragmentWritable> implements Configurable {
   private Configuration conf;
   private boolean wholeFrames;
+  private ReducerPlan plan;
 
   @Override
   public void setConf(Configuration conf) {
     this.conf = conf;
     this.wholeFrames = conf != null && RenderJob.framesInReducers(conf);
+    String table = conf == null ? null : conf.get(JobKeys.REDUCER_PLAN.key());
+    this.plan = table == null || wholeFrames ? null : ReducerPlan.decode(table);
   }
 
   @Override
@@ -30,7 +33,9 @@ public final class TilePartitioner extends Partitioner<SubImageKey, FragmentWrit
     if (wholeFrames) {
       return Math.floorMod(key.frame(), numPartitions);
     }
-    long id = (long) key.frame() * 1_000_003L + key.tile();
-    return (int) Math.floorMod(id, (long) numPartitions);
+    if (plan != null && plan.reducers() == numPartitions) {
+      return plan.reducer(key.frame(), key.tile());
+    }
+    return ReducerPlan.hash(key.frame(), key.tile(), numPartitions);
   }
 }

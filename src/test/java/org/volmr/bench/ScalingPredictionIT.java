@@ -16,8 +16,10 @@ import org.volmr.volume.VolumeMeta;
  * -Dvolmr.scaling=true} ({@code mvn -B -ntp -o verify -Dit.test=ScalingPredictionIT -Dtest=none
  * -Dsurefire.failIfNoSpecifiedTests=false -Dvolmr.scaling=true}). It derives this machine's rates
  * from the bench's measured stage times ({@link #BENCH}) and the model's byte
- * counts for the same configuration, then predicts 8192^3 uint8 on 64 GPU nodes with the stated
- * GPU-cluster assumptions, and writes {@code bench-out/scaling/prediction.md}. Needs no OpenCL.
+ * counts for the same configuration, then the reducers' balance at 8192^3 to 4096^2 under {@code tile mod R}
+ * and under the job's plan (64, 128 and 512 reducers, map-side compositing off and on), then predicts 8192^3
+ * uint8 on 64 GPU nodes with the stated GPU-cluster assumptions (DVR composited map-side over file-block splits),
+ * and writes {@code bench-out/scaling/prediction.md}. Needs no OpenCL.
  */
 @EnabledIfSystemProperty(named = "volmr.scaling", matches = "true")
 class ScalingPredictionIT {
@@ -100,23 +102,45 @@ class ScalingPredictionIT {
     gpu.writePixelsPerSecond = here.writePixelsPerSecond;
     gpu.jobSeconds = 15;
 
+    // the balance of the reducers: tile mod R (the partitioner before ReducerPlan) against the job's plan
+    md.append("## Reducer balance, 8192^3 uint8 to 4096^2, bricks of 256, tiles of 64, one frame\n\n");
+    md.append("| reducers | splits | map-side compositing | shuffle GB | largest / mean, tile mod R | largest / mean, plan |\n");
+    md.append("|---|---|---|---|---|---|\n");
+    VolumeMeta big256 = ScalingModel.syntheticMeta(new int[] {8192, 8192, 8192}, DType.UINT8, 256, 1);
+    Scene frame4096 = scene("dvr", 4096, 1, "30,25");
+    for (int reducers : new int[] {64, 128, 512}) {
+      for (boolean composite : new boolean[] {false, true}) {
+        int perSplit = composite ? 0 : 1;
+        ScalingModel.Workload old = ScalingModel.workload(frame4096, big256, 64, perSplit, reducers, false, composite,
+            (f, t) -> (int) Math.floorMod(f * 1_000_003L + t, (long) reducers));
+        ScalingModel.Workload plan = ScalingModel.workload(frame4096, big256, 64, perSplit, reducers, false, composite);
+        assertTrue(plan.shuffleBytes == old.shuffleBytes, "the partition moves no byte in or out of the shuffle");
+        assertTrue(plan.reducerSkew() <= 1.15, reducers + " reducers: the largest at " + plan.reducerSkew() + "x the mean");
+        md.append(String.format(Locale.ROOT, "| %d | %s | %s | %.2f | %.3f | %.3f |%n", reducers,
+            composite ? "file blocks (" + plan.maps + ")" : "one brick (" + plan.maps + ")", composite ? "on" : "off",
+            plan.shuffleBytes / 1e9, old.reducerSkew(), plan.reducerSkew()));
+      }
+    }
+    md.append('\n');
+
     md.append("## 8192^3 uint8 on 64 nodes\n\n");
-    md.append("| brick | tile | reducers | image | frames | bricks | samples/frame | fragments/frame | shuffle GB/frame "
+    md.append("| brick | tile | reducers | image | frames | bricks | maps | samples/frame | fragments/frame | shuffle GB/frame "
         + "| depth mean / max | reducer skew | read | upload | kernel | cut | sort | network | composite | write | total (s) "
         + "| per frame (s) |\n");
-    md.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    md.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     int[][] configs = {{256, 64, 128, 4096}, {512, 64, 128, 4096}, {256, 128, 128, 4096}, {256, 32, 128, 4096},
         {256, 64, 64, 4096}, {256, 64, 512, 4096}, {256, 64, 127, 4096}, {256, 64, 128, 8192}};
     for (int[] cfg : configs) {
       VolumeMeta big = ScalingModel.syntheticMeta(new int[] {8192, 8192, 8192}, DType.UINT8, cfg[0], 1);
-      ScalingModel.Workload w1 = ScalingModel.workload(scene("dvr", cfg[3], 1, "30,25"), big, cfg[1], 1, cfg[2], false);
+      // splits of the bricks in one file block each, composited map-side (volmr.map.composite-mib's default)
+      ScalingModel.Workload w1 = ScalingModel.workload(scene("dvr", cfg[3], 1, "30,25"), big, cfg[1], 0, cfg[2], false, true);
       assertTrue(w1.fragments > 0);
       for (int frames : new int[] {1, 36}) {
         ScalingModel.Workload w = frames == 1 ? w1 : scaled(w1, frames);
         ScalingModel.Prediction p = ScalingModel.predict(w, gpu, 64);
-        md.append(String.format(Locale.ROOT, "| %d | %d | %d | %d | %d | %d | %.3g | %d | %.2f | %.1f / %d | %.2f | %.2f | %.2f | "
+        md.append(String.format(Locale.ROOT, "| %d | %d | %d | %d | %d | %d | %d | %.3g | %d | %.2f | %.1f / %d | %.2f | %.2f | %.2f | "
             + "%.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.1f-%.1f | %.3f-%.3f |%n", cfg[0], cfg[1], cfg[2], cfg[3], frames, w1.bricks,
-            w1.samples, w1.fragments, w1.shuffleBytes / 1e9, w1.meanTileFragments, w1.maxTileFragments, w1.reducerSkew(), p.read,
+            w1.maps, w1.samples, w1.fragments, w1.shuffleBytes / 1e9, w1.meanTileFragments, w1.maxTileFragments, w1.reducerSkew(), p.read,
             p.upload, p.kernel, p.cut, p.sort, p.network, p.composite, p.write, p.overlapped(), p.serial(),
             (p.overlapped() - p.job - p.read - p.upload) / frames, (p.serial() - p.job - p.read - p.upload) / frames));
       }

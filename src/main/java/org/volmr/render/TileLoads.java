@@ -1,0 +1,53 @@
+package org.volmr.render;
+
+import org.volmr.volume.BrickInfo;
+import org.volmr.volume.VolumeMeta;
+
+/**
+ * What each (frame, tile) is expected to carry through the shuffle, from geometry alone: every
+ * (brick, frame) the plan renders adds, to each tile its screen footprint ({@link BrickRays#footprint},
+ * the rectangle the mapper cuts fragments from) meets, one fragment's fixed bytes and the bytes of the
+ * pixels the two rectangles share. The footprint is an upper bound of what a fragment keeps (the mapper
+ * crops to the pixels whose rays take a sample, and drops transparent ones), so this ranks tiles by
+ * their load, it does not count it: tiles at the centre of the image, behind the most bricks, weigh most.
+ */
+public final class TileLoads {
+  private TileLoads() {}
+
+  /**
+   * Loads indexed {@code frame * grid.tileCount() + tile}, for every frame of {@code plan}: per
+   * fragment {@code fragmentBytes} plus {@code pixelBytes} per pixel of the tile it may cover.
+   */
+  public static long[] of(RenderPlan plan, VolumeMeta meta, TileGrid grid, int pixelBytes, int fragmentBytes) {
+    int tiles = grid.tileCount();
+    long keys = (long) plan.frames() * tiles;
+    if (keys > Integer.MAX_VALUE - 8) {
+      throw new IllegalArgumentException(plan.frames() + " frames of " + tiles + " tiles are too many keys to weigh");
+    }
+    long[] loads = new long[(int) keys];
+    int size = grid.tileSize();
+    for (int f = 0; f < plan.frames(); f++) {
+      FrameGeometry g = plan.geometry(f);
+      int base = f * tiles;
+      for (BrickInfo b : meta.bricks) {
+        if (!plan.needed(b, f)) {
+          continue;
+        }
+        int[] fp = BrickRays.footprint(g, b);
+        if (fp[2] <= 0 || fp[3] <= 0) {
+          continue;
+        }
+        int x1 = Math.min(grid.width(), fp[0] + fp[2]);
+        int y1 = Math.min(grid.height(), fp[1] + fp[3]);
+        for (int ty = fp[1] / size; ty * size < y1; ty++) {
+          int rows = Math.min(y1, (ty + 1) * size) - Math.max(fp[1], ty * size);
+          for (int tx = fp[0] / size; tx * size < x1; tx++) {
+            int cols = Math.min(x1, (tx + 1) * size) - Math.max(fp[0], tx * size);
+            loads[base + ty * grid.tilesX() + tx] += fragmentBytes + (long) pixelBytes * rows * cols;
+          }
+        }
+      }
+    }
+    return loads;
+  }
+}
