@@ -4,6 +4,7 @@ import org.apache.hadoop.fs.Path;
 import org.apache.hadoop.mapreduce.Counters;
 import org.apache.hadoop.mapreduce.Job;
 import org.apache.hadoop.mapreduce.TaskCounter;
+import org.volmr.mapreduce.ReducerShuffle;
 import org.volmr.mapreduce.RenderCounters;
 import org.volmr.mapreduce.RenderJob;
 import org.volmr.render.RenderKeys;
@@ -103,7 +104,7 @@ final class RenderCommand extends HadoopCommand {
       System.out.printf(java.util.Locale.ROOT, "rendered %d frame(s) of %s to %s in %.2f s: %d bricks read, %d fragments, %d samples%n",
           scene.frames, scene.projection, out, s, c.findCounter(RenderCounters.BRICKS_READ).getValue(),
           c.findCounter(RenderCounters.FRAGMENTS).getValue(), c.findCounter(RenderCounters.SAMPLES_TAKEN).getValue());
-      progress.summary(summary(scene.frames, s, meta.bricks.size(), scene.cuts() ? outside : -1, c, times));
+      progress.summary(summary(scene.frames, s, meta.bricks.size(), scene.cuts() ? outside : -1, c, ReducerShuffle.of(job), times));
     }
     return 0;
   }
@@ -150,27 +151,24 @@ final class RenderCommand extends HadoopCommand {
     }
   }
 
-  /** The lines printed on stderr at the end: frames, bricks, samples, bytes shuffled, then time per stage. */
-  static String summary(int frames, double seconds, int bricks, Counters c, StageTimes times) {
-    return summary(frames, seconds, bricks, -1, c, times);
-  }
-
   /**
-   * As above; {@code outside} (where not negative) is how many of the bricks culled lie wholly
-   * outside the crop box and clip planes (render.RenderPlan#bricksOutsideKeptRegion), said after the culled count.
+   * The lines printed on stderr at the end: frames, bricks, samples, bytes shuffled (with several reducers, the
+   * largest reducer's share of {@code perReducer} against the mean), then time per stage. {@code outside} (where not
+   * negative) is how many of the bricks culled lie wholly outside the crop box and clip planes
+   * (render.RenderPlan#bricksOutsideKeptRegion), said after the culled count.
    */
-  static String summary(int frames, double seconds, int bricks, int outside, Counters c, StageTimes times) {
+  static String summary(int frames, double seconds, int bricks, int outside, Counters c, long[] perReducer, StageTimes times) {
     long read = c.findCounter(RenderCounters.BRICKS_READ).getValue();
     long lattice = c.findCounter(RenderCounters.SAMPLES_LATTICE).getValue();
     long taken = c.findCounter(RenderCounters.SAMPLES_TAKEN).getValue();
     long shuffled = c.findCounter(TaskCounter.REDUCE_SHUFFLE_BYTES).getValue();
     StringBuilder s = new StringBuilder(String.format(java.util.Locale.ROOT,
         "render: %d frame(s) in %s; bricks: %d read, %d culled%s of %d (brick-frames: %d rendered, %d culled); "
-            + "samples: %d lattice, %d evaluated (%.0f%%); shuffled %s (fragments %s before the combiner)%n",
+            + "samples: %d lattice, %d evaluated (%.0f%%); shuffled %s (fragments %s before the combiner)%s%n",
         frames, Progress.seconds(seconds), read, bricks - read, outside < 0 ? "" : " (" + outside
             + " outside the crop box and clip planes)", bricks, c.findCounter(RenderCounters.BRICK_FRAMES).getValue(),
         c.findCounter(RenderCounters.BRICK_FRAMES_CULLED).getValue(), lattice, taken, lattice == 0 ? 0.0 : 100.0 * taken / lattice,
-        Progress.bytes(shuffled), Progress.bytes(c.findCounter(RenderCounters.FRAGMENT_BYTES).getValue())));
+        Progress.bytes(shuffled), Progress.bytes(c.findCounter(RenderCounters.FRAGMENT_BYTES).getValue()), balance(perReducer)));
     s.append("render: time per stage (summed over tasks): ");
     RenderCounters[] stages = {RenderCounters.MS_READ, RenderCounters.MS_CONVERT, RenderCounters.MS_UPLOAD,
         RenderCounters.MS_RAY_SETUP, RenderCounters.MS_KERNEL, RenderCounters.MS_FRAGMENT_CUT, RenderCounters.MS_COMPOSITE};
@@ -186,6 +184,16 @@ final class RenderCommand extends HadoopCommand {
           + " docs/usage.md, \"Signal chaining\"", unchained));
     }
     return s.toString();
+  }
+
+  /** ", N reducers: largest X, 1.02x the mean" for several reducers, else nothing. */
+  static String balance(long[] perReducer) {
+    if (perReducer.length < 2) {
+      return "";
+    }
+    long max = java.util.Arrays.stream(perReducer).max().orElse(0);
+    return String.format(java.util.Locale.ROOT, ", %d reducers: largest %s, %.2fx the mean", perReducer.length,
+        Progress.bytes(max), ReducerShuffle.largestOverMean(perReducer));
   }
 
   /** The scene with the settings {@code --error-budget} picks (see {@link ErrorBudget}); prints the choice. */

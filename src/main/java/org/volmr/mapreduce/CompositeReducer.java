@@ -25,6 +25,7 @@ import org.volmr.volume.VolumeMeta;
  * when its last tile is in, to encoder threads ({@link FrameFlow}) that write it into the task's
  * work directory (committed with the task, moved into place by the client) while it composites the
  * next; frames of its share with no tile at all are written empty. Otherwise it writes the tiles.
+ * Either way it notes its shuffle bytes beside them ({@link ReducerShuffle}).
  */
 public final class CompositeReducer extends Reducer<SubImageKey, FragmentWritable, SubImageKey, FragmentWritable> {
   private TileCompositor compositor;
@@ -135,9 +136,12 @@ public final class CompositeReducer extends Reducer<SubImageKey, FragmentWritabl
   }
 
   @Override
-  protected void cleanup(Context context) throws IOException {
+  protected void cleanup(Context context) throws IOException, InterruptedException {
     if (context.getTaskAttemptID().getTaskType() == org.apache.hadoop.mapreduce.TaskType.REDUCE) {
       context.getCounter(RenderCounters.MS_COMPOSITE).increment(compositeNanos / 1_000_000);
+      if (!failed) {
+        ReducerShuffle.record(context);
+      }
     }
     if (frames != null) {
       FrameFlow f = frames;

@@ -263,6 +263,7 @@ public final class RenderJob {
         public void running(Job j) {
         }
       };
+      ReducerShuffle.collect(job, new Path(work, TILES_DIR));
       FrameWriter frames = framesInReducers(job.getConfiguration()) ? collectFrames(job.getConfiguration(), meta, scene, work, w)
           : assemble(job.getConfiguration(), meta, scene, work, w);
       if (times != null) {

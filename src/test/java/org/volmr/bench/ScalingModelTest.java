@@ -160,6 +160,12 @@ class ScalingModelTest {
           what + ": materialised map output");
       assertEquals(k.findCounter(TaskCounter.REDUCE_SHUFFLE_BYTES).getValue(), w.shuffleBytes, what + ": shuffle bytes");
       assertEquals(k.findCounter(RenderCounters.TILES_COMPOSITED).getValue(), w.tiles, what + ": tiles");
+      // each reducer's share: dealt by the job's plan, or (3 frames, 3 reducers: the reducers write the frames) frame mod R
+      boolean wholeFrames = Boolean.parseBoolean(job.getConfiguration().get(JobKeys.FRAMES_IN_REDUCERS.key()));
+      ScalingModel.Workload dealt = !wholeFrames ? w
+          : ScalingModel.workload(s, meta, tile, perSplit, reducers, true, mib > 0, (f, t) -> f % reducers);
+      org.junit.jupiter.api.Assertions.assertArrayEquals(dealt.reducerBytes, org.volmr.mapreduce.ReducerShuffle.of(job),
+          what + ": each reducer's shuffle bytes, as the job reports them");
       double lattice = k.findCounter(RenderCounters.SAMPLES_LATTICE).getValue();
       if (mode.endsWith("cut")) {
         // the samples of the bricks' parts of the crop box: the plane's cut is not counted, an upper bound
