@@ -207,6 +207,7 @@ class MiniYarnRenderIT {
         "early ray termination is off: every lattice sample is taken");
     assertEquals(count(local.getCounters(), RenderCounters.FRAGMENTS), count(cy, RenderCounters.FRAGMENTS),
         "YARN and local runner emitted different fragment counts");
+    assertPerReducerShuffleIsTheTaskReports(yarn);
   }
 
   /**
@@ -254,6 +255,7 @@ class MiniYarnRenderIT {
     assertEquals(1, k.findCounter(JobCounter.NUM_FAILED_MAPS).getValue(), "one map attempt failed and was retried");
     assertEquals(1, k.findCounter(JobCounter.NUM_FAILED_REDUCES).getValue(), "one reduce attempt failed and was retried");
     assertEquals(meta.bricks.size(), count(k, RenderCounters.BRICKS_READ), "job counters add up the successful attempts only");
+    assertPerReducerShuffleIsTheTaskReports(job);
     assertSameBytes(clean, faulty);
   }
 
@@ -278,6 +280,20 @@ class MiniYarnRenderIT {
         "a speculative map attempt was launched beside the stalled one: " + k.findCounter(JobCounter.TOTAL_LAUNCHED_MAPS).getValue()
             + " map attempts for " + splits + " splits");
     assertSameBytes(clean, spec);
+  }
+
+  /**
+   * Each reducer's shuffle bytes as the job reports them ({@link ReducerShuffle}) are YARN's task reports' (the
+   * successful attempt's), reducer by reducer.
+   */
+  private static void assertPerReducerShuffleIsTheTaskReports(Job job) throws Exception {
+    long[] reports = new long[job.getNumReduceTasks()];
+    for (org.apache.hadoop.mapreduce.TaskReport r : job.getTaskReports(org.apache.hadoop.mapreduce.TaskType.REDUCE)) {
+      reports[r.getTaskID().getId()] = r.getTaskCounters().findCounter(org.apache.hadoop.mapreduce.TaskCounter.REDUCE_SHUFFLE_BYTES)
+          .getValue();
+    }
+    assertTrue(java.util.Arrays.stream(reports).allMatch(b -> b > 0), "every reducer shuffled: " + java.util.Arrays.toString(reports));
+    org.junit.jupiter.api.Assertions.assertArrayEquals(reports, ReducerShuffle.of(job), "per-reducer shuffle bytes");
   }
 
   /** Every file of the two output directories, by name and byte for byte. */
