@@ -439,7 +439,7 @@ public final class Bench {
    * the minimum, opacity rising to 0.1 at the maximum (per unit distance of one voxel), grey to
    * white; colour and opacity share the points, as VTK's two functions are given the same points.
    */
-  static TransferFunction benchTransferFunction(VolumeMeta meta) {
+  public static TransferFunction benchTransferFunction(VolumeMeta meta) {
     double lo = meta.valueRange[0];
     double hi = meta.valueRange[1];
     TransferFunction tf = new TransferFunction();

@@ -15,7 +15,6 @@ import org.volmr.local.LocalRenderer;
 import org.volmr.store.OutputDirs;
 import org.volmr.store.VolumeStore;
 import org.volmr.tradeoff.ErrorBudget;
-import org.volmr.tradeoff.Tradeoff;
 import org.volmr.volume.Volume;
 import org.volmr.scene.Scene;
 import picocli.CommandLine.Command;
@@ -42,8 +41,9 @@ final class RenderCommand extends HadoopCommand {
 
   @Option(names = "--error-budget", paramLabel = "E",
       description = "choose the cheapest step, interpolation, 2D scale (and DVR early termination) whose RMSE against a "
-          + "fine reference, divided by the image's peak (value range; 1 for DVR colour), is at most E on a calibration "
-          + "render of frame 0 at 1/4 of the output size (at least 32x32); exit 2 when none is")
+          + "fine reference at the output size, divided by the image's peak (value range; 1 for DVR colour), is at most E "
+          + "on every frame: bounded from the reference on a sample of tiles at full resolution, on frames spread over the "
+          + "animation; exit 2 when none is")
   Double errorBudget;
 
   @Mixin
@@ -202,9 +202,8 @@ final class RenderCommand extends HadoopCommand {
     }
     Path volumeDir = new Path(dir);
     VolumeMeta meta = VolumeStore.readMeta(conf, volumeDir);
-    // the calibration's fine reference is the most work the choice does: bounded as a render is
-    RenderWork.require(Tradeoff.referenceScene(ErrorBudget.calibrationScene(scene, meta), meta, ErrorBudget.REFERENCE_STEP),
-        meta, conf::get);
+    // the calibration's fine reference at the output size is the most work the choice does: bounded as a render is
+    RenderWork.require(ErrorBudget.referenceScene(scene, meta), meta, conf::get);
     LocalRenderer r = new LocalRenderer(conf, volumeDir);
     ErrorBudget.Choice c = ErrorBudget.choose(r, VolumeStore.readVolume(conf, volumeDir, r.meta()), scene, errorBudget,
         RenderKeys.tileSize(conf::get));

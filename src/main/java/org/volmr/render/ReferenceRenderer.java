@@ -65,6 +65,14 @@ public final class ReferenceRenderer {
 
   /** Raw image of one frame (see {@link Compositing}): W*H*channels, row-major, row 0 at the top. */
   public float[] renderRaw(int frame) {
+    return renderRaw(frame, null);
+  }
+
+  /**
+   * As {@link #renderRaw(int)}, but only the pixels where {@code only} is true (row-major, one per
+   * pixel) are rendered; the others are left 0. Null renders them all.
+   */
+  public float[] renderRaw(int frame, boolean[] only) {
     FrameGeometry lattice = new FrameGeometry(scene, frame, meta);
     Camera cam = lattice.camera();
     Projection proj = scene.projectionMode();
@@ -112,6 +120,9 @@ public final class ReferenceRenderer {
     for (int row = 0; row < h; row++) {
       for (int col = 0; col < w; col++) {
         int pix = row * w + col;
+        if (only != null && !only[pix]) {
+          continue;
+        }
         FrameGeometry g = lattice.ray(col, row); // the ray's own lattice where jittered
         cam.rayOrigin(col, row, o);
         cam.rayDirection(col, row, d);
@@ -308,8 +319,16 @@ public final class ReferenceRenderer {
 
   /** Final image of one frame (see {@link Compositing#finish}). */
   public float[] render(int frame) {
+    return render(frame, null);
+  }
+
+  /** Final image of the pixels {@code only} names ({@link #renderRaw(int, boolean[])}); the other pixels' values mean nothing. */
+  public float[] render(int frame, boolean[] only) {
     int[] size = scene.imageSize(meta);
-    return Compositing.finish(scene.projectionMode(), renderRaw(frame), size[0] * size[1], scene, meta);
+    if (only != null && only.length != size[0] * size[1]) {
+      throw new IllegalArgumentException("pixel mask holds " + only.length + " entries for a " + size[0] + "x" + size[1] + " image");
+    }
+    return Compositing.finish(scene.projectionMode(), renderRaw(frame, only), size[0] * size[1], scene, meta);
   }
 
   /** Opacity of a sample {@code ratio} unit distances thick: {@code 1 - (1 - a)^ratio}, stably. */

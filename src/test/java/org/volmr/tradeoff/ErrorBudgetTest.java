@@ -26,12 +26,15 @@ import org.volmr.scene.SceneSpec;
 
 /**
  * {@code render --error-budget E}: a loose budget picks a cheaper setting than a tight one, the
- * chosen setting measured again (independently of the chooser) is within the budget, and an
- * impossible budget fails with exit 2 and one line.
+ * chosen setting measured again (independently of the chooser, over the whole image at the output
+ * size) is within the budget, and an impossible budget fails with exit 2 and one line.
  */
 class ErrorBudgetTest {
   static final Pattern LINE = Pattern.compile("error budget (\\S+): chose step=(\\S+), interpolation=(\\w+), scale=(\\S+), "
-      + "algorithm=(\\w+), sampler=(\\w+) \\(measured relative RMSE (\\S+) on a (\\d+)x(\\d+) calibration render\\)");
+      + "algorithm=(\\w+), sampler=(\\w+) \\(predicted relative RMSE at the (\\d+)x(\\d+) output size at most (\\S+): "
+      + "(\\S+) against the reference's settings rendered whole, plus at most (\\S+) between those and the reference, "
+      + "bounded from (\\d+) of (\\d+) 8x8 tiles, on frame 0; calibration \\S+ s for the fine renders, \\S+ s for \\d+ "
+      + "candidates\\)");
 
   @TempDir
   static Path tmp;
@@ -63,9 +66,15 @@ class ErrorBudgetTest {
       }
     }
     assertTrue(m != null, "the choice line: " + r.out);
-    assertEquals("32", m.group(8), "calibration at a quarter of 128");
-    assertEquals("32", m.group(9));
-    assertTrue(Double.parseDouble(m.group(7)) <= budget, m.group(0));
+    assertEquals("128", m.group(7), "predicted at the output size");
+    assertEquals("128", m.group(8));
+    assertTrue(Double.parseDouble(m.group(9)) <= budget, m.group(0));
+    assertEquals(Double.parseDouble(m.group(9)), Double.parseDouble(m.group(10)) + Double.parseDouble(m.group(11)),
+        2e-4 * budget, "the bound is the two terms' sum: " + m.group(0));
+    assertTrue(Double.parseDouble(m.group(11)) < 0.01 * budget, "the kernels agree with the reference: " + m.group(0));
+    // 16x16 tiles in 4x4 strata of 4x4 tiles, two drawn in each
+    assertEquals("32", m.group(12), m.group(0));
+    assertEquals("256", m.group(13), m.group(0));
     PfmReader pfm = CliRunner.readPfm(out.resolve("frame-00000.pfm"));
     assertEquals(128, pfm.width);
     assertEquals(128, pfm.height);
@@ -73,14 +82,14 @@ class ErrorBudgetTest {
         m.group(5), m.group(6));
   }
 
-  /** The setting's relative RMSE on the 32x32 calibration render, measured here from scratch. */
+  /** The setting's relative RMSE on the whole 128x128 output, measured here from scratch. */
   static double measure(Tradeoff.Setting s) throws Exception {
     org.apache.hadoop.fs.Path dir = new org.apache.hadoop.fs.Path(vol.toUri());
     VolumeMeta meta = VolumeStore.readMeta(conf, dir);
     SceneSpec base = new SceneSpec();
     base.view = "30,20";
-    base.width = 32;
-    base.height = 32;
+    base.width = 128;
+    base.height = 128;
     SceneSpec ref = base.copy();
     ref.step = 0.0625;
     // the budget's reference (docs/accuracy.md): cubic where the bricks have the ghosts for it, as
@@ -90,7 +99,7 @@ class ErrorBudgetTest {
     Scene sc = s.apply(base.build());
     LocalRenderer r = new LocalRenderer(conf, dir);
     float[] img = r.finishAtOutputSize(sc, r.renderFrame(sc, 0, 64));
-    return ImageMetrics.rmse(img, refImg, 32, 32, 1) / (meta.valueRange[1] - meta.valueRange[0]);
+    return ImageMetrics.rmse(img, refImg, 128, 128, 1) / (meta.valueRange[1] - meta.valueRange[0]);
   }
 
   @Test

@@ -1,0 +1,227 @@
+package org.volmr.tradeoff;
+
+import static org.junit.jupiter.api.Assertions.assertTrue;
+
+import java.nio.file.Files;
+import java.nio.file.Path;
+import java.util.ArrayList;
+import java.util.List;
+import java.util.Locale;
+import java.util.TreeSet;
+import java.util.stream.Stream;
+import org.apache.hadoop.conf.Configuration;
+import org.junit.jupiter.api.Assumptions;
+import org.junit.jupiter.api.BeforeAll;
+import org.junit.jupiter.api.io.TempDir;
+import org.junit.jupiter.params.ParameterizedTest;
+import org.junit.jupiter.params.provider.Arguments;
+import org.junit.jupiter.params.provider.MethodSource;
+import org.volmr.bench.Bench;
+import org.volmr.local.LocalRenderer;
+import org.volmr.scene.Scene;
+import org.volmr.scene.SceneSpec;
+import org.volmr.store.BrickImporter;
+import org.volmr.store.VolumeStore;
+import org.volmr.testutil.ClAssume;
+import org.volmr.testutil.CliRunner;
+import org.volmr.volume.Volume;
+import org.volmr.volume.VolumeMeta;
+import org.volmr.volume.VolumeSource;
+import org.volmr.volume.VolumeSources;
+
+/**
+ * {@code render --error-budget E} on a real brain MRI (mricron-data's ch2 template, 181x217x181,
+ * 1 mm), MIP and DVR (the bench's transfer function), two views, at E = 0.01, 0.003 and 0.001:
+ * the chosen setting's relative RMSE against the reference rendered over the whole image at the
+ * output size is at most E, and the chosen setting is at most one rung of the candidate ladder
+ * (candidates of one estimated cost make one rung) dearer than the cheapest candidate whose
+ * full-size error is within E; the predicted error is never below the measured one. Prints each
+ * case's ladder with its full-size errors beside what three ways of predicting them say: frame 0 at
+ * a quarter of the output size (the budget's former calibration), that grown by the error's growth
+ * from a quarter to half the size, the stratified tile sample's normal bound alone
+ * ({@link TileSample}), and the budget's bound (the surrogate's exact error plus its residual).
+ */
+class ErrorBudgetBrainTest {
+  static final Path CH2 = Path.of("/usr/share/mricron/templates/ch2.nii.gz");
+  /** The output size; {@code -Dvolmr.test.budget-size=160} measures the size (about three times the time). */
+  static final int SIZE = Integer.getInteger("volmr.test.budget-size", 96);
+  static final double[] BUDGETS = {0.01, 0.003, 0.001};
+
+  @TempDir
+  static Path tmp;
+
+  static Configuration conf;
+  static VolumeMeta meta;
+  static Volume volume;
+  static LocalRenderer renderer;
+
+  @BeforeAll
+  static void importTemplate() throws Exception {
+    Assumptions.assumeTrue(Files.isReadable(CH2), CH2 + " not installed (Debian package mricron-data)");
+    ClAssume.openClAvailable();
+    conf = CliRunner.localConf(tmp);
+    org.apache.hadoop.fs.Path dir = new org.apache.hadoop.fs.Path(tmp.resolve("ch2").toUri());
+    try (VolumeSource src = VolumeSources.open(CH2, null, null, null)) {
+      meta = new BrickImporter(conf).importVolume(src, new int[] {64, 64, 64}, BrickImporter.DEFAULT_GHOST, dir);
+    }
+    volume = VolumeStore.readVolume(conf, dir);
+    renderer = new LocalRenderer(conf, dir);
+  }
+
+  static Stream<Arguments> cases() {
+    return Stream.of(Arguments.of("mip", "30,20"), Arguments.of("mip", "120,-35"), Arguments.of("dvr", "30,20"),
+        Arguments.of("dvr", "120,-35"));
+  }
+
+  static Scene scene(String projection, String view) {
+    SceneSpec s = new SceneSpec();
+    s.projection = projection;
+    s.view = view;
+    s.width = SIZE;
+    s.height = SIZE;
+    if ("dvr".equals(projection)) {
+      s.transferFunction = Bench.benchTransferFunction(meta);
+    }
+    return s.build();
+  }
+
+  /** The reference's finished image of {@code base} at {@code w} x {@code h}. */
+  static float[] reference(Scene base, int w, int h) {
+    return Tradeoff.reference(volume, meta, ErrorBudget.referenceScene(resized(base, w, h), meta), 0);
+  }
+
+  static Scene resized(Scene base, int w, int h) {
+    SceneSpec s = base.toSpec();
+    s.width = w;
+    s.height = h;
+    return s.build();
+  }
+
+  static double error(Tradeoff.Setting s, Scene base, float[] ref, double peak) throws Exception {
+    Scene sc = s.apply(base);
+    int[] size = sc.outputSize(meta);
+    float[] img = renderer.finishAtOutputSize(sc, renderer.renderFrame(sc, 0, 64));
+    return ImageMetrics.rmse(img, ref, size[0], size[1], sc.projectionMode().finishedChannels()) / peak;
+  }
+
+  /** The first candidate whose predicted error is at most e, or -1. */
+  static int pick(double[] predicted, double e) {
+    for (int i = 0; i < predicted.length; i++) {
+      if (predicted[i] <= e) {
+        return i;
+      }
+    }
+    return -1;
+  }
+
+  @ParameterizedTest(name = "{0} view {1}")
+  @MethodSource("cases")
+  void theBudgetHoldsAtTheOutputSizeAndCostsAtMostOneRungMore(String projection, String view) throws Exception {
+    Scene base = scene(projection, view);
+    int ch = base.projectionMode().finishedChannels();
+    long t0 = System.nanoTime();
+    float[] ref = reference(base, SIZE, SIZE);
+    double refSeconds = (System.nanoTime() - t0) / 1e9;
+    double peak = Tradeoff.peak(base, meta, ref);
+    // the alternatives measured against each other: frame 0 at a quarter of the output size (as
+    // before), and that corrected by the growth from a quarter to half of it, e(1/2)^2 / e(1/4)
+    int q = Math.max(32, (SIZE + 3) / 4);
+    int hf = SIZE / 2;
+    Scene quarter = resized(base, q, q);
+    Scene half = resized(base, hf, hf);
+    float[] refQ = reference(base, q, q);
+    float[] refH = reference(base, hf, hf);
+    double peakQ = Tradeoff.peak(quarter, meta, refQ);
+    double peakH = Tradeoff.peak(half, meta, refH);
+    long t1 = System.nanoTime();
+    ErrorBudget.Calibration cal = ErrorBudget.calibrate(renderer, volume, base, 64);
+    double calSeconds = (System.nanoTime() - t1) / 1e9;
+    ErrorBudget.Frame f0 = cal.frames.get(0);
+    TileSample plain = new TileSample(SIZE, SIZE, ErrorBudget.seed(0));
+    List<Tradeoff.Setting> ladder = ErrorBudget.candidates(base, meta);
+    TreeSet<Double> costs = new TreeSet<>();
+    int n = ladder.size();
+    double[] full = new double[n];
+    double[] atQuarter = new double[n];
+    double[] grown = new double[n];
+    double[] tiles = new double[n];
+    double[] bound = new double[n];
+    long renderNanos = 0;
+    StringBuilder out = new StringBuilder(String.format(Locale.ROOT, "%s view %s %dx%d: reference %.1f s, calibration %.1f s "
+        + "(surrogate's bound %.2g); ladder: cost, setting, relative RMSE at full size, at 1/4, grown from 1/4 and 1/2, "
+        + "tile-sample bound, surrogate bound:%n", projection, view, SIZE, SIZE, refSeconds, calSeconds, f0.residual.upperBound));
+    for (int i = 0; i < n; i++) {
+      Tradeoff.Setting s = ladder.get(i);
+      costs.add(ErrorBudget.cost(s));
+      Scene sc = s.apply(base);
+      long t = System.nanoTime();
+      float[] img = renderer.finishAtOutputSize(sc, renderer.renderFrame(sc, 0, 64));
+      renderNanos += System.nanoTime() - t;
+      full[i] = ImageMetrics.rmse(img, ref, SIZE, SIZE, ch) / peak;
+      tiles[i] = plain.estimate(img, ref, ch, peak).normalBound;
+      bound[i] = f0.bound(img);
+      atQuarter[i] = error(s, quarter, refQ, peakQ);
+      double eh = error(s, half, refH, peakH);
+      grown[i] = atQuarter[i] > 0 ? eh * eh / atQuarter[i] : eh;
+      out.append(String.format(Locale.ROOT, "  %2d %7.3f  %-66s %.5f %.5f %.5f %.5f %.5f%n", i, ErrorBudget.cost(s),
+          s.describe("dvr".equals(projection)).replace(", algorithm=raycast, sampler=buffer", ""), full[i], atQuarter[i],
+          grown[i], tiles[i], bound[i]));
+    }
+    out.append(String.format(Locale.ROOT, "  bound below the truth: 1/4 %d, grown %d, tile sample %d, surrogate %d of %d; "
+        + "the ladder's renders %.1f s%n", below(atQuarter, full), below(grown, full), below(tiles, full), below(bound, full), n,
+        renderNanos / 1e9));
+    List<Double> rungs = new ArrayList<>(costs);
+    List<String> failures = new ArrayList<>();
+    for (double e : BUDGETS) {
+      int needed = pick(full, e);
+      int neededRung = needed < 0 ? rungs.size() : rungs.indexOf(ErrorBudget.cost(ladder.get(needed)));
+      out.append(String.format(Locale.ROOT, "  E=%s: cheapest within E at full size %s; picks (measured at full size): 1/4 %s, "
+          + "grown %s, tile sample %s, surrogate %s%n", e, needed, shown(pick(atQuarter, e), full), shown(pick(grown, e), full),
+          shown(pick(tiles, e), full), shown(pick(bound, e), full)));
+      ErrorBudget.Choice c;
+      try {
+        c = ErrorBudget.choose(renderer, base, e, 64, cal);
+      } catch (IllegalArgumentException refused) {
+        out.append("    refused: " + refused.getMessage() + "\n");
+        if (neededRung < rungs.size() - 1) {
+          failures.add("E=" + e + " refused, but candidate " + needed + " is within it at full size, rung " + neededRung
+              + " of " + rungs.size());
+        }
+        continue;
+      }
+      int chosen = -1;
+      for (int i = 0; i < n; i++) {
+        if (ladder.get(i).key().equals(c.setting.key())) {
+          chosen = i;
+        }
+      }
+      assertTrue(chosen >= 0, "the choice is on the ladder: " + c.setting.describe(true));
+      int rung = rungs.indexOf(ErrorBudget.cost(c.setting));
+      out.append(String.format(Locale.ROOT, "    chose %d (rung %d; the cheapest within E rung %d): predicted %.5f, measured %.5f; "
+          + "%d candidates rendered in %.1f s%n", chosen, rung, neededRung, c.predicted, full[chosen], c.tried, c.candidateSeconds));
+      if (!(full[chosen] <= e)) {
+        failures.add("E=" + e + ": candidate " + chosen + " measured " + full[chosen] + " at full size");
+      }
+      if (!(c.predicted >= full[chosen])) {
+        failures.add("E=" + e + ": candidate " + chosen + " predicted " + c.predicted + " below its measured " + full[chosen]);
+      }
+      if (rung > neededRung + 1) {
+        failures.add("E=" + e + ": candidate " + chosen + " is rung " + rung + ", the cheapest within E rung " + neededRung);
+      }
+    }
+    System.out.print(out);
+    assertTrue(failures.isEmpty(), failures + "\n" + out);
+  }
+
+  static int below(double[] predicted, double[] truth) {
+    int k = 0;
+    for (int i = 0; i < truth.length; i++) {
+      k += predicted[i] < truth[i] ? 1 : 0;
+    }
+    return k;
+  }
+
+  static String shown(int i, double[] full) {
+    return i < 0 ? "none" : String.format(Locale.ROOT, "%d (%.5f)", i, full[i]);
+  }
+}
