@@ -170,9 +170,19 @@ public final class ErrorBudget {
     return out;
   }
 
-  /** The reference the calibration renders: the scene's at the output size ({@link Tradeoff#referenceScene}). */
+  /**
+   * The reference the calibration renders, at the output size ({@link Tradeoff#referenceScene}),
+   * trilinear where the bricks lack the ghosts the kernels need for it cubic ({@link
+   * Scene#requiredGhost}: 3 for shaded DVR), as the surrogate is the kernels' render of it.
+   */
   public static Scene referenceScene(Scene base, VolumeMeta meta) {
-    return Tradeoff.referenceScene(base, meta, REFERENCE_STEP);
+    Scene r = Tradeoff.referenceScene(base, meta, REFERENCE_STEP);
+    if (r.requiredGhost() <= meta.ghost) {
+      return r;
+    }
+    SceneSpec s = r.toSpec();
+    s.interpolation = "trilinear";
+    return s.build();
   }
 
   /**

@@ -31,7 +31,9 @@ import org.volmr.volume.VolumeSources;
 
 /**
  * {@code render --error-budget E} on a real brain MRI (mricron-data's ch2 template, 181x217x181,
- * 1 mm), MIP and DVR (the bench's transfer function), two views, at E = 0.01, 0.003 and 0.001:
+ * 1 mm). Every frame of a DVR orbit and of an isosurface sweep is within the budget (64x64); so is
+ * the choice for shaded, jittered and pre-integrated DVR, MinIP, average and ray sum (64x64, E =
+ * 0.01 and 0.003) and isosurfaces (E = 0.05 and 0.03, the shading's error at grazing hits). MIP and DVR (the bench's transfer function), two views, at E = 0.01, 0.003 and 0.001:
  * the chosen setting's relative RMSE against the reference rendered over the whole image at the
  * output size is at most E, and the chosen setting is at most one rung of the candidate ladder
  * (candidates of one estimated cost make one rung) dearer than the cheapest candidate whose
@@ -211,6 +213,95 @@ class ErrorBudgetBrainTest {
     }
     System.out.print(out);
     assertTrue(failures.isEmpty(), failures + "\n" + out);
+  }
+
+  /** The worst relative RMSE of the choice over every frame of {@code base}, against the reference of each frame, with its frame. */
+  static double[] worstFrame(Scene base, ErrorBudget.Choice c, StringBuilder out) throws Exception {
+    Scene refScene = ErrorBudget.referenceScene(base, meta);
+    int[] size = base.outputSize(meta);
+    int ch = base.projectionMode().finishedChannels();
+    double worst = 0;
+    int at = -1;
+    for (int f = 0; f < base.frames; f++) {
+      float[] ref = Tradeoff.reference(volume, meta, refScene, f);
+      float[] img = renderer.finishAtOutputSize(c.scene, renderer.renderFrame(c.scene, f, 64));
+      double e = ImageMetrics.rmse(img, ref, size[0], size[1], ch) / Tradeoff.peak(base, meta, ref);
+      out.append(String.format(Locale.ROOT, " %d:%.5f", f, e));
+      if (e > worst) {
+        worst = e;
+        at = f;
+      }
+    }
+    return new double[] {worst, at};
+  }
+
+  static Stream<Arguments> paths() {
+    SceneSpec orbit = scene("dvr", "30,20").toSpec();
+    orbit.frames = 8;
+    orbit.orbit = 360;
+    SceneSpec sweep = scene("iso", "120,-35").toSpec();
+    sweep.frames = 5;
+    sweep.sweep = new SceneSpec.Sweep();
+    sweep.sweep.parameter = "iso";
+    double lo = meta.valueRange[0];
+    double hi = meta.valueRange[1];
+    sweep.sweep.from = new double[] {lo + 0.15 * (hi - lo)};
+    sweep.sweep.to = new double[] {lo + 0.6 * (hi - lo)};
+    // isosurface shading differs where a ray grazes the surface: below 0.03 is out of reach at ghost 2 (no cubic)
+    return Stream.of(Arguments.of("DVR orbit of 8 frames", small(orbit), 0.003), Arguments.of("isosurface sweep of 5 frames",
+        small(sweep), 0.05));
+  }
+
+  static Scene small(SceneSpec s) {
+    s.width = 64;
+    s.height = 64;
+    return s.build();
+  }
+
+  /** Every frame of an orbit and of a sweep is within the budget, measured over the whole image of each. */
+  @ParameterizedTest(name = "{0}")
+  @MethodSource("paths")
+  void everyFrameOfAPathIsWithinTheBudget(String name, Scene base, double e) throws Exception {
+    ErrorBudget.Choice c = ErrorBudget.choose(renderer, volume, base, e, 64);
+    StringBuilder out = new StringBuilder(name + ", E=" + e + ": " + c.describe(e) + "\n  full-size error per frame:");
+    double[] w = worstFrame(base, c, out);
+    System.out.println(out);
+    assertTrue(w[0] <= e, "frame " + (int) w[1] + " measured " + w[0] + " over budget " + e + "\n" + out);
+    assertTrue(c.predicted >= w[0], "the prediction " + c.predicted + " is below frame " + (int) w[1] + "'s " + w[0] + "\n" + out);
+  }
+
+  static Stream<Arguments> knobs() {
+    List<Arguments> a = new ArrayList<>();
+    double[] fine = {0.01, 0.003};
+    SceneSpec shaded = scene("dvr", "30,20").toSpec();
+    shaded.shade = true;
+    a.add(Arguments.of("shaded DVR", small(shaded), fine));
+    SceneSpec jittered = scene("dvr", "120,-35").toSpec();
+    jittered.jitter = true;
+    a.add(Arguments.of("jittered DVR", small(jittered), fine));
+    SceneSpec pre = scene("dvr", "30,20").toSpec();
+    pre.transferFunction.integration = org.volmr.scene.TransferFunction.PREINTEGRATED;
+    a.add(Arguments.of("pre-integrated DVR", small(pre), fine));
+    for (String p : List.of("minip", "average", "sum")) {
+      a.add(Arguments.of(p, small(scene(p, "120,-35").toSpec()), fine));
+    }
+    a.add(Arguments.of("iso", small(scene("iso", "30,20").toSpec()), new double[] {0.05, 0.03}));
+    return a.stream();
+  }
+
+  /** Shading, jitter, pre-integration and the other projections: the choice is within the budget at full size. */
+  @ParameterizedTest(name = "{0}")
+  @MethodSource("knobs")
+  void theBudgetHoldsWithEachKnobAndProjection(String name, Scene base, double[] budgets) throws Exception {
+    ErrorBudget.Calibration cal = ErrorBudget.calibrate(renderer, volume, base, 64);
+    for (double e : budgets) {
+      ErrorBudget.Choice c = ErrorBudget.choose(renderer, base, e, 64, cal);
+      StringBuilder out = new StringBuilder(name + ", E=" + e + ": " + c.describe(e) + "\n  full-size error:");
+      double[] w = worstFrame(base, c, out);
+      System.out.println(out);
+      assertTrue(w[0] <= e, name + " measured " + w[0] + " over budget " + e + "\n" + out);
+      assertTrue(c.predicted >= w[0], "the prediction " + c.predicted + " is below the measured " + w[0] + "\n" + out);
+    }
   }
 
   static int below(double[] predicted, double[] truth) {
