@@ -22,10 +22,10 @@ import org.volmr.volume.VolumeMeta;
  * {@code render --error-budget E}: picks the cheapest sampling settings whose error at the output
  * size stays within E on every frame. The error is the RMSE of the finished image against the
  * reference, divided by the image's peak ({@link Tradeoff#peak}: the value range for scalar
- * projections, 1 for DVR colour and isosurface shading, the sampled reference's range for ray sums).
+ * projections, 1 for DVR colour and isosurface shading, for ray sums the surrogate's range, below).
  *
  * <p>How it is kept: on each calibration frame ({@link #calibrationFrames}) the kernels render the
- * reference's scene ({@link Tradeoff#referenceScene}) over the whole image at the output size: the
+ * reference's scene ({@link #referenceScene}) over the whole image at the output size: the
  * surrogate. The double-precision reference itself is rendered on a stratified sample of tiles
  * ({@link TileSample}, about one pixel in eight, the frame's own camera and resolution), which
  * bounds the surrogate's relative RMSE against it (an upper confidence bound, the only estimated
@@ -42,9 +42,9 @@ import org.volmr.volume.VolumeMeta;
  * are tried from the cheapest to the dearest by their estimated cost, {@code rays x samples per
  * ray x voxels read per sample} (rays = pixels / S^2, samples per ray proportional to 1 / step,
  * voxel reads 1 nearest, 8 trilinear, 64 cubic; ties: the lower ERT threshold first). The
- * reference ({@link Tradeoff#referenceScene}) is the double-precision renderer at step 0.25 / 4 =
- * 0.0625 voxels, cubic when the bricks allow it (trilinear otherwise), no early termination, no
- * 2D scale, no jitter, post-classified, with the scene's shading.
+ * reference ({@link #referenceScene}) is the double-precision renderer at step 0.25 / 4 = 0.0625
+ * voxels, cubic when the bricks have the ghosts the kernels need for it (trilinear otherwise), no
+ * early termination, no 2D scale, no jitter, post-classified, with the scene's shading.
  */
 public final class ErrorBudget {
   public static final double[] STEPS = {2, 1, 0.5, 0.25};

@@ -1,5 +1,6 @@
 package org.volmr.tradeoff;
 
+import static org.junit.jupiter.api.Assertions.assertEquals;
 import static org.junit.jupiter.api.Assertions.assertTrue;
 
 import java.nio.file.Files;
@@ -38,15 +39,22 @@ import org.volmr.volume.VolumeSources;
  * output size is at most E, and the chosen setting is at most one rung of the candidate ladder
  * (candidates of one estimated cost make one rung) dearer than the cheapest candidate whose
  * full-size error is within E; the predicted error is never below the measured one. Prints each
- * case's ladder with its full-size errors beside what three ways of predicting them say: frame 0 at
- * a quarter of the output size (the budget's former calibration), that grown by the error's growth
- * from a quarter to half the size, the stratified tile sample's normal bound alone
- * ({@link TileSample}), and the budget's bound (the surrogate's exact error plus its residual).
+ * case's ladder with its full-size errors and the budget's bound (the surrogate's exact error plus
+ * its residual), which is never below them; with {@link #COMPARE} also what three other ways of
+ * predicting them say: frame 0 at a quarter of the output size (the budget's former calibration),
+ * that grown by the error's growth from a quarter to half the size, and the stratified tile
+ * sample's normal bound alone ({@link TileSample}).
  */
 class ErrorBudgetBrainTest {
   static final Path CH2 = Path.of("/usr/share/mricron/templates/ch2.nii.gz");
   /** The output size; {@code -Dvolmr.test.budget-size=160} measures the size (about three times the time). */
   static final int SIZE = Integer.getInteger("volmr.test.budget-size", 96);
+  /**
+   * {@code -Dvolmr.test.budget-compare=true} also prints what the other ways of predicting the
+   * full-size error say (docs/accuracy.md's comparison; the quarter- and half-size references and
+   * two more renders of each candidate, about twice the time).
+   */
+  static final boolean COMPARE = Boolean.getBoolean("volmr.test.budget-compare");
   static final double[] BUDGETS = {0.01, 0.003, 0.001};
 
   @TempDir
@@ -131,10 +139,10 @@ class ErrorBudgetBrainTest {
     int hf = SIZE / 2;
     Scene quarter = resized(base, q, q);
     Scene half = resized(base, hf, hf);
-    float[] refQ = reference(base, q, q);
-    float[] refH = reference(base, hf, hf);
-    double peakQ = Tradeoff.peak(quarter, meta, refQ);
-    double peakH = Tradeoff.peak(half, meta, refH);
+    float[] refQ = COMPARE ? reference(base, q, q) : null;
+    float[] refH = COMPARE ? reference(base, hf, hf) : null;
+    double peakQ = COMPARE ? Tradeoff.peak(quarter, meta, refQ) : 1;
+    double peakH = COMPARE ? Tradeoff.peak(half, meta, refH) : 1;
     long t1 = System.nanoTime();
     ErrorBudget.Calibration cal = ErrorBudget.calibrate(renderer, volume, base, 64);
     double calSeconds = (System.nanoTime() - t1) / 1e9;
@@ -148,38 +156,45 @@ class ErrorBudgetBrainTest {
     double[] grown = new double[n];
     double[] tiles = new double[n];
     double[] bound = new double[n];
+    double[] seconds = new double[n];
     long renderNanos = 0;
     StringBuilder out = new StringBuilder(String.format(Locale.ROOT, "%s view %s %dx%d: reference %.1f s, calibration %.1f s "
         + "(surrogate's bound %.2g); ladder: cost, setting, relative RMSE at full size, at 1/4, grown from 1/4 and 1/2, "
-        + "tile-sample bound, surrogate bound:%n", projection, view, SIZE, SIZE, refSeconds, calSeconds, f0.residual.upperBound));
+        + "tile-sample bound (those three NaN unless compared), surrogate bound:%n", projection, view, SIZE, SIZE, refSeconds, calSeconds, f0.residual.upperBound));
     for (int i = 0; i < n; i++) {
       Tradeoff.Setting s = ladder.get(i);
       costs.add(ErrorBudget.cost(s));
       Scene sc = s.apply(base);
       long t = System.nanoTime();
       float[] img = renderer.finishAtOutputSize(sc, renderer.renderFrame(sc, 0, 64));
+      seconds[i] = (System.nanoTime() - t) / 1e9;
       renderNanos += System.nanoTime() - t;
       full[i] = ImageMetrics.rmse(img, ref, SIZE, SIZE, ch) / peak;
-      tiles[i] = plain.estimate(img, ref, ch, peak).normalBound;
       bound[i] = f0.bound(img);
-      atQuarter[i] = error(s, quarter, refQ, peakQ);
-      double eh = error(s, half, refH, peakH);
-      grown[i] = atQuarter[i] > 0 ? eh * eh / atQuarter[i] : eh;
-      out.append(String.format(Locale.ROOT, "  %2d %7.3f  %-66s %.5f %.5f %.5f %.5f %.5f%n", i, ErrorBudget.cost(s),
+      if (COMPARE) {
+        tiles[i] = plain.estimate(img, ref, ch, peak).normalBound;
+        atQuarter[i] = error(s, quarter, refQ, peakQ);
+        double eh = error(s, half, refH, peakH);
+        grown[i] = atQuarter[i] > 0 ? eh * eh / atQuarter[i] : eh;
+      } else {
+        tiles[i] = atQuarter[i] = grown[i] = Double.NaN;
+      }
+      out.append(String.format(Locale.ROOT, "  %2d %7.3f  %-66s %.5f %.5f %.5f %.5f %.5f%n", i, ErrorBudget.cost(s), // NaN: not compared
           s.describe("dvr".equals(projection)).replace(", algorithm=raycast, sampler=buffer", ""), full[i], atQuarter[i],
           grown[i], tiles[i], bound[i]));
     }
-    out.append(String.format(Locale.ROOT, "  bound below the truth: 1/4 %d, grown %d, tile sample %d, surrogate %d of %d; "
-        + "the ladder's renders %.1f s%n", below(atQuarter, full), below(grown, full), below(tiles, full), below(bound, full), n,
-        renderNanos / 1e9));
+    out.append(String.format(Locale.ROOT, "  bound below the truth: %ssurrogate %d of %d; the ladder's renders %.1f s%n",
+        COMPARE ? "1/4 " + below(atQuarter, full) + ", grown " + below(grown, full) + ", tile sample " + below(tiles, full) + ", " : "",
+        below(bound, full), n, renderNanos / 1e9));
+    assertEquals(0, below(bound, full), "the budget's bound is never below the full-size error\n" + out);
     List<Double> rungs = new ArrayList<>(costs);
     List<String> failures = new ArrayList<>();
     for (double e : BUDGETS) {
       int needed = pick(full, e);
       int neededRung = needed < 0 ? rungs.size() : rungs.indexOf(ErrorBudget.cost(ladder.get(needed)));
-      out.append(String.format(Locale.ROOT, "  E=%s: cheapest within E at full size %s; picks (measured at full size): 1/4 %s, "
-          + "grown %s, tile sample %s, surrogate %s%n", e, needed, shown(pick(atQuarter, e), full), shown(pick(grown, e), full),
-          shown(pick(tiles, e), full), shown(pick(bound, e), full)));
+      out.append(String.format(Locale.ROOT, "  E=%s: cheapest within E at full size %s; picks (measured at full size): %s"
+          + "surrogate %s%n", e, needed, COMPARE ? "1/4 " + shown(pick(atQuarter, e), full) + ", grown " + shown(pick(grown, e), full)
+          + ", tile sample " + shown(pick(tiles, e), full) + ", " : "", shown(pick(bound, e), full)));
       ErrorBudget.Choice c;
       try {
         c = ErrorBudget.choose(renderer, base, e, 64, cal);
@@ -200,7 +215,8 @@ class ErrorBudgetBrainTest {
       assertTrue(chosen >= 0, "the choice is on the ladder: " + c.setting.describe(true));
       int rung = rungs.indexOf(ErrorBudget.cost(c.setting));
       out.append(String.format(Locale.ROOT, "    chose %d (rung %d; the cheapest within E rung %d): predicted %.5f, measured %.5f; "
-          + "%d candidates rendered in %.1f s%n", chosen, rung, neededRung, c.predicted, full[chosen], c.tried, c.candidateSeconds));
+          + "%d candidates rendered in %.1f s, the choice's own render %.2f s%n", chosen, rung, neededRung, c.predicted,
+          full[chosen], c.tried, c.candidateSeconds, seconds[chosen]));
       if (!(full[chosen] <= e)) {
         failures.add("E=" + e + ": candidate " + chosen + " measured " + full[chosen] + " at full size");
       }
@@ -304,6 +320,7 @@ class ErrorBudgetBrainTest {
     }
   }
 
+  /** How many predictions are below the truth. */
   static int below(double[] predicted, double[] truth) {
     int k = 0;
     for (int i = 0; i < truth.length; i++) {
