@@ -34,7 +34,8 @@ import org.volmr.volume.VolumeSources;
  * {@code render --error-budget E} on a real brain MRI (mricron-data's ch2 template, 181x217x181,
  * 1 mm). Every frame of a DVR orbit and of an isosurface sweep is within the budget (64x64); so is
  * the choice for shaded, jittered and pre-integrated DVR, MinIP, average and ray sum (64x64, E =
- * 0.01 and 0.003) and isosurfaces (E = 0.05 and 0.03, the shading's error at grazing hits). MIP and DVR (the bench's transfer function), two views, at E = 0.01, 0.003 and 0.001:
+ * 0.01 and 0.003) and isosurfaces (E = 0.05 and 0.03, the shading's error at grazing hits). MIP
+ * and DVR (the bench's transfer function), two views, at E = 0.01, 0.003 and 0.001:
  * the chosen setting's relative RMSE against the reference rendered over the whole image at the
  * output size is at most E, and the chosen setting is at most one rung of the candidate ladder
  * (candidates of one estimated cost make one rung) dearer than the cheapest candidate whose
@@ -160,7 +161,8 @@ class ErrorBudgetBrainTest {
     long renderNanos = 0;
     StringBuilder out = new StringBuilder(String.format(Locale.ROOT, "%s view %s %dx%d: reference %.1f s, calibration %.1f s "
         + "(surrogate's bound %.2g); ladder: cost, setting, relative RMSE at full size, at 1/4, grown from 1/4 and 1/2, "
-        + "tile-sample bound (those three NaN unless compared), surrogate bound:%n", projection, view, SIZE, SIZE, refSeconds, calSeconds, f0.residual.upperBound));
+        + "tile-sample bound (those three NaN unless compared), surrogate bound:%n", projection, view, SIZE, SIZE, refSeconds,
+        calSeconds, f0.residual.upperBound));
     for (int i = 0; i < n; i++) {
       Tradeoff.Setting s = ladder.get(i);
       costs.add(ErrorBudget.cost(s));
