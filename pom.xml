@@ -181,6 +181,8 @@
           </environmentVariables>
           <systemPropertyVariables>
             <volmr.test.dir>${project.build.directory}/test-work</volmr.test.dir>
+            <!-- the fixed tuning: no test pays a device calibration unless it asks for one (org.volmr.cl.DeviceTuning) -->
+            <volmr.cl.tuning.enabled>false</volmr.cl.tuning.enabled>
           </systemPropertyVariables>
         </configuration>
       </plugin>
@@ -201,6 +203,7 @@
           </environmentVariables>
           <systemPropertyVariables>
             <volmr.test.dir>${project.build.directory}/it-work</volmr.test.dir>
+            <volmr.cl.tuning.enabled>false</volmr.cl.tuning.enabled>
           </systemPropertyVariables>
           <!-- run against the classes, not the shaded jar -->
           <classesDirectory>${project.build.outputDirectory}</classesDirectory>

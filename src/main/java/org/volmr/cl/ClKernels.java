@@ -20,6 +20,8 @@ public final class ClKernels implements BrickKernel.Factory {
   private final int packetSkipRenders;
   /** {@link ClKeys#DEVICE_RAYS}: true, false, null for auto. */
   private Boolean deviceRays;
+  /** What {@link ClKeys#PACKET_AUTO} and {@link ClKeys#TILE_AUTO} take; null: the fixed choices. */
+  private DeviceTuning tuning;
 
   public ClKernels(ClContext cl, boolean fp64, boolean skip) {
     this(cl, fp64, skip, 0);
@@ -34,7 +36,8 @@ public final class ClKernels implements BrickKernel.Factory {
   }
 
   /**
-   * @param tile edge of the 2D work-groups over a brick's footprint, 0 for 1D groups ({@link ClKeys#WORK_GROUP_TILE})
+   * @param tile edge of the 2D work-groups over a brick's footprint, 0 for 1D groups, {@link ClKeys#TILE_AUTO} for the
+   *     tuning's ({@link ClKeys#WORK_GROUP_TILE})
    * @param stored 8- and 16-bit bricks stay in their stored type on the device ({@link ClKeys#STORED_VOXELS})
    */
   public ClKernels(ClContext cl, boolean fp64, boolean skip, long maxDeviceMemory, int tile, boolean stored) {
@@ -68,14 +71,34 @@ public final class ClKernels implements BrickKernel.Factory {
     return this;
   }
 
-  /** Kernels on the shared context for the configured platform and device type. */
+  /**
+   * The tuning that {@link ClKeys#PACKET_AUTO} and {@link ClKeys#TILE_AUTO} take (null: the fixed
+   * choices, packets of {@link ClKeys#PACKET_CPU} on CPU devices and 1D work-groups); returns this.
+   */
+  public ClKernels tuning(DeviceTuning t) {
+    this.tuning = t;
+    return this;
+  }
+
+  /** Kernels on the shared context for the configured platform and device type, calibrating the device where it must ({@link DeviceTuning}). */
   public static ClKernels fromConfig(ConfigKey.Lookup conf) {
+    return fromConfig(conf, true);
+  }
+
+  /**
+   * As {@link #fromConfig(ConfigKey.Lookup)}; where not {@code mayCalibrate} (a map task), the tuning
+   * is the job client's, the cached one, or the fixed one, never a calibration of its own.
+   */
+  public static ClKernels fromConfig(ConfigKey.Lookup conf, boolean mayCalibrate) {
     ClContext cl = ClContext.shared(ClKeys.PLATFORM.get(conf), ClKeys.deviceType(conf));
     cl.binaryCache(KernelBinaryCache.of(conf));
+    int packet = ClKeys.packet(conf);
+    int tile = ClKeys.workGroupTile(conf);
+    DeviceTuning t = packet == ClKeys.PACKET_AUTO || tile == ClKeys.TILE_AUTO ? DeviceTuning.forDevice(conf, cl, mayCalibrate) : null;
     return new ClKernels(cl,
         ClKeys.FP64_POSITIONS.getBoolean(conf), ClKeys.EMPTY_SPACE_SKIPPING.getBoolean(conf), ClKeys.maxDeviceMemory(conf),
-        ClKeys.WORK_GROUP_TILE.getInt(conf, 0, 32), ClKeys.STORED_VOXELS.getBoolean(conf), ClKeys.packet(conf),
-        ClKeys.PACKET_SKIP_RENDERS.getInt(conf, 1, Integer.MAX_VALUE)).deviceRays(ClKeys.deviceRays(conf));
+        tile, ClKeys.STORED_VOXELS.getBoolean(conf), packet,
+        ClKeys.PACKET_SKIP_RENDERS.getInt(conf, 1, Integer.MAX_VALUE)).deviceRays(ClKeys.deviceRays(conf)).tuning(t);
   }
 
   /** The device kernels run on. */
@@ -85,6 +108,22 @@ public final class ClKernels implements BrickKernel.Factory {
 
   @Override
   public BrickKernel create(KernelSpec spec) {
-    return new ClBrickKernel(cl, spec, fp64, skip, maxDeviceMemory, tile, stored, packet, packetSkipRenders).deviceRays(deviceRays);
+    int[] c = choices(spec);
+    return new ClBrickKernel(cl, spec, fp64, skip, maxDeviceMemory, c[1], stored, c[0], packetSkipRenders).deviceRays(deviceRays);
+  }
+
+  /** The packet width (or {@link ClKeys#PACKET_AUTO}) and work-group tile a kernel for {@code spec} is given: the keys', else the tuning's. */
+  int[] choices(KernelSpec spec) {
+    int p = packet;
+    if (p == ClKeys.PACKET_AUTO && tuning != null) {
+      p = tuning.autoPacket(spec);
+    }
+    int t = tile;
+    if (t == ClKeys.TILE_AUTO) {
+      // the tuned tile only where the kernel casts one ray per work-item anyway: a tile would take a packet kernel's packets away
+      boolean packets = RaycastProgram.packetWidth(p, cl.isCpu(), spec, 0) > 0;
+      t = tuning == null || packets ? 0 : tuning.tile;
+    }
+    return new int[] {p, t};
   }
 }

@@ -38,8 +38,26 @@ public final class ClKeys implements KeyHolder {
     }
   }
 
-  public static final ConfigKey WORK_GROUP_TILE = ConfigKey.of("volmr.cl.work-group.tile", "0",
-      "Edge of the square 2D work-groups over a brick's screen footprint (1..32), or 0 for 1D work-groups of 64 rays.");
+  public static final ConfigKey WORK_GROUP_TILE = ConfigKey.of("volmr.cl.work-group.tile", "auto",
+      "Edge of the square 2D work-groups over a brick's screen footprint (1..32), or 0 for 1D work-groups of 64 rays "
+          + "(a kernel given a tile casts one ray per work-item: no packets); auto takes the device's calibrated tile "
+          + "(volmr.cl.tuning.enabled: 0, 8 or 16, the same images) for the kernels that cast one ray per work-item "
+          + "anyway, and 1D work-groups for packet kernels.");
+
+  /** {@link #WORK_GROUP_TILE} "auto": the device's tuning decides ({@link DeviceTuning}). */
+  public static final int TILE_AUTO = -1;
+
+  /**
+   * The configured work-group tile: {@link #TILE_AUTO}, 0 (1D work-groups) or an edge in 1..32.
+   *
+   * @throws IllegalArgumentException naming the key and the values it takes
+   */
+  public static int workGroupTile(ConfigKey.Lookup conf) {
+    if ("auto".equalsIgnoreCase(WORK_GROUP_TILE.get(conf).trim())) {
+      return TILE_AUTO;
+    }
+    return WORK_GROUP_TILE.getInt(conf, 0, 32);
+  }
   public static final ConfigKey STORED_VOXELS = ConfigKey.of("volmr.cl.stored-voxels.enabled", "true",
       "Keep 8- and 16-bit integer bricks without a value mapping in their stored type on the device (a quarter or half "
           + "of a float brick's bytes, no conversion on the host; the same images bit for bit; packet kernels gather them as "
@@ -74,7 +92,23 @@ public final class ClKeys implements KeyHolder {
           + "work-item's ray loop scalar) and 0 on GPUs; the same images either way (DVR within 2e-6: vector and "
           + "scalar exp and log1p may round differently, and DVR packets add each block of 8 samples plainly, or multiply "
           + "unit-thick samples' 1 - a in double, and the blocks with compensation; trilinear DVR, sum and average step positions in float between double "
-          + "ones every 8 samples, within 1e-6 of the range).");
+          + "ones every 8 samples, within 1e-6 of the range). Where packets are taken, auto uses the device's calibrated "
+          + "width (volmr.cl.tuning.enabled: 8 or 16, the same images; 16 for DVR with double positions, whose bits depend on "
+          + "the width).");
+
+  public static final ConfigKey TUNING = ConfigKey.of("volmr.cl.tuning.enabled", "true",
+      "Choose what volmr.cl.packet and volmr.cl.work-group.tile leave at auto by a short calibration (a few renders of a "
+          + "small synthetic brick with each alternative, a second or two) the first time a device is used, kept per "
+          + "device, driver and kernel source in volmr.cl.tuning.dir; it chooses only among alternatives that render the "
+          + "same image bytes. false takes the fixed choices (packets of 16 on CPU devices, 1D work-groups). A JVM system "
+          + "property of this name sets the default.");
+  public static final ConfigKey TUNING_DIR = ConfigKey.of("volmr.cl.tuning.dir", "",
+      "Directory of the devices' calibrated choices (volmr.cl.tuning.enabled), one small file per device; empty: "
+          + "$XDG_CACHE_HOME/volmr/tuning, else ~/.cache/volmr/tuning. A damaged file is calibrated anew; one that cannot "
+          + "be written only costs the next process its calibration. A JVM system property of this name sets the default.");
+  public static final ConfigKey TUNING_CHOSEN = ConfigKey.internal("volmr.cl.tuning.chosen",
+      "The tuning the job's client chose for its device (DeviceTuning's encoded form), which its map tasks on that device "
+          + "take instead of calibrating.");
 
   /** {@link #PACKET} "auto", resolved per device by the kernel. */
   public static final int PACKET_AUTO = -1;

@@ -46,12 +46,14 @@ final class KernelBinaryCache {
       return null;
     }
     String d = ClKeys.BINARY_CACHE_DIR.get(conf).trim();
-    if (d.isEmpty()) {
-      String xdg = System.getenv("XDG_CACHE_HOME");
-      Path base = xdg != null && !xdg.isBlank() ? Paths.get(xdg) : Paths.get(System.getProperty("user.home"), ".cache");
-      return new KernelBinaryCache(base.resolve("volmr").resolve("kernels"));
-    }
-    return new KernelBinaryCache(Paths.get(d));
+    return new KernelBinaryCache(d.isEmpty() ? userCacheDir("kernels") : Paths.get(d));
+  }
+
+  /** {@code $XDG_CACHE_HOME/volmr/NAME}, else {@code ~/.cache/volmr/NAME}: where VolMR keeps what it may rebuild. */
+  static Path userCacheDir(String name) {
+    String xdg = System.getenv("XDG_CACHE_HOME");
+    Path base = xdg != null && !xdg.isBlank() ? Paths.get(xdg) : Paths.get(System.getProperty("user.home"), ".cache");
+    return base.resolve("volmr").resolve(name);
   }
 
   Path dir() {

@@ -4,6 +4,7 @@ import org.apache.hadoop.fs.Path;
 import org.apache.hadoop.mapreduce.Counters;
 import org.apache.hadoop.mapreduce.Job;
 import org.apache.hadoop.mapreduce.TaskCounter;
+import org.volmr.cl.DeviceTuning;
 import org.volmr.mapreduce.RenderCounters;
 import org.volmr.mapreduce.RenderJob;
 import org.volmr.render.RenderKeys;
@@ -103,7 +104,8 @@ final class RenderCommand extends HadoopCommand {
       System.out.printf(java.util.Locale.ROOT, "rendered %d frame(s) of %s to %s in %.2f s: %d bricks read, %d fragments, %d samples%n",
           scene.frames, scene.projection, out, s, c.findCounter(RenderCounters.BRICKS_READ).getValue(),
           c.findCounter(RenderCounters.FRAGMENTS).getValue(), c.findCounter(RenderCounters.SAMPLES_TAKEN).getValue());
-      progress.summary(summary(scene.frames, s, meta.bricks.size(), scene.cuts() ? outside : -1, c, times));
+      progress.summary(summary(scene.frames, s, meta.bricks.size(), scene.cuts() ? outside : -1, c, times)
+          + String.format("%nrender: %s", DeviceTuning.summary(job.getConfiguration()::get)));
     }
     return 0;
   }

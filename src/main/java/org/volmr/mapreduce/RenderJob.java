@@ -12,6 +12,7 @@ import org.apache.hadoop.mapreduce.TaskCompletionEvent;
 import org.apache.hadoop.mapreduce.lib.output.FileOutputFormat;
 import org.apache.hadoop.mapreduce.lib.output.SequenceFileOutputFormat;
 import org.volmr.cl.ClKeys;
+import org.volmr.cl.DeviceTuning;
 import org.volmr.image.FrameSequenceWriter;
 import org.volmr.image.FrameWriter;
 import org.volmr.render.RenderKeys;
@@ -228,6 +229,7 @@ public final class RenderJob {
     ClKeys.deviceType(conf::get); // a bad device type is a bad parameter, not a failed task
     ClKeys.maxDeviceMemory(conf::get); // so is a bad device memory cap
     ClKeys.packet(conf::get); // and a bad packet width
+    ClKeys.workGroupTile(conf::get); // or work-group tile
     try (OutputDirs.Claim claim = OutputDirs.claim(conf, outDir)) {
       Path work = claim.dir();
       org.volmr.config.StartupTrace.mark("output claimed");
@@ -235,6 +237,12 @@ public final class RenderJob {
       configure(job, volumeDir, meta, scene, work, reducers);
       if (isLocal(job.getConfiguration())) {
         LocalDirs.forJob(job, claim); // staging and job cache private to the user and the job
+        // the tasks share this process's device: its tuning is chosen once, here, and handed to them
+        String tuning = DeviceTuning.chooseForJob(job.getConfiguration()::get);
+        if (tuning != null) {
+          job.getConfiguration().set(ClKeys.TUNING_CHOSEN.key(), tuning);
+        }
+        org.volmr.config.StartupTrace.mark("device tuning chosen");
       }
       claim.onInterrupt(() -> stop(job));
       org.volmr.config.StartupTrace.mark("job configured");

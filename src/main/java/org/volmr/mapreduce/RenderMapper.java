@@ -45,7 +45,7 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
     Configuration conf = context.getConfiguration();
     meta = VolumeStore.readMeta(conf, VolumeInputFormat.getVolumeDir(conf));
     Scene scene = RenderJob.getScene(conf);
-    renderer = new BrickRenderer(ClKernels.fromConfig(conf::get), scene, meta, RenderKeys.tileSize(conf::get),
+    renderer = new BrickRenderer(ClKernels.fromConfig(conf::get, false), scene, meta, RenderKeys.tileSize(conf::get),
         RenderKeys.maxRaysPerLaunch(conf::get), RenderKeys.streaming(conf::get), scene.frames);
     context.setStatus(renderer.kernelDescription());
     org.volmr.config.StartupTrace.mark("map renderer ready");

@@ -98,8 +98,9 @@ class ProgressReportingTest {
     assertTrue(Integer.parseInt(last.group(1)) >= 1, "frames are counted: " + r.describe());
 
     List<String> err = r.errLines();
-    String summary = err.get(err.size() - 2);
-    String stages = err.get(err.size() - 1);
+    String summary = err.get(err.size() - 3);
+    String stages = err.get(err.size() - 2);
+    String tuning = err.get(err.size() - 1);
     Matcher bricks = Pattern.compile("(\\d+) bricks read").matcher(r.out);
     assertTrue(bricks.find(), r.describe());
     assertTrue(summary.startsWith("render: 6 frame(s) in "), summary);
@@ -108,7 +109,10 @@ class ProgressReportingTest {
     assertTrue(summary.matches(".*samples: [1-9]\\d* lattice, [1-9]\\d* evaluated \\(\\d+%\\); shuffled [0-9.]+ [KM]iB.*"), summary);
     assertTrue(stages.matches("render: time per stage \\(summed over tasks\\): read [0-9.]+ s, convert .*, kernel [0-9.]+ s, "
         + ".*composite [0-9.]+ s, write frames [0-9.]+ s"), stages);
-    assertEquals(lines.size() + 2, err.size(), "nothing else on stderr: " + r.describe());
+    // the tests' JVM turns calibration off (pom.xml): the fixed choices, said so
+    assertTrue(tuning.matches("render: tuning: packet (0|16), work-group tile 0 \\(1D\\) where one ray per work-item "
+        + "\\(fixed: volmr.cl.tuning.enabled is false\\)"), tuning);
+    assertEquals(lines.size() + 3, err.size(), "nothing else on stderr: " + r.describe());
   }
 
   @Test
@@ -119,11 +123,11 @@ class ProgressReportingTest {
     CliRunner.Result r = CliRunner.run(conf, "render", vol.toString(), "--projection", "mip", "--view", "30,25", "--size",
         "24x24", "--crop", "0:31,0:31,0:13", "--clip", "1,1,0,30", "--out", tmp.resolve("cut").toString()).ok();
     List<String> err = r.errLines();
-    String summary = err.get(err.size() - 2);
+    String summary = err.get(err.size() - 3);
     assertTrue(summary.contains("bricks: 20 read, 44 culled (44 outside the crop box and clip planes) of 64"), summary);
     CliRunner.Result whole = CliRunner.run(conf, "render", vol.toString(), "--projection", "mip", "--view", "30,25", "--size",
         "24x24", "--out", tmp.resolve("uncut").toString()).ok();
-    String plain = whole.errLines().get(whole.errLines().size() - 2);
+    String plain = whole.errLines().get(whole.errLines().size() - 3);
     assertTrue(plain.contains("bricks: 64 read, 0 culled of 64"), "no crop, no planes: the line as before: " + plain);
   }
 

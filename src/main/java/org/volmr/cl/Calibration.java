@@ -1,0 +1,209 @@
+package org.volmr.cl;
+
+import java.io.IOException;
+import java.util.Arrays;
+import java.util.SplittableRandom;
+import org.volmr.render.BrickRenderer;
+import org.volmr.scene.Scene;
+import org.volmr.scene.SceneSpec;
+import org.volmr.volume.Brick;
+import org.volmr.volume.BrickGrid;
+import org.volmr.volume.BrickInfo;
+import org.volmr.volume.DType;
+import org.volmr.volume.VolumeMeta;
+
+/**
+ * The short calibration behind {@link DeviceTuning}: renders of one small synthetic brick (a
+ * smooth field with noise, {@link #EDGE}^3 float voxels, trilinear MIP to {@link #IMAGE}^2 pixels)
+ * with each alternative of a choice, timed a few times each, the alternative of the smallest median
+ * winning. Only choices whose alternatives render the same image bytes are calibrated
+ * ({@code TuningIdentityTest}): the packet width where packets are taken, and the 2D work-group
+ * tile of kernels that cast one ray per work-item.
+ */
+final class Calibration {
+  /** Edge of the synthetic brick, in voxels. */
+  static final int EDGE = 64;
+  /** Edge of the square image its renders fill, in pixels. */
+  static final int IMAGE = 96;
+  /** The packet widths calibrated on CPU devices, the fixed choice ({@link ClKeys#PACKET_CPU}) first. */
+  static final int[] PACKETS = {ClKeys.PACKET_CPU, 8};
+  /** The work-group tiles calibrated for kernels of one ray per work-item, the fixed choice (1D groups, 0) first. */
+  static final int[] TILES = {0, 8, 16};
+  /** Timed renders of each alternative at least, and at most. */
+  static final int MIN_REPS = 3;
+  static final int MAX_REPS = 5;
+  /** Seconds of timed renders after which each choice stops at {@link #MIN_REPS}. */
+  static final double BUDGET_SECONDS = 0.25;
+  /**
+   * How much faster than the first (fixed) alternative another must be to be chosen: runs of the
+   * same kernel differ by a few percent on a loaded machine, and a choice should not flip on that.
+   */
+  static final double MARGIN = 0.05;
+
+  /** One timed render of a choice's alternative {@code candidate}, in seconds. */
+  @FunctionalInterface
+  interface Trial {
+    double seconds(int candidate) throws IOException, InterruptedException;
+  }
+
+  /** A choice made: the winner, each alternative's median seconds (in the order given) and the seconds of the untimed first renders. */
+  record Choice(int winner, int[] candidates, double[] medians, double firstSeconds) {
+    @Override
+    public String toString() {
+      StringBuilder s = new StringBuilder();
+      for (int i = 0; i < candidates.length; i++) {
+        s.append(i == 0 ? "" : " ").append(candidates[i]).append(':')
+            .append(String.format(java.util.Locale.ROOT, "%.2fms", medians[i] * 1e3));
+      }
+      return s.append(String.format(java.util.Locale.ROOT, " (first renders %.0fms)", firstSeconds * 1e3)).toString();
+    }
+  }
+
+  private Calibration() {}
+
+  /**
+   * Times each of {@code candidates} through {@code trial}: one untimed render each first (its
+   * kernel's build and first launch), then rounds of one render each, in turn, until {@link #MAX_REPS}
+   * rounds or, after {@link #MIN_REPS}, {@code budgetSeconds} of timed renders; the candidate of the
+   * smallest median wins (the earlier one on a tie), unless the first candidate's median is within
+   * {@link #MARGIN} of it.
+   */
+  static Choice choose(int[] candidates, Trial trial, double budgetSeconds) throws IOException, InterruptedException {
+    long f0 = System.nanoTime();
+    for (int c : candidates) {
+      trial.seconds(c);
+    }
+    double first = (System.nanoTime() - f0) / 1e9;
+    double[][] times = new double[candidates.length][MAX_REPS];
+    double spent = 0;
+    int reps = 0;
+    while (reps < MAX_REPS && (reps < MIN_REPS || spent < budgetSeconds)) {
+      for (int i = 0; i < candidates.length; i++) {
+        double t = trial.seconds(candidates[i]);
+        times[i][reps] = t;
+        spent += t;
+      }
+      reps++;
+    }
+    double[] medians = new double[candidates.length];
+    int best = 0;
+    for (int i = 0; i < candidates.length; i++) {
+      double[] r = Arrays.copyOf(times[i], reps);
+      Arrays.sort(r);
+      medians[i] = reps % 2 == 1 ? r[reps / 2] : (r[reps / 2 - 1] + r[reps / 2]) / 2;
+      if (medians[i] < medians[best]) {
+        best = i;
+      }
+    }
+    if (medians[0] <= medians[best] * (1 + MARGIN)) {
+      best = 0;
+    }
+    return new Choice(candidates[best], candidates.clone(), medians, first);
+  }
+
+  /** The calibrated choices for {@code cl}'s device: the packet width (CPU devices) and the work-group tile. */
+  static DeviceTuning run(ClContext cl) throws IOException, InterruptedException {
+    long t0 = System.nanoTime();
+    Synthetic s = new Synthetic();
+    int packet = 0;
+    String packetTimes = "";
+    if (cl.isCpu()) {
+      try (Renderers r = new Renderers(s, w -> new ClKernels(cl, true, false, 0, 0, true, w))) {
+        Choice p = choose(PACKETS, r::time, BUDGET_SECONDS);
+        packet = p.winner();
+        packetTimes = p.toString();
+      }
+    }
+    Choice t;
+    try (Renderers r = new Renderers(s, e -> new ClKernels(cl, true, false, 0, e, true, 0))) {
+      t = choose(TILES, r::time, BUDGET_SECONDS);
+    }
+    long millis = (System.nanoTime() - t0) / 1_000_000;
+    return new DeviceTuning(packet, t.winner(), DeviceTuning.Source.CALIBRATED, cl.deviceName(),
+        java.time.LocalDate.now(java.time.ZoneOffset.UTC).toString(), millis, packetTimes, t.toString());
+  }
+
+  /** One renderer of the synthetic brick per alternative, made (and the brick uploaded) at its first render. */
+  private static final class Renderers implements AutoCloseable {
+    private final Synthetic s;
+    private final java.util.function.IntFunction<ClKernels> kernels;
+    private final java.util.Map<Integer, BrickRenderer> made = new java.util.LinkedHashMap<>();
+
+    Renderers(Synthetic s, java.util.function.IntFunction<ClKernels> kernels) {
+      this.s = s;
+      this.kernels = kernels;
+    }
+
+    /** Seconds one render of the brick takes with alternative {@code c}: its rays' set-up and cast. */
+    double time(int c) throws IOException, InterruptedException {
+      BrickRenderer r = made.get(c);
+      if (r == null) {
+        r = new BrickRenderer(kernels.apply(c), s.scene, s.meta, IMAGE, IMAGE * IMAGE, false);
+        made.put(c, r);
+        r.loadBrick(s.brick);
+      }
+      BrickRenderer.FragmentSink none = (frame, tile, rank, f) -> {};
+      long t0 = System.nanoTime();
+      r.render(0, s.meta.bricks.get(0), none);
+      r.flush();
+      return (System.nanoTime() - t0) / 1e9;
+    }
+
+    @Override
+    public void close() {
+      for (BrickRenderer r : made.values()) {
+        r.close();
+      }
+      made.clear();
+    }
+  }
+
+  /** The synthetic brick, its one-brick volume and the scene rendered: the same for every alternative. */
+  private static final class Synthetic {
+    final VolumeMeta meta = new VolumeMeta();
+    final Brick brick;
+    final Scene scene;
+
+    Synthetic() {
+      int[] dims = {EDGE, EDGE, EDGE};
+      BrickGrid g = new BrickGrid(dims, dims, 1);
+      meta.source = "calibration";
+      meta.dims = dims.clone();
+      meta.spacing = new double[] {1, 1, 1};
+      meta.dtype = "float32";
+      meta.valueRange = new double[] {0, 1};
+      meta.brickSize = g.brickSize();
+      meta.ghost = g.ghost();
+      BrickInfo b = new BrickInfo();
+      b.index = 0;
+      b.grid = g.gridCoords(0);
+      b.origin = g.origin(0);
+      b.size = g.size(0);
+      b.storedOrigin = g.storedOrigin(0);
+      b.storedSize = g.storedSize(0);
+      meta.bricks.add(b);
+      int[] sd = b.storedSize;
+      byte[] data = new byte[4 * sd[0] * sd[1] * sd[2]];
+      SplittableRandom rnd = new SplittableRandom(20261224);
+      int i = 0;
+      for (int z = 0; z < sd[2]; z++) {
+        for (int y = 0; y < sd[1]; y++) {
+          for (int x = 0; x < sd[0]; x++) {
+            double smooth = 0.5 + 0.25 * Math.sin(x * 0.3) * Math.cos(y * 0.2) * Math.sin(z * 0.25);
+            DType.FLOAT32.put(data, i++, 0.8 * smooth + 0.2 * rnd.nextDouble());
+          }
+        }
+      }
+      brick = new Brick(0, DType.FLOAT32, sd, data);
+      SceneSpec spec = new SceneSpec();
+      spec.projection = "mip";
+      spec.interpolation = "trilinear";
+      spec.camera = "orthographic";
+      spec.view = "30,20";
+      spec.step = 1;
+      spec.width = IMAGE;
+      spec.height = IMAGE;
+      scene = spec.build();
+    }
+  }
+}

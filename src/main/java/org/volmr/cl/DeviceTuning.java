@@ -1,0 +1,352 @@
+package org.volmr.cl;
+
+import java.io.IOException;
+import java.io.StringReader;
+import java.io.StringWriter;
+import java.nio.charset.StandardCharsets;
+import java.nio.file.Path;
+import java.util.ArrayList;
+import java.util.Base64;
+import java.util.HashMap;
+import java.util.List;
+import java.util.Locale;
+import java.util.Map;
+import java.util.Properties;
+import org.volmr.config.ConfigKey;
+import org.volmr.render.KernelSpec;
+import org.volmr.scene.Projection;
+
+/**
+ * The device-dependent choices {@link ClKeys#PACKET} and {@link ClKeys#WORK_GROUP_TILE} leave at
+ * auto, chosen per device by {@link Calibration} the first time a device is used and kept in a
+ * {@link TuningCache} per device, driver and kernel source ({@link #identity}); an explicit key
+ * wins over it. Only alternatives that render the same image bytes are calibrated
+ * ({@code TuningIdentityTest}, docs/design.md "Per-device tuning"): the packet width of MIP, MinIP,
+ * average, sum and slice packets (DVR keeps {@link ClKeys#PACKET_CPU}: with double positions its
+ * unit-thickness path is taken per packet, so its bits depend on the width), and the 2D work-group
+ * tile of the kernels that cast one ray per work-item (isosurfaces, cubic samples, the image sampler,
+ * labels, and every kernel on a device without packets).
+ *
+ * <p>A job calibrates once, in its client, for the device the local runner's tasks use, and hands
+ * the choice to them in the job configuration ({@link ClKeys#TUNING_CHOSEN}); a map task never
+ * calibrates: without the client's choice for its device (a cluster) it takes its node's cached
+ * choice, else the fixed one. A JVM resolves each device's tuning once.
+ */
+public final class DeviceTuning {
+  /** Where a tuning came from. */
+  public enum Source {
+    /** Measured by this process. */
+    CALIBRATED,
+    /** Read from the tuning directory. */
+    CACHED,
+    /** The fixed choices: tuning off, or a task without a calibration for its device. */
+    FIXED
+  }
+
+  /** The packet width auto takes for the calibrated projections: 8 or 16, 0 where the device takes no packets. */
+  final int packet;
+  /** The work-group tile auto takes for kernels of one ray per work-item: 0 (1D groups), 8 or 16. */
+  final int tile;
+  final Source source;
+  final String device;
+  /** The day of the calibration (UTC, ISO), empty for fixed choices. */
+  final String date;
+  /** Milliseconds the calibration took. */
+  final long millis;
+  /** Each alternative's median render time, as measured (for the record; empty where not calibrated). */
+  final String packetTimes;
+  final String tileTimes;
+  /** Why the choices are fixed (Source.FIXED), else empty. */
+  final String reason;
+
+  DeviceTuning(int packet, int tile, Source source, String device, String date, long millis, String packetTimes,
+      String tileTimes) {
+    this(packet, tile, source, device, date, millis, packetTimes, tileTimes, "");
+  }
+
+  private DeviceTuning(int packet, int tile, Source source, String device, String date, long millis, String packetTimes,
+      String tileTimes, String reason) {
+    this.packet = packet;
+    this.tile = tile;
+    this.source = source;
+    this.device = device;
+    this.date = date;
+    this.millis = millis;
+    this.packetTimes = packetTimes;
+    this.tileTimes = tileTimes;
+    this.reason = reason;
+  }
+
+  /** The fixed choices for {@code cl}'s device ({@code why} they are used): packets of {@link ClKeys#PACKET_CPU} on CPU devices, 1D work-groups. */
+  static DeviceTuning fixed(ClContext cl, String why) {
+    return new DeviceTuning(cl.isCpu() ? ClKeys.PACKET_CPU : 0, 0, Source.FIXED, cl.deviceName(), "", 0, "", "", why);
+  }
+
+  /** The same choices, from {@code s}. */
+  DeviceTuning from(Source s) {
+    return new DeviceTuning(packet, tile, s, device, date, millis, packetTimes, tileTimes, reason);
+  }
+
+  /** The packet width {@link ClKeys#PACKET_AUTO} takes for a kernel of {@code spec}: the calibrated one, but DVR's fixed one. */
+  int autoPacket(KernelSpec spec) {
+    if (spec.projection() == Projection.DVR) {
+      return packet == 0 ? 0 : ClKeys.PACKET_CPU;
+    }
+    return packet;
+  }
+
+  /**
+   * The name of {@code cl}'s entry in the tuning directory: the SHA-256 of the kernel source (after
+   * its includes), the calibrated alternatives, the device's name, the platform's name and
+   * {@link ClContext#compilerIdentity} (platform, driver and compiler versions), as the compiled
+   * programs' cache names its entries ({@link KernelBinaryCache#key}).
+   */
+  static String identity(ClContext cl) {
+    List<String> who = new ArrayList<>();
+    who.add("platform name " + cl.platformName());
+    who.addAll(cl.compilerIdentity());
+    String what = "device tuning: packets " + java.util.Arrays.toString(Calibration.PACKETS) + ", tiles "
+        + java.util.Arrays.toString(Calibration.TILES) + ", brick " + Calibration.EDGE + ", image " + Calibration.IMAGE;
+    return KernelBinaryCache.key(ClContext.loadKernel("raycast.cl"), what, cl.deviceName(), who);
+  }
+
+  /**
+   * {@code conf} with the tuning keys' JVM system properties as their defaults (so a test run, or a
+   * bench, can set them for every process it starts without a configuration file).
+   */
+  static ConfigKey.Lookup withSystemDefaults(ConfigKey.Lookup conf) {
+    return k -> {
+      String v = conf.get(k);
+      if (v == null && (k.equals(ClKeys.TUNING.key()) || k.equals(ClKeys.TUNING_DIR.key()))) {
+        v = System.getProperty(k);
+      }
+      return v;
+    };
+  }
+
+  /** The tuning directory {@code conf} names ({@link ClKeys#TUNING_DIR}, else beside the compiled programs' directory). */
+  static TuningCache cache(ConfigKey.Lookup conf) {
+    String d = ClKeys.TUNING_DIR.get(withSystemDefaults(conf)).trim();
+    return new TuningCache(d.isEmpty() ? KernelBinaryCache.userCacheDir("tuning") : Path.of(d));
+  }
+
+  /** Each device's tuning once resolved in this JVM, by identity and tuning directory. */
+  private static final Map<String, DeviceTuning> RESOLVED = new HashMap<>();
+
+  /**
+   * The tuning for {@code cl}'s device under {@code conf}: the job client's choice where the
+   * configuration carries one for this device, else (tuning on) the cached one, else, where
+   * {@code mayCalibrate}, a calibration, kept for later processes; else the fixed choices. A
+   * damaged cache entry is calibrated anew after one warning line on stderr.
+   */
+  public static synchronized DeviceTuning forDevice(ConfigKey.Lookup conf, ClContext cl, boolean mayCalibrate) {
+    ConfigKey.Lookup c = withSystemDefaults(conf);
+    String id = identity(cl);
+    String chosen = ClKeys.TUNING_CHOSEN.get(c);
+    if (!chosen.isEmpty()) {
+      DeviceTuning t = decode(chosen, id);
+      if (t != null) {
+        return t;
+      }
+    }
+    if (!ClKeys.TUNING.getBoolean(c)) {
+      return fixed(cl, ClKeys.TUNING.key() + " is false");
+    }
+    TuningCache cache = cache(c);
+    String memo = id + "\u0000" + cache.dir();
+    DeviceTuning known = RESOLVED.get(memo);
+    if (known != null) {
+      return known;
+    }
+    TuningCache.Read r = cache.read(id);
+    if (r.tuning() != null) {
+      RESOLVED.put(memo, r.tuning());
+      return r.tuning();
+    }
+    if (!mayCalibrate) {
+      return fixed(cl, "no calibration of this device in " + cache.dir() + " yet");
+    }
+    if (r.damage() != null) {
+      System.err.println("volmr: warning: " + r.damage() + ": calibrating the device again");
+    }
+    DeviceTuning t;
+    try {
+      t = Calibration.run(cl);
+    } catch (IOException e) {
+      throw new IllegalStateException("calibrating " + cl.label() + ": " + e.getMessage(), e);
+    } catch (InterruptedException e) {
+      Thread.currentThread().interrupt();
+      return fixed(cl, "calibration interrupted");
+    }
+    cache.write(id, t);
+    RESOLVED.put(memo, t.from(Source.CACHED));
+    return t;
+  }
+
+  /** The tuning the configuration names for the device of {@code conf}'s platform and device type (see {@link #forDevice}). */
+  public static DeviceTuning forConfig(ConfigKey.Lookup conf, boolean mayCalibrate) {
+    ClContext cl = ClContext.shared(ClKeys.PLATFORM.get(conf), ClKeys.deviceType(conf));
+    cl.binaryCache(KernelBinaryCache.of(conf));
+    return forDevice(conf, cl, mayCalibrate);
+  }
+
+  /** For forgetting what this JVM resolved (tests of the cache). */
+  static synchronized void forget() {
+    RESOLVED.clear();
+  }
+
+  Properties toProperties() {
+    Properties p = new Properties();
+    p.setProperty("packet", Integer.toString(packet));
+    p.setProperty("tile", Integer.toString(tile));
+    p.setProperty("device", device);
+    p.setProperty("calibrated", date);
+    p.setProperty("calibration-ms", Long.toString(millis));
+    p.setProperty("packet-medians", packetTimes);
+    p.setProperty("tile-medians", tileTimes);
+    if (source == Source.FIXED) {
+      p.setProperty("fixed", reason);
+    }
+    return p;
+  }
+
+  /**
+   * The tuning {@code p} holds, as read from {@code source}.
+   *
+   * @throws IllegalArgumentException naming the field that is missing or not one of its values
+   */
+  static DeviceTuning fromProperties(Properties p, Source source) {
+    int packet = choice(p, "packet", 0, 8, 16);
+    int tile = choice(p, "tile", Calibration.TILES);
+    String device = field(p, "device");
+    String date = field(p, "calibrated");
+    long ms;
+    try {
+      ms = Long.parseLong(field(p, "calibration-ms"));
+    } catch (NumberFormatException e) {
+      throw new IllegalArgumentException("calibration-ms is not a number");
+    }
+    String fixed = p.getProperty("fixed");
+    Source s = fixed != null ? Source.FIXED : source;
+    return new DeviceTuning(packet, tile, s, device, date, ms, p.getProperty("packet-medians", ""),
+        p.getProperty("tile-medians", ""), fixed != null ? fixed : "");
+  }
+
+  private static String field(Properties p, String name) {
+    String v = p.getProperty(name);
+    if (v == null) {
+      throw new IllegalArgumentException("no " + name);
+    }
+    return v;
+  }
+
+  private static int choice(Properties p, String name, int... allowed) {
+    String v = field(p, name).trim();
+    for (int a : allowed) {
+      if (v.equals(Integer.toString(a))) {
+        return a;
+      }
+    }
+    throw new IllegalArgumentException(name + " '" + v + "' is not one of " + java.util.Arrays.toString(allowed));
+  }
+
+  /** This tuning for the job configuration ({@link ClKeys#TUNING_CHOSEN}), bound to the device of {@code identity}. */
+  String encode(String identity) {
+    Properties p = toProperties();
+    p.setProperty("identity", identity);
+    p.setProperty("source", source.name());
+    StringWriter w = new StringWriter();
+    try {
+      p.store(w, null);
+    } catch (IOException e) {
+      throw new IllegalStateException(e);
+    }
+    return Base64.getEncoder().encodeToString(w.toString().getBytes(StandardCharsets.UTF_8));
+  }
+
+  /** The tuning {@code encoded} carries (see {@link #encode}); null when it is for another device than {@code identity} (null: any) or unreadable. */
+  static DeviceTuning decode(String encoded, String identity) {
+    try {
+      Properties p = new Properties();
+      p.load(new StringReader(new String(Base64.getDecoder().decode(encoded.trim()), StandardCharsets.UTF_8)));
+      if (identity != null && !identity.equals(p.getProperty("identity"))) {
+        return null;
+      }
+      return fromProperties(p, Source.valueOf(field(p, "source")));
+    } catch (IOException | IllegalArgumentException e) {
+      return null;
+    }
+  }
+
+  /**
+   * The tuning of a job on the local runner, whose tasks share this process's device, encoded for
+   * its configuration ({@link ClKeys#TUNING_CHOSEN}); calibrates where the cache has no choice for
+   * the device yet. Null where OpenCL cannot be opened: the tasks report that.
+   */
+  public static String chooseForJob(ConfigKey.Lookup jobConf) {
+    ClContext cl;
+    try {
+      cl = ClContext.shared(ClKeys.PLATFORM.get(jobConf), ClKeys.deviceType(jobConf));
+    } catch (ClException e) {
+      return null;
+    }
+    cl.binaryCache(KernelBinaryCache.of(jobConf));
+    return forDevice(jobConf, cl, true).encode(identity(cl));
+  }
+
+  /**
+   * One line for the render summary: the packet width and work-group tile the kernels take on the
+   * job's device, and whence (set by a key, calibrated, cached or fixed); for a job whose client made
+   * no choice (a cluster), that each task takes its own device's.
+   */
+  public static String summary(ConfigKey.Lookup jobConf) {
+    String chosen = ClKeys.TUNING_CHOSEN.get(jobConf);
+    DeviceTuning t = chosen.isEmpty() ? null : decode(chosen, null);
+    int packetKey = ClKeys.packet(jobConf);
+    int tileKey = ClKeys.workGroupTile(jobConf);
+    StringBuilder s = new StringBuilder("tuning: ");
+    if (t == null && (packetKey == ClKeys.PACKET_AUTO || tileKey == ClKeys.TILE_AUTO)) {
+      s.append(packetKey == ClKeys.PACKET_AUTO ? "packet auto" : "packet " + packetKey + " (set by " + ClKeys.PACKET.key() + ")");
+      s.append(", work-group tile ").append(tileKey == ClKeys.TILE_AUTO ? "auto" : tileKey + " (set by " + ClKeys.WORK_GROUP_TILE.key() + ")");
+      return s.append(": each map task's device, from its node's calibration where one is cached, else fixed").toString();
+    }
+    boolean tuned = false;
+    if (packetKey != ClKeys.PACKET_AUTO) {
+      s.append("packet ").append(packetKey).append(" (set by ").append(ClKeys.PACKET.key()).append(")");
+    } else {
+      s.append("packet ").append(t.packet);
+      if (t.packet != 0 && t.packet != ClKeys.PACKET_CPU) {
+        s.append(" (DVR ").append(ClKeys.PACKET_CPU).append(")");
+      }
+      tuned = true;
+    }
+    s.append(", work-group tile ");
+    if (tileKey != ClKeys.TILE_AUTO) {
+      s.append(tileKey).append(" (set by ").append(ClKeys.WORK_GROUP_TILE.key()).append(")");
+    } else {
+      s.append(t.tile).append(t.tile == 0 ? " (1D)" : "").append(" where one ray per work-item");
+      tuned = true;
+    }
+    if (tuned) {
+      s.append(" (").append(t.whence()).append(")");
+    }
+    return s.toString();
+  }
+
+  /** Whence the choices came, for the summary. */
+  String whence() {
+    switch (source) {
+      case CALIBRATED:
+        return String.format(Locale.ROOT, "calibrated now on %s in %.2f s, kept for later runs", device, millis / 1e3);
+      case CACHED:
+        return "calibrated " + date + " on " + device + ", cached";
+      default:
+        return "fixed: " + reason;
+    }
+  }
+
+  @Override
+  public String toString() {
+    return "packet " + packet + ", work-group tile " + tile + " (" + whence() + ")";
+  }
+}

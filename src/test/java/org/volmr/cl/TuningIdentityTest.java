@@ -1,0 +1,191 @@
+package org.volmr.cl;
+
+import static org.junit.jupiter.api.Assertions.assertArrayEquals;
+import static org.junit.jupiter.api.Assertions.assertEquals;
+import static org.junit.jupiter.api.Assertions.assertTrue;
+
+import java.nio.file.Path;
+import java.util.ArrayList;
+import java.util.List;
+import java.util.Random;
+import org.apache.hadoop.conf.Configuration;
+import org.junit.jupiter.api.BeforeAll;
+import org.junit.jupiter.api.Test;
+import org.junit.jupiter.api.io.TempDir;
+import org.volmr.local.LocalRenderer;
+import org.volmr.scene.SceneSpec;
+import org.volmr.store.BrickImporter;
+import org.volmr.testutil.ArraySource;
+import org.volmr.testutil.ClAssume;
+import org.volmr.testutil.Scenes;
+import org.volmr.volume.DType;
+
+/**
+ * Whatever the device tuning chooses ({@link DeviceTuning}, {@link Calibration}), the images are the
+ * same bytes: every packet width the calibration picks among renders the same images for the
+ * projections it picks for (MIP, MinIP, average, sum, slice), every work-group tile it picks among
+ * the same images for kernels of one ray per work-item (all projections and samplers), and renders
+ * through each tuning the calibration can produce, with the keys left at auto, are the fixed
+ * choices' images for every projection, DVR included (where the packet width would change bits:
+ * with double positions, DVR packets take the unit-thickness path only where all their lanes are
+ * one unit distance thick, so its bits depend on the packet's rays, and auto keeps its width).
+ * Equal raw frames make equal PNG and PFM bytes.
+ */
+class TuningIdentityTest {
+  @TempDir
+  static Path tmp;
+
+  static org.apache.hadoop.fs.Path blob;
+  static org.apache.hadoop.fs.Path bytes;
+
+  @BeforeAll
+  static void volumes() throws Exception {
+    ClAssume.openClAvailable();
+    Random rnd = new Random(20261224);
+    int[] d = {37, 29, 41};
+    byte[] f = new byte[4 * d[0] * d[1] * d[2]];
+    byte[] u8 = new byte[d[0] * d[1] * d[2]];
+    for (int z = 0; z < d[2]; z++) {
+      for (int y = 0; y < d[1]; y++) {
+        for (int x = 0; x < d[0]; x++) {
+          int i = x + d[0] * (y + d[1] * z);
+          double r = Math.hypot(Math.hypot(x - 15, y - 13), z - 22);
+          float v = r < 10 ? (float) (0.3 + 0.7 * rnd.nextDouble()) : r > 17 ? (float) (0.2 * rnd.nextDouble()) : 0f;
+          DType.FLOAT32.put(f, i, v);
+          u8[i] = (byte) Math.round(v * 255);
+        }
+      }
+    }
+    blob = importVolume(new ArraySource(d, new double[] {1, 1.5, 0.75}, DType.FLOAT32, f), 16, "blob");
+    bytes = importVolume(new ArraySource(d, new double[] {1, 1, 1}, DType.UINT8, u8), 20, "bytes");
+  }
+
+  private static org.apache.hadoop.fs.Path importVolume(ArraySource src, int brick, String name) throws Exception {
+    org.apache.hadoop.fs.Path dir = new org.apache.hadoop.fs.Path(tmp.resolve(name).toUri());
+    new BrickImporter(new Configuration()).importVolume(src, new int[] {brick, brick, brick}, 3, dir);
+    return dir;
+  }
+
+  private static Configuration conf(String packet, String tile, boolean skip, boolean fp64) {
+    Configuration conf = new Configuration();
+    conf.set(ClKeys.PACKET.key(), packet);
+    conf.set(ClKeys.WORK_GROUP_TILE.key(), tile);
+    conf.setBoolean(ClKeys.EMPTY_SPACE_SKIPPING.key(), skip);
+    conf.setInt(ClKeys.PACKET_SKIP_RENDERS.key(), 1); // MIP, MinIP and DVR packets skip here too
+    conf.setBoolean(ClKeys.FP64_POSITIONS.key(), fp64);
+    return conf;
+  }
+
+  private static LocalRenderer.Frame render(org.apache.hadoop.fs.Path dir, SceneSpec s, Configuration conf) throws Exception {
+    return new LocalRenderer(conf, dir).renderFrame(s.build(), 0, 16);
+  }
+
+  private static SceneSpec scene(String projection, String interpolation, String camera, String view, double step) {
+    SceneSpec s = Scenes.spec(projection, interpolation, camera, view, "slice".equals(projection) ? 1 : step, 45, 37);
+    if ("dvr".equals(projection)) {
+      s.transferFunction = Scenes.normalizedTf(new double[] {0.0, 0, 0, 0, 0}, new double[] {0.1, 0.2, 0.4, 0.9, 0.02},
+          new double[] {0.25, 0, 0, 0, 0}, new double[] {0.6, 1.0, 0.6, 0.2, 0.3}, new double[] {0.9, 1, 1, 1, 1});
+      s.ertThreshold = 0.97; // some rays stop early, some turn opaque, lanes of one packet at different samples
+      s.transferFunction.unitDistance = step; // at step 1 every sample inside a chord is one unit distance thick
+    }
+    if ("slice".equals(projection)) {
+      s.slice = 0.4;
+    }
+    if ("iso".equals(projection)) {
+      s.iso = 0.5;
+    }
+    return s;
+  }
+
+  private static void assertSameImage(LocalRenderer.Frame want, LocalRenderer.Frame got, String what) {
+    assertEquals(want.latticeSamples, got.latticeSamples, what + ": lattice samples");
+    assertArrayEquals(want.raw, got.raw, what + ": the image changed");
+  }
+
+  @Test
+  void everyCalibratedPacketWidthRendersTheSameImage() throws Exception {
+    int cases = 0;
+    for (org.apache.hadoop.fs.Path dir : new org.apache.hadoop.fs.Path[] {blob, bytes}) {
+      for (String proj : new String[] {"mip", "minip", "average", "sum", "slice"}) {
+        for (String interp : new String[] {"nearest", "trilinear"}) {
+          for (boolean fp64 : new boolean[] {true, false}) {
+            for (boolean skip : new boolean[] {true, false}) {
+              String cam = cases % 2 == 0 ? "orthographic" : "perspective";
+              SceneSpec s = scene(proj, interp, cam, cases % 3 == 0 ? "30,20" : "-113,-47", cases % 4 < 2 ? 1 : 0.7);
+              LocalRenderer.Frame first = null;
+              for (int w : Calibration.PACKETS) {
+                LocalRenderer.Frame f = render(dir, s, conf(Integer.toString(w), "0", skip, fp64));
+                if (first == null) {
+                  first = f;
+                  assertTrue(f.samplesTaken > 0, proj);
+                } else {
+                  assertSameImage(first, f, dir.getName() + " " + proj + " " + interp + " " + cam + " fp64=" + fp64 + " skip="
+                      + skip + ", packets of " + w);
+                }
+              }
+              cases++;
+            }
+          }
+        }
+      }
+    }
+    assertEquals(80, cases);
+  }
+
+  @Test
+  void everyCalibratedTileRendersTheSameImageWithOneRayPerWorkItem() throws Exception {
+    int cases = 0;
+    for (String proj : new String[] {"mip", "minip", "average", "sum", "slice", "dvr", "iso"}) {
+      for (String interp : new String[] {"nearest", "trilinear", "cubic"}) {
+        org.apache.hadoop.fs.Path dir = cases % 2 == 0 ? blob : bytes;
+        String cam = cases % 3 == 0 ? "perspective" : "orthographic";
+        SceneSpec s = scene(proj, interp, cam, cases % 2 == 0 ? "30,20" : "-113,-47", 1);
+        LocalRenderer.Frame first = null;
+        for (int t : Calibration.TILES) {
+          LocalRenderer.Frame f = render(dir, s, conf("0", Integer.toString(t), true, true));
+          if (first == null) {
+            first = f;
+          } else {
+            assertSameImage(first, f, dir.getName() + " " + proj + " " + interp + " " + cam + ", work-group tile " + t);
+          }
+        }
+        cases++;
+      }
+    }
+    assertEquals(21, cases);
+  }
+
+  /** Every tuning the calibration can produce, handed to the kernels as a job's client hands it, with the keys at auto. */
+  @Test
+  void everyTuningRendersTheFixedChoicesImages() throws Exception {
+    ClContext cl = ClContext.shared("", "auto");
+    String id = DeviceTuning.identity(cl);
+    List<String> tunings = new ArrayList<>();
+    for (int w : cl.isCpu() ? Calibration.PACKETS : new int[] {0}) {
+      for (int t : Calibration.TILES) {
+        tunings.add(new DeviceTuning(w, t, DeviceTuning.Source.CACHED, cl.deviceName(), "2026-12-24", 0, "", "").encode(id));
+      }
+    }
+    int cases = 0;
+    for (String proj : new String[] {"mip", "minip", "average", "sum", "slice", "dvr", "iso"}) {
+      for (String interp : new String[] {"nearest", "trilinear", "cubic"}) {
+        org.apache.hadoop.fs.Path dir = cases % 2 == 0 ? blob : bytes;
+        // orthographic at step 1 for DVR: unit-thick samples, where the packet width would change bits
+        String cam = "dvr".equals(proj) || cases % 3 != 0 ? "orthographic" : "perspective";
+        SceneSpec s = scene(proj, interp, cam, cases % 2 == 0 ? "30,20" : "-113,-47", 1);
+        Configuration fixed = conf("auto", "auto", true, true);
+        fixed.setBoolean(ClKeys.TUNING.key(), false);
+        LocalRenderer.Frame want = render(dir, s, fixed);
+        assertTrue(want.samplesTaken > 0, proj + " " + interp);
+        for (String t : tunings) {
+          Configuration tuned = conf("auto", "auto", true, true);
+          tuned.set(ClKeys.TUNING_CHOSEN.key(), t);
+          assertSameImage(want, render(dir, s, tuned), dir.getName() + " " + proj + " " + interp + " " + cam + " with "
+              + DeviceTuning.decode(t, id));
+        }
+        cases++;
+      }
+    }
+    assertEquals(21, cases);
+  }
+}
