@@ -355,7 +355,12 @@ static int maxLane(intP v)
    SKIP_BLOCK samples (a divisor of SKIP_EVERY and of ERT_EVERY): the box around a shorter stretch
    of the lanes' rays holds fewer cells, so fewer blocks touch one that is not empty */
 #define SKIP_EVERY 8
+#ifdef VOLMR_SKIP_BLOCK
+/* the device's calibrated block (org.volmr.cl.DeviceTuning): 4 or 8, the same bits */
+#define SKIP_BLOCK VOLMR_SKIP_BLOCK
+#else
 #define SKIP_BLOCK 4
+#endif
 #if SKIP_EVERY % SKIP_BLOCK != 0 || ERT_EVERY % SKIP_BLOCK != 0
 #error "SKIP_BLOCK must divide SKIP_EVERY and ERT_EVERY"
 #endif

@@ -17,8 +17,9 @@ import org.volmr.volume.VolumeMeta;
  * smooth field with noise, {@link #EDGE}^3 float voxels, trilinear MIP to {@link #IMAGE}^2 pixels)
  * with each alternative of a choice, timed a few times each, the alternative of the smallest median
  * winning. Only choices whose alternatives render the same image bytes are calibrated
- * ({@code TuningIdentityTest}): the packet width where packets are taken, and the 2D work-group
- * tile of kernels that cast one ray per work-item.
+ * ({@code TuningIdentityTest}): the packet width where packets are taken, the samples per cell
+ * test of packets that skip (on a sparse brick), and the 2D work-group tile of kernels that cast
+ * one ray per work-item.
  */
 final class Calibration {
   /** Edge of the synthetic brick, in voxels. */
@@ -29,6 +30,8 @@ final class Calibration {
   static final int[] PACKETS = {ClKeys.PACKET_CPU, 8};
   /** The work-group tiles calibrated for kernels of one ray per work-item, the fixed choice (1D groups, 0) first. */
   static final int[] TILES = {0, 8, 16};
+  /** The samples per packet skip test calibrated where packets are taken, the fixed choice first. */
+  static final int[] SKIP_BLOCKS = {RaycastProgram.SKIP_BLOCK, 8};
   /** Timed renders of each alternative at least, and at most. */
   static final int MIN_REPS = 3;
   static final int MAX_REPS = 5;
@@ -101,17 +104,27 @@ final class Calibration {
     return new Choice(candidates[best], candidates.clone(), medians, first);
   }
 
-  /** The calibrated choices for {@code cl}'s device: the packet width (CPU devices) and the work-group tile. */
+  /** The calibrated choices for {@code cl}'s device: the packet width and skip block (CPU devices) and the work-group tile. */
   static DeviceTuning run(ClContext cl) throws IOException, InterruptedException {
     long t0 = System.nanoTime();
-    Synthetic s = new Synthetic();
+    Synthetic s = new Synthetic(false);
     int packet = 0;
     String packetTimes = "";
+    int block = RaycastProgram.SKIP_BLOCK;
+    String blockTimes = "";
     if (cl.isCpu()) {
       try (Renderers r = new Renderers(s, w -> new ClKernels(cl, true, false, 0, 0, true, w))) {
         Choice p = choose(PACKETS, r::time, BUDGET_SECONDS);
         packet = p.winner();
         packetTimes = p.toString();
+      }
+      // skipping pays where cells are empty: a sparse brick, its cell ranges computed at upload
+      int lanes = packet;
+      try (Renderers r = new Renderers(new Synthetic(true),
+          b -> new ClKernels(cl, true, true, 0, 0, true, lanes, 1).skipBlock(b))) {
+        Choice b = choose(SKIP_BLOCKS, r::time, BUDGET_SECONDS);
+        block = b.winner();
+        blockTimes = b.toString();
       }
     }
     Choice t;
@@ -119,8 +132,8 @@ final class Calibration {
       t = choose(TILES, r::time, BUDGET_SECONDS);
     }
     long millis = (System.nanoTime() - t0) / 1_000_000;
-    return new DeviceTuning(packet, t.winner(), DeviceTuning.Source.CALIBRATED, cl.deviceName(),
-        java.time.LocalDate.now(java.time.ZoneOffset.UTC).toString(), millis, packetTimes, t.toString());
+    return new DeviceTuning(packet, t.winner(), block, DeviceTuning.Source.CALIBRATED, cl.deviceName(),
+        java.time.LocalDate.now(java.time.ZoneOffset.UTC).toString(), millis, packetTimes, t.toString(), blockTimes);
   }
 
   /** One renderer of the synthetic brick per alternative, made (and the brick uploaded) at its first render. */
@@ -158,13 +171,16 @@ final class Calibration {
     }
   }
 
-  /** The synthetic brick, its one-brick volume and the scene rendered: the same for every alternative. */
+  /**
+   * The synthetic brick, its one-brick volume and the scene rendered: the same for every alternative;
+   * sparse, the field only inside three tubes (about 3% of the voxels) and 0 elsewhere.
+   */
   private static final class Synthetic {
     final VolumeMeta meta = new VolumeMeta();
     final Brick brick;
     final Scene scene;
 
-    Synthetic() {
+    Synthetic(boolean sparse) {
       int[] dims = {EDGE, EDGE, EDGE};
       BrickGrid g = new BrickGrid(dims, dims, 1);
       meta.source = "calibration";
@@ -190,7 +206,9 @@ final class Calibration {
         for (int y = 0; y < sd[1]; y++) {
           for (int x = 0; x < sd[0]; x++) {
             double smooth = 0.5 + 0.25 * Math.sin(x * 0.3) * Math.cos(y * 0.2) * Math.sin(z * 0.25);
-            DType.FLOAT32.put(data, i++, 0.8 * smooth + 0.2 * rnd.nextDouble());
+            double v = 0.8 * smooth + 0.2 * rnd.nextDouble();
+            boolean tube = Math.hypot(y - 20, z - 40) < 4 || Math.hypot(x - 44, z - 24) < 3 || Math.hypot(x - 16, y - 48) < 3;
+            DType.FLOAT32.put(data, i++, !sparse || tube ? v : 0);
           }
         }
       }

@@ -93,6 +93,12 @@ public final class ClBrickKernel implements BrickKernel {
    */
   public ClBrickKernel(ClContext cl, KernelSpec o, boolean fp64, boolean skip, long maxDeviceMemory, int tile, boolean stored,
       int packet, int packetSkipRenders) {
+    this(cl, o, fp64, skip, maxDeviceMemory, tile, stored, packet, packetSkipRenders, RaycastProgram.SKIP_BLOCK);
+  }
+
+  /** As above; packets that skip test their cells per {@code skipBlock} samples (4 or 8, the same bits; {@link ClKeys#PACKET_SKIP_BLOCK}). */
+  public ClBrickKernel(ClContext cl, KernelSpec o, boolean fp64, boolean skip, long maxDeviceMemory, int tile, boolean stored,
+      int packet, int packetSkipRenders, int skipBlock) {
     this.memory = new DeviceMemory(cl, maxDeviceMemory);
     this.cl = cl;
     this.stored = stored && !o.image() && cl.littleEndian();
@@ -121,7 +127,7 @@ public final class ClBrickKernel implements BrickKernel {
     boolean skips = skip && o.interpolation() != Interpolation.CUBIC && !preIntegrated
         && (projection == Projection.MIP || projection == Projection.MINIP || projection == Projection.DVR);
     boolean computeCells = lanes == 0 || o.rendersPerUpload() >= packetSkipRenders;
-    this.program = new RaycastProgram(cl, o, realFp64, tile, skips, lanes);
+    this.program = new RaycastProgram(cl, o, realFp64, tile, skips, lanes, skipBlock);
     this.launch = new RaycastLaunch(o, realFp64, preIntegrated, tile);
     deviceRays(null);
     boolean ok = false;

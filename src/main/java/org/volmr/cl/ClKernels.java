@@ -20,8 +20,10 @@ public final class ClKernels implements BrickKernel.Factory {
   private final int packetSkipRenders;
   /** {@link ClKeys#DEVICE_RAYS}: true, false, null for auto. */
   private Boolean deviceRays;
-  /** What {@link ClKeys#PACKET_AUTO} and {@link ClKeys#TILE_AUTO} take; null: the fixed choices. */
+  /** What {@link ClKeys#PACKET_AUTO}, {@link ClKeys#TILE_AUTO} and {@link ClKeys#SKIP_BLOCK_AUTO} take; null: the fixed choices. */
   private DeviceTuning tuning;
+  /** Samples per packet skip test ({@link ClKeys#PACKET_SKIP_BLOCK}): 4, 8 or {@link ClKeys#SKIP_BLOCK_AUTO}. */
+  private int skipBlock = ClKeys.SKIP_BLOCK_AUTO;
 
   public ClKernels(ClContext cl, boolean fp64, boolean skip) {
     this(cl, fp64, skip, 0);
@@ -80,6 +82,12 @@ public final class ClKernels implements BrickKernel.Factory {
     return this;
   }
 
+  /** Samples per cell test of packets that skip: 4, 8 or {@link ClKeys#SKIP_BLOCK_AUTO} (the tuning's, else 4); returns this. */
+  public ClKernels skipBlock(int samples) {
+    this.skipBlock = samples;
+    return this;
+  }
+
   /** Kernels on the shared context for the configured platform and device type, calibrating the device where it must ({@link DeviceTuning}). */
   public static ClKernels fromConfig(ConfigKey.Lookup conf) {
     return fromConfig(conf, true);
@@ -94,11 +102,14 @@ public final class ClKernels implements BrickKernel.Factory {
     cl.binaryCache(KernelBinaryCache.of(conf));
     int packet = ClKeys.packet(conf);
     int tile = ClKeys.workGroupTile(conf);
-    DeviceTuning t = packet == ClKeys.PACKET_AUTO || tile == ClKeys.TILE_AUTO ? DeviceTuning.forDevice(conf, cl, mayCalibrate) : null;
+    int block = ClKeys.packetSkipBlock(conf);
+    DeviceTuning t = packet == ClKeys.PACKET_AUTO || tile == ClKeys.TILE_AUTO || block == ClKeys.SKIP_BLOCK_AUTO
+        ? DeviceTuning.forDevice(conf, cl, mayCalibrate) : null;
     return new ClKernels(cl,
         ClKeys.FP64_POSITIONS.getBoolean(conf), ClKeys.EMPTY_SPACE_SKIPPING.getBoolean(conf), ClKeys.maxDeviceMemory(conf),
         tile, ClKeys.STORED_VOXELS.getBoolean(conf), packet,
-        ClKeys.PACKET_SKIP_RENDERS.getInt(conf, 1, Integer.MAX_VALUE)).deviceRays(ClKeys.deviceRays(conf)).tuning(t);
+        ClKeys.PACKET_SKIP_RENDERS.getInt(conf, 1, Integer.MAX_VALUE)).deviceRays(ClKeys.deviceRays(conf)).tuning(t)
+        .skipBlock(block);
   }
 
   /** The device kernels run on. */
@@ -109,10 +120,14 @@ public final class ClKernels implements BrickKernel.Factory {
   @Override
   public BrickKernel create(KernelSpec spec) {
     int[] c = choices(spec);
-    return new ClBrickKernel(cl, spec, fp64, skip, maxDeviceMemory, c[1], stored, c[0], packetSkipRenders).deviceRays(deviceRays);
+    return new ClBrickKernel(cl, spec, fp64, skip, maxDeviceMemory, c[1], stored, c[0], packetSkipRenders, c[2])
+        .deviceRays(deviceRays);
   }
 
-  /** The packet width (or {@link ClKeys#PACKET_AUTO}) and work-group tile a kernel for {@code spec} is given: the keys', else the tuning's. */
+  /**
+   * The packet width (or {@link ClKeys#PACKET_AUTO}), work-group tile and samples per packet skip
+   * test a kernel for {@code spec} is given: the keys', else the tuning's.
+   */
   int[] choices(KernelSpec spec) {
     int p = packet;
     if (p == ClKeys.PACKET_AUTO && tuning != null) {
@@ -124,6 +139,7 @@ public final class ClKernels implements BrickKernel.Factory {
       boolean packets = RaycastProgram.packetWidth(p, cl.isCpu(), spec, 0) > 0;
       t = tuning == null || packets ? 0 : tuning.tile;
     }
-    return new int[] {p, t};
+    int b = skipBlock != ClKeys.SKIP_BLOCK_AUTO ? skipBlock : tuning != null ? tuning.skipBlock : RaycastProgram.SKIP_BLOCK;
+    return new int[] {p, t, b};
   }
 }

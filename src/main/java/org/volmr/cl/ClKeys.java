@@ -72,6 +72,31 @@ public final class ClKeys implements KeyHolder {
           + "importer stored beside the bricks; for volumes imported without them, they compute the ranges at upload, and "
           + "skip, only when an uploaded brick serves at least this many renders: the job's mappers render every frame of "
           + "a brick per upload, the local path one (1 or more).");
+  public static final ConfigKey PACKET_SKIP_BLOCK = ConfigKey.of("volmr.cl.packet-skip.block", "auto",
+      "Samples per cell test of packet kernels that skip (volmr.cl.empty-space-skipping.enabled): 4 or 8, the same images "
+          + "(the test is exact either way); auto takes the device's calibrated block (volmr.cl.tuning.enabled), else 4.");
+
+  /** {@link #PACKET_SKIP_BLOCK} "auto": the device's tuning decides. */
+  public static final int SKIP_BLOCK_AUTO = -1;
+
+  /**
+   * The configured samples per packet skip test: {@link #SKIP_BLOCK_AUTO}, 4 or 8.
+   *
+   * @throws IllegalArgumentException naming the key and the values it takes
+   */
+  public static int packetSkipBlock(ConfigKey.Lookup conf) {
+    String v = PACKET_SKIP_BLOCK.get(conf).trim().toLowerCase(Locale.ROOT);
+    switch (v) {
+      case "auto":
+        return SKIP_BLOCK_AUTO;
+      case "4":
+      case "8":
+        return Integer.parseInt(v);
+      default:
+        throw new IllegalArgumentException(PACKET_SKIP_BLOCK.key() + " must be auto, 4 or 8, got '" + PACKET_SKIP_BLOCK.get(conf) + "'");
+    }
+  }
+
   public static final ConfigKey MAX_DEVICE_MEMORY = ConfigKey.of("volmr.cl.max-device-memory", "0",
       "Bytes of device memory one brick kernel (a map task's brick, rays and tables) may hold; an allocation beyond it, or a "
           + "buffer beyond the device's CL_DEVICE_MAX_MEM_ALLOC_SIZE, fails with one line naming the device and the remedy "
@@ -97,10 +122,10 @@ public final class ClKeys implements KeyHolder {
           + "the width).");
 
   public static final ConfigKey TUNING = ConfigKey.of("volmr.cl.tuning.enabled", "true",
-      "Choose what volmr.cl.packet and volmr.cl.work-group.tile leave at auto by a short calibration (a few renders of a "
+      "Choose what volmr.cl.packet, volmr.cl.work-group.tile and volmr.cl.packet-skip.block leave at auto by a short calibration (a few renders of a "
           + "small synthetic brick with each alternative, a second or two) the first time a device is used, kept per "
           + "device, driver and kernel source in volmr.cl.tuning.dir; it chooses only among alternatives that render the "
-          + "same image bytes. false takes the fixed choices (packets of 16 on CPU devices, 1D work-groups). A JVM system "
+          + "same image bytes. false takes the fixed choices (packets of 16 on CPU devices, 1D work-groups, skip tests per 4 samples). A JVM system "
           + "property of this name sets the default.");
   public static final ConfigKey TUNING_DIR = ConfigKey.of("volmr.cl.tuning.dir", "",
       "Directory of the devices' calibrated choices (volmr.cl.tuning.enabled), one small file per device; empty: "

@@ -47,6 +47,8 @@ public final class DeviceTuning {
   final int packet;
   /** The work-group tile auto takes for kernels of one ray per work-item: 0 (1D groups), 8 or 16. */
   final int tile;
+  /** Samples per cell test of packets that skip: 4 or 8. */
+  final int skipBlock;
   final Source source;
   final String device;
   /** The day of the calibration (UTC, ISO), empty for fixed choices. */
@@ -56,18 +58,21 @@ public final class DeviceTuning {
   /** Each alternative's median render time, as measured (for the record; empty where not calibrated). */
   final String packetTimes;
   final String tileTimes;
+  final String skipTimes;
   /** Why the choices are fixed (Source.FIXED), else empty. */
   final String reason;
 
-  DeviceTuning(int packet, int tile, Source source, String device, String date, long millis, String packetTimes,
-      String tileTimes) {
-    this(packet, tile, source, device, date, millis, packetTimes, tileTimes, "");
+  DeviceTuning(int packet, int tile, int skipBlock, Source source, String device, String date, long millis,
+      String packetTimes, String tileTimes, String skipTimes) {
+    this(packet, tile, skipBlock, source, device, date, millis, packetTimes, tileTimes, skipTimes, "");
   }
 
-  private DeviceTuning(int packet, int tile, Source source, String device, String date, long millis, String packetTimes,
-      String tileTimes, String reason) {
+  private DeviceTuning(int packet, int tile, int skipBlock, Source source, String device, String date, long millis,
+      String packetTimes, String tileTimes, String skipTimes, String reason) {
     this.packet = packet;
     this.tile = tile;
+    this.skipBlock = skipBlock;
+    this.skipTimes = skipTimes;
     this.source = source;
     this.device = device;
     this.date = date;
@@ -79,12 +84,13 @@ public final class DeviceTuning {
 
   /** The fixed choices for {@code cl}'s device ({@code why} they are used): packets of {@link ClKeys#PACKET_CPU} on CPU devices, 1D work-groups. */
   static DeviceTuning fixed(ClContext cl, String why) {
-    return new DeviceTuning(cl.isCpu() ? ClKeys.PACKET_CPU : 0, 0, Source.FIXED, cl.deviceName(), "", 0, "", "", why);
+    return new DeviceTuning(cl.isCpu() ? ClKeys.PACKET_CPU : 0, 0, RaycastProgram.SKIP_BLOCK, Source.FIXED, cl.deviceName(), "", 0,
+        "", "", "", why);
   }
 
   /** The same choices, from {@code s}. */
   DeviceTuning from(Source s) {
-    return new DeviceTuning(packet, tile, s, device, date, millis, packetTimes, tileTimes, reason);
+    return new DeviceTuning(packet, tile, skipBlock, s, device, date, millis, packetTimes, tileTimes, skipTimes, reason);
   }
 
   /** The packet width {@link ClKeys#PACKET_AUTO} takes for a kernel of {@code spec}: the calibrated one, but DVR's fixed one. */
@@ -106,7 +112,8 @@ public final class DeviceTuning {
     who.add("platform name " + cl.platformName());
     who.addAll(cl.compilerIdentity());
     String what = "device tuning: packets " + java.util.Arrays.toString(Calibration.PACKETS) + ", tiles "
-        + java.util.Arrays.toString(Calibration.TILES) + ", brick " + Calibration.EDGE + ", image " + Calibration.IMAGE;
+        + java.util.Arrays.toString(Calibration.TILES) + ", skip blocks " + java.util.Arrays.toString(Calibration.SKIP_BLOCKS)
+        + ", brick " + Calibration.EDGE + ", image " + Calibration.IMAGE;
     return KernelBinaryCache.key(ClContext.loadKernel("raycast.cl"), what, cl.deviceName(), who);
   }
 
@@ -199,11 +206,13 @@ public final class DeviceTuning {
     Properties p = new Properties();
     p.setProperty("packet", Integer.toString(packet));
     p.setProperty("tile", Integer.toString(tile));
+    p.setProperty("skip-block", Integer.toString(skipBlock));
     p.setProperty("device", device);
     p.setProperty("calibrated", date);
     p.setProperty("calibration-ms", Long.toString(millis));
     p.setProperty("packet-medians", packetTimes);
     p.setProperty("tile-medians", tileTimes);
+    p.setProperty("skip-block-medians", skipTimes);
     if (source == Source.FIXED) {
       p.setProperty("fixed", reason);
     }
@@ -218,6 +227,7 @@ public final class DeviceTuning {
   static DeviceTuning fromProperties(Properties p, Source source) {
     int packet = choice(p, "packet", 0, 8, 16);
     int tile = choice(p, "tile", Calibration.TILES);
+    int block = choice(p, "skip-block", Calibration.SKIP_BLOCKS);
     String device = field(p, "device");
     String date = field(p, "calibrated");
     long ms;
@@ -228,8 +238,8 @@ public final class DeviceTuning {
     }
     String fixed = p.getProperty("fixed");
     Source s = fixed != null ? Source.FIXED : source;
-    return new DeviceTuning(packet, tile, s, device, date, ms, p.getProperty("packet-medians", ""),
-        p.getProperty("tile-medians", ""), fixed != null ? fixed : "");
+    return new DeviceTuning(packet, tile, block, s, device, date, ms, p.getProperty("packet-medians", ""),
+        p.getProperty("tile-medians", ""), p.getProperty("skip-block-medians", ""), fixed != null ? fixed : "");
   }
 
   private static String field(Properties p, String name) {
@@ -304,33 +314,21 @@ public final class DeviceTuning {
     DeviceTuning t = chosen.isEmpty() ? null : decode(chosen, null);
     int packetKey = ClKeys.packet(jobConf);
     int tileKey = ClKeys.workGroupTile(jobConf);
-    StringBuilder s = new StringBuilder("tuning: ");
-    if (t == null && (packetKey == ClKeys.PACKET_AUTO || tileKey == ClKeys.TILE_AUTO)) {
-      s.append(packetKey == ClKeys.PACKET_AUTO ? "packet auto" : "packet " + packetKey + " (set by " + ClKeys.PACKET.key() + ")");
-      s.append(", work-group tile ").append(tileKey == ClKeys.TILE_AUTO ? "auto" : tileKey + " (set by " + ClKeys.WORK_GROUP_TILE.key() + ")");
-      return s.append(": each map task's device, from its node's calibration where one is cached, else fixed").toString();
+    int blockKey = ClKeys.packetSkipBlock(jobConf);
+    boolean anyAuto = packetKey == ClKeys.PACKET_AUTO || tileKey == ClKeys.TILE_AUTO || blockKey == ClKeys.SKIP_BLOCK_AUTO;
+    List<String> parts = new ArrayList<>();
+    parts.add(packetKey != ClKeys.PACKET_AUTO ? "packet " + packetKey + " (set by " + ClKeys.PACKET.key() + ")"
+        : t == null ? "packet auto" : "packet " + t.packet + (t.packet != 0 && t.packet != ClKeys.PACKET_CPU ? " (DVR " + ClKeys.PACKET_CPU + ")" : ""));
+    parts.add(tileKey != ClKeys.TILE_AUTO ? "work-group tile " + tileKey + " (set by " + ClKeys.WORK_GROUP_TILE.key() + ")"
+        : t == null ? "work-group tile auto" : "work-group tile " + t.tile + (t.tile == 0 ? " (1D)" : "") + " where one ray per work-item");
+    parts.add(blockKey != ClKeys.SKIP_BLOCK_AUTO ? "skip test per " + blockKey + " samples (set by " + ClKeys.PACKET_SKIP_BLOCK.key() + ")"
+        : t == null ? "skip test per auto samples" : "skip test per " + t.skipBlock + " samples");
+    String s = "tuning: " + String.join(", ", parts);
+    if (!anyAuto) {
+      return s;
     }
-    boolean tuned = false;
-    if (packetKey != ClKeys.PACKET_AUTO) {
-      s.append("packet ").append(packetKey).append(" (set by ").append(ClKeys.PACKET.key()).append(")");
-    } else {
-      s.append("packet ").append(t.packet);
-      if (t.packet != 0 && t.packet != ClKeys.PACKET_CPU) {
-        s.append(" (DVR ").append(ClKeys.PACKET_CPU).append(")");
-      }
-      tuned = true;
-    }
-    s.append(", work-group tile ");
-    if (tileKey != ClKeys.TILE_AUTO) {
-      s.append(tileKey).append(" (set by ").append(ClKeys.WORK_GROUP_TILE.key()).append(")");
-    } else {
-      s.append(t.tile).append(t.tile == 0 ? " (1D)" : "").append(" where one ray per work-item");
-      tuned = true;
-    }
-    if (tuned) {
-      s.append(" (").append(t.whence()).append(")");
-    }
-    return s.toString();
+    return s + (t == null ? ": each map task's device, from its node's calibration where one is cached, else fixed"
+        : " (" + t.whence() + ")");
   }
 
   /** Whence the choices came, for the summary. */
@@ -347,6 +345,6 @@ public final class DeviceTuning {
 
   @Override
   public String toString() {
-    return "packet " + packet + ", work-group tile " + tile + " (" + whence() + ")";
+    return "packet " + packet + ", work-group tile " + tile + ", skip test per " + skipBlock + " samples (" + whence() + ")";
   }
 }

@@ -25,6 +25,8 @@ final class RaycastProgram implements AutoCloseable {
   static final int PACKET_W = 8;
   /** The options of the variants that test cells ({@link CellRanges}) to leap empty space. */
   private static final String SKIP_OPTIONS = " -D VOLMR_SKIP -D VOLMR_CELL=" + CellRanges.CELL;
+  /** Samples of a packet's skip test when the build names none (packets.cl's SKIP_BLOCK). */
+  static final int SKIP_BLOCK = 4;
 
   /** One kernel of the program and the rays each of its work-items casts (0: one, the scalar kernel). */
   record Variant(cl_kernel kernel, int packet) {}
@@ -32,6 +34,8 @@ final class RaycastProgram implements AutoCloseable {
   private final ClContext cl;
   private final String options;
   private final int packet;
+  /** Samples of a packet's skip test: 4 or 8. */
+  private final int skipBlock;
   /** Kernels by their whole build options. */
   private final Map<String, cl_kernel> kernels = new LinkedHashMap<>();
 
@@ -41,9 +45,23 @@ final class RaycastProgram implements AutoCloseable {
    * {@code skip}, packets of {@code packet} rays (0: none; {@link #packetWidth} resolved).
    */
   RaycastProgram(ClContext cl, KernelSpec o, boolean fp64, int tile, boolean skip, int packet) {
+    this(cl, o, fp64, tile, skip, packet, SKIP_BLOCK);
+  }
+
+  /** As above, packets that test cells doing so per {@code skipBlock} samples (4 or 8: the same bits). */
+  RaycastProgram(ClContext cl, KernelSpec o, boolean fp64, int tile, boolean skip, int packet, int skipBlock) {
+    if (skipBlock != 4 && skipBlock != 8) {
+      throw new IllegalArgumentException("a packet's skip test takes 4 or 8 samples, not " + skipBlock);
+    }
     this.cl = cl;
     this.options = options(o, fp64, tile, skip);
     this.packet = packet;
+    this.skipBlock = skipBlock;
+  }
+
+  /** The build option of packets that test cells per {@code block} samples: none for the kernel's own 4. */
+  static String skipBlockOptions(int block) {
+    return block == SKIP_BLOCK ? "" : " -D VOLMR_SKIP_BLOCK=" + block;
   }
 
   /**
@@ -160,6 +178,9 @@ final class RaycastProgram implements AutoCloseable {
     int lanes = packet > 0 && (dims == null || (long) dims[0] * dims[1] * dims[2] < (1L << 31)) ? packet : 0;
     if (lanes > 0) {
       opts += packetOptions(lanes);
+      if (skipCells) {
+        opts += skipBlockOptions(skipBlock);
+      }
     }
     cl_kernel k = kernels.get(opts);
     if (k == null) {

@@ -36,7 +36,12 @@ class DeviceTuningTest {
   Path tmp;
 
   private static DeviceTuning tuning(int packet, int tile, DeviceTuning.Source s) {
-    return new DeviceTuning(packet, tile, s, "pthread-test-cpu", "2026-12-24", 1234, "16:2.00ms 8:1.00ms", "0:3.00ms 8:4.00ms 16:5.00ms");
+    return tuning(packet, tile, 8, s);
+  }
+
+  private static DeviceTuning tuning(int packet, int tile, int block, DeviceTuning.Source s) {
+    return new DeviceTuning(packet, tile, block, s, "pthread-test-cpu", "2026-12-24", 1234, "16:2.00ms 8:1.00ms",
+        "0:3.00ms 8:4.00ms 16:5.00ms", "4:2.00ms 8:1.50ms");
   }
 
   @Test
@@ -50,6 +55,8 @@ class DeviceTuningTest {
     DeviceTuning t = r.tuning();
     assertEquals(8, t.packet);
     assertEquals(16, t.tile);
+    assertEquals(8, t.skipBlock);
+    assertEquals("4:2.00ms 8:1.50ms", t.skipTimes);
     assertEquals(DeviceTuning.Source.CACHED, t.source, "read back, it is a cached choice");
     assertEquals("pthread-test-cpu", t.device);
     assertEquals("2026-12-24", t.date);
@@ -73,6 +80,7 @@ class DeviceTuningTest {
     bad.put("truncated", good.substring(0, good.indexOf("packet")));
     bad.put("packet 12", good.replaceAll("(?m)^packet=.*$", "packet=12"));
     bad.put("tile x", good.replaceAll("(?m)^tile=.*$", "tile=x"));
+    bad.put("skip block 5", good.replaceAll("(?m)^skip-block=.*$", "skip-block=5"));
     bad.put("another identity", good.replaceAll("(?m)^identity=.*$", "identity=someone-else"));
     bad.put("no format line", good.substring(good.indexOf('\n') + 1));
     for (Map.Entry<String, String> e : bad.entrySet()) {
@@ -131,23 +139,27 @@ class DeviceTuningTest {
     ClAssume.openClAvailable();
     ClContext cl = ClContext.shared("", "auto");
     org.junit.jupiter.api.Assumptions.assumeTrue(cl.isCpu(), "packet choices are those of a CPU device; this one is " + cl.label());
-    DeviceTuning t = tuning(8, 16, DeviceTuning.Source.CACHED);
+    DeviceTuning t = tuning(8, 16, 8, DeviceTuning.Source.CACHED);
     KernelSpec mip = spec(Projection.MIP, Interpolation.TRILINEAR);
     KernelSpec dvr = spec(Projection.DVR, Interpolation.TRILINEAR);
     KernelSpec iso = spec(Projection.ISO, Interpolation.TRILINEAR);
-    // both keys auto: the tuned width; the tuned tile only where there is no packet kernel
-    assertArrayEquals(new int[] {8, 0}, kernels(cl, ClKeys.PACKET_AUTO, ClKeys.TILE_AUTO, t).choices(mip));
-    assertArrayEquals(new int[] {ClKeys.PACKET_CPU, 0}, kernels(cl, ClKeys.PACKET_AUTO, ClKeys.TILE_AUTO, t).choices(dvr),
+    int auto = ClKeys.PACKET_AUTO;
+    int tileAuto = ClKeys.TILE_AUTO;
+    int blockAuto = ClKeys.SKIP_BLOCK_AUTO;
+    // every key auto: the tuned width and skip block; the tuned tile only where there is no packet kernel
+    assertArrayEquals(new int[] {8, 0, 8}, kernels(cl, auto, tileAuto, blockAuto, t).choices(mip));
+    assertArrayEquals(new int[] {ClKeys.PACKET_CPU, 0, 8}, kernels(cl, auto, tileAuto, blockAuto, t).choices(dvr),
         "DVR keeps the fixed width");
-    assertArrayEquals(new int[] {8, 16}, kernels(cl, ClKeys.PACKET_AUTO, ClKeys.TILE_AUTO, t).choices(iso));
+    assertArrayEquals(new int[] {8, 16, 8}, kernels(cl, auto, tileAuto, blockAuto, t).choices(iso));
     // the keys set
-    assertArrayEquals(new int[] {16, 0}, kernels(cl, 16, ClKeys.TILE_AUTO, t).choices(mip));
-    assertArrayEquals(new int[] {0, 16}, kernels(cl, 0, ClKeys.TILE_AUTO, t).choices(mip), "no packets: the tuned tile");
-    assertArrayEquals(new int[] {8, 8}, kernels(cl, ClKeys.PACKET_AUTO, 8, t).choices(mip), "a tile set takes packets away, as always");
-    assertArrayEquals(new int[] {8, 0}, kernels(cl, ClKeys.PACKET_AUTO, 0, t).choices(iso));
+    assertArrayEquals(new int[] {16, 0, 8}, kernels(cl, 16, tileAuto, blockAuto, t).choices(mip));
+    assertArrayEquals(new int[] {0, 16, 8}, kernels(cl, 0, tileAuto, blockAuto, t).choices(mip), "no packets: the tuned tile");
+    assertArrayEquals(new int[] {8, 8, 8}, kernels(cl, auto, 8, blockAuto, t).choices(mip), "a tile set takes packets away, as always");
+    assertArrayEquals(new int[] {8, 0, 8}, kernels(cl, auto, 0, blockAuto, t).choices(iso));
+    assertArrayEquals(new int[] {8, 0, 4}, kernels(cl, auto, tileAuto, 4, t).choices(mip));
     // no tuning: the fixed choices
-    assertArrayEquals(new int[] {ClKeys.PACKET_AUTO, 0}, kernels(cl, ClKeys.PACKET_AUTO, ClKeys.TILE_AUTO, null).choices(mip));
-    assertArrayEquals(new int[] {ClKeys.PACKET_AUTO, 0}, kernels(cl, ClKeys.PACKET_AUTO, ClKeys.TILE_AUTO, null).choices(iso));
+    assertArrayEquals(new int[] {auto, 0, 4}, kernels(cl, auto, tileAuto, blockAuto, null).choices(mip));
+    assertArrayEquals(new int[] {auto, 0, 4}, kernels(cl, auto, tileAuto, blockAuto, null).choices(iso));
   }
 
   @Test
@@ -199,10 +211,15 @@ class DeviceTuningTest {
     ByteArrayOutputStream err = new ByteArrayOutputStream();
     PrintStream was = System.err;
     DeviceTuning t;
+    double cpuSeconds;
     System.setErr(new PrintStream(err, true, StandardCharsets.UTF_8));
+    com.sun.management.OperatingSystemMXBean os =
+        (com.sun.management.OperatingSystemMXBean) java.lang.management.ManagementFactory.getOperatingSystemMXBean();
+    long cpu0 = os.getProcessCpuTime();
     try {
       t = DeviceTuning.forDevice(conf::get, cl, true);
     } finally {
+      cpuSeconds = (os.getProcessCpuTime() - cpu0) / 1e9;
       System.setErr(was);
       DeviceTuning.forget();
     }
@@ -216,24 +233,27 @@ class DeviceTuningTest {
     assertNull(again.damage());
     assertEquals(t.packet, again.tuning().packet);
     assertEquals(t.tile, again.tuning().tile);
-    System.out.println("calibration of " + cl.deviceName() + ": " + t + "; packets " + t.packetTimes + "; tiles " + t.tileTimes);
+    System.out.println("calibration of " + cl.deviceName() + " (" + String.format(java.util.Locale.ROOT, "%.2f", cpuSeconds)
+        + " s of process CPU time): " + t + "; packets " + t.packetTimes + "; tiles " + t.tileTimes + "; skip blocks " + t.skipTimes);
   }
 
   @Test
   void theSummarySaysWhatWasChosenAndWhence() {
-    String cached = tuning(8, 16, DeviceTuning.Source.CACHED).encode("id");
-    assertEquals("tuning: packet 8 (DVR 16), work-group tile 16 where one ray per work-item (calibrated 2026-12-24 on "
-        + "pthread-test-cpu, cached)", DeviceTuning.summary(lookup(ClKeys.TUNING_CHOSEN.key(), cached)));
-    String now = tuning(16, 0, DeviceTuning.Source.CALIBRATED).encode("id");
-    assertEquals("tuning: packet 16, work-group tile 0 (1D) where one ray per work-item (calibrated now on pthread-test-cpu in "
-        + "1.23 s, kept for later runs)", DeviceTuning.summary(lookup(ClKeys.TUNING_CHOSEN.key(), now)));
-    assertEquals("tuning: packet 16 (set by volmr.cl.packet), work-group tile 16 where one ray per work-item (calibrated "
-        + "2026-12-24 on pthread-test-cpu, cached)",
-        DeviceTuning.summary(lookup(ClKeys.TUNING_CHOSEN.key(), cached, ClKeys.PACKET.key(), "16")));
-    assertEquals("tuning: packet 0 (set by volmr.cl.packet), work-group tile 8 (set by volmr.cl.work-group.tile)",
-        DeviceTuning.summary(lookup(ClKeys.TUNING_CHOSEN.key(), cached, ClKeys.PACKET.key(), "0", ClKeys.WORK_GROUP_TILE.key(), "8")));
-    assertEquals("tuning: packet auto, work-group tile auto: each map task's device, from its node's calibration where one "
-        + "is cached, else fixed", DeviceTuning.summary(lookup()));
+    String cached = tuning(8, 16, 8, DeviceTuning.Source.CACHED).encode("id");
+    String key = ClKeys.TUNING_CHOSEN.key();
+    assertEquals("tuning: packet 8 (DVR 16), work-group tile 16 where one ray per work-item, skip test per 8 samples "
+        + "(calibrated 2026-12-24 on pthread-test-cpu, cached)", DeviceTuning.summary(lookup(key, cached)));
+    String now = tuning(16, 0, 4, DeviceTuning.Source.CALIBRATED).encode("id");
+    assertEquals("tuning: packet 16, work-group tile 0 (1D) where one ray per work-item, skip test per 4 samples (calibrated "
+        + "now on pthread-test-cpu in 1.23 s, kept for later runs)", DeviceTuning.summary(lookup(key, now)));
+    assertEquals("tuning: packet 16 (set by volmr.cl.packet), work-group tile 16 where one ray per work-item, skip test per 8 "
+        + "samples (calibrated 2026-12-24 on pthread-test-cpu, cached)",
+        DeviceTuning.summary(lookup(key, cached, ClKeys.PACKET.key(), "16")));
+    assertEquals("tuning: packet 0 (set by volmr.cl.packet), work-group tile 8 (set by volmr.cl.work-group.tile), skip test per "
+        + "4 samples (set by volmr.cl.packet-skip.block)", DeviceTuning.summary(lookup(key, cached, ClKeys.PACKET.key(), "0",
+            ClKeys.WORK_GROUP_TILE.key(), "8", ClKeys.PACKET_SKIP_BLOCK.key(), "4")));
+    assertEquals("tuning: packet auto, work-group tile auto, skip test per auto samples: each map task's device, from its "
+        + "node's calibration where one is cached, else fixed", DeviceTuning.summary(lookup()));
   }
 
   @Test
@@ -270,8 +290,8 @@ class DeviceTuningTest {
     return m::get;
   }
 
-  private static ClKernels kernels(ClContext cl, int packet, int tile, DeviceTuning t) {
-    return new ClKernels(cl, true, true, 0, tile, true, packet).tuning(t);
+  private static ClKernels kernels(ClContext cl, int packet, int tile, int block, DeviceTuning t) {
+    return new ClKernels(cl, true, true, 0, tile, true, packet).tuning(t).skipBlock(block);
   }
 
   private static KernelSpec spec(Projection p, Interpolation i) {

@@ -97,6 +97,7 @@ class RaycastDefinesTest {
     }
     builds.add(RaycastProgram.packetOptions(8));
     builds.add(RaycastProgram.packetOptions(16));
+    builds.add(RaycastProgram.skipBlockOptions(8));
     for (DType t : new DType[] {DType.UINT8, DType.INT8, DType.UINT16, DType.INT16}) {
       builds.add(RaycastProgram.storedVoxelOptions(t));
       builds.add(SampleLimit.options(t, true));

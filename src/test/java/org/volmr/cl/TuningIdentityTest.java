@@ -23,7 +23,8 @@ import org.volmr.volume.DType;
 /**
  * Whatever the device tuning chooses ({@link DeviceTuning}, {@link Calibration}), the images are the
  * same bytes: every packet width the calibration picks among renders the same images for the
- * projections it picks for (MIP, MinIP, average, sum, slice), every work-group tile it picks among
+ * projections it picks for (MIP, MinIP, average, sum, slice), every skip block the same images for
+ * packets that skip (MIP, MinIP, DVR), every work-group tile it picks among
  * the same images for kernels of one ray per work-item (all projections and samplers), and renders
  * through each tuning the calibration can produce, with the keys left at auto, are the fixed
  * choices' images for every projection, DVR included (where the packet width would change bits:
@@ -70,6 +71,7 @@ class TuningIdentityTest {
     Configuration conf = new Configuration();
     conf.set(ClKeys.PACKET.key(), packet);
     conf.set(ClKeys.WORK_GROUP_TILE.key(), tile);
+    conf.set(ClKeys.PACKET_SKIP_BLOCK.key(), "auto");
     conf.setBoolean(ClKeys.EMPTY_SPACE_SKIPPING.key(), skip);
     conf.setInt(ClKeys.PACKET_SKIP_RENDERS.key(), 1); // MIP, MinIP and DVR packets skip here too
     conf.setBoolean(ClKeys.FP64_POSITIONS.key(), fp64);
@@ -133,6 +135,36 @@ class TuningIdentityTest {
   }
 
   @Test
+  void everyCalibratedSkipBlockRendersTheSameImage() throws Exception {
+    int cases = 0;
+    for (org.apache.hadoop.fs.Path dir : new org.apache.hadoop.fs.Path[] {blob, bytes}) {
+      for (String proj : new String[] {"mip", "minip", "dvr"}) {
+        for (String interp : new String[] {"nearest", "trilinear"}) {
+          for (String packet : new String[] {"8", "16"}) {
+            String cam = cases % 2 == 0 ? "orthographic" : "perspective";
+            SceneSpec s = scene(proj, interp, cam, cases % 3 == 0 ? "30,20" : "-113,-47", cases % 4 < 2 ? 1 : 0.7);
+            LocalRenderer.Frame first = null;
+            for (int b : Calibration.SKIP_BLOCKS) {
+              Configuration conf = conf(packet, "0", true, true);
+              conf.setInt(ClKeys.PACKET_SKIP_BLOCK.key(), b);
+              LocalRenderer.Frame f = render(dir, s, conf);
+              if (first == null) {
+                first = f;
+                assertTrue("minip".equals(proj) || f.samplesTaken < f.latticeSamples, proj + ": the cells leap samples here");
+              } else {
+                assertSameImage(first, f, dir.getName() + " " + proj + " " + interp + " " + cam + " packets of " + packet
+                    + ", skip test per " + b + " samples");
+              }
+            }
+            cases++;
+          }
+        }
+      }
+    }
+    assertEquals(24, cases);
+  }
+
+  @Test
   void everyCalibratedTileRendersTheSameImageWithOneRayPerWorkItem() throws Exception {
     int cases = 0;
     for (String proj : new String[] {"mip", "minip", "average", "sum", "slice", "dvr", "iso"}) {
@@ -161,9 +193,12 @@ class TuningIdentityTest {
     ClContext cl = ClContext.shared("", "auto");
     String id = DeviceTuning.identity(cl);
     List<String> tunings = new ArrayList<>();
+    // every width with every tile, the skip blocks alternating so that each meets each width
+    int n = 0;
     for (int w : cl.isCpu() ? Calibration.PACKETS : new int[] {0}) {
       for (int t : Calibration.TILES) {
-        tunings.add(new DeviceTuning(w, t, DeviceTuning.Source.CACHED, cl.deviceName(), "2026-12-24", 0, "", "").encode(id));
+        int b = Calibration.SKIP_BLOCKS[n++ % Calibration.SKIP_BLOCKS.length];
+        tunings.add(new DeviceTuning(w, t, b, DeviceTuning.Source.CACHED, cl.deviceName(), "2026-12-24", 0, "", "", "").encode(id));
       }
     }
     int cases = 0;
@@ -174,6 +209,7 @@ class TuningIdentityTest {
         String cam = "dvr".equals(proj) || cases % 3 != 0 ? "orthographic" : "perspective";
         SceneSpec s = scene(proj, interp, cam, cases % 2 == 0 ? "30,20" : "-113,-47", 1);
         Configuration fixed = conf("auto", "auto", true, true);
+        fixed.set(ClKeys.PACKET_SKIP_BLOCK.key(), "auto");
         fixed.setBoolean(ClKeys.TUNING.key(), false);
         LocalRenderer.Frame want = render(dir, s, fixed);
         assertTrue(want.samplesTaken > 0, proj + " " + interp);
