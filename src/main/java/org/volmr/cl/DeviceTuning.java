@@ -17,15 +17,16 @@ import org.volmr.render.KernelSpec;
 import org.volmr.scene.Projection;
 
 /**
- * The device-dependent choices {@link ClKeys#PACKET} and {@link ClKeys#WORK_GROUP_TILE} leave at
- * auto, chosen per device by {@link Calibration} the first time a device is used and kept in a
- * {@link TuningCache} per device, driver and kernel source ({@link #identity}); an explicit key
- * wins over it. Only alternatives that render the same image bytes are calibrated
- * ({@code TuningIdentityTest}, docs/design.md "Per-device tuning"): the packet width of MIP, MinIP,
- * average, sum and slice packets (DVR keeps {@link ClKeys#PACKET_CPU}: with double positions its
- * unit-thickness path is taken per packet, so its bits depend on the width), and the 2D work-group
- * tile of the kernels that cast one ray per work-item (isosurfaces, cubic samples, the image sampler,
- * labels, and every kernel on a device without packets).
+ * The device-dependent choices {@link ClKeys#PACKET}, {@link ClKeys#WORK_GROUP_TILE} and
+ * {@link ClKeys#PACKET_SKIP_BLOCK} leave at auto, chosen per device by {@link Calibration} the
+ * first time a device is used and kept in a {@link TuningCache} per device, driver and kernel
+ * source ({@link #identity}); an explicit key wins over it. Only alternatives that render the same
+ * image bytes are calibrated ({@code TuningIdentityTest}, docs/design.md "Per-device tuning"): the
+ * packet width of MIP, MinIP, average, sum and slice packets (DVR keeps {@link ClKeys#PACKET_CPU}:
+ * with double positions its unit-thickness path is taken per packet, so its bits depend on the
+ * width), the samples per cell test of packets that skip (exact either way), and the 2D work-group
+ * tile of the kernels that cast one ray per work-item (isosurfaces, cubic samples, the image
+ * sampler, labels, and every kernel on a device without packets).
  *
  * <p>A job calibrates once, in its client, for the device the local runner's tasks use, and hands
  * the choice to them in the job configuration ({@link ClKeys#TUNING_CHOSEN}); a map task never
@@ -179,8 +180,9 @@ public final class DeviceTuning {
     DeviceTuning t;
     try {
       t = Calibration.run(cl);
-    } catch (IOException e) {
-      throw new IllegalStateException("calibrating " + cl.label() + ": " + e.getMessage(), e);
+    } catch (ClException | IOException e) {
+      // a device that cannot render the calibration's brick fails the render itself, with its own message
+      return fixed(cl, "the calibration failed: " + e.getMessage());
     } catch (InterruptedException e) {
       Thread.currentThread().interrupt();
       return fixed(cl, "calibration interrupted");
