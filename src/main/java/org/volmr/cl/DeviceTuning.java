@@ -108,15 +108,24 @@ public final class DeviceTuning {
    * {@link ClContext#compilerIdentity} (platform, driver and compiler versions), as the compiled
    * programs' cache names its entries ({@link KernelBinaryCache#key}).
    */
-  static String identity(ClContext cl) {
+  static synchronized String identity(ClContext cl) {
+    String known = IDENTITIES.get(cl);
+    if (known != null) {
+      return known;
+    }
     List<String> who = new ArrayList<>();
     who.add("platform name " + cl.platformName());
     who.addAll(cl.compilerIdentity());
     String what = "device tuning: packets " + java.util.Arrays.toString(Calibration.PACKETS) + ", tiles "
         + java.util.Arrays.toString(Calibration.TILES) + ", skip blocks " + java.util.Arrays.toString(Calibration.SKIP_BLOCKS)
         + ", brick " + Calibration.EDGE + ", image " + Calibration.IMAGE;
-    return KernelBinaryCache.key(ClContext.loadKernel("raycast.cl"), what, cl.deviceName(), who);
+    String id = KernelBinaryCache.key(ClContext.loadKernel("raycast.cl"), what, cl.deviceName(), who);
+    IDENTITIES.put(cl, id);
+    return id;
   }
+
+  /** Each context's {@link #identity}, once computed (the kernel source is read and hashed once per JVM). */
+  private static final Map<ClContext, String> IDENTITIES = new java.util.WeakHashMap<>();
 
   /**
    * {@code conf} with the tuning keys' JVM system properties as their defaults (so a test run, or a
@@ -149,10 +158,9 @@ public final class DeviceTuning {
    */
   public static synchronized DeviceTuning forDevice(ConfigKey.Lookup conf, ClContext cl, boolean mayCalibrate) {
     ConfigKey.Lookup c = withSystemDefaults(conf);
-    String id = identity(cl);
     String chosen = ClKeys.TUNING_CHOSEN.get(c);
     if (!chosen.isEmpty()) {
-      DeviceTuning t = decode(chosen, id);
+      DeviceTuning t = decode(chosen, identity(cl));
       if (t != null) {
         return t;
       }
@@ -160,6 +168,7 @@ public final class DeviceTuning {
     if (!ClKeys.TUNING.getBoolean(c)) {
       return fixed(cl, ClKeys.TUNING.key() + " is false");
     }
+    String id = identity(cl);
     TuningCache cache = cache(c);
     String memo = id + "\u0000" + cache.dir();
     DeviceTuning known = RESOLVED.get(memo);

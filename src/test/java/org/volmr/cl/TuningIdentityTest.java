@@ -185,6 +185,17 @@ class TuningIdentityTest {
       }
     }
     assertEquals(21, cases);
+    // the image sampler (the device's 3D images and filtering), where the device has images
+    if (ClContext.shared("", "auto").supportsImages()) {
+      for (String proj : new String[] {"mip", "dvr", "iso"}) {
+        SceneSpec s = scene(proj, "trilinear", "perspective", "30,20", 1);
+        s.sampler = "image";
+        LocalRenderer.Frame first = render(blob, s, conf("0", "0", true, true));
+        for (int t : Calibration.TILES) {
+          assertSameImage(first, render(blob, s, conf("0", Integer.toString(t), true, true)), proj + " image sampler, work-group tile " + t);
+        }
+      }
+    }
   }
 
   /** Every tuning the calibration can produce, handed to the kernels as a job's client hands it, with the keys at auto. */
