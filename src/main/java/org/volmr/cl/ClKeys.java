@@ -122,11 +122,12 @@ public final class ClKeys implements KeyHolder {
           + "the width).");
 
   public static final ConfigKey TUNING = ConfigKey.of("volmr.cl.tuning.enabled", "true",
-      "Choose what volmr.cl.packet, volmr.cl.work-group.tile and volmr.cl.packet-skip.block leave at auto by a short calibration (a few renders of a "
-          + "small synthetic brick with each alternative, a second or two) the first time a device is used, kept per "
-          + "device, driver and kernel source in volmr.cl.tuning.dir; it chooses only among alternatives that render the "
-          + "same image bytes. false takes the fixed choices (packets of 16 on CPU devices, 1D work-groups, skip tests per 4 samples). A JVM system "
-          + "property of this name sets the default.");
+      "Choose what volmr.cl.packet, volmr.cl.work-group.tile and volmr.cl.packet-skip.block leave at auto by a short "
+          + "calibration the first time a device is used (a few renders of a small synthetic brick with each alternative; "
+          + "a second or two on a 2-core CPU, more where its seven kernels are not compiled yet), kept per device, driver "
+          + "and kernel source in volmr.cl.tuning.dir; it chooses only among alternatives that render the same image "
+          + "bytes. false takes the fixed choices (packets of 16 on CPU devices, 1D work-groups, skip tests per 4 "
+          + "samples). A JVM system property of this name sets the default.");
   public static final ConfigKey TUNING_DIR = ConfigKey.of("volmr.cl.tuning.dir", "",
       "Directory of the devices' calibrated choices (volmr.cl.tuning.enabled), one small file per device; empty: "
           + "$XDG_CACHE_HOME/volmr/tuning, else ~/.cache/volmr/tuning. A damaged file is calibrated anew; one that cannot "
