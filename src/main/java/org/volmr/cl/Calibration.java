@@ -42,6 +42,12 @@ final class Calibration {
    * same kernel differ by a few percent on a loaded machine, and a choice should not flip on that.
    */
   static final double MARGIN = 0.05;
+  /**
+   * Seconds after which the choices not yet begun keep their fixed alternative: the timed renders are
+   * bounded by {@link #BUDGET_SECONDS}, but the first renders build each alternative's kernel, which
+   * takes what the device's compiler takes (seconds each on a loaded 2-core CPU the first time).
+   */
+  static final double LIMIT_SECONDS = 6;
 
   /** One timed render of a choice's alternative {@code candidate}, in seconds. */
   @FunctionalInterface
@@ -49,10 +55,16 @@ final class Calibration {
     double seconds(int candidate) throws IOException, InterruptedException;
   }
 
-  /** A choice made: the winner, each alternative's median seconds (in the order given) and the seconds of the untimed first renders. */
+  /**
+   * A choice made: the winner, each alternative's median seconds (in the order given; null where
+   * not measured) and the seconds of the untimed first renders.
+   */
   record Choice(int winner, int[] candidates, double[] medians, double firstSeconds) {
     @Override
     public String toString() {
+      if (medians == null) {
+        return String.format(java.util.Locale.ROOT, "not measured: the calibration's %.0f s were spent", LIMIT_SECONDS);
+      }
       StringBuilder s = new StringBuilder();
       for (int i = 0; i < candidates.length; i++) {
         s.append(i == 0 ? "" : " ").append(candidates[i]).append(':')
@@ -104,36 +116,55 @@ final class Calibration {
     return new Choice(candidates[best], candidates.clone(), medians, first);
   }
 
-  /** The calibrated choices for {@code cl}'s device: the packet width and skip block (CPU devices) and the work-group tile. */
+  /**
+   * The calibrated choices for {@code cl}'s device: the packet width and skip block (CPU devices) and
+   * the work-group tile, in that order; a choice not begun within {@link #LIMIT_SECONDS} keeps its
+   * fixed alternative (the first), and its record says so.
+   */
   static DeviceTuning run(ClContext cl) throws IOException, InterruptedException {
     long t0 = System.nanoTime();
-    Synthetic s = new Synthetic(false);
-    int packet = 0;
-    String packetTimes = "";
-    int block = RaycastProgram.SKIP_BLOCK;
-    String blockTimes = "";
+    Synthetic dense = new Synthetic(false);
+    Choice packet = null;
+    Choice block = null;
     if (cl.isCpu()) {
-      try (Renderers r = new Renderers(s, w -> new ClKernels(cl, true, false, 0, 0, true, w))) {
-        Choice p = choose(PACKETS, r::time, BUDGET_SECONDS);
-        packet = p.winner();
-        packetTimes = p.toString();
-      }
-      // skipping pays where cells are empty: a sparse brick, its cell ranges computed at upload
-      int lanes = packet;
-      try (Renderers r = new Renderers(new Synthetic(true),
-          b -> new ClKernels(cl, true, true, 0, 0, true, lanes, 1).skipBlock(b))) {
-        Choice b = choose(SKIP_BLOCKS, r::time, BUDGET_SECONDS);
-        block = b.winner();
-        blockTimes = b.toString();
-      }
+      packet = within(t0, PACKETS, () -> {
+        try (Renderers r = new Renderers(dense, w -> new ClKernels(cl, true, false, 0, 0, true, w))) {
+          return choose(PACKETS, r::time, BUDGET_SECONDS);
+        }
+      });
+      // skipping pays where cells are empty: a sparse brick, its cell ranges computed at upload; packets of the
+      // fixed width, whose kernels do not depend on the width chosen above
+      block = within(t0, SKIP_BLOCKS, () -> {
+        try (Renderers r = new Renderers(new Synthetic(true),
+            b -> new ClKernels(cl, true, true, 0, 0, true, PACKETS[0], 1).skipBlock(b))) {
+          return choose(SKIP_BLOCKS, r::time, BUDGET_SECONDS);
+        }
+      });
     }
-    Choice t;
-    try (Renderers r = new Renderers(s, e -> new ClKernels(cl, true, false, 0, e, true, 0))) {
-      t = choose(TILES, r::time, BUDGET_SECONDS);
-    }
+    Choice tile = within(t0, TILES, () -> {
+      try (Renderers r = new Renderers(dense, e -> new ClKernels(cl, true, false, 0, e, true, 0))) {
+        return choose(TILES, r::time, BUDGET_SECONDS);
+      }
+    });
     long millis = (System.nanoTime() - t0) / 1_000_000;
-    return new DeviceTuning(packet, t.winner(), block, DeviceTuning.Source.CALIBRATED, cl.deviceName(),
-        java.time.LocalDate.now(java.time.ZoneOffset.UTC).toString(), millis, packetTimes, t.toString(), blockTimes);
+    return new DeviceTuning(packet == null ? 0 : packet.winner(), tile.winner(),
+        block == null ? RaycastProgram.SKIP_BLOCK : block.winner(), DeviceTuning.Source.CALIBRATED, cl.deviceName(),
+        java.time.LocalDate.now(java.time.ZoneOffset.UTC).toString(), millis, packet == null ? "" : packet.toString(),
+        tile.toString(), block == null ? "" : block.toString());
+  }
+
+  /** One choice's measurement. */
+  @FunctionalInterface
+  interface Measure {
+    Choice run() throws IOException, InterruptedException;
+  }
+
+  /** {@code m}'s choice, or the fixed alternative of {@code candidates} unmeasured where {@link #LIMIT_SECONDS} have passed since {@code t0}. */
+  static Choice within(long t0, int[] candidates, Measure m) throws IOException, InterruptedException {
+    if ((System.nanoTime() - t0) / 1e9 > LIMIT_SECONDS) {
+      return new Choice(candidates[0], candidates.clone(), null, 0);
+    }
+    return m.run();
   }
 
   /** One renderer of the synthetic brick per alternative, made (and the brick uploaded) at its first render. */

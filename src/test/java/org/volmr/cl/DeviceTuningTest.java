@@ -135,6 +135,22 @@ class DeviceTuningTest {
   }
 
   @Test
+  void aChoiceNotBegunWithinTheLimitKeepsItsFixedAlternative() throws Exception {
+    long past = System.nanoTime() - (long) ((Calibration.LIMIT_SECONDS + 1) * 1e9);
+    int[] runs = {0};
+    Calibration.Measure m = () -> {
+      runs[0]++;
+      return Calibration.choose(new int[] {0, 8, 16}, w -> w == 16 ? 0.001 : 0.002, 10);
+    };
+    Calibration.Choice late = Calibration.within(past, new int[] {0, 8, 16}, m);
+    assertEquals(0, runs[0], "nothing rendered past the limit");
+    assertEquals(0, late.winner());
+    assertTrue(late.toString().startsWith("not measured"), late.toString());
+    assertEquals(16, Calibration.within(System.nanoTime(), new int[] {0, 8, 16}, m).winner(), "within it, measured");
+    assertEquals(1, runs[0]);
+  }
+
+  @Test
   void explicitKeysWinOverTheTuning() {
     ClAssume.openClAvailable();
     ClContext cl = ClContext.shared("", "auto");
