@@ -74,8 +74,9 @@ public final class ClKernels implements BrickKernel.Factory {
   }
 
   /**
-   * The tuning that {@link ClKeys#PACKET_AUTO} and {@link ClKeys#TILE_AUTO} take (null: the fixed
-   * choices, packets of {@link ClKeys#PACKET_CPU} on CPU devices and 1D work-groups); returns this.
+   * The tuning that {@link ClKeys#PACKET_AUTO}, {@link ClKeys#TILE_AUTO} and {@link ClKeys#SKIP_BLOCK_AUTO}
+   * take (null: the fixed choices, packets of {@link ClKeys#PACKET_CPU} on CPU devices, 1D work-groups,
+   * skip tests per 4 samples); returns this.
    */
   public ClKernels tuning(DeviceTuning t) {
     this.tuning = t;

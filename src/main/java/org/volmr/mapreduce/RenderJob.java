@@ -229,7 +229,8 @@ public final class RenderJob {
     ClKeys.deviceType(conf::get); // a bad device type is a bad parameter, not a failed task
     ClKeys.maxDeviceMemory(conf::get); // so is a bad device memory cap
     ClKeys.packet(conf::get); // and a bad packet width
-    ClKeys.workGroupTile(conf::get); // or work-group tile
+    ClKeys.workGroupTile(conf::get); // or work-group tile, or skip block
+    ClKeys.packetSkipBlock(conf::get);
     try (OutputDirs.Claim claim = OutputDirs.claim(conf, outDir)) {
       Path work = claim.dir();
       org.volmr.config.StartupTrace.mark("output claimed");

@@ -290,12 +290,17 @@ class DeviceTuningTest {
   }
 
   @Test
-  void badWorkGroupTilesNameTheKey() {
+  void badWorkGroupTilesAndSkipBlocksNameTheKey() {
     assertEquals(ClKeys.TILE_AUTO, ClKeys.workGroupTile(lookup()));
     assertEquals(8, ClKeys.workGroupTile(lookup(ClKeys.WORK_GROUP_TILE.key(), "8")));
     IllegalArgumentException e = org.junit.jupiter.api.Assertions.assertThrows(IllegalArgumentException.class,
         () -> ClKeys.workGroupTile(lookup(ClKeys.WORK_GROUP_TILE.key(), "big")));
     assertTrue(e.getMessage().contains(ClKeys.WORK_GROUP_TILE.key()), e.getMessage());
+    assertEquals(ClKeys.SKIP_BLOCK_AUTO, ClKeys.packetSkipBlock(lookup()));
+    assertEquals(8, ClKeys.packetSkipBlock(lookup(ClKeys.PACKET_SKIP_BLOCK.key(), "8")));
+    IllegalArgumentException b = org.junit.jupiter.api.Assertions.assertThrows(IllegalArgumentException.class,
+        () -> ClKeys.packetSkipBlock(lookup(ClKeys.PACKET_SKIP_BLOCK.key(), "6")));
+    assertTrue(b.getMessage().contains(ClKeys.PACKET_SKIP_BLOCK.key()) && b.getMessage().contains("'6'"), b.getMessage());
   }
 
   private static ConfigKey.Lookup lookup(String... kv) {

@@ -110,8 +110,8 @@ class ProgressReportingTest {
     assertTrue(stages.matches("render: time per stage \\(summed over tasks\\): read [0-9.]+ s, convert .*, kernel [0-9.]+ s, "
         + ".*composite [0-9.]+ s, write frames [0-9.]+ s"), stages);
     // the tests' JVM turns calibration off (pom.xml): the fixed choices, said so
-    assertTrue(tuning.matches("render: tuning: packet (0|16), work-group tile 0 \\(1D\\) where one ray per work-item "
-        + "\\(fixed: volmr.cl.tuning.enabled is false\\)"), tuning);
+    assertTrue(tuning.matches("render: tuning: packet (0|16), work-group tile 0 \\(1D\\) where one ray per work-item, skip "
+        + "test per 4 samples \\(fixed: volmr.cl.tuning.enabled is false\\)"), tuning);
     assertEquals(lines.size() + 3, err.size(), "nothing else on stderr: " + r.describe());
   }
 
