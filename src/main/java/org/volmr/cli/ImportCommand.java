@@ -90,6 +90,10 @@ final class ImportCommand extends HadoopCommand {
       + "by nearest neighbour through the two files' orientations (voxels outside it get label 0)")
   boolean labelsResample;
 
+  @Option(names = "--time", paramLabel = "T0,T1,...", description = "a series only: each timestep's time, ascending, one "
+      + "per timestep in the series' order (default: 0, 1, 2, ...)")
+  String time;
+
   @picocli.CommandLine.Mixin
   ProgressOptions progressOptions;
 
@@ -166,7 +170,17 @@ final class ImportCommand extends HadoopCommand {
     } else if (series != null) {
       throw new IllegalArgumentException("--series applies to DICOM input only; " + file + " is not a DICOM file or folder");
     }
-    if (!dicom && (!moreSlices.isEmpty() || ImageStackReader.isStack(file) || VolumeSources.isImage(name))) {
+    SeriesInputs seriesIn = dicom ? null : SeriesInputs.of(file, moreSlices, dims == null ? null : Args.dims(dims, "--dims"),
+        dtype == null ? null : DType.parse(dtype), spacing == null ? null : Args.spacing(spacing, "--spacing"), bigEndian);
+    if (seriesIn == null && time != null) {
+      throw new IllegalArgumentException("--time applies to a series (several volume files, a glob of them, or a 4-D file); "
+          + file + " is one volume");
+    }
+    if (seriesIn != null && labels != null) {
+      throw new IllegalArgumentException("--labels applies to a single volume; the input is a series of " + seriesIn.count()
+          + " timesteps (" + seriesIn.describe() + ")");
+    }
+    if (seriesIn == null && !dicom && (!moreSlices.isEmpty() || ImageStackReader.isStack(file) || VolumeSources.isImage(name))) {
       if (dims != null || dtype != null || bigEndian) {
         throw new IllegalArgumentException((dims != null ? "--dims" : dtype != null ? "--dtype" : "--big-endian")
             + " applies to raw volumes only; an image stack's slices give its size and type");
@@ -201,8 +215,8 @@ final class ImportCommand extends HadoopCommand {
       }
       progress[0].update(done, null);
     });
-    try {
-      meta = importAll(importer, bricks, known, outDir);
+    try (SeriesInputs in = seriesIn) {
+      meta = in != null ? importSeries(importer, in, bricks, outDir) : importAll(importer, bricks, known, outDir);
     } finally {
       if (progress[0] != null) {
         progress[0].close();
@@ -212,17 +226,22 @@ final class ImportCommand extends HadoopCommand {
     for (org.volmr.volume.BrickInfo b : meta.bricks) {
       stored += b.length;
     }
-    System.out.println("imported " + file + " -> " + out + ": " + meta.dims[0] + "x" + meta.dims[1] + "x" + meta.dims[2] + " "
-        + meta.dtype + ", " + meta.bricks.size() + " bricks of " + brick + " (ghost " + ghost + "), values "
-        + meta.valueRange[0] + ".." + meta.valueRange[1] + ", " + (meta.affine == null ? "orientation unknown"
+    int steps = meta.timestepCount();
+    double[] values = meta.seriesRange();
+    System.out.println("imported " + (seriesIn != null ? seriesIn.describe() : file) + " -> " + out + ": "
+        + (steps > 1 ? steps + " timesteps of " : "") + meta.dims[0] + "x" + meta.dims[1] + "x" + meta.dims[2] + " "
+        + meta.dtype + ", " + meta.bricks.size() + " bricks of " + brick + (steps > 1 ? " each" : "") + " (ghost " + ghost
+        + "), values " + values[0] + ".." + values[1] + ", " + (meta.affine == null ? "orientation unknown"
             : "orientation " + meta.affine.describe()) + (meta.hasLabels() ? ", labels from " + labels : ""));
     if (!progressOptions.quiet) {
       if (dicomSummary != null) {
         System.err.println("import: " + dicomSummary);
       }
-      System.err.println("import: " + meta.bricks.size() + " bricks in " + Progress.seconds((System.nanoTime() - t0) / 1e9) + ", "
-          + Progress.bytes((long) meta.dims[0] * meta.dims[1] * meta.dims[2] * DType.parse(meta.dtype).bytes()) + " of voxels, "
-          + Progress.bytes(stored) + " stored with ghost voxels");
+      System.err.println("import: " + (long) meta.bricks.size() * steps + " bricks in "
+          + Progress.seconds((System.nanoTime() - t0) / 1e9) + ", "
+          + Progress.bytes((long) meta.dims[0] * meta.dims[1] * meta.dims[2] * DType.parse(meta.dtype).bytes() * steps)
+          + " of voxels, " + Progress.bytes(stored * steps) + " stored with ghost voxels" + (steps > 1 ? " (timestep 0's "
+          + "bricks times " + steps + ")" : ""));
     }
     return 0;
   }
@@ -261,6 +280,69 @@ final class ImportCommand extends HadoopCommand {
         l.close();
       }
     }
+  }
+
+  /**
+   * Imports a series: each timestep in turn, one open at a time (a first pass over all of them
+   * finds the range to requantise over when --requantize comes without --range). Warnings are
+   * those of the first timestep.
+   */
+  private VolumeMeta importSeries(BrickImporter importer, SeriesInputs in, int[] bricks, Path outDir)
+      throws java.io.IOException {
+    double[] times = time == null ? null : times(in.count());
+    DType target = requantize == null ? null : DType.parse(requantize);
+    double[] lohi = range == null ? null : Args.pair(range, "--range");
+    if (target != null && lohi == null) {
+      lohi = new double[] {Double.POSITIVE_INFINITY, Double.NEGATIVE_INFINITY};
+      for (int t = 0; t < in.count(); t++) {
+        try (VolumeSource pass = in.open(t)) {
+          double[] r = RequantizedSource.range(pass);
+          lohi[0] = Math.min(lohi[0], r[0]);
+          lohi[1] = Math.max(lohi[1], r[1]);
+        }
+      }
+      in.again();
+    }
+    double[] q = lohi;
+    BrickImporter.Timesteps steps = new BrickImporter.Timesteps() {
+      @Override
+      public int count() {
+        return in.count();
+      }
+
+      @Override
+      public VolumeSource open(int t) throws java.io.IOException {
+        VolumeSource src = in.open(t);
+        if (t == 0) {
+          warned(src);
+        }
+        if (target == null) {
+          return src;
+        }
+        return new RequantizedSource(src, target, q[0], q[1]);
+      }
+    };
+    if (target == null) {
+      return importer.importSeries(steps, bricks, ghost, outDir, 1, 0, times);
+    }
+    // the mapping depends on the range alone: the same for every timestep
+    org.volmr.volume.Requantization rule = new org.volmr.volume.Requantization(target, q[0], q[1]);
+    return importer.importSeries(steps, bricks, ghost, outDir, rule.scale(), rule.offset(), times);
+  }
+
+  /** --time: one finite time per timestep, ascending. */
+  private double[] times(int n) {
+    double[] t = Args.finite(time, "--time", "T0,T1,... (comma-separated)", time);
+    if (t.length != n) {
+      throw new IllegalArgumentException("--time lists " + t.length + " times, the series has " + n + " timesteps: give one "
+          + "time per timestep");
+    }
+    for (int i = 1; i < n; i++) {
+      if (!(t[i] > t[i - 1])) {
+        throw new IllegalArgumentException("--time must list ascending times, got " + t[i] + " after " + t[i - 1]);
+      }
+    }
+    return t;
   }
 
   /** Runs the import (two passes over the source when requantising without --range). */

@@ -116,23 +116,122 @@ public final class BrickImporter {
     }
     try (OutputDirs.Claim claim = OutputDirs.claim(conf, outDir)) {
       Path work = claim.dir();
-      VolumeMeta meta = writeBricks(src, grid, work.getFileSystem(conf), work);
-      if (scale != 1 || offset != 0) {
-        meta.valueScale = scale;
-        meta.valueOffset = offset;
-        meta.valueRange = new double[] {offset + scale * meta.valueRange[0], offset + scale * meta.valueRange[1]};
-        for (BrickInfo b : meta.bricks) {
-          b.min = offset + scale * b.min;
-          b.max = offset + scale * b.max;
-        }
-      }
+      VolumeMeta meta = writeBricks(src, grid, work.getFileSystem(conf), work, 0, grid.brickCount());
+      mapValues(meta, scale, offset);
       VolumeStore.writeMeta(conf, work, meta);
       claim.publish();
       return meta;
     }
   }
 
-  private VolumeMeta writeBricks(VolumeSource src, BrickGrid grid, FileSystem fs, Path outDir) throws IOException {
+  /** Records the value mapping {@code offset + scale * stored} and gives the ranges in value units. */
+  private static void mapValues(VolumeMeta meta, double scale, double offset) {
+    if (scale != 1 || offset != 0) {
+      meta.valueScale = scale;
+      meta.valueOffset = offset;
+      meta.valueRange = new double[] {offset + scale * meta.valueRange[0], offset + scale * meta.valueRange[1]};
+      for (BrickInfo b : meta.bricks) {
+        b.min = offset + scale * b.min;
+        b.max = offset + scale * b.max;
+      }
+    }
+  }
+
+  /** The timesteps of a series, opened one at a time, in time order ({@link #importSeries}). */
+  public interface Timesteps {
+    /** How many. */
+    int count();
+
+    /** Opens timestep {@code t} (called for 0, 1, ... in turn; the importer closes each before opening the next). */
+    VolumeSource open(int t) throws IOException;
+  }
+
+  /**
+   * Imports the timesteps of a series into {@code outDir}, which must not exist: timestep 0 as a
+   * volume of its own in the directory itself, timestep {@code t} in its folder
+   * ({@link VolumeMeta#timestepDir}), and volume.json's {@link VolumeMeta#timesteps} listing them
+   * (a series of one is written as a single volume, without the list). One timestep is open at a
+   * time and each is read once, slice by slice, as {@link #importVolume} reads a volume. Every
+   * timestep must have the first one's dims, type, spacing and orientation (refused naming the
+   * file and what differs); the value mapping (requantised sources) is the same for all. Nothing is
+   * published unless every timestep is written.
+   *
+   * @param times each timestep's time, ascending, or null for 0, 1, 2, ...
+   */
+  public VolumeMeta importSeries(Timesteps steps, int[] brickSize, int ghost, Path outDir, double scale, double offset,
+      double[] times) throws IOException {
+    int n = steps.count();
+    if (n < 1 || n > VolumeMeta.MAX_TIMESTEPS) {
+      throw new IllegalArgumentException("a series holds 1 to " + VolumeMeta.MAX_TIMESTEPS + " timesteps, got " + n);
+    }
+    if (times != null && times.length != n) {
+      throw new IllegalArgumentException("--time lists " + times.length + " times for " + n + " timesteps: give one time "
+          + "per timestep");
+    }
+    if (n == 1) {
+      try (VolumeSource src = steps.open(0)) {
+        return importVolume(src, brickSize, ghost, outDir, scale, offset);
+      }
+    }
+    if (labels != null) {
+      throw new IllegalArgumentException(labels.name() + ": a label map is stored with a single volume, not with a series");
+    }
+    if (ghost < MIN_GHOST) {
+      throw new IllegalArgumentException("ghost width " + ghost + ": every projection samples one voxel beyond a brick's edge, so"
+          + " a render needs at least " + MIN_GHOST);
+    }
+    if (!(scale > 0) || !Double.isFinite(scale) || !Double.isFinite(offset)) {
+      throw new IllegalArgumentException("value mapping needs a positive finite scale, got " + scale + " and offset " + offset);
+    }
+    try (OutputDirs.Claim claim = OutputDirs.claim(conf, outDir)) {
+      Path work = claim.dir();
+      FileSystem fs = work.getFileSystem(conf);
+      VolumeMeta first = null;
+      String firstName = null;
+      java.util.List<VolumeMeta.Timestep> list = new java.util.ArrayList<>();
+      for (int t = 0; t < n; t++) {
+        try (VolumeSource src = steps.open(t)) {
+          org.volmr.volume.Spacing.checkHeader(src.name(), "spacing " + org.volmr.volume.Spacing.list(src.spacing()),
+              src.spacing());
+          if (first != null) {
+            SeriesGeometry.check(src, firstName, first);
+          }
+          BrickGrid grid;
+          try {
+            grid = new BrickGrid(src.dims(), brickSize, ghost);
+          } catch (IllegalArgumentException e) {
+            throw new IllegalArgumentException(src.name() + ": " + e.getMessage(), e);
+          }
+          Path dir = t == 0 ? work : new Path(work, VolumeMeta.timestepDir(t));
+          if (t > 0 && !fs.mkdirs(dir)) {
+            throw new IOException("could not create " + dir);
+          }
+          VolumeMeta meta = writeBricks(src, grid, fs, dir, (long) t * grid.brickCount(), (long) n * grid.brickCount());
+          mapValues(meta, scale, offset);
+          VolumeMeta.Timestep step = new VolumeMeta.Timestep();
+          step.time = times == null ? t : times[t];
+          step.source = src.name();
+          step.valueRange = meta.valueRange.clone();
+          step.dir = t == 0 ? null : VolumeMeta.timestepDir(t);
+          list.add(step);
+          if (t == 0) {
+            first = meta;
+            firstName = src.name();
+          } else {
+            VolumeStore.writeMeta(conf, dir, meta);
+          }
+        }
+      }
+      first.timesteps = list;
+      VolumeStore.writeMeta(conf, work, first);
+      claim.publish();
+      return first;
+    }
+  }
+
+  /** Writes the bricks of {@code src}; progress counts them from {@code doneBefore} of {@code total}. */
+  private VolumeMeta writeBricks(VolumeSource src, BrickGrid grid, FileSystem fs, Path outDir, long doneBefore, long total)
+      throws IOException {
     int[] dims = grid.dims();
     DType dtype = src.dtype();
     int bpv = dtype.bytes();
@@ -264,7 +363,7 @@ public final class BrickImporter {
               writeLabels(labelWindow, windowDepth, dims, so, ss, info, labelsOut, labelsCrc);
             }
             infos[b] = info;
-            progress.bricksWritten(++written, infos.length);
+            progress.bricksWritten((int) (doneBefore + ++written), (int) Math.min(Integer.MAX_VALUE, total));
             vmin = Math.min(vmin, bmin);
             vmax = Math.max(vmax, bmax);
           }

@@ -39,6 +39,38 @@ public final class VolumeStore {
     }
   }
 
+  /**
+   * The directory holding timestep {@code t} of the volume in {@code dir}: {@code dir} itself for
+   * timestep 0 (and for every volume that is not a series), else its folder
+   * ({@link VolumeMeta#timestepDir}).
+   */
+  public static Path timestepDir(Path dir, int t) {
+    return t == 0 ? dir : new Path(dir, VolumeMeta.timestepDir(t));
+  }
+
+  /**
+   * The description of timestep {@code t} of the volume in {@code dir}, whose volume.json is
+   * {@code top}: {@code top} itself for timestep 0, else the timestep's own volume.json, checked
+   * against the series' (the same dims, type, spacing, bricking, value mapping and orientation, and
+   * the value range the series lists for it).
+   *
+   * @throws IllegalArgumentException for a timestep the volume does not hold
+   */
+  public static VolumeMeta readTimestep(Configuration conf, Path dir, VolumeMeta top, int t) throws IOException {
+    int n = top.timestepCount();
+    if (t < 0 || t >= n) {
+      throw new IllegalArgumentException(dir + ": timestep " + t + " does not exist (the volume holds " + n
+          + (n == 1 ? " timestep, 0)" : " timesteps, 0 to " + (n - 1) + ")"));
+    }
+    if (t == 0) {
+      return top;
+    }
+    Path sub = timestepDir(dir, t);
+    VolumeMeta m = readMeta(conf, sub);
+    SeriesGeometry.check(new Path(sub, VolumeMeta.META_FILE).toString(), top, m, top.timesteps.get(t).valueRange);
+    return m;
+  }
+
   /** Writes {@code dir/volume.json} atomically (temporary file, then rename). */
   public static void writeMeta(Configuration conf, Path dir, VolumeMeta meta) throws IOException {
     Path file = new Path(dir, VolumeMeta.META_FILE);

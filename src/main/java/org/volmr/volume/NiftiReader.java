@@ -40,6 +40,24 @@ public final class NiftiReader {
    *     two-file ({@code ni1}) header, unsupported dimension or datatype, truncated data
    */
   public static VolumeSource open(Path file) throws IOException {
+    FourDSource all = openTimesteps(file);
+    if (all.count() > 1) {
+      int[] d = all.dims();
+      IOException e = new BadContentException(file.toString(), "dim[0] is 4 (dims " + d[0] + "," + d[1] + "," + d[2] + ","
+          + all.count() + "): only 3-D scalar volumes are read here ('volmr import' imports a 4-D file as the timesteps "
+          + "of a series)");
+      RawReader.closeSuppressing(all, e);
+      throw e;
+    }
+    return all.next();
+  }
+
+  /**
+   * Opens a NIfTI-1 file as its timesteps: a 4-D file ({@code dim[0]} 4, or 5 with {@code dim[5]}
+   * 1) gives {@code dim[4]} volumes of {@code dim[1..3]}, stored one after the other as the format
+   * lays them out; a 3-D file is a series of one.
+   */
+  public static FourDSource openTimesteps(Path file) throws IOException {
     String name = file.toString();
     long fileSize = RawReader.fileSize(file);
     InputStream in = RawReader.openFile(file);
@@ -67,7 +85,7 @@ public final class NiftiReader {
    *
    * @param fileSize bytes of the uncompressed file, or -1 when compressed (checked while reading)
    */
-  private static VolumeSource open(String name, InputStream in, long fileSize) throws IOException {
+  private static FourDSource open(String name, InputStream in, long fileSize) throws IOException {
     byte[] h = new byte[HEADER_BYTES];
     int got = readAtMost(name, in, h);
     if (got < 4) {
@@ -103,15 +121,16 @@ public final class NiftiReader {
       dim[i] = b.getShort(40 + 2 * i);
     }
     int rank = dim[0];
-    boolean scalar3d = rank == 3 || ((rank == 4 || rank == 5) && dim[4] == 1 && (rank == 4 || dim[5] == 1));
-    if (!scalar3d) {
+    boolean scalar = rank == 3 || ((rank == 4 || rank == 5) && dim[4] >= 1 && (rank == 4 || dim[5] == 1));
+    if (!scalar) {
       StringBuilder dims = new StringBuilder();
       for (int i = 1; i <= Math.min(Math.max(rank, 0), 7); i++) {
         dims.append(i > 1 ? "," : "").append(dim[i]);
       }
       throw new BadContentException(name, "dim[0] is " + rank + " (dims " + dims
-          + "): only 3-D scalar volumes are supported (dim[0] 3, or 4/5 with the extra dims 1)");
+          + "): only 3-D scalar volumes and their time series are supported (dim[0] 3, 4, or 5 with dim[5] 1)");
     }
+    int timesteps = rank == 3 ? 1 : dim[4];
     int[] dims = {dim[1], dim[2], dim[3]};
     if (dims[0] < 1 || dims[1] < 1 || dims[2] < 1) {
       throw new BadContentException(name, "dims " + dims[0] + "," + dims[1] + "," + dims[2]
@@ -133,7 +152,7 @@ public final class NiftiReader {
       inter = 0;
     }
     boolean scaled = slope != 0 && Double.isFinite(slope) && (slope != 1 || inter != 0);
-    long expected = (long) dims[0] * dims[1] * dims[2] * stored.bytes();
+    long expected = (long) dims[0] * dims[1] * dims[2] * stored.bytes() * timesteps;
     if (fileSize >= 0 && fileSize - offset < expected) {
       throw new VolumeFormatException(name, "truncated: expected " + expected + " bytes of voxel data from byte "
           + offset + ", found " + Math.max(0, fileSize - offset));
@@ -153,8 +172,10 @@ public final class NiftiReader {
       throw new VolumeFormatException(name, "truncated: data ends before vox_offset " + offset
           + "; expected " + expected + " bytes of voxel data, found 0");
     }
-    return new RawReader.StreamSource(name, in, dims, spacing, stored, b.order() == ByteOrder.BIG_ENDIAN,
-        scaled, slope, inter).warn(warnings).affine(affine(name, b, dims, spacing));
+    Affine affine = affine(name, b, dims, spacing);
+    int[] all = {dims[0], dims[1], Math.multiplyExact(dims[2], timesteps)};
+    return new FourDSource(new RawReader.StreamSource(name, in, all, spacing, stored, b.order() == ByteOrder.BIG_ENDIAN,
+        scaled, slope, inter).warn(warnings).affine(affine), dims, timesteps);
   }
 
   /**

@@ -49,6 +49,22 @@ public final class NrrdReader {
    *     unknown type, unsupported dimension or encoding, missing fields, truncated data
    */
   public static VolumeSource open(Path file) throws IOException {
+    FourDSource all = openTimesteps(file);
+    if (all.count() > 1) {
+      IOException e = new BadContentException(file.toString(), "dimension is 4 (" + all.count() + " timesteps): only "
+          + "3-dimensional scalar volumes are read here ('volmr import' imports a 4-D file as the timesteps of a series)");
+      RawReader.closeSuppressing(all, e);
+      throw e;
+    }
+    return all.next();
+  }
+
+  /**
+   * Opens a NRRD file as its timesteps: {@code dimension 4} gives one volume per index of the last
+   * (slowest) axis, whose {@code space directions} entry is {@code none} where given; a 3-D file is a
+   * series of one.
+   */
+  public static FourDSource openTimesteps(Path file) throws IOException {
     String name = file.toString();
     InputStream in = RawReader.openFile(file);
     try {
@@ -60,7 +76,7 @@ public final class NrrdReader {
   }
 
   /** Parses the header from {@code in}; on success the returned source owns the data stream. */
-  private static VolumeSource open(Path file, String name, InputStream in) throws IOException {
+  private static FourDSource open(Path file, String name, InputStream in) throws IOException {
     long[] pos = {0};
     String magic = readLine(in, pos, name, 64);
     if (magic == null || !magic.startsWith("NRRD")) {
@@ -108,9 +124,12 @@ public final class NrrdReader {
 
     DType dtype = parseType(name, require(name, fields, "type"));
     int dimension = parseInt(name, "dimension", require(name, fields, "dimension"));
-    if (dimension != 3) {
+    int timesteps = 1;
+    if (dimension == 4) {
+      timesteps = lastAxisAsTime(name, fields);
+    } else if (dimension != 3) {
       throw new BadContentException(name, "dimension is " + dimension
-          + ": only 3-dimensional scalar volumes are supported");
+          + ": only 3-dimensional scalar volumes and their time series (dimension 4, time the last axis) are supported");
     }
     int[] dims = parseSizes(name, require(name, fields, "sizes"));
     double[] spacing = parseSpacing(name, fields, warnings);
@@ -156,7 +175,7 @@ public final class NrrdReader {
       throw new BadContentException(name, "byte skip is " + byteSkip
           + (gzip ? ": expected at least 0 with gzip encoding" : ": expected -1 or at least 0"));
     }
-    long expected = (long) dims[0] * dims[1] * dims[2] * dtype.bytes();
+    long expected = (long) dims[0] * dims[1] * dims[2] * dtype.bytes() * timesteps;
 
     // Locate the data: attached after the blank line, or in a detached file.
     InputStream data = in;
@@ -224,14 +243,62 @@ public final class NrrdReader {
           throw new VolumeFormatException(dataName, "truncated: ended inside the byte skip of " + skip);
         }
       }
-      return new RawReader.StreamSource(name, data, dims, spacing, dtype, bigEndian, false, 1, 0).warn(warnings)
-          .affine(affine);
+      int[] all = {dims[0], dims[1], Math.multiplyExact(dims[2], timesteps)};
+      return new FourDSource(new RawReader.StreamSource(name, data, all, spacing, dtype, bigEndian, false, 1, 0).warn(warnings)
+          .affine(affine), dims, timesteps);
     } catch (IOException | RuntimeException | Error e) {
       if (data != in) {
         RawReader.closeSuppressing(data, e);
       }
       throw e;
     }
+  }
+
+  /**
+   * A 4-D header's last axis taken as time: {@code sizes}, {@code spacings} and {@code space
+   * directions} rewritten to their first three axes (the time axis's direction must be
+   * {@code none}, its spacing is dropped); returns the last axis's size, the timesteps.
+   */
+  private static int lastAxisAsTime(String name, Map<String, String> fields) throws VolumeFormatException {
+    String sizes = require(name, fields, "sizes");
+    String[] tokens = sizes.trim().split("\\s+");
+    if (tokens.length != 4) {
+      throw new BadContentException(name, "sizes " + Echo.quote(sizes) + ": expected 4 sizes for dimension 4");
+    }
+    long t = parseLong(name, "sizes", tokens[3]);
+    if (t < 1 || t > VolumeMeta.MAX_TIMESTEPS) {
+      throw new BadContentException(name, "sizes " + Echo.quote(sizes) + ": the last (time) axis must hold 1 to "
+          + VolumeMeta.MAX_TIMESTEPS + " timesteps");
+    }
+    fields.put("sizes", tokens[0] + " " + tokens[1] + " " + tokens[2]);
+    String spacings = fields.get("spacings");
+    if (spacings != null) {
+      String[] sp = spacings.trim().split("\\s+");
+      if (sp.length != 4) {
+        throw new BadContentException(name, "spacings " + Echo.quote(spacings) + ": expected 4 values for dimension 4");
+      }
+      fields.put("spacings", sp[0] + " " + sp[1] + " " + sp[2]);
+    }
+    String dirs = fields.get("spacedirections");
+    if (dirs != null) {
+      Matcher m = VECTOR.matcher(dirs);
+      int last = -1;
+      int n = 0;
+      while (m.find()) {
+        n++;
+        last = m.start();
+        if (n == 4 && m.group(1) != null) {
+          throw new BadContentException(name, "space directions " + Echo.quote(dirs) + ": the last axis of a 4-D file is "
+              + "read as time, so its direction must be none (a file whose time axis comes first is not supported)");
+        }
+      }
+      if (n != 4) {
+        throw new BadContentException(name, "space directions " + Echo.quote(dirs) + ": expected 4 entries for dimension 4, "
+            + "the last one none");
+      }
+      fields.put("spacedirections", dirs.substring(0, last).trim());
+    }
+    return (int) t;
   }
 
   private static Path dataFile(Path header, String name, String value) throws VolumeFormatException {

@@ -73,6 +73,91 @@ public final class VolumeMeta {
   @com.fasterxml.jackson.annotation.JsonInclude(com.fasterxml.jackson.annotation.JsonInclude.Include.NON_NULL)
   public String labelsSource;
 
+  /**
+   * A series' timesteps, in time order ({@code volmr import} of several volumes or of a 4-D file):
+   * timestep 0 is this directory's own bricks (every field above describes it), timestep {@code t >= 1}
+   * a complete volume of the same dims, type, spacing, bricking and orientation in the folder
+   * {@link #timestepDir}{@code (t)} beside volume.json. Absent for a single volume, and in every
+   * volume imported before series existed: such a volume is a series of one.
+   */
+  @com.fasterxml.jackson.annotation.JsonInclude(com.fasterxml.jackson.annotation.JsonInclude.Include.NON_NULL)
+  public List<Timestep> timesteps;
+
+  /** Timesteps a series may hold (their folders are numbered with five digits, as frames are). */
+  public static final int MAX_TIMESTEPS = 100_000;
+
+  /** One timestep of a series ({@link #timesteps}). */
+  @JsonIgnoreProperties(ignoreUnknown = true)
+  public static final class Timestep {
+    /** The timestep's time (the import's {@code --time}, else its index). */
+    public double time;
+    /** Where it was imported from. */
+    public String source;
+    /** Its own smallest and largest value. */
+    public double[] valueRange;
+    /** Its folder beside volume.json ({@link #timestepDir}); absent for timestep 0, which is the directory itself. */
+    @com.fasterxml.jackson.annotation.JsonInclude(com.fasterxml.jackson.annotation.JsonInclude.Include.NON_NULL)
+    public String dir;
+  }
+
+  /** The folder of timestep {@code t >= 1} of a series, beside volume.json: {@code timestep-00001}. */
+  public static String timestepDir(int t) {
+    return String.format(java.util.Locale.ROOT, "timestep-%05d", t);
+  }
+
+  /** Timesteps in this volume: 1 for a single volume. */
+  @JsonIgnore
+  public int timestepCount() {
+    return timesteps == null ? 1 : timesteps.size();
+  }
+
+  /** The smallest and largest value over every timestep (the volume's own range for a single volume). */
+  @JsonIgnore
+  public double[] seriesRange() {
+    double[] r = valueRange.clone();
+    if (timesteps != null) {
+      for (Timestep t : timesteps) {
+        r[0] = Math.min(r[0], t.valueRange[0]);
+        r[1] = Math.max(r[1], t.valueRange[1]);
+      }
+    }
+    return r;
+  }
+
+  /**
+   * This description with another value range, sharing everything else (the bricks' list
+   * included): what a frame of a series renders with where the range is the series' own.
+   */
+  public VolumeMeta withValueRange(double[] range) {
+    VolumeMeta m = copyFields();
+    m.valueRange = range.clone();
+    return m;
+  }
+
+  /** A shallow copy: every field's value shared. */
+  private VolumeMeta copyFields() {
+    VolumeMeta m = new VolumeMeta();
+    m.format = format;
+    m.source = source;
+    m.dims = dims;
+    m.spacing = spacing;
+    m.dtype = dtype;
+    m.valueRange = valueRange;
+    m.brickSize = brickSize;
+    m.ghost = ghost;
+    m.bricksFile = bricksFile;
+    m.cellsFile = cellsFile;
+    m.cellEdge = cellEdge;
+    m.valueScale = valueScale;
+    m.valueOffset = valueOffset;
+    m.affine = affine;
+    m.labelsFile = labelsFile;
+    m.labelsSource = labelsSource;
+    m.timesteps = timesteps;
+    m.bricks = bricks;
+    return m;
+  }
+
   /** The file name {@code import --labels} writes ({@link #labelsFile}). */
   public static final String LABELS_FILE = "labels.bin";
 
@@ -152,6 +237,35 @@ public final class VolumeMeta {
     return JSON.readValue(json, VolumeMeta.class);
   }
 
+  private void validateTimesteps(String file) throws VolumeFormatException {
+    if (timesteps == null) {
+      return;
+    }
+    if (timesteps.isEmpty() || timesteps.size() > MAX_TIMESTEPS) {
+      throw new VolumeFormatException(file, "timesteps lists " + timesteps.size() + " entries, expected 1 to " + MAX_TIMESTEPS);
+    }
+    for (int t = 0; t < timesteps.size(); t++) {
+      Timestep s = timesteps.get(t);
+      if (s == null || s.valueRange == null || s.valueRange.length != 2 || !Double.isFinite(s.valueRange[0])
+          || !Double.isFinite(s.valueRange[1]) || s.valueRange[0] > s.valueRange[1]) {
+        throw new VolumeFormatException(file, "timesteps[" + t + "]: expected a valueRange of two finite numbers, the smaller "
+            + "first");
+      }
+      String want = t == 0 ? null : timestepDir(t);
+      if (!java.util.Objects.equals(s.dir, want)) {
+        throw new VolumeFormatException(file, "timesteps[" + t + "]: dir is " + Echo.quote(s.dir) + ", expected "
+            + (want == null ? "none (timestep 0 is this directory)" : "'" + want + "'"));
+      }
+      if (!Double.isFinite(s.time) || (t > 0 && !(s.time > timesteps.get(t - 1).time))) {
+        throw new VolumeFormatException(file, "timesteps[" + t + "]: time " + s.time + ", expected a finite time after the "
+            + "previous timestep's");
+      }
+    }
+    if (!java.util.Arrays.equals(timesteps.get(0).valueRange, valueRange)) {
+      throw new VolumeFormatException(file, "timesteps[0]: valueRange differs from the volume's own valueRange");
+    }
+  }
+
   void validate(String file) throws VolumeFormatException {
     if (!FORMAT.equals(format)) {
       throw new VolumeFormatException(file, "format is " + Echo.quote(format) + ", expected '" + FORMAT + "'");
@@ -207,6 +321,7 @@ public final class VolumeMeta {
     } catch (IllegalArgumentException e) {
       throw new VolumeFormatException(file, e.getMessage());
     }
+    validateTimesteps(file);
     int expected;
     try {
       expected = grid().brickCount();

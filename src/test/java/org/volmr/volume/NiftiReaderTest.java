@@ -329,6 +329,26 @@ class NiftiReaderTest {
   }
 
   @Test
+  void fourDimensionsAreTimestepsInFileOrder() throws IOException {
+    Header t = new Header().dims(2, 1, 1, 3);
+    Path g = file("t4.nii", t.file(new byte[] {1, 2, 3, 4, 5, 6}));
+    try (FourDSource all = NiftiReader.openTimesteps(g)) {
+      assertEquals(3, all.count());
+      for (int i = 0; i < 3; i++) {
+        try (VolumeSource s = all.next()) {
+          assertArrayEquals(new int[] {2, 1, 1}, s.dims());
+          assertEquals(g + ", timestep " + i, s.name());
+          assertArrayEquals(new byte[] {(byte) (2 * i + 1), (byte) (2 * i + 2)}, VolumeFiles.readAll(s));
+        }
+      }
+    }
+    // one byte short of the third timestep: refused before any voxel is read
+    Path shorter = file("t4s.nii", t.file(new byte[] {1, 2, 3, 4, 5}));
+    VolumeFormatException e = assertThrows(VolumeFormatException.class, () -> NiftiReader.openTimesteps(shorter));
+    assertTrue(e.getMessage().contains("truncated: expected 6 bytes"), e.getMessage());
+  }
+
+  @Test
   void unsupportedDatatypeIsNamed() throws IOException {
     Header h = new Header().dims(1, 1, 1);
     h.datatype = 128;

@@ -384,9 +384,34 @@ class NrrdReaderTest {
 
   @Test
   void rejectsOtherDimensions() throws IOException {
-    Path f = file("d4.nrrd", ascii("NRRD0004\ntype: uchar\ndimension: 4\nsizes: 1 2 2 2\nencoding: raw\n\n"));
+    Path f = file("d5.nrrd", ascii("NRRD0004\ntype: uchar\ndimension: 5\nsizes: 1 2 2 2 1\nencoding: raw\n\n"));
     VolumeFormatException e = assertThrows(VolumeFormatException.class, () -> NrrdReader.open(f));
-    assertTrue(e.getMessage().contains("dimension is 4"), e.getMessage());
+    assertTrue(e.getMessage().contains("dimension is 5"), e.getMessage());
+    // four dimensions are a series: the single-volume reader refuses them, naming the count
+    Path g = file("d4.nrrd", concat(ascii("NRRD0004\ntype: uchar\ndimension: 4\nsizes: 1 2 2 2\nencoding: raw\n\n"),
+        new byte[8]));
+    e = assertThrows(VolumeFormatException.class, () -> NrrdReader.open(g));
+    assertTrue(e.getMessage().contains("dimension is 4 (2 timesteps)"), e.getMessage());
+  }
+
+  @Test
+  void fourDimensionsAreTimestepsAlongTheLastAxis() throws IOException {
+    Path f = file("t4.nrrd", concat(ascii("NRRD0004\ntype: uchar\ndimension: 4\nsizes: 2 1 1 3\nspace: RAS\n"
+        + "space directions: (2,0,0) (0,1,0) (0,0,1) none\nencoding: raw\n\n"), new byte[] {1, 2, 3, 4, 5, 6}));
+    try (FourDSource all = NrrdReader.openTimesteps(f)) {
+      assertEquals(3, all.count());
+      for (int i = 0; i < 3; i++) {
+        try (VolumeSource s = all.next()) {
+          assertArrayEquals(new int[] {2, 1, 1}, s.dims());
+          assertArrayEquals(new double[] {2, 1, 1}, s.spacing());
+          assertArrayEquals(new byte[] {(byte) (2 * i + 1), (byte) (2 * i + 2)}, VolumeFiles.readAll(s));
+        }
+      }
+    }
+    Path first = file("tfirst.nrrd", concat(ascii("NRRD0004\ntype: uchar\ndimension: 4\nsizes: 3 2 1 1\n"
+        + "space directions: none (1,0,0) (0,1,0) (0,0,1)\nencoding: raw\n\n"), new byte[6]));
+    VolumeFormatException e = assertThrows(VolumeFormatException.class, () -> NrrdReader.openTimesteps(first));
+    assertTrue(e.getMessage().contains("its direction must be none"), e.getMessage());
   }
 
   @Test
