@@ -6,6 +6,7 @@ import org.apache.hadoop.mapreduce.Job;
 import org.apache.hadoop.mapreduce.TaskCounter;
 import org.volmr.mapreduce.RenderCounters;
 import org.volmr.mapreduce.RenderJob;
+import org.volmr.mapreduce.SeriesFrames;
 import org.volmr.render.RenderKeys;
 import org.volmr.render.RenderPlan;
 import org.volmr.render.RenderWork;
@@ -46,6 +47,16 @@ final class RenderCommand extends HadoopCommand {
           + "render of frame 0 at 1/4 of the output size (at least 32x32); exit 2 when none is")
   Double errorBudget;
 
+  @Option(names = "--timesteps", paramLabel = "all|A:B[:S]", description = "a series (imported from several volumes or a "
+      + "4-D file): render timesteps A to B, every S-th (default 1), or all of them, one frame each in one job; an orbit, "
+      + "keyframes or a sweep advance with the frames (default: timestep 0)")
+  String timesteps;
+
+  @Option(names = "--value-range", paramLabel = "global|per-timestep", defaultValue = SeriesFrames.GLOBAL,
+      description = "a series: the value range the transfer function, window and PNG grey levels use: every timestep's "
+          + "(global, the default: a movie does not flicker) or each frame's own timestep's (per-timestep)")
+  String valueRange;
+
   @Mixin
   ProgressOptions progressOptions;
 
@@ -55,19 +66,41 @@ final class RenderCommand extends HadoopCommand {
     Progress.intervalMillis(conf);
     Path outDir = OutputDirs.check(conf, out); // before any work: nothing is discarded for want of a place to publish
     org.volmr.config.StartupTrace.mark("output directory checked");
-    Scene scene = sceneOptions.scene(conf);
+    SeriesFrames.checkRange(valueRange);
+    int[] chosen = null; // first, count, step
+    if (timesteps != null) {
+      chosen = chooseTimesteps(timesteps, VolumeStore.readMeta(conf, new Path(dir)).timestepCount());
+      SeriesFrames.set(conf, chosen[0], chosen[1], chosen[2], valueRange);
+    } else {
+      conf.set(org.volmr.mapreduce.JobKeys.VALUE_RANGE.key(), valueRange);
+    }
+    Scene scene = sceneOptions.scene(conf, chosen == null ? null : chosen[1]);
     org.volmr.config.StartupTrace.mark("scene read");
     if (errorBudget != null) {
       scene = chooseForBudget(scene);
     }
     long t = System.nanoTime();
     Path volumeDir = new Path(dir);
-    VolumeMeta meta = VolumeStore.readMeta(conf, volumeDir);
+    VolumeMeta top = VolumeStore.readMeta(conf, volumeDir);
     org.volmr.config.StartupTrace.mark("volume description read");
+    SeriesFrames series = SeriesFrames.of(conf);
+    series.check(volumeDir, top, scene.frames);
+    VolumeMeta meta = series.frameMeta(top, 0);
     RenderWork.require(scene, meta, conf::get); // as RenderJob.run does first, before the plan below is made
-    RenderPlan plan = new RenderPlan(scene, meta, RenderKeys.CULL.getBoolean(conf::get));
-    int needed = plan.neededBricks().size();
-    int outside = plan.bricksOutsideKeptRegion();
+    if (!series.isSet() && top.timestepCount() > 1 && !progressOptions.quiet) {
+      System.err.println("render: " + dir + " holds " + top.timestepCount() + " timesteps; rendering timestep 0 "
+          + "(--timesteps all renders one frame per timestep)");
+    }
+    int needed = 0;
+    int outside = 0;
+    for (int ts : series.timesteps()) {
+      VolumeMeta m = series.isSet() ? series.timestepMeta(conf, volumeDir, top, ts) : meta;
+      RenderPlan plan = new RenderPlan(scene, m, RenderKeys.CULL.getBoolean(conf::get), series.framesOf(ts, scene.frames));
+      needed += plan.neededBricks().size();
+      outside += plan.bricksOutsideKeptRegion();
+    }
+    int stored = meta.bricks.size() * series.timesteps().length;
+    int neededBricks = needed;
     StageTimes times = new StageTimes();
     if (RenderJob.isLocal(conf) && conf.get(TASK_REPORT_INTERVAL) == null) {
       // the local runner's tasks report progress and counters to this JVM every 3 s by default: fresher, at no cost here
@@ -75,16 +108,18 @@ final class RenderCommand extends HadoopCommand {
     }
     org.volmr.config.StartupTrace.mark("render plan made");
     Job job;
-    try (Progress progress = Progress.start(conf, progressOptions.quiet, "render", "frame", scene.frames)) {
+    try (Progress progress = Progress.start(conf, progressOptions.quiet, "render", series.isSet() ? "timestep" : "frame",
+        scene.frames)) {
       int frames = scene.frames;
-      long pairs = (long) needed * frames;
+      // a series' timesteps render one frame each
+      long pairs = series.isSet() ? needed : (long) needed * frames;
       job = RenderJob.run(conf, volumeDir, scene, outDir, reducers, times, new RenderJob.Watcher() {
-        private String bricks = "bricks read " + needed + "/" + needed;
+        private String bricks = "bricks read " + neededBricks + "/" + neededBricks;
 
         @Override
         public void running(Job running) {
           if (progress.due()) {
-            String shown = show(progress, running, frames, needed, pairs);
+            String shown = show(progress, running, frames, neededBricks, pairs);
             bricks = shown != null ? shown : bricks;
           }
         }
@@ -103,9 +138,66 @@ final class RenderCommand extends HadoopCommand {
       System.out.printf(java.util.Locale.ROOT, "rendered %d frame(s) of %s to %s in %.2f s: %d bricks read, %d fragments, %d samples%n",
           scene.frames, scene.projection, out, s, c.findCounter(RenderCounters.BRICKS_READ).getValue(),
           c.findCounter(RenderCounters.FRAGMENTS).getValue(), c.findCounter(RenderCounters.SAMPLES_TAKEN).getValue());
-      progress.summary(summary(scene.frames, s, meta.bricks.size(), scene.cuts() ? outside : -1, c, times));
+      String sum = summary(scene.frames, s, stored, scene.cuts() ? outside : -1, c, times);
+      if (series.isSet()) {
+        sum += System.lineSeparator() + seriesSummary(top, series, scene.frames, s);
+      }
+      progress.summary(sum);
     }
     return 0;
+  }
+
+  /**
+   * {@code --timesteps}: {@code all}, {@code A}, {@code A:B} or {@code A:B:S} (timesteps A to B inclusive,
+   * every S-th) of a volume of {@code count} timesteps; returns first, count and step.
+   */
+  static int[] chooseTimesteps(String text, int count) {
+    String t = text.trim();
+    if (t.equals("all")) {
+      return new int[] {0, count, 1};
+    }
+    String[] p = t.split(":", -1);
+    int[] v = new int[3];
+    v[2] = 1;
+    if (p.length > 3) {
+      throw new IllegalArgumentException("--timesteps must be all, A, A:B or A:B:S, got " + org.volmr.config.Echo.quote(text));
+    }
+    for (int i = 0; i < p.length; i++) {
+      try {
+        v[i] = Integer.parseInt(p[i].trim());
+      } catch (NumberFormatException e) {
+        throw new IllegalArgumentException("--timesteps must be all, A, A:B or A:B:S with whole numbers, got "
+            + org.volmr.config.Echo.quote(text));
+      }
+    }
+    int a = v[0];
+    int b = p.length == 1 ? a : v[1];
+    int step = p.length == 3 ? v[2] : 1;
+    if (a < 0 || b < a || step < 1) {
+      throw new IllegalArgumentException("--timesteps " + text + ": expected 0 <= A <= B and S >= 1");
+    }
+    if (b >= count) {
+      throw new IllegalArgumentException("--timesteps " + text + ": timestep " + b + " does not exist; the volume holds "
+          + count + " timestep" + (count == 1 ? " (0)" : "s (0 to " + (count - 1) + ")"));
+    }
+    return new int[] {a, (b - a) / step + 1, step};
+  }
+
+  /** The summary's line for a series: its timesteps, their times, and the value range the frames used. */
+  static String seriesSummary(VolumeMeta top, SeriesFrames series, int frames, double seconds) {
+    int first = series.timestep(0);
+    int last = series.timestep(frames - 1);
+    int step = frames > 1 ? series.timestep(1) - first : 1;
+    double[] g = top.seriesRange();
+    return String.format(java.util.Locale.ROOT, "render: series: %d timestep(s), %d to %d%s (time %s to %s), one frame each, "
+        + "%s a timestep; value range %s", frames, first, last, step > 1 ? " every " + step : "", time(top, first),
+        time(top, last), Progress.seconds(seconds / frames), series.perTimestep() ? "per timestep" : "global " + g[0] + ".."
+        + g[1]);
+  }
+
+  private static String time(VolumeMeta top, int t) {
+    double v = top.timesteps == null ? t : top.timesteps.get(t).time;
+    return v == Math.rint(v) && Math.abs(v) < 1e15 ? Long.toString((long) v) : Double.toString(v);
   }
 
   /**

@@ -209,6 +209,18 @@ final class SceneOptions {
 
   /** The scene the file and flags describe, checked. */
   Scene scene(Configuration conf) throws IOException {
+    return scene(conf, null);
+  }
+
+  /**
+   * As above, of {@code seriesFrames} frames where not null (a series' timesteps, one frame each): an
+   * orbit, keyframes or a sweep then spread over those frames; {@code --frames} may only repeat the count.
+   */
+  Scene scene(Configuration conf, Integer seriesFrames) throws IOException {
+    if (seriesFrames != null && frames != null && !frames.equals(seriesFrames)) {
+      throw new IllegalArgumentException("--frames " + frames + ": --timesteps chooses " + seriesFrames + " timesteps and "
+          + "renders one frame each; leave --frames out");
+    }
     Scene base = sceneFile == null ? null : readScene(conf, sceneFile);
     SceneSpec s = base == null ? new SceneSpec() : base.toSpec();
     if (projection != null) {
@@ -289,6 +301,9 @@ final class SceneOptions {
         }
         s.frames = (int) n;
       }
+    }
+    if (seriesFrames != null) {
+      s.frames = seriesFrames;
     }
     if (sweep != null) {
       s.sweep = parseSweep(sweep);

@@ -27,15 +27,22 @@ public final class FrameWriter {
   private final Path dir;
   private final Projection projection;
   private final Scene scene;
-  private final VolumeMeta meta;
+  /** The volume as each frame renders it (a series' frames may each have their own value range). */
+  private final java.util.function.IntFunction<VolumeMeta> metaOf;
   private final String sceneJson;
 
   public FrameWriter(Configuration conf, Path dir, Scene scene, VolumeMeta meta) throws IOException {
+    this(conf, dir, scene, frame -> meta);
+  }
+
+  /** As above, frame {@code f} of a volume described by {@code metaOf.apply(f)} (the same geometry for every frame). */
+  public FrameWriter(Configuration conf, Path dir, Scene scene, java.util.function.IntFunction<VolumeMeta> metaOf)
+      throws IOException {
     this.fs = imageFs(conf, dir);
     this.dir = dir;
     this.projection = scene.projectionMode();
     this.scene = scene;
-    this.meta = meta;
+    this.metaOf = metaOf;
     this.sceneJson = scene.toJson();
   }
 
@@ -81,7 +88,7 @@ public final class FrameWriter {
           + projection.channels());
     }
     String stem = stem(frame);
-    Rows rows = new Rows(raw);
+    Rows rows = new Rows(raw, metaOf.apply(frame));
     if (scene.wants("png")) {
       writePng(frame, stem, rows);
     }
@@ -182,6 +189,7 @@ public final class FrameWriter {
       }
       return new double[] {lo, hi};
     }
+    VolumeMeta meta = metaOf.apply(frame);
     return new double[] {meta.valueRange[0], meta.valueRange[1]};
   }
 
@@ -210,7 +218,7 @@ public final class FrameWriter {
     /** The raw pixels themselves (DVR's straight colour for a transparent PNG). */
     final Product raw;
 
-    Rows(RawBands src) {
+    Rows(RawBands src, VolumeMeta meta) {
       this.src = src;
       this.rw = src.width();
       this.rh = src.height();
@@ -299,6 +307,7 @@ public final class FrameWriter {
     java.util.Map<String, Object> f = new java.util.LinkedHashMap<>();
     f.put("frame", frame);
     f.put("frames", scene.frames);
+    VolumeMeta meta = metaOf.apply(frame);
     org.volmr.scene.Camera c = scene.camera(frame, meta);
     java.util.Map<String, Object> cam = new java.util.LinkedHashMap<>();
     cam.put("kind", c.kind().toString().toLowerCase(Locale.ROOT));

@@ -58,8 +58,10 @@ public final class CompositeReducer extends Reducer<SubImageKey, FragmentWritabl
     grid = new TileGrid(size[0], size[1], RenderKeys.tileSize(conf::get));
     faults = InjectedFaults.of(conf, context);
     if (writeFrames) {
+      SeriesFrames series = SeriesFrames.of(conf);
       org.volmr.image.FrameWriter writer = new org.volmr.image.FrameWriter(conf,
-          org.apache.hadoop.mapreduce.lib.output.FileOutputFormat.getWorkOutputPath(context), scene, volume);
+          org.apache.hadoop.mapreduce.lib.output.FileOutputFormat.getWorkOutputPath(context), scene,
+          frame -> series.frameMeta(volume, frame));
       frames = new FrameFlow(writer, p, grid, scene.frames, context.getTaskAttemptID().getTaskID().getId(),
           context.getNumReduceTasks(), RenderJob.writeThreads(conf, scene, size));
     }

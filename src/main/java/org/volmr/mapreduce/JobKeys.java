@@ -38,6 +38,12 @@ public final class JobKeys implements KeyHolder {
       "Whether this job's reducers write its frames (and its partitioner deals whole frames to them).");
   public static final ConfigKey SCENE = ConfigKey.internal("volmr.scene.json",
       "The scene (projection, cameras, transfer function) as JSON, for the tasks.");
+  public static final ConfigKey TIMESTEPS = ConfigKey.internal("volmr.job.timesteps",
+      "The timesteps of a series the job renders, one frame each, as FIRST:COUNT:STEP (frame f renders timestep FIRST + f "
+          + "STEP); unset, every frame renders timestep 0.");
+  public static final ConfigKey VALUE_RANGE = ConfigKey.internal("volmr.job.value-range",
+      "Which value range a series' frames use for the transfer function, window and PNG grey levels: global (every "
+          + "timestep's) or per-timestep (the frame's own).");
   public static final ConfigKey VOLUME_DIR = ConfigKey.internal("volmr.volume.dir",
       "The bricked volume directory (volume.json and bricks.seq) the tasks read.");
 }

@@ -223,7 +223,11 @@ public final class RenderJob {
   /** As {@link #run(Configuration, Path, Scene, Path, int, StageTimes)}, with {@code watcher} (when given) called while the job runs. */
   public static Job run(Configuration conf, Path volumeDir, Scene scene, Path outDir, int reducers, StageTimes times,
       Watcher watcher) throws IOException, InterruptedException {
-    VolumeMeta meta = VolumeStore.readMeta(conf, volumeDir);
+    VolumeMeta top = VolumeStore.readMeta(conf, volumeDir);
+    SeriesFrames series = SeriesFrames.of(conf);
+    series.check(volumeDir, top, scene.frames);
+    // the geometry is every timestep's; the value range the frames' (a series' global one unless per timestep)
+    VolumeMeta meta = series.frameMeta(top, 0);
     RenderWork.require(scene, meta, conf::get); // the scene servable, its work bounded
     ClKeys.deviceType(conf::get); // a bad device type is a bad parameter, not a failed task
     ClKeys.maxDeviceMemory(conf::get); // so is a bad device memory cap
@@ -361,7 +365,8 @@ public final class RenderJob {
     FileStatus[] parts = fs.listStatus(tilesDir, p -> p.getName().startsWith("part-"));
     int[] size = scene.imageSize(meta);
     TileGrid grid = new TileGrid(size[0], size[1], RenderKeys.tileSize(conf::get));
-    FrameWriter writer = new FrameWriter(conf, outDir, scene, meta);
+    SeriesFrames series = SeriesFrames.of(conf);
+    FrameWriter writer = new FrameWriter(conf, outDir, scene, frame -> series.frameMeta(meta, frame));
     int threads = writeThreads(conf, scene, size);
     try (TileBands bands = new TileBands(conf, parts, grid, scene.projectionMode())) {
       if (threads <= 1) {

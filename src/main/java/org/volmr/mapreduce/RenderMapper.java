@@ -43,10 +43,14 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
   protected void setup(Context context) throws IOException {
     org.volmr.config.StartupTrace.mark("map task setup");
     Configuration conf = context.getConfiguration();
-    meta = VolumeStore.readMeta(conf, VolumeInputFormat.getVolumeDir(conf));
+    org.apache.hadoop.fs.Path dir = VolumeInputFormat.getVolumeDir(conf);
+    SeriesFrames series = SeriesFrames.of(conf);
+    int timestep = context.getInputSplit() instanceof BrickSplit bs ? bs.volumeTimestep() : 0;
+    meta = series.timestepMeta(conf, dir, VolumeStore.readMeta(conf, dir), timestep);
     Scene scene = RenderJob.getScene(conf);
+    int[] served = series.framesOf(timestep, scene.frames);
     renderer = new BrickRenderer(ClKernels.fromConfig(conf::get), scene, meta, RenderKeys.tileSize(conf::get),
-        RenderKeys.maxRaysPerLaunch(conf::get), RenderKeys.streaming(conf::get), scene.frames);
+        RenderKeys.maxRaysPerLaunch(conf::get), RenderKeys.streaming(conf::get), served.length);
     context.setStatus(renderer.kernelDescription());
     org.volmr.config.StartupTrace.mark("map renderer ready");
     BrickRenderer.FragmentSink write = (frame, tile, rank, f) -> {
@@ -58,7 +62,7 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
     sink = write;
     long budget = JobKeys.mapCompositeBytes(conf::get);
     if (scene.projectionMode() == Projection.DVR && budget > 0 && context.getInputSplit() instanceof BrickSplit split) {
-      groups = new FragmentGroups(new RenderPlan(scene, meta, RenderKeys.CULL.getBoolean(conf::get)), meta,
+      groups = new FragmentGroups(new RenderPlan(scene, meta, RenderKeys.CULL.getBoolean(conf::get), served), meta,
           RenderKeys.tileSize(conf::get), split.bricks(), budget, write);
       sink = groups;
     }

@@ -34,10 +34,12 @@ final class TaskErrors {
   static String mapTask(InputSplit split) {
     if (split instanceof BrickSplit) {
       int[] b = ((BrickSplit) split).bricks();
+      int t = ((BrickSplit) split).timestep();
+      String of = t >= 0 ? " of timestep " + t : "";
       if (b.length == 0) {
-        return "map task for no bricks";
+        return "map task for no bricks" + of;
       }
-      return "map task for brick" + (b.length == 1 ? " " + b[0] : "s " + ranges(b));
+      return "map task for brick" + (b.length == 1 ? " " + b[0] : "s " + ranges(b)) + of;
     }
     return "map task for " + split;
   }
@@ -74,6 +76,15 @@ final class TaskErrors {
     return e.getMessage() == null ? e.toString() : e.getMessage();
   }
 
+  /** {@code timestep N} for a map task over a series' timestep N, else null. */
+  static String timestep(TaskAttemptContext context) {
+    if (context instanceof org.apache.hadoop.mapreduce.MapContext<?, ?, ?, ?> m && m.getInputSplit() instanceof BrickSplit b
+        && b.timestep() >= 0) {
+      return "timestep " + b.timestep();
+    }
+    return null;
+  }
+
   /** Records {@code e} for the client; never throws (the original error must propagate). */
   static void record(TaskAttemptContext context, Throwable e) {
     record(context, task(context), e);
@@ -94,6 +105,10 @@ final class TaskErrors {
       Path file = new Path(new Path(out, DIR), context.getTaskAttemptID().toString());
       FileSystem fs = file.getFileSystem(context.getConfiguration());
       String msg = line(task, e);
+      String step = timestep(context);
+      if (step != null && !msg.contains(step)) {
+        msg = step + ": " + msg; // a series' map task says whose bricks failed
+      }
       try (FSDataOutputStream o = fs.create(file, true)) {
         o.write(msg.getBytes(StandardCharsets.UTF_8));
       }

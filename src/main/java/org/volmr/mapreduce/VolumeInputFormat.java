@@ -46,11 +46,25 @@ public final class VolumeInputFormat extends SequenceFileInputFormat<SubVolumeKe
     Configuration conf = job.getConfiguration();
     Path dir = getVolumeDir(conf);
     VolumeMeta meta = VolumeStore.readMeta(conf, dir);
-    java.util.Set<Integer> needed = null;
-    if (!JobKeys.SCENE.get(conf::get).isEmpty()) {
-      needed = new RenderPlan(RenderJob.getScene(conf), meta, RenderKeys.CULL.getBoolean(conf::get)).neededBricks();
+    SeriesFrames series = SeriesFrames.of(conf);
+    boolean scene = !JobKeys.SCENE.get(conf::get).isEmpty();
+    if (!series.isSet()) {
+      java.util.Set<Integer> needed = null;
+      if (scene) {
+        needed = new RenderPlan(RenderJob.getScene(conf), meta, RenderKeys.CULL.getBoolean(conf::get)).neededBricks();
+      }
+      return splits(conf, dir, meta, JobKeys.BRICKS_PER_SPLIT.getInt(conf::get), needed);
     }
-    return splits(conf, dir, meta, JobKeys.BRICKS_PER_SPLIT.getInt(conf::get), needed);
+    // a series: each timestep's bricks in splits of their own, culled for that timestep's frame
+    List<InputSplit> out = new ArrayList<>();
+    org.volmr.scene.Scene s = scene ? RenderJob.getScene(conf) : null;
+    for (int t : series.timesteps()) {
+      VolumeMeta m = series.timestepMeta(conf, dir, meta, t);
+      java.util.Set<Integer> needed = s == null ? null
+          : new RenderPlan(s, m, RenderKeys.CULL.getBoolean(conf::get), series.framesOf(t, s.frames)).neededBricks();
+      out.addAll(splits(conf, VolumeStore.timestepDir(dir, t), m, JobKeys.BRICKS_PER_SPLIT.getInt(conf::get), needed, t));
+    }
+    return out;
   }
 
   /** The splits for a volume: {@code perSplit} bricks each, or grouped by file block when 0. */
@@ -61,6 +75,12 @@ public final class VolumeInputFormat extends SequenceFileInputFormat<SubVolumeKe
   /** As above, keeping only the bricks in {@code needed} (all when null). */
   static List<InputSplit> splits(Configuration conf, Path dir, VolumeMeta meta, int perSplit, java.util.Set<Integer> needed)
       throws IOException {
+    return splits(conf, dir, meta, perSplit, needed, -1);
+  }
+
+  /** As above, the splits of a series' timestep {@code timestep} (-1: not a series' job) stored in {@code dir}. */
+  static List<InputSplit> splits(Configuration conf, Path dir, VolumeMeta meta, int perSplit, java.util.Set<Integer> needed,
+      int timestep) throws IOException {
     if (perSplit < 0) {
       throw new IllegalArgumentException(JobKeys.BRICKS_PER_SPLIT.key() + " must be >= 0, got " + perSplit);
     }
@@ -78,7 +98,7 @@ public final class VolumeInputFormat extends SequenceFileInputFormat<SubVolumeKe
       long blk = b.offset / blockSize;
       boolean full = perSplit > 0 ? group.size() == perSplit : (!group.isEmpty() && blk != groupBlock);
       if (full) {
-        out.add(split(file, meta, group, blocks));
+        out.add(split(file, meta, group, blocks, timestep));
         group.clear();
       }
       if (group.isEmpty()) {
@@ -87,12 +107,13 @@ public final class VolumeInputFormat extends SequenceFileInputFormat<SubVolumeKe
       group.add(b.index);
     }
     if (!group.isEmpty()) {
-      out.add(split(file, meta, group, blocks));
+      out.add(split(file, meta, group, blocks, timestep));
     }
     return out;
   }
 
-  private static BrickSplit split(Path file, VolumeMeta meta, List<Integer> group, BlockLocation[] blocks) throws IOException {
+  private static BrickSplit split(Path file, VolumeMeta meta, List<Integer> group, BlockLocation[] blocks, int timestep)
+      throws IOException {
     BrickInfo first = meta.bricks.get(group.get(0));
     BrickInfo lastB = meta.bricks.get(group.get(group.size() - 1));
     long start = first.offset;
@@ -107,7 +128,7 @@ public final class VolumeInputFormat extends SequenceFileInputFormat<SubVolumeKe
       }
     }
     int[] idx = group.stream().mapToInt(Integer::intValue).toArray();
-    return new BrickSplit(file, start, end - start, Arrays.copyOf(hosts, hosts.length), idx);
+    return new BrickSplit(file, start, end - start, Arrays.copyOf(hosts, hosts.length), idx, timestep);
   }
 
   @Override

@@ -32,6 +32,9 @@ public final class VolumeRecordReader extends RecordReader<SubVolumeKey, Brick> 
   private final SubVolumeKey key = new SubVolumeKey();
   private final Brick value = new Brick();
   private int brickPos = -1;
+  /** The frames the split's bricks serve, and the position in them of the record handed out last. */
+  private int[] served;
+  private int servedPos;
   private int frame;
   private long readNanos;
 
@@ -52,12 +55,16 @@ public final class VolumeRecordReader extends RecordReader<SubVolumeKey, Brick> 
     }
     Configuration conf = ctx.getConfiguration();
     this.context = ctx;
-    this.bricks = ((BrickSplit) split).bricks();
+    BrickSplit bs = (BrickSplit) split;
+    this.bricks = bs.bricks();
     org.apache.hadoop.fs.Path dir = VolumeInputFormat.getVolumeDir(conf);
-    this.meta = VolumeStore.readMeta(conf, dir);
+    SeriesFrames series = SeriesFrames.of(conf);
+    int t = bs.volumeTimestep();
+    this.meta = series.timestepMeta(conf, dir, VolumeStore.readMeta(conf, dir), t);
     this.scene = RenderJob.getScene(conf);
-    this.plan = new RenderPlan(scene, meta, RenderKeys.CULL.getBoolean(conf::get));
-    this.reader = new BrickReader(conf, dir, meta, value);
+    this.served = series.framesOf(t, scene.frames);
+    this.plan = new RenderPlan(scene, meta, RenderKeys.CULL.getBoolean(conf::get), served);
+    this.reader = new BrickReader(conf, VolumeStore.timestepDir(dir, t), meta, value);
     if (!scene.readsLabels()) {
       // the labels stay on disk unless the scene colours, masks or surfaces by them
       reader.withoutLabels();
@@ -66,22 +73,26 @@ public final class VolumeRecordReader extends RecordReader<SubVolumeKey, Brick> 
 
   @Override
   public boolean nextKeyValue() throws IOException {
-    int frames = plan.frames();
+    int frames = served.length;
     BrickInfo b;
     while (true) {
-      if (brickPos >= 0 && frame + 1 < frames) {
-        frame++;
+      if (brickPos >= 0 && servedPos + 1 < frames) {
+        frame = served[++servedPos];
       } else {
         brickPos++;
         if (brickPos >= bricks.length) {
           return false;
         }
-        frame = 0;
+        servedPos = 0;
+        if (frames == 0) {
+          continue;
+        }
+        frame = served[0];
         b = meta.bricks.get(bricks[brickPos]);
         if (!plan.neededInAnyFrame(b)) {
           // getSplits already leaves out bricks no frame needs; this covers splits made without a scene
           context.getCounter(RenderCounters.BRICK_FRAMES_CULLED).increment(frames);
-          frame = frames - 1;
+          servedPos = frames - 1;
           continue;
         }
         long r0 = System.nanoTime();
@@ -115,8 +126,11 @@ public final class VolumeRecordReader extends RecordReader<SubVolumeKey, Brick> 
 
   @Override
   public float getProgress() {
-    long total = (long) bricks.length * plan.frames();
-    long done = brickPos < 0 ? 0 : (long) brickPos * plan.frames() + frame + 1;
+    if (served == null) {
+      return 0f;
+    }
+    long total = (long) bricks.length * served.length;
+    long done = brickPos < 0 ? 0 : (long) brickPos * served.length + servedPos + 1;
     return total == 0 ? 1f : Math.min(1f, done / (float) total);
   }
 

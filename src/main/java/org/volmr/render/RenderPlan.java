@@ -22,17 +22,34 @@ public final class RenderPlan {
   /** The region the scene keeps, or null; and per brick whether it may meet it (null: not yet judged). */
   private final KeptRegion region;
   private Boolean[] meetsRegion;
+  /** The frames {@code meta}'s bricks serve, ascending: every frame, or a series' frames of one timestep. */
+  private final int[] served;
 
   public RenderPlan(Scene scene, VolumeMeta meta, boolean cull) {
+    this(scene, meta, cull, null);
+  }
+
+  /**
+   * The plan of the frames {@code served} (ascending; null for every frame) over {@code meta}'s bricks:
+   * a series renders each timestep's bricks in its own frames only.
+   */
+  public RenderPlan(Scene scene, VolumeMeta meta, boolean cull, int[] served) {
     this.scene = scene;
     this.meta = meta;
     this.cull = cull;
     this.frames = new FrameGeometry[scene.frames];
     this.region = KeptRegion.of(scene, meta);
+    this.served = served == null ? java.util.stream.IntStream.range(0, scene.frames).toArray() : served.clone();
   }
 
+  /** The scene's frames. */
   public int frames() {
     return frames.length;
+  }
+
+  /** The frames this plan's bricks serve, ascending (every frame unless made for some). */
+  public int[] servedFrames() {
+    return served.clone();
   }
 
   /** The lattice of frame {@code frame}, made on first use. */
@@ -81,9 +98,9 @@ public final class RenderPlan {
     return n;
   }
 
-  /** Whether some frame renders brick {@code b}. */
+  /** Whether some frame this plan serves renders brick {@code b}. */
   public boolean neededInAnyFrame(BrickInfo b) {
-    for (int f = 0; f < frames.length; f++) {
+    for (int f : served) {
       if (needed(b, f)) {
         return true;
       }
