@@ -56,14 +56,18 @@ final class SeriesInputs implements BrickImporter.Timesteps, AutoCloseable {
 
   /**
    * The series the inputs form, or null where they are one volume (or an image stack, or DICOM):
-   * several files none of which is a slice image; a glob matching volume files; one 4-D file.
+   * several files none of which is a slice image; a glob matching volume files (or, given the raw
+   * dims and type, files none of which is a slice image); one 4-D file.
    */
   static SeriesInputs of(Path file, List<Path> more, int[] rawDims, DType rawDtype, double[] rawSpacing, boolean bigEndian)
       throws IOException {
     List<Path> all = new ArrayList<>();
     if (more.isEmpty() && ImageStackReader.isStack(file) && !java.nio.file.Files.isDirectory(file)) {
       List<Path> matched = ImageStackReader.slices(file);
-      if (!matched.stream().allMatch(p -> isVolumeFile(String.valueOf(p.getFileName())))) {
+      boolean volumes = matched.stream().allMatch(p -> isVolumeFile(String.valueOf(p.getFileName())));
+      boolean raw = rawDims != null && rawDtype != null
+          && matched.stream().noneMatch(p -> VolumeSources.isImage(String.valueOf(p.getFileName()).toLowerCase(Locale.ROOT)));
+      if (!volumes && !raw) {
         return null; // an image stack, read as before
       }
       all.addAll(matched);

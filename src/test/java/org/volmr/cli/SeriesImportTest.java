@@ -116,6 +116,7 @@ class SeriesImportTest {
     CliRunner.Result r = CliRunner.run(conf, "import", bad.resolve("a*.nrrd").toString(), "--brick", "8", "--out",
         out.toString());
     assertEquals(2, r.exit, r.describe());
+    assertNull(org.volmr.testutil.ErrorForm.check(r, "import", java.util.Set.of(2), List.of("a2.nrrd", "dims")));
     List<String> lines = r.errLines();
     assertEquals(1, lines.size(), r.describe());
     assertTrue(lines.get(0).contains(bad.resolve("a2.nrrd").toString()) && lines.get(0).contains("dims 20,16,11"),
@@ -136,6 +137,36 @@ class SeriesImportTest {
         tmp.resolve("t3").toString());
     assertEquals(2, r.exit, r.describe());
     assertTrue(r.err.contains("--time applies to a series"), r.describe());
+  }
+
+  @Test
+  void rawFilesAndRequantisationTakeOneRuleForEveryTimestep() throws Exception {
+    Path raw = Files.createDirectories(tmp.resolve("raw"));
+    for (int t = 0; t < 3; t++) {
+      Files.write(raw.resolve("v" + t + ".raw"), SeriesFiles.voxels(DIMS, t));
+    }
+    Path out = tmp.resolve("rawseries");
+    CliRunner.run(conf, "import", raw.resolve("v*.raw").toString(), "--dims", "20,16,12", "--dtype", "float32", "--brick",
+        "8", "--out", out.toString()).ok();
+    assertSeries(out, 3, new String[] {"v0.raw", "v1.raw", "v2.raw"});
+    // one mapping for every timestep, over the whole series' range (0 to timestep 2's peak)
+    Path q = tmp.resolve("q8series");
+    CliRunner.run(conf, "import", raw.resolve("v*.raw").toString(), "--dims", "20,16,12", "--dtype", "float32",
+        "--requantize", "uint8", "--brick", "8", "--out", q.toString()).ok();
+    VolumeMeta top = VolumeStore.readMeta(conf, hp(q));
+    double peak = VolumeStore.readMeta(conf, hp(out)).seriesRange()[1];
+    assertEquals("uint8", top.dtype);
+    assertEquals(peak / 255, top.valueScale, 1e-12 * peak);
+    for (int t = 0; t < 3; t++) {
+      VolumeMeta m = VolumeStore.readTimestep(conf, hp(q), top, t);
+      assertEquals(top.valueScale, m.valueScale);
+      assertEquals(top.valueOffset, m.valueOffset);
+      float[] got = VolumeStore.readVolume(conf, VolumeStore.timestepDir(hp(q), t), m).data();
+      for (int i = 0; i < got.length; i++) {
+        float want = SeriesFiles.value(DIMS, t, i % DIMS[0], (i / DIMS[0]) % DIMS[1], i / (DIMS[0] * DIMS[1]));
+        assertEquals(want, got[i], top.valueScale / 2 * (1 + 1e-5), "timestep " + t + " voxel " + i);
+      }
+    }
   }
 
   @Test

@@ -3,6 +3,7 @@ package org.volmr.cli;
 import static org.junit.jupiter.api.Assertions.assertArrayEquals;
 import static org.junit.jupiter.api.Assertions.assertEquals;
 import static org.junit.jupiter.api.Assertions.assertFalse;
+import static org.junit.jupiter.api.Assertions.assertNull;
 import static org.junit.jupiter.api.Assertions.assertTrue;
 
 import java.nio.file.Files;
@@ -157,8 +158,7 @@ class SeriesRenderTest {
     VolumeMeta m2 = VolumeStore.readTimestep(conf, hp(copy), top, 2);
     org.volmr.testutil.Corrupt.flipVoxelByte(copy.resolve(VolumeMeta.timestepDir(2)), m2, m2.bricks.get(3), 0x10);
     CliRunner.Result r = render(copy, "dmg", "--projection", "mip", "--timesteps", "all");
-    assertEquals(1, r.exit, r.describe());
-    assertEquals(1, r.errLines().size(), r.describe());
+    assertNull(org.volmr.testutil.ErrorForm.check(r, "render", java.util.Set.of(1), List.of("timestep 2")));
     assertTrue(r.err.contains("timestep 2: ") && r.err.contains(VolumeMeta.timestepDir(2) + "/bricks.seq: brick 3 is corrupt"),
         r.describe());
     assertFalse(Files.exists(tmp.resolve("dmg")));
