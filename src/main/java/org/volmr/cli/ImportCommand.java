@@ -24,15 +24,17 @@ import picocli.CommandLine.Parameters;
         + "headerless raw volume, a DICOM CT or MR series (a folder, searched recursively, a DICOMDIR or DICOM files), "
         + "or a stack of PNG/TIFF "
         + "slices (a folder or a glob), into bricks with ghost voxels: writes DIR/bricks.seq and DIR/volume.json on any "
-        + "Hadoop FileSystem (file:, hdfs:).")
+        + "Hadoop FileSystem (file:, hdfs:). Several volume files (or a glob of them) or a 4-D NIfTI or NRRD import as the "
+        + "timesteps of one series.")
 final class ImportCommand extends HadoopCommand {
   @Parameters(index = "0", paramLabel = "FILE", description = "source volume (local file), a DICOM folder, DICOMDIR or "
-      + "file, or a folder or glob of PNG/TIFF slices, sorted by name in natural order")
+      + "file, or a folder or glob of PNG/TIFF slices, sorted by name in natural order; a glob of volume files or a 4-D "
+      + "NIfTI or NRRD: a series")
   java.nio.file.Path file;
 
   @Parameters(index = "1..*", arity = "0..*", paramLabel = "SLICE",
       description = "more slice files: FILE and these form one image stack (a glob the shell expanded), or more DICOM "
-          + "files and folders")
+          + "files and folders, or more volume files: FILE and these are the timesteps of a series, in natural order")
   java.util.List<java.nio.file.Path> moreSlices = new java.util.ArrayList<>();
 
   @Option(names = "--brick", required = true, description = "brick edge in voxels (need not divide the dims)")
@@ -94,6 +96,13 @@ final class ImportCommand extends HadoopCommand {
       + "per timestep in the series' order (default: 0, 1, 2, ...)")
   String time;
 
+  @Option(names = "--job", description = "import a series as a MapReduce job, one map task per file: FILE... and globs "
+      + "on any Hadoop FileSystem (a series on HDFS is imported on the cluster), one 3-D volume a file")
+  boolean job;
+
+  @picocli.CommandLine.Spec
+  picocli.CommandLine.Model.CommandSpec spec;
+
   @picocli.CommandLine.Mixin
   ProgressOptions progressOptions;
 
@@ -139,6 +148,9 @@ final class ImportCommand extends HadoopCommand {
       throw new IllegalArgumentException("--ghost must lie in " + BrickImporter.MIN_GHOST + "..8, got " + ghost
           + (ghost == 0 ? ": every projection samples one voxel beyond a brick's edge, so a render needs at least "
           + BrickImporter.MIN_GHOST + " (cubic sampling 2, cubic isosurfaces 3)" : ""));
+    }
+    if (job) {
+      return importJob(outDir);
     }
     String name = file.getFileName().toString().toLowerCase(java.util.Locale.ROOT);
     boolean header = name.endsWith(".nrrd") || name.endsWith(".nhdr") || name.endsWith(".nii") || name.endsWith(".nii.gz")
@@ -328,6 +340,70 @@ final class ImportCommand extends HadoopCommand {
     // the mapping depends on the range alone: the same for every timestep
     org.volmr.volume.Requantization rule = new org.volmr.volume.Requantization(target, q[0], q[1]);
     return importer.importSeries(steps, bricks, ghost, outDir, rule.scale(), rule.offset(), times);
+  }
+
+  /** {@code --job}: the inputs as given (Hadoop paths and globs), each timestep a map task. */
+  private int importJob(Path outDir) throws Exception {
+    String flag = dims != null ? "--dims" : dtype != null ? "--dtype" : spacing != null ? "--spacing" : bigEndian
+        ? "--big-endian" : labels != null ? "--labels" : series != null ? "--series" : array != null ? "--array" : null;
+    if (flag != null) {
+      throw new IllegalArgumentException(flag + " does not apply with --job, which imports volume files whose headers "
+          + "give their size, type and spacing (NRRD, NIfTI, MetaImage, VTK image), one timestep a file");
+    }
+    if (range != null && requantize == null) {
+      throw new IllegalArgumentException("--range applies with --requantize only");
+    }
+    if (requantize != null && range == null) {
+      throw new IllegalArgumentException("--requantize with --job needs --range LO,HI: the map tasks read one timestep "
+          + "each, so none knows the whole series' range");
+    }
+    String[] q = null;
+    if (requantize != null) {
+      DType.parse(requantize);
+      double[] lohi = Args.pair(range, "--range");
+      if (!(lohi[0] < lohi[1])) {
+        throw new IllegalArgumentException("--range " + range + ": expected LO below HI");
+      }
+      q = new String[] {requantize, Double.toString(lohi[0]), Double.toString(lohi[1])};
+    }
+    java.util.List<Path> inputs = new java.util.ArrayList<>();
+    for (picocli.CommandLine.Model.PositionalParamSpec pp : spec.positionalParameters()) {
+      for (String arg : pp.originalStringValues()) {
+        Path p = new Path(arg);
+        org.apache.hadoop.fs.FileStatus[] found = p.getFileSystem(conf).globStatus(p);
+        if (found == null || found.length == 0) {
+          throw new IllegalArgumentException(arg + ": " + (ImageStackReader.isStack(java.nio.file.Path.of(p.getName()))
+              ? "no file matches the pattern" : "not found"));
+        }
+        for (org.apache.hadoop.fs.FileStatus st : found) {
+          if (!st.isFile() || !SeriesInputs.isVolumeFile(st.getPath().getName())) {
+            throw new IllegalArgumentException(st.getPath() + ": --job imports volume files (.nrrd, .nhdr, .nii, .nii.gz, "
+                + ".mha, .mhd, .vti), one timestep each");
+          }
+          inputs.add(st.getPath());
+        }
+      }
+    }
+    inputs.sort(java.util.Comparator.comparing(Path::toString, ImageStackReader.NATURAL_ORDER));
+    for (int i = 1; i < inputs.size(); i++) {
+      if (inputs.get(i).equals(inputs.get(i - 1))) {
+        throw new IllegalArgumentException(inputs.get(i) + ": given twice; each timestep of a series is one file");
+      }
+    }
+    double[] times = time == null ? null : times(inputs.size());
+    long t0 = System.nanoTime();
+    VolumeMeta meta = org.volmr.mapreduce.ImportJob.run(conf, inputs, brick, ghost, q, times, outDir);
+    int steps = meta.timestepCount();
+    double[] values = meta.seriesRange();
+    System.out.println("imported " + inputs.size() + " file(s), " + inputs.get(0) + (inputs.size() > 1 ? " to "
+        + inputs.get(inputs.size() - 1) : "") + " -> " + out + " in one job: " + (steps > 1 ? steps + " timesteps of " : "")
+        + meta.dims[0] + "x" + meta.dims[1] + "x" + meta.dims[2] + " " + meta.dtype + ", " + meta.bricks.size()
+        + " bricks of " + brick + (steps > 1 ? " each" : "") + " (ghost " + ghost + "), values " + values[0] + ".."
+        + values[1]);
+    if (!progressOptions.quiet) {
+      System.err.println("import: " + steps + " timestep(s) in one job, " + Progress.seconds((System.nanoTime() - t0) / 1e9));
+    }
+    return 0;
   }
 
   /** --time: one finite time per timestep, ascending. */

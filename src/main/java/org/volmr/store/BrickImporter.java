@@ -4,6 +4,7 @@ import java.io.IOException;
 import java.util.Arrays;
 import org.apache.hadoop.conf.Configuration;
 import org.apache.hadoop.fs.FSDataOutputStream;
+import org.apache.hadoop.fs.FileStatus;
 import org.apache.hadoop.fs.FileSystem;
 import org.apache.hadoop.fs.Path;
 import org.apache.hadoop.io.IntWritable;
@@ -124,6 +125,95 @@ public final class BrickImporter {
     }
   }
 
+  /**
+   * Writes {@code src} as one volume (bricks, cell ranges, volume.json) into {@code dir}, a folder the
+   * caller owns and publishes (the import job's task attempt folder): no claim, nothing renamed.
+   */
+  public VolumeMeta writeVolume(VolumeSource src, int[] brickSize, int ghost, Path dir, double scale, double offset)
+      throws IOException {
+    return writeVolume(src, brickSize, ghost, dir, scale, offset, 0, 1, true);
+  }
+
+  /**
+   * As above for timestep {@code t} of {@code n} (progress counts the bricks of the timesteps before it as done),
+   * writing volume.json only where {@code withMeta} (the series' own is written last, and a rename on HDFS does not
+   * replace a file).
+   */
+  private VolumeMeta writeVolume(VolumeSource src, int[] brickSize, int ghost, Path dir, double scale, double offset, int t,
+      int n, boolean withMeta) throws IOException {
+    if (ghost < MIN_GHOST) {
+      throw new IllegalArgumentException("ghost width " + ghost + ": every projection samples one voxel beyond a brick's edge, so"
+          + " a render needs at least " + MIN_GHOST);
+    }
+    org.volmr.volume.Spacing.checkHeader(src.name(), "spacing " + org.volmr.volume.Spacing.list(src.spacing()), src.spacing());
+    BrickGrid grid;
+    try {
+      grid = new BrickGrid(src.dims(), brickSize, ghost);
+    } catch (IllegalArgumentException e) {
+      throw new IllegalArgumentException(src.name() + ": " + e.getMessage(), e);
+    }
+    FileSystem fs = dir.getFileSystem(conf);
+    if (!fs.mkdirs(dir)) {
+      throw new IOException("could not create " + dir);
+    }
+    VolumeMeta meta = writeBricks(src, grid, fs, dir, (long) t * grid.brickCount(), (long) n * grid.brickCount());
+    mapValues(meta, scale, offset);
+    if (withMeta) {
+      VolumeStore.writeMeta(conf, dir, meta);
+    }
+    return meta;
+  }
+
+  /**
+   * Makes the volumes {@link #writeVolume} wrote into {@code staged} (one folder per timestep, in time
+   * order, each volume.json's {@code source} naming its file) the series in {@code work} (the claim's
+   * folder, published by the caller): checks that every timestep has the first one's dims, type,
+   * spacing and orientation (refused naming the file and the field), moves timestep 0's files into
+   * {@code work} and timestep {@code t}'s folder to {@link VolumeMeta#timestepDir}{@code (t)}, and
+   * writes volume.json with the timesteps (none for a series of one).
+   *
+   * @param times each timestep's time, ascending, or null for 0, 1, 2, ...
+   */
+  public VolumeMeta gatherSeries(Path work, java.util.List<Path> staged, double[] times) throws IOException {
+    int n = staged.size();
+    if (times != null && times.length != n) {
+      throw new IllegalArgumentException("--time lists " + times.length + " times for " + n + " timesteps: give one time "
+          + "per timestep");
+    }
+    VolumeMeta[] metas = new VolumeMeta[n];
+    for (int t = 0; t < n; t++) {
+      metas[t] = VolumeStore.readMeta(conf, staged.get(t));
+      if (t > 0) {
+        SeriesGeometry.check(metas[t], metas[0]);
+        if (!java.util.Arrays.equals(metas[t].brickSize, metas[0].brickSize) || metas[t].ghost != metas[0].ghost
+            || metas[t].valueScale != metas[0].valueScale || metas[t].valueOffset != metas[0].valueOffset) {
+          throw new IllegalStateException(staged.get(t) + ": bricked or mapped unlike timestep 0");
+        }
+      }
+    }
+    FileSystem fs = work.getFileSystem(conf);
+    for (FileStatus st : fs.listStatus(staged.get(0))) {
+      if (!st.getPath().getName().equals(VolumeMeta.META_FILE)) {
+        move(fs, st.getPath(), new Path(work, st.getPath().getName()));
+      }
+    }
+    for (int t = 1; t < n; t++) {
+      move(fs, staged.get(t), new Path(work, VolumeMeta.timestepDir(t)));
+    }
+    VolumeMeta top = metas[0];
+    if (n > 1) {
+      top.timesteps = timestepList(java.util.Arrays.asList(metas), times);
+    }
+    VolumeStore.writeMeta(conf, work, top);
+    return top;
+  }
+
+  private static void move(FileSystem fs, Path from, Path to) throws IOException {
+    if (!fs.rename(from, to)) {
+      throw new IOException("could not move " + from + " to " + to);
+    }
+  }
+
   /** Records the value mapping {@code offset + scale * stored} and gives the ranges in value units. */
   private static void mapValues(VolumeMeta meta, double scale, double offset) {
     if (scale != 1 || offset != 0) {
@@ -176,57 +266,41 @@ public final class BrickImporter {
     if (labels != null) {
       throw new IllegalArgumentException(labels.name() + ": a label map is stored with a single volume, not with a series");
     }
-    if (ghost < MIN_GHOST) {
-      throw new IllegalArgumentException("ghost width " + ghost + ": every projection samples one voxel beyond a brick's edge, so"
-          + " a render needs at least " + MIN_GHOST);
-    }
     if (!(scale > 0) || !Double.isFinite(scale) || !Double.isFinite(offset)) {
       throw new IllegalArgumentException("value mapping needs a positive finite scale, got " + scale + " and offset " + offset);
     }
     try (OutputDirs.Claim claim = OutputDirs.claim(conf, outDir)) {
       Path work = claim.dir();
-      FileSystem fs = work.getFileSystem(conf);
-      VolumeMeta first = null;
-      String firstName = null;
-      java.util.List<VolumeMeta.Timestep> list = new java.util.ArrayList<>();
+      java.util.List<VolumeMeta> metas = new java.util.ArrayList<>();
       for (int t = 0; t < n; t++) {
         try (VolumeSource src = steps.open(t)) {
-          org.volmr.volume.Spacing.checkHeader(src.name(), "spacing " + org.volmr.volume.Spacing.list(src.spacing()),
-              src.spacing());
-          if (first != null) {
-            SeriesGeometry.check(src, firstName, first);
+          if (t > 0) {
+            SeriesGeometry.check(src, metas.get(0).source, metas.get(0));
           }
-          BrickGrid grid;
-          try {
-            grid = new BrickGrid(src.dims(), brickSize, ghost);
-          } catch (IllegalArgumentException e) {
-            throw new IllegalArgumentException(src.name() + ": " + e.getMessage(), e);
-          }
-          Path dir = t == 0 ? work : new Path(work, VolumeMeta.timestepDir(t));
-          if (t > 0 && !fs.mkdirs(dir)) {
-            throw new IOException("could not create " + dir);
-          }
-          VolumeMeta meta = writeBricks(src, grid, fs, dir, (long) t * grid.brickCount(), (long) n * grid.brickCount());
-          mapValues(meta, scale, offset);
-          VolumeMeta.Timestep step = new VolumeMeta.Timestep();
-          step.time = times == null ? t : times[t];
-          step.source = src.name();
-          step.valueRange = meta.valueRange.clone();
-          step.dir = t == 0 ? null : VolumeMeta.timestepDir(t);
-          list.add(step);
-          if (t == 0) {
-            first = meta;
-            firstName = src.name();
-          } else {
-            VolumeStore.writeMeta(conf, dir, meta);
-          }
+          metas.add(writeVolume(src, brickSize, ghost, t == 0 ? work : new Path(work, VolumeMeta.timestepDir(t)), scale, offset,
+              t, n, t > 0));
         }
       }
-      first.timesteps = list;
-      VolumeStore.writeMeta(conf, work, first);
+      VolumeMeta top = metas.get(0);
+      top.timesteps = timestepList(metas, times);
+      VolumeStore.writeMeta(conf, work, top);
       claim.publish();
-      return first;
+      return top;
     }
+  }
+
+  /** The timesteps list of volume.json for the timesteps {@code metas} (each its own volume.json), at {@code times} or 0, 1, ... */
+  private static java.util.List<VolumeMeta.Timestep> timestepList(java.util.List<VolumeMeta> metas, double[] times) {
+    java.util.List<VolumeMeta.Timestep> list = new java.util.ArrayList<>();
+    for (int t = 0; t < metas.size(); t++) {
+      VolumeMeta.Timestep step = new VolumeMeta.Timestep();
+      step.time = times == null ? t : times[t];
+      step.source = metas.get(t).source;
+      step.valueRange = metas.get(t).valueRange.clone();
+      step.dir = t == 0 ? null : VolumeMeta.timestepDir(t);
+      list.add(step);
+    }
+    return list;
   }
 
   /** Writes the bricks of {@code src}; progress counts them from {@code doneBefore} of {@code total}. */

@@ -16,18 +16,28 @@ final class SeriesGeometry {
 
   /** Checks a timestep's source against the series' first timestep, {@code first} (imported from {@code firstName}). */
   static void check(VolumeSource src, String firstName, VolumeMeta first) throws BadContentException {
+    check(src.name(), src.dims(), src.dtype().id(), src.spacing(), src.affine(), firstName, first);
+  }
+
+  /** As above for a timestep imported on its own (by the import job) from {@code step.source}. */
+  static void check(VolumeMeta step, VolumeMeta first) throws BadContentException {
+    check(step.source, step.dims, step.dtype, step.spacing, step.affine, first.source, first);
+  }
+
+  private static void check(String name, int[] dims, String dtype, double[] spacing, Affine affine, String firstName,
+      VolumeMeta first) throws BadContentException {
     String why = null;
-    if (!Arrays.equals(src.dims(), first.dims)) {
-      why = "dims " + list(src.dims()) + " differ from " + list(first.dims);
-    } else if (!src.dtype().id().equals(first.dtype)) {
-      why = "voxel type " + src.dtype().id() + " differs from " + first.dtype;
-    } else if (!Arrays.equals(src.spacing(), first.spacing)) {
-      why = "spacing " + list(src.spacing()) + " differs from " + list(first.spacing);
-    } else if (!sameAffine(src.affine(), first.affine)) {
-      why = "orientation " + describe(src.affine()) + " differs from " + describe(first.affine);
+    if (!Arrays.equals(dims, first.dims)) {
+      why = "dims " + list(dims) + " differ from " + list(first.dims);
+    } else if (!dtype.equals(first.dtype)) {
+      why = "voxel type " + dtype + " differs from " + first.dtype;
+    } else if (!Arrays.equals(spacing, first.spacing)) {
+      why = "spacing " + list(spacing) + " differs from " + list(first.spacing);
+    } else if (!sameAffine(affine, first.affine)) {
+      why = "orientation " + describe(affine) + " differs from " + describe(first.affine);
     }
     if (why != null) {
-      throw new BadContentException(src.name(), why + " of the series' first timestep (" + firstName + "): every timestep "
+      throw new BadContentException(name, why + " of the series' first timestep (" + firstName + "): every timestep "
           + "of a series needs the same dims, voxel type, spacing and orientation");
     }
   }

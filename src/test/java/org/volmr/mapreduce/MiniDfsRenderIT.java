@@ -255,6 +255,49 @@ class MiniDfsRenderIT {
     assertTrue(err <= MIP_BOUND * range, "CLI MIP error " + err + " > " + MIP_BOUND * range);
   }
 
+  /**
+   * A series on HDFS imported by the import job (its tasks copy each file from HDFS) and rendered in
+   * one job: each timestep's voxels are its file's, and its frame is the frame of that timestep
+   * rendered alone from the store.
+   */
+  @Test
+  void importJobBricksASeriesOnHdfsAndItsTimestepsRender() throws Exception {
+    int[] dims = {20, 16, 12};
+    java.nio.file.Path local = Files.createTempDirectory(baseDir.toPath(), "series-src");
+    for (int t = 0; t < 3; t++) {
+      java.nio.file.Path f = local.resolve("t" + (t + 1) + ".nrrd");
+      org.volmr.testutil.SeriesFiles.nrrd(f, dims, t);
+      fs.copyFromLocalFile(new Path(f.toUri()), fs.makeQualified(new Path("/series-src/" + f.getFileName())));
+    }
+    Path store = fs.makeQualified(new Path("/volumes/series"));
+    int rc = ToolRunner.run(new Configuration(conf), new VolmrTool(), new String[] {"import", "--job",
+        fs.makeQualified(new Path("/series-src/t*.nrrd")).toString(), "--brick", "8", "--out", store.toString()});
+    assertEquals(0, rc, "volmr import --job exit code");
+    VolumeMeta top = VolumeStore.readMeta(conf, store);
+    assertEquals(3, top.timestepCount());
+    for (int t = 0; t < 3; t++) {
+      assertTrue(top.timesteps.get(t).source.endsWith("/series-src/t" + (t + 1) + ".nrrd"), top.timesteps.get(t).source);
+      float[] got = VolumeStore.readVolume(conf, VolumeStore.timestepDir(store, t), VolumeStore.readTimestep(conf, store, top, t))
+          .data();
+      for (int i = 0; i < got.length; i++) {
+        int x = i % dims[0];
+        int y = (i / dims[0]) % dims[1];
+        int z = i / (dims[0] * dims[1]);
+        assertEquals(org.volmr.testutil.SeriesFiles.value(dims, t, x, y, z), got[i], "timestep " + t + " voxel " + i);
+      }
+    }
+    Path movie = fs.makeQualified(new Path("/renders/series"));
+    rc = ToolRunner.run(new Configuration(conf), new VolmrTool(), new String[] {"render", store.toString(), "--projection",
+        "mip", "--timesteps", "all", "--value-range", "per-timestep", "--out", movie.toString()});
+    assertEquals(0, rc, "volmr render --timesteps exit code");
+    Path alone = fs.makeQualified(new Path("/renders/series-t2"));
+    rc = ToolRunner.run(new Configuration(conf), new VolmrTool(), new String[] {"render",
+        VolumeStore.timestepDir(store, 2).toString(), "--projection", "mip", "--out", alone.toString()});
+    assertEquals(0, rc, "volmr render of timestep 2 alone");
+    assertArrayEquals(readPfm(new Path(alone, FrameWriter.stem(0) + ".pfm")).data,
+        readPfm(new Path(movie, FrameWriter.stem(2) + ".pfm")).data, "frame 2 is timestep 2 alone");
+  }
+
   private static SceneSpec scene(String projection, String interpolation, String view) {
     SceneSpec s = new SceneSpec();
     s.projection = projection;
