@@ -262,8 +262,8 @@ public final class RenderJob {
         public void running(Job j) {
         }
       };
-      FrameWriter frames = framesInReducers(job.getConfiguration()) ? collectFrames(job.getConfiguration(), meta, scene, work, w)
-          : assemble(job.getConfiguration(), meta, scene, work, w);
+      FrameWriter frames = framesInReducers(job.getConfiguration()) ? collectFrames(job.getConfiguration(), top, scene, work, w)
+          : assemble(job.getConfiguration(), top, scene, work, w);
       if (times != null) {
         times.add(StageTimes.Stage.WRITE, System.nanoTime() - w0);
       }

@@ -151,6 +151,22 @@ class SeriesRenderTest {
   }
 
   @Test
+  void aSweepAdvancesWithTheFrames() throws Exception {
+    String[] common = {"--projection", "mip", "--view", "+z", "--sweep", "window:0,10:5,30"};
+    List<String> a = new ArrayList<>(List.of(common));
+    a.addAll(List.of("--timesteps", "all"));
+    render(series, "sw", a.toArray(new String[0])).ok();
+    for (int t = 0; t < STEPS; t++) {
+      List<String> b = new ArrayList<>(List.of(common));
+      b.addAll(List.of("--frames", "3"));
+      render(alone[t], "sw" + t, b.toArray(new String[0])).ok();
+      String stem = String.format("frame-%05d", t);
+      // frame t of the same sweep over timestep t alone: the window of frame t, the voxels of timestep t
+      assertFrameEquals(tmp.resolve("sw" + t).resolve(stem), tmp.resolve("sw").resolve(stem), "sweep frame " + t);
+    }
+  }
+
+  @Test
   void aDamagedBrickFailsTheRenderNamingItsTimestep() throws Exception {
     Path copy = tmp.resolve("damaged");
     org.apache.commons.io.FileUtils.copyDirectory(series.toFile(), copy.toFile());
