@@ -31,7 +31,7 @@ import org.volmr.volume.VolumeSources;
  * {@code volmr import --job}: the import of a series as a MapReduce job, one map task per input
  * file (any Hadoop FileSystem: a series on HDFS is imported on the cluster). Each task reads its
  * file once, slice by slice (a file on another file system is first copied to the task's local
- * folder), and writes that timestep's bricks, cell ranges and volume.json into its attempt's
+ * directories), and writes that timestep's bricks, cell ranges and volume.json into its attempt's
  * output folder, which only the successful attempt's commit keeps; the client then checks that
  * every timestep has the first one's grid, places them as {@link BrickImporter#importSeries} does
  * and publishes the store with one rename. On any failure nothing is left at the output.
@@ -156,8 +156,13 @@ public final class ImportJob {
       if (fs instanceof LocalFileSystem || "file".equals(fs.getUri().getScheme())) {
         local = java.nio.file.Paths.get(fs.makeQualified(file).toUri());
       } else {
-        // the readers read local files: copy this one to the task's own folder, under its own name
-        copied = java.nio.file.Files.createTempDirectory(java.nio.file.Paths.get("").toAbsolutePath(), "volmr-import");
+        // the readers read local files: copy this one to a folder of the task's local directories (where a task
+        // spills), under its own name
+        long size = fs.getFileStatus(file).getLen();
+        Path dir = new org.apache.hadoop.fs.LocalDirAllocator(LocalDirs.LOCAL).getLocalPathForWrite(
+            "volmr-import-" + context.getTaskAttemptID(), size, conf);
+        copied = java.nio.file.Paths.get(dir.toUri().getPath());
+        java.nio.file.Files.createDirectories(copied);
         local = copied.resolve(file.getName());
         fs.copyToLocalFile(false, file, new Path(local.toUri()), true);
       }
