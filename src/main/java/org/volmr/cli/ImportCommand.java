@@ -150,7 +150,7 @@ final class ImportCommand extends HadoopCommand {
           + BrickImporter.MIN_GHOST + " (cubic sampling 2, cubic isosurfaces 3)" : ""));
     }
     if (job) {
-      return importJob(outDir);
+      return SeriesImport.job(this, outDir);
     }
     String name = file.getFileName().toString().toLowerCase(java.util.Locale.ROOT);
     boolean header = name.endsWith(".nrrd") || name.endsWith(".nhdr") || name.endsWith(".nii") || name.endsWith(".nii.gz")
@@ -228,7 +228,7 @@ final class ImportCommand extends HadoopCommand {
       progress[0].update(done, null);
     });
     try (SeriesInputs in = seriesIn) {
-      meta = in != null ? importSeries(importer, in, bricks, outDir) : importAll(importer, bricks, known, outDir);
+      meta = in != null ? SeriesImport.inProcess(this, importer, in, bricks, outDir) : importAll(importer, bricks, known, outDir);
     } finally {
       if (progress[0] != null) {
         progress[0].close();
@@ -259,7 +259,7 @@ final class ImportCommand extends HadoopCommand {
   }
 
   /** Prints the source's warnings (one line each, before any brick is written); returns it. */
-  private VolumeSource warned(VolumeSource src) {
+  VolumeSource warned(VolumeSource src) {
     for (String w : src.warnings()) {
       System.err.println("volmr: warning: " + w);
     }
@@ -292,133 +292,6 @@ final class ImportCommand extends HadoopCommand {
         l.close();
       }
     }
-  }
-
-  /**
-   * Imports a series: each timestep in turn, one open at a time (a first pass over all of them
-   * finds the range to requantise over when --requantize comes without --range). Warnings are
-   * those of the first timestep.
-   */
-  private VolumeMeta importSeries(BrickImporter importer, SeriesInputs in, int[] bricks, Path outDir)
-      throws java.io.IOException {
-    double[] times = time == null ? null : times(in.count());
-    DType target = requantize == null ? null : DType.parse(requantize);
-    double[] lohi = range == null ? null : Args.pair(range, "--range");
-    if (target != null && lohi == null) {
-      lohi = new double[] {Double.POSITIVE_INFINITY, Double.NEGATIVE_INFINITY};
-      for (int t = 0; t < in.count(); t++) {
-        try (VolumeSource pass = in.open(t)) {
-          double[] r = RequantizedSource.range(pass);
-          lohi[0] = Math.min(lohi[0], r[0]);
-          lohi[1] = Math.max(lohi[1], r[1]);
-        }
-      }
-      in.again();
-    }
-    double[] q = lohi;
-    BrickImporter.Timesteps steps = new BrickImporter.Timesteps() {
-      @Override
-      public int count() {
-        return in.count();
-      }
-
-      @Override
-      public VolumeSource open(int t) throws java.io.IOException {
-        VolumeSource src = in.open(t);
-        if (t == 0) {
-          warned(src);
-        }
-        if (target == null) {
-          return src;
-        }
-        return new RequantizedSource(src, target, q[0], q[1]);
-      }
-    };
-    if (target == null) {
-      return importer.importSeries(steps, bricks, ghost, outDir, 1, 0, times);
-    }
-    // the mapping depends on the range alone: the same for every timestep
-    org.volmr.volume.Requantization rule = new org.volmr.volume.Requantization(target, q[0], q[1]);
-    return importer.importSeries(steps, bricks, ghost, outDir, rule.scale(), rule.offset(), times);
-  }
-
-  /** {@code --job}: the inputs as given (Hadoop paths and globs), each timestep a map task. */
-  private int importJob(Path outDir) throws Exception {
-    String flag = dims != null ? "--dims" : dtype != null ? "--dtype" : spacing != null ? "--spacing" : bigEndian
-        ? "--big-endian" : labels != null ? "--labels" : series != null ? "--series" : array != null ? "--array" : null;
-    if (flag != null) {
-      throw new IllegalArgumentException(flag + " does not apply with --job, which imports volume files whose headers "
-          + "give their size, type and spacing (NRRD, NIfTI, MetaImage, VTK image), one timestep a file");
-    }
-    if (range != null && requantize == null) {
-      throw new IllegalArgumentException("--range applies with --requantize only");
-    }
-    if (requantize != null && range == null) {
-      throw new IllegalArgumentException("--requantize with --job needs --range LO,HI: the map tasks read one timestep "
-          + "each, so none knows the whole series' range");
-    }
-    String[] q = null;
-    if (requantize != null) {
-      DType.parse(requantize);
-      double[] lohi = Args.pair(range, "--range");
-      if (!(lohi[0] < lohi[1])) {
-        throw new IllegalArgumentException("--range " + range + ": expected LO below HI");
-      }
-      q = new String[] {requantize, Double.toString(lohi[0]), Double.toString(lohi[1])};
-    }
-    java.util.List<Path> inputs = new java.util.ArrayList<>();
-    for (picocli.CommandLine.Model.PositionalParamSpec pp : spec.positionalParameters()) {
-      for (String arg : pp.originalStringValues()) {
-        Path p = new Path(arg);
-        org.apache.hadoop.fs.FileStatus[] found = p.getFileSystem(conf).globStatus(p);
-        if (found == null || found.length == 0) {
-          throw new IllegalArgumentException(arg + ": " + (ImageStackReader.isStack(java.nio.file.Path.of(p.getName()))
-              ? "no file matches the pattern" : "not found"));
-        }
-        for (org.apache.hadoop.fs.FileStatus st : found) {
-          if (!st.isFile() || !SeriesInputs.isVolumeFile(st.getPath().getName())) {
-            throw new IllegalArgumentException(st.getPath() + ": --job imports volume files (.nrrd, .nhdr, .nii, .nii.gz, "
-                + ".mha, .mhd, .vti), one timestep each");
-          }
-          inputs.add(st.getPath());
-        }
-      }
-    }
-    inputs.sort(java.util.Comparator.comparing(Path::toString, ImageStackReader.NATURAL_ORDER));
-    for (int i = 1; i < inputs.size(); i++) {
-      if (inputs.get(i).equals(inputs.get(i - 1))) {
-        throw new IllegalArgumentException(inputs.get(i) + ": given twice; each timestep of a series is one file");
-      }
-    }
-    double[] times = time == null ? null : times(inputs.size());
-    long t0 = System.nanoTime();
-    VolumeMeta meta = org.volmr.mapreduce.ImportJob.run(conf, inputs, brick, ghost, q, times, outDir);
-    int steps = meta.timestepCount();
-    double[] values = meta.seriesRange();
-    System.out.println("imported " + inputs.size() + " file(s), " + inputs.get(0) + (inputs.size() > 1 ? " to "
-        + inputs.get(inputs.size() - 1) : "") + " -> " + out + " in one job: " + (steps > 1 ? steps + " timesteps of " : "")
-        + meta.dims[0] + "x" + meta.dims[1] + "x" + meta.dims[2] + " " + meta.dtype + ", " + meta.bricks.size()
-        + " bricks of " + brick + (steps > 1 ? " each" : "") + " (ghost " + ghost + "), values " + values[0] + ".."
-        + values[1]);
-    if (!progressOptions.quiet) {
-      System.err.println("import: " + steps + " timestep(s) in one job, " + Progress.seconds((System.nanoTime() - t0) / 1e9));
-    }
-    return 0;
-  }
-
-  /** --time: one finite time per timestep, ascending. */
-  private double[] times(int n) {
-    double[] t = Args.finite(time, "--time", "T0,T1,... (comma-separated)", time);
-    if (t.length != n) {
-      throw new IllegalArgumentException("--time lists " + t.length + " times, the series has " + n + " timesteps: give one "
-          + "time per timestep");
-    }
-    for (int i = 1; i < n; i++) {
-      if (!(t[i] > t[i - 1])) {
-        throw new IllegalArgumentException("--time must list ascending times, got " + t[i] + " after " + t[i - 1]);
-      }
-    }
-    return t;
   }
 
   /** Runs the import (two passes over the source when requantising without --range). */
