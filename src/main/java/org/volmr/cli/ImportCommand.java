@@ -24,15 +24,17 @@ import picocli.CommandLine.Parameters;
         + "headerless raw volume, a DICOM CT or MR series (a folder, searched recursively, a DICOMDIR or DICOM files), "
         + "or a stack of PNG/TIFF "
         + "slices (a folder or a glob), into bricks with ghost voxels: writes DIR/bricks.seq and DIR/volume.json on any "
-        + "Hadoop FileSystem (file:, hdfs:).")
+        + "Hadoop FileSystem (file:, hdfs:). Several volume files (or a glob of them) or a 4-D NIfTI or NRRD import as the "
+        + "timesteps of one series.")
 final class ImportCommand extends HadoopCommand {
   @Parameters(index = "0", paramLabel = "FILE", description = "source volume (local file), a DICOM folder, DICOMDIR or "
-      + "file, or a folder or glob of PNG/TIFF slices, sorted by name in natural order")
+      + "file, or a folder or glob of PNG/TIFF slices, sorted by name in natural order; a glob of volume files or a 4-D "
+      + "NIfTI or NRRD: a series")
   java.nio.file.Path file;
 
   @Parameters(index = "1..*", arity = "0..*", paramLabel = "SLICE",
       description = "more slice files: FILE and these form one image stack (a glob the shell expanded), or more DICOM "
-          + "files and folders")
+          + "files and folders, or more volume files: FILE and these are the timesteps of a series, in natural order")
   java.util.List<java.nio.file.Path> moreSlices = new java.util.ArrayList<>();
 
   @Option(names = "--brick", required = true, description = "brick edge in voxels (need not divide the dims)")
@@ -96,6 +98,17 @@ final class ImportCommand extends HadoopCommand {
       + "by nearest neighbour through the two files' orientations (voxels outside it get label 0)")
   boolean labelsResample;
 
+  @Option(names = "--time", paramLabel = "T0,T1,...", description = "a series only: each timestep's time, ascending, one "
+      + "per timestep in the series' order (default: 0, 1, 2, ...)")
+  String time;
+
+  @Option(names = "--job", description = "import a series as a MapReduce job, one map task per file: FILE... and globs "
+      + "on any Hadoop FileSystem (a series on HDFS is imported on the cluster), one 3-D volume a file")
+  boolean job;
+
+  @picocli.CommandLine.Spec
+  picocli.CommandLine.Model.CommandSpec spec;
+
   @picocli.CommandLine.Mixin
   ProgressOptions progressOptions;
 
@@ -148,6 +161,9 @@ final class ImportCommand extends HadoopCommand {
       throw new IllegalArgumentException("--brick-order " + org.volmr.config.Echo.quote(brickOrder) + ": expected "
           + org.volmr.volume.BrickOrder.RASTER + " or " + org.volmr.volume.BrickOrder.MORTON, e);
     }
+    if (job) {
+      return SeriesImport.job(this, outDir);
+    }
     String name = file.getFileName().toString().toLowerCase(java.util.Locale.ROOT);
     boolean header = name.endsWith(".nrrd") || name.endsWith(".nhdr") || name.endsWith(".nii") || name.endsWith(".nii.gz")
         || name.endsWith(".mha") || name.endsWith(".mhd") || name.endsWith(".vti");
@@ -178,7 +194,17 @@ final class ImportCommand extends HadoopCommand {
     } else if (series != null) {
       throw new IllegalArgumentException("--series applies to DICOM input only; " + file + " is not a DICOM file or folder");
     }
-    if (!dicom && (!moreSlices.isEmpty() || ImageStackReader.isStack(file) || VolumeSources.isImage(name))) {
+    SeriesInputs seriesIn = dicom ? null : SeriesInputs.of(file, moreSlices, dims == null ? null : Args.dims(dims, "--dims"),
+        dtype == null ? null : DType.parse(dtype), spacing == null ? null : Args.spacing(spacing, "--spacing"), bigEndian);
+    if (seriesIn == null && time != null) {
+      throw new IllegalArgumentException("--time applies to a series (several volume files, a glob of them, or a 4-D file); "
+          + file + " is one volume");
+    }
+    if (seriesIn != null && labels != null) {
+      throw new IllegalArgumentException("--labels applies to a single volume; the input is a series of " + seriesIn.count()
+          + " timesteps (" + seriesIn.describe() + ")");
+    }
+    if (seriesIn == null && !dicom && (!moreSlices.isEmpty() || ImageStackReader.isStack(file) || VolumeSources.isImage(name))) {
       if (dims != null || dtype != null || bigEndian) {
         throw new IllegalArgumentException((dims != null ? "--dims" : dtype != null ? "--dtype" : "--big-endian")
             + " applies to raw volumes only; an image stack's slices give its size and type");
@@ -213,8 +239,8 @@ final class ImportCommand extends HadoopCommand {
       }
       progress[0].update(done, null);
     });
-    try {
-      meta = importAll(importer, bricks, known, outDir);
+    try (SeriesInputs in = seriesIn) {
+      meta = in != null ? SeriesImport.inProcess(this, importer, in, bricks, outDir) : importAll(importer, bricks, known, outDir);
     } finally {
       if (progress[0] != null) {
         progress[0].close();
@@ -224,23 +250,28 @@ final class ImportCommand extends HadoopCommand {
     for (org.volmr.volume.BrickInfo b : meta.bricks) {
       stored += b.length;
     }
-    System.out.println("imported " + file + " -> " + out + ": " + meta.dims[0] + "x" + meta.dims[1] + "x" + meta.dims[2] + " "
-        + meta.dtype + ", " + meta.bricks.size() + " bricks of " + brick + " (ghost " + ghost + "), values "
-        + meta.valueRange[0] + ".." + meta.valueRange[1] + ", " + (meta.affine == null ? "orientation unknown"
+    int steps = meta.timestepCount();
+    double[] values = meta.seriesRange();
+    System.out.println("imported " + (seriesIn != null ? seriesIn.describe() : file) + " -> " + out + ": "
+        + (steps > 1 ? steps + " timesteps of " : "") + meta.dims[0] + "x" + meta.dims[1] + "x" + meta.dims[2] + " "
+        + meta.dtype + ", " + meta.bricks.size() + " bricks of " + brick + (steps > 1 ? " each" : "") + " (ghost " + ghost
+        + "), values " + values[0] + ".." + values[1] + ", " + (meta.affine == null ? "orientation unknown"
             : "orientation " + meta.affine.describe()) + (meta.hasLabels() ? ", labels from " + labels : ""));
     if (!progressOptions.quiet) {
       if (dicomSummary != null) {
         System.err.println("import: " + dicomSummary);
       }
-      System.err.println("import: " + meta.bricks.size() + " bricks in " + Progress.seconds((System.nanoTime() - t0) / 1e9) + ", "
-          + Progress.bytes((long) meta.dims[0] * meta.dims[1] * meta.dims[2] * DType.parse(meta.dtype).bytes()) + " of voxels, "
-          + Progress.bytes(stored) + " stored with ghost voxels");
+      System.err.println("import: " + (long) meta.bricks.size() * steps + " bricks in "
+          + Progress.seconds((System.nanoTime() - t0) / 1e9) + ", "
+          + Progress.bytes((long) meta.dims[0] * meta.dims[1] * meta.dims[2] * DType.parse(meta.dtype).bytes() * steps)
+          + " of voxels, " + Progress.bytes(stored * steps) + " stored with ghost voxels" + (steps > 1 ? " (timestep 0's "
+          + "bricks times " + steps + ")" : ""));
     }
     return 0;
   }
 
   /** Prints the source's warnings (one line each, before any brick is written); returns it. */
-  private VolumeSource warned(VolumeSource src) {
+  VolumeSource warned(VolumeSource src) {
     for (String w : src.warnings()) {
       System.err.println("volmr: warning: " + w);
     }
