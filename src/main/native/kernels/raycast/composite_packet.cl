@@ -22,12 +22,36 @@
        last position in the block) are looked up; a block whose cells cannot beat the
        weakest bound of the lanes still in it is leapt; else its samples are taken. The result is
        the extreme of pass 1's samples and the samples taken: the extreme of all. */
+    /* Where the host allows it (CELL_LEAPS_ON) and the weakest bound of the lanes still running has
+       reached the cells' level, both passes first leap the run of samples that every such lane
+       spends in cells at that level or below (MIP; MinIP: at or above), by the cells' distances:
+       each sample leapt lies in a cell whose key the lane's result reaches. */
+    DIST_SETUP
+    intP takenLane = (intP)0;
+#ifdef VOLMR_MIP
+#define LEVEL_REACHED(bound) ((bound) >= cellLevel)
+#else
+#define LEVEL_REACHED(bound) ((bound) <= cellLevel)
+#endif
     for (int u = 0; u < nmax; u += SKIP_EVERY) {
         const intP eval = (intP)(u) < N;
+#ifdef VOLMR_MIP
+        if (cellLeaps && LEVEL_REACHED(minLaneF(select((floatP)INFINITY, m, eval)))) {
+#else
+        if (cellLeaps && LEVEL_REACHED(maxLaneF(select((floatP)(-INFINITY), m, eval)))) {
+#endif
+            const int run = DIST_RUN(eval, u);
+            if (run > 0) {
+                /* on to the first pass-1 sample after the run */
+                u = (min(u + run, nmax) + SKIP_EVERY - 1) / SKIP_EVERY * SKIP_EVERY - SKIP_EVERY;
+                continue;
+            }
+        }
         const floatP v = SAMPLE_AT(u);
         m = select(m, EXTREME(m, v), eval);
+        takenLane -= eval;
     }
-    intP leaptLane = (intP)0;
+    int distRetry = 0; /* where a run that found no leap is tried again */
     for (int u0 = 0; u0 < nmax; u0 += SKIP_BLOCK) {
         const int u1 = min(u0 + SKIP_BLOCK, nmax) - 1;
         const intP live = (intP)(u0) < N;
@@ -36,6 +60,16 @@
 #else
         const float weakest = maxLaneF(select((floatP)(-INFINITY), m, live));
 #endif
+        if (cellLeaps && u0 >= distRetry && LEVEL_REACHED(weakest)) {
+            const int run = DIST_RUN(live, u0);
+            /* on to the first block after the run's last whole block */
+            const int to = min(u0 + run, nmax) / SKIP_BLOCK * SKIP_BLOCK;
+            if (to > u0) {
+                u0 = to - SKIP_BLOCK;
+                continue;
+            }
+            distRetry = u0 + DIST_RETRY;
+        }
         int c[6];
         blockCells(X0, Y0, Z0, SX, SY, SZ, live, u0, u1, gx, gy, gz, c);
 #ifdef VOLMR_MIP
@@ -46,20 +80,18 @@
         bool leap;
         BLOCK_LEAPS(leap, c, BLOCK_KEY_LEAPS)
 #undef BLOCK_KEY_LEAPS
-        if (leap) {
-            /* samples of this block the lanes would have taken, less pass 1's one where it holds it */
-            const intP inBlock = max(min(N, (intP)(u1 + 1)) - (intP)(u0), (intP)0);
-            leaptLane += u0 % SKIP_EVERY == 0 ? max(inBlock - 1, (intP)0) : inBlock;
-            continue;
-        }
+        if (leap) continue;
         for (int u = u0; u <= u1; u++) {
-            if (u % SKIP_EVERY == 0) continue; /* taken in pass 1 */
+            /* pass 1's samples: taken there, or leapt as their cells allow */
+            if (u % SKIP_EVERY == 0) continue;
             const intP eval = (intP)(u) < N;
             const floatP v = SAMPLE_AT(u);
             m = select(m, EXTREME(m, v), eval);
+            takenLane -= eval;
         }
     }
-    stopAt = N - leaptLane; /* taken: the samples evaluated */
+#undef LEVEL_REACHED
+    stopAt = takenLane; /* taken: the samples evaluated */
 #else
     for (int u = 0; u < nmax; u++) {
         const intP eval = (intP)(u) < N;
@@ -182,6 +214,11 @@
        nothing: leapt, the same bits (a leap to the end of an ERT_EVERY block ends that block as its
        last sample would: the partial sums of the samples before added, early termination tested) */
     intP leaptLane = (intP)0;
+    /* and, where the host allows it, first the run of samples every running lane spends in
+       transparent cells, by the cells' distances; a run that passes the end of an ERT_EVERY block
+       with partial sums pending stops there and ends that block, as above */
+    DIST_SETUP
+    int distRetry = 0; /* where a run that found no leap is tried again */
 #endif
     for (int u = 0; u < nmax; u++) {
         const intP eval = ((intP)(u) < N) & ~done;
@@ -190,6 +227,24 @@
            block (a lane that has ended adds nothing: every update below is masked by eval) */
         if ((u & (ERT_EVERY - 1)) == 0 && !any(eval)) break;
 #ifdef VOLMR_SKIP
+        if (u % SKIP_BLOCK == 0 && cellLeaps && u >= distRetry) {
+            int to = min(u + DIST_RUN(eval, u), nmax);
+            if (any(pending)) to = min(to, (u | (ERT_EVERY - 1)) + 1);
+            to = to / SKIP_BLOCK * SKIP_BLOCK;
+            if (to > u) {
+                leaptLane += select((intP)0, max(min(N, (intP)(to)) - (intP)(u), (intP)0), eval);
+                if ((to & (ERT_EVERY - 1)) == 0 && any(pending)) {
+                    /* as sample to - 1 (transparent wherever it is taken) ends its block */
+                    DVR_BLOCK_END
+                    const intP stop = ((intP)(to - 1) < N) & ~done & (trans <= transStop);
+                    stopAt = select(stopAt, (intP)(to), stop);
+                    done |= stop;
+                }
+                u = to - 1;
+                continue;
+            }
+            distRetry = u + DIST_RETRY;
+        }
         if (u % SKIP_BLOCK == 0) {
             const int u1 = min(u + SKIP_BLOCK, nmax) - 1;
             int c[6];

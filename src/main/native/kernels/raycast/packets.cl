@@ -338,6 +338,7 @@ LANE_REDUCTION(minLaneR, real_t, real8_t, real4_t, real2_t, realP, fmin)
 LANE_REDUCTION(maxLaneR, real_t, real8_t, real4_t, real2_t, realP, fmax)
 LANE_REDUCTION(minLaneF, float, float8, float4, float2, floatP, fmin)
 LANE_REDUCTION(maxLaneF, float, float8, float4, float2, floatP, fmax)
+LANE_REDUCTION(minLaneI, int, int8, int4, int2, intP, min)
 #endif
 
 /* the largest lane of an int packet */
@@ -401,6 +402,64 @@ static void blockCells(const realP X0, const realP Y0, const realP Z0, const rea
     c[4] = clamp((int)floor((minLaneR(select(big, fmin(za, zb), liveR)) - margin) * inv), 0, gz - 1);
     c[5] = clamp((int)floor((maxLaneR(select(-big, fmax(za, zb), liveR)) + margin) * inv), 0, gz - 1);
 }
+
+/* Leaps by the cells' distances (org.volmr.volume.CellDistances, after the n keys in cellKey; then
+   the level a MIP or MinIP packet's bound must reach for them to hold, then whether packets leap
+   so): a cell at distance d >= 1 is the centre of a cube of 2d - 1 cells a ray may leap whole. How
+   many samples from u every live lane's ray stays inside its own cell's cube, shrunk by
+   DIST_MARGIN of a voxel (which covers the float positions here against the kernel's double or
+   block-stepped ones, under 1e-4 of a voxel apart): 0 where a live lane's cell has d = 0 or its
+   position lies outside its cube's margin; DIST_FAR where no lane is live. The samples leapt keep
+   their lattice: a leap is a whole number of steps. */
+#define DIST_MARGIN 1e-3f
+#define DIST_FAR (1 << 24)
+/* after a run that found no leap, the samples until the next try: a lane in a cell that is not
+   leapable stays there for a few samples */
+#define DIST_RETRY 8
+#define CELL_LEAPS_ON(n) (cellKey[2 * (n) + 1] > 0.0f)
+#define CELL_LEAP_LEVEL(n) (cellKey[2 * (n)])
+static int distanceRun(__global const float* cellKey, const int gx, const int gy, const int gz, const floatP x0,
+                       const floatP y0, const floatP z0, const floatP sx, const floatP sy, const floatP sz,
+                       const floatP isx, const floatP isy, const floatP isz, const intP live, const int u)
+{
+    const int n = gx * gy * gz;
+    const floatP fu = (floatP)((float)u);
+    const floatP px = x0 + fu * sx, py = y0 + fu * sy, pz = z0 + fu * sz;
+    const float inv = 1.0f / (float)VOLMR_CELL;
+    const intP cx = clamp(convert_intP(px * inv), 0, gx - 1);
+    const intP cy = clamp(convert_intP(py * inv), 0, gy - 1);
+    const intP cz = clamp(convert_intP(pz * inv), 0, gz - 1);
+    const intP k = cx + gx * (cy + gy * cz);
+    const intP d = convert_intP(ARR_GATHER_P(cellKey, k, n));
+    const floatP far = (floatP)INFINITY;
+    /* the cube's faces; open where it reaches the grid's edge (samples beyond read the edge cells) */
+#define DIST_AXIS(c, g, p, s, is, t, in)                                                               \
+    {                                                                                                  \
+        const floatP lo = select(convert_floatP(((c) - d + 1) * VOLMR_CELL) + DIST_MARGIN, -far, (c) - d + 1 <= 0); \
+        const floatP hi = select(convert_floatP(((c) + d) * VOLMR_CELL) - DIST_MARGIN, far, (c) + d >= (g)); \
+        in = ((p) >= lo) & ((p) <= hi);                                                                \
+        t = select(select(lo - (p), hi - (p), (s) > 0.0f) * (is), far, (s) == 0.0f);                  \
+    }
+    floatP tx, ty, tz;
+    intP inx, iny, inz;
+    DIST_AXIS(cx, gx, px, sx, isx, tx, inx)
+    DIST_AXIS(cy, gy, py, sy, isy, ty, iny)
+    DIST_AXIS(cz, gz, pz, sz, isz, tz, inz)
+#undef DIST_AXIS
+    const floatP t = fmin(fmin(tx, ty), fmin(tz, (floatP)(float)DIST_FAR));
+    const intP inside = inx & iny & inz & (d > 0);
+    const intP run = select(select((intP)0, convert_intP(ceil(t)), inside), (intP)DIST_FAR, ~live);
+    return minLaneI(run);
+}
+/* the float positions and steps distanceRun takes, once per packet */
+#define DIST_SETUP                                                                                     \
+    const floatP FX0 = convert_floatP(X0), FY0 = convert_floatP(Y0), FZ0 = convert_floatP(Z0);        \
+    const floatP FSX = convert_floatP(SX), FSY = convert_floatP(SY), FSZ = convert_floatP(SZ);        \
+    const floatP FISX = 1.0f / FSX, FISY = 1.0f / FSY, FISZ = 1.0f / FSZ;                             \
+    const int cellsN = gx * gy * gz;                                                                   \
+    const bool cellLeaps = CELL_LEAPS_ON(cellsN);                                                      \
+    const float cellLevel = CELL_LEAP_LEVEL(cellsN);
+#define DIST_RUN(live, u) distanceRun(cellKey, gx, gy, gz, FX0, FY0, FZ0, FSX, FSY, FSZ, FISX, FISY, FISZ, (live), (u))
 #endif
 #if defined(VOLMR_DVR) && (defined(VOLMR_SHADE) || defined(VOLMR_GRADIENT_OPACITY))
 /* gradientAt for a packet, from the six samples one voxel each way: the magnitude, the unit

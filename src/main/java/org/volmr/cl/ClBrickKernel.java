@@ -193,6 +193,15 @@ public final class ClBrickKernel implements BrickKernel {
     return this;
   }
 
+  /**
+   * Whether packets leap runs of cells by their distances to the nearest cell they may not leap
+   * ({@link ClKeys#PACKET_LEAPS}; default true), from the next brick uploaded; returns this.
+   */
+  public ClBrickKernel packetLeaps(boolean on) {
+    brick.leaps(on);
+    return this;
+  }
+
   /** The build options the kernel was compiled with. */
   public String options() {
     return program.options();

@@ -20,6 +20,8 @@ public final class ClKernels implements BrickKernel.Factory {
   private final int packetSkipRenders;
   /** {@link ClKeys#DEVICE_RAYS}: true, false, null for auto. */
   private Boolean deviceRays;
+  /** {@link ClKeys#PACKET_LEAPS}. */
+  private boolean packetLeaps = true;
 
   public ClKernels(ClContext cl, boolean fp64, boolean skip) {
     this(cl, fp64, skip, 0);
@@ -68,6 +70,12 @@ public final class ClKernels implements BrickKernel.Factory {
     return this;
   }
 
+  /** Whether packets leap runs of cells by their distances ({@link ClKeys#PACKET_LEAPS}); returns this. */
+  public ClKernels packetLeaps(boolean on) {
+    this.packetLeaps = on;
+    return this;
+  }
+
   /** Kernels on the shared context for the configured platform and device type. */
   public static ClKernels fromConfig(ConfigKey.Lookup conf) {
     ClContext cl = ClContext.shared(ClKeys.PLATFORM.get(conf), ClKeys.deviceType(conf));
@@ -75,7 +83,8 @@ public final class ClKernels implements BrickKernel.Factory {
     return new ClKernels(cl,
         ClKeys.FP64_POSITIONS.getBoolean(conf), ClKeys.EMPTY_SPACE_SKIPPING.getBoolean(conf), ClKeys.maxDeviceMemory(conf),
         ClKeys.WORK_GROUP_TILE.getInt(conf, 0, 32), ClKeys.STORED_VOXELS.getBoolean(conf), ClKeys.packet(conf),
-        ClKeys.PACKET_SKIP_RENDERS.getInt(conf, 1, Integer.MAX_VALUE)).deviceRays(ClKeys.deviceRays(conf));
+        ClKeys.PACKET_SKIP_RENDERS.getInt(conf, 1, Integer.MAX_VALUE)).deviceRays(ClKeys.deviceRays(conf))
+        .packetLeaps(ClKeys.PACKET_LEAPS.getBoolean(conf));
   }
 
   /** The device kernels run on. */
@@ -85,6 +94,7 @@ public final class ClKernels implements BrickKernel.Factory {
 
   @Override
   public BrickKernel create(KernelSpec spec) {
-    return new ClBrickKernel(cl, spec, fp64, skip, maxDeviceMemory, tile, stored, packet, packetSkipRenders).deviceRays(deviceRays);
+    return new ClBrickKernel(cl, spec, fp64, skip, maxDeviceMemory, tile, stored, packet, packetSkipRenders).deviceRays(deviceRays)
+        .packetLeaps(packetLeaps);
   }
 }

@@ -54,6 +54,10 @@ public final class ClKeys implements KeyHolder {
           + "importer stored beside the bricks; for volumes imported without them, they compute the ranges at upload, and "
           + "skip, only when an uploaded brick serves at least this many renders: the job's mappers render every frame of "
           + "a brick per upload, the local path one (1 or more).");
+  public static final ConfigKey PACKET_LEAPS = ConfigKey.of("volmr.cl.packet-skip.leaps.enabled", "true",
+      "Where packet kernels skip cells (MIP, MinIP, DVR), they first leap, in one step, the run of samples their rays "
+          + "spend in cells far from any cell they may not leap (by each cell's distance to the nearest such cell), "
+          + "before testing block by block; the same image bit for bit, fewer samples and tests in sparse volumes.");
   public static final ConfigKey MAX_DEVICE_MEMORY = ConfigKey.of("volmr.cl.max-device-memory", "0",
       "Bytes of device memory one brick kernel (a map task's brick, rays and tables) may hold; an allocation beyond it, or a "
           + "buffer beyond the device's CL_DEVICE_MAX_MEM_ALLOC_SIZE, fails with one line naming the device and the remedy "

@@ -11,6 +11,7 @@ import org.jocl.cl_image_desc;
 import org.jocl.cl_image_format;
 import org.jocl.cl_mem;
 import org.volmr.scene.Projection;
+import org.volmr.volume.CellDistances;
 import org.volmr.volume.CellRanges;
 import org.volmr.volume.DType;
 
@@ -52,6 +53,8 @@ final class ResidentBrick {
   /** Whether the loaded brick's cells make skipping pay ({@link #SKIP_WORTH}). */
   private boolean skipNow;
   private float[] cellKeys = new float[0];
+  /** Whether packets leap by the cells' distances ({@link ClKeys#PACKET_LEAPS}). */
+  private boolean leaps = true;
   private cl_mem cellBuf;
   private long cellCapacity;
 
@@ -69,6 +72,11 @@ final class ResidentBrick {
     this.image = image;
     this.skip = skip;
     this.computeCells = computeCells;
+  }
+
+  /** Whether packets leap runs of cells by their distances ({@link ClKeys#PACKET_LEAPS}), from the next upload on. */
+  void leaps(boolean on) {
+    this.leaps = on;
   }
 
   /** Names the brick now loading, for messages. */
@@ -246,12 +254,16 @@ final class ResidentBrick {
   /**
    * Per cell the key the kernel compares (see raycast.cl, VOLMR_SKIP): an upper bound of its
    * samples for MIP, a lower bound for MinIP, 1 where the transfer function ({@code tf}) gives
-   * every sample in it zero opacity for DVR; and whether testing them pays.
+   * every sample in it zero opacity for DVR; and whether testing them pays. After the n keys, for
+   * the packets' leaps (packets.cl, distanceRun): each cell's {@link CellDistances} to the nearest
+   * cell not leapable at a fixed level (MIP: the least key, which a packet's bound must reach;
+   * MinIP: the greatest; DVR: not transparent), then the level, then 1 where packets leap so.
    */
   private void uploadCellKeys(double[][] tf) {
     int n = cells.cells();
-    if (cellKeys.length < n) {
-      cellKeys = new float[n];
+    int len = 2 * n + 2;
+    if (cellKeys.length < len) {
+      cellKeys = new float[len];
     }
     float[] lo = cells.min();
     float[] hi = cells.max();
@@ -290,13 +302,28 @@ final class ResidentBrick {
     if (!skipNow) {
       return; // the kernel without cell tests reads no keys
     }
-    long bytes = 4L * Math.max(1, n);
+    float level = 0;
+    if (projection == Projection.MIP || projection == Projection.MINIP) {
+      level = cellKeys[0];
+      for (int i = 1; i < n; i++) {
+        level = projection == Projection.MIP ? Math.min(level, cellKeys[i]) : Math.max(level, cellKeys[i]);
+      }
+    }
+    boolean[] open = new boolean[n];
+    for (int i = 0; i < n; i++) {
+      open[i] = projection == Projection.MIP ? cellKeys[i] <= level
+          : projection == Projection.MINIP ? cellKeys[i] >= level : cellKeys[i] > 0;
+    }
+    CellDistances.chebyshev(open, cells.grid(), cellKeys, n);
+    cellKeys[2 * n] = level;
+    cellKeys[2 * n + 1] = leaps ? 1 : 0;
+    long bytes = 4L * len;
     if (cellBuf == null || cellCapacity < bytes) {
       memory.release(cellBuf);
       cellBuf = null;
       cellBuf = memory.buffer(CL_MEM_READ_ONLY, bytes, null, "the skipping cells of " + name);
       cellCapacity = bytes;
     }
-    CL.clEnqueueWriteBuffer(queue, cellBuf, CL_TRUE, 0, 4L * n, Pointer.to(cellKeys), 0, null, null);
+    CL.clEnqueueWriteBuffer(queue, cellBuf, CL_TRUE, 0, bytes, Pointer.to(cellKeys), 0, null, null);
   }
 }

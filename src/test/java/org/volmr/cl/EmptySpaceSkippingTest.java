@@ -80,7 +80,13 @@ class EmptySpaceSkippingTest {
 
   private static LocalRenderer.Frame render(org.apache.hadoop.fs.Path dir, SceneSpec s, boolean skip, boolean fp64,
       String packet) throws Exception {
+    return render(dir, s, skip, fp64, packet, true);
+  }
+
+  private static LocalRenderer.Frame render(org.apache.hadoop.fs.Path dir, SceneSpec s, boolean skip, boolean fp64,
+      String packet, boolean leaps) throws Exception {
     Configuration conf = new Configuration();
+    conf.setBoolean(ClKeys.PACKET_LEAPS.key(), leaps);
     conf.setBoolean(ClKeys.EMPTY_SPACE_SKIPPING.key(), skip);
     conf.setBoolean(ClKeys.FP64_POSITIONS.key(), fp64);
     conf.set(ClKeys.PACKET.key(), packet);
@@ -197,6 +203,70 @@ class EmptySpaceSkippingTest {
       }
     }
     assertEquals(48, cases);
+  }
+
+  /**
+   * Packets' leaps by the cells' distances (volmr.cl.packet-skip.leaps.enabled) on the bench's sparse
+   * vessels at 128^3, bricks of 64 and 32: MIP, MinIP (of the negated vessels, whose background is
+   * the maximum), DVR with early termination off, at the default and opaque enough to end rays in
+   * the vessels, render the same bytes with the leaps on and off, in packets of 8 and 16 rays, double
+   * and float positions, three views; and the leaps leave out samples block tests take (MIP and
+   * MinIP: pass 1's samples in empty space, in every case; DVR: a few in all, where a block's box of
+   * cells is wider than the lanes' own cells).
+   */
+  @Test
+  void leapsByCellDistancesKeepTheBytesAndLeaveSamplesOut() throws Exception {
+    int[] d = {128, 128, 128};
+    float[] v = new float[d[0] * d[1] * d[2]];
+    try (org.volmr.volume.VolumeSource src = org.volmr.volume.VolumeGenerator.source(
+        org.volmr.volume.VolumeGenerator.Shape.VESSELS, d, DType.FLOAT32, 1)) {
+      byte[] b = new byte[4 * v.length];
+      src.readSlices(d[2], b, 0);
+      java.nio.ByteBuffer.wrap(b).order(java.nio.ByteOrder.LITTLE_ENDIAN).asFloatBuffer().get(v);
+    }
+    float[] neg = new float[v.length];
+    for (int i = 0; i < v.length; i++) {
+      neg[i] = -v[i];
+    }
+    int cases = 0;
+    long dvrOn = 0;
+    long dvrOff = 0;
+    for (int brick : new int[] {64, 32}) {
+      org.apache.hadoop.fs.Path vessels = importFloats(v, d, brick, 1, "vessels-f" + brick);
+      org.apache.hadoop.fs.Path negated = importFloats(neg, d, brick, 1, "vessels-neg" + brick);
+      for (String mode : new String[] {"mip", "minip", "dvr", "dvr-ert", "dvr-opaque"}) {
+        for (String packet : new String[] {"8", "16"}) {
+          for (boolean fp64 : new boolean[] {true, false}) {
+            for (String view : new String[] {"30,25", "-113,-47", "+x"}) {
+              SceneSpec s = Scenes.spec(mode.startsWith("dvr") ? "dvr" : mode, "trilinear", "orthographic", view, 1, 96, 96);
+              if (s.projection.equals("dvr")) {
+                double top = "dvr-opaque".equals(mode) ? 1.0 : 0.1;
+                s.transferFunction = Scenes.normalizedTf(new double[] {0.0, 0, 0, 0, 0}, new double[] {0.3, 0, 0, 0, 0},
+                    new double[] {0.6, 0.8, 0.5, 0.3, top / 5}, new double[] {1.0, 1, 1, 1, top});
+                s.ertThreshold = "dvr".equals(mode) ? 1.0 : "dvr-opaque".equals(mode) ? 0.3 : 0.999;
+              }
+              org.apache.hadoop.fs.Path dir = "minip".equals(mode) ? negated : vessels;
+              String what = mode + " bricks of " + brick + " packet " + packet + " fp64=" + fp64 + " view " + view;
+              LocalRenderer.Frame on = render(dir, s, true, fp64, packet, true);
+              LocalRenderer.Frame off = render(dir, s, true, fp64, packet, false);
+              assertArrayEquals(off.raw, on.raw, what + ": the leaps changed the image");
+              assertEquals(off.latticeSamples, on.latticeSamples, what);
+              String took = what + ": samples taken with the leaps " + on.samplesTaken + ", without " + off.samplesTaken;
+              if (mode.startsWith("dvr")) {
+                assertTrue(on.samplesTaken <= off.samplesTaken, took);
+                dvrOn += on.samplesTaken;
+                dvrOff += off.samplesTaken;
+              } else {
+                assertTrue(on.samplesTaken < off.samplesTaken, took);
+              }
+              cases++;
+            }
+          }
+        }
+      }
+    }
+    assertEquals(120, cases);
+    assertTrue(dvrOn < dvrOff, "DVR's samples taken with the leaps " + dvrOn + ", without " + dvrOff);
   }
 
   /**
