@@ -404,6 +404,78 @@ class KernelVsReferenceTest {
   }
 
   /**
+   * The bench's sparse vessels (96^3, bricks of 48, cell ranges stored), where packets leap runs of
+   * empty cells and blocks: nearest MIP and MinIP (of the negated vessels) exact, trilinear MIP and
+   * DVR (with early termination off and on) within their bounds, in packets of 8 and 16 rays and
+   * one ray per work-item, three views.
+   */
+  @Test
+  void sparseVesselsWithLeapsMatchReference() throws Exception {
+    int[] d = {96, 96, 96};
+    byte[] b = new byte[4 * d[0] * d[1] * d[2]];
+    try (org.volmr.volume.VolumeSource src = org.volmr.volume.VolumeGenerator.source(
+        org.volmr.volume.VolumeGenerator.Shape.VESSELS, d, org.volmr.volume.DType.FLOAT32, 3)) {
+      src.readSlices(d[2], b, 0);
+    }
+    byte[] neg = new byte[b.length];
+    for (int i = 0; i < b.length / 4; i++) {
+      org.volmr.volume.DType.FLOAT32.put(neg, i, -org.volmr.volume.DType.FLOAT32.get(b, i));
+    }
+    Configuration conf = new Configuration();
+    org.apache.hadoop.fs.Path[] dirs = new org.apache.hadoop.fs.Path[2];
+    for (int k = 0; k < 2; k++) {
+      dirs[k] = new org.apache.hadoop.fs.Path(tmp.resolve(k == 0 ? "vessels" : "vessels-negated").toUri());
+      new BrickImporter(conf).importVolume(new ArraySource(d, new double[] {1, 1, 1}, org.volmr.volume.DType.FLOAT32,
+          k == 0 ? b : neg), new int[] {48, 48, 48}, 1, dirs[k]);
+    }
+    int cases = 0;
+    for (String mode : new String[] {"mip-nearest", "minip-nearest", "mip", "dvr", "dvr-ert"}) {
+      org.apache.hadoop.fs.Path dir = mode.startsWith("minip") ? dirs[1] : dirs[0];
+      VolumeMeta meta = VolumeStore.readMeta(conf, dir);
+      Volume volume = VolumeStore.readVolume(conf, dir);
+      for (String view : new String[] {"30,25", "-113,-47", "+x"}) {
+        for (String packet : new String[] {"0", "8", "16"}) {
+          SceneSpec s = new SceneSpec();
+          s.projection = mode.startsWith("dvr") ? "dvr" : mode.substring(0, mode.indexOf('-') < 0 ? mode.length() : mode.indexOf('-'));
+          s.interpolation = mode.endsWith("nearest") ? "nearest" : "trilinear";
+          s.view = view;
+          s.width = 64;
+          s.height = 64;
+          s.step = 1;
+          s.ertThreshold = "dvr-ert".equals(mode) ? 0.95 : 1.0;
+          if (s.projection.equals("dvr")) {
+            TransferFunction tf = new TransferFunction();
+            tf.space = "normalized";
+            tf.points.add(new TransferFunction.Point(0.0, 0, 0, 0, 0));
+            tf.points.add(new TransferFunction.Point(0.3, 0, 0, 0, 0));
+            tf.points.add(new TransferFunction.Point(0.6, 0.8, 0.5, 0.3, 0.2));
+            tf.points.add(new TransferFunction.Point(1.0, 1, 1, 1, 0.9));
+            s.transferFunction = tf;
+          }
+          Configuration c = new Configuration();
+          c.set(ClKeys.PACKET.key(), packet);
+          String what = mode + " view " + view + " packet " + packet;
+          float[] ref = new ReferenceRenderer(volume, meta, s.build()).render(0);
+          float[] cl = InProcessRender.render(c, dir, s.build(), 0, 32);
+          double err = Images.maxAbsDiff(ref, cl);
+          if (mode.endsWith("nearest")) {
+            assertEquals(0, Images.countDiff(ref, cl), what + ": nearest differs");
+          } else if ("mip".equals(mode)) {
+            double range = meta.valueRange[1] - meta.valueRange[0];
+            assertTrue(err <= MIP_BOUND * range, what + ": error " + err + " > " + MIP_BOUND * range);
+          } else {
+            double bound = (1 - s.ertThreshold) + DVR_BOUND;
+            assertTrue(Images.spread(ref) > 0.05, what + ": reference image has structure");
+            assertTrue(err <= bound, what + ": error " + err + " > " + bound);
+          }
+          cases++;
+        }
+      }
+    }
+    assertEquals(45, cases);
+  }
+
+  /**
    * Jittered lattices ({@code jitter}: each ray its own offset, FrameGeometry.ray) through the
    * kernels against the reference on the same lattices, orthographic and perspective, ray casting
    * and plane cutting: nearest MIP exact, trilinear sums within the sums' bound, DVR within
