@@ -71,7 +71,7 @@
             distRetry = u0 + DIST_RETRY;
         }
         int c[6];
-        blockCells(X0, Y0, Z0, SX, SY, SZ, live, u0, u1, gx, gy, gz, c);
+        blockCells(FX0, FY0, FZ0, FSX, FSY, FSZ, live, u0, u1, gx, gy, gz, c);
 #ifdef VOLMR_MIP
 #define BLOCK_KEY_LEAPS(key) MIP_SKIPPABLE_BY(key, weakest)
 #else
@@ -248,7 +248,7 @@
         if (u % SKIP_BLOCK == 0) {
             const int u1 = min(u + SKIP_BLOCK, nmax) - 1;
             int c[6];
-            blockCells(X0, Y0, Z0, SX, SY, SZ, eval, u, u1, gx, gy, gz, c);
+            blockCells(FX0, FY0, FZ0, FSX, FSY, FSZ, eval, u, u1, gx, gy, gz, c);
             bool leap;
             BLOCK_LEAPS(leap, c, DVR_SKIPPABLE)
             if (leap) {

@@ -312,15 +312,6 @@ static void preLookupP(__global const float* t, const int n, const float lo, con
 
 #ifdef VOLMR_SKIP
 /* the smallest or largest lane of a packet, by halves */
-#ifdef VOLMR_FP64
-typedef double8 real8_t;
-typedef double4 real4_t;
-typedef double2 real2_t;
-#else
-typedef float8 real8_t;
-typedef float4 real4_t;
-typedef float2 real2_t;
-#endif
 #if VOLMR_PACKET == 16
 #define LANES_TO_8(f, v) f((v).lo, (v).hi)
 #else
@@ -334,8 +325,6 @@ typedef float2 real2_t;
         const T2 c = f(b.lo, b.hi);                  \
         return f(c.s0, c.s1);                        \
     }
-LANE_REDUCTION(minLaneR, real_t, real8_t, real4_t, real2_t, realP, fmin)
-LANE_REDUCTION(maxLaneR, real_t, real8_t, real4_t, real2_t, realP, fmax)
 LANE_REDUCTION(minLaneF, float, float8, float4, float2, floatP, fmin)
 LANE_REDUCTION(maxLaneF, float, float8, float4, float2, floatP, fmax)
 LANE_REDUCTION(minLaneI, int, int8, int4, int2, intP, min)
@@ -364,6 +353,9 @@ static int maxLane(intP v)
    u0 .. u1: a box from each live lane's first and last position in the block (the lattice is straight,
    so a lane's positions in between lie in that box; the cells' one-voxel apron covers trilinear
    neighbours) */
+/* float positions against the kernel's: the margin of a voxel by which the cell tests' boxes grow
+   and the distances' cubes shrink */
+#define DIST_MARGIN 1e-3f
 /* LEAP: whether KEY_LEAPS(key) holds for every cell of box c (from blockCells) */
 #define BLOCK_LEAPS(LEAP, c, KEY_LEAPS)                                                         \
     LEAP = true;                                                                                \
@@ -374,33 +366,24 @@ static int maxLane(intP v)
             }                                                                                   \
         }                                                                                       \
     }
-static void blockCells(const realP X0, const realP Y0, const realP Z0, const realP SX, const realP SY, const realP SZ,
+static void blockCells(const floatP X0, const floatP Y0, const floatP Z0, const floatP SX, const floatP SY, const floatP SZ,
                        const intP live, const int u0, const int u1, const int gx, const int gy, const int gz, int* c)
 {
-    const real_t inv = (real_t)1 / (real_t)VOLMR_CELL;
-    const realP ra = (realP)((real_t)u0), rb = (realP)((real_t)u1);
-    const realP xa = X0 + ra * SX, xb = X0 + rb * SX;
-    const realP ya = Y0 + ra * SY, yb = Y0 + rb * SY;
-    const realP za = Z0 + ra * SZ, zb = Z0 + rb * SZ;
-    const realP big = (realP)((real_t)1e30f);
-#ifdef VOLMR_BLOCK_POS
-    /* samples between a block's first and last sit within 2e-6 of a voxel of the double lattice:
-       the box grows by a margin so that its cells still hold every voxel they read */
-    const real_t margin = (real_t)1e-3;
-#else
-    const real_t margin = (real_t)0;
-#endif
-#ifdef VOLMR_FP64
-    const PACKED(long) liveR = PACKED(convert_long)(live); /* double selects take long masks */
-#else
-    const intP liveR = live;
-#endif
-    c[0] = clamp((int)floor((minLaneR(select(big, fmin(xa, xb), liveR)) - margin) * inv), 0, gx - 1);
-    c[1] = clamp((int)floor((maxLaneR(select(-big, fmax(xa, xb), liveR)) + margin) * inv), 0, gx - 1);
-    c[2] = clamp((int)floor((minLaneR(select(big, fmin(ya, yb), liveR)) - margin) * inv), 0, gy - 1);
-    c[3] = clamp((int)floor((maxLaneR(select(-big, fmax(ya, yb), liveR)) + margin) * inv), 0, gy - 1);
-    c[4] = clamp((int)floor((minLaneR(select(big, fmin(za, zb), liveR)) - margin) * inv), 0, gz - 1);
-    c[5] = clamp((int)floor((maxLaneR(select(-big, fmax(za, zb), liveR)) + margin) * inv), 0, gz - 1);
+    /* in float (DIST_SETUP's positions), the box grown by DIST_MARGIN of a voxel: far more than
+       the float positions' distance from the kernel's double or block-stepped ones (under 1e-4 of
+       a voxel), so the box's cells still hold every voxel the samples read */
+    const float inv = 1.0f / (float)VOLMR_CELL;
+    const floatP ra = (floatP)((float)u0), rb = (floatP)((float)u1);
+    const floatP xa = X0 + ra * SX, xb = X0 + rb * SX;
+    const floatP ya = Y0 + ra * SY, yb = Y0 + rb * SY;
+    const floatP za = Z0 + ra * SZ, zb = Z0 + rb * SZ;
+    const floatP big = (floatP)1e30f;
+    c[0] = clamp((int)floor((minLaneF(select(big, fmin(xa, xb), live)) - DIST_MARGIN) * inv), 0, gx - 1);
+    c[1] = clamp((int)floor((maxLaneF(select(-big, fmax(xa, xb), live)) + DIST_MARGIN) * inv), 0, gx - 1);
+    c[2] = clamp((int)floor((minLaneF(select(big, fmin(ya, yb), live)) - DIST_MARGIN) * inv), 0, gy - 1);
+    c[3] = clamp((int)floor((maxLaneF(select(-big, fmax(ya, yb), live)) + DIST_MARGIN) * inv), 0, gy - 1);
+    c[4] = clamp((int)floor((minLaneF(select(big, fmin(za, zb), live)) - DIST_MARGIN) * inv), 0, gz - 1);
+    c[5] = clamp((int)floor((maxLaneF(select(-big, fmax(za, zb), live)) + DIST_MARGIN) * inv), 0, gz - 1);
 }
 
 /* Leaps by the cells' distances (org.volmr.volume.CellDistances, after the n keys in cellKey; then
@@ -411,7 +394,6 @@ static void blockCells(const realP X0, const realP Y0, const realP Z0, const rea
    block-stepped ones, under 1e-4 of a voxel apart): 0 where a live lane's cell has d = 0 or its
    position lies outside its cube's margin; DIST_FAR where no lane is live. The samples leapt keep
    their lattice: a leap is a whole number of steps. */
-#define DIST_MARGIN 1e-3f
 #define DIST_FAR (1 << 24)
 /* after a run that found no leap, the samples until the next try: a lane in a cell that is not
    leapable stays there for a few samples */
