@@ -24,6 +24,8 @@ public final class ClKernels implements BrickKernel.Factory {
   private DeviceTuning tuning;
   /** Samples per packet skip test ({@link ClKeys#PACKET_SKIP_BLOCK}): 4, 8 or {@link ClKeys#SKIP_BLOCK_AUTO}. */
   private int skipBlock = ClKeys.SKIP_BLOCK_AUTO;
+  /** {@link ClKeys#PACKET_LEAPS}. */
+  private boolean packetLeaps = true;
 
   public ClKernels(ClContext cl, boolean fp64, boolean skip) {
     this(cl, fp64, skip, 0);
@@ -89,6 +91,12 @@ public final class ClKernels implements BrickKernel.Factory {
     return this;
   }
 
+  /** Whether packets leap runs of cells by their distances ({@link ClKeys#PACKET_LEAPS}); returns this. */
+  public ClKernels packetLeaps(boolean on) {
+    this.packetLeaps = on;
+    return this;
+  }
+
   /** Kernels on the shared context for the configured platform and device type, calibrating the device where it must ({@link DeviceTuning}). */
   public static ClKernels fromConfig(ConfigKey.Lookup conf) {
     return fromConfig(conf, true);
@@ -110,7 +118,7 @@ public final class ClKernels implements BrickKernel.Factory {
         ClKeys.FP64_POSITIONS.getBoolean(conf), ClKeys.EMPTY_SPACE_SKIPPING.getBoolean(conf), ClKeys.maxDeviceMemory(conf),
         tile, ClKeys.STORED_VOXELS.getBoolean(conf), packet,
         ClKeys.PACKET_SKIP_RENDERS.getInt(conf, 1, Integer.MAX_VALUE)).deviceRays(ClKeys.deviceRays(conf)).tuning(t)
-        .skipBlock(block);
+        .skipBlock(block).packetLeaps(ClKeys.PACKET_LEAPS.getBoolean(conf));
   }
 
   /** The device kernels run on. */
@@ -122,7 +130,7 @@ public final class ClKernels implements BrickKernel.Factory {
   public BrickKernel create(KernelSpec spec) {
     int[] c = choices(spec);
     return new ClBrickKernel(cl, spec, fp64, skip, maxDeviceMemory, c[1], stored, c[0], packetSkipRenders, c[2])
-        .deviceRays(deviceRays);
+        .deviceRays(deviceRays).packetLeaps(packetLeaps);
   }
 
   /**
