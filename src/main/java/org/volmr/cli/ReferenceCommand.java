@@ -34,6 +34,7 @@ final class ReferenceCommand extends HadoopCommand {
   public Integer call() throws Exception {
     Path outDir = OutputDirs.check(conf, out);
     Scene scene = sceneOptions.scene(conf);
+    org.volmr.image.Mp4Encoder.require(scene, conf::get);
     Path volumeDir = new Path(dir);
     VolumeMeta meta = VolumeStore.readMeta(conf, volumeDir);
     org.volmr.render.RenderWork.require(scene, meta, conf::get);

@@ -57,6 +57,7 @@ final class RenderCommand extends HadoopCommand {
     org.volmr.config.StartupTrace.mark("output directory checked");
     Scene scene = sceneOptions.scene(conf);
     org.volmr.config.StartupTrace.mark("scene read");
+    org.volmr.image.Mp4Encoder.require(scene, conf::get); // before --error-budget's calibration renders
     if (errorBudget != null) {
       scene = chooseForBudget(scene);
     }

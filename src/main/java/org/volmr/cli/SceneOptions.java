@@ -175,15 +175,16 @@ final class SceneOptions {
   @Option(names = "--colormap", description = "PNG colours of every projection but dvr: grey or viridis (default: grey)")
   String colormap;
 
-  @Option(names = "--fps", description = "frames per second of movie.gif (--outputs gif), 1..100 (default: 10)")
+  @Option(names = "--fps", description = "frames per second of movie.gif and movie.mp4 (--outputs gif, mp4), 1..100 (default: 10)")
   Integer fps;
 
   @Option(names = "--scale", paramLabel = "S", description = "2D scale: render at 1/S resolution and scale up (default: 1)")
   Double scale;
 
   @Option(names = "--outputs", paramLabel = "LIST",
-      description = "files to write: any of png,pfm,depth per frame, gif (movie.gif) and sheet (sheet.png, a contact "
-          + "sheet), the last two made from the PNGs (default: png,pfm,depth, those that apply)")
+      description = "files to write: any of png,pfm,depth per frame, gif (movie.gif), sheet (sheet.png, a contact "
+          + "sheet) and mp4 (movie.mp4, H.264 through ffmpeg), the last three made from the PNGs (default: png,pfm,depth, "
+          + "those that apply)")
   String outputs;
 
   @Option(names = "--png16", description = "write 16-bit PNGs (default: 8-bit)")
@@ -479,7 +480,7 @@ final class SceneOptions {
       } else if ("jitterSeed".equals(field) && s.uses("jitter")) {
         System.err.println("volmr: warning: " + what + " applies to --jitter only and is ignored");
       } else if ("fps".equals(field)) {
-        System.err.println("volmr: warning: " + what + " applies to --outputs gif only and is ignored");
+        System.err.println("volmr: warning: " + what + " applies to --outputs gif and mp4 only and is ignored");
       } else {
         System.err.println("volmr: warning: " + what + " does not apply to --projection " + s.projection + " and is ignored");
       }

@@ -28,8 +28,9 @@ import org.volmr.scene.Scene;
  * JDK's ImageIO GIF writer, one image per frame written as it comes with
  * {@link ImageWriter#writeToSequence}, the delay in the standard GIF metadata tree and looping
  * forever by the NETSCAPE2.0 application extension) and {@code sheet.png} (a contact sheet: every
- * frame scaled down into one cell of a grid as it comes, its frame number drawn on it with Java2D).
- * No frame is kept after it is added. Both files are written under temporary names and renamed by
+ * frame scaled down into one cell of a grid as it comes, its frame number drawn on it with Java2D)
+ * and {@code movie.mp4} (H.264, each frame piped into ffmpeg as it comes: {@link Mp4Encoder}).
+ * No frame is kept after it is added. The files are written under temporary names and renamed by
  * {@link #finish}; {@link #close} without it removes them.
  *
  * <p>Frames are converted to 8-bit RGB: 16-bit values are rounded to 8 bits, grey becomes equal
@@ -54,6 +55,7 @@ public final class FrameSequenceWriter implements AutoCloseable {
   private final ImageOutputStream gifIos;
   private final ImageWriter gifWriter;
   private final FrameWriter.Stream sheetOut;
+  private final Mp4Encoder mp4;
   private final BufferedImage sheet;
   private final int columns;
   private final int cellW;
@@ -64,10 +66,12 @@ public final class FrameSequenceWriter implements AutoCloseable {
   /**
    * Opens the outputs for {@code frames} frames of {@code width} x {@code height} pixels.
    *
-   * @param fps frames per second of the GIF, 1..100 (its delay is {@code round(100 / fps)} hundredths of a second)
+   * @param ffmpeg the ffmpeg program that encodes movie.mp4, or null for no movie.mp4
+   * @param fps frames per second of the GIF and the MP4, 1..100 (the GIF's delay is {@code round(100 / fps)} hundredths
+   *     of a second)
    */
-  public FrameSequenceWriter(FileSystem fs, Path dir, int frames, int width, int height, boolean gif, boolean sheet, int fps)
-      throws IOException {
+  public FrameSequenceWriter(FileSystem fs, Path dir, int frames, int width, int height, boolean gif, boolean sheet,
+      String ffmpeg, int fps) throws IOException {
     if (frames < 1 || width < 1 || height < 1) {
       throw new IllegalArgumentException("a frame sequence needs at least one frame of at least 1x1 pixels, got " + frames
           + " of " + width + "x" + height);
@@ -89,6 +93,7 @@ public final class FrameSequenceWriter implements AutoCloseable {
     ImageOutputStream ios = null;
     ImageWriter w = null;
     FrameWriter.Stream sh = null;
+    Mp4Encoder m = null;
     boolean ok = false;
     try {
       if (gif) {
@@ -105,28 +110,33 @@ public final class FrameSequenceWriter implements AutoCloseable {
       if (sheet) {
         sh = new FrameWriter.Stream(fs, new Path(dir, SHEET));
       }
+      if (ffmpeg != null) {
+        m = new Mp4Encoder(ffmpeg, fs, dir, width, height, fps);
+      }
       ok = true;
     } finally {
       if (!ok) {
-        release(w, ios, g, sh);
+        release(w, ios, g, sh, m);
       }
     }
     this.gifOut = g;
     this.gifIos = ios;
     this.gifWriter = w;
     this.sheetOut = sh;
+    this.mp4 = m;
     this.sheet = sheet ? new BufferedImage(columns * cellW, rows * cellH, BufferedImage.TYPE_INT_RGB) : null;
   }
 
   /**
-   * Writes what {@code scene} asks of {@code outputs} {@code gif} and {@code sheet} into {@code dir}
-   * from its frame PNGs ({@code frame-NNNNN.png}, read one at a time in frame order); nothing when
-   * it asks for neither.
+   * Writes what {@code scene} asks of {@code outputs} {@code gif}, {@code sheet} and {@code mp4}
+   * into {@code dir} from its frame PNGs ({@code frame-NNNNN.png}, read one at a time in frame
+   * order); nothing when it asks for none.
    */
   public static void write(Configuration conf, Path dir, Scene scene) throws IOException {
     boolean gif = scene.wants("gif");
     boolean sheet = scene.wants("sheet");
-    if (!gif && !sheet) {
+    String ffmpeg = scene.wants("mp4") ? ImageKeys.FFMPEG.get(conf::get) : null;
+    if (!gif && !sheet && ffmpeg == null) {
       return;
     }
     FileSystem fs = FrameWriter.imageFs(conf, dir);
@@ -142,7 +152,8 @@ public final class FrameSequenceWriter implements AutoCloseable {
           throw new IOException(p + ": not a PNG image");
         }
         if (out == null) {
-          out = new FrameSequenceWriter(fs, dir, scene.frames, img.getWidth(), img.getHeight(), gif, sheet, scene.fps);
+          out = new FrameSequenceWriter(fs, dir, scene.frames, img.getWidth(), img.getHeight(), gif, sheet, ffmpeg,
+              scene.fps);
         }
         out.add(img);
       }
@@ -183,10 +194,13 @@ public final class FrameSequenceWriter implements AutoCloseable {
     if (sheet != null) {
       drawCell(rgb, added);
     }
+    if (mp4 != null) {
+      mp4.add(rgb);
+    }
     added++;
   }
 
-  /** Ends the GIF, writes the sheet, and renames both to their names. */
+  /** Ends the GIF, writes the sheet, waits for the MP4's encoder, and renames each to its name. */
   public void finish() throws IOException {
     if (added != frames) {
       throw new IllegalStateException(added + " of " + frames + " frames were added");
@@ -203,15 +217,18 @@ public final class FrameSequenceWriter implements AutoCloseable {
     if (sheetOut != null) {
       sheetOut.commit();
     }
+    if (mp4 != null) {
+      mp4.finish();
+    }
   }
 
   @Override
   public void close() throws IOException {
-    release(gifWriter, gifClosed ? null : gifIos, gifOut, sheetOut);
+    release(gifWriter, gifClosed ? null : gifIos, gifOut, sheetOut, mp4);
   }
 
-  private static void release(ImageWriter w, ImageOutputStream ios, FrameWriter.Stream gif, FrameWriter.Stream sheet)
-      throws IOException {
+  private static void release(ImageWriter w, ImageOutputStream ios, FrameWriter.Stream gif, FrameWriter.Stream sheet,
+      Mp4Encoder mp4) throws IOException {
     try {
       if (w != null) {
         w.dispose();
@@ -225,8 +242,14 @@ public final class FrameSequenceWriter implements AutoCloseable {
           gif.close();
         }
       } finally {
-        if (sheet != null) {
-          sheet.close();
+        try {
+          if (sheet != null) {
+            sheet.close();
+          }
+        } finally {
+          if (mp4 != null) {
+            mp4.close();
+          }
         }
       }
     }

@@ -347,7 +347,7 @@ public final class FrameWriter {
     Stream(FileSystem fs, Path target) throws IOException {
       this.fs = fs;
       this.target = target;
-      this.tmp = new Path(target.getParent(), "_" + target.getName() + ".tmp");
+      this.tmp = tmpOf(target);
       java.io.File raw = plainLocalFile(fs, tmp);
       if (raw != null) {
         localTmp = raw.toPath();
@@ -360,6 +360,11 @@ public final class FrameWriter {
         FSDataOutputStream o = fs.create(tmp, true);
         this.out = new java.io.BufferedOutputStream(o, 1 << 16);
       }
+    }
+
+    /** The temporary name {@code target} is written under until {@link #commit}: {@code _NAME.tmp} beside it. */
+    static Path tmpOf(Path target) {
+      return new Path(target.getParent(), "_" + target.getName() + ".tmp");
     }
 
     /**

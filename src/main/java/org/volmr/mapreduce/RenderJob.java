@@ -225,6 +225,7 @@ public final class RenderJob {
       Watcher watcher) throws IOException, InterruptedException {
     VolumeMeta meta = VolumeStore.readMeta(conf, volumeDir);
     RenderWork.require(scene, meta, conf::get); // the scene servable, its work bounded
+    org.volmr.image.Mp4Encoder.require(scene, conf::get); // an MP4 asked for: its encoder installed
     ClKeys.deviceType(conf::get); // a bad device type is a bad parameter, not a failed task
     ClKeys.maxDeviceMemory(conf::get); // so is a bad device memory cap
     ClKeys.packet(conf::get); // and a bad packet width

@@ -64,7 +64,7 @@ public final class Scene {
   private final double[] window;
   /** PNG colour map: {@code grey} or {@code viridis}. */
   public final String colormap;
-  /** Frames per second of movie.gif. */
+  /** Frames per second of movie.gif and movie.mp4. */
   public final int fps;
   private final java.util.List<SceneSpec.Keyframe> keyframes;
   private final SceneSpec.Sweep sweep;
@@ -321,12 +321,12 @@ public final class Scene {
     return background.clone();
   }
 
-  /** Frames per second of movie.gif when the scene gives none. */
+  /** Frames per second of movie.gif and movie.mp4 when the scene gives none. */
   public static final int DEFAULT_FPS = 10;
   /** The PNG colour maps. */
   public static final java.util.List<String> COLORMAPS = java.util.List.of("grey", "viridis");
   /** What {@code outputs} may name. */
-  public static final java.util.List<String> OUTPUTS = java.util.List.of("png", "pfm", "depth", "gif", "sheet");
+  public static final java.util.List<String> OUTPUTS = java.util.List.of("png", "pfm", "depth", "gif", "sheet", "mp4");
 
   /** Window [lo, hi] as given, or null. */
   public double[] window() {
@@ -530,7 +530,7 @@ public final class Scene {
    * {@code iso} isosurfaces; {@code slice} slices; {@code window} DVR and the grey projections
    * (all but iso); {@code background}, {@code ertThreshold}, {@code transferFunction}, {@code shade},
    * {@code shading} and {@code light} DVR; {@code colormap} all but DVR; {@code fps} scenes whose
-   * outputs hold {@code gif}; {@code jitter} all but slices, {@code jitterSeed} jittered scenes
+   * outputs hold {@code gif} or {@code mp4}; {@code jitter} all but slices, {@code jitterSeed} jittered scenes
    * ({@link #jitters}). Every other
    * field is always used. The one rule for flags and scene files alike.
    */
@@ -548,7 +548,7 @@ public final class Scene {
       case "colormap":
         return p != Projection.DVR;
       case "fps":
-        return outputs != null && outputs.contains("gif");
+        return outputs != null && (outputs.contains("gif") || outputs.contains("mp4"));
       case "jitter":
         return p != Projection.SLICE;
       case "jitterSeed":
@@ -741,15 +741,15 @@ public final class Scene {
       }
     }
     if (outputs == null || outputs.isEmpty()) {
-      throw new IllegalArgumentException("outputs must name at least one of png, pfm, depth, gif, sheet");
+      throw new IllegalArgumentException("outputs must name at least one of png, pfm, depth, gif, sheet, mp4");
     }
     for (String o : outputs) {
       if (!OUTPUTS.contains(o)) {
-        throw new IllegalArgumentException("outputs holds " + Echo.quote(o) + ": expected png, pfm, depth, gif or sheet");
+        throw new IllegalArgumentException("outputs holds " + Echo.quote(o) + ": expected png, pfm, depth, gif, sheet or mp4");
       }
     }
-    if ((outputs.contains("gif") || outputs.contains("sheet")) && !outputs.contains("png")) {
-      throw new IllegalArgumentException("outputs gif and sheet are made from the frame PNGs: add png to outputs");
+    if ((outputs.contains("gif") || outputs.contains("sheet") || outputs.contains("mp4")) && !outputs.contains("png")) {
+      throw new IllegalArgumentException("outputs gif, sheet and mp4 are made from the frame PNGs: add png to outputs");
     }
     if (!COLORMAPS.contains(colormap)) {
       throw new IllegalArgumentException("colormap is " + Echo.quote(colormap) + ", expected grey or viridis");

@@ -106,7 +106,7 @@ public final class SceneSpec {
   public double[] window;
   /** PNG colour map of the one-channel projections (all but DVR): {@code grey} (null) or {@code viridis}. */
   public String colormap;
-  /** Frames per second of {@code movie.gif} (outputs {@code gif}); null is 10. */
+  /** Frames per second of {@code movie.gif} and {@code movie.mp4} (outputs {@code gif}, {@code mp4}); null is 10. */
   public Integer fps;
   /** Flythrough: cameras at key frames, interpolated linearly in between (eye, center, up). */
   public java.util.List<Keyframe> keyframes;
@@ -134,7 +134,8 @@ public final class SceneSpec {
 
   /**
    * Files written: per frame any of {@code png}, {@code pfm}, {@code depth} (isosurfaces only), and
-   * from the frame PNGs {@code gif} (movie.gif) and {@code sheet} (sheet.png); nothing else is computed.
+   * from the frame PNGs {@code gif} (movie.gif), {@code sheet} (sheet.png) and {@code mp4} (movie.mp4); nothing else
+   * is computed.
    */
   public java.util.List<String> outputs = new java.util.ArrayList<>(java.util.List.of("png", "pfm", "depth"));
 

@@ -155,10 +155,10 @@ class OutputOptionsTest {
       assertEquals(java.util.Set.of("frame-00000.pfm", "_SUCCESS"),
           files.map(f -> f.getFileName().toString()).filter(n -> !n.startsWith(".")).collect(java.util.stream.Collectors.toSet()));
     }
-    CliRunner.Result bad = CliRunner.run(conf, "render", vol, "--outputs", "png,mp4", "--out", tmp.resolve("mp4").toString());
+    CliRunner.Result bad = CliRunner.run(conf, "render", vol, "--outputs", "png,webm", "--out", tmp.resolve("webm").toString());
     assertEquals(2, bad.exit);
-    assertTrue(bad.errLines().get(0).contains("'mp4'") && bad.errLines().get(0).contains("gif or sheet"), bad.describe());
-    assertFalse(Files.exists(tmp.resolve("mp4")));
+    assertTrue(bad.errLines().get(0).contains("'webm'") && bad.errLines().get(0).contains("sheet or mp4"), bad.describe());
+    assertFalse(Files.exists(tmp.resolve("webm")));
   }
 
   @Test

@@ -13,6 +13,7 @@ import java.io.InputStream;
 import java.nio.file.Files;
 import java.nio.file.Path;
 import java.util.ArrayList;
+import java.util.Arrays;
 import java.util.List;
 import java.util.Map;
 import javax.imageio.ImageIO;
@@ -24,6 +25,7 @@ import org.junit.jupiter.api.BeforeAll;
 import org.junit.jupiter.api.Test;
 import org.junit.jupiter.api.io.TempDir;
 import org.volmr.config.Version;
+import org.volmr.image.ImageKeys;
 import org.volmr.image.ImageWriters;
 import org.volmr.scene.Scene;
 import org.volmr.scene.TransferPresets;
@@ -31,11 +33,13 @@ import org.volmr.store.BrickImporter;
 import org.volmr.testutil.ArraySource;
 import org.volmr.testutil.ClAssume;
 import org.volmr.testutil.CliRunner;
+import org.volmr.testutil.ErrorForm;
+import org.volmr.testutil.Movies;
 import org.volmr.volume.DType;
 
 /**
  * A user's first hour through the command line: transfer-function presets, window/level and the
- * viridis colour map, and the outputs people share (movie.gif, sheet.png, PNG text chunks).
+ * viridis colour map, and the outputs people share (movie.gif, sheet.png, movie.mp4, PNG text chunks).
  */
 class PresetsAndSharingTest {
   @TempDir
@@ -340,10 +344,60 @@ class PresetsAndSharingTest {
     assertTrue(r.err.contains("add png"), r.err);
     assertFalse(Files.exists(tmp.resolve("gif-only")));
     CliRunner.Result w = render(ml, "fps-no-gif", "--projection", "mip", "--outputs", "png", "--fps", "5").ok();
-    assertTrue(w.err.contains("--fps applies to --outputs gif only"), w.err);
+    assertTrue(w.err.contains("--fps applies to --outputs gif and mp4 only"), w.err);
     CliRunner.Result fast = render(ml, "fps-bad", "--projection", "mip", "--outputs", "png,gif", "--fps", "500");
     assertEquals(2, fast.exit, fast.describe());
     assertTrue(fast.err.contains("fps"), fast.err);
+  }
+
+  @Test
+  void mp4HoldsTheFramePngsAsH264PaddedToEvenDimensions() throws Exception {
+    Movies.assumeInstalled();
+    int n = 4;
+    render(ml, "movie", "--projection", "dvr", "--tf", "mri-brain", "--view", "30,20", "--orbit", "90", "--frames",
+        Integer.toString(n), "--size", "31x23", "--outputs", "png,mp4", "--fps", "12").ok();
+    Path out = tmp.resolve("movie");
+    assertTrue(Files.exists(out.resolve("_SUCCESS")));
+    assertFalse(Files.exists(out.resolve("movie.gif")), "only what was asked for");
+    Map<String, String> p = Movies.probe(out.resolve("movie.mp4"));
+    assertEquals("h264", p.get("codec_name"), p.toString());
+    assertEquals("yuv420p", p.get("pix_fmt"), p.toString());
+    assertEquals("32", p.get("width"), "31 padded to even: " + p);
+    assertEquals("24", p.get("height"), "23 padded to even: " + p);
+    assertEquals(Integer.toString(n), p.get("nb_read_frames"), p.toString());
+    assertEquals("12/1", p.get("r_frame_rate"), p.toString());
+    List<BufferedImage> decoded = Movies.decode(out.resolve("movie.mp4"), 32, 24);
+    for (int f = 0; f < n; f++) {
+      double[] d = Movies.difference(png("movie", f), decoded.get(f).getSubimage(0, 0, 31, 23));
+      assertTrue(Movies.withinTolerance(d), "frame " + f + " of the movie is its PNG within tolerance: " + Arrays.toString(d));
+    }
+    assertFalse(Arrays.equals(pixels(png("movie", 0)), pixels(png("movie", n - 1))), "the orbit turns the view");
+  }
+
+  @Test
+  void mp4IsRefusedUpFrontWithoutItsEncoderPngsOrAGoodFps() throws Exception {
+    Configuration noEncoder = new Configuration(conf);
+    noEncoder.set(ImageKeys.FFMPEG.key(), tmp.resolve("no-such-ffmpeg").toString());
+    CliRunner.Result r = CliRunner.run(noEncoder, "render", ml, "--projection", "mip", "--outputs", "png,mp4", "--out",
+        tmp.resolve("mp4-no-encoder").toString());
+    assertNull(ErrorForm.check(r, "render", java.util.Set.of(2), List.of("--outputs mp4")), r.describe());
+    assertTrue(r.err.contains("install ffmpeg") && r.err.contains("apt-get install ffmpeg"), r.err);
+    assertFalse(r.err.contains("render: frame"), "refused before rendering: " + r.err);
+    assertFalse(Files.exists(tmp.resolve("mp4-no-encoder")));
+    CliRunner.Result ref = CliRunner.run(noEncoder, "reference", ml, "--projection", "mip", "--outputs", "png,mp4", "--out",
+        tmp.resolve("mp4-ref-no-encoder").toString());
+    assertEquals(2, ref.exit, ref.describe());
+    assertTrue(ref.err.contains("install ffmpeg"), ref.err);
+    assertFalse(Files.exists(tmp.resolve("mp4-ref-no-encoder")));
+    CliRunner.Result alone = render(ml, "mp4-only", "--projection", "mip", "--outputs", "mp4");
+    assertEquals(2, alone.exit, alone.describe());
+    assertTrue(alone.err.contains("add png"), alone.err);
+    for (String fps : new String[] {"0", "101", "ten"}) {
+      CliRunner.Result bad = render(ml, "mp4-fps-" + fps, "--projection", "mip", "--outputs", "png,mp4", "--fps", fps);
+      assertEquals(2, bad.exit, bad.describe());
+      assertTrue(bad.err.contains("fps"), bad.err);
+      assertFalse(Files.exists(tmp.resolve("mp4-fps-" + fps)));
+    }
   }
 
   /** Mean difference of RGB pixels from grey samples, over all channels. */

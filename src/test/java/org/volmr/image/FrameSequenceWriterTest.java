@@ -50,7 +50,7 @@ class FrameSequenceWriterTest {
   void gifHoldsEveryFrameInOrderWithTheDelayAndLoopsForever() throws Exception {
     int n = 5;
     int[] greys = {10, 200, 60, 250, 120};
-    try (FrameSequenceWriter w = new FrameSequenceWriter(fs(), dir(), n, 20, 12, true, false, 25)) {
+    try (FrameSequenceWriter w = new FrameSequenceWriter(fs(), dir(), n, 20, 12, true, false, null, 25)) {
       for (int i = 0; i < n; i++) {
         w.add(frame(20, 12, greys[i]));
       }
@@ -83,7 +83,7 @@ class FrameSequenceWriterTest {
   @Test
   void sheetIsAGridOfScaledFramesWithTheirNumbers() throws Exception {
     int n = 10;
-    try (FrameSequenceWriter w = new FrameSequenceWriter(fs(), dir(), n, 512, 256, false, true, 10)) {
+    try (FrameSequenceWriter w = new FrameSequenceWriter(fs(), dir(), n, 512, 256, false, true, null, 10)) {
       assertEquals(4, w.columns(), "ceil(sqrt(10))");
       assertArrayEquals(new int[] {256, 128}, w.cellSize(), "longest side 256, aspect kept");
       for (int i = 0; i < n; i++) {
@@ -111,7 +111,7 @@ class FrameSequenceWriterTest {
     assertEquals(0, s.getRGB(3 * 256 + 100, 2 * 128 + 60) & 0xffffff, "empty cells stay black");
     // many frames: cells shrink so the sheet stays within the widest allowed
     org.apache.hadoop.fs.Path many = new org.apache.hadoop.fs.Path(tmp.resolve("many").toUri());
-    try (FrameSequenceWriter w = new FrameSequenceWriter(fs(), many, 1000, 512, 512, false, true, 10)) {
+    try (FrameSequenceWriter w = new FrameSequenceWriter(fs(), many, 1000, 512, 512, false, true, null, 10)) {
       assertEquals(32, w.columns());
       assertEquals(128, w.cellSize()[0], "4096 / 32 columns");
     }
@@ -120,7 +120,7 @@ class FrameSequenceWriterTest {
 
   @Test
   void unfinishedSequencesLeaveNothingAndBadInputIsRefused() throws Exception {
-    try (FrameSequenceWriter w = new FrameSequenceWriter(fs(), dir(), 3, 8, 8, true, true, 10)) {
+    try (FrameSequenceWriter w = new FrameSequenceWriter(fs(), dir(), 3, 8, 8, true, true, null, 10)) {
       w.add(frame(8, 8, 1));
       assertThrows(IllegalArgumentException.class, () -> w.add(frame(9, 8, 1)), "wrong size");
       assertThrows(IllegalStateException.class, w::finish, "two frames missing");
@@ -128,8 +128,8 @@ class FrameSequenceWriterTest {
     try (java.util.stream.Stream<Path> files = Files.list(tmp)) {
       assertEquals(0, files.count(), "no movie, sheet or temporary file left");
     }
-    assertThrows(IllegalArgumentException.class, () -> new FrameSequenceWriter(fs(), dir(), 3, 8, 8, true, false, 0));
-    assertThrows(IllegalArgumentException.class, () -> new FrameSequenceWriter(fs(), dir(), 3, 8, 8, true, false, 101));
+    assertThrows(IllegalArgumentException.class, () -> new FrameSequenceWriter(fs(), dir(), 3, 8, 8, true, false, null, 0));
+    assertThrows(IllegalArgumentException.class, () -> new FrameSequenceWriter(fs(), dir(), 3, 8, 8, true, false, null, 101));
   }
 
   @Test
