@@ -16,11 +16,16 @@ import org.volmr.config.KeyHolder;
  */
 public final class InjectedFaults implements KeyHolder {
   public static final ConfigKey MAP_TASK = ConfigKey.of("volmr.test.fault.map-task", "-1",
-      "TEST ONLY: the first attempt of map task N fails (or stalls, see volmr.test.fault.map-stall-ms) after rendering and "
-          + "emitting its first (brick, frame) record; retries run clean (set mapreduce.map.maxattempts > 1); -1 is off.");
+      "TEST ONLY: the first attempt of map task N fails (or stalls or hangs, see volmr.test.fault.map-stall-ms and "
+          + "volmr.test.fault.map-hang-ms) after rendering and emitting its first (brick, frame) record; retries run clean (set "
+          + "mapreduce.map.maxattempts > 1); -1 is off.");
   public static final ConfigKey MAP_STALL_MS = ConfigKey.of("volmr.test.fault.map-stall-ms", "0",
       "TEST ONLY: with volmr.test.fault.map-task, the first attempt stalls this many milliseconds (reporting progress) instead "
           + "of failing, then goes on, so that a speculative attempt can overtake it; 0 fails instead.");
+  public static final ConfigKey MAP_HANG_MS = ConfigKey.of("volmr.test.fault.map-hang-ms", "0",
+      "TEST ONLY: with volmr.test.fault.map-task, the first attempt hangs this many milliseconds without reporting progress, "
+          + "as a task stuck in a call that never returns, so that mapreduce.task.timeout (when shorter) has it killed and "
+          + "retried; it goes on if still alive after the hang; takes precedence over volmr.test.fault.map-stall-ms; 0 is off.");
   public static final ConfigKey REDUCE_TASK = ConfigKey.of("volmr.test.fault.reduce-task", "-1",
       "TEST ONLY: the first attempt of reduce task N fails after writing its first finished tile; retries run clean (set "
           + "mapreduce.reduce.maxattempts > 1); the failed attempt's partial output is discarded by the output committer; -1 is off.");
@@ -36,16 +41,18 @@ public final class InjectedFaults implements KeyHolder {
 
   private final String what;
   private final long stallMs;
+  private final long hangMs;
   private boolean armed;
 
   /** No faults (public also because the lookup that finds every layer's keys, {@link KeyHolder}, requires it). */
   public InjectedFaults() {
-    this("", 0, false);
+    this("", 0, 0, false);
   }
 
-  private InjectedFaults(String what, long stallMs, boolean armed) {
+  private InjectedFaults(String what, long stallMs, long hangMs, boolean armed) {
     this.what = what;
     this.stallMs = stallMs;
+    this.hangMs = hangMs;
     this.armed = armed;
   }
 
@@ -59,19 +66,25 @@ public final class InjectedFaults implements KeyHolder {
     }
     int task = key.getInt(conf::get);
     long stall = type == TaskType.MAP ? MAP_STALL_MS.getInt(conf::get, 0, Integer.MAX_VALUE) : 0;
+    long hang = type == TaskType.MAP ? MAP_HANG_MS.getInt(conf::get, 0, Integer.MAX_VALUE) : 0;
     boolean armed = task >= 0 && id.getTaskID().getId() == task && id.getId() == 0;
-    return new InjectedFaults(key.key() + "=" + task + ": attempt " + id, stall, armed);
+    return new InjectedFaults(key.key() + "=" + task + ": attempt " + id, stall, hang, armed);
   }
 
   /**
    * Called after a unit of work (a map record, a reduce group): fails the armed attempt once, or,
-   * with a stall, holds it for the stall reporting progress and then lets it go on.
+   * with a stall, holds it for the stall reporting progress and then lets it go on, or, with a
+   * hang, holds it as long without a word (no progress, no status) and then lets it go on.
    */
   void afterWork(TaskAttemptContext context) throws IOException, InterruptedException {
     if (!armed) {
       return;
     }
     armed = false;
+    if (hangMs > 0) {
+      Thread.sleep(hangMs);
+      return;
+    }
     if (stallMs <= 0) {
       throw new InjectedFaultException("injected test fault (" + what + " fails after its first unit of work)");
     }

@@ -28,6 +28,7 @@ import org.volmr.scene.Scene;
 import org.volmr.testutil.MiniYarnConf;
 import org.volmr.testutil.ClAssume;
 import org.volmr.testutil.Images;
+import org.volmr.testutil.SameFiles;
 import org.volmr.store.BrickImporter;
 import org.volmr.volume.DType;
 import org.volmr.volume.Volume;
@@ -282,31 +283,7 @@ class MiniYarnRenderIT {
 
   /** Every file of the two output directories, by name and byte for byte. */
   private static void assertSameBytes(Path want, Path got) throws IOException {
-    FileSystem fs = want.getFileSystem(localConf);
-    java.util.TreeMap<String, byte[]> a = files(fs, want);
-    java.util.TreeMap<String, byte[]> b = files(fs, got);
-    assertEquals(a.keySet(), b.keySet(), "files of " + got + " versus the clean run " + want);
-    assertTrue(a.keySet().stream().anyMatch(n -> n.endsWith(".png")) && a.keySet().stream().anyMatch(n -> n.endsWith(".pfm")),
-        "the clean run wrote a PNG and a PFM: " + a.keySet());
-    for (String n : a.keySet()) {
-      assertTrue(java.util.Arrays.equals(a.get(n), b.get(n)), n + " differs from the clean run's");
-    }
-  }
-
-  private static java.util.TreeMap<String, byte[]> files(FileSystem fs, Path dir) throws IOException {
-    java.util.TreeMap<String, byte[]> m = new java.util.TreeMap<>();
-    org.apache.hadoop.fs.RemoteIterator<org.apache.hadoop.fs.LocatedFileStatus> it = fs.listFiles(dir, true);
-    while (it.hasNext()) {
-      Path p = it.next().getPath();
-      String rel = dir.toUri().relativize(p.toUri()).getPath();
-      if (rel.endsWith(".crc")) {
-        continue;
-      }
-      try (InputStream in = fs.open(p)) {
-        m.put(rel, in.readAllBytes());
-      }
-    }
-    return m;
+    SameFiles.assertSameFiles(want.getFileSystem(localConf), want, got);
   }
 
   private static Path out(String name) {
