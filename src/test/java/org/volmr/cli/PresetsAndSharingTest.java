@@ -34,6 +34,7 @@ import org.volmr.testutil.ArraySource;
 import org.volmr.testutil.ClAssume;
 import org.volmr.testutil.CliRunner;
 import org.volmr.testutil.ErrorForm;
+import org.volmr.testutil.FakeTools;
 import org.volmr.testutil.Movies;
 import org.volmr.volume.DType;
 
@@ -389,6 +390,16 @@ class PresetsAndSharingTest {
     assertEquals(2, ref.exit, ref.describe());
     assertTrue(ref.err.contains("install ffmpeg"), ref.err);
     assertFalse(Files.exists(tmp.resolve("mp4-ref-no-encoder")));
+    // an encoder that is found but fails: the render fails naming the movie and why, and leaves nothing
+    Configuration failing = new Configuration(conf);
+    failing.set(ImageKeys.FFMPEG.key(), FakeTools.executable(tmp.resolve("failing-ffmpeg"), "#!/bin/sh\n"
+        + "case \"$*\" in *-encoders*) echo ' V....D libx264 H.264'; exit 0;; esac\n"
+        + "cat >/dev/null\necho 'Conversion failed!' >&2\nexit 1\n").toString());
+    CliRunner.Result fails = CliRunner.run(failing, "render", ml, "--projection", "mip", "--outputs", "png,mp4", "--out",
+        tmp.resolve("mp4-failing").toString());
+    assertNull(ErrorForm.check(fails, "render", java.util.Set.of(1), List.of("movie.mp4")), fails.describe());
+    assertTrue(fails.err.contains("exit status 1: Conversion failed!"), fails.err);
+    assertFalse(Files.exists(tmp.resolve("mp4-failing")), "nothing published");
     CliRunner.Result alone = render(ml, "mp4-only", "--projection", "mip", "--outputs", "mp4");
     assertEquals(2, alone.exit, alone.describe());
     assertTrue(alone.err.contains("add png"), alone.err);
