@@ -78,6 +78,7 @@ final class RenderCommand extends HadoopCommand {
     }
     Scene scene = sceneOptions.scene(conf, chosen == null ? null : chosen[1]);
     org.volmr.config.StartupTrace.mark("scene read");
+    org.volmr.image.Mp4Encoder.require(scene, conf::get); // before --error-budget's calibration renders
     if (errorBudget != null) {
       scene = chooseForBudget(scene);
     }
