@@ -48,6 +48,7 @@ public final class VolmrTool extends Configured implements Tool {
   public int run(String[] args) {
     org.volmr.config.StartupTrace.mark("generic options parsed");
     Configuration conf = getConf() != null ? getConf() : new Configuration();
+    org.volmr.store.InProcessChmodFileSystem.install(conf); // before any file system is opened
     Factory factory = new Factory(conf);
     CommandLine cl = new CommandLine(this, factory);
     // picocli reflects over every option of a subcommand it is given: a command that names its

@@ -363,11 +363,12 @@ public final class FrameWriter {
     }
 
     /**
-     * The file of {@code p} when {@code fs} is exactly Hadoop's raw local file system ({@link #imageFs} unwraps the
-     * checksummed one), else null: a subclass (a test's full disk) keeps its own behaviour.
+     * The file of {@code p} when {@code fs} is exactly Hadoop's raw local file system, or VolMR's that differs from it
+     * only in how it sets permissions ({@link #imageFs} unwraps the checksummed one), else null: a subclass (a test's
+     * full disk) keeps its own behaviour.
      */
     static java.io.File plainLocalFile(FileSystem fs, Path p) {
-      return fs.getClass() == org.apache.hadoop.fs.RawLocalFileSystem.class
+      return org.volmr.store.InProcessChmodFileSystem.isPlainRaw(fs)
           ? ((org.apache.hadoop.fs.RawLocalFileSystem) fs).pathToFile(p) : null;
     }
 
