@@ -89,14 +89,25 @@ public final class RenderJob {
    * task at a time ({@link #LOCAL_MAPS}, Hadoop's default 1), takes all bricks in one split: more splits only add a
    * task's set-up, sort buffer, spill and shuffle each (a 512x512 frame of a 256^3 volume in 64 bricks: 3 splits by
    * file block, 0.15 s more; docs/bench/2026-12-24-7166cef-startup.md); a 36-frame DVR orbit of it was 8-10% slower in
-   * one split, so more frames keep the blocks. A user's own settings are kept.
+   * one split, so more frames keep the blocks. The client polls the finished job every {@link #LOCAL_POLL_MS} ms
+   * (a call into this JVM; Hadoop's cluster client polls every 5 s, a render elsewhere every 50 ms), and the tasks'
+   * process tree is {@link NoProcessTree} (Hadoop's measures nothing here and starts two child processes). A user's
+   * own settings are kept.
    */
   static void localRunnerSettings(Configuration conf, int frames) {
     setUnlessUsers(conf, REDUCE_INPUT_BUFFER, "0.7");
+    setUnlessUsers(conf, POLL_INTERVAL, Integer.toString(LOCAL_POLL_MS));
+    setUnlessUsers(conf, PROCESS_TREE, NoProcessTree.class.getName());
     if (frames == 1 && conf.getInt(LOCAL_MAPS, 1) <= 1) {
       setUnlessUsers(conf, JobKeys.BRICKS_PER_SPLIT.key(), Integer.toString(Integer.MAX_VALUE));
     }
   }
+
+  /** Milliseconds between the client's polls of a job on the local runner: on average half of it is lost at the end. */
+  static final int LOCAL_POLL_MS = 10;
+  static final String POLL_INTERVAL = "mapreduce.client.completion.pollinterval";
+  /** The class of the tasks' process tree (memory and CPU counters). */
+  static final String PROCESS_TREE = "mapreduce.job.process-tree.class";
 
   /** How many map tasks the local runner runs at once. */
   static final String LOCAL_MAPS = "mapreduce.local.map.tasks.maximum";
@@ -128,11 +139,11 @@ public final class RenderJob {
     RenderKeys.maxRaysPerLaunch(conf::get);
     // the output directory gets frames and our own _SUCCESS; tiles are intermediate
     conf.setBoolean("mapreduce.fileoutputcommitter.marksuccessfuljobs", false);
-    // Hadoop polls a finished job only every 5 s by default; keep a user's own setting
-    setUnlessUsers(conf, "mapreduce.client.completion.pollinterval", "50");
     if (isLocal(conf)) {
       localRunnerSettings(conf, scene.frames);
     } else {
+      // Hadoop polls a finished job only every 5 s by default; keep a user's own setting
+      setUnlessUsers(conf, POLL_INTERVAL, "50");
       // a cluster's tasks need the job jar; the local runner's tasks run in this JVM with these
       // classes, and setting the jar would copy it (70 MB for the standalone jar) into staging per job
       job.setJarByClass(RenderJob.class);

@@ -35,6 +35,41 @@ class LocalRunnerSettingsTest {
   }
 
   /**
+   * The local runner's client polls every 10 ms (Hadoop's default 5 s, 50 ms for a render on a cluster) and its tasks
+   * take the process tree that starts no child process, unless the user sets either; a render on the local runner is
+   * configured so.
+   */
+  @Test
+  void theLocalClientPollsOftenAndItsTasksMeasureNoProcessTree() throws Exception {
+    Configuration c = new Configuration(false);
+    c.addResource("mapred-default.xml");
+    assertEquals(5000, c.getInt(RenderJob.POLL_INTERVAL, -1), "Hadoop's default");
+    RenderJob.localRunnerSettings(c, 1);
+    assertEquals(10, c.getInt(RenderJob.POLL_INTERVAL, -1));
+    assertEquals(NoProcessTree.class, c.getClass(RenderJob.PROCESS_TREE, null));
+    Configuration own = new Configuration(false);
+    own.setInt(RenderJob.POLL_INTERVAL, 200);
+    own.set(RenderJob.PROCESS_TREE, "org.apache.hadoop.yarn.util.ProcfsBasedProcessTree");
+    RenderJob.localRunnerSettings(own, 36);
+    assertEquals(200, own.getInt(RenderJob.POLL_INTERVAL, -1), "the user's own setting");
+    assertEquals("org.apache.hadoop.yarn.util.ProcfsBasedProcessTree", own.get(RenderJob.PROCESS_TREE));
+    NoProcessTree t = new NoProcessTree(null);
+    t.updateProcessTree();
+    assertEquals(-1L, t.getCumulativeCpuTime(), "unavailable, as Hadoop's tree reports it for a task without a process");
+    assertEquals(-1L, t.getRssMemorySize());
+    assertEquals(-1L, t.getVirtualMemorySize());
+    org.apache.hadoop.mapreduce.Job job = org.apache.hadoop.mapreduce.Job.getInstance(new Configuration());
+    job.getConfiguration().set("mapreduce.framework.name", "local");
+    org.volmr.scene.SceneSpec spec = new org.volmr.scene.SceneSpec();
+    spec.projection = "mip";
+    spec.width = 8;
+    spec.height = 8;
+    RenderJob.configure(job, new org.apache.hadoop.fs.Path(tmp.toUri()), org.volmr.testutil.TestMetas.of(
+        new int[] {8, 8, 8}, new int[] {8, 8, 8}, new double[] {1, 1, 1}), spec.build(), new org.apache.hadoop.fs.Path(tmp.resolve("o").toUri()), 1);
+    assertEquals(10, job.getConfiguration().getInt(RenderJob.POLL_INTERVAL, -1), "a local render");
+  }
+
+  /**
    * A one-frame job running one map task at a time takes every brick in one split; a user's own split size, several
    * map tasks at once, or several frames keep the splits by file block.
    */
