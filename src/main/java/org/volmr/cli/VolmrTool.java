@@ -48,7 +48,7 @@ public final class VolmrTool extends Configured implements Tool {
   public int run(String[] args) {
     org.volmr.config.StartupTrace.mark("generic options parsed");
     Configuration conf = getConf() != null ? getConf() : new Configuration();
-    org.volmr.store.InProcessChmodFileSystem.install(conf); // before any file system is opened
+    localFileSystem(conf); // before any file system is opened
     Factory factory = new Factory(conf);
     CommandLine cl = new CommandLine(this, factory);
     // picocli reflects over every option of a subcommand it is given: a command that names its
@@ -83,6 +83,13 @@ public final class VolmrTool extends Configured implements Tool {
     });
     cl.setParameterExceptionHandler(VolmrTool::handleBadArguments);
     return cl.execute(args);
+  }
+
+  /** The {@code file:} file system that sets permissions in the process, unless turned off or the user names one. */
+  static void localFileSystem(Configuration conf) {
+    if (org.volmr.store.StoreKeys.IN_PROCESS_CHMOD.getBoolean(conf::get)) {
+      org.volmr.store.InProcessChmodFileSystem.install(conf);
+    }
   }
 
   private static String name(Class<?> c) {

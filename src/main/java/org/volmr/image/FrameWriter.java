@@ -363,13 +363,14 @@ public final class FrameWriter {
     }
 
     /**
-     * The file of {@code p} when {@code fs} is exactly Hadoop's raw local file system, or VolMR's that differs from it
-     * only in how it sets permissions ({@link #imageFs} unwraps the checksummed one), else null: a subclass (a test's
-     * full disk) keeps its own behaviour.
+     * The file of {@code p} when {@code fs} is exactly Hadoop's raw local file system, or VolMR's that writes as it does
+     * ({@link org.volmr.config.PlainLocalFiles}; {@link #imageFs} unwraps the checksummed one), else null: another
+     * subclass (a test's full disk) keeps its own behaviour.
      */
     static java.io.File plainLocalFile(FileSystem fs, Path p) {
-      return org.volmr.store.InProcessChmodFileSystem.isPlainRaw(fs)
-          ? ((org.apache.hadoop.fs.RawLocalFileSystem) fs).pathToFile(p) : null;
+      boolean plain = fs.getClass() == org.apache.hadoop.fs.RawLocalFileSystem.class
+          || fs instanceof org.volmr.config.PlainLocalFiles && fs instanceof org.apache.hadoop.fs.RawLocalFileSystem;
+      return plain ? ((org.apache.hadoop.fs.RawLocalFileSystem) fs).pathToFile(p) : null;
     }
 
     void commit() throws IOException {

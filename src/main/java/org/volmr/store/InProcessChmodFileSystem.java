@@ -18,7 +18,9 @@ import org.apache.hadoop.io.nativeio.NativeIO;
  * child process, one per file and per {@code .crc} file; this sets them in this process (java.nio) instead. A job on
  * the local runner sets them about 40 times (its staging, {@code job.xml}, the splits, the task folders, spills and
  * output), each a process start. Everything else, and every permission set, is Hadoop's own.
- * {@link StoreKeys#IN_PROCESS_CHMOD} turns it off; a {@code fs.file.impl} of the user's own is kept.
+ * The command installs it ({@link #install}) unless {@code volmr.fs.in-process-chmod.enabled} is false; a
+ * {@code fs.file.impl} of the user's own is kept. Its raw file system is {@link org.volmr.config.PlainLocalFiles}:
+ * the image writers write its files directly, as they write the plain local file system's.
  */
 public final class InProcessChmodFileSystem extends LocalFileSystem {
   /** Hadoop's key naming the class of the {@code file:} scheme's file system. */
@@ -29,23 +31,17 @@ public final class InProcessChmodFileSystem extends LocalFileSystem {
   }
 
   /**
-   * Makes {@code conf}'s {@code file:} file system this one, when {@link StoreKeys#IN_PROCESS_CHMOD} is on and
-   * neither the user nor a site file names one. Call it before the first file system is opened: Hadoop caches one
-   * per scheme and user for the process.
+   * Makes {@code conf}'s {@code file:} file system this one, unless the user or a site file names one. Call it before
+   * the first file system is opened: Hadoop caches one per scheme and user for the process.
    */
   public static void install(Configuration conf) {
-    if (StoreKeys.IN_PROCESS_CHMOD.getBoolean(conf::get) && conf.get(IMPL) == null) {
+    if (conf.get(IMPL) == null) {
       conf.set(IMPL, InProcessChmodFileSystem.class.getName());
     }
   }
 
-  /** Whether {@code raw} is Hadoop's raw local file system or {@link Raw}, which writes and reads as it does. */
-  public static boolean isPlainRaw(org.apache.hadoop.fs.FileSystem raw) {
-    return raw.getClass() == RawLocalFileSystem.class || raw.getClass() == Raw.class;
-  }
-
   /** Hadoop's raw local file system, setting permissions in this process. */
-  static final class Raw extends RawLocalFileSystem {
+  static final class Raw extends RawLocalFileSystem implements org.volmr.config.PlainLocalFiles {
     @Override
     public void setPermission(Path p, FsPermission permission) throws IOException {
       Set<PosixFilePermission> perms = posix(permission);
@@ -67,7 +63,7 @@ public final class InProcessChmodFileSystem extends LocalFileSystem {
       PosixFilePermission.OWNER_EXECUTE, PosixFilePermission.OWNER_WRITE, PosixFilePermission.OWNER_READ};
 
   /** The permission bits of {@code p}, or null when it has a bit beyond {@code rwxrwxrwx} (the sticky bit). */
-  static Set<PosixFilePermission> posix(FsPermission p) {
+  public static Set<PosixFilePermission> posix(FsPermission p) {
     int mode = p.toShort();
     if ((mode & ~0777) != 0) {
       return null;

@@ -1,4 +1,4 @@
-package org.volmr.store;
+package org.volmr.cli;
 
 import static org.junit.jupiter.api.Assertions.assertEquals;
 import static org.junit.jupiter.api.Assertions.assertNull;
@@ -15,6 +15,8 @@ import org.apache.hadoop.fs.LocalFileSystem;
 import org.apache.hadoop.fs.permission.FsPermission;
 import org.junit.jupiter.api.Test;
 import org.junit.jupiter.api.io.TempDir;
+import org.volmr.store.InProcessChmodFileSystem;
+import org.volmr.store.StoreKeys;
 
 /**
  * The local file system that sets permissions in the process leaves files and directories with the permissions
@@ -77,20 +79,20 @@ class InProcessChmodFileSystemTest {
   @Test
   void installedUnlessTurnedOffOrTheUsersOwn() throws Exception {
     Configuration on = new Configuration();
-    InProcessChmodFileSystem.install(on);
+    VolmrTool.localFileSystem(on);
     assertEquals(InProcessChmodFileSystem.class.getName(), on.get("fs.file.impl"));
     on.setBoolean("fs.file.impl.disable.cache", true);
     try (FileSystem fs = FileSystem.get(java.net.URI.create("file:///"), on)) {
       assertSame(InProcessChmodFileSystem.class, fs.getClass());
-      assertTrue(InProcessChmodFileSystem.isPlainRaw(((LocalFileSystem) fs).getRaw()));
+      assertTrue(((LocalFileSystem) fs).getRaw() instanceof org.volmr.config.PlainLocalFiles, "written as the plain one");
     }
     Configuration off = new Configuration();
     off.setBoolean(StoreKeys.IN_PROCESS_CHMOD.key(), false);
-    InProcessChmodFileSystem.install(off);
+    VolmrTool.localFileSystem(off);
     assertNull(off.get("fs.file.impl"));
     Configuration own = new Configuration();
     own.set("fs.file.impl", "org.apache.hadoop.fs.LocalFileSystem");
-    InProcessChmodFileSystem.install(own);
+    VolmrTool.localFileSystem(own);
     assertEquals("org.apache.hadoop.fs.LocalFileSystem", own.get("fs.file.impl"));
   }
 }
