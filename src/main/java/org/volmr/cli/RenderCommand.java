@@ -74,6 +74,9 @@ final class RenderCommand extends HadoopCommand {
       conf.setInt(TASK_REPORT_INTERVAL, 1000);
     }
     org.volmr.config.StartupTrace.mark("render plan made");
+    if (RenderJob.isLocal(conf) && needed > 0) {
+      Prewarm.openCl(conf); // while the job is submitted: its map task takes the device opened
+    }
     Job job;
     try (Progress progress = Progress.start(conf, progressOptions.quiet, "render", "frame", scene.frames)) {
       int frames = scene.frames;

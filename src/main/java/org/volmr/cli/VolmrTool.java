@@ -36,6 +36,7 @@ public final class VolmrTool extends Configured implements Tool {
 
   public static void main(String[] args) throws Exception {
     org.volmr.config.StartupTrace.mark("main");
+    Prewarm.start(args);
     for (String s : new String[] {"TERM", "INT", "HUP"}) {
       Stop.record(s);
     }

@@ -1,0 +1,99 @@
+package org.volmr.cli;
+
+import java.util.ArrayList;
+import java.util.List;
+import org.apache.hadoop.conf.Configuration;
+import org.volmr.cl.ClContext;
+import org.volmr.cl.ClKeys;
+
+/**
+ * Start-up work a render needs later, done early on a thread of its own, so that a second core does it while the
+ * command's own thread reads its options and configuration: Hadoop's shell probe (its {@code Shell} class runs
+ * {@code setsid bash -c} once when first used), the user's login, the platform's management server (the local
+ * runner's metrics register there), the XML writer of the job's configuration, the image writers; and, once the render
+ * is planned, the OpenCL device (the JVM-wide context the map task takes, {@link ClContext#shared}). Each is what the
+ * render itself does first when it gets there, in the same way: whichever thread comes first does it, the other
+ * waits for it or finds it done, and a failure here is left for the render to meet and report. Only for
+ * {@code render}; {@code VOLMR_PREWARM=0} leaves it out.
+ */
+final class Prewarm {
+  /** The environment variable that turns it off ({@code 0}). */
+  static final String ENV = "VOLMR_PREWARM";
+
+  private Prewarm() {
+  }
+
+  /** Whether prewarming is on: {@code VOLMR_PREWARM} is unset or anything but 0. */
+  static boolean on() {
+    return on(System.getenv(ENV));
+  }
+
+  static boolean on(String env) {
+    return !"0".equals(env);
+  }
+
+  /** For a render, starts the early part on a daemon thread; returns it (null when not started). */
+  static Thread start(String[] args) {
+    return on() ? start(args, true) : null;
+  }
+
+  static Thread start(String[] args, boolean on) {
+    if (!on || !List.of(args).contains("render")) {
+      return null;
+    }
+    List<Runnable> steps = new ArrayList<>();
+    steps.add(() -> load("org.apache.hadoop.util.Shell"));
+    steps.add(() -> new picocli.CommandLine(new RenderCommand()));
+    steps.add(() -> {
+      try {
+        org.apache.hadoop.security.UserGroupInformation.getCurrentUser();
+      } catch (java.io.IOException e) {
+        // the render logs in again and reports it
+      }
+    });
+    steps.add(java.lang.management.ManagementFactory::getPlatformMBeanServer);
+    steps.add(() -> {
+      try {
+        javax.xml.parsers.DocumentBuilderFactory.newInstance().newDocumentBuilder().newDocument();
+        javax.xml.transform.TransformerFactory.newInstance().newTransformer();
+      } catch (javax.xml.parsers.ParserConfigurationException | javax.xml.transform.TransformerConfigurationException e) {
+        // the job's configuration writer meets it
+      }
+    });
+    steps.add(() -> javax.imageio.ImageIO.getImageWritersByFormatName("png").hasNext());
+    return run("volmr-prewarm", steps);
+  }
+
+  /** For a render on the local runner, opens the OpenCL device its map tasks will take, on a daemon thread. */
+  static Thread openCl(Configuration conf) {
+    if (!on()) {
+      return null;
+    }
+    String platform = ClKeys.PLATFORM.get(conf::get);
+    String type = ClKeys.deviceType(conf::get);
+    return run("volmr-prewarm-cl", List.of(() -> ClContext.shared(platform, type)));
+  }
+
+  private static void load(String name) {
+    try {
+      Class.forName(name, true, Prewarm.class.getClassLoader());
+    } catch (ClassNotFoundException e) {
+      // not on the class path: nothing to warm
+    }
+  }
+
+  private static Thread run(String name, List<Runnable> steps) {
+    Thread t = new Thread(() -> {
+      for (Runnable r : steps) {
+        try {
+          r.run();
+        } catch (RuntimeException | LinkageError e) {
+          // the render does it again where it needs it, and reports what fails there
+        }
+      }
+    }, name);
+    t.setDaemon(true);
+    t.start();
+    return t;
+  }
+}
