@@ -41,6 +41,9 @@ final class Prewarm {
     if (!on || !List.of(args).contains("render")) {
       return null;
     }
+    // logging set up here, on the calling thread, first: a Hadoop class logging from the other thread while the
+    // command's thread sets it up would have the logging facade print a warning that it replays the calls
+    org.slf4j.LoggerFactory.getILoggerFactory();
     List<Runnable> steps = new ArrayList<>();
     steps.add(() -> load("org.apache.hadoop.util.Shell"));
     steps.add(() -> new picocli.CommandLine(new RenderCommand()));
