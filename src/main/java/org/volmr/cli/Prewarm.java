@@ -14,7 +14,10 @@ import org.volmr.cl.ClKeys;
  * is planned, the OpenCL device (the JVM-wide context the map task takes, {@link ClContext#shared}). Each is what the
  * render itself does first when it gets there, in the same way: whichever thread comes first does it, the other
  * waits for it or finds it done, and a failure here is left for the render to meet and report. Only for
- * {@code render}; {@code VOLMR_PREWARM=0} leaves it out.
+ * {@code render}; {@code VOLMR_PREWARM=0} leaves it out. Nothing here adds a Hadoop default resource: the file system
+ * classes and the job classes, for two, are left to the command's thread, because the HDFS client's and the job
+ * configuration's classes register default resources, which reloads every live configuration while that thread applies
+ * its {@code -D} options.
  */
 final class Prewarm {
   /** The environment variable that turns it off ({@code 0}). */
