@@ -86,9 +86,13 @@ public final class VolmrTool extends Configured implements Tool {
     return cl.execute(args);
   }
 
-  /** The {@code file:} file system that sets permissions in the process, unless turned off or the user names one. */
+  /**
+   * The {@code file:} file system that sets permissions in the process, unless turned off or the user names one; only
+   * where jobs run on the local runner (a cluster's application master and tasks read the job's configuration with
+   * classes of their own).
+   */
   static void localFileSystem(Configuration conf) {
-    if (org.volmr.store.StoreKeys.IN_PROCESS_CHMOD.getBoolean(conf::get)) {
+    if (org.volmr.store.StoreKeys.IN_PROCESS_CHMOD.getBoolean(conf::get) && RenderJob.isLocal(conf)) {
       org.volmr.store.InProcessChmodFileSystem.install(conf);
     }
   }

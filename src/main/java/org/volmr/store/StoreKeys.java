@@ -14,6 +14,6 @@ public final class StoreKeys implements KeyHolder {
   public static final ConfigKey IN_PROCESS_CHMOD = ConfigKey.of("volmr.fs.in-process-chmod.enabled", "true",
       "Where Hadoop's native library is missing (the standalone jar), set local files' permissions in the process "
           + "instead of Hadoop's one chmod child process per file (about 40 a render on the local runner: its staging, "
-          + "job.xml, task folders, spills and output); the same permissions. Applies unless fs.file.impl is set; "
-          + "false keeps Hadoop's local file system.");
+          + "job.xml, task folders, spills and output); the same permissions. Applies to jobs on the local runner unless "
+          + "fs.file.impl is set; false keeps Hadoop's local file system.");
 }

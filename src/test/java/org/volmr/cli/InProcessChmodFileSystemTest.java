@@ -20,8 +20,8 @@ import org.volmr.store.StoreKeys;
 
 /**
  * The local file system that sets permissions in the process leaves files and directories with the permissions
- * Hadoop's own local file system gives them, for every mode a job uses and more; it is installed unless turned off
- * or the user names a file system of their own.
+ * Hadoop's own local file system gives them, for every mode a job uses and more; it is installed for the local runner
+ * unless turned off or the user names a file system of their own.
  */
 class InProcessChmodFileSystemTest {
   @TempDir
@@ -90,6 +90,10 @@ class InProcessChmodFileSystemTest {
     off.setBoolean(StoreKeys.IN_PROCESS_CHMOD.key(), false);
     VolmrTool.localFileSystem(off);
     assertNull(off.get("fs.file.impl"));
+    Configuration cluster = new Configuration();
+    cluster.set("mapreduce.framework.name", "yarn");
+    VolmrTool.localFileSystem(cluster);
+    assertNull(cluster.get("fs.file.impl"), "jobs on a cluster: Hadoop's own");
     Configuration own = new Configuration();
     own.set("fs.file.impl", "org.apache.hadoop.fs.LocalFileSystem");
     VolmrTool.localFileSystem(own);
