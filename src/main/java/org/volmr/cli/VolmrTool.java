@@ -49,9 +49,15 @@ public final class VolmrTool extends Configured implements Tool {
   public int run(String[] args) {
     org.volmr.config.StartupTrace.mark("generic options parsed");
     Configuration conf = getConf() != null ? getConf() : new Configuration();
-    localFileSystem(conf); // before any file system is opened
     Factory factory = new Factory(conf);
     CommandLine cl = new CommandLine(this, factory);
+    try {
+      localFileSystem(conf); // before any file system is opened
+    } catch (IllegalArgumentException e) {
+      cl.getErr().println("volmr: error: " + Echo.oneLine(e.getMessage()));
+      cl.getErr().flush();
+      return EXIT_USAGE;
+    }
     // picocli reflects over every option of a subcommand it is given: a command that names its
     // subcommand first is given that one alone (half the start-up of a small command); help, a
     // bad or missing name get them all, for the listing and the suggestions

@@ -90,6 +90,13 @@ class InProcessChmodFileSystemTest {
     off.setBoolean(StoreKeys.IN_PROCESS_CHMOD.key(), false);
     VolmrTool.localFileSystem(off);
     assertNull(off.get("fs.file.impl"));
+    Configuration bad = new Configuration();
+    bad.set(StoreKeys.IN_PROCESS_CHMOD.key(), "maybe");
+    org.volmr.testutil.CliRunner.Result r = org.volmr.testutil.CliRunner.run(bad, "render", tmp.toString(), "--out",
+        tmp.resolve("o").toString());
+    assertEquals(2, r.exit, r.describe());
+    assertEquals(java.util.List.of("volmr: error: volmr.fs.in-process-chmod.enabled must be true or false, got 'maybe'"),
+        r.errLines(), "one line naming the key");
     Configuration cluster = new Configuration();
     cluster.set("mapreduce.framework.name", "yarn");
     VolmrTool.localFileSystem(cluster);
