@@ -36,6 +36,7 @@ public final class VolmrTool extends Configured implements Tool {
 
   public static void main(String[] args) throws Exception {
     org.volmr.config.StartupTrace.mark("main");
+    Prewarm.start(args);
     for (String s : new String[] {"TERM", "INT", "HUP"}) {
       Stop.record(s);
     }
@@ -50,6 +51,13 @@ public final class VolmrTool extends Configured implements Tool {
     Configuration conf = getConf() != null ? getConf() : new Configuration();
     Factory factory = new Factory(conf);
     CommandLine cl = new CommandLine(this, factory);
+    try {
+      localFileSystem(conf); // before any file system is opened
+    } catch (IllegalArgumentException e) {
+      cl.getErr().println("volmr: error: " + Echo.oneLine(e.getMessage()));
+      cl.getErr().flush();
+      return EXIT_USAGE;
+    }
     // picocli reflects over every option of a subcommand it is given: a command that names its
     // subcommand first is given that one alone (half the start-up of a small command); help, a
     // bad or missing name get them all, for the listing and the suggestions
@@ -82,6 +90,17 @@ public final class VolmrTool extends Configured implements Tool {
     });
     cl.setParameterExceptionHandler(VolmrTool::handleBadArguments);
     return cl.execute(args);
+  }
+
+  /**
+   * The {@code file:} file system that sets permissions in the process, unless turned off or the user names one; only
+   * where jobs run on the local runner (a cluster's application master and tasks read the job's configuration with
+   * classes of their own).
+   */
+  static void localFileSystem(Configuration conf) {
+    if (org.volmr.store.StoreKeys.IN_PROCESS_CHMOD.getBoolean(conf::get) && RenderJob.isLocal(conf)) {
+      org.volmr.store.InProcessChmodFileSystem.install(conf);
+    }
   }
 
   private static String name(Class<?> c) {
