@@ -257,6 +257,14 @@ public final class RenderJob {
       org.volmr.config.StartupTrace.mark("output claimed");
       Job job = Job.getInstance(new Configuration(conf));
       configure(job, volumeDir, meta, scene, work, reducers);
+      // whether and where to tune, when given to this JVM as system properties (a test run, a bench), holds for
+      // the tasks too, which on a cluster run in JVMs of their own
+      for (org.volmr.config.ConfigKey k : List.of(ClKeys.TUNING, ClKeys.TUNING_DIR)) {
+        String v = System.getProperty(k.key());
+        if (v != null && job.getConfiguration().get(k.key()) == null) {
+          job.getConfiguration().set(k.key(), v);
+        }
+      }
       if (isLocal(job.getConfiguration())) {
         LocalDirs.forJob(job, claim); // staging and job cache private to the user and the job
         // the tasks share this process's device: its tuning is chosen once, here, and handed to them
