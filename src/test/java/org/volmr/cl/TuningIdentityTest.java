@@ -7,7 +7,6 @@ import static org.junit.jupiter.api.Assertions.assertTrue;
 import java.nio.file.Path;
 import java.util.ArrayList;
 import java.util.List;
-import java.util.Random;
 import org.apache.hadoop.conf.Configuration;
 import org.junit.jupiter.api.BeforeAll;
 import org.junit.jupiter.api.Test;
@@ -42,21 +41,10 @@ class TuningIdentityTest {
   @BeforeAll
   static void volumes() throws Exception {
     ClAssume.openClAvailable();
-    Random rnd = new Random(20261224);
     int[] d = {37, 29, 41};
-    byte[] f = new byte[4 * d[0] * d[1] * d[2]];
-    byte[] u8 = new byte[d[0] * d[1] * d[2]];
-    for (int z = 0; z < d[2]; z++) {
-      for (int y = 0; y < d[1]; y++) {
-        for (int x = 0; x < d[0]; x++) {
-          int i = x + d[0] * (y + d[1] * z);
-          double r = Math.hypot(Math.hypot(x - 15, y - 13), z - 22);
-          float v = r < 10 ? (float) (0.3 + 0.7 * rnd.nextDouble()) : r > 17 ? (float) (0.2 * rnd.nextDouble()) : 0f;
-          DType.FLOAT32.put(f, i, v);
-          u8[i] = (byte) Math.round(v * 255);
-        }
-      }
-    }
+    byte[][] v = org.volmr.testutil.TestVolumes.ballInNoise(d, 20261224);
+    byte[] f = v[0];
+    byte[] u8 = v[1];
     blob = importVolume(new ArraySource(d, new double[] {1, 1.5, 0.75}, DType.FLOAT32, f), 16, "blob");
     bytes = importVolume(new ArraySource(d, new double[] {1, 1, 1}, DType.UINT8, u8), 20, "bytes");
   }

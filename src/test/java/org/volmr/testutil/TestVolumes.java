@@ -53,4 +53,28 @@ public final class TestVolumes {
     new BrickImporter(new Configuration()).importVolume(new ArraySource(dims, spacing, DType.FLOAT32, b),
         new int[] {brick, brick, brick}, 2, dir);
   }
+
+  /**
+   * The voxels of a noisy ball in a zero shell with noise around it (empty cells for skipping, odd
+   * dims welcome), x fastest, from a Random seeded {@code seed} drawn in voxel order: inside radius
+   * 10 of (15, 13, 22) 0.3 + 0.7 u, beyond radius 17 0.2 u, 0 between. Element 0 holds them as
+   * float32 (little-endian), element 1 as uint8 ({@code round(v * 255)}).
+   */
+  public static byte[][] ballInNoise(int[] d, long seed) {
+    Random rnd = new Random(seed);
+    byte[] f = new byte[4 * d[0] * d[1] * d[2]];
+    byte[] u8 = new byte[d[0] * d[1] * d[2]];
+    for (int z = 0; z < d[2]; z++) {
+      for (int y = 0; y < d[1]; y++) {
+        for (int x = 0; x < d[0]; x++) {
+          int i = x + d[0] * (y + d[1] * z);
+          double r = Math.hypot(Math.hypot(x - 15, y - 13), z - 22);
+          float v = r < 10 ? (float) (0.3 + 0.7 * rnd.nextDouble()) : r > 17 ? (float) (0.2 * rnd.nextDouble()) : 0f;
+          DType.FLOAT32.put(f, i, v);
+          u8[i] = (byte) Math.round(v * 255);
+        }
+      }
+    }
+    return new byte[][] {f, u8};
+  }
 }
