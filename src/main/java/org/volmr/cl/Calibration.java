@@ -25,7 +25,7 @@ final class Calibration {
   /** Edge of the synthetic brick, in voxels. */
   static final int EDGE = 64;
   /** Edge of the square image its renders fill, in pixels. */
-  static final int IMAGE = 96;
+  static final int IMAGE = 256;
   /** The packet widths calibrated on CPU devices, the fixed choice ({@link ClKeys#PACKET_CPU}) first. */
   static final int[] PACKETS = {ClKeys.PACKET_CPU, 8};
   /** The work-group tiles calibrated for kernels of one ray per work-item, the fixed choice (1D groups, 0) first. */
