@@ -15,11 +15,8 @@ import org.volmr.render.KernelSpec;
 import org.volmr.scene.Interpolation;
 import org.volmr.scene.Projection;
 import org.volmr.scene.SceneSpec;
-import org.volmr.store.BrickImporter;
-import org.volmr.testutil.ArraySource;
 import org.volmr.testutil.ClAssume;
 import org.volmr.testutil.Scenes;
-import org.volmr.volume.DType;
 
 /**
  * Packet kernels (VOLMR_PACKET in raycast.cl: 8 or 16 rays per work-item in vector code) render
@@ -45,18 +42,9 @@ class PacketKernelTest {
   static void volumes() throws Exception {
     ClAssume.openClAvailable();
     // a noisy ball in a zero background (empty cells for skipping) with noise around it; odd dims
-    int[] d = {37, 29, 41};
-    byte[][] v = org.volmr.testutil.TestVolumes.ballInNoise(d, 20261217);
-    byte[] f = v[0];
-    byte[] u8 = v[1];
-    blob = importVolume(new ArraySource(d, new double[] {1, 1.5, 0.75}, DType.FLOAT32, f), 16, "blob");
-    bytes = importVolume(new ArraySource(d, new double[] {1, 1, 1}, DType.UINT8, u8), 20, "bytes");
-  }
-
-  private static org.apache.hadoop.fs.Path importVolume(ArraySource src, int brick, String name) throws Exception {
-    org.apache.hadoop.fs.Path dir = new org.apache.hadoop.fs.Path(tmp.resolve(name).toUri());
-    new BrickImporter(new Configuration()).importVolume(src, new int[] {brick, brick, brick}, 2, dir);
-    return dir;
+    org.apache.hadoop.fs.Path[] v = org.volmr.testutil.TestVolumes.importBallInNoise(tmp, 20261217, 2);
+    blob = v[0];
+    bytes = v[1];
   }
 
   private static LocalRenderer.Frame render(org.apache.hadoop.fs.Path dir, SceneSpec s, String packet, boolean skip, boolean fp64)

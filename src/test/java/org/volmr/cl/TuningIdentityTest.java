@@ -13,11 +13,8 @@ import org.junit.jupiter.api.Test;
 import org.junit.jupiter.api.io.TempDir;
 import org.volmr.local.LocalRenderer;
 import org.volmr.scene.SceneSpec;
-import org.volmr.store.BrickImporter;
-import org.volmr.testutil.ArraySource;
 import org.volmr.testutil.ClAssume;
 import org.volmr.testutil.Scenes;
-import org.volmr.volume.DType;
 
 /**
  * Whatever the device tuning chooses ({@link DeviceTuning}, {@link Calibration}), the images are the
@@ -41,18 +38,9 @@ class TuningIdentityTest {
   @BeforeAll
   static void volumes() throws Exception {
     ClAssume.openClAvailable();
-    int[] d = {37, 29, 41};
-    byte[][] v = org.volmr.testutil.TestVolumes.ballInNoise(d, 20261224);
-    byte[] f = v[0];
-    byte[] u8 = v[1];
-    blob = importVolume(new ArraySource(d, new double[] {1, 1.5, 0.75}, DType.FLOAT32, f), 16, "blob");
-    bytes = importVolume(new ArraySource(d, new double[] {1, 1, 1}, DType.UINT8, u8), 20, "bytes");
-  }
-
-  private static org.apache.hadoop.fs.Path importVolume(ArraySource src, int brick, String name) throws Exception {
-    org.apache.hadoop.fs.Path dir = new org.apache.hadoop.fs.Path(tmp.resolve(name).toUri());
-    new BrickImporter(new Configuration()).importVolume(src, new int[] {brick, brick, brick}, 3, dir);
-    return dir;
+    org.apache.hadoop.fs.Path[] v = org.volmr.testutil.TestVolumes.importBallInNoise(tmp, 20261224, 3);
+    blob = v[0];
+    bytes = v[1];
   }
 
   private static Configuration conf(String packet, String tile, boolean skip, boolean fp64) {

@@ -77,4 +77,21 @@ public final class TestVolumes {
     }
     return new byte[][] {f, u8};
   }
+
+  /**
+   * Imports the 37x29x41 {@link #ballInNoise} of {@code seed} twice under {@code dir}: as float32
+   * with spacing 1, 1.5, 0.75 in bricks of 16 ({@code blob}), and as uint8 with spacing 1 in bricks
+   * of 20 ({@code bytes}), both with {@code ghost} ghost voxels. Returns {blob, bytes}.
+   */
+  public static Path[] importBallInNoise(java.nio.file.Path dir, long seed, int ghost) throws IOException {
+    int[] d = {37, 29, 41};
+    byte[][] v = ballInNoise(d, seed);
+    Path blob = new Path(dir.resolve("blob").toUri());
+    Path bytes = new Path(dir.resolve("bytes").toUri());
+    new BrickImporter(new Configuration()).importVolume(new ArraySource(d, new double[] {1, 1.5, 0.75}, DType.FLOAT32, v[0]),
+        new int[] {16, 16, 16}, ghost, blob);
+    new BrickImporter(new Configuration()).importVolume(new ArraySource(d, new double[] {1, 1, 1}, DType.UINT8, v[1]),
+        new int[] {20, 20, 20}, ghost, bytes);
+    return new Path[] {blob, bytes};
+  }
 }
