@@ -4,12 +4,10 @@ import static org.junit.jupiter.api.Assertions.assertEquals;
 import static org.junit.jupiter.api.Assertions.assertTrue;
 
 import java.io.File;
-import java.nio.file.Files;
 import java.util.Arrays;
 import java.util.Locale;
 import java.util.concurrent.TimeUnit;
 import org.apache.hadoop.conf.Configuration;
-import org.apache.hadoop.fs.FileUtil;
 import org.apache.hadoop.fs.Path;
 import org.apache.hadoop.mapreduce.Counters;
 import org.apache.hadoop.mapreduce.Job;
@@ -77,11 +75,9 @@ class MiniYarnNodeFaultIT {
   static final int STALL_MS = 120_000;
   /** How long the resource manager waits for a silent node manager's heartbeat before it declares the node lost. */
   static final int NODE_EXPIRY_MS = 10_000;
-  static final String TEST_DATA = "test.build.data";
 
   static File baseDir;
-  static String previousTestData;
-  static File ownTempDir;
+  static org.volmr.testutil.MiniClusterDirs dirs;
   static MiniMRYarnCluster cluster;
   static Configuration yarnConf;
   static Path volumeDir;
@@ -91,13 +87,9 @@ class MiniYarnNodeFaultIT {
   @BeforeAll
   static void startClusterImportAndRenderClean() throws Exception {
     ClAssume.openClAvailable();
-    String root = System.getProperty("volmr.test.dir");
-    ownTempDir = root == null ? Files.createTempDirectory("volmr-it").toFile() : null;
-    baseDir = new File(root != null ? new File(root) : ownTempDir, NAME).getAbsoluteFile();
-    FileUtil.fullyDelete(baseDir);
-    assertTrue(baseDir.mkdirs() || baseDir.isDirectory(), "cannot create " + baseDir);
-    previousTestData = System.getProperty(TEST_DATA);
-    System.setProperty(TEST_DATA, new File(baseDir, "yarn").getPath());
+    // MiniYARNCluster puts its work dir under GenericTestUtils.getTestDir(), i.e. test.build.data
+    dirs = org.volmr.testutil.MiniClusterDirs.open(NAME);
+    baseDir = dirs.base;
 
     Configuration c = MiniYarnConf.small(new File(baseDir, "tmp"), NODE_MB, 8);
     // MiniYARNCluster sizes its node managers by this key of its own (4096 MB by default), not the node manager's
@@ -147,13 +139,9 @@ class MiniYarnNodeFaultIT {
       cluster.stop();
       cluster = null;
     }
-    if (previousTestData == null) {
-      System.clearProperty(TEST_DATA);
-    } else {
-      System.setProperty(TEST_DATA, previousTestData);
-    }
-    if (ownTempDir != null) {
-      FileUtil.fullyDelete(ownTempDir);
+    if (dirs != null) {
+      dirs.close();
+      dirs = null;
     }
   }
 

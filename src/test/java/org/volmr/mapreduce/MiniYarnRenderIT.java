@@ -7,11 +7,9 @@ import static org.junit.jupiter.api.Assertions.assertTrue;
 import java.io.File;
 import java.io.IOException;
 import java.io.InputStream;
-import java.nio.file.Files;
 import java.util.concurrent.TimeUnit;
 import org.apache.hadoop.conf.Configuration;
 import org.apache.hadoop.fs.FileSystem;
-import org.apache.hadoop.fs.FileUtil;
 import org.apache.hadoop.fs.Path;
 import org.apache.hadoop.mapreduce.Counters;
 import org.apache.hadoop.mapreduce.Job;
@@ -61,13 +59,9 @@ class MiniYarnRenderIT {
   /** How long the speculation test's stalled map attempt waits before going on (if no speculative attempt overtook it). */
   static final int SPECULATION_STALL_MS = 60_000;
 
-  /** Hadoop's test data folder property (GenericTestUtils). */
-  static final String TEST_DATA = "test.build.data";
 
   static File baseDir;
-  static String previousTestData;
-  /** The temporary folder made when volmr.test.dir is unset; removed after the class. */
-  static File ownTempDir;
+  static org.volmr.testutil.MiniClusterDirs dirs;
   static MiniMRYarnCluster cluster;
   /** The cluster's client configuration (mapreduce.framework.name=yarn). */
   static Configuration yarnConf;
@@ -80,15 +74,9 @@ class MiniYarnRenderIT {
   @BeforeAll
   static void startClusterAndImport() throws Exception {
     ClAssume.openClAvailable();
-    String root = System.getProperty("volmr.test.dir");
-    ownTempDir = root == null ? Files.createTempDirectory("volmr-it").toFile() : null;
-    File parent = root != null ? new File(root) : ownTempDir;
-    baseDir = new File(parent, NAME).getAbsoluteFile();
-    FileUtil.fullyDelete(baseDir);
-    assertTrue(baseDir.mkdirs() || baseDir.isDirectory(), "cannot create " + baseDir);
     // MiniYARNCluster puts its work dir under GenericTestUtils.getTestDir(), i.e. test.build.data
-    previousTestData = System.getProperty(TEST_DATA);
-    System.setProperty(TEST_DATA, new File(baseDir, "yarn").getPath());
+    dirs = org.volmr.testutil.MiniClusterDirs.open(NAME);
+    baseDir = dirs.base;
 
     // NOTES-hadoop pitfalls, small containers, one attempt and no speculation (the test counts one
     // map container per split)
@@ -122,13 +110,9 @@ class MiniYarnRenderIT {
       cluster.stop();
       cluster = null;
     }
-    if (previousTestData == null) {
-      System.clearProperty(TEST_DATA);
-    } else {
-      System.setProperty(TEST_DATA, previousTestData);
-    }
-    if (ownTempDir != null) {
-      FileUtil.fullyDelete(ownTempDir);
+    if (dirs != null) {
+      dirs.close();
+      dirs = null;
     }
   }
 
