@@ -25,7 +25,10 @@ import org.volmr.volume.VoxelValues;
  * Cuts a {@link VolumeSource} into bricks with ghost voxels and writes a bricked volume to a
  * directory on any Hadoop FileSystem: {@code bricks.seq} (SequenceFile of brick index to
  * {@link BrickRecord}) and, last, {@code volume.json}. The source is read once, slice by slice;
- * only one layer of bricks (brick size plus twice the ghost width in z) is held in memory. Both are
+ * one layer of bricks (brick size plus twice the ghost width in z) is held in memory, and, to append the
+ * records in Morton order as the bricks are cut, the bricks whose records wait for a later layer's
+ * ({@link #heldBytes}, at most {@link #defaultMortonBuffer}; a grid that needs more is written layer by
+ * layer and its records copied into the store's order afterwards, {@link BrickReorder}). All are
  * written under a private temporary directory beside the output and published with one rename
  * ({@link OutputDirs#claim}): on any failure, or when the JVM is shut down, the temporary directory
  * is removed and the output path is never touched, so a volume directory that exists is complete.
@@ -58,6 +61,8 @@ public final class BrickImporter {
   private VolumeSource labels;
   /** The order of the records in the bricks file ({@link #withBrickOrder}); null: raster. */
   private String brickOrder;
+  /** Voxel bytes of cut bricks a volume's import may hold to append its records in the store's order directly. */
+  private long mortonBuffer = defaultMortonBuffer(1);
 
   public BrickImporter(Configuration conf) {
     this.conf = conf;
@@ -87,6 +92,21 @@ public final class BrickImporter {
    */
   public BrickImporter withBrickOrder(String order) {
     this.brickOrder = BrickOrder.RASTER.equals(BrickOrder.check(order)) ? null : order;
+    return this;
+  }
+
+  /**
+   * The voxel bytes of bricks each of {@code volumes} volumes imported at once may hold to write the store's order
+   * directly ({@link #heldBytes}): an eighth of the heap shared among them, at most 256 MiB each. A volume that needs
+   * more is written layer by layer and its records copied into the store's order afterwards ({@link BrickReorder}).
+   */
+  static long defaultMortonBuffer(int volumes) {
+    return Math.min(256L << 20, Runtime.getRuntime().maxMemory() / 8 / Math.max(1, volumes));
+  }
+
+  /** Lets each volume's import hold {@code bytes} of cut bricks to write the store's order directly; returns this. */
+  BrickImporter withMortonBuffer(long bytes) {
+    this.mortonBuffer = bytes;
     return this;
   }
 
@@ -131,7 +151,6 @@ public final class BrickImporter {
     try (OutputDirs.Claim claim = OutputDirs.claim(conf, outDir)) {
       Path work = claim.dir();
       VolumeMeta meta = writeBricks(src, grid, work.getFileSystem(conf), work, 0, grid.brickCount());
-      reorder(work, meta);
       mapValues(meta, scale, offset);
       VolumeStore.writeMeta(conf, work, meta);
       claim.publish();
@@ -171,7 +190,6 @@ public final class BrickImporter {
       throw new IOException("could not create " + dir);
     }
     VolumeMeta meta = writeBricks(src, grid, fs, dir, (long) t * grid.brickCount(), (long) n * grid.brickCount());
-    reorder(dir, meta);
     mapValues(meta, scale, offset);
     if (withMeta) {
       VolumeStore.writeMeta(conf, dir, meta);
@@ -229,24 +247,7 @@ public final class BrickImporter {
     }
   }
 
-  /**
-   * Bricks written layer by layer as the source streams in (each layer's bricks in the store's order), then,
-   * where the grid has more than one layer of bricks and the order is not raster, copied record by record into
-   * the order asked for: a Morton order over several layers needs every layer before most of them can be written.
-   */
-  private void reorder(Path dir, VolumeMeta meta) throws IOException {
-    if (brickOrder == null) {
-      return;
-    }
-    if (meta.grid().counts()[2] > 1) {
-      BrickReorder.reorder(conf, dir, meta, brickOrder);
-    } else {
-      meta.brickOrder = brickOrder;
-    }
-  }
-
   /** Records the value mapping {@code offset + scale * stored} and gives the ranges in value units. */
-
   private static void mapValues(VolumeMeta meta, double scale, double offset) {
     if (scale != 1 || offset != 0) {
       meta.valueScale = scale;
@@ -371,8 +372,13 @@ public final class BrickImporter {
     java.util.zip.CRC32C labelsCrc = new java.util.zip.CRC32C();
     int nextZ = 0; // next slice to read from the source
     int written = 0;
-    // each layer's bricks in the order they take in the store, written as the layer is complete
-    int[][] layers = layerOrder(BrickOrder.sequence(brickOrder, counts), counts);
+    // the records' order in the bricks file; each layer's bricks are cut in that order as the layer is complete
+    int[] seq = BrickOrder.sequence(brickOrder, counts);
+    int[][] layers = layerOrder(seq, counts);
+    // records appended in the store's order where the bricks they wait for fit the buffer, else layer by layer
+    boolean direct = heldBytes(grid, seq, bpv) <= mortonBuffer;
+    byte[][] held = new byte[infos.length][];
+    int appended = 0; // records appended
     int[] writtenOrder = new int[infos.length];
 
     Path bricksPath = new Path(outDir, VolumeMeta.BRICKS_FILE);
@@ -431,18 +437,26 @@ public final class BrickImporter {
               System.arraycopy(slice, srcOff, data, dstOff, rowBytes);
             }
           }
+          // the cells' ranges over the stored numbers, beside the bricks: renderers read them
+          // with the brick instead of computing them at each upload
+          cells.compute(data, dtype, ss);
           int n = ss[0] * ss[1] * ss[2];
-          for (int v = 0; v < n; v++) {
-            double x = dtype.get(data, v);
-            if (x < bmin) {
-              bmin = x;
-            }
-            if (x > bmax) {
-              bmax = x;
+          if (floatExact(dtype)) {
+            double[] mm = rangeFromCells(cells, data, dtype, n);
+            bmin = mm[0];
+            bmax = mm[1];
+          } else {
+            for (int v = 0; v < n; v++) {
+              double x = dtype.get(data, v);
+              if (x < bmin) {
+                bmin = x;
+              }
+              if (x > bmax) {
+                bmax = x;
+              }
             }
           }
           value.set(b, dtype, ss, data, data.length);
-          key.set(b);
           BrickInfo info = new BrickInfo();
           info.index = b;
           info.grid = new int[] {i, j, k};
@@ -453,11 +467,15 @@ public final class BrickImporter {
           info.min = bmin;
           info.max = bmax;
           info.crc32c = value.crc32c();
-          info.offset = writer.getLength();
-          writer.append(key, record);
-          // the cells' ranges over the stored numbers, beside the bricks: renderers read them
-          // with the brick instead of computing them at each upload
-          byte[] cellBytes = cells.compute(data, dtype, ss).toBytes(b);
+          infos[b] = info;
+          held[b] = data;
+          if (!direct) {
+            appended = append(writer, key, value, record, infos, held, b, dtype, writtenOrder, appended);
+          }
+          while (direct && appended < seq.length && held[seq[appended]] != null) {
+            appended = append(writer, key, value, record, infos, held, seq[appended], dtype, writtenOrder, appended);
+          }
+          byte[] cellBytes = cells.toBytes(b);
           cellsCrc.reset();
           cellsCrc.update(cellBytes, 0, cellBytes.length);
           info.cellsOffset = cellsOut.getPos();
@@ -466,8 +484,6 @@ public final class BrickImporter {
           if (labels != null) {
             writeLabels(labelWindow, windowDepth, dims, so, ss, info, labelsOut, labelsCrc);
           }
-          infos[b] = info;
-          writtenOrder[written] = b;
           progress.bricksWritten((int) (doneBefore + ++written), (int) Math.min(Integer.MAX_VALUE, total));
           vmin = Math.min(vmin, bmin);
           vmax = Math.max(vmax, bmax);
@@ -492,6 +508,12 @@ public final class BrickImporter {
     }
     meta.valueRange = new double[] {vmin, vmax};
     meta.bricks = Arrays.asList(infos);
+    if (brickOrder != null) {
+      if (!direct) {
+        BrickReorder.reorder(conf, outDir, meta, brickOrder);
+      }
+      meta.brickOrder = brickOrder;
+    }
     meta.cellsFile = VolumeMeta.CELLS_FILE;
     meta.cellEdge = CellRanges.CELL;
     if (labels != null) {
@@ -500,6 +522,96 @@ public final class BrickImporter {
     }
     return meta;
   }
+
+  /**
+   * Appends brick {@code b}'s record ({@code held[b]}, its voxels, and {@code infos[b]}) to the bricks file as record
+   * {@code r}, recording its offset, and lets go of its voxels; returns {@code r + 1}.
+   */
+  private static int append(SequenceFile.Writer writer, IntWritable key, Brick value, BrickRecord record, BrickInfo[] infos,
+      byte[][] held, int b, DType dtype, int[] recordOrder, int r) throws IOException {
+    BrickInfo info = infos[b];
+    value.set(b, dtype, info.storedSize, held[b], held[b].length);
+    key.set(b);
+    info.offset = writer.getLength();
+    writer.append(key, record);
+    held[b] = null;
+    recordOrder[r] = b;
+    return r + 1;
+  }
+
+  /**
+   * The most voxel bytes of bricks cut but not yet appended that writing {@code seq}, the store's order, directly
+   * holds while the bricks are cut layer by layer ({@link #layerOrder}), each appended as soon as every record before
+   * it is: none for raster order, for a grid of one layer of bricks and for one whose Morton order is its layer
+   * order (2 x 2 x 2 bricks, or 1 x 1 x n); for a cube of 2^m bricks a side in Morton order, most of the bricks below
+   * its middle, close to half the volume (a Morton box of the lower half needs its last layer before its first
+   * record goes out).
+   */
+  static long heldBytes(BrickGrid grid, int[] seq, int bytesPerVoxel) {
+    int[][] layers = layerOrder(seq, grid.counts());
+    boolean[] cut = new boolean[seq.length];
+    long held = 0;
+    long most = 0;
+    int next = 0;
+    for (int[] layer : layers) {
+      for (int b : layer) {
+        cut[b] = true;
+        held += storedBytes(grid, b, bytesPerVoxel);
+        while (next < seq.length && cut[seq[next]]) {
+          held -= storedBytes(grid, seq[next++], bytesPerVoxel);
+        }
+        most = Math.max(most, held);
+      }
+    }
+    return most;
+  }
+
+  private static long storedBytes(BrickGrid grid, int b, int bytesPerVoxel) {
+    int[] ss = grid.storedSize(b);
+    return (long) ss[0] * ss[1] * ss[2] * bytesPerVoxel;
+  }
+
+  /** Whether every value of {@code t} is a float32 value: the cell ranges (float32) then hold a brick's range exactly. */
+  private static boolean floatExact(DType t) {
+    return t == DType.UINT8 || t == DType.INT8 || t == DType.UINT16 || t == DType.INT16 || t == DType.FLOAT32;
+  }
+
+  /**
+   * A brick's smallest and largest stored value from its cell ranges, which cover every stored voxel (for a type whose
+   * values are float32 values, {@link #floatExact}), as a scan of its {@code n} voxels in order keeping the first of
+   * equal values finds them: bit for bit, the sign of a zero too (a float32 minimum or maximum of 0 takes the sign of
+   * the brick's first zero, which the cells' {@code Math.min} and {@code Math.max} do not keep).
+   */
+  static double[] rangeFromCells(CellRanges cells, byte[] data, DType dtype, int n) {
+    float lo = Float.POSITIVE_INFINITY;
+    float hi = Float.NEGATIVE_INFINITY;
+    float[] mins = cells.min();
+    float[] maxs = cells.max();
+    for (int c = 0, m = cells.cells(); c < m; c++) {
+      lo = Math.min(lo, mins[c]);
+      hi = Math.max(hi, maxs[c]);
+    }
+    if (dtype == DType.FLOAT32 && (lo == 0 || hi == 0)) {
+      float zero = firstZero(data, n);
+      lo = lo == 0 ? zero : lo;
+      hi = hi == 0 ? zero : hi;
+    }
+    return new double[] {lo, hi};
+  }
+
+  /** The first zero (0 or -0) of {@code n} little-endian float32 voxels, which hold one. */
+  private static float firstZero(byte[] data, int n) {
+    for (int v = 0; v < n; v++) {
+      int bits = (int) LITTLE_INT.get(data, 4 * v);
+      if ((bits & 0x7fffffff) == 0) {
+        return Float.intBitsToFloat(bits);
+      }
+    }
+    throw new IllegalStateException("the cell ranges hold a 0 that no voxel holds");
+  }
+
+  private static final java.lang.invoke.VarHandle LITTLE_INT =
+      java.lang.invoke.MethodHandles.byteArrayViewVarHandle(int[].class, java.nio.ByteOrder.LITTLE_ENDIAN);
 
   /**
    * The bricks of each layer {@code k} (the bricks the import can write once the source's slices

@@ -14,9 +14,10 @@ import org.volmr.volume.VolumeMeta;
  * Rewrites a freshly imported bricks file, whose records follow each other layer of bricks by layer,
  * in another {@link BrickOrder}: each record copied as it is (its bytes and CRC32C unchanged), one at
  * a time, and the bricks' offsets and lengths in {@code meta} set to where they now lie. The import
- * streams its source slab by slab and holds one layer of bricks, so over several layers it cannot
- * write Morton order directly (the first 2x2x2 box already needs two layers, the first half of the
- * codes half the volume); this second pass keeps one record in memory (its cost: docs/usage.md).
+ * streams its source slab by slab and appends each record once every record before it in Morton order
+ * is cut, holding the bricks that wait ({@link BrickImporter#heldBytes}: close to half the volume for a
+ * cube of bricks); where they would exceed its buffer it writes the records layer by layer instead and
+ * this second pass, which keeps one record in memory, puts them in order (its cost: docs/usage.md).
  */
 final class BrickReorder {
   private BrickReorder() {}

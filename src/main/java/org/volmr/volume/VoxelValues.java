@@ -13,6 +13,9 @@ package org.volmr.volume;
 public final class VoxelValues {
   private VoxelValues() {}
 
+  private static final java.lang.invoke.VarHandle LITTLE_INT =
+      java.lang.invoke.MethodHandles.byteArrayViewVarHandle(int[].class, java.nio.ByteOrder.LITTLE_ENDIAN);
+
   /**
    * Checks one voxel value of {@code file} at (x, y, z).
    *
@@ -34,6 +37,16 @@ public final class VoxelValues {
   /** Checks the first {@code n} voxels of a z-slice {@code slice} of {@code dtype} values (rows {@code nx} wide) at depth z. */
   public static void checkSlice(String file, DType dtype, byte[] slice, int n, int nx, int z) throws VolumeFormatException {
     if (!dtype.isFloat()) {
+      return;
+    }
+    if (dtype == DType.FLOAT32) {
+      // every float32 value but NaN and Inf (exponent bits all set) is one float32 holds: test the bits alone
+      for (int i = 0; i < n; i++) {
+        int bits = (int) LITTLE_INT.get(slice, 4 * i);
+        if ((bits & 0x7f800000) == 0x7f800000) {
+          check(file, Float.intBitsToFloat(bits), i % nx, i / nx, z);
+        }
+      }
       return;
     }
     for (int i = 0; i < n; i++) {

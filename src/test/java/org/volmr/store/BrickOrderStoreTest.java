@@ -151,6 +151,44 @@ class BrickOrderStoreTest {
     }
   }
 
+  /**
+   * What writing Morton order directly holds in memory, from the grid alone: nothing where the order is the layer
+   * order (raster, one layer, 2 x 2 x 2 and 1 x 1 x n bricks); for 4 x 4 x 4 bricks the twelve bricks of a layer past
+   * its first 2 x 2 (their records follow the next layer's first four), at most those of the third layer (its
+   * bricks, between the volume's faces, are the deepest); for a cube of 8 x 8 x 8 at most
+   * half the volume's bricks.
+   */
+  @Test
+  void theBricksHeldToWriteMortonOrderDirectlyFollowFromTheGrid() {
+    for (int[] dims : new int[][] {{29, 21, 18}, {29, 21, 6}, {16, 16, 16}, {8, 8, 40}}) {
+      org.volmr.volume.BrickGrid g = new org.volmr.volume.BrickGrid(dims, new int[] {8, 8, 8}, 2);
+      assertEquals(0, BrickImporter.heldBytes(g, BrickOrder.sequence(BrickOrder.RASTER, g.counts()), 4), "raster");
+      boolean layerOrder = g.counts()[2] == 1 || g.counts()[0] * g.counts()[1] == 1 || dims[0] == 16;
+      if (layerOrder) {
+        assertEquals(0, BrickImporter.heldBytes(g, BrickOrder.sequence(BrickOrder.MORTON, g.counts()), 4),
+            java.util.Arrays.toString(g.counts()));
+      }
+    }
+    org.volmr.volume.BrickGrid cube4 = new org.volmr.volume.BrickGrid(new int[] {16, 16, 16}, new int[] {4, 4, 4}, 1);
+    long want = 0;
+    for (int b = 32; b < 48; b++) {
+      int[] ijk = cube4.gridCoords(b);
+      if (ijk[0] >= 2 || ijk[1] >= 2) {
+        int[] ss = cube4.storedSize(b);
+        want += (long) ss[0] * ss[1] * ss[2] * 2;
+      }
+    }
+    assertEquals(want, BrickImporter.heldBytes(cube4, BrickOrder.sequence(BrickOrder.MORTON, cube4.counts()), 2));
+    org.volmr.volume.BrickGrid cube8 = new org.volmr.volume.BrickGrid(new int[] {64, 64, 64}, new int[] {8, 8, 8}, 2);
+    long all = 0;
+    for (int b = 0; b < cube8.brickCount(); b++) {
+      int[] ss = cube8.storedSize(b);
+      all += (long) ss[0] * ss[1] * ss[2];
+    }
+    long held = BrickImporter.heldBytes(cube8, BrickOrder.sequence(BrickOrder.MORTON, cube8.counts()), 1);
+    assertTrue(held > all / 4 && held <= all / 2, held + " of " + all);
+  }
+
   @Test
   void aBadOrderIsRefusedNamingTheFieldAndTheImportFlag() throws IOException {
     VolumeMeta m = morton.copy();

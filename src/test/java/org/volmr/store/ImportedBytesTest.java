@@ -136,6 +136,34 @@ class ImportedBytesTest {
     }
   }
 
+  /**
+   * The two ways a Morton store's records reach the store's order give the pinned bytes: appended in that order as
+   * the bricks are cut (the default where the bricks waiting fit the buffer) and, with no buffer, written layer by
+   * layer and copied afterwards.
+   */
+  @Test
+  void writingMortonOrderDirectlyAndCopyingItGiveTheSameBytes() throws Exception {
+    int[] layers = {29, 21, 18};
+    int[] bs = {4, 5, 6};
+    org.volmr.volume.BrickGrid grid = new org.volmr.volume.BrickGrid(layers, bs, 2);
+    long held = BrickImporter.heldBytes(grid, BrickOrder.sequence(BrickOrder.MORTON, grid.counts()), 4);
+    assertTrue(held > 0 && held <= BrickImporter.defaultMortonBuffer(1), "bricks held to write Morton order directly: " + held);
+    String[] names = {"morton-layers", "series-morton"};
+    for (long buffer : new long[] {0, held - 1, held}) {
+      Path one = store("buffer-" + buffer + "-" + names[0]);
+      Path series = store("buffer-" + buffer + "-" + names[1]);
+      new BrickImporter(conf).withBrickOrder(BrickOrder.MORTON).withMortonBuffer(buffer)
+          .importVolume(signedZeros(layers, 1), bs, 2, one);
+      new BrickImporter(conf).withBrickOrder(BrickOrder.MORTON).withMortonBuffer(buffer)
+          .importSeries(steps(4, new int[] {23, 17, 20}), new int[] {8, 8, 6}, 2, series, 1, 0, null);
+      assertEquals(PINNED.get(names[0]), digest(tmp.resolve(one.getName())), "buffer " + buffer + ", " + names[0]);
+      assertEquals(PINNED.get(names[1]), digest(tmp.resolve(series.getName())), "buffer " + buffer + ", " + names[1]);
+      try (Stream<java.nio.file.Path> s = Files.walk(tmp.resolve(series.getName()))) {
+        assertTrue(s.noneMatch(p -> p.getFileName().toString().contains("raster")), "no layer-order copy left behind");
+      }
+    }
+  }
+
   private static ArraySource float64(int[] dims, long seed) {
     SplittableRandom r = new SplittableRandom(seed);
     int n = dims[0] * dims[1] * dims[2];
