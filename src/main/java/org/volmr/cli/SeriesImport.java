@@ -13,7 +13,7 @@ final class SeriesImport {
   private SeriesImport() {}
 
   /**
-   * Imports a series: each timestep in turn, one open at a time (a first pass over all of them
+   * Imports a series: files several at once, a 4-D file's timesteps in turn (a first pass over all of them
    * finds the range to requantise over when --requantize comes without --range). Warnings are
    * those of the first timestep.
    */
@@ -38,6 +38,11 @@ final class SeriesImport {
       @Override
       public int count() {
         return in.count();
+      }
+
+      @Override
+      public boolean independent() {
+        return in.independent();
       }
 
       @Override

@@ -18,7 +18,8 @@ import org.volmr.volume.VolumeSources;
 /**
  * What {@code volmr import} reads as the timesteps of a series: several volume files (given, or a
  * quoted glob), in natural order of their paths ({@code t9} before {@code t10}), one timestep each;
- * or one 4-D NIfTI or NRRD file, its timesteps in the file's order. Opens them one at a time.
+ * or one 4-D NIfTI or NRRD file, its timesteps in the file's order. Opens a 4-D file's one at a time, files
+ * several at once where the importer asks.
  */
 final class SeriesInputs implements BrickImporter.Timesteps, AutoCloseable {
   private final List<Path> files;
@@ -124,6 +125,12 @@ final class SeriesInputs implements BrickImporter.Timesteps, AutoCloseable {
   SeriesInputs again() throws IOException {
     close();
     return this;
+  }
+
+  /** Files are read each on its own (several at once); a 4-D file's timesteps follow each other in one stream. */
+  @Override
+  public boolean independent() {
+    return fourD == null;
   }
 
   @Override

@@ -62,7 +62,9 @@ public final class BrickImporter {
   /** The order of the records in the bricks file ({@link #withBrickOrder}); null: raster. */
   private String brickOrder;
   /** Voxel bytes of cut bricks a volume's import may hold to append its records in the store's order directly. */
-  private long mortonBuffer = defaultMortonBuffer(1);
+  private long mortonBuffer = -1;
+  /** Timesteps imported at once ({@link #withThreads}); 0: {@link #timestepThreads}. */
+  private int threads;
 
   public BrickImporter(Configuration conf) {
     this.conf = conf;
@@ -110,6 +112,30 @@ public final class BrickImporter {
     return this;
   }
 
+  /** The buffer of each of {@code volumes} volumes imported at once: {@link #withMortonBuffer}'s, or the default. */
+  private long mortonBuffer(int volumes) {
+    return mortonBuffer >= 0 ? mortonBuffer : defaultMortonBuffer(volumes);
+  }
+
+  /** Imports a series' independent timesteps {@code n} at a time (1: one after the other); returns this. */
+  BrickImporter withThreads(int n) {
+    if (n < 1) {
+      throw new IllegalArgumentException("threads " + n + ": at least 1");
+    }
+    this.threads = n;
+    return this;
+  }
+
+  /**
+   * How many of a series' {@code n} timesteps {@link #importSeries} imports at once where they are independent
+   * ({@link Timesteps#independent}): one a core, at most 4, and no more than a quarter of the heap holds at
+   * {@code perTimestep} bytes each (a layer of slices and the bricks cut from it).
+   */
+  static int timestepThreads(int n, long perTimestep) {
+    long fit = Runtime.getRuntime().maxMemory() / 4 / Math.max(1, perTimestep);
+    return (int) Math.max(1, Math.min(Math.min(n, 4), Math.min(Runtime.getRuntime().availableProcessors(), fit)));
+  }
+
   /**
    * Imports {@code src} into {@code outDir}, which must not exist.
    *
@@ -150,7 +176,8 @@ public final class BrickImporter {
     }
     try (OutputDirs.Claim claim = OutputDirs.claim(conf, outDir)) {
       Path work = claim.dir();
-      VolumeMeta meta = writeBricks(src, grid, work.getFileSystem(conf), work, 0, grid.brickCount());
+      VolumeMeta meta = writeBricks(src, grid, work.getFileSystem(conf), work, 0, grid.brickCount(), progress,
+          mortonBuffer(1));
       mapValues(meta, scale, offset);
       VolumeStore.writeMeta(conf, work, meta);
       claim.publish();
@@ -164,16 +191,16 @@ public final class BrickImporter {
    */
   public VolumeMeta writeVolume(VolumeSource src, int[] brickSize, int ghost, Path dir, double scale, double offset)
       throws IOException {
-    return writeVolume(src, brickSize, ghost, dir, scale, offset, 0, 1, true);
+    return writeVolume(src, brickSize, ghost, dir, scale, offset, 0, 1, true, progress, mortonBuffer(1));
   }
 
   /**
    * As above for timestep {@code t} of {@code n} (progress counts the bricks of the timesteps before it as done),
    * writing volume.json only where {@code withMeta} (the series' own is written last, and a rename on HDFS does not
-   * replace a file).
+   * replace a file), telling {@code told} of each brick and holding at most {@code buffer} bytes of cut bricks.
    */
   private VolumeMeta writeVolume(VolumeSource src, int[] brickSize, int ghost, Path dir, double scale, double offset, int t,
-      int n, boolean withMeta) throws IOException {
+      int n, boolean withMeta, Progress told, long buffer) throws IOException {
     if (ghost < MIN_GHOST) {
       throw new IllegalArgumentException("ghost width " + ghost + ": every projection samples one voxel beyond a brick's edge, so"
           + " a render needs at least " + MIN_GHOST);
@@ -189,7 +216,8 @@ public final class BrickImporter {
     if (!fs.mkdirs(dir)) {
       throw new IOException("could not create " + dir);
     }
-    VolumeMeta meta = writeBricks(src, grid, fs, dir, (long) t * grid.brickCount(), (long) n * grid.brickCount());
+    VolumeMeta meta = writeBricks(src, grid, fs, dir, (long) t * grid.brickCount(), (long) n * grid.brickCount(), told,
+        buffer);
     mapValues(meta, scale, offset);
     if (withMeta) {
       VolumeStore.writeMeta(conf, dir, meta);
@@ -265,8 +293,16 @@ public final class BrickImporter {
     /** How many. */
     int count();
 
-    /** Opens timestep {@code t} (called for 0, 1, ... in turn; the importer closes each before opening the next). */
+    /**
+     * Opens timestep {@code t}: called for 0, 1, ... in turn, the importer closing each before opening the next,
+     * unless {@link #independent}, when several may be open at once, on several threads (0 opened first).
+     */
     VolumeSource open(int t) throws IOException;
+
+    /** Whether each timestep is read on its own (a file each), so that several may be opened and read at once. */
+    default boolean independent() {
+      return false;
+    }
   }
 
   /**
@@ -304,22 +340,186 @@ public final class BrickImporter {
     }
     try (OutputDirs.Claim claim = OutputDirs.claim(conf, outDir)) {
       Path work = claim.dir();
-      java.util.List<VolumeMeta> metas = new java.util.ArrayList<>();
-      for (int t = 0; t < n; t++) {
-        try (VolumeSource src = steps.open(t)) {
-          if (t > 0) {
-            SeriesGeometry.check(src, metas.get(0).source, metas.get(0));
-          }
-          metas.add(writeVolume(src, brickSize, ghost, t == 0 ? work : new Path(work, VolumeMeta.timestepDir(t)), scale, offset,
-              t, n, t > 0));
+      java.util.List<VolumeMeta> metas;
+      VolumeSource first = steps.open(0); // closed where timestep 0 is written
+      int at = 1;
+      try {
+        if (steps.independent()) {
+          at = threads > 0 ? threads : timestepThreads(n, timestepBytes(first, brickSize, ghost));
         }
+      } catch (RuntimeException e) {
+        first.close();
+        throw e;
       }
+      metas = at == 1 ? oneAtATime(steps, first, brickSize, ghost, work, scale, offset)
+          : new SeriesWorkers(steps, first, brickSize, ghost, work, scale, offset, at).run();
       VolumeMeta top = metas.get(0);
       top.timesteps = timestepList(metas, times);
       VolumeStore.writeMeta(conf, work, top);
       claim.publish();
       return top;
     }
+  }
+
+  /** The timesteps written one after the other, {@code first} (timestep 0, open; closed here) first, into {@code work}. */
+  private java.util.List<VolumeMeta> oneAtATime(Timesteps steps, VolumeSource first, int[] brickSize, int ghost, Path work,
+      double scale, double offset) throws IOException {
+    int n = steps.count();
+    java.util.List<VolumeMeta> metas = new java.util.ArrayList<>();
+    for (int t = 0; t < n; t++) {
+      try (VolumeSource src = t == 0 ? first : steps.open(t)) {
+        metas.add(writeTimestep(src, t, n, metas.isEmpty() ? null : metas.get(0), brickSize, ghost, work, scale, offset,
+            progress, mortonBuffer(1)));
+      }
+    }
+    return metas;
+  }
+
+  /**
+   * Writes timestep {@code t} of {@code n} from {@code src} into its folder of {@code work} ({@code work} itself for
+   * timestep 0), after checking it against timestep 0's geometry {@code first} (null for timestep 0 itself).
+   */
+  private VolumeMeta writeTimestep(VolumeSource src, int t, int n, VolumeMeta first, int[] brickSize, int ghost, Path work,
+      double scale, double offset, Progress told, long buffer) throws IOException {
+    if (t > 0) {
+      SeriesGeometry.check(src, first.source, first);
+    }
+    return writeVolume(src, brickSize, ghost, t == 0 ? work : new Path(work, VolumeMeta.timestepDir(t)), scale, offset, t, n,
+        t > 0, told, buffer);
+  }
+
+  /** What one timestep's import holds: its layer of slices and two of its bricks (one cut, one being cut). */
+  private static long timestepBytes(VolumeSource src, int[] brickSize, int ghost) {
+    int[] d = src.dims();
+    long slice = (long) d[0] * d[1] * src.dtype().bytes();
+    long depth = Math.min(d[2], brickSize[2] + 2L * ghost);
+    long brick = (long) src.dtype().bytes() * Math.min(d[0], brickSize[0] + 2L * ghost) * Math.min(d[1], brickSize[1] + 2L * ghost)
+        * depth;
+    return slice * depth + 2 * brick;
+  }
+
+  /**
+   * A series' independent timesteps imported {@code threads} at a time ({@code first}, timestep 0, open: closed here), each as {@link #oneAtATime} writes it (its
+   * own folder, its own files, so the same bytes): timesteps are taken in time order, and after a timestep fails no
+   * later one is begun; the earliest failure is thrown once every timestep begun has ended, the one the series
+   * imported one at a time fails with (nothing is published: the claim's folder goes with it). Progress counts every
+   * brick written, in any timestep.
+   */
+  private final class SeriesWorkers {
+    private final Timesteps steps;
+    private final VolumeSource first;
+    private final int[] brickSize;
+    private final int ghost;
+    private final Path work;
+    private final double scale;
+    private final double offset;
+    private final int threads;
+    private final VolumeMeta[] metas;
+    private final Throwable[] failed;
+    private final java.util.concurrent.atomic.AtomicInteger next = new java.util.concurrent.atomic.AtomicInteger();
+    private volatile boolean stop;
+    private long bricksDone;
+    /** Timestep 0's geometry, which every later one must have. */
+    private final VolumeMeta geometry = new VolumeMeta();
+
+    SeriesWorkers(Timesteps steps, VolumeSource first, int[] brickSize, int ghost, Path work, double scale, double offset,
+        int threads) {
+      this.steps = steps;
+      this.first = first;
+      this.brickSize = brickSize;
+      this.ghost = ghost;
+      this.work = work;
+      this.scale = scale;
+      this.offset = offset;
+      this.threads = threads;
+      this.metas = new VolumeMeta[steps.count()];
+      this.failed = new Throwable[steps.count()];
+      geometry.source = first.name();
+      geometry.dims = first.dims();
+      geometry.dtype = first.dtype().id();
+      geometry.spacing = first.spacing().clone();
+      geometry.affine = first.affine();
+    }
+
+    java.util.List<VolumeMeta> run() throws IOException {
+      int n = metas.length;
+      long buffer = mortonBuffer(threads);
+      Progress told = (done, total) -> {
+        synchronized (this) {
+          progress.bricksWritten((int) Math.min(Integer.MAX_VALUE, ++bricksDone), total);
+        }
+      };
+      java.util.concurrent.ExecutorService pool = java.util.concurrent.Executors.newFixedThreadPool(threads, r -> {
+        Thread th = new Thread(r, "import-timesteps");
+        th.setDaemon(true);
+        return th;
+      });
+      try {
+        java.util.List<java.util.concurrent.Future<?>> all = new java.util.ArrayList<>();
+        for (int w = 0; w < threads; w++) {
+          all.add(pool.submit(() -> {
+            for (int t = next.getAndIncrement(); t < n && !stop; t = next.getAndIncrement()) {
+              try (VolumeSource src = t == 0 ? first : steps.open(t)) {
+                metas[t] = writeTimestep(src, t, n, geometry, brickSize, ghost, work, scale, offset, told, buffer);
+              } catch (Throwable e) {
+                failed[t] = e;
+                stop = true;
+              }
+            }
+          }));
+        }
+        for (java.util.concurrent.Future<?> f : all) {
+          f.get();
+        }
+      } catch (InterruptedException e) {
+        stop = true;
+        Thread.currentThread().interrupt();
+        throw new java.io.InterruptedIOException("import interrupted");
+      } catch (java.util.concurrent.ExecutionException e) {
+        throw new IllegalStateException(e.getCause());
+      } finally {
+        stop = true;
+        pool.shutdown();
+        awaitQuietly(pool);
+      }
+      for (int t = 0; t < n; t++) {
+        if (failed[t] != null) {
+          throw rethrown(failed[t]);
+        }
+      }
+      return java.util.Arrays.asList(metas);
+    }
+  }
+
+  /** Waits until {@code pool}'s tasks have ended (none writes into a folder after it is removed), interrupted or not. */
+  private static void awaitQuietly(java.util.concurrent.ExecutorService pool) {
+    boolean interrupted = false;
+    while (true) {
+      try {
+        if (pool.awaitTermination(1, java.util.concurrent.TimeUnit.MINUTES)) {
+          break;
+        }
+      } catch (InterruptedException e) {
+        interrupted = true;
+      }
+    }
+    if (interrupted) {
+      Thread.currentThread().interrupt();
+    }
+  }
+
+  /** {@code e} as thrown from the importer's thread: itself where it is an IOException or unchecked. */
+  private static IOException rethrown(Throwable e) {
+    if (e instanceof RuntimeException) {
+      throw (RuntimeException) e;
+    }
+    if (e instanceof Error) {
+      throw (Error) e;
+    }
+    if (e instanceof IOException) {
+      return (IOException) e;
+    }
+    return new IOException(e.getMessage(), e);
   }
 
   /** The timesteps list of volume.json for the timesteps {@code metas} (each its own volume.json), at {@code times} or 0, 1, ... */
@@ -336,9 +536,9 @@ public final class BrickImporter {
     return list;
   }
 
-  /** Writes the bricks of {@code src}; progress counts them from {@code doneBefore} of {@code total}. */
-  private VolumeMeta writeBricks(VolumeSource src, BrickGrid grid, FileSystem fs, Path outDir, long doneBefore, long total)
-      throws IOException {
+  /** Writes the bricks of {@code src}; {@code told} counts them from {@code doneBefore} of {@code total}. */
+  private VolumeMeta writeBricks(VolumeSource src, BrickGrid grid, FileSystem fs, Path outDir, long doneBefore, long total,
+      Progress told, long buffer) throws IOException {
     int[] dims = grid.dims();
     DType dtype = src.dtype();
     int bpv = dtype.bytes();
@@ -376,7 +576,7 @@ public final class BrickImporter {
     int[] seq = BrickOrder.sequence(brickOrder, counts);
     int[][] layers = layerOrder(seq, counts);
     // records appended in the store's order where the bricks they wait for fit the buffer, else layer by layer
-    boolean direct = heldBytes(grid, seq, bpv) <= mortonBuffer;
+    boolean direct = heldBytes(grid, seq, bpv) <= buffer;
     byte[][] held = new byte[infos.length][];
     int appended = 0; // records appended
     int[] writtenOrder = new int[infos.length];
@@ -484,7 +684,7 @@ public final class BrickImporter {
           if (labels != null) {
             writeLabels(labelWindow, windowDepth, dims, so, ss, info, labelsOut, labelsCrc);
           }
-          progress.bricksWritten((int) (doneBefore + ++written), (int) Math.min(Integer.MAX_VALUE, total));
+          told.bricksWritten((int) (doneBefore + ++written), (int) Math.min(Integer.MAX_VALUE, total));
           vmin = Math.min(vmin, bmin);
           vmax = Math.max(vmax, bmax);
         }

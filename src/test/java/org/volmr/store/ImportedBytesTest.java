@@ -27,7 +27,7 @@ import org.volmr.volume.VolumeSource;
  * The bytes an import writes, pinned: each case's store (every file but Hadoop's checksum side files, the bricks
  * file with its random sync marker blanked) hashes to the digest the import gave at commit e6a2a40, before the
  * import wrote Morton order over several layers directly, took brick ranges from the cell ranges and imported
- * timesteps on several threads. Raster and Morton orders, one and several layers of bricks, a grid whose Morton
+ * timesteps several at once. Raster and Morton orders, one and several layers of bricks, a grid whose Morton
  * order is its layer order, labels, integer, float32 and float64 voxels, float32 zeros of both signs (whose order
  * decides a brick's recorded minimum and maximum), series of one and of several timesteps, a value mapping.
  */
@@ -62,6 +62,11 @@ class ImportedBytesTest {
       @Override
       public VolumeSource open(int t) {
         return signedZeros(dims, 100 + t);
+      }
+
+      @Override
+      public boolean independent() {
+        return true;
       }
     };
   }
@@ -139,7 +144,7 @@ class ImportedBytesTest {
   /**
    * The two ways a Morton store's records reach the store's order give the pinned bytes: appended in that order as
    * the bricks are cut (the default where the bricks waiting fit the buffer) and, with no buffer, written layer by
-   * layer and copied afterwards.
+   * layer and copied afterwards; and a series' timesteps imported one at a time and three at once.
    */
   @Test
   void writingMortonOrderDirectlyAndCopyingItGiveTheSameBytes() throws Exception {
@@ -150,14 +155,16 @@ class ImportedBytesTest {
     assertTrue(held > 0 && held <= BrickImporter.defaultMortonBuffer(1), "bricks held to write Morton order directly: " + held);
     String[] names = {"morton-layers", "series-morton"};
     for (long buffer : new long[] {0, held - 1, held}) {
+      int threads = buffer == held ? 3 : 1;
       Path one = store("buffer-" + buffer + "-" + names[0]);
       Path series = store("buffer-" + buffer + "-" + names[1]);
       new BrickImporter(conf).withBrickOrder(BrickOrder.MORTON).withMortonBuffer(buffer)
           .importVolume(signedZeros(layers, 1), bs, 2, one);
-      new BrickImporter(conf).withBrickOrder(BrickOrder.MORTON).withMortonBuffer(buffer)
+      new BrickImporter(conf).withBrickOrder(BrickOrder.MORTON).withMortonBuffer(buffer).withThreads(threads)
           .importSeries(steps(4, new int[] {23, 17, 20}), new int[] {8, 8, 6}, 2, series, 1, 0, null);
       assertEquals(PINNED.get(names[0]), digest(tmp.resolve(one.getName())), "buffer " + buffer + ", " + names[0]);
-      assertEquals(PINNED.get(names[1]), digest(tmp.resolve(series.getName())), "buffer " + buffer + ", " + names[1]);
+      assertEquals(PINNED.get(names[1]), digest(tmp.resolve(series.getName())), "buffer " + buffer + ", " + threads
+          + " thread(s), " + names[1]);
       try (Stream<java.nio.file.Path> s = Files.walk(tmp.resolve(series.getName()))) {
         assertTrue(s.noneMatch(p -> p.getFileName().toString().contains("raster")), "no layer-order copy left behind");
       }
