@@ -309,8 +309,9 @@ public final class BrickImporter {
    * Imports the timesteps of a series into {@code outDir}, which must not exist: timestep 0 as a
    * volume of its own in the directory itself, timestep {@code t} in its folder
    * ({@link VolumeMeta#timestepDir}), and volume.json's {@link VolumeMeta#timesteps} listing them
-   * (a series of one is written as a single volume, without the list). One timestep is open at a
-   * time and each is read once, slice by slice, as {@link #importVolume} reads a volume. Every
+   * (a series of one is written as a single volume, without the list). Each timestep is read once,
+   * slice by slice, as {@link #importVolume} reads a volume: one open at a time, or, where they are
+   * {@link Timesteps#independent}, several at once ({@link SeriesWorkers}), the same bytes. Every
    * timestep must have the first one's dims, type, spacing and orientation (refused naming the
    * file and what differs); the value mapping (requantised sources) is the same for all. Nothing is
    * published unless every timestep is written.
