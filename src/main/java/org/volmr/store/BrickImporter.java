@@ -640,7 +640,7 @@ public final class BrickImporter {
           }
           // the cells' ranges over the stored numbers, beside the bricks: renderers read them
           // with the brick instead of computing them at each upload
-          cells.compute(data, dtype, ss);
+          cells.computeFinite(data, dtype, ss); // the source's slices were checked finite as read
           int n = ss[0] * ss[1] * ss[2];
           if (floatExact(dtype)) {
             double[] mm = rangeFromCells(cells, data, dtype, n);

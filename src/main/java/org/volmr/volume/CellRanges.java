@@ -48,6 +48,50 @@ public final class CellRanges {
     return compute(null, data, type, dims);
   }
 
+  /**
+   * As {@link #compute(byte[], DType, int[])} for voxels known to be finite (the importer's, checked as they are
+   * read), the same ranges bit for bit: float32 voxels' pass along x compares their bits as ordered integers (-0
+   * below 0, as {@link Math#min} orders them), without converting them to floats first.
+   */
+  public CellRanges computeFinite(byte[] data, org.volmr.volume.DType type, int[] dims) {
+    if (type != org.volmr.volume.DType.FLOAT32) {
+      return compute(null, data, type, dims);
+    }
+    int nx = dims[0];
+    int ny = dims[1];
+    int nz = dims[2];
+    int gx = (nx + CELL - 1) / CELL;
+    int n1 = gx * ny * nz;
+    if (rowMin.length < n1) {
+      rowMin = new float[n1];
+      rowMax = new float[n1];
+    }
+    for (int z = 0; z < nz; z++) {
+      for (int y = 0; y < ny; y++) {
+        int base = 4 * nx * (y + ny * z);
+        for (int c = 0; c < gx; c++) {
+          int a = Math.max(0, c * CELL - 1);
+          int b = Math.min(nx - 1, (c + 1) * CELL + 1);
+          int lo = Integer.MAX_VALUE;
+          int hi = Integer.MIN_VALUE;
+          for (int x = a; x <= b; x++) {
+            int k = (int) LITTLE_INT.get(data, base + 4 * x);
+            k ^= (k >> 31) & 0x7fffffff; // ordered as the floats: negatives' magnitude bits flipped
+            lo = Math.min(lo, k);
+            hi = Math.max(hi, k);
+          }
+          int i = c + gx * (y + ny * z);
+          rowMin[i] = Float.intBitsToFloat(lo ^ ((lo >> 31) & 0x7fffffff));
+          rowMax[i] = Float.intBitsToFloat(hi ^ ((hi >> 31) & 0x7fffffff));
+        }
+      }
+    }
+    return acrossRows(dims);
+  }
+
+  private static final java.lang.invoke.VarHandle LITTLE_INT =
+      java.lang.invoke.MethodHandles.byteArrayViewVarHandle(int[].class, java.nio.ByteOrder.LITTLE_ENDIAN);
+
   private CellRanges compute(float[] vox, byte[] data, org.volmr.volume.DType type, int[] dims) {
     int nx = dims[0];
     int ny = dims[1];
@@ -91,6 +135,18 @@ public final class CellRanges {
         }
       }
     }
+    return acrossRows(dims);
+  }
+
+  /** Passes 2 and 3 over pass 1's ranges of the rows along x (rowMin, rowMax): the cells' ranges. */
+  private CellRanges acrossRows(int[] dims) {
+    int ny = dims[1];
+    int nz = dims[2];
+    int[] g = gridOf(dims);
+    System.arraycopy(g, 0, grid, 0, 3);
+    int gx = g[0];
+    int gy = g[1];
+    int gz = g[2];
     // pass 2: along y -> [gx][gy][nz]
     int n2 = gx * gy * nz;
     if (planeMin.length < n2) {

@@ -80,6 +80,35 @@ class StoredCellRangesTest {
     return c;
   }
 
+  /**
+   * The importer's ranges of finite float32 voxels, compared as ordered bits, are the renderer's, bit for bit: zeros
+   * of both signs (a cell holding both and nothing below has -0 as its minimum), subnormals, large magnitudes, dims no multiple of a cell.
+   */
+  @Test
+  void theImportersRangesOfFiniteVoxelsAreTheRenderersBitForBit() {
+    int[] d = {19, 13, 11};
+    Random rnd = new Random(5);
+    byte[] b = new byte[4 * d[0] * d[1] * d[2]];
+    float[] pick = {0f, -0f, Float.MIN_VALUE, -Float.MIN_VALUE, Float.MAX_VALUE, -Float.MAX_VALUE, 1e-39f, -1e-39f};
+    for (int i = 0; i < b.length / 4; i++) {
+      float v = rnd.nextInt(3) == 0 ? pick[rnd.nextInt(pick.length)] : (float) ((rnd.nextDouble() - 0.5) * 1e4);
+      // the first cells along x hold no negative value but -0
+      DType.FLOAT32.put(b, i, i % d[0] < 10 && v < 0 ? -v : v);
+    }
+    byte[] want = new CellRanges().compute(b, DType.FLOAT32, d).toBytes(7);
+    assertArrayEquals(want, new CellRanges().computeFinite(b, DType.FLOAT32, d).toBytes(7));
+    byte[] u = new byte[2 * d[0] * d[1] * d[2]];
+    rnd.nextBytes(u);
+    assertArrayEquals(new CellRanges().compute(u, DType.INT16, d).toBytes(1),
+        new CellRanges().computeFinite(u, DType.INT16, d).toBytes(1));
+    CellRanges c = new CellRanges().computeFinite(b, DType.FLOAT32, d);
+    boolean negativeZero = false;
+    for (int i = 0; i < c.cells(); i++) {
+      negativeZero |= Float.floatToRawIntBits(c.min()[i]) == 0x80000000;
+    }
+    assertTrue(negativeZero, "a cell's minimum is -0");
+  }
+
   @Test
   void everyBrickComesWithTheRangesItsVoxelsGive() throws Exception {
     Random rnd = new Random(7);
