@@ -34,6 +34,8 @@ public final class CellRanges {
   }
 
   private float[] row = new float[0];
+  /** One row of float32 voxels' bits as ordered integers ({@link #computeFinite}). */
+  private int[] keys = new int[0];
 
   /** Computes the ranges of a brick's voxels (x fastest) of {@code dims}; arrays are reused. */
   public CellRanges compute(float[] vox, int[] dims) {
@@ -66,19 +68,24 @@ public final class CellRanges {
       rowMin = new float[n1];
       rowMax = new float[n1];
     }
+    if (keys.length < nx) {
+      keys = new int[nx];
+    }
     for (int z = 0; z < nz; z++) {
       for (int y = 0; y < ny; y++) {
         int base = 4 * nx * (y + ny * z);
+        for (int x = 0; x < nx; x++) {
+          int k = (int) LITTLE_INT.get(data, base + 4 * x);
+          keys[x] = k ^ ((k >> 31) & 0x7fffffff); // ordered as the floats: negatives' magnitude bits flipped
+        }
         for (int c = 0; c < gx; c++) {
           int a = Math.max(0, c * CELL - 1);
           int b = Math.min(nx - 1, (c + 1) * CELL + 1);
           int lo = Integer.MAX_VALUE;
           int hi = Integer.MIN_VALUE;
           for (int x = a; x <= b; x++) {
-            int k = (int) LITTLE_INT.get(data, base + 4 * x);
-            k ^= (k >> 31) & 0x7fffffff; // ordered as the floats: negatives' magnitude bits flipped
-            lo = Math.min(lo, k);
-            hi = Math.max(hi, k);
+            lo = Math.min(lo, keys[x]);
+            hi = Math.max(hi, keys[x]);
           }
           int i = c + gx * (y + ny * z);
           rowMin[i] = Float.intBitsToFloat(lo ^ ((lo >> 31) & 0x7fffffff));
