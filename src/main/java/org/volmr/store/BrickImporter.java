@@ -343,17 +343,14 @@ public final class BrickImporter {
       Path work = claim.dir();
       java.util.List<VolumeMeta> metas;
       VolumeSource first = steps.open(0); // closed where timestep 0 is written
-      int at = 1;
-      try {
-        if (steps.independent()) {
-          at = threads > 0 ? threads : timestepThreads(n, timestepBytes(first, brickSize, ghost));
-        }
-      } catch (RuntimeException e) {
-        first.close();
-        throw e;
+      int at = !steps.independent() ? 1 : threads > 0 ? threads : timestepThreads(n, timestepBytes(first, brickSize, ghost));
+      if (at == 1) {
+        metas = oneAtATime(steps, first, brickSize, ghost, work, scale, offset);
+      } else {
+        long buffer = mortonBuffer(at);
+        metas = new SeriesWorkers(steps, first, at, progress).run((src, t, geometry, told) -> writeTimestep(src, t, n,
+            geometry, brickSize, ghost, work, scale, offset, told, buffer));
       }
-      metas = at == 1 ? oneAtATime(steps, first, brickSize, ghost, work, scale, offset)
-          : new SeriesWorkers(steps, first, brickSize, ghost, work, scale, offset, at).run();
       VolumeMeta top = metas.get(0);
       top.timesteps = timestepList(metas, times);
       VolumeStore.writeMeta(conf, work, top);
@@ -397,130 +394,6 @@ public final class BrickImporter {
     long brick = (long) src.dtype().bytes() * Math.min(d[0], brickSize[0] + 2L * ghost) * Math.min(d[1], brickSize[1] + 2L * ghost)
         * depth;
     return slice * depth + 2 * brick;
-  }
-
-  /**
-   * A series' independent timesteps imported {@code threads} at a time ({@code first}, timestep 0, open: closed here), each as {@link #oneAtATime} writes it (its
-   * own folder, its own files, so the same bytes): timesteps are taken in time order, and after a timestep fails no
-   * later one is begun; the earliest failure is thrown once every timestep begun has ended, the one the series
-   * imported one at a time fails with (nothing is published: the claim's folder goes with it). Progress counts every
-   * brick written, in any timestep.
-   */
-  private final class SeriesWorkers {
-    private final Timesteps steps;
-    private final VolumeSource first;
-    private final int[] brickSize;
-    private final int ghost;
-    private final Path work;
-    private final double scale;
-    private final double offset;
-    private final int threads;
-    private final VolumeMeta[] metas;
-    private final Throwable[] failed;
-    private final java.util.concurrent.atomic.AtomicInteger next = new java.util.concurrent.atomic.AtomicInteger();
-    private volatile boolean stop;
-    private long bricksDone;
-    /** Timestep 0's geometry, which every later one must have. */
-    private final VolumeMeta geometry = new VolumeMeta();
-
-    SeriesWorkers(Timesteps steps, VolumeSource first, int[] brickSize, int ghost, Path work, double scale, double offset,
-        int threads) {
-      this.steps = steps;
-      this.first = first;
-      this.brickSize = brickSize;
-      this.ghost = ghost;
-      this.work = work;
-      this.scale = scale;
-      this.offset = offset;
-      this.threads = threads;
-      this.metas = new VolumeMeta[steps.count()];
-      this.failed = new Throwable[steps.count()];
-      geometry.source = first.name();
-      geometry.dims = first.dims();
-      geometry.dtype = first.dtype().id();
-      geometry.spacing = first.spacing().clone();
-      geometry.affine = first.affine();
-    }
-
-    java.util.List<VolumeMeta> run() throws IOException {
-      int n = metas.length;
-      long buffer = mortonBuffer(threads);
-      Progress told = (done, total) -> {
-        synchronized (this) {
-          progress.bricksWritten((int) Math.min(Integer.MAX_VALUE, ++bricksDone), total);
-        }
-      };
-      java.util.concurrent.ExecutorService pool = java.util.concurrent.Executors.newFixedThreadPool(threads, r -> {
-        Thread th = new Thread(r, "import-timesteps");
-        th.setDaemon(true);
-        return th;
-      });
-      try {
-        java.util.List<java.util.concurrent.Future<?>> all = new java.util.ArrayList<>();
-        for (int w = 0; w < threads; w++) {
-          all.add(pool.submit(() -> {
-            for (int t = next.getAndIncrement(); t < n && !stop; t = next.getAndIncrement()) {
-              try (VolumeSource src = t == 0 ? first : steps.open(t)) {
-                metas[t] = writeTimestep(src, t, n, geometry, brickSize, ghost, work, scale, offset, told, buffer);
-              } catch (Throwable e) {
-                failed[t] = e;
-                stop = true;
-              }
-            }
-          }));
-        }
-        for (java.util.concurrent.Future<?> f : all) {
-          f.get();
-        }
-      } catch (InterruptedException e) {
-        stop = true;
-        Thread.currentThread().interrupt();
-        throw new java.io.InterruptedIOException("import interrupted");
-      } catch (java.util.concurrent.ExecutionException e) {
-        throw new IllegalStateException(e.getCause());
-      } finally {
-        stop = true;
-        pool.shutdown();
-        awaitQuietly(pool);
-      }
-      for (int t = 0; t < n; t++) {
-        if (failed[t] != null) {
-          throw rethrown(failed[t]);
-        }
-      }
-      return java.util.Arrays.asList(metas);
-    }
-  }
-
-  /** Waits until {@code pool}'s tasks have ended (none writes into a folder after it is removed), interrupted or not. */
-  private static void awaitQuietly(java.util.concurrent.ExecutorService pool) {
-    boolean interrupted = false;
-    while (true) {
-      try {
-        if (pool.awaitTermination(1, java.util.concurrent.TimeUnit.MINUTES)) {
-          break;
-        }
-      } catch (InterruptedException e) {
-        interrupted = true;
-      }
-    }
-    if (interrupted) {
-      Thread.currentThread().interrupt();
-    }
-  }
-
-  /** {@code e} as thrown from the importer's thread: itself where it is an IOException or unchecked. */
-  private static IOException rethrown(Throwable e) {
-    if (e instanceof RuntimeException) {
-      throw (RuntimeException) e;
-    }
-    if (e instanceof Error) {
-      throw (Error) e;
-    }
-    if (e instanceof IOException) {
-      return (IOException) e;
-    }
-    return new IOException(e.getMessage(), e);
   }
 
   /** The timesteps list of volume.json for the timesteps {@code metas} (each its own volume.json), at {@code times} or 0, 1, ... */
@@ -642,8 +515,8 @@ public final class BrickImporter {
           // with the brick instead of computing them at each upload
           cells.computeFinite(data, dtype, ss); // the source's slices were checked finite as read
           int n = ss[0] * ss[1] * ss[2];
-          if (floatExact(dtype)) {
-            double[] mm = rangeFromCells(cells, data, dtype, n);
+          if (BrickRange.fromCells(dtype)) {
+            double[] mm = BrickRange.of(cells, data, dtype, n);
             bmin = mm[0];
             bmax = mm[1];
           } else {
@@ -771,48 +644,6 @@ public final class BrickImporter {
     int[] ss = grid.storedSize(b);
     return (long) ss[0] * ss[1] * ss[2] * bytesPerVoxel;
   }
-
-  /** Whether every value of {@code t} is a float32 value: the cell ranges (float32) then hold a brick's range exactly. */
-  private static boolean floatExact(DType t) {
-    return t == DType.UINT8 || t == DType.INT8 || t == DType.UINT16 || t == DType.INT16 || t == DType.FLOAT32;
-  }
-
-  /**
-   * A brick's smallest and largest stored value from its cell ranges, which cover every stored voxel (for a type whose
-   * values are float32 values, {@link #floatExact}), as a scan of its {@code n} voxels in order keeping the first of
-   * equal values finds them: bit for bit, the sign of a zero too (a float32 minimum or maximum of 0 takes the sign of
-   * the brick's first zero, which the cells' {@code Math.min} and {@code Math.max} do not keep).
-   */
-  static double[] rangeFromCells(CellRanges cells, byte[] data, DType dtype, int n) {
-    float lo = Float.POSITIVE_INFINITY;
-    float hi = Float.NEGATIVE_INFINITY;
-    float[] mins = cells.min();
-    float[] maxs = cells.max();
-    for (int c = 0, m = cells.cells(); c < m; c++) {
-      lo = Math.min(lo, mins[c]);
-      hi = Math.max(hi, maxs[c]);
-    }
-    if (dtype == DType.FLOAT32 && (lo == 0 || hi == 0)) {
-      float zero = firstZero(data, n);
-      lo = lo == 0 ? zero : lo;
-      hi = hi == 0 ? zero : hi;
-    }
-    return new double[] {lo, hi};
-  }
-
-  /** The first zero (0 or -0) of {@code n} little-endian float32 voxels, which hold one. */
-  private static float firstZero(byte[] data, int n) {
-    for (int v = 0; v < n; v++) {
-      int bits = (int) LITTLE_INT.get(data, 4 * v);
-      if ((bits & 0x7fffffff) == 0) {
-        return Float.intBitsToFloat(bits);
-      }
-    }
-    throw new IllegalStateException("the cell ranges hold a 0 that no voxel holds");
-  }
-
-  private static final java.lang.invoke.VarHandle LITTLE_INT =
-      java.lang.invoke.MethodHandles.byteArrayViewVarHandle(int[].class, java.nio.ByteOrder.LITTLE_ENDIAN);
 
   /**
    * The bricks of each layer {@code k} (the bricks the import can write once the source's slices
