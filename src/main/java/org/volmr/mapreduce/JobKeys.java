@@ -14,6 +14,12 @@ public final class JobKeys implements KeyHolder {
           + "a job of one frame "
           + "on Hadoop's local runner running one map task at a time (mapreduce.local.map.tasks.maximum 1) takes all bricks "
           + "in one split.");
+  public static final ConfigKey TIMESTEPS_PER_SPLIT = ConfigKey.of("volmr.input.timesteps-per-split", "0",
+      "A render over a series' timesteps (--timesteps): how many consecutive timesteps of one run of bricks an input "
+          + "split holds, one frame each, so that a map task's set-up is paid once for them all. 0 chooses: on Hadoop's "
+          + "local runner about 4 splits a core for each run of bricks (100 timesteps on 2 cores: 13 a split), on a "
+          + "cluster as many as fit a block and a quarter and lie on one host together (as CombineFileInputFormat groups "
+          + "small files). 1 gives every timestep splits of its own. The same image bits whatever the value.");
   public static final ConfigKey MAP_COMPOSITE_MIB = ConfigKey.of("volmr.map.composite-mib", "256",
       "DVR, orthographic: memory (MiB, at most a quarter of the heap) in which a map task holds the fragments of its "
           + "own whole rows and slabs of bricks until it composites them into one piece per tile before the shuffle; "

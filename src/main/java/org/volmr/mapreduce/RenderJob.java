@@ -142,8 +142,10 @@ public final class RenderJob {
     conf.setBoolean("mapreduce.fileoutputcommitter.marksuccessfuljobs", false);
     if (isLocal(conf)) {
       localRunnerSettings(conf, scene.frames);
+      SeriesFrames series = SeriesFrames.of(conf);
+      int framesPerTask = series.isSet() ? SeriesSplits.mostTimestepsPerTask(conf, scene.frames) : scene.frames;
       setUnlessUsers(conf, SortBuffer.SORT_MB, Integer.toString(SortBuffer.megabytes(SortBuffer.largestTaskBytes(scene, meta,
-          RenderKeys.tileSize(conf::get), SeriesFrames.of(conf).isSet()), conf.getFloat(SortBuffer.SPILL_PERCENT, 0.8f))));
+          RenderKeys.tileSize(conf::get), framesPerTask), conf.getFloat(SortBuffer.SPILL_PERCENT, 0.8f))));
     } else {
       // Hadoop polls a finished job only every 5 s by default; keep a user's own setting
       setUnlessUsers(conf, POLL_INTERVAL, "50");
@@ -257,6 +259,7 @@ public final class RenderJob {
     ClKeys.packet(conf::get); // and a bad packet width
     ClKeys.workGroupTile(conf::get); // or work-group tile, or skip block
     ClKeys.packetSkipBlock(conf::get);
+    JobKeys.TIMESTEPS_PER_SPLIT.getInt(conf::get, 0, Integer.MAX_VALUE); // and a bad count of timesteps a split
     try (OutputDirs.Claim claim = OutputDirs.claim(conf, outDir)) {
       Path work = claim.dir();
       org.volmr.config.StartupTrace.mark("output claimed");

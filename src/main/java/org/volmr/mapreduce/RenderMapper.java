@@ -22,9 +22,23 @@ import org.volmr.volume.VolumeMeta;
  * per JVM through the shared context), the task's queue, kernel and buffers are released in
  * {@link #cleanup}; a brick is uploaded once and rendered for every frame it serves. For DVR the
  * fragments of the split's own whole rows and slabs of bricks are composited into one piece per
- * tile before they are written ({@link FragmentGroups}, {@link JobKeys#MAP_COMPOSITE_MIB}).
+ * tile before they are written ({@link FragmentGroups}, {@link JobKeys#MAP_COMPOSITE_MIB}). A
+ * series' split of several timesteps ({@link SeriesSplits}) is rendered part by part: each timestep
+ * with a renderer and compositing of its own over its own volume.json, as a task of that timestep
+ * alone, the last one's fragments all written before the next one's first brick is loaded.
  */
 public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey, FragmentWritable> {
+  private Configuration conf;
+  private org.apache.hadoop.fs.Path dir;
+  private SeriesFrames series;
+  private VolumeMeta top;
+  private Scene scene;
+  private ClKernels kernels;
+  /** The split, or null where the task's split is not a {@link BrickSplit}. */
+  private BrickSplit split;
+  /** The part (a series' timestep) being rendered, its volume.json and its renderer. */
+  private int part;
+  private int timestep;
   private VolumeMeta meta;
   private BrickRenderer renderer;
   private final SubImageKey outKey = new SubImageKey();
@@ -33,6 +47,7 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
   private long fragmentsWritten;
   /** What the renderer hands its fragments to: the task's output, or the map-side compositing in front of it. */
   private BrickRenderer.FragmentSink sink;
+  private BrickRenderer.FragmentSink write;
   private FragmentGroups groups;
   private InjectedFaults faults;
   /** A map call failed: cleanup releases the kernel without writing what is still streaming. */
@@ -42,34 +57,50 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
   @Override
   protected void setup(Context context) throws IOException {
     org.volmr.config.StartupTrace.mark("map task setup");
-    Configuration conf = context.getConfiguration();
-    org.apache.hadoop.fs.Path dir = VolumeInputFormat.getVolumeDir(conf);
-    SeriesFrames series = SeriesFrames.of(conf);
-    int timestep = context.getInputSplit() instanceof BrickSplit bs ? bs.volumeTimestep() : 0;
-    meta = series.timestepMeta(conf, dir, VolumeStore.readMeta(conf, dir), timestep);
-    Scene scene = RenderJob.getScene(conf);
-    int[] served = series.framesOf(timestep, scene.frames);
-    renderer = new BrickRenderer(ClKernels.fromConfig(conf::get, false), scene, meta, RenderKeys.tileSize(conf::get),
-        RenderKeys.maxRaysPerLaunch(conf::get), RenderKeys.streaming(conf::get), served.length)
-        .cacheRays(org.volmr.render.RayCache.shared(RenderKeys.rayCacheBytes(conf::get)));
-    context.setStatus(renderer.kernelDescription());
-    org.volmr.config.StartupTrace.mark("map renderer ready");
-    BrickRenderer.FragmentSink write = (frame, tile, rank, f) -> {
+    conf = context.getConfiguration();
+    dir = VolumeInputFormat.getVolumeDir(conf);
+    series = SeriesFrames.of(conf);
+    top = VolumeStore.readMeta(conf, dir);
+    scene = RenderJob.getScene(conf);
+    split = context.getInputSplit() instanceof BrickSplit bs ? bs : null;
+    kernels = ClKernels.fromConfig(conf::get, false);
+    write = (frame, tile, rank, f) -> {
       outKey.set(frame, tile, rank);
       fragmentBytes += FragmentWritable.serializedBytes(f);
       fragmentsWritten++;
       context.write(outKey, outValue.set(f));
     };
-    sink = write;
-    long budget = JobKeys.mapCompositeBytes(conf::get);
-    if (scene.projectionMode() == Projection.DVR && budget > 0 && context.getInputSplit() instanceof BrickSplit split) {
-      groups = new FragmentGroups(new RenderPlan(scene, meta, RenderKeys.CULL.getBoolean(conf::get), served), meta,
-          RenderKeys.tileSize(conf::get), split.bricks(), budget, write);
-      sink = groups;
-    }
+    openPart(context, 0);
+    context.setStatus(renderer.kernelDescription());
+    org.volmr.config.StartupTrace.mark("map renderer ready");
     faults = InjectedFaults.of(conf, context);
     if (!SignalChaining.chained()) {
       context.getCounter(RenderCounters.TASKS_UNCHAINED_SIGNALS).increment(1);
+    }
+  }
+
+  /**
+   * Makes the renderer (and the map-side compositing) of part {@code p} of the split: its timestep's volume.json, the
+   * frames it serves and its own bricks, as a task of that timestep alone has them.
+   */
+  private void openPart(Context context, int p) throws IOException {
+    part = p;
+    timestep = split == null ? 0 : split.volumeTimestep(p);
+    if (split != null) {
+      split.working(p);
+    }
+    meta = series.timestepMeta(conf, dir, top, timestep);
+    int[] served = series.framesOf(timestep, scene.frames);
+    renderer = new BrickRenderer(kernels, scene, meta, RenderKeys.tileSize(conf::get), RenderKeys.maxRaysPerLaunch(conf::get),
+        RenderKeys.streaming(conf::get), served.length)
+        .cacheRays(org.volmr.render.RayCache.shared(RenderKeys.rayCacheBytes(conf::get)));
+    sink = write;
+    groups = null;
+    long budget = JobKeys.mapCompositeBytes(conf::get);
+    if (scene.projectionMode() == Projection.DVR && budget > 0 && split != null) {
+      groups = new FragmentGroups(new RenderPlan(scene, meta, RenderKeys.CULL.getBoolean(conf::get), served), meta,
+          RenderKeys.tileSize(conf::get), split.bricks(p), budget, write);
+      sink = groups;
     }
   }
 
@@ -101,6 +132,18 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
   protected void map(SubVolumeKey key, Brick value, Context context) throws IOException, InterruptedException {
     boolean ok = false;
     try {
+      int t = series.timestep(key.frame());
+      if (t != timestep && split != null) {
+        // the split's next timestep: the last one's fragments written and its renderer released first
+        int next = split.partOf(t);
+        if (next < 0) {
+          throw new IllegalStateException("frame " + key.frame() + " renders timestep " + t + ", which this task's split "
+              + split + " does not hold");
+        }
+        split.working(part);
+        closePart(context);
+        openPart(context, next);
+      }
       renderer.loadBrick(value);
       if (!firstLoaded) {
         firstLoaded = true;
@@ -120,9 +163,18 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
     if (renderer == null) {
       return;
     }
+    if (!failed) {
+      org.volmr.config.StartupTrace.mark("map records done");
+    }
+    closePart(context);
+    context.getCounter(RenderCounters.FRAGMENTS_WRITTEN).increment(fragmentsWritten);
+    context.getCounter(RenderCounters.FRAGMENT_BYTES).increment(fragmentBytes);
+  }
+
+  /** Writes what the part's renderer still streams (unless a call failed), counts its work and releases it. */
+  private void closePart(Context context) throws IOException, InterruptedException {
     try {
       if (!failed) {
-        org.volmr.config.StartupTrace.mark("map records done");
         renderer.flush(); // the last records' fragments
         if (groups != null) {
           groups.finish();
@@ -132,8 +184,6 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
       context.getCounter(RenderCounters.SAMPLES_LATTICE).increment(renderer.latticeSamples());
       context.getCounter(RenderCounters.SAMPLES_TAKEN).increment(renderer.samplesTaken());
       context.getCounter(RenderCounters.FRAGMENTS).increment(renderer.fragments());
-      context.getCounter(RenderCounters.FRAGMENTS_WRITTEN).increment(fragmentsWritten);
-      context.getCounter(RenderCounters.FRAGMENT_BYTES).increment(fragmentBytes);
       if (groups != null) {
         context.getCounter(RenderCounters.MAP_COMPOSITE_SHED).increment(groups.groupsShed());
         context.getCounter(RenderCounters.MS_MAP_COMPOSITE).increment(groups.compositeNanos() / 1_000_000);
@@ -148,6 +198,7 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
     } finally {
       renderer.close();
       renderer = null;
+      groups = null;
     }
   }
 }

@@ -12,8 +12,8 @@ import org.volmr.volume.VolumeMeta;
  * 100 MiB made each of a 100-timestep series' 100 tasks start 25-45 ms before its mapper (about
  * 10 ms with 9 MiB, load 8-10) and took 0.5 s of garbage collection in all, while each wrote 2 MiB. The bound is geometry's alone ({@link TileLoads}: each brick's
  * screen footprint over the tiles it meets, whole, every brick in every frame, none culled), so it
- * is never below what a task writes; a series' task renders one timestep, one frame, and any other
- * job's task at most every frame. It only lowers the buffer (never above Hadoop's 100 MiB), and where
+ * is never below what a task writes; a series' task renders one frame for each of its timesteps
+ * ({@link SeriesSplits}), and any other job's task at most every frame. It only lowers the buffer (never above Hadoop's 100 MiB), and where
  * a task writes more than it holds the task spills more often: the same image bits either way.
  */
 final class SortBuffer {
@@ -32,22 +32,30 @@ final class SortBuffer {
   static final int RECORD_BYTES = 3 * 4 + FragmentWritable.HEADER_BYTES + 4 * 4 + 2 * 5;
 
   /**
-   * The bytes the largest map task of a render of {@code scene} over {@code meta} may write: the largest frame's when
-   * each task renders one frame ({@code oneFramePerTask}: a series), else every frame's.
+   * The bytes the largest map task of a render of {@code scene} over {@code meta} may write when a task renders at most
+   * {@code framesPerTask} of its frames (a series: one a timestep of its split; any other job: every frame): the sum of
+   * the largest frames'.
    */
-  static long largestTaskBytes(Scene scene, VolumeMeta meta, int tileSize, boolean oneFramePerTask) {
+  static long largestTaskBytes(Scene scene, VolumeMeta meta, int tileSize, int framesPerTask) {
+    if (framesPerTask < 1) {
+      throw new IllegalArgumentException("frames a task must be >= 1, got " + framesPerTask);
+    }
     int[] size = scene.imageSize(meta);
     TileGrid grid = new TileGrid(size[0], size[1], tileSize);
     RenderPlan plan = new RenderPlan(scene, meta, false);
     int pixelBytes = scene.projectionMode().channels() * 4;
-    long largest = 0;
-    long all = 0;
-    for (int f = 0; f < scene.frames && (oneFramePerTask ? largest : all) <= FULL; f++) {
+    // the largest framesPerTask frames so far, smallest first; their sum only grows
+    java.util.PriorityQueue<Long> largest = new java.util.PriorityQueue<>();
+    long sum = 0;
+    for (int f = 0; f < scene.frames && sum <= FULL; f++) {
       long frame = TileLoads.frameTotal(plan, meta, grid, f, pixelBytes, RECORD_BYTES);
-      largest = Math.max(largest, frame);
-      all += frame;
+      largest.add(frame);
+      sum += frame;
+      if (largest.size() > framesPerTask) {
+        sum -= largest.poll();
+      }
     }
-    return oneFramePerTask ? largest : all;
+    return sum;
   }
 
   /** The buffer, MiB, in which {@code bytes} stay below the spill threshold ({@code spillPercent}): 1 to {@link #HADOOP_MB}. */

@@ -30,12 +30,18 @@ final class TaskErrors {
 
   private TaskErrors() {}
 
-  /** "map task for bricks 12-15" for a split of bricks, "map task for SPLIT" otherwise. */
+  /**
+   * "map task for bricks 12-15" for a split of bricks (with " of timestep 3" or " of timesteps 0-12" in a series), "map
+   * task for SPLIT" otherwise.
+   */
   static String mapTask(InputSplit split) {
-    if (split instanceof BrickSplit) {
-      int[] b = ((BrickSplit) split).bricks();
-      int t = ((BrickSplit) split).timestep();
-      String of = t >= 0 ? " of timestep " + t : "";
+    if (split instanceof BrickSplit s) {
+      int[] b = s.bricks();
+      int[] steps = new int[s.parts()];
+      for (int p = 0; p < steps.length; p++) {
+        steps[p] = s.timestep(p);
+      }
+      String of = steps[0] < 0 ? "" : steps.length == 1 ? " of timestep " + steps[0] : " of timesteps " + ranges(steps);
       if (b.length == 0) {
         return "map task for no bricks" + of;
       }
@@ -76,11 +82,11 @@ final class TaskErrors {
     return e.getMessage() == null ? e.toString() : e.getMessage();
   }
 
-  /** {@code timestep N} for a map task over a series' timestep N, else null. */
+  /** {@code timestep N} for a map task over a series' timestep N (of a split of several: the one it works on), else null. */
   static String timestep(TaskAttemptContext context) {
     if (context instanceof org.apache.hadoop.mapreduce.MapContext<?, ?, ?, ?> m && m.getInputSplit() instanceof BrickSplit b
-        && b.timestep() >= 0) {
-      return "timestep " + b.timestep();
+        && b.workingTimestep() >= 0) {
+      return "timestep " + b.workingTimestep();
     }
     return null;
   }

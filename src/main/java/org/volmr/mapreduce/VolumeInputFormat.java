@@ -58,16 +58,18 @@ public final class VolumeInputFormat extends SequenceFileInputFormat<SubVolumeKe
       }
       return splits(conf, dir, meta, JobKeys.BRICKS_PER_SPLIT.getInt(conf::get), needed);
     }
-    // a series: each timestep's bricks in splits of their own, culled for that timestep's frame
-    List<InputSplit> out = new ArrayList<>();
+    // a series: each timestep's bricks cut into runs as that timestep alone would be, culled for its frame, and one
+    // run's consecutive timesteps grouped into a split (SeriesSplits)
+    List<SeriesSplits.Part> parts = new ArrayList<>();
     org.volmr.scene.Scene s = scene ? RenderJob.getScene(conf) : null;
-    for (int t : series.timesteps()) {
+    int[] timesteps = series.timesteps();
+    for (int t : timesteps) {
       VolumeMeta m = series.timestepMeta(conf, dir, meta, t);
       java.util.Set<Integer> needed = s == null ? null
           : new RenderPlan(s, m, RenderKeys.CULL.getBoolean(conf::get), series.framesOf(t, s.frames)).neededBricks();
-      out.addAll(splits(conf, VolumeStore.timestepDir(dir, t), m, JobKeys.BRICKS_PER_SPLIT.getInt(conf::get), needed, t));
+      parts.addAll(parts(conf, VolumeStore.timestepDir(dir, t), m, JobKeys.BRICKS_PER_SPLIT.getInt(conf::get), needed, t));
     }
-    return out;
+    return SeriesSplits.group(parts, SeriesSplits.timestepsPerSplit(conf, timesteps.length));
   }
 
   /**
@@ -82,12 +84,20 @@ public final class VolumeInputFormat extends SequenceFileInputFormat<SubVolumeKe
   /** As above, keeping only the bricks in {@code needed} (all when null). */
   static List<InputSplit> splits(Configuration conf, Path dir, VolumeMeta meta, int perSplit, java.util.Set<Integer> needed)
       throws IOException {
-    return splits(conf, dir, meta, perSplit, needed, -1);
+    List<InputSplit> out = new ArrayList<>();
+    for (SeriesSplits.Part p : parts(conf, dir, meta, perSplit, needed, -1)) {
+      out.add(p.split());
+    }
+    return out;
   }
 
-  /** As above, the splits of a series' timestep {@code timestep} (-1: not a series' job) stored in {@code dir}. */
-  static List<InputSplit> splits(Configuration conf, Path dir, VolumeMeta meta, int perSplit, java.util.Set<Integer> needed,
-      int timestep) throws IOException {
+  /**
+   * As above, each split as a part of a series' timestep {@code timestep} (-1: not a series' job) stored in {@code dir},
+   * with the run it is cut from: with {@code perSplit} 0, the whole run before culling (the same bricks in every
+   * timestep whose records have the same lengths), else the split's own bricks.
+   */
+  static List<SeriesSplits.Part> parts(Configuration conf, Path dir, VolumeMeta meta, int perSplit,
+      java.util.Set<Integer> needed, int timestep) throws IOException {
     if (perSplit < 0) {
       throw new IllegalArgumentException(JobKeys.BRICKS_PER_SPLIT.key() + " must be >= 0, got " + perSplit);
     }
@@ -95,14 +105,35 @@ public final class VolumeInputFormat extends SequenceFileInputFormat<SubVolumeKe
     Path file = new Path(dir, meta.bricksFile);
     BlockLocation[] blocks = file.getFileSystem(conf).getFileBlockLocations(st, 0, st.getLen());
     long blockSize = Math.max(1, st.getBlockSize());
-    List<InputSplit> out = new ArrayList<>();
-    for (List<BrickInfo> run : SplitRuns.of(meta, perSplit, blockSize, b -> needed == null || needed.contains(b.index))) {
-      out.add(split(file, run, blocks, timestep));
+    List<List<BrickInfo>> runs = SplitRuns.of(meta, perSplit, blockSize, b -> needed == null || needed.contains(b.index));
+    // the run each brick's split is cut from (not needed outside a series: nothing groups its splits)
+    List<Integer>[] runOf = null;
+    if (timestep >= 0 && perSplit == 0) {
+      runOf = uncutRuns(meta, blockSize);
+    }
+    List<SeriesSplits.Part> out = new ArrayList<>();
+    for (List<BrickInfo> run : runs) {
+      List<Integer> key = runOf != null ? runOf[run.get(0).index] : run.stream().map(b -> b.index).toList();
+      out.add(part(file, run, blocks, timestep, key, blockSize));
     }
     return out;
   }
 
-  private static BrickSplit split(Path file, List<BrickInfo> group, BlockLocation[] blocks, int timestep) throws IOException {
+  /** Per brick index, the bricks of the file-block run it lies in before culling. */
+  @SuppressWarnings("unchecked")
+  private static List<Integer>[] uncutRuns(VolumeMeta meta, long blockSize) {
+    List<Integer>[] runOf = new List[meta.bricks.size()];
+    for (List<BrickInfo> run : SplitRuns.of(meta, 0, blockSize, b -> true)) {
+      List<Integer> ids = run.stream().map(b -> b.index).toList();
+      for (int b : ids) {
+        runOf[b] = ids;
+      }
+    }
+    return runOf;
+  }
+
+  private static SeriesSplits.Part part(Path file, List<BrickInfo> group, BlockLocation[] blocks, int timestep,
+      List<Integer> run, long blockSize) throws IOException {
     BrickInfo first = group.get(0);
     BrickInfo lastB = group.get(group.size() - 1);
     long start = first.offset;
@@ -117,7 +148,8 @@ public final class VolumeInputFormat extends SequenceFileInputFormat<SubVolumeKe
       }
     }
     int[] idx = group.stream().mapToInt(b -> b.index).toArray();
-    return new BrickSplit(file, start, end - start, Arrays.copyOf(hosts, hosts.length), idx, timestep);
+    return new SeriesSplits.Part(timestep, run, idx, file, start, end - start, Arrays.copyOf(hosts, hosts.length),
+        blockSize);
   }
 
   @Override

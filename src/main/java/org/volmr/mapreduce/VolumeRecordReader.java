@@ -20,7 +20,9 @@ import org.volmr.volume.VolumeMeta;
  * A thin facade over the store's {@link BrickReader} and the core's {@link RenderPlan}: hands out
  * one (SubVolumeKey, Brick) per brick and frame the plan renders. Each brick is read (and checked)
  * once, then offered for every frame with the same value object; key and value objects are
- * allocated once and reused; progress counts (brick, frame) records.
+ * allocated once and reused; progress counts (brick, frame) records. A series' split of several
+ * timesteps ({@link BrickSplit#parts}) is read part by part, each with its own timestep's
+ * volume.json, plan and bricks file, as a split of that timestep alone would be.
  */
 public final class VolumeRecordReader extends RecordReader<SubVolumeKey, Brick> {
   private BrickReader reader;
@@ -29,6 +31,15 @@ public final class VolumeRecordReader extends RecordReader<SubVolumeKey, Brick> 
   private RenderPlan plan;
   private int[] bricks;
   private TaskAttemptContext context;
+  private Configuration conf;
+  private BrickSplit split;
+  private org.apache.hadoop.fs.Path dir;
+  private SeriesFrames series;
+  private VolumeMeta top;
+  /** The part being read, and the (brick, frame) records of the parts before it. */
+  private int part = -1;
+  private long recordsBefore;
+  private long records;
   private final SubVolumeKey key = new SubVolumeKey();
   private final Brick value = new Brick();
   private int brickPos = -1;
@@ -53,15 +64,32 @@ public final class VolumeRecordReader extends RecordReader<SubVolumeKey, Brick> 
     if (!(split instanceof BrickSplit)) {
       throw new IOException("VolumeRecordReader needs a BrickSplit, got " + split.getClass().getName() + ": " + split);
     }
-    Configuration conf = ctx.getConfiguration();
+    this.conf = ctx.getConfiguration();
     this.context = ctx;
-    BrickSplit bs = (BrickSplit) split;
-    this.bricks = bs.bricks();
-    org.apache.hadoop.fs.Path dir = VolumeInputFormat.getVolumeDir(conf);
-    SeriesFrames series = SeriesFrames.of(conf);
-    int t = bs.volumeTimestep();
-    this.meta = series.timestepMeta(conf, dir, VolumeStore.readMeta(conf, dir), t);
+    this.split = (BrickSplit) split;
+    this.dir = VolumeInputFormat.getVolumeDir(conf);
+    this.series = SeriesFrames.of(conf);
+    this.top = VolumeStore.readMeta(conf, dir);
     this.scene = RenderJob.getScene(conf);
+    for (int p = 0; p < this.split.parts(); p++) {
+      // every part's (brick, frame) records, for the progress
+      records += (long) this.split.bricks(p).length * series.framesOf(this.split.volumeTimestep(p), scene.frames).length;
+    }
+    openPart(0);
+  }
+
+  /** Opens part {@code p}: its timestep's volume.json, plan and bricks file. */
+  private void openPart(int p) throws IOException {
+    if (reader != null) {
+      reader.close();
+      reader = null;
+    }
+    recordsBefore += part < 0 ? 0 : (long) bricks.length * served.length;
+    part = p;
+    split.working(p);
+    int t = split.volumeTimestep(p);
+    this.bricks = split.bricks(p);
+    this.meta = series.timestepMeta(conf, dir, top, t);
     this.served = series.framesOf(t, scene.frames);
     this.plan = new RenderPlan(scene, meta, RenderKeys.CULL.getBoolean(conf::get), served);
     this.reader = new BrickReader(conf, VolumeStore.timestepDir(dir, t), meta, value);
@@ -69,19 +97,25 @@ public final class VolumeRecordReader extends RecordReader<SubVolumeKey, Brick> 
       // the labels stay on disk unless the scene colours, masks or surfaces by them
       reader.withoutLabels();
     }
+    brickPos = -1;
+    servedPos = 0;
   }
 
   @Override
   public boolean nextKeyValue() throws IOException {
-    int frames = served.length;
     BrickInfo b;
     while (true) {
+      int frames = served.length;
       if (brickPos >= 0 && servedPos + 1 < frames) {
         frame = served[++servedPos];
       } else {
         brickPos++;
         if (brickPos >= bricks.length) {
-          return false;
+          if (part + 1 >= split.parts()) {
+            return false;
+          }
+          openPart(part + 1);
+          continue;
         }
         servedPos = 0;
         if (frames == 0) {
@@ -129,9 +163,8 @@ public final class VolumeRecordReader extends RecordReader<SubVolumeKey, Brick> 
     if (served == null) {
       return 0f;
     }
-    long total = (long) bricks.length * served.length;
-    long done = brickPos < 0 ? 0 : (long) brickPos * served.length + servedPos + 1;
-    return total == 0 ? 1f : Math.min(1f, done / (float) total);
+    long done = recordsBefore + (brickPos < 0 ? 0 : (long) brickPos * served.length + servedPos + 1);
+    return records == 0 ? 1f : Math.min(1f, done / (float) records);
   }
 
   @Override

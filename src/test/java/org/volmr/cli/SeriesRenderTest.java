@@ -24,7 +24,8 @@ import org.volmr.volume.VolumeMeta;
  * {@code render --timesteps}: a series rendered in one job, one frame per timestep, gives exactly
  * the images of each timestep imported and rendered alone (PFM bytes, PNG pixels), with the
  * series' global range or each timestep's own; bricks are read once per timestep and culled per
- * timestep; an orbit advances with the frames.
+ * timestep; an orbit advances with the frames; the same bytes however many timesteps a map task's
+ * split holds.
  */
 class SeriesRenderTest {
   @TempDir
@@ -166,6 +167,47 @@ class SeriesRenderTest {
     }
   }
 
+  /** {@code conf} with {@code k} timesteps a split and {@code perSplit} bricks a split (0: by file block). */
+  private static Configuration split(int k, int perSplit) {
+    Configuration c = new Configuration(conf);
+    c.setInt(org.volmr.mapreduce.JobKeys.TIMESTEPS_PER_SPLIT.key(), k);
+    c.setInt(org.volmr.mapreduce.JobKeys.BRICKS_PER_SPLIT.key(), perSplit);
+    return c;
+  }
+
+  @Test
+  void framesAreTheSameBytesWhateverTheTimestepsASplitHolds() throws Exception {
+    // DVR (composited map-side per timestep) and MIP (through the combiner), each timestep against itself alone: one,
+    // two (not dividing the 3 timesteps) or every timestep a split; the 18 bricks by file block (one split a timestep)
+    // or 4 a split; two reducers
+    String[] view = {"--view", "30,20", "--value-range", "per-timestep", "--reducers", "2"};
+    for (String tag : new String[] {"dvr", "mip"}) {
+      long read = 0;
+      for (int t = 0; t < STEPS; t++) {
+        read += bricksRead(render(alone[t], "ka-" + tag + t, "--projection", tag, "--view", "30,20").ok());
+      }
+      int[][] choices = tag.equals("dvr") ? new int[][] {{1, 0}, {2, 4}, {3, 0}, {3, 4}} : new int[][] {{2, 4}, {3, 0}};
+      for (int[] ch : choices) {
+        String out = "k" + ch[0] + "-" + ch[1] + "-" + tag;
+        List<String> a = new ArrayList<>(List.of("--projection", tag, "--timesteps", "all"));
+        a.addAll(List.of(view));
+        CliRunner.Result r = render(split(ch[0], ch[1]), series, out, a.toArray(new String[0])).ok();
+        for (int t = 0; t < STEPS; t++) {
+          assertFrameEquals(tmp.resolve("ka-" + tag + t).resolve("frame-00000"),
+              tmp.resolve(out).resolve(String.format("frame-%05d", t)), out + " timestep " + t);
+        }
+        assertEquals(read, bricksRead(r), "each brick read once per timestep: " + r.describe());
+      }
+    }
+    // every other timestep, two a split: frames 0 and 1 are timesteps 0 and 2
+    List<String> a = new ArrayList<>(List.of("--projection", "dvr", "--timesteps", "0:2:2"));
+    a.addAll(List.of(view));
+    render(split(2, 4), series, "k-step", a.toArray(new String[0])).ok();
+    assertFrameEquals(tmp.resolve("ka-dvr0/frame-00000"), tmp.resolve("k-step/frame-00000"), "every other: timestep 0");
+    assertFrameEquals(tmp.resolve("ka-dvr2/frame-00000"), tmp.resolve("k-step/frame-00001"), "every other: timestep 2");
+    assertFalse(Files.exists(tmp.resolve("k-step/frame-00002.png")));
+  }
+
   @Test
   void aDamagedBrickFailsTheRenderNamingItsTimestep() throws Exception {
     Path copy = tmp.resolve("damaged");
@@ -173,11 +215,15 @@ class SeriesRenderTest {
     VolumeMeta top = VolumeStore.readMeta(conf, hp(copy));
     VolumeMeta m2 = VolumeStore.readTimestep(conf, hp(copy), top, 2);
     org.volmr.testutil.Corrupt.flipVoxelByte(copy.resolve(VolumeMeta.timestepDir(2)), m2, m2.bricks.get(3), 0x10);
-    CliRunner.Result r = render(copy, "dmg", "--projection", "mip", "--timesteps", "all");
-    assertNull(org.volmr.testutil.ErrorForm.check(r, "render", java.util.Set.of(1), List.of("timestep 2")));
-    assertTrue(r.err.contains("timestep 2: ") && r.err.contains(VolumeMeta.timestepDir(2) + "/bricks.seq: brick 3 is corrupt"),
-        r.describe());
-    assertFalse(Files.exists(tmp.resolve("dmg")));
+    // a split of each timestep, and one split of all three whose task reads timestep 2 last
+    for (Configuration c : List.of(conf, split(3, 0))) {
+      CliRunner.Result r = render(c, copy, "dmg", "--projection", "mip", "--timesteps", "all");
+      assertNull(org.volmr.testutil.ErrorForm.check(r, "render", java.util.Set.of(1), List.of("timestep 2")));
+      assertTrue(r.err.contains("timestep 2: ") && r.err.contains(VolumeMeta.timestepDir(2) + "/bricks.seq: brick 3 is corrupt"),
+          r.describe());
+      assertFalse(r.err.contains("timestep 0") || r.err.contains("timesteps"), r.describe());
+      assertFalse(Files.exists(tmp.resolve("dmg")));
+    }
   }
 
   @Test

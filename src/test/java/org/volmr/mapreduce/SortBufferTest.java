@@ -33,7 +33,10 @@ class SortBufferTest {
     assertEquals(100, SortBuffer.megabytes(1L << 40, 0.8f));
   }
 
-  /** A series' task renders one frame: its bound is the largest frame's, below every frame's together. */
+  /**
+   * A series' task renders one frame a timestep of its split: its bound is the largest frames' (one for a split of one
+   * timestep), below every frame's together.
+   */
   @Test
   void aSeriesTaskIsBoundByOneFrameAndAnOrbitsByEveryFrame() {
     VolumeMeta meta = TestMetas.of(new int[] {32, 32, 32}, new int[] {16, 16, 16}, new double[] {1, 1, 1});
@@ -45,8 +48,8 @@ class SortBufferTest {
     s.frames = 4;
     s.orbit = 360;
     Scene scene = s.build();
-    long one = SortBuffer.largestTaskBytes(scene, meta, 16, true);
-    long all = SortBuffer.largestTaskBytes(scene, meta, 16, false);
+    long one = SortBuffer.largestTaskBytes(scene, meta, 16, 1);
+    long all = SortBuffer.largestTaskBytes(scene, meta, 16, scene.frames);
     // every brick's footprint holds its eighth of the volume's: at least the volume's, 4 channels a pixel
     assertTrue(one > 64L * 4 * 4 * 16, "one frame: " + one);
     assertTrue(all > 3 * one && all <= 4 * one, "four frames: " + all + " against " + one);
@@ -67,6 +70,20 @@ class SortBufferTest {
     }
     assertEquals(max, one);
     assertEquals(sum, all);
+    assertEquals(2 * one, SortBuffer.largestTaskBytes(scene, meta, 16, 2), "two of the orbit's equal frames");
+    // a task of three timesteps: the three largest frames, whichever they are
+    s.orbit = 60;
+    Scene turning = s.build();
+    org.volmr.render.RenderPlan tp = new org.volmr.render.RenderPlan(turning, meta, false);
+    long[] frames = new long[4];
+    for (int f = 0; f < 4; f++) {
+      frames[f] = org.volmr.render.TileLoads.frameTotal(tp, meta, grid, f, 16, SortBuffer.RECORD_BYTES);
+    }
+    long[] sorted = frames.clone();
+    java.util.Arrays.sort(sorted);
+    assertTrue(sorted[0] < sorted[3], "the frames' loads differ: " + java.util.Arrays.toString(frames));
+    assertEquals(sorted[1] + sorted[2] + sorted[3], SortBuffer.largestTaskBytes(turning, meta, 16, 3),
+        java.util.Arrays.toString(frames));
   }
 
   /**
@@ -95,7 +112,7 @@ class SortBufferTest {
     long written = k.findCounter(RenderCounters.FRAGMENT_BYTES).getValue();
     long records = k.findCounter(RenderCounters.FRAGMENTS_WRITTEN).getValue();
     assertTrue(records > 0, "fragments written");
-    long bound = SortBuffer.largestTaskBytes(scene, meta, RenderKeys.tileSize(conf::get), false);
+    long bound = SortBuffer.largestTaskBytes(scene, meta, RenderKeys.tileSize(conf::get), scene.frames);
     assertTrue(written + records * (SortBuffer.RECORD_BYTES - FragmentWritable.HEADER_BYTES) <= bound,
         "the task's " + written + " bytes in " + records + " records within the bound " + bound);
     int mb = job.getConfiguration().getInt(SortBuffer.SORT_MB, -1);
