@@ -54,7 +54,7 @@ final class SeriesSplits {
 
   /**
    * One timestep's run of bricks, as the split of that timestep alone: its run (the bricks that identify it across
-   * timesteps), the needed bricks in file order, their records' byte range and the hosts of the block holding most of
+   * timesteps; null outside a series), the needed bricks in file order, their records' byte range and the hosts of the block holding most of
    * them, and the file's block size.
    */
   record Part(int timestep, List<Integer> run, int[] bricks, Path file, long start, long length, String[] hosts,

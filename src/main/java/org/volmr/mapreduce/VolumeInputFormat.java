@@ -94,7 +94,7 @@ public final class VolumeInputFormat extends SequenceFileInputFormat<SubVolumeKe
   /**
    * As above, each split as a part of a series' timestep {@code timestep} (-1: not a series' job) stored in {@code dir},
    * with the run it is cut from: with {@code perSplit} 0, the whole run before culling (the same bricks in every
-   * timestep whose records have the same lengths), else the split's own bricks.
+   * timestep whose records have the same lengths), else the split's own bricks; outside a series, none.
    */
   static List<SeriesSplits.Part> parts(Configuration conf, Path dir, VolumeMeta meta, int perSplit,
       java.util.Set<Integer> needed, int timestep) throws IOException {
@@ -106,14 +106,11 @@ public final class VolumeInputFormat extends SequenceFileInputFormat<SubVolumeKe
     BlockLocation[] blocks = file.getFileSystem(conf).getFileBlockLocations(st, 0, st.getLen());
     long blockSize = Math.max(1, st.getBlockSize());
     List<List<BrickInfo>> runs = SplitRuns.of(meta, perSplit, blockSize, b -> needed == null || needed.contains(b.index));
-    // the run each brick's split is cut from (not needed outside a series: nothing groups its splits)
-    List<Integer>[] runOf = null;
-    if (timestep >= 0 && perSplit == 0) {
-      runOf = uncutRuns(meta, blockSize);
-    }
+    // the run each brick's split is cut from (none outside a series: nothing groups its splits)
+    List<Integer>[] runOf = timestep >= 0 && perSplit == 0 ? uncutRuns(meta, blockSize) : null;
     List<SeriesSplits.Part> out = new ArrayList<>();
     for (List<BrickInfo> run : runs) {
-      List<Integer> key = runOf != null ? runOf[run.get(0).index] : run.stream().map(b -> b.index).toList();
+      List<Integer> key = timestep < 0 ? null : runOf != null ? runOf[run.get(0).index] : run.stream().map(b -> b.index).toList();
       out.add(part(file, run, blocks, timestep, key, blockSize));
     }
     return out;
