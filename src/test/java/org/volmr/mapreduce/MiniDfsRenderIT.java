@@ -371,6 +371,16 @@ class MiniDfsRenderIT {
     assertEquals(0, rc, "volmr render of timestep 2 alone");
     assertArrayEquals(readPfm(new Path(alone, FrameWriter.stem(0) + ".pfm")).data,
         readPfm(new Path(movie, FrameWriter.stem(2) + ".pfm")).data, "frame 2 is timestep 2 alone");
+    // every timestep in one split: its task reads the three timesteps' bricks files from HDFS in turn
+    Path together = fs.makeQualified(new Path("/renders/series-k3"));
+    rc = ToolRunner.run(new Configuration(conf), new VolmrTool(), new String[] {"-D", JobKeys.TIMESTEPS_PER_SPLIT.key() + "=3",
+        "render", store.toString(), "--projection", "mip", "--timesteps", "all", "--value-range", "per-timestep", "--out",
+        together.toString()});
+    assertEquals(0, rc, "volmr render --timesteps, three timesteps a split");
+    for (int f = 0; f < 3; f++) {
+      assertArrayEquals(readPfm(new Path(movie, FrameWriter.stem(f) + ".pfm")).data,
+          readPfm(new Path(together, FrameWriter.stem(f) + ".pfm")).data, "frame " + f + " whatever the timesteps a split");
+    }
   }
 
   private static SceneSpec scene(String projection, String interpolation, String view) {
