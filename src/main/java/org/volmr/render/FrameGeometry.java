@@ -485,12 +485,34 @@ public final class FrameGeometry {
 
   /** Smallest k with {@code t_k >= t}. */
   private long ceilIndex(double t, double scale) {
-    return (long) Math.ceil(steps(t * scale - base));
+    return ceilToLong(steps(t * scale - base));
   }
 
   /** Largest k with {@code t_k <= t}. */
   private long floorIndex(double t, double scale) {
-    return (long) Math.floor(steps(t * scale - base));
+    return floorToLong(steps(t * scale - base));
+  }
+
+  /**
+   * {@code (long) Math.ceil(x)}, the same for every double (NaN, infinities and values past long's
+   * range included), by a truncation below 2^52: the JVM's first compiler calls a library routine
+   * for {@code Math.ceil}, which took a fifth of a one-frame render's ray set-up.
+   */
+  static long ceilToLong(double x) {
+    if (!(Math.abs(x) < 0x1p52)) {
+      return (long) Math.ceil(x);
+    }
+    long k = (long) x;
+    return k < x ? k + 1 : k;
+  }
+
+  /** {@code (long) Math.floor(x)}, the same for every double, as {@link #ceilToLong}. */
+  static long floorToLong(double x) {
+    if (!(Math.abs(x) < 0x1p52)) {
+      return (long) Math.floor(x);
+    }
+    long k = (long) x;
+    return k > x ? k - 1 : k;
   }
 
   /**

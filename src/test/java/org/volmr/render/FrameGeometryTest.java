@@ -119,6 +119,38 @@ class FrameGeometryTest {
   }
 
   /**
+   * The lattice indices' rounding ({@link FrameGeometry#ceilToLong}, {@link FrameGeometry#floorToLong})
+   * is {@code (long) Math.ceil} and {@code (long) Math.floor} for every double: integers and their
+   * neighbours an ulp away, both zeros, halves, values about 2^52, 2^53 and 2^63, NaN, the
+   * infinities, and random values of every magnitude.
+   */
+  @Test
+  void latticeRoundingIsMathsCeilAndFloorForEveryDouble() {
+    List<Double> xs = new ArrayList<>(List.of(0.0, -0.0, 0.5, -0.5, 1.0, -1.0, 0x1p52, -0x1p52, 0x1p53, -0x1p53, 0x1p63,
+        -0x1p63, 0x1p64, -0x1p64, Double.MAX_VALUE, -Double.MAX_VALUE, Double.MIN_VALUE, -Double.MIN_VALUE, Double.NaN,
+        Double.POSITIVE_INFINITY, Double.NEGATIVE_INFINITY, 4503599627370495.5, -4503599627370495.5));
+    for (double k = -40; k <= 40; k += 0.25) {
+      xs.add(k);
+    }
+    SplittableRandom r = new SplittableRandom(52);
+    for (int i = 0; i < 200_000; i++) {
+      xs.add(Double.longBitsToDouble(r.nextLong()));
+      xs.add((r.nextDouble() - 0.5) * Math.scalb(1.0, r.nextInt(-4, 70)));
+      xs.add((double) r.nextLong(-(1L << 54), 1L << 54));
+    }
+    int n = xs.size();
+    for (int i = 0; i < n; i++) {
+      double x = xs.get(i);
+      xs.add(Math.nextUp(x));
+      xs.add(Math.nextDown(x));
+    }
+    for (double x : xs) {
+      assertEquals((long) Math.ceil(x), FrameGeometry.ceilToLong(x), "ceil of " + x);
+      assertEquals((long) Math.floor(x), FrameGeometry.floorToLong(x), "floor of " + x);
+    }
+  }
+
+  /**
    * A chord shorter than a step that holds no lattice sample takes one at its midpoint, and exactly
    * one brick owns that point ({@link FrameGeometry#owns}): rays grazing the volume's edges and
    * corners (through brick corners on its outer faces, nudged by up to a hundredth of a voxel), random
