@@ -20,13 +20,15 @@ import org.volmr.volume.VolumeMeta;
  * Renders each (brick, frame) record with the core's {@link BrickRenderer} on OpenCL and emits its
  * fragments keyed by (frame, tile, depth rank). The OpenCL program is built in {@link #setup} (once
  * per JVM through the shared context), the task's queue, kernel and buffers are released in
- * {@link #cleanup}; a brick is uploaded once and rendered for every frame it serves. For DVR the
+ * {@link #cleanup}; a brick is uploaded once and rendered for every frame it serves, the bricks
+ * alternating between two renderers so that one uploads and starts while the other casts
+ * ({@link org.volmr.render.BrickRendererPair}, {@link RenderKeys#OVERLAP_BRICKS}). For DVR the
  * fragments of the split's own whole rows and slabs of bricks are composited into one piece per
  * tile before they are written ({@link FragmentGroups}, {@link JobKeys#MAP_COMPOSITE_MIB}).
  */
 public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey, FragmentWritable> {
   private VolumeMeta meta;
-  private BrickRenderer renderer;
+  private org.volmr.render.BrickRendererPair renderer;
   private final SubImageKey outKey = new SubImageKey();
   private final FragmentWritable outValue = new FragmentWritable();
   private long fragmentBytes;
@@ -49,9 +51,11 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
     meta = series.timestepMeta(conf, dir, VolumeStore.readMeta(conf, dir), timestep);
     Scene scene = RenderJob.getScene(conf);
     int[] served = series.framesOf(timestep, scene.frames);
-    renderer = new BrickRenderer(ClKernels.fromConfig(conf::get, false), scene, meta, RenderKeys.tileSize(conf::get),
-        RenderKeys.maxRaysPerLaunch(conf::get), RenderKeys.streaming(conf::get), served.length)
-        .cacheRays(org.volmr.render.RayCache.shared(RenderKeys.rayCacheBytes(conf::get)));
+    ClKernels kernels = ClKernels.fromConfig(conf::get, false);
+    org.volmr.render.RayCache rays = org.volmr.render.RayCache.shared(RenderKeys.rayCacheBytes(conf::get));
+    renderer = new org.volmr.render.BrickRendererPair(RenderKeys.overlapBricks(conf::get), gate -> new BrickRenderer(kernels,
+        scene, meta, RenderKeys.tileSize(conf::get), RenderKeys.maxRaysPerLaunch(conf::get), RenderKeys.streaming(conf::get),
+        served.length, gate).cacheRays(rays));
     context.setStatus(renderer.kernelDescription());
     org.volmr.config.StartupTrace.mark("map renderer ready");
     BrickRenderer.FragmentSink write = (frame, tile, rank, f) -> {
@@ -148,6 +152,7 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
     } finally {
       renderer.close();
       renderer = null;
+      org.volmr.config.StartupTrace.mark("map fragments written");
     }
   }
 }

@@ -36,8 +36,10 @@ import org.volmr.scene.SceneSpec;
  * ({@code volmr.input.bricks-per-split} 1: one brick per split, 0: all bricks of a file block in
  * one split), the number of concurrent map slots of the local runner
  * ({@code mapreduce.local.map.tasks.maximum} 1 or 2, so two map tasks share the JVM's OpenCL
- * context and program cache) and the number of reducers (1, 2, 3). Three settings cover each value
- * of each factor: (splits, slots, reducers) = (0, 1, 1), (1, 2, 3), (1, 1, 2); 21 local jobs.
+ * context and program cache), the number of reducers (1, 2, 3) and whether a map task's bricks
+ * alternate between two renderers ({@link RenderKeys#OVERLAP_BRICKS}, which only a split of several
+ * bricks exercises). Three settings cover each value of each factor: (splits, slots, reducers,
+ * overlap) = (0, 1, 1, on), (1, 2, 3, on), (0, 1, 2, off); 21 local jobs.
  *
  * <p>Why byte equality holds here: every brick renders the same fragments whichever task it runs
  * in (the lattice and the brick-local positions depend only on the frame and the brick), and every
@@ -59,8 +61,8 @@ class DeterminismTest {
   static final int[] DIMS = {56, 48, 40};
   static final int BRICK = 24;
   static final int SIZE = 48;
-  /** (bricks per split, map slots, reducers). */
-  static final int[][] SETTINGS = {{0, 1, 1}, {1, 2, 3}, {1, 1, 2}};
+  /** (bricks per split, map slots, reducers, bricks overlapped: 1 on, 0 off). */
+  static final int[][] SETTINGS = {{0, 1, 1, 1}, {1, 2, 3, 1}, {0, 1, 2, 0}};
 
   @TempDir
   static Path tmp;
@@ -142,9 +144,10 @@ class DeterminismTest {
     TreeMap<String, byte[]> base = null;
     String baseName = null;
     for (int[] c : SETTINGS) {
-      String name = String.format(Locale.ROOT, "%s-%s%s-%s-bps%d-slots%d-r%d", label, interpolation, s.jitter ? "-jitter" : "",
-          cut, c[0], c[1], c[2]);
+      String name = String.format(Locale.ROOT, "%s-%s%s-%s-bps%d-slots%d-r%d-overlap%d", label, interpolation,
+          s.jitter ? "-jitter" : "", cut, c[0], c[1], c[2], c[3]);
       Configuration jc = new Configuration(conf);
+      jc.setBoolean(RenderKeys.OVERLAP_BRICKS.key(), c[3] == 1);
       jc.setInt(JobKeys.BRICKS_PER_SPLIT.key(), c[0]);
       jc.setInt("mapreduce.local.map.tasks.maximum", c[1]);
       jc.setInt(RenderKeys.TILE_SIZE.key(), 16);
