@@ -104,6 +104,9 @@ public final class CompositeReducer extends Reducer<SubImageKey, FragmentWritabl
   }
 
   private void reduceTile(SubImageKey key, Iterable<FragmentWritable> values, Context context) throws IOException, InterruptedException {
+    if (compositeNanos == 0) {
+      org.volmr.config.StartupTrace.mark("first tile");
+    }
     int frame = key.frame();
     int tile = key.tile();
     if (tile < 0 || tile >= grid.tileCount()) {
@@ -158,6 +161,7 @@ public final class CompositeReducer extends Reducer<SubImageKey, FragmentWritabl
 
   @Override
   protected void cleanup(Context context) throws IOException, InterruptedException {
+    org.volmr.config.StartupTrace.mark("tiles composited");
     if (context.getTaskAttemptID().getTaskType() == org.apache.hadoop.mapreduce.TaskType.REDUCE) {
       context.getCounter(RenderCounters.MS_COMPOSITE).increment(compositeNanos / 1_000_000);
       if (!failed) {
@@ -180,6 +184,7 @@ public final class CompositeReducer extends Reducer<SubImageKey, FragmentWritabl
         f.abort();
       } else {
         f.finish(); // the last frames, and the empty ones of this reducer's share
+        org.volmr.config.StartupTrace.mark("frames written");
       }
     }
   }
