@@ -20,7 +20,9 @@ import org.volmr.volume.VolumeMeta;
  * Renders each (brick, frame) record with the core's {@link BrickRenderer} on OpenCL and emits its
  * fragments keyed by (frame, tile, depth rank). The OpenCL program is built in {@link #setup} (once
  * per JVM through the shared context), the task's queue, kernel and buffers are released in
- * {@link #cleanup}; a brick is uploaded once and rendered for every frame it serves. For DVR the
+ * {@link #cleanup}; a brick is uploaded once and rendered for every frame it serves, the bricks
+ * alternating between two renderers so that one uploads and starts while the other casts
+ * ({@link org.volmr.render.BrickRendererPair}, {@link RenderKeys#OVERLAP_BRICKS}). For DVR the
  * fragments of the split's own whole rows and slabs of bricks are composited into one piece per
  * tile before they are written ({@link FragmentGroups}, {@link JobKeys#MAP_COMPOSITE_MIB}). A
  * series' split of several timesteps ({@link SeriesSplits}) is rendered part by part: each timestep
@@ -40,7 +42,7 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
   private int part;
   private int timestep;
   private VolumeMeta meta;
-  private BrickRenderer renderer;
+  private org.volmr.render.BrickRendererPair renderer;
   private final SubImageKey outKey = new SubImageKey();
   private final FragmentWritable outValue = new FragmentWritable();
   private long fragmentBytes;
@@ -91,9 +93,11 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
     }
     meta = series.timestepMeta(conf, dir, top, timestep);
     int[] served = series.framesOf(timestep, scene.frames);
-    renderer = new BrickRenderer(kernels, scene, meta, RenderKeys.tileSize(conf::get), RenderKeys.maxRaysPerLaunch(conf::get),
-        RenderKeys.streaming(conf::get), served.length)
-        .cacheRays(org.volmr.render.RayCache.shared(RenderKeys.rayCacheBytes(conf::get)));
+    VolumeMeta partMeta = meta;
+    org.volmr.render.RayCache rays = org.volmr.render.RayCache.shared(RenderKeys.rayCacheBytes(conf::get));
+    renderer = new org.volmr.render.BrickRendererPair(RenderKeys.overlapBricks(conf::get), gate -> new BrickRenderer(kernels,
+        scene, partMeta, RenderKeys.tileSize(conf::get), RenderKeys.maxRaysPerLaunch(conf::get),
+        RenderKeys.streaming(conf::get), served.length, gate).cacheRays(rays));
     sink = write;
     groups = null;
     long budget = JobKeys.mapCompositeBytes(conf::get);
@@ -167,6 +171,7 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
       org.volmr.config.StartupTrace.mark("map records done");
     }
     closePart(context);
+    org.volmr.config.StartupTrace.mark("map fragments written");
     context.getCounter(RenderCounters.FRAGMENTS_WRITTEN).increment(fragmentsWritten);
     context.getCounter(RenderCounters.FRAGMENT_BYTES).increment(fragmentBytes);
   }
