@@ -95,7 +95,7 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
     int[] served = series.framesOf(timestep, scene.frames);
     VolumeMeta partMeta = meta;
     org.volmr.render.RayCache rays = org.volmr.render.RayCache.shared(RenderKeys.rayCacheBytes(conf::get));
-    renderer = new org.volmr.render.BrickRendererPair(RenderKeys.overlapBricks(conf::get), gate -> new BrickRenderer(kernels,
+    renderer = new org.volmr.render.BrickRendererPair(RenderKeys.overlapBricks(conf::get, served.length), gate -> new BrickRenderer(kernels,
         scene, partMeta, RenderKeys.tileSize(conf::get), RenderKeys.maxRaysPerLaunch(conf::get),
         RenderKeys.streaming(conf::get), served.length, gate).cacheRays(rays));
     sink = write;

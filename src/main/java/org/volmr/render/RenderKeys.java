@@ -26,12 +26,14 @@ public final class RenderKeys implements KeyHolder {
           + "while the task's own thread cuts the previous chunk's fragments, hands them on, sets up the next chunk's rays and "
           + "reads and converts the next brick; false renders each chunk before anything else happens. The same images bit "
           + "for bit either way; the bench's overlap column is the device time the host did not wait for.");
-  public static final ConfigKey OVERLAP_BRICKS = ConfigKey.of("volmr.render.overlap-bricks.enabled", "true",
-      "When streaming, a map task hands its bricks to two renderers in turn, each with its own device thread and brick "
-          + "on the device: a brick is uploaded, its rays set up and its first chunk started while the brick before it "
-          + "still casts, so the device has the next kernel before the last one ends and a brick's upload and ray set-up "
-          + "no longer wait for it (a one-frame render's map task renders each brick once). Twice the per-ray host arrays "
-          + "and device buffers and two bricks on the device; false casts through one. The same images bit for bit.");
+  public static final ConfigKey OVERLAP_BRICKS = ConfigKey.of("volmr.render.overlap-bricks", "auto",
+      "When streaming, whether a map task hands its bricks to two renderers in turn, each with its own device thread and "
+          + "brick on the device: a brick is uploaded, its rays set up and its first chunk started while the brick before "
+          + "it still casts, so the device has the next kernel before the last one ends and a brick's upload and ray set-up "
+          + "no longer wait for it. auto: where each of the task's bricks serves one frame (a one-frame render, a series' "
+          + "timesteps), whose bricks each cast once; an orbit's bricks, each cast for many frames, keep one renderer (two "
+          + "cast 3-12 % slower there, the kernels contending for the cores); true or false: always or never. Twice the "
+          + "per-ray host arrays and device buffers and two bricks on the device. The same images bit for bit.");
   public static final ConfigKey CULL = ConfigKey.of("volmr.input.cull.enabled", "true",
       "Skip bricks that cannot change a frame: off-screen, fully transparent (DVR), below the iso value, missed by the slice.");
 
@@ -84,9 +86,28 @@ public final class RenderKeys implements KeyHolder {
     return STREAMING.getBoolean(conf);
   }
 
-  /** Whether a map task's bricks alternate between two renderers ({@link #OVERLAP_BRICKS}; streaming only), checked. */
-  public static boolean overlapBricks(ConfigKey.Lookup conf) {
-    return streaming(conf) && OVERLAP_BRICKS.getBoolean(conf);
+  /**
+   * Whether a map task's bricks alternate between two renderers ({@link #OVERLAP_BRICKS}; streaming only), checked:
+   * for auto, where each brick serves {@code framesPerBrick} = 1 frame.
+   */
+  public static boolean overlapBricks(ConfigKey.Lookup conf, int framesPerBrick) {
+    String v = OVERLAP_BRICKS.get(conf).trim().toLowerCase(java.util.Locale.ROOT);
+    boolean on;
+    switch (v) {
+      case "auto":
+        on = framesPerBrick <= 1;
+        break;
+      case "true":
+        on = true;
+        break;
+      case "false":
+        on = false;
+        break;
+      default:
+        throw new IllegalArgumentException(OVERLAP_BRICKS.key() + " must be auto, true or false, got '"
+            + OVERLAP_BRICKS.get(conf) + "'");
+    }
+    return streaming(conf) && on;
   }
 
   /** Bytes of bricks an in-process frame sequence may keep on the device ({@link #RESIDENT_MIB}), checked. */

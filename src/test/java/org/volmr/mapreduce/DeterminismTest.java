@@ -147,7 +147,7 @@ class DeterminismTest {
       String name = String.format(Locale.ROOT, "%s-%s%s-%s-bps%d-slots%d-r%d-overlap%d", label, interpolation,
           s.jitter ? "-jitter" : "", cut, c[0], c[1], c[2], c[3]);
       Configuration jc = new Configuration(conf);
-      jc.setBoolean(RenderKeys.OVERLAP_BRICKS.key(), c[3] == 1);
+      jc.set(RenderKeys.OVERLAP_BRICKS.key(), c[3] == 1 ? "true" : "false");
       jc.setInt(JobKeys.BRICKS_PER_SPLIT.key(), c[0]);
       jc.setInt("mapreduce.local.map.tasks.maximum", c[1]);
       jc.setInt(RenderKeys.TILE_SIZE.key(), 16);
