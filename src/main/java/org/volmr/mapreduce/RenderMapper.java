@@ -95,7 +95,8 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
     int[] served = series.framesOf(timestep, scene.frames);
     VolumeMeta partMeta = meta;
     org.volmr.render.RayCache rays = org.volmr.render.RayCache.shared(RenderKeys.rayCacheBytes(conf::get));
-    renderer = new org.volmr.render.BrickRendererPair(RenderKeys.overlapBricks(conf::get, served.length), gate -> new BrickRenderer(kernels,
+    renderer = new org.volmr.render.BrickRendererPair(RenderKeys.overlapBricks(conf::get, served.length,
+        twoBricksFit(conf::get, kernels.context().globalMemBytes(), meta)), gate -> new BrickRenderer(kernels,
         scene, partMeta, RenderKeys.tileSize(conf::get), RenderKeys.maxRaysPerLaunch(conf::get),
         RenderKeys.streaming(conf::get), served.length, gate).cacheRays(rays));
     sink = write;
@@ -106,6 +107,29 @@ public final class RenderMapper extends Mapper<SubVolumeKey, Brick, SubImageKey,
           RenderKeys.tileSize(conf::get), split.bricks(p), budget, write);
       sink = groups;
     }
+  }
+
+  /**
+   * Whether a second renderer's brick and rays fit where the overlap is automatic ({@link RenderKeys#OVERLAP_BRICKS}):
+   * no per-kernel cap ({@link org.volmr.cl.ClKeys#MAX_DEVICE_MEMORY}) set, and two of the largest brick's stored voxels
+   * as floats, with two streaming slots of the rays' device buffers each (88 bytes a ray at most), within half of
+   * {@code deviceBytes} (0: the device did not say).
+   */
+  static boolean twoBricksFit(org.volmr.config.ConfigKey.Lookup conf, long deviceBytes, VolumeMeta meta) {
+    if (org.volmr.cl.ClKeys.maxDeviceMemory(conf) > 0) {
+      return false;
+    }
+    if (deviceBytes <= 0) {
+      return true;
+    }
+    long largest = 0;
+    for (org.volmr.volume.BrickInfo b : meta.bricks) {
+      largest = Math.max(largest, (long) b.storedSize[0] * b.storedSize[1] * b.storedSize[2]);
+    }
+    int tile = RenderKeys.tileSize(conf);
+    long rays = Math.max((long) RenderKeys.maxRaysPerLaunch(conf), (long) tile * tile);
+    long one = 4 * largest + 2 * 88 * rays;
+    return 2 * one <= deviceBytes / 2;
   }
 
   @Override

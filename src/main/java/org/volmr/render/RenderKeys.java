@@ -31,9 +31,11 @@ public final class RenderKeys implements KeyHolder {
           + "brick on the device: a brick is uploaded, its rays set up and its first chunk started while the brick before "
           + "it still casts, so the device has the next kernel before the last one ends and a brick's upload and ray set-up "
           + "no longer wait for it. auto: where each of the task's bricks serves one frame (a one-frame render, a series' "
-          + "timesteps), whose bricks each cast once; an orbit's bricks, each cast for many frames, keep one renderer (two "
-          + "cast 3-12 % slower there, the kernels contending for the cores); true or false: always or never. Twice the "
-          + "per-ray host arrays and device buffers and two bricks on the device. The same images bit for bit.");
+          + "timesteps), whose bricks each cast once, and two of the largest brick with their rays' buffers take at most "
+          + "half the device's memory, volmr.cl.max-device-memory unset; an orbit's bricks, each cast for many frames, keep "
+          + "one renderer (two cast 3-12 % slower there, the kernels contending for the cores); true or false: always or "
+          + "never. Twice the per-ray host arrays and device buffers and two bricks on the device (each kernel within "
+          + "volmr.cl.max-device-memory). The same images bit for bit.");
   public static final ConfigKey CULL = ConfigKey.of("volmr.input.cull.enabled", "true",
       "Skip bricks that cannot change a frame: off-screen, fully transparent (DVR), below the iso value, missed by the slice.");
 
@@ -88,14 +90,14 @@ public final class RenderKeys implements KeyHolder {
 
   /**
    * Whether a map task's bricks alternate between two renderers ({@link #OVERLAP_BRICKS}; streaming only), checked:
-   * for auto, where each brick serves {@code framesPerBrick} = 1 frame.
+   * for auto, where each brick serves {@code framesPerBrick} = 1 frame and {@code twoFit} (two bricks fit the device).
    */
-  public static boolean overlapBricks(ConfigKey.Lookup conf, int framesPerBrick) {
+  public static boolean overlapBricks(ConfigKey.Lookup conf, int framesPerBrick, boolean twoFit) {
     String v = OVERLAP_BRICKS.get(conf).trim().toLowerCase(java.util.Locale.ROOT);
     boolean on;
     switch (v) {
       case "auto":
-        on = framesPerBrick <= 1;
+        on = framesPerBrick <= 1 && twoFit;
         break;
       case "true":
         on = true;

@@ -23,7 +23,7 @@ class OverlapBricksKeyTest {
     if (streaming != null) {
       m.put(RenderKeys.STREAMING.key(), streaming);
     }
-    return RenderKeys.overlapBricks(m::get, frames);
+    return RenderKeys.overlapBricks(m::get, frames, true);
   }
 
   @Test
@@ -32,6 +32,12 @@ class OverlapBricksKeyTest {
     assertTrue(overlap("auto", null, 1));
     assertFalse(overlap(null, null, 2), "the default, two frames a brick");
     assertFalse(overlap("AUTO", null, 36), "an orbit's bricks");
+  }
+
+  @Test
+  void autoKeepsOneRendererWhereTwoBricksDoNotFit() {
+    assertFalse(RenderKeys.overlapBricks(Map.<String, String>of()::get, 1, false));
+    assertTrue(RenderKeys.overlapBricks(Map.of(RenderKeys.OVERLAP_BRICKS.key(), "true")::get, 1, false), "true holds");
   }
 
   @Test
