@@ -25,17 +25,7 @@ public final class ClKeys implements KeyHolder {
 
   /** {@link #DEVICE_RAYS}: true, false, or null for auto. */
   public static Boolean deviceRays(ConfigKey.Lookup conf) {
-    String v = DEVICE_RAYS.get(conf).trim().toLowerCase(Locale.ROOT);
-    switch (v) {
-      case "auto":
-        return null;
-      case "true":
-        return Boolean.TRUE;
-      case "false":
-        return Boolean.FALSE;
-      default:
-        throw new IllegalArgumentException(DEVICE_RAYS.key() + " must be auto, true or false, got '" + DEVICE_RAYS.get(conf) + "'");
-    }
+    return DEVICE_RAYS.getAutoBoolean(conf);
   }
 
   public static final ConfigKey WORK_GROUP_TILE = ConfigKey.of("volmr.cl.work-group.tile", "auto",

@@ -105,6 +105,24 @@ public final class ConfigKey {
     return Boolean.parseBoolean(v);
   }
 
+  /**
+   * The value of a key that takes auto, true or false (any case, trimmed): null for auto; otherwise one line naming the
+   * key and the value given.
+   */
+  public Boolean getAutoBoolean(Lookup conf) {
+    String raw = get(conf);
+    switch (raw.trim().toLowerCase(java.util.Locale.ROOT)) {
+      case "auto":
+        return null;
+      case "true":
+        return Boolean.TRUE;
+      case "false":
+        return Boolean.FALSE;
+      default:
+        throw new IllegalArgumentException(key + " must be auto, true or false, got '" + raw + "'");
+    }
+  }
+
   @Override
   public String toString() {
     return key;

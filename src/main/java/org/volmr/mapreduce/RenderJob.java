@@ -433,17 +433,9 @@ public final class RenderJob {
    * (auto) when every reducer gets a frame and a frame's raw pixels fit {@link #PARALLEL_FRAME_BYTES}.
    */
   static boolean framesInReducers(Configuration conf, Scene scene, int[] size, int reducers) {
-    String v = JobKeys.REDUCE_WRITE_FRAMES.get(conf::get).trim().toLowerCase(java.util.Locale.ROOT);
-    switch (v) {
-      case "true":
-        return true;
-      case "false":
-        return false;
-      case "auto":
-        return scene.frames >= reducers && 4L * size[0] * size[1] * scene.projectionMode().channels() <= PARALLEL_FRAME_BYTES;
-      default:
-        throw new IllegalArgumentException(JobKeys.REDUCE_WRITE_FRAMES.key() + " must be auto, true or false, got '" + v + "'");
-    }
+    Boolean asked = JobKeys.REDUCE_WRITE_FRAMES.getAutoBoolean(conf::get);
+    return asked != null ? asked
+        : scene.frames >= reducers && 4L * size[0] * size[1] * scene.projectionMode().channels() <= PARALLEL_FRAME_BYTES;
   }
 
   /**
@@ -452,21 +444,8 @@ public final class RenderJob {
    * {@link #PARALLEL_FRAME_BYTES}.
    */
   static boolean bandsInReducers(Configuration conf, Scene scene, VolumeMeta meta, int[] size) {
-    String v = JobKeys.REDUCE_WRITE_BANDS.get(conf::get).trim().toLowerCase(java.util.Locale.ROOT);
-    boolean asked;
-    switch (v) {
-      case "true":
-        asked = true;
-        break;
-      case "false":
-        asked = false;
-        break;
-      case "auto":
-        asked = 4L * size[0] * size[1] * scene.projectionMode().channels() > PARALLEL_FRAME_BYTES;
-        break;
-      default:
-        throw new IllegalArgumentException(JobKeys.REDUCE_WRITE_BANDS.key() + " must be auto, true or false, got '" + v + "'");
-    }
+    Boolean given = JobKeys.REDUCE_WRITE_BANDS.getAutoBoolean(conf::get);
+    boolean asked = given != null ? given : 4L * size[0] * size[1] * scene.projectionMode().channels() > PARALLEL_FRAME_BYTES;
     return asked && FrameWriter.bandable(scene, meta);
   }
 

@@ -93,22 +93,8 @@ public final class RenderKeys implements KeyHolder {
    * for auto, where each brick serves {@code framesPerBrick} = 1 frame and {@code twoFit} (two bricks fit the device).
    */
   public static boolean overlapBricks(ConfigKey.Lookup conf, int framesPerBrick, boolean twoFit) {
-    String v = OVERLAP_BRICKS.get(conf).trim().toLowerCase(java.util.Locale.ROOT);
-    boolean on;
-    switch (v) {
-      case "auto":
-        on = framesPerBrick <= 1 && twoFit;
-        break;
-      case "true":
-        on = true;
-        break;
-      case "false":
-        on = false;
-        break;
-      default:
-        throw new IllegalArgumentException(OVERLAP_BRICKS.key() + " must be auto, true or false, got '"
-            + OVERLAP_BRICKS.get(conf) + "'");
-    }
+    Boolean asked = OVERLAP_BRICKS.getAutoBoolean(conf);
+    boolean on = asked == null ? framesPerBrick <= 1 && twoFit : asked;
     return streaming(conf) && on;
   }
 

@@ -62,7 +62,7 @@ public final class CellRanges {
     int nx = dims[0];
     int ny = dims[1];
     int nz = dims[2];
-    int gx = (nx + CELL - 1) / CELL;
+    int gx = gridOf(dims)[0];
     int n1 = gx * ny * nz;
     if (rowMin.length < n1) {
       rowMin = new float[n1];
@@ -103,12 +103,8 @@ public final class CellRanges {
     int nx = dims[0];
     int ny = dims[1];
     int nz = dims[2];
-    int[] g = gridOf(dims);
-    System.arraycopy(g, 0, grid, 0, 3);
-    int gx = g[0];
-    int gy = g[1];
-    int gz = g[2];
-    // pass 1: along x, per (y, z) row -> [gx][ny][nz]
+    int gx = gridOf(dims)[0];
+    // pass 1: along x, per (y, z) row -> [gx][ny][nz] (acrossRows sets the grid)
     int n1 = gx * ny * nz;
     if (rowMin.length < n1) {
       rowMin = new float[n1];
