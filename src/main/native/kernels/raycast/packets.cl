@@ -103,6 +103,25 @@ static floatP gatherWordsP(__global const VOLMR_VOXEL_T* vox, const intP idx)
 #define LERP_P(a, b, t) mix((a), (b), (t))
 #endif
 
+/* VOLMR_PREFETCH (CPU devices, where the host's calibration found it faster: org.volmr.cl.DeviceTuning):
+   each sample first asks the cache for the voxels PREFETCH_AHEAD samples further along the packet's
+   first and last rays, so that the lines its gathers will read are on their way from the outer caches
+   while this sample's gathers wait for theirs (a brick of 128^3 float voxels is 8 MiB: most lines
+   come from L3). A prefetch never faults and changes no value: the same bits with or without. The
+   address goes through an integer because the builtin takes a pointer of the private space, which
+   on a CPU device is the same memory. */
+#ifdef VOLMR_PREFETCH
+#define PREFETCH_AHEAD 8
+#if VOLMR_PACKET == 16
+#define LAST_LANE(v) ((v).sf)
+#else
+#define LAST_LANE(v) ((v).s7)
+#endif
+#define PREFETCH_VOXEL(i) __builtin_prefetch((const void*)(ulong)(vox + (i)), 0, 3)
+/* the voxel index (x, y, z truncated towards zero) a lane's position is near; any index is safe */
+#define PREFETCH_AT(x, y, z) PREFETCH_VOXEL((int)(x) + nx * ((int)(y) + ny * (int)(z)))
+#endif
+
 #ifndef VOLMR_NEAREST
 /* the trilinear blend of the 8 voxels from corner (x0, y0, z0), which the caller keeps inside the brick; the far
    corner held at the brick's last voxel on each axis */
@@ -193,6 +212,16 @@ static floatP sampleAtP(VOX_PARAM, const int nx, const int ny, const int nz, Blo
 {
     if (u < b->u0 || u >= b->u0 + POS_BLOCK) blockPosAt(b, X0, Y0, Z0, SX, SY, SZ, u);
     const float k = (float)(u - b->u0);
+#ifdef VOLMR_PREFETCH
+    {
+        const float ka = k + (float)PREFETCH_AHEAD;
+        PREFETCH_AT(b->ix.s0 + (b->fx.s0 + ka * SXf.s0), b->iy.s0 + (b->fy.s0 + ka * SYf.s0),
+                    b->iz.s0 + (b->fz.s0 + ka * SZf.s0));
+        PREFETCH_AT(LAST_LANE(b->ix) + (LAST_LANE(b->fx) + ka * LAST_LANE(SXf)),
+                    LAST_LANE(b->iy) + (LAST_LANE(b->fy) + ka * LAST_LANE(SYf)),
+                    LAST_LANE(b->iz) + (LAST_LANE(b->fz) + ka * LAST_LANE(SZf)));
+    }
+#endif
     intP x0, y0, z0;
     floatP fx, fy, fz;
     SPLIT_AXIS(b->ix, b->fx + k * SXf, nx, x0, fx)
@@ -227,8 +256,23 @@ static floatP sampleNearP(VOX_PARAM, const int nx, const int ny, const int nz, B
 #endif
 #else
 #define POS_SETUP
+#ifdef VOLMR_PREFETCH
+/* sampleP at sample u, after the prefetch of sample u + PREFETCH_AHEAD's voxels on the first and last rays */
+static floatP sampleAheadP(VOX_PARAM, const int nx, const int ny, const int nz, const realP X0, const realP Y0,
+                           const realP Z0, const realP SX, const realP SY, const realP SZ, const int u)
+{
+    const real_t ua = (real_t)(u + PREFETCH_AHEAD);
+    PREFETCH_AT(X0.s0 + ua * SX.s0, Y0.s0 + ua * SY.s0, Z0.s0 + ua * SZ.s0);
+    PREFETCH_AT(LAST_LANE(X0) + ua * LAST_LANE(SX), LAST_LANE(Y0) + ua * LAST_LANE(SY),
+                LAST_LANE(Z0) + ua * LAST_LANE(SZ));
+    const realP ru = (realP)((real_t)(u));
+    return sampleP(vox, nx, ny, nz, X0 + ru * SX, Y0 + ru * SY, Z0 + ru * SZ);
+}
+#define SAMPLE_AT(u) sampleAheadP(vox, nx, ny, nz, X0, Y0, Z0, SX, SY, SZ, (u))
+#else
 #define SAMPLE_AT(u) sampleP(vox, nx, ny, nz, X0 + (realP)((real_t)(u)) * SX, Y0 + (realP)((real_t)(u)) * SY, \
                              Z0 + (realP)((real_t)(u)) * SZ)
+#endif
 /* SAMPLE_AT moved by whole voxels, as the one-ray kernel's gradient moves its position */
 #define SAMPLE_NEAR(u, dx, dy, dz) sampleP(vox, nx, ny, nz, X0 + (realP)((real_t)(u)) * SX + (real_t)(dx), \
                                            Y0 + (realP)((real_t)(u)) * SY + (real_t)(dy), \

@@ -18,8 +18,9 @@ import org.volmr.volume.VolumeMeta;
  * with each alternative of a choice, timed a few times each, the alternative of the smallest median
  * winning. Only choices whose alternatives render the same image bytes are calibrated
  * ({@code TuningIdentityTest}): the packet width where packets are taken, the samples per cell
- * test of packets that skip (on a sparse brick), and the 2D work-group tile of kernels that cast
- * one ray per work-item.
+ * test of packets that skip (on a sparse brick), the 2D work-group tile of kernels that cast
+ * one ray per work-item, and whether packets prefetch voxels ahead (on a brick of
+ * {@link #PREFETCH_EDGE}^3, larger than a core's L2 cache, where the prefetch can pay).
  */
 final class Calibration {
   /** Edge of the synthetic brick, in voxels. */
@@ -30,6 +31,18 @@ final class Calibration {
   static final int[] PACKETS = {ClKeys.PACKET_CPU, 8};
   /** The work-group tiles calibrated for kernels of one ray per work-item, the fixed choice (1D groups, 0) first. */
   static final int[] TILES = {0, 8, 16};
+  /** Edge of the brick the prefetch is calibrated on: 8 MiB of float voxels, as a 128^3 brick of the bench's. */
+  static final int PREFETCH_EDGE = 128;
+  /** Edge of the image of the prefetch's renders: about one ray per voxel across the brick's diagonal view. */
+  static final int PREFETCH_IMAGE = 256;
+  /**
+   * Views of the prefetch's timed render, a third of an orbit apart: what a prefetch saves depends on
+   * how the rays cross the voxels' rows (on the AMD EPYC, 2026-12-24, from 3% to 40% of a 128^3
+   * MIP frame), so one view alone could mislead.
+   */
+  static final int PREFETCH_VIEWS = 3;
+  /** The prefetch alternatives, the fixed choice (off) first. */
+  static final int[] PREFETCH = {0, 1};
   /** The samples per packet skip test calibrated where packets are taken, the fixed choice first. */
   static final int[] SKIP_BLOCKS = {RaycastProgram.SKIP_BLOCK, 8};
   /** Timed renders of each alternative at least, and at most. */
@@ -117,9 +130,9 @@ final class Calibration {
   }
 
   /**
-   * The calibrated choices for {@code cl}'s device: the packet width and skip block (CPU devices) and
-   * the work-group tile, in that order; a choice not begun within {@link #LIMIT_SECONDS} keeps its
-   * fixed alternative (the first), and its record says so.
+   * The calibrated choices for {@code cl}'s device: the packet width and skip block (CPU devices),
+   * the work-group tile and the prefetch (CPU devices), in that order; a choice not begun within
+   * {@link #LIMIT_SECONDS} keeps its fixed alternative (the first), and its record says so.
    */
   static DeviceTuning run(ClContext cl) throws IOException, InterruptedException {
     long t0 = System.nanoTime();
@@ -146,11 +159,22 @@ final class Calibration {
         return choose(TILES, r::time, BUDGET_SECONDS);
       }
     });
+    Choice prefetch = null;
+    if (cl.isCpu()) {
+      // a brick that fits a core's L2 cache gains nothing from it: one of the bench's 128^3, MIP packets of the fixed width
+      prefetch = within(t0, PREFETCH, () -> {
+        try (Renderers r = new Renderers(new Synthetic(false, PREFETCH_EDGE, PREFETCH_IMAGE, PREFETCH_VIEWS),
+            f -> new ClKernels(cl, true, false, 0, 0, true, PACKETS[0]).prefetch(f == 1))) {
+          return choose(PREFETCH, r::time, BUDGET_SECONDS);
+        }
+      });
+    }
     long millis = (System.nanoTime() - t0) / 1_000_000;
     return new DeviceTuning(packet == null ? 0 : packet.winner(), tile.winner(),
-        block == null ? RaycastProgram.SKIP_BLOCK : block.winner(), DeviceTuning.Source.CALIBRATED, cl.deviceName(),
-        java.time.LocalDate.now(java.time.ZoneOffset.UTC).toString(), millis, packet == null ? "" : packet.toString(),
-        tile.toString(), block == null ? "" : block.toString());
+        block == null ? RaycastProgram.SKIP_BLOCK : block.winner(), prefetch != null && prefetch.winner() == 1,
+        DeviceTuning.Source.CALIBRATED, cl.deviceName(), java.time.LocalDate.now(java.time.ZoneOffset.UTC).toString(), millis,
+        packet == null ? "" : packet.toString(), tile.toString(), block == null ? "" : block.toString(),
+        prefetch == null ? "" : prefetch.toString());
   }
 
   /** One choice's measurement. */
@@ -178,17 +202,19 @@ final class Calibration {
       this.kernels = kernels;
     }
 
-    /** Seconds one render of the brick takes with alternative {@code c}: its rays' set-up and cast. */
+    /** Seconds one render of the brick (each of its views) takes with alternative {@code c}: its rays' set-up and cast. */
     double time(int c) throws IOException, InterruptedException {
       BrickRenderer r = made.get(c);
       if (r == null) {
-        r = new BrickRenderer(kernels.apply(c), s.scene, s.meta, IMAGE, IMAGE * IMAGE, false);
+        r = new BrickRenderer(kernels.apply(c), s.scene, s.meta, s.image, s.image * s.image, false);
         made.put(c, r);
         r.loadBrick(s.brick);
       }
       BrickRenderer.FragmentSink none = (frame, tile, rank, f) -> {};
       long t0 = System.nanoTime();
-      r.render(0, s.meta.bricks.get(0), none);
+      for (int f = 0; f < s.scene.frames; f++) {
+        r.render(f, s.meta.bricks.get(0), none);
+      }
       r.flush();
       return (System.nanoTime() - t0) / 1e9;
     }
@@ -210,9 +236,16 @@ final class Calibration {
     final VolumeMeta meta = new VolumeMeta();
     final Brick brick;
     final Scene scene;
+    final int image;
 
     Synthetic(boolean sparse) {
-      int[] dims = {EDGE, EDGE, EDGE};
+      this(sparse, EDGE, IMAGE, 1);
+    }
+
+    /** A brick of {@code edge}^3 voxels rendered to {@code image}^2 pixels from {@code views} views of an orbit. */
+    Synthetic(boolean sparse, int edge, int image, int views) {
+      this.image = image;
+      int[] dims = {edge, edge, edge};
       BrickGrid g = new BrickGrid(dims, dims, 1);
       meta.source = "calibration";
       meta.dims = dims.clone();
@@ -232,11 +265,24 @@ final class Calibration {
       int[] sd = b.storedSize;
       byte[] data = new byte[4 * sd[0] * sd[1] * sd[2]];
       SplittableRandom rnd = new SplittableRandom(20261224);
+      // the field's factors per axis, computed once (the same values as per voxel)
+      double[] sx = new double[sd[0]];
+      double[] cy = new double[sd[1]];
+      double[] sz = new double[sd[2]];
+      for (int x = 0; x < sd[0]; x++) {
+        sx[x] = Math.sin(x * 0.3);
+      }
+      for (int y = 0; y < sd[1]; y++) {
+        cy[y] = Math.cos(y * 0.2);
+      }
+      for (int z = 0; z < sd[2]; z++) {
+        sz[z] = Math.sin(z * 0.25);
+      }
       int i = 0;
       for (int z = 0; z < sd[2]; z++) {
         for (int y = 0; y < sd[1]; y++) {
           for (int x = 0; x < sd[0]; x++) {
-            double smooth = 0.5 + 0.25 * Math.sin(x * 0.3) * Math.cos(y * 0.2) * Math.sin(z * 0.25);
+            double smooth = 0.5 + 0.25 * sx[x] * cy[y] * sz[z];
             double v = 0.8 * smooth + 0.2 * rnd.nextDouble();
             boolean tube = Math.hypot(y - 20, z - 40) < 4 || Math.hypot(x - 44, z - 24) < 3 || Math.hypot(x - 16, y - 48) < 3;
             DType.FLOAT32.put(data, i++, !sparse || tube ? v : 0);
@@ -250,8 +296,12 @@ final class Calibration {
       spec.camera = "orthographic";
       spec.view = "30,20";
       spec.step = 1;
-      spec.width = IMAGE;
-      spec.height = IMAGE;
+      spec.width = image;
+      spec.height = image;
+      if (views > 1) {
+        spec.frames = views;
+        spec.orbit = 360;
+      }
       scene = spec.build();
     }
   }

@@ -208,6 +208,15 @@ public final class ClBrickKernel implements BrickKernel {
     return this;
   }
 
+  /**
+   * Whether packet kernels prefetch the voxels of samples ahead ({@link ClKeys#PACKET_PREFETCH}; CPU
+   * devices only, the same bits either way; default false), for the kernels built from now on; returns this.
+   */
+  public ClBrickKernel prefetch(boolean on) {
+    program.prefetch(on && cl.isCpu());
+    return this;
+  }
+
   /** The build options the kernel was compiled with. */
   public String options() {
     return program.options();

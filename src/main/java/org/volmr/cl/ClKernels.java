@@ -26,6 +26,8 @@ public final class ClKernels implements BrickKernel.Factory {
   private int skipBlock = ClKeys.SKIP_BLOCK_AUTO;
   /** {@link ClKeys#PACKET_LEAPS}. */
   private boolean packetLeaps = true;
+  /** {@link ClKeys#PACKET_PREFETCH}: true, false, null for auto (the tuning's, else false). */
+  private Boolean prefetch;
 
   public ClKernels(ClContext cl, boolean fp64, boolean skip) {
     this(cl, fp64, skip, 0);
@@ -91,6 +93,12 @@ public final class ClKernels implements BrickKernel.Factory {
     return this;
   }
 
+  /** Whether packet kernels prefetch voxels ahead on CPU devices: true, false or null for auto ({@link ClKeys#PACKET_PREFETCH}); returns this. */
+  public ClKernels prefetch(Boolean on) {
+    this.prefetch = on;
+    return this;
+  }
+
   /** Whether packets leap runs of cells by their distances ({@link ClKeys#PACKET_LEAPS}); returns this. */
   public ClKernels packetLeaps(boolean on) {
     this.packetLeaps = on;
@@ -112,13 +120,14 @@ public final class ClKernels implements BrickKernel.Factory {
     int packet = ClKeys.packet(conf);
     int tile = ClKeys.workGroupTile(conf);
     int block = ClKeys.packetSkipBlock(conf);
+    Boolean prefetch = ClKeys.packetPrefetch(conf);
     DeviceTuning t = packet == ClKeys.PACKET_AUTO || tile == ClKeys.TILE_AUTO || block == ClKeys.SKIP_BLOCK_AUTO
-        ? DeviceTuning.forDevice(conf, cl, mayCalibrate) : null;
+        || prefetch == null ? DeviceTuning.forDevice(conf, cl, mayCalibrate) : null;
     return new ClKernels(cl,
         ClKeys.FP64_POSITIONS.getBoolean(conf), ClKeys.EMPTY_SPACE_SKIPPING.getBoolean(conf), ClKeys.maxDeviceMemory(conf),
         tile, ClKeys.STORED_VOXELS.getBoolean(conf), packet,
         ClKeys.PACKET_SKIP_RENDERS.getInt(conf, 1, Integer.MAX_VALUE)).deviceRays(ClKeys.deviceRays(conf)).tuning(t)
-        .skipBlock(block).packetLeaps(ClKeys.PACKET_LEAPS.getBoolean(conf));
+        .skipBlock(block).packetLeaps(ClKeys.PACKET_LEAPS.getBoolean(conf)).prefetch(prefetch);
   }
 
   /** The device kernels run on. */
@@ -130,12 +139,12 @@ public final class ClKernels implements BrickKernel.Factory {
   public BrickKernel create(KernelSpec spec) {
     int[] c = choices(spec);
     return new ClBrickKernel(cl, spec, fp64, skip, maxDeviceMemory, c[1], stored, c[0], packetSkipRenders, c[2])
-        .deviceRays(deviceRays).packetLeaps(packetLeaps);
+        .deviceRays(deviceRays).packetLeaps(packetLeaps).prefetch(c[3] == 1);
   }
 
   /**
-   * The packet width (or {@link ClKeys#PACKET_AUTO}), work-group tile and samples per packet skip
-   * test a kernel for {@code spec} is given: the keys', else the tuning's.
+   * The packet width (or {@link ClKeys#PACKET_AUTO}), work-group tile, samples per packet skip
+   * test and prefetch (1 on, 0 off; CPU devices only) a kernel for {@code spec} is given: the keys', else the tuning's.
    */
   int[] choices(KernelSpec spec) {
     int p = packet;
@@ -149,6 +158,7 @@ public final class ClKernels implements BrickKernel.Factory {
       t = tuning == null || packets ? 0 : tuning.tile;
     }
     int b = skipBlock != ClKeys.SKIP_BLOCK_AUTO ? skipBlock : tuning != null ? tuning.skipBlock : RaycastProgram.SKIP_BLOCK;
-    return new int[] {p, t, b};
+    boolean f = cl.isCpu() && (prefetch != null ? prefetch : tuning != null && tuning.prefetch);
+    return new int[] {p, t, b, f ? 1 : 0};
   }
 }

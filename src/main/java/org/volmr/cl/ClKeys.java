@@ -87,6 +87,21 @@ public final class ClKeys implements KeyHolder {
     }
   }
 
+  public static final ConfigKey PACKET_PREFETCH = ConfigKey.of("volmr.cl.packet.prefetch", "auto",
+      "Packet kernels on CPU devices ask the cache, at each sample, for the voxels 8 samples further along their first "
+          + "and last rays, so that the gathers find them nearer (bricks larger than the core's L2 cache wait on L3 "
+          + "otherwise); the same images bit for bit (a prefetch changes no value). auto takes the device's calibrated "
+          + "choice (volmr.cl.tuning.enabled), else false; true or false sets it; other devices never prefetch.");
+
+  /**
+   * The configured packet prefetch: true, false, or null for auto (the device's tuning).
+   *
+   * @throws IllegalArgumentException naming the key and the values it takes
+   */
+  public static Boolean packetPrefetch(ConfigKey.Lookup conf) {
+    return PACKET_PREFETCH.getAutoBoolean(conf);
+  }
+
   public static final ConfigKey PACKET_LEAPS = ConfigKey.of("volmr.cl.packet-skip.leaps.enabled", "true",
       "Where packet kernels skip cells (MIP, MinIP, DVR), they first leap, in one step, the run of samples their rays "
           + "spend in cells far from any cell they may not leap (by each cell's distance to the nearest such cell), "
@@ -116,12 +131,13 @@ public final class ClKeys implements KeyHolder {
           + "the width).");
 
   public static final ConfigKey TUNING = ConfigKey.of("volmr.cl.tuning.enabled", "true",
-      "Choose what volmr.cl.packet, volmr.cl.work-group.tile and volmr.cl.packet-skip.block leave at auto by a short "
+      "Choose what volmr.cl.packet, volmr.cl.work-group.tile, volmr.cl.packet-skip.block and volmr.cl.packet.prefetch "
+          + "leave at auto by a short "
           + "calibration the first time a device is used (a few renders of a small synthetic brick with each alternative; "
           + "a second or two on a 2-core CPU, more where its seven kernels are not compiled yet), kept per device, driver "
           + "and kernel source in volmr.cl.tuning.dir; it chooses only among alternatives that render the same image "
           + "bytes. false takes the fixed choices (packets of 16 on CPU devices, 1D work-groups, skip tests per 4 "
-          + "samples). A JVM system property of this name sets the default.");
+          + "samples, no prefetch). A JVM system property of this name sets the default.");
   public static final ConfigKey TUNING_DIR = ConfigKey.of("volmr.cl.tuning.dir", "",
       "Directory of the devices' calibrated choices (volmr.cl.tuning.enabled), one small file per device; empty: "
           + "$XDG_CACHE_HOME/volmr/tuning, else ~/.cache/volmr/tuning. A damaged file is calibrated anew; one that cannot "

@@ -17,14 +17,15 @@ import org.volmr.render.KernelSpec;
 import org.volmr.scene.Projection;
 
 /**
- * The device-dependent choices {@link ClKeys#PACKET}, {@link ClKeys#WORK_GROUP_TILE} and
- * {@link ClKeys#PACKET_SKIP_BLOCK} leave at auto, chosen per device by {@link Calibration} the
+ * The device-dependent choices {@link ClKeys#PACKET}, {@link ClKeys#WORK_GROUP_TILE},
+ * {@link ClKeys#PACKET_SKIP_BLOCK} and {@link ClKeys#PACKET_PREFETCH} leave at auto, chosen per device by {@link Calibration} the
  * first time a device is used and kept in a {@link TuningCache} per device, driver and kernel
  * source ({@link #identity}); an explicit key wins over it. Only alternatives that render the same
  * image bytes are calibrated ({@code TuningIdentityTest}, docs/design.md "Per-device tuning"): the
  * packet width of MIP, MinIP, average, sum and slice packets (DVR keeps {@link ClKeys#PACKET_CPU}:
  * with double positions its unit-thickness path is taken per packet, so its bits depend on the
- * width), the samples per cell test of packets that skip (exact either way), and the 2D work-group
+ * width), the samples per cell test of packets that skip (exact either way), whether packets prefetch
+ * the voxels of samples ahead (no value changes), and the 2D work-group
  * tile of the kernels that cast one ray per work-item (isosurfaces, cubic samples, the image
  * sampler, labels, and every kernel on a device without packets).
  *
@@ -50,6 +51,8 @@ public final class DeviceTuning {
   final int tile;
   /** Samples per cell test of packets that skip: 4 or 8. */
   final int skipBlock;
+  /** Whether packet kernels prefetch the voxels of samples ahead (CPU devices). */
+  final boolean prefetch;
   final Source source;
   final String device;
   /** The day of the calibration (UTC, ISO), empty for fixed choices. */
@@ -60,20 +63,23 @@ public final class DeviceTuning {
   final String packetTimes;
   final String tileTimes;
   final String skipTimes;
+  final String prefetchTimes;
   /** Why the choices are fixed (Source.FIXED), else empty. */
   final String reason;
 
-  DeviceTuning(int packet, int tile, int skipBlock, Source source, String device, String date, long millis,
-      String packetTimes, String tileTimes, String skipTimes) {
-    this(packet, tile, skipBlock, source, device, date, millis, packetTimes, tileTimes, skipTimes, "");
+  DeviceTuning(int packet, int tile, int skipBlock, boolean prefetch, Source source, String device, String date, long millis,
+      String packetTimes, String tileTimes, String skipTimes, String prefetchTimes) {
+    this(packet, tile, skipBlock, prefetch, source, device, date, millis, packetTimes, tileTimes, skipTimes, prefetchTimes, "");
   }
 
-  private DeviceTuning(int packet, int tile, int skipBlock, Source source, String device, String date, long millis,
-      String packetTimes, String tileTimes, String skipTimes, String reason) {
+  private DeviceTuning(int packet, int tile, int skipBlock, boolean prefetch, Source source, String device, String date,
+      long millis, String packetTimes, String tileTimes, String skipTimes, String prefetchTimes, String reason) {
     this.packet = packet;
     this.tile = tile;
     this.skipBlock = skipBlock;
+    this.prefetch = prefetch;
     this.skipTimes = skipTimes;
+    this.prefetchTimes = prefetchTimes;
     this.source = source;
     this.device = device;
     this.date = date;
@@ -83,15 +89,16 @@ public final class DeviceTuning {
     this.reason = reason;
   }
 
-  /** The fixed choices for {@code cl}'s device ({@code why} they are used): packets of {@link ClKeys#PACKET_CPU} on CPU devices, 1D work-groups. */
+  /** The fixed choices for {@code cl}'s device ({@code why} they are used): packets of {@link ClKeys#PACKET_CPU} on CPU devices, 1D work-groups, no prefetch. */
   static DeviceTuning fixed(ClContext cl, String why) {
-    return new DeviceTuning(cl.isCpu() ? ClKeys.PACKET_CPU : 0, 0, RaycastProgram.SKIP_BLOCK, Source.FIXED, cl.deviceName(), "", 0,
-        "", "", "", why);
+    return new DeviceTuning(cl.isCpu() ? ClKeys.PACKET_CPU : 0, 0, RaycastProgram.SKIP_BLOCK, false, Source.FIXED, cl.deviceName(),
+        "", 0, "", "", "", "", why);
   }
 
   /** The same choices, from {@code s}. */
   DeviceTuning from(Source s) {
-    return new DeviceTuning(packet, tile, skipBlock, s, device, date, millis, packetTimes, tileTimes, skipTimes, reason);
+    return new DeviceTuning(packet, tile, skipBlock, prefetch, s, device, date, millis, packetTimes, tileTimes, skipTimes,
+        prefetchTimes, reason);
   }
 
   /** The packet width {@link ClKeys#PACKET_AUTO} takes for a kernel of {@code spec}: the calibrated one, but DVR's fixed one. */
@@ -118,7 +125,7 @@ public final class DeviceTuning {
     who.addAll(cl.compilerIdentity());
     String what = "device tuning: packets " + java.util.Arrays.toString(Calibration.PACKETS) + ", tiles "
         + java.util.Arrays.toString(Calibration.TILES) + ", skip blocks " + java.util.Arrays.toString(Calibration.SKIP_BLOCKS)
-        + ", brick " + Calibration.EDGE + ", image " + Calibration.IMAGE;
+        + ", prefetch off/on on a brick of " + Calibration.PREFETCH_EDGE + ", brick " + Calibration.EDGE + ", image " + Calibration.IMAGE;
     String id = KernelBinaryCache.key(ClContext.loadKernel("raycast.cl"), what, cl.deviceName(), who);
     IDENTITIES.put(cl, id);
     return id;
@@ -218,12 +225,14 @@ public final class DeviceTuning {
     p.setProperty("packet", Integer.toString(packet));
     p.setProperty("tile", Integer.toString(tile));
     p.setProperty("skip-block", Integer.toString(skipBlock));
+    p.setProperty("prefetch", Boolean.toString(prefetch));
     p.setProperty("device", device);
     p.setProperty("calibrated", date);
     p.setProperty("calibration-ms", Long.toString(millis));
     p.setProperty("packet-medians", packetTimes);
     p.setProperty("tile-medians", tileTimes);
     p.setProperty("skip-block-medians", skipTimes);
+    p.setProperty("prefetch-medians", prefetchTimes);
     if (source == Source.FIXED) {
       p.setProperty("fixed", reason);
     }
@@ -239,6 +248,7 @@ public final class DeviceTuning {
     int packet = choice(p, "packet", 0, 8, 16);
     int tile = choice(p, "tile", Calibration.TILES);
     int block = choice(p, "skip-block", Calibration.SKIP_BLOCKS);
+    boolean prefetch = choice(p, "prefetch", "false", "true").equals("true");
     String device = field(p, "device");
     String date = field(p, "calibrated");
     long ms;
@@ -249,8 +259,9 @@ public final class DeviceTuning {
     }
     String fixed = p.getProperty("fixed");
     Source s = fixed != null ? Source.FIXED : source;
-    return new DeviceTuning(packet, tile, block, s, device, date, ms, p.getProperty("packet-medians", ""),
-        p.getProperty("tile-medians", ""), p.getProperty("skip-block-medians", ""), fixed != null ? fixed : "");
+    return new DeviceTuning(packet, tile, block, prefetch, s, device, date, ms, p.getProperty("packet-medians", ""),
+        p.getProperty("tile-medians", ""), p.getProperty("skip-block-medians", ""), p.getProperty("prefetch-medians", ""),
+        fixed != null ? fixed : "");
   }
 
   private static String field(Properties p, String name) {
@@ -259,6 +270,16 @@ public final class DeviceTuning {
       throw new IllegalArgumentException("no " + name);
     }
     return v;
+  }
+
+  private static String choice(Properties p, String name, String... allowed) {
+    String v = field(p, name).trim();
+    for (String a : allowed) {
+      if (v.equals(a)) {
+        return a;
+      }
+    }
+    throw new IllegalArgumentException(name + " '" + v + "' is not one of " + java.util.Arrays.toString(allowed));
   }
 
   private static int choice(Properties p, String name, int... allowed) {
@@ -326,7 +347,9 @@ public final class DeviceTuning {
     int packetKey = ClKeys.packet(jobConf);
     int tileKey = ClKeys.workGroupTile(jobConf);
     int blockKey = ClKeys.packetSkipBlock(jobConf);
-    boolean anyAuto = packetKey == ClKeys.PACKET_AUTO || tileKey == ClKeys.TILE_AUTO || blockKey == ClKeys.SKIP_BLOCK_AUTO;
+    Boolean prefetchKey = ClKeys.packetPrefetch(jobConf);
+    boolean anyAuto = packetKey == ClKeys.PACKET_AUTO || tileKey == ClKeys.TILE_AUTO || blockKey == ClKeys.SKIP_BLOCK_AUTO
+        || prefetchKey == null;
     List<String> parts = new ArrayList<>();
     parts.add(packetKey != ClKeys.PACKET_AUTO ? "packet " + packetKey + " (set by " + ClKeys.PACKET.key() + ")"
         : t == null ? "packet auto" : "packet " + t.packet + (t.packet != 0 && t.packet != ClKeys.PACKET_CPU ? " (DVR " + ClKeys.PACKET_CPU + ")" : ""));
@@ -334,6 +357,8 @@ public final class DeviceTuning {
         : t == null ? "work-group tile auto" : "work-group tile " + t.tile + (t.tile == 0 ? " (1D)" : "") + " where one ray per work-item");
     parts.add(blockKey != ClKeys.SKIP_BLOCK_AUTO ? "skip test per " + blockKey + " samples (set by " + ClKeys.PACKET_SKIP_BLOCK.key() + ")"
         : t == null ? "skip test per auto samples" : "skip test per " + t.skipBlock + " samples");
+    parts.add(prefetchKey != null ? "prefetch " + (prefetchKey ? "on" : "off") + " (set by " + ClKeys.PACKET_PREFETCH.key() + ")"
+        : t == null ? "prefetch auto" : "prefetch " + (t.prefetch ? "on" : "off"));
     String s = "tuning: " + String.join(", ", parts);
     if (!anyAuto) {
       return s;
@@ -356,6 +381,7 @@ public final class DeviceTuning {
 
   @Override
   public String toString() {
-    return "packet " + packet + ", work-group tile " + tile + ", skip test per " + skipBlock + " samples (" + whence() + ")";
+    return "packet " + packet + ", work-group tile " + tile + ", skip test per " + skipBlock + " samples, prefetch "
+        + (prefetch ? "on" : "off") + " (" + whence() + ")";
   }
 }

@@ -36,6 +36,8 @@ final class RaycastProgram implements AutoCloseable {
   private final int packet;
   /** Samples of a packet's skip test: 4 or 8. */
   private final int skipBlock;
+  /** Whether packet variants prefetch voxels ahead (VOLMR_PREFETCH). */
+  private boolean prefetch;
   /** Kernels by their whole build options. */
   private final Map<String, cl_kernel> kernels = new LinkedHashMap<>();
 
@@ -57,6 +59,14 @@ final class RaycastProgram implements AutoCloseable {
     this.options = options(o, fp64, tile, skip);
     this.packet = packet;
     this.skipBlock = skipBlock;
+  }
+
+  /** The build option of packets that prefetch voxels ahead. */
+  static final String PREFETCH_OPTION = " -D VOLMR_PREFETCH";
+
+  /** Whether the packet variants built from now on prefetch the voxels of samples ahead (VOLMR_PREFETCH; the same bits). */
+  void prefetch(boolean on) {
+    this.prefetch = on;
   }
 
   /** The build option of packets that test cells per {@code block} samples: none for the kernel's own 4. */
@@ -170,18 +180,8 @@ final class RaycastProgram implements AutoCloseable {
    * of {@code dims} voxels (null: none loaded yet); built on first use.
    */
   Variant variant(DType stored, boolean skipCells, int[] dims) {
-    String opts = skipCells ? options : options.replace(SKIP_OPTIONS, "");
-    if (stored != null) {
-      opts += storedVoxelOptions(stored);
-    }
-    // packets index voxels with int: bricks of 2^31 voxels or more take the scalar kernel
-    int lanes = packet > 0 && (dims == null || (long) dims[0] * dims[1] * dims[2] < (1L << 31)) ? packet : 0;
-    if (lanes > 0) {
-      opts += packetOptions(lanes);
-      if (skipCells) {
-        opts += skipBlockOptions(skipBlock);
-      }
-    }
+    int lanes = lanes(dims);
+    String opts = variantOptions(stored, skipCells, dims);
     cl_kernel k = kernels.get(opts);
     if (k == null) {
       try {
@@ -193,6 +193,30 @@ final class RaycastProgram implements AutoCloseable {
       kernels.put(opts, k);
     }
     return new Variant(k, lanes);
+  }
+
+  /** The rays a work-item of the variant for a brick of {@code dims} casts: packets index voxels with int, so bricks of 2^31 voxels or more take the scalar kernel. */
+  private int lanes(int[] dims) {
+    return packet > 0 && (dims == null || (long) dims[0] * dims[1] * dims[2] < (1L << 31)) ? packet : 0;
+  }
+
+  /** The whole build options of {@link #variant}'s kernel for these arguments. */
+  String variantOptions(DType stored, boolean skipCells, int[] dims) {
+    String opts = skipCells ? options : options.replace(SKIP_OPTIONS, "");
+    if (stored != null) {
+      opts += storedVoxelOptions(stored);
+    }
+    int lanes = lanes(dims);
+    if (lanes > 0) {
+      opts += packetOptions(lanes);
+      if (skipCells) {
+        opts += skipBlockOptions(skipBlock);
+      }
+      if (prefetch) {
+        opts += PREFETCH_OPTION;
+      }
+    }
+    return opts;
   }
 
   /** Releases the kernels built (the context owns the programs). */

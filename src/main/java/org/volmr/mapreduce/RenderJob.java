@@ -257,8 +257,9 @@ public final class RenderJob {
     ClKeys.deviceType(conf::get); // a bad device type is a bad parameter, not a failed task
     ClKeys.maxDeviceMemory(conf::get); // so is a bad device memory cap
     ClKeys.packet(conf::get); // and a bad packet width
-    ClKeys.workGroupTile(conf::get); // or work-group tile, or skip block
+    ClKeys.workGroupTile(conf::get); // or work-group tile, or skip block, or prefetch
     ClKeys.packetSkipBlock(conf::get);
+    ClKeys.packetPrefetch(conf::get);
     JobKeys.TIMESTEPS_PER_SPLIT.getInt(conf::get, 0, Integer.MAX_VALUE); // and a bad count of timesteps a split
     try (OutputDirs.Claim claim = OutputDirs.claim(conf, outDir)) {
       Path work = claim.dir();

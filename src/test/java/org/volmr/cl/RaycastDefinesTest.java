@@ -98,6 +98,7 @@ class RaycastDefinesTest {
     builds.add(RaycastProgram.packetOptions(8));
     builds.add(RaycastProgram.packetOptions(16));
     builds.add(RaycastProgram.skipBlockOptions(8));
+    builds.add(RaycastProgram.PREFETCH_OPTION);
     for (DType t : new DType[] {DType.UINT8, DType.INT8, DType.UINT16, DType.INT16}) {
       builds.add(RaycastProgram.storedVoxelOptions(t));
       builds.add(SampleLimit.options(t, true));
@@ -111,6 +112,30 @@ class RaycastDefinesTest {
       }
     }
     assertEquals(listed(), built, "options the host builds with vs RaycastDefines.OPTIONS");
+  }
+
+  @Test
+  void onlyPacketVariantsPrefetchAndOnlyWhenAsked() {
+    double[][] tf = {{0, 0, 0, 0, 0}, {1, 1, 1, 1, 1}};
+    KernelSpec spec = new KernelSpec(Projection.DVR, Interpolation.TRILINEAR, tf, 1, 0.999, 1, false, 0.5,
+        new double[] {1, 1, 1}, false, 1, false, 1);
+    int[] dims = {66, 66, 66};
+    RaycastProgram packets = new RaycastProgram(null, spec, true, 0, true, 16);
+    assertFalse(packets.variantOptions(null, true, dims).contains("VOLMR_PREFETCH"), "off unless asked");
+    packets.prefetch(true);
+    for (DType t : new DType[] {null, DType.UINT8, DType.INT16}) {
+      for (boolean skip : new boolean[] {true, false}) {
+        String o = packets.variantOptions(t, skip, dims);
+        assertTrue(o.contains("VOLMR_PACKET=16") && o.endsWith(RaycastProgram.PREFETCH_OPTION), o);
+      }
+    }
+    RaycastProgram oneRay = new RaycastProgram(null, spec, true, 0, true, 0);
+    oneRay.prefetch(true);
+    assertFalse(oneRay.variantOptions(null, true, dims).contains("VOLMR_PREFETCH"), "one ray per work-item: no packets to prefetch for");
+    int[] huge = {2048, 1024, 1024};
+    assertFalse(packets.variantOptions(null, false, huge).contains("VOLMR_PREFETCH"), "a brick of 2^31 voxels takes the scalar kernel");
+    packets.prefetch(false);
+    assertFalse(packets.variantOptions(null, false, dims).contains("VOLMR_PREFETCH"));
   }
 
   @Test

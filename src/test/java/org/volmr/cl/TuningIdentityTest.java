@@ -21,7 +21,8 @@ import org.volmr.testutil.Scenes;
  * same bytes: every packet width the calibration picks among renders the same images for the
  * projections it picks for (MIP, MinIP, average, sum, slice), every skip block the same images for
  * packets that skip (MIP, MinIP, DVR), every work-group tile it picks among
- * the same images for kernels of one ray per work-item (all projections and samplers), and renders
+ * the same images for kernels of one ray per work-item (all projections and samplers), packets that
+ * prefetch voxels ahead the same images as packets that do not, and renders
  * through each tuning the calibration can produce, with the keys left at auto, are the fixed
  * choices' images for every projection, DVR included (where the packet width would change bits:
  * with double positions, DVR packets take the unit-thickness path only where all their lanes are
@@ -141,6 +142,34 @@ class TuningIdentityTest {
   }
 
   @Test
+  void prefetchingPacketsRenderTheSameImage() throws Exception {
+    org.junit.jupiter.api.Assumptions.assumeTrue(ClContext.shared("", "auto").isCpu(), "only CPU devices prefetch");
+    int cases = 0;
+    for (org.apache.hadoop.fs.Path dir : new org.apache.hadoop.fs.Path[] {blob, bytes}) {
+      for (String proj : new String[] {"mip", "minip", "average", "sum", "slice", "dvr"}) {
+        for (String interp : new String[] {"nearest", "trilinear"}) {
+          for (boolean fp64 : new boolean[] {true, false}) {
+            String cam = cases % 2 == 0 ? "orthographic" : "perspective";
+            SceneSpec s = scene(proj, interp, cam, cases % 3 == 0 ? "30,20" : "-113,-47", cases % 4 < 2 ? 1 : 0.7);
+            String packet = cases % 3 == 0 ? "8" : "16";
+            boolean skip = cases % 5 != 0;
+            Configuration off = conf(packet, "0", skip, fp64);
+            off.setBoolean(ClKeys.PACKET_PREFETCH.key(), false);
+            LocalRenderer.Frame want = render(dir, s, off);
+            assertTrue(want.samplesTaken > 0, proj);
+            Configuration on = conf(packet, "0", skip, fp64);
+            on.setBoolean(ClKeys.PACKET_PREFETCH.key(), true);
+            assertSameImage(want, render(dir, s, on), dir.getName() + " " + proj + " " + interp + " " + cam + " fp64=" + fp64
+                + " skip=" + skip + ", packets of " + packet + " prefetching");
+            cases++;
+          }
+        }
+      }
+    }
+    assertEquals(48, cases);
+  }
+
+  @Test
   void everyCalibratedTileRendersTheSameImageWithOneRayPerWorkItem() throws Exception {
     int cases = 0;
     for (String proj : new String[] {"mip", "minip", "average", "sum", "slice", "dvr", "iso"}) {
@@ -184,8 +213,11 @@ class TuningIdentityTest {
     int n = 0;
     for (int w : cl.isCpu() ? Calibration.PACKETS : new int[] {0}) {
       for (int t : Calibration.TILES) {
+        // and the prefetch on and off, each width meeting both
+        boolean prefetch = (n / Calibration.SKIP_BLOCKS.length) % 2 == 1;
         int b = Calibration.SKIP_BLOCKS[n++ % Calibration.SKIP_BLOCKS.length];
-        tunings.add(new DeviceTuning(w, t, b, DeviceTuning.Source.CACHED, cl.deviceName(), "2026-12-24", 0, "", "", "").encode(id));
+        tunings.add(new DeviceTuning(w, t, b, prefetch, DeviceTuning.Source.CACHED, cl.deviceName(), "2026-12-24", 0, "", "",
+            "", "").encode(id));
       }
     }
     int cases = 0;
