@@ -133,8 +133,8 @@ public final class ClKeys implements KeyHolder {
   public static final ConfigKey TUNING = ConfigKey.of("volmr.cl.tuning.enabled", "true",
       "Choose what volmr.cl.packet, volmr.cl.work-group.tile, volmr.cl.packet-skip.block and volmr.cl.packet.prefetch "
           + "leave at auto by a short "
-          + "calibration the first time a device is used (a few renders of a small synthetic brick with each alternative; "
-          + "a second or two on a 2-core CPU, more where its seven kernels are not compiled yet), kept per device, driver "
+          + "calibration the first time a device is used (a few renders of a small synthetic brick with each alternative, "
+          + "of a 128^3 one for the prefetch; a second or two on a 2-core CPU, more where its eight kernels are not compiled yet), kept per device, driver "
           + "and kernel source in volmr.cl.tuning.dir; it chooses only among alternatives that render the same image "
           + "bytes. false takes the fixed choices (packets of 16 on CPU devices, 1D work-groups, skip tests per 4 "
           + "samples, no prefetch). A JVM system property of this name sets the default.");
