@@ -37,8 +37,8 @@ final class Calibration {
   static final int PREFETCH_IMAGE = 256;
   /**
    * Views of the prefetch's timed render, a third of an orbit apart: what a prefetch saves depends on
-   * how the rays cross the voxels' rows (on the AMD EPYC, 2026-12-24, from 3% to 40% of a 128^3
-   * MIP frame), so one view alone could mislead.
+   * how the rays cross the voxels' rows (on the AMD EPYC, 2026-12-24, from 3-5% to 40-75% of a
+   * 128^3 MIP frame's kernel, by view), so one view alone could mislead.
    */
   static final int PREFETCH_VIEWS = 3;
   /** The prefetch alternatives, the fixed choice (off) first. */
@@ -161,7 +161,7 @@ final class Calibration {
     });
     Choice prefetch = null;
     if (cl.isCpu()) {
-      // a brick that fits a core's L2 cache gains nothing from it: one of the bench's 128^3, MIP packets of the fixed width
+      // a brick larger than a core's L2 cache, as the bench's 128^3 (the 64^3 one above fits it); MIP packets of the fixed width
       prefetch = within(t0, PREFETCH, () -> {
         try (Renderers r = new Renderers(new Synthetic(false, PREFETCH_EDGE, PREFETCH_IMAGE, PREFETCH_VIEWS),
             f -> new ClKernels(cl, true, false, 0, 0, true, PACKETS[0]).prefetch(f == 1))) {
