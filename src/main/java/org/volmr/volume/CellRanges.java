@@ -62,12 +62,7 @@ public final class CellRanges {
     int nx = dims[0];
     int ny = dims[1];
     int nz = dims[2];
-    int gx = gridOf(dims)[0];
-    int n1 = gx * ny * nz;
-    if (rowMin.length < n1) {
-      rowMin = new float[n1];
-      rowMax = new float[n1];
-    }
+    int gx = rowsFor(dims);
     if (keys.length < nx) {
       keys = new int[nx];
     }
@@ -96,6 +91,17 @@ public final class CellRanges {
     return acrossRows(dims);
   }
 
+  /** The cells along x of a brick of {@code dims}, with the first pass's per-row ranges sized for it ([gx][ny][nz]). */
+  private int rowsFor(int[] dims) {
+    int gx = gridOf(dims)[0];
+    int n1 = gx * dims[1] * dims[2];
+    if (rowMin.length < n1) {
+      rowMin = new float[n1];
+      rowMax = new float[n1];
+    }
+    return gx;
+  }
+
   private static final java.lang.invoke.VarHandle LITTLE_INT =
       java.lang.invoke.MethodHandles.byteArrayViewVarHandle(int[].class, java.nio.ByteOrder.LITTLE_ENDIAN);
 
@@ -103,13 +109,8 @@ public final class CellRanges {
     int nx = dims[0];
     int ny = dims[1];
     int nz = dims[2];
-    int gx = gridOf(dims)[0];
     // pass 1: along x, per (y, z) row -> [gx][ny][nz] (acrossRows sets the grid)
-    int n1 = gx * ny * nz;
-    if (rowMin.length < n1) {
-      rowMin = new float[n1];
-      rowMax = new float[n1];
-    }
+    int gx = rowsFor(dims);
     float[] src = vox;
     if (vox == null && row.length < nx) {
       row = new float[nx];

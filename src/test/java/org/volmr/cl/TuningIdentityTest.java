@@ -167,6 +167,9 @@ class TuningIdentityTest {
       }
     }
     assertEquals(48, cases);
+    // and the renders asked to prefetch were built so: at least one program per projection, sampler and position type
+    long prefetching = ClContext.shared("", "auto").builtOptions().stream().filter(o -> o.contains("VOLMR_PREFETCH")).count();
+    assertTrue(prefetching >= 24, prefetching + " prefetching programs built");
   }
 
   @Test
