@@ -152,20 +152,25 @@ class VolmrScriptTest {
   }
 
   /**
-   * A render of one frame runs with the first compiler only; one of several frames (or whose scene file may ask for
-   * them), another command, VOLMR_QUICK_JIT=0 run with both; JAVA_OPTS comes after it, so a user's own setting wins.
+   * Renders of any length and imports run with the first compiler only; a render with an error budget (Java's own
+   * double-precision tiles), the other commands and VOLMR_QUICK_JIT=0 run with both; JAVA_OPTS comes after it, so a
+   * user's own setting wins.
    */
   @Test
-  void oneFrameRendersTakeTheFirstCompilerOnly() throws Exception {
+  void rendersAndImportsTakeTheFirstCompilerOnly() throws Exception {
     String quick = "-XX:TieredStopAtLevel=1";
     assertTrue(run(Map.of(), "render", "vol", "--out", "o")[1].contains(quick));
-    assertFalse(run(Map.of(), "-D", "k=v", "render", "vol", "--frames", "2", "--out", "o")[1].contains(quick));
-    assertFalse(run(Map.of(), "render", "vol", "--frames", "36", "--orbit", "360", "--out", "o")[1].contains(quick));
-    assertFalse(run(Map.of(), "render", "vol", "--scene=s.json", "--out", "o")[1].contains(quick));
-    assertFalse(run(Map.of(), "render", "vol", "--keyframes", "k.json", "--out", "o")[1].contains(quick));
-    assertFalse(run(Map.of(), "render", "vol", "--sweep", "step:1:2", "--out", "o")[1].contains(quick));
-    assertFalse(run(Map.of(), "import", "x.nrrd", "--out", "frames")[1].contains(quick));
+    assertTrue(run(Map.of(), "-D", "k=v", "render", "vol", "--frames", "2", "--out", "o")[1].contains(quick));
+    assertTrue(run(Map.of(), "render", "vol", "--frames", "36", "--orbit", "360", "--out", "o")[1].contains(quick));
+    assertTrue(run(Map.of(), "render", "vol", "--scene=s.json", "--out", "o")[1].contains(quick));
+    assertTrue(run(Map.of(), "render", "vol", "--timesteps", "all", "--out", "o")[1].contains(quick));
+    assertTrue(run(Map.of(), "import", "x.nrrd", "--out", "frames")[1].contains(quick));
+    assertFalse(run(Map.of(), "render", "vol", "--error-budget", "0.01", "--out", "o")[1].contains(quick));
+    assertFalse(run(Map.of(), "render", "vol", "--error-budget=0.01", "--out", "o")[1].contains(quick));
+    assertFalse(run(Map.of(), "reference", "vol", "--out", "o")[1].contains(quick));
+    assertFalse(run(Map.of(), "-D", "k=v", "generate", "--out", "render")[1].contains(quick));
     assertFalse(run(Map.of("VOLMR_QUICK_JIT", "0"), "render", "vol", "--out", "o")[1].contains(quick));
+    assertFalse(run(Map.of("VOLMR_QUICK_JIT", "0"), "import", "x.nrrd", "--out", "o")[1].contains(quick));
     String line = run(Map.of("JAVA_OPTS", "-XX:TieredStopAtLevel=4"), "render", "vol", "--out", "o")[1];
     assertTrue(line.indexOf(quick) >= 0 && line.indexOf(quick) < line.indexOf("-XX:TieredStopAtLevel=4"), line);
   }
