@@ -176,20 +176,23 @@ class VolmrScriptTest {
   }
 
   /**
-   * Where the kernel gives transparent huge pages on request (madvise), every command's JVM takes them for its heap;
-   * VOLMR_THP=0 leaves them out, and JAVA_OPTS comes after, so a user's own setting wins. Elsewhere (never, or always,
-   * where the JVM needs no flag) the flag is never passed.
+   * The heap takes transparent huge pages only when asked (VOLMR_THP=1) and only where the kernel gives them on
+   * request (madvise): never by default, never where the kernel never or always gives them (the JVM needs no flag);
+   * JAVA_OPTS comes after, so a user's own setting wins.
    */
   @Test
-  void theHeapTakesTransparentHugePagesWhereTheKernelGivesThemOnRequest() throws Exception {
+  void theHeapTakesTransparentHugePagesOnlyWhenAskedWhereTheKernelGivesThemOnRequest() throws Exception {
     Path sys = Path.of("/sys/kernel/mm/transparent_hugepage/enabled");
     boolean madvise = Files.isReadable(sys) && Files.readString(sys).contains("[madvise]");
     String thp = "-XX:+UseTransparentHugePages";
-    assertEquals(madvise, run(Map.of(), "render", "vol", "--out", "o")[1].contains(thp));
-    assertEquals(madvise, run(Map.of(), "import", "x.nrrd", "--out", "b")[1].contains(thp));
+    assertFalse(run(Map.of(), "render", "vol", "--out", "o")[1].contains(thp));
+    assertFalse(run(Map.of(), "import", "x.nrrd", "--out", "b")[1].contains(thp));
     assertFalse(run(Map.of("VOLMR_THP", "0"), "render", "vol", "--out", "o")[1].contains(thp));
-    String line = run(Map.of("JAVA_OPTS", "-XX:-UseTransparentHugePages"), "render", "vol", "--out", "o")[1];
-    assertTrue(line.contains("-XX:-UseTransparentHugePages") && line.indexOf("-XX:-UseTransparentHugePages") > line.indexOf(thp), line);
+    assertEquals(madvise, run(Map.of("VOLMR_THP", "1"), "render", "vol", "--out", "o")[1].contains(thp));
+    assertEquals(madvise, run(Map.of("VOLMR_THP", "1"), "import", "x.nrrd", "--out", "b")[1].contains(thp));
+    String line = run(Map.of("VOLMR_THP", "1", "JAVA_OPTS", "-XX:-UseTransparentHugePages"), "render", "vol", "--out", "o")[1];
+    assertTrue(line.contains("-XX:-UseTransparentHugePages"), line);
+    assertTrue(!madvise || line.indexOf("-XX:-UseTransparentHugePages") > line.indexOf(thp), line);
   }
 
   /**
