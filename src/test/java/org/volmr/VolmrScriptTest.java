@@ -152,9 +152,8 @@ class VolmrScriptTest {
   }
 
   /**
-   * Renders of any length and imports run with the first compiler only; a render with an error budget (Java's own
-   * double-precision tiles), the other commands and VOLMR_QUICK_JIT=0 run with both; JAVA_OPTS comes after it, so a
-   * user's own setting wins.
+   * Renders of any length (an error budget's too) and imports run with the first compiler only; the other commands
+   * and VOLMR_QUICK_JIT=0 run with both; JAVA_OPTS comes after it, so a user's own setting wins.
    */
   @Test
   void rendersAndImportsTakeTheFirstCompilerOnly() throws Exception {
@@ -165,8 +164,9 @@ class VolmrScriptTest {
     assertTrue(run(Map.of(), "render", "vol", "--scene=s.json", "--out", "o")[1].contains(quick));
     assertTrue(run(Map.of(), "render", "vol", "--timesteps", "all", "--out", "o")[1].contains(quick));
     assertTrue(run(Map.of(), "import", "x.nrrd", "--out", "frames")[1].contains(quick));
-    assertFalse(run(Map.of(), "render", "vol", "--error-budget", "0.01", "--out", "o")[1].contains(quick));
-    assertFalse(run(Map.of(), "render", "vol", "--error-budget=0.01", "--out", "o")[1].contains(quick));
+    assertTrue(run(Map.of(), "render", "vol", "--error-budget", "0.01", "--out", "o")[1].contains(quick));
+    assertTrue(run(Map.of(), "-conf", "render", "import", "x.nrrd", "--out", "o")[1].contains(quick));
+    assertFalse(run(Map.of(), "-D", "render=1", "reference", "vol", "--out", "render")[1].contains(quick));
     assertFalse(run(Map.of(), "reference", "vol", "--out", "o")[1].contains(quick));
     assertFalse(run(Map.of(), "-D", "k=v", "generate", "--out", "render")[1].contains(quick));
     assertFalse(run(Map.of("VOLMR_QUICK_JIT", "0"), "render", "vol", "--out", "o")[1].contains(quick));
