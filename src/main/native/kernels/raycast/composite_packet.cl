@@ -21,7 +21,9 @@
        the cells around the positions of the lanes still running (a box from each one's first and
        last position in the block) are looked up; a block whose cells cannot beat the
        weakest bound of the lanes still in it is leapt; else its samples are taken. The result is
-       the extreme of pass 1's samples and the samples taken: the extreme of all. */
+       the extreme of pass 1's samples and the samples taken: the extreme of all. With
+       VOLMR_SKIP_ONE_PASS there is no pass 1: pass 2 takes every sample of a block it does not
+       leap, and the bound is each lane's extreme so far (the same result, from other samples). */
     /* Where the host allows it (CELL_LEAPS_ON) and the weakest bound of the lanes still running has
        reached the cells' level, both passes first leap the run of samples that every such lane
        spends in cells at that level or below (MIP; MinIP: at or above), by the cells' distances:
@@ -33,6 +35,7 @@
 #else
 #define LEVEL_REACHED(bound) ((bound) <= cellLevel)
 #endif
+#ifndef VOLMR_SKIP_ONE_PASS
     for (int u = 0; u < nmax; u += SKIP_EVERY) {
         const intP eval = (intP)(u) < N;
 #ifdef VOLMR_MIP
@@ -51,6 +54,7 @@
         m = select(m, EXTREME(m, v), eval);
         takenLane -= eval;
     }
+#endif
     int distRetry = 0; /* where a run that found no leap is tried again */
     for (int u0 = 0; u0 < nmax; u0 += SKIP_BLOCK) {
         const int u1 = min(u0 + SKIP_BLOCK, nmax) - 1;
@@ -82,8 +86,10 @@
 #undef BLOCK_KEY_LEAPS
         if (leap) continue;
         for (int u = u0; u <= u1; u++) {
+#ifndef VOLMR_SKIP_ONE_PASS
             /* pass 1's samples: taken there, or leapt as their cells allow */
             if (u % SKIP_EVERY == 0) continue;
+#endif
             const intP eval = (intP)(u) < N;
             const floatP v = SAMPLE_AT(u);
             m = select(m, EXTREME(m, v), eval);

@@ -19,8 +19,9 @@ import org.volmr.volume.VolumeMeta;
  * winning. Only choices whose alternatives render the same image bytes are calibrated
  * ({@code TuningIdentityTest}): the packet width where packets are taken, the samples per cell
  * test of packets that skip (on a sparse brick), the 2D work-group tile of kernels that cast
- * one ray per work-item, and whether packets prefetch voxels ahead (on a brick of
- * {@link #PREFETCH_EDGE}^3, larger than a core's L2 cache, where the prefetch can pay).
+ * one ray per work-item, whether packets prefetch voxels ahead (on a brick of
+ * {@link #PREFETCH_EDGE}^3, larger than a core's L2 cache, where the prefetch can pay), and whether MIP
+ * packets that skip take a bound pass first (on the prefetch's brick, its cells computed at upload).
  */
 final class Calibration {
   /** Edge of the synthetic brick, in voxels. */
@@ -43,6 +44,8 @@ final class Calibration {
   static final int PREFETCH_VIEWS = 3;
   /** The prefetch alternatives, the fixed choice (off) first. */
   static final int[] PREFETCH = {0, 1};
+  /** The bound pass of MIP packets that skip: one pass (0, the fixed choice) first, then the bound pass first (1). */
+  static final int[] BOUND_PASS = {0, 1};
   /** The samples per packet skip test calibrated where packets are taken, the fixed choice first. */
   static final int[] SKIP_BLOCKS = {RaycastProgram.SKIP_BLOCK, 8};
   /** Timed renders of each alternative at least, and at most. */
@@ -131,7 +134,7 @@ final class Calibration {
 
   /**
    * The calibrated choices for {@code cl}'s device: the packet width and skip block (CPU devices),
-   * the work-group tile and the prefetch (CPU devices), in that order; a choice not begun within
+   * the work-group tile, the prefetch (CPU devices) and the bound pass (where packets are taken), in that order; a choice not begun within
    * {@link #LIMIT_SECONDS} keeps its fixed alternative (the first), and its record says so.
    */
   static DeviceTuning run(ClContext cl) throws IOException, InterruptedException {
@@ -160,21 +163,35 @@ final class Calibration {
       }
     });
     Choice prefetch = null;
+    Synthetic large = cl.isCpu() ? new Synthetic(false, PREFETCH_EDGE, PREFETCH_IMAGE, PREFETCH_VIEWS) : null;
     if (cl.isCpu()) {
       // a brick larger than a core's L2 cache, as the bench's 128^3 (the 64^3 one above fits it); MIP packets of the fixed width
       prefetch = within(t0, PREFETCH, () -> {
-        try (Renderers r = new Renderers(new Synthetic(false, PREFETCH_EDGE, PREFETCH_IMAGE, PREFETCH_VIEWS),
+        try (Renderers r = new Renderers(large,
             f -> new ClKernels(cl, true, false, 0, 0, true, PACKETS[0]).prefetch(f == 1))) {
           return choose(PREFETCH, r::time, BUDGET_SECONDS);
+        }
+      });
+    }
+    Choice bound = null;
+    if (cl.isCpu()) {
+      // where the running maximum finds blocks to leap soon enough without a bound first: the smooth field with noise,
+      // its cells computed at upload (the skip test of the fixed block), on the prefetch's 128^3 brick from its 3 views
+      // (the bound pass's samples, 8 apart, each fetch lines of their own, which a 64^3 brick keeps in L2); MIP packets
+      // of the fixed width, without prefetch
+      bound = within(t0, BOUND_PASS, () -> {
+        try (Renderers r = new Renderers(large, p -> new ClKernels(cl, true, true, 0, 0, true, PACKETS[0], 1).boundPass(p == 1))) {
+          return choose(BOUND_PASS, r::time, BUDGET_SECONDS);
         }
       });
     }
     long millis = (System.nanoTime() - t0) / 1_000_000;
     return new DeviceTuning(packet == null ? 0 : packet.winner(), tile.winner(),
         block == null ? RaycastProgram.SKIP_BLOCK : block.winner(), prefetch != null && prefetch.winner() == 1,
-        DeviceTuning.Source.CALIBRATED, cl.deviceName(), java.time.LocalDate.now(java.time.ZoneOffset.UTC).toString(), millis,
-        packet == null ? "" : packet.toString(), tile.toString(), block == null ? "" : block.toString(),
-        prefetch == null ? "" : prefetch.toString());
+        bound == null || bound.winner() == 1, DeviceTuning.Source.CALIBRATED, cl.deviceName(),
+        java.time.LocalDate.now(java.time.ZoneOffset.UTC).toString(), millis, packet == null ? "" : packet.toString(),
+        tile.toString(), block == null ? "" : block.toString(), prefetch == null ? "" : prefetch.toString(),
+        bound == null ? "" : bound.toString());
   }
 
   /** One choice's measurement. */

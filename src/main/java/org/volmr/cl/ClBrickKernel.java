@@ -217,6 +217,16 @@ public final class ClBrickKernel implements BrickKernel {
     return this;
   }
 
+  /**
+   * Whether MIP and MinIP packets that skip take every 8th sample first for a bound (true) or leap
+   * by each lane's extreme so far (false, the default; {@link ClKeys#PACKET_SKIP_BOUND_PASS}; the
+   * same bits either way), for the kernels built from now on; returns this.
+   */
+  public ClBrickKernel boundPass(boolean on) {
+    program.boundPass(on);
+    return this;
+  }
+
   /** The build options the kernel was compiled with. */
   public String options() {
     return program.options();

@@ -28,6 +28,8 @@ public final class ClKernels implements BrickKernel.Factory {
   private boolean packetLeaps = true;
   /** {@link ClKeys#PACKET_PREFETCH}: true, false, null for auto (the tuning's, else false). */
   private Boolean prefetch;
+  /** {@link ClKeys#PACKET_SKIP_BOUND_PASS}: true, false, null for auto (the tuning's, else false). */
+  private Boolean boundPass;
 
   public ClKernels(ClContext cl, boolean fp64, boolean skip) {
     this(cl, fp64, skip, 0);
@@ -99,6 +101,15 @@ public final class ClKernels implements BrickKernel.Factory {
     return this;
   }
 
+  /**
+   * Whether MIP and MinIP packets that skip take a bound pass first: true, false or null for auto
+   * ({@link ClKeys#PACKET_SKIP_BOUND_PASS}); returns this.
+   */
+  public ClKernels boundPass(Boolean on) {
+    this.boundPass = on;
+    return this;
+  }
+
   /** Whether packets leap runs of cells by their distances ({@link ClKeys#PACKET_LEAPS}); returns this. */
   public ClKernels packetLeaps(boolean on) {
     this.packetLeaps = on;
@@ -121,13 +132,14 @@ public final class ClKernels implements BrickKernel.Factory {
     int tile = ClKeys.workGroupTile(conf);
     int block = ClKeys.packetSkipBlock(conf);
     Boolean prefetch = ClKeys.packetPrefetch(conf);
+    Boolean boundPass = ClKeys.packetSkipBoundPass(conf);
     DeviceTuning t = packet == ClKeys.PACKET_AUTO || tile == ClKeys.TILE_AUTO || block == ClKeys.SKIP_BLOCK_AUTO
-        || prefetch == null ? DeviceTuning.forDevice(conf, cl, mayCalibrate) : null;
+        || prefetch == null || boundPass == null ? DeviceTuning.forDevice(conf, cl, mayCalibrate) : null;
     return new ClKernels(cl,
         ClKeys.FP64_POSITIONS.getBoolean(conf), ClKeys.EMPTY_SPACE_SKIPPING.getBoolean(conf), ClKeys.maxDeviceMemory(conf),
         tile, ClKeys.STORED_VOXELS.getBoolean(conf), packet,
         ClKeys.PACKET_SKIP_RENDERS.getInt(conf, 1, Integer.MAX_VALUE)).deviceRays(ClKeys.deviceRays(conf)).tuning(t)
-        .skipBlock(block).packetLeaps(ClKeys.PACKET_LEAPS.getBoolean(conf)).prefetch(prefetch);
+        .skipBlock(block).packetLeaps(ClKeys.PACKET_LEAPS.getBoolean(conf)).prefetch(prefetch).boundPass(boundPass);
   }
 
   /** The device kernels run on. */
@@ -139,12 +151,13 @@ public final class ClKernels implements BrickKernel.Factory {
   public BrickKernel create(KernelSpec spec) {
     int[] c = choices(spec);
     return new ClBrickKernel(cl, spec, fp64, skip, maxDeviceMemory, c[1], stored, c[0], packetSkipRenders, c[2])
-        .deviceRays(deviceRays).packetLeaps(packetLeaps).prefetch(c[3] == 1);
+        .deviceRays(deviceRays).packetLeaps(packetLeaps).prefetch(c[3] == 1).boundPass(c[4] == 1);
   }
 
   /**
    * The packet width (or {@link ClKeys#PACKET_AUTO}), work-group tile, samples per packet skip
-   * test and prefetch (1 on, 0 off; CPU devices only) a kernel for {@code spec} is given: the keys', else the tuning's.
+   * test, prefetch (1 on, 0 off; CPU devices only) and bound pass of packets that skip (1 on, 0 off) a kernel for
+   * {@code spec} is given: the keys', else the tuning's.
    */
   int[] choices(KernelSpec spec) {
     int p = packet;
@@ -159,6 +172,7 @@ public final class ClKernels implements BrickKernel.Factory {
     }
     int b = skipBlock != ClKeys.SKIP_BLOCK_AUTO ? skipBlock : tuning != null ? tuning.skipBlock : RaycastProgram.SKIP_BLOCK;
     boolean f = cl.isCpu() && (prefetch != null ? prefetch : tuning != null && tuning.prefetch);
-    return new int[] {p, t, b, f ? 1 : 0};
+    boolean bp = boundPass != null ? boundPass : tuning != null && tuning.boundPass;
+    return new int[] {p, t, b, f ? 1 : 0, bp ? 1 : 0};
   }
 }

@@ -87,6 +87,21 @@ public final class ClKeys implements KeyHolder {
     }
   }
 
+  public static final ConfigKey PACKET_SKIP_BOUND_PASS = ConfigKey.of("volmr.cl.packet-skip.bound-pass", "auto",
+      "MIP and MinIP packet kernels that skip cells (volmr.cl.empty-space-skipping.enabled) take every 8th sample first, "
+          + "for a bound their result reaches, then leap the blocks whose cells cannot beat it (true), or take one pass "
+          + "that leaps by each ray's extreme so far (false); the same images bit for bit (both take the extreme of all "
+          + "samples). auto takes the device's calibrated choice (volmr.cl.tuning.enabled), else false.");
+
+  /**
+   * The configured bound pass of MIP and MinIP packets that skip: true, false, or null for auto (the device's tuning).
+   *
+   * @throws IllegalArgumentException naming the key and the values it takes
+   */
+  public static Boolean packetSkipBoundPass(ConfigKey.Lookup conf) {
+    return PACKET_SKIP_BOUND_PASS.getAutoBoolean(conf);
+  }
+
   public static final ConfigKey PACKET_PREFETCH = ConfigKey.of("volmr.cl.packet.prefetch", "auto",
       "Packet kernels on CPU devices ask the cache, at each sample, for the voxels 8 samples further along their first "
           + "and last rays, so that the gathers find them nearer (bricks larger than the core's L2 cache wait on L3 "
@@ -131,13 +146,13 @@ public final class ClKeys implements KeyHolder {
           + "the width).");
 
   public static final ConfigKey TUNING = ConfigKey.of("volmr.cl.tuning.enabled", "true",
-      "Choose what volmr.cl.packet, volmr.cl.work-group.tile, volmr.cl.packet-skip.block and volmr.cl.packet.prefetch "
-          + "leave at auto by a short "
+      "Choose what volmr.cl.packet, volmr.cl.work-group.tile, volmr.cl.packet-skip.block, volmr.cl.packet-skip.bound-pass "
+          + "and volmr.cl.packet.prefetch leave at auto by a short "
           + "calibration the first time a device is used (a few renders of a small synthetic brick with each alternative, "
           + "of a 128^3 one for the prefetch; a second or two on a 2-core CPU, more where its eight kernels are not compiled yet), kept per device, driver "
           + "and kernel source in volmr.cl.tuning.dir; it chooses only among alternatives that render the same image "
           + "bytes. false takes the fixed choices (packets of 16 on CPU devices, 1D work-groups, skip tests per 4 "
-          + "samples, no prefetch). A JVM system property of this name sets the default.");
+          + "samples in one pass, no prefetch). A JVM system property of this name sets the default.");
   public static final ConfigKey TUNING_DIR = ConfigKey.of("volmr.cl.tuning.dir", "",
       "Directory of the devices' calibrated choices (volmr.cl.tuning.enabled), one small file per device; empty: "
           + "$XDG_CACHE_HOME/volmr/tuning, else ~/.cache/volmr/tuning. A damaged file is calibrated anew; one that cannot "

@@ -18,13 +18,14 @@ import org.volmr.scene.Projection;
 
 /**
  * The device-dependent choices {@link ClKeys#PACKET}, {@link ClKeys#WORK_GROUP_TILE},
- * {@link ClKeys#PACKET_SKIP_BLOCK} and {@link ClKeys#PACKET_PREFETCH} leave at auto, chosen per device by {@link Calibration} the
+ * {@link ClKeys#PACKET_SKIP_BLOCK}, {@link ClKeys#PACKET_SKIP_BOUND_PASS} and {@link ClKeys#PACKET_PREFETCH} leave at auto, chosen per device by {@link Calibration} the
  * first time a device is used and kept in a {@link TuningCache} per device, driver and kernel
  * source ({@link #identity}); an explicit key wins over it. Only alternatives that render the same
  * image bytes are calibrated ({@code TuningIdentityTest}, docs/design.md "Per-device tuning"): the
  * packet width of MIP, MinIP, average, sum and slice packets (DVR keeps {@link ClKeys#PACKET_CPU}:
  * with double positions its unit-thickness path is taken per packet, so its bits depend on the
- * width), the samples per cell test of packets that skip (exact either way), whether packets prefetch
+ * width), the samples per cell test of packets that skip (exact either way), whether MIP and MinIP packets
+ * that skip take every 8th sample first for a bound (the extreme of all samples either way), whether packets prefetch
  * the voxels of samples ahead (no value changes), and the 2D work-group
  * tile of the kernels that cast one ray per work-item (isosurfaces, cubic samples, the image
  * sampler, labels, and every kernel on a device without packets).
@@ -53,6 +54,8 @@ public final class DeviceTuning {
   final int skipBlock;
   /** Whether packet kernels prefetch the voxels of samples ahead (CPU devices). */
   final boolean prefetch;
+  /** Whether MIP and MinIP packets that skip take a bound pass of every 8th sample first (else one pass). */
+  final boolean boundPass;
   final Source source;
   final String device;
   /** The day of the calibration (UTC, ISO), empty for fixed choices. */
@@ -64,22 +67,27 @@ public final class DeviceTuning {
   final String tileTimes;
   final String skipTimes;
   final String prefetchTimes;
+  final String boundPassTimes;
   /** Why the choices are fixed (Source.FIXED), else empty. */
   final String reason;
 
-  DeviceTuning(int packet, int tile, int skipBlock, boolean prefetch, Source source, String device, String date, long millis,
-      String packetTimes, String tileTimes, String skipTimes, String prefetchTimes) {
-    this(packet, tile, skipBlock, prefetch, source, device, date, millis, packetTimes, tileTimes, skipTimes, prefetchTimes, "");
+  DeviceTuning(int packet, int tile, int skipBlock, boolean prefetch, boolean boundPass, Source source, String device, String date,
+      long millis, String packetTimes, String tileTimes, String skipTimes, String prefetchTimes, String boundPassTimes) {
+    this(packet, tile, skipBlock, prefetch, boundPass, source, device, date, millis, packetTimes, tileTimes, skipTimes, prefetchTimes,
+        boundPassTimes, "");
   }
 
-  private DeviceTuning(int packet, int tile, int skipBlock, boolean prefetch, Source source, String device, String date,
-      long millis, String packetTimes, String tileTimes, String skipTimes, String prefetchTimes, String reason) {
+  private DeviceTuning(int packet, int tile, int skipBlock, boolean prefetch, boolean boundPass, Source source, String device,
+      String date, long millis, String packetTimes, String tileTimes, String skipTimes, String prefetchTimes,
+      String boundPassTimes, String reason) {
     this.packet = packet;
     this.tile = tile;
     this.skipBlock = skipBlock;
     this.prefetch = prefetch;
+    this.boundPass = boundPass;
     this.skipTimes = skipTimes;
     this.prefetchTimes = prefetchTimes;
+    this.boundPassTimes = boundPassTimes;
     this.source = source;
     this.device = device;
     this.date = date;
@@ -89,16 +97,19 @@ public final class DeviceTuning {
     this.reason = reason;
   }
 
-  /** The fixed choices for {@code cl}'s device ({@code why} they are used): packets of {@link ClKeys#PACKET_CPU} on CPU devices, 1D work-groups, no prefetch. */
+  /**
+   * The fixed choices for {@code cl}'s device ({@code why} they are used): packets of {@link ClKeys#PACKET_CPU} on CPU
+   * devices, 1D work-groups, skip tests per 4 samples in one pass, no prefetch.
+   */
   static DeviceTuning fixed(ClContext cl, String why) {
-    return new DeviceTuning(cl.isCpu() ? ClKeys.PACKET_CPU : 0, 0, RaycastProgram.SKIP_BLOCK, false, Source.FIXED, cl.deviceName(),
-        "", 0, "", "", "", "", why);
+    return new DeviceTuning(cl.isCpu() ? ClKeys.PACKET_CPU : 0, 0, RaycastProgram.SKIP_BLOCK, false, false, Source.FIXED,
+        cl.deviceName(), "", 0, "", "", "", "", "", why);
   }
 
   /** The same choices, from {@code s}. */
   DeviceTuning from(Source s) {
-    return new DeviceTuning(packet, tile, skipBlock, prefetch, s, device, date, millis, packetTimes, tileTimes, skipTimes,
-        prefetchTimes, reason);
+    return new DeviceTuning(packet, tile, skipBlock, prefetch, boundPass, s, device, date, millis, packetTimes, tileTimes,
+        skipTimes, prefetchTimes, boundPassTimes, reason);
   }
 
   /** The packet width {@link ClKeys#PACKET_AUTO} takes for a kernel of {@code spec}: the calibrated one, but DVR's fixed one. */
@@ -125,7 +136,8 @@ public final class DeviceTuning {
     who.addAll(cl.compilerIdentity());
     String what = "device tuning: packets " + java.util.Arrays.toString(Calibration.PACKETS) + ", tiles "
         + java.util.Arrays.toString(Calibration.TILES) + ", skip blocks " + java.util.Arrays.toString(Calibration.SKIP_BLOCKS)
-        + ", prefetch off/on on a brick of " + Calibration.PREFETCH_EDGE + ", brick " + Calibration.EDGE + ", image " + Calibration.IMAGE;
+        + ", prefetch off/on on a brick of " + Calibration.PREFETCH_EDGE + ", bound pass off/on, brick " + Calibration.EDGE
+        + ", image " + Calibration.IMAGE;
     String id = KernelBinaryCache.key(ClContext.loadKernel("raycast.cl"), what, cl.deviceName(), who);
     IDENTITIES.put(cl, id);
     return id;
@@ -226,6 +238,7 @@ public final class DeviceTuning {
     p.setProperty("tile", Integer.toString(tile));
     p.setProperty("skip-block", Integer.toString(skipBlock));
     p.setProperty("prefetch", Boolean.toString(prefetch));
+    p.setProperty("bound-pass", Boolean.toString(boundPass));
     p.setProperty("device", device);
     p.setProperty("calibrated", date);
     p.setProperty("calibration-ms", Long.toString(millis));
@@ -233,6 +246,7 @@ public final class DeviceTuning {
     p.setProperty("tile-medians", tileTimes);
     p.setProperty("skip-block-medians", skipTimes);
     p.setProperty("prefetch-medians", prefetchTimes);
+    p.setProperty("bound-pass-medians", boundPassTimes);
     if (source == Source.FIXED) {
       p.setProperty("fixed", reason);
     }
@@ -249,6 +263,7 @@ public final class DeviceTuning {
     int tile = choice(p, "tile", Calibration.TILES);
     int block = choice(p, "skip-block", Calibration.SKIP_BLOCKS);
     boolean prefetch = choice(p, "prefetch", "false", "true").equals("true");
+    boolean boundPass = choice(p, "bound-pass", "false", "true").equals("true");
     String device = field(p, "device");
     String date = field(p, "calibrated");
     long ms;
@@ -259,9 +274,9 @@ public final class DeviceTuning {
     }
     String fixed = p.getProperty("fixed");
     Source s = fixed != null ? Source.FIXED : source;
-    return new DeviceTuning(packet, tile, block, prefetch, s, device, date, ms, p.getProperty("packet-medians", ""),
+    return new DeviceTuning(packet, tile, block, prefetch, boundPass, s, device, date, ms, p.getProperty("packet-medians", ""),
         p.getProperty("tile-medians", ""), p.getProperty("skip-block-medians", ""), p.getProperty("prefetch-medians", ""),
-        fixed != null ? fixed : "");
+        p.getProperty("bound-pass-medians", ""), fixed != null ? fixed : "");
   }
 
   private static String field(Properties p, String name) {
@@ -348,8 +363,9 @@ public final class DeviceTuning {
     int tileKey = ClKeys.workGroupTile(jobConf);
     int blockKey = ClKeys.packetSkipBlock(jobConf);
     Boolean prefetchKey = ClKeys.packetPrefetch(jobConf);
+    Boolean boundKey = ClKeys.packetSkipBoundPass(jobConf);
     boolean anyAuto = packetKey == ClKeys.PACKET_AUTO || tileKey == ClKeys.TILE_AUTO || blockKey == ClKeys.SKIP_BLOCK_AUTO
-        || prefetchKey == null;
+        || prefetchKey == null || boundKey == null;
     List<String> parts = new ArrayList<>();
     parts.add(packetKey != ClKeys.PACKET_AUTO ? "packet " + packetKey + " (set by " + ClKeys.PACKET.key() + ")"
         : t == null ? "packet auto" : "packet " + t.packet + (t.packet != 0 && t.packet != ClKeys.PACKET_CPU ? " (DVR " + ClKeys.PACKET_CPU + ")" : ""));
@@ -357,6 +373,8 @@ public final class DeviceTuning {
         : t == null ? "work-group tile auto" : "work-group tile " + t.tile + (t.tile == 0 ? " (1D)" : "") + " where one ray per work-item");
     parts.add(blockKey != ClKeys.SKIP_BLOCK_AUTO ? "skip test per " + blockKey + " samples (set by " + ClKeys.PACKET_SKIP_BLOCK.key() + ")"
         : t == null ? "skip test per auto samples" : "skip test per " + t.skipBlock + " samples");
+    parts.add(boundKey != null ? boundPassWords(boundKey) + " (set by " + ClKeys.PACKET_SKIP_BOUND_PASS.key() + ")"
+        : t == null ? "MIP bound pass auto" : boundPassWords(t.boundPass));
     parts.add(prefetchKey != null ? "prefetch " + (prefetchKey ? "on" : "off") + " (set by " + ClKeys.PACKET_PREFETCH.key() + ")"
         : t == null ? "prefetch auto" : "prefetch " + (t.prefetch ? "on" : "off"));
     String s = "tuning: " + String.join(", ", parts);
@@ -365,6 +383,11 @@ public final class DeviceTuning {
     }
     return s + (t == null ? ": each map task's device, from its node's calibration where one is cached, else fixed"
         : " (" + t.whence() + ")");
+  }
+
+  /** How MIP and MinIP packets skip, in the summary's words. */
+  private static String boundPassWords(boolean on) {
+    return on ? "MIP bound pass first" : "MIP in one pass";
   }
 
   /** Whence the choices came, for the summary. */
@@ -381,7 +404,7 @@ public final class DeviceTuning {
 
   @Override
   public String toString() {
-    return "packet " + packet + ", work-group tile " + tile + ", skip test per " + skipBlock + " samples, prefetch "
-        + (prefetch ? "on" : "off") + " (" + whence() + ")";
+    return "packet " + packet + ", work-group tile " + tile + ", skip test per " + skipBlock + " samples, "
+        + boundPassWords(boundPass) + ", prefetch " + (prefetch ? "on" : "off") + " (" + whence() + ")";
   }
 }

@@ -65,6 +65,9 @@ final class RaycastDefines {
           + "the one-ray kernel computes for its ray; with VOLMR_SKIP a packet leaps blocks of 4 samples",
       "VOLMR_SKIP_BLOCK=samples", "with VOLMR_PACKET and VOLMR_SKIP, the samples of a packet's skip test (4 when absent, "
           + "or 8: the device's calibrated block, org.volmr.cl.DeviceTuning; the same bits)",
+      "VOLMR_SKIP_ONE_PASS", "with VOLMR_PACKET, VOLMR_SKIP and MIP or MinIP: no first pass of every 8th sample for a "
+          + "bound; blocks leap by each lane's extreme so far (the device's calibrated choice, org.volmr.cl.DeviceTuning; "
+          + "the same bits)",
       "VOLMR_PREFETCH", "with VOLMR_PACKET, on CPU devices: each sample prefetches the voxels 8 samples further along "
           + "the packet's first and last rays (the device's calibrated choice, org.volmr.cl.DeviceTuning; the same bits)",
       "VOLMR_PACKET_W=pixels", "with VOLMR_PACKET, the width of a packet's block of pixels (its height: W over it)",

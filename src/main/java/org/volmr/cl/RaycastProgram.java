@@ -38,6 +38,10 @@ final class RaycastProgram implements AutoCloseable {
   private final int skipBlock;
   /** Whether packet variants prefetch voxels ahead (VOLMR_PREFETCH). */
   private boolean prefetch;
+  /** Whether MIP and MinIP packets that skip take every 8th sample first for a bound (else, the fixed choice, VOLMR_SKIP_ONE_PASS). */
+  private boolean boundPass;
+  /** Whether the projection keeps an extreme (MIP, MinIP): the packets whose skipping has a bound pass. */
+  private final boolean extreme;
   /** Kernels by their whole build options. */
   private final Map<String, cl_kernel> kernels = new LinkedHashMap<>();
 
@@ -59,6 +63,7 @@ final class RaycastProgram implements AutoCloseable {
     this.options = options(o, fp64, tile, skip);
     this.packet = packet;
     this.skipBlock = skipBlock;
+    this.extreme = o.projection() == Projection.MIP || o.projection() == Projection.MINIP;
   }
 
   /** The build option of packets that prefetch voxels ahead. */
@@ -67,6 +72,17 @@ final class RaycastProgram implements AutoCloseable {
   /** Whether the packet variants built from now on prefetch the voxels of samples ahead (VOLMR_PREFETCH; the same bits). */
   void prefetch(boolean on) {
     this.prefetch = on;
+  }
+
+  /** The build option of MIP and MinIP packets that skip in one pass, by their running extreme alone. */
+  static final String ONE_PASS_OPTION = " -D VOLMR_SKIP_ONE_PASS";
+
+  /**
+   * Whether the MIP and MinIP packet variants that skip, built from now on, take every 8th sample
+   * first for a bound (true) or skip by each lane's extreme so far (false, the fixed choice: VOLMR_SKIP_ONE_PASS; the same bits).
+   */
+  void boundPass(boolean on) {
+    this.boundPass = on;
   }
 
   /** The build option of packets that test cells per {@code block} samples: none for the kernel's own 4. */
@@ -211,6 +227,9 @@ final class RaycastProgram implements AutoCloseable {
       opts += packetOptions(lanes);
       if (skipCells) {
         opts += skipBlockOptions(skipBlock);
+        if (!boundPass && extreme) {
+          opts += ONE_PASS_OPTION;
+        }
       }
       if (prefetch) {
         opts += PREFETCH_OPTION;

@@ -260,6 +260,7 @@ public final class RenderJob {
     ClKeys.workGroupTile(conf::get); // or work-group tile, or skip block, or prefetch
     ClKeys.packetSkipBlock(conf::get);
     ClKeys.packetPrefetch(conf::get);
+    ClKeys.packetSkipBoundPass(conf::get);
     JobKeys.TIMESTEPS_PER_SPLIT.getInt(conf::get, 0, Integer.MAX_VALUE); // and a bad count of timesteps a split
     try (OutputDirs.Claim claim = OutputDirs.claim(conf, outDir)) {
       Path work = claim.dir();

@@ -44,8 +44,12 @@ class DeviceTuningTest {
   }
 
   private static DeviceTuning tuning(int packet, int tile, int block, boolean prefetch, DeviceTuning.Source s) {
-    return new DeviceTuning(packet, tile, block, prefetch, s, "pthread-test-cpu", "2026-12-24", 1234, "16:2.00ms 8:1.00ms",
-        "0:3.00ms 8:4.00ms 16:5.00ms", "4:2.00ms 8:1.50ms", "0:9.00ms 1:8.00ms");
+    return tuning(packet, tile, block, prefetch, true, s);
+  }
+
+  private static DeviceTuning tuning(int packet, int tile, int block, boolean prefetch, boolean boundPass, DeviceTuning.Source s) {
+    return new DeviceTuning(packet, tile, block, prefetch, boundPass, s, "pthread-test-cpu", "2026-12-24", 1234,
+        "16:2.00ms 8:1.00ms", "0:3.00ms 8:4.00ms 16:5.00ms", "4:2.00ms 8:1.50ms", "0:9.00ms 1:8.00ms", "0:5.00ms 1:4.00ms");
   }
 
   @Test
@@ -63,10 +67,14 @@ class DeviceTuningTest {
     assertEquals("4:2.00ms 8:1.50ms", t.skipTimes);
     assertTrue(t.prefetch);
     assertEquals("0:9.00ms 1:8.00ms", t.prefetchTimes);
+    assertEquals(true, t.boundPass, "the bound pass reads back on");
+    assertEquals("0:5.00ms 1:4.00ms", t.boundPassTimes);
     assertEquals(DeviceTuning.Source.CACHED, t.source, "read back, it is a cached choice");
     TuningCache other = new TuningCache(tmp.resolve("other"));
     assertTrue(other.write("off", tuning(8, 16, 8, false, DeviceTuning.Source.CALIBRATED)));
     assertEquals(false, other.read("off").tuning().prefetch, "prefetch off reads back off");
+    assertTrue(other.write("one", tuning(8, 16, 8, false, false, DeviceTuning.Source.CALIBRATED)));
+    assertEquals(false, other.read("one").tuning().boundPass, "one pass reads back as one pass");
     assertEquals("pthread-test-cpu", t.device);
     assertEquals("2026-12-24", t.date);
     assertEquals(1234, t.millis);
@@ -92,6 +100,8 @@ class DeviceTuningTest {
     bad.put("skip block 5", good.replaceAll("(?m)^skip-block=.*$", "skip-block=5"));
     bad.put("prefetch maybe", good.replaceAll("(?m)^prefetch=.*$", "prefetch=maybe"));
     bad.put("no prefetch", good.replaceAll("(?m)^prefetch=.*\n", ""));
+    bad.put("bound pass maybe", good.replaceAll("(?m)^bound-pass=.*$", "bound-pass=maybe"));
+    bad.put("no bound pass", good.replaceAll("(?m)^bound-pass=.*\n", ""));
     bad.put("another identity", good.replaceAll("(?m)^identity=.*$", "identity=someone-else"));
     bad.put("no format line", good.substring(good.indexOf('\n') + 1));
     for (Map.Entry<String, String> e : bad.entrySet()) {
@@ -174,25 +184,31 @@ class DeviceTuningTest {
     int tileAuto = ClKeys.TILE_AUTO;
     int blockAuto = ClKeys.SKIP_BLOCK_AUTO;
     int pf = 1; // t prefetches
+    int bp = 1; // and takes MIP's bound pass first (the fixed choice, 0, skips in one pass)
     // every key auto: the tuned width and skip block; the tuned tile only where there is no packet kernel
-    assertArrayEquals(new int[] {8, 0, 8, pf}, kernels(cl, auto, tileAuto, blockAuto, t).choices(mip));
-    assertArrayEquals(new int[] {ClKeys.PACKET_CPU, 0, 8, pf}, kernels(cl, auto, tileAuto, blockAuto, t).choices(dvr),
+    assertArrayEquals(new int[] {8, 0, 8, pf, bp}, kernels(cl, auto, tileAuto, blockAuto, t).choices(mip));
+    assertArrayEquals(new int[] {ClKeys.PACKET_CPU, 0, 8, pf, bp}, kernels(cl, auto, tileAuto, blockAuto, t).choices(dvr),
         "DVR keeps the fixed width");
-    assertArrayEquals(new int[] {8, 16, 8, pf}, kernels(cl, auto, tileAuto, blockAuto, t).choices(iso));
+    assertArrayEquals(new int[] {8, 16, 8, pf, bp}, kernels(cl, auto, tileAuto, blockAuto, t).choices(iso));
     // the keys set
-    assertArrayEquals(new int[] {16, 0, 8, pf}, kernels(cl, 16, tileAuto, blockAuto, t).choices(mip));
-    assertArrayEquals(new int[] {0, 16, 8, pf}, kernels(cl, 0, tileAuto, blockAuto, t).choices(mip), "no packets: the tuned tile");
-    assertArrayEquals(new int[] {8, 8, 8, pf}, kernels(cl, auto, 8, blockAuto, t).choices(mip), "a tile set takes packets away, as always");
-    assertArrayEquals(new int[] {8, 0, 8, pf}, kernels(cl, auto, 0, blockAuto, t).choices(iso));
-    assertArrayEquals(new int[] {8, 0, 4, pf}, kernels(cl, auto, tileAuto, 4, t).choices(mip));
-    // no tuning: the fixed choices (no prefetch)
-    assertArrayEquals(new int[] {auto, 0, 4, 0}, kernels(cl, auto, tileAuto, blockAuto, null).choices(mip));
-    assertArrayEquals(new int[] {auto, 0, 4, 0}, kernels(cl, auto, tileAuto, blockAuto, null).choices(iso));
+    assertArrayEquals(new int[] {16, 0, 8, pf, bp}, kernels(cl, 16, tileAuto, blockAuto, t).choices(mip));
+    assertArrayEquals(new int[] {0, 16, 8, pf, bp}, kernels(cl, 0, tileAuto, blockAuto, t).choices(mip), "no packets: the tuned tile");
+    assertArrayEquals(new int[] {8, 8, 8, pf, bp}, kernels(cl, auto, 8, blockAuto, t).choices(mip), "a tile set takes packets away, as always");
+    assertArrayEquals(new int[] {8, 0, 8, pf, bp}, kernels(cl, auto, 0, blockAuto, t).choices(iso));
+    assertArrayEquals(new int[] {8, 0, 4, pf, bp}, kernels(cl, auto, tileAuto, 4, t).choices(mip));
+    // no tuning: the fixed choices (no prefetch, one pass)
+    assertArrayEquals(new int[] {auto, 0, 4, 0, 0}, kernels(cl, auto, tileAuto, blockAuto, null).choices(mip));
+    assertArrayEquals(new int[] {auto, 0, 4, 0, 0}, kernels(cl, auto, tileAuto, blockAuto, null).choices(iso));
     // the prefetch: the tuning's at auto, the key's where set, none without a tuning
-    assertArrayEquals(new int[] {8, 0, 8, 0}, kernels(cl, auto, tileAuto, blockAuto, tuning(8, 16, 8, false,
+    assertArrayEquals(new int[] {8, 0, 8, 0, bp}, kernels(cl, auto, tileAuto, blockAuto, tuning(8, 16, 8, false,
         DeviceTuning.Source.CACHED)).choices(mip));
-    assertArrayEquals(new int[] {8, 0, 8, 0}, kernels(cl, auto, tileAuto, blockAuto, t).prefetch(false).choices(mip));
-    assertArrayEquals(new int[] {auto, 0, 4, 1}, kernels(cl, auto, tileAuto, blockAuto, null).prefetch(true).choices(mip));
+    assertArrayEquals(new int[] {8, 0, 8, 0, bp}, kernels(cl, auto, tileAuto, blockAuto, t).prefetch(false).choices(mip));
+    assertArrayEquals(new int[] {auto, 0, 4, 1, 0}, kernels(cl, auto, tileAuto, blockAuto, null).prefetch(true).choices(mip));
+    // the bound pass: the tuning's at auto, the key's where set, one pass without a tuning
+    assertArrayEquals(new int[] {8, 0, 8, pf, 0}, kernels(cl, auto, tileAuto, blockAuto, tuning(8, 16, 8, true, false,
+        DeviceTuning.Source.CACHED)).choices(mip));
+    assertArrayEquals(new int[] {8, 0, 8, pf, 0}, kernels(cl, auto, tileAuto, blockAuto, t).boundPass(false).choices(mip));
+    assertArrayEquals(new int[] {auto, 0, 4, 0, 1}, kernels(cl, auto, tileAuto, blockAuto, null).boundPass(true).choices(mip));
   }
 
   @Test
@@ -267,7 +283,7 @@ class DeviceTuningTest {
     assertEquals(t.packet, again.tuning().packet);
     assertEquals(t.tile, again.tuning().tile);
     System.out.println("calibration of " + cl.deviceName() + " (" + String.format(java.util.Locale.ROOT, "%.2f", cpuSeconds)
-        + " s of process CPU time): " + t + "; packets " + t.packetTimes + "; tiles " + t.tileTimes + "; skip blocks " + t.skipTimes + "; prefetch " + t.prefetchTimes);
+        + " s of process CPU time): " + t + "; packets " + t.packetTimes + "; tiles " + t.tileTimes + "; skip blocks " + t.skipTimes + "; prefetch " + t.prefetchTimes + "; bound pass " + t.boundPassTimes);
   }
 
   @Test
@@ -275,22 +291,26 @@ class DeviceTuningTest {
     String cached = tuning(8, 16, 8, DeviceTuning.Source.CACHED).encode("id");
     String key = ClKeys.TUNING_CHOSEN.key();
     assertEquals("tuning: packet 8 (DVR 16), work-group tile 16 where one ray per work-item, skip test per 8 samples, "
-        + "prefetch on (calibrated 2026-12-24 on pthread-test-cpu, cached)", DeviceTuning.summary(lookup(key, cached)));
+        + "MIP bound pass first, prefetch on (calibrated 2026-12-24 on pthread-test-cpu, cached)", DeviceTuning.summary(lookup(key, cached)));
     String now = tuning(16, 0, 4, false, DeviceTuning.Source.CALIBRATED).encode("id");
-    assertEquals("tuning: packet 16, work-group tile 0 (1D) where one ray per work-item, skip test per 4 samples, prefetch off "
+    assertEquals("tuning: packet 16, work-group tile 0 (1D) where one ray per work-item, skip test per 4 samples, MIP bound pass first, prefetch off "
         + "(calibrated now on pthread-test-cpu in 1.23 s, kept for later runs)", DeviceTuning.summary(lookup(key, now)));
     assertEquals("tuning: packet 16 (set by volmr.cl.packet), work-group tile 16 where one ray per work-item, skip test per 8 "
-        + "samples, prefetch on (calibrated 2026-12-24 on pthread-test-cpu, cached)",
+        + "samples, MIP bound pass first, prefetch on (calibrated 2026-12-24 on pthread-test-cpu, cached)",
         DeviceTuning.summary(lookup(key, cached, ClKeys.PACKET.key(), "16")));
     assertEquals("tuning: packet 0 (set by volmr.cl.packet), work-group tile 8 (set by volmr.cl.work-group.tile), skip test per "
-        + "4 samples (set by volmr.cl.packet-skip.block), prefetch off (set by volmr.cl.packet.prefetch)",
+        + "4 samples (set by volmr.cl.packet-skip.block), MIP in one pass (set by volmr.cl.packet-skip.bound-pass), "
+        + "prefetch off (set by volmr.cl.packet.prefetch)",
         DeviceTuning.summary(lookup(key, cached, ClKeys.PACKET.key(), "0", ClKeys.WORK_GROUP_TILE.key(), "8",
-            ClKeys.PACKET_SKIP_BLOCK.key(), "4", ClKeys.PACKET_PREFETCH.key(), "false")));
+            ClKeys.PACKET_SKIP_BLOCK.key(), "4", ClKeys.PACKET_PREFETCH.key(), "false", ClKeys.PACKET_SKIP_BOUND_PASS.key(),
+            "false")));
     assertEquals("tuning: packet 0 (set by volmr.cl.packet), work-group tile 8 (set by volmr.cl.work-group.tile), skip test per "
-        + "4 samples (set by volmr.cl.packet-skip.block), prefetch on (calibrated 2026-12-24 on pthread-test-cpu, cached)",
+        + "4 samples (set by volmr.cl.packet-skip.block), MIP bound pass first, prefetch on (calibrated 2026-12-24 on "
+        + "pthread-test-cpu, cached)",
         DeviceTuning.summary(lookup(key, cached, ClKeys.PACKET.key(), "0", ClKeys.WORK_GROUP_TILE.key(), "8",
             ClKeys.PACKET_SKIP_BLOCK.key(), "4")), "the prefetch at auto: the tuning's");
-    assertEquals("tuning: packet auto, work-group tile auto, skip test per auto samples, prefetch auto: each map task's device, "
+    assertEquals("tuning: packet auto, work-group tile auto, skip test per auto samples, MIP bound pass auto, prefetch auto: "
+        + "each map task's device, "
         + "from its node's calibration where one is cached, else fixed", DeviceTuning.summary(lookup()));
   }
 

@@ -85,7 +85,16 @@ class EmptySpaceSkippingTest {
 
   private static LocalRenderer.Frame render(org.apache.hadoop.fs.Path dir, SceneSpec s, boolean skip, boolean fp64,
       String packet, boolean leaps) throws Exception {
+    return render(dir, s, skip, fp64, packet, leaps, null);
+  }
+
+  /** As above; {@code boundPass} sets {@link ClKeys#PACKET_SKIP_BOUND_PASS} (null: the fixed choice, one pass). */
+  private static LocalRenderer.Frame render(org.apache.hadoop.fs.Path dir, SceneSpec s, boolean skip, boolean fp64,
+      String packet, boolean leaps, Boolean boundPass) throws Exception {
     Configuration conf = new Configuration();
+    if (boundPass != null) {
+      conf.setBoolean(ClKeys.PACKET_SKIP_BOUND_PASS.key(), boundPass);
+    }
     conf.setBoolean(ClKeys.PACKET_LEAPS.key(), leaps);
     conf.setBoolean(ClKeys.EMPTY_SPACE_SKIPPING.key(), skip);
     conf.setBoolean(ClKeys.FP64_POSITIONS.key(), fp64);
@@ -231,24 +240,29 @@ class EmptySpaceSkippingTest {
     int cases = 0;
     long dvrOn = 0;
     long dvrOff = 0;
+    java.util.Map<String, long[]> onePass = new java.util.TreeMap<>();
     for (int brick : new int[] {64, 32}) {
       org.apache.hadoop.fs.Path vessels = importFloats(v, d, brick, 1, "vessels-f" + brick);
       org.apache.hadoop.fs.Path negated = importFloats(neg, d, brick, 1, "vessels-neg" + brick);
-      for (String mode : new String[] {"mip", "minip", "dvr", "dvr-ert", "dvr-opaque"}) {
+      // MIP and MinIP after a bound pass (every 8th sample first) and in one pass, the fixed choice
+      for (String mode : new String[] {"mip", "minip", "mip-1", "minip-1", "dvr", "dvr-ert", "dvr-opaque"}) {
         for (String packet : new String[] {"8", "16"}) {
           for (boolean fp64 : new boolean[] {true, false}) {
             for (String view : new String[] {"30,25", "-113,-47", "+x"}) {
-              SceneSpec s = Scenes.spec(mode.startsWith("dvr") ? "dvr" : mode, "trilinear", "orthographic", view, 1, 96, 96);
+              boolean one = mode.endsWith("-1");
+              SceneSpec s = Scenes.spec(mode.startsWith("dvr") ? "dvr" : mode.replace("-1", ""), "trilinear", "orthographic", view,
+                  1, 96, 96);
               if (s.projection.equals("dvr")) {
                 double top = "dvr-opaque".equals(mode) ? 1.0 : 0.1;
                 s.transferFunction = Scenes.normalizedTf(new double[] {0.0, 0, 0, 0, 0}, new double[] {0.3, 0, 0, 0, 0},
                     new double[] {0.6, 0.8, 0.5, 0.3, top / 5}, new double[] {1.0, 1, 1, 1, top});
                 s.ertThreshold = "dvr".equals(mode) ? 1.0 : "dvr-opaque".equals(mode) ? 0.3 : 0.999;
               }
-              org.apache.hadoop.fs.Path dir = "minip".equals(mode) ? negated : vessels;
+              org.apache.hadoop.fs.Path dir = mode.startsWith("minip") ? negated : vessels;
               String what = mode + " bricks of " + brick + " packet " + packet + " fp64=" + fp64 + " view " + view;
-              LocalRenderer.Frame on = render(dir, s, true, fp64, packet, true);
-              LocalRenderer.Frame off = render(dir, s, true, fp64, packet, false);
+              Boolean bound = mode.startsWith("dvr") ? null : !one;
+              LocalRenderer.Frame on = render(dir, s, true, fp64, packet, true, bound);
+              LocalRenderer.Frame off = render(dir, s, true, fp64, packet, false, bound);
               assertArrayEquals(off.raw, on.raw, what + ": the leaps changed the image");
               assertEquals(off.latticeSamples, on.latticeSamples, what);
               String took = what + ": samples taken with the leaps " + on.samplesTaken + ", without " + off.samplesTaken;
@@ -256,6 +270,13 @@ class EmptySpaceSkippingTest {
                 assertTrue(on.samplesTaken <= off.samplesTaken, took);
                 dvrOn += on.samplesTaken;
                 dvrOff += off.samplesTaken;
+              } else if (one) {
+                // in one pass a lane's bound reaches the cells' level only once its ray has met a sample at it, and the
+                // block tests may have leapt what the leaps by distance would: never more samples, fewer over all views
+                assertTrue(on.samplesTaken <= off.samplesTaken, took);
+                long[] t = onePass.computeIfAbsent(mode, k -> new long[2]);
+                t[0] += on.samplesTaken;
+                t[1] += off.samplesTaken;
               } else {
                 assertTrue(on.samplesTaken < off.samplesTaken, took);
               }
@@ -265,8 +286,10 @@ class EmptySpaceSkippingTest {
         }
       }
     }
-    assertEquals(120, cases);
+    assertEquals(168, cases);
     assertTrue(dvrOn < dvrOff, "DVR's samples taken with the leaps " + dvrOn + ", without " + dvrOff);
+    assertEquals(2, onePass.size());
+    onePass.forEach((mode, t) -> assertTrue(t[0] < t[1], mode + ": samples taken with the leaps " + t[0] + ", without " + t[1]));
   }
 
   /**

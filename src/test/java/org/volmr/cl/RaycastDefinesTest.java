@@ -99,6 +99,7 @@ class RaycastDefinesTest {
     builds.add(RaycastProgram.packetOptions(16));
     builds.add(RaycastProgram.skipBlockOptions(8));
     builds.add(RaycastProgram.PREFETCH_OPTION);
+    builds.add(RaycastProgram.ONE_PASS_OPTION);
     for (DType t : new DType[] {DType.UINT8, DType.INT8, DType.UINT16, DType.INT16}) {
       builds.add(RaycastProgram.storedVoxelOptions(t));
       builds.add(SampleLimit.options(t, true));
@@ -136,6 +137,30 @@ class RaycastDefinesTest {
     assertFalse(packets.variantOptions(null, false, huge).contains("VOLMR_PREFETCH"), "a brick of 2^31 voxels takes the scalar kernel");
     packets.prefetch(false);
     assertFalse(packets.variantOptions(null, false, dims).contains("VOLMR_PREFETCH"));
+  }
+
+  @Test
+  void onlyMipAndMinipPacketsThatSkipTakeOnePassAndOnlyWhenAsked() {
+    int[] dims = {66, 66, 66};
+    for (Projection p : Projection.values()) {
+      double[][] tf = {{0, 0, 0, 0, 0}, {1, 1, 1, 1, 1}};
+      KernelSpec spec = new KernelSpec(p, Interpolation.TRILINEAR, tf, 1, 0.999, 1, false, 0.5,
+          new double[] {1, 1, 1}, false, 1, false, 1);
+      RaycastProgram packets = new RaycastProgram(null, spec, true, 0, true, 16);
+      boolean extreme = p == Projection.MIP || p == Projection.MINIP;
+      assertEquals(extreme, packets.variantOptions(null, true, dims).contains(RaycastProgram.ONE_PASS_OPTION), p + ": one pass by default");
+      packets.boundPass(true);
+      assertFalse(packets.variantOptions(null, true, dims).contains("VOLMR_SKIP_ONE_PASS"), p + ": a bound pass when asked");
+      packets.boundPass(false);
+      for (DType t : new DType[] {null, DType.UINT8}) {
+        assertEquals(extreme, packets.variantOptions(t, true, dims).contains(RaycastProgram.ONE_PASS_OPTION), p + " " + t + " skipping");
+        assertFalse(packets.variantOptions(t, false, dims).contains("VOLMR_SKIP_ONE_PASS"), p + " " + t + ": no cells, no passes");
+      }
+      int[] huge = {2048, 1024, 1024};
+      assertFalse(packets.variantOptions(null, true, huge).contains("VOLMR_SKIP_ONE_PASS"), p + ": the scalar kernel has no packets");
+      RaycastProgram oneRay = new RaycastProgram(null, spec, true, 0, true, 0);
+      assertFalse(oneRay.variantOptions(null, true, dims).contains("VOLMR_SKIP_ONE_PASS"), p + ": one ray per work-item");
+    }
   }
 
   @Test

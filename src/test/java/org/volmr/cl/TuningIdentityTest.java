@@ -22,7 +22,8 @@ import org.volmr.testutil.Scenes;
  * projections it picks for (MIP, MinIP, average, sum, slice), every skip block the same images for
  * packets that skip (MIP, MinIP, DVR), every work-group tile it picks among
  * the same images for kernels of one ray per work-item (all projections and samplers), packets that
- * prefetch voxels ahead the same images as packets that do not, and renders
+ * prefetch voxels ahead the same images as packets that do not, MIP and MinIP packets that skip in
+ * one pass the same images as those that take a bound pass first, and renders
  * through each tuning the calibration can produce, with the keys left at auto, are the fixed
  * choices' images for every projection, DVR included (where the packet width would change bits:
  * with double positions, DVR packets take the unit-thickness path only where all their lanes are
@@ -173,6 +174,45 @@ class TuningIdentityTest {
   }
 
   @Test
+  void skippingInOnePassRendersTheSameImageAsAfterABoundPass() throws Exception {
+    int cases = 0;
+    for (org.apache.hadoop.fs.Path dir : new org.apache.hadoop.fs.Path[] {blob, bytes}) {
+      for (String proj : new String[] {"mip", "minip"}) {
+        for (String interp : new String[] {"nearest", "trilinear"}) {
+          for (boolean fp64 : new boolean[] {true, false}) {
+            String cam = cases % 2 == 0 ? "orthographic" : "perspective";
+            SceneSpec s = scene(proj, interp, cam, cases % 3 == 0 ? "30,20" : "-113,-47", cases % 4 < 2 ? 1 : 0.7);
+            String packet = cases % 3 == 0 ? "8" : "16";
+            Configuration two = conf(packet, "0", true, fp64);
+            two.setBoolean(ClKeys.PACKET_SKIP_BOUND_PASS.key(), true);
+            LocalRenderer.Frame want = render(dir, s, two);
+            Configuration one = conf(packet, "0", true, fp64);
+            one.setBoolean(ClKeys.PACKET_SKIP_BOUND_PASS.key(), false);
+            LocalRenderer.Frame got = render(dir, s, one);
+            String what = dir.getName() + " " + proj + " " + interp + " " + cam + " fp64=" + fp64 + ", packets of " + packet;
+            assertSameImage(want, got, what + " in one pass");
+            if ("mip".equals(proj)) {
+              // both leave samples out (the ball's cells, below the noise's maximum), by other bounds
+              assertTrue(want.samplesTaken < want.latticeSamples, what + ": the bound pass leaps samples");
+              assertTrue(got.samplesTaken < got.latticeSamples, what + ": one pass leaps samples");
+            }
+            cases++;
+          }
+        }
+      }
+    }
+    assertEquals(16, cases);
+    // the one-pass renders were built so, and only MIP and MinIP packets that skip are
+    java.util.SortedSet<String> built = ClContext.shared("", "auto").builtOptions();
+    assertTrue(built.stream().anyMatch(o -> o.contains("VOLMR_SKIP_ONE_PASS")), "no one-pass program built");
+    for (String o : built) {
+      if (o.contains("VOLMR_SKIP_ONE_PASS")) {
+        assertTrue((o.contains("VOLMR_MIP") || o.contains("VOLMR_MINIP")) && o.contains("VOLMR_SKIP ") && o.contains("VOLMR_PACKET="), o);
+      }
+    }
+  }
+
+  @Test
   void everyCalibratedTileRendersTheSameImageWithOneRayPerWorkItem() throws Exception {
     int cases = 0;
     for (String proj : new String[] {"mip", "minip", "average", "sum", "slice", "dvr", "iso"}) {
@@ -216,11 +256,12 @@ class TuningIdentityTest {
     int n = 0;
     for (int w : cl.isCpu() ? Calibration.PACKETS : new int[] {0}) {
       for (int t : Calibration.TILES) {
-        // and the prefetch on and off, each width meeting both
+        // and the prefetch on and off, each width meeting both, and the bound pass on and off, each block meeting both
         boolean prefetch = (n / Calibration.SKIP_BLOCKS.length) % 2 == 1;
+        boolean boundPass = (n / 3) % 2 == 0;
         int b = Calibration.SKIP_BLOCKS[n++ % Calibration.SKIP_BLOCKS.length];
-        tunings.add(new DeviceTuning(w, t, b, prefetch, DeviceTuning.Source.CACHED, cl.deviceName(), "2026-12-24", 0, "", "",
-            "", "").encode(id));
+        tunings.add(new DeviceTuning(w, t, b, prefetch, boundPass, DeviceTuning.Source.CACHED, cl.deviceName(), "2026-12-24", 0,
+            "", "", "", "", "").encode(id));
       }
     }
     int cases = 0;

@@ -111,7 +111,7 @@ class ProgressReportingTest {
         + ".*composite [0-9.]+ s, write frames [0-9.]+ s \\(by the (client|reducers)\\)"), stages);
     // the tests' JVM turns calibration off (pom.xml): the fixed choices, said so
     assertTrue(tuning.matches("render: tuning: packet (0|16), work-group tile 0 \\(1D\\) where one ray per work-item, skip "
-        + "test per 4 samples, prefetch off \\(fixed: volmr.cl.tuning.enabled is false\\)"), tuning);
+        + "test per 4 samples, MIP in one pass, prefetch off \\(fixed: volmr.cl.tuning.enabled is false\\)"), tuning);
     assertEquals(lines.size() + 3, err.size(), "nothing else on stderr: " + r.describe());
   }
 
