@@ -163,11 +163,22 @@ final class Calibration {
       }
     });
     Choice prefetch = null;
-    Synthetic large = cl.isCpu() ? new Synthetic(false, PREFETCH_EDGE, PREFETCH_IMAGE, PREFETCH_VIEWS) : null;
+    // the prefetch's brick, made where a choice that renders it is measured
+    java.util.function.Supplier<Synthetic> large = new java.util.function.Supplier<>() {
+      private Synthetic s;
+
+      @Override
+      public Synthetic get() {
+        if (s == null) {
+          s = new Synthetic(false, PREFETCH_EDGE, PREFETCH_IMAGE, PREFETCH_VIEWS);
+        }
+        return s;
+      }
+    };
     if (cl.isCpu()) {
       // a brick larger than a core's L2 cache, as the bench's 128^3 (the 64^3 one above fits it); MIP packets of the fixed width
       prefetch = within(t0, PREFETCH, () -> {
-        try (Renderers r = new Renderers(large,
+        try (Renderers r = new Renderers(large.get(),
             f -> new ClKernels(cl, true, false, 0, 0, true, PACKETS[0]).prefetch(f == 1))) {
           return choose(PREFETCH, r::time, BUDGET_SECONDS);
         }
@@ -180,7 +191,7 @@ final class Calibration {
       // (the bound pass's samples, 8 apart, each fetch lines of their own, which a 64^3 brick keeps in L2); MIP packets
       // of the fixed width, without prefetch
       bound = within(t0, BOUND_PASS, () -> {
-        try (Renderers r = new Renderers(large, p -> new ClKernels(cl, true, true, 0, 0, true, PACKETS[0], 1).boundPass(p == 1))) {
+        try (Renderers r = new Renderers(large.get(), p -> new ClKernels(cl, true, true, 0, 0, true, PACKETS[0], 1).boundPass(p == 1))) {
           return choose(BOUND_PASS, r::time, BUDGET_SECONDS);
         }
       });
