@@ -385,8 +385,9 @@ static int maxLane(intP v)
 }
 
 #ifdef VOLMR_SKIP
-/* MIP and MinIP take every SKIP_EVERY-th sample first, for a bound (but with VOLMR_SKIP_ONE_PASS, the
-   device's calibrated choice: org.volmr.cl.DeviceTuning); the leap test is per block of
+/* MIP and MinIP without VOLMR_SKIP_ONE_PASS (the fixed choice skips in one pass; the bound pass is the
+   device's calibrated alternative, org.volmr.cl.DeviceTuning) take every SKIP_EVERY-th sample first, for a
+   bound; the leap test is per block of
    SKIP_BLOCK samples (a divisor of SKIP_EVERY and of ERT_EVERY): the box around a shorter stretch
    of the lanes' rays holds fewer cells, so fewer blocks touch one that is not empty */
 #define SKIP_EVERY 8

@@ -134,7 +134,7 @@ final class Calibration {
 
   /**
    * The calibrated choices for {@code cl}'s device: the packet width and skip block (CPU devices),
-   * the work-group tile, the prefetch (CPU devices) and the bound pass (where packets are taken), in that order; a choice not begun within
+   * the work-group tile, the prefetch and the bound pass (CPU devices), in that order; a choice not begun within
    * {@link #LIMIT_SECONDS} keeps its fixed alternative (the first), and its record says so.
    */
   static DeviceTuning run(ClContext cl) throws IOException, InterruptedException {
@@ -163,19 +163,20 @@ final class Calibration {
       }
     });
     Choice prefetch = null;
-    // the prefetch's brick, made where a choice that renders it is measured
-    java.util.function.Supplier<Synthetic> large = new java.util.function.Supplier<>() {
-      private Synthetic s;
-
-      @Override
-      public Synthetic get() {
-        if (s == null) {
-          s = new Synthetic(false, PREFETCH_EDGE, PREFETCH_IMAGE, PREFETCH_VIEWS);
-        }
-        return s;
-      }
-    };
+    Choice bound = null;
     if (cl.isCpu()) {
+      // the prefetch's brick, made where a choice that renders it is measured
+      java.util.function.Supplier<Synthetic> large = new java.util.function.Supplier<>() {
+        private Synthetic s;
+
+        @Override
+        public Synthetic get() {
+          if (s == null) {
+            s = new Synthetic(false, PREFETCH_EDGE, PREFETCH_IMAGE, PREFETCH_VIEWS);
+          }
+          return s;
+        }
+      };
       // a brick larger than a core's L2 cache, as the bench's 128^3 (the 64^3 one above fits it); MIP packets of the fixed width
       prefetch = within(t0, PREFETCH, () -> {
         try (Renderers r = new Renderers(large.get(),
@@ -183,9 +184,6 @@ final class Calibration {
           return choose(PREFETCH, r::time, BUDGET_SECONDS);
         }
       });
-    }
-    Choice bound = null;
-    if (cl.isCpu()) {
       // where the running maximum finds blocks to leap soon enough without a bound first: the smooth field with noise,
       // its cells computed at upload (the skip test of the fixed block), on the prefetch's 128^3 brick from its 3 views
       // (the bound pass's samples, 8 apart, each fetch lines of their own, which a 64^3 brick keeps in L2); MIP packets
@@ -199,7 +197,7 @@ final class Calibration {
     long millis = (System.nanoTime() - t0) / 1_000_000;
     return new DeviceTuning(packet == null ? 0 : packet.winner(), tile.winner(),
         block == null ? RaycastProgram.SKIP_BLOCK : block.winner(), prefetch != null && prefetch.winner() == 1,
-        bound == null || bound.winner() == 1, DeviceTuning.Source.CALIBRATED, cl.deviceName(),
+        bound != null && bound.winner() == 1, DeviceTuning.Source.CALIBRATED, cl.deviceName(),
         java.time.LocalDate.now(java.time.ZoneOffset.UTC).toString(), millis, packet == null ? "" : packet.toString(),
         tile.toString(), block == null ? "" : block.toString(), prefetch == null ? "" : prefetch.toString(),
         bound == null ? "" : bound.toString());

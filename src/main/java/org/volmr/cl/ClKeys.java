@@ -149,7 +149,7 @@ public final class ClKeys implements KeyHolder {
       "Choose what volmr.cl.packet, volmr.cl.work-group.tile, volmr.cl.packet-skip.block, volmr.cl.packet-skip.bound-pass "
           + "and volmr.cl.packet.prefetch leave at auto by a short "
           + "calibration the first time a device is used (a few renders of a small synthetic brick with each alternative, "
-          + "of a 128^3 one for the prefetch; a second or two on a 2-core CPU, more where its eight kernels are not compiled yet), kept per device, driver "
+          + "of a 128^3 one for the prefetch; a second or two on a 2-core CPU, more where its nine kernels are not compiled yet), kept per device, driver "
           + "and kernel source in volmr.cl.tuning.dir; it chooses only among alternatives that render the same image "
           + "bytes. false takes the fixed choices (packets of 16 on CPU devices, 1D work-groups, skip tests per 4 "
           + "samples in one pass, no prefetch). A JVM system property of this name sets the default.");

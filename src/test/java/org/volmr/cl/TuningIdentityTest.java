@@ -176,6 +176,7 @@ class TuningIdentityTest {
   @Test
   void skippingInOnePassRendersTheSameImageAsAfterABoundPass() throws Exception {
     int cases = 0;
+    int otherSamples = 0; // MIP cases whose two ways took different samples: the option changed the kernel
     for (org.apache.hadoop.fs.Path dir : new org.apache.hadoop.fs.Path[] {blob, bytes}) {
       for (String proj : new String[] {"mip", "minip"}) {
         for (String interp : new String[] {"nearest", "trilinear"}) {
@@ -195,6 +196,7 @@ class TuningIdentityTest {
               // both leave samples out (the ball's cells, below the noise's maximum), by other bounds
               assertTrue(want.samplesTaken < want.latticeSamples, what + ": the bound pass leaps samples");
               assertTrue(got.samplesTaken < got.latticeSamples, what + ": one pass leaps samples");
+              otherSamples += got.samplesTaken != want.samplesTaken ? 1 : 0;
             }
             cases++;
           }
@@ -202,6 +204,7 @@ class TuningIdentityTest {
       }
     }
     assertEquals(16, cases);
+    assertTrue(otherSamples > 0, "one pass took the same samples as the bound pass in every MIP case");
     // the one-pass renders were built so, and only MIP and MinIP packets that skip are
     java.util.SortedSet<String> built = ClContext.shared("", "auto").builtOptions();
     assertTrue(built.stream().anyMatch(o -> o.contains("VOLMR_SKIP_ONE_PASS")), "no one-pass program built");
